@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.18)
+project(eilc VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(EILC_WERROR "Treat warnings as errors" OFF)
+option(EILC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+set(EILC_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes)
+if(EILC_WERROR)
+  list(APPEND EILC_WARNINGS -Werror)
+endif()
+if(EILC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# POSIX.1-2008 interfaces (mkstemp, fdopen, fsync, sigaction, clock_gettime) with C11.
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+find_path(LAPACKE_INCLUDE_DIR lapacke.h REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+find_library(OPENBLAS_LIBRARY openblas REQUIRED)
+find_path(CBLAS_INCLUDE_DIR cblas.h PATHS /usr/include/x86_64-linux-gnu/openblas-pthread REQUIRED)
+find_package(Threads REQUIRED)
+
+# The library: every module in src/ except the command-line front end.
+file(GLOB EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
+list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli.c)
+add_library(eilc_core STATIC ${EILC_SOURCES})
+target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include
+                                     PRIVATE ${PROJECT_SOURCE_DIR}/src
+                                     ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
+target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS})
+target_compile_definitions(eilc_core PUBLIC EILC_VERSION="${PROJECT_VERSION}")
+target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY}
+                                       Threads::Threads m)
+
+add_executable(eilc src/cli.c)
+target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(eilc PRIVATE eilc_core)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

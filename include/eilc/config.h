@@ -1,0 +1,120 @@
+/**
+ * @file config.h
+ * @brief The experiment configuration: every key of the YAML file, its default and its unit.
+ *
+ * Defaults are SPEC.md §1 (the "paper" configuration). eilc_config_load() reads a YAML file,
+ * applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong types and
+ * out-of-range values with `file:line:column: key.path: value: what is allowed`, and fills the
+ * struct. eilc_config_write_effective() writes the full configuration back as YAML, so that a run
+ * can be repeated from its output.
+ */
+#ifndef EILC_CONFIG_H
+#define EILC_CONFIG_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "eilc/error.h"
+
+typedef enum { EILC_PLANT_FLEXIBLE_JOINT } eilc_plant_type;
+typedef enum { EILC_ESTIMATOR_EKF } eilc_estimator_type;
+typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
+typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
+
+/** Parameters of the flexible joint, SPEC.md §1. All angles motor side. */
+typedef struct {
+    double Jm;         ///< motor inertia [kg m^2], > 0
+    double Ja;         ///< arm inertia, motor side [kg m^2], > 0
+    double k1;         ///< linear spring coefficient [Nm/rad], >= 0
+    double k3;         ///< cubic spring coefficient [Nm/rad^3], >= 0
+    double d;          ///< spring damping [Nm s/rad], > 0
+    double fv;         ///< viscous motor friction [Nm s/rad], >= 0
+    double fc;         ///< Coulomb friction level [Nm], >= 0
+    double mu_k;       ///< kinetic/static friction ratio [-], in [0, 1]
+    double alpha;      ///< tanh slope of Coulomb friction [s/rad], >= 0
+    double beta;       ///< Stribeck decay [s/rad], >= 0
+    double arm_length; ///< lever of the accelerometer [m], > 0
+    double gear_ratio; ///< motor/arm ratio [-], > 0
+} eilc_joint_params;
+
+/** One ILC case (a row of the paper's Table 1). */
+typedef struct {
+    char *name;               ///< case name as written to the CSV (owned)
+    double Wu;                ///< input weight, >= 0
+    double lambda;            ///< step weight, >= 0; Wu + lambda > 0
+    eilc_weighting weighting; ///< error weight: 1/P11(t|t) or 1
+    bool scale_weights;       ///< divide the weights by their value at t = 0
+    eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
+} eilc_case;
+
+typedef struct {
+    char *source; ///< path of the YAML file read (owned), "" if none
+
+    /* plant: the simulated system */
+    eilc_plant_type plant_type;
+    eilc_joint_params joint;
+    double process_noise_var;        ///< variance of w applied to the plant [Nm^2], >= 0
+    double measurement_noise_var[2]; ///< variances of v applied to the plant [rad^2, (m/s^2)^2]
+    double plant_x0[4];              ///< plant initial state (qa, qm, qa', qm') [rad, rad/s]
+
+    /* controller */
+    double kp; ///< P gain on the motor angle [Nm/rad]
+
+    /* sampling */
+    double Ts; ///< sample time [s], > 0
+    long N;    ///< samples per trial, >= 2
+
+    /* reference: step of `amplitude` filtered fir_passes times by a moving average */
+    double amplitude; ///< [rad, motor side]
+    long fir_length;  ///< moving-average length [samples], 1..N
+    long fir_passes;  ///< number of passes, >= 0
+
+    /* estimator: what the EKF assumes */
+    eilc_estimator_type estimator_type;
+    double est_Q;     ///< process noise variance [Nm^2], >= 0
+    double est_R[2];  ///< measurement noise variances, > 0
+    double est_P0[4]; ///< diagonal of P(0|-1), > 0
+    double est_x0[4]; ///< x_hat(0|-1)
+
+    /* ilc */
+    long iterations; ///< K: trials k = 0..K are run, >= 0
+    eilc_case ilc;   ///< the ilc section's Wu, lambda, ...: defaults for every case
+
+    /* montecarlo */
+    long runs;     ///< Monte Carlo runs, >= 1
+    uint64_t seed; ///< seed of all noise streams (SPEC.md §5)
+
+    /* cases: without a `cases` list one case "default" with the ilc section's values */
+    int ncases;
+    eilc_case *cases; ///< owned, ncases entries
+
+    /* output */
+    char *csv_path;          ///< owned; default "results/paper.csv"
+    char *trajectories_path; ///< owned; NULL when not requested
+} eilc_config;
+
+/** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */
+eilc_status eilc_config_defaults(eilc_config *c);
+
+/**
+ * Load a YAML experiment file. Every key is optional (defaults as eilc_config_defaults()).
+ * overrides: `dotted.key=VALUE` strings (VALUE is YAML: `0.5`, `[1, 2]`, `riccati`), applied to
+ * the document before it is interpreted; `cases[1].Wu=0.5` addresses a list item.
+ * On failure returns EILC_ERR_CONFIG (or EILC_ERR_IO / EILC_ERR_NOMEM) with one line per
+ * problem in err, each `file:line:column: key.path: value: message`; c is then left freed.
+ */
+eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const *overrides,
+                             int noverrides, eilc_error *err);
+
+/** Write the full configuration as YAML (defaults filled in), loadable by eilc_config_load(). */
+eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
+
+/** Release what the config owns; safe on a zeroed or half-filled struct. */
+void eilc_config_free(eilc_config *c);
+
+/** Names of the enumerations as written in YAML ("lifted", "covariance", ...). */
+const char *eilc_solver_name(eilc_solver s);
+const char *eilc_weighting_name(eilc_weighting w);
+
+#endif

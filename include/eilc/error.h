@@ -1,0 +1,71 @@
+/**
+ * @file error.h
+ * @brief Error and status codes of eilc (STYLE.md practice 5: errors are values).
+ *
+ * One X-macro list generates the enum, the message table and the exit status, so they cannot
+ * drift. An *error* means the program could not run (bad usage or configuration, memory, I/O);
+ * a *status* means it ran and met a numerical fault (divergence, loss of positive definiteness).
+ * Library functions return a code and, when given an eilc_error, a message with the context
+ * (file:line, key, case, run, iteration ...). Only main() prints and picks the exit status.
+ */
+#ifndef EILC_ERROR_H
+#define EILC_ERROR_H
+
+#include <stddef.h>
+
+/* X(name, exit status, message) */
+#define EILC_ERROR_LIST(X)                                                                         \
+    X(EILC_OK, 0, "success")                                                                       \
+    X(EILC_ERR_USAGE, 2, "usage error")                                                            \
+    X(EILC_ERR_CONFIG, 2, "configuration error")                                                   \
+    X(EILC_ERR_NOMEM, 1, "out of memory")                                                          \
+    X(EILC_ERR_IO, 1, "input/output error")                                                        \
+    X(EILC_ERR_BUG, 1, "internal error (invalid argument to a numerical routine)")                 \
+    X(EILC_STATUS_NONFINITE, 1, "non-finite value (NaN or Inf) in the simulation")                 \
+    X(EILC_STATUS_UNSTABLE, 1, "left the region where explicit Euler is stable")                   \
+    X(EILC_STATUS_NOT_PD, 1, "matrix not positive definite (Cholesky failed)")                     \
+    X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")
+
+typedef enum {
+#define EILC_X_ENUM(name, exit_status, message) name,
+    EILC_ERROR_LIST(EILC_X_ENUM)
+#undef EILC_X_ENUM
+        EILC_STATUS_COUNT
+} eilc_status;
+
+/** Human-readable description of a code (never NULL). */
+const char *eilc_strerror(eilc_status code);
+
+/** Exit status main() uses for a code: 0 success, 2 usage/config error, 1 runtime failure. */
+int eilc_exit_status(eilc_status code);
+
+/** Detail of an error: the code and a message with its context. Owned by the caller. */
+typedef struct {
+    eilc_status code;
+    char msg[8192]; /**< one or more lines, no trailing newline */
+} eilc_error;
+
+/**
+ * Record an error (printf-style message) and return its code, so call sites read
+ * `return eilc_error_set(err, EILC_ERR_IO, "cannot open %s", path);`. err may be NULL.
+ * If err already holds a message, the new line is appended (configuration checks report
+ * every rule that fails, one line each).
+ */
+eilc_status eilc_error_set(eilc_error *err, eilc_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/** Put text (printf-style) in front of the message already recorded, e.g. the case, run and
+ *  iteration a numerical routine did not know. Returns err->code (EILC_OK if err is NULL). */
+eilc_status eilc_error_prefix(eilc_error *err, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/** Clear an error record. */
+void eilc_error_clear(eilc_error *err);
+
+#endif

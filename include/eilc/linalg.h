@@ -1,0 +1,67 @@
+/**
+ * @file linalg.h
+ * @brief Dense linear algebra: column-major storage, small fixed-size kernels, LAPACK wrappers.
+ *
+ * Every matrix in eilc is column-major with an explicit leading dimension; EILC_AT is the one
+ * element-access macro. LAPACK is called only here: its `info` is mapped to eilc's codes
+ * (info > 0: not positive definite -> EILC_STATUS_NOT_PD; info < 0: a bug -> EILC_ERR_BUG).
+ * The small kernels (n <= EILC_SMALL_MAX) serve the per-sample filter and Riccati steps, where
+ * a LAPACK call would cost more than the arithmetic; they apply the same checks.
+ */
+#ifndef EILC_LINALG_H
+#define EILC_LINALG_H
+
+#include <stddef.h>
+
+#include "eilc/error.h"
+
+/** Element (i, j) of a column-major matrix with leading dimension ld. */
+#define EILC_AT(a, ld, i, j) ((a)[(size_t)(j) * (size_t)(ld) + (size_t)(i)])
+
+/** Largest dimension the small kernels accept. */
+#define EILC_SMALL_MAX 32
+
+/** C = A B (m x k times k x n), all packed (ld = rows). C must not alias A or B. */
+void eilc_small_mul(int m, int k, int n, const double *A, const double *B, double *C);
+
+/** C = A B' (m x k times (n x k)'), packed. */
+void eilc_small_mul_nt(int m, int k, int n, const double *A, const double *B, double *C);
+
+/** C = A' B ((k x m)' times k x n), packed. */
+void eilc_small_mul_tn(int m, int k, int n, const double *A, const double *B, double *C);
+
+/** Replace the square matrix A (n x n, packed) by (A + A')/2. */
+void eilc_small_symmetrize(int n, double *A);
+
+/**
+ * In-place Cholesky factorisation A = L L' of a packed n x n symmetric matrix (lower triangle
+ * read, L written to the lower triangle, strict upper triangle zeroed). Returns EILC_OK or
+ * EILC_STATUS_NOT_PD if a pivot is not positive (or not finite).
+ */
+eilc_status eilc_small_chol(int n, double *A);
+
+/** Solve (L L') X = B for X in place (B: n x nrhs, packed), L from eilc_small_chol. */
+void eilc_small_chol_solve(int n, const double *L, int nrhs, double *B);
+
+/**
+ * LAPACK dpotrf, lower triangle: A = L L'. Returns EILC_OK, EILC_STATUS_NOT_PD (info > 0,
+ * *pivot set to the failing 1-based column if pivot != NULL) or EILC_ERR_BUG (info < 0).
+ */
+eilc_status eilc_dpotrf_l(int n, double *A, int lda, int *pivot);
+
+/** LAPACK dpotrs with the lower factor from eilc_dpotrf_l: solve A X = B in place. */
+eilc_status eilc_dpotrs_l(int n, int nrhs, const double *L, int lda, double *B, int ldb);
+
+/** Allocate n doubles, zeroed and 64-byte aligned (for BLAS); free with eilc_free. NULL on
+ *  failure or overflow. */
+double *eilc_alloc(size_t n);
+void eilc_free(void *p);
+
+/**
+ * Allocate one zeroed block for several arrays and point parts[i] at sizes[i] doubles of it
+ * (STYLE.md: the caller owns memory; compute sizes, allocate once, carve). Returns the block
+ * (free it with eilc_free) or NULL.
+ */
+double *eilc_alloc_parts(size_t count, const size_t *sizes, double **const *parts);
+
+#endif

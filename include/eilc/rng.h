@@ -1,0 +1,33 @@
+/**
+ * @file rng.h
+ * @brief Noise streams, SPEC.md §5: one independent stream per (seed, run, iteration).
+ *
+ * The generator is xoshiro256** (Blackman & Vigna), seeded through splitmix64 from a hash of
+ * (seed, run, iteration); normals by the Box-Muller transform. A stream depends on nothing
+ * else, so results do not depend on how runs are split over threads, processes or machines,
+ * and every case sees the same noise (common random numbers).
+ */
+#ifndef EILC_RNG_H
+#define EILC_RNG_H
+
+#include <stdint.h>
+
+typedef struct {
+    uint64_t s[4];
+    double spare; ///< second Box-Muller normal
+    int has_spare;
+} eilc_rng;
+
+/** The stream of (seed, run, iteration). */
+void eilc_rng_stream(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteration);
+
+/** Next 64 random bits. */
+uint64_t eilc_rng_next(eilc_rng *g);
+
+/** Uniform on (0, 1), never 0 or 1. */
+double eilc_rng_uniform(eilc_rng *g);
+
+/** Standard normal N(0, 1). */
+double eilc_rng_normal(eilc_rng *g);
+
+#endif

@@ -1,0 +1,114 @@
+/* Results CSV and atomic output files (csv.h). */
+#include "eilc/csv.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+void eilc_csv_write_field(FILE *f, const char *s)
+{
+    size_t len = strlen(s);
+    int quote = len > 0 && (s[0] == ' ' || s[0] == '\t' || s[len - 1] == ' ' || s[len - 1] == '\t');
+    if (strpbrk(s, ",\"\r\n"))
+        quote = 1;
+    if (!quote) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (const char *p = s; *p; p++) {
+        if (*p == '"')
+            fputc('"', f);
+        fputc(*p, f);
+    }
+    fputc('"', f);
+}
+
+eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_results *res)
+{
+    fputs(EILC_CSV_HEADER "\n", f);
+    for (int c = 0; c < res->ncases; c++)
+        for (long m = 0; m < res->runs; m++) {
+            if (!res->done[(size_t)c * (size_t)res->runs + (size_t)m])
+                continue;
+            for (long k = 0; k < res->iterations; k++) {
+                size_t i = eilc_results_index(res, c, m, k);
+                eilc_csv_write_field(f, cfg->cases[c].name);
+                if (k == 0)
+                    fprintf(f, ",%ld,%ld,100,%.17g,%.17g\n", m, k, res->rmse[i], res->rmse_est[i]);
+                else
+                    fprintf(f, ",%ld,%ld,%.17g,%.17g,%.17g\n", m, k, res->rho[i], res->rmse[i],
+                            res->rmse_est[i]);
+            }
+        }
+    return ferror(f) ? EILC_ERR_IO : EILC_OK;
+}
+
+eilc_status eilc_atomic_open(eilc_atomic_file *af, const char *path, eilc_error *err)
+{
+    memset(af, 0, sizeof *af);
+    af->path = strdup(path);
+    size_t n = strlen(path) + 32;
+    af->tmp = malloc(n);
+    if (!af->path || !af->tmp) {
+        free(af->path);
+        free(af->tmp);
+        memset(af, 0, sizeof *af);
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    }
+    snprintf(af->tmp, n, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(af->tmp);
+    if (fd < 0) {
+        int e = errno;
+        free(af->tmp);
+        af->tmp = NULL;
+        eilc_atomic_abort(af);
+        return eilc_error_set(err, EILC_ERR_IO, "cannot create a file next to %s: %s", path,
+                              strerror(e));
+    }
+    af->f = fdopen(fd, "w");
+    if (!af->f) {
+        int e = errno;
+        close(fd);
+        eilc_atomic_abort(af);
+        return eilc_error_set(err, EILC_ERR_IO, "cannot open %s: %s", path, strerror(e));
+    }
+    return EILC_OK;
+}
+
+eilc_status eilc_atomic_commit(eilc_atomic_file *af, eilc_error *err)
+{
+    FILE *f = af->f;
+    af->f = NULL;
+    int e = 0;
+    if (fflush(f) != 0 || ferror(f))
+        e = errno ? errno : EIO;
+    if (!e && fsync(fileno(f)) != 0 && errno != EINVAL)
+        e = errno;
+    if (fclose(f) != 0 && !e)
+        e = errno ? errno : EIO;
+    if (!e && rename(af->tmp, af->path) != 0)
+        e = errno;
+    if (e) {
+        eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", af->path, strerror(e));
+        eilc_atomic_abort(af);
+        return EILC_ERR_IO;
+    }
+    free(af->tmp);
+    af->tmp = NULL;
+    free(af->path);
+    af->path = NULL;
+    return EILC_OK;
+}
+
+void eilc_atomic_abort(eilc_atomic_file *af)
+{
+    if (af->f)
+        fclose(af->f);
+    if (af->tmp)
+        unlink(af->tmp);
+    free(af->tmp);
+    free(af->path);
+    memset(af, 0, sizeof *af);
+}

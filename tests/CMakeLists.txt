@@ -1,0 +1,19 @@
+# Unit tests: every tests/test_*.c is a cmocka program registered with ctest.
+find_library(CMOCKA_LIBRARY cmocka REQUIRED)
+find_path(CMOCKA_INCLUDE_DIR cmocka.h REQUIRED)
+
+file(GLOB EILC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+foreach(src ${EILC_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/testutil.c)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
+                                             ${CMOCKA_INCLUDE_DIR} ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
+  target_link_libraries(${name} PRIVATE eilc_core ${CMOCKA_LIBRARY})
+  target_compile_options(${name} PRIVATE -Wall -Wextra $<$<BOOL:${EILC_WERROR}>:-Werror>)
+  target_compile_definitions(${name} PRIVATE
+    EILC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    EILC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EILC_BINARY="$<TARGET_FILE:eilc>")
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+endforeach()

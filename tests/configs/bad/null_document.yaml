@@ -1,0 +1,2 @@
+# expect: null_document.yaml | empty configuration
+---

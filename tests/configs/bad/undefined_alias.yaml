@@ -1,0 +1,3 @@
+# expect: undefined_alias.yaml:3:6: | undefined alias '*r'
+estimator:
+  R: *r

@@ -1,0 +1,280 @@
+/* The real binary, end to end:
+ * - the reference configurations (tests/reference/, written by an independent implementation
+ *   of SPEC.md) are reproduced row by row, both solvers, to 1e-8 relative (1e-6 for rmse_est
+ *   rows is not needed: all columns use 1e-8);
+ * - OUT.effective.yaml reruns to the identical CSV, byte for byte;
+ * - the trajectories file; --set, --runs, --seed; exit statuses 0 / 1 / 2 and no output file
+ *   on a configuration error. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define BIN EILC_BINARY
+#define REF EILC_TEST_DATA_DIR "/reference"
+
+/* parse one CSV line into at most 8 fields (RFC 4180 quotes), in place */
+static int split_csv(char *line, char **fields, int max)
+{
+    int n = 0;
+    char *p = line;
+    while (n < max) {
+        char *out = p;
+        fields[n++] = p;
+        if (*p == '"') {
+            char *q = p + 1;
+            out = p;
+            for (;;) {
+                if (*q == '"' && q[1] == '"') {
+                    *out++ = '"';
+                    q += 2;
+                } else if (*q == '"') {
+                    q++;
+                    break;
+                } else if (*q == '\0') {
+                    break;
+                } else {
+                    *out++ = *q++;
+                }
+            }
+            p = q;
+        } else {
+            while (*p && *p != ',' && *p != '\n' && *p != '\r')
+                p++;
+            out = p;
+        }
+        int more = *p == ',';
+        *out = '\0';
+        if (!more)
+            break;
+        p++;
+    }
+    return n;
+}
+
+/* Compare two result CSVs: same keys per row, numbers within rtol (relative). */
+static void compare_results(const char *got_path, const char *want_path, double rtol)
+{
+    char *got = tu_read_file(got_path), *want = tu_read_file(want_path);
+    assert_non_null(got);
+    assert_non_null(want);
+    char *sg, *sw;
+    char *lg = strtok_r(got, "\n", &sg), *lw = strtok_r(want, "\n", &sw);
+    assert_string_equal(lg, "case,run,iteration,rho,rmse,rmse_est");
+    assert_string_equal(lw, "case,run,iteration,rho,rmse,rmse_est");
+    int rows = 0;
+    double worst = 0;
+    for (;;) {
+        lg = strtok_r(NULL, "\n", &sg);
+        lw = strtok_r(NULL, "\n", &sw);
+        if (!lg || !lw) {
+            if (lg || lw)
+                fail_msg("%s and %s have different row counts (after %d rows)", got_path, want_path,
+                         rows);
+            break;
+        }
+        char *fg[8], *fw[8];
+        assert_int_equal(split_csv(lg, fg, 8), 6);
+        assert_int_equal(split_csv(lw, fw, 8), 6);
+        for (int i = 0; i < 3; i++)
+            assert_string_equal(fg[i], fw[i]);
+        for (int i = 3; i < 6; i++) {
+            double a = strtod(fg[i], NULL), b = strtod(fw[i], NULL);
+            double rel = fabs(a - b) / fmax(fabs(b), 1e-300);
+            if (rel > worst)
+                worst = rel;
+            if (!(rel <= rtol))
+                fail_msg("%s row %d (%s, run %s, k %s) column %d: %.17g, reference %.17g "
+                         "(relative %.3g > %.3g)",
+                         got_path, rows + 1, fg[0], fg[1], fg[2], i, a, b, rel, rtol);
+        }
+        rows++;
+    }
+    assert_true(rows > 0);
+    print_message("%s: %d rows, worst relative deviation %.3g\n", want_path, rows, worst);
+    free(got);
+    free(want);
+}
+
+static void test_reference_joint_deterministic(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    const char *solvers[] = {"lifted", "riccati"};
+    for (int s = 0; s < 2; s++) {
+        int rc = tu_run(out, sizeof out,
+                        "%s run %s/joint_deterministic.yaml -o %s/jd_%s.csv "
+                        "--set ilc.solver=%s --quiet",
+                        BIN, REF, dir, solvers[s], solvers[s]);
+        if (rc != 0)
+            fail_msg("exit %d: %s", rc, out);
+        char path[4200];
+        snprintf(path, sizeof path, "%s/jd_%s.csv", dir, solvers[s]);
+        /* the reference data are accurate to about 1e-9 relative (README); the ill-conditioned
+         * "unscaled" case rounds differently by ~2e-9 */
+        compare_results(path, REF "/joint_deterministic.csv", 1e-8);
+    }
+}
+
+static void test_effective_yaml_reruns_identically(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    int rc = tu_run(out, sizeof out,
+                    "%s run %s/joint_deterministic.yaml -o %s/a.csv --set sampling.N=200 "
+                    "--set ilc.iterations=3 --set 'cases[2].Wu=0.5' --runs 2 --seed 7 --quiet",
+                    BIN, REF, dir);
+    assert_int_equal(rc, 0);
+    rc = tu_run(out, sizeof out, "%s run %s/a.effective.yaml -o %s/b.csv --quiet", BIN, dir, dir);
+    if (rc != 0)
+        fail_msg("rerun of the effective configuration: exit %d: %s", rc, out);
+    char pa[4200], pb[4200], pe[4200];
+    snprintf(pa, sizeof pa, "%s/a.csv", dir);
+    snprintf(pb, sizeof pb, "%s/b.csv", dir);
+    snprintf(pe, sizeof pe, "%s/a.effective.yaml", dir);
+    char *a = tu_read_file(pa), *b = tu_read_file(pb), *e = tu_read_file(pe);
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_string_equal(a, b);
+    /* the overrides are in the effective file, with the version */
+    assert_non_null(strstr(e, "# eilc " EILC_VERSION));
+    assert_non_null(strstr(e, "N: 200"));
+    assert_non_null(strstr(e, "runs: 2"));
+    assert_non_null(strstr(e, "seed: 7"));
+    /* 3 cases x 2 runs x 4 iterations + header */
+    int lines = 0;
+    for (char *p = a; *p; p++)
+        lines += *p == '\n';
+    assert_int_equal(lines, 1 + 3 * 2 * 4);
+    free(a);
+    free(b);
+    free(e);
+}
+
+static void test_trajectories_file(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    int rc = tu_run(out, sizeof out,
+                    "%s run %s/joint_deterministic.yaml -o %s/t.csv --set sampling.N=150 "
+                    "--set ilc.iterations=2 --set output.trajectories=%s/traj.csv --quiet",
+                    BIN, REF, dir, dir);
+    assert_int_equal(rc, 0);
+    char p[4200];
+    snprintf(p, sizeof p, "%s/traj.csv", dir);
+    char *t = tu_read_file(p);
+    assert_non_null(t);
+    assert_memory_equal(t, "case,iteration,t,r,u,z,z_hat,var_z\n", 35);
+    int lines = 0;
+    for (char *q = t; *q; q++)
+        lines += *q == '\n';
+    assert_int_equal(lines, 1 + 3 * 3 * 150); /* 3 cases x 3 trials x N samples, run 0 */
+    /* first data row: case Test 1, k 0, t 0, r(0) = 0.25/1e8, u = 0, z = 0 (plant at rest),
+     * z_hat(0|0) pulled from the initial 0.005 towards 0 */
+    char *row = strchr(t, '\n') + 1;
+    char *f[8];
+    char *end = strchr(row, '\n');
+    *end = '\0';
+    assert_int_equal(split_csv(row, f, 8), 8);
+    assert_string_equal(f[0], "Test 1");
+    assert_close(strtod(f[3], NULL), 0.25e-8, 1e-15);
+    assert_true(strtod(f[4], NULL) == 0.0);
+    assert_true(strtod(f[5], NULL) == 0.0);
+    double zh = strtod(f[6], NULL), var = strtod(f[7], NULL);
+    assert_true(zh > 0.0 && zh < 0.005);
+    assert_true(var > 0.0 && var < 1e-4);
+    free(t);
+}
+
+static void test_exit_statuses(void **state)
+{
+    (void)state;
+    char out[16384];
+    assert_int_equal(tu_run(out, sizeof out, "%s --help", BIN), 0);
+    assert_non_null(strstr(out, "usage: eilc run CONFIG.yaml"));
+    assert_int_equal(tu_run(out, sizeof out, "%s --version", BIN), 0);
+    assert_non_null(strstr(out, "eilc " EILC_VERSION));
+    assert_int_equal(tu_run(out, sizeof out, "%s", BIN), 2);
+    assert_int_equal(tu_run(out, sizeof out, "%s frobnicate", BIN), 2);
+    assert_int_equal(tu_run(out, sizeof out, "%s run", BIN), 2);
+    assert_int_equal(
+        tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --bogus", BIN, REF), 2);
+    assert_non_null(strstr(out, "--bogus"));
+    assert_int_equal(
+        tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --runs 0", BIN, REF), 2);
+    assert_int_equal(
+        tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --runs x", BIN, REF), 2);
+    assert_int_equal(
+        tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --seed -1", BIN, REF), 2);
+    assert_int_equal(
+        tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --set foo", BIN, REF), 2);
+    assert_int_equal(tu_run(out, sizeof out, "%s run /nonexistent/x.yaml", BIN), 2);
+    assert_non_null(strstr(out, "/nonexistent/x.yaml"));
+
+    /* configuration error: exit 2, message with file:line and key, no output file created */
+    const char *cfg = tu_write_temp("bad.yaml", "sampling:\n  N: 100\nilc:\n  lamda: 2\n");
+    const char *dir = tu_temp_dir();
+    assert_int_equal(tu_run(out, sizeof out, "%s run %s -o %s/o.csv", BIN, cfg, dir), 2);
+    assert_non_null(strstr(out, "bad.yaml:4:"));
+    assert_non_null(strstr(out, "ilc.lamda"));
+    assert_non_null(strstr(out, "lambda"));
+    char p[4200];
+    snprintf(p, sizeof p, "%s/o.csv", dir);
+    assert_int_equal(access(p, F_OK), -1);
+
+    /* output folder that does not exist: exit 2 before any work */
+    assert_int_equal(tu_run(out, sizeof out,
+                            "%s run %s/joint_deterministic.yaml -o %s/no/such/dir/o.csv", BIN, REF,
+                            dir),
+                     2);
+    assert_non_null(strstr(out, "does not exist"));
+}
+
+/* A run that leaves the stable region of explicit Euler: exit 1, the message names case, run,
+ * iteration, t and the deflection; the runs completed before it are written. */
+static void test_runtime_failure_keeps_completed_runs(void **state)
+{
+    (void)state;
+    const char *cfg = tu_write_temp(
+        "unstable.yaml", "plant: {k3: 4.0e5, process_noise_var: 0, measurement_noise_var: [0, 0]}\n"
+                         "sampling: {N: 300}\n"
+                         "ilc: {iterations: 3}\n"
+                         "montecarlo: {runs: 1}\n"
+                         "cases:\n"
+                         "  - {name: gentle, Wu: 1, lambda: 100}\n"
+                         "  - {name: aggressive, Wu: 0.001, lambda: 0.001}\n");
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    int rc = tu_run(out, sizeof out, "%s run %s -o %s/u.csv --quiet", BIN, cfg, dir);
+    if (rc != 1)
+        fail_msg("exit %d, expected 1: %s", rc, out);
+    assert_non_null(strstr(out, "case 'aggressive', run 0, iteration"));
+    assert_non_null(strstr(out, "Delta"));
+    assert_non_null(strstr(out, "explicit Euler"));
+    char p[4200];
+    snprintf(p, sizeof p, "%s/u.csv", dir);
+    char *csv = tu_read_file(p);
+    assert_non_null(csv);
+    assert_non_null(strstr(csv, "gentle,0,3,"));
+    assert_null(strstr(csv, "aggressive"));
+    free(csv);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_reference_joint_deterministic),
+        cmocka_unit_test(test_effective_yaml_reruns_identically),
+        cmocka_unit_test(test_trajectories_file),
+        cmocka_unit_test(test_exit_statuses),
+        cmocka_unit_test(test_runtime_failure_keeps_completed_runs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

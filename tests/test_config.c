@@ -1,0 +1,989 @@
+/*
+ * The configuration module (config.h): defaults against SPEC.md §1, loading, inheritance of the
+ * ilc section by the cases, command-line overrides, the effective configuration round trip and
+ * one test per validation rule.
+ *
+ * The rule tests are data: every file in tests/configs/bad/ starts with
+ *     # expect: <substring> | <substring> | ...
+ * and must be rejected with EILC_ERR_CONFIG and a message containing every substring. Each file
+ * is its own cmocka test (group "config_bad_files"), so the same files can be run through the
+ * real binary by a later test. Every file in tests/configs/good/ must load.
+ */
+#include "testutil.h"
+
+#include "eilc/config.h"
+
+#include <dirent.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PAPER_YAML EILC_SOURCE_DIR "/configs/paper.yaml"
+#define BAD_DIR    EILC_TEST_DATA_DIR "/configs/bad"
+#define GOOD_DIR   EILC_TEST_DATA_DIR "/configs/good"
+
+/* ------------------------------------------------------------------------------------------ */
+/* Helpers                                                                                     */
+
+#ifndef EILC_VERSION
+#define EILC_VERSION "unknown"
+#endif
+
+static char *copy_string(const char *s)
+{
+    char *d = malloc(strlen(s) + 1);
+    assert_non_null(d);
+    strcpy(d, s);
+    return d;
+}
+
+static void assert_contains(const char *text, const char *part)
+{
+    if (!strstr(text, part))
+        fail_msg("expected the message to contain\n  [%s]\nbut it is\n  [%s]", part, text);
+}
+
+/* Exactly equal, bit for bit (so 0 and -0 differ, and NaN fails). */
+static void assert_same_double(double a, double b, const char *what)
+{
+    if (memcmp(&a, &b, sizeof a) != 0)
+        fail_msg("%s: %.17g != %.17g", what, a, b);
+}
+
+static void assert_same_string(const char *a, const char *b, const char *what)
+{
+    if (!a || !b) {
+        if (a != b)
+            fail_msg("%s: %s != %s", what, a ? a : "(null)", b ? b : "(null)");
+        return;
+    }
+    if (strcmp(a, b) != 0)
+        fail_msg("%s: \"%s\" != \"%s\"", what, a, b);
+}
+
+static void assert_same_case(const eilc_case *a, const eilc_case *b, const char *what)
+{
+    char w[256];
+    snprintf(w, sizeof w, "%s.name", what);
+    assert_same_string(a->name, b->name, w);
+    snprintf(w, sizeof w, "%s.Wu", what);
+    assert_same_double(a->Wu, b->Wu, w);
+    snprintf(w, sizeof w, "%s.lambda", what);
+    assert_same_double(a->lambda, b->lambda, w);
+    assert_int_equal(a->weighting, b->weighting);
+    assert_int_equal(a->scale_weights, b->scale_weights);
+    assert_int_equal(a->solver, b->solver);
+}
+
+/* Every field of two configurations equal (the source only if with_source). */
+static void assert_same_config(const eilc_config *a, const eilc_config *b, int with_source)
+{
+    if (with_source)
+        assert_same_string(a->source, b->source, "source");
+    assert_int_equal(a->plant_type, b->plant_type);
+    assert_same_double(a->joint.Jm, b->joint.Jm, "Jm");
+    assert_same_double(a->joint.Ja, b->joint.Ja, "Ja");
+    assert_same_double(a->joint.k1, b->joint.k1, "k1");
+    assert_same_double(a->joint.k3, b->joint.k3, "k3");
+    assert_same_double(a->joint.d, b->joint.d, "d");
+    assert_same_double(a->joint.fv, b->joint.fv, "fv");
+    assert_same_double(a->joint.fc, b->joint.fc, "fc");
+    assert_same_double(a->joint.mu_k, b->joint.mu_k, "mu_k");
+    assert_same_double(a->joint.alpha, b->joint.alpha, "alpha");
+    assert_same_double(a->joint.beta, b->joint.beta, "beta");
+    assert_same_double(a->joint.arm_length, b->joint.arm_length, "arm_length");
+    assert_same_double(a->joint.gear_ratio, b->joint.gear_ratio, "gear_ratio");
+    assert_same_double(a->process_noise_var, b->process_noise_var, "process_noise_var");
+    for (int i = 0; i < 2; i++)
+        assert_same_double(a->measurement_noise_var[i], b->measurement_noise_var[i],
+                           "measurement_noise_var");
+    for (int i = 0; i < 4; i++)
+        assert_same_double(a->plant_x0[i], b->plant_x0[i], "plant.x0");
+    assert_same_double(a->kp, b->kp, "kp");
+    assert_same_double(a->Ts, b->Ts, "Ts");
+    assert_int_equal(a->N, b->N);
+    assert_same_double(a->amplitude, b->amplitude, "amplitude");
+    assert_int_equal(a->fir_length, b->fir_length);
+    assert_int_equal(a->fir_passes, b->fir_passes);
+    assert_int_equal(a->estimator_type, b->estimator_type);
+    assert_same_double(a->est_Q, b->est_Q, "estimator.Q");
+    for (int i = 0; i < 2; i++)
+        assert_same_double(a->est_R[i], b->est_R[i], "estimator.R");
+    for (int i = 0; i < 4; i++) {
+        assert_same_double(a->est_P0[i], b->est_P0[i], "estimator.P0");
+        assert_same_double(a->est_x0[i], b->est_x0[i], "estimator.x0");
+    }
+    assert_int_equal(a->iterations, b->iterations);
+    assert_same_case(&a->ilc, &b->ilc, "ilc");
+    assert_int_equal(a->runs, b->runs);
+    assert_true(a->seed == b->seed);
+    assert_int_equal(a->ncases, b->ncases);
+    for (int i = 0; i < a->ncases; i++) {
+        char w[32];
+        snprintf(w, sizeof w, "cases[%d]", i);
+        assert_same_case(&a->cases[i], &b->cases[i], w);
+    }
+    assert_same_string(a->csv_path, b->csv_path, "csv_path");
+    assert_same_string(a->trajectories_path, b->trajectories_path, "trajectories_path");
+}
+
+/* Load; the status must be EILC_OK (else fail with the message). */
+static void load_ok(eilc_config *c, const char *path, const char *const *ov, int nov)
+{
+    eilc_error err;
+    eilc_error_clear(&err);
+    eilc_status st = eilc_config_load(c, path, ov, nov, &err);
+    if (st != EILC_OK)
+        fail_msg("loading %s failed (%d):\n%s", path ? path : "(no file)", st, err.msg);
+    assert_int_equal(err.code, EILC_OK);
+    assert_string_equal(err.msg, "");
+}
+
+/* Load; the status must be EILC_ERR_CONFIG, the message is left in err. */
+static void load_fails(const char *path, const char *const *ov, int nov, eilc_error *err)
+{
+    eilc_config c;
+    eilc_error_clear(err);
+    eilc_status st = eilc_config_load(&c, path, ov, nov, err);
+    if (st != EILC_ERR_CONFIG)
+        fail_msg("expected EILC_ERR_CONFIG, got %d; message:\n%s", st, err->msg);
+    assert_int_equal(err->code, EILC_ERR_CONFIG);
+    /* c is left freed */
+    assert_null(c.cases);
+    assert_int_equal(c.ncases, 0);
+    assert_null(c.csv_path);
+    assert_null(c.source);
+}
+
+static int count_lines(const char *s)
+{
+    int n = *s ? 1 : 0;
+    for (; *s; s++)
+        n += *s == '\n';
+    return n;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Defaults                                                                                    */
+
+/* SPEC.md §1 table, §3 (ilc defaults), and the brief's schema defaults. */
+static void test_defaults_match_spec(void **state)
+{
+    (void)state;
+    eilc_config c;
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    assert_int_equal(c.plant_type, EILC_PLANT_FLEXIBLE_JOINT);
+    assert_true(c.joint.Jm == 5.0e-3);
+    assert_true(c.joint.Ja == 0.042);
+    assert_true(c.joint.k1 == 16.7);
+    assert_true(c.joint.k3 == 1.5e4);
+    assert_true(c.joint.d == 0.1);
+    assert_true(c.joint.fv == 6.0e-3);
+    assert_true(c.joint.fc == 0.01);
+    assert_true(c.joint.mu_k == 0.5);
+    assert_true(c.joint.alpha == 100.0);
+    assert_true(c.joint.beta == 10.0);
+    assert_true(c.joint.arm_length == 1.53);
+    assert_true(c.joint.gear_ratio == 220.0);
+    assert_true(c.process_noise_var == 1.0e-6);
+    assert_true(c.measurement_noise_var[0] == 1.0e-4);
+    assert_true(c.measurement_noise_var[1] == 1.0e-4);
+    for (int i = 0; i < 4; i++) {
+        assert_true(c.plant_x0[i] == 0.0);
+        assert_true(c.est_x0[i] == 0.0);
+        assert_true(c.est_P0[i] == 1.0e-4);
+    }
+    assert_true(c.kp == 1.0);
+    assert_true(c.Ts == 1.0e-3);
+    assert_int_equal(c.N, 1000);
+    assert_true(c.amplitude == 0.25);
+    assert_int_equal(c.fir_length, 100);
+    assert_int_equal(c.fir_passes, 4);
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_EKF);
+    assert_true(c.est_Q == 1.0e-6);
+    assert_true(c.est_R[0] == 1.0e-4);
+    assert_true(c.est_R[1] == 1.0e-4);
+    assert_int_equal(c.iterations, 100);
+    assert_null(c.ilc.name);
+    assert_true(c.ilc.Wu == 0.1);
+    assert_true(c.ilc.lambda == 1.0);
+    assert_int_equal(c.ilc.weighting, EILC_WEIGHTING_COVARIANCE);
+    assert_true(c.ilc.scale_weights);
+    assert_int_equal(c.ilc.solver, EILC_SOLVER_LIFTED);
+    assert_int_equal(c.runs, 100);
+    assert_true(c.seed == 1);
+    assert_int_equal(c.ncases, 1);
+    assert_string_equal(c.cases[0].name, "default");
+    assert_true(c.cases[0].Wu == 0.1);
+    assert_true(c.cases[0].lambda == 1.0);
+    assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_COVARIANCE);
+    assert_true(c.cases[0].scale_weights);
+    assert_int_equal(c.cases[0].solver, EILC_SOLVER_LIFTED);
+    assert_string_equal(c.csv_path, "results/default.csv");
+    assert_null(c.trajectories_path);
+    assert_string_equal(c.source, "");
+    eilc_config_free(&c);
+}
+
+/* Loading no file and no overrides is the defaults. */
+static void test_load_without_file_is_defaults(void **state)
+{
+    (void)state;
+    eilc_config d, c;
+    assert_int_equal(eilc_config_defaults(&d), EILC_OK);
+    load_ok(&c, NULL, NULL, 0);
+    assert_same_config(&c, &d, 1);
+    eilc_config_free(&c);
+    eilc_config_free(&d);
+}
+
+static void test_free_is_safe_and_reusable(void **state)
+{
+    (void)state;
+    eilc_config c;
+    memset(&c, 0, sizeof c);
+    eilc_config_free(&c); /* zeroed */
+    eilc_config_free(NULL);
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    eilc_config_free(&c);
+    assert_null(c.cases);
+    assert_null(c.csv_path);
+    eilc_config_free(&c); /* twice */
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    assert_string_equal(c.cases[0].name, "default");
+    eilc_config_free(&c);
+
+    /* half filled: a name without the rest */
+    memset(&c, 0, sizeof c);
+    c.csv_path = malloc(4);
+    c.cases = calloc(2, sizeof *c.cases);
+    c.ncases = 2;
+    c.cases[1].name = malloc(3);
+    eilc_config_free(&c);
+    assert_null(c.cases);
+}
+
+static void test_enum_names(void **state)
+{
+    (void)state;
+    assert_string_equal(eilc_solver_name(EILC_SOLVER_LIFTED), "lifted");
+    assert_string_equal(eilc_solver_name(EILC_SOLVER_RICCATI), "riccati");
+    assert_string_equal(eilc_weighting_name(EILC_WEIGHTING_COVARIANCE), "covariance");
+    assert_string_equal(eilc_weighting_name(EILC_WEIGHTING_IDENTITY), "identity");
+    assert_string_equal(eilc_solver_name((eilc_solver)7), "unknown");
+    assert_string_equal(eilc_weighting_name((eilc_weighting)7), "unknown");
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Loading files                                                                               */
+
+/* configs/paper.yaml: the five cases of the paper's Table 1. */
+static void test_paper_yaml(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *name;
+        double Wu, lambda;
+    } table1[] = {{"Test 1", 0.1, 1},
+                  {"Test 2", 0.01, 1},
+                  {"Test 3", 1, 1},
+                  {"Test 4", 0.1, 0.1},
+                  {"Test 5", 0.1, 10}};
+    eilc_config c;
+    load_ok(&c, PAPER_YAML, NULL, 0);
+    assert_int_equal(c.ncases, 5);
+    for (int i = 0; i < 5; i++) {
+        assert_string_equal(c.cases[i].name, table1[i].name);
+        assert_true(c.cases[i].Wu == table1[i].Wu);
+        assert_true(c.cases[i].lambda == table1[i].lambda);
+        assert_int_equal(c.cases[i].weighting, EILC_WEIGHTING_COVARIANCE);
+        assert_true(c.cases[i].scale_weights);
+        assert_int_equal(c.cases[i].solver, EILC_SOLVER_LIFTED);
+    }
+    assert_int_equal(c.runs, 100);
+    assert_true(c.seed == 1);
+    assert_int_equal(c.iterations, 100);
+    assert_int_equal(c.N, 1000);
+    assert_true(c.Ts == 1.0e-3);
+    assert_true(c.est_Q == 1.0e-6);
+    assert_true(c.est_P0[3] == 1.0e-4);
+    assert_string_equal(c.csv_path, "results/paper.csv");
+    assert_null(c.trajectories_path);
+    assert_string_equal(c.source, PAPER_YAML);
+    /* what paper.yaml leaves out has the SPEC.md §1 defaults */
+    assert_true(c.joint.k3 == 1.5e4);
+    assert_true(c.kp == 1.0);
+    eilc_config_free(&c);
+}
+
+/* {} is valid: the defaults, with the CSV named after the file. */
+static void test_empty_mapping_gives_defaults(void **state)
+{
+    (void)state;
+    eilc_config c, d;
+    load_ok(&c, GOOD_DIR "/empty_mapping.yaml", NULL, 0);
+    assert_int_equal(eilc_config_defaults(&d), EILC_OK);
+    free(d.csv_path);
+    d.csv_path = copy_string("results/empty_mapping.csv");
+    assert_same_config(&c, &d, 0);
+    assert_string_equal(c.source, GOOD_DIR "/empty_mapping.yaml");
+    eilc_config_free(&c);
+    eilc_config_free(&d);
+
+    load_ok(&c, GOOD_DIR "/null_sections.yaml", NULL, 0);
+    assert_int_equal(eilc_config_defaults(&d), EILC_OK);
+    free(d.csv_path);
+    d.csv_path = copy_string("results/null_sections.csv");
+    assert_same_config(&c, &d, 0);
+    eilc_config_free(&c);
+    eilc_config_free(&d);
+}
+
+/* tests/configs/good/full.yaml sets every key to a non-default value. */
+static void test_full_yaml_every_key(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_ok(&c, GOOD_DIR "/full.yaml", NULL, 0);
+    assert_true(c.joint.Jm == 4.0e-3);
+    assert_true(c.joint.Ja == 0.05);
+    assert_true(c.joint.k1 == 20);
+    assert_true(c.joint.k3 == 1.0e4);
+    assert_true(c.joint.d == 0.2);
+    assert_true(c.joint.fv == 0.007);
+    assert_true(c.joint.fc == 0.02);
+    assert_true(c.joint.mu_k == 0.25);
+    assert_true(c.joint.alpha == 50);
+    assert_true(c.joint.beta == 5);
+    assert_true(c.joint.arm_length == 1.25);
+    assert_true(c.joint.gear_ratio == 100);
+    assert_true(c.process_noise_var == 2.0e-6);
+    assert_true(c.measurement_noise_var[0] == 2.0e-4);
+    assert_true(c.measurement_noise_var[1] == 3.0e-4);
+    assert_true(c.plant_x0[0] == 0.1 && c.plant_x0[1] == 0.2);
+    assert_true(c.plant_x0[2] == -0.3 && c.plant_x0[3] == 0.4);
+    assert_true(c.kp == 2.5);
+    assert_true(c.Ts == 5.0e-4);
+    assert_int_equal(c.N, 2000);
+    assert_true(c.amplitude == -0.5);
+    assert_int_equal(c.fir_length, 50);
+    assert_int_equal(c.fir_passes, 0);
+    assert_true(c.est_Q == 3.0e-6);
+    assert_true(c.est_R[0] == 4.0e-4 && c.est_R[1] == 5.0e-4);
+    assert_true(c.est_P0[0] == 1.0e-3 && c.est_P0[1] == 2.0e-3);
+    assert_true(c.est_P0[2] == 3.0e-3 && c.est_P0[3] == 4.0e-3);
+    assert_true(c.est_x0[0] == -0.1 && c.est_x0[1] == -0.2);
+    assert_true(c.est_x0[2] == 0.3 && c.est_x0[3] == -0.4);
+    assert_int_equal(c.iterations, 7);
+    assert_true(c.ilc.Wu == 0.5);
+    assert_true(c.ilc.lambda == 2);
+    assert_int_equal(c.ilc.weighting, EILC_WEIGHTING_IDENTITY);
+    assert_false(c.ilc.scale_weights);
+    assert_int_equal(c.ilc.solver, EILC_SOLVER_RICCATI);
+    assert_int_equal(c.runs, 3);
+    assert_true(c.seed == UINT64_C(9223372036854775807));
+    assert_int_equal(c.ncases, 3);
+    /* case 1 inherits everything from ilc */
+    assert_string_equal(c.cases[0].name, "Inherits everything");
+    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].lambda == 2);
+    assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_IDENTITY);
+    assert_false(c.cases[0].scale_weights);
+    assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
+    /* case 2 sets everything */
+    assert_string_equal(c.cases[1].name, "Own values");
+    assert_true(c.cases[1].Wu == 0);
+    assert_true(c.cases[1].lambda == 0.25);
+    assert_int_equal(c.cases[1].weighting, EILC_WEIGHTING_COVARIANCE);
+    assert_true(c.cases[1].scale_weights);
+    assert_int_equal(c.cases[1].solver, EILC_SOLVER_LIFTED);
+    /* case 3: no name, lambda with a sign */
+    assert_string_equal(c.cases[2].name, "case3");
+    assert_true(c.cases[2].Wu == 0.5);
+    assert_true(c.cases[2].lambda == 3);
+    assert_string_equal(c.csv_path, "out/full.csv");
+    assert_string_equal(c.trajectories_path, "out/full-traj.csv");
+    eilc_config_free(&c);
+}
+
+static void test_anchors_and_aliases(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_ok(&c, GOOD_DIR "/anchors.yaml", NULL, 0);
+    assert_true(c.est_R[0] == 2.0e-4 && c.est_R[1] == 2.0e-4);
+    assert_true(c.measurement_noise_var[0] == 2.0e-4 && c.measurement_noise_var[1] == 2.0e-4);
+    assert_string_equal(c.cases[0].name, "Test A");
+    assert_string_equal(c.csv_path, "Test A");
+    eilc_config_free(&c);
+}
+
+/* What a case leaves out comes from the ilc section, wherever ilc is in the file. */
+static void test_inheritance_from_ilc(void **state)
+{
+    (void)state;
+    const char *path = tu_write_temp("inherit.yaml", "cases:\n"
+                                                     "  - {name: a}\n"
+                                                     "  - {name: b, lambda: 3, solver: lifted}\n"
+                                                     "  - {Wu: 0, scale_weights: on}\n"
+                                                     "ilc:\n"
+                                                     "  Wu: 0.5\n"
+                                                     "  lambda: 2\n"
+                                                     "  weighting: identity\n"
+                                                     "  scale_weights: Off\n"
+                                                     "  solver: riccati\n");
+    eilc_config c;
+    load_ok(&c, path, NULL, 0);
+    assert_int_equal(c.ncases, 3);
+    assert_string_equal(c.cases[0].name, "a");
+    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].lambda == 2);
+    assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_IDENTITY);
+    assert_false(c.cases[0].scale_weights);
+    assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
+    assert_string_equal(c.cases[1].name, "b");
+    assert_true(c.cases[1].Wu == 0.5);
+    assert_true(c.cases[1].lambda == 3);
+    assert_int_equal(c.cases[1].solver, EILC_SOLVER_LIFTED);
+    assert_int_equal(c.cases[1].weighting, EILC_WEIGHTING_IDENTITY);
+    assert_string_equal(c.cases[2].name, "case3");
+    assert_true(c.cases[2].Wu == 0);
+    assert_true(c.cases[2].lambda == 2);
+    assert_true(c.cases[2].scale_weights);
+    assert_string_equal(c.csv_path, "results/inherit.csv");
+    eilc_config_free(&c);
+}
+
+/* Without `cases`: one case "default" with the ilc section's values. */
+static void test_default_case_from_ilc(void **state)
+{
+    (void)state;
+    const char *path = tu_write_temp("solo.yml", "ilc: {Wu: 0.25, lambda: 4, solver: riccati}\n");
+    eilc_config c;
+    load_ok(&c, path, NULL, 0);
+    assert_int_equal(c.ncases, 1);
+    assert_string_equal(c.cases[0].name, "default");
+    assert_true(c.cases[0].Wu == 0.25);
+    assert_true(c.cases[0].lambda == 4);
+    assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
+    assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_COVARIANCE);
+    assert_string_equal(c.csv_path, "results/solo.csv"); /* .yml stripped */
+    eilc_config_free(&c);
+}
+
+static void test_scalar_forms(void **state)
+{
+    (void)state;
+    const char *path =
+        tu_write_temp("forms.yaml", "plant: {Jm: 5e-3, Ja: .5, k1: 3., k3: +1E+4, fv: 0}\n"
+                                    "sampling: {N: +300}\n"
+                                    "montecarlo: {seed: 0, runs: 1}\n"
+                                    "ilc: {scale_weights: NO, iterations: 0}\n"
+                                    "cases: [{name: 12, scale_weights: True}]\n"
+                                    "output: {csv: 'a b.csv', trajectories: ~}\n");
+    eilc_config c;
+    load_ok(&c, path, NULL, 0);
+    assert_true(c.joint.Jm == 5e-3);
+    assert_true(c.joint.Ja == 0.5);
+    assert_true(c.joint.k1 == 3.0);
+    assert_true(c.joint.k3 == 1e4);
+    assert_true(c.joint.fv == 0);
+    assert_int_equal(c.N, 300);
+    assert_true(c.seed == 0);
+    assert_int_equal(c.runs, 1);
+    assert_int_equal(c.iterations, 0);
+    assert_false(c.ilc.scale_weights);
+    assert_string_equal(c.cases[0].name, "12");
+    assert_true(c.cases[0].scale_weights);
+    assert_string_equal(c.csv_path, "a b.csv");
+    assert_null(c.trajectories_path);
+    eilc_config_free(&c);
+}
+
+static void test_missing_file(void **state)
+{
+    (void)state;
+    eilc_error err;
+    load_fails("/nonexistent/dir/experiment.yaml", NULL, 0, &err);
+    assert_contains(err.msg, "/nonexistent/dir/experiment.yaml");
+    assert_contains(err.msg, "cannot open");
+    assert_contains(err.msg, "No such file or directory");
+    assert_int_equal(eilc_exit_status(err.code), 2);
+}
+
+static void test_unreadable_file(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    eilc_error err;
+    load_fails(dir, NULL, 0, &err);
+    assert_contains(err.msg, dir);
+    assert_contains(err.msg, "cannot read");
+    assert_contains(err.msg, "Is a directory");
+}
+
+/* Every problem is reported, one line each, in file order. */
+static void test_all_problems_reported_in_order(void **state)
+{
+    (void)state;
+    eilc_error err;
+    load_fails(BAD_DIR "/multiple_errors.yaml", NULL, 0, &err);
+    assert_int_equal(count_lines(err.msg), 5);
+    const char *p1 = strstr(err.msg, ":3:7: plant.Jm");
+    const char *p2 = strstr(err.msg, ":5:6: sampling.N");
+    const char *p3 = strstr(err.msg, ":7:3: ilc.lamda");
+    const char *p4 = strstr(err.msg, ":8:11: ilc.solver");
+    const char *p5 = strstr(err.msg, ":11:9: montecarlo.runs");
+    assert_non_null(p1);
+    assert_true(p1 < p2 && p2 < p3 && p3 < p4 && p4 < p5);
+}
+
+/* Near misses only: no suggestion for a key far from every allowed one. */
+static void test_no_suggestion_for_far_keys(void **state)
+{
+    (void)state;
+    eilc_error err;
+    load_fails(BAD_DIR "/unknown_key_far.yaml", NULL, 0, &err);
+    assert_contains(err.msg, "plant.gravity: unknown key; allowed keys in plant:");
+    assert_null(strstr(err.msg, "did you mean"));
+
+    const char *ov[] = {"plant.q=1", "plant.JM=1", "sampling.n=5", "ilc.lambada=1"};
+    load_fails(NULL, ov, 4, &err);
+    assert_int_equal(count_lines(err.msg), 4);
+    assert_contains(err.msg, "--set plant.q=1: plant.q: unknown key; allowed");
+    assert_contains(err.msg, "plant.JM: unknown key (did you mean 'Jm'?)");
+    assert_contains(err.msg, "sampling.n: unknown key (did you mean 'N'?)");
+    assert_contains(err.msg, "ilc.lambada: unknown key (did you mean 'lambda'?)");
+}
+
+/* err may be NULL; the status still says what happened. */
+static void test_null_error_record(void **state)
+{
+    (void)state;
+    eilc_config c;
+    assert_int_equal(eilc_config_load(&c, BAD_DIR "/n_too_small.yaml", NULL, 0, NULL),
+                     EILC_ERR_CONFIG);
+    assert_int_equal(eilc_config_load(&c, PAPER_YAML, NULL, 0, NULL), EILC_OK);
+    eilc_config_free(&c);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Overrides                                                                                   */
+
+static void test_override_lambda_inherited(void **state)
+{
+    (void)state;
+    const char *path = tu_write_temp("ov.yaml", "cases:\n"
+                                                "  - {name: a, Wu: 0.2}\n"
+                                                "  - {name: b, Wu: 0.3, lambda: 0.5}\n");
+    const char *ov[] = {"ilc.lambda=10"};
+    eilc_config c;
+    load_ok(&c, path, ov, 1);
+    assert_true(c.ilc.lambda == 10);
+    assert_true(c.cases[0].lambda == 10);  /* does not set lambda: inherits the override */
+    assert_true(c.cases[1].lambda == 0.5); /* sets it */
+    assert_true(c.cases[0].Wu == 0.2);
+    eilc_config_free(&c);
+}
+
+static void test_override_case_item_and_lists(void **state)
+{
+    (void)state;
+    const char *ov[] = {"cases[0].Wu=0.5",      "estimator.R=[1e-3, 2e-3]",
+                        "estimator.P0[1]=5e-4", "cases[1].name=\"Test 2b\"",
+                        "ilc.solver=riccati",   "montecarlo.runs=7",
+                        "montecarlo.seed=42"};
+    eilc_config c;
+    load_ok(&c, PAPER_YAML, ov, (int)(sizeof ov / sizeof ov[0]));
+    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].lambda == 1);
+    assert_string_equal(c.cases[0].name, "Test 1");
+    assert_true(c.cases[1].Wu == 0.01);
+    assert_string_equal(c.cases[1].name, "Test 2b");
+    assert_true(c.est_R[0] == 1e-3 && c.est_R[1] == 2e-3);
+    assert_true(c.est_P0[0] == 1e-4 && c.est_P0[1] == 5e-4 && c.est_P0[2] == 1e-4);
+    /* paper.yaml sets solver in ilc, the cases inherit it: so does the override */
+    for (int i = 0; i < 5; i++)
+        assert_int_equal(c.cases[i].solver, EILC_SOLVER_RICCATI);
+    assert_int_equal(c.runs, 7);
+    assert_true(c.seed == 42);
+    eilc_config_free(&c);
+}
+
+/* Missing sections are created; later overrides win; a null section becomes a mapping. */
+static void test_override_creates_sections(void **state)
+{
+    (void)state;
+    const char *ov[] = {"controller.kp=2", "output.trajectories=traj.csv", "sampling.N=500",
+                        "sampling.N=600"};
+    eilc_config c;
+    load_ok(&c, PAPER_YAML, ov, 4);
+    assert_true(c.kp == 2);
+    assert_string_equal(c.trajectories_path, "traj.csv");
+    assert_int_equal(c.N, 600);
+    assert_true(c.Ts == 1.0e-3); /* the rest of sampling kept */
+    eilc_config_free(&c);
+
+    load_ok(&c, NULL, ov, 4);
+    assert_true(c.kp == 2);
+    assert_int_equal(c.N, 600);
+    assert_string_equal(c.csv_path, "results/default.csv");
+    assert_string_equal(c.source, "");
+    eilc_config_free(&c);
+
+    const char *path = tu_write_temp("nullsec.yaml", "controller:\nplant: {Jm: 1}\n");
+    const char *ov2[] = {"controller.kp=3", "output.trajectories="};
+    load_ok(&c, path, ov2, 2);
+    assert_true(c.kp == 3);
+    assert_true(c.joint.Jm == 1);
+    assert_null(c.trajectories_path);
+    eilc_config_free(&c);
+}
+
+/* VALUE is YAML: a mapping replaces a case, a list replaces the cases. */
+static void test_override_collections(void **state)
+{
+    (void)state;
+    const char *ov[] = {"cases[2]={name: x, Wu: 1}"};
+    eilc_config c;
+    load_ok(&c, PAPER_YAML, ov, 1);
+    assert_int_equal(c.ncases, 5);
+    assert_string_equal(c.cases[2].name, "x");
+    assert_true(c.cases[2].Wu == 1);
+    assert_true(c.cases[2].lambda == 1.0); /* from ilc (default) */
+    eilc_config_free(&c);
+
+    const char *ov2[] = {"cases=[{name: only, lambda: 0.5}]"};
+    load_ok(&c, PAPER_YAML, ov2, 1);
+    assert_int_equal(c.ncases, 1);
+    assert_string_equal(c.cases[0].name, "only");
+    assert_true(c.cases[0].lambda == 0.5);
+    assert_true(c.cases[0].Wu == 0.1);
+    eilc_config_free(&c);
+}
+
+/* Bad override paths and values: each names the override and says what is wrong. */
+static void test_override_errors(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *override;
+        const char *expect[3];
+    } cases[] = {
+        {"ilc.lambda", {"--set ilc.lambda: ", "expected KEY.PATH=VALUE", NULL}},
+        {"=1", {"--set =1: ", "empty key path", NULL}},
+        {"ilc..lambda=1", {"--set ilc..lambda=1: ", "malformed key path 'ilc..lambda'", NULL}},
+        {"ilc.solver.x=1",
+         {"--set ilc.solver.x=1: ilc.solver: lifted: ", "is a scalar, so it has no key 'x'", NULL}},
+        {"ilc[1]=1",
+         {"--set ilc[1]=1: ilc: {mapping}: ", "not a list; cannot take item [1]", NULL}},
+        {"cases[5].Wu=1",
+         {"--set cases[5].Wu=1: cases[5]: ", "index out of range: cases has 5 items",
+          "indices start at 0"}},
+        {"cases.Wu=1", {"--set cases.Wu=1: cases: [list of 5]: ", "is a list", "no key 'Wu'"}},
+        {"estimator.R=[1e-3,",
+         {"--set estimator.R=[1e-3,: estimator.R: ", "malformed YAML value '[1e-3,'", NULL}},
+        {"ilc.lamda=1",
+         {"--set ilc.lamda=1: ilc.lamda: unknown key (did you mean 'lambda'?)",
+          "allowed keys in ilc: iterations, Wu, lambda", NULL}},
+        {"ilc.lambda=-1", {"--set ilc.lambda=-1: ilc.lambda: -1: must be >= 0", NULL, NULL}},
+        {"estimator.R=[1e-3, 0]",
+         {"--set estimator.R=[1e-3, 0]: estimator.R[1]: 0: must be > 0", NULL, NULL}},
+        {"montecarlo.runs=many",
+         {"--set montecarlo.runs=many: montecarlo.runs: many: expected an integer", NULL, NULL}},
+        {"sampling.N=\"100\"",
+         {"sampling.N: \"100\": expected an integer, got a quoted string", NULL, NULL}},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        eilc_error err;
+        const char *ov[] = {cases[i].override};
+        load_fails(PAPER_YAML, ov, 1, &err);
+        assert_int_equal(count_lines(err.msg), 1);
+        for (int j = 0; j < 3 && cases[i].expect[j]; j++)
+            assert_contains(err.msg, cases[i].expect[j]);
+    }
+
+    /* no file: an index into a list that is not there */
+    eilc_error err;
+    const char *ov[] = {"cases[0].Wu=0.5"};
+    load_fails(NULL, ov, 1, &err);
+    assert_contains(err.msg, "--set cases[0].Wu=0.5: cases: not in the configuration, so it "
+                             "has no item [0]");
+
+    /* the file's problems and the overrides' are all reported */
+    const char *ov2[] = {"ilc.lamda=1", "controller.kp=-2"};
+    load_fails(BAD_DIR "/n_too_small.yaml", ov2, 2, &err);
+    assert_int_equal(count_lines(err.msg), 3);
+    assert_contains(err.msg, "n_too_small.yaml:3:6: sampling.N: 1: must be >= 2");
+    assert_contains(err.msg, "--set ilc.lamda=1: ilc.lamda: unknown key");
+    assert_contains(err.msg, "--set controller.kp=-2: controller.kp: -2: must be >= 0");
+}
+
+/* Wu + lambda = 0 after an override, reported at the override. */
+static void test_override_weights_zero(void **state)
+{
+    (void)state;
+    const char *ov[] = {"ilc.Wu=0", "ilc.lambda=0"};
+    eilc_error err;
+    load_fails(NULL, ov, 2, &err);
+    assert_contains(err.msg,
+                    "--set ilc.lambda=0: ilc: Wu = 0, lambda = 0: Wu + lambda must be > 0");
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The effective configuration                                                                 */
+
+static void test_round_trip(void **state)
+{
+    (void)state;
+    const char *ov[] = {"ilc.solver=riccati",
+                        "cases[1].lambda=0.3",
+                        "cases[3].weighting=identity",
+                        "cases[4].scale_weights=false",
+                        "estimator.x0=[0.1, -0.2, 1e-300, 3]",
+                        "plant.x0=[-0.0, 1.2345678901234567, 0, 2.5e-5]",
+                        "output.trajectories=out/t \"q\".csv",
+                        "cases[0].name=\"Q\\\"uote\\\\d \\u00e9 #1: x\"",
+                        "plant.k3=1.2345678901234567e4",
+                        "plant.mu_k=0.1",
+                        "controller.kp=0.30000000000000004",
+                        "montecarlo.seed=9223372036854775807",
+                        "sampling.N=10000000",
+                        "reference.fir_passes=0"};
+    eilc_config a, b;
+    load_ok(&a, PAPER_YAML, ov, (int)(sizeof ov / sizeof ov[0]));
+    assert_string_equal(a.cases[0].name, "Q\"uote\\d \xc3\xa9 #1: x");
+    assert_string_equal(a.trajectories_path, "out/t \"q\".csv");
+
+    const char *dir = tu_temp_dir();
+    char path[4200];
+    snprintf(path, sizeof path, "%s/effective.yaml", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(eilc_config_write_effective(&a, f), EILC_OK);
+    assert_int_equal(fclose(f), 0);
+
+    char *text = tu_read_file(path);
+    assert_non_null(text);
+    char head[512];
+    snprintf(head, sizeof head, "# eilc %s effective configuration\n# source: %s\nplant:\n",
+             EILC_VERSION, PAPER_YAML);
+    assert_true(strncmp(text, head, strlen(head)) == 0);
+    assert_contains(text, "\n  - name: \"Test 2\"\n    Wu: 0.01\n    lambda: 0.3\n");
+    assert_contains(text, "\n  trajectories: \"out/t \\\"q\\\".csv\"\n");
+    assert_contains(text, "\n  seed: 9223372036854775807\n");
+    free(text);
+
+    load_ok(&b, path, NULL, 0);
+    assert_same_config(&b, &a, 0);
+    assert_string_equal(b.source, path);
+    eilc_config_free(&b);
+    eilc_config_free(&a);
+
+    /* the defaults, with no trajectories: written as null, read back as NULL */
+    assert_int_equal(eilc_config_defaults(&a), EILC_OK);
+    f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(eilc_config_write_effective(&a, f), EILC_OK);
+    assert_int_equal(fclose(f), 0);
+    text = tu_read_file(path);
+    assert_contains(text, "\n  trajectories: null\n");
+    assert_contains(text, "\n# source: \n");
+    free(text);
+    load_ok(&b, path, NULL, 0);
+    assert_same_config(&b, &a, 0);
+    eilc_config_free(&b);
+    eilc_config_free(&a);
+}
+
+/* A full disk is an I/O error. */
+static void test_write_effective_io_error(void **state)
+{
+    (void)state;
+    FILE *f = fopen("/dev/full", "w");
+    if (!f)
+        skip();
+    eilc_config c;
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    assert_int_equal(eilc_config_write_effective(&c, f), EILC_ERR_IO);
+    fclose(f);
+    eilc_config_free(&c);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The rule files                                                                              */
+
+/* One file of tests/configs/bad: rejected, and the message has every `# expect:` part. */
+static void test_bad_file(void **state)
+{
+    const char *path = *state;
+    char *text = tu_read_file(path);
+    assert_non_null(text);
+    const char *tag = "# expect:";
+    if (strncmp(text, tag, strlen(tag)) != 0)
+        fail_msg("%s does not start with '%s'", path, tag);
+    char *line = text + strlen(tag);
+    line[strcspn(line, "\n")] = '\0';
+
+    eilc_error err;
+    load_fails(path, NULL, 0, &err);
+    int nexpect = 0;
+    for (char *part = strtok(line, "|"); part; part = strtok(NULL, "|")) {
+        while (*part == ' ')
+            part++;
+        size_t n = strlen(part);
+        while (n > 0 && part[n - 1] == ' ')
+            part[--n] = '\0';
+        if (n == 0)
+            continue;
+        assert_contains(err.msg, part);
+        nexpect++;
+    }
+    assert_true(nexpect >= 1);
+    /* and the file is named in every line */
+    const char *base = strrchr(path, '/') + 1;
+    for (const char *p = err.msg; p; p = strchr(p, '\n'), p = p ? p + 1 : NULL) {
+        if (strncmp(p, path, strlen(path)) != 0)
+            fail_msg("a line does not start with the file name %s:\n%s", base, err.msg);
+    }
+    free(text);
+}
+
+static void test_good_file(void **state)
+{
+    eilc_config c;
+    load_ok(&c, *state, NULL, 0);
+    assert_true(c.ncases >= 1);
+    eilc_config_free(&c);
+}
+
+/* The sorted *.yaml files of a directory, as full paths (NULL-terminated, malloc'd). */
+static char **list_yaml(const char *dir, size_t *n)
+{
+    *n = 0;
+    DIR *d = opendir(dir);
+    if (!d)
+        return NULL;
+    size_t cap = 128;
+    char **names = calloc(cap + 1, sizeof *names);
+    struct dirent *e;
+    while (names && (e = readdir(d)) != NULL) {
+        size_t len = strlen(e->d_name);
+        if (len < 6 || strcmp(e->d_name + len - 5, ".yaml") != 0)
+            continue;
+        if (*n == cap)
+            break;
+        size_t sz = strlen(dir) + len + 2;
+        names[*n] = malloc(sz);
+        snprintf(names[*n], sz, "%s/%s", dir, e->d_name);
+        (*n)++;
+    }
+    closedir(d);
+    for (size_t i = 1; i < *n; i++) /* insertion sort: a few dozen names */
+        for (size_t j = i; j > 0 && strcmp(names[j - 1], names[j]) > 0; j--) {
+            char *t = names[j];
+            names[j] = names[j - 1];
+            names[j - 1] = t;
+        }
+    return names;
+}
+
+/* The rule files the brief asks for are all there. */
+static void test_rule_files_present(void **state)
+{
+    (void)state;
+    static const char *const required[] = {"unknown_key_near_miss",
+                                           "duplicate_key",
+                                           "wrong_type_string_for_number",
+                                           "list_wrong_length",
+                                           "nan_value",
+                                           "negative_variance",
+                                           "p0_nonpositive",
+                                           "n_too_small",
+                                           "fir_length_gt_n",
+                                           "wu_lambda_zero",
+                                           "unknown_solver",
+                                           "unknown_plant_type",
+                                           "empty_file",
+                                           "not_a_mapping",
+                                           "unclosed_bracket",
+                                           "tab_indentation",
+                                           "duplicate_case_names",
+                                           "empty_cases",
+                                           "non_integer_n",
+                                           "number_too_large",
+                                           "multiple_documents",
+                                           "case_not_a_mapping",
+                                           "null_value",
+                                           "wrong_type_scalar_for_list",
+                                           "wrong_type_list_for_scalar",
+                                           "wrong_type_mapping_for_scalar",
+                                           "integer_too_large"};
+    for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s.yaml", BAD_DIR, required[i]);
+        char *text = tu_read_file(path);
+        if (!text)
+            fail_msg("missing rule file %s", path);
+        free(text);
+    }
+}
+
+static int run_directory(const char *group, const char *dir, CMUnitTestFunction f)
+{
+    size_t n;
+    char **paths = list_yaml(dir, &n);
+    if (!paths || n == 0) {
+        fprintf(stderr, "no *.yaml files in %s\n", dir);
+        free(paths);
+        return 1;
+    }
+    struct CMUnitTest *tests = calloc(n, sizeof *tests);
+    for (size_t i = 0; i < n; i++) {
+        tests[i].name = strrchr(paths[i], '/') + 1;
+        tests[i].test_func = f;
+        tests[i].initial_state = paths[i];
+    }
+    int failed = _cmocka_run_group_tests(group, tests, n, NULL, NULL);
+    for (size_t i = 0; i < n; i++)
+        free(paths[i]);
+    free(paths);
+    free(tests);
+    return failed;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_defaults_match_spec),
+        cmocka_unit_test(test_load_without_file_is_defaults),
+        cmocka_unit_test(test_free_is_safe_and_reusable),
+        cmocka_unit_test(test_enum_names),
+        cmocka_unit_test(test_paper_yaml),
+        cmocka_unit_test(test_empty_mapping_gives_defaults),
+        cmocka_unit_test(test_full_yaml_every_key),
+        cmocka_unit_test(test_anchors_and_aliases),
+        cmocka_unit_test(test_inheritance_from_ilc),
+        cmocka_unit_test(test_default_case_from_ilc),
+        cmocka_unit_test(test_scalar_forms),
+        cmocka_unit_test(test_missing_file),
+        cmocka_unit_test(test_unreadable_file),
+        cmocka_unit_test(test_all_problems_reported_in_order),
+        cmocka_unit_test(test_no_suggestion_for_far_keys),
+        cmocka_unit_test(test_null_error_record),
+        cmocka_unit_test(test_override_lambda_inherited),
+        cmocka_unit_test(test_override_case_item_and_lists),
+        cmocka_unit_test(test_override_creates_sections),
+        cmocka_unit_test(test_override_collections),
+        cmocka_unit_test(test_override_errors),
+        cmocka_unit_test(test_override_weights_zero),
+        cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_write_effective_io_error),
+        cmocka_unit_test(test_rule_files_present),
+    };
+    int failed = cmocka_run_group_tests_name("config", tests, NULL, NULL);
+    failed += run_directory("config_bad_files", BAD_DIR, test_bad_file);
+    failed += run_directory("config_good_files", GOOD_DIR, test_good_file);
+    return failed;
+}

@@ -1,0 +1,198 @@
+/* The experiment loop (experiment.h) on small configurations:
+ * - rho_0 = 100 exactly, rmse definitions (sums from t = 1);
+ * - a linear joint (k3 = 0, fc = 0) with an exact model and no noise: the weighted true error
+ *   decreases monotonically over the iterations (norm-optimal ILC with Wu = 0, [23, Thm 9]);
+ * - lifted and Riccati solvers give the same rho_k over a whole deterministic run (1e-8);
+ * - common random numbers: every case sees the same noise (same rho at k = 0 for all cases,
+ *   same rmse at k = 0), results are reproducible, and runs differ from each other. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eilc/config.h"
+#include "eilc/experiment.h"
+
+static void small_config(eilc_config *c, long N, long K, long runs, int ncases)
+{
+    assert_int_equal(eilc_config_defaults(c), EILC_OK);
+    c->N = N;
+    c->iterations = K;
+    c->runs = runs;
+    eilc_case proto = c->cases[0];
+    proto.name = NULL;
+    free(c->cases[0].name);
+    free(c->cases);
+    c->cases = calloc((size_t)ncases, sizeof *c->cases);
+    c->ncases = ncases;
+    for (int i = 0; i < ncases; i++) {
+        c->cases[i] = proto;
+        c->cases[i].name = malloc(16);
+        snprintf(c->cases[i].name, 16, "c%d", i);
+    }
+}
+
+static void test_rho0_and_rmse(void **state)
+{
+    (void)state;
+    eilc_config c;
+    small_config(&c, 300, 3, 2, 2);
+    c.cases[1].Wu = 1.0;
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    eilc_error err;
+    eilc_error_clear(&err);
+    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    for (int cs = 0; cs < 2; cs++)
+        for (long m = 0; m < 2; m++) {
+            size_t i0 = eilc_results_index(&res, cs, m, 0);
+            assert_true(res.rho[i0] == 100.0);
+            assert_true(res.done[cs * 2 + m]);
+            for (long k = 1; k <= 3; k++) {
+                size_t i = eilc_results_index(&res, cs, m, k);
+                /* rho_k = 100 rmse_k / rmse_0 (same normalisation 1/(N-1) in both) */
+                assert_close(res.rho[i], 100.0 * res.rmse[i] / res.rmse[i0], 1e-12);
+            }
+        }
+    /* common random numbers: trial 0 of run m is the same in every case */
+    for (long m = 0; m < 2; m++)
+        assert_true(res.rmse[eilc_results_index(&res, 0, m, 0)] ==
+                    res.rmse[eilc_results_index(&res, 1, m, 0)]);
+    /* different runs see different noise */
+    assert_true(res.rmse[eilc_results_index(&res, 0, 0, 0)] !=
+                res.rmse[eilc_results_index(&res, 0, 1, 0)]);
+    /* cases differ after the first update */
+    assert_true(res.rho[eilc_results_index(&res, 0, 0, 2)] !=
+                res.rho[eilc_results_index(&res, 1, 0, 2)]);
+
+    /* reproducible: a second run gives the same numbers bit for bit */
+    eilc_results again;
+    assert_int_equal(eilc_results_alloc(&again, &c), EILC_OK);
+    assert_int_equal(eilc_experiment_run(&c, NULL, &again, &err), EILC_OK);
+    size_t n = 2 * 2 * 4;
+    assert_memory_equal(res.rho, again.rho, n * sizeof(double));
+    assert_memory_equal(res.rmse_est, again.rmse_est, n * sizeof(double));
+    eilc_results_free(&again);
+    eilc_results_free(&res);
+    eilc_config_free(&c);
+}
+
+/* Monotone convergence on a linear plant with exact model and no noise. With k3 = 0 and fc = 0
+ * the joint is linear, the EKF is the Kalman filter, and with an exact initial estimate the
+ * estimate equals the state, so e = epsilon. Norm-optimal ILC with Wu = 0 then satisfies
+ * |e_{k+1}|_W^2 + lambda |u_{k+1} - u_k|^2 <= |e_k|_W^2 (u_k is feasible), so with identity
+ * weights rmse_k is non-increasing. */
+static void test_monotone_on_linear_plant(void **state)
+{
+    (void)state;
+    eilc_config c;
+    small_config(&c, 400, 12, 1, 3);
+    c.joint.k3 = 0.0;
+    c.joint.fc = 0.0;
+    c.process_noise_var = 0.0;
+    c.measurement_noise_var[0] = c.measurement_noise_var[1] = 0.0;
+    for (int i = 0; i < 3; i++) {
+        c.cases[i].Wu = 0.0;
+        c.cases[i].weighting = EILC_WEIGHTING_IDENTITY;
+    }
+    c.cases[0].lambda = 1.0;
+    c.cases[1].lambda = 0.1;
+    c.cases[2].lambda = 10.0;
+    c.cases[2].solver = EILC_SOLVER_RICCATI;
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    eilc_error err;
+    eilc_error_clear(&err);
+    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    for (int cs = 0; cs < 3; cs++) {
+        for (long k = 1; k <= 12; k++) {
+            double prev = res.rmse[eilc_results_index(&res, cs, 0, k - 1)];
+            double cur = res.rmse[eilc_results_index(&res, cs, 0, k)];
+            if (!(cur <= prev * (1 + 1e-12)))
+                fail_msg("case %d: rmse rose from %.17g to %.17g at k = %ld", cs, prev, cur, k);
+            /* estimate = truth on the noise-free linear plant */
+            assert_close(res.rmse_est[eilc_results_index(&res, cs, 0, k)], cur, 1e-9);
+        }
+        /* and it converges: rho_12 is about 19, 12 and 57 % for lambda = 1, 0.1, 10 */
+        assert_true(res.rho[eilc_results_index(&res, cs, 0, 12)] < (cs == 2 ? 70.0 : 25.0));
+    }
+    /* a larger lambda converges more slowly */
+    assert_true(res.rho[eilc_results_index(&res, 1, 0, 3)] <
+                res.rho[eilc_results_index(&res, 0, 0, 3)]);
+    assert_true(res.rho[eilc_results_index(&res, 0, 0, 3)] <
+                res.rho[eilc_results_index(&res, 2, 0, 3)]);
+    eilc_results_free(&res);
+    eilc_config_free(&c);
+}
+
+/* The two solvers over a whole deterministic run: same rho_k sequence to 1e-8. */
+static void test_lifted_and_riccati_same_run(void **state)
+{
+    (void)state;
+    eilc_config c;
+    small_config(&c, 500, 10, 1, 6);
+    c.process_noise_var = 0.0;
+    c.measurement_noise_var[0] = c.measurement_noise_var[1] = 0.0;
+    c.est_x0[0] = 0.005;
+    c.est_x0[2] = -0.01;
+    const double wl[3][2] = {{0.1, 1}, {0.01, 1}, {0.1, 0.1}};
+    for (int i = 0; i < 3; i++) {
+        c.cases[i].Wu = c.cases[i + 3].Wu = wl[i][0];
+        c.cases[i].lambda = c.cases[i + 3].lambda = wl[i][1];
+        c.cases[i].solver = EILC_SOLVER_LIFTED;
+        c.cases[i + 3].solver = EILC_SOLVER_RICCATI;
+    }
+    c.cases[2].weighting = c.cases[5].weighting = EILC_WEIGHTING_IDENTITY;
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    eilc_error err;
+    eilc_error_clear(&err);
+    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    for (int i = 0; i < 3; i++)
+        for (long k = 0; k <= 10; k++) {
+            size_t a = eilc_results_index(&res, i, 0, k), b = eilc_results_index(&res, i + 3, 0, k);
+            if (fabs(res.rho[a] - res.rho[b]) > 1e-8 * res.rho[a])
+                fail_msg("case %d k %ld: lifted rho %.17g, riccati %.17g", i, k, res.rho[a],
+                         res.rho[b]);
+            assert_true(fabs(res.rmse_est[a] - res.rmse_est[b]) <= 1e-8 * res.rmse_est[a]);
+        }
+    eilc_results_free(&res);
+    eilc_config_free(&c);
+}
+
+/* Leaving the stable region of explicit Euler is a runtime status naming case, run,
+ * iteration, t and the deflection, and runs completed before it are kept. */
+static void test_unstable_discretisation_detected(void **state)
+{
+    (void)state;
+    eilc_config c;
+    small_config(&c, 300, 3, 1, 2);
+    c.cases[1].lambda = 1e-3; /* an aggressive step in the second case */
+    c.cases[1].Wu = 1e-3;
+    c.joint.k3 = 4e5;
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    eilc_error err;
+    eilc_error_clear(&err);
+    eilc_status st = eilc_experiment_run(&c, NULL, &res, &err);
+    assert_int_equal(st, EILC_STATUS_UNSTABLE);
+    assert_non_null(strstr(err.msg, "case '"));
+    assert_non_null(strstr(err.msg, "run 0, iteration"));
+    assert_non_null(strstr(err.msg, "t = "));
+    assert_non_null(strstr(err.msg, "Delta"));
+    eilc_results_free(&res);
+    eilc_config_free(&c);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_rho0_and_rmse),
+        cmocka_unit_test(test_monotone_on_linear_plant),
+        cmocka_unit_test(test_lifted_and_riccati_same_run),
+        cmocka_unit_test(test_unstable_discretisation_detected),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

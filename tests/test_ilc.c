@@ -1,0 +1,363 @@
+/* The norm-optimal update (ilc.h) and its Riccati equivalent (riccati.h):
+ * - the Cholesky solve equals an independent solve of the explicitly formed normal equations;
+ * - Theorems 1/4: sigma_max(H^-1 lambda) < 1 on the actual T and W of a joint trial, and the
+ *   update map contracts by that factor;
+ * - the Riccati recursion gives the same u_{k+1} as the lifted solve, to 1e-10 relative, on
+ *   random time-varying systems (SISO and MIMO with feedthrough) and on the flexible joint
+ *   (4- and 8-state loops). */
+#include "testutil.h"
+
+#include <lapacke.h>
+#include <math.h>
+
+#include "eilc/closedloop.h"
+#include "eilc/ilc.h"
+#include "eilc/lifted.h"
+#include "eilc/linalg.h"
+#include "eilc/riccati.h"
+#include "fixture_joint.h"
+#include "fixture_ltv.h"
+
+static void test_potrf_manufactured_solution(void **state)
+{
+    (void)state;
+    /* pick x, form b = A x with A SPD, solve, compare within ~100 eps * cond */
+    const int n = 50;
+    uint64_t s = 5;
+    double *G = eilc_alloc(n * n), *A = eilc_alloc(n * n), *x = eilc_alloc(n), *b = eilc_alloc(n);
+    for (int i = 0; i < n * n; i++)
+        G[i] = tu_uniform(&s);
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+            double a = i == j ? n : 0.0;
+            for (int k = 0; k < n; k++)
+                a += EILC_AT(G, n, k, i) * EILC_AT(G, n, k, j) / n;
+            EILC_AT(A, n, i, j) = a;
+        }
+    for (int i = 0; i < n; i++)
+        x[i] = tu_uniform(&s);
+    for (int i = 0; i < n; i++) {
+        b[i] = 0;
+        for (int j = 0; j < n; j++)
+            b[i] += EILC_AT(A, n, i, j) * x[j];
+    }
+    assert_int_equal(eilc_dpotrf_l(n, A, n, NULL), EILC_OK);
+    assert_int_equal(eilc_dpotrs_l(n, 1, A, n, b, n), EILC_OK);
+    assert_true(tu_rel_diff(b, x, n) < 1e-13);
+    /* not positive definite: dpotrf's info > 0 maps to EILC_STATUS_NOT_PD with the pivot */
+    for (int i = 0; i < n * n; i++)
+        A[i] = 0;
+    EILC_AT(A, n, 0, 0) = 1;
+    int pivot = 0;
+    assert_int_equal(eilc_dpotrf_l(n, A, n, &pivot), EILC_STATUS_NOT_PD);
+    assert_int_equal(pivot, 2);
+    eilc_free(G);
+    eilc_free(A);
+    eilc_free(x);
+    eilc_free(b);
+}
+
+/* Random strictly lower triangular T and positive weights. */
+static void random_problem(uint64_t *s, int N, double *T, double *w, double *u, double *e)
+{
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++)
+            EILC_AT(T, N, i, j) = i > j ? tu_uniform(s) * exp(-0.1 * (i - j)) : 0.0;
+    for (int t = 0; t < N; t++) {
+        w[t] = 1.0 + 50.0 * (0.5 + 0.5 * tu_uniform(s));
+        u[t] = tu_uniform(s);
+        e[t] = 0.1 * tu_uniform(s);
+    }
+}
+
+static void test_lifted_update_equals_normal_equations(void **state)
+{
+    (void)state;
+    const int N = 80;
+    uint64_t s = 11;
+    double *T = eilc_alloc(N * N), *M = eilc_alloc(N * N), *w = eilc_alloc(N), *u = eilc_alloc(N);
+    double *e = eilc_alloc(N), *we = eilc_alloc(N), *un = eilc_alloc(N);
+    double *H = eilc_alloc(N * N), *rhs = eilc_alloc(N);
+    random_problem(&s, N, T, w, u, e);
+    const double Wu = 0.1, lambda = 0.7;
+    for (int j = 0; j < N; j++)
+        for (int i = 0; i < N; i++)
+            EILC_AT(M, N, i, j) = sqrt(w[i]) * EILC_AT(T, N, i, j);
+    for (int i = 0; i < N; i++)
+        we[i] = sqrt(w[i]) * e[i];
+    eilc_ilc_ws ws;
+    assert_int_equal(eilc_ilc_ws_alloc(&ws, N, N), EILC_OK);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, u, 1, &Wu, lambda, un, NULL), EILC_OK);
+
+    /* normal equations written out: H = T'WT + (Wu + lambda) I, rhs = (lambda I + T'WT) u + T'W e
+     */
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) {
+            double a = 0;
+            for (int t = 0; t < N; t++)
+                a += EILC_AT(T, N, t, i) * w[t] * EILC_AT(T, N, t, j);
+            EILC_AT(H, N, i, j) = a;
+        }
+    for (int i = 0; i < N; i++) {
+        double a = lambda * u[i];
+        for (int j = 0; j < N; j++)
+            a += EILC_AT(H, N, i, j) * u[j];
+        for (int t = 0; t < N; t++)
+            a += EILC_AT(T, N, t, i) * w[t] * e[t];
+        rhs[i] = a;
+        EILC_AT(H, N, i, i) += Wu + lambda;
+    }
+    /* residual of the Cholesky solution in the explicit equations */
+    double rmax = 0, bmax = 0;
+    for (int i = 0; i < N; i++) {
+        double r = -rhs[i];
+        for (int j = 0; j < N; j++)
+            r += EILC_AT(H, N, i, j) * un[j];
+        rmax = fmax(rmax, fabs(r));
+        bmax = fmax(bmax, fabs(rhs[i]));
+    }
+    assert_true(rmax < 1e-12 * bmax);
+    /* and an independent solver (LU with pivoting) on the same equations */
+    lapack_int *ipiv = malloc(sizeof(lapack_int) * N);
+    assert_int_equal(LAPACKE_dgesv(LAPACK_COL_MAJOR, N, 1, H, N, ipiv, rhs, N), 0);
+    assert_true(tu_rel_diff(un, rhs, N) < 1e-12);
+    free(ipiv);
+
+    /* Wu + lambda = 0 with a singular T'WT: H is not positive definite */
+    for (int i = 0; i < N; i++)
+        EILC_AT(M, N, i, N - 1) = 0.0; /* last column of T is zero anyway */
+    double zero = 0.0;
+    eilc_error err;
+    eilc_error_clear(&err);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, u, 1, &zero, 0.0, un, &err),
+                     EILC_STATUS_NOT_PD);
+    assert_non_null(strstr(err.msg, "not positive definite"));
+    eilc_ilc_ws_free(&ws);
+    eilc_free(T);
+    eilc_free(M);
+    eilc_free(w);
+    eilc_free(u);
+    eilc_free(e);
+    eilc_free(we);
+    eilc_free(un);
+    eilc_free(H);
+    eilc_free(rhs);
+}
+
+/* Theorem 4 on the actual T and W of a noisy joint trial: sigma_max(lambda H^-1) < 1. Since the
+ * last three columns of T are zero (u(t) reaches z_hat three samples later), lambda_min(H) =
+ * Wu + lambda exactly and the bound is lambda / (Wu + lambda). */
+static void test_theorem4_contraction_on_joint(void **state)
+{
+    (void)state;
+    const long N = 250;
+    fixture_joint f;
+    fixture_init(&f, N, 1, 0.0);
+    assert_int_equal(fixture_trial(&f, NULL, 0), EILC_OK);
+    double *store = eilc_alloc(eilc_closedloop4_size(N)), work[16];
+    eilc_ltv sys;
+    eilc_closedloop4(&f.model, 1.0, &f.tr, store, &sys);
+    double *wsqrt = eilc_alloc(N), *M = eilc_alloc(N * N), *H = eilc_alloc(N * N);
+    double *ev = eilc_alloc(N);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.P11, wsqrt),
+                     EILC_OK);
+    assert_close(wsqrt[0], 1.0, 1e-15);
+    eilc_lifted_build(&sys, wsqrt, M, N, work);
+    const double cases[][2] = {{0.1, 1}, {0.01, 1}, {1, 1}, {0.1, 0.1}, {0.1, 10}};
+    for (size_t c = 0; c < 5; c++) {
+        double Wu = cases[c][0], lambda = cases[c][1];
+        for (long i = 0; i < N; i++)
+            for (long j = 0; j < N; j++) {
+                double a = 0;
+                for (long t = 0; t < N; t++)
+                    a += EILC_AT(M, N, t, i) * EILC_AT(M, N, t, j);
+                EILC_AT(H, N, i, j) = a + (i == j ? Wu + lambda : 0.0);
+            }
+        assert_int_equal(LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', N, H, N, ev), 0);
+        double sigma = lambda / ev[0]; /* eigenvalues ascending */
+        assert_true(sigma < 1.0);
+        assert_close(sigma, lambda / (Wu + lambda), 1e-10);
+    }
+
+    /* the iterative system (27): with e_k = r - z_hat(u_k) and z_hat = T u_k + const, the update
+     * is affine in u_k with linear part Q (I - L T) = lambda H^-1 (10): two inputs, with their
+     * own errors, approach each other by at least sigma_max */
+    const double Wu = 0.1, lambda = 1.0;
+    double *we = eilc_alloc(N), *ua = eilc_alloc(N), *ub = eilc_alloc(N), *na = eilc_alloc(N),
+           *nb = eilc_alloc(N);
+    uint64_t s = 3;
+    for (long t = 0; t < N; t++) {
+        we[t] = wsqrt[t] * (f.r[t] - f.tr.xhat[4 * t]);
+        ua[t] = tu_uniform(&s);
+        ub[t] = tu_uniform(&s);
+    }
+    eilc_ilc_ws ws;
+    eilc_ilc_ws_alloc(&ws, N, N);
+    /* W^(1/2) e_b = W^(1/2) e_a - M (u_b - u_a) */
+    for (long t = 0; t < N; t++) {
+        double a = 0;
+        for (long j = 0; j < N; j++)
+            a += EILC_AT(M, N, t, j) * (ub[j] - ua[j]);
+        na[t] = we[t] - a;
+    }
+    for (long t = 0; t < N; t++)
+        we[t] = na[t];
+    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, ub, 1, &Wu, lambda, nb, NULL), EILC_OK);
+    for (long t = 0; t < N; t++)
+        we[t] = wsqrt[t] * (f.r[t] - f.tr.xhat[4 * t]);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, ua, 1, &Wu, lambda, na, NULL), EILC_OK);
+    double d0 = 0, d1 = 0;
+    for (long t = 0; t < N; t++) {
+        d0 += (ua[t] - ub[t]) * (ua[t] - ub[t]);
+        d1 += (na[t] - nb[t]) * (na[t] - nb[t]);
+    }
+    assert_true(sqrt(d1) <= lambda / (Wu + lambda) * sqrt(d0) * (1 + 1e-12));
+    eilc_ilc_ws_free(&ws);
+    eilc_free(we);
+    eilc_free(ua);
+    eilc_free(ub);
+    eilc_free(na);
+    eilc_free(nb);
+    eilc_free(store);
+    eilc_free(wsqrt);
+    eilc_free(M);
+    eilc_free(H);
+    eilc_free(ev);
+    fixture_free(&f);
+}
+
+/* Compare the two solvers on one system. U: per-sample upper-triangular weight factors. */
+static double compare_solvers(const eilc_ltv *sys, const double *U, const double *e,
+                              const double *u, const double *Wu, double lambda)
+{
+    const long N = sys->N;
+    const int nu = sys->nu, nz = sys->nz;
+    size_t rows = (size_t)N * nz, cols = (size_t)N * nu;
+    double *M = eilc_alloc(rows * cols), *we = eilc_alloc(rows), *ul = eilc_alloc(cols),
+           *ur = eilc_alloc(cols), work[64];
+    eilc_lifted_build(sys, U, M, rows, work);
+    for (long t = 0; t < N; t++)
+        for (int i = 0; i < nz; i++) {
+            double a = 0;
+            for (int k = i; k < nz; k++)
+                a += (U ? EILC_AT(U + t * nz * nz, nz, i, k) : (i == k)) * e[t * nz + k];
+            we[t * nz + i] = a;
+        }
+    eilc_ilc_ws ws;
+    eilc_riccati_ws rws;
+    assert_int_equal(eilc_ilc_ws_alloc(&ws, (long)cols, (long)rows), EILC_OK);
+    assert_int_equal(eilc_riccati_ws_alloc(&rws, N, sys->n, nu, nz), EILC_OK);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, M, rows, we, u, nu, Wu, lambda, ul, NULL),
+                     EILC_OK);
+    assert_int_equal(eilc_riccati_update(&rws, sys, U, e, u, Wu, lambda, ur, NULL), EILC_OK);
+    double rel = tu_rel_diff(ur, ul, cols);
+    eilc_ilc_ws_free(&ws);
+    eilc_riccati_ws_free(&rws);
+    eilc_free(M);
+    eilc_free(we);
+    eilc_free(ul);
+    eilc_free(ur);
+    return rel;
+}
+
+static void check_random_system(long N, int n, int nu, int nz, int with_d, uint64_t seed)
+{
+    uint64_t s = seed;
+    eilc_ltv sys;
+    double *p = fixture_random_ltv(&s, N, n, nu, nz, with_d, 1.2 / n, &sys);
+    double *U = fixture_random_weights(&s, N, nz, 2.0, 0.5), *e = eilc_alloc((size_t)N * nz),
+           *u = eilc_alloc((size_t)N * nu), Wu[16] = {0};
+    for (long i = 0; i < N * nz; i++)
+        e[i] = tu_uniform(&s);
+    for (long i = 0; i < N * nu; i++)
+        u[i] = tu_uniform(&s);
+    /* Wu = 0.05 I + a small SPD perturbation */
+    for (int j = 0; j < nu; j++)
+        for (int i = 0; i < nu; i++)
+            EILC_AT(Wu, nu, i, j) = (i == j ? 0.05 : 0.0) + 0.01 / (1.0 + i + j);
+    const double lambdas[] = {0.3, 0.0, 5.0};
+    for (int c = 0; c < 3; c++) {
+        double rel = compare_solvers(&sys, U, e, u, Wu, lambdas[c]);
+        if (!(rel < 1e-10))
+            fail_msg("N=%ld n=%d nu=%d nz=%d D=%d lambda=%g: riccati vs lifted %.3g", N, n, nu, nz,
+                     with_d, lambdas[c], rel);
+    }
+    eilc_free(p);
+    eilc_free(U);
+    eilc_free(e);
+    eilc_free(u);
+}
+
+static void test_riccati_equals_lifted_random_systems(void **state)
+{
+    (void)state;
+    check_random_system(120, 4, 1, 1, 0, 21);
+    check_random_system(60, 3, 2, 2, 1, 22);
+    check_random_system(50, 6, 1, 2, 1, 23);
+    check_random_system(40, 2, 3, 1, 0, 24);
+}
+
+static void test_riccati_equals_lifted_on_joint(void **state)
+{
+    (void)state;
+    const long N = 600;
+    fixture_joint f;
+    fixture_init(&f, N, 1, 0.003);
+    assert_int_equal(fixture_trial(&f, NULL, 1), EILC_OK);
+    double *s4 = eilc_alloc(eilc_closedloop4_size(N)), *s8 = eilc_alloc(eilc_closedloop8_size(N));
+    double *wsqrt = eilc_alloc(N), *e = eilc_alloc(N), *u = eilc_alloc(N);
+    eilc_ltv sys4, sys8;
+    eilc_closedloop4(&f.model, 1.0, &f.tr, s4, &sys4);
+    eilc_closedloop8(&f.model, 1.0, &f.tr, s8, &sys8);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.P11, wsqrt),
+                     EILC_OK);
+    uint64_t s = 8;
+    for (long t = 0; t < N; t++) {
+        e[t] = f.r[t] - f.tr.xhat[4 * t];
+        u[t] = 0.01 * tu_uniform(&s);
+    }
+    const double cases[][2] = {{0.1, 1}, {0.01, 1}, {1, 1}, {0.1, 0.1}, {0.1, 10}};
+    for (int c = 0; c < 5; c++) {
+        double r4 = compare_solvers(&sys4, wsqrt, e, u, &cases[c][0], cases[c][1]);
+        double r8 = compare_solvers(&sys8, wsqrt, e, u, &cases[c][0], cases[c][1]);
+        if (!(r4 < 1e-10) || !(r8 < 1e-10))
+            fail_msg("Wu=%g lambda=%g: riccati vs lifted %.3g (4-state), %.3g (8-state)",
+                     cases[c][0], cases[c][1], r4, r8);
+    }
+    eilc_free(s4);
+    eilc_free(s8);
+    eilc_free(wsqrt);
+    eilc_free(e);
+    eilc_free(u);
+    fixture_free(&f);
+}
+
+static void test_weights(void **state)
+{
+    (void)state;
+    double var[4] = {4e-5, 1e-5, 4e-7, 1e-6}, w[4];
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, 4, var, w), EILC_OK);
+    assert_close(w[0] * w[0], 1.0, 1e-15);
+    assert_close(w[1] * w[1], 4.0, 1e-14);
+    assert_close(w[2] * w[2], 100.0, 1e-13);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, false, 4, var, w), EILC_OK);
+    assert_close(w[2] * w[2] / 2.5e6, 1.0, 1e-14);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_IDENTITY, true, 4, var, w), EILC_OK);
+    assert_true(w[3] == 1.0);
+    var[2] = 0.0;
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, 4, var, w),
+                     EILC_STATUS_NOT_PD);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_potrf_manufactured_solution),
+        cmocka_unit_test(test_lifted_update_equals_normal_equations),
+        cmocka_unit_test(test_theorem4_contraction_on_joint),
+        cmocka_unit_test(test_riccati_equals_lifted_random_systems),
+        cmocka_unit_test(test_riccati_equals_lifted_on_joint),
+        cmocka_unit_test(test_weights),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,119 @@
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+static char slots[8][4096];
+static int next_slot;
+
+static char *slot(void)
+{
+    char *s = slots[next_slot];
+    next_slot = (next_slot + 1) % 8;
+    return s;
+}
+
+const char *tu_temp_dir(void)
+{
+    char *s = slot();
+    const char *base = getenv("TMPDIR");
+    snprintf(s, 4096, "%s/eilc-test-XXXXXX", base && *base ? base : "/tmp");
+    if (!mkdtemp(s))
+        fail_msg("mkdtemp failed");
+    return s;
+}
+
+const char *tu_write_temp(const char *name, const char *text)
+{
+    char dir[2048];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    char *s = slot();
+    snprintf(s, 4096, "%s/%.1000s", dir, name);
+    FILE *f = fopen(s, "w");
+    if (!f)
+        fail_msg("cannot create %s", s);
+    fputs(text, f);
+    fclose(f);
+    return s;
+}
+
+int tu_run(char *out, size_t cap, const char *fmt, ...)
+{
+    char cmd[8192];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd, fmt, ap);
+    va_end(ap);
+    char full[8300];
+    snprintf(full, sizeof full, "(%s) 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    if (!p)
+        return -1;
+    size_t n = 0;
+    if (out && cap > 0) {
+        size_t got;
+        while (n + 1 < cap && (got = fread(out + n, 1, cap - 1 - n, p)) > 0)
+            n += got;
+        out[n] = '\0';
+    }
+    char sink[4096];
+    while (fread(sink, 1, sizeof sink, p) > 0) {
+    }
+    int st = pclose(p);
+    if (st == -1 || !WIFEXITED(st))
+        return -1;
+    return WEXITSTATUS(st);
+}
+
+char *tu_read_file(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long len = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *buf = malloc((size_t)len + 1);
+    if (!buf) {
+        fclose(f);
+        return NULL;
+    }
+    size_t got = fread(buf, 1, (size_t)len, f);
+    buf[got] = '\0';
+    fclose(f);
+    return buf;
+}
+
+int tu_close(double a, double b, double tol)
+{
+    if (!isfinite(a) || !isfinite(b))
+        return 0;
+    double scale = fmax(1.0, fmax(fabs(a), fabs(b)));
+    return fabs(a - b) <= tol * scale;
+}
+
+double tu_rel_diff(const double *a, const double *b, size_t n)
+{
+    double dmax = 0, bmax = 0;
+    for (size_t i = 0; i < n; i++) {
+        double d = fabs(a[i] - b[i]);
+        if (!(d <= dmax))
+            dmax = isnan(d) ? INFINITY : d;
+        if (fabs(b[i]) > bmax)
+            bmax = fabs(b[i]);
+    }
+    return dmax / (bmax > 1e-300 ? bmax : 1e-300);
+}
+
+double tu_uniform(uint64_t *state)
+{
+    uint64_t x = *state;
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    *state = x;
+    return (double)(x >> 11) * (2.0 / 9007199254740992.0) - 1.0;
+}

@@ -1,0 +1,46 @@
+/* Helpers shared by the cmocka tests: temporary files, running the real binary, comparisons. */
+#ifndef EILC_TESTUTIL_H
+#define EILC_TESTUTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+/** Write text to a new file in a fresh temporary directory; returns its path (static buffer
+ *  per call slot: copy it if you need more than 8 at once). */
+const char *tu_write_temp(const char *name, const char *text);
+
+/** A fresh temporary directory (created, path returned in a static buffer slot). */
+const char *tu_temp_dir(void);
+
+/** Run a shell command; capture stdout+stderr (merged) into out (NUL-terminated, truncated to
+ *  cap). Returns the exit status (or -1 if it could not run / was killed). */
+int tu_run(char *out, size_t cap, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
+/** Read a whole file into a malloc'd NUL-terminated buffer (NULL if missing). */
+char *tu_read_file(const char *path);
+
+/** |a - b| <= tol * max(1, |a|, |b|) ... relative with an absolute floor of tol. */
+int tu_close(double a, double b, double tol);
+
+/** max_i |a_i - b_i| / max(max_i |b_i|, tiny). */
+double tu_rel_diff(const double *a, const double *b, size_t n);
+
+/** Deterministic uniform in [-1, 1) for test data (xorshift on a caller-held state). */
+double tu_uniform(uint64_t *state);
+
+#define assert_close(a, b, tol)                                                                    \
+    do {                                                                                           \
+        double tu_a_ = (a), tu_b_ = (b), tu_t_ = (tol);                                            \
+        if (!tu_close(tu_a_, tu_b_, tu_t_))                                                        \
+            fail_msg("%s = %.17g, %s = %.17g, differ by more than %.3g (relative)", #a, tu_a_, #b, \
+                     tu_b_, tu_t_);                                                                \
+    } while (0)
+
+#endif

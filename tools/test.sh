@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Fresh machine: install what is missing, build (warnings are errors), run the test suite.
+#   tools/test.sh                 Release build in build/, all tests
+#   tools/test.sh --sanitize      AddressSanitizer + UBSan build in build-asan/, all tests
+#   extra arguments after -- go to ctest (e.g. tools/test.sh -- -R lifted)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+build=build
+cmake_args=(-DCMAKE_BUILD_TYPE=Release -DEILC_WERROR=ON)
+if [ "${1:-}" = "--sanitize" ]; then
+  build=build-asan
+  cmake_args=(-DCMAKE_BUILD_TYPE=Debug -DEILC_WERROR=ON -DEILC_SANITIZE=ON)
+  shift
+fi
+[ "${1:-}" = "--" ] && shift
+
+tools/deps.sh
+cmake -S . -B "$build" "${cmake_args[@]}" >/dev/null
+cmake --build "$build" -j "$(nproc)"
+# --no-tests=error: a run that executes no test is a failure
+ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$(nproc)" "$@"
