@@ -16,7 +16,7 @@ ilc:
   iterations: 100
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati       # same u_{k+1} as the lifted Cholesky solve (tested); O(N) per update
 montecarlo: {runs: 100, seed: 1}
 cases:
   - {name: Test 1, Wu: 0.1, lambda: 1}

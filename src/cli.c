@@ -157,50 +157,59 @@ static void print_summary(const eilc_config *cfg, const eilc_results *res, doubl
     printf("mean over runs; wall time %.2f s\n", seconds);
 }
 
-int main(int argc, char **argv)
-{
-    if (argc < 2)
-        return usage_error("%s", "missing command (expected 'run')");
-    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        fputs(usage_text, stdout);
-        return 0;
-    }
-    if (!strcmp(argv[1], "--version")) {
-        printf("eilc %s\n", EILC_VERSION);
-        return 0;
-    }
-    if (strcmp(argv[1], "run") != 0)
-        return usage_error("unknown command '%s' (expected 'run')", argv[1]);
+/* Arguments of `eilc run`. */
+typedef struct {
+    const char *config_path;
+    const char *out_path;
+    int quiet;
+    const char **overrides; /* --set values and --runs/--seed as overrides, in order */
+    int noverrides;
+    char **owned; /* strings made here (montecarlo.runs=N ...) */
+    int nowned;
+} run_args;
 
-    const char *config_path = NULL, *out_path = NULL;
-    int quiet = 0;
-    const char **overrides = calloc((size_t)argc, sizeof *overrides);
-    char **owned = calloc((size_t)argc, sizeof *owned);
-    int nover = 0, nowned = 0;
-    if (!overrides || !owned)
-        return 1;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+static void run_args_free(run_args *a)
+{
+    for (int i = 0; i < a->nowned; i++)
+        free(a->owned[i]);
+    free(a->owned);
+    free(a->overrides);
+    memset(a, 0, sizeof *a);
+}
+
+/* Parse `eilc run ...` (argv[0] is "run"). Returns 0, 2 (usage error, message printed) or -1
+ * (--help printed). */
+static int parse_run_args(int argc, char **argv, run_args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->overrides = calloc((size_t)argc, sizeof *a->overrides);
+    a->owned = calloc((size_t)argc, sizeof *a->owned);
+    if (!a->overrides || !a->owned) {
+        fprintf(stderr, "eilc: out of memory\n");
+        return 2;
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        if (!strcmp(arg, "-h") || !strcmp(arg, "--help")) {
             fputs(usage_text, stdout);
-            return 0;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            return -1;
+        } else if (!strcmp(arg, "-o") || !strcmp(arg, "--output")) {
             if (++i >= argc)
-                return usage_error("%s needs a file name", a);
-            out_path = argv[i];
-        } else if (!strcmp(a, "--set")) {
+                return usage_error("%s needs a file name", arg);
+            a->out_path = argv[i];
+        } else if (!strcmp(arg, "--set")) {
             if (++i >= argc)
-                return usage_error("%s needs KEY=VALUE", a);
+                return usage_error("%s needs KEY=VALUE", arg);
             if (!strchr(argv[i], '='))
                 return usage_error("--set '%s': expected KEY=VALUE", argv[i]);
-            overrides[nover++] = argv[i];
-        } else if (!strcmp(a, "--runs") || !strcmp(a, "--seed")) {
+            a->overrides[a->noverrides++] = argv[i];
+        } else if (!strcmp(arg, "--runs") || !strcmp(arg, "--seed")) {
+            int is_runs = !strcmp(arg, "--runs");
             if (++i >= argc)
-                return usage_error("%s needs a number", a);
+                return usage_error("%s needs a number", arg);
             char *end;
             errno = 0;
             long long v = strtoll(argv[i], &end, 10);
-            int is_runs = !strcmp(a, "--runs");
             if (errno || *end || end == argv[i] || v < (is_runs ? 1 : 0))
                 return usage_error(is_runs ? "--runs '%s': expected an integer >= 1"
                                            : "--seed '%s': expected an integer >= 0",
@@ -208,55 +217,87 @@ int main(int argc, char **argv)
             size_t n = strlen(argv[i]) + 32;
             char *o = malloc(n);
             if (!o)
-                return 1;
+                return usage_error("%s", "out of memory");
             snprintf(o, n, "montecarlo.%s=%s", is_runs ? "runs" : "seed", argv[i]);
-            owned[nowned++] = o;
-            overrides[nover++] = o;
-        } else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) {
-            quiet = 1;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            return usage_error("unknown option '%s'", a);
-        } else if (!config_path) {
-            config_path = a;
+            a->owned[a->nowned++] = o;
+            a->overrides[a->noverrides++] = o;
+        } else if (!strcmp(arg, "-q") || !strcmp(arg, "--quiet")) {
+            a->quiet = 1;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return usage_error("unknown option '%s'", arg);
+        } else if (!a->config_path) {
+            a->config_path = arg;
         } else {
-            return usage_error("unexpected argument '%s' (one CONFIG.yaml only)", a);
+            return usage_error("unexpected argument '%s' (one CONFIG.yaml only)", arg);
         }
     }
-    if (!config_path)
+    if (!a->config_path)
         return usage_error("%s", "run: missing CONFIG.yaml");
+    return 0;
+}
 
-    static eilc_error err; /* large message buffer: not on the stack */
+/* Write the CSV and the effective configuration (each atomically) and commit the trajectories
+ * if the run completed. */
+static eilc_status write_outputs(const eilc_config *cfg, const eilc_results *res,
+                                 const char *eff_path, eilc_atomic_file *traj, int complete,
+                                 eilc_error *err)
+{
+    eilc_atomic_file csv = {0}, eff = {0};
+    eilc_status st = eilc_atomic_open(&csv, cfg->csv_path, err);
+    if (st == EILC_OK && eilc_csv_write_results(csv.f, cfg, res) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s", cfg->csv_path);
+    if (st == EILC_OK)
+        st = eilc_atomic_commit(&csv, err);
+    if (st == EILC_OK)
+        st = eilc_atomic_open(&eff, eff_path, err);
+    if (st == EILC_OK && eilc_config_write_effective(cfg, eff.f) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s", eff_path);
+    if (st == EILC_OK)
+        st = eilc_atomic_commit(&eff, err);
+    if (traj->f) {
+        if (st == EILC_OK && complete)
+            st = eilc_atomic_commit(traj, err);
+        else
+            eilc_atomic_abort(traj);
+    }
+    eilc_atomic_abort(&csv);
+    eilc_atomic_abort(&eff);
+    return st;
+}
+
+static int cmd_run(const run_args *a)
+{
+    static eilc_error err; /* large message buffers: not on the stack */
+    static eilc_error werr;
     eilc_error_clear(&err);
+    eilc_error_clear(&werr);
     eilc_config cfg;
-    eilc_status st = eilc_config_load(&cfg, config_path, overrides, nover, &err);
-    for (int i = 0; i < nowned; i++)
-        free(owned[i]);
-    free(owned);
-    free(overrides);
+    eilc_results res = {0};
+    eilc_atomic_file traj = {0};
+    char *eff_path = NULL;
+    int rc = 1;
+
+    eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     if (st != EILC_OK) {
-        fprintf(stderr, "%s\neilc: %s in %s\n", err.msg, eilc_strerror(st), config_path);
+        fprintf(stderr, "%s\neilc: %s in %s\n", err.msg, eilc_strerror(st), a->config_path);
         return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
     }
-    if (out_path) {
-        char *p = strdup(out_path);
-        if (!p)
-            return 1;
+    if (a->out_path) {
         free(cfg.csv_path);
-        cfg.csv_path = p;
+        cfg.csv_path = strdup(a->out_path);
     }
-    char *eff_path = effective_path(cfg.csv_path);
-    if (!eff_path)
-        return 1;
+    eff_path = cfg.csv_path ? effective_path(cfg.csv_path) : NULL;
+    if (!eff_path) {
+        fprintf(stderr, "eilc: out of memory\n");
+        goto done;
+    }
 
     /* Checks before any work: output folders, memory. */
-    int rc = check_output_dir(cfg.csv_path, "output file");
+    rc = check_output_dir(cfg.csv_path, "output file");
     if (!rc && cfg.trajectories_path)
         rc = check_output_dir(cfg.trajectories_path, "trajectories file");
-    if (rc) {
-        eilc_config_free(&cfg);
-        free(eff_path);
-        return rc;
-    }
+    if (rc)
+        goto done;
     size_t need = eilc_experiment_worker_bytes(&cfg), avail = available_memory();
     if (avail > 0 && need > avail) {
         fprintf(stderr,
@@ -264,26 +305,18 @@ int main(int argc, char **argv)
                 "are N x N), but only %zu bytes are available; use a shorter trial or "
                 "'solver: riccati' (O(N) memory)\n",
                 cfg.N, need, avail);
-        eilc_config_free(&cfg);
-        free(eff_path);
-        return 2;
+        rc = 2;
+        goto done;
     }
-
-    eilc_results res;
+    rc = 1;
     if (eilc_results_alloc(&res, &cfg) != EILC_OK) {
         fprintf(stderr, "eilc: out of memory for the results\n");
-        eilc_config_free(&cfg);
-        free(eff_path);
-        return 1;
+        goto done;
     }
-    eilc_atomic_file traj = {0};
     if (cfg.trajectories_path) {
         if (eilc_atomic_open(&traj, cfg.trajectories_path, &err) != EILC_OK) {
             fprintf(stderr, "eilc: %s\n", err.msg);
-            eilc_results_free(&res);
-            eilc_config_free(&cfg);
-            free(eff_path);
-            return 1;
+            goto done;
         }
         fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
     }
@@ -295,39 +328,16 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
-    progress_state ps = {.tty = !quiet && isatty(STDERR_FILENO), .start = now_seconds()};
+    progress_state ps = {.tty = !a->quiet && isatty(STDERR_FILENO), .start = now_seconds()};
     eilc_experiment_opts opts = {
         .trajectories = traj.f, .stop = &stop_signal, .progress = on_progress, .progress_ctx = &ps};
-    eilc_error_clear(&err);
     st = eilc_experiment_run(&cfg, &opts, &res, &err);
     double seconds = now_seconds() - ps.start;
     if (ps.tty && st != EILC_OK)
         fputc('\n', stderr);
 
     /* Write what was computed, complete or not: runs already done are never thrown away. */
-    static eilc_error werr;
-    eilc_error_clear(&werr);
-    eilc_atomic_file csv = {0}, eff = {0};
-    eilc_status wst = eilc_atomic_open(&csv, cfg.csv_path, &werr);
-    if (wst == EILC_OK)
-        wst = eilc_csv_write_results(csv.f, &cfg, &res);
-    if (wst == EILC_OK)
-        wst = eilc_atomic_commit(&csv, &werr);
-    if (wst == EILC_OK)
-        wst = eilc_atomic_open(&eff, eff_path, &werr);
-    if (wst == EILC_OK)
-        wst = eilc_config_write_effective(&cfg, eff.f);
-    if (wst == EILC_OK)
-        wst = eilc_atomic_commit(&eff, &werr);
-    if (traj.f) {
-        if (wst == EILC_OK && st == EILC_OK)
-            wst = eilc_atomic_commit(&traj, &werr);
-        else
-            eilc_atomic_abort(&traj);
-    }
-    eilc_atomic_abort(&csv);
-    eilc_atomic_abort(&eff);
-
+    eilc_status wst = write_outputs(&cfg, &res, eff_path, &traj, st == EILC_OK, &werr);
     long complete = 0, total = (long)res.ncases * res.runs;
     for (long i = 0; i < total; i++)
         complete += res.done[i];
@@ -347,14 +357,38 @@ int main(int argc, char **argv)
     } else {
         rc = 0;
     }
-    if (!quiet && (st == EILC_OK || complete > 0)) {
+    if (!a->quiet && (st == EILC_OK || complete > 0)) {
         print_summary(&cfg, &res, seconds);
         printf("wrote %s and %s%s%s\n", cfg.csv_path, eff_path,
                cfg.trajectories_path && st == EILC_OK ? " and " : "",
                cfg.trajectories_path && st == EILC_OK ? cfg.trajectories_path : "");
     }
+done:
+    eilc_atomic_abort(&traj);
     eilc_results_free(&res);
     eilc_config_free(&cfg);
     free(eff_path);
     return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2)
+        return usage_error("%s", "missing command (expected 'run')");
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        fputs(usage_text, stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        printf("eilc %s\n", EILC_VERSION);
+        return 0;
+    }
+    if (strcmp(argv[1], "run") != 0)
+        return usage_error("unknown command '%s' (expected 'run')", argv[1]);
+    run_args a;
+    int rc = parse_run_args(argc - 1, argv + 1, &a);
+    if (rc == 0)
+        rc = cmd_run(&a);
+    run_args_free(&a);
+    return rc < 0 ? 0 : rc;
 }

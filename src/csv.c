@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 void eilc_csv_write_field(FILE *f, const char *s)
@@ -67,6 +68,10 @@ eilc_status eilc_atomic_open(eilc_atomic_file *af, const char *path, eilc_error 
         return eilc_error_set(err, EILC_ERR_IO, "cannot create a file next to %s: %s", path,
                               strerror(e));
     }
+    /* mkstemp creates the file 0600; give it the mode a plain fopen would (0666 & ~umask) */
+    mode_t mask = umask(0);
+    umask(mask);
+    fchmod(fd, 0666 & ~mask);
     af->f = fdopen(fd, "w");
     if (!af->f) {
         int e = errno;

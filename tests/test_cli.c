@@ -126,10 +126,11 @@ static void test_effective_yaml_reruns_identically(void **state)
     (void)state;
     const char *dir = tu_temp_dir();
     char out[16384];
-    int rc = tu_run(out, sizeof out,
-                    "%s run %s/joint_deterministic.yaml -o %s/a.csv --set sampling.N=200 "
-                    "--set ilc.iterations=3 --set 'cases[2].Wu=0.5' --runs 2 --seed 7 --quiet",
-                    BIN, REF, dir);
+    int rc =
+        tu_run(out, sizeof out,
+               "umask 022; %s run %s/joint_deterministic.yaml -o %s/a.csv --set sampling.N=200 "
+               "--set ilc.iterations=3 --set 'cases[2].Wu=0.5' --runs 2 --seed 7 --quiet",
+               BIN, REF, dir);
     assert_int_equal(rc, 0);
     rc = tu_run(out, sizeof out, "%s run %s/a.effective.yaml -o %s/b.csv --quiet", BIN, dir, dir);
     if (rc != 0)
@@ -139,6 +140,10 @@ static void test_effective_yaml_reruns_identically(void **state)
     snprintf(pb, sizeof pb, "%s/b.csv", dir);
     snprintf(pe, sizeof pe, "%s/a.effective.yaml", dir);
     char *a = tu_read_file(pa), *b = tu_read_file(pb), *e = tu_read_file(pe);
+    /* written through a temporary file, but with the usual permissions (0666 & ~umask) */
+    struct stat st;
+    assert_int_equal(stat(pa, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0644);
     assert_non_null(a);
     assert_non_null(b);
     assert_string_equal(a, b);
