@@ -299,7 +299,7 @@ static void test_paper_yaml(void **state)
         assert_true(c.cases[i].lambda == table1[i].lambda);
         assert_int_equal(c.cases[i].weighting, EILC_WEIGHTING_COVARIANCE);
         assert_true(c.cases[i].scale_weights);
-        assert_int_equal(c.cases[i].solver, EILC_SOLVER_LIFTED);
+        assert_int_equal(c.cases[i].solver, EILC_SOLVER_RICCATI); /* paper.yaml's choice */
     }
     assert_int_equal(c.runs, 100);
     assert_true(c.seed == 1);
@@ -592,7 +592,7 @@ static void test_override_case_item_and_lists(void **state)
     (void)state;
     const char *ov[] = {"cases[0].Wu=0.5",      "estimator.R=[1e-3, 2e-3]",
                         "estimator.P0[1]=5e-4", "cases[1].name=\"Test 2b\"",
-                        "ilc.solver=riccati",   "montecarlo.runs=7",
+                        "ilc.solver=lifted",    "montecarlo.runs=7",
                         "montecarlo.seed=42"};
     eilc_config c;
     load_ok(&c, PAPER_YAML, ov, (int)(sizeof ov / sizeof ov[0]));
@@ -605,7 +605,7 @@ static void test_override_case_item_and_lists(void **state)
     assert_true(c.est_P0[0] == 1e-4 && c.est_P0[1] == 5e-4 && c.est_P0[2] == 1e-4);
     /* paper.yaml sets solver in ilc, the cases inherit it: so does the override */
     for (int i = 0; i < 5; i++)
-        assert_int_equal(c.cases[i].solver, EILC_SOLVER_RICCATI);
+        assert_int_equal(c.cases[i].solver, EILC_SOLVER_LIFTED);
     assert_int_equal(c.runs, 7);
     assert_true(c.seed == 42);
     eilc_config_free(&c);
@@ -675,7 +675,7 @@ static void test_override_errors(void **state)
         {"=1", {"--set =1: ", "empty key path", NULL}},
         {"ilc..lambda=1", {"--set ilc..lambda=1: ", "malformed key path 'ilc..lambda'", NULL}},
         {"ilc.solver.x=1",
-         {"--set ilc.solver.x=1: ilc.solver: lifted: ", "is a scalar, so it has no key 'x'", NULL}},
+         {"--set ilc.solver.x=1: ilc.solver: riccati: ", "is a scalar, so it has no key 'x'", NULL}},
         {"ilc[1]=1",
          {"--set ilc[1]=1: ilc: {mapping}: ", "not a list; cannot take item [1]", NULL}},
         {"cases[5].Wu=1",
@@ -737,7 +737,7 @@ static void test_override_weights_zero(void **state)
 static void test_round_trip(void **state)
 {
     (void)state;
-    const char *ov[] = {"ilc.solver=riccati",
+    const char *ov[] = {"ilc.solver=lifted",
                         "cases[1].lambda=0.3",
                         "cases[3].weighting=identity",
                         "cases[4].scale_weights=false",

@@ -11,6 +11,7 @@
 #ifndef EILC_LINALG_H
 #define EILC_LINALG_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "eilc/error.h"
@@ -21,27 +22,117 @@
 /** Largest dimension the small kernels accept. */
 #define EILC_SMALL_MAX 32
 
+/* The small kernels are defined here, inline, so that callers that know their dimensions at
+ * compile time (the 4-state joint, the 2-output EKF) get them unrolled and vectorised. */
+#if defined(__GNUC__)
+#define EILC_SMALL_INLINE static inline __attribute__((always_inline))
+#else
+#define EILC_SMALL_INLINE static inline
+#endif
+
 /** C = A B (m x k times k x n), all packed (ld = rows). C must not alias A or B. */
-void eilc_small_mul(int m, int k, int n, const double *A, const double *B, double *C);
+EILC_SMALL_INLINE void eilc_small_mul(int m, int k, int n, const double *A, const double *B,
+                                      double *C)
+{
+    for (int j = 0; j < n; j++) {
+        for (int i = 0; i < m; i++)
+            EILC_AT(C, m, i, j) = 0.0;
+        for (int p = 0; p < k; p++) {
+            double b = EILC_AT(B, k, p, j);
+            for (int i = 0; i < m; i++)
+                EILC_AT(C, m, i, j) += EILC_AT(A, m, i, p) * b;
+        }
+    }
+}
 
 /** C = A B' (m x k times (n x k)'), packed. */
-void eilc_small_mul_nt(int m, int k, int n, const double *A, const double *B, double *C);
+EILC_SMALL_INLINE void eilc_small_mul_nt(int m, int k, int n, const double *A, const double *B,
+                                         double *C)
+{
+    for (int j = 0; j < n; j++) {
+        for (int i = 0; i < m; i++)
+            EILC_AT(C, m, i, j) = 0.0;
+        for (int p = 0; p < k; p++) {
+            double b = EILC_AT(B, n, j, p);
+            for (int i = 0; i < m; i++)
+                EILC_AT(C, m, i, j) += EILC_AT(A, m, i, p) * b;
+        }
+    }
+}
 
 /** C = A' B ((k x m)' times k x n), packed. */
-void eilc_small_mul_tn(int m, int k, int n, const double *A, const double *B, double *C);
+EILC_SMALL_INLINE void eilc_small_mul_tn(int m, int k, int n, const double *A, const double *B,
+                                         double *C)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < m; i++) {
+            double s = 0.0;
+            for (int p = 0; p < k; p++)
+                s += EILC_AT(A, k, p, i) * EILC_AT(B, k, p, j);
+            EILC_AT(C, m, i, j) = s;
+        }
+}
 
 /** Replace the square matrix A (n x n, packed) by (A + A')/2. */
-void eilc_small_symmetrize(int n, double *A);
+EILC_SMALL_INLINE void eilc_small_symmetrize(int n, double *A)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = j + 1; i < n; i++) {
+            double s = 0.5 * (EILC_AT(A, n, i, j) + EILC_AT(A, n, j, i));
+            EILC_AT(A, n, i, j) = s;
+            EILC_AT(A, n, j, i) = s;
+        }
+}
 
 /**
  * In-place Cholesky factorisation A = L L' of a packed n x n symmetric matrix (lower triangle
  * read, L written to the lower triangle, strict upper triangle zeroed). Returns EILC_OK or
  * EILC_STATUS_NOT_PD if a pivot is not positive (or not finite).
  */
-eilc_status eilc_small_chol(int n, double *A);
+EILC_SMALL_INLINE eilc_status eilc_small_chol(int n, double *A)
+{
+    /* Left-looking Cholesky, column by column: L(j,j) = sqrt(A(j,j) - sum_k L(j,k)^2). */
+    for (int j = 0; j < n; j++) {
+        double d = EILC_AT(A, n, j, j);
+        for (int k = 0; k < j; k++)
+            d -= EILC_AT(A, n, j, k) * EILC_AT(A, n, j, k);
+        if (!(d > 0.0) || !isfinite(d))
+            return EILC_STATUS_NOT_PD;
+        double ljj = sqrt(d);
+        EILC_AT(A, n, j, j) = ljj;
+        for (int i = j + 1; i < n; i++) {
+            double s = EILC_AT(A, n, i, j);
+            for (int k = 0; k < j; k++)
+                s -= EILC_AT(A, n, i, k) * EILC_AT(A, n, j, k);
+            EILC_AT(A, n, i, j) = s / ljj;
+        }
+        for (int i = 0; i < j; i++)
+            EILC_AT(A, n, i, j) = 0.0;
+    }
+    return EILC_OK;
+}
 
 /** Solve (L L') X = B for X in place (B: n x nrhs, packed), L from eilc_small_chol. */
-void eilc_small_chol_solve(int n, const double *L, int nrhs, double *B);
+EILC_SMALL_INLINE void eilc_small_chol_solve(int n, const double *L, int nrhs, double *B)
+{
+    for (int c = 0; c < nrhs; c++) {
+        double *b = B + (size_t)c * (size_t)n;
+        /* forward: L y = b */
+        for (int i = 0; i < n; i++) {
+            double s = b[i];
+            for (int k = 0; k < i; k++)
+                s -= EILC_AT(L, n, i, k) * b[k];
+            b[i] = s / EILC_AT(L, n, i, i);
+        }
+        /* backward: L' x = y */
+        for (int i = n - 1; i >= 0; i--) {
+            double s = b[i];
+            for (int k = i + 1; k < n; k++)
+                s -= EILC_AT(L, n, k, i) * b[k];
+            b[i] = s / EILC_AT(L, n, i, i);
+        }
+    }
+}
 
 /**
  * LAPACK dpotrf, lower triangle: A = L L'. Returns EILC_OK, EILC_STATUS_NOT_PD (info > 0,
