@@ -37,9 +37,11 @@ void eilc_ekf_reset(eilc_ekf *ekf, const double *x0, const double *P0)
     memcpy(ekf->P, P0, sizeof(double) * (size_t)ekf->nx * (size_t)ekf->nx);
 }
 
-eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
+/* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
+ * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. */
+EILC_SMALL_INLINE eilc_status measure(eilc_ekf *ekf, const double *y, const double *in,
+                                      const int nx, const int ny)
 {
-    const int nx = ekf->nx, ny = ekf->ny;
     double *H = ekf->H, *PHt = ekf->PHt, *S = ekf->S, *HP = ekf->HP, *IKH = ekf->IKH;
     double *T1 = ekf->T1, *T2 = ekf->T2, *KR = ekf->KR, *yhat = ekf->yhat;
     double *P = ekf->P, *K = ekf->K;
@@ -87,9 +89,15 @@ eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
     return EILC_OK;
 }
 
-void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
+eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
-    const int nx = ekf->nx, nw = ekf->nw;
+    if (ekf->nx == 4 && ekf->ny == 2)
+        return measure(ekf, y, in, 4, 2);
+    return measure(ekf, y, in, ekf->nx, ekf->ny);
+}
+
+EILC_SMALL_INLINE void predict(eilc_ekf *ekf, const double *in, const int nx, const int nw)
+{
     double *T1 = ekf->T1, *T2 = ekf->T2, *F = ekf->F, *xn = ekf->xn, *P = ekf->P;
 
     /* F = df/dx at (x_hat(t|t), in), then x_hat(t+1|t) = f(x_hat(t|t), in) */
@@ -112,4 +120,12 @@ void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
         }
     memcpy(P, T2, sizeof(double) * (size_t)nx * (size_t)nx);
     eilc_small_symmetrize(nx, P);
+}
+
+void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
+{
+    if (ekf->nx == 4 && ekf->nw == 1)
+        predict(ekf, in, 4, 1);
+    else
+        predict(ekf, in, ekf->nx, ekf->nw);
 }

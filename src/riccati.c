@@ -56,12 +56,14 @@ static void weigh(int nz, int cols, const double *U, const double *X, double *ou
         }
 }
 
-eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
-                                const double *e, const double *u, const double *Wu, double lambda,
-                                double *u_next, eilc_error *err)
+/* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
+ * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled. */
+EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                                     const double *e, const double *u, const double *Wu,
+                                     double lambda, double *u_next, eilc_error *err, const int n,
+                                     const int nu, const int nz)
 {
     const long N = sys->N;
-    const int n = sys->n, nu = sys->nu, nz = sys->nz;
     const size_t snz = (size_t)nz * (size_t)nz;
     double *P = ws->P, *Pn = ws->Pn, *p = ws->p, *pn = ws->pn;
     double *UC = ws->UC, *UD = ws->UD, *Ue = ws->Ue, *PA = ws->PA, *PB = ws->PB, *g = ws->g;
@@ -187,4 +189,15 @@ eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const 
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "the Riccati update produced a non-finite u(%ld)", i);
     return EILC_OK;
+}
+
+eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                                const double *e, const double *u, const double *Wu, double lambda,
+                                double *u_next, eilc_error *err)
+{
+    if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, 4, 1, 1);
+    if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, 8, 1, 1);
+    return update(ws, sys, U, e, u, Wu, lambda, u_next, err, sys->n, sys->nu, sys->nz);
 }
