@@ -53,10 +53,9 @@ typedef struct {
     eilc_trial tr;
     long N;
     double *r;     /* reference (shared, read-only) */
-    double *block; /* u, u_next, e_est, wsqrt, we, work, closed-loop store */
-    double *u, *u_next, *e_est, *wsqrt, *we, *work, *cl_store;
-    double *M; /* lifted W^(1/2) T, N x N (lifted cases only) */
-    eilc_ilc_ws ilc;
+    double *block; /* u, u_next, e_est, wsqrt, we, closed-loop store, lifted work */
+    double *u, *u_next, *e_est, *wsqrt, *we, *cl_store, *work;
+    eilc_ilc_ws ilc; /* lifted cases only: (W^(1/2) T)' built in place of H */
     eilc_riccati_ws ric;
 } worker;
 
@@ -71,9 +70,9 @@ static int any_solver(const eilc_config *cfg, eilc_solver s)
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
     size_t N = (size_t)cfg->N;
-    size_t bytes = sizeof(double) * (N * 18 + 6 * N + eilc_closedloop4_size(cfg->N));
+    size_t bytes = sizeof(double) * (N * 18 + 5 * N + eilc_closedloop4_size(cfg->N) + 8 * N + 8);
     if (any_solver(cfg, EILC_SOLVER_LIFTED))
-        bytes += sizeof(double) * N * N + eilc_ilc_ws_bytes(cfg->N, cfg->N);
+        bytes += eilc_ilc_ws_bytes(cfg->N, cfg->N, true);
     if (any_solver(cfg, EILC_SOLVER_RICCATI))
         bytes += sizeof(double) * N * 6;
     return bytes;
@@ -84,7 +83,6 @@ static void worker_free(worker *w)
     eilc_ekf_free(&w->ekf);
     eilc_trial_free(&w->tr);
     eilc_free(w->block);
-    eilc_free(w->M);
     eilc_ilc_ws_free(&w->ilc);
     eilc_riccati_ws_free(&w->ric);
     memset(w, 0, sizeof *w);
@@ -121,24 +119,17 @@ static eilc_status worker_init(worker *w, const eilc_config *cfg, double *r)
     if (eilc_trial_alloc(&w->tr, w->N) != EILC_OK)
         goto nomem;
 
+    /* the lifted work (impulse responses of the 4-state loop: 2 x N x 4 + 5) */
     size_t N = (size_t)w->N;
-    size_t cl = eilc_closedloop4_size(w->N);
-    w->block = eilc_alloc(5 * N + 16 + cl);
+    size_t sizes[] = {N, N, N, N, N, eilc_closedloop4_size(w->N), 8 * N + 8};
+    double **const parts[] = {&w->u,  &w->u_next,   &w->e_est, &w->wsqrt,
+                              &w->we, &w->cl_store, &w->work};
+    w->block = eilc_alloc_parts(sizeof sizes / sizeof sizes[0], sizes, parts);
     if (!w->block)
         goto nomem;
-    w->u = w->block;
-    w->u_next = w->u + N;
-    w->e_est = w->u_next + N;
-    w->wsqrt = w->e_est + N;
-    w->we = w->wsqrt + N;
-    w->work = w->we + N;
-    w->cl_store = w->work + 16;
-
-    if (any_solver(cfg, EILC_SOLVER_LIFTED)) {
-        w->M = eilc_alloc(N * N);
-        if (!w->M || eilc_ilc_ws_alloc(&w->ilc, w->N, w->N) != EILC_OK)
-            goto nomem;
-    }
+    if (any_solver(cfg, EILC_SOLVER_LIFTED) &&
+        eilc_ilc_ws_alloc(&w->ilc, w->N, w->N, true) != EILC_OK)
+        goto nomem;
     if (any_solver(cfg, EILC_SOLVER_RICCATI) &&
         eilc_riccati_ws_alloc(&w->ric, w->N, 4, 1, 1) != EILC_OK)
         goto nomem;
@@ -217,11 +208,10 @@ static eilc_status run_one(worker *w, const eilc_case *cs, const char *csv_name,
         eilc_closedloop4(&w->model, cfg->kp, &w->tr, w->cl_store, &sys);
         double Wu = cs->Wu;
         if (cs->solver == EILC_SOLVER_LIFTED) {
-            eilc_lifted_build(&sys, w->wsqrt, w->M, (size_t)N, w->work);
+            eilc_lifted_build_transposed(&sys, w->wsqrt, w->ilc.Mt, (size_t)N, w->work);
             for (long t = 0; t < N; t++)
                 w->we[t] = w->wsqrt[t] * w->e_est[t];
-            st = eilc_ilc_update_lifted(&w->ilc, w->M, (size_t)N, w->we, w->u, 1, &Wu, cs->lambda,
-                                        w->u_next, err);
+            st = eilc_ilc_update_lifted(&w->ilc, w->we, w->u, 1, &Wu, cs->lambda, w->u_next, err);
         } else {
             st = eilc_riccati_update(&w->ric, &sys, w->wsqrt, w->e_est, w->u, &Wu, cs->lambda,
                                      w->u_next, err);

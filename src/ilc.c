@@ -26,58 +26,84 @@ eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const
     return EILC_OK;
 }
 
-size_t eilc_ilc_ws_bytes(long n, long m)
+size_t eilc_ilc_ws_bytes(long n, long m, bool triangular)
 {
-    return sizeof(double) * ((size_t)n * (size_t)n + (size_t)m);
+    size_t sn = (size_t)n, sm = (size_t)m;
+    return sizeof(double) * (sn * sn + (triangular ? 0 : sn * sm) + sm + sn);
 }
 
-eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m)
+eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m, bool triangular)
 {
     memset(ws, 0, sizeof *ws);
-    ws->H = eilc_alloc((size_t)n * (size_t)n);
-    ws->v = eilc_alloc((size_t)m);
-    if (!ws->H || !ws->v) {
+    if (triangular && m != n)
+        return EILC_ERR_BUG;
+    size_t sn = (size_t)n, sm = (size_t)m;
+    ws->H = eilc_alloc(sn * sn);
+    ws->Mt = triangular ? ws->H : eilc_alloc(sn * sm);
+    ws->v = eilc_alloc(sm);
+    ws->w = eilc_alloc(sn);
+    if (!ws->H || !ws->Mt || !ws->v || !ws->w) {
         eilc_ilc_ws_free(ws);
         return EILC_ERR_NOMEM;
     }
     ws->n = n;
     ws->m = m;
+    ws->triangular = triangular;
     return EILC_OK;
 }
 
 void eilc_ilc_ws_free(eilc_ilc_ws *ws)
 {
+    if (ws->Mt != ws->H)
+        eilc_free(ws->Mt);
     eilc_free(ws->H);
     eilc_free(ws->v);
+    eilc_free(ws->w);
     memset(ws, 0, sizeof *ws);
 }
 
-eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *M, size_t ldm, const double *we,
-                                   const double *u, int nu, const double *Wu, double lambda,
-                                   double *u_next, eilc_error *err)
+eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const double *u, int nu,
+                                   const double *Wu, double lambda, double *u_next, eilc_error *err)
 {
-    const int n = (int)ws->n, m = (int)ws->m, ld = (int)ldm;
-    double *H = ws->H, *v = ws->v;
+    const int n = (int)ws->n, m = (int)ws->m;
+    double *H = ws->H, *Mt = ws->Mt, *v = ws->v, *w = ws->w;
+    eilc_status st;
 
-    /* H = M'M + blockdiag(Wu) + lambda I = T'WT + Wu + lambda I (lower triangle) */
-    cblas_dsyrk(CblasColMajor, CblasLower, CblasTrans, n, m, 1.0, M, ld, 0.0, H, n);
+    /* rhs = (lambda I + T'WT) u_k + T'W e_k = lambda u_k + Mt (Mt' u_k + W^(1/2) e_k) */
+    if (ws->triangular) {
+        memcpy(v, u, sizeof(double) * (size_t)n);
+        cblas_dtrmv(CblasColMajor, CblasUpper, CblasTrans, CblasNonUnit, n, Mt, n, v, 1);
+        for (int i = 0; i < m; i++)
+            v[i] += we[i];
+        memcpy(w, v, sizeof(double) * (size_t)n);
+        cblas_dtrmv(CblasColMajor, CblasUpper, CblasNoTrans, CblasNonUnit, n, Mt, n, w, 1);
+    } else {
+        memcpy(v, we, sizeof(double) * (size_t)m);
+        cblas_dgemv(CblasColMajor, CblasTrans, n, m, 1.0, Mt, n, u, 1, 1.0, v, 1);
+        cblas_dgemv(CblasColMajor, CblasNoTrans, n, m, 1.0, Mt, n, v, 1, 0.0, w, 1);
+    }
+    for (int i = 0; i < n; i++)
+        u_next[i] = lambda * u[i] + w[i];
+
+    /* H = Mt Mt' = T'WT (upper triangle): in place for a triangular Mt, else a rank-m update */
+    if (ws->triangular) {
+        st = eilc_dlauum('U', n, H, n);
+        if (st != EILC_OK)
+            return eilc_error_set(err, st, "dlauum rejected its arguments (n = %d)", n);
+    } else {
+        cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, n, m, 1.0, Mt, n, 0.0, H, n);
+    }
+    /* + blockdiag(Wu) + lambda I */
     for (int b = 0; b < n; b += nu)
         for (int j = 0; j < nu; j++)
-            for (int i = j; i < nu; i++)
+            for (int i = 0; i <= j; i++)
                 EILC_AT(H, n, b + i, b + j) += EILC_AT(Wu, nu, i, j);
     for (int i = 0; i < n; i++)
         EILC_AT(H, n, i, i) += lambda;
 
-    /* rhs = (lambda I + T'WT) u_k + T'W e_k = lambda u_k + M' (M u_k + W^(1/2) e_k) */
-    memcpy(v, we, sizeof(double) * (size_t)m);
-    cblas_dgemv(CblasColMajor, CblasNoTrans, m, n, 1.0, M, ld, u, 1, 1.0, v, 1);
-    for (int i = 0; i < n; i++)
-        u_next[i] = lambda * u[i];
-    cblas_dgemv(CblasColMajor, CblasTrans, m, n, 1.0, M, ld, v, 1, 1.0, u_next, 1);
-
-    /* u_{k+1} = H^-1 rhs by Cholesky */
+    /* u_{k+1} = H^-1 rhs by Cholesky, H = R'R */
     int pivot = 0;
-    eilc_status st = eilc_dpotrf_l(n, H, n, &pivot);
+    st = eilc_dpotrf('U', n, H, n, &pivot);
     if (st == EILC_STATUS_NOT_PD)
         return eilc_error_set(err, st,
                               "the ILC Hessian H = T'WT + Wu + lambda I is not positive definite "
@@ -85,7 +111,7 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *M, size_t ldm,
                               pivot);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrf rejected its arguments (n = %d)", n);
-    st = eilc_dpotrs_l(n, 1, H, n, u_next, n);
+    st = eilc_dpotrs('U', n, 1, H, n, u_next, n);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrs rejected its arguments (n = %d)", n);
     for (int i = 0; i < n; i++)

@@ -1,6 +1,7 @@
 /* Lifted matrix of a linear time-varying system by impulse propagation (lifted.h). */
 #include "eilc/lifted.h"
 
+#include <cblas.h>
 #include <string.h>
 
 #include "eilc/linalg.h"
@@ -10,52 +11,75 @@
 #define SYS_C(s, t) ((s)->C + (size_t)(t) * (s)->sC)
 #define SYS_D(s, t) ((s)->D + (size_t)(t) * (s)->sD)
 
-/* out = U z (nz), U upper triangular nz x nz, or out = z when U is NULL */
-static void apply_weight(int nz, const double *U, const double *z, double *out)
+size_t eilc_lifted_work_size(const eilc_ltv *sys)
 {
-    if (!U) {
-        memcpy(out, z, sizeof(double) * (size_t)nz);
-        return;
-    }
-    for (int i = 0; i < nz; i++) {
-        double s = 0.0;
-        for (int k = i; k < nz; k++)
-            s += EILC_AT(U, nz, i, k) * z[k];
-        out[i] = s;
-    }
+    size_t rows = (size_t)sys->N * (size_t)sys->nu;
+    return 2 * rows * (size_t)sys->n + (size_t)sys->nz * ((size_t)sys->n + (size_t)sys->nu);
 }
 
-void eilc_lifted_build(const eilc_ltv *sys, const double *U, double *M, size_t ldm, double *work)
+bool eilc_lifted_is_triangular(const eilc_ltv *sys)
+{
+    return sys->nu == sys->nz && (sys->D == NULL || sys->nu == 1);
+}
+
+/* out (nz x cols) = U X, U upper triangular nz x nz (NULL: identity), X nz x cols, packed */
+static void weigh(int nz, int cols, const double *U, const double *X, double *out)
+{
+    for (int c = 0; c < cols; c++)
+        for (int i = 0; i < nz; i++) {
+            double s = U ? 0.0 : EILC_AT(X, nz, i, c);
+            if (U)
+                for (int k = i; k < nz; k++)
+                    s += EILC_AT(U, nz, i, k) * EILC_AT(X, nz, k, c);
+            EILC_AT(out, nz, i, c) = s;
+        }
+}
+
+void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *Mt, size_t ldmt,
+                                  double *work)
 {
     const long N = sys->N;
     const int n = sys->n, nu = sys->nu, nz = sys->nz;
-    const size_t snz = (size_t)nz * (size_t)nz;
-    double *xi = work, *xn = work + n, *z = work + 2 * n;
+    const size_t rows_all = (size_t)N * (size_t)nu, snz = (size_t)nz * (size_t)nz;
+    /* X(t): row j nu + l holds xi'(t) of the impulse in input l at sample j (j < t), so that a
+     * sample step is one product X(t+1) = X(t) A(t)' over all impulses; ldx = N nu */
+    double *X = work, *Xn = work + rows_all * (size_t)n;
+    double *UC = Xn + rows_all * (size_t)n, *UD = UC + (size_t)nz * (size_t)n;
+    const int ldx = (int)rows_all;
 
-    for (long j = 0; j < N; j++) {
-        for (int l = 0; l < nu; l++) {
-            double *col = M + ((size_t)j * (size_t)nu + (size_t)l) * ldm;
-            const double *Ut;
-            /* rows t < j: T(t, j) = 0 (causality) */
-            memset(col, 0, sizeof(double) * (size_t)j * (size_t)nz);
-            /* row t = j: direct feedthrough D(j) */
-            Ut = U ? U + (size_t)j * snz : NULL;
-            for (int i = 0; i < nz; i++)
-                z[i] = sys->D ? EILC_AT(SYS_D(sys, j), nz, i, l) : 0.0;
-            apply_weight(nz, Ut, z, col + (size_t)j * (size_t)nz);
-            /* impulse response: xi(j+1) = B(j) e_l, then T(t, j) = C(t) xi(t),
-             * xi(t+1) = A(t) xi(t) */
-            memcpy(xi, SYS_B(sys, j) + (size_t)l * (size_t)n, sizeof(double) * (size_t)n);
-            for (long t = j + 1; t < N; t++) {
-                eilc_small_mul(nz, n, 1, SYS_C(sys, t), xi, z);
-                Ut = U ? U + (size_t)t * snz : NULL;
-                apply_weight(nz, Ut, z, col + (size_t)t * (size_t)nz);
-                if (t + 1 < N) {
-                    eilc_small_mul(n, n, 1, SYS_A(sys, t), xi, xn);
-                    memcpy(xi, xn, sizeof(double) * (size_t)n);
-                }
-            }
+    for (long t = 0; t < N; t++) {
+        const int rows = (int)((size_t)t * (size_t)nu); /* impulses j < t */
+        const double *Ut = U ? U + (size_t)t * snz : NULL;
+        double *col = Mt + (size_t)t * (size_t)nz * ldmt;
+
+        /* output block t: Mt[j nu + l, t nz + i] = (U(t) C(t) xi_jl(t))_i for j < t ... */
+        weigh(nz, n, Ut, SYS_C(sys, t), UC);
+        if (rows > 0)
+            cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, rows, nz, n, 1.0, X, ldx, UC, nz,
+                        0.0, col, (int)ldmt);
+        /* ... U(t) D(t) at j = t (direct feedthrough), 0 for j > t (causality) */
+        if (sys->D)
+            weigh(nz, nu, Ut, SYS_D(sys, t), UD);
+        for (int i = 0; i < nz; i++) {
+            double *c = col + (size_t)i * ldmt;
+            for (int l = 0; l < nu; l++)
+                c[rows + l] = sys->D ? EILC_AT(UD, nz, i, l) : 0.0;
+            memset(c + rows + nu, 0, sizeof(double) * (rows_all - (size_t)rows - (size_t)nu));
         }
+        if (t + 1 == N)
+            break;
+
+        /* propagate: xi(t+1) = A(t) xi(t) for the old impulses, B(t) e_l for the new ones */
+        if (rows > 0)
+            cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, rows, n, n, 1.0, X, ldx,
+                        SYS_A(sys, t), n, 0.0, Xn, ldx);
+        const double *B = SYS_B(sys, t);
+        for (int l = 0; l < nu; l++)
+            for (int k = 0; k < n; k++)
+                Xn[(size_t)k * rows_all + (size_t)(rows + l)] = EILC_AT(B, n, k, l);
+        double *sw = X;
+        X = Xn;
+        Xn = sw;
     }
 }
 

@@ -7,22 +7,29 @@
 #include <stdlib.h>
 #include <string.h>
 
-eilc_status eilc_dpotrf_l(int n, double *A, int lda, int *pivot)
+static eilc_status lapack_status(lapack_int info)
 {
-    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, 'L', n, A, lda);
-    if (pivot)
-        *pivot = info > 0 ? (int)info : 0;
     if (info > 0)
         return EILC_STATUS_NOT_PD;
-    if (info < 0)
-        return EILC_ERR_BUG;
-    return EILC_OK;
+    return info < 0 ? EILC_ERR_BUG : EILC_OK;
 }
 
-eilc_status eilc_dpotrs_l(int n, int nrhs, const double *L, int lda, double *B, int ldb)
+eilc_status eilc_dpotrf(char uplo, int n, double *A, int lda, int *pivot)
 {
-    lapack_int info = LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, 'L', n, nrhs, L, lda, B, ldb);
-    return info == 0 ? EILC_OK : EILC_ERR_BUG;
+    lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, uplo, n, A, lda);
+    if (pivot)
+        *pivot = info > 0 ? (int)info : 0;
+    return lapack_status(info);
+}
+
+eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, double *B, int ldb)
+{
+    return lapack_status(LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, uplo, n, nrhs, F, lda, B, ldb));
+}
+
+eilc_status eilc_dlauum(char uplo, int n, double *A, int lda)
+{
+    return lapack_status(LAPACKE_dlauum_work(LAPACK_COL_MAJOR, uplo, n, A, lda));
 }
 
 double *eilc_alloc(size_t n)

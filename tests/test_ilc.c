@@ -41,15 +41,15 @@ static void test_potrf_manufactured_solution(void **state)
         for (int j = 0; j < n; j++)
             b[i] += EILC_AT(A, n, i, j) * x[j];
     }
-    assert_int_equal(eilc_dpotrf_l(n, A, n, NULL), EILC_OK);
-    assert_int_equal(eilc_dpotrs_l(n, 1, A, n, b, n), EILC_OK);
+    assert_int_equal(eilc_dpotrf('L', n, A, n, NULL), EILC_OK);
+    assert_int_equal(eilc_dpotrs('L', n, 1, A, n, b, n), EILC_OK);
     assert_true(tu_rel_diff(b, x, n) < 1e-13);
     /* not positive definite: dpotrf's info > 0 maps to EILC_STATUS_NOT_PD with the pivot */
     for (int i = 0; i < n * n; i++)
         A[i] = 0;
     EILC_AT(A, n, 0, 0) = 1;
     int pivot = 0;
-    assert_int_equal(eilc_dpotrf_l(n, A, n, &pivot), EILC_STATUS_NOT_PD);
+    assert_int_equal(eilc_dpotrf('L', n, A, n, &pivot), EILC_STATUS_NOT_PD);
     assert_int_equal(pivot, 2);
     eilc_free(G);
     eilc_free(A);
@@ -70,24 +70,26 @@ static void random_problem(uint64_t *s, int N, double *T, double *w, double *u, 
     }
 }
 
+/* Mt = (W^(1/2) T)' into ws->Mt */
+static void load_mt(eilc_ilc_ws *ws, int N, const double *T, const double *w)
+{
+    for (int j = 0; j < N; j++)
+        for (int t = 0; t < N; t++)
+            EILC_AT(ws->Mt, N, j, t) = sqrt(w[t]) * EILC_AT(T, N, t, j);
+}
+
 static void test_lifted_update_equals_normal_equations(void **state)
 {
     (void)state;
     const int N = 80;
     uint64_t s = 11;
-    double *T = eilc_alloc(N * N), *M = eilc_alloc(N * N), *w = eilc_alloc(N), *u = eilc_alloc(N);
+    double *T = eilc_alloc(N * N), *w = eilc_alloc(N), *u = eilc_alloc(N);
     double *e = eilc_alloc(N), *we = eilc_alloc(N), *un = eilc_alloc(N);
     double *H = eilc_alloc(N * N), *rhs = eilc_alloc(N);
     random_problem(&s, N, T, w, u, e);
     const double Wu = 0.1, lambda = 0.7;
-    for (int j = 0; j < N; j++)
-        for (int i = 0; i < N; i++)
-            EILC_AT(M, N, i, j) = sqrt(w[i]) * EILC_AT(T, N, i, j);
     for (int i = 0; i < N; i++)
         we[i] = sqrt(w[i]) * e[i];
-    eilc_ilc_ws ws;
-    assert_int_equal(eilc_ilc_ws_alloc(&ws, N, N), EILC_OK);
-    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, u, 1, &Wu, lambda, un, NULL), EILC_OK);
 
     /* normal equations written out: H = T'WT + (Wu + lambda) I, rhs = (lambda I + T'WT) u + T'W e
      */
@@ -107,34 +109,46 @@ static void test_lifted_update_equals_normal_equations(void **state)
         rhs[i] = a;
         EILC_AT(H, N, i, i) += Wu + lambda;
     }
-    /* residual of the Cholesky solution in the explicit equations */
-    double rmax = 0, bmax = 0;
-    for (int i = 0; i < N; i++) {
-        double r = -rhs[i];
-        for (int j = 0; j < N; j++)
-            r += EILC_AT(H, N, i, j) * un[j];
-        rmax = fmax(rmax, fabs(r));
-        bmax = fmax(bmax, fabs(rhs[i]));
+
+    /* both paths: H formed in place by dlauum (triangular) and by dsyrk */
+    for (int tri = 0; tri <= 1; tri++) {
+        eilc_ilc_ws ws;
+        assert_int_equal(eilc_ilc_ws_alloc(&ws, N, N, tri), EILC_OK);
+        load_mt(&ws, N, T, w);
+        assert_int_equal(eilc_ilc_update_lifted(&ws, we, u, 1, &Wu, lambda, un, NULL), EILC_OK);
+        /* residual of the Cholesky solution in the explicit equations */
+        double rmax = 0, bmax = 0;
+        for (int i = 0; i < N; i++) {
+            double r = -rhs[i];
+            for (int j = 0; j < N; j++)
+                r += EILC_AT(H, N, i, j) * un[j];
+            rmax = fmax(rmax, fabs(r));
+            bmax = fmax(bmax, fabs(rhs[i]));
+        }
+        if (!(rmax < 1e-12 * bmax))
+            fail_msg("triangular = %d: residual %.3g of %.3g", tri, rmax, bmax);
+
+        /* Wu + lambda = 0 with a singular T'WT (the last column of T is zero): not PD */
+        load_mt(&ws, N, T, w);
+        double zero = 0.0;
+        eilc_error err;
+        eilc_error_clear(&err);
+        assert_int_equal(eilc_ilc_update_lifted(&ws, we, u, 1, &zero, 0.0, un, &err),
+                         EILC_STATUS_NOT_PD);
+        assert_non_null(strstr(err.msg, "not positive definite"));
+        eilc_ilc_ws_free(&ws);
     }
-    assert_true(rmax < 1e-12 * bmax);
     /* and an independent solver (LU with pivoting) on the same equations */
+    eilc_ilc_ws ws;
+    assert_int_equal(eilc_ilc_ws_alloc(&ws, N, N, true), EILC_OK);
+    load_mt(&ws, N, T, w);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, we, u, 1, &Wu, lambda, un, NULL), EILC_OK);
+    eilc_ilc_ws_free(&ws);
     lapack_int *ipiv = malloc(sizeof(lapack_int) * N);
     assert_int_equal(LAPACKE_dgesv(LAPACK_COL_MAJOR, N, 1, H, N, ipiv, rhs, N), 0);
     assert_true(tu_rel_diff(un, rhs, N) < 1e-12);
     free(ipiv);
-
-    /* Wu + lambda = 0 with a singular T'WT: H is not positive definite */
-    for (int i = 0; i < N; i++)
-        EILC_AT(M, N, i, N - 1) = 0.0; /* last column of T is zero anyway */
-    double zero = 0.0;
-    eilc_error err;
-    eilc_error_clear(&err);
-    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, u, 1, &zero, 0.0, un, &err),
-                     EILC_STATUS_NOT_PD);
-    assert_non_null(strstr(err.msg, "not positive definite"));
-    eilc_ilc_ws_free(&ws);
     eilc_free(T);
-    eilc_free(M);
     eilc_free(w);
     eilc_free(u);
     eilc_free(e);
@@ -154,15 +168,16 @@ static void test_theorem4_contraction_on_joint(void **state)
     fixture_joint f;
     fixture_init(&f, N, 1, 0.0);
     assert_int_equal(fixture_trial(&f, NULL, 0), EILC_OK);
-    double *store = eilc_alloc(eilc_closedloop4_size(N)), work[16];
+    double *store = eilc_alloc(eilc_closedloop4_size(N));
     eilc_ltv sys;
     eilc_closedloop4(&f.model, 1.0, &f.tr, store, &sys);
-    double *wsqrt = eilc_alloc(N), *M = eilc_alloc(N * N), *H = eilc_alloc(N * N);
+    double *work = eilc_alloc(eilc_lifted_work_size(&sys));
+    double *wsqrt = eilc_alloc(N), *Mt = eilc_alloc(N * N), *H = eilc_alloc(N * N);
     double *ev = eilc_alloc(N);
     assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.P11, wsqrt),
                      EILC_OK);
     assert_close(wsqrt[0], 1.0, 1e-15);
-    eilc_lifted_build(&sys, wsqrt, M, N, work);
+    eilc_lifted_build_transposed(&sys, wsqrt, Mt, N, work);
     const double cases[][2] = {{0.1, 1}, {0.01, 1}, {1, 1}, {0.1, 0.1}, {0.1, 10}};
     for (size_t c = 0; c < 5; c++) {
         double Wu = cases[c][0], lambda = cases[c][1];
@@ -170,7 +185,7 @@ static void test_theorem4_contraction_on_joint(void **state)
             for (long j = 0; j < N; j++) {
                 double a = 0;
                 for (long t = 0; t < N; t++)
-                    a += EILC_AT(M, N, t, i) * EILC_AT(M, N, t, j);
+                    a += EILC_AT(Mt, N, i, t) * EILC_AT(Mt, N, j, t);
                 EILC_AT(H, N, i, j) = a + (i == j ? Wu + lambda : 0.0);
             }
         assert_int_equal(LAPACKE_dsyev(LAPACK_COL_MAJOR, 'N', 'L', N, H, N, ev), 0);
@@ -191,21 +206,22 @@ static void test_theorem4_contraction_on_joint(void **state)
         ua[t] = tu_uniform(&s);
         ub[t] = tu_uniform(&s);
     }
-    eilc_ilc_ws ws;
-    eilc_ilc_ws_alloc(&ws, N, N);
-    /* W^(1/2) e_b = W^(1/2) e_a - M (u_b - u_a) */
+    eilc_ilc_ws ws; /* the dsyrk path keeps Mt, so it serves both updates */
+    eilc_ilc_ws_alloc(&ws, N, N, false);
+    memcpy(ws.Mt, Mt, sizeof(double) * N * N);
+    /* W^(1/2) e_b = W^(1/2) e_a - M (u_b - u_a), M = Mt' */
     for (long t = 0; t < N; t++) {
         double a = 0;
         for (long j = 0; j < N; j++)
-            a += EILC_AT(M, N, t, j) * (ub[j] - ua[j]);
+            a += EILC_AT(Mt, N, j, t) * (ub[j] - ua[j]);
         na[t] = we[t] - a;
     }
     for (long t = 0; t < N; t++)
         we[t] = na[t];
-    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, ub, 1, &Wu, lambda, nb, NULL), EILC_OK);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, we, ub, 1, &Wu, lambda, nb, NULL), EILC_OK);
     for (long t = 0; t < N; t++)
         we[t] = wsqrt[t] * (f.r[t] - f.tr.xhat[4 * t]);
-    assert_int_equal(eilc_ilc_update_lifted(&ws, M, N, we, ua, 1, &Wu, lambda, na, NULL), EILC_OK);
+    assert_int_equal(eilc_ilc_update_lifted(&ws, we, ua, 1, &Wu, lambda, na, NULL), EILC_OK);
     double d0 = 0, d1 = 0;
     for (long t = 0; t < N; t++) {
         d0 += (ua[t] - ub[t]) * (ua[t] - ub[t]);
@@ -220,22 +236,23 @@ static void test_theorem4_contraction_on_joint(void **state)
     eilc_free(nb);
     eilc_free(store);
     eilc_free(wsqrt);
-    eilc_free(M);
+    eilc_free(Mt);
     eilc_free(H);
     eilc_free(ev);
+    eilc_free(work);
     fixture_free(&f);
 }
 
-/* Compare the two solvers on one system. U: per-sample upper-triangular weight factors. */
+/* Compare the two solvers on one system (the lifted one on every H path the shape allows).
+ * U: per-sample upper-triangular weight factors. Returns the largest relative difference. */
 static double compare_solvers(const eilc_ltv *sys, const double *U, const double *e,
                               const double *u, const double *Wu, double lambda)
 {
     const long N = sys->N;
     const int nu = sys->nu, nz = sys->nz;
     size_t rows = (size_t)N * nz, cols = (size_t)N * nu;
-    double *M = eilc_alloc(rows * cols), *we = eilc_alloc(rows), *ul = eilc_alloc(cols),
-           *ur = eilc_alloc(cols), work[64];
-    eilc_lifted_build(sys, U, M, rows, work);
+    double *we = eilc_alloc(rows), *ul = eilc_alloc(cols), *ur = eilc_alloc(cols);
+    double *work = eilc_alloc(eilc_lifted_work_size(sys));
     for (long t = 0; t < N; t++)
         for (int i = 0; i < nz; i++) {
             double a = 0;
@@ -243,20 +260,23 @@ static double compare_solvers(const eilc_ltv *sys, const double *U, const double
                 a += (U ? EILC_AT(U + t * nz * nz, nz, i, k) : (i == k)) * e[t * nz + k];
             we[t * nz + i] = a;
         }
-    eilc_ilc_ws ws;
     eilc_riccati_ws rws;
-    assert_int_equal(eilc_ilc_ws_alloc(&ws, (long)cols, (long)rows), EILC_OK);
     assert_int_equal(eilc_riccati_ws_alloc(&rws, N, sys->n, nu, nz), EILC_OK);
-    assert_int_equal(eilc_ilc_update_lifted(&ws, M, rows, we, u, nu, Wu, lambda, ul, NULL),
-                     EILC_OK);
     assert_int_equal(eilc_riccati_update(&rws, sys, U, e, u, Wu, lambda, ur, NULL), EILC_OK);
-    double rel = tu_rel_diff(ur, ul, cols);
-    eilc_ilc_ws_free(&ws);
+    double rel = 0;
+    for (int tri = 0; tri <= (eilc_lifted_is_triangular(sys) ? 1 : 0); tri++) {
+        eilc_ilc_ws ws;
+        assert_int_equal(eilc_ilc_ws_alloc(&ws, (long)cols, (long)rows, tri), EILC_OK);
+        eilc_lifted_build_transposed(sys, U, ws.Mt, cols, work);
+        assert_int_equal(eilc_ilc_update_lifted(&ws, we, u, nu, Wu, lambda, ul, NULL), EILC_OK);
+        rel = fmax(rel, tu_rel_diff(ur, ul, cols));
+        eilc_ilc_ws_free(&ws);
+    }
     eilc_riccati_ws_free(&rws);
-    eilc_free(M);
     eilc_free(we);
     eilc_free(ul);
     eilc_free(ur);
+    eilc_free(work);
     return rel;
 }
 

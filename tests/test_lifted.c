@@ -17,11 +17,14 @@ static void check_lifted_against_simulation(long N, int n, int nu, int nz, int w
     eilc_ltv sys;
     double *store = fixture_random_ltv(&s, N, n, nu, nz, with_d, 1.35 / n, &sys);
     size_t rows = (size_t)N * nz, cols = (size_t)N * nu;
-    double *M = eilc_alloc(rows * cols), *du = eilc_alloc(cols), *dz = eilc_alloc(rows);
-    double *U = NULL, work[64];
+    double *Mt = eilc_alloc(rows * cols), *du = eilc_alloc(cols), *dz = eilc_alloc(rows);
+    double *U = NULL, *work = eilc_alloc(eilc_lifted_work_size(&sys));
     if (weighted)
         U = fixture_random_weights(&s, N, nz, 1.0, 0.3);
-    eilc_lifted_build(&sys, U, M, rows, work);
+    /* fill with NaN first: every entry, zeros included, must be written */
+    for (size_t i = 0; i < rows * cols; i++)
+        Mt[i] = NAN;
+    eilc_lifted_build_transposed(&sys, U, Mt, cols, work);
     /* column (j, l) of U T is U times the response to a unit impulse in du_l(j) */
     for (size_t c = 0; c < cols; c++) {
         for (size_t i = 0; i < cols; i++)
@@ -38,15 +41,16 @@ static void check_lifted_against_simulation(long N, int n, int nu, int nz, int w
                 }
             }
             for (int i = 0; i < nz; i++) {
-                double a = EILC_AT(M, rows, (size_t)t * nz + i, c);
-                if (fabs(a - w[i]) > 1e-13 * fmax(1.0, fabs(w[i])))
+                double a = EILC_AT(Mt, cols, c, (size_t)t * nz + i);
+                if (!(fabs(a - w[i]) <= 1e-13 * fmax(1.0, fabs(w[i]))))
                     fail_msg(
                         "N=%ld n=%d nu=%d nz=%d D=%d U=%d: T(%zu,%zu) = %.17g, simulated %.17g", N,
                         n, nu, nz, with_d, weighted, (size_t)t * nz + i, c, a, w[i]);
             }
         }
     }
-    eilc_free(M);
+    eilc_free(Mt);
+    eilc_free(work);
     eilc_free(du);
     eilc_free(dz);
     eilc_free(U);
@@ -79,20 +83,22 @@ static void test_joint_T_causal_and_against_central_differences(void **state)
     for (long t = 0; t < N; t++)
         f.u[t] = 0.05 * sin(0.02 * (double)t);
     assert_int_equal(fixture_trial(&f, NULL, 0), EILC_OK);
-    double *store = eilc_alloc(eilc_closedloop4_size(N)), work[16];
+    double *store = eilc_alloc(eilc_closedloop4_size(N));
     eilc_ltv sys;
     eilc_closedloop4(&f.model, 1.0, &f.tr, store, &sys);
-    double *T = eilc_alloc((size_t)N * N);
-    eilc_lifted_build(&sys, NULL, T, (size_t)N, work);
+    double *work = eilc_alloc(eilc_lifted_work_size(&sys));
+    double *Tt = eilc_alloc((size_t)N * N); /* T' as built */
+    eilc_lifted_build_transposed(&sys, NULL, Tt, (size_t)N, work);
+#define T_AT(t, j) EILC_AT(Tt, N, j, t)
 
     /* strictly lower triangular; first non-zero entry of column j at t = j + 3 */
     for (long j = 0; j < N; j++)
         for (long t = 0; t <= j; t++)
-            assert_true(EILC_AT(T, N, t, j) == 0.0);
+            assert_true(T_AT(t, j) == 0.0);
     for (long j = 0; j + 3 < N; j += 37) {
-        assert_true(EILC_AT(T, N, j + 1, j) == 0.0);
-        assert_true(EILC_AT(T, N, j + 2, j) == 0.0);
-        assert_true(fabs(EILC_AT(T, N, j + 3, j)) > 0.0);
+        assert_true(T_AT(j + 1, j) == 0.0);
+        assert_true(T_AT(j + 2, j) == 0.0);
+        assert_true(fabs(T_AT(j + 3, j)) > 0.0);
     }
 
     /* columns against the central difference of z_hat(t) = x_hat_1(t|t) of the nonlinear trial */
@@ -112,8 +118,8 @@ static void test_joint_T_causal_and_against_central_differences(void **state)
         double colmax = 0, dmax = 0;
         for (long t = 0; t < N; t++) {
             double fd = (zp[t] - zm[t]) / (2 * h);
-            colmax = fmax(colmax, fabs(EILC_AT(T, N, t, j)));
-            dmax = fmax(dmax, fabs(fd - EILC_AT(T, N, t, j)));
+            colmax = fmax(colmax, fabs(T_AT(t, j)));
+            dmax = fmax(dmax, fabs(fd - T_AT(t, j)));
         }
         assert_true(colmax > 0.0 || j >= N - 3);
         /* the independent implementation agrees to ~1e-8; allow 1e-6 of the column's size */
@@ -124,7 +130,9 @@ static void test_joint_T_causal_and_against_central_differences(void **state)
     eilc_free(up);
     eilc_free(zp);
     eilc_free(zm);
-    eilc_free(T);
+#undef T_AT
+    eilc_free(Tt);
+    eilc_free(work);
     eilc_free(store);
     fixture_free(&f);
 }
@@ -140,13 +148,13 @@ static void test_separation_8_state_equals_4_state(void **state)
     fixture_init(&f, N, 1, 0.004);
     assert_int_equal(fixture_trial(&f, NULL, 3), EILC_OK);
     double *s4 = eilc_alloc(eilc_closedloop4_size(N)), *s8 = eilc_alloc(eilc_closedloop8_size(N));
-    double work[32];
     eilc_ltv sys4, sys8;
     eilc_closedloop4(&f.model, 1.0, &f.tr, s4, &sys4);
     eilc_closedloop8(&f.model, 1.0, &f.tr, s8, &sys8);
+    double *work = eilc_alloc(eilc_lifted_work_size(&sys8));
     double *T4 = eilc_alloc((size_t)N * N), *T8 = eilc_alloc((size_t)N * N);
-    eilc_lifted_build(&sys4, NULL, T4, (size_t)N, work);
-    eilc_lifted_build(&sys8, NULL, T8, (size_t)N, work);
+    eilc_lifted_build_transposed(&sys4, NULL, T4, (size_t)N, work);
+    eilc_lifted_build_transposed(&sys8, NULL, T8, (size_t)N, work);
     double rel = tu_rel_diff(T8, T4, (size_t)N * N);
     if (!(rel < 1e-12))
         fail_msg("T(8-state) vs T(4-state): relative difference %.3g", rel);
@@ -154,6 +162,7 @@ static void test_separation_8_state_equals_4_state(void **state)
     assert_true(fabs(f.tr.K[0] - f.tr.K[8 * (N - 1)]) > 1e-3 * fabs(f.tr.K[0]));
     eilc_free(T4);
     eilc_free(T8);
+    eilc_free(work);
     eilc_free(s4);
     eilc_free(s8);
     fixture_free(&f);

@@ -8,7 +8,6 @@
 #include "eilc/model.h"
 #include "fixture_joint.h"
 
-
 /* States around the operating range of the default experiment (deflections up to ~0.035 rad,
  * velocities of a few rad/s, including the friction's steep region near qm' = 0). */
 static void random_state(uint64_t *s, double x[4])
@@ -46,7 +45,8 @@ static void test_derivative_by_hand(void **state)
     eilc_joint_step(&m, x, tau, xn);
     for (int i = 0; i < 4; i++)
         assert_close(xn[i], x[i] + 1e-3 * xdot[i], 1e-15);
-    assert_close(eilc_joint_tangent_stiffness(&fixture_params, 0.02), 16.7 + 3 * 1.5e4 * 4e-4, 1e-15);
+    assert_close(eilc_joint_tangent_stiffness(&fixture_params, 0.02), 16.7 + 3 * 1.5e4 * 4e-4,
+                 1e-15);
 }
 
 static void test_friction_derivative(void **state)

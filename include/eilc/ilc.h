@@ -2,12 +2,14 @@
  * @file ilc.h
  * @brief The estimation-based norm-optimal ILC update, paper eq. (33) / SPEC.md §3, solved on
  *        the lifted matrices with LAPACK Cholesky. Knows nothing of robots: it takes
- *        M = W^(1/2) T, the weighted estimated error, u_k and the weights Wu, lambda.
+ *        Mt = (W^(1/2) T)', the weighted estimated error, u_k and the weights Wu, lambda.
  *
  *   H = T' W T + Wu + lambda I,   u_{k+1} = H^-1 [ (lambda I + T' W T) u_k + T' W e_k ]
  *
- * computed as H = M' M + (Wu + lambda) I (dsyrk), rhs = lambda u_k + M' (M u_k + W^(1/2) e_k),
- * dpotrf + dpotrs. No inverse is formed.
+ * computed as rhs = lambda u_k + Mt (Mt' u_k + W^(1/2) e_k), H = Mt Mt' + Wu + lambda I, then
+ * dpotrf + dpotrs on the upper triangle. When Mt is square and upper triangular (scalar input
+ * and output, as for the joint), Mt is built in the workspace's H and turned into H in place by
+ * dlauum (N^3/3 flops, one N x N matrix); otherwise H = Mt Mt' by dsyrk. No inverse is formed.
  */
 #ifndef EILC_ILC_H
 #define EILC_ILC_H
@@ -27,26 +29,31 @@
 eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const double *var,
                              double *wsqrt);
 
-/** Workspace of the lifted update for n unknowns (n = N nu) and m weighted errors (N nz). */
+/** Workspace of the lifted update for n unknowns (N nu) and m weighted errors (N nz). */
 typedef struct {
     long n, m;
-    double *H; ///< n x n: the Hessian, then its Cholesky factor
-    double *v; ///< m: M u_k + W^(1/2) e_k
+    bool triangular; ///< Mt shares H's storage (square upper-triangular Mt)
+    double *H;       ///< n x n: the Hessian, then its Cholesky factor (upper)
+    double *Mt;      ///< n x m (ld n): where the caller builds (W^(1/2) T)'
+    double *v;       ///< m: Mt' u_k + W^(1/2) e_k
+    double *w;       ///< n: Mt v
 } eilc_ilc_ws;
 
 /** Bytes the workspace needs (for the memory check before a run). */
-size_t eilc_ilc_ws_bytes(long n, long m);
-eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m);
+size_t eilc_ilc_ws_bytes(long n, long m, bool triangular);
+
+/** Allocate for n unknowns and m errors; triangular requires m == n (see file comment). */
+eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m, bool triangular);
 void eilc_ilc_ws_free(eilc_ilc_ws *ws);
 
 /**
- * The lifted update. M: m x n (ld ldm) = W^(1/2) T; we: W^(1/2) e_k (m); u: u_k (n);
- * Wu: nu x nu input weight (applied to every sample's block); u_next: n (may not alias u).
- * Returns EILC_STATUS_NOT_PD (H not positive definite, with the failing pivot in err) or
- * EILC_OK.
+ * The lifted update, with (W^(1/2) T)' already in ws->Mt (destroyed when triangular).
+ * we: W^(1/2) e_k (m); u: u_k (n); Wu: nu x nu input weight applied to every sample's block;
+ * u_next: n (may not alias u). Returns EILC_STATUS_NOT_PD (H not positive definite, with the
+ * failing minor in err), EILC_STATUS_NONFINITE, or EILC_OK.
  */
-eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *M, size_t ldm, const double *we,
-                                   const double *u, int nu, const double *Wu, double lambda,
-                                   double *u_next, eilc_error *err);
+eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const double *u, int nu,
+                                   const double *Wu, double lambda, double *u_next,
+                                   eilc_error *err);
 
 #endif

@@ -5,12 +5,14 @@
  *
  * The system xi(t+1) = A(t) xi(t) + B(t) du(t), dz(t) = C(t) xi(t) + D(t) du(t), xi(0) = 0,
  * t = 0..N-1, maps the super-vector du (N nu) to dz (N nz): dz = T du with block
- * T(t, j) = C(t) A(t-1) ... A(j+1) B(j) for t > j, D(t) for t = j, 0 for t < j. T is built
- * column by column by propagating impulses, O(N^2 n^2), never from N n x N n batch matrices.
+ * T(t, j) = C(t) A(t-1) ... A(j+1) B(j) for t > j, D(t) for t = j, 0 for t < j. T is built by
+ * propagating the impulse responses of all inputs at once, one sample at a time (two small
+ * BLAS products per sample, O(N^2 n^2) in all), never from N n x N n batch matrices.
  */
 #ifndef EILC_LIFTED_H
 #define EILC_LIFTED_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "eilc/error.h"
@@ -32,13 +34,23 @@ typedef struct {
     size_t sD; ///< nz x nu, or NULL
 } eilc_ltv;
 
+/** Doubles of work eilc_lifted_build_transposed needs. */
+size_t eilc_lifted_work_size(const eilc_ltv *sys);
+
 /**
- * Build M = U T, U = blockdiag(U(0), ..., U(N-1)) with U(t) nz x nz upper triangular at
- * U + t*nz*nz (W(t) = U(t)' U(t) is the error weight; U == NULL means U = I, i.e. M = T).
- * M is (N nz) x (N nu), column-major with leading dimension ldm >= N nz, caller's memory.
- * work must hold 2 n + nz doubles.
+ * Build Mt = (U T)', the transpose of the weighted lifted matrix, U = blockdiag(U(0), ...,
+ * U(N-1)) with U(t) nz x nz upper triangular at U + t*nz*nz (W(t) = U(t)'U(t) is the error
+ * weight; U == NULL means U = I). Mt is (N nu) x (N nz), column-major, leading dimension
+ * ldmt >= N nu, caller's memory; row j nu + l is input l at sample j, column t nz + i is output
+ * i at sample t. It is block upper triangular (causality): every entry below the block diagonal
+ * is written as 0. work: eilc_lifted_work_size(sys) doubles.
  */
-void eilc_lifted_build(const eilc_ltv *sys, const double *U, double *M, size_t ldm, double *work);
+void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *Mt, size_t ldmt,
+                                  double *work);
+
+/** True when (U T)' is square and upper triangular (nu == nz and D == 0 or scalar), so that
+ *  T'WT can be formed in place by LAPACK dlauum. */
+bool eilc_lifted_is_triangular(const eilc_ltv *sys);
 
 /** dz = T du by simulating the system, O(N n^2); work must hold 2 n doubles. */
 void eilc_ltv_simulate(const eilc_ltv *sys, const double *du, double *dz, double *work);

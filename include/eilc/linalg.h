@@ -135,13 +135,18 @@ EILC_SMALL_INLINE void eilc_small_chol_solve(int n, const double *L, int nrhs, d
 }
 
 /**
- * LAPACK dpotrf, lower triangle: A = L L'. Returns EILC_OK, EILC_STATUS_NOT_PD (info > 0,
- * *pivot set to the failing 1-based column if pivot != NULL) or EILC_ERR_BUG (info < 0).
+ * LAPACK dpotrf on the uplo ('L' or 'U') triangle: A = L L' or U'U. Returns EILC_OK,
+ * EILC_STATUS_NOT_PD (info > 0; *pivot set to the failing 1-based column if pivot != NULL) or
+ * EILC_ERR_BUG (info < 0: an invalid argument).
  */
-eilc_status eilc_dpotrf_l(int n, double *A, int lda, int *pivot);
+eilc_status eilc_dpotrf(char uplo, int n, double *A, int lda, int *pivot);
 
-/** LAPACK dpotrs with the lower factor from eilc_dpotrf_l: solve A X = B in place. */
-eilc_status eilc_dpotrs_l(int n, int nrhs, const double *L, int lda, double *B, int ldb);
+/** LAPACK dpotrs with the factor from eilc_dpotrf: solve A X = B in place. */
+eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, double *B, int ldb);
+
+/** LAPACK dlauum: for uplo 'U', replace the upper triangle of A (holding U) by that of U U';
+ *  for 'L', the lower triangle (holding L) by that of L'L. */
+eilc_status eilc_dlauum(char uplo, int n, double *A, int lda);
 
 /** Allocate n doubles, zeroed and 64-byte aligned (for BLAS); free with eilc_free. NULL on
  *  failure or overflow. */
