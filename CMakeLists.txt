@@ -48,6 +48,12 @@ target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
 target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc PRIVATE eilc_core)
 
+# The benchmark of one ILC iteration's pieces (tools/bench.sh runs it; not a test).
+add_executable(eilc_bench tools/eilc_bench.c)
+target_compile_options(eilc_bench PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc_bench PRIVATE ${CBLAS_INCLUDE_DIR})
+target_link_libraries(eilc_bench PRIVATE eilc_core)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -154,7 +155,9 @@ static void print_summary(const eilc_config *cfg, const eilc_results *res, doubl
                 printf(" %14s", "-");
         printf("\n");
     }
-    printf("mean over runs; wall time %.2f s\n", seconds);
+    struct rusage ru;
+    double peak_mib = getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024.0 : 0.0;
+    printf("mean over runs; wall time %.2f s; peak memory %.1f MiB\n", seconds, peak_mib);
 }
 
 /* Arguments of `eilc run`. */

@@ -1,0 +1,126 @@
+#!/usr/bin/env bash
+# Benchmark eilc on this machine and print the figures (a benchmark, not a test).
+#
+#   tools/bench.sh            everything; the lifted end-to-end run of configs/paper.yaml alone
+#                             takes ~15 minutes
+#   tools/bench.sh --quick    the end-to-end runs with 10 Monte Carlo runs instead of 100
+#
+# Prints and writes to results/bench/:
+#   components.csv   time per ILC iteration split into trial, linearisation, T, H, solve, the
+#                    whole lifted and Riccati updates, and plain dsyrk / dpotrf / dgemm of the
+#                    same size, for N = 250 ... 4000 (tools/eilc_bench.c), with 1 and all threads
+#   summary.txt      growth exponents, GFlop/s, end-to-end wall times of configs/paper.yaml with
+#                    each solver, peak memory at N = 4000, and the ratio to the numpy
+#                    implementation of SPEC.md (tests/reference/eilc_ref.py)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+quick=0
+[ "${1:-}" = "--quick" ] && quick=1
+runs=100
+[ $quick = 1 ] && runs=10
+
+tools/deps.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j "$(nproc)" --target eilc eilc_bench >/dev/null
+py=$(tools/python.sh)
+out=results/bench
+mkdir -p "$out"
+summary="$out/summary.txt"
+: >"$summary"
+say() { echo "$@" | tee -a "$summary"; }
+
+say "eilc benchmark, $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
+say "OpenBLAS: $(dpkg-query -W -f='${Version}' libopenblas0-pthread 2>/dev/null || echo unknown), build $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
+say ""
+
+# 1. Components per N, single-threaded BLAS and all threads.
+say "== Time per ILC iteration [ms] (best of repeated calls) =="
+for th in 1 "$(nproc)"; do
+  OPENBLAS_NUM_THREADS=$th build/eilc_bench 250 500 1000 2000 4000 >"$out/components_t$th.csv"
+done
+"$py" - "$out" "$(nproc)" <<'PY' | tee -a "$summary"
+import csv, math, sys
+out, cores = sys.argv[1], sys.argv[2]
+def load(th):
+    return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open("%s/components_t%s.csv" % (out, th)))]
+def slope(rows, key, nmin=500):
+    xs = [math.log(r["N"]) for r in rows if r["N"] >= nmin]
+    ys = [math.log(r[key]) for r in rows if r["N"] >= nmin]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+for th in ("1", cores):
+    rows = load(th)
+    print("BLAS threads: %s" % th)
+    print("%6s %8s %9s %8s %8s %8s | %9s %9s | %8s %8s %8s | %7s %7s | %s" % (
+        "N", "trial", "linearise", "T", "H", "solve", "lifted", "riccati", "syrk", "potrf",
+        "gemm", "lifted", "gemm", "lifted/(syrk+potrf)"))
+    print("%6s %8s %9s %8s %8s %8s | %9s %9s | %8s %8s %8s | %7s %7s |" % (
+        "", "", "", "", "", "", "update", "update", "", "", "", "GF/s", "GF/s"))
+    for r in rows:
+        ms = lambda k: "%.3f" % (1e3 * r[k])
+        print("%6d %8s %9s %8s %8s %8s | %9s %9s | %8s %8s %8s | %7.1f %7.1f | %.2f" % (
+            r["N"], ms("trial_s"), ms("linearise_s"), ms("T_s"), ms("H_s"), ms("solve_s"),
+            ms("lifted_s"), ms("riccati_s"), ms("syrk_s"), ms("potrf_s"), ms("gemm_s"),
+            r["lifted_gflops"], r["gemm_gflops"], r["lifted_s"] / (r["syrk_s"] + r["potrf_s"])))
+    print("growth exponent (fit over N >= 500): trial %.2f, lifted update %.2f, riccati update %.2f"
+          % (slope(rows, "trial_s"), slope(rows, "lifted_s"), slope(rows, "riccati_s")))
+    r1000 = [r for r in rows if r["N"] == 1000][0]
+    print("at N = 1000: riccati update / trial = %.2f; lifted update / trial = %.1f"
+          % (r1000["riccati_s"] / r1000["trial_s"], r1000["lifted_s"] / r1000["trial_s"]))
+    print()
+PY
+
+# 2. End to end: configs/paper.yaml with each solver (BLAS threads: all).
+say "== End to end: configs/paper.yaml, 5 cases x $runs runs x 101 trials =="
+for solver in riccati lifted; do
+  /usr/bin/time -f "%e %M" -o "$out/time_$solver.txt" \
+    build/eilc run configs/paper.yaml --runs "$runs" --set ilc.solver=$solver -q \
+    -o "$out/paper_$solver.csv"
+  read -r secs kb <"$out/time_$solver.txt"
+  extra=""
+  [ "$runs" != 100 ] && extra=" (x $((100 / runs)) for 100 runs: $(awk -v s="$secs" -v f=$((100 / runs)) 'BEGIN{printf "%.0f", s*f}') s)"
+  say "$(printf '%-8s %8.1f s  peak %6.1f MiB%s' "$solver" "$secs" "$(awk -v k="$kb" 'BEGIN{print k/1024}')" "$extra")"
+done
+say ""
+
+# 3. Peak memory at N = 4000 (one run, 2 iterations, each solver).
+say "== Peak memory (max RSS) at N = 4000, one run of 3 trials =="
+for solver in riccati lifted; do
+  /usr/bin/time -f "%e %M" -o "$out/mem_$solver.txt" \
+    build/eilc run configs/paper.yaml --runs 1 --set sampling.N=4000 --set ilc.iterations=2 \
+    --set "cases=[{name: m, solver: $solver}]" -q -o "$out/mem_$solver.csv"
+  read -r secs kb <"$out/mem_$solver.txt"
+  say "$(printf '%-8s %8.1f MiB  (one N x N matrix = %.1f MiB)' "$solver" "$(awk -v k="$kb" 'BEGIN{print k/1024}')" "$(awk 'BEGIN{print 4000*4000*8/1048576}')")"
+done
+say ""
+
+# 4. Against the straightforward numpy implementation of SPEC.md: per ILC iteration (trial +
+# lifted update), numpy's own timings against eilc's components above (1 BLAS thread both).
+say "== Against tests/reference/eilc_ref.py (numpy, lifted), per ILC iteration, 1 thread =="
+for N in 500 1000; do
+  OPENBLAS_NUM_THREADS=1 "$py" tests/reference/eilc_ref.py tests/reference/joint_deterministic.yaml \
+    --set sampling.N=$N --set ilc.iterations=3 --set "cases=[{name: a, Wu: 0.1, lambda: 1}]" \
+    --time -o "$out/ref_$N.csv" 2>"$out/ref_$N.log"
+done
+"$py" - "$out" <<'PY' | tee -a "$summary"
+import csv, re, sys
+out = sys.argv[1]
+rows = {int(float(r["N"])): r for r in csv.DictReader(open(out + "/components_t1.csv"))}
+for N in (500, 1000):
+    mean = {}
+    for line in open("%s/ref_%d.log" % (out, N)):
+        m = re.match(r"eilc_ref time: mean (\w+)\s+([0-9.e-]+) s", line)
+        if m:
+            mean[m.group(1)] = float(m.group(2))
+    ref = mean["trial"] + mean["T"] + mean["H"] + mean["solve"]
+    r = rows[N]
+    lifted = float(r["trial_s"]) + float(r["lifted_s"])
+    ric = float(r["trial_s"]) + float(r["riccati_s"])
+    print("N = %4d: numpy %8.1f ms (trial %.1f, T %.1f, H %.1f, solve %.1f); eilc lifted %.2f ms "
+          "(%.0fx faster), eilc riccati %.3f ms (%.0fx faster)" % (
+              N, 1e3 * ref, 1e3 * mean["trial"], 1e3 * mean["T"], 1e3 * mean["H"],
+              1e3 * mean["solve"], 1e3 * lifted, ref / lifted, 1e3 * ric, ref / ric))
+PY
+say ""
+say "figures written to $out/"
