@@ -1642,15 +1642,12 @@ static void put_case_body(cfg_writer *w, const eilc_case *k, const char *indent)
     put(w, "%ssolver: %s\n", indent, eilc_solver_name(k->solver));
 }
 
-eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
+/* The configuration as YAML. canonical: only what determines the results of a run (no comment
+ * lines, no montecarlo.runs, no output section), the text eilc_config_hash() hashes. */
+static void write_yaml(cfg_writer *wp, const eilc_config *c, bool canonical)
 {
-    cfg_writer w = {out, false};
+    cfg_writer w = *wp;
     const eilc_joint_params *j = &c->joint;
-
-    put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
-    for (const char *p = c->source ? c->source : ""; *p; p++)
-        put(&w, "%c", (unsigned char)*p < 0x20 ? '?' : *p);
-    put(&w, "\n");
 
     put(&w, "plant:\n  type: %s\n", plant_types[c->plant_type]);
     put(&w, "  Jm: %s\n  Ja: %s\n  k1: %s\n  k3: %s\n", num(j->Jm), num(j->Ja), num(j->k1),
@@ -1676,7 +1673,10 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
     put(&w, "ilc:\n  iterations: %ld\n", c->iterations);
     put_case_body(&w, &c->ilc, "  ");
 
-    put(&w, "montecarlo:\n  runs: %ld\n  seed: %" PRIu64 "\n", c->runs, c->seed);
+    if (canonical)
+        put(&w, "montecarlo:\n  seed: %" PRIu64 "\n", c->seed);
+    else
+        put(&w, "montecarlo:\n  runs: %ld\n  seed: %" PRIu64 "\n", c->runs, c->seed);
 
     if (c->ncases > 0) {
         put(&w, "cases:\n");
@@ -1688,6 +1688,10 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
         }
     }
 
+    if (canonical) {
+        *wp = w;
+        return;
+    }
     put(&w, "output:\n  csv: ");
     put_string(&w, c->csv_path ? c->csv_path : "");
     put(&w, "\n  trajectories: ");
@@ -1696,6 +1700,37 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
     else
         put(&w, "null");
     put(&w, "\n");
+    *wp = w;
+}
+
+uint64_t eilc_config_hash(const eilc_config *c)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&text, &len);
+    if (!f)
+        return 0;
+    cfg_writer w = {f, false};
+    write_yaml(&w, c, true);
+    fclose(f);
+    /* FNV-1a, 64 bit */
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; text && i < len; i++) {
+        h ^= (unsigned char)text[i];
+        h *= 0x100000001b3ULL;
+    }
+    free(text);
+    return h;
+}
+
+eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
+{
+    cfg_writer w = {out, false};
+    put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
+    for (const char *p = c->source ? c->source : ""; *p; p++)
+        put(&w, "%c", (unsigned char)*p < 0x20 ? '?' : *p);
+    put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
+    write_yaml(&w, c, false);
 
     if (w.failed || fflush(out) != 0 || ferror(out))
         return EILC_ERR_IO;

@@ -768,8 +768,10 @@ static void test_round_trip(void **state)
     char *text = tu_read_file(path);
     assert_non_null(text);
     char head[512];
-    snprintf(head, sizeof head, "# eilc %s effective configuration\n# source: %s\nplant:\n",
-             EILC_VERSION, PAPER_YAML);
+    snprintf(head, sizeof head,
+             "# eilc %s effective configuration\n# source: %s\n# config-hash: %016" PRIx64
+             "\nplant:\n",
+             EILC_VERSION, PAPER_YAML, eilc_config_hash(&a));
     assert_true(strncmp(text, head, strlen(head)) == 0);
     assert_contains(text, "\n  - name: \"Test 2\"\n    Wu: 0.01\n    lambda: 0.3\n");
     assert_contains(text, "\n  trajectories: \"out/t \\\"q\\\".csv\"\n");
@@ -779,6 +781,7 @@ static void test_round_trip(void **state)
     load_ok(&b, path, NULL, 0);
     assert_same_config(&b, &a, 0);
     assert_string_equal(b.source, path);
+    assert_true(eilc_config_hash(&b) == eilc_config_hash(&a));
     eilc_config_free(&b);
     eilc_config_free(&a);
 
@@ -799,6 +802,30 @@ static void test_round_trip(void **state)
 }
 
 /* A full disk is an I/O error. */
+/* The hash covers what determines the numbers, not the number of runs or the output paths. */
+static void test_config_hash(void **state)
+{
+    (void)state;
+    eilc_config a, b;
+    load_ok(&a, PAPER_YAML, NULL, 0);
+    const uint64_t h = eilc_config_hash(&a);
+    assert_true(h != 0);
+    const char *same[] = {"montecarlo.runs=7", "output.csv=elsewhere.csv",
+                          "output.trajectories=t.csv"};
+    load_ok(&b, PAPER_YAML, same, 3);
+    assert_true(eilc_config_hash(&b) == h);
+    eilc_config_free(&b);
+    const char *differs[] = {"montecarlo.seed=2", "cases[3].lambda=0.2", "sampling.N=999",
+                             "ilc.solver=lifted", "cases[0].name=\"Test one\""};
+    for (int i = 0; i < 5; i++) {
+        load_ok(&b, PAPER_YAML, &differs[i], 1);
+        if (eilc_config_hash(&b) == h)
+            fail_msg("--set %s did not change the hash", differs[i]);
+        eilc_config_free(&b);
+    }
+    eilc_config_free(&a);
+}
+
 static void test_write_effective_io_error(void **state)
 {
     (void)state;
@@ -980,6 +1007,7 @@ int main(void)
         cmocka_unit_test(test_override_errors),
         cmocka_unit_test(test_override_weights_zero),
         cmocka_unit_test(test_round_trip),
+        cmocka_unit_test(test_config_hash),
         cmocka_unit_test(test_write_effective_io_error),
         cmocka_unit_test(test_rule_files_present),
     };

@@ -110,6 +110,13 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
 /** Write the full configuration as YAML (defaults filled in), loadable by eilc_config_load(). */
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
 
+/**
+ * Hash (FNV-1a 64) of everything that determines the numbers of a run — all keys but
+ * montecarlo.runs and the output section — so that shards and resumed runs of the same
+ * experiment can be recognised. Written to the effective file as `# config-hash: %016x`.
+ */
+uint64_t eilc_config_hash(const eilc_config *c);
+
 /** Release what the config owns; safe on a zeroed or half-filled struct. */
 void eilc_config_free(eilc_config *c);
 
