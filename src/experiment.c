@@ -1,7 +1,9 @@
 /* Cases x runs x iterations: the trial / linearise / update loop (experiment.h). */
 #include "eilc/experiment.h"
 
+#include <cblas.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -17,17 +19,19 @@
 #include "eilc/rng.h"
 #include "eilc/trial.h"
 
-eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg)
+eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end)
 {
     memset(res, 0, sizeof *res);
     res->ncases = cfg->ncases;
-    res->runs = cfg->runs;
+    res->run0 = run0;
+    res->runs = run_end > run0 ? run_end - run0 : 0;
     res->iterations = cfg->iterations + 1;
-    size_t n = (size_t)res->ncases * (size_t)res->runs * (size_t)res->iterations;
+    size_t runs = (size_t)res->ncases * (size_t)res->runs;
+    size_t n = runs * (size_t)res->iterations;
     res->rho = eilc_alloc(n);
     res->rmse = eilc_alloc(n);
     res->rmse_est = eilc_alloc(n);
-    res->done = calloc((size_t)res->ncases * (size_t)res->runs, 1);
+    res->done = calloc(runs ? runs : 1, 1);
     if (!res->rho || !res->rmse || !res->rmse_est || !res->done) {
         eilc_results_free(res);
         return EILC_ERR_NOMEM;
@@ -159,9 +163,8 @@ static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
 }
 
 /* One Monte Carlo run of one case: K + 1 trials and K updates. */
-static eilc_status run_one(worker *w, const eilc_case *cs, const char *csv_name, long m,
-                           const eilc_experiment_opts *opts, eilc_results *res, int c,
-                           eilc_error *err)
+static eilc_status run_one(worker *w, const eilc_case *cs, long m, FILE *traj,
+                           volatile sig_atomic_t *stop, eilc_results *res, int c, eilc_error *err)
 {
     const eilc_config *cfg = w->cfg;
     const long N = w->N, K = cfg->iterations;
@@ -169,7 +172,7 @@ static eilc_status run_one(worker *w, const eilc_case *cs, const char *csv_name,
     memset(w->u, 0, sizeof(double) * (size_t)N);
 
     for (long k = 0; k <= K; k++) {
-        if (opts && opts->stop && *opts->stop)
+        if (stop && *stop)
             return EILC_STATUS_INTERRUPTED;
         eilc_rng g;
         eilc_rng_stream(&g, cfg->seed, (uint64_t)m, (uint64_t)k);
@@ -192,8 +195,8 @@ static eilc_status run_one(worker *w, const eilc_case *cs, const char *csv_name,
         res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
         res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
         res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
-        if (opts && opts->trajectories && m == 0)
-            write_trajectory(opts->trajectories, csv_name, k, w);
+        if (traj)
+            write_trajectory(traj, cs->name, k, w);
         if (k == K)
             break;
 
@@ -225,35 +228,173 @@ static eilc_status run_one(worker *w, const eilc_case *cs, const char *csv_name,
     return EILC_OK;
 }
 
+/* The jobs of one eilc_experiment_run and what the workers share. */
+typedef struct {
+    const eilc_config *cfg;
+    const eilc_experiment_opts *opts;
+    eilc_results *res;
+    double *r;
+    long *jobs;       /* (case, run) pairs to compute: c * res->runs + (m - run0) */
+    long njobs, next; /* next job to hand out */
+    long runs_done;
+    FILE **traj; /* per case: run 0's traces, concatenated in case order at the end */
+    pthread_mutex_t lock;
+    int failed;         /* a fault or a callback error: hand out no more jobs */
+    eilc_status status; /* the first fault */
+    eilc_error *err;    /* its message */
+} shared_state;
+
+typedef struct {
+    shared_state *sh;
+    eilc_error err;
+    eilc_status status; /* of this worker's setup */
+} worker_arg;
+
+static void *worker_main(void *argp)
+{
+    worker_arg *arg = argp;
+    shared_state *sh = arg->sh;
+    const eilc_config *cfg = sh->cfg;
+    eilc_results *res = sh->res;
+    volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
+    worker w;
+    arg->status = worker_init(&w, cfg, sh->r);
+    if (arg->status != EILC_OK) {
+        pthread_mutex_lock(&sh->lock);
+        if (!sh->failed) {
+            sh->failed = 1;
+            sh->status = arg->status;
+            eilc_error_set(sh->err, arg->status,
+                           "out of memory for the workspace of N = %ld (%zu bytes)", cfg->N,
+                           eilc_experiment_worker_bytes(cfg));
+        }
+        pthread_mutex_unlock(&sh->lock);
+        return NULL;
+    }
+    for (;;) {
+        pthread_mutex_lock(&sh->lock);
+        long j = sh->failed || (stop && *stop) || sh->next >= sh->njobs ? -1 : sh->jobs[sh->next++];
+        pthread_mutex_unlock(&sh->lock);
+        if (j < 0)
+            break;
+        int c = (int)(j / res->runs);
+        long m = res->run0 + j % res->runs;
+        eilc_error_clear(&arg->err);
+        FILE *traj = m == 0 && sh->traj ? sh->traj[c] : NULL;
+        eilc_status st = run_one(&w, &cfg->cases[c], m, traj, stop, res, c, &arg->err);
+
+        pthread_mutex_lock(&sh->lock);
+        if (st == EILC_OK) {
+            res->done[eilc_results_run(res, c, m)] = 1;
+            sh->runs_done++;
+            if (sh->opts && sh->opts->on_run) {
+                eilc_error_clear(&arg->err);
+                st = sh->opts->on_run(sh->opts->ctx, res, c, m, &arg->err);
+            }
+            if (st == EILC_OK && sh->opts && sh->opts->progress)
+                sh->opts->progress(sh->opts->ctx, sh->runs_done, sh->njobs,
+                                   sh->runs_done * res->iterations);
+        }
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
+            sh->failed = 1;
+            sh->status = st;
+            eilc_error_set(sh->err, st, "%s", arg->err.msg);
+        }
+        pthread_mutex_unlock(&sh->lock);
+    }
+    worker_free(&w);
+    return NULL;
+}
+
+/* Append a temporary file's contents to out. */
+static int append_file(FILE *out, FILE *in)
+{
+    char buf[65536];
+    size_t n;
+    rewind(in);
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, n, out) != n)
+            return -1;
+    return ferror(in) ? -1 : 0;
+}
+
 eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err)
 {
     const long N = cfg->N;
-    double *r = eilc_alloc(2 * (size_t)N);
-    if (!r)
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the reference (N = %ld)", N);
-    eilc_reference_fir_step(cfg->amplitude, cfg->fir_length, cfg->fir_passes, N, r, r + N);
+    shared_state sh = {.cfg = cfg, .opts = opts, .res = res, .status = EILC_OK, .err = err};
+    int want_traj = opts && opts->trajectories && res->run0 == 0 && res->runs > 0;
+    long nruns = (long)res->ncases * res->runs;
+    sh.r = eilc_alloc(2 * (size_t)N);
+    sh.jobs = malloc(sizeof(long) * (size_t)(nruns > 0 ? nruns : 1));
+    if (want_traj)
+        sh.traj = calloc((size_t)cfg->ncases, sizeof(FILE *));
+    if (!sh.r || !sh.jobs || (want_traj && !sh.traj)) {
+        eilc_free(sh.r);
+        free(sh.jobs);
+        free(sh.traj);
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld, %ld runs)", N, nruns);
+    }
+    eilc_reference_fir_step(cfg->amplitude, cfg->fir_length, cfg->fir_passes, N, sh.r, sh.r + N);
+    eilc_status st = EILC_OK;
+    for (int c = 0; want_traj && c < cfg->ncases; c++)
+        if (!(sh.traj[c] = tmpfile()))
+            st = eilc_error_set(err, EILC_ERR_IO,
+                                "cannot create a temporary file for the "
+                                "trajectories");
 
-    worker w;
-    eilc_status st = worker_init(&w, cfg, r);
-    if (st != EILC_OK) {
-        eilc_free(r);
-        return eilc_error_set(err, st, "out of memory for the workspace of N = %ld (%zu bytes)", N,
-                              eilc_experiment_worker_bytes(cfg));
-    }
-    long total = (long)cfg->ncases * cfg->runs, done = 0;
-    for (int c = 0; c < cfg->ncases && st == EILC_OK; c++) {
-        for (long m = 0; m < cfg->runs; m++) {
-            st = run_one(&w, &cfg->cases[c], cfg->cases[c].name, m, opts, res, c, err);
-            if (st != EILC_OK)
-                break;
-            res->done[(size_t)c * (size_t)cfg->runs + (size_t)m] = 1;
-            done++;
-            if (opts && opts->progress)
-                opts->progress(opts->progress_ctx, done, total);
+    /* jobs run by run, all cases of a run together: an interrupted batch holds the first runs
+     * of every case; run 0 is recomputed when its trajectories are wanted */
+    for (long i = 0; i < res->runs; i++)
+        for (int c = 0; c < res->ncases; c++) {
+            long m = res->run0 + i;
+            size_t d = eilc_results_run(res, c, m);
+            if (!res->done[d] || (want_traj && m == 0))
+                sh.jobs[sh.njobs++] = (long)d; /* a done run 0 is recomputed to identical values */
         }
+
+    int jobs = opts && opts->jobs > 1 ? opts->jobs : 1;
+    if (jobs > sh.njobs)
+        jobs = sh.njobs > 0 ? (int)sh.njobs : 1;
+    /* the BLAS thread count is the caller's choice, never derived from jobs: multi-threaded
+     * OpenBLAS rounds differently, and the numbers must not depend on how runs are split */
+    int blas_threads = openblas_get_num_threads();
+    openblas_set_num_threads(opts && opts->blas_threads > 0 ? opts->blas_threads : 1);
+    pthread_mutex_init(&sh.lock, NULL);
+    worker_arg *args = calloc((size_t)jobs, sizeof *args);
+    pthread_t *threads = calloc((size_t)jobs, sizeof *threads);
+    if (st == EILC_OK && (!args || !threads))
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for %d workers", jobs);
+    if (st == EILC_OK) {
+        int started = 0;
+        for (int i = 0; i < jobs; i++)
+            args[i].sh = &sh;
+        for (int i = 0; jobs > 1 && i < jobs; i++) {
+            if (pthread_create(&threads[i], NULL, worker_main, &args[i]) != 0)
+                break;
+            started++;
+        }
+        if (started == 0)
+            worker_main(&args[0]); /* one job (or no thread could start): run here */
+        for (int i = 0; i < started; i++)
+            pthread_join(threads[i], NULL);
+        st = sh.status;
+        if (st == EILC_OK && opts && opts->stop && *opts->stop && sh.runs_done < sh.njobs)
+            st = EILC_STATUS_INTERRUPTED;
     }
-    worker_free(&w);
-    eilc_free(r);
+    openblas_set_num_threads(blas_threads);
+    pthread_mutex_destroy(&sh.lock);
+
+    for (int c = 0; want_traj && c < cfg->ncases; c++) {
+        if (st == EILC_OK && append_file(opts->trajectories, sh.traj[c]) != 0)
+            st = eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
+        if (sh.traj[c])
+            fclose(sh.traj[c]);
+    }
+    free(args);
+    free(threads);
+    free(sh.traj);
+    free(sh.jobs);
+    eilc_free(sh.r);
     return st;
 }

@@ -268,7 +268,9 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     char *csv = tu_read_file(p);
     assert_non_null(csv);
     assert_non_null(strstr(csv, "gentle,0,3,"));
-    assert_null(strstr(csv, "aggressive"));
+    /* no row of the failed case, and a last line that says what is missing */
+    assert_null(strstr(csv, "aggressive,"));
+    assert_non_null(strstr(csv, "\n# incomplete: 1 of 2 runs missing: case aggressive run 0;\n"));
     free(csv);
 }
 

@@ -41,7 +41,7 @@ static void test_rho0_and_rmse(void **state)
     small_config(&c, 300, 3, 2, 2);
     c.cases[1].Wu = 1.0;
     eilc_results res;
-    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
@@ -69,7 +69,7 @@ static void test_rho0_and_rmse(void **state)
 
     /* reproducible: a second run gives the same numbers bit for bit */
     eilc_results again;
-    assert_int_equal(eilc_results_alloc(&again, &c), EILC_OK);
+    assert_int_equal(eilc_results_alloc(&again, &c, 0, c.runs), EILC_OK);
     assert_int_equal(eilc_experiment_run(&c, NULL, &again, &err), EILC_OK);
     size_t n = 2 * 2 * 4;
     assert_memory_equal(res.rho, again.rho, n * sizeof(double));
@@ -102,7 +102,7 @@ static void test_monotone_on_linear_plant(void **state)
     c.cases[2].lambda = 10.0;
     c.cases[2].solver = EILC_SOLVER_RICCATI;
     eilc_results res;
-    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
@@ -146,7 +146,7 @@ static void test_lifted_and_riccati_same_run(void **state)
     }
     c.cases[2].weighting = c.cases[5].weighting = EILC_WEIGHTING_IDENTITY;
     eilc_results res;
-    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
@@ -173,7 +173,7 @@ static void test_unstable_discretisation_detected(void **state)
     c.cases[1].Wu = 1e-3;
     c.joint.k3 = 4e5;
     eilc_results res;
-    assert_int_equal(eilc_results_alloc(&res, &c), EILC_OK);
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err;
     eilc_error_clear(&err);
     eilc_status st = eilc_experiment_run(&c, NULL, &res, &err);

@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Install the Debian packages eilc needs, if they are missing (fresh machine or CI).
 #   tools/deps.sh          build, test and plot: compiler, CMake, LAPACKE + OpenBLAS, libyaml,
-#                          cmocka, Python 3 with numpy, PyYAML and matplotlib
-#   tools/deps.sh --dev    also clang (fuzzing), valgrind, GNU parallel, hyperfine
+#                          cmocka, Python 3 with numpy, PyYAML and matplotlib, GNU parallel
+#                          and GNU time (tests and benchmark)
+#   tools/deps.sh --dev    also clang (fuzzing), valgrind, hyperfine
 # Runs apt-get as root, or through sudo when not root. Does nothing when all are installed.
 set -euo pipefail
 
 pkgs=(build-essential cmake pkg-config liblapacke-dev libopenblas-dev libyaml-dev libcmocka-dev
-      python3 python3-numpy python3-yaml python3-matplotlib)
+      python3 python3-numpy python3-yaml python3-matplotlib parallel time)
 if [ "${1:-}" = "--dev" ]; then
-  pkgs+=(clang libclang-rt-14-dev valgrind parallel hyperfine)
+  pkgs+=(clang libclang-rt-14-dev valgrind hyperfine)
 fi
 
 missing=()

@@ -16,41 +16,64 @@
 #include "eilc/config.h"
 #include "eilc/error.h"
 
-/** Results: rho, rmse, rmse_est for every case, run and iteration. */
+/** Results: rho, rmse, rmse_est for every case, for runs run0 .. run0 + runs - 1 (a shard of
+ *  the experiment, or all of it with run0 = 0), and every iteration. */
 typedef struct {
     int ncases;
-    long runs;           ///< runs per case
+    long run0;           ///< first run held
+    long runs;           ///< number of runs held
     long iterations;     ///< K + 1 rows per run (k = 0..K)
-    double *rho;         ///< [(c * runs + m) * iterations + k], percent
+    double *rho;         ///< [(c * runs + m - run0) * iterations + k], percent
     double *rmse;        ///< true error, rad
     double *rmse_est;    ///< estimated error, rad
-    unsigned char *done; ///< [c * runs + m]: 1 when all iterations of that run completed
+    unsigned char *done; ///< [c * runs + m - run0]: 1 when every iteration of that run is known
 } eilc_results;
 
-eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg);
+/** Allocate (zeroed) for the runs [run0, run_end) of cfg's cases and iterations. */
+eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end);
 void eilc_results_free(eilc_results *res);
 
-/** Index of (case, run, iteration) in the result arrays. */
+/** Index of (case, run, iteration) in the result arrays; m is the run's number. */
 static inline size_t eilc_results_index(const eilc_results *res, int c, long m, long k)
 {
-    return ((size_t)c * (size_t)res->runs + (size_t)m) * (size_t)res->iterations + (size_t)k;
+    return ((size_t)c * (size_t)res->runs + (size_t)(m - res->run0)) * (size_t)res->iterations +
+           (size_t)k;
 }
 
-/** Options of a run; zero-initialised means: no trajectories, no interruption, no progress. */
+/** Index of (case, run) in res->done. */
+static inline size_t eilc_results_run(const eilc_results *res, int c, long m)
+{
+    return (size_t)c * (size_t)res->runs + (size_t)(m - res->run0);
+}
+
+/** Options of a run; zero-initialised means: one job, no trajectories, no interruption, no
+ *  callbacks. */
 typedef struct {
-    FILE *trajectories; ///< if set: per-sample traces of run 0 of every case are written here
+    int jobs;           ///< worker threads (0 or 1: one)
+    int blas_threads;   ///< OpenBLAS threads per worker (0: 1). Multi-threaded BLAS rounds
+                        ///< differently: results are bit-identical for every jobs and split of
+                        ///< the runs at a fixed blas_threads, not across blas_threads.
+    FILE *trajectories; ///< if set: per-sample traces of run 0 of every case, in case order
     volatile sig_atomic_t *stop; ///< if set and non-zero, stop after the current trial
-    void (*progress)(void *ctx, long runs_done, long runs_total); ///< after each run
-    void *progress_ctx;
+    /** After each completed run, with the results lock held (runs complete in any order when
+     *  jobs > 1); a non-OK return (with err filled) stops the experiment. */
+    eilc_status (*on_run)(void *ctx, const eilc_results *res, int c, long m, eilc_error *err);
+    /** After each completed run, lock held: runs and trials done in this call, and to do. */
+    void (*progress)(void *ctx, long runs_done, long runs_todo, long trials_done);
+    void *ctx; ///< passed to on_run and progress
 } eilc_experiment_opts;
 
 /** Bytes of working memory one (case, run) worker needs (for a check before the run). */
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
 
 /**
- * Run the whole experiment into res (allocated with eilc_results_alloc). On a numerical fault
- * returns its status with "case 'NAME', run m, iteration k, t = ..." and the cause in err; the
- * runs completed before it are in res (done flags), so the caller can still write them.
+ * Compute every run of res that is not done (res->done[...] == 0), for all cases: runs are
+ * independent jobs handed to opts->jobs worker threads, each with its own workspace; every
+ * noise sample depends only on (seed, run, iteration), so the numbers do not depend on the
+ * number of jobs (at a fixed opts->blas_threads). Run 0 is recomputed when trajectories are
+ * requested. On a numerical fault returns its status with "case 'NAME', run m, iteration k, t =
+ * ..." and the cause in err; the runs completed before it are marked done in res, so the caller can
+ * still write them.
  */
 eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err);
