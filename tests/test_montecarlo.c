@@ -108,14 +108,17 @@ static void test_kill_and_resume(void **state)
 {
     (void)state;
     const char *dir = tu_temp_dir();
-    /* long enough (about 3 s on 2 cores) that the signal after 0.7 s lands half way */
-#define LONG "--set sampling.N=1000 --set ilc.iterations=20 --runs 100 --jobs 2"
+#define LONG "--set sampling.N=300 --set ilc.iterations=20 --runs 40 --jobs 2"
+    /* the signal is sent once the journal holds some complete runs (300 of its 4200 rows), so
+     * that it lands half way whatever the speed of the machine or the build */
+#define WAIT_THEN(sig, csv)                                                                    \
+    "(" BIN " run " PAPER " " LONG " -q -o " csv " & pid=$!; "                                 \
+    "while kill -0 $pid 2>/dev/null && [ \"$(cat " csv ".partial 2>/dev/null | wc -l)\" -lt "   \
+    "300 ]; do sleep 0.02; done; kill -" sig " $pid; wait $pid; echo status=$?)"
     assert_int_equal(run_in(dir, "%s", BIN " run " PAPER " " LONG " -q -o full.csv"), 0);
 
     /* SIGKILL: nothing but the journal of completed runs survives */
-    int rc = run_in(dir, "%s",
-                    "(" BIN " run " PAPER " " LONG " -q -o k.csv & pid=$!; sleep 0.7; "
-                    "kill -KILL $pid; wait $pid; echo status=$?)");
+    int rc = run_in(dir, "%s", WAIT_THEN("KILL", "k.csv"));
     assert_non_null(strstr(out, "status=137"));
     char p[4300];
     snprintf(p, sizeof p, "%s/k.csv.partial", dir);
@@ -131,9 +134,7 @@ static void test_kill_and_resume(void **state)
     assert_int_equal(access(p, F_OK), -1); /* the journal is gone once k.csv is complete */
 
     /* SIGINT: an incomplete k.csv that says what is missing, then --resume */
-    rc = run_in(dir, "%s",
-                "(" BIN " run " PAPER " " LONG " -q -o i.csv & pid=$!; sleep 0.7; "
-                "kill -INT $pid; wait $pid; echo status=$?)");
+    rc = run_in(dir, "%s", WAIT_THEN("INT", "i.csv"));
     assert_non_null(strstr(out, "status=130"));
     snprintf(p, sizeof p, "%s/i.csv", dir);
     char *partial = tu_read_file(p);
@@ -158,6 +159,7 @@ static void test_kill_and_resume(void **state)
     assert_non_null(strstr(out, "belongs to another configuration"));
     same_file(dir, "full.csv", "i.csv");
 #undef LONG
+#undef WAIT_THEN
 }
 
 /* The README's GNU parallel recipe, with local shards (skipped if parallel is missing). */

@@ -10,7 +10,7 @@ build=build
 cmake_args=(-DCMAKE_BUILD_TYPE=Release -DEILC_WERROR=ON)
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
-  cmake_args=(-DCMAKE_BUILD_TYPE=Debug -DEILC_WERROR=ON -DEILC_SANITIZE=ON)
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEILC_WERROR=ON -DEILC_SANITIZE=ON)
   shift
 fi
 [ "${1:-}" = "--" ] && shift
