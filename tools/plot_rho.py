@@ -89,7 +89,7 @@ def plot(series, out, title=None, band=True, log=True):
     common_n = nruns.pop() if len(nruns) == 1 else None
     drew_band = False
     for s in series:
-        label = s["label"] if common_n is not None else "%s (N = %d)" % (s["label"], s["runs"])
+        label = s["label"] if common_n is not None else "%s (%d runs)" % (s["label"], s["runs"])
         (line,) = ax.plot(s["k"], s["mean"], lw=1.6, label=label)
         if band and s["runs"] > 1:
             ax.fill_between(s["k"], s["min"], s["max"], color=line.get_color(), alpha=0.18,
@@ -106,7 +106,7 @@ def plot(series, out, title=None, band=True, log=True):
         ax.grid(True, which="minor", alpha=0.15)
 
     if common_n is not None:
-        what = "mean over N = %d run%s" % (common_n, "" if common_n == 1 else "s")
+        what = "mean over %d run%s" % (common_n, "" if common_n == 1 else "s")
     else:
         what = "mean over N runs"
     ax.set_title(title if title is not None else r"Relative error reduction $\rho_k$, " + what)
