@@ -21,6 +21,7 @@
 #include <time.h>
 
 #include "eilc/closedloop.h"
+#include "eilc/config.h"
 #include "eilc/ekf.h"
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
@@ -51,24 +52,16 @@ typedef struct {
     eilc_riccati_ws ric;
 } bench;
 
-static const eilc_joint_params params = {.Jm = 5.0e-3,
-                                         .Ja = 0.042,
-                                         .k1 = 16.7,
-                                         .k3 = 1.5e4,
-                                         .d = 0.1,
-                                         .fv = 6.0e-3,
-                                         .fc = 0.01,
-                                         .mu_k = 0.5,
-                                         .alpha = 100,
-                                         .beta = 10,
-                                         .arm_length = 1.53,
-                                         .gear_ratio = 220};
-
+/* The default experiment (SPEC.md §1: the configuration's defaults) at trial length N. */
 static int bench_init(bench *b, long N)
 {
     memset(b, 0, sizeof *b);
     b->N = N;
-    eilc_joint_init(&b->joint, &params, 1e-3);
+    eilc_config cfg;
+    if (eilc_config_defaults(&cfg) != EILC_OK)
+        return 0;
+    eilc_joint_init(&b->joint, &cfg.joint, cfg.Ts);
+    eilc_config_free(&cfg);
     eilc_trial_setup *s = &b->setup;
     s->plant = s->model = &b->joint;
     s->kp = 1.0;
