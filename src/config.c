@@ -155,6 +155,61 @@ typedef struct {
     bool nomem;
 } cfg_ctx;
 
+/* The code point of the UTF-8 sequence at s (in *cp) and its length; 0 if the bytes there are
+ * not a valid shortest-form sequence of a Unicode scalar value (stops at a NUL). */
+static size_t utf8_decode(const unsigned char *s, uint32_t *cp)
+{
+    size_t n;
+    uint32_t v, min;
+    if (s[0] < 0x80) {
+        *cp = s[0];
+        return 1;
+    } else if ((s[0] & 0xE0) == 0xC0) {
+        n = 2, v = s[0] & 0x1Fu, min = 0x80;
+    } else if ((s[0] & 0xF0) == 0xE0) {
+        n = 3, v = s[0] & 0x0Fu, min = 0x800;
+    } else if ((s[0] & 0xF8) == 0xF0) {
+        n = 4, v = s[0] & 0x07u, min = 0x10000;
+    } else {
+        return 0;
+    }
+    for (size_t i = 1; i < n; i++) {
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+        v = v << 6 | (s[i] & 0x3Fu);
+    }
+    if (v < min || v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF))
+        return 0;
+    *cp = v;
+    return n;
+}
+
+/* A character YAML carries as it is in a double-quoted scalar or a comment: printable (what
+ * libyaml's reader accepts) and not a line break (NEL, LS, PS; YAML 1.1 folds them) or a BOM. */
+static bool yaml_plain_char(uint32_t c)
+{
+    if (c < 0x80)
+        return c >= 0x20 && c != 0x7F;
+    if (c < 0xA0 || c == 0x2028 || c == 0x2029 || c == 0xFEFF)
+        return false;
+    return c <= 0xD7FF || (c >= 0xE000 && c <= 0xFFFD) || c >= 0x10000;
+}
+
+/* Control characters and line breaks a case name may not hold: C0, DEL, C1 (NEL among them),
+ * LS and PS; and bytes that are not UTF-8 (cannot come from YAML, checked all the same). */
+static bool has_control_character(const char *s)
+{
+    for (const unsigned char *p = (const unsigned char *)s; *p;) {
+        uint32_t c;
+        size_t n = utf8_decode(p, &c);
+        if (n == 0 || c < 0x20 || c == 0x7F || (c >= 0x80 && c <= 0x9F) || c == 0x2028 ||
+            c == 0x2029)
+            return true;
+        p += n;
+    }
+    return false;
+}
+
 static void show_mark(char *buf, size_t cap, yt_mark m)
 {
     if (m.line > 0)
@@ -183,16 +238,29 @@ static void show_value(char *buf, size_t cap, const yt_node *n)
         buf[o++] = '"';
     for (size_t i = 0; i < n->len && o + 8 < cap; i++) {
         unsigned char ch = (unsigned char)n->text[i];
-        if (i == VALUE_SHOWN) {
+        if (i >= VALUE_SHOWN) {
             o += (size_t)snprintf(buf + o, cap - o, "...");
             break;
         }
-        if (ch < 0x20 || ch == 0x7f)
+        uint32_t c;
+        size_t len = utf8_decode((const unsigned char *)n->text + i, &c);
+        if (len > 1 && yaml_plain_char(c) && o + len + 8 < cap) {
+            memcpy(buf + o, n->text + i, len); /* a printable non-ASCII character */
+            o += len;
+            i += len - 1;
+        } else if (len > 1 && c <= 0xFF) { /* C1 controls, NEL */
+            o += (size_t)snprintf(buf + o, cap - o, "\\x%02X", (unsigned)c);
+            i += len - 1;
+        } else if (len > 1 && c <= 0xFFFF) { /* LS, PS, BOM */
+            o += (size_t)snprintf(buf + o, cap - o, "\\u%04X", (unsigned)c);
+            i += len - 1;
+        } else if (ch < 0x20 || ch == 0x7f || ch >= 0x80) {
             o += (size_t)snprintf(buf + o, cap - o, "\\x%02X", ch);
-        else if (!n->plain && (ch == '"' || ch == '\\'))
+        } else if (!n->plain && (ch == '"' || ch == '\\')) {
             o += (size_t)snprintf(buf + o, cap - o, "\\%c", ch);
-        else
+        } else {
             buf[o++] = (char)ch;
+        }
     }
     if (!n->plain && o + 1 < cap)
         buf[o++] = '"';
@@ -283,13 +351,29 @@ static int compare_messages(const void *pa, const void *pb)
     return a->seq < b->seq ? -1 : a->seq > b->seq;
 }
 
-/* Hand the collected messages to err in position order; free them. */
-static void flush_messages(cfg_ctx *x, eilc_error *err)
+/* Hand the collected messages to err in position order; free them. Only whole lines go in:
+ * when err's buffer cannot take the next one, the last line says how many were left out (and
+ * names `origin`, the file, like every other line). */
+static void flush_messages(cfg_ctx *x, eilc_error *err, const char *origin)
 {
     if (x->n > 1)
         qsort(x->msgs, x->n, sizeof *x->msgs, compare_messages);
+    char more[1400];
+    size_t used = err ? strlen(err->msg) : 0, cap = err ? sizeof err->msg : 0;
     for (size_t i = 0; i < x->n; i++) {
+        size_t len = strlen(x->msgs[i].text);
+        snprintf(more, sizeof more, "%.1200s: ... and %zu more problems not shown", origin,
+                 x->n - i);
+        /* this line and room for the summary after it: "\n" + line + "\n" + summary + NUL */
+        size_t need = (used ? 1 : 0) + len + (i + 1 < x->n ? 1 + strlen(more) : 0) + 1;
+        if (err && used + need > cap) {
+            eilc_error_set(err, EILC_ERR_CONFIG, "%s", more);
+            for (size_t j = i; j < x->n; j++)
+                free(x->msgs[j].text);
+            break;
+        }
         eilc_error_set(err, EILC_ERR_CONFIG, "%s", x->msgs[i].text);
+        used += (used ? 1 : 0) + len;
         free(x->msgs[i].text);
     }
     free(x->msgs);
@@ -859,11 +943,12 @@ static bool read_string(cfg_ctx *x, const yt_node *n, const char *path, cfg_type
                          CASE_NAME_MAX);
             return false;
         }
-        for (size_t i = 0; i < n->len; i++)
-            if ((unsigned char)n->text[i] < 0x20 || n->text[i] == 0x7f) {
-                report_value(x, n, path, "must not contain control characters (newline, tab...)");
-                return false;
-            }
+        if (has_control_character(n->text)) {
+            report_value(x, n, path,
+                         "must not contain control characters (newline, tab, U+0080..U+009F, "
+                         "line separators...)");
+            return false;
+        }
     }
     *out = strdup(n->text);
     if (!*out) {
@@ -1564,7 +1649,7 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory while reading the configuration");
     }
     if (x.n > 0) {
-        flush_messages(&x, err);
+        flush_messages(&x, err, path ? path : no_file);
         eilc_config_free(c);
         return EILC_ERR_CONFIG;
     }
@@ -1591,23 +1676,52 @@ static void put(cfg_writer *w, const char *fmt, ...)
     va_end(ap);
 }
 
-/* A YAML double-quoted string. */
+/* A YAML double-quoted string that reads back to the same bytes: characters YAML cannot carry
+ * as they are (controls, line breaks such as NEL and U+2028, a BOM) as escapes. A byte that is
+ * not UTF-8 (a path from the command line) cannot be written in YAML at all; it is written as
+ * \xNN, which reads back as U+00NN, so that the file still loads. */
 static void put_string(cfg_writer *w, const char *s)
 {
     put(w, "\"");
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-        if (*p == '"' || *p == '\\')
-            put(w, "\\%c", *p);
-        else if (*p == '\n')
-            put(w, "\\n");
-        else if (*p == '\t')
-            put(w, "\\t");
-        else if (*p < 0x20 || *p == 0x7f)
+    for (const unsigned char *p = (const unsigned char *)s; *p;) {
+        uint32_t c;
+        size_t n = utf8_decode(p, &c);
+        if (n == 0) {
             put(w, "\\x%02X", *p);
+            p++;
+            continue;
+        }
+        if (c == '"' || c == '\\')
+            put(w, "\\%c", (char)c);
+        else if (c == '\n')
+            put(w, "\\n");
+        else if (c == '\t')
+            put(w, "\\t");
+        else if (yaml_plain_char(c))
+            put(w, "%.*s", (int)n, (const char *)p);
+        else if (c <= 0xFF)
+            put(w, "\\x%02X", (unsigned)c);
+        else if (c <= 0xFFFF)
+            put(w, "\\u%04X", (unsigned)c);
         else
-            put(w, "%c", *p);
+            put(w, "\\U%08X", (unsigned)c);
+        p += n;
     }
     put(w, "\"");
+}
+
+/* Text in a comment: what YAML cannot carry there as it is becomes '?' (informative only). */
+static void put_comment_text(cfg_writer *w, const char *s)
+{
+    for (const unsigned char *p = (const unsigned char *)s; *p;) {
+        uint32_t c;
+        size_t n = utf8_decode(p, &c);
+        if (n > 0 && yaml_plain_char(c))
+            put(w, "%.*s", (int)n, (const char *)p);
+        else
+            put(w, "?");
+        p += n > 0 ? n : 1;
+    }
 }
 
 /* Shortest "%.Ng" that reads back to the same double (N = 15..17), in one of a ring of buffers
@@ -1727,8 +1841,7 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
 {
     cfg_writer w = {out, false};
     put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
-    for (const char *p = c->source ? c->source : ""; *p; p++)
-        put(&w, "%c", (unsigned char)*p < 0x20 ? '?' : *p);
+    put_comment_text(&w, c->source ? c->source : "");
     put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
     write_yaml(&w, c, false);
 
