@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -91,24 +92,63 @@ static char *sibling_path(const char *csv, const char *suffix)
     return p;
 }
 
-/* The folder of an output path must exist and be writable before the run starts. */
-static int check_output_dir(const char *path, const char *what)
+/* Is s valid UTF-8? (YAML, and so the effective file, can hold only UTF-8 paths.) */
+static int is_utf8(const char *s)
 {
+    const unsigned char *p = (const unsigned char *)s;
+    while (*p) {
+        int n = *p < 0x80             ? 0
+                : (*p & 0xe0) == 0xc0 ? 1
+                : (*p & 0xf0) == 0xe0 ? 2
+                : (*p & 0xf8) == 0xf0 ? 3
+                                      : -1;
+        if (n < 0 || (n == 1 && *p < 0xc2))
+            return 0;
+        p++;
+        for (int i = 0; i < n; i++, p++)
+            if ((*p & 0xc0) != 0x80)
+                return 0;
+    }
+    return 1;
+}
+
+/* An output path must name a file (not a folder) in a folder that exists and is writable;
+ * checked before the run starts. Returns 0 or 2 (message printed). */
+static int check_output_path(const char *path, const char *what)
+{
+    size_t len = strlen(path);
+    struct stat st;
+    if (len == 0 || path[len - 1] == '/' || (stat(path, &st) == 0 && S_ISDIR(st.st_mode))) {
+        fprintf(stderr, "eilc: %s '%s': expected a file name, not a folder\n", what, path);
+        return 2;
+    }
+    if (!is_utf8(path)) {
+        fprintf(stderr,
+                "eilc: %s '%s': the path is not valid UTF-8 (the effective YAML file "
+                "could not name it)\n",
+                what, path);
+        return 2;
+    }
     char *dir = strdup(path);
     if (!dir)
-        return 1;
+        return 2;
     char *slash = strrchr(dir, '/');
     const char *d = ".";
     if (slash) {
         *slash = '\0';
         d = slash == dir ? "/" : dir;
     }
-    int ok = access(d, W_OK | X_OK) == 0;
-    if (!ok)
-        fprintf(stderr, "eilc: %s '%s': folder '%s' %s\n", what, path, d,
-                errno == ENOENT ? "does not exist (create it first)" : "is not writable");
+    const char *problem = NULL;
+    if (stat(d, &st) != 0)
+        problem = errno == ENOENT ? "does not exist (create it first)" : strerror(errno);
+    else if (!S_ISDIR(st.st_mode))
+        problem = "is not a folder";
+    else if (access(d, W_OK | X_OK) != 0)
+        problem = "is not writable";
+    if (problem)
+        fprintf(stderr, "eilc: %s '%s': folder '%s' %s\n", what, path, d, problem);
     free(dir);
-    return ok ? 0 : 2;
+    return problem ? 2 : 0;
 }
 
 /* Available memory from /proc/meminfo (bytes), 0 if unknown. */
@@ -319,10 +359,13 @@ static int parse_args(int argc, char **argv, int merge, cli_args *a)
                     return usage_error("--runs '%s': expected N or A:B with 0 <= A < B", argv[i]);
                 memcpy(first, argv[i], n);
                 first[n] = '\0';
-                if (!parse_int(first, 0, &lo) || !parse_int(colon + 1, 1, &hi) || hi <= lo)
-                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B", argv[i]);
-            } else if (!parse_int(argv[i], 1, &hi)) {
-                return usage_error("--runs '%s': expected an integer >= 1 (or A:B)", argv[i]);
+                if (!parse_int(first, 0, &lo) || !parse_int(colon + 1, 1, &hi) || hi <= lo ||
+                    hi > 1000000000)
+                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B <= 10^9",
+                                       argv[i]);
+            } else if (!parse_int(argv[i], 1, &hi) || hi > 1000000000) {
+                return usage_error("--runs '%s': expected an integer >= 1 (at most 10^9) or A:B",
+                                   argv[i]);
             }
             a->run_begin = (long)lo;
             if (!add_override(a, "montecarlo.runs", hi))
@@ -389,14 +432,17 @@ static eilc_status write_outputs(const eilc_config *cfg, const eilc_results *res
 {
     eilc_atomic_file csv = {0}, eff = {0};
     eilc_status st = eilc_atomic_open(&csv, cfg->csv_path, err);
+    errno = 0;
     if (st == EILC_OK && eilc_csv_write_results(csv.f, cfg, res) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s", cfg->csv_path);
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", cfg->csv_path,
+                            strerror(errno ? errno : EIO));
     if (st == EILC_OK)
         st = eilc_atomic_commit(&csv, err);
     if (st == EILC_OK)
         st = eilc_atomic_open(&eff, eff_path, err);
     if (st == EILC_OK && eilc_config_write_effective(cfg, eff.f) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s", eff_path);
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", eff_path,
+                            strerror(errno ? errno : EIO));
     if (st == EILC_OK && res->run0 > 0)
         fprintf(eff.f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
                 cfg->csv_path, res->run0, res->run0 + res->runs - 1, res->run0,
@@ -532,10 +578,28 @@ static int cmd_run(const cli_args *a)
         goto done;
     }
 
-    /* Checks before any work: output folders, memory. */
-    code = check_output_dir(cfg.csv_path, "output file");
+    /* Checks before any work: the run range, output paths (distinct, in writable folders),
+     * memory. */
+    if (a->run_begin >= cfg.runs) {
+        fprintf(stderr,
+                "eilc: --runs %ld:...: the shard starts at or after montecarlo.runs = %ld, so it "
+                "holds no run\n",
+                a->run_begin, cfg.runs);
+        code = 2;
+        goto done;
+    }
+    code = check_output_path(cfg.csv_path, "output file");
     if (!code && cfg.trajectories_path)
-        code = check_output_dir(cfg.trajectories_path, "trajectories file");
+        code = check_output_path(cfg.trajectories_path, "trajectories file");
+    if (!code && cfg.trajectories_path &&
+        (!strcmp(cfg.trajectories_path, cfg.csv_path) || !strcmp(cfg.trajectories_path, eff_path) ||
+         !strcmp(cfg.trajectories_path, journal_path))) {
+        fprintf(stderr,
+                "eilc: output.trajectories '%s' is the same file as the results (%s, %s or %s); "
+                "choose another name\n",
+                cfg.trajectories_path, cfg.csv_path, eff_path, journal_path);
+        code = 2;
+    }
     if (code)
         goto done;
     int jobs = a->jobs;
@@ -617,6 +681,8 @@ static int cmd_run(const cli_args *a)
     long total = (long)res.ncases * res.runs, missing = eilc_results_missing(&res);
     long computed = missing_before - missing;
     if (wst != EILC_OK) {
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err.msg[0])
+            fprintf(stderr, "eilc: %s\n", err.msg); /* e.g. the journal's write error */
         fprintf(stderr, "eilc: %s%s%s\n", werr.msg[0] ? werr.msg : eilc_strerror(wst),
                 access(journal_path, F_OK) == 0 ? "; the completed runs are in " : "",
                 access(journal_path, F_OK) == 0 ? journal_path : "");
@@ -766,7 +832,7 @@ static int cmd_merge(const cli_args *a)
                 eilc_results_missing(&res), (long)res.ncases * res.runs);
         goto done;
     }
-    code = check_output_dir(a->out_path, "output file");
+    code = check_output_path(a->out_path, "output file");
     if (code)
         goto done;
     cfgs[0].runs = runs;

@@ -173,6 +173,10 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
     ssize_t len;
     while ((len = getline(&line, &cap, f)) >= 0) {
         lineno++;
+        /* a last line without its newline was cut off by a crash or a full disk mid-write:
+         * ignore it (its run then counts as incomplete) */
+        if (len > 0 && line[len - 1] != '\n')
+            break;
         while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
             line[--len] = '\0';
         if (line[0] == '#') {
