@@ -17,45 +17,6 @@
 #define BIN EILC_BINARY
 #define REF EILC_TEST_DATA_DIR "/reference"
 
-/* parse one CSV line into at most 8 fields (RFC 4180 quotes), in place */
-static int split_csv(char *line, char **fields, int max)
-{
-    int n = 0;
-    char *p = line;
-    while (n < max) {
-        char *out = p;
-        fields[n++] = p;
-        if (*p == '"') {
-            char *q = p + 1;
-            out = p;
-            for (;;) {
-                if (*q == '"' && q[1] == '"') {
-                    *out++ = '"';
-                    q += 2;
-                } else if (*q == '"') {
-                    q++;
-                    break;
-                } else if (*q == '\0') {
-                    break;
-                } else {
-                    *out++ = *q++;
-                }
-            }
-            p = q;
-        } else {
-            while (*p && *p != ',' && *p != '\n' && *p != '\r')
-                p++;
-            out = p;
-        }
-        int more = *p == ',';
-        *out = '\0';
-        if (!more)
-            break;
-        p++;
-    }
-    return n;
-}
-
 /* Compare two result CSVs: same keys per row, numbers within rtol (relative). */
 static void compare_results(const char *got_path, const char *want_path, double rtol)
 {
@@ -78,8 +39,8 @@ static void compare_results(const char *got_path, const char *want_path, double 
             break;
         }
         char *fg[8], *fw[8];
-        assert_int_equal(split_csv(lg, fg, 8), 6);
-        assert_int_equal(split_csv(lw, fw, 8), 6);
+        assert_int_equal(tu_split_csv(lg, fg, 8), 6);
+        assert_int_equal(tu_split_csv(lw, fw, 8), 6);
         for (int i = 0; i < 3; i++)
             assert_string_equal(fg[i], fw[i]);
         for (int i = 3; i < 6; i++) {
@@ -187,7 +148,7 @@ static void test_trajectories_file(void **state)
     char *f[8];
     char *end = strchr(row, '\n');
     *end = '\0';
-    assert_int_equal(split_csv(row, f, 8), 8);
+    assert_int_equal(tu_split_csv(row, f, 8), 8);
     assert_string_equal(f[0], "Test 1");
     assert_close(strtod(f[3], NULL), 0.25e-8, 1e-15);
     assert_true(strtod(f[4], NULL) == 0.0);

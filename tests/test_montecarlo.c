@@ -14,7 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#define BIN EILC_BINARY
+#define BIN   EILC_BINARY
 #define PAPER EILC_SOURCE_DIR "/configs/paper.yaml"
 /* small but noisy: 5 cases, N = 300, 6 trials per run */
 #define SMALL "--set sampling.N=300 --set ilc.iterations=5"
@@ -111,9 +111,9 @@ static void test_kill_and_resume(void **state)
 #define LONG "--set sampling.N=300 --set ilc.iterations=20 --runs 40 --jobs 2"
     /* the signal is sent once the journal holds some complete runs (300 of its 4200 rows), so
      * that it lands half way whatever the speed of the machine or the build */
-#define WAIT_THEN(sig, csv)                                                                    \
-    "(" BIN " run " PAPER " " LONG " -q -o " csv " & pid=$!; "                                 \
-    "while kill -0 $pid 2>/dev/null && [ \"$(cat " csv ".partial 2>/dev/null | wc -l)\" -lt "   \
+#define WAIT_THEN(sig, csv)                                                                        \
+    "(" BIN " run " PAPER " " LONG " -q -o " csv " & pid=$!; "                                     \
+    "while kill -0 $pid 2>/dev/null && [ \"$(cat " csv ".partial 2>/dev/null | wc -l)\" -lt "      \
     "300 ]; do sleep 0.02; done; kill -" sig " $pid; wait $pid; echo status=$?)"
     assert_int_equal(run_in(dir, "%s", BIN " run " PAPER " " LONG " -q -o full.csv"), 0);
 

@@ -230,44 +230,6 @@ static void remove_tree(const char *dir)
 /* ------------------------------------------------------------------------------------------ */
 /* The results CSV                                                                             */
 
-/* Split one CSV line (RFC 4180 quotes) into at most max fields, in place. */
-static int split_csv(char *line, char **fields, int max)
-{
-    int n = 0;
-    char *p = line;
-    while (n < max) {
-        fields[n++] = p;
-        char *out = p;
-        if (*p == '"') {
-            char *q = p + 1;
-            for (;;) {
-                if (*q == '"' && q[1] == '"') {
-                    *out++ = '"';
-                    q += 2;
-                } else if (*q == '"') {
-                    q++;
-                    break;
-                } else if (*q == '\0') {
-                    break;
-                } else {
-                    *out++ = *q++;
-                }
-            }
-            p = q;
-        } else {
-            while (*p && *p != ',')
-                p++;
-            out = p;
-        }
-        int more = *p == ',';
-        *out = '\0';
-        if (!more)
-            break;
-        p++;
-    }
-    return n;
-}
-
 static double number_field(const char *s, const char *what, int row)
 {
     char *end;
@@ -312,7 +274,7 @@ static long check_results_csv(const char *path, long K, long *missing)
             continue;
         }
         char *f[8];
-        int nf = split_csv(line, f, 8);
+        int nf = tu_split_csv(line, f, 8);
         if (nf != 6)
             fail_msg("%s row %d has %d fields, expected 6: '%s'", path, row, nf, line);
         long m = (long)number_field(f[1], "run", row);

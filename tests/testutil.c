@@ -117,3 +117,41 @@ double tu_uniform(uint64_t *state)
     *state = x;
     return (double)(x >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
+
+int tu_split_csv(char *line, char **fields, int max)
+{
+    int n = 0;
+    char *p = line;
+    while (n < max) {
+        char *out = p;
+        fields[n++] = p;
+        if (*p == '"') {
+            char *q = p + 1;
+            out = p;
+            for (;;) {
+                if (*q == '"' && q[1] == '"') {
+                    *out++ = '"';
+                    q += 2;
+                } else if (*q == '"') {
+                    q++;
+                    break;
+                } else if (*q == '\0') {
+                    break;
+                } else {
+                    *out++ = *q++;
+                }
+            }
+            p = q;
+        } else {
+            while (*p && *p != ',' && *p != '\n' && *p != '\r')
+                p++;
+            out = p;
+        }
+        int more = *p == ',';
+        *out = '\0';
+        if (!more)
+            break;
+        p++;
+    }
+    return n;
+}

@@ -23,6 +23,10 @@ int tu_run(char *out, size_t cap, const char *fmt, ...)
 #endif
     ;
 
+/** Split one CSV line into at most max fields in place (RFC 4180 quotes; stops at CR/LF).
+ *  Written apart from src/csv.c, so that the tests read eilc's files independently. */
+int tu_split_csv(char *line, char **fields, int max);
+
 /** Read a whole file into a malloc'd NUL-terminated buffer (NULL if missing). */
 char *tu_read_file(const char *path);
 
