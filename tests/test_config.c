@@ -846,36 +846,19 @@ static void test_write_effective_io_error(void **state)
 static void test_bad_file(void **state)
 {
     const char *path = *state;
-    char *text = tu_read_file(path);
-    assert_non_null(text);
-    const char *tag = "# expect:";
-    if (strncmp(text, tag, strlen(tag)) != 0)
-        fail_msg("%s does not start with '%s'", path, tag);
-    char *line = text + strlen(tag);
-    line[strcspn(line, "\n")] = '\0';
-
+    char buf[4096];
+    const char *parts[16];
+    int nparts = tu_read_expect(path, buf, sizeof buf, parts, 16);
     eilc_error err;
     load_fails(path, NULL, 0, &err);
-    int nexpect = 0;
-    for (char *part = strtok(line, "|"); part; part = strtok(NULL, "|")) {
-        while (*part == ' ')
-            part++;
-        size_t n = strlen(part);
-        while (n > 0 && part[n - 1] == ' ')
-            part[--n] = '\0';
-        if (n == 0)
-            continue;
-        assert_contains(err.msg, part);
-        nexpect++;
-    }
-    assert_true(nexpect >= 1);
+    for (int i = 0; i < nparts; i++)
+        assert_contains(err.msg, parts[i]);
     /* and the file is named in every line */
     const char *base = strrchr(path, '/') + 1;
     for (const char *p = err.msg; p; p = strchr(p, '\n'), p = p ? p + 1 : NULL) {
         if (strncmp(p, path, strlen(path)) != 0)
             fail_msg("a line does not start with the file name %s:\n%s", base, err.msg);
     }
-    free(text);
 }
 
 static void test_good_file(void **state)

@@ -327,33 +327,16 @@ static long runs_in_message(long *total)
 static void test_bad_file(void **state)
 {
     const char *path = *state;
-    char *text = tu_read_file(path);
-    assert_non_null(text);
-    const char *tag = "# expect:";
-    if (strncmp(text, tag, strlen(tag)) != 0)
-        fail_msg("%s does not start with '%s'", path, tag);
-    char *line = text + strlen(tag);
-    line[strcspn(line, "\n")] = '\0';
-
+    char buf[4096];
+    const char *parts[16];
+    int nparts = tu_read_expect(path, buf, sizeof buf, parts, 16);
     const char *dir = tu_temp_dir();
     run("exec '%s' run '%s' -o '%s/out.csv'", BIN, path, dir);
     expect_error(2);
-    int nexpect = 0;
-    for (char *part = strtok(line, "|"); part; part = strtok(NULL, "|")) {
-        while (*part == ' ')
-            part++;
-        size_t n = strlen(part);
-        while (n > 0 && part[n - 1] == ' ')
-            part[--n] = '\0';
-        if (n == 0)
-            continue;
-        expect_err(part);
-        nexpect++;
-    }
-    assert_true(nexpect >= 1);
+    for (int i = 0; i < nparts; i++)
+        expect_err(parts[i]);
     expect_empty_dir(dir); /* no out.csv, out.effective.yaml or temporary file */
     remove_tree(dir);
-    free(text);
 }
 
 /* ------------------------------------------------------------------------------------------ */

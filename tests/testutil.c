@@ -155,3 +155,30 @@ int tu_split_csv(char *line, char **fields, int max)
     }
     return n;
 }
+
+int tu_read_expect(const char *path, char *buf, size_t cap, const char **parts, int max)
+{
+    char *text = tu_read_file(path);
+    if (!text)
+        fail_msg("cannot read %s", path);
+    const char *tag = "# expect:";
+    if (strncmp(text, tag, strlen(tag)) != 0)
+        fail_msg("%s does not start with '%s'", path, tag);
+    snprintf(buf, cap, "%.*s", (int)strcspn(text + strlen(tag), "\n"), text + strlen(tag));
+    free(text);
+    int n = 0;
+    char *save = NULL;
+    for (char *part = strtok_r(buf, "|", &save); part && n < max;
+         part = strtok_r(NULL, "|", &save)) {
+        while (*part == ' ')
+            part++;
+        size_t len = strlen(part);
+        while (len > 0 && part[len - 1] == ' ')
+            part[--len] = '\0';
+        if (len > 0)
+            parts[n++] = part;
+    }
+    if (n == 0)
+        fail_msg("%s: the '# expect:' line lists nothing", path);
+    return n;
+}

@@ -27,6 +27,10 @@ int tu_run(char *out, size_t cap, const char *fmt, ...)
  *  Written apart from src/csv.c, so that the tests read eilc's files independently. */
 int tu_split_csv(char *line, char **fields, int max);
 
+/** The parts of a rule file's first line `# expect: a | b | c` (trimmed, into buf), at most
+ *  max; fails the test if the line is missing or empty. Returns the count. */
+int tu_read_expect(const char *path, char *buf, size_t cap, const char **parts, int max);
+
 /** Read a whole file into a malloc'd NUL-terminated buffer (NULL if missing). */
 char *tu_read_file(const char *path);
 
