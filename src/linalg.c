@@ -32,6 +32,40 @@ eilc_status eilc_dlauum(char uplo, int n, double *A, int lda)
     return lapack_status(LAPACKE_dlauum_work(LAPACK_COL_MAJOR, uplo, n, A, lda));
 }
 
+/* dsyev on a copy of A: eigenvalues into w, eigenvectors into V (if jobz == 'V') */
+static eilc_status sym_eig(char jobz, int n, const double *A, double *w, double *V)
+{
+    double *copy = V ? V : eilc_alloc((size_t)n * (size_t)n);
+    if (!copy)
+        return EILC_ERR_NOMEM;
+    memcpy(copy, A, sizeof(double) * (size_t)n * (size_t)n);
+    eilc_status st = lapack_status(LAPACKE_dsyev(LAPACK_COL_MAJOR, jobz, 'L', n, copy, n, w));
+    if (!V)
+        eilc_free(copy);
+    return st;
+}
+
+eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w)
+{
+    return sym_eig('N', n, A, w, NULL);
+}
+
+eilc_status eilc_sym_sqrt(int n, const double *S, double *F)
+{
+    double *w = eilc_alloc((size_t)n);
+    if (!w)
+        return EILC_ERR_NOMEM;
+    eilc_status st = sym_eig('V', n, S, w, F);
+    /* F = V diag(sqrt(l)): column j of V scaled by sqrt(l_j) (rounding may leave l_j < 0) */
+    for (int j = 0; st == EILC_OK && j < n; j++) {
+        double s = w[j] > 0.0 ? sqrt(w[j]) : 0.0;
+        for (int i = 0; i < n; i++)
+            EILC_AT(F, n, i, j) *= s;
+    }
+    eilc_free(w);
+    return st;
+}
+
 double *eilc_alloc(size_t n)
 {
     if (n == 0)

@@ -71,9 +71,72 @@ static void assert_same_case(const eilc_case *a, const eilc_case *b, const char 
     assert_same_double(a->Wu, b->Wu, w);
     snprintf(w, sizeof w, "%s.lambda", what);
     assert_same_double(a->lambda, b->lambda, w);
+    snprintf(w, sizeof w, "%s.We", what);
+    assert_same_double(a->We, b->We, w);
+    assert_int_equal(a->Wu_dim, b->Wu_dim);
+    assert_int_equal(a->We_dim, b->We_dim);
+    for (int i = 0; i < EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX; i++) {
+        snprintf(w, sizeof w, "%s.Wu_mat[%d]", what, i);
+        assert_same_double(a->Wu_mat[i], b->Wu_mat[i], w);
+        snprintf(w, sizeof w, "%s.We_mat[%d]", what, i);
+        assert_same_double(a->We_mat[i], b->We_mat[i], w);
+    }
     assert_int_equal(a->weighting, b->weighting);
     assert_int_equal(a->scale_weights, b->scale_weights);
     assert_int_equal(a->solver, b->solver);
+}
+
+/* n doubles equal bit for bit; both NULL is equal. */
+static void assert_same_doubles(const double *a, const double *b, size_t n, const char *what)
+{
+    if (!a || !b) {
+        if (a != b)
+            fail_msg("%s: one is NULL, the other not", what);
+        return;
+    }
+    for (size_t i = 0; i < n; i++) {
+        char w[128];
+        snprintf(w, sizeof w, "%s[%zu]", what, i);
+        assert_same_double(a[i], b[i], w);
+    }
+}
+
+static void assert_same_joint(const eilc_joint_params *a, const eilc_joint_params *b)
+{
+    assert_same_double(a->Jm, b->Jm, "Jm");
+    assert_same_double(a->Ja, b->Ja, "Ja");
+    assert_same_double(a->k1, b->k1, "k1");
+    assert_same_double(a->k3, b->k3, "k3");
+    assert_same_double(a->d, b->d, "d");
+    assert_same_double(a->fv, b->fv, "fv");
+    assert_same_double(a->fc, b->fc, "fc");
+    assert_same_double(a->mu_k, b->mu_k, "mu_k");
+    assert_same_double(a->alpha, b->alpha, "alpha");
+    assert_same_double(a->beta, b->beta, "beta");
+    assert_same_double(a->arm_length, b->arm_length, "arm_length");
+    assert_same_double(a->gear_ratio, b->gear_ratio, "gear_ratio");
+}
+
+/* The ten matrices with their sizes (the struct's own rules: ny = 0 leaves Cy, Dyu, Dyr). */
+static void assert_same_lti(const eilc_lti_matrices *a, const eilc_lti_matrices *b)
+{
+    assert_int_equal(a->nx, b->nx);
+    assert_int_equal(a->nu, b->nu);
+    assert_int_equal(a->ny, b->ny);
+    assert_int_equal(a->nz, b->nz);
+    assert_int_equal(a->nw, b->nw);
+    size_t nx = (size_t)a->nx, nu = (size_t)a->nu, ny = (size_t)a->ny, nz = (size_t)a->nz,
+           nw = (size_t)a->nw;
+    assert_same_doubles(a->A, b->A, nx * nx, "A");
+    assert_same_doubles(a->Bu, b->Bu, nx * nu, "Bu");
+    assert_same_doubles(a->Br, b->Br, nx * nz, "Br");
+    assert_same_doubles(a->G, b->G, nx * nw, "G");
+    assert_same_doubles(a->Cy, b->Cy, ny * nx, "Cy");
+    assert_same_doubles(a->Dyu, b->Dyu, ny * nu, "Dyu");
+    assert_same_doubles(a->Dyr, b->Dyr, ny * nz, "Dyr");
+    assert_same_doubles(a->Cz, b->Cz, nz * nx, "Cz");
+    assert_same_doubles(a->Dzu, b->Dzu, nz * nu, "Dzu");
+    assert_same_doubles(a->Dzr, b->Dzr, nz * nz, "Dzr");
 }
 
 /* Every field of two configurations equal (the source only if with_source). */
@@ -82,6 +145,31 @@ static void assert_same_config(const eilc_config *a, const eilc_config *b, int w
     if (with_source)
         assert_same_string(a->source, b->source, "source");
     assert_int_equal(a->plant_type, b->plant_type);
+    assert_same_joint(&a->model_joint, &b->model_joint);
+    assert_same_lti(&a->lti, &b->lti);
+    assert_same_lti(&a->lti_model, &b->lti_model);
+    {
+        size_t nx = (size_t)a->lti.nx, nw = (size_t)a->lti.nw;
+        size_t nv = (size_t)(a->estimator_type == EILC_ESTIMATOR_NONE ? a->lti.nz : a->lti.ny);
+        size_t mx = (size_t)a->lti_model.nx, mw = (size_t)a->lti_model.nw,
+               my = (size_t)a->lti_model.ny;
+        assert_same_doubles(a->lti_process_cov, b->lti_process_cov, nw * nw, "lti_process_cov");
+        assert_same_doubles(a->lti_meas_cov, b->lti_meas_cov, nv * nv, "lti_meas_cov");
+        assert_same_doubles(a->lti_x0, b->lti_x0, nx, "lti_x0");
+        assert_same_doubles(a->lti_Q, b->lti_Q, mw * mw, "lti_Q");
+        assert_same_doubles(a->lti_R, b->lti_R, my * my, "lti_R");
+        assert_same_doubles(a->lti_P0, b->lti_P0, mx * mx, "lti_P0");
+        assert_same_doubles(a->lti_xhat0, b->lti_xhat0, mx, "lti_xhat0");
+    }
+    assert_int_equal(a->namplitudes, b->namplitudes);
+    assert_same_doubles(a->amplitudes, b->amplitudes, (size_t)a->namplitudes, "amplitudes");
+    assert_same_string(a->reference_file, b->reference_file, "reference_file");
+    {
+        size_t nz = (size_t)(a->plant_type == EILC_PLANT_LTI ? a->lti.nz : 1);
+        assert_int_equal(a->N, b->N);
+        assert_same_doubles(a->reference_data, b->reference_data, (size_t)a->N * nz,
+                            "reference_data");
+    }
     assert_same_double(a->joint.Jm, b->joint.Jm, "Jm");
     assert_same_double(a->joint.Ja, b->joint.Ja, "Ja");
     assert_same_double(a->joint.k1, b->joint.k1, "k1");
@@ -129,6 +217,15 @@ static void assert_same_config(const eilc_config *a, const eilc_config *b, int w
 }
 
 /* Load; the status must be EILC_OK (else fail with the message). */
+/* Write c's effective configuration to path. */
+static void write_effective_file(const eilc_config *c, const char *path)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(eilc_config_write_effective(c, f), EILC_OK);
+    assert_int_equal(fclose(f), 0);
+}
+
 static void load_ok(eilc_config *c, const char *path, const char *const *ov, int nov)
 {
     eilc_error err;
@@ -760,10 +857,7 @@ static void test_round_trip(void **state)
     const char *dir = tu_temp_dir();
     char path[4200];
     snprintf(path, sizeof path, "%s/effective.yaml", dir);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    assert_int_equal(eilc_config_write_effective(&a, f), EILC_OK);
-    assert_int_equal(fclose(f), 0);
+    write_effective_file(&a, path);
 
     char *text = tu_read_file(path);
     assert_non_null(text);
@@ -787,10 +881,7 @@ static void test_round_trip(void **state)
 
     /* the defaults, with no trajectories: written as null, read back as NULL */
     assert_int_equal(eilc_config_defaults(&a), EILC_OK);
-    f = fopen(path, "w");
-    assert_non_null(f);
-    assert_int_equal(eilc_config_write_effective(&a, f), EILC_OK);
-    assert_int_equal(fclose(f), 0);
+    write_effective_file(&a, path);
     text = tu_read_file(path);
     assert_contains(text, "\n  trajectories: null\n");
     assert_contains(text, "\n# source: \n");
@@ -840,6 +931,529 @@ static void test_write_effective_io_error(void **state)
 }
 
 /* ------------------------------------------------------------------------------------------ */
+/* plant.type lti, the model section, estimators, matrix weights, the reference (issue 6)     */
+
+/* Entry (i, j) of a column-major matrix with ld rows. */
+#define AT(a, ld, i, j) ((a)[(size_t)(j) * (size_t)(ld) + (size_t)(i)])
+
+/* Write text to dir/name; returns the path (static buffer, one of 4). */
+static const char *write_in(const char *dir, const char *name, const char *text)
+{
+    static char paths[4][4200];
+    static int next;
+    char *p = paths[next++ % 4];
+    snprintf(p, sizeof paths[0], "%s/%s", dir, name);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+    return p;
+}
+
+/* Load text (written to a fresh temporary file); must succeed. */
+static void load_text(eilc_config *c, const char *text, const char *const *ov, int nov)
+{
+    load_ok(c, tu_write_temp("lti.yaml", text), ov, nov);
+}
+
+/* Load text; must fail with a message containing part. */
+static void load_text_fails(const char *text, const char *const *ov, int nov, const char *part)
+{
+    eilc_error err;
+    load_fails(tu_write_temp("bad.yaml", text), ov, nov, &err);
+    assert_contains(err.msg, part);
+}
+
+static const char SISO[] = "plant:\n"
+                           "  type: lti\n"
+                           "  A: [[0.9, 0.2], [-0.2, 0.7]]\n"
+                           "  Bu: [[0.0], [0.1]]\n"
+                           "  Cy: [[1.0, 0.5]]\n"
+                           "  Cz: [[0.25, 1.0]]\n";
+
+/* Sizes from the matrices, entries column-major, omitted matrices zero, G = I, defaults. */
+static void test_lti_plant_matrices(void **state)
+{
+    (void)state;
+    char text[2048];
+    snprintf(text, sizeof text,
+             "%s"
+             "  Dzu: 0.125\n"
+             "  process_noise_cov: [1.0e-4, 2.0e-4]\n"
+             "  measurement_noise_cov: 3.0e-4\n"
+             "  x0: [1, -2]\n",
+             SISO);
+    eilc_config c;
+    load_text(&c, text, NULL, 0);
+    const eilc_lti_matrices *p = &c.lti;
+    assert_int_equal(c.plant_type, EILC_PLANT_LTI);
+    assert_int_equal(p->nx, 2);
+    assert_int_equal(p->nu, 1);
+    assert_int_equal(p->ny, 1);
+    assert_int_equal(p->nz, 1);
+    assert_int_equal(p->nw, 2);
+    /* A = [[0.9, 0.2], [-0.2, 0.7]] column-major */
+    assert_true(p->A[0] == 0.9 && p->A[1] == -0.2 && p->A[2] == 0.2 && p->A[3] == 0.7);
+    assert_true(AT(p->A, 2, 0, 1) == 0.2);
+    assert_true(p->Bu[0] == 0.0 && p->Bu[1] == 0.1);
+    assert_true(p->Cy[0] == 1.0 && p->Cy[1] == 0.5);
+    assert_true(p->Cz[0] == 0.25 && p->Cz[1] == 1.0);
+    assert_true(p->Dzu[0] == 0.125); /* a 1 x 1 matrix as a number */
+    /* omitted: zero (allocated), G the identity */
+    assert_non_null(p->Br);
+    assert_non_null(p->Dyu);
+    assert_non_null(p->Dyr);
+    assert_non_null(p->Dzr);
+    assert_true(p->Br[0] == 0 && p->Br[1] == 0);
+    assert_true(p->Dyu[0] == 0 && p->Dyr[0] == 0 && p->Dzr[0] == 0);
+    assert_true(p->G[0] == 1 && p->G[1] == 0 && p->G[2] == 0 && p->G[3] == 1);
+    /* a flat list is the diagonal; a number a 1 x 1 */
+    assert_true(c.lti_process_cov[0] == 1.0e-4 && c.lti_process_cov[1] == 0);
+    assert_true(c.lti_process_cov[2] == 0 && c.lti_process_cov[3] == 2.0e-4);
+    assert_true(c.lti_meas_cov[0] == 3.0e-4);
+    assert_true(c.lti_x0[0] == 1 && c.lti_x0[1] == -2);
+    /* the estimator: kf by default, Q and R from the plant's noise, P0 = I, x0 = 0 */
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_KF);
+    assert_same_doubles(c.lti_Q, c.lti_process_cov, 4, "Q");
+    assert_true(c.lti_Q != c.lti_process_cov); /* own copies */
+    assert_true(c.lti_R[0] == 3.0e-4);
+    assert_true(c.lti_P0[0] == 1 && c.lti_P0[1] == 0 && c.lti_P0[2] == 0 && c.lti_P0[3] == 1);
+    assert_true(c.lti_xhat0[0] == 0 && c.lti_xhat0[1] == 0);
+    /* without a model section the model is a deep copy of the plant */
+    assert_same_lti(&c.lti_model, &c.lti);
+    assert_true(c.lti_model.A != c.lti.A && c.lti_model.G != c.lti.G);
+    /* the joint's values are untouched; the joint's model equals the joint */
+    assert_same_joint(&c.model_joint, &c.joint);
+    /* the weights: scalars */
+    assert_int_equal(c.cases[0].Wu_dim, 0);
+    assert_int_equal(c.cases[0].We_dim, 0);
+    assert_true(c.cases[0].We == 1.0);
+    eilc_config_free(&c);
+
+    /* without the plant's noise: plant covariances and x0 zero */
+    snprintf(text, sizeof text, "%sestimator: {R: [[2.0e-2]]}\n", SISO);
+    load_text(&c, text, NULL, 0);
+    assert_true(c.lti_process_cov[0] == 0 && c.lti_process_cov[3] == 0);
+    assert_true(c.lti_meas_cov[0] == 0);
+    assert_true(c.lti_x0[0] == 0 && c.lti_x0[1] == 0);
+    assert_true(c.lti_Q[0] == 0 && c.lti_Q[3] == 0);
+    assert_true(c.lti_R[0] == 2.0e-2);
+    eilc_config_free(&c);
+}
+
+/* Full covariance matrices: symmetric to 1e-12 (stored as the mean), G with nw != nx. */
+static void test_lti_covariances(void **state)
+{
+    (void)state;
+    char text[2048];
+    const double off = 0.5 + 1e-14; /* within 1e-12 * max|a| = 2e-12 of 0.5 */
+    snprintf(text, sizeof text,
+             "%s"
+             "  G: [[1, 0, 0.5], [0, 1, 0]]\n"
+             "  process_noise_cov: [[2, 0.5, 0], [%.17g, 1, 0], [0, 0, 0]]\n"
+             "estimator:\n"
+             "  type: stationary_kf\n"
+             "  Q: [[1, 0.25, 0], [0.25, 1, 0], [0, 0, 1]]\n"
+             "  R: 1.0e-2\n"
+             "  P0: [[2, 1], [1, 2]]\n"
+             "  x0: [0.5, 0.25]\n",
+             SISO, off);
+    eilc_config c;
+    load_text(&c, text, NULL, 0);
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_STATIONARY_KF);
+    assert_int_equal(c.lti.nw, 3);
+    assert_true(AT(c.lti.G, 2, 0, 2) == 0.5);
+    const double mean = 0.5 * (0.5 + off);
+    assert_same_double(AT(c.lti_process_cov, 3, 0, 1), mean, "W(0,1)");
+    assert_same_double(AT(c.lti_process_cov, 3, 1, 0), mean, "W(1,0)");
+    assert_true(AT(c.lti_process_cov, 3, 2, 2) == 0); /* semidefinite is fine */
+    assert_true(AT(c.lti_Q, 3, 0, 1) == 0.25 && AT(c.lti_Q, 3, 1, 0) == 0.25);
+    assert_true(AT(c.lti_P0, 2, 0, 1) == 1 && AT(c.lti_P0, 2, 1, 1) == 2);
+    assert_true(c.lti_xhat0[0] == 0.5 && c.lti_xhat0[1] == 0.25);
+    eilc_config_free(&c);
+
+    /* 1e-11 off is not symmetric */
+    snprintf(text, sizeof text,
+             "%s  process_noise_cov: [[1, 0.5], [0.50000000001, 1]]\nestimator: {R: 1}\n", SISO);
+    load_text_fails(text, NULL, 0,
+                    "plant.process_noise_cov: [[1, 0.5], [0.50000000001, 1]]: "
+                    "not symmetric: [0][1] = 0.5 but [1][0] = 0.50000000001");
+    /* semidefinite Q is fine, a semidefinite R is not */
+    snprintf(text, sizeof text, "%sestimator: {Q: [[1, 1], [1, 1]], R: 1}\n", SISO);
+    load_text(&c, text, NULL, 0);
+    assert_true(c.lti_Q[1] == 1);
+    eilc_config_free(&c);
+    snprintf(text, sizeof text, "%sestimator: {type: kf}\n", SISO);
+    load_text_fails(text, NULL, 0,
+                    "estimator.R must be given when the plant's measurement noise "
+                    "is zero");
+}
+
+/* The model: what it leaves out is the plant's (a deep copy); its nx may differ. */
+static void test_lti_model_section(void **state)
+{
+    (void)state;
+    char text[2048];
+    snprintf(text, sizeof text, "%smodel:\n  A: [[0.8, 0.2], [-0.2, 0.7]]\nestimator: {R: 1}\n",
+             SISO);
+    eilc_config c;
+    load_text(&c, text, NULL, 0);
+    assert_true(c.lti.A[0] == 0.9);       /* the plant keeps its own */
+    assert_true(c.lti_model.A[0] == 0.8); /* the model's */
+    assert_true(c.lti_model.A[2] == 0.2);
+    assert_same_doubles(c.lti_model.Bu, c.lti.Bu, 2, "model.Bu");
+    assert_same_doubles(c.lti_model.Cz, c.lti.Cz, 2, "model.Cz");
+    assert_true(c.lti_model.Bu != c.lti.Bu);
+    assert_true(c.lti_model.G[0] == 1 && c.lti_model.G[3] == 1);
+    eilc_config_free(&c);
+
+    /* a 3-state model of the 2-state plant: the estimator's sizes follow the model */
+    snprintf(text, sizeof text,
+             "%s"
+             "model:\n"
+             "  A: [[0.9, 0.2, 0], [-0.2, 0.7, 0], [0, 0, 0.5]]\n"
+             "  Bu: [[0], [0.1], [0]]\n"
+             "  Cy: [[1, 0.5, 0]]\n"
+             "  Cz: [[0.25, 1, 0]]\n"
+             "  Dzr: [[0.5]]\n"
+             "estimator: {R: 1, Q: [1, 2, 3]}\n",
+             SISO);
+    load_text(&c, text, NULL, 0);
+    assert_int_equal(c.lti.nx, 2);
+    assert_int_equal(c.lti_model.nx, 3);
+    assert_int_equal(c.lti_model.nw, 3);
+    assert_int_equal(c.lti_model.nu, 1);
+    assert_true(AT(c.lti_model.A, 3, 2, 2) == 0.5);
+    assert_true(c.lti_model.Dzr[0] == 0.5 && c.lti.Dzr[0] == 0);
+    assert_true(AT(c.lti_model.G, 3, 2, 2) == 1); /* the model's own identity */
+    assert_true(AT(c.lti_model.Br, 3, 2, 0) == 0);
+    assert_true(AT(c.lti_Q, 3, 2, 2) == 3);
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            assert_true(AT(c.lti_P0, 3, i, j) == (i == j ? 1.0 : 0.0));
+    assert_true(c.lti_xhat0[2] == 0);
+    eilc_config_free(&c);
+
+    /* the model's nu must be the plant's */
+    snprintf(text, sizeof text, "%smodel: {Bu: [[0, 1], [1, 0]]}\nestimator: {R: 1}\n", SISO);
+    load_text_fails(text, NULL, 0, "model.Bu: [[0, 1], [1, 0]]: has 2 columns; plant.Bu is 2 x 1");
+}
+
+/* The joint's model section: omitted keys are the plant's; without it, the plant. */
+static void test_joint_model_section(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_text(&c, "plant: {Ja: 0.05, k1: 20}\nmodel: {Ja: 0.075}\n", NULL, 0);
+    assert_true(c.joint.Ja == 0.05);
+    assert_true(c.model_joint.Ja == 0.075);
+    assert_true(c.model_joint.k1 == 20);     /* from the plant */
+    assert_true(c.model_joint.Jm == 5.0e-3); /* the plant's default */
+    assert_null(c.lti.A);
+    assert_null(c.lti_model.A);
+    eilc_config_free(&c);
+
+    const char *ov[] = {"model.Ja=0.063", "estimator.type=oracle", "ilc.weighting=identity"};
+    load_ok(&c, PAPER_YAML, ov, 3);
+    assert_true(c.model_joint.Ja == 0.063);
+    assert_true(c.joint.Ja == 0.042);
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_ORACLE);
+    eilc_config_free(&c);
+
+    load_ok(&c, PAPER_YAML, NULL, 0);
+    assert_same_joint(&c.model_joint, &c.joint);
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_EKF);
+    eilc_config_free(&c);
+}
+
+/* estimator.type none: no y needed, v on z (nz x nz), no estimator matrices. */
+static void test_lti_estimator_none(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_text(&c,
+              "plant:\n"
+              "  type: lti\n"
+              "  A: [[0.5]]\n"
+              "  Bu: [[1]]\n"
+              "  Cz: [[1], [2]]\n"
+              "  measurement_noise_cov: [1.0e-4, 2.0e-4]\n"
+              "estimator: {type: none}\n"
+              "ilc: {weighting: identity}\n",
+              NULL, 0);
+    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_NONE);
+    assert_int_equal(c.lti.ny, 0);
+    assert_null(c.lti.Cy);
+    assert_null(c.lti.Dyu);
+    assert_null(c.lti.Dyr);
+    assert_int_equal(c.lti.nz, 2);
+    assert_true(AT(c.lti_meas_cov, 2, 1, 1) == 2.0e-4);
+    assert_null(c.lti_Q);
+    assert_null(c.lti_R);
+    assert_null(c.lti_P0);
+    assert_null(c.lti_xhat0);
+    eilc_config_free(&c);
+}
+
+/* Wu and We: numbers or matrices (column-major), inherited by the cases like the rest. */
+static void test_weight_matrices(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_text(&c,
+              "plant:\n"
+              "  type: lti\n"
+              "  A: [[0.5, 0], [0, 0.25]]\n"
+              "  Bu: [[1, 0], [0, 1]]\n"
+              "  Cy: [[1, 0], [0, 1]]\n"
+              "  Cz: [[1, 0], [0, 1]]\n"
+              "estimator: {R: [1, 1]}\n"
+              "ilc:\n"
+              "  Wu: [[0.5, 0.25], [0.25, 1]]\n"
+              "  We: [2, 3]\n"
+              "  lambda: 0\n"
+              "  weighting: identity\n"
+              "cases:\n"
+              "  - {name: inherits}\n"
+              "  - {name: own, Wu: 0.125, We: [[4, 1], [1, 4]], lambda: 1}\n"
+              "  - {name: one, We: 5}\n",
+              NULL, 0);
+    const eilc_case *k = &c.cases[0];
+    assert_int_equal(k->Wu_dim, 2);
+    assert_true(AT(k->Wu_mat, 2, 0, 0) == 0.5 && AT(k->Wu_mat, 2, 0, 1) == 0.25);
+    assert_true(AT(k->Wu_mat, 2, 1, 0) == 0.25 && AT(k->Wu_mat, 2, 1, 1) == 1);
+    assert_true(k->Wu == 0);
+    assert_int_equal(k->We_dim, 2);
+    assert_true(AT(k->We_mat, 2, 0, 0) == 2 && AT(k->We_mat, 2, 1, 1) == 3);
+    assert_true(AT(k->We_mat, 2, 0, 1) == 0);
+    k = &c.cases[1];
+    assert_int_equal(k->Wu_dim, 0);
+    assert_true(k->Wu == 0.125);
+    assert_true(k->Wu_mat[0] == 0 && k->Wu_mat[1] == 0); /* no stale matrix behind a number */
+    assert_int_equal(k->We_dim, 2);
+    assert_true(AT(k->We_mat, 2, 0, 1) == 1 && AT(k->We_mat, 2, 1, 1) == 4);
+    k = &c.cases[2];
+    assert_int_equal(k->We_dim, 0); /* a number over the inherited matrix */
+    assert_true(k->We == 5);
+    assert_true(k->We_mat[0] == 0);
+    assert_int_equal(k->Wu_dim, 2); /* inherited */
+    /* copyable by assignment */
+    eilc_case copy = c.cases[0];
+    assert_true(memcmp(copy.Wu_mat, c.cases[0].Wu_mat, sizeof copy.Wu_mat) == 0);
+    eilc_config_free(&c);
+
+    /* the joint: nu = nz = 1, a matrix Wu is 1 x 1 (the number) */
+    load_text(&c, "ilc: {Wu: [[0.5]], We: [[2]]}\n", NULL, 0);
+    assert_int_equal(c.ilc.Wu_dim, 0);
+    assert_int_equal(c.ilc.We_dim, 0);
+    assert_true(c.ilc.Wu == 0.5 && c.ilc.We == 2);
+    eilc_config_free(&c);
+    load_text_fails("ilc: {Wu: [[1, 0], [0, 1]]}\n", NULL, 0,
+                    "ilc.Wu: [[1, 0], [0, 1]]: is 2 x 2; the flexible joint has one input (nu = "
+                    "1), so Wu must be a number or nu x nu = 1 x 1");
+    /* lambda = 0 needs Wu positive definite */
+    load_text_fails("ilc: {Wu: 0, lambda: 0}\n", NULL, 0, "Wu + lambda must be > 0");
+}
+
+/* reference.amplitude as a list of nz numbers. */
+static void test_amplitude_list(void **state)
+{
+    (void)state;
+    eilc_config c;
+    load_text(&c,
+              "plant:\n"
+              "  type: lti\n"
+              "  A: [[0.5]]\n"
+              "  Bu: [[1]]\n"
+              "  Cy: [[1]]\n"
+              "  Cz: [[1], [-1], [2]]\n"
+              "estimator: {R: 1}\n"
+              "reference: {amplitude: [0.5, -0.25, 1e-3]}\n",
+              NULL, 0);
+    assert_int_equal(c.namplitudes, 3);
+    assert_true(c.amplitudes[0] == 0.5 && c.amplitudes[1] == -0.25 && c.amplitudes[2] == 1e-3);
+    assert_true(c.amplitude == 0.5);
+    eilc_config_free(&c);
+
+    load_text(&c, "reference: {amplitude: 0.125}\n", NULL, 0);
+    assert_int_equal(c.namplitudes, 0);
+    assert_null(c.amplitudes);
+    assert_true(c.amplitude == 0.125);
+    eilc_config_free(&c);
+}
+
+/* reference.file: resolved against the configuration's folder; with and without a header. */
+static void test_reference_file(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char d[2048];
+    snprintf(d, sizeof d, "%s", dir);
+    write_in(d, "r.csv", "r1, r2\n0,1\n0.5,-1e-3\r\n0.25 , 2\n\n");
+    write_in(d, "plain.csv", "1.5\n-2\n3e-300\n");
+    char cfg[4200], expect[4200];
+    snprintf(cfg, sizeof cfg, "%s",
+             write_in(d, "exp.yaml",
+                      "plant:\n"
+                      "  type: lti\n"
+                      "  A: [[0.5]]\n"
+                      "  Bu: [[1]]\n"
+                      "  Cy: [[1]]\n"
+                      "  Cz: [[1], [-1]]\n"
+                      "estimator: {R: 1}\n"
+                      "sampling: {N: 3}\n"
+                      "reference: {file: r.csv}\n"));
+    eilc_config c;
+    load_ok(&c, cfg, NULL, 0);
+    snprintf(expect, sizeof expect, "%s/r.csv", d);
+    assert_string_equal(c.reference_file, expect);
+    static const double r[] = {0, 1, 0.5, -1e-3, 0.25, 2}; /* r(t)_i at t * nz + i */
+    for (int i = 0; i < 6; i++)
+        assert_same_double(c.reference_data[i], r[i], "r");
+    eilc_config_free(&c);
+
+    /* the joint (nz = 1), no header; --set names the file, relative to the config's folder */
+    char text[256];
+    snprintf(text, sizeof text, "sampling: {N: 3}\n");
+    snprintf(cfg, sizeof cfg, "%s", write_in(d, "joint.yaml", text));
+    const char *ov[] = {"reference.file=plain.csv"};
+    load_ok(&c, cfg, ov, 1);
+    snprintf(expect, sizeof expect, "%s/plain.csv", d);
+    assert_string_equal(c.reference_file, expect);
+    assert_true(c.reference_data[0] == 1.5 && c.reference_data[1] == -2);
+    assert_true(c.reference_data[2] == 3e-300);
+    eilc_config_free(&c);
+
+    /* too many rows, a bad number, a missing file */
+    eilc_error err;
+    const char *ov2[] = {"reference.file=plain.csv", "sampling.N=2"};
+    load_fails(cfg, ov2, 2, &err);
+    assert_contains(err.msg, "plain.csv:3: more than sampling.N = 2 rows of samples");
+    write_in(d, "bad.csv", "1\n2\n\"3\"\n");
+    const char *ov3[] = {"reference.file=bad.csv"};
+    load_fails(cfg, ov3, 1, &err);
+    assert_contains(err.msg, "--set reference.file=bad.csv: reference.file: bad.csv: ");
+    assert_contains(err.msg, "bad.csv:3: column 1: \"\"3\"\": not a number");
+    const char *ov4[] = {"reference.file=gone.csv"};
+    load_fails(cfg, ov4, 1, &err);
+    assert_contains(err.msg, "gone.csv: No such file or directory");
+}
+
+/* The effective file of an LTI configuration with a model and a reference file loads back to
+ * the same configuration (every field), with the same hash. */
+static void test_lti_round_trip(void **state)
+{
+    (void)state;
+    char d[2048];
+    snprintf(d, sizeof d, "%s", tu_temp_dir());
+    write_in(d, "r.csv", "a,b\n0.1,0.2\n0.30000000000000004,1e-300\n-0,5\n");
+    char cfg[4200];
+    snprintf(cfg, sizeof cfg, "%s",
+             write_in(d, "exp.yaml",
+                      "plant:\n"
+                      "  type: lti\n"
+                      "  A: [[0.9, 0.1], [0, 0.8]]\n"
+                      "  Bu: [[0, 1], [1, 0]]\n"
+                      "  Br: [[0.5, 0], [0, 0]]\n"
+                      "  G: [[1], [0.5]]\n"
+                      "  Cy: [[1, 0], [0, 1], [1, 1]]\n"
+                      "  Dyr: [[0, 0], [0, 0], [0.25, 0]]\n"
+                      "  Cz: [[1, 0], [0, 1]]\n"
+                      "  Dzu: [[0.1, 0], [0, 0]]\n"
+                      "  process_noise_cov: 1.0e-6\n"
+                      "  measurement_noise_cov: [1.0e-4, 2.0e-4, 3.0e-4]\n"
+                      "  x0: [0.1, 0.2]\n"
+                      "model:\n"
+                      "  A: [[0.95, 0.1, 0], [0, 0.8, 0], [0, 0, 0.1]]\n"
+                      "  Bu: [[0, 1], [1, 0], [0, 0]]\n"
+                      "  Br: [[0.5, 0], [0, 0], [0, 0]]\n"
+                      "  G: [[1], [0.5], [0]]\n"
+                      "  Cy: [[1, 0, 0], [0, 1, 0], [1, 1, 0]]\n"
+                      "  Cz: [[1, 0, 0], [0, 1, 0.1]]\n"
+                      "sampling: {N: 3, Ts: 0.01}\n"
+                      "reference: {file: r.csv}\n"
+                      "estimator:\n"
+                      "  type: stationary_kf\n"
+                      "  P0: [1, 2, 3]\n"
+                      "  x0: [0, 0, 1]\n"
+                      "ilc:\n"
+                      "  Wu: [[0.2, 0.1], [0.1, 0.2]]\n"
+                      "  We: [[1, 0.5], [0.5, 1]]\n"
+                      "cases:\n"
+                      "  - {name: a}\n"
+                      "  - {name: b, Wu: 0.01, We: 3, lambda: 0.5, weighting: identity}\n"));
+    const char *ov[] = {"plant.A[0][1]=0.15", "model.A[2][2]=0.2"};
+    eilc_config a, b;
+    load_ok(&a, cfg, ov, 2);
+    /* --set of a matrix entry */
+    assert_true(AT(a.lti.A, 2, 0, 1) == 0.15);
+    assert_true(AT(a.lti_model.A, 3, 2, 2) == 0.2);
+    assert_int_equal(a.lti_model.nx, 3);
+    assert_true(a.lti_Q[0] == 1.0e-6); /* nw = 1 for both */
+    assert_true(AT(a.lti_R, 3, 2, 2) == 3.0e-4);
+    assert_true(a.reference_data[3] == 1e-300);
+
+    /* written in another folder: the reference file's path is absolute */
+    char path[4200];
+    snprintf(path, sizeof path, "%s/effective.yaml", tu_temp_dir());
+    write_effective_file(&a, path);
+    char *first = tu_read_file(path);
+    assert_contains(first, "\nmodel:\n  A:\n    - [0.95, 0.1, 0]\n");
+    assert_contains(first, "\n  Dzr:\n    - [0, 0]\n    - [0, 0]\n"); /* zero-filled, written */
+    load_ok(&b, path, NULL, 0);
+    assert_same_config(&b, &a, 0);
+    assert_true(eilc_config_hash(&b) == eilc_config_hash(&a));
+    write_effective_file(&b, path);
+    char *second = tu_read_file(path);
+    assert_string_equal(strchr(strchr(second, '\n') + 1, '\n'),
+                        strchr(strchr(first, '\n') + 1, '\n')); /* all but the source line */
+    free(first);
+    free(second);
+    eilc_config_free(&b);
+
+    /* the hash: the file's numbers count, not where the file is */
+    const uint64_t h = eilc_config_hash(&a);
+    char d2[2048];
+    snprintf(d2, sizeof d2, "%s", tu_temp_dir());
+    write_in(d2, "elsewhere.csv", "0.1,0.2\n0.30000000000000004,1e-300\n-0,5\n");
+    char rf[4300];
+    snprintf(rf, sizeof rf, "reference.file=%s/elsewhere.csv", d2);
+    const char *ov2[] = {"plant.A[0][1]=0.15", "model.A[2][2]=0.2", rf};
+    load_ok(&b, cfg, ov2, 3);
+    assert_true(eilc_config_hash(&b) == h);
+    eilc_config_free(&b);
+    write_in(d2, "elsewhere.csv", "0.1,0.2\n0.3,1e-300\n-0,5\n");
+    load_ok(&b, cfg, ov2, 3);
+    assert_true(eilc_config_hash(&b) != h);
+    eilc_config_free(&b);
+    eilc_config_free(&a);
+}
+
+/* The joint's new keys are written back too: model, estimator type, We. */
+static void test_joint_round_trip_new_keys(void **state)
+{
+    (void)state;
+    const char *ov[] = {"model.Ja=0.063", "estimator.type=motor_only", "ilc.weighting=identity",
+                        "ilc.We=2.5", "reference.amplitude=[0.5]"};
+    eilc_config a, b;
+    load_ok(&a, PAPER_YAML, ov, 5);
+    assert_int_equal(a.namplitudes, 1);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/effective.yaml", tu_temp_dir());
+    write_effective_file(&a, path);
+    char *text = tu_read_file(path);
+    assert_contains(text, "\nmodel:\n  Jm: 0.005\n  Ja: 0.063\n");
+    assert_contains(text, "\nestimator:\n  type: motor_only\n");
+    assert_contains(text, "\n  We: 2.5\n");
+    free(text);
+    load_ok(&b, path, NULL, 0);
+    assert_same_config(&b, &a, 0);
+    assert_true(eilc_config_hash(&b) == eilc_config_hash(&a));
+    eilc_config_free(&b);
+    eilc_config_free(&a);
+}
+
+/* ------------------------------------------------------------------------------------------ */
 /* The rule files                                                                              */
 
 /* One file of tests/configs/bad: rejected, and the message has every `# expect:` part. */
@@ -876,7 +1490,7 @@ static char **list_yaml(const char *dir, size_t *n)
     DIR *d = opendir(dir);
     if (!d)
         return NULL;
-    size_t cap = 128;
+    size_t cap = 1024;
     char **names = calloc(cap + 1, sizeof *names);
     struct dirent *e;
     while (names && (e = readdir(d)) != NULL) {
@@ -904,33 +1518,29 @@ static char **list_yaml(const char *dir, size_t *n)
 static void test_rule_files_present(void **state)
 {
     (void)state;
-    static const char *const required[] = {"unknown_key_near_miss",
-                                           "duplicate_key",
-                                           "wrong_type_string_for_number",
-                                           "list_wrong_length",
-                                           "nan_value",
-                                           "negative_variance",
-                                           "p0_nonpositive",
-                                           "n_too_small",
-                                           "fir_length_gt_n",
-                                           "wu_lambda_zero",
-                                           "unknown_solver",
-                                           "unknown_plant_type",
-                                           "empty_file",
-                                           "not_a_mapping",
-                                           "unclosed_bracket",
-                                           "tab_indentation",
-                                           "duplicate_case_names",
-                                           "empty_cases",
-                                           "non_integer_n",
-                                           "number_too_large",
-                                           "multiple_documents",
-                                           "case_not_a_mapping",
-                                           "null_value",
-                                           "wrong_type_scalar_for_list",
-                                           "wrong_type_list_for_scalar",
-                                           "wrong_type_mapping_for_scalar",
-                                           "integer_too_large"};
+    static const char *const required[] = {
+        "unknown_key_near_miss", "duplicate_key", "wrong_type_string_for_number",
+        "list_wrong_length", "nan_value", "negative_variance", "p0_nonpositive", "n_too_small",
+        "fir_length_gt_n", "wu_lambda_zero", "unknown_solver", "unknown_plant_type", "empty_file",
+        "not_a_mapping", "unclosed_bracket", "tab_indentation", "duplicate_case_names",
+        "empty_cases", "non_integer_n", "number_too_large", "multiple_documents",
+        "case_not_a_mapping", "null_value", "wrong_type_scalar_for_list",
+        "wrong_type_list_for_scalar", "wrong_type_mapping_for_scalar", "integer_too_large",
+        /* issue 6 */
+        "lti_bu_rows_mismatch", "lti_a_not_square", "lti_ragged_row", "lti_cy_cols_mismatch",
+        "lti_cz_cols_mismatch", "lti_g_rows_mismatch", "lti_br_cols_mismatch",
+        "lti_dyu_cols_mismatch", "lti_dyr_rows_mismatch", "lti_dzu_rows_mismatch",
+        "lti_dzr_cols_mismatch", "lti_process_cov_size", "lti_meas_cov_size", "lti_x0_length",
+        "lti_estimator_q_size", "lti_p0_size", "lti_missing_a", "lti_missing_cy",
+        "lti_matrix_flat_list", "lti_empty_matrix", "lti_dimension_too_large",
+        "lti_cov_not_symmetric", "lti_negative_variance", "lti_cov_not_psd", "lti_r_not_pd",
+        "lti_r_inherited_not_pd", "lti_p0_not_pd", "joint_key_under_lti", "lti_key_under_joint",
+        "lti_estimator_on_joint", "joint_estimator_on_lti", "covariance_weighting_none",
+        "covariance_weighting_oracle", "covariance_weighting_motor_only", "we_nonpositive",
+        "we_not_pd", "wu_matrix_wrong_size", "wu_not_psd", "wu_matrix_lambda_zero",
+        "amplitude_list_wrong_length", "reference_file_missing", "reference_file_too_few_rows",
+        "reference_file_bad_number", "reference_file_with_amplitude", "model_unknown_key",
+        "model_nu_mismatch", "model_inherited_mismatch"};
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.yaml", BAD_DIR, required[i]);
@@ -993,6 +1603,16 @@ int main(void)
         cmocka_unit_test(test_config_hash),
         cmocka_unit_test(test_write_effective_io_error),
         cmocka_unit_test(test_rule_files_present),
+        cmocka_unit_test(test_lti_plant_matrices),
+        cmocka_unit_test(test_lti_covariances),
+        cmocka_unit_test(test_lti_model_section),
+        cmocka_unit_test(test_joint_model_section),
+        cmocka_unit_test(test_lti_estimator_none),
+        cmocka_unit_test(test_weight_matrices),
+        cmocka_unit_test(test_amplitude_list),
+        cmocka_unit_test(test_reference_file),
+        cmocka_unit_test(test_lti_round_trip),
+        cmocka_unit_test(test_joint_round_trip_new_keys),
     };
     int failed = cmocka_run_group_tests_name("config", tests, NULL, NULL);
     failed += run_directory("config_bad_files", BAD_DIR, test_bad_file);

@@ -5,8 +5,10 @@
  * Defaults are SPEC.md §1 (the "paper" configuration). eilc_config_load() reads a YAML file,
  * applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong types and
  * out-of-range values with `file:line:column: key.path: value: what is allowed`, and fills the
- * struct. eilc_config_write_effective() writes the full configuration back as YAML, so that a run
- * can be repeated from its output.
+ * struct. plant.type (flexible_joint or lti) is read first: it decides the keys of plant, model
+ * and estimator. Input files named in the configuration (reference.file) resolve against the
+ * configuration file's folder and are read at load time. eilc_config_write_effective() writes the
+ * full configuration back as YAML, so that a run can be repeated from its output.
  */
 #ifndef EILC_CONFIG_H
 #define EILC_CONFIG_H
@@ -17,8 +19,18 @@
 
 #include "eilc/error.h"
 
-typedef enum { EILC_PLANT_FLEXIBLE_JOINT } eilc_plant_type;
-typedef enum { EILC_ESTIMATOR_EKF } eilc_estimator_type;
+typedef enum { EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI } eilc_plant_type;
+/** What the ILC learns from. Joint: ekf, oracle (the true arm angle), motor_only (the measured
+ *  motor angle taken for the arm angle). LTI: kf (time-varying, from P0), stationary_kf (the
+ *  DARE's constant gain), none (z measured directly with noise, paper Section 2.1). */
+typedef enum {
+    EILC_ESTIMATOR_EKF,
+    EILC_ESTIMATOR_KF,
+    EILC_ESTIMATOR_STATIONARY_KF,
+    EILC_ESTIMATOR_NONE,
+    EILC_ESTIMATOR_ORACLE,
+    EILC_ESTIMATOR_MOTOR_ONLY
+} eilc_estimator_type;
 typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
 typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
 
@@ -38,11 +50,43 @@ typedef struct {
     double gear_ratio; ///< motor/arm ratio [-], > 0
 } eilc_joint_params;
 
+/**
+ * The linear system S of the paper's eq. (23)-(24), Fig. 1:
+ *   x(t+1) = A x + Bu u + Br r + G w,  y = Cy x + Dyu u + Dyr r + v,  z = Cz x + Dzu u + Dzr r.
+ * Matrices column-major (EILC_AT), each its own allocation owned by the config; omitted Br and
+ * D matrices are zero-filled, an omitted G is the identity (nw = nx). Cy/Dyu/Dyr may be NULL
+ * with ny = 0 when the estimator is `none` (z is measured directly).
+ */
+typedef struct {
+    int nx, nu, ny, nz, nw;
+    double *A;   ///< nx x nx
+    double *Bu;  ///< nx x nu
+    double *Br;  ///< nx x nz
+    double *G;   ///< nx x nw
+    double *Cy;  ///< ny x nx
+    double *Dyu; ///< ny x nu
+    double *Dyr; ///< ny x nz
+    double *Cz;  ///< nz x nx
+    double *Dzu; ///< nz x nu
+    double *Dzr; ///< nz x nz
+} eilc_lti_matrices;
+
+/** Largest nu or nz for matrix-valued Wu and We (a scalar weight applies to any size). */
+#define EILC_WEIGHT_DIM_MAX 8
+
 /** One ILC case (a row of the paper's Table 1). */
 typedef struct {
-    char *name;               ///< case name as written to the CSV (owned)
-    double Wu;                ///< input weight, >= 0
-    double lambda;            ///< step weight, >= 0; Wu + lambda > 0
+    char *name; ///< case name as written to the CSV (owned)
+    double Wu;  ///< input weight, >= 0 (used when Wu_dim == 0: Wu I; else 0)
+    int Wu_dim; ///< 0: scalar Wu; else nu, and Wu_mat holds the nu x nu matrix
+    /** symmetric PSD, column-major and packed: entry (i, j) at j * Wu_dim + i (leading
+     *  dimension Wu_dim, not EILC_WEIGHT_DIM_MAX); zero when Wu_dim == 0 */
+    double Wu_mat[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    double We;  ///< error weight with `weighting: identity` (We_dim == 0: We I, > 0; else 0)
+    int We_dim; ///< 0: scalar We; else nz, and We_mat holds the nz x nz matrix
+    /** symmetric PD, packed column-major like Wu_mat (leading dimension We_dim) */
+    double We_mat[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    double lambda;            ///< step weight, >= 0; lambda > 0 or Wu positive definite
     eilc_weighting weighting; ///< error weight: 1/P11(t|t) or 1
     bool scale_weights;       ///< divide the weights by their value at t = 0
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
@@ -54,6 +98,14 @@ typedef struct {
     /* plant: the simulated system */
     eilc_plant_type plant_type;
     eilc_joint_params joint;
+    /* model: what the estimator and the ILC assume (the `model:` section over the plant's
+     * values; equal to the plant when the section is absent) */
+    eilc_joint_params model_joint;
+    eilc_lti_matrices lti;           ///< plant.type lti: the true system (owned)
+    eilc_lti_matrices lti_model;     ///< plant.type lti: the model (owned, a full copy)
+    double *lti_process_cov;         ///< nw x nw, plant's w (zero when omitted)
+    double *lti_meas_cov;            ///< ny x ny, plant's v (nz x nz with estimator none: v on z)
+    double *lti_x0;                  ///< nx, plant initial state (zero when omitted)
     double process_noise_var;        ///< variance of w applied to the plant [Nm^2], >= 0
     double measurement_noise_var[2]; ///< variances of v applied to the plant [rad^2, (m/s^2)^2]
     double plant_x0[4];              ///< plant initial state (qa, qm, qa', qm') [rad, rad/s]
@@ -65,10 +117,16 @@ typedef struct {
     double Ts; ///< sample time [s], > 0
     long N;    ///< samples per trial, >= 2
 
-    /* reference: step of `amplitude` filtered fir_passes times by a moving average */
-    double amplitude; ///< [rad, motor side]
-    long fir_length;  ///< moving-average length [samples], 1..N
-    long fir_passes;  ///< number of passes, >= 0
+    /* reference: step of `amplitude` filtered fir_passes times by a moving average, or read
+     * from a CSV file */
+    double amplitude;       ///< [rad, motor side]; for nz > 1 the first entry of `amplitudes`
+    int namplitudes;        ///< 0: scalar amplitude (every component of z); else nz
+    double *amplitudes;     ///< owned, namplitudes entries when amplitude is a list
+    char *reference_file;   ///< owned; NULL unless `reference: {file: ...}`; the path resolved
+                            ///< against the config's folder and made absolute
+    double *reference_data; ///< owned; N x nz samples of r, r(t)_i at t * nz + i, from the file
+    long fir_length;        ///< moving-average length [samples], 1..N
+    long fir_passes;        ///< number of passes, >= 0
 
     /* estimator: what the EKF assumes */
     eilc_estimator_type estimator_type;
@@ -76,6 +134,13 @@ typedef struct {
     double est_R[2];  ///< measurement noise variances, > 0
     double est_P0[4]; ///< diagonal of P(0|-1), > 0
     double est_x0[4]; ///< x_hat(0|-1)
+    /* LTI estimators (sized by lti_model): full symmetric matrices, owned; all NULL with
+     * estimator none. Defaults: Q = plant's process_noise_cov, R = measurement_noise_cov
+     * (must then be PD), P0 = I, xhat0 = 0. */
+    double *lti_Q;     ///< nw x nw
+    double *lti_R;     ///< ny x ny
+    double *lti_P0;    ///< nx x nx (kf)
+    double *lti_xhat0; ///< nx
 
     /* ilc */
     long iterations; ///< K: trials k = 0..K are run, >= 0
@@ -120,8 +185,10 @@ uint64_t eilc_config_hash(const eilc_config *c);
 /** Release what the config owns; safe on a zeroed or half-filled struct. */
 void eilc_config_free(eilc_config *c);
 
-/** Names of the enumerations as written in YAML ("lifted", "covariance", ...). */
+/** Names of the enumerations as written in YAML ("lifted", "covariance", "lti", "kf" ...). */
 const char *eilc_solver_name(eilc_solver s);
 const char *eilc_weighting_name(eilc_weighting w);
+const char *eilc_plant_type_name(eilc_plant_type t);
+const char *eilc_estimator_name(eilc_estimator_type t);
 
 #endif

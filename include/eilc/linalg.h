@@ -13,6 +13,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdbool.h>
 
 #include "eilc/error.h"
 
@@ -84,6 +85,15 @@ EILC_SMALL_INLINE void eilc_small_symmetrize(int n, double *A)
         }
 }
 
+/** True when all n entries of v are finite (no NaN, no Inf). */
+EILC_SMALL_INLINE bool eilc_all_finite(const double *v, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return false;
+    return true;
+}
+
 /**
  * In-place Cholesky factorisation A = L L' of a packed n x n symmetric matrix (lower triangle
  * read, L written to the lower triangle, strict upper triangle zeroed). Returns EILC_OK or
@@ -147,6 +157,16 @@ eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, do
 /** LAPACK dlauum: for uplo 'U', replace the upper triangle of A (holding U) by that of U U';
  *  for 'L', the lower triangle (holding L) by that of L'L. */
 eilc_status eilc_dlauum(char uplo, int n, double *A, int lda);
+
+/** Eigenvalues (ascending, into w) of a symmetric n x n matrix A (lower triangle read; A is
+ *  left unchanged). Setup-time use: allocates. EILC_STATUS_NOT_PD if LAPACK dsyev fails to
+ *  converge, EILC_ERR_NOMEM, EILC_ERR_BUG on bad arguments. */
+eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w);
+
+/** A factor F (n x n, column-major) with F F' = S for a symmetric positive semidefinite S,
+ *  from the eigendecomposition S = V diag(l) V': F = V diag(sqrt(max(l, 0))). Used to draw
+ *  correlated noise (covariances may be singular, where Cholesky fails). Setup-time use. */
+eilc_status eilc_sym_sqrt(int n, const double *S, double *F);
 
 /** Allocate n doubles, zeroed and 64-byte aligned (for BLAS); free with eilc_free. NULL on
  *  failure or overflow. */
