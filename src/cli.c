@@ -24,6 +24,7 @@ static const char usage_text[] =
     "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B] [--seed S]\n"
     "                            [--set KEY=VALUE]... [--jobs J] [--resume] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
+    "       eilc analyze CONFIG.yaml [--set KEY=VALUE]...\n"
     "       eilc --help | --version\n"
     "\n"
     "Estimation-based norm-optimal iterative learning control (Axelsson, Karlsson & Norrlof\n"
@@ -857,6 +858,61 @@ done:
     return code;
 }
 
+/* ---- eilc analyze ---------------------------------------------------------------------------- */
+
+static const char *estimator_label(eilc_estimator_type e)
+{
+    static const char *const names[] = {"ekf",  "kf",     "stationary_kf",
+                                        "none", "oracle", "motor_only"};
+    return (unsigned)e < sizeof names / sizeof names[0] ? names[e] : "?";
+}
+
+static int cmd_analyze(const cli_args *a)
+{
+    static eilc_error err;
+    eilc_error_clear(&err);
+    eilc_config cfg;
+    eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
+    if (st != EILC_OK) {
+        fprintf(stderr, "%s\neilc: %s in %s\n", err.msg, eilc_strerror(st), a->config_path);
+        return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
+    }
+    printf("eilc analyze %s: plant %s, estimator %s, N = %ld\n", a->config_path,
+           cfg.plant_type == EILC_PLANT_LTI ? "lti" : "flexible_joint",
+           estimator_label(cfg.estimator_type), cfg.N);
+    printf("From one noise-free trial with u = 0 and the lifted matrices %s:\n",
+           cfg.plant_type == EILC_PLANT_LTI ? "of the model"
+                                            : "along its linearisation (Theorem 4)");
+    printf("  sigma_max = sigma_max(lambda H^-1) = lambda / lambda_min(H), H = T'WT + Wu + "
+           "lambda I: < 1 means convergence (eq. (10), Theorems 1, 3, 4);\n"
+           "  e_inf = e_0 - T u_inf with (T'WT + Wu) u_inf = T'W e_0, the fixed point of (9)/(27)"
+           "%s.\n\n",
+           cfg.plant_type == EILC_PLANT_LTI ? "" : " (first order for the nonlinear joint)");
+    printf("%-16s %12s %16s %12s %14s %14s\n", "case", "sigma_max", "lmin(T'WT+Wu)", "rho_inf [%]",
+           "rms(e_inf)", "rms(e_0)");
+    int code = 0;
+    for (int c = 0; c < cfg.ncases && code == 0; c++) {
+        eilc_analysis an;
+        eilc_error_clear(&err);
+        st = eilc_experiment_analyze(&cfg, c, &an, &err);
+        if (st != EILC_OK) {
+            fprintf(stderr, "eilc: %s\neilc: %s\n", err.msg, eilc_strerror(st));
+            code = eilc_exit_status(st);
+            break;
+        }
+        char name[40];
+        snprintf(name, sizeof name, "%s", cfg.cases[c].name);
+        if (an.has_fixed_point)
+            printf("%-16s %12.6f %16.6g %12.7g %14.6g %14.6g\n", name, an.sigma_max, an.lambda_min,
+                   an.rho_inf, an.rms_einf, an.rms_e0);
+        else
+            printf("%-16s %12.6f %16.6g %12s %14s %14.6g\n", name, an.sigma_max, an.lambda_min,
+                   "undefined", "(singular)", an.rms_e0);
+    }
+    eilc_config_free(&cfg);
+    return code;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2)
@@ -869,13 +925,13 @@ int main(int argc, char **argv)
         printf("eilc %s\n", EILC_VERSION);
         return 0;
     }
-    int merge = !strcmp(argv[1], "merge");
-    if (!merge && strcmp(argv[1], "run") != 0)
-        return usage_error("unknown command '%s' (expected 'run' or 'merge')", argv[1]);
+    int merge = !strcmp(argv[1], "merge"), analyze = !strcmp(argv[1], "analyze");
+    if (!merge && !analyze && strcmp(argv[1], "run") != 0)
+        return usage_error("unknown command '%s' (expected 'run', 'merge' or 'analyze')", argv[1]);
     cli_args a;
     int code = parse_args(argc - 1, argv + 1, merge, &a);
     if (code == 0)
-        code = merge ? cmd_merge(&a) : cmd_run(&a);
+        code = merge ? cmd_merge(&a) : analyze ? cmd_analyze(&a) : cmd_run(&a);
     cli_args_free(&a);
     return code < 0 ? 0 : code;
 }

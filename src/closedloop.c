@@ -13,19 +13,24 @@ size_t eilc_closedloop4_size(long N)
 void eilc_closedloop4(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
                       eilc_ltv *sys)
 {
-    const long N = tr->N;
+    eilc_closedloop4_along(model, kp, tr->N, tr->xhat, 0, store, sys);
+}
+
+void eilc_closedloop4_along(const eilc_joint *model, double kp, long N, const double *x, int output,
+                            double *store, eilc_ltv *sys)
+{
     double *A = store, *B = store + 16 * (size_t)N, *C = B + 4;
     const double b = model->G[3]; /* df/dtau = (0, 0, 0, Ts/Jm) */
     for (long t = 0; t < N; t++) {
         double *At = A + 16 * (size_t)t;
-        eilc_joint_jac_state(model, tr->xhat + 4 * t, At);
+        eilc_joint_jac_state(model, x + 4 * t, At);
         /* dtau = kp (du - dqm): A - kp B e2' */
         EILC_AT(At, 4, 3, 1) -= kp * b;
     }
     B[0] = B[1] = B[2] = 0.0;
     B[3] = kp * b;
-    C[0] = 1.0;
-    C[1] = C[2] = C[3] = 0.0;
+    C[0] = C[1] = C[2] = C[3] = 0.0;
+    C[output] = 1.0;
     *sys = (eilc_ltv){.N = N,
                       .n = 4,
                       .nu = 1,

@@ -13,6 +13,7 @@
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
+#include "eilc/lti.h"
 #include "eilc/model.h"
 #include "eilc/reference.h"
 #include "eilc/riccati.h"
@@ -51,16 +52,25 @@ void eilc_results_free(eilc_results *res)
 /* Everything one (case, run) needs, allocated once. */
 typedef struct {
     const eilc_config *cfg;
+    bool lti;   /* plant.type lti, else the flexible joint */
+    long N;     /* samples */
+    int nu, nz; /* ILC input and output dimensions */
+    int nstate; /* state dimension of the lifted system */
+    /* flexible joint */
     eilc_joint plant, model;
     eilc_trial_setup setup;
-    eilc_ekf ekf;
+    eilc_ekf ekf; /* the EKF (joint) or the time-varying KF (lti, estimator kf) */
     eilc_trial tr;
-    long N;
-    double *r;     /* reference (shared, read-only) */
-    double *block; /* u, u_next, e_est, wsqrt, we, closed-loop store, lifted work */
-    double *u, *u_next, *e_est, *wsqrt, *we, *cl_store, *work;
-    eilc_ilc_ws ilc; /* lifted cases only: (W^(1/2) T)' built in place of H */
+    /* lti */
+    eilc_lti_setup ls;
+    eilc_lti_trial lt;
+    eilc_ltv lsys;   /* the constant lifted system of the model */
+    const double *r; /* reference, N nz (shared, read-only) */
+    double *block;   /* u, u_next (N nu), e_est, we (N nz), U (N nz^2), closed-loop, work */
+    double *u, *u_next, *e_est, *U, *we, *cl_store, *work;
+    eilc_ilc_ws ilc; /* lifted cases only */
     eilc_riccati_ws ric;
+    int factored_case; /* lti + lifted: the case whose H factor ilc holds, or -1 */
 } worker;
 
 static int any_solver(const eilc_config *cfg, eilc_solver s)
@@ -71,14 +81,51 @@ static int any_solver(const eilc_config *cfg, eilc_solver s)
     return 0;
 }
 
+/* Dimensions of the ILC problem: input nu, output nz, lifted-system states n. */
+static void dimensions(const eilc_config *cfg, int *nu, int *nz, int *n)
+{
+    if (cfg->plant_type == EILC_PLANT_LTI) {
+        *nu = cfg->lti_model.nu;
+        *nz = cfg->lti_model.nz;
+        *n = cfg->lti_model.nx;
+    } else {
+        *nu = *nz = 1;
+        *n = 4;
+    }
+}
+
+/* Doubles of the worker's block. */
+static void block_sizes(const eilc_config *cfg, size_t sizes[7])
+{
+    int nu, nz, n;
+    dimensions(cfg, &nu, &nz, &n);
+    size_t N = (size_t)cfg->N, su = (size_t)nu, sz = (size_t)nz;
+    eilc_ltv sys = {.N = cfg->N, .n = n, .nu = nu, .nz = nz};
+    sizes[0] = N * su;
+    sizes[1] = N * su;
+    sizes[2] = N * sz;
+    sizes[3] = N * sz * sz;
+    sizes[4] = N * sz;
+    sizes[5] = cfg->plant_type == EILC_PLANT_LTI ? 1 : eilc_closedloop4_size(cfg->N);
+    sizes[6] = eilc_lifted_work_size(&sys) + 2 * (size_t)n;
+}
+
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
-    size_t N = (size_t)cfg->N;
-    size_t bytes = sizeof(double) * (N * 18 + 5 * N + eilc_closedloop4_size(cfg->N) + 8 * N + 8);
+    int nu, nz, n;
+    dimensions(cfg, &nu, &nz, &n);
+    size_t N = (size_t)cfg->N, sizes[7], bytes = 0;
+    block_sizes(cfg, sizes);
+    for (int i = 0; i < 7; i++)
+        bytes += sizeof(double) * sizes[i];
+    if (cfg->plant_type == EILC_PLANT_LTI)
+        bytes += sizeof(double) * N * (size_t)(cfg->lti.nx + n + 2 * nz + nz * nz);
+    else
+        bytes += sizeof(double) * N * 19;
     if (any_solver(cfg, EILC_SOLVER_LIFTED))
-        bytes += eilc_ilc_ws_bytes(cfg->N, cfg->N, true);
+        bytes += eilc_ilc_ws_bytes(cfg->N * nu, cfg->N * nz, cfg->plant_type != EILC_PLANT_LTI);
     if (any_solver(cfg, EILC_SOLVER_RICCATI))
-        bytes += sizeof(double) * N * 6;
+        bytes += sizeof(double) * N * (size_t)nu * (size_t)(n + 1);
     return bytes;
 }
 
@@ -86,21 +133,19 @@ static void worker_free(worker *w)
 {
     eilc_ekf_free(&w->ekf);
     eilc_trial_free(&w->tr);
+    eilc_lti_setup_free(&w->ls);
+    eilc_lti_trial_free(&w->lt);
     eilc_free(w->block);
     eilc_ilc_ws_free(&w->ilc);
     eilc_riccati_ws_free(&w->ric);
     memset(w, 0, sizeof *w);
 }
 
-static eilc_status worker_init(worker *w, const eilc_config *cfg, double *r)
+/* The joint's trial setup and EKF, SPEC.md §1-§2. */
+static eilc_status joint_init(worker *w, const eilc_config *cfg)
 {
-    memset(w, 0, sizeof *w);
-    w->cfg = cfg;
-    w->N = cfg->N;
-    w->r = r;
     eilc_joint_init(&w->plant, &cfg->joint, cfg->Ts);
-    eilc_joint_init(&w->model, &cfg->joint, cfg->Ts);
-
+    eilc_joint_init(&w->model, &cfg->model_joint, cfg->Ts);
     eilc_trial_setup *s = &w->setup;
     s->plant = &w->plant;
     s->model = &w->model;
@@ -116,79 +161,237 @@ static eilc_status worker_init(worker *w, const eilc_config *cfg, double *r)
 
     eilc_model model = eilc_joint_model(&w->model);
     if (eilc_ekf_alloc(&w->ekf, &model) != EILC_OK)
-        goto nomem;
+        return EILC_ERR_NOMEM;
     w->ekf.Q[0] = cfg->est_Q;
     EILC_AT(w->ekf.R, 2, 0, 0) = cfg->est_R[0];
     EILC_AT(w->ekf.R, 2, 1, 1) = cfg->est_R[1];
-    if (eilc_trial_alloc(&w->tr, w->N) != EILC_OK)
-        goto nomem;
-
-    /* the lifted work (impulse responses of the 4-state loop: 2 x N x 4 + 5) */
-    size_t N = (size_t)w->N;
-    size_t sizes[] = {N, N, N, N, N, eilc_closedloop4_size(w->N), 8 * N + 8};
-    double **const parts[] = {&w->u,  &w->u_next,   &w->e_est, &w->wsqrt,
-                              &w->we, &w->cl_store, &w->work};
-    w->block = eilc_alloc_parts(sizeof sizes / sizeof sizes[0], sizes, parts);
-    if (!w->block)
-        goto nomem;
-    if (any_solver(cfg, EILC_SOLVER_LIFTED) &&
-        eilc_ilc_ws_alloc(&w->ilc, w->N, w->N, true) != EILC_OK)
-        goto nomem;
-    if (any_solver(cfg, EILC_SOLVER_RICCATI) &&
-        eilc_riccati_ws_alloc(&w->ric, w->N, 4, 1, 1) != EILC_OK)
-        goto nomem;
-    return EILC_OK;
-nomem:
-    worker_free(w);
-    return EILC_ERR_NOMEM;
+    return eilc_trial_alloc(&w->tr, w->N);
 }
 
-/* sum_{t=1}^{N-1} e(t)^2 (SPEC §4: the sums start at t = 1) */
-static double sum_sq_from_1(const double *e, long N)
+/* The LTI plant's setup (noise factors, DARE), its Kalman filter and lifted system. */
+static eilc_status lti_init(worker *w, const eilc_config *cfg, eilc_error *err)
 {
-    double s = 0.0;
-    for (long t = 1; t < N; t++)
-        s += e[t] * e[t];
-    return s;
+    eilc_status st = eilc_lti_setup_init(&w->ls, cfg, err);
+    if (st != EILC_OK)
+        return st;
+    const eilc_lti_matrices *m = &cfg->lti_model;
+    if (cfg->estimator_type == EILC_ESTIMATOR_KF) {
+        eilc_model model = eilc_lti_model(m);
+        if (eilc_ekf_alloc(&w->ekf, &model) != EILC_OK)
+            return EILC_ERR_NOMEM;
+        memcpy(w->ekf.Q, cfg->lti_Q, sizeof(double) * (size_t)m->nw * (size_t)m->nw);
+        memcpy(w->ekf.R, cfg->lti_R, sizeof(double) * (size_t)m->ny * (size_t)m->ny);
+    }
+    eilc_lti_lifted_system(m, w->N, &w->lsys);
+    return eilc_lti_trial_alloc(&w->lt, w->N, &cfg->lti, m);
 }
 
-/* trajectories file: case,iteration,t,r,u,z,z_hat,var_z */
+static eilc_status worker_init(worker *w, const eilc_config *cfg, const double *r, eilc_error *err)
+{
+    memset(w, 0, sizeof *w);
+    w->cfg = cfg;
+    w->N = cfg->N;
+    w->r = r;
+    w->lti = cfg->plant_type == EILC_PLANT_LTI;
+    w->factored_case = -1;
+    dimensions(cfg, &w->nu, &w->nz, &w->nstate);
+    eilc_status st = w->lti ? lti_init(w, cfg, err) : joint_init(w, cfg);
+    if (st != EILC_OK)
+        goto fail;
+
+    size_t sizes[7];
+    block_sizes(cfg, sizes);
+    double **const parts[] = {&w->u, &w->u_next, &w->e_est, &w->U, &w->we, &w->cl_store, &w->work};
+    w->block = eilc_alloc_parts(7, sizes, parts);
+    st = EILC_ERR_NOMEM;
+    if (!w->block)
+        goto fail;
+    long n = w->N * w->nu, m = w->N * w->nz;
+    /* the joint: (W^(1/2) T)' is square upper triangular, built in H's storage; an LTI plant's
+     * T and W do not change between iterations (nor between runs): Mt kept, H factored once */
+    if (any_solver(cfg, EILC_SOLVER_LIFTED)) {
+        if (eilc_ilc_ws_alloc(&w->ilc, n, m, !w->lti) != EILC_OK)
+            goto fail;
+        w->ilc.reuse = w->lti;
+    }
+    if (any_solver(cfg, EILC_SOLVER_RICCATI) &&
+        eilc_riccati_ws_alloc(&w->ric, w->N, w->nstate, w->nu, w->nz) != EILC_OK)
+        goto fail;
+    return EILC_OK;
+fail:
+    worker_free(w);
+    return st;
+}
+
+/* trajectories file: case,iteration,t,r,u,z,z_hat,var_z (first components for an LTI plant) */
 static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
 {
+    const size_t nz = (size_t)w->nz, nu = (size_t)w->nu;
     for (long t = 0; t < w->N; t++) {
+        const size_t tz = (size_t)t * nz;
+        double z, zhat, var;
+        if (w->lti) {
+            z = w->lt.z[tz];
+            zhat = w->lt.zhat[tz];
+            var = w->cfg->estimator_type == EILC_ESTIMATOR_NONE ? 0.0 : w->lt.Sigma[tz * nz];
+        } else {
+            eilc_estimator_type e = w->cfg->estimator_type;
+            z = w->tr.x[4 * t];
+            zhat = e == EILC_ESTIMATOR_ORACLE       ? z
+                   : e == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
+                                                    : w->tr.xhat[4 * t];
+            var = w->tr.P11[t];
+        }
         eilc_csv_write_field(f, name);
-        fprintf(f, ",%ld,%ld,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, t, w->r[t], w->u[t],
-                w->tr.x[4 * t], w->tr.xhat[4 * t], w->tr.P11[t]);
+        fprintf(f, ",%ld,%ld,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, t, w->r[tz], w->u[(size_t)t * nu],
+                z, zhat, var);
     }
 }
 
-/* One Monte Carlo run of one case: K + 1 trials and K updates. */
-static eilc_status run_one(worker *w, const eilc_case *cs, long m, FILE *traj,
-                           volatile sig_atomic_t *stop, eilc_results *res, int c, eilc_error *err)
+/* The trial of iteration k: true error sum (t >= 1) and the estimated error e_est (N nz). */
+static eilc_status trial(worker *w, long k, eilc_rng *g, double *sum_true, eilc_error *err)
 {
     const eilc_config *cfg = w->cfg;
+    const long N = w->N;
+    const int nz = w->nz;
+    double s = 0.0;
+    if (w->lti) {
+        eilc_status st = eilc_lti_trial_run(&w->ls, &w->ekf, w->r, w->u, g, &w->lt, err);
+        if (st != EILC_OK)
+            return st;
+        /* true error r - z (15), estimated r - z_hat (14); sums over t = 1..N-1 */
+        for (size_t i = 0; i < (size_t)N * (size_t)nz; i++) {
+            w->e_est[i] = w->r[i] - w->lt.zhat[i];
+            if (i >= (size_t)nz) {
+                double e = w->r[i] - w->lt.z[i];
+                s += e * e;
+            }
+        }
+    } else {
+        eilc_status st = eilc_trial_run(&w->setup, &w->ekf, w->r, w->u, g, &w->tr, err);
+        if (st != EILC_OK)
+            return st;
+        for (long t = 1; t < N; t++) {
+            double e = w->r[t] - w->tr.x[4 * t];
+            s += e * e;
+        }
+        /* what the ILC sees: the EKF's arm angle, the true one (oracle), or the measured
+         * motor angle taken for the arm angle (motor_only) */
+        for (long t = 0; t < N; t++) {
+            double seen = cfg->estimator_type == EILC_ESTIMATOR_ORACLE       ? w->tr.x[4 * t]
+                          : cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
+                                                                             : w->tr.xhat[4 * t];
+            w->e_est[t] = w->r[t] - seen;
+        }
+    }
+    (void)k;
+    *sum_true = s;
+    return EILC_OK;
+}
+
+/* The weight factors U(t) of (20)/(22) for case cs after the trial just run. */
+static eilc_status weights(worker *w, const eilc_case *cs, eilc_error *err)
+{
+    const int nz = w->nz;
+    double We[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    const double *Wep = NULL;
+    if (cs->We_dim > 0) {
+        Wep = cs->We_mat;
+    } else if (cs->We != 1.0) {
+        memset(We, 0, sizeof We);
+        for (int i = 0; i < nz; i++)
+            EILC_AT(We, nz, i, i) = cs->We;
+        Wep = We;
+    }
+    const double *Sigma = w->lti ? w->lt.Sigma : w->tr.P11;
+    long bad = 0;
+    eilc_status st =
+        eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, w->N, nz, Sigma, Wep, w->U, &bad);
+    if (st == EILC_STATUS_NOT_PD && cs->weighting == EILC_WEIGHTING_IDENTITY)
+        return eilc_error_set(err, st, "the error weight We is not positive definite");
+    if (st != EILC_OK)
+        return eilc_error_set(err, st,
+                              "t = %ld: the estimator's covariance of z, %s, is not positive "
+                              "definite, so the weights Sigma_e^-1 are undefined",
+                              bad, w->lti ? "Sigma_e = Cz P(t|t) Cz'" : "P11(t|t)");
+    return EILC_OK;
+}
+
+/* u_{k+1} from u_k, e_est and the weights, with the case's solver (SPEC.md §3). */
+static eilc_status update(worker *w, const eilc_case *cs, int c, eilc_error *err)
+{
+    const eilc_config *cfg = w->cfg;
+    const long N = w->N;
+    const int nu = w->nu, nz = w->nz;
+    double Wu[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    if (cs->Wu_dim > 0) {
+        memcpy(Wu, cs->Wu_mat, sizeof(double) * (size_t)nu * (size_t)nu);
+    } else {
+        memset(Wu, 0, sizeof Wu);
+        for (int i = 0; i < nu; i++)
+            EILC_AT(Wu, nu, i, i) = cs->Wu;
+    }
+
+    /* the lifted system: the joint's closed loop linearised along the trajectory the ILC
+     * knows (the estimate; the true one for oracle and motor_only), or the LTI model */
+    eilc_ltv sys;
+    if (w->lti) {
+        sys = w->lsys;
+    } else {
+        bool truth = cfg->estimator_type == EILC_ESTIMATOR_ORACLE ||
+                     cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY;
+        int out = cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? 1 : 0;
+        eilc_closedloop4_along(&w->model, cfg->kp, N, truth ? w->tr.x : w->tr.xhat, out,
+                               w->cl_store, &sys);
+    }
+    if (cs->solver == EILC_SOLVER_RICCATI)
+        return eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
+                                   err);
+
+    /* lifted: Mt = (U T)', we = U e */
+    const size_t b = (size_t)nz * (size_t)nz;
+    for (long t = 0; t < N; t++) {
+        const double *Ut = w->U + (size_t)t * b, *et = w->e_est + (size_t)t * (size_t)nz;
+        double *wt = w->we + (size_t)t * (size_t)nz;
+        for (int i = 0; i < nz; i++) {
+            double s = 0.0;
+            for (int k = i; k < nz; k++)
+                s += EILC_AT(Ut, nz, i, k) * et[k];
+            wt[i] = s;
+        }
+    }
+    if (!w->ilc.reuse || w->factored_case != c) {
+        w->ilc.factored = false;
+        eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(N * nu), w->work);
+        w->factored_case = w->ilc.reuse ? c : -1;
+    }
+    return eilc_ilc_update_lifted(&w->ilc, w->we, w->u, nu, Wu, cs->lambda, w->u_next, err);
+}
+
+/* One Monte Carlo run of one case: K + 1 trials and K updates. */
+static eilc_status run_one(worker *w, int c, long m, FILE *traj, volatile sig_atomic_t *stop,
+                           eilc_results *res, eilc_error *err)
+{
+    const eilc_config *cfg = w->cfg;
+    const eilc_case *cs = &cfg->cases[c];
     const long N = w->N, K = cfg->iterations;
     double sum0 = 0.0;
-    memset(w->u, 0, sizeof(double) * (size_t)N);
+    memset(w->u, 0, sizeof(double) * (size_t)N * (size_t)w->nu);
 
     for (long k = 0; k <= K; k++) {
         if (stop && *stop)
             return EILC_STATUS_INTERRUPTED;
         eilc_rng g;
         eilc_rng_stream(&g, cfg->seed, (uint64_t)m, (uint64_t)k);
-        eilc_status st = eilc_trial_run(&w->setup, &w->ekf, w->r, w->u, &g, &w->tr, err);
+        double sum_true;
+        eilc_status st = trial(w, k, &g, &sum_true, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
 
-        /* true error (15) and estimated error (14); rho (38), rmse over t = 1..N-1 */
-        double sum_true = 0.0;
-        for (long t = 1; t < N; t++) {
-            double e = w->r[t] - w->tr.x[4 * t];
-            sum_true += e * e;
-        }
-        for (long t = 0; t < N; t++)
-            w->e_est[t] = w->r[t] - w->tr.xhat[4 * t];
-        double sum_est = sum_sq_from_1(w->e_est, N);
+        /* rho (38), rmse = sqrt(mean over t = 1..N-1 of |e(t)|^2) */
+        double sum_est = 0.0;
+        for (size_t i = (size_t)w->nz; i < (size_t)N * (size_t)w->nz; i++)
+            sum_est += w->e_est[i] * w->e_est[i];
         if (k == 0)
             sum0 = sum_true;
         size_t idx = eilc_results_index(res, c, m, k);
@@ -200,25 +403,9 @@ static eilc_status run_one(worker *w, const eilc_case *cs, long m, FILE *traj,
         if (k == K)
             break;
 
-        /* weights (20)/(22) from P11(t|t); linearised closed loop along x_hat_k(t|t), tau_k */
-        st = eilc_ilc_weights(cs->weighting, cs->scale_weights, N, w->tr.P11, w->wsqrt);
-        if (st != EILC_OK)
-            return eilc_error_set(err, st,
-                                  "case '%s', run %ld, iteration %ld: the estimator variance "
-                                  "P11(t|t) is not positive, so the weights 1/P11 are undefined",
-                                  cs->name, m, k);
-        eilc_ltv sys;
-        eilc_closedloop4(&w->model, cfg->kp, &w->tr, w->cl_store, &sys);
-        double Wu = cs->Wu;
-        if (cs->solver == EILC_SOLVER_LIFTED) {
-            eilc_lifted_build_transposed(&sys, w->wsqrt, w->ilc.Mt, (size_t)N, w->work);
-            for (long t = 0; t < N; t++)
-                w->we[t] = w->wsqrt[t] * w->e_est[t];
-            st = eilc_ilc_update_lifted(&w->ilc, w->we, w->u, 1, &Wu, cs->lambda, w->u_next, err);
-        } else {
-            st = eilc_riccati_update(&w->ric, &sys, w->wsqrt, w->e_est, w->u, &Wu, cs->lambda,
-                                     w->u_next, err);
-        }
+        st = weights(w, cs, err);
+        if (st == EILC_OK)
+            st = update(w, cs, c, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld: ", cs->name, m, k);
         double *sw = w->u;
@@ -258,15 +445,19 @@ static void *worker_main(void *argp)
     eilc_results *res = sh->res;
     volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
     worker w;
-    arg->status = worker_init(&w, cfg, sh->r);
+    eilc_error_clear(&arg->err);
+    arg->status = worker_init(&w, cfg, sh->r, &arg->err);
     if (arg->status != EILC_OK) {
         pthread_mutex_lock(&sh->lock);
         if (!sh->failed) {
             sh->failed = 1;
             sh->status = arg->status;
-            eilc_error_set(sh->err, arg->status,
-                           "out of memory for the workspace of N = %ld (%zu bytes)", cfg->N,
-                           eilc_experiment_worker_bytes(cfg));
+            if (arg->status == EILC_ERR_NOMEM)
+                eilc_error_set(sh->err, arg->status,
+                               "out of memory for the workspace of N = %ld (%zu bytes)", cfg->N,
+                               eilc_experiment_worker_bytes(cfg));
+            else
+                eilc_error_set(sh->err, arg->status, "%s", arg->err.msg);
         }
         pthread_mutex_unlock(&sh->lock);
         return NULL;
@@ -281,7 +472,7 @@ static void *worker_main(void *argp)
         long m = res->run0 + j % res->runs;
         eilc_error_clear(&arg->err);
         FILE *traj = m == 0 && sh->traj ? sh->traj[c] : NULL;
-        eilc_status st = run_one(&w, &cfg->cases[c], m, traj, stop, res, c, &arg->err);
+        eilc_status st = run_one(&w, c, m, traj, stop, res, &arg->err);
 
         pthread_mutex_lock(&sh->lock);
         if (st == EILC_OK) {
@@ -306,6 +497,31 @@ static void *worker_main(void *argp)
     return NULL;
 }
 
+/* The reference, N x nz (r(t)_i at t nz + i): from the file, or the FIR-filtered step of SPEC.md
+ * §1 per component (amplitude per component when a list is given). r holds (nz + 2) N doubles:
+ * the tail is work. */
+static void build_reference(const eilc_config *cfg, int nz, double *r)
+{
+    const long N = cfg->N;
+    const size_t sN = (size_t)N, snz = (size_t)nz;
+    if (cfg->reference_data) {
+        memcpy(r, cfg->reference_data, sizeof(double) * sN * snz);
+        return;
+    }
+    double *one = r + sN * snz, *work = one + sN;
+    if (nz == 1) {
+        eilc_reference_fir_step(cfg->namplitudes > 0 ? cfg->amplitudes[0] : cfg->amplitude,
+                                cfg->fir_length, cfg->fir_passes, N, r, one);
+        return;
+    }
+    for (int i = 0; i < nz; i++) {
+        double a = cfg->namplitudes > i ? cfg->amplitudes[i] : cfg->amplitude;
+        eilc_reference_fir_step(a, cfg->fir_length, cfg->fir_passes, N, one, work);
+        for (long t = 0; t < N; t++)
+            r[(size_t)t * snz + (size_t)i] = one[t];
+    }
+}
+
 /* Append a temporary file's contents to out. */
 static int append_file(FILE *out, FILE *in)
 {
@@ -325,7 +541,9 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
     shared_state sh = {.cfg = cfg, .opts = opts, .res = res, .status = EILC_OK, .err = err};
     int want_traj = opts && opts->trajectories && res->run0 == 0 && res->runs > 0;
     long nruns = (long)res->ncases * res->runs;
-    sh.r = eilc_alloc(2 * (size_t)N);
+    int nu_, nz, n_;
+    dimensions(cfg, &nu_, &nz, &n_);
+    sh.r = eilc_alloc((size_t)(nz + 2) * (size_t)N);
     sh.jobs = malloc(sizeof(long) * (size_t)(nruns > 0 ? nruns : 1));
     if (want_traj)
         sh.traj = calloc((size_t)cfg->ncases, sizeof(FILE *));
@@ -335,7 +553,7 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
         free(sh.traj);
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld, %ld runs)", N, nruns);
     }
-    eilc_reference_fir_step(cfg->amplitude, cfg->fir_length, cfg->fir_passes, N, sh.r, sh.r + N);
+    build_reference(cfg, nz, sh.r);
     eilc_status st = EILC_OK;
     for (int c = 0; want_traj && c < cfg->ncases; c++)
         if (!(sh.traj[c] = tmpfile()))
@@ -396,5 +614,161 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
     free(sh.traj);
     free(sh.jobs);
     eilc_free(sh.r);
+    return st;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* eilc analyze                                                                                */
+
+/* Silence the plant's noise (the filter keeps its Q and R): a noise-free prediction. */
+static void worker_silence(worker *w)
+{
+    if (w->lti) {
+        memset(w->ls.Lw, 0, sizeof(double) * (size_t)w->cfg->lti.nw * (size_t)w->cfg->lti.nw);
+        memset(w->ls.Lv, 0, sizeof(double) * (size_t)w->ls.nv * (size_t)w->ls.nv);
+    } else {
+        w->setup.w_sd = 0.0;
+        w->setup.v_sd[0] = w->setup.v_sd[1] = 0.0;
+    }
+}
+
+eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis *out,
+                                    eilc_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const eilc_case *cs = &cfg->cases[c];
+    const long N = cfg->N;
+    int nu, nz, n;
+    dimensions(cfg, &nu, &nz, &n);
+    double *r = eilc_alloc((size_t)(nz + 2) * (size_t)N);
+    if (!r)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+    build_reference(cfg, nz, r);
+    eilc_config one = *cfg; /* this case with the lifted solver: the worker allocates H */
+    eilc_case k = *cs;
+    k.solver = EILC_SOLVER_LIFTED;
+    one.cases = &k;
+    one.ncases = 1;
+    worker w;
+    eilc_status st = worker_init(&w, &one, r, err);
+    if (st != EILC_OK) {
+        eilc_free(r);
+        return st == EILC_ERR_NOMEM
+                   ? eilc_error_set(err, st, "out of memory for the lifted matrices of N = %ld", N)
+                   : st;
+    }
+    worker_silence(&w);
+    const size_t sn = (size_t)N * (size_t)nu, sm = (size_t)N * (size_t)nz;
+    double *e0 = eilc_alloc(sm), *ev = eilc_alloc(sn), *uinf = eilc_alloc(sn), *Tu = eilc_alloc(sm);
+    if (!e0 || !ev || !uinf || !Tu) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+
+    /* trial 0 (u = 0) without noise: the true error e_0 = r - z, and what the ILC sees */
+    eilc_rng g;
+    eilc_rng_stream(&g, cfg->seed, 0, 0);
+    double sum0;
+    st = trial(&w, 0, &g, &sum0, err);
+    if (st == EILC_OK)
+        st = weights(&w, &k, err);
+    if (st != EILC_OK) {
+        eilc_error_prefix(err, "case '%s', noise-free trial 0: ", cs->name);
+        goto done;
+    }
+    for (long t = 0; t < N; t++)
+        for (int i = 0; i < nz; i++) {
+            size_t j = (size_t)t * (size_t)nz + (size_t)i;
+            e0[j] = r[j] - (w.lti ? w.lt.z[j] : w.tr.x[4 * t]);
+        }
+    out->rms_e0 = sqrt(sum0 / (double)(N - 1));
+
+    /* the lifted system along the trial, Mt = (U T)', G = T'WT + Wu (upper triangle) */
+    eilc_ltv sys;
+    if (w.lti) {
+        sys = w.lsys;
+    } else {
+        bool truth = cfg->estimator_type == EILC_ESTIMATOR_ORACLE ||
+                     cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY;
+        eilc_closedloop4_along(&w.model, cfg->kp, N, truth ? w.tr.x : w.tr.xhat,
+                               cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? 1 : 0, w.cl_store,
+                               &sys);
+    }
+    double *Mt = w.ilc.triangular ? eilc_alloc(sn * sm) : w.ilc.Mt, *G = w.ilc.H;
+    if (!Mt) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+    eilc_lifted_build_transposed(&sys, w.U, Mt, sn, w.work);
+    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, 0.0, G,
+                (int)sn);
+    /* U e_0 weighted by the ILC's own error (what it sees: e_est), for T'W e */
+    for (long t = 0; t < N; t++) {
+        const double *Ut = w.U + (size_t)t * (size_t)nz * (size_t)nz;
+        for (int i = 0; i < nz; i++) {
+            double s = 0.0;
+            for (int q = i; q < nz; q++)
+                s += EILC_AT(Ut, nz, i, q) * w.e_est[(size_t)t * (size_t)nz + (size_t)q];
+            w.we[(size_t)t * (size_t)nz + (size_t)i] = s;
+        }
+    }
+    cblas_dgemv(CblasColMajor, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, w.we, 1, 0.0, uinf,
+                1);
+    if (Mt != w.ilc.Mt)
+        eilc_free(Mt);
+    for (size_t j = 0; j < sn; j++) /* lower triangle, for dsyev */
+        for (size_t i = j + 1; i < sn; i++)
+            G[j * sn + i] = G[i * sn + j];
+
+    /* sigma_max(lambda H^-1) = lambda / lambda_min(H), lambda_min(H) = lambda_min(T'WT + Wu) +
+     * lambda (eq. (10), Theorem 4) */
+    for (size_t b = 0; b < sn; b += (size_t)nu)
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i < nu; i++)
+                G[(b + (size_t)j) * sn + b + (size_t)i] +=
+                    k.Wu_dim ? EILC_AT(k.Wu_mat, nu, i, j) : (i == j ? k.Wu : 0.0);
+    double *Gc = eilc_alloc(sn * sn);
+    if (!Gc) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+    memcpy(Gc, G, sizeof(double) * sn * sn);
+    st = eilc_sym_eigenvalues((int)sn, Gc, ev); /* of T'WT + Wu */
+    if (st != EILC_OK) {
+        eilc_free(Gc);
+        eilc_error_set(err, st, "case '%s': dsyev did not converge on H", cs->name);
+        goto done;
+    }
+    double lmin = ev[0] > 0.0 ? ev[0] : 0.0;
+    out->lambda_min = lmin;
+    out->sigma_max = k.lambda > 0.0 ? k.lambda / (lmin + k.lambda) : 0.0;
+
+    /* the fixed point of (9)/(27): (T'WT + Wu) u_inf = T'W e_0, e_inf = e_0 - T u_inf */
+    int pivot;
+    out->has_fixed_point = lmin > 1e-12 * (ev[sn - 1] > 0.0 ? ev[sn - 1] : 1.0);
+    if (out->has_fixed_point) {
+        memcpy(Gc, G, sizeof(double) * sn * sn);
+        if (eilc_dpotrf('U', (int)sn, Gc, (int)sn, &pivot) == EILC_OK &&
+            eilc_dpotrs('U', (int)sn, 1, Gc, (int)sn, uinf, (int)sn) == EILC_OK) {
+            eilc_ltv_simulate(&sys, uinf, Tu, w.work);
+            double s = 0.0;
+            for (size_t i = (size_t)nz; i < sm; i++) {
+                double e = e0[i] - Tu[i];
+                s += e * e;
+            }
+            out->rms_einf = sqrt(s / (double)(N - 1));
+            out->rho_inf = sum0 > 0.0 ? 100.0 * sqrt(s) / sqrt(sum0) : 0.0;
+        } else {
+            out->has_fixed_point = 0;
+        }
+    }
+    eilc_free(Gc);
+done:
+    eilc_free(e0);
+    eilc_free(ev);
+    eilc_free(uinf);
+    eilc_free(Tu);
+    worker_free(&w);
+    eilc_free(r);
     return st;
 }

@@ -26,6 +26,98 @@ eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const
     return EILC_OK;
 }
 
+/* Upper-triangular R with S = R R' (the "reversed" Cholesky factor), by the Cholesky factor of
+ * the flipped matrix: J S J = L L' gives S = (J L J)(J L J)', J L J upper triangular. */
+static eilc_status reverse_cholesky(int n, const double *S, double *R)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++)
+            EILC_AT(R, n, i, j) = EILC_AT(S, n, n - 1 - i, n - 1 - j);
+    if (eilc_small_chol(n, R) != EILC_OK)
+        return EILC_STATUS_NOT_PD;
+    for (int j = 0; j < n; j++) /* flip back: R(i, j) = L(n-1-i, n-1-j), in place */
+        for (int i = 0; i < n; i++) {
+            int a = n - 1 - i, b = n - 1 - j;
+            if (j * n + i < b * n + a) {
+                double tmp = EILC_AT(R, n, i, j);
+                EILC_AT(R, n, i, j) = EILC_AT(R, n, a, b);
+                EILC_AT(R, n, a, b) = tmp;
+            }
+        }
+    return EILC_OK;
+}
+
+/* X = R^-1 (n x n, upper triangular) by back substitution on R X = I, column by column */
+static void upper_solve_identity(int n, const double *R, double *X)
+{
+    for (int c = 0; c < n; c++)
+        for (int i = n - 1; i >= 0; i--) {
+            double s = i == c ? 1.0 : 0.0;
+            for (int k = i + 1; k < n; k++)
+                s -= EILC_AT(R, n, i, k) * EILC_AT(X, n, k, c);
+            EILC_AT(X, n, i, c) = s / EILC_AT(R, n, i, i);
+        }
+}
+
+eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
+                                    const double *Sigma, const double *We, double *U, long *bad_t)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    if (bad_t)
+        *bad_t = 0;
+    if (nz > EILC_SMALL_MAX)
+        return EILC_ERR_BUG;
+    double R[EILC_SMALL_MAX * EILC_SMALL_MAX];
+    if (weighting == EILC_WEIGHTING_IDENTITY) {
+        /* W = We = U'U: U is the transpose of the lower Cholesky factor L of We = L L' */
+        if (We) {
+            memcpy(R, We, sizeof(double) * b);
+            if (eilc_small_chol(nz, R) != EILC_OK)
+                return EILC_STATUS_NOT_PD;
+        }
+        for (long t = 0; t < N; t++) {
+            double *Ut = U + (size_t)t * b;
+            for (int j = 0; j < nz; j++)
+                for (int i = 0; i < nz; i++)
+                    EILC_AT(Ut, nz, i, j) = We ? EILC_AT(R, nz, j, i) : (i == j ? 1.0 : 0.0);
+        }
+        return EILC_OK;
+    }
+    if (nz == 1) {
+        eilc_status st = eilc_ilc_weights(weighting, scale, N, Sigma, U);
+        if (st != EILC_OK && bad_t)
+            for (long t = 0; t < N; t++)
+                if (!(Sigma[t] > 0.0) || !isfinite(Sigma[t])) {
+                    *bad_t = t;
+                    break;
+                }
+        return st;
+    }
+    /* ||Sigma_e(0)^-1||_2 = 1 / lambda_min(Sigma_e(0)) */
+    double f = 1.0;
+    if (scale) {
+        double ev[EILC_SMALL_MAX];
+        eilc_status st = eilc_sym_eigenvalues(nz, Sigma, ev);
+        if (st != EILC_OK)
+            return st;
+        if (!(ev[0] > 0.0))
+            return EILC_STATUS_NOT_PD;
+        f = sqrt(ev[0]);
+    }
+    for (long t = 0; t < N; t++) {
+        double *Ut = U + (size_t)t * b;
+        if (reverse_cholesky(nz, Sigma + (size_t)t * b, R) != EILC_OK) {
+            if (bad_t)
+                *bad_t = t;
+            return EILC_STATUS_NOT_PD;
+        }
+        upper_solve_identity(nz, R, Ut);
+        for (size_t i = 0; i < b; i++)
+            Ut[i] *= f;
+    }
+    return EILC_OK;
+}
+
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular)
 {
     size_t sn = (size_t)n, sm = (size_t)m;
@@ -84,6 +176,8 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
     }
     for (int i = 0; i < n; i++)
         u_next[i] = lambda * u[i] + w[i];
+    if (ws->reuse && ws->factored)
+        goto solve;
 
     /* H = Mt Mt' = T'WT (upper triangle): in place for a triangular Mt, else a rank-m update */
     if (ws->triangular) {
@@ -111,6 +205,8 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
                               pivot);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrf rejected its arguments (n = %d)", n);
+    ws->factored = ws->reuse && !ws->triangular;
+solve:
     st = eilc_dpotrs('U', n, 1, H, n, u_next, n);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrs rejected its arguments (n = %d)", n);

@@ -10,7 +10,7 @@ eilc_status eilc_trial_alloc(eilc_trial *tr, long N)
 {
     memset(tr, 0, sizeof *tr);
     size_t n = (size_t)N;
-    tr->block = eilc_alloc(n * (4 + 4 + 1 + 8 + 1));
+    tr->block = eilc_alloc(n * (4 + 4 + 1 + 8 + 1 + 1));
     if (!tr->block)
         return EILC_ERR_NOMEM;
     tr->N = N;
@@ -19,6 +19,7 @@ eilc_status eilc_trial_alloc(eilc_trial *tr, long N)
     tr->P11 = tr->xhat + 4 * n;
     tr->K = tr->P11 + n;
     tr->tau = tr->K + 8 * n;
+    tr->y1 = tr->tau + n;
     return EILC_OK;
 }
 
@@ -26,14 +27,6 @@ void eilc_trial_free(eilc_trial *tr)
 {
     eilc_free(tr->block);
     memset(tr, 0, sizeof *tr);
-}
-
-static int all_finite(const double *v, int n)
-{
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return 0;
-    return 1;
 }
 
 eilc_status eilc_trial_run(const eilc_trial_setup *setup, eilc_ekf *ekf, const double *r,
@@ -60,7 +53,7 @@ eilc_status eilc_trial_run(const eilc_trial_setup *setup, eilc_ekf *ekf, const d
                                   "t = %ld: EKF innovation covariance S = H P H' + R is not "
                                   "positive definite (check estimator.R and estimator.P0)",
                                   t);
-        if (!all_finite(ekf->x, 4) || !all_finite(ekf->P, 16))
+        if (!eilc_all_finite(ekf->x, 4) || !eilc_all_finite(ekf->P, 16))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "t = %ld: the EKF estimate is not finite (the filter diverged)",
                                   t);
@@ -71,11 +64,12 @@ eilc_status eilc_trial_run(const eilc_trial_setup *setup, eilc_ekf *ekf, const d
         /* 3. P controller on the measured motor angle, ILC signal added to the reference */
         double tau = setup->kp * (r[t] + u[t] - y[0]);
         out->tau[t] = tau;
+        out->y1[t] = y[0];
         memcpy(out->x + 4 * t, x, sizeof x);
 
         /* 4. plant step, guarded: explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts */
         double delta = x[1] - x[0];
-        if (!all_finite(x, 4) || !isfinite(tau))
+        if (!eilc_all_finite(x, 4) || !isfinite(tau))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "t = %ld: the simulated state is not finite (qa = %g, qm = %g, "
                                   "qa' = %g, qm' = %g, tau = %g)",

@@ -91,6 +91,7 @@ static void test_monotone_on_linear_plant(void **state)
     small_config(&c, 400, 12, 1, 3);
     c.joint.k3 = 0.0;
     c.joint.fc = 0.0;
+    c.model_joint = c.joint; /* the exact model */
     c.process_noise_var = 0.0;
     c.measurement_noise_var[0] = c.measurement_noise_var[1] = 0.0;
     for (int i = 0; i < 3; i++) {
@@ -172,6 +173,7 @@ static void test_unstable_discretisation_detected(void **state)
     c.cases[1].lambda = 1e-3; /* an aggressive step in the second case */
     c.cases[1].Wu = 1e-3;
     c.joint.k3 = 4e5;
+    c.model_joint = c.joint;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err;

@@ -25,6 +25,11 @@ size_t eilc_closedloop4_size(long N);
 void eilc_closedloop4(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
                       eilc_ltv *sys);
 
+/** The same loop linearised along a given state trajectory x (4 x N) with output component
+ *  `output` (0: qa, 1: qm) — for the oracle (the true trajectory, qa) and motor-only (qm) ILC. */
+void eilc_closedloop4_along(const eilc_joint *model, double kp, long N, const double *x, int output,
+                            double *store, eilc_ltv *sys);
+
 /** Storage for the 8-state loop: A 64 N, B 8, C 8 N doubles. */
 size_t eilc_closedloop8_size(long N);
 

@@ -78,4 +78,25 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
 eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err);
 
+/** What `eilc analyze` predicts for one case (paper Theorems 1, 3, 4 and the fixed point of
+ *  (9)/(27)), from one noise-free trial with u = 0 and the lifted matrices along it. */
+typedef struct {
+    double sigma_max;    ///< sigma_max(lambda H^-1) = lambda / lambda_min(H): the convergence bound
+    double lambda_min;   ///< smallest eigenvalue of T'WT (0: T'WT singular)
+    int has_fixed_point; ///< 0 when T'WT + Wu is singular (Wu = 0 and T rank deficient)
+    double rms_e0;       ///< RMS of the true error at k = 0 (t = 1..N-1)
+    double rms_einf;     ///< RMS of the predicted asymptotic error e_inf (t = 1..N-1)
+    double rho_inf;      ///< 100 |e_inf| / |e_0| [%], the predicted final rho
+} eilc_analysis;
+
+/**
+ * Analyse case c: run trial 0 without noise, linearise along it (the joint: the first
+ * iteration's linearisation; an LTI plant: its model), form H = T'WT + Wu + lambda I, and
+ * compute sigma_max = lambda / lambda_min(H) (Theorem 4: < 1 when Wu > 0 or T has full rank),
+ * u_inf = (T'WT + Wu)^-1 T'W e_0 and e_inf = e_0 - T u_inf (for the joint, the first-order
+ * prediction of the linearisation). O(N^3): dense eigenvalues of H.
+ */
+eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis *out,
+                                    eilc_error *err);
+
 #endif

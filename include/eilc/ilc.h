@@ -29,10 +29,25 @@
 eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const double *var,
                              double *wsqrt);
 
+/**
+ * Error weights of (20)/(22) for nz outputs, as factors: W(t) = U(t)'U(t) with U(t) nz x nz upper
+ * triangular at U + t nz^2. covariance: W(t) = Sigma_e(t)^-1 (Sigma: N blocks nz x nz), divided
+ * by ||Sigma_e(0)^-1||_2 = 1/lambda_min(Sigma_e(0)) when scale is set (for nz = 1: w(t)/w(0), as
+ * eilc_ilc_weights); identity: W(t) = We (nz x nz, symmetric positive definite; NULL: I, and
+ * then scale has no effect). U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R upper triangular, by
+ * a triangular solve (the weight is defined as an inverse; no general inverse is formed).
+ * Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite (*bad_t: its t).
+ */
+eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
+                                    const double *Sigma, const double *We, double *U, long *bad_t);
+
 /** Workspace of the lifted update for n unknowns (N nu) and m weighted errors (N nz). */
 typedef struct {
     long n, m;
     bool triangular; ///< Mt shares H's storage (square upper-triangular Mt)
+    bool factored;   ///< H holds the factor of the current Mt: set by the update when the
+                     ///< caller sets `reuse`, cleared by the caller when Mt changes
+    bool reuse;      ///< T and W are the same every iteration: factor once, then only solve
     double *H;       ///< n x n: the Hessian, then its Cholesky factor (upper)
     double *Mt;      ///< n x m (ld n): where the caller builds (W^(1/2) T)'
     double *v;       ///< m: Mt' u_k + W^(1/2) e_k

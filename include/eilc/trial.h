@@ -35,6 +35,7 @@ typedef struct {
     double *P11;  ///< P11(t|t) = variance of the arm-angle estimate, N
     double *K;    ///< EKF gain K(t), 4 x 2 per sample (8 x N)
     double *tau;  ///< motor torque tau(t) [Nm], N
+    double *y1;   ///< measured motor angle y1(t) = qm + v1 [rad], N
     double *block;
 } eilc_trial;
 
