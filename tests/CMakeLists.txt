@@ -17,3 +17,9 @@ foreach(src ${EILC_TEST_SOURCES})
   add_test(NAME ${name} COMMAND ${name})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
+
+# The C tool against the numpy implementation of SPEC.md, run live on configurations without a
+# checked-in CSV (tests/reference/check_live.sh; needs /usr/bin/python3 with numpy and PyYAML).
+add_test(NAME numpy_reference_live
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_live.sh $<TARGET_FILE:eilc>)
+set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

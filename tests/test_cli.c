@@ -82,6 +82,58 @@ static void test_reference_joint_deterministic(void **state)
     }
 }
 
+/* A reference configuration (tests/reference/NAME.yaml with NAME.csv) reproduced by the binary
+ * with both solvers. lti_siso_kf.csv comes from the independent implementation that wrote
+ * joint_deterministic.csv; the ref_*.csv from tests/reference/eilc_ref.py (numpy, written
+ * from SPEC.md and the LTI issue, not from the C code). */
+static void test_reference_config(void **state)
+{
+    const char *name = *state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    const char *solvers[] = {"lifted", "riccati"};
+    for (int s = 0; s < 2; s++) {
+        int rc =
+            tu_run(out, sizeof out, "%s run %s/%s.yaml -o %s/%s_%s.csv --set ilc.solver=%s --quiet",
+                   BIN, REF, name, dir, name, solvers[s], solvers[s]);
+        if (rc != 0)
+            fail_msg("%s, %s: exit %d: %s", name, solvers[s], rc, out);
+        char path[4200], want[4200];
+        snprintf(path, sizeof path, "%s/%s_%s.csv", dir, name, solvers[s]);
+        snprintf(want, sizeof want, "%s/%s.csv", REF, name);
+        print_message("%s, solver %s: ", name, solvers[s]);
+        compare_results(path, want, 1e-8);
+    }
+}
+
+/* eilc analyze: the predicted final rho (the fixed point of (9)/(27)) equals the limit of the
+ * iterations on a noise-free LTI plant, and sigma_max = lambda / (lambda + Wu) (T'WT singular:
+ * strictly causal T). */
+static void test_analyze_predicts_the_limit(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    static char out[16384];
+    int rc = tu_run(out, sizeof out, "%s analyze %s/lti_siso_kf.yaml", BIN, REF);
+    if (rc != 0)
+        fail_msg("analyze: exit %d: %s", rc, out);
+    const char *row = strstr(out, "\na ");
+    assert_non_null(row);
+    double sigma, lmin, rho_inf;
+    assert_int_equal(sscanf(row + 3, "%lf %lf %lf", &sigma, &lmin, &rho_inf), 3);
+    assert_true(fabs(sigma - 0.5 / 0.55) < 1e-6); /* lambda = 0.5, Wu = 0.05 */
+    rc = tu_run(out, sizeof out,
+                "%s run %s/lti_siso_kf.yaml --set ilc.iterations=400 -o %s/long.csv -q && "
+                "tail -n 1 %s/long.csv",
+                BIN, REF, dir, dir);
+    assert_int_equal(rc, 0);
+    char *f[8];
+    assert_int_equal(tu_split_csv(out, f, 8), 6);
+    double rho_400 = strtod(f[3], NULL);
+    print_message("analyze: rho_inf = %.10g %%, the run's rho_400 = %.10g %%\n", rho_inf, rho_400);
+    assert_true(fabs(rho_inf - rho_400) <= 1e-6 * rho_400); /* printed with 7 digits */
+}
+
 static void test_effective_yaml_reruns_identically(void **state)
 {
     (void)state;
@@ -235,10 +287,25 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     free(csv);
 }
 
+#define REFERENCE(name)                                                                            \
+    {                                                                                              \
+        "reference " name, test_reference_config, NULL, NULL, (void *)(name)                       \
+    }
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_reference_joint_deterministic),
+        REFERENCE("lti_siso_kf"),
+        cmocka_unit_test(test_analyze_predicts_the_limit),
+        REFERENCE("ref_lti_stationary"),
+        REFERENCE("ref_lti_mimo"),
+        REFERENCE("ref_lti_none"),
+        REFERENCE("ref_lti_mismatch"),
+        REFERENCE("ref_lti_reffile"),
+        REFERENCE("ref_joint_mismatch"),
+        REFERENCE("ref_joint_oracle"),
+        REFERENCE("ref_joint_motor_only"),
         cmocka_unit_test(test_effective_yaml_reruns_identically),
         cmocka_unit_test(test_trajectories_file),
         cmocka_unit_test(test_exit_statuses),

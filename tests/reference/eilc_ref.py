@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Independent numpy reference implementation of eilc (SPEC.md).
 
-Written from SPEC.md alone, as directly as possible, to check the C tool on deterministic
+Written from SPEC.md (and, for what SPEC.md does not cover, the semantics written down in
+tests/reference/README.md), as directly as possible, to check the C tool on deterministic
 configurations and to serve as the "what a researcher would write" baseline of the benchmark.
 It follows SPEC.md's order of operations literally:
 
@@ -11,11 +12,14 @@ It follows SPEC.md's order of operations literally:
       control, plant step, EKF time update with analytic Jacobians;
   §3  linearisation at (x_hat(t|t), tau(t)), lifted T built column by column by impulse
       propagation on the 4-state loop of plant and P controller, weights 1/P11(t|t),
-      u_{k+1} = H^-1 [(lambda I + T'WT) u_k + T'W e_bar_k], H = T'WT + (Wu + lambda) I,
+      u_{k+1} = H^-1 [(lambda I + T'WT) u_k + T'W e_bar_k], H = T'WT + Wu_blockdiag + lambda I,
       by Cholesky and two triangular solves;
   §4  rho_k, rmse, rmse_est.
 
-It also runs `plant.type: lti` with a time-varying Kalman filter (the LTI schema).
+Beyond SPEC.md (README.md, "eilc_ref.py"): `plant.type: lti` with the estimators kf,
+stationary_kf (gain from the filter DARE, doubling algorithm) and none; the joint's estimators
+oracle and motor_only; a `model:` section (model mismatch); matrix weights Wu and We; a
+per-component or file reference.
 
 Usage:
     /usr/bin/python3 tests/reference/eilc_ref.py CONFIG.yaml -o OUT.csv [--set key=value]...
@@ -30,11 +34,16 @@ import argparse
 import csv
 import json
 import math
+import os
 import sys
 import time
 
 import numpy as np
 import yaml
+
+
+class ConfigError(ValueError):
+    """A configuration that cannot be run (reported before any output is written)."""
 
 
 # --------------------------------------------------------------------------------------------
@@ -49,20 +58,31 @@ JOINT_DEFAULTS = {
     "process_noise_var": 1.0e-6, "measurement_noise_var": [1.0e-4, 1.0e-4],
     "x0": [0.0, 0.0, 0.0, 0.0],
 }
+JOINT_MODEL_KEYS = ("Jm", "Ja", "k1", "k3", "d", "fv", "fc", "mu_k", "alpha", "beta",
+                    "arm_length", "gear_ratio")
 JOINT_ESTIMATOR_DEFAULTS = {
     "type": "ekf", "Q": 1.0e-6, "R": [1.0e-4, 1.0e-4],
     "P0": [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4], "x0": [0.0, 0.0, 0.0, 0.0],
 }
+JOINT_ESTIMATORS = ("ekf", "oracle", "motor_only")
+
+LTI_PLANT_KEYS = ("type", "A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr",
+                  "process_noise_cov", "measurement_noise_cov", "x0")
+LTI_MODEL_KEYS = ("A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr")
+LTI_ESTIMATORS = ("kf", "stationary_kf", "none")
+ESTIMATOR_KEYS = ("type", "Q", "R", "P0", "x0")
+COVARIANCE_ESTIMATORS = ("ekf", "kf", "stationary_kf")   # the ones that deliver Sigma_e
+
 SECTION_DEFAULTS = {
     "controller": {"kp": 1.0},
     "sampling": {"Ts": 1.0e-3, "N": 1000},
     "reference": {"amplitude": 0.25, "fir_length": 100, "fir_passes": 4},
-    "ilc": {"iterations": 100, "Wu": 0.1, "lambda": 1.0, "weighting": "covariance",
+    "ilc": {"iterations": 100, "Wu": 0.1, "We": 1.0, "lambda": 1.0, "weighting": "covariance",
             "scale_weights": True, "solver": "lifted"},
     "montecarlo": {"runs": 100, "seed": 1},
     "output": {"csv": "results/paper.csv", "trajectories": None},
 }
-CASE_KEYS = ("Wu", "lambda", "weighting", "scale_weights", "solver")
+CASE_KEYS = ("Wu", "We", "lambda", "weighting", "scale_weights", "solver")
 
 
 def apply_set(doc, assignment):
@@ -90,10 +110,6 @@ def apply_set(doc, assignment):
     node[steps[-1]] = value
 
 
-LTI_PLANT_KEYS = {"type", "A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr",
-                  "process_noise_cov", "measurement_noise_cov", "x0"}
-
-
 def check_keys(section, given, allowed):
     """Unknown keys are errors (a typo must not fall back to a default silently)."""
     unknown = set(given) - set(allowed)
@@ -108,25 +124,46 @@ def load_config(path, sets=()):
     for s in sets:
         apply_set(doc, s)
 
-    check_keys("top level", doc, ["plant", "estimator", "cases", *SECTION_DEFAULTS])
+    check_keys("top level", doc, ["plant", "model", "estimator", "cases", *SECTION_DEFAULTS])
     cfg = {}
     plant_in = dict(doc.get("plant") or {})
-    ptype = plant_in.get("type", "flexible_joint")
+    model_in = dict(doc.get("model") or {})
     est_in = doc.get("estimator") or {}
-    check_keys("estimator", est_in, JOINT_ESTIMATOR_DEFAULTS)
+    ptype = plant_in.get("type", "flexible_joint")
+    check_keys("estimator", est_in, ESTIMATOR_KEYS)
     if ptype == "flexible_joint":
         check_keys("plant", plant_in, JOINT_DEFAULTS)
+        check_keys("model", model_in, JOINT_MODEL_KEYS)
         cfg["plant"] = {**JOINT_DEFAULTS, **plant_in}
+        cfg["model"] = {**cfg["plant"], **model_in}     # missing model keys: the plant's value
         cfg["estimator"] = {**JOINT_ESTIMATOR_DEFAULTS, **est_in}
+        estimators = JOINT_ESTIMATORS
     elif ptype == "lti":
         check_keys("plant", plant_in, LTI_PLANT_KEYS)
-        cfg["plant"] = plant_in                      # completed by LtiModel
-        cfg["estimator"] = {"type": "kf", **est_in}
+        check_keys("model", model_in, LTI_MODEL_KEYS)
+        cfg["plant"] = plant_in                         # completed by LtiPlant
+        cfg["model"] = {**{k: plant_in[k] for k in LTI_MODEL_KEYS if k in plant_in}, **model_in}
+        cfg["estimator"] = {"type": "kf", **est_in}     # completed by LtiEstimator
+        estimators = LTI_ESTIMATORS
     else:
         raise KeyError("plant.type %r" % ptype)
+    if cfg["estimator"]["type"] not in estimators:
+        raise ConfigError("estimator.type %r: with plant.type %s it must be one of %s"
+                          % (cfg["estimator"]["type"], ptype, ", ".join(estimators)))
     for sec, defaults in SECTION_DEFAULTS.items():
-        check_keys(sec, doc.get(sec) or {}, defaults)
-        cfg[sec] = {**defaults, **(doc.get(sec) or {})}
+        given = doc.get(sec) or {}
+        if sec == "reference":
+            check_keys(sec, given, [*defaults, "file"])
+            if "file" in given:
+                clash = sorted(set(given) & set(defaults))
+                if clash:
+                    raise ConfigError("reference: %s not allowed together with reference.file"
+                                      % ", ".join(clash))
+                folder = os.path.dirname(os.path.abspath(path))   # relative to the config file
+                cfg[sec] = {"file": os.path.join(folder, str(given["file"]))}
+                continue
+        check_keys(sec, given, defaults)
+        cfg[sec] = {**defaults, **given}
 
     ilc = cfg["ilc"]
     cases_in = doc.get("cases")
@@ -138,13 +175,22 @@ def load_config(path, sets=()):
         case = {"name": str(c.get("name", "case%d" % i))}
         for key in CASE_KEYS:
             case[key] = c.get(key, ilc[key])
+        if case["weighting"] not in ("covariance", "identity"):
+            raise ConfigError("case %r: weighting %r (covariance or identity)"
+                              % (case["name"], case["weighting"]))
+        if case["weighting"] == "covariance" and \
+                cfg["estimator"]["type"] not in COVARIANCE_ESTIMATORS:
+            raise ConfigError("case %r: weighting covariance needs an estimator with a "
+                              "covariance; estimator.type %s allows only weighting: identity"
+                              % (case["name"], cfg["estimator"]["type"]))
         cfg["cases"].append(case)
     return cfg
 
 
 # --------------------------------------------------------------------------------------------
 # Reference signal (SPEC.md §1): step of height `amplitude` at t = 0, filtered `passes` times
-# by a causal moving average of length L with zero initial state.
+# by a causal moving average of length L with zero initial state; per component of z, or read
+# from a CSV file (one row per sample, one column per component, optional header line).
 # --------------------------------------------------------------------------------------------
 
 def make_reference(amplitude, fir_length, fir_passes, N):
@@ -153,6 +199,55 @@ def make_reference(amplitude, fir_length, fir_passes, N):
     for _ in range(int(fir_passes)):
         r = np.convolve(r, h)[:N]
     return r
+
+
+def read_reference_file(path, N, nz):
+    """N x nz from a CSV file: exactly N rows of nz numbers, an optional first line of names.
+    Blank lines are skipped."""
+    try:
+        with open(path, newline="") as fh:
+            lines = [(i + 1, row) for i, row in enumerate(csv.reader(fh))
+                     if any(field.strip() for field in row)]
+    except OSError as exc:
+        raise ConfigError("reference.file: %s" % exc)
+
+    def numbers(row):
+        return [float(field) for field in row]
+
+    if lines:
+        try:
+            numbers(lines[0][1])
+        except ValueError:
+            lines = lines[1:]                       # the first line holds column names
+    rows = []
+    for lineno, row in lines:
+        if len(row) != nz:
+            raise ConfigError("%s:%d: %d columns, expected one per component of z (%d)"
+                              % (path, lineno, len(row), nz))
+        try:
+            vals = numbers(row)
+        except ValueError as exc:
+            raise ConfigError("%s:%d: %s" % (path, lineno, exc))
+        if not all(math.isfinite(v) for v in vals):
+            raise ConfigError("%s:%d: not a finite number" % (path, lineno))
+        rows.append(vals)
+    if len(rows) != N:
+        raise ConfigError("%s: %d samples, expected sampling.N = %d" % (path, len(rows), N))
+    return np.array(rows, dtype=float).reshape(N, nz)
+
+
+def reference_signal(ref, N, nz):
+    """r as an N x nz array."""
+    if "file" in ref:
+        return read_reference_file(ref["file"], N, nz)
+    amps = np.asarray(ref["amplitude"], dtype=float)
+    if amps.ndim == 0:
+        amps = np.full(nz, float(amps))
+    elif amps.shape != (nz,):
+        raise ConfigError("reference.amplitude: %d entries, expected 1 or nz = %d"
+                          % (amps.size, nz))
+    return np.column_stack([make_reference(a, ref["fir_length"], ref["fir_passes"], N)
+                            for a in amps])
 
 
 # --------------------------------------------------------------------------------------------
@@ -262,74 +357,105 @@ def as_cov(value, n):
     return a
 
 
+def weight_matrix(value, n, name):
+    """An ILC weight: a scalar (times I) or an n x n symmetric positive semidefinite matrix
+    given as a list of rows."""
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        M = float(a) * np.eye(n)
+    elif a.shape == (n, n):
+        M = a
+    else:
+        raise ConfigError("%s: expected a scalar or a %dx%d matrix (list of rows), got shape %s"
+                          % (name, n, n, "x".join(map(str, a.shape))))
+    if not np.all(np.isfinite(M)) or np.any(M != M.T):
+        raise ConfigError("%s: not a finite symmetric matrix" % name)
+    if np.linalg.eigvalsh(M)[0] < -1e-12 * max(1.0, np.max(np.abs(M))):
+        raise ConfigError("%s: not positive semidefinite" % name)
+    return M
+
+
 # --------------------------------------------------------------------------------------------
-# §2 One trial of the flexible joint.
+# §2 One trial of the flexible joint. The true plant runs with `plant`'s parameters, the EKF
+# with `model`'s (they are the same object's values unless the config has a `model:` section).
 # --------------------------------------------------------------------------------------------
 
-def run_trial_joint(model, cfg, r, u, rng, where):
+def run_trial_joint(plant, model, cfg, r, u, rng, where):
     p, est = cfg["plant"], cfg["estimator"]
+    etype = est["type"]
     N = len(r)
     R_plant = np.asarray(p["measurement_noise_var"], dtype=float)
     q_plant = float(p["process_noise_var"])
     R = as_cov(est["R"], 2)
     GQG = np.outer(model.G, model.G) * float(est["Q"])
     I4 = np.eye(4)
-    d_over_Ts = model.d / model.Ts
+    d_over_Ts = plant.d / plant.Ts
 
     x = np.array(p["x0"], dtype=float)                 # x(0) = x0
     xp = np.array(est["x0"], dtype=float)              # x_hat(0|-1)
     P = as_cov(est["P0"], 4)                           # P(0|-1)
-    X = np.zeros((N, 4)); Xf = np.zeros((N, 4)); Pf_all = np.zeros((N, 4, 4))
+    X = np.zeros((N, 4)); Y = np.zeros((N, 2))
+    Xf = np.zeros((N, 4)); Pf_all = np.zeros((N, 4, 4))
     K_all = np.zeros((N, 4, 2)); tau_all = np.zeros(N)
 
     for t in range(N):
-        # 1. noise and measurement
+        # 1. noise and measurement (drawn for every estimator type: same noise for all)
         v = rng.standard_normal(2) * np.sqrt(R_plant)
         w = rng.standard_normal() * math.sqrt(q_plant)
-        y = model.h(x) + v
+        y = plant.h(x) + v
         # 2. EKF measurement update at x_hat(t|t-1), Joseph form
-        Hm = model.H(xp)
-        S = Hm @ P @ Hm.T + R
-        K = chol_solve(S, Hm @ P).T                    # K = P H' S^-1
-        xf = xp + K @ (y - model.h(xp))
-        IKH = I4 - K @ Hm
-        Pf = IKH @ P @ IKH.T + K @ R @ K.T
-        Pf = 0.5 * (Pf + Pf.T)
+        if etype == "ekf":
+            Hm = model.H(xp)
+            S = Hm @ P @ Hm.T + R
+            K = chol_solve(S, Hm @ P).T                # K = P H' S^-1
+            xf = xp + K @ (y - model.h(xp))
+            IKH = I4 - K @ Hm
+            Pf = IKH @ P @ IKH.T + K @ R @ K.T
+            Pf = 0.5 * (Pf + Pf.T)
+            Xf[t], Pf_all[t], K_all[t] = xf, Pf, K
         # 3. P controller on the measured motor angle
-        tau = model.kp * (r[t] + u[t] - y[0])
-        X[t], Xf[t], Pf_all[t], K_all[t], tau_all[t] = x, xf, Pf, K, tau
+        tau = plant.kp * (r[t] + u[t] - y[0])
+        X[t], Y[t], tau_all[t] = x, y, tau
         # 4. plant step, after the explicit-Euler validity check
-        kt = model.tangent_stiffness(x)
+        kt = plant.tangent_stiffness(x)
         if not np.all(np.isfinite(x)) or not kt < d_over_Ts:
             raise StabilityError(
                 "%s, t %d: explicit Euler unstable: tangent stiffness %.6g >= d/Ts = %.6g "
                 "(deflection %.6g rad)" % (where, t, kt, d_over_Ts, x[1] - x[0]))
-        x = model.f(x, tau + w)
+        x = plant.f(x, tau + w)
         # 5. EKF time update
-        Fm = model.F(xf)
-        xp = model.f(xf, tau)
-        P = Fm @ Pf @ Fm.T + GQG
+        if etype == "ekf":
+            Fm = model.F(xf)
+            xp = model.f(xf, tau)
+            P = Fm @ Pf @ Fm.T + GQG
 
-    return {"x": X, "xf": Xf, "Pf": Pf_all, "K": K_all, "tau": tau_all,
-            "z": X[:, 0], "zhat": Xf[:, 0], "Sigma_e": Pf_all[:, 0, 0]}
+    trial = {"x": X, "y": Y, "xf": Xf, "Pf": Pf_all, "K": K_all, "tau": tau_all, "z": X[:, 0]}
+    if etype == "ekf":          # e_bar = r - qa_hat(t|t); T along x_hat(t|t), output qa
+        trial.update(zhat=Xf[:, 0], Sigma_e=Pf_all[:, 0, 0], x_lin=Xf, out=0)
+    elif etype == "oracle":     # e_bar = r - qa (true, noise-free); T along x(t), output qa
+        trial.update(zhat=X[:, 0], Sigma_e=None, x_lin=X, out=0)
+    else:                       # motor_only: e_bar = r - y1; T along x(t), output qm
+        trial.update(zhat=Y[:, 0], Sigma_e=None, x_lin=X, out=1)
+    return trial
 
 
 # --------------------------------------------------------------------------------------------
 # §3 Lifted matrix T of the flexible joint, column by column by impulse propagation on the
-# 4-state loop dx(t+1) = (A(t) - Kp B e2') dx(t) + Kp B du(t), dz = e1' dx.
+# 4-state loop dx(t+1) = (A(t) - Kp B e2') dx(t) + Kp B du(t), dz = e_out' dx, with A(t) the
+# model's Jacobian at the trial's linearisation points x_lin(t).
 # --------------------------------------------------------------------------------------------
 
-def build_T_joint(model, trial):
-    N = len(trial["tau"])
+def build_T_joint(model, x_lin, out=0):
+    N = len(x_lin)
     Kp, B = model.kp, model.B
-    Abar = np.array([model.F(trial["xf"][t]) - Kp * np.outer(B, [0.0, 1.0, 0.0, 0.0])
+    Abar = np.array([model.F(x_lin[t]) - Kp * np.outer(B, [0.0, 1.0, 0.0, 0.0])
                      for t in range(N)])
     b = Kp * B
     T = np.zeros((N, N))
     for j in range(N):                      # impulse du(j) = 1
         xi = b                              # xi(j+1) = b
         for t in range(j + 1, N):
-            T[t, j] = xi[0]                 # T(t, j) = e1' Abar(t-1)...Abar(j+1) b
+            T[t, j] = xi[out]               # T(t, j) = e_out' Abar(t-1)...Abar(j+1) b
             xi = Abar[t] @ xi
     return T
 
@@ -359,66 +485,192 @@ def build_T_joint_8state(model, trial):
 
 
 # --------------------------------------------------------------------------------------------
-# plant.type: lti with a time-varying Kalman filter.
+# plant.type: lti. The system (A, Bu, Br, G, Cy, Dyu, Dyr, Cz, Dzu, Dzr) exists twice: the
+# plant's (simulated) and the model's (used by the estimator and for T).
 # --------------------------------------------------------------------------------------------
 
-class LtiModel:
-    def __init__(self, p, est):
-        mat = lambda v: np.atleast_2d(np.asarray(v, dtype=float))
-        self.A = mat(p["A"]); self.nx = self.A.shape[0]
-        self.Bu = mat(p["Bu"]); self.nu = self.Bu.shape[1]
-        self.Cy = mat(p["Cy"]); self.ny = self.Cy.shape[0]
-        self.Cz = mat(p["Cz"]); self.nz = self.Cz.shape[0]
-        zeros = lambda key, shape: mat(p[key]) if key in p else np.zeros(shape)
-        self.Br = zeros("Br", (self.nx, self.nz))
-        self.Dyu = zeros("Dyu", (self.ny, self.nu))
-        self.Dyr = zeros("Dyr", (self.ny, self.nz))
-        self.Dzu = zeros("Dzu", (self.nz, self.nu))
-        self.Dzr = zeros("Dzr", (self.nz, self.nz))
-        self.G = mat(p["G"]) if "G" in p else np.eye(self.nx)
-        nw = self.G.shape[1]
-        self.Qp = as_cov(p.get("process_noise_cov", 0.0), nw)
-        self.Rp = as_cov(p.get("measurement_noise_cov", 0.0), self.ny)
-        self.x0 = np.asarray(p.get("x0", np.zeros(self.nx)), dtype=float)
-        self.Q = as_cov(est["Q"], nw)
-        self.R = as_cov(est["R"], self.ny)
-        self.P0 = as_cov(est["P0"], self.nx)
-        self.xhat0 = np.asarray(est.get("x0", np.zeros(self.nx)), dtype=float)
+def matrix(value, name, shape):
+    """A matrix given as a list of rows (a flat list is one row); shape entries None = any."""
+    try:
+        a = np.atleast_2d(np.asarray(value, dtype=float))
+    except (TypeError, ValueError):
+        raise ConfigError("%s: not a matrix of numbers (list of rows of equal length)" % name)
+    if a.ndim != 2 or any(want is not None and got != want for got, want in zip(a.shape, shape)):
+        raise ConfigError("%s is %s, expected %s" % (
+            name, "x".join(map(str, a.shape)),
+            "x".join("?" if s is None else str(s) for s in shape)))
+    return a
 
 
-def run_trial_lti(m, r, u, rng, where):
-    """r: N x nz, u: N x nu. SPEC.md §2 order with the KF."""
+def vector(value, name, n):
+    a = np.asarray(value, dtype=float).reshape(-1)
+    if a.shape != (n,):
+        raise ConfigError("%s has %d entries, expected %d" % (name, a.size, n))
+    return a
+
+
+def covariance(value, name, n):
+    """as_cov with a size check."""
+    C = np.atleast_2d(as_cov(value, n))
+    if C.shape != (n, n):
+        raise ConfigError("%s is %s, expected %dx%d" % (name, "x".join(map(str, C.shape)), n, n))
+    return C
+
+
+class LtiSystem:
+    def __init__(self, p, what, need_cy=True):
+        self.A = matrix(p["A"], what + ".A", (None, None)); nx = self.nx = self.A.shape[0]
+        if self.A.shape != (nx, nx):
+            raise ConfigError("%s.A is %dx%d, expected square" % ((what,) + self.A.shape))
+        self.Bu = matrix(p["Bu"], what + ".Bu", (nx, None)); nu = self.nu = self.Bu.shape[1]
+        self.Cz = matrix(p["Cz"], what + ".Cz", (None, nx)); nz = self.nz = self.Cz.shape[0]
+        if "Cy" in p:
+            self.Cy = matrix(p["Cy"], what + ".Cy", (None, nx))
+        elif need_cy:
+            raise ConfigError("%s.Cy is required (estimator.type is not none)" % what)
+        else:
+            self.Cy = np.zeros((0, nx))
+        ny = self.ny = self.Cy.shape[0]
+        opt = lambda key, shape: matrix(p[key], what + "." + key, shape) if key in p \
+            else np.zeros(shape)
+        self.Br = opt("Br", (nx, nz))
+        self.Dyu = opt("Dyu", (ny, nu))
+        self.Dyr = opt("Dyr", (ny, nz))
+        self.Dzu = opt("Dzu", (nz, nu))
+        self.Dzr = opt("Dzr", (nz, nz))
+        self.G = matrix(p["G"], what + ".G", (nx, None)) if "G" in p else np.eye(nx)
+        self.nw = self.G.shape[1]
+
+
+class LtiPlant:
+    """The simulated system and its noise: w ~ N(0, process_noise_cov) enters through G,
+    v ~ N(0, measurement_noise_cov) is added to y (to z when estimator.type is none)."""
+
+    def __init__(self, p, etype):
+        s = self.sys = LtiSystem(p, "plant", need_cy=(etype != "none"))
+        nv = s.nz if etype == "none" else s.ny
+        self.Qp = covariance(p.get("process_noise_cov", 0.0), "plant.process_noise_cov", s.nw)
+        self.Rp = covariance(p.get("measurement_noise_cov", 0.0),
+                             "plant.measurement_noise_cov", nv)
+        self.x0 = vector(p.get("x0", np.zeros(s.nx)), "plant.x0", s.nx)
+
+
+def filter_riccati_map(A, C, GQG, R, P):
+    """One step of the prediction Riccati recursion A P A' - A P C'(C P C' + R)^-1 C P A' + GQG'."""
+    S = C @ P @ C.T + R
+    return A @ P @ A.T - A @ P @ C.T @ chol_solve(S, C @ P @ A.T) + GQG
+
+
+def solve_filter_dare(A, C, GQG, R, where="estimator"):
+    """Stabilising solution P of P = A P A' - A P C'(C P C' + R)^-1 C P A' + GQG' by the
+    structure-preserving doubling algorithm (the dual of the control DARE: A -> A', B -> C'):
+        A0 = A', G0 = C' R^-1 C, H0 = G Q G';  W = I + Gk Hk,
+        A+ = Ak W^-1 Ak,  G+ = Gk + Ak W^-1 Gk Ak',  H+ = Hk + Ak' Hk W^-1 Ak;   Hk -> P.
+    The result is checked by the relative residual of the DARE."""
+    n = A.shape[0]
+    I = np.eye(n)
+    try:
+        CRC = C.T @ chol_solve(R, C)
+    except np.linalg.LinAlgError:
+        raise ConfigError("%s: stationary_kf needs a positive definite R" % where)
+    Ak, Gk, Hk = A.T.copy(), CRC, GQG.copy()
+    with np.errstate(all="ignore"):                 # divergence is caught by the checks below
+        for _ in range(200):
+            W = I + Gk @ Hk
+            WiA, WiG = np.linalg.solve(W, Ak), np.linalg.solve(W, Gk)
+            H_next = Hk + Ak.T @ Hk @ WiA
+            Gk = Gk + Ak @ WiG @ Ak.T
+            Ak = Ak @ WiA
+            Gk, H_next = 0.5 * (Gk + Gk.T), 0.5 * (H_next + H_next.T)
+            change = np.max(np.abs(H_next - Hk))
+            Hk = H_next
+            if not np.all(np.isfinite(Hk)) or change <= 1e-15 * np.max(np.abs(Hk)):
+                break
+    P = Hk
+    residual, radius = float("inf"), float("inf")
+    if np.all(np.isfinite(P)):
+        scale = max(np.max(np.abs(P)), np.max(np.abs(GQG)), np.finfo(float).tiny)
+        residual = np.max(np.abs(filter_riccati_map(A, C, GQG, R, P) - P)) / scale
+        K = chol_solve(C @ P @ C.T + R, C @ P).T
+        radius = max(abs(np.linalg.eigvals(A - A @ K @ C)))    # the predictor's error dynamics
+    if not (residual < 1e-10 and radius < 1.0):
+        raise ConfigError("%s: no stabilising solution of the filter DARE (relative residual "
+                          "%.3g, spectral radius of A(I - K Cy) %.6g): is (A, Cy) detectable and "
+                          "(A, G Q^1/2) stabilisable?" % (where, residual, radius))
+    return P, residual
+
+
+class LtiEstimator:
+    """kf: time-varying Kalman filter from P0; stationary_kf: constant gain from the DARE;
+    none: no estimator. Defaults Q = plant.process_noise_cov, R = plant.measurement_noise_cov,
+    P0 = I, x0 = 0."""
+
+    def __init__(self, est, model, plant_cfg):
+        self.type = est["type"]
+        if self.type == "none":
+            return
+        m = model
+        self.Q = covariance(est.get("Q", plant_cfg.get("process_noise_cov", 0.0)),
+                            "estimator.Q", m.nw)
+        self.R = covariance(est.get("R", plant_cfg.get("measurement_noise_cov", 0.0)),
+                            "estimator.R", m.ny)
+        self.P0 = covariance(est.get("P0", 1.0), "estimator.P0", m.nx)
+        self.xhat0 = vector(est.get("x0", np.zeros(m.nx)), "estimator.x0", m.nx)
+        self.GQG = m.G @ self.Q @ m.G.T
+        if self.type == "stationary_kf":
+            P, self.dare_residual = solve_filter_dare(m.A, m.Cy, self.GQG, self.R)
+            S = m.Cy @ P @ m.Cy.T + self.R
+            K = chol_solve(S, m.Cy @ P).T                       # K = P Cy' S^-1
+            IKC = np.eye(m.nx) - K @ m.Cy
+            Pf = IKC @ P @ IKC.T + K @ self.R @ K.T             # P(t|t), constant
+            self.P_pred, self.K, self.Pf = P, K, 0.5 * (Pf + Pf.T)
+
+
+def run_trial_lti(plant, model, est, r, u, rng, where):
+    """r: N x nz, u: N x nu. SPEC.md §2 order: measure, update, z_hat, plant step, predict."""
     N = r.shape[0]
-    sq_R, sq_Q = cov_sqrt(m.Rp), cov_sqrt(m.Qp)
-    GQG = m.G @ m.Q @ m.G.T
-    I = np.eye(m.nx)
-    x, xp, P = m.x0.copy(), m.xhat0.copy(), m.P0.copy()
+    s, m = plant.sys, model
+    sq_R, sq_Q = cov_sqrt(plant.Rp), cov_sqrt(plant.Qp)
+    nv = plant.Rp.shape[0]
+    x = plant.x0.copy()
+    if est.type != "none":
+        I = np.eye(m.nx)
+        xp, P = est.xhat0.copy(), est.P0.copy()
     Z = np.zeros((N, m.nz)); Zhat = np.zeros((N, m.nz))
     Sig = np.zeros((N, m.nz, m.nz)); Xf = np.zeros((N, m.nx)); Ks = np.zeros((N, m.nx, m.ny))
     for t in range(N):
-        v = sq_R @ rng.standard_normal(m.ny)
-        w = sq_Q @ rng.standard_normal(m.G.shape[1])
-        y = m.Cy @ x + m.Dyu @ u[t] + m.Dyr @ r[t] + v
-        S = m.Cy @ P @ m.Cy.T + m.R
-        K = chol_solve(S, m.Cy @ P).T
-        xf = xp + K @ (y - m.Cy @ xp - m.Dyu @ u[t] - m.Dyr @ r[t])
-        IKC = I - K @ m.Cy
-        Pf = IKC @ P @ IKC.T + K @ m.R @ K.T
-        Pf = 0.5 * (Pf + Pf.T)
-        Zhat[t] = m.Cz @ xf + m.Dzu @ u[t] + m.Dzr @ r[t]
-        Z[t] = m.Cz @ x + m.Dzu @ u[t] + m.Dzr @ r[t]
-        Sig[t] = m.Cz @ Pf @ m.Cz.T
-        Xf[t], Ks[t] = xf, K
+        v = sq_R @ rng.standard_normal(nv)
+        w = sq_Q @ rng.standard_normal(s.nw)
+        Z[t] = s.Cz @ x + s.Dzu @ u[t] + s.Dzr @ r[t]
+        if est.type == "none":                           # z measured directly
+            Zhat[t] = Z[t] + v
+        else:
+            y = s.Cy @ x + s.Dyu @ u[t] + s.Dyr @ r[t] + v
+            if est.type == "kf":
+                S = m.Cy @ P @ m.Cy.T + est.R
+                K = chol_solve(S, m.Cy @ P).T
+                IKC = I - K @ m.Cy
+                Pf = IKC @ P @ IKC.T + K @ est.R @ K.T
+                Pf = 0.5 * (Pf + Pf.T)
+            else:                                        # stationary_kf
+                K, Pf = est.K, est.Pf
+            xf = xp + K @ (y - m.Cy @ xp - m.Dyu @ u[t] - m.Dyr @ r[t])
+            Zhat[t] = m.Cz @ xf + m.Dzu @ u[t] + m.Dzr @ r[t]
+            Sig[t] = m.Cz @ Pf @ m.Cz.T
+            Xf[t], Ks[t] = xf, K
         if not np.all(np.isfinite(x)):
             raise StabilityError("%s, t %d: plant state not finite" % (where, t))
-        x = m.A @ x + m.Bu @ u[t] + m.Br @ r[t] + m.G @ w
-        xp = m.A @ xf + m.Bu @ u[t] + m.Br @ r[t]
-        P = m.A @ Pf @ m.A.T + GQG
-    return {"z": Z, "zhat": Zhat, "Sigma_e": Sig, "xf": Xf, "K": Ks}
+        x = s.A @ x + s.Bu @ u[t] + s.Br @ r[t] + s.G @ w
+        if est.type != "none":
+            xp = m.A @ xf + m.Bu @ u[t] + m.Br @ r[t]
+            if est.type == "kf":
+                P = m.A @ Pf @ m.A.T + est.GQG
+    return {"z": Z, "zhat": Zhat, "Sigma_e": None if est.type == "none" else Sig,
+            "xf": Xf, "K": Ks}
 
 
 def build_T_lti(m, N):
-    """Lifted map du -> dz of (A, Bu, Cz, Dzu): block (t, j) = Dzu if t == j,
+    """Lifted map du -> dz of the model's (A, Bu, Cz, Dzu): block (t, j) = Dzu if t == j,
     Cz A^(t-j-1) Bu if t > j.  Column by column by impulse propagation."""
     nz, nu = m.nz, m.nu
     T = np.zeros((N * nz, N * nu))
@@ -437,25 +689,28 @@ def build_T_lti(m, N):
 # §3 Weights and the norm-optimal update (33).
 # --------------------------------------------------------------------------------------------
 
-def weights(Sigma_e, case):
-    """Per-sample weight blocks W(t) (N x nz x nz): Sigma_e(t)^-1, or I for identity weighting.
-    With scale_weights the blocks are divided by the scalar tr(W(0))/nz (= w(0) for nz = 1)."""
+def weights(Sigma_e, case, N, nz):
+    """Per-sample weight blocks W(t) (N x nz x nz).
+    identity:   W(t) = We (scale_weights has no effect).
+    covariance: W(t) = Sigma_e(t)^-1, with scale_weights divided by w(0) (nz = 1) or by
+                ||Sigma_e(0)^-1||_2 = 1 / lambda_min(Sigma_e(0)) (nz > 1)."""
+    if case["weighting"] == "identity":
+        return np.broadcast_to(case["We_matrix"], (N, nz, nz)).copy()
     S = np.asarray(Sigma_e, dtype=float)
     if S.ndim == 1:
         S = S[:, None, None]
-    N, nz = S.shape[0], S.shape[1]
-    if case["weighting"] == "identity":
-        return np.broadcast_to(np.eye(nz), (N, nz, nz)).copy()
-    if case["weighting"] != "covariance":
-        raise KeyError("weighting %r" % case["weighting"])
     W = np.array([chol_solve(S[t], np.eye(nz)) for t in range(N)])
     if case["scale_weights"]:
-        W = W / (np.trace(W[0]) / nz)
+        if nz == 1:
+            W = W / W[0, 0, 0]
+        else:
+            W = W / np.linalg.norm(W[0], 2)
     return W
 
 
 def ilc_update(T, W, ebar, u, Wu, lam, timing):
-    """u_{k+1} = H^-1 [(lambda I + T'WT) u_k + T'W e_bar],  H = T'WT + (Wu + lambda) I."""
+    """u_{k+1} = H^-1 [(lambda I + T'WT) u_k + T'W e_bar],  H = T'WT + blockdiag(Wu) + lambda I,
+    W = blockdiag(W(0), ..., W(N-1)), Wu an nu x nu block repeated N times."""
     t0 = time.perf_counter()
     N, nz = W.shape[0], W.shape[1]
     if nz == 1:
@@ -464,7 +719,7 @@ def ilc_update(T, W, ebar, u, Wu, lam, timing):
         TtW = np.einsum("taj,tab->jtb", T.reshape(N, nz, -1), W).reshape(T.shape[1], -1)
     TWT = TtW @ T
     I = np.eye(T.shape[1])
-    Hs = TWT + (Wu + lam) * I
+    Hs = TWT + (np.kron(np.eye(N), Wu) + lam * I)
     rhs = (lam * I + TWT) @ u + TtW @ ebar
     t1 = time.perf_counter()
     L = np.linalg.cholesky(Hs)                                    # dpotrf
@@ -479,27 +734,49 @@ def ilc_update(T, W, ebar, u, Wu, lam, timing):
 # Experiment loops: case, run, iteration.
 # --------------------------------------------------------------------------------------------
 
-def run_experiment(cfg, time_log=None, check_separation=False):
-    """Yield rows (case, run, iteration, rho, rmse, rmse_est)."""
+def prepare(cfg):
+    """Build the plant, model, estimator, reference and the case weights; every config error
+    is raised here, before any output."""
     N = int(cfg["sampling"]["N"])
     Ts = float(cfg["sampling"]["Ts"])
+    lti = cfg["plant"]["type"] == "lti"
+    exp = {"N": N, "lti": lti}
+    if lti:
+        etype = cfg["estimator"]["type"]
+        exp["plant"] = LtiPlant(cfg["plant"], etype)
+        model = exp["model"] = LtiSystem(cfg["model"], "model", need_cy=(etype != "none"))
+        s = exp["plant"].sys
+        for dim in ("nu", "nz", "ny"):
+            if getattr(model, dim) != getattr(s, dim) and not (dim == "ny" and etype == "none"):
+                raise ConfigError("model and plant differ in %s (%d vs %d)"
+                                  % (dim, getattr(model, dim), getattr(s, dim)))
+        exp["est"] = LtiEstimator(cfg["estimator"], model, cfg["plant"])
+        nu, nz = model.nu, model.nz
+    else:
+        kp = cfg["controller"]["kp"]
+        exp["plant"] = FlexibleJoint(cfg["plant"], kp, Ts)
+        exp["model"] = FlexibleJoint(cfg["model"], kp, Ts)
+        nu, nz = 1, 1
+    exp["nu"], exp["nz"] = nu, nz
+    exp["r"] = reference_signal(cfg["reference"], N, nz)
+    for i, case in enumerate(cfg["cases"]):
+        case["Wu_matrix"] = weight_matrix(case["Wu"], nu, "case %r: Wu" % case["name"])
+        case["We_matrix"] = weight_matrix(case["We"], nz, "case %r: We" % case["name"])
+        if not float(case["lambda"]) >= 0.0:
+            raise ConfigError("case %r: lambda must be >= 0" % case["name"])
+    return exp
+
+
+def run_experiment(cfg, exp, time_log=None, check_separation=False):
+    """Yield rows (case, run, iteration, rho, rmse, rmse_est)."""
+    N, lti, nu, nz = exp["N"], exp["lti"], exp["nu"], exp["nz"]
     K_iter = int(cfg["ilc"]["iterations"])
     runs, seed = int(cfg["montecarlo"]["runs"]), int(cfg["montecarlo"]["seed"])
-    ref = cfg["reference"]
-    lti = cfg["plant"]["type"] == "lti"
-    if lti:
-        model = LtiModel(cfg["plant"], cfg["estimator"])
-        amps = np.broadcast_to(np.asarray(ref["amplitude"], dtype=float), (model.nz,))
-        r = np.column_stack([make_reference(a, ref["fir_length"], ref["fir_passes"], N)
-                             for a in amps])
-        nu = model.nu
-    else:
-        model = FlexibleJoint(cfg["plant"], cfg["controller"]["kp"], Ts)
-        r = make_reference(ref["amplitude"], ref["fir_length"], ref["fir_passes"], N)
-        nu = 1
+    plant, model, r = exp["plant"], exp["model"], exp["r"]
+    T_lti = None                        # for an LTI plant T is the same in every iteration
 
     for case in cfg["cases"]:
-        Wu, lam = float(case["Wu"]), float(case["lambda"])
+        Wu, lam = case["Wu_matrix"], float(case["lambda"])
         for m in range(runs):
             u = np.zeros(N * nu)                                  # u_0 = 0
             sum0 = None
@@ -508,17 +785,20 @@ def run_experiment(cfg, time_log=None, check_separation=False):
                 rng = np.random.default_rng([seed, m, k])         # one stream per (m, k)
                 timing = {}
                 t0 = time.perf_counter()
-                if lti:
-                    tr = run_trial_lti(model, r, u.reshape(N, nu), rng, where)
-                    eps = (r - tr["z"]).reshape(N, -1)
-                    ebar = (r - tr["zhat"]).reshape(N, -1)
-                else:
-                    tr = run_trial_joint(model, cfg, r, u, rng, where)
-                    eps = (r - tr["z"])[:, None]                  # (15)
-                    ebar = (r - tr["zhat"])[:, None]              # (14), (19b)
+                try:
+                    if lti:
+                        tr = run_trial_lti(plant, model, exp["est"], r, u.reshape(N, nu), rng,
+                                           where)
+                    else:
+                        tr = run_trial_joint(plant, model, cfg, r[:, 0], u, rng, where)
+                except np.linalg.LinAlgError as exc:
+                    raise RuntimeError("%s: the estimator's innovation covariance S is not "
+                                       "positive definite: %s" % (where, exc))
+                eps = (r - tr["z"].reshape(N, nz))                # (15)
+                ebar = (r - tr["zhat"].reshape(N, nz))            # (14), (19b)
                 timing["trial"] = time.perf_counter() - t0
 
-                # §4 performance measure over t = 1..N-1
+                # §4 performance measure over t = 1..N-1 (squares summed over components)
                 sum_eps = float(np.sum(eps[1:] ** 2))
                 sum_est = float(np.sum(ebar[1:] ** 2))
                 if k == 0:
@@ -531,14 +811,24 @@ def run_experiment(cfg, time_log=None, check_separation=False):
 
                 if k < K_iter:
                     t1 = time.perf_counter()
-                    T = build_T_lti(model, N) if lti else build_T_joint(model, tr)
-                    timing["T"] = time.perf_counter() - t1
-                    if check_separation and not lti:
+                    if lti:
+                        if T_lti is None:
+                            T_lti = build_T_lti(model, N)
+                            timing["T"] = time.perf_counter() - t1
+                        T = T_lti
+                    else:
+                        T = build_T_joint(model, tr["x_lin"], tr["out"])
+                        timing["T"] = time.perf_counter() - t1
+                    if check_separation and not lti and cfg["estimator"]["type"] == "ekf":
                         T8 = build_T_joint_8state(model, tr)
                         dev = np.max(np.abs(T8 - T)) / np.max(np.abs(T))
                         print("separation: %s: max|T8 - T4| / max|T4| = %.3g"
                               % (where, dev), file=sys.stderr)
-                    W = weights(tr["Sigma_e"], case)
+                    try:
+                        W = weights(tr["Sigma_e"], case, N, nz)
+                    except np.linalg.LinAlgError as exc:
+                        raise RuntimeError("%s: Sigma_e(t) is not positive definite: %s"
+                                           % (where, exc))
                     try:
                         u = ilc_update(T, W, ebar.reshape(-1), u, Wu, lam, timing)
                     except np.linalg.LinAlgError as exc:
@@ -567,14 +857,19 @@ def main(argv=None):
                     help="also build T on the 8-state loop and print its deviation")
     args = ap.parse_args(argv)
 
-    cfg = load_config(args.config, args.set)
+    try:
+        cfg = load_config(args.config, args.set)
+        exp = prepare(cfg)
+    except (ConfigError, KeyError) as exc:
+        print("eilc_ref: config error: %s" % (exc.args[0] if exc.args else exc), file=sys.stderr)
+        return 2
     time_log = [] if args.time else None
     out = sys.stdout if args.output == "-" else open(args.output, "w", newline="")
     try:
         writer = csv.writer(out, lineterminator="\n")
         writer.writerow(["case", "run", "iteration", "rho", "rmse", "rmse_est"])
         try:
-            for row in run_experiment(cfg, time_log, args.check_separation):
+            for row in run_experiment(cfg, exp, time_log, args.check_separation):
                 writer.writerow(format_row(row))
                 out.flush()
                 if time_log:

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# ctest "numpy_reference_live": run the numpy implementation of SPEC.md (eilc_ref.py) and the C
+# tool (both solvers) on deterministic configurations that have no checked-in CSV — variants of
+# the reference configurations made with --set — and compare row by row to 1e-8 relative.
+#   check_live.sh EILC_BINARY
+set -euo pipefail
+here=$(cd "$(dirname "$0")" && pwd)
+eilc=$1
+py=$("$here/../../tools/python.sh")
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# name | config | --set overrides (both tools take the same)
+cases=(
+  "joint_n300|joint_deterministic.yaml|--set sampling.N=300 --set ilc.iterations=4 --set cases[0].lambda=2"
+  "lti_siso|lti_siso_kf.yaml|--set cases[0].Wu=0.2 --set sampling.N=80 --set ilc.iterations=5"
+  "lti_mimo|ref_lti_mimo.yaml|--set ilc.lambda=0.3 --set ilc.iterations=4"
+  "lti_stationary|ref_lti_stationary.yaml|--set ilc.iterations=4 --set reference.amplitude=0.7"
+  "joint_oracle|ref_joint_oracle.yaml|--set ilc.iterations=3 --set cases[0].Wu=0.05"
+)
+for entry in "${cases[@]}"; do
+  IFS='|' read -r name config sets <<<"$entry"
+  # shellcheck disable=SC2086 # the overrides are words
+  "$py" "$here/eilc_ref.py" "$here/$config" $sets -o "$tmp/$name.ref.csv"
+  for solver in lifted riccati; do
+    # shellcheck disable=SC2086
+    "$eilc" run "$here/$config" $sets --set ilc.solver=$solver -q -o "$tmp/$name.$solver.csv"
+    echo -n "$name, $solver: "
+    "$py" "$here/compare_csv.py" "$tmp/$name.$solver.csv" "$tmp/$name.ref.csv" --rtol 1e-8
+  done
+done
