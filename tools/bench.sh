@@ -71,16 +71,35 @@ for th in ("1", cores):
     print()
 PY
 
-# 2. End to end: configs/paper.yaml with each solver (BLAS threads: all).
+# 2. End to end: configs/paper.yaml with each solver; riccati with --jobs 1 and --jobs 2 for the
+# speed-up of the worker pool (single-threaded BLAS in every worker).
 say "== End to end: configs/paper.yaml, 5 cases x $runs runs x 101 trials =="
-for solver in riccati lifted; do
-  /usr/bin/time -f "%e %M" -o "$out/time_$solver.txt" \
-    build/eilc run configs/paper.yaml --runs "$runs" --set ilc.solver=$solver -q \
-    -o "$out/paper_$solver.csv"
-  read -r secs kb <"$out/time_$solver.txt"
+for spec in "riccati 1" "riccati $(nproc)" "lifted $(nproc)"; do
+  read -r solver jobs <<<"$spec"
+  /usr/bin/time -f "%e %M" -o "$out/time_${solver}_j$jobs.txt" \
+    build/eilc run configs/paper.yaml --runs "$runs" --set ilc.solver=$solver --jobs "$jobs" -q \
+    -o "$out/paper_${solver}_j$jobs.csv"
+  read -r secs kb <"$out/time_${solver}_j$jobs.txt"
   extra=""
   [ "$runs" != 100 ] && extra=" (x $((100 / runs)) for 100 runs: $(awk -v s="$secs" -v f=$((100 / runs)) 'BEGIN{printf "%.0f", s*f}') s)"
-  say "$(printf '%-8s %8.1f s  peak %6.1f MiB%s' "$solver" "$secs" "$(awk -v k="$kb" 'BEGIN{print k/1024}')" "$extra")"
+  say "$(printf '%-8s --jobs %d %8.1f s  peak %6.1f MiB%s' "$solver" "$jobs" "$secs" "$(awk -v k="$kb" 'BEGIN{print k/1024}')" "$extra")"
+done
+if cmp -s "$out/paper_riccati_j1.csv" "$out/paper_riccati_j$(nproc).csv"; then same="identical files"; else same="FILES DIFFER"; fi
+read -r s1 _ <"$out/time_riccati_j1.txt"
+read -r sj _ <"$out/time_riccati_j$(nproc).txt"
+say "$(awk -v a="$s1" -v b="$sj" -v j="$(nproc)" -v c="$same" 'BEGIN{printf "speed-up of --jobs %d over --jobs 1 (riccati): %.2fx, %s", j, a/b, c}')"
+say ""
+
+# 2b. An LTI plant: T and W do not change between iterations (nor between runs of a case), so
+# the lifted solver builds T and factors H once per run and then only solves.
+say "== LTI plant, configs/joint_lti.yaml (N = 1000, stationary_kf), 2 runs x 51 trials, --jobs 1 =="
+for solver in lifted riccati; do
+  /usr/bin/time -f "%e %M" -o "$out/time_lti_$solver.txt" \
+    build/eilc run configs/joint_lti.yaml --runs 2 --set estimator.type=stationary_kf \
+    --set ilc.iterations=50 --set "cases=[{name: a, Wu: 0.1, lambda: 1}]" \
+    --set ilc.solver=$solver --jobs 1 -q -o "$out/lti_$solver.csv"
+  read -r secs kb <"$out/time_lti_$solver.txt"
+  say "$(awk -v s="$secs" -v n="$solver" 'BEGIN{printf "%-8s %6.2f s in all, %.2f ms per trial + update (factor of H reused: 1 per run)", n, s, 1000*s/102}')"
 done
 say ""
 
