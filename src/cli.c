@@ -198,6 +198,7 @@ typedef struct {
     FILE *journal;
     const char *journal_path;
     const eilc_config *cfg;
+    double last_sync; /* when the journal was last fdatasync'ed */
 } run_ctx;
 
 static void on_progress(void *ctx, long done, long todo, long trials)
@@ -219,17 +220,25 @@ static void on_progress(void *ctx, long done, long todo, long trials)
         fputc('\n', stderr);
 }
 
-/* Each completed run is appended to the journal and flushed to disk, so that a crash loses only
- * the runs in flight (--resume reads the journal). */
+/* Each completed run is appended to the journal and flushed to the operating system at once, so
+ * that a crash or kill of eilc loses only the runs in flight (--resume reads the journal); the
+ * journal is also synced to the disk (fdatasync) at most once a second, so that a power loss
+ * loses at most the last second's runs — syncing every run would cost ~10 ms each, with the
+ * results lock held. */
 static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eilc_error *err)
 {
     run_ctx *rc = ctx;
     if (!rc->journal)
         return EILC_OK;
     eilc_csv_write_run(rc->journal, rc->cfg, res, c, m);
-    if (fflush(rc->journal) != 0 || ferror(rc->journal) || fdatasync(fileno(rc->journal)) != 0)
+    double t = now_seconds();
+    int sync = t - rc->last_sync >= 1.0;
+    if (fflush(rc->journal) != 0 || ferror(rc->journal) ||
+        (sync && fdatasync(fileno(rc->journal)) != 0))
         return eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", rc->journal_path,
                               strerror(errno));
+    if (sync)
+        rc->last_sync = t;
     return EILC_OK;
 }
 
