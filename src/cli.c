@@ -246,11 +246,18 @@ static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eil
 static void print_summary(const eilc_config *cfg, const eilc_results *res, double seconds)
 {
     long K = cfg->iterations;
-    long ks[3] = {K < 1 ? K : 1, K < 10 ? K : 10, K};
-    char head[3][32];
-    for (int i = 0; i < 3; i++)
-        snprintf(head[i], sizeof head[i], "rho(k=%ld) %%", ks[i]);
-    printf("%-24s %6s %14s %14s %14s\n", "case", "runs", head[0], head[1], head[2]);
+    long want[3] = {K < 1 ? K : 1, K < 10 ? K : 10, K}, ks[3];
+    int nk = 0;
+    for (int i = 0; i < 3; i++) /* distinct iterations only (K < 10 would repeat K) */
+        if (nk == 0 || ks[nk - 1] != want[i])
+            ks[nk++] = want[i];
+    printf("%-24s %6s", "case", "runs");
+    for (int i = 0; i < nk; i++) {
+        char head[32];
+        snprintf(head, sizeof head, "rho(k=%ld) %%", ks[i]);
+        printf(" %14s", head);
+    }
+    printf("\n");
     for (int c = 0; c < res->ncases; c++) {
         long n = 0;
         double sum[3] = {0, 0, 0};
@@ -258,11 +265,11 @@ static void print_summary(const eilc_config *cfg, const eilc_results *res, doubl
             if (!res->done[eilc_results_run(res, c, m)])
                 continue;
             n++;
-            for (int i = 0; i < 3; i++)
+            for (int i = 0; i < nk; i++)
                 sum[i] += res->rho[eilc_results_index(res, c, m, ks[i])];
         }
         printf("%-24s %6ld", cfg->cases[c].name, n);
-        for (int i = 0; i < 3; i++)
+        for (int i = 0; i < nk; i++)
             if (n > 0)
                 printf(" %14.4f", sum[i] / (double)n);
             else

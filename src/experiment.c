@@ -562,14 +562,17 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
                                 "trajectories");
 
     /* jobs run by run, all cases of a run together: an interrupted batch holds the first runs
-     * of every case; run 0 is recomputed when its trajectories are wanted */
-    for (long i = 0; i < res->runs; i++)
-        for (int c = 0; c < res->ncases; c++) {
-            long m = res->run0 + i;
-            size_t d = eilc_results_run(res, c, m);
-            if (!res->done[d] || (want_traj && m == 0))
-                sh.jobs[sh.njobs++] = (long)d; /* a done run 0 is recomputed to identical values */
-        }
+     * of every case. An LTI plant's lifted cases keep the factor of H from run to run of the
+     * same case (T and W are constant), so there the jobs go case by case: each worker factors
+     * once per case. Run 0 is recomputed when its trajectories are wanted. */
+    bool case_major = cfg->plant_type == EILC_PLANT_LTI && any_solver(cfg, EILC_SOLVER_LIFTED);
+    for (long i = 0; i < (long)res->ncases * res->runs; i++) {
+        int c = case_major ? (int)(i / res->runs) : (int)(i % res->ncases);
+        long m = res->run0 + (case_major ? i % res->runs : i / res->ncases);
+        size_t d = eilc_results_run(res, c, m);
+        if (!res->done[d] || (want_traj && m == 0))
+            sh.jobs[sh.njobs++] = (long)d; /* a done run 0 is recomputed to identical values */
+    }
 
     int jobs = opts && opts->jobs > 1 ? opts->jobs : 1;
     if (jobs > sh.njobs)

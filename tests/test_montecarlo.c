@@ -63,6 +63,25 @@ static void test_jobs_do_not_change_the_numbers(void **state)
     }
 }
 
+/* An LTI plant (noisy, MIMO, three cases): its lifted cases reuse the factor of H from run to
+ * run, and the jobs go case by case; the numbers still do not depend on --jobs or shards. */
+static void test_lti_jobs_and_shards_do_not_change_the_numbers(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+#define MIMO                                                                                       \
+    BIN " run " EILC_SOURCE_DIR "/configs/mimo_coupled.yaml --set sampling.N=150 "                 \
+        "--set ilc.iterations=4 --runs 5 -q"
+    assert_int_equal(run_in(dir, "%s", MIMO " --jobs 1 -o j1.csv"), 0);
+    assert_int_equal(run_in(dir, "%s", MIMO " --jobs 2 -o j2.csv"), 0);
+    same_file(dir, "j1.csv", "j2.csv");
+    assert_int_equal(run_in(dir, "%s", MIMO " --runs 0:2 --jobs 2 -o s0.csv"), 0);
+    assert_int_equal(run_in(dir, "%s", MIMO " --runs 2:5 --jobs 2 -o s1.csv"), 0);
+#undef MIMO
+    assert_int_equal(run_in(dir, "%s", BIN " merge -o merged.csv s0.csv s1.csv"), 0);
+    same_file(dir, "j1.csv", "merged.csv");
+}
+
 static void test_shards_merge_to_the_unsharded_file(void **state)
 {
     (void)state;
@@ -185,6 +204,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_jobs_do_not_change_the_numbers),
+        cmocka_unit_test(test_lti_jobs_and_shards_do_not_change_the_numbers),
         cmocka_unit_test(test_shards_merge_to_the_unsharded_file),
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_gnu_parallel_shards),

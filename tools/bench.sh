@@ -91,7 +91,7 @@ say "$(awk -v a="$s1" -v b="$sj" -v j="$(nproc)" -v c="$same" 'BEGIN{printf "spe
 say ""
 
 # 2b. An LTI plant: T and W do not change between iterations (nor between runs of a case), so
-# the lifted solver builds T and factors H once per run and then only solves.
+# the lifted solver builds T and factors H once per case (and worker) and then only solves.
 say "== LTI plant, configs/joint_lti.yaml (N = 1000, stationary_kf), 2 runs x 51 trials, --jobs 1 =="
 for solver in lifted riccati; do
   /usr/bin/time -f "%e %M" -o "$out/time_lti_$solver.txt" \
@@ -99,7 +99,7 @@ for solver in lifted riccati; do
     --set ilc.iterations=50 --set "cases=[{name: a, Wu: 0.1, lambda: 1}]" \
     --set ilc.solver=$solver --jobs 1 -q -o "$out/lti_$solver.csv"
   read -r secs kb <"$out/time_lti_$solver.txt"
-  say "$(awk -v s="$secs" -v n="$solver" 'BEGIN{printf "%-8s %6.2f s in all, %.2f ms per trial + update (factor of H reused: 1 per run)", n, s, 1000*s/102}')"
+  say "$(awk -v s="$secs" -v n="$solver" 'BEGIN{printf "%-8s %6.2f s in all, %.2f ms per trial + update (T built and H factored once per case)", n, s, 1000*s/102}')"
 done
 say ""
 

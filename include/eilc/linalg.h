@@ -21,7 +21,7 @@
 #define EILC_AT(a, ld, i, j) ((a)[(size_t)(j) * (size_t)(ld) + (size_t)(i)])
 
 /** Largest dimension the small kernels accept. */
-#define EILC_SMALL_MAX 32
+#define EILC_SMALL_MAX 64
 
 /* The small kernels are defined here, inline, so that callers that know their dimensions at
  * compile time (the 4-state joint, the 2-output EKF) get them unrolled and vectorised. */
