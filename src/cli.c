@@ -655,7 +655,7 @@ static int cmd_run(const cli_args *a)
             fprintf(stderr, "eilc: %s\n", err.msg);
             goto done;
         }
-        fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
+        eilc_experiment_trajectory_header(&cfg, traj.f);
     }
     rc.cfg = &cfg;
     rc.journal_path = journal_path;

@@ -223,28 +223,54 @@ fail:
     return st;
 }
 
-/* trajectories file: case,iteration,t,r,u,z,z_hat,var_z (first components for an LTI plant) */
+/* The columns of the trajectories file: `r,u,z,z_hat,var_z` for scalar u and z; numbered per
+ * component (r1, r2, ..., var_z2) otherwise. */
+void eilc_experiment_trajectory_header(const eilc_config *cfg, FILE *f)
+{
+    int nu, nz, n;
+    dimensions(cfg, &nu, &nz, &n);
+    fputs("case,iteration,t", f);
+    if (nu == 1 && nz == 1) {
+        fputs(",r,u,z,z_hat,var_z\n", f);
+        return;
+    }
+    const char *names[] = {"r", "u", "z", "z_hat", "var_z"};
+    for (int k = 0; k < 5; k++)
+        for (int i = 0; i < (k == 1 ? nu : nz); i++)
+            fprintf(f, ",%s%d", names[k], i + 1);
+    fputc('\n', f);
+}
+
+/* One row per sample of the trajectories file (columns as the header above). */
 static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
 {
-    const size_t nz = (size_t)w->nz, nu = (size_t)w->nu;
+    const int nz = w->nz, nu = w->nu;
     for (long t = 0; t < w->N; t++) {
-        const size_t tz = (size_t)t * nz;
-        double z, zhat, var;
+        const size_t tz = (size_t)t * (size_t)nz;
+        eilc_csv_write_field(f, name);
+        fprintf(f, ",%ld,%ld", k, t);
+        for (int i = 0; i < nz; i++)
+            fprintf(f, ",%.17g", w->r[tz + (size_t)i]);
+        for (int i = 0; i < nu; i++)
+            fprintf(f, ",%.17g", w->u[(size_t)t * (size_t)nu + (size_t)i]);
         if (w->lti) {
-            z = w->lt.z[tz];
-            zhat = w->lt.zhat[tz];
-            var = w->cfg->estimator_type == EILC_ESTIMATOR_NONE ? 0.0 : w->lt.Sigma[tz * nz];
+            bool var = w->cfg->estimator_type != EILC_ESTIMATOR_NONE;
+            for (int i = 0; i < nz; i++)
+                fprintf(f, ",%.17g", w->lt.z[tz + (size_t)i]);
+            for (int i = 0; i < nz; i++)
+                fprintf(f, ",%.17g", w->lt.zhat[tz + (size_t)i]);
+            for (int i = 0; i < nz; i++) /* the diagonal of Sigma_e(t) */
+                fprintf(f, ",%.17g",
+                        var ? w->lt.Sigma[tz * (size_t)nz + (size_t)i * (size_t)(nz + 1)] : 0.0);
         } else {
             eilc_estimator_type e = w->cfg->estimator_type;
-            z = w->tr.x[4 * t];
-            zhat = e == EILC_ESTIMATOR_ORACLE       ? z
-                   : e == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
-                                                    : w->tr.xhat[4 * t];
-            var = w->tr.P11[t];
+            double z = w->tr.x[4 * t];
+            double zhat = e == EILC_ESTIMATOR_ORACLE       ? z
+                          : e == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
+                                                           : w->tr.xhat[4 * t];
+            fprintf(f, ",%.17g,%.17g,%.17g", z, zhat, w->tr.P11[t]);
         }
-        eilc_csv_write_field(f, name);
-        fprintf(f, ",%ld,%ld,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, t, w->r[tz], w->u[(size_t)t * nu],
-                z, zhat, var);
+        fputc('\n', f);
     }
 }
 

@@ -175,6 +175,39 @@ static void test_effective_yaml_reruns_identically(void **state)
     free(e);
 }
 
+/* An LTI plant with nu = nz = 2: the columns are numbered per component, and the reference
+ * columns hold the two amplitudes' FIR-filtered steps (r(0) = a / 50^4 for fir_length 50). */
+static void test_trajectories_file_mimo(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    int rc = tu_run(out, sizeof out,
+                    "%s run %s/configs/mimo_coupled.yaml -o %s/m.csv --runs 1 --set sampling.N=100 "
+                    "--set ilc.iterations=1 --set output.trajectories=%s/traj.csv --quiet",
+                    BIN, EILC_SOURCE_DIR, dir, dir);
+    if (rc != 0)
+        fail_msg("exit %d: %s", rc, out);
+    char p[4200];
+    snprintf(p, sizeof p, "%s/traj.csv", dir);
+    char *t = tu_read_file(p);
+    assert_non_null(t);
+    const char *head = "case,iteration,t,r1,r2,u1,u2,z1,z2,z_hat1,z_hat2,var_z1,var_z2\n";
+    assert_memory_equal(t, head, strlen(head));
+    int lines = 0;
+    for (char *q = t; *q; q++)
+        lines += *q == '\n';
+    assert_int_equal(lines, 1 + 3 * 2 * 100); /* 3 cases x 2 trials x N samples */
+    char *row = strchr(t, '\n') + 1;
+    *strchr(row, '\n') = '\0';
+    char *f[16];
+    assert_int_equal(tu_split_csv(row, f, 16), 13);
+    assert_close(strtod(f[3], NULL), 1.0 / 6.25e6, 1e-15);  /* amplitude 1 */
+    assert_close(strtod(f[4], NULL), -0.5 / 6.25e6, 1e-15); /* amplitude -0.5 */
+    assert_true(strtod(f[11], NULL) > 0.0);                 /* Sigma_e(0) diagonal */
+    free(t);
+}
+
 static void test_trajectories_file(void **state)
 {
     (void)state;
@@ -308,6 +341,7 @@ int main(void)
         REFERENCE("ref_joint_motor_only"),
         cmocka_unit_test(test_effective_yaml_reruns_identically),
         cmocka_unit_test(test_trajectories_file),
+        cmocka_unit_test(test_trajectories_file_mimo),
         cmocka_unit_test(test_exit_statuses),
         cmocka_unit_test(test_runtime_failure_keeps_completed_runs),
     };

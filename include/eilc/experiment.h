@@ -63,6 +63,12 @@ typedef struct {
     void *ctx; ///< passed to on_run and progress
 } eilc_experiment_opts;
 
+/** Write the header line of the trajectories file: `case,iteration,t,r,u,z,z_hat,var_z` for
+ *  scalar u and z (z is the arm angle for the joint), the same names numbered per component
+ *  (`r1,r2,u1,...,var_z2`) for an LTI plant with nu or nz > 1. var_z is the estimator's variance
+ *  of z (the diagonal of Sigma_e; 0 with estimator none). */
+void eilc_experiment_trajectory_header(const eilc_config *cfg, FILE *f);
+
 /** Bytes of working memory one (case, run) worker needs (for a check before the run). */
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
 
