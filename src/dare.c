@@ -15,6 +15,8 @@
 #define DARE_RESIDUAL_TOL  1e-9  /* accept */
 #define DARE_POLISH_TOL    1e-12 /* polish by fixed-point steps above this */
 #define DARE_POLISH_STEPS  2
+#define DARE_RECURSION_MAX 200000 /* steps of the fallback Riccati recursion */
+#define DARE_RECURSION_TOL 1e-15  /* its stopping rule: relative change per step */
 
 _Static_assert(sizeof(lapack_int) <= sizeof(double), "ipiv is carved from the double block");
 
@@ -76,6 +78,90 @@ static eilc_status residual(int n, int m, const double *A, const double *C, cons
     return EILC_OK;
 }
 
+/* Verify P: the residual of (DARE), polishing by P <- rhs(P) if needed; then K, Pf (Joseph) and
+ * the spectral radius of A (I - K C), which must be < 1. */
+static eilc_status finish(int n, int m, const double *A, const double *C, const double *R,
+                          double *P, double *K, double *Pf, dare_ws *ws, eilc_dare_info *infp,
+                          eilc_error *err, size_t lwork)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    eilc_status st = EILC_OK;
+    eilc_dare_info inf = *infp;
+    /* verify by the residual of (DARE), polishing by P <- rhs(P) if needed */
+    for (int polish = 0;; polish++) {
+        if ((st = residual(n, m, A, C, R, P, ws, &inf.residual, err)) != EILC_OK)
+            return st;
+        if (inf.residual <= DARE_POLISH_TOL || polish == DARE_POLISH_STEPS)
+            break;
+        memcpy(P, ws->Hn, sizeof(double) * nn);
+    }
+
+    /* K = P C' S^-1 = M' (M = S^-1 C P from the Cholesky solve in residual()) */
+    for (int j = 0; j < m; j++)
+        for (int i = 0; i < n; i++)
+            EILC_AT(K, n, i, j) = EILC_AT(ws->M, m, j, i);
+
+    /* Joseph form: Pf = (I - K C) P (I - K C)' + K R K' */
+    set_identity(n, ws->W);
+    gemm('N', 'N', n, n, m, -1.0, K, C, 1.0, ws->W);
+    gemm('N', 'N', n, n, n, 1.0, ws->W, P, 0.0, ws->T);
+    gemm('N', 'T', n, n, n, 1.0, ws->T, ws->W, 0.0, Pf);
+    gemm('N', 'N', n, m, m, 1.0, K, R, 0.0, ws->KR);
+    gemm('N', 'T', n, n, m, 1.0, ws->KR, K, 1.0, Pf);
+    eilc_small_symmetrize(n, Pf);
+
+    /* spectral radius of the predictor's closed loop A (I - K C) */
+    gemm('N', 'N', n, n, n, 1.0, A, ws->W, 0.0, ws->T);
+    lapack_int einfo = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', n, ws->T, n, ws->wr, ws->wi,
+                                          NULL, 1, NULL, 1, ws->work, (lapack_int)lwork);
+    if (einfo != 0) {
+        st = eilc_error_set(err, einfo < 0 ? EILC_ERR_BUG : EILC_STATUS_NONFINITE,
+                            "eilc_dare_kf: dgeev failed (info %d) on A (I - K C)", (int)einfo);
+        return st;
+    }
+    inf.spectral_radius = 0.0;
+    for (int i = 0; i < n; i++)
+        inf.spectral_radius = fmax(inf.spectral_radius, hypot(ws->wr[i], ws->wi[i]));
+
+    if (!(inf.residual <= DARE_RESIDUAL_TOL))
+        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+                            "eilc_dare_kf: no stabilising solution: relative residual %.3g > %.0e "
+                            "after %d doublings (spectral radius %.6g)",
+                            inf.residual, DARE_RESIDUAL_TOL, inf.iterations, inf.spectral_radius);
+    else if (!(inf.spectral_radius < 1.0))
+        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+                            "eilc_dare_kf: no stabilising solution: spectral radius of A (I - K C) "
+                            "is %.6g >= 1 (residual %.3g): (A, C) not detectable, or a mode of A "
+                            "on or outside the unit circle not excited by G Q G' (not "
+                            "stabilisable)",
+                            inf.spectral_radius, inf.residual);
+    *infp = inf;
+    return st;
+}
+
+/* Fallback: the Kalman filter's covariance recursion P <- rhs(P) from P = I, to its limit — the
+ * stabilising solution whenever (A, C) is detectable and the filter converges, also where the
+ * doubling (which starts at P = 0) stops at a non-stabilising one (an unstable mode the noise
+ * does not excite). Linear convergence: at most DARE_RECURSION_MAX steps. */
+static eilc_status recursion(int n, int m, const double *A, const double *C, const double *R,
+                             double *P, dare_ws *ws, int *steps, eilc_error *err)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    set_identity(n, P);
+    for (*steps = 0; *steps < DARE_RECURSION_MAX; (*steps)++) {
+        double change;
+        eilc_status st = residual(n, m, A, C, R, P, ws, &change, err);
+        if (st != EILC_OK)
+            return st;
+        if (!all_finite(nn, ws->Hn) || !isfinite(change) || change > 1e150)
+            return EILC_STATUS_NONFINITE;
+        memcpy(P, ws->Hn, sizeof(double) * nn);
+        if (change <= DARE_RECURSION_TOL)
+            return EILC_OK;
+    }
+    return EILC_STATUS_NONFINITE;
+}
+
 eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *C, const double *G,
                          const double *Q, const double *R, double *P, double *K, double *Pf,
                          eilc_dare_info *info, eilc_error *err)
@@ -125,6 +211,9 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         return eilc_error_set(err, EILC_ERR_NOMEM, "eilc_dare_kf: no memory for scratch (nx %d)",
                               nx);
     lapack_int *ipiv = (lapack_int *)(void *)ws.ipiv;
+    static _Thread_local eilc_error sda, rec; /* the doubling's and the fallback's messages */
+    eilc_error_clear(&sda);
+    eilc_error_clear(&rec);
     eilc_status st = EILC_OK;
     int piv = 0;
 
@@ -166,11 +255,11 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         lapack_int linfo = LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 2 * n, ws.W, n, ipiv, ws.X, n);
         if (linfo != 0) {
             st = linfo < 0 ? EILC_ERR_BUG : EILC_STATUS_NONFINITE;
-            st = eilc_error_set(err, st,
+            st = eilc_error_set(&sda, st,
                                 "eilc_dare_kf: no stabilising solution: I + G_k H_k singular "
                                 "(dgesv info %d) at doubling %d",
                                 (int)linfo, inf.iterations);
-            goto done;
+            goto fallback;
         }
         gemm('N', 'N', n, n, n, 1.0, ws.Hk, X1, 0.0, ws.T);
         memcpy(ws.Hn, ws.Hk, sizeof(double) * nn);
@@ -186,73 +275,44 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         step = cblas_dnrm2(n * n, ws.Hk, 1) / hnorm;
         memcpy(ws.Hk, ws.Hn, sizeof(double) * nn);
         if (!all_finite(nn, ws.Hk) || !all_finite(nn, ws.Ak) || !all_finite(nn, ws.Gk)) {
-            st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+            st = eilc_error_set(&sda, EILC_STATUS_NONFINITE,
                                 "eilc_dare_kf: no stabilising solution: the doubling diverged at "
                                 "step %d ((A, C) not detectable: an unstable mode of A is not "
                                 "seen by C)",
                                 inf.iterations);
-            goto done;
+            goto fallback;
         }
         converged = hnorm == 0.0 || step <= DARE_STEP_TOL;
     }
     if (!converged) {
-        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+        st = eilc_error_set(&sda, EILC_STATUS_NONFINITE,
                             "eilc_dare_kf: no stabilising solution: no convergence in %d "
                             "doublings (relative change %.3g; a mode of A on the unit circle not "
                             "detectable from C or not stabilisable by G Q G')",
                             DARE_MAX_DOUBLINGS, step);
-        goto done;
+        goto fallback;
     }
 
-    /* X = H; verify by the residual of (DARE), polishing by P <- rhs(P) if needed */
-    memcpy(P, ws.Hk, sizeof(double) * nn);
-    for (int polish = 0;; polish++) {
-        if ((st = residual(n, m, A, C, R, P, &ws, &inf.residual, err)) != EILC_OK)
+    memcpy(P, ws.Hk, sizeof(double) * nn); /* X = H */
+    st = finish(n, m, A, C, R, P, K, Pf, &ws, &inf, &sda, lwork);
+fallback:
+    if (st == EILC_STATUS_NONFINITE) {
+        /* no stabilising solution from the doubling: the filter's own recursion from P = I */
+        eilc_dare_info rinf = inf;
+        int steps = 0;
+        if (recursion(n, m, A, C, R, P, &ws, &steps, &rec) == EILC_OK &&
+            finish(n, m, A, C, R, P, K, Pf, &ws, &rinf, &rec, lwork) == EILC_OK) {
+            inf = rinf;
+            st = EILC_OK;
             goto done;
-        if (inf.residual <= DARE_POLISH_TOL || polish == DARE_POLISH_STEPS)
-            break;
-        memcpy(P, ws.Hn, sizeof(double) * nn);
-    }
-
-    /* K = P C' S^-1 = M' (M = S^-1 C P from the Cholesky solve in residual()) */
-    for (int j = 0; j < m; j++)
-        for (int i = 0; i < n; i++)
-            EILC_AT(K, n, i, j) = EILC_AT(ws.M, m, j, i);
-
-    /* Joseph form: Pf = (I - K C) P (I - K C)' + K R K' */
-    set_identity(n, ws.W);
-    gemm('N', 'N', n, n, m, -1.0, K, C, 1.0, ws.W);
-    gemm('N', 'N', n, n, n, 1.0, ws.W, P, 0.0, ws.T);
-    gemm('N', 'T', n, n, n, 1.0, ws.T, ws.W, 0.0, Pf);
-    gemm('N', 'N', n, m, m, 1.0, K, R, 0.0, ws.KR);
-    gemm('N', 'T', n, n, m, 1.0, ws.KR, K, 1.0, Pf);
-    eilc_small_symmetrize(n, Pf);
-
-    /* spectral radius of the predictor's closed loop A (I - K C) */
-    gemm('N', 'N', n, n, n, 1.0, A, ws.W, 0.0, ws.T);
-    lapack_int einfo = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', n, ws.T, n, ws.wr, ws.wi,
-                                          NULL, 1, NULL, 1, ws.work, (lapack_int)lwork);
-    if (einfo != 0) {
-        st = eilc_error_set(err, einfo < 0 ? EILC_ERR_BUG : EILC_STATUS_NONFINITE,
-                            "eilc_dare_kf: dgeev failed (info %d) on A (I - K C)", (int)einfo);
-        goto done;
-    }
-    inf.spectral_radius = 0.0;
-    for (int i = 0; i < n; i++)
-        inf.spectral_radius = fmax(inf.spectral_radius, hypot(ws.wr[i], ws.wi[i]));
-
-    if (!(inf.residual <= DARE_RESIDUAL_TOL))
+        }
         st = eilc_error_set(err, EILC_STATUS_NONFINITE,
-                            "eilc_dare_kf: no stabilising solution: relative residual %.3g > %.0e "
-                            "after %d doublings (spectral radius %.6g)",
-                            inf.residual, DARE_RESIDUAL_TOL, inf.iterations, inf.spectral_radius);
-    else if (!(inf.spectral_radius < 1.0))
-        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
-                            "eilc_dare_kf: no stabilising solution: spectral radius of A (I - K C) "
-                            "is %.6g >= 1 (residual %.3g): (A, C) not detectable, or a mode of A "
-                            "on or outside the unit circle not excited by G Q G' (not "
-                            "stabilisable)",
-                            inf.spectral_radius, inf.residual);
+                            "%s; the Kalman filter's covariance recursion from P = I did not "
+                            "reach one either (%d steps)",
+                            sda.msg, steps);
+    } else if (st != EILC_OK) {
+        st = eilc_error_set(err, st, "%s", sda.msg);
+    }
 done:
     if (info)
         *info = inf;

@@ -313,6 +313,27 @@ static void expect_error(int n, int m, const double *A, const double *C, const d
     print_message("%s\n", err.msg);
 }
 
+/* An unstable mode the noise does not excite (q = 0, |a| > 1): the doubling, which starts at
+ * P = 0, stays there (not stabilising); the fallback recursion from P = I finds the stabilising
+ * P = (a^2 - 1) r / c^2 (the positive root of P = a^2 P r / (c^2 P + r)). */
+static void test_unstable_mode_without_noise(void **state)
+{
+    (void)state;
+    const double as[] = {2.0, -1.5, 1.01};
+    for (int i = 0; i < 3; i++) {
+        double a = as[i], c = 0.7, g = 1, q = 0, r = 0.3, P, K, Pf;
+        eilc_error err = {0};
+        eilc_dare_info info;
+        assert_int_equal(eilc_dare_kf(1, 1, 1, &a, &c, &g, &q, &r, &P, &K, &Pf, &info, &err),
+                         EILC_OK);
+        double want = (a * a - 1.0) * r / (c * c);
+        print_message("a = %g, q = 0: P = %.17g (closed form %.17g), radius %.6g\n", a, P, want,
+                      info.spectral_radius);
+        assert_true(fabs(P - want) <= 1e-10 * want);
+        assert_true(fabs(info.spectral_radius - 1.0 / fabs(a)) <= 1e-9); /* |a| r / (c^2 P + r) */
+    }
+}
+
 static void test_errors(void **state)
 {
     (void)state;
@@ -329,10 +350,10 @@ static void test_errors(void **state)
     /* unobservable mode on the unit circle: P grows without bound, linearly */
     const double Am[4] = {1, 0, 0, 0.5};
     expect_error(2, 1, Am, C01, &r, 1, EILC_STATUS_NONFINITE, "no convergence");
-    /* unstable (2) or marginal (1) mode not excited by noise: no stabilising solution found */
-    const double a2 = 2, a1 = 1;
-    expect_error(1, 1, &a2, &c, &r, 0, EILC_STATUS_NONFINITE, "spectral radius");
+    /* a marginal mode (a = 1) not excited by noise: P -> 0 like 1/t, A (I - K C) -> 1: none */
+    const double a1 = 1;
     expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NONFINITE, "spectral radius");
+    expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NONFINITE, "recursion from P = I");
     /* non-finite input, bad sizes, NULL matrices */
     const double anan = NAN;
     expect_error(1, 1, &anan, &c, &r, 1, EILC_STATUS_NONFINITE, "non-finite entry in A");
@@ -346,7 +367,7 @@ int main(void)
 {
     enum { NC = sizeof cases / sizeof cases[0] };
     static char names[NC][64];
-    struct CMUnitTest tests[NC + 3];
+    struct CMUnitTest tests[NC + 4];
     tests[0] = (struct CMUnitTest)cmocka_unit_test(test_scalar_closed_form);
     for (int i = 0; i < NC; i++) {
         snprintf(names[i], sizeof names[i], "random_nx%d_ny%d_nw%d_rho%g_R%g", cases[i].nx,
@@ -356,5 +377,6 @@ int main(void)
     }
     tests[NC + 1] = (struct CMUnitTest)cmocka_unit_test(test_filtered_covariance);
     tests[NC + 2] = (struct CMUnitTest)cmocka_unit_test(test_errors);
+    tests[NC + 3] = (struct CMUnitTest)cmocka_unit_test(test_unstable_mode_without_noise);
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

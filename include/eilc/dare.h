@@ -32,7 +32,10 @@ typedef struct {
  *
  * The SDA starts from the Riccati recursion at P = 0, so it finds the stabilising solution when
  * (A, C) is detectable and (A, G Q^1/2) is stabilisable. An unstable mode of A that the noise does
- * not excite (e.g. Q = 0, |a| > 1) leaves it at a non-stabilising solution: reported as an error.
+ * not excite (e.g. Q = 0, |a| > 1) leaves it at a non-stabilising solution (P = 0 on that mode);
+ * then the Kalman filter's own covariance recursion is run from P = I to its limit (linear
+ * convergence, at most 200000 steps) and verified the same way. Only if that fails too is it an
+ * error.
  *
  * All matrices column-major, packed (ld = rows): A nx x nx, C ny x nx, G nx x nw, Q nw x nw,
  * R ny x ny (Q and R symmetric; both triangles are read).
