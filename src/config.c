@@ -17,6 +17,8 @@
  */
 #include "eilc/config.h"
 
+#include "eilc/dare.h"
+
 #include "eilc/linalg.h"
 #include "yamltree.h"
 
@@ -2121,6 +2123,33 @@ static double *zeros(cfg_ctx *x, size_t n)
  * Defaults: plant noise covariances and x0 zero; estimator Q = plant.process_noise_cov,
  * R = plant.measurement_noise_cov, P0 = I, x0 = 0.
  */
+/* estimator.type stationary_kf: the filter DARE of the model must have a stabilising solution
+ * (solved here once, as the run will; a failure is a property of the configuration). */
+static void check_stationary_filter(cfg_ctx *x, const yt_node *etype, const eilc_config *c)
+{
+    const eilc_lti_matrices *m = &c->lti_model;
+    if (!c->lti_Q || !c->lti_R || !m->A || !m->Cy || !m->G)
+        return;
+    size_t nx = (size_t)m->nx, ny = (size_t)m->ny;
+    double *P = malloc(sizeof(double) * (2 * nx * nx + nx * ny));
+    static _Thread_local eilc_error err;
+    if (!P) {
+        x->nomem = true;
+        return;
+    }
+    eilc_error_clear(&err);
+    eilc_dare_info info;
+    eilc_status st = eilc_dare_kf(m->nx, m->ny, m->nw, m->A, m->Cy, m->G, c->lti_Q, c->lti_R, P,
+                                  P + nx * nx + nx * ny, P + nx * nx, &info, &err);
+    free(P);
+    if (st == EILC_ERR_NOMEM)
+        x->nomem = true;
+    else if (st != EILC_OK)
+        report_value(x, etype, "estimator.type",
+                     "the model has no stationary Kalman filter (%s); use estimator.type kf",
+                     strncmp(err.msg, "eilc_dare_kf: ", 14) == 0 ? err.msg + 14 : err.msg);
+}
+
 static void read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const yt_node *etype,
                      bool etype_ok)
 {
@@ -2777,6 +2806,8 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
         READ(S_CONTROLLER, controller_fields, NULL);
     } else if (type_ok) {
         read_lti(x, sec, c, etype, etype_ok);
+        if (x->n == 0 && !x->nomem && etype && c->estimator_type == EILC_ESTIMATOR_STATIONARY_KF)
+            check_stationary_filter(x, etype, c);
         const yt_node *ctl = sec[S_CONTROLLER];
         if (ctl && !yt_is_null(ctl) && !(ctl->kind == YT_MAPPING && ctl->n == 0))
             report_value(x, ctl, "controller",

@@ -28,7 +28,7 @@ clang -g -O1 -fno-omit-frame-pointer \
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
   -std=c11 -Wall -Wextra \
   -D_POSIX_C_SOURCE=200809L -DEILC_VERSION='"fuzz"' -Iinclude -Isrc \
-  tests/fuzz/fuzz_config.c src/config.c src/yamltree.c src/error.c src/linalg.c \
+  tests/fuzz/fuzz_config.c src/config.c src/yamltree.c src/error.c src/linalg.c src/dare.c \
   -lyaml -llapacke -lopenblas -lm -o "$out/fuzz_config"
 
 # Seeds: named by content, so re-seeding does not duplicate them.
