@@ -274,8 +274,9 @@ static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
     }
 }
 
-/* The trial of iteration k: true error sum (t >= 1) and the estimated error e_est (N nz). */
-static eilc_status trial(worker *w, long k, eilc_rng *g, double *sum_true, eilc_error *err)
+/* One trial (on the noise stream g): the true error sum (t >= 1) and the estimated error e_est
+ * (N nz) that the ILC sees. */
+static eilc_status trial(worker *w, eilc_rng *g, double *sum_true, eilc_error *err)
 {
     const eilc_config *cfg = w->cfg;
     const long N = w->N;
@@ -310,7 +311,6 @@ static eilc_status trial(worker *w, long k, eilc_rng *g, double *sum_true, eilc_
             w->e_est[t] = w->r[t] - seen;
         }
     }
-    (void)k;
     *sum_true = s;
     return EILC_OK;
 }
@@ -410,7 +410,7 @@ static eilc_status run_one(worker *w, int c, long m, FILE *traj, volatile sig_at
         eilc_rng g;
         eilc_rng_stream(&g, cfg->seed, (uint64_t)m, (uint64_t)k);
         double sum_true;
-        eilc_status st = trial(w, k, &g, &sum_true, err);
+        eilc_status st = trial(w, &g, &sum_true, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
 
@@ -698,7 +698,7 @@ eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis
     eilc_rng g;
     eilc_rng_stream(&g, cfg->seed, 0, 0);
     double sum0;
-    st = trial(&w, 0, &g, &sum0, err);
+    st = trial(&w, &g, &sum0, err);
     if (st == EILC_OK)
         st = weights(&w, &k, err);
     if (st != EILC_OK) {
