@@ -3208,6 +3208,44 @@ static yt_node *load_tree(cfg_ctx *x, const char *path)
     return root;
 }
 
+/* `model.type`, when given, must name the plant's type (the model is the same kind of system);
+ * it is redundant then and is removed before the interpretation. */
+static void drop_model_type(cfg_ctx *x, yt_node *root)
+{
+    if (root->kind != YT_MAPPING)
+        return;
+    yt_node *model = NULL;
+    const yt_node *plant = NULL;
+    for (size_t i = 0; i < root->n; i++) {
+        const yt_node *k = root->pairs[i].key;
+        if (k->kind == YT_SCALAR && !strcmp(k->text, "model"))
+            model = root->pairs[i].value;
+        if (k->kind == YT_SCALAR && !strcmp(k->text, "plant"))
+            plant = root->pairs[i].value;
+    }
+    if (!model || model->kind != YT_MAPPING)
+        return;
+    const yt_node *ptype = plant && plant->kind == YT_MAPPING ? find_key(plant, "type") : NULL;
+    const char *want =
+        ptype && ptype->kind == YT_SCALAR && !yt_is_null(ptype) ? ptype->text : "flexible_joint";
+    for (size_t i = 0; i < model->n; i++) {
+        yt_node *k = model->pairs[i].key, *v = model->pairs[i].value;
+        if (k->kind != YT_SCALAR || strcmp(k->text, "type") != 0)
+            continue;
+        if (v->kind != YT_SCALAR || strcmp(v->text, want) != 0)
+            report_value(x, v, "model.type",
+                         "must be plant.type (%s) or left out: the model is the same kind of "
+                         "system as the plant",
+                         want);
+        yt_free(k);
+        yt_free(v);
+        memmove(&model->pairs[i], &model->pairs[i + 1],
+                (model->n - i - 1) * sizeof model->pairs[0]);
+        model->n--;
+        break; /* a second `type` is left to the key checks (reported there) */
+    }
+}
+
 eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const *overrides,
                              int noverrides, eilc_error *err)
 {
@@ -3240,6 +3278,7 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
         }
     }
     if (root && !x.nomem) {
+        drop_model_type(&x, root);
         interpret(&x, root, c, path);
         if (path && !x.nomem) {
             free(c->source);
