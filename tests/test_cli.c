@@ -134,6 +134,35 @@ static void test_analyze_predicts_the_limit(void **state)
     assert_true(fabs(rho_inf - rho_400) <= 1e-6 * rho_400); /* printed with 7 digits */
 }
 
+/* eilc analyze on the joint (Theorem 4 along the first iteration's linearisation): T is strictly
+ * causal, so T'WT is singular and sigma_max = lambda / (lambda + Wu) for every case of Table 1. */
+static void test_analyze_joint_theorem_4(void **state)
+{
+    (void)state;
+    static char out[16384];
+    int rc = tu_run(out, sizeof out, "%s analyze %s/configs/paper.yaml --set sampling.N=300", BIN,
+                    EILC_SOURCE_DIR);
+    if (rc != 0)
+        fail_msg("analyze: exit %d: %s", rc, out);
+    const double Wu[] = {0.1, 0.01, 1, 0.1, 0.1}, lambda[] = {1, 1, 1, 0.1, 10};
+    for (int c = 0; c < 5; c++) {
+        char name[16];
+        snprintf(name, sizeof name, "\nTest %d ", c + 1);
+        const char *row = strstr(out, name);
+        assert_non_null(row);
+        double sigma, lmin, rho_inf;
+        assert_int_equal(sscanf(row + strlen(name), "%lf %lf %lf", &sigma, &lmin, &rho_inf), 3);
+        double want = lambda[c] / (lambda[c] + Wu[c]);
+        print_message("Test %d: sigma_max %.6f (lambda / (lambda + Wu) = %.6f), predicted rho_inf "
+                      "%.4g %%\n",
+                      c + 1, sigma, want, rho_inf);
+        assert_true(fabs(sigma - want) < 1e-6);
+        assert_true(sigma < 1.0);
+        assert_true(fabs(lmin - Wu[c]) < 1e-6 * (1 + Wu[c])); /* lambda_min(T'WT + Wu) = Wu */
+        assert_true(rho_inf > 0.0 && rho_inf < 100.0);
+    }
+}
+
 static void test_effective_yaml_reruns_identically(void **state)
 {
     (void)state;
@@ -331,6 +360,7 @@ int main(void)
         cmocka_unit_test(test_reference_joint_deterministic),
         REFERENCE("lti_siso_kf"),
         cmocka_unit_test(test_analyze_predicts_the_limit),
+        cmocka_unit_test(test_analyze_joint_theorem_4),
         REFERENCE("ref_lti_stationary"),
         REFERENCE("ref_lti_mimo"),
         REFERENCE("ref_lti_none"),
