@@ -40,14 +40,6 @@ static void set_identity(int n, double *X)
         EILC_AT(X, n, i, i) = 1.0;
 }
 
-static int all_finite(size_t len, const double *x)
-{
-    for (size_t i = 0; i < len; i++)
-        if (!isfinite(x[i]))
-            return 0;
-    return 1;
-}
-
 /* rhs(P) = A (P - P C' S^-1 C P) A' + G Q G', S = C P C' + R, into ws->Hn; leaves
  * M = S^-1 C P = K' and returns the relative residual ||P - rhs(P)||_F / max(1, ||P||_F). */
 static eilc_status residual(int n, int m, const double *A, const double *C, const double *R,
@@ -153,7 +145,7 @@ static eilc_status recursion(int n, int m, const double *A, const double *C, con
         eilc_status st = residual(n, m, A, C, R, P, ws, &change, err);
         if (st != EILC_OK)
             return st;
-        if (!all_finite(nn, ws->Hn) || !isfinite(change) || change > 1e150)
+        if (!eilc_all_finite(ws->Hn, (int)nn) || !isfinite(change) || change > 1e150)
             return EILC_STATUS_NONFINITE;
         memcpy(P, ws->Hn, sizeof(double) * nn);
         if (change <= DARE_RECURSION_TOL)
@@ -179,7 +171,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
     const double *mats[] = {A, C, G, Q, R};
     size_t lens[] = {nn, mn, pn, (size_t)nw * (size_t)nw, (size_t)m * (size_t)m};
     for (int i = 0; i < 5; i++)
-        if (!all_finite(lens[i], mats[i]))
+        if (!eilc_all_finite(mats[i], (int)lens[i]))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "eilc_dare_kf: non-finite entry in %s", names[i]);
 
@@ -274,7 +266,8 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         double hnorm = cblas_dnrm2(n * n, ws.Hn, 1);
         step = cblas_dnrm2(n * n, ws.Hk, 1) / hnorm;
         memcpy(ws.Hk, ws.Hn, sizeof(double) * nn);
-        if (!all_finite(nn, ws.Hk) || !all_finite(nn, ws.Ak) || !all_finite(nn, ws.Gk)) {
+        if (!eilc_all_finite(ws.Hk, (int)nn) || !eilc_all_finite(ws.Ak, (int)nn) ||
+            !eilc_all_finite(ws.Gk, (int)nn)) {
             st = eilc_error_set(&sda, EILC_STATUS_NONFINITE,
                                 "eilc_dare_kf: no stabilising solution: the doubling diverged at "
                                 "step %d ((A, C) not detectable: an unstable mode of A is not "

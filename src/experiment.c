@@ -223,6 +223,64 @@ fail:
     return st;
 }
 
+/* The joint: what the ILC sees as the arm angle at t — the EKF's estimate, the true angle
+ * (oracle), or the measured motor angle taken for it (motor_only). */
+static double joint_seen(const worker *w, long t)
+{
+    switch (w->cfg->estimator_type) {
+    case EILC_ESTIMATOR_ORACLE:
+        return w->tr.x[4 * t];
+    case EILC_ESTIMATOR_MOTOR_ONLY:
+        return w->tr.y1[t];
+    default:
+        return w->tr.xhat[4 * t];
+    }
+}
+
+/* The lifted system of the update: the joint's closed loop linearised along the trajectory the
+ * ILC knows (the estimate; the true one for oracle and motor_only, with output qm for
+ * motor_only), or the LTI model's constant system. */
+static void lifted_system(worker *w, eilc_ltv *sys)
+{
+    if (w->lti) {
+        *sys = w->lsys;
+        return;
+    }
+    const eilc_estimator_type e = w->cfg->estimator_type;
+    const bool truth = e == EILC_ESTIMATOR_ORACLE || e == EILC_ESTIMATOR_MOTOR_ONLY;
+    eilc_closedloop4_along(&w->model, w->cfg->kp, w->N, truth ? w->tr.x : w->tr.xhat,
+                           e == EILC_ESTIMATOR_MOTOR_ONLY ? 1 : 0, w->cl_store, sys);
+}
+
+/* we = U e_est: the weighted estimated error, block by block (U(t) upper triangular). */
+static void weigh_error(worker *w)
+{
+    const int nz = w->nz;
+    const size_t b = (size_t)nz * (size_t)nz;
+    for (long t = 0; t < w->N; t++) {
+        const double *Ut = w->U + (size_t)t * b, *et = w->e_est + (size_t)t * (size_t)nz;
+        double *wt = w->we + (size_t)t * (size_t)nz;
+        for (int i = 0; i < nz; i++) {
+            double s = 0.0;
+            for (int k = i; k < nz; k++)
+                s += EILC_AT(Ut, nz, i, k) * et[k];
+            wt[i] = s;
+        }
+    }
+}
+
+/* The case's input weight as an nu x nu matrix (Wu I for a scalar Wu). */
+static void input_weight(const eilc_case *cs, int nu, double *Wu)
+{
+    if (cs->Wu_dim > 0) {
+        memcpy(Wu, cs->Wu_mat, sizeof(double) * (size_t)nu * (size_t)nu);
+        return;
+    }
+    memset(Wu, 0, sizeof(double) * (size_t)nu * (size_t)nu);
+    for (int i = 0; i < nu; i++)
+        EILC_AT(Wu, nu, i, i) = cs->Wu;
+}
+
 /* The columns of the trajectories file: `r,u,z,z_hat,var_z` for scalar u and z; numbered per
  * component (r1, r2, ..., var_z2) otherwise. */
 void eilc_experiment_trajectory_header(const eilc_config *cfg, FILE *f)
@@ -263,12 +321,7 @@ static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
                 fprintf(f, ",%.17g",
                         var ? w->lt.Sigma[tz * (size_t)nz + (size_t)i * (size_t)(nz + 1)] : 0.0);
         } else {
-            eilc_estimator_type e = w->cfg->estimator_type;
-            double z = w->tr.x[4 * t];
-            double zhat = e == EILC_ESTIMATOR_ORACLE       ? z
-                          : e == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
-                                                           : w->tr.xhat[4 * t];
-            fprintf(f, ",%.17g,%.17g,%.17g", z, zhat, w->tr.P11[t]);
+            fprintf(f, ",%.17g,%.17g,%.17g", w->tr.x[4 * t], joint_seen(w, t), w->tr.P11[t]);
         }
         fputc('\n', f);
     }
@@ -278,7 +331,6 @@ static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
  * (N nz) that the ILC sees. */
 static eilc_status trial(worker *w, eilc_rng *g, double *sum_true, eilc_error *err)
 {
-    const eilc_config *cfg = w->cfg;
     const long N = w->N;
     const int nz = w->nz;
     double s = 0.0;
@@ -302,14 +354,8 @@ static eilc_status trial(worker *w, eilc_rng *g, double *sum_true, eilc_error *e
             double e = w->r[t] - w->tr.x[4 * t];
             s += e * e;
         }
-        /* what the ILC sees: the EKF's arm angle, the true one (oracle), or the measured
-         * motor angle taken for the arm angle (motor_only) */
-        for (long t = 0; t < N; t++) {
-            double seen = cfg->estimator_type == EILC_ESTIMATOR_ORACLE       ? w->tr.x[4 * t]
-                          : cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? w->tr.y1[t]
-                                                                             : w->tr.xhat[4 * t];
-            w->e_est[t] = w->r[t] - seen;
-        }
+        for (long t = 0; t < N; t++)
+            w->e_est[t] = w->r[t] - joint_seen(w, t);
     }
     *sum_true = s;
     return EILC_OK;
@@ -346,46 +392,18 @@ static eilc_status weights(worker *w, const eilc_case *cs, eilc_error *err)
 /* u_{k+1} from u_k, e_est and the weights, with the case's solver (SPEC.md §3). */
 static eilc_status update(worker *w, const eilc_case *cs, int c, eilc_error *err)
 {
-    const eilc_config *cfg = w->cfg;
     const long N = w->N;
-    const int nu = w->nu, nz = w->nz;
+    const int nu = w->nu;
     double Wu[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
-    if (cs->Wu_dim > 0) {
-        memcpy(Wu, cs->Wu_mat, sizeof(double) * (size_t)nu * (size_t)nu);
-    } else {
-        memset(Wu, 0, sizeof Wu);
-        for (int i = 0; i < nu; i++)
-            EILC_AT(Wu, nu, i, i) = cs->Wu;
-    }
-
-    /* the lifted system: the joint's closed loop linearised along the trajectory the ILC
-     * knows (the estimate; the true one for oracle and motor_only), or the LTI model */
+    input_weight(cs, nu, Wu);
     eilc_ltv sys;
-    if (w->lti) {
-        sys = w->lsys;
-    } else {
-        bool truth = cfg->estimator_type == EILC_ESTIMATOR_ORACLE ||
-                     cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY;
-        int out = cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? 1 : 0;
-        eilc_closedloop4_along(&w->model, cfg->kp, N, truth ? w->tr.x : w->tr.xhat, out,
-                               w->cl_store, &sys);
-    }
+    lifted_system(w, &sys);
     if (cs->solver == EILC_SOLVER_RICCATI)
         return eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
                                    err);
 
     /* lifted: Mt = (U T)', we = U e */
-    const size_t b = (size_t)nz * (size_t)nz;
-    for (long t = 0; t < N; t++) {
-        const double *Ut = w->U + (size_t)t * b, *et = w->e_est + (size_t)t * (size_t)nz;
-        double *wt = w->we + (size_t)t * (size_t)nz;
-        for (int i = 0; i < nz; i++) {
-            double s = 0.0;
-            for (int k = i; k < nz; k++)
-                s += EILC_AT(Ut, nz, i, k) * et[k];
-            wt[i] = s;
-        }
-    }
+    weigh_error(w);
     if (!w->ilc.reuse || w->factored_case != c) {
         w->ilc.factored = false;
         eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(N * nu), w->work);
@@ -714,15 +732,7 @@ eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis
 
     /* the lifted system along the trial, Mt = (U T)', G = T'WT + Wu (upper triangle) */
     eilc_ltv sys;
-    if (w.lti) {
-        sys = w.lsys;
-    } else {
-        bool truth = cfg->estimator_type == EILC_ESTIMATOR_ORACLE ||
-                     cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY;
-        eilc_closedloop4_along(&w.model, cfg->kp, N, truth ? w.tr.x : w.tr.xhat,
-                               cfg->estimator_type == EILC_ESTIMATOR_MOTOR_ONLY ? 1 : 0, w.cl_store,
-                               &sys);
-    }
+    lifted_system(&w, &sys);
     double *Mt = w.ilc.triangular ? eilc_alloc(sn * sm) : w.ilc.Mt, *G = w.ilc.H;
     if (!Mt) {
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
@@ -731,16 +741,7 @@ eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis
     eilc_lifted_build_transposed(&sys, w.U, Mt, sn, w.work);
     cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, 0.0, G,
                 (int)sn);
-    /* U e_0 weighted by the ILC's own error (what it sees: e_est), for T'W e */
-    for (long t = 0; t < N; t++) {
-        const double *Ut = w.U + (size_t)t * (size_t)nz * (size_t)nz;
-        for (int i = 0; i < nz; i++) {
-            double s = 0.0;
-            for (int q = i; q < nz; q++)
-                s += EILC_AT(Ut, nz, i, q) * w.e_est[(size_t)t * (size_t)nz + (size_t)q];
-            w.we[(size_t)t * (size_t)nz + (size_t)i] = s;
-        }
-    }
+    weigh_error(&w); /* U e_est: T'W e from what the ILC sees */
     cblas_dgemv(CblasColMajor, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, w.we, 1, 0.0, uinf,
                 1);
     if (Mt != w.ilc.Mt)
@@ -751,11 +752,12 @@ eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis
 
     /* sigma_max(lambda H^-1) = lambda / lambda_min(H), lambda_min(H) = lambda_min(T'WT + Wu) +
      * lambda (eq. (10), Theorem 4) */
+    double Wu[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    input_weight(&k, nu, Wu);
     for (size_t b = 0; b < sn; b += (size_t)nu)
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < nu; i++)
-                G[(b + (size_t)j) * sn + b + (size_t)i] +=
-                    k.Wu_dim ? EILC_AT(k.Wu_mat, nu, i, j) : (i == j ? k.Wu : 0.0);
+                G[(b + (size_t)j) * sn + b + (size_t)i] += EILC_AT(Wu, nu, i, j);
     double *Gc = eilc_alloc(sn * sn);
     if (!Gc) {
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
