@@ -96,8 +96,9 @@ eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N
     /* ||Sigma_e(0)^-1||_2 = 1 / lambda_min(Sigma_e(0)) */
     double f = 1.0;
     if (scale) {
-        double ev[EILC_SMALL_MAX];
-        eilc_status st = eilc_sym_eigenvalues(nz, Sigma, ev);
+        double ev[EILC_SMALL_MAX], work[3 * EILC_SMALL_MAX];
+        memcpy(R, Sigma, sizeof(double) * b); /* no allocation: this runs every iteration */
+        eilc_status st = eilc_sym_eigenvalues_work(nz, R, ev, work, 3 * EILC_SMALL_MAX);
         if (st != EILC_OK)
             return st;
         if (!(ev[0] > 0.0))

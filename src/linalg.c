@@ -50,6 +50,11 @@ eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w)
     return sym_eig('N', n, A, w, NULL);
 }
 
+eilc_status eilc_sym_eigenvalues_work(int n, double *A, double *w, double *work, int lwork)
+{
+    return lapack_status(LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', n, A, n, w, work, lwork));
+}
+
 eilc_status eilc_sym_sqrt(int n, const double *S, double *F)
 {
     double *w = eilc_alloc((size_t)n);

@@ -163,6 +163,10 @@ eilc_status eilc_dlauum(char uplo, int n, double *A, int lda);
  *  converge, EILC_ERR_NOMEM, EILC_ERR_BUG on bad arguments. */
 eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w);
 
+/** The same without allocating (for use inside the iteration loop): A is overwritten, work
+ *  holds lwork >= 3 n doubles. */
+eilc_status eilc_sym_eigenvalues_work(int n, double *A, double *w, double *work, int lwork);
+
 /** A factor F (n x n, column-major) with F F' = S for a symmetric positive semidefinite S,
  *  from the eigendecomposition S = V diag(l) V': F = V diag(sqrt(max(l, 0))). Used to draw
  *  correlated noise (covariances may be singular, where Cholesky fails). Setup-time use. */
