@@ -23,3 +23,7 @@ endforeach()
 add_test(NAME numpy_reference_live
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_live.sh $<TARGET_FILE:eilc>)
 set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# Byte-for-byte outputs of every config, reference config, analyze, merge and rule-file message,
+# recorded before the architecture refactor (tests/golden/golden.sh; `record` only on purpose).
+add_test(NAME golden_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check $<TARGET_FILE:eilc>)

@@ -1,0 +1,154 @@
+# eilc 0.1.0 effective configuration
+# source: configs/mimo_coupled.yaml
+# config-hash: 9d905cbfa92df3b7
+plant:
+  type: lti
+  A:
+    - [1, 0, 0.01, 0]
+    - [0, 1, 0, 0.01]
+    - [-0.06, 0.02, 0.995, 0]
+    - [0.02, -0.06, 0, 0.995]
+  Bu:
+    - [0, 0]
+    - [0, 0]
+    - [0.04, 0]
+    - [0, 0.04]
+  Br:
+    - [0, 0]
+    - [0, 0]
+    - [0.04, 0]
+    - [0, 0.04]
+  G:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+    - [0, 0, 1, 0]
+    - [0, 0, 0, 1]
+  Cy:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+  Dyu:
+    - [0, 0]
+    - [0, 0]
+  Dyr:
+    - [0, 0]
+    - [0, 0]
+  Cz:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+  Dzu:
+    - [0, 0]
+    - [0, 0]
+  Dzr:
+    - [0, 0]
+    - [0, 0]
+  process_noise_cov:
+    - [1e-08, 0, 0, 0]
+    - [0, 1e-08, 0, 0]
+    - [0, 0, 1e-06, 0]
+    - [0, 0, 0, 1e-06]
+  measurement_noise_cov:
+    - [0.0001, 0]
+    - [0, 0.0001]
+  x0: [0, 0, 0, 0]
+model:
+  A:
+    - [1, 0, 0.01, 0]
+    - [0, 1, 0, 0.01]
+    - [-0.06, 0.02, 0.995, 0]
+    - [0.02, -0.06, 0, 0.995]
+  Bu:
+    - [0, 0]
+    - [0, 0]
+    - [0.04, 0]
+    - [0, 0.04]
+  Br:
+    - [0, 0]
+    - [0, 0]
+    - [0.04, 0]
+    - [0, 0.04]
+  G:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+    - [0, 0, 1, 0]
+    - [0, 0, 0, 1]
+  Cy:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+  Dyu:
+    - [0, 0]
+    - [0, 0]
+  Dyr:
+    - [0, 0]
+    - [0, 0]
+  Cz:
+    - [1, 0, 0, 0]
+    - [0, 1, 0, 0]
+  Dzu:
+    - [0, 0]
+    - [0, 0]
+  Dzr:
+    - [0, 0]
+    - [0, 0]
+sampling:
+  Ts: 0.01
+  N: 100
+reference:
+  amplitude: [1, -0.5]
+  fir_length: 50
+  fir_passes: 4
+estimator:
+  type: kf
+  Q:
+    - [1e-08, 0, 0, 0]
+    - [0, 1e-08, 0, 0]
+    - [0, 0, 1e-06, 0]
+    - [0, 0, 0, 1e-06]
+  R:
+    - [0.0001, 0]
+    - [0, 0.0001]
+  P0:
+    - [0.0001, 0, 0, 0]
+    - [0, 0.0001, 0, 0]
+    - [0, 0, 0.0001, 0]
+    - [0, 0, 0, 0.0001]
+  x0: [0, 0, 0, 0]
+ilc:
+  iterations: 2
+  Wu: 0.01
+  lambda: 0.1
+  We: 1
+  weighting: covariance
+  scale_weights: true
+  solver: lifted
+montecarlo:
+  runs: 1
+  seed: 1
+cases:
+  - name: "covariance"
+    Wu: 0.01
+    lambda: 0.1
+    We: 1
+    weighting: covariance
+    scale_weights: true
+    solver: lifted
+  - name: "identity We"
+    Wu: 0.01
+    lambda: 0.1
+    We:
+      - [1, 0]
+      - [0, 4]
+    weighting: identity
+    scale_weights: true
+    solver: lifted
+  - name: "matrix Wu"
+    Wu:
+      - [0.02, 0.01]
+      - [0.01, 0.02]
+    lambda: 0.1
+    We: 1
+    weighting: covariance
+    scale_weights: true
+    solver: lifted
+output:
+  csv: "@OUT@/mimo_traj.csv"
+  trajectories: "@OUT@/mimo_traj.traj.csv"

@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Golden outputs: what eilc writes for every configuration in configs/ (short runs), every
+# reference configuration in tests/reference/, `eilc analyze` of each, a merge of two shards and
+# the messages of every rule file in tests/configs/bad/ — recorded once, before a refactor, and
+# compared byte for byte after every step (ctest "golden_outputs").
+#
+#   tests/golden/golden.sh check  EILC_BINARY   compare with tests/golden/expected/ (exit 1 on a difference)
+#   tests/golden/golden.sh record EILC_BINARY   (re)write tests/golden/expected/ — only on purpose
+#
+# Paths that depend on where the checkout or the temporary folder lives are replaced by @SRC@
+# and @OUT@ (effective files name their output paths; a reference file is resolved to an
+# absolute path), so the files compare across machines. Every command runs from the source
+# folder with relative config paths, so messages name them the same way everywhere.
+set -euo pipefail
+mode=${1:?usage: golden.sh check|record EILC_BINARY}
+eilc=$(cd "$(dirname "${2:?usage: golden.sh check|record EILC_BINARY}")" && pwd)/$(basename "$2")
+src=$(cd "$(dirname "$0")/../.." && pwd)
+expected=$src/tests/golden/expected
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+cd "$src"
+export OPENBLAS_NUM_THREADS=1
+
+# One command: stdout, stderr and the exit status go to NAME.out, NAME.err, NAME.status.
+run() {
+  local name=$1
+  shift
+  local st=0
+  "$eilc" "$@" >"$out/$name.out" 2>"$out/$name.err" || st=$?
+  echo "$st" >"$out/$name.status"
+}
+
+short=(--runs 2 --set ilc.iterations=5 --jobs 1 -q)
+# configs/: a short run of each (its CSV and effective YAML), and analyze on a shorter trial
+for f in configs/*.yaml; do
+  b=$(basename "$f" .yaml)
+  run "run_$b" run "$f" "${short[@]}" -o "$out/$b.csv"
+  run "analyze_$b" analyze "$f" --set sampling.N=300
+done
+# the paper's experiment with the lifted solver, and traces of run 0 (joint and a MIMO plant)
+run run_paper_lifted run configs/paper.yaml "${short[@]}" --set ilc.solver=lifted \
+  -o "$out/paper_lifted.csv"
+run run_paper_traj run configs/paper.yaml --runs 1 --set ilc.iterations=2 --set sampling.N=200 \
+  --jobs 1 -q --set "output.trajectories=$out/paper_traj.traj.csv" -o "$out/paper_traj.csv"
+run run_mimo_traj run configs/mimo_coupled.yaml --runs 1 --set ilc.iterations=2 \
+  --set sampling.N=100 --jobs 1 -q --set "output.trajectories=$out/mimo_traj.traj.csv" \
+  -o "$out/mimo_traj.csv"
+# two shards and their merge
+run run_shard0 run configs/mass_spring_damper.yaml --runs 0:2 --set ilc.iterations=3 --jobs 1 -q \
+  -o "$out/shard0.csv"
+run run_shard1 run configs/mass_spring_damper.yaml --runs 2:3 --set ilc.iterations=3 --jobs 1 -q \
+  -o "$out/shard1.csv"
+run merge merge -q -o "$out/merged.csv" "$out/shard0.csv" "$out/shard1.csv"
+# tests/reference/: the whole run (they are short and deterministic) and analyze
+for f in tests/reference/*.yaml; do
+  b=$(basename "$f" .yaml)
+  run "ref_$b" run "$f" --jobs 1 -q -o "$out/ref_$b.csv"
+  run "analyze_ref_$b" analyze "$f"
+done
+# tests/configs/bad/: the messages (and the exit status: 2, with no output file)
+mkdir -p "$out/bad"
+for f in tests/configs/bad/*.yaml; do
+  b=$(basename "$f" .yaml)
+  run "bad/$b" run "$f" -q -o "$out/bad/$b.csv"
+  if [ -e "$out/bad/$b.csv" ]; then echo "an output file was created" >>"$out/bad/$b.status"; fi
+done
+
+# the machine-dependent paths
+find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$src#@SRC@#g"
+
+if [ "$mode" = record ]; then
+  rm -rf "$expected"
+  mkdir -p "$expected"
+  cp -r "$out"/. "$expected"/
+  echo "golden: recorded $(find "$expected" -type f | wc -l) files in $expected"
+  exit 0
+fi
+[ "$mode" = check ] || { echo "golden.sh: unknown mode '$mode'" >&2; exit 2; }
+if diff -r "$expected" "$out" >"$out.diff" 2>&1; then
+  echo "golden: $(find "$out" -type f | wc -l) files identical to tests/golden/expected"
+  rm -f "$out.diff"
+  exit 0
+fi
+echo "golden: outputs differ from tests/golden/expected:" >&2
+head -c 20000 "$out.diff" >&2
+rm -f "$out.diff"
+exit 1
