@@ -502,7 +502,7 @@ static int load_previous(const eilc_config *cfg, const char *eff_path, const cha
             return 2;
         }
         if (eilc_csv_read_results(journal, cfg, res, 0, &info, err) != EILC_OK) {
-            fprintf(stderr, "eilc: cannot resume: %s\n", err->msg);
+            fprintf(stderr, "eilc: cannot resume: %s\n", eilc_error_text(err));
             return 2;
         }
     }
@@ -519,7 +519,7 @@ static int load_previous(const eilc_config *cfg, const char *eff_path, const cha
         }
         eilc_error_clear(err);
         if (eilc_csv_read_results(cfg->csv_path, cfg, res, 0, &info, err) != EILC_OK) {
-            fprintf(stderr, "eilc: cannot resume: %s\n", err->msg);
+            fprintf(stderr, "eilc: cannot resume: %s\n", eilc_error_text(err));
             return 2;
         }
     }
@@ -566,10 +566,7 @@ static eilc_status open_journal(run_ctx *rc, const eilc_results *res, eilc_error
 
 static int cmd_run(const cli_args *a)
 {
-    static eilc_error err; /* large message buffers: not on the stack */
-    static eilc_error werr;
-    eilc_error_clear(&err);
-    eilc_error_clear(&werr);
+    eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_results res = {0};
     eilc_atomic_file traj = {0};
@@ -579,7 +576,9 @@ static int cmd_run(const cli_args *a)
 
     eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     if (st != EILC_OK) {
-        fprintf(stderr, "%s\neilc: %s in %s\n", err.msg, eilc_strerror(st), a->config_path);
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config_path);
+        eilc_error_free(&err);
         return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
     }
     if (a->out_path) {
@@ -652,7 +651,7 @@ static int cmd_run(const cli_args *a)
     }
     if (cfg.trajectories_path) {
         if (eilc_atomic_open(&traj, cfg.trajectories_path, &err) != EILC_OK) {
-            fprintf(stderr, "eilc: %s\n", err.msg);
+            fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
             goto done;
         }
         eilc_experiment_trajectory_header(&cfg, traj.f);
@@ -660,7 +659,7 @@ static int cmd_run(const cli_args *a)
     rc.cfg = &cfg;
     rc.journal_path = journal_path;
     if (open_journal(&rc, &res, &err) != EILC_OK) {
-        fprintf(stderr, "eilc: %s\n", err.msg);
+        fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
         goto done;
     }
 
@@ -698,9 +697,9 @@ static int cmd_run(const cli_args *a)
     long total = (long)res.ncases * res.runs, missing = eilc_results_missing(&res);
     long computed = missing_before - missing;
     if (wst != EILC_OK) {
-        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err.msg[0])
-            fprintf(stderr, "eilc: %s\n", err.msg); /* e.g. the journal's write error */
-        fprintf(stderr, "eilc: %s%s%s\n", werr.msg[0] ? werr.msg : eilc_strerror(wst),
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err.len)
+            fprintf(stderr, "eilc: %s\n", eilc_error_text(&err)); /* e.g. the journal's write error */
+        fprintf(stderr, "eilc: %s%s%s\n", werr.len ? eilc_error_text(&werr) : eilc_strerror(wst),
                 access(journal_path, F_OK) == 0 ? "; the completed runs are in " : "",
                 access(journal_path, F_OK) == 0 ? journal_path : "");
         code = 1;
@@ -712,7 +711,7 @@ static int cmd_run(const cli_args *a)
         code = 128 + (int)stop_signal;
     } else if (st != EILC_OK) {
         fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s\n",
-                err.msg, eilc_strerror(st), total - missing, total, cfg.csv_path);
+                eilc_error_text(&err), eilc_strerror(st), total - missing, total, cfg.csv_path);
         code = eilc_exit_status(st);
     } else {
         code = 0;
@@ -735,6 +734,8 @@ done:
     eilc_config_free(&cfg);
     free(eff_path);
     free(journal_path);
+    eilc_error_free(&err);
+    eilc_error_free(&werr);
     return code;
 }
 
@@ -766,8 +767,7 @@ static void print_missing(const eilc_config *cfg, const eilc_results *res)
 
 static int cmd_merge(const cli_args *a)
 {
-    static eilc_error err;
-    eilc_error_clear(&err);
+    eilc_error err = EILC_ERROR_INIT;
     int n = a->ninputs, code = 2;
     eilc_config *cfgs = calloc((size_t)n, sizeof *cfgs);
     int loaded = 0;
@@ -791,7 +791,7 @@ static int cmd_merge(const cli_args *a)
         eilc_status st = eilc_config_load(&cfgs[i], eff, NULL, 0, &err);
         uint64_t stated = read_config_hash(eff);
         if (st != EILC_OK) {
-            fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n", err.msg,
+            fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n", eilc_error_text(&err),
                     eff, a->inputs[i]);
             free(eff);
             goto done;
@@ -831,7 +831,7 @@ static int cmd_merge(const cli_args *a)
             eilc_csv_read_results(a->inputs[i], &cfgs[0], &res,
                                   EILC_CSV_STRICT_RANGE | EILC_CSV_NO_DUPLICATES, &info, &err);
         if (st != EILC_OK) {
-            fprintf(stderr, "eilc: merge: %s\n", err.msg);
+            fprintf(stderr, "eilc: merge: %s\n", eilc_error_text(&err));
             code = st == EILC_ERR_IO ? 1 : 2;
             goto done;
         }
@@ -857,7 +857,7 @@ static int cmd_merge(const cli_args *a)
     cfgs[0].csv_path = strdup(a->out_path);
     eilc_error_clear(&err);
     if (!cfgs[0].csv_path || write_outputs(&cfgs[0], &res, eff_out, NULL, 1, &err) != EILC_OK) {
-        fprintf(stderr, "eilc: %s\n", err.msg[0] ? err.msg : "out of memory");
+        fprintf(stderr, "eilc: %s\n", err.len ? eilc_error_text(&err) : "out of memory");
         code = 1;
         goto done;
     }
@@ -871,6 +871,7 @@ done:
     free(cfgs);
     eilc_results_free(&res);
     free(eff_out);
+    eilc_error_free(&err);
     return code;
 }
 
@@ -885,12 +886,13 @@ static const char *estimator_label(eilc_estimator_type e)
 
 static int cmd_analyze(const cli_args *a)
 {
-    static eilc_error err;
-    eilc_error_clear(&err);
+    eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     if (st != EILC_OK) {
-        fprintf(stderr, "%s\neilc: %s in %s\n", err.msg, eilc_strerror(st), a->config_path);
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config_path);
+        eilc_error_free(&err);
         return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
     }
     printf("eilc analyze %s: plant %s, estimator %s, N = %ld\n", a->config_path,
@@ -912,7 +914,7 @@ static int cmd_analyze(const cli_args *a)
         eilc_error_clear(&err);
         st = eilc_experiment_analyze(&cfg, c, &an, &err);
         if (st != EILC_OK) {
-            fprintf(stderr, "eilc: %s\neilc: %s\n", err.msg, eilc_strerror(st));
+            fprintf(stderr, "eilc: %s\neilc: %s\n", eilc_error_text(&err), eilc_strerror(st));
             code = eilc_exit_status(st);
             break;
         }
@@ -926,6 +928,7 @@ static int cmd_analyze(const cli_args *a)
                    "undefined", "(singular)", an.rms_e0);
     }
     eilc_config_free(&cfg);
+    eilc_error_free(&err);
     return code;
 }
 

@@ -481,7 +481,7 @@ static void flush_messages(cfg_ctx *x, eilc_error *err, const char *origin)
     if (x->n > 1)
         qsort(x->msgs, x->n, sizeof *x->msgs, compare_messages);
     char more[1400];
-    size_t used = err ? strlen(err->msg) : 0, cap = err ? sizeof err->msg : 0;
+    size_t used = err ? err->len : 0, cap = err ? EILC_ERROR_MSG_MAX : 0;
     for (size_t i = 0; i < x->n; i++) {
         size_t len = strlen(x->msgs[i].text);
         snprintf(more, sizeof more, "%.1200s: ... and %zu more problems not shown", origin,

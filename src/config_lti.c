@@ -775,12 +775,11 @@ void cfg_check_stationary_filter(cfg_ctx *x, const yt_node *etype, const eilc_co
         return;
     size_t nx = (size_t)m->nx, ny = (size_t)m->ny;
     double *P = malloc(sizeof(double) * (2 * nx * nx + nx * ny));
-    static _Thread_local eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     if (!P) {
         x->nomem = true;
         return;
     }
-    eilc_error_clear(&err);
     eilc_dare_info info;
     eilc_status st = eilc_dare_kf(m->nx, m->ny, m->nw, m->A, m->Cy, m->G, c->lti_Q, c->lti_R, P,
                                   P + nx * nx + nx * ny, P + nx * nx, &info, &err);
@@ -790,7 +789,10 @@ void cfg_check_stationary_filter(cfg_ctx *x, const yt_node *etype, const eilc_co
     else if (st != EILC_OK)
         cfg_report_value(x, etype, "estimator.type",
                          "the model has no stationary Kalman filter (%s); use estimator.type kf",
-                         strncmp(err.msg, "eilc_dare_kf: ", 14) == 0 ? err.msg + 14 : err.msg);
+                         strncmp(eilc_error_text(&err), "eilc_dare_kf: ", 14) == 0
+                             ? eilc_error_text(&err) + 14
+                             : eilc_error_text(&err));
+    eilc_error_free(&err);
 }
 
 void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const yt_node *etype,

@@ -203,9 +203,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         return eilc_error_set(err, EILC_ERR_NOMEM, "eilc_dare_kf: no memory for scratch (nx %d)",
                               nx);
     lapack_int *ipiv = (lapack_int *)(void *)ws.ipiv;
-    static _Thread_local eilc_error sda, rec; /* the doubling's and the fallback's messages */
-    eilc_error_clear(&sda);
-    eilc_error_clear(&rec);
+    eilc_error sda = EILC_ERROR_INIT, rec = EILC_ERROR_INIT; /* the doubling's, the fallback's */
     eilc_status st = EILC_OK;
     int piv = 0;
 
@@ -302,13 +300,15 @@ fallback:
         st = eilc_error_set(err, EILC_STATUS_NONFINITE,
                             "%s; the Kalman filter's covariance recursion from P = I did not "
                             "reach one either (%d steps)",
-                            sda.msg, steps);
+                            eilc_error_text(&sda), steps);
     } else if (st != EILC_OK) {
-        st = eilc_error_set(err, st, "%s", sda.msg);
+        st = eilc_error_set(err, st, "%s", eilc_error_text(&sda));
     }
 done:
     if (info)
         *info = inf;
+    eilc_error_free(&sda);
+    eilc_error_free(&rec);
     eilc_free(block);
     return st;
 }

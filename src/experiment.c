@@ -13,8 +13,8 @@
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
-#include "eilc/lti.h"
-#include "eilc/model.h"
+#include "eilc/lti_trial.h"
+#include "eilc/joint.h"
 #include "eilc/reference.h"
 #include "eilc/riccati.h"
 #include "eilc/rng.h"
@@ -501,7 +501,7 @@ static void *worker_main(void *argp)
                                "out of memory for the workspace of N = %ld (%zu bytes)", cfg->N,
                                eilc_experiment_worker_bytes(cfg));
             else
-                eilc_error_set(sh->err, arg->status, "%s", arg->err.msg);
+                eilc_error_set(sh->err, arg->status, "%s", eilc_error_text(&arg->err));
         }
         pthread_mutex_unlock(&sh->lock);
         return NULL;
@@ -533,7 +533,7 @@ static void *worker_main(void *argp)
         if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
             sh->failed = 1;
             sh->status = st;
-            eilc_error_set(sh->err, st, "%s", arg->err.msg);
+            eilc_error_set(sh->err, st, "%s", eilc_error_text(&arg->err));
         }
         pthread_mutex_unlock(&sh->lock);
     }
@@ -656,6 +656,8 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
         if (sh.traj[c])
             fclose(sh.traj[c]);
     }
+    for (int i = 0; args && i < jobs; i++)
+        eilc_error_free(&args[i].err);
     free(args);
     free(threads);
     free(sh.traj);

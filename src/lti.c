@@ -1,5 +1,5 @@
 /* A user-defined linear plant and one trial with its estimator (lti.h). */
-#include "eilc/lti.h"
+#include "eilc/lti_trial.h"
 
 #include <math.h>
 #include <string.h>

@@ -8,7 +8,7 @@
 
 #include "eilc/ekf.h"
 #include "eilc/linalg.h"
-#include "eilc/model.h"
+#include "eilc/joint.h"
 #include "eilc/reference.h"
 #include "eilc/rng.h"
 #include "eilc/trial.h"

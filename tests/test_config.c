@@ -228,13 +228,14 @@ static void write_effective_file(const eilc_config *c, const char *path)
 
 static void load_ok(eilc_config *c, const char *path, const char *const *ov, int nov)
 {
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     eilc_status st = eilc_config_load(c, path, ov, nov, &err);
     if (st != EILC_OK)
-        fail_msg("loading %s failed (%d):\n%s", path ? path : "(no file)", st, err.msg);
+        fail_msg("loading %s failed (%d):\n%s", path ? path : "(no file)", st, eilc_error_text(&err));
     assert_int_equal(err.code, EILC_OK);
-    assert_string_equal(err.msg, "");
+    assert_string_equal(eilc_error_text(&err), "");
+    eilc_error_free(&err);
 }
 
 /* Load; the status must be EILC_ERR_CONFIG, the message is left in err. */
@@ -244,7 +245,7 @@ static void load_fails(const char *path, const char *const *ov, int nov, eilc_er
     eilc_error_clear(err);
     eilc_status st = eilc_config_load(&c, path, ov, nov, err);
     if (st != EILC_ERR_CONFIG)
-        fail_msg("expected EILC_ERR_CONFIG, got %d; message:\n%s", st, err->msg);
+        fail_msg("expected EILC_ERR_CONFIG, got %d; message:\n%s", st, eilc_error_text(err));
     assert_int_equal(err->code, EILC_ERR_CONFIG);
     /* c is left freed */
     assert_null(c.cases);
@@ -601,57 +602,61 @@ static void test_scalar_forms(void **state)
 static void test_missing_file(void **state)
 {
     (void)state;
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails("/nonexistent/dir/experiment.yaml", NULL, 0, &err);
-    assert_contains(err.msg, "/nonexistent/dir/experiment.yaml");
-    assert_contains(err.msg, "cannot open");
-    assert_contains(err.msg, "No such file or directory");
+    assert_contains(eilc_error_text(&err), "/nonexistent/dir/experiment.yaml");
+    assert_contains(eilc_error_text(&err), "cannot open");
+    assert_contains(eilc_error_text(&err), "No such file or directory");
     assert_int_equal(eilc_exit_status(err.code), 2);
+    eilc_error_free(&err);
 }
 
 static void test_unreadable_file(void **state)
 {
     (void)state;
     const char *dir = tu_temp_dir();
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(dir, NULL, 0, &err);
-    assert_contains(err.msg, dir);
-    assert_contains(err.msg, "cannot read");
-    assert_contains(err.msg, "Is a directory");
+    assert_contains(eilc_error_text(&err), dir);
+    assert_contains(eilc_error_text(&err), "cannot read");
+    assert_contains(eilc_error_text(&err), "Is a directory");
+    eilc_error_free(&err);
 }
 
 /* Every problem is reported, one line each, in file order. */
 static void test_all_problems_reported_in_order(void **state)
 {
     (void)state;
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(BAD_DIR "/multiple_errors.yaml", NULL, 0, &err);
-    assert_int_equal(count_lines(err.msg), 5);
-    const char *p1 = strstr(err.msg, ":3:7: plant.Jm");
-    const char *p2 = strstr(err.msg, ":5:6: sampling.N");
-    const char *p3 = strstr(err.msg, ":7:3: ilc.lamda");
-    const char *p4 = strstr(err.msg, ":8:11: ilc.solver");
-    const char *p5 = strstr(err.msg, ":11:9: montecarlo.runs");
+    assert_int_equal(count_lines(eilc_error_text(&err)), 5);
+    const char *p1 = strstr(eilc_error_text(&err), ":3:7: plant.Jm");
+    const char *p2 = strstr(eilc_error_text(&err), ":5:6: sampling.N");
+    const char *p3 = strstr(eilc_error_text(&err), ":7:3: ilc.lamda");
+    const char *p4 = strstr(eilc_error_text(&err), ":8:11: ilc.solver");
+    const char *p5 = strstr(eilc_error_text(&err), ":11:9: montecarlo.runs");
     assert_non_null(p1);
     assert_true(p1 < p2 && p2 < p3 && p3 < p4 && p4 < p5);
+    eilc_error_free(&err);
 }
 
 /* Near misses only: no suggestion for a key far from every allowed one. */
 static void test_no_suggestion_for_far_keys(void **state)
 {
     (void)state;
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(BAD_DIR "/unknown_key_far.yaml", NULL, 0, &err);
-    assert_contains(err.msg, "plant.gravity: unknown key; allowed keys in plant:");
-    assert_null(strstr(err.msg, "did you mean"));
+    assert_contains(eilc_error_text(&err), "plant.gravity: unknown key; allowed keys in plant:");
+    assert_null(strstr(eilc_error_text(&err), "did you mean"));
 
     const char *ov[] = {"plant.q=1", "plant.JM=1", "sampling.n=5", "ilc.lambada=1"};
     load_fails(NULL, ov, 4, &err);
-    assert_int_equal(count_lines(err.msg), 4);
-    assert_contains(err.msg, "--set plant.q=1: plant.q: unknown key; allowed");
-    assert_contains(err.msg, "plant.JM: unknown key (did you mean 'Jm'?)");
-    assert_contains(err.msg, "sampling.n: unknown key (did you mean 'N'?)");
-    assert_contains(err.msg, "ilc.lambada: unknown key (did you mean 'lambda'?)");
+    assert_int_equal(count_lines(eilc_error_text(&err)), 4);
+    assert_contains(eilc_error_text(&err), "--set plant.q=1: plant.q: unknown key; allowed");
+    assert_contains(eilc_error_text(&err), "plant.JM: unknown key (did you mean 'Jm'?)");
+    assert_contains(eilc_error_text(&err), "sampling.n: unknown key (did you mean 'N'?)");
+    assert_contains(eilc_error_text(&err), "ilc.lambada: unknown key (did you mean 'lambda'?)");
+    eilc_error_free(&err);
 }
 
 /* err may be NULL; the status still says what happened. */
@@ -794,28 +799,30 @@ static void test_override_errors(void **state)
          {"sampling.N: \"100\": expected an integer, got a quoted string", NULL, NULL}},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        eilc_error err;
+        eilc_error err = EILC_ERROR_INIT;
         const char *ov[] = {cases[i].override};
         load_fails(PAPER_YAML, ov, 1, &err);
-        assert_int_equal(count_lines(err.msg), 1);
+        assert_int_equal(count_lines(eilc_error_text(&err)), 1);
         for (int j = 0; j < 3 && cases[i].expect[j]; j++)
-            assert_contains(err.msg, cases[i].expect[j]);
+            assert_contains(eilc_error_text(&err), cases[i].expect[j]);
+        eilc_error_free(&err);
     }
 
     /* no file: an index into a list that is not there */
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     const char *ov[] = {"cases[0].Wu=0.5"};
     load_fails(NULL, ov, 1, &err);
-    assert_contains(err.msg, "--set cases[0].Wu=0.5: cases: not in the configuration, so it "
+    assert_contains(eilc_error_text(&err), "--set cases[0].Wu=0.5: cases: not in the configuration, so it "
                              "has no item [0]");
 
     /* the file's problems and the overrides' are all reported */
     const char *ov2[] = {"ilc.lamda=1", "controller.kp=-2"};
     load_fails(BAD_DIR "/n_too_small.yaml", ov2, 2, &err);
-    assert_int_equal(count_lines(err.msg), 3);
-    assert_contains(err.msg, "n_too_small.yaml:3:6: sampling.N: 1: must be >= 2");
-    assert_contains(err.msg, "--set ilc.lamda=1: ilc.lamda: unknown key");
-    assert_contains(err.msg, "--set controller.kp=-2: controller.kp: -2: must be >= 0");
+    assert_int_equal(count_lines(eilc_error_text(&err)), 3);
+    assert_contains(eilc_error_text(&err), "n_too_small.yaml:3:6: sampling.N: 1: must be >= 2");
+    assert_contains(eilc_error_text(&err), "--set ilc.lamda=1: ilc.lamda: unknown key");
+    assert_contains(eilc_error_text(&err), "--set controller.kp=-2: controller.kp: -2: must be >= 0");
+    eilc_error_free(&err);
 }
 
 /* Wu + lambda = 0 after an override, reported at the override. */
@@ -823,10 +830,11 @@ static void test_override_weights_zero(void **state)
 {
     (void)state;
     const char *ov[] = {"ilc.Wu=0", "ilc.lambda=0"};
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(NULL, ov, 2, &err);
-    assert_contains(err.msg,
+    assert_contains(eilc_error_text(&err),
                     "--set ilc.lambda=0: ilc: Wu = 0, lambda = 0: Wu + lambda must be > 0");
+    eilc_error_free(&err);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -959,9 +967,10 @@ static void load_text(eilc_config *c, const char *text, const char *const *ov, i
 /* Load text; must fail with a message containing part. */
 static void load_text_fails(const char *text, const char *const *ov, int nov, const char *part)
 {
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(tu_write_temp("bad.yaml", text), ov, nov, &err);
-    assert_contains(err.msg, part);
+    assert_contains(eilc_error_text(&err), part);
+    eilc_error_free(&err);
 }
 
 static const char SISO[] = "plant:\n"
@@ -1325,18 +1334,19 @@ static void test_reference_file(void **state)
     eilc_config_free(&c);
 
     /* too many rows, a bad number, a missing file */
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     const char *ov2[] = {"reference.file=plain.csv", "sampling.N=2"};
     load_fails(cfg, ov2, 2, &err);
-    assert_contains(err.msg, "plain.csv:3: more than sampling.N = 2 rows of samples");
+    assert_contains(eilc_error_text(&err), "plain.csv:3: more than sampling.N = 2 rows of samples");
     write_in(d, "bad.csv", "1\n2\n\"3\"\n");
     const char *ov3[] = {"reference.file=bad.csv"};
     load_fails(cfg, ov3, 1, &err);
-    assert_contains(err.msg, "--set reference.file=bad.csv: reference.file: bad.csv: ");
-    assert_contains(err.msg, "bad.csv:3: column 1: \"\"3\"\": not a number");
+    assert_contains(eilc_error_text(&err), "--set reference.file=bad.csv: reference.file: bad.csv: ");
+    assert_contains(eilc_error_text(&err), "bad.csv:3: column 1: \"\"3\"\": not a number");
     const char *ov4[] = {"reference.file=gone.csv"};
     load_fails(cfg, ov4, 1, &err);
-    assert_contains(err.msg, "gone.csv: No such file or directory");
+    assert_contains(eilc_error_text(&err), "gone.csv: No such file or directory");
+    eilc_error_free(&err);
 }
 
 /* The effective file of an LTI configuration with a model and a reference file loads back to
@@ -1463,16 +1473,17 @@ static void test_bad_file(void **state)
     char buf[4096];
     const char *parts[16];
     int nparts = tu_read_expect(path, buf, sizeof buf, parts, 16);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     load_fails(path, NULL, 0, &err);
     for (int i = 0; i < nparts; i++)
-        assert_contains(err.msg, parts[i]);
+        assert_contains(eilc_error_text(&err), parts[i]);
     /* and the file is named in every line */
     const char *base = strrchr(path, '/') + 1;
-    for (const char *p = err.msg; p; p = strchr(p, '\n'), p = p ? p + 1 : NULL) {
+    for (const char *p = eilc_error_text(&err); p; p = strchr(p, '\n'), p = p ? p + 1 : NULL) {
         if (strncmp(p, path, strlen(path)) != 0)
-            fail_msg("a line does not start with the file name %s:\n%s", base, err.msg);
+            fail_msg("a line does not start with the file name %s:\n%s", base, eilc_error_text(&err));
     }
+    eilc_error_free(&err);
 }
 
 static void test_good_file(void **state)

@@ -36,7 +36,7 @@ static void test_scalar_closed_form(void **state)
         double a = cases[i][0], c = cases[i][1], g = cases[i][2], q = cases[i][3], r = cases[i][4];
         double P, K, Pf, ref = scalar_root(a, c, g, q, r);
         eilc_dare_info info;
-        eilc_error err = {0};
+        eilc_error err = EILC_ERROR_INIT;
         assert_int_equal(eilc_dare_kf(1, 1, 1, &a, &c, &g, &q, &r, &P, &K, &Pf, &info, &err),
                          EILC_OK);
         /* relative 1e-12 on P, on K = P c / (c^2 P + r) and on Pf = P r / (c^2 P + r) */
@@ -47,6 +47,7 @@ static void test_scalar_closed_form(void **state)
         assert_true(info.spectral_radius < 1.0);
         assert_close(info.spectral_radius, fabs(a * (1 - K * c)), 1e-12);
         worst = fmax(worst, dev);
+        eilc_error_free(&err);
     }
     print_message("scalar: max relative deviation from the closed form %.3g\n", worst);
 }
@@ -189,11 +190,12 @@ typedef struct {
 static void solve_case(const dare_case *c, sys_t *sy, dare_out *o)
 {
     make_system(c, sy);
-    eilc_error err = {0};
+    eilc_error err = EILC_ERROR_INIT;
     eilc_status st = eilc_dare_kf(c->nx, c->ny, c->nw, sy->A, sy->C, sy->G, sy->Q, sy->R, o->P,
                                   o->K, o->Pf, &o->info, &err);
     if (st != EILC_OK)
-        fail_msg("eilc_dare_kf: %s: %s", eilc_strerror(st), err.msg);
+        fail_msg("eilc_dare_kf: %s: %s", eilc_strerror(st), eilc_error_text(&err));
+    eilc_error_free(&err);
 }
 
 static const dare_case cases[] = {
@@ -304,13 +306,14 @@ static void expect_error(int n, int m, const double *A, const double *C, const d
                          eilc_status want, const char *text)
 {
     double G[4] = {1, 0, 0, 1}, Q[4] = {q, 0, 0, q}, P[4], K[4], Pf[4];
-    eilc_error err = {0};
+    eilc_error err = EILC_ERROR_INIT;
     eilc_dare_info info;
     assert_int_equal(eilc_dare_kf(n, m, n, A, C, G, Q, R, P, K, Pf, &info, &err), want);
     assert_int_equal(err.code, want);
-    if (!strstr(err.msg, text))
-        fail_msg("message '%s' does not mention '%s'", err.msg, text);
-    print_message("%s\n", err.msg);
+    if (!strstr(eilc_error_text(&err), text))
+        fail_msg("message '%s' does not mention '%s'", eilc_error_text(&err), text);
+    print_message("%s\n", eilc_error_text(&err));
+    eilc_error_free(&err);
 }
 
 /* An unstable mode the noise does not excite (q = 0, |a| > 1): the doubling, which starts at
@@ -322,7 +325,7 @@ static void test_unstable_mode_without_noise(void **state)
     const double as[] = {2.0, -1.5, 1.01};
     for (int i = 0; i < 3; i++) {
         double a = as[i], c = 0.7, g = 1, q = 0, r = 0.3, P, K, Pf;
-        eilc_error err = {0};
+        eilc_error err = EILC_ERROR_INIT;
         eilc_dare_info info;
         assert_int_equal(eilc_dare_kf(1, 1, 1, &a, &c, &g, &q, &r, &P, &K, &Pf, &info, &err),
                          EILC_OK);
@@ -331,6 +334,7 @@ static void test_unstable_mode_without_noise(void **state)
                       info.spectral_radius);
         assert_true(fabs(P - want) <= 1e-10 * want);
         assert_true(fabs(info.spectral_radius - 1.0 / fabs(a)) <= 1e-9); /* |a| r / (c^2 P + r) */
+        eilc_error_free(&err);
     }
 }
 

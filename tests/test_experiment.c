@@ -42,7 +42,7 @@ static void test_rho0_and_rmse(void **state)
     c.cases[1].Wu = 1.0;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
     for (int cs = 0; cs < 2; cs++)
@@ -77,6 +77,7 @@ static void test_rho0_and_rmse(void **state)
     eilc_results_free(&again);
     eilc_results_free(&res);
     eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 /* Monotone convergence on a linear plant with exact model and no noise. With k3 = 0 and fc = 0
@@ -104,7 +105,7 @@ static void test_monotone_on_linear_plant(void **state)
     c.cases[2].solver = EILC_SOLVER_RICCATI;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
     for (int cs = 0; cs < 3; cs++) {
@@ -126,6 +127,7 @@ static void test_monotone_on_linear_plant(void **state)
                 res.rho[eilc_results_index(&res, 2, 0, 3)]);
     eilc_results_free(&res);
     eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 /* The two solvers over a whole deterministic run: same rho_k sequence to 1e-8. */
@@ -148,7 +150,7 @@ static void test_lifted_and_riccati_same_run(void **state)
     c.cases[2].weighting = c.cases[5].weighting = EILC_WEIGHTING_IDENTITY;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
     for (int i = 0; i < 3; i++)
@@ -161,6 +163,7 @@ static void test_lifted_and_riccati_same_run(void **state)
         }
     eilc_results_free(&res);
     eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 /* Leaving the stable region of explicit Euler is a runtime status naming case, run,
@@ -176,16 +179,17 @@ static void test_unstable_discretisation_detected(void **state)
     c.model_joint = c.joint;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     eilc_status st = eilc_experiment_run(&c, NULL, &res, &err);
     assert_int_equal(st, EILC_STATUS_UNSTABLE);
-    assert_non_null(strstr(err.msg, "case '"));
-    assert_non_null(strstr(err.msg, "run 0, iteration"));
-    assert_non_null(strstr(err.msg, "t = "));
-    assert_non_null(strstr(err.msg, "Delta"));
+    assert_non_null(strstr(eilc_error_text(&err), "case '"));
+    assert_non_null(strstr(eilc_error_text(&err), "run 0, iteration"));
+    assert_non_null(strstr(eilc_error_text(&err), "t = "));
+    assert_non_null(strstr(eilc_error_text(&err), "Delta"));
     eilc_results_free(&res);
     eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 int main(void)

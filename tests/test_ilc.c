@@ -131,12 +131,13 @@ static void test_lifted_update_equals_normal_equations(void **state)
         /* Wu + lambda = 0 with a singular T'WT (the last column of T is zero): not PD */
         load_mt(&ws, N, T, w);
         double zero = 0.0;
-        eilc_error err;
+        eilc_error err = EILC_ERROR_INIT;
         eilc_error_clear(&err);
         assert_int_equal(eilc_ilc_update_lifted(&ws, we, u, 1, &zero, 0.0, un, &err),
                          EILC_STATUS_NOT_PD);
-        assert_non_null(strstr(err.msg, "not positive definite"));
+        assert_non_null(strstr(eilc_error_text(&err), "not positive definite"));
         eilc_ilc_ws_free(&ws);
+        eilc_error_free(&err);
     }
     /* and an independent solver (LU with pivoting) on the same equations */
     eilc_ilc_ws ws;

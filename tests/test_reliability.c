@@ -547,12 +547,12 @@ static void test_lifted_too_large(void **state)
 {
     (void)state;
     /* what the binary should say it needs: the library's own estimate for that configuration */
-    static eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     const char *ov[] = {"sampling.N=10000000", "ilc.solver=lifted"};
     eilc_status st = eilc_config_load(&cfg, JD, ov, 2, &err);
     if (st != EILC_OK)
-        fail_msg("%s", err.msg);
+        fail_msg("%s", eilc_error_text(&err));
     size_t need = eilc_experiment_worker_bytes(&cfg);
     eilc_config_free(&cfg);
     /* at least one N x N matrix of doubles */
@@ -588,6 +588,7 @@ static void test_lifted_too_large(void **state)
     expect_empty_dir(dir);
     assert_true(R.wall < 10.0); /* refused before the run, not after trying */
     remove_tree(dir);
+    eilc_error_free(&err);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -861,18 +862,18 @@ static size_t after_source(const char *text)
  * identical is set; else only: it loads). */
 static void round_trip(const char *path, int identical)
 {
-    static eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_config c;
     eilc_error_clear(&err);
     if (eilc_config_load(&c, path, NULL, 0, &err) != EILC_OK)
-        fail_msg("%s does not load:\n%s", path, err.msg);
+        fail_msg("%s does not load:\n%s", path, eilc_error_text(&err));
     char *first = effective_text(&c);
     eilc_config_free(&c);
     const char *eff = tu_write_temp("effective.yaml", first);
     eilc_error_clear(&err);
     if (eilc_config_load(&c, eff, NULL, 0, &err) != EILC_OK)
         fail_msg("the effective configuration of %s does not load:\n%s\n--- it is:\n%s", path,
-                 err.msg, first);
+                 eilc_error_text(&err), first);
     char *second = effective_text(&c);
     eilc_config_free(&c);
     if (identical && strcmp(first + after_source(first), second + after_source(second)) != 0)
@@ -881,6 +882,7 @@ static void round_trip(const char *path, int identical)
                  path, first, second);
     free(first);
     free(second);
+    eilc_error_free(&err);
 }
 
 static void test_round_trip_file(void **state)
@@ -891,12 +893,13 @@ static void test_round_trip_file(void **state)
 /* tests/reference/ also holds inputs of other programs: only the ones eilc loads */
 static void test_round_trip_if_eilc(void **state)
 {
-    static eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_config c;
     if (eilc_config_load(&c, *state, NULL, 0, &err) != EILC_OK)
         skip();
     eilc_config_free(&c);
     round_trip(*state, 1);
+    eilc_error_free(&err);
 }
 
 /* The file's name is in a comment of the effective file and, without output.csv, in the CSV

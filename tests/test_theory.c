@@ -19,7 +19,7 @@
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
-#include "eilc/lti.h"
+#include "eilc/lti_trial.h"
 #include "testutil.h"
 
 /* A random stable system in an eilc_config with only the LTI fields set (the test owns them). */
@@ -114,7 +114,7 @@ typedef struct {
 
 static void runner_init(runner *rn, lti_case *lc, long N)
 {
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(eilc_lti_setup_init(&rn->setup, &lc->cfg, &err), EILC_OK);
     eilc_model model = eilc_lti_model(&lc->m);
@@ -122,15 +122,17 @@ static void runner_init(runner *rn, lti_case *lc, long N)
     memcpy(rn->kf.Q, lc->cfg.lti_Q, sizeof(double) * (size_t)(lc->m.nw * lc->m.nw));
     memcpy(rn->kf.R, lc->cfg.lti_R, sizeof(double) * (size_t)(lc->m.ny * lc->m.ny));
     assert_int_equal(eilc_lti_trial_alloc(&rn->tr, N, &lc->m, &lc->m), EILC_OK);
+    eilc_error_free(&err);
 }
 
 static void runner_run(runner *rn, const double *r, const double *u)
 {
     eilc_rng g;
     eilc_rng_stream(&g, 1, 0, 0);
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(eilc_lti_trial_run(&rn->setup, &rn->kf, r, u, &g, &rn->tr, &err), EILC_OK);
+    eilc_error_free(&err);
 }
 
 static void runner_free(runner *rn)
@@ -260,10 +262,11 @@ static void loop_update(ilc_loop *L, const double *e, const double *u, double *u
                 s += EILC_AT(L->U + t * nz * nz, nz, i, k) * e[t * nz + k];
             L->we[t * nz + i] = s;
         }
-    eilc_error err;
+    eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     assert_int_equal(
         eilc_ilc_update_lifted(&L->ws, L->we, u, L->nu, L->Wu_m, L->lambda, u_next, &err), EILC_OK);
+    eilc_error_free(&err);
 }
 
 static void loop_free(ilc_loop *L)

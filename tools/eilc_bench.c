@@ -26,7 +26,7 @@
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
-#include "eilc/model.h"
+#include "eilc/joint.h"
 #include "eilc/reference.h"
 #include "eilc/riccati.h"
 #include "eilc/rng.h"

@@ -14,7 +14,7 @@
 #define EILC_CLOSEDLOOP_H
 
 #include "eilc/lifted.h"
-#include "eilc/model.h"
+#include "eilc/joint.h"
 #include "eilc/trial.h"
 
 /** Storage for the 4-state loop: A 16 N, B 4, C 4 doubles (caller allocates with

@@ -18,6 +18,9 @@
 #include <stdio.h>
 
 #include "eilc/error.h"
+#include "eilc/ilc.h"
+#include "eilc/joint.h"
+#include "eilc/lti.h"
 
 typedef enum { EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI } eilc_plant_type;
 /** What the ILC learns from. Joint: ekf, oracle (the true arm angle), motor_only (the measured
@@ -31,45 +34,8 @@ typedef enum {
     EILC_ESTIMATOR_ORACLE,
     EILC_ESTIMATOR_MOTOR_ONLY
 } eilc_estimator_type;
-typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
-typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
 
-/** Parameters of the flexible joint, SPEC.md §1. All angles motor side. */
-typedef struct {
-    double Jm;         ///< motor inertia [kg m^2], > 0
-    double Ja;         ///< arm inertia, motor side [kg m^2], > 0
-    double k1;         ///< linear spring coefficient [Nm/rad], >= 0
-    double k3;         ///< cubic spring coefficient [Nm/rad^3], >= 0
-    double d;          ///< spring damping [Nm s/rad], > 0
-    double fv;         ///< viscous motor friction [Nm s/rad], >= 0
-    double fc;         ///< Coulomb friction level [Nm], >= 0
-    double mu_k;       ///< kinetic/static friction ratio [-], in [0, 1]
-    double alpha;      ///< tanh slope of Coulomb friction [s/rad], >= 0
-    double beta;       ///< Stribeck decay [s/rad], >= 0
-    double arm_length; ///< lever of the accelerometer [m], > 0
-    double gear_ratio; ///< motor/arm ratio [-], > 0
-} eilc_joint_params;
 
-/**
- * The linear system S of the paper's eq. (23)-(24), Fig. 1:
- *   x(t+1) = A x + Bu u + Br r + G w,  y = Cy x + Dyu u + Dyr r + v,  z = Cz x + Dzu u + Dzr r.
- * Matrices column-major (EILC_AT), each its own allocation owned by the config; omitted Br and
- * D matrices are zero-filled, an omitted G is the identity (nw = nx). Cy/Dyu/Dyr may be NULL
- * with ny = 0 when the estimator is `none` (z is measured directly).
- */
-typedef struct {
-    int nx, nu, ny, nz, nw;
-    double *A;   ///< nx x nx
-    double *Bu;  ///< nx x nu
-    double *Br;  ///< nx x nz
-    double *G;   ///< nx x nw
-    double *Cy;  ///< ny x nx
-    double *Dyu; ///< ny x nu
-    double *Dyr; ///< ny x nz
-    double *Cz;  ///< nz x nx
-    double *Dzu; ///< nz x nu
-    double *Dzr; ///< nz x nz
-} eilc_lti_matrices;
 
 /** Largest nu or nz for matrix-valued Wu and We (a scalar weight applies to any size). */
 #define EILC_WEIGHT_DIM_MAX 8
@@ -92,7 +58,7 @@ typedef struct {
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
 } eilc_case;
 
-typedef struct {
+typedef struct eilc_config {
     char *source; ///< path of the YAML file read (owned), "" if none
 
     /* plant: the simulated system */

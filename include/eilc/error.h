@@ -39,11 +39,27 @@ const char *eilc_strerror(eilc_status code);
 /** Exit status main() uses for a code: 0 success, 2 usage/config error, 1 runtime failure. */
 int eilc_exit_status(eilc_status code);
 
-/** Detail of an error: the code and a message with its context. Owned by the caller. */
+/** Longest message an error holds, in bytes with the terminating NUL; longer text is cut (the
+ *  configuration loader keeps whole lines within it and says how many it left out). */
+#define EILC_ERROR_MSG_MAX 8192
+
+/**
+ * Detail of an error: the code and a message with its context, one or more lines. The text lives
+ * on the heap and grows as lines are added, so an eilc_error is small and belongs on the stack:
+ * start it as EILC_ERROR_INIT (or zeroed), read it with eilc_error_text(), release it with
+ * eilc_error_free(). Owned by the caller.
+ */
 typedef struct {
     eilc_status code;
-    char msg[8192]; /**< one or more lines, no trailing newline */
+    char *msg;  /**< NULL, or the NUL-terminated message (no trailing newline) */
+    size_t len; /**< bytes of msg before its NUL */
+    size_t cap; /**< bytes allocated for msg */
 } eilc_error;
+
+#define EILC_ERROR_INIT {EILC_OK, NULL, 0, 0}
+
+/** The message ("" when there is none); valid until the error is changed or freed. */
+const char *eilc_error_text(const eilc_error *err);
 
 /**
  * Record an error (printf-style message) and return its code, so call sites read
@@ -65,7 +81,10 @@ eilc_status eilc_error_prefix(eilc_error *err, const char *fmt, ...)
 #endif
     ;
 
-/** Clear an error record. */
+/** Forget the code and the message, keeping the buffer for reuse (err may be NULL). */
 void eilc_error_clear(eilc_error *err);
+
+/** Release the message; err is then empty (EILC_ERROR_INIT) again. Safe on NULL. */
+void eilc_error_free(eilc_error *err);
 
 #endif

@@ -17,8 +17,13 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "eilc/config.h"
 #include "eilc/error.h"
+
+/** Error weight of (20)/(22): the estimator's covariance, or a constant We. */
+typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
+/** How u_{k+1} is computed: Cholesky on the lifted matrices (33), or the equivalent Riccati
+ *  recursion (riccati.h). */
+typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
 
 /**
  * Error weights of (20)/(22) for a scalar z, as square roots: wsqrt(t) = sqrt(w(t)) with

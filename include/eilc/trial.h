@@ -12,7 +12,7 @@
 #define EILC_TRIAL_H
 
 #include "eilc/ekf.h"
-#include "eilc/model.h"
+#include "eilc/joint.h"
 #include "eilc/rng.h"
 
 /** What a trial needs besides r and u. Plain data, filled from the configuration. */

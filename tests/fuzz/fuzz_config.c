@@ -24,7 +24,7 @@
 
 static char path[256];
 static int fd = -1;
-static eilc_error err; /* 8 kB: not on the stack */
+static eilc_error err; /* reused across inputs; cleared before each */
 
 static void remove_file(void)
 {
@@ -74,21 +74,21 @@ static char *effective_text(const eilc_config *c)
 static void check_failure(eilc_status st, const eilc_config *c)
 {
     if (st != EILC_ERR_CONFIG && st != EILC_ERR_IO && st != EILC_ERR_NOMEM)
-        die("unexpected status", eilc_strerror(st), err.msg);
-    if (err.msg[0] == '\0')
+        die("unexpected status", eilc_strerror(st), eilc_error_text(&err));
+    if (err.len == 0)
         die("an error without a message", eilc_strerror(st), NULL);
     if (st == EILC_ERR_CONFIG) {
         size_t plen = strlen(path);
-        for (const char *line = err.msg; line;) {
+        for (const char *line = eilc_error_text(&err); line;) {
             if (strncmp(line, path, plen) != 0 && strncmp(line, "--set ", 6) != 0)
-                die("a message line names neither the file nor an override", line, err.msg);
+                die("a message line names neither the file nor an override", line, eilc_error_text(&err));
             line = strchr(line, '\n');
             line = line ? line + 1 : NULL;
         }
     }
     static const eilc_config zero;
     if (memcmp(c, &zero, sizeof zero) != 0)
-        die("the configuration was not freed after a failed load", err.msg, NULL);
+        die("the configuration was not freed after a failed load", eilc_error_text(&err), NULL);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
@@ -129,7 +129,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     eilc_error_clear(&err);
     st = eilc_config_load(&c, path, NULL, 0, &err);
     if (st != EILC_OK)
-        die("the effective configuration does not load", text, err.msg);
+        die("the effective configuration does not load", text, eilc_error_text(&err));
     char *again = effective_text(&c);
     eilc_config_free(&c);
     if (strcmp(text, again) != 0)

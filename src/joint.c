@@ -1,5 +1,5 @@
 /* The flexible joint, SPEC.md §1: two inertias, nonlinear spring, damping, motor friction. */
-#include "eilc/model.h"
+#include "eilc/joint.h"
 
 #include <math.h>
 
