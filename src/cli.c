@@ -12,7 +12,10 @@
 #include <unistd.h>
 
 #include "eilc/config.h"
+#include "eilc/atomic.h"
 #include "eilc/csv.h"
+#include "eilc/results.h"
+#include "eilc/utf8.h"
 #include "eilc/error.h"
 #include "eilc/experiment.h"
 
@@ -93,26 +96,6 @@ static char *sibling_path(const char *csv, const char *suffix)
     return p;
 }
 
-/* Is s valid UTF-8? (YAML, and so the effective file, can hold only UTF-8 paths.) */
-static int is_utf8(const char *s)
-{
-    const unsigned char *p = (const unsigned char *)s;
-    while (*p) {
-        int n = *p < 0x80             ? 0
-                : (*p & 0xe0) == 0xc0 ? 1
-                : (*p & 0xf0) == 0xe0 ? 2
-                : (*p & 0xf8) == 0xf0 ? 3
-                                      : -1;
-        if (n < 0 || (n == 1 && *p < 0xc2))
-            return 0;
-        p++;
-        for (int i = 0; i < n; i++, p++)
-            if ((*p & 0xc0) != 0x80)
-                return 0;
-    }
-    return 1;
-}
-
 /* An output path must name a file (not a folder) in a folder that exists and is writable;
  * checked before the run starts. Returns 0 or 2 (message printed). */
 static int check_output_path(const char *path, const char *what)
@@ -123,7 +106,7 @@ static int check_output_path(const char *path, const char *what)
         fprintf(stderr, "eilc: %s '%s': expected a file name, not a folder\n", what, path);
         return 2;
     }
-    if (!is_utf8(path)) {
+    if (!eilc_utf8_valid(path)) {
         fprintf(stderr,
                 "eilc: %s '%s': the path is not valid UTF-8 (the effective YAML file "
                 "could not name it)\n",
@@ -199,7 +182,32 @@ typedef struct {
     const char *journal_path;
     const eilc_config *cfg;
     double last_sync; /* when the journal was last fdatasync'ed */
+    FILE **traces;    /* per case: run 0's traces, joined in case order at the end */
 } run_ctx;
+
+/* Run 0's traces of case c, iteration k: into the case's own temporary file (workers run
+ * cases in parallel), joined in case order when the experiment ends. */
+static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc_error *err)
+{
+    run_ctx *rc = ctx;
+    eilc_trace_write(rc->traces[c], rc->cfg->cases[c].name, k, tr);
+    if (ferror(rc->traces[c]))
+        return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories: %s",
+                              strerror(errno ? errno : EIO));
+    return EILC_OK;
+}
+
+/* Append a temporary file's contents to out. */
+static int append_file(FILE *out, FILE *in)
+{
+    char buf[65536];
+    size_t n;
+    rewind(in);
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, n, out) != n)
+            return -1;
+    return ferror(in) ? -1 : 0;
+}
 
 static void on_progress(void *ctx, long done, long todo, long trials)
 {
@@ -654,7 +662,20 @@ static int cmd_run(const cli_args *a)
             fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
             goto done;
         }
-        eilc_experiment_trajectory_header(&cfg, traj.f);
+        char columns[4096];
+        eilc_experiment_trace_columns(&cfg, columns, sizeof columns);
+        eilc_trace_write_header(traj.f, columns);
+        rc.traces = calloc((size_t)cfg.ncases, sizeof *rc.traces);
+        for (int c = 0; rc.traces && c < cfg.ncases; c++)
+            if (!(rc.traces[c] = tmpfile())) {
+                fprintf(stderr, "eilc: cannot create a temporary file for the trajectories: %s\n",
+                        strerror(errno));
+                goto done;
+            }
+        if (!rc.traces) {
+            fprintf(stderr, "eilc: out of memory\n");
+            goto done;
+        }
     }
     rc.cfg = &cfg;
     rc.journal_path = journal_path;
@@ -675,7 +696,7 @@ static int cmd_run(const cli_args *a)
     long missing_before = eilc_results_missing(&res);
     eilc_experiment_opts opts = {.jobs = a->jobs,
                                  .blas_threads = a->blas_threads,
-                                 .trajectories = traj.f,
+                                 .on_trace = traj.f ? on_trace : NULL,
                                  .stop = &stop_signal,
                                  .on_run = on_run,
                                  .progress = on_progress,
@@ -685,6 +706,9 @@ static int cmd_run(const cli_args *a)
     double seconds = now_seconds() - rc.ps.start;
     if (rc.ps.tty && st != EILC_OK)
         fputc('\n', stderr);
+    for (int c = 0; st == EILC_OK && rc.traces && c < cfg.ncases; c++)
+        if (append_file(traj.f, rc.traces[c]) != 0)
+            st = eilc_error_set(&err, EILC_ERR_IO, "cannot write the trajectories");
 
     /* Write what was computed, complete or not: runs already done are never thrown away. The
      * journal goes once its runs are safely in OUT.csv. */
@@ -729,6 +753,10 @@ static int cmd_run(const cli_args *a)
 done:
     if (rc.journal)
         fclose(rc.journal);
+    for (int c = 0; rc.traces && c < cfg.ncases; c++)
+        if (rc.traces[c])
+            fclose(rc.traces[c]);
+    free(rc.traces);
     eilc_atomic_abort(&traj);
     eilc_results_free(&res);
     eilc_config_free(&cfg);

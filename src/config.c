@@ -45,19 +45,6 @@ const eilc_estimator_type cfg_joint_estimators[] = {EILC_ESTIMATOR_EKF, EILC_EST
 const eilc_estimator_type cfg_lti_estimators[] = {EILC_ESTIMATOR_KF, EILC_ESTIMATOR_STATIONARY_KF,
                                                   EILC_ESTIMATOR_NONE};
 
-const char *eilc_plant_type_name(eilc_plant_type t)
-{
-    return (unsigned)t < sizeof cfg_plant_types / sizeof cfg_plant_types[0] ? cfg_plant_types[t]
-                                                                            : "unknown";
-}
-
-const char *eilc_estimator_name(eilc_estimator_type t)
-{
-    return (unsigned)t < sizeof cfg_estimator_types / sizeof cfg_estimator_types[0]
-               ? cfg_estimator_types[t]
-               : "unknown";
-}
-
 /* Does the estimator give the covariance that `weighting: covariance` uses? */
 static bool estimator_has_covariance(eilc_estimator_type t)
 {
@@ -190,40 +177,16 @@ void eilc_config_free(eilc_config *c)
     free(c->source);
     free(c->csv_path);
     free(c->trajectories_path);
+    for (int i = 0; c->origins && i < c->norigins; i++) {
+        free(c->origins[i].key);
+        free(c->origins[i].text);
+    }
+    free(c->origins);
     memset(c, 0, sizeof *c);
 }
 
 /* ------------------------------------------------------------------------------------------ */
 /* Messages                                                                                    */
-
-/* The code point of the UTF-8 sequence at s (in *cp) and its length; 0 if the bytes there are
- * not a valid shortest-form sequence of a Unicode scalar value (stops at a NUL). */
-size_t cfg_utf8_decode(const unsigned char *s, uint32_t *cp)
-{
-    size_t n;
-    uint32_t v, min;
-    if (s[0] < 0x80) {
-        *cp = s[0];
-        return 1;
-    } else if ((s[0] & 0xE0) == 0xC0) {
-        n = 2, v = s[0] & 0x1Fu, min = 0x80;
-    } else if ((s[0] & 0xF0) == 0xE0) {
-        n = 3, v = s[0] & 0x0Fu, min = 0x800;
-    } else if ((s[0] & 0xF8) == 0xF0) {
-        n = 4, v = s[0] & 0x07u, min = 0x10000;
-    } else {
-        return 0;
-    }
-    for (size_t i = 1; i < n; i++) {
-        if ((s[i] & 0xC0) != 0x80)
-            return 0;
-        v = v << 6 | (s[i] & 0x3Fu);
-    }
-    if (v < min || v > 0x10FFFF || (v >= 0xD800 && v <= 0xDFFF))
-        return 0;
-    *cp = v;
-    return n;
-}
 
 /* A character YAML carries as it is in a double-quoted scalar or a comment: printable (what
  * libyaml's reader accepts) and not a line break (NEL, LS, PS; YAML 1.1 folds them) or a BOM. */
@@ -242,7 +205,7 @@ static bool has_control_character(const char *s)
 {
     for (const unsigned char *p = (const unsigned char *)s; *p;) {
         uint32_t c;
-        size_t n = cfg_utf8_decode(p, &c);
+        size_t n = eilc_utf8_decode(p, &c);
         if (n == 0 || c < 0x20 || c == 0x7F || (c >= 0x80 && c <= 0x9F) || c == 0x2028 ||
             c == 0x2029)
             return true;
@@ -284,7 +247,7 @@ static void show_value(char *buf, size_t cap, const yt_node *n)
             break;
         }
         uint32_t c;
-        size_t len = cfg_utf8_decode((const unsigned char *)n->text + i, &c);
+        size_t len = eilc_utf8_decode((const unsigned char *)n->text + i, &c);
         if (len > 1 && cfg_yaml_plain_char(c) && o + len + 8 < cap) {
             memcpy(buf + o, n->text + i, len); /* a printable non-ASCII character */
             o += len;
@@ -357,6 +320,38 @@ void cfg_report_value(cfg_ctx *x, const yt_node *n, const char *path, const char
     va_start(ap, fmt);
     vreport(x, n->mark, path, value, fmt, ap);
     va_end(ap);
+}
+
+/* Remember where key's value was written ("LOC: PATH: VALUE"), for eilc_config_origin(). */
+static void record_origin(cfg_ctx *x, eilc_config *c, const char *key, const yt_node *n)
+{
+    char loc[1200], value[4 * VALUE_SHOWN + 16], text[1600];
+    show_mark(loc, sizeof loc, n->mark);
+    show_value(value, sizeof value, n);
+    snprintf(text, sizeof text, "%s: %s: %s", loc, key, value);
+    struct eilc_config_origin *o = realloc(c->origins, (size_t)(c->norigins + 1) * sizeof *o);
+    if (!o) {
+        x->nomem = true;
+        return;
+    }
+    c->origins = o;
+    o[c->norigins].key = strdup(key);
+    o[c->norigins].text = strdup(text);
+    if (!o[c->norigins].key || !o[c->norigins].text) {
+        free(o[c->norigins].key);
+        free(o[c->norigins].text);
+        x->nomem = true;
+        return;
+    }
+    c->norigins++;
+}
+
+const char *eilc_config_origin(const eilc_config *c, const char *key)
+{
+    for (int i = 0; i < c->norigins; i++)
+        if (strcmp(c->origins[i].key, key) == 0)
+            return c->origins[i].text;
+    return NULL;
 }
 
 /* A problem with a key itself: "LOC: PATH: message". */
@@ -1447,6 +1442,8 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
         etype_ok = false; /* the plant's keys are unknown: plant, model, estimator not read */
     else if (etype)
         etype_ok = cfg_read_estimator_type(x, etype, c);
+    if (etype && etype_ok)
+        record_origin(x, c, "estimator.type", etype);
 
     x->nu = x->nz = -1;
     snprintf(x->nu_src, sizeof x->nu_src, "plant.type is invalid");

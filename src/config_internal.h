@@ -13,6 +13,7 @@
 #define EILC_CONFIG_INTERNAL_H
 
 #include "eilc/config.h"
+#include "eilc/utf8.h"
 #include "yamltree.h"
 
 #include <stdbool.h>
@@ -148,7 +149,6 @@ extern const char *const cfg_lti_plant_keys[NLP];
 /* Shared functions                                                                            */
 
 /* config.c: messages */
-size_t cfg_utf8_decode(const unsigned char *s, uint32_t *cp);
 bool cfg_yaml_plain_char(uint32_t c);
 void cfg_report_mark(cfg_ctx *x, yt_mark m, const char *path, const char *value, const char *fmt,
                      ...) CFG_PRINTF(5, 6);

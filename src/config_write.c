@@ -43,7 +43,7 @@ static void put_string(cfg_writer *w, const char *s)
     put(w, "\"");
     for (const unsigned char *p = (const unsigned char *)s; *p;) {
         uint32_t c;
-        size_t n = cfg_utf8_decode(p, &c);
+        size_t n = eilc_utf8_decode(p, &c);
         if (n == 0) {
             put(w, "\\x%02X", *p);
             p++;
@@ -73,7 +73,7 @@ static void put_comment_text(cfg_writer *w, const char *s)
 {
     for (const unsigned char *p = (const unsigned char *)s; *p;) {
         uint32_t c;
-        size_t n = cfg_utf8_decode(p, &c);
+        size_t n = eilc_utf8_decode(p, &c);
         if (n > 0 && cfg_yaml_plain_char(c))
             put(w, "%.*s", (int)n, (const char *)p);
         else

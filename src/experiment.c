@@ -8,7 +8,6 @@
 #include <string.h>
 
 #include "eilc/closedloop.h"
-#include "eilc/csv.h"
 #include "eilc/ekf.h"
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
@@ -19,35 +18,6 @@
 #include "eilc/riccati.h"
 #include "eilc/rng.h"
 #include "eilc/trial.h"
-
-eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end)
-{
-    memset(res, 0, sizeof *res);
-    res->ncases = cfg->ncases;
-    res->run0 = run0;
-    res->runs = run_end > run0 ? run_end - run0 : 0;
-    res->iterations = cfg->iterations + 1;
-    size_t runs = (size_t)res->ncases * (size_t)res->runs;
-    size_t n = runs * (size_t)res->iterations;
-    res->rho = eilc_alloc(n);
-    res->rmse = eilc_alloc(n);
-    res->rmse_est = eilc_alloc(n);
-    res->done = calloc(runs ? runs : 1, 1);
-    if (!res->rho || !res->rmse || !res->rmse_est || !res->done) {
-        eilc_results_free(res);
-        return EILC_ERR_NOMEM;
-    }
-    return EILC_OK;
-}
-
-void eilc_results_free(eilc_results *res)
-{
-    eilc_free(res->rho);
-    eilc_free(res->rmse);
-    eilc_free(res->rmse_est);
-    free(res->done);
-    memset(res, 0, sizeof *res);
-}
 
 /* Everything one (case, run) needs, allocated once. */
 typedef struct {
@@ -68,6 +38,7 @@ typedef struct {
     const double *r; /* reference, N nz (shared, read-only) */
     double *block;   /* u, u_next (N nu), e_est, we (N nz), U (N nz^2), closed-loop, work */
     double *u, *u_next, *e_est, *U, *we, *cl_store, *work;
+    double *trace_z, *trace_zhat; /* the joint's z and z_hat for the traces (N each) */
     eilc_ilc_ws ilc; /* lifted cases only */
     eilc_riccati_ws ric;
     int factored_case; /* lti + lifted: the case whose H factor ilc holds, or -1 */
@@ -95,7 +66,7 @@ static void dimensions(const eilc_config *cfg, int *nu, int *nz, int *n)
 }
 
 /* Doubles of the worker's block. */
-static void block_sizes(const eilc_config *cfg, size_t sizes[7])
+static void block_sizes(const eilc_config *cfg, size_t sizes[9])
 {
     int nu, nz, n;
     dimensions(cfg, &nu, &nz, &n);
@@ -108,15 +79,16 @@ static void block_sizes(const eilc_config *cfg, size_t sizes[7])
     sizes[4] = N * sz;
     sizes[5] = cfg->plant_type == EILC_PLANT_LTI ? 1 : eilc_closedloop4_size(cfg->N);
     sizes[6] = eilc_lifted_work_size(&sys) + 2 * (size_t)n;
+    sizes[7] = sizes[8] = cfg->plant_type == EILC_PLANT_LTI ? 1 : N;
 }
 
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
     int nu, nz, n;
     dimensions(cfg, &nu, &nz, &n);
-    size_t N = (size_t)cfg->N, sizes[7], bytes = 0;
+    size_t N = (size_t)cfg->N, sizes[9], bytes = 0;
     block_sizes(cfg, sizes);
-    for (int i = 0; i < 7; i++)
+    for (int i = 0; i < 9; i++)
         bytes += sizeof(double) * sizes[i];
     if (cfg->plant_type == EILC_PLANT_LTI)
         bytes += sizeof(double) * N * (size_t)(cfg->lti.nx + n + 2 * nz + nz * nz);
@@ -199,10 +171,11 @@ static eilc_status worker_init(worker *w, const eilc_config *cfg, const double *
     if (st != EILC_OK)
         goto fail;
 
-    size_t sizes[7];
+    size_t sizes[9];
     block_sizes(cfg, sizes);
-    double **const parts[] = {&w->u, &w->u_next, &w->e_est, &w->U, &w->we, &w->cl_store, &w->work};
-    w->block = eilc_alloc_parts(7, sizes, parts);
+    double **const parts[] = {&w->u,        &w->u_next,  &w->e_est,   &w->U,         &w->we,
+                              &w->cl_store, &w->work,    &w->trace_z, &w->trace_zhat};
+    w->block = eilc_alloc_parts(9, sizes, parts);
     st = EILC_ERR_NOMEM;
     if (!w->block)
         goto fail;
@@ -281,50 +254,44 @@ static void input_weight(const eilc_case *cs, int nu, double *Wu)
         EILC_AT(Wu, nu, i, i) = cs->Wu;
 }
 
-/* The columns of the trajectories file: `r,u,z,z_hat,var_z` for scalar u and z; numbered per
+/* The columns of the traces file: `r,u,z,z_hat,var_z` for scalar u and z; numbered per
  * component (r1, r2, ..., var_z2) otherwise. */
-void eilc_experiment_trajectory_header(const eilc_config *cfg, FILE *f)
+void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
     int nu, nz, n;
     dimensions(cfg, &nu, &nz, &n);
-    fputs("case,iteration,t", f);
     if (nu == 1 && nz == 1) {
-        fputs(",r,u,z,z_hat,var_z\n", f);
+        snprintf(buf, cap, ",r,u,z,z_hat,var_z");
         return;
     }
     const char *names[] = {"r", "u", "z", "z_hat", "var_z"};
+    size_t o = 0;
+    buf[0] = '\0';
     for (int k = 0; k < 5; k++)
-        for (int i = 0; i < (k == 1 ? nu : nz); i++)
-            fprintf(f, ",%s%d", names[k], i + 1);
-    fputc('\n', f);
+        for (int i = 0; i < (k == 1 ? nu : nz) && o < cap; i++)
+            o += (size_t)snprintf(buf + o, cap - o, ",%s%d", names[k], i + 1);
 }
 
-/* One row per sample of the trajectories file (columns as the header above). */
-static void write_trajectory(FILE *f, const char *name, long k, const worker *w)
+/* The traces of the trial just run (run 0): the record as the traces file shows it. */
+static eilc_status report_trace(const worker *w, int c, long k, const eilc_experiment_opts *opts,
+                                eilc_error *err)
 {
-    const int nz = w->nz, nu = w->nu;
-    for (long t = 0; t < w->N; t++) {
-        const size_t tz = (size_t)t * (size_t)nz;
-        eilc_csv_write_field(f, name);
-        fprintf(f, ",%ld,%ld", k, t);
-        for (int i = 0; i < nz; i++)
-            fprintf(f, ",%.17g", w->r[tz + (size_t)i]);
-        for (int i = 0; i < nu; i++)
-            fprintf(f, ",%.17g", w->u[(size_t)t * (size_t)nu + (size_t)i]);
-        if (w->lti) {
-            bool var = w->cfg->estimator_type != EILC_ESTIMATOR_NONE;
-            for (int i = 0; i < nz; i++)
-                fprintf(f, ",%.17g", w->lt.z[tz + (size_t)i]);
-            for (int i = 0; i < nz; i++)
-                fprintf(f, ",%.17g", w->lt.zhat[tz + (size_t)i]);
-            for (int i = 0; i < nz; i++) /* the diagonal of Sigma_e(t) */
-                fprintf(f, ",%.17g",
-                        var ? w->lt.Sigma[tz * (size_t)nz + (size_t)i * (size_t)(nz + 1)] : 0.0);
-        } else {
-            fprintf(f, ",%.17g,%.17g,%.17g", w->tr.x[4 * t], joint_seen(w, t), w->tr.P11[t]);
+    const long N = w->N;
+    if (!w->lti) /* the joint: z = qa, what the ILC saw, P11(t|t) */
+        for (long t = 0; t < N; t++) {
+            w->trace_z[t] = w->tr.x[4 * t];
+            w->trace_zhat[t] = joint_seen(w, t);
         }
-        fputc('\n', f);
-    }
+    const bool var = !w->lti || w->cfg->estimator_type != EILC_ESTIMATOR_NONE;
+    eilc_trace tr = {.N = N,
+                     .nu = w->nu,
+                     .nz = w->nz,
+                     .r = w->r,
+                     .u = w->u,
+                     .z = w->lti ? w->lt.z : w->trace_z,
+                     .zhat = w->lti ? w->lt.zhat : w->trace_zhat,
+                     .Sigma = !var ? NULL : w->lti ? w->lt.Sigma : w->tr.P11};
+    return opts->on_trace(opts->ctx, c, k, &tr, err);
 }
 
 /* One trial (on the noise stream g): the true error sum (t >= 1) and the estimated error e_est
@@ -413,8 +380,8 @@ static eilc_status update(worker *w, const eilc_case *cs, int c, eilc_error *err
 }
 
 /* One Monte Carlo run of one case: K + 1 trials and K updates. */
-static eilc_status run_one(worker *w, int c, long m, FILE *traj, volatile sig_atomic_t *stop,
-                           eilc_results *res, eilc_error *err)
+static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts *traces,
+                           volatile sig_atomic_t *stop, eilc_results *res, eilc_error *err)
 {
     const eilc_config *cfg = w->cfg;
     const eilc_case *cs = &cfg->cases[c];
@@ -442,8 +409,8 @@ static eilc_status run_one(worker *w, int c, long m, FILE *traj, volatile sig_at
         res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
         res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
         res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
-        if (traj)
-            write_trajectory(traj, cs->name, k, w);
+        if (traces && (st = report_trace(w, c, k, traces, err)) != EILC_OK)
+            return st;
         if (k == K)
             break;
 
@@ -468,7 +435,7 @@ typedef struct {
     long *jobs;       /* (case, run) pairs to compute: c * res->runs + (m - run0) */
     long njobs, next; /* next job to hand out */
     long runs_done;
-    FILE **traj; /* per case: run 0's traces, concatenated in case order at the end */
+    int want_traces; /* run 0's traces go to opts->on_trace */
     pthread_mutex_t lock;
     int failed;         /* a fault or a callback error: hand out no more jobs */
     eilc_status status; /* the first fault */
@@ -515,8 +482,8 @@ static void *worker_main(void *argp)
         int c = (int)(j / res->runs);
         long m = res->run0 + j % res->runs;
         eilc_error_clear(&arg->err);
-        FILE *traj = m == 0 && sh->traj ? sh->traj[c] : NULL;
-        eilc_status st = run_one(&w, c, m, traj, stop, res, &arg->err);
+        const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
+        eilc_status st = run_one(&w, c, m, traces, stop, res, &arg->err);
 
         pthread_mutex_lock(&sh->lock);
         if (st == EILC_OK) {
@@ -566,44 +533,25 @@ static void build_reference(const eilc_config *cfg, int nz, double *r)
     }
 }
 
-/* Append a temporary file's contents to out. */
-static int append_file(FILE *out, FILE *in)
-{
-    char buf[65536];
-    size_t n;
-    rewind(in);
-    while ((n = fread(buf, 1, sizeof buf, in)) > 0)
-        if (fwrite(buf, 1, n, out) != n)
-            return -1;
-    return ferror(in) ? -1 : 0;
-}
-
 eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err)
 {
     const long N = cfg->N;
     shared_state sh = {.cfg = cfg, .opts = opts, .res = res, .status = EILC_OK, .err = err};
-    int want_traj = opts && opts->trajectories && res->run0 == 0 && res->runs > 0;
+    int want_traj = opts && opts->on_trace && res->run0 == 0 && res->runs > 0;
+    sh.want_traces = want_traj;
     long nruns = (long)res->ncases * res->runs;
     int nu_, nz, n_;
     dimensions(cfg, &nu_, &nz, &n_);
     sh.r = eilc_alloc((size_t)(nz + 2) * (size_t)N);
     sh.jobs = malloc(sizeof(long) * (size_t)(nruns > 0 ? nruns : 1));
-    if (want_traj)
-        sh.traj = calloc((size_t)cfg->ncases, sizeof(FILE *));
-    if (!sh.r || !sh.jobs || (want_traj && !sh.traj)) {
+    if (!sh.r || !sh.jobs) {
         eilc_free(sh.r);
         free(sh.jobs);
-        free(sh.traj);
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld, %ld runs)", N, nruns);
     }
     build_reference(cfg, nz, sh.r);
     eilc_status st = EILC_OK;
-    for (int c = 0; want_traj && c < cfg->ncases; c++)
-        if (!(sh.traj[c] = tmpfile()))
-            st = eilc_error_set(err, EILC_ERR_IO,
-                                "cannot create a temporary file for the "
-                                "trajectories");
 
     /* jobs run by run, all cases of a run together: an interrupted batch holds the first runs
      * of every case. An LTI plant's lifted cases keep the factor of H from run to run of the
@@ -650,17 +598,10 @@ eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_op
     openblas_set_num_threads(blas_threads);
     pthread_mutex_destroy(&sh.lock);
 
-    for (int c = 0; want_traj && c < cfg->ncases; c++) {
-        if (st == EILC_OK && append_file(opts->trajectories, sh.traj[c]) != 0)
-            st = eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
-        if (sh.traj[c])
-            fclose(sh.traj[c]);
-    }
     for (int i = 0; args && i < jobs; i++)
         eilc_error_free(&args[i].err);
     free(args);
     free(threads);
-    free(sh.traj);
     free(sh.jobs);
     eilc_free(sh.r);
     return st;

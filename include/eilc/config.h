@@ -18,22 +18,12 @@
 #include <stdio.h>
 
 #include "eilc/error.h"
+#include "eilc/estimator.h"
 #include "eilc/ilc.h"
 #include "eilc/joint.h"
 #include "eilc/lti.h"
+#include "eilc/plant.h"
 
-typedef enum { EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI } eilc_plant_type;
-/** What the ILC learns from. Joint: ekf, oracle (the true arm angle), motor_only (the measured
- *  motor angle taken for the arm angle). LTI: kf (time-varying, from P0), stationary_kf (the
- *  DARE's constant gain), none (z measured directly with noise, paper Section 2.1). */
-typedef enum {
-    EILC_ESTIMATOR_EKF,
-    EILC_ESTIMATOR_KF,
-    EILC_ESTIMATOR_STATIONARY_KF,
-    EILC_ESTIMATOR_NONE,
-    EILC_ESTIMATOR_ORACLE,
-    EILC_ESTIMATOR_MOTOR_ONLY
-} eilc_estimator_type;
 
 
 
@@ -121,9 +111,19 @@ typedef struct eilc_config {
     eilc_case *cases; ///< owned, ncases entries
 
     /* output */
-    char *csv_path;          ///< owned; default "results/paper.csv"
+    char *csv_path;          ///< owned; default "results/<config name>.csv"
     char *trajectories_path; ///< owned; NULL when not requested
+
+    /* where keys were given, for errors found after loading (eilc_config_origin) */
+    struct eilc_config_origin *origins; ///< owned, norigins entries
+    int norigins;
 } eilc_config;
+
+/** Where one key got its value (eilc_config_origin). */
+struct eilc_config_origin {
+    char *key;  ///< dotted path, e.g. "estimator.type"
+    char *text; ///< "FILE:LINE:COL: estimator.type: VALUE", as configuration messages start
+};
 
 /** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */
 eilc_status eilc_config_defaults(eilc_config *c);
@@ -148,13 +148,21 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
  */
 uint64_t eilc_config_hash(const eilc_config *c);
 
+/**
+ * Where key (a dotted path such as "estimator.type") got its value, written the way a
+ * configuration message starts: "FILE:LINE:COL: estimator.type: VALUE", or "--set
+ * estimator.type=VALUE: estimator.type: VALUE" for an override. NULL when the key was not given
+ * (its default is used). For problems found after loading — in the prepare step — that are still
+ * configuration errors at the key that caused them. Valid as long as c.
+ */
+const char *eilc_config_origin(const eilc_config *c, const char *key);
+
 /** Release what the config owns; safe on a zeroed or half-filled struct. */
 void eilc_config_free(eilc_config *c);
 
-/** Names of the enumerations as written in YAML ("lifted", "covariance", "lti", "kf" ...). */
+/** Names of the enumerations as written in YAML ("lifted", "covariance"); the plant and
+ *  estimator names come from their registries (plant.h, estimator.h). */
 const char *eilc_solver_name(eilc_solver s);
 const char *eilc_weighting_name(eilc_weighting w);
-const char *eilc_plant_type_name(eilc_plant_type t);
-const char *eilc_estimator_name(eilc_estimator_type t);
 
 #endif

@@ -15,45 +15,20 @@
 
 #include "eilc/config.h"
 #include "eilc/error.h"
+#include "eilc/results.h"
 
-/** Results: rho, rmse, rmse_est for every case, for runs run0 .. run0 + runs - 1 (a shard of
- *  the experiment, or all of it with run0 = 0), and every iteration. */
-typedef struct {
-    int ncases;
-    long run0;           ///< first run held
-    long runs;           ///< number of runs held
-    long iterations;     ///< K + 1 rows per run (k = 0..K)
-    double *rho;         ///< [(c * runs + m - run0) * iterations + k], percent
-    double *rmse;        ///< true error, rad
-    double *rmse_est;    ///< estimated error, rad
-    unsigned char *done; ///< [c * runs + m - run0]: 1 when every iteration of that run is known
-} eilc_results;
-
-/** Allocate (zeroed) for the runs [run0, run_end) of cfg's cases and iterations. */
-eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end);
-void eilc_results_free(eilc_results *res);
-
-/** Index of (case, run, iteration) in the result arrays; m is the run's number. */
-static inline size_t eilc_results_index(const eilc_results *res, int c, long m, long k)
-{
-    return ((size_t)c * (size_t)res->runs + (size_t)(m - res->run0)) * (size_t)res->iterations +
-           (size_t)k;
-}
-
-/** Index of (case, run) in res->done. */
-static inline size_t eilc_results_run(const eilc_results *res, int c, long m)
-{
-    return (size_t)c * (size_t)res->runs + (size_t)(m - res->run0);
-}
-
-/** Options of a run; zero-initialised means: one job, no trajectories, no interruption, no
+/** Options of a run; zero-initialised means: one job, no traces, no interruption, no
  *  callbacks. */
 typedef struct {
     int jobs;           ///< worker threads (0 or 1: one)
     int blas_threads;   ///< OpenBLAS threads per worker (0: 1). Multi-threaded BLAS rounds
                         ///< differently: results are bit-identical for every jobs and split of
                         ///< the runs at a fixed blas_threads, not across blas_threads.
-    FILE *trajectories; ///< if set: per-sample traces of run 0 of every case, in case order
+    /** If set: called with the traces of run 0 after each of its trials, for every case (run 0
+     *  is recomputed when it is done already). Called from the worker's thread without the
+     *  results lock: cases in any order when jobs > 1, a case's iterations in order. A non-OK
+     *  return (with err filled) stops the experiment. */
+    eilc_status (*on_trace)(void *ctx, int c, long k, const eilc_trace *tr, eilc_error *err);
     volatile sig_atomic_t *stop; ///< if set and non-zero, stop after the current trial
     /** After each completed run, with the results lock held (runs complete in any order when
      *  jobs > 1); a non-OK return (with err filled) stops the experiment. */
@@ -63,11 +38,11 @@ typedef struct {
     void *ctx; ///< passed to on_run and progress
 } eilc_experiment_opts;
 
-/** Write the header line of the trajectories file: `case,iteration,t,r,u,z,z_hat,var_z` for
- *  scalar u and z (z is the arm angle for the joint), the same names numbered per component
- *  (`r1,r2,u1,...,var_z2`) for an LTI plant with nu or nz > 1. var_z is the estimator's variance
+/** The columns of the traces file after `case,iteration,t`: `,r,u,z,z_hat,var_z` for scalar u
+ *  and z (z is the arm angle for the joint), the same names numbered per component
+ *  (`,r1,r2,u1,...,var_z2`) for an LTI plant with nu or nz > 1. var_z is the estimator's variance
  *  of z (the diagonal of Sigma_e; 0 with estimator none). */
-void eilc_experiment_trajectory_header(const eilc_config *cfg, FILE *f);
+void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap);
 
 /** Bytes of working memory one (case, run) worker needs (for a check before the run). */
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
