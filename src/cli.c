@@ -578,6 +578,7 @@ static int cmd_run(const cli_args *a)
     eilc_config cfg;
     eilc_results res = {0};
     eilc_atomic_file traj = {0};
+    eilc_prepared *prep = NULL;
     char *eff_path = NULL, *journal_path = NULL;
     run_ctx rc = {0};
     int code = 1;
@@ -588,6 +589,13 @@ static int cmd_run(const cli_args *a)
                 a->config_path);
         eilc_error_free(&err);
         return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
+    }
+    st = eilc_experiment_prepare(&cfg, &prep, &err);
+    if (st != EILC_OK) {
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config_path);
+        code = eilc_exit_status(st);
+        goto done;
     }
     if (a->out_path) {
         free(cfg.csv_path);
@@ -702,7 +710,7 @@ static int cmd_run(const cli_args *a)
                                  .progress = on_progress,
                                  .ctx = &rc};
     eilc_error_clear(&err);
-    st = eilc_experiment_run(&cfg, &opts, &res, &err);
+    st = eilc_experiment_run(prep, &opts, &res, &err);
     double seconds = now_seconds() - rc.ps.start;
     if (rc.ps.tty && st != EILC_OK)
         fputc('\n', stderr);
@@ -759,6 +767,7 @@ done:
     free(rc.traces);
     eilc_atomic_abort(&traj);
     eilc_results_free(&res);
+    eilc_experiment_prepared_free(prep);
     eilc_config_free(&cfg);
     free(eff_path);
     free(journal_path);
@@ -923,6 +932,15 @@ static int cmd_analyze(const cli_args *a)
         eilc_error_free(&err);
         return eilc_exit_status(st) ? eilc_exit_status(st) : 2;
     }
+    eilc_prepared *prep = NULL;
+    st = eilc_experiment_prepare(&cfg, &prep, &err);
+    if (st != EILC_OK) {
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config_path);
+        eilc_config_free(&cfg);
+        eilc_error_free(&err);
+        return eilc_exit_status(st);
+    }
     printf("eilc analyze %s: plant %s, estimator %s, N = %ld\n", a->config_path,
            cfg.plant_type == EILC_PLANT_LTI ? "lti" : "flexible_joint",
            estimator_label(cfg.estimator_type), cfg.N);
@@ -940,7 +958,7 @@ static int cmd_analyze(const cli_args *a)
     for (int c = 0; c < cfg.ncases && code == 0; c++) {
         eilc_analysis an;
         eilc_error_clear(&err);
-        st = eilc_experiment_analyze(&cfg, c, &an, &err);
+        st = eilc_experiment_analyze(prep, c, &an, &err);
         if (st != EILC_OK) {
             fprintf(stderr, "eilc: %s\neilc: %s\n", eilc_error_text(&err), eilc_strerror(st));
             code = eilc_exit_status(st);
@@ -955,6 +973,7 @@ static int cmd_analyze(const cli_args *a)
             printf("%-16s %12.6f %16.6g %12s %14s %14.6g\n", name, an.sigma_max, an.lambda_min,
                    "undefined", "(singular)", an.rms_e0);
     }
+    eilc_experiment_prepared_free(prep);
     eilc_config_free(&cfg);
     eilc_error_free(&err);
     return code;

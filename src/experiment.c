@@ -533,9 +533,33 @@ static void build_reference(const eilc_config *cfg, int nz, double *r)
     }
 }
 
-eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
+struct eilc_prepared {
+    const eilc_config *cfg;
+};
+
+eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err)
+{
+    *out = calloc(1, sizeof **out);
+    if (!*out)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    (*out)->cfg = cfg;
+    return EILC_OK;
+}
+
+void eilc_experiment_prepared_free(eilc_prepared *p)
+{
+    free(p);
+}
+
+const eilc_config *eilc_prepared_config(const eilc_prepared *p)
+{
+    return p->cfg;
+}
+
+eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err)
 {
+    const eilc_config *cfg = p->cfg;
     const long N = cfg->N;
     shared_state sh = {.cfg = cfg, .opts = opts, .res = res, .status = EILC_OK, .err = err};
     int want_traj = opts && opts->on_trace && res->run0 == 0 && res->runs > 0;
@@ -622,9 +646,10 @@ static void worker_silence(worker *w)
     }
 }
 
-eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis *out,
+eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis *out,
                                     eilc_error *err)
 {
+    const eilc_config *cfg = p->cfg;
     memset(out, 0, sizeof *out);
     const eilc_case *cs = &cfg->cases[c];
     const long N = cfg->N;

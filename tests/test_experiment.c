@@ -15,6 +15,17 @@
 #include "eilc/config.h"
 #include "eilc/experiment.h"
 
+/* Prepare and run cfg (no options). */
+static eilc_status run_cfg(const eilc_config *cfg, eilc_results *res, eilc_error *err)
+{
+    eilc_prepared *p = NULL;
+    eilc_status st = eilc_experiment_prepare(cfg, &p, err);
+    if (st == EILC_OK)
+        st = eilc_experiment_run(p, NULL, res, err);
+    eilc_experiment_prepared_free(p);
+    return st;
+}
+
 static void small_config(eilc_config *c, long N, long K, long runs, int ncases)
 {
     assert_int_equal(eilc_config_defaults(c), EILC_OK);
@@ -44,7 +55,7 @@ static void test_rho0_and_rmse(void **state)
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
-    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    assert_int_equal(run_cfg(&c, &res, &err), EILC_OK);
     for (int cs = 0; cs < 2; cs++)
         for (long m = 0; m < 2; m++) {
             size_t i0 = eilc_results_index(&res, cs, m, 0);
@@ -70,7 +81,7 @@ static void test_rho0_and_rmse(void **state)
     /* reproducible: a second run gives the same numbers bit for bit */
     eilc_results again;
     assert_int_equal(eilc_results_alloc(&again, &c, 0, c.runs), EILC_OK);
-    assert_int_equal(eilc_experiment_run(&c, NULL, &again, &err), EILC_OK);
+    assert_int_equal(run_cfg(&c, &again, &err), EILC_OK);
     size_t n = 2 * 2 * 4;
     assert_memory_equal(res.rho, again.rho, n * sizeof(double));
     assert_memory_equal(res.rmse_est, again.rmse_est, n * sizeof(double));
@@ -107,7 +118,7 @@ static void test_monotone_on_linear_plant(void **state)
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
-    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    assert_int_equal(run_cfg(&c, &res, &err), EILC_OK);
     for (int cs = 0; cs < 3; cs++) {
         for (long k = 1; k <= 12; k++) {
             double prev = res.rmse[eilc_results_index(&res, cs, 0, k - 1)];
@@ -152,7 +163,7 @@ static void test_lifted_and_riccati_same_run(void **state)
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
-    assert_int_equal(eilc_experiment_run(&c, NULL, &res, &err), EILC_OK);
+    assert_int_equal(run_cfg(&c, &res, &err), EILC_OK);
     for (int i = 0; i < 3; i++)
         for (long k = 0; k <= 10; k++) {
             size_t a = eilc_results_index(&res, i, 0, k), b = eilc_results_index(&res, i + 3, 0, k);
@@ -181,7 +192,7 @@ static void test_unstable_discretisation_detected(void **state)
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
-    eilc_status st = eilc_experiment_run(&c, NULL, &res, &err);
+    eilc_status st = run_cfg(&c, &res, &err);
     assert_int_equal(st, EILC_STATUS_UNSTABLE);
     assert_non_null(strstr(eilc_error_text(&err), "case '"));
     assert_non_null(strstr(eilc_error_text(&err), "run 0, iteration"));

@@ -17,6 +17,25 @@
 #include "eilc/error.h"
 #include "eilc/results.h"
 
+/**
+ * What is the same for a whole experiment, computed once before any run and shared read-only
+ * by every worker: the reference, the plant's setup (its noise factors), the estimator's
+ * (e.g. the stationary filter's DARE). Opaque; made by eilc_experiment_prepare().
+ */
+typedef struct eilc_prepared eilc_prepared;
+
+/**
+ * Prepare cfg for runs (cfg must outlive the result). A property of the configuration that
+ * only this step finds (a model without a stationary Kalman filter ...) is EILC_ERR_CONFIG
+ * with a message located at the key that caused it ("FILE:LINE:COL: estimator.type: ...");
+ * otherwise EILC_ERR_NOMEM or a numerical status.
+ */
+eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err);
+void eilc_experiment_prepared_free(eilc_prepared *p);
+
+/** The configuration p was prepared from. */
+const eilc_config *eilc_prepared_config(const eilc_prepared *p);
+
 /** Options of a run; zero-initialised means: one job, no traces, no interruption, no
  *  callbacks. */
 typedef struct {
@@ -56,7 +75,7 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
  * ..." and the cause in err; the runs completed before it are marked done in res, so the caller can
  * still write them.
  */
-eilc_status eilc_experiment_run(const eilc_config *cfg, const eilc_experiment_opts *opts,
+eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err);
 
 /** What `eilc analyze` predicts for one case (paper Theorems 1, 3, 4 and the fixed point of
@@ -77,7 +96,7 @@ typedef struct {
  * u_inf = (T'WT + Wu)^-1 T'W e_0 and e_inf = e_0 - T u_inf (for the joint, the first-order
  * prediction of the linearisation). O(N^3): dense eigenvalues of H.
  */
-eilc_status eilc_experiment_analyze(const eilc_config *cfg, int c, eilc_analysis *out,
+eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis *out,
                                     eilc_error *err);
 
 #endif
