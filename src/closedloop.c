@@ -10,14 +10,8 @@ size_t eilc_closedloop4_size(long N)
     return 16 * (size_t)N + 8;
 }
 
-void eilc_closedloop4(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
-                      eilc_ltv *sys)
-{
-    eilc_closedloop4_along(model, kp, tr->N, tr->xhat, 0, store, sys);
-}
-
-void eilc_closedloop4_along(const eilc_joint *model, double kp, long N, const double *x, int output,
-                            double *store, eilc_ltv *sys)
+void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
+                      double *store, eilc_ltv *sys)
 {
     double *A = store, *B = store + 16 * (size_t)N, *C = B + 4;
     const double b = model->G[3]; /* df/dtau = (0, 0, 0, Ts/Jm) */
@@ -50,15 +44,14 @@ size_t eilc_closedloop8_size(long N)
     return 64 * (size_t)N + 8 + 8 * (size_t)N;
 }
 
-void eilc_closedloop8(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
-                      eilc_ltv *sys)
+void eilc_closedloop8(const eilc_joint *model, double kp, long N, const double *xhat,
+                      const double *K8, double *store, eilc_ltv *sys)
 {
-    const long N = tr->N;
     double *Abar = store, *bbar = store + 64 * (size_t)N, *cbar = bbar + 8;
     const double b = model->G[3];
     for (long t = 0; t < N; t++) {
-        const double *xt = tr->xhat + 4 * t;
-        const double *K = tr->K + 8 * t; /* 4 x 2 */
+        const double *xt = xhat + 4 * t;
+        const double *K = K8 + 8 * t; /* 4 x 2 */
         double A[16], C[8], KC[16], IKC[16], AKC[16], AIKC[16];
         eilc_joint_jac_state(model, xt, A);
         eilc_joint_jac_meas(model, xt, C);

@@ -5,6 +5,28 @@
 
 #include "eilc/linalg.h"
 
+enum { NPARTS = 16 };
+
+/* The doubles of each array, in the order of the struct:
+ * x | P | K | Q | R | H | PHt | S | HP | IKH | T1 | T2 | KR | yhat | F | xn */
+static void part_sizes(const eilc_model *model, size_t sizes[NPARTS])
+{
+    size_t nx = (size_t)model->nx, ny = (size_t)model->ny, nw = (size_t)model->nw;
+    const size_t s[NPARTS] = {nx,      nx * nx, nx * ny, nw * nw, ny * ny, ny * nx,
+                              nx * ny, ny * ny, ny * nx, nx * nx, nx * nx, nx * nx,
+                              nx * ny, ny,      nx * nx, nx};
+    memcpy(sizes, s, sizeof s);
+}
+
+size_t eilc_ekf_bytes(const eilc_model *model)
+{
+    size_t sizes[NPARTS], total = 0;
+    part_sizes(model, sizes);
+    for (int i = 0; i < NPARTS; i++)
+        total += sizes[i];
+    return sizeof(double) * total;
+}
+
 eilc_status eilc_ekf_alloc(eilc_ekf *ekf, const eilc_model *model)
 {
     memset(ekf, 0, sizeof *ekf);
@@ -12,14 +34,12 @@ eilc_status eilc_ekf_alloc(eilc_ekf *ekf, const eilc_model *model)
     ekf->nx = model->nx;
     ekf->ny = model->ny;
     ekf->nw = model->nw;
-    size_t nx = (size_t)model->nx, ny = (size_t)model->ny, nw = (size_t)model->nw;
-    /* x | P | K | Q | R | H | PHt | S | HP | IKH | T1 | T2 | KR | yhat | F | xn */
-    size_t sizes[] = {nx,      nx * nx, nx * ny, nw * nw, ny * ny, ny * nx, nx * ny, ny * ny,
-                      ny * nx, nx * nx, nx * nx, nx * nx, nx * ny, ny,      nx * nx, nx};
-    double **const parts[] = {&ekf->x,   &ekf->P,    &ekf->K,  &ekf->Q,   &ekf->R,  &ekf->H,
-                              &ekf->PHt, &ekf->S,    &ekf->HP, &ekf->IKH, &ekf->T1, &ekf->T2,
-                              &ekf->KR,  &ekf->yhat, &ekf->F,  &ekf->xn};
-    ekf->block = eilc_alloc_parts(sizeof sizes / sizeof sizes[0], sizes, parts);
+    size_t sizes[NPARTS];
+    part_sizes(model, sizes);
+    double **const parts[NPARTS] = {&ekf->x,   &ekf->P,    &ekf->K,  &ekf->Q,   &ekf->R,  &ekf->H,
+                                    &ekf->PHt, &ekf->S,    &ekf->HP, &ekf->IKH, &ekf->T1, &ekf->T2,
+                                    &ekf->KR,  &ekf->yhat, &ekf->F,  &ekf->xn};
+    ekf->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ekf->block)
         return EILC_ERR_NOMEM;
     return EILC_OK;

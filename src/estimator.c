@@ -1,10 +1,10 @@
-/* The registry of estimators (estimator.h). */
+/* The registry of estimators and their preparation (estimator.h). */
 #include "eilc/estimator.h"
 
-#include <stddef.h>
+#include <string.h>
 
 static const eilc_estimator_info registry[] = {
-#define EILC_X_EST_INFO(id, nm, pl, fl) {.name = nm, .plants = pl, .flags = fl},
+#define EILC_X_EST_INFO(id, nm, pl, fl, op) {.name = nm, .plants = pl, .flags = fl, .ops = op},
     EILC_ESTIMATOR_LIST(EILC_X_EST_INFO)
 #undef EILC_X_EST_INFO
 };
@@ -37,4 +37,23 @@ int eilc_estimators_of(eilc_plant_type p, eilc_estimator_type *out, int max)
         if (eilc_estimator_fits((eilc_estimator_type)t, p))
             out[n++] = (eilc_estimator_type)t;
     return n;
+}
+
+eilc_status eilc_est_prepare(eilc_est_prepared *p, eilc_estimator_type t,
+                             const eilc_est_settings *s, eilc_error *err)
+{
+    memset(p, 0, sizeof *p);
+    p->info = eilc_estimator_get(t);
+    if (!p->info)
+        return eilc_error_set(err, EILC_ERR_BUG, "unknown estimator %d", (int)t);
+    p->type = t;
+    p->settings = *s;
+    return p->info->ops->prepare ? p->info->ops->prepare(&p->settings, &p->shared, err) : EILC_OK;
+}
+
+void eilc_est_release(eilc_est_prepared *p)
+{
+    if (p->info && p->info->ops->release && p->shared)
+        p->info->ops->release(p->shared);
+    memset(p, 0, sizeof *p);
 }

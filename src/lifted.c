@@ -17,22 +17,14 @@ size_t eilc_lifted_work_size(const eilc_ltv *sys)
     return 2 * rows * (size_t)sys->n + (size_t)sys->nz * ((size_t)sys->n + (size_t)sys->nu);
 }
 
-bool eilc_lifted_is_triangular(const eilc_ltv *sys)
+bool eilc_lifted_shape_is_triangular(int nu, int nz, bool has_d)
 {
-    return sys->nu == sys->nz && (sys->D == NULL || sys->nu == 1);
+    return nu == nz && (!has_d || nu == 1);
 }
 
-/* out (nz x cols) = U X, U upper triangular nz x nz (NULL: identity), X nz x cols, packed */
-static void weigh(int nz, int cols, const double *U, const double *X, double *out)
+bool eilc_lifted_is_triangular(const eilc_ltv *sys)
 {
-    for (int c = 0; c < cols; c++)
-        for (int i = 0; i < nz; i++) {
-            double s = U ? 0.0 : EILC_AT(X, nz, i, c);
-            if (U)
-                for (int k = i; k < nz; k++)
-                    s += EILC_AT(U, nz, i, k) * EILC_AT(X, nz, k, c);
-            EILC_AT(out, nz, i, c) = s;
-        }
+    return eilc_lifted_shape_is_triangular(sys->nu, sys->nz, sys->D != NULL);
 }
 
 void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *Mt, size_t ldmt,
@@ -53,13 +45,13 @@ void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *
         double *col = Mt + (size_t)t * (size_t)nz * ldmt;
 
         /* output block t: Mt[j nu + l, t nz + i] = (U(t) C(t) xi_jl(t))_i for j < t ... */
-        weigh(nz, n, Ut, SYS_C(sys, t), UC);
+        eilc_small_upper_mul(nz, n, Ut, SYS_C(sys, t), UC);
         if (rows > 0)
             cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, rows, nz, n, 1.0, X, ldx, UC, nz,
                         0.0, col, (int)ldmt);
         /* ... U(t) D(t) at j = t (direct feedthrough), 0 for j > t (causality) */
         if (sys->D)
-            weigh(nz, nu, Ut, SYS_D(sys, t), UD);
+            eilc_small_upper_mul(nz, nu, Ut, SYS_D(sys, t), UD);
         for (int i = 0; i < nz; i++) {
             double *c = col + (size_t)i * ldmt;
             for (int l = 0; l < nu; l++)

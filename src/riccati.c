@@ -6,13 +6,13 @@
 
 #include "eilc/linalg.h"
 
-eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz)
+enum { NPARTS = 18 };
+
+/* The doubles of each array, in the order of the struct. */
+static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
 {
-    memset(ws, 0, sizeof *ws);
-    if (n > EILC_SMALL_MAX || nu > EILC_SMALL_MAX || nz > EILC_SMALL_MAX)
-        return EILC_ERR_BUG;
     size_t sn = (size_t)n, su = (size_t)nu, sz = (size_t)nz, sN = (size_t)N;
-    size_t sizes[] = {
+    const size_t s[NPARTS] = {
         su * sn * sN, su * sN,              /* L, l */
         sn * sn,      sn * sn, sn,      sn, /* P, Pn, p, pn */
         sz * sn,      sz * su, sz,          /* UC, UD, Ue */
@@ -20,10 +20,29 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         su * sn,      su,      sn * sn,     /* Lnum, rhs, tmp */
         sn,           sn,      su,          /* xi, xn, du */
     };
-    double **const parts[] = {&ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
-                              &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
-                              &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du};
-    ws->block = eilc_alloc_parts(sizeof sizes / sizeof sizes[0], sizes, parts);
+    memcpy(sizes, s, sizeof s);
+}
+
+size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
+{
+    size_t sizes[NPARTS], total = 0;
+    part_sizes(N, n, nu, nz, sizes);
+    for (int i = 0; i < NPARTS; i++)
+        total += sizes[i];
+    return sizeof(double) * total;
+}
+
+eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz)
+{
+    memset(ws, 0, sizeof *ws);
+    if (n > EILC_SMALL_MAX || nu > EILC_SMALL_MAX || nz > EILC_SMALL_MAX)
+        return EILC_ERR_BUG;
+    size_t sizes[NPARTS];
+    part_sizes(N, n, nu, nz, sizes);
+    double **const parts[NPARTS] = {&ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
+                                    &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
+                                    &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du};
+    ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ws->block)
         return EILC_ERR_NOMEM;
     ws->N = N;
@@ -37,23 +56,6 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
 {
     eilc_free(ws->block);
     memset(ws, 0, sizeof *ws);
-}
-
-/* out (nz x cols) = U X, U upper triangular nz x nz (NULL: identity), X nz x cols */
-static void weigh(int nz, int cols, const double *U, const double *X, double *out)
-{
-    for (int c = 0; c < cols; c++)
-        for (int i = 0; i < nz; i++) {
-            double s;
-            if (U) {
-                s = 0.0;
-                for (int k = i; k < nz; k++)
-                    s += EILC_AT(U, nz, i, k) * EILC_AT(X, nz, k, c);
-            } else {
-                s = EILC_AT(X, nz, i, c);
-            }
-            EILC_AT(out, nz, i, c) = s;
-        }
 }
 
 /* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
@@ -84,10 +86,10 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         double *lt = ws->l + (size_t)t * (size_t)nu;
 
         /* weighted output map: UC = U C, UD = U D, Ue = U e(t) */
-        weigh(nz, n, Ut, C, UC);
-        weigh(nz, 1, Ut, e + (size_t)t * (size_t)nz, Ue);
+        eilc_small_upper_mul(nz, n, Ut, C, UC);
+        eilc_small_upper_mul(nz, 1, Ut, e + (size_t)t * (size_t)nz, Ue);
         if (D)
-            weigh(nz, nu, Ut, D, UD);
+            eilc_small_upper_mul(nz, nu, Ut, D, UD);
 
         /* g = R + B'P B, R = (UD)'(UD) + Wu + lambda I */
         eilc_small_mul(n, n, nu, Pn, B, PB);

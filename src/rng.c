@@ -18,6 +18,12 @@ static uint64_t rotl(uint64_t x, int k)
 
 void eilc_rng_stream(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteration)
 {
+    eilc_rng_stream_tagged(g, seed, run, iteration, 0);
+}
+
+void eilc_rng_stream_tagged(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteration,
+                            uint64_t tag)
+{
     /* Hash the key: each component passes through the splitmix64 finaliser, so neighbouring
      * (run, iteration) pairs give unrelated states. */
     uint64_t h = seed;
@@ -26,6 +32,10 @@ void eilc_rng_stream(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteratio
     key = splitmix64(&h);
     h = key ^ iteration;
     key = splitmix64(&h);
+    if (tag != 0) { /* one more mixing step, so that tag 0 is the untagged stream */
+        h = key ^ tag;
+        key = splitmix64(&h);
+    }
     for (int i = 0; i < 4; i++)
         g->s[i] = splitmix64(&key);
     g->has_spare = 0;

@@ -1,23 +1,24 @@
-/* Test fixture: the default flexible joint (SPEC.md §1) with its EKF, P controller and
- * reference, ready to run trials. Header-only, for the tests. */
+/* Test fixture: the default flexible joint (SPEC.md §1) as the plant interface runs it — its
+ * EKF, P controller and reference — ready to run trials. Header-only, for the tests. */
 #ifndef EILC_FIXTURE_JOINT_H
 #define EILC_FIXTURE_JOINT_H
 
 #include <math.h>
 #include <string.h>
 
-#include "eilc/ekf.h"
-#include "eilc/linalg.h"
+#include "eilc/config.h"
 #include "eilc/joint.h"
+#include "eilc/linalg.h"
+#include "eilc/plant.h"
 #include "eilc/reference.h"
 #include "eilc/rng.h"
-#include "eilc/trial.h"
 
 typedef struct {
-    eilc_joint plant, model;
-    eilc_trial_setup setup;
-    eilc_ekf ekf;
-    eilc_trial tr;
+    eilc_config cfg;
+    eilc_plant plant;       /* prepared from cfg */
+    void *ws;               /* the plant's workspace */
+    eilc_joint model;       /* what the EKF and the linearisation assume */
+    eilc_trial_record tr;   /* the last trial, with the EKF's gains */
     long N;
     double *r, *u, *work;
 } fixture_joint;
@@ -41,22 +42,17 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
 {
     memset(f, 0, sizeof *f);
     f->N = N;
-    eilc_joint_init(&f->plant, &fixture_params, 1e-3);
+    assert_int_equal(eilc_config_defaults(&f->cfg), EILC_OK);
+    f->cfg.N = N;
+    f->cfg.joint = f->cfg.model_joint = fixture_params;
+    f->cfg.process_noise_var = noise ? 1e-6 : 0.0;
+    f->cfg.measurement_noise_var[0] = f->cfg.measurement_noise_var[1] = noise ? 1e-4 : 0.0;
+    f->cfg.est_x0[0] = xhat_err;
+    f->cfg.est_x0[2] = -2 * xhat_err;
+    assert_int_equal(eilc_plant_prepare(&f->cfg, &f->plant, NULL), EILC_OK);
+    assert_int_equal(f->plant.ops->create(f->plant.setup, &f->ws), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&f->tr, &f->plant.dims, N, true), EILC_OK);
     eilc_joint_init(&f->model, &fixture_params, 1e-3);
-    f->setup.plant = &f->plant;
-    f->setup.model = &f->model;
-    f->setup.kp = 1.0;
-    f->setup.w_sd = noise ? 1e-3 : 0.0;
-    f->setup.v_sd[0] = f->setup.v_sd[1] = noise ? 1e-2 : 0.0;
-    f->setup.xhat0[0] = xhat_err;
-    f->setup.xhat0[2] = -2 * xhat_err;
-    for (int i = 0; i < 4; i++)
-        EILC_AT(f->setup.P0, 4, i, i) = 1e-4;
-    eilc_model mod = eilc_joint_model(&f->model);
-    eilc_ekf_alloc(&f->ekf, &mod);
-    f->ekf.Q[0] = 1e-6;
-    f->ekf.R[0] = f->ekf.R[3] = 1e-4;
-    eilc_trial_alloc(&f->tr, N);
     f->r = eilc_alloc((size_t)N);
     f->u = eilc_alloc((size_t)N);
     f->work = eilc_alloc((size_t)N);
@@ -65,15 +61,18 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
 
 static inline eilc_status fixture_trial(fixture_joint *f, const double *u, uint64_t k)
 {
-    eilc_rng g;
+    eilc_rng g, ge;
     eilc_rng_stream(&g, 1, 0, k);
-    return eilc_trial_run(&f->setup, &f->ekf, f->r, u ? u : f->u, &g, &f->tr, NULL);
+    eilc_rng_stream_tagged(&ge, 1, 0, k, EILC_STREAM_ESTIMATOR);
+    return f->plant.ops->trial(f->ws, f->r, u ? u : f->u, &g, &ge, &f->tr, NULL);
 }
 
 static inline void fixture_free(fixture_joint *f)
 {
-    eilc_ekf_free(&f->ekf);
-    eilc_trial_free(&f->tr);
+    f->plant.ops->destroy(f->ws);
+    eilc_plant_release(&f->plant);
+    eilc_config_free(&f->cfg);
+    eilc_trial_record_free(&f->tr);
     eilc_free(f->r);
     eilc_free(f->u);
     eilc_free(f->work);

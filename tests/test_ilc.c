@@ -171,11 +171,11 @@ static void test_theorem4_contraction_on_joint(void **state)
     assert_int_equal(fixture_trial(&f, NULL, 0), EILC_OK);
     double *store = eilc_alloc(eilc_closedloop4_size(N));
     eilc_ltv sys;
-    eilc_closedloop4(&f.model, 1.0, &f.tr, store, &sys);
+    eilc_closedloop4(&f.model, 1.0, N, f.tr.xhat, 0, store, &sys);
     double *work = eilc_alloc(eilc_lifted_work_size(&sys));
     double *wsqrt = eilc_alloc(N), *Mt = eilc_alloc(N * N), *H = eilc_alloc(N * N);
     double *ev = eilc_alloc(N);
-    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.P11, wsqrt),
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.Sigma, wsqrt),
                      EILC_OK);
     assert_close(wsqrt[0], 1.0, 1e-15);
     eilc_lifted_build_transposed(&sys, wsqrt, Mt, N, work);
@@ -328,9 +328,9 @@ static void test_riccati_equals_lifted_on_joint(void **state)
     double *s4 = eilc_alloc(eilc_closedloop4_size(N)), *s8 = eilc_alloc(eilc_closedloop8_size(N));
     double *wsqrt = eilc_alloc(N), *e = eilc_alloc(N), *u = eilc_alloc(N);
     eilc_ltv sys4, sys8;
-    eilc_closedloop4(&f.model, 1.0, &f.tr, s4, &sys4);
-    eilc_closedloop8(&f.model, 1.0, &f.tr, s8, &sys8);
-    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.P11, wsqrt),
+    eilc_closedloop4(&f.model, 1.0, N, f.tr.xhat, 0, s4, &sys4);
+    eilc_closedloop8(&f.model, 1.0, N, f.tr.xhat, f.tr.K, s8, &sys8);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, N, f.tr.Sigma, wsqrt),
                      EILC_OK);
     uint64_t s = 8;
     for (long t = 0; t < N; t++) {

@@ -85,7 +85,7 @@ static void test_joint_T_causal_and_against_central_differences(void **state)
     assert_int_equal(fixture_trial(&f, NULL, 0), EILC_OK);
     double *store = eilc_alloc(eilc_closedloop4_size(N));
     eilc_ltv sys;
-    eilc_closedloop4(&f.model, 1.0, &f.tr, store, &sys);
+    eilc_closedloop4(&f.model, 1.0, N, f.tr.xhat, 0, store, &sys);
     double *work = eilc_alloc(eilc_lifted_work_size(&sys));
     double *Tt = eilc_alloc((size_t)N * N); /* T' as built */
     eilc_lifted_build_transposed(&sys, NULL, Tt, (size_t)N, work);
@@ -149,8 +149,8 @@ static void test_separation_8_state_equals_4_state(void **state)
     assert_int_equal(fixture_trial(&f, NULL, 3), EILC_OK);
     double *s4 = eilc_alloc(eilc_closedloop4_size(N)), *s8 = eilc_alloc(eilc_closedloop8_size(N));
     eilc_ltv sys4, sys8;
-    eilc_closedloop4(&f.model, 1.0, &f.tr, s4, &sys4);
-    eilc_closedloop8(&f.model, 1.0, &f.tr, s8, &sys8);
+    eilc_closedloop4(&f.model, 1.0, N, f.tr.xhat, 0, s4, &sys4);
+    eilc_closedloop8(&f.model, 1.0, N, f.tr.xhat, f.tr.K, s8, &sys8);
     double *work = eilc_alloc(eilc_lifted_work_size(&sys8));
     double *T4 = eilc_alloc((size_t)N * N), *T8 = eilc_alloc((size_t)N * N);
     eilc_lifted_build_transposed(&sys4, NULL, T4, (size_t)N, work);

@@ -19,7 +19,9 @@
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
-#include "eilc/lti_trial.h"
+#include "eilc/config.h"
+#include "eilc/lti.h"
+#include "eilc/plant.h"
 #include "testutil.h"
 
 /* A random stable system in an eilc_config with only the LTI fields set (the test owns them). */
@@ -106,40 +108,40 @@ static void free_system(lti_case *lc)
 }
 
 /* One noise-free trial: z_hat (and z, Sigma) for input u (N nu) and reference r (N nz). */
+/* The LTI plant through the plant interface, as the experiment runs it. */
 typedef struct {
-    eilc_lti_setup setup;
-    eilc_ekf kf;
-    eilc_lti_trial tr;
+    eilc_plant plant;
+    void *ws;
+    eilc_trial_record tr;
 } runner;
 
 static void runner_init(runner *rn, lti_case *lc, long N)
 {
     eilc_error err = EILC_ERROR_INIT;
-    eilc_error_clear(&err);
-    assert_int_equal(eilc_lti_setup_init(&rn->setup, &lc->cfg, &err), EILC_OK);
-    eilc_model model = eilc_lti_model(&lc->m);
-    assert_int_equal(eilc_ekf_alloc(&rn->kf, &model), EILC_OK);
-    memcpy(rn->kf.Q, lc->cfg.lti_Q, sizeof(double) * (size_t)(lc->m.nw * lc->m.nw));
-    memcpy(rn->kf.R, lc->cfg.lti_R, sizeof(double) * (size_t)(lc->m.ny * lc->m.ny));
-    assert_int_equal(eilc_lti_trial_alloc(&rn->tr, N, &lc->m, &lc->m), EILC_OK);
+    lc->cfg.N = N;
+    if (eilc_plant_prepare(&lc->cfg, &rn->plant, &err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&err));
+    assert_int_equal(rn->plant.ops->create(rn->plant.setup, &rn->ws), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&rn->tr, &rn->plant.dims, N, false), EILC_OK);
     eilc_error_free(&err);
 }
 
 static void runner_run(runner *rn, const double *r, const double *u)
 {
-    eilc_rng g;
+    eilc_rng g, ge;
     eilc_rng_stream(&g, 1, 0, 0);
+    eilc_rng_stream_tagged(&ge, 1, 0, 0, EILC_STREAM_ESTIMATOR);
     eilc_error err = EILC_ERROR_INIT;
-    eilc_error_clear(&err);
-    assert_int_equal(eilc_lti_trial_run(&rn->setup, &rn->kf, r, u, &g, &rn->tr, &err), EILC_OK);
+    if (rn->plant.ops->trial(rn->ws, r, u, &g, &ge, &rn->tr, &err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&err));
     eilc_error_free(&err);
 }
 
 static void runner_free(runner *rn)
 {
-    eilc_lti_setup_free(&rn->setup);
-    eilc_ekf_free(&rn->kf);
-    eilc_lti_trial_free(&rn->tr);
+    rn->plant.ops->destroy(rn->ws);
+    eilc_plant_release(&rn->plant);
+    eilc_trial_record_free(&rn->tr);
 }
 
 /* T (N nz x N nu, column-major) from the tool's lifted builder, unweighted. */

@@ -3,7 +3,7 @@
  *   eilc_bench [N ...]            default N = 250 500 1000 2000 4000
  *
  * For each N, on a trial of the default experiment (SPEC.md §1, with noise):
- *   trial      one trial: plant + P controller + EKF (SPEC §2)
+ *   trial      one trial: plant + P controller + EKF (SPEC §2), through the plant interface
  *   linearise  the 4-state closed loop along the trial and the weights (§3)
  *   T          (W^(1/2) T)' by impulse propagation
  *   H          T'WT in place (dlauum) + Wu + lambda I
@@ -22,15 +22,14 @@
 
 #include "eilc/closedloop.h"
 #include "eilc/config.h"
-#include "eilc/ekf.h"
 #include "eilc/ilc.h"
+#include "eilc/joint.h"
 #include "eilc/lifted.h"
 #include "eilc/linalg.h"
-#include "eilc/joint.h"
+#include "eilc/plant.h"
 #include "eilc/reference.h"
 #include "eilc/riccati.h"
 #include "eilc/rng.h"
-#include "eilc/trial.h"
 
 static double now(void)
 {
@@ -42,10 +41,11 @@ static double now(void)
 /* Everything one N needs. */
 typedef struct {
     long N;
+    eilc_config cfg;
+    eilc_plant plant;
+    void *ws;
     eilc_joint joint;
-    eilc_trial_setup setup;
-    eilc_ekf ekf;
-    eilc_trial tr;
+    eilc_trial_record tr;
     double *r, *u, *un, *wsqrt, *e, *we, *cl, *work;
     eilc_ltv sys;
     eilc_ilc_ws ilc;
@@ -57,23 +57,14 @@ static int bench_init(bench *b, long N)
 {
     memset(b, 0, sizeof *b);
     b->N = N;
-    eilc_config cfg;
-    if (eilc_config_defaults(&cfg) != EILC_OK)
+    if (eilc_config_defaults(&b->cfg) != EILC_OK)
         return 0;
-    eilc_joint_init(&b->joint, &cfg.joint, cfg.Ts);
-    eilc_config_free(&cfg);
-    eilc_trial_setup *s = &b->setup;
-    s->plant = s->model = &b->joint;
-    s->kp = 1.0;
-    s->w_sd = 1e-3;
-    s->v_sd[0] = s->v_sd[1] = 1e-2;
-    for (int i = 0; i < 4; i++)
-        EILC_AT(s->P0, 4, i, i) = 1e-4;
-    eilc_model m = eilc_joint_model(&b->joint);
-    if (eilc_ekf_alloc(&b->ekf, &m) != EILC_OK || eilc_trial_alloc(&b->tr, N) != EILC_OK)
+    b->cfg.N = N;
+    eilc_joint_init(&b->joint, &b->cfg.model_joint, b->cfg.Ts);
+    if (eilc_plant_prepare(&b->cfg, &b->plant, NULL) != EILC_OK ||
+        b->plant.ops->create(b->plant.setup, &b->ws) != EILC_OK ||
+        eilc_trial_record_alloc(&b->tr, &b->plant.dims, N, false) != EILC_OK)
         return 0;
-    b->ekf.Q[0] = 1e-6;
-    b->ekf.R[0] = b->ekf.R[3] = 1e-4;
     size_t n = (size_t)N;
     b->r = eilc_alloc(n);
     b->u = eilc_alloc(n);
@@ -94,8 +85,11 @@ static int bench_init(bench *b, long N)
 
 static void bench_free(bench *b)
 {
-    eilc_ekf_free(&b->ekf);
-    eilc_trial_free(&b->tr);
+    if (b->plant.ops)
+        b->plant.ops->destroy(b->ws);
+    eilc_plant_release(&b->plant);
+    eilc_config_free(&b->cfg);
+    eilc_trial_record_free(&b->tr);
     double *p[] = {b->r, b->u, b->un, b->wsqrt, b->e, b->we, b->cl, b->work};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++)
         eilc_free(p[i]);
@@ -105,9 +99,10 @@ static void bench_free(bench *b)
 
 static void run_trial(bench *b)
 {
-    eilc_rng g;
+    eilc_rng g, ge;
     eilc_rng_stream(&g, 1, 0, 0);
-    if (eilc_trial_run(&b->setup, &b->ekf, b->r, b->u, &g, &b->tr, NULL) != EILC_OK) {
+    eilc_rng_stream_tagged(&ge, 1, 0, 0, EILC_STREAM_ESTIMATOR);
+    if (b->plant.ops->trial(b->ws, b->r, b->u, &g, &ge, &b->tr, NULL) != EILC_OK) {
         fprintf(stderr, "eilc_bench: the trial failed\n");
         exit(1);
     }
@@ -115,12 +110,12 @@ static void run_trial(bench *b)
 
 static void linearise(bench *b)
 {
-    eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, b->N, b->tr.P11, b->wsqrt);
+    eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, b->N, b->tr.Sigma, b->wsqrt);
     for (long t = 0; t < b->N; t++) {
         b->e[t] = b->r[t] - b->tr.xhat[4 * t];
         b->we[t] = b->wsqrt[t] * b->e[t];
     }
-    eilc_closedloop4(&b->joint, 1.0, &b->tr, b->cl, &b->sys);
+    eilc_closedloop4(&b->joint, 1.0, b->N, b->tr.xhat, 0, b->cl, &b->sys);
 }
 
 static void build_T(bench *b)

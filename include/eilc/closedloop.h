@@ -13,28 +13,26 @@
 #ifndef EILC_CLOSEDLOOP_H
 #define EILC_CLOSEDLOOP_H
 
-#include "eilc/lifted.h"
 #include "eilc/joint.h"
-#include "eilc/trial.h"
+#include "eilc/lifted.h"
 
 /** Storage for the 4-state loop: A 16 N, B 4, C 4 doubles (caller allocates with
  *  eilc_closedloop4_size). */
 size_t eilc_closedloop4_size(long N);
 
-/** Linearise the 4-state loop of model + P controller along the trial; sys points into store. */
-void eilc_closedloop4(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
-                      eilc_ltv *sys);
-
-/** The same loop linearised along a given state trajectory x (4 x N) with output component
- *  `output` (0: qa, 1: qm) — for the oracle (the true trajectory, qa) and motor-only (qm) ILC. */
-void eilc_closedloop4_along(const eilc_joint *model, double kp, long N, const double *x, int output,
-                            double *store, eilc_ltv *sys);
+/** Linearise the 4-state loop of model + P controller along the state trajectory x (4 x N:
+ *  the estimate x_hat(t|t), or the true state for the oracle and motor-only ILC), with output
+ *  component `output` (0: qa, 1: qm, the motor angle motor-only ILC learns); sys points into
+ *  store. */
+void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
+                      double *store, eilc_ltv *sys);
 
 /** Storage for the 8-state loop: A 64 N, B 8, C 8 N doubles. */
 size_t eilc_closedloop8_size(long N);
 
-/** Linearise the 8-state loop of model + P controller + EKF (gains tr->K) along the trial. */
-void eilc_closedloop8(const eilc_joint *model, double kp, const eilc_trial *tr, double *store,
-                      eilc_ltv *sys);
+/** Linearise the 8-state loop of model + P controller + EKF along the estimate xhat (4 x N),
+ *  with the EKF's gains K (4 x 2 per sample). */
+void eilc_closedloop8(const eilc_joint *model, double kp, long N, const double *xhat,
+                      const double *K, double *store, eilc_ltv *sys);
 
 #endif

@@ -26,6 +26,9 @@ typedef struct {
     double *H, *PHt, *S, *HP, *IKH, *T1, *T2, *KR, *yhat, *F, *xn;
 } eilc_ekf;
 
+/** Bytes eilc_ekf_alloc takes for the model (for the memory check). */
+size_t eilc_ekf_bytes(const eilc_model *model);
+
 /** Allocate a filter for the model (Q, R zeroed: fill them). Returns EILC_ERR_NOMEM on failure;
  *  eilc_ekf_free is safe on a half-built filter. */
 eilc_status eilc_ekf_alloc(eilc_ekf *ekf, const eilc_model *model);

@@ -52,6 +52,9 @@ void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *
  *  T'WT can be formed in place by LAPACK dlauum. */
 bool eilc_lifted_is_triangular(const eilc_ltv *sys);
 
+/** The same from the sizes alone: nu inputs, nz outputs, a feedthrough D or not. */
+bool eilc_lifted_shape_is_triangular(int nu, int nz, bool has_d);
+
 /** dz = T du by simulating the system, O(N n^2); work must hold 2 n doubles. */
 void eilc_ltv_simulate(const eilc_ltv *sys, const double *du, double *dz, double *work);
 

@@ -74,6 +74,21 @@ EILC_SMALL_INLINE void eilc_small_mul_tn(int m, int k, int n, const double *A, c
         }
 }
 
+/** out = U X (nz x cols, packed) for an upper-triangular U (nz x nz, packed; NULL: the
+ *  identity, out = X): the error weights' factor applied to a block of outputs. */
+EILC_SMALL_INLINE void eilc_small_upper_mul(int nz, int cols, const double *U, const double *X,
+                                            double *out)
+{
+    for (int c = 0; c < cols; c++)
+        for (int i = 0; i < nz; i++) {
+            double s = U ? 0.0 : EILC_AT(X, nz, i, c);
+            if (U)
+                for (int k = i; k < nz; k++)
+                    s += EILC_AT(U, nz, i, k) * EILC_AT(X, nz, k, c);
+            EILC_AT(out, nz, i, c) = s;
+        }
+}
+
 /** Replace the square matrix A (n x n, packed) by (A + A')/2. */
 EILC_SMALL_INLINE void eilc_small_symmetrize(int n, double *A)
 {

@@ -33,6 +33,15 @@ typedef struct {
     double *Dzr; ///< nz x nz
 } eilc_lti_matrices;
 
+/** x_next = A x + Bu u + Br r, with the known input in = (u, r) (nu + nz entries). */
+void eilc_lti_next(const eilc_lti_matrices *m, const double *x, const double *in, double *x_next);
+
+/** y = C x + Du u + Dr r for (C, Du, Dr) with `rows` outputs, state nx, u of nu and r of nz
+ *  entries (the measurement with Cy, Dyu, Dyr; the controlled output with Cz, Dzu, Dzr). */
+void eilc_lti_output(int rows, int nx, int nu, int nz, const double *C, const double *Du,
+                     const double *Dr, const double *x, const double *u, const double *r,
+                     double *y);
+
 /** The filter's view of a linear model: f = A x + Bu u + Br r, h = Cy x + Dyu u + Dyr r with
  *  the known input in = (u, r) (nu + nz entries). m must outlive the result. */
 eilc_model eilc_lti_model(const eilc_lti_matrices *m);

@@ -31,6 +31,9 @@ typedef struct {
     double *P, *Pn, *p, *pn, *UC, *UD, *Ue, *PA, *PB, *g, *Lnum, *rhs, *tmp, *xi, *xn, *du;
 } eilc_riccati_ws;
 
+/** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
+size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz);
+
 eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz);
 void eilc_riccati_ws_free(eilc_riccati_ws *ws);
 

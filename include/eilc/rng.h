@@ -1,6 +1,7 @@
 /**
  * @file rng.h
- * @brief Noise streams, SPEC.md §5: one independent stream per (seed, run, iteration).
+ * @brief Noise streams, SPEC.md §5: one independent stream per (seed, run, iteration), and
+ *        per tag within it, so that an estimator's own randomness is apart from the plant's.
  *
  * The generator is xoshiro256** (Blackman & Vigna), seeded through splitmix64 from a hash of
  * (seed, run, iteration); normals by the Box-Muller transform. A stream depends on nothing
@@ -20,6 +21,12 @@ typedef struct {
 
 /** The stream of (seed, run, iteration). */
 void eilc_rng_stream(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteration);
+
+/** The stream of (seed, run, iteration, tag): tag 0 is the plant's noise, eilc_rng_stream()
+ *  itself; any other tag gives a stream independent of it (an estimator draws from its own, so
+ *  the plant's noise is the same whatever estimator a case uses: common random numbers). */
+void eilc_rng_stream_tagged(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t iteration,
+                            uint64_t tag);
 
 /** Next 64 random bits. */
 uint64_t eilc_rng_next(eilc_rng *g);

@@ -1,0 +1,119 @@
+/* eilc analyze (experiment.h): what the theory predicts for a case before anything is run —
+ * the convergence bound of Theorems 1, 3, 4 and the fixed point of (9)/(27) — from one noise-free
+ * trial and the lifted matrices along it. */
+#include "eilc/experiment.h"
+
+#include <cblas.h>
+#include <math.h>
+#include <string.h>
+
+#include "eilc/linalg.h"
+#include "worker.h"
+
+eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis *out,
+                                    eilc_error *err)
+{
+    const eilc_config *cfg = p->cfg;
+    memset(out, 0, sizeof *out);
+    const eilc_case *cs = &cfg->cases[c];
+    const long N = cfg->N;
+    const int nu = p->plant.dims.nu, nz = p->plant.dims.nz;
+    const double *r = p->r;
+    worker w; /* with the lifted matrices (H, Mt), whatever the case's solver */
+    eilc_status st = worker_init(&w, p, true, false);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "out of memory for the lifted matrices of N = %ld", N);
+    p->plant.ops->silence(w.plant);
+    const size_t sn = (size_t)N * (size_t)nu, sm = (size_t)N * (size_t)nz;
+    double *e0 = eilc_alloc(sm), *ev = eilc_alloc(sn), *uinf = eilc_alloc(sn), *Tu = eilc_alloc(sm);
+    if (!e0 || !ev || !uinf || !Tu) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+
+    /* trial 0 (u = 0) without noise: the true error e_0 = r - z, and what the ILC sees */
+    eilc_rng g, ge;
+    worker_streams(cfg, 0, 0, &g, &ge);
+    double sum0;
+    st = worker_trial(&w, &g, &ge, &sum0, err);
+    if (st == EILC_OK)
+        st = worker_weights(&w, c, err);
+    if (st != EILC_OK) {
+        eilc_error_prefix(err, "case '%s', noise-free trial 0: ", cs->name);
+        goto done;
+    }
+    for (size_t j = 0; j < (size_t)N * (size_t)nz; j++)
+        e0[j] = r[j] - w.rec.z[j];
+    out->rms_e0 = sqrt(sum0 / (double)(N - 1));
+
+    /* the lifted system along the trial, Mt = (U T)', G = T'WT + Wu (upper triangle) */
+    eilc_ltv sys;
+    p->plant.ops->lifted(w.plant, &w.rec, &sys);
+    double *Mt = w.ilc.triangular ? eilc_alloc(sn * sm) : w.ilc.Mt, *G = w.ilc.H;
+    if (!Mt) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+    eilc_lifted_build_transposed(&sys, w.U, Mt, sn, w.work);
+    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, 0.0, G,
+                (int)sn);
+    worker_weigh_error(&w); /* U e_est: T'W e from what the ILC sees */
+    cblas_dgemv(CblasColMajor, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, w.we, 1, 0.0, uinf,
+                1);
+    if (Mt != w.ilc.Mt)
+        eilc_free(Mt);
+    for (size_t j = 0; j < sn; j++) /* lower triangle, for dsyev */
+        for (size_t i = j + 1; i < sn; i++)
+            G[j * sn + i] = G[i * sn + j];
+
+    /* sigma_max(lambda H^-1) = lambda / lambda_min(H), lambda_min(H) = lambda_min(T'WT + Wu) +
+     * lambda (eq. (10), Theorem 4) */
+    const double *Wu = p->cases[c].Wu;
+    for (size_t b = 0; b < sn; b += (size_t)nu)
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i < nu; i++)
+                G[(b + (size_t)j) * sn + b + (size_t)i] += EILC_AT(Wu, nu, i, j);
+    double *Gc = eilc_alloc(sn * sn);
+    if (!Gc) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+        goto done;
+    }
+    memcpy(Gc, G, sizeof(double) * sn * sn);
+    st = eilc_sym_eigenvalues((int)sn, Gc, ev); /* of T'WT + Wu */
+    if (st != EILC_OK) {
+        eilc_free(Gc);
+        eilc_error_set(err, st, "case '%s': dsyev did not converge on H", cs->name);
+        goto done;
+    }
+    double lmin = ev[0] > 0.0 ? ev[0] : 0.0;
+    out->lambda_min = lmin;
+    out->sigma_max = cs->lambda > 0.0 ? cs->lambda / (lmin + cs->lambda) : 0.0;
+
+    /* the fixed point of (9)/(27): (T'WT + Wu) u_inf = T'W e_0, e_inf = e_0 - T u_inf */
+    int pivot;
+    out->has_fixed_point = lmin > 1e-12 * (ev[sn - 1] > 0.0 ? ev[sn - 1] : 1.0);
+    if (out->has_fixed_point) {
+        memcpy(Gc, G, sizeof(double) * sn * sn);
+        if (eilc_dpotrf('U', (int)sn, Gc, (int)sn, &pivot) == EILC_OK &&
+            eilc_dpotrs('U', (int)sn, 1, Gc, (int)sn, uinf, (int)sn) == EILC_OK) {
+            eilc_ltv_simulate(&sys, uinf, Tu, w.work);
+            double s = 0.0;
+            for (size_t i = (size_t)nz; i < sm; i++) {
+                double e = e0[i] - Tu[i];
+                s += e * e;
+            }
+            out->rms_einf = sqrt(s / (double)(N - 1));
+            out->rho_inf = sum0 > 0.0 ? 100.0 * sqrt(s) / sqrt(sum0) : 0.0;
+        } else {
+            out->has_fixed_point = 0;
+        }
+    }
+    eilc_free(Gc);
+done:
+    eilc_free(e0);
+    eilc_free(ev);
+    eilc_free(uinf);
+    eilc_free(Tu);
+    worker_free(&w);
+    return st;
+}

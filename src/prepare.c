@@ -1,0 +1,104 @@
+/* The prepare step (experiment.h): what a whole experiment shares, computed once before any run
+ * and read by every worker — the plant's setup (noise factors, its estimator prepared: e.g. the
+ * stationary filter's DARE), the reference and each case's weights. */
+#include "eilc/experiment.h"
+#include "eilc/reference.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "eilc/linalg.h"
+#include "worker.h"
+
+/* The reference, N x nz (r(t)_i at t nz + i): from the file, or the FIR-filtered step of SPEC.md
+ * §1 per component (amplitude per component when a list is given). */
+static eilc_status build_reference(const eilc_config *cfg, int nz, double *r)
+{
+    const long N = cfg->N;
+    const size_t sN = (size_t)N, snz = (size_t)nz;
+    if (cfg->reference_data) {
+        memcpy(r, cfg->reference_data, sizeof(double) * sN * snz);
+        return EILC_OK;
+    }
+    double *one = eilc_alloc(2 * sN), *work = one ? one + sN : NULL;
+    if (!one)
+        return EILC_ERR_NOMEM;
+    if (nz == 1) {
+        eilc_reference_fir_step(cfg->namplitudes > 0 ? cfg->amplitudes[0] : cfg->amplitude,
+                                cfg->fir_length, cfg->fir_passes, N, r, one);
+    } else {
+        for (int i = 0; i < nz; i++) {
+            double a = cfg->namplitudes > i ? cfg->amplitudes[i] : cfg->amplitude;
+            eilc_reference_fir_step(a, cfg->fir_length, cfg->fir_passes, N, one, work);
+            for (long t = 0; t < N; t++)
+                r[(size_t)t * snz + (size_t)i] = one[t];
+        }
+    }
+    eilc_free(one);
+    return EILC_OK;
+}
+
+/* The case's input weight as an nu x nu matrix (Wu I for a scalar Wu), and its error weight for
+ * `weighting: identity` (none: the identity, We = 1). */
+static void case_weights(const eilc_case *cs, int nu, int nz, worker_case *wc)
+{
+    memset(wc, 0, sizeof *wc);
+    if (cs->Wu_dim > 0)
+        memcpy(wc->Wu, cs->Wu_mat, sizeof(double) * (size_t)nu * (size_t)nu);
+    else
+        for (int i = 0; i < nu; i++)
+            EILC_AT(wc->Wu, nu, i, i) = cs->Wu;
+    if (cs->We_dim > 0) {
+        memcpy(wc->We, cs->We_mat, sizeof(double) * (size_t)nz * (size_t)nz);
+        wc->has_We = true;
+    } else if (cs->We != 1.0) {
+        for (int i = 0; i < nz; i++)
+            EILC_AT(wc->We, nz, i, i) = cs->We;
+        wc->has_We = true;
+    }
+}
+
+eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err)
+{
+    *out = NULL;
+    eilc_prepared *p = calloc(1, sizeof *p);
+    if (!p)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    p->cfg = cfg;
+    for (int c = 0; c < cfg->ncases; c++) {
+        p->lifted = p->lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
+        p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
+    }
+    eilc_status st = eilc_plant_prepare(cfg, &p->plant, err);
+    if (st != EILC_OK) {
+        eilc_experiment_prepared_free(p);
+        return st;
+    }
+    const eilc_plant_dims *d = &p->plant.dims;
+    p->r = eilc_alloc((size_t)cfg->N * (size_t)d->nz);
+    p->cases = calloc((size_t)cfg->ncases, sizeof *p->cases);
+    st = p->r && p->cases ? build_reference(cfg, d->nz, p->r) : EILC_ERR_NOMEM;
+    if (st != EILC_OK) {
+        eilc_experiment_prepared_free(p);
+        return eilc_error_set(err, st, "out of memory for the reference (N = %ld)", cfg->N);
+    }
+    for (int c = 0; c < cfg->ncases; c++)
+        case_weights(&cfg->cases[c], d->nu, d->nz, &p->cases[c]);
+    *out = p;
+    return EILC_OK;
+}
+
+void eilc_experiment_prepared_free(eilc_prepared *p)
+{
+    if (!p)
+        return;
+    eilc_plant_release(&p->plant);
+    eilc_free(p->r);
+    free(p->cases);
+    free(p);
+}
+
+const eilc_config *eilc_prepared_config(const eilc_prepared *p)
+{
+    return p->cfg;
+}

@@ -1,0 +1,163 @@
+/* One worker's workspace and the steps of one ILC iteration (worker.h). */
+#include "worker.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "eilc/linalg.h"
+
+enum { NPARTS = 6 };
+
+/* The worker's block: u, u_next (N nu), e_est, we (N nz), U (N nz^2), work (T and the
+ * simulation of the lifted system). */
+static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t sizes[NPARTS])
+{
+    const size_t N = (size_t)cfg->N, su = (size_t)d->nu, sz = (size_t)d->nz;
+    eilc_ltv sys = {.N = cfg->N, .n = d->n, .nu = d->nu, .nz = d->nz};
+    sizes[0] = N * su;
+    sizes[1] = N * su;
+    sizes[2] = N * sz;
+    sizes[3] = N * sz;
+    sizes[4] = N * sz * sz;
+    sizes[5] = eilc_lifted_work_size(&sys) + 2 * (size_t)d->n;
+}
+
+/* Mt is built in H's storage when it is square upper triangular — unless the factor of H is
+ * kept across iterations (a constant plant), which needs Mt apart. */
+static bool lifted_in_place(const eilc_plant_dims *d)
+{
+    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !d->constant;
+}
+
+size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
+{
+    const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
+    eilc_plant_dims d;
+    ops->dims(cfg, &d);
+    size_t sizes[NPARTS], bytes = sizeof(worker);
+    part_sizes(cfg, &d, sizes);
+    for (int i = 0; i < NPARTS; i++)
+        bytes += sizeof(double) * sizes[i];
+    bytes += ops->workspace_bytes(cfg) + eilc_trial_record_bytes(&d, cfg->N, false);
+    const long n = cfg->N * d.nu, m = cfg->N * d.nz;
+    if (lifted)
+        bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d));
+    if (riccati)
+        bytes += eilc_riccati_ws_bytes(cfg->N, d.n, d.nu, d.nz);
+    return bytes;
+}
+
+void worker_free(worker *w)
+{
+    if (w->p && w->plant)
+        w->p->plant.ops->destroy(w->plant);
+    eilc_trial_record_free(&w->rec);
+    eilc_free(w->block);
+    eilc_ilc_ws_free(&w->ilc);
+    eilc_riccati_ws_free(&w->ric);
+    memset(w, 0, sizeof *w);
+}
+
+eilc_status worker_init(worker *w, const eilc_prepared *p, bool lifted, bool riccati)
+{
+    memset(w, 0, sizeof *w);
+    const eilc_plant_dims *d = &p->plant.dims;
+    w->p = p;
+    w->N = p->cfg->N;
+    w->nu = d->nu;
+    w->nz = d->nz;
+    w->factored_case = -1;
+    eilc_status st = p->plant.ops->create(p->plant.setup, &w->plant);
+    if (st == EILC_OK)
+        st = eilc_trial_record_alloc(&w->rec, d, w->N, false);
+    size_t sizes[NPARTS];
+    part_sizes(p->cfg, d, sizes);
+    double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
+    if (st == EILC_OK && !(w->block = eilc_alloc_parts(NPARTS, sizes, parts)))
+        st = EILC_ERR_NOMEM;
+    /* a constant plant's T and W do not change between iterations (nor between runs): Mt is
+     * kept and H factored once per case */
+    if (st == EILC_OK && lifted) {
+        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d));
+        w->ilc.reuse = d->constant;
+    }
+    if (st == EILC_OK && riccati)
+        st = eilc_riccati_ws_alloc(&w->ric, w->N, d->n, w->nu, w->nz);
+    if (st != EILC_OK)
+        worker_free(w);
+    return st;
+}
+
+void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge)
+{
+    eilc_rng_stream(g, cfg->seed, (uint64_t)m, (uint64_t)k);
+    eilc_rng_stream_tagged(ge, cfg->seed, (uint64_t)m, (uint64_t)k, EILC_STREAM_ESTIMATOR);
+}
+
+eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true, eilc_error *err)
+{
+    eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
+    if (st != EILC_OK)
+        return st;
+    /* true error r - z (15), estimated r - z_hat (14); sums over t = 1..N-1 */
+    const double *r = w->p->r;
+    const size_t nz = (size_t)w->nz;
+    double s = 0.0;
+    for (size_t i = 0; i < (size_t)w->N * nz; i++) {
+        w->e_est[i] = r[i] - w->rec.zhat[i];
+        if (i >= nz) {
+            double e = r[i] - w->rec.z[i];
+            s += e * e;
+        }
+    }
+    *sum_true = s;
+    return EILC_OK;
+}
+
+eilc_status worker_weights(worker *w, int c, eilc_error *err)
+{
+    const eilc_case *cs = &w->p->cfg->cases[c];
+    const worker_case *wc = &w->p->cases[c];
+    if (cs->weighting == EILC_WEIGHTING_COVARIANCE && !w->rec.Sigma)
+        return eilc_error_set(err, EILC_ERR_BUG, "covariance weights without a covariance");
+    long bad = 0;
+    eilc_status st = eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, w->N, w->nz,
+                                             w->rec.Sigma, wc->has_We ? wc->We : NULL, w->U, &bad);
+    if (st == EILC_STATUS_NOT_PD && cs->weighting == EILC_WEIGHTING_IDENTITY)
+        return eilc_error_set(err, st, "the error weight We is not positive definite");
+    if (st != EILC_OK)
+        return eilc_error_set(err, st,
+                              "t = %ld: the estimator's covariance of z, %s, is not positive "
+                              "definite, so the weights Sigma_e^-1 are undefined",
+                              bad, w->p->plant.dims.covariance_name);
+    return EILC_OK;
+}
+
+void worker_weigh_error(worker *w)
+{
+    const int nz = w->nz;
+    const size_t b = (size_t)nz * (size_t)nz;
+    for (long t = 0; t < w->N; t++)
+        eilc_small_upper_mul(nz, 1, w->U + (size_t)t * b, w->e_est + (size_t)t * (size_t)nz,
+                             w->we + (size_t)t * (size_t)nz);
+}
+
+eilc_status worker_update(worker *w, int c, eilc_error *err)
+{
+    const eilc_case *cs = &w->p->cfg->cases[c];
+    const double *Wu = w->p->cases[c].Wu;
+    eilc_ltv sys;
+    w->p->plant.ops->lifted(w->plant, &w->rec, &sys);
+    if (cs->solver == EILC_SOLVER_RICCATI)
+        return eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
+                                   err);
+
+    /* lifted: Mt = (U T)', we = U e */
+    worker_weigh_error(w);
+    if (!w->ilc.reuse || w->factored_case != c) {
+        w->ilc.factored = false;
+        eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(w->N * w->nu), w->work);
+        w->factored_case = w->ilc.reuse ? c : -1;
+    }
+    return eilc_ilc_update_lifted(&w->ilc, w->we, w->u, w->nu, Wu, cs->lambda, w->u_next, err);
+}

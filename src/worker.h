@@ -1,0 +1,79 @@
+/**
+ * @file worker.h
+ * @brief Private to the experiment: the prepared experiment and one worker's workspace, shared
+ *        by the run loop (experiment.c) and `eilc analyze` (analyze.c).
+ *
+ * A worker owns everything one (case, run) job needs — the plant's workspace, the trial
+ * record, u_k and u_{k+1}, the weights and the solvers' workspaces — allocated once by
+ * worker_init and reused for every job and iteration it runs (STYLE.md practice 4). The steps
+ * of one ILC iteration are worker_trial (SPEC.md §2), worker_weights ((20)/(22)) and
+ * worker_update (§3, with the case's solver).
+ */
+#ifndef EILC_WORKER_H
+#define EILC_WORKER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "eilc/config.h"
+#include "eilc/experiment.h"
+#include "eilc/ilc.h"
+#include "eilc/lifted.h"
+#include "eilc/plant.h"
+#include "eilc/riccati.h"
+#include "eilc/rng.h"
+
+/** A case's weights as the update takes them, built once. */
+typedef struct {
+    double Wu[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX]; ///< nu x nu input weight
+    double We[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX]; ///< nz x nz error weight (identity)
+    bool has_We;                                          ///< false: We = I
+} worker_case;
+
+struct eilc_prepared {
+    const eilc_config *cfg;
+    eilc_plant plant;    ///< operations, setup and sizes of the plant
+    double *r;           ///< the reference, N x nz (r(t)_i at t nz + i)
+    worker_case *cases;  ///< per case
+    bool lifted, riccati; ///< some case uses that solver
+};
+
+typedef struct {
+    const eilc_prepared *p;
+    long N;
+    int nu, nz;
+    void *plant;           ///< the plant's workspace
+    eilc_trial_record rec; ///< the last trial
+    double *block;         ///< u, u_next (N nu), e_est, we (N nz), U (N nz^2), work
+    double *u, *u_next, *e_est, *we, *U, *work;
+    eilc_ilc_ws ilc;     ///< lifted cases
+    eilc_riccati_ws ric; ///< Riccati cases
+    int factored_case;   ///< a constant plant's lifted case whose H factor ilc holds, or -1
+} worker;
+
+/** Bytes of one worker for cfg with those solvers, the plant's workspace included. */
+size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati);
+
+/** Allocate for p (workspaces of the solvers asked for). EILC_ERR_NOMEM; worker_free is safe
+ *  on a half-built worker. */
+eilc_status worker_init(worker *w, const eilc_prepared *p, bool lifted, bool riccati);
+void worker_free(worker *w);
+
+/** The noise streams of trial k of run m: the plant's (seed, m, k) and the estimator's own. */
+void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge);
+
+/** One trial with u_k (w->u): the record, the estimated error e_est = r - z_hat (14) the ILC
+ *  sees, and the sum of the true error |r - z|^2 (15) over t = 1..N-1. */
+eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
+                         eilc_error *err);
+
+/** The weight factors U(t) of (20)/(22) for case c after the trial just run. */
+eilc_status worker_weights(worker *w, int c, eilc_error *err);
+
+/** we = U e_est: the weighted estimated error. */
+void worker_weigh_error(worker *w);
+
+/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (SPEC.md §3). */
+eilc_status worker_update(worker *w, int c, eilc_error *err);
+
+#endif
