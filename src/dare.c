@@ -1,10 +1,8 @@
 /* Stationary Kalman filter: filter DARE by structured doubling, gain, Joseph update (dare.h).
- * LU (dgesv) and eigenvalues (dgeev) are called here with info checked, as linalg.c does for
- * Cholesky; linalg.h has no wrappers for them yet. */
+ * LAPACK through linalg.h (LU, Cholesky, eigenvalues), BLAS directly. */
 #include "eilc/dare.h"
 
 #include <cblas.h>
-#include <lapacke.h>
 #include <math.h>
 #include <string.h>
 
@@ -18,7 +16,7 @@
 #define DARE_RECURSION_MAX 200000 /* steps of the fallback Riccati recursion */
 #define DARE_RECURSION_TOL 1e-15  /* its stopping rule: relative change per step */
 
-_Static_assert(sizeof(lapack_int) <= sizeof(double), "ipiv is carved from the double block");
+_Static_assert(sizeof(int) <= sizeof(double), "ipiv is carved from the double block");
 
 typedef struct {
     double *GQ, *GQG, *Ak, *Gk, *Hk, *Hn, *W, *X, *T, *CP, *M, *S, *Rf, *KR, *wr, *wi, *work, *ipiv;
@@ -104,24 +102,21 @@ static eilc_status finish(int n, int m, const double *A, const double *C, const 
 
     /* spectral radius of the predictor's closed loop A (I - K C) */
     gemm('N', 'N', n, n, n, 1.0, A, ws->W, 0.0, ws->T);
-    lapack_int einfo = LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', n, ws->T, n, ws->wr, ws->wi,
-                                          NULL, 1, NULL, 1, ws->work, (lapack_int)lwork);
-    if (einfo != 0) {
-        st = eilc_error_set(err, einfo < 0 ? EILC_ERR_BUG : EILC_STATUS_NONFINITE,
-                            "eilc_dare_kf: dgeev failed (info %d) on A (I - K C)", (int)einfo);
-        return st;
-    }
+    st = eilc_eigenvalues_general(n, ws->T, ws->wr, ws->wi, ws->work, (int)lwork);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "eilc_dare_kf: the eigenvalues of A (I - K C): %s",
+                              eilc_strerror(st));
     inf.spectral_radius = 0.0;
     for (int i = 0; i < n; i++)
         inf.spectral_radius = fmax(inf.spectral_radius, hypot(ws->wr[i], ws->wi[i]));
 
     if (!(inf.residual <= DARE_RESIDUAL_TOL))
-        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+        st = eilc_error_set(err, EILC_STATUS_NO_SOLUTION,
                             "eilc_dare_kf: no stabilising solution: relative residual %.3g > %.0e "
                             "after %d doublings (spectral radius %.6g)",
                             inf.residual, DARE_RESIDUAL_TOL, inf.iterations, inf.spectral_radius);
     else if (!(inf.spectral_radius < 1.0))
-        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+        st = eilc_error_set(err, EILC_STATUS_NO_SOLUTION,
                             "eilc_dare_kf: no stabilising solution: spectral radius of A (I - K C) "
                             "is %.6g >= 1 (residual %.3g): (A, C) not detectable, or a mode of A "
                             "on or outside the unit circle not excited by G Q G' (not "
@@ -202,7 +197,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
     if (!block)
         return eilc_error_set(err, EILC_ERR_NOMEM, "eilc_dare_kf: no memory for scratch (nx %d)",
                               nx);
-    lapack_int *ipiv = (lapack_int *)(void *)ws.ipiv;
+    int *ipiv = (int *)(void *)ws.ipiv;
     eilc_error sda = EILC_ERROR_INIT, rec = EILC_ERROR_INIT; /* the doubling's, the fallback's */
     eilc_status st = EILC_OK;
     int piv = 0;
@@ -242,13 +237,14 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         double *X1 = ws.X, *X2 = ws.X + nn; /* [X1 X2] = W^-1 [A_k G_k] by LU */
         memcpy(X1, ws.Ak, sizeof(double) * nn);
         memcpy(X2, ws.Gk, sizeof(double) * nn);
-        lapack_int linfo = LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, 2 * n, ws.W, n, ipiv, ws.X, n);
-        if (linfo != 0) {
-            st = linfo < 0 ? EILC_ERR_BUG : EILC_STATUS_NONFINITE;
+        st = eilc_dgesv(n, 2 * n, ws.W, n, ipiv, ws.X, n);
+        if (st != EILC_OK) {
+            if (st == EILC_STATUS_SINGULAR)
+                st = EILC_STATUS_NO_SOLUTION;
             st = eilc_error_set(&sda, st,
                                 "eilc_dare_kf: no stabilising solution: I + G_k H_k singular "
-                                "(dgesv info %d) at doubling %d",
-                                (int)linfo, inf.iterations);
+                                "(dgesv) at doubling %d",
+                                inf.iterations);
             goto fallback;
         }
         gemm('N', 'N', n, n, n, 1.0, ws.Hk, X1, 0.0, ws.T);
@@ -266,7 +262,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         memcpy(ws.Hk, ws.Hn, sizeof(double) * nn);
         if (!eilc_all_finite(ws.Hk, (int)nn) || !eilc_all_finite(ws.Ak, (int)nn) ||
             !eilc_all_finite(ws.Gk, (int)nn)) {
-            st = eilc_error_set(&sda, EILC_STATUS_NONFINITE,
+            st = eilc_error_set(&sda, EILC_STATUS_NO_SOLUTION,
                                 "eilc_dare_kf: no stabilising solution: the doubling diverged at "
                                 "step %d ((A, C) not detectable: an unstable mode of A is not "
                                 "seen by C)",
@@ -276,7 +272,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
         converged = hnorm == 0.0 || step <= DARE_STEP_TOL;
     }
     if (!converged) {
-        st = eilc_error_set(&sda, EILC_STATUS_NONFINITE,
+        st = eilc_error_set(&sda, EILC_STATUS_NO_SOLUTION,
                             "eilc_dare_kf: no stabilising solution: no convergence in %d "
                             "doublings (relative change %.3g; a mode of A on the unit circle not "
                             "detectable from C or not stabilisable by G Q G')",
@@ -287,7 +283,7 @@ eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *
     memcpy(P, ws.Hk, sizeof(double) * nn); /* X = H */
     st = finish(n, m, A, C, R, P, K, Pf, &ws, &inf, &sda, lwork);
 fallback:
-    if (st == EILC_STATUS_NONFINITE) {
+    if (st == EILC_STATUS_NO_SOLUTION) {
         /* no stabilising solution from the doubling: the filter's own recursion from P = I */
         eilc_dare_info rinf = inf;
         int steps = 0;
@@ -297,7 +293,7 @@ fallback:
             st = EILC_OK;
             goto done;
         }
-        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+        st = eilc_error_set(err, EILC_STATUS_NO_SOLUTION,
                             "%s; the Kalman filter's covariance recursion from P = I did not "
                             "reach one either (%d steps)",
                             eilc_error_text(&sda), steps);

@@ -7,10 +7,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-static eilc_status lapack_status(lapack_int info)
+/* A LAPACK routine's info: < 0 an invalid argument (a bug here), > 0 what `positive` means for
+ * that routine. */
+static eilc_status lapack_status(lapack_int info, eilc_status positive)
 {
     if (info > 0)
-        return EILC_STATUS_NOT_PD;
+        return positive;
     return info < 0 ? EILC_ERR_BUG : EILC_OK;
 }
 
@@ -19,17 +21,34 @@ eilc_status eilc_dpotrf(char uplo, int n, double *A, int lda, int *pivot)
     lapack_int info = LAPACKE_dpotrf_work(LAPACK_COL_MAJOR, uplo, n, A, lda);
     if (pivot)
         *pivot = info > 0 ? (int)info : 0;
-    return lapack_status(info);
+    return lapack_status(info, EILC_STATUS_NOT_PD);
 }
 
 eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, double *B, int ldb)
 {
-    return lapack_status(LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, uplo, n, nrhs, F, lda, B, ldb));
+    return lapack_status(LAPACKE_dpotrs_work(LAPACK_COL_MAJOR, uplo, n, nrhs, F, lda, B, ldb),
+                         EILC_ERR_BUG);
 }
 
 eilc_status eilc_dlauum(char uplo, int n, double *A, int lda)
 {
-    return lapack_status(LAPACKE_dlauum_work(LAPACK_COL_MAJOR, uplo, n, A, lda));
+    return lapack_status(LAPACKE_dlauum_work(LAPACK_COL_MAJOR, uplo, n, A, lda), EILC_ERR_BUG);
+}
+
+eilc_status eilc_dgesv(int n, int nrhs, double *A, int lda, int *ipiv, double *B, int ldb)
+{
+    _Static_assert(sizeof(lapack_int) == sizeof(int), "ipiv is an int array");
+    return lapack_status(
+        LAPACKE_dgesv_work(LAPACK_COL_MAJOR, n, nrhs, A, lda, (lapack_int *)ipiv, B, ldb),
+        EILC_STATUS_SINGULAR);
+}
+
+eilc_status eilc_eigenvalues_general(int n, double *A, double *wr, double *wi, double *work,
+                                     int lwork)
+{
+    return lapack_status(LAPACKE_dgeev_work(LAPACK_COL_MAJOR, 'N', 'N', n, A, n, wr, wi, NULL, 1,
+                                            NULL, 1, work, lwork),
+                         EILC_STATUS_NOT_CONVERGED);
 }
 
 /* dsyev on a copy of A: eigenvalues into w, eigenvectors into V (if jobz == 'V') */
@@ -39,7 +58,8 @@ static eilc_status sym_eig(char jobz, int n, const double *A, double *w, double 
     if (!copy)
         return EILC_ERR_NOMEM;
     memcpy(copy, A, sizeof(double) * (size_t)n * (size_t)n);
-    eilc_status st = lapack_status(LAPACKE_dsyev(LAPACK_COL_MAJOR, jobz, 'L', n, copy, n, w));
+    eilc_status st = lapack_status(LAPACKE_dsyev(LAPACK_COL_MAJOR, jobz, 'L', n, copy, n, w),
+                                   EILC_STATUS_NOT_CONVERGED);
     if (!V)
         eilc_free(copy);
     return st;
@@ -52,7 +72,8 @@ eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w)
 
 eilc_status eilc_sym_eigenvalues_work(int n, double *A, double *w, double *work, int lwork)
 {
-    return lapack_status(LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', n, A, n, w, work, lwork));
+    return lapack_status(LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'N', 'L', n, A, n, w, work, lwork),
+                         EILC_STATUS_NOT_CONVERGED);
 }
 
 eilc_status eilc_sym_sqrt(int n, const double *S, double *F)

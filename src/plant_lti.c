@@ -124,7 +124,8 @@ static eilc_status lti_prepare(const eilc_config *cfg, void **setup, eilc_error 
         st = eilc_sym_sqrt(s->nv, cfg->lti_meas_cov, s->Lv);
     if (st != EILC_OK) {
         lti_release(s);
-        return eilc_error_set(err, st, "cannot factor the plant's noise covariances (%s)",
+        return eilc_error_set(err, st,
+                              "cannot factor the plant's noise covariances (LAPACK dsyev: %s)",
                               eilc_strerror(st));
     }
     eilc_lti_lifted_system(s->model, cfg->N, &s->lsys);

@@ -125,6 +125,10 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
                                              w->rec.Sigma, wc->has_We ? wc->We : NULL, w->U, &bad);
     if (st == EILC_STATUS_NOT_PD && cs->weighting == EILC_WEIGHTING_IDENTITY)
         return eilc_error_set(err, st, "the error weight We is not positive definite");
+    if (st == EILC_STATUS_NOT_CONVERGED)
+        return eilc_error_set(err, st,
+                              "the eigenvalues of Sigma_e(0), for the scaling of the weights: %s",
+                              eilc_strerror(st));
     if (st != EILC_OK)
         return eilc_error_set(err, st,
                               "t = %ld: the estimator's covariance of z, %s, is not positive "

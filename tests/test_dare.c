@@ -349,15 +349,15 @@ static void test_errors(void **state)
 
     /* not detectable: the unstable mode 1.5 is unobservable from C = [0 1] */
     const double Au[4] = {1.5, 0, 0, 0.5}, C01[2] = {0, 1}, r = 1;
-    expect_error(2, 1, Au, C01, &r, 1, EILC_STATUS_NONFINITE, "no stabilising solution");
-    expect_error(2, 1, Au, C01, &r, 1, EILC_STATUS_NONFINITE, "not detectable");
+    expect_error(2, 1, Au, C01, &r, 1, EILC_STATUS_NO_SOLUTION, "no stabilising solution");
+    expect_error(2, 1, Au, C01, &r, 1, EILC_STATUS_NO_SOLUTION, "not detectable");
     /* unobservable mode on the unit circle: P grows without bound, linearly */
     const double Am[4] = {1, 0, 0, 0.5};
-    expect_error(2, 1, Am, C01, &r, 1, EILC_STATUS_NONFINITE, "no convergence");
+    expect_error(2, 1, Am, C01, &r, 1, EILC_STATUS_NO_SOLUTION, "no convergence");
     /* a marginal mode (a = 1) not excited by noise: P -> 0 like 1/t, A (I - K C) -> 1: none */
     const double a1 = 1;
-    expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NONFINITE, "spectral radius");
-    expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NONFINITE, "recursion from P = I");
+    expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NO_SOLUTION, "spectral radius");
+    expect_error(1, 1, &a1, &c, &r, 0, EILC_STATUS_NO_SOLUTION, "recursion from P = I");
     /* non-finite input, bad sizes, NULL matrices */
     const double anan = NAN;
     expect_error(1, 1, &anan, &c, &r, 1, EILC_STATUS_NONFINITE, "non-finite entry in A");

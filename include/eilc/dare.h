@@ -46,10 +46,13 @@ typedef struct {
  *  - EILC_ERR_BUG: a size < 1 or a NULL matrix;
  *  - EILC_ERR_NOMEM: the scratch block could not be allocated;
  *  - EILC_STATUS_NOT_PD: R (or C P C' + R) not positive definite;
- *  - EILC_STATUS_NONFINITE: a non-finite input, or no stabilising solution: the doubling diverged
- *    (an unstable mode not detectable from C), did not converge in 60 doublings (a mode on the
- *    unit circle not detectable or not stabilisable), or the result failed the residual or
- *    spectral-radius check. The message says which, with the residual and radius found.
+ *  - EILC_STATUS_NONFINITE: a non-finite input;
+ *  - EILC_STATUS_NO_SOLUTION: no stabilising solution: the doubling diverged (an unstable mode
+ *    not detectable from C), did not converge in 60 doublings (a mode on the unit circle not
+ *    detectable or not stabilisable), or the result failed the residual or spectral-radius
+ *    check, and so did the fallback recursion. The message says which, with the residual and
+ *    radius found;
+ *  - EILC_STATUS_NOT_CONVERGED: LAPACK's eigenvalue routine failed on A (I - K C).
  */
 eilc_status eilc_dare_kf(int nx, int ny, int nw, const double *A, const double *C, const double *G,
                          const double *Q, const double *R, double *P, double *K, double *Pf,

@@ -24,6 +24,9 @@
     X(EILC_STATUS_NONFINITE, 1, "non-finite value (NaN or Inf) in the simulation")                 \
     X(EILC_STATUS_UNSTABLE, 1, "left the region where explicit Euler is stable")                   \
     X(EILC_STATUS_NOT_PD, 1, "matrix not positive definite (Cholesky failed)")                     \
+    X(EILC_STATUS_SINGULAR, 1, "matrix exactly singular (LU factorisation failed)")               \
+    X(EILC_STATUS_NOT_CONVERGED, 1, "an iterative LAPACK routine did not converge")               \
+    X(EILC_STATUS_NO_SOLUTION, 1, "no stabilising solution of the Riccati equation")               \
     X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")
 
 typedef enum {

@@ -4,8 +4,10 @@
  *
  * For each case and run: u_0 = 0; for k = 0..K run trial k with u_k on the noise stream
  * (seed, run, k), record rho_k, rmse_k and rmse_est_k, and (k < K) linearise along the estimated
- * trajectory and compute u_{k+1} with the case's solver. Each (case, run) uses one workspace,
- * allocated before its first trial and reused for every iteration.
+ * trajectory and compute u_{k+1} with the case's solver. The (case, run) pairs are jobs handed to
+ * worker threads; each worker has one workspace, allocated before its first job and reused for
+ * every job and iteration it runs. The plant and its estimator are reached only through the
+ * plant interface (plant.h).
  */
 #ifndef EILC_EXPERIMENT_H
 #define EILC_EXPERIMENT_H
@@ -63,15 +65,16 @@ typedef struct {
  *  of z (the diagonal of Sigma_e; 0 with estimator none). */
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap);
 
-/** Bytes of working memory one (case, run) worker needs (for a check before the run). */
+/** Bytes of working memory one worker (thread) needs for cfg, summed from what each module it
+ *  allocates reports (for a check before the run; one per --jobs). */
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
 
 /**
  * Compute every run of res that is not done (res->done[...] == 0), for all cases: runs are
  * independent jobs handed to opts->jobs worker threads, each with its own workspace; every
  * noise sample depends only on (seed, run, iteration), so the numbers do not depend on the
- * number of jobs (at a fixed opts->blas_threads). Run 0 is recomputed when trajectories are
- * requested. On a numerical fault returns its status with "case 'NAME', run m, iteration k, t =
+ * number of jobs (at a fixed opts->blas_threads). Run 0 is recomputed when traces are
+ * requested (opts->on_trace). On a numerical fault returns its status with "case 'NAME', run m, iteration k, t =
  * ..." and the cause in err; the runs completed before it are marked done in res, so the caller can
  * still write them.
  */
@@ -82,7 +85,7 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
  *  (9)/(27)), from one noise-free trial with u = 0 and the lifted matrices along it. */
 typedef struct {
     double sigma_max;    ///< sigma_max(lambda H^-1) = lambda / lambda_min(H): the convergence bound
-    double lambda_min;   ///< smallest eigenvalue of T'WT (0: T'WT singular)
+    double lambda_min;   ///< smallest eigenvalue of T'WT + Wu (clipped at 0: singular)
     int has_fixed_point; ///< 0 when T'WT + Wu is singular (Wu = 0 and T rank deficient)
     double rms_e0;       ///< RMS of the true error at k = 0 (t = 1..N-1)
     double rms_einf;     ///< RMS of the predicted asymptotic error e_inf (t = 1..N-1)

@@ -27,7 +27,8 @@ typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
 
 /**
  * Error weights of (20)/(22) for a scalar z, as square roots: wsqrt(t) = sqrt(w(t)) with
- * w(t) = 1/var(t) (covariance weighting) or 1 (identity), divided by w(0) when scale is set.
+ * w(t) = 1/var(t), divided by w(0) when scale is set (covariance weighting), or w(t) = 1
+ * (identity, whatever scale).
  * var: the estimator's variance of z(t|t), N entries. Returns EILC_STATUS_NOT_PD if a variance
  * is not positive.
  */
@@ -38,8 +39,8 @@ eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const
  * Error weights of (20)/(22) for nz outputs, as factors: W(t) = U(t)'U(t) with U(t) nz x nz upper
  * triangular at U + t nz^2. covariance: W(t) = Sigma_e(t)^-1 (Sigma: N blocks nz x nz), divided
  * by ||Sigma_e(0)^-1||_2 = 1/lambda_min(Sigma_e(0)) when scale is set (for nz = 1: w(t)/w(0), as
- * eilc_ilc_weights); identity: W(t) = We (nz x nz, symmetric positive definite; NULL: I, and
- * then scale has no effect). U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R upper triangular, by
+ * eilc_ilc_weights); identity: W(t) = We (nz x nz, symmetric positive definite; NULL: I), as
+ * given: scale has no effect with identity weights. U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R upper triangular, by
  * a triangular solve (the weight is defined as an inverse; no general inverse is formed).
  * Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite (*bad_t: its t).
  */

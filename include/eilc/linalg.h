@@ -3,8 +3,11 @@
  * @brief Dense linear algebra: column-major storage, small fixed-size kernels, LAPACK wrappers.
  *
  * Every matrix in eilc is column-major with an explicit leading dimension; EILC_AT is the one
- * element-access macro. LAPACK is called only here: its `info` is mapped to eilc's codes
- * (info > 0: not positive definite -> EILC_STATUS_NOT_PD; info < 0: a bug -> EILC_ERR_BUG).
+ * element-access macro. LAPACK is called only here (BLAS, which has no status, is called where
+ * it is used): each wrapper maps its routine's `info` to eilc's codes — info < 0 is a bug
+ * (EILC_ERR_BUG) for all; info > 0 means what that routine says: dpotrf not positive definite
+ * (EILC_STATUS_NOT_PD), dgesv exactly singular (EILC_STATUS_SINGULAR), dsyev and dgeev not
+ * converged (EILC_STATUS_NOT_CONVERGED).
  * The small kernels (n <= EILC_SMALL_MAX) serve the per-sample filter and Riccati steps, where
  * a LAPACK call would cost more than the arithmetic; they apply the same checks.
  */
@@ -169,13 +172,24 @@ eilc_status eilc_dpotrf(char uplo, int n, double *A, int lda, int *pivot);
 /** LAPACK dpotrs with the factor from eilc_dpotrf: solve A X = B in place. */
 eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, double *B, int ldb);
 
+/** LAPACK dgesv: solve A X = B (n x nrhs) in place by LU with partial pivoting; A is
+ *  overwritten by its factors, ipiv holds n pivots. EILC_STATUS_SINGULAR if a pivot is exactly
+ *  zero. */
+eilc_status eilc_dgesv(int n, int nrhs, double *A, int lda, int *ipiv, double *B, int ldb);
+
+/** The eigenvalues wr + i wi of a general n x n matrix A (LAPACK dgeev, no vectors; A is
+ *  overwritten, work holds lwork >= 4 n doubles). EILC_STATUS_NOT_CONVERGED if the QR algorithm
+ *  failed. */
+eilc_status eilc_eigenvalues_general(int n, double *A, double *wr, double *wi, double *work,
+                                     int lwork);
+
 /** LAPACK dlauum: for uplo 'U', replace the upper triangle of A (holding U) by that of U U';
  *  for 'L', the lower triangle (holding L) by that of L'L. */
 eilc_status eilc_dlauum(char uplo, int n, double *A, int lda);
 
 /** Eigenvalues (ascending, into w) of a symmetric n x n matrix A (lower triangle read; A is
- *  left unchanged). Setup-time use: allocates. EILC_STATUS_NOT_PD if LAPACK dsyev fails to
- *  converge, EILC_ERR_NOMEM, EILC_ERR_BUG on bad arguments. */
+ *  left unchanged). Setup-time use: allocates. EILC_STATUS_NOT_CONVERGED if LAPACK dsyev fails
+ *  to converge, EILC_ERR_NOMEM, EILC_ERR_BUG on bad arguments. */
 eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w);
 
 /** The same without allocating (for use inside the iteration loop): A is overwritten, work

@@ -1,0 +1,104 @@
+/* The LAPACK wrappers of linalg.h and what their codes mean, routine by routine:
+ * - dpotrf: a matrix that is not positive definite is EILC_STATUS_NOT_PD with the failing minor;
+ * - dgesv: a manufactured solution (pick X, form B = A X, solve) to 100 eps; an exactly
+ *   singular matrix is EILC_STATUS_SINGULAR, not "not positive definite";
+ * - dgeev: the eigenvalues of a rotation by theta are exp(+-i theta);
+ * - dsyev: the eigenvalues of a matrix with known spectrum (Q diag Q');
+ * - the weights' triangular product against a hand computation. */
+#include "testutil.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "eilc/linalg.h"
+
+static void test_dpotrf_not_pd(void **state)
+{
+    (void)state;
+    double A[9] = {4, 2, 0, 2, 1, 0, 0, 0, 1}; /* the leading 2 x 2 block is singular */
+    int pivot = -1;
+    assert_int_equal(eilc_dpotrf('L', 3, A, 3, &pivot), EILC_STATUS_NOT_PD);
+    assert_int_equal(pivot, 2);
+}
+
+static void test_dgesv(void **state)
+{
+    (void)state;
+    uint64_t s = 5;
+    enum { n = 6, k = 2 };
+    double A[n * n], LU[n * n], X[n * k], B[n * k];
+    int ipiv[n];
+    for (int i = 0; i < n * n; i++)
+        A[i] = tu_uniform(&s) + (i % (n + 1) == 0 ? 3.0 : 0.0);
+    for (int i = 0; i < n * k; i++)
+        X[i] = tu_uniform(&s);
+    for (int j = 0; j < k; j++)
+        for (int i = 0; i < n; i++) {
+            double v = 0.0;
+            for (int p = 0; p < n; p++)
+                v += EILC_AT(A, n, i, p) * EILC_AT(X, n, p, j);
+            EILC_AT(B, n, i, j) = v;
+        }
+    memcpy(LU, A, sizeof A);
+    assert_int_equal(eilc_dgesv(n, k, LU, n, ipiv, B, n), EILC_OK);
+    assert_true(tu_rel_diff(B, X, n * k) < 100 * 2.2e-16);
+
+    double S[4] = {1, 2, 2, 4}, b[2] = {1, 1}; /* rank 1: a zero pivot */
+    assert_int_equal(eilc_dgesv(2, 1, S, 2, ipiv, b, 2), EILC_STATUS_SINGULAR);
+}
+
+static void test_eigenvalues_general(void **state)
+{
+    (void)state;
+    const double th = 0.3;
+    double R[4] = {cos(th), sin(th), -sin(th), cos(th)}, wr[2], wi[2], work[8];
+    assert_int_equal(eilc_eigenvalues_general(2, R, wr, wi, work, 8), EILC_OK);
+    for (int i = 0; i < 2; i++)
+        assert_close(wr[i], cos(th), 1e-15);
+    assert_close(fmax(wi[0], wi[1]), sin(th), 1e-15);
+    assert_close(fmin(wi[0], wi[1]), -sin(th), 1e-15);
+}
+
+static void test_sym_eigenvalues(void **state)
+{
+    (void)state;
+    /* Q = a Householder reflection I - 2 v v'/|v|^2, A = Q diag(1, 2, 5) Q' */
+    const double v[3] = {1, 2, 3}, d[3] = {1, 2, 5}, vv = 14;
+    double Q[9], A[9], w[3];
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++)
+            EILC_AT(Q, 3, i, j) = (i == j) - 2 * v[i] * v[j] / vv;
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) {
+            double a = 0.0;
+            for (int p = 0; p < 3; p++)
+                a += EILC_AT(Q, 3, i, p) * d[p] * EILC_AT(Q, 3, j, p);
+            EILC_AT(A, 3, i, j) = a;
+        }
+    assert_int_equal(eilc_sym_eigenvalues(3, A, w), EILC_OK);
+    for (int i = 0; i < 3; i++)
+        assert_close(w[i], d[i], 1e-14);
+}
+
+static void test_upper_mul(void **state)
+{
+    (void)state;
+    const double U[4] = {2, 0, 3, 5}; /* [[2, 3], [0, 5]] column-major */
+    const double X[4] = {1, 2, -1, 4};
+    double out[4];
+    eilc_small_upper_mul(2, 2, U, X, out);
+    assert_true(out[0] == 2 * 1 + 3 * 2 && out[1] == 5 * 2);
+    assert_true(out[2] == 2 * -1 + 3 * 4 && out[3] == 5 * 4);
+    eilc_small_upper_mul(2, 2, NULL, X, out);
+    assert_memory_equal(out, X, sizeof X);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_dpotrf_not_pd),     cmocka_unit_test(test_dgesv),
+        cmocka_unit_test(test_eigenvalues_general), cmocka_unit_test(test_sym_eigenvalues),
+        cmocka_unit_test(test_upper_mul),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
