@@ -1,6 +1,9 @@
 /* Reference signal of Section 6: four passes of MA100 over a step, checked by hand.
  * Closed form for t < L: r(t) = a C(t+4, 4) / L^4 (the step convolved with four boxes);
- * r is the CDF of a sum of four uniforms on {0..L-1}, so r(t) + r(4(L-1)-1-t) = a. */
+ * r is the CDF of a sum of four uniforms on {0..L-1}, so r(t) + r(4(L-1)-1-t) = a.
+ * Long windows take the compensated running sum: it equals a direct sum computed here to 1e-13
+ * relative to max |y|, on steps, random data and data spanning many decades, and the closed
+ * form with L = 1000. */
 #include "testutil.h"
 
 #include <math.h>
@@ -52,11 +55,79 @@ static void test_passes_and_length(void **state)
     assert_close(r[0], 1.0, 1e-15);
 }
 
+/* The moving average summed directly, in the test (O(N L)). */
+static void direct_average(const double *x, long N, long L, double *y)
+{
+    for (long t = 0; t < N; t++) {
+        double s = 0.0;
+        for (long i = t - L + 1 < 0 ? 0 : t - L + 1; i <= t; i++)
+            s += x[i];
+        y[t] = s / (double)L;
+    }
+}
+
+static double max_abs(const double *v, long n)
+{
+    double m = 0.0;
+    for (long i = 0; i < n; i++)
+        m = fmax(m, fabs(v[i]));
+    return m;
+}
+
+static void test_running_sum_equals_direct(void **state)
+{
+    (void)state;
+    enum { N = 20000 };
+    static double x[N], y[N], yd[N];
+    const long lengths[] = {EILC_MA_DIRECT_MAX + 1, 1000, 7919, N, 3 * N};
+    uint64_t s = 99;
+    for (int kind = 0; kind < 3; kind++) {
+        for (long t = 0; t < N; t++) {
+            double u = tu_uniform(&s);
+            x[t] = kind == 0 ? 0.25 : kind == 1 ? u : u * pow(10.0, 8.0 * tu_uniform(&s));
+        }
+        for (size_t k = 0; k < sizeof lengths / sizeof lengths[0]; k++) {
+            const long L = lengths[k];
+            eilc_moving_average(x, N, L, y);
+            direct_average(x, N, L, yd);
+            double dev = 0.0;
+            for (long t = 0; t < N; t++)
+                dev = fmax(dev, fabs(y[t] - yd[t]));
+            if (dev > 1e-13 * max_abs(yd, N))
+                fail_msg("data %d, L = %ld: running sum differs from the direct sum by %.3g "
+                         "(max |y| %.3g)",
+                         kind, L, dev, max_abs(yd, N));
+        }
+    }
+    /* a short window is the direct sum itself, bit for bit */
+    eilc_moving_average(x, N, EILC_MA_DIRECT_MAX, y);
+    direct_average(x, N, EILC_MA_DIRECT_MAX, yd);
+    assert_memory_equal(y, yd, sizeof y);
+}
+
+static void test_long_window_closed_form(void **state)
+{
+    (void)state;
+    enum { N = 5000, L = 1000 };
+    static double r[N], work[N];
+    const double a = 0.25, L4 = 1e12;
+    eilc_reference_fir_step(a, L, 4, N, r, work);
+    assert_close(r[0], a / L4, 1e-12);
+    assert_close(r[500], a * binom4(504) / L4, 1e-12);
+    assert_close(r[999], a * binom4(1003) / L4, 1e-12);
+    assert_close(r[1997] + r[1998], a, 1e-13);
+    assert_close(r[3995], a * (1 - 1.0 / L4), 1e-13);
+    assert_close(r[3996], a, 1e-14);
+    assert_close(r[N - 1], a, 1e-14);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_four_passes_of_ma100),
         cmocka_unit_test(test_passes_and_length),
+        cmocka_unit_test(test_running_sum_equals_direct),
+        cmocka_unit_test(test_long_window_closed_form),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
