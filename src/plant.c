@@ -4,7 +4,6 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "eilc/config.h"
 #include "eilc/linalg.h"
 
 static const struct {
@@ -26,12 +25,13 @@ const eilc_plant_ops *eilc_plant_ops_of(eilc_plant_type t)
     return (unsigned)t < EILC_PLANT_COUNT ? registry[t].ops : NULL;
 }
 
-eilc_status eilc_plant_prepare(const eilc_config *cfg, eilc_plant *p, eilc_error *err)
+eilc_status eilc_plant_prepare(eilc_plant_type t, const struct eilc_config *cfg, eilc_plant *p,
+                               eilc_error *err)
 {
     memset(p, 0, sizeof *p);
-    p->ops = eilc_plant_ops_of(cfg->plant_type);
+    p->ops = eilc_plant_ops_of(t);
     if (!p->ops)
-        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type %d", (int)cfg->plant_type);
+        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type %d", (int)t);
     p->ops->dims(cfg, &p->dims);
     return p->ops->prepare(cfg, &p->setup, err);
 }

@@ -69,7 +69,7 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
         p->lifted = p->lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
         p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
     }
-    eilc_status st = eilc_plant_prepare(cfg, &p->plant, err);
+    eilc_status st = eilc_plant_prepare(cfg->plant_type, cfg, &p->plant, err);
     if (st != EILC_OK) {
         eilc_experiment_prepared_free(p);
         return st;

@@ -58,7 +58,7 @@ void worker_free(worker *w)
     memset(w, 0, sizeof *w);
 }
 
-eilc_status worker_init(worker *w, const eilc_prepared *p, bool lifted, bool riccati)
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati)
 {
     memset(w, 0, sizeof *w);
     const eilc_plant_dims *d = &p->plant.dims;

@@ -16,7 +16,6 @@
 #include <stddef.h>
 
 #include "eilc/config.h"
-#include "eilc/experiment.h"
 #include "eilc/ilc.h"
 #include "eilc/lifted.h"
 #include "eilc/plant.h"
@@ -30,6 +29,7 @@ typedef struct {
     bool has_We;                                          ///< false: We = I
 } worker_case;
 
+/* What eilc_experiment_prepare made (experiment.h names it eilc_prepared). */
 struct eilc_prepared {
     const eilc_config *cfg;
     eilc_plant plant;    ///< operations, setup and sizes of the plant
@@ -39,7 +39,7 @@ struct eilc_prepared {
 };
 
 typedef struct {
-    const eilc_prepared *p;
+    const struct eilc_prepared *p;
     long N;
     int nu, nz;
     void *plant;           ///< the plant's workspace
@@ -56,7 +56,7 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati);
 
 /** Allocate for p (workspaces of the solvers asked for). EILC_ERR_NOMEM; worker_free is safe
  *  on a half-built worker. */
-eilc_status worker_init(worker *w, const eilc_prepared *p, bool lifted, bool riccati);
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati);
 void worker_free(worker *w);
 
 /** The noise streams of trial k of run m: the plant's (seed, m, k) and the estimator's own. */

@@ -49,7 +49,7 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
     f->cfg.measurement_noise_var[0] = f->cfg.measurement_noise_var[1] = noise ? 1e-4 : 0.0;
     f->cfg.est_x0[0] = xhat_err;
     f->cfg.est_x0[2] = -2 * xhat_err;
-    assert_int_equal(eilc_plant_prepare(&f->cfg, &f->plant, NULL), EILC_OK);
+    assert_int_equal(eilc_plant_prepare(f->cfg.plant_type, &f->cfg, &f->plant, NULL), EILC_OK);
     assert_int_equal(f->plant.ops->create(f->plant.setup, &f->ws), EILC_OK);
     assert_int_equal(eilc_trial_record_alloc(&f->tr, &f->plant.dims, N, true), EILC_OK);
     eilc_joint_init(&f->model, &fixture_params, 1e-3);

@@ -119,7 +119,7 @@ static void runner_init(runner *rn, lti_case *lc, long N)
 {
     eilc_error err = EILC_ERROR_INIT;
     lc->cfg.N = N;
-    if (eilc_plant_prepare(&lc->cfg, &rn->plant, &err) != EILC_OK)
+    if (eilc_plant_prepare(lc->cfg.plant_type, &lc->cfg, &rn->plant, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_int_equal(rn->plant.ops->create(rn->plant.setup, &rn->ws), EILC_OK);
     assert_int_equal(eilc_trial_record_alloc(&rn->tr, &rn->plant.dims, N, false), EILC_OK);

@@ -61,7 +61,7 @@ static int bench_init(bench *b, long N)
         return 0;
     b->cfg.N = N;
     eilc_joint_init(&b->joint, &b->cfg.model_joint, b->cfg.Ts);
-    if (eilc_plant_prepare(&b->cfg, &b->plant, NULL) != EILC_OK ||
+    if (eilc_plant_prepare(b->cfg.plant_type, &b->cfg, &b->plant, NULL) != EILC_OK ||
         b->plant.ops->create(b->plant.setup, &b->ws) != EILC_OK ||
         eilc_trial_record_alloc(&b->tr, &b->plant.dims, N, false) != EILC_OK)
         return 0;

@@ -123,8 +123,9 @@ typedef struct {
     eilc_plant_dims dims;
 } eilc_plant;
 
-/** Prepare the plant of cfg (errors as ops->prepare). */
-eilc_status eilc_plant_prepare(const struct eilc_config *cfg, eilc_plant *p, eilc_error *err);
+/** Prepare the plant of type t for cfg (errors as ops->prepare). */
+eilc_status eilc_plant_prepare(eilc_plant_type t, const struct eilc_config *cfg, eilc_plant *p,
+                               eilc_error *err);
 void eilc_plant_release(eilc_plant *p);
 
 /** The traces columns for u and z: ",r,u,z,z_hat,var_z" when both are scalar, else numbered
