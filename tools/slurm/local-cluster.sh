@@ -83,7 +83,11 @@ alive() { # alive PID NAME
 pid_of() { cat "$dir/run/$1.pid" 2>/dev/null || true; }
 
 # ---- ports: the first two free TCP ports from $EILC_SLURM_PORT (default 16817) on -----------
-port_free() { ! ss -Htln "sport = :$1" 2>/dev/null | grep -q .; }
+# (from /proc/net/tcp*, state 0A = LISTEN, local port in hex: no dependency on iproute2's ss)
+port_free() {
+  ! awk -v p="$(printf '%04X' "$1")" '$4 == "0A" && substr($2, length($2) - 3) == p {f = 1} END {exit !f}' \
+    /proc/net/tcp /proc/net/tcp6 2>/dev/null
+}
 pick_ports() {
   local p=${EILC_SLURM_PORT:-16817} found=()
   while [ ${#found[@]} -lt 2 ] && [ "$p" -lt 65000 ]; do
@@ -195,7 +199,7 @@ cmd_start() {
   done
   [ ${#dir} -le 60 ] || die "EILC_SLURM_DIR is ${#dir} characters long; keep it under 60 (Unix socket paths)"
   install_packages
-  for c in munged mungekey slurmctld slurmd sbatch setsid ss; do
+  for c in munged mungekey slurmctld slurmd sbatch setsid; do
     command -v "$c" >/dev/null 2>&1 || die "$c not found"
   done
   mkdir -p "$dir"/{munge,state,spool,run,log}
