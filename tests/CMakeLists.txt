@@ -23,3 +23,11 @@ endforeach()
 add_test(NAME numpy_reference_live
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_live.sh $<TARGET_FILE:eilc>)
 set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# The Slurm recipe of the README on a real one-node cluster (tests/slurm/array.sh, issue 14).
+# The test starts and stops its own cluster (tools/slurm/local-cluster.sh, installing Slurm
+# from Debian's packages when missing); exit 77 = skipped, only where Slurm cannot be
+# installed. Label slurm: tools/test.sh leaves it out, .ci/run runs it (ctest -L slurm).
+add_test(NAME slurm_array COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/array.sh $<TARGET_FILE:eilc>)
+set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
+                     ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
