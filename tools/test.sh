@@ -18,5 +18,12 @@ fi
 tools/deps.sh
 cmake -S . -B "$build" "${cmake_args[@]}" >/dev/null
 cmake --build "$build" -j "$(nproc)"
+# The Slurm test (label slurm) brings up a one-node cluster, installing Slurm as root: not for
+# every developer run. .ci/run runs it; so does `tools/test.sh -- -L slurm` (any -L/-LE given
+# replaces this default).
+labels=(-LE slurm)
+for a in "$@"; do
+  case $a in -L | -LE | --label-regex | --label-exclude) labels=() ;; esac
+done
 # --no-tests=error: a run that executes no test is a failure
-ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$(nproc)" "$@"
+ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$(nproc)" "${labels[@]}" "$@"
