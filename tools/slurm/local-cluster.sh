@@ -303,7 +303,7 @@ cmd_status() {
     fi
   done
   if [ $ok -eq 0 ]; then
-    sinfo -N -o "%N %T CPUs=%c RealMemory=%m partition=%P" || ok=1
+    sinfo -N -o "%10N %10T %5c %10m %P" || ok=1
     squeue || ok=1
   fi
   local left
