@@ -34,8 +34,11 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
     /* trial 0 (u = 0) without noise: the true error e_0 = r - z, and what the ILC sees */
     eilc_rng g, ge;
     worker_streams(cfg, 0, 0, &g, &ge);
-    double sum0;
-    st = worker_trial(&w, &g, &ge, &sum0, err);
+    double sum0, sum_est;
+    st = worker_trial(&w, &g, &ge, &sum0, &sum_est, err);
+    if (st == EILC_OK && !(sum0 > 0.0))
+        st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+                            "the true error is zero at every t >= 1, so rho is undefined");
     if (st == EILC_OK)
         st = worker_weights(&w, c, err);
     if (st != EILC_OK) {
@@ -85,17 +88,36 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
         eilc_error_set(err, st, "case '%s': dsyev did not converge on H", cs->name);
         goto done;
     }
-    double lmin = ev[0] > 0.0 ? ev[0] : 0.0;
+    /* T'WT is positive semidefinite, so lambda_min(T'WT + Wu) >= lambda_min(Wu): where dsyev
+     * cannot resolve the smallest eigenvalue below its rounding (eps |G|, large when the weights
+     * span many decades) that bound stands, and sigma_max stays the bound of Theorem 4 */
+    double wev[EILC_WEIGHT_DIM_MAX], wsq[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    double wwork[3 * EILC_WEIGHT_DIM_MAX];
+    memcpy(wsq, Wu, sizeof(double) * (size_t)nu * (size_t)nu);
+    double wmin = eilc_sym_eigenvalues_work(nu, wsq, wev, wwork, 3 * EILC_WEIGHT_DIM_MAX) == EILC_OK
+                      ? fmax(wev[0], 0.0)
+                      : 0.0;
+    double lmin = fmax(ev[0], wmin);
     out->lambda_min = lmin;
     out->sigma_max = cs->lambda > 0.0 ? cs->lambda / (lmin + cs->lambda) : 0.0;
 
-    /* the fixed point of (9)/(27): (T'WT + Wu) u_inf = T'W e_0, e_inf = e_0 - T u_inf */
+    /* the fixed point of (9)/(27): (T'WT + Wu) u_inf = T'W e_0, e_inf = e_0 - T u_inf — when
+     * T'WT + Wu is invertible (Wu positive definite, or T'WT of full rank) and well enough
+     * conditioned for its solution to mean something (LAPACK dpocon) */
     int pivot;
-    out->has_fixed_point = lmin > 1e-12 * (ev[sn - 1] > 0.0 ? ev[sn - 1] : 1.0);
+    out->has_fixed_point = wmin > 0.0 || lmin > 1e-12 * (ev[sn - 1] > 0.0 ? ev[sn - 1] : 1.0);
     if (out->has_fixed_point) {
         memcpy(Gc, G, sizeof(double) * sn * sn);
-        if (eilc_dpotrf('U', (int)sn, Gc, (int)sn, &pivot) == EILC_OK &&
-            eilc_dpotrs('U', (int)sn, 1, Gc, (int)sn, uinf, (int)sn) == EILC_OK) {
+        double anorm = eilc_dlansy_1norm('U', (int)sn, Gc, (int)sn, w.ilc.cwork), rcond = 0.0;
+        bool factored = eilc_dpotrf('U', (int)sn, Gc, (int)sn, &pivot) == EILC_OK;
+        if (factored && isfinite(anorm))
+            eilc_dpocon('U', (int)sn, Gc, (int)sn, anorm, &rcond, w.ilc.cwork, w.ilc.iwork);
+        out->condition = rcond > 0.0 ? 1.0 / rcond : INFINITY;
+        if (factored && !(rcond >= EILC_RCOND_MIN)) {
+            out->ill_conditioned = 1;
+            out->has_fixed_point = 0;
+        } else if (factored &&
+                   eilc_dpotrs('U', (int)sn, 1, Gc, (int)sn, uinf, (int)sn) == EILC_OK) {
             eilc_ltv_simulate(&sys, uinf, Tu, w.work);
             double s = 0.0;
             for (size_t i = (size_t)nz; i < sm; i++) {
@@ -103,7 +125,7 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
                 s += e * e;
             }
             out->rms_einf = sqrt(s / (double)(N - 1));
-            out->rho_inf = sum0 > 0.0 ? 100.0 * sqrt(s) / sqrt(sum0) : 0.0;
+            out->rho_inf = 100.0 * sqrt(s) / sqrt(sum0);
         } else {
             out->has_fixed_point = 0;
         }

@@ -56,17 +56,19 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
             return EILC_STATUS_INTERRUPTED;
         eilc_rng g, ge;
         worker_streams(cfg, m, k, &g, &ge);
-        double sum_true;
-        eilc_status st = worker_trial(w, &g, &ge, &sum_true, err);
+        double sum_true, sum_est;
+        eilc_status st = worker_trial(w, &g, &ge, &sum_true, &sum_est, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
 
         /* rho (38), rmse = sqrt(mean over t = 1..N-1 of |e(t)|^2) */
-        double sum_est = 0.0;
-        for (size_t i = (size_t)w->nz; i < (size_t)N * (size_t)w->nz; i++)
-            sum_est += w->e_est[i] * w->e_est[i];
         if (k == 0)
             sum0 = sum_true;
+        if (!(sum0 > 0.0))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "case '%s', run %ld: the true error at k = 0 is zero at every "
+                                  "t >= 1, so rho_k = |e_k| / |e_0| is undefined",
+                                  cs->name, m);
         size_t idx = eilc_results_index(res, c, m, k);
         res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
         res->rmse[idx] = sqrt(sum_true / (double)(N - 1));

@@ -3,6 +3,7 @@
 
 #include <cblas.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "eilc/linalg.h"
@@ -122,7 +123,8 @@ eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular)
 {
     size_t sn = (size_t)n, sm = (size_t)m;
-    return sizeof(double) * (sn * sn + (triangular ? 0 : sn * sm) + sm + sn);
+    return sizeof(double) * (sn * sn + (triangular ? 0 : sn * sm) + sm + sn + 3 * sn) +
+           sizeof(int) * sn;
 }
 
 eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m, bool triangular)
@@ -135,7 +137,9 @@ eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m, bool triangular)
     ws->Mt = triangular ? ws->H : eilc_alloc(sn * sm);
     ws->v = eilc_alloc(sm);
     ws->w = eilc_alloc(sn);
-    if (!ws->H || !ws->Mt || !ws->v || !ws->w) {
+    ws->cwork = eilc_alloc(3 * sn);
+    ws->iwork = malloc(sizeof(int) * (sn ? sn : 1));
+    if (!ws->H || !ws->Mt || !ws->v || !ws->w || !ws->cwork || !ws->iwork) {
         eilc_ilc_ws_free(ws);
         return EILC_ERR_NOMEM;
     }
@@ -152,6 +156,8 @@ void eilc_ilc_ws_free(eilc_ilc_ws *ws)
     eilc_free(ws->H);
     eilc_free(ws->v);
     eilc_free(ws->w);
+    eilc_free(ws->cwork);
+    free(ws->iwork);
     memset(ws, 0, sizeof *ws);
 }
 
@@ -196,7 +202,10 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
     for (int i = 0; i < n; i++)
         EILC_AT(H, n, i, i) += lambda;
 
-    /* u_{k+1} = H^-1 rhs by Cholesky, H = R'R */
+    /* u_{k+1} = H^-1 rhs by Cholesky, H = R'R; how much the answer can be trusted: the
+     * condition of H, estimated from the factor and the 1-norm (the solution's relative error
+     * is bounded by about cond(H) eps) */
+    double anorm = eilc_dlansy_1norm('U', n, H, n, ws->cwork);
     int pivot = 0;
     st = eilc_dpotrf('U', n, H, n, &pivot);
     if (st == EILC_STATUS_NOT_PD)
@@ -206,6 +215,21 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
                               pivot);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrf rejected its arguments (n = %d)", n);
+    ws->rcond = 0.0;
+    st = isfinite(anorm) ? eilc_dpocon('U', n, H, n, anorm, &ws->rcond, ws->cwork, ws->iwork)
+                         : EILC_OK;
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "dpocon rejected its arguments (n = %d)", n);
+    if (!(ws->rcond >= EILC_RCOND_MIN))
+        return eilc_error_set(
+            err, EILC_STATUS_ILL_CONDITIONED,
+            "the lifted normal equations are too ill-conditioned to solve in double precision: "
+            "the condition number of H = T'WT + Wu + lambda I is about %.2g (LAPACK dpocon; "
+            "|H|_1 = %.3g), so u_{k+1} could be wrong in every digit; use the Riccati solver "
+            "(ilc.solver: riccati), a floor under the estimator's covariance (process noise, "
+            "estimator.Q > 0) so that the weights Sigma_e^-1 span fewer decades, or unscaled or "
+            "identity weights",
+            ws->rcond > 0.0 ? 1.0 / ws->rcond : INFINITY, anorm);
     ws->factored = ws->reuse && !ws->triangular;
 solve:
     st = eilc_dpotrs('U', n, 1, H, n, u_next, n);
@@ -216,4 +240,121 @@ solve:
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "the ILC update produced a non-finite u(%d)", i);
     return EILC_OK;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Whether u_next solves the update: its optimality condition, sampled                         */
+
+size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
+{
+    const size_t N = (size_t)sys->N, nz = (size_t)sys->nz;
+    return 4 * N * nz + 2 * (size_t)sys->n + 2 * nz;
+}
+
+/* y = T x by simulating sys, with the dimensions as arguments (unrolled for fixed sizes). */
+EILC_SMALL_INLINE void simulate(const eilc_ltv *sys, const double *x, double *y, double *xi,
+                                double *xn, const int n, const int nu, const int nz)
+{
+    memset(xi, 0, sizeof(double) * (size_t)n);
+    for (long t = 0; t < sys->N; t++) {
+        const double *ut = x + (size_t)t * (size_t)nu, *A = sys->A + (size_t)t * sys->sA;
+        const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
+        double *yt = y + (size_t)t * (size_t)nz;
+        eilc_small_mul(nz, n, 1, C, xi, yt);
+        if (sys->D)
+            for (int i = 0; i < nz; i++)
+                for (int l = 0; l < nu; l++)
+                    yt[i] += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) * ut[l];
+        eilc_small_mul(n, n, 1, A, xi, xn);
+        for (int i = 0; i < n; i++)
+            for (int l = 0; l < nu; l++)
+                xn[i] += EILC_AT(B, n, i, l) * ut[l];
+        memcpy(xi, xn, sizeof(double) * (size_t)n);
+    }
+}
+
+EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, const double *e,
+                                          const double *u, const double *u_next, const double *Wu,
+                                          double lambda, int samples, long *at, double *work,
+                                          const int n, const int nu, const int nz)
+{
+    const long N = sys->N;
+    const size_t snz = (size_t)nz, b = snz * snz, Nz = (size_t)N * snz;
+    double *Tu = work, *Tn = Tu + Nz, *a = Tn + Nz, *fl = a + Nz;
+    double *xi = fl + Nz, *xn = xi + n, *tau = xn + n, *Utau = tau + nz;
+    const double eps = 2.220446049250313e-16;
+    /* T u_k and T u_next by simulation; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the
+     * weighted residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|),
+     * the size of what a solver forms it from (the lifted one from T'W T u_k and T'W T u_next) */
+    simulate(sys, u, Tu, xi, xn, n, nu, nz);
+    simulate(sys, u_next, Tn, xi, xn, n, nu, nz);
+    for (long t = 0; t < N; t++) {
+        const double *Ut = U ? U + (size_t)t * b : NULL;
+        const size_t o = (size_t)t * snz;
+        for (int i = 0; i < nz; i++) {
+            double s = 0.0, f = 0.0;
+            for (int k = Ut ? i : 0; k < nz; k++) {
+                double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
+                s += w * (e[o + (size_t)k] - (Tn[o + (size_t)k] - Tu[o + (size_t)k]));
+                f += fabs(w) *
+                     (fabs(e[o + (size_t)k]) + fabs(Tu[o + (size_t)k]) + fabs(Tn[o + (size_t)k]));
+            }
+            a[o + (size_t)i] = s;
+            fl[o + (size_t)i] = f;
+        }
+    }
+    double worst = 0.0;
+    if (at)
+        *at = 0;
+    for (int s = 0; s < samples; s++) {
+        const long j = (long)(((double)s + 0.5) * (double)N / (double)samples);
+        const int l = s % nu;
+        /* the impulse response tau = T e_jl, from sample j on: tau(j) = D(j) e_l, then
+         * xi(j+1) = B(j) e_l, tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) */
+        double g = 0.0, floor_ = 0.0;
+        for (long t = j; t < N; t++) {
+            if (t == j) {
+                for (int i = 0; i < nz; i++)
+                    tau[i] = sys->D ? EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) : 0.0;
+                const double *B = sys->B + (size_t)t * sys->sB;
+                for (int k = 0; k < n; k++)
+                    xi[k] = EILC_AT(B, n, k, l);
+            } else {
+                eilc_small_mul(nz, n, 1, sys->C + (size_t)t * sys->sC, xi, tau);
+                eilc_small_mul(n, n, 1, sys->A + (size_t)t * sys->sA, xi, xn);
+                memcpy(xi, xn, sizeof(double) * (size_t)n);
+            }
+            eilc_small_upper_mul(nz, 1, U ? U + (size_t)t * b : NULL, tau, Utau);
+            for (int i = 0; i < nz; i++) {
+                g -= Utau[i] * a[(size_t)t * snz + (size_t)i];
+                floor_ += fabs(Utau[i]) * fl[(size_t)t * snz + (size_t)i];
+            }
+        }
+        const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
+        g += lambda * (u_next[jl] - u[jl]);
+        floor_ += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
+        for (int m = 0; m < nu; m++) {
+            double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
+            g += w;
+            floor_ += fabs(w);
+        }
+        floor_ *= eps;
+        double ratio = g == 0.0 ? 0.0 : floor_ > 0.0 ? fabs(g) / floor_ : INFINITY;
+        if (!(ratio <= worst)) { /* NaN counts as the worst */
+            worst = isnan(ratio) ? INFINITY : ratio;
+            if (at)
+                *at = j;
+        }
+    }
+    return worst;
+}
+
+double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const double *e,
+                                 const double *u, const double *u_next, const double *Wu,
+                                 double lambda, int samples, long *at, double *work)
+{
+    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1) /* the joint's loop */
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1);
+    return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, sys->n, sys->nu,
+                            sys->nz);
 }

@@ -35,6 +35,20 @@ eilc_status eilc_dlauum(char uplo, int n, double *A, int lda)
     return lapack_status(LAPACKE_dlauum_work(LAPACK_COL_MAJOR, uplo, n, A, lda), EILC_ERR_BUG);
 }
 
+double eilc_dlansy_1norm(char uplo, int n, const double *A, int lda, double *work)
+{
+    return LAPACKE_dlansy_work(LAPACK_COL_MAJOR, '1', uplo, n, A, lda, work);
+}
+
+eilc_status eilc_dpocon(char uplo, int n, const double *F, int lda, double anorm, double *rcond,
+                        double *work, int *iwork)
+{
+    _Static_assert(sizeof(lapack_int) == sizeof(int), "iwork is an int array");
+    return lapack_status(
+        LAPACKE_dpocon_work(LAPACK_COL_MAJOR, uplo, n, F, lda, anorm, rcond, work, (lapack_int *)iwork),
+        EILC_ERR_BUG);
+}
+
 eilc_status eilc_dgesv(int n, int nrhs, double *A, int lda, int *ipiv, double *B, int ldb)
 {
     _Static_assert(sizeof(lapack_int) == sizeof(int), "ipiv is an int array");

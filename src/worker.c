@@ -1,6 +1,7 @@
 /* One worker's workspace and the steps of one ILC iteration (worker.h). */
 #include "worker.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -19,7 +20,11 @@ static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t 
     sizes[2] = N * sz;
     sizes[3] = N * sz;
     sizes[4] = N * sz * sz;
+    /* work: T's impulses (and the simulation of the lifted system), then the check of the
+     * solution; never both at once */
     sizes[5] = eilc_lifted_work_size(&sys) + 2 * (size_t)d->n;
+    if (eilc_ilc_check_work_size(&sys) > sizes[5])
+        sizes[5] = eilc_ilc_check_work_size(&sys);
 }
 
 /* Mt is built in H's storage when it is square upper triangular — unless the factor of H is
@@ -94,7 +99,8 @@ void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rn
     eilc_rng_stream_tagged(ge, cfg->seed, (uint64_t)m, (uint64_t)k, EILC_STREAM_ESTIMATOR);
 }
 
-eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true, eilc_error *err)
+eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
+                         double *sum_est, eilc_error *err)
 {
     eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
     if (st != EILC_OK)
@@ -102,15 +108,27 @@ eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
     /* true error r - z (15), estimated r - z_hat (14); sums over t = 1..N-1 */
     const double *r = w->p->r;
     const size_t nz = (size_t)w->nz;
-    double s = 0.0;
+    double s = 0.0, se = 0.0;
     for (size_t i = 0; i < (size_t)w->N * nz; i++) {
         w->e_est[i] = r[i] - w->rec.zhat[i];
         if (i >= nz) {
             double e = r[i] - w->rec.z[i];
             s += e * e;
+            se += w->e_est[i] * w->e_est[i];
+            if (!isfinite(s) || !isfinite(se)) {
+                const bool est = isfinite(s);
+                return eilc_error_set(
+                    err, EILC_STATUS_NONFINITE,
+                    "t = %ld: the sum of the squared %s error overflows (%s = %g): the plant's "
+                    "output is too large to measure in double precision (is x0, the reference or "
+                    "the ILC input too large, or the plant unstable?)",
+                    (long)(i / nz), est ? "estimated" : "true", est ? "r - z_hat" : "r - z",
+                    est ? w->e_est[i] : e);
+            }
         }
     }
     *sum_true = s;
+    *sum_est = se;
     return EILC_OK;
 }
 
@@ -134,6 +152,14 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
                               "t = %ld: the estimator's covariance of z, %s, is not positive "
                               "definite, so the weights Sigma_e^-1 are undefined",
                               bad, w->p->plant.dims.covariance_name);
+    const size_t nU = (size_t)w->N * (size_t)w->nz * (size_t)w->nz;
+    for (size_t i = 0; i < nU; i++)
+        if (!isfinite(w->U[i]))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "t = %ld: the error weight is not finite (the estimator's "
+                                  "covariance of z, %s, is too small next to its value at t = 0)",
+                                  (long)(i / ((size_t)w->nz * (size_t)w->nz)),
+                                  w->p->plant.dims.covariance_name);
     return EILC_OK;
 }
 
@@ -146,22 +172,40 @@ void worker_weigh_error(worker *w)
                              w->we + (size_t)t * (size_t)nz);
 }
 
+/* Samples of the optimality condition checked after every update. */
+enum { CHECK_SAMPLES = 4 };
+
 eilc_status worker_update(worker *w, int c, eilc_error *err)
 {
     const eilc_case *cs = &w->p->cfg->cases[c];
     const double *Wu = w->p->cases[c].Wu;
     eilc_ltv sys;
     w->p->plant.ops->lifted(w->plant, &w->rec, &sys);
-    if (cs->solver == EILC_SOLVER_RICCATI)
-        return eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
-                                   err);
-
-    /* lifted: Mt = (U T)', we = U e */
-    worker_weigh_error(w);
-    if (!w->ilc.reuse || w->factored_case != c) {
-        w->ilc.factored = false;
-        eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(w->N * w->nu), w->work);
-        w->factored_case = w->ilc.reuse ? c : -1;
+    eilc_status st;
+    if (cs->solver == EILC_SOLVER_RICCATI) {
+        st = eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
+                                 err);
+    } else {
+        /* lifted: Mt = (U T)', we = U e */
+        worker_weigh_error(w);
+        if (!w->ilc.reuse || w->factored_case != c) {
+            w->ilc.factored = false;
+            eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(w->N * w->nu), w->work);
+            w->factored_case = w->ilc.reuse ? c : -1;
+        }
+        st = eilc_ilc_update_lifted(&w->ilc, w->we, w->u, w->nu, Wu, cs->lambda, w->u_next, err);
     }
-    return eilc_ilc_update_lifted(&w->ilc, w->we, w->u, w->nu, Wu, cs->lambda, w->u_next, err);
+    if (st != EILC_OK)
+        return st;
+    /* whichever solver: does u_{k+1} satisfy the optimality condition of (33)? */
+    long at = 0;
+    double ratio = eilc_ilc_check_optimality(&sys, w->U, w->e_est, w->u, w->u_next, Wu, cs->lambda,
+                                             CHECK_SAMPLES, &at, w->work);
+    if (!(ratio <= EILC_OPTIMALITY_RATIO_MAX))
+        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
+                              "u_{k+1} from the %s solver does not solve the ILC problem: its "
+                              "optimality condition at sample %ld is off by %.3g times the rounding "
+                              "of its terms (up to %.0e is accepted)",
+                              eilc_solver_name(cs->solver), at, ratio, EILC_OPTIMALITY_RATIO_MAX);
+    return EILC_OK;
 }

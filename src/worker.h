@@ -63,9 +63,10 @@ void worker_free(worker *w);
 void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge);
 
 /** One trial with u_k (w->u): the record, the estimated error e_est = r - z_hat (14) the ILC
- *  sees, and the sum of the true error |r - z|^2 (15) over t = 1..N-1. */
+ *  sees, and the sums of the true error |r - z|^2 (15) and of |e_est|^2 over t = 1..N-1. A sum
+ *  that overflows is EILC_STATUS_NONFINITE naming the sample. */
 eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
-                         eilc_error *err);
+                         double *sum_est, eilc_error *err);
 
 /** The weight factors U(t) of (20)/(22) for case c after the trial just run. */
 eilc_status worker_weights(worker *w, int c, eilc_error *err);

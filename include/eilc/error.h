@@ -27,6 +27,7 @@
     X(EILC_STATUS_SINGULAR, 1, "matrix exactly singular (LU factorisation failed)")               \
     X(EILC_STATUS_NOT_CONVERGED, 1, "an iterative LAPACK routine did not converge")               \
     X(EILC_STATUS_NO_SOLUTION, 1, "no stabilising solution of the Riccati equation")               \
+    X(EILC_STATUS_ILL_CONDITIONED, 1, "the answer cannot be trusted (ill-conditioned problem)")    \
     X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")
 
 typedef enum {

@@ -85,8 +85,12 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
  *  (9)/(27)), from one noise-free trial with u = 0 and the lifted matrices along it. */
 typedef struct {
     double sigma_max;    ///< sigma_max(lambda H^-1) = lambda / lambda_min(H): the convergence bound
-    double lambda_min;   ///< smallest eigenvalue of T'WT + Wu (clipped at 0: singular)
-    int has_fixed_point; ///< 0 when T'WT + Wu is singular (Wu = 0 and T rank deficient)
+    double lambda_min;   ///< smallest eigenvalue of T'WT + Wu, at least lambda_min(Wu) (theory:
+                         ///< T'WT is PSD) where rounding hides it
+    int has_fixed_point; ///< 0 when T'WT + Wu is singular (Wu = 0 and T rank deficient) or
+                         ///< too ill-conditioned to solve (ill_conditioned)
+    int ill_conditioned; ///< T'WT + Wu is invertible but its condition exceeds 1/EILC_RCOND_MIN
+    double condition;    ///< condition estimate of T'WT + Wu (1-norm, dpocon); 0 if not computed
     double rms_e0;       ///< RMS of the true error at k = 0 (t = 1..N-1)
     double rms_einf;     ///< RMS of the predicted asymptotic error e_inf (t = 1..N-1)
     double rho_inf;      ///< 100 |e_inf| / |e_0| [%], the predicted final rho

@@ -18,6 +18,7 @@
 #include <stddef.h>
 
 #include "eilc/error.h"
+#include "eilc/lifted.h"
 
 /** Error weight of (20)/(22): the estimator's covariance, or a constant We. */
 typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
@@ -58,7 +59,15 @@ typedef struct {
     double *Mt;      ///< n x m (ld n): where the caller builds (W^(1/2) T)'
     double *v;       ///< m: Mt' u_k + W^(1/2) e_k
     double *w;       ///< n: Mt v
+    double *cwork;   ///< 3 n: the condition estimate's work
+    int *iwork;      ///< n
+    double rcond;    ///< reciprocal condition number (1-norm) of the H last factored
 } eilc_ilc_ws;
+
+/** The smallest reciprocal condition number of H the lifted update accepts: below it the
+ *  relative error bound cond(H) eps of its solution exceeds 2e-6, and the answer may be wrong
+ *  in every digit that matters. (The configurations of this repository have rcond >= 2.7e-6.) */
+#define EILC_RCOND_MIN 1e-10
 
 /** Bytes the workspace needs (for the memory check before a run). */
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular);
@@ -70,11 +79,40 @@ void eilc_ilc_ws_free(eilc_ilc_ws *ws);
 /**
  * The lifted update, with (W^(1/2) T)' already in ws->Mt (destroyed when triangular).
  * we: W^(1/2) e_k (m); u: u_k (n); Wu: nu x nu input weight applied to every sample's block;
- * u_next: n (may not alias u). Returns EILC_STATUS_NOT_PD (H not positive definite, with the
- * failing minor in err), EILC_STATUS_NONFINITE, or EILC_OK.
+ * u_next: n (may not alias u). After the Cholesky factorisation the condition of H is estimated
+ * (LAPACK dpocon, from its 1-norm): below EILC_RCOND_MIN the update is refused. Returns
+ * EILC_STATUS_NOT_PD (H not positive definite, with the failing minor in err),
+ * EILC_STATUS_ILL_CONDITIONED (with the condition estimate and what to do), EILC_STATUS_NONFINITE,
+ * or EILC_OK.
  */
 eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const double *u, int nu,
                                    const double *Wu, double lambda, double *u_next,
                                    eilc_error *err);
+
+/** A solution whose optimality residual is this many times its rounding floor is refused (a
+ *  correct one is within a few hundred; see eilc_ilc_check_optimality). */
+#define EILC_OPTIMALITY_RATIO_MAX 1e6
+
+/** Doubles of work eilc_ilc_check_optimality needs for sys. */
+size_t eilc_ilc_check_work_size(const eilc_ltv *sys);
+
+/**
+ * Check that u_next solves the update of (33) — whichever solver found it — by the optimality
+ * condition of its objective
+ *   J(u) = sum_t |e_k(t) - dz(t)|^2_W(t) + |u(t)|^2_Wu + lambda |u(t) - u_k(t)|^2,
+ *   dz = T du, du = u - u_k.
+ * Half its gradient at u_next, for input l at sample j, is
+ *   g = -(T e_jl)' W (e_k - T du) + lambda du_jl + (Wu u_next(j))_l,
+ * computed by simulating the system — T du, and the impulse response T e_jl — so independently
+ * of H, its factor or the Riccati recursion. `samples` components spread over the trial are each
+ * compared with the rounding floor of their terms, eps (sum_t |U T e_jl|'|U| (|e_k| + |T du|) +
+ * lambda |du_jl| + |Wu| |u_next(j)|). Returns the largest ratio |g| / floor (0 when the gradient
+ * is exactly zero) and in *at the sample j where it is largest. U (weight factors, NULL: I), e
+ * (N nz), u, u_next (N nu), Wu (nu x nu) as the solvers take them; work:
+ * eilc_ilc_check_work_size(sys) doubles.
+ */
+double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const double *e,
+                                 const double *u, const double *u_next, const double *Wu,
+                                 double lambda, int samples, long *at, double *work);
 
 #endif

@@ -172,6 +172,16 @@ eilc_status eilc_dpotrf(char uplo, int n, double *A, int lda, int *pivot);
 /** LAPACK dpotrs with the factor from eilc_dpotrf: solve A X = B in place. */
 eilc_status eilc_dpotrs(char uplo, int n, int nrhs, const double *F, int lda, double *B, int ldb);
 
+/** The 1-norm of a symmetric n x n matrix from its uplo triangle (LAPACK dlansy); work holds n
+ *  doubles. For dpocon. */
+double eilc_dlansy_1norm(char uplo, int n, const double *A, int lda, double *work);
+
+/** The reciprocal condition number in the 1-norm of A, estimated from its Cholesky factor F (by
+ *  eilc_dpotrf on the uplo triangle) and its 1-norm anorm (LAPACK dpocon); work holds 3 n
+ *  doubles, iwork n ints. */
+eilc_status eilc_dpocon(char uplo, int n, const double *F, int lda, double anorm, double *rcond,
+                        double *work, int *iwork);
+
 /** LAPACK dgesv: solve A X = B (n x nrhs) in place by LU with partial pivoting; A is
  *  overwritten by its factors, ipiv holds n pivots. EILC_STATUS_SINGULAR if a pivot is exactly
  *  zero. */
