@@ -18,6 +18,7 @@
 #include "eilc/utf8.h"
 #include "eilc/error.h"
 #include "eilc/experiment.h"
+#include "eilc/journal.h"
 
 #ifndef EILC_VERSION
 #define EILC_VERSION "unknown"
@@ -178,11 +179,9 @@ static void format_duration(char *buf, size_t cap, double s)
 /* run context of the callbacks: the progress display and the journal */
 typedef struct {
     progress_state ps;
-    FILE *journal;
-    const char *journal_path;
+    eilc_journal journal;
     const eilc_config *cfg;
-    double last_sync; /* when the journal was last fdatasync'ed */
-    FILE **traces;    /* per case: run 0's traces, joined in case order at the end */
+    FILE **traces; /* per case: run 0's traces, joined in case order at the end */
 } run_ctx;
 
 /* Run 0's traces of case c, iteration k: into the case's own temporary file (workers run
@@ -228,26 +227,13 @@ static void on_progress(void *ctx, long done, long todo, long trials)
         fputc('\n', stderr);
 }
 
-/* Each completed run is appended to the journal and flushed to the operating system at once, so
- * that a crash or kill of eilc loses only the runs in flight (--resume reads the journal); the
- * journal is also synced to the disk (fdatasync) at most once a second, so that a power loss
- * loses at most the last second's runs — syncing every run would cost ~10 ms each, with the
- * results lock held. */
+/* Each completed run goes to the journal (journal.h: flushed at once, synced once a second). */
 static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eilc_error *err)
 {
     run_ctx *rc = ctx;
-    if (!rc->journal)
+    if (!rc->journal.f)
         return EILC_OK;
-    eilc_csv_write_run(rc->journal, rc->cfg, res, c, m);
-    double t = now_seconds();
-    int sync = t - rc->last_sync >= 1.0;
-    if (fflush(rc->journal) != 0 || ferror(rc->journal) ||
-        (sync && fdatasync(fileno(rc->journal)) != 0))
-        return eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", rc->journal_path,
-                              strerror(errno));
-    if (sync)
-        rc->last_sync = t;
-    return EILC_OK;
+    return eilc_journal_append(&rc->journal, rc->cfg, res, c, m, err);
 }
 
 /* Per-case table: mean rho over the completed runs at k = 1, 10 and K. */
@@ -495,21 +481,7 @@ static int load_previous(const eilc_config *cfg, const char *eff_path, const cha
     int any = 0;
     if (access(journal, F_OK) == 0) {
         any = 1;
-        uint64_t jh = 0;
-        FILE *f = fopen(journal, "r");
-        char line[256];
-        if (f && fgets(line, sizeof line, f))
-            sscanf(line, "# eilc journal: config-hash %" SCNx64, &jh);
-        if (f)
-            fclose(f);
-        if (jh != h) {
-            fprintf(stderr,
-                    "eilc: cannot resume: %s was written for another configuration (hash "
-                    "%016" PRIx64 ", this one is %016" PRIx64 ")\n",
-                    journal, jh, h);
-            return 2;
-        }
-        if (eilc_csv_read_results(journal, cfg, res, 0, &info, err) != EILC_OK) {
+        if (eilc_journal_read(journal, cfg, res, &info, err) != EILC_OK) {
             fprintf(stderr, "eilc: cannot resume: %s\n", eilc_error_text(err));
             return 2;
         }
@@ -541,33 +513,6 @@ static int load_previous(const eilc_config *cfg, const char *eff_path, const cha
         fprintf(stderr, "eilc: --resume: %ld of %ld runs already complete\n",
                 total - eilc_results_missing(res), total);
     return 0;
-}
-
-/* Start the journal: header, then the runs already complete; written under a temporary name and
- * renamed, so that an existing journal is replaced only by a complete new one. */
-static eilc_status open_journal(run_ctx *rc, const eilc_results *res, eilc_error *err)
-{
-    eilc_atomic_file af;
-    eilc_status st = eilc_atomic_open(&af, rc->journal_path, err);
-    if (st != EILC_OK)
-        return st;
-    fprintf(af.f, "# eilc journal: config-hash %016" PRIx64 ", runs %ld:%ld\n",
-            eilc_config_hash(rc->cfg), res->run0, res->run0 + res->runs);
-    fputs(EILC_CSV_HEADER "\n", af.f);
-    for (int c = 0; c < res->ncases; c++)
-        for (long m = res->run0; m < res->run0 + res->runs; m++)
-            if (res->done[eilc_results_run(res, c, m)])
-                eilc_csv_write_run(af.f, rc->cfg, res, c, m);
-    char *path = strdup(rc->journal_path);
-    if (!path) {
-        eilc_atomic_abort(&af);
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    }
-    st = eilc_atomic_commit(&af, err);
-    if (st == EILC_OK && !(rc->journal = fopen(path, "a")))
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot open %s: %s", path, strerror(errno));
-    free(path);
-    return st;
 }
 
 /* ---- eilc run -------------------------------------------------------------------------------- */
@@ -686,8 +631,7 @@ static int cmd_run(const cli_args *a)
         }
     }
     rc.cfg = &cfg;
-    rc.journal_path = journal_path;
-    if (open_journal(&rc, &res, &err) != EILC_OK) {
+    if (eilc_journal_create(&rc.journal, journal_path, &cfg, &res, &err) != EILC_OK) {
         fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
         goto done;
     }
@@ -721,9 +665,7 @@ static int cmd_run(const cli_args *a)
     /* Write what was computed, complete or not: runs already done are never thrown away. The
      * journal goes once its runs are safely in OUT.csv. */
     eilc_status wst = write_outputs(&cfg, &res, eff_path, &traj, st == EILC_OK, &werr);
-    if (rc.journal)
-        fclose(rc.journal);
-    rc.journal = NULL;
+    eilc_journal_close(&rc.journal);
     if (wst == EILC_OK)
         unlink(journal_path);
     long total = (long)res.ncases * res.runs, missing = eilc_results_missing(&res);
@@ -759,8 +701,7 @@ static int cmd_run(const cli_args *a)
                cfg.trajectories_path && st == EILC_OK ? cfg.trajectories_path : "");
     }
 done:
-    if (rc.journal)
-        fclose(rc.journal);
+    eilc_journal_close(&rc.journal);
     for (int c = 0; rc.traces && c < cfg.ncases; c++)
         if (rc.traces[c])
             fclose(rc.traces[c]);
