@@ -11,14 +11,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "eilc/batch.h"
 #include "eilc/config.h"
-#include "eilc/atomic.h"
-#include "eilc/csv.h"
-#include "eilc/results.h"
-#include "eilc/utf8.h"
 #include "eilc/error.h"
 #include "eilc/experiment.h"
-#include "eilc/journal.h"
+#include "eilc/results.h"
 
 #ifndef EILC_VERSION
 #define EILC_VERSION "unknown"
@@ -84,58 +81,6 @@ static double now_seconds(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* OUT.csv -> OUT<suffix>, e.g. OUT.effective.yaml */
-static char *sibling_path(const char *csv, const char *suffix)
-{
-    size_t n = strlen(csv);
-    size_t base = n >= 4 && strcmp(csv + n - 4, ".csv") == 0 ? n - 4 : n;
-    char *p = malloc(base + strlen(suffix) + 1);
-    if (p) {
-        memcpy(p, csv, base);
-        strcpy(p + base, suffix);
-    }
-    return p;
-}
-
-/* An output path must name a file (not a folder) in a folder that exists and is writable;
- * checked before the run starts. Returns 0 or 2 (message printed). */
-static int check_output_path(const char *path, const char *what)
-{
-    size_t len = strlen(path);
-    struct stat st;
-    if (len == 0 || path[len - 1] == '/' || (stat(path, &st) == 0 && S_ISDIR(st.st_mode))) {
-        fprintf(stderr, "eilc: %s '%s': expected a file name, not a folder\n", what, path);
-        return 2;
-    }
-    if (!eilc_utf8_valid(path)) {
-        fprintf(stderr,
-                "eilc: %s '%s': the path is not valid UTF-8 (the effective YAML file "
-                "could not name it)\n",
-                what, path);
-        return 2;
-    }
-    char *dir = strdup(path);
-    if (!dir)
-        return 2;
-    char *slash = strrchr(dir, '/');
-    const char *d = ".";
-    if (slash) {
-        *slash = '\0';
-        d = slash == dir ? "/" : dir;
-    }
-    const char *problem = NULL;
-    if (stat(d, &st) != 0)
-        problem = errno == ENOENT ? "does not exist (create it first)" : strerror(errno);
-    else if (!S_ISDIR(st.st_mode))
-        problem = "is not a folder";
-    else if (access(d, W_OK | X_OK) != 0)
-        problem = "is not writable";
-    if (problem)
-        fprintf(stderr, "eilc: %s '%s': folder '%s' %s\n", what, path, d, problem);
-    free(dir);
-    return problem ? 2 : 0;
-}
-
 /* Available memory from /proc/meminfo (bytes), 0 if unknown. */
 static size_t available_memory(void)
 {
@@ -176,42 +121,9 @@ static void format_duration(char *buf, size_t cap, double s)
         snprintf(buf, cap, "%lds", t);
 }
 
-/* run context of the callbacks: the progress display and the journal */
-typedef struct {
-    progress_state ps;
-    eilc_journal journal;
-    const eilc_config *cfg;
-    FILE **traces; /* per case: run 0's traces, joined in case order at the end */
-} run_ctx;
-
-/* Run 0's traces of case c, iteration k: into the case's own temporary file (workers run
- * cases in parallel), joined in case order when the experiment ends. */
-static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc_error *err)
-{
-    run_ctx *rc = ctx;
-    eilc_trace_write(rc->traces[c], rc->cfg->cases[c].name, k, tr);
-    if (ferror(rc->traces[c]))
-        return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories: %s",
-                              strerror(errno ? errno : EIO));
-    return EILC_OK;
-}
-
-/* Append a temporary file's contents to out. */
-static int append_file(FILE *out, FILE *in)
-{
-    char buf[65536];
-    size_t n;
-    rewind(in);
-    while ((n = fread(buf, 1, sizeof buf, in)) > 0)
-        if (fwrite(buf, 1, n, out) != n)
-            return -1;
-    return ferror(in) ? -1 : 0;
-}
-
 static void on_progress(void *ctx, long done, long todo, long trials)
 {
-    run_ctx *rc = ctx;
-    progress_state *ps = &rc->ps;
+    progress_state *ps = ctx;
     if (!ps->tty)
         return;
     double t = now_seconds(), el = t - ps->start;
@@ -227,13 +139,25 @@ static void on_progress(void *ctx, long done, long todo, long trials)
         fputc('\n', stderr);
 }
 
-/* Each completed run goes to the journal (journal.h: flushed at once, synced once a second). */
-static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eilc_error *err)
+/* A batch's note (--resume's findings ...). */
+static void print_note(void *ctx, const char *text)
 {
-    run_ctx *rc = ctx;
-    if (!rc->journal.f)
-        return EILC_OK;
-    return eilc_journal_append(&rc->journal, rc->cfg, res, c, m, err);
+    (void)ctx;
+    fprintf(stderr, "eilc: %s\n", text);
+}
+
+/* A message of the batch: every line after the program's name (the code's text if none). */
+static void print_error(const eilc_error *err, eilc_status st)
+{
+    const char *text = err->len ? eilc_error_text(err) : eilc_strerror(st);
+    for (;;) {
+        const char *nl = strchr(text, '\n');
+        int len = nl ? (int)(nl - text) : (int)strlen(text);
+        fprintf(stderr, "eilc: %.*s\n", len, text);
+        if (!nl)
+            break;
+        text = nl + 1;
+    }
 }
 
 /* Per-case table: mean rho over the completed runs at k = 1, 10 and K. */
@@ -418,114 +342,14 @@ static int parse_args(int argc, char **argv, int merge, cli_args *a)
     return 0;
 }
 
-/* ---- output files -------------------------------------------------------------------------- */
-
-/* The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
-static uint64_t read_config_hash(const char *path)
-{
-    FILE *f = fopen(path, "r");
-    if (!f)
-        return 0;
-    char line[256];
-    uint64_t h = 0;
-    for (int i = 0; i < 8 && fgets(line, sizeof line, f); i++)
-        if (sscanf(line, "# config-hash: %" SCNx64, &h) == 1)
-            break;
-    fclose(f);
-    return h;
-}
-
-/* Write the CSV (with an `# incomplete` trailer if runs are missing) and the effective
- * configuration, each atomically, and commit the trajectories if the run completed. */
-static eilc_status write_outputs(const eilc_config *cfg, const eilc_results *res,
-                                 const char *eff_path, eilc_atomic_file *traj, int complete,
-                                 eilc_error *err)
-{
-    eilc_atomic_file csv = {0}, eff = {0};
-    eilc_status st = eilc_atomic_open(&csv, cfg->csv_path, err);
-    errno = 0;
-    if (st == EILC_OK && eilc_csv_write_results(csv.f, cfg, res) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", cfg->csv_path,
-                            strerror(errno ? errno : EIO));
-    if (st == EILC_OK)
-        st = eilc_atomic_commit(&csv, err);
-    if (st == EILC_OK)
-        st = eilc_atomic_open(&eff, eff_path, err);
-    if (st == EILC_OK && eilc_config_write_effective(cfg, eff.f) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", eff_path,
-                            strerror(errno ? errno : EIO));
-    if (st == EILC_OK && res->run0 > 0)
-        fprintf(eff.f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
-                cfg->csv_path, res->run0, res->run0 + res->runs - 1, res->run0,
-                res->run0 + res->runs);
-    if (st == EILC_OK)
-        st = eilc_atomic_commit(&eff, err);
-    if (traj && traj->f) {
-        if (st == EILC_OK && complete)
-            st = eilc_atomic_commit(traj, err);
-        else
-            eilc_atomic_abort(traj);
-    }
-    eilc_atomic_abort(&csv);
-    eilc_atomic_abort(&eff);
-    return st;
-}
-
-/* --resume: the complete runs of OUT.csv and of the journal OUT.csv.partial, if they belong to
- * this configuration. Returns 0, or 2 with a message. */
-static int load_previous(const eilc_config *cfg, const char *eff_path, const char *journal,
-                         int quiet, eilc_results *res, eilc_error *err)
-{
-    const uint64_t h = eilc_config_hash(cfg);
-    eilc_csv_read_info info;
-    int any = 0;
-    if (access(journal, F_OK) == 0) {
-        any = 1;
-        if (eilc_journal_read(journal, cfg, res, &info, err) != EILC_OK) {
-            fprintf(stderr, "eilc: cannot resume: %s\n", eilc_error_text(err));
-            return 2;
-        }
-    }
-    if (access(cfg->csv_path, F_OK) == 0) {
-        any = 1;
-        uint64_t eh = read_config_hash(eff_path);
-        if (eh != h) {
-            fprintf(stderr,
-                    "eilc: cannot resume: %s belongs to another configuration (%s: hash "
-                    "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, or run "
-                    "without --resume to replace it\n",
-                    cfg->csv_path, eff_path, eh, h);
-            return 2;
-        }
-        eilc_error_clear(err);
-        if (eilc_csv_read_results(cfg->csv_path, cfg, res, 0, &info, err) != EILC_OK) {
-            fprintf(stderr, "eilc: cannot resume: %s\n", eilc_error_text(err));
-            return 2;
-        }
-    }
-    long total = (long)res->ncases * res->runs;
-    if (quiet)
-        return 0;
-    if (!any)
-        fprintf(stderr, "eilc: --resume: no %s yet; computing all %ld runs\n", cfg->csv_path,
-                total);
-    else
-        fprintf(stderr, "eilc: --resume: %ld of %ld runs already complete\n",
-                total - eilc_results_missing(res), total);
-    return 0;
-}
-
 /* ---- eilc run -------------------------------------------------------------------------------- */
 
 static int cmd_run(const cli_args *a)
 {
     eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
     eilc_config cfg;
-    eilc_results res = {0};
-    eilc_atomic_file traj = {0};
     eilc_prepared *prep = NULL;
-    char *eff_path = NULL, *journal_path = NULL;
-    run_ctx rc = {0};
+    eilc_batch *b = NULL;
     int code = 1;
 
     eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
@@ -546,93 +370,15 @@ static int cmd_run(const cli_args *a)
         free(cfg.csv_path);
         cfg.csv_path = strdup(a->out_path);
     }
-    if (cfg.csv_path) {
-        eff_path = sibling_path(cfg.csv_path, ".effective.yaml");
-        journal_path = sibling_path(cfg.csv_path, ".csv.partial");
-    }
-    if (!eff_path || !journal_path) {
-        fprintf(stderr, "eilc: out of memory\n");
-        goto done;
-    }
-
-    /* Checks before any work: the run range, output paths (distinct, in writable folders),
-     * memory. */
-    if (a->run_begin >= cfg.runs) {
-        fprintf(stderr,
-                "eilc: --runs %ld:...: the shard starts at or after montecarlo.runs = %ld, so it "
-                "holds no run\n",
-                a->run_begin, cfg.runs);
-        code = 2;
-        goto done;
-    }
-    code = check_output_path(cfg.csv_path, "output file");
-    if (!code && cfg.trajectories_path)
-        code = check_output_path(cfg.trajectories_path, "trajectories file");
-    if (!code && cfg.trajectories_path &&
-        (!strcmp(cfg.trajectories_path, cfg.csv_path) || !strcmp(cfg.trajectories_path, eff_path) ||
-         !strcmp(cfg.trajectories_path, journal_path))) {
-        fprintf(stderr,
-                "eilc: output.trajectories '%s' is the same file as the results (%s, %s or %s); "
-                "choose another name\n",
-                cfg.trajectories_path, cfg.csv_path, eff_path, journal_path);
-        code = 2;
-    }
-    if (code)
-        goto done;
-    int jobs = a->jobs;
-    long todo_runs = cfg.runs - a->run_begin;
-    if (jobs > (long)cfg.ncases * todo_runs)
-        jobs = (int)((long)cfg.ncases * todo_runs);
-    size_t need = eilc_experiment_worker_bytes(&cfg) * (size_t)(jobs > 0 ? jobs : 1);
-    size_t avail = available_memory();
-    if (avail > 0 && need > avail) {
-        fprintf(stderr,
-                "eilc: sampling.N = %ld with %d parallel runs needs %zu bytes of working memory "
-                "(the lifted matrices are N x N per run), but only %zu bytes are available; use "
-                "a shorter trial, fewer --jobs, or 'solver: riccati' (O(N) memory)\n",
-                cfg.N, jobs, need, avail);
-        code = 2;
-        goto done;
-    }
-    code = 1;
-    if (eilc_results_alloc(&res, &cfg, a->run_begin, cfg.runs) != EILC_OK) {
-        fprintf(stderr, "eilc: out of memory for the results\n");
-        goto done;
-    }
-    if (a->resume) {
-        code = load_previous(&cfg, eff_path, journal_path, a->quiet, &res, &err);
-        if (code)
-            goto done;
-        code = 1;
-    } else if (access(journal_path, F_OK) == 0 && !a->quiet) {
-        fprintf(stderr,
-                "eilc: note: replacing %s left by an interrupted run (--resume would "
-                "continue it)\n",
-                journal_path);
-    }
-    if (cfg.trajectories_path) {
-        if (eilc_atomic_open(&traj, cfg.trajectories_path, &err) != EILC_OK) {
-            fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
-            goto done;
-        }
-        char columns[4096];
-        eilc_experiment_trace_columns(&cfg, columns, sizeof columns);
-        eilc_trace_write_header(traj.f, columns);
-        rc.traces = calloc((size_t)cfg.ncases, sizeof *rc.traces);
-        for (int c = 0; rc.traces && c < cfg.ncases; c++)
-            if (!(rc.traces[c] = tmpfile())) {
-                fprintf(stderr, "eilc: cannot create a temporary file for the trajectories: %s\n",
-                        strerror(errno));
-                goto done;
-            }
-        if (!rc.traces) {
-            fprintf(stderr, "eilc: out of memory\n");
-            goto done;
-        }
-    }
-    rc.cfg = &cfg;
-    if (eilc_journal_create(&rc.journal, journal_path, &cfg, &res, &err) != EILC_OK) {
-        fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
+    eilc_batch_settings set = {.run_begin = a->run_begin,
+                               .jobs = a->jobs,
+                               .resume = a->resume,
+                               .available = available_memory(),
+                               .note = a->quiet ? NULL : print_note};
+    st = eilc_batch_open(&b, prep, &set, &err);
+    if (st != EILC_OK) {
+        print_error(&err, st);
+        code = eilc_exit_status(st);
         goto done;
     }
 
@@ -643,75 +389,52 @@ static int cmd_run(const cli_args *a)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
 
-    rc.ps.tty = !a->quiet && isatty(STDERR_FILENO);
-    rc.ps.start = now_seconds();
-    long missing_before = eilc_results_missing(&res);
-    eilc_experiment_opts opts = {.jobs = a->jobs,
-                                 .blas_threads = a->blas_threads,
-                                 .on_trace = traj.f ? on_trace : NULL,
-                                 .stop = &stop_signal,
-                                 .on_run = on_run,
-                                 .progress = on_progress,
-                                 .ctx = &rc};
+    progress_state ps = {.tty = !a->quiet && isatty(STDERR_FILENO), .start = now_seconds()};
+    eilc_batch_run_opts ro = {
+        .blas_threads = a->blas_threads, .stop = &stop_signal, .progress = on_progress, .ctx = &ps};
     eilc_error_clear(&err);
-    st = eilc_experiment_run(prep, &opts, &res, &err);
-    double seconds = now_seconds() - rc.ps.start;
-    if (rc.ps.tty && st != EILC_OK)
+    st = eilc_batch_run(b, &ro, &err);
+    double seconds = now_seconds() - ps.start;
+    if (ps.tty && st != EILC_OK)
         fputc('\n', stderr);
-    for (int c = 0; st == EILC_OK && rc.traces && c < cfg.ncases; c++)
-        if (append_file(traj.f, rc.traces[c]) != 0)
-            st = eilc_error_set(&err, EILC_ERR_IO, "cannot write the trajectories");
 
-    /* Write what was computed, complete or not: runs already done are never thrown away. The
-     * journal goes once its runs are safely in OUT.csv. */
-    eilc_status wst = write_outputs(&cfg, &res, eff_path, &traj, st == EILC_OK, &werr);
-    eilc_journal_close(&rc.journal);
-    if (wst == EILC_OK)
-        unlink(journal_path);
-    long total = (long)res.ncases * res.runs, missing = eilc_results_missing(&res);
-    long computed = missing_before - missing;
+    eilc_status wst = eilc_batch_finish(b, st == EILC_OK, &werr);
+    const eilc_batch_summary sum = eilc_batch_summarize(b);
+    const eilc_batch_paths *files = eilc_batch_files(b);
     if (wst != EILC_OK) {
         if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err.len)
             fprintf(stderr, "eilc: %s\n", eilc_error_text(&err)); /* e.g. the journal's write error */
         fprintf(stderr, "eilc: %s%s%s\n", werr.len ? eilc_error_text(&werr) : eilc_strerror(wst),
-                access(journal_path, F_OK) == 0 ? "; the completed runs are in " : "",
-                access(journal_path, F_OK) == 0 ? journal_path : "");
+                sum.journal_kept ? "; the completed runs are in " : "",
+                sum.journal_kept ? files->journal : "");
         code = 1;
     } else if (st == EILC_STATUS_INTERRUPTED) {
         fprintf(stderr,
                 "eilc: interrupted by signal %d after %ld of %ld runs; the completed runs are in "
                 "%s (continue with --resume)\n",
-                (int)stop_signal, total - missing, total, cfg.csv_path);
+                (int)stop_signal, sum.total - sum.missing, sum.total, files->csv);
         code = 128 + (int)stop_signal;
     } else if (st != EILC_OK) {
         fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s\n",
-                eilc_error_text(&err), eilc_strerror(st), total - missing, total, cfg.csv_path);
+                eilc_error_text(&err), eilc_strerror(st), sum.total - sum.missing, sum.total,
+                files->csv);
         code = eilc_exit_status(st);
     } else {
         code = 0;
     }
-    if (!a->quiet && !rc.ps.tty && wst == EILC_OK)
-        fprintf(stderr, "eilc: %ld runs (%ld trials) in %.1f s, %.0f trials/s\n", computed,
-                computed * res.iterations, seconds,
-                seconds > 0 ? (double)(computed * res.iterations) / seconds : 0.0);
-    if (!a->quiet && (st == EILC_OK || missing < total)) {
-        print_summary(&cfg, &res, seconds);
-        printf("wrote %s and %s%s%s\n", cfg.csv_path, eff_path,
+    if (!a->quiet && !ps.tty && wst == EILC_OK)
+        fprintf(stderr, "eilc: %ld runs (%ld trials) in %.1f s, %.0f trials/s\n", sum.computed,
+                sum.trials, seconds, seconds > 0 ? (double)sum.trials / seconds : 0.0);
+    if (!a->quiet && (st == EILC_OK || sum.missing < sum.total)) {
+        print_summary(&cfg, eilc_batch_results(b), seconds);
+        printf("wrote %s and %s%s%s\n", files->csv, files->effective,
                cfg.trajectories_path && st == EILC_OK ? " and " : "",
                cfg.trajectories_path && st == EILC_OK ? cfg.trajectories_path : "");
     }
 done:
-    eilc_journal_close(&rc.journal);
-    for (int c = 0; rc.traces && c < cfg.ncases; c++)
-        if (rc.traces[c])
-            fclose(rc.traces[c]);
-    free(rc.traces);
-    eilc_atomic_abort(&traj);
-    eilc_results_free(&res);
+    eilc_batch_free(b);
     eilc_experiment_prepared_free(prep);
     eilc_config_free(&cfg);
-    free(eff_path);
-    free(journal_path);
     eilc_error_free(&err);
     eilc_error_free(&werr);
     return code;
@@ -750,8 +473,8 @@ static int cmd_merge(const cli_args *a)
     eilc_config *cfgs = calloc((size_t)n, sizeof *cfgs);
     int loaded = 0;
     eilc_results res = {0};
-    char *eff_out = sibling_path(a->out_path, ".effective.yaml");
-    if (!cfgs || !eff_out) {
+    eilc_batch_paths out = {0};
+    if (!cfgs || eilc_batch_paths_init(&out, a->out_path, NULL) != EILC_OK) {
         fprintf(stderr, "eilc: out of memory\n");
         code = 1;
         goto done;
@@ -760,18 +483,19 @@ static int cmd_merge(const cli_args *a)
     long runs = 0;
     uint64_t h0 = 0;
     for (int i = 0; i < n; i++) {
-        char *eff = sibling_path(a->inputs[i], ".effective.yaml");
-        if (!eff) {
+        eilc_batch_paths shard;
+        if (eilc_batch_paths_init(&shard, a->inputs[i], NULL) != EILC_OK) {
             code = 1;
             goto done;
         }
+        const char *eff = shard.effective;
         eilc_error_clear(&err);
         eilc_status st = eilc_config_load(&cfgs[i], eff, NULL, 0, &err);
-        uint64_t stated = read_config_hash(eff);
+        uint64_t stated = eilc_batch_stated_hash(eff);
         if (st != EILC_OK) {
             fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n", eilc_error_text(&err),
                     eff, a->inputs[i]);
-            free(eff);
+            eilc_batch_paths_free(&shard);
             goto done;
         }
         loaded = i + 1;
@@ -781,7 +505,7 @@ static int cmd_merge(const cli_args *a)
                     "eilc: merge: %s states config-hash %016" PRIx64 " but its contents hash to "
                     "%016" PRIx64 " (edited by hand?)\n",
                     eff, stated, h);
-            free(eff);
+            eilc_batch_paths_free(&shard);
             goto done;
         }
         if (i > 0 && h != h0) {
@@ -789,13 +513,13 @@ static int cmd_merge(const cli_args *a)
                     "eilc: merge: %s is a different configuration from %s (config-hash %016" PRIx64
                     " vs %016" PRIx64 "): shards must come from the same experiment\n",
                     a->inputs[i], a->inputs[0], h, h0);
-            free(eff);
+            eilc_batch_paths_free(&shard);
             goto done;
         }
         h0 = h;
         if (cfgs[i].runs > runs)
             runs = cfgs[i].runs;
-        free(eff);
+        eilc_batch_paths_free(&shard);
     }
     if (eilc_results_alloc(&res, &cfgs[0], 0, runs) != EILC_OK) {
         fprintf(stderr, "eilc: out of memory\n");
@@ -827,28 +551,31 @@ static int cmd_merge(const cli_args *a)
                 eilc_results_missing(&res), (long)res.ncases * res.runs);
         goto done;
     }
-    code = check_output_path(a->out_path, "output file");
-    if (code)
+    eilc_error_clear(&err);
+    if (eilc_batch_check_output(a->out_path, "output file", &err) != EILC_OK) {
+        print_error(&err, EILC_ERR_CONFIG);
+        code = 2;
         goto done;
+    }
     cfgs[0].runs = runs;
     free(cfgs[0].csv_path);
     cfgs[0].csv_path = strdup(a->out_path);
     eilc_error_clear(&err);
-    if (!cfgs[0].csv_path || write_outputs(&cfgs[0], &res, eff_out, NULL, 1, &err) != EILC_OK) {
+    if (!cfgs[0].csv_path || eilc_batch_write_outputs(&cfgs[0], &res, out.effective, NULL, 1, &err) != EILC_OK) {
         fprintf(stderr, "eilc: %s\n", err.len ? eilc_error_text(&err) : "out of memory");
         code = 1;
         goto done;
     }
     if (!a->quiet)
         printf("merged %d shards: %d cases x %ld runs into %s and %s\n", n, res.ncases, runs,
-               a->out_path, eff_out);
+               a->out_path, out.effective);
     code = 0;
 done:
     for (int i = 0; i < loaded; i++)
         eilc_config_free(&cfgs[i]);
     free(cfgs);
     eilc_results_free(&res);
-    free(eff_out);
+    eilc_batch_paths_free(&out);
     eilc_error_free(&err);
     return code;
 }

@@ -257,6 +257,12 @@ done:
     return st;
 }
 
+size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held)
+{
+    /* seen: a byte per row; count: a long per run; before: a byte per run */
+    size_t runs = (size_t)cfg->ncases * (size_t)runs_held;
+    return runs * (size_t)(cfg->iterations + 1) + 1 + (runs + 1) * (sizeof(long) + 1);
+}
 
 void eilc_trace_write_header(FILE *f, const char *columns)
 {

@@ -1,7 +1,16 @@
-/* The batch around the experiment, in process (journal.h):
+/* The batch around the experiment, in process (journal.h, batch.h):
  * - the journal written run by run, in any completion order, reads back to the same table, bit
  *   for bit (%.17g), with the header's hash and run range; a torn last line is ignored (its run
- *   is not done), and another configuration's journal is refused with both hashes named. */
+ *   is not done), and another configuration's journal is refused with both hashes named;
+ * - the results file is in the stable order (cases, runs, iterations) whatever the order in
+ *   which the runs completed, with the `# incomplete:` trailer when runs are missing; a shard's
+ *   effective file says which runs it holds; the traces are committed only when complete;
+ * - a batch resumed from a journal and an incomplete OUT.csv computes only the missing runs and
+ *   ends with the table and the file of an uninterrupted batch, byte for byte; --resume refuses
+ *   another configuration's journal or OUT.csv, with the message, writing nothing;
+ * - the memory check: the sum of what each part allocates, compared with an injected figure,
+ *   refused with the bytes named;
+ * - the traces of run 0 joined in case order when the cases complete out of order. */
 #include "testutil.h"
 
 #include <inttypes.h>
@@ -10,7 +19,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "eilc/batch.h"
 #include "eilc/config.h"
+#include "eilc/experiment.h"
 #include "eilc/journal.h"
 #include "eilc/results.h"
 
@@ -219,12 +230,390 @@ static void test_journal_of_another_configuration(void **state)
     eilc_config_free(&other);
 }
 
+/* ---- the outputs ------------------------------------------------------------------------------ */
+
+static void set_output(eilc_config *cfg, const char *path)
+{
+    free(cfg->csv_path);
+    cfg->csv_path = strdup(path);
+    assert_non_null(cfg->csv_path);
+}
+
+/* The (case, run, iteration) of every row of a results file, in file order, must be cases in
+ * the configuration's order, then runs, then iterations, over the runs res holds; returns the
+ * text after the last row. */
+static const char *expect_stable_order(const char *text, const eilc_config *cfg,
+                                       const eilc_results *res)
+{
+    const char *p = strchr(text, '\n');
+    assert_non_null(p);
+    p++;
+    for (int c = 0; c < res->ncases; c++)
+        for (long m = res->run0; m < res->run0 + res->runs; m++) {
+            if (!res->done[eilc_results_run(res, c, m)])
+                continue;
+            for (long k = 0; k < res->iterations; k++) {
+                char line[1024], *f[8];
+                size_t len = strcspn(p, "\n");
+                snprintf(line, sizeof line, "%.*s", (int)len, p);
+                if (tu_split_csv(line, f, 8) != 6)
+                    fail_msg("not a row: '%s'", line);
+                if (strcmp(f[0], cfg->cases[c].name) || atol(f[1]) != m || atol(f[2]) != k)
+                    fail_msg("row '%.*s', expected case '%s' run %ld iteration %ld", (int)len, p,
+                             cfg->cases[c].name, m, k);
+                p += len + 1;
+            }
+        }
+    return p;
+}
+
+/* Runs completed in a scrambled order (through the journal) give the file of the table filled in
+ * order, byte for byte; the rows are in the stable order; a missing run is named in the
+ * trailer. */
+static void test_output_order_does_not_depend_on_completion(void **state)
+{
+    fixture *fx = *state;
+    const int order[][2] = {{1, 2}, {0, 1}, {1, 0}, {0, 2}, {0, 0}};
+    const char *journal = journal_of(fx, "j.partial", order, 5);
+    eilc_csv_read_info info;
+    assert_int_equal(eilc_journal_read(journal, &fx->cfg, &fx->b, &info, &fx->err), EILC_OK);
+    for (int c = 0; c < 2; c++) /* the same runs, in order */
+        for (long m = 0; m < 3; m++)
+            if (!(c == 1 && m == 1))
+                fill_run(&fx->b, c, m);
+    set_output(&fx->cfg, path_in(fx->dir, "a.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a, path_in(fx->dir, "a.eff.yaml"),
+                                              NULL, false, &fx->err),
+                     EILC_OK);
+    set_output(&fx->cfg, path_in(fx->dir, "b.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->b, path_in(fx->dir, "b.eff.yaml"),
+                                              NULL, false, &fx->err),
+                     EILC_OK);
+    char *a = tu_read_file(path_in(fx->dir, "a.csv")), *b = tu_read_file(path_in(fx->dir, "b.csv"));
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_string_equal(a, b);
+    assert_memory_equal(a, EILC_CSV_HEADER "\n", strlen(EILC_CSV_HEADER) + 1);
+    const char *rest = expect_stable_order(a, &fx->cfg, &fx->a);
+    assert_string_equal(rest, "# incomplete: 1 of 6 runs missing: case \"kf, \"\"identity\"\"\" "
+                              "run 1;\n");
+    free(a);
+    free(b);
+}
+
+/* A shard's effective file ends with the runs it holds; the traces are committed only when the
+ * batch is complete, and never left under a temporary name. */
+static void test_outputs_of_a_shard(void **state)
+{
+    fixture *fx = *state;
+    eilc_results shard;
+    assert_int_equal(eilc_results_alloc(&shard, &fx->cfg, 1, 3), EILC_OK);
+    for (int c = 0; c < 2; c++)
+        for (long m = 1; m < 3; m++)
+            fill_run(&shard, c, m);
+    set_output(&fx->cfg, path_in(fx->dir, "s.csv"));
+    for (int complete = 0; complete < 2; complete++) {
+        eilc_atomic_file traj;
+        assert_int_equal(eilc_atomic_open(&traj, path_in(fx->dir, "t.csv"), &fx->err), EILC_OK);
+        fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
+        assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &shard, path_in(fx->dir, "s.eff.yaml"),
+                                                  &traj, complete, &fx->err),
+                         EILC_OK);
+        assert_null(traj.f);
+        assert_int_equal(access(path_in(fx->dir, "t.csv"), F_OK), complete ? 0 : -1);
+    }
+    char out[4096];
+    assert_int_equal(tu_run(out, sizeof out, "ls -A '%s'", fx->dir), 0);
+    assert_null(strstr(out, ".tmp.")); /* no temporary file left */
+    char *eff = tu_read_file(path_in(fx->dir, "s.eff.yaml"));
+    assert_non_null(eff);
+    char want[4400];
+    snprintf(want, sizeof want, "\n# %s holds runs 1..2 of this configuration (--runs 1:3)\n",
+             path_in(fx->dir, "s.csv"));
+    size_t n = strlen(eff), w = strlen(want);
+    assert_true(n > w);
+    assert_string_equal(eff + n - w, want);
+    assert_true(eilc_batch_stated_hash(path_in(fx->dir, "s.eff.yaml")) ==
+                eilc_config_hash(&fx->cfg));
+    char *csv = tu_read_file(path_in(fx->dir, "s.csv"));
+    assert_non_null(csv);
+    assert_string_equal(expect_stable_order(csv, &fx->cfg, &shard), "");
+    free(csv);
+    free(eff);
+    eilc_results_free(&shard);
+}
+
+/* ---- a batch: run, resume ----------------------------------------------------------------------- */
+
+typedef struct {
+    char text[4096];
+} notes;
+
+static void take_note(void *ctx, const char *text)
+{
+    notes *n = ctx;
+    size_t used = strlen(n->text);
+    snprintf(n->text + used, sizeof n->text - used, "%s\n", text);
+}
+
+/* Open a batch of fx->cfg on dir/name (asserting success) with the given settings. */
+static eilc_batch *open_batch(fixture *fx, eilc_prepared *prep, const char *name,
+                              eilc_batch_settings *set)
+{
+    set_output(&fx->cfg, path_in(fx->dir, name));
+    eilc_batch *b = NULL;
+    eilc_error_clear(&fx->err);
+    if (eilc_batch_open(&b, prep, set, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    return b;
+}
+
+static void run_and_finish(fixture *fx, eilc_batch *b)
+{
+    if (eilc_batch_run(b, NULL, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    if (eilc_batch_finish(b, true, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+}
+
+/* Copy run (c, m) from src into dst and mark it done. */
+static void copy_run(eilc_results *dst, const eilc_results *src, int c, long m)
+{
+    size_t i = eilc_results_index(src, c, m, 0), n = sizeof(double) * (size_t)src->iterations;
+    memcpy(dst->rho + i, src->rho + i, n);
+    memcpy(dst->rmse + i, src->rmse + i, n);
+    memcpy(dst->rmse_est + i, src->rmse_est + i, n);
+    dst->done[eilc_results_run(dst, c, m)] = 1;
+}
+
+/* An interrupted batch: two runs in an incomplete OUT.csv, two more in its journal, the second
+ * of which torn in its last row. --resume keeps the three complete runs, computes the other
+ * three and writes the uninterrupted file, byte for byte; the journal is then removed. */
+static void test_resume_equals_uninterrupted(void **state)
+{
+    fixture *fx = *state;
+    eilc_prepared *prep;
+    assert_int_equal(eilc_experiment_prepare(&fx->cfg, &prep, &fx->err), EILC_OK);
+    eilc_batch_settings set = {.jobs = 2};
+    eilc_batch *full = open_batch(fx, prep, "full.csv", &set);
+    run_and_finish(fx, full);
+    const eilc_results *want = eilc_batch_results(full);
+    assert_int_equal(eilc_results_missing(want), 0);
+    assert_int_equal(eilc_batch_summarize(full).computed, 6);
+    assert_int_equal(eilc_batch_summarize(full).trials, 6 * 3);
+
+    /* what the interrupted batch left: part.csv (+ effective) and its journal */
+    copy_run(&fx->a, want, 0, 0);
+    copy_run(&fx->a, want, 1, 2);
+    set_output(&fx->cfg, path_in(fx->dir, "part.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a,
+                                              path_in(fx->dir, "part.effective.yaml"), NULL,
+                                              false, &fx->err),
+                     EILC_OK);
+    memset(fx->a.done, 0, 6);
+    eilc_journal j;
+    assert_int_equal(
+        eilc_journal_create(&j, path_in(fx->dir, "part.csv.partial"), &fx->cfg, &fx->a, &fx->err),
+        EILC_OK);
+    copy_run(&fx->a, want, 0, 1);
+    assert_int_equal(eilc_journal_append(&j, &fx->cfg, &fx->a, 0, 1, &fx->err), EILC_OK);
+    copy_run(&fx->a, want, 1, 1);
+    assert_int_equal(eilc_journal_append(&j, &fx->cfg, &fx->a, 1, 1, &fx->err), EILC_OK);
+    eilc_journal_close(&j);
+    char *text = tu_read_file(path_in(fx->dir, "part.csv.partial"));
+    assert_int_equal(truncate(path_in(fx->dir, "part.csv.partial"), (off_t)strlen(text) - 3), 0);
+    free(text);
+
+    notes said = {""};
+    eilc_batch_settings again = {.jobs = 2, .resume = true, .note = take_note, .note_ctx = &said};
+    eilc_batch *b = open_batch(fx, prep, "part.csv", &again);
+    assert_string_equal(said.text, "--resume: 3 of 6 runs already complete\n");
+    assert_int_equal(eilc_results_missing(eilc_batch_results(b)), 3);
+    run_and_finish(fx, b);
+    same_table(want, eilc_batch_results(b));
+    eilc_batch_summary sum = eilc_batch_summarize(b);
+    assert_int_equal(sum.computed, 3);
+    assert_int_equal(sum.missing, 0);
+    assert_false(sum.journal_kept);
+    char *x = tu_read_file(path_in(fx->dir, "full.csv")), *y = tu_read_file(path_in(fx->dir, "part.csv"));
+    assert_non_null(x);
+    assert_non_null(y);
+    assert_string_equal(x, y);
+    free(x);
+    free(y);
+    assert_int_equal(access(path_in(fx->dir, "part.csv.partial"), F_OK), -1);
+
+    /* resuming the complete file computes nothing */
+    said.text[0] = '\0';
+    eilc_batch *done = open_batch(fx, prep, "part.csv", &again);
+    assert_string_equal(said.text, "--resume: 6 of 6 runs already complete\n");
+    run_and_finish(fx, done);
+    assert_int_equal(eilc_batch_summarize(done).computed, 0);
+    eilc_batch_free(done);
+    eilc_batch_free(b);
+    eilc_batch_free(full);
+    eilc_experiment_prepared_free(prep);
+}
+
+/* --resume on another configuration's journal, or on an OUT.csv whose effective file states
+ * another hash: refused (a configuration error) with the message; nothing is written. */
+static void test_resume_refuses_another_configuration(void **state)
+{
+    fixture *fx = *state;
+    eilc_config other;
+    const char *seed[] = {"montecarlo.seed=2"};
+    load(&other, seed, 1);
+    const uint64_t h = eilc_config_hash(&fx->cfg), ho = eilc_config_hash(&other);
+    eilc_prepared *prep;
+    assert_int_equal(eilc_experiment_prepare(&fx->cfg, &prep, &fx->err), EILC_OK);
+    fill_run(&fx->a, 0, 0);
+    eilc_journal j;
+    assert_int_equal(
+        eilc_journal_create(&j, path_in(fx->dir, "x.csv.partial"), &other, &fx->a, &fx->err),
+        EILC_OK);
+    eilc_journal_close(&j);
+    set_output(&other, path_in(fx->dir, "y.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&other, &fx->a, path_in(fx->dir, "y.effective.yaml"),
+                                              NULL, false, &fx->err),
+                     EILC_OK);
+    char before[4096], after[4096];
+    tu_run(before, sizeof before, "cd '%s' && ls -l --time-style=full-iso", fx->dir);
+
+    eilc_batch_settings set = {.jobs = 1, .resume = true};
+    const char *names[] = {"x.csv", "y.csv"};
+    for (int i = 0; i < 2; i++) {
+        set_output(&fx->cfg, path_in(fx->dir, names[i]));
+        eilc_batch *b = (eilc_batch *)&set; /* any non-NULL pointer: a failed open resets it */
+        eilc_error_clear(&fx->err);
+        assert_int_equal(eilc_batch_open(&b, prep, &set, &fx->err), EILC_ERR_CONFIG);
+        assert_null(b);
+        char want[8192];
+        if (i == 0)
+            snprintf(want, sizeof want,
+                     "cannot resume: %s was written for another configuration (hash %016" PRIx64
+                     ", this one is %016" PRIx64 ")",
+                     path_in(fx->dir, "x.csv.partial"), ho, h);
+        else
+            snprintf(want, sizeof want,
+                     "cannot resume: %s belongs to another configuration (%s: hash %016" PRIx64
+                     ", this one is %016" PRIx64 "); choose another -o, or run without --resume "
+                     "to replace it",
+                     path_in(fx->dir, "y.csv"), path_in(fx->dir, "y.effective.yaml"), ho, h);
+        assert_string_equal(eilc_error_text(&fx->err), want);
+    }
+    tu_run(after, sizeof after, "cd '%s' && ls -l --time-style=full-iso", fx->dir);
+    assert_string_equal(before, after);
+    eilc_experiment_prepared_free(prep);
+    eilc_config_free(&other);
+}
+
+/* ---- the checks before any work ------------------------------------------------------------------ */
+
+/* What each part allocates, summed; refused above the available figure with the bytes named,
+ * accepted at it; an unknown figure (0) is not checked. */
+static void test_memory_check(void **state)
+{
+    fixture *fx = *state;
+    eilc_batch_paths p;
+    assert_int_equal(eilc_batch_paths_init(&p, path_in(fx->dir, "m.csv"), &fx->err), EILC_OK);
+    assert_string_equal(p.effective, path_in(fx->dir, "m.effective.yaml"));
+    assert_string_equal(p.journal, path_in(fx->dir, "m.csv.partial"));
+    const eilc_config *cfg = &fx->cfg;
+    for (int resume = 0; resume < 2; resume++) {
+        eilc_batch_settings s = {.run_begin = 1, .jobs = 8, .resume = resume};
+        eilc_batch_memory m;
+        eilc_batch_memory_need(cfg, &s, &m);
+        assert_int_equal(m.jobs, 2 * 2); /* 2 cases x runs 1..2: at most 4 workers */
+        assert_int_equal(m.per_worker, eilc_experiment_worker_bytes(cfg));
+        assert_int_equal(m.workers, 4 * m.per_worker);
+        assert_int_equal(m.results, eilc_results_bytes(cfg, 2));
+        assert_int_equal(m.resume, resume ? eilc_csv_read_bytes(cfg, 2) : 0);
+        assert_int_equal(m.journal, eilc_journal_bytes(cfg, 2));
+        assert_int_equal(m.files, 2 * BUFSIZ);
+        assert_int_equal(m.total, m.workers + m.results + m.resume + m.journal + m.files);
+
+        s.available = m.total;
+        assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);
+        s.available = 0;
+        assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);
+        s.available = m.total - 1;
+        eilc_error_clear(&fx->err);
+        assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_ERR_CONFIG);
+        char want[1024];
+        snprintf(want, sizeof want,
+                 "sampling.N = 100 with 4 parallel runs needs %zu bytes of working memory (%zu "
+                 "per run: the lifted matrices are N x N per run; %zu for the results table, the "
+                 "journal and the files), but only %zu bytes are available; use a shorter trial, "
+                 "fewer --jobs, or 'solver: riccati' (O(N) memory)",
+                 m.total, m.per_worker, m.total - m.workers, m.total - 1);
+        assert_string_equal(eilc_error_text(&fx->err), want);
+    }
+    /* with traces: a stream per case and the trajectories file, and the copy buffer */
+    fx->cfg.trajectories_path = strdup(path_in(fx->dir, "t.csv"));
+    eilc_batch_settings s = {.jobs = 1};
+    eilc_batch_memory m;
+    eilc_batch_memory_need(cfg, &s, &m);
+    assert_int_equal(m.files, 2 * BUFSIZ + eilc_batch_traces_bytes(cfg));
+    assert_int_equal(eilc_batch_traces_bytes(cfg), 3 * BUFSIZ + 65536);
+    /* a shard after the last run is refused first */
+    s.run_begin = 3;
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_ERR_USAGE);
+    assert_string_equal(eilc_error_text(&fx->err),
+                        "--runs 3:...: the shard starts at or after montecarlo.runs = 3, so it "
+                        "holds no run");
+    eilc_batch_paths_free(&p);
+}
+
+/* ---- the traces --------------------------------------------------------------------------------- */
+
+/* Cases whose trials complete out of order (case 1 first, interleaved with case 0) are joined in
+ * case order, each case's iterations in order. */
+static void test_traces_joined_in_case_order(void **state)
+{
+    fixture *fx = *state;
+    double r[3] = {1, 2, 3}, u[3] = {0.5, 0.25, 1.0 / 3.0}, z[3] = {0.1, 0.2, 0.3},
+           zh[3] = {0.11, 0.21, 0.31}, S[3] = {1e-4, 2e-4, 3e-4};
+    eilc_trace tr = {.N = 3, .nu = 1, .nz = 1, .r = r, .u = u, .z = z, .zhat = zh, .Sigma = S};
+    eilc_batch_traces t;
+    assert_int_equal(eilc_batch_traces_open(&t, &fx->cfg, &fx->err), EILC_OK);
+    const int order[][2] = {{1, 0}, {0, 0}, {1, 1}, {1, 2}, {0, 1}, {0, 2}}; /* (case, k) */
+    for (int i = 0; i < 6; i++)
+        assert_int_equal(eilc_batch_traces_write(&t, order[i][0], order[i][1], &tr, &fx->err),
+                         EILC_OK);
+    char *joined = NULL, *want = NULL;
+    size_t nj = 0, nw = 0;
+    FILE *f = open_memstream(&joined, &nj), *g = open_memstream(&want, &nw);
+    assert_non_null(f);
+    assert_non_null(g);
+    assert_int_equal(eilc_batch_traces_join(&t, f, &fx->err), EILC_OK);
+    for (int c = 0; c < 2; c++)
+        for (long k = 0; k < 3; k++)
+            eilc_trace_write(g, fx->cfg.cases[c].name, k, &tr);
+    fclose(f);
+    fclose(g);
+    assert_string_equal(joined, want);
+    assert_memory_equal(joined, "kf,0,0,1,0.5,", 13);
+    free(joined);
+    free(want);
+    eilc_batch_traces_close(&t);
+    assert_null(t.files);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_journal_round_trip, setup, teardown),
         cmocka_unit_test_setup_teardown(test_journal_torn_last_line, setup, teardown),
         cmocka_unit_test_setup_teardown(test_journal_of_another_configuration, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_output_order_does_not_depend_on_completion, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_outputs_of_a_shard, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_resume_equals_uninterrupted, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_resume_refuses_another_configuration, setup,
+                                        teardown),
+        cmocka_unit_test_setup_teardown(test_memory_check, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_traces_joined_in_case_order, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

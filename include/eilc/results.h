@@ -82,6 +82,10 @@ typedef struct {
 eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc_results *res,
                                   int flags, eilc_csv_read_info *info, eilc_error *err);
 
+/** Bytes eilc_csv_read_results takes while it reads into a table of runs_held runs of cfg
+ *  (besides its line buffer, which grows to the longest line), for the memory check. */
+size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held);
+
 /** One trial's signals as the traces file shows them (SPEC.md §2 record): N samples of r and u,
  *  the true z, what the ILC saw and the estimator's covariance of it. */
 typedef struct {

@@ -1,0 +1,477 @@
+/* A batch around the experiment: its files, the checks before any work, resume, the journal, the
+ * traces and the outputs (batch.h). */
+#include "eilc/batch.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "eilc/journal.h"
+#include "eilc/utf8.h"
+
+/* ---- the files ------------------------------------------------------------------------------ */
+
+/* OUT.csv -> OUT<suffix>, e.g. OUT.effective.yaml */
+static char *sibling_path(const char *csv, const char *suffix)
+{
+    size_t n = strlen(csv);
+    size_t base = n >= 4 && strcmp(csv + n - 4, ".csv") == 0 ? n - 4 : n;
+    char *p = malloc(base + strlen(suffix) + 1);
+    if (p) {
+        memcpy(p, csv, base);
+        strcpy(p + base, suffix);
+    }
+    return p;
+}
+
+eilc_status eilc_batch_paths_init(eilc_batch_paths *p, const char *csv, eilc_error *err)
+{
+    memset(p, 0, sizeof *p);
+    if (csv) {
+        p->csv = strdup(csv);
+        p->effective = sibling_path(csv, ".effective.yaml");
+        p->journal = sibling_path(csv, ".csv.partial");
+    }
+    if (!p->csv || !p->effective || !p->journal) {
+        eilc_batch_paths_free(p);
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    }
+    return EILC_OK;
+}
+
+void eilc_batch_paths_free(eilc_batch_paths *p)
+{
+    free(p->csv);
+    free(p->effective);
+    free(p->journal);
+    memset(p, 0, sizeof *p);
+}
+
+eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+{
+    size_t len = strlen(path);
+    struct stat st;
+    if (len == 0 || path[len - 1] == '/' || (stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': expected a file name, not a folder",
+                              what, path);
+    if (!eilc_utf8_valid(path))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s': the path is not valid UTF-8 (the effective YAML file "
+                              "could not name it)",
+                              what, path);
+    char *dir = strdup(path);
+    if (!dir)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    char *slash = strrchr(dir, '/');
+    const char *d = ".";
+    if (slash) {
+        *slash = '\0';
+        d = slash == dir ? "/" : dir;
+    }
+    const char *problem = NULL;
+    if (stat(d, &st) != 0)
+        problem = errno == ENOENT ? "does not exist (create it first)" : strerror(errno);
+    else if (!S_ISDIR(st.st_mode))
+        problem = "is not a folder";
+    else if (access(d, W_OK | X_OK) != 0)
+        problem = "is not writable";
+    eilc_status code = EILC_OK;
+    if (problem)
+        code = eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': folder '%s' %s", what, path, d,
+                              problem);
+    free(dir);
+    return code;
+}
+
+uint64_t eilc_batch_stated_hash(const char *effective_path)
+{
+    FILE *f = fopen(effective_path, "r");
+    if (!f)
+        return 0;
+    char line[256];
+    uint64_t h = 0;
+    for (int i = 0; i < 8 && fgets(line, sizeof line, f); i++)
+        if (sscanf(line, "# config-hash: %" SCNx64, &h) == 1)
+            break;
+    fclose(f);
+    return h;
+}
+
+/* ---- the checks before any work --------------------------------------------------------------- */
+
+static size_t add_sat(size_t a, size_t b)
+{
+    return a > SIZE_MAX - b ? SIZE_MAX : a + b;
+}
+
+void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s,
+                            eilc_batch_memory *m)
+{
+    memset(m, 0, sizeof *m);
+    const long runs = cfg->runs - s->run_begin;
+    const long pairs = (long)cfg->ncases * runs;
+    m->jobs = s->jobs > pairs ? (int)pairs : s->jobs;
+    if (m->jobs < 1)
+        m->jobs = 1;
+    m->per_worker = eilc_experiment_worker_bytes(cfg);
+    m->workers = m->per_worker > SIZE_MAX / (size_t)m->jobs ? SIZE_MAX
+                                                            : m->per_worker * (size_t)m->jobs;
+    m->results = eilc_results_bytes(cfg, runs);
+    m->resume = s->resume ? eilc_csv_read_bytes(cfg, runs) : 0;
+    m->journal = eilc_journal_bytes(cfg, runs);
+    m->files = 2 * (size_t)BUFSIZ; /* OUT.csv and OUT.effective.yaml, written at the end */
+    if (cfg->trajectories_path)
+        m->files += eilc_batch_traces_bytes(cfg);
+    const size_t parts[] = {m->workers, m->results, m->resume, m->journal, m->files};
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
+        m->total = add_sat(m->total, parts[i]);
+}
+
+eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
+                             const eilc_batch_settings *s, eilc_error *err)
+{
+    if (s->run_begin >= cfg->runs)
+        return eilc_error_set(err, EILC_ERR_USAGE,
+                              "--runs %ld:...: the shard starts at or after montecarlo.runs = %ld, "
+                              "so it holds no run",
+                              s->run_begin, cfg->runs);
+    eilc_status st = eilc_batch_check_output(p->csv, "output file", err);
+    const char *traj = cfg->trajectories_path;
+    if (st == EILC_OK && traj)
+        st = eilc_batch_check_output(traj, "trajectories file", err);
+    if (st == EILC_OK && traj &&
+        (!strcmp(traj, p->csv) || !strcmp(traj, p->effective) || !strcmp(traj, p->journal)))
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "output.trajectories '%s' is the same file as the results (%s, %s or "
+                            "%s); choose another name",
+                            traj, p->csv, p->effective, p->journal);
+    if (st != EILC_OK)
+        return st;
+    eilc_batch_memory m;
+    eilc_batch_memory_need(cfg, s, &m);
+    if (s->available > 0 && m.total > s->available)
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "sampling.N = %ld with %d parallel runs needs %zu bytes of working memory (%zu per "
+            "run: the lifted matrices are N x N per run; %zu for the results table, the journal "
+            "and the files), but only %zu bytes are available; use a shorter trial, fewer --jobs, "
+            "or 'solver: riccati' (O(N) memory)",
+            cfg->N, m.jobs, m.total, m.per_worker, m.total - m.workers, s->available);
+    return EILC_OK;
+}
+
+/* ---- the traces of run 0 ---------------------------------------------------------------------- */
+
+/* the buffer the join copies through */
+#define TRACE_COPY_BYTES 65536
+
+eilc_status eilc_batch_traces_open(eilc_batch_traces *t, const eilc_config *cfg, eilc_error *err)
+{
+    t->cfg = cfg;
+    t->files = calloc((size_t)cfg->ncases, sizeof *t->files);
+    if (!t->files)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    for (int c = 0; c < cfg->ncases; c++)
+        if (!(t->files[c] = tmpfile())) {
+            int e = errno;
+            eilc_batch_traces_close(t);
+            return eilc_error_set(err, EILC_ERR_IO,
+                                  "cannot create a temporary file for the trajectories: %s",
+                                  strerror(e));
+        }
+    return EILC_OK;
+}
+
+eilc_status eilc_batch_traces_write(eilc_batch_traces *t, int c, long k, const eilc_trace *tr,
+                                    eilc_error *err)
+{
+    eilc_trace_write(t->files[c], t->cfg->cases[c].name, k, tr);
+    if (ferror(t->files[c]))
+        return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories: %s",
+                              strerror(errno ? errno : EIO));
+    return EILC_OK;
+}
+
+eilc_status eilc_batch_traces_join(eilc_batch_traces *t, FILE *out, eilc_error *err)
+{
+    char buf[TRACE_COPY_BYTES];
+    for (int c = 0; c < t->cfg->ncases; c++) {
+        FILE *in = t->files[c];
+        size_t n;
+        rewind(in);
+        while ((n = fread(buf, 1, sizeof buf, in)) > 0)
+            if (fwrite(buf, 1, n, out) != n)
+                return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
+        if (ferror(in))
+            return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
+    }
+    return EILC_OK;
+}
+
+void eilc_batch_traces_close(eilc_batch_traces *t)
+{
+    for (int c = 0; t->files && c < t->cfg->ncases; c++)
+        if (t->files[c])
+            fclose(t->files[c]);
+    free(t->files);
+    memset(t, 0, sizeof *t);
+}
+
+size_t eilc_batch_traces_bytes(const eilc_config *cfg)
+{
+    /* a temporary file per case and the trajectories file */
+    return (size_t)(cfg->ncases + 1) * BUFSIZ + TRACE_COPY_BYTES;
+}
+
+/* ---- the outputs ------------------------------------------------------------------------------ */
+
+eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
+                                     const char *effective_path, eilc_atomic_file *traj,
+                                     bool complete, eilc_error *err)
+{
+    eilc_atomic_file csv = {0}, eff = {0};
+    eilc_status st = eilc_atomic_open(&csv, cfg->csv_path, err);
+    errno = 0;
+    if (st == EILC_OK && eilc_csv_write_results(csv.f, cfg, res) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", cfg->csv_path,
+                            strerror(errno ? errno : EIO));
+    if (st == EILC_OK)
+        st = eilc_atomic_commit(&csv, err);
+    if (st == EILC_OK)
+        st = eilc_atomic_open(&eff, effective_path, err);
+    if (st == EILC_OK && eilc_config_write_effective(cfg, eff.f) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", effective_path,
+                            strerror(errno ? errno : EIO));
+    if (st == EILC_OK && res->run0 > 0)
+        fprintf(eff.f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
+                cfg->csv_path, res->run0, res->run0 + res->runs - 1, res->run0,
+                res->run0 + res->runs);
+    if (st == EILC_OK)
+        st = eilc_atomic_commit(&eff, err);
+    if (traj && traj->f) {
+        if (st == EILC_OK && complete)
+            st = eilc_atomic_commit(traj, err);
+        else
+            eilc_atomic_abort(traj);
+    }
+    eilc_atomic_abort(&csv);
+    eilc_atomic_abort(&eff);
+    return st;
+}
+
+/* ---- a batch ---------------------------------------------------------------------------------- */
+
+struct eilc_batch {
+    const eilc_prepared *prep;
+    const eilc_config *cfg;
+    eilc_batch_settings set;
+    eilc_batch_paths paths;
+    eilc_results res;
+    eilc_journal journal;
+    eilc_batch_traces traces;
+    eilc_atomic_file traj;     /* the trajectories file, while not committed */
+    long missing_before;       /* runs missing when the batch was opened */
+    bool journal_kept;         /* after eilc_batch_finish */
+    const eilc_batch_run_opts *run; /* during eilc_batch_run */
+};
+
+/* Tell the settings' note callback (printf-style). */
+static void note(const eilc_batch *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void note(const eilc_batch *b, const char *fmt, ...)
+{
+    if (!b->set.note)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    char *text = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    if (!text)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(text, (size_t)n + 1, fmt, ap);
+    va_end(ap);
+    b->set.note(b->set.note_ctx, text);
+    free(text);
+}
+
+/* A refusal to resume, with the reason in err: "cannot resume: REASON", a configuration error
+ * (nothing computed, whatever the reason was). */
+static eilc_status cannot_resume(eilc_error *err)
+{
+    eilc_error_prefix(err, "cannot resume: ");
+    if (err)
+        err->code = EILC_ERR_CONFIG;
+    return EILC_ERR_CONFIG;
+}
+
+/* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
+ * configuration (the journal states its hash; OUT.csv's is in OUT.effective.yaml). */
+static eilc_status resume(eilc_batch *b, eilc_error *err)
+{
+    const eilc_config *cfg = b->cfg;
+    const eilc_batch_paths *p = &b->paths;
+    eilc_csv_read_info info;
+    bool any = false;
+    if (access(p->journal, F_OK) == 0) {
+        any = true;
+        if (eilc_journal_read(p->journal, cfg, &b->res, &info, err) != EILC_OK)
+            return cannot_resume(err);
+    }
+    if (access(p->csv, F_OK) == 0) {
+        any = true;
+        const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
+        if (eh != h)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s belongs to another configuration (%s: hash "
+                                  "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, "
+                                  "or run without --resume to replace it",
+                                  p->csv, p->effective, eh, h);
+        if (eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err) != EILC_OK)
+            return cannot_resume(err);
+    }
+    const long total = (long)b->res.ncases * b->res.runs;
+    if (!any)
+        note(b, "--resume: no %s yet; computing all %ld runs", p->csv, total);
+    else
+        note(b, "--resume: %ld of %ld runs already complete",
+             total - eilc_results_missing(&b->res), total);
+    return EILC_OK;
+}
+
+/* The trajectories file with its header, and the temporary file of each case. */
+static eilc_status open_traces(eilc_batch *b, eilc_error *err)
+{
+    eilc_status st = eilc_atomic_open(&b->traj, b->cfg->trajectories_path, err);
+    if (st != EILC_OK)
+        return st;
+    char columns[4096];
+    eilc_experiment_trace_columns(b->cfg, columns, sizeof columns);
+    eilc_trace_write_header(b->traj.f, columns);
+    return eilc_batch_traces_open(&b->traces, b->cfg, err);
+}
+
+eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
+                            const eilc_batch_settings *s, eilc_error *err)
+{
+    *out = NULL;
+    eilc_batch *b = calloc(1, sizeof *b);
+    if (!b)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    b->prep = prep;
+    b->cfg = eilc_prepared_config(prep);
+    b->set = *s;
+    const eilc_config *cfg = b->cfg;
+    eilc_status st = eilc_batch_paths_init(&b->paths, cfg->csv_path, err);
+    if (st == EILC_OK)
+        st = eilc_batch_check(cfg, &b->paths, s, err);
+    if (st == EILC_OK && eilc_results_alloc(&b->res, cfg, s->run_begin, cfg->runs) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+    if (st == EILC_OK && s->resume)
+        st = resume(b, err);
+    else if (st == EILC_OK && access(b->paths.journal, F_OK) == 0)
+        note(b, "note: replacing %s left by an interrupted run (--resume would continue it)",
+             b->paths.journal);
+    if (st == EILC_OK && cfg->trajectories_path)
+        st = open_traces(b, err);
+    if (st == EILC_OK)
+        st = eilc_journal_create(&b->journal, b->paths.journal, cfg, &b->res, err);
+    if (st != EILC_OK) {
+        eilc_batch_free(b);
+        return st;
+    }
+    b->missing_before = eilc_results_missing(&b->res);
+    *out = b;
+    return EILC_OK;
+}
+
+/* The experiment's callbacks: each completed run to the journal, run 0's traces to their case's
+ * temporary file, the progress to the caller. */
+static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eilc_error *err)
+{
+    eilc_batch *b = ctx;
+    return eilc_journal_append(&b->journal, b->cfg, res, c, m, err);
+}
+
+static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc_error *err)
+{
+    eilc_batch *b = ctx;
+    return eilc_batch_traces_write(&b->traces, c, k, tr, err);
+}
+
+static void on_progress(void *ctx, long runs_done, long runs_todo, long trials_done)
+{
+    const eilc_batch *b = ctx;
+    b->run->progress(b->run->ctx, runs_done, runs_todo, trials_done);
+}
+
+eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_error *err)
+{
+    b->run = opts;
+    eilc_experiment_opts eo = {.jobs = b->set.jobs,
+                               .blas_threads = opts ? opts->blas_threads : 0,
+                               .on_trace = b->traj.f ? on_trace : NULL,
+                               .stop = opts ? opts->stop : NULL,
+                               .on_run = on_run,
+                               .progress = opts && opts->progress ? on_progress : NULL,
+                               .ctx = b};
+    eilc_status st = eilc_experiment_run(b->prep, &eo, &b->res, err);
+    if (st == EILC_OK && b->traj.f)
+        st = eilc_batch_traces_join(&b->traces, b->traj.f, err);
+    b->run = NULL;
+    return st;
+}
+
+eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err)
+{
+    /* what was computed is written, complete or not: runs already done are never thrown away;
+     * the journal goes once its runs are safely in OUT.csv */
+    eilc_status st =
+        eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj, complete, err);
+    eilc_journal_close(&b->journal);
+    if (st == EILC_OK)
+        unlink(b->paths.journal);
+    b->journal_kept = access(b->paths.journal, F_OK) == 0;
+    return st;
+}
+
+eilc_batch_summary eilc_batch_summarize(const eilc_batch *b)
+{
+    eilc_batch_summary s = {.total = (long)b->res.ncases * b->res.runs,
+                            .missing = eilc_results_missing(&b->res),
+                            .journal_kept = b->journal_kept};
+    s.computed = b->missing_before - s.missing;
+    s.trials = s.computed * b->res.iterations;
+    return s;
+}
+
+const eilc_results *eilc_batch_results(const eilc_batch *b)
+{
+    return &b->res;
+}
+
+const eilc_batch_paths *eilc_batch_files(const eilc_batch *b)
+{
+    return &b->paths;
+}
+
+void eilc_batch_free(eilc_batch *b)
+{
+    if (!b)
+        return;
+    eilc_journal_close(&b->journal);
+    eilc_batch_traces_close(&b->traces);
+    eilc_atomic_abort(&b->traj);
+    eilc_results_free(&b->res);
+    eilc_batch_paths_free(&b->paths);
+    free(b);
+}
