@@ -15,6 +15,7 @@
 #include "eilc/config.h"
 #include "eilc/error.h"
 #include "eilc/experiment.h"
+#include "eilc/merge.h"
 #include "eilc/results.h"
 
 #ifndef EILC_VERSION
@@ -442,142 +443,32 @@ done:
 
 /* ---- eilc merge ------------------------------------------------------------------------------ */
 
-/* Print the runs missing from res as ranges: once if every case misses the same runs, else per
- * case. */
-static void print_missing(const eilc_config *cfg, const eilc_results *res)
-{
-    int same = 1;
-    for (int c = 1; c < res->ncases && same; c++)
-        same = !memcmp(res->done, res->done + (size_t)c * (size_t)res->runs, (size_t)res->runs);
-    for (int c = 0; c < (same ? 1 : res->ncases); c++)
-        for (long m = res->run0; m < res->run0 + res->runs;) {
-            if (res->done[eilc_results_run(res, c, m)]) {
-                m++;
-                continue;
-            }
-            long first = m;
-            while (m < res->run0 + res->runs && !res->done[eilc_results_run(res, c, m)])
-                m++;
-            if (same)
-                fprintf(stderr, "eilc: merge: runs %ld..%ld are in no shard\n", first, m - 1);
-            else
-                fprintf(stderr, "eilc: merge: case '%s' runs %ld..%ld are in no shard\n",
-                        cfg->cases[c].name, first, m - 1);
-        }
-}
-
 static int cmd_merge(const cli_args *a)
 {
     eilc_error err = EILC_ERROR_INIT;
-    int n = a->ninputs, code = 2;
-    eilc_config *cfgs = calloc((size_t)n, sizeof *cfgs);
-    int loaded = 0;
-    eilc_results res = {0};
-    eilc_batch_paths out = {0};
-    if (!cfgs || eilc_batch_paths_init(&out, a->out_path, NULL) != EILC_OK) {
-        fprintf(stderr, "eilc: out of memory\n");
-        code = 1;
-        goto done;
-    }
-    /* every shard's effective configuration: the same experiment (hash), stated and computed */
-    long runs = 0;
-    uint64_t h0 = 0;
-    for (int i = 0; i < n; i++) {
-        eilc_batch_paths shard;
-        if (eilc_batch_paths_init(&shard, a->inputs[i], NULL) != EILC_OK) {
-            code = 1;
-            goto done;
-        }
-        const char *eff = shard.effective;
-        eilc_error_clear(&err);
-        eilc_status st = eilc_config_load(&cfgs[i], eff, NULL, 0, &err);
-        uint64_t stated = eilc_batch_stated_hash(eff);
-        if (st != EILC_OK) {
-            fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n", eilc_error_text(&err),
-                    eff, a->inputs[i]);
-            eilc_batch_paths_free(&shard);
-            goto done;
-        }
-        loaded = i + 1;
-        uint64_t h = eilc_config_hash(&cfgs[i]);
-        if (stated != h) {
-            fprintf(stderr,
-                    "eilc: merge: %s states config-hash %016" PRIx64 " but its contents hash to "
-                    "%016" PRIx64 " (edited by hand?)\n",
-                    eff, stated, h);
-            eilc_batch_paths_free(&shard);
-            goto done;
-        }
-        if (i > 0 && h != h0) {
-            fprintf(stderr,
-                    "eilc: merge: %s is a different configuration from %s (config-hash %016" PRIx64
-                    " vs %016" PRIx64 "): shards must come from the same experiment\n",
-                    a->inputs[i], a->inputs[0], h, h0);
-            eilc_batch_paths_free(&shard);
-            goto done;
-        }
-        h0 = h;
-        if (cfgs[i].runs > runs)
-            runs = cfgs[i].runs;
-        eilc_batch_paths_free(&shard);
-    }
-    if (eilc_results_alloc(&res, &cfgs[0], 0, runs) != EILC_OK) {
-        fprintf(stderr, "eilc: out of memory\n");
-        code = 1;
-        goto done;
-    }
-    for (int i = 0; i < n; i++) {
-        eilc_csv_read_info info;
-        eilc_error_clear(&err);
-        eilc_status st =
-            eilc_csv_read_results(a->inputs[i], &cfgs[0], &res,
-                                  EILC_CSV_STRICT_RANGE | EILC_CSV_NO_DUPLICATES, &info, &err);
-        if (st != EILC_OK) {
-            fprintf(stderr, "eilc: merge: %s\n", eilc_error_text(&err));
-            code = st == EILC_ERR_IO ? 1 : 2;
-            goto done;
-        }
-        if (info.incomplete || info.partial_runs > 0) {
-            fprintf(stderr,
-                    "eilc: merge: %s is incomplete (an interrupted or failed shard): finish it "
-                    "with 'eilc run ... --resume' first\n",
-                    a->inputs[i]);
-            goto done;
-        }
-    }
-    if (eilc_results_missing(&res) > 0) {
-        print_missing(&cfgs[0], &res);
-        fprintf(stderr, "eilc: merge: %ld of %ld runs are missing; nothing written\n",
-                eilc_results_missing(&res), (long)res.ncases * res.runs);
-        goto done;
-    }
-    eilc_error_clear(&err);
-    if (eilc_batch_check_output(a->out_path, "output file", &err) != EILC_OK) {
-        print_error(&err, EILC_ERR_CONFIG);
-        code = 2;
-        goto done;
-    }
-    cfgs[0].runs = runs;
-    free(cfgs[0].csv_path);
-    cfgs[0].csv_path = strdup(a->out_path);
-    eilc_error_clear(&err);
-    if (!cfgs[0].csv_path || eilc_batch_write_outputs(&cfgs[0], &res, out.effective, NULL, 1, &err) != EILC_OK) {
-        fprintf(stderr, "eilc: %s\n", err.len ? eilc_error_text(&err) : "out of memory");
-        code = 1;
-        goto done;
-    }
-    if (!a->quiet)
-        printf("merged %d shards: %d cases x %ld runs into %s and %s\n", n, res.ncases, runs,
-               a->out_path, out.effective);
-    code = 0;
-done:
-    for (int i = 0; i < loaded; i++)
-        eilc_config_free(&cfgs[i]);
-    free(cfgs);
-    eilc_results_free(&res);
+    eilc_merge_settings set = {.out = a->out_path,
+                               .shards = (const char *const *)a->inputs,
+                               .nshards = a->ninputs,
+                               .note = print_note};
+    eilc_merge_info info = {.unreadable = -1};
+    eilc_batch_paths out = {0}, shard = {0};
+    eilc_status st = eilc_batch_paths_init(&out, a->out_path, &err);
+    if (st == EILC_OK)
+        st = eilc_merge(&set, &info, &err);
+    if (st != EILC_OK && info.unreadable >= 0 &&
+        eilc_batch_paths_init(&shard, a->inputs[info.unreadable], NULL) == EILC_OK)
+        /* the loader's message, located in the shard's effective file, then which shard */
+        fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n",
+                eilc_error_text(&err), shard.effective, shard.csv);
+    else if (st != EILC_OK)
+        print_error(&err, st);
+    else if (!a->quiet)
+        printf("merged %d shards: %d cases x %ld runs into %s and %s\n", a->ninputs, info.ncases,
+               info.runs, out.csv, out.effective);
     eilc_batch_paths_free(&out);
+    eilc_batch_paths_free(&shard);
     eilc_error_free(&err);
-    return code;
+    return eilc_exit_status(st);
 }
 
 /* ---- eilc analyze ---------------------------------------------------------------------------- */

@@ -66,6 +66,20 @@ long eilc_results_missing(const eilc_results *res)
     return missing;
 }
 
+bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first, long *last)
+{
+    const long end = res->run0 + res->runs;
+    while (*m < end && res->done[eilc_results_run(res, c, *m)])
+        ++*m;
+    if (*m >= end)
+        return false;
+    *first = *m;
+    while (*m < end && !res->done[eilc_results_run(res, c, *m)])
+        ++*m;
+    *last = *m - 1;
+    return true;
+}
+
 eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_results *res)
 {
     fputs(EILC_CSV_HEADER "\n", f);
@@ -78,24 +92,17 @@ eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_r
         fprintf(f, "# incomplete: %ld of %ld runs missing:", eilc_results_missing(res),
                 (long)res->ncases * res->runs);
         for (int c = 0; c < res->ncases; c++) {
-            long m = res->run0, end = res->run0 + res->runs;
+            long m = res->run0, a, b;
             int first = 1;
-            while (m < end) {
-                if (res->done[eilc_results_run(res, c, m)]) {
-                    m++;
-                    continue;
-                }
-                long a = m;
-                while (m < end && !res->done[eilc_results_run(res, c, m)])
-                    m++;
+            while (eilc_results_next_gap(res, c, &m, &a, &b)) {
                 fputs(first ? " case " : ",", f);
                 if (first)
                     eilc_csv_write_field(f, cfg->cases[c].name);
                 first = 0;
-                if (m - a == 1)
+                if (a == b)
                     fprintf(f, " run %ld", a);
                 else
-                    fprintf(f, " runs %ld-%ld", a, m - 1);
+                    fprintf(f, " runs %ld-%ld", a, b);
             }
             if (!first)
                 fputc(';', f);

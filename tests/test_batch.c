@@ -10,19 +10,24 @@
  *   another configuration's journal or OUT.csv, with the message, writing nothing;
  * - the memory check: the sum of what each part allocates, compared with an injected figure,
  *   refused with the bytes named;
- * - the traces of run 0 joined in case order when the cases complete out of order. */
+ * - the traces of run 0 joined in case order when the cases complete out of order;
+ * - shards merged (in any order) into the unsharded file, byte for byte; merge refuses a gap
+ *   (naming it), an overlap, an incomplete shard, another configuration, a hand-edited hash and
+ *   a shard without its configuration, writing nothing. */
 #include "testutil.h"
 
 #include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "eilc/batch.h"
 #include "eilc/config.h"
 #include "eilc/experiment.h"
 #include "eilc/journal.h"
+#include "eilc/merge.h"
 #include "eilc/results.h"
 
 #define MSD EILC_SOURCE_DIR "/configs/mass_spring_damper.yaml"
@@ -600,6 +605,191 @@ static void test_traces_joined_in_case_order(void **state)
     assert_null(t.files);
 }
 
+/* ---- merge ------------------------------------------------------------------------------------ */
+
+/* A shard --runs A:B of the tiny experiment, computed, at dir/name. */
+static void run_shard(fixture *fx, long a, long b, const char *name)
+{
+    char runs[64];
+    snprintf(runs, sizeof runs, "montecarlo.runs=%ld", b);
+    const char *ov[] = {runs};
+    eilc_config cfg;
+    load(&cfg, ov, 1);
+    set_output(&cfg, path_in(fx->dir, name));
+    eilc_prepared *prep;
+    assert_int_equal(eilc_experiment_prepare(&cfg, &prep, &fx->err), EILC_OK);
+    eilc_batch_settings set = {.run_begin = a, .jobs = 2};
+    eilc_batch *batch = NULL;
+    if (eilc_batch_open(&batch, prep, &set, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    run_and_finish(fx, batch);
+    eilc_batch_free(batch);
+    eilc_experiment_prepared_free(prep);
+    eilc_config_free(&cfg);
+}
+
+/* Merge dir/names[] into dir/m.csv; returns the status, the message in fx->err. */
+static eilc_status merge_of(fixture *fx, const char *const *names, int n, eilc_merge_info *info,
+                            notes *said)
+{
+    const char *paths[8];
+    static char buf[8][4200];
+    for (int i = 0; i < n; i++) {
+        snprintf(buf[i], sizeof buf[i], "%s/%s", fx->dir, names[i]);
+        paths[i] = buf[i];
+    }
+    said->text[0] = '\0';
+    eilc_merge_settings s = {.out = path_in(fx->dir, "m.csv"),
+                             .shards = paths,
+                             .nshards = n,
+                             .note = take_note,
+                             .note_ctx = said};
+    eilc_error_clear(&fx->err);
+    return eilc_merge(&s, info, &fx->err);
+}
+
+/* A refusal: the status, the message (dir replaced by @D@ in want) and nothing written. */
+static void expect_refusal(fixture *fx, eilc_status st, eilc_status want_st, const char *want)
+{
+    char text[8192], expect[8192];
+    snprintf(expect, sizeof expect, "%s", want);
+    const char *at = strstr(expect, "@D@");
+    while (at) {
+        char rest[8192];
+        snprintf(rest, sizeof rest, "%s", at + 3);
+        snprintf(expect + (at - expect), sizeof expect - (size_t)(at - expect), "%s%s", fx->dir,
+                 rest);
+        at = strstr(expect, "@D@");
+    }
+    snprintf(text, sizeof text, "%s", eilc_error_text(&fx->err));
+    assert_int_equal(st, want_st);
+    assert_string_equal(text, expect);
+    assert_int_equal(access(path_in(fx->dir, "m.csv"), F_OK), -1);
+    assert_int_equal(access(path_in(fx->dir, "m.effective.yaml"), F_OK), -1);
+}
+
+static void test_merge_equals_unsharded(void **state)
+{
+    fixture *fx = *state;
+    run_shard(fx, 0, 3, "full.csv");
+    run_shard(fx, 0, 1, "s0.csv");
+    run_shard(fx, 1, 3, "s1.csv");
+    const char *shards[] = {"s1.csv", "s0.csv"};
+    eilc_merge_info info;
+    notes said;
+    if (merge_of(fx, shards, 2, &info, &said) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    assert_int_equal(info.ncases, 2);
+    assert_int_equal(info.runs, 3);
+    assert_int_equal(info.unreadable, -1);
+    assert_string_equal(said.text, "");
+    char *a = tu_read_file(path_in(fx->dir, "full.csv")), *b = tu_read_file(path_in(fx->dir, "m.csv"));
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
+    /* the merged effective configuration: all three runs, the same experiment */
+    eilc_config m;
+    assert_int_equal(eilc_config_load(&m, path_in(fx->dir, "m.effective.yaml"), NULL, 0, &fx->err),
+                     EILC_OK);
+    assert_int_equal(m.runs, 3);
+    assert_string_equal(m.csv_path, path_in(fx->dir, "m.csv"));
+    assert_true(eilc_config_hash(&m) == eilc_config_hash(&fx->cfg));
+    assert_true(eilc_batch_stated_hash(path_in(fx->dir, "m.effective.yaml")) ==
+                eilc_config_hash(&fx->cfg));
+    eilc_config_free(&m);
+}
+
+static void test_merge_refusals(void **state)
+{
+    fixture *fx = *state;
+    run_shard(fx, 0, 1, "s0.csv");
+    run_shard(fx, 1, 3, "s1.csv");
+    run_shard(fx, 2, 3, "s2.csv");
+    eilc_merge_info info;
+    notes said;
+
+    /* a gap: run 1 is in no shard */
+    const char *gap[] = {"s0.csv", "s2.csv"};
+    expect_refusal(fx, merge_of(fx, gap, 2, &info, &said), EILC_ERR_CONFIG,
+                   "merge: 2 of 6 runs are missing; nothing written");
+    assert_string_equal(said.text, "merge: runs 1..1 are in no shard\n");
+    /* an overlap: run 2 twice */
+    const char *twice[] = {"s0.csv", "s1.csv", "s2.csv"};
+    expect_refusal(fx, merge_of(fx, twice, 3, &info, &said), EILC_ERR_CONFIG,
+                   "merge: @D@/s2.csv:2: case 'kf' run 2 is also in an earlier file");
+    /* an incomplete shard: case 2 of run 2 missing, said in its trailer */
+    eilc_results part;
+    assert_int_equal(eilc_results_alloc(&part, &fx->cfg, 2, 3), EILC_OK);
+    fill_run(&part, 0, 2);
+    set_output(&fx->cfg, path_in(fx->dir, "inc.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &part, path_in(fx->dir, "inc.effective.yaml"),
+                                              NULL, false, &fx->err),
+                     EILC_OK);
+    eilc_results_free(&part);
+    const char *inc[] = {"s0.csv", "inc.csv"};
+    expect_refusal(fx, merge_of(fx, inc, 2, &info, &said), EILC_ERR_CONFIG,
+                   "merge: @D@/inc.csv is incomplete (an interrupted or failed shard): finish it "
+                   "with 'eilc run ... --resume' first");
+    /* the same shard without its trailer (edited by hand): the cases miss different runs */
+    char out[4096];
+    assert_int_equal(tu_run(out, sizeof out,
+                            "cd '%s' && grep -v '^#' inc.csv >cut.csv && cp inc.effective.yaml "
+                            "cut.effective.yaml",
+                            fx->dir),
+                     0);
+    const char *cut[] = {"s0.csv", "cut.csv"};
+    expect_refusal(fx, merge_of(fx, cut, 2, &info, &said), EILC_ERR_CONFIG,
+                   "merge: 3 of 6 runs are missing; nothing written");
+    assert_string_equal(said.text, "merge: case 'kf' runs 1..1 are in no shard\n"
+                                   "merge: case 'kf, \"identity\"' runs 1..2 are in no shard\n");
+    /* another configuration (another seed) */
+    eilc_config other;
+    const char *seed[] = {"montecarlo.seed=2"};
+    load(&other, seed, 1);
+    set_output(&other, path_in(fx->dir, "oth.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&other, &fx->a, path_in(fx->dir, "oth.effective.yaml"),
+                                              NULL, false, &fx->err),
+                     EILC_OK);
+    const char *oth[] = {"s0.csv", "oth.csv"};
+    char want[2048];
+    snprintf(want, sizeof want,
+             "merge: @D@/oth.csv is a different configuration from @D@/s0.csv (config-hash "
+             "%016" PRIx64 " vs %016" PRIx64 "): shards must come from the same experiment",
+             eilc_config_hash(&other), eilc_config_hash(&fx->cfg));
+    expect_refusal(fx, merge_of(fx, oth, 2, &info, &said), EILC_ERR_CONFIG, want);
+    eilc_config_free(&other);
+    /* a hash edited by hand */
+    assert_int_equal(tu_run(out, sizeof out,
+                            "cd '%s' && sed 's/^# config-hash: .*/# config-hash: 00000000000000ff/' "
+                            "s1.effective.yaml >e.effective.yaml && cp s1.csv e.csv",
+                            fx->dir),
+                     0);
+    const char *edited[] = {"s0.csv", "e.csv"};
+    snprintf(want, sizeof want,
+             "merge: @D@/e.effective.yaml states config-hash 00000000000000ff but its contents "
+             "hash to %016" PRIx64 " (edited by hand?)",
+             eilc_config_hash(&fx->cfg));
+    expect_refusal(fx, merge_of(fx, edited, 2, &info, &said), EILC_ERR_CONFIG, want);
+    assert_int_equal(info.unreadable, -1);
+    /* a shard without its configuration: the loader's message, and which shard */
+    const char *lost[] = {"s0.csv", "lost.csv"};
+    eilc_status st = merge_of(fx, lost, 2, &info, &said);
+    assert_int_equal(st, EILC_ERR_CONFIG);
+    assert_int_equal(info.unreadable, 1);
+    assert_non_null(strstr(eilc_error_text(&fx->err), path_in(fx->dir, "lost.effective.yaml")));
+    assert_int_equal(access(path_in(fx->dir, "m.csv"), F_OK), -1);
+    /* and an output that cannot be written, checked before writing */
+    const char *fine[] = {"s0.csv", "s1.csv"};
+    assert_int_equal(mkdir(path_in(fx->dir, "m.csv"), 0755), 0);
+    eilc_error_clear(&fx->err);
+    assert_int_equal(merge_of(fx, fine, 2, &info, &said), EILC_ERR_CONFIG);
+    snprintf(want, sizeof want, "output file '%s': expected a file name, not a folder",
+             path_in(fx->dir, "m.csv"));
+    assert_string_equal(eilc_error_text(&fx->err), want);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -614,6 +804,8 @@ int main(void)
                                         teardown),
         cmocka_unit_test_setup_teardown(test_memory_check, setup, teardown),
         cmocka_unit_test_setup_teardown(test_traces_joined_in_case_order, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_merge_equals_unsharded, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_merge_refusals, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,6 +7,7 @@
 #ifndef EILC_RESULTS_H
 #define EILC_RESULTS_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -51,6 +52,10 @@ static inline size_t eilc_results_run(const eilc_results *res, int c, long m)
 
 /** Number of (case, run) pairs of res not done. */
 long eilc_results_missing(const eilc_results *res);
+
+/** The next range of runs of case c that are not done, searching from run *m: true with the
+ *  range first..last and *m past it; false when no run from *m on is missing. */
+bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first, long *last);
 
 /** Write the header and one row per case x completed run x iteration, cases in the
  * configuration's order, then runs, then iterations. If runs are missing, a last line
