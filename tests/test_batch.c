@@ -648,6 +648,15 @@ static eilc_status merge_of(fixture *fx, const char *const *names, int n, eilc_m
     return eilc_merge(&s, info, &fx->err);
 }
 
+/* Run a shell command in fx->dir (making a shard by hand). */
+static void shell_in(fixture *fx, const char *cmd)
+{
+    char out[4096];
+    int rc = tu_run(out, sizeof out, "cd '%s' && %s", fx->dir, cmd);
+    if (rc != 0)
+        fail_msg("%s: exit %d: %s", cmd, rc, out);
+}
+
 /* A refusal: the status, the message (dir replaced by @D@ in want) and nothing written. */
 static void expect_refusal(fixture *fx, eilc_status st, eilc_status want_st, const char *want)
 {
@@ -733,12 +742,7 @@ static void test_merge_refusals(void **state)
                    "merge: @D@/inc.csv is incomplete (an interrupted or failed shard): finish it "
                    "with 'eilc run ... --resume' first");
     /* the same shard without its trailer (edited by hand): the cases miss different runs */
-    char out[4096];
-    assert_int_equal(tu_run(out, sizeof out,
-                            "cd '%s' && grep -v '^#' inc.csv >cut.csv && cp inc.effective.yaml "
-                            "cut.effective.yaml",
-                            fx->dir),
-                     0);
+    shell_in(fx, "grep -v '^#' inc.csv >cut.csv && cp inc.effective.yaml cut.effective.yaml");
     const char *cut[] = {"s0.csv", "cut.csv"};
     expect_refusal(fx, merge_of(fx, cut, 2, &info, &said), EILC_ERR_CONFIG,
                    "merge: 3 of 6 runs are missing; nothing written");
@@ -761,11 +765,8 @@ static void test_merge_refusals(void **state)
     expect_refusal(fx, merge_of(fx, oth, 2, &info, &said), EILC_ERR_CONFIG, want);
     eilc_config_free(&other);
     /* a hash edited by hand */
-    assert_int_equal(tu_run(out, sizeof out,
-                            "cd '%s' && sed 's/^# config-hash: .*/# config-hash: 00000000000000ff/' "
-                            "s1.effective.yaml >e.effective.yaml && cp s1.csv e.csv",
-                            fx->dir),
-                     0);
+    shell_in(fx, "sed 's/^# config-hash: .*/# config-hash: 00000000000000ff/' s1.effective.yaml "
+                 ">e.effective.yaml && cp s1.csv e.csv");
     const char *edited[] = {"s0.csv", "e.csv"};
     snprintf(want, sizeof want,
              "merge: @D@/e.effective.yaml states config-hash 00000000000000ff but its contents "
