@@ -24,8 +24,10 @@ eilc_status eilc_journal_create(eilc_journal *j, const char *path, const eilc_co
                                 const eilc_results *res, eilc_error *err)
 {
     memset(j, 0, sizeof *j);
+    const size_t nrun = (size_t)res->ncases * (size_t)res->runs;
     j->path = strdup(path);
-    if (!j->path) {
+    j->held = calloc(nrun ? nrun : 1, 1);
+    if (!j->path || !j->held) {
         eilc_journal_close(j);
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     }
@@ -39,8 +41,10 @@ eilc_status eilc_journal_create(eilc_journal *j, const char *path, const eilc_co
     fputs(EILC_CSV_HEADER "\n", af.f);
     for (int c = 0; c < res->ncases; c++)
         for (long m = res->run0; m < res->run0 + res->runs; m++)
-            if (res->done[eilc_results_run(res, c, m)])
+            if (res->done[eilc_results_run(res, c, m)]) {
                 eilc_csv_write_run(af.f, cfg, res, c, m);
+                j->held[eilc_results_run(res, c, m)] = 1;
+            }
     st = eilc_atomic_commit(&af, err);
     if (st == EILC_OK && !(j->f = fopen(j->path, "a")))
         st = eilc_error_set(err, EILC_ERR_IO, "cannot open %s: %s", j->path, strerror(errno));
@@ -52,6 +56,11 @@ eilc_status eilc_journal_create(eilc_journal *j, const char *path, const eilc_co
 eilc_status eilc_journal_append(eilc_journal *j, const eilc_config *cfg, const eilc_results *res,
                                 int c, long m, eilc_error *err)
 {
+    /* a run is written once: a run 0 that was complete is computed again for its traces, and
+     * a journal holding it twice could not be read back */
+    const size_t r = eilc_results_run(res, c, m);
+    if (j->held[r])
+        return EILC_OK;
     eilc_csv_write_run(j->f, cfg, res, c, m);
     double t = monotonic_seconds();
     int sync = t - j->last_sync >= 1.0;
@@ -59,6 +68,7 @@ eilc_status eilc_journal_append(eilc_journal *j, const eilc_config *cfg, const e
         return eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", j->path, strerror(errno));
     if (sync)
         j->last_sync = t;
+    j->held[r] = 1;
     return EILC_OK;
 }
 
@@ -67,14 +77,13 @@ void eilc_journal_close(eilc_journal *j)
     if (j->f)
         fclose(j->f);
     free(j->path);
+    free(j->held);
     memset(j, 0, sizeof *j);
 }
 
 size_t eilc_journal_bytes(const eilc_config *cfg, long runs_held)
 {
-    (void)cfg;
-    (void)runs_held;
-    return BUFSIZ;
+    return (size_t)cfg->ncases * (size_t)runs_held + BUFSIZ;
 }
 
 bool eilc_journal_read_header(const char *path, eilc_journal_header *h)

@@ -8,6 +8,8 @@
  * - a batch resumed from a journal and an incomplete OUT.csv computes only the missing runs and
  *   ends with the table and the file of an uninterrupted batch, byte for byte; --resume refuses
  *   another configuration's journal or OUT.csv, with the message, writing nothing;
+ * - a batch resumed with traces computes a complete run 0 again: its journal holds it once and
+ *   reads back (it used to hold it twice, and the next --resume was refused);
  * - the memory check: the sum of what each part allocates, compared with an injected figure,
  *   refused with the bytes named;
  * - the traces of run 0 joined in case order when the cases complete out of order;
@@ -169,8 +171,9 @@ static void test_journal_round_trip(void **state)
 {
     fixture *fx = *state;
     fill_run(&fx->a, 1, 1); /* done before the journal starts: written with its header */
-    const int order[][2] = {{1, 2}, {0, 0}, {1, 0}, {0, 2}};
-    const char *path = journal_of(fx, "out.csv.partial", order, 4);
+    /* (1, 1) and (0, 0) come again (a run 0 recomputed for its traces): written once */
+    const int order[][2] = {{1, 2}, {0, 0}, {1, 0}, {1, 1}, {0, 2}, {0, 0}};
+    const char *path = journal_of(fx, "out.csv.partial", order, 6);
 
     eilc_journal_header h;
     assert_true(eilc_journal_read_header(path, &h));
@@ -460,6 +463,60 @@ static void test_resume_equals_uninterrupted(void **state)
     eilc_experiment_prepared_free(prep);
 }
 
+/* A resumed batch with traces: run 0, complete in OUT.csv, is computed again for its traces. The
+ * journal (what a crash would leave) holds it once and reads back to the complete table; the
+ * file and the traces are those of an uninterrupted batch. */
+static void test_resume_with_traces_journals_run_0_once(void **state)
+{
+    fixture *fx = *state;
+    eilc_prepared *prep;
+    assert_int_equal(eilc_experiment_prepare(&fx->cfg, &prep, &fx->err), EILC_OK);
+    fx->cfg.trajectories_path = strdup(path_in(fx->dir, "full.traj.csv"));
+    eilc_batch_settings set = {.jobs = 2};
+    eilc_batch *full = open_batch(fx, prep, "full.csv", &set);
+    run_and_finish(fx, full);
+    copy_run(&fx->a, eilc_batch_results(full), 0, 0);
+    copy_run(&fx->a, eilc_batch_results(full), 1, 0);
+    set_output(&fx->cfg, path_in(fx->dir, "r.csv"));
+    assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a,
+                                              path_in(fx->dir, "r.effective.yaml"), NULL, false,
+                                              &fx->err),
+                     EILC_OK);
+
+    free(fx->cfg.trajectories_path);
+    fx->cfg.trajectories_path = strdup(path_in(fx->dir, "r.traj.csv"));
+    set.resume = true;
+    eilc_batch *b = open_batch(fx, prep, "r.csv", &set);
+    if (eilc_batch_run(b, NULL, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    const char *journal = eilc_batch_files(b)->journal;
+    char *text = tu_read_file(journal);
+    assert_non_null(text);
+    const char *first = strstr(text, "\nkf,0,0,");
+    assert_non_null(first);
+    assert_null(strstr(first + 1, "\nkf,0,0,"));
+    free(text);
+    eilc_csv_read_info info;
+    if (eilc_journal_read(journal, &fx->cfg, &fx->b, &info, &fx->err) != EILC_OK)
+        fail_msg("the journal does not read back: %s", eilc_error_text(&fx->err));
+    same_table(eilc_batch_results(full), &fx->b);
+    if (eilc_batch_finish(b, true, &fx->err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&fx->err));
+    const char *pairs[][2] = {{"full.csv", "r.csv"}, {"full.traj.csv", "r.traj.csv"}};
+    for (int i = 0; i < 2; i++) {
+        char *x = tu_read_file(path_in(fx->dir, pairs[i][0]));
+        char *y = tu_read_file(path_in(fx->dir, pairs[i][1]));
+        assert_non_null(x);
+        assert_non_null(y);
+        assert_string_equal(x, y);
+        free(x);
+        free(y);
+    }
+    eilc_batch_free(b);
+    eilc_batch_free(full);
+    eilc_experiment_prepared_free(prep);
+}
+
 /* --resume on another configuration's journal, or on an OUT.csv whose effective file states
  * another hash: refused (a configuration error) with the message; nothing is written. */
 static void test_resume_refuses_another_configuration(void **state)
@@ -534,6 +591,7 @@ static void test_memory_check(void **state)
         assert_int_equal(m.results, eilc_results_bytes(cfg, 2));
         assert_int_equal(m.resume, resume ? eilc_csv_read_bytes(cfg, 2) : 0);
         assert_int_equal(m.journal, eilc_journal_bytes(cfg, 2));
+        assert_int_equal(m.journal, 2 * 2 + BUFSIZ); /* a byte per (case, run), the stream */
         assert_int_equal(m.files, 2 * BUFSIZ);
         assert_int_equal(m.total, m.workers + m.results + m.resume + m.journal + m.files);
 
@@ -801,6 +859,8 @@ int main(void)
                                         teardown),
         cmocka_unit_test_setup_teardown(test_outputs_of_a_shard, setup, teardown),
         cmocka_unit_test_setup_teardown(test_resume_equals_uninterrupted, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_resume_with_traces_journals_run_0_once, setup,
+                                        teardown),
         cmocka_unit_test_setup_teardown(test_resume_refuses_another_configuration, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(test_memory_check, setup, teardown),

@@ -27,6 +27,7 @@
 typedef struct {
     FILE *f;             ///< open for appending
     char *path;          ///< owned
+    unsigned char *held; ///< [eilc_results_run()]: the run's rows are in the journal
     double last_sync;    ///< monotonic time of the last fdatasync [s]
 } eilc_journal;
 
@@ -47,7 +48,8 @@ eilc_status eilc_journal_create(eilc_journal *j, const char *path, const eilc_co
                                 const eilc_results *res, eilc_error *err);
 
 /**
- * Append the rows of run (c, m) of res. The rows go to the operating system
+ * Append the rows of run (c, m) of res, unless the journal holds them already (a run 0 that was
+ * complete is computed again for its traces: its rows are written once). The rows go to the operating system
  * at once (fflush), so a crash of eilc loses only the runs in flight, and to the disk (fdatasync)
  * at most once a second, so a power loss loses at most the last second's runs — syncing every run
  * would cost ~10 ms each. EILC_ERR_IO "cannot write PATH: reason".
@@ -58,8 +60,8 @@ eilc_status eilc_journal_append(eilc_journal *j, const eilc_config *cfg, const e
 /** Close the journal (the file stays; safe on a zeroed or closed journal). */
 void eilc_journal_close(eilc_journal *j);
 
-/** Bytes a journal of runs_held runs of cfg holds while open (the stream's buffer), for the
- *  memory check. */
+/** Bytes a journal of runs_held runs of cfg holds while open (its record of the runs written
+ *  and the stream's buffer), for the memory check. */
 size_t eilc_journal_bytes(const eilc_config *cfg, long runs_held);
 
 /** Read the first line of the journal at path; false if the file cannot be read or its first
