@@ -445,7 +445,7 @@ int main(int argc, char **argv)
     const char *cmd = argc >= 2 ? argv[1] : NULL;
     eilc_status st = EILC_OK;
     if (!cmd)
-        st = usage_error("%s", "missing command (expected 'run' or 'merge')");
+        st = usage_error("%s", "missing command (expected 'run', 'merge' or 'analyze')");
     else if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help"))
         fputs(usage_text, stdout);
     else if (!strcmp(cmd, "--version"))
