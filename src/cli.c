@@ -124,7 +124,7 @@ static int default_jobs(void)
 
 /* ---- arguments ----------------------------------------------------------------------------- */
 
-/* Arguments of `eilc run` and `eilc merge`. */
+/* Arguments of `eilc run`, `eilc merge` and `eilc analyze`. */
 typedef struct {
     const char *config_path;
     const char *out_path;
