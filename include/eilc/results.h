@@ -7,6 +7,7 @@
 #ifndef EILC_RESULTS_H
 #define EILC_RESULTS_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
 
@@ -52,6 +53,10 @@ static inline size_t eilc_results_run(const eilc_results *res, int c, long m)
 /** Number of (case, run) pairs of res not done. */
 long eilc_results_missing(const eilc_results *res);
 
+/** The next range of runs of case c that are not done, searching from run *m: true with the
+ *  range first..last and *m past it; false when no run from *m on is missing. */
+bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first, long *last);
+
 /** Write the header and one row per case x completed run x iteration, cases in the
  * configuration's order, then runs, then iterations. If runs are missing, a last line
  * `# incomplete: M of T runs missing: case NAME runs a-b, ...;` says which. Returns
@@ -81,6 +86,10 @@ typedef struct {
  */
 eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc_results *res,
                                   int flags, eilc_csv_read_info *info, eilc_error *err);
+
+/** Bytes eilc_csv_read_results takes while it reads into a table of runs_held runs of cfg
+ *  (besides its line buffer, which grows to the longest line), for the memory check. */
+size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held);
 
 /** One trial's signals as the traces file shows them (SPEC.md §2 record): N samples of r and u,
  *  the true z, what the ILC saw and the estimator's covariance of it. */
