@@ -121,13 +121,14 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
     m->per_worker = eilc_experiment_worker_bytes(cfg);
     m->workers = m->per_worker > SIZE_MAX / (size_t)m->jobs ? SIZE_MAX
                                                             : m->per_worker * (size_t)m->jobs;
+    m->shared = eilc_experiment_shared_bytes(cfg);
     m->results = eilc_results_bytes(cfg, runs);
     m->resume = s->resume ? eilc_csv_read_bytes(cfg, runs) : 0;
     m->journal = eilc_journal_bytes(cfg, runs);
     m->files = 2 * (size_t)BUFSIZ; /* OUT.csv and OUT.effective.yaml, written at the end */
     if (cfg->trajectories_path)
         m->files += eilc_batch_traces_bytes(cfg);
-    const size_t parts[] = {m->workers, m->results, m->resume, m->journal, m->files};
+    const size_t parts[] = {m->workers, m->shared, m->results, m->resume, m->journal, m->files};
     for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
         m->total = add_sat(m->total, parts[i]);
 }

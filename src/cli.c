@@ -24,7 +24,7 @@ static const char usage_text[] =
     "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B] [--seed S]\n"
     "                            [--set KEY=VALUE]... [--jobs J] [--resume] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
-    "       eilc analyze CONFIG.yaml [--set KEY=VALUE]...\n"
+    "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
     "       eilc --help | --version\n"
     "\n"
     "Estimation-based norm-optimal iterative learning control (Axelsson, Karlsson & Norrlof\n"
@@ -136,6 +136,7 @@ typedef struct {
     int nowned;
     const char **inputs; /* merge: the shards */
     int ninputs;
+    const char *run_only; /* the first option given that only `eilc run` takes, or NULL */
 } cli_args;
 
 static void cli_args_free(cli_args *a)
@@ -195,6 +196,7 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
             if (++i >= argc)
                 return usage_error("%s needs a file name", arg);
             a->out_path = argv[i];
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (!strcmp(arg, "-q") || !strcmp(arg, "--quiet")) {
             a->quiet = 1;
         } else if (merge && arg[0] != '-') {
@@ -228,6 +230,8 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
                                    argv[i]);
             }
             a->run_begin = (long)lo;
+            if (colon)
+                a->run_only = a->run_only ? a->run_only : "--runs A:B";
             if (!add_override(a, "montecarlo.runs", hi))
                 return out_of_memory();
         } else if (!strcmp(arg, "--seed")) {
@@ -243,6 +247,7 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
             if (!parse_int(argv[i], 1, &v) || v > 1024)
                 return usage_error("--jobs '%s': expected an integer from 1 to 1024", argv[i]);
             a->jobs = (int)v;
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (!strcmp(arg, "--blas-threads")) {
             if (++i >= argc)
                 return usage_error("%s needs a number", arg);
@@ -250,8 +255,10 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
                 return usage_error("--blas-threads '%s': expected an integer from 1 to 1024",
                                    argv[i]);
             a->blas_threads = (int)v;
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (!strcmp(arg, "--resume")) {
             a->resume = 1;
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (arg[0] == '-' && arg[1] != '\0') {
             return usage_error("unknown option '%s'", arg);
         } else if (!a->config_path) {
@@ -269,20 +276,30 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
 
 /* ---- eilc run, eilc analyze ----------------------------------------------------------------- */
 
-/* `run` and `analyze`: load and prepare the configuration, then the command. A failure to load
+/* `run` and `analyze`: load the configuration, the command's checks before any work (they need
+ * only the configuration: output paths, memory), prepare it, then the command. A failure to load
  * or prepare is reported like a configuration error: the located lines, then the file. */
+typedef eilc_status (*experiment_check)(const cli_args *a, eilc_config *cfg);
 typedef eilc_status (*experiment_command)(const cli_args *a, eilc_config *cfg,
                                           const eilc_prepared *prep);
 
-static eilc_status with_experiment(const cli_args *a, experiment_command command)
+static eilc_status with_experiment(const cli_args *a, experiment_check check,
+                                   experiment_command command)
 {
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_prepared *prep = NULL;
     eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     const bool loaded = st == EILC_OK; /* a failed load leaves cfg freed */
-    if (loaded)
+    if (loaded) {
+        eilc_status cst = check(a, &cfg); /* reported there */
+        if (cst != EILC_OK) {
+            eilc_config_free(&cfg);
+            eilc_error_free(&err);
+            return cst;
+        }
         st = eilc_experiment_prepare(&cfg, &prep, &err);
+    }
     if (st != EILC_OK)
         fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
                 a->config_path);
@@ -362,18 +379,40 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
     return st;
 }
 
-static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
+static eilc_batch_settings batch_settings(const cli_args *a)
+{
+    return (eilc_batch_settings){.run_begin = a->run_begin,
+                                 .jobs = a->jobs,
+                                 .resume = a->resume,
+                                 .available = available_memory(),
+                                 .note = a->quiet ? NULL : print_note};
+}
+
+/* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
+static eilc_status check_run(const cli_args *a, eilc_config *cfg)
 {
     if (a->out_path) {
         free(cfg->csv_path);
-        cfg->csv_path = strdup(a->out_path);
+        if (!(cfg->csv_path = strdup(a->out_path)))
+            return out_of_memory();
     }
     eilc_error err = EILC_ERROR_INIT;
-    eilc_batch_settings set = {.run_begin = a->run_begin,
-                               .jobs = a->jobs,
-                               .resume = a->resume,
-                               .available = available_memory(),
-                               .note = a->quiet ? NULL : print_note};
+    eilc_batch_paths paths = {0};
+    eilc_batch_settings set = batch_settings(a);
+    eilc_status st = eilc_batch_paths_init(&paths, cfg->csv_path, &err);
+    if (st == EILC_OK)
+        st = eilc_batch_check(cfg, &paths, &set, &err);
+    if (st != EILC_OK)
+        print_error(&err, st);
+    eilc_batch_paths_free(&paths);
+    eilc_error_free(&err);
+    return st;
+}
+
+static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_batch_settings set = batch_settings(a);
     eilc_batch *b;
     eilc_status st = eilc_batch_open(&b, prep, &set, &err);
     if (st != EILC_OK)
@@ -383,6 +422,24 @@ static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepa
     eilc_batch_free(b);
     eilc_error_free(&err);
     return st;
+}
+
+/* Before any work: analyze takes only what changes the configuration (--set, --seed, --runs N),
+ * and needs the memory of its dense matrices. */
+static eilc_status check_analyze(const cli_args *a, eilc_config *cfg)
+{
+    if (a->run_only)
+        return usage_error("analyze: unknown option '%s' (an option of eilc run)", a->run_only);
+    size_t need = eilc_experiment_analyze_bytes(cfg), avail = available_memory();
+    if (avail > 0 && need > avail) {
+        fprintf(stderr,
+                "eilc: analyze: sampling.N = %ld needs %zu bytes of working memory (dense N x N "
+                "matrices: the lifted Hessian, its factor and its eigenvalues), but only %zu bytes "
+                "are available; use a shorter trial\n",
+                cfg->N, need, avail);
+        return EILC_ERR_CONFIG;
+    }
+    return EILC_OK;
 }
 
 static eilc_status cmd_analyze(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
@@ -434,8 +491,8 @@ static eilc_status run_command(int argc, char **argv)
     eilc_status st = parse_args(argc, argv, merge, &a);
     if (st == EILC_OK && !a.help)
         st = merge     ? cmd_merge(&a)
-             : analyze ? with_experiment(&a, cmd_analyze)
-                       : with_experiment(&a, cmd_run);
+             : analyze ? with_experiment(&a, check_analyze, cmd_analyze)
+                       : with_experiment(&a, check_run, cmd_run);
     cli_args_free(&a);
     return st;
 }

@@ -58,6 +58,37 @@ static void case_weights(const eilc_case *cs, int nu, int nz, worker_case *wc)
     }
 }
 
+/* rho_k = |e_k| / |e_0| needs a first trial with an error: a reference the plant already
+ * follows without noise (a zero reference from rest, a file of zeros) leaves it 0/0 — a
+ * property of the configuration. Checked on the noise-free first trial (a trial that fails here
+ * is left to the run, which reports it with its case, run and iteration). */
+static eilc_status check_first_error(const eilc_prepared *p, eilc_error *err)
+{
+    worker w;
+    eilc_status st = worker_init(&w, p, false, false);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "out of memory for a trial of N = %ld", p->cfg->N);
+    p->plant.ops->silence(w.plant);
+    eilc_rng g, ge;
+    worker_streams(p->cfg, 0, 0, &g, &ge);
+    double sum_true = 1.0, sum_est;
+    eilc_error ignored = EILC_ERROR_INIT;
+    bool zero = worker_trial(&w, &g, &ge, &sum_true, &sum_est, &ignored) == EILC_OK &&
+                sum_true == 0.0;
+    eilc_error_free(&ignored);
+    worker_free(&w);
+    if (!zero)
+        return EILC_OK;
+    const char *at = eilc_config_origin(p->cfg, "reference.file");
+    if (!at)
+        at = eilc_config_origin(p->cfg, "reference.amplitude");
+    return eilc_error_set(err, EILC_ERR_CONFIG,
+                          "%s: the error r - z of the first trial without noise is zero at every "
+                          "t >= 1 (the plant rests on this reference), so rho_k = |e_k| / |e_0| "
+                          "is undefined: give a reference the plant does not follow already",
+                          at ? at : "reference");
+}
+
 eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err)
 {
     *out = NULL;
@@ -84,6 +115,10 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
     }
     for (int c = 0; c < cfg->ncases; c++)
         case_weights(&cfg->cases[c], d->nu, d->nz, &p->cases[c]);
+    if ((st = check_first_error(p, err)) != EILC_OK) {
+        eilc_experiment_prepared_free(p);
+        return st;
+    }
     *out = p;
     return EILC_OK;
 }
@@ -96,6 +131,16 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
     eilc_free(p->r);
     free(p->cases);
     free(p);
+}
+
+size_t eilc_experiment_shared_bytes(const eilc_config *cfg)
+{
+    eilc_plant_dims d;
+    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
+    /* the plant's setup is a few matrices of the model's size: counted as one workspace */
+    return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)d.nz +
+           sizeof(worker_case) * (size_t)cfg->ncases +
+           eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(cfg);
 }
 
 const eilc_config *eilc_prepared_config(const eilc_prepared *p)

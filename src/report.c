@@ -1,6 +1,8 @@
 /* The progress line, the run summary and the analyze table (report.h). */
 #include "eilc/report.h"
 
+#include "eilc/ilc.h"
+
 #include <sys/resource.h>
 #include <time.h>
 
@@ -119,19 +121,31 @@ eilc_status eilc_report_analyze(FILE *out, const char *config_path, const eilc_p
             lti ? "" : " (first order for the nonlinear joint)");
     fprintf(out, "%-16s %12s %16s %12s %14s %14s\n", "case", "sigma_max", "lmin(T'WT+Wu)",
             "rho_inf [%]", "rms(e_inf)", "rms(e_0)");
+    int ill = 0;
     for (int c = 0; c < cfg->ncases; c++) {
         eilc_analysis an;
         eilc_status st = eilc_experiment_analyze(prep, c, &an, err);
         if (st != EILC_OK)
             return st;
-        char name[40];
+        char name[40], cond[32];
         snprintf(name, sizeof name, "%s", cfg->cases[c].name);
+        snprintf(cond, sizeof cond, "cond %.1e", an.condition);
         if (an.has_fixed_point)
             fprintf(out, "%-16s %12.6f %16.6g %12.7g %14.6g %14.6g\n", name, an.sigma_max,
                     an.lambda_min, an.rho_inf, an.rms_einf, an.rms_e0);
         else
             fprintf(out, "%-16s %12.6f %16.6g %12s %14s %14.6g\n", name, an.sigma_max,
-                    an.lambda_min, "undefined", "(singular)", an.rms_e0);
+                    an.lambda_min, an.ill_conditioned ? "n/a" : "undefined",
+                    an.ill_conditioned ? cond : "(singular)", an.rms_e0);
+        ill = ill || an.ill_conditioned;
     }
+    if (ill)
+        fprintf(out,
+                "\nn/a: T'WT + Wu is invertible but too ill-conditioned (cond > %.0e) for its fixed "
+                "point to be computed in double precision: the error weights span too many "
+                "decades (a floor under the estimator's covariance, or unscaled or identity "
+                "weights, would help); sigma_max is then the bound lambda / (lambda_min(Wu) + "
+                "lambda) of Theorem 4.\n",
+                1.0 / EILC_RCOND_MIN);
     return EILC_OK;
 }

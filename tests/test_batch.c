@@ -593,7 +593,10 @@ static void test_memory_check(void **state)
         assert_int_equal(m.journal, eilc_journal_bytes(cfg, 2));
         assert_int_equal(m.journal, 2 * 2 + BUFSIZ); /* a byte per (case, run), the stream */
         assert_int_equal(m.files, 2 * BUFSIZ);
-        assert_int_equal(m.total, m.workers + m.results + m.resume + m.journal + m.files);
+        assert_int_equal(m.shared, eilc_experiment_shared_bytes(cfg));
+        assert_true(m.shared >= sizeof(double) * (size_t)cfg->N); /* the reference at least */
+        assert_int_equal(m.total,
+                         m.workers + m.shared + m.results + m.resume + m.journal + m.files);
 
         s.available = m.total;
         assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);

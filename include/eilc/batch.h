@@ -68,6 +68,8 @@ typedef struct {
     int jobs;          ///< workers that will run: the settings' jobs, at most one per (case, run)
     size_t per_worker; ///< one worker's workspace (eilc_experiment_worker_bytes)
     size_t workers;    ///< jobs x per_worker
+    size_t shared;     ///< what the workers share: the prepared experiment
+                       ///< (eilc_experiment_shared_bytes)
     size_t results;    ///< the results table (eilc_results_bytes)
     size_t resume;     ///< reading OUT.csv and the journal back (eilc_csv_read_bytes; 0 without
                        ///< resume)

@@ -65,6 +65,11 @@ typedef struct {
  *  of z (the diagonal of Sigma_e; 0 with estimator none). */
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap);
 
+/** Bytes of what every worker shares, made by eilc_experiment_prepare (the reference, the
+ *  cases' weights, the plant's setup); the prepare step's check of the first trial runs in one
+ *  worker's workspace, freed before the run. */
+size_t eilc_experiment_shared_bytes(const eilc_config *cfg);
+
 /** Bytes of working memory one worker (thread) needs for cfg, summed from what each module it
  *  allocates reports (for a check before the run; one per --jobs). */
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
@@ -95,6 +100,10 @@ typedef struct {
     double rms_einf;     ///< RMS of the predicted asymptotic error e_inf (t = 1..N-1)
     double rho_inf;      ///< 100 |e_inf| / |e_0| [%], the predicted final rho
 } eilc_analysis;
+
+/** Bytes of working memory eilc_experiment_analyze needs for cfg (dense N nu x N nu matrices:
+ *  the worker's lifted Hessian, a copy for its eigenvalues, (U T)'; for a check before it). */
+size_t eilc_experiment_analyze_bytes(const eilc_config *cfg);
 
 /**
  * Analyse case c: run trial 0 without noise, linearise along it (the joint: the first
