@@ -1,21 +1,25 @@
 /*
- * The effective configuration (config.h): the configuration as YAML, as it is written next to
- * the results, and eilc_config_hash(), the FNV-1a hash of its canonical form (what determines
- * the results of a run).
+ * What the configuration writes (config.h), each by iterating the schema (cfg_schema.h):
+ *   - the effective configuration, the YAML written next to the results: every key that
+ *     applies to the plant type, defaults filled in, loadable again to the same configuration;
+ *   - eilc_config_hash(), FNV-1a of its canonical form: the same text without the keys marked
+ *     CFG_UNHASHED (montecarlo.runs, output.*), with the reference file's numbers instead of
+ *     its path. A key in the schema is therefore written and hashed once it is read;
+ *   - the keys table (eilc_config_write_keys), the README's "Configuration reference".
  */
-#include "config_internal.h"
+#include "cfg_schema.h"
+
+#include "eilc/utf8.h"
 
 #include <inttypes.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #ifndef EILC_VERSION
 #define EILC_VERSION "unknown"
 #endif
-
-/* ------------------------------------------------------------------------------------------ */
-/* The effective configuration                                                                 */
 
 typedef struct {
     FILE *out;
@@ -33,6 +37,9 @@ static void put(cfg_writer *w, const char *fmt, ...)
         w->failed = true;
     va_end(ap);
 }
+
+/* ------------------------------------------------------------------------------------------ */
+/* Values                                                                                      */
 
 /* A YAML double-quoted string that reads back to the same bytes: characters YAML cannot carry
  * as they are (controls, line breaks such as NEL and U+2028, a BOM) as escapes. A byte that is
@@ -82,67 +89,24 @@ static void put_comment_text(cfg_writer *w, const char *s)
     }
 }
 
-static void put_list(cfg_writer *w, const char *key, const double *v, int n)
+static void put_list(cfg_writer *w, const char *lead, const char *key, const double *v, int n)
 {
-    put(w, "  %s: [", key);
+    put(w, "%s%s: [", lead, key);
     for (int i = 0; i < n; i++)
         put(w, "%s%s", i ? ", " : "", cfg_num(v[i]));
     put(w, "]\n");
 }
 
 /* A rows x cols matrix (column-major) as a block list of flow rows under `key`. */
-static void put_matrix(cfg_writer *w, const char *indent, const char *key, const double *v,
-                       int rows, int cols)
+static void put_matrix(cfg_writer *w, const char *lead, const char *indent, const char *key,
+                       const double *v, int rows, int cols)
 {
-    put(w, "%s%s:\n", indent, key);
+    put(w, "%s%s:\n", lead, key);
     for (int i = 0; i < rows; i++) {
         put(w, "%s  - [", indent);
         for (int j = 0; j < cols; j++)
             put(w, "%s%s", j ? ", " : "", cfg_num(v[(size_t)j * (size_t)rows + (size_t)i]));
         put(w, "]\n");
-    }
-}
-
-/* A weight: the number, or (dim > 0) the dim x dim matrix. */
-static void put_weight(cfg_writer *w, const char *indent, const char *key, double v, int dim,
-                       const double *mat)
-{
-    if (dim > 0)
-        put_matrix(w, indent, key, mat, dim, dim);
-    else
-        put(w, "%s%s: %s\n", indent, key, cfg_num(v));
-}
-
-static void put_case_body(cfg_writer *w, const eilc_case *k, const char *indent)
-{
-    put_weight(w, indent, "Wu", k->Wu, k->Wu_dim, k->Wu_mat);
-    put(w, "%slambda: %s\n", indent, cfg_num(k->lambda));
-    put_weight(w, indent, "We", k->We, k->We_dim, k->We_mat);
-    put(w, "%sweighting: %s\n", indent, eilc_weighting_name(k->weighting));
-    put(w, "%sscale_weights: %s\n", indent, k->scale_weights ? "true" : "false");
-    put(w, "%ssolver: %s\n", indent, eilc_solver_name(k->solver));
-}
-
-static void put_joint(cfg_writer *w, const eilc_joint_params *j)
-{
-    put(w, "  Jm: %s\n  Ja: %s\n  k1: %s\n  k3: %s\n", cfg_num(j->Jm), cfg_num(j->Ja),
-        cfg_num(j->k1), cfg_num(j->k3));
-    put(w, "  d: %s\n  fv: %s\n  fc: %s\n  mu_k: %s\n", cfg_num(j->d), cfg_num(j->fv),
-        cfg_num(j->fc), cfg_num(j->mu_k));
-    put(w, "  alpha: %s\n  beta: %s\n", cfg_num(j->alpha), cfg_num(j->beta));
-    put(w, "  arm_length: %s\n  gear_ratio: %s\n", cfg_num(j->arm_length), cfg_num(j->gear_ratio));
-}
-
-/* The ten matrices of an LTI system (Cy, Dyu, Dyr only when there is a y). */
-static void put_lti(cfg_writer *w, const eilc_lti_matrices *m)
-{
-    eilc_lti_matrices t = *m;
-    const int dims[NDIMS] = {m->nx, m->nu, m->ny, m->nz, m->nw};
-    for (int k = 0; k < NMATS; k++) {
-        const double *v = *cfg_lti_slot(&t, k);
-        if (v)
-            put_matrix(w, "  ", cfg_mat_spec[k].key, v, dims[cfg_mat_spec[k].rdim],
-                       dims[cfg_mat_spec[k].cdim]);
     }
 }
 
@@ -156,112 +120,188 @@ static uint64_t fnv1a(uint64_t h, const char *text, size_t len)
     return h;
 }
 
-/* The configuration as YAML. canonical: only what determines the results of a run (no comment
- * lines, no montecarlo.runs, no output section, the reference file's numbers instead of its
- * path), the text eilc_config_hash() hashes. */
-static void write_yaml(cfg_writer *wp, const eilc_config *c, bool canonical)
+/* The reference file's numbers, for the canonical text: their count and hash. */
+static void put_file_data(cfg_writer *w, const eilc_config *c)
 {
-    cfg_writer w = *wp;
-    const bool lti = c->plant_type == EILC_PLANT_LTI;
-    const bool none = c->estimator_type == EILC_ESTIMATOR_NONE;
-
-    put(&w, "plant:\n  type: %s\n", eilc_plant_type_name(c->plant_type));
-    if (!lti) {
-        put_joint(&w, &c->joint);
-        put(&w, "  process_noise_var: %s\n", cfg_num(c->process_noise_var));
-        put_list(&w, "measurement_noise_var", c->measurement_noise_var, 2);
-        put_list(&w, "x0", c->plant_x0, 4);
-        put(&w, "model:\n");
-        put_joint(&w, &c->model_joint);
-        put(&w, "controller:\n  kp: %s\n", cfg_num(c->kp));
-    } else {
-        const eilc_lti_matrices *p = &c->lti;
-        const int nv = none ? p->nz : p->ny;
-        put_lti(&w, p);
-        if (c->lti_process_cov)
-            put_matrix(&w, "  ", "process_noise_cov", c->lti_process_cov, p->nw, p->nw);
-        if (c->lti_meas_cov && nv > 0)
-            put_matrix(&w, "  ", "measurement_noise_cov", c->lti_meas_cov, nv, nv);
-        if (c->lti_x0)
-            put_list(&w, "x0", c->lti_x0, p->nx);
-        put(&w, "model:\n");
-        put_lti(&w, &c->lti_model);
+    const int nz = c->plant_type == EILC_PLANT_LTI ? c->lti.nz : 1;
+    const size_t n = c->reference_data ? (size_t)c->N * (size_t)nz : 0;
+    uint64_t h = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; i < n; i++) {
+        char buf[40];
+        int len = snprintf(buf, sizeof buf, "%.17g\n", c->reference_data[i]);
+        h = fnv1a(h, buf, (size_t)len);
     }
+    put(w, "  file-data: %zu numbers, fnv1a %016" PRIx64 "\n", n, h);
+}
 
-    put(&w, "sampling:\n  Ts: %s\n  N: %ld\n", cfg_num(c->Ts), c->N);
-    put(&w, "reference:\n");
-    if (c->reference_file && canonical) {
-        /* the numbers, not where they were read from */
-        const int nz = lti ? c->lti.nz : 1;
-        const size_t n = c->reference_data ? (size_t)c->N * (size_t)nz : 0;
-        uint64_t h = 0xcbf29ce484222325ULL;
-        for (size_t i = 0; i < n; i++) {
-            char buf[40];
-            int len = snprintf(buf, sizeof buf, "%.17g\n", c->reference_data[i]);
-            h = fnv1a(h, buf, (size_t)len);
-        }
-        put(&w, "  file-data: %zu numbers, fnv1a %016" PRIx64 "\n", n, h);
-    } else if (c->reference_file) {
-        put(&w, "  file: ");
-        put_string(&w, c->reference_file);
-        put(&w, "\n");
-    } else {
-        if (c->namplitudes > 0)
-            put_list(&w, "amplitude", c->amplitudes, c->namplitudes);
+/* ------------------------------------------------------------------------------------------ */
+/* The effective configuration                                                                 */
+
+/* Rows and columns of the matrix (or vector: columns 1) key k holds in c. */
+static void key_size(const cfg_key *k, const eilc_config *c, int *rows, int *cols)
+{
+    *rows = cfg_key_dim(k, c, k->rdim);
+    *cols = k->type == CFG_MATRIX      ? cfg_key_dim(k, c, k->cdim)
+            : k->type == CFG_SYMMETRIC ? *rows
+                                       : 1;
+}
+
+/* Is key k written for c (kase: the case of a case's key)? canonical: the hashed text. */
+static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *kase,
+                       bool canonical)
+{
+    if (!cfg_key_applies(k, c->plant_type) || k->type == CFG_NOTE || k->type == CFG_MODEL_TYPE)
+        return false;
+    if ((canonical && (k->flags & CFG_UNHASHED)) || ((k->flags & CFG_STEP) && c->reference_file))
+        return false;
+    int rows, cols;
+    switch (k->type) {
+    case CFG_FILE:
+        return c->reference_file != NULL;
+    case CFG_MATRIX:
+    case CFG_SYMMETRIC:
+    case CFG_VECTOR: /* NULL: not part of this system (no y with estimator.type none) */
+        key_size(k, c, &rows, &cols);
+        return *(double *const *)cfg_key_cptr(k, c, kase) && rows > 0 && cols > 0;
+    case CFG_CASES:
+        return c->ncases > 0;
+    default:
+        return true;
+    }
+}
+
+static void put_cases(cfg_writer *w, const eilc_config *c, bool canonical);
+
+/* Key k's line(s): lead before the key, indent for the lines under it. */
+static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
+                    const char *lead, const char *indent, bool canonical)
+{
+    const void *p = cfg_key_cptr(k, c, kase);
+    int rows, cols;
+    switch (k->type) {
+    case CFG_DOUBLE:
+        put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
+        break;
+    case CFG_INTEGER:
+        put(w, "%s%s: %ld\n", lead, k->key, *(const long *)p);
+        break;
+    case CFG_SEED:
+        put(w, "%s%s: %" PRIu64 "\n", lead, k->key, *(const uint64_t *)p);
+        break;
+    case CFG_LIST:
+        put_list(w, lead, k->key, (const double *)p, k->len);
+        break;
+    case CFG_BOOL:
+        put(w, "%s%s: %s\n", lead, k->key, *(const bool *)p ? "true" : "false");
+        break;
+    case CFG_ENUM:
+        put(w, "%s%s: %s\n", lead, k->key,
+            k->target == T_WEIGHTING ? eilc_weighting_name(*(const eilc_weighting *)p)
+                                     : eilc_solver_name(*(const eilc_solver *)p));
+        break;
+    case CFG_NAME:
+    case CFG_PATH:
+    case CFG_OPT_PATH: {
+        const char *s = *(const char *const *)p;
+        put(w, "%s%s: ", lead, k->key);
+        if (s || k->type != CFG_OPT_PATH)
+            put_string(w, s ? s : "");
         else
-            put(&w, "  amplitude: %s\n", cfg_num(c->amplitude));
-        put(&w, "  fir_length: %ld\n  fir_passes: %ld\n", c->fir_length, c->fir_passes);
+            put(w, "null");
+        put(w, "\n");
+        break;
     }
-
-    put(&w, "estimator:\n  type: %s\n", eilc_estimator_name(c->estimator_type));
-    if (!lti) {
-        put(&w, "  Q: %s\n", cfg_num(c->est_Q));
-        put_list(&w, "R", c->est_R, 2);
-        put_list(&w, "P0", c->est_P0, 4);
-        put_list(&w, "x0", c->est_x0, 4);
-    } else if (!none) {
-        const eilc_lti_matrices *m = &c->lti_model;
-        if (c->lti_Q)
-            put_matrix(&w, "  ", "Q", c->lti_Q, m->nw, m->nw);
-        if (c->lti_R)
-            put_matrix(&w, "  ", "R", c->lti_R, m->ny, m->ny);
-        if (c->lti_P0)
-            put_matrix(&w, "  ", "P0", c->lti_P0, m->nx, m->nx);
-        if (c->lti_xhat0)
-            put_list(&w, "x0", c->lti_xhat0, m->nx);
+    case CFG_WEIGHT: {
+        /* the number, or the matrix (Wu or We of the case) */
+        const bool u = k->offset == offsetof(eilc_case, Wu);
+        const eilc_case *kc = kase ? kase : &c->ilc;
+        const int dim = u ? kc->Wu_dim : kc->We_dim;
+        if (dim > 0)
+            put_matrix(w, lead, indent, k->key, u ? kc->Wu_mat : kc->We_mat, dim, dim);
+        else
+            put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
+        break;
     }
+    case CFG_PLANT_TYPE:
+        put(w, "%s%s: %s\n", lead, k->key, eilc_plant_type_name(*(const eilc_plant_type *)p));
+        break;
+    case CFG_ESTIMATOR_TYPE:
+        put(w, "%s%s: %s\n", lead, k->key, eilc_estimator_name(*(const eilc_estimator_type *)p));
+        break;
+    case CFG_AMPLITUDE:
+        if (c->namplitudes > 0)
+            put_list(w, lead, k->key, c->amplitudes, c->namplitudes);
+        else
+            put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
+        break;
+    case CFG_FILE:
+        if (canonical) { /* the numbers, not where they were read from */
+            put_file_data(w, c);
+        } else {
+            put(w, "%s%s: ", lead, k->key);
+            put_string(w, c->reference_file);
+            put(w, "\n");
+        }
+        break;
+    case CFG_MATRIX:
+    case CFG_SYMMETRIC:
+        key_size(k, c, &rows, &cols);
+        put_matrix(w, lead, indent, k->key, *(double *const *)p, rows, cols);
+        break;
+    case CFG_VECTOR:
+        key_size(k, c, &rows, &cols);
+        put_list(w, lead, k->key, *(double *const *)p, rows);
+        break;
+    case CFG_CASES:
+        put_cases(w, c, canonical);
+        break;
+    case CFG_MODEL_TYPE:
+    case CFG_NOTE:
+        break;
+    }
+}
 
-    put(&w, "ilc:\n  iterations: %ld\n", c->iterations);
-    put_case_body(&w, &c->ilc, "  ");
-
-    if (canonical)
-        put(&w, "montecarlo:\n  seed: %" PRIu64 "\n", c->seed);
-    else
-        put(&w, "montecarlo:\n  runs: %ld\n  seed: %" PRIu64 "\n", c->runs, c->seed);
-
-    if (c->ncases > 0) {
-        put(&w, "cases:\n");
-        for (int i = 0; i < c->ncases; i++) {
-            put(&w, "  - name: ");
-            put_string(&w, c->cases[i].name ? c->cases[i].name : "");
-            put(&w, "\n");
-            put_case_body(&w, &c->cases[i], "    ");
+/* The keys of section s in the file's order: the table's, a key marked `after` right after
+ * that key. Every key written gets lead first (the first key of a case: "  - "), then indent.
+ * Returns the number written. */
+static int put_keys(cfg_writer *w, const eilc_config *c, const eilc_case *kase, cfg_section s,
+                    const char *first_lead, const char *indent, bool canonical)
+{
+    int n = 0;
+    for (size_t i = 0; i < cfg_nschema; i++) {
+        const cfg_key *k = &cfg_schema[i];
+        if (k->section != s || k->after)
+            continue;
+        for (size_t j = i; j < cfg_nschema; j++) {
+            const cfg_key *a = &cfg_schema[j];
+            /* k itself, then the keys written after it */
+            if (j > i && !(a->section == s && a->after && k->key && !strcmp(a->after, k->key)))
+                continue;
+            if (!is_written(a, c, kase, canonical))
+                continue;
+            if (n == 0 && s < CFG_NSECTIONS)
+                put(w, "%s:\n", cfg_sections[s].name);
+            put_key(w, a, c, kase, n == 0 ? first_lead : indent, indent, canonical);
+            n++;
         }
     }
+    return n;
+}
 
-    if (canonical) {
-        *wp = w;
-        return;
-    }
-    put(&w, "output:\n  csv: ");
-    put_string(&w, c->csv_path ? c->csv_path : "");
-    put(&w, "\n  trajectories: ");
-    if (c->trajectories_path)
-        put_string(&w, c->trajectories_path);
-    else
-        put(&w, "null");
-    put(&w, "\n");
-    *wp = w;
+static void put_cases(cfg_writer *w, const eilc_config *c, bool canonical)
+{
+    for (int i = 0; i < c->ncases; i++)
+        put_keys(w, c, &c->cases[i], CFG_S_CASE, "  - ", "    ", canonical);
+}
+
+/* The configuration as YAML, the sections in their write order. canonical: only what
+ * determines the results of a run, the text eilc_config_hash() hashes. */
+static void write_yaml(cfg_writer *w, const eilc_config *c, bool canonical)
+{
+    for (int rank = 0; rank < CFG_NSECTIONS; rank++)
+        for (int s = 0; s < CFG_NSECTIONS; s++)
+            if (cfg_sections[s].write_rank == rank)
+                put_keys(w, c, NULL, (cfg_section)s, "  ", "  ", canonical);
 }
 
 uint64_t eilc_config_hash(const eilc_config *c)
@@ -288,6 +328,202 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
     put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
     write_yaml(&w, c, false);
 
+    if (w.failed || fflush(out) != 0 || ferror(out))
+        return EILC_ERR_IO;
+    return EILC_OK;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The keys table                                                                              */
+
+/* The plant type a key is documented for: the first that has it. */
+static eilc_plant_type key_plant(const cfg_key *k)
+{
+    for (int p = 0; p < EILC_PLANT_COUNT; p++)
+        if (cfg_key_applies(k, (eilc_plant_type)p))
+            return (eilc_plant_type)p;
+    return EILC_PLANT_FLEXIBLE_JOINT;
+}
+
+static const char *range_text(cfg_range r)
+{
+    switch (r) {
+    case R_POSITIVE:
+        return "> 0";
+    case R_NONNEGATIVE:
+        return "≥ 0";
+    case R_UNIT:
+        return "[0, 1]";
+    case R_ANY:
+        break;
+    }
+    return "any number";
+}
+
+/* An integer bound as the README writes it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
+static void put_bound(cfg_writer *w, long long v)
+{
+    static const char *const sup[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+    if (v == INT64_MAX) {
+        put(w, "2⁶³−1");
+        return;
+    }
+    int e = 0;
+    long long t = v;
+    while (t >= 10 && t % 10 == 0) {
+        t /= 10;
+        e++;
+    }
+    if (t != 1 || e < 3) {
+        put(w, "%lld", v);
+        return;
+    }
+    char digits[16];
+    snprintf(digits, sizeof digits, "%d", e);
+    put(w, "10");
+    for (const char *d = digits; *d; d++)
+        put(w, "%s", sup[*d - '0']);
+}
+
+/* `a`, `b`, `c` */
+static void put_names(cfg_writer *w, const char *const *names, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        put(w, "%s`%s`", i ? ", " : "", names[i]);
+}
+
+/* What the key allows, from its type and range (or as the table says, for the keys whose rule
+ * names other keys). */
+static void put_allowed(cfg_writer *w, const cfg_key *k)
+{
+    if (k->allowed) {
+        put(w, "%s", k->allowed);
+        return;
+    }
+    const char *names[EILC_ESTIMATOR_COUNT + EILC_PLANT_COUNT];
+    switch (k->type) {
+    case CFG_DOUBLE:
+        put(w, "%s", range_text(k->range));
+        break;
+    case CFG_INTEGER:
+    case CFG_SEED:
+        put(w, "integer ");
+        put_bound(w, k->lo);
+        put(w, " … ");
+        put_bound(w, k->hi);
+        break;
+    case CFG_LIST:
+        put(w, "%d values%s%s", k->len, k->range == R_ANY ? "" : " ",
+            k->range == R_ANY ? "" : range_text(k->range));
+        break;
+    case CFG_BOOL:
+        put(w, "boolean");
+        break;
+    case CFG_ENUM:
+        put_names(w, k->names, k->nnames);
+        break;
+    case CFG_PLANT_TYPE:
+        put_names(w, names, cfg_plant_names(names));
+        break;
+    case CFG_ESTIMATOR_TYPE: {
+        eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
+        int n = eilc_estimators_of(key_plant(k), t, EILC_ESTIMATOR_COUNT);
+        for (int i = 0; i < n; i++)
+            names[i] = eilc_estimator_name(t[i]);
+        put_names(w, names, (size_t)n);
+        break;
+    }
+    case CFG_PATH:
+    case CFG_FILE:
+        put(w, "path");
+        break;
+    case CFG_OPT_PATH:
+        put(w, "path or null");
+        break;
+    case CFG_MATRIX:
+        put(w, "%s×%s matrix", cfg_dim_names[k->rdim], cfg_dim_names[k->cdim]);
+        break;
+    case CFG_SYMMETRIC:
+        put(w, "%s×%s symmetric %s matrix, or its diagonal", cfg_dim_names[k->rdim],
+            cfg_dim_names[k->rdim], k->range == R_POSITIVE ? "PD" : "PSD");
+        break;
+    case CFG_VECTOR:
+        put(w, "%s values", cfg_dim_names[k->rdim]);
+        break;
+    default: /* the table gives the text */
+        break;
+    }
+}
+
+static void put_default(cfg_writer *w, const cfg_key *k)
+{
+    if (k->type == CFG_PLANT_TYPE)
+        put(w, "`%s`", eilc_plant_type_name((eilc_plant_type)0));
+    else if (k->type == CFG_ESTIMATOR_TYPE)
+        put(w, "`%s`", eilc_estimator_name(cfg_default_estimator(key_plant(k))));
+    else if (k->type == CFG_ENUM)
+        put(w, "`%s`", k->def);
+    else
+        put(w, "%s", k->def ? k->def : "");
+}
+
+static void put_unit(cfg_writer *w, const cfg_key *k)
+{
+    put(w, "%s", k->unit ? k->unit : "");
+}
+
+static void put_help(cfg_writer *w, const cfg_key *k)
+{
+    put(w, "%s", k->help ? k->help : "");
+}
+
+/* " TEXT |", or " |" for an empty cell, as the README writes them. */
+static void put_cell(cfg_writer *w, const cfg_key *k, void (*text)(cfg_writer *, const cfg_key *))
+{
+    char *cell = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&cell, &len);
+    if (!f) {
+        w->failed = true;
+        return;
+    }
+    cfg_writer cw = {f, false};
+    text(&cw, k);
+    fclose(f);
+    if (cw.failed || !cell)
+        w->failed = true;
+    else
+        put(w, len ? " %s |" : " |", cell);
+    free(cell);
+}
+
+/* The rows of the keys documented for plant type p but not for `but` (-1: none). */
+static void put_table(cfg_writer *w, eilc_plant_type p, int but)
+{
+    put(w, "| key | default | unit | allowed | meaning |\n|---|---|---|---|---|\n");
+    for (size_t i = 0; i < cfg_nschema; i++) {
+        const cfg_key *k = &cfg_schema[i];
+        if ((k->flags & CFG_GROUPED) || !cfg_key_applies(k, p) ||
+            (but >= 0 && cfg_key_applies(k, (eilc_plant_type)but)))
+            continue;
+        char path[PATH_CAP];
+        cfg_key_path(path, sizeof path, k);
+        put(w, k->type == CFG_NOTE ? "| %s |" : "| `%s` |", path);
+        put_cell(w, k, put_default);
+        put_cell(w, k, put_unit);
+        put_cell(w, k, put_allowed);
+        put_cell(w, k, put_help);
+        put(w, "\n");
+    }
+}
+
+eilc_status eilc_config_write_keys(FILE *out)
+{
+    cfg_writer w = {out, false};
+    put_table(&w, EILC_PLANT_FLEXIBLE_JOINT, -1);
+    put(&w, "\nWith `plant.type: lti` these keys take the place of the flexible joint's plant, "
+            "controller, estimator and model keys:\n\n");
+    put_table(&w, EILC_PLANT_LTI, EILC_PLANT_FLEXIBLE_JOINT);
     if (w.failed || fflush(out) != 0 || ferror(out))
         return EILC_ERR_IO;
     return EILC_OK;

@@ -141,6 +141,11 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
 /** Write the full configuration as YAML (defaults filled in), loadable by eilc_config_load(). */
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
 
+/** Write the table of every key (key, default, unit, allowed, meaning) in Markdown, as the
+ *  README's "Configuration reference" shows it: the keys of the flexible joint and of every
+ *  plant type, then those of plant.type lti. */
+eilc_status eilc_config_write_keys(FILE *out);
+
 /**
  * Hash (FNV-1a 64) of everything that determines the numbers of a run — all keys but
  * montecarlo.runs and the output section — so that shards and resumed runs of the same

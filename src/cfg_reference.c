@@ -1,0 +1,299 @@
+/*
+ * The reference section (cfg_reference.h): the built-in filtered step (amplitude, a number or
+ * one per component of z; fir_length and fir_passes) or r read from a CSV file
+ * (reference.file).
+ */
+#include "cfg_reference.h"
+
+#include "cfg_matrix.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* reference.amplitude: a number, or a list of nz numbers (one per component of z). */
+static void read_amplitude(cfg_ctx *x, const yt_node *n, eilc_config *c)
+{
+    if (n->kind != YT_SEQUENCE) {
+        cfg_read_double(x, n, "reference.amplitude", R_ANY, &c->amplitude);
+        return;
+    }
+    char why[256];
+    snprintf(why, sizeof why, "%s, so amplitude must be a number or a list of nz = %d numbers",
+             x->nz_src, x->nz);
+    double *v;
+    int got;
+    if (!cfg_read_vector(x, n, "reference.amplitude", x->nz, why, &v, &got))
+        return;
+    c->amplitudes = v;
+    c->namplitudes = got;
+    c->amplitude = v[0];
+}
+
+/* The working directory (malloc'd), NULL if it cannot be had. */
+static char *current_dir(void)
+{
+    for (size_t cap = 256; cap <= 65536; cap *= 2) {
+        char *buf = malloc(cap);
+        if (!buf)
+            return NULL;
+        if (getcwd(buf, cap))
+            return buf;
+        free(buf);
+        if (errno != ERANGE)
+            return NULL;
+    }
+    return NULL;
+}
+
+/* An input file named in the configuration: relative to the configuration file's folder (the
+ * working directory without a file), made absolute so that the effective configuration, written
+ * elsewhere, names the same file. NULL when out of memory. */
+static char *resolve_input(cfg_ctx *x, const char *config, const char *p)
+{
+    size_t dirlen = 0;
+    if (p[0] != '/' && config) {
+        const char *slash = strrchr(config, '/');
+        if (slash)
+            dirlen = (size_t)(slash - config) + 1;
+    }
+    const bool absolute = p[0] == '/' || (dirlen > 0 && config[0] == '/');
+    char *cwd = absolute ? NULL : current_dir();
+    size_t len = (cwd ? strlen(cwd) + 1 : 0) + dirlen + strlen(p) + 1;
+    char *out = malloc(len);
+    if (!out)
+        x->nomem = true;
+    else
+        snprintf(out, len, "%s%s%.*s%s", cwd ? cwd : "", cwd ? "/" : "", (int)dirlen,
+                 dirlen ? config : "", p);
+    free(cwd);
+    return out;
+}
+
+static bool is_blank(const char *s)
+{
+    for (; *s; s++)
+        if (*s != ' ' && *s != '\t')
+            return false;
+    return true;
+}
+
+static char *trim(char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t n = strlen(s);
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t'))
+        s[--n] = '\0';
+    return s;
+}
+
+/* A field of the CSV for a message: at most 40 bytes, non-ASCII bytes as '?'. */
+static void show_field(char *buf, size_t cap, const char *s)
+{
+    size_t o = 0;
+    for (; *s && o + 4 < cap; s++) {
+        if (o == 40) {
+            snprintf(buf + o, cap - o, "...");
+            return;
+        }
+        buf[o++] = (unsigned char)*s >= 0x80 ? '?' : *s;
+    }
+    buf[o] = '\0';
+}
+
+/*
+ * reference.file: r(t) for t = 0..N-1 from a CSV file, one row per sample, nz comma-separated
+ * numbers a row, an optional first line of column names (a first line whose fields are not all
+ * numbers). Problems are reported at the `file` key (at), naming the CSV's line and column.
+ */
+static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, long N, int nz,
+                               double **out)
+{
+    const char *key = "reference.file";
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        cfg_report_value(x, at, key, "cannot open %s: %s", path, strerror(errno));
+        return;
+    }
+    double *v = NULL;
+    size_t cap = 0;
+    char *line = NULL;
+    size_t lcap = 0;
+    long lineno = 0, rows = 0, blank = 0;
+    bool header = false, failed = false;
+    ssize_t len;
+    errno = 0;
+    while (!failed && (len = getline(&line, &lcap, f)) >= 0) {
+        lineno++;
+        size_t n = (size_t)len;
+        if (n > 0 && line[n - 1] == '\n')
+            n--;
+        if (n > 0 && line[n - 1] == '\r')
+            n--;
+        if (memchr(line, '\0', n)) {
+            cfg_report_value(x, at, key, "%s:%ld: contains a NUL byte; not a CSV file of numbers",
+                             path, lineno);
+            failed = true;
+            break;
+        }
+        line[n] = '\0';
+        if (is_blank(line)) {
+            if (!blank)
+                blank = lineno;
+            continue;
+        }
+        if (blank) {
+            cfg_report_value(x, at, key,
+                             "%s:%ld: empty line; every row holds nz = %d %s (only the end of the "
+                             "file may have empty lines)",
+                             path, blank, nz, nz == 1 ? "number" : "numbers");
+            failed = true;
+            break;
+        }
+        /* split at commas */
+        char *fields[DIM_MAX + 1];
+        int nf = 0;
+        bool numeric = true;
+        for (char *p = line;;) {
+            char *comma = strchr(p, ',');
+            if (comma)
+                *comma = '\0';
+            char *t = trim(p);
+            if (nf <= DIM_MAX)
+                fields[nf] = t;
+            nf++;
+            numeric = numeric && (cfg_is_decimal_number(t) || cfg_is_nonfinite_word(t));
+            if (!comma)
+                break;
+            p = comma + 1;
+        }
+        if (lineno == 1 && !numeric) {
+            header = true;
+            if (nf != nz) {
+                cfg_report_value(x, at, key,
+                                 "%s:1: the header line names %d %s; expected nz = %d (one column "
+                                 "per component of z)",
+                                 path, nf, nf == 1 ? "column" : "columns", nz);
+                failed = true;
+            }
+            continue;
+        }
+        if (nf != nz) {
+            cfg_report_value(x, at, key,
+                             "%s:%ld: has %d %s; expected nz = %d (one number per component of z)",
+                             path, lineno, nf, nf == 1 ? "column" : "columns", nz);
+            failed = true;
+            break;
+        }
+        if (rows == N) {
+            cfg_report_value(
+                x, at, key,
+                "%s:%ld: more than sampling.N = %ld rows of samples; the file must have "
+                "exactly one row per sample",
+                path, lineno, N);
+            failed = true;
+            break;
+        }
+        size_t need = (size_t)(rows + 1) * (size_t)nz;
+        if (need > cap) {
+            size_t ncap = cap ? 2 * cap : 1024;
+            if (ncap > (size_t)N * (size_t)nz)
+                ncap = (size_t)N * (size_t)nz;
+            double *nv = realloc(v, ncap * sizeof *v);
+            if (!nv) {
+                x->nomem = true;
+                failed = true;
+                break;
+            }
+            v = nv;
+            cap = ncap;
+        }
+        for (int i = 0; i < nf && !failed; i++) {
+            const char *t = fields[i];
+            char shown[64];
+            show_field(shown, sizeof shown, t);
+            if (cfg_is_nonfinite_word(t)) {
+                cfg_report_value(x, at, key,
+                                 "%s:%ld: column %d: \"%s\": not a finite number; NaN and infinity "
+                                 "are not allowed",
+                                 path, lineno, i + 1, shown);
+                failed = true;
+            } else if (!cfg_is_decimal_number(t)) {
+                cfg_report_value(x, at, key, "%s:%ld: column %d: \"%s\": not a number", path,
+                                 lineno, i + 1, shown);
+                failed = true;
+            } else {
+                errno = 0;
+                double d = strtod(t, NULL);
+                if (errno == ERANGE) {
+                    cfg_report_value(x, at, key,
+                                     "%s:%ld: column %d: \"%s\": does not fit in a double", path,
+                                     lineno, i + 1, shown);
+                    failed = true;
+                }
+                v[(size_t)rows * (size_t)nz + (size_t)i] = d;
+            }
+        }
+        rows++;
+        errno = 0;
+    }
+    if (!failed && ferror(f)) {
+        cfg_report_value(x, at, key, "cannot read %s: %s", path, strerror(errno ? errno : EIO));
+        failed = true;
+    } else if (!failed && rows < N) {
+        cfg_report_value(x, at, key,
+                         "%s: has %ld %s of samples%s; sampling.N = %ld, so the file must have "
+                         "exactly %ld rows (one per sample)",
+                         path, rows, rows == 1 ? "row" : "rows",
+                         header ? " (after a first line of column names)" : "", N, N);
+        failed = true;
+    }
+    free(line);
+    fclose(f);
+    if (failed)
+        free(v);
+    else
+        *out = v;
+}
+
+void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const char *file,
+                        const cfg_value *n)
+{
+    cfg_values v;
+    cfg_read_section(x, map, CFG_S_REFERENCE, c->plant_type, "reference", c, NULL, NULL, &v);
+    const cfg_value *fir = cfg_value_of(&v, "fir_length");
+    const yt_node *amp = cfg_value_of(&v, "amplitude")->node;
+    const yt_node *rfile = cfg_value_of(&v, "file")->node;
+    if (amp)
+        read_amplitude(x, amp, c);
+    if (rfile) {
+        /* r from a file: the built-in step's keys do not apply */
+        for (size_t i = 0; i < v.n; i++)
+            if (v.v[i].node && (v.v[i].key->flags & CFG_STEP)) {
+                char path[PATH_CAP];
+                cfg_key_path(path, sizeof path, v.v[i].key);
+                cfg_report_value(x, v.v[i].node, path,
+                                 "not allowed together with reference.file (the file gives r "
+                                 "itself; amplitude, fir_length and fir_passes describe the "
+                                 "built-in filtered step)");
+            }
+        char *written = NULL;
+        if (cfg_read_string(x, rfile, "reference.file", CFG_STR_PATH, &written)) {
+            c->reference_file = resolve_input(x, file, written);
+            free(written);
+            if (c->reference_file && n->ok && x->nz > 0)
+                read_reference_csv(x, rfile, c->reference_file, c->N, x->nz, &c->reference_data);
+        }
+    } else if (n->ok && fir->ok && c->fir_length > c->N) {
+        /* SPEC.md §1: the moving average fits in one trial. */
+        if (fir->node)
+            cfg_report_value(x, fir->node, "reference.fir_length", "must be <= sampling.N (%ld)",
+                             c->N);
+        else
+            cfg_report_value(x, n->node, "sampling.N",
+                             "must be >= reference.fir_length (%ld, the default)", c->fir_length);
+    }
+}
