@@ -1,13 +1,15 @@
 /*
  * The reference section (cfg_reference.h): the built-in filtered step (amplitude, a number or
  * one per component of z; fir_length and fir_passes) or r read from a CSV file
- * (reference.file).
+ * (reference.file), split by the one CSV splitter, eilc_csv_split (csv.h).
  */
 #include "cfg_reference.h"
 
 #include "cfg_matrix.h"
+#include "eilc/csv.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -104,10 +106,78 @@ static void show_field(char *buf, size_t cap, const char *s)
     buf[o] = '\0';
 }
 
+/* A line of the CSV split into fields (RFC 4180, eilc_csv_split): the fields, unquoted ones
+ * trimmed of blanks; which were quoted (text, never a number: "3" is a quoted string); and the
+ * line as it was, to show a quoted field as written. Buffers grow with the lines. */
+typedef struct {
+    char **field;
+    bool *quoted;
+    char *raw;
+    size_t cap, rawcap;
+} csv_row;
+
+enum { SPLIT_MALFORMED = -1, SPLIT_NOMEM = -2, SPLIT_TOO_WIDE = -3 };
+
+/* Split line[0..n) (NUL-terminated) into r; the number of fields or SPLIT_*. */
+static int split_row(csv_row *r, char *line, size_t n)
+{
+    size_t commas = 0; /* at most commas + 1 fields */
+    for (size_t i = 0; i < n; i++)
+        commas += line[i] == ',';
+    if (commas >= (size_t)INT_MAX)
+        return SPLIT_TOO_WIDE;
+    if (commas + 1 > r->cap) {
+        size_t cap = 2 * (commas + 1);
+        char **field = realloc(r->field, cap * sizeof *field);
+        if (field)
+            r->field = field;
+        bool *quoted = realloc(r->quoted, cap * sizeof *quoted);
+        if (quoted)
+            r->quoted = quoted;
+        if (!field || !quoted)
+            return SPLIT_NOMEM;
+        r->cap = cap;
+    }
+    if (n + 1 > r->rawcap) {
+        char *raw = realloc(r->raw, n + 1);
+        if (!raw)
+            return SPLIT_NOMEM;
+        r->raw = raw;
+        r->rawcap = n + 1;
+    }
+    memcpy(r->raw, line, n + 1);
+    int nf = eilc_csv_split(line, r->field, (int)(commas + 1));
+    if (nf < 0)
+        return SPLIT_MALFORMED;
+    for (int i = 0; i < nf; i++) {
+        /* a quoted field starts (in place) where its opening quote was */
+        r->quoted[i] = r->raw[r->field[i] - line] == '"';
+        if (!r->quoted[i])
+            r->field[i] = trim(r->field[i]);
+    }
+    return nf;
+}
+
+/* Field i of nf for a message, as written: a quoted field with its quotes. */
+static void show_column(char *buf, size_t cap, csv_row *r, const char *line, size_t n, int i,
+                        int nf)
+{
+    if (!r->quoted[i]) {
+        show_field(buf, cap, r->field[i]);
+        return;
+    }
+    /* from the opening quote to the comma before the next field (the end of the line) */
+    size_t start = (size_t)(r->field[i] - line);
+    size_t end = i + 1 < nf ? (size_t)(r->field[i + 1] - line) - 1 : n;
+    r->raw[end] = '\0';
+    show_field(buf, cap, r->raw + start);
+}
+
 /*
- * reference.file: r(t) for t = 0..N-1 from a CSV file, one row per sample, nz comma-separated
+ * reference.file: r(t) for t = 0..N-1 from a CSV file (RFC 4180), one row per sample, nz
  * numbers a row, an optional first line of column names (a first line whose fields are not all
- * numbers). Problems are reported at the `file` key (at), naming the CSV's line and column.
+ * numbers; a quoted field is a name, never a number). Problems are reported at the `file` key
+ * (at), naming the CSV's line and column.
  */
 static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, long N, int nz,
                                double **out)
@@ -124,6 +194,7 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
     size_t lcap = 0;
     long lineno = 0, rows = 0, blank = 0;
     bool header = false, failed = false;
+    csv_row row = {NULL, NULL, NULL, 0, 0};
     ssize_t len;
     errno = 0;
     while (!failed && (len = getline(&line, &lcap, f)) >= 0) {
@@ -153,23 +224,26 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
             failed = true;
             break;
         }
-        /* split at commas */
-        char *fields[DIM_MAX + 1];
-        int nf = 0;
-        bool numeric = true;
-        for (char *p = line;;) {
-            char *comma = strchr(p, ',');
-            if (comma)
-                *comma = '\0';
-            char *t = trim(p);
-            if (nf <= DIM_MAX)
-                fields[nf] = t;
-            nf++;
-            numeric = numeric && (cfg_is_decimal_number(t) || cfg_is_nonfinite_word(t));
-            if (!comma)
-                break;
-            p = comma + 1;
+        int nf = split_row(&row, line, n);
+        if (nf == SPLIT_NOMEM) {
+            x->nomem = true;
+            failed = true;
+            break;
         }
+        if (nf == SPLIT_MALFORMED || nf == SPLIT_TOO_WIDE) {
+            cfg_report_value(x, at, key,
+                             nf == SPLIT_MALFORMED
+                                 ? "%s:%ld: a quoted field is not closed, or text follows its "
+                                   "closing quote (RFC 4180); not a row of numbers"
+                                 : "%s:%ld: far too many columns; not a row of numbers",
+                             path, lineno);
+            failed = true;
+            break;
+        }
+        bool numeric = true;
+        for (int i = 0; i < nf; i++)
+            numeric = numeric && !row.quoted[i] &&
+                      (cfg_is_decimal_number(row.field[i]) || cfg_is_nonfinite_word(row.field[i]));
         if (lineno == 1 && !numeric) {
             header = true;
             if (nf != nz) {
@@ -212,16 +286,16 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
             cap = ncap;
         }
         for (int i = 0; i < nf && !failed; i++) {
-            const char *t = fields[i];
+            const char *t = row.field[i];
             char shown[64];
-            show_field(shown, sizeof shown, t);
-            if (cfg_is_nonfinite_word(t)) {
+            show_column(shown, sizeof shown, &row, line, n, i, nf);
+            if (!row.quoted[i] && cfg_is_nonfinite_word(t)) {
                 cfg_report_value(x, at, key,
                                  "%s:%ld: column %d: \"%s\": not a finite number; NaN and infinity "
                                  "are not allowed",
                                  path, lineno, i + 1, shown);
                 failed = true;
-            } else if (!cfg_is_decimal_number(t)) {
+            } else if (row.quoted[i] || !cfg_is_decimal_number(t)) {
                 cfg_report_value(x, at, key, "%s:%ld: column %d: \"%s\": not a number", path,
                                  lineno, i + 1, shown);
                 failed = true;
@@ -252,6 +326,9 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
         failed = true;
     }
     free(line);
+    free(row.field);
+    free(row.quoted);
+    free(row.raw);
     fclose(f);
     if (failed)
         free(v);

@@ -1346,6 +1346,22 @@ static void test_reference_file(void **state)
     const char *ov4[] = {"reference.file=gone.csv"};
     load_fails(cfg, ov4, 1, &err);
     assert_contains(eilc_error_text(&err), "gone.csv: No such file or directory");
+
+    /* RFC 4180 (eilc_csv_split): a quoted name may hold a comma; a quoted number is text */
+    write_in(d, "quoted.csv", "\"r, the step\"\n1\n2\n3\n");
+    const char *ov5[] = {"reference.file=quoted.csv"};
+    load_ok(&c, cfg, ov5, 1);
+    assert_true(c.reference_data[0] == 1 && c.reference_data[2] == 3);
+    eilc_config_free(&c);
+    write_in(d, "comma.csv", "1\n\"2,5\"\n3\n");
+    const char *ov6[] = {"reference.file=comma.csv"};
+    load_fails(cfg, ov6, 1, &err);
+    assert_contains(eilc_error_text(&err), "comma.csv:2: column 1: \"\"2,5\"\": not a number");
+    write_in(d, "open.csv", "1\n\"2\n3\n");
+    const char *ov7[] = {"reference.file=open.csv"};
+    load_fails(cfg, ov7, 1, &err);
+    assert_contains(eilc_error_text(&err),
+                    "open.csv:2: a quoted field is not closed, or text follows its closing quote");
     eilc_error_free(&err);
 }
 
