@@ -1,0 +1,549 @@
+/*
+ * The configuration's schema (src/cfg_schema.h) against what the loader does, generated from the
+ * table itself so that a key added to the table is tested without touching this file:
+ *   - the keys each section reader accepts are the table's, in its order (the allowed-keys
+ *     list of an unknown-key message, for every section and plant type);
+ *   - a file that sets every key of a plant type loads, and eilc_config_origin() tells for
+ *     every key where it was given, as a message about it would start;
+ *   - every key that enters the hash changes eilc_config_hash() when it changes (a --set with
+ *     another valid value made from the key's type), and the keys marked CFG_UNHASHED do not;
+ *   - the README's key tables are exactly what eilc_config_write_keys() prints.
+ */
+#include "testutil.h"
+
+#include "cfg_schema.h"
+#include "eilc/config.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The sizes of the LTI system every key is given with: all different, so that a key sized by
+ * the wrong dimension is rejected. */
+static int dim_of(int d)
+{
+    static const int dims[CFG_NDIMS] = {4, 1, 2, 3, 5}; /* nx, nu, ny, nz, nw */
+    return d == CFG_D_NV ? dims[CFG_D_NY] : dims[d];    /* kf: v is on y */
+}
+
+static const eilc_plant_type plants[] = {EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI};
+
+/* The first plant type that has key k. */
+static eilc_plant_type first_plant(const cfg_key *k)
+{
+    for (int p = 0; p < EILC_PLANT_COUNT; p++)
+        if (cfg_key_applies(k, (eilc_plant_type)p))
+            return (eilc_plant_type)p;
+    return EILC_PLANT_COUNT;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Values made from a key's type                                                               */
+
+/* A rows x cols matrix as YAML rows: 0.5 on the diagonal, off it 0 (symmetric) or 0.1; entry
+ * (0, 0) is `first`. */
+static void matrix_text(char *out, size_t cap, int rows, int cols, double first, bool symmetric)
+{
+    size_t o = (size_t)snprintf(out, cap, "[");
+    for (int i = 0; i < rows; i++) {
+        o += (size_t)snprintf(out + o, cap - o, "%s[", i ? ", " : "");
+        for (int j = 0; j < cols; j++) {
+            double v = i == j ? 0.5 : symmetric ? 0 : 0.1;
+            o += (size_t)snprintf(out + o, cap - o, "%s%g", j ? ", " : "", i + j == 0 ? first : v);
+        }
+        o += (size_t)snprintf(out + o, cap - o, "]");
+    }
+    snprintf(out + o, cap - o, "]");
+}
+
+/* n numbers: `first`, then 0.5. */
+static void list_text(char *out, size_t cap, int n, double first)
+{
+    size_t o = (size_t)snprintf(out, cap, "[");
+    for (int i = 0; i < n; i++)
+        o += (size_t)snprintf(out + o, cap - o, "%s%g", i ? ", " : "", i ? 0.5 : first);
+    snprintf(out + o, cap - o, "]");
+}
+
+/*
+ * Value `which` of key k for plant type p as YAML: 0 the one the every-key file uses, 1, 2, ...
+ * other valid values. false when there is no such value. Enumerations use their last name in
+ * the file (identity weighting works with every estimator), the estimator its default.
+ */
+static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out, size_t cap)
+{
+    const double number = which == 0 ? 0.5 : 0.25;
+    if (which > 1 && k->type != CFG_ENUM && k->type != CFG_ESTIMATOR_TYPE)
+        return false;
+    switch (k->type) {
+    case CFG_DOUBLE:
+    case CFG_WEIGHT:
+    case CFG_AMPLITUDE:
+        snprintf(out, cap, "%g", number);
+        return true;
+    case CFG_INTEGER:
+    case CFG_SEED: /* lo + 2: N = 4 leaves fir_length = 3 or 4 valid */
+        snprintf(out, cap, "%lld", k->lo + 2 + which);
+        return true;
+    case CFG_LIST:
+        list_text(out, cap, k->len, number);
+        return true;
+    case CFG_BOOL:
+        snprintf(out, cap, "%s", which == 0 ? "true" : "false");
+        return true;
+    case CFG_ENUM: {
+        size_t i = which == 0 ? k->nnames - 1 : (size_t)which - 1;
+        if (which > 0 && i >= k->nnames - 1)
+            return false;
+        snprintf(out, cap, "%s", k->names[i]);
+        return true;
+    }
+    case CFG_NAME:
+        snprintf(out, cap, "\"%s\"", which == 0 ? "a" : "b");
+        return true;
+    case CFG_PATH:
+    case CFG_OPT_PATH:
+        snprintf(out, cap, "%s.csv", which == 0 ? "a" : "b");
+        return true;
+    case CFG_PLANT_TYPE:
+    case CFG_MODEL_TYPE: /* the only valid value */
+        if (which > 0)
+            return false;
+        snprintf(out, cap, "%s", eilc_plant_type_name(p));
+        return true;
+    case CFG_ESTIMATOR_TYPE: {
+        eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
+        int n = eilc_estimators_of(p, t, EILC_ESTIMATOR_COUNT);
+        if (which >= n)
+            return false;
+        snprintf(out, cap, "%s", eilc_estimator_name(t[which]));
+        return true;
+    }
+    case CFG_MATRIX:
+        matrix_text(out, cap, dim_of(k->rdim), dim_of(k->cdim), number, false);
+        return true;
+    case CFG_SYMMETRIC:
+        matrix_text(out, cap, dim_of(k->rdim), dim_of(k->rdim), number, true);
+        return true;
+    case CFG_VECTOR:
+        list_text(out, cap, dim_of(k->rdim), number);
+        return true;
+    case CFG_CASES: /* the file has one case with every key; another list has two */
+        if (which != 1)
+            return false;
+        snprintf(out, cap, "[{name: a}, {name: b}]");
+        return true;
+    case CFG_FILE:
+    case CFG_NOTE:
+        break;
+    }
+    return false;
+}
+
+/* What a message shows for a value written as text: a flow list as "[list of N]". */
+static void shown_text(char *out, size_t cap, const char *text)
+{
+    if (text[0] != '[') {
+        snprintf(out, cap, "%s", text);
+        return;
+    }
+    int depth = 0, items = 1;
+    for (const char *s = text; *s; s++) {
+        depth += *s == '[' ? 1 : *s == ']' ? -1 : 0;
+        items += depth == 1 && *s == ',';
+    }
+    snprintf(out, cap, "[list of %d]", items);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* A file with every key                                                                       */
+
+typedef struct {
+    char path[PATH_CAP];
+    int line, column; ///< of the value
+    char shown[520];
+} given;
+
+typedef struct {
+    char *text;
+    given keys[160];
+    int n;
+    int lines;
+} every_key_file;
+
+static void add_line(every_key_file *f, FILE *out, const char *prefix, const char *path,
+                     const char *value)
+{
+    f->lines++;
+    fprintf(out, "%s%s\n", prefix, value);
+    if (!path)
+        return;
+    given *g = &f->keys[f->n++];
+    snprintf(g->path, sizeof g->path, "%s", path);
+    g->line = f->lines;
+    g->column = (int)strlen(prefix) + 1;
+    shown_text(g->shown, sizeof g->shown, value);
+}
+
+static bool in_file(const cfg_key *k, eilc_plant_type p, const char *csv)
+{
+    if (!cfg_key_applies(k, p) || k->type == CFG_NOTE)
+        return false;
+    if (k->type == CFG_FILE)
+        return csv != NULL;
+    return !(csv && (k->flags & CFG_STEP)); /* not with reference.file */
+}
+
+/* Every key of plant type p (reference.file = csv instead of the step when csv is given). */
+static void make_file(every_key_file *fp, eilc_plant_type p, const char *csv)
+{
+    every_key_file f;
+    memset(&f, 0, sizeof f);
+    size_t len;
+    FILE *out = open_memstream(&f.text, &len);
+    assert_non_null(out);
+    for (int s = 0; s < CFG_NSECTIONS; s++) {
+        bool header = false;
+        for (size_t i = 0; i < cfg_nschema; i++) {
+            const cfg_key *k = &cfg_schema[i];
+            if (k->section != (cfg_section)s || !in_file(k, p, csv))
+                continue;
+            char path[PATH_CAP], prefix[96], value[512];
+            if (!header)
+                add_line(&f, out, cfg_sections[s].name, NULL, ":");
+            header = true;
+            if (k->type == CFG_CASES) {
+                /* one case with every key of a case; the list is given at its first "-" */
+                snprintf(f.keys[f.n].path, sizeof f.keys[f.n].path, "cases");
+                f.keys[f.n].line = f.lines + 1;
+                f.keys[f.n].column = 3;
+                snprintf(f.keys[f.n].shown, sizeof f.keys[f.n].shown, "[list of 1]");
+                f.n++;
+                const char *lead = "  - ";
+                for (size_t j = 0; j < cfg_nschema; j++) {
+                    const cfg_key *ck = &cfg_schema[j];
+                    if (ck->section != CFG_S_CASE || !in_file(ck, p, csv))
+                        continue;
+                    assert_true(value_text(ck, p, 0, value, sizeof value));
+                    snprintf(prefix, sizeof prefix, "%s%s: ", lead, ck->key);
+                    snprintf(path, sizeof path, "cases[0].%s", ck->key);
+                    add_line(&f, out, prefix, path, value);
+                    lead = "    ";
+                }
+                continue;
+            }
+            if (k->type == CFG_FILE)
+                snprintf(value, sizeof value, "%s", csv);
+            else
+                assert_true(value_text(k, p, 0, value, sizeof value));
+            snprintf(prefix, sizeof prefix, "  %s: ", k->key);
+            cfg_key_path(path, sizeof path, k);
+            add_line(&f, out, prefix, path, value);
+        }
+    }
+    fclose(out);
+    *fp = f;
+}
+
+static void load_ok(eilc_config *c, const char *path, const char *const *ov, int nov)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_status st = eilc_config_load(c, path, ov, nov, &err);
+    if (st != EILC_OK)
+        fail_msg("loading %s failed:\n%s", path, eilc_error_text(&err));
+    eilc_error_free(&err);
+}
+
+/* The every-key file of p, written; its path (valid until the next tu_write_temp calls). */
+static const char *write_file(eilc_plant_type p, const char *csv, every_key_file *f)
+{
+    make_file(f, p, csv);
+    return tu_write_temp("every_key.yaml", f->text);
+}
+
+/* A CSV with N rows of nz numbers for the every-key file, the first number `first`. */
+static const char *write_csv(eilc_plant_type p, const char *name, double first)
+{
+    const int nz = p == EILC_PLANT_LTI ? dim_of(CFG_D_NZ) : 1;
+    const long N = cfg_schema_find(CFG_S_SAMPLING, p, "N")->lo + 2;
+    char text[1024];
+    size_t o = 0;
+    for (long t = 0; t < N; t++)
+        for (int i = 0; i < nz; i++)
+            o += (size_t)snprintf(text + o, sizeof text - o, "%g%s", t + i == 0 ? first : 0.5,
+                                  i + 1 < nz ? "," : "\n");
+    static char paths[2][4200];
+    char *path = paths[first != 0.5];
+    snprintf(path, sizeof paths[0], "%s", tu_write_temp(name, text));
+    return path;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Tests                                                                                       */
+
+/* The table itself: rows of a section together, keys unique, `after` names a key of its
+ * section, every key documented (here or by a note), no section fuller than the readers'
+ * arrays (CFG_SECTION_MAX). */
+static void test_table_is_consistent(void **state)
+{
+    (void)state;
+    for (int s = 0; s <= CFG_NSECTIONS; s++)
+        for (int p = 0; p < EILC_PLANT_COUNT; p++) {
+            size_t n = 0;
+            for (size_t i = 0; i < cfg_nschema; i++)
+                n += cfg_schema[i].section == (cfg_section)s &&
+                     cfg_key_applies(&cfg_schema[i], (eilc_plant_type)p);
+            if (n >= CFG_SECTION_MAX)
+                fail_msg("%s has %zu keys for %s; CFG_SECTION_MAX is %d", cfg_sections[s].name, n,
+                         eilc_plant_type_name((eilc_plant_type)p), CFG_SECTION_MAX);
+        }
+    for (size_t i = 0; i < cfg_nschema; i++) {
+        const cfg_key *k = &cfg_schema[i];
+        char path[PATH_CAP];
+        cfg_key_path(path, sizeof path, k);
+        if (i > 0 && cfg_schema[i - 1].section != k->section)
+            for (size_t j = 0; j + 1 < i; j++)
+                if (cfg_schema[j].section == k->section)
+                    fail_msg("%s: its section's rows are not together", path);
+        for (size_t j = 0; j < i; j++)
+            if (cfg_schema[j].section == k->section && (cfg_schema[j].plants & k->plants) &&
+                k->key && cfg_schema[j].key && !strcmp(cfg_schema[j].key, k->key))
+                fail_msg("%s: declared twice", path);
+        if (k->after && !cfg_schema_find(k->section, first_plant(k), k->after))
+            fail_msg("%s: written after %s, which is not a key of its section", path, k->after);
+        if (!(k->flags & CFG_GROUPED) && (!k->help || !k->help[0]))
+            fail_msg("%s: no meaning for the keys table", path);
+        if ((k->type == CFG_WEIGHT || k->type == CFG_AMPLITUDE || k->type == CFG_CASES ||
+             k->type == CFG_NOTE || k->type == CFG_NAME) &&
+            !k->allowed)
+            fail_msg("%s: its type needs the allowed values written out", path);
+    }
+}
+
+/* A file with every key of each plant type loads, and every key's origin is where it was
+ * written: "FILE:LINE:COL: key.path: VALUE", as a message about it starts; an override's is
+ * "--set KEY=VALUE: key.path: VALUE". */
+static void test_every_key_loads_with_its_origin(void **state)
+{
+    (void)state;
+    for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++)
+        for (int with_file = 0; with_file < 2; with_file++) {
+            const eilc_plant_type p = plants[pi];
+            const char *csv = with_file ? write_csv(p, "r.csv", 0.5) : NULL;
+            every_key_file f;
+            const char *path = write_file(p, csv, &f);
+            eilc_config c;
+            load_ok(&c, path, NULL, 0);
+            for (int i = 0; i < f.n; i++) {
+                char expect[4600];
+                snprintf(expect, sizeof expect, "%s:%d:%d: %s: %s", path, f.keys[i].line,
+                         f.keys[i].column, f.keys[i].path, f.keys[i].shown);
+                const char *got = eilc_config_origin(&c, f.keys[i].path);
+                if (!got || strcmp(got, expect) != 0)
+                    fail_msg("origin of %s:\n  expected %s\n  got      %s\nin\n%s", f.keys[i].path,
+                             expect, got ? got : "(none)", f.text);
+            }
+            assert_null(eilc_config_origin(&c, "no.such_key"));
+            eilc_config_free(&c);
+
+            const char *ov[] = {"ilc.lambda=2", "cases[0].Wu=[[0.5]]"};
+            load_ok(&c, path, ov, 2);
+            assert_string_equal(eilc_config_origin(&c, "ilc.lambda"),
+                                "--set ilc.lambda=2: ilc.lambda: 2");
+            assert_string_equal(eilc_config_origin(&c, "cases[0].Wu"),
+                                "--set cases[0].Wu=[[0.5]]: cases[0].Wu: [list of 1]");
+            eilc_config_free(&c);
+            free(f.text);
+        }
+}
+
+/* The keys a section accepts are the table's: the allowed-keys list of an unknown key, in
+ * every section (an item of cases, the top level too) and for every plant type. */
+static void test_section_keys_are_the_schema(void **state)
+{
+    (void)state;
+    for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++) {
+        const eilc_plant_type p = plants[pi];
+        every_key_file f;
+        const char *path = write_file(p, NULL, &f);
+        char saved[4200];
+        snprintf(saved, sizeof saved, "%s", path);
+        for (int s = -1; s <= CFG_NSECTIONS; s++) {
+            const char *names[CFG_NSECTIONS + CFG_SECTION_MAX];
+            size_t n;
+            char ov[128];
+            if (s < 0) { /* the top level */
+                for (n = 0; n < CFG_NSECTIONS; n++)
+                    names[n] = cfg_sections[n].name;
+                snprintf(ov, sizeof ov, "zz_unknown=1");
+            } else if (s == CFG_S_CASES) {
+                continue; /* a list: its items are CFG_S_CASE */
+            } else {
+                n = cfg_section_names((cfg_section)s, p, names, CFG_SECTION_MAX);
+                if (n == 0)
+                    continue; /* no keys for this plant type (lti: controller) */
+                snprintf(ov, sizeof ov, "%s.zz_unknown=1",
+                         s == CFG_S_CASE ? "cases[0]" : cfg_sections[s].name);
+            }
+            char want[1024];
+            size_t o = 0;
+            for (size_t i = 0; i < n; i++)
+                o += (size_t)snprintf(want + o, sizeof want - o, "%s%s", i ? ", " : "", names[i]);
+            eilc_config c;
+            eilc_error err = EILC_ERROR_INIT;
+            const char *ovs[] = {ov};
+            assert_int_equal(eilc_config_load(&c, saved, ovs, 1, &err), EILC_ERR_CONFIG);
+            const char *msg = eilc_error_text(&err), *list = strstr(msg, "allowed keys");
+            if (!list || !(list = strstr(list, ": ")))
+                fail_msg("--set %s: no allowed keys in\n%s", ov, msg);
+            list += 2;
+            size_t len = strcspn(list, "\n");
+            if (len != strlen(want) || strncmp(list, want, len) != 0)
+                fail_msg("--set %s (%s): the reader allows\n  %.*s\nthe schema has\n  %s", ov,
+                         eilc_plant_type_name(p), (int)len, list, want);
+            eilc_error_free(&err);
+        }
+        free(f.text);
+    }
+}
+
+/* Every key that enters the hash changes it when its value changes; the others do not. The
+ * other value is the first of the key's alternatives that loads (an estimator needs a model
+ * it can filter; stationary_kf does). plant.type and model.type have no other valid value in
+ * the same file: the two plant types' files hash differently. */
+static void test_hash_covers_every_key(void **state)
+{
+    (void)state;
+    uint64_t first[2];
+    for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++)
+        for (int with_file = 0; with_file < 2; with_file++) {
+            const eilc_plant_type p = plants[pi];
+            const char *csv = with_file ? write_csv(p, "r.csv", 0.5) : NULL;
+            every_key_file f;
+            char path[4200];
+            snprintf(path, sizeof path, "%s", write_file(p, csv, &f));
+            eilc_config base;
+            load_ok(&base, path, NULL, 0);
+            const uint64_t h = eilc_config_hash(&base);
+            eilc_config_free(&base);
+            if (!with_file)
+                first[pi] = h;
+            int tested = 0;
+            for (size_t i = 0; i < cfg_nschema; i++) {
+                const cfg_key *k = &cfg_schema[i];
+                /* with the file: reference.file (the rest is tested without; N must be the
+                 * file's number of rows there) */
+                if (!in_file(k, p, csv) || k->type == CFG_PLANT_TYPE || k->type == CFG_MODEL_TYPE ||
+                    (csv && k->type != CFG_FILE))
+                    continue;
+                char key[PATH_CAP], ov[PATH_CAP + 4400], value[4300];
+                if (k->section == CFG_S_CASE)
+                    snprintf(key, sizeof key, "cases[0].%s", k->key);
+                else
+                    cfg_key_path(key, sizeof key, k);
+                bool loaded = false;
+                for (int which = 1; !loaded; which++) {
+                    if (k->type == CFG_FILE) {
+                        if (which > 1)
+                            break;
+                        snprintf(value, sizeof value, "%s", write_csv(p, "other.csv", 0.25));
+                    } else if (!value_text(k, p, which, value, sizeof value)) {
+                        break;
+                    }
+                    snprintf(ov, sizeof ov, "%s=%s", key, value);
+                    const char *ovs[] = {ov};
+                    eilc_config c;
+                    eilc_error err = EILC_ERROR_INIT;
+                    if (eilc_config_load(&c, path, ovs, 1, &err) != EILC_OK) {
+                        eilc_error_free(&err);
+                        continue;
+                    }
+                    loaded = true;
+                    const bool hashed = !(k->flags & CFG_UNHASHED);
+                    if (hashed && eilc_config_hash(&c) == h)
+                        fail_msg("--set %s (%s) does not change the hash", ov,
+                                 eilc_plant_type_name(p));
+                    if (!hashed && eilc_config_hash(&c) != h)
+                        fail_msg("--set %s (%s) changes the hash, but %s is not hashed", ov,
+                                 eilc_plant_type_name(p), key);
+                    eilc_config_free(&c);
+                }
+                if (!loaded)
+                    fail_msg("%s (%s): no other value from its type loads", key,
+                             eilc_plant_type_name(p));
+                tested++;
+            }
+            assert_true(csv ? tested == 1 : tested > 10);
+            free(f.text);
+        }
+    assert_true(first[0] != first[1]);
+}
+
+/* The table of one section of the README (## TITLE): its first Markdown table, whole. */
+static char *readme_table(const char *readme, const char *title)
+{
+    const char *sec = strstr(readme, title);
+    if (!sec)
+        fail_msg("README.md has no section %s", title);
+    const char *end = strstr(sec + 1, "\n## ");
+    const char *t = strstr(sec, "\n| key |");
+    if (!t || (end && t > end))
+        fail_msg("README.md: no key table in %s", title);
+    t++;
+    const char *e = t;
+    while (*e == '|') {
+        e = strchr(e, '\n');
+        e = e ? e + 1 : t + strlen(t);
+    }
+    char *table = malloc((size_t)(e - t) + 1);
+    memcpy(table, t, (size_t)(e - t));
+    table[e - t] = '\0';
+    return table;
+}
+
+/* The README's tables are what eilc_config_write_keys() prints: the first under
+ * "Configuration reference", the rest (from the line that introduces the LTI keys) under
+ * "Linear plants". */
+static void test_readme_tables_are_the_schema(void **state)
+{
+    (void)state;
+    char *readme = tu_read_file(EILC_SOURCE_DIR "/README.md");
+    assert_non_null(readme);
+    char *keys = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&keys, &len);
+    assert_non_null(f);
+    assert_int_equal(eilc_config_write_keys(f), EILC_OK);
+    fclose(f);
+    char *split = strstr(keys, "\n\n");
+    assert_non_null(split);
+    split[1] = '\0'; /* keys: the first table; split + 2: the line and the LTI table */
+    const char *lti = split + 2;
+    char *first = readme_table(readme, "\n## Configuration reference");
+    if (strcmp(first, keys) != 0)
+        fail_msg("README.md's configuration table differs from eilc_config_write_keys():\n%s",
+                 keys);
+    const char *sec = strstr(readme, "\n## Linear plants");
+    assert_non_null(sec);
+    const char *at = strstr(sec, lti);
+    const char *end = strstr(sec + 1, "\n## ");
+    if (!at || (end && at > end))
+        fail_msg("README.md's Linear plants section does not show the LTI keys as "
+                 "eilc_config_write_keys() prints them:\n%s",
+                 lti);
+    free(first);
+    free(keys);
+    free(readme);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_table_is_consistent),
+        cmocka_unit_test(test_every_key_loads_with_its_origin),
+        cmocka_unit_test(test_section_keys_are_the_schema),
+        cmocka_unit_test(test_hash_covers_every_key),
+        cmocka_unit_test(test_readme_tables_are_the_schema),
+    };
+    return cmocka_run_group_tests_name("schema", tests, NULL, NULL);
+}
