@@ -272,10 +272,11 @@ static int put_keys(cfg_writer *w, const eilc_config *c, const eilc_case *kase, 
         const cfg_key *k = &cfg_schema[i];
         if (k->section != s || k->after)
             continue;
-        for (size_t j = i; j < cfg_nschema; j++) {
+        /* k itself, then the keys of its section written after it (a section's rows stand
+         * together) */
+        for (size_t j = i; j < cfg_nschema && cfg_schema[j].section == s; j++) {
             const cfg_key *a = &cfg_schema[j];
-            /* k itself, then the keys written after it */
-            if (j > i && !(a->section == s && a->after && k->key && !strcmp(a->after, k->key)))
+            if (j > i && !(a->after && k->key && !strcmp(a->after, k->key)))
                 continue;
             if (!is_written(a, c, kase, canonical))
                 continue;
