@@ -522,8 +522,8 @@ eilc_status eilc_config_write_keys(FILE *out)
 {
     cfg_writer w = {out, false};
     put_table(&w, EILC_PLANT_FLEXIBLE_JOINT, -1);
-    put(&w, "\nWith `plant.type: lti` these keys take the place of the flexible joint's plant, "
-            "controller, estimator and model keys:\n\n");
+    put(&w, "\nWith `plant.type: lti` these keys replace the joint's plant, controller, estimator "
+            "and model keys:\n\n");
     put_table(&w, EILC_PLANT_LTI, EILC_PLANT_FLEXIBLE_JOINT);
     if (w.failed || fflush(out) != 0 || ferror(out))
         return EILC_ERR_IO;
