@@ -115,13 +115,13 @@ typedef struct eilc_config {
     char *trajectories_path; ///< owned; NULL when not requested
 
     /* where keys were given, for errors found after loading (eilc_config_origin) */
-    struct eilc_config_origin *origins; ///< owned, norigins entries
+    struct eilc_config_origin *origins; ///< owned, norigins entries, one per key given
     int norigins;
 } eilc_config;
 
 /** Where one key got its value (eilc_config_origin). */
 struct eilc_config_origin {
-    char *key;  ///< dotted path, e.g. "estimator.type"
+    char *key;  ///< dotted path, e.g. "estimator.type", "cases[1].Wu" (owns text's block too)
     char *text; ///< "FILE:LINE:COL: estimator.type: VALUE", as configuration messages start
 };
 
