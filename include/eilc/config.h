@@ -115,13 +115,13 @@ typedef struct eilc_config {
     char *trajectories_path; ///< owned; NULL when not requested
 
     /* where keys were given, for errors found after loading (eilc_config_origin) */
-    struct eilc_config_origin *origins; ///< owned, norigins entries
+    struct eilc_config_origin *origins; ///< owned, norigins entries, one per key given
     int norigins;
 } eilc_config;
 
 /** Where one key got its value (eilc_config_origin). */
 struct eilc_config_origin {
-    char *key;  ///< dotted path, e.g. "estimator.type"
+    char *key;  ///< dotted path, e.g. "estimator.type", "cases[1].Wu" (owns text's block too)
     char *text; ///< "FILE:LINE:COL: estimator.type: VALUE", as configuration messages start
 };
 
@@ -140,6 +140,11 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
 
 /** Write the full configuration as YAML (defaults filled in), loadable by eilc_config_load(). */
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
+
+/** Write the table of every key (key, default, unit, allowed, meaning) in Markdown, as the
+ *  README's "Configuration reference" shows it: the keys of the flexible joint and of every
+ *  plant type, then those of plant.type lti. */
+eilc_status eilc_config_write_keys(FILE *out);
 
 /**
  * Hash (FNV-1a 64) of everything that determines the numbers of a run — all keys but
