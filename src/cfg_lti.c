@@ -3,12 +3,11 @@
  * system S of the paper's eq. (23)-(24), Fig. 1 (issue 6). The sizes nx, nu, ny, nz, nw come
  * from the matrices themselves (read_lti_system), so these keys are read here rather than one
  * by one from the schema; their names, sizes and order are the schema's (CFG_LTI_MATRICES).
- * Also the stationary filter check: the filter DARE solved once at loading.
+ * Whether the model has a stationary Kalman filter is the prepare step's (est_stationary.c).
  */
 #include "cfg_lti.h"
 
 #include "cfg_matrix.h"
-#include "eilc/dare.h"
 
 #include <stddef.h>
 #include <stdio.h>
@@ -306,35 +305,6 @@ static double *zeros(cfg_ctx *x, size_t n)
     if (!a)
         x->nomem = true;
     return a;
-}
-
-/* estimator.type stationary_kf: the filter DARE of the model must have a stabilising solution
- * (solved here once, as the run will; a failure is a property of the configuration). */
-void cfg_check_stationary_filter(cfg_ctx *x, const yt_node *etype, const eilc_config *c)
-{
-    const eilc_lti_matrices *m = &c->lti_model;
-    if (!c->lti_Q || !c->lti_R || !m->A || !m->Cy || !m->G)
-        return;
-    size_t nx = (size_t)m->nx, ny = (size_t)m->ny;
-    double *P = malloc(sizeof(double) * (2 * nx * nx + nx * ny));
-    eilc_error err = EILC_ERROR_INIT;
-    if (!P) {
-        x->nomem = true;
-        return;
-    }
-    eilc_dare_info info;
-    eilc_status st = eilc_dare_kf(m->nx, m->ny, m->nw, m->A, m->Cy, m->G, c->lti_Q, c->lti_R, P,
-                                  P + nx * nx + nx * ny, P + nx * nx, &info, &err);
-    free(P);
-    if (st == EILC_ERR_NOMEM)
-        x->nomem = true;
-    else if (st != EILC_OK)
-        cfg_report_value(x, etype, "estimator.type",
-                         "the model has no stationary Kalman filter (%s); use estimator.type kf",
-                         strncmp(eilc_error_text(&err), "eilc_dare_kf: ", 14) == 0
-                             ? eilc_error_text(&err) + 14
-                             : eilc_error_text(&err));
-    eilc_error_free(&err);
 }
 
 /*

@@ -1,7 +1,7 @@
 /**
  * @file cfg_lti.h
  * @brief plant.type lti (private to the loader): the sections plant, model and estimator of a
- *        linear plant, and the check that a stationary Kalman filter exists.
+ *        linear plant.
  */
 #ifndef EILC_CFG_LTI_H
 #define EILC_CFG_LTI_H
@@ -17,10 +17,6 @@
  */
 void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const yt_node *etype,
                   bool etype_ok);
-
-/** estimator.type stationary_kf: the filter DARE of the model must have a stabilising solution
- *  (solved once, as the run will; a failure is reported at etype, the estimator.type node). */
-void cfg_check_stationary_filter(cfg_ctx *x, const yt_node *etype, const eilc_config *c);
 
 /** The controller section has no keys for plant.type lti (ctl: its value, NULL if absent): the
  *  system S includes any controller. */

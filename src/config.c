@@ -7,8 +7,9 @@
  *                cfg_cases, cfg_override (--set);
  *   top          config.c (this file) and config_write.c (effective YAML, hash, keys table).
  *
- * Loading runs in three steps, none of which computes anything (STYLE.md practice 6) but the
- * stationary filter's DARE, a property of the configuration:
+ * Loading runs in three steps, none of which computes anything (STYLE.md practice 6; what must
+ * be computed to be checked, such as the stationary filter's DARE, is the prepare step's, which
+ * reports it at its key through eilc_config_origin):
  *   1. parse the file into a tree with marks (yamltree.c);
  *   2. apply the `--set PATH=VALUE` overrides to the tree, in order;
  *   3. interpret the tree section by section, collecting one message per violated rule
@@ -130,8 +131,6 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
         cfg_read_joint(x, sec, c);
     } else if (type_ok && c->plant_type == EILC_PLANT_LTI) {
         cfg_read_lti(x, sec, c, etype, etype_ok);
-        if (x->n == 0 && !x->nomem && etype && c->estimator_type == EILC_ESTIMATOR_STATIONARY_KF)
-            cfg_check_stationary_filter(x, etype, c);
         cfg_check_lti_controller(x, sec[CFG_S_CONTROLLER]);
     }
 

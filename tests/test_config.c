@@ -12,6 +12,7 @@
 #include "testutil.h"
 
 #include "eilc/config.h"
+#include "eilc/experiment.h"
 
 #include <dirent.h>
 #include <inttypes.h>
@@ -1483,6 +1484,23 @@ static void test_joint_round_trip_new_keys(void **state)
 /* The rule files                                                                              */
 
 /* One file of tests/configs/bad: rejected, and the message has every `# expect:` part. */
+/* A rule file breaks a rule of the loader, or one that only the prepare step can check (a
+ * model without a stationary Kalman filter, a zero error at k = 0): a configuration error
+ * either way, located in the file. */
+static void rule_fails(const char *path, eilc_error *err)
+{
+    eilc_config c;
+    eilc_status st = eilc_config_load(&c, path, NULL, 0, err);
+    if (st == EILC_OK) {
+        eilc_prepared *p = NULL;
+        st = eilc_experiment_prepare(&c, &p, err);
+        eilc_experiment_prepared_free(p);
+        eilc_config_free(&c);
+    }
+    if (st != EILC_ERR_CONFIG)
+        fail_msg("expected EILC_ERR_CONFIG, got %d; message:\n%s", st, eilc_error_text(err));
+}
+
 static void test_bad_file(void **state)
 {
     const char *path = *state;
@@ -1490,7 +1508,7 @@ static void test_bad_file(void **state)
     const char *parts[16];
     int nparts = tu_read_expect(path, buf, sizeof buf, parts, 16);
     eilc_error err = EILC_ERROR_INIT;
-    load_fails(path, NULL, 0, &err);
+    rule_fails(path, &err);
     for (int i = 0; i < nparts; i++)
         assert_contains(eilc_error_text(&err), parts[i]);
     /* and the file is named in every line */
@@ -1567,7 +1585,9 @@ static void test_rule_files_present(void **state)
         "we_not_pd", "wu_matrix_wrong_size", "wu_not_psd", "wu_matrix_lambda_zero",
         "amplitude_list_wrong_length", "reference_file_missing", "reference_file_too_few_rows",
         "reference_file_bad_number", "reference_file_with_amplitude", "model_unknown_key",
-        "model_nu_mismatch", "model_inherited_mismatch"};
+        "model_nu_mismatch", "model_inherited_mismatch",
+        /* found by the prepare step (issues 10 and 15) */
+        "lti_stationary_not_detectable", "reference_zero_error", "reference_file_zero_error"};
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.yaml", BAD_DIR, required[i]);

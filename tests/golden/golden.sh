@@ -57,9 +57,15 @@ for f in tests/reference/*.yaml; do
   run "ref_$b" run "$f" --jobs 1 -q -o "$out/ref_$b.csv"
   run "analyze_ref_$b" analyze "$f"
 done
-# tests/configs/bad/: the messages (and the exit status: 2, with no output file)
+# tests/configs/bad/: the messages (and the exit status: 2, with no output file) — of the rule
+# files recorded (rule files added since have their own tests, not a golden output)
 mkdir -p "$out/bad"
-for f in tests/configs/bad/*.yaml; do
+if [ "$mode" = check ]; then
+  rules=$(cd "$expected/bad" && ls -- *.status | sed 's/\.status$/.yaml/; s|^|tests/configs/bad/|')
+else
+  rules=$(ls tests/configs/bad/*.yaml)
+fi
+for f in $rules; do
   b=$(basename "$f" .yaml)
   run "bad/$b" run "$f" -q -o "$out/bad/$b.csv"
   if [ -e "$out/bad/$b.csv" ]; then echo "an output file was created" >>"$out/bad/$b.status"; fi
