@@ -17,19 +17,6 @@
 /* ------------------------------------------------------------------------------------------ */
 /* Enumerations                                                                                */
 
-const char *const cfg_weighting_names[CFG_NWEIGHTINGS] = {"covariance", "identity"};
-const char *const cfg_solver_names[CFG_NSOLVERS] = {"lifted", "riccati"};
-
-const char *eilc_solver_name(eilc_solver s)
-{
-    return (unsigned)s < CFG_NSOLVERS ? cfg_solver_names[s] : "unknown";
-}
-
-const char *eilc_weighting_name(eilc_weighting w)
-{
-    return (unsigned)w < CFG_NWEIGHTINGS ? cfg_weighting_names[w] : "unknown";
-}
-
 size_t cfg_plant_names(const char **out)
 {
     for (int p = 0; p < EILC_PLANT_COUNT; p++)
@@ -196,7 +183,7 @@ void cfg_report_value(cfg_ctx *x, const yt_node *n, const char *path, const char
 /* Where key's value was written, for eilc_config_origin(): the start of a cfg_report_value()
  * message about it, "LOC: KEY: VALUE". One block per key (the key, then the text); the array
  * grows by doubling, so its capacity is implied by the count (8, then the powers of two). */
-void cfg_record_origin(cfg_ctx *x, eilc_config *c, const char *key, const yt_node *n)
+void cfg_record_origin(cfg_ctx *x, const char *key, const yt_node *n)
 {
     char loc[1200], value[4 * VALUE_SHOWN + 16], text[1600];
     show_mark(loc, sizeof loc, n->mark);
@@ -205,15 +192,15 @@ void cfg_record_origin(cfg_ctx *x, eilc_config *c, const char *key, const yt_nod
     for (char *p = text; *p; p++) /* as vreport() writes the line */
         if ((unsigned char)*p < 0x20)
             *p = '?';
-    const size_t count = (size_t)c->norigins;
+    const size_t count = (size_t)x->norigins;
     if (count == 0 || (count >= 8 && (count & (count - 1)) == 0)) {
         size_t cap = count < 8 ? 8 : 2 * count;
-        struct eilc_config_origin *o = realloc(c->origins, cap * sizeof *o);
+        struct eilc_config_origin *o = realloc(x->origins, cap * sizeof *o);
         if (!o) {
             x->nomem = true;
             return;
         }
-        c->origins = o;
+        x->origins = o;
     }
     size_t klen = strlen(key) + 1, tlen = strlen(text) + 1;
     char *block = malloc(klen + tlen);
@@ -223,9 +210,16 @@ void cfg_record_origin(cfg_ctx *x, eilc_config *c, const char *key, const yt_nod
     }
     memcpy(block, key, klen);
     memcpy(block + klen, text, tlen);
-    c->origins[count].key = block;
-    c->origins[count].text = block + klen;
-    c->norigins++;
+    x->origins[count].key = block;
+    x->origins[count].text = block + klen;
+    x->norigins++;
+}
+
+void cfg_free_origins(struct eilc_config_origin *o, int n)
+{
+    for (int i = 0; o && i < n; i++)
+        free(o[i].key); /* the text is in the same block */
+    free(o);
 }
 
 /* A problem with a key itself: "LOC: PATH: message". */

@@ -14,7 +14,8 @@
 #ifndef EILC_CFG_BASE_H
 #define EILC_CFG_BASE_H
 
-#include "eilc/config.h"
+#include "eilc/error.h"
+#include "eilc/estimator.h"
 #include "yamltree.h"
 
 #include <stdbool.h>
@@ -55,7 +56,24 @@ typedef struct {
      * invalid), and where they come from, for messages ("plant.Bu is 2 x 1") */
     int nu, nz;
     char nu_src[96], nz_src[96];
+    /* where each key given got its value (cfg_record_origin), handed to the configuration when
+     * it loads */
+    struct eilc_config_origin *origins;
+    int norigins;
 } cfg_ctx;
+
+/** Where one key got its value (eilc_config_origin). */
+struct eilc_config_origin {
+    char *key;  ///< dotted path, e.g. "estimator.type", "cases[1].Wu" (owns text's block too)
+    char *text; ///< "FILE:LINE:COL: estimator.type: VALUE", as configuration messages start
+};
+
+/** Remember in x where key got its value, "LOC: KEY: VALUE" as a message about it would start
+ *  (for eilc_config_origin()). */
+void cfg_record_origin(cfg_ctx *x, const char *key, const yt_node *n);
+
+/** Free n origins (NULL is fine). */
+void cfg_free_origins(struct eilc_config_origin *o, int n);
 
 /** "LOC: PATH: VALUE: message"; path and value may be NULL (left out). */
 void cfg_report_mark(cfg_ctx *x, yt_mark m, const char *path, const char *value, const char *fmt,
@@ -156,17 +174,6 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
 /** The value of `key` in a mapping (its first occurrence), NULL if absent or not a mapping. */
 const yt_node *cfg_find_key(const yt_node *map, const char *key);
 
-/** Remember where key got its value, "LOC: KEY: VALUE" as a message about it would start
- *  (for eilc_config_origin()). */
-void cfg_record_origin(cfg_ctx *x, eilc_config *c, const char *key, const yt_node *n);
-
-/* ------------------------------------------------------------------------------------------ */
-/* Enumerations                                                                                */
-
-enum { CFG_NWEIGHTINGS = 2, CFG_NSOLVERS = 2 };
-/** in the order of eilc_weighting and eilc_solver */
-extern const char *const cfg_weighting_names[CFG_NWEIGHTINGS];
-extern const char *const cfg_solver_names[CFG_NSOLVERS];
 
 /** The plant types' names in registry order (plant.h); returns EILC_PLANT_COUNT. */
 size_t cfg_plant_names(const char **out);

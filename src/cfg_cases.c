@@ -93,7 +93,7 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
                        bool ilc_lambda_ok, bool check_cov, bool *inherits)
 {
     *inherits = false;
-    cfg_record_origin(x, c, "cases", list);
+    cfg_record_origin(x, "cases", list);
     if (yt_is_null(list) || list->kind != YT_SEQUENCE) {
         cfg_report_value(
             x, list, "cases",

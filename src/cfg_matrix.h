@@ -48,11 +48,5 @@ bool cfg_read_sym(cfg_ctx *x, const yt_node *n, const char *path, int dim, const
 bool cfg_read_vector(cfg_ctx *x, const yt_node *n, const char *path, int dim, const char *why,
                      double **out, int *nout);
 
-/**
- * Wu or We of a case (u: Wu): a number (Wu >= 0, We > 0) or a symmetric matrix, nu x nu PSD
- * (Wu) or nz x nz PD (We), sized by x->nu / x->nz, at most EILC_WEIGHT_DIM_MAX. A 1 x 1 matrix
- * is stored as the number.
- */
-bool cfg_read_weight(cfg_ctx *x, const yt_node *n, const char *path, bool u, eilc_case *k);
 
 #endif

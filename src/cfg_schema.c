@@ -84,13 +84,13 @@ const char *const cfg_dim_names[CFG_NDIMS] = {"nx", "nu", "ny", "nz", "nw"};
       .range = R_NONNEGATIVE, .def = "1.0", .allowed = "≥ 0; λ > 0 or Wu positive definite",      \
       .help = "step weight λ")                                                                     \
     X("weighting", .type = CFG_ENUM, .offset = offsetof(eilc_case, weighting),                     \
-      .names = cfg_weighting_names, .nnames = CFG_NWEIGHTINGS, .target = T_WEIGHTING,              \
+      .names = eilc_weighting_names, .nnames = EILC_WEIGHTING_COUNT, .target = T_WEIGHTING,              \
       .def = "covariance",                                                                         \
       .help = "error weight Σe(t)⁻¹ (20), i.e. 1/P11(t\\|t) for the joint, or We")                 \
     X("scale_weights", .type = CFG_BOOL, .offset = offsetof(eilc_case, scale_weights),             \
       .def = "true", .help = "divide the weights by their value at t = 0 (Section 6)")             \
     X("solver", .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
-      .names = cfg_solver_names, .nnames = CFG_NSOLVERS, .target = T_SOLVER, .def = "lifted",      \
+      .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .target = T_SOLVER, .def = "lifted",      \
       .help = "see [Solvers](#solvers)")                                                           \
     X("We", .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
       .after = "lambda", .def = "1", .allowed = "> 0, or an nz×nz symmetric PD matrix",            \
@@ -354,6 +354,60 @@ static void store_enum(const cfg_key *k, void *p, int v)
     }
 }
 
+/*
+ * Wu or We of a case (u: Wu): a number (Wu >= 0, We > 0) or a symmetric matrix, nu x nu PSD
+ * (Wu) or nz x nz PD (We), at most EILC_WEIGHT_DIM_MAX. A 1 x 1 matrix is stored as the number.
+ */
+static bool read_weight(cfg_ctx *x, const yt_node *n, const char *path, bool u, eilc_case *k)
+{
+    double *scalar = u ? &k->Wu : &k->We;
+    int *dim = u ? &k->Wu_dim : &k->We_dim;
+    double *mat = u ? k->Wu_mat : k->We_mat;
+    const size_t matsize = sizeof k->Wu_mat;
+    if (n->kind != YT_SEQUENCE) {
+        double v;
+        if (!cfg_read_double(x, n, path, u ? R_NONNEGATIVE : R_POSITIVE, &v))
+            return false;
+        *scalar = v;
+        *dim = 0;
+        memset(mat, 0, matsize);
+        return true;
+    }
+    const int need = u ? x->nu : x->nz;
+    const char *name = u ? "Wu" : "We", *dname = u ? "nu" : "nz";
+    if (need > EILC_WEIGHT_DIM_MAX) {
+        cfg_report_flow(x, n, path,
+                        "a matrix %s needs %s <= %d, but %s = %d (%s); give a number (a multiple "
+                        "of the identity)",
+                        name, dname, EILC_WEIGHT_DIM_MAX, dname, need, u ? x->nu_src : x->nz_src);
+        return false;
+    }
+    char why[256];
+    snprintf(why, sizeof why, "%s, so %s must be a number or %s x %s = %d x %d",
+             u ? x->nu_src : x->nz_src, name, dname, dname, need, need);
+    double *a;
+    int got;
+    if (!cfg_read_sym(x, n, path, need, why, u ? CFG_PSD : CFG_PD, &a, &got))
+        return false;
+    if (got > EILC_WEIGHT_DIM_MAX) {
+        cfg_report_flow(x, n, path, "is %d x %d; a matrix %s is at most %d x %d", got, got, name,
+                        EILC_WEIGHT_DIM_MAX, EILC_WEIGHT_DIM_MAX);
+        free(a);
+        return false;
+    }
+    memset(mat, 0, matsize);
+    if (got == 1) {
+        *scalar = a[0];
+        *dim = 0;
+    } else {
+        memcpy(mat, a, (size_t)got * (size_t)got * sizeof *a);
+        *scalar = 0.0;
+        *dim = got;
+    }
+    free(a);
+    return true;
+}
+
 /* One key of a type up to CFG_WEIGHT, read and stored at p (kase: for weights). */
 static bool read_key(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path, void *p,
                      eilc_case *kase)
@@ -419,7 +473,7 @@ static bool read_key(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char 
         return true;
     }
     case CFG_WEIGHT:
-        return cfg_read_weight(x, n, path, k->offset == offsetof(eilc_case, Wu), kase);
+        return read_weight(x, n, path, k->offset == offsetof(eilc_case, Wu), kase);
     default: /* read by the section's own reader */
         return true;
     }
@@ -457,7 +511,7 @@ void cfg_read_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_plant_
         out->v[i].node = values[i];
         /* the types were read (and recorded) before the sections */
         if (keys[i]->type != CFG_PLANT_TYPE && keys[i]->type != CFG_ESTIMATOR_TYPE)
-            cfg_record_origin(x, c, kpath, values[i]);
+            cfg_record_origin(x, kpath, values[i]);
         if (keys[i]->type > CFG_WEIGHT)
             continue; /* its section's reader reads it */
         out->v[i].ok = read_key(x, keys[i], values[i], kpath, cfg_key_ptr(keys[i], c, k), k);

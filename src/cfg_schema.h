@@ -19,6 +19,7 @@
 #define EILC_CFG_SCHEMA_H
 
 #include "cfg_base.h"
+#include "eilc/config.h"
 
 /* ------------------------------------------------------------------------------------------ */
 /* Sections                                                                                    */

@@ -10,7 +10,7 @@
 
 bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
 {
-    cfg_record_origin(x, c, "plant.type", n);
+    cfg_record_origin(x, "plant.type", n);
     const char *names[EILC_PLANT_COUNT];
     int v;
     if (!cfg_read_enum(x, n, "plant.type", names, cfg_plant_names(names), &v))
@@ -30,7 +30,7 @@ static const char *home_of(eilc_estimator_type t)
 
 bool cfg_read_estimator_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
 {
-    cfg_record_origin(x, c, "estimator.type", n);
+    cfg_record_origin(x, "estimator.type", n);
     eilc_estimator_type allowed[EILC_ESTIMATOR_COUNT];
     const int na = eilc_estimators_of(c->plant_type, allowed, EILC_ESTIMATOR_COUNT);
     const char *names[EILC_ESTIMATOR_COUNT], *pt = eilc_plant_type_name(c->plant_type);

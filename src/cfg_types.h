@@ -8,6 +8,7 @@
 #define EILC_CFG_TYPES_H
 
 #include "cfg_base.h"
+#include "eilc/config.h"
 
 /** plant.type (n: its value): one of the plant registry's names, into c->plant_type. */
 bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c);

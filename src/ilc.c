@@ -8,6 +8,19 @@
 
 #include "eilc/linalg.h"
 
+const char *const eilc_weighting_names[EILC_WEIGHTING_COUNT] = {"covariance", "identity"};
+const char *const eilc_solver_names[EILC_SOLVER_COUNT] = {"lifted", "riccati"};
+
+const char *eilc_weighting_name(eilc_weighting w)
+{
+    return (unsigned)w < EILC_WEIGHTING_COUNT ? eilc_weighting_names[w] : "unknown";
+}
+
+const char *eilc_solver_name(eilc_solver s)
+{
+    return (unsigned)s < EILC_SOLVER_COUNT ? eilc_solver_names[s] : "unknown";
+}
+
 eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const double *var,
                              double *wsqrt)
 {

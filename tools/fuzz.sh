@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fuzz the configuration loader (tests/fuzz/fuzz_config.c) with libFuzzer, ASan and UBSan.
 #   tools/fuzz.sh [SECONDS]     default 60; CI runs a short smoke run (tools/fuzz.sh 20)
-# Builds build-fuzz/fuzz_config from the loader (src/config*.c, src/cfg_*.c) and what it uses; seeds
+# Builds build-fuzz/fuzz_config from the library (src/*.c but the command line); seeds
 # build-fuzz/corpus (kept between runs, so the coverage found accumulates) with configs/*.yaml,
 # tests/configs/**/*.yaml and tests/reference/*.yaml; runs for SECONDS; prints the number of
 # executions. Exits non-zero if a crash, leak or timeout was found; the reproducer is left in
@@ -28,9 +28,9 @@ clang -g -O1 -fno-omit-frame-pointer \
   -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined \
   -std=c11 -Wall -Wextra \
   -D_POSIX_C_SOURCE=200809L -DEILC_VERSION='"fuzz"' -Iinclude -Isrc \
-  tests/fuzz/fuzz_config.c src/config*.c src/cfg_*.c src/yamltree.c src/error.c src/linalg.c \
-  src/dare.c src/utf8.c src/plant.c src/estimator.c src/csv.c \
-  -lyaml -llapacke -lopenblas -lm -o "$out/fuzz_config"
+  -I/usr/include/x86_64-linux-gnu/openblas-pthread \
+  tests/fuzz/fuzz_config.c $(ls src/*.c | grep -v '^src/cli\.c$') \
+  -lyaml -llapacke -lopenblas -lpthread -lm -o "$out/fuzz_config"
 
 # Seeds: named by content, so re-seeding does not duplicate them.
 shopt -s nullglob globstar

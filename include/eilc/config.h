@@ -48,6 +48,8 @@ typedef struct {
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
 } eilc_case;
 
+struct eilc_config_origin;
+
 typedef struct eilc_config {
     char *source; ///< path of the YAML file read (owned), "" if none
 
@@ -114,16 +116,11 @@ typedef struct eilc_config {
     char *csv_path;          ///< owned; default "results/<config name>.csv"
     char *trajectories_path; ///< owned; NULL when not requested
 
-    /* where keys were given, for errors found after loading (eilc_config_origin) */
+    /* where keys were given, for errors found after loading (eilc_config_origin); the entries
+     * are the loader's (private) */
     struct eilc_config_origin *origins; ///< owned, norigins entries, one per key given
     int norigins;
 } eilc_config;
-
-/** Where one key got its value (eilc_config_origin). */
-struct eilc_config_origin {
-    char *key;  ///< dotted path, e.g. "estimator.type", "cases[1].Wu" (owns text's block too)
-    char *text; ///< "FILE:LINE:COL: estimator.type: VALUE", as configuration messages start
-};
 
 /** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */
 eilc_status eilc_config_defaults(eilc_config *c);
@@ -164,10 +161,5 @@ const char *eilc_config_origin(const eilc_config *c, const char *key);
 
 /** Release what the config owns; safe on a zeroed or half-filled struct. */
 void eilc_config_free(eilc_config *c);
-
-/** Names of the enumerations as written in YAML ("lifted", "covariance"); the plant and
- *  estimator names come from their registries (plant.h, estimator.h). */
-const char *eilc_solver_name(eilc_solver s);
-const char *eilc_weighting_name(eilc_weighting w);
 
 #endif

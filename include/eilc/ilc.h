@@ -21,10 +21,18 @@
 #include "eilc/lifted.h"
 
 /** Error weight of (20)/(22): the estimator's covariance, or a constant We. */
-typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY } eilc_weighting;
+typedef enum { EILC_WEIGHTING_COVARIANCE, EILC_WEIGHTING_IDENTITY, EILC_WEIGHTING_COUNT } eilc_weighting;
 /** How u_{k+1} is computed: Cholesky on the lifted matrices (33), or the equivalent Riccati
  *  recursion (riccati.h). */
-typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI } eilc_solver;
+typedef enum { EILC_SOLVER_LIFTED, EILC_SOLVER_RICCATI, EILC_SOLVER_COUNT } eilc_solver;
+
+/** The names of the weightings and solvers as written in YAML, in the order of the enums. */
+extern const char *const eilc_weighting_names[EILC_WEIGHTING_COUNT];
+extern const char *const eilc_solver_names[EILC_SOLVER_COUNT];
+
+/** The name of w or s ("covariance", "lifted" ...; "unknown" if invalid). */
+const char *eilc_weighting_name(eilc_weighting w);
+const char *eilc_solver_name(eilc_solver s);
 
 /**
  * Error weights of (20)/(22) for a scalar z, as square roots: wsqrt(t) = sqrt(w(t)) with
