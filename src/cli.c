@@ -25,6 +25,7 @@ static const char usage_text[] =
     "                            [--set KEY=VALUE]... [--jobs J] [--resume] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
     "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
+    "       eilc config --keys     (or eilc run --help-config)\n"
     "       eilc --help | --version\n"
     "\n"
     "Estimation-based norm-optimal iterative learning control (Axelsson, Karlsson & Norrlof\n"
@@ -48,6 +49,7 @@ static const char usage_text[] =
     "  --resume               continue an interrupted OUT.csv of the same configuration:\n"
     "                         keep its complete runs, compute the rest\n"
     "  -q, --quiet            no progress, no summary\n"
+    "  --help-config          every configuration key: default, unit, allowed values, meaning\n"
     "merge:\n"
     "  eilc merge -o OUT.csv SHARD.csv...   join shards of one configuration (each with its\n"
     "                         SHARD.effective.yaml) into the file an unsharded run writes\n"
@@ -192,6 +194,9 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
             fputs(usage_text, stdout);
             a->help = 1;
             return EILC_OK;
+        } else if (!merge && !strcmp(arg, "--help-config")) {
+            a->help = 1;
+            return eilc_config_write_keys(stdout) == EILC_OK ? EILC_OK : EILC_ERR_IO;
         } else if (!strcmp(arg, "-o") || !strcmp(arg, "--output")) {
             if (++i >= argc)
                 return usage_error("%s needs a file name", arg);
@@ -502,13 +507,18 @@ int main(int argc, char **argv)
     const char *cmd = argc >= 2 ? argv[1] : NULL;
     eilc_status st = EILC_OK;
     if (!cmd)
-        st = usage_error("%s", "missing command (expected 'run', 'merge' or 'analyze')");
+        st = usage_error("%s", "missing command (expected 'run', 'merge', 'analyze' or 'config')");
     else if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help"))
         fputs(usage_text, stdout);
     else if (!strcmp(cmd, "--version"))
         printf("eilc %s\n", EILC_VERSION);
+    else if (!strcmp(cmd, "config"))
+        st = argc == 3 && !strcmp(argv[2], "--keys")
+                 ? (eilc_config_write_keys(stdout) == EILC_OK ? EILC_OK : EILC_ERR_IO)
+                 : usage_error("%s", "config: expected --keys (the table of every key)");
     else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
-        st = usage_error("unknown command '%s' (expected 'run', 'merge' or 'analyze')", cmd);
+        st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
+                         cmd);
     else
         st = run_command(argc - 1, argv + 1);
     /* interrupted: the shell's convention for a process ended by that signal */

@@ -282,7 +282,25 @@ static void test_exit_statuses(void **state)
     assert_int_equal(tu_run(out, sizeof out, "%s --version", BIN), 0);
     assert_non_null(strstr(out, "eilc " EILC_VERSION));
     assert_int_equal(tu_run(out, sizeof out, "%s", BIN), 2);
+    assert_non_null(strstr(out, "'run', 'merge', 'analyze' or 'config'"));
     assert_int_equal(tu_run(out, sizeof out, "%s frobnicate", BIN), 2);
+    /* the keys table, from the schema (test_schema holds the README to the same function) */
+    static char keys[1 << 16];
+    assert_int_equal(tu_run(keys, sizeof keys, "%s config --keys", BIN), 0);
+    assert_non_null(strstr(keys, "| key | default | unit | allowed | meaning |\n"));
+    assert_non_null(strstr(keys, "| `ilc.lambda` |"));
+    assert_non_null(strstr(keys, "| `plant.A` |"));
+    assert_int_equal(tu_run(out, sizeof out, "%s run --help-config", BIN), 0);
+    assert_string_equal(out, keys);
+    assert_int_equal(tu_run(out, sizeof out, "%s config --bogus", BIN), 2);
+    /* analyze takes no option of run alone */
+    for (int i = 0; i < 4; i++) {
+        static const char *const run_only[] = {"-o x.csv", "--resume", "--jobs 2", "--runs 0:2"};
+        assert_int_equal(tu_run(out, sizeof out, "%s analyze %s/joint_deterministic.yaml %s", BIN,
+                                REF, run_only[i]),
+                         2);
+        assert_non_null(strstr(out, "an option of eilc run"));
+    }
     assert_int_equal(tu_run(out, sizeof out, "%s run", BIN), 2);
     assert_int_equal(
         tu_run(out, sizeof out, "%s run %s/joint_deterministic.yaml --bogus", BIN, REF), 2);
