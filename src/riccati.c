@@ -124,6 +124,11 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         }
 
         /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g) */
+        if (!eilc_all_finite(g, nu * nu))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
+                                  "overflowed: an unstable model over a long trial?)",
+                                  t);
         if (eilc_small_chol(nu, g) != EILC_OK)
             return eilc_error_set(err, EILC_STATUS_NOT_PD,
                                   "Riccati recursion: g = R + B'PB is not positive definite at "
@@ -155,6 +160,15 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                 s -= EILC_AT(Lnum, nu, k, i) * lt[k];
             p[i] = s;
         }
+        /* the recursion must stay finite (it grows like the system over the trial: an unstable
+         * model over a long trial overflows) */
+        if (!eilc_all_finite(P, n * n) || !eilc_all_finite(p, n) || !eilc_all_finite(Lt, nu * n) ||
+            !eilc_all_finite(lt, nu))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "Riccati recursion: P_t is not finite at t = %ld (it grows with "
+                                  "the lifted system over the trial: an unstable model over a "
+                                  "long trial?)",
+                                  t);
 
         /* swap P_{t+1} <- P_t */
         double *sw = Pn;

@@ -201,6 +201,12 @@ eilc_status worker_update(worker *w, int c, eilc_error *err)
     long at = 0;
     double ratio = eilc_ilc_check_optimality(&sys, w->U, w->e_est, w->u, w->u_next, Wu, cs->lambda,
                                              CHECK_SAMPLES, &at, w->work);
+    if (isinf(ratio))
+        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
+                              "u_{k+1} from the %s solver cannot be checked: the lifted system's "
+                              "response to it is not finite near sample %ld (a system that grows "
+                              "too fast over the trial: an unstable model?)",
+                              eilc_solver_name(cs->solver), at);
     if (!(ratio <= EILC_OPTIMALITY_RATIO_MAX))
         return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
                               "u_{k+1} from the %s solver does not solve the ILC problem: its "
