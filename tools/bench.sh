@@ -66,8 +66,10 @@ for th in ("1", cores):
     print("growth exponent (fit over N >= 500): trial %.2f, lifted update %.2f, riccati update %.2f"
           % (slope(rows, "trial_s"), slope(rows, "lifted_s"), slope(rows, "riccati_s")))
     r1000 = [r for r in rows if r["N"] == 1000][0]
-    print("at N = 1000: riccati update / trial = %.2f; lifted update / trial = %.1f"
-          % (r1000["riccati_s"] / r1000["trial_s"], r1000["lifted_s"] / r1000["trial_s"]))
+    print("at N = 1000: riccati update / trial = %.2f; lifted update / trial = %.1f; the "
+          "optimality check of each update %.3f ms (%.0f %% of a Riccati update)"
+          % (r1000["riccati_s"] / r1000["trial_s"], r1000["lifted_s"] / r1000["trial_s"],
+             1e3 * r1000["check_s"], 100 * r1000["check_s"] / r1000["riccati_s"]))
     print()
 PY
 
@@ -141,5 +143,13 @@ for N in (500, 1000):
               N, 1e3 * ref, 1e3 * mean["trial"], 1e3 * mean["T"], 1e3 * mean["H"],
               1e3 * mean["solve"], 1e3 * lifted, ref / lifted, 1e3 * ric, ref / ric))
 PY
+say ""
+
+# 5. The reference filter: O(N) per pass for any window (a compensated running sum above 128).
+say "== Reference (4 moving averages of length L over N samples) =="
+for spec in "1000 100" "40000 40000" "10000000 100" "10000000 10000000"; do
+  # shellcheck disable=SC2086 # N and L are words
+  say "$(build/eilc_bench --reference $spec)"
+done
 say ""
 say "figures written to $out/"

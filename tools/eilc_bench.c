@@ -10,9 +10,15 @@
  *   solve      right-hand side (two dtrmv), dpotrf, dpotrs
  *   lifted     linearise + T + H + solve: one lifted update
  *   riccati    linearise + the Riccati recursion and forward pass: one Riccati update
+ *   check      the optimality check every update passes (4 sampled components, simulated)
  *   syrk, potrf, gemm   plain N x N dsyrk, dpotrf and dgemm on random data, for comparison
  * Prints one CSV row per N (seconds; GFlop/s of the lifted path and of dgemm) to stdout.
+ *
+ *   eilc_bench --reference N L   the reference of SPEC.md §1 (4 moving averages of length L over
+ *                                N samples): seconds, one line
+ *
  * OPENBLAS_NUM_THREADS decides the BLAS threads. A benchmark, not a test. */
+
 #include <cblas.h>
 #include <math.h>
 #include <stdio.h>
@@ -208,6 +214,32 @@ static void full_riccati(bench *b)
     linearise(b);
     riccati_update(b);
 }
+static double *check_work;
+static void check_solution(bench *b)
+{
+    const double Wu = 0.1;
+    long at;
+    if (!(eilc_ilc_check_optimality(&b->sys, b->wsqrt, b->e, b->u, b->un, &Wu, 1.0, 4, &at,
+                                    check_work) <= EILC_OPTIMALITY_RATIO_MAX)) {
+        fprintf(stderr, "eilc_bench: the Riccati update failed its check\n");
+        exit(1);
+    }
+}
+
+/* --reference N L: the time of the reference filter, once warmed up. */
+static int bench_reference(long N, long L)
+{
+    double *r = eilc_alloc((size_t)N), *w = eilc_alloc((size_t)N);
+    if (!r || !w)
+        return 1;
+    eilc_reference_fir_step(0.25, L, 4, N, r, w);
+    double t0 = now();
+    eilc_reference_fir_step(0.25, L, 4, N, r, w);
+    printf("reference N = %ld, L = %ld, 4 passes: %.6g s\n", N, L, now() - t0);
+    eilc_free(r);
+    eilc_free(w);
+    return 0;
+}
 
 /* Plain BLAS/LAPACK on random data of the same size. */
 static double *ra, *rb, *rc;
@@ -239,13 +271,15 @@ int main(int argc, char **argv)
 {
     long sizes[16] = {250, 500, 1000, 2000, 4000};
     int nsizes = 5;
+    if (argc == 4 && !strcmp(argv[1], "--reference"))
+        return bench_reference(strtol(argv[2], NULL, 10), strtol(argv[3], NULL, 10));
     if (argc > 1) {
         nsizes = 0;
         for (int i = 1; i < argc && nsizes < 16; i++)
             sizes[nsizes++] = strtol(argv[i], NULL, 10);
     }
-    printf("N,trial_s,linearise_s,T_s,H_s,solve_s,lifted_s,riccati_s,syrk_s,potrf_s,gemm_s,"
-           "lifted_gflops,gemm_gflops\n");
+    printf("N,trial_s,linearise_s,T_s,H_s,solve_s,lifted_s,riccati_s,check_s,syrk_s,potrf_s,"
+           "gemm_s,lifted_gflops,gemm_gflops\n");
     for (int k = 0; k < nsizes; k++) {
         long N = sizes[k];
         bench b;
@@ -281,14 +315,17 @@ int main(int argc, char **argv)
         double t_solve = best_time(solve_H, restore_H, &b, min_s);
         double t_lifted = best_time(full_lifted, NULL, &b, min_s);
         double t_ric = best_time(full_riccati, NULL, &b, min_s);
+        check_work = eilc_alloc(eilc_ilc_check_work_size(&b.sys));
+        double t_check = best_time(check_solution, NULL, &b, min_s);
+        eilc_free(check_work);
         double t_syrk = best_time(do_syrk, NULL, &b, min_s);
         double t_potrf = best_time(do_potrf, prep_spd, &b, min_s);
         double t_gemm = best_time(do_gemm, NULL, &b, min_s);
         /* flops of the lifted update: dlauum N^3/3 + dpotrf N^3/3 + 2 trmv + potrs (2 N^2 each) */
         double n3 = (double)N * (double)N * (double)N;
         double lifted_flops = 2.0 * n3 / 3.0 + 6.0 * (double)N * (double)N;
-        printf("%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g\n", N, t_trial,
-               t_lin, t_T, t_H, t_solve, t_lifted, t_ric, t_syrk, t_potrf, t_gemm,
+        printf("%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g\n", N,
+               t_trial, t_lin, t_T, t_H, t_solve, t_lifted, t_ric, t_check, t_syrk, t_potrf, t_gemm,
                lifted_flops / t_lifted * 1e-9, 2.0 * n3 / t_gemm * 1e-9);
         fflush(stdout);
         eilc_free(mt_copy);
