@@ -2,19 +2,20 @@
 #include "yamltree.h"
 
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <yaml.h>
 
-enum {
-    YT_MAX_DEPTH = 200,   ///< nesting limit (the configuration needs 4)
-    YT_MAX_NODES = 250000 ///< node limit, reached only by alias expansion bombs
-};
-
+/* An anchor: its name and the node it names, in the tree being built (not owned). The anchors
+ * are a hash table (open addressing, at most half full): a document may hold as many anchors
+ * and aliases as it has nodes, and a linear search for each alias would make a file of a few
+ * MiB cost minutes. A name defined again names the newer node from there on (YAML 1.2 §3.2.2.2:
+ * an alias refers to the most recent anchor of that name). */
 typedef struct {
-    char *name;
-    const yt_node *node; ///< in the tree being built (not owned)
+    char *name; ///< NULL: a free slot
+    const yt_node *node;
 } yt_anchor;
 
 typedef struct {
@@ -29,9 +30,10 @@ typedef struct {
     yt_node *root;
     yt_frame stack[YT_MAX_DEPTH];
     size_t depth;
-    yt_anchor *anchors;
+    yt_anchor *anchors; ///< capanchors slots (a power of two), nanchors used
     size_t nanchors, capanchors;
-    size_t nnodes;
+    size_t nnodes; ///< nodes in the tree, aliases expanded
+    size_t bytes;  ///< what they take (node_bytes), aliases expanded
     yt_error *e;
 } yt_builder;
 
@@ -157,13 +159,31 @@ void yt_free(yt_node *node)
     free(node);
 }
 
-/* Count a new node against the limit. */
-static yt_result count_node(yt_builder *b, yt_mark mark)
+/* What a node of len bytes of text takes in the tree: its struct, its text and its slot in the
+ * collection that holds it, with the slack of that array's doubling (a slot is at most one
+ * yt_pair, the array at most twice what it holds). */
+static size_t node_bytes(size_t len)
+{
+    return sizeof(yt_node) + 2 * sizeof(yt_pair) + len + 1;
+}
+
+/* Count a new node of len bytes of text against the limits, before it is allocated: the
+ * number of nodes and, since one alias can copy a scalar of megabytes, their size in bytes. */
+static yt_result count_node(yt_builder *b, yt_mark mark, size_t len)
 {
     if (++b->nnodes > YT_MAX_NODES) {
         set_error(b->e, mark, "more than %d nodes (alias expansion?)", YT_MAX_NODES);
         return YT_LIMIT;
     }
+    size_t add = node_bytes(len);
+    if (len > YT_MAX_BYTES || b->bytes + add > YT_MAX_BYTES) {
+        set_error(b->e, mark,
+                  "the document, its aliases expanded, takes more than %d MiB; a configuration "
+                  "takes a few KiB (aliases that copy large nodes many times?)",
+                  (int)(YT_MAX_BYTES >> 20));
+        return YT_LIMIT;
+    }
+    b->bytes += add;
     return YT_OK;
 }
 
@@ -176,7 +196,7 @@ static yt_result copy_node(yt_builder *b, const yt_node *src, size_t depth, yt_m
         set_error(b->e, at, "nesting deeper than %d levels (through an alias)", YT_MAX_DEPTH);
         return YT_LIMIT;
     }
-    yt_result r = count_node(b, at);
+    yt_result r = count_node(b, at, src->len);
     if (r != YT_OK)
         return r;
     yt_node *n = src->kind == YT_SCALAR ? yt_new_scalar(src->text, src->len, src->plain, src->mark)
@@ -212,21 +232,55 @@ static yt_result copy_node(yt_builder *b, const yt_node *src, size_t depth, yt_m
     return YT_OK;
 }
 
+/* FNV-1a of an anchor's name. */
+static size_t anchor_hash(const char *name)
+{
+    uint64_t h = 14695981039346656037u;
+    for (const unsigned char *p = (const unsigned char *)name; *p; p++)
+        h = (h ^ *p) * 1099511628211u;
+    return (size_t)h;
+}
+
+/* The slot of name in the table: where it is, or the free slot where it would go. */
+static yt_anchor *anchor_slot(yt_anchor *table, size_t cap, const char *name)
+{
+    size_t i = anchor_hash(name) & (cap - 1);
+    while (table[i].name && strcmp(table[i].name, name) != 0)
+        i = (i + 1) & (cap - 1);
+    return &table[i];
+}
+
+/* The node an alias names, NULL if no anchor has that name (yet). */
+static const yt_node *find_anchor(const yt_builder *b, const char *name)
+{
+    return b->capanchors ? anchor_slot(b->anchors, b->capanchors, name)->node : NULL;
+}
+
+/* Register name (taken over) for node; a name defined before names node from now on. */
 static yt_result add_anchor(yt_builder *b, char *name, const yt_node *node)
 {
-    if (b->nanchors == b->capanchors) {
-        size_t cap = b->capanchors ? 2 * b->capanchors : 8;
-        yt_anchor *a = realloc(b->anchors, cap * sizeof *a);
-        if (!a) {
+    if (2 * (b->nanchors + 1) > b->capanchors) {
+        size_t cap = b->capanchors ? 2 * b->capanchors : 16;
+        yt_anchor *t = calloc(cap, sizeof *t);
+        if (!t) {
             free(name);
             return YT_NOMEM;
         }
-        b->anchors = a;
+        for (size_t i = 0; i < b->capanchors; i++)
+            if (b->anchors[i].name)
+                *anchor_slot(t, cap, b->anchors[i].name) = b->anchors[i];
+        free(b->anchors);
+        b->anchors = t;
         b->capanchors = cap;
     }
-    b->anchors[b->nanchors].name = name;
-    b->anchors[b->nanchors].node = node;
-    b->nanchors++;
+    yt_anchor *a = anchor_slot(b->anchors, b->capanchors, name);
+    if (a->name) {
+        free(name); /* redefined */
+    } else {
+        a->name = name;
+        b->nanchors++;
+    }
+    a->node = node;
     return YT_OK;
 }
 
@@ -282,12 +336,7 @@ static yt_result on_event(yt_builder *b, const yaml_event_t *ev, int *ndocs)
         return YT_OK;
     case YAML_ALIAS_EVENT: {
         const char *name = (const char *)ev->data.alias.anchor;
-        const yt_node *target = NULL;
-        for (size_t i = b->nanchors; i-- > 0;)
-            if (strcmp(b->anchors[i].name, name) == 0) {
-                target = b->anchors[i].node;
-                break;
-            }
+        const yt_node *target = find_anchor(b, name);
         if (!target) {
             set_error(b->e, mark, "undefined alias '*%s'", name);
             return YT_SYNTAX;
@@ -299,7 +348,7 @@ static yt_result on_event(yt_builder *b, const yaml_event_t *ev, int *ndocs)
         return attach(b, copy);
     }
     case YAML_SCALAR_EVENT: {
-        if ((r = count_node(b, mark)) != YT_OK)
+        if ((r = count_node(b, mark, ev->data.scalar.length)) != YT_OK)
             return r;
         const char *tag = (const char *)ev->data.scalar.tag;
         bool plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE &&
@@ -321,7 +370,7 @@ static yt_result on_event(yt_builder *b, const yaml_event_t *ev, int *ndocs)
             set_error(b->e, mark, "nesting deeper than %d levels", YT_MAX_DEPTH);
             return YT_LIMIT;
         }
-        if ((r = count_node(b, mark)) != YT_OK)
+        if ((r = count_node(b, mark, 0)) != YT_OK)
             return r;
         bool seq = ev->type == YAML_SEQUENCE_START_EVENT;
         const yaml_char_t *a = seq ? ev->data.sequence_start.anchor : ev->data.mapping_start.anchor;
@@ -446,7 +495,7 @@ yt_result yt_parse(const char *text, size_t len, const char *origin, bool positi
         yt_free(b->stack[i].pending_key);
         free(b->stack[i].anchor);
     }
-    for (size_t i = 0; i < b->nanchors; i++)
+    for (size_t i = 0; i < b->capanchors; i++)
         free(b->anchors[i].name);
     free(b->anchors);
     if (r == YT_OK)

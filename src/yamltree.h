@@ -8,14 +8,26 @@
  * a command-line override) and whether a scalar was plain or quoted, which is what the
  * configuration checks need to say "expected a number, got a quoted string" at the right place.
  *
- * Aliases are expanded into copies of the anchored node (bounded, so that "billion laughs"
- * documents are rejected instead of exhausting memory). Merge keys (`<<`) are not interpreted.
+ * Aliases are expanded into copies of the anchored node. The tree they make is bounded — in
+ * nodes, in bytes and in depth (YT_MAX_*), each counted before it is allocated — so that a
+ * "billion laughs" document, or a few thousand aliases of a large scalar, is refused (YT_LIMIT)
+ * after at most YT_MAX_BYTES instead of exhausting memory. Merge keys (`<<`) are not
+ * interpreted.
  */
 #ifndef EILC_YAMLTREE_H
 #define EILC_YAMLTREE_H
 
 #include <stdbool.h>
 #include <stddef.h>
+
+/** The limits of a tree, aliases expanded. A document without aliases never reaches the bytes
+ *  limit: its text is at most 1.5 times the configuration file's 16 MiB (an escape "\L" of two
+ *  bytes is the three of U+2028), and YT_MAX_NODES nodes take 29 MB more. */
+enum {
+    YT_MAX_DEPTH = 200,     ///< nesting levels (the configuration needs 4)
+    YT_MAX_NODES = 250000,  ///< nodes (a configuration has a few hundred)
+    YT_MAX_BYTES = 64 << 20 ///< bytes of the tree: nodes, their text, their slots
+};
 
 typedef enum { YT_SCALAR, YT_SEQUENCE, YT_MAPPING } yt_kind;
 
@@ -52,7 +64,7 @@ typedef enum {
     YT_EMPTY,    ///< no document at all (empty input or only comments)
     YT_SYNTAX,   ///< libyaml reported an error; see yt_error
     YT_MULTIPLE, ///< more than one document
-    YT_LIMIT,    ///< too deep or too many nodes (alias expansion)
+    YT_LIMIT,    ///< too deep, too many nodes or too many bytes (alias expansion)
     YT_NOMEM
 } yt_result;
 

@@ -1587,7 +1587,9 @@ static void test_rule_files_present(void **state)
         "reference_file_bad_number", "reference_file_with_amplitude", "model_unknown_key",
         "model_nu_mismatch", "model_inherited_mismatch",
         /* found by the prepare step (issues 10 and 15) */
-        "lti_stationary_not_detectable", "reference_zero_error", "reference_file_zero_error"};
+        "lti_stationary_not_detectable", "reference_zero_error", "reference_file_zero_error",
+        /* bounded inputs (issue 15) */
+        "alias_expansion_too_large"};
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.yaml", BAD_DIR, required[i]);

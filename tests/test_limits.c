@@ -1,0 +1,232 @@
+/*
+ * Bounded inputs (issue 15): every file the loader reads is read within a limit a real
+ * configuration never meets, and a file past it is refused as a configuration error naming the
+ * file and the limit, before the memory or the time it would take is spent.
+ *   - YAML aliases: the expanded tree is bounded in bytes (YT_MAX_BYTES), nodes and depth; the
+ *     issue's 1 MiB file of aliases to a large scalar is refused within that memory, and a
+ *     document of as many anchors as aliases is read in linear time;
+ */
+#include "testutil.h"
+
+#include "eilc/config.h"
+#include "eilc/error.h"
+#include "yamltree.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+/* ------------------------------------------------------------------------------------------ */
+/* Helpers                                                                                     */
+
+static void assert_contains(const char *text, const char *part)
+{
+    if (!strstr(text, part))
+        fail_msg("expected the message to contain\n  [%s]\nbut it is\n  [%s]", part, text);
+}
+
+/* A growing text buffer for generated files. */
+typedef struct {
+    char *s;
+    size_t n, cap;
+} text_buf;
+
+static void put(text_buf *t, const char *s, size_t n)
+{
+    if (t->n + n + 1 > t->cap) {
+        t->cap = 2 * (t->n + n + 1);
+        t->s = realloc(t->s, t->cap);
+        assert_non_null(t->s);
+    }
+    memcpy(t->s + t->n, s, n);
+    t->n += n;
+    t->s[t->n] = '\0';
+}
+
+static void puts_buf(text_buf *t, const char *s)
+{
+    put(t, s, strlen(s));
+}
+
+static void repeat(text_buf *t, const char *s, size_t times)
+{
+    for (size_t i = 0; i < times; i++)
+        puts_buf(t, s);
+}
+
+/* Peak resident memory of this process so far [bytes]. */
+static size_t peak_rss(void)
+{
+    struct rusage u;
+    assert_int_equal(getrusage(RUSAGE_SELF, &u), 0);
+    return (size_t)u.ru_maxrss * 1024;
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Load path; must fail with EILC_ERR_CONFIG (exit status 2) and a message holding part. The
+ * message is returned in err (free it). */
+static void load_refused(const char *path, const char *const *ov, int nov, const char *part,
+                         eilc_error *err)
+{
+    eilc_config c;
+    eilc_error_clear(err);
+    eilc_status st = eilc_config_load(&c, path, ov, nov, err);
+    if (st != EILC_ERR_CONFIG)
+        fail_msg("%s: expected EILC_ERR_CONFIG, got %d; message:\n%s", path, st,
+                 eilc_error_text(err));
+    assert_int_equal(eilc_exit_status(st), 2);
+    assert_null(c.cases);
+    assert_contains(eilc_error_text(err), part);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* YAML aliases                                                                                */
+
+/* The issue's input: a 1 MiB file with 4000 aliases to an anchored scalar of 256 KiB (1 GB
+ * expanded) is refused at the alias that crosses 64 MiB, and the load takes about that much
+ * memory, not gigabytes (before the bound it took 2 GB and reported a type error). */
+static void test_alias_bytes_bounded(void **state)
+{
+    (void)state;
+    text_buf t = {0};
+    puts_buf(&t, "plant: {Jm: &big \"");
+    repeat(&t, "0123456789abcdef", 256 * 1024 / 16);
+    puts_buf(&t, "\"}\noutput: {csv: [*big");
+    repeat(&t, ", *big", 3999);
+    puts_buf(&t, "]}\n");
+    assert_true(t.n > 256 * 1024 && t.n < 1 << 20);
+    const char *path = tu_write_temp("bomb.yaml", t.s);
+    size_t before = peak_rss();
+    eilc_error err = EILC_ERROR_INIT;
+    char where[4200];
+    /* the anchor and 254 copies take 255 x 262 257 bytes (63.8 MiB): the 255th alias crosses */
+    snprintf(where, sizeof where,
+             "%s:2:%d: the document, its aliases expanded, takes more than 64 MiB", path,
+             16 + 254 * 6);
+    load_refused(path, NULL, 0, where, &err);
+    size_t grown = peak_rss() - before;
+    if (grown > (size_t)160 << 20)
+        fail_msg("the refused load grew the peak memory by %zu MiB", grown >> 20);
+    eilc_error_free(&err);
+    free(t.s);
+}
+
+/* A "billion laughs": a string of len bytes, then eight levels of lists of 8 aliases of the
+ * level below (8^8 copies of the string). */
+static void laughs(text_buf *t, size_t len)
+{
+    puts_buf(t, "plant:\n  Jm: &l0 \"");
+    repeat(t, "x", len);
+    puts_buf(t, "\"\n");
+    for (int l = 1; l <= 8; l++) {
+        char line[64];
+        snprintf(line, sizeof line, "  k%d: &l%d [*l%d", l, l, l - 1);
+        puts_buf(t, line);
+        snprintf(line, sizeof line, ", *l%d", l - 1);
+        repeat(t, line, 7);
+        puts_buf(t, "]\n");
+    }
+}
+
+/* Variants: many small copies (a "billion laughs" of 1 KB strings), a scalar of 32 MiB itself
+ * aliased twice, and the other limits: nodes, nesting through an alias. */
+static void test_alias_variants(void **state)
+{
+    (void)state;
+    eilc_error err = EILC_ERROR_INIT;
+    /* eight levels of 8 aliases of a 1000-byte string: 16 million copies, reached in bytes */
+    text_buf t = {0};
+    laughs(&t, 1000);
+    load_refused(tu_write_temp("laughs.yaml", t.s), NULL, 0, "takes more than 64 MiB", &err);
+    t.n = 0;
+    /* the same with empty strings: the node limit comes first */
+    laughs(&t, 0);
+    load_refused(tu_write_temp("nodes.yaml", t.s), NULL, 0, "more than 250000 nodes", &err);
+    t.n = 0;
+
+    /* a scalar of 12 MiB (a file under the 16 MiB limit) aliased: the anchor and four copies
+     * take 60 MiB, the fifth copy crosses the limit */
+    puts_buf(&t, "plant: {Jm: &s \"");
+    repeat(&t, "0123456789abcdef", (12u << 20) / 16);
+    puts_buf(&t, "\"}\noutput: {csv: [*s, *s, *s, *s, *s, *s]}\n");
+    load_refused(tu_write_temp("twelve.yaml", t.s), NULL, 0,
+                 ":2:32: the document, its aliases expanded, takes more than 64 MiB", &err);
+    t.n = 0;
+
+    /* 199 levels of nesting, aliased one level deeper than the limit */
+    puts_buf(&t, "plant: {Jm: &deep ");
+    repeat(&t, "[", 198);
+    repeat(&t, "]", 198);
+    puts_buf(&t, "}\noutput: {csv: [[*deep]]}\n");
+    load_refused(tu_write_temp("deep.yaml", t.s), NULL, 0,
+                 ":2:17: nesting deeper than 200 levels (through an alias)", &err);
+    eilc_error_free(&err);
+    free(t.s);
+}
+
+/* Aliases within the limits are copies, and an anchor defined again names its newer node (the
+ * anchors are a hash table now): `*x` after `&x 0.1` and `&x 0.2` is 0.2. */
+static void test_alias_redefined(void **state)
+{
+    (void)state;
+    eilc_config c;
+    eilc_error err = EILC_ERROR_INIT;
+    const char *path = tu_write_temp("redefined.yaml", "plant: {Jm: &x 0.25, Ja: *x, k1: &x 3, "
+                                                       "k3: *x, d: &y 0.5}\n"
+                                                       "controller: {kp: *y}\n"
+                                                       "sampling: {Ts: &x 0.002}\n"
+                                                       "estimator: {Q: *x}\n");
+    assert_int_equal(eilc_config_load(&c, path, NULL, 0, &err), EILC_OK);
+    assert_true(c.joint.Jm == 0.25 && c.joint.Ja == 0.25);
+    assert_true(c.joint.k1 == 3 && c.joint.k3 == 3);
+    assert_true(c.kp == 0.5);
+    assert_true(c.est_Q == 0.002);
+    eilc_config_free(&c);
+    eilc_error_free(&err);
+}
+
+/* As many anchors as aliases: 100 000 of each, every alias naming the first anchor, is read in
+ * linear time (a linear search of the anchors for each alias took 50 s; now well under 1 s,
+ * and under 10 s with the sanitizers). */
+static void test_many_anchors_linear(void **state)
+{
+    (void)state;
+    text_buf t = {0};
+    puts_buf(&t, "plant: {Jm: [");
+    for (int i = 0; i < 100000; i++) {
+        char item[32];
+        snprintf(item, sizeof item, "%s&a%d 0", i ? ", " : "", i);
+        puts_buf(&t, item);
+    }
+    puts_buf(&t, "], Ja: [*a0");
+    repeat(&t, ", *a0", 99999);
+    puts_buf(&t, "]}\n");
+    const char *path = tu_write_temp("anchors.yaml", t.s);
+    eilc_error err = EILC_ERROR_INIT;
+    double t0 = now();
+    load_refused(path, NULL, 0, "plant.Jm: [list of 100000]: expected a number", &err);
+    double secs = now() - t0;
+    if (secs > 10)
+        fail_msg("100000 anchors and aliases took %.1f s", secs);
+    eilc_error_free(&err);
+    free(t.s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_alias_bytes_bounded),
+        cmocka_unit_test(test_alias_variants),
+        cmocka_unit_test(test_alias_redefined),
+        cmocka_unit_test(test_many_anchors_linear),
+    };
+    return cmocka_run_group_tests_name("limits", tests, NULL, NULL);
+}
