@@ -26,6 +26,7 @@
 #include "eilc/config.h"
 
 #include "cfg_cases.h"
+#include "cfg_file.h"
 #include "cfg_joint.h"
 #include "cfg_lti.h"
 #include "cfg_override.h"
@@ -110,38 +111,57 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
 /* ------------------------------------------------------------------------------------------ */
 /* Loading                                                                                     */
 
-/* The whole file in a NUL-terminated buffer; NULL (and a message) on failure. */
+/* The whole file in a NUL-terminated buffer; NULL (and a message) on failure. Only a regular
+ * file of at most MAX_FILE_BYTES is read (cfg_file.h): a FIFO would block, /dev/zero never
+ * end; the limit holds while reading too, for a file that grows. */
 static char *read_whole_file(cfg_ctx *x, const char *path, size_t *len)
 {
     yt_mark at = {path, 0, 0};
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    FILE *f;
+    const char *kind;
+    long long size;
+    switch (cfg_open_input(path, MAX_FILE_BYTES, &f, &kind, &size)) {
+    case CFG_FILE_OK:
+        break;
+    case CFG_FILE_CANNOT_OPEN:
         cfg_report_mark(x, at, NULL, NULL, "cannot open the configuration file: %s",
                         strerror(errno));
         return NULL;
+    case CFG_FILE_NOT_REGULAR:
+        cfg_report_mark(x, at, NULL, NULL,
+                        "cannot read the configuration file: it is %s, not a regular file", kind);
+        return NULL;
+    case CFG_FILE_TOO_LARGE:
+        cfg_report_mark(x, at, NULL, NULL,
+                        "is %lld bytes, larger than %d MiB; not a configuration file", size,
+                        MAX_FILE_BYTES >> 20);
+        return NULL;
     }
+    /* one byte past the limit is read, to tell a file of the limit from a larger one */
+    const size_t most = (size_t)MAX_FILE_BYTES + 1;
     size_t n = 0, cap = 4096;
     char *buf = malloc(cap);
     while (buf) {
         if (n + 1 >= cap) {
-            if (cap > MAX_FILE_BYTES) {
-                cfg_report_mark(x, at, NULL, NULL, "larger than %d MiB; not a configuration file",
-                                MAX_FILE_BYTES >> 20);
-                free(buf);
-                fclose(f);
-                return NULL;
-            }
-            char *b = realloc(buf, 2 * cap);
+            size_t ncap = 2 * cap < most + 1 ? 2 * cap : most + 1;
+            char *b = realloc(buf, ncap);
             if (!b) {
                 free(buf);
                 buf = NULL;
                 break;
             }
             buf = b;
-            cap *= 2;
+            cap = ncap;
         }
         size_t got = fread(buf + n, 1, cap - 1 - n, f);
         n += got;
+        if (n >= most) {
+            cfg_report_mark(x, at, NULL, NULL, "larger than %d MiB; not a configuration file",
+                            MAX_FILE_BYTES >> 20);
+            free(buf);
+            fclose(f);
+            return NULL;
+        }
         if (got == 0)
             break;
     }

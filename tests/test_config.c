@@ -620,7 +620,7 @@ static void test_unreadable_file(void **state)
     load_fails(dir, NULL, 0, &err);
     assert_contains(eilc_error_text(&err), dir);
     assert_contains(eilc_error_text(&err), "cannot read");
-    assert_contains(eilc_error_text(&err), "Is a directory");
+    assert_contains(eilc_error_text(&err), "it is a directory, not a regular file");
     eilc_error_free(&err);
 }
 

@@ -5,6 +5,9 @@
  *   - YAML aliases: the expanded tree is bounded in bytes (YT_MAX_BYTES), nodes and depth; the
  *     issue's 1 MiB file of aliases to a large scalar is refused within that memory, and a
  *     document of as many anchors as aliases is read in linear time;
+ *   - the configuration file: a regular file of at most 16 MiB; a FIFO (which would block the
+ *     loader), /dev/zero (which has no end) and a directory are refused for what they are;
+ * Through the binary as well: exit 2, nothing written, no hang.
  */
 #include "testutil.h"
 
@@ -12,11 +15,16 @@
 #include "eilc/error.h"
 #include "yamltree.h"
 
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
+
+#define BIN EILC_BINARY
 
 /* ------------------------------------------------------------------------------------------ */
 /* Helpers                                                                                     */
@@ -220,6 +228,80 @@ static void test_many_anchors_linear(void **state)
     free(t.s);
 }
 
+
+/* ------------------------------------------------------------------------------------------ */
+/* The configuration file                                                                      */
+
+/* A FIFO with no writer (the load used to wait for one forever: alarm() fails the test if it
+ * still does), /dev/zero, a directory: refused by their kind, before anything is read. */
+static void test_config_not_regular(void **state)
+{
+    (void)state;
+    eilc_error err = EILC_ERROR_INIT;
+    char fifo[4200];
+    snprintf(fifo, sizeof fifo, "%s/config.yaml", tu_temp_dir());
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    alarm(20);
+    load_refused(fifo, NULL, 0, ": cannot read the configuration file: it is a FIFO (a pipe), not "
+                 "a regular file", &err);
+    alarm(0);
+    assert_int_equal(strncmp(eilc_error_text(&err), fifo, strlen(fifo)), 0);
+    load_refused("/dev/zero", NULL, 0, "/dev/zero: cannot read the configuration file: it is a "
+                 "character device, not a regular file", &err);
+    const char *dir = tu_temp_dir();
+    load_refused(dir, NULL, 0, "cannot read the configuration file: it is a directory, not a "
+                 "regular file", &err);
+    eilc_error_free(&err);
+}
+
+/* 16 MiB is the limit: a file of exactly that loads, one byte more is refused by its size
+ * (stat, before reading), and so is a sparse file of 8 GiB at once. */
+static void test_config_size_limit(void **state)
+{
+    (void)state;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/big.yaml", tu_temp_dir());
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("{}\n", f);
+    for (long i = 3; i < 16L << 20; i++)
+        fputc(i % 64 == 63 ? '\n' : ' ', f);
+    assert_int_equal(fclose(f), 0);
+    eilc_config c;
+    eilc_error err = EILC_ERROR_INIT;
+    assert_int_equal(eilc_config_load(&c, path, NULL, 0, &err), EILC_OK);
+    eilc_config_free(&c);
+    f = fopen(path, "a");
+    fputc(' ', f);
+    assert_int_equal(fclose(f), 0);
+    load_refused(path, NULL, 0, "big.yaml: is 16777217 bytes, larger than 16 MiB; not a "
+                 "configuration file", &err);
+    assert_int_equal(truncate(path, 8LL << 30), 0);
+    double t0 = now();
+    load_refused(path, NULL, 0, "is 8589934592 bytes, larger than 16 MiB", &err);
+    assert_true(now() - t0 < 1);
+    unlink(path);
+    eilc_error_free(&err);
+}
+
+/* Through the binary: a FIFO as the configuration ends in exit 2 with the reason on stderr and
+ * no output file (and no hang: `timeout` would say 124). */
+static void test_binary_refuses(void **state)
+{
+    (void)state;
+    char dir[2048], out[8192];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    char fifo[4300];
+    snprintf(fifo, sizeof fifo, "%s/c.yaml", dir);
+    assert_int_equal(mkfifo(fifo, 0600), 0);
+    int st = tu_run(out, sizeof out, "timeout 20 '%s' run '%s' -o '%s/a.csv'", BIN, fifo, dir);
+    assert_int_equal(st, 2);
+    assert_contains(out, "c.yaml: cannot read the configuration file: it is a FIFO (a pipe), not a "
+                         "regular file");
+    assert_int_equal(tu_run(out, sizeof out, "ls '%s'/a.* 2>/dev/null", dir), 2);
+    assert_string_equal(out, "");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -227,6 +309,9 @@ int main(void)
         cmocka_unit_test(test_alias_variants),
         cmocka_unit_test(test_alias_redefined),
         cmocka_unit_test(test_many_anchors_linear),
+        cmocka_unit_test(test_config_not_regular),
+        cmocka_unit_test(test_config_size_limit),
+        cmocka_unit_test(test_binary_refuses),
     };
     return cmocka_run_group_tests_name("limits", tests, NULL, NULL);
 }
