@@ -5,6 +5,7 @@
  */
 #include "cfg_reference.h"
 
+#include "cfg_file.h"
 #include "cfg_matrix.h"
 #include "eilc/csv.h"
 
@@ -173,44 +174,112 @@ static void show_column(char *buf, size_t cap, csv_row *r, const char *line, siz
     show_field(buf, cap, r->raw + start);
 }
 
+/* The longest line of reference.file, without its line end: a row of nz <= 64 numbers of 24
+ * characters is 1.6 KB, a line of names not much more. */
+enum { REF_LINE_MAX = 4096 };
+
+typedef enum { LINE_OK, LINE_END, LINE_TOO_LONG, LINE_ERROR } line_status;
+
+/* The next line of f into buf (REF_LINE_MAX + 2 bytes), its line end (LF or CRLF) removed and
+ * NUL-terminated; *n its length, NUL bytes in it kept (the caller refuses them); *consumed
+ * counts the bytes read. At most REF_LINE_MAX + 2 bytes of a line are read: LINE_TOO_LONG when
+ * it is longer (the rest stays unread). LINE_END: the end of the file, no line. */
+static line_status read_line(FILE *f, char *buf, size_t *n, long long *consumed)
+{
+    size_t len = 0;
+    int ch;
+    while ((ch = getc_unlocked(f)) != EOF) { /* the stream is this thread's alone */
+        ++*consumed;
+        if (ch == '\n')
+            break;
+        if (len == REF_LINE_MAX + 1) /* room for a CR before the LF */
+            return LINE_TOO_LONG;
+        buf[len++] = (char)ch;
+    }
+    if (ch == EOF && ferror(f))
+        return LINE_ERROR;
+    if (ch == EOF && len == 0)
+        return LINE_END;
+    if (len > 0 && buf[len - 1] == '\r')
+        len--;
+    if (len > REF_LINE_MAX)
+        return LINE_TOO_LONG;
+    buf[len] = '\0';
+    *n = len;
+    return LINE_OK;
+}
+
 /*
  * reference.file: r(t) for t = 0..N-1 from a CSV file (RFC 4180), one row per sample, nz
  * numbers a row, an optional first line of column names (a first line whose fields are not all
  * numbers; a quoted field is a name, never a number). Problems are reported at the `file` key
- * (at), naming the CSV's line and column.
+ * (at), naming the CSV's line and column. Only a regular file is read (cfg_file.h), a line of at
+ * most REF_LINE_MAX bytes, a file of at most what N such lines and a line of names take: /dev/zero
+ * or a file without a line end is refused for what it is, not read until memory runs out.
  */
 static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, long N, int nz,
                                double **out)
 {
     const char *key = "reference.file";
-    FILE *f = fopen(path, "rb");
-    if (!f) {
+    const long long max_bytes = ((long long)N + 1) * (REF_LINE_MAX + 2);
+    FILE *f;
+    const char *kind;
+    long long size;
+    switch (cfg_open_input(path, max_bytes, &f, &kind, &size)) {
+    case CFG_FILE_OK:
+        break;
+    case CFG_FILE_CANNOT_OPEN:
         cfg_report_value(x, at, key, "cannot open %s: %s", path, strerror(errno));
+        return;
+    case CFG_FILE_NOT_REGULAR:
+        cfg_report_value(x, at, key, "%s: is %s, not a regular file (a CSV file of samples)", path,
+                         kind);
+        return;
+    case CFG_FILE_TOO_LARGE:
+        cfg_report_value(x, at, key,
+                         "%s: is %lld bytes; a reference of sampling.N = %ld rows has at most "
+                         "%lld (a line of names and N lines of at most %d bytes)",
+                         path, size, N, max_bytes, REF_LINE_MAX);
         return;
     }
     double *v = NULL;
     size_t cap = 0;
-    char *line = NULL;
-    size_t lcap = 0;
+    char line[REF_LINE_MAX + 2];
     long lineno = 0, rows = 0, blank = 0;
+    long long consumed = 0;
     bool header = false, failed = false;
     csv_row row = {NULL, NULL, NULL, 0, 0};
-    ssize_t len;
-    errno = 0;
-    while (!failed && (len = getline(&line, &lcap, f)) >= 0) {
+    line_status ls;
+    size_t n;
+    while (!failed && (ls = read_line(f, line, &n, &consumed)) != LINE_END) {
         lineno++;
-        size_t n = (size_t)len;
-        if (n > 0 && line[n - 1] == '\n')
-            n--;
-        if (n > 0 && line[n - 1] == '\r')
-            n--;
+        if (ls == LINE_ERROR) {
+            cfg_report_value(x, at, key, "cannot read %s: %s", path, strerror(errno));
+            failed = true;
+            break;
+        }
+        if (ls == LINE_TOO_LONG) {
+            cfg_report_value(x, at, key,
+                             "%s:%ld: longer than %d bytes (a line end missing?); a row holds nz "
+                             "= %d %s",
+                             path, lineno, REF_LINE_MAX, nz, nz == 1 ? "number" : "numbers");
+            failed = true;
+            break;
+        }
+        if (consumed > max_bytes) { /* empty lines at the end, or a file that grows */
+            cfg_report_value(x, at, key,
+                             "%s: more than %lld bytes; a reference of sampling.N = %ld rows has "
+                             "at most that (a line of names and N lines of at most %d bytes)",
+                             path, max_bytes, N, REF_LINE_MAX);
+            failed = true;
+            break;
+        }
         if (memchr(line, '\0', n)) {
             cfg_report_value(x, at, key, "%s:%ld: contains a NUL byte; not a CSV file of numbers",
                              path, lineno);
             failed = true;
             break;
         }
-        line[n] = '\0';
         if (is_blank(line)) {
             if (!blank)
                 blank = lineno;
@@ -312,12 +381,8 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
             }
         }
         rows++;
-        errno = 0;
     }
-    if (!failed && ferror(f)) {
-        cfg_report_value(x, at, key, "cannot read %s: %s", path, strerror(errno ? errno : EIO));
-        failed = true;
-    } else if (!failed && rows < N) {
+    if (!failed && rows < N) {
         cfg_report_value(x, at, key,
                          "%s: has %ld %s of samples%s; sampling.N = %ld, so the file must have "
                          "exactly %ld rows (one per sample)",
@@ -325,7 +390,6 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
                          header ? " (after a first line of column names)" : "", N, N);
         failed = true;
     }
-    free(line);
     free(row.field);
     free(row.quoted);
     free(row.raw);

@@ -1589,7 +1589,7 @@ static void test_rule_files_present(void **state)
         /* found by the prepare step (issues 10 and 15) */
         "lti_stationary_not_detectable", "reference_zero_error", "reference_file_zero_error",
         /* bounded inputs (issue 15) */
-        "alias_expansion_too_large"};
+        "alias_expansion_too_large", "reference_file_not_regular", "reference_file_long_line"};
     for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
         char path[1024];
         snprintf(path, sizeof path, "%s/%s.yaml", BAD_DIR, required[i]);

@@ -7,6 +7,9 @@
  *     document of as many anchors as aliases is read in linear time;
  *   - the configuration file: a regular file of at most 16 MiB; a FIFO (which would block the
  *     loader), /dev/zero (which has no end) and a directory are refused for what they are;
+ *   - reference.file: a regular file, lines of at most 4096 bytes, at most (N + 1) such lines;
+ *     /dev/zero (a line that grew until memory ran out, then "0 rows") and a file without a
+ *     line end are refused with the real reason.
  * Through the binary as well: exit 2, nothing written, no hang.
  */
 #include "testutil.h"
@@ -93,6 +96,18 @@ static void load_refused(const char *path, const char *const *ov, int nov, const
     assert_int_equal(eilc_exit_status(st), 2);
     assert_null(c.cases);
     assert_contains(eilc_error_text(err), part);
+}
+
+/* Load path; must succeed. */
+static void load_loads(const char *path)
+{
+    eilc_config c;
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_status st = eilc_config_load(&c, path, NULL, 0, &err);
+    if (st != EILC_OK)
+        fail_msg("%s: expected to load, got %d:\n%s", path, st, eilc_error_text(&err));
+    eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -267,10 +282,8 @@ static void test_config_size_limit(void **state)
     for (long i = 3; i < 16L << 20; i++)
         fputc(i % 64 == 63 ? '\n' : ' ', f);
     assert_int_equal(fclose(f), 0);
-    eilc_config c;
+    load_loads(path);
     eilc_error err = EILC_ERROR_INIT;
-    assert_int_equal(eilc_config_load(&c, path, NULL, 0, &err), EILC_OK);
-    eilc_config_free(&c);
     f = fopen(path, "a");
     fputc(' ', f);
     assert_int_equal(fclose(f), 0);
@@ -284,8 +297,134 @@ static void test_config_size_limit(void **state)
     eilc_error_free(&err);
 }
 
-/* Through the binary: a FIFO as the configuration ends in exit 2 with the reason on stderr and
- * no output file (and no hang: `timeout` would say 124). */
+/* ------------------------------------------------------------------------------------------ */
+/* reference.file                                                                              */
+
+/* A configuration of N samples whose reference.file is `file` (relative names resolve against
+ * dir). */
+static const char *reference_config_n(const char *dir, const char *file, long N)
+{
+    static char path[4200];
+    snprintf(path, sizeof path, "%s/ref.yaml", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "sampling: {N: %ld}\nreference: {file: %s}\n", N, file);
+    assert_int_equal(fclose(f), 0);
+    return path;
+}
+
+static const char *reference_config(const char *dir, const char *file)
+{
+    return reference_config_n(dir, file, 3);
+}
+
+/* dir/name (a static buffer). */
+static const char *in_dir(const char *dir, const char *name)
+{
+    static char path[4200];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return path;
+}
+
+static void write_file(const char *dir, const char *name, const char *text, size_t n)
+{
+    FILE *f = fopen(in_dir(dir, name), "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* The issue's input, /dev/zero, and the other files that are not regular files. */
+static void test_reference_not_regular(void **state)
+{
+    (void)state;
+    char dir[2048];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    eilc_error err = EILC_ERROR_INIT;
+    load_refused(reference_config(dir, "/dev/zero"), NULL, 0,
+                 ":2:19: reference.file: /dev/zero: /dev/zero: is a character device, not a "
+                 "regular file",
+                 &err);
+    assert_int_equal(mkfifo(in_dir(dir, "r.csv"), 0600), 0);
+    alarm(20);
+    load_refused(reference_config(dir, "r.csv"), NULL, 0, "r.csv: is a FIFO (a pipe), not a "
+                 "regular file", &err);
+    alarm(0);
+    load_refused(reference_config(dir, "."), NULL, 0, "is a directory, not a regular file", &err);
+    eilc_error_free(&err);
+}
+
+/* Lines: 4096 bytes (without the line end, LF or CRLF) are read, 4097 are refused at that
+ * line, and so is a file of NUL bytes without a line end (a copy of /dev/zero), without
+ * reading it all. */
+static void test_reference_line_limit(void **state)
+{
+    (void)state;
+    char dir[2048];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    text_buf t = {0};
+    /* a quoted name of 4096 bytes with its quotes, then 3 rows; CRLF */
+    puts_buf(&t, "\"");
+    repeat(&t, "n", 4094);
+    puts_buf(&t, "\"\r\n1\r\n2\r\n3\r\n");
+    write_file(dir, "r.csv", t.s, t.n);
+    eilc_config c;
+    eilc_error err = EILC_ERROR_INIT;
+    assert_int_equal(eilc_config_load(&c, reference_config(dir, "r.csv"), NULL, 0, &err),
+                     EILC_OK);
+    assert_true(c.reference_data[0] == 1 && c.reference_data[2] == 3);
+    eilc_config_free(&c);
+    /* a row of 4097 bytes: "1" and 4096 blanks */
+    t.n = 0;
+    puts_buf(&t, "1\n1");
+    repeat(&t, " ", 4096);
+    puts_buf(&t, "\n3\n");
+    write_file(dir, "r.csv", t.s, t.n);
+    load_refused(reference_config(dir, "r.csv"), NULL, 0,
+                 "r.csv:2: longer than 4096 bytes (a line end missing?); a row holds nz = 1 number",
+                 &err);
+    /* 1 MiB of NUL bytes, for N = 1000 (a file of up to 4 MB) */
+    char *zeros = calloc(1, 1 << 20);
+    assert_non_null(zeros);
+    write_file(dir, "r.csv", zeros, 1 << 20);
+    free(zeros);
+    load_refused(reference_config_n(dir, "r.csv", 1000), NULL, 0, "r.csv:1: longer than 4096 bytes",
+                 &err);
+    eilc_error_free(&err);
+    free(t.s);
+}
+
+/* The file: at most N + 1 lines of 4096 bytes and their line ends, 3 x 4098 bytes for N = 3
+ * (the limit is told by its size before it is read: a sparse file of 8 GiB is refused at
+ * once); empty lines at the end count. */
+static void test_reference_file_limit(void **state)
+{
+    (void)state;
+    char dir[2048];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    eilc_error err = EILC_ERROR_INIT;
+    text_buf t = {0};
+    puts_buf(&t, "1\n2\n3\n");
+    repeat(&t, "\n", 4 * 4098 - 6);
+    write_file(dir, "r.csv", t.s, t.n); /* 16 392 bytes: the limit */
+    load_loads(reference_config(dir, "r.csv"));
+    puts_buf(&t, "\n");
+    write_file(dir, "r.csv", t.s, t.n);
+    load_refused(reference_config(dir, "r.csv"), NULL, 0,
+                 "r.csv: is 16393 bytes; a reference of sampling.N = 3 rows has at most 16392 (a "
+                 "line of names and N lines of at most 4096 bytes)",
+                 &err);
+    assert_int_equal(truncate(in_dir(dir, "r.csv"), 8LL << 30), 0);
+    double t0 = now();
+    load_refused(reference_config(dir, "r.csv"), NULL, 0, "r.csv: is 8589934592 bytes", &err);
+    assert_true(now() - t0 < 1);
+    unlink(in_dir(dir, "r.csv"));
+    eilc_error_free(&err);
+    free(t.s);
+}
+
+/* Through the binary: a FIFO as the configuration and /dev/zero as the reference end in exit 2
+ * with the reason on stderr and no output file (and no hang: `timeout` would say 124). */
 static void test_binary_refuses(void **state)
 {
     (void)state;
@@ -298,7 +437,11 @@ static void test_binary_refuses(void **state)
     assert_int_equal(st, 2);
     assert_contains(out, "c.yaml: cannot read the configuration file: it is a FIFO (a pipe), not a "
                          "regular file");
-    assert_int_equal(tu_run(out, sizeof out, "ls '%s'/a.* 2>/dev/null", dir), 2);
+    st = tu_run(out, sizeof out, "timeout 20 '%s' run '%s' -o '%s/b.csv'", BIN,
+                reference_config(dir, "/dev/zero"), dir);
+    assert_int_equal(st, 2);
+    assert_contains(out, "reference.file: /dev/zero: /dev/zero: is a character device");
+    assert_int_equal(tu_run(out, sizeof out, "ls '%s'/a.* '%s'/b.* 2>/dev/null", dir, dir), 2);
     assert_string_equal(out, "");
 }
 
@@ -311,6 +454,9 @@ int main(void)
         cmocka_unit_test(test_many_anchors_linear),
         cmocka_unit_test(test_config_not_regular),
         cmocka_unit_test(test_config_size_limit),
+        cmocka_unit_test(test_reference_not_regular),
+        cmocka_unit_test(test_reference_line_limit),
+        cmocka_unit_test(test_reference_file_limit),
         cmocka_unit_test(test_binary_refuses),
     };
     return cmocka_run_group_tests_name("limits", tests, NULL, NULL);
