@@ -1,15 +1,26 @@
 /* The CSV format: quoting and splitting fields, RFC 4180 (csv.h). */
 #include "eilc/csv.h"
 
+#include <stdbool.h>
 #include <string.h>
+
+/* A field a reader could take for something else unless it is quoted: one that holds the
+ * separator, a quote or a line end (RFC 4180); one that begins with '#', which would make a
+ * first field a comment line to eilc's readers (results.c, journal.c); one that begins or ends
+ * with a blank, which readers that trim fields would lose. */
+static bool needs_quotes(const char *s)
+{
+    size_t len = strlen(s);
+    if (len == 0)
+        return false;
+    if (s[0] == '#' || s[0] == ' ' || s[0] == '\t' || s[len - 1] == ' ' || s[len - 1] == '\t')
+        return true;
+    return strpbrk(s, ",\"\r\n") != NULL;
+}
 
 void eilc_csv_write_field(FILE *f, const char *s)
 {
-    size_t len = strlen(s);
-    int quote = len > 0 && (s[0] == ' ' || s[0] == '\t' || s[len - 1] == ' ' || s[len - 1] == '\t');
-    if (strpbrk(s, ",\"\r\n"))
-        quote = 1;
-    if (!quote) {
+    if (!needs_quotes(s)) {
         fputs(s, f);
         return;
     }

@@ -8,8 +8,9 @@
 
 #include <stdio.h>
 
-/** Write one field, quoted per RFC 4180 when it contains a comma, quote, CR or LF (or leading
- *  or trailing blanks). */
+/** Write one field, quoted per RFC 4180 (a quote doubled) when a reader could misread it
+ *  otherwise: when it contains a comma, quote, CR or LF, begins with '#' (a comment line to
+ *  eilc's readers when it is a line's first field) or begins or ends with a blank. */
 void eilc_csv_write_field(FILE *f, const char *s);
 
 /** Split a CSV line (without its line end) into fields in place, RFC 4180 quotes removed:
