@@ -1,7 +1,8 @@
 /*
  * The experiment configuration (config.h): loading and the defaults — the top of the loader
  * (config.c holds what a configuration owns). Its layers, each calling only those below it:
- *   toolbox      cfg_base (messages, scalars, keys, registries), cfg_matrix (matrices);
+ *   toolbox      cfg_base (messages, scalars, keys, registries), cfg_matrix (matrices),
+ *                cfg_file (the input files: regular files of a bounded size);
  *   schema       cfg_schema: the table of every key, reading a section's keys, the defaults;
  *   sections     cfg_types (plant.type, estimator.type), cfg_joint, cfg_lti, cfg_reference,
  *                cfg_cases, cfg_override (--set);

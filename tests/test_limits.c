@@ -115,7 +115,8 @@ static void load_loads(const char *path)
 
 /* The issue's input: a 1 MiB file with 4000 aliases to an anchored scalar of 256 KiB (1 GB
  * expanded) is refused at the alias that crosses 64 MiB, and the load takes about that much
- * memory, not gigabytes (before the bound it took 2 GB and reported a type error). */
+ * memory (before the bound it took the whole 1 GB, and then reported a type error; an input
+ * a little larger met the OOM killer). */
 static void test_alias_bytes_bounded(void **state)
 {
     (void)state;
