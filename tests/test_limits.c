@@ -139,6 +139,7 @@ static void test_alias_bytes_bounded(void **state)
     size_t grown = peak_rss() - before;
     if (grown > (size_t)160 << 20)
         fail_msg("the refused load grew the peak memory by %zu MiB", grown >> 20);
+    unlink(path);
     eilc_error_free(&err);
     free(t.s);
 }
@@ -181,8 +182,10 @@ static void test_alias_variants(void **state)
     puts_buf(&t, "plant: {Jm: &s \"");
     repeat(&t, "0123456789abcdef", (12u << 20) / 16);
     puts_buf(&t, "\"}\noutput: {csv: [*s, *s, *s, *s, *s, *s]}\n");
-    load_refused(tu_write_temp("twelve.yaml", t.s), NULL, 0,
-                 ":2:32: the document, its aliases expanded, takes more than 64 MiB", &err);
+    const char *twelve = tu_write_temp("twelve.yaml", t.s);
+    load_refused(twelve, NULL, 0, ":2:32: the document, its aliases expanded, takes more than 64 MiB",
+                 &err);
+    unlink(twelve);
     t.n = 0;
 
     /* 199 levels of nesting, aliased one level deeper than the limit */
@@ -240,6 +243,7 @@ static void test_many_anchors_linear(void **state)
     double secs = now() - t0;
     if (secs > 10)
         fail_msg("100000 anchors and aliases took %.1f s", secs);
+    unlink(path);
     eilc_error_free(&err);
     free(t.s);
 }
@@ -391,6 +395,7 @@ static void test_reference_line_limit(void **state)
     free(zeros);
     load_refused(reference_config_n(dir, "r.csv", 1000), NULL, 0, "r.csv:1: longer than 4096 bytes",
                  &err);
+    unlink(in_dir(dir, "r.csv"));
     eilc_error_free(&err);
     free(t.s);
 }
