@@ -37,7 +37,10 @@ def read_csv(path):
     """Return {case: {iteration: [rho per run]}} and {case: set of runs}, cases in order."""
     try:
         with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
+            # comment lines (# config-hash, # incomplete: ...) are not rows; a case name that
+            # begins with '#' is quoted, so its rows begin with '"'
+            kept = [(n, line) for n, line in enumerate(fh, start=1) if not line.startswith("#")]
+        rows = list(csv.reader(line for _, line in kept))
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InputError("%s: cannot read: %s" % (path, exc))
     if not rows or rows[0] != HEADER:
@@ -47,7 +50,7 @@ def read_csv(path):
         raise InputError("%s: no data rows" % path)
     rho = collections.OrderedDict()
     runs = {}
-    for lineno, row in enumerate(rows[1:], start=2):
+    for (lineno, _), row in zip(kept[1:], rows[1:]):
         if len(row) != len(HEADER):
             raise InputError("%s:%d: %d fields, expected %d" % (path, lineno, len(row), len(HEADER)))
         try:
