@@ -674,6 +674,49 @@ bool cfg_read_enum(cfg_ctx *x, const yt_node *n, const char *path, const char *c
 /* ------------------------------------------------------------------------------------------ */
 /* Mappings: keys, duplicates, unknown keys                                                    */
 
+/* A scalar key and its position in its mapping, to be sorted. */
+typedef struct {
+    const yt_node *key;
+    size_t pos;
+} key_position;
+
+/* By text, then by position (qsort is not stable). */
+static int compare_key_positions(const void *pa, const void *pb)
+{
+    const key_position *a = pa, *b = pb;
+    const size_t n = a->key->len < b->key->len ? a->key->len : b->key->len;
+    int c = memcmp(a->key->text, b->key->text, n);
+    if (c == 0)
+        c = (a->key->len > b->key->len) - (a->key->len < b->key->len);
+    return c ? c : (a->pos > b->pos) - (a->pos < b->pos);
+}
+
+/*
+ * first[j] = the position of the first key of `map` equal to key j if that is an earlier one,
+ * else j. Sorting makes this O(n log n): a mapping of 10^5 keys took a minute pairwise. Returns
+ * false (first unset) when out of memory.
+ */
+static bool find_first_keys(const yt_node *map, size_t *first)
+{
+    key_position *order = malloc((map->n + 1) * sizeof *order);
+    if (!order)
+        return false;
+    size_t m = 0;
+    for (size_t j = 0; j < map->n; j++) {
+        first[j] = j;
+        if (map->pairs[j].key->kind == YT_SCALAR)
+            order[m++] = (key_position){map->pairs[j].key, j};
+    }
+    qsort(order, m, sizeof *order, compare_key_positions);
+    for (size_t i = 1; i < m; i++) {
+        const yt_node *a = order[i - 1].key, *b = order[i].key;
+        if (a->len == b->len && memcmp(a->text, b->text, a->len) == 0)
+            first[order[i].pos] = first[order[i - 1].pos];
+    }
+    free(order);
+    return true;
+}
+
 /*
  * Check the keys of a mapping against `allowed`: every key a scalar, no key twice, no unknown
  * key (with a near-miss suggestion). values[i] is the value of allowed[i] (its first
@@ -685,6 +728,13 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
 {
     for (size_t i = 0; i < nallowed; i++)
         values[i] = NULL;
+    size_t *first_of = malloc((map->n + 1) * sizeof *first_of);
+    if (!first_of || !find_first_keys(map, first_of)) {
+        free(first_of);
+        cfg_report_value(x, map, path[0] ? path : "(top level)",
+                         "out of memory checking a mapping of %zu keys", map->n);
+        return;
+    }
     for (size_t j = 0; j < map->n; j++) {
         const yt_node *key = map->pairs[j].key;
         if (key->kind != YT_SCALAR) {
@@ -695,14 +745,8 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
         char kpath[PATH_CAP];
         cfg_child_path(kpath, path, key->text);
 
-        const yt_node *first = NULL;
-        for (size_t i = 0; i < j && !first; i++) {
-            const yt_node *k = map->pairs[i].key;
-            if (k->kind == YT_SCALAR && k->len == key->len &&
-                memcmp(k->text, key->text, k->len) == 0)
-                first = k;
-        }
-        if (first) {
+        if (first_of[j] != j) {
+            const yt_node *first = map->pairs[first_of[j]].key;
             char at[1200];
             if (first->mark.line > 0 && first->mark.origin == key->mark.origin)
                 snprintf(at, sizeof at, "line %d, column %d", first->mark.line, first->mark.column);
@@ -747,6 +791,7 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
             cfg_report_key(x, key, kpath, "unknown key%s; allowed keys in %s: %s%s", hint, where,
                            list, note);
     }
+    free(first_of);
 }
 
 /* The value of `key` in a mapping (its first occurrence), NULL if absent or not a mapping. */

@@ -249,6 +249,38 @@ static void test_many_anchors_linear(void **state)
 }
 
 
+/* A mapping of 10^5 keys: each duplicate names the line of its first definition, and the check
+ * is not pairwise (it was: 120000 keys took a minute). */
+static void test_many_keys(void **state)
+{
+    (void)state;
+    text_buf t = {0};
+    puts_buf(&t, "plant:\n");
+    for (int i = 0; i < 100000; i++)
+        puts_buf(&t, i % 2 ? "  Ja: 1\n" : "  Jm: 1\n");
+    const char *path = tu_write_temp("many_keys.yaml", t.s);
+    eilc_error err = EILC_ERROR_INIT;
+    double t0 = now();
+    load_refused(path, NULL, 0, ":4:3: plant.Jm: duplicate key (first defined at line 2, column 3)",
+                 &err);
+    double secs = now() - t0;
+    assert_contains(eilc_error_text(&err),
+                    ":5:3: plant.Ja: duplicate key (first defined at line 3, column 3)");
+    /* every key after the first two is a duplicate: those shown and those counted are 99998 */
+    const char *text = eilc_error_text(&err), *more = strstr(text, "... and ");
+    long shown = 0, hidden = 0;
+    for (const char *p = text; (p = strstr(p, ": duplicate key (first defined at line ")); p++)
+        shown++;
+    assert_non_null(more);
+    assert_int_equal(sscanf(more, "... and %ld more problems not shown", &hidden), 1);
+    assert_int_equal(shown + hidden, 99998);
+    if (secs > 10)
+        fail_msg("100000 keys took %.1f s", secs);
+    unlink(path);
+    eilc_error_free(&err);
+    free(t.s);
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* The configuration file                                                                      */
 
@@ -458,6 +490,7 @@ int main(void)
         cmocka_unit_test(test_alias_variants),
         cmocka_unit_test(test_alias_redefined),
         cmocka_unit_test(test_many_anchors_linear),
+        cmocka_unit_test(test_many_keys),
         cmocka_unit_test(test_config_not_regular),
         cmocka_unit_test(test_config_size_limit),
         cmocka_unit_test(test_reference_not_regular),
