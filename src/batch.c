@@ -52,11 +52,22 @@ void eilc_batch_paths_free(eilc_batch_paths *p)
     memset(p, 0, sizeof *p);
 }
 
+/* What a file that is not a regular file is, for a message. */
+static const char *kind_of(mode_t m)
+{
+    return S_ISCHR(m)    ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISFIFO(m) ? "a FIFO"
+           : S_ISSOCK(m) ? "a socket"
+                         : "not a regular file";
+}
+
 eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
 {
     size_t len = strlen(path);
-    struct stat st;
-    if (len == 0 || path[len - 1] == '/' || (stat(path, &st) == 0 && S_ISDIR(st.st_mode)))
+    struct stat st, lst;
+    const bool exists = stat(path, &st) == 0;
+    if (len == 0 || path[len - 1] == '/' || (exists && S_ISDIR(st.st_mode)))
         return eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': expected a file name, not a folder",
                               what, path);
     if (!eilc_utf8_valid(path))
@@ -64,7 +75,20 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
                               "%s '%s': the path is not valid UTF-8 (the effective YAML file "
                               "could not name it)",
                               what, path);
-    char *dir = strdup(path);
+    /* the atomic write renames a new file over the name: over a device, a FIFO or a socket it
+     * would replace that (as root, /dev/null itself) */
+    if (exists && !S_ISREG(st.st_mode))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s' exists and is %s, not a regular file: writing the results "
+                              "would replace it; give the name of a file",
+                              what, path, kind_of(st.st_mode));
+    if (!exists && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s' is a symbolic link to a file that does not exist: remove "
+                              "the link or give another name",
+                              what, path);
+    /* the file goes next to its target: that folder must take it */
+    char *dir = eilc_atomic_target(path);
     if (!dir)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     char *slash = strrchr(dir, '/');
@@ -86,6 +110,37 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
                               problem);
     free(dir);
     return code;
+}
+
+eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
+                                      const eilc_batch_file *outputs, int noutputs,
+                                      eilc_error *err)
+{
+    const int n = ninputs + noutputs;
+    eilc_file_id *ids = calloc((size_t)(n > 0 ? n : 1), sizeof *ids);
+    if (!ids)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    eilc_status st = EILC_OK;
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if (eilc_file_id_of(&ids[i], i < ninputs ? inputs[i].path : outputs[i - ninputs].path) !=
+            EILC_OK)
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* each output against every input, then against the outputs before it */
+    for (int o = 0; o < noutputs && st == EILC_OK; o++)
+        for (int j = 0; j < ninputs + o && st == EILC_OK; j++) {
+            if (!eilc_file_id_same(&ids[ninputs + o], &ids[j]))
+                continue;
+            const eilc_batch_file *a = &outputs[o], *b = j < ninputs ? &inputs[j]
+                                                                     : &outputs[j - ninputs];
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s '%s' is the same file as %s '%s'%s; choose another name",
+                                a->what, a->path, b->what, b->path,
+                                j < ninputs ? ", which this run reads: it would be replaced" : "");
+        }
+    for (int i = 0; i < n; i++)
+        eilc_file_id_free(&ids[i]);
+    free(ids);
+    return st;
 }
 
 uint64_t eilc_batch_stated_hash(const char *effective_path)
@@ -141,18 +196,28 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                               "--runs %ld:...: the shard starts at or after montecarlo.runs = %ld, "
                               "so it holds no run",
                               s->run_begin, cfg->runs);
-    eilc_status st = eilc_batch_check_output(p->csv, "output file", err);
     const char *traj = cfg->trajectories_path;
-    if (st == EILC_OK && traj)
-        st = eilc_batch_check_output(traj, "trajectories file", err);
-    if (st == EILC_OK && traj &&
-        (!strcmp(traj, p->csv) || !strcmp(traj, p->effective) || !strcmp(traj, p->journal)))
-        st = eilc_error_set(err, EILC_ERR_CONFIG,
-                            "output.trajectories '%s' is the same file as the results (%s, %s or "
-                            "%s); choose another name",
-                            traj, p->csv, p->effective, p->journal);
+    const eilc_batch_file outputs[] = {{p->csv, "the results file"},
+                                       {p->effective, "the results' effective file"},
+                                       {p->journal, "the results' journal"},
+                                       {traj, "output.trajectories"}};
+    const char *const what[] = {"output file", "effective file", "journal", "trajectories file"};
+    const int noutputs = traj ? 4 : 3;
+    for (int i = 0; i < noutputs; i++) {
+        eilc_status st = eilc_batch_check_output(outputs[i].path, what[i], err);
+        if (st != EILC_OK)
+            return st;
+    }
+    eilc_batch_file inputs[2];
+    int ninputs = 0;
+    if (cfg->source && cfg->source[0])
+        inputs[ninputs++] = (eilc_batch_file){cfg->source, "the configuration file"};
+    if (cfg->reference_file)
+        inputs[ninputs++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+    eilc_status st = eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
     if (st != EILC_OK)
         return st;
+
     eilc_batch_memory m;
     eilc_batch_memory_need(cfg, s, &m);
     if (s->available > 0 && m.total > s->available)

@@ -88,6 +88,36 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
     return EILC_OK;
 }
 
+/* Before any work: OUT.csv and OUT.effective.yaml are possible outputs and none of them is a
+ * shard's file or the other. */
+static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_paths *out,
+                                eilc_error *err)
+{
+    const eilc_batch_file outputs[] = {{out->csv, "output file"},
+                                       {out->effective, "its effective file"}};
+    eilc_status st = EILC_OK;
+    for (int i = 0; i < 2 && st == EILC_OK; i++)
+        st = eilc_batch_check_output(outputs[i].path, outputs[i].what, err);
+    eilc_batch_file *inputs = calloc(2 * (size_t)s->nshards, sizeof *inputs);
+    eilc_batch_paths *shards = calloc((size_t)s->nshards, sizeof *shards);
+    if (st == EILC_OK && (!inputs || !shards))
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < s->nshards && st == EILC_OK; i++) {
+        st = eilc_batch_paths_init(&shards[i], s->shards[i], err);
+        inputs[2 * i] = (eilc_batch_file){shards[i].csv, "shard"};
+        inputs[2 * i + 1] = (eilc_batch_file){shards[i].effective, "the shard's effective file"};
+    }
+    if (st == EILC_OK)
+        st = eilc_batch_check_distinct(inputs, 2 * s->nshards, outputs, 2, err);
+    for (int i = 0; shards && i < s->nshards; i++)
+        eilc_batch_paths_free(&shards[i]);
+    free(shards);
+    free(inputs);
+    if (st != EILC_OK)
+        eilc_error_prefix(err, "merge: ");
+    return st;
+}
+
 eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc_error *err)
 {
     memset(info, 0, sizeof *info);
@@ -97,6 +127,8 @@ eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc
     eilc_batch_paths out = {0};
     bool loaded = false, unreadable = false;
     eilc_status st = eilc_batch_paths_init(&out, s->out, err);
+    if (st == EILC_OK)
+        st = check_output(s, &out, err);
 
     /* every shard's effective configuration: the same experiment (hash), stated and computed */
     long runs = 0;
@@ -132,8 +164,6 @@ eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc
                             "merge: %ld of %ld runs are missing; nothing written",
                             eilc_results_missing(&res), (long)res.ncases * res.runs);
     }
-    if (st == EILC_OK)
-        st = eilc_batch_check_output(s->out, "output file", err);
     if (st == EILC_OK) {
         /* the unsharded configuration: all the runs, written to OUT.csv */
         first.runs = runs;

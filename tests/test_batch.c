@@ -15,7 +15,9 @@
  * - the traces of run 0 joined in case order when the cases complete out of order;
  * - shards merged (in any order) into the unsharded file, byte for byte; merge refuses a gap
  *   (naming it), an overlap, an incomplete shard, another configuration, a hand-edited hash and
- *   a shard without its configuration, writing nothing. */
+ *   a shard without its configuration, writing nothing;
+ * - the outputs (issue 15): no output may be another output or an input, also by another
+ *   spelling of a path not there yet; a FIFO is no output. */
 #include "testutil.h"
 
 #include <inttypes.h>
@@ -847,8 +849,50 @@ static void test_merge_refusals(void **state)
     assert_int_equal(mkdir(path_in(fx->dir, "m.csv"), 0755), 0);
     eilc_error_clear(&fx->err);
     assert_int_equal(merge_of(fx, fine, 2, &info, &said), EILC_ERR_CONFIG);
-    snprintf(want, sizeof want, "output file '%s': expected a file name, not a folder",
+    snprintf(want, sizeof want, "merge: output file '%s': expected a file name, not a folder",
              path_in(fx->dir, "m.csv"));
+    assert_string_equal(eilc_error_text(&fx->err), want);
+}
+
+/* ---- the outputs ------------------------------------------------------------------------------ */
+
+static void test_outputs_are_distinct_regular_files(void **state)
+{
+    fixture *fx = *state;
+    assert_int_equal(mkdir(path_in(fx->dir, "sub"), 0755), 0);
+    char a[4200], b[4200];
+    snprintf(a, sizeof a, "%s", path_in(fx->dir, "a.csv"));
+    snprintf(b, sizeof b, "%s", path_in(fx->dir, "sub/../a.csv"));
+    const eilc_batch_file in[] = {{MSD, "the configuration file"}};
+    eilc_batch_file outs[] = {{a, "the results file"}, {b, "output.trajectories"}};
+    /* not there yet: the same resolved path */
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_ERR_CONFIG);
+    char want[9000];
+    snprintf(want, sizeof want,
+             "output.trajectories '%s' is the same file as the results file '%s'; choose another "
+             "name",
+             b, a);
+    assert_string_equal(eilc_error_text(&fx->err), want);
+    /* an input: by device and inode */
+    outs[1] = (eilc_batch_file){EILC_SOURCE_DIR "/configs/../configs/mass_spring_damper.yaml",
+                                "output.trajectories"};
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_ERR_CONFIG);
+    assert_non_null(strstr(eilc_error_text(&fx->err),
+                           "is the same file as the configuration file '" MSD
+                           "', which this run reads: it would be replaced"));
+    outs[1] = (eilc_batch_file){path_in(fx->dir, "t.csv"), "output.trajectories"};
+    assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_OK);
+    /* a FIFO is no output */
+    assert_int_equal(mkfifo(path_in(fx->dir, "p"), 0644), 0);
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check_output(path_in(fx->dir, "p"), "output file", &fx->err),
+                     EILC_ERR_CONFIG);
+    snprintf(want, sizeof want,
+             "output file '%s' exists and is a FIFO, not a regular file: writing the results "
+             "would replace it; give the name of a file",
+             path_in(fx->dir, "p"));
     assert_string_equal(eilc_error_text(&fx->err), want);
 }
 
@@ -870,6 +914,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_traces_joined_in_case_order, setup, teardown),
         cmocka_unit_test_setup_teardown(test_merge_equals_unsharded, setup, teardown),
         cmocka_unit_test_setup_teardown(test_merge_refusals, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_outputs_are_distinct_regular_files, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -43,9 +43,28 @@ typedef struct {
 eilc_status eilc_batch_paths_init(eilc_batch_paths *p, const char *csv, eilc_error *err);
 void eilc_batch_paths_free(eilc_batch_paths *p);
 
-/** An output path must name a file (not a folder, valid UTF-8: an effective file names it) in
- *  a folder that exists and is writable: else EILC_ERR_CONFIG "WHAT 'PATH': ...". */
+/** An output path must name a file (not a folder, valid UTF-8: an effective file names it) that
+ *  is a regular file if it exists (never a device, a FIFO, a socket or a dangling symbolic
+ *  link: writing would replace it), in a folder that exists and is writable: else
+ *  EILC_ERR_CONFIG "WHAT 'PATH': ...". */
 eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err);
+
+/** The files of one command: what it reads and what it writes, each with what it is for the
+ *  messages ("the configuration", "reference.file", "output file", ...). */
+typedef struct {
+    const char *path;
+    const char *what;
+} eilc_batch_file;
+
+/**
+ * No output may be an input or another output (by device and inode, or by the resolved path of
+ * a file not there yet; symbolic links followed): else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT
+ * 'PATH' ...: choose another name". EILC_ERR_NOMEM.
+ */
+eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
+                                      const eilc_batch_file *outputs, int noutputs,
+                                      eilc_error *err);
+
 
 /** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
 uint64_t eilc_batch_stated_hash(const char *effective_path);
@@ -84,10 +103,11 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
 
 /**
  * The checks before any work, in this order: the shard holds a run (else EILC_ERR_USAGE); the
- * results file and the trajectories file are possible outputs (eilc_batch_check_output) and the
- * trajectories are none of the batch's files; the memory needed is at most s->available (when
- * known). EILC_ERR_CONFIG with the message otherwise; the memory refusal names the bytes needed,
- * per worker and in all, and the bytes available.
+ * results file, its effective file, its journal and the trajectories file are possible
+ * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
+ * file, reference.file: eilc_batch_check_distinct); the memory needed is at most s->available
+ * (when known). EILC_ERR_CONFIG with the message otherwise; the memory refusal names the bytes
+ * needed, per worker and in all, and the bytes available.
  */
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                              const eilc_batch_settings *s, eilc_error *err);
