@@ -296,37 +296,77 @@ size_t eilc_batch_traces_bytes(const eilc_config *cfg)
 
 /* ---- the outputs ------------------------------------------------------------------------------ */
 
+/* Write the temporary file of an output (write: its contents, true on success) and finish it:
+ * on the disk under its temporary name. */
+static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
+                                   bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                                   eilc_error *err)
+{
+    eilc_status st = eilc_atomic_open(af, path, err);
+    errno = 0;
+    if (st == EILC_OK && !write(af->f, ctx)) {
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", path,
+                            strerror(errno ? errno : EIO));
+        eilc_atomic_abort(af);
+    }
+    return st == EILC_OK ? eilc_atomic_finish(af, err) : st;
+}
+
+typedef struct {
+    const eilc_config *cfg;
+    const eilc_results *res;
+} outputs_ctx;
+
+static bool write_csv(FILE *f, const void *ctx)
+{
+    const outputs_ctx *o = ctx;
+    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK;
+}
+
+/* The effective configuration; a shard says which runs it holds. */
+static bool write_effective(FILE *f, const void *ctx)
+{
+    const outputs_ctx *o = ctx;
+    const eilc_results *res = o->res;
+    const long a = res->run0, b = res->run0 + res->runs;
+    if (eilc_config_write_effective(o->cfg, f) != EILC_OK)
+        return false;
+    if (a > 0)
+        fprintf(f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
+                o->cfg->csv_path, a, b - 1, a, b);
+    return !ferror(f);
+}
+
 eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
                                      const char *effective_path, eilc_atomic_file *traj,
-                                     bool complete, eilc_error *err)
+                                     bool complete, eilc_batch_written *written, eilc_error *err)
 {
+    eilc_batch_written w = {false, false, false};
     eilc_atomic_file csv = {0}, eff = {0};
-    eilc_status st = eilc_atomic_open(&csv, cfg->csv_path, err);
-    errno = 0;
-    if (st == EILC_OK && eilc_csv_write_results(csv.f, cfg, res) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", cfg->csv_path,
-                            strerror(errno ? errno : EIO));
+    const outputs_ctx ctx = {cfg, res};
+    /* the pair: both on the disk before either is renamed, the CSV (which states the hash of
+     * the effective file) last */
+    eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
     if (st == EILC_OK)
-        st = eilc_atomic_commit(&csv, err);
+        st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
+    if (st == EILC_OK && (st = eilc_atomic_publish(&eff, err)) == EILC_OK)
+        w.effective = true;
+    if (st == EILC_OK && (st = eilc_atomic_publish(&csv, err)) == EILC_OK)
+        w.csv = true;
     if (st == EILC_OK)
-        st = eilc_atomic_open(&eff, effective_path, err);
-    if (st == EILC_OK && eilc_config_write_effective(cfg, eff.f) != EILC_OK)
-        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", effective_path,
-                            strerror(errno ? errno : EIO));
-    if (st == EILC_OK && res->run0 > 0)
-        fprintf(eff.f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
-                cfg->csv_path, res->run0, res->run0 + res->runs - 1, res->run0,
-                res->run0 + res->runs);
+        st = eilc_atomic_sync_folder(effective_path, err);
     if (st == EILC_OK)
-        st = eilc_atomic_commit(&eff, err);
+        st = eilc_atomic_sync_folder(cfg->csv_path, err);
     if (traj && traj->f) {
-        if (st == EILC_OK && complete)
-            st = eilc_atomic_commit(traj, err);
+        if (st == EILC_OK && complete && (st = eilc_atomic_commit(traj, err)) == EILC_OK)
+            w.trajectories = true;
         else
             eilc_atomic_abort(traj);
     }
     eilc_atomic_abort(&csv);
     eilc_atomic_abort(&eff);
+    if (written)
+        *written = w;
     return st;
 }
 
@@ -340,9 +380,11 @@ struct eilc_batch {
     eilc_results res;
     eilc_journal journal;
     eilc_batch_traces traces;
-    eilc_atomic_file traj;     /* the trajectories file, while not committed */
-    long missing_before;       /* runs missing when the batch was opened */
-    bool journal_kept;         /* after eilc_batch_finish */
+    eilc_atomic_file traj;          /* the trajectories file, while not committed */
+    eilc_output_lock lock, traj_lock; /* of OUT.csv and of the trajectories, while open */
+    long missing_before;            /* runs missing when the batch was opened */
+    bool journal_kept;              /* after eilc_batch_finish */
+    eilc_batch_written written;     /* after eilc_batch_finish */
     const eilc_batch_run_opts *run; /* during eilc_batch_run */
 };
 
@@ -381,7 +423,9 @@ static eilc_status cannot_resume(eilc_error *err)
 }
 
 /* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
- * configuration (the journal states its hash; OUT.csv's is in OUT.effective.yaml). */
+ * configuration: the journal states its hash; OUT.csv states the hash of its effective file,
+ * which states this configuration's. A CSV and an effective file of different runs (two
+ * writers at once, before the locks) are not a pair: their numbers are not trusted. */
 static eilc_status resume(eilc_batch *b, eilc_error *err)
 {
     const eilc_config *cfg = b->cfg;
@@ -396,12 +440,25 @@ static eilc_status resume(eilc_batch *b, eilc_error *err)
     if (access(p->csv, F_OK) == 0) {
         any = true;
         const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
+        uint64_t ch = 0;
         if (eh != h)
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "cannot resume: %s belongs to another configuration (%s: hash "
                                   "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, "
                                   "or run without --resume to replace it",
                                   p->csv, p->effective, eh, h);
+        if (!eilc_csv_stated_hash(p->csv, &ch))
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s does not end with its config-hash line (cut "
+                                  "short, or written by an older eilc), so it cannot be shown to "
+                                  "belong to %s; run without --resume to compute it again",
+                                  p->csv, p->effective);
+        if (ch != eh)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
+                                  ") are not one pair: they were written by different runs; run "
+                                  "without --resume to compute it again",
+                                  p->csv, ch, p->effective, eh);
         if (eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err) != EILC_OK)
             return cannot_resume(err);
     }
@@ -426,6 +483,26 @@ static eilc_status open_traces(eilc_batch *b, eilc_error *err)
     return eilc_batch_traces_open(&b->traces, b->cfg, err);
 }
 
+/* The locks of the outputs, for the whole batch; then what writers that died left under
+ * temporary names is removed (no live writer can hold the lock with us). */
+static eilc_status take_locks(eilc_batch *b, eilc_error *err)
+{
+    const char *traj = b->cfg->trajectories_path;
+    eilc_status st = eilc_output_lock_take(&b->lock, b->paths.csv, "output file", err);
+    if (st == EILC_OK && traj)
+        st = eilc_output_lock_take(&b->traj_lock, traj, "output.trajectories", err);
+    if (st != EILC_OK)
+        return st;
+    const char *const files[] = {b->paths.csv, b->paths.effective, b->paths.journal, traj};
+    int removed = 0;
+    for (int i = 0; i < (traj ? 4 : 3); i++)
+        removed += eilc_atomic_remove_stale(files[i]);
+    if (removed > 0)
+        note(b, "note: removed %d temporary file%s of %s left by an eilc that was killed", removed,
+             removed == 1 ? "" : "s", b->paths.csv);
+    return EILC_OK;
+}
+
 eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
                             const eilc_batch_settings *s, eilc_error *err)
 {
@@ -440,6 +517,8 @@ eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
     eilc_status st = eilc_batch_paths_init(&b->paths, cfg->csv_path, err);
     if (st == EILC_OK)
         st = eilc_batch_check(cfg, &b->paths, s, err);
+    if (st == EILC_OK)
+        st = take_locks(b, err);
     if (st == EILC_OK && eilc_results_alloc(&b->res, cfg, s->run_begin, cfg->runs) != EILC_OK)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
     if (st == EILC_OK && s->resume)
@@ -501,8 +580,8 @@ eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err)
 {
     /* what was computed is written, complete or not: runs already done are never thrown away;
      * the journal goes once its runs are safely in OUT.csv */
-    eilc_status st =
-        eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj, complete, err);
+    eilc_status st = eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj,
+                                              complete, &b->written, err);
     eilc_journal_close(&b->journal);
     if (st == EILC_OK)
         unlink(b->paths.journal);
@@ -514,7 +593,8 @@ eilc_batch_summary eilc_batch_summarize(const eilc_batch *b)
 {
     eilc_batch_summary s = {.total = (long)b->res.ncases * b->res.runs,
                             .missing = eilc_results_missing(&b->res),
-                            .journal_kept = b->journal_kept};
+                            .journal_kept = b->journal_kept,
+                            .written = b->written};
     s.computed = b->missing_before - s.missing;
     s.trials = s.computed * b->res.iterations;
     return s;
@@ -537,6 +617,8 @@ void eilc_batch_free(eilc_batch *b)
     eilc_journal_close(&b->journal);
     eilc_batch_traces_close(&b->traces);
     eilc_atomic_abort(&b->traj);
+    eilc_output_lock_release(&b->traj_lock);
+    eilc_output_lock_release(&b->lock);
     eilc_results_free(&b->res);
     eilc_batch_paths_free(&b->paths);
     free(b);

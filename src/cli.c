@@ -317,6 +317,24 @@ static eilc_status with_experiment(const cli_args *a, experiment_check check,
     return st;
 }
 
+/* "A", "A and B", "A, B and C" of the outputs in place, into buf. */
+static void list_written(char *buf, size_t cap, const eilc_batch_written *w,
+                         const eilc_batch_paths *files, const char *traj)
+{
+    const char *names[3];
+    int n = 0;
+    if (w->csv)
+        names[n++] = files->csv;
+    if (w->effective)
+        names[n++] = files->effective;
+    if (w->trajectories)
+        names[n++] = traj;
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < n && o < cap; i++)
+        o += (size_t)snprintf(buf + o, cap - o, "%s%s", i == 0 ? "" : " and ", names[i]);
+}
+
 /* How the batch ended: the messages, and the status main() turns into the exit status. */
 static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_error *err,
                               eilc_status wst, const eilc_error *werr)
@@ -324,10 +342,12 @@ static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_er
     const eilc_batch_summary sum = eilc_batch_summarize(b);
     const eilc_batch_paths *files = eilc_batch_files(b);
     if (wst != EILC_OK) {
+        char wrote[8400];
+        list_written(wrote, sizeof wrote, &sum.written, files, "the trajectories");
         if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err->len)
             fprintf(stderr, "eilc: %s\n", eilc_error_text(err)); /* e.g. the journal's write error */
-        fprintf(stderr, "eilc: %s%s%s\n", werr->len ? eilc_error_text(werr) : eilc_strerror(wst),
-                sum.journal_kept ? "; the completed runs are in " : "",
+        fprintf(stderr, "eilc: %s%s%s%s%s\n", werr->len ? eilc_error_text(werr) : eilc_strerror(wst),
+                wrote[0] ? "; written: " : "", wrote, sum.journal_kept ? "; the completed runs are in " : "",
                 sum.journal_kept ? files->journal : "");
         return wst;
     }
@@ -374,10 +394,14 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
                 sum.trials, seconds, seconds > 0 ? (double)sum.trials / seconds : 0.0);
     if (!a->quiet && (rst == EILC_OK || sum.missing < sum.total)) {
         const eilc_batch_paths *files = eilc_batch_files(b);
-        const char *traj = rst == EILC_OK ? cfg->trajectories_path : NULL;
+        char wrote[8400];
+        list_written(wrote, sizeof wrote, &sum.written, files, cfg->trajectories_path);
         eilc_report_summary(stdout, cfg, eilc_batch_results(b), seconds);
-        printf("wrote %s and %s%s%s\n", files->csv, files->effective, traj ? " and " : "",
-               traj ? traj : "");
+        if (wrote[0])
+            printf("wrote %s\n", wrote);
+        else
+            printf("wrote nothing%s%s\n", sum.journal_kept ? "; the completed runs are in " : "",
+                   sum.journal_kept ? files->journal : "");
     }
     eilc_error_free(&err);
     eilc_error_free(&werr);

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "eilc/batch.h"
 #include "eilc/config.h"
@@ -65,6 +66,34 @@ static void note_missing(const eilc_merge_settings *s, const eilc_config *cfg,
     free(line);
 }
 
+/* A shard is what its run left: no journal beside it (the run still computes, or was killed),
+ * and a CSV that states the hash its effective file states (else they are not one pair). */
+static eilc_status check_shard(const char *shard, eilc_error *err)
+{
+    eilc_batch_paths p;
+    eilc_status st = eilc_batch_paths_init(&p, shard, err);
+    if (st != EILC_OK)
+        return st;
+    uint64_t ch = 0, eh = eilc_batch_stated_hash(p.effective);
+    if (access(p.journal, F_OK) == 0)
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "merge: %s has a journal %s: its run is still computing, or was "
+                            "killed (finish it with 'eilc run ... --resume' first)",
+                            shard, p.journal);
+    else if (!eilc_csv_stated_hash(shard, &ch))
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "merge: %s does not end with its config-hash line (cut short, or "
+                            "written by an older eilc): it cannot be shown to belong to %s",
+                            shard, p.effective);
+    else if (ch != eh)
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "merge: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
+                            ") are not one pair: they were written by different runs",
+                            shard, ch, p.effective, eh);
+    eilc_batch_paths_free(&p);
+    return st;
+}
+
 /* Read every shard's rows into res (runs of res's range, none twice); a shard with an
  * `# incomplete:` trailer or a partial run is refused. */
 static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *cfg,
@@ -72,6 +101,9 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
 {
     for (int i = 0; i < s->nshards; i++) {
         eilc_csv_read_info info;
+        eilc_status cst = check_shard(s->shards[i], err);
+        if (cst != EILC_OK)
+            return cst;
         eilc_status st =
             eilc_csv_read_results(s->shards[i], cfg, res,
                                   EILC_CSV_STRICT_RANGE | EILC_CSV_NO_DUPLICATES, &info, err);
@@ -89,9 +121,9 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
 }
 
 /* Before any work: OUT.csv and OUT.effective.yaml are possible outputs and none of them is a
- * shard's file or the other. */
+ * shard's file or the other; then OUT.csv's lock, and the temporaries dead writers left. */
 static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_paths *out,
-                                eilc_error *err)
+                                eilc_output_lock *lock, eilc_error *err)
 {
     const eilc_batch_file outputs[] = {{out->csv, "output file"},
                                        {out->effective, "its effective file"}};
@@ -113,9 +145,15 @@ static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_p
         eilc_batch_paths_free(&shards[i]);
     free(shards);
     free(inputs);
-    if (st != EILC_OK)
+    if (st == EILC_OK)
+        st = eilc_output_lock_take(lock, out->csv, "output file", err);
+    if (st != EILC_OK) {
         eilc_error_prefix(err, "merge: ");
-    return st;
+        return st;
+    }
+    eilc_atomic_remove_stale(out->csv);
+    eilc_atomic_remove_stale(out->effective);
+    return EILC_OK;
 }
 
 eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc_error *err)
@@ -125,10 +163,11 @@ eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc
     eilc_config first, other;
     eilc_results res = {0};
     eilc_batch_paths out = {0};
+    eilc_output_lock lock = {0};
     bool loaded = false, unreadable = false;
     eilc_status st = eilc_batch_paths_init(&out, s->out, err);
     if (st == EILC_OK)
-        st = check_output(s, &out, err);
+        st = check_output(s, &out, &lock, err);
 
     /* every shard's effective configuration: the same experiment (hash), stated and computed */
     long runs = 0;
@@ -172,7 +211,7 @@ eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc
             st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     }
     if (st == EILC_OK)
-        st = eilc_batch_write_outputs(&first, &res, out.effective, NULL, true, err);
+        st = eilc_batch_write_outputs(&first, &res, out.effective, NULL, true, NULL, err);
     if (st == EILC_OK) {
         info->ncases = res.ncases;
         info->runs = runs;
@@ -180,6 +219,7 @@ eilc_status eilc_merge(const eilc_merge_settings *s, eilc_merge_info *info, eilc
     if (loaded)
         eilc_config_free(&first);
     eilc_results_free(&res);
+    eilc_output_lock_release(&lock);
     eilc_batch_paths_free(&out);
     return st;
 }

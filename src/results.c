@@ -2,6 +2,7 @@
 #include "eilc/results.h"
 
 #include <errno.h>
+#include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -109,6 +110,7 @@ eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_r
         }
         fputc('\n', f);
     }
+    fprintf(f, EILC_CSV_HASH_LINE "%016" PRIx64 "\n", eilc_config_hash(cfg));
     return ferror(f) ? EILC_ERR_IO : EILC_OK;
 }
 
@@ -166,8 +168,11 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
         while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
             line[--len] = '\0';
         if (line[0] == '#') {
+            const size_t nh = strlen(EILC_CSV_HASH_LINE);
             if (!strncmp(line, "# incomplete:", 13))
                 info->incomplete = 1;
+            else if (!strncmp(line, EILC_CSV_HASH_LINE, nh))
+                info->has_hash = sscanf(line + nh, "%" SCNx64, &info->hash) == 1;
             continue;
         }
         if (!header) {
@@ -262,6 +267,32 @@ done:
     free(before);
     fclose(f);
     return st;
+}
+
+bool eilc_csv_stated_hash(const char *path, uint64_t *hash)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return false;
+    char tail[64];
+    size_t n = 0;
+    if (fseek(f, 0, SEEK_END) == 0) {
+        long size = ftell(f);
+        const long want = (long)sizeof tail - 1;
+        if (size > 0 && fseek(f, size > want ? size - want : 0, SEEK_SET) == 0)
+            n = fread(tail, 1, sizeof tail - 1, f);
+    }
+    fclose(f);
+    tail[n] = '\0';
+    /* the last line, whole: its newline is the file's last byte */
+    if (n < 2 || tail[n - 1] != '\n')
+        return false;
+    tail[n - 1] = '\0';
+    const char *line = strrchr(tail, '\n');
+    line = line ? line + 1 : tail;
+    const size_t nh = strlen(EILC_CSV_HASH_LINE);
+    return strncmp(line, EILC_CSV_HASH_LINE, nh) == 0 &&
+           sscanf(line + nh, "%" SCNx64, hash) == 1;
 }
 
 size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held)

@@ -16,8 +16,10 @@
  * - shards merged (in any order) into the unsharded file, byte for byte; merge refuses a gap
  *   (naming it), an overlap, an incomplete shard, another configuration, a hand-edited hash and
  *   a shard without its configuration, writing nothing;
- * - the outputs (issue 15): no output may be another output or an input, also by another
- *   spelling of a path not there yet; a FIFO is no output. */
+ * - the outputs (issue 15): a second batch on the output of an open one is refused, naming this
+ *   process; no output may be another output or an input, also by another spelling of a path
+ *   not there yet; a FIFO is no output; what a dead writer left under temporary names of an
+ *   output is removed, and nothing else; the outputs are written as a pair, and say so. */
 #include "testutil.h"
 
 #include <inttypes.h>
@@ -26,6 +28,8 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include "eilc/atomic.h"
 
 #include "eilc/batch.h"
 #include "eilc/config.h"
@@ -293,11 +297,11 @@ static void test_output_order_does_not_depend_on_completion(void **state)
                 fill_run(&fx->b, c, m);
     set_output(&fx->cfg, path_in(fx->dir, "a.csv"));
     assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a, path_in(fx->dir, "a.eff.yaml"),
-                                              NULL, false, &fx->err),
+                                              NULL, false, NULL, &fx->err),
                      EILC_OK);
     set_output(&fx->cfg, path_in(fx->dir, "b.csv"));
     assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->b, path_in(fx->dir, "b.eff.yaml"),
-                                              NULL, false, &fx->err),
+                                              NULL, false, NULL, &fx->err),
                      EILC_OK);
     char *a = tu_read_file(path_in(fx->dir, "a.csv")), *b = tu_read_file(path_in(fx->dir, "b.csv"));
     assert_non_null(a);
@@ -305,8 +309,12 @@ static void test_output_order_does_not_depend_on_completion(void **state)
     assert_string_equal(a, b);
     assert_memory_equal(a, EILC_CSV_HEADER "\n", strlen(EILC_CSV_HEADER) + 1);
     const char *rest = expect_stable_order(a, &fx->cfg, &fx->a);
-    assert_string_equal(rest, "# incomplete: 1 of 6 runs missing: case \"kf, \"\"identity\"\"\" "
-                              "run 1;\n");
+    char want[256];
+    snprintf(want, sizeof want,
+             "# incomplete: 1 of 6 runs missing: case \"kf, \"\"identity\"\"\" run 1;\n"
+             "# config-hash: %016" PRIx64 "\n",
+             eilc_config_hash(&fx->cfg));
+    assert_string_equal(rest, want);
     free(a);
     free(b);
 }
@@ -327,7 +335,7 @@ static void test_outputs_of_a_shard(void **state)
         assert_int_equal(eilc_atomic_open(&traj, path_in(fx->dir, "t.csv"), &fx->err), EILC_OK);
         fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
         assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &shard, path_in(fx->dir, "s.eff.yaml"),
-                                                  &traj, complete, &fx->err),
+                                                  &traj, complete, NULL, &fx->err),
                          EILC_OK);
         assert_null(traj.f);
         assert_int_equal(access(path_in(fx->dir, "t.csv"), F_OK), complete ? 0 : -1);
@@ -347,7 +355,8 @@ static void test_outputs_of_a_shard(void **state)
                 eilc_config_hash(&fx->cfg));
     char *csv = tu_read_file(path_in(fx->dir, "s.csv"));
     assert_non_null(csv);
-    assert_string_equal(expect_stable_order(csv, &fx->cfg, &shard), "");
+    snprintf(want, sizeof want, "# config-hash: %016" PRIx64 "\n", eilc_config_hash(&fx->cfg));
+    assert_string_equal(expect_stable_order(csv, &fx->cfg, &shard), want);
     free(csv);
     free(eff);
     eilc_results_free(&shard);
@@ -418,7 +427,7 @@ static void test_resume_equals_uninterrupted(void **state)
     set_output(&fx->cfg, path_in(fx->dir, "part.csv"));
     assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a,
                                               path_in(fx->dir, "part.effective.yaml"), NULL,
-                                              false, &fx->err),
+                                              false, NULL, &fx->err),
                      EILC_OK);
     memset(fx->a.done, 0, 6);
     eilc_journal j;
@@ -454,13 +463,13 @@ static void test_resume_equals_uninterrupted(void **state)
     assert_int_equal(access(path_in(fx->dir, "part.csv.partial"), F_OK), -1);
 
     /* resuming the complete file computes nothing */
+    eilc_batch_free(b);
     said.text[0] = '\0';
     eilc_batch *done = open_batch(fx, prep, "part.csv", &again);
     assert_string_equal(said.text, "--resume: 6 of 6 runs already complete\n");
     run_and_finish(fx, done);
     assert_int_equal(eilc_batch_summarize(done).computed, 0);
     eilc_batch_free(done);
-    eilc_batch_free(b);
     eilc_batch_free(full);
     eilc_experiment_prepared_free(prep);
 }
@@ -481,7 +490,7 @@ static void test_resume_with_traces_journals_run_0_once(void **state)
     copy_run(&fx->a, eilc_batch_results(full), 1, 0);
     set_output(&fx->cfg, path_in(fx->dir, "r.csv"));
     assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &fx->a,
-                                              path_in(fx->dir, "r.effective.yaml"), NULL, false,
+                                              path_in(fx->dir, "r.effective.yaml"), NULL, false, NULL,
                                               &fx->err),
                      EILC_OK);
 
@@ -538,7 +547,7 @@ static void test_resume_refuses_another_configuration(void **state)
     eilc_journal_close(&j);
     set_output(&other, path_in(fx->dir, "y.csv"));
     assert_int_equal(eilc_batch_write_outputs(&other, &fx->a, path_in(fx->dir, "y.effective.yaml"),
-                                              NULL, false, &fx->err),
+                                              NULL, false, NULL, &fx->err),
                      EILC_OK);
     char before[4096], after[4096];
     tu_run(before, sizeof before, "cd '%s' && ls -l --time-style=full-iso", fx->dir);
@@ -797,7 +806,7 @@ static void test_merge_refusals(void **state)
     fill_run(&part, 0, 2);
     set_output(&fx->cfg, path_in(fx->dir, "inc.csv"));
     assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &part, path_in(fx->dir, "inc.effective.yaml"),
-                                              NULL, false, &fx->err),
+                                              NULL, false, NULL, &fx->err),
                      EILC_OK);
     eilc_results_free(&part);
     const char *inc[] = {"s0.csv", "inc.csv"};
@@ -805,7 +814,8 @@ static void test_merge_refusals(void **state)
                    "merge: @D@/inc.csv is incomplete (an interrupted or failed shard): finish it "
                    "with 'eilc run ... --resume' first");
     /* the same shard without its trailer (edited by hand): the cases miss different runs */
-    shell_in(fx, "grep -v '^#' inc.csv >cut.csv && cp inc.effective.yaml cut.effective.yaml");
+    shell_in(fx, "grep -v '^# incomplete' inc.csv >cut.csv && "
+                 "cp inc.effective.yaml cut.effective.yaml");
     const char *cut[] = {"s0.csv", "cut.csv"};
     expect_refusal(fx, merge_of(fx, cut, 2, &info, &said), EILC_ERR_CONFIG,
                    "merge: 3 of 6 runs are missing; nothing written");
@@ -817,7 +827,7 @@ static void test_merge_refusals(void **state)
     load(&other, seed, 1);
     set_output(&other, path_in(fx->dir, "oth.csv"));
     assert_int_equal(eilc_batch_write_outputs(&other, &fx->a, path_in(fx->dir, "oth.effective.yaml"),
-                                              NULL, false, &fx->err),
+                                              NULL, false, NULL, &fx->err),
                      EILC_OK);
     const char *oth[] = {"s0.csv", "oth.csv"};
     char want[2048];
@@ -855,6 +865,33 @@ static void test_merge_refusals(void **state)
 }
 
 /* ---- the outputs ------------------------------------------------------------------------------ */
+
+/* One batch per output, also within one process; the lock file goes with the batch. */
+static void test_one_batch_per_output(void **state)
+{
+    fixture *fx = *state;
+    eilc_prepared *prep;
+    assert_int_equal(eilc_experiment_prepare(&fx->cfg, &prep, &fx->err), EILC_OK);
+    eilc_batch_settings set = {.jobs = 1};
+    eilc_batch *a = open_batch(fx, prep, "x.csv", &set), *b = NULL;
+    assert_int_equal(access(path_in(fx->dir, "x.csv.lock"), F_OK), 0);
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_open(&b, prep, &set, &fx->err), EILC_ERR_CONFIG);
+    assert_null(b);
+    char want[8400];
+    snprintf(want, sizeof want, "output file '%s' is being written by another eilc (pid %ld on ",
+             path_in(fx->dir, "x.csv"), (long)getpid());
+    assert_non_null(strstr(eilc_error_text(&fx->err), want));
+    eilc_batch_free(a);
+    assert_int_equal(access(path_in(fx->dir, "x.csv.lock"), F_OK), -1);
+    b = open_batch(fx, prep, "x.csv", &set);
+    run_and_finish(fx, b);
+    eilc_batch_summary sum = eilc_batch_summarize(b);
+    assert_true(sum.written.csv && sum.written.effective && !sum.written.trajectories);
+    eilc_batch_free(b);
+    assert_int_equal(access(path_in(fx->dir, "x.csv.lock"), F_OK), -1);
+    eilc_experiment_prepared_free(prep);
+}
 
 static void test_outputs_are_distinct_regular_files(void **state)
 {
@@ -896,6 +933,20 @@ static void test_outputs_are_distinct_regular_files(void **state)
     assert_string_equal(eilc_error_text(&fx->err), want);
 }
 
+/* The temporaries of an output's dead writers (NAME.tmp. and mkstemp's six characters) go;
+ * other files stay. */
+static void test_stale_temporaries(void **state)
+{
+    fixture *fx = *state;
+    shell_in(fx, "touch o.csv.tmp.aB3dE9 o.csv.tmp.XXXXXX o.csv.tmp.short o.csv.tmp.toolong1 "
+                 "o.csv.tmp.a-b-c1 xo.csv.tmp.aB3dE9 o.csv");
+    assert_int_equal(eilc_atomic_remove_stale(path_in(fx->dir, "o.csv")), 2);
+    char out[4096];
+    assert_int_equal(tu_run(out, sizeof out, "cd '%s' && ls", fx->dir), 0);
+    assert_string_equal(out, "o.csv\no.csv.tmp.a-b-c1\no.csv.tmp.short\no.csv.tmp.toolong1\n"
+                             "xo.csv.tmp.aB3dE9\n");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -914,7 +965,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_traces_joined_in_case_order, setup, teardown),
         cmocka_unit_test_setup_teardown(test_merge_equals_unsharded, setup, teardown),
         cmocka_unit_test_setup_teardown(test_merge_refusals, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_one_batch_per_output, setup, teardown),
         cmocka_unit_test_setup_teardown(test_outputs_are_distinct_regular_files, setup, teardown),
+        cmocka_unit_test_setup_teardown(test_stale_temporaries, setup, teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -17,6 +17,15 @@
 #define BIN EILC_BINARY
 #define REF EILC_TEST_DATA_DIR "/reference"
 
+/* The next line of a results CSV that is not a comment (`# config-hash:`, `# incomplete:`). */
+static char *next_row(char **save)
+{
+    char *line;
+    while ((line = strtok_r(NULL, "\n", save)) != NULL && line[0] == '#') {
+    }
+    return line;
+}
+
 /* Compare two result CSVs: same keys per row, numbers within rtol (relative). */
 static void compare_results(const char *got_path, const char *want_path, double rtol)
 {
@@ -30,8 +39,8 @@ static void compare_results(const char *got_path, const char *want_path, double 
     int rows = 0;
     double worst = 0;
     for (;;) {
-        lg = strtok_r(NULL, "\n", &sg);
-        lw = strtok_r(NULL, "\n", &sw);
+        lg = next_row(&sg);
+        lw = next_row(&sw);
         if (!lg || !lw) {
             if (lg || lw)
                 fail_msg("%s and %s have different row counts (after %d rows)", got_path, want_path,
@@ -124,7 +133,7 @@ static void test_analyze_predicts_the_limit(void **state)
     assert_true(fabs(sigma - 0.5 / 0.55) < 1e-6); /* lambda = 0.5, Wu = 0.05 */
     rc = tu_run(out, sizeof out,
                 "%s run %s/lti_siso_kf.yaml --set ilc.iterations=400 -o %s/long.csv -q && "
-                "tail -n 1 %s/long.csv",
+                "grep -v '^#' %s/long.csv | tail -n 1",
                 BIN, REF, dir, dir);
     assert_int_equal(rc, 0);
     char *f[8];
@@ -194,11 +203,11 @@ static void test_effective_yaml_reruns_identically(void **state)
     assert_non_null(strstr(e, "N: 200"));
     assert_non_null(strstr(e, "runs: 2"));
     assert_non_null(strstr(e, "seed: 7"));
-    /* 3 cases x 2 runs x 4 iterations + header */
+    /* 3 cases x 2 runs x 4 iterations + header + the config-hash line */
     int lines = 0;
     for (char *p = a; *p; p++)
         lines += *p == '\n';
-    assert_int_equal(lines, 1 + 3 * 2 * 4);
+    assert_int_equal(lines, 1 + 3 * 2 * 4 + 1);
     free(a);
     free(b);
     free(e);

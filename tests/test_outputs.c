@@ -7,6 +7,12 @@
  *   2. an output that is an input (the configuration, reference.file, a shard of a merge; by a
  *      symbolic or a hard link, or another spelling of the path) or another output is refused,
  *      and every file stays as it was;
+ *   3. one writer at a time: a second run or a merge on an output being written is refused with
+ *      the holder's pid, and the first one's files are its own and one pair; a writer killed
+ *      with SIGKILL leaves a lock nobody holds; temporaries of dead writers are removed;
+ *   4. OUT.csv and OUT.effective.yaml are verifiably one pair: --resume and merge refuse a CSV of
+ *      another run, or one without its config-hash line, and a shard with a journal beside it;
+ *   9. the summary names only the files written;
  * Each check fails without the change that introduced it (the device replaced, the input
  * overwritten, both writers exit 0, ...).
  */
@@ -42,6 +48,12 @@ static char *at(const char *dir, const char *name)
     return p;
 }
 
+static int exists(const char *path)
+{
+    struct stat st;
+    return lstat(path, &st) == 0;
+}
+
 static void remove_dir(const char *dir)
 {
     char sink[256];
@@ -72,6 +84,27 @@ static void expect_unchanged(const char *dir, char *before)
                  after, out);
     free(after);
     free(before);
+}
+
+static void same_files(const char *a, const char *b)
+{
+    char *x = tu_read_file(a), *y = tu_read_file(b);
+    if (!x || !y)
+        fail_msg("missing %s or %s", a, b);
+    if (strcmp(x, y) != 0)
+        fail_msg("%s and %s differ", a, b);
+    free(x);
+    free(y);
+}
+
+/* The config-hash that ends a results CSV, and the one its effective file states. */
+static void expect_pair(const char *csv, const char *eff)
+{
+    char a[256], b[256];
+    tu_run(a, sizeof a, "tail -n 1 '%s'", csv);
+    tu_run(b, sizeof b, "grep '^# config-hash: ' '%s'", eff);
+    if (strncmp(a, "# config-hash: ", 15) != 0 || strcmp(a, b) != 0)
+        fail_msg("%s ends with [%s], %s states [%s]: not one pair", csv, a, eff, b);
 }
 
 /* ---- 1. special files ------------------------------------------------------------------------ */
@@ -129,10 +162,10 @@ static void test_special_files_are_not_replaced(void **state)
         assert_int_equal(stat(at(dir, "full"), &st), 0);
         assert_true(S_ISCHR(st.st_mode) && st.st_rdev == makedev(1, 7));
     }
-    /* the files named after OUT.csv: its effective file, its journal */
-    static const char *const beside[] = {"e.effective.yaml", "j.csv.partial"};
-    static const char *const outputs[] = {"e.csv", "j.csv"};
-    for (int i = 0; i < 2; i++) {
+    /* the files named after OUT.csv: its effective file, its journal, its lock file */
+    static const char *const beside[] = {"e.effective.yaml", "j.csv.partial", "k.csv.lock"};
+    static const char *const outputs[] = {"e.csv", "j.csv", "k.csv"};
+    for (int i = 0; i < 3; i++) {
         assert_int_equal(mkfifo(at(dir, beside[i]), 0644), 0);
         char *before = snapshot(dir);
         assert_int_equal(tu_run(out, sizeof out, "%s run %s " QUICK " -q -o '%s'", BIN, JD,
@@ -165,6 +198,7 @@ static void test_symlinked_output_is_written_through(void **state)
     assert_non_null(text);
     assert_memory_equal(text, "case,run,iteration,", 19);
     free(text);
+    expect_pair(at(dir, "real/target.csv"), at(dir, "out.effective.yaml"));
     tu_run(out, sizeof out, "ls -A '%s' '%s/real'", dir, dir);
     if (strstr(out, ".lock") || strstr(out, ".tmp."))
         fail_msg("left behind: %s", out);
@@ -236,12 +270,154 @@ static void test_outputs_that_are_inputs(void **state)
     remove_dir(dir);
 }
 
+/* ---- 3. one writer at a time ----------------------------------------------------------------- */
+
+#define LONG "--set sampling.N=300 --set ilc.iterations=20 --runs 12 --jobs 1 -q"
+
+static void test_one_writer_at_a_time(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    int rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " LONG " -o want.csv", dir, BIN, PAPER);
+    assert_int_equal(rc, 0);
+    /* a second run with another seed, and a merge, while the first one computes */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && (%s run %s " LONG " -o out.csv & p=$!; "
+                "while [ ! -e out.csv.partial ]; do sleep 0.01; done; "
+                "%s run %s " LONG " --seed 5 -o out.csv; echo \"second=$? first=$p\"; "
+                "%s merge -o out.csv want.csv; echo \"merge=$?\"; "
+                "wait $p; echo \"first_status=$?\")",
+                dir, BIN, PAPER, BIN, PAPER, BIN);
+    assert_int_equal(rc, 0);
+    const char *p = strstr(out, "first=");
+    assert_non_null(p);
+    char holder[64];
+    snprintf(holder, sizeof holder, "(pid %ld on ", strtol(p + 6, NULL, 10));
+    expect_in_out("second=2 ");
+    expect_in_out("merge=2");
+    expect_in_out("first_status=0");
+    expect_in_out("output file 'out.csv' is being written by another eilc");
+    expect_in_out(holder);
+    expect_in_out("wait for it to end, or choose another output");
+    same_files(at(dir, "want.csv"), at(dir, "out.csv"));
+    expect_pair(at(dir, "out.csv"), at(dir, "out.effective.yaml"));
+    assert_false(exists(at(dir, "out.csv.lock")));
+
+    /* killed with SIGKILL: its lock file stays, but nobody holds it */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && (%s run %s " LONG " -o k.csv & p=$!; "
+                "while [ ! -e k.csv.partial ]; do sleep 0.01; done; kill -9 $p; wait $p; "
+                "echo status=$?)",
+                dir, BIN, PAPER);
+    expect_in_out("status=137");
+    assert_true(exists(at(dir, "k.csv.lock")));
+    /* temporaries of dead writers of k.csv: removed; other names: kept */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && touch k.csv.tmp.Ab12Cd k.effective.yaml.tmp.Zz99Yy "
+                "k.csv.partial.tmp.q1w2e3 k.csv.tmp.keep other.csv.tmp.Ab12Cd && "
+                "%s run %s " QUICK " -o k.csv",
+                dir, BIN, JD);
+    if (rc != 0)
+        fail_msg("the run after the kill: exit %d: %s", rc, out);
+    expect_in_out("note: removed 3 temporary files of k.csv left by an eilc that was killed");
+    tu_run(out, sizeof out, "cd '%s' && ls", dir);
+    assert_string_equal(out, "k.csv\nk.csv.tmp.keep\nk.effective.yaml\nother.csv.tmp.Ab12Cd\n"
+                             "out.csv\nout.effective.yaml\nwant.csv\nwant.effective.yaml\n");
+    remove_dir(dir);
+}
+
+/* ---- 4. one pair ----------------------------------------------------------------------------- */
+
+static void test_results_and_effective_file_are_one_pair(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+#define SMALL "--set sampling.N=300 --set ilc.iterations=3 -q"
+    int rc = tu_run(out, sizeof out,
+                    "cd '%s' && %s run %s " SMALL " --runs 2 -o a.csv && "
+                    "%s run %s " SMALL " --runs 2 --seed 2 -o b.csv && "
+                    "cp b.csv mix.csv && cp a.effective.yaml mix.effective.yaml && "
+                    "head -n -1 a.csv >cut.csv && cp a.effective.yaml cut.effective.yaml",
+                    dir, BIN, PAPER, BIN, PAPER);
+    assert_int_equal(rc, 0);
+    /* the numbers of seed 2 under the effective file of seed 1: not resumed as complete */
+    char *before = snapshot(dir);
+    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o mix.csv",
+                dir, BIN, PAPER);
+    assert_int_equal(rc, 2);
+    expect_in_out("cannot resume: mix.csv (config-hash ");
+    expect_in_out("are not one pair: they were written by different runs");
+    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o cut.csv",
+                dir, BIN, PAPER);
+    assert_int_equal(rc, 2);
+    expect_in_out("cannot resume: cut.csv does not end with its config-hash line");
+    expect_unchanged(dir, before);
+
+    /* merge: a shard whose CSV is another run's, a shard still being written */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && %s run %s " SMALL " --runs 0:1 -o s0.csv && "
+                "%s run %s " SMALL " --runs 1:2 -o s1.csv && "
+                "%s run %s " SMALL " --runs 1:2 --seed 3 -o s1x.csv && "
+                "%s merge -q -o m.csv s0.csv s1.csv && cp s1.csv s1.orig.csv && "
+                "cp s1x.csv s1.csv",
+                dir, BIN, PAPER, BIN, PAPER, BIN, PAPER, BIN);
+    assert_int_equal(rc, 0);
+    rc = tu_run(out, sizeof out, "cd '%s' && %s merge -o m2.csv s0.csv s1.csv", dir, BIN);
+    assert_int_equal(rc, 2);
+    expect_in_out("merge: s1.csv (config-hash ");
+    expect_in_out("and s1.effective.yaml (");
+    expect_in_out("are not one pair");
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && cp s1.orig.csv s1.csv && touch s0.csv.partial && "
+                "%s merge -o m2.csv s0.csv s1.csv",
+                dir, BIN);
+    assert_int_equal(rc, 2);
+    expect_in_out("merge: s0.csv has a journal s0.csv.partial: its run is still computing, or was "
+                  "killed");
+    assert_false(exists(at(dir, "m2.csv")));
+    remove_dir(dir);
+}
+
+/* ---- 9. the summary -------------------------------------------------------------------------- */
+
+static void test_summary_names_what_was_written(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    int rc = tu_run(out, sizeof out, "%s run %s " QUICK " -o '%s/o.csv' --set "
+                                     "'output.trajectories=%s/t.csv' 2>/dev/null",
+                    BIN, JD, dir, dir);
+    assert_int_equal(rc, 0);
+    char want[8400];
+    snprintf(want, sizeof want, "wrote %s/o.csv and %s/o.effective.yaml and %s/t.csv\n", dir, dir,
+             dir);
+    expect_in_out(want);
+    /* a file-size limit: nothing could be written (was: "wrote OUT.csv and ...") */
+    rc = tu_run(out, sizeof out,
+                "trap '' XFSZ; ulimit -f 4 || exit 99; exec %s run %s --set sampling.N=200 "
+                "--set ilc.iterations=20 --runs 4 --jobs 1 -o '%s/big.csv' 2>/dev/null",
+                BIN, JD, dir);
+    if (rc == 99)
+        skip();
+    assert_int_equal(rc, 1);
+    if (strstr(out, "wrote ") && !strstr(out, "wrote nothing"))
+        fail_msg("the summary claims files were written:\n%s", out);
+    snprintf(want, sizeof want, "wrote nothing; the completed runs are in %s/big.csv.partial\n",
+             dir);
+    expect_in_out(want);
+    assert_false(exists(at(dir, "big.csv")));
+    remove_dir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_special_files_are_not_replaced),
         cmocka_unit_test(test_symlinked_output_is_written_through),
         cmocka_unit_test(test_outputs_that_are_inputs),
+        cmocka_unit_test(test_one_writer_at_a_time),
+        cmocka_unit_test(test_results_and_effective_file_are_one_pair),
+        cmocka_unit_test(test_summary_names_what_was_written),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -242,8 +242,9 @@ static double number_field(const char *s, const char *what, int row)
 /*
  * Check a results CSV: the header, 6 fields a row, numbers that read back, and runs that are
  * complete: every (case, run) block holds iterations 0..K in order, rho = 100 at k = 0. An
- * incomplete file ends with one `# incomplete: M of T runs missing: ...` line; *missing is M
- * (0 when there is no such line). Returns the number of (case, run) blocks.
+ * incomplete file has one `# incomplete: M of T runs missing: ...` line after the rows; *missing
+ * is M (0 when there is no such line). The last line is `# config-hash: ` and 16 hex digits.
+ * Returns the number of (case, run) blocks.
  */
 static long check_results_csv(const char *path, long K, long *missing)
 {
@@ -260,9 +261,18 @@ static long check_results_csv(const char *path, long K, long *missing)
         fail_msg("%s: bad header '%s'", path, line ? line : "");
     char cur_case[256] = "";
     long cur_run = -1, expect_k = 0, blocks = 0;
-    int row = 1, trailer = 0;
+    int row = 1, trailer = 0, hash = 0;
     while ((line = strtok_r(NULL, "\n", &save)) != NULL) {
         row++;
+        if (hash)
+            fail_msg("%s row %d: a line after the '# config-hash:' line", path, row);
+        char hex[17];
+        int used = 0;
+        if (sscanf(line, "# config-hash: %16[0-9a-f]%n", hex, &used) == 1 && used == 31 &&
+            line[used] == '\0') {
+            hash = 1;
+            continue;
+        }
         if (trailer)
             fail_msg("%s row %d: a line after the '# incomplete' trailer", path, row);
         if (line[0] == '#') {
@@ -301,6 +311,8 @@ static long check_results_csv(const char *path, long K, long *missing)
     if (blocks > 0 && expect_k != K + 1)
         fail_msg("%s: the last run (case '%s' run %ld) ends at iteration %ld, expected %ld", path,
                  cur_case, cur_run, expect_k - 1, K);
+    if (!hash)
+        fail_msg("%s does not end with its '# config-hash:' line", path);
     free(text);
     return blocks;
 }

@@ -37,7 +37,8 @@ def read_csv(path):
     """Return {case: {iteration: [rho per run]}} and {case: set of runs}, cases in order."""
     try:
         with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
+            # comment lines (`# config-hash:`, `# incomplete:`) are not rows
+            rows = list(csv.reader(line for line in fh if not line.startswith("#")))
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InputError("%s: cannot read: %s" % (path, exc))
     if not rows or rows[0] != HEADER:

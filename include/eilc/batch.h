@@ -5,13 +5,15 @@
  *        the end (README "Large Monte Carlo batches", "Output").
  *
  * The files of a batch are named after OUT.csv: OUT.effective.yaml (the configuration run, with
- * its config-hash) and OUT.csv.partial (the journal, journal.h). A batch is used in four steps:
- * eilc_batch_open() checks everything that can be checked before any work (output paths, the
- * shard's range, memory), allocates the results, keeps the complete runs of an earlier batch
+ * its config-hash), OUT.csv.partial (the journal, journal.h) and OUT.csv.lock (held while the
+ * batch writes: atomic.h). OUT.csv ends with the same config-hash as OUT.effective.yaml, so that
+ * the two are verifiably one pair. A batch is used in four steps: eilc_batch_open() checks
+ * everything that can be checked before any work (output paths, the shard's range, memory),
+ * takes the outputs' locks, allocates the results, keeps the complete runs of an earlier batch
  * (resume) and starts the journal; eilc_batch_run() computes the missing runs, each written to
  * the journal as it completes; eilc_batch_finish() writes OUT.csv (complete or with its
  * `# incomplete:` trailer) and OUT.effective.yaml, commits the traces if every run completed,
- * and removes the journal once its runs are in OUT.csv; eilc_batch_free().
+ * and removes the journal once its runs are in OUT.csv; eilc_batch_free() releases the locks.
  *
  * Errors are an eilc_status with a one-line message in the eilc_error (no program name; the
  * caller prints it). Nothing here prints: what the user should know on the way goes to the
@@ -136,27 +138,37 @@ void eilc_batch_traces_close(eilc_batch_traces *t);
 /** Bytes the traces of cfg take while the batch runs (the streams and the copy buffer). */
 size_t eilc_batch_traces_bytes(const eilc_config *cfg);
 
+/** Which outputs were written (renamed into place). */
+typedef struct {
+    bool csv, effective, trajectories;
+} eilc_batch_written;
+
 /**
- * Write cfg->csv_path (eilc_csv_write_results: complete, or with its `# incomplete:` trailer)
- * and effective_path (the effective configuration; for a shard, res->run0 > 0, followed by the
- * line `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`), each atomically; then
- * commit traj (if open) when complete, else discard it. EILC_ERR_IO with the file named.
+ * Write cfg->csv_path (eilc_csv_write_results: complete, or with its `# incomplete:` trailer,
+ * and its config-hash) and effective_path (the effective configuration; for a shard, res->run0 > 0,
+ * followed by the line `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`),
+ * atomically as a pair: both are written and synced under temporary names before either is renamed, the CSV
+ * last; then commit traj (if open) when complete, else discard it. EILC_ERR_IO with the file
+ * named; *written (may be NULL) says what is in place.
  */
 eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
                                      const char *effective_path, eilc_atomic_file *traj,
-                                     bool complete, eilc_error *err);
+                                     bool complete, eilc_batch_written *written, eilc_error *err);
 
 /** A batch (opaque): made by eilc_batch_open. */
 typedef struct eilc_batch eilc_batch;
 
 /**
  * Open a batch of the prepared experiment (its configuration's output.csv and trajectories are
- * the files; prep must outlive the batch): the paths, eilc_batch_check(), the results table for
- * runs s->run_begin .. runs - 1, then with s->resume the complete runs of the journal and of
- * OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ..."; the
- * config-hash of OUT.effective.yaml is checked for OUT.csv), the trajectories file and the
- * temporary trace files (when output.trajectories is set), and a new journal holding the runs
- * already complete. On failure *out is NULL and nothing was written.
+ * the files; prep must outlive the batch): the paths, eilc_batch_check(), the locks of OUT.csv
+ * and of the trajectories file (another eilc writing them: EILC_ERR_CONFIG, see
+ * eilc_output_lock_take; then the temporaries dead writers left are removed), the results table
+ * for runs s->run_begin .. runs - 1, then with s->resume the complete runs of the journal and
+ * of OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ...":
+ * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's),
+ * the trajectories file and the temporary trace files (when output.trajectories is set), and a
+ * new journal holding the runs already complete. On failure *out is NULL and nothing was
+ * written.
  */
 eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
                             const eilc_batch_settings *s, eilc_error *err);
@@ -194,6 +206,7 @@ typedef struct {
     long computed;     ///< done by eilc_batch_run (not kept from an earlier batch)
     long trials;       ///< trials that took: computed x (K + 1)
     bool journal_kept; ///< the journal is still on disk (the outputs could not be written)
+    eilc_batch_written written; ///< the outputs eilc_batch_finish put in place
 } eilc_batch_summary;
 
 eilc_batch_summary eilc_batch_summarize(const eilc_batch *b);
@@ -205,7 +218,7 @@ const eilc_results *eilc_batch_results(const eilc_batch *b);
 const eilc_batch_paths *eilc_batch_files(const eilc_batch *b);
 
 /** Release the batch: a journal still open is closed (and stays), unwritten traces are
- *  discarded. Safe on NULL. */
+ *  discarded, the locks released. Safe on NULL. */
 void eilc_batch_free(eilc_batch *b);
 
 #endif

@@ -9,6 +9,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "eilc/config.h"
@@ -57,10 +58,16 @@ long eilc_results_missing(const eilc_results *res);
  *  range first..last and *m past it; false when no run from *m on is missing. */
 bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first, long *last);
 
+/** The line that ends a results CSV: `# config-hash: ` and the 16 hex digits of
+ *  eilc_config_hash(), the hash its effective file states (issue 15): a CSV and an effective
+ *  file are one pair when they state the same hash, and a CSV without it was cut short or not
+ *  written by this eilc. */
+#define EILC_CSV_HASH_LINE "# config-hash: "
+
 /** Write the header and one row per case x completed run x iteration, cases in the
- * configuration's order, then runs, then iterations. If runs are missing, a last line
- * `# incomplete: M of T runs missing: case NAME runs a-b, ...;` says which. Returns
- * EILC_ERR_IO if a write fails. */
+ * configuration's order, then runs, then iterations. If runs are missing, a line
+ * `# incomplete: M of T runs missing: case NAME runs a-b, ...;` says which. The last line is
+ * the config-hash (EILC_CSV_HASH_LINE). Returns EILC_ERR_IO if a write fails. */
 eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_results *res);
 
 /** Write the K + 1 rows of one run (no header). */
@@ -72,6 +79,8 @@ typedef struct {
     long runs;         ///< complete runs newly marked done
     long partial_runs; ///< runs with some but not all iterations (ignored)
     int incomplete;    ///< the file carries the `# incomplete:` trailer
+    bool has_hash;     ///< the file states its config-hash (EILC_CSV_HASH_LINE)
+    uint64_t hash;     ///< the hash it states
 } eilc_csv_read_info;
 
 #define EILC_CSV_STRICT_RANGE  1 ///< a run outside res's range is an error (else: skipped)
@@ -86,6 +95,10 @@ typedef struct {
  */
 eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc_results *res,
                                   int flags, eilc_csv_read_info *info, eilc_error *err);
+
+/** The config-hash a results CSV states on its last line (read from the file's end: cheap for
+ *  a large file); false when the file cannot be read or does not end with that line. */
+bool eilc_csv_stated_hash(const char *path, uint64_t *hash);
 
 /** Bytes eilc_csv_read_results takes while it reads into a table of runs_held runs of cfg
  *  (besides its line buffer, which grows to the longest line), for the memory check. */

@@ -74,6 +74,23 @@ done
 # the machine-dependent paths
 find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$src#@SRC@#g"
 
+# What issue 15 added, normalised here and nowhere else (everything else stays byte for byte):
+# every results CSV ends with `# config-hash: H`, the hash its effective file states (the pair
+# is checked here, then the line dropped).
+pairs=0
+for eff in "$out"/*.effective.yaml; do
+  csv=${eff%.effective.yaml}.csv
+  [ -f "$csv" ] || continue
+  want=$(sed -n 's/^# config-hash: //p' "$eff")
+  got=$(tail -n 1 "$csv")
+  if [ "$got" != "# config-hash: $want" ]; then
+    echo "golden: $csv does not end with the config-hash of its effective file ($want): $got" >&2
+    exit 1
+  fi
+  sed -i '$d' "$csv"
+  pairs=$((pairs + 1))
+done
+
 if [ "$mode" = record ]; then
   rm -rf "$expected"
   mkdir -p "$expected"
@@ -83,7 +100,8 @@ if [ "$mode" = record ]; then
 fi
 [ "$mode" = check ] || { echo "golden.sh: unknown mode '$mode'" >&2; exit 2; }
 if diff -r "$expected" "$out" >"$out.diff" 2>&1; then
-  echo "golden: $(find "$out" -type f | wc -l) files identical to tests/golden/expected"
+  echo "golden: $(find "$out" -type f | wc -l) files identical to tests/golden/expected" \
+    "($pairs CSVs end with their effective file's config-hash)"
   rm -f "$out.diff"
   exit 0
 fi

@@ -26,7 +26,8 @@ class Malformed(Exception):
 def read(path):
     try:
         with open(path, newline="") as fh:
-            rows = list(csv.reader(fh))
+            # comment lines (`# config-hash:`, `# incomplete:`) are not rows
+            rows = list(csv.reader(line for line in fh if not line.startswith("#")))
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise Malformed("%s: cannot read: %s" % (path, exc))
     if not rows or rows[0] != HEADER:
