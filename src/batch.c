@@ -164,11 +164,17 @@ static size_t add_sat(size_t a, size_t b)
     return a > SIZE_MAX - b ? SIZE_MAX : a + b;
 }
 
+/* the workers' range of runs: run_begin .. run_end - 1 */
+static long run_end_of(const eilc_config *cfg, const eilc_batch_settings *s)
+{
+    return s->run_end > 0 ? s->run_end : cfg->runs;
+}
+
 void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s,
                             eilc_batch_memory *m)
 {
     memset(m, 0, sizeof *m);
-    const long runs = cfg->runs - s->run_begin;
+    const long runs = run_end_of(cfg, s) - s->run_begin;
     const long pairs = (long)cfg->ncases * runs;
     m->jobs = s->jobs > pairs ? (int)pairs : s->jobs;
     if (m->jobs < 1)
@@ -191,11 +197,11 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                              const eilc_batch_settings *s, eilc_error *err)
 {
-    if (s->run_begin >= cfg->runs)
+    if (s->run_begin >= run_end_of(cfg, s))
         return eilc_error_set(err, EILC_ERR_USAGE,
                               "--runs %ld:...: the shard starts at or after montecarlo.runs = %ld, "
                               "so it holds no run",
-                              s->run_begin, cfg->runs);
+                              s->run_begin, run_end_of(cfg, s));
     const char *traj = cfg->trajectories_path;
     const eilc_batch_file outputs[] = {{p->csv, "the results file"},
                                        {p->effective, "the results' effective file"},
@@ -323,15 +329,20 @@ static bool write_csv(FILE *f, const void *ctx)
     return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK;
 }
 
-/* The effective configuration; a shard says which runs it holds. */
+/* The effective configuration; a shard says which runs it holds, and of how many. */
 static bool write_effective(FILE *f, const void *ctx)
 {
     const outputs_ctx *o = ctx;
     const eilc_results *res = o->res;
-    const long a = res->run0, b = res->run0 + res->runs;
+    const long a = res->run0, b = res->run0 + res->runs, total = o->cfg->runs;
     if (eilc_config_write_effective(o->cfg, f) != EILC_OK)
         return false;
-    if (a > 0)
+    if (b < total)
+        fprintf(f,
+                "# %s holds runs %ld..%ld of the %ld runs of this configuration (--runs %ld:%ld "
+                "--of %ld)\n",
+                o->cfg->csv_path, a, b - 1, total, a, b, total);
+    else if (a > 0)
         fprintf(f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
                 o->cfg->csv_path, a, b - 1, a, b);
     return !ferror(f);
@@ -519,7 +530,8 @@ eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
         st = eilc_batch_check(cfg, &b->paths, s, err);
     if (st == EILC_OK)
         st = take_locks(b, err);
-    if (st == EILC_OK && eilc_results_alloc(&b->res, cfg, s->run_begin, cfg->runs) != EILC_OK)
+    if (st == EILC_OK &&
+        eilc_results_alloc(&b->res, cfg, s->run_begin, run_end_of(cfg, s)) != EILC_OK)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
     if (st == EILC_OK && s->resume)
         st = resume(b, err);
@@ -563,7 +575,7 @@ eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_
 {
     b->run = opts;
     eilc_experiment_opts eo = {.jobs = b->set.jobs,
-                               .blas_threads = opts ? opts->blas_threads : 0,
+                               .blas_threads = (int)b->cfg->blas_threads,
                                .on_trace = b->traj.f ? on_trace : NULL,
                                .stop = opts ? opts->stop : NULL,
                                .on_run = on_run,

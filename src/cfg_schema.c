@@ -232,6 +232,10 @@ const cfg_key cfg_schema[] = {
     {.key = "seed", .section = CFG_S_MONTECARLO, .plants = ALL, .type = CFG_SEED,
      .offset = offsetof(eilc_config, seed), .lo = 0, .hi = INT64_MAX, .def = "1",
      .help = "seed of every noise stream"},
+    {.key = "blas_threads", .section = CFG_S_MONTECARLO, .plants = ALL, .type = CFG_INTEGER,
+     .offset = offsetof(eilc_config, blas_threads), .lo = 1, .hi = 1024, .def = "1",
+     .help = "OpenBLAS threads of each run (`--blas-threads`); multi-threaded BLAS rounds "
+             "differently, so results of different counts are not mixed"},
 
     /* cases */
     {.key = NULL, .section = CFG_S_CASES, .plants = ALL, .type = CFG_CASES,

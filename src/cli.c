@@ -21,8 +21,9 @@
 #endif
 
 static const char usage_text[] =
-    "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B] [--seed S]\n"
-    "                            [--set KEY=VALUE]... [--jobs J] [--resume] [--quiet]\n"
+    "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B [--of TOTAL]] [--seed S]\n"
+    "                            [--set KEY=VALUE]... [--jobs J] [--resume]\n"
+    "                            [--blas-threads T] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
     "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
     "       eilc config --keys     (or eilc run --help-config)\n"
@@ -37,15 +38,18 @@ static const char usage_text[] =
     "  -o, --output OUT.csv   results file (overrides output.csv)\n"
     "  --runs N               Monte Carlo runs 0..N-1 (overrides montecarlo.runs)\n"
     "  --runs A:B             only runs A..B-1: a shard, to be merged with the others\n"
+    "  --of TOTAL             with --runs A:B: the batch has TOTAL runs (montecarlo.runs),\n"
+    "                         so that eilc merge refuses shards that do not cover them all\n"
     "  --seed S               seed of the noise streams (overrides montecarlo.seed)\n"
     "  --set KEY=VALUE        override any config key by its dotted path, e.g.\n"
     "                         --set ilc.lambda=10  --set cases[1].Wu=0.5\n"
     "                         --set estimator.R=[1e-4,1e-4]\n"
     "  -j, --jobs J           parallel runs (default: the number of cores); results do not\n"
     "                         depend on J\n"
-    "  --blas-threads T       OpenBLAS threads per run for the lifted solve (default 1); the\n"
-    "                         numbers are bit-identical for every J and split of the runs at\n"
-    "                         a fixed T (multi-threaded BLAS rounds differently)\n"
+    "  --blas-threads T       OpenBLAS threads per run for the lifted solve (default 1;\n"
+    "                         montecarlo.blas_threads); the numbers are bit-identical for every\n"
+    "                         J and split of the runs at a fixed T (multi-threaded BLAS rounds\n"
+    "                         differently), and --resume and merge refuse to mix counts\n"
     "  --resume               continue an interrupted OUT.csv of the same configuration:\n"
     "                         keep its complete runs, compute the rest\n"
     "  -q, --quiet            no progress, no summary\n"
@@ -130,8 +134,10 @@ static int default_jobs(void)
 typedef struct {
     const char *config_path;
     const char *out_path;
-    int help, quiet, resume, jobs, blas_threads;
+    int help, quiet, resume, jobs;
     long run_begin;         /* --runs A:B: A (else 0) */
+    long run_end;           /* --runs A:B: B (else 0) */
+    long of;                /* --of TOTAL (else 0) */
     const char **overrides; /* --set values and --runs/--seed as overrides, in order */
     int noverrides;
     char **owned; /* strings made here (montecarlo.runs=N ...) */
@@ -181,7 +187,6 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
 {
     memset(a, 0, sizeof *a);
     a->jobs = default_jobs();
-    a->blas_threads = 1;
     a->overrides = calloc((size_t)argc, sizeof *a->overrides);
     a->owned = calloc((size_t)argc, sizeof *a->owned);
     a->inputs = calloc((size_t)argc, sizeof *a->inputs);
@@ -235,10 +240,18 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
                                    argv[i]);
             }
             a->run_begin = (long)lo;
+            a->run_end = colon ? (long)hi : 0;
             if (colon)
                 a->run_only = a->run_only ? a->run_only : "--runs A:B";
             if (!add_override(a, "montecarlo.runs", hi))
                 return out_of_memory();
+        } else if (!strcmp(arg, "--of")) {
+            if (++i >= argc)
+                return usage_error("%s needs the batch's number of runs", arg);
+            if (!parse_int(argv[i], 1, &v) || v > 1000000000)
+                return usage_error("--of '%s': expected an integer from 1 to 10^9", argv[i]);
+            a->of = (long)v;
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (!strcmp(arg, "--seed")) {
             if (++i >= argc)
                 return usage_error("%s needs a number", arg);
@@ -259,7 +272,8 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
             if (!parse_int(argv[i], 1, &v) || v > 1024)
                 return usage_error("--blas-threads '%s': expected an integer from 1 to 1024",
                                    argv[i]);
-            a->blas_threads = (int)v;
+            if (!add_override(a, "montecarlo.blas_threads", v))
+                return out_of_memory();
             a->run_only = a->run_only ? a->run_only : arg;
         } else if (!strcmp(arg, "--resume")) {
             a->resume = 1;
@@ -276,6 +290,16 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
         return usage_error("%s", "merge: expected -o OUT.csv and at least one SHARD.csv");
     if (!merge && !a->config_path)
         return usage_error("%s", "run: missing CONFIG.yaml");
+    /* --of: the shard's montecarlo.runs is the batch's total (after every other override) */
+    if (a->of && !a->run_end)
+        return usage_error("%s", "--of TOTAL goes with --runs A:B (a shard of TOTAL runs)");
+    if (a->of && a->of < a->run_end) {
+        char text[96];
+        snprintf(text, sizeof text, "--runs %ld:%ld --of %ld", a->run_begin, a->run_end, a->of);
+        return usage_error("%s: the shard ends after the batch's last run", text);
+    }
+    if (a->of && !add_override(a, "montecarlo.runs", a->of))
+        return out_of_memory();
     return EILC_OK;
 }
 
@@ -377,10 +401,8 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
     eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
     eilc_progress progress;
     eilc_progress_start(&progress, !a->quiet && isatty(STDERR_FILENO) ? stderr : NULL);
-    eilc_batch_run_opts ro = {.blas_threads = a->blas_threads,
-                              .stop = &stop_signal,
-                              .progress = eilc_progress_show,
-                              .ctx = &progress};
+    eilc_batch_run_opts ro = {
+        .stop = &stop_signal, .progress = eilc_progress_show, .ctx = &progress};
     eilc_status rst = eilc_batch_run(b, &ro, &err);
     double seconds = eilc_report_seconds() - progress.start;
     if (rst != EILC_OK)
@@ -411,6 +433,7 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
 static eilc_batch_settings batch_settings(const cli_args *a)
 {
     return (eilc_batch_settings){.run_begin = a->run_begin,
+                                 .run_end = a->of ? a->run_end : 0,
                                  .jobs = a->jobs,
                                  .resume = a->resume,
                                  .available = available_memory(),
@@ -433,6 +456,12 @@ static eilc_status check_run(const cli_args *a, eilc_config *cfg)
         st = eilc_batch_check(cfg, &paths, &set, &err);
     if (st != EILC_OK)
         print_error(&err, st);
+    else if (a->run_end && !a->of && !a->quiet)
+        fprintf(stderr,
+                "eilc: note: --runs %ld:%ld is a shard of a batch of %ld runs; if the batch has "
+                "more, give --of TOTAL, or eilc merge cannot tell that the shards after it are "
+                "missing\n",
+                a->run_begin, a->run_end, cfg->runs);
     eilc_batch_paths_free(&paths);
     eilc_error_free(&err);
     return st;

@@ -13,6 +13,8 @@
  *   4. OUT.csv and OUT.effective.yaml are verifiably one pair: --resume and merge refuse a CSV of
  *      another run, or one without its config-hash line, and a shard with a journal beside it;
  *   9. the summary names only the files written;
+ *   5. --blas-threads is part of the configuration: merge and --resume refuse to mix counts;
+ *   6. a shard states the batch's total (--of): merge refuses shards that do not cover it;
  * Each check fails without the change that introduced it (the device replaced, the input
  * overwritten, both writers exit 0, ...).
  */
@@ -378,6 +380,93 @@ static void test_results_and_effective_file_are_one_pair(void **state)
     remove_dir(dir);
 }
 
+/* ---- 5. --blas-threads ----------------------------------------------------------------------- */
+
+static void test_blas_threads_are_part_of_the_configuration(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+#define LIFTED "--set sampling.N=300 --set ilc.iterations=2 --set ilc.solver=lifted -q"
+    int rc = tu_run(out, sizeof out,
+                    "cd '%s' && %s run %s " LIFTED " --runs 0:1 --blas-threads 2 -o t2.csv && "
+                    "%s run %s " LIFTED " --runs 1:2 -o t1.csv",
+                    dir, BIN, JD, BIN, JD);
+    assert_int_equal(rc, 0);
+    rc = tu_run(out, sizeof out, "cd '%s' && %s merge -o m.csv t2.csv t1.csv", dir, BIN);
+    assert_int_equal(rc, 2);
+    expect_in_out("merge: t1.csv is a different configuration from t2.csv");
+    tu_run(out, sizeof out, "grep -c '^  blas_threads: 2$' '%s'", at(dir, "t2.effective.yaml"));
+    assert_string_equal(out, "1\n");
+    /* --resume with another count */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && %s run %s " LIFTED " --runs 2 -o r.csv && "
+                "%s run %s " LIFTED " --runs 2 --blas-threads 2 --resume -o r.csv",
+                dir, BIN, JD, BIN, JD);
+    assert_int_equal(rc, 2);
+    expect_in_out("cannot resume: r.csv belongs to another configuration");
+    /* the key and the option are one setting; the effective file reruns to the same numbers */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && %s run %s " LIFTED " --runs 2 --blas-threads 2 -o o.csv && "
+                "%s run %s " LIFTED " --runs 2 --set montecarlo.blas_threads=2 -o k.csv && "
+                "%s run o.effective.yaml -q -o again.csv",
+                dir, BIN, JD, BIN, JD, BIN);
+    assert_int_equal(rc, 0);
+    same_files(at(dir, "o.csv"), at(dir, "k.csv"));
+    same_files(at(dir, "o.csv"), at(dir, "again.csv"));
+    assert_int_equal(tu_run(out, sizeof out, "%s analyze %s --blas-threads 2", BIN, JD), 2);
+    remove_dir(dir);
+}
+
+/* ---- 6. the batch's total -------------------------------------------------------------------- */
+
+static void test_shards_state_the_batch_total(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+#define SHARD "--set sampling.N=300 --set ilc.iterations=2 -q"
+    int rc = tu_run(out, sizeof out,
+                    "cd '%s' && %s run %s " SHARD " --runs 6 -o full.csv && "
+                    "%s run %s " SHARD " --runs 0:2 --of 6 -o s0.csv && "
+                    "%s run %s " SHARD " --runs 2:4 --of 6 -o s1.csv && "
+                    "%s run %s " SHARD " --runs 4:6 --of 6 -o s2.csv",
+                    dir, BIN, PAPER, BIN, PAPER, BIN, PAPER, BIN, PAPER);
+    assert_int_equal(rc, 0);
+    /* the last shard missing: a gap like any other */
+    rc = tu_run(out, sizeof out, "cd '%s' && %s merge -o m.csv s0.csv s1.csv", dir, BIN);
+    assert_int_equal(rc, 2);
+    expect_in_out("merge: runs 4..5 are in no shard");
+    assert_false(exists(at(dir, "m.csv")));
+    rc = tu_run(out, sizeof out, "cd '%s' && %s merge -q -o m.csv s2.csv s0.csv s1.csv", dir, BIN);
+    assert_int_equal(rc, 0);
+    same_files(at(dir, "full.csv"), at(dir, "m.csv"));
+    tu_run(out, sizeof out, "grep -e '^  runs:' -e '^# s0.csv' '%s'", at(dir, "s0.effective.yaml"));
+    assert_string_equal(out, "  runs: 6\n# s0.csv holds runs 0..1 of the 6 runs of this "
+                             "configuration (--runs 0:2 --of 6)\n");
+    /* --of only with a shard it holds; a shard without it is told what it states */
+    static const char *const bad[][2] = {
+        {"--of 6", "--of TOTAL goes with --runs A:B"},
+        {"--runs 0:7 --of 6", "--runs 0:7 --of 6: the shard ends after the batch's last run"},
+        {"--runs 0:2 --of 0", "--of '0': expected an integer from 1 to 10^9"},
+        {"--runs 0:2 --of x", "--of 'x'"},
+        {"--runs 0:2 --of", "--of needs the batch's number of runs"},
+    };
+    for (int i = 0; i < 5; i++) {
+        rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SHARD " -o u.csv %s", dir, BIN, PAPER,
+                    bad[i][0]);
+        assert_int_equal(rc, 2);
+        expect_in_out(bad[i][1]);
+    }
+    assert_int_equal(tu_run(out, sizeof out, "%s analyze %s --of 6", BIN, PAPER), 2);
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && %s run %s --set sampling.N=300 --set ilc.iterations=1 --runs 0:1 "
+                "-o n.csv >/dev/null",
+                dir, BIN, PAPER);
+    assert_int_equal(rc, 0);
+    expect_in_out("note: --runs 0:1 is a shard of a batch of 1 runs; if the batch has more, give "
+                  "--of TOTAL");
+    remove_dir(dir);
+}
+
 /* ---- 9. the summary -------------------------------------------------------------------------- */
 
 static void test_summary_names_what_was_written(void **state)
@@ -417,6 +506,8 @@ int main(void)
         cmocka_unit_test(test_outputs_that_are_inputs),
         cmocka_unit_test(test_one_writer_at_a_time),
         cmocka_unit_test(test_results_and_effective_file_are_one_pair),
+        cmocka_unit_test(test_blas_threads_are_part_of_the_configuration),
+        cmocka_unit_test(test_shards_state_the_batch_total),
         cmocka_unit_test(test_summary_names_what_was_written),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

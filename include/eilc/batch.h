@@ -73,7 +73,9 @@ uint64_t eilc_batch_stated_hash(const char *effective_path);
 
 /** What a batch computes and how. */
 typedef struct {
-    long run_begin;   ///< --runs A:B: A (else 0); the batch holds runs run_begin .. cfg->runs - 1
+    long run_begin;   ///< --runs A:B: A (else 0)
+    long run_end;     ///< --runs A:B: B (0: cfg->runs); the batch holds runs run_begin .. run_end - 1
+                      ///< of the cfg->runs of the experiment (--of TOTAL: cfg->runs = TOTAL)
     int jobs;         ///< parallel runs (the experiment's worker threads), >= 1
     bool resume;      ///< keep the complete runs of OUT.csv and of its journal (--resume)
     size_t available; ///< bytes of memory available, for the memory check (0: unknown, no check)
@@ -145,9 +147,10 @@ typedef struct {
 
 /**
  * Write cfg->csv_path (eilc_csv_write_results: complete, or with its `# incomplete:` trailer,
- * and its config-hash) and effective_path (the effective configuration; for a shard, res->run0 > 0,
- * followed by the line `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`),
- * atomically as a pair: both are written and synced under temporary names before either is renamed, the CSV
+ * and its config-hash) and effective_path (the effective configuration; for a shard, the line
+ * `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`, or `... of the T runs of this
+ * configuration (--runs A:B --of T)` when the shard is not the last of the batch), atomically as
+ * a pair: both are written and synced under temporary names before either is renamed, the CSV
  * last; then commit traj (if open) when complete, else discard it. EILC_ERR_IO with the file
  * named; *written (may be NULL) says what is in place.
  */
@@ -163,7 +166,7 @@ typedef struct eilc_batch eilc_batch;
  * the files; prep must outlive the batch): the paths, eilc_batch_check(), the locks of OUT.csv
  * and of the trajectories file (another eilc writing them: EILC_ERR_CONFIG, see
  * eilc_output_lock_take; then the temporaries dead writers left are removed), the results table
- * for runs s->run_begin .. runs - 1, then with s->resume the complete runs of the journal and
+ * for runs s->run_begin .. run_end - 1, then with s->resume the complete runs of the journal and
  * of OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ...":
  * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's),
  * the trajectories file and the temporary trace files (when output.trajectories is set), and a
@@ -173,9 +176,9 @@ typedef struct eilc_batch eilc_batch;
 eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
                             const eilc_batch_settings *s, eilc_error *err);
 
-/** How a batch runs (zero-initialised: one BLAS thread, no interruption, no progress). */
+/** How a batch runs (zero-initialised: no interruption, no progress). The BLAS threads are the
+ *  configuration's (montecarlo.blas_threads). */
 typedef struct {
-    int blas_threads;            ///< eilc_experiment_opts.blas_threads
     volatile sig_atomic_t *stop; ///< if set and non-zero, stop after the current trials
     /** After each completed run, with the results lock held: runs and trials done in this
      *  call, runs to do (eilc_experiment_opts.progress). */

@@ -105,8 +105,10 @@ typedef struct eilc_config {
     eilc_case ilc;   ///< the ilc section's Wu, lambda, ...: defaults for every case
 
     /* montecarlo */
-    long runs;     ///< Monte Carlo runs, >= 1
-    uint64_t seed; ///< seed of all noise streams (SPEC.md §5)
+    long runs;         ///< Monte Carlo runs, >= 1
+    uint64_t seed;     ///< seed of all noise streams (SPEC.md §5)
+    long blas_threads; ///< OpenBLAS threads per run, >= 1 (--blas-threads); hashed: multi-threaded
+                       ///< BLAS rounds differently
 
     /* cases: without a `cases` list one case "default" with the ilc section's values */
     int ncases;

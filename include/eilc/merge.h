@@ -8,8 +8,9 @@
  * effective configuration must load, state the hash its contents have (not edited by hand) and
  * be the same experiment as the first shard's; every shard must have no journal beside it (its
  * run is still computing, or was killed) and end with the config-hash its effective file states
- * (they are one pair); every run 0..R-1 (R the largest montecarlo.runs of the shards) must be in
- * exactly one shard, complete; the shards may be given in any order. Then OUT.csv and OUT.effective.yaml are written as a pair
+ * (they are one pair); every run 0..R-1 (R the largest montecarlo.runs of the shards: the batch's
+ * total, which a shard made with --of TOTAL states) must be in exactly one shard, complete; the
+ * shards may be given in any order. Then OUT.csv and OUT.effective.yaml are written as a pair
  * (batch.h), or nothing at all.
  */
 #ifndef EILC_MERGE_H

@@ -75,8 +75,15 @@ done
 find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$src#@SRC@#g"
 
 # What issue 15 added, normalised here and nowhere else (everything else stays byte for byte):
-# every results CSV ends with `# config-hash: H`, the hash its effective file states (the pair
-# is checked here, then the line dropped).
+#   - every results CSV ends with `# config-hash: H`, the hash its effective file states (the
+#     pair is checked here, then the line dropped);
+#   - the effective files have `blas_threads: 1` under montecarlo (montecarlo.blas_threads), and
+#     the hash covers it, so every config-hash changed: the line is dropped and the hash's value
+#     replaced by @HASH@ on both sides (test_schema holds the hash to the schema's keys).
+normalise_hashes() { # FOLDER: the effective files' hash values
+  find "$1" -name '*.effective.yaml' -print0 |
+    xargs -0 -r sed -i -E 's/^# config-hash: [0-9a-f]{16}$/# config-hash: @HASH@/'
+}
 pairs=0
 for eff in "$out"/*.effective.yaml; do
   csv=${eff%.effective.yaml}.csv
@@ -88,8 +95,10 @@ for eff in "$out"/*.effective.yaml; do
     exit 1
   fi
   sed -i '$d' "$csv"
+  sed -i '/^montecarlo:$/,/^[^ ]/{/^  blas_threads: 1$/d}' "$eff"
   pairs=$((pairs + 1))
 done
+normalise_hashes "$out"
 
 if [ "$mode" = record ]; then
   rm -rf "$expected"
@@ -99,7 +108,11 @@ if [ "$mode" = record ]; then
   exit 0
 fi
 [ "$mode" = check ] || { echo "golden.sh: unknown mode '$mode'" >&2; exit 2; }
-if diff -r "$expected" "$out" >"$out.diff" 2>&1; then
+want=$(mktemp -d)
+trap 'rm -rf "$out" "$want"' EXIT
+cp -r "$expected"/. "$want"/
+normalise_hashes "$want"
+if diff -r "$want" "$out" >"$out.diff" 2>&1; then
   echo "golden: $(find "$out" -type f | wc -l) files identical to tests/golden/expected" \
     "($pairs CSVs end with their effective file's config-hash)"
   rm -f "$out.diff"

@@ -182,9 +182,9 @@ rm -f "$work/a1/out/merged.csv"
 (cd "$work" && eval "$cmd") >/dev/null || fail "the printed merge command failed: $cmd"
 same "$work/ref1.csv" "$work/a1/out/merged.csv"
 ok "the printed command (${cmd#"${cmd%%[! ]*}"}) writes the same file"
-# Without the last task's shard the gap is at the end, where eilc merge cannot see it (a
-# shard's effective configuration says runs: B for --runs A:B, not the batch's total); the
-# helper knows the split from the folder's manifest and refuses.
+# Without the last task's shard the gap is at the end: the helper knows the split from the
+# folder's manifest and names the task; eilc merge alone refuses too, since every shard states
+# the batch's total (--of TOTAL: montecarlo.runs of its effective file; issue 15).
 mv "$work/a1/out/shard-00003.csv" "$work/a1/shard-00003.csv.aside"
 set +e
 msg=$("$merge" "$work/a1/out" "$work/a1/short.csv" 2>&1)
@@ -198,7 +198,10 @@ set +e
 msg=$("$eilc" merge -o "$work/a1/short.csv" "$work"/a1/out/shard-*.csv 2>&1)
 rc=$?
 set -e
-echo "note: eilc merge alone, without the last shard: exit $rc: $(tail -1 <<<"$msg")"
+if [ $rc -ne 2 ] || ! grep -q 'runs 6..7 are in no shard' <<<"$msg" || [ -f "$work/a1/short.csv" ]; then
+  fail "eilc merge with the last shard missing: exit $rc, expected 2 naming runs 6..7: $msg"
+fi
+ok "eilc merge alone refuses a missing last shard (exit 2): $(head -1 <<<"$msg")"
 mv "$work/a1/shard-00003.csv.aside" "$work/a1/out/shard-00003.csv"
 
 # ---- 2. scancel a task while it computes, requeue it ----------------------------------------

@@ -8,9 +8,10 @@
 #   sbatch --dependency=afterok:<jobid> tools/slurm/eilc-merge.sbatch results/big
 #
 # Arguments: CONFIG TOTAL_RUNS TASKS OUTDIR [extra eilc run arguments, e.g. --set K=V ...]
-# Task i (0 <= i < TASKS) computes runs [i*TOTAL/TASKS, (i+1)*TOTAL/TASKS) into
-# OUTDIR/shard-<i, 5 digits>.csv, with its effective configuration next to it
-# (shard-<i>.effective.yaml). TASKS is an argument, not taken from the array's size, so that one
+# Task i (0 <= i < TASKS) computes runs [i*TOTAL/TASKS, (i+1)*TOTAL/TASKS) of TOTAL (eilc run
+# --runs A:B --of TOTAL) into OUTDIR/shard-<i, 5 digits>.csv, with its effective configuration
+# next to it (shard-<i>.effective.yaml, which states the batch's TOTAL runs, so that eilc merge
+# refuses any set of shards that does not cover them, the last one's included). TASKS is an argument, not taken from the array's size, so that one
 # task can be resubmitted on its own (sbatch --array=7 ... same arguments) and still computes the
 # same runs. Every noise sample depends only on (seed, run, iteration), so the merged file
 # equals an unsharded `eilc run CONFIG --runs TOTAL` byte for byte.
@@ -76,7 +77,8 @@ echo "eilc-array: task $i of $tasks (job ${SLURM_ARRAY_JOB_ID:-?}_$i, attempt $(
 # eilc runs as a child, not exec'd, so that this script can report how it ended. Slurm signals
 # every process of the job; the trap keeps this shell alive (and passes the signal on, for a
 # `scancel --batch`, which signals only this shell) until eilc has written its runs.
-"$eilc" run "$config" --runs "$first:$end" --jobs "${SLURM_CPUS_PER_TASK:-1}" --resume -o "$csv" "$@" &
+"$eilc" run "$config" --runs "$first:$end" --of "$total" --jobs "${SLURM_CPUS_PER_TASK:-1}" \
+  --resume -o "$csv" "$@" &
 pid=$!
 trap 'kill -TERM "$pid" 2>/dev/null || true' TERM
 trap 'kill -INT "$pid" 2>/dev/null || true' INT

@@ -13,8 +13,8 @@
 # overrides the binary.
 #
 # Before merging it checks that every task's shard is there and complete, and names the tasks
-# and runs that are not. `eilc merge` itself refuses a gap between shards, but it cannot know
-# the batch's total: without the last task's shard it would write a shorter, "complete" file.
+# and runs that are not (`eilc merge` refuses such a set too: every shard states the batch's
+# total, --of TOTAL, so a missing last shard is a gap like any other; this names the task).
 # After merging it checks that the merged file holds all TOTAL runs.
 #
 # With afterok, a failed task leaves this job pending forever (squeue: DependencyNeverSatisfied);
