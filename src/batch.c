@@ -170,6 +170,11 @@ static long run_end_of(const eilc_config *cfg, const eilc_batch_settings *s)
     return s->run_end > 0 ? s->run_end : cfg->runs;
 }
 
+static size_t mul_sat(size_t a, size_t b)
+{
+    return b != 0 && a > SIZE_MAX / b ? SIZE_MAX : a * b;
+}
+
 void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s,
                             eilc_batch_memory *m)
 {
@@ -180,8 +185,7 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
     if (m->jobs < 1)
         m->jobs = 1;
     m->per_worker = eilc_experiment_worker_bytes(cfg);
-    m->workers = m->per_worker > SIZE_MAX / (size_t)m->jobs ? SIZE_MAX
-                                                            : m->per_worker * (size_t)m->jobs;
+    m->workers = mul_sat(m->per_worker, (size_t)m->jobs);
     m->shared = eilc_experiment_shared_bytes(cfg);
     m->results = eilc_results_bytes(cfg, runs);
     m->resume = s->resume ? eilc_csv_read_bytes(cfg, runs) : 0;
@@ -192,6 +196,17 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
     const size_t parts[] = {m->workers, m->shared, m->results, m->resume, m->journal, m->files};
     for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
         m->total = add_sat(m->total, parts[i]);
+    /* reserved, never filled: every thread that calls OpenBLAS has its buffer (one worker runs in
+     * the calling thread), each further BLAS thread its own and a stack, and each worker thread
+     * a stack and a malloc arena */
+    const size_t stack = eilc_sysmem_thread_stack();
+    const size_t blas_threads = cfg->blas_threads > 1 ? (size_t)cfg->blas_threads - 1 : 0;
+    m->reserved = mul_sat(EILC_OPENBLAS_BUFFER_BYTES, (size_t)m->jobs);
+    m->reserved = add_sat(m->reserved, mul_sat(EILC_OPENBLAS_BUFFER_BYTES + stack, blas_threads));
+    if (m->jobs > 1)
+        m->reserved =
+            add_sat(m->reserved, mul_sat(stack + EILC_MALLOC_ARENA_BYTES, (size_t)m->jobs));
+    m->address_space = add_sat(m->total, m->reserved);
 }
 
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
@@ -226,14 +241,25 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
 
     eilc_batch_memory m;
     eilc_batch_memory_need(cfg, s, &m);
-    if (s->available > 0 && m.total > s->available)
+    const eilc_memory_budget *b = &s->budget;
+    if (b->memory > 0 && m.total > b->memory)
         return eilc_error_set(
             err, EILC_ERR_CONFIG,
             "sampling.N = %ld with %d parallel runs needs %zu bytes of working memory (%zu per "
             "run: the lifted matrices are N x N per run; %zu for the results table, the journal "
-            "and the files), but only %zu bytes are available; use a shorter trial, fewer --jobs, "
-            "or 'solver: riccati' (O(N) memory)",
-            cfg->N, m.jobs, m.total, m.per_worker, m.total - m.workers, s->available);
+            "and the files), but only %zu bytes are available (%s); use a shorter trial, fewer "
+            "--jobs, or 'solver: riccati' (O(N) memory)",
+            cfg->N, m.jobs, m.total, m.per_worker, m.total - m.workers, b->memory,
+            b->memory_from);
+    if (b->address_space > 0 && m.address_space > b->address_space)
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "sampling.N = %ld with %d parallel runs and %ld BLAS threads needs %zu bytes of "
+            "address space (%zu of working memory, %zu per run; %zu reserved: OpenBLAS's buffer "
+            "of %zu bytes for every thread that calls it, each thread's stack and malloc "
+            "arena), but %s leaves %zu; raise the limit, or use fewer --jobs or a shorter trial",
+            cfg->N, m.jobs, cfg->blas_threads, m.address_space, m.total, m.per_worker,
+            m.reserved, EILC_OPENBLAS_BUFFER_BYTES, b->address_from, b->address_space);
     return EILC_OK;
 }
 

@@ -1,20 +1,28 @@
 /* eilc command line: parse the arguments, call the modules (config, experiment, batch, merge,
  * report), print their messages and choose the exit status (error.h: eilc_exit_status of the
- * code returned; 128 + the signal after an interruption). */
+ * code returned; 128 + the signal after an interruption). It also owns the process: the signal
+ * handlers (a first SIGINT/SIGTERM/SIGHUP stops a run after its current trials, a second one,
+ * or workers that do not stop within STOP_GRACE_SECONDS, end it at once with its temporaries
+ * removed), SIGPIPE (ignored: a closed pipe ends the output quietly) and standard output, whose
+ * write errors are reported. */
 #include <errno.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
+#include "eilc/atomic.h"
 #include "eilc/batch.h"
 #include "eilc/config.h"
 #include "eilc/error.h"
 #include "eilc/experiment.h"
 #include "eilc/merge.h"
 #include "eilc/report.h"
+#include "eilc/sysmem.h"
 
 #ifndef EILC_VERSION
 #define EILC_VERSION "unknown"
@@ -62,14 +70,90 @@ static const char usage_text[] =
     "  --version              print the version\n"
     "\n"
     "Exit status: 0 success, 2 usage or configuration error, 1 runtime failure,\n"
-    "130/143 interrupted by SIGINT/SIGTERM (completed runs are kept).\n";
+    "129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM (completed runs are kept; a second\n"
+    "signal ends eilc at once, its completed runs in OUT.csv.partial).\n";
 
-/* the signal that asked the batch to stop (SIGINT, SIGTERM), 0 while none */
+/* ---- signals -------------------------------------------------------------------------------- */
+
+/* How long the workers have, after the first signal, to finish their current trials: a worker
+ * inside a library call that does not return (OpenBLAS 0.3.21 retrying a failed mmap for ever)
+ * must not keep the process alive. */
+#define STOP_GRACE_SECONDS 5
+
+/* A signal within this time of the first is the same request delivered twice (on scancel,
+ * Slurm signals eilc and its batch script, which passes the signal on), not a second one. */
+#define REPEAT_MS 1000
+
+/* the first signal (SIGINT, SIGTERM, SIGHUP), 0 while none */
 static volatile sig_atomic_t stop_signal = 0;
+/* when it came: 1 + milliseconds on the monotonic clock, 0 while none */
+static _Atomic long first_signal_ms = 0;
+/* a batch stops gracefully on the first signal (a merge: at once) */
+static volatile sig_atomic_t graceful = 0;
+/* the workers are computing: the watchdog is armed by the first signal */
+static volatile sig_atomic_t computing = 0;
+/* what the handler writes when it ends the process at once (prepared before, for write()) */
+static char note_second[4400], note_watchdog[4400];
+static volatile sig_atomic_t note_second_len = 0, note_watchdog_len = 0;
+
+/* Async-signal-safe: remove the temporaries and the locks, say why, and end with 128 + the
+ * first signal. The journal stays: it holds every completed run. */
+static void end_now(int sig, const char *note, int len)
+{
+    eilc_atomic_remove_all();
+    if (len > 0) {
+        ssize_t w = write(STDERR_FILENO, note, (size_t)len);
+        (void)w;
+    }
+    _exit(128 + sig);
+}
 
 static void on_signal(int sig)
 {
-    stop_signal = sig;
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const long now = 1 + (long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+    long first = 0;
+    if (graceful && atomic_compare_exchange_strong(&first_signal_ms, &first, now)) {
+        stop_signal = sig;
+        if (computing)
+            alarm(STOP_GRACE_SECONDS);
+        return;
+    }
+    if (graceful && now - first < REPEAT_MS)
+        return;
+    end_now(stop_signal ? stop_signal : sig, note_second, note_second_len);
+}
+
+static void on_alarm(int sig)
+{
+    (void)sig;
+    end_now(stop_signal ? stop_signal : SIGTERM, note_watchdog, note_watchdog_len);
+}
+
+/* Handle SIGINT, SIGTERM and SIGHUP (and the watchdog's SIGALRM); stop: gracefully on the
+ * first signal (a run) or at once (a merge). */
+static void handle_signals(bool stop_gracefully)
+{
+    graceful = stop_gracefully;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sigemptyset(&sa.sa_mask);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
+}
+
+/* The handler's notes (a printf-style text each, one line). */
+static void set_end_notes(const char *second, const char *watchdog)
+{
+    int n = snprintf(note_second, sizeof note_second, "%s\n", second);
+    note_second_len = n > 0 && (size_t)n < sizeof note_second ? n : 0;
+    n = snprintf(note_watchdog, sizeof note_watchdog, "%s\n", watchdog);
+    note_watchdog_len = n > 0 && (size_t)n < sizeof note_watchdog ? n : 0;
 }
 
 static eilc_status usage_error(const char *fmt, const char *arg)
@@ -107,19 +191,54 @@ static void print_note(void *ctx, const char *text)
     fprintf(stderr, "eilc: %s\n", text);
 }
 
-/* Available memory from /proc/meminfo (bytes), 0 if unknown. */
-static size_t available_memory(void)
+/* What the program itself needs of the address space besides a command's own memory: its
+ * stdio buffers, libyaml's parse, the error messages (measured: under 20 MB). */
+#define PROGRAM_SLACK_BYTES ((size_t)32 << 20)
+
+/* Under an address-space limit that leaves no room for OpenBLAS's buffer (read when main
+ * starts): the first LAPACK call would retry an mmap for ever (0.3.21), and so may the threads
+ * OpenBLAS started when it was loaded, whose exit handler then waits for them for ever. */
+static eilc_memory_budget start_budget;
+
+static bool no_room_for_blas(void)
 {
-    FILE *f = fopen("/proc/meminfo", "r");
-    if (!f)
-        return 0;
-    char line[256];
-    size_t kb = 0;
-    while (fgets(line, sizeof line, f))
-        if (sscanf(line, "MemAvailable: %zu kB", &kb) == 1)
-            break;
-    fclose(f);
-    return kb * 1024;
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
+    return start_budget.address_space > 0 && start_budget.address_space < need;
+}
+
+/* Before the first LAPACK call: refuse when there is no room for OpenBLAS's buffer. */
+static eilc_status check_blas_room(void)
+{
+    const eilc_memory_budget b = start_budget;
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
+    if (!no_room_for_blas())
+        return EILC_OK;
+    fprintf(stderr,
+            "eilc: %s leaves %zu bytes of address space, but OpenBLAS reserves %zu for the "
+            "first thread that calls it (and OpenBLAS 0.3.21 would retry for ever instead of "
+            "failing): raise the limit by at least %zu bytes\n",
+            b.address_from, b.address_space, EILC_OPENBLAS_BUFFER_BYTES, need - b.address_space);
+    return EILC_ERR_CONFIG;
+}
+
+/* The keys table on standard output, through memory: the writer flushes the stream it is given,
+ * and a failed write on stdout is seen at the end (finish_stdout), with its reason. */
+static eilc_status print_keys(void)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return out_of_memory();
+    eilc_status st = eilc_config_write_keys(mem);
+    if (fclose(mem) != 0 && st == EILC_OK)
+        st = EILC_ERR_NOMEM;
+    if (st == EILC_OK)
+        fwrite(text, 1, len, stdout);
+    else
+        fprintf(stderr, "eilc: %s\n", eilc_strerror(st));
+    free(text);
+    return st;
 }
 
 static int default_jobs(void)
@@ -138,6 +257,7 @@ typedef struct {
     long run_begin;         /* --runs A:B: A (else 0) */
     long run_end;           /* --runs A:B: B (else 0) */
     long of;                /* --of TOTAL (else 0) */
+    eilc_memory_budget budget; /* read by the checks before any work */
     const char **overrides; /* --set values and --runs/--seed as overrides, in order */
     int noverrides;
     char **owned; /* strings made here (montecarlo.runs=N ...) */
@@ -201,7 +321,7 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
             return EILC_OK;
         } else if (!merge && !strcmp(arg, "--help-config")) {
             a->help = 1;
-            return eilc_config_write_keys(stdout) == EILC_OK ? EILC_OK : EILC_ERR_IO;
+            return print_keys();
         } else if (!strcmp(arg, "-o") || !strcmp(arg, "--output")) {
             if (++i >= argc)
                 return usage_error("%s needs a file name", arg);
@@ -308,17 +428,20 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
 /* `run` and `analyze`: load the configuration, the command's checks before any work (they need
  * only the configuration: output paths, memory), prepare it, then the command. A failure to load
  * or prepare is reported like a configuration error: the located lines, then the file. */
-typedef eilc_status (*experiment_check)(const cli_args *a, eilc_config *cfg);
+typedef eilc_status (*experiment_check)(cli_args *a, eilc_config *cfg);
 typedef eilc_status (*experiment_command)(const cli_args *a, eilc_config *cfg,
                                           const eilc_prepared *prep);
 
-static eilc_status with_experiment(const cli_args *a, experiment_check check,
+static eilc_status with_experiment(cli_args *a, experiment_check check,
                                    experiment_command command)
 {
+    eilc_status st = check_blas_room();
+    if (st != EILC_OK)
+        return st;
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_prepared *prep = NULL;
-    eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
+    st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     const bool loaded = st == EILC_OK; /* a failed load leaves cfg freed */
     if (loaded) {
         eilc_status cst = check(a, &cfg); /* reported there */
@@ -391,23 +514,22 @@ static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_er
  * outputs are written, the summary printed. */
 static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_batch *b)
 {
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-
     eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
     eilc_progress progress;
     eilc_progress_start(&progress, !a->quiet && isatty(STDERR_FILENO) ? stderr : NULL);
     eilc_batch_run_opts ro = {
         .stop = &stop_signal, .progress = eilc_progress_show, .ctx = &progress};
+    computing = 1;
+    if (stop_signal) /* a signal while the batch opened: the watchdog from now */
+        alarm(STOP_GRACE_SECONDS);
     eilc_status rst = eilc_batch_run(b, &ro, &err);
+    computing = 0;
+    alarm(0); /* writing the outputs is bounded: a second signal still ends it */
     double seconds = eilc_report_seconds() - progress.start;
     if (rst != EILC_OK)
         eilc_progress_abandon(&progress);
     eilc_status wst = eilc_batch_finish(b, rst == EILC_OK, &werr);
+    set_end_notes("eilc: stopped at once by a second signal", "");
     eilc_status st = report_end(b, rst, &err, wst, &werr);
 
     const eilc_batch_summary sum = eilc_batch_summarize(b);
@@ -436,18 +558,19 @@ static eilc_batch_settings batch_settings(const cli_args *a)
                                  .run_end = a->of ? a->run_end : 0,
                                  .jobs = a->jobs,
                                  .resume = a->resume,
-                                 .available = available_memory(),
+                                 .budget = a->budget,
                                  .note = a->quiet ? NULL : print_note};
 }
 
 /* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
-static eilc_status check_run(const cli_args *a, eilc_config *cfg)
+static eilc_status check_run(cli_args *a, eilc_config *cfg)
 {
     if (a->out_path) {
         free(cfg->csv_path);
         if (!(cfg->csv_path = strdup(a->out_path)))
             return out_of_memory();
     }
+    eilc_sysmem_budget(&a->budget, NULL);
     eilc_error err = EILC_ERROR_INIT;
     eilc_batch_paths paths = {0};
     eilc_batch_settings set = batch_settings(a);
@@ -471,30 +594,56 @@ static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepa
 {
     eilc_error err = EILC_ERROR_INIT;
     eilc_batch_settings set = batch_settings(a);
-    eilc_batch *b;
-    eilc_status st = eilc_batch_open(&b, prep, &set, &err);
+    eilc_batch_paths paths = {0};
+    eilc_batch *b = NULL;
+    eilc_status st = eilc_batch_paths_init(&paths, cfg->csv_path, &err);
+    if (st == EILC_OK) {
+        char second[4300], watchdog[4300];
+        snprintf(second, sizeof second,
+                 "eilc: stopped at once by a second signal; the completed runs are in %s "
+                 "(continue with --resume)",
+                 paths.journal);
+        snprintf(watchdog, sizeof watchdog,
+                 "eilc: the runs in progress did not stop within %d s of the signal (a library "
+                 "call that does not return): stopped at once; the completed runs are in %s "
+                 "(continue with --resume)",
+                 STOP_GRACE_SECONDS, paths.journal);
+        set_end_notes(second, watchdog);
+        handle_signals(true);
+        st = eilc_batch_open(&b, prep, &set, &err);
+    }
     if (st != EILC_OK)
         print_error(&err, st);
     else
         st = run_batch(a, cfg, b);
     eilc_batch_free(b);
+    eilc_batch_paths_free(&paths);
     eilc_error_free(&err);
     return st;
 }
 
 /* Before any work: analyze takes only what changes the configuration (--set, --seed, --runs N),
- * and needs the memory of its dense matrices. */
-static eilc_status check_analyze(const cli_args *a, eilc_config *cfg)
+ * and needs the memory of its dense matrices (and the address space of them and of OpenBLAS's
+ * buffer). */
+static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
 {
     if (a->run_only)
         return usage_error("analyze: unknown option '%s' (an option of eilc run)", a->run_only);
-    size_t need = eilc_experiment_analyze_bytes(cfg), avail = available_memory();
-    if (avail > 0 && need > avail) {
+    eilc_sysmem_budget(&a->budget, NULL);
+    const eilc_memory_budget *b = &a->budget;
+    const size_t need = eilc_experiment_analyze_bytes(cfg);
+    const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
+                             ? SIZE_MAX
+                             : need + EILC_OPENBLAS_BUFFER_BYTES;
+    const bool memory = b->memory > 0 && need > b->memory;
+    if (memory || (b->address_space > 0 && space > b->address_space)) {
         fprintf(stderr,
-                "eilc: analyze: sampling.N = %ld needs %zu bytes of working memory (dense N x N "
-                "matrices: the lifted Hessian, its factor and its eigenvalues), but only %zu bytes "
-                "are available; use a shorter trial\n",
-                cfg->N, need, avail);
+                "eilc: analyze: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
+                "the lifted Hessian, its factor and its eigenvalues%s), but %s leaves only %zu "
+                "bytes; use a shorter trial\n",
+                cfg->N, memory ? need : space, memory ? "working memory" : "address space",
+                memory ? "" : "; OpenBLAS's buffer", memory ? b->memory_from : b->address_from,
+                memory ? b->memory : b->address_space);
         return EILC_ERR_CONFIG;
     }
     return EILC_OK;
@@ -523,8 +672,13 @@ static eilc_status cmd_merge(const cli_args *a)
     eilc_merge_info info = {.unreadable = -1};
     eilc_batch_paths out = {0}, shard = {0};
     eilc_status st = eilc_batch_paths_init(&out, a->out_path, &err);
-    if (st == EILC_OK)
+    if (st == EILC_OK) {
+        /* a merge has nothing worth keeping when interrupted: it ends at once, its temporaries
+         * removed */
+        set_end_notes("eilc: merge interrupted by a signal; nothing was written", "");
+        handle_signals(false);
         st = eilc_merge(&set, &info, &err);
+    }
     if (st != EILC_OK && info.unreadable >= 0 &&
         eilc_batch_paths_init(&shard, a->inputs[info.unreadable], NULL) == EILC_OK)
         /* the loader's message, located in the shard's effective file, then which shard */
@@ -555,8 +709,31 @@ static eilc_status run_command(int argc, char **argv)
     return st;
 }
 
+/* Standard output at the end: a write error that the buffer hid until now is reported (exit 1:
+ * a report on a full disk is not a report); a reader that went away (EPIPE) ends it quietly. */
+static eilc_status finish_stdout(eilc_status st)
+{
+    errno = 0;
+    if (fflush(stdout) == 0 && !ferror(stdout))
+        return st;
+    const int e = errno ? errno : EIO;
+    if (e == EPIPE)
+        return st;
+    fprintf(stderr, "eilc: cannot write to standard output: %s\n", strerror(e));
+    return st == EILC_OK ? EILC_ERR_IO : st;
+}
+
 int main(int argc, char **argv)
 {
+    /* a closed pipe is seen as EPIPE on the write (finish_stdout), not a killing signal */
+    signal(SIGPIPE, SIG_IGN);
+    /* what eilc prints (the keys table is the longest, 20 kB) stays in the buffer until
+     * finish_stdout writes it, so that a failed write is seen there with its reason; a terminal
+     * keeps its lines as they come */
+    static char stdout_buffer[1 << 16];
+    if (!isatty(STDOUT_FILENO))
+        setvbuf(stdout, stdout_buffer, _IOFBF, sizeof stdout_buffer);
+    eilc_sysmem_budget(&start_budget, NULL);
     const char *cmd = argc >= 2 ? argv[1] : NULL;
     eilc_status st = EILC_OK;
     if (!cmd)
@@ -567,15 +744,20 @@ int main(int argc, char **argv)
         printf("eilc %s\n", EILC_VERSION);
     else if (!strcmp(cmd, "config"))
         st = argc == 3 && !strcmp(argv[2], "--keys")
-                 ? (eilc_config_write_keys(stdout) == EILC_OK ? EILC_OK : EILC_ERR_IO)
+                 ? print_keys()
                  : usage_error("%s", "config: expected --keys (the table of every key)");
     else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
         st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
                          cmd);
     else
         st = run_command(argc - 1, argv + 1);
+    st = finish_stdout(st);
     /* interrupted: the shell's convention for a process ended by that signal */
-    if (st == EILC_STATUS_INTERRUPTED && stop_signal)
-        return 128 + (int)stop_signal;
-    return eilc_exit_status(st);
+    const int status =
+        st == EILC_STATUS_INTERRUPTED && stop_signal ? 128 + (int)stop_signal : eilc_exit_status(st);
+    if (no_room_for_blas()) { /* past OpenBLAS's exit handler, which would wait for ever */
+        fflush(stderr);
+        _exit(status);
+    }
+    return status;
 }

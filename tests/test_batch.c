@@ -609,21 +609,61 @@ static void test_memory_check(void **state)
         assert_int_equal(m.total,
                          m.workers + m.shared + m.results + m.resume + m.journal + m.files);
 
-        s.available = m.total;
+        /* the memory budget: the smaller of MemAvailable and the cgroup's room */
+        snprintf(s.budget.memory_from, sizeof s.budget.memory_from, "the test's figure");
+        s.budget.memory = m.total;
         assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);
-        s.available = 0;
+        s.budget.memory = 0;
         assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);
-        s.available = m.total - 1;
+        s.budget.memory = m.total - 1;
         eilc_error_clear(&fx->err);
         assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_ERR_CONFIG);
         char want[1024];
         snprintf(want, sizeof want,
                  "sampling.N = 100 with 4 parallel runs needs %zu bytes of working memory (%zu "
                  "per run: the lifted matrices are N x N per run; %zu for the results table, the "
-                 "journal and the files), but only %zu bytes are available; use a shorter trial, "
-                 "fewer --jobs, or 'solver: riccati' (O(N) memory)",
+                 "journal and the files), but only %zu bytes are available (the test's figure); "
+                 "use a shorter trial, fewer --jobs, or 'solver: riccati' (O(N) memory)",
                  m.total, m.per_worker, m.total - m.workers, m.total - 1);
         assert_string_equal(eilc_error_text(&fx->err), want);
+        s.budget.memory = 0;
+
+        /* the address space: the same, and what is reserved: an OpenBLAS buffer per worker, and
+         * each worker thread's stack and malloc arena */
+        const size_t stack = eilc_sysmem_thread_stack();
+        assert_true(stack >= 4096);
+        assert_int_equal(m.reserved, 4 * (EILC_OPENBLAS_BUFFER_BYTES + stack +
+                                          EILC_MALLOC_ARENA_BYTES));
+        assert_int_equal(m.address_space, m.total + m.reserved);
+        snprintf(s.budget.address_from, sizeof s.budget.address_from, "the test's limit");
+        s.budget.address_space = m.address_space;
+        assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_OK);
+        s.budget.address_space = m.address_space - 1;
+        eilc_error_clear(&fx->err);
+        assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_ERR_CONFIG);
+        snprintf(want, sizeof want,
+                 "sampling.N = 100 with 4 parallel runs and 1 BLAS threads needs %zu bytes of "
+                 "address space (%zu of working memory, %zu per run; %zu reserved: OpenBLAS's "
+                 "buffer of %zu bytes for every thread that calls it, each thread's stack and "
+                 "malloc arena), but the test's limit leaves %zu; raise the limit, or use fewer "
+                 "--jobs or a shorter trial",
+                 m.address_space, m.total, m.per_worker, m.reserved,
+                 (size_t)EILC_OPENBLAS_BUFFER_BYTES, m.address_space - 1);
+        assert_string_equal(eilc_error_text(&fx->err), want);
+    }
+    /* one worker runs in the calling thread: no thread of its own; T BLAS threads: T - 1 more
+     * buffers and stacks */
+    {
+        eilc_batch_settings s = {.jobs = 1};
+        eilc_batch_memory m;
+        eilc_batch_memory_need(cfg, &s, &m);
+        assert_int_equal(m.reserved, EILC_OPENBLAS_BUFFER_BYTES);
+        fx->cfg.blas_threads = 3;
+        eilc_batch_memory_need(cfg, &s, &m);
+        assert_int_equal(m.reserved, EILC_OPENBLAS_BUFFER_BYTES +
+                                         2 * (EILC_OPENBLAS_BUFFER_BYTES +
+                                              eilc_sysmem_thread_stack()));
+        fx->cfg.blas_threads = 1;
     }
     /* with traces: a stream per case and the trajectories file, and the copy buffer */
     fx->cfg.trajectories_path = strdup(path_in(fx->dir, "t.csv"));

@@ -1,9 +1,10 @@
 /*
- * What eilc writes never destroys anything (issue 15), through the real binary:
+ * What eilc writes never destroys anything, and the limits it checks are the real ones (issue
+ * 15), through the real binary:
  *   1. an output that exists and is not a regular file (a device, a FIFO, a socket, a symbolic
  *      link to one or to nothing) is refused, exit 2, and stays what it was; a symbolic link to a
- *      regular file is written through (the link stays); the effective file, the journal and the
- *      trajectories are outputs too;
+ *      regular file is written through (the link stays); the effective file, the journal, the
+ *      trajectories and the lock file are outputs too;
  *   2. an output that is an input (the configuration, reference.file, a shard of a merge; by a
  *      symbolic or a hard link, or another spelling of the path) or another output is refused,
  *      and every file stays as it was;
@@ -12,11 +13,15 @@
  *      with SIGKILL leaves a lock nobody holds; temporaries of dead writers are removed;
  *   4. OUT.csv and OUT.effective.yaml are verifiably one pair: --resume and merge refuse a CSV of
  *      another run, or one without its config-hash line, and a shard with a journal beside it;
- *   9. the summary names only the files written;
  *   5. --blas-threads is part of the configuration: merge and --resume refuse to mix counts;
  *   6. a shard states the batch's total (--of): merge refuses shards that do not cover it;
+ *   7. the memory check takes the address-space limit and OpenBLAS's buffers into account: a run
+ *      that would spin for ever inside OpenBLAS 0.3.21 under `ulimit -v` is refused at once;
+ *   8. write errors on standard output are reported (exit 1), a closed pipe ends quietly;
+ *   9. the summary names only the files written;
+ *  10. a signal delivered twice at once (Slurm's scancel) is one request: the graceful stop.
  * Each check fails without the change that introduced it (the device replaced, the input
- * overwritten, both writers exit 0, ...).
+ * overwritten, both writers exit 0, ..., the run spins until the test's timeout kills it).
  */
 /* mknod() and S_IFCHR are X/Open's */
 #define _XOPEN_SOURCE 700
@@ -252,8 +257,8 @@ static void test_outputs_that_are_inputs(void **state)
     }
     /* merge: the output on a shard, or on a shard's effective file */
     rc = tu_run(out, sizeof out,
-                "cd '%s' && %s run cfg.yaml -q --runs 0:1 -o s0.csv && "
-                "%s run cfg.yaml -q --runs 1:2 -o s1.csv",
+                "cd '%s' && %s run cfg.yaml -q --runs 0:1 --of 2 -o s0.csv && "
+                "%s run cfg.yaml -q --runs 1:2 --of 2 -o s1.csv",
                 dir, BIN, BIN);
     assert_int_equal(rc, 0);
     static const char *const merges[][2] = {
@@ -357,9 +362,9 @@ static void test_results_and_effective_file_are_one_pair(void **state)
 
     /* merge: a shard whose CSV is another run's, a shard still being written */
     rc = tu_run(out, sizeof out,
-                "cd '%s' && %s run %s " SMALL " --runs 0:1 -o s0.csv && "
-                "%s run %s " SMALL " --runs 1:2 -o s1.csv && "
-                "%s run %s " SMALL " --runs 1:2 --seed 3 -o s1x.csv && "
+                "cd '%s' && %s run %s " SMALL " --runs 0:1 --of 2 -o s0.csv && "
+                "%s run %s " SMALL " --runs 1:2 --of 2 -o s1.csv && "
+                "%s run %s " SMALL " --runs 1:2 --of 2 --seed 3 -o s1x.csv && "
                 "%s merge -q -o m.csv s0.csv s1.csv && cp s1.csv s1.orig.csv && "
                 "cp s1x.csv s1.csv",
                 dir, BIN, PAPER, BIN, PAPER, BIN, PAPER, BIN);
@@ -467,6 +472,104 @@ static void test_shards_state_the_batch_total(void **state)
     remove_dir(dir);
 }
 
+/* ---- 7. memory limits ------------------------------------------------------------------------- */
+
+static void test_address_space_limit(void **state)
+{
+    (void)state;
+#if defined(__SANITIZE_ADDRESS__)
+    /* AddressSanitizer's shadow memory does not fit under any such limit */
+    skip();
+#endif
+    const char *dir = tu_temp_dir();
+    /* 2 workers of a lifted N = 2000: 2 x 128 MiB of OpenBLAS buffers, stacks and arenas do not
+     * fit in 500 MB; before, the run started and spun inside OpenBLAS until killed */
+    int rc = tu_run(out, sizeof out,
+                    "ulimit -v 500000 && exec timeout -s KILL 30 %s run %s --runs 2 "
+                    "--set ilc.iterations=1 --set sampling.N=2000 --set ilc.solver=lifted "
+                    "--set 'cases=[{name: a}]' --jobs 2 -q -o '%s/o.csv'",
+                    BIN, PAPER, dir);
+    if (rc != 2)
+        fail_msg("exit %d (137: spun until killed), expected 2: %s", rc, out);
+    expect_in_out("needs ");
+    expect_in_out("bytes of address space");
+    expect_in_out("OpenBLAS's buffer of 134221824 bytes for every thread that calls it");
+    expect_in_out("but the address-space limit (ulimit -v) (512000000 bytes, ");
+    /* one worker fits */
+    rc = tu_run(out, sizeof out,
+                "ulimit -v 500000 && exec timeout -s KILL 60 %s run %s --runs 1 "
+                "--set ilc.iterations=1 --set sampling.N=2000 --set ilc.solver=lifted "
+                "--set 'cases=[{name: a}]' --jobs 1 -q -o '%s/o.csv'",
+                BIN, PAPER, dir);
+    if (rc != 0)
+        fail_msg("one worker: exit %d: %s", rc, out);
+    /* no room for OpenBLAS's first buffer: refused before any LAPACK call, run or analyze */
+    rc = tu_run(out, sizeof out,
+                "ulimit -v 150000 && exec timeout -s KILL 30 %s run %s " QUICK " -o '%s/p.csv'", BIN,
+                JD, dir);
+    assert_int_equal(rc, 2);
+    expect_in_out("but OpenBLAS reserves 134221824 for the first thread that calls it");
+    rc = tu_run(out, sizeof out, "ulimit -v 150000 && exec timeout -s KILL 30 %s analyze %s", BIN,
+                JD);
+    assert_int_equal(rc, 2);
+    rc = tu_run(out, sizeof out,
+                "ulimit -v 400000 && exec timeout -s KILL 30 %s analyze %s --set sampling.N=4000",
+                BIN, JD);
+    assert_int_equal(rc, 2);
+    expect_in_out("analyze: sampling.N = 4000 needs ");
+    expect_in_out("bytes of address space");
+    /* OpenBLAS's own threads (one per core unless OPENBLAS_NUM_THREADS says otherwise) retry
+     * their buffer too when it does not fit: eilc still ends, also a command without LAPACK */
+    rc = tu_run(out, sizeof out,
+                "unset OPENBLAS_NUM_THREADS; ulimit -v 100000 && exec timeout -s KILL 30 %s "
+                "--version",
+                BIN);
+    if (rc != 0)
+        fail_msg("eilc --version under ulimit -v 100000: exit %d: %s", rc, out);
+    tu_run(out, sizeof out, "ls -A '%s'", dir);
+    assert_string_equal(out, "o.csv\no.effective.yaml\n");
+    remove_dir(dir);
+}
+
+/* ---- 8. standard output ---------------------------------------------------------------------- */
+
+static void test_standard_output_errors(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    if (mknod(at(dir, "full"), S_IFCHR | 0666, makedev(1, 7)) != 0) {
+        print_message("[  NOTE    ] cannot make a full device (mknod: %s): skipped\n",
+                      strerror(errno));
+        skip();
+    }
+    static const char *const commands[] = {"analyze " JD " --set sampling.N=300", "--help",
+                                           "config --keys", "run " JD " " QUICK " -o @/o.csv"};
+    for (int i = 0; i < 4; i++) {
+        char cmd[1024];
+        snprintf(cmd, sizeof cmd, "%s", commands[i]);
+        char *slot = strchr(cmd, '@');
+        if (slot) { /* the folder */
+            char rest[1024];
+            snprintf(rest, sizeof rest, "%s", slot + 1);
+            snprintf(slot, sizeof cmd - (size_t)(slot - cmd), "%s%s", dir, rest);
+        }
+        int rc = tu_run(out, sizeof out, "%s %s >'%s/full'", BIN, cmd, dir);
+        if (rc != 1)
+            fail_msg("eilc %s > full: exit %d, expected 1: %s", cmd, rc, out);
+        expect_in_out("eilc: cannot write to standard output: No space left on device");
+    }
+    /* the results themselves were written */
+    expect_pair(at(dir, "o.csv"), at(dir, "o.effective.yaml"));
+    /* a reader that goes away: quiet, and the command's own status (was 141, SIGPIPE) */
+    int rc = tu_run(out, sizeof out,
+                    "bash -c '{ sleep 0.3; exec %s analyze %s --set sampling.N=300; } | true; "
+                    "echo status ${PIPESTATUS[0]}'",
+                    BIN, JD);
+    assert_int_equal(rc, 0);
+    assert_string_equal(out, "status 0\n");
+    remove_dir(dir);
+}
+
 /* ---- 9. the summary -------------------------------------------------------------------------- */
 
 static void test_summary_names_what_was_written(void **state)
@@ -498,6 +601,32 @@ static void test_summary_names_what_was_written(void **state)
     remove_dir(dir);
 }
 
+/* ---- 10. a signal delivered twice ------------------------------------------------------------ */
+
+/* scancel signals eilc and its batch script, which passes the signal on: two SIGTERMs a moment
+ * apart are one request, so the completed runs are still written to OUT.csv (not only
+ * journalled). The trial in progress takes a while (a lifted update at N = 3000), so that the
+ * second signal comes while eilc still computes. */
+static void test_signal_delivered_twice_is_one_request(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    int rc = tu_run(out, sizeof out,
+                    "cd '%s' && (%s run %s --set sampling.N=3000 --set ilc.iterations=1 --runs 50 "
+                    "--set ilc.solver=lifted --set 'cases=[{name: a}]' --jobs 1 -q -o out.csv & "
+                    "p=$!; "
+                    "while [ \"$(cat out.csv.partial 2>/dev/null | wc -l)\" -lt 4 ]; do sleep 0.01; "
+                    "done; kill -TERM $p; sleep 0.05; kill -TERM $p; wait $p; echo status=$?)",
+                    dir, BIN, PAPER);
+    assert_int_equal(rc, 0);
+    expect_in_out("status=143");
+    expect_in_out("interrupted by signal 15 after ");
+    tu_run(out, sizeof out, "grep -c '^# incomplete: ' '%s'", at(dir, "out.csv"));
+    assert_string_equal(out, "1\n");
+    assert_false(exists(at(dir, "out.csv.partial")));
+    remove_dir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -508,7 +637,10 @@ int main(void)
         cmocka_unit_test(test_results_and_effective_file_are_one_pair),
         cmocka_unit_test(test_blas_threads_are_part_of_the_configuration),
         cmocka_unit_test(test_shards_state_the_batch_total),
+        cmocka_unit_test(test_address_space_limit),
+        cmocka_unit_test(test_standard_output_errors),
         cmocka_unit_test(test_summary_names_what_was_written),
+        cmocka_unit_test(test_signal_delivered_twice_is_one_request),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -33,6 +33,7 @@
 #include "eilc/error.h"
 #include "eilc/experiment.h"
 #include "eilc/results.h"
+#include "eilc/sysmem.h"
 
 /** The files of a batch, named after its results file. */
 typedef struct {
@@ -67,18 +68,17 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err);
 
-
 /** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
 uint64_t eilc_batch_stated_hash(const char *effective_path);
 
 /** What a batch computes and how. */
 typedef struct {
-    long run_begin;   ///< --runs A:B: A (else 0)
-    long run_end;     ///< --runs A:B: B (0: cfg->runs); the batch holds runs run_begin .. run_end - 1
-                      ///< of the cfg->runs of the experiment (--of TOTAL: cfg->runs = TOTAL)
-    int jobs;         ///< parallel runs (the experiment's worker threads), >= 1
-    bool resume;      ///< keep the complete runs of OUT.csv and of its journal (--resume)
-    size_t available; ///< bytes of memory available, for the memory check (0: unknown, no check)
+    long run_begin; ///< --runs A:B: A (else 0)
+    long run_end;   ///< --runs A:B: B (0: cfg->runs); the batch holds runs run_begin .. run_end - 1
+                    ///< of the cfg->runs of the experiment (--of TOTAL: cfg->runs = TOTAL)
+    int jobs;       ///< parallel runs (the experiment's worker threads), >= 1
+    bool resume;    ///< keep the complete runs of OUT.csv and of its journal (--resume)
+    eilc_memory_budget budget; ///< what the memory check compares with (zeroed: no check)
     /** If set, told in one line (no newline) what the batch finds on the way: how many runs
      *  --resume keeps, a journal of an interrupted batch about to be replaced. */
     void (*note)(void *ctx, const char *text);
@@ -86,7 +86,10 @@ typedef struct {
 } eilc_batch_settings;
 
 /** Memory a batch needs, by who allocates it (bytes). The parts are summed although some are
- *  not held at the same time (reading back ends before the workers start): an upper bound. */
+ *  not held at the same time (reading back ends before the workers start): an upper bound.
+ *  The address space it needs adds what is reserved but never filled: OpenBLAS's buffer for
+ *  each thread that calls it and for each of its own threads, and each worker thread's stack
+ *  and malloc arena. */
 typedef struct {
     int jobs;          ///< workers that will run: the settings' jobs, at most one per (case, run)
     size_t per_worker; ///< one worker's workspace (eilc_experiment_worker_bytes)
@@ -99,6 +102,9 @@ typedef struct {
     size_t journal;    ///< the open journal (eilc_journal_bytes)
     size_t files;      ///< the output streams and, with traces, the per-case trace files
     size_t total;      ///< the sum (saturated at SIZE_MAX): what the check compares
+    size_t reserved;   ///< address space reserved besides: OpenBLAS buffers, thread stacks and
+                       ///< arenas (sysmem.h)
+    size_t address_space; ///< total + reserved (saturated)
 } eilc_batch_memory;
 
 /** The memory a batch of cfg with settings s needs (s->run_begin < cfg->runs). */
@@ -109,9 +115,10 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
  * The checks before any work, in this order: the shard holds a run (else EILC_ERR_USAGE); the
  * results file, its effective file, its journal and the trajectories file are possible
  * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
- * file, reference.file: eilc_batch_check_distinct); the memory needed is at most s->available
- * (when known). EILC_ERR_CONFIG with the message otherwise; the memory refusal names the bytes
- * needed, per worker and in all, and the bytes available.
+ * file, reference.file: eilc_batch_check_distinct); the memory needed fits the budget (when
+ * known), and so does the address space. EILC_ERR_CONFIG with the message otherwise; a memory
+ * refusal names the bytes needed, per worker and in all, the bytes available and the limit
+ * that leaves them.
  */
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                              const eilc_batch_settings *s, eilc_error *err);
