@@ -211,6 +211,9 @@ static void test_this_process(void **state)
     assert_int_equal(getrlimit(RLIMIT_AS, &r), 0);
     if (r.rlim_cur == RLIM_INFINITY)
         assert_int_equal(b.address_space, 0);
+#if defined(__SANITIZE_ADDRESS__)
+    return; /* AddressSanitizer's shadow memory maps more than any such limit */
+#endif
 
     int fd[2];
     assert_int_equal(pipe(fd), 0);
