@@ -10,6 +10,7 @@ endif()
 
 option(EILC_WERROR "Treat warnings as errors" OFF)
 option(EILC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EILC_FAULT_INJECTION "Also build eilc-fault, whose n-th allocation, write, rename or sync fails (tests/fault)" OFF)
 
 set(EILC_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wstrict-prototypes)
 if(EILC_WERROR)
@@ -47,6 +48,19 @@ add_executable(eilc src/cli.c)
 target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
 target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc PRIVATE eilc_core)
+
+# eilc with fault injection (tests/fault/fault.c, issue 15): GNU ld diverts eilc's own calls that
+# allocate, write, rename and sync to the shim; tests/fault/sweep.sh fails each of them in turn.
+if(EILC_FAULT_INJECTION)
+  set(EILC_FAULT_WRAPPED malloc calloc realloc strdup aligned_alloc fwrite fputs fputc fprintf
+      vfprintf printf fflush fclose write pwrite rename fsync fdatasync)
+  list(TRANSFORM EILC_FAULT_WRAPPED PREPEND "-Wl,--wrap=")
+  add_executable(eilc-fault src/cli.c tests/fault/fault.c)
+  target_compile_options(eilc-fault PRIVATE ${EILC_WARNINGS})
+  target_include_directories(eilc-fault PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(eilc-fault PRIVATE eilc_core)
+  target_link_options(eilc-fault PRIVATE ${EILC_FAULT_WRAPPED})
+endif()
 
 # The benchmark of one ILC iteration's pieces (tools/bench.sh runs it; not a test).
 add_executable(eilc_bench tools/eilc_bench.c)

@@ -35,3 +35,13 @@ add_test(NAME golden_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.s
 add_test(NAME slurm_array COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/array.sh $<TARGET_FILE:eilc>)
 set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
                      ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# Fault injection (issue 15; a build with -DEILC_FAULT_INJECTION=ON, label fault): every
+# allocation, write, rename and sync of a short resumed run and of a merge fails in turn
+# (tests/fault/sweep.sh), and signals arrive while a call hangs (tests/fault/signals.sh).
+if(EILC_FAULT_INJECTION)
+  add_test(NAME fault_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault>)
+  add_test(NAME fault_signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/signals.sh $<TARGET_FILE:eilc-fault>)
+  set_tests_properties(fault_sweep fault_signals PROPERTIES LABELS fault TIMEOUT 900
+                       ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+endif()

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Fresh machine: install what is missing, build (warnings are errors), run the test suite.
 #   tools/test.sh                 Release build in build/, all tests
-#   tools/test.sh --sanitize      AddressSanitizer + UBSan build in build-asan/, all tests
+#   tools/test.sh --sanitize      AddressSanitizer + UBSan build in build-asan/, all tests, and
+#                                 eilc-fault with its fault-injection tests (label fault:
+#                                 tests/fault/, a leak or a crash on any failed call is an error)
 #   extra arguments after -- go to ctest (e.g. tools/test.sh -- -R lifted)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +12,8 @@ build=build
 cmake_args=(-DCMAKE_BUILD_TYPE=Release -DEILC_WERROR=ON)
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
-  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEILC_WERROR=ON -DEILC_SANITIZE=ON)
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEILC_WERROR=ON -DEILC_SANITIZE=ON
+    -DEILC_FAULT_INJECTION=ON)
   shift
 fi
 [ "${1:-}" = "--" ] && shift
