@@ -217,6 +217,11 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                               "--runs %ld:...: the shard starts at or after montecarlo.runs = %ld, "
                               "so it holds no run",
                               s->run_begin, run_end_of(cfg, s));
+    if (s->run_end > cfg->runs)
+        return eilc_error_set(err, EILC_ERR_USAGE,
+                              "--runs %ld:%ld: the shard ends after the batch's last run "
+                              "(montecarlo.runs = %ld)",
+                              s->run_begin, s->run_end, cfg->runs);
     const char *traj = cfg->trajectories_path;
     const eilc_batch_file outputs[] = {{p->csv, "the results file"},
                                        {p->effective, "the results' effective file"},

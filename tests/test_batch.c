@@ -679,6 +679,17 @@ static void test_memory_check(void **state)
     assert_string_equal(eilc_error_text(&fx->err),
                         "--runs 3:...: the shard starts at or after montecarlo.runs = 3, so it "
                         "holds no run");
+    /* --of: a shard of the batch's runs, not past them */
+    s.run_begin = 1;
+    s.run_end = 4;
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check(cfg, &p, &s, &fx->err), EILC_ERR_USAGE);
+    assert_string_equal(eilc_error_text(&fx->err),
+                        "--runs 1:4: the shard ends after the batch's last run (montecarlo.runs "
+                        "= 3)");
+    s.run_end = 2;
+    eilc_batch_memory_need(cfg, &s, &m);
+    assert_int_equal(m.results, eilc_results_bytes(cfg, 1)); /* runs 1..1 */
     eilc_batch_paths_free(&p);
 }
 

@@ -112,7 +112,8 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
                             eilc_batch_memory *m);
 
 /**
- * The checks before any work, in this order: the shard holds a run (else EILC_ERR_USAGE); the
+ * The checks before any work, in this order: the shard holds a run and ends at the batch's last
+ * run at the latest (else EILC_ERR_USAGE); the
  * results file, its effective file, its journal and the trajectories file are possible
  * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
  * file, reference.file: eilc_batch_check_distinct); the memory needed fits the budget (when
