@@ -64,7 +64,8 @@ void eilc_atomic_remove_all(void);
 /**
  * Remove the temporary files of the output path (its target's `NAME.tmp.XXXXXX`) that a writer
  * killed before its rename left behind. Only for the holder of the output's lock: a live writer
- * holds the lock, so every such file is a dead one's. Returns how many were removed.
+ * holds the lock, so every such file is a dead one's. Returns how many were removed. A clean-up
+ * only: when memory or the folder cannot be had, nothing is removed and nothing else changes.
  */
 int eilc_atomic_remove_stale(const char *path);
 

@@ -2,8 +2,11 @@
 # Fault-injection sweep, SQLite-style (issue 15): every allocation, write, rename and sync eilc
 # makes in a short resumed run (with traces) and in a merge fails in turn (tests/fault/fault.c,
 # EILC_FAULT=CLASS:N), and after each:
-#   - eilc exited 1 or 2 with a message (or 0 with every output exactly the uninterrupted one),
-#     not by a signal, and the sanitizers (an EILC_SANITIZE build) found no error and no leak;
+#   - eilc exited 1 or 2 with a message (or 0 with every output exactly the uninterrupted one:
+#     a call whose failure does not matter — the pid written into the lock file, the removal of
+#     dead writers' temporaries, closing the journal or the trace files once the outputs are
+#     written; the sweep lists them), not by a signal, and the sanitizers (an EILC_SANITIZE
+#     build) found no error and no leak;
 #   - every file under a final name is whole: OUT.csv absent or a well-formed results file
 #     whose rows are the uninterrupted file's and whose config-hash is its effective file's;
 #     OUT.effective.yaml and the traces absent or exactly the uninterrupted ones; no temporary
@@ -11,6 +14,9 @@
 #   - a --resume (or the merge again) without the fault ends with the uninterrupted files.
 #
 #   tests/fault/sweep.sh EILC_FAULT_BINARY [CLASS...]     (classes: alloc write rename sync)
+#   EILC_SWEEP_ONLY=CLASS:N tests/fault/sweep.sh ...      one fault only, in each scenario, with
+#                                                         the stack of the failing call and eilc's
+#                                                         messages (to see what it is)
 #
 # ctest "fault_sweep" (label fault, in a build with -DEILC_FAULT_INJECTION=ON) runs it; so does
 # .ci/run, on the sanitizer build.
@@ -77,6 +83,7 @@ mkdir -p "$d"
 mv "$d"/* "$ref/"
 
 failures=0
+declare -A ended # how the faulty commands ended: "SCENARIO STATUS" -> count
 fail() { # CLASS N WHAT
   echo "FAIL $1:$2: $3" >&2
   sed 's/^/    /' "$work/err" | head -20 >&2
@@ -122,6 +129,12 @@ one() {
   else
     EILC_FAULT=$c:$n "$eilc" "${merge_cmd[@]}" >"$work/out" 2>"$work/err" || st=$?
   fi
+  last_status=$st
+  cp "$work/err" "$work/fault_err"
+  ended["$scenario $st"]=$((${ended["$scenario $st"]:-0} + 1))
+  if [ $st -eq 0 ]; then
+    absorbed+=("$c:$n")
+  fi
   if [ $st -ne 0 ] && [ $st -ne 1 ] && [ $st -ne 2 ]; then
     fail "$c" "$n" "$scenario: exit $st (a crash, a signal or a sanitizer's report)"
     return
@@ -150,8 +163,22 @@ one() {
   fi
 }
 
+if [ -n "${EILC_SWEEP_ONLY:-}" ]; then
+  for scenario in run merge; do
+    export EILC_FAULT_BACKTRACE=1
+    one "${EILC_SWEEP_ONLY%:*}" "${EILC_SWEEP_ONLY#*:}" "$scenario"
+    echo "sweep: $scenario with the fault $EILC_SWEEP_ONLY: exit $last_status" >&2
+    frames=$(grep -o '(+0x[0-9a-f]*)' "$work/fault_err" | tr -d '(+)' | head -8)
+    [ -z "$frames" ] || addr2line -f -p -e "$eilc" $frames | grep -v '^hit_at\|^__wrap' >&2
+    grep '^eilc' "$work/fault_err" >&2 || true
+    unset EILC_FAULT_BACKTRACE
+  done
+  exit 0
+fi
+
 t0=$(date +%s)
 total=0
+absorbed=()
 for scenario in run merge; do
   # how many calls of each class the scenario makes, without a fault
   rm -rf "$work/d" && mkdir -p "$work/d"
@@ -172,6 +199,9 @@ for scenario in run merge; do
     line="$line $c $count ($nsites sites)"
   done
   echo "sweep: $line"
+  echo "sweep: $scenario: exit 1: ${ended["$scenario 1"]:-0}, exit 2: ${ended["$scenario 2"]:-0}," \
+    "exit 0 with the uninterrupted outputs: ${ended["$scenario 0"]:-0}${absorbed[*]:+ (}${absorbed[*]}${absorbed[*]:+)}"
+  absorbed=()
 done
 echo "sweep: $total faults injected in $(($(date +%s) - t0)) s; $failures failed"
 [ $failures -eq 0 ]
