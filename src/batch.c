@@ -455,13 +455,17 @@ static void note(const eilc_batch *b, const char *fmt, ...)
 }
 
 /* A refusal to resume, with the reason in err: "cannot resume: REASON", a configuration error
- * (nothing computed, whatever the reason was). */
+ * (nothing computed) — but when memory or a read failed, which is a runtime failure (the fault
+ * sweep found out-of-memory reported as a configuration error, exit 2). */
 static eilc_status cannot_resume(eilc_error *err)
 {
+    const eilc_status code = err && (err->code == EILC_ERR_NOMEM || err->code == EILC_ERR_IO)
+                                 ? err->code
+                                 : EILC_ERR_CONFIG;
     eilc_error_prefix(err, "cannot resume: ");
     if (err)
-        err->code = EILC_ERR_CONFIG;
-    return EILC_ERR_CONFIG;
+        err->code = code;
+    return code;
 }
 
 /* --resume: the complete runs of the journal and of OUT.csv, if they belong to this

@@ -176,7 +176,8 @@ typedef struct eilc_batch eilc_batch;
  * eilc_output_lock_take; then the temporaries dead writers left are removed), the results table
  * for runs s->run_begin .. run_end - 1, then with s->resume the complete runs of the journal and
  * of OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ...":
- * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's),
+ * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's;
+ * EILC_ERR_NOMEM or EILC_ERR_IO "cannot resume: ..." when reading them fails),
  * the trajectories file and the temporary trace files (when output.trajectories is set), and a
  * new journal holding the runs already complete. On failure *out is NULL and nothing was
  * written.

@@ -2,7 +2,8 @@
 # Fault-injection sweep, SQLite-style (issue 15): every allocation, write, rename and sync eilc
 # makes in a short resumed run (with traces) and in a merge fails in turn (tests/fault/fault.c,
 # EILC_FAULT=CLASS:N), and after each:
-#   - eilc exited 1 or 2 with a message (or 0 with every output exactly the uninterrupted one:
+#   - eilc exited 1 with a message — a runtime failure: never 2, which says the usage or the
+#     configuration is wrong (or 0 with every output exactly the uninterrupted one:
 #     a call whose failure does not matter — the pid written into the lock file, the removal of
 #     dead writers' temporaries, closing the journal or the trace files once the outputs are
 #     written; the sweep lists them), not by a signal, and the sanitizers (an EILC_SANITIZE
@@ -139,6 +140,7 @@ one() {
     fail "$c" "$n" "$scenario: exit $st (a crash, a signal or a sanitizer's report)"
     return
   fi
+  [ $st -ne 2 ] || fail "$c" "$n" "$scenario: exit 2, a usage or configuration error, for a runtime fault"
   if grep -q -e 'Sanitizer' -e 'runtime error' "$work/err"; then
     fail "$c" "$n" "$scenario: a sanitizer's report"
     return
