@@ -53,7 +53,7 @@ target_link_libraries(eilc PRIVATE eilc_core)
 # allocate, write, rename and sync to the shim; tests/fault/sweep.sh fails each of them in turn.
 if(EILC_FAULT_INJECTION)
   set(EILC_FAULT_WRAPPED malloc calloc realloc strdup aligned_alloc fwrite fputs fputc fprintf
-      vfprintf printf fflush fclose write pwrite rename fsync fdatasync)
+      vfprintf printf fflush fclose write pwrite rename fsync fdatasync flock)
   list(TRANSFORM EILC_FAULT_WRAPPED PREPEND "-Wl,--wrap=")
   add_executable(eilc-fault src/cli.c tests/fault/fault.c)
   target_compile_options(eilc-fault PRIVATE ${EILC_WARNINGS})

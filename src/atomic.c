@@ -351,6 +351,16 @@ eilc_status eilc_output_lock_take(eilc_output_lock *l, const char *path, const c
         }
         if (flock(l->fd, LOCK_EX | LOCK_NB) != 0) {
             int e = errno;
+            if (e == ENOLCK || e == ENOSYS || e == EOPNOTSUPP || e == EINVAL) {
+                /* a file system without locks (Lustre without -o flock, NFS without lockd):
+                 * written without; a mixed pair is still refused by its hashes */
+                close(l->fd);
+                unlink(l->path);
+                free(l->path);
+                memset(l, 0, sizeof *l);
+                l->unsupported = e;
+                return EILC_OK;
+            }
             char holder[128];
             read_holder(l->fd, holder, sizeof holder);
             if (e == EWOULDBLOCK)
@@ -360,10 +370,8 @@ eilc_status eilc_output_lock_take(eilc_output_lock *l, const char *path, const c
                                what, path, holder[0] ? holder : "its pid is not known yet",
                                l->path);
             else
-                eilc_error_set(err, EILC_ERR_IO,
-                               "%s '%s': cannot lock %s: %s (two runs on one output could mix "
-                               "their files; choose a folder on a file system with locks)",
-                               what, path, l->path, strerror(e));
+                eilc_error_set(err, EILC_ERR_IO, "%s '%s': cannot lock %s: %s", what, path,
+                               l->path, strerror(e));
             close(l->fd);
             free(l->path);
             memset(l, 0, sizeof *l);

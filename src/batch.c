@@ -539,6 +539,10 @@ static eilc_status take_locks(eilc_batch *b, eilc_error *err)
         st = eilc_output_lock_take(&b->traj_lock, traj, "output.trajectories", err);
     if (st != EILC_OK)
         return st;
+    if (b->lock.unsupported)
+        note(b, "note: %s: the file system has no locks (%s): a second eilc writing it at the "
+                "same time would not be refused",
+             b->paths.csv, strerror(b->lock.unsupported));
     const char *const files[] = {b->paths.csv, b->paths.effective, b->paths.journal, traj};
     int removed = 0;
     for (int i = 0; i < (traj ? 4 : 3); i++)

@@ -88,16 +88,20 @@ bool eilc_file_id_same(const eilc_file_id *a, const eilc_file_id *b);
 /** An exclusive lock on an output: the file `TARGET.lock` next to its target, held with flock
  *  for as long as the output is being written. Zero-initialised: not held. */
 typedef struct {
-    int fd;     ///< the lock file, open (valid when path is set)
-    char *path; ///< the lock file (owned)
-    int slot;   ///< 1 + its entry in the table of files to remove on a signal, 0 for none
+    int fd;          ///< the lock file, open (valid when path is set)
+    char *path;      ///< the lock file (owned)
+    int slot;        ///< 1 + its entry in the table of files to remove on a signal, 0 for none
+    int unsupported; ///< the file system has no locks: not held, this errno says why
 } eilc_output_lock;
 
 /**
  * Take the lock of the output path. Another process holding it is refused: EILC_ERR_CONFIG
  * "WHAT 'PATH' is being written by another eilc (pid N on HOST; it holds PATH.lock): ...". The
- * lock file records the holder (pid and host). EILC_ERR_IO if the lock file cannot be made or
- * locked (e.g. a file system without locks), EILC_ERR_CONFIG if it is not a regular file.
+ * lock file records the holder (pid and host). On a file system without locks (ENOLCK, ENOSYS,
+ * EOPNOTSUPP, EINVAL) EILC_OK with l->unsupported set and no lock held: the caller says so and
+ * writes without (a CSV and an effective file of two runs are still told apart by their
+ * hashes). EILC_ERR_IO if the lock file cannot be made or locked otherwise, EILC_ERR_CONFIG if
+ * it is not a regular file.
  */
 eilc_status eilc_output_lock_take(eilc_output_lock *l, const char *path, const char *what,
                                   eilc_error *err);

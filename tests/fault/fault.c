@@ -20,6 +20,7 @@
  *                             run makes (the range the sweep goes over) and from how many places
  *                             in eilc's code (distinct return addresses)
  *   EILC_FAULT_BACKTRACE=1    print the stack of the call that fails (to find it in the code)
+ *   EILC_FAULT_NOLOCKS=1      flock fails with ENOLCK, as on a file system without locks
  *
  * One fault per process: the calls after it succeed again (a transient failure: the error paths
  * must cope with what succeeds after them too). Counters are atomic; the sweep runs one job, so
@@ -312,6 +313,20 @@ ssize_t __wrap_pwrite(int fd, const void *p, size_t n, off_t at)
         return -1;
     }
     return __real_pwrite(fd, p, n, at);
+}
+
+/* ---- locks ---------------------------------------------------------------------------------- */
+
+int __real_flock(int fd, int op);
+
+int __wrap_flock(int fd, int op)
+{
+    const char *nolocks = getenv("EILC_FAULT_NOLOCKS");
+    if (nolocks && *nolocks == '1') {
+        errno = ENOLCK;
+        return -1;
+    }
+    return __real_flock(fd, op);
 }
 
 /* ---- renames and syncs ---------------------------------------------------------------------- */

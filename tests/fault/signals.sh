@@ -9,7 +9,9 @@
 #   3. a merge interrupted while it writes its output: 130 at once, nothing under the final
 #      names, no temporary, no lock;
 #   4. a merge killed (SIGKILL) there leaves its temporary and its lock file; the next merge
-#      removes the temporary (its writer is dead: the lock is free) and writes the file.
+#      removes the temporary (its writer is dead: the lock is free) and writes the file;
+# and, without a signal, a file system without locks (EILC_FAULT_NOLOCKS=1: flock fails with
+# ENOLCK): the run says so and writes its files, without a lock file.
 #
 #   tests/fault/signals.sh EILC_FAULT_BINARY        (ctest "fault_signals", label fault)
 set -euo pipefail
@@ -133,4 +135,14 @@ for sig in INT KILL; do
     ok "merge killed with SIGKILL: the next merge removed its temporary and wrote the file"
   fi
 done
-echo "PASS: signals while a call hangs"
+# ---- a file system without locks --------------------------------------------------------------
+d=$work/nolocks
+mkdir -p "$d"
+EILC_FAULT_NOLOCKS=1 "$eilc" run "$cfg" --set sampling.N=200 --set ilc.iterations=5 --runs 2 \
+  --jobs 1 -o "$d/out.csv" >/dev/null 2>"$work/err" || fail "no locks: the run failed"
+grep -q 'the file system has no locks (No locks available): a second eilc writing it at the same time would not be refused' "$work/err" ||
+  fail "no locks: no note"
+cmp -s "$d/out.csv" "$work/ref/out.csv" || fail "no locks: the file differs"
+no_leftovers "$d"
+ok "a file system without locks: the run says so and writes its files"
+echo "PASS: signals while a call hangs, a file system without locks"
