@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "eilc/input.h"
 #include "eilc/journal.h"
 #include "eilc/utf8.h"
 
@@ -145,8 +146,10 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
 
 uint64_t eilc_batch_stated_hash(const char *effective_path)
 {
-    FILE *f = fopen(effective_path, "r");
-    if (!f)
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(effective_path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
         return 0;
     char line[256];
     uint64_t h = 0;

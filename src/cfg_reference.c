@@ -5,7 +5,7 @@
  */
 #include "cfg_reference.h"
 
-#include "cfg_file.h"
+#include "eilc/input.h"
 #include "cfg_matrix.h"
 #include "eilc/csv.h"
 
@@ -213,7 +213,7 @@ static line_status read_line(FILE *f, char *buf, size_t *n, long long *consumed)
  * reference.file: r(t) for t = 0..N-1 from a CSV file (RFC 4180), one row per sample, nz
  * numbers a row, an optional first line of column names (a first line whose fields are not all
  * numbers; a quoted field is a name, never a number). Problems are reported at the `file` key
- * (at), naming the CSV's line and column. Only a regular file is read (cfg_file.h), a line of at
+ * (at), naming the CSV's line and column. Only a regular file is read (input.h), a line of at
  * most REF_LINE_MAX bytes, a file of at most what N such lines and a line of names take: /dev/zero
  * or a file without a line end is refused for what it is, not read until memory runs out.
  */
@@ -225,17 +225,17 @@ static void read_reference_csv(cfg_ctx *x, const yt_node *at, const char *path, 
     FILE *f;
     const char *kind;
     long long size;
-    switch (cfg_open_input(path, max_bytes, &f, &kind, &size)) {
-    case CFG_FILE_OK:
+    switch (eilc_input_open(path, max_bytes, &f, &kind, &size)) {
+    case EILC_INPUT_OK:
         break;
-    case CFG_FILE_CANNOT_OPEN:
+    case EILC_INPUT_CANNOT_OPEN:
         cfg_report_value(x, at, key, "cannot open %s: %s", path, strerror(errno));
         return;
-    case CFG_FILE_NOT_REGULAR:
+    case EILC_INPUT_NOT_REGULAR:
         cfg_report_value(x, at, key, "%s: is %s, not a regular file (a CSV file of samples)", path,
                          kind);
         return;
-    case CFG_FILE_TOO_LARGE:
+    case EILC_INPUT_TOO_LARGE:
         cfg_report_value(x, at, key,
                          "%s: is %lld bytes; a reference of sampling.N = %ld rows has at most "
                          "%lld (a line of names and N lines of at most %d bytes)",

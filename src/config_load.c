@@ -2,13 +2,13 @@
  * The experiment configuration (config.h): loading and the defaults — the top of the loader
  * (config.c holds what a configuration owns). Its layers, each calling only those below it:
  *   toolbox      cfg_base (messages, scalars, keys, registries), cfg_matrix (matrices),
- *                cfg_file (the input files: regular files of a bounded size);
  *   schema       cfg_schema: the table of every key, reading a section's keys, the defaults;
  *   sections     cfg_types (plant.type, estimator.type), cfg_joint, cfg_lti, cfg_reference,
  *                cfg_cases, cfg_override (--set);
  *   top          config_load.c (this file) and config_write.c (effective YAML, hash, keys
  *                table);
- * under them all config.c: freeing a configuration and the lookup of where its keys came from.
+ * under them all config.c: freeing a configuration and the lookup of where its keys came from;
+ * the files are opened by input.c (regular files of a bounded size), below the loader.
  *
  * Loading runs in three steps, none of which computes anything (STYLE.md practice 6; what must
  * be computed to be checked, such as the stationary filter's DARE, is the prepare step's, which
@@ -27,7 +27,7 @@
 #include "eilc/config.h"
 
 #include "cfg_cases.h"
-#include "cfg_file.h"
+#include "eilc/input.h"
 #include "cfg_joint.h"
 #include "cfg_lti.h"
 #include "cfg_override.h"
@@ -113,7 +113,7 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
 /* Loading                                                                                     */
 
 /* The whole file in a NUL-terminated buffer; NULL (and a message) on failure. Only a regular
- * file of at most MAX_FILE_BYTES is read (cfg_file.h): a FIFO would block, /dev/zero never
+ * file of at most MAX_FILE_BYTES is read (input.h): a FIFO would block, /dev/zero never
  * end; the limit holds while reading too, for a file that grows. */
 static char *read_whole_file(cfg_ctx *x, const char *path, size_t *len)
 {
@@ -121,18 +121,18 @@ static char *read_whole_file(cfg_ctx *x, const char *path, size_t *len)
     FILE *f;
     const char *kind;
     long long size;
-    switch (cfg_open_input(path, MAX_FILE_BYTES, &f, &kind, &size)) {
-    case CFG_FILE_OK:
+    switch (eilc_input_open(path, MAX_FILE_BYTES, &f, &kind, &size)) {
+    case EILC_INPUT_OK:
         break;
-    case CFG_FILE_CANNOT_OPEN:
+    case EILC_INPUT_CANNOT_OPEN:
         cfg_report_mark(x, at, NULL, NULL, "cannot open the configuration file: %s",
                         strerror(errno));
         return NULL;
-    case CFG_FILE_NOT_REGULAR:
+    case EILC_INPUT_NOT_REGULAR:
         cfg_report_mark(x, at, NULL, NULL,
                         "cannot read the configuration file: it is %s, not a regular file", kind);
         return NULL;
-    case CFG_FILE_TOO_LARGE:
+    case EILC_INPUT_TOO_LARGE:
         cfg_report_mark(x, at, NULL, NULL,
                         "is %lld bytes, larger than %d MiB; not a configuration file", size,
                         MAX_FILE_BYTES >> 20);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "eilc/atomic.h"
+#include "eilc/input.h"
 
 #define HEADER_FORMAT "# eilc journal: config-hash %016" PRIx64 ", runs %ld:%ld\n"
 #define HEADER_SCAN   "# eilc journal: config-hash %" SCNx64 ", runs %ld:%ld"
@@ -89,8 +90,10 @@ size_t eilc_journal_bytes(const eilc_config *cfg, long runs_held)
 bool eilc_journal_read_header(const char *path, eilc_journal_header *h)
 {
     memset(h, 0, sizeof *h);
-    FILE *f = fopen(path, "r");
-    if (!f)
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
         return false;
     char line[256];
     int n = fgets(line, sizeof line, f) ? sscanf(line, HEADER_SCAN, &h->hash, &h->run0, &h->run_end)

@@ -1,6 +1,7 @@
 /* eilc merge: shards of one experiment into the unsharded file (merge.h). */
 #include "eilc/merge.h"
 
+#include <errno.h>
 #include <inttypes.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -10,6 +11,7 @@
 
 #include "eilc/batch.h"
 #include "eilc/config.h"
+#include "eilc/input.h"
 #include "eilc/results.h"
 
 /* A shard's effective configuration into cfg, with its hash: it must state the hash its
@@ -75,7 +77,19 @@ static eilc_status check_shard(const char *shard, eilc_error *err)
     if (st != EILC_OK)
         return st;
     uint64_t ch = 0, eh = eilc_batch_stated_hash(p.effective);
-    if (access(p.journal, F_OK) == 0)
+    FILE *f;
+    const char *kind;
+    long long size;
+    eilc_input_status in = eilc_input_open(shard, EILC_INPUT_ANY_SIZE, &f, &kind, &size);
+    if (in == EILC_INPUT_OK)
+        fclose(f);
+    if (in == EILC_INPUT_NOT_REGULAR)
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "merge: %s is %s, not a regular file (a shard's results CSV)", shard,
+                            kind);
+    else if (in != EILC_INPUT_OK)
+        st = eilc_error_set(err, EILC_ERR_IO, "merge: %s: %s", shard, strerror(errno));
+    else if (access(p.journal, F_OK) == 0)
         st = eilc_error_set(err, EILC_ERR_CONFIG,
                             "merge: %s has a journal %s: its run is still computing, or was "
                             "killed (finish it with 'eilc run ... --resume' first)",

@@ -9,6 +9,7 @@
 #include <sys/types.h>
 
 #include "eilc/csv.h"
+#include "eilc/input.h"
 #include "eilc/linalg.h"
 
 eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end)
@@ -140,32 +141,54 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
                                   int flags, eilc_csv_read_info *info, eilc_error *err)
 {
     memset(info, 0, sizeof *info);
-    FILE *f = fopen(path, "r");
-    if (!f)
+    FILE *f;
+    const char *kind;
+    long long size;
+    switch (eilc_input_open(path, EILC_INPUT_ANY_SIZE, &f, &kind, &size)) {
+    case EILC_INPUT_OK:
+        break;
+    case EILC_INPUT_NOT_REGULAR:
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s: is %s, not a regular file (a results CSV)",
+                              path, kind);
+    default:
         return eilc_error_set(err, EILC_ERR_IO, "%s: %s", path, strerror(errno));
+    }
     const size_t nrun = (size_t)res->ncases * (size_t)res->runs;
     /* how many rows of each (case, run) were seen, and which iterations */
     unsigned char *seen = calloc(nrun * (size_t)res->iterations + 1, 1);
     long *count = calloc(nrun + 1, sizeof(long));
     unsigned char *before = malloc(nrun + 1);
-    char *line = NULL;
-    size_t cap = 0;
+    char *line = malloc(EILC_CSV_LINE_MAX + 1);
     long lineno = 0;
     eilc_status st = EILC_OK;
-    if (!seen || !count || !before) {
+    if (!seen || !count || !before || !line) {
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
         goto done;
     }
     memcpy(before, res->done, nrun);
     int header = 0;
-    ssize_t len;
-    while ((len = getline(&line, &cap, f)) >= 0) {
+    eilc_input_line_info li;
+    while (eilc_input_line(f, line, EILC_CSV_LINE_MAX + 1, &li)) {
         lineno++;
         /* a last line without its newline was cut off by a crash or a full disk mid-write:
          * ignore it (its run then counts as incomplete) */
-        if (len > 0 && line[len - 1] != '\n')
+        if (!li.ended)
             break;
-        while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
+        /* a comment (the `# incomplete:` line lists every gap) may be long: its start is kept */
+        if (line[0] != '#' && li.nul) {
+            st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld: a NUL byte: not a results CSV",
+                                path, lineno);
+            goto done;
+        }
+        if (line[0] != '#' && li.len > EILC_CSV_LINE_MAX) {
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s:%ld: a line of %lld bytes, longer than any row (at most %d): "
+                                "not a results CSV",
+                                path, lineno, li.len, EILC_CSV_LINE_MAX);
+            goto done;
+        }
+        size_t len = strlen(line);
+        while (len > 0 && line[len - 1] == '\r')
             line[--len] = '\0';
         if (line[0] == '#') {
             const size_t nh = strlen(EILC_CSV_HASH_LINE);
@@ -271,17 +294,16 @@ done:
 
 bool eilc_csv_stated_hash(const char *path, uint64_t *hash)
 {
-    FILE *f = fopen(path, "rb");
-    if (!f)
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
         return false;
     char tail[64];
     size_t n = 0;
-    if (fseek(f, 0, SEEK_END) == 0) {
-        long size = ftell(f);
-        const long want = (long)sizeof tail - 1;
-        if (size > 0 && fseek(f, size > want ? size - want : 0, SEEK_SET) == 0)
-            n = fread(tail, 1, sizeof tail - 1, f);
-    }
+    const long long want = (long long)sizeof tail - 1;
+    if (size > 0 && fseeko(f, (off_t)(size > want ? size - want : 0), SEEK_SET) == 0)
+        n = fread(tail, 1, sizeof tail - 1, f);
     fclose(f);
     tail[n] = '\0';
     /* the last line, whole: its newline is the file's last byte */

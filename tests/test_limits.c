@@ -1,5 +1,5 @@
 /*
- * Bounded inputs (issue 15): every file the loader reads is read within a limit a real
+ * Bounded inputs (issue 15): every file eilc reads is read within a limit a real
  * configuration never meets, and a file past it is refused as a configuration error naming the
  * file and the limit, before the memory or the time it would take is spent.
  *   - YAML aliases: the expanded tree is bounded in bytes (YT_MAX_BYTES), nodes and depth; the
@@ -9,7 +9,9 @@
  *     loader), /dev/zero (which has no end) and a directory are refused for what they are;
  *   - reference.file: a regular file, lines of at most 4096 bytes, at most (N + 1) such lines;
  *     /dev/zero (a line that grew until memory ran out, then "0 rows") and a file without a
- *     line end are refused with the real reason.
+ *     line end are refused with the real reason;
+ *   - the results readers (merge, --resume): regular files only, lines of at most
+ *     EILC_CSV_LINE_MAX bytes (a comment may be longer), no NUL byte in a row.
  * Through the binary as well: exit 2, nothing written, no hang.
  */
 #include "testutil.h"
@@ -483,6 +485,81 @@ static void test_binary_refuses(void **state)
     assert_string_equal(out, "");
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* The results readers (merge's shards, --resume's OUT.csv and journal)                        */
+
+/* A shard that is a FIFO (merge used to wait for a writer forever), a line longer than any row
+ * (getline grew it until memory ran out) and a NUL byte in a row (the row was read up to it):
+ * refused, exit 2, naming the file and the line; a long comment line is read (only its start
+ * matters) and the merge of the whole shard is the shard. */
+static void test_results_readers(void **state)
+{
+    (void)state;
+    char dir[2048], out[8192], path[4400];
+    snprintf(dir, sizeof dir, "%s", tu_temp_dir());
+    int st = tu_run(out, sizeof out,
+                    "cd '%s' && '%s' run '%s/configs/mass_spring_damper.yaml' --quiet "
+                    "--runs 0:1 --of 1 --set ilc.iterations=2 -o a.csv",
+                    dir, BIN, EILC_SOURCE_DIR);
+    if (st != 0)
+        fail_msg("the shard: exit %d: %s", st, out);
+    char *csv = tu_read_file((snprintf(path, sizeof path, "%s/a.csv", dir), path));
+    assert_non_null(csv);
+    const char *body = strchr(csv, '\n') + 1; /* after the header */
+    const size_t head = (size_t)(body - csv);
+
+    /* a FIFO: refused for what it is, no hang (timeout ends a hang with 124) */
+    st = tu_run(out, sizeof out,
+                "cd '%s' && mkfifo f.csv && cp a.effective.yaml f.effective.yaml && "
+                "timeout 20 '%s' merge -o m.csv f.csv", dir, BIN);
+    assert_int_equal(st, 2);
+    assert_contains(out, "merge: f.csv is a FIFO (a pipe), not a regular file");
+
+    /* a row longer than EILC_CSV_LINE_MAX, then a row with a NUL byte in it */
+    const char *bad[2] = {"long", "nul"};
+    for (int b = 0; b < 2; b++) {
+        snprintf(path, sizeof path, "%s/%s.csv", dir, bad[b]);
+        FILE *f = fopen(path, "wb");
+        assert_non_null(f);
+        fwrite(csv, 1, head, f);
+        const char *eol = strchr(body, '\n');
+        fwrite(body, 1, (size_t)(eol - body), f);
+        if (b == 0)
+            for (int i = 0; i < (1 << 20); i++)
+                fputc('0', f);
+        else
+            fwrite(",\0", 1, 2, f);
+        fputs(eol, f);
+        assert_int_equal(fclose(f), 0);
+        st = tu_run(out, sizeof out, "cd '%s' && cp a.effective.yaml %s.effective.yaml && "
+                    "timeout 20 '%s' merge -o m.csv %s.csv", dir, bad[b], BIN, bad[b]);
+        assert_int_equal(st, 2);
+        assert_contains(out, b == 0 ? "long.csv:2: a line of 1048"
+                                    : "nul.csv:2: a NUL byte: not a results CSV");
+    }
+    if (tu_run(out, sizeof out, "ls '%s'/m.* 2>/dev/null", dir) != 2)
+        fail_msg("a refused merge wrote: %s", out);
+
+    /* a comment line of 1 MiB before the config-hash line is skipped, not refused */
+    snprintf(path, sizeof path, "%s/c.csv", dir);
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    const char *hash = strstr(csv, "# config-hash:");
+    assert_non_null(hash);
+    fwrite(csv, 1, (size_t)(hash - csv), f);
+    fputc('#', f);
+    for (int i = 0; i < (1 << 20); i++)
+        fputc(' ', f);
+    fputc('\n', f);
+    fputs(hash, f);
+    assert_int_equal(fclose(f), 0);
+    st = tu_run(out, sizeof out, "cd '%s' && cp a.effective.yaml c.effective.yaml && "
+                "'%s' merge --quiet -o m.csv c.csv && cmp m.csv a.csv", dir, BIN);
+    if (st != 0)
+        fail_msg("merge of a shard with a long comment: exit %d: %s", st, out);
+    free(csv);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -497,6 +574,7 @@ int main(void)
         cmocka_unit_test(test_reference_line_limit),
         cmocka_unit_test(test_reference_file_limit),
         cmocka_unit_test(test_binary_refuses),
+        cmocka_unit_test(test_results_readers),
     };
     return cmocka_run_group_tests_name("limits", tests, NULL, NULL);
 }

@@ -64,6 +64,11 @@ bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first,
  *  written by this eilc. */
 #define EILC_CSV_HASH_LINE "# config-hash: "
 
+/** The longest line a results reader accepts, in bytes: a row is at most a quoted 200-byte case
+ *  name (402 bytes), two integers and three %.17g numbers (about 520 bytes); a comment line may be
+ *  longer (only its start is read). A line past it is refused, not read until memory runs out. */
+#define EILC_CSV_LINE_MAX 4096
+
 /** Write the header and one row per case x completed run x iteration, cases in the
  * configuration's order, then runs, then iterations. If runs are missing, a line
  * `# incomplete: M of T runs missing: case NAME runs a-b, ...;` says which. The last line is
