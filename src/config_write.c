@@ -21,10 +21,15 @@
 #define EILC_VERSION "unknown"
 #endif
 
+/* Where the text goes: a stream, or (hash != NULL) straight into an FNV-1a hash, so that the
+ * hash needs no memory and cannot fail. */
 typedef struct {
     FILE *out;
+    uint64_t *hash;
     bool failed;
 } cfg_writer;
+
+static uint64_t fnv1a(uint64_t h, const char *text, size_t len);
 
 static void put(cfg_writer *w, const char *fmt, ...) CFG_PRINTF(2, 3);
 static void put(cfg_writer *w, const char *fmt, ...)
@@ -33,8 +38,19 @@ static void put(cfg_writer *w, const char *fmt, ...)
         return;
     va_list ap;
     va_start(ap, fmt);
-    if (vfprintf(w->out, fmt, ap) < 0)
+    if (w->hash) {
+        /* every piece is short: a key, its indentation, a number, a character of a string */
+        char piece[4096];
+        int n = vsnprintf(piece, sizeof piece, fmt, ap);
+        if (n < 0 || (size_t)n >= sizeof piece) {
+            fprintf(stderr, "eilc: internal error: a piece of %d bytes in the canonical "
+                            "configuration\n", n);
+            abort();
+        }
+        *w->hash = fnv1a(*w->hash, piece, (size_t)n);
+    } else if (vfprintf(w->out, fmt, ap) < 0) {
         w->failed = true;
+    }
     va_end(ap);
 }
 
@@ -307,23 +323,16 @@ static void write_yaml(cfg_writer *w, const eilc_config *c, bool canonical)
 
 uint64_t eilc_config_hash(const eilc_config *c)
 {
-    char *text = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&text, &len);
-    if (!f)
-        return 0;
-    cfg_writer w = {f, false};
+    /* FNV-1a, 64 bit, of the canonical text, fed as it is written */
+    uint64_t h = 0xcbf29ce484222325ULL;
+    cfg_writer w = {NULL, &h, false};
     write_yaml(&w, c, true);
-    fclose(f);
-    /* FNV-1a, 64 bit */
-    uint64_t h = text ? fnv1a(0xcbf29ce484222325ULL, text, len) : 0xcbf29ce484222325ULL;
-    free(text);
     return h;
 }
 
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
 {
-    cfg_writer w = {out, false};
+    cfg_writer w = {out, NULL, false};
     put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
     put_comment_text(&w, c->source ? c->source : "");
     put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
@@ -488,7 +497,7 @@ static void put_cell(cfg_writer *w, const cfg_key *k, void (*text)(cfg_writer *,
         w->failed = true;
         return;
     }
-    cfg_writer cw = {f, false};
+    cfg_writer cw = {f, NULL, false};
     text(&cw, k);
     fclose(f);
     if (cw.failed || !cell)
@@ -520,7 +529,7 @@ static void put_table(cfg_writer *w, eilc_plant_type p, int but)
 
 eilc_status eilc_config_write_keys(FILE *out)
 {
-    cfg_writer w = {out, false};
+    cfg_writer w = {out, NULL, false};
     put_table(&w, EILC_PLANT_FLEXIBLE_JOINT, -1);
     put(&w, "\nWith `plant.type: lti` these keys replace the joint's plant, controller, estimator "
             "and model keys:\n\n");
