@@ -3,6 +3,7 @@
 
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -219,6 +220,15 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
             st = eilc_error_set(err, EILC_ERR_CONFIG,
                                 "%s:%ld: not a row case,run,iteration,rho,rmse,rmse_est", path,
                                 lineno);
+            goto done;
+        }
+        /* what eilc writes: finite, non-negative, rho_0 = 100 by definition (38) */
+        if (!isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]) || v[0] < 0 || v[1] < 0 ||
+            v[2] < 0 || (k == 0 && v[0] != 100)) {
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s:%ld: rho %s, rmse %s, rmse_est %s: not numbers eilc writes "
+                                "(finite, not negative, rho = 100 at iteration 0)",
+                                path, lineno, fld[3], fld[4], fld[5]);
             goto done;
         }
         for (int i = 0; i < cfg->ncases && c < 0; i++)

@@ -11,7 +11,8 @@
  *     /dev/zero (a line that grew until memory ran out, then "0 rows") and a file without a
  *     line end are refused with the real reason;
  *   - the results readers (merge, --resume): regular files only, lines of at most
- *     EILC_CSV_LINE_MAX bytes (a comment may be longer), no NUL byte in a row.
+ *     EILC_CSV_LINE_MAX bytes (a comment may be longer), no NUL byte in a row, only numbers
+ *     eilc writes.
  * Through the binary as well: exit 2, nothing written, no hang.
  */
 #include "testutil.h"
@@ -490,7 +491,8 @@ static void test_binary_refuses(void **state)
 
 /* A shard that is a FIFO (merge used to wait for a writer forever), a line longer than any row
  * (getline grew it until memory ran out) and a NUL byte in a row (the row was read up to it):
- * refused, exit 2, naming the file and the line; a long comment line is read (only its start
+ * refused, exit 2, naming the file and the line, as are numbers eilc never writes (rho_0 other
+ * than 100, an infinite or a negative number); a long comment line is read (only its start
  * matters) and the merge of the whole shard is the shard. */
 static void test_results_readers(void **state)
 {
@@ -516,26 +518,36 @@ static void test_results_readers(void **state)
     assert_contains(out, "merge: f.csv is a FIFO (a pipe), not a regular file");
 
     /* a row longer than EILC_CSV_LINE_MAX, then a row with a NUL byte in it */
-    const char *bad[2] = {"long", "nul"};
-    for (int b = 0; b < 2; b++) {
+    /* then rows of numbers eilc never writes: rho_0 other than 100, an infinite rmse, a
+     * negative rho (a first row replaced by NAME,0,0,...) */
+    const char *bad[5] = {"long", "nul", "rho0", "inf", "neg"};
+    const char *row[5] = {NULL, NULL, ",0,0,99.5,0.1,0.1", ",0,0,100,inf,0.1", ",0,0,-100,0,0"};
+    const char *want[5] = {"long.csv:2: a line of 1048", "nul.csv:2: a NUL byte: not a results CSV",
+                           "rho0.csv:2: rho 99.5, rmse 0.1, rmse_est 0.1: not numbers eilc writes",
+                           "inf.csv:2: rho 100, rmse inf,", "neg.csv:2: rho -100,"};
+    const char *eol = strchr(body, '\n'), *comma = strchr(body, ',');
+    for (int b = 0; b < 5; b++) {
         snprintf(path, sizeof path, "%s/%s.csv", dir, bad[b]);
         FILE *f = fopen(path, "wb");
         assert_non_null(f);
         fwrite(csv, 1, head, f);
-        const char *eol = strchr(body, '\n');
-        fwrite(body, 1, (size_t)(eol - body), f);
+        if (row[b]) {
+            fwrite(body, 1, (size_t)(comma - body), f);
+            fputs(row[b], f);
+        } else {
+            fwrite(body, 1, (size_t)(eol - body), f);
+        }
         if (b == 0)
             for (int i = 0; i < (1 << 20); i++)
                 fputc('0', f);
-        else
+        else if (b == 1)
             fwrite(",\0", 1, 2, f);
         fputs(eol, f);
         assert_int_equal(fclose(f), 0);
         st = tu_run(out, sizeof out, "cd '%s' && cp a.effective.yaml %s.effective.yaml && "
                     "timeout 20 '%s' merge -o m.csv %s.csv", dir, bad[b], BIN, bad[b]);
         assert_int_equal(st, 2);
-        assert_contains(out, b == 0 ? "long.csv:2: a line of 1048"
-                                    : "nul.csv:2: a NUL byte: not a results CSV");
+        assert_contains(out, want[b]);
     }
     if (tu_run(out, sizeof out, "ls '%s'/m.* 2>/dev/null", dir) != 2)
         fail_msg("a refused merge wrote: %s", out);
