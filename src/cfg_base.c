@@ -731,8 +731,7 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
     size_t *first_of = malloc((map->n + 1) * sizeof *first_of);
     if (!first_of || !find_first_keys(map, first_of)) {
         free(first_of);
-        cfg_report_value(x, map, path[0] ? path : "(top level)",
-                         "out of memory checking a mapping of %zu keys", map->n);
+        x->nomem = true;
         return;
     }
     for (size_t j = 0; j < map->n; j++) {

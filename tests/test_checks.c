@@ -273,7 +273,8 @@ static void test_overflow_is_a_fault(void **state)
         "unstable.yaml", "plant: {type: lti, A: 1.5, Bu: 1, Cz: 1}\nestimator: {type: none}\n"
                          "ilc: {weighting: identity, solver: riccati, iterations: 3}\n"
                          "sampling: {N: 1000}\n");
-    int rc = tu_run(out, sizeof out, "%s run %s --runs 2 -q -o %s/u.csv", BIN, unstable, dir);
+    int rc = tu_run(out, sizeof out, "%s run %s --runs 2 --jobs 1 -q -o %s/u.csv", BIN, unstable,
+                    dir);
     if (rc != 1)
         fail_msg("unstable plant: exit %d, expected 1: %s", rc, out);
     assert_non_null(strstr(out, "case 'default', run 0, iteration"));
