@@ -192,11 +192,9 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
         while (len > 0 && line[len - 1] == '\r')
             line[--len] = '\0';
         if (line[0] == '#') {
-            const size_t nh = strlen(EILC_CSV_HASH_LINE);
+            /* the config-hash line is read by eilc_csv_stated_hash, from the file's end */
             if (!strncmp(line, "# incomplete:", 13))
                 info->incomplete = 1;
-            else if (!strncmp(line, EILC_CSV_HASH_LINE, nh))
-                info->has_hash = sscanf(line + nh, "%" SCNx64, &info->hash) == 1;
             continue;
         }
         if (!header) {

@@ -84,8 +84,6 @@ typedef struct {
     long runs;         ///< complete runs newly marked done
     long partial_runs; ///< runs with some but not all iterations (ignored)
     int incomplete;    ///< the file carries the `# incomplete:` trailer
-    bool has_hash;     ///< the file states its config-hash (EILC_CSV_HASH_LINE)
-    uint64_t hash;     ///< the hash it states
 } eilc_csv_read_info;
 
 #define EILC_CSV_STRICT_RANGE  1 ///< a run outside res's range is an error (else: skipped)
