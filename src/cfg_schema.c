@@ -202,6 +202,12 @@ const cfg_key cfg_schema[] = {
     {.key = "x0", .section = CFG_S_ESTIMATOR, .plants = LTI, .type = CFG_VECTOR,
      .offset = offsetof(eilc_config, lti_xhat0), .rdim = CFG_D_NX, .def = "0",
      .help = "x̂(0\\|−1)"},
+    {.key = "smoother", .section = CFG_S_ESTIMATOR, .plants = ALL, .type = CFG_ENUM,
+     .offset = offsetof(eilc_config, est_smoother), .names = eilc_smoother_names,
+     .nnames = EILC_SMOOTHER_COUNT, .target = T_SMOOTHER, .flags = CFG_IF_SET, .def = "none",
+     .allowed = "`none`, `rts` (with `ekf` or `kf`)",
+     .help = "`rts`: the ILC uses the Rauch–Tung–Striebel smoothed x̂(t\\|N−1) and its "
+             "covariance, and T is linearised along it ([Smoothing](#smoothing-estimatorsmoother))"},
 
     /* model: what the estimator and the ILC assume */
     {.key = "`model.*`", .section = CFG_S_MODEL, .plants = JOINT, .type = CFG_NOTE,
@@ -352,6 +358,9 @@ static void store_enum(const cfg_key *k, void *p, int v)
         break;
     case T_SOLVER:
         *(eilc_solver *)p = (eilc_solver)v;
+        break;
+    case T_SMOOTHER:
+        *(eilc_smoother *)p = (eilc_smoother)v;
         break;
     case T_NONE:
         break;

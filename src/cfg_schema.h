@@ -74,7 +74,7 @@ typedef enum {
     CFG_NOTE            ///< not a key: a row of the keys table for keys marked CFG_GROUPED
 } cfg_type;
 
-typedef enum { T_NONE, T_WEIGHTING, T_SOLVER } cfg_enum_target;
+typedef enum { T_NONE, T_WEIGHTING, T_SOLVER, T_SMOOTHER } cfg_enum_target;
 
 /* The dimensions of an LTI system; CFG_D_NV is the size of the plant's noise v: ny, or nz when
  * z is measured directly (cfg_z_measured). */
@@ -86,7 +86,11 @@ enum {
     CFG_GROUPED = 1u << 1,  ///< no row of its own in the keys table (a CFG_NOTE row tells it)
     CFG_UNLISTED = 1u << 2, ///< not in the allowed-keys lists of messages (model.type)
     CFG_STEP = 1u << 3,     ///< describes the built-in step: not with reference.file
-    CFG_INHERITS = 1u << 4  ///< defaults to the double at `from` (the model: the plant's value)
+    CFG_INHERITS = 1u << 4, ///< defaults to the double at `from` (the model: the plant's value)
+    /** an enumeration written (and hashed) only when it is not at its default: a key added
+     *  after results were recorded, whose default keeps the old behaviour, so that the old
+     *  effective files and config hashes stay valid (estimator.smoother) */
+    CFG_IF_SET = 1u << 5
 };
 
 typedef struct {

@@ -181,6 +181,10 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return *(double *const *)cfg_key_cptr(k, c, kase) && rows > 0 && cols > 0;
     case CFG_CASES:
         return c->ncases > 0;
+    case CFG_ENUM: /* CFG_IF_SET: only when not at its default (estimator.smoother) */
+        return !(k->flags & CFG_IF_SET) || k->target != T_SMOOTHER ||
+               strcmp(eilc_smoother_name(*(const eilc_smoother *)cfg_key_cptr(k, c, kase)),
+                      k->def) != 0;
     default:
         return true;
     }
@@ -212,8 +216,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_ENUM:
         put(w, "%s%s: %s\n", lead, k->key,
-            k->target == T_WEIGHTING ? eilc_weighting_name(*(const eilc_weighting *)p)
-                                     : eilc_solver_name(*(const eilc_solver *)p));
+            k->target == T_WEIGHTING   ? eilc_weighting_name(*(const eilc_weighting *)p)
+            : k->target == T_SMOOTHER ? eilc_smoother_name(*(const eilc_smoother *)p)
+                                      : eilc_solver_name(*(const eilc_solver *)p));
         break;
     case CFG_NAME:
     case CFG_PATH:

@@ -1,7 +1,9 @@
 /* The extended Kalman filter as an estimator (estimator.h): `ekf` for the flexible joint and,
  * the same filter on a linear model, `kf` (the time-varying Kalman filter) for an LTI plant.
  * The filter itself is ekf.c (SPEC.md §2 steps 2 and 5: Cholesky gain, Joseph form). The two
- * tables differ only in how their faults are worded. */
+ * tables differ only in how their faults are worded. With `estimator.smoother: rts` the filter
+ * records its trial and the RTS smoother (rts.h) runs over it afterwards: for the EKF that is
+ * the extended RTS smoother, with the Jacobians F(t) the filter used along its trajectory. */
 #include "eilc/ekf.h"
 #include "eilc/estimator.h"
 
@@ -13,6 +15,8 @@
 typedef struct {
     eilc_ekf ekf;
     const eilc_est_settings *s;
+    eilc_rts rts; /* the trial's history (block NULL without the smoother) */
+    long t;       /* the sample of the last measurement update */
 } kalman;
 
 /* How a fault is worded: the joint's EKF, or an LTI plant's Kalman filter. */
@@ -30,9 +34,15 @@ static const wording kf_words = {
     "definite (check estimator.R and estimator.P0)",
     "t = %ld: the Kalman filter's estimate is not finite (an unstable model or filter)"};
 
+static bool smoothing(const eilc_est_settings *s)
+{
+    return s->smoother == EILC_SMOOTHER_RTS;
+}
+
 static size_t kalman_bytes(const eilc_est_settings *s)
 {
-    return sizeof(kalman) + eilc_ekf_bytes(&s->model);
+    return sizeof(kalman) + eilc_ekf_bytes(&s->model) +
+           (smoothing(s) ? eilc_rts_bytes(s->model.nx, s->N) : 0);
 }
 
 static eilc_status kalman_create(const eilc_est_settings *s, const void *shared, void **st)
@@ -41,7 +51,10 @@ static eilc_status kalman_create(const eilc_est_settings *s, const void *shared,
     kalman *k = calloc(1, sizeof *k);
     if (!k)
         return EILC_ERR_NOMEM;
-    if (eilc_ekf_alloc(&k->ekf, &s->model) != EILC_OK) {
+    if (eilc_ekf_alloc(&k->ekf, &s->model) != EILC_OK ||
+        (smoothing(s) && eilc_rts_alloc(&k->rts, s->model.nx, s->N) != EILC_OK)) {
+        eilc_ekf_free(&k->ekf);
+        eilc_rts_free(&k->rts);
         free(k);
         return EILC_ERR_NOMEM;
     }
@@ -59,6 +72,7 @@ static void kalman_destroy(void *st)
     if (!k)
         return;
     eilc_ekf_free(&k->ekf);
+    eilc_rts_free(&k->rts);
     free(k);
 }
 
@@ -67,6 +81,7 @@ static void kalman_reset(void *st, eilc_rng *g)
     (void)g;
     kalman *k = st;
     eilc_ekf_reset(&k->ekf, k->s->x0, k->s->P0);
+    k->t = 0;
 }
 
 static eilc_status measure(kalman *k, const eilc_est_sample *s, long t, const wording *w,
@@ -77,6 +92,9 @@ static eilc_status measure(kalman *k, const eilc_est_sample *s, long t, const wo
     const int nx = k->ekf.nx;
     if (!eilc_all_finite(k->ekf.x, nx) || !eilc_all_finite(k->ekf.P, nx * nx))
         return eilc_error_set(err, EILC_STATUS_NONFINITE, w->nonfinite, t);
+    k->t = t;
+    if (k->rts.block) /* x_hat(t|t), P(t|t) */
+        eilc_rts_filtered(&k->rts, t, k->ekf.x, k->ekf.P);
     return EILC_OK;
 }
 
@@ -92,7 +110,41 @@ static eilc_status kf_update(void *st, const eilc_est_sample *s, long t, eilc_er
 
 static void kalman_predict(void *st, const double *in)
 {
-    eilc_ekf_predict(&((kalman *)st)->ekf, in);
+    kalman *k = st;
+    eilc_ekf_predict(&k->ekf, in);
+    if (k->rts.block) /* F(t) at (x_hat(t|t), in), x_hat(t+1|t), P(t+1|t) */
+        eilc_rts_predicted(&k->rts, k->t, k->ekf.F, k->ekf.x, k->ekf.P);
+}
+
+static eilc_status kalman_smooth(void *st, long N, eilc_error *err)
+{
+    kalman *k = st;
+    if (!k->rts.block)
+        return eilc_error_set(err, EILC_ERR_BUG, "the smoother was not allocated");
+    long t = 0;
+    switch (eilc_rts_smooth(&k->rts, N, &t)) {
+    case EILC_OK:
+        return EILC_OK;
+    case EILC_STATUS_NOT_PD:
+        return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                              "t = %ld: the RTS smoother's predicted covariance P(t+1|t) is not "
+                              "positive definite (Cholesky failed; check estimator.Q and "
+                              "estimator.P0)",
+                              t);
+    default:
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "t = %ld: the RTS smoother's estimate is not finite", t);
+    }
+}
+
+static const double *kalman_smoothed_mean(const void *st, long t)
+{
+    return eilc_rts_mean(&((const kalman *)st)->rts, t);
+}
+
+static const double *kalman_smoothed_covariance(const void *st, long t)
+{
+    return eilc_rts_covariance(&((const kalman *)st)->rts, t);
 }
 
 static const double *kalman_mean(const void *st)
@@ -120,6 +172,9 @@ const eilc_estimator_ops eilc_est_ekf_ops = {
     .mean = kalman_mean,
     .covariance = kalman_covariance,
     .gain = kalman_gain,
+    .smooth = kalman_smooth,
+    .smoothed_mean = kalman_smoothed_mean,
+    .smoothed_covariance = kalman_smoothed_covariance,
 };
 
 const eilc_estimator_ops eilc_est_kf_ops = {
@@ -132,4 +187,7 @@ const eilc_estimator_ops eilc_est_kf_ops = {
     .mean = kalman_mean,
     .covariance = kalman_covariance,
     .gain = kalman_gain,
+    .smooth = kalman_smooth,
+    .smoothed_mean = kalman_smoothed_mean,
+    .smoothed_covariance = kalman_smoothed_covariance,
 };

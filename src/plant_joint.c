@@ -22,6 +22,7 @@ typedef struct {
     double Q[1], R[4], P0[16], xhat0[4]; /* what the estimator assumes */
     eilc_est_prepared est;
     long N;
+    eilc_smoother smoother; /* estimator.smoother */
 } joint_setup;
 
 /* One worker's workspace. */
@@ -44,7 +45,9 @@ static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
                            .has_d = false,
                            .covariance = eilc_estimator_has(e, EILC_EST_COVARIANCE),
                            .constant = false, /* linearised along each trial */
-                           .covariance_name = "P11(t|t)"};
+                           .covariance_name = cfg->est_smoother == EILC_SMOOTHER_RTS
+                                                  ? "P11(t|N-1)"
+                                                  : "P11(t|t)"};
 }
 
 /* The estimator's settings as the setup holds them (the model points into the setup). */
@@ -55,7 +58,9 @@ static eilc_est_settings estimator_settings(joint_setup *s)
                                .R = s->R,
                                .P0 = s->P0,
                                .x0 = s->xhat0,
-                               .nx_true = 4};
+                               .nx_true = 4,
+                               .smoother = s->smoother,
+                               .N = s->N};
 }
 
 static size_t joint_workspace_bytes(const eilc_config *cfg)
@@ -63,6 +68,8 @@ static size_t joint_workspace_bytes(const eilc_config *cfg)
     joint_setup s; /* the sizes only: the estimator's are those of the joint's model */
     memset(&s, 0, sizeof s);
     eilc_joint_init(&s.model, &cfg->model_joint, cfg->Ts);
+    s.smoother = cfg->est_smoother;
+    s.N = cfg->N;
     eilc_est_settings es = estimator_settings(&s);
     return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(cfg->N) +
            eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
@@ -86,6 +93,7 @@ static eilc_status joint_prepare(const eilc_config *cfg, void **setup, eilc_erro
     eilc_joint_init(&s->model, &cfg->model_joint, cfg->Ts);
     s->kp = cfg->kp;
     s->N = cfg->N;
+    s->smoother = cfg->est_smoother;
     memcpy(s->x0, cfg->plant_x0, sizeof s->x0);
     s->w_sd = sqrt(cfg->process_noise_var);
     s->v_sd[0] = sqrt(cfg->measurement_noise_var[0]);
@@ -143,6 +151,25 @@ static void joint_silence(void *ws)
     joint_ws *w = ws;
     w->w_sd = 0.0;
     w->v_sd[0] = w->v_sd[1] = 0.0;
+}
+
+/* With the smoother: the backward pass over the trial, then what the ILC sees is the smoothed
+ * estimate x_hat(t|N-1) and its variance P11(t|N-1), and the linearisation (lifted) runs along
+ * x_hat(t|N-1). */
+static eilc_status smoothed_record(joint_ws *w, eilc_trial_record *rec, eilc_error *err)
+{
+    const eilc_estimator_ops *est = w->s->est.info->ops;
+    eilc_status st = est->smooth(w->est, rec->N, err);
+    if (st != EILC_OK)
+        return st;
+    for (long t = 0; t < rec->N; t++) {
+        const double *xs = est->smoothed_mean(w->est, t);
+        memcpy(rec->xhat + 4 * t, xs, 4 * sizeof(double));
+        rec->zhat[t] = xs[0];
+        if (rec->Sigma)
+            rec->Sigma[t] = est->smoothed_covariance(w->est, t)[0];
+    }
+    return EILC_OK;
 }
 
 /* SPEC.md §2: per sample, in this order, draw v(t) (two normals) then w(t); measure y = h(x) + v;
@@ -211,7 +238,7 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
         /* 5. time update with the torque the controller applied */
         est->predict(w->est, &tau);
     }
-    return EILC_OK;
+    return s->smoother == EILC_SMOOTHER_RTS ? smoothed_record(w, rec, err) : EILC_OK;
 }
 
 /* The 4-state loop of model + P controller along the estimate (by the separation along the

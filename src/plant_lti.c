@@ -64,8 +64,10 @@ static void lti_dims(const eilc_config *cfg, eilc_plant_dims *d)
         .has_d = feedthrough(m),
         .covariance = cov,
         /* T is the model's; Sigma_e is data-independent for a Kalman filter, absent without */
+        /* the smoothed covariance P(t|N-1) of a Kalman filter is data-independent too */
         .constant = !cov || eilc_estimator_has(e, EILC_EST_FIXED_COVARIANCE),
-        .covariance_name = "Sigma_e = Cz P(t|t) Cz'"};
+        .covariance_name = cfg->est_smoother == EILC_SMOOTHER_RTS ? "Sigma_e = Cz P(t|N-1) Cz'"
+                                                                  : "Sigma_e = Cz P(t|t) Cz'"};
 }
 
 static eilc_est_settings estimator_settings(const eilc_config *cfg)
@@ -75,7 +77,9 @@ static eilc_est_settings estimator_settings(const eilc_config *cfg)
                                .R = cfg->lti_R,
                                .P0 = cfg->lti_P0,
                                .x0 = cfg->lti_xhat0,
-                               .nx_true = cfg->lti.nx};
+                               .nx_true = cfg->lti.nx,
+                               .smoother = cfg->est_smoother,
+                               .N = cfg->N};
 }
 
 static int noise_components(const eilc_config *cfg)
@@ -194,6 +198,30 @@ static void output_covariance(const eilc_lti_matrices *m, const double *P, doubl
     eilc_small_symmetrize(m->nz, Sigma);
 }
 
+/* With the smoother: the backward pass over the trial, then z_hat(t) = Cz x_hat(t|N-1) + Dzu u +
+ * Dzr r and Sigma_e(t) = Cz P(t|N-1) Cz' (work: nz x nx). */
+static eilc_status smoothed_record(lti_ws *lw, const double *r, const double *u,
+                                   eilc_trial_record *rec, double *work, eilc_error *err)
+{
+    const eilc_lti_matrices *m = lw->s->model;
+    const eilc_estimator_ops *est = lw->s->est.info->ops;
+    const size_t nx = (size_t)m->nx, nu = (size_t)m->nu, nz = (size_t)m->nz;
+    eilc_status st = est->smooth(lw->est, rec->N, err);
+    if (st != EILC_OK)
+        return st;
+    for (long t = 0; t < rec->N; t++) {
+        const double *xs = est->smoothed_mean(lw->est, t);
+        const size_t ts = (size_t)t;
+        memcpy(rec->xhat + ts * nx, xs, sizeof(double) * nx);
+        eilc_lti_output(m->nz, m->nx, m->nu, m->nz, m->Cz, m->Dzu, m->Dzr, xs, u + ts * nu,
+                        r + ts * nz, rec->zhat + ts * nz);
+        if (rec->Sigma)
+            output_covariance(m, est->smoothed_covariance(lw->est, t), work,
+                              rec->Sigma + ts * nz * nz);
+    }
+    return EILC_OK;
+}
+
 /* Per sample t = 0..N-1, in this order: draw v(t) (nv normals) then w(t) (nw normals); measure
  * y(t); the estimator's update (innovation y - Cy x_hat(t|t-1) - Dyu u - Dyr r); z_hat =
  * Cz x_hat(t|t) + Dzu u + Dzr r and Sigma_e(t) = Cz P(t|t) Cz' (18c)-(19c), or z + v when z is
@@ -278,6 +306,8 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
         /* 5. time update x_hat(t+1|t) = A x_hat(t|t) + Bu u + Br r (P(t+1|t) for kf) */
         est->predict(lw->est, in);
     }
+    if (s->est.settings.smoother == EILC_SMOOTHER_RTS && !direct)
+        return smoothed_record(lw, r, u, rec, work, err);
     return EILC_OK;
 }
 

@@ -68,7 +68,8 @@ static void list_text(char *out, size_t cap, int n, double first)
 /*
  * Value `which` of key k for plant type p as YAML: 0 the one the every-key file uses, 1, 2, ...
  * other valid values. false when there is no such value. Enumerations use their last name in
- * the file (identity weighting works with every estimator), the estimator its default.
+ * the file (identity weighting works with every estimator), the estimator its default, a key
+ * written only when set its default.
  */
 static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out, size_t cap)
 {
@@ -92,6 +93,14 @@ static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out
         snprintf(out, cap, "%s", which == 0 ? "true" : "false");
         return true;
     case CFG_ENUM: {
+        /* a key written only when set (CFG_IF_SET: estimator.smoother) is given at its
+         * default, its first name, since its others need particular estimators */
+        if (k->flags & CFG_IF_SET) {
+            if ((size_t)which >= k->nnames)
+                return false;
+            snprintf(out, cap, "%s", k->names[which]);
+            return true;
+        }
         size_t i = which == 0 ? k->nnames - 1 : (size_t)which - 1;
         if (which > 0 && i >= k->nnames - 1)
             return false;

@@ -99,6 +99,8 @@ typedef struct eilc_config {
     double *lti_R;     ///< ny x ny
     double *lti_P0;    ///< nx x nx (kf)
     double *lti_xhat0; ///< nx
+    eilc_smoother est_smoother; ///< estimator.smoother: none, or rts (estimators with
+                                ///< EILC_EST_SMOOTHER: ekf, kf)
 
     /* ilc */
     long iterations; ///< K: trials k = 0..K are run, >= 0

@@ -25,6 +25,7 @@
 #include "eilc/model.h"
 #include "eilc/plant.h"
 #include "eilc/rng.h"
+#include "eilc/rts.h"
 
 /** What an estimator provides (flags of the registry). */
 enum {
@@ -39,7 +40,10 @@ enum {
     EILC_EST_TRUTH = 1u << 3,
     /** the ILC sees a measurement of z, not g(x_hat): the plant's measurement of its output
      *  (the joint: the motor encoder taken for the arm angle; an LTI plant: z + v) */
-    EILC_EST_MEASURED = 1u << 4
+    EILC_EST_MEASURED = 1u << 4,
+    /** it can record its trial and smooth it afterwards (`estimator.smoother: rts`, rts.h):
+     *  the ops smooth, smoothed_mean and smoothed_covariance */
+    EILC_EST_SMOOTHER = 1u << 5
 };
 
 /** What the plant hands its estimator at sample t (SPEC.md §2, step 2). */
@@ -58,6 +62,8 @@ typedef struct {
     const double *P0; ///< nx x nx, P(0|-1) (time-varying filters)
     const double *x0; ///< nx, x_hat(0|-1) (filters)
     int nx_true;      ///< states of the simulated plant (EILC_EST_TRUTH estimators copy them)
+    eilc_smoother smoother; ///< estimator.smoother (EILC_EST_SMOOTHER estimators only)
+    long N;                 ///< trial length: the history a smoother records
 } eilc_est_settings;
 
 /**
@@ -90,6 +96,14 @@ typedef struct {
     const double *(*covariance)(const void *st);
     /** The gain of the last update (nx x ny), for tests that record it; NULL if none. */
     const double *(*gain)(const void *st);
+    /** With settings.smoother rts (EILC_EST_SMOOTHER estimators; NULL otherwise): after the
+     *  trial's N samples, the backward pass over the history recorded during it (the history
+     *  is allocated by create: bytes counts it). P(t+1|t) not positive definite, or a
+     *  non-finite smoothed value, is its status, with t in err. */
+    eilc_status (*smooth)(void *st, long N, eilc_error *err);
+    /** x_hat(t|N-1) and P(t|N-1) after smooth (nx, nx x nx). */
+    const double *(*smoothed_mean)(const void *st, long t);
+    const double *(*smoothed_covariance)(const void *st, long t);
 } eilc_estimator_ops;
 
 /* The tables, one per module (est_kalman.c, est_stationary.c, est_direct.c). */
@@ -100,10 +114,11 @@ extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stat
 
 /* X(ID, name, plant types (EILC_PLANT_BIT), flags, operations) */
 #define EILC_ESTIMATOR_LIST(X)                                                                     \
-    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT), EILC_EST_FILTER | EILC_EST_COVARIANCE,           \
-      &eilc_est_ekf_ops)                                                                           \
+    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                                  \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_SMOOTHER, &eilc_est_ekf_ops)                \
     X(KF, "kf", EILC_PLANT_BIT(LTI),                                                               \
-      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE, &eilc_est_kf_ops)         \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE | EILC_EST_SMOOTHER,       \
+      &eilc_est_kf_ops)                                                                            \
     X(STATIONARY_KF, "stationary_kf", EILC_PLANT_BIT(LTI),                                         \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE,                           \
       &eilc_est_stationary_ops)                                                                    \
