@@ -396,6 +396,8 @@ int main(void)
         REFERENCE("ref_joint_mismatch"),
         REFERENCE("ref_joint_oracle"),
         REFERENCE("ref_joint_motor_only"),
+        REFERENCE("ref_joint_rts"),
+        REFERENCE("ref_lti_rts"),
         cmocka_unit_test(test_effective_yaml_reruns_identically),
         cmocka_unit_test(test_trajectories_file),
         cmocka_unit_test(test_trajectories_file_mimo),

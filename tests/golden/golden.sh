@@ -51,8 +51,14 @@ run run_shard0 run configs/mass_spring_damper.yaml --runs 0:2 --set ilc.iteratio
 run run_shard1 run configs/mass_spring_damper.yaml --runs 2:3 --set ilc.iterations=3 --jobs 1 -q \
   -o "$out/shard1.csv"
 run merge merge -q -o "$out/merged.csv" "$out/shard0.csv" "$out/shard1.csv"
-# tests/reference/: the whole run (they are short and deterministic) and analyze
-for f in tests/reference/*.yaml; do
+# tests/reference/: the whole run (they are short and deterministic) and analyze — of the
+# reference configurations recorded (those added since are compared with their CSVs by test_cli)
+if [ "$mode" = check ]; then
+  references=$(cd "$expected" && ls -- ref_*.status | sed 's/^ref_//; s/\.status$/.yaml/; s|^|tests/reference/|')
+else
+  references=$(ls tests/reference/*.yaml)
+fi
+for f in $references; do
   b=$(basename "$f" .yaml)
   run "ref_$b" run "$f" --jobs 1 -q -o "$out/ref_$b.csv"
   run "analyze_ref_$b" analyze "$f"

@@ -41,6 +41,8 @@ import time
 import numpy as np
 import yaml
 
+import ref_rts                  # estimator.smoother: rts (the RTS smoother, ref_rts.py)
+
 
 class ConfigError(ValueError):
     """A configuration that cannot be run (reported before any output is written)."""
@@ -70,7 +72,8 @@ LTI_PLANT_KEYS = ("type", "A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu",
                   "process_noise_cov", "measurement_noise_cov", "x0")
 LTI_MODEL_KEYS = ("A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr")
 LTI_ESTIMATORS = ("kf", "stationary_kf", "none")
-ESTIMATOR_KEYS = ("type", "Q", "R", "P0", "x0")
+ESTIMATOR_KEYS = ("type", "Q", "R", "P0", "x0", "smoother")
+SMOOTHER_ESTIMATORS = ("ekf", "kf")                      # estimator.smoother: rts
 COVARIANCE_ESTIMATORS = ("ekf", "kf", "stationary_kf")   # the ones that deliver Sigma_e
 
 SECTION_DEFAULTS = {
@@ -150,6 +153,11 @@ def load_config(path, sets=()):
     if cfg["estimator"]["type"] not in estimators:
         raise ConfigError("estimator.type %r: with plant.type %s it must be one of %s"
                           % (cfg["estimator"]["type"], ptype, ", ".join(estimators)))
+    smoother = cfg["estimator"].setdefault("smoother", "none")
+    if smoother not in ("none", "rts") or \
+            (smoother == "rts" and cfg["estimator"]["type"] not in SMOOTHER_ESTIMATORS):
+        raise ConfigError("estimator.smoother %r with estimator.type %s (rts needs %s)"
+                          % (smoother, cfg["estimator"]["type"], " or ".join(SMOOTHER_ESTIMATORS)))
     for sec, defaults in SECTION_DEFAULTS.items():
         given = doc.get(sec) or {}
         if sec == "reference":
@@ -397,6 +405,7 @@ def run_trial_joint(plant, model, cfg, r, u, rng, where):
     X = np.zeros((N, 4)); Y = np.zeros((N, 2))
     Xf = np.zeros((N, 4)); Pf_all = np.zeros((N, 4, 4))
     K_all = np.zeros((N, 4, 2)); tau_all = np.zeros(N)
+    hist = ref_rts.History(N, 4) if est.get("smoother") == "rts" else None
 
     for t in range(N):
         # 1. noise and measurement (drawn for every estimator type: same noise for all)
@@ -413,6 +422,8 @@ def run_trial_joint(plant, model, cfg, r, u, rng, where):
             Pf = IKH @ P @ IKH.T + K @ R @ K.T
             Pf = 0.5 * (Pf + Pf.T)
             Xf[t], Pf_all[t], K_all[t] = xf, Pf, K
+            if hist:
+                hist.filtered(t, xf, Pf)
         # 3. P controller on the measured motor angle
         tau = plant.kp * (r[t] + u[t] - y[0])
         X[t], Y[t], tau_all[t] = x, y, tau
@@ -428,7 +439,11 @@ def run_trial_joint(plant, model, cfg, r, u, rng, where):
             Fm = model.F(xf)
             xp = model.f(xf, tau)
             P = Fm @ Pf @ Fm.T + GQG
+            if hist:
+                hist.predicted(t, Fm, xp, P)
 
+    if hist:                    # the ILC sees x_hat(t|N-1), P(t|N-1); T along x_hat(t|N-1)
+        Xf, Pf_all = ref_rts.smooth(hist)
     trial = {"x": X, "y": Y, "xf": Xf, "Pf": Pf_all, "K": K_all, "tau": tau_all, "z": X[:, 0]}
     if etype == "ekf":          # e_bar = r - qa_hat(t|t); T along x_hat(t|t), output qa
         trial.update(zhat=Xf[:, 0], Sigma_e=Pf_all[:, 0, 0], x_lin=Xf, out=0)
@@ -607,6 +622,7 @@ class LtiEstimator:
 
     def __init__(self, est, model, plant_cfg):
         self.type = est["type"]
+        self.smoother = est.get("smoother", "none")
         if self.type == "none":
             return
         m = model
@@ -638,6 +654,7 @@ def run_trial_lti(plant, model, est, r, u, rng, where):
         xp, P = est.xhat0.copy(), est.P0.copy()
     Z = np.zeros((N, m.nz)); Zhat = np.zeros((N, m.nz))
     Sig = np.zeros((N, m.nz, m.nz)); Xf = np.zeros((N, m.nx)); Ks = np.zeros((N, m.nx, m.ny))
+    hist = ref_rts.History(N, m.nx) if getattr(est, "smoother", "none") == "rts" else None
     for t in range(N):
         v = sq_R @ rng.standard_normal(nv)
         w = sq_Q @ rng.standard_normal(s.nw)
@@ -658,6 +675,8 @@ def run_trial_lti(plant, model, est, r, u, rng, where):
             Zhat[t] = m.Cz @ xf + m.Dzu @ u[t] + m.Dzr @ r[t]
             Sig[t] = m.Cz @ Pf @ m.Cz.T
             Xf[t], Ks[t] = xf, K
+            if hist:
+                hist.filtered(t, xf, Pf)
         if not np.all(np.isfinite(x)):
             raise StabilityError("%s, t %d: plant state not finite" % (where, t))
         x = s.A @ x + s.Bu @ u[t] + s.Br @ r[t] + s.G @ w
@@ -665,6 +684,13 @@ def run_trial_lti(plant, model, est, r, u, rng, where):
             xp = m.A @ xf + m.Bu @ u[t] + m.Br @ r[t]
             if est.type == "kf":
                 P = m.A @ Pf @ m.A.T + est.GQG
+            if hist:
+                hist.predicted(t, m.A, xp, P)
+    if hist:                    # z_hat = Cz x_hat(t|N-1) + Dzu u + Dzr r, Sigma_e = Cz P(t|N-1) Cz'
+        Xf, Ps = ref_rts.smooth(hist)
+        for t in range(N):
+            Zhat[t] = m.Cz @ Xf[t] + m.Dzu @ u[t] + m.Dzr @ r[t]
+            Sig[t] = m.Cz @ Ps[t] @ m.Cz.T
     return {"z": Z, "zhat": Zhat, "Sigma_e": None if est.type == "none" else Sig,
             "xf": Xf, "K": Ks}
 
