@@ -31,8 +31,15 @@ run() {
 }
 
 short=(--runs 2 --set ilc.iterations=5 --jobs 1 -q)
-# configs/: a short run of each (its CSV and effective YAML), and analyze on a shorter trial
-for f in configs/*.yaml; do
+# configs/: a short run of each (its CSV and effective YAML), and analyze on a shorter trial —
+# of the configurations recorded (those added since have their own tests)
+if [ "$mode" = check ]; then
+  configs=$(cd "$expected" && ls -- run_*.status | sed 's/^run_//; s/\.status$/.yaml/' |
+    while read -r c; do if [ -f "$src/configs/$c" ]; then echo "configs/$c"; fi; done)
+else
+  configs=$(ls configs/*.yaml)
+fi
+for f in $configs; do
   b=$(basename "$f" .yaml)
   run "run_$b" run "$f" "${short[@]}" -o "$out/$b.csv"
   run "analyze_$b" analyze "$f" --set sampling.N=300
