@@ -11,6 +11,8 @@
  *   formed here), column by column to round-off; and the plant's constant lifted system is
  *   that T (the tool's `constant` holds with the smoother);
  * - a smoother's failure: P(t+1|t) not positive definite is a status naming t;
+ * - the registry flag EILC_EST_SMOOTHER goes with the smoother's operations, and the memory
+ *   check counts the history ((2 nx + 3 nx^2) N doubles);
  * - the joint with ekf + rts runs the paper's Tests 1 and 2 end to end (mean rho finite and
  *   falling, Test 2 below Test 1) and --jobs 1 and --jobs 2 write identical files.
  */
@@ -371,6 +373,60 @@ static void test_not_pd_names_t(void **state)
     eilc_error_free(&err);
 }
 
+/* The registry: an estimator flagged EILC_EST_SMOOTHER has the three smoother operations and is
+ * a filter with a covariance; the others have none of them. */
+static void test_registry_flag(void **state)
+{
+    (void)state;
+    int smoothers = 0;
+    for (int t = 0; t < EILC_ESTIMATOR_COUNT; t++) {
+        const eilc_estimator_info *e = eilc_estimator_get((eilc_estimator_type)t);
+        const bool flag = (e->flags & EILC_EST_SMOOTHER) != 0;
+        assert_int_equal(flag, e->ops->smooth != NULL);
+        assert_int_equal(flag, e->ops->smoothed_mean != NULL);
+        assert_int_equal(flag, e->ops->smoothed_covariance != NULL);
+        if (flag)
+            assert_true((e->flags & EILC_EST_FILTER) && (e->flags & EILC_EST_COVARIANCE));
+        smoothers += flag;
+    }
+    assert_true(eilc_estimator_has(EILC_ESTIMATOR_EKF, EILC_EST_SMOOTHER));
+    assert_true(eilc_estimator_has(EILC_ESTIMATOR_KF, EILC_EST_SMOOTHER));
+    assert_true(smoothers >= 2);
+    assert_string_equal(eilc_smoother_name(EILC_SMOOTHER_RTS), "rts");
+    assert_string_equal(eilc_smoother_name(EILC_SMOOTHER_COUNT), "unknown");
+}
+
+/* The memory check counts the history: a workspace with the smoother is larger by at least
+ * (2 nx + 3 nx^2) N doubles, for the joint (nx = 4) and the LTI plant (nx = 3). */
+static void test_memory_counted(void **state)
+{
+    (void)state;
+    const char *joint = tu_write_temp("mem_joint.yaml", "sampling: {N: 2000}\n");
+    const char *lti = tu_write_temp("mem_lti.yaml", plant_yaml());
+    const char *paths[] = {joint, lti};
+    const int nx[] = {4, NX};
+    const long N[] = {2000, NS};
+    for (int i = 0; i < 2; i++) {
+        eilc_config c;
+        eilc_error err = EILC_ERROR_INIT;
+        const char *off[] = {"estimator.smoother=none"}, *on[] = {"estimator.smoother=rts"};
+        assert_int_equal(eilc_config_load(&c, paths[i], off, 1, &err), EILC_OK);
+        const eilc_plant_ops *ops = eilc_plant_ops_of(c.plant_type);
+        const size_t without = ops->workspace_bytes(&c);
+        eilc_config_free(&c);
+        assert_int_equal(eilc_config_load(&c, paths[i], on, 1, &err), EILC_OK);
+        const size_t with = ops->workspace_bytes(&c);
+        eilc_config_free(&c);
+        const size_t history = sizeof(double) * (size_t)(2 * nx[i] + 3 * nx[i] * nx[i]) *
+                               (size_t)N[i];
+        print_message("%s: workspace %zu bytes, %zu with the smoother (history %zu)\n",
+                      i ? "lti" : "joint", without, with, history);
+        assert_true(with >= without + history);
+        assert_true(with - without == eilc_rts_bytes(nx[i], N[i]));
+        eilc_error_free(&err);
+    }
+}
+
 /* ------------------------------------------------------------------------------------------ */
 /* The joint end to end, through the binary                                                    */
 
@@ -454,6 +510,8 @@ int main(void)
         cmocka_unit_test(test_covariance_below_filter),
         cmocka_unit_test(test_separation_with_smoother),
         cmocka_unit_test(test_not_pd_names_t),
+        cmocka_unit_test(test_registry_flag),
+        cmocka_unit_test(test_memory_counted),
         cmocka_unit_test(test_joint_tests_1_and_2),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
