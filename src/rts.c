@@ -70,6 +70,50 @@ void eilc_rts_predicted(eilc_rts *r, long t, const double *F, const double *x, c
     memcpy(r->Pp + (size_t)t * n * n, P, sizeof(double) * n * n);
 }
 
+/* A = L L' in place (lower triangle, packed n x n) as eilc_small_chol, with the reciprocals of
+ * L's diagonal in rd, so that the solves below multiply instead of divide (the divisions'
+ * latency dominated the backward pass). EILC_STATUS_NOT_PD if a pivot is not positive. */
+EILC_SMALL_INLINE eilc_status chol_rd(const int n, double *A, double *rd)
+{
+    for (int j = 0; j < n; j++) {
+        double d = EILC_AT(A, n, j, j);
+        for (int k = 0; k < j; k++)
+            d -= EILC_AT(A, n, j, k) * EILC_AT(A, n, j, k);
+        if (!(d > 0.0) || !isfinite(d))
+            return EILC_STATUS_NOT_PD;
+        const double l = sqrt(d);
+        EILC_AT(A, n, j, j) = l;
+        rd[j] = 1.0 / l;
+        for (int i = j + 1; i < n; i++) {
+            double s = EILC_AT(A, n, i, j);
+            for (int k = 0; k < j; k++)
+                s -= EILC_AT(A, n, i, k) * EILC_AT(A, n, j, k);
+            EILC_AT(A, n, i, j) = s * rd[j];
+        }
+    }
+    return EILC_OK;
+}
+
+/* Solve (L L') X = B in place (B: n x n, packed), L and rd from chol_rd. */
+EILC_SMALL_INLINE void chol_rd_solve(const int n, const double *L, const double *rd, double *B)
+{
+    for (int c = 0; c < n; c++) {
+        double *b = B + (size_t)c * (size_t)n;
+        for (int i = 0; i < n; i++) { /* L y = b */
+            double s = b[i];
+            for (int k = 0; k < i; k++)
+                s -= EILC_AT(L, n, i, k) * b[k];
+            b[i] = s * rd[i];
+        }
+        for (int i = n - 1; i >= 0; i--) { /* L' x = y */
+            double s = b[i];
+            for (int k = i + 1; k < n; k++)
+                s -= EILC_AT(L, n, k, i) * b[k];
+            b[i] = s * rd[i];
+        }
+    }
+}
+
 /* One backward step at t (rts.h), the dimension an argument so that nx = 4 is unrolled. */
 EILC_SMALL_INLINE eilc_status step(eilc_rts *r, long t, const int nx)
 {
@@ -82,10 +126,10 @@ EILC_SMALL_INLINE eilc_status step(eilc_rts *r, long t, const int nx)
 
     /* C(t)' = P(t+1|t)^-1 F(t) P(t|t): factor P(t+1|t) = L L', solve L L' X = F P(t|t) */
     memcpy(L, Pp, sizeof(double) * n2);
-    if (eilc_small_chol(nx, L) != EILC_OK)
+    if (chol_rd(nx, L, dx) != EILC_OK) /* dx: the reciprocals of L's diagonal, for now */
         return EILC_STATUS_NOT_PD;
     eilc_small_mul(nx, nx, nx, F, Ps, M);
-    eilc_small_chol_solve(nx, L, nx, M); /* M = C(t)' */
+    chol_rd_solve(nx, L, dx, M); /* M = C(t)' */
 
     /* x_hat(t|N-1) = x_hat(t|t) + C (x_hat(t+1|N-1) - x_hat(t+1|t)) */
     for (int i = 0; i < nx; i++)
@@ -101,14 +145,15 @@ EILC_SMALL_INLINE eilc_status step(eilc_rts *r, long t, const int nx)
     for (size_t i = 0; i < n2; i++)
         D[i] = Ps1[i] - Pp[i];
     eilc_small_mul(nx, nx, nx, D, M, L); /* L = D C' */
-    for (int j = 0; j < nx; j++)
-        for (int i = 0; i < nx; i++) {
+    for (int j = 0; j < nx; j++) /* the lower triangle of C D C', mirrored: exactly symmetric */
+        for (int i = j; i < nx; i++) {
             double s = 0.0;
             for (int k = 0; k < nx; k++)
                 s += EILC_AT(M, nx, k, i) * EILC_AT(L, nx, k, j); /* (C D C')(i, j) */
-            EILC_AT(Ps, nx, i, j) += s;
+            const double p = 0.5 * (EILC_AT(Ps, nx, i, j) + EILC_AT(Ps, nx, j, i)) + s;
+            EILC_AT(Ps, nx, i, j) = p;
+            EILC_AT(Ps, nx, j, i) = p;
         }
-    eilc_small_symmetrize(nx, Ps);
     if (!eilc_all_finite(xs, nx) || !eilc_all_finite(Ps, nx * nx))
         return EILC_STATUS_NONFINITE;
     return EILC_OK;

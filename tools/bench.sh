@@ -105,6 +105,24 @@ for solver in lifted riccati; do
 done
 say ""
 
+# 2c. The RTS smoother (estimator.smoother: rts): the same runs with and without it, the
+# joint (configs/smoother.yaml, Riccati solver), one thread; best of three each.
+say "== RTS smoother, configs/smoother.yaml (joint, N = 1000, riccati), 10 runs x 4 cases x 21 trials, --jobs 1 =="
+for smoother in none rts; do
+  best=
+  for rep in 1 2 3; do
+    /usr/bin/time -f "%e" -o "$out/time_smoother_$smoother.txt" \
+      build/eilc run configs/smoother.yaml --runs 10 --set ilc.iterations=20 \
+      --set estimator.smoother=$smoother --jobs 1 -q -o "$out/smoother_$smoother.csv"
+    secs=$(cat "$out/time_smoother_$smoother.txt")
+    best=$(awk -v a="$secs" -v b="${best:-1e9}" 'BEGIN{print (a < b) ? a : b}')
+  done
+  eval "best_$smoother=$best"
+  say "$(awk -v s="$best" -v n="$smoother" 'BEGIN{printf "smoother %-5s %6.2f s, %.3f ms per trial + update", n, s, 1000*s/840}')"
+done
+say "$(awk -v a="$best_none" -v b="$best_rts" 'BEGIN{printf "the smoother costs %.2fx the filter-only run", b/a}')"
+say ""
+
 # 3. Peak memory at N = 4000 (one run, 2 iterations, each solver).
 say "== Peak memory (max RSS) at N = 4000, one run of 3 trials =="
 for solver in riccati lifted; do
