@@ -70,31 +70,9 @@ void eilc_rts_predicted(eilc_rts *r, long t, const double *F, const double *x, c
     memcpy(r->Pp + (size_t)t * n * n, P, sizeof(double) * n * n);
 }
 
-/* A = L L' in place (lower triangle, packed n x n) as eilc_small_chol, with the reciprocals of
- * L's diagonal in rd, so that the solves below multiply instead of divide (the divisions'
- * latency dominated the backward pass). EILC_STATUS_NOT_PD if a pivot is not positive. */
-EILC_SMALL_INLINE eilc_status chol_rd(const int n, double *A, double *rd)
-{
-    for (int j = 0; j < n; j++) {
-        double d = EILC_AT(A, n, j, j);
-        for (int k = 0; k < j; k++)
-            d -= EILC_AT(A, n, j, k) * EILC_AT(A, n, j, k);
-        if (!(d > 0.0) || !isfinite(d))
-            return EILC_STATUS_NOT_PD;
-        const double l = sqrt(d);
-        EILC_AT(A, n, j, j) = l;
-        rd[j] = 1.0 / l;
-        for (int i = j + 1; i < n; i++) {
-            double s = EILC_AT(A, n, i, j);
-            for (int k = 0; k < j; k++)
-                s -= EILC_AT(A, n, i, k) * EILC_AT(A, n, j, k);
-            EILC_AT(A, n, i, j) = s * rd[j];
-        }
-    }
-    return EILC_OK;
-}
-
-/* Solve (L L') X = B in place (B: n x n, packed), L and rd from chol_rd. */
+/* Solve (L L') X = B in place (B: n x n, packed) with L from eilc_small_chol and rd the
+ * reciprocals of its diagonal: multiplications instead of divisions (their latency dominated
+ * the backward pass). */
 EILC_SMALL_INLINE void chol_rd_solve(const int n, const double *L, const double *rd, double *B)
 {
     for (int c = 0; c < n; c++) {
@@ -126,8 +104,10 @@ EILC_SMALL_INLINE eilc_status step(eilc_rts *r, long t, const int nx)
 
     /* C(t)' = P(t+1|t)^-1 F(t) P(t|t): factor P(t+1|t) = L L', solve L L' X = F P(t|t) */
     memcpy(L, Pp, sizeof(double) * n2);
-    if (chol_rd(nx, L, dx) != EILC_OK) /* dx: the reciprocals of L's diagonal, for now */
+    if (eilc_small_chol(nx, L) != EILC_OK)
         return EILC_STATUS_NOT_PD;
+    for (int i = 0; i < nx; i++) /* dx: the reciprocals of L's diagonal, for now */
+        dx[i] = 1.0 / EILC_AT(L, nx, i, i);
     eilc_small_mul(nx, nx, nx, F, Ps, M);
     chol_rd_solve(nx, L, dx, M); /* M = C(t)' */
 
