@@ -19,6 +19,60 @@ size_t eilc_experiment_analyze_bytes(const eilc_config *cfg)
     return worker_bytes(cfg, true, false) + sizeof(double) * (sn * sn + sn * sm + 2 * sn + 2 * sm);
 }
 
+eilc_status worker_gram(worker *w, int c, const eilc_ltv *sys, double *rhs, eilc_error *err)
+{
+    const long N = w->N;
+    const int nu = w->nu;
+    const size_t sn = (size_t)N * (size_t)nu, sm = (size_t)N * (size_t)w->nz;
+    /* Mt = (U T)', G = T'WT (upper triangle), rhs = (U T)' U e */
+    double *Mt = w->ilc.triangular ? eilc_alloc(sn * sm) : w->ilc.Mt, *G = w->ilc.H;
+    if (!Mt)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+    eilc_lifted_build_transposed(sys, w->U, Mt, sn, w->work);
+    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, 0.0, G,
+                (int)sn);
+    if (rhs) {
+        worker_weigh_error(w); /* U e_est: T'W e from what the ILC sees */
+        cblas_dgemv(CblasColMajor, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, w->we, 1, 0.0,
+                    rhs, 1);
+    }
+    if (Mt != w->ilc.Mt)
+        eilc_free(Mt);
+    for (size_t j = 0; j < sn; j++) /* lower triangle, for dsyev */
+        for (size_t i = j + 1; i < sn; i++)
+            G[j * sn + i] = G[i * sn + j];
+    /* + Wu on the diagonal blocks */
+    const double *Wu = w->p->cases[c].Wu;
+    for (size_t b = 0; b < sn; b += (size_t)nu)
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i < nu; i++)
+                G[(b + (size_t)j) * sn + b + (size_t)i] += EILC_AT(Wu, nu, i, j);
+    return EILC_OK;
+}
+
+eilc_status worker_lambda_min(worker *w, int c, double *Gc, double *ev, double *wmin,
+                              double *lmin)
+{
+    const size_t sn = (size_t)w->N * (size_t)w->nu;
+    const int nu = w->nu;
+    memcpy(Gc, w->ilc.H, sizeof(double) * sn * sn);
+    eilc_status st = eilc_sym_eigenvalues((int)sn, Gc, ev); /* of T'WT + Wu */
+    if (st != EILC_OK)
+        return st;
+    /* T'WT is positive semidefinite, so lambda_min(T'WT + Wu) >= lambda_min(Wu): where dsyev
+     * cannot resolve the smallest eigenvalue below its rounding (eps |G|, large when the weights
+     * span many decades) that bound stands, and sigma_max stays the bound of Theorem 4 */
+    const double *Wu = w->p->cases[c].Wu;
+    double wev[EILC_WEIGHT_DIM_MAX], wsq[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    double wwork[3 * EILC_WEIGHT_DIM_MAX];
+    memcpy(wsq, Wu, sizeof(double) * (size_t)nu * (size_t)nu);
+    *wmin = eilc_sym_eigenvalues_work(nu, wsq, wev, wwork, 3 * EILC_WEIGHT_DIM_MAX) == EILC_OK
+                ? fmax(wev[0], 0.0)
+                : 0.0;
+    *lmin = fmax(ev[0], *wmin);
+    return EILC_OK;
+}
+
 eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis *out,
                                     eilc_error *err)
 {
@@ -58,55 +112,25 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
         e0[j] = r[j] - w.rec.z[j];
     out->rms_e0 = sqrt(sum0 / (double)(N - 1));
 
-    /* the lifted system along the trial, Mt = (U T)', G = T'WT + Wu (upper triangle) */
+    /* the lifted system along the trial, G = T'WT + Wu and T'W e (from what the ILC sees) */
     eilc_ltv sys;
     p->plant.ops->lifted(w.plant, &w.rec, &sys);
-    double *Mt = w.ilc.triangular ? eilc_alloc(sn * sm) : w.ilc.Mt, *G = w.ilc.H;
-    if (!Mt) {
-        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
+    double *G = w.ilc.H;
+    st = worker_gram(&w, c, &sys, uinf, err);
+    if (st != EILC_OK)
         goto done;
-    }
-    eilc_lifted_build_transposed(&sys, w.U, Mt, sn, w.work);
-    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, 0.0, G,
-                (int)sn);
-    worker_weigh_error(&w); /* U e_est: T'W e from what the ILC sees */
-    cblas_dgemv(CblasColMajor, CblasNoTrans, (int)sn, (int)sm, 1.0, Mt, (int)sn, w.we, 1, 0.0, uinf,
-                1);
-    if (Mt != w.ilc.Mt)
-        eilc_free(Mt);
-    for (size_t j = 0; j < sn; j++) /* lower triangle, for dsyev */
-        for (size_t i = j + 1; i < sn; i++)
-            G[j * sn + i] = G[i * sn + j];
-
-    /* sigma_max(lambda H^-1) = lambda / lambda_min(H), lambda_min(H) = lambda_min(T'WT + Wu) +
-     * lambda (eq. (10), Theorem 4) */
-    const double *Wu = p->cases[c].Wu;
-    for (size_t b = 0; b < sn; b += (size_t)nu)
-        for (int j = 0; j < nu; j++)
-            for (int i = 0; i < nu; i++)
-                G[(b + (size_t)j) * sn + b + (size_t)i] += EILC_AT(Wu, nu, i, j);
     double *Gc = eilc_alloc(sn * sn);
     if (!Gc) {
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (N = %ld)", N);
         goto done;
     }
-    memcpy(Gc, G, sizeof(double) * sn * sn);
-    st = eilc_sym_eigenvalues((int)sn, Gc, ev); /* of T'WT + Wu */
+    double wmin, lmin;
+    st = worker_lambda_min(&w, c, Gc, ev, &wmin, &lmin);
     if (st != EILC_OK) {
         eilc_free(Gc);
         eilc_error_set(err, st, "case '%s': dsyev did not converge on H", cs->name);
         goto done;
     }
-    /* T'WT is positive semidefinite, so lambda_min(T'WT + Wu) >= lambda_min(Wu): where dsyev
-     * cannot resolve the smallest eigenvalue below its rounding (eps |G|, large when the weights
-     * span many decades) that bound stands, and sigma_max stays the bound of Theorem 4 */
-    double wev[EILC_WEIGHT_DIM_MAX], wsq[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
-    double wwork[3 * EILC_WEIGHT_DIM_MAX];
-    memcpy(wsq, Wu, sizeof(double) * (size_t)nu * (size_t)nu);
-    double wmin = eilc_sym_eigenvalues_work(nu, wsq, wev, wwork, 3 * EILC_WEIGHT_DIM_MAX) == EILC_OK
-                      ? fmax(wev[0], 0.0)
-                      : 0.0;
-    double lmin = fmax(ev[0], wmin);
     out->lambda_min = lmin;
     out->sigma_max = cs->lambda > 0.0 ? cs->lambda / (lmin + cs->lambda) : 0.0;
 

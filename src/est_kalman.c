@@ -110,6 +110,14 @@ static const double *kalman_gain(const void *st)
     return ((const kalman *)st)->ekf.K;
 }
 
+/* after eilc_ekf_measure: yhat = h(x_hat(t|t-1)) and S's Cholesky factor, in place of S */
+static const double *kalman_innovation(const void *st, const double **L)
+{
+    const kalman *k = st;
+    *L = k->ekf.S;
+    return k->ekf.yhat;
+}
+
 const eilc_estimator_ops eilc_est_ekf_ops = {
     .bytes = kalman_bytes,
     .create = kalman_create,
@@ -120,6 +128,7 @@ const eilc_estimator_ops eilc_est_ekf_ops = {
     .mean = kalman_mean,
     .covariance = kalman_covariance,
     .gain = kalman_gain,
+    .innovation = kalman_innovation,
 };
 
 const eilc_estimator_ops eilc_est_kf_ops = {
@@ -132,4 +141,5 @@ const eilc_estimator_ops eilc_est_kf_ops = {
     .mean = kalman_mean,
     .covariance = kalman_covariance,
     .gain = kalman_gain,
+    .innovation = kalman_innovation,
 };

@@ -14,6 +14,7 @@
 typedef struct {
     double *K;  /* nx x ny */
     double *Pf; /* nx x nx, P(t|t) */
+    double *L;  /* ny x ny, the Cholesky factor of the innovation covariance Cy P Cy' + R */
     double *block;
 } stationary_shared;
 
@@ -46,9 +47,11 @@ static eilc_status stationary_prepare(const eilc_est_settings *s, void **shared,
     if (!sh)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the stationary filter");
     double *A = NULL, *C = NULL, *P = NULL, *x0 = NULL;
-    const size_t sizes[] = {nx * ny, nx * nx, nx * nx, ny * nx, nx * nx, nx + (size_t)m->nin};
-    double **const parts[] = {&sh->K, &sh->Pf, &A, &C, &P, &x0};
-    if (!(sh->block = eilc_alloc_parts(6, sizes, parts))) {
+    double *CP = NULL;
+    const size_t sizes[] = {nx * ny, nx * nx, nx * nx, ny * nx, nx * nx, nx + (size_t)m->nin,
+                            ny * ny, ny * nx};
+    double **const parts[] = {&sh->K, &sh->Pf, &A, &C, &P, &x0, &sh->L, &CP};
+    if (!(sh->block = eilc_alloc_parts(8, sizes, parts))) {
         free(sh);
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the stationary filter");
     }
@@ -70,6 +73,19 @@ static eilc_status stationary_prepare(const eilc_est_settings *s, void **shared,
                             reason);
     }
     eilc_error_free(&why);
+    if (st == EILC_OK) {
+        /* the innovation covariance S = Cy P Cy' + R of the DARE's predicted P, factored (for
+         * the NIS; the gain above does not use it) */
+        eilc_small_mul(m->ny, m->nx, m->nx, C, P, CP);
+        eilc_small_mul_nt(m->ny, m->nx, m->ny, CP, C, sh->L);
+        for (size_t i = 0; i < ny * ny; i++)
+            sh->L[i] += s->R[i];
+        eilc_small_symmetrize(m->ny, sh->L);
+        if (eilc_small_chol(m->ny, sh->L) != EILC_OK)
+            st = eilc_error_set(err, EILC_STATUS_NOT_PD,
+                                "the stationary filter's innovation covariance Cy P Cy' + R is not "
+                                "positive definite");
+    }
     if (st != EILC_OK) {
         stationary_release(sh);
         return st;
@@ -160,6 +176,13 @@ static const double *stationary_gain(const void *st)
     return ((const stationary *)st)->sh->K;
 }
 
+static const double *stationary_innovation(const void *st, const double **L)
+{
+    const stationary *f = st;
+    *L = f->sh->L;
+    return f->yhat;
+}
+
 const eilc_estimator_ops eilc_est_stationary_ops = {
     .prepare = stationary_prepare,
     .release = stationary_release,
@@ -172,4 +195,5 @@ const eilc_estimator_ops eilc_est_stationary_ops = {
     .mean = stationary_mean,
     .covariance = stationary_covariance,
     .gain = stationary_gain,
+    .innovation = stationary_innovation,
 };

@@ -1,6 +1,7 @@
 /* The registry of estimators and their preparation (estimator.h). */
 #include "eilc/estimator.h"
 
+#include <math.h>
 #include <string.h>
 
 static const eilc_estimator_info registry[] = {
@@ -56,4 +57,25 @@ void eilc_est_release(eilc_est_prepared *p)
     if (p->info && p->info->ops->release && p->shared)
         p->info->ops->release(p->shared);
     memset(p, 0, sizeof *p);
+}
+
+double eilc_est_nis(const eilc_estimator_ops *ops, const void *st, const double *y, int ny)
+{
+    enum { NY_MAX = 64 };
+    if (!ops->innovation || ny > NY_MAX)
+        return NAN;
+    const double *L = NULL;
+    const double *yhat = ops->innovation(st, &L);
+    if (!yhat || !L)
+        return NAN;
+    /* forward substitution L a = y - y_hat; NIS = a'a */
+    double a[NY_MAX], s = 0.0;
+    for (int i = 0; i < ny; i++) {
+        double v = y[i] - yhat[i];
+        for (int k = 0; k < i; k++)
+            v -= L[(size_t)k * (size_t)ny + (size_t)i] * a[k];
+        a[i] = v / L[(size_t)i * (size_t)ny + (size_t)i];
+        s += a[i] * a[i];
+    }
+    return s;
 }

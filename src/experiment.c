@@ -78,9 +78,7 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
         if (k == K)
             break;
 
-        st = worker_weights(w, c, err);
-        if (st == EILC_OK)
-            st = worker_update(w, c, err);
+        st = worker_learn(w, c, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld: ", cs->name, m, k);
         double *sw = w->u;

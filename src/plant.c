@@ -44,7 +44,7 @@ void eilc_plant_release(eilc_plant *p)
 }
 
 /* The record's arrays, in the order of eilc_trial_record. */
-static void record_sizes(const eilc_plant_dims *d, long N, bool with_gain, size_t sizes[6])
+static void record_sizes(const eilc_plant_dims *d, long N, bool with_gain, size_t sizes[7])
 {
     const size_t n = (size_t)N, nz = (size_t)d->nz;
     sizes[0] = n * (size_t)d->nx;
@@ -53,13 +53,14 @@ static void record_sizes(const eilc_plant_dims *d, long N, bool with_gain, size_
     sizes[3] = n * nz;
     sizes[4] = d->covariance ? n * nz * nz : 0;
     sizes[5] = with_gain ? n * (size_t)d->nxh * (size_t)d->ny : 0;
+    sizes[6] = n * (size_t)d->nmeas;
 }
 
 size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, bool with_gain)
 {
-    size_t sizes[6], total = 0;
+    size_t sizes[7], total = 0;
     record_sizes(d, N, with_gain, sizes);
-    for (int i = 0; i < 6; i++)
+    for (int i = 0; i < 7; i++)
         total += sizes[i];
     return sizeof(double) * total;
 }
@@ -68,10 +69,11 @@ eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dim
                                     bool with_gain)
 {
     memset(rec, 0, sizeof *rec);
-    size_t sizes[6];
+    size_t sizes[7];
     record_sizes(d, N, with_gain, sizes);
-    double **const parts[] = {&rec->x, &rec->xhat, &rec->z, &rec->zhat, &rec->Sigma, &rec->K};
-    rec->block = eilc_alloc_parts(6, sizes, parts);
+    double **const parts[] = {&rec->x,     &rec->xhat, &rec->z, &rec->zhat,
+                              &rec->Sigma, &rec->K,    &rec->y};
+    rec->block = eilc_alloc_parts(7, sizes, parts);
     if (!rec->block)
         return EILC_ERR_NOMEM;
     /* the arrays a plant does not fill are absent, not empty */
@@ -81,6 +83,8 @@ eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dim
         rec->Sigma = NULL;
     if (sizes[5] == 0)
         rec->K = NULL;
+    if (sizes[6] == 0)
+        rec->y = NULL;
     rec->N = N;
     return EILC_OK;
 }

@@ -8,6 +8,7 @@
 #include "eilc/plant.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -44,7 +45,8 @@ static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
                            .has_d = false,
                            .covariance = eilc_estimator_has(e, EILC_EST_COVARIANCE),
                            .constant = false, /* linearised along each trial */
-                           .covariance_name = "P11(t|t)"};
+                           .covariance_name = "P11(t|t)",
+                           .nmeas = 2};
 }
 
 /* The estimator's settings as the setup holds them (the model points into the setup). */
@@ -145,6 +147,20 @@ static void joint_silence(void *ws)
     w->v_sd[0] = w->v_sd[1] = 0.0;
 }
 
+/* What the estimator makes of sample t: x_hat(t|t), Sigma_e = P11(t|t), z_hat (the record
+ * as the trial fills it). */
+static void record_estimate(const eilc_estimator_ops *est, const void *st, bool measured,
+                            const double *y, long t, eilc_trial_record *rec)
+{
+    const double *xh = est->mean(st), *P = est->covariance(st);
+    memcpy(rec->xhat + 4 * t, xh, 4 * sizeof(double));
+    if (rec->K && est->gain(st))
+        memcpy(rec->K + 8 * t, est->gain(st), 8 * sizeof(double));
+    if (rec->Sigma)
+        rec->Sigma[t] = P[0];
+    rec->zhat[t] = measured ? y[0] : xh[0];
+}
+
 /* SPEC.md §2: per sample, in this order, draw v(t) (two normals) then w(t); measure y = h(x) + v;
  * the estimator's measurement update; tau = kp (r + u - y1); plant step x(t+1) = f(x, tau + w),
  * guarded (explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts); the estimator's time update with
@@ -171,19 +187,15 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
         eilc_joint_meas(plant, x, y);
         y[0] += v0;
         y[1] += v1;
+        if (rec->y)
+            memcpy(rec->y + 2 * t, y, sizeof y);
 
         /* 2. measurement update -> x_hat(t|t), P(t|t); h has no tau term */
         const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
         eilc_status st = est->update(w->est, &sample, t, err);
         if (st != EILC_OK)
             return st;
-        const double *xh = est->mean(w->est), *P = est->covariance(w->est);
-        memcpy(rec->xhat + 4 * t, xh, 4 * sizeof(double));
-        if (rec->K && est->gain(w->est))
-            memcpy(rec->K + 8 * t, est->gain(w->est), 8 * sizeof(double));
-        if (rec->Sigma)
-            rec->Sigma[t] = P[0];
-        rec->zhat[t] = measured ? y[0] : xh[0];
+        record_estimate(est, w->est, measured, y, t, rec);
 
         /* 3. P controller on the measured motor angle, ILC signal added to the reference */
         double tau = s->kp * (r[t] + u[t] - y[0]);
@@ -214,6 +226,47 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
     return EILC_OK;
 }
 
+/* The trial loop of joint_trial on a log (plant.h, replay): per sample the estimator's update
+ * with the logged y(t) = (qm, acc), tau = kp (r + u - y1) from the logged motor angle, the time
+ * update with tau. The truth is unknown: x and z are NaN. */
+static eilc_status joint_replay(void *ws, const double *r, const double *u, const double *y,
+                                eilc_rng *ge, eilc_trial_record *rec, double *nis,
+                                eilc_error *err)
+{
+    joint_ws *w = ws;
+    const joint_setup *s = w->s;
+    const eilc_estimator_ops *est = s->est.info->ops;
+    const bool measured = (s->est.info->flags & EILC_EST_MEASURED) != 0;
+    est->reset(w->est, ge);
+    for (long t = 0; t < rec->N; t++) {
+        const double *yt = y + 2 * t;
+        memcpy(rec->y + 2 * t, yt, 2 * sizeof(double));
+        const eilc_est_sample sample = {.y = yt, .in = NULL, .x = NULL};
+        eilc_status st = est->update(w->est, &sample, t, err);
+        if (st != EILC_OK)
+            return st;
+        if (nis)
+            nis[t] = eilc_est_nis(est, w->est, yt, 2);
+        record_estimate(est, w->est, measured, yt, t, rec);
+        double tau = s->kp * (r[t] + u[t] - yt[0]);
+        for (int i = 0; i < 4; i++)
+            rec->x[4 * t + i] = NAN;
+        rec->z[t] = NAN;
+        if (!isfinite(tau))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "t = %ld: the controller's torque is not finite (tau = %g)", t,
+                                  tau);
+        est->predict(w->est, &tau);
+    }
+    return EILC_OK;
+}
+
+static void joint_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+{
+    (void)cfg;
+    snprintf(buf, cap, "qm,acc");
+}
+
 /* The 4-state loop of model + P controller along the estimate (by the separation along the
  * linearisation it equals the 8-state loop with the EKF, SPEC.md §3), or along the true state
  * for estimators that see the truth; output qa, or qm for motor_only. */
@@ -242,4 +295,6 @@ const eilc_plant_ops eilc_plant_joint_ops = {
     .trial = joint_trial,
     .lifted = joint_lifted,
     .trace_columns = joint_trace_columns,
+    .replay = joint_replay,
+    .measurement_names = joint_measurement_names,
 };

@@ -6,6 +6,8 @@
 #include "eilc/lti.h"
 #include "eilc/plant.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -65,7 +67,8 @@ static void lti_dims(const eilc_config *cfg, eilc_plant_dims *d)
         .covariance = cov,
         /* T is the model's; Sigma_e is data-independent for a Kalman filter, absent without */
         .constant = !cov || eilc_estimator_has(e, EILC_EST_FIXED_COVARIANCE),
-        .covariance_name = "Sigma_e = Cz P(t|t) Cz'"};
+        .covariance_name = "Sigma_e = Cz P(t|t) Cz'",
+        .nmeas = measures_z(e) ? m->nz : m->ny};
 }
 
 static eilc_est_settings estimator_settings(const eilc_config *cfg)
@@ -194,6 +197,25 @@ static void output_covariance(const eilc_lti_matrices *m, const double *P, doubl
     eilc_small_symmetrize(m->nz, Sigma);
 }
 
+/* What the estimator makes of sample t: x_hat(t|t), z_hat = Cz x_hat(t|t) + Dzu u + Dzr r and
+ * Sigma_e = Cz P(t|t) Cz' (18c)-(19c); work: nz x nx. */
+static void record_estimate(const lti_setup *s, const eilc_estimator_ops *est, const void *st,
+                            const double *ut, const double *rt, long t, double *work,
+                            eilc_trial_record *rec)
+{
+    const eilc_lti_matrices *m = s->model;
+    const int nxm = m->nx, nz = m->nz, nu = m->nu, ny = m->ny;
+    const double *xh = est->mean(st), *P = est->covariance(st);
+    memcpy(rec->xhat + (size_t)t * (size_t)nxm, xh, sizeof(double) * (size_t)nxm);
+    if (rec->K && est->gain(st))
+        memcpy(rec->K + (size_t)t * (size_t)nxm * (size_t)ny, est->gain(st),
+               sizeof(double) * (size_t)nxm * (size_t)ny);
+    eilc_lti_output(nz, nxm, nu, nz, m->Cz, m->Dzu, m->Dzr, xh, ut, rt,
+                    rec->zhat + (size_t)t * (size_t)nz);
+    if (rec->Sigma)
+        output_covariance(m, P, work, rec->Sigma + (size_t)t * (size_t)nz * (size_t)nz);
+}
+
 /* Per sample t = 0..N-1, in this order: draw v(t) (nv normals) then w(t) (nw normals); measure
  * y(t); the estimator's update (innovation y - Cy x_hat(t|t-1) - Dyu u - Dyr r); z_hat =
  * Cz x_hat(t|t) + Dzu u + Dzr r and Sigma_e(t) = Cz P(t|t) Cz' (18c)-(19c), or z + v when z is
@@ -240,24 +262,20 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
             /* z is measured: the ILC sees z + v */
             for (int i = 0; i < nz; i++)
                 zh[i] = zt[i] + v[i];
+            if (rec->y)
+                memcpy(rec->y + (size_t)t * (size_t)nz, zh, sizeof(double) * (size_t)nz);
         } else {
             /* 2. measurement y = Cy x + Dyu u + Dyr r + v; measurement update -> x_hat(t|t) */
             eilc_lti_output(ny, nx, nu, nz, p->Cy, p->Dyu, p->Dyr, x, ut, rt, y);
             for (int i = 0; i < ny; i++)
                 y[i] += v[i];
+            if (rec->y)
+                memcpy(rec->y + (size_t)t * (size_t)ny, y, sizeof(double) * (size_t)ny);
             const eilc_est_sample sample = {.y = y, .in = in, .x = x};
             eilc_status st = est->update(lw->est, &sample, t, err);
             if (st != EILC_OK)
                 return st;
-            const double *xh = est->mean(lw->est), *P = est->covariance(lw->est);
-            memcpy(rec->xhat + (size_t)t * (size_t)nxm, xh, sizeof(double) * (size_t)nxm);
-            if (rec->K && est->gain(lw->est))
-                memcpy(rec->K + (size_t)t * (size_t)nxm * (size_t)ny, est->gain(lw->est),
-                       sizeof(double) * (size_t)nxm * (size_t)ny);
-            /* z_hat = Cz x_hat(t|t) + Dzu u + Dzr r, Sigma_e = Cz P(t|t) Cz' (18c)-(19c) */
-            eilc_lti_output(nz, nxm, nu, nz, m->Cz, m->Dzu, m->Dzr, xh, ut, rt, zh);
-            if (rec->Sigma)
-                output_covariance(m, P, work, rec->Sigma + (size_t)t * (size_t)nz * (size_t)nz);
+            record_estimate(s, est, lw->est, ut, rt, t, work, rec);
         }
         memcpy(rec->x + (size_t)t * (size_t)nx, x, sizeof(double) * (size_t)nx);
         if (!eilc_all_finite(x, nx))
@@ -279,6 +297,61 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
         est->predict(lw->est, in);
     }
     return EILC_OK;
+}
+
+/* The trial loop of lti_trial on a log (plant.h, replay): per sample the estimator's update with
+ * the logged y(t) (or, estimator none, z_hat = the logged measurement of z) and the known input
+ * (u, r), the time update with (u, r). The truth is unknown: x and z are NaN. */
+static eilc_status lti_replay(void *ws, const double *r, const double *u, const double *y,
+                              eilc_rng *ge, eilc_trial_record *rec, double *nis, eilc_error *err)
+{
+    lti_ws *lw = ws;
+    const lti_setup *s = lw->s;
+    const eilc_lti_matrices *m = s->model;
+    const eilc_estimator_ops *est = s->est.info->ops;
+    const int nx = s->plant->nx, nu = m->nu, nz = m->nz, ny = m->ny;
+    const bool direct = (s->est.info->flags & EILC_EST_MEASURED) != 0;
+    const int nm = direct ? nz : ny;
+    if (m->nx > LTI_DIM_MAX || nz > LTI_DIM_MAX || nu > LTI_DIM_MAX)
+        return eilc_error_set(err, EILC_ERR_BUG, "LTI dimensions above %d", LTI_DIM_MAX);
+    double in[2 * LTI_DIM_MAX], work[LTI_DIM_MAX * LTI_DIM_MAX];
+    est->reset(lw->est, ge);
+    for (long t = 0; t < rec->N; t++) {
+        const double *ut = u + (size_t)t * (size_t)nu, *rt = r + (size_t)t * (size_t)nz;
+        const double *yt = y + (size_t)t * (size_t)nm;
+        memcpy(rec->y + (size_t)t * (size_t)nm, yt, sizeof(double) * (size_t)nm);
+        for (int i = 0; i < nx; i++)
+            rec->x[(size_t)t * (size_t)nx + (size_t)i] = NAN;
+        for (int i = 0; i < nz; i++)
+            rec->z[(size_t)t * (size_t)nz + (size_t)i] = NAN;
+        memcpy(in, ut, sizeof(double) * (size_t)nu);
+        memcpy(in + nu, rt, sizeof(double) * (size_t)nz);
+        if (direct) {
+            memcpy(rec->zhat + (size_t)t * (size_t)nz, yt, sizeof(double) * (size_t)nz);
+            if (nis)
+                nis[t] = NAN;
+        } else {
+            const eilc_est_sample sample = {.y = yt, .in = in, .x = NULL};
+            eilc_status st = est->update(lw->est, &sample, t, err);
+            if (st != EILC_OK)
+                return st;
+            if (nis)
+                nis[t] = eilc_est_nis(est, lw->est, yt, ny);
+            record_estimate(s, est, lw->est, ut, rt, t, work, rec);
+        }
+        est->predict(lw->est, in);
+    }
+    return EILC_OK;
+}
+
+static void lti_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+{
+    const bool direct = measures_z(cfg->estimator_type);
+    const int n = direct ? cfg->lti_model.nz : cfg->lti_model.ny;
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < n && o < cap; i++)
+        o += (size_t)snprintf(buf + o, cap - o, "%s%s%d", i ? "," : "", direct ? "z" : "y", i + 1);
 }
 
 static void lti_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
@@ -303,4 +376,6 @@ const eilc_plant_ops eilc_plant_lti_ops = {
     .trial = lti_trial,
     .lifted = lti_lifted,
     .trace_columns = lti_trace_columns,
+    .replay = lti_replay,
+    .measurement_names = lti_measurement_names,
 };

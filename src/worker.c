@@ -99,20 +99,16 @@ void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rn
     eilc_rng_stream_tagged(ge, cfg->seed, (uint64_t)m, (uint64_t)k, EILC_STREAM_ESTIMATOR);
 }
 
-eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
-                         double *sum_est, eilc_error *err)
+eilc_status worker_errors(worker *w, const double *r, bool truth, double *sum_true,
+                          double *sum_est, eilc_error *err)
 {
-    eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
-    if (st != EILC_OK)
-        return st;
     /* true error r - z (15), estimated r - z_hat (14); sums over t = 1..N-1 */
-    const double *r = w->p->r;
     const size_t nz = (size_t)w->nz;
     double s = 0.0, se = 0.0;
     for (size_t i = 0; i < (size_t)w->N * nz; i++) {
         w->e_est[i] = r[i] - w->rec.zhat[i];
         if (i >= nz) {
-            double e = r[i] - w->rec.z[i];
+            double e = truth ? r[i] - w->rec.z[i] : 0.0;
             s += e * e;
             se += w->e_est[i] * w->e_est[i];
             if (!isfinite(s) || !isfinite(se)) {
@@ -130,6 +126,21 @@ eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
     *sum_true = s;
     *sum_est = se;
     return EILC_OK;
+}
+
+eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
+                         double *sum_est, eilc_error *err)
+{
+    eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
+    if (st != EILC_OK)
+        return st;
+    return worker_errors(w, w->p->r, true, sum_true, sum_est, err);
+}
+
+eilc_status worker_learn(worker *w, int c, eilc_error *err)
+{
+    eilc_status st = worker_weights(w, c, err);
+    return st == EILC_OK ? worker_update(w, c, err) : st;
 }
 
 eilc_status worker_weights(worker *w, int c, eilc_error *err)

@@ -68,6 +68,15 @@ void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rn
 eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
                          double *sum_est, eilc_error *err);
 
+/** After a trial or a replay in w->rec: e_est = r - z_hat (14) and the sums over t = 1..N-1 of
+ *  |e_est|^2 and (truth: the record's z is known) of the true error |r - z|^2 (15), else 0. */
+eilc_status worker_errors(worker *w, const double *r, bool truth, double *sum_true,
+                          double *sum_est, eilc_error *err);
+
+/** The update of one ILC iteration after the trial in w->rec and e_est: the weights, then
+ *  u_{k+1} (w->u_next) with case c's solver — what `eilc run` and `eilc step` both do. */
+eilc_status worker_learn(worker *w, int c, eilc_error *err);
+
 /** The weight factors U(t) of (20)/(22) for case c after the trial just run. */
 eilc_status worker_weights(worker *w, int c, eilc_error *err);
 
@@ -76,5 +85,16 @@ void worker_weigh_error(worker *w);
 
 /** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (SPEC.md §3). */
 eilc_status worker_update(worker *w, int c, eilc_error *err);
+
+/** The lifted Hessian without lambda along the trial in w->rec, G = T'WT + Wu (case c's
+ *  weights from worker_weights), both triangles, into w->ilc.H (a worker with the lifted
+ *  workspace); rhs (N nu, may be NULL): T'W e_est. O(N^2 n) for T, O(N^3) for G (analyze.c). */
+eilc_status worker_gram(worker *w, int c, const eilc_ltv *sys, double *rhs, eilc_error *err);
+
+/** lambda_min(G) of worker_gram's G (dsyev on the copy Gc, N nu x N nu; ev its N nu eigenvalues,
+ *  ascending), bounded below by wmin = lambda_min(Wu) where rounding hides it: the convergence
+ *  bound of Theorem 4 is lambda / (lmin + lambda). EILC_STATUS_NOT_CONVERGED from dsyev. */
+eilc_status worker_lambda_min(worker *w, int c, double *Gc, double *ev, double *wmin,
+                              double *lmin);
 
 #endif

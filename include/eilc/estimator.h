@@ -90,6 +90,10 @@ typedef struct {
     const double *(*covariance)(const void *st);
     /** The gain of the last update (nx x ny), for tests that record it; NULL if none. */
     const double *(*gain)(const void *st);
+    /** Optional (NULL: no innovation, e.g. none): after update, the predicted measurement
+     *  y_hat = h(x_hat(t|t-1)) (ny), and in *L the lower Cholesky factor of the innovation
+     *  covariance S = L L' (ny x ny, column-major; only the lower triangle is meaningful). */
+    const double *(*innovation)(const void *st, const double **L);
 } eilc_estimator_ops;
 
 /* The tables, one per module (est_kalman.c, est_stationary.c, est_direct.c). */
@@ -155,5 +159,10 @@ typedef struct {
 eilc_status eilc_est_prepare(eilc_est_prepared *p, eilc_estimator_type t,
                              const eilc_est_settings *s, eilc_error *err);
 void eilc_est_release(eilc_est_prepared *p);
+
+/** The normalised innovation squared of the last update with measurement y (ny):
+ *  (y - y_hat)' S^-1 (y - y_hat) = |L^-1 (y - y_hat)|^2 by a triangular solve; NaN when the
+ *  estimator has no innovation op. No allocation (ny <= 64). */
+double eilc_est_nis(const eilc_estimator_ops *ops, const void *st, const double *y, int ny);
 
 #endif

@@ -38,6 +38,10 @@ typedef struct {
      *  with a data-independent covariance): the lifted solver may factor H once per case */
     bool constant;
     const char *covariance_name; ///< what Sigma_e is, for messages ("P11(t|t)", ...)
+    /** components of the measurement the estimator is given at each sample, y(t) as a machine
+     *  logs it (the joint: qm, acc; an LTI plant: y, or z with estimator none); 0: the plant
+     *  records none and cannot run on a log (offline.h) */
+    int nmeas;
 } eilc_plant_dims;
 
 /** The record of one trial: N samples of each signal, column-major per sample. Allocated by
@@ -51,6 +55,7 @@ typedef struct {
     double *Sigma; ///< Sigma_e(t), nz x nz per sample (NULL without a covariance)
     double *K;     ///< the estimator's gain K(t), nxh x ny per sample: recorded only when a
                    ///< caller allocates it (tests); NULL otherwise
+    double *y;     ///< the measurement given to the estimator, nmeas per sample (NULL if 0)
     double *block;
 } eilc_trial_record;
 
@@ -93,6 +98,20 @@ typedef struct {
     void (*lifted)(void *ws, const eilc_trial_record *rec, eilc_ltv *sys);
     /** The traces file's columns after `case,iteration,t` (",r,u,z,z_hat,var_z" ...). */
     void (*trace_columns)(const struct eilc_config *cfg, char *buf, size_t cap);
+    /**
+     * Replay (offline.h): the trial's estimator over logged data instead of a simulation — the
+     * applied ILC input u (N nu), the measurements y (N nmeas, as rec->y holds them) and the
+     * reference r (N nz) — in the order of the trial loop (SPEC.md §2: update with y(t), the
+     * controller's input recomputed from the logged y(t), predict), filling rec as the trial does
+     * (x_hat, z_hat, Sigma_e, y) except what only a simulation knows (x and z: NaN). nis, when
+     * not NULL, gets the normalised innovation squared of each sample (eilc_est_nis; NaN when
+     * the estimator has no innovation). ge: the estimator's own noise stream, as in trial.
+     * Faults as in trial. NULL: the plant cannot replay.
+     */
+    eilc_status (*replay)(void *ws, const double *r, const double *u, const double *y,
+                          eilc_rng *ge, eilc_trial_record *rec, double *nis, eilc_error *err);
+    /** The names of the nmeas measurement columns of a log, comma-separated ("qm,acc"). */
+    void (*measurement_names)(const struct eilc_config *cfg, char *buf, size_t cap);
 } eilc_plant_ops;
 
 /* The tables, one per module (plant_joint.c, plant_lti.c). */

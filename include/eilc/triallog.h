@@ -1,0 +1,57 @@
+/**
+ * @file triallog.h
+ * @brief The files of `eilc step`, `simulate` and `evaluate` (README "Using eilc on a real
+ *        system"): a header of column names, then one row of numbers per sample. The reader
+ *        knows the columns it is asked for, nothing of what they mean.
+ *
+ * Rules (each a configuration error, EILC_ERR_CONFIG, "FILE:ROW:COLUMN: ..." with the row a
+ * line number and the column a byte column, both from 1): the file is a regular file of valid
+ * UTF-8 text without NUL bytes, every line (the last one too) ends with a line end (LF or
+ * CRLF); the header names each column once, only names asked for, and every required one;
+ * every row has as many fields as the header, each a finite number (strtod, the whole field);
+ * there are exactly N rows (when N is given); the time column t increases by Ts at every row
+ * within EILC_LOG_TS_TOLERANCE Ts.
+ */
+#ifndef EILC_TRIALLOG_H
+#define EILC_TRIALLOG_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "eilc/error.h"
+
+/** The longest line read, without its line end (a row of 1 + 64 + 64 + 64 numbers of 25 bytes). */
+#define EILC_LOG_LINE_MAX 8192
+/** At most this many columns. */
+#define EILC_LOG_COLUMNS_MAX 256
+/** |t(i) - t(i-1) - Ts| may be at most this fraction of Ts (a timestamp jitter of 1 %). */
+#define EILC_LOG_TS_TOLERANCE 0.01
+
+/** One column asked for. */
+typedef struct {
+    char name[16]; ///< its name in the header
+    bool required; ///< missing is an error (else: index -1)
+    int index;     ///< filled: its position in the file, -1 when absent
+} eilc_log_column;
+
+/**
+ * Read path: the columns cols[0..ncols) in any order (cols[0] must be the time "t"), into
+ * *data (malloc'd, rows x ncols, data[i ncols + j] the value of cols[j] at row i; absent
+ * columns 0), *rows the number of rows. N > 0: exactly N rows; N <= 0: at least 2. Ts > 0:
+ * the sample-time rule; Ts <= 0: t only increasing. Errors: EILC_ERR_CONFIG (a rule above),
+ * EILC_ERR_IO (cannot open), EILC_ERR_NOMEM. On an error *data is NULL.
+ */
+eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
+                          double **data, long *rows, eilc_error *err);
+
+/** Set cols[*n..] to "PREFIX" (count 1 and !numbered) or "PREFIX1".."PREFIXcount"; *n grows. */
+void eilc_log_columns_add(eilc_log_column *cols, int *n, const char *prefix, int count,
+                          bool numbered, bool required);
+
+/** Add the comma-separated names of list (e.g. "qm,acc"). */
+void eilc_log_columns_add_list(eilc_log_column *cols, int *n, const char *list, bool required);
+
+/** Write the header "name,name,..." of cols[0..ncols) and a newline. */
+void eilc_log_write_header(FILE *f, const eilc_log_column *cols, int ncols);
+
+#endif
