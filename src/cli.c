@@ -21,6 +21,7 @@
 #include "eilc/error.h"
 #include "eilc/experiment.h"
 #include "eilc/merge.h"
+#include "eilc/offline.h"
 #include "eilc/report.h"
 #include "eilc/sysmem.h"
 
@@ -34,6 +35,11 @@ static const char usage_text[] =
     "                            [--blas-threads T] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
     "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
+    "       eilc step CONFIG.yaml [--case NAME] --trial TRIAL.csv -o U_NEXT.csv\n"
+    "                 [--report STEP.yaml] [--baseline TRIAL0.csv] [--delay D]\n"
+    "       eilc simulate CONFIG.yaml [--input U.csv] [--run M] [--iteration K] [--delay D]\n"
+    "                 -o TRIAL.csv [--truth TRUTH.csv]\n"
+    "       eilc evaluate TRUTH0.csv TRUTH1.csv... [-o RHO.csv]\n"
     "       eilc config --keys     (or eilc run --help-config)\n"
     "       eilc --help | --version\n"
     "\n"
@@ -65,6 +71,10 @@ static const char usage_text[] =
     "merge:\n"
     "  eilc merge -o OUT.csv SHARD.csv...   join shards of one configuration (each with its\n"
     "                         SHARD.effective.yaml) into the file an unsharded run writes\n"
+    "step, simulate, evaluate: ILC on a real system (README: Using eilc on a real system):\n"
+    "  step computes the next input U_NEXT.csv from a logged trial, simulate writes the log of\n"
+    "  a trial of the configured plant (noise of --run, --iteration), evaluate prints the true\n"
+    "  rho_k of truth files (simulate --truth)\n"
     "\n"
     "  -h, --help             this text\n"
     "  --version              print the version\n"
@@ -173,15 +183,7 @@ static eilc_status out_of_memory(void)
 /* A module's message: each line after the program's name (the code's text if there is none). */
 static void print_error(const eilc_error *err, eilc_status st)
 {
-    const char *text = err->len ? eilc_error_text(err) : eilc_strerror(st);
-    for (;;) {
-        const char *nl = strchr(text, '\n');
-        int len = nl ? (int)(nl - text) : (int)strlen(text);
-        fprintf(stderr, "eilc: %.*s\n", len, text);
-        if (!nl)
-            break;
-        text = nl + 1;
-    }
+    eilc_error_print(stderr, err, st);
 }
 
 /* What a module tells on the way (--resume's findings, the runs a merge misses). */
@@ -746,6 +748,8 @@ int main(int argc, char **argv)
         st = argc == 3 && !strcmp(argv[2], "--keys")
                  ? print_keys()
                  : usage_error("%s", "config: expected --keys (the table of every key)");
+    else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
+        st = eilc_offline_main(argc - 1, argv + 1); /* ILC on a real system (offline.h) */
     else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
         st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
                          cmd);

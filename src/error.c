@@ -129,3 +129,16 @@ void eilc_error_free(eilc_error *err)
     free(err->msg);
     *err = (eilc_error)EILC_ERROR_INIT;
 }
+
+void eilc_error_print(FILE *f, const eilc_error *err, eilc_status st)
+{
+    const char *text = err->len ? eilc_error_text(err) : eilc_strerror(st);
+    for (;;) {
+        const char *nl = strchr(text, '\n');
+        int len = nl ? (int)(nl - text) : (int)strlen(text);
+        fprintf(f, "eilc: %.*s\n", len, text);
+        if (!nl)
+            break;
+        text = nl + 1;
+    }
+}

@@ -45,3 +45,26 @@ if(EILC_FAULT_INJECTION)
   set_tests_properties(fault_sweep fault_signals PROPERTIES LABELS fault TIMEOUT 900
                        ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()
+
+# ILC on a real system (issue 12): the loop simulate -> step -> simulate ... equals eilc run
+# byte for byte (u_k, rho, rmse, rmse_est), per plant, estimator and solver (tests/offline/loop.sh).
+set(EILC_OFFLINE ${CMAKE_CURRENT_SOURCE_DIR}/offline)
+foreach(spec
+    "joint_ekf_lifted|${EILC_OFFLINE}/joint.yaml|Test 1|3|--set ilc.solver=lifted"
+    "joint_ekf_riccati|${EILC_OFFLINE}/joint.yaml|Test 1|3|--set ilc.solver=riccati"
+    "lti_kf_lifted|${EILC_OFFLINE}/msd.yaml|kf|3|--set ilc.solver=lifted"
+    "lti_kf_riccati|${PROJECT_SOURCE_DIR}/configs/joint_lti.yaml|Test 1|2|--set ilc.solver=riccati"
+    "lti_stationary_lifted|${PROJECT_SOURCE_DIR}/configs/joint_lti.yaml|Test 4|2|--set ilc.solver=lifted --set estimator.type=stationary_kf"
+    "lti_stationary_riccati|${EILC_OFFLINE}/msd.yaml|kf|2|--set ilc.solver=riccati --set estimator.type=stationary_kf"
+    "lti_none_lifted|${EILC_OFFLINE}/msd_none.yaml|direct|3|--set ilc.solver=lifted"
+    "lti_none_riccati|${EILC_OFFLINE}/msd_none.yaml|direct|3|--set ilc.solver=riccati")
+  string(REPLACE "|" ";" parts "${spec}")
+  list(GET parts 0 name)
+  list(GET parts 1 cfg)
+  list(GET parts 2 cs)
+  list(GET parts 3 iters)
+  list(GET parts 4 sets)
+  separate_arguments(sets UNIX_COMMAND "${sets}")
+  add_test(NAME offline_loop_${name} COMMAND ${EILC_OFFLINE}/loop.sh $<TARGET_FILE:eilc> ${cfg} ${cs} ${iters} ${sets})
+  set_tests_properties(offline_loop_${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+endforeach()

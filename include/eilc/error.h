@@ -11,6 +11,8 @@
 #ifndef EILC_ERROR_H
 #define EILC_ERROR_H
 
+#include <stdio.h>
+
 #include <stddef.h>
 
 /* X(name, exit status, message) */
@@ -84,6 +86,9 @@ eilc_status eilc_error_prefix(eilc_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+
+/** Print the message (the code's text if there is none) to f, each line after "eilc: ". */
+void eilc_error_print(FILE *f, const eilc_error *err, eilc_status st);
 
 /** Forget the code and the message, keeping the buffer for reuse (err may be NULL). */
 void eilc_error_clear(eilc_error *err);
