@@ -40,12 +40,20 @@ eilc_status eilc_offline_check(const eilc_prepared *p, eilc_error *err)
     const eilc_config *cfg = p->cfg;
     const eilc_estimator_type e = cfg->estimator_type;
     const char *at = eilc_config_origin(cfg, "estimator.type");
-    if (eilc_estimator_has(e, EILC_EST_TRUTH))
+    if (eilc_estimator_has(e, EILC_EST_TRUTH)) {
+        if (at)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s: an estimator that sees the simulated state, which a log "
+                                  "does not have, cannot run on a logged trial (use a filter, "
+                                  "e.g. %s)",
+                                  at, cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
         return eilc_error_set(err, EILC_ERR_CONFIG,
-                              "%s%sestimator.type: %s sees the simulated state, which a log does "
-                              "not have: it cannot run on a logged trial (use a filter, e.g. %s)",
-                              at ? at : "", at ? ": " : "", eilc_estimator_name(e),
+                              "estimator.type: %s: an estimator that sees the simulated state, "
+                              "which a log does not have, cannot run on a logged trial (use a "
+                              "filter, e.g. %s)",
+                              eilc_estimator_name(e),
                               cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
+    }
     if (!p->plant.ops->replay || p->plant.dims.nmeas <= 0)
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s cannot run on a log",
                               eilc_plant_type_name(cfg->plant_type));

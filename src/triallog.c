@@ -197,8 +197,8 @@ static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, 
                               rd->path, rd->row, tcol, out[0], t_prev);
     if (i > 0 && Ts > 0.0 && fabs(out[0] - t_prev - Ts) > EILC_LOG_TS_TOLERANCE * Ts)
         return eilc_error_set(err, EILC_ERR_CONFIG,
-                              "%s:%ld:%ld: the sample time t - t_before = %.17g s differs from "
-                              "sampling.Ts = %.17g s by more than %g %% (a sample missing, or "
+                              "%s:%ld:%ld: the sample time t - t_before = %.9g s differs from "
+                              "sampling.Ts = %.9g s by more than %g %% (a sample missing, or "
                               "another sample rate?)",
                               rd->path, rd->row, tcol, out[0] - t_prev, Ts,
                               100.0 * EILC_LOG_TS_TOLERANCE);

@@ -68,3 +68,8 @@ foreach(spec
   add_test(NAME offline_loop_${name} COMMAND ${EILC_OFFLINE}/loop.sh $<TARGET_FILE:eilc> ${cfg} ${cs} ${iters} ${sets})
   set_tests_properties(offline_loop_${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
+
+# Bad logs (issue 12): the rule files tests/logs/bad/NAME.csv with their NAME.expect, and the
+# outputs that are inputs, truth estimators, an EKF failing on a log (tests/logs/check_bad.sh).
+add_test(NAME offline_bad_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logs/check_bad.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

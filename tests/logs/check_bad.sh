@@ -1,0 +1,80 @@
+#!/bin/sh
+# Bad logs (issue 12): every bad/NAME.csv given to `eilc step` as the trial (and to `eilc
+# simulate` as the input, for the rules they share) ends with exit 2, the message of
+# bad/NAME.expect as the first line on stderr (after "eilc: "), and nothing written. Then the
+# cases without a rule file: the output is the trial, the trial a directory, an estimator that
+# needs the truth, an estimator that fails on the log (exit 1, naming the sample).
+# usage: check_bad.sh EILC
+set -u
+eilc=$1
+here=$(cd "$(dirname "$0")" && pwd)
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+fail() { echo "FAIL: $*" >&2; failures=$((failures + 1)); }
+
+# expect STATUS MESSAGE-START COMMAND...: exit status, first stderr line, no output written
+expect() {
+    want_rc=$1 want=$2
+    shift 2
+    rm -f "$tmp/out.csv" "$tmp/report.yaml"
+    "$@" 2>"$tmp/err" >/dev/null
+    rc=$?
+    got=$(head -n 1 "$tmp/err")
+    [ "$rc" -eq "$want_rc" ] || fail "$*: exit $rc, expected $want_rc ($got)"
+    case "$got" in
+    "eilc: $want"*) ;;
+    *) fail "$*: message '$got', expected 'eilc: $want'" ;;
+    esac
+    [ ! -e "$tmp/out.csv" ] && [ ! -e "$tmp/report.yaml" ] || fail "$*: wrote an output"
+    ls "$tmp" | grep -q '\.tmp\.' && fail "$*: left a temporary file"
+}
+
+cd "$here/bad" || exit 1
+n=0
+for log in *.csv; do
+    name=${log%.csv}
+    [ -f "$name.expect" ] || { fail "$log has no $name.expect"; continue; }
+    msg=$(cat "$name.expect")
+    expect 2 "$msg" "$eilc" step config.yaml --trial "$log" -o "$tmp/out.csv" --report "$tmp/report.yaml"
+    n=$((n + 1))
+done
+# simulate reads its input with the same reader (columns t, u)
+printf 't,u\n0,0\n0.01,0\n0.02,nan\n0.03,0\n' > "$tmp/u_nan.csv"
+expect 2 "$tmp/u_nan.csv:4:6: u: 'nan' is not finite" "$eilc" simulate config.yaml --input "$tmp/u_nan.csv" -o "$tmp/out.csv"
+printf 't,u\n0,0\n0.01,0\n0.02,0\n' > "$tmp/u_short.csv"
+expect 2 "$tmp/u_short.csv:5:1: 3 rows of samples, but sampling.N = 4" "$eilc" simulate config.yaml --input "$tmp/u_short.csv" -o "$tmp/out.csv"
+
+# the output is the trial: refused, the trial unchanged
+"$eilc" simulate config.yaml -o "$tmp/trial.csv" || fail "simulate"
+cp "$tmp/trial.csv" "$tmp/trial.orig"
+expect 2 "$tmp/trial.csv: the output is the input '$tmp/trial.csv'" \
+    "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/trial.csv"
+ln -s "$tmp/trial.csv" "$tmp/link.csv"
+expect 2 "$tmp/link.csv: the output is the input" \
+    "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/link.csv"
+cmp -s "$tmp/trial.csv" "$tmp/trial.orig" || fail "the trial was changed"
+expect 2 "$tmp/report.yaml: the output is also the output" \
+    "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/report.yaml" --report "$tmp/report.yaml"
+mkdir "$tmp/dir.csv"
+expect 2 "$tmp/dir.csv: it is a directory, not a regular file" \
+    "$eilc" step config.yaml --trial "$tmp/dir.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/missing.csv: cannot open: No such file or directory" \
+    "$eilc" step config.yaml --trial "$tmp/missing.csv" -o "$tmp/out.csv"
+
+# estimators that see the truth cannot run on a log: exit 2 naming estimator.type
+joint=$here/../offline/joint.yaml
+"$eilc" simulate "$joint" --set sampling.N=200 -o "$tmp/joint.csv" || fail "simulate joint"
+for e in oracle motor_only; do
+    expect 2 "--set estimator.type=$e: estimator.type: $e: an estimator that sees the simulated state" \
+        "$eilc" step "$joint" --set sampling.N=200 --set estimator.type=$e --set ilc.weighting=identity \
+        --trial "$tmp/joint.csv" -o "$tmp/out.csv"
+done
+
+# the EKF fails on the log: a motor angle of 1e150 rad at t = 20 (row 22) moves the estimate so far that H, and S = H P H' + R, overflow at t = 21
+awk -F, 'BEGIN { OFS = "," } NR == 22 { $3 = "1e150" } { print }' "$tmp/joint.csv" > "$tmp/bad_joint.csv"
+expect 1 "$tmp/bad_joint.csv: the ekf on the log: t = 21: EKF innovation covariance S = H P H' + R is not positive definite" \
+    "$eilc" step "$joint" --set sampling.N=200 --trial "$tmp/bad_joint.csv" -o "$tmp/out.csv"
+
+[ "$failures" -eq 0 ] || exit 1
+echo "ok: $n rule files and 11 further bad inputs refused, nothing written"
