@@ -73,3 +73,7 @@ endforeach()
 # outputs that are inputs, truth estimators, an EKF failing on a log (tests/logs/check_bad.sh).
 add_test(NAME offline_bad_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logs/check_bad.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# A machine with an input delay: step --delay d converges, the NIS flags --delay 0 (tests/offline/delay.sh).
+add_test(NAME offline_delay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline/delay.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
