@@ -152,9 +152,9 @@ static eilc_status distinct(const char *const *outs, int nout, const char *const
                 st = eilc_error_set(err, st, "out of memory");
             } else if (eilc_file_id_same(&a, &b)) {
                 st = eilc_error_set(err, EILC_ERR_CONFIG,
-                                    "%s: the output %s the %s '%s': nothing was written",
-                                    outs[o], i < nin ? "is" : "is also", i < nin ? "input" : "output",
-                                    other);
+                                    "%s: the output is the same file as the %s '%s': nothing "
+                                    "was written",
+                                    outs[o], i < nin ? "input" : "other output", other);
             }
             eilc_file_id_free(&b);
         }
@@ -239,7 +239,7 @@ static eilc_status replay_log(worker *w, const trial_log *lg, const char *path, 
     }
     eilc_status st = p->plant.ops->replay(w->plant, r, w->u, y, ge, &w->rec, nis, err);
     if (st != EILC_OK)
-        return eilc_error_prefix(err, "%s: the %s on the log: ", path,
+        return eilc_error_prefix(err, "%s: the %s on the log (sample t is row t + 2): ", path,
                                  eilc_estimator_name(p->cfg->estimator_type));
     double s_true;
     st = worker_errors(w, r, false, &s_true, sum_est, err);

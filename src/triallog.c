@@ -95,6 +95,10 @@ static bool next_line(reader *rd, eilc_status *st, eilc_error *err)
     size_t len = strlen(rd->line);
     if (len > 0 && rd->line[len - 1] == '\r')
         rd->line[--len] = '\0';
+    /* a UTF-8 byte order mark before the header (spreadsheets write one) is not a name */
+    if (rd->row == 1 && (unsigned char)rd->line[0] == 0xEF &&
+        (unsigned char)rd->line[1] == 0xBB && (unsigned char)rd->line[2] == 0xBF)
+        memmove(rd->line, rd->line + 3, len - 2);
     long bad = invalid_utf8_at(rd->line);
     if (bad) {
         *st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: not valid UTF-8 text", rd->path,

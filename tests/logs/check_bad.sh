@@ -45,16 +45,21 @@ expect 2 "$tmp/u_nan.csv:4:6: u: 'nan' is not finite" "$eilc" simulate config.ya
 printf 't,u\n0,0\n0.01,0\n0.02,0\n' > "$tmp/u_short.csv"
 expect 2 "$tmp/u_short.csv:5:1: 3 rows of samples, but sampling.N = 4" "$eilc" simulate config.yaml --input "$tmp/u_short.csv" -o "$tmp/out.csv"
 
+# a byte order mark and CRLF line ends are read
+printf '\357\273\277t,u,y1\r\n0,0,0.1\r\n0.01,0,0.1\r\n0.02,0,0.1\r\n0.03,0,0.1\r\n' > "$tmp/bom.csv"
+"$eilc" step config.yaml --trial "$tmp/bom.csv" -o "$tmp/out.csv" 2>/dev/null || fail "a log with a BOM and CRLF"
+rm -f "$tmp/out.csv"
+
 # the output is the trial: refused, the trial unchanged
 "$eilc" simulate config.yaml -o "$tmp/trial.csv" || fail "simulate"
 cp "$tmp/trial.csv" "$tmp/trial.orig"
-expect 2 "$tmp/trial.csv: the output is the input '$tmp/trial.csv'" \
+expect 2 "$tmp/trial.csv: the output is the same file as the input '$tmp/trial.csv'" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/trial.csv"
 ln -s "$tmp/trial.csv" "$tmp/link.csv"
-expect 2 "$tmp/link.csv: the output is the input" \
+expect 2 "$tmp/link.csv: the output is the same file as the input" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/link.csv"
 cmp -s "$tmp/trial.csv" "$tmp/trial.orig" || fail "the trial was changed"
-expect 2 "$tmp/report.yaml: the output is also the output" \
+expect 2 "$tmp/report.yaml: the output is the same file as the other output" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/report.yaml" --report "$tmp/report.yaml"
 mkdir "$tmp/dir.csv"
 expect 2 "$tmp/dir.csv: it is a directory, not a regular file" \
@@ -73,7 +78,7 @@ done
 
 # the EKF fails on the log: a motor angle of 1e150 rad at t = 20 (row 22) moves the estimate so far that H, and S = H P H' + R, overflow at t = 21
 awk -F, 'BEGIN { OFS = "," } NR == 22 { $3 = "1e150" } { print }' "$tmp/joint.csv" > "$tmp/bad_joint.csv"
-expect 1 "$tmp/bad_joint.csv: the ekf on the log: t = 21: EKF innovation covariance S = H P H' + R is not positive definite" \
+expect 1 "$tmp/bad_joint.csv: the ekf on the log (sample t is row t + 2): t = 21: EKF innovation covariance S = H P H' + R is not positive definite" \
     "$eilc" step "$joint" --set sampling.N=200 --trial "$tmp/bad_joint.csv" -o "$tmp/out.csv"
 
 [ "$failures" -eq 0 ] || exit 1
