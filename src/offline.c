@@ -293,6 +293,23 @@ static eilc_status write_report(const eilc_prepared *p, const eilc_step_settings
     return st;
 }
 
+size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
+{
+    eilc_plant_dims d;
+    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
+    const eilc_solver solver = cfg->cases[c].solver;
+    const size_t N = (size_t)cfg->N, sn = N * (size_t)d.nu, sm = N * (size_t)d.nz;
+    /* the worker; the two logs (N rows of at most 1 + nu + nmeas + nz columns); y, r, nis, t,
+     * the command; with the report the copy of G, its eigenvalues and Mt apart */
+    const size_t cols = 1 + (size_t)d.nu + (size_t)d.nmeas + (size_t)d.nz;
+    size_t doubles = 2 * N * cols + N * ((size_t)d.nmeas + (size_t)d.nz + 2 + (size_t)d.nu);
+    if (report)
+        doubles += sn * sn + sn + sn * sm;
+    return worker_bytes(cfg, solver == EILC_SOLVER_LIFTED || report,
+                        solver == EILC_SOLVER_RICCATI) +
+           sizeof(double) * doubles;
+}
+
 eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *s,
                               eilc_step_result *res, eilc_error *err)
 {

@@ -5,11 +5,13 @@
 
 #include <cblas.h>
 #include <errno.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "eilc/config.h"
+#include "eilc/sysmem.h"
 
 typedef struct {
     const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth;
@@ -150,6 +152,29 @@ static eilc_status run(const offline_args *a, bool step)
         eilc_config_free(&cfg);
         eilc_error_free(&err);
         return st;
+    }
+    /* the memory of the step before any work (the dense N nu x N nu matrices of the lifted
+     * solver and of the report's bound) */
+    if (loaded && step) {
+        eilc_memory_budget b;
+        eilc_sysmem_budget(&b, NULL);
+        const size_t need = eilc_offline_step_bytes(&cfg, c, a->report != NULL);
+        const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
+                                 ? SIZE_MAX
+                                 : need + EILC_OPENBLAS_BUFFER_BYTES;
+        const bool memory = b.memory > 0 && need > b.memory;
+        if (memory || (b.address_space > 0 && space > b.address_space)) {
+            fprintf(stderr,
+                    "eilc: step: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
+                    "the lifted Hessian%s%s), but %s leaves only %zu bytes\n",
+                    cfg.N, memory ? need : space, memory ? "working memory" : "address space",
+                    a->report ? ", the report's bound" : "", memory ? "" : "; OpenBLAS's buffer",
+                    memory ? b.memory_from : b.address_from,
+                    memory ? b.memory : b.address_space);
+            eilc_config_free(&cfg);
+            eilc_error_free(&err);
+            return EILC_ERR_CONFIG;
+        }
     }
     if (loaded)
         st = eilc_experiment_prepare(&cfg, &prep, &err);

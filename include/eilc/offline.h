@@ -58,6 +58,10 @@ typedef struct {
  *  estimator must be able to run on a log: EILC_ERR_CONFIG naming estimator.type otherwise. */
 eilc_status eilc_offline_check(const eilc_prepared *p, eilc_error *err);
 
+/** Bytes `eilc step` needs for case c of cfg (report: with the dense matrices of the bound), for
+ *  a check before any work. */
+size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report);
+
 /** `eilc step`: read the logs, replay, update, write U_NEXT (and the report), atomically.
  *  Errors: EILC_ERR_CONFIG for a bad log (FILE:ROW:COLUMN), a numerical status naming the
  *  sample for an estimator fault on the log, EILC_ERR_IO. */

@@ -81,5 +81,13 @@ awk -F, 'BEGIN { OFS = "," } NR == 22 { $3 = "1e150" } { print }' "$tmp/joint.cs
 expect 1 "$tmp/bad_joint.csv: the ekf on the log (sample t is row t + 2): t = 21: EKF innovation covariance S = H P H' + R is not positive definite" \
     "$eilc" step "$joint" --set sampling.N=200 --trial "$tmp/bad_joint.csv" -o "$tmp/out.csv"
 
+# a step that would not fit under the address-space limit is refused before any work (not
+# under AddressSanitizer, which cannot start under such a limit)
+if sh -c 'ulimit -v 2000000 && exec "$0" --version' "$eilc" >/dev/null 2>&1; then
+"$eilc" simulate "$joint" --set sampling.N=20000 -o "$tmp/long.csv" || fail "simulate N = 20000"
+expect 2 "step: sampling.N = 20000 needs" sh -c "ulimit -v 2000000 && exec \"\$0\" \"\$@\"" \
+    "$eilc" step "$joint" --set sampling.N=20000 --trial "$tmp/long.csv" -o "$tmp/out.csv" --report "$tmp/report.yaml"
+fi
+
 [ "$failures" -eq 0 ] || exit 1
-echo "ok: $n rule files and 11 further bad inputs refused, nothing written"
+echo "ok: $n rule files and 12 further bad inputs refused, nothing written"
