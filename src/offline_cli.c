@@ -5,11 +5,14 @@
 
 #include <cblas.h>
 #include <errno.h>
+#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "eilc/atomic.h"
 #include "eilc/config.h"
 #include "eilc/sysmem.h"
 
@@ -218,8 +221,23 @@ static eilc_status run(const offline_args *a, bool step)
     return st;
 }
 
+/* A signal ends step, simulate or evaluate at once (each is short, and nothing is worth keeping
+ * half done), its temporary files removed: the outputs stay as they were. */
+static void on_signal(int sig)
+{
+    eilc_atomic_remove_all();
+    _exit(128 + sig);
+}
+
 eilc_status eilc_offline_main(int argc, char **argv)
 {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sigemptyset(&sa.sa_mask);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
     offline_args a;
     memset(&a, 0, sizeof a);
     a.sets = calloc((size_t)argc, sizeof *a.sets);
