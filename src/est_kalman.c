@@ -162,6 +162,14 @@ static const double *kalman_gain(const void *st)
     return ((const kalman *)st)->ekf.K;
 }
 
+/* after eilc_ekf_measure: yhat = h(x_hat(t|t-1)) and S's Cholesky factor, in place of S */
+static const double *kalman_innovation(const void *st, const double **L)
+{
+    const kalman *k = st;
+    *L = k->ekf.S;
+    return k->ekf.yhat;
+}
+
 const eilc_estimator_ops eilc_est_ekf_ops = {
     .bytes = kalman_bytes,
     .create = kalman_create,
@@ -175,6 +183,7 @@ const eilc_estimator_ops eilc_est_ekf_ops = {
     .smooth = kalman_smooth,
     .smoothed_mean = kalman_smoothed_mean,
     .smoothed_covariance = kalman_smoothed_covariance,
+    .innovation = kalman_innovation,
 };
 
 const eilc_estimator_ops eilc_est_kf_ops = {
@@ -190,4 +199,5 @@ const eilc_estimator_ops eilc_est_kf_ops = {
     .smooth = kalman_smooth,
     .smoothed_mean = kalman_smoothed_mean,
     .smoothed_covariance = kalman_smoothed_covariance,
+    .innovation = kalman_innovation,
 };
