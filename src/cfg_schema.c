@@ -101,6 +101,11 @@ const char *const cfg_dim_names[CFG_NDIMS] = {"nx", "nu", "ny", "nz", "nw"};
     {.key = "type", .section = CFG_S_ESTIMATOR, .plants = p, .type = CFG_ESTIMATOR_TYPE,           \
      .offset = offsetof(eilc_config, estimator_type), .help = h},
 
+/* a key of some estimator types only: written, hashed and accepted only with them */
+#define EST_KEY(k, e, ...)                                                                         \
+    {.key = k, .section = CFG_S_ESTIMATOR, .plants = ALL,                                          \
+     .estimators = 1u << EILC_ESTIMATOR_##e, __VA_ARGS__},
+
 #define ILC_KEY(k, ...)                                                                            \
     {.key = k, .section = CFG_S_ILC, .plants = ALL, .in_case = true, __VA_ARGS__},
 #define CASE_KEY(k, ...)                                                                           \
@@ -170,7 +175,8 @@ const cfg_key cfg_schema[] = {
                    "what the ILC learns from: the EKF's arm angle; the true arm angle (the best an "
                    "estimator could do); the measured motor angle taken for the arm angle (no "
                    "accelerometer). `oracle` and `motor_only` linearise along the true "
-                   "trajectory and need `weighting: identity`")
+                   "trajectory and need `weighting: identity`; `ukf`, `pf`: [Estimators beyond the "
+                   "EKF](#estimators-beyond-the-ekf-ukf-pf)")
     {.key = "Q", .section = CFG_S_ESTIMATOR, .plants = JOINT, .type = CFG_DOUBLE,
      .offset = offsetof(eilc_config, est_Q), .range = R_NONNEGATIVE, .def = "1.0e-6",
      .unit = "Nm²", .help = "process noise variance the EKF assumes"},
@@ -188,7 +194,8 @@ const cfg_key cfg_schema[] = {
                    "`kf` (time-varying Kalman filter from P0), `stationary_kf` (constant gain of "
                    "the filter DARE, solved by the doubling algorithm and checked by its residual "
                    "and the stability of A(I − KCy)), `none` (z is measured directly: the ILC sees "
-                   "z + v, the plain norm-optimal ILC of Section 2.1; needs `weighting: identity`)")
+                   "z + v, the plain norm-optimal ILC of Section 2.1; needs `weighting: identity`); `ukf`, "
+                   "`pf`: [Estimators beyond the EKF](#estimators-beyond-the-ekf-ukf-pf)")
     {.key = "Q", .section = CFG_S_ESTIMATOR, .plants = LTI, .type = CFG_SYMMETRIC,
      .offset = offsetof(eilc_config, lti_Q), .range = R_NONNEGATIVE, .rdim = CFG_D_NW,
      .def = "`plant.process_noise_cov`", .help = "the process noise covariance the filter assumes"},
@@ -202,6 +209,27 @@ const cfg_key cfg_schema[] = {
     {.key = "x0", .section = CFG_S_ESTIMATOR, .plants = LTI, .type = CFG_VECTOR,
      .offset = offsetof(eilc_config, lti_xhat0), .rdim = CFG_D_NX, .def = "0",
      .help = "x̂(0\\|−1)"},
+    /* the unscented Kalman filter and the particle filter (README "Estimators beyond the EKF") */
+    EST_KEY("alpha", UKF, .type = CFG_DOUBLE, .offset = offsetof(eilc_config, est_params.alpha),
+            .range = R_POSITIVE, .def = "1",
+            .help = "`ukf`: spread α of the sigma points, λ = α²(n + κ) − n")
+    EST_KEY("beta", UKF, .type = CFG_DOUBLE, .offset = offsetof(eilc_config, est_params.beta),
+            .range = R_NONNEGATIVE, .def = "2",
+            .help = "`ukf`: β of the covariance weight of the centre point (2: Gaussian prior)")
+    EST_KEY("kappa", UKF, .type = CFG_DOUBLE, .offset = offsetof(eilc_config, est_params.kappa),
+            .range = R_ANY, .def = "0", .allowed = "n + κ > 0 (n: the model's states)",
+            .help = "`ukf`: κ of the scaled unscented transform")
+    EST_KEY("particles", PF, .type = CFG_INTEGER,
+            .offset = offsetof(eilc_config, est_params.particles), .lo = 1, .hi = 100000000,
+            .def = "1000", .help = "`pf`: number of particles (bounded by the memory check)")
+    EST_KEY("resampling", PF, .type = CFG_ENUM,
+            .offset = offsetof(eilc_config, est_params.resampling),
+            .names = eilc_resampling_names, .nnames = EILC_RESAMPLING_COUNT,
+            .target = T_RESAMPLING, .def = "systematic", .help = "`pf`: the resampling scheme")
+    EST_KEY("ess_threshold", PF, .type = CFG_DOUBLE,
+            .offset = offsetof(eilc_config, est_params.ess_threshold), .range = R_UNIT,
+            .def = "0.5",
+            .help = "`pf`: resample when the effective sample size < ess_threshold × particles")
 
     /* model: what the estimator and the ILC assume */
     {.key = "`model.*`", .section = CFG_S_MODEL, .plants = JOINT, .type = CFG_NOTE,
@@ -353,6 +381,9 @@ static void store_enum(const cfg_key *k, void *p, int v)
     case T_SOLVER:
         *(eilc_solver *)p = (eilc_solver)v;
         break;
+    case T_RESAMPLING:
+        *(eilc_resampling *)p = (eilc_resampling)v;
+        break;
     case T_NONE:
         break;
     }
@@ -483,6 +514,26 @@ static bool read_key(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char 
     }
 }
 
+/* A key of the ukf or the pf given with another estimator.type (with an LTI plant's `none` the
+ * LTI reader has already said that no estimator key is used). */
+static void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n,
+                                       const char *path, eilc_estimator_type t)
+{
+    if (!eilc_estimator_has(t, EILC_EST_FILTER) && !eilc_estimator_fits(t, EILC_PLANT_FLEXIBLE_JOINT))
+        return;
+    const char *names[EILC_ESTIMATOR_COUNT];
+    size_t n_names = 0;
+    for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++)
+        if (k->estimators & (1u << e))
+            names[n_names++] = eilc_estimator_name((eilc_estimator_type)e);
+    char list[128];
+    cfg_join_words(list, sizeof list, names, n_names);
+    cfg_report_flow(x, n, path,
+                    "a key of estimator.type %s, not used with estimator.type %s; leave it out "
+                    "or set estimator.type: %s",
+                    list, eilc_estimator_name(t), names[0]);
+}
+
 void cfg_read_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_plant_type p,
                       const char *path, eilc_config *c, eilc_case *kase, const cfg_keyhint *h,
                       cfg_values *out)
@@ -519,6 +570,8 @@ void cfg_read_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_plant_
         if (keys[i]->type > CFG_WEIGHT)
             continue; /* its section's reader reads it */
         out->v[i].ok = read_key(x, keys[i], values[i], kpath, cfg_key_ptr(keys[i], c, k), k);
+        if (keys[i]->estimators && !(keys[i]->estimators & (1u << c->estimator_type)))
+            cfg_report_other_estimator(x, keys[i], values[i], kpath, c->estimator_type);
     }
 }
 

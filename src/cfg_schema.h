@@ -74,7 +74,7 @@ typedef enum {
     CFG_NOTE            ///< not a key: a row of the keys table for keys marked CFG_GROUPED
 } cfg_type;
 
-typedef enum { T_NONE, T_WEIGHTING, T_SOLVER } cfg_enum_target;
+typedef enum { T_NONE, T_WEIGHTING, T_SOLVER, T_RESAMPLING } cfg_enum_target;
 
 /* The dimensions of an LTI system; CFG_D_NV is the size of the plant's noise v: ny, or nz when
  * z is measured directly (cfg_z_measured). */
@@ -93,6 +93,7 @@ typedef struct {
     const char *key;     ///< within its section; NULL: the section itself (cases)
     cfg_section section; ///< CFG_S_CASE: a key of each item of cases
     unsigned plants;     ///< EILC_PLANT_BIT of each plant type that has the key
+    unsigned estimators; ///< 0: any estimator; else 1 << type of each estimator.type that has it
     cfg_type type;
     bool in_case;    ///< stored in an eilc_case (the ilc section's or a case's)
     size_t offset;   ///< where it is stored, in the eilc_case or the eilc_config

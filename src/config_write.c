@@ -168,6 +168,8 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
 {
     if (!cfg_key_applies(k, c->plant_type) || k->type == CFG_NOTE || k->type == CFG_MODEL_TYPE)
         return false;
+    if (k->estimators && !(k->estimators & (1u << c->estimator_type)))
+        return false; /* a key of another estimator (ukf, pf) */
     if ((canonical && (k->flags & CFG_UNHASHED)) || ((k->flags & CFG_STEP) && c->reference_file))
         return false;
     int rows, cols;
@@ -213,7 +215,8 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
     case CFG_ENUM:
         put(w, "%s%s: %s\n", lead, k->key,
             k->target == T_WEIGHTING ? eilc_weighting_name(*(const eilc_weighting *)p)
-                                     : eilc_solver_name(*(const eilc_solver *)p));
+            : k->target == T_SOLVER  ? eilc_solver_name(*(const eilc_solver *)p)
+                                     : eilc_resampling_name(*(const eilc_resampling *)p));
         break;
     case CFG_NAME:
     case CFG_PATH:

@@ -20,6 +20,7 @@ typedef struct {
     double x0[4];            /* plant initial state */
     double w_sd, v_sd[2];    /* standard deviations of the plant's noise */
     double Q[1], R[4], P0[16], xhat0[4]; /* what the estimator assumes */
+    eilc_est_params params;              /* ukf and pf keys */
     eilc_est_prepared est;
     long N;
 } joint_setup;
@@ -55,7 +56,8 @@ static eilc_est_settings estimator_settings(joint_setup *s)
                                .R = s->R,
                                .P0 = s->P0,
                                .x0 = s->xhat0,
-                               .nx_true = 4};
+                               .nx_true = 4,
+                               .params = &s->params};
 }
 
 static size_t joint_workspace_bytes(const eilc_config *cfg)
@@ -63,6 +65,7 @@ static size_t joint_workspace_bytes(const eilc_config *cfg)
     joint_setup s; /* the sizes only: the estimator's are those of the joint's model */
     memset(&s, 0, sizeof s);
     eilc_joint_init(&s.model, &cfg->model_joint, cfg->Ts);
+    s.params = cfg->est_params;
     eilc_est_settings es = estimator_settings(&s);
     return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(cfg->N) +
            eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
@@ -97,6 +100,7 @@ static eilc_status joint_prepare(const eilc_config *cfg, void **setup, eilc_erro
     for (int i = 0; i < 4; i++)
         EILC_AT(s->P0, 4, i, i) = cfg->est_P0[i];
     memcpy(s->xhat0, cfg->est_x0, sizeof s->xhat0);
+    s->params = cfg->est_params;
     eilc_est_settings es = estimator_settings(s);
     eilc_status st = eilc_est_prepare(&s->est, cfg->estimator_type, &es, err);
     if (st != EILC_OK) {

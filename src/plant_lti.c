@@ -75,7 +75,8 @@ static eilc_est_settings estimator_settings(const eilc_config *cfg)
                                .R = cfg->lti_R,
                                .P0 = cfg->lti_P0,
                                .x0 = cfg->lti_xhat0,
-                               .nx_true = cfg->lti.nx};
+                               .nx_true = cfg->lti.nx,
+                               .params = &cfg->est_params};
 }
 
 static int noise_components(const eilc_config *cfg)

@@ -45,14 +45,18 @@ static void test_registry(void **state)
     assert_null(eilc_estimator_get(EILC_ESTIMATOR_COUNT));
     assert_string_equal(eilc_estimator_name(EILC_ESTIMATOR_COUNT), "unknown");
     eilc_estimator_type list[8];
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 3);
+    assert_int_equal(eilc_estimators_of(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_EKF);
     assert_int_equal(list[1], EILC_ESTIMATOR_ORACLE);
     assert_int_equal(list[2], EILC_ESTIMATOR_MOTOR_ONLY);
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_LTI, list, 8), 3);
+    assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
+    assert_int_equal(list[4], EILC_ESTIMATOR_PF);
+    assert_int_equal(eilc_estimators_of(EILC_PLANT_LTI, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_KF);
     assert_int_equal(list[1], EILC_ESTIMATOR_STATIONARY_KF);
     assert_int_equal(list[2], EILC_ESTIMATOR_NONE);
+    assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
+    assert_int_equal(list[4], EILC_ESTIMATOR_PF);
     assert_true(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_FLEXIBLE_JOINT));
     assert_false(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_LTI));
     for (int p = 0; p < EILC_PLANT_COUNT; p++)
@@ -230,13 +234,17 @@ static void run_trial0(eilc_estimator_type est, long runs, double *rmse)
 static void test_common_random_numbers(void **state)
 {
     (void)state;
-    double a[3], b[3], c[3];
+    double a[3], b[3], c[3], d[3], e[3];
     run_trial0(EILC_ESTIMATOR_EKF, 3, a);
     run_trial0(EILC_ESTIMATOR_ORACLE, 3, b);
     run_trial0(EILC_ESTIMATOR_MOTOR_ONLY, 3, c);
+    run_trial0(EILC_ESTIMATOR_UKF, 3, d);
+    run_trial0(EILC_ESTIMATOR_PF, 3, e); /* draws from its own stream only */
     for (int m = 0; m < 3; m++) {
         assert_true(a[m] == b[m]);
         assert_true(a[m] == c[m]);
+        assert_true(a[m] == d[m]);
+        assert_true(a[m] == e[m]);
         assert_true(a[m] > 0.0);
     }
     assert_true(a[0] != a[1]); /* and runs differ */

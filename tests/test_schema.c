@@ -189,6 +189,8 @@ static bool in_file(const cfg_key *k, eilc_plant_type p, const char *csv)
 {
     if (!cfg_key_applies(k, p) || k->type == CFG_NOTE)
         return false;
+    if (k->estimators) /* a key of the ukf or the pf only: tests/test_pf.c, test_est_keys */
+        return false;
     if (k->type == CFG_FILE)
         return csv != NULL;
     return !(csv && (k->flags & CFG_STEP)); /* not with reference.file */

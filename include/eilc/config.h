@@ -99,6 +99,9 @@ typedef struct eilc_config {
     double *lti_R;     ///< ny x ny
     double *lti_P0;    ///< nx x nx (kf)
     double *lti_xhat0; ///< nx
+    /* ukf and pf (estimator.alpha ... estimator.ess_threshold; written and hashed only with
+     * that estimator.type) */
+    eilc_est_params est_params;
 
     /* ilc */
     long iterations; ///< K: trials k = 0..K are run, >= 0

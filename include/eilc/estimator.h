@@ -24,6 +24,7 @@
 #include "eilc/error.h"
 #include "eilc/model.h"
 #include "eilc/plant.h"
+#include "eilc/resample.h"
 #include "eilc/rng.h"
 
 /** What an estimator provides (flags of the registry). */
@@ -49,6 +50,15 @@ typedef struct {
     const double *x;  ///< the simulated state x(t): read only by EILC_EST_TRUTH estimators
 } eilc_est_sample;
 
+/** The keys of the unscented Kalman filter and the particle filter (estimator.alpha ...
+ *  estimator.ess_threshold; est_ukf.c, est_pf.c). */
+typedef struct {
+    double alpha, beta, kappa; ///< the scaled unscented transform (ukf)
+    long particles;            ///< pf: number of particles, >= 1
+    eilc_resampling resampling; ///< pf: the resampling scheme
+    double ess_threshold;      ///< pf: resample when ESS < ess_threshold * particles, in [0, 1]
+} eilc_est_params;
+
 /** What an estimator assumes, filled by the plant from the configuration; the plant's setup
  *  owns the memory, which outlives every estimator made from it. */
 typedef struct {
@@ -58,6 +68,7 @@ typedef struct {
     const double *P0; ///< nx x nx, P(0|-1) (time-varying filters)
     const double *x0; ///< nx, x_hat(0|-1) (filters)
     int nx_true;      ///< states of the simulated plant (EILC_EST_TRUTH estimators copy them)
+    const eilc_est_params *params; ///< ukf and pf keys (the configuration's)
 } eilc_est_settings;
 
 /**
@@ -90,11 +101,16 @@ typedef struct {
     const double *(*covariance)(const void *st);
     /** The gain of the last update (nx x ny), for tests that record it; NULL if none. */
     const double *(*gain)(const void *st);
+    /** The particle filter's figures of the trial since reset: the mean over its samples of the
+     *  effective sample size and the number of resamplings; NULL for other estimators. */
+    void (*stats)(const void *st, double *mean_ess, long *resamplings);
 } eilc_estimator_ops;
 
 /* The tables, one per module (est_kalman.c, est_stationary.c, est_direct.c). */
 extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stationary_ops,
     eilc_est_truth_ops, eilc_est_none_ops;
+/* est_ukf.c, est_pf.c */
+extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
 
 #define EILC_PLANT_BIT(id) (1u << EILC_PLANT_##id)
 
@@ -110,7 +126,11 @@ extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stat
     X(NONE, "none", EILC_PLANT_BIT(LTI), EILC_EST_MEASURED, &eilc_est_none_ops)                    \
     X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
     X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
-      EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)
+      EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                   \
+    X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI),                            \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_ukf_ops)                                    \
+    X(PF, "pf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI),                              \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_pf_ops)
 
 typedef enum {
 #define EILC_X_EST_ENUM(id, name, plants, flags, ops) EILC_ESTIMATOR_##id,

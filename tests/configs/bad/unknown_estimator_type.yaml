@@ -1,2 +1,2 @@
-# expect: unknown_estimator_type.yaml:2:19: | estimator.type: ukf: unknown value (did you mean 'ekf'?); allowed values: ekf
-estimator: {type: ukf}
+# expect: unknown_estimator_type.yaml:2:19: | estimator.type: ukff: unknown value (did you mean 'ukf'?); allowed values: ekf, oracle, motor_only, ukf, pf
+estimator: {type: ukff}
