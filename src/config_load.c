@@ -27,6 +27,7 @@
 #include "eilc/config.h"
 
 #include "cfg_cases.h"
+#include "cfg_estimators.h"
 #include "eilc/input.h"
 #include "cfg_joint.h"
 #include "cfg_lti.h"
@@ -86,6 +87,8 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
         cfg_read_lti(x, sec, c, etype, etype_ok);
         cfg_check_lti_controller(x, sec[CFG_S_CONTROLLER]);
     }
+    if (type_ok && etype_ok)
+        cfg_check_estimator_params(x, sec[CFG_S_ESTIMATOR], c);
 
     cfg_values sampling, ilc, v;
     cfg_read_section(x, sec[CFG_S_SAMPLING], CFG_S_SAMPLING, c->plant_type, "sampling", c, NULL,

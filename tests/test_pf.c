@@ -1,0 +1,355 @@
+/* The particle filter (est_pf.c) and its resampling (resample.c), against theory and an
+ * independent computation:
+ *   - each scheme is unbiased: over M = 20000 draws on a fixed weight vector (zeros included)
+ *     the mean count of particle i is Np w_i within 5 Monte Carlo standard errors (the
+ *     multinomial's sqrt(Np w (1 - w) / M), an upper bound for the other schemes); every draw
+ *     gives Np ascending indices of particles with a positive weight;
+ *   - systematic keeps every count in floor(Np w_i) .. ceil(Np w_i); stratified in
+ *     floor(Np w_i) - 1 .. ceil(Np w_i) + 1 (particle i's interval of length Np w_i meets at most
+ *     ceil + 1 strata and holds at least floor - 1 whole ones); residual at least floor(Np w_i);
+ *   - on an LTI model the PF's mean and covariance approach the Kalman filter's (the `kf`
+ *     estimator): the RMS difference over 40 samples and 4 seeds, fitted against 100 .. 10^4
+ *     particles on log-log axes, falls with slope -0.5 +- 0.15;
+ *   - every weight zero or not finite is a runtime error naming t;
+ *   - the keys: each loads with its estimator type and changes the hash, is refused with another
+ *     type, particles >= 1, ess_threshold in [0, 1], n + kappa > 0 (file:line, allowed values);
+ *   - the joint: ukf and pf run Tests 1 and 2 end to end (rho falls, finite), and --jobs 1 and
+ *     --jobs 2 write identical CSVs. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eilc/config.h"
+#include "eilc/estimator.h"
+#include "eilc/linalg.h"
+#include "eilc/lti.h"
+#include "eilc/resample.h"
+#include "testutil.h"
+
+#ifndef EILC_BINARY
+#error "EILC_BINARY must be defined"
+#endif
+
+enum { NP = 50, DRAWS = 20000 };
+
+static void weights(double *w)
+{
+    uint64_t s = 3;
+    double sum = 0.0;
+    for (int i = 0; i < NP; i++) {
+        w[i] = i % 7 == 3 ? 0.0 : 1.0 + tu_uniform(&s); /* some zeros */
+        if (i == 10)
+            w[i] = 12.0; /* one heavy particle: count well above 1 */
+        sum += w[i];
+    }
+    for (int i = 0; i < NP; i++)
+        w[i] /= sum;
+}
+
+static void test_resampling(void **state)
+{
+    (void)state;
+    double w[NP], work[NP], mean[NP];
+    long idx[NP], counts[NP], c[NP];
+    weights(w);
+    for (int sch = 0; sch < EILC_RESAMPLING_COUNT; sch++) {
+        eilc_rng g;
+        eilc_rng_stream(&g, 99, (uint64_t)sch, 0);
+        memset(mean, 0, sizeof mean);
+        for (int d = 0; d < DRAWS; d++) {
+            eilc_resample((eilc_resampling)sch, NP, w, &g, idx, work, counts);
+            memset(c, 0, sizeof c);
+            for (int k = 0; k < NP; k++) {
+                assert_true(idx[k] >= 0 && idx[k] < NP);
+                assert_true(w[idx[k]] > 0.0);
+                if (k > 0)
+                    assert_true(idx[k] >= idx[k - 1]);
+                c[idx[k]]++;
+            }
+            for (int i = 0; i < NP; i++) {
+                const double nw = NP * w[i];
+                const long lo = (long)floor(nw), hi = (long)ceil(nw);
+                if (sch == EILC_RESAMPLING_SYSTEMATIC && (c[i] < lo || c[i] > hi))
+                    fail_msg("systematic: count %ld of particle %d outside %ld..%ld", c[i], i, lo,
+                             hi);
+                if (sch == EILC_RESAMPLING_STRATIFIED && (c[i] < lo - 1 || c[i] > hi + 1))
+                    fail_msg("stratified: count %ld of particle %d outside %ld..%ld", c[i], i,
+                             lo - 1, hi + 1);
+                if (sch == EILC_RESAMPLING_RESIDUAL && c[i] < lo)
+                    fail_msg("residual: count %ld of particle %d below %ld", c[i], i, lo);
+                mean[i] += (double)c[i] / DRAWS;
+            }
+        }
+        double worst = 0.0;
+        for (int i = 0; i < NP; i++) {
+            const double nw = NP * w[i], se = sqrt(nw * (1.0 - w[i]) / DRAWS);
+            if (w[i] == 0.0) {
+                assert_true(mean[i] == 0.0);
+                continue;
+            }
+            const double z = fabs(mean[i] - nw) / se;
+            worst = fmax(worst, z);
+            if (z > 5.0)
+                fail_msg("%s: mean count %.5f of particle %d, Np w = %.5f, %.1f standard errors",
+                         eilc_resampling_name((eilc_resampling)sch), mean[i], i, nw, z);
+        }
+        print_message("%-11s worst |mean count - Np w| = %.2f standard errors\n",
+                      eilc_resampling_name((eilc_resampling)sch), worst);
+    }
+}
+
+/* A 2-state LTI model: x+ = A x + Bu u + G w, y = Cy x + v. */
+static double A[4] = {0.9, -0.2, 0.3, 0.8}, Bu[2] = {0.0, 1.0}, Br[2] = {0}, G[4] = {1, 0, 0, 1};
+static double Cy[4] = {1.0, 0.2, 0.0, 1.0}, Dyu[2] = {0}, Dyr[2] = {0}, Cz[2] = {1, 0};
+static double Dzu[1] = {0}, Dzr[1] = {0};
+static double Q[4] = {0.1, 0.02, 0.02, 0.05}, R[4] = {0.2, 0, 0, 0.1}, P0[4] = {1, 0, 0, 1};
+static double X0[2] = {0.5, -0.5};
+
+static const eilc_lti_matrices lti2 = {.nx = 2, .nu = 1, .ny = 2, .nz = 1, .nw = 2, .A = A,
+                                       .Bu = Bu, .Br = Br, .G = G, .Cy = Cy, .Dyu = Dyu,
+                                       .Dyr = Dyr, .Cz = Cz, .Dzu = Dzu, .Dzr = Dzr};
+
+enum { T_STEPS = 40, SEEDS = 4 };
+
+/* RMS over t and seeds of |x_pf - x_kf| and of |P_pf - P_kf| (Frobenius) */
+static void pf_vs_kf(long np, double *ex, double *eP)
+{
+    eilc_est_params par = {.alpha = 1, .beta = 2, .kappa = 0, .particles = np,
+                           .resampling = EILC_RESAMPLING_SYSTEMATIC, .ess_threshold = 0.5};
+    eilc_est_settings s = {.model = eilc_lti_model(&lti2), .Q = Q, .R = R, .P0 = P0, .x0 = X0,
+                           .nx_true = 2, .params = &par};
+    const eilc_estimator_ops *kf = eilc_estimator_get(EILC_ESTIMATOR_KF)->ops;
+    const eilc_estimator_ops *pf = eilc_estimator_get(EILC_ESTIMATOR_PF)->ops;
+    void *a = NULL, *b = NULL;
+    assert_int_equal(kf->create(&s, NULL, &a), EILC_OK);
+    assert_int_equal(pf->create(&s, NULL, &b), EILC_OK);
+    eilc_error err = EILC_ERROR_INIT;
+    double sx = 0, sP = 0;
+    for (int seed = 0; seed < SEEDS; seed++) {
+        eilc_rng ge, data;
+        eilc_rng_stream_tagged(&ge, 5, (uint64_t)seed, (uint64_t)np, 1);
+        eilc_rng_stream(&data, 77, (uint64_t)seed, 0); /* the same data for every np */
+        kf->reset(a, NULL);
+        pf->reset(b, &ge);
+        double x[2] = {0.3, 0.1};
+        for (long t = 0; t < T_STEPS; t++) {
+            double y[2], in[2] = {sin(0.3 * (double)t), 0.0};
+            for (int i = 0; i < 2; i++)
+                y[i] = EILC_AT(Cy, 2, i, 0) * x[0] + EILC_AT(Cy, 2, i, 1) * x[1] +
+                       sqrt(R[i * 3]) * eilc_rng_normal(&data);
+            eilc_est_sample smp = {.y = y, .in = in};
+            assert_int_equal(kf->update(a, &smp, t, &err), EILC_OK);
+            assert_int_equal(pf->update(b, &smp, t, &err), EILC_OK);
+            const double *xa = kf->mean(a), *xb = pf->mean(b);
+            const double *Pa = kf->covariance(a), *Pb = pf->covariance(b);
+            for (int i = 0; i < 2; i++)
+                sx += (xa[i] - xb[i]) * (xa[i] - xb[i]);
+            for (int i = 0; i < 4; i++)
+                sP += (Pa[i] - Pb[i]) * (Pa[i] - Pb[i]);
+            kf->predict(a, in);
+            pf->predict(b, in);
+            double xn[2];
+            eilc_lti_next(&lti2, x, in, xn);
+            x[0] = xn[0] + 0.3 * eilc_rng_normal(&data);
+            x[1] = xn[1] + 0.2 * eilc_rng_normal(&data);
+        }
+    }
+    *ex = sqrt(sx / (SEEDS * T_STEPS));
+    *eP = sqrt(sP / (SEEDS * T_STEPS));
+    double mess;
+    long nres;
+    pf->stats(b, &mess, &nres);
+    assert_true(mess >= 1.0 && mess <= (double)np);
+    assert_true(nres >= 0 && nres <= T_STEPS);
+    kf->destroy(a);
+    pf->destroy(b);
+    eilc_error_free(&err);
+}
+
+static double slope(const double *x, const double *y, int n)
+{
+    double mx = 0, my = 0, sxy = 0, sxx = 0;
+    for (int i = 0; i < n; i++) {
+        mx += x[i] / n;
+        my += y[i] / n;
+    }
+    for (int i = 0; i < n; i++) {
+        sxy += (x[i] - mx) * (y[i] - my);
+        sxx += (x[i] - mx) * (x[i] - mx);
+    }
+    return sxy / sxx;
+}
+
+static void test_pf_approaches_kf(void **state)
+{
+    (void)state;
+    const long nps[] = {100, 316, 1000, 3162, 10000};
+    enum { K = sizeof nps / sizeof nps[0] };
+    double lx[K], lex[K], leP[K];
+    for (int k = 0; k < K; k++) {
+        double ex, eP;
+        pf_vs_kf(nps[k], &ex, &eP);
+        lx[k] = log((double)nps[k]);
+        lex[k] = log(ex);
+        leP[k] = log(eP);
+        print_message("Np %5ld: RMS |x_pf - x_kf| %.3e, |P_pf - P_kf| %.3e\n", nps[k], ex, eP);
+    }
+    const double sx = slope(lx, lex, K), sP = slope(lx, leP, K);
+    print_message("fitted slopes: mean %.3f, covariance %.3f (want -0.5 +- 0.15)\n", sx, sP);
+    assert_true(sx > -0.65 && sx < -0.35);
+    assert_true(sP > -0.65 && sP < -0.35);
+}
+
+static void test_all_weights_zero(void **state)
+{
+    (void)state;
+    eilc_est_params par = {.particles = 20, .resampling = EILC_RESAMPLING_SYSTEMATIC,
+                           .ess_threshold = 0.5};
+    eilc_est_settings s = {.model = eilc_lti_model(&lti2), .Q = Q, .R = R, .P0 = P0, .x0 = X0,
+                           .nx_true = 2, .params = &par};
+    const eilc_estimator_ops *pf = eilc_estimator_get(EILC_ESTIMATOR_PF)->ops;
+    void *b = NULL;
+    assert_int_equal(pf->create(&s, NULL, &b), EILC_OK);
+    eilc_rng ge;
+    eilc_rng_stream(&ge, 1, 2, 3);
+    const double ys[][2] = {{1e200, 0.0}, {NAN, 0.0}};
+    for (int c = 0; c < 2; c++) {
+        pf->reset(b, &ge);
+        eilc_error err = EILC_ERROR_INIT;
+        double in[2] = {0, 0};
+        double y[2] = {0.1, 0.1};
+        eilc_est_sample smp = {.y = y, .in = in};
+        for (long t = 0; t < 3; t++) {
+            assert_int_equal(pf->update(b, &smp, t, &err), EILC_OK);
+            pf->predict(b, in);
+        }
+        memcpy(y, ys[c], sizeof y);
+        assert_int_equal(pf->update(b, &smp, 3, &err), EILC_STATUS_NONFINITE);
+        assert_non_null(strstr(eilc_error_text(&err), "t = 3: every particle's weight"));
+        eilc_error_free(&err);
+    }
+    pf->destroy(b);
+}
+
+/* the loader on a joint configuration with overrides: its status and message */
+static eilc_status load(const char *const *ov, int n, eilc_config *c, char *msg, size_t cap)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_status st = eilc_config_load(c, EILC_SOURCE_DIR "/configs/paper.yaml", ov, n, &err);
+    snprintf(msg, cap, "%s", eilc_error_text(&err));
+    eilc_error_free(&err);
+    return st;
+}
+
+static void test_est_keys(void **state)
+{
+    (void)state;
+    char msg[2048];
+    eilc_config c;
+    /* each key loads with its type and changes the hash */
+    const char *keys[][3] = {{"ukf", "estimator.alpha", "0.5"},   {"ukf", "estimator.beta", "0"},
+                             {"ukf", "estimator.kappa", "-1"},    {"pf", "estimator.particles", "7"},
+                             {"pf", "estimator.resampling", "residual"},
+                             {"pf", "estimator.ess_threshold", "1"}};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+        char type[64], kv[128];
+        snprintf(type, sizeof type, "estimator.type=%s", keys[i][0]);
+        snprintf(kv, sizeof kv, "%s=%s", keys[i][1], keys[i][2]);
+        const char *base[] = {type}, *ov[] = {type, kv};
+        assert_int_equal(load(base, 1, &c, msg, sizeof msg), EILC_OK);
+        const uint64_t h = eilc_config_hash(&c);
+        eilc_config_free(&c);
+        if (load(ov, 2, &c, msg, sizeof msg) != EILC_OK)
+            fail_msg("--set %s: %s", kv, msg);
+        assert_true(eilc_config_hash(&c) != h);
+        char want[256];
+        snprintf(want, sizeof want, "--set %s: %s: %s", kv, keys[i][1], keys[i][2]);
+        assert_string_equal(eilc_config_origin(&c, keys[i][1]), want);
+        eilc_config_free(&c);
+        /* with another estimator type: refused, naming both */
+        const char *other[] = {kv};
+        assert_int_equal(load(other, 1, &c, msg, sizeof msg), EILC_ERR_CONFIG);
+        snprintf(want, sizeof want, "a key of estimator.type %s, not used with estimator.type ekf",
+                 keys[i][0]);
+        if (!strstr(msg, want))
+            fail_msg("--set %s with ekf: %s", kv, msg);
+    }
+    /* ranges */
+    const char *bad[][3] = {{"pf", "estimator.particles=0", "must be >= 1"},
+                            {"pf", "estimator.ess_threshold=1.5", "[0, 1]"},
+                            {"pf", "estimator.ess_threshold=-0.1", "[0, 1]"},
+                            {"pf", "estimator.resampling=sorted", "systematic, stratified"},
+                            {"ukf", "estimator.alpha=0", "> 0"},
+                            {"ukf", "estimator.kappa=-4", "n + kappa > 0"}};
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char type[64];
+        snprintf(type, sizeof type, "estimator.type=%s", bad[i][0]);
+        const char *ov[] = {type, bad[i][1]};
+        eilc_status st = load(ov, 2, &c, msg, sizeof msg);
+        if (st != EILC_ERR_CONFIG || !strstr(msg, bad[i][2]))
+            fail_msg("--set %s: status %d, message %s", bad[i][1], (int)st, msg);
+    }
+}
+
+/* The joint, Tests 1 and 2 (Table 1), short: rho falls and is finite; --jobs 2 = --jobs 1. */
+static void test_joint_end_to_end(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    const char *est[] = {"ukf", "pf"};
+    for (int e = 0; e < 2; e++) {
+        char out[4096];
+        for (int jobs = 1; jobs <= 2; jobs++) {
+            int rc = tu_run(out, sizeof out,
+                            "%s run %s/configs/paper.yaml --runs 2 --jobs %d -q --set "
+                            "estimator.type=%s --set ilc.iterations=4 --set sampling.N=400 --set "
+                            "'cases=[{name: Test 1, Wu: 0.1, lambda: 1}, {name: Test 2, Wu: 0.01, "
+                            "lambda: 1}]' %s -o %s/%s_%d.csv",
+                            EILC_BINARY, EILC_SOURCE_DIR, jobs, est[e],
+                            e == 1 ? "--set estimator.particles=300" : "", dir, est[e], jobs);
+            if (rc != 0)
+                fail_msg("%s --jobs %d: exit %d: %s", est[e], jobs, rc, out);
+        }
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/%s_1.csv", dir, est[e]);
+        snprintf(b, sizeof b, "%s/%s_2.csv", dir, est[e]);
+        char *ta = tu_read_file(a), *tb = tu_read_file(b);
+        assert_non_null(ta);
+        assert_non_null(tb);
+        assert_string_equal(ta, tb);
+        /* case,run,iteration,rho,...: rho at k = 4 below 60 for every case and run */
+        int last = 0;
+        for (char *line = strtok(ta, "\n"); line; line = strtok(NULL, "\n")) {
+            char *f[8];
+            if (line[0] == '#' || tu_split_csv(line, f, 8) < 4 || strcmp(f[0], "case") == 0)
+                continue;
+            const double rho = strtod(f[3], NULL);
+            assert_true(isfinite(rho));
+            if (atoi(f[2]) == 4) {
+                if (!(rho < 60.0))
+                    fail_msg("%s: %s run %s: rho_4 = %g", est[e], f[0], f[1], rho);
+                last++;
+            }
+        }
+        assert_int_equal(last, 4);
+        free(ta);
+        free(tb);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_resampling),      cmocka_unit_test(test_pf_approaches_kf),
+        cmocka_unit_test(test_all_weights_zero), cmocka_unit_test(test_est_keys),
+        cmocka_unit_test(test_joint_end_to_end),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
