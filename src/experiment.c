@@ -24,6 +24,10 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
     eilc_plant_ops_of(cfg->plant_type)->trace_columns(cfg, buf, cap);
+    if (eilc_estimator_get(cfg->estimator_type)->ops->stats) { /* the particle filter's */
+        size_t len = strlen(buf);
+        snprintf(buf + len, cap > len ? cap - len : 0, ",ess_mean,resamplings");
+    }
 }
 
 /* The traces of the trial just run (run 0): the record as the traces file shows it. */
@@ -37,7 +41,10 @@ static eilc_status report_trace(const worker *w, int c, long k, const eilc_exper
                      .u = w->u,
                      .z = w->rec.z,
                      .zhat = w->rec.zhat,
-                     .Sigma = w->rec.Sigma};
+                     .Sigma = w->rec.Sigma,
+                     .pf = eilc_estimator_get(w->p->cfg->estimator_type)->ops->stats != NULL,
+                     .ess_mean = w->rec.ess_mean,
+                     .resamplings = w->rec.resamplings};
     return opts->on_trace(opts->ctx, c, k, &tr, err);
 }
 
@@ -73,6 +80,10 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
         res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
         res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
         res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
+        if (res->ess) {
+            res->ess[idx] = w->rec.ess_mean;
+            res->resamplings[idx] = (double)w->rec.resamplings;
+        }
         if (traces && (st = report_trace(w, c, k, traces, err)) != EILC_OK)
             return st;
         if (k == K)

@@ -215,6 +215,8 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
         /* 5. time update with the torque the controller applied */
         est->predict(w->est, &tau);
     }
+    if (est->stats)
+        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
     return EILC_OK;
 }
 

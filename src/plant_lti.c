@@ -279,6 +279,8 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
         /* 5. time update x_hat(t+1|t) = A x_hat(t|t) + Bu u + Br r (P(t+1|t) for kf) */
         est->predict(lw->est, in);
     }
+    if (est->stats)
+        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
     return EILC_OK;
 }
 

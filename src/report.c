@@ -3,6 +3,7 @@
 
 #include "eilc/ilc.h"
 
+#include <math.h>
 #include <sys/resource.h>
 #include <time.h>
 
@@ -62,6 +63,31 @@ void eilc_progress_abandon(const eilc_progress *p)
 
 /* ---- the run's summary ------------------------------------------------------------------------ */
 
+/* The particle filter's figures per case, over the trials run in this call (those read back
+ * from a file have none): mean ESS and resamplings per trial. */
+static void report_pf(FILE *out, const eilc_config *cfg, const eilc_results *res)
+{
+    for (int c = 0; c < res->ncases; c++) {
+        double ess = 0.0, nres = 0.0;
+        long n = 0;
+        for (long m = res->run0; m < res->run0 + res->runs; m++)
+            for (long k = 0; k < res->iterations; k++) {
+                size_t i = eilc_results_index(res, c, m, k);
+                if (!isfinite(res->ess[i]))
+                    continue;
+                ess += res->ess[i];
+                nres += res->resamplings[i];
+                n++;
+            }
+        if (n > 0)
+            fprintf(out,
+                    "%-24s pf: mean ESS %.1f of %ld particles, %.1f resamplings per trial of N = "
+                    "%ld (%ld trials)\n",
+                    cfg->cases[c].name, ess / (double)n, cfg->est_params.particles,
+                    nres / (double)n, cfg->N, n);
+    }
+}
+
 void eilc_report_summary(FILE *out, const eilc_config *cfg, const eilc_results *res,
                          double seconds)
 {
@@ -96,6 +122,8 @@ void eilc_report_summary(FILE *out, const eilc_config *cfg, const eilc_results *
                 fprintf(out, " %14s", "-");
         fprintf(out, "\n");
     }
+    if (res->ess)
+        report_pf(out, cfg, res);
     struct rusage ru;
     double peak_mib = getrusage(RUSAGE_SELF, &ru) == 0 ? (double)ru.ru_maxrss / 1024.0 : 0.0;
     fprintf(out, "mean over runs; wall time %.2f s; peak memory %.1f MiB\n", seconds, peak_mib);

@@ -26,6 +26,16 @@ eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long r
     res->rmse = eilc_alloc(n);
     res->rmse_est = eilc_alloc(n);
     res->done = calloc(runs ? runs : 1, 1);
+    if (eilc_estimator_get(cfg->estimator_type)->ops->stats) {
+        res->ess = eilc_alloc(n);
+        res->resamplings = eilc_alloc(n);
+        if (!res->ess || !res->resamplings) {
+            eilc_results_free(res);
+            return EILC_ERR_NOMEM;
+        }
+        for (size_t i = 0; i < n; i++)
+            res->ess[i] = res->resamplings[i] = NAN;
+    }
     if (!res->rho || !res->rmse || !res->rmse_est || !res->done) {
         eilc_results_free(res);
         return EILC_ERR_NOMEM;
@@ -38,6 +48,8 @@ void eilc_results_free(eilc_results *res)
     eilc_free(res->rho);
     eilc_free(res->rmse);
     eilc_free(res->rmse_est);
+    eilc_free(res->ess);
+    eilc_free(res->resamplings);
     free(res->done);
     memset(res, 0, sizeof *res);
 }
@@ -45,7 +57,8 @@ void eilc_results_free(eilc_results *res)
 size_t eilc_results_bytes(const eilc_config *cfg, long runs_held)
 {
     size_t runs = (size_t)cfg->ncases * (size_t)runs_held;
-    return runs * (3 * sizeof(double) * (size_t)(cfg->iterations + 1) + 1);
+    const size_t arrays = eilc_estimator_get(cfg->estimator_type)->ops->stats ? 5 : 3;
+    return runs * (arrays * sizeof(double) * (size_t)(cfg->iterations + 1) + 1);
 }
 
 void eilc_csv_write_run(FILE *f, const eilc_config *cfg, const eilc_results *res, int c, long m)
@@ -355,6 +368,8 @@ void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *
         for (int i = 0; i < nz; i++) /* the diagonal of Sigma_e(t) */
             fprintf(f, ",%.17g",
                     tr->Sigma ? tr->Sigma[tz * (size_t)nz + (size_t)i * (size_t)(nz + 1)] : 0.0);
+        if (tr->pf)
+            fprintf(f, ",%.17g,%ld", tr->ess_mean, tr->resamplings);
         fputc('\n', f);
     }
 }

@@ -344,12 +344,47 @@ static void test_joint_end_to_end(void **state)
     }
 }
 
+/* The traces file of a pf run: ess_mean and resamplings per trial, in every row of the trial,
+ * 1 <= ess_mean <= particles and 0 <= resamplings <= N; the summary names them. */
+static void test_pf_traces(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[8192];
+    int rc = tu_run(out, sizeof out,
+                    "%s run %s/configs/paper.yaml --runs 1 --jobs 1 --set estimator.type=pf --set "
+                    "estimator.particles=200 --set ilc.iterations=1 --set sampling.N=200 --set "
+                    "output.trajectories=%s/tr.csv -o %s/pf.csv",
+                    EILC_BINARY, EILC_SOURCE_DIR, dir, dir);
+    if (rc != 0)
+        fail_msg("exit %d: %s", rc, out);
+    assert_non_null(strstr(out, "Test 1                   pf: mean ESS "));
+    char path[512];
+    snprintf(path, sizeof path, "%s/tr.csv", dir);
+    char *text = tu_read_file(path);
+    assert_non_null(text);
+    const char *head = "case,iteration,t,r,u,z,z_hat,var_z,ess_mean,resamplings\n";
+    assert_true(strncmp(text, head, strlen(head)) == 0);
+    long rows = 0;
+    for (char *line = strtok(text + strlen(head), "\n"); line; line = strtok(NULL, "\n")) {
+        char *f[12];
+        assert_int_equal(tu_split_csv(line, f, 12), 10);
+        const double ess = strtod(f[8], NULL);
+        const long nres = strtol(f[9], NULL, 10);
+        assert_true(ess >= 1.0 && ess <= 200.0);
+        assert_true(nres >= 0 && nres <= 200);
+        rows++;
+    }
+    assert_int_equal(rows, 5 * 2 * 200);
+    free(text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_resampling),      cmocka_unit_test(test_pf_approaches_kf),
         cmocka_unit_test(test_all_weights_zero), cmocka_unit_test(test_est_keys),
-        cmocka_unit_test(test_joint_end_to_end),
+        cmocka_unit_test(test_joint_end_to_end), cmocka_unit_test(test_pf_traces),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

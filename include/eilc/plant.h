@@ -52,6 +52,8 @@ typedef struct {
     double *K;     ///< the estimator's gain K(t), nxh x ny per sample: recorded only when a
                    ///< caller allocates it (tests); NULL otherwise
     double *block;
+    double ess_mean;  ///< the particle filter's mean effective sample size over the trial (else 0)
+    long resamplings; ///< the particle filter's resamplings in the trial (else 0)
 } eilc_trial_record;
 
 /** Bytes of a record of N samples (with_gain: K too). */

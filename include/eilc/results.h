@@ -29,6 +29,9 @@ typedef struct {
     double *rmse;        ///< true error, rad
     double *rmse_est;    ///< estimated error, rad
     unsigned char *done; ///< [c * runs + m - run0]: 1 when every iteration of that run is known
+    /** the particle filter's per trial (indexed as rho; NULL for other estimators): mean ESS
+     *  and resamplings, NaN for trials not run in this call (read back from a file) */
+    double *ess, *resamplings;
 } eilc_results;
 
 /** Allocate (zeroed) for the runs [run0, run_end) of cfg's cases and iterations. */
@@ -117,6 +120,9 @@ typedef struct {
     const double *z;     ///< N nz, the true controlled output
     const double *zhat;  ///< N nz, what the ILC saw
     const double *Sigma; ///< N nz x nz, Sigma_e(t); NULL without a covariance (written as 0)
+    int pf;              ///< the particle filter's figures follow (columns ess_mean,resamplings)
+    double ess_mean;     ///< its mean effective sample size over the trial
+    long resamplings;    ///< its resamplings in the trial
 } eilc_trace;
 
 /** The traces file's header: `case,iteration,t`, then `columns` (the plant's names of r, u, z,
