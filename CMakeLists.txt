@@ -72,3 +72,8 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# The particle filter's particle-steps per second (tools/bench.sh section 6; not a test).
+add_executable(eilc_bench_pf tools/eilc_bench_pf.c)
+target_compile_options(eilc_bench_pf PRIVATE ${EILC_WARNINGS})
+target_link_libraries(eilc_bench_pf PRIVATE eilc_core m)

@@ -11,7 +11,8 @@
 #                    same size, for N = 250 ... 4000 (tools/eilc_bench.c), with 1 and all threads
 #   summary.txt      growth exponents, GFlop/s, end-to-end wall times of configs/paper.yaml with
 #                    each solver, peak memory at N = 4000, and the ratio to the numpy
-#                    implementation of SPEC.md (tests/reference/eilc_ref.py)
+#                    implementation of SPEC.md (tests/reference/eilc_ref.py), the particle
+#                    filter's particle-steps per second against numpy (pf_c.csv, pf_numpy.csv)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -22,7 +23,7 @@ runs=100
 
 tools/deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$(nproc)" --target eilc eilc_bench >/dev/null
+cmake --build build -j "$(nproc)" --target eilc eilc_bench eilc_bench_pf >/dev/null
 py=$(tools/python.sh)
 out=results/bench
 mkdir -p "$out"
@@ -151,5 +152,26 @@ for spec in "1000 100" "40000 40000" "10000000 100" "10000000 10000000"; do
   # shellcheck disable=SC2086 # N and L are words
   say "$(build/eilc_bench --reference $spec)"
 done
+say ""
+# 6. The particle filter (issue 11): particle-steps per second on one core, for the 2-state
+# linear-Gaussian benchmark of LowLevelParticleFilters.jl (it publishes 7.4e6 single-threaded)
+# and the joint's model, against a vectorised numpy PF on the 2-state model (tools/bench_pf.py).
+say "== Particle filter: particle-steps per second, one core (targets: 1.5e7 lgss, 1e7 joint, 20x numpy) =="
+OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c.csv"
+OPENBLAS_NUM_THREADS=1 "$py" tools/bench_pf.py >"$out/pf_numpy.csv"
+"$py" - "$out" <<'PY' | tee -a "$summary"
+import csv, sys
+out = sys.argv[1]
+c = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per_s"])
+     for r in csv.DictReader(open(out + "/pf_c.csv"))}
+n = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per_s"])
+     for r in csv.DictReader(open(out + "/pf_numpy.csv"))}
+print("%9s %5s %14s %14s %14s %8s" % ("particles", "T", "eilc lgss", "eilc joint", "numpy lgss", "ratio"))
+for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2])):
+    if model != "lgss":
+        continue
+    print("%9d %5d %14.3g %14.3g %14.3g %7.1fx" % (np_, T, v, c[("joint", np_, T)], n[(model, np_, T)],
+                                                   v / n[(model, np_, T)]))
+PY
 say ""
 say "figures written to $out/"
