@@ -5,6 +5,7 @@
  */
 #include "cfg_cases.h"
 
+#include "cfg_estimators.h"
 #include "cfg_matrix.h"
 
 #include <stdio.h>
@@ -147,6 +148,9 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
         const cfg_value *given = cfg_value_of(&v, "name"), *wu = cfg_value_of(&v, "Wu");
         const cfg_value *lambda = cfg_value_of(&v, "lambda");
         const cfg_value *w = cfg_value_of(&v, "weighting");
+        const cfg_value *own = cfg_value_of(&v, "estimator");
+        if (own && own->node)
+            cfg_read_case_estimator(x, own->node, c, &cases[i], path);
         name_nodes[i] = given->node;
         if (!cases[i].name) {
             if (given->node)
@@ -165,8 +169,9 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
             check_weights(x, &cases[i], path, wu->node, lambda->node, item, item->mark, true);
         if (item->kind == YT_MAPPING) {
             if (!w->node) {
-                *inherits = true;
-            } else if (check_cov && w->ok && cases[i].weighting == EILC_WEIGHTING_COVARIANCE) {
+                *inherits = *inherits || !cases[i].has_estimator; /* else checked with it */
+            } else if (check_cov && !cases[i].has_estimator && w->ok &&
+                       cases[i].weighting == EILC_WEIGHTING_COVARIANCE) {
                 char wpath[PATH_CAP];
                 cfg_child_path(wpath, path, "weighting");
                 report_no_covariance(x, w->node, w->node->mark, wpath, c->estimator_type);

@@ -1,16 +1,107 @@
-/* The rules of the ukf's and the pf's keys that involve the model (cfg_estimators.h). */
+/* The rules of the ukf's and the pf's keys that involve the model, and a case's own estimator
+ * (cfg_estimators.h). */
 #include "cfg_estimators.h"
 
-void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const eilc_config *c)
+#include "cfg_schema.h"
+
+#include <stdio.h>
+#include <string.h>
+
+/* n + kappa > 0 for the ukf (kappa: its node, reported at path) */
+static void check_kappa(cfg_ctx *x, const yt_node *kappa, const char *path, const eilc_config *c,
+                        eilc_estimator_type t, double value)
 {
-    if (c->estimator_type != EILC_ESTIMATOR_UKF)
-        return;
-    const yt_node *kappa = cfg_find_key(est, "kappa");
     const int n = c->plant_type == EILC_PLANT_LTI ? c->lti_model.nx : 4;
-    if (!kappa || n <= 0 || (double)n + c->est_params.kappa > 0.0)
+    if (t != EILC_ESTIMATOR_UKF || !kappa || n <= 0 || (double)n + value > 0.0)
         return;
-    cfg_report_value(x, kappa, "estimator.kappa",
+    cfg_report_value(x, kappa, path,
                      "the unscented transform needs n + kappa > 0 with n = %d, the model's "
                      "states (n + lambda = alpha^2 (n + kappa) spreads the sigma points)",
                      n);
+}
+
+void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const eilc_config *c)
+{
+    check_kappa(x, cfg_find_key(est, "kappa"), "estimator.kappa", c, c->estimator_type,
+                c->est_params.kappa);
+}
+
+void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c, eilc_case *k,
+                             const char *path)
+{
+    char epath[PATH_CAP], tpath[PATH_CAP];
+    cfg_child_path(epath, path, "estimator");
+    cfg_child_path(tpath, epath, "type");
+    eilc_estimator_type list[EILC_ESTIMATOR_COUNT];
+    const char *names[EILC_ESTIMATOR_COUNT];
+    int nnames = 0;
+    const int nlist = eilc_estimators_of(c->plant_type, list, EILC_ESTIMATOR_COUNT);
+    for (int i = 0; i < nlist; i++)
+        names[nnames++] = eilc_estimator_name(list[i]);
+    char allowed[256];
+    cfg_join_words(allowed, sizeof allowed, names, (size_t)nnames);
+    const yt_node *type = n->kind == YT_MAPPING ? cfg_find_key(n, "type") : NULL;
+    if (!type) {
+        cfg_report_value(x, n, epath,
+                         "expected a mapping with the case's estimator.type (one of %s) and its "
+                         "keys, got %s",
+                         allowed, n->kind == YT_MAPPING ? "no type" : cfg_kind_desc(n));
+        return;
+    }
+    int v;
+    cfg_record_origin(x, tpath, type);
+    if (!cfg_read_enum(x, type, tpath, names, (size_t)nnames, &v))
+        return;
+    const eilc_estimator_type t = list[v];
+    if (eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH)) {
+        cfg_report_value(x, type, tpath,
+                         "not a case's estimator: with %s the plant's noise v is added to z "
+                         "instead of y, so the case would not see the same noise; set it as "
+                         "estimator.type",
+                         names[v]);
+        return;
+    }
+    if (c->plant_type == EILC_PLANT_LTI && eilc_estimator_has(t, EILC_EST_FILTER) &&
+        !eilc_estimator_has(c->estimator_type, EILC_EST_FILTER)) {
+        cfg_report_value(x, type, tpath,
+                         "a filter needs estimator.Q, R, P0 and x0, which estimator.type %s does "
+                         "not have; make the estimator section's type a filter",
+                         eilc_estimator_name(c->estimator_type));
+        return;
+    }
+    /* the type's keys, over the section's values, read as the section reads them */
+    eilc_config own = *c;
+    own.estimator_type = t;
+    cfg_values vals;
+    cfg_read_section(x, n, CFG_S_ESTIMATOR, c->plant_type, epath, &own, NULL, NULL, &vals);
+    bool ok = true;
+    for (size_t i = 0; i < vals.n; i++) {
+        const cfg_value *e = &vals.v[i];
+        if (!e->node || e->key->type == CFG_ESTIMATOR_TYPE)
+            continue;
+        ok = ok && e->ok;
+        if (!e->key->estimators) {
+            char kpath[PATH_CAP];
+            cfg_child_path(kpath, epath, e->key->key);
+            cfg_report_flow(x, e->node, kpath,
+                            "not a key of a case's estimator: what the filter assumes is the "
+                            "estimator section's (estimator.%s); a case sets type and the keys of "
+                            "the ukf and the pf",
+                            e->key->key);
+            ok = false;
+        }
+    }
+    char kpath[PATH_CAP];
+    cfg_child_path(kpath, epath, "kappa");
+    check_kappa(x, cfg_find_key(n, "kappa"), kpath, c, t, own.est_params.kappa);
+    if (!eilc_estimator_has(t, EILC_EST_COVARIANCE) && k->weighting == EILC_WEIGHTING_COVARIANCE)
+        cfg_report_value(x, type, tpath,
+                         "estimator.type %s gives no covariance to weight with; give the case "
+                         "weighting: identity",
+                         names[v]);
+    if (!ok)
+        return;
+    k->has_estimator = true;
+    k->estimator_type = t;
+    k->est_params = own.est_params;
 }

@@ -275,6 +275,12 @@ const cfg_key cfg_schema[] = {
      .def = "`case1`, `case2`, … by position", .allowed = "a string of at most 200 bytes",
      .help = "the case's name in the CSV; unique"},
     CASE_KEYS(CASE_KEY)
+    {.key = "estimator", .section = CFG_S_CASE, .plants = ALL, .type = CFG_CASE_ESTIMATOR,
+     .in_case = true, .offset = offsetof(eilc_case, has_estimator),
+     .def = "the `estimator` section's",
+     .allowed = "a mapping: `type` (not `none`) and that type's keys (`alpha` … `ess_threshold`)",
+     .help = "the case's own estimator on the same plant noise (common random numbers); what it "
+             "leaves out, and Q, R, P0, x0, are the estimator section's"},
 
     /* output */
     {.key = "csv", .section = CFG_S_OUTPUT, .plants = ALL, .type = CFG_PATH,

@@ -71,6 +71,7 @@ typedef enum {
     CFG_SYMMETRIC,      ///< rdim x rdim symmetric, semidefinite (R_NONNEGATIVE) or definite
     CFG_VECTOR,         ///< rdim doubles (double *)
     CFG_CASES,          ///< the list of cases (eilc_config.cases)
+    CFG_CASE_ESTIMATOR, ///< a case's own estimator: type and the ukf/pf keys (cfg_estimators.c)
     CFG_NOTE            ///< not a key: a row of the keys table for keys marked CFG_GROUPED
 } cfg_type;
 

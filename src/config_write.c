@@ -183,12 +183,35 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return *(double *const *)cfg_key_cptr(k, c, kase) && rows > 0 && cols > 0;
     case CFG_CASES:
         return c->ncases > 0;
+    case CFG_CASE_ESTIMATOR:
+        return kase && kase->has_estimator;
     default:
         return true;
     }
 }
 
 static void put_cases(cfg_writer *w, const eilc_config *c, bool canonical);
+static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
+                    const char *lead, const char *indent, bool canonical);
+
+/* A case's own estimator: its type and the keys of that type, from the case */
+static void put_case_estimator(cfg_writer *w, const eilc_config *c, const eilc_case *kase,
+                               const char *lead, const char *indent, bool canonical)
+{
+    eilc_config own = *c; /* the estimator section's rows read the case's values */
+    own.estimator_type = kase->estimator_type;
+    own.est_params = kase->est_params;
+    char inner[32];
+    snprintf(inner, sizeof inner, "%s  ", indent);
+    put(w, "%sestimator:\n", lead);
+    put(w, "%stype: %s\n", inner, eilc_estimator_name(kase->estimator_type));
+    for (size_t i = 0; i < cfg_nschema; i++) {
+        const cfg_key *k = &cfg_schema[i];
+        if (k->section == CFG_S_ESTIMATOR && k->estimators &&
+            (k->estimators & (1u << kase->estimator_type)) && cfg_key_applies(k, c->plant_type))
+            put_key(w, k, &own, NULL, inner, inner, canonical);
+    }
+}
 
 /* Key k's line(s): lead before the key, indent for the lines under it. */
 static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
@@ -273,6 +296,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_CASES:
         put_cases(w, c, canonical);
+        break;
+    case CFG_CASE_ESTIMATOR:
+        put_case_estimator(w, c, kase, lead, indent, canonical);
         break;
     case CFG_MODEL_TYPE:
     case CFG_NOTE:

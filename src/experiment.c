@@ -24,15 +24,15 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
     eilc_plant_ops_of(cfg->plant_type)->trace_columns(cfg, buf, cap);
-    if (eilc_estimator_get(cfg->estimator_type)->ops->stats) { /* the particle filter's */
+    if (eilc_config_has_pf(cfg)) { /* the particle filter's */
         size_t len = strlen(buf);
         snprintf(buf + len, cap > len ? cap - len : 0, ",ess_mean,resamplings");
     }
 }
 
 /* The traces of the trial just run (run 0): the record as the traces file shows it. */
-static eilc_status report_trace(const worker *w, int c, long k, const eilc_experiment_opts *opts,
-                                eilc_error *err)
+static eilc_status report_trace(const worker *w, int c, long k, bool stats,
+                                const eilc_experiment_opts *opts, eilc_error *err)
 {
     eilc_trace tr = {.N = w->N,
                      .nu = w->nu,
@@ -42,7 +42,8 @@ static eilc_status report_trace(const worker *w, int c, long k, const eilc_exper
                      .z = w->rec.z,
                      .zhat = w->rec.zhat,
                      .Sigma = w->rec.Sigma,
-                     .pf = eilc_estimator_get(w->p->cfg->estimator_type)->ops->stats != NULL,
+                     .pf = eilc_config_has_pf(w->p->cfg),
+                     .has_stats = stats,
                      .ess_mean = w->rec.ess_mean,
                      .resamplings = w->rec.resamplings};
     return opts->on_trace(opts->ctx, c, k, &tr, err);
@@ -57,6 +58,8 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
     const long N = w->N, K = cfg->iterations;
     double sum0 = 0.0;
     memset(w->u, 0, sizeof(double) * (size_t)N * (size_t)w->nu);
+    worker_select(w, c);
+    const bool stats = eilc_estimator_get(worker_case_estimator(cfg, c))->ops->stats != NULL;
 
     for (long k = 0; k <= K; k++) {
         if (stop && *stop)
@@ -80,11 +83,11 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
         res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
         res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
         res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
-        if (res->ess) {
+        if (res->ess && stats) {
             res->ess[idx] = w->rec.ess_mean;
             res->resamplings[idx] = (double)w->rec.resamplings;
         }
-        if (traces && (st = report_trace(w, c, k, traces, err)) != EILC_OK)
+        if (traces && (st = report_trace(w, c, k, stats, traces, err)) != EILC_OK)
             return st;
         if (k == K)
             break;

@@ -89,6 +89,33 @@ static eilc_status check_first_error(const eilc_prepared *p, eilc_error *err)
                           at ? at : "reference");
 }
 
+/* The plants of the cases with their own estimator (cases[].estimator): one per such case, from
+ * a copy of cfg with that estimator, so that its setup (the estimator prepared) is the case's and
+ * the plant's noise the same as every other case's. */
+static eilc_status prepare_case_plants(eilc_prepared *p, eilc_error *err)
+{
+    const eilc_config *cfg = p->cfg;
+    bool any = false;
+    for (int c = 0; c < cfg->ncases; c++)
+        any = any || cfg->cases[c].has_estimator;
+    if (!any)
+        return EILC_OK;
+    p->case_cfg = calloc((size_t)cfg->ncases, sizeof *p->case_cfg);
+    p->case_plant = calloc((size_t)cfg->ncases, sizeof *p->case_plant);
+    if (!p->case_cfg || !p->case_plant)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the cases' estimators");
+    for (int c = 0; c < cfg->ncases; c++) {
+        if (!cfg->cases[c].has_estimator)
+            continue;
+        worker_case_config(cfg, c, &p->case_cfg[c]);
+        eilc_status st = eilc_plant_prepare(cfg->plant_type, &p->case_cfg[c], &p->case_plant[c], err);
+        if (st != EILC_OK)
+            return eilc_error_prefix(err, "case '%s' (estimator %s): ", cfg->cases[c].name,
+                                     eilc_estimator_name(cfg->cases[c].estimator_type));
+    }
+    return EILC_OK;
+}
+
 eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err)
 {
     *out = NULL;
@@ -101,6 +128,8 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
         p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
     }
     eilc_status st = eilc_plant_prepare(cfg->plant_type, cfg, &p->plant, err);
+    if (st == EILC_OK)
+        st = prepare_case_plants(p, err);
     if (st != EILC_OK) {
         eilc_experiment_prepared_free(p);
         return st;
@@ -128,6 +157,11 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
     if (!p)
         return;
     eilc_plant_release(&p->plant);
+    for (int c = 0; p->case_plant && c < p->cfg->ncases; c++)
+        if (p->case_plant[c].ops)
+            eilc_plant_release(&p->case_plant[c]);
+    free(p->case_plant);
+    free(p->case_cfg);
     eilc_free(p->r);
     free(p->cases);
     free(p);
@@ -138,9 +172,17 @@ size_t eilc_experiment_shared_bytes(const eilc_config *cfg)
     eilc_plant_dims d;
     eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
     /* the plant's setup is a few matrices of the model's size: counted as one workspace */
+    size_t own = 0; /* the cases' own plants' setups, counted as a workspace each */
+    for (int c = 0; c < cfg->ncases; c++)
+        if (cfg->cases[c].has_estimator) {
+            eilc_config cc;
+            worker_case_config(cfg, c, &cc);
+            own += sizeof(eilc_config) + sizeof(eilc_plant) +
+                   eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(&cc);
+        }
     return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)d.nz +
            sizeof(worker_case) * (size_t)cfg->ncases +
-           eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(cfg);
+           eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(cfg) + own;
 }
 
 const eilc_config *eilc_prepared_config(const eilc_prepared *p)

@@ -83,7 +83,9 @@ static void report_pf(FILE *out, const eilc_config *cfg, const eilc_results *res
             fprintf(out,
                     "%-24s pf: mean ESS %.1f of %ld particles, %.1f resamplings per trial of N = "
                     "%ld (%ld trials)\n",
-                    cfg->cases[c].name, ess / (double)n, cfg->est_params.particles,
+                    cfg->cases[c].name, ess / (double)n,
+                    cfg->cases[c].has_estimator ? cfg->cases[c].est_params.particles
+                                                : cfg->est_params.particles,
                     nres / (double)n, cfg->N, n);
     }
 }

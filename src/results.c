@@ -13,6 +13,15 @@
 #include "eilc/input.h"
 #include "eilc/linalg.h"
 
+bool eilc_config_has_pf(const eilc_config *cfg)
+{
+    bool pf = eilc_estimator_get(cfg->estimator_type)->ops->stats != NULL;
+    for (int c = 0; c < cfg->ncases; c++)
+        pf = pf || (cfg->cases[c].has_estimator &&
+                    eilc_estimator_get(cfg->cases[c].estimator_type)->ops->stats != NULL);
+    return pf;
+}
+
 eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end)
 {
     memset(res, 0, sizeof *res);
@@ -26,7 +35,7 @@ eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long r
     res->rmse = eilc_alloc(n);
     res->rmse_est = eilc_alloc(n);
     res->done = calloc(runs ? runs : 1, 1);
-    if (eilc_estimator_get(cfg->estimator_type)->ops->stats) {
+    if (eilc_config_has_pf(cfg)) {
         res->ess = eilc_alloc(n);
         res->resamplings = eilc_alloc(n);
         if (!res->ess || !res->resamplings) {
@@ -57,7 +66,7 @@ void eilc_results_free(eilc_results *res)
 size_t eilc_results_bytes(const eilc_config *cfg, long runs_held)
 {
     size_t runs = (size_t)cfg->ncases * (size_t)runs_held;
-    const size_t arrays = eilc_estimator_get(cfg->estimator_type)->ops->stats ? 5 : 3;
+    const size_t arrays = eilc_config_has_pf(cfg) ? 5 : 3;
     return runs * (arrays * sizeof(double) * (size_t)(cfg->iterations + 1) + 1);
 }
 
@@ -368,8 +377,10 @@ void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *
         for (int i = 0; i < nz; i++) /* the diagonal of Sigma_e(t) */
             fprintf(f, ",%.17g",
                     tr->Sigma ? tr->Sigma[tz * (size_t)nz + (size_t)i * (size_t)(nz + 1)] : 0.0);
-        if (tr->pf)
+        if (tr->pf && tr->has_stats)
             fprintf(f, ",%.17g,%ld", tr->ess_mean, tr->resamplings);
+        else if (tr->pf)
+            fputs(",,", f); /* a case of another estimator: no figures */
         fputc('\n', f);
     }
 }

@@ -28,10 +28,39 @@ static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t 
 }
 
 /* Mt is built in H's storage when it is square upper triangular — unless the factor of H is
- * kept across iterations (a constant plant), which needs Mt apart. */
-static bool lifted_in_place(const eilc_plant_dims *d)
+ * kept across iterations (a constant plant: some case's), which needs Mt apart. */
+static bool lifted_in_place(const eilc_plant_dims *d, bool constant)
 {
-    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !d->constant;
+    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !constant;
+}
+
+void worker_case_config(const eilc_config *cfg, int c, eilc_config *out)
+{
+    *out = *cfg;
+    if (c >= 0 && c < cfg->ncases && cfg->cases[c].has_estimator) {
+        out->estimator_type = cfg->cases[c].estimator_type;
+        out->est_params = cfg->cases[c].est_params;
+    }
+}
+
+/* Is some case's plant constant (the section's, or a case's own estimator's)? And the bytes
+ * of the cases' own plants' workspaces and records. */
+static bool any_constant(const eilc_config *cfg, const eilc_plant_ops *ops, size_t *own_bytes)
+{
+    eilc_plant_dims d;
+    ops->dims(cfg, &d);
+    bool constant = d.constant;
+    *own_bytes = 0;
+    for (int c = 0; c < cfg->ncases; c++) {
+        if (!cfg->cases[c].has_estimator)
+            continue;
+        eilc_config cc;
+        worker_case_config(cfg, c, &cc);
+        ops->dims(&cc, &d);
+        constant = constant || d.constant;
+        *own_bytes += ops->workspace_bytes(&cc) + eilc_trial_record_bytes(&d, cfg->N, false);
+    }
+    return constant;
 }
 
 size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
@@ -39,14 +68,15 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
     const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
     eilc_plant_dims d;
     ops->dims(cfg, &d);
-    size_t sizes[NPARTS], bytes = sizeof(worker);
+    size_t sizes[NPARTS], bytes = sizeof(worker), own = 0;
     part_sizes(cfg, &d, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
-    bytes += ops->workspace_bytes(cfg) + eilc_trial_record_bytes(&d, cfg->N, false);
+    const bool constant = any_constant(cfg, ops, &own);
+    bytes += ops->workspace_bytes(cfg) + eilc_trial_record_bytes(&d, cfg->N, false) + own;
     const long n = cfg->N * d.nu, m = cfg->N * d.nz;
     if (lifted)
-        bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d));
+        bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d, constant));
     if (riccati)
         bytes += eilc_riccati_ws_bytes(cfg->N, d.n, d.nu, d.nz);
     return bytes;
@@ -54,9 +84,17 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
 
 void worker_free(worker *w)
 {
-    if (w->p && w->plant)
-        w->p->plant.ops->destroy(w->plant);
-    eilc_trial_record_free(&w->rec);
+    if (w->p && w->plant0)
+        w->p->plant.ops->destroy(w->plant0);
+    eilc_trial_record_free(&w->rec0);
+    for (int c = 0; w->p && c < w->p->cfg->ncases; c++) {
+        if (w->case_ws && w->case_ws[c])
+            w->p->plant.ops->destroy(w->case_ws[c]);
+        if (w->case_rec)
+            eilc_trial_record_free(&w->case_rec[c]);
+    }
+    free(w->case_ws);
+    free(w->case_rec);
     eilc_free(w->block);
     eilc_ilc_ws_free(&w->ilc);
     eilc_riccati_ws_free(&w->ric);
@@ -72,9 +110,28 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     w->nu = d->nu;
     w->nz = d->nz;
     w->factored_case = -1;
-    eilc_status st = p->plant.ops->create(p->plant.setup, &w->plant);
+    eilc_status st = p->plant.ops->create(p->plant.setup, &w->plant0);
     if (st == EILC_OK)
-        st = eilc_trial_record_alloc(&w->rec, d, w->N, false);
+        st = eilc_trial_record_alloc(&w->rec0, d, w->N, false);
+    bool constant = d->constant;
+    if (st == EILC_OK && p->case_plant) {
+        const int nc = p->cfg->ncases;
+        w->case_ws = calloc((size_t)nc, sizeof *w->case_ws);
+        w->case_rec = calloc((size_t)nc, sizeof *w->case_rec);
+        if (!w->case_ws || !w->case_rec)
+            st = EILC_ERR_NOMEM;
+        for (int c = 0; st == EILC_OK && c < nc; c++) {
+            const eilc_plant *cp = &p->case_plant[c];
+            if (!cp->ops)
+                continue;
+            constant = constant || cp->dims.constant;
+            st = cp->ops->create(cp->setup, &w->case_ws[c]);
+            if (st == EILC_OK)
+                st = eilc_trial_record_alloc(&w->case_rec[c], &cp->dims, w->N, false);
+        }
+    }
+    w->plant = w->plant0;
+    w->rec = w->rec0;
     size_t sizes[NPARTS];
     part_sizes(p->cfg, d, sizes);
     double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
@@ -83,7 +140,7 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     /* a constant plant's T and W do not change between iterations (nor between runs): Mt is
      * kept and H factored once per case */
     if (st == EILC_OK && lifted) {
-        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d));
+        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d, constant));
         w->ilc.reuse = d->constant;
     }
     if (st == EILC_OK && riccati)
@@ -91,6 +148,14 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     if (st != EILC_OK)
         worker_free(w);
     return st;
+}
+
+void worker_select(worker *w, int c)
+{
+    const bool own = w->case_ws && w->case_ws[c];
+    w->plant = own ? w->case_ws[c] : w->plant0;
+    w->rec = own ? w->case_rec[c] : w->rec0;
+    w->ilc.reuse = worker_case_plant(w->p, c)->dims.constant;
 }
 
 void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge)

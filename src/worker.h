@@ -36,14 +36,38 @@ struct eilc_prepared {
     double *r;           ///< the reference, N x nz (r(t)_i at t nz + i)
     worker_case *cases;  ///< per case
     bool lifted, riccati; ///< some case uses that solver
+    /* the cases' own estimators (cases[].estimator): for such a case c a plant prepared from
+     * case_cfg[c], cfg with that estimator (a shallow copy); case_plant[c].ops is NULL for a
+     * case of the estimator section's plant */
+    eilc_config *case_cfg; ///< ncases (NULL when no case has its own estimator)
+    eilc_plant *case_plant; ///< ncases (NULL likewise)
 };
+
+/** The plant case c runs on: its own estimator's, or the estimator section's. */
+static inline const eilc_plant *worker_case_plant(const struct eilc_prepared *p, int c)
+{
+    return p->case_plant && p->case_plant[c].ops ? &p->case_plant[c] : &p->plant;
+}
+
+/** The estimator case c runs with. */
+static inline eilc_estimator_type worker_case_estimator(const eilc_config *cfg, int c)
+{
+    return cfg->cases[c].has_estimator ? cfg->cases[c].estimator_type : cfg->estimator_type;
+}
+
+/** cfg as case c's plant sees it (*out: a shallow copy of cfg with the case's estimator). */
+void worker_case_config(const eilc_config *cfg, int c, eilc_config *out);
 
 typedef struct {
     const struct eilc_prepared *p;
     long N;
     int nu, nz;
-    void *plant;           ///< the plant's workspace
-    eilc_trial_record rec; ///< the last trial
+    void *plant;           ///< the plant's workspace (of the case selected: worker_select)
+    eilc_trial_record rec; ///< the last trial (likewise)
+    void *plant0;          ///< the estimator section's plant's workspace and record
+    eilc_trial_record rec0;
+    void **case_ws;             ///< per case with its own estimator (NULL otherwise)
+    eilc_trial_record *case_rec; ///< likewise
     double *block;         ///< u, u_next (N nu), e_est, we (N nz), U (N nz^2), work
     double *u, *u_next, *e_est, *we, *U, *work;
     eilc_ilc_ws ilc;     ///< lifted cases
@@ -53,6 +77,9 @@ typedef struct {
 
 /** Bytes of one worker for cfg with those solvers, the plant's workspace included. */
 size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati);
+
+/** Run case c next: its plant's workspace and record become w->plant and w->rec. */
+void worker_select(worker *w, int c);
 
 /** Allocate for p (workspaces of the solvers asked for). EILC_ERR_NOMEM; worker_free is safe
  *  on a half-built worker. */

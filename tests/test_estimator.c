@@ -250,6 +250,65 @@ static void test_common_random_numbers(void **state)
     assert_true(a[0] != a[1]); /* and runs differ */
 }
 
+/* Cases with their own estimators (cases[].estimator) on one configuration: the true error of
+ * trial 0 is the same in every case (the plant's noise does not depend on the estimator), and a
+ * case's estimate is its estimator's: the ekf case equals a run with the section's ekf. */
+static void test_common_random_numbers_per_case(void **state)
+{
+    (void)state;
+    eilc_config c;
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    c.N = 400; /* as run_trial0 */
+    c.iterations = 1;
+    c.runs = 2;
+    const eilc_estimator_type own[] = {EILC_ESTIMATOR_COUNT, EILC_ESTIMATOR_UKF, EILC_ESTIMATOR_PF,
+                                       EILC_ESTIMATOR_ORACLE, EILC_ESTIMATOR_MOTOR_ONLY};
+    enum { NC = sizeof own / sizeof own[0] };
+    eilc_case *cases = calloc(NC, sizeof *cases);
+    assert_non_null(cases);
+    for (int i = 0; i < NC; i++) {
+        cases[i] = c.cases[0];
+        cases[i].name = strdup("x");
+        cases[i].has_estimator = own[i] != EILC_ESTIMATOR_COUNT;
+        cases[i].estimator_type = own[i];
+        cases[i].est_params = c.est_params;
+        cases[i].est_params.particles = 200;
+        if (!eilc_estimator_has(own[i], EILC_EST_COVARIANCE) && cases[i].has_estimator)
+            cases[i].weighting = EILC_WEIGHTING_IDENTITY;
+    }
+    free(c.cases[0].name);
+    free(c.cases);
+    c.cases = cases;
+    c.ncases = NC;
+    eilc_prepared *p = NULL;
+    eilc_error err = EILC_ERROR_INIT;
+    assert_int_equal(eilc_experiment_prepare(&c, &p, &err), EILC_OK);
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, 2), EILC_OK);
+    if (eilc_experiment_run(p, NULL, &res, &err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&err));
+    double ekf[2];
+    run_trial0(EILC_ESTIMATOR_EKF, 2, ekf);
+    for (long m = 0; m < 2; m++) {
+        const double t0 = res.rmse[eilc_results_index(&res, 0, m, 0)];
+        assert_true(t0 == ekf[m]);
+        for (int i = 1; i < NC; i++)
+            assert_true(res.rmse[eilc_results_index(&res, i, m, 0)] == t0);
+        /* the estimated errors differ: each case ran its own estimator */
+        for (int i = 1; i < NC; i++)
+            assert_true(res.rmse_est[eilc_results_index(&res, i, m, 0)] !=
+                        res.rmse_est[eilc_results_index(&res, 0, m, 0)]);
+    }
+    /* the pf case alone has the particle filter's figures */
+    assert_non_null(res.ess);
+    assert_true(isfinite(res.ess[eilc_results_index(&res, 2, 0, 1)]));
+    assert_true(isnan(res.ess[eilc_results_index(&res, 1, 0, 1)]));
+    eilc_results_free(&res);
+    eilc_experiment_prepared_free(p);
+    eilc_config_free(&c);
+    eilc_error_free(&err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -258,6 +317,7 @@ int main(void)
         cmocka_unit_test(test_ekf_through_the_table),
         cmocka_unit_test(test_truth_and_none),
         cmocka_unit_test(test_common_random_numbers),
+        cmocka_unit_test(test_common_random_numbers_per_case),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

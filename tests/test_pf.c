@@ -379,12 +379,117 @@ static void test_pf_traces(void **state)
     free(text);
 }
 
+/* cases[].estimator: loads with its origin, is written to the effective file and hashed (the
+ * effective file reloads to the same hash), and its errors are located */
+static void test_case_estimator_keys(void **state)
+{
+    (void)state;
+    char msg[4096];
+    eilc_config c;
+    const char *ok[] = {"cases=[{name: a, estimator: {type: pf, particles: 50}}, {name: b}]"};
+    assert_int_equal(load(ok, 1, &c, msg, sizeof msg), EILC_OK);
+    assert_true(c.cases[0].has_estimator && !c.cases[1].has_estimator);
+    assert_int_equal(c.cases[0].estimator_type, EILC_ESTIMATOR_PF);
+    assert_int_equal(c.cases[0].est_params.particles, 50);
+    assert_int_equal(c.cases[0].est_params.resampling, EILC_RESAMPLING_SYSTEMATIC);
+    assert_non_null(eilc_config_origin(&c, "cases[0].estimator.particles"));
+    assert_non_null(eilc_config_origin(&c, "cases[0].estimator.type"));
+    const uint64_t h = eilc_config_hash(&c);
+    const char *dir = tu_temp_dir();
+    char path[512];
+    snprintf(path, sizeof path, "%s/eff.yaml", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(eilc_config_write_effective(&c, f), EILC_OK);
+    fclose(f);
+    eilc_config_free(&c);
+    eilc_config back;
+    eilc_error err = EILC_ERROR_INIT;
+    if (eilc_config_load(&back, path, NULL, 0, &err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&err));
+    assert_true(eilc_config_hash(&back) == h);
+    assert_int_equal(back.cases[0].est_params.particles, 50);
+    eilc_config_free(&back);
+    eilc_error_free(&err);
+    const char *other[] = {"cases=[{name: a, estimator: {type: pf, particles: 51}}, {name: b}]"};
+    assert_int_equal(load(other, 1, &c, msg, sizeof msg), EILC_OK);
+    assert_true(eilc_config_hash(&c) != h);
+    eilc_config_free(&c);
+
+    const char *bad[][2] = {
+        {"cases=[{name: a, estimator: {type: ukff}}]",
+         "cases[0].estimator.type: ukff: unknown value (did you mean 'ukf'?); allowed values: "
+         "ekf, oracle, motor_only, ukf, pf"},
+        {"cases=[{name: a, estimator: {particles: 5}}]", "cases[0].estimator: "},
+        {"cases=[{name: a, estimator: pf}]", "expected a mapping with the case's estimator.type"},
+        {"cases=[{name: a, estimator: {type: pf, Q: 1.0e-6}}]",
+         "cases[0].estimator.Q: 1.0e-6: not a key of a case's estimator"},
+        {"cases=[{name: a, estimator: {type: ukf, particles: 5}}]",
+         "cases[0].estimator.particles: 5: a key of estimator.type pf, not used with "
+         "estimator.type ukf"},
+        {"cases=[{name: a, estimator: {type: pf, particles: 0}}]",
+         "cases[0].estimator.particles: 0: must be >= 1"},
+        {"cases=[{name: a, estimator: {type: pf, ess_threshold: 2}}]", "must be in [0, 1]"},
+        {"cases=[{name: a, estimator: {type: ukf, kappa: -4}}]",
+         "cases[0].estimator.kappa: -4: the unscented transform needs n + kappa > 0"},
+        {"cases=[{name: a, estimator: {type: oracle}}]",
+         "cases[0].estimator.type: oracle: estimator.type oracle gives no covariance"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        const char *ov[] = {bad[i][0]};
+        eilc_status st = load(ov, 1, &c, msg, sizeof msg);
+        if (st != EILC_ERR_CONFIG || !strstr(msg, bad[i][1]))
+            fail_msg("--set %s: status %d, message:\n%s\nwant: %s", bad[i][0], (int)st, msg,
+                     bad[i][1]);
+    }
+    /* an LTI plant: `none` is not a case's, and a filter needs the section's to be one */
+    eilc_error e2 = EILC_ERROR_INIT;
+    const char *lti_none[] = {"cases=[{name: a, estimator: {type: none}, weighting: identity}]"};
+    assert_int_equal(eilc_config_load(&c, EILC_SOURCE_DIR "/configs/joint_lti.yaml", lti_none, 1,
+                                      &e2),
+                     EILC_ERR_CONFIG);
+    assert_non_null(strstr(eilc_error_text(&e2), "not a case's estimator"));
+    eilc_error_free(&e2);
+}
+
+/* per-case estimators: --jobs 1 and --jobs 2 write identical files (CSV and traces) */
+static void test_case_estimators_jobs(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    for (int jobs = 1; jobs <= 2; jobs++) {
+        char out[4096];
+        int rc = tu_run(out, sizeof out,
+                        "%s run %s/configs/paper.yaml --runs 3 --jobs %d -q --set "
+                        "ilc.iterations=2 --set sampling.N=300 --set 'cases=[{name: e}, {name: "
+                        "u, estimator: {type: ukf}}, {name: p, estimator: {type: pf, particles: "
+                        "100, resampling: stratified}}]' --set output.trajectories=%s/t%d.csv -o "
+                        "%s/c%d.csv",
+                        EILC_BINARY, EILC_SOURCE_DIR, jobs, dir, jobs, dir, jobs);
+        if (rc != 0)
+            fail_msg("--jobs %d: exit %d: %s", jobs, rc, out);
+    }
+    const char *names[] = {"c", "t"};
+    for (int i = 0; i < 2; i++) {
+        char a[512], b[512];
+        snprintf(a, sizeof a, "%s/%s1.csv", dir, names[i]);
+        snprintf(b, sizeof b, "%s/%s2.csv", dir, names[i]);
+        char *ta = tu_read_file(a), *tb = tu_read_file(b);
+        assert_non_null(ta);
+        assert_non_null(tb);
+        assert_string_equal(ta, tb);
+        free(ta);
+        free(tb);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_resampling),      cmocka_unit_test(test_pf_approaches_kf),
         cmocka_unit_test(test_all_weights_zero), cmocka_unit_test(test_est_keys),
         cmocka_unit_test(test_joint_end_to_end), cmocka_unit_test(test_pf_traces),
+        cmocka_unit_test(test_case_estimator_keys), cmocka_unit_test(test_case_estimators_jobs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -135,6 +135,7 @@ static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out
         return true;
     case CFG_FILE:
     case CFG_NOTE:
+    case CFG_CASE_ESTIMATOR:
         break;
     }
     return false;
@@ -189,7 +190,7 @@ static bool in_file(const cfg_key *k, eilc_plant_type p, const char *csv)
 {
     if (!cfg_key_applies(k, p) || k->type == CFG_NOTE)
         return false;
-    if (k->estimators) /* a key of the ukf or the pf only: tests/test_pf.c, test_est_keys */
+    if (k->estimators || k->type == CFG_CASE_ESTIMATOR) /* tests/test_pf.c, test_est_keys */
         return false;
     if (k->type == CFG_FILE)
         return csv != NULL;

@@ -46,6 +46,11 @@ typedef struct {
     eilc_weighting weighting; ///< error weight: 1/P11(t|t) or 1
     bool scale_weights;       ///< divide the weights by their value at t = 0
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
+    /* the case's own estimator (`cases[].estimator`): the plant's noise is the same, the
+     * estimator's assumptions (Q, R, P0, x0) those of the estimator section */
+    bool has_estimator;                 ///< false: the estimator section's
+    eilc_estimator_type estimator_type; ///< with has_estimator
+    eilc_est_params est_params;         ///< with has_estimator (defaults: the section's)
 } eilc_case;
 
 struct eilc_config_origin;

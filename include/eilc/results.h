@@ -34,6 +34,10 @@ typedef struct {
     double *ess, *resamplings;
 } eilc_results;
 
+/** Does cfg run a particle filter (the estimator section's or a case's)? Then the results hold
+ *  its figures and the traces file has their columns. */
+bool eilc_config_has_pf(const eilc_config *cfg);
+
 /** Allocate (zeroed) for the runs [run0, run_end) of cfg's cases and iterations. */
 eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end);
 void eilc_results_free(eilc_results *res);
@@ -120,7 +124,8 @@ typedef struct {
     const double *z;     ///< N nz, the true controlled output
     const double *zhat;  ///< N nz, what the ILC saw
     const double *Sigma; ///< N nz x nz, Sigma_e(t); NULL without a covariance (written as 0)
-    int pf;              ///< the particle filter's figures follow (columns ess_mean,resamplings)
+    int pf;              ///< the particle filter's columns ess_mean,resamplings follow
+    int has_stats;       ///< and this case's estimator fills them (else they are empty)
     double ess_mean;     ///< its mean effective sample size over the trial
     long resamplings;    ///< its resamplings in the trial
 } eilc_trace;

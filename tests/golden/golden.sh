@@ -34,6 +34,8 @@ short=(--runs 2 --set ilc.iterations=5 --jobs 1 -q)
 # configs/: a short run of each (its CSV and effective YAML), and analyze on a shorter trial
 for f in configs/*.yaml; do
   b=$(basename "$f" .yaml)
+  # configurations added since the recording (configs/estimators.yaml) have their own tests
+  [ "$mode" = check ] && [ ! -e "$expected/run_$b.status" ] && continue
   run "run_$b" run "$f" "${short[@]}" -o "$out/$b.csv"
   run "analyze_$b" analyze "$f" --set sampling.N=300
 done
@@ -54,6 +56,8 @@ run merge merge -q -o "$out/merged.csv" "$out/shard0.csv" "$out/shard1.csv"
 # tests/reference/: the whole run (they are short and deterministic) and analyze
 for f in tests/reference/*.yaml; do
   b=$(basename "$f" .yaml)
+  # reference configurations added since the recording are compared by their own tests
+  [ "$mode" = check ] && [ ! -e "$expected/ref_$b.status" ] && continue
   run "ref_$b" run "$f" --jobs 1 -q -o "$out/ref_$b.csv"
   run "analyze_ref_$b" analyze "$f"
 done
