@@ -17,6 +17,8 @@ cases=(
   "lti_mimo|ref_lti_mimo.yaml|--set ilc.lambda=0.3 --set ilc.iterations=4"
   "lti_stationary|ref_lti_stationary.yaml|--set ilc.iterations=4 --set reference.amplitude=0.7"
   "joint_oracle|ref_joint_oracle.yaml|--set ilc.iterations=3 --set cases[0].Wu=0.05"
+  "joint_pf_multinomial|ref_joint_pf.yaml|--set estimator.resampling=multinomial --set ilc.iterations=2"
+  "lti_pf_stratified|ref_lti_pf.yaml|--set estimator.resampling=stratified --set estimator.ess_threshold=1 --set ilc.iterations=3"
 )
 for entry in "${cases[@]}"; do
   IFS='|' read -r name config sets <<<"$entry"

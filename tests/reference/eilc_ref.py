@@ -41,6 +41,8 @@ import time
 import numpy as np
 import yaml
 
+import ref_filters   # the ukf and the pf (issue 11): ref_ukf.py, ref_pf.py
+
 
 class ConfigError(ValueError):
     """A configuration that cannot be run (reported before any output is written)."""
@@ -64,14 +66,14 @@ JOINT_ESTIMATOR_DEFAULTS = {
     "type": "ekf", "Q": 1.0e-6, "R": [1.0e-4, 1.0e-4],
     "P0": [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4], "x0": [0.0, 0.0, 0.0, 0.0],
 }
-JOINT_ESTIMATORS = ("ekf", "oracle", "motor_only")
+JOINT_ESTIMATORS = ("ekf", "oracle", "motor_only", "ukf", "pf")
 
 LTI_PLANT_KEYS = ("type", "A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr",
                   "process_noise_cov", "measurement_noise_cov", "x0")
 LTI_MODEL_KEYS = ("A", "Bu", "Br", "G", "Cy", "Dyu", "Dyr", "Cz", "Dzu", "Dzr")
-LTI_ESTIMATORS = ("kf", "stationary_kf", "none")
-ESTIMATOR_KEYS = ("type", "Q", "R", "P0", "x0")
-COVARIANCE_ESTIMATORS = ("ekf", "kf", "stationary_kf")   # the ones that deliver Sigma_e
+LTI_ESTIMATORS = ("kf", "stationary_kf", "none", "ukf", "pf")
+ESTIMATOR_KEYS = ("type", "Q", "R", "P0", "x0", *ref_filters.KEYS)
+COVARIANCE_ESTIMATORS = ("ekf", "kf", "stationary_kf", "ukf", "pf")   # deliver Sigma_e
 
 SECTION_DEFAULTS = {
     "controller": {"kp": 1.0},
@@ -380,7 +382,7 @@ def weight_matrix(value, n, name):
 # with `model`'s (they are the same object's values unless the config has a `model:` section).
 # --------------------------------------------------------------------------------------------
 
-def run_trial_joint(plant, model, cfg, r, u, rng, where):
+def run_trial_joint(plant, model, cfg, r, u, rng, where, flt=None):
     p, est = cfg["plant"], cfg["estimator"]
     etype = est["type"]
     N = len(r)
@@ -413,6 +415,9 @@ def run_trial_joint(plant, model, cfg, r, u, rng, where):
             Pf = IKH @ P @ IKH.T + K @ R @ K.T
             Pf = 0.5 * (Pf + Pf.T)
             Xf[t], Pf_all[t], K_all[t] = xf, Pf, K
+        elif flt is not None:                          # ukf, pf (ref_filters.py)
+            xf, Pf = flt.update(y, None)
+            Xf[t], Pf_all[t] = xf, Pf
         # 3. P controller on the measured motor angle
         tau = plant.kp * (r[t] + u[t] - y[0])
         X[t], Y[t], tau_all[t] = x, y, tau
@@ -428,9 +433,11 @@ def run_trial_joint(plant, model, cfg, r, u, rng, where):
             Fm = model.F(xf)
             xp = model.f(xf, tau)
             P = Fm @ Pf @ Fm.T + GQG
+        elif flt is not None:
+            flt.predict(tau)
 
     trial = {"x": X, "y": Y, "xf": Xf, "Pf": Pf_all, "K": K_all, "tau": tau_all, "z": X[:, 0]}
-    if etype == "ekf":          # e_bar = r - qa_hat(t|t); T along x_hat(t|t), output qa
+    if etype in ("ekf", "ukf", "pf"):   # e_bar = r - qa_hat(t|t); T along x_hat(t|t), output qa
         trial.update(zhat=Xf[:, 0], Sigma_e=Pf_all[:, 0, 0], x_lin=Xf, out=0)
     elif etype == "oracle":     # e_bar = r - qa (true, noise-free); T along x(t), output qa
         trial.update(zhat=X[:, 0], Sigma_e=None, x_lin=X, out=0)
@@ -626,7 +633,7 @@ class LtiEstimator:
             self.P_pred, self.K, self.Pf = P, K, 0.5 * (Pf + Pf.T)
 
 
-def run_trial_lti(plant, model, est, r, u, rng, where):
+def run_trial_lti(plant, model, est, r, u, rng, where, flt=None):
     """r: N x nz, u: N x nu. SPEC.md §2 order: measure, update, z_hat, plant step, predict."""
     N = r.shape[0]
     s, m = plant.sys, model
@@ -646,7 +653,10 @@ def run_trial_lti(plant, model, est, r, u, rng, where):
             Zhat[t] = Z[t] + v
         else:
             y = s.Cy @ x + s.Dyu @ u[t] + s.Dyr @ r[t] + v
-            if est.type == "kf":
+            if flt is not None:                          # ukf, pf (ref_filters.py)
+                xf, Pf = flt.update(y, (u[t], r[t]))
+                K = np.zeros((m.nx, m.ny))
+            elif est.type == "kf":
                 S = m.Cy @ P @ m.Cy.T + est.R
                 K = chol_solve(S, m.Cy @ P).T
                 IKC = I - K @ m.Cy
@@ -654,14 +664,17 @@ def run_trial_lti(plant, model, est, r, u, rng, where):
                 Pf = 0.5 * (Pf + Pf.T)
             else:                                        # stationary_kf
                 K, Pf = est.K, est.Pf
-            xf = xp + K @ (y - m.Cy @ xp - m.Dyu @ u[t] - m.Dyr @ r[t])
+            if flt is None:
+                xf = xp + K @ (y - m.Cy @ xp - m.Dyu @ u[t] - m.Dyr @ r[t])
             Zhat[t] = m.Cz @ xf + m.Dzu @ u[t] + m.Dzr @ r[t]
             Sig[t] = m.Cz @ Pf @ m.Cz.T
             Xf[t], Ks[t] = xf, K
         if not np.all(np.isfinite(x)):
             raise StabilityError("%s, t %d: plant state not finite" % (where, t))
         x = s.A @ x + s.Bu @ u[t] + s.Br @ r[t] + s.G @ w
-        if est.type != "none":
+        if flt is not None:
+            flt.predict((u[t], r[t]))
+        elif est.type != "none":
             xp = m.A @ xf + m.Bu @ u[t] + m.Br @ r[t]
             if est.type == "kf":
                 P = m.A @ Pf @ m.A.T + est.GQG
@@ -785,12 +798,13 @@ def run_experiment(cfg, exp, time_log=None, check_separation=False):
                 rng = np.random.default_rng([seed, m, k])         # one stream per (m, k)
                 timing = {}
                 t0 = time.perf_counter()
+                flt = ref_filters.make(cfg, exp, seed, m, k)    # ukf, pf; None otherwise
                 try:
                     if lti:
                         tr = run_trial_lti(plant, model, exp["est"], r, u.reshape(N, nu), rng,
-                                           where)
+                                           where, flt)
                     else:
-                        tr = run_trial_joint(plant, model, cfg, r[:, 0], u, rng, where)
+                        tr = run_trial_joint(plant, model, cfg, r[:, 0], u, rng, where, flt)
                 except np.linalg.LinAlgError as exc:
                     raise RuntimeError("%s: the estimator's innovation covariance S is not "
                                        "positive definite: %s" % (where, exc))
