@@ -156,10 +156,13 @@ static void pf_reset(void *st, eilc_rng *g)
     p->steps = p->resamplings = 0;
 }
 
+/* The per-sample bodies take the dimensions as arguments and are inlined into dispatchers, so
+ * that the common sizes (the joint: nx = 4, ny = 2, nw = 1; the 2-state benchmark: 2, 2, 2)
+ * compile to unrolled loops; the operations and their order are the same for every size. */
+
 /* x_hat = sum w_i x_i, P = sum w_i (x_i - x_hat)(x_i - x_hat)' (two passes) */
-static void moments(pf *p)
+EILC_SMALL_INLINE void moments(pf *p, const int nx)
 {
-    const int nx = p->nx;
     const size_t np = (size_t)p->np;
     const double *w = p->w;
     for (int j = 0; j < nx; j++) {
@@ -202,11 +205,10 @@ static void resample(pf *p)
     p->resamplings++;
 }
 
-static eilc_status pf_update(void *st, const eilc_est_sample *smp, long t, eilc_error *err)
+EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
+                                      const int nx, const int ny)
 {
-    pf *p = st;
     const eilc_model *m = &p->s->model;
-    const int nx = p->nx, ny = p->ny;
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
 
@@ -257,18 +259,26 @@ static eilc_status pf_update(void *st, const eilc_est_sample *smp, long t, eilc_
     p->steps++;
     if (ess < p->threshold)
         resample(p);
-    moments(p);
+    moments(p, nx);
     if (!eilc_all_finite(p->mean, nx) || !eilc_all_finite(p->P, nx * nx))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: the particle filter's estimate is not finite", t);
     return EILC_OK;
 }
 
-static void pf_predict(void *st, const double *in)
+static eilc_status pf_update(void *st, const eilc_est_sample *smp, long t, eilc_error *err)
 {
     pf *p = st;
+    if (p->nx == 4 && p->ny == 2)
+        return update(p, smp, t, err, 4, 2);
+    if (p->nx == 2 && p->ny == 2)
+        return update(p, smp, t, err, 2, 2);
+    return update(p, smp, t, err, p->nx, p->ny);
+}
+
+EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int nw)
+{
     const eilc_model *m = &p->s->model;
-    const int nx = p->nx, nw = p->nw;
     const size_t np = (size_t)p->np;
     for (size_t i = 0; i < np; i++) {
         for (int j = 0; j < nx; j++)
@@ -283,6 +293,17 @@ static void pf_predict(void *st, const double *in)
             p->X[(size_t)j * np + i] = v;
         }
     }
+}
+
+static void pf_predict(void *st, const double *in)
+{
+    pf *p = st;
+    if (p->nx == 4 && p->nw == 1)
+        predict(p, in, 4, 1);
+    else if (p->nx == 2 && p->nw == 2)
+        predict(p, in, 2, 2);
+    else
+        predict(p, in, p->nx, p->nw);
 }
 
 static const double *pf_mean(const void *st)
