@@ -212,6 +212,46 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
     m->address_space = add_sat(m->total, m->reserved);
 }
 
+/* The most particles of any particle filter of cfg (the section's or a case's, *c: its index,
+ * -1 for the section's), 0 without. */
+static long max_particles(const eilc_config *cfg, int *c)
+{
+    long np = cfg->estimator_type == EILC_ESTIMATOR_PF ? cfg->est_params.particles : 0;
+    *c = -1;
+    for (int i = 0; i < cfg->ncases; i++)
+        if (cfg->cases[i].has_estimator && cfg->cases[i].estimator_type == EILC_ESTIMATOR_PF &&
+            cfg->cases[i].est_params.particles > np) {
+            np = cfg->cases[i].est_params.particles;
+            *c = i;
+        }
+    return np;
+}
+
+/* Do the particles take most of the memory a run needs (two copies of nx doubles, three doubles
+ * and two indices per particle, in every worker and the check's workspace)? */
+static bool pf_dominates(const eilc_config *cfg, const eilc_batch_memory *m)
+{
+    int c;
+    const double np = (double)max_particles(cfg, &c);
+    const int nx = cfg->plant_type == EILC_PLANT_LTI ? cfg->lti_model.nx : 4;
+    const double bytes = np * (double)(sizeof(double) * (size_t)(2 * nx + 3) + 2 * sizeof(long)) *
+                         (double)(m->jobs + 1);
+    return bytes > 0.5 * (double)m->total;
+}
+
+/* Where the most particles were given, as a message starts (the key when it has the default). */
+static const char *particles_origin(const eilc_config *cfg, char *key, size_t cap)
+{
+    int c;
+    max_particles(cfg, &c);
+    if (c < 0)
+        snprintf(key, cap, "estimator.particles");
+    else
+        snprintf(key, cap, "cases[%d].estimator.particles", c);
+    const char *at = eilc_config_origin(cfg, key);
+    return at ? at : key;
+}
+
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                              const eilc_batch_settings *s, eilc_error *err)
 {
@@ -250,6 +290,15 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
     eilc_batch_memory m;
     eilc_batch_memory_need(cfg, s, &m);
     const eilc_memory_budget *b = &s->budget;
+    char pkey[64];
+    if (b->memory > 0 && m.total > b->memory && pf_dominates(cfg, &m))
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "%s: the particle filter with %d parallel runs needs %zu bytes of working memory "
+            "(%zu per run, most of it the particles), but only %zu bytes are available (%s); use "
+            "fewer particles or fewer --jobs",
+            particles_origin(cfg, pkey, sizeof pkey), m.jobs, m.total, m.per_worker, b->memory,
+            b->memory_from);
     if (b->memory > 0 && m.total > b->memory)
         return eilc_error_set(
             err, EILC_ERR_CONFIG,

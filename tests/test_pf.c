@@ -26,6 +26,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "eilc/batch.h"
 #include "eilc/config.h"
 #include "eilc/estimator.h"
 #include "eilc/linalg.h"
@@ -483,6 +484,46 @@ static void test_case_estimators_jobs(void **state)
     }
 }
 
+/* The memory check bounds the particles: the worker's bytes grow by the particles' storage, and
+ * a budget below the need is refused naming estimator.particles (or the case's key). */
+static void test_particles_memory_check(void **state)
+{
+    (void)state;
+    char msg[2048];
+    eilc_config a, b;
+    const char *ov1[] = {"estimator.type=pf", "estimator.particles=1000"};
+    const char *ov2[] = {"estimator.type=pf", "estimator.particles=2000000"};
+    assert_int_equal(load(ov1, 2, &a, msg, sizeof msg), EILC_OK);
+    assert_int_equal(load(ov2, 2, &b, msg, sizeof msg), EILC_OK);
+    /* per particle: X and X' (2 nx doubles), log w, w, work (3 doubles), two indices */
+    const size_t per = 2 * 4 * sizeof(double) + 3 * sizeof(double) + 2 * sizeof(long);
+    assert_int_equal(eilc_experiment_worker_bytes(&b) - eilc_experiment_worker_bytes(&a),
+                     (2000000 - 1000) * per);
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_batch_paths p;
+    const char *dir = tu_temp_dir();
+    char csv[512];
+    snprintf(csv, sizeof csv, "%s/m.csv", dir);
+    assert_int_equal(eilc_batch_paths_init(&p, csv, &err), EILC_OK);
+    eilc_batch_settings s = {.jobs = 2};
+    eilc_batch_memory m;
+    eilc_batch_memory_need(&b, &s, &m);
+    snprintf(s.budget.memory_from, sizeof s.budget.memory_from, "the test's figure");
+    s.budget.memory = m.total - 1;
+    assert_int_equal(eilc_batch_check(&b, &p, &s, &err), EILC_ERR_CONFIG);
+    if (!strstr(eilc_error_text(&err), "--set estimator.particles=2000000: estimator.particles: "
+                                       "2000000: the particle filter with 2 parallel runs needs"))
+        fail_msg("%s", eilc_error_text(&err));
+    assert_non_null(strstr(eilc_error_text(&err), "use fewer particles or fewer --jobs"));
+    s.budget.memory = m.total;
+    eilc_error_clear(&err);
+    assert_int_equal(eilc_batch_check(&b, &p, &s, &err), EILC_OK);
+    eilc_batch_paths_free(&p);
+    eilc_config_free(&a);
+    eilc_config_free(&b);
+    eilc_error_free(&err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -490,6 +531,7 @@ int main(void)
         cmocka_unit_test(test_all_weights_zero), cmocka_unit_test(test_est_keys),
         cmocka_unit_test(test_joint_end_to_end), cmocka_unit_test(test_pf_traces),
         cmocka_unit_test(test_case_estimator_keys), cmocka_unit_test(test_case_estimators_jobs),
+        cmocka_unit_test(test_particles_memory_check),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
