@@ -157,7 +157,8 @@ say ""
 # linear-Gaussian benchmark of LowLevelParticleFilters.jl (it publishes 7.4e6 single-threaded)
 # and the joint's model, against a vectorised numpy PF on the 2-state model (tools/bench_pf.py).
 say "== Particle filter: particle-steps per second, one core (targets: 1.5e7 lgss, 1e7 joint, 20x numpy) =="
-OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c.csv"
+OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c.csv" 2>"$out/pf_protocol.txt"
+say "$(cat "$out/pf_protocol.txt")"
 OPENBLAS_NUM_THREADS=1 "$py" tools/bench_pf.py >"$out/pf_numpy.csv"
 "$py" - "$out" <<'PY' | tee -a "$summary"
 import csv, sys
