@@ -269,7 +269,8 @@ const cfg_key cfg_schema[] = {
     {.key = NULL, .section = CFG_S_CASES, .plants = ALL, .type = CFG_CASES,
      .def = "one case `default`", .allowed = "non-empty list",
      .help = "each item may set `name`, `Wu`, `lambda`, `weighting`, `scale_weights`, `solver`, "
-             "`We`; what it leaves out comes from `ilc`"},
+             "`We`, `estimator`; what it leaves out comes from `ilc` (`estimator`: from the "
+             "estimator section)"},
     {.key = "name", .section = CFG_S_CASE, .plants = ALL, .type = CFG_NAME, .in_case = true,
      .offset = offsetof(eilc_case, name), .flags = CFG_GROUPED,
      .def = "`case1`, `case2`, … by position", .allowed = "a string of at most 200 bytes",
