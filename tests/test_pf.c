@@ -524,6 +524,68 @@ static void test_particles_memory_check(void **state)
     eilc_error_free(&err);
 }
 
+/* Through the binary: a UKF whose weights make P indefinite stops the run with case, run,
+ * iteration and t (exit 1); and a case's own estimator gives the rows of a run with that
+ * estimator as the section's, bit for bit (ukf and pf: the pf's draws are its own stream's). */
+static void test_runtime_error_and_case_equals_section(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[8192];
+    int rc = tu_run(out, sizeof out,
+                    "%s run %s/configs/paper.yaml --runs 1 --set estimator.type=ukf --set "
+                    "estimator.kappa=-3.9 --set estimator.beta=0 --set ilc.iterations=1 --set "
+                    "sampling.N=300 -q -o %s/npd.csv",
+                    EILC_BINARY, EILC_SOURCE_DIR, dir);
+    assert_int_equal(rc, 1);
+    if (!strstr(out, "case 'Test 1', run 0, iteration 0, t = ") ||
+        !strstr(out, "the UKF's covariance P(t|t-1) is not positive definite"))
+        fail_msg("%s", out);
+    const char *common = "--runs 2 --jobs 1 -q --set ilc.iterations=2 --set sampling.N=250";
+    rc = tu_run(out, sizeof out,
+                "%s run %s/configs/paper.yaml %s --set 'cases=[{name: u, estimator: {type: ukf, "
+                "kappa: 1}}, {name: p, estimator: {type: pf, particles: 150, resampling: "
+                "multinomial}}]' -o %s/cases.csv",
+                EILC_BINARY, EILC_SOURCE_DIR, common, dir);
+    if (rc != 0)
+        fail_msg("%s", out);
+    const char *sets[] = {"--set estimator.type=ukf --set estimator.kappa=1 --set 'cases=[{name: u}]'",
+                          "--set estimator.type=pf --set estimator.particles=150 --set "
+                          "estimator.resampling=multinomial --set 'cases=[{name: p}]'"};
+    char *all = NULL;
+    {
+        char path[512];
+        snprintf(path, sizeof path, "%s/cases.csv", dir);
+        all = tu_read_file(path);
+        assert_non_null(all);
+    }
+    for (int i = 0; i < 2; i++) {
+        rc = tu_run(out, sizeof out, "%s run %s/configs/paper.yaml %s %s -o %s/one%d.csv",
+                    EILC_BINARY, EILC_SOURCE_DIR, common, sets[i], dir, i);
+        if (rc != 0)
+            fail_msg("%s", out);
+        char path[512];
+        snprintf(path, sizeof path, "%s/one%d.csv", dir, i);
+        char *one = tu_read_file(path);
+        assert_non_null(one);
+        /* every data row of the single-estimator file is in the per-case file */
+        int rows = 0;
+        for (char *line = strtok(one, "\n"); line; line = strtok(NULL, "\n")) {
+            if (line[0] == '#' || strncmp(line, "case,", 5) == 0)
+                continue;
+            char want[1024];
+            snprintf(want, sizeof want, "\n%s\n", line);
+            if (!strstr(all, want))
+                fail_msg("row %s of the %s run is not in the per-case file:\n%s", line,
+                         i ? "pf" : "ukf", all);
+            rows++;
+        }
+        assert_int_equal(rows, 2 * 3);
+        free(one);
+    }
+    free(all);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -532,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_joint_end_to_end), cmocka_unit_test(test_pf_traces),
         cmocka_unit_test(test_case_estimator_keys), cmocka_unit_test(test_case_estimators_jobs),
         cmocka_unit_test(test_particles_memory_check),
+        cmocka_unit_test(test_runtime_error_and_case_equals_section),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
