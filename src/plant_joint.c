@@ -21,6 +21,7 @@ typedef struct {
     double x0[4];            /* plant initial state */
     double w_sd, v_sd[2];    /* standard deviations of the plant's noise */
     double Q[1], R[4], P0[16], xhat0[4]; /* what the estimator assumes */
+    eilc_est_params params;              /* ukf and pf keys */
     eilc_est_prepared est;
     long N;
     eilc_smoother smoother; /* estimator.smoother */
@@ -62,7 +63,8 @@ static eilc_est_settings estimator_settings(joint_setup *s)
                                .x0 = s->xhat0,
                                .nx_true = 4,
                                .smoother = s->smoother,
-                               .N = s->N};
+                               .N = s->N,
+                               .params = &s->params};
 }
 
 static size_t joint_workspace_bytes(const eilc_config *cfg)
@@ -72,6 +74,7 @@ static size_t joint_workspace_bytes(const eilc_config *cfg)
     eilc_joint_init(&s.model, &cfg->model_joint, cfg->Ts);
     s.smoother = cfg->est_smoother;
     s.N = cfg->N;
+    s.params = cfg->est_params;
     eilc_est_settings es = estimator_settings(&s);
     return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(cfg->N) +
            eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
@@ -107,6 +110,7 @@ static eilc_status joint_prepare(const eilc_config *cfg, void **setup, eilc_erro
     for (int i = 0; i < 4; i++)
         EILC_AT(s->P0, 4, i, i) = cfg->est_P0[i];
     memcpy(s->xhat0, cfg->est_x0, sizeof s->xhat0);
+    s->params = cfg->est_params;
     eilc_est_settings es = estimator_settings(s);
     eilc_status st = eilc_est_prepare(&s->est, cfg->estimator_type, &es, err);
     if (st != EILC_OK) {
@@ -250,6 +254,8 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
         /* 5. time update with the torque the controller applied */
         est->predict(w->est, &tau);
     }
+    if (est->stats)
+        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
     return s->smoother == EILC_SMOOTHER_RTS ? smoothed_record(w, rec, err) : EILC_OK;
 }
 
@@ -285,6 +291,8 @@ static eilc_status joint_replay(void *ws, const double *r, const double *u, cons
                                   tau);
         est->predict(w->est, &tau);
     }
+    if (est->stats)
+        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
     return s->smoother == EILC_SMOOTHER_RTS ? smoothed_record(w, rec, err) : EILC_OK;
 }
 

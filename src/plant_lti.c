@@ -82,7 +82,8 @@ static eilc_est_settings estimator_settings(const eilc_config *cfg)
                                .x0 = cfg->lti_xhat0,
                                .nx_true = cfg->lti.nx,
                                .smoother = cfg->est_smoother,
-                               .N = cfg->N};
+                               .N = cfg->N,
+                               .params = &cfg->est_params};
 }
 
 static int noise_components(const eilc_config *cfg)
@@ -324,6 +325,8 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
         /* 5. time update x_hat(t+1|t) = A x_hat(t|t) + Bu u + Br r (P(t+1|t) for kf) */
         est->predict(lw->est, in);
     }
+    if (est->stats)
+        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
     if (s->est.settings.smoother == EILC_SMOOTHER_RTS && !direct)
         return smoothed_record(lw, r, u, rec, work, err);
     return EILC_OK;
@@ -371,6 +374,8 @@ static eilc_status lti_replay(void *ws, const double *r, const double *u, const 
         }
         est->predict(lw->est, in);
     }
+    if (est->stats)
+        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
     if (s->est.settings.smoother == EILC_SMOOTHER_RTS && !direct)
         return smoothed_record(lw, r, u, rec, work, err);
     return EILC_OK;

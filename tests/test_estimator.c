@@ -45,14 +45,18 @@ static void test_registry(void **state)
     assert_null(eilc_estimator_get(EILC_ESTIMATOR_COUNT));
     assert_string_equal(eilc_estimator_name(EILC_ESTIMATOR_COUNT), "unknown");
     eilc_estimator_type list[8];
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 3);
+    assert_int_equal(eilc_estimators_of(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_EKF);
     assert_int_equal(list[1], EILC_ESTIMATOR_ORACLE);
     assert_int_equal(list[2], EILC_ESTIMATOR_MOTOR_ONLY);
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_LTI, list, 8), 3);
+    assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
+    assert_int_equal(list[4], EILC_ESTIMATOR_PF);
+    assert_int_equal(eilc_estimators_of(EILC_PLANT_LTI, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_KF);
     assert_int_equal(list[1], EILC_ESTIMATOR_STATIONARY_KF);
     assert_int_equal(list[2], EILC_ESTIMATOR_NONE);
+    assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
+    assert_int_equal(list[4], EILC_ESTIMATOR_PF);
     assert_true(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_FLEXIBLE_JOINT));
     assert_false(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_LTI));
     for (int p = 0; p < EILC_PLANT_COUNT; p++)
@@ -230,16 +234,79 @@ static void run_trial0(eilc_estimator_type est, long runs, double *rmse)
 static void test_common_random_numbers(void **state)
 {
     (void)state;
-    double a[3], b[3], c[3];
+    double a[3], b[3], c[3], d[3], e[3];
     run_trial0(EILC_ESTIMATOR_EKF, 3, a);
     run_trial0(EILC_ESTIMATOR_ORACLE, 3, b);
     run_trial0(EILC_ESTIMATOR_MOTOR_ONLY, 3, c);
+    run_trial0(EILC_ESTIMATOR_UKF, 3, d);
+    run_trial0(EILC_ESTIMATOR_PF, 3, e); /* draws from its own stream only */
     for (int m = 0; m < 3; m++) {
         assert_true(a[m] == b[m]);
         assert_true(a[m] == c[m]);
+        assert_true(a[m] == d[m]);
+        assert_true(a[m] == e[m]);
         assert_true(a[m] > 0.0);
     }
     assert_true(a[0] != a[1]); /* and runs differ */
+}
+
+/* Cases with their own estimators (cases[].estimator) on one configuration: the true error of
+ * trial 0 is the same in every case (the plant's noise does not depend on the estimator), and a
+ * case's estimate is its estimator's: the ekf case equals a run with the section's ekf. */
+static void test_common_random_numbers_per_case(void **state)
+{
+    (void)state;
+    eilc_config c;
+    assert_int_equal(eilc_config_defaults(&c), EILC_OK);
+    c.N = 400; /* as run_trial0 */
+    c.iterations = 1;
+    c.runs = 2;
+    const eilc_estimator_type own[] = {EILC_ESTIMATOR_COUNT, EILC_ESTIMATOR_UKF, EILC_ESTIMATOR_PF,
+                                       EILC_ESTIMATOR_ORACLE, EILC_ESTIMATOR_MOTOR_ONLY};
+    enum { NC = sizeof own / sizeof own[0] };
+    eilc_case *cases = calloc(NC, sizeof *cases);
+    assert_non_null(cases);
+    for (int i = 0; i < NC; i++) {
+        cases[i] = c.cases[0];
+        cases[i].name = strdup("x");
+        cases[i].has_estimator = own[i] != EILC_ESTIMATOR_COUNT;
+        cases[i].estimator_type = own[i];
+        cases[i].est_params = c.est_params;
+        cases[i].est_params.particles = 200;
+        if (!eilc_estimator_has(own[i], EILC_EST_COVARIANCE) && cases[i].has_estimator)
+            cases[i].weighting = EILC_WEIGHTING_IDENTITY;
+    }
+    free(c.cases[0].name);
+    free(c.cases);
+    c.cases = cases;
+    c.ncases = NC;
+    eilc_prepared *p = NULL;
+    eilc_error err = EILC_ERROR_INIT;
+    assert_int_equal(eilc_experiment_prepare(&c, &p, &err), EILC_OK);
+    eilc_results res;
+    assert_int_equal(eilc_results_alloc(&res, &c, 0, 2), EILC_OK);
+    if (eilc_experiment_run(p, NULL, &res, &err) != EILC_OK)
+        fail_msg("%s", eilc_error_text(&err));
+    double ekf[2];
+    run_trial0(EILC_ESTIMATOR_EKF, 2, ekf);
+    for (long m = 0; m < 2; m++) {
+        const double t0 = res.rmse[eilc_results_index(&res, 0, m, 0)];
+        assert_true(t0 == ekf[m]);
+        for (int i = 1; i < NC; i++)
+            assert_true(res.rmse[eilc_results_index(&res, i, m, 0)] == t0);
+        /* the estimated errors differ: each case ran its own estimator */
+        for (int i = 1; i < NC; i++)
+            assert_true(res.rmse_est[eilc_results_index(&res, i, m, 0)] !=
+                        res.rmse_est[eilc_results_index(&res, 0, m, 0)]);
+    }
+    /* the pf case alone has the particle filter's figures */
+    assert_non_null(res.ess);
+    assert_true(isfinite(res.ess[eilc_results_index(&res, 2, 0, 1)]));
+    assert_true(isnan(res.ess[eilc_results_index(&res, 1, 0, 1)]));
+    eilc_results_free(&res);
+    eilc_experiment_prepared_free(p);
+    eilc_config_free(&c);
+    eilc_error_free(&err);
 }
 
 int main(void)
@@ -250,6 +317,7 @@ int main(void)
         cmocka_unit_test(test_ekf_through_the_table),
         cmocka_unit_test(test_truth_and_none),
         cmocka_unit_test(test_common_random_numbers),
+        cmocka_unit_test(test_common_random_numbers_per_case),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

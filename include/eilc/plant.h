@@ -57,6 +57,8 @@ typedef struct {
                    ///< caller allocates it (tests); NULL otherwise
     double *y;     ///< the measurement given to the estimator, nmeas per sample (NULL if 0)
     double *block;
+    double ess_mean;  ///< the particle filter's mean effective sample size over the trial (else 0)
+    long resamplings; ///< the particle filter's resamplings in the trial (else 0)
 } eilc_trial_record;
 
 /** Bytes of a record of N samples (with_gain: K too). */

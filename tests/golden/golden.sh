@@ -41,6 +41,8 @@ else
 fi
 for f in $configs; do
   b=$(basename "$f" .yaml)
+  # configurations added since the recording (configs/estimators.yaml) have their own tests
+  [ "$mode" = check ] && [ ! -e "$expected/run_$b.status" ] && continue
   run "run_$b" run "$f" "${short[@]}" -o "$out/$b.csv"
   run "analyze_$b" analyze "$f" --set sampling.N=300
 done
@@ -67,6 +69,8 @@ else
 fi
 for f in $references; do
   b=$(basename "$f" .yaml)
+  # reference configurations added since the recording are compared by their own tests
+  [ "$mode" = check ] && [ ! -e "$expected/ref_$b.status" ] && continue
   run "ref_$b" run "$f" --jobs 1 -q -o "$out/ref_$b.csv"
   run "analyze_ref_$b" analyze "$f"
 done
