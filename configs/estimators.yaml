@@ -1,7 +1,8 @@
 # Issue 11: the cases of the paper's Table 1 (configs/paper.yaml), each with the EKF, the unscented
-# Kalman filter and a particle filter of 1000 particles as the case's own estimator, all on the
+# Kalman filter, a particle filter of 1000 particles and the EKF with the RTS smoother as the case's
+# own estimator, all on the
 # same plant noise (common random numbers: an estimator's own randomness has its own stream).
-# 15 cases x 100 runs x 101 trials; the pf cases dominate the cost (one run of the five pf cases
+# 20 cases x 100 runs x 101 trials; the pf cases dominate the cost (one run of the five pf cases
 # takes about 48 s on one core here, README "Estimators beyond the EKF").
 plant:
   type: flexible_joint
@@ -24,18 +25,22 @@ cases:
   - {name: Test 1 ekf, Wu: 0.1, lambda: 1}
   - {name: Test 1 ukf, Wu: 0.1, lambda: 1, estimator: {type: ukf}}
   - {name: Test 1 pf, Wu: 0.1, lambda: 1, estimator: {type: pf, particles: 1000}}
+  - {name: Test 1 ekf+rts, Wu: 0.1, lambda: 1, estimator: {type: ekf, smoother: rts}}
   - {name: Test 2 ekf, Wu: 0.01, lambda: 1}
   - {name: Test 2 ukf, Wu: 0.01, lambda: 1, estimator: {type: ukf}}
   - {name: Test 2 pf, Wu: 0.01, lambda: 1, estimator: {type: pf, particles: 1000}}
+  - {name: Test 2 ekf+rts, Wu: 0.01, lambda: 1, estimator: {type: ekf, smoother: rts}}
   - {name: Test 3 ekf, Wu: 1, lambda: 1}
   - {name: Test 3 ukf, Wu: 1, lambda: 1, estimator: {type: ukf}}
   - {name: Test 3 pf, Wu: 1, lambda: 1, estimator: {type: pf, particles: 1000}}
+  - {name: Test 3 ekf+rts, Wu: 1, lambda: 1, estimator: {type: ekf, smoother: rts}}
   - {name: Test 4 ekf, Wu: 0.1, lambda: 0.1}
   - {name: Test 4 ukf, Wu: 0.1, lambda: 0.1, estimator: {type: ukf}}
   - {name: Test 4 pf, Wu: 0.1, lambda: 0.1, estimator: {type: pf, particles: 1000}}
+  - {name: Test 4 ekf+rts, Wu: 0.1, lambda: 0.1, estimator: {type: ekf, smoother: rts}}
   - {name: Test 5 ekf, Wu: 0.1, lambda: 10}
   - {name: Test 5 ukf, Wu: 0.1, lambda: 10, estimator: {type: ukf}}
   - {name: Test 5 pf, Wu: 0.1, lambda: 10, estimator: {type: pf, particles: 1000}}
-  # ekf + RTS smoother cases (estimator.smoother, another part of issue 11) go here
+  - {name: Test 5 ekf+rts, Wu: 0.1, lambda: 10, estimator: {type: ekf, smoother: rts}}
 output:
   csv: results/estimators.csv

@@ -4,6 +4,7 @@
 
 #include "cfg_schema.h"
 
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -20,8 +21,44 @@ static void check_kappa(cfg_ctx *x, const yt_node *kappa, const char *path, cons
                      n);
 }
 
-void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const eilc_config *c)
+/* smoother rts only with an estimator that has one (the registry's EILC_EST_SMOOTHER): the
+ * message names both keys (under prefix: "estimator" or "cases[i].estimator"), the value and the
+ * estimators allowed. est: the mapping (the smoother's node, if there, is reported; else the
+ * type's: a case that inherits the section's smoother). */
+static void check_smoother(cfg_ctx *x, const yt_node *est, const yt_node *etype,
+                           const char *prefix, eilc_plant_type p, eilc_estimator_type t,
+                           eilc_smoother s)
 {
+    if (s == EILC_SMOOTHER_NONE || eilc_estimator_has(t, EILC_EST_SMOOTHER))
+        return;
+    eilc_estimator_type all[EILC_ESTIMATOR_COUNT];
+    const char *names[EILC_ESTIMATOR_COUNT];
+    size_t n = 0;
+    const int count = eilc_estimators_of(p, all, EILC_ESTIMATOR_COUNT);
+    for (int i = 0; i < count; i++)
+        if (eilc_estimator_has(all[i], EILC_EST_SMOOTHER))
+            names[n++] = eilc_estimator_name(all[i]);
+    char list[256], where[600] = " (the default)";
+    cfg_join_words(list, sizeof list, names, n);
+    if (etype && etype->mark.line > 0)
+        snprintf(where, sizeof where, " (%s:%d)", etype->mark.origin, etype->mark.line);
+    else if (etype)
+        snprintf(where, sizeof where, " (%s)", etype->mark.origin);
+    const yt_node *node = cfg_find_key(est, "smoother");
+    char path[PATH_CAP], where_path[PATH_CAP];
+    cfg_child_path(path, prefix, "smoother");
+    cfg_child_path(where_path, prefix, node ? "smoother" : "type");
+    cfg_report_value(x, node ? node : etype, where_path,
+                     "%s.type %s%s has no smoother; %s %s needs %s.type %s%s", prefix,
+                     eilc_estimator_name(t), where, path, eilc_smoother_name(s), prefix, list,
+                     node ? "" : " (the case inherits estimator.smoother: give it smoother: none)");
+}
+
+void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const yt_node *etype,
+                                const eilc_config *c)
+{
+    check_smoother(x, est, etype, "estimator", c->plant_type, c->estimator_type,
+                   c->est_params.smoother);
     check_kappa(x, cfg_find_key(est, "kappa"), "estimator.kappa", c, c->estimator_type,
                 c->est_params.kappa);
 }
@@ -80,13 +117,13 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
         if (!e->node || e->key->type == CFG_ESTIMATOR_TYPE)
             continue;
         ok = ok && e->ok;
-        if (!e->key->estimators) {
+        if (!e->key->estimators && e->key->offset != offsetof(eilc_config, est_params.smoother)) {
             char kpath[PATH_CAP];
             cfg_child_path(kpath, epath, e->key->key);
             cfg_report_flow(x, e->node, kpath,
                             "not a key of a case's estimator: what the filter assumes is the "
-                            "estimator section's (estimator.%s); a case sets type and the keys of "
-                            "the ukf and the pf",
+                            "estimator section's (estimator.%s); a case sets type, smoother and "
+                            "the keys of the ukf and the pf",
                             e->key->key);
             ok = false;
         }
@@ -94,6 +131,8 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
     char kpath[PATH_CAP];
     cfg_child_path(kpath, epath, "kappa");
     check_kappa(x, cfg_find_key(n, "kappa"), kpath, c, t, own.est_params.kappa);
+    if (ok)
+        check_smoother(x, n, type, epath, c->plant_type, t, own.est_params.smoother);
     if (!eilc_estimator_has(t, EILC_EST_COVARIANCE) && k->weighting == EILC_WEIGHTING_COVARIANCE)
         cfg_report_value(x, type, tpath,
                          "estimator.type %s gives no covariance to weight with; give the case "

@@ -415,7 +415,7 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
     if (!filter) {
         for (size_t i = 0; i < ev.n; i++)
             if (ev.v[i].node && ev.v[i].key->type != CFG_ESTIMATOR_TYPE &&
-                ev.v[i].key->offset != offsetof(eilc_config, est_smoother)) {
+                ev.v[i].key->offset != offsetof(eilc_config, est_params.smoother)) {
                 /* (estimator.smoother has its own rule, config_load.c) */
                 char path[PATH_CAP];
                 snprintf(path, sizeof path, "estimator.%s", ev.v[i].key->key);

@@ -210,7 +210,7 @@ const cfg_key cfg_schema[] = {
      .offset = offsetof(eilc_config, lti_xhat0), .rdim = CFG_D_NX, .def = "0",
      .help = "x̂(0\\|−1)"},
     {.key = "smoother", .section = CFG_S_ESTIMATOR, .plants = ALL, .type = CFG_ENUM,
-     .offset = offsetof(eilc_config, est_smoother), .names = eilc_smoother_names,
+     .offset = offsetof(eilc_config, est_params.smoother), .names = eilc_smoother_names,
      .nnames = EILC_SMOOTHER_COUNT, .target = T_SMOOTHER, .flags = CFG_IF_SET, .def = "none",
      .allowed = "`none`, `rts` (with `ekf` or `kf`)",
      .help = "`rts`: the ILC uses the Rauch–Tung–Striebel smoothed x̂(t\\|N−1) and its "
@@ -285,7 +285,7 @@ const cfg_key cfg_schema[] = {
     {.key = "estimator", .section = CFG_S_CASE, .plants = ALL, .type = CFG_CASE_ESTIMATOR,
      .in_case = true, .offset = offsetof(eilc_case, has_estimator),
      .def = "the `estimator` section's",
-     .allowed = "a mapping: `type` (not `none`) and that type's keys (`alpha` … `ess_threshold`)",
+     .allowed = "a mapping: `type` (not `none`), `smoother` and that type's keys (`alpha` … `ess_threshold`)",
      .help = "the case's own estimator on the same plant noise (common random numbers); what it "
              "leaves out, and Q, R, P0, x0, are the estimator section's"},
 

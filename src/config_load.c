@@ -58,34 +58,6 @@ eilc_status eilc_config_defaults(eilc_config *c)
 /* ------------------------------------------------------------------------------------------ */
 /* The whole document                                                                          */
 
-/* estimator.smoother rts only with an estimator that has one (the registry's
- * EILC_EST_SMOOTHER): the message names both keys, the value and the estimators allowed. */
-static void check_smoother(cfg_ctx *x, const yt_node *est, const yt_node *etype,
-                           const eilc_config *c)
-{
-    if (c->est_smoother == EILC_SMOOTHER_NONE ||
-        eilc_estimator_has(c->estimator_type, EILC_EST_SMOOTHER))
-        return;
-    eilc_estimator_type all[EILC_ESTIMATOR_COUNT];
-    const char *names[EILC_ESTIMATOR_COUNT];
-    size_t n = 0;
-    const int count = eilc_estimators_of(c->plant_type, all, EILC_ESTIMATOR_COUNT);
-    for (int i = 0; i < count; i++)
-        if (eilc_estimator_has(all[i], EILC_EST_SMOOTHER))
-            names[n++] = eilc_estimator_name(all[i]);
-    char list[256], where[600] = " (the default)";
-    cfg_join_words(list, sizeof list, names, n);
-    if (etype && etype->mark.line > 0)
-        snprintf(where, sizeof where, " (%s:%d)", etype->mark.origin, etype->mark.line);
-    else if (etype)
-        snprintf(where, sizeof where, " (%s)", etype->mark.origin);
-    cfg_report_value(x, cfg_find_key(est, "smoother"), "estimator.smoother",
-                     "estimator.type %s%s has no smoother; estimator.smoother %s needs "
-                     "estimator.type %s",
-                     eilc_estimator_name(c->estimator_type), where,
-                     eilc_smoother_name(c->est_smoother), list);
-}
-
 static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const char *file)
 {
     const char *names[CFG_NSECTIONS];
@@ -117,8 +89,7 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
     }
     if (type_ok && etype_ok)
     {
-        check_smoother(x, sec[CFG_S_ESTIMATOR], etype, c);
-        cfg_check_estimator_params(x, sec[CFG_S_ESTIMATOR], c);
+        cfg_check_estimator_params(x, sec[CFG_S_ESTIMATOR], etype, c);
     }
 
     cfg_values sampling, ilc, v;

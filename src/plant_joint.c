@@ -47,7 +47,7 @@ static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
                            .has_d = false,
                            .covariance = eilc_estimator_has(e, EILC_EST_COVARIANCE),
                            .constant = false, /* linearised along each trial */
-                           .covariance_name = cfg->est_smoother == EILC_SMOOTHER_RTS
+                           .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS
                                                   ? "P11(t|N-1)"
                                                   : "P11(t|t)",
                            .nmeas = 2};
@@ -72,7 +72,7 @@ static size_t joint_workspace_bytes(const eilc_config *cfg)
     joint_setup s; /* the sizes only: the estimator's are those of the joint's model */
     memset(&s, 0, sizeof s);
     eilc_joint_init(&s.model, &cfg->model_joint, cfg->Ts);
-    s.smoother = cfg->est_smoother;
+    s.smoother = cfg->est_params.smoother;
     s.N = cfg->N;
     s.params = cfg->est_params;
     eilc_est_settings es = estimator_settings(&s);
@@ -98,7 +98,7 @@ static eilc_status joint_prepare(const eilc_config *cfg, void **setup, eilc_erro
     eilc_joint_init(&s->model, &cfg->model_joint, cfg->Ts);
     s->kp = cfg->kp;
     s->N = cfg->N;
-    s->smoother = cfg->est_smoother;
+    s->smoother = cfg->est_params.smoother;
     memcpy(s->x0, cfg->plant_x0, sizeof s->x0);
     s->w_sd = sqrt(cfg->process_noise_var);
     s->v_sd[0] = sqrt(cfg->measurement_noise_var[0]);

@@ -68,7 +68,7 @@ static void lti_dims(const eilc_config *cfg, eilc_plant_dims *d)
         /* T is the model's; Sigma_e is data-independent for a Kalman filter, absent without */
         /* the smoothed covariance P(t|N-1) of a Kalman filter is data-independent too */
         .constant = !cov || eilc_estimator_has(e, EILC_EST_FIXED_COVARIANCE),
-        .covariance_name = cfg->est_smoother == EILC_SMOOTHER_RTS ? "Sigma_e = Cz P(t|N-1) Cz'"
+        .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS ? "Sigma_e = Cz P(t|N-1) Cz'"
                                                                   : "Sigma_e = Cz P(t|t) Cz'",
         .nmeas = measures_z(e) ? m->nz : m->ny};
 }
@@ -81,7 +81,7 @@ static eilc_est_settings estimator_settings(const eilc_config *cfg)
                                .P0 = cfg->lti_P0,
                                .x0 = cfg->lti_xhat0,
                                .nx_true = cfg->lti.nx,
-                               .smoother = cfg->est_smoother,
+                               .smoother = cfg->est_params.smoother,
                                .N = cfg->N,
                                .params = &cfg->est_params};
 }

@@ -526,7 +526,8 @@ static void test_particles_memory_check(void **state)
 
 /* Through the binary: a UKF whose weights make P indefinite stops the run with case, run,
  * iteration and t (exit 1); and a case's own estimator gives the rows of a run with that
- * estimator as the section's, bit for bit (ukf and pf: the pf's draws are its own stream's). */
+ * estimator as the section's, bit for bit (ukf, pf: the pf's draws are its own stream's, and
+ * ekf with the RTS smoother: the case's smoother is its own). */
 static void test_runtime_error_and_case_equals_section(void **state)
 {
     (void)state;
@@ -545,13 +546,14 @@ static void test_runtime_error_and_case_equals_section(void **state)
     rc = tu_run(out, sizeof out,
                 "%s run %s/configs/paper.yaml %s --set 'cases=[{name: u, estimator: {type: ukf, "
                 "kappa: 1}}, {name: p, estimator: {type: pf, particles: 150, resampling: "
-                "multinomial}}]' -o %s/cases.csv",
+                "multinomial}}, {name: s, estimator: {type: ekf, smoother: rts}}]' -o %s/cases.csv",
                 EILC_BINARY, EILC_SOURCE_DIR, common, dir);
     if (rc != 0)
         fail_msg("%s", out);
     const char *sets[] = {"--set estimator.type=ukf --set estimator.kappa=1 --set 'cases=[{name: u}]'",
                           "--set estimator.type=pf --set estimator.particles=150 --set "
-                          "estimator.resampling=multinomial --set 'cases=[{name: p}]'"};
+                          "estimator.resampling=multinomial --set 'cases=[{name: p}]'",
+                          "--set estimator.smoother=rts --set 'cases=[{name: s}]'"};
     char *all = NULL;
     {
         char path[512];
@@ -559,7 +561,7 @@ static void test_runtime_error_and_case_equals_section(void **state)
         all = tu_read_file(path);
         assert_non_null(all);
     }
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < 3; i++) {
         rc = tu_run(out, sizeof out, "%s run %s/configs/paper.yaml %s %s -o %s/one%d.csv",
                     EILC_BINARY, EILC_SOURCE_DIR, common, sets[i], dir, i);
         if (rc != 0)
@@ -577,7 +579,7 @@ static void test_runtime_error_and_case_equals_section(void **state)
             snprintf(want, sizeof want, "\n%s\n", line);
             if (!strstr(all, want))
                 fail_msg("row %s of the %s run is not in the per-case file:\n%s", line,
-                         i ? "pf" : "ukf", all);
+                         (const char *[]){"ukf", "pf", "ekf + rts"}[i], all);
             rows++;
         }
         assert_int_equal(rows, 2 * 3);

@@ -270,7 +270,7 @@ static void test_separation_with_smoother(void **state)
     const char *path = tu_write_temp("smoother_lti.yaml", plant_yaml());
     if (eilc_config_load(&c, path, NULL, 0, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
-    assert_int_equal(c.est_smoother, EILC_SMOOTHER_RTS);
+    assert_int_equal(c.est_params.smoother, EILC_SMOOTHER_RTS);
     eilc_plant p;
     if (eilc_plant_prepare(EILC_PLANT_LTI, &c, &p, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));

@@ -104,10 +104,9 @@ typedef struct eilc_config {
     double *lti_R;     ///< ny x ny
     double *lti_P0;    ///< nx x nx (kf)
     double *lti_xhat0; ///< nx
-    eilc_smoother est_smoother; ///< estimator.smoother: none, or rts (estimators with
-                                ///< EILC_EST_SMOOTHER: ekf, kf)
-    /* ukf and pf (estimator.alpha ... estimator.ess_threshold; written and hashed only with
-     * that estimator.type) */
+    /* estimator.smoother (written and hashed only when rts), and the keys of the ukf and the pf
+     * (estimator.alpha ... estimator.ess_threshold; written and hashed only with that
+     * estimator.type) */
     eilc_est_params est_params;
 
     /* ilc */

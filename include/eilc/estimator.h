@@ -54,9 +54,11 @@ typedef struct {
     const double *x;  ///< the simulated state x(t): read only by EILC_EST_TRUTH estimators
 } eilc_est_sample;
 
-/** The keys of the unscented Kalman filter and the particle filter (estimator.alpha ...
- *  estimator.ess_threshold; est_ukf.c, est_pf.c). */
+/** The keys of an estimator beyond Q, R, P0, x0: the smoother (estimator.smoother; rts.c) and
+ *  those of the unscented Kalman filter and the particle filter (estimator.alpha ...
+ *  estimator.ess_threshold; est_ukf.c, est_pf.c). A case's own estimator has its own. */
 typedef struct {
+    eilc_smoother smoother;    ///< none, or rts (EILC_EST_SMOOTHER estimators: ekf, kf)
     double alpha, beta, kappa; ///< the scaled unscented transform (ukf)
     long particles;            ///< pf: number of particles, >= 1
     eilc_resampling resampling; ///< pf: the resampling scheme
