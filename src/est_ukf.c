@@ -279,6 +279,15 @@ static const double *ukf_gain(const void *st)
     return ((const ukf *)st)->K;
 }
 
+/* After update: y_hat(t|t-1), the sigma points' mean of h, and S = L L' (u->S holds L after
+ * dpotrf: the NIS of eilc step). */
+static const double *ukf_innovation(const void *st, const double **L)
+{
+    const ukf *u = st;
+    *L = u->S;
+    return u->yhat;
+}
+
 const eilc_estimator_ops eilc_est_ukf_ops = {
     .prepare = ukf_prepare,
     .bytes = ukf_bytes,
@@ -290,4 +299,5 @@ const eilc_estimator_ops eilc_est_ukf_ops = {
     .mean = ukf_mean,
     .covariance = ukf_covariance,
     .gain = ukf_gain,
+    .innovation = ukf_innovation,
 };

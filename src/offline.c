@@ -35,11 +35,17 @@ static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_req
     return n;
 }
 
-eilc_status eilc_offline_check(const eilc_prepared *p, eilc_error *err)
+eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
-    const eilc_estimator_type e = cfg->estimator_type;
-    const char *at = eilc_config_origin(cfg, "estimator.type");
+    const bool own = c >= 0 && cfg->cases[c].has_estimator;
+    const eilc_estimator_type e = own ? cfg->cases[c].estimator_type : cfg->estimator_type;
+    char key[64];
+    if (own)
+        snprintf(key, sizeof key, "cases[%d].estimator.type", c);
+    else
+        snprintf(key, sizeof key, "estimator.type");
+    const char *at = eilc_config_origin(cfg, key);
     if (eilc_estimator_has(e, EILC_EST_TRUTH)) {
         if (at)
             return eilc_error_set(err, EILC_ERR_CONFIG,
@@ -48,10 +54,10 @@ eilc_status eilc_offline_check(const eilc_prepared *p, eilc_error *err)
                                   "e.g. %s)",
                                   at, cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
         return eilc_error_set(err, EILC_ERR_CONFIG,
-                              "estimator.type: %s: an estimator that sees the simulated state, "
+                              "%s: %s: an estimator that sees the simulated state, "
                               "which a log does not have, cannot run on a logged trial (use a "
                               "filter, e.g. %s)",
-                              eilc_estimator_name(e),
+                              key, eilc_estimator_name(e),
                               cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
     }
     if (!p->plant.ops->replay || p->plant.dims.nmeas <= 0)
@@ -222,13 +228,14 @@ static void nis_stats(const double *nis, long N, int ny, eilc_step_result *res)
 }
 
 /* The replay of a log into w->rec and e_est: the estimated error's sum. */
-static eilc_status replay_log(worker *w, const trial_log *lg, const char *path, long delay,
+static eilc_status replay_log(worker *w, int c, const trial_log *lg, const char *path, long delay,
                               eilc_rng *ge, double *y, double *r_log, double *nis,
                               double *sum_est, eilc_error *err)
 {
     const eilc_prepared *p = w->p;
     const long N = w->N;
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant *plant = worker_case_plant(p, c);
+    const eilc_plant_dims *d = &plant->dims;
     log_group(lg, N, lg->iu, d->nu, w->u_next); /* scratch: the commanded u */
     delay_input(w->u_next, N, d->nu, delay, w->u);
     log_group(lg, N, lg->iy, d->nmeas, y);
@@ -237,10 +244,10 @@ static eilc_status replay_log(worker *w, const trial_log *lg, const char *path, 
         log_group(lg, N, lg->ir, d->nz, r_log);
         r = r_log;
     }
-    eilc_status st = p->plant.ops->replay(w->plant, r, w->u, y, ge, &w->rec, nis, err);
+    eilc_status st = plant->ops->replay(w->plant, r, w->u, y, ge, &w->rec, nis, err);
     if (st != EILC_OK)
         return eilc_error_prefix(err, "%s: the %s on the log (sample t is row t + 2): ", path,
-                                 eilc_estimator_name(p->cfg->estimator_type));
+                                 eilc_estimator_name(worker_case_estimator(p->cfg, c)));
     double s_true;
     st = worker_errors(w, r, false, &s_true, sum_est, err);
     return st != EILC_OK ? eilc_error_prefix(err, "%s: ", path) : st;
@@ -261,7 +268,7 @@ static eilc_status write_report(const eilc_prepared *p, const eilc_step_settings
     eilc_csv_write_field(f, cfg->cases[s->c].name);
     fprintf(f, "\nsolver: %s\nN: %ld\ndelay: %ld\n", eilc_solver_name(cfg->cases[s->c].solver),
             res->N, s->delay);
-    fprintf(f, "estimator: %s\n", eilc_estimator_name(cfg->estimator_type));
+    fprintf(f, "estimator: %s\n", eilc_estimator_name(worker_case_estimator(cfg, s->c)));
     fprintf(f, "rmse_est: %.17g   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)\n",
             res->rmse_est);
     if (res->has_baseline)
@@ -316,10 +323,10 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     const eilc_config *cfg = p->cfg;
     const eilc_case *cs = &cfg->cases[s->c];
     const long N = cfg->N;
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant_dims *d = &worker_case_plant(p, s->c)->dims;
     memset(res, 0, sizeof *res);
     res->N = N;
-    eilc_status st = eilc_offline_check(p, err);
+    eilc_status st = eilc_offline_check(p, s->c, err);
     const char *outs[] = {s->out, s->report}, *ins[] = {s->trial, s->baseline};
     if (st == EILC_OK)
         st = distinct(outs, 2, ins, 2, err);
@@ -340,6 +347,8 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
         goto done;
     const bool lifted = cs->solver == EILC_SOLVER_LIFTED || s->report;
     st = worker_init(&w, p, lifted, cs->solver == EILC_SOLVER_RICCATI);
+    if (st == EILC_OK)
+        worker_select(&w, s->c); /* the case's own estimator's plant, if it has one */
     const size_t sizes[] = {(size_t)N * (size_t)d->nmeas, (size_t)N * (size_t)d->nz, (size_t)N,
                             (size_t)N, (size_t)N * (size_t)d->nu};
     double **const parts[] = {&y, &rl, &nis, &tcol, &cmd};
@@ -355,12 +364,12 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     /* the baseline's estimated error, then the trial's */
     double se0 = 0.0, se = 0.0;
     if (s->baseline) {
-        st = replay_log(&w, &lb, s->baseline, s->delay, &ge, y, rl, nis, &se0, err);
+        st = replay_log(&w, s->c, &lb, s->baseline, s->delay, &ge, y, rl, nis, &se0, err);
         if (st != EILC_OK)
             goto done;
         worker_streams(cfg, s->run, s->iteration, &g, &ge);
     }
-    st = replay_log(&w, &lg, s->trial, s->delay, &ge, y, rl, nis, &se, err);
+    st = replay_log(&w, s->c, &lg, s->trial, s->delay, &ge, y, rl, nis, &se, err);
     if (st != EILC_OK)
         goto done;
     res->rmse_est = sqrt(se / (double)(N - 1));
@@ -388,7 +397,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     /* the convergence bound of this step (Theorem 4), from the eigenvalues of T'WT + Wu */
     if (s->report) {
         eilc_ltv sys;
-        p->plant.ops->lifted(w.plant, &w.rec, &sys);
+        worker_case_plant(p, s->c)->ops->lifted(w.plant, &w.rec, &sys);
         const size_t sn = (size_t)N * (size_t)d->nu;
         Gc = eilc_alloc(sn * sn);
         ev = eilc_alloc(sn);

@@ -59,7 +59,14 @@ foreach(spec
     "lti_none_lifted|${EILC_OFFLINE}/msd_none.yaml|direct|3|--set ilc.solver=lifted"
     "lti_none_riccati|${EILC_OFFLINE}/msd_none.yaml|direct|3|--set ilc.solver=riccati"
     "joint_ekf_rts_riccati|${EILC_OFFLINE}/joint.yaml|Test 1|3|--set ilc.solver=riccati --set estimator.smoother=rts"
-    "lti_kf_rts_lifted|${EILC_OFFLINE}/msd.yaml|kf|3|--set ilc.solver=lifted --set estimator.smoother=rts")
+    "lti_kf_rts_lifted|${EILC_OFFLINE}/msd.yaml|kf|3|--set ilc.solver=lifted --set estimator.smoother=rts"
+    "joint_ukf_riccati|${EILC_OFFLINE}/joint.yaml|Test 1|2|--set ilc.solver=riccati --set estimator.type=ukf"
+    "joint_pf_lifted|${EILC_OFFLINE}/joint.yaml|Test 1|2|--set ilc.solver=lifted --set estimator.type=pf --set estimator.particles=200"
+    "lti_ukf_lifted|${EILC_OFFLINE}/msd.yaml|kf|2|--set ilc.solver=lifted --set estimator.type=ukf"
+    "joint_case_ukf|${EILC_OFFLINE}/joint_cases.yaml|ukf|2|--set ilc.solver=riccati"
+    "joint_case_pf|${EILC_OFFLINE}/joint_cases.yaml|pf|2|--set ilc.solver=lifted"
+    "joint_case_rts|${EILC_OFFLINE}/joint_cases.yaml|rts|2|--set ilc.solver=riccati"
+    "lti_pf_riccati|${EILC_OFFLINE}/msd.yaml|kf|2|--set ilc.solver=riccati --set estimator.type=pf --set estimator.particles=300 --set estimator.resampling=stratified")
   string(REPLACE "|" ";" parts "${spec}")
   list(GET parts 0 name)
   list(GET parts 1 cfg)

@@ -55,8 +55,9 @@ typedef struct {
 } eilc_step_result;
 
 /** The log's columns for cfg (t, u, the measurements, r optional); names for messages. The
- *  estimator must be able to run on a log: EILC_ERR_CONFIG naming estimator.type otherwise. */
-eilc_status eilc_offline_check(const eilc_prepared *p, eilc_error *err);
+ *  estimator of case c (its own, or the section's; c < 0: the section's) must be able to run on
+ *  a log: EILC_ERR_CONFIG naming its estimator.type key otherwise. */
+eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err);
 
 /** Bytes `eilc step` needs for case c of cfg (report: with the dense matrices of the bound), for
  *  a check before any work. */
