@@ -41,7 +41,7 @@ target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                                      ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
 target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS})
 target_compile_definitions(eilc_core PUBLIC EILC_VERSION="${PROJECT_VERSION}")
-target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY}
+target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY} ${CMAKE_DL_LIBS}
                                        Threads::Threads m)
 
 add_executable(eilc src/cli.c)
@@ -72,3 +72,18 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Example plugin plants (include/eilc/plugin.h), built as loadable modules in
+# build/examples/plugins/lib<name>.so; configs/plugins/*.yaml name them relative to their folder.
+# A plugin needs only the header: no eilc library is linked into it.
+function(eilc_plugin name src outdir)
+  add_library(${name} MODULE ${src})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_options(${name} PRIVATE ${EILC_WARNINGS})
+  target_link_libraries(${name} PRIVATE m)
+  set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${outdir})
+  add_dependencies(eilc ${name})
+endfunction()
+foreach(p flexible_joint)
+  eilc_plugin(${p} ${PROJECT_SOURCE_DIR}/examples/plugins/${p}.c ${CMAKE_BINARY_DIR}/examples/plugins)
+endforeach()

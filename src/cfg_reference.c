@@ -54,7 +54,7 @@ static char *current_dir(void)
 /* An input file named in the configuration: relative to the configuration file's folder (the
  * working directory without a file), made absolute so that the effective configuration, written
  * elsewhere, names the same file. NULL when out of memory. */
-static char *resolve_input(cfg_ctx *x, const char *config, const char *p)
+char *cfg_resolve_input(cfg_ctx *x, const char *config, const char *p)
 {
     size_t dirlen = 0;
     if (p[0] != '/' && config) {
@@ -423,7 +423,7 @@ void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const ch
             }
         char *written = NULL;
         if (cfg_read_string(x, rfile, "reference.file", CFG_STR_PATH, &written)) {
-            c->reference_file = resolve_input(x, file, written);
+            c->reference_file = cfg_resolve_input(x, file, written);
             free(written);
             if (c->reference_file && n->ok && x->nz > 0)
                 read_reference_csv(x, rfile, c->reference_file, c->N, x->nz, &c->reference_data);

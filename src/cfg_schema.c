@@ -7,6 +7,7 @@
 #include "cfg_schema.h"
 
 #include "cfg_matrix.h"
+#include "cfg_plugin.h"
 
 #include <errno.h>
 #include <stddef.h>
@@ -38,6 +39,7 @@ const char *const cfg_dim_names[CFG_NDIMS] = {"nx", "nu", "ny", "nz", "nw"};
 #define JOINT EILC_PLANT_BIT(FLEXIBLE_JOINT)
 #define LTI   EILC_PLANT_BIT(LTI)
 #define ALL   ((1u << EILC_PLANT_COUNT) - 1u)
+#define PLUGIN EILC_PLANT_BIT(PLUGIN)
 
 /* The flexible joint's physical parameters (SPEC.md §1): plant.KEY, and model.KEY, what the
  * EKF, the linearisation and T assume (the plant's value unless given).
@@ -135,11 +137,47 @@ const cfg_key cfg_schema[] = {
     {.key = "x0", .section = CFG_S_PLANT, .plants = LTI, .type = CFG_VECTOR,
      .offset = offsetof(eilc_config, lti_x0), .rdim = CFG_D_NX, .def = "0",
      .help = "initial state"},
+    {.key = "library", .section = CFG_S_PLANT, .plants = PLUGIN, .type = CFG_PLUGIN_LIB,
+     .offset = offsetof(eilc_config, plugin_library), .def = "required",
+     .allowed = "path of a shared library, resolved against the config file's folder",
+     .help = "the plugin ([Plugin plants](#plugin-plants-planttype-plugin)): exactly this file "
+             "is loaded, no directory is searched"},
+    {.key = "params", .section = CFG_S_PLANT, .plants = PLUGIN, .type = CFG_PARAMS,
+     .offset = offsetof(eilc_config, plugin_params), .def = "the plugin's defaults",
+     .allowed = "mapping of the plugin's parameter names to numbers in their ranges",
+     .help = "the simulated plant's parameters"},
+    {.key = "process_noise_cov", .section = CFG_S_PLANT, .plants = PLUGIN, .type = CFG_SYMMETRIC,
+     .offset = offsetof(eilc_config, plugin_process_cov), .range = R_NONNEGATIVE,
+     .rdim = CFG_D_NW, .def = "0", .help = "covariance of the process noise w, an argument of f"},
+    {.key = "measurement_noise_cov", .section = CFG_S_PLANT, .plants = PLUGIN,
+     .type = CFG_SYMMETRIC, .offset = offsetof(eilc_config, plugin_meas_cov),
+     .range = R_NONNEGATIVE, .rdim = CFG_D_NY, .def = "0",
+     .help = "covariance of the measurement noise v, y = h(x) + v"},
+    {.key = "x0", .section = CFG_S_PLANT, .plants = PLUGIN, .type = CFG_VECTOR,
+     .offset = offsetof(eilc_config, plugin_x0), .rdim = CFG_D_NX, .def = "0",
+     .help = "initial state"},
 
     /* controller */
     {.key = "kp", .section = CFG_S_CONTROLLER, .plants = JOINT, .type = CFG_DOUBLE,
      .offset = offsetof(eilc_config, kp), .range = R_NONNEGATIVE, .def = "1.0", .unit = "Nm/rad",
      .help = "P gain on the measured motor angle"},
+    {.key = "Cy", .section = CFG_S_CONTROLLER, .plants = PLUGIN, .type = CFG_MATRIX,
+     .offset = offsetof(eilc_config, ctrl_Cy), .rdim = CFG_D_NZ, .cdim = CFG_D_NY,
+     .def = "required", .help = "the measurements compared with the reference: e = r + u − Cy y"},
+    {.key = "Kp", .section = CFG_S_CONTROLLER, .plants = PLUGIN, .type = CFG_MATRIX,
+     .offset = offsetof(eilc_config, ctrl_Kp), .rdim = CFG_D_NU, .cdim = CFG_D_NZ,
+     .def = "required", .allowed = "ntau×nz matrix", .help = "proportional gain: τ = Kp e + …"},
+    {.key = "Ki", .section = CFG_S_CONTROLLER, .plants = PLUGIN, .type = CFG_MATRIX,
+     .offset = offsetof(eilc_config, ctrl_Ki), .rdim = CFG_D_NU, .cdim = CFG_D_NZ, .def = "0",
+     .allowed = "ntau×nz matrix", .help = "integral gain: + Ki s, s(t) = s(t−1) + Ts e(t)"},
+    {.key = "Kd", .section = CFG_S_CONTROLLER, .plants = PLUGIN, .type = CFG_MATRIX,
+     .offset = offsetof(eilc_config, ctrl_Kd), .rdim = CFG_D_NU, .cdim = CFG_D_NZ, .def = "0",
+     .allowed = "ntau×nz matrix", .help = "derivative gain: + Kd (e(t) − e(t−1))/Ts, e(−1) = 0"},
+    {.key = "injection", .section = CFG_S_CONTROLLER, .plants = PLUGIN, .type = CFG_ENUM,
+     .offset = offsetof(eilc_config, injection), .names = eilc_injection_names,
+     .nnames = EILC_INJECTION_COUNT, .target = T_INJECTION, .def = "reference",
+     .help = "where the ILC signal u enters: added to the loop's reference (nu = nz) or to the "
+             "plant input τ (nu = ntau)"},
 
     /* sampling */
     {.key = "Ts", .section = CFG_S_SAMPLING, .plants = ALL, .type = CFG_DOUBLE,
@@ -202,6 +240,22 @@ const cfg_key cfg_schema[] = {
     {.key = "x0", .section = CFG_S_ESTIMATOR, .plants = LTI, .type = CFG_VECTOR,
      .offset = offsetof(eilc_config, lti_xhat0), .rdim = CFG_D_NX, .def = "0",
      .help = "x̂(0\\|−1)"},
+    ESTIMATOR_TYPE(PLUGIN,
+                   "`ekf` (the EKF on the plugin's model, linearised along the estimate), "
+                   "`oracle` (the true state; needs `weighting: identity`)")
+    {.key = "Q", .section = CFG_S_ESTIMATOR, .plants = PLUGIN, .type = CFG_SYMMETRIC,
+     .offset = offsetof(eilc_config, plugin_Q), .range = R_NONNEGATIVE, .rdim = CFG_D_NW,
+     .def = "`plant.process_noise_cov`", .help = "the process noise covariance the EKF assumes"},
+    {.key = "R", .section = CFG_S_ESTIMATOR, .plants = PLUGIN, .type = CFG_SYMMETRIC,
+     .offset = offsetof(eilc_config, plugin_R), .range = R_POSITIVE, .rdim = CFG_D_NY,
+     .def = "`plant.measurement_noise_cov`",
+     .help = "the measurement noise covariance the EKF assumes"},
+    {.key = "P0", .section = CFG_S_ESTIMATOR, .plants = PLUGIN, .type = CFG_SYMMETRIC,
+     .offset = offsetof(eilc_config, plugin_P0), .range = R_POSITIVE, .rdim = CFG_D_NX,
+     .def = "identity", .help = "P(0\\|−1)"},
+    {.key = "x0", .section = CFG_S_ESTIMATOR, .plants = PLUGIN, .type = CFG_VECTOR,
+     .offset = offsetof(eilc_config, plugin_xhat0), .rdim = CFG_D_NX, .def = "0",
+     .help = "x̂(0\\|−1)"},
 
     /* model: what the estimator and the ILC assume */
     {.key = "`model.*`", .section = CFG_S_MODEL, .plants = JOINT, .type = CFG_NOTE,
@@ -218,6 +272,10 @@ const cfg_key cfg_schema[] = {
      .help = "the model is the same kind of system as the plant"},
     JOINT_PARAMS(MODEL_PARAM)
     CFG_LTI_MATRICES(MODEL_MATRIX)
+    {.key = "params", .section = CFG_S_MODEL, .plants = PLUGIN, .type = CFG_PARAMS,
+     .offset = offsetof(eilc_config, plugin_model_params), .def = "the plant's",
+     .allowed = "as `plant.params`",
+     .help = "the parameters the EKF, the linearisation and T assume (model mismatch)"},
 
     /* ilc */
     {.key = "iterations", .section = CFG_S_ILC, .plants = ALL, .type = CFG_INTEGER,
@@ -323,6 +381,8 @@ const void *cfg_key_cptr(const cfg_key *k, const eilc_config *c, const eilc_case
 
 int cfg_key_dim(const cfg_key *k, const eilc_config *c, int d)
 {
+    if (c->plant_type == EILC_PLANT_PLUGIN)
+        return cfg_plugin_dim(c, d);
     /* the estimator is sized by the model */
     const eilc_lti_matrices *m = k->section == CFG_S_PLANT ? &c->lti : &c->lti_model;
     switch (d) {
@@ -352,6 +412,9 @@ static void store_enum(const cfg_key *k, void *p, int v)
         break;
     case T_SOLVER:
         *(eilc_solver *)p = (eilc_solver)v;
+        break;
+    case T_INJECTION:
+        *(eilc_injection *)p = (eilc_injection)v;
         break;
     case T_NONE:
         break;

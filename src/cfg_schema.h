@@ -71,10 +71,12 @@ typedef enum {
     CFG_SYMMETRIC,      ///< rdim x rdim symmetric, semidefinite (R_NONNEGATIVE) or definite
     CFG_VECTOR,         ///< rdim doubles (double *)
     CFG_CASES,          ///< the list of cases (eilc_config.cases)
+    CFG_PLUGIN_LIB,     ///< plant.library of a plugin: a path (char *), the library loaded
+    CFG_PARAMS,         ///< a plugin's parameters by name (double *, np values)
     CFG_NOTE            ///< not a key: a row of the keys table for keys marked CFG_GROUPED
 } cfg_type;
 
-typedef enum { T_NONE, T_WEIGHTING, T_SOLVER } cfg_enum_target;
+typedef enum { T_NONE, T_WEIGHTING, T_SOLVER, T_INJECTION } cfg_enum_target;
 
 /* The dimensions of an LTI system; CFG_D_NV is the size of the plant's noise v: ny, or nz when
  * z is measured directly (cfg_z_measured). */

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "eilc/check_model.h"
 #include "eilc/atomic.h"
 #include "eilc/batch.h"
 #include "eilc/config.h"
@@ -34,6 +35,7 @@ static const char usage_text[] =
     "                            [--blas-threads T] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
     "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
+    "       eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n"
     "       eilc config --keys     (or eilc run --help-config)\n"
     "       eilc --help | --version\n"
     "\n"
@@ -746,6 +748,8 @@ int main(int argc, char **argv)
         st = argc == 3 && !strcmp(argv[2], "--keys")
                  ? print_keys()
                  : usage_error("%s", "config: expected --keys (the table of every key)");
+    else if (!strcmp(cmd, "check-model")) /* check_model.c */
+        st = eilc_check_model_command(argc - 1, argv + 1);
     else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
         st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
                          cmd);

@@ -3,6 +3,7 @@
 #include "eilc/config.h"
 
 #include "cfg_base.h"
+#include "cfg_plugin.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -38,6 +39,7 @@ void eilc_config_free(eilc_config *c)
     free(c->lti_R);
     free(c->lti_P0);
     free(c->lti_xhat0);
+    cfg_plugin_free(c);
     if (c->cases)
         for (int i = 0; i < c->ncases; i++)
             free(c->cases[i].name);

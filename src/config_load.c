@@ -31,6 +31,7 @@
 #include "cfg_joint.h"
 #include "cfg_lti.h"
 #include "cfg_override.h"
+#include "cfg_plugin.h"
 #include "cfg_reference.h"
 #include "cfg_schema.h"
 #include "cfg_types.h"
@@ -85,6 +86,8 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
     } else if (type_ok && c->plant_type == EILC_PLANT_LTI) {
         cfg_read_lti(x, sec, c, etype, etype_ok);
         cfg_check_lti_controller(x, sec[CFG_S_CONTROLLER]);
+    } else if (type_ok && c->plant_type == EILC_PLANT_PLUGIN) {
+        cfg_read_plugin(x, sec, c, file);
     }
 
     cfg_values sampling, ilc, v;

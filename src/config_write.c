@@ -7,7 +7,9 @@
  *     its path. A key in the schema is therefore written and hashed once it is read;
  *   - the keys table (eilc_config_write_keys), the README's "Configuration reference".
  */
+#include "cfg_plugin.h"
 #include "cfg_schema.h"
+#include "eilc/plugin_load.h"
 
 #include "eilc/utf8.h"
 
@@ -139,7 +141,9 @@ static uint64_t fnv1a(uint64_t h, const char *text, size_t len)
 /* The reference file's numbers, for the canonical text: their count and hash. */
 static void put_file_data(cfg_writer *w, const eilc_config *c)
 {
-    const int nz = c->plant_type == EILC_PLANT_LTI ? c->lti.nz : 1;
+    const int nz = c->plant_type == EILC_PLANT_LTI      ? c->lti.nz
+                   : c->plant_type == EILC_PLANT_PLUGIN ? cfg_plugin_dim(c, CFG_D_NZ)
+                                                        : 1;
     const size_t n = c->reference_data ? (size_t)c->N * (size_t)nz : 0;
     uint64_t h = 0xcbf29ce484222325ULL;
     for (size_t i = 0; i < n; i++) {
@@ -148,6 +152,25 @@ static void put_file_data(cfg_writer *w, const eilc_config *c)
         h = fnv1a(h, buf, (size_t)len);
     }
     put(w, "  file-data: %zu numbers, fnv1a %016" PRIx64 "\n", n, h);
+}
+
+/* A plugin's library file, for the canonical text: its size and hash (a rebuilt plugin is
+ * another experiment). */
+static void put_library_data(cfg_writer *w, const char *path)
+{
+    uint64_t h = 0xcbf29ce484222325ULL;
+    size_t n = 0;
+    FILE *f = fopen(path, "rb");
+    if (f) {
+        char buf[4096];
+        size_t got;
+        while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
+            h = fnv1a(h, buf, got);
+            n += got;
+        }
+        fclose(f);
+    }
+    put(w, "  library-data: %zu bytes, fnv1a %016" PRIx64 "\n", n, h);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -181,6 +204,10 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return *(double *const *)cfg_key_cptr(k, c, kase) && rows > 0 && cols > 0;
     case CFG_CASES:
         return c->ncases > 0;
+    case CFG_PLUGIN_LIB:
+        return c->plugin_library != NULL;
+    case CFG_PARAMS:
+        return c->plugin && c->plugin->d->np > 0 && *(double *const *)cfg_key_cptr(k, c, kase);
     default:
         return true;
     }
@@ -212,8 +239,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_ENUM:
         put(w, "%s%s: %s\n", lead, k->key,
-            k->target == T_WEIGHTING ? eilc_weighting_name(*(const eilc_weighting *)p)
-                                     : eilc_solver_name(*(const eilc_solver *)p));
+            k->target == T_WEIGHTING    ? eilc_weighting_name(*(const eilc_weighting *)p)
+            : k->target == T_INJECTION ? eilc_injection_names[*(const eilc_injection *)p]
+                                       : eilc_solver_name(*(const eilc_solver *)p));
         break;
     case CFG_NAME:
     case CFG_PATH:
@@ -271,6 +299,21 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
     case CFG_CASES:
         put_cases(w, c, canonical);
         break;
+    case CFG_PLUGIN_LIB:
+        put(w, "%s%s: ", lead, k->key);
+        put_string(w, c->plugin_library);
+        put(w, "\n");
+        if (canonical) /* what the library is, not only where */
+            put_library_data(w, c->plugin_library);
+        break;
+    case CFG_PARAMS: {
+        const eilc_plugin *d = c->plugin->d;
+        const double *v = *(const double *const *)p;
+        put(w, "%s%s:\n", lead, k->key);
+        for (int i = 0; i < d->np; i++)
+            put(w, "%s  %s: %s\n", indent, d->params[i].name, cfg_num(v[i]));
+        break;
+    }
     case CFG_MODEL_TYPE:
     case CFG_NOTE:
         break;
@@ -534,6 +577,9 @@ eilc_status eilc_config_write_keys(FILE *out)
     put(&w, "\nWith `plant.type: lti` these keys replace the joint's plant, controller, estimator "
             "and model keys:\n\n");
     put_table(&w, EILC_PLANT_LTI, EILC_PLANT_FLEXIBLE_JOINT);
+    put(&w, "\nWith `plant.type: plugin` these keys replace the joint's plant, controller, "
+            "estimator and model keys:\n\n");
+    put_table(&w, EILC_PLANT_PLUGIN, EILC_PLANT_FLEXIBLE_JOINT);
     if (w.failed || fflush(out) != 0 || ferror(out))
         return EILC_ERR_IO;
     return EILC_OK;

@@ -12,7 +12,7 @@
 
 /* The reference, N x nz (r(t)_i at t nz + i): from the file, or the FIR-filtered step of SPEC.md
  * §1 per component (amplitude per component when a list is given). */
-static eilc_status build_reference(const eilc_config *cfg, int nz, double *r)
+eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r)
 {
     const long N = cfg->N;
     const size_t sN = (size_t)N, snz = (size_t)nz;
@@ -108,7 +108,7 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
     const eilc_plant_dims *d = &p->plant.dims;
     p->r = eilc_alloc((size_t)cfg->N * (size_t)d->nz);
     p->cases = calloc((size_t)cfg->ncases, sizeof *p->cases);
-    st = p->r && p->cases ? build_reference(cfg, d->nz, p->r) : EILC_ERR_NOMEM;
+    st = p->r && p->cases ? eilc_experiment_reference(cfg, d->nz, p->r) : EILC_ERR_NOMEM;
     if (st != EILC_OK) {
         eilc_experiment_prepared_free(p);
         return eilc_error_set(err, st, "out of memory for the reference (N = %ld)", cfg->N);

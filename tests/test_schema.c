@@ -135,6 +135,8 @@ static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out
         return true;
     case CFG_FILE:
     case CFG_NOTE:
+    case CFG_PLUGIN_LIB: /* plant.type plugin: tests/plugins */
+    case CFG_PARAMS:
         break;
     }
     return false;

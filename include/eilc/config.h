@@ -23,6 +23,7 @@
 #include "eilc/joint.h"
 #include "eilc/lti.h"
 #include "eilc/plant.h"
+#include "eilc/controller.h"
 
 
 
@@ -122,6 +123,19 @@ typedef struct eilc_config {
      * are the loader's (private) */
     struct eilc_config_origin *origins; ///< owned, norigins entries, one per key given
     int norigins;
+
+    /* plant.type plugin (plugin.h, cfg_plugin.c): sizes from the descriptor; all owned */
+    struct eilc_plugin_lib *plugin; ///< the loaded library (NULL unless plant.type plugin)
+    char *plugin_library;           ///< plant.library as resolved (absolute)
+    double *plugin_params;          ///< np: plant.params over the plugin's defaults
+    double *plugin_model_params;    ///< np: model.params over the plant's
+    double *plugin_x0;              ///< nx: plant initial state
+    double *plugin_process_cov;     ///< nw x nw: covariance of w
+    double *plugin_meas_cov;        ///< ny x ny: covariance of v
+    double *plugin_Q, *plugin_R, *plugin_P0, *plugin_xhat0; ///< what the estimator assumes
+    double *ctrl_Cy;                ///< nz x ny: the measurements the controller compares
+    double *ctrl_Kp, *ctrl_Ki, *ctrl_Kd; ///< ntau x nz gains
+    eilc_injection injection;       ///< where the ILC signal enters the loop
 } eilc_config;
 
 /** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */

@@ -28,7 +28,8 @@
     X(EILC_STATUS_NOT_CONVERGED, 1, "an iterative LAPACK routine did not converge")               \
     X(EILC_STATUS_NO_SOLUTION, 1, "no stabilising solution of the Riccati equation")               \
     X(EILC_STATUS_ILL_CONDITIONED, 1, "the answer cannot be trusted (ill-conditioned problem)")    \
-    X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")
+    X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")                                       \
+    X(EILC_STATUS_MODEL_CHECK, 1, "a Jacobian of the model disagrees with central differences")
 
 typedef enum {
 #define EILC_X_ENUM(name, exit_status, message) name,

@@ -100,7 +100,7 @@ extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stat
 
 /* X(ID, name, plant types (EILC_PLANT_BIT), flags, operations) */
 #define EILC_ESTIMATOR_LIST(X)                                                                     \
-    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT), EILC_EST_FILTER | EILC_EST_COVARIANCE,           \
+    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_FILTER | EILC_EST_COVARIANCE,           \
       &eilc_est_ekf_ops)                                                                           \
     X(KF, "kf", EILC_PLANT_BIT(LTI),                                                               \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE, &eilc_est_kf_ops)         \
@@ -108,7 +108,7 @@ extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stat
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE,                           \
       &eilc_est_stationary_ops)                                                                    \
     X(NONE, "none", EILC_PLANT_BIT(LTI), EILC_EST_MEASURED, &eilc_est_none_ops)                    \
-    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
+    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
     X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
       EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)
 

@@ -35,6 +35,10 @@ typedef struct eilc_prepared eilc_prepared;
 eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err);
 void eilc_experiment_prepared_free(eilc_prepared *p);
 
+/** The reference r of cfg, N x nz (r(t)_i at t nz + i), into r (caller's memory): from
+ *  reference.file, or the FIR-filtered step of SPEC.md §1 per component. EILC_ERR_NOMEM. */
+eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r);
+
 /** The configuration p was prepared from. */
 const eilc_config *eilc_prepared_config(const eilc_prepared *p);
 

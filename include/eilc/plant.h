@@ -97,11 +97,13 @@ typedef struct {
 
 /* The tables, one per module (plant_joint.c, plant_lti.c). */
 extern const eilc_plant_ops eilc_plant_joint_ops, eilc_plant_lti_ops;
+extern const eilc_plant_ops eilc_plant_plugin_ops; /* plant_plugin.c: a model from a plugin */
 
 /* X(ID, name, operations) */
 #define EILC_PLANT_LIST(X)                                                                         \
     X(FLEXIBLE_JOINT, "flexible_joint", &eilc_plant_joint_ops)                                     \
-    X(LTI, "lti", &eilc_plant_lti_ops)
+    X(LTI, "lti", &eilc_plant_lti_ops)                                                             \
+    X(PLUGIN, "plugin", &eilc_plant_plugin_ops)
 
 typedef enum {
 #define EILC_X_PLANT_ENUM(id, name, ops) EILC_PLANT_##id,
