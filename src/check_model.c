@@ -65,7 +65,7 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
     eilc_pmodel plant = {.d = d, .p = cfg->plugin_params, .Ts = cfg->Ts};
     eilc_pmodel an = {.d = d, .p = cfg->plugin_model_params, .Ts = cfg->Ts};
     eilc_pmodel fd = an;
-    fd.fd = true;
+    fd.fd = EILC_PMODEL_FD_RICHARDSON;
     eilc_controller ctl = {.ny = ny, .nz = nz, .ntau = ntau, .Cy = cfg->ctrl_Cy,
                            .Kp = cfg->ctrl_Kp, .Ki = cfg->ctrl_Ki, .Kd = cfg->ctrl_Kd,
                            .Ts = cfg->Ts, .injection = cfg->injection};
@@ -201,7 +201,8 @@ eilc_status eilc_check_model_command(int argc, char **argv)
         const eilc_plugin *d = cfg.plugin->d;
         printf("eilc check-model %s: plugin '%s' (%s)\n", path, d->name, cfg.plugin_library);
         printf("%d states sampled along a noise-free trial (u = 0) of N = %ld; the provided "
-               "Jacobians against central differences (h_j = cbrt(eps) max(|v_j|, 1)):\n",
+               "Jacobians against central differences (h_j = cbrt(eps) max(|v_j|, 1) and h_j/2, "
+               "Richardson-extrapolated):\n",
                samples, cfg.N);
         printf("%-16s %-9s %14s %7s  %s\n", "matrix", "provided", "worst rel.err", "at t",
                "worst entry: provided vs central difference");
@@ -217,9 +218,11 @@ eilc_status eilc_check_model_command(int argc, char **argv)
             printf("%-16s %-9s %14.3e %7ld  (%d,%d): %.10g vs %.10g\n", e->name,
                    k == EILC_CHECK_GVAR ? "-" : "yes", e->worst, e->t, e->i, e->j, e->got,
                    e->want);
-            if (!(e->worst <= tol))
+            if (k != EILC_CHECK_GVAR && !(e->worst <= tol))
                 failed[nfailed++] = e->name;
         }
+        printf("(G(t) vs G(x0): how far df/dw varies along the trial; the estimators take it at "
+               "(x0, 0, 0) as constant, so Q is in effect scaled by as much; not a failure)\n");
         if (nfailed == 0) {
             printf("tolerance %g: OK\n", tol);
         } else {

@@ -75,9 +75,9 @@ static eilc_plugin_dyn_fn arg_partial(const eilc_plugin *d, int which)
     return which == 0 ? d->f_x : which == 1 ? d->f_tau : d->f_w;
 }
 
-/* dF/d(arg) of the step by central differences, nx x n. */
-static void fd_step(const eilc_pmodel *m, const double *x, const double *tau, const double *w,
-                    int which, double *J)
+/* dF/d(arg) of the step by central differences with the steps scale h_j, nx x n. */
+static void fd_step_scaled(const eilc_pmodel *m, const double *x, const double *tau,
+                           const double *w, int which, double scale, double *J)
 {
     const int nx = m->d->nx, n = arg_size(m->d, which);
     double v[3][DIM], fp[DIM], fm[DIM];
@@ -86,7 +86,7 @@ static void fd_step(const eilc_pmodel *m, const double *x, const double *tau, co
     memcpy(v[2], w, sizeof(double) * (size_t)m->d->nw);
     double *a = v[which];
     for (int j = 0; j < n; j++) {
-        const double a0 = a[j], h = eilc_pmodel_fd_step(a0);
+        const double a0 = a[j], h = scale * eilc_pmodel_fd_step(a0);
         const double ap = a0 + h, am = a0 - h; /* the steps actually taken */
         a[j] = ap;
         eilc_pmodel_step(m, v[0], v[1], v[2], fp);
@@ -96,6 +96,27 @@ static void fd_step(const eilc_pmodel *m, const double *x, const double *tau, co
         for (int i = 0; i < nx; i++)
             EILC_AT(J, nx, i, j) = (fp[i] - fm[i]) / (ap - am);
     }
+}
+
+/* Richardson's extrapolation of two central differences, (4 D(h/2) - D(h)) / 3: truncation
+ * O(h^4) instead of O(h^2), for the reference of check-model (EILC_PMODEL_FD_RICHARDSON). */
+static void richardson(double *J, const double *Jh, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        J[i] = (4.0 * J[i] - Jh[i]) / 3.0;
+}
+
+static void fd_step(const eilc_pmodel *m, const double *x, const double *tau, const double *w,
+                    int which, double *J)
+{
+    if (m->fd != EILC_PMODEL_FD_RICHARDSON) {
+        fd_step_scaled(m, x, tau, w, which, 1.0, J);
+        return;
+    }
+    double Jh[DIM * DIM];
+    fd_step_scaled(m, x, tau, w, which, 1.0, Jh);
+    fd_step_scaled(m, x, tau, w, which, 0.5, J);
+    richardson(J, Jh, (size_t)m->d->nx * (size_t)arg_size(m->d, which));
 }
 
 /* The plugin's partials carried through its integrator: S = dF/d(arg), nx x n. Euler:
@@ -192,15 +213,15 @@ void eilc_pmodel_g(const eilc_pmodel *m, const double *x, double *z)
     m->d->g(x, m->p, z);
 }
 
-/* dout/dx of h or g (rows outputs) by central differences. */
-static void fd_out(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const double *x,
-                   double *J)
+/* dout/dx of h or g (rows outputs) by central differences with the steps scale h_j. */
+static void fd_out_scaled(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const double *x,
+                          double scale, double *J)
 {
     const int nx = m->d->nx;
     double v[DIM], fp[DIM], fm[DIM];
     memcpy(v, x, sizeof(double) * (size_t)nx);
     for (int j = 0; j < nx; j++) {
-        const double a0 = v[j], h = eilc_pmodel_fd_step(a0), ap = a0 + h, am = a0 - h;
+        const double a0 = v[j], h = scale * eilc_pmodel_fd_step(a0), ap = a0 + h, am = a0 - h;
         v[j] = ap;
         fn(v, m->p, fp);
         v[j] = am;
@@ -209,6 +230,19 @@ static void fd_out(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const 
         for (int i = 0; i < rows; i++)
             EILC_AT(J, rows, i, j) = (fp[i] - fm[i]) / (ap - am);
     }
+}
+
+static void fd_out(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const double *x,
+                   double *J)
+{
+    if (m->fd != EILC_PMODEL_FD_RICHARDSON) {
+        fd_out_scaled(m, fn, rows, x, 1.0, J);
+        return;
+    }
+    double Jh[DIM * DIM];
+    fd_out_scaled(m, fn, rows, x, 1.0, Jh);
+    fd_out_scaled(m, fn, rows, x, 0.5, J);
+    richardson(J, Jh, (size_t)rows * (size_t)m->d->nx);
 }
 
 void eilc_pmodel_hx(const eilc_pmodel *m, const double *x, double *H)

@@ -14,12 +14,17 @@
 #include "eilc/model.h"
 #include "eilc/plugin.h"
 
+/** How Jacobians are taken: the plugin's where it gives them (else central differences), central
+ *  differences always, or Richardson's extrapolation of two central differences (steps h_j
+ *  and h_j/2: (4 D(h/2) - D(h))/3, truncation O(h^4); check-model's reference). */
+enum { EILC_PMODEL_ANALYTIC = 0, EILC_PMODEL_FD_CENTRAL = 1, EILC_PMODEL_FD_RICHARDSON = 2 };
+
 /** A plugin with parameter values and a sample time. */
 typedef struct {
     const eilc_plugin *d;
     const double *p; ///< np values (the owner's)
     double Ts;       ///< [s]
-    bool fd;         ///< use central differences even where the plugin gives a Jacobian
+    int fd;          ///< EILC_PMODEL_FD_*: central differences even where the plugin gives one
     const double *G; ///< nx x nw, df/dw at (x0, 0, 0): the estimators' constant G (owner's)
 } eilc_pmodel;
 
