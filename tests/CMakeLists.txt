@@ -45,3 +45,27 @@ if(EILC_FAULT_INJECTION)
   set_tests_properties(fault_sweep fault_signals PROPERTIES LABELS fault TIMEOUT 900
                        ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()
+
+# Plugin plants (issue 13): the variants of tests/plugins/oscillator.c as loadable modules in
+# build/tests/plugins/, and tests/plugins/plugins.sh through the binary, one ctest per aspect.
+set(EILC_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
+foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default)
+  string(TOUPPER ${variant} v)
+  if(v STREQUAL "NAN")
+    set(v NAN_F)
+  endif()
+  add_library(oscillator_${variant} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/plugins/oscillator.c)
+  target_include_directories(oscillator_${variant} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+  target_compile_definitions(oscillator_${variant} PRIVATE VARIANT=${v})
+  target_link_libraries(oscillator_${variant} PRIVATE m)
+  set_target_properties(oscillator_${variant} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EILC_TEST_PLUGIN_DIR})
+  add_dependencies(test_plugin oscillator_${variant})
+endforeach()
+add_dependencies(test_plugin flexible_joint pendulum two_link_flexible)
+target_compile_definitions(test_plugin PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
+                                               EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
+foreach(mode equals_builtin runs load_errors check_model nan)
+  add_test(NAME plugin_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.sh ${mode}
+           $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
+  set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+endforeach()

@@ -7,6 +7,8 @@
 #   (a) short lifted runs (one job; two jobs with 2 OpenBLAS threads each) and (b) a short
 #       Riccati run (two jobs) of configs/paper.yaml,
 #   (c) a run with a bad configuration (exit 2 expected, still no leak),
+#   (p) plugin plants: runs of the two-link arm and of the joint as a plugin, check-model, a
+#       library that is not one (exit 2),
 #   (e) every unit test binary build-valgrind/tests/test_*
 # ((d), an interrupted run, is not done here: tests/test_reliability.c covers the signals).
 # Prints per run the exit status and memcheck's error and leak summary; exits non-zero if any
@@ -95,6 +97,18 @@ run paper-riccati 0 "$build/eilc" run configs/paper.yaml -o "$out/riccati.csv" \
 run bad-config 2 "$build/eilc" run tests/configs/bad/multiple_errors.yaml -o "$out/bad.csv"
 run bad-override 2 "$build/eilc" run configs/paper.yaml -o "$out/bad.csv" \
   --set ilc.lamda=1 --set 'cases[9].Wu=1' --set 'estimator.R=[1e-3,'
+
+# plugin plants (issue 13): a dlopen'd model with the EKF, two jobs; check-model; a loading error
+plugins="$PWD/$build/examples/plugins"
+run plugin-two-link 0 "$build/eilc" run configs/plugins/two_link.yaml -o "$out/two_link.csv" \
+  --set "plant.library=$plugins/libtwo_link_flexible.so" --jobs 2 "${short[@]}"
+run plugin-flexible-joint 0 "$build/eilc" run configs/plugins/flexible_joint.yaml \
+  -o "$out/plugin_joint.csv" --set "plant.library=$plugins/libflexible_joint.so" --jobs 2 \
+  "${short[@]}"
+run plugin-check-model 0 "$build/eilc" check-model configs/plugins/pendulum.yaml \
+  --set "plant.library=$plugins/libpendulum.so"
+run plugin-load-error 2 "$build/eilc" run configs/plugins/pendulum.yaml -o "$out/bad.csv" \
+  --set "plant.library=$PWD/tools/valgrind.sh"
 
 for t in "$build"/tests/test_*; do
   [ -x "$t" ] || continue

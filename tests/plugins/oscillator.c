@@ -1,5 +1,5 @@
 /*
- * Test plugins (tests/plugins/plugins.sh, test_plugin.c): one small model, a nonlinear
+ * Test plugins (tests/plugins/plugins.sh): one small model, a nonlinear
  * oscillator m x'' = tau + w - c x' - k sin(x), built in variants selected by VARIANT:
  *   GOOD        correct analytic Jacobians (continuous, explicit Euler)
  *   WRONG_JAC   f_x with the sign of d(x'')/dx flipped: check-model must catch it
@@ -36,7 +36,7 @@ static const eilc_plugin_param params[NP] = {
 #if VARIANT == BAD_DEFAULT
     {"nan_above", -1.0, "m", 0.0, HUGE_VAL, "f gives NaN above this x"},
 #else
-    {"nan_above", HUGE_VAL, "m", -HUGE_VAL, HUGE_VAL, "f gives NaN above this x"},
+    {"nan_above", 1e300, "m", -HUGE_VAL, HUGE_VAL, "f gives NaN above this x"},
 #endif
 };
 
