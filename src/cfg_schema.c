@@ -114,7 +114,8 @@ const cfg_key cfg_schema[] = {
     {.key = "type", .section = CFG_S_PLANT, .plants = ALL, .type = CFG_PLANT_TYPE,
      .offset = offsetof(eilc_config, plant_type),
      .help = "the simulated system: the joint of §1, or a linear system ([Linear "
-             "plants](#linear-plants-planttype-lti))"},
+             "plants](#linear-plants-planttype-lti)), or a model in C loaded from a shared "
+             "library ([Plugin plants](#plugin-plants-planttype-plugin))"},
     JOINT_PARAMS(PLANT_PARAM)
     {.key = "process_noise_var", .section = CFG_S_PLANT, .plants = JOINT, .type = CFG_DOUBLE,
      .offset = offsetof(eilc_config, process_noise_var), .range = R_NONNEGATIVE, .def = "1.0e-6",

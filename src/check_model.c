@@ -15,15 +15,17 @@
 
 enum { DIM = EILC_PLUGIN_DIM_MAX };
 
-/* Fold the comparison of M (provided) with R (reference) at sample t into e. */
+/* Fold the comparison of M (provided) with R (reference) at sample t into e. step: M and R are
+ * the Jacobian of a step x + ..., whose identity would hide an error in the rest: the scale is
+ * that of R - I. */
 static void compare(eilc_check_entry *e, const double *M, const double *R, int rows, int cols,
-                    long t)
+                    long t, bool step)
 {
     double scale = 0.0, diff = 0.0;
     int wi = 0, wj = 0;
     for (int j = 0; j < cols; j++)
         for (int i = 0; i < rows; i++) {
-            scale = fmax(scale, fabs(EILC_AT(R, rows, i, j)));
+            scale = fmax(scale, fabs(EILC_AT(R, rows, i, j) - (step && i == j ? 1.0 : 0.0)));
             double dd = fabs(EILC_AT(M, rows, i, j) - EILC_AT(R, rows, i, j));
             if (dd > diff || isnan(dd)) {
                 diff = isnan(dd) ? HUGE_VAL : dd;
@@ -46,7 +48,7 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                              int *samples, eilc_error *err)
 {
     static const char *const names[EILC_CHECK_COUNT] = {
-        "A = dF/dx", "B = dF/dtau", "G = dF/dw", "H = dh/dx", "Gz = dg/dx", "G(t) vs G(x0)"};
+        "A = dF/dx (-I)", "B = dF/dtau", "G = dF/dw", "H = dh/dx", "Gz = dg/dx", "G(t) vs G(x0)"};
     if (cfg->plant_type != EILC_PLANT_PLUGIN || !cfg->plugin)
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "check-model: plant.type is %s; check-model checks the Jacobians "
@@ -105,7 +107,7 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                     outs_f[k] = R;
                     eilc_pmodel_jac(&fd, x, tau, zero, outs_f[0], outs_f[1], outs_f[2]);
                     if (k == EILC_CHECK_G)
-                        compare(&res[EILC_CHECK_GVAR], R, G0, nx, nw, t);
+                        compare(&res[EILC_CHECK_GVAR], R, G0, nx, nw, t, false);
                     if (!res[k].provided)
                         continue;
                     eilc_pmodel_jac(&an, x, tau, zero, outs_a[0], outs_a[1], outs_a[2]);
@@ -120,7 +122,7 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                         eilc_pmodel_gx(&fd, x, R);
                     }
                 }
-                compare(&res[k], M, R, rows[k], cols[k], t);
+                compare(&res[k], M, R, rows[k], cols[k], t, k == EILC_CHECK_A);
             }
             s++;
             next = S > 1 ? (s * (cfg->N - 1)) / (S - 1) : cfg->N;

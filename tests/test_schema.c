@@ -520,7 +520,20 @@ static void test_readme_tables_are_the_schema(void **state)
     char *split = strstr(keys, "\n\n");
     assert_non_null(split);
     split[1] = '\0'; /* keys: the first table; split + 2: the line and the LTI table */
-    const char *lti = split + 2;
+    char *lti = split + 2;
+    /* the plugin keys: the last part, from the line that introduces them, under "Plugin
+     * plants" */
+    char *psplit = strstr(lti, "\n\nWith `plant.type: plugin`");
+    assert_non_null(psplit);
+    psplit[1] = '\0';
+    const char *plugin = psplit + 2;
+    const char *psec = strstr(readme, "\n## Plugin plants");
+    assert_non_null(psec);
+    const char *pat = strstr(psec, plugin), *pend = strstr(psec + 1, "\n## ");
+    if (!pat || (pend && pat > pend))
+        fail_msg("README.md's Plugin plants section does not show the plugin keys as "
+                 "eilc_config_write_keys() prints them:\n%s",
+                 plugin);
     char *first = readme_table(readme, "\n## Configuration reference");
     if (strcmp(first, keys) != 0)
         fail_msg("README.md's configuration table differs from eilc_config_write_keys():\n%s",

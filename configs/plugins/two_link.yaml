@@ -6,7 +6,8 @@ plant:
   type: plugin
   library: ../../build/examples/plugins/libtwo_link_flexible.so
   process_noise_cov: [1.0e-6, 1.0e-6]
-  measurement_noise_cov: [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]
+  # encoders: 1e-4 rad (motor side) standard deviation; accelerometer: 0.01 m/s^2
+  measurement_noise_cov: [1.0e-8, 1.0e-8, 1.0e-4, 1.0e-4]
 controller:
   Cy: [[0.2, 0, 0, 0], [0, 0.2, 0, 0]]
   Kp: [[20, 0], [0, 20]]     # Nm per rad of link angle

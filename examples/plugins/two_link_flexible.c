@@ -27,11 +27,12 @@
  * rods of a small laboratory arm (m = 2 kg, l = 0.5 m) and the gear ratio r = 5 is chosen so
  * that the links' inertia reflected to the motors (M11/r^2 = 0.053, M22/r^2 = 0.0067 kg m^2)
  * is of the order of the built-in joint's Ja = 0.042 kg m^2. Continuous dynamics, RK4 with 2
- * steps per sample. Jacobians: f_x, f_tau, f_w, g_x analytic; h_x by eilc's central
+ * steps per sample; `check` stops a run whose gearbox deflection would make RK4 unstable. Jacobians: f_x, f_tau, f_w, g_x analytic; h_x by eilc's central
  * differences.
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 
 #include "eilc/plugin.h"
 
@@ -241,6 +242,27 @@ static void g_x(const double *x, const double *p, double *Gz)
     Gz[3] = 1.0;
 }
 
+/* RK4 is stable for an undamped oscillation while omega h < 2 sqrt(2); per axis the two-mass
+ * spring's omega^2 = ks (1/Jm + r^2/M_ii) at the spring's tangent stiffness ks, h = Ts/2 */
+static int check(const double *x, const double *p, double Ts, char *msg, unsigned long cap)
+{
+    link_state s;
+    links(x, p, &s);
+    const double r[2] = {p[R1], p[R2]}, Mii[2] = {s.M[0], s.M[2]}, h = 0.5 * Ts;
+    for (int i = 0; i < 2; i++) {
+        double omega = sqrt(s.ks[i] * (1.0 / p[JM] + r[i] * r[i] / Mii[i]));
+        if (omega * h >= 2.5) {
+            snprintf(msg, cap,
+                     "axis %d: gearbox deflection %.4g rad, tangent stiffness %.4g Nm/rad: the "
+                     "spring's frequency %.4g rad/s times the RK4 step %.3g s is %.3g >= 2.5, "
+                     "past RK4's stability (2.83)",
+                     i + 1, x[2 + i] - r[i] * x[i], s.ks[i], omega, h, omega * h);
+            return 1;
+        }
+    }
+    return 0;
+}
+
 static const char *const states[] = {"q1", "q2", "qm1", "qm2", "q1_dot", "q2_dot", "qm1_dot",
                                      "qm2_dot"};
 static const char *const inputs[] = {"tau1", "tau2"};
@@ -256,4 +278,5 @@ const eilc_plugin eilc_plugin_v1 = {
     .time = EILC_PLUGIN_CONTINUOUS, .integrator = EILC_PLUGIN_RK4, .substeps = 2,
     .f = f, .h = h, .g = g,
     .f_x = f_x, .f_tau = f_tau, .f_w = f_tau, .g_x = g_x,
+    .check = check,
 };

@@ -7,7 +7,8 @@
  * For each matrix M in A = dF/dx, B = dF/dtau, G = dF/dw (of the discrete step F, at w = 0),
  * H = dh/dx and Gz = dg/dx, at each sampled (x(t), tau(t)) with the model's parameters, the
  * normwise relative error max_ij |M_ij - M~_ij| / max(max_ij |M~_ij|, DBL_MIN) against the
- * central-difference M~ (plugin_model.h's step); the worst over the samples is printed per
+ * central-difference M~ (Richardson-extrapolated, plugin_model.h; for A the scale is max_ij |A~ - I|: the identity of a step x + ...
+ * would hide an error in the rest); the worst over the samples is printed per
  * matrix, with its sample and entry. G, which the estimators take as constant, is also
  * compared with its value at (x0, 0, 0) (reported, and held to the same tolerance).
  */

@@ -160,9 +160,9 @@ load_errors)
 check_model)
   cd "$tmp"
   cfg="$src/tests/plugins/oscillator.yaml"
-  expect 0 "A = dF/dx        yes" "tolerance 1e-06: OK" -- \
+  expect 0 "A = dF/dx (-I)   yes" "tolerance 1e-06: OK" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_good.so"
-  expect 1 "tolerance 1e-06: FAILED: A = dF/dx" -- \
+  expect 1 "tolerance 1e-06: FAILED: A = dF/dx (-I)" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_wrong_jac.so"
   expect 0 "tolerance 10: OK" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_wrong_jac.so" --tolerance 10
