@@ -127,9 +127,23 @@ static void read_fixed(cfg_ctx *x, const yt_node *n, const yt_node *section, con
     *out = m.v;
 }
 
-static void read_symmetric(cfg_ctx *x, const yt_node *n, const char *path, int dim,
-                           const char *why, cfg_definite def, double **out)
+static double *copy_of(cfg_ctx *x, const double *v, int n)
 {
+    double *d = zeros(x, n);
+    if (d && v)
+        memcpy(d, v, sizeof *d * (size_t)n);
+    return d;
+}
+
+/* A symmetric dim x dim key; not given (n NULL): a copy of fallback (zeros when NULL). */
+static void read_symmetric(cfg_ctx *x, const yt_node *n, const char *path, int dim,
+                           const char *why, cfg_definite def, const double *fallback,
+                           double **out)
+{
+    if (!n) {
+        *out = copy_of(x, fallback, dim * dim);
+        return;
+    }
     double *a = NULL;
     int got;
     if (cfg_read_sym(x, n, path, dim, why, def, &a, &got))
@@ -147,14 +161,6 @@ static void read_vec(cfg_ctx *x, const yt_node *n, const char *path, int dim, co
     int got;
     if (cfg_read_vector(x, n, path, dim, why, &a, &got))
         *out = a;
-}
-
-static double *copy_of(cfg_ctx *x, const double *v, int n)
-{
-    double *d = zeros(x, n);
-    if (d && v)
-        memcpy(d, v, sizeof *d * (size_t)n);
-    return d;
 }
 
 /* Load plant.library; false (reported) when it cannot be used. */
@@ -221,17 +227,11 @@ void cfg_read_plugin(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, cons
     const cfg_value *pw = cfg_value_of(&v, "process_noise_cov");
     const cfg_value *pv = cfg_value_of(&v, "measurement_noise_cov");
     snprintf(why, sizeof why, "the plugin '%s' has nw = %d noise inputs", d->name, d->nw);
-    if (pw->node)
-        read_symmetric(x, pw->node, "plant.process_noise_cov", d->nw, why, CFG_PSD,
-                       &c->plugin_process_cov);
-    else
-        c->plugin_process_cov = zeros(x, d->nw * d->nw);
+    read_symmetric(x, pw->node, "plant.process_noise_cov", d->nw, why, CFG_PSD, NULL,
+                   &c->plugin_process_cov);
     snprintf(why, sizeof why, "the plugin '%s' has ny = %d measurements", d->name, d->ny);
-    if (pv->node)
-        read_symmetric(x, pv->node, "plant.measurement_noise_cov", d->ny, why, CFG_PSD,
-                       &c->plugin_meas_cov);
-    else
-        c->plugin_meas_cov = zeros(x, d->ny * d->ny);
+    read_symmetric(x, pv->node, "plant.measurement_noise_cov", d->ny, why, CFG_PSD, NULL,
+                   &c->plugin_meas_cov);
 
     /* the controller: injection first (it decides nu) */
     cfg_read_section(x, sec[CFG_S_CONTROLLER], CFG_S_CONTROLLER, plugin, "controller", c, NULL,
@@ -262,13 +262,11 @@ void cfg_read_plugin(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, cons
     const cfg_value *q = cfg_value_of(&est, "Q"), *r = cfg_value_of(&est, "R"),
                     *p0 = cfg_value_of(&est, "P0");
     snprintf(why, sizeof why, "the plugin '%s' has nw = %d noise inputs", d->name, d->nw);
-    if (q->node)
-        read_symmetric(x, q->node, "estimator.Q", d->nw, why, CFG_PSD, &c->plugin_Q);
-    else
-        c->plugin_Q = copy_of(x, c->plugin_process_cov, d->nw * d->nw);
+    read_symmetric(x, q->node, "estimator.Q", d->nw, why, CFG_PSD, c->plugin_process_cov,
+                   &c->plugin_Q);
     snprintf(why, sizeof why, "the plugin '%s' has ny = %d measurements", d->name, d->ny);
     if (r->node) {
-        read_symmetric(x, r->node, "estimator.R", d->ny, why, CFG_PD, &c->plugin_R);
+        read_symmetric(x, r->node, "estimator.R", d->ny, why, CFG_PD, NULL, &c->plugin_R);
     } else if (c->plugin_meas_cov) {
         c->plugin_R = copy_of(x, c->plugin_meas_cov, d->ny * d->ny);
         if (c->plugin_R && eilc_estimator_has(c->estimator_type, EILC_EST_FILTER) &&
@@ -279,7 +277,7 @@ void cfg_read_plugin(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, cons
     }
     snprintf(why, sizeof why, "the plugin '%s' has nx = %d states", d->name, d->nx);
     if (p0->node) {
-        read_symmetric(x, p0->node, "estimator.P0", d->nx, why, CFG_PD, &c->plugin_P0);
+        read_symmetric(x, p0->node, "estimator.P0", d->nx, why, CFG_PD, NULL, &c->plugin_P0);
     } else if ((c->plugin_P0 = zeros(x, d->nx * d->nx))) {
         for (int i = 0; i < d->nx; i++)
             c->plugin_P0[i * d->nx + i] = 1.0;

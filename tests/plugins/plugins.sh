@@ -105,6 +105,21 @@ runs)
   "$eilc" run "$cfg" "${pend[@]}" --runs 20 --jobs 1 -o r.csv --resume 2>/dev/null || fail "resume"
   cmp -s r.csv j1.csv && ok "pendulum: an interrupted run resumed = the uninterrupted file" ||
     fail "the resumed file differs"
+  # the configuration hash follows the plugin's parameters and the library's bytes
+  hash() { grep -m1 '^# config-hash' "$1"; }
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h0.csv || fail "hash run"
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h1.csv --set plant.params.m=1.5 || fail "hash run m"
+  cp "$ex/libpendulum.so" copy.so && printf '\0' >>copy.so
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h2.csv --set "plant.library=$tmp/copy.so" || fail "hash run copy"
+  cp "$ex/libpendulum.so" same.so
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h3.csv --set "plant.library=$tmp/same.so" || fail "hash run same"
+  [ "$(hash h0.csv)" != "$(hash h1.csv)" ] && ok "plant.params changes the config hash" ||
+    fail "plant.params.m does not change the hash"
+  [ "$(hash h2.csv)" != "$(hash h3.csv)" ] && ok "the library's bytes change the config hash" ||
+    fail "a changed library does not change the hash"
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h0.csv --set plant.params.m=1.5 --resume 2>err.txt
+  [ $? -eq 2 ] && grep -q "another configuration" err.txt && ok "--resume refuses other params" ||
+    { fail "--resume with other params"; cat err.txt; }
   tl=(--set "plant.library=$ex/libtwo_link_flexible.so" --set ilc.iterations=2 --set sampling.N=200
       --runs 3 -q)
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" --jobs 1 -o t1.csv || fail "two-link jobs 1"
