@@ -391,11 +391,27 @@ static void plugin_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
                       .sD = 0};
 }
 
+/* The traces' columns named after the plugin's outputs (and its inputs, for u with injection
+ * input): ",r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2". The loader allows
+ * only letters, digits and '_' in names. */
 static void plugin_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
-    eilc_plant_dims dd;
-    plugin_dims(cfg, &dd);
-    eilc_plant_trace_columns(dd.nu, dd.nz, buf, cap);
+    const eilc_plugin *d = desc(cfg);
+    const bool input = cfg->injection == EILC_INJECT_INPUT;
+    const char *prefix[] = {"r", "u", "z", "z_hat", "var"};
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int k = 0; k < 5; k++) {
+        const int n = k == 1 && input ? d->ntau : d->nz;
+        const char *const *names = k == 1 && input ? d->input_names : d->output_names;
+        for (int i = 0; i < n && o < cap; i++)
+            o += (size_t)snprintf(buf + o, cap - o, ",%s_%s", prefix[k], names[i]);
+    }
+    if (o >= cap) { /* long names: the numbered columns instead of a cut header */
+        eilc_plant_dims dd;
+        plugin_dims(cfg, &dd);
+        eilc_plant_trace_columns(dd.nu, dd.nz, buf, cap);
+    }
 }
 
 const eilc_plant_ops eilc_plant_plugin_ops = {

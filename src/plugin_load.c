@@ -19,14 +19,29 @@ static bool fail(char *why, size_t cap, const char *fmt, ...)
     return false;
 }
 
-/* A list of n names, each a non-empty string. */
+/* A name of a state, input, measurement, output or parameter: 1..63 letters, digits and '_',
+ * so that it stands in a CSV column and a message as it is. */
+static bool name_ok(const char *s)
+{
+    size_t n = 0;
+    for (; s && s[n]; n++)
+        if (!((s[n] >= 'a' && s[n] <= 'z') || (s[n] >= 'A' && s[n] <= 'Z') ||
+              (s[n] >= '0' && s[n] <= '9') || s[n] == '_'))
+            return false;
+    return n >= 1 && n <= 63;
+}
+
+/* A list of n names. */
 static bool names_ok(const char *const *names, int n, const char *what, char *why, size_t cap)
 {
     if (!names)
         return fail(why, cap, "the descriptor has no %s (NULL)", what);
     for (int i = 0; i < n; i++)
-        if (!names[i] || !names[i][0])
-            return fail(why, cap, "the descriptor's %s[%d] is missing or empty", what, i);
+        if (!name_ok(names[i]))
+            return fail(why, cap,
+                        "the descriptor's %s[%d] is missing or not a name (1 to 63 letters, "
+                        "digits and '_')",
+                        what, i);
     return true;
 }
 
@@ -61,8 +76,11 @@ static bool descriptor_ok(const eilc_plugin *d, char *why, size_t cap)
         return fail(why, cap, "np = %d but the descriptor has no params (NULL)", d->np);
     for (int i = 0; i < d->np; i++) {
         const eilc_plugin_param *p = &d->params[i];
-        if (!p->name || !p->name[0])
-            return fail(why, cap, "parameter %d has no name", i);
+        if (!name_ok(p->name))
+            return fail(why, cap,
+                        "parameter %d has no name or not a name (1 to 63 letters, digits and "
+                        "'_')",
+                        i);
         for (int j = 0; j < i; j++)
             if (!strcmp(d->params[j].name, p->name))
                 return fail(why, cap, "parameter '%s' is declared twice", p->name);

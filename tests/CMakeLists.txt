@@ -49,7 +49,7 @@ endif()
 # Plugin plants (issue 13): the variants of tests/plugins/oscillator.c as loadable modules in
 # build/tests/plugins/, and tests/plugins/plugins.sh through the binary, one ctest per aspect.
 set(EILC_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
-foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default)
+foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default bad_name)
   string(TOUPPER ${variant} v)
   if(v STREQUAL "NAN")
     set(v NAN_F)

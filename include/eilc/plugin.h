@@ -12,7 +12,8 @@
  *   - sizes: nx states, ntau plant inputs (the torques the feedback controller applies), ny
  *     measurements, nz controlled outputs, nw process-noise inputs, np parameters, each
  *     1..EILC_PLUGIN_DIM_MAX (np 0..EILC_PLUGIN_PARAM_MAX);
- *   - names of the states, inputs, measurements and outputs (messages), and of each parameter
+ *   - names of the states, inputs, measurements and outputs (messages, the traces' columns;
+ *     1 to 63 letters, digits and '_'), and of each parameter (the same rule)
  *     with its default, unit and allowed range [lo, hi] (checked by the loader: the
  *     configuration's `plant.params` and `model.params` give values by name);
  *   - the functions, all pure (no global state, no allocation, no I/O): p is the parameter

@@ -9,6 +9,7 @@
  *   NO_F        f missing
  *   NAN         f returns NaN once x > p.nan_above (a runtime error naming f)
  *   BAD_DEFAULT a parameter whose default lies outside its range
+ *   BAD_NAME    a state name with a comma (names stand in CSV columns)
  */
 #include <math.h>
 
@@ -22,6 +23,7 @@
 #define NO_F 6
 #define NAN_F 7
 #define BAD_DEFAULT 8
+#define BAD_NAME 9
 
 #ifndef VARIANT
 #define VARIANT GOOD
@@ -92,7 +94,11 @@ static void pos_x(const double *x, const double *p, double *H)
     H[1] = 0.0;
 }
 
+#if VARIANT == BAD_NAME
+static const char *const states[] = {"x,1", "v"}, *const inputs[] = {"tau"},
+#else
 static const char *const states[] = {"x", "v"}, *const inputs[] = {"tau"},
+#endif
                          *const meas[] = {"x"}, *const outputs[] = {"x"};
 
 #if VARIANT == NO_SYMBOL

@@ -95,6 +95,9 @@ runs)
   "$eilc" run "$cfg" "${pend[@]}" --runs 20 --jobs 1 -o j1.csv || fail "jobs 1"
   "$eilc" run "$cfg" "${pend[@]}" --runs 20 --jobs 2 -o j2.csv || fail "jobs 2"
   cmp -s j1.csv j2.csv && ok "pendulum: --jobs 1 and 2 byte-identical" || fail "--jobs 1 vs 2 differ"
+  "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o tr.csv --set output.trajectories=traces.csv || fail "traces"
+  [ "$(head -1 traces.csv)" = "case,iteration,t,r_theta,u_theta,z_theta,z_hat_theta,var_theta" ] &&
+    ok "traces columns named after the plugin's output" || fail "traces header: $(head -1 traces.csv)"
   "$eilc" run "$cfg" "${pend[@]}" --runs 0:5 --of 20 -o s0.csv || fail "shard 0"
   "$eilc" run "$cfg" "${pend[@]}" --runs 5:20 --of 20 -o s1.csv --jobs 2 || fail "shard 1"
   "$eilc" merge -o merged.csv s0.csv s1.csv >/dev/null || fail "merge"
@@ -153,6 +156,9 @@ load_errors)
   conf liboscillator_bad_default.so c8.yaml
   expect 2 "c8.yaml:5:12" "parameter 'nan_above': default -1 is not in its range [0, inf]" -- \
     "$eilc" run c8.yaml -o o.csv
+  conf liboscillator_bad_name.so c10.yaml
+  expect 2 "c10.yaml:5:12" "state_names[0] is missing or not a name (1 to 63 letters, digits and '_')" -- \
+    "$eilc" run c10.yaml -o o.csv
   conf . c9.yaml
   expect 2 "c9.yaml:5:12" "not a regular file" -- "$eilc" run c9.yaml -o o.csv
   # params and the keys sized by the plugin
