@@ -253,6 +253,47 @@ static eilc_status nonfinite(eilc_error *err, const eilc_plugin *d, const char *
                           t, d->name, fn, d->state_names[0], x[0]);
 }
 
+/* The estimator found a non-finite value at t: which of the model's functions gave it? The
+ * prediction came from x_hat(t-1|t-1) and tau(t-1) (recorded); the update evaluates h, dh/dx
+ * at the prediction. Replaces the estimator's message when one of them is not finite. */
+static void diagnose_estimator(const plugin_ws *w, const eilc_trial_record *rec, long t,
+                               eilc_error *err)
+{
+    const plugin_setup *s = w->s;
+    const eilc_plugin *d = s->d;
+    const int nx = d->nx;
+    if (t == 0 || (s->est.info->flags & EILC_EST_TRUTH))
+        return;
+    const double *xh = rec->xhat + (size_t)nx * (size_t)(t - 1);
+    const double *tau = w->tau + (size_t)d->ntau * (size_t)(t - 1);
+    const double zero[DIM] = {0};
+    double xp[DIM], y[DIM], J[DIM * DIM];
+    const char *fn = NULL;
+    eilc_pmodel_step(&s->model, xh, tau, zero, xp);
+    if (!eilc_all_finite(xp, nx)) {
+        fn = "f (the time update from t - 1)";
+    } else {
+        eilc_pmodel_jac(&s->model, xh, tau, zero, J, NULL, NULL);
+        if (!eilc_all_finite(J, nx * nx))
+            fn = d->f_x ? "f_x (the time update from t - 1)" : "f (its central differences)";
+    }
+    if (!fn) {
+        eilc_pmodel_h(&s->model, xp, y);
+        eilc_pmodel_hx(&s->model, xp, J);
+        if (!eilc_all_finite(y, d->ny))
+            fn = "h (the measurement update)";
+        else if (!eilc_all_finite(J, d->ny * nx))
+            fn = d->h_x ? "h_x (the measurement update)" : "h (its central differences)";
+    }
+    if (!fn)
+        return;
+    eilc_error_clear(err); /* the estimator's own message, said more precisely */
+    eilc_error_set(err, EILC_STATUS_NONFINITE,
+                   "t = %ld: the estimate is not finite: the plugin '%s' returned a non-finite "
+                   "value from %s of the estimator's model (at x_hat(t-1|t-1): %s = %g, ...)",
+                   t, d->name, fn, d->state_names[0], xh[0]);
+}
+
 /* SPEC.md §2 for a plugin: per sample, draw v(t) (ny normals) then w(t) (nw normals); measure
  * y = h(x) + v; the estimator's measurement update; tau from the controller; the plant step
  * x(t+1) = f(x, tau, w) (after the plugin's own check of its region of validity); the
@@ -291,6 +332,8 @@ static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc
         /* 2. measurement update -> x_hat(t|t), P(t|t) */
         const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
         eilc_status st = est->update(w->est, &sample, t, err);
+        if (st == EILC_STATUS_NONFINITE)
+            diagnose_estimator(w, rec, t, err);
         if (st != EILC_OK)
             return st;
         const double *xh = est->mean(w->est), *P = est->covariance(w->est);

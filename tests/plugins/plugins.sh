@@ -200,6 +200,10 @@ nan)
   expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from f" "t = " -- \
     "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
     --set "plant.library=$tp/liboscillator_nan.so" --set plant.params.nan_above=0.1
+  # the estimator's model (model.params) gives the NaN: named too
+  expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from f (the time update from t - 1) of the estimator's model" -- \
+    "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
+    --set "plant.library=$tp/liboscillator_nan.so" --set model.params.nan_above=0.1
   ;;
 *)
   echo "unknown mode $mode"; exit 2 ;;
