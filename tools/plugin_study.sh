@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The two-link flexible-joint arm as a plugin (README "Plugin plants"): builds eilc and the
 # example plugins, checks the model's Jacobians, runs configs/plugins/two_link.yaml (20 runs, 50
-# iterations, 3 cases; about 40 s with 2 jobs on 2 cores), plots mean rho_k to
+# iterations, 3 cases; 85 s with 2 jobs on 2 shared cores), plots mean rho_k to
 # results/two_link.png and prints mean rho_k +- standard error at k = 1, 5, 10, 20, 50.
 #   tools/plugin_study.sh [extra eilc run arguments]
 set -euo pipefail
