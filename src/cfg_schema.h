@@ -72,10 +72,12 @@ typedef enum {
     CFG_VECTOR,         ///< rdim doubles (double *)
     CFG_CASES,          ///< the list of cases (eilc_config.cases)
     CFG_CASE_ESTIMATOR, ///< a case's own estimator: type and the ukf/pf keys (cfg_estimators.c)
+    CFG_PLUGIN_LIB,     ///< plant.library of a plugin: a path (char *), the library loaded
+    CFG_PARAMS,         ///< a plugin's parameters by name (double *, np values)
     CFG_NOTE            ///< not a key: a row of the keys table for keys marked CFG_GROUPED
 } cfg_type;
 
-typedef enum { T_NONE, T_WEIGHTING, T_SOLVER, T_SMOOTHER, T_RESAMPLING } cfg_enum_target;
+typedef enum { T_NONE, T_WEIGHTING, T_SOLVER, T_SMOOTHER, T_RESAMPLING, T_INJECTION } cfg_enum_target;
 
 /* The dimensions of an LTI system; CFG_D_NV is the size of the plant's noise v: ny, or nz when
  * z is measured directly (cfg_z_measured). */

@@ -15,6 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "eilc/check_model.h"
 #include "eilc/atomic.h"
 #include "eilc/batch.h"
 #include "eilc/config.h"
@@ -40,6 +41,7 @@ static const char usage_text[] =
     "       eilc simulate CONFIG.yaml [--input U.csv] [--run M] [--iteration K] [--delay D]\n"
     "                 -o TRIAL.csv [--truth TRUTH.csv]\n"
     "       eilc evaluate TRUTH0.csv TRUTH1.csv... [-o RHO.csv]\n"
+    "       eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n"
     "       eilc config --keys     (or eilc run --help-config)\n"
     "       eilc --help | --version\n"
     "\n"
@@ -750,6 +752,8 @@ int main(int argc, char **argv)
                  : usage_error("%s", "config: expected --keys (the table of every key)");
     else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
         st = eilc_offline_main(argc - 1, argv + 1); /* ILC on a real system (offline.h) */
+    else if (!strcmp(cmd, "check-model")) /* check_model.c */
+        st = eilc_check_model_command(argc - 1, argv + 1);
     else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
         st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
                          cmd);

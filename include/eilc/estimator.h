@@ -136,7 +136,7 @@ extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
 
 /* X(ID, name, plant types (EILC_PLANT_BIT), flags, operations) */
 #define EILC_ESTIMATOR_LIST(X)                                                                     \
-    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                                  \
+    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN),                         \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_SMOOTHER, &eilc_est_ekf_ops)                \
     X(KF, "kf", EILC_PLANT_BIT(LTI),                                                               \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE | EILC_EST_SMOOTHER,       \
@@ -145,7 +145,7 @@ extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE,                           \
       &eilc_est_stationary_ops)                                                                    \
     X(NONE, "none", EILC_PLANT_BIT(LTI), EILC_EST_MEASURED, &eilc_est_none_ops)                    \
-    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
+    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
     X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
       EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                   \
     X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI),                            \
