@@ -7,6 +7,7 @@
 #                with '=' as a --set
 #   set          --set PATH=VALUE overrides, one a line, on two fixed configurations
 #   reference    reference.file, read through the loader
+#   triallog     the trial logs of eilc step / simulate --input / evaluate (triallog.c)
 #   results_csv  the results CSV reader of --resume and merge
 #   journal      the journal reader of --resume (OUT.csv.partial)
 # CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 20).
@@ -176,6 +177,19 @@ seeds_results_csv() {
   seed "$1" "$tmp"
   rm -f "$tmp"
 }
+seeds_triallog() {
+  local d
+  d=$(mktemp -d)
+  seed triallog tests/logs/bad/*.csv
+  # good logs of the joint as eilc simulate writes them (t, u, qm, acc, r), some with r absent
+  if [ -x build/eilc ]; then # tools/test.sh built it
+    build/eilc simulate tests/offline/joint.yaml --set sampling.N=40 -o "$d/a.csv" >/dev/null 2>&1 &&
+      seed triallog "$d/a.csv"
+  fi
+  seed_text triallog $'t,u,qm,acc\n0,0,1,2\n0.001,0,1,2\n0.002,1e-3,-1,2\n'
+  seed_text triallog $'acc,"qm",t,u,r\r\n1,2,0,0,0\r\n1,2,0.001,0,0\r\n'
+  rm -rf "$d"
+}
 seeds_journal() {
   seeds_results_csv journal
   seed_text journal $'# eilc journal: config-hash 0123456789abcdef, runs 0:3\ncase,run,iteration,rho,rmse,rmse_est\n'
@@ -198,6 +212,10 @@ dict_words() {
     reference)
       printf '%s\n' ',' '"' '""' 'r1' 'nan' '.inf' '-Infinity' 'e-308' '1e308' '2.2e-308' \
         '0x1p3' '+' '-' '.' '-0' '9' '   ' '	'
+      ;;
+    triallog)
+      printf '%s\n' 't,u,qm,acc' 't,u,qm,acc,r' ',' '"' 'nan' 'inf' '0.001' '0.002' '1e-3' \
+        '-0' '1e308' '"t"' 'qm' 'acc' 'r' 'u'
       ;;
     results_csv | journal)
       printf '%s\n' 'case,run,iteration,rho,rmse,rmse_est' '# incomplete:' \
