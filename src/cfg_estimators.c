@@ -2,6 +2,7 @@
  * (cfg_estimators.h). */
 #include "cfg_estimators.h"
 
+#include "cfg_plugin.h"
 #include "cfg_schema.h"
 
 #include <stddef.h>
@@ -12,7 +13,9 @@
 static void check_kappa(cfg_ctx *x, const yt_node *kappa, const char *path, const eilc_config *c,
                         eilc_estimator_type t, double value)
 {
-    const int n = c->plant_type == EILC_PLANT_LTI ? c->lti_model.nx : 4;
+    const int n = c->plant_type == EILC_PLANT_LTI      ? c->lti_model.nx
+                  : c->plant_type == EILC_PLANT_PLUGIN ? cfg_plugin_dim(c, CFG_D_NX)
+                                                       : 4;
     if (t != EILC_ESTIMATOR_UKF || !kappa || n <= 0 || (double)n + value > 0.0)
         return;
     cfg_report_value(x, kappa, path,

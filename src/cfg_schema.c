@@ -250,7 +250,9 @@ const cfg_key cfg_schema[] = {
      .help = "x̂(0\\|−1)"},
     ESTIMATOR_TYPE(PLUGIN,
                    "`ekf` (the EKF on the plugin's model, linearised along the estimate), "
-                   "`oracle` (the true state; needs `weighting: identity`)")
+                   "`oracle` (the true state; needs `weighting: identity`); `ukf`, `pf`: "
+                   "[Estimators beyond the EKF](#estimators-beyond-the-ekf-ukf-pf) on the "
+                   "plugin's model")
     {.key = "Q", .section = CFG_S_ESTIMATOR, .plants = PLUGIN, .type = CFG_SYMMETRIC,
      .offset = offsetof(eilc_config, plugin_Q), .range = R_NONNEGATIVE, .rdim = CFG_D_NW,
      .def = "`plant.process_noise_cov`", .help = "the process noise covariance the EKF assumes"},

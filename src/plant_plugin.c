@@ -11,6 +11,7 @@
 #include "eilc/plugin_model.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -77,7 +78,10 @@ static void plugin_dims(const eilc_config *cfg, eilc_plant_dims *dd)
                             .covariance = eilc_estimator_has(cfg->estimator_type,
                                                              EILC_EST_COVARIANCE),
                             .constant = false,
-                            .covariance_name = "Gz P(t|t) Gz'"};
+                            .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS
+                                                   ? "Gz P(t|N-1) Gz'"
+                                                   : "Gz P(t|t) Gz'",
+                            .nmeas = d->ny};
 }
 
 static eilc_est_settings estimator_settings(const eilc_config *cfg, const eilc_pmodel *model)
@@ -87,7 +91,10 @@ static eilc_est_settings estimator_settings(const eilc_config *cfg, const eilc_p
                                .R = cfg->plugin_R,
                                .P0 = cfg->plugin_P0,
                                .x0 = cfg->plugin_xhat0,
-                               .nx_true = desc(cfg)->nx};
+                               .nx_true = desc(cfg)->nx,
+                               .smoother = cfg->est_params.smoother,
+                               .N = cfg->N,
+                               .params = &cfg->est_params};
 }
 
 /* Doubles of a workspace's arrays, in the order of plugin_ws. */
@@ -294,6 +301,84 @@ static void diagnose_estimator(const plugin_ws *w, const eilc_trial_record *rec,
                    t, d->name, fn, d->state_names[0], xh[0]);
 }
 
+/* What the ILC sees of an estimate (x_hat, P) at sample t: x_hat recorded (the linearisation
+ * runs along it), z_hat = g(x_hat) of the model, Sigma_e = Gz P Gz' (Gz = dg/dx at x_hat, the
+ * product made exactly symmetric), the gain when the record keeps it. which: "" or " smoothed",
+ * for the message of a non-finite value. */
+static eilc_status record_estimate(const plugin_setup *s, const double *xh, const double *P,
+                                   const double *K, long t, const char *which,
+                                   eilc_trial_record *rec, eilc_error *err)
+{
+    const eilc_plugin *d = s->d;
+    const int nx = d->nx, ny = d->ny, nz = d->nz;
+    double Gz[DIM * DIM], GP[DIM * DIM];
+    char fn[64];
+    memcpy(rec->xhat + (size_t)nx * (size_t)t, xh, sizeof(double) * (size_t)nx);
+    if (rec->K && K)
+        memcpy(rec->K + (size_t)nx * (size_t)ny * (size_t)t, K,
+               sizeof(double) * (size_t)nx * (size_t)ny);
+    double *zh = rec->zhat + (size_t)nz * (size_t)t;
+    eilc_pmodel_g(&s->model, xh, zh);
+    if (!eilc_all_finite(zh, nz)) {
+        snprintf(fn, sizeof fn, "g (at the%s estimate)", which);
+        return nonfinite(err, d, fn, t, xh);
+    }
+    if (rec->Sigma) {
+        eilc_pmodel_gx(&s->model, xh, Gz);
+        eilc_small_mul(nz, nx, nx, Gz, P, GP);
+        double *S = rec->Sigma + (size_t)nz * (size_t)nz * (size_t)t;
+        eilc_small_mul_nt(nz, nx, nz, GP, Gz, S);
+        eilc_small_symmetrize(nz, S);
+        if (!eilc_all_finite(S, nz * nz)) {
+            snprintf(fn, sizeof fn, "g_x (at the%s estimate)", which);
+            return nonfinite(err, d, fn, t, xh);
+        }
+    }
+    return EILC_OK;
+}
+
+/* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
+ * the backward pass, after which what the ILC sees is g(x_hat(t|N-1)) with Gz P(t|N-1) Gz', and
+ * the linearisation (lifted) runs along x_hat(t|N-1) (as the built-in plants do). */
+static eilc_status finish_trial(plugin_ws *w, eilc_trial_record *rec, eilc_error *err)
+{
+    const plugin_setup *s = w->s;
+    const eilc_estimator_ops *est = s->est.info->ops;
+    if (est->stats)
+        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
+    if (s->est.settings.smoother != EILC_SMOOTHER_RTS)
+        return EILC_OK;
+    eilc_status st = est->smooth(w->est, rec->N, err);
+    for (long t = 0; st == EILC_OK && t < rec->N; t++)
+        st = record_estimate(s, est->smoothed_mean(w->est, t), est->smoothed_covariance(w->est, t),
+                             NULL, t, " smoothed", rec, err);
+    return st;
+}
+
+/* Sample t of a trial or a replay (SPEC.md §2, step 2): y(t) recorded, the estimator's
+ * measurement update (a non-finite estimate traced to the plugin function that gave it), the
+ * NIS of the update when nis is given, and what the ILC sees recorded. x: the simulated state
+ * (NULL on a log). */
+static eilc_status update_and_record(plugin_ws *w, const double *y, const double *x, long t,
+                                     double *nis, eilc_trial_record *rec, eilc_error *err)
+{
+    const plugin_setup *s = w->s;
+    const eilc_estimator_ops *est = s->est.info->ops;
+    const int ny = s->d->ny;
+    if (rec->y)
+        memcpy(rec->y + (size_t)ny * (size_t)t, y, sizeof(double) * (size_t)ny);
+    const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
+    eilc_status st = est->update(w->est, &sample, t, err);
+    if (st == EILC_STATUS_NONFINITE)
+        diagnose_estimator(w, rec, t, err);
+    if (st != EILC_OK)
+        return st;
+    if (nis)
+        nis[t] = eilc_est_nis(est, w->est, y, ny);
+    return record_estimate(s, est->mean(w->est), est->covariance(w->est), est->gain(w->est), t,
+                           "", rec, err);
+}
+
 /* SPEC.md §2 for a plugin: per sample, draw v(t) (ny normals) then w(t) (nw normals); measure
  * y = h(x) + v; the estimator's measurement update; tau from the controller; the plant step
  * x(t+1) = f(x, tau, w) (after the plugin's own check of its region of validity); the
@@ -307,8 +392,7 @@ static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc
     const eilc_plugin *d = s->d;
     const eilc_estimator_ops *est = s->est.info->ops;
     const int nx = d->nx, ny = d->ny, nz = d->nz, nw = d->nw, ntau = d->ntau, nu = s->nu;
-    double x[DIM], xn[DIM], y[DIM], v[DIM], wn[DIM], nrm[DIM], tau[DIM], Gz[DIM * DIM],
-        GP[DIM * DIM];
+    double x[DIM], xn[DIM], y[DIM], v[DIM], wn[DIM], nrm[DIM], tau[DIM];
     char why[256];
     eilc_controller_state cs;
     eilc_controller_reset(&cs);
@@ -330,30 +414,9 @@ static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc
             y[i] += v[i];
 
         /* 2. measurement update -> x_hat(t|t), P(t|t) */
-        const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
-        eilc_status st = est->update(w->est, &sample, t, err);
-        if (st == EILC_STATUS_NONFINITE)
-            diagnose_estimator(w, rec, t, err);
+        eilc_status st = update_and_record(w, y, x, t, NULL, rec, err);
         if (st != EILC_OK)
             return st;
-        const double *xh = est->mean(w->est), *P = est->covariance(w->est);
-        memcpy(rec->xhat + (size_t)nx * (size_t)t, xh, sizeof(double) * (size_t)nx);
-        if (rec->K && est->gain(w->est))
-            memcpy(rec->K + (size_t)nx * (size_t)ny * (size_t)t, est->gain(w->est),
-                   sizeof(double) * (size_t)nx * (size_t)ny);
-        double *zh = rec->zhat + (size_t)nz * (size_t)t;
-        eilc_pmodel_g(&s->model, xh, zh);
-        if (!eilc_all_finite(zh, nz))
-            return nonfinite(err, d, "g (at the estimate)", t, xh);
-        if (rec->Sigma) {
-            /* Sigma_e = Gz P Gz' */
-            eilc_pmodel_gx(&s->model, xh, Gz);
-            eilc_small_mul(nz, nx, nx, Gz, P, GP);
-            double *S = rec->Sigma + (size_t)nz * (size_t)nz * (size_t)t;
-            eilc_small_mul_nt(nz, nx, nz, GP, Gz, S);
-            if (!eilc_all_finite(S, nz * nz))
-                return nonfinite(err, d, "g_x", t, xh);
-        }
 
         /* 3. the controller */
         eilc_controller_step(&s->ctl, &cs, r + (size_t)nz * (size_t)t, u + (size_t)nu * (size_t)t,
@@ -385,7 +448,56 @@ static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc
         /* 5. time update with the input the controller applied */
         est->predict(w->est, tau);
     }
-    return EILC_OK;
+    return finish_trial(w, rec, err);
+}
+
+/* The trial loop of plugin_trial on a log (plant.h, replay): per sample the estimator's update
+ * with the logged y(t), the controller's tau(t) recomputed from the logged y(t) (its integral
+ * and previous error carried from sample to sample as in the trial), the time update with tau.
+ * The truth is unknown: x and z are NaN (and the plugin's check of its region of validity, a
+ * property of the simulated state, is not made). */
+static eilc_status plugin_replay(void *ws, const double *r, const double *u, const double *y,
+                                 eilc_rng *ge, eilc_trial_record *rec, double *nis,
+                                 eilc_error *err)
+{
+    plugin_ws *w = ws;
+    const plugin_setup *s = w->s;
+    const eilc_plugin *d = s->d;
+    const eilc_estimator_ops *est = s->est.info->ops;
+    const int nx = d->nx, ny = d->ny, nz = d->nz, ntau = d->ntau, nu = s->nu;
+    double tau[DIM];
+    eilc_controller_state cs;
+    eilc_controller_reset(&cs);
+    est->reset(w->est, ge);
+    for (long t = 0; t < rec->N; t++) {
+        const double *yt = y + (size_t)ny * (size_t)t;
+        eilc_status st = update_and_record(w, yt, NULL, t, nis, rec, err);
+        if (st != EILC_OK)
+            return st;
+        eilc_controller_step(&s->ctl, &cs, r + (size_t)nz * (size_t)t, u + (size_t)nu * (size_t)t,
+                             yt, tau);
+        memcpy(w->tau + (size_t)ntau * (size_t)t, tau, sizeof(double) * (size_t)ntau);
+        for (int i = 0; i < nx; i++)
+            rec->x[(size_t)nx * (size_t)t + (size_t)i] = NAN;
+        for (int i = 0; i < nz; i++)
+            rec->z[(size_t)nz * (size_t)t + (size_t)i] = NAN;
+        if (!eilc_all_finite(tau, ntau))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "t = %ld: the controller's input tau is not finite (%s = %g)",
+                                  t, d->input_names[0], tau[0]);
+        est->predict(w->est, tau);
+    }
+    return finish_trial(w, rec, err);
+}
+
+/* The log's measurement columns: the plugin's measurement names ("qm,acc"). */
+static void plugin_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+{
+    const eilc_plugin *d = desc(cfg);
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < d->ny && o < cap; i++)
+        o += (size_t)snprintf(buf + o, cap - o, "%s%s", i ? "," : "", d->meas_names[i]);
 }
 
 /* Are the n-entry blocks of a at stride n over N samples all the same? */
@@ -468,4 +580,6 @@ const eilc_plant_ops eilc_plant_plugin_ops = {
     .trial = plugin_trial,
     .lifted = plugin_lifted,
     .trace_columns = plugin_trace_columns,
+    .replay = plugin_replay,
+    .measurement_names = plugin_measurement_names,
 };

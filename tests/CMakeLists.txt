@@ -49,6 +49,7 @@ endif()
 # ILC on a real system (issue 12): the loop simulate -> step -> simulate ... equals eilc run
 # byte for byte (u_k, rho, rmse, rmse_est), per plant, estimator and solver (tests/offline/loop.sh).
 set(EILC_OFFLINE ${CMAKE_CURRENT_SOURCE_DIR}/offline)
+set(EILC_PLUGIN_FJ "--set plant.library=${CMAKE_BINARY_DIR}/examples/plugins/libflexible_joint.so")
 foreach(spec
     "joint_ekf_lifted|${EILC_OFFLINE}/joint.yaml|Test 1|3|--set ilc.solver=lifted"
     "joint_ekf_riccati|${EILC_OFFLINE}/joint.yaml|Test 1|3|--set ilc.solver=riccati"
@@ -66,7 +67,18 @@ foreach(spec
     "joint_case_ukf|${EILC_OFFLINE}/joint_cases.yaml|ukf|2|--set ilc.solver=riccati"
     "joint_case_pf|${EILC_OFFLINE}/joint_cases.yaml|pf|2|--set ilc.solver=lifted"
     "joint_case_rts|${EILC_OFFLINE}/joint_cases.yaml|rts|2|--set ilc.solver=riccati"
-    "lti_pf_riccati|${EILC_OFFLINE}/msd.yaml|kf|2|--set ilc.solver=riccati --set estimator.type=pf --set estimator.particles=300 --set estimator.resampling=stratified")
+    "lti_pf_riccati|${EILC_OFFLINE}/msd.yaml|kf|2|--set ilc.solver=riccati --set estimator.type=pf --set estimator.particles=300 --set estimator.resampling=stratified"
+    # plugin plants: the flexible joint as a plugin (the library CMake built here), cases with
+    # their own estimators, and the pendulum under a PID with the ILC added to the input
+    "plugin_ekf_riccati|${PROJECT_SOURCE_DIR}/configs/plugins/flexible_joint.yaml|Test 1|3|--set ilc.solver=riccati ${EILC_PLUGIN_FJ}"
+    "plugin_ekf_rts_lifted|${PROJECT_SOURCE_DIR}/configs/plugins/flexible_joint.yaml|Test 2|3|--set ilc.solver=lifted --set estimator.smoother=rts ${EILC_PLUGIN_FJ}"
+    "plugin_ukf_lifted|${PROJECT_SOURCE_DIR}/configs/plugins/flexible_joint.yaml|Test 1|2|--set ilc.solver=lifted --set estimator.type=ukf ${EILC_PLUGIN_FJ}"
+    "plugin_pf_riccati|${PROJECT_SOURCE_DIR}/configs/plugins/flexible_joint.yaml|Test 4|2|--set ilc.solver=riccati --set estimator.type=pf --set estimator.particles=200 ${EILC_PLUGIN_FJ}"
+    "plugin_case_ukf|${EILC_OFFLINE}/plugin_cases.yaml|ukf|2|--set ilc.solver=riccati ${EILC_PLUGIN_FJ}"
+    "plugin_case_pf|${EILC_OFFLINE}/plugin_cases.yaml|pf|2|--set ilc.solver=lifted ${EILC_PLUGIN_FJ}"
+    "plugin_case_rts|${EILC_OFFLINE}/plugin_cases.yaml|rts|2|--set ilc.solver=riccati ${EILC_PLUGIN_FJ}"
+    "plugin_pid_input_ukf_lifted|${PROJECT_SOURCE_DIR}/configs/plugins/pendulum.yaml|default|3|--set ilc.solver=lifted --set estimator.type=ukf --set controller.Ki=2.0 --set controller.injection=input --set plant.library=${CMAKE_BINARY_DIR}/examples/plugins/libpendulum.so"
+    "plugin_pid_ekf_rts_riccati|${PROJECT_SOURCE_DIR}/configs/plugins/pendulum.yaml|default|3|--set ilc.solver=riccati --set estimator.smoother=rts --set controller.Ki=2.0 --set plant.library=${CMAKE_BINARY_DIR}/examples/plugins/libpendulum.so")
   string(REPLACE "|" ";" parts "${spec}")
   list(GET parts 0 name)
   list(GET parts 1 cfg)

@@ -148,9 +148,9 @@ extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
     X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
     X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
       EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                   \
-    X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI),                            \
+    X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),   \
       EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_ukf_ops)                                    \
-    X(PF, "pf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI),                              \
+    X(PF, "pf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),     \
       EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_pf_ops)
 
 typedef enum {
