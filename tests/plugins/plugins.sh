@@ -5,8 +5,9 @@
 # tests/plugins/oscillator.c (liboscillator_<variant>.so). MODE:
 #   equals_builtin   configs/paper.yaml and configs/plugins/flexible_joint.yaml give the same
 #                    results rows (every row, every field to 1e-12 relative), with both solvers,
-#                    and with model mismatch (model.k3 against model.params.k3)
-#   runs             --jobs 1 and 2 byte-identical, two shards merged = the unsharded file,
+#                    and with model mismatch (model.k3 against model.params.k3); the oracle, the
+#                    ukf, the pf and the EKF with the RTS smoother likewise
+#   runs             --jobs 1 and 2 byte-identical (the EKF and the pf), two shards merged = the unsharded file,
 #                    an interrupted run resumed = the uninterrupted file (pendulum, two-link)
 #   load_errors      each loading error and each params error: exit 2, its message, located
 #   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
@@ -87,6 +88,27 @@ equals_builtin)
   "$eilc" run "$src/configs/paper.yaml" -o ob.csv "${o[@]}" || fail "built-in oracle"
   "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o op.csv "${o[@]}" "${fj[@]}" || fail "plugin oracle"
   if r=$(same_rows ob.csv op.csv); then ok "oracle: $r"; else fail "oracle: $r"; fi
+  # the other estimators through the plugin: the ukf, the pf (the same particles and seed: its
+  # own stream is keyed alike) and the EKF with the RTS smoother (the smoothed estimate and
+  # covariance, T along the smoothed trajectory)
+  for e in "ukf|--set estimator.type=ukf --set ilc.solver=lifted" \
+           "pf|--set estimator.type=pf --set estimator.particles=300 --set estimator.resampling=stratified" \
+           "ekf+rts lifted|--set estimator.smoother=rts --set ilc.solver=lifted" \
+           "ekf+rts|--set estimator.smoother=rts"; do
+    name=${e%%|*}
+    read -ra sets <<<"${e#*|}"
+    x=(--runs 2 --set ilc.iterations=5 -q "${sets[@]}")
+    "$eilc" run "$src/configs/paper.yaml" -o eb.csv "${x[@]}" || fail "built-in $name"
+    "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o ep.csv "${x[@]}" "${fj[@]}" ||
+      fail "plugin $name"
+    if r=$(same_rows eb.csv ep.csv); then ok "$name: $r"; else fail "$name: $r"; fi
+  done
+  # the smoother changes the numbers (so that the rows above test it, not the filter twice):
+  # ep.csv is the last of the loop, ekf+rts with the config's riccati
+  "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o ef.csv --runs 2 --set ilc.iterations=5 -q "${fj[@]}" ||
+    fail "plugin ekf"
+  if r=$(same_rows ef.csv ep.csv); then fail "plugin ekf+rts gives the filter's rows ($r)"
+  else ok "plugin ekf+rts differs from the plugin's filter: $r"; fi
   ;;
 runs)
   cd "$tmp"
@@ -128,6 +150,12 @@ runs)
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" --jobs 1 -o t1.csv || fail "two-link jobs 1"
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" --jobs 2 -o t2.csv || fail "two-link jobs 2"
   cmp -s t1.csv t2.csv && ok "two-link: --jobs 1 and 2 byte-identical" || fail "two-link --jobs 1 vs 2 differ"
+  # the particle filter on a plugin: each trial's particles come from the stream of (seed, run,
+  # iteration), so the worker that runs it does not matter
+  pf=(--set estimator.type=pf --set estimator.particles=200 --runs 6 --set ilc.iterations=3 -q)
+  "$eilc" run "$cfg" "${pend[@]}" "${pf[@]}" --jobs 1 -o p1.csv || fail "pendulum pf jobs 1"
+  "$eilc" run "$cfg" "${pend[@]}" "${pf[@]}" --jobs 2 -o p2.csv || fail "pendulum pf jobs 2"
+  cmp -s p1.csv p2.csv && ok "pendulum, pf: --jobs 1 and 2 byte-identical" || fail "pf --jobs 1 vs 2 differ"
   ;;
 load_errors)
   cd "$tmp"
