@@ -35,6 +35,41 @@ static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_req
     return n;
 }
 
+/* The measurement names of a log must be columns of their own: a plugin names them (its
+ * descriptor), so one may equal t, u.., r.. or another, or not fit a column's name; that is a
+ * property of the configuration's plant.library, said before anything is read or written. */
+static eilc_status check_log_names(const eilc_prepared *p, eilc_error *err)
+{
+    char names[EILC_LOG_COLUMNS_MAX * 8];
+    p->plant.ops->measurement_names(p->cfg, names, sizeof names);
+    const size_t cap = sizeof(((eilc_log_column *)0)->name);
+    for (const char *q = names; *q;) {
+        const size_t len = strcspn(q, ",");
+        if (len >= cap) {
+            const char *at = eilc_config_origin(p->cfg, "plant.library");
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s: the measurement name '%.*s' is longer than the %zu "
+                                  "characters of a log's column name",
+                                  at ? at : "plant.library", (int)len, q, cap - 1);
+        }
+        q += len + (q[len] == ',');
+    }
+    eilc_log_column cols[EILC_LOG_COLUMNS_MAX];
+    int iu, iy, ir;
+    const int n = log_columns(p, cols, true, &iu, &iy, &ir);
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++)
+            if (strcmp(cols[i].name, cols[j].name) == 0) {
+                const char *at = eilc_config_origin(p->cfg, "plant.library");
+                return eilc_error_set(err, EILC_ERR_CONFIG,
+                                      "%s: the measurement '%s' has the name of another column "
+                                      "of the log (t, u, the measurements, r): a log cannot "
+                                      "tell them apart; rename it in the plugin",
+                                      at ? at : "plant.library", cols[j].name);
+            }
+    return EILC_OK;
+}
+
 eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
@@ -67,7 +102,7 @@ eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
     if (1 + d->nu + d->nmeas + d->nz > EILC_LOG_COLUMNS_MAX)
         return eilc_error_set(err, EILC_ERR_CONFIG, "a log of more than %d columns",
                               EILC_LOG_COLUMNS_MAX);
-    return EILC_OK;
+    return check_log_names(p, err);
 }
 
 /* ---- reading ---------------------------------------------------------------------------------- */
@@ -446,7 +481,9 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s writes no log",
                               eilc_plant_type_name(cfg->plant_type));
     const char *outs[] = {s->out, s->truth}, *ins[] = {s->input};
-    eilc_status st = distinct(outs, 2, ins, 1, err);
+    eilc_status st = check_log_names(p, err);
+    if (st == EILC_OK)
+        st = distinct(outs, 2, ins, 1, err);
     if (st == EILC_OK && s->delay >= N)
         st = eilc_error_set(err, EILC_ERR_CONFIG, "--delay %ld: at least sampling.N = %ld",
                             s->delay, N);

@@ -101,7 +101,7 @@ set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=
 # Plugin plants (issue 13): the variants of tests/plugins/oscillator.c as loadable modules in
 # build/tests/plugins/, and tests/plugins/plugins.sh through the binary, one ctest per aspect.
 set(EILC_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
-foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default bad_name)
+foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default bad_name log_clash)
   string(TOUPPER ${variant} v)
   if(v STREQUAL "NAN")
     set(v NAN_F)

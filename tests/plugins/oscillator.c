@@ -10,6 +10,7 @@
  *   NAN         f returns NaN once x > p.nan_above (a runtime error naming f)
  *   BAD_DEFAULT a parameter whose default lies outside its range
  *   BAD_NAME    a state name with a comma (names stand in CSV columns)
+ *   LOG_CLASH   the measurement named "u", as the ILC input's column of a log (step, simulate)
  */
 #include <math.h>
 
@@ -24,6 +25,7 @@
 #define NAN_F 7
 #define BAD_DEFAULT 8
 #define BAD_NAME 9
+#define LOG_CLASH 10
 
 #ifndef VARIANT
 #define VARIANT GOOD
@@ -99,7 +101,11 @@ static const char *const states[] = {"x,1", "v"}, *const inputs[] = {"tau"},
 #else
 static const char *const states[] = {"x", "v"}, *const inputs[] = {"tau"},
 #endif
+#if VARIANT == LOG_CLASH
+                         *const meas[] = {"u"}, *const outputs[] = {"x"};
+#else
                          *const meas[] = {"x"}, *const outputs[] = {"x"};
+#endif
 
 #if VARIANT == NO_SYMBOL
 const eilc_plugin eilc_plugin_v0 = {

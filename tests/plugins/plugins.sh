@@ -10,6 +10,7 @@
 #   runs             --jobs 1 and 2 byte-identical (the EKF and the pf), two shards merged = the unsharded file,
 #                    an interrupted run resumed = the uninterrupted file (pendulum, two-link)
 #   load_errors      each loading error and each params error: exit 2, its message, located
+#                    (and a measurement named as a log's column: step and simulate refuse it)
 #   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
 set -uo pipefail
@@ -189,6 +190,18 @@ load_errors)
     "$eilc" run c10.yaml -o o.csv
   conf . c9.yaml
   expect 2 "c9.yaml:5:12" "not a regular file" -- "$eilc" run c9.yaml -o o.csv
+  # a measurement named as another column of a log: step and simulate refuse, nothing written
+  # (run does not write logs and works)
+  conf liboscillator_log_clash.so c11.yaml
+  expect 2 "c11.yaml:5:12" "the measurement 'u' has the name of another column of the log" -- \
+    "$eilc" simulate c11.yaml -o trial.csv
+  [ -e trial.csv ] && fail "simulate wrote trial.csv"
+  conf liboscillator_good.so c12.yaml
+  "$eilc" simulate c12.yaml -o trial.csv || fail "simulate on the good oscillator"
+  expect 2 "c11.yaml:5:12" "the measurement 'u' has the name of another column of the log" -- \
+    "$eilc" step c11.yaml --trial trial.csv -o u1.csv
+  [ -e u1.csv ] && fail "step wrote u1.csv"
+  expect 0 "wrote" -- "$eilc" run c11.yaml -o o11.csv --runs 1
   # params and the keys sized by the plugin
   conf liboscillator_good.so good.yaml
   expect 2 "plant.params.kk: unknown key" "did you mean 'k'" -- \
