@@ -116,7 +116,7 @@ endforeach()
 add_dependencies(test_plugin flexible_joint pendulum two_link_flexible)
 target_compile_definitions(test_plugin PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
                                                EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
-foreach(mode equals_builtin runs load_errors check_model nan)
+foreach(mode equals_builtin runs load_errors check_model nan smoother)
   add_test(NAME plugin_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.sh ${mode}
            $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
   set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -13,6 +13,11 @@
 #                    (and a measurement named as a log's column: step and simulate refuse it)
 #   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
+#   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
+#                    angles, Gz constant): on the first trial (the same data for both) every
+#                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
+#                    Gz P(t|t) Gz' (Loewner order of the RTS covariance; 1e-12 relative), equal at
+#                    t = N-1 (1e-12), and the smoothed estimate's squared error below the filter's
 set -uo pipefail
 mode="$1" eilc="$2" ex="$3" tp="$4"
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -110,6 +115,31 @@ equals_builtin)
     fail "plugin ekf"
   if r=$(same_rows ef.csv ep.csv); then fail "plugin ekf+rts gives the filter's rows ($r)"
   else ok "plugin ekf+rts differs from the plugin's filter: $r"; fi
+  ;;
+smoother)
+  cd "$tmp"
+  tl=(--set "plant.library=$ex/libtwo_link_flexible.so" --set ilc.iterations=1 --set sampling.N=400
+      --runs 1 -q)
+  "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" -o f.csv --set output.trajectories=tf.csv ||
+    fail "two-link ekf"
+  "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" -o s.csv --set output.trajectories=ts.csv \
+    --set estimator.smoother=rts || fail "two-link ekf + rts"
+  [ "$(head -1 ts.csv)" = "case,iteration,t,r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2" ] ||
+    fail "traces header: $(head -1 ts.csv)"
+  # iteration 0 of the first case: fields 8-9 z, 10-11 z_hat, 12-13 var (the filter's), +13 the smoother's
+  c1=$(awk -F, 'NR == 2 {print $1}' tf.csv)
+  if r=$(paste -d, <(awk -F, -v c="$c1" '$1 == c && $2 == 0' tf.csv) <(awk -F, -v c="$c1" '$1 == c && $2 == 0' ts.csv) |
+    awk -F, '
+      { n++; for (i = 12; i <= 13; i++) if ($(i + 13) > $i * (1 + 1e-12)) bad++
+        ef += ($8 - $10)^2 + ($9 - $11)^2; es += ($21 - $23)^2 + ($22 - $24)^2
+        if (n == 1) { v0f = $12; v0s = $25 }
+        lf1 = $12; ls1 = $25; lf2 = $13; ls2 = $26 }
+      END {
+        d1 = lf1 - ls1; if (d1 < 0) d1 = -d1; d2 = lf2 - ls2; if (d2 < 0) d2 = -d2
+        printf "%d samples: smoothed > filtered at %d; t = N-1: %.3g, %.3g relative; t = 0: var_q1 %.3g -> %.3g; squared error %.3g -> %.3g\n",
+          n, bad, d1 / lf1, d2 / lf2, v0f, v0s, ef, es
+        exit !(n == 400 && bad == 0 && d1 <= 1e-12 * lf1 && d2 <= 1e-12 * lf2 && es < ef)
+      }'); then ok "two-link, ekf + rts: $r"; else fail "two-link, ekf + rts: $r"; fi
   ;;
 runs)
   cd "$tmp"
