@@ -2,7 +2,9 @@
  * feedback controller (controller.h), its estimator running along (SPEC.md §2), and the closed
  * loop of model and controller linearised along the trial for the ILC (§3), generic in the
  * sizes. The estimators see the plugin through eilc_model (plugin_model.h) and are used only
- * through their operations, so every estimator that fits plant.type plugin works here. */
+ * through their operations, so every estimator that fits plant.type plugin works here (the
+ * smoother's backward pass and the particle filter's figures at the end of a trial, as the
+ * built-in plants do). The same loop runs on a log (replay: eilc step, offline.h). */
 #include "eilc/config.h"
 #include "eilc/controller.h"
 #include "eilc/estimator.h"
@@ -490,7 +492,7 @@ static eilc_status plugin_replay(void *ws, const double *r, const double *u, con
     return finish_trial(w, rec, err);
 }
 
-/* The log's measurement columns: the plugin's measurement names ("qm,acc"). */
+/* The log's measurement columns: the plugin's measurement names ("qm,tool_acc"). */
 static void plugin_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
 {
     const eilc_plugin *d = desc(cfg);
