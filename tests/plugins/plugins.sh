@@ -5,12 +5,19 @@
 # tests/plugins/oscillator.c (liboscillator_<variant>.so). MODE:
 #   equals_builtin   configs/paper.yaml and configs/plugins/flexible_joint.yaml give the same
 #                    results rows (every row, every field to 1e-12 relative), with both solvers,
-#                    and with model mismatch (model.k3 against model.params.k3)
-#   runs             --jobs 1 and 2 byte-identical, two shards merged = the unsharded file,
+#                    and with model mismatch (model.k3 against model.params.k3); the oracle, the
+#                    ukf, the pf and the EKF with the RTS smoother likewise
+#   runs             --jobs 1 and 2 byte-identical (the EKF and the pf), two shards merged = the unsharded file,
 #                    an interrupted run resumed = the uninterrupted file (pendulum, two-link)
 #   load_errors      each loading error and each params error: exit 2, its message, located
+#                    (and a measurement named as a log's column: step and simulate refuse it)
 #   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
+#   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
+#                    angles, Gz constant): on the first trial (the same data for both) every
+#                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
+#                    Gz P(t|t) Gz' (Loewner order of the RTS covariance; 1e-12 relative), equal at
+#                    t = N-1 (1e-12), and the smoothed estimate's squared error below the filter's
 set -uo pipefail
 mode="$1" eilc="$2" ex="$3" tp="$4"
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -87,6 +94,52 @@ equals_builtin)
   "$eilc" run "$src/configs/paper.yaml" -o ob.csv "${o[@]}" || fail "built-in oracle"
   "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o op.csv "${o[@]}" "${fj[@]}" || fail "plugin oracle"
   if r=$(same_rows ob.csv op.csv); then ok "oracle: $r"; else fail "oracle: $r"; fi
+  # the other estimators through the plugin: the ukf, the pf (the same particles and seed: its
+  # own stream is keyed alike) and the EKF with the RTS smoother (the smoothed estimate and
+  # covariance, T along the smoothed trajectory)
+  for e in "ukf|--set estimator.type=ukf --set ilc.solver=lifted" \
+           "pf|--set estimator.type=pf --set estimator.particles=300 --set estimator.resampling=stratified" \
+           "ekf+rts lifted|--set estimator.smoother=rts --set ilc.solver=lifted" \
+           "ekf+rts|--set estimator.smoother=rts"; do
+    name=${e%%|*}
+    read -ra sets <<<"${e#*|}"
+    x=(--runs 2 --set ilc.iterations=5 -q "${sets[@]}")
+    "$eilc" run "$src/configs/paper.yaml" -o eb.csv "${x[@]}" || fail "built-in $name"
+    "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o ep.csv "${x[@]}" "${fj[@]}" ||
+      fail "plugin $name"
+    if r=$(same_rows eb.csv ep.csv); then ok "$name: $r"; else fail "$name: $r"; fi
+  done
+  # the smoother changes the numbers (so that the rows above test it, not the filter twice):
+  # ep.csv is the last of the loop, ekf+rts with the config's riccati
+  "$eilc" run "$src/configs/plugins/flexible_joint.yaml" -o ef.csv --runs 2 --set ilc.iterations=5 -q "${fj[@]}" ||
+    fail "plugin ekf"
+  if r=$(same_rows ef.csv ep.csv); then fail "plugin ekf+rts gives the filter's rows ($r)"
+  else ok "plugin ekf+rts differs from the plugin's filter: $r"; fi
+  ;;
+smoother)
+  cd "$tmp"
+  tl=(--set "plant.library=$ex/libtwo_link_flexible.so" --set ilc.iterations=1 --set sampling.N=400
+      --runs 1 -q)
+  "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" -o f.csv --set output.trajectories=tf.csv ||
+    fail "two-link ekf"
+  "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" -o s.csv --set output.trajectories=ts.csv \
+    --set estimator.smoother=rts || fail "two-link ekf + rts"
+  [ "$(head -1 ts.csv)" = "case,iteration,t,r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2" ] ||
+    fail "traces header: $(head -1 ts.csv)"
+  # iteration 0 of the first case: fields 8-9 z, 10-11 z_hat, 12-13 var (the filter's), +13 the smoother's
+  c1=$(awk -F, 'NR == 2 {print $1}' tf.csv)
+  if r=$(paste -d, <(awk -F, -v c="$c1" '$1 == c && $2 == 0' tf.csv) <(awk -F, -v c="$c1" '$1 == c && $2 == 0' ts.csv) |
+    awk -F, '
+      { n++; for (i = 12; i <= 13; i++) if ($(i + 13) > $i * (1 + 1e-12)) bad++
+        ef += ($8 - $10)^2 + ($9 - $11)^2; es += ($21 - $23)^2 + ($22 - $24)^2
+        if (n == 1) { v0f = $12; v0s = $25 }
+        lf1 = $12; ls1 = $25; lf2 = $13; ls2 = $26 }
+      END {
+        d1 = lf1 - ls1; if (d1 < 0) d1 = -d1; d2 = lf2 - ls2; if (d2 < 0) d2 = -d2
+        printf "%d samples: smoothed > filtered at %d; t = N-1: %.3g, %.3g relative; t = 0: var_q1 %.3g -> %.3g; squared error %.3g -> %.3g\n",
+          n, bad, d1 / lf1, d2 / lf2, v0f, v0s, ef, es
+        exit !(n == 400 && bad == 0 && d1 <= 1e-12 * lf1 && d2 <= 1e-12 * lf2 && es < ef)
+      }'); then ok "two-link, ekf + rts: $r"; else fail "two-link, ekf + rts: $r"; fi
   ;;
 runs)
   cd "$tmp"
@@ -128,6 +181,12 @@ runs)
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" --jobs 1 -o t1.csv || fail "two-link jobs 1"
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" --jobs 2 -o t2.csv || fail "two-link jobs 2"
   cmp -s t1.csv t2.csv && ok "two-link: --jobs 1 and 2 byte-identical" || fail "two-link --jobs 1 vs 2 differ"
+  # the particle filter on a plugin: each trial's particles come from the stream of (seed, run,
+  # iteration), so the worker that runs it does not matter
+  pf=(--set estimator.type=pf --set estimator.particles=200 --runs 6 --set ilc.iterations=3 -q)
+  "$eilc" run "$cfg" "${pend[@]}" "${pf[@]}" --jobs 1 -o p1.csv || fail "pendulum pf jobs 1"
+  "$eilc" run "$cfg" "${pend[@]}" "${pf[@]}" --jobs 2 -o p2.csv || fail "pendulum pf jobs 2"
+  cmp -s p1.csv p2.csv && ok "pendulum, pf: --jobs 1 and 2 byte-identical" || fail "pf --jobs 1 vs 2 differ"
   ;;
 load_errors)
   cd "$tmp"
@@ -161,6 +220,18 @@ load_errors)
     "$eilc" run c10.yaml -o o.csv
   conf . c9.yaml
   expect 2 "c9.yaml:5:12" "not a regular file" -- "$eilc" run c9.yaml -o o.csv
+  # a measurement named as another column of a log: step and simulate refuse, nothing written
+  # (run does not write logs and works)
+  conf liboscillator_log_clash.so c11.yaml
+  expect 2 "c11.yaml:5:12" "the measurement 'u' has the name of another column of the log" -- \
+    "$eilc" simulate c11.yaml -o trial.csv
+  [ -e trial.csv ] && fail "simulate wrote trial.csv"
+  conf liboscillator_good.so c12.yaml
+  "$eilc" simulate c12.yaml -o trial.csv || fail "simulate on the good oscillator"
+  expect 2 "c11.yaml:5:12" "the measurement 'u' has the name of another column of the log" -- \
+    "$eilc" step c11.yaml --trial trial.csv -o u1.csv
+  [ -e u1.csv ] && fail "step wrote u1.csv"
+  expect 0 "wrote" -- "$eilc" run c11.yaml -o o11.csv --runs 1
   # params and the keys sized by the plugin
   conf liboscillator_good.so good.yaml
   expect 2 "plant.params.kk: unknown key" "did you mean 'k'" -- \
