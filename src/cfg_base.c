@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* ------------------------------------------------------------------------------------------ */
 /* Enumerations                                                                                */
@@ -849,4 +850,44 @@ bool cfg_read_string(cfg_ctx *x, const yt_node *n, const char *path, cfg_string_
         return false;
     }
     return true;
+}
+
+/* The working directory (malloc'd), NULL if it cannot be had. */
+static char *current_dir(void)
+{
+    for (size_t cap = 256; cap <= 65536; cap *= 2) {
+        char *buf = malloc(cap);
+        if (!buf)
+            return NULL;
+        if (getcwd(buf, cap))
+            return buf;
+        free(buf);
+        if (errno != ERANGE)
+            return NULL;
+    }
+    return NULL;
+}
+
+/* An input file named in the configuration: relative to the configuration file's folder (the
+ * working directory without a file), made absolute so that the effective configuration, written
+ * elsewhere, names the same file. NULL when out of memory. */
+char *cfg_resolve_input(cfg_ctx *x, const char *config, const char *p)
+{
+    size_t dirlen = 0;
+    if (p[0] != '/' && config) {
+        const char *slash = strrchr(config, '/');
+        if (slash)
+            dirlen = (size_t)(slash - config) + 1;
+    }
+    const bool absolute = p[0] == '/' || (dirlen > 0 && config[0] == '/');
+    char *cwd = absolute ? NULL : current_dir();
+    size_t len = (cwd ? strlen(cwd) + 1 : 0) + dirlen + strlen(p) + 1;
+    char *out = malloc(len);
+    if (!out)
+        x->nomem = true;
+    else
+        snprintf(out, len, "%s%s%.*s%s", cwd ? cwd : "", cwd ? "/" : "", (int)dirlen,
+                 dirlen ? config : "", p);
+    free(cwd);
+    return out;
 }

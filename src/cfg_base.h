@@ -185,4 +185,10 @@ eilc_estimator_type cfg_default_estimator(eilc_plant_type p);
  *  EILC_EST_MEASURED without EILC_EST_TRUTH): the plant's noise v is added to z, no y. */
 bool cfg_z_measured(eilc_estimator_type t);
 
+/** An input file named in the configuration (reference.file, plant.library): relative to the
+ *  configuration file's folder (config; the working directory when NULL), made absolute so that
+ *  the effective configuration, written elsewhere, names the same file. NULL when out of memory
+ *  (x->nomem). */
+char *cfg_resolve_input(cfg_ctx *x, const char *config, const char *p);
+
 #endif

@@ -2,7 +2,6 @@
  * (cfg_estimators.h). */
 #include "cfg_estimators.h"
 
-#include "cfg_plugin.h"
 #include "cfg_schema.h"
 
 #include <stddef.h>

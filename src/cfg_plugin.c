@@ -6,51 +6,12 @@
 #include "cfg_plugin.h"
 
 #include "cfg_matrix.h"
-#include "cfg_reference.h"
 #include "eilc/plugin_load.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-int cfg_plugin_dim(const eilc_config *c, int d)
-{
-    const eilc_plugin *p = c->plugin ? c->plugin->d : NULL;
-    if (!p)
-        return 0;
-    switch (d) {
-    case CFG_D_NX:
-        return p->nx;
-    case CFG_D_NU:
-        return p->ntau;
-    case CFG_D_NZ:
-        return p->nz;
-    case CFG_D_NW:
-        return p->nw;
-    default: /* CFG_D_NY, CFG_D_NV */
-        return p->ny;
-    }
-}
-
-void cfg_plugin_free(eilc_config *c)
-{
-    if (c->plugin) {
-        eilc_plugin_close(c->plugin);
-        free(c->plugin);
-    }
-    double **owned[] = {&c->plugin_params, &c->plugin_model_params, &c->plugin_x0,
-                        &c->plugin_process_cov, &c->plugin_meas_cov, &c->plugin_Q,
-                        &c->plugin_R, &c->plugin_P0, &c->plugin_xhat0, &c->ctrl_Cy,
-                        &c->ctrl_Kp, &c->ctrl_Ki, &c->ctrl_Kd};
-    for (size_t i = 0; i < sizeof owned / sizeof owned[0]; i++) {
-        free(*owned[i]);
-        *owned[i] = NULL;
-    }
-    free(c->plugin_library);
-    c->plugin = NULL;
-    c->plugin_library = NULL;
-}
 
 static double *zeros(cfg_ctx *x, int n)
 {

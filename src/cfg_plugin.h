@@ -15,11 +15,4 @@
  *  folder). Sets x->nu and x->nz. */
 void cfg_read_plugin(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const char *file);
 
-/** Dimension d (CFG_D_*) of the loaded plugin: nx, ntau (CFG_D_NU), ny (and CFG_D_NV), nz,
- *  nw; 0 without a plugin. */
-int cfg_plugin_dim(const eilc_config *c, int d);
-
-/** Release the plugin's part of c (closes the library). */
-void cfg_plugin_free(eilc_config *c);
-
 #endif

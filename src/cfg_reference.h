@@ -16,9 +16,4 @@
 void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const char *file,
                         const cfg_value *n);
 
-/** An input file named in the configuration (reference.file, plant.library): relative to the
- *  configuration file's folder (config; the working directory when NULL), made absolute. NULL
- *  when out of memory (x->nomem). */
-char *cfg_resolve_input(cfg_ctx *x, const char *config, const char *p);
-
 #endif

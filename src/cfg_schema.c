@@ -7,7 +7,7 @@
 #include "cfg_schema.h"
 
 #include "cfg_matrix.h"
-#include "cfg_plugin.h"
+#include "eilc/plugin_load.h"
 
 #include <errno.h>
 #include <stddef.h>
@@ -421,6 +421,25 @@ const void *cfg_key_cptr(const cfg_key *k, const eilc_config *c, const eilc_case
 {
     const char *base = k->in_case ? (const char *)(kase ? kase : &c->ilc) : (const char *)c;
     return base + k->offset;
+}
+
+int cfg_plugin_dim(const eilc_config *c, int d)
+{
+    const eilc_plugin *p = c->plugin ? c->plugin->d : NULL;
+    if (!p)
+        return 0;
+    switch (d) {
+    case CFG_D_NX:
+        return p->nx;
+    case CFG_D_NU:
+        return p->ntau;
+    case CFG_D_NZ:
+        return p->nz;
+    case CFG_D_NW:
+        return p->nw;
+    default: /* CFG_D_NY, CFG_D_NV */
+        return p->ny;
+    }
 }
 
 int cfg_key_dim(const cfg_key *k, const eilc_config *c, int d)

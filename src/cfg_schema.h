@@ -204,4 +204,8 @@ char *cfg_default_csv_path(const char *file);
  *  the table does not read as its type. */
 eilc_status cfg_schema_defaults(eilc_config *c);
 
+/** Dimension d (CFG_D_*) of c's loaded plugin (plant.type plugin): nx, ntau (CFG_D_NU), ny
+ *  (and CFG_D_NV), nz, nw; 0 without a plugin. */
+int cfg_plugin_dim(const eilc_config *c, int d);
+
 #endif

@@ -3,7 +3,7 @@
 #include "eilc/config.h"
 
 #include "cfg_base.h"
-#include "cfg_plugin.h"
+#include "eilc/plugin_load.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -23,6 +23,26 @@ static void free_lti(eilc_lti_matrices *m)
     memset(m, 0, sizeof *m);
 }
 
+/* The plugin plant's part of c: the library closed, its keys' values. */
+static void free_plugin(eilc_config *c)
+{
+    if (c->plugin) {
+        eilc_plugin_close(c->plugin);
+        free(c->plugin);
+    }
+    double **owned[] = {&c->plugin_params, &c->plugin_model_params, &c->plugin_x0,
+                        &c->plugin_process_cov, &c->plugin_meas_cov, &c->plugin_Q,
+                        &c->plugin_R, &c->plugin_P0, &c->plugin_xhat0, &c->ctrl_Cy,
+                        &c->ctrl_Kp, &c->ctrl_Ki, &c->ctrl_Kd};
+    for (size_t i = 0; i < sizeof owned / sizeof owned[0]; i++) {
+        free(*owned[i]);
+        *owned[i] = NULL;
+    }
+    free(c->plugin_library);
+    c->plugin = NULL;
+    c->plugin_library = NULL;
+}
+
 void eilc_config_free(eilc_config *c)
 {
     if (!c)
@@ -39,7 +59,7 @@ void eilc_config_free(eilc_config *c)
     free(c->lti_R);
     free(c->lti_P0);
     free(c->lti_xhat0);
-    cfg_plugin_free(c);
+    free_plugin(c);
     if (c->cases)
         for (int i = 0; i < c->ncases; i++)
             free(c->cases[i].name);
