@@ -1,9 +1,9 @@
 # Issue 11: the cases of the paper's Table 1 (configs/paper.yaml), each with the EKF, the unscented
-# Kalman filter, a particle filter of 1000 particles and the EKF with the RTS smoother as the case's
-# own estimator, all on the
-# same plant noise (common random numbers: an estimator's own randomness has its own stream).
-# 20 cases x 100 runs x 101 trials; the pf cases dominate the cost (one run of the five pf cases
-# takes about 48 s on one core here, README "Estimators beyond the EKF").
+# Kalman filter, a particle filter of 1000 particles and the EKF with the RTS smoother as the
+# case's own estimator, all on the same plant noise (common random numbers: an estimator's own
+# randomness has its own stream). 20 cases x 100 runs x 101 trials; the pf cases dominate the cost
+# (one run of the five pf cases takes about 41 s on one core here; the 100 runs took 56 min with
+# --jobs 2). tools/estimators_study.sh runs it and prints the README's tables.
 plant:
   type: flexible_joint
   process_noise_var: 1.0e-6
