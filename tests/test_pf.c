@@ -534,7 +534,7 @@ static void test_runtime_error_and_case_equals_section(void **state)
     const char *dir = tu_temp_dir();
     char out[8192];
     int rc = tu_run(out, sizeof out,
-                    "%s run %s/configs/paper.yaml --runs 1 --set estimator.type=ukf --set "
+                    "%s run %s/configs/paper.yaml --runs 1 --jobs 1 --set estimator.type=ukf --set "
                     "estimator.kappa=-3.9 --set estimator.beta=0 --set ilc.iterations=1 --set "
                     "sampling.N=300 -q -o %s/npd.csv",
                     EILC_BINARY, EILC_SOURCE_DIR, dir);
