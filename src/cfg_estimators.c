@@ -4,7 +4,6 @@
 
 #include "cfg_schema.h"
 
-#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -119,7 +118,7 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
         if (!e->node || e->key->type == CFG_ESTIMATOR_TYPE)
             continue;
         ok = ok && e->ok;
-        if (!e->key->estimators && e->key->offset != offsetof(eilc_config, est_params.smoother)) {
+        if (!e->key->estimators && !(e->key->flags & CFG_PER_CASE)) {
             char kpath[PATH_CAP];
             cfg_child_path(kpath, epath, e->key->key);
             cfg_report_flow(x, e->node, kpath,

@@ -268,7 +268,7 @@ const cfg_key cfg_schema[] = {
      .help = "x̂(0\\|−1)"},
     {.key = "smoother", .section = CFG_S_ESTIMATOR, .plants = ALL, .type = CFG_ENUM,
      .offset = offsetof(eilc_config, est_params.smoother), .names = eilc_smoother_names,
-     .nnames = EILC_SMOOTHER_COUNT, .target = T_SMOOTHER, .flags = CFG_IF_SET, .def = "none",
+     .nnames = EILC_SMOOTHER_COUNT, .target = T_SMOOTHER, .flags = CFG_IF_SET | CFG_PER_CASE, .def = "none",
      .allowed = "`none`, `rts` (with `ekf` or `kf`)",
      .help = "`rts`: the ILC uses the Rauch–Tung–Striebel smoothed x̂(t\\|N−1) and its "
              "covariance, and T is linearised along it ([Smoothing](#smoothing-estimatorsmoother))"},

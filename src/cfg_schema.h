@@ -93,7 +93,11 @@ enum {
     /** an enumeration written (and hashed) only when it is not at its default: a key added
      *  after results were recorded, whose default keeps the old behaviour, so that the old
      *  effective files and config hashes stay valid (estimator.smoother) */
-    CFG_IF_SET = 1u << 5
+    CFG_IF_SET = 1u << 5,
+    /** a key of the estimator section that a case's own estimator (cases[].estimator) may set
+     *  too, whatever its type (estimator.smoother; the keys of one type carry their
+     *  `estimators` mask instead) */
+    CFG_PER_CASE = 1u << 6
 };
 
 typedef struct {

@@ -239,12 +239,12 @@ static void put_case_estimator(cfg_writer *w, const eilc_config *c, const eilc_c
     put(w, "%stype: %s\n", inner, eilc_estimator_name(kase->estimator_type));
     for (size_t i = 0; i < cfg_nschema; i++) {
         const cfg_key *k = &cfg_schema[i];
-        const bool smoother = k->offset == offsetof(eilc_config, est_params.smoother) &&
-                              k->section == CFG_S_ESTIMATOR;
-        if (smoother ? is_written(k, &own, NULL, canonical)
-                     : k->section == CFG_S_ESTIMATOR && k->estimators &&
-                           (k->estimators & (1u << kase->estimator_type)) &&
-                           cfg_key_applies(k, c->plant_type))
+        if (k->section != CFG_S_ESTIMATOR)
+            continue;
+        if (k->flags & CFG_PER_CASE ? is_written(k, &own, NULL, canonical)
+                                    : k->estimators &&
+                                          (k->estimators & (1u << kase->estimator_type)) &&
+                                          cfg_key_applies(k, c->plant_type))
             put_key(w, k, &own, NULL, inner, inner, canonical);
     }
 }
