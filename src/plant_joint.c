@@ -159,12 +159,16 @@ static void joint_silence(void *ws)
     w->v_sd[0] = w->v_sd[1] = 0.0;
 }
 
-/* With the smoother: the backward pass over the trial, then what the ILC sees is the smoothed
- * estimate x_hat(t|N-1) and its variance P11(t|N-1), and the linearisation (lifted) runs along
- * x_hat(t|N-1). */
-static eilc_status smoothed_record(joint_ws *w, eilc_trial_record *rec, eilc_error *err)
+/* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
+ * the backward pass, after which what the ILC sees is the smoothed estimate x_hat(t|N-1) and its
+ * variance P11(t|N-1), and the linearisation (lifted) runs along x_hat(t|N-1). */
+static eilc_status finish_trial(joint_ws *w, eilc_trial_record *rec, eilc_error *err)
 {
     const eilc_estimator_ops *est = w->s->est.info->ops;
+    if (est->stats)
+        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
+    if (w->s->smoother != EILC_SMOOTHER_RTS)
+        return EILC_OK;
     eilc_status st = est->smooth(w->est, rec->N, err);
     if (st != EILC_OK)
         return st;
@@ -254,9 +258,7 @@ static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_
         /* 5. time update with the torque the controller applied */
         est->predict(w->est, &tau);
     }
-    if (est->stats)
-        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
-    return s->smoother == EILC_SMOOTHER_RTS ? smoothed_record(w, rec, err) : EILC_OK;
+    return finish_trial(w, rec, err);
 }
 
 /* The trial loop of joint_trial on a log (plant.h, replay): per sample the estimator's update
@@ -291,9 +293,7 @@ static eilc_status joint_replay(void *ws, const double *r, const double *u, cons
                                   tau);
         est->predict(w->est, &tau);
     }
-    if (est->stats)
-        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
-    return s->smoother == EILC_SMOOTHER_RTS ? smoothed_record(w, rec, err) : EILC_OK;
+    return finish_trial(w, rec, err);
 }
 
 static void joint_measurement_names(const eilc_config *cfg, char *buf, size_t cap)

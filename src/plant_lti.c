@@ -202,14 +202,19 @@ static void output_covariance(const eilc_lti_matrices *m, const double *P, doubl
     eilc_small_symmetrize(m->nz, Sigma);
 }
 
-/* With the smoother: the backward pass over the trial, then z_hat(t) = Cz x_hat(t|N-1) + Dzu u +
- * Dzr r and Sigma_e(t) = Cz P(t|N-1) Cz' (work: nz x nx). */
-static eilc_status smoothed_record(lti_ws *lw, const double *r, const double *u,
-                                   eilc_trial_record *rec, double *work, eilc_error *err)
+/* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
+ * (a filter: not with z measured, direct) the backward pass, after which z_hat(t) =
+ * Cz x_hat(t|N-1) + Dzu u + Dzr r and Sigma_e(t) = Cz P(t|N-1) Cz' (work: nz x nx). */
+static eilc_status finish_trial(lti_ws *lw, const double *r, const double *u, bool direct,
+                                eilc_trial_record *rec, double *work, eilc_error *err)
 {
     const eilc_lti_matrices *m = lw->s->model;
     const eilc_estimator_ops *est = lw->s->est.info->ops;
     const size_t nx = (size_t)m->nx, nu = (size_t)m->nu, nz = (size_t)m->nz;
+    if (est->stats)
+        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
+    if (lw->s->est.settings.smoother != EILC_SMOOTHER_RTS || direct)
+        return EILC_OK;
     eilc_status st = est->smooth(lw->est, rec->N, err);
     if (st != EILC_OK)
         return st;
@@ -325,11 +330,7 @@ static eilc_status lti_trial(void *ws, const double *r, const double *u, eilc_rn
         /* 5. time update x_hat(t+1|t) = A x_hat(t|t) + Bu u + Br r (P(t+1|t) for kf) */
         est->predict(lw->est, in);
     }
-    if (est->stats)
-        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
-    if (s->est.settings.smoother == EILC_SMOOTHER_RTS && !direct)
-        return smoothed_record(lw, r, u, rec, work, err);
-    return EILC_OK;
+    return finish_trial(lw, r, u, direct, rec, work, err);
 }
 
 /* The trial loop of lti_trial on a log (plant.h, replay): per sample the estimator's update with
@@ -374,11 +375,7 @@ static eilc_status lti_replay(void *ws, const double *r, const double *u, const 
         }
         est->predict(lw->est, in);
     }
-    if (est->stats)
-        est->stats(lw->est, &rec->ess_mean, &rec->resamplings);
-    if (s->est.settings.smoother == EILC_SMOOTHER_RTS && !direct)
-        return smoothed_record(lw, r, u, rec, work, err);
-    return EILC_OK;
+    return finish_trial(lw, r, u, direct, rec, work, err);
 }
 
 static void lti_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
