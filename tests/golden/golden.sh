@@ -20,6 +20,9 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 cd "$src"
 export OPENBLAS_NUM_THREADS=1
+# OpenBLAS picks its kernels by CPU (an AVX-512 machine rounds some products differently from an
+# AVX2 one): the same kernels everywhere, so that the recording compares across machines
+export OPENBLAS_CORETYPE=Haswell
 
 # One command: stdout, stderr and the exit status go to NAME.out, NAME.err, NAME.status.
 run() {
@@ -88,8 +91,45 @@ for f in $rules; do
   if [ -e "$out/bad/$b.csv" ]; then echo "an output file was created" >>"$out/bad/$b.status"; fi
 done
 
+# Added for the second architecture step (recorded with the unchanged binary before it): the
+# keys table; the plugin plants (a short run, analyze, check-model), their libraries named where
+# this build put them (@BUILD@); the offline commands on the logs of simulate (step with its
+# report, evaluate) for the joint, an LTI plant with a filter and without, and a case's own
+# estimator.
+build=$(dirname "$eilc")
+run keys config --keys
+if [ "$mode" = record ] || [ -e "$expected/plugin_flexible_joint.status" ]; then
+  for f in configs/plugins/*.yaml; do
+    b=$(basename "$f" .yaml)
+    lib=$(sed -n 's|^ *library: .*/\([^/]*\.so\)$|\1|p' "$f")
+    run "plugin_$b" run "$f" "${short[@]}" --set "plant.library=$build/examples/plugins/$lib" \
+      -o "$out/plugin_$b.csv"
+    run "analyze_plugin_$b" analyze "$f" --set sampling.N=300 \
+      --set "plant.library=$build/examples/plugins/$lib"
+    run "check_plugin_$b" check-model "$f" --set sampling.N=300 \
+      --set "plant.library=$build/examples/plugins/$lib"
+  done
+  for f in tests/offline/joint.yaml tests/offline/msd.yaml tests/offline/msd_none.yaml \
+           tests/offline/joint_cases.yaml tests/offline/plugin_cases.yaml; do
+    b=off_$(basename "$f" .yaml)
+    set=(--set sampling.N=200)
+    case $f in *plugin*) set+=(--set "plant.library=$build/examples/plugins/libflexible_joint.so") ;; esac
+    case=$(sed -n 's/^ *- {name: \([^,]*\),.*/\1/p' "$f" | tail -n 1)
+    run "${b}_sim0" simulate "$f" "${set[@]}" -o "$out/${b}_trial0.csv" --truth "$out/${b}_truth0.csv"
+    run "${b}_step0" step "$f" "${set[@]}" --case "$case" --trial "$out/${b}_trial0.csv" \
+      -o "$out/${b}_u1.csv" --report "$out/${b}_step0.yaml"
+    run "${b}_sim1" simulate "$f" "${set[@]}" --input "$out/${b}_u1.csv" --iteration 1 \
+      -o "$out/${b}_trial1.csv" --truth "$out/${b}_truth1.csv"
+    run "${b}_step1" step "$f" "${set[@]}" --case "$case" --trial "$out/${b}_trial1.csv" \
+      -o "$out/${b}_u2.csv" --report "$out/${b}_step1.yaml" --baseline "$out/${b}_trial0.csv" \
+      --iteration 1
+    run "${b}_eval" evaluate "$out/${b}_truth0.csv" "$out/${b}_truth1.csv"
+  done
+fi
+
 # the machine-dependent paths
-find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$src#@SRC@#g"
+find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$build#@BUILD@#g" \
+  -e "s#$src#@SRC@#g"
 
 # What issue 15 added, normalised here and nowhere else (everything else stays byte for byte):
 #   - every results CSV ends with `# config-hash: H`, the hash its effective file states (the

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/ablation_motor_only.yaml
-# config-hash: 7c895724a5ac634d
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/ablation_oracle.yaml
-# config-hash: d54188836dcaddaf
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/ablation_weighting.yaml
-# config-hash: 2066e8afac20b6e8
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

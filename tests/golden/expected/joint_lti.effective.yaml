@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/joint_lti.yaml
-# config-hash: df344956c2b7387d
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/mass_spring_damper.yaml
-# config-hash: b04ae3bb1a414a66
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: @OUT@/shard0.effective.yaml
-# config-hash: 0fb8623bc4564c60
+# config-hash: @HASH@
 plant:
   type: lti
   A:

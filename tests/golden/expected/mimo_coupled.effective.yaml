@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/mimo_coupled.yaml
-# config-hash: c28fdb646afdd831
+# config-hash: @HASH@
 plant:
   type: lti
   A:

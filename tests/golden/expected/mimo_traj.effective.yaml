@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/mimo_coupled.yaml
-# config-hash: 9d905cbfa92df3b7
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/mismatch_ja.yaml
-# config-hash: 43e282545c4db58c
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

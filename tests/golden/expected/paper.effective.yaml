@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/paper.yaml
-# config-hash: 103a51f3ff445369
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/joint_deterministic.yaml
-# config-hash: 203d88a0f3d05032
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

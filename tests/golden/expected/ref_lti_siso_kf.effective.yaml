@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/lti_siso_kf.yaml
-# config-hash: 1bf60ef9463ef6ed
+# config-hash: @HASH@
 plant:
   type: lti
   A:

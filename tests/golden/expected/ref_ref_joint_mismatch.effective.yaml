@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_joint_mismatch.yaml
-# config-hash: 7e61965a354f8b99
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_joint_motor_only.yaml
-# config-hash: ae1d67ef215c3f17
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

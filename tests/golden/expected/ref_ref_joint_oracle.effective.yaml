@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_joint_oracle.yaml
-# config-hash: d029d7fd4c07068d
+# config-hash: @HASH@
 plant:
   type: flexible_joint
   Jm: 0.005

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_lti_mimo.yaml
-# config-hash: c3ae10a11ec2c04c
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_lti_mismatch.yaml
-# config-hash: 4dc72ff5710b080a
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_lti_none.yaml
-# config-hash: ef0c20c55c02c695
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_lti_reffile.yaml
-# config-hash: 3a7562d4dd1bb789
+# config-hash: @HASH@
 plant:
   type: lti
   A:

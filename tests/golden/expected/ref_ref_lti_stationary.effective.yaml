@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: tests/reference/ref_lti_stationary.yaml
-# config-hash: b8624ed248851a7f
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,6 +1,6 @@
 # eilc 0.1.0 effective configuration
 # source: configs/mass_spring_damper.yaml
-# config-hash: 0fb8623bc4564c60
+# config-hash: @HASH@
 plant:
   type: lti
   A:

@@ -1,0 +1,19 @@
+# eilc step: the report of one ILC update from a logged trial (README: Using eilc on a real system)
+case: Test 1
+solver: lifted
+N: 200
+delay: 0
+estimator: ekf
+rmse_est: 0.047837833453299998   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
+rho_est: null   # no --baseline
+sigma_max: 0.90909090909090906   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
+u_norm: 0
+du_norm: 2.0115047947773381   # |u_{k+1} - u_k|_2
+nis:
+  dof: 2
+  mean: 1.9833035822391845
+  mean_interval_99: [1.6545137517182524, 2.3830321337023253]
+  bounds_95: [0.050635615968579739, 7.3777589082278663]
+  fraction_outside: 0.01
+  fraction_outside_max: 0.089696195570136666
+  consistent: true
