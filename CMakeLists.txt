@@ -32,19 +32,20 @@ find_library(OPENBLAS_LIBRARY openblas REQUIRED)
 find_path(CBLAS_INCLUDE_DIR cblas.h PATHS /usr/include/x86_64-linux-gnu/openblas-pthread REQUIRED)
 find_package(Threads REQUIRED)
 
-# The library: every module in src/ except the command-line front end.
-file(GLOB EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
-list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli.c)
+# The library: every module under src/ (one folder a wing) except the command-line front end's
+# main. Private headers are named by their wing ("plants/plant.h"); include/eilc/ holds the
+# public ones.
+file(GLOB_RECURSE EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
+list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c)
 add_library(eilc_core STATIC ${EILC_SOURCES})
-target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include
-                                     PRIVATE ${PROJECT_SOURCE_DIR}/src
-                                     ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
+target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src
+                                     PRIVATE ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
 target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS})
 target_compile_definitions(eilc_core PUBLIC EILC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY} ${CMAKE_DL_LIBS}
                                        Threads::Threads m)
 
-add_executable(eilc src/cli.c)
+add_executable(eilc src/cli/cli.c)
 target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
 target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc PRIVATE eilc_core)
@@ -55,7 +56,7 @@ if(EILC_FAULT_INJECTION)
   set(EILC_FAULT_WRAPPED malloc calloc realloc strdup aligned_alloc fwrite fputs fputc fprintf
       vfprintf printf fflush fclose write pwrite rename fsync fdatasync flock)
   list(TRANSFORM EILC_FAULT_WRAPPED PREPEND "-Wl,--wrap=")
-  add_executable(eilc-fault src/cli.c tests/fault/fault.c)
+  add_executable(eilc-fault src/cli/cli.c tests/fault/fault.c)
   target_compile_options(eilc-fault PRIVATE ${EILC_WARNINGS})
   target_include_directories(eilc-fault PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(eilc-fault PRIVATE eilc_core)

@@ -6,12 +6,12 @@
 #include <math.h>
 #include <string.h>
 
-#include "eilc/config.h"
-#include "eilc/joint.h"
-#include "eilc/linalg.h"
-#include "eilc/plant.h"
-#include "eilc/reference.h"
-#include "eilc/rng.h"
+#include "config/config.h"
+#include "plants/joint.h"
+#include "math/linalg.h"
+#include "plants/plant.h"
+#include "experiment/reference.h"
+#include "base/rng.h"
 
 typedef struct {
     eilc_config cfg;

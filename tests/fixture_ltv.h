@@ -2,8 +2,8 @@
 #ifndef EILC_FIXTURE_LTV_H
 #define EILC_FIXTURE_LTV_H
 
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
 #include "testutil.h"
 
 /* Entries uniform in [-1, 1), A(t) scaled by a_scale (keep it near 1/n for a stable system).

@@ -29,14 +29,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "eilc/atomic.h"
+#include "base/atomic.h"
 
-#include "eilc/batch.h"
-#include "eilc/config.h"
-#include "eilc/experiment.h"
-#include "eilc/journal.h"
-#include "eilc/merge.h"
-#include "eilc/results.h"
+#include "batch/batch.h"
+#include "config/config.h"
+#include "experiment/experiment.h"
+#include "batch/journal.h"
+#include "batch/merge.h"
+#include "batch/results.h"
 
 #define MSD EILC_SOURCE_DIR "/configs/mass_spring_damper.yaml"
 

@@ -19,10 +19,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/ilc.h"
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
-#include "eilc/riccati.h"
+#include "ilc/ilc.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
+#include "ilc/riccati.h"
 #include "fixture_ltv.h"
 
 #ifndef EILC_BINARY

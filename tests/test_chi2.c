@@ -8,7 +8,7 @@
 
 #include <cmocka.h>
 
-#include "eilc/chi2.h"
+#include "math/chi2.h"
 
 /* 1 - e^(-x/2) sum_{j<m} (x/2)^j / j!, summed in long double */
 static double cdf_even(int m, double x)

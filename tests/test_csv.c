@@ -19,11 +19,11 @@
  */
 #include "testutil.h"
 
-#include "eilc/config.h"
-#include "eilc/csv.h"
+#include "config/config.h"
+#include "base/csv.h"
 #include "eilc/error.h"
-#include "eilc/journal.h"
-#include "eilc/results.h"
+#include "batch/journal.h"
+#include "batch/results.h"
 
 #include <stdio.h>
 #include <stdlib.h>

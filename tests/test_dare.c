@@ -9,8 +9,8 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "eilc/dare.h"
-#include "eilc/linalg.h"
+#include "math/dare.h"
+#include "math/linalg.h"
 
 #define NMAX 6
 

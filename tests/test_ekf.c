@@ -7,8 +7,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "eilc/ekf.h"
-#include "eilc/linalg.h"
+#include "estimators/ekf.h"
+#include "math/linalg.h"
 
 /* A linear model x+ = A x + B in, y = H x: a damped oscillator with 3 states, 2 outputs. */
 typedef struct {

@@ -14,14 +14,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/config.h"
-#include "eilc/ekf.h"
-#include "eilc/estimator.h"
-#include "eilc/experiment.h"
-#include "eilc/joint.h"
-#include "eilc/linalg.h"
-#include "eilc/plant.h"
-#include "eilc/rng.h"
+#include "config/config.h"
+#include "estimators/ekf.h"
+#include "estimators/estimator.h"
+#include "experiment/experiment.h"
+#include "plants/joint.h"
+#include "math/linalg.h"
+#include "plants/plant.h"
+#include "base/rng.h"
 
 static void test_registry(void **state)
 {

@@ -12,8 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/config.h"
-#include "eilc/experiment.h"
+#include "config/config.h"
+#include "experiment/experiment.h"
 
 /* Prepare and run cfg (no options). */
 static eilc_status run_cfg(const eilc_config *cfg, eilc_results *res, eilc_error *err)

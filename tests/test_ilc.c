@@ -10,11 +10,11 @@
 #include <lapacke.h>
 #include <math.h>
 
-#include "eilc/closedloop.h"
-#include "eilc/ilc.h"
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
-#include "eilc/riccati.h"
+#include "plants/closedloop.h"
+#include "ilc/ilc.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
+#include "ilc/riccati.h"
 #include "fixture_joint.h"
 #include "fixture_ltv.h"
 

@@ -6,8 +6,8 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "eilc/closedloop.h"
-#include "eilc/lifted.h"
+#include "plants/closedloop.h"
+#include "ilc/lifted.h"
 #include "fixture_joint.h"
 #include "fixture_ltv.h"
 

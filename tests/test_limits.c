@@ -17,9 +17,9 @@
  */
 #include "testutil.h"
 
-#include "eilc/config.h"
+#include "config/config.h"
 #include "eilc/error.h"
-#include "yamltree.h"
+#include "base/yamltree.h"
 
 #include <fcntl.h>
 #include <stdio.h>

@@ -10,7 +10,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "eilc/linalg.h"
+#include "math/linalg.h"
 
 static void test_dpotrf_not_pd(void **state)
 {

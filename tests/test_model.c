@@ -4,8 +4,8 @@
 
 #include <math.h>
 
-#include "eilc/linalg.h"
-#include "eilc/joint.h"
+#include "math/linalg.h"
+#include "plants/joint.h"
 #include "fixture_joint.h"
 
 /* States around the operating range of the default experiment (deflections up to ~0.035 rad,

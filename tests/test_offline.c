@@ -13,12 +13,12 @@
 
 #include "testutil.h"
 
-#include "eilc/config.h"
-#include "eilc/estimator.h"
-#include "eilc/experiment.h"
-#include "eilc/linalg.h"
-#include "eilc/plant.h"
-#include "worker.h"
+#include "config/config.h"
+#include "estimators/estimator.h"
+#include "experiment/experiment.h"
+#include "math/linalg.h"
+#include "plants/plant.h"
+#include "experiment/worker.h"
 
 static const char msd_yaml[] =
     "plant:\n"

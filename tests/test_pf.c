@@ -26,12 +26,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/batch.h"
-#include "eilc/config.h"
-#include "eilc/estimator.h"
-#include "eilc/linalg.h"
-#include "eilc/lti.h"
-#include "eilc/resample.h"
+#include "batch/batch.h"
+#include "config/config.h"
+#include "estimators/estimator.h"
+#include "math/linalg.h"
+#include "plants/lti.h"
+#include "estimators/resample.h"
 #include "testutil.h"
 
 #ifndef EILC_BINARY

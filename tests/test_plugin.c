@@ -19,11 +19,11 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "eilc/controller.h"
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
-#include "eilc/plugin_load.h"
-#include "eilc/plugin_model.h"
+#include "plants/controller.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
+#include "plants/plugin_load.h"
+#include "plants/plugin_model.h"
 
 enum { DIM = EILC_PLUGIN_DIM_MAX };
 

@@ -8,7 +8,7 @@
 
 #include <math.h>
 
-#include "eilc/reference.h"
+#include "experiment/reference.h"
 
 static double binom4(double n)
 {

@@ -22,8 +22,8 @@
  */
 #include "testutil.h"
 
-#include "eilc/config.h"
-#include "eilc/experiment.h"
+#include "config/config.h"
+#include "experiment/experiment.h"
 
 #include <dirent.h>
 #include <errno.h>

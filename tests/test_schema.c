@@ -11,8 +11,8 @@
  */
 #include "testutil.h"
 
-#include "cfg_schema.h"
-#include "eilc/config.h"
+#include "config/cfg_schema.h"
+#include "config/config.h"
 
 #include <stdio.h>
 #include <stdlib.h>

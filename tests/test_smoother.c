@@ -24,13 +24,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/config.h"
-#include "eilc/estimator.h"
-#include "eilc/linalg.h"
-#include "eilc/lti.h"
-#include "eilc/plant.h"
-#include "eilc/rng.h"
-#include "eilc/rts.h"
+#include "config/config.h"
+#include "estimators/estimator.h"
+#include "math/linalg.h"
+#include "plants/lti.h"
+#include "plants/plant.h"
+#include "base/rng.h"
+#include "estimators/rts.h"
 
 static void assert_contains(const char *text, const char *part)
 {

@@ -20,7 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "eilc/sysmem.h"
+#include "base/sysmem.h"
 
 static char root[4096];
 

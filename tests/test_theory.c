@@ -16,12 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eilc/ilc.h"
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
-#include "eilc/config.h"
-#include "eilc/lti.h"
-#include "eilc/plant.h"
+#include "ilc/ilc.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
+#include "config/config.h"
+#include "plants/lti.h"
+#include "plants/plant.h"
 #include "testutil.h"
 
 /* A random stable system in an eilc_config with only the LTI fields set (the test owns them). */

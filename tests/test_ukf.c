@@ -19,9 +19,9 @@
 #include <math.h>
 #include <string.h>
 
-#include "eilc/estimator.h"
-#include "eilc/linalg.h"
-#include "eilc/lti.h"
+#include "estimators/estimator.h"
+#include "math/linalg.h"
+#include "plants/lti.h"
 #include "testutil.h"
 
 enum { NX = 3, NU = 1, NY = 2, NZ = 1, NW = 2, NSTEPS = 200 };

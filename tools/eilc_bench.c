@@ -26,16 +26,16 @@
 #include <string.h>
 #include <time.h>
 
-#include "eilc/closedloop.h"
-#include "eilc/config.h"
-#include "eilc/ilc.h"
-#include "eilc/joint.h"
-#include "eilc/lifted.h"
-#include "eilc/linalg.h"
-#include "eilc/plant.h"
-#include "eilc/reference.h"
-#include "eilc/riccati.h"
-#include "eilc/rng.h"
+#include "plants/closedloop.h"
+#include "config/config.h"
+#include "ilc/ilc.h"
+#include "plants/joint.h"
+#include "ilc/lifted.h"
+#include "math/linalg.h"
+#include "plants/plant.h"
+#include "experiment/reference.h"
+#include "ilc/riccati.h"
+#include "base/rng.h"
 
 static double now(void)
 {

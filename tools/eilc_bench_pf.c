@@ -11,10 +11,10 @@
  * protocol: N in {10, 20, 50, 100, 200, 500, 1000}, T in {20, 100, 200}, 2 * 1000 * 200 / T / N
  * filter runs each, N T particles counted per run, the total over the total time (the figure it
  * publishes: 7365 particles per millisecond). */
-#include "eilc/estimator.h"
-#include "eilc/joint.h"
-#include "eilc/linalg.h"
-#include "eilc/lti.h"
+#include "estimators/estimator.h"
+#include "plants/joint.h"
+#include "math/linalg.h"
+#include "plants/lti.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -12,7 +12,7 @@
 #   journal      the journal reader of --resume (OUT.csv.partial)
 # CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 20).
 #
-# Builds build-fuzz/fuzz_TARGET from the library (src/*.c but the command line, compiled once
+# Builds build-fuzz/fuzz_TARGET from the library (src/*/*.c but the command line, compiled once
 # into build-fuzz/obj and again only when a source or header changes) and tests/fuzz/fuzz_common.c;
 # seeds build-fuzz/TARGET/corpus (kept between runs, so the coverage found accumulates) from the
 # repository's files; runs; prints per target the executions, the time, the coverage (edges) and
@@ -67,10 +67,10 @@ libs=(-lyaml -llapacke -lopenblas -lpthread -lm)
 # The library and the shared harness, compiled without libFuzzer's main: an object is rebuilt
 # when its source, or any header, is newer.
 # shellcheck disable=SC2012 # the names have no blanks
-newest_header=$(ls -t include/eilc/*.h src/*.h tests/fuzz/*.h | head -1)
+newest_header=$(ls -t include/eilc/*.h src/*/*.h tests/fuzz/*.h | head -1)
 sources=()
-for f in src/*.c tests/fuzz/fuzz_common.c; do
-  [ "$f" = src/cli.c ] && continue
+for f in src/*/*.c tests/fuzz/fuzz_common.c; do
+  [ "$f" = src/cli/cli.c ] && continue
   o="$out/obj/$(basename "$f" .c).o"
   if [ ! -e "$o" ] || [ "$f" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
     sources+=("$f")

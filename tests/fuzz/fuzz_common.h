@@ -7,9 +7,9 @@
 #ifndef EILC_FUZZ_COMMON_H
 #define EILC_FUZZ_COMMON_H
 
-#include "eilc/config.h"
+#include "config/config.h"
 #include "eilc/error.h"
-#include "eilc/results.h"
+#include "batch/results.h"
 
 #include <stdbool.h>
 #include <stddef.h>

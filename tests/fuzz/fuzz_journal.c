@@ -12,7 +12,7 @@
  */
 #include "fuzz_common.h"
 
-#include "eilc/journal.h"
+#include "batch/journal.h"
 
 #include <inttypes.h>
 #include <stdio.h>

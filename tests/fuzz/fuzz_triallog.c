@@ -14,7 +14,7 @@
  */
 #include "fuzz_common.h"
 
-#include "eilc/triallog.h"
+#include "offline/triallog.h"
 
 #include <math.h>
 #include <stdio.h>

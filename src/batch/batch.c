@@ -1,0 +1,728 @@
+/* A batch around the experiment: its files, the checks before any work, resume, the journal, the
+ * traces and the outputs (batch.h). */
+#include "batch/batch.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/input.h"
+#include "batch/journal.h"
+#include "base/utf8.h"
+
+/* ---- the files ------------------------------------------------------------------------------ */
+
+/* OUT.csv -> OUT<suffix>, e.g. OUT.effective.yaml */
+static char *sibling_path(const char *csv, const char *suffix)
+{
+    size_t n = strlen(csv);
+    size_t base = n >= 4 && strcmp(csv + n - 4, ".csv") == 0 ? n - 4 : n;
+    char *p = malloc(base + strlen(suffix) + 1);
+    if (p) {
+        memcpy(p, csv, base);
+        strcpy(p + base, suffix);
+    }
+    return p;
+}
+
+eilc_status eilc_batch_paths_init(eilc_batch_paths *p, const char *csv, eilc_error *err)
+{
+    memset(p, 0, sizeof *p);
+    if (csv) {
+        p->csv = strdup(csv);
+        p->effective = sibling_path(csv, ".effective.yaml");
+        p->journal = sibling_path(csv, ".csv.partial");
+    }
+    if (!p->csv || !p->effective || !p->journal) {
+        eilc_batch_paths_free(p);
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    }
+    return EILC_OK;
+}
+
+void eilc_batch_paths_free(eilc_batch_paths *p)
+{
+    free(p->csv);
+    free(p->effective);
+    free(p->journal);
+    memset(p, 0, sizeof *p);
+}
+
+/* What a file that is not a regular file is, for a message. */
+static const char *kind_of(mode_t m)
+{
+    return S_ISCHR(m)    ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISFIFO(m) ? "a FIFO"
+           : S_ISSOCK(m) ? "a socket"
+                         : "not a regular file";
+}
+
+eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+{
+    size_t len = strlen(path);
+    struct stat st, lst;
+    const bool exists = stat(path, &st) == 0;
+    if (len == 0 || path[len - 1] == '/' || (exists && S_ISDIR(st.st_mode)))
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': expected a file name, not a folder",
+                              what, path);
+    if (!eilc_utf8_valid(path))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s': the path is not valid UTF-8 (the effective YAML file "
+                              "could not name it)",
+                              what, path);
+    /* the atomic write renames a new file over the name: over a device, a FIFO or a socket it
+     * would replace that (as root, /dev/null itself) */
+    if (exists && !S_ISREG(st.st_mode))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s' exists and is %s, not a regular file: writing the results "
+                              "would replace it; give the name of a file",
+                              what, path, kind_of(st.st_mode));
+    if (!exists && lstat(path, &lst) == 0 && S_ISLNK(lst.st_mode))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s '%s' is a symbolic link to a file that does not exist: remove "
+                              "the link or give another name",
+                              what, path);
+    /* the file goes next to its target: that folder must take it */
+    char *dir = eilc_atomic_target(path);
+    if (!dir)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    char *slash = strrchr(dir, '/');
+    const char *d = ".";
+    if (slash) {
+        *slash = '\0';
+        d = slash == dir ? "/" : dir;
+    }
+    const char *problem = NULL;
+    if (stat(d, &st) != 0)
+        problem = errno == ENOENT ? "does not exist (create it first)" : strerror(errno);
+    else if (!S_ISDIR(st.st_mode))
+        problem = "is not a folder";
+    else if (access(d, W_OK | X_OK) != 0)
+        problem = "is not writable";
+    eilc_status code = EILC_OK;
+    if (problem)
+        code = eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': folder '%s' %s", what, path, d,
+                              problem);
+    free(dir);
+    return code;
+}
+
+eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
+                                      const eilc_batch_file *outputs, int noutputs,
+                                      eilc_error *err)
+{
+    const int n = ninputs + noutputs;
+    eilc_file_id *ids = calloc((size_t)(n > 0 ? n : 1), sizeof *ids);
+    if (!ids)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    eilc_status st = EILC_OK;
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if (eilc_file_id_of(&ids[i], i < ninputs ? inputs[i].path : outputs[i - ninputs].path) !=
+            EILC_OK)
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* each output against every input, then against the outputs before it */
+    for (int o = 0; o < noutputs && st == EILC_OK; o++)
+        for (int j = 0; j < ninputs + o && st == EILC_OK; j++) {
+            if (!eilc_file_id_same(&ids[ninputs + o], &ids[j]))
+                continue;
+            const eilc_batch_file *a = &outputs[o], *b = j < ninputs ? &inputs[j]
+                                                                     : &outputs[j - ninputs];
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s '%s' is the same file as %s '%s'%s; choose another name",
+                                a->what, a->path, b->what, b->path,
+                                j < ninputs ? ", which this run reads: it would be replaced" : "");
+        }
+    for (int i = 0; i < n; i++)
+        eilc_file_id_free(&ids[i]);
+    free(ids);
+    return st;
+}
+
+uint64_t eilc_batch_stated_hash(const char *effective_path)
+{
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(effective_path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
+        return 0;
+    char line[256];
+    uint64_t h = 0;
+    for (int i = 0; i < 8 && fgets(line, sizeof line, f); i++)
+        if (sscanf(line, "# config-hash: %" SCNx64, &h) == 1)
+            break;
+    fclose(f);
+    return h;
+}
+
+/* ---- the checks before any work --------------------------------------------------------------- */
+
+static size_t add_sat(size_t a, size_t b)
+{
+    return a > SIZE_MAX - b ? SIZE_MAX : a + b;
+}
+
+/* the workers' range of runs: run_begin .. run_end - 1 */
+static long run_end_of(const eilc_config *cfg, const eilc_batch_settings *s)
+{
+    return s->run_end > 0 ? s->run_end : cfg->runs;
+}
+
+static size_t mul_sat(size_t a, size_t b)
+{
+    return b != 0 && a > SIZE_MAX / b ? SIZE_MAX : a * b;
+}
+
+void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s,
+                            eilc_batch_memory *m)
+{
+    memset(m, 0, sizeof *m);
+    const long runs = run_end_of(cfg, s) - s->run_begin;
+    const long pairs = (long)cfg->ncases * runs;
+    m->jobs = s->jobs > pairs ? (int)pairs : s->jobs;
+    if (m->jobs < 1)
+        m->jobs = 1;
+    m->per_worker = eilc_experiment_worker_bytes(cfg);
+    m->workers = mul_sat(m->per_worker, (size_t)m->jobs);
+    m->shared = eilc_experiment_shared_bytes(cfg);
+    m->results = eilc_results_bytes(cfg, runs);
+    m->resume = s->resume ? eilc_csv_read_bytes(cfg, runs) : 0;
+    m->journal = eilc_journal_bytes(cfg, runs);
+    m->files = 2 * (size_t)BUFSIZ; /* OUT.csv and OUT.effective.yaml, written at the end */
+    if (cfg->trajectories_path)
+        m->files += eilc_batch_traces_bytes(cfg);
+    const size_t parts[] = {m->workers, m->shared, m->results, m->resume, m->journal, m->files};
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
+        m->total = add_sat(m->total, parts[i]);
+    /* reserved, never filled: every thread that calls OpenBLAS has its buffer (one worker runs in
+     * the calling thread), each further BLAS thread its own and a stack, and each worker thread
+     * a stack and a malloc arena */
+    const size_t stack = eilc_sysmem_thread_stack();
+    const size_t blas_threads = cfg->blas_threads > 1 ? (size_t)cfg->blas_threads - 1 : 0;
+    m->reserved = mul_sat(EILC_OPENBLAS_BUFFER_BYTES, (size_t)m->jobs);
+    m->reserved = add_sat(m->reserved, mul_sat(EILC_OPENBLAS_BUFFER_BYTES + stack, blas_threads));
+    if (m->jobs > 1)
+        m->reserved =
+            add_sat(m->reserved, mul_sat(stack + EILC_MALLOC_ARENA_BYTES, (size_t)m->jobs));
+    m->address_space = add_sat(m->total, m->reserved);
+}
+
+/* The most particles of any particle filter of cfg (the section's or a case's, *c: its index,
+ * -1 for the section's), 0 without. */
+static long max_particles(const eilc_config *cfg, int *c)
+{
+    long np = cfg->estimator_type == EILC_ESTIMATOR_PF ? cfg->est_params.particles : 0;
+    *c = -1;
+    for (int i = 0; i < cfg->ncases; i++)
+        if (cfg->cases[i].has_estimator && cfg->cases[i].estimator_type == EILC_ESTIMATOR_PF &&
+            cfg->cases[i].est_params.particles > np) {
+            np = cfg->cases[i].est_params.particles;
+            *c = i;
+        }
+    return np;
+}
+
+/* Do the particles take most of the memory a run needs (two copies of nx doubles, three doubles
+ * and two indices per particle, in every worker and the check's workspace)? */
+static bool pf_dominates(const eilc_config *cfg, const eilc_batch_memory *m)
+{
+    int c;
+    const double np = (double)max_particles(cfg, &c);
+    const int nx = cfg->plant_type == EILC_PLANT_LTI ? cfg->lti_model.nx : 4;
+    const double bytes = np * (double)(sizeof(double) * (size_t)(2 * nx + 3) + 2 * sizeof(long)) *
+                         (double)(m->jobs + 1);
+    return bytes > 0.5 * (double)m->total;
+}
+
+/* Where the most particles were given, as a message starts (the key when it has the default). */
+static const char *particles_origin(const eilc_config *cfg, char *key, size_t cap)
+{
+    int c;
+    max_particles(cfg, &c);
+    if (c < 0)
+        snprintf(key, cap, "estimator.particles");
+    else
+        snprintf(key, cap, "cases[%d].estimator.particles", c);
+    const char *at = eilc_config_origin(cfg, key);
+    return at ? at : key;
+}
+
+eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
+                             const eilc_batch_settings *s, eilc_error *err)
+{
+    if (s->run_begin >= run_end_of(cfg, s))
+        return eilc_error_set(err, EILC_ERR_USAGE,
+                              "--runs %ld:...: the shard starts at or after montecarlo.runs = %ld, "
+                              "so it holds no run",
+                              s->run_begin, run_end_of(cfg, s));
+    if (s->run_end > cfg->runs)
+        return eilc_error_set(err, EILC_ERR_USAGE,
+                              "--runs %ld:%ld: the shard ends after the batch's last run "
+                              "(montecarlo.runs = %ld)",
+                              s->run_begin, s->run_end, cfg->runs);
+    const char *traj = cfg->trajectories_path;
+    const eilc_batch_file outputs[] = {{p->csv, "the results file"},
+                                       {p->effective, "the results' effective file"},
+                                       {p->journal, "the results' journal"},
+                                       {traj, "output.trajectories"}};
+    const char *const what[] = {"output file", "effective file", "journal", "trajectories file"};
+    const int noutputs = traj ? 4 : 3;
+    for (int i = 0; i < noutputs; i++) {
+        eilc_status st = eilc_batch_check_output(outputs[i].path, what[i], err);
+        if (st != EILC_OK)
+            return st;
+    }
+    eilc_batch_file inputs[2];
+    int ninputs = 0;
+    if (cfg->source && cfg->source[0])
+        inputs[ninputs++] = (eilc_batch_file){cfg->source, "the configuration file"};
+    if (cfg->reference_file)
+        inputs[ninputs++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+    eilc_status st = eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
+    if (st != EILC_OK)
+        return st;
+
+    eilc_batch_memory m;
+    eilc_batch_memory_need(cfg, s, &m);
+    const eilc_memory_budget *b = &s->budget;
+    char pkey[64];
+    if (b->memory > 0 && m.total > b->memory && pf_dominates(cfg, &m))
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "%s: the particle filter with %d parallel runs needs %zu bytes of working memory "
+            "(%zu per run, most of it the particles), but only %zu bytes are available (%s); use "
+            "fewer particles or fewer --jobs",
+            particles_origin(cfg, pkey, sizeof pkey), m.jobs, m.total, m.per_worker, b->memory,
+            b->memory_from);
+    if (b->memory > 0 && m.total > b->memory)
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "sampling.N = %ld with %d parallel runs needs %zu bytes of working memory (%zu per "
+            "run: the lifted matrices are N x N per run; %zu for the results table, the journal "
+            "and the files), but only %zu bytes are available (%s); use a shorter trial, fewer "
+            "--jobs, or 'solver: riccati' (O(N) memory)",
+            cfg->N, m.jobs, m.total, m.per_worker, m.total - m.workers, b->memory,
+            b->memory_from);
+    if (b->address_space > 0 && m.address_space > b->address_space)
+        return eilc_error_set(
+            err, EILC_ERR_CONFIG,
+            "sampling.N = %ld with %d parallel runs and %ld BLAS threads needs %zu bytes of "
+            "address space (%zu of working memory, %zu per run; %zu reserved: OpenBLAS's buffer "
+            "of %zu bytes for every thread that calls it, each thread's stack and malloc "
+            "arena), but %s leaves %zu; raise the limit, or use fewer --jobs or a shorter trial",
+            cfg->N, m.jobs, cfg->blas_threads, m.address_space, m.total, m.per_worker,
+            m.reserved, EILC_OPENBLAS_BUFFER_BYTES, b->address_from, b->address_space);
+    return EILC_OK;
+}
+
+/* ---- the traces of run 0 ---------------------------------------------------------------------- */
+
+/* the buffer the join copies through */
+#define TRACE_COPY_BYTES 65536
+
+eilc_status eilc_batch_traces_open(eilc_batch_traces *t, const eilc_config *cfg, eilc_error *err)
+{
+    t->cfg = cfg;
+    t->files = calloc((size_t)cfg->ncases, sizeof *t->files);
+    if (!t->files)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    for (int c = 0; c < cfg->ncases; c++)
+        if (!(t->files[c] = tmpfile())) {
+            int e = errno;
+            eilc_batch_traces_close(t);
+            return eilc_error_set(err, EILC_ERR_IO,
+                                  "cannot create a temporary file for the trajectories: %s",
+                                  strerror(e));
+        }
+    return EILC_OK;
+}
+
+eilc_status eilc_batch_traces_write(eilc_batch_traces *t, int c, long k, const eilc_trace *tr,
+                                    eilc_error *err)
+{
+    eilc_trace_write(t->files[c], t->cfg->cases[c].name, k, tr);
+    if (ferror(t->files[c]))
+        return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories: %s",
+                              strerror(errno ? errno : EIO));
+    return EILC_OK;
+}
+
+eilc_status eilc_batch_traces_join(eilc_batch_traces *t, FILE *out, eilc_error *err)
+{
+    char buf[TRACE_COPY_BYTES];
+    for (int c = 0; c < t->cfg->ncases; c++) {
+        FILE *in = t->files[c];
+        size_t n;
+        rewind(in);
+        while ((n = fread(buf, 1, sizeof buf, in)) > 0)
+            if (fwrite(buf, 1, n, out) != n)
+                return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
+        if (ferror(in))
+            return eilc_error_set(err, EILC_ERR_IO, "cannot write the trajectories");
+    }
+    return EILC_OK;
+}
+
+void eilc_batch_traces_close(eilc_batch_traces *t)
+{
+    for (int c = 0; t->files && c < t->cfg->ncases; c++)
+        if (t->files[c])
+            fclose(t->files[c]);
+    free(t->files);
+    memset(t, 0, sizeof *t);
+}
+
+size_t eilc_batch_traces_bytes(const eilc_config *cfg)
+{
+    /* a temporary file per case and the trajectories file */
+    return (size_t)(cfg->ncases + 1) * BUFSIZ + TRACE_COPY_BYTES;
+}
+
+/* ---- the outputs ------------------------------------------------------------------------------ */
+
+/* Write the temporary file of an output (write: its contents, true on success) and finish it:
+ * on the disk under its temporary name. */
+static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
+                                   bool (*write)(FILE *f, const void *ctx), const void *ctx,
+                                   eilc_error *err)
+{
+    eilc_status st = eilc_atomic_open(af, path, err);
+    errno = 0;
+    if (st == EILC_OK && !write(af->f, ctx)) {
+        st = eilc_error_set(err, EILC_ERR_IO, "cannot write %s: %s", path,
+                            strerror(errno ? errno : EIO));
+        eilc_atomic_abort(af);
+    }
+    return st == EILC_OK ? eilc_atomic_finish(af, err) : st;
+}
+
+typedef struct {
+    const eilc_config *cfg;
+    const eilc_results *res;
+} outputs_ctx;
+
+static bool write_csv(FILE *f, const void *ctx)
+{
+    const outputs_ctx *o = ctx;
+    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK;
+}
+
+/* The effective configuration; a shard says which runs it holds, and of how many. */
+static bool write_effective(FILE *f, const void *ctx)
+{
+    const outputs_ctx *o = ctx;
+    const eilc_results *res = o->res;
+    const long a = res->run0, b = res->run0 + res->runs, total = o->cfg->runs;
+    if (eilc_config_write_effective(o->cfg, f) != EILC_OK)
+        return false;
+    if (b < total)
+        fprintf(f,
+                "# %s holds runs %ld..%ld of the %ld runs of this configuration (--runs %ld:%ld "
+                "--of %ld)\n",
+                o->cfg->csv_path, a, b - 1, total, a, b, total);
+    else if (a > 0)
+        fprintf(f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
+                o->cfg->csv_path, a, b - 1, a, b);
+    return !ferror(f);
+}
+
+eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
+                                     const char *effective_path, eilc_atomic_file *traj,
+                                     bool complete, eilc_batch_written *written, eilc_error *err)
+{
+    eilc_batch_written w = {false, false, false};
+    eilc_atomic_file csv = {0}, eff = {0};
+    const outputs_ctx ctx = {cfg, res};
+    /* the pair: both on the disk before either is renamed, the CSV (which states the hash of
+     * the effective file) last */
+    eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
+    if (st == EILC_OK)
+        st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
+    if (st == EILC_OK && (st = eilc_atomic_publish(&eff, err)) == EILC_OK)
+        w.effective = true;
+    if (st == EILC_OK && (st = eilc_atomic_publish(&csv, err)) == EILC_OK)
+        w.csv = true;
+    if (st == EILC_OK)
+        st = eilc_atomic_sync_folder(effective_path, err);
+    if (st == EILC_OK)
+        st = eilc_atomic_sync_folder(cfg->csv_path, err);
+    if (traj && traj->f) {
+        if (st == EILC_OK && complete && (st = eilc_atomic_commit(traj, err)) == EILC_OK)
+            w.trajectories = true;
+        else
+            eilc_atomic_abort(traj);
+    }
+    eilc_atomic_abort(&csv);
+    eilc_atomic_abort(&eff);
+    if (written)
+        *written = w;
+    return st;
+}
+
+/* ---- a batch ---------------------------------------------------------------------------------- */
+
+struct eilc_batch {
+    const eilc_prepared *prep;
+    const eilc_config *cfg;
+    eilc_batch_settings set;
+    eilc_batch_paths paths;
+    eilc_results res;
+    eilc_journal journal;
+    eilc_batch_traces traces;
+    eilc_atomic_file traj;          /* the trajectories file, while not committed */
+    eilc_output_lock lock, traj_lock; /* of OUT.csv and of the trajectories, while open */
+    long missing_before;            /* runs missing when the batch was opened */
+    bool journal_kept;              /* after eilc_batch_finish */
+    eilc_batch_written written;     /* after eilc_batch_finish */
+    const eilc_batch_run_opts *run; /* during eilc_batch_run */
+};
+
+/* Tell the settings' note callback (printf-style). */
+static void note(const eilc_batch *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void note(const eilc_batch *b, const char *fmt, ...)
+{
+    if (!b->set.note)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(NULL, 0, fmt, ap);
+    va_end(ap);
+    char *text = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    if (!text)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(text, (size_t)n + 1, fmt, ap);
+    va_end(ap);
+    b->set.note(b->set.note_ctx, text);
+    free(text);
+}
+
+/* A refusal to resume, with the reason in err: "cannot resume: REASON", a configuration error
+ * (nothing computed) — but when memory or a read failed, which is a runtime failure (the fault
+ * sweep found out-of-memory reported as a configuration error, exit 2). */
+static eilc_status cannot_resume(eilc_error *err)
+{
+    const eilc_status code = err && (err->code == EILC_ERR_NOMEM || err->code == EILC_ERR_IO)
+                                 ? err->code
+                                 : EILC_ERR_CONFIG;
+    eilc_error_prefix(err, "cannot resume: ");
+    if (err)
+        err->code = code;
+    return code;
+}
+
+/* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
+ * configuration: the journal states its hash; OUT.csv states the hash of its effective file,
+ * which states this configuration's. A CSV and an effective file of different runs (two
+ * writers at once, before the locks) are not a pair: their numbers are not trusted. */
+static eilc_status resume(eilc_batch *b, eilc_error *err)
+{
+    const eilc_config *cfg = b->cfg;
+    const eilc_batch_paths *p = &b->paths;
+    eilc_csv_read_info info;
+    bool any = false;
+    if (access(p->journal, F_OK) == 0) {
+        any = true;
+        if (eilc_journal_read(p->journal, cfg, &b->res, &info, err) != EILC_OK)
+            return cannot_resume(err);
+    }
+    if (access(p->csv, F_OK) == 0) {
+        any = true;
+        const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
+        uint64_t ch = 0;
+        if (eh != h)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s belongs to another configuration (%s: hash "
+                                  "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, "
+                                  "or run without --resume to replace it",
+                                  p->csv, p->effective, eh, h);
+        if (!eilc_csv_stated_hash(p->csv, &ch))
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s does not end with its config-hash line (cut "
+                                  "short, or written by an older eilc), so it cannot be shown to "
+                                  "belong to %s; run without --resume to compute it again",
+                                  p->csv, p->effective);
+        if (ch != eh)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "cannot resume: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
+                                  ") are not one pair: they were written by different runs; run "
+                                  "without --resume to compute it again",
+                                  p->csv, ch, p->effective, eh);
+        if (eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err) != EILC_OK)
+            return cannot_resume(err);
+    }
+    const long total = (long)b->res.ncases * b->res.runs;
+    if (!any)
+        note(b, "--resume: no %s yet; computing all %ld runs", p->csv, total);
+    else
+        note(b, "--resume: %ld of %ld runs already complete",
+             total - eilc_results_missing(&b->res), total);
+    return EILC_OK;
+}
+
+/* The trajectories file with its header, and the temporary file of each case. */
+static eilc_status open_traces(eilc_batch *b, eilc_error *err)
+{
+    eilc_status st = eilc_atomic_open(&b->traj, b->cfg->trajectories_path, err);
+    if (st != EILC_OK)
+        return st;
+    char columns[4096];
+    eilc_experiment_trace_columns(b->cfg, columns, sizeof columns);
+    eilc_trace_write_header(b->traj.f, columns);
+    return eilc_batch_traces_open(&b->traces, b->cfg, err);
+}
+
+/* The locks of the outputs, for the whole batch; then what writers that died left under
+ * temporary names is removed (no live writer can hold the lock with us). */
+static eilc_status take_locks(eilc_batch *b, eilc_error *err)
+{
+    const char *traj = b->cfg->trajectories_path;
+    eilc_status st = eilc_output_lock_take(&b->lock, b->paths.csv, "output file", err);
+    if (st == EILC_OK && traj)
+        st = eilc_output_lock_take(&b->traj_lock, traj, "output.trajectories", err);
+    if (st != EILC_OK)
+        return st;
+    if (b->lock.unsupported)
+        note(b, "note: %s: the file system has no locks (%s): a second eilc writing it at the "
+                "same time would not be refused",
+             b->paths.csv, strerror(b->lock.unsupported));
+    const char *const files[] = {b->paths.csv, b->paths.effective, b->paths.journal, traj};
+    int removed = 0;
+    for (int i = 0; i < (traj ? 4 : 3); i++)
+        removed += eilc_atomic_remove_stale(files[i]);
+    if (removed > 0)
+        note(b, "note: removed %d temporary file%s of %s left by an eilc that was killed", removed,
+             removed == 1 ? "" : "s", b->paths.csv);
+    return EILC_OK;
+}
+
+eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
+                            const eilc_batch_settings *s, eilc_error *err)
+{
+    *out = NULL;
+    eilc_batch *b = calloc(1, sizeof *b);
+    if (!b)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    b->prep = prep;
+    b->cfg = eilc_prepared_config(prep);
+    b->set = *s;
+    const eilc_config *cfg = b->cfg;
+    eilc_status st = eilc_batch_paths_init(&b->paths, cfg->csv_path, err);
+    if (st == EILC_OK)
+        st = eilc_batch_check(cfg, &b->paths, s, err);
+    if (st == EILC_OK)
+        st = take_locks(b, err);
+    if (st == EILC_OK &&
+        eilc_results_alloc(&b->res, cfg, s->run_begin, run_end_of(cfg, s)) != EILC_OK)
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+    if (st == EILC_OK && s->resume)
+        st = resume(b, err);
+    else if (st == EILC_OK && access(b->paths.journal, F_OK) == 0)
+        note(b, "note: replacing %s left by an interrupted run (--resume would continue it)",
+             b->paths.journal);
+    if (st == EILC_OK && cfg->trajectories_path)
+        st = open_traces(b, err);
+    if (st == EILC_OK)
+        st = eilc_journal_create(&b->journal, b->paths.journal, cfg, &b->res, err);
+    if (st != EILC_OK) {
+        eilc_batch_free(b);
+        return st;
+    }
+    b->missing_before = eilc_results_missing(&b->res);
+    *out = b;
+    return EILC_OK;
+}
+
+/* The experiment's callbacks: each completed run to the journal, run 0's traces to their case's
+ * temporary file, the progress to the caller. */
+static eilc_status on_run(void *ctx, const eilc_results *res, int c, long m, eilc_error *err)
+{
+    eilc_batch *b = ctx;
+    return eilc_journal_append(&b->journal, b->cfg, res, c, m, err);
+}
+
+static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc_error *err)
+{
+    eilc_batch *b = ctx;
+    return eilc_batch_traces_write(&b->traces, c, k, tr, err);
+}
+
+static void on_progress(void *ctx, long runs_done, long runs_todo, long trials_done)
+{
+    const eilc_batch *b = ctx;
+    b->run->progress(b->run->ctx, runs_done, runs_todo, trials_done);
+}
+
+eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_error *err)
+{
+    b->run = opts;
+    eilc_experiment_opts eo = {.jobs = b->set.jobs,
+                               .blas_threads = (int)b->cfg->blas_threads,
+                               .on_trace = b->traj.f ? on_trace : NULL,
+                               .stop = opts ? opts->stop : NULL,
+                               .on_run = on_run,
+                               .progress = opts && opts->progress ? on_progress : NULL,
+                               .ctx = b};
+    eilc_status st = eilc_experiment_run(b->prep, &eo, &b->res, err);
+    if (st == EILC_OK && b->traj.f)
+        st = eilc_batch_traces_join(&b->traces, b->traj.f, err);
+    b->run = NULL;
+    return st;
+}
+
+eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err)
+{
+    /* what was computed is written, complete or not: runs already done are never thrown away;
+     * the journal goes once its runs are safely in OUT.csv */
+    eilc_status st = eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj,
+                                              complete, &b->written, err);
+    eilc_journal_close(&b->journal);
+    if (st == EILC_OK)
+        unlink(b->paths.journal);
+    b->journal_kept = access(b->paths.journal, F_OK) == 0;
+    return st;
+}
+
+eilc_batch_summary eilc_batch_summarize(const eilc_batch *b)
+{
+    eilc_batch_summary s = {.total = (long)b->res.ncases * b->res.runs,
+                            .missing = eilc_results_missing(&b->res),
+                            .journal_kept = b->journal_kept,
+                            .written = b->written};
+    s.computed = b->missing_before - s.missing;
+    s.trials = s.computed * b->res.iterations;
+    return s;
+}
+
+const eilc_results *eilc_batch_results(const eilc_batch *b)
+{
+    return &b->res;
+}
+
+const eilc_batch_paths *eilc_batch_files(const eilc_batch *b)
+{
+    return &b->paths;
+}
+
+void eilc_batch_free(eilc_batch *b)
+{
+    if (!b)
+        return;
+    eilc_journal_close(&b->journal);
+    eilc_batch_traces_close(&b->traces);
+    eilc_atomic_abort(&b->traj);
+    eilc_output_lock_release(&b->traj_lock);
+    eilc_output_lock_release(&b->lock);
+    eilc_results_free(&b->res);
+    eilc_batch_paths_free(&b->paths);
+    free(b);
+}

@@ -1,0 +1,236 @@
+/**
+ * @file batch.h
+ * @brief A batch: what `eilc run` does around the experiment — its output files, the checks
+ *        before any work, the journal and --resume, the traces of run 0, the outputs written at
+ *        the end (README "Large Monte Carlo batches", "Output").
+ *
+ * The files of a batch are named after OUT.csv: OUT.effective.yaml (the configuration run, with
+ * its config-hash), OUT.csv.partial (the journal, journal.h) and OUT.csv.lock (held while the
+ * batch writes: atomic.h). OUT.csv ends with the same config-hash as OUT.effective.yaml, so that
+ * the two are verifiably one pair. A batch is used in four steps: eilc_batch_open() checks
+ * everything that can be checked before any work (output paths, the shard's range, memory),
+ * takes the outputs' locks, allocates the results, keeps the complete runs of an earlier batch
+ * (resume) and starts the journal; eilc_batch_run() computes the missing runs, each written to
+ * the journal as it completes; eilc_batch_finish() writes OUT.csv (complete or with its
+ * `# incomplete:` trailer) and OUT.effective.yaml, commits the traces if every run completed,
+ * and removes the journal once its runs are in OUT.csv; eilc_batch_free() releases the locks.
+ *
+ * Errors are an eilc_status with a one-line message in the eilc_error (no program name; the
+ * caller prints it). Nothing here prints: what the user should know on the way goes to the
+ * settings' note callback.
+ */
+#ifndef EILC_BATCH_H
+#define EILC_BATCH_H
+
+#include <signal.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "base/atomic.h"
+#include "config/config.h"
+#include "eilc/error.h"
+#include "experiment/experiment.h"
+#include "batch/results.h"
+#include "base/sysmem.h"
+
+/** The files of a batch, named after its results file. */
+typedef struct {
+    char *csv;       ///< OUT.csv (owned)
+    char *effective; ///< OUT.effective.yaml: `.csv` replaced (or, without it, appended)
+    char *journal;   ///< OUT.csv.partial: the journal of completed runs
+} eilc_batch_paths;
+
+/** The files named after csv. EILC_ERR_NOMEM "out of memory" (also for a NULL csv). */
+eilc_status eilc_batch_paths_init(eilc_batch_paths *p, const char *csv, eilc_error *err);
+void eilc_batch_paths_free(eilc_batch_paths *p);
+
+/** An output path must name a file (not a folder, valid UTF-8: an effective file names it) that
+ *  is a regular file if it exists (never a device, a FIFO, a socket or a dangling symbolic
+ *  link: writing would replace it), in a folder that exists and is writable: else
+ *  EILC_ERR_CONFIG "WHAT 'PATH': ...". */
+eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err);
+
+/** The files of one command: what it reads and what it writes, each with what it is for the
+ *  messages ("the configuration", "reference.file", "output file", ...). */
+typedef struct {
+    const char *path;
+    const char *what;
+} eilc_batch_file;
+
+/**
+ * No output may be an input or another output (by device and inode, or by the resolved path of
+ * a file not there yet; symbolic links followed): else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT
+ * 'PATH' ...: choose another name". EILC_ERR_NOMEM.
+ */
+eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
+                                      const eilc_batch_file *outputs, int noutputs,
+                                      eilc_error *err);
+
+/** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
+uint64_t eilc_batch_stated_hash(const char *effective_path);
+
+/** What a batch computes and how. */
+typedef struct {
+    long run_begin; ///< --runs A:B: A (else 0)
+    long run_end;   ///< --runs A:B: B (0: cfg->runs); the batch holds runs run_begin .. run_end - 1
+                    ///< of the cfg->runs of the experiment (--of TOTAL: cfg->runs = TOTAL)
+    int jobs;       ///< parallel runs (the experiment's worker threads), >= 1
+    bool resume;    ///< keep the complete runs of OUT.csv and of its journal (--resume)
+    eilc_memory_budget budget; ///< what the memory check compares with (zeroed: no check)
+    /** If set, told in one line (no newline) what the batch finds on the way: how many runs
+     *  --resume keeps, a journal of an interrupted batch about to be replaced. */
+    void (*note)(void *ctx, const char *text);
+    void *note_ctx;
+} eilc_batch_settings;
+
+/** Memory a batch needs, by who allocates it (bytes). The parts are summed although some are
+ *  not held at the same time (reading back ends before the workers start): an upper bound.
+ *  The address space it needs adds what is reserved but never filled: OpenBLAS's buffer for
+ *  each thread that calls it and for each of its own threads, and each worker thread's stack
+ *  and malloc arena. */
+typedef struct {
+    int jobs;          ///< workers that will run: the settings' jobs, at most one per (case, run)
+    size_t per_worker; ///< one worker's workspace (eilc_experiment_worker_bytes)
+    size_t workers;    ///< jobs x per_worker
+    size_t shared;     ///< what the workers share: the prepared experiment
+                       ///< (eilc_experiment_shared_bytes)
+    size_t results;    ///< the results table (eilc_results_bytes)
+    size_t resume;     ///< reading OUT.csv and the journal back (eilc_csv_read_bytes; 0 without
+                       ///< resume)
+    size_t journal;    ///< the open journal (eilc_journal_bytes)
+    size_t files;      ///< the output streams and, with traces, the per-case trace files
+    size_t total;      ///< the sum (saturated at SIZE_MAX): what the check compares
+    size_t reserved;   ///< address space reserved besides: OpenBLAS buffers, thread stacks and
+                       ///< arenas (sysmem.h)
+    size_t address_space; ///< total + reserved (saturated)
+} eilc_batch_memory;
+
+/** The memory a batch of cfg with settings s needs (s->run_begin < cfg->runs). */
+void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s,
+                            eilc_batch_memory *m);
+
+/**
+ * The checks before any work, in this order: the shard holds a run and ends at the batch's last
+ * run at the latest (else EILC_ERR_USAGE); the
+ * results file, its effective file, its journal and the trajectories file are possible
+ * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
+ * file, reference.file: eilc_batch_check_distinct); the memory needed fits the budget (when
+ * known), and so does the address space. EILC_ERR_CONFIG with the message otherwise; a memory
+ * refusal names the bytes needed, per worker and in all, the bytes available and the limit
+ * that leaves them.
+ */
+eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
+                             const eilc_batch_settings *s, eilc_error *err);
+
+/** Run 0's traces of every case: each case into its own temporary file while the workers run
+ *  (cases in any order, a case's iterations in order), joined in case order at the end. */
+typedef struct {
+    const eilc_config *cfg;
+    FILE **files; ///< cfg->ncases temporary files, NULL when closed
+} eilc_batch_traces;
+
+/** One temporary file per case of cfg. EILC_ERR_IO / EILC_ERR_NOMEM. */
+eilc_status eilc_batch_traces_open(eilc_batch_traces *t, const eilc_config *cfg, eilc_error *err);
+
+/** The rows of case c's trial k (results.h's eilc_trace_write). EILC_ERR_IO on a write error.
+ *  Different cases may be written from different threads at once, one case from one. */
+eilc_status eilc_batch_traces_write(eilc_batch_traces *t, int c, long k, const eilc_trace *tr,
+                                    eilc_error *err);
+
+/** Append every case's rows to out, in case order. EILC_ERR_IO on a read or write error. */
+eilc_status eilc_batch_traces_join(eilc_batch_traces *t, FILE *out, eilc_error *err);
+
+/** Close and remove the temporary files (safe on a zeroed or closed struct). */
+void eilc_batch_traces_close(eilc_batch_traces *t);
+
+/** Bytes the traces of cfg take while the batch runs (the streams and the copy buffer). */
+size_t eilc_batch_traces_bytes(const eilc_config *cfg);
+
+/** Which outputs were written (renamed into place). */
+typedef struct {
+    bool csv, effective, trajectories;
+} eilc_batch_written;
+
+/**
+ * Write cfg->csv_path (eilc_csv_write_results: complete, or with its `# incomplete:` trailer,
+ * and its config-hash) and effective_path (the effective configuration; for a shard, the line
+ * `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`, or `... of the T runs of this
+ * configuration (--runs A:B --of T)` when the shard is not the last of the batch), atomically as
+ * a pair: both are written and synced under temporary names before either is renamed, the CSV
+ * last; then commit traj (if open) when complete, else discard it. EILC_ERR_IO with the file
+ * named; *written (may be NULL) says what is in place.
+ */
+eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
+                                     const char *effective_path, eilc_atomic_file *traj,
+                                     bool complete, eilc_batch_written *written, eilc_error *err);
+
+/** A batch (opaque): made by eilc_batch_open. */
+typedef struct eilc_batch eilc_batch;
+
+/**
+ * Open a batch of the prepared experiment (its configuration's output.csv and trajectories are
+ * the files; prep must outlive the batch): the paths, eilc_batch_check(), the locks of OUT.csv
+ * and of the trajectories file (another eilc writing them: EILC_ERR_CONFIG, see
+ * eilc_output_lock_take; then the temporaries dead writers left are removed), the results table
+ * for runs s->run_begin .. run_end - 1, then with s->resume the complete runs of the journal and
+ * of OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ...":
+ * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's;
+ * EILC_ERR_NOMEM or EILC_ERR_IO "cannot resume: ..." when reading them fails),
+ * the trajectories file and the temporary trace files (when output.trajectories is set), and a
+ * new journal holding the runs already complete. On failure *out is NULL and nothing was
+ * written.
+ */
+eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
+                            const eilc_batch_settings *s, eilc_error *err);
+
+/** How a batch runs (zero-initialised: no interruption, no progress). The BLAS threads are the
+ *  configuration's (montecarlo.blas_threads). */
+typedef struct {
+    volatile sig_atomic_t *stop; ///< if set and non-zero, stop after the current trials
+    /** After each completed run, with the results lock held: runs and trials done in this
+     *  call, runs to do (eilc_experiment_opts.progress). */
+    void (*progress)(void *ctx, long runs_done, long runs_todo, long trials_done);
+    void *ctx; ///< passed to progress
+} eilc_batch_run_opts;
+
+/**
+ * Compute the runs the batch does not hold yet (eilc_experiment_run with s->jobs workers), each
+ * appended to the journal as it completes; run 0's traces go to the temporary files and, when
+ * every run completed, are joined into the trajectories file. Returns the experiment's status
+ * (EILC_STATUS_INTERRUPTED after opts->stop; a numerical status with its message; EILC_ERR_IO
+ * for the journal or the traces); the runs completed before are kept.
+ */
+eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_error *err);
+
+/**
+ * Write the outputs (eilc_batch_write_outputs; the trajectories committed only when complete,
+ * i.e. eilc_batch_run returned EILC_OK) and close the journal; remove it once its runs are safely
+ * in OUT.csv. On a write error the journal stays (eilc_batch_summary.journal_kept).
+ */
+eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err);
+
+/** What a batch did. */
+typedef struct {
+    long total;        ///< (case, run) pairs of the batch
+    long missing;      ///< not done (after an interruption or a fault)
+    long computed;     ///< done by eilc_batch_run (not kept from an earlier batch)
+    long trials;       ///< trials that took: computed x (K + 1)
+    bool journal_kept; ///< the journal is still on disk (the outputs could not be written)
+    eilc_batch_written written; ///< the outputs eilc_batch_finish put in place
+} eilc_batch_summary;
+
+eilc_batch_summary eilc_batch_summarize(const eilc_batch *b);
+
+/** The results table (valid until eilc_batch_free). */
+const eilc_results *eilc_batch_results(const eilc_batch *b);
+
+/** The batch's files. */
+const eilc_batch_paths *eilc_batch_files(const eilc_batch *b);
+
+/** Release the batch: a journal still open is closed (and stays), unwritten traces are
+ *  discarded, the locks released. Safe on NULL. */
+void eilc_batch_free(eilc_batch *b);
+
+#endif

@@ -1,0 +1,51 @@
+/**
+ * @file report.h
+ * @brief What eilc shows the user besides its messages: the progress line of a batch, the
+ *        summary table of a run and the table of `eilc analyze` (README "Command line", "Theory
+ *        checks"). Written to the stream the caller gives.
+ */
+#ifndef EILC_REPORT_H
+#define EILC_REPORT_H
+
+#include <stdio.h>
+
+#include "config/config.h"
+#include "eilc/error.h"
+#include "experiment/experiment.h"
+#include "batch/results.h"
+
+/** Seconds on a monotonic clock (for wall times and rates). */
+double eilc_report_seconds(void);
+
+/** The progress line of a batch on a terminal. */
+typedef struct {
+    FILE *out;    ///< the terminal; NULL: nothing is shown
+    double start; ///< when the batch started (eilc_report_seconds)
+    double last;  ///< when the line was last drawn
+} eilc_progress;
+
+/** Start the clock; out is the terminal to draw on, or NULL for none. */
+void eilc_progress_start(eilc_progress *p, FILE *out);
+
+/** The experiment's progress callback (ctx: an eilc_progress): `runs D/T (P%)  R trials/s  ETA
+ *  E`, redrawn in place at most 5 times a second and when the last run is done (then a newline). */
+void eilc_progress_show(void *ctx, long runs_done, long runs_todo, long trials_done);
+
+/** End the line of a batch that stopped before its last run (nothing if none is drawn). */
+void eilc_progress_abandon(const eilc_progress *p);
+
+/** The run's summary: per case the runs completed and the mean rho over them at k = 1, 10 and
+ *  K (each once when K < 10), then the wall time and the process's peak memory. */
+void eilc_report_summary(FILE *out, const eilc_config *cfg, const eilc_results *res,
+                         double seconds);
+
+/**
+ * `eilc analyze CONFIG`: the heading (plant, estimator, N and what is computed), then one row per
+ * case from eilc_experiment_analyze(): sigma_max, lambda_min, the predicted rho_inf and the RMS of
+ * e_inf and e_0 ("undefined (singular)" without a fixed point). Stops at the first case whose
+ * analysis fails, returning its status with the message in err.
+ */
+eilc_status eilc_report_analyze(FILE *out, const char *config_path, const eilc_prepared *prep,
+                                eilc_error *err);
+
+#endif

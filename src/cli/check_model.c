@@ -1,0 +1,241 @@
+/* `eilc check-model` (check_model.h): provided Jacobians against central differences along a
+ * noise-free trial of the configured loop. */
+#include "cli/check_model.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plants/controller.h"
+#include "experiment/experiment.h"
+#include "math/linalg.h"
+#include "plants/plugin_load.h"
+#include "plants/plugin_model.h"
+
+enum { DIM = EILC_PLUGIN_DIM_MAX };
+
+/* Fold the comparison of M (provided) with R (reference) at sample t into e. step: M and R are
+ * the Jacobian of a step x + ..., whose identity would hide an error in the rest: the scale is
+ * that of R - I. */
+static void compare(eilc_check_entry *e, const double *M, const double *R, int rows, int cols,
+                    long t, bool step)
+{
+    double scale = 0.0, diff = 0.0;
+    int wi = 0, wj = 0;
+    for (int j = 0; j < cols; j++)
+        for (int i = 0; i < rows; i++) {
+            scale = fmax(scale, fabs(EILC_AT(R, rows, i, j) - (step && i == j ? 1.0 : 0.0)));
+            double dd = fabs(EILC_AT(M, rows, i, j) - EILC_AT(R, rows, i, j));
+            if (dd > diff || isnan(dd)) {
+                diff = isnan(dd) ? HUGE_VAL : dd;
+                wi = i;
+                wj = j;
+            }
+        }
+    double rel = diff / fmax(scale, DBL_MIN);
+    if (rel > e->worst || e->t < 0) {
+        e->worst = rel;
+        e->t = t;
+        e->i = wi;
+        e->j = wj;
+        e->got = EILC_AT(M, rows, wi, wj);
+        e->want = EILC_AT(R, rows, wi, wj);
+    }
+}
+
+eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_CHECK_COUNT],
+                             int *samples, eilc_error *err)
+{
+    static const char *const names[EILC_CHECK_COUNT] = {
+        "A = dF/dx (-I)", "B = dF/dtau", "G = dF/dw", "H = dh/dx", "Gz = dg/dx", "G(t) vs G(x0)"};
+    if (cfg->plant_type != EILC_PLANT_PLUGIN || !cfg->plugin)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "check-model: plant.type is %s; check-model checks the Jacobians "
+                              "of a plugin plant (plant.type plugin)",
+                              eilc_plant_type_name(cfg->plant_type));
+    const eilc_plugin *d = cfg->plugin->d;
+    const int nx = d->nx, ntau = d->ntau, ny = d->ny, nz = d->nz, nw = d->nw;
+    const bool continuous_rk4 =
+        d->time == EILC_PLUGIN_CONTINUOUS && d->integrator == EILC_PLUGIN_RK4;
+    const int provided[EILC_CHECK_COUNT] = {
+        d->f_x != NULL, d->f_tau != NULL && (!continuous_rk4 || d->f_x),
+        d->f_w != NULL && (!continuous_rk4 || d->f_x), d->h_x != NULL, d->g_x != NULL, 1};
+    for (int k = 0; k < EILC_CHECK_COUNT; k++)
+        res[k] = (eilc_check_entry){.name = names[k], .provided = provided[k], .t = -1};
+
+    eilc_pmodel plant = {.d = d, .p = cfg->plugin_params, .Ts = cfg->Ts};
+    eilc_pmodel an = {.d = d, .p = cfg->plugin_model_params, .Ts = cfg->Ts};
+    eilc_pmodel fd = an;
+    fd.fd = EILC_PMODEL_FD_RICHARDSON;
+    eilc_controller ctl = {.ny = ny, .nz = nz, .ntau = ntau, .Cy = cfg->ctrl_Cy,
+                           .Kp = cfg->ctrl_Kp, .Ki = cfg->ctrl_Ki, .Kd = cfg->ctrl_Kd,
+                           .Ts = cfg->Ts, .injection = cfg->injection};
+    eilc_controller_init(&ctl);
+    const int nu = eilc_controller_nu(&ctl);
+    const size_t N = (size_t)cfg->N;
+    double *r = eilc_alloc(N * (size_t)nz + (size_t)nu);
+    if (!r || eilc_experiment_reference(cfg, nz, r) != EILC_OK) {
+        eilc_free(r);
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the reference");
+    }
+    const double *u = r + N * (size_t)nz; /* u = 0 */
+    const double zero[DIM] = {0};
+    double x[DIM], xn[DIM], y[DIM], tau[DIM], M[DIM * DIM], R[DIM * DIM], G0[DIM * DIM];
+    eilc_pmodel_jac(&fd, cfg->plugin_x0, zero, zero, NULL, NULL, G0);
+    eilc_controller_state cs;
+    eilc_controller_reset(&cs);
+    memcpy(x, cfg->plugin_x0, sizeof(double) * (size_t)nx);
+    const long S = cfg->N < EILC_CHECK_MODEL_SAMPLES ? cfg->N : EILC_CHECK_MODEL_SAMPLES;
+    long next = 0, s = 0;
+    eilc_status st = EILC_OK;
+    for (long t = 0; t < cfg->N && st == EILC_OK; t++) {
+        eilc_pmodel_h(&plant, x, y);
+        eilc_controller_step(&ctl, &cs, r + (size_t)nz * (size_t)t, u, y, tau);
+        if (!eilc_all_finite(y, ny) || !eilc_all_finite(tau, ntau)) {
+            st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                "t = %ld: h or the controller gave a non-finite value", t);
+            break;
+        }
+        if (t == next) {
+            /* the sampled state: every matrix, provided and by central differences */
+            const int rows[5] = {nx, nx, nx, ny, nz}, cols[5] = {nx, ntau, nw, nx, nx};
+            for (int k = 0; k < 5; k++) {
+                if (k < 3) {
+                    double *outs_a[3] = {NULL, NULL, NULL}, *outs_f[3] = {NULL, NULL, NULL};
+                    outs_a[k] = M;
+                    outs_f[k] = R;
+                    eilc_pmodel_jac(&fd, x, tau, zero, outs_f[0], outs_f[1], outs_f[2]);
+                    if (k == EILC_CHECK_G)
+                        compare(&res[EILC_CHECK_GVAR], R, G0, nx, nw, t, false);
+                    if (!res[k].provided)
+                        continue;
+                    eilc_pmodel_jac(&an, x, tau, zero, outs_a[0], outs_a[1], outs_a[2]);
+                } else {
+                    if (!res[k].provided)
+                        continue;
+                    if (k == EILC_CHECK_H) {
+                        eilc_pmodel_hx(&an, x, M);
+                        eilc_pmodel_hx(&fd, x, R);
+                    } else {
+                        eilc_pmodel_gx(&an, x, M);
+                        eilc_pmodel_gx(&fd, x, R);
+                    }
+                }
+                compare(&res[k], M, R, rows[k], cols[k], t, k == EILC_CHECK_A);
+            }
+            s++;
+            next = S > 1 ? (s * (cfg->N - 1)) / (S - 1) : cfg->N;
+        }
+        eilc_pmodel_step(&plant, x, tau, zero, xn);
+        if (!eilc_all_finite(xn, nx))
+            st = eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                "t = %ld: the plugin '%s' returned a non-finite value from f", t,
+                                d->name);
+        memcpy(x, xn, sizeof(double) * (size_t)nx);
+    }
+    *samples = (int)s;
+    eilc_free(r);
+    return st;
+}
+
+static eilc_status usage(const char *fmt, const char *arg)
+{
+    fprintf(stderr, "eilc: check-model: ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\nusage: eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n");
+    return EILC_ERR_USAGE;
+}
+
+eilc_status eilc_check_model_command(int argc, char **argv)
+{
+    const char *path = NULL;
+    double tol = EILC_CHECK_MODEL_TOL;
+    const char **sets = calloc((size_t)argc + 1, sizeof *sets);
+    int nsets = 0;
+    if (!sets)
+        return EILC_ERR_NOMEM;
+    eilc_status st = EILC_OK;
+    for (int i = 1; i < argc && st == EILC_OK; i++) {
+        if (!strcmp(argv[i], "--tolerance") || !strcmp(argv[i], "--set")) {
+            if (i + 1 >= argc) {
+                st = usage("%s needs a value", argv[i]);
+                break;
+            }
+            if (argv[i][2] == 's') {
+                sets[nsets++] = argv[++i];
+                continue;
+            }
+            char *end;
+            tol = strtod(argv[++i], &end);
+            if (end == argv[i] || *end || !(tol >= 0) || !isfinite(tol))
+                st = usage("--tolerance: '%s' is not a number >= 0", argv[i]);
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            st = usage("unknown option '%s'", argv[i]);
+        } else if (path) {
+            st = usage("one configuration only ('%s' is a second)", argv[i]);
+        } else {
+            path = argv[i];
+        }
+    }
+    if (st == EILC_OK && !path)
+        st = usage("%s", "missing CONFIG.yaml");
+    if (st != EILC_OK) {
+        free(sets);
+        return st;
+    }
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_config cfg;
+    st = eilc_config_load(&cfg, path, sets, nsets, &err);
+    free(sets);
+    if (st != EILC_OK) {
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st), path);
+        eilc_error_free(&err);
+        return st;
+    }
+    eilc_check_entry res[EILC_CHECK_COUNT];
+    int samples = 0;
+    st = eilc_check_model(&cfg, res, &samples, &err);
+    if (st != EILC_OK) {
+        fprintf(stderr, "eilc: check-model: %s\neilc: %s in %s\n", eilc_error_text(&err),
+                eilc_strerror(st), path);
+    } else {
+        const eilc_plugin *d = cfg.plugin->d;
+        printf("eilc check-model %s: plugin '%s' (%s)\n", path, d->name, cfg.plugin_library);
+        printf("%d states sampled along a noise-free trial (u = 0) of N = %ld; the provided "
+               "Jacobians against central differences (h_j = cbrt(eps) max(|v_j|, 1) and h_j/2, "
+               "Richardson-extrapolated):\n",
+               samples, cfg.N);
+        printf("%-16s %-9s %14s %7s  %s\n", "matrix", "provided", "worst rel.err", "at t",
+               "worst entry: provided vs central difference");
+        const char *failed[EILC_CHECK_COUNT];
+        int nfailed = 0;
+        for (int k = 0; k < EILC_CHECK_COUNT; k++) {
+            const eilc_check_entry *e = &res[k];
+            if (!e->provided) {
+                printf("%-16s %-9s %14s %7s  %s\n", e->name, "no", "-", "-",
+                       "(eilc uses central differences)");
+                continue;
+            }
+            printf("%-16s %-9s %14.3e %7ld  (%d,%d): %.10g vs %.10g\n", e->name,
+                   k == EILC_CHECK_GVAR ? "-" : "yes", e->worst, e->t, e->i, e->j, e->got,
+                   e->want);
+            if (k != EILC_CHECK_GVAR && !(e->worst <= tol))
+                failed[nfailed++] = e->name;
+        }
+        printf("(G(t) vs G(x0): how far df/dw varies along the trial; the estimators take it at "
+               "(x0, 0, 0) as constant, so Q is in effect scaled by as much; not a failure)\n");
+        if (nfailed == 0) {
+            printf("tolerance %g: OK\n", tol);
+        } else {
+            printf("tolerance %g: FAILED:", tol);
+            for (int k = 0; k < nfailed; k++)
+                printf(" %s%s", failed[k], k + 1 < nfailed ? "," : "");
+            printf("\n");
+            st = EILC_STATUS_MODEL_CHECK;
+        }
+    }
+    eilc_config_free(&cfg);
+    eilc_error_free(&err);
+    return st;
+}

@@ -1,0 +1,771 @@
+/* eilc command line: parse the arguments, call the modules (config, experiment, batch, merge,
+ * report), print their messages and choose the exit status (error.h: eilc_exit_status of the
+ * code returned; 128 + the signal after an interruption). It also owns the process: the signal
+ * handlers (a first SIGINT/SIGTERM/SIGHUP stops a run after its current trials, a second one,
+ * or workers that do not stop within STOP_GRACE_SECONDS, end it at once with its temporaries
+ * removed), SIGPIPE (ignored: a closed pipe ends the output quietly) and standard output, whose
+ * write errors are reported. */
+#include <errno.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli/check_model.h"
+#include "base/atomic.h"
+#include "batch/batch.h"
+#include "config/config.h"
+#include "eilc/error.h"
+#include "experiment/experiment.h"
+#include "batch/merge.h"
+#include "offline/offline.h"
+#include "batch/report.h"
+#include "base/sysmem.h"
+
+#ifndef EILC_VERSION
+#define EILC_VERSION "unknown"
+#endif
+
+static const char usage_text[] =
+    "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B [--of TOTAL]] [--seed S]\n"
+    "                            [--set KEY=VALUE]... [--jobs J] [--resume]\n"
+    "                            [--blas-threads T] [--quiet]\n"
+    "       eilc merge -o OUT.csv SHARD.csv...\n"
+    "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
+    "       eilc step CONFIG.yaml [--case NAME] --trial TRIAL.csv -o U_NEXT.csv\n"
+    "                 [--report STEP.yaml] [--baseline TRIAL0.csv] [--delay D]\n"
+    "       eilc simulate CONFIG.yaml [--input U.csv] [--run M] [--iteration K] [--delay D]\n"
+    "                 -o TRIAL.csv [--truth TRUTH.csv]\n"
+    "       eilc evaluate TRUTH0.csv TRUTH1.csv... [-o RHO.csv]\n"
+    "       eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n"
+    "       eilc config --keys     (or eilc run --help-config)\n"
+    "       eilc --help | --version\n"
+    "\n"
+    "Estimation-based norm-optimal iterative learning control (Axelsson, Karlsson & Norrlof\n"
+    "2013): simulate the experiment in CONFIG.yaml and write rho_k per case, run and\n"
+    "iteration to OUT.csv (default: output.csv of the config), the configuration actually run\n"
+    "to OUT.effective.yaml, and print a summary.\n"
+    "\n"
+    "run:\n"
+    "  -o, --output OUT.csv   results file (overrides output.csv)\n"
+    "  --runs N               Monte Carlo runs 0..N-1 (overrides montecarlo.runs)\n"
+    "  --runs A:B             only runs A..B-1: a shard, to be merged with the others\n"
+    "  --of TOTAL             with --runs A:B: the batch has TOTAL runs (montecarlo.runs),\n"
+    "                         so that eilc merge refuses shards that do not cover them all\n"
+    "  --seed S               seed of the noise streams (overrides montecarlo.seed)\n"
+    "  --set KEY=VALUE        override any config key by its dotted path, e.g.\n"
+    "                         --set ilc.lambda=10  --set cases[1].Wu=0.5\n"
+    "                         --set estimator.R=[1e-4,1e-4]\n"
+    "  -j, --jobs J           parallel runs (default: the number of cores); results do not\n"
+    "                         depend on J\n"
+    "  --blas-threads T       OpenBLAS threads per run for the lifted solve (default 1;\n"
+    "                         montecarlo.blas_threads); the numbers are bit-identical for every\n"
+    "                         J and split of the runs at a fixed T (multi-threaded BLAS rounds\n"
+    "                         differently), and --resume and merge refuse to mix counts\n"
+    "  --resume               continue an interrupted OUT.csv of the same configuration:\n"
+    "                         keep its complete runs, compute the rest\n"
+    "  -q, --quiet            no progress, no summary\n"
+    "  --help-config          every configuration key: default, unit, allowed values, meaning\n"
+    "merge:\n"
+    "  eilc merge -o OUT.csv SHARD.csv...   join shards of one configuration (each with its\n"
+    "                         SHARD.effective.yaml) into the file an unsharded run writes\n"
+    "step, simulate, evaluate: ILC on a real system (README: Using eilc on a real system):\n"
+    "  step computes the next input U_NEXT.csv from a logged trial, simulate writes the log of\n"
+    "  a trial of the configured plant (noise of --run, --iteration), evaluate prints the true\n"
+    "  rho_k of truth files (simulate --truth)\n"
+    "\n"
+    "  -h, --help             this text\n"
+    "  --version              print the version\n"
+    "\n"
+    "Exit status: 0 success, 2 usage or configuration error, 1 runtime failure,\n"
+    "129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM (completed runs are kept; a second\n"
+    "signal ends eilc at once, its completed runs in OUT.csv.partial).\n";
+
+/* ---- signals -------------------------------------------------------------------------------- */
+
+/* How long the workers have, after the first signal, to finish their current trials: a worker
+ * inside a library call that does not return (OpenBLAS 0.3.21 retrying a failed mmap for ever)
+ * must not keep the process alive. */
+#define STOP_GRACE_SECONDS 5
+
+/* A signal within this time of the first is the same request delivered twice (on scancel,
+ * Slurm signals eilc and its batch script, which passes the signal on), not a second one. */
+#define REPEAT_MS 1000
+
+/* the first signal (SIGINT, SIGTERM, SIGHUP), 0 while none */
+static volatile sig_atomic_t stop_signal = 0;
+/* when it came: 1 + milliseconds on the monotonic clock, 0 while none */
+static _Atomic long first_signal_ms = 0;
+/* a batch stops gracefully on the first signal (a merge: at once) */
+static volatile sig_atomic_t graceful = 0;
+/* the workers are computing: the watchdog is armed by the first signal */
+static volatile sig_atomic_t computing = 0;
+/* what the handler writes when it ends the process at once (prepared before, for write()) */
+static char note_second[4400], note_watchdog[4400];
+static volatile sig_atomic_t note_second_len = 0, note_watchdog_len = 0;
+
+/* Async-signal-safe: remove the temporaries and the locks, say why, and end with 128 + the
+ * first signal. The journal stays: it holds every completed run. */
+static void end_now(int sig, const char *note, int len)
+{
+    eilc_atomic_remove_all();
+    if (len > 0) {
+        ssize_t w = write(STDERR_FILENO, note, (size_t)len);
+        (void)w;
+    }
+    _exit(128 + sig);
+}
+
+static void on_signal(int sig)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    const long now = 1 + (long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+    long first = 0;
+    if (graceful && atomic_compare_exchange_strong(&first_signal_ms, &first, now)) {
+        stop_signal = sig;
+        if (computing)
+            alarm(STOP_GRACE_SECONDS);
+        return;
+    }
+    if (graceful && now - first < REPEAT_MS)
+        return;
+    end_now(stop_signal ? stop_signal : sig, note_second, note_second_len);
+}
+
+static void on_alarm(int sig)
+{
+    (void)sig;
+    end_now(stop_signal ? stop_signal : SIGTERM, note_watchdog, note_watchdog_len);
+}
+
+/* Handle SIGINT, SIGTERM and SIGHUP (and the watchdog's SIGALRM); stop: gracefully on the
+ * first signal (a run) or at once (a merge). */
+static void handle_signals(bool stop_gracefully)
+{
+    graceful = stop_gracefully;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sigemptyset(&sa.sa_mask);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
+}
+
+/* The handler's notes (a printf-style text each, one line). */
+static void set_end_notes(const char *second, const char *watchdog)
+{
+    int n = snprintf(note_second, sizeof note_second, "%s\n", second);
+    note_second_len = n > 0 && (size_t)n < sizeof note_second ? n : 0;
+    n = snprintf(note_watchdog, sizeof note_watchdog, "%s\n", watchdog);
+    note_watchdog_len = n > 0 && (size_t)n < sizeof note_watchdog ? n : 0;
+}
+
+static eilc_status usage_error(const char *fmt, const char *arg)
+{
+    fprintf(stderr, "eilc: ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\nTry 'eilc --help'.\n");
+    return EILC_ERR_USAGE;
+}
+
+static eilc_status out_of_memory(void)
+{
+    fprintf(stderr, "eilc: out of memory\n");
+    return EILC_ERR_NOMEM;
+}
+
+/* A module's message: each line after the program's name (the code's text if there is none). */
+static void print_error(const eilc_error *err, eilc_status st)
+{
+    eilc_error_print(stderr, err, st);
+}
+
+/* What a module tells on the way (--resume's findings, the runs a merge misses). */
+static void print_note(void *ctx, const char *text)
+{
+    (void)ctx;
+    fprintf(stderr, "eilc: %s\n", text);
+}
+
+/* What the program itself needs of the address space besides a command's own memory: its
+ * stdio buffers, libyaml's parse, the error messages (measured: under 20 MB). */
+#define PROGRAM_SLACK_BYTES ((size_t)32 << 20)
+
+/* Under an address-space limit that leaves no room for OpenBLAS's buffer (read when main
+ * starts): the first LAPACK call would retry an mmap for ever (0.3.21), and so may the threads
+ * OpenBLAS started when it was loaded, whose exit handler then waits for them for ever. */
+static eilc_memory_budget start_budget;
+
+static bool no_room_for_blas(void)
+{
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
+    return start_budget.address_space > 0 && start_budget.address_space < need;
+}
+
+/* Before the first LAPACK call: refuse when there is no room for OpenBLAS's buffer. */
+static eilc_status check_blas_room(void)
+{
+    const eilc_memory_budget b = start_budget;
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
+    if (!no_room_for_blas())
+        return EILC_OK;
+    fprintf(stderr,
+            "eilc: %s leaves %zu bytes of address space, but OpenBLAS reserves %zu for the "
+            "first thread that calls it (and OpenBLAS 0.3.21 would retry for ever instead of "
+            "failing): raise the limit by at least %zu bytes\n",
+            b.address_from, b.address_space, EILC_OPENBLAS_BUFFER_BYTES, need - b.address_space);
+    return EILC_ERR_CONFIG;
+}
+
+/* The keys table on standard output, through memory: the writer flushes the stream it is given,
+ * and a failed write on stdout is seen at the end (finish_stdout), with its reason. */
+static eilc_status print_keys(void)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem)
+        return out_of_memory();
+    eilc_status st = eilc_config_write_keys(mem);
+    if (fclose(mem) != 0 && st == EILC_OK)
+        st = EILC_ERR_NOMEM;
+    if (st == EILC_OK)
+        fwrite(text, 1, len, stdout);
+    else
+        fprintf(stderr, "eilc: %s\n", eilc_strerror(st));
+    free(text);
+    return st;
+}
+
+static int default_jobs(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n > 0 && n < 1024 ? (int)n : 1;
+}
+
+/* ---- arguments ----------------------------------------------------------------------------- */
+
+/* Arguments of `eilc run`, `eilc merge` and `eilc analyze`. */
+typedef struct {
+    const char *config_path;
+    const char *out_path;
+    int help, quiet, resume, jobs;
+    long run_begin;         /* --runs A:B: A (else 0) */
+    long run_end;           /* --runs A:B: B (else 0) */
+    long of;                /* --of TOTAL (else 0) */
+    eilc_memory_budget budget; /* read by the checks before any work */
+    const char **overrides; /* --set values and --runs/--seed as overrides, in order */
+    int noverrides;
+    char **owned; /* strings made here (montecarlo.runs=N ...) */
+    int nowned;
+    const char **inputs; /* merge: the shards */
+    int ninputs;
+    const char *run_only; /* the first option given that only `eilc run` takes, or NULL */
+} cli_args;
+
+static void cli_args_free(cli_args *a)
+{
+    for (int i = 0; i < a->nowned; i++)
+        free(a->owned[i]);
+    free(a->owned);
+    free(a->overrides);
+    free(a->inputs);
+    memset(a, 0, sizeof *a);
+}
+
+static int add_override(cli_args *a, const char *key, long long value)
+{
+    size_t n = strlen(key) + 32;
+    char *o = malloc(n);
+    if (!o)
+        return 0;
+    snprintf(o, n, "%s=%lld", key, value);
+    a->owned[a->nowned++] = o;
+    a->overrides[a->noverrides++] = o;
+    return 1;
+}
+
+static int parse_int(const char *s, long long lo, long long *out)
+{
+    char *end;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (errno || end == s || *end || v < lo)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+/* Parse `eilc run ...` / `eilc merge ...` / `eilc analyze ...` (argv[0] is the command).
+ * Returns EILC_OK (a->help: --help printed) or EILC_ERR_USAGE / EILC_ERR_NOMEM (message
+ * printed). */
+static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
+{
+    memset(a, 0, sizeof *a);
+    a->jobs = default_jobs();
+    a->overrides = calloc((size_t)argc, sizeof *a->overrides);
+    a->owned = calloc((size_t)argc, sizeof *a->owned);
+    a->inputs = calloc((size_t)argc, sizeof *a->inputs);
+    if (!a->overrides || !a->owned || !a->inputs)
+        return out_of_memory();
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        long long v;
+        if (!strcmp(arg, "-h") || !strcmp(arg, "--help")) {
+            fputs(usage_text, stdout);
+            a->help = 1;
+            return EILC_OK;
+        } else if (!merge && !strcmp(arg, "--help-config")) {
+            a->help = 1;
+            return print_keys();
+        } else if (!strcmp(arg, "-o") || !strcmp(arg, "--output")) {
+            if (++i >= argc)
+                return usage_error("%s needs a file name", arg);
+            a->out_path = argv[i];
+            a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "-q") || !strcmp(arg, "--quiet")) {
+            a->quiet = 1;
+        } else if (merge && arg[0] != '-') {
+            a->inputs[a->ninputs++] = arg;
+        } else if (merge) {
+            return usage_error("merge: unknown option '%s'", arg);
+        } else if (!strcmp(arg, "--set")) {
+            if (++i >= argc)
+                return usage_error("%s needs KEY=VALUE", arg);
+            if (!strchr(argv[i], '='))
+                return usage_error("--set '%s': expected KEY=VALUE", argv[i]);
+            a->overrides[a->noverrides++] = argv[i];
+        } else if (!strcmp(arg, "--runs")) {
+            if (++i >= argc)
+                return usage_error("%s needs N or A:B", arg);
+            const char *colon = strchr(argv[i], ':');
+            long long lo = 0, hi;
+            if (colon) {
+                char first[32];
+                size_t n = (size_t)(colon - argv[i]);
+                if (n >= sizeof first)
+                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B", argv[i]);
+                memcpy(first, argv[i], n);
+                first[n] = '\0';
+                if (!parse_int(first, 0, &lo) || !parse_int(colon + 1, 1, &hi) || hi <= lo ||
+                    hi > 1000000000)
+                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B <= 10^9",
+                                       argv[i]);
+            } else if (!parse_int(argv[i], 1, &hi) || hi > 1000000000) {
+                return usage_error("--runs '%s': expected an integer >= 1 (at most 10^9) or A:B",
+                                   argv[i]);
+            }
+            a->run_begin = (long)lo;
+            a->run_end = colon ? (long)hi : 0;
+            if (colon)
+                a->run_only = a->run_only ? a->run_only : "--runs A:B";
+            if (!add_override(a, "montecarlo.runs", hi))
+                return out_of_memory();
+        } else if (!strcmp(arg, "--of")) {
+            if (++i >= argc)
+                return usage_error("%s needs the batch's number of runs", arg);
+            if (!parse_int(argv[i], 1, &v) || v > 1000000000)
+                return usage_error("--of '%s': expected an integer from 1 to 10^9", argv[i]);
+            a->of = (long)v;
+            a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "--seed")) {
+            if (++i >= argc)
+                return usage_error("%s needs a number", arg);
+            if (!parse_int(argv[i], 0, &v))
+                return usage_error("--seed '%s': expected an integer >= 0", argv[i]);
+            if (!add_override(a, "montecarlo.seed", v))
+                return out_of_memory();
+        } else if (!strcmp(arg, "-j") || !strcmp(arg, "--jobs")) {
+            if (++i >= argc)
+                return usage_error("%s needs a number", arg);
+            if (!parse_int(argv[i], 1, &v) || v > 1024)
+                return usage_error("--jobs '%s': expected an integer from 1 to 1024", argv[i]);
+            a->jobs = (int)v;
+            a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "--blas-threads")) {
+            if (++i >= argc)
+                return usage_error("%s needs a number", arg);
+            if (!parse_int(argv[i], 1, &v) || v > 1024)
+                return usage_error("--blas-threads '%s': expected an integer from 1 to 1024",
+                                   argv[i]);
+            if (!add_override(a, "montecarlo.blas_threads", v))
+                return out_of_memory();
+            a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "--resume")) {
+            a->resume = 1;
+            a->run_only = a->run_only ? a->run_only : arg;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return usage_error("unknown option '%s'", arg);
+        } else if (!a->config_path) {
+            a->config_path = arg;
+        } else {
+            return usage_error("unexpected argument '%s' (one CONFIG.yaml only)", arg);
+        }
+    }
+    if (merge && (!a->out_path || a->ninputs == 0))
+        return usage_error("%s", "merge: expected -o OUT.csv and at least one SHARD.csv");
+    if (!merge && !a->config_path)
+        return usage_error("%s", "run: missing CONFIG.yaml");
+    /* --of: the shard's montecarlo.runs is the batch's total (after every other override) */
+    if (a->of && !a->run_end)
+        return usage_error("%s", "--of TOTAL goes with --runs A:B (a shard of TOTAL runs)");
+    if (a->of && a->of < a->run_end) {
+        char text[96];
+        snprintf(text, sizeof text, "--runs %ld:%ld --of %ld", a->run_begin, a->run_end, a->of);
+        return usage_error("%s: the shard ends after the batch's last run", text);
+    }
+    if (a->of && !add_override(a, "montecarlo.runs", a->of))
+        return out_of_memory();
+    return EILC_OK;
+}
+
+/* ---- eilc run, eilc analyze ----------------------------------------------------------------- */
+
+/* `run` and `analyze`: load the configuration, the command's checks before any work (they need
+ * only the configuration: output paths, memory), prepare it, then the command. A failure to load
+ * or prepare is reported like a configuration error: the located lines, then the file. */
+typedef eilc_status (*experiment_check)(cli_args *a, eilc_config *cfg);
+typedef eilc_status (*experiment_command)(const cli_args *a, eilc_config *cfg,
+                                          const eilc_prepared *prep);
+
+static eilc_status with_experiment(cli_args *a, experiment_check check,
+                                   experiment_command command)
+{
+    eilc_status st = check_blas_room();
+    if (st != EILC_OK)
+        return st;
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_config cfg;
+    eilc_prepared *prep = NULL;
+    st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
+    const bool loaded = st == EILC_OK; /* a failed load leaves cfg freed */
+    if (loaded) {
+        eilc_status cst = check(a, &cfg); /* reported there */
+        if (cst != EILC_OK) {
+            eilc_config_free(&cfg);
+            eilc_error_free(&err);
+            return cst;
+        }
+        st = eilc_experiment_prepare(&cfg, &prep, &err);
+    }
+    if (st != EILC_OK)
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config_path);
+    else
+        st = command(a, &cfg, prep);
+    eilc_experiment_prepared_free(prep);
+    if (loaded)
+        eilc_config_free(&cfg);
+    eilc_error_free(&err);
+    return st;
+}
+
+/* "A", "A and B", "A, B and C" of the outputs in place, into buf. */
+static void list_written(char *buf, size_t cap, const eilc_batch_written *w,
+                         const eilc_batch_paths *files, const char *traj)
+{
+    const char *names[3];
+    int n = 0;
+    if (w->csv)
+        names[n++] = files->csv;
+    if (w->effective)
+        names[n++] = files->effective;
+    if (w->trajectories)
+        names[n++] = traj;
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < n && o < cap; i++)
+        o += (size_t)snprintf(buf + o, cap - o, "%s%s", i == 0 ? "" : " and ", names[i]);
+}
+
+/* How the batch ended: the messages, and the status main() turns into the exit status. */
+static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_error *err,
+                              eilc_status wst, const eilc_error *werr)
+{
+    const eilc_batch_summary sum = eilc_batch_summarize(b);
+    const eilc_batch_paths *files = eilc_batch_files(b);
+    if (wst != EILC_OK) {
+        char wrote[8400];
+        list_written(wrote, sizeof wrote, &sum.written, files, "the trajectories");
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && err->len)
+            fprintf(stderr, "eilc: %s\n", eilc_error_text(err)); /* e.g. the journal's write error */
+        fprintf(stderr, "eilc: %s%s%s%s%s\n", werr->len ? eilc_error_text(werr) : eilc_strerror(wst),
+                wrote[0] ? "; written: " : "", wrote, sum.journal_kept ? "; the completed runs are in " : "",
+                sum.journal_kept ? files->journal : "");
+        return wst;
+    }
+    if (st == EILC_STATUS_INTERRUPTED)
+        fprintf(stderr,
+                "eilc: interrupted by signal %d after %ld of %ld runs; the completed runs are in "
+                "%s (continue with --resume)\n",
+                (int)stop_signal, sum.total - sum.missing, sum.total, files->csv);
+    else if (st != EILC_OK)
+        fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s\n",
+                eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
+                files->csv);
+    return st;
+}
+
+/* Run an open batch to its end: the signals stop it, the progress shows on a terminal, the
+ * outputs are written, the summary printed. */
+static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_batch *b)
+{
+    eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
+    eilc_progress progress;
+    eilc_progress_start(&progress, !a->quiet && isatty(STDERR_FILENO) ? stderr : NULL);
+    eilc_batch_run_opts ro = {
+        .stop = &stop_signal, .progress = eilc_progress_show, .ctx = &progress};
+    computing = 1;
+    if (stop_signal) /* a signal while the batch opened: the watchdog from now */
+        alarm(STOP_GRACE_SECONDS);
+    eilc_status rst = eilc_batch_run(b, &ro, &err);
+    computing = 0;
+    alarm(0); /* writing the outputs is bounded: a second signal still ends it */
+    double seconds = eilc_report_seconds() - progress.start;
+    if (rst != EILC_OK)
+        eilc_progress_abandon(&progress);
+    eilc_status wst = eilc_batch_finish(b, rst == EILC_OK, &werr);
+    set_end_notes("eilc: stopped at once by a second signal", "");
+    eilc_status st = report_end(b, rst, &err, wst, &werr);
+
+    const eilc_batch_summary sum = eilc_batch_summarize(b);
+    if (!a->quiet && !progress.out && wst == EILC_OK)
+        fprintf(stderr, "eilc: %ld runs (%ld trials) in %.1f s, %.0f trials/s\n", sum.computed,
+                sum.trials, seconds, seconds > 0 ? (double)sum.trials / seconds : 0.0);
+    if (!a->quiet && (rst == EILC_OK || sum.missing < sum.total)) {
+        const eilc_batch_paths *files = eilc_batch_files(b);
+        char wrote[8400];
+        list_written(wrote, sizeof wrote, &sum.written, files, cfg->trajectories_path);
+        eilc_report_summary(stdout, cfg, eilc_batch_results(b), seconds);
+        if (wrote[0])
+            printf("wrote %s\n", wrote);
+        else
+            printf("wrote nothing%s%s\n", sum.journal_kept ? "; the completed runs are in " : "",
+                   sum.journal_kept ? files->journal : "");
+    }
+    eilc_error_free(&err);
+    eilc_error_free(&werr);
+    return st;
+}
+
+static eilc_batch_settings batch_settings(const cli_args *a)
+{
+    return (eilc_batch_settings){.run_begin = a->run_begin,
+                                 .run_end = a->of ? a->run_end : 0,
+                                 .jobs = a->jobs,
+                                 .resume = a->resume,
+                                 .budget = a->budget,
+                                 .note = a->quiet ? NULL : print_note};
+}
+
+/* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
+static eilc_status check_run(cli_args *a, eilc_config *cfg)
+{
+    if (a->out_path) {
+        free(cfg->csv_path);
+        if (!(cfg->csv_path = strdup(a->out_path)))
+            return out_of_memory();
+    }
+    eilc_sysmem_budget(&a->budget, NULL);
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_batch_paths paths = {0};
+    eilc_batch_settings set = batch_settings(a);
+    eilc_status st = eilc_batch_paths_init(&paths, cfg->csv_path, &err);
+    if (st == EILC_OK)
+        st = eilc_batch_check(cfg, &paths, &set, &err);
+    if (st != EILC_OK)
+        print_error(&err, st);
+    else if (a->run_end && !a->of && !a->quiet)
+        fprintf(stderr,
+                "eilc: note: --runs %ld:%ld is a shard of a batch of %ld runs; if the batch has "
+                "more, give --of TOTAL, or eilc merge cannot tell that the shards after it are "
+                "missing\n",
+                a->run_begin, a->run_end, cfg->runs);
+    eilc_batch_paths_free(&paths);
+    eilc_error_free(&err);
+    return st;
+}
+
+static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_batch_settings set = batch_settings(a);
+    eilc_batch_paths paths = {0};
+    eilc_batch *b = NULL;
+    eilc_status st = eilc_batch_paths_init(&paths, cfg->csv_path, &err);
+    if (st == EILC_OK) {
+        char second[4300], watchdog[4300];
+        snprintf(second, sizeof second,
+                 "eilc: stopped at once by a second signal; the completed runs are in %s "
+                 "(continue with --resume)",
+                 paths.journal);
+        snprintf(watchdog, sizeof watchdog,
+                 "eilc: the runs in progress did not stop within %d s of the signal (a library "
+                 "call that does not return): stopped at once; the completed runs are in %s "
+                 "(continue with --resume)",
+                 STOP_GRACE_SECONDS, paths.journal);
+        set_end_notes(second, watchdog);
+        handle_signals(true);
+        st = eilc_batch_open(&b, prep, &set, &err);
+    }
+    if (st != EILC_OK)
+        print_error(&err, st);
+    else
+        st = run_batch(a, cfg, b);
+    eilc_batch_free(b);
+    eilc_batch_paths_free(&paths);
+    eilc_error_free(&err);
+    return st;
+}
+
+/* Before any work: analyze takes only what changes the configuration (--set, --seed, --runs N),
+ * and needs the memory of its dense matrices (and the address space of them and of OpenBLAS's
+ * buffer). */
+static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
+{
+    if (a->run_only)
+        return usage_error("analyze: unknown option '%s' (an option of eilc run)", a->run_only);
+    eilc_sysmem_budget(&a->budget, NULL);
+    const eilc_memory_budget *b = &a->budget;
+    const size_t need = eilc_experiment_analyze_bytes(cfg);
+    const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
+                             ? SIZE_MAX
+                             : need + EILC_OPENBLAS_BUFFER_BYTES;
+    const bool memory = b->memory > 0 && need > b->memory;
+    if (memory || (b->address_space > 0 && space > b->address_space)) {
+        fprintf(stderr,
+                "eilc: analyze: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
+                "the lifted Hessian, its factor and its eigenvalues%s), but %s leaves only %zu "
+                "bytes; use a shorter trial\n",
+                cfg->N, memory ? need : space, memory ? "working memory" : "address space",
+                memory ? "" : "; OpenBLAS's buffer", memory ? b->memory_from : b->address_from,
+                memory ? b->memory : b->address_space);
+        return EILC_ERR_CONFIG;
+    }
+    return EILC_OK;
+}
+
+static eilc_status cmd_analyze(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
+{
+    (void)cfg;
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_status st = eilc_report_analyze(stdout, a->config_path, prep, &err);
+    if (st != EILC_OK)
+        fprintf(stderr, "eilc: %s\neilc: %s\n", eilc_error_text(&err), eilc_strerror(st));
+    eilc_error_free(&err);
+    return st;
+}
+
+/* ---- eilc merge ------------------------------------------------------------------------------ */
+
+static eilc_status cmd_merge(const cli_args *a)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_merge_settings set = {.out = a->out_path,
+                               .shards = (const char *const *)a->inputs,
+                               .nshards = a->ninputs,
+                               .note = print_note};
+    eilc_merge_info info = {.unreadable = -1};
+    eilc_batch_paths out = {0}, shard = {0};
+    eilc_status st = eilc_batch_paths_init(&out, a->out_path, &err);
+    if (st == EILC_OK) {
+        /* a merge has nothing worth keeping when interrupted: it ends at once, its temporaries
+         * removed */
+        set_end_notes("eilc: merge interrupted by a signal; nothing was written", "");
+        handle_signals(false);
+        st = eilc_merge(&set, &info, &err);
+    }
+    if (st != EILC_OK && info.unreadable >= 0 &&
+        eilc_batch_paths_init(&shard, a->inputs[info.unreadable], NULL) == EILC_OK)
+        /* the loader's message, located in the shard's effective file, then which shard */
+        fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n",
+                eilc_error_text(&err), shard.effective, shard.csv);
+    else if (st != EILC_OK)
+        print_error(&err, st);
+    else if (!a->quiet)
+        printf("merged %d shards: %d cases x %ld runs into %s and %s\n", a->ninputs, info.ncases,
+               info.runs, out.csv, out.effective);
+    eilc_batch_paths_free(&out);
+    eilc_batch_paths_free(&shard);
+    eilc_error_free(&err);
+    return st;
+}
+
+/* `eilc run|merge|analyze ARGS...` (argv[0] is the command). */
+static eilc_status run_command(int argc, char **argv)
+{
+    int merge = !strcmp(argv[0], "merge"), analyze = !strcmp(argv[0], "analyze");
+    cli_args a;
+    eilc_status st = parse_args(argc, argv, merge, &a);
+    if (st == EILC_OK && !a.help)
+        st = merge     ? cmd_merge(&a)
+             : analyze ? with_experiment(&a, check_analyze, cmd_analyze)
+                       : with_experiment(&a, check_run, cmd_run);
+    cli_args_free(&a);
+    return st;
+}
+
+/* Standard output at the end: a write error that the buffer hid until now is reported (exit 1:
+ * a report on a full disk is not a report); a reader that went away (EPIPE) ends it quietly. */
+static eilc_status finish_stdout(eilc_status st)
+{
+    errno = 0;
+    if (fflush(stdout) == 0 && !ferror(stdout))
+        return st;
+    const int e = errno ? errno : EIO;
+    if (e == EPIPE)
+        return st;
+    fprintf(stderr, "eilc: cannot write to standard output: %s\n", strerror(e));
+    return st == EILC_OK ? EILC_ERR_IO : st;
+}
+
+int main(int argc, char **argv)
+{
+    /* a closed pipe is seen as EPIPE on the write (finish_stdout), not a killing signal */
+    signal(SIGPIPE, SIG_IGN);
+    /* what eilc prints (the keys table is the longest, 20 kB) stays in the buffer until
+     * finish_stdout writes it, so that a failed write is seen there with its reason; a terminal
+     * keeps its lines as they come */
+    static char stdout_buffer[1 << 16];
+    if (!isatty(STDOUT_FILENO))
+        setvbuf(stdout, stdout_buffer, _IOFBF, sizeof stdout_buffer);
+    eilc_sysmem_budget(&start_budget, NULL);
+    const char *cmd = argc >= 2 ? argv[1] : NULL;
+    eilc_status st = EILC_OK;
+    if (!cmd)
+        st = usage_error("%s", "missing command (expected 'run', 'merge', 'analyze' or 'config')");
+    else if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help"))
+        fputs(usage_text, stdout);
+    else if (!strcmp(cmd, "--version"))
+        printf("eilc %s\n", EILC_VERSION);
+    else if (!strcmp(cmd, "config"))
+        st = argc == 3 && !strcmp(argv[2], "--keys")
+                 ? print_keys()
+                 : usage_error("%s", "config: expected --keys (the table of every key)");
+    else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
+        st = eilc_offline_main(argc - 1, argv + 1); /* ILC on a real system (offline.h) */
+    else if (!strcmp(cmd, "check-model")) /* check_model.c */
+        st = eilc_check_model_command(argc - 1, argv + 1);
+    else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
+        st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
+                         cmd);
+    else
+        st = run_command(argc - 1, argv + 1);
+    st = finish_stdout(st);
+    /* interrupted: the shell's convention for a process ended by that signal */
+    const int status =
+        st == EILC_STATUS_INTERRUPTED && stop_signal ? 128 + (int)stop_signal : eilc_exit_status(st);
+    if (no_room_for_blas()) { /* past OpenBLAS's exit handler, which would wait for ever */
+        fflush(stderr);
+        _exit(status);
+    }
+    return status;
+}

@@ -1,0 +1,260 @@
+/* The command-line front end of `eilc step`, `eilc simulate` and `eilc evaluate` (offline.h):
+ * arguments, the configuration loaded and prepared, the messages and the model-consistency
+ * warning. cli.c hands these commands here. */
+#include "offline/offline.h"
+
+#include <cblas.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "base/atomic.h"
+#include "config/config.h"
+#include "base/sysmem.h"
+
+typedef struct {
+    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth;
+    long delay, run, iteration;
+    const char **sets;
+    int nsets;
+    const char **files;
+    int nfiles;
+} offline_args;
+
+static eilc_status usage(const char *cmd, const char *fmt, const char *arg)
+{
+    fprintf(stderr, "eilc: %s: ", cmd);
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\nTry 'eilc --help'.\n");
+    return EILC_ERR_USAGE;
+}
+
+static int parse_long(const char *s, long *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < 0 || v > 1000000000L)
+        return 0;
+    *out = v;
+    return 1;
+}
+
+static eilc_status parse(int argc, char **argv, offline_args *a)
+{
+    const char *cmd = argv[0];
+    const bool step = !strcmp(cmd, "step"), sim = !strcmp(cmd, "simulate");
+    for (int i = 1; i < argc; i++) {
+        const char *arg = argv[i];
+        const char **str = NULL;
+        long *num = NULL;
+        if (!strcmp(arg, "-o") || !strcmp(arg, "--output"))
+            str = &a->out;
+        else if (!strcmp(arg, "--case") && (step || sim))
+            str = &a->case_name;
+        else if (!strcmp(arg, "--trial") && step)
+            str = &a->trial;
+        else if (!strcmp(arg, "--report") && step)
+            str = &a->report;
+        else if (!strcmp(arg, "--baseline") && step)
+            str = &a->baseline;
+        else if (!strcmp(arg, "--input") && sim)
+            str = &a->input;
+        else if (!strcmp(arg, "--truth") && sim)
+            str = &a->truth;
+        else if (!strcmp(arg, "--delay") && (step || sim))
+            num = &a->delay;
+        else if (!strcmp(arg, "--run") && (step || sim))
+            num = &a->run;
+        else if (!strcmp(arg, "--iteration") && (step || sim))
+            num = &a->iteration;
+        else if (!strcmp(arg, "--set") && (step || sim)) {
+            if (++i >= argc || !strchr(argv[i], '='))
+                return usage(cmd, "%s needs KEY=VALUE", arg);
+            a->sets[a->nsets++] = argv[i];
+            continue;
+        } else if (arg[0] == '-' && arg[1] != '\0')
+            return usage(cmd, "unknown option '%s'", arg);
+        else if ((step || sim) && !a->config) {
+            a->config = arg;
+            continue;
+        } else if (step || sim)
+            return usage(cmd, "unexpected argument '%s' (one CONFIG.yaml only)", arg);
+        else {
+            a->files[a->nfiles++] = arg;
+            continue;
+        }
+        if (++i >= argc)
+            return usage(cmd, "%s needs a value", arg);
+        if (str && *str)
+            return usage(cmd, "%s is given twice", arg);
+        if (str)
+            *str = argv[i];
+        else if (!parse_long(argv[i], num))
+            return usage(cmd, "'%s': expected an integer from 0 to 10^9", argv[i]);
+    }
+    if ((step || sim) && !a->config)
+        return usage(cmd, "%s", "missing CONFIG.yaml");
+    if (step && (!a->trial || !a->out))
+        return usage(cmd, "%s", "expected --trial TRIAL.csv and -o U_NEXT.csv");
+    if (sim && !a->out)
+        return usage(cmd, "%s", "expected -o TRIAL.csv");
+    if (!step && !sim && a->nfiles == 0)
+        return usage(cmd, "%s", "expected TRUTH0.csv and more truth files");
+    return EILC_OK;
+}
+
+/* The case named, or the only one. */
+static eilc_status pick_case(const char *cmd, const eilc_config *cfg, const char *name, int *c)
+{
+    if (!name && cfg->ncases == 1) {
+        *c = 0;
+        return EILC_OK;
+    }
+    for (int i = 0; name && i < cfg->ncases; i++)
+        if (!strcmp(cfg->cases[i].name, name)) {
+            *c = i;
+            return EILC_OK;
+        }
+    fprintf(stderr, "eilc: %s: %s; the cases of the configuration:", cmd,
+            name ? "no case of that name" : "the configuration has several cases: give --case NAME");
+    for (int i = 0; i < cfg->ncases; i++)
+        fprintf(stderr, "%s '%s'", i ? "," : "", cfg->cases[i].name);
+    fprintf(stderr, "\n");
+    return EILC_ERR_CONFIG;
+}
+
+static void warn_consistency(const eilc_step_result *r)
+{
+    if (!r->has_nis || r->nis_consistent)
+        return;
+    fprintf(stderr,
+            "eilc: warning: the model and the data disagree: the filter's normalised innovation "
+            "squared has mean %.4g (a consistent filter: %.4g to %.4g, 99 %%) and %.1f %% of the "
+            "samples outside the 95 %% chi-square bounds (at most %.1f %%): check the model's "
+            "parameters, the noise covariances, a delay (--delay) and the columns of the log\n",
+            r->nis_mean, r->mean_lo, r->mean_hi, 100.0 * r->nis_outside, 100.0 * r->outside_max);
+}
+
+static eilc_status run(const offline_args *a, bool step)
+{
+    const char *cmd = step ? "step" : "simulate";
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_config cfg;
+    eilc_prepared *prep = NULL;
+    eilc_status st = eilc_config_load(&cfg, a->config, a->sets, a->nsets, &err);
+    const bool loaded = st == EILC_OK;
+    int c = 0;
+    /* simulate: a trial does not depend on the case (a name given is checked all the same) */
+    if (loaded && (step || a->case_name) &&
+        (st = pick_case(cmd, &cfg, a->case_name, &c)) != EILC_OK) {
+        eilc_config_free(&cfg);
+        eilc_error_free(&err);
+        return st;
+    }
+    /* the memory of the step before any work (the dense N nu x N nu matrices of the lifted
+     * solver and of the report's bound) */
+    if (loaded && step) {
+        eilc_memory_budget b;
+        eilc_sysmem_budget(&b, NULL);
+        const size_t need = eilc_offline_step_bytes(&cfg, c, a->report != NULL);
+        const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
+                                 ? SIZE_MAX
+                                 : need + EILC_OPENBLAS_BUFFER_BYTES;
+        const bool memory = b.memory > 0 && need > b.memory;
+        if (memory || (b.address_space > 0 && space > b.address_space)) {
+            fprintf(stderr,
+                    "eilc: step: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
+                    "the lifted Hessian%s%s), but %s leaves only %zu bytes\n",
+                    cfg.N, memory ? need : space, memory ? "working memory" : "address space",
+                    a->report ? ", the report's bound" : "", memory ? "" : "; OpenBLAS's buffer",
+                    memory ? b.memory_from : b.address_from,
+                    memory ? b.memory : b.address_space);
+            eilc_config_free(&cfg);
+            eilc_error_free(&err);
+            return EILC_ERR_CONFIG;
+        }
+    }
+    if (loaded)
+        st = eilc_experiment_prepare(&cfg, &prep, &err);
+    /* the BLAS threads of eilc run (montecarlo.blas_threads): multi-threaded OpenBLAS rounds
+     * differently, and step must compute what run computes */
+    if (st == EILC_OK)
+        openblas_set_num_threads((int)cfg.blas_threads);
+    if (st != EILC_OK) {
+        fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
+                a->config);
+    } else if (step) {
+        eilc_step_settings s = {.c = c,
+                                .trial = a->trial,
+                                .baseline = a->baseline,
+                                .out = a->out,
+                                .report = a->report,
+                                .delay = a->delay,
+                                .run = a->run,
+                                .iteration = a->iteration};
+        eilc_step_result r;
+        st = eilc_offline_step(prep, &s, &r, &err);
+        if (st == EILC_OK)
+            warn_consistency(&r);
+    } else {
+        eilc_simulate_settings s = {.input = a->input,
+                                    .out = a->out,
+                                    .truth = a->truth,
+                                    .run = a->run,
+                                    .iteration = a->iteration,
+                                    .delay = a->delay};
+        st = eilc_offline_simulate(prep, &s, &err);
+    }
+    if (st != EILC_OK && prep) {
+        eilc_error_print(stderr, &err, st);
+        fprintf(stderr, "eilc: %s: %s; nothing was written\n", cmd, eilc_strerror(st));
+    }
+    eilc_experiment_prepared_free(prep);
+    if (loaded)
+        eilc_config_free(&cfg);
+    eilc_error_free(&err);
+    return st;
+}
+
+/* A signal ends step, simulate or evaluate at once (each is short, and nothing is worth keeping
+ * half done), its temporary files removed: the outputs stay as they were. */
+static void on_signal(int sig)
+{
+    eilc_atomic_remove_all();
+    _exit(128 + sig);
+}
+
+eilc_status eilc_offline_main(int argc, char **argv)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sigemptyset(&sa.sa_mask);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    offline_args a;
+    memset(&a, 0, sizeof a);
+    a.sets = calloc((size_t)argc, sizeof *a.sets);
+    a.files = calloc((size_t)argc, sizeof *a.files);
+    eilc_status st = a.sets && a.files ? parse(argc, argv, &a) : EILC_ERR_NOMEM;
+    if (st == EILC_ERR_NOMEM)
+        fprintf(stderr, "eilc: out of memory\n");
+    if (st == EILC_OK && !strcmp(argv[0], "evaluate")) {
+        eilc_error err = EILC_ERROR_INIT;
+        st = eilc_offline_evaluate(a.files, a.nfiles, a.out, &err);
+        if (st != EILC_OK)
+            eilc_error_print(stderr, &err, st);
+        eilc_error_free(&err);
+    } else if (st == EILC_OK) {
+        st = run(&a, !strcmp(argv[0], "step"));
+    }
+    free(a.sets);
+    free(a.files);
+    return st;
+}

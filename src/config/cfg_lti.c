@@ -1,0 +1,494 @@
+/*
+ * plant.type lti (cfg_lti.h): the sections plant, model and estimator of a linear plant, the
+ * system S of the paper's eq. (23)-(24), Fig. 1 (issue 6). The sizes nx, nu, ny, nz, nw come
+ * from the matrices themselves (read_lti_system), so these keys are read here rather than one
+ * by one from the schema; their names, sizes and order are the schema's (CFG_LTI_MATRICES).
+ * Whether the model has a stationary Kalman filter is the prepare step's (est_stationary.c).
+ */
+#include "config/cfg_lti.h"
+
+#include "config/cfg_matrix.h"
+
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* x(t+1) = A x + Bu u + Br r + G w,  y = Cy x + Dyu u + Dyr r + v,  z = Cz x + Dzu u + Dzr r:
+ * each matrix's key, the dimensions of its rows and columns, and where it is stored */
+static const struct {
+    const char *key;
+    int rdim, cdim;
+    size_t slot;
+} mat_spec[CFG_NMATS] = {
+#define CFG_X_MATRIX_SPEC(name, r, c, d, h) {#name, r, c, offsetof(eilc_lti_matrices, name)},
+    CFG_LTI_MATRICES(CFG_X_MATRIX_SPEC)
+#undef CFG_X_MATRIX_SPEC
+};
+/* The matrix whose rows (cols false) or columns give each dimension: nx = rows of A, nu =
+ * columns of Bu, ny = rows of Cy, nz = rows of Cz, nw = columns of G. */
+static const struct {
+    int mat;
+    bool cols;
+} dim_def[CFG_NDIMS] = {
+    {CFG_M_A, false}, {CFG_M_Bu, true}, {CFG_M_Cy, false}, {CFG_M_Cz, false}, {CFG_M_G, true}};
+
+/* One system (plant or model) while it is read. */
+typedef struct {
+    const char *sec;    ///< "plant" or "model"
+    const yt_node *map; ///< the section's mapping (NULL: absent)
+    cfg_mat m[CFG_NMATS];
+    int dim[CFG_NDIMS]; ///< -1: unknown (a matrix is missing or invalid)
+    bool bad;           ///< a problem was reported: the system is not built
+} lti_sys;
+
+static double **lti_slot(eilc_lti_matrices *s, int k)
+{
+    return (double **)((char *)s + mat_spec[k].slot);
+}
+
+static void lti_sys_free(lti_sys *s)
+{
+    for (int k = 0; k < CFG_NMATS; k++) {
+        free(s->m[k].v);
+        s->m[k].v = NULL;
+    }
+}
+
+static double *copy_doubles(cfg_ctx *x, const double *v, size_t n)
+{
+    double *d = malloc((n ? n : 1) * sizeof *d);
+    if (!d)
+        x->nomem = true;
+    else if (n)
+        memcpy(d, v, n * sizeof *d);
+    return d;
+}
+
+/* A matrix's name in messages: "Bu" in the plant's own, "plant.Bu" / "model.Bu" (full). */
+static void mat_name(char *buf, size_t cap, const lti_sys *s, int k, bool full)
+{
+    if (full)
+        snprintf(buf, cap, "%s.%s", s->m[k].from_plant || !s->map ? "plant" : s->sec,
+                 mat_spec[k].key);
+    else
+        snprintf(buf, cap, "%s", mat_spec[k].key);
+}
+
+/* Where dimension d of s comes from: "A is 2 x 2", "G is omitted (the identity, nw = nx = 2)". */
+static void dim_source(char *buf, size_t cap, const lti_sys *s, int d, bool full)
+{
+    char name[64];
+    const cfg_mat *m = &s->m[dim_def[d].mat];
+    mat_name(name, sizeof name, s, dim_def[d].mat, full);
+    if (d == CFG_D_NW && !m->node)
+        snprintf(buf, cap, "%s is omitted (the identity, nw = nx = %d)", name, s->dim[CFG_D_NX]);
+    else if (d == CFG_D_NY && !m->node)
+        snprintf(buf, cap, "%s is omitted (no y, ny = 0)", name);
+    else
+        snprintf(buf, cap, "%s is %d x %d", name, m->rows, m->cols);
+}
+
+/* Rows (cols false) or columns of matrix k against dimension d; false (reported) if not. */
+static bool check_dim(cfg_ctx *x, lti_sys *s, int k, bool cols, int d)
+{
+    const cfg_mat *m = &s->m[k];
+    const int have = cols ? m->cols : m->rows, need = s->dim[d];
+    if (need < 0 || have == need)
+        return true;
+    const bool full = strcmp(s->sec, "plant") != 0;
+    const char *key = mat_spec[k].key;
+    char name[64], src[160], path[PATH_CAP], what[64];
+    mat_name(name, sizeof name, s, k, full);
+    dim_source(src, sizeof src, s, d, full);
+    snprintf(path, sizeof path, "%s.%s", s->sec, key);
+    snprintf(what, sizeof what, "%s = %d %s", cfg_dim_names[d], need,
+             cols ? cfg_cols_word(need) : cfg_rows_word(need));
+    const char *have_word = cols ? cfg_cols_word(have) : cfg_rows_word(have);
+    if (!m->from_plant) {
+        if (d == CFG_D_NY && need == 0)
+            cfg_report_flow(x, m->node, path,
+                            "%s without Cy: %s; give Cy (ny = rows of Cy) or leave %s out", key,
+                            src, key);
+        else
+            cfg_report_flow(x, m->node, path, "has %d %s; %s, so %s must have %s", have, have_word,
+                            src, name, what);
+    } else {
+        /* the model inherits the plant's matrix, which does not fit the model's own ones */
+        const cfg_mat *cause = &s->m[dim_def[d].mat];
+        yt_mark at = cause->node && !cause->from_plant ? cause->node->mark
+                     : s->map                          ? s->map->mark
+                                                       : m->node->mark;
+        char shown[2 * VALUE_SHOWN + 16];
+        cfg_show_flow(shown, sizeof shown, m->node);
+        cfg_report_mark(x, at, path, shown,
+                        "inherited from plant.%s, which has %d %s; %s, so the model's %s must have "
+                        "%s: give model.%s",
+                        key, have, have_word, src, key, what, key);
+    }
+    s->bad = true;
+    return false;
+}
+
+/*
+ * Read the matrices of one system: vals[k] is the value given for matrix k (NULL: omitted).
+ * The model (p: the plant) takes what it omits from the plant. Sizes: nx = rows of A (square),
+ * nu = columns of Bu, ny = rows of Cy (0 without Cy when need_cy is false), nz = rows of Cz,
+ * nw = columns of G (nx without G); every matrix is checked against them, and the model's nu,
+ * ny, nz against the plant's.
+ */
+static void read_lti_system(cfg_ctx *x, lti_sys *s, const yt_node *const *vals, const lti_sys *p,
+                            bool need_cy)
+{
+    const bool model = p != NULL;
+    for (int d = 0; d < CFG_NDIMS; d++)
+        s->dim[d] = -1;
+    for (int k = 0; k < CFG_NMATS; k++) {
+        cfg_mat *m = &s->m[k];
+        char path[PATH_CAP];
+        snprintf(path, sizeof path, "%s.%s", s->sec, mat_spec[k].key);
+        if (vals[k]) {
+            m->node = vals[k];
+            m->ok = cfg_read_matrix(x, vals[k], path, m);
+            if (!m->ok)
+                s->bad = true;
+        } else if (model && p->m[k].node && !p->bad) {
+            *m = p->m[k];
+            m->from_plant = true;
+            m->v = copy_doubles(x, p->m[k].v, (size_t)m->rows * (size_t)m->cols);
+            if (!m->v)
+                m->ok = false;
+        }
+    }
+    if (model && p->bad) {
+        s->bad = true; /* reported at the plant; the model cannot be checked against it */
+        return;
+    }
+    if (!model) {
+        static const struct {
+            int k;
+            const char *what;
+        } required[] = {
+            {CFG_M_A, "the nx x nx state matrix"},
+            {CFG_M_Bu, "the nx x nu input matrix"},
+            {CFG_M_Cz, "the nz x nx matrix of the controlled output z"},
+            {CFG_M_Cy, "the ny x nx matrix of the measured output y; only estimator.type none "
+                       "works without it"},
+        };
+        for (size_t i = 0; i < sizeof required / sizeof required[0]; i++) {
+            if ((required[i].k == CFG_M_Cy && !need_cy) || s->m[required[i].k].node)
+                continue;
+            char path[PATH_CAP];
+            snprintf(path, sizeof path, "plant.%s", mat_spec[required[i].k].key);
+            cfg_report_mark(x, s->map->mark, path, NULL, "required for plant.type lti (%s)",
+                            required[i].what);
+            s->bad = true;
+        }
+    }
+
+    /* the dimensions */
+    cfg_mat *A = &s->m[CFG_M_A];
+    if (A->node && A->ok) {
+        if (A->rows != A->cols) {
+            char path[PATH_CAP];
+            snprintf(path, sizeof path, "%s.A", s->sec);
+            cfg_report_flow(x, A->node, path, "is %d x %d; A must be square (nx x nx)", A->rows,
+                            A->cols);
+            s->bad = true;
+        } else {
+            s->dim[CFG_D_NX] = A->rows;
+        }
+    }
+    for (int d = CFG_D_NU; d < CFG_NDIMS; d++) {
+        const cfg_mat *m = &s->m[dim_def[d].mat];
+        if (m->node) {
+            if (m->ok)
+                s->dim[d] = dim_def[d].cols ? m->cols : m->rows;
+        } else if (d == CFG_D_NW) {
+            s->dim[d] = s->dim[CFG_D_NX];
+        } else if (d == CFG_D_NY && !need_cy) {
+            s->dim[d] = 0;
+        }
+    }
+    if (model) {
+        static const int same[] = {CFG_D_NU, CFG_D_NY, CFG_D_NZ};
+        for (size_t i = 0; i < sizeof same / sizeof same[0]; i++) {
+            int d = same[i], k = dim_def[d].mat;
+            if (s->dim[d] < 0 || p->dim[d] < 0 || s->dim[d] == p->dim[d])
+                continue;
+            char src[160], path[PATH_CAP];
+            dim_source(src, sizeof src, p, d, true);
+            snprintf(path, sizeof path, "model.%s", mat_spec[k].key);
+            const bool cols = dim_def[d].cols;
+            const char *node_text = s->m[k].node ? NULL : "(omitted)";
+            if (node_text)
+                cfg_report_mark(x, s->map ? s->map->mark : p->m[k].node->mark, path, node_text,
+                                "%s is omitted in the model but %s; the model's nu, ny and nz are "
+                                "the plant's",
+                                mat_spec[k].key, src);
+            else
+                cfg_report_flow(x, s->m[k].node, path,
+                                "has %d %s; %s, so the model's %s must have %s = %d %s too (the "
+                                "model's nu, ny and nz are the plant's; only nx and nw may differ)",
+                                cols ? s->m[k].cols : s->m[k].rows,
+                                cols ? cfg_cols_word(s->m[k].cols) : cfg_rows_word(s->m[k].rows),
+                                src, mat_spec[k].key, cfg_dim_names[d], p->dim[d],
+                                cols ? cfg_cols_word(p->dim[d]) : cfg_rows_word(p->dim[d]));
+            s->dim[d] = -1;
+            s->bad = true;
+        }
+    }
+    /* every matrix against them (A's own size is the square check above) */
+    for (int k = 0; k < CFG_NMATS; k++) {
+        const cfg_mat *m = &s->m[k];
+        if (!m->node || !m->ok || k == CFG_M_A)
+            continue;
+        const int rd = mat_spec[k].rdim, cd = mat_spec[k].cdim;
+        const bool rows_define = dim_def[rd].mat == k && !dim_def[rd].cols;
+        const bool cols_define = dim_def[cd].mat == k && dim_def[cd].cols;
+        if (!rows_define && !check_dim(x, s, k, false, rd))
+            continue;
+        if (!cols_define)
+            check_dim(x, s, k, true, cd);
+    }
+}
+
+/* Move the system's matrices into out: omitted Br and D matrices zero, an omitted G the
+ * identity. False if the system had a problem (out is left empty). */
+static bool build_lti(cfg_ctx *x, lti_sys *s, eilc_lti_matrices *out)
+{
+    if (s->bad)
+        return false;
+    for (int d = 0; d < CFG_NDIMS; d++)
+        if (s->dim[d] < 0)
+            return false;
+    out->nx = s->dim[CFG_D_NX];
+    out->nu = s->dim[CFG_D_NU];
+    out->ny = s->dim[CFG_D_NY];
+    out->nz = s->dim[CFG_D_NZ];
+    out->nw = s->dim[CFG_D_NW];
+    for (int k = 0; k < CFG_NMATS; k++) {
+        const int r = s->dim[mat_spec[k].rdim], cc = s->dim[mat_spec[k].cdim];
+        double **slot = lti_slot(out, k);
+        if (r == 0 || cc == 0) {
+            *slot = NULL; /* ny = 0: no Cy, Dyu, Dyr */
+        } else if (s->m[k].node) {
+            *slot = s->m[k].v;
+            s->m[k].v = NULL;
+        } else {
+            *slot = calloc((size_t)r * (size_t)cc, sizeof **slot);
+            if (!*slot) {
+                x->nomem = true;
+                return false;
+            }
+            if (k == CFG_M_G)
+                for (int i = 0; i < r; i++)
+                    (*slot)[(size_t)i * (size_t)r + (size_t)i] = 1.0;
+        }
+    }
+    return true;
+}
+
+static double *identity(cfg_ctx *x, int n)
+{
+    double *a = calloc((size_t)n * (size_t)n, sizeof *a);
+    if (!a)
+        x->nomem = true;
+    for (int i = 0; a && i < n; i++)
+        a[(size_t)i * (size_t)n + (size_t)i] = 1.0;
+    return a;
+}
+
+static double *zeros(cfg_ctx *x, size_t n)
+{
+    double *a = calloc(n ? n : 1, sizeof *a);
+    if (!a)
+        x->nomem = true;
+    return a;
+}
+
+/*
+ * The plant, the model and the estimator (their sizes follow the model). Defaults: plant noise
+ * covariances and x0 zero; estimator Q = plant.process_noise_cov, R =
+ * plant.measurement_noise_cov, P0 = I, x0 = 0.
+ */
+void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const yt_node *etype,
+                  bool etype_ok)
+{
+    const eilc_estimator_type t = c->estimator_type;
+    /* a filter measures y (needs Cy) and has Q, R, P0, x0; without one z is measured */
+    const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = cfg_z_measured(t);
+    const char *ename = eilc_estimator_name(t);
+    lti_sys P, M;
+    memset(&P, 0, sizeof P);
+    memset(&M, 0, sizeof M);
+    P.sec = "plant";
+    P.map = sec[CFG_S_PLANT]; /* a mapping: plant.type lti was found in it */
+    M.sec = "model";
+
+    const char *joint_keys[CFG_SECTION_MAX], *lti_keys[CFG_SECTION_MAX];
+    const size_t njoint =
+        cfg_section_names(CFG_S_PLANT, EILC_PLANT_FLEXIBLE_JOINT, joint_keys, CFG_SECTION_MAX);
+    const size_t nlti = cfg_section_names(CFG_S_PLANT, EILC_PLANT_LTI, lti_keys, CFG_SECTION_MAX);
+    const cfg_keyhint plant_hint = {"plant.type lti", joint_keys, njoint,
+                                    "is a key of plant.type flexible_joint"};
+    const cfg_keyhint model_hint = {"plant.type lti", lti_keys, nlti,
+                                    "is a key of plant only (the model is the system the "
+                                    "estimator and the ILC assume; their noise is estimator.Q "
+                                    "and estimator.R)"};
+    const cfg_keyhint est_hint = {"plant.type lti", NULL, 0, NULL};
+
+    /* the keys of the three sections; their values are read below, sizes first */
+    cfg_values pv, mv, ev;
+    cfg_read_section(x, P.map, CFG_S_PLANT, EILC_PLANT_LTI, "plant", c, NULL, &plant_hint, &pv);
+    const yt_node *msec = sec[CFG_S_MODEL];
+    if (msec && msec->kind == YT_MAPPING)
+        M.map = msec;
+    else if (msec && !yt_is_null(msec))
+        M.bad = true; /* not a mapping (reported) */
+    cfg_read_section(x, msec, CFG_S_MODEL, EILC_PLANT_LTI, "model", c, NULL, &model_hint, &mv);
+    cfg_read_section(x, sec[CFG_S_ESTIMATOR], CFG_S_ESTIMATOR, EILC_PLANT_LTI, "estimator", c, NULL,
+                     &est_hint, &ev);
+    const yt_node *pm[CFG_NMATS], *mm[CFG_NMATS];
+    for (int k = 0; k < CFG_NMATS; k++) {
+        pm[k] = cfg_value_of(&pv, mat_spec[k].key)->node;
+        mm[k] = cfg_value_of(&mv, mat_spec[k].key)->node;
+    }
+    const yt_node *wcov = cfg_value_of(&pv, "process_noise_cov")->node;
+    const yt_node *vcov = cfg_value_of(&pv, "measurement_noise_cov")->node;
+    const yt_node *px0 = cfg_value_of(&pv, "x0")->node;
+    const yt_node *eq = cfg_value_of(&ev, "Q")->node, *er = cfg_value_of(&ev, "R")->node;
+    const yt_node *ep0 = cfg_value_of(&ev, "P0")->node, *ex0 = cfg_value_of(&ev, "x0")->node;
+
+    read_lti_system(x, &P, pm, NULL, filter);
+    const bool model_given_bad = M.bad;
+    read_lti_system(x, &M, mm, &P, filter);
+    M.bad = M.bad || model_given_bad;
+
+    x->nu = P.bad ? -1 : P.dim[CFG_D_NU];
+    x->nz = P.bad ? -1 : P.dim[CFG_D_NZ];
+    dim_source(x->nu_src, sizeof x->nu_src, &P, CFG_D_NU, true);
+    dim_source(x->nz_src, sizeof x->nz_src, &P, CFG_D_NZ, true);
+
+    /* the plant's noise and initial state */
+    char src[160], why[400];
+    int got;
+    const int nx = P.bad ? -1 : P.dim[CFG_D_NX], nw = P.bad ? -1 : P.dim[CFG_D_NW];
+    const int nv = P.bad ? -1 : none ? P.dim[CFG_D_NZ] : P.dim[CFG_D_NY];
+    if (wcov) {
+        dim_source(src, sizeof src, &P, CFG_D_NW, false);
+        snprintf(why, sizeof why, "%s, so process_noise_cov must be nw x nw = %d x %d", src, nw,
+                 nw);
+        cfg_read_sym(x, wcov, "plant.process_noise_cov", nw, why, CFG_PSD, &c->lti_process_cov,
+                     &got);
+    } else if (nw > 0) {
+        c->lti_process_cov = zeros(x, (size_t)nw * (size_t)nw);
+    }
+    if (vcov) {
+        if (none) {
+            dim_source(src, sizeof src, &P, CFG_D_NZ, false);
+            snprintf(why, sizeof why,
+                     "with estimator.type %s the noise v is added to z, and %s, so "
+                     "measurement_noise_cov must be nz x nz = %d x %d",
+                     ename, src, nv, nv);
+        } else {
+            dim_source(src, sizeof src, &P, CFG_D_NY, false);
+            snprintf(why, sizeof why, "%s, so measurement_noise_cov must be ny x ny = %d x %d", src,
+                     nv, nv);
+        }
+        cfg_read_sym(x, vcov, "plant.measurement_noise_cov", nv, why, CFG_PSD, &c->lti_meas_cov,
+                     &got);
+    } else if (nv > 0) {
+        c->lti_meas_cov = zeros(x, (size_t)nv * (size_t)nv);
+    }
+    if (px0) {
+        dim_source(src, sizeof src, &P, CFG_D_NX, false);
+        snprintf(why, sizeof why, "%s, so x0 must have nx = %d %s", src, nx, cfg_entries_word(nx));
+        cfg_read_vector(x, px0, "plant.x0", nx, why, &c->lti_x0, &got);
+    } else if (nx > 0) {
+        c->lti_x0 = zeros(x, (size_t)nx);
+    }
+
+    /* the estimator, sized by the model */
+    const int nxm = M.bad ? -1 : M.dim[CFG_D_NX], nwm = M.bad ? -1 : M.dim[CFG_D_NW];
+    const int nym = M.bad ? -1 : M.dim[CFG_D_NY];
+    if (!filter) {
+        for (size_t i = 0; i < ev.n; i++)
+            if (ev.v[i].node && ev.v[i].key->type != CFG_ESTIMATOR_TYPE &&
+                ev.v[i].key->offset != offsetof(eilc_config, est_params.smoother)) {
+                /* (estimator.smoother has its own rule, config_load.c) */
+                char path[PATH_CAP];
+                snprintf(path, sizeof path, "estimator.%s", ev.v[i].key->key);
+                cfg_report_flow(x, ev.v[i].node, path,
+                                "not used with estimator.type %s (z is measured directly, with "
+                                "the noise plant.measurement_noise_cov); leave it out",
+                                ename);
+            }
+    } else {
+        if (eq) {
+            dim_source(src, sizeof src, &M, CFG_D_NW, true);
+            snprintf(why, sizeof why, "%s, so estimator.Q must be nw x nw = %d x %d", src, nwm,
+                     nwm);
+            cfg_read_sym(x, eq, "estimator.Q", nwm, why, CFG_PSD, &c->lti_Q, &got);
+        } else if (nwm >= 0 && nw >= 0) {
+            if (nwm != nw)
+                cfg_report_mark(
+                    x, M.map ? M.map->mark : P.map->mark, "estimator.Q", NULL,
+                    "required: the model's nw = %d differs from the plant's nw = %d, so "
+                    "Q cannot default to plant.process_noise_cov",
+                    nwm, nw);
+            else if (c->lti_process_cov)
+                c->lti_Q = copy_doubles(x, c->lti_process_cov, (size_t)nw * (size_t)nw);
+        }
+        if (er) {
+            dim_source(src, sizeof src, &M, CFG_D_NY, true);
+            snprintf(why, sizeof why, "%s, so estimator.R must be ny x ny = %d x %d", src, nym,
+                     nym);
+            cfg_read_sym(x, er, "estimator.R", nym, why, CFG_PD, &c->lti_R, &got);
+        } else if (nym > 0 && c->lti_meas_cov) {
+            c->lti_R = copy_doubles(x, c->lti_meas_cov, (size_t)nym * (size_t)nym);
+            if (c->lti_R && etype_ok && !cfg_is_positive_definite(x, nym, c->lti_R, NULL) &&
+                !x->nomem) {
+                char value[2 * VALUE_SHOWN + 16];
+                cfg_show_matrix(value, sizeof value, c->lti_R, nym, nym);
+                const yt_node *at = vcov ? vcov : etype ? etype : P.map;
+                cfg_report_mark(x, at->mark, "estimator.R", value,
+                                "not given, so R is plant.measurement_noise_cov, which is not "
+                                "positive definite; estimator.type %s needs R positive definite: "
+                                "estimator.R must be given when the plant's measurement noise is "
+                                "zero (or singular)",
+                                ename);
+            }
+        }
+        if (ep0) {
+            dim_source(src, sizeof src, &M, CFG_D_NX, true);
+            snprintf(why, sizeof why, "%s, so estimator.P0 must be nx x nx = %d x %d", src, nxm,
+                     nxm);
+            cfg_read_sym(x, ep0, "estimator.P0", nxm, why, CFG_PD, &c->lti_P0, &got);
+        } else if (nxm > 0) {
+            c->lti_P0 = identity(x, nxm);
+        }
+        if (ex0) {
+            dim_source(src, sizeof src, &M, CFG_D_NX, true);
+            snprintf(why, sizeof why, "%s, so estimator.x0 must have nx = %d %s", src, nxm,
+                     cfg_entries_word(nxm));
+            cfg_read_vector(x, ex0, "estimator.x0", nxm, why, &c->lti_xhat0, &got);
+        } else if (nxm > 0) {
+            c->lti_xhat0 = zeros(x, (size_t)nxm);
+        }
+    }
+
+    /* last: the model copied the plant's matrices before the plant's are moved */
+    build_lti(x, &P, &c->lti);
+    build_lti(x, &M, &c->lti_model);
+    lti_sys_free(&P);
+    lti_sys_free(&M);
+}
+
+void cfg_check_lti_controller(cfg_ctx *x, const yt_node *ctl)
+{
+    if (ctl && !yt_is_null(ctl) && !(ctl->kind == YT_MAPPING && ctl->n == 0))
+        cfg_report_value(x, ctl, "controller",
+                         "not used with plant.type lti: the system S includes any controller "
+                         "(write the closed loop in plant.A, Bu, ...); leave the section out");
+}

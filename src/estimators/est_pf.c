@@ -1,0 +1,343 @@
+/* The bootstrap (SIR) particle filter as an estimator (estimator.h): `pf`, for the flexible
+ * joint and LTI plants. The exact order of its operations and draws is the README's "Particle
+ * filter" section; in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR):
+ *   reset    particle i = 0..Np-1: nx normals n, x_i = x0 + L0 n (L0 L0' = P0), log w_i = 0
+ *   update   log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2 (Lr Lr' = R); normalise by log-sum-exp;
+ *            ESS = 1 / sum w_i^2; if ESS < ess_threshold Np: resample (resample.h), w_i = 1/Np;
+ *            x_hat = sum w_i x_i, P = sum w_i (x_i - x_hat)(x_i - x_hat)'
+ *   predict  particle i = 0..Np-1: x_i = f(x_i, in) + G Lq n, n: nw normals (Lq Lq' = Q)
+ * The particles are a structure of arrays (state component j of particle i at X[j Np + i]); all
+ * storage is made by create, nothing per sample. */
+#include "estimators/estimator.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "math/linalg.h"
+
+typedef struct {
+    const eilc_est_settings *s;
+    int nx, ny, nw;
+    long np;
+    eilc_resampling scheme;
+    double threshold; /* resample when ESS < threshold */
+    eilc_rng *g;      /* the trial's own stream, from reset */
+    double *X, *Xn;   /* nx x Np each, structure of arrays */
+    double *logw, *w, *work;
+    double *L0, *Lr, *GLq; /* chol P0, chol R, G times the factor of Q (nx x nw) */
+    double *mean, *P, *xi, *xo, *yi, *n;
+    long *idx, *counts;
+    double *block;
+    double ess_sum;
+    long steps, resamplings;
+} pf;
+
+enum { PF_NPARTS = 14 };
+
+static void part_sizes(const eilc_est_settings *s, size_t sizes[PF_NPARTS])
+{
+    const eilc_model *m = &s->model;
+    const size_t nx = (size_t)m->nx, ny = (size_t)m->ny, nw = (size_t)m->nw;
+    const size_t np = (size_t)s->params->particles, big = nx > nw ? nx : nw;
+    const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,
+                                 nx * nw, nx,      nx * nx, nx, nx, ny, big};
+    memcpy(sizes, v, sizeof v);
+}
+
+static size_t pf_bytes(const eilc_est_settings *s)
+{
+    size_t sizes[PF_NPARTS], total = 0;
+    part_sizes(s, sizes);
+    for (int i = 0; i < PF_NPARTS; i++)
+        total += sizes[i];
+    return sizeof(pf) + sizeof(double) * total + 2 * sizeof(long) * (size_t)s->params->particles;
+}
+
+/* The lower factor L L' = A of a symmetric positive semidefinite A (n x n, packed): Cholesky,
+ * with a column whose pivot is not above n eps max_i A_ii (a direction without noise: Q may
+ * be singular, or zero) set to zero. */
+static void psd_factor(int n, const double *A, double *L)
+{
+    double dmax = 0.0;
+    for (int i = 0; i < n; i++)
+        if (EILC_AT(A, n, i, i) > dmax)
+            dmax = EILC_AT(A, n, i, i);
+    const double tol = (double)n * 2.220446049250313e-16 * dmax;
+    memset(L, 0, sizeof(double) * (size_t)n * (size_t)n);
+    for (int j = 0; j < n; j++) {
+        double d = EILC_AT(A, n, j, j);
+        for (int k = 0; k < j; k++)
+            d -= EILC_AT(L, n, j, k) * EILC_AT(L, n, j, k);
+        if (!(d > tol))
+            continue;
+        const double ljj = sqrt(d);
+        EILC_AT(L, n, j, j) = ljj;
+        for (int i = j + 1; i < n; i++) {
+            double v = EILC_AT(A, n, i, j);
+            for (int k = 0; k < j; k++)
+                v -= EILC_AT(L, n, i, k) * EILC_AT(L, n, j, k);
+            EILC_AT(L, n, i, j) = v / ljj;
+        }
+    }
+}
+
+static void pf_destroy(void *st)
+{
+    pf *p = st;
+    if (!p)
+        return;
+    eilc_free(p->block);
+    free(p->idx);
+    free(p);
+}
+
+static eilc_status pf_create(const eilc_est_settings *s, const void *shared, void **st)
+{
+    (void)shared;
+    const eilc_model *m = &s->model;
+    pf *p = calloc(1, sizeof *p);
+    if (!p)
+        return EILC_ERR_NOMEM;
+    size_t sizes[PF_NPARTS];
+    part_sizes(s, sizes);
+    double **const parts[PF_NPARTS] = {&p->X,  &p->Xn,  &p->logw, &p->w,  &p->work,
+                                       &p->L0, &p->Lr,  &p->GLq,  &p->mean, &p->P,
+                                       &p->xi, &p->xo,  &p->yi,   &p->n};
+    p->np = s->params->particles;
+    p->block = eilc_alloc_parts(PF_NPARTS, sizes, parts);
+    p->idx = malloc(2 * sizeof(long) * (size_t)p->np);
+    if (!p->block || !p->idx) {
+        pf_destroy(p);
+        return EILC_ERR_NOMEM;
+    }
+    p->counts = p->idx + p->np;
+    p->s = s;
+    p->nx = m->nx;
+    p->ny = m->ny;
+    p->nw = m->nw;
+    p->scheme = s->params->resampling;
+    p->threshold = s->params->ess_threshold * (double)p->np;
+    /* the factors, once: P0 and R positive definite (the configuration's rules), Q PSD */
+    const int nx = p->nx, ny = p->ny, nw = p->nw;
+    psd_factor(nx, s->P0, p->L0);
+    psd_factor(ny, s->R, p->Lr);
+    double *Lq = malloc(sizeof(double) * (size_t)(nw > 0 ? nw * nw : 1));
+    if (!Lq) {
+        pf_destroy(p);
+        return EILC_ERR_NOMEM;
+    }
+    psd_factor(nw, s->Q, Lq);
+    eilc_small_mul(nx, nw, nw, m->G, Lq, p->GLq);
+    free(Lq);
+    *st = p;
+    return EILC_OK;
+}
+
+static void pf_reset(void *st, eilc_rng *g)
+{
+    pf *p = st;
+    const int nx = p->nx;
+    const long np = p->np;
+    const double *x0 = p->s->x0, *L0 = p->L0;
+    p->g = g;
+    for (long i = 0; i < np; i++) {
+        for (int j = 0; j < nx; j++)
+            p->n[j] = eilc_rng_normal(g);
+        for (int j = 0; j < nx; j++) {
+            double v = x0[j];
+            for (int k = 0; k <= j; k++)
+                v += EILC_AT(L0, nx, j, k) * p->n[k];
+            p->X[(size_t)j * (size_t)np + (size_t)i] = v;
+        }
+        p->logw[i] = 0.0;
+    }
+    p->ess_sum = 0.0;
+    p->steps = p->resamplings = 0;
+}
+
+/* The per-sample bodies take the dimensions as arguments and are inlined into dispatchers, so
+ * that the common sizes (the joint: nx = 4, ny = 2, nw = 1; the 2-state benchmark: 2, 2, 2)
+ * compile to unrolled loops; the operations and their order are the same for every size. */
+
+/* x_hat = sum w_i x_i, P = sum w_i (x_i - x_hat)(x_i - x_hat)' (two passes) */
+EILC_SMALL_INLINE void moments(pf *p, const int nx)
+{
+    const size_t np = (size_t)p->np;
+    const double *w = p->w;
+    for (int j = 0; j < nx; j++) {
+        const double *xj = p->X + (size_t)j * np;
+        double v = 0.0;
+        for (size_t i = 0; i < np; i++)
+            v += w[i] * xj[i];
+        p->mean[j] = v;
+    }
+    for (int a = 0; a < nx; a++)
+        for (int b = a; b < nx; b++) {
+            const double *xa = p->X + (size_t)a * np, *xb = p->X + (size_t)b * np;
+            const double ma = p->mean[a], mb = p->mean[b];
+            double v = 0.0;
+            for (size_t i = 0; i < np; i++)
+                v += w[i] * (xa[i] - ma) * (xb[i] - mb);
+            EILC_AT(p->P, nx, a, b) = EILC_AT(p->P, nx, b, a) = v;
+        }
+}
+
+static void resample(pf *p)
+{
+    const int nx = p->nx;
+    const size_t np = (size_t)p->np;
+    eilc_resample(p->scheme, p->np, p->w, p->g, p->idx, p->work, p->counts);
+    for (int j = 0; j < nx; j++) {
+        const double *src = p->X + (size_t)j * np;
+        double *dst = p->Xn + (size_t)j * np;
+        for (size_t k = 0; k < np; k++)
+            dst[k] = src[p->idx[k]];
+    }
+    double *t = p->X;
+    p->X = p->Xn;
+    p->Xn = t;
+    const double u = 1.0 / (double)np;
+    for (size_t k = 0; k < np; k++) {
+        p->w[k] = u;
+        p->logw[k] = 0.0;
+    }
+    p->resamplings++;
+}
+
+EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
+                                      const int nx, const int ny)
+{
+    const eilc_model *m = &p->s->model;
+    const size_t np = (size_t)p->np;
+    const double *Lr = p->Lr;
+
+    /* log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2; a non-finite one is a zero weight */
+    double lmax = -INFINITY;
+    for (size_t i = 0; i < np; i++) {
+        for (int j = 0; j < nx; j++)
+            p->xi[j] = p->X[(size_t)j * np + i];
+        m->h(m->ctx, p->xi, smp->in, p->yi);
+        double q = 0.0;
+        for (int a = 0; a < ny; a++) {
+            double v = smp->y[a] - p->yi[a];
+            for (int k = 0; k < a; k++)
+                v -= EILC_AT(Lr, ny, a, k) * p->yi[k];
+            v /= EILC_AT(Lr, ny, a, a);
+            p->yi[a] = v; /* the whitened residual, reused by the later rows */
+            q += v * v;
+        }
+        double lw = p->logw[i] - 0.5 * q;
+        if (!(lw > -INFINITY) || !isfinite(lw))
+            lw = -INFINITY;
+        p->logw[i] = lw;
+        if (lw > lmax)
+            lmax = lw;
+    }
+    if (!(lmax > -INFINITY))
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "t = %ld: every particle's weight is zero or not finite (the "
+                              "measurement is impossible under every particle: check "
+                              "estimator.R, estimator.Q, estimator.P0 and x0, or use more "
+                              "particles)",
+                              t);
+    /* normalise by log-sum-exp; ESS = 1 / sum w^2 */
+    double sum = 0.0;
+    for (size_t i = 0; i < np; i++) {
+        p->w[i] = exp(p->logw[i] - lmax);
+        sum += p->w[i];
+    }
+    const double lsum = lmax + log(sum), inv = 1.0 / sum;
+    double s2 = 0.0;
+    for (size_t i = 0; i < np; i++) {
+        p->w[i] *= inv;
+        p->logw[i] -= lsum;
+        s2 += p->w[i] * p->w[i];
+    }
+    const double ess = 1.0 / s2;
+    p->ess_sum += ess;
+    p->steps++;
+    if (ess < p->threshold)
+        resample(p);
+    moments(p, nx);
+    if (!eilc_all_finite(p->mean, nx) || !eilc_all_finite(p->P, nx * nx))
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "t = %ld: the particle filter's estimate is not finite", t);
+    return EILC_OK;
+}
+
+static eilc_status pf_update(void *st, const eilc_est_sample *smp, long t, eilc_error *err)
+{
+    pf *p = st;
+    if (p->nx == 4 && p->ny == 2)
+        return update(p, smp, t, err, 4, 2);
+    if (p->nx == 2 && p->ny == 2)
+        return update(p, smp, t, err, 2, 2);
+    return update(p, smp, t, err, p->nx, p->ny);
+}
+
+EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int nw)
+{
+    const eilc_model *m = &p->s->model;
+    const size_t np = (size_t)p->np;
+    for (size_t i = 0; i < np; i++) {
+        for (int j = 0; j < nx; j++)
+            p->xi[j] = p->X[(size_t)j * np + i];
+        m->f(m->ctx, p->xi, in, p->xo);
+        for (int a = 0; a < nw; a++)
+            p->n[a] = eilc_rng_normal(p->g);
+        for (int j = 0; j < nx; j++) {
+            double v = p->xo[j];
+            for (int a = 0; a < nw; a++)
+                v += EILC_AT(p->GLq, nx, j, a) * p->n[a];
+            p->X[(size_t)j * np + i] = v;
+        }
+    }
+}
+
+static void pf_predict(void *st, const double *in)
+{
+    pf *p = st;
+    if (p->nx == 4 && p->nw == 1)
+        predict(p, in, 4, 1);
+    else if (p->nx == 2 && p->nw == 2)
+        predict(p, in, 2, 2);
+    else
+        predict(p, in, p->nx, p->nw);
+}
+
+static const double *pf_mean(const void *st)
+{
+    return ((const pf *)st)->mean;
+}
+
+static const double *pf_covariance(const void *st)
+{
+    return ((const pf *)st)->P;
+}
+
+static const double *pf_gain(const void *st)
+{
+    (void)st;
+    return NULL;
+}
+
+static void pf_stats(const void *st, double *mean_ess, long *resamplings)
+{
+    const pf *p = st;
+    *mean_ess = p->steps > 0 ? p->ess_sum / (double)p->steps : 0.0;
+    *resamplings = p->resamplings;
+}
+
+const eilc_estimator_ops eilc_est_pf_ops = {
+    .bytes = pf_bytes,
+    .create = pf_create,
+    .destroy = pf_destroy,
+    .reset = pf_reset,
+    .update = pf_update,
+    .predict = pf_predict,
+    .mean = pf_mean,
+    .covariance = pf_covariance,
+    .gain = pf_gain,
+    .stats = pf_stats,
+};

@@ -1,0 +1,205 @@
+/**
+ * @file estimator.h
+ * @brief What the ILC learns from: the estimator interface and the registry of
+ *        estimator.type.
+ *
+ * An estimator follows the plant through a trial (SPEC.md §2): the plant hands it the
+ * measurement of each sample (update, step 2), and the known input after the plant step
+ * (predict, step 5); in between it offers its estimate x_hat(t|t) and covariance P(t|t), from
+ * which the plant forms what the ILC sees (z_hat, Sigma_e). It knows nothing of the plant: the
+ * model comes as f, F, h, H, G (model.h) with the covariances it assumes.
+ *
+ * One line per estimator in EILC_ESTIMATOR_LIST: its enumerator, its name in YAML, the plant
+ * types it works on, what it provides and its table of operations. The order is the order in
+ * which messages list the allowed values; the first estimator of a plant type is its default.
+ * Adding an estimator: its module (an eilc_estimator_ops table), one line here, its schema
+ * entries in the configuration, tests.
+ */
+#ifndef EILC_ESTIMATOR_H
+#define EILC_ESTIMATOR_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "eilc/error.h"
+#include "estimators/model.h"
+#include "plants/plant.h"
+#include "estimators/resample.h"
+#include "base/rng.h"
+#include "estimators/rts.h"
+
+/** What an estimator provides (flags of the registry). */
+enum {
+    /** runs a filter on the model: needs Q, R, P0, x0 (and a measured y) */
+    EILC_EST_FILTER = 1u << 0,
+    /** gives the covariance Sigma_e(t) of what the ILC sees: `weighting: covariance` */
+    EILC_EST_COVARIANCE = 1u << 1,
+    /** that covariance does not depend on the data (a Kalman filter's P(t|t)): the same every
+     *  trial of a linear plant, so the lifted solver may factor once */
+    EILC_EST_FIXED_COVARIANCE = 1u << 2,
+    /** its estimate is the simulated state itself (no estimation): linearise along the truth */
+    EILC_EST_TRUTH = 1u << 3,
+    /** the ILC sees a measurement of z, not g(x_hat): the plant's measurement of its output
+     *  (the joint: the motor encoder taken for the arm angle; an LTI plant: z + v) */
+    EILC_EST_MEASURED = 1u << 4,
+    /** it can record its trial and smooth it afterwards (`estimator.smoother: rts`, rts.h):
+     *  the ops smooth, smoothed_mean and smoothed_covariance */
+    EILC_EST_SMOOTHER = 1u << 5
+};
+
+/** What the plant hands its estimator at sample t (SPEC.md §2, step 2). */
+typedef struct {
+    const double *y;  ///< the measurement y(t), model ny entries (NULL: the plant measures none)
+    const double *in; ///< the known input of h at t, model nin entries (NULL when h takes none)
+    const double *x;  ///< the simulated state x(t): read only by EILC_EST_TRUTH estimators
+} eilc_est_sample;
+
+/** The keys of an estimator beyond Q, R, P0, x0: the smoother (estimator.smoother; rts.c) and
+ *  those of the unscented Kalman filter and the particle filter (estimator.alpha ...
+ *  estimator.ess_threshold; est_ukf.c, est_pf.c). A case's own estimator has its own. */
+typedef struct {
+    eilc_smoother smoother;    ///< none, or rts (EILC_EST_SMOOTHER estimators: ekf, kf)
+    double alpha, beta, kappa; ///< the scaled unscented transform (ukf)
+    long particles;            ///< pf: number of particles, >= 1
+    eilc_resampling resampling; ///< pf: the resampling scheme
+    double ess_threshold;      ///< pf: resample when ESS < ess_threshold * particles, in [0, 1]
+} eilc_est_params;
+
+/** What an estimator assumes, filled by the plant from the configuration; the plant's setup
+ *  owns the memory, which outlives every estimator made from it. */
+typedef struct {
+    eilc_model model; ///< f, F, h, H, G of the model (nx, ny, nw, nin)
+    const double *Q;  ///< nw x nw process-noise covariance (filters)
+    const double *R;  ///< ny x ny measurement-noise covariance (filters)
+    const double *P0; ///< nx x nx, P(0|-1) (time-varying filters)
+    const double *x0; ///< nx, x_hat(0|-1) (filters)
+    int nx_true;      ///< states of the simulated plant (EILC_EST_TRUTH estimators copy them)
+    eilc_smoother smoother; ///< estimator.smoother (EILC_EST_SMOOTHER estimators only)
+    long N;                 ///< trial length: the history a smoother records
+    const eilc_est_params *params; ///< ukf and pf keys (the configuration's)
+} eilc_est_settings;
+
+/**
+ * The table of operations of an estimator. `shared` is what prepare made once per experiment
+ * (NULL if it makes nothing); `st` is one worker's instance. No operation allocates but prepare
+ * and create; update and predict run once per sample.
+ */
+typedef struct {
+    /** Work that is the same for every trial of the experiment (e.g. the stationary filter's
+     *  DARE), into *shared. A property of the configuration (no such filter exists) is
+     *  EILC_ERR_CONFIG, with the reason in err. May be NULL. */
+    eilc_status (*prepare)(const eilc_est_settings *s, void **shared, eilc_error *err);
+    void (*release)(void *shared);
+    /** Bytes one instance takes (for the memory check before a run). */
+    size_t (*bytes)(const eilc_est_settings *s);
+    /** A new instance in *st (EILC_ERR_NOMEM); destroy is safe on NULL. */
+    eilc_status (*create)(const eilc_est_settings *s, const void *shared, void **st);
+    void (*destroy)(void *st);
+    /** Start a trial: x_hat(0|-1), P(0|-1). g is the estimator's own noise stream for this
+     *  trial, keyed by (seed, run, iteration, EILC_STREAM_ESTIMATOR), for estimators that draw. */
+    void (*reset)(void *st, eilc_rng *g);
+    /** Measurement update at sample t: x_hat(t|t), P(t|t). A numerical fault (an innovation
+     *  covariance not positive definite, a non-finite estimate) is its status, with t in err. */
+    eilc_status (*update)(void *st, const eilc_est_sample *s, long t, eilc_error *err);
+    /** Time update with the known input of f: x_hat(t+1|t), P(t+1|t). */
+    void (*predict)(void *st, const double *in);
+    /** x_hat(t|t) after update (model nx, or nx_true for EILC_EST_TRUTH); NULL if none. */
+    const double *(*mean)(const void *st);
+    /** P(t|t) after update (nx x nx); NULL without EILC_EST_COVARIANCE. */
+    const double *(*covariance)(const void *st);
+    /** The gain of the last update (nx x ny), for tests that record it; NULL if none. */
+    const double *(*gain)(const void *st);
+    /** With settings.smoother rts (EILC_EST_SMOOTHER estimators; NULL otherwise): after the
+     *  trial's N samples, the backward pass over the history recorded during it (the history
+     *  is allocated by create: bytes counts it). P(t+1|t) not positive definite, or a
+     *  non-finite smoothed value, is its status, with t in err. */
+    eilc_status (*smooth)(void *st, long N, eilc_error *err);
+    /** x_hat(t|N-1) and P(t|N-1) after smooth (nx, nx x nx). */
+    const double *(*smoothed_mean)(const void *st, long t);
+    const double *(*smoothed_covariance)(const void *st, long t);
+    /** Optional (NULL: no innovation, e.g. none): after update, the predicted measurement
+     *  y_hat = h(x_hat(t|t-1)) (ny), and in *L the lower Cholesky factor of the innovation
+     *  covariance S = L L' (ny x ny, column-major; only the lower triangle is meaningful). */
+    const double *(*innovation)(const void *st, const double **L);
+    /** The particle filter's figures of the trial since reset: the mean over its samples of the
+     *  effective sample size and the number of resamplings; NULL for other estimators. */
+    void (*stats)(const void *st, double *mean_ess, long *resamplings);
+} eilc_estimator_ops;
+
+/* The tables, one per module (est_kalman.c, est_stationary.c, est_direct.c). */
+extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stationary_ops,
+    eilc_est_truth_ops, eilc_est_none_ops;
+/* est_ukf.c, est_pf.c */
+extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
+
+#define EILC_PLANT_BIT(id) (1u << EILC_PLANT_##id)
+
+/* X(ID, name, plant types (EILC_PLANT_BIT), flags, operations) */
+#define EILC_ESTIMATOR_LIST(X)                                                                     \
+    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN),                         \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_SMOOTHER, &eilc_est_ekf_ops)                \
+    X(KF, "kf", EILC_PLANT_BIT(LTI),                                                               \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE | EILC_EST_SMOOTHER,       \
+      &eilc_est_kf_ops)                                                                            \
+    X(STATIONARY_KF, "stationary_kf", EILC_PLANT_BIT(LTI),                                         \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE,                           \
+      &eilc_est_stationary_ops)                                                                    \
+    X(NONE, "none", EILC_PLANT_BIT(LTI), EILC_EST_MEASURED, &eilc_est_none_ops)                    \
+    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
+    X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
+      EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                   \
+    X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),   \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_ukf_ops)                                    \
+    X(PF, "pf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),     \
+      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_pf_ops)
+
+typedef enum {
+#define EILC_X_EST_ENUM(id, name, plants, flags, ops) EILC_ESTIMATOR_##id,
+    EILC_ESTIMATOR_LIST(EILC_X_EST_ENUM)
+#undef EILC_X_EST_ENUM
+        EILC_ESTIMATOR_COUNT
+} eilc_estimator_type;
+
+/** A registry entry. */
+typedef struct {
+    const char *name;              ///< as written in YAML
+    unsigned plants;               ///< EILC_PLANT_BIT of each plant type it works on
+    unsigned flags;                ///< EILC_EST_*
+    const eilc_estimator_ops *ops; ///< its operations
+} eilc_estimator_info;
+
+/** The entry of t (NULL if t is not an estimator). */
+const eilc_estimator_info *eilc_estimator_get(eilc_estimator_type t);
+
+/** The estimator's name ("unknown" if t is not an estimator). */
+const char *eilc_estimator_name(eilc_estimator_type t);
+
+/** Does estimator t provide flag (EILC_EST_*)? */
+bool eilc_estimator_has(eilc_estimator_type t, unsigned flag);
+
+/** Does estimator t work on plant type p? */
+bool eilc_estimator_fits(eilc_estimator_type t, eilc_plant_type p);
+
+/** The estimators of plant type p in registry order, into out (at most max); returns the
+ *  count. The first is p's default. */
+int eilc_estimators_of(eilc_plant_type p, eilc_estimator_type *out, int max);
+
+/** An estimator prepared for an experiment: its entry, settings and shared data. */
+typedef struct {
+    eilc_estimator_type type;
+    const eilc_estimator_info *info;
+    eilc_est_settings settings; ///< points into the plant's setup
+    void *shared;               ///< made by ops->prepare (owned)
+} eilc_est_prepared;
+
+/** Run the estimator's prepare step (errors as ops->prepare). */
+eilc_status eilc_est_prepare(eilc_est_prepared *p, eilc_estimator_type t,
+                             const eilc_est_settings *s, eilc_error *err);
+void eilc_est_release(eilc_est_prepared *p);
+
+/** The normalised innovation squared of the last update with measurement y (ny):
+ *  (y - y_hat)' S^-1 (y - y_hat) = |L^-1 (y - y_hat)|^2 by a triangular solve; NaN when the
+ *  estimator has no innovation op. No allocation (ny <= 64). */
+double eilc_est_nis(const eilc_estimator_ops *ops, const void *st, const double *y, int ny);
+
+#endif

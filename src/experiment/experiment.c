@@ -1,0 +1,251 @@
+/* Cases x runs x iterations: the trial / linearise / update loop over worker threads
+ * (experiment.h). The plant and its estimator are reached only through the plant interface
+ * (plant.h); one worker's steps are in worker.c. */
+#include "experiment/experiment.h"
+
+#include <cblas.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "experiment/worker.h"
+
+size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
+{
+    bool lifted = false, riccati = false;
+    for (int c = 0; c < cfg->ncases; c++) {
+        lifted = lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
+        riccati = riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
+    }
+    return worker_bytes(cfg, lifted, riccati);
+}
+
+void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
+{
+    eilc_plant_ops_of(cfg->plant_type)->trace_columns(cfg, buf, cap);
+    if (eilc_config_has_pf(cfg)) { /* the particle filter's */
+        size_t len = strlen(buf);
+        snprintf(buf + len, cap > len ? cap - len : 0, ",ess_mean,resamplings");
+    }
+}
+
+/* The traces of the trial just run (run 0): the record as the traces file shows it. */
+static eilc_status report_trace(const worker *w, int c, long k, bool stats,
+                                const eilc_experiment_opts *opts, eilc_error *err)
+{
+    eilc_trace tr = {.N = w->N,
+                     .nu = w->nu,
+                     .nz = w->nz,
+                     .r = w->p->r,
+                     .u = w->u,
+                     .z = w->rec.z,
+                     .zhat = w->rec.zhat,
+                     .Sigma = w->rec.Sigma,
+                     .pf = eilc_config_has_pf(w->p->cfg),
+                     .has_stats = stats,
+                     .ess_mean = w->rec.ess_mean,
+                     .resamplings = w->rec.resamplings};
+    return opts->on_trace(opts->ctx, c, k, &tr, err);
+}
+
+/* One Monte Carlo run of one case: K + 1 trials and K updates. */
+static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts *traces,
+                           volatile sig_atomic_t *stop, eilc_results *res, eilc_error *err)
+{
+    const eilc_config *cfg = w->p->cfg;
+    const eilc_case *cs = &cfg->cases[c];
+    const long N = w->N, K = cfg->iterations;
+    double sum0 = 0.0;
+    memset(w->u, 0, sizeof(double) * (size_t)N * (size_t)w->nu);
+    worker_select(w, c);
+    const bool stats = eilc_estimator_get(worker_case_estimator(cfg, c))->ops->stats != NULL;
+
+    for (long k = 0; k <= K; k++) {
+        if (stop && *stop)
+            return EILC_STATUS_INTERRUPTED;
+        eilc_rng g, ge;
+        worker_streams(cfg, m, k, &g, &ge);
+        double sum_true, sum_est;
+        eilc_status st = worker_trial(w, &g, &ge, &sum_true, &sum_est, err);
+        if (st != EILC_OK)
+            return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
+
+        /* rho (38), rmse = sqrt(mean over t = 1..N-1 of |e(t)|^2) */
+        if (k == 0)
+            sum0 = sum_true;
+        if (!(sum0 > 0.0))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "case '%s', run %ld: the true error at k = 0 is zero at every "
+                                  "t >= 1, so rho_k = |e_k| / |e_0| is undefined",
+                                  cs->name, m);
+        size_t idx = eilc_results_index(res, c, m, k);
+        res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
+        res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
+        res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
+        if (res->ess && stats) {
+            res->ess[idx] = w->rec.ess_mean;
+            res->resamplings[idx] = (double)w->rec.resamplings;
+        }
+        if (traces && (st = report_trace(w, c, k, stats, traces, err)) != EILC_OK)
+            return st;
+        if (k == K)
+            break;
+
+        st = worker_learn(w, c, err);
+        if (st != EILC_OK)
+            return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld: ", cs->name, m, k);
+        double *sw = w->u;
+        w->u = w->u_next;
+        w->u_next = sw;
+    }
+    return EILC_OK;
+}
+
+/* The jobs of one eilc_experiment_run and what the workers share. */
+typedef struct {
+    const eilc_prepared *p;
+    const eilc_experiment_opts *opts;
+    eilc_results *res;
+    long *jobs;       /* (case, run) pairs to compute: c * res->runs + (m - run0) */
+    long njobs, next; /* next job to hand out */
+    long runs_done;
+    int want_traces; /* run 0's traces go to opts->on_trace */
+    pthread_mutex_t lock;
+    int failed;         /* a fault or a callback error: hand out no more jobs */
+    eilc_status status; /* the first fault */
+    eilc_error *err;    /* its message */
+} shared_state;
+
+typedef struct {
+    shared_state *sh;
+    eilc_error err;
+    eilc_status status; /* of this worker's setup */
+} worker_arg;
+
+static void *worker_main(void *argp)
+{
+    worker_arg *arg = argp;
+    shared_state *sh = arg->sh;
+    const eilc_config *cfg = sh->p->cfg;
+    eilc_results *res = sh->res;
+    volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
+    worker w;
+    eilc_error_clear(&arg->err);
+    arg->status = worker_init(&w, sh->p, sh->p->lifted, sh->p->riccati);
+    if (arg->status != EILC_OK) {
+        pthread_mutex_lock(&sh->lock);
+        if (!sh->failed) {
+            sh->failed = 1;
+            sh->status = arg->status;
+            if (arg->status == EILC_ERR_NOMEM)
+                eilc_error_set(sh->err, arg->status,
+                               "out of memory for the workspace of N = %ld (%zu bytes)", cfg->N,
+                               eilc_experiment_worker_bytes(cfg));
+            else
+                eilc_error_set(sh->err, arg->status, "%s", eilc_error_text(&arg->err));
+        }
+        pthread_mutex_unlock(&sh->lock);
+        return NULL;
+    }
+    for (;;) {
+        pthread_mutex_lock(&sh->lock);
+        long j = sh->failed || (stop && *stop) || sh->next >= sh->njobs ? -1 : sh->jobs[sh->next++];
+        pthread_mutex_unlock(&sh->lock);
+        if (j < 0)
+            break;
+        int c = (int)(j / res->runs);
+        long m = res->run0 + j % res->runs;
+        eilc_error_clear(&arg->err);
+        const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
+        eilc_status st = run_one(&w, c, m, traces, stop, res, &arg->err);
+
+        pthread_mutex_lock(&sh->lock);
+        if (st == EILC_OK) {
+            res->done[eilc_results_run(res, c, m)] = 1;
+            sh->runs_done++;
+            if (sh->opts && sh->opts->on_run) {
+                eilc_error_clear(&arg->err);
+                st = sh->opts->on_run(sh->opts->ctx, res, c, m, &arg->err);
+            }
+            if (st == EILC_OK && sh->opts && sh->opts->progress)
+                sh->opts->progress(sh->opts->ctx, sh->runs_done, sh->njobs,
+                                   sh->runs_done * res->iterations);
+        }
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
+            sh->failed = 1;
+            sh->status = st;
+            eilc_error_set(sh->err, st, "%s", eilc_error_text(&arg->err));
+        }
+        pthread_mutex_unlock(&sh->lock);
+    }
+    worker_free(&w);
+    return NULL;
+}
+
+eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_opts *opts,
+                                eilc_results *res, eilc_error *err)
+{
+    shared_state sh = {.p = p, .opts = opts, .res = res, .status = EILC_OK, .err = err};
+    int want_traj = opts && opts->on_trace && res->run0 == 0 && res->runs > 0;
+    sh.want_traces = want_traj;
+    long nruns = (long)res->ncases * res->runs;
+    sh.jobs = malloc(sizeof(long) * (size_t)(nruns > 0 ? nruns : 1));
+    if (!sh.jobs)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory (%ld runs)", nruns);
+    eilc_status st = EILC_OK;
+
+    /* jobs run by run, all cases of a run together: an interrupted batch holds the first runs
+     * of every case. A constant plant's lifted cases (T and W the same in every trial: an LTI
+     * plant) keep the factor of H from run to run of the same case, so there the jobs go case
+     * by case: each worker factors once per case. Run 0 is recomputed when its traces are
+     * wanted. */
+    bool case_major = p->plant.dims.constant && p->lifted;
+    for (long i = 0; i < (long)res->ncases * res->runs; i++) {
+        int c = case_major ? (int)(i / res->runs) : (int)(i % res->ncases);
+        long m = res->run0 + (case_major ? i % res->runs : i / res->ncases);
+        size_t d = eilc_results_run(res, c, m);
+        if (!res->done[d] || (want_traj && m == 0))
+            sh.jobs[sh.njobs++] = (long)d; /* a done run 0 is recomputed to identical values */
+    }
+
+    int jobs = opts && opts->jobs > 1 ? opts->jobs : 1;
+    if (jobs > sh.njobs)
+        jobs = sh.njobs > 0 ? (int)sh.njobs : 1;
+    /* the BLAS thread count is the caller's choice, never derived from jobs: multi-threaded
+     * OpenBLAS rounds differently, and the numbers must not depend on how runs are split */
+    int blas_threads = openblas_get_num_threads();
+    openblas_set_num_threads(opts && opts->blas_threads > 0 ? opts->blas_threads : 1);
+    pthread_mutex_init(&sh.lock, NULL);
+    worker_arg *args = calloc((size_t)jobs, sizeof *args);
+    pthread_t *threads = calloc((size_t)jobs, sizeof *threads);
+    if (st == EILC_OK && (!args || !threads))
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for %d workers", jobs);
+    if (st == EILC_OK) {
+        int started = 0;
+        for (int i = 0; i < jobs; i++)
+            args[i].sh = &sh;
+        for (int i = 0; jobs > 1 && i < jobs; i++) {
+            if (pthread_create(&threads[i], NULL, worker_main, &args[i]) != 0)
+                break;
+            started++;
+        }
+        if (started == 0)
+            worker_main(&args[0]); /* one job (or no thread could start): run here */
+        for (int i = 0; i < started; i++)
+            pthread_join(threads[i], NULL);
+        st = sh.status;
+        if (st == EILC_OK && opts && opts->stop && *opts->stop && sh.runs_done < sh.njobs)
+            st = EILC_STATUS_INTERRUPTED;
+    }
+    openblas_set_num_threads(blas_threads);
+    pthread_mutex_destroy(&sh.lock);
+
+    for (int i = 0; args && i < jobs; i++)
+        eilc_error_free(&args[i].err);
+    free(args);
+    free(threads);
+    free(sh.jobs);
+    return st;
+}
+

@@ -1,0 +1,293 @@
+/* One worker's workspace and the steps of one ILC iteration (worker.h). */
+#include "experiment/worker.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "math/linalg.h"
+
+enum { NPARTS = 6 };
+
+/* The worker's block: u, u_next (N nu), e_est, we (N nz), U (N nz^2), work (T and the
+ * simulation of the lifted system). */
+static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t sizes[NPARTS])
+{
+    const size_t N = (size_t)cfg->N, su = (size_t)d->nu, sz = (size_t)d->nz;
+    eilc_ltv sys = {.N = cfg->N, .n = d->n, .nu = d->nu, .nz = d->nz};
+    sizes[0] = N * su;
+    sizes[1] = N * su;
+    sizes[2] = N * sz;
+    sizes[3] = N * sz;
+    sizes[4] = N * sz * sz;
+    /* work: T's impulses (and the simulation of the lifted system), then the check of the
+     * solution; never both at once */
+    sizes[5] = eilc_lifted_work_size(&sys) + 2 * (size_t)d->n;
+    if (eilc_ilc_check_work_size(&sys) > sizes[5])
+        sizes[5] = eilc_ilc_check_work_size(&sys);
+}
+
+/* Mt is built in H's storage when it is square upper triangular — unless the factor of H is
+ * kept across iterations (a constant plant: some case's), which needs Mt apart. */
+static bool lifted_in_place(const eilc_plant_dims *d, bool constant)
+{
+    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !constant;
+}
+
+void worker_case_config(const eilc_config *cfg, int c, eilc_config *out)
+{
+    *out = *cfg;
+    if (c >= 0 && c < cfg->ncases && cfg->cases[c].has_estimator) {
+        out->estimator_type = cfg->cases[c].estimator_type;
+        out->est_params = cfg->cases[c].est_params;
+    }
+}
+
+/* Is some case's plant constant (the section's, or a case's own estimator's)? And the bytes
+ * of the cases' own plants' workspaces and records. */
+static bool any_constant(const eilc_config *cfg, const eilc_plant_ops *ops, size_t *own_bytes)
+{
+    eilc_plant_dims d;
+    ops->dims(cfg, &d);
+    bool constant = d.constant;
+    *own_bytes = 0;
+    for (int c = 0; c < cfg->ncases; c++) {
+        if (!cfg->cases[c].has_estimator)
+            continue;
+        eilc_config cc;
+        worker_case_config(cfg, c, &cc);
+        ops->dims(&cc, &d);
+        constant = constant || d.constant;
+        *own_bytes += ops->workspace_bytes(&cc) + eilc_trial_record_bytes(&d, cfg->N, false);
+    }
+    return constant;
+}
+
+size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
+{
+    const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
+    eilc_plant_dims d;
+    ops->dims(cfg, &d);
+    size_t sizes[NPARTS], bytes = sizeof(worker), own = 0;
+    part_sizes(cfg, &d, sizes);
+    for (int i = 0; i < NPARTS; i++)
+        bytes += sizeof(double) * sizes[i];
+    const bool constant = any_constant(cfg, ops, &own);
+    bytes += ops->workspace_bytes(cfg) + eilc_trial_record_bytes(&d, cfg->N, false) + own;
+    const long n = cfg->N * d.nu, m = cfg->N * d.nz;
+    if (lifted)
+        bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d, constant));
+    if (riccati)
+        bytes += eilc_riccati_ws_bytes(cfg->N, d.n, d.nu, d.nz);
+    return bytes;
+}
+
+void worker_free(worker *w)
+{
+    if (w->p && w->plant0)
+        w->p->plant.ops->destroy(w->plant0);
+    eilc_trial_record_free(&w->rec0);
+    for (int c = 0; w->p && c < w->p->cfg->ncases; c++) {
+        if (w->case_ws && w->case_ws[c])
+            w->p->plant.ops->destroy(w->case_ws[c]);
+        if (w->case_rec)
+            eilc_trial_record_free(&w->case_rec[c]);
+    }
+    free(w->case_ws);
+    free(w->case_rec);
+    eilc_free(w->block);
+    eilc_ilc_ws_free(&w->ilc);
+    eilc_riccati_ws_free(&w->ric);
+    memset(w, 0, sizeof *w);
+}
+
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati)
+{
+    memset(w, 0, sizeof *w);
+    const eilc_plant_dims *d = &p->plant.dims;
+    w->p = p;
+    w->N = p->cfg->N;
+    w->nu = d->nu;
+    w->nz = d->nz;
+    w->factored_case = -1;
+    eilc_status st = p->plant.ops->create(p->plant.setup, &w->plant0);
+    if (st == EILC_OK)
+        st = eilc_trial_record_alloc(&w->rec0, d, w->N, false);
+    bool constant = d->constant;
+    if (st == EILC_OK && p->case_plant) {
+        const int nc = p->cfg->ncases;
+        w->case_ws = calloc((size_t)nc, sizeof *w->case_ws);
+        w->case_rec = calloc((size_t)nc, sizeof *w->case_rec);
+        if (!w->case_ws || !w->case_rec)
+            st = EILC_ERR_NOMEM;
+        for (int c = 0; st == EILC_OK && c < nc; c++) {
+            const eilc_plant *cp = &p->case_plant[c];
+            if (!cp->ops)
+                continue;
+            constant = constant || cp->dims.constant;
+            st = cp->ops->create(cp->setup, &w->case_ws[c]);
+            if (st == EILC_OK)
+                st = eilc_trial_record_alloc(&w->case_rec[c], &cp->dims, w->N, false);
+        }
+    }
+    w->plant = w->plant0;
+    w->rec = w->rec0;
+    size_t sizes[NPARTS];
+    part_sizes(p->cfg, d, sizes);
+    double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
+    if (st == EILC_OK && !(w->block = eilc_alloc_parts(NPARTS, sizes, parts)))
+        st = EILC_ERR_NOMEM;
+    /* a constant plant's T and W do not change between iterations (nor between runs): Mt is
+     * kept and H factored once per case */
+    if (st == EILC_OK && lifted) {
+        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d, constant));
+        w->ilc.reuse = d->constant;
+    }
+    if (st == EILC_OK && riccati)
+        st = eilc_riccati_ws_alloc(&w->ric, w->N, d->n, w->nu, w->nz);
+    if (st != EILC_OK)
+        worker_free(w);
+    return st;
+}
+
+void worker_select(worker *w, int c)
+{
+    const bool own = w->case_ws && w->case_ws[c];
+    w->plant = own ? w->case_ws[c] : w->plant0;
+    w->rec = own ? w->case_rec[c] : w->rec0;
+    w->ilc.reuse = worker_case_plant(w->p, c)->dims.constant;
+}
+
+void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge)
+{
+    eilc_rng_stream(g, cfg->seed, (uint64_t)m, (uint64_t)k);
+    eilc_rng_stream_tagged(ge, cfg->seed, (uint64_t)m, (uint64_t)k, EILC_STREAM_ESTIMATOR);
+}
+
+eilc_status worker_errors(worker *w, const double *r, bool truth, double *sum_true,
+                          double *sum_est, eilc_error *err)
+{
+    /* true error r - z (15), estimated r - z_hat (14); sums over t = 1..N-1 */
+    const size_t nz = (size_t)w->nz;
+    double s = 0.0, se = 0.0;
+    for (size_t i = 0; i < (size_t)w->N * nz; i++) {
+        w->e_est[i] = r[i] - w->rec.zhat[i];
+        if (i >= nz) {
+            double e = truth ? r[i] - w->rec.z[i] : 0.0;
+            s += e * e;
+            se += w->e_est[i] * w->e_est[i];
+            if (!isfinite(s) || !isfinite(se)) {
+                const bool est = isfinite(s);
+                return eilc_error_set(
+                    err, EILC_STATUS_NONFINITE,
+                    "t = %ld: the sum of the squared %s error overflows (%s = %g): the plant's "
+                    "output is too large to measure in double precision (is x0, the reference or "
+                    "the ILC input too large, or the plant unstable?)",
+                    (long)(i / nz), est ? "estimated" : "true", est ? "r - z_hat" : "r - z",
+                    est ? w->e_est[i] : e);
+            }
+        }
+    }
+    *sum_true = s;
+    *sum_est = se;
+    return EILC_OK;
+}
+
+eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
+                         double *sum_est, eilc_error *err)
+{
+    eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
+    if (st != EILC_OK)
+        return st;
+    return worker_errors(w, w->p->r, true, sum_true, sum_est, err);
+}
+
+eilc_status worker_learn(worker *w, int c, eilc_error *err)
+{
+    eilc_status st = worker_weights(w, c, err);
+    return st == EILC_OK ? worker_update(w, c, err) : st;
+}
+
+eilc_status worker_weights(worker *w, int c, eilc_error *err)
+{
+    const eilc_case *cs = &w->p->cfg->cases[c];
+    const worker_case *wc = &w->p->cases[c];
+    if (cs->weighting == EILC_WEIGHTING_COVARIANCE && !w->rec.Sigma)
+        return eilc_error_set(err, EILC_ERR_BUG, "covariance weights without a covariance");
+    long bad = 0;
+    eilc_status st = eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, w->N, w->nz,
+                                             w->rec.Sigma, wc->has_We ? wc->We : NULL, w->U, &bad);
+    if (st == EILC_STATUS_NOT_PD && cs->weighting == EILC_WEIGHTING_IDENTITY)
+        return eilc_error_set(err, st, "the error weight We is not positive definite");
+    if (st == EILC_STATUS_NOT_CONVERGED)
+        return eilc_error_set(err, st,
+                              "the eigenvalues of Sigma_e(0), for the scaling of the weights: %s",
+                              eilc_strerror(st));
+    if (st != EILC_OK)
+        return eilc_error_set(err, st,
+                              "t = %ld: the estimator's covariance of z, %s, is not positive "
+                              "definite, so the weights Sigma_e^-1 are undefined",
+                              bad, w->p->plant.dims.covariance_name);
+    const size_t nU = (size_t)w->N * (size_t)w->nz * (size_t)w->nz;
+    for (size_t i = 0; i < nU; i++)
+        if (!isfinite(w->U[i]))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "t = %ld: the error weight is not finite (the estimator's "
+                                  "covariance of z, %s, is too small next to its value at t = 0)",
+                                  (long)(i / ((size_t)w->nz * (size_t)w->nz)),
+                                  w->p->plant.dims.covariance_name);
+    return EILC_OK;
+}
+
+void worker_weigh_error(worker *w)
+{
+    const int nz = w->nz;
+    const size_t b = (size_t)nz * (size_t)nz;
+    for (long t = 0; t < w->N; t++)
+        eilc_small_upper_mul(nz, 1, w->U + (size_t)t * b, w->e_est + (size_t)t * (size_t)nz,
+                             w->we + (size_t)t * (size_t)nz);
+}
+
+/* Samples of the optimality condition checked after every update. */
+enum { CHECK_SAMPLES = 4 };
+
+eilc_status worker_update(worker *w, int c, eilc_error *err)
+{
+    const eilc_case *cs = &w->p->cfg->cases[c];
+    const double *Wu = w->p->cases[c].Wu;
+    eilc_ltv sys;
+    w->p->plant.ops->lifted(w->plant, &w->rec, &sys);
+    eilc_status st;
+    if (cs->solver == EILC_SOLVER_RICCATI) {
+        st = eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
+                                 err);
+    } else {
+        /* lifted: Mt = (U T)', we = U e */
+        worker_weigh_error(w);
+        if (!w->ilc.reuse || w->factored_case != c) {
+            w->ilc.factored = false;
+            eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(w->N * w->nu), w->work);
+            w->factored_case = w->ilc.reuse ? c : -1;
+        }
+        st = eilc_ilc_update_lifted(&w->ilc, w->we, w->u, w->nu, Wu, cs->lambda, w->u_next, err);
+    }
+    if (st != EILC_OK)
+        return st;
+    /* whichever solver: does u_{k+1} satisfy the optimality condition of (33)? */
+    long at = 0;
+    double ratio = eilc_ilc_check_optimality(&sys, w->U, w->e_est, w->u, w->u_next, Wu, cs->lambda,
+                                             CHECK_SAMPLES, &at, w->work);
+    if (isinf(ratio))
+        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
+                              "u_{k+1} from the %s solver cannot be checked: the lifted system's "
+                              "response to it is not finite near sample %ld (a system that grows "
+                              "too fast over the trial: an unstable model?)",
+                              eilc_solver_name(cs->solver), at);
+    if (!(ratio <= EILC_OPTIMALITY_RATIO_MAX))
+        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
+                              "u_{k+1} from the %s solver does not solve the ILC problem: its "
+                              "optimality condition at sample %ld is off by %.3g times the rounding "
+                              "of its terms (up to %.0e is accepted)",
+                              eilc_solver_name(cs->solver), at, ratio, EILC_OPTIMALITY_RATIO_MAX);
+    return EILC_OK;
+}

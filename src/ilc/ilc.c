@@ -1,0 +1,373 @@
+/* Norm-optimal ILC update on the lifted matrices, paper (33), SPEC.md §3 (ilc.h). */
+#include "ilc/ilc.h"
+
+#include <cblas.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "math/linalg.h"
+
+const char *const eilc_weighting_names[EILC_WEIGHTING_COUNT] = {"covariance", "identity"};
+const char *const eilc_solver_names[EILC_SOLVER_COUNT] = {"lifted", "riccati"};
+
+const char *eilc_weighting_name(eilc_weighting w)
+{
+    return (unsigned)w < EILC_WEIGHTING_COUNT ? eilc_weighting_names[w] : "unknown";
+}
+
+const char *eilc_solver_name(eilc_solver s)
+{
+    return (unsigned)s < EILC_SOLVER_COUNT ? eilc_solver_names[s] : "unknown";
+}
+
+eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const double *var,
+                             double *wsqrt)
+{
+    if (weighting == EILC_WEIGHTING_IDENTITY) {
+        for (long t = 0; t < N; t++)
+            wsqrt[t] = 1.0;
+        return EILC_OK;
+    }
+    for (long t = 0; t < N; t++)
+        if (!(var[t] > 0.0) || !isfinite(var[t]))
+            return EILC_STATUS_NOT_PD;
+    /* w(t) = Sigma_e(t)^-1 (20); scaled: w(t)/w(0) = var(0)/var(t) (Section 6) */
+    for (long t = 0; t < N; t++) {
+        double w = scale ? var[0] / var[t] : 1.0 / var[t];
+        wsqrt[t] = sqrt(w);
+    }
+    return EILC_OK;
+}
+
+/* Upper-triangular R with S = R R' (the "reversed" Cholesky factor), by the Cholesky factor of
+ * the flipped matrix: J S J = L L' gives S = (J L J)(J L J)', J L J upper triangular. */
+static eilc_status reverse_cholesky(int n, const double *S, double *R)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++)
+            EILC_AT(R, n, i, j) = EILC_AT(S, n, n - 1 - i, n - 1 - j);
+    if (eilc_small_chol(n, R) != EILC_OK)
+        return EILC_STATUS_NOT_PD;
+    for (int j = 0; j < n; j++) /* flip back: R(i, j) = L(n-1-i, n-1-j), in place */
+        for (int i = 0; i < n; i++) {
+            int a = n - 1 - i, b = n - 1 - j;
+            if (j * n + i < b * n + a) {
+                double tmp = EILC_AT(R, n, i, j);
+                EILC_AT(R, n, i, j) = EILC_AT(R, n, a, b);
+                EILC_AT(R, n, a, b) = tmp;
+            }
+        }
+    return EILC_OK;
+}
+
+/* X = R^-1 (n x n, upper triangular) by back substitution on R X = I, column by column */
+static void upper_solve_identity(int n, const double *R, double *X)
+{
+    for (int c = 0; c < n; c++)
+        for (int i = n - 1; i >= 0; i--) {
+            double s = i == c ? 1.0 : 0.0;
+            for (int k = i + 1; k < n; k++)
+                s -= EILC_AT(R, n, i, k) * EILC_AT(X, n, k, c);
+            EILC_AT(X, n, i, c) = s / EILC_AT(R, n, i, i);
+        }
+}
+
+eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
+                                    const double *Sigma, const double *We, double *U, long *bad_t)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    if (bad_t)
+        *bad_t = 0;
+    if (nz > EILC_SMALL_MAX)
+        return EILC_ERR_BUG;
+    double R[EILC_SMALL_MAX * EILC_SMALL_MAX];
+    if (weighting == EILC_WEIGHTING_IDENTITY) {
+        /* W = We = U'U: U is the transpose of the lower Cholesky factor L of We = L L' */
+        if (We) {
+            memcpy(R, We, sizeof(double) * b);
+            if (eilc_small_chol(nz, R) != EILC_OK)
+                return EILC_STATUS_NOT_PD;
+        }
+        for (long t = 0; t < N; t++) {
+            double *Ut = U + (size_t)t * b;
+            for (int j = 0; j < nz; j++)
+                for (int i = 0; i < nz; i++)
+                    EILC_AT(Ut, nz, i, j) = We ? EILC_AT(R, nz, j, i) : (i == j ? 1.0 : 0.0);
+        }
+        return EILC_OK;
+    }
+    if (nz == 1) {
+        eilc_status st = eilc_ilc_weights(weighting, scale, N, Sigma, U);
+        if (st != EILC_OK && bad_t)
+            for (long t = 0; t < N; t++)
+                if (!(Sigma[t] > 0.0) || !isfinite(Sigma[t])) {
+                    *bad_t = t;
+                    break;
+                }
+        return st;
+    }
+    /* ||Sigma_e(0)^-1||_2 = 1 / lambda_min(Sigma_e(0)) */
+    double f = 1.0;
+    if (scale) {
+        double ev[EILC_SMALL_MAX], work[3 * EILC_SMALL_MAX];
+        memcpy(R, Sigma, sizeof(double) * b); /* no allocation: this runs every iteration */
+        eilc_status st = eilc_sym_eigenvalues_work(nz, R, ev, work, 3 * EILC_SMALL_MAX);
+        if (st != EILC_OK)
+            return st;
+        if (!(ev[0] > 0.0))
+            return EILC_STATUS_NOT_PD;
+        f = sqrt(ev[0]);
+    }
+    for (long t = 0; t < N; t++) {
+        double *Ut = U + (size_t)t * b;
+        if (reverse_cholesky(nz, Sigma + (size_t)t * b, R) != EILC_OK) {
+            if (bad_t)
+                *bad_t = t;
+            return EILC_STATUS_NOT_PD;
+        }
+        upper_solve_identity(nz, R, Ut);
+        for (size_t i = 0; i < b; i++)
+            Ut[i] *= f;
+    }
+    return EILC_OK;
+}
+
+size_t eilc_ilc_ws_bytes(long n, long m, bool triangular)
+{
+    size_t sn = (size_t)n, sm = (size_t)m;
+    return sizeof(double) * (sn * sn + (triangular ? 0 : sn * sm) + sm + sn + 3 * sn) +
+           sizeof(int) * sn;
+}
+
+eilc_status eilc_ilc_ws_alloc(eilc_ilc_ws *ws, long n, long m, bool triangular)
+{
+    memset(ws, 0, sizeof *ws);
+    if (triangular && m != n)
+        return EILC_ERR_BUG;
+    size_t sn = (size_t)n, sm = (size_t)m;
+    ws->H = eilc_alloc(sn * sn);
+    ws->Mt = triangular ? ws->H : eilc_alloc(sn * sm);
+    ws->v = eilc_alloc(sm);
+    ws->w = eilc_alloc(sn);
+    ws->cwork = eilc_alloc(3 * sn);
+    ws->iwork = malloc(sizeof(int) * (sn ? sn : 1));
+    if (!ws->H || !ws->Mt || !ws->v || !ws->w || !ws->cwork || !ws->iwork) {
+        eilc_ilc_ws_free(ws);
+        return EILC_ERR_NOMEM;
+    }
+    ws->n = n;
+    ws->m = m;
+    ws->triangular = triangular;
+    return EILC_OK;
+}
+
+void eilc_ilc_ws_free(eilc_ilc_ws *ws)
+{
+    if (ws->Mt != ws->H)
+        eilc_free(ws->Mt);
+    eilc_free(ws->H);
+    eilc_free(ws->v);
+    eilc_free(ws->w);
+    eilc_free(ws->cwork);
+    free(ws->iwork);
+    memset(ws, 0, sizeof *ws);
+}
+
+eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const double *u, int nu,
+                                   const double *Wu, double lambda, double *u_next, eilc_error *err)
+{
+    const int n = (int)ws->n, m = (int)ws->m;
+    double *H = ws->H, *Mt = ws->Mt, *v = ws->v, *w = ws->w;
+    eilc_status st;
+
+    /* rhs = (lambda I + T'WT) u_k + T'W e_k = lambda u_k + Mt (Mt' u_k + W^(1/2) e_k) */
+    if (ws->triangular) {
+        memcpy(v, u, sizeof(double) * (size_t)n);
+        cblas_dtrmv(CblasColMajor, CblasUpper, CblasTrans, CblasNonUnit, n, Mt, n, v, 1);
+        for (int i = 0; i < m; i++)
+            v[i] += we[i];
+        memcpy(w, v, sizeof(double) * (size_t)n);
+        cblas_dtrmv(CblasColMajor, CblasUpper, CblasNoTrans, CblasNonUnit, n, Mt, n, w, 1);
+    } else {
+        memcpy(v, we, sizeof(double) * (size_t)m);
+        cblas_dgemv(CblasColMajor, CblasTrans, n, m, 1.0, Mt, n, u, 1, 1.0, v, 1);
+        cblas_dgemv(CblasColMajor, CblasNoTrans, n, m, 1.0, Mt, n, v, 1, 0.0, w, 1);
+    }
+    for (int i = 0; i < n; i++)
+        u_next[i] = lambda * u[i] + w[i];
+    if (ws->reuse && ws->factored)
+        goto solve;
+
+    /* H = Mt Mt' = T'WT (upper triangle): in place for a triangular Mt, else a rank-m update */
+    if (ws->triangular) {
+        st = eilc_dlauum('U', n, H, n);
+        if (st != EILC_OK)
+            return eilc_error_set(err, st, "dlauum rejected its arguments (n = %d)", n);
+    } else {
+        cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, n, m, 1.0, Mt, n, 0.0, H, n);
+    }
+    /* + blockdiag(Wu) + lambda I */
+    for (int b = 0; b < n; b += nu)
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i <= j; i++)
+                EILC_AT(H, n, b + i, b + j) += EILC_AT(Wu, nu, i, j);
+    for (int i = 0; i < n; i++)
+        EILC_AT(H, n, i, i) += lambda;
+
+    /* u_{k+1} = H^-1 rhs by Cholesky, H = R'R; how much the answer can be trusted: the
+     * condition of H, estimated from the factor and the 1-norm (the solution's relative error
+     * is bounded by about cond(H) eps) */
+    double anorm = eilc_dlansy_1norm('U', n, H, n, ws->cwork);
+    int pivot = 0;
+    st = eilc_dpotrf('U', n, H, n, &pivot);
+    if (st == EILC_STATUS_NOT_PD)
+        return eilc_error_set(err, st,
+                              "the ILC Hessian H = T'WT + Wu + lambda I is not positive definite "
+                              "(dpotrf: leading minor %d); Wu + lambda must be > 0",
+                              pivot);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "dpotrf rejected its arguments (n = %d)", n);
+    ws->rcond = 0.0;
+    st = isfinite(anorm) ? eilc_dpocon('U', n, H, n, anorm, &ws->rcond, ws->cwork, ws->iwork)
+                         : EILC_OK;
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "dpocon rejected its arguments (n = %d)", n);
+    if (!(ws->rcond >= EILC_RCOND_MIN))
+        return eilc_error_set(
+            err, EILC_STATUS_ILL_CONDITIONED,
+            "the lifted normal equations are too ill-conditioned to solve in double precision: "
+            "the condition number of H = T'WT + Wu + lambda I is about %.2g (LAPACK dpocon; "
+            "|H|_1 = %.3g), so u_{k+1} could be wrong in every digit; use the Riccati solver "
+            "(ilc.solver: riccati), a floor under the estimator's covariance (process noise, "
+            "estimator.Q > 0) so that the weights Sigma_e^-1 span fewer decades, or unscaled or "
+            "identity weights",
+            ws->rcond > 0.0 ? 1.0 / ws->rcond : INFINITY, anorm);
+    ws->factored = ws->reuse && !ws->triangular;
+solve:
+    st = eilc_dpotrs('U', n, 1, H, n, u_next, n);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "dpotrs rejected its arguments (n = %d)", n);
+    for (int i = 0; i < n; i++)
+        if (!isfinite(u_next[i]))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "the ILC update produced a non-finite u(%d)", i);
+    return EILC_OK;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* Whether u_next solves the update: its optimality condition, sampled                         */
+
+size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
+{
+    const size_t N = (size_t)sys->N, nz = (size_t)sys->nz;
+    return 4 * N * nz + 2 * (size_t)sys->n + 2 * nz;
+}
+
+/* y = T x by simulating sys, with the dimensions as arguments (unrolled for fixed sizes). */
+EILC_SMALL_INLINE void simulate(const eilc_ltv *sys, const double *x, double *y, double *xi,
+                                double *xn, const int n, const int nu, const int nz)
+{
+    memset(xi, 0, sizeof(double) * (size_t)n);
+    for (long t = 0; t < sys->N; t++) {
+        const double *ut = x + (size_t)t * (size_t)nu, *A = sys->A + (size_t)t * sys->sA;
+        const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
+        double *yt = y + (size_t)t * (size_t)nz;
+        eilc_small_mul(nz, n, 1, C, xi, yt);
+        if (sys->D)
+            for (int i = 0; i < nz; i++)
+                for (int l = 0; l < nu; l++)
+                    yt[i] += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) * ut[l];
+        eilc_small_mul(n, n, 1, A, xi, xn);
+        for (int i = 0; i < n; i++)
+            for (int l = 0; l < nu; l++)
+                xn[i] += EILC_AT(B, n, i, l) * ut[l];
+        memcpy(xi, xn, sizeof(double) * (size_t)n);
+    }
+}
+
+EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, const double *e,
+                                          const double *u, const double *u_next, const double *Wu,
+                                          double lambda, int samples, long *at, double *work,
+                                          const int n, const int nu, const int nz)
+{
+    const long N = sys->N;
+    const size_t snz = (size_t)nz, b = snz * snz, Nz = (size_t)N * snz;
+    double *Tu = work, *Tn = Tu + Nz, *a = Tn + Nz, *fl = a + Nz;
+    double *xi = fl + Nz, *xn = xi + n, *tau = xn + n, *Utau = tau + nz;
+    const double eps = 2.220446049250313e-16;
+    /* T u_k and T u_next by simulation; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the
+     * weighted residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|),
+     * the size of what a solver forms it from (the lifted one from T'W T u_k and T'W T u_next) */
+    simulate(sys, u, Tu, xi, xn, n, nu, nz);
+    simulate(sys, u_next, Tn, xi, xn, n, nu, nz);
+    for (long t = 0; t < N; t++) {
+        const double *Ut = U ? U + (size_t)t * b : NULL;
+        const size_t o = (size_t)t * snz;
+        for (int i = 0; i < nz; i++) {
+            double s = 0.0, f = 0.0;
+            for (int k = Ut ? i : 0; k < nz; k++) {
+                double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
+                s += w * (e[o + (size_t)k] - (Tn[o + (size_t)k] - Tu[o + (size_t)k]));
+                f += fabs(w) *
+                     (fabs(e[o + (size_t)k]) + fabs(Tu[o + (size_t)k]) + fabs(Tn[o + (size_t)k]));
+            }
+            a[o + (size_t)i] = s;
+            fl[o + (size_t)i] = f;
+        }
+    }
+    double worst = 0.0;
+    if (at)
+        *at = 0;
+    for (int s = 0; s < samples; s++) {
+        const long j = (long)(((double)s + 0.5) * (double)N / (double)samples);
+        const int l = s % nu;
+        /* the impulse response tau = T e_jl, from sample j on: tau(j) = D(j) e_l, then
+         * xi(j+1) = B(j) e_l, tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) */
+        double g = 0.0, floor_ = 0.0;
+        for (long t = j; t < N; t++) {
+            if (t == j) {
+                for (int i = 0; i < nz; i++)
+                    tau[i] = sys->D ? EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) : 0.0;
+                const double *B = sys->B + (size_t)t * sys->sB;
+                for (int k = 0; k < n; k++)
+                    xi[k] = EILC_AT(B, n, k, l);
+            } else {
+                eilc_small_mul(nz, n, 1, sys->C + (size_t)t * sys->sC, xi, tau);
+                eilc_small_mul(n, n, 1, sys->A + (size_t)t * sys->sA, xi, xn);
+                memcpy(xi, xn, sizeof(double) * (size_t)n);
+            }
+            eilc_small_upper_mul(nz, 1, U ? U + (size_t)t * b : NULL, tau, Utau);
+            for (int i = 0; i < nz; i++) {
+                g -= Utau[i] * a[(size_t)t * snz + (size_t)i];
+                floor_ += fabs(Utau[i]) * fl[(size_t)t * snz + (size_t)i];
+            }
+        }
+        const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
+        g += lambda * (u_next[jl] - u[jl]);
+        floor_ += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
+        for (int m = 0; m < nu; m++) {
+            double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
+            g += w;
+            floor_ += fabs(w);
+        }
+        floor_ *= eps;
+        double ratio = g == 0.0 ? 0.0 : floor_ > 0.0 ? fabs(g) / floor_ : INFINITY;
+        if (!(ratio <= worst)) { /* NaN counts as the worst */
+            worst = isnan(ratio) ? INFINITY : ratio;
+            if (at)
+                *at = j;
+        }
+    }
+    return worst;
+}
+
+double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const double *e,
+                                 const double *u, const double *u_next, const double *Wu,
+                                 double lambda, int samples, long *at, double *work)
+{
+    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1) /* the joint's loop */
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1);
+    return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, sys->n, sys->nu,
+                            sys->nz);
+}

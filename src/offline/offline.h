@@ -1,0 +1,93 @@
+/**
+ * @file offline.h
+ * @brief ILC on a real system (README "Using eilc on a real system"): `eilc step` computes
+ *        u_{k+1} from a logged trial, `eilc simulate` writes such a log of the configured plant,
+ *        `eilc evaluate` computes the true rho_k of a sequence of truth files.
+ *
+ * step replays the configured estimator over the log through the plant interface (plant.h,
+ * replay) and calls the same per-iteration update as `eilc run` (worker_errors, worker_learn),
+ * so that a loop simulate -> step -> simulate ... writes the u_k of `eilc run` bit for bit.
+ *
+ * Delay d >= 0 (--delay): the machine applies the commanded input d samples late,
+ * u_applied(t) = u_cmd(t - d) (0 for t < d). step replays with u_applied = the log's u shifted
+ * by d, learns u_applied,next, and commands U_NEXT(t) = u_applied,next(t + d) for t + d < N and
+ * u_applied,next(N - 1) after; simulate --delay d applies its input so.
+ */
+#ifndef EILC_OFFLINE_H
+#define EILC_OFFLINE_H
+
+#include <stdbool.h>
+
+#include "eilc/error.h"
+#include "experiment/experiment.h"
+
+/** What `eilc step` is asked. */
+typedef struct {
+    int c;                ///< the case
+    const char *trial;    ///< the log of trial k
+    const char *baseline; ///< the log of trial 0 (NULL: none), for rho_hat
+    const char *out;      ///< U_NEXT.csv
+    const char *report;   ///< STEP.yaml (NULL: none)
+    long delay;           ///< d >= 0
+    long run, iteration;  ///< the estimator's own noise stream (seed, run, iteration)
+} eilc_step_settings;
+
+/** What `eilc step` found (the report's numbers). */
+typedef struct {
+    long N;
+    double rmse_est;           ///< sqrt(mean_{t>=1} |r - z_hat|^2) of the trial
+    bool has_baseline;
+    double rmse_est_baseline;  ///< the same of the baseline
+    double rho_est;            ///< 100 |r - z_hat|_k / |r - z_hat|_0 [%] (t >= 1)
+    bool has_bound;
+    double sigma_max;          ///< lambda / (lambda_min(T'WT + Wu) + lambda) of this step
+    double du_norm;            ///< |u_{k+1} - u_k|_2 over every sample and component
+    double u_norm;             ///< |u_k|_2
+    bool has_nis;              ///< the estimator gives an innovation
+    int nis_dof;               ///< ny
+    double nis_mean;           ///< mean over t of NIS(t)
+    double nis_lo, nis_hi;     ///< the 2.5 % and 97.5 % quantiles of chi^2(ny)
+    double nis_outside;        ///< fraction of samples with NIS(t) outside [nis_lo, nis_hi]
+    double mean_lo, mean_hi;   ///< 99 % interval of the mean NIS of a consistent filter:
+                               ///< the 0.5 % and 99.5 % quantiles of chi^2(N ny) / N
+    double outside_max;        ///< largest fraction outside a consistent filter gives (99.5 %)
+    bool nis_consistent;       ///< mean within [mean_lo, mean_hi] and outside <= outside_max
+} eilc_step_result;
+
+/** The log's columns for cfg (t, u, the measurements, r optional); names for messages. The
+ *  estimator of case c (its own, or the section's; c < 0: the section's) must be able to run on
+ *  a log: EILC_ERR_CONFIG naming its estimator.type key otherwise. */
+eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err);
+
+/** Bytes `eilc step` needs for case c of cfg (report: with the dense matrices of the bound), for
+ *  a check before any work. */
+size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report);
+
+/** `eilc step`: read the logs, replay, update, write U_NEXT (and the report), atomically.
+ *  Errors: EILC_ERR_CONFIG for a bad log (FILE:ROW:COLUMN), a numerical status naming the
+ *  sample for an estimator fault on the log, EILC_ERR_IO. */
+eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *s,
+                              eilc_step_result *res, eilc_error *err);
+
+/** What `eilc simulate` is asked. */
+typedef struct {
+    const char *input; ///< U.csv (NULL: u = 0)
+    const char *out;   ///< TRIAL.csv
+    const char *truth; ///< TRUTH.csv (NULL: none)
+    long run, iteration, delay;
+} eilc_simulate_settings;
+
+eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_settings *s,
+                                  eilc_error *err);
+
+/** `eilc evaluate`: for truth files 0..n-1 the true rho_k (SPEC.md §4, relative to file 0) and
+ *  rmse_k, written as CSV "k,rho,rmse" to out (a path; NULL: standard output). */
+eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *out,
+                                  eilc_error *err);
+
+/** The commands' front end: `step`, `simulate` or `evaluate` with their arguments (argv[0] is
+ *  the command). Prints its messages on stderr (and evaluate's table on stdout); returns the
+ *  status whose eilc_exit_status is the exit status. */
+eilc_status eilc_offline_main(int argc, char **argv);
+
+#endif

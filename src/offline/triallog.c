@@ -1,0 +1,281 @@
+/* The log files of `eilc step`, `simulate` and `evaluate` (triallog.h): read with bounded lines
+ * from a regular file (input.c), split as CSV (csv.c), checked as UTF-8 (utf8.c). */
+#include "offline/triallog.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/csv.h"
+#include "base/input.h"
+#include "base/utf8.h"
+
+void eilc_log_columns_add(eilc_log_column *cols, int *n, const char *prefix, int count,
+                          bool numbered, bool required)
+{
+    for (int i = 0; i < count && *n < EILC_LOG_COLUMNS_MAX; i++) {
+        eilc_log_column *c = &cols[(*n)++];
+        if (count == 1 && !numbered)
+            snprintf(c->name, sizeof c->name, "%s", prefix);
+        else
+            snprintf(c->name, sizeof c->name, "%s%d", prefix, i + 1);
+        c->required = required;
+        c->index = -1;
+    }
+}
+
+void eilc_log_columns_add_list(eilc_log_column *cols, int *n, const char *list, bool required)
+{
+    const char *p = list;
+    while (*p && *n < EILC_LOG_COLUMNS_MAX) {
+        const char *q = strchr(p, ',');
+        size_t len = q ? (size_t)(q - p) : strlen(p);
+        eilc_log_column *c = &cols[(*n)++];
+        snprintf(c->name, sizeof c->name, "%.*s", (int)len, p);
+        c->required = required;
+        c->index = -1;
+        p += len + (q ? 1 : 0);
+    }
+}
+
+void eilc_log_write_header(FILE *f, const eilc_log_column *cols, int ncols)
+{
+    for (int j = 0; j < ncols; j++)
+        fprintf(f, "%s%s", j ? "," : "", cols[j].name);
+    fputc('\n', f);
+}
+
+/* The byte column (from 1) of the first byte of line that is not valid UTF-8, 0 if none. */
+static long invalid_utf8_at(const char *line)
+{
+    for (const unsigned char *p = (const unsigned char *)line; *p;) {
+        uint32_t c;
+        size_t n = eilc_utf8_decode(p, &c);
+        if (n == 0)
+            return (long)(p - (const unsigned char *)line) + 1;
+        p += n;
+    }
+    return 0;
+}
+
+/* What one read needs: the file, its line, the fields and where each begins. */
+typedef struct {
+    const char *path;
+    FILE *f;
+    char *line, *copy;
+    char *fields[EILC_LOG_COLUMNS_MAX + 1];
+    long col[EILC_LOG_COLUMNS_MAX + 1]; /* byte column of each field */
+    long row;                           /* line number of the line read */
+} reader;
+
+/* The next line, checked as text; false at the end of the file (or an error: *st). */
+static bool next_line(reader *rd, eilc_status *st, eilc_error *err)
+{
+    eilc_input_line_info li;
+    *st = EILC_OK;
+    if (!eilc_input_line(rd->f, rd->line, EILC_LOG_LINE_MAX + 2, &li))
+        return false;
+    rd->row++;
+    if (li.nul)
+        *st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: a NUL byte: not a text file",
+                             rd->path, rd->row, (long)(strlen(rd->line) + 1));
+    else if (li.len > EILC_LOG_LINE_MAX + 1)
+        *st = eilc_error_set(err, EILC_ERR_CONFIG,
+                             "%s:%ld:1: the line is longer than %d bytes", rd->path, rd->row,
+                             EILC_LOG_LINE_MAX);
+    else if (!li.ended)
+        *st = eilc_error_set(err, EILC_ERR_CONFIG,
+                             "%s:%ld:%lld: the last row has no line end: a truncated file (a "
+                             "writer cut short?)",
+                             rd->path, rd->row, li.len + 1);
+    if (*st != EILC_OK)
+        return false;
+    size_t len = strlen(rd->line);
+    if (len > 0 && rd->line[len - 1] == '\r')
+        rd->line[--len] = '\0';
+    /* a UTF-8 byte order mark before the header (spreadsheets write one) is not a name */
+    if (rd->row == 1 && (unsigned char)rd->line[0] == 0xEF &&
+        (unsigned char)rd->line[1] == 0xBB && (unsigned char)rd->line[2] == 0xBF)
+        memmove(rd->line, rd->line + 3, len - 2);
+    long bad = invalid_utf8_at(rd->line);
+    if (bad) {
+        *st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: not valid UTF-8 text", rd->path,
+                             rd->row, bad);
+        return false;
+    }
+    return true;
+}
+
+/* Split the line into fields; their byte columns. Returns the count, -1 on a bad quote. */
+static int split(reader *rd)
+{
+    strcpy(rd->copy, rd->line);
+    int n = eilc_csv_split(rd->copy, rd->fields, EILC_LOG_COLUMNS_MAX + 1);
+    for (int i = 0; i < n; i++)
+        rd->col[i] = (long)(rd->fields[i] - rd->copy) + 1;
+    return n;
+}
+
+static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int *nfields,
+                               eilc_error *err)
+{
+    eilc_status st;
+    if (!next_line(rd, &st, err))
+        return st != EILC_OK ? st
+                             : eilc_error_set(err, EILC_ERR_CONFIG,
+                                              "%s:1:1: the file is empty (expected a header of "
+                                              "column names, then one row per sample)",
+                                              rd->path);
+    int n = split(rd);
+    if (n < 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:1:1: the header is not a CSV line (a quote not closed, or more "
+                              "than %d columns)",
+                              rd->path, EILC_LOG_COLUMNS_MAX);
+    for (int i = 0; i < n; i++) {
+        int j = 0;
+        while (j < ncols && strcmp(cols[j].name, rd->fields[i]) != 0)
+            j++;
+        if (j == ncols) {
+            char allowed[EILC_LOG_COLUMNS_MAX * 8];
+            size_t o = 0;
+            allowed[0] = '\0';
+            for (int k = 0; k < ncols && o < sizeof allowed; k++)
+                o += (size_t)snprintf(allowed + o, sizeof allowed - o, "%s%s", k ? ", " : "",
+                                      cols[k].name);
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s:1:%ld: unknown column '%s' (the columns of this log: %s)",
+                                  rd->path, rd->col[i], rd->fields[i], allowed);
+        }
+        if (cols[j].index >= 0)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s:1:%ld: column '%s' is given twice (first as column %d)",
+                                  rd->path, rd->col[i], rd->fields[i], cols[j].index + 1);
+        cols[j].index = i;
+    }
+    for (int j = 0; j < ncols; j++)
+        if (cols[j].required && cols[j].index < 0)
+            return eilc_error_set(err, EILC_ERR_CONFIG, "%s:1:1: the header has no column '%s'",
+                                  rd->path, cols[j].name);
+    *nfields = n;
+    return EILC_OK;
+}
+
+/* One row into out[0..ncols): every field a finite number; t increasing by Ts. */
+static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, int nfields,
+                            double Ts, double t_prev, long i, double *out, eilc_error *err)
+{
+    int n = split(rd);
+    if (n != nfields)
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:1: %s (the header has %d columns)",
+                              rd->path, rd->row,
+                              n < 0 ? "not a CSV row (a quote not closed)" : "a row of a "
+                                                                             "different length",
+                              nfields);
+    for (int j = 0; j < ncols; j++) {
+        if (cols[j].index < 0) {
+            out[j] = 0.0;
+            continue;
+        }
+        const char *s = rd->fields[cols[j].index];
+        const long col = rd->col[cols[j].index];
+        char *end;
+        errno = 0;
+        double v = strtod(s, &end);
+        if (end == s || *end)
+            return eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: %s: '%s' is not a number",
+                                  rd->path, rd->row, col, cols[j].name, s);
+        if (!isfinite(v))
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s:%ld:%ld: %s: '%s' is not finite (NaN or Inf, or beyond "
+                                  "the range of a double)",
+                                  rd->path, rd->row, col, cols[j].name, s);
+        out[j] = v;
+    }
+    const long tcol = rd->col[cols[0].index];
+    if (i > 0 && !(out[0] > t_prev))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:%ld: t = %.17g does not increase (the row before: %.17g)",
+                              rd->path, rd->row, tcol, out[0], t_prev);
+    if (i > 0 && Ts > 0.0 && fabs(out[0] - t_prev - Ts) > EILC_LOG_TS_TOLERANCE * Ts)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:%ld: the sample time t - t_before = %.9g s differs from "
+                              "sampling.Ts = %.9g s by more than %g %% (a sample missing, or "
+                              "another sample rate?)",
+                              rd->path, rd->row, tcol, out[0] - t_prev, Ts,
+                              100.0 * EILC_LOG_TS_TOLERANCE);
+    return EILC_OK;
+}
+
+eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
+                          double **data, long *rows, eilc_error *err)
+{
+    *data = NULL;
+    *rows = 0;
+    reader rd = {.path = path};
+    const char *kind;
+    long long bytes;
+    switch (eilc_input_open(path, EILC_INPUT_ANY_SIZE, &rd.f, &kind, &bytes)) {
+    case EILC_INPUT_OK:
+        break;
+    case EILC_INPUT_NOT_REGULAR:
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s: it is %s, not a regular file", path,
+                              kind);
+    default:
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s: cannot open: %s", path,
+                              strerror(errno));
+    }
+    eilc_status st = EILC_OK;
+    rd.line = malloc(EILC_LOG_LINE_MAX + 2);
+    rd.copy = malloc(EILC_LOG_LINE_MAX + 2);
+    long cap = N > 0 ? N : 1024, n = 0;
+    double *d = malloc(sizeof(double) * (size_t)cap * (size_t)ncols);
+    int nfields = 0;
+    if (!rd.line || !rd.copy || !d)
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
+    if (st == EILC_OK)
+        st = read_header(&rd, cols, ncols, &nfields, err);
+    while (st == EILC_OK && next_line(&rd, &st, err)) {
+        if (N > 0 && n == N) {
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s:%ld:1: more than sampling.N = %ld rows of samples", path,
+                                rd.row, N);
+            break;
+        }
+        if (n == cap) {
+            double *g = realloc(d, sizeof(double) * (size_t)(2 * cap) * (size_t)ncols);
+            if (!g) {
+                st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
+                break;
+            }
+            d = g;
+            cap *= 2;
+        }
+        double *out = d + (size_t)n * (size_t)ncols;
+        st = read_row(&rd, cols, ncols, nfields, Ts, n > 0 ? out[-ncols] : 0.0, n, out, err);
+        n++;
+    }
+    if (st == EILC_OK && n == 0)
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "%s:%ld:1: a header only, no rows of samples (expected %s)", path,
+                            rd.row + 1, N > 0 ? "sampling.N of them" : "at least 2");
+    else if (st == EILC_OK && N > 0 && n != N)
+        st = eilc_error_set(err, EILC_ERR_CONFIG,
+                            "%s:%ld:1: %ld rows of samples, but sampling.N = %ld", path,
+                            rd.row + 1, n, N);
+    else if (st == EILC_OK && n < 2)
+        st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:1: one row of samples (at least 2)",
+                            path, rd.row + 1);
+    fclose(rd.f);
+    free(rd.line);
+    free(rd.copy);
+    if (st != EILC_OK) {
+        free(d);
+        return st;
+    }
+    *data = d;
+    *rows = n;
+    return EILC_OK;
+}

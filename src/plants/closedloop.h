@@ -1,0 +1,38 @@
+/**
+ * @file closedloop.h
+ * @brief The linearised closed loop whose lifted matrix is T_u,k (SPEC.md §3, paper Section 4.2
+ *        and 5.1): plant, P controller and EKF linearised along the trial just run.
+ *
+ * With A(t) = df/dx, B = df/dtau, C(t) = dh/dx at x_hat_k(t|t) and the gains K(t) of trial k:
+ *   8-state loop xi = (dx, dx_hat(t|t-1)):
+ *     Abar = [A - kp B e2',  0; A K C - kp B e2',  A (I - K C)],  bbar = kp [B; B],
+ *     c' = e1' [K C, I - K C]
+ *   4-state loop of plant and P controller alone (equal T, by separation along the
+ *   linearisation): A - kp B e2', kp B, e1'.
+ */
+#ifndef EILC_CLOSEDLOOP_H
+#define EILC_CLOSEDLOOP_H
+
+#include "plants/joint.h"
+#include "ilc/lifted.h"
+
+/** Storage for the 4-state loop: A 16 N, B 4, C 4 doubles (caller allocates with
+ *  eilc_closedloop4_size). */
+size_t eilc_closedloop4_size(long N);
+
+/** Linearise the 4-state loop of model + P controller along the state trajectory x (4 x N:
+ *  the estimate x_hat(t|t), or the true state for the oracle and motor-only ILC), with output
+ *  component `output` (0: qa, 1: qm, the motor angle motor-only ILC learns); sys points into
+ *  store. */
+void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
+                      double *store, eilc_ltv *sys);
+
+/** Storage for the 8-state loop: A 64 N, B 8, C 8 N doubles. */
+size_t eilc_closedloop8_size(long N);
+
+/** Linearise the 8-state loop of model + P controller + EKF along the estimate xhat (4 x N),
+ *  with the EKF's gains K (4 x 2 per sample). */
+void eilc_closedloop8(const eilc_joint *model, double kp, long N, const double *xhat,
+                      const double *K, double *store, eilc_ltv *sys);
+
+#endif

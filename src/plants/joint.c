@@ -1,0 +1,150 @@
+/* The flexible joint, SPEC.md §1: two inertias, nonlinear spring, damping, motor friction. */
+#include "plants/joint.h"
+
+#include <math.h>
+
+#include "math/linalg.h"
+
+void eilc_joint_init(eilc_joint *m, const eilc_joint_params *p, double Ts)
+{
+    m->p = *p;
+    m->Ts = Ts;
+    m->G[0] = m->G[1] = m->G[2] = 0.0;
+    m->G[3] = Ts / p->Jm;
+}
+
+double eilc_joint_tangent_stiffness(const eilc_joint_params *p, double delta)
+{
+    return p->k1 + 3.0 * p->k3 * delta * delta;
+}
+
+double eilc_joint_friction(const eilc_joint_params *p, double v, double *dF_dv)
+{
+    /* F(v) = fv v + fc (mu_k + (1 - mu_k)/cosh(beta v)) tanh(alpha v) */
+    double ch = cosh(p->beta * v);
+    double th = tanh(p->alpha * v);
+    double level = p->mu_k + (1.0 - p->mu_k) / ch;
+    if (dF_dv) {
+        /* d/dv [1/cosh(beta v)] = -beta tanh(beta v)/cosh(beta v); d/dv tanh(alpha v) = alpha (1 -
+         * tanh^2) */
+        double dlevel = -(1.0 - p->mu_k) * p->beta * tanh(p->beta * v) / ch;
+        *dF_dv = p->fv + p->fc * (dlevel * th + level * p->alpha * (1.0 - th * th));
+    }
+    return p->fv * v + p->fc * level * th;
+}
+
+/* Spring + damper torque tau_s + tau_d on the arm. */
+static double coupling_torque(const eilc_joint_params *p, const double x[4])
+{
+    double delta = x[1] - x[0];
+    double ddelta = x[3] - x[2];
+    return p->k1 * delta + p->k3 * delta * delta * delta + p->d * ddelta;
+}
+
+void eilc_joint_deriv(const eilc_joint *m, const double x[4], double tau, double xdot[4])
+{
+    const eilc_joint_params *p = &m->p;
+    double coupling = coupling_torque(p, x);
+    double friction = eilc_joint_friction(p, x[3], NULL);
+    xdot[0] = x[2];
+    xdot[1] = x[3];
+    xdot[2] = coupling / p->Ja;                    /* qa'' = (tau_s + tau_d)/Ja */
+    xdot[3] = (tau - coupling - friction) / p->Jm; /* qm'' = (tau - tau_s - tau_d - F)/Jm */
+}
+
+void eilc_joint_step(const eilc_joint *m, const double x[4], double tau, double x_next[4])
+{
+    double xdot[4];
+    eilc_joint_deriv(m, x, tau, xdot);
+    for (int i = 0; i < 4; i++)
+        x_next[i] = x[i] + m->Ts * xdot[i];
+}
+
+void eilc_joint_jac_state(const eilc_joint *m, const double x[4], double A[16])
+{
+    const eilc_joint_params *p = &m->p;
+    double ks = eilc_joint_tangent_stiffness(p, x[1] - x[0]);
+    double dF;
+    eilc_joint_friction(p, x[3], &dF);
+    double Ts = m->Ts;
+    /* A = I + Ts J, J = d xdot / dx; rows: qa, qm, qa', qm' */
+    for (int i = 0; i < 16; i++)
+        A[i] = 0.0;
+    for (int i = 0; i < 4; i++)
+        EILC_AT(A, 4, i, i) = 1.0;
+    EILC_AT(A, 4, 0, 2) += Ts;
+    EILC_AT(A, 4, 1, 3) += Ts;
+    /* d qa'' / dx = (-ks, ks, -d, d)/Ja */
+    EILC_AT(A, 4, 2, 0) += -Ts * ks / p->Ja;
+    EILC_AT(A, 4, 2, 1) += Ts * ks / p->Ja;
+    EILC_AT(A, 4, 2, 2) += -Ts * p->d / p->Ja;
+    EILC_AT(A, 4, 2, 3) += Ts * p->d / p->Ja;
+    /* d qm'' / dx = (ks, -ks, d, -d - F'(qm'))/Jm */
+    EILC_AT(A, 4, 3, 0) += Ts * ks / p->Jm;
+    EILC_AT(A, 4, 3, 1) += -Ts * ks / p->Jm;
+    EILC_AT(A, 4, 3, 2) += Ts * p->d / p->Jm;
+    EILC_AT(A, 4, 3, 3) += -Ts * (p->d + dF) / p->Jm;
+}
+
+void eilc_joint_meas(const eilc_joint *m, const double x[4], double y[2])
+{
+    const eilc_joint_params *p = &m->p;
+    y[0] = x[1];
+    y[1] = (p->arm_length / p->gear_ratio) * coupling_torque(p, x) / p->Ja;
+}
+
+void eilc_joint_jac_meas(const eilc_joint *m, const double x[4], double C[8])
+{
+    const eilc_joint_params *p = &m->p;
+    double ks = eilc_joint_tangent_stiffness(p, x[1] - x[0]);
+    double g = p->arm_length / (p->gear_ratio * p->Ja);
+    EILC_AT(C, 2, 0, 0) = 0.0;
+    EILC_AT(C, 2, 0, 1) = 1.0;
+    EILC_AT(C, 2, 0, 2) = 0.0;
+    EILC_AT(C, 2, 0, 3) = 0.0;
+    EILC_AT(C, 2, 1, 0) = -g * ks;
+    EILC_AT(C, 2, 1, 1) = g * ks;
+    EILC_AT(C, 2, 1, 2) = -g * p->d;
+    EILC_AT(C, 2, 1, 3) = g * p->d;
+}
+
+/* Adapters to the generic model interface (input = torque). */
+static void joint_f(const void *ctx, const double *x, const double *in, double *x_next)
+{
+    eilc_joint_step(ctx, x, in[0], x_next);
+}
+
+static void joint_jac_f(const void *ctx, const double *x, const double *in, double *F)
+{
+    (void)in;
+    eilc_joint_jac_state(ctx, x, F);
+}
+
+static void joint_h(const void *ctx, const double *x, const double *in, double *y)
+{
+    (void)in;
+    eilc_joint_meas(ctx, x, y);
+}
+
+static void joint_jac_h(const void *ctx, const double *x, const double *in, double *H)
+{
+    (void)in;
+    eilc_joint_jac_meas(ctx, x, H);
+}
+
+eilc_model eilc_joint_model(const eilc_joint *m)
+{
+    eilc_model model = {
+        .nx = 4,
+        .ny = 2,
+        .nw = 1,
+        .nin = 1,
+        .ctx = m,
+        .f = joint_f,
+        .jac_f = joint_jac_f,
+        .h = joint_h,
+        .jac_h = joint_jac_h,
+        .G = m->G,
+    };
+    return model;
+}

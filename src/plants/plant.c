@@ -1,0 +1,110 @@
+/* The registry of plants, the trial record and what every plant shares (plant.h). */
+#include "plants/plant.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "math/linalg.h"
+
+static const struct {
+    const char *name;
+    const eilc_plant_ops *ops;
+} registry[] = {
+#define EILC_X_PLANT_ENTRY(id, nm, op) {nm, op},
+    EILC_PLANT_LIST(EILC_X_PLANT_ENTRY)
+#undef EILC_X_PLANT_ENTRY
+};
+
+const char *eilc_plant_type_name(eilc_plant_type t)
+{
+    return (unsigned)t < EILC_PLANT_COUNT ? registry[t].name : "unknown";
+}
+
+const eilc_plant_ops *eilc_plant_ops_of(eilc_plant_type t)
+{
+    return (unsigned)t < EILC_PLANT_COUNT ? registry[t].ops : NULL;
+}
+
+eilc_status eilc_plant_prepare(eilc_plant_type t, const struct eilc_config *cfg, eilc_plant *p,
+                               eilc_error *err)
+{
+    memset(p, 0, sizeof *p);
+    p->ops = eilc_plant_ops_of(t);
+    if (!p->ops)
+        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type %d", (int)t);
+    p->ops->dims(cfg, &p->dims);
+    return p->ops->prepare(cfg, &p->setup, err);
+}
+
+void eilc_plant_release(eilc_plant *p)
+{
+    if (p->ops && p->setup)
+        p->ops->release(p->setup);
+    memset(p, 0, sizeof *p);
+}
+
+/* The record's arrays, in the order of eilc_trial_record. */
+static void record_sizes(const eilc_plant_dims *d, long N, bool with_gain, size_t sizes[7])
+{
+    const size_t n = (size_t)N, nz = (size_t)d->nz;
+    sizes[0] = n * (size_t)d->nx;
+    sizes[1] = n * (size_t)d->nxh;
+    sizes[2] = n * nz;
+    sizes[3] = n * nz;
+    sizes[4] = d->covariance ? n * nz * nz : 0;
+    sizes[5] = with_gain ? n * (size_t)d->nxh * (size_t)d->ny : 0;
+    sizes[6] = n * (size_t)d->nmeas;
+}
+
+size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, bool with_gain)
+{
+    size_t sizes[7], total = 0;
+    record_sizes(d, N, with_gain, sizes);
+    for (int i = 0; i < 7; i++)
+        total += sizes[i];
+    return sizeof(double) * total;
+}
+
+eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dims *d, long N,
+                                    bool with_gain)
+{
+    memset(rec, 0, sizeof *rec);
+    size_t sizes[7];
+    record_sizes(d, N, with_gain, sizes);
+    double **const parts[] = {&rec->x,     &rec->xhat, &rec->z, &rec->zhat,
+                              &rec->Sigma, &rec->K,    &rec->y};
+    rec->block = eilc_alloc_parts(7, sizes, parts);
+    if (!rec->block)
+        return EILC_ERR_NOMEM;
+    /* the arrays a plant does not fill are absent, not empty */
+    if (sizes[1] == 0)
+        rec->xhat = NULL;
+    if (sizes[4] == 0)
+        rec->Sigma = NULL;
+    if (sizes[5] == 0)
+        rec->K = NULL;
+    if (sizes[6] == 0)
+        rec->y = NULL;
+    rec->N = N;
+    return EILC_OK;
+}
+
+void eilc_trial_record_free(eilc_trial_record *rec)
+{
+    eilc_free(rec->block);
+    memset(rec, 0, sizeof *rec);
+}
+
+void eilc_plant_trace_columns(int nu, int nz, char *buf, size_t cap)
+{
+    if (nu == 1 && nz == 1) {
+        snprintf(buf, cap, ",r,u,z,z_hat,var_z");
+        return;
+    }
+    const char *names[] = {"r", "u", "z", "z_hat", "var_z"};
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int k = 0; k < 5; k++)
+        for (int i = 0; i < (k == 1 ? nu : nz) && o < cap; i++)
+            o += (size_t)snprintf(buf + o, cap - o, ",%s%d", names[k], i + 1);
+}
