@@ -7,7 +7,8 @@
 #include <string.h>
 
 #include "config/config.h"
-#include "plants/joint.h"
+#include "testcfg.h"
+#include "plants/joint/joint.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
 #include "experiment/reference.h"
@@ -44,12 +45,12 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
     f->N = N;
     assert_int_equal(eilc_config_defaults(&f->cfg), EILC_OK);
     f->cfg.N = N;
-    f->cfg.joint = f->cfg.model_joint = fixture_params;
-    f->cfg.process_noise_var = noise ? 1e-6 : 0.0;
-    f->cfg.measurement_noise_var[0] = f->cfg.measurement_noise_var[1] = noise ? 1e-4 : 0.0;
-    f->cfg.est_x0[0] = xhat_err;
-    f->cfg.est_x0[2] = -2 * xhat_err;
-    assert_int_equal(eilc_plant_prepare(f->cfg.plant_type, &f->cfg, &f->plant, NULL), EILC_OK);
+    tu_joint(&f->cfg)->plant = tu_joint(&f->cfg)->model = fixture_params;
+    tu_joint(&f->cfg)->process_noise_var = noise ? 1e-6 : 0.0;
+    tu_joint(&f->cfg)->measurement_noise_var[0] = tu_joint(&f->cfg)->measurement_noise_var[1] = noise ? 1e-4 : 0.0;
+    f->cfg.filter.x0[0] = xhat_err;
+    f->cfg.filter.x0[2] = -2 * xhat_err;
+    assert_int_equal(eilc_plant_prepare(&f->cfg, &f->cfg.estimator, &f->plant, NULL), EILC_OK);
     assert_int_equal(f->plant.ops->create(f->plant.setup, &f->ws), EILC_OK);
     assert_int_equal(eilc_trial_record_alloc(&f->tr, &f->plant.dims, N, true), EILC_OK);
     eilc_joint_init(&f->model, &fixture_params, 1e-3);

@@ -10,6 +10,7 @@
  * real binary by a later test. Every file in tests/configs/good/ must load.
  */
 #include "testutil.h"
+#include "testcfg.h"
 
 #include "config/config.h"
 #include "experiment/experiment.h"
@@ -69,18 +70,18 @@ static void assert_same_case(const eilc_case *a, const eilc_case *b, const char 
     snprintf(w, sizeof w, "%s.name", what);
     assert_same_string(a->name, b->name, w);
     snprintf(w, sizeof w, "%s.Wu", what);
-    assert_same_double(a->Wu, b->Wu, w);
+    assert_same_double(a->Wu.value, b->Wu.value, w);
     snprintf(w, sizeof w, "%s.lambda", what);
     assert_same_double(a->lambda, b->lambda, w);
     snprintf(w, sizeof w, "%s.We", what);
-    assert_same_double(a->We, b->We, w);
-    assert_int_equal(a->Wu_dim, b->Wu_dim);
-    assert_int_equal(a->We_dim, b->We_dim);
+    assert_same_double(a->We.value, b->We.value, w);
+    assert_int_equal(a->Wu.dim, b->Wu.dim);
+    assert_int_equal(a->We.dim, b->We.dim);
     for (int i = 0; i < EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX; i++) {
-        snprintf(w, sizeof w, "%s.Wu_mat[%d]", what, i);
-        assert_same_double(a->Wu_mat[i], b->Wu_mat[i], w);
-        snprintf(w, sizeof w, "%s.We_mat[%d]", what, i);
-        assert_same_double(a->We_mat[i], b->We_mat[i], w);
+        snprintf(w, sizeof w, "%s.Wu.mat[%d]", what, i);
+        assert_same_double(a->Wu.mat[i], b->Wu.mat[i], w);
+        snprintf(w, sizeof w, "%s.We.mat[%d]", what, i);
+        assert_same_double(a->We.mat[i], b->We.mat[i], w);
     }
     assert_int_equal(a->weighting, b->weighting);
     assert_int_equal(a->scale_weights, b->scale_weights);
@@ -140,69 +141,59 @@ static void assert_same_lti(const eilc_lti_matrices *a, const eilc_lti_matrices 
     assert_same_doubles(a->Dzr, b->Dzr, nz * nz, "Dzr");
 }
 
-/* Every field of two configurations equal (the source only if with_source). */
+/* Every field of two configurations equal (the source only if with_source): the plant type's
+ * settings as its module declares them, the filter's block by its sizes, the rest. */
 static void assert_same_config(const eilc_config *a, const eilc_config *b, int with_source)
 {
     if (with_source)
         assert_same_string(a->source, b->source, "source");
     assert_int_equal(a->plant_type, b->plant_type);
-    assert_same_joint(&a->model_joint, &b->model_joint);
-    assert_same_lti(&a->lti, &b->lti);
-    assert_same_lti(&a->lti_model, &b->lti_model);
-    {
-        size_t nx = (size_t)a->lti.nx, nw = (size_t)a->lti.nw;
-        size_t nv = (size_t)(a->estimator_type == EILC_ESTIMATOR_NONE ? a->lti.nz : a->lti.ny);
-        size_t mx = (size_t)a->lti_model.nx, mw = (size_t)a->lti_model.nw,
-               my = (size_t)a->lti_model.ny;
-        assert_same_doubles(a->lti_process_cov, b->lti_process_cov, nw * nw, "lti_process_cov");
-        assert_same_doubles(a->lti_meas_cov, b->lti_meas_cov, nv * nv, "lti_meas_cov");
-        assert_same_doubles(a->lti_x0, b->lti_x0, nx, "lti_x0");
-        assert_same_doubles(a->lti_Q, b->lti_Q, mw * mw, "lti_Q");
-        assert_same_doubles(a->lti_R, b->lti_R, my * my, "lti_R");
-        assert_same_doubles(a->lti_P0, b->lti_P0, mx * mx, "lti_P0");
-        assert_same_doubles(a->lti_xhat0, b->lti_xhat0, mx, "lti_xhat0");
+    if (a->plant_type == EILC_PLANT_LTI) {
+        const eilc_lti_settings *la = tu_lti(a), *lb = tu_lti(b);
+        assert_same_lti(&la->plant, &lb->plant);
+        assert_same_lti(&la->model, &lb->model);
+        size_t nx = (size_t)la->plant.nx, nw = (size_t)la->plant.nw;
+        size_t nv = (size_t)(a->estimator.type == EILC_ESTIMATOR_NONE ? la->plant.nz
+                                                                      : la->plant.ny);
+        assert_same_doubles(la->process_cov, lb->process_cov, nw * nw, "plant.process_noise_cov");
+        assert_same_doubles(la->meas_cov, lb->meas_cov, nv * nv, "plant.measurement_noise_cov");
+        assert_same_doubles(la->x0, lb->x0, nx, "plant.x0");
+    } else if (a->plant_type == EILC_PLANT_FLEXIBLE_JOINT) {
+        const eilc_joint_settings *ja = tu_joint(a), *jb = tu_joint(b);
+        assert_same_joint(&ja->plant, &jb->plant);
+        assert_same_joint(&ja->model, &jb->model);
+        assert_same_double(ja->process_noise_var, jb->process_noise_var, "process_noise_var");
+        for (int i = 0; i < 2; i++)
+            assert_same_double(ja->measurement_noise_var[i], jb->measurement_noise_var[i],
+                               "measurement_noise_var");
+        for (int i = 0; i < 4; i++)
+            assert_same_double(ja->x0[i], jb->x0[i], "plant.x0");
+        assert_same_double(ja->kp, jb->kp, "kp");
     }
-    assert_int_equal(a->namplitudes, b->namplitudes);
-    assert_same_doubles(a->amplitudes, b->amplitudes, (size_t)a->namplitudes, "amplitudes");
-    assert_same_string(a->reference_file, b->reference_file, "reference_file");
-    {
-        size_t nz = (size_t)(a->plant_type == EILC_PLANT_LTI ? a->lti.nz : 1);
-        assert_int_equal(a->N, b->N);
-        assert_same_doubles(a->reference_data, b->reference_data, (size_t)a->N * nz,
-                            "reference_data");
-    }
-    assert_same_double(a->joint.Jm, b->joint.Jm, "Jm");
-    assert_same_double(a->joint.Ja, b->joint.Ja, "Ja");
-    assert_same_double(a->joint.k1, b->joint.k1, "k1");
-    assert_same_double(a->joint.k3, b->joint.k3, "k3");
-    assert_same_double(a->joint.d, b->joint.d, "d");
-    assert_same_double(a->joint.fv, b->joint.fv, "fv");
-    assert_same_double(a->joint.fc, b->joint.fc, "fc");
-    assert_same_double(a->joint.mu_k, b->joint.mu_k, "mu_k");
-    assert_same_double(a->joint.alpha, b->joint.alpha, "alpha");
-    assert_same_double(a->joint.beta, b->joint.beta, "beta");
-    assert_same_double(a->joint.arm_length, b->joint.arm_length, "arm_length");
-    assert_same_double(a->joint.gear_ratio, b->joint.gear_ratio, "gear_ratio");
-    assert_same_double(a->process_noise_var, b->process_noise_var, "process_noise_var");
-    for (int i = 0; i < 2; i++)
-        assert_same_double(a->measurement_noise_var[i], b->measurement_noise_var[i],
-                           "measurement_noise_var");
-    for (int i = 0; i < 4; i++)
-        assert_same_double(a->plant_x0[i], b->plant_x0[i], "plant.x0");
-    assert_same_double(a->kp, b->kp, "kp");
+    /* the filter's block */
+    assert_int_equal(a->filter.nx, b->filter.nx);
+    assert_int_equal(a->filter.nw, b->filter.nw);
+    assert_int_equal(a->filter.ny, b->filter.ny);
+    const size_t mx = (size_t)a->filter.nx, mw = (size_t)a->filter.nw, my = (size_t)a->filter.ny;
+    assert_same_doubles(a->filter.Q, b->filter.Q, mw * mw, "estimator.Q");
+    assert_same_doubles(a->filter.R, b->filter.R, my * my, "estimator.R");
+    assert_same_doubles(a->filter.P0, b->filter.P0, mx * mx, "estimator.P0");
+    assert_same_doubles(a->filter.x0, b->filter.x0, mx, "estimator.x0");
+    assert_int_equal(a->amplitude.n, b->amplitude.n);
+    assert_same_doubles(a->amplitude.list, b->amplitude.list, (size_t)a->amplitude.n, "amplitudes");
+    assert_same_string(a->reference_file.path, b->reference_file.path, "reference_file");
+    assert_int_equal(a->reference_file.n, b->reference_file.n);
+    assert_same_doubles(a->reference_file.data, b->reference_file.data, a->reference_file.n,
+                        "reference_data");
     assert_same_double(a->Ts, b->Ts, "Ts");
     assert_int_equal(a->N, b->N);
-    assert_same_double(a->amplitude, b->amplitude, "amplitude");
+    assert_same_double(a->amplitude.value, b->amplitude.value, "amplitude");
     assert_int_equal(a->fir_length, b->fir_length);
     assert_int_equal(a->fir_passes, b->fir_passes);
-    assert_int_equal(a->estimator_type, b->estimator_type);
-    assert_same_double(a->est_Q, b->est_Q, "estimator.Q");
-    for (int i = 0; i < 2; i++)
-        assert_same_double(a->est_R[i], b->est_R[i], "estimator.R");
-    for (int i = 0; i < 4; i++) {
-        assert_same_double(a->est_P0[i], b->est_P0[i], "estimator.P0");
-        assert_same_double(a->est_x0[i], b->est_x0[i], "estimator.x0");
-    }
+    assert_int_equal(a->estimator.type, b->estimator.type);
+    assert_int_equal(a->estimator.smoother, b->estimator.smoother);
+    assert_memory_equal(a->estimator.own.bytes, b->estimator.own.bytes,
+                        eilc_estimator_get((eilc_estimator_type)a->estimator.type)->ops->own_size);
     assert_int_equal(a->iterations, b->iterations);
     assert_same_case(&a->ilc, &b->ilc, "ilc");
     assert_int_equal(a->runs, b->runs);
@@ -273,39 +264,39 @@ static void test_defaults_match_spec(void **state)
     eilc_config c;
     assert_int_equal(eilc_config_defaults(&c), EILC_OK);
     assert_int_equal(c.plant_type, EILC_PLANT_FLEXIBLE_JOINT);
-    assert_true(c.joint.Jm == 5.0e-3);
-    assert_true(c.joint.Ja == 0.042);
-    assert_true(c.joint.k1 == 16.7);
-    assert_true(c.joint.k3 == 1.5e4);
-    assert_true(c.joint.d == 0.1);
-    assert_true(c.joint.fv == 6.0e-3);
-    assert_true(c.joint.fc == 0.01);
-    assert_true(c.joint.mu_k == 0.5);
-    assert_true(c.joint.alpha == 100.0);
-    assert_true(c.joint.beta == 10.0);
-    assert_true(c.joint.arm_length == 1.53);
-    assert_true(c.joint.gear_ratio == 220.0);
-    assert_true(c.process_noise_var == 1.0e-6);
-    assert_true(c.measurement_noise_var[0] == 1.0e-4);
-    assert_true(c.measurement_noise_var[1] == 1.0e-4);
+    assert_true(tu_joint(&c)->plant.Jm == 5.0e-3);
+    assert_true(tu_joint(&c)->plant.Ja == 0.042);
+    assert_true(tu_joint(&c)->plant.k1 == 16.7);
+    assert_true(tu_joint(&c)->plant.k3 == 1.5e4);
+    assert_true(tu_joint(&c)->plant.d == 0.1);
+    assert_true(tu_joint(&c)->plant.fv == 6.0e-3);
+    assert_true(tu_joint(&c)->plant.fc == 0.01);
+    assert_true(tu_joint(&c)->plant.mu_k == 0.5);
+    assert_true(tu_joint(&c)->plant.alpha == 100.0);
+    assert_true(tu_joint(&c)->plant.beta == 10.0);
+    assert_true(tu_joint(&c)->plant.arm_length == 1.53);
+    assert_true(tu_joint(&c)->plant.gear_ratio == 220.0);
+    assert_true(tu_joint(&c)->process_noise_var == 1.0e-6);
+    assert_true(tu_joint(&c)->measurement_noise_var[0] == 1.0e-4);
+    assert_true(tu_joint(&c)->measurement_noise_var[1] == 1.0e-4);
     for (int i = 0; i < 4; i++) {
-        assert_true(c.plant_x0[i] == 0.0);
-        assert_true(c.est_x0[i] == 0.0);
-        assert_true(c.est_P0[i] == 1.0e-4);
+        assert_true(tu_joint(&c)->x0[i] == 0.0);
+        assert_true(c.filter.x0[i] == 0.0);
+        assert_true(c.filter.P0[5 * (i)] == 1.0e-4);
     }
-    assert_true(c.kp == 1.0);
+    assert_true(tu_joint(&c)->kp == 1.0);
     assert_true(c.Ts == 1.0e-3);
     assert_int_equal(c.N, 1000);
-    assert_true(c.amplitude == 0.25);
+    assert_true(c.amplitude.value == 0.25);
     assert_int_equal(c.fir_length, 100);
     assert_int_equal(c.fir_passes, 4);
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_EKF);
-    assert_true(c.est_Q == 1.0e-6);
-    assert_true(c.est_R[0] == 1.0e-4);
-    assert_true(c.est_R[1] == 1.0e-4);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_EKF);
+    assert_true(c.filter.Q[0] == 1.0e-6);
+    assert_true(c.filter.R[3 * (0)] == 1.0e-4);
+    assert_true(c.filter.R[3 * (1)] == 1.0e-4);
     assert_int_equal(c.iterations, 100);
     assert_null(c.ilc.name);
-    assert_true(c.ilc.Wu == 0.1);
+    assert_true(c.ilc.Wu.value == 0.1);
     assert_true(c.ilc.lambda == 1.0);
     assert_int_equal(c.ilc.weighting, EILC_WEIGHTING_COVARIANCE);
     assert_true(c.ilc.scale_weights);
@@ -314,7 +305,7 @@ static void test_defaults_match_spec(void **state)
     assert_true(c.seed == 1);
     assert_int_equal(c.ncases, 1);
     assert_string_equal(c.cases[0].name, "default");
-    assert_true(c.cases[0].Wu == 0.1);
+    assert_true(c.cases[0].Wu.value == 0.1);
     assert_true(c.cases[0].lambda == 1.0);
     assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_COVARIANCE);
     assert_true(c.cases[0].scale_weights);
@@ -394,7 +385,7 @@ static void test_paper_yaml(void **state)
     assert_int_equal(c.ncases, 5);
     for (int i = 0; i < 5; i++) {
         assert_string_equal(c.cases[i].name, table1[i].name);
-        assert_true(c.cases[i].Wu == table1[i].Wu);
+        assert_true(c.cases[i].Wu.value == table1[i].Wu);
         assert_true(c.cases[i].lambda == table1[i].lambda);
         assert_int_equal(c.cases[i].weighting, EILC_WEIGHTING_COVARIANCE);
         assert_true(c.cases[i].scale_weights);
@@ -405,14 +396,14 @@ static void test_paper_yaml(void **state)
     assert_int_equal(c.iterations, 100);
     assert_int_equal(c.N, 1000);
     assert_true(c.Ts == 1.0e-3);
-    assert_true(c.est_Q == 1.0e-6);
-    assert_true(c.est_P0[3] == 1.0e-4);
+    assert_true(c.filter.Q[0] == 1.0e-6);
+    assert_true(c.filter.P0[5 * (3)] == 1.0e-4);
     assert_string_equal(c.csv_path, "results/paper.csv");
     assert_null(c.trajectories_path);
     assert_string_equal(c.source, PAPER_YAML);
     /* what paper.yaml leaves out has the SPEC.md §1 defaults */
-    assert_true(c.joint.k3 == 1.5e4);
-    assert_true(c.kp == 1.0);
+    assert_true(tu_joint(&c)->plant.k3 == 1.5e4);
+    assert_true(tu_joint(&c)->kp == 1.0);
     eilc_config_free(&c);
 }
 
@@ -445,37 +436,37 @@ static void test_full_yaml_every_key(void **state)
     (void)state;
     eilc_config c;
     load_ok(&c, GOOD_DIR "/full.yaml", NULL, 0);
-    assert_true(c.joint.Jm == 4.0e-3);
-    assert_true(c.joint.Ja == 0.05);
-    assert_true(c.joint.k1 == 20);
-    assert_true(c.joint.k3 == 1.0e4);
-    assert_true(c.joint.d == 0.2);
-    assert_true(c.joint.fv == 0.007);
-    assert_true(c.joint.fc == 0.02);
-    assert_true(c.joint.mu_k == 0.25);
-    assert_true(c.joint.alpha == 50);
-    assert_true(c.joint.beta == 5);
-    assert_true(c.joint.arm_length == 1.25);
-    assert_true(c.joint.gear_ratio == 100);
-    assert_true(c.process_noise_var == 2.0e-6);
-    assert_true(c.measurement_noise_var[0] == 2.0e-4);
-    assert_true(c.measurement_noise_var[1] == 3.0e-4);
-    assert_true(c.plant_x0[0] == 0.1 && c.plant_x0[1] == 0.2);
-    assert_true(c.plant_x0[2] == -0.3 && c.plant_x0[3] == 0.4);
-    assert_true(c.kp == 2.5);
+    assert_true(tu_joint(&c)->plant.Jm == 4.0e-3);
+    assert_true(tu_joint(&c)->plant.Ja == 0.05);
+    assert_true(tu_joint(&c)->plant.k1 == 20);
+    assert_true(tu_joint(&c)->plant.k3 == 1.0e4);
+    assert_true(tu_joint(&c)->plant.d == 0.2);
+    assert_true(tu_joint(&c)->plant.fv == 0.007);
+    assert_true(tu_joint(&c)->plant.fc == 0.02);
+    assert_true(tu_joint(&c)->plant.mu_k == 0.25);
+    assert_true(tu_joint(&c)->plant.alpha == 50);
+    assert_true(tu_joint(&c)->plant.beta == 5);
+    assert_true(tu_joint(&c)->plant.arm_length == 1.25);
+    assert_true(tu_joint(&c)->plant.gear_ratio == 100);
+    assert_true(tu_joint(&c)->process_noise_var == 2.0e-6);
+    assert_true(tu_joint(&c)->measurement_noise_var[0] == 2.0e-4);
+    assert_true(tu_joint(&c)->measurement_noise_var[1] == 3.0e-4);
+    assert_true(tu_joint(&c)->x0[0] == 0.1 && tu_joint(&c)->x0[1] == 0.2);
+    assert_true(tu_joint(&c)->x0[2] == -0.3 && tu_joint(&c)->x0[3] == 0.4);
+    assert_true(tu_joint(&c)->kp == 2.5);
     assert_true(c.Ts == 5.0e-4);
     assert_int_equal(c.N, 2000);
-    assert_true(c.amplitude == -0.5);
+    assert_true(c.amplitude.value == -0.5);
     assert_int_equal(c.fir_length, 50);
     assert_int_equal(c.fir_passes, 0);
-    assert_true(c.est_Q == 3.0e-6);
-    assert_true(c.est_R[0] == 4.0e-4 && c.est_R[1] == 5.0e-4);
-    assert_true(c.est_P0[0] == 1.0e-3 && c.est_P0[1] == 2.0e-3);
-    assert_true(c.est_P0[2] == 3.0e-3 && c.est_P0[3] == 4.0e-3);
-    assert_true(c.est_x0[0] == -0.1 && c.est_x0[1] == -0.2);
-    assert_true(c.est_x0[2] == 0.3 && c.est_x0[3] == -0.4);
+    assert_true(c.filter.Q[0] == 3.0e-6);
+    assert_true(c.filter.R[3 * (0)] == 4.0e-4 && c.filter.R[3 * (1)] == 5.0e-4);
+    assert_true(c.filter.P0[5 * (0)] == 1.0e-3 && c.filter.P0[5 * (1)] == 2.0e-3);
+    assert_true(c.filter.P0[5 * (2)] == 3.0e-3 && c.filter.P0[5 * (3)] == 4.0e-3);
+    assert_true(c.filter.x0[0] == -0.1 && c.filter.x0[1] == -0.2);
+    assert_true(c.filter.x0[2] == 0.3 && c.filter.x0[3] == -0.4);
     assert_int_equal(c.iterations, 7);
-    assert_true(c.ilc.Wu == 0.5);
+    assert_true(c.ilc.Wu.value == 0.5);
     assert_true(c.ilc.lambda == 2);
     assert_int_equal(c.ilc.weighting, EILC_WEIGHTING_IDENTITY);
     assert_false(c.ilc.scale_weights);
@@ -485,21 +476,21 @@ static void test_full_yaml_every_key(void **state)
     assert_int_equal(c.ncases, 3);
     /* case 1 inherits everything from ilc */
     assert_string_equal(c.cases[0].name, "Inherits everything");
-    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].Wu.value == 0.5);
     assert_true(c.cases[0].lambda == 2);
     assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_IDENTITY);
     assert_false(c.cases[0].scale_weights);
     assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
     /* case 2 sets everything */
     assert_string_equal(c.cases[1].name, "Own values");
-    assert_true(c.cases[1].Wu == 0);
+    assert_true(c.cases[1].Wu.value == 0);
     assert_true(c.cases[1].lambda == 0.25);
     assert_int_equal(c.cases[1].weighting, EILC_WEIGHTING_COVARIANCE);
     assert_true(c.cases[1].scale_weights);
     assert_int_equal(c.cases[1].solver, EILC_SOLVER_LIFTED);
     /* case 3: no name, lambda with a sign */
     assert_string_equal(c.cases[2].name, "case3");
-    assert_true(c.cases[2].Wu == 0.5);
+    assert_true(c.cases[2].Wu.value == 0.5);
     assert_true(c.cases[2].lambda == 3);
     assert_string_equal(c.csv_path, "out/full.csv");
     assert_string_equal(c.trajectories_path, "out/full-traj.csv");
@@ -511,8 +502,8 @@ static void test_anchors_and_aliases(void **state)
     (void)state;
     eilc_config c;
     load_ok(&c, GOOD_DIR "/anchors.yaml", NULL, 0);
-    assert_true(c.est_R[0] == 2.0e-4 && c.est_R[1] == 2.0e-4);
-    assert_true(c.measurement_noise_var[0] == 2.0e-4 && c.measurement_noise_var[1] == 2.0e-4);
+    assert_true(c.filter.R[3 * (0)] == 2.0e-4 && c.filter.R[3 * (1)] == 2.0e-4);
+    assert_true(tu_joint(&c)->measurement_noise_var[0] == 2.0e-4 && tu_joint(&c)->measurement_noise_var[1] == 2.0e-4);
     assert_string_equal(c.cases[0].name, "Test A");
     assert_string_equal(c.csv_path, "Test A");
     eilc_config_free(&c);
@@ -536,18 +527,18 @@ static void test_inheritance_from_ilc(void **state)
     load_ok(&c, path, NULL, 0);
     assert_int_equal(c.ncases, 3);
     assert_string_equal(c.cases[0].name, "a");
-    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].Wu.value == 0.5);
     assert_true(c.cases[0].lambda == 2);
     assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_IDENTITY);
     assert_false(c.cases[0].scale_weights);
     assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
     assert_string_equal(c.cases[1].name, "b");
-    assert_true(c.cases[1].Wu == 0.5);
+    assert_true(c.cases[1].Wu.value == 0.5);
     assert_true(c.cases[1].lambda == 3);
     assert_int_equal(c.cases[1].solver, EILC_SOLVER_LIFTED);
     assert_int_equal(c.cases[1].weighting, EILC_WEIGHTING_IDENTITY);
     assert_string_equal(c.cases[2].name, "case3");
-    assert_true(c.cases[2].Wu == 0);
+    assert_true(c.cases[2].Wu.value == 0);
     assert_true(c.cases[2].lambda == 2);
     assert_true(c.cases[2].scale_weights);
     assert_string_equal(c.csv_path, "results/inherit.csv");
@@ -563,7 +554,7 @@ static void test_default_case_from_ilc(void **state)
     load_ok(&c, path, NULL, 0);
     assert_int_equal(c.ncases, 1);
     assert_string_equal(c.cases[0].name, "default");
-    assert_true(c.cases[0].Wu == 0.25);
+    assert_true(c.cases[0].Wu.value == 0.25);
     assert_true(c.cases[0].lambda == 4);
     assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
     assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_COVARIANCE);
@@ -583,11 +574,11 @@ static void test_scalar_forms(void **state)
                                     "output: {csv: 'a b.csv', trajectories: ~}\n");
     eilc_config c;
     load_ok(&c, path, NULL, 0);
-    assert_true(c.joint.Jm == 5e-3);
-    assert_true(c.joint.Ja == 0.5);
-    assert_true(c.joint.k1 == 3.0);
-    assert_true(c.joint.k3 == 1e4);
-    assert_true(c.joint.fv == 0);
+    assert_true(tu_joint(&c)->plant.Jm == 5e-3);
+    assert_true(tu_joint(&c)->plant.Ja == 0.5);
+    assert_true(tu_joint(&c)->plant.k1 == 3.0);
+    assert_true(tu_joint(&c)->plant.k3 == 1e4);
+    assert_true(tu_joint(&c)->plant.fv == 0);
     assert_int_equal(c.N, 300);
     assert_true(c.seed == 0);
     assert_int_equal(c.runs, 1);
@@ -686,7 +677,7 @@ static void test_override_lambda_inherited(void **state)
     assert_true(c.ilc.lambda == 10);
     assert_true(c.cases[0].lambda == 10);  /* does not set lambda: inherits the override */
     assert_true(c.cases[1].lambda == 0.5); /* sets it */
-    assert_true(c.cases[0].Wu == 0.2);
+    assert_true(c.cases[0].Wu.value == 0.2);
     eilc_config_free(&c);
 }
 
@@ -699,13 +690,13 @@ static void test_override_case_item_and_lists(void **state)
                         "montecarlo.seed=42"};
     eilc_config c;
     load_ok(&c, PAPER_YAML, ov, (int)(sizeof ov / sizeof ov[0]));
-    assert_true(c.cases[0].Wu == 0.5);
+    assert_true(c.cases[0].Wu.value == 0.5);
     assert_true(c.cases[0].lambda == 1);
     assert_string_equal(c.cases[0].name, "Test 1");
-    assert_true(c.cases[1].Wu == 0.01);
+    assert_true(c.cases[1].Wu.value == 0.01);
     assert_string_equal(c.cases[1].name, "Test 2b");
-    assert_true(c.est_R[0] == 1e-3 && c.est_R[1] == 2e-3);
-    assert_true(c.est_P0[0] == 1e-4 && c.est_P0[1] == 5e-4 && c.est_P0[2] == 1e-4);
+    assert_true(c.filter.R[3 * (0)] == 1e-3 && c.filter.R[3 * (1)] == 2e-3);
+    assert_true(c.filter.P0[5 * (0)] == 1e-4 && c.filter.P0[5 * (1)] == 5e-4 && c.filter.P0[5 * (2)] == 1e-4);
     /* paper.yaml sets solver in ilc, the cases inherit it: so does the override */
     for (int i = 0; i < 5; i++)
         assert_int_equal(c.cases[i].solver, EILC_SOLVER_LIFTED);
@@ -722,14 +713,14 @@ static void test_override_creates_sections(void **state)
                         "sampling.N=600"};
     eilc_config c;
     load_ok(&c, PAPER_YAML, ov, 4);
-    assert_true(c.kp == 2);
+    assert_true(tu_joint(&c)->kp == 2);
     assert_string_equal(c.trajectories_path, "traj.csv");
     assert_int_equal(c.N, 600);
     assert_true(c.Ts == 1.0e-3); /* the rest of sampling kept */
     eilc_config_free(&c);
 
     load_ok(&c, NULL, ov, 4);
-    assert_true(c.kp == 2);
+    assert_true(tu_joint(&c)->kp == 2);
     assert_int_equal(c.N, 600);
     assert_string_equal(c.csv_path, "results/default.csv");
     assert_string_equal(c.source, "");
@@ -738,8 +729,8 @@ static void test_override_creates_sections(void **state)
     const char *path = tu_write_temp("nullsec.yaml", "controller:\nplant: {Jm: 1}\n");
     const char *ov2[] = {"controller.kp=3", "output.trajectories="};
     load_ok(&c, path, ov2, 2);
-    assert_true(c.kp == 3);
-    assert_true(c.joint.Jm == 1);
+    assert_true(tu_joint(&c)->kp == 3);
+    assert_true(tu_joint(&c)->plant.Jm == 1);
     assert_null(c.trajectories_path);
     eilc_config_free(&c);
 }
@@ -753,7 +744,7 @@ static void test_override_collections(void **state)
     load_ok(&c, PAPER_YAML, ov, 1);
     assert_int_equal(c.ncases, 5);
     assert_string_equal(c.cases[2].name, "x");
-    assert_true(c.cases[2].Wu == 1);
+    assert_true(c.cases[2].Wu.value == 1);
     assert_true(c.cases[2].lambda == 1.0); /* from ilc (default) */
     eilc_config_free(&c);
 
@@ -762,7 +753,7 @@ static void test_override_collections(void **state)
     assert_int_equal(c.ncases, 1);
     assert_string_equal(c.cases[0].name, "only");
     assert_true(c.cases[0].lambda == 0.5);
-    assert_true(c.cases[0].Wu == 0.1);
+    assert_true(c.cases[0].Wu.value == 0.1);
     eilc_config_free(&c);
 }
 
@@ -995,7 +986,7 @@ static void test_lti_plant_matrices(void **state)
              SISO);
     eilc_config c;
     load_text(&c, text, NULL, 0);
-    const eilc_lti_matrices *p = &c.lti;
+    const eilc_lti_matrices *p = &tu_lti(&c)->plant;
     assert_int_equal(c.plant_type, EILC_PLANT_LTI);
     assert_int_equal(p->nx, 2);
     assert_int_equal(p->nu, 1);
@@ -1018,36 +1009,34 @@ static void test_lti_plant_matrices(void **state)
     assert_true(p->Dyu[0] == 0 && p->Dyr[0] == 0 && p->Dzr[0] == 0);
     assert_true(p->G[0] == 1 && p->G[1] == 0 && p->G[2] == 0 && p->G[3] == 1);
     /* a flat list is the diagonal; a number a 1 x 1 */
-    assert_true(c.lti_process_cov[0] == 1.0e-4 && c.lti_process_cov[1] == 0);
-    assert_true(c.lti_process_cov[2] == 0 && c.lti_process_cov[3] == 2.0e-4);
-    assert_true(c.lti_meas_cov[0] == 3.0e-4);
-    assert_true(c.lti_x0[0] == 1 && c.lti_x0[1] == -2);
+    assert_true(tu_lti(&c)->process_cov[0] == 1.0e-4 && tu_lti(&c)->process_cov[1] == 0);
+    assert_true(tu_lti(&c)->process_cov[2] == 0 && tu_lti(&c)->process_cov[3] == 2.0e-4);
+    assert_true(tu_lti(&c)->meas_cov[0] == 3.0e-4);
+    assert_true(tu_lti(&c)->x0[0] == 1 && tu_lti(&c)->x0[1] == -2);
     /* the estimator: kf by default, Q and R from the plant's noise, P0 = I, x0 = 0 */
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_KF);
-    assert_same_doubles(c.lti_Q, c.lti_process_cov, 4, "Q");
-    assert_true(c.lti_Q != c.lti_process_cov); /* own copies */
-    assert_true(c.lti_R[0] == 3.0e-4);
-    assert_true(c.lti_P0[0] == 1 && c.lti_P0[1] == 0 && c.lti_P0[2] == 0 && c.lti_P0[3] == 1);
-    assert_true(c.lti_xhat0[0] == 0 && c.lti_xhat0[1] == 0);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_KF);
+    assert_same_doubles(c.filter.Q, tu_lti(&c)->process_cov, 4, "Q");
+    assert_true(c.filter.Q != tu_lti(&c)->process_cov); /* own copies */
+    assert_true(c.filter.R[0] == 3.0e-4);
+    assert_true(c.filter.P0[0] == 1 && c.filter.P0[1] == 0 && c.filter.P0[2] == 0 && c.filter.P0[3] == 1);
+    assert_true(c.filter.x0[0] == 0 && c.filter.x0[1] == 0);
     /* without a model section the model is a deep copy of the plant */
-    assert_same_lti(&c.lti_model, &c.lti);
-    assert_true(c.lti_model.A != c.lti.A && c.lti_model.G != c.lti.G);
-    /* the joint's values are untouched; the joint's model equals the joint */
-    assert_same_joint(&c.model_joint, &c.joint);
+    assert_same_lti(&tu_lti(&c)->model, &tu_lti(&c)->plant);
+    assert_true(tu_lti(&c)->model.A != tu_lti(&c)->plant.A && tu_lti(&c)->model.G != tu_lti(&c)->plant.G);
     /* the weights: scalars */
-    assert_int_equal(c.cases[0].Wu_dim, 0);
-    assert_int_equal(c.cases[0].We_dim, 0);
-    assert_true(c.cases[0].We == 1.0);
+    assert_int_equal(c.cases[0].Wu.dim, 0);
+    assert_int_equal(c.cases[0].We.dim, 0);
+    assert_true(c.cases[0].We.value == 1.0);
     eilc_config_free(&c);
 
     /* without the plant's noise: plant covariances and x0 zero */
     snprintf(text, sizeof text, "%sestimator: {R: [[2.0e-2]]}\n", SISO);
     load_text(&c, text, NULL, 0);
-    assert_true(c.lti_process_cov[0] == 0 && c.lti_process_cov[3] == 0);
-    assert_true(c.lti_meas_cov[0] == 0);
-    assert_true(c.lti_x0[0] == 0 && c.lti_x0[1] == 0);
-    assert_true(c.lti_Q[0] == 0 && c.lti_Q[3] == 0);
-    assert_true(c.lti_R[0] == 2.0e-2);
+    assert_true(tu_lti(&c)->process_cov[0] == 0 && tu_lti(&c)->process_cov[3] == 0);
+    assert_true(tu_lti(&c)->meas_cov[0] == 0);
+    assert_true(tu_lti(&c)->x0[0] == 0 && tu_lti(&c)->x0[1] == 0);
+    assert_true(c.filter.Q[0] == 0 && c.filter.Q[3] == 0);
+    assert_true(c.filter.R[0] == 2.0e-2);
     eilc_config_free(&c);
 }
 
@@ -1070,16 +1059,16 @@ static void test_lti_covariances(void **state)
              SISO, off);
     eilc_config c;
     load_text(&c, text, NULL, 0);
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_STATIONARY_KF);
-    assert_int_equal(c.lti.nw, 3);
-    assert_true(AT(c.lti.G, 2, 0, 2) == 0.5);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_STATIONARY_KF);
+    assert_int_equal(tu_lti(&c)->plant.nw, 3);
+    assert_true(AT(tu_lti(&c)->plant.G, 2, 0, 2) == 0.5);
     const double mean = 0.5 * (0.5 + off);
-    assert_same_double(AT(c.lti_process_cov, 3, 0, 1), mean, "W(0,1)");
-    assert_same_double(AT(c.lti_process_cov, 3, 1, 0), mean, "W(1,0)");
-    assert_true(AT(c.lti_process_cov, 3, 2, 2) == 0); /* semidefinite is fine */
-    assert_true(AT(c.lti_Q, 3, 0, 1) == 0.25 && AT(c.lti_Q, 3, 1, 0) == 0.25);
-    assert_true(AT(c.lti_P0, 2, 0, 1) == 1 && AT(c.lti_P0, 2, 1, 1) == 2);
-    assert_true(c.lti_xhat0[0] == 0.5 && c.lti_xhat0[1] == 0.25);
+    assert_same_double(AT(tu_lti(&c)->process_cov, 3, 0, 1), mean, "W(0,1)");
+    assert_same_double(AT(tu_lti(&c)->process_cov, 3, 1, 0), mean, "W(1,0)");
+    assert_true(AT(tu_lti(&c)->process_cov, 3, 2, 2) == 0); /* semidefinite is fine */
+    assert_true(AT(c.filter.Q, 3, 0, 1) == 0.25 && AT(c.filter.Q, 3, 1, 0) == 0.25);
+    assert_true(AT(c.filter.P0, 2, 0, 1) == 1 && AT(c.filter.P0, 2, 1, 1) == 2);
+    assert_true(c.filter.x0[0] == 0.5 && c.filter.x0[1] == 0.25);
     eilc_config_free(&c);
 
     /* 1e-11 off is not symmetric */
@@ -1091,7 +1080,7 @@ static void test_lti_covariances(void **state)
     /* semidefinite Q is fine, a semidefinite R is not */
     snprintf(text, sizeof text, "%sestimator: {Q: [[1, 1], [1, 1]], R: 1}\n", SISO);
     load_text(&c, text, NULL, 0);
-    assert_true(c.lti_Q[1] == 1);
+    assert_true(c.filter.Q[1] == 1);
     eilc_config_free(&c);
     snprintf(text, sizeof text, "%sestimator: {type: kf}\n", SISO);
     load_text_fails(text, NULL, 0,
@@ -1108,13 +1097,13 @@ static void test_lti_model_section(void **state)
              SISO);
     eilc_config c;
     load_text(&c, text, NULL, 0);
-    assert_true(c.lti.A[0] == 0.9);       /* the plant keeps its own */
-    assert_true(c.lti_model.A[0] == 0.8); /* the model's */
-    assert_true(c.lti_model.A[2] == 0.2);
-    assert_same_doubles(c.lti_model.Bu, c.lti.Bu, 2, "model.Bu");
-    assert_same_doubles(c.lti_model.Cz, c.lti.Cz, 2, "model.Cz");
-    assert_true(c.lti_model.Bu != c.lti.Bu);
-    assert_true(c.lti_model.G[0] == 1 && c.lti_model.G[3] == 1);
+    assert_true(tu_lti(&c)->plant.A[0] == 0.9);       /* the plant keeps its own */
+    assert_true(tu_lti(&c)->model.A[0] == 0.8); /* the model's */
+    assert_true(tu_lti(&c)->model.A[2] == 0.2);
+    assert_same_doubles(tu_lti(&c)->model.Bu, tu_lti(&c)->plant.Bu, 2, "model.Bu");
+    assert_same_doubles(tu_lti(&c)->model.Cz, tu_lti(&c)->plant.Cz, 2, "model.Cz");
+    assert_true(tu_lti(&c)->model.Bu != tu_lti(&c)->plant.Bu);
+    assert_true(tu_lti(&c)->model.G[0] == 1 && tu_lti(&c)->model.G[3] == 1);
     eilc_config_free(&c);
 
     /* a 3-state model of the 2-state plant: the estimator's sizes follow the model */
@@ -1129,19 +1118,19 @@ static void test_lti_model_section(void **state)
              "estimator: {R: 1, Q: [1, 2, 3]}\n",
              SISO);
     load_text(&c, text, NULL, 0);
-    assert_int_equal(c.lti.nx, 2);
-    assert_int_equal(c.lti_model.nx, 3);
-    assert_int_equal(c.lti_model.nw, 3);
-    assert_int_equal(c.lti_model.nu, 1);
-    assert_true(AT(c.lti_model.A, 3, 2, 2) == 0.5);
-    assert_true(c.lti_model.Dzr[0] == 0.5 && c.lti.Dzr[0] == 0);
-    assert_true(AT(c.lti_model.G, 3, 2, 2) == 1); /* the model's own identity */
-    assert_true(AT(c.lti_model.Br, 3, 2, 0) == 0);
-    assert_true(AT(c.lti_Q, 3, 2, 2) == 3);
+    assert_int_equal(tu_lti(&c)->plant.nx, 2);
+    assert_int_equal(tu_lti(&c)->model.nx, 3);
+    assert_int_equal(tu_lti(&c)->model.nw, 3);
+    assert_int_equal(tu_lti(&c)->model.nu, 1);
+    assert_true(AT(tu_lti(&c)->model.A, 3, 2, 2) == 0.5);
+    assert_true(tu_lti(&c)->model.Dzr[0] == 0.5 && tu_lti(&c)->plant.Dzr[0] == 0);
+    assert_true(AT(tu_lti(&c)->model.G, 3, 2, 2) == 1); /* the model's own identity */
+    assert_true(AT(tu_lti(&c)->model.Br, 3, 2, 0) == 0);
+    assert_true(AT(c.filter.Q, 3, 2, 2) == 3);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
-            assert_true(AT(c.lti_P0, 3, i, j) == (i == j ? 1.0 : 0.0));
-    assert_true(c.lti_xhat0[2] == 0);
+            assert_true(AT(c.filter.P0, 3, i, j) == (i == j ? 1.0 : 0.0));
+    assert_true(c.filter.x0[2] == 0);
     eilc_config_free(&c);
 
     /* the model's nu must be the plant's */
@@ -1155,24 +1144,22 @@ static void test_joint_model_section(void **state)
     (void)state;
     eilc_config c;
     load_text(&c, "plant: {Ja: 0.05, k1: 20}\nmodel: {Ja: 0.075}\n", NULL, 0);
-    assert_true(c.joint.Ja == 0.05);
-    assert_true(c.model_joint.Ja == 0.075);
-    assert_true(c.model_joint.k1 == 20);     /* from the plant */
-    assert_true(c.model_joint.Jm == 5.0e-3); /* the plant's default */
-    assert_null(c.lti.A);
-    assert_null(c.lti_model.A);
+    assert_true(tu_joint(&c)->plant.Ja == 0.05);
+    assert_true(tu_joint(&c)->model.Ja == 0.075);
+    assert_true(tu_joint(&c)->model.k1 == 20);     /* from the plant */
+    assert_true(tu_joint(&c)->model.Jm == 5.0e-3); /* the plant's default */
     eilc_config_free(&c);
 
     const char *ov[] = {"model.Ja=0.063", "estimator.type=oracle", "ilc.weighting=identity"};
     load_ok(&c, PAPER_YAML, ov, 3);
-    assert_true(c.model_joint.Ja == 0.063);
-    assert_true(c.joint.Ja == 0.042);
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_ORACLE);
+    assert_true(tu_joint(&c)->model.Ja == 0.063);
+    assert_true(tu_joint(&c)->plant.Ja == 0.042);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_ORACLE);
     eilc_config_free(&c);
 
     load_ok(&c, PAPER_YAML, NULL, 0);
-    assert_same_joint(&c.model_joint, &c.joint);
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_EKF);
+    assert_same_joint(&tu_joint(&c)->model, &tu_joint(&c)->plant);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_EKF);
     eilc_config_free(&c);
 }
 
@@ -1191,17 +1178,17 @@ static void test_lti_estimator_none(void **state)
               "estimator: {type: none}\n"
               "ilc: {weighting: identity}\n",
               NULL, 0);
-    assert_int_equal(c.estimator_type, EILC_ESTIMATOR_NONE);
-    assert_int_equal(c.lti.ny, 0);
-    assert_null(c.lti.Cy);
-    assert_null(c.lti.Dyu);
-    assert_null(c.lti.Dyr);
-    assert_int_equal(c.lti.nz, 2);
-    assert_true(AT(c.lti_meas_cov, 2, 1, 1) == 2.0e-4);
-    assert_null(c.lti_Q);
-    assert_null(c.lti_R);
-    assert_null(c.lti_P0);
-    assert_null(c.lti_xhat0);
+    assert_int_equal(c.estimator.type, EILC_ESTIMATOR_NONE);
+    assert_int_equal(tu_lti(&c)->plant.ny, 0);
+    assert_null(tu_lti(&c)->plant.Cy);
+    assert_null(tu_lti(&c)->plant.Dyu);
+    assert_null(tu_lti(&c)->plant.Dyr);
+    assert_int_equal(tu_lti(&c)->plant.nz, 2);
+    assert_true(AT(tu_lti(&c)->meas_cov, 2, 1, 1) == 2.0e-4);
+    assert_null(c.filter.Q);
+    assert_null(c.filter.R);
+    assert_null(c.filter.P0);
+    assert_null(c.filter.x0);
     eilc_config_free(&c);
 }
 
@@ -1229,34 +1216,34 @@ static void test_weight_matrices(void **state)
               "  - {name: one, We: 5}\n",
               NULL, 0);
     const eilc_case *k = &c.cases[0];
-    assert_int_equal(k->Wu_dim, 2);
-    assert_true(AT(k->Wu_mat, 2, 0, 0) == 0.5 && AT(k->Wu_mat, 2, 0, 1) == 0.25);
-    assert_true(AT(k->Wu_mat, 2, 1, 0) == 0.25 && AT(k->Wu_mat, 2, 1, 1) == 1);
-    assert_true(k->Wu == 0);
-    assert_int_equal(k->We_dim, 2);
-    assert_true(AT(k->We_mat, 2, 0, 0) == 2 && AT(k->We_mat, 2, 1, 1) == 3);
-    assert_true(AT(k->We_mat, 2, 0, 1) == 0);
+    assert_int_equal(k->Wu.dim, 2);
+    assert_true(AT(k->Wu.mat, 2, 0, 0) == 0.5 && AT(k->Wu.mat, 2, 0, 1) == 0.25);
+    assert_true(AT(k->Wu.mat, 2, 1, 0) == 0.25 && AT(k->Wu.mat, 2, 1, 1) == 1);
+    assert_true(k->Wu.value == 0);
+    assert_int_equal(k->We.dim, 2);
+    assert_true(AT(k->We.mat, 2, 0, 0) == 2 && AT(k->We.mat, 2, 1, 1) == 3);
+    assert_true(AT(k->We.mat, 2, 0, 1) == 0);
     k = &c.cases[1];
-    assert_int_equal(k->Wu_dim, 0);
-    assert_true(k->Wu == 0.125);
-    assert_true(k->Wu_mat[0] == 0 && k->Wu_mat[1] == 0); /* no stale matrix behind a number */
-    assert_int_equal(k->We_dim, 2);
-    assert_true(AT(k->We_mat, 2, 0, 1) == 1 && AT(k->We_mat, 2, 1, 1) == 4);
+    assert_int_equal(k->Wu.dim, 0);
+    assert_true(k->Wu.value == 0.125);
+    assert_true(k->Wu.mat[0] == 0 && k->Wu.mat[1] == 0); /* no stale matrix behind a number */
+    assert_int_equal(k->We.dim, 2);
+    assert_true(AT(k->We.mat, 2, 0, 1) == 1 && AT(k->We.mat, 2, 1, 1) == 4);
     k = &c.cases[2];
-    assert_int_equal(k->We_dim, 0); /* a number over the inherited matrix */
-    assert_true(k->We == 5);
-    assert_true(k->We_mat[0] == 0);
-    assert_int_equal(k->Wu_dim, 2); /* inherited */
+    assert_int_equal(k->We.dim, 0); /* a number over the inherited matrix */
+    assert_true(k->We.value == 5);
+    assert_true(k->We.mat[0] == 0);
+    assert_int_equal(k->Wu.dim, 2); /* inherited */
     /* copyable by assignment */
     eilc_case copy = c.cases[0];
-    assert_true(memcmp(copy.Wu_mat, c.cases[0].Wu_mat, sizeof copy.Wu_mat) == 0);
+    assert_true(memcmp(copy.Wu.mat, c.cases[0].Wu.mat, sizeof copy.Wu.mat) == 0);
     eilc_config_free(&c);
 
     /* the joint: nu = nz = 1, a matrix Wu is 1 x 1 (the number) */
     load_text(&c, "ilc: {Wu: [[0.5]], We: [[2]]}\n", NULL, 0);
-    assert_int_equal(c.ilc.Wu_dim, 0);
-    assert_int_equal(c.ilc.We_dim, 0);
-    assert_true(c.ilc.Wu == 0.5 && c.ilc.We == 2);
+    assert_int_equal(c.ilc.Wu.dim, 0);
+    assert_int_equal(c.ilc.We.dim, 0);
+    assert_true(c.ilc.Wu.value == 0.5 && c.ilc.We.value == 2);
     eilc_config_free(&c);
     load_text_fails("ilc: {Wu: [[1, 0], [0, 1]]}\n", NULL, 0,
                     "ilc.Wu: [[1, 0], [0, 1]]: is 2 x 2; the flexible joint has one input (nu = "
@@ -1280,15 +1267,15 @@ static void test_amplitude_list(void **state)
               "estimator: {R: 1}\n"
               "reference: {amplitude: [0.5, -0.25, 1e-3]}\n",
               NULL, 0);
-    assert_int_equal(c.namplitudes, 3);
-    assert_true(c.amplitudes[0] == 0.5 && c.amplitudes[1] == -0.25 && c.amplitudes[2] == 1e-3);
-    assert_true(c.amplitude == 0.5);
+    assert_int_equal(c.amplitude.n, 3);
+    assert_true(c.amplitude.list[0] == 0.5 && c.amplitude.list[1] == -0.25 && c.amplitude.list[2] == 1e-3);
+    assert_true(c.amplitude.value == 0.5);
     eilc_config_free(&c);
 
     load_text(&c, "reference: {amplitude: 0.125}\n", NULL, 0);
-    assert_int_equal(c.namplitudes, 0);
-    assert_null(c.amplitudes);
-    assert_true(c.amplitude == 0.125);
+    assert_int_equal(c.amplitude.n, 0);
+    assert_null(c.amplitude.list);
+    assert_true(c.amplitude.value == 0.125);
     eilc_config_free(&c);
 }
 
@@ -1316,10 +1303,10 @@ static void test_reference_file(void **state)
     eilc_config c;
     load_ok(&c, cfg, NULL, 0);
     snprintf(expect, sizeof expect, "%s/r.csv", d);
-    assert_string_equal(c.reference_file, expect);
+    assert_string_equal(c.reference_file.path, expect);
     static const double r[] = {0, 1, 0.5, -1e-3, 0.25, 2}; /* r(t)_i at t * nz + i */
     for (int i = 0; i < 6; i++)
-        assert_same_double(c.reference_data[i], r[i], "r");
+        assert_same_double(c.reference_file.data[i], r[i], "r");
     eilc_config_free(&c);
 
     /* the joint (nz = 1), no header; --set names the file, relative to the config's folder */
@@ -1329,9 +1316,9 @@ static void test_reference_file(void **state)
     const char *ov[] = {"reference.file=plain.csv"};
     load_ok(&c, cfg, ov, 1);
     snprintf(expect, sizeof expect, "%s/plain.csv", d);
-    assert_string_equal(c.reference_file, expect);
-    assert_true(c.reference_data[0] == 1.5 && c.reference_data[1] == -2);
-    assert_true(c.reference_data[2] == 3e-300);
+    assert_string_equal(c.reference_file.path, expect);
+    assert_true(c.reference_file.data[0] == 1.5 && c.reference_file.data[1] == -2);
+    assert_true(c.reference_file.data[2] == 3e-300);
     eilc_config_free(&c);
 
     /* too many rows, a bad number, a missing file */
@@ -1352,7 +1339,7 @@ static void test_reference_file(void **state)
     write_in(d, "quoted.csv", "\"r, the step\"\n1\n2\n3\n");
     const char *ov5[] = {"reference.file=quoted.csv"};
     load_ok(&c, cfg, ov5, 1);
-    assert_true(c.reference_data[0] == 1 && c.reference_data[2] == 3);
+    assert_true(c.reference_file.data[0] == 1 && c.reference_file.data[2] == 3);
     eilc_config_free(&c);
     write_in(d, "comma.csv", "1\n\"2,5\"\n3\n");
     const char *ov6[] = {"reference.file=comma.csv"};
@@ -1413,12 +1400,12 @@ static void test_lti_round_trip(void **state)
     eilc_config a, b;
     load_ok(&a, cfg, ov, 2);
     /* --set of a matrix entry */
-    assert_true(AT(a.lti.A, 2, 0, 1) == 0.15);
-    assert_true(AT(a.lti_model.A, 3, 2, 2) == 0.2);
-    assert_int_equal(a.lti_model.nx, 3);
-    assert_true(a.lti_Q[0] == 1.0e-6); /* nw = 1 for both */
-    assert_true(AT(a.lti_R, 3, 2, 2) == 3.0e-4);
-    assert_true(a.reference_data[3] == 1e-300);
+    assert_true(AT(tu_lti(&a)->plant.A, 2, 0, 1) == 0.15);
+    assert_true(AT(tu_lti(&a)->model.A, 3, 2, 2) == 0.2);
+    assert_int_equal(tu_lti(&a)->model.nx, 3);
+    assert_true(a.filter.Q[0] == 1.0e-6); /* nw = 1 for both */
+    assert_true(AT(a.filter.R, 3, 2, 2) == 3.0e-4);
+    assert_true(a.reference_file.data[3] == 1e-300);
 
     /* written in another folder: the reference file's path is absolute */
     char path[4200];
@@ -1464,7 +1451,7 @@ static void test_joint_round_trip_new_keys(void **state)
                         "ilc.We=2.5", "reference.amplitude=[0.5]"};
     eilc_config a, b;
     load_ok(&a, PAPER_YAML, ov, 5);
-    assert_int_equal(a.namplitudes, 1);
+    assert_int_equal(a.amplitude.n, 1);
     char path[4200];
     snprintf(path, sizeof path, "%s/effective.yaml", tu_temp_dir());
     write_effective_file(&a, path);

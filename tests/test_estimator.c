@@ -9,6 +9,7 @@
  *   whatever the estimator (the same true trajectory, bit for bit), for the joint's ekf,
  *   oracle and motor_only. */
 #include "testutil.h"
+#include "testcfg.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -18,7 +19,7 @@
 #include "estimators/ekf.h"
 #include "estimators/estimator.h"
 #include "experiment/experiment.h"
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
 #include "base/rng.h"
@@ -33,7 +34,11 @@ static void test_registry(void **state)
         assert_non_null(e->ops->create);
         assert_non_null(e->ops->update);
         assert_non_null(e->ops->mean);
-        assert_true(e->plants != 0);
+        /* it works on some plant type */
+        bool fits = false;
+        for (int p = 0; p < EILC_PLANT_COUNT; p++)
+            fits = fits || eilc_plant_fits(p, (eilc_estimator_type)t);
+        assert_true(fits);
         /* a covariance needs a filter; a data-independent one needs a covariance */
         if (e->flags & EILC_EST_COVARIANCE)
             assert_true(e->flags & EILC_EST_FILTER);
@@ -45,22 +50,22 @@ static void test_registry(void **state)
     assert_null(eilc_estimator_get(EILC_ESTIMATOR_COUNT));
     assert_string_equal(eilc_estimator_name(EILC_ESTIMATOR_COUNT), "unknown");
     eilc_estimator_type list[8];
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 5);
+    assert_int_equal(eilc_plant_estimators(EILC_PLANT_FLEXIBLE_JOINT, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_EKF);
     assert_int_equal(list[1], EILC_ESTIMATOR_ORACLE);
     assert_int_equal(list[2], EILC_ESTIMATOR_MOTOR_ONLY);
     assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
     assert_int_equal(list[4], EILC_ESTIMATOR_PF);
-    assert_int_equal(eilc_estimators_of(EILC_PLANT_LTI, list, 8), 5);
+    assert_int_equal(eilc_plant_estimators(EILC_PLANT_LTI, list, 8), 5);
     assert_int_equal(list[0], EILC_ESTIMATOR_KF);
     assert_int_equal(list[1], EILC_ESTIMATOR_STATIONARY_KF);
     assert_int_equal(list[2], EILC_ESTIMATOR_NONE);
     assert_int_equal(list[3], EILC_ESTIMATOR_UKF);
     assert_int_equal(list[4], EILC_ESTIMATOR_PF);
-    assert_true(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_FLEXIBLE_JOINT));
-    assert_false(eilc_estimator_fits(EILC_ESTIMATOR_EKF, EILC_PLANT_LTI));
+    assert_true(eilc_plant_fits(EILC_PLANT_FLEXIBLE_JOINT, EILC_ESTIMATOR_EKF));
+    assert_false(eilc_plant_fits(EILC_PLANT_LTI, EILC_ESTIMATOR_EKF));
     for (int p = 0; p < EILC_PLANT_COUNT; p++)
-        assert_non_null(eilc_plant_ops_of((eilc_plant_type)p));
+        assert_non_null(eilc_plant_ops_of(p));
     assert_string_equal(eilc_plant_type_name(EILC_PLANT_LTI), "lti");
     assert_null(eilc_plant_ops_of(EILC_PLANT_COUNT));
 }
@@ -213,7 +218,7 @@ static void run_trial0(eilc_estimator_type est, long runs, double *rmse)
     c.N = 400;
     c.iterations = 1;
     c.runs = runs;
-    c.estimator_type = est;
+    assert_int_equal(eilc_estimator_spec_init(&c.estimator, est), EILC_OK);
     c.cases[0].weighting = eilc_estimator_has(est, EILC_EST_COVARIANCE) ? EILC_WEIGHTING_COVARIANCE
                                                                         : EILC_WEIGHTING_IDENTITY;
     eilc_prepared *p = NULL;
@@ -270,9 +275,10 @@ static void test_common_random_numbers_per_case(void **state)
         cases[i] = c.cases[0];
         cases[i].name = strdup("x");
         cases[i].has_estimator = own[i] != EILC_ESTIMATOR_COUNT;
-        cases[i].estimator_type = own[i];
-        cases[i].est_params = c.est_params;
-        cases[i].est_params.particles = 200;
+        if (cases[i].has_estimator)
+            assert_int_equal(eilc_estimator_spec_init(&cases[i].estimator, own[i]), EILC_OK);
+        if (own[i] == EILC_ESTIMATOR_PF)
+            tu_pf(&cases[i].estimator)->particles = 200;
         if (!eilc_estimator_has(own[i], EILC_EST_COVARIANCE) && cases[i].has_estimator)
             cases[i].weighting = EILC_WEIGHTING_IDENTITY;
     }

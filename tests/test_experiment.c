@@ -6,6 +6,7 @@
  * - common random numbers: every case sees the same noise (same rho at k = 0 for all cases,
  *   same rmse at k = 0), results are reproducible, and runs differ from each other. */
 #include "testutil.h"
+#include "testcfg.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -50,7 +51,7 @@ static void test_rho0_and_rmse(void **state)
     (void)state;
     eilc_config c;
     small_config(&c, 300, 3, 2, 2);
-    c.cases[1].Wu = 1.0;
+    c.cases[1].Wu.value = 1.0;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;
@@ -101,13 +102,13 @@ static void test_monotone_on_linear_plant(void **state)
     (void)state;
     eilc_config c;
     small_config(&c, 400, 12, 1, 3);
-    c.joint.k3 = 0.0;
-    c.joint.fc = 0.0;
-    c.model_joint = c.joint; /* the exact model */
-    c.process_noise_var = 0.0;
-    c.measurement_noise_var[0] = c.measurement_noise_var[1] = 0.0;
+    tu_joint(&c)->plant.k3 = 0.0;
+    tu_joint(&c)->plant.fc = 0.0;
+    tu_joint(&c)->model = tu_joint(&c)->plant; /* the exact model */
+    tu_joint(&c)->process_noise_var = 0.0;
+    tu_joint(&c)->measurement_noise_var[0] = tu_joint(&c)->measurement_noise_var[1] = 0.0;
     for (int i = 0; i < 3; i++) {
-        c.cases[i].Wu = 0.0;
+        c.cases[i].Wu.value = 0.0;
         c.cases[i].weighting = EILC_WEIGHTING_IDENTITY;
     }
     c.cases[0].lambda = 1.0;
@@ -147,13 +148,13 @@ static void test_lifted_and_riccati_same_run(void **state)
     (void)state;
     eilc_config c;
     small_config(&c, 500, 10, 1, 6);
-    c.process_noise_var = 0.0;
-    c.measurement_noise_var[0] = c.measurement_noise_var[1] = 0.0;
-    c.est_x0[0] = 0.005;
-    c.est_x0[2] = -0.01;
+    tu_joint(&c)->process_noise_var = 0.0;
+    tu_joint(&c)->measurement_noise_var[0] = tu_joint(&c)->measurement_noise_var[1] = 0.0;
+    c.filter.x0[0] = 0.005;
+    c.filter.x0[2] = -0.01;
     const double wl[3][2] = {{0.1, 1}, {0.01, 1}, {0.1, 0.1}};
     for (int i = 0; i < 3; i++) {
-        c.cases[i].Wu = c.cases[i + 3].Wu = wl[i][0];
+        c.cases[i].Wu.value = c.cases[i + 3].Wu.value = wl[i][0];
         c.cases[i].lambda = c.cases[i + 3].lambda = wl[i][1];
         c.cases[i].solver = EILC_SOLVER_LIFTED;
         c.cases[i + 3].solver = EILC_SOLVER_RICCATI;
@@ -185,9 +186,9 @@ static void test_unstable_discretisation_detected(void **state)
     eilc_config c;
     small_config(&c, 300, 3, 1, 2);
     c.cases[1].lambda = 1e-3; /* an aggressive step in the second case */
-    c.cases[1].Wu = 1e-3;
-    c.joint.k3 = 4e5;
-    c.model_joint = c.joint;
+    c.cases[1].Wu.value = 1e-3;
+    tu_joint(&c)->plant.k3 = 4e5;
+    tu_joint(&c)->model = tu_joint(&c)->plant;
     eilc_results res;
     assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
     eilc_error err = EILC_ERROR_INIT;

@@ -10,7 +10,7 @@
 #include <lapacke.h>
 #include <math.h>
 
-#include "plants/closedloop.h"
+#include "plants/joint/closedloop.h"
 #include "ilc/ilc.h"
 #include "ilc/lifted.h"
 #include "math/linalg.h"

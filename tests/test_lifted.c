@@ -6,7 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "plants/closedloop.h"
+#include "plants/joint/closedloop.h"
 #include "ilc/lifted.h"
 #include "fixture_joint.h"
 #include "fixture_ltv.h"

@@ -16,6 +16,7 @@
  * Through the binary as well: exit 2, nothing written, no hang.
  */
 #include "testutil.h"
+#include "testcfg.h"
 
 #include "config/config.h"
 #include "eilc/error.h"
@@ -215,10 +216,10 @@ static void test_alias_redefined(void **state)
                                                        "sampling: {Ts: &x 0.002}\n"
                                                        "estimator: {Q: *x}\n");
     assert_int_equal(eilc_config_load(&c, path, NULL, 0, &err), EILC_OK);
-    assert_true(c.joint.Jm == 0.25 && c.joint.Ja == 0.25);
-    assert_true(c.joint.k1 == 3 && c.joint.k3 == 3);
-    assert_true(c.kp == 0.5);
-    assert_true(c.est_Q == 0.002);
+    assert_true(tu_joint(&c)->plant.Jm == 0.25 && tu_joint(&c)->plant.Ja == 0.25);
+    assert_true(tu_joint(&c)->plant.k1 == 3 && tu_joint(&c)->plant.k3 == 3);
+    assert_true(tu_joint(&c)->kp == 0.5);
+    assert_true(c.filter.Q[0] == 0.002);
     eilc_config_free(&c);
     eilc_error_free(&err);
 }
@@ -412,7 +413,7 @@ static void test_reference_line_limit(void **state)
     eilc_error err = EILC_ERROR_INIT;
     assert_int_equal(eilc_config_load(&c, reference_config(dir, "r.csv"), NULL, 0, &err),
                      EILC_OK);
-    assert_true(c.reference_data[0] == 1 && c.reference_data[2] == 3);
+    assert_true(c.reference_file.data[0] == 1 && c.reference_file.data[2] == 3);
     eilc_config_free(&c);
     /* a row of 4097 bytes: "1" and 4096 blanks */
     t.n = 0;

@@ -5,7 +5,7 @@
 #include <math.h>
 
 #include "math/linalg.h"
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
 #include "fixture_joint.h"
 
 /* States around the operating range of the default experiment (deflections up to ~0.035 rad,

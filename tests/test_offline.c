@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "testutil.h"
+#include "testcfg.h"
 
 #include "config/config.h"
 #include "estimators/estimator.h"
@@ -151,7 +152,7 @@ static void mul2t(const double *A, const double *B, double *C) /* A B' */
 /* P_next = A P A' + G Q G' (prior), the textbook recursion */
 static void predict_cov(const eilc_config *c, double *P)
 {
-    const double *A = c->lti_model.A, *G = c->lti_model.G, *Q = c->lti_Q;
+    const double *A = tu_lti(c)->model.A, *G = tu_lti(c)->model.G, *Q = c->filter.Q;
     double AP[4], GQ[4];
     mul2(A, P, AP);
     mul2t(AP, A, P);
@@ -167,10 +168,10 @@ static void predict_cov(const eilc_config *c, double *P)
 static void independent_nis(const fixture *f, const double *Pfix, double *nis)
 {
     const eilc_config *c = &f->cfg;
-    const eilc_lti_matrices *m = &c->lti_model;
-    double x[2] = {c->lti_xhat0[0], c->lti_xhat0[1]}, P[4];
-    memcpy(P, Pfix ? Pfix : c->lti_P0, sizeof P);
-    const double R = c->lti_R[0];
+    const eilc_lti_matrices *m = &tu_lti(c)->model;
+    double x[2] = {c->filter.x0[0], c->filter.x0[1]}, P[4];
+    memcpy(P, Pfix ? Pfix : c->filter.P0, sizeof P);
+    const double R = c->filter.R[0];
     for (long t = 0; t < c->N; t++) {
         const double u = f->u[t], r = f->p->r[t];
         double nu = f->y[t] - (m->Cy[0] * x[0] + m->Cy[1] * x[1]);
@@ -228,11 +229,11 @@ static void test_nis_stationary(void **state)
     setup(&f, msd_yaml, stat, 1);
     /* the stationary prior covariance: the Riccati recursion to its limit */
     const eilc_config *c = &f.cfg;
-    const double *C = c->lti_model.Cy;
+    const double *C = tu_lti(c)->model.Cy;
     double P[4] = {1e-4, 0, 0, 1e-4};
     for (int i = 0; i < 20000; i++) {
         double PC[2] = {P[0] * C[0] + P[2] * C[1], P[1] * C[0] + P[3] * C[1]};
-        double S = C[0] * PC[0] + C[1] * PC[1] + c->lti_R[0];
+        double S = C[0] * PC[0] + C[1] * PC[1] + c->filter.R[0];
         P[0] -= PC[0] * PC[0] / S;
         P[1] -= PC[1] * PC[0] / S;
         P[2] -= PC[0] * PC[1] / S;

@@ -30,9 +30,10 @@
 #include "config/config.h"
 #include "estimators/estimator.h"
 #include "math/linalg.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 #include "estimators/resample.h"
 #include "testutil.h"
+#include "testcfg.h"
 
 #ifndef EILC_BINARY
 #error "EILC_BINARY must be defined"
@@ -122,10 +123,10 @@ enum { T_STEPS = 40, SEEDS = 4 };
 /* RMS over t and seeds of |x_pf - x_kf| and of |P_pf - P_kf| (Frobenius) */
 static void pf_vs_kf(long np, double *ex, double *eP)
 {
-    eilc_est_params par = {.alpha = 1, .beta = 2, .kappa = 0, .particles = np,
-                           .resampling = EILC_RESAMPLING_SYSTEMATIC, .ess_threshold = 0.5};
+    eilc_pf_settings par = {.particles = np, .resampling = EILC_RESAMPLING_SYSTEMATIC,
+                            .ess_threshold = 0.5};
     eilc_est_settings s = {.model = eilc_lti_model(&lti2), .Q = Q, .R = R, .P0 = P0, .x0 = X0,
-                           .nx_true = 2, .params = &par};
+                           .nx_true = 2, .own = &par};
     const eilc_estimator_ops *kf = eilc_estimator_get(EILC_ESTIMATOR_KF)->ops;
     const eilc_estimator_ops *pf = eilc_estimator_get(EILC_ESTIMATOR_PF)->ops;
     void *a = NULL, *b = NULL;
@@ -211,10 +212,10 @@ static void test_pf_approaches_kf(void **state)
 static void test_all_weights_zero(void **state)
 {
     (void)state;
-    eilc_est_params par = {.particles = 20, .resampling = EILC_RESAMPLING_SYSTEMATIC,
-                           .ess_threshold = 0.5};
+    eilc_pf_settings par = {.particles = 20, .resampling = EILC_RESAMPLING_SYSTEMATIC,
+                            .ess_threshold = 0.5};
     eilc_est_settings s = {.model = eilc_lti_model(&lti2), .Q = Q, .R = R, .P0 = P0, .x0 = X0,
-                           .nx_true = 2, .params = &par};
+                           .nx_true = 2, .own = &par};
     const eilc_estimator_ops *pf = eilc_estimator_get(EILC_ESTIMATOR_PF)->ops;
     void *b = NULL;
     assert_int_equal(pf->create(&s, NULL, &b), EILC_OK);
@@ -390,9 +391,9 @@ static void test_case_estimator_keys(void **state)
     const char *ok[] = {"cases=[{name: a, estimator: {type: pf, particles: 50}}, {name: b}]"};
     assert_int_equal(load(ok, 1, &c, msg, sizeof msg), EILC_OK);
     assert_true(c.cases[0].has_estimator && !c.cases[1].has_estimator);
-    assert_int_equal(c.cases[0].estimator_type, EILC_ESTIMATOR_PF);
-    assert_int_equal(c.cases[0].est_params.particles, 50);
-    assert_int_equal(c.cases[0].est_params.resampling, EILC_RESAMPLING_SYSTEMATIC);
+    assert_int_equal(c.cases[0].estimator.type, EILC_ESTIMATOR_PF);
+    assert_int_equal(tu_pf(&c.cases[0].estimator)->particles, 50);
+    assert_int_equal(tu_pf(&c.cases[0].estimator)->resampling, EILC_RESAMPLING_SYSTEMATIC);
     assert_non_null(eilc_config_origin(&c, "cases[0].estimator.particles"));
     assert_non_null(eilc_config_origin(&c, "cases[0].estimator.type"));
     const uint64_t h = eilc_config_hash(&c);
@@ -409,7 +410,7 @@ static void test_case_estimator_keys(void **state)
     if (eilc_config_load(&back, path, NULL, 0, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_true(eilc_config_hash(&back) == h);
-    assert_int_equal(back.cases[0].est_params.particles, 50);
+    assert_int_equal(tu_pf(&back.cases[0].estimator)->particles, 50);
     eilc_config_free(&back);
     eilc_error_free(&err);
     const char *other[] = {"cases=[{name: a, estimator: {type: pf, particles: 51}}, {name: b}]"};

@@ -19,11 +19,11 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "plants/controller.h"
+#include "plants/plugin/controller.h"
 #include "ilc/lifted.h"
 #include "math/linalg.h"
-#include "plants/plugin_load.h"
-#include "plants/plugin_model.h"
+#include "plants/plugin/plugin_load.h"
+#include "plants/plugin/plugin_model.h"
 
 enum { DIM = EILC_PLUGIN_DIM_MAX };
 

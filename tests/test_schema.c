@@ -11,8 +11,10 @@
  */
 #include "testutil.h"
 
-#include "config/cfg_schema.h"
+#include "config/cfg_keys.h"
 #include "config/config.h"
+#include "plants/plant.h"
+#include "schema/cfg_rows.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,15 +28,31 @@ static int dim_of(int d)
     return d == CFG_D_NV ? dims[CFG_D_NY] : dims[d];    /* kf: v is on y */
 }
 
-static const eilc_plant_type plants[] = {EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI};
+static const int plants[] = {EILC_PLANT_FLEXIBLE_JOINT, EILC_PLANT_LTI};
 
-/* The first plant type that has key k. */
-static eilc_plant_type first_plant(const cfg_key *k)
+/* The rows of plant type p (cfg_keys.h): the plant-independent ones, its own, the
+ * estimators'. */
+typedef struct {
+    const cfg_key *k[CFG_ROWS_MAX];
+    cfg_row_origin from[CFG_ROWS_MAX];
+    size_t n;
+} rows_t;
+
+static rows_t rows_of(int p)
 {
-    for (int p = 0; p < EILC_PLANT_COUNT; p++)
-        if (cfg_key_applies(k, (eilc_plant_type)p))
-            return (eilc_plant_type)p;
-    return EILC_PLANT_COUNT;
+    rows_t r;
+    r.n = cfg_rows_of(p, r.k, r.from, CFG_ROWS_MAX);
+    return r;
+}
+
+/* Has plant type p key k? */
+static bool applies(const cfg_key *k, int p)
+{
+    const rows_t r = rows_of(p);
+    for (size_t i = 0; i < r.n; i++)
+        if (r.k[i] == k)
+            return true;
+    return false;
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -71,7 +89,7 @@ static void list_text(char *out, size_t cap, int n, double first)
  * the file (identity weighting works with every estimator), the estimator its default, a key
  * written only when set its default.
  */
-static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out, size_t cap)
+static bool value_text(const cfg_key *k, int p, int which, char *out, size_t cap)
 {
     const double number = which == 0 ? 0.5 : 0.25;
     if (which > 1 && k->type != CFG_ENUM && k->type != CFG_ESTIMATOR_TYPE)
@@ -122,7 +140,7 @@ static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out
         return true;
     case CFG_ESTIMATOR_TYPE: {
         eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
-        int n = eilc_estimators_of(p, t, EILC_ESTIMATOR_COUNT);
+        int n = eilc_plant_estimators(p, t, EILC_ESTIMATOR_COUNT);
         if (which >= n)
             return false;
         snprintf(out, cap, "%s", eilc_estimator_name(t[which]));
@@ -144,9 +162,9 @@ static bool value_text(const cfg_key *k, eilc_plant_type p, int which, char *out
         return true;
     case CFG_FILE:
     case CFG_NOTE:
+    case CFG_SPLICE:
     case CFG_CASE_ESTIMATOR:
-    case CFG_PLUGIN_LIB: /* plant.type plugin: tests/plugins */
-    case CFG_PARAMS:
+    case CFG_CUSTOM: /* plant.type plugin's: tests/plugins */
         break;
     }
     return false;
@@ -197,9 +215,9 @@ static void add_line(every_key_file *f, FILE *out, const char *prefix, const cha
     shown_text(g->shown, sizeof g->shown, value);
 }
 
-static bool in_file(const cfg_key *k, eilc_plant_type p, const char *csv)
+static bool in_file(const cfg_key *k, int p, const char *csv)
 {
-    if (!cfg_key_applies(k, p) || k->type == CFG_NOTE)
+    if (!applies(k, p) || k->type == CFG_NOTE)
         return false;
     if (k->estimators || k->type == CFG_CASE_ESTIMATOR) /* tests/test_pf.c, test_est_keys */
         return false;
@@ -209,17 +227,18 @@ static bool in_file(const cfg_key *k, eilc_plant_type p, const char *csv)
 }
 
 /* Every key of plant type p (reference.file = csv instead of the step when csv is given). */
-static void make_file(every_key_file *fp, eilc_plant_type p, const char *csv)
+static void make_file(every_key_file *fp, int p, const char *csv)
 {
     every_key_file f;
     memset(&f, 0, sizeof f);
     size_t len;
     FILE *out = open_memstream(&f.text, &len);
     assert_non_null(out);
+    const rows_t rows = rows_of(p);
     for (int s = 0; s < CFG_NSECTIONS; s++) {
         bool header = false;
-        for (size_t i = 0; i < cfg_nschema; i++) {
-            const cfg_key *k = &cfg_schema[i];
+        for (size_t i = 0; i < rows.n; i++) {
+            const cfg_key *k = rows.k[i];
             if (k->section != (cfg_section)s || !in_file(k, p, csv))
                 continue;
             char path[PATH_CAP], prefix[96], value[512];
@@ -234,8 +253,8 @@ static void make_file(every_key_file *fp, eilc_plant_type p, const char *csv)
                 snprintf(f.keys[f.n].shown, sizeof f.keys[f.n].shown, "[list of 1]");
                 f.n++;
                 const char *lead = "  - ";
-                for (size_t j = 0; j < cfg_nschema; j++) {
-                    const cfg_key *ck = &cfg_schema[j];
+                for (size_t j = 0; j < rows.n; j++) {
+                    const cfg_key *ck = rows.k[j];
                     if (ck->section != CFG_S_CASE || !in_file(ck, p, csv))
                         continue;
                     assert_true(value_text(ck, p, 0, value, sizeof value));
@@ -247,7 +266,7 @@ static void make_file(every_key_file *fp, eilc_plant_type p, const char *csv)
                 continue;
             }
             if (k->type == CFG_FILE)
-                snprintf(value, sizeof value, "%s", csv);
+                snprintf(value, sizeof value, "%s", csv ? csv : "");
             else
                 assert_true(value_text(k, p, 0, value, sizeof value));
             snprintf(prefix, sizeof prefix, "  %s: ", k->key);
@@ -269,14 +288,14 @@ static void load_ok(eilc_config *c, const char *path, const char *const *ov, int
 }
 
 /* The every-key file of p, written; its path (valid until the next tu_write_temp calls). */
-static const char *write_file(eilc_plant_type p, const char *csv, every_key_file *f)
+static const char *write_file(int p, const char *csv, every_key_file *f)
 {
     make_file(f, p, csv);
     return tu_write_temp("every_key.yaml", f->text);
 }
 
 /* A CSV with N rows of nz numbers for the every-key file, the first number `first`. */
-static const char *write_csv(eilc_plant_type p, const char *name, double first)
+static const char *write_csv(int p, const char *name, double first)
 {
     const int nz = p == EILC_PLANT_LTI ? dim_of(CFG_D_NZ) : 1;
     const long N = cfg_schema_find(CFG_S_SAMPLING, p, "N")->lo + 2;
@@ -295,42 +314,68 @@ static const char *write_csv(eilc_plant_type p, const char *name, double first)
 /* ------------------------------------------------------------------------------------------ */
 /* Tests                                                                                       */
 
-/* The table itself: rows of a section together, keys unique, `after` names a key of its
- * section, every key documented (here or by a note), no section fuller than the readers'
- * arrays (CFG_SECTION_MAX). */
+/* The rows of each plant type: a section's rows together, keys unique in a section, `after`
+ * names a key of its section, every key documented (here or by a note), no section fuller than
+ * the readers' arrays (CFG_SECTION_MAX), the plant's estimator.type defaulting to the first
+ * estimator it offers, the estimators' own keys into their own settings only. */
 static void test_table_is_consistent(void **state)
 {
     (void)state;
-    for (int s = 0; s <= CFG_NSECTIONS; s++)
-        for (int p = 0; p < EILC_PLANT_COUNT; p++) {
+    for (int p = 0; p < EILC_PLANT_COUNT; p++) {
+        const rows_t r = rows_of(p);
+        assert_true(r.n < CFG_ROWS_MAX);
+        for (int s = 0; s <= CFG_NSECTIONS; s++) {
             size_t n = 0;
-            for (size_t i = 0; i < cfg_nschema; i++)
-                n += cfg_schema[i].section == (cfg_section)s &&
-                     cfg_key_applies(&cfg_schema[i], (eilc_plant_type)p);
+            for (size_t i = 0; i < r.n; i++)
+                n += r.k[i]->section == (cfg_section)s;
             if (n >= CFG_SECTION_MAX)
-                fail_msg("%s has %zu keys for %s; CFG_SECTION_MAX is %d", cfg_sections[s].name, n,
-                         eilc_plant_type_name((eilc_plant_type)p), CFG_SECTION_MAX);
+                fail_msg("%s has %zu keys for %s; CFG_SECTION_MAX is %d", cfg_sections[s].name,
+                         n, eilc_plant_type_name(p), CFG_SECTION_MAX);
         }
-    for (size_t i = 0; i < cfg_nschema; i++) {
-        const cfg_key *k = &cfg_schema[i];
-        char path[PATH_CAP];
-        cfg_key_path(path, sizeof path, k);
-        if (i > 0 && cfg_schema[i - 1].section != k->section)
-            for (size_t j = 0; j + 1 < i; j++)
-                if (cfg_schema[j].section == k->section)
-                    fail_msg("%s: its section's rows are not together", path);
-        for (size_t j = 0; j < i; j++)
-            if (cfg_schema[j].section == k->section && (cfg_schema[j].plants & k->plants) &&
-                k->key && cfg_schema[j].key && !strcmp(cfg_schema[j].key, k->key))
-                fail_msg("%s: declared twice", path);
-        if (k->after && !cfg_schema_find(k->section, first_plant(k), k->after))
-            fail_msg("%s: written after %s, which is not a key of its section", path, k->after);
-        if (!(k->flags & CFG_GROUPED) && (!k->help || !k->help[0]))
-            fail_msg("%s: no meaning for the keys table", path);
-        if ((k->type == CFG_WEIGHT || k->type == CFG_AMPLITUDE || k->type == CFG_CASES ||
-             k->type == CFG_NOTE || k->type == CFG_NAME) &&
-            !k->allowed)
-            fail_msg("%s: its type needs the allowed values written out", path);
+        for (size_t i = 0; i < r.n; i++) {
+            const cfg_key *k = r.k[i];
+            char path[PATH_CAP];
+            cfg_key_path(path, sizeof path, k);
+            if (k->type == CFG_SPLICE)
+                fail_msg("%s: a splice left in the rows", path);
+            if (i > 0 && r.k[i - 1]->section != k->section)
+                for (size_t j = 0; j + 1 < i; j++)
+                    if (r.k[j]->section == k->section)
+                        fail_msg("%s (%s): its section's rows are not together", path,
+                                 eilc_plant_type_name(p));
+            for (size_t j = 0; j < i; j++)
+                if (r.k[j]->section == k->section && k->key && r.k[j]->key &&
+                    !strcmp(r.k[j]->key, k->key))
+                    fail_msg("%s (%s): declared twice", path, eilc_plant_type_name(p));
+            if (k->after && !cfg_schema_find(k->section, p, k->after))
+                fail_msg("%s: written after %s, which is not a key of its section", path,
+                         k->after);
+            if (!(k->flags & CFG_GROUPED) && (!k->help || !k->help[0]))
+                fail_msg("%s: no meaning for the keys table", path);
+            if ((k->type == CFG_WEIGHT || k->type == CFG_AMPLITUDE || k->type == CFG_CASES ||
+                 k->type == CFG_NOTE || k->type == CFG_NAME || k->type == CFG_CUSTOM) &&
+                !k->allowed)
+                fail_msg("%s: its type needs the allowed values written out", path);
+            if (r.from[i] == CFG_ROW_ESTIMATOR &&
+                (k->base != CFG_IN_EST_OWN || !k->estimators || k->section != CFG_S_ESTIMATOR))
+                fail_msg("%s: an estimator's key must be of the estimator section, into its own "
+                         "settings, with its type's bit",
+                         path);
+            if (k->type == CFG_ESTIMATOR_TYPE &&
+                strcmp(k->def, eilc_estimator_name(cfg_default_estimator(p))) != 0)
+                fail_msg("%s (%s): default %s, but the first estimator it offers is %s", path,
+                         eilc_plant_type_name(p), k->def,
+                         eilc_estimator_name(cfg_default_estimator(p)));
+        }
+    }
+    /* an estimator's own keys fit its settings struct */
+    for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++) {
+        const eilc_estimator_ops *ops = eilc_estimator_get((eilc_estimator_type)e)->ops;
+        assert_true(ops->own_size <= EILC_EST_OWN_MAX);
+        for (size_t i = 0; i < ops->nkeys; i++) {
+            assert_true(ops->keys[i].offset < ops->own_size);
+            assert_int_equal(ops->keys[i].estimators, 1u << e);
+        }
     }
 }
 
@@ -342,7 +387,7 @@ static void test_every_key_loads_with_its_origin(void **state)
     (void)state;
     for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++)
         for (int with_file = 0; with_file < 2; with_file++) {
-            const eilc_plant_type p = plants[pi];
+            const int p = plants[pi];
             const char *csv = with_file ? write_csv(p, "r.csv", 0.5) : NULL;
             every_key_file f;
             const char *path = write_file(p, csv, &f);
@@ -377,7 +422,7 @@ static void test_section_keys_are_the_schema(void **state)
 {
     (void)state;
     for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++) {
-        const eilc_plant_type p = plants[pi];
+        const int p = plants[pi];
         every_key_file f;
         const char *path = write_file(p, NULL, &f);
         char saved[4200];
@@ -431,7 +476,7 @@ static void test_hash_covers_every_key(void **state)
     uint64_t first[2];
     for (size_t pi = 0; pi < sizeof plants / sizeof plants[0]; pi++)
         for (int with_file = 0; with_file < 2; with_file++) {
-            const eilc_plant_type p = plants[pi];
+            const int p = plants[pi];
             const char *csv = with_file ? write_csv(p, "r.csv", 0.5) : NULL;
             every_key_file f;
             char path[4200];
@@ -443,8 +488,9 @@ static void test_hash_covers_every_key(void **state)
             if (!with_file)
                 first[pi] = h;
             int tested = 0;
-            for (size_t i = 0; i < cfg_nschema; i++) {
-                const cfg_key *k = &cfg_schema[i];
+            const rows_t rows = rows_of(p);
+            for (size_t i = 0; i < rows.n; i++) {
+                const cfg_key *k = rows.k[i];
                 /* with the file: reference.file (the rest is tested without; N must be the
                  * file's number of rows there) */
                 if (!in_file(k, p, csv) || k->type == CFG_PLANT_TYPE || k->type == CFG_MODEL_TYPE ||

@@ -17,6 +17,7 @@
  *   falling, Test 2 below Test 1) and --jobs 1 and --jobs 2 write identical files.
  */
 #include "testutil.h"
+#include "testcfg.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -27,7 +28,7 @@
 #include "config/config.h"
 #include "estimators/estimator.h"
 #include "math/linalg.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 #include "plants/plant.h"
 #include "base/rng.h"
 #include "estimators/rts.h"
@@ -270,9 +271,9 @@ static void test_separation_with_smoother(void **state)
     const char *path = tu_write_temp("smoother_lti.yaml", plant_yaml());
     if (eilc_config_load(&c, path, NULL, 0, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
-    assert_int_equal(c.est_params.smoother, EILC_SMOOTHER_RTS);
+    assert_int_equal(c.estimator.smoother, EILC_SMOOTHER_RTS);
     eilc_plant p;
-    if (eilc_plant_prepare(EILC_PLANT_LTI, &c, &p, &err) != EILC_OK)
+    if (eilc_plant_prepare(&c, &c.estimator, &p, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_true(p.dims.constant); /* the smoothed covariance is data-independent too */
     void *ws = NULL;
@@ -412,10 +413,10 @@ static void test_memory_counted(void **state)
         const char *off[] = {"estimator.smoother=none"}, *on[] = {"estimator.smoother=rts"};
         assert_int_equal(eilc_config_load(&c, paths[i], off, 1, &err), EILC_OK);
         const eilc_plant_ops *ops = eilc_plant_ops_of(c.plant_type);
-        const size_t without = ops->workspace_bytes(&c);
+        const size_t without = ops->workspace_bytes(&c, &c.estimator);
         eilc_config_free(&c);
         assert_int_equal(eilc_config_load(&c, paths[i], on, 1, &err), EILC_OK);
-        const size_t with = ops->workspace_bytes(&c);
+        const size_t with = ops->workspace_bytes(&c, &c.estimator);
         eilc_config_free(&c);
         const size_t history = sizeof(double) * (size_t)(2 * nx[i] + 3 * nx[i] * nx[i]) *
                                (size_t)N[i];

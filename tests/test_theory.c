@@ -20,13 +20,15 @@
 #include "ilc/lifted.h"
 #include "math/linalg.h"
 #include "config/config.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 #include "plants/plant.h"
 #include "testutil.h"
+#include "testcfg.h"
 
 /* A random stable system in an eilc_config with only the LTI fields set (the test owns them). */
 typedef struct {
     eilc_config cfg;
+    eilc_lti_settings lti; /* cfg.plant */
     eilc_lti_matrices m;
     double *store;
 } lti_case;
@@ -83,23 +85,27 @@ static void make_system(lti_case *lc, uint64_t seed, int nx, int nu, int nz, int
 
     eilc_config *c = &lc->cfg;
     c->plant_type = EILC_PLANT_LTI;
-    c->estimator_type = est;
-    c->lti = *m;
-    c->lti_model = *m;
-    c->lti_process_cov = take(&next, X * X); /* zero: a noise-free plant */
-    c->lti_meas_cov = take(&next, (size_t)ny * ny);
-    c->lti_x0 = take(&next, X);
-    c->lti_Q = take(&next, X * X);
-    c->lti_R = take(&next, (size_t)ny * ny);
-    c->lti_P0 = take(&next, X * X);
-    c->lti_xhat0 = take(&next, X);
+    c->plant = &lc->lti;
+    c->estimator.type = est;
+    c->filter.nx = nx;
+    c->filter.nw = nx;
+    c->filter.ny = ny;
+    tu_lti(c)->plant = *m;
+    tu_lti(c)->model = *m;
+    tu_lti(c)->process_cov = take(&next, X * X); /* zero: a noise-free plant */
+    tu_lti(c)->meas_cov = take(&next, (size_t)ny * ny);
+    tu_lti(c)->x0 = take(&next, X);
+    c->filter.Q = take(&next, X * X);
+    c->filter.R = take(&next, (size_t)ny * ny);
+    c->filter.P0 = take(&next, X * X);
+    c->filter.x0 = take(&next, X);
     for (int i = 0; i < nx; i++) {
-        EILC_AT(c->lti_Q, nx, i, i) = 0.01;
-        EILC_AT(c->lti_P0, nx, i, i) = 0.5;
-        c->lti_x0[i] = 0.2 * tu_uniform(&s); /* the filter starts with an error */
+        EILC_AT(c->filter.Q, nx, i, i) = 0.01;
+        EILC_AT(c->filter.P0, nx, i, i) = 0.5;
+        tu_lti(c)->x0[i] = 0.2 * tu_uniform(&s); /* the filter starts with an error */
     }
     for (int i = 0; i < ny; i++)
-        EILC_AT(c->lti_R, ny, i, i) = 0.02;
+        EILC_AT(c->filter.R, ny, i, i) = 0.02;
 }
 
 static void free_system(lti_case *lc)
@@ -119,7 +125,7 @@ static void runner_init(runner *rn, lti_case *lc, long N)
 {
     eilc_error err = EILC_ERROR_INIT;
     lc->cfg.N = N;
-    if (eilc_plant_prepare(lc->cfg.plant_type, &lc->cfg, &rn->plant, &err) != EILC_OK)
+    if (eilc_plant_prepare(&lc->cfg, &lc->cfg.estimator, &rn->plant, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_int_equal(rn->plant.ops->create(rn->plant.setup, &rn->ws), EILC_OK);
     assert_int_equal(eilc_trial_record_alloc(&rn->tr, &rn->plant.dims, N, false), EILC_OK);
@@ -494,7 +500,7 @@ static void test_kf_batch_form(void **state)
     /* y(t) = Cy x(t) + Dyu u(t) (a noise-free plant), and the gains K(t) */
     double *y = eilc_alloc((size_t)N * ny), *K = eilc_alloc((size_t)N * nx * ny);
     double P[9], Pn[9], S[4], PCt[6], tmp[9];
-    memcpy(P, lc.cfg.lti_P0, sizeof P);
+    memcpy(P, lc.cfg.filter.P0, sizeof P);
     for (long t = 0; t < N; t++) {
         for (int i = 0; i < ny; i++) {
             double v = EILC_AT(m->Dyu, ny, i, 0) * u[t];
@@ -512,7 +518,7 @@ static void test_kf_batch_form(void **state)
             }
         for (int i = 0; i < ny; i++)
             for (int j = 0; j < ny; j++) {
-                double v = EILC_AT(lc.cfg.lti_R, ny, i, j);
+                double v = EILC_AT(lc.cfg.filter.R, ny, i, j);
                 for (int k = 0; k < nx; k++)
                     v += EILC_AT(m->Cy, ny, i, k) * EILC_AT(PCt, nx, k, j);
                 EILC_AT(S, ny, i, j) = v;
@@ -541,7 +547,7 @@ static void test_kf_batch_form(void **state)
             }
         for (int i = 0; i < nx; i++)
             for (int j = 0; j < nx; j++) {
-                double v = EILC_AT(lc.cfg.lti_Q, nx, i, j);
+                double v = EILC_AT(lc.cfg.filter.Q, nx, i, j);
                 for (int k = 0; k < nx; k++)
                     v += EILC_AT(tmp, nx, i, k) * EILC_AT(m->A, nx, j, k);
                 EILC_AT(P, nx, i, j) = v;

@@ -21,8 +21,9 @@
 
 #include "estimators/estimator.h"
 #include "math/linalg.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 #include "testutil.h"
+#include "estimators/est_ukf.h"
 
 enum { NX = 3, NU = 1, NY = 2, NZ = 1, NW = 2, NSTEPS = 200 };
 
@@ -78,10 +79,10 @@ static void ukf_equals_kf(double alpha, double beta, double kappa)
 {
     lti_case c;
     lti_case_init(&c, 42);
-    eilc_est_params par = {.alpha = alpha, .beta = beta, .kappa = kappa, .particles = 1};
+    eilc_ukf_settings par = {.alpha = alpha, .beta = beta, .kappa = kappa};
     eilc_est_settings s = {.model = eilc_lti_model(&c.m),
                            .Q = c.Q, .R = c.R, .P0 = c.P0, .x0 = c.x0, .nx_true = NX,
-                           .params = &par};
+                           .own = &par};
     const eilc_estimator_ops *kf = eilc_estimator_get(EILC_ESTIMATOR_KF)->ops;
     const eilc_estimator_ops *uk = eilc_estimator_get(EILC_ESTIMATOR_UKF)->ops;
     eilc_error err = EILC_ERROR_INIT;
@@ -169,11 +170,11 @@ static void quad_h(const void *ctx, const double *x, const double *in, double *y
 }
 
 static void *ukf_on(const quad *q, const double *m, const double *P, const double *Q,
-                    const double *R, const double *G, eilc_est_params *par, eilc_est_settings *s)
+                    const double *R, const double *G, eilc_ukf_settings *par, eilc_est_settings *s)
 {
     *s = (eilc_est_settings){.model = {.nx = q->n, .ny = 1, .nw = 1, .nin = 0, .ctx = q,
                                        .f = quad_f, .h = quad_h, .G = G},
-                             .Q = Q, .R = R, .P0 = P, .x0 = m, .nx_true = q->n, .params = par};
+                             .Q = Q, .R = R, .P0 = P, .x0 = m, .nx_true = q->n, .own = par};
     const eilc_estimator_ops *uk = eilc_estimator_get(EILC_ESTIMATOR_UKF)->ops;
     void *st = NULL;
     assert_int_equal(uk->create(s, NULL, &st), EILC_OK);
@@ -216,7 +217,7 @@ static void test_ut_quadratic_mean(void **state)
     }
     const double params[][3] = {{1, 2, 0}, {0.5, 2, 1}, {1, 0, -1}, {0.1, 2, 3}};
     for (size_t p = 0; p < sizeof params / sizeof params[0]; p++) {
-        eilc_est_params par = {.alpha = params[p][0], .beta = params[p][1], .kappa = params[p][2]};
+        eilc_ukf_settings par = {.alpha = params[p][0], .beta = params[p][1], .kappa = params[p][2]};
         eilc_est_settings s;
         void *st = ukf_on(&q, m, P, Q0, R, G, &par, &s);
         uk->predict(st, NULL);
@@ -240,7 +241,7 @@ static void test_ut_quadratic_variance(void **state)
     const double kappas[] = {0.0, 1.0, 2.0, -0.5};
     for (size_t k = 0; k < sizeof kappas / sizeof kappas[0]; k++) {
         /* time update: P(1|0) = Var f(x) + (kappa + beta - 2) q^2 s^2 */
-        eilc_est_params par = {.alpha = 1.0, .beta = 2.0, .kappa = kappas[k]};
+        eilc_ukf_settings par = {.alpha = 1.0, .beta = 2.0, .kappa = kappas[k]};
         eilc_est_settings s;
         void *st = ukf_on(&q, m, P, Q0, R, G, &par, &s);
         uk->predict(st, NULL);
@@ -250,7 +251,7 @@ static void test_ut_quadratic_variance(void **state)
         uk->destroy(st);
     }
     /* the defaults: measurement update through the quadratic, K = Pxy / S, P = s - Pxy^2 / S */
-    eilc_est_params par = {.alpha = 1.0, .beta = 2.0, .kappa = 0.0};
+    eilc_ukf_settings par = {.alpha = 1.0, .beta = 2.0, .kappa = 0.0};
     eilc_est_settings s;
     void *st = ukf_on(&q, m, P, Q0, R, G, &par, &s);
     double y[1] = {1.5};
@@ -272,7 +273,7 @@ static void test_not_positive_definite(void **state)
     const eilc_estimator_ops *uk = eilc_estimator_get(EILC_ESTIMATOR_UKF)->ops;
     quad q = {.n = 1, .c = {0}, .b = {1}, .A = {0}};
     double m[1] = {0}, P[1] = {1}, G[1] = {1}, Q0[1] = {0}, R[1] = {1};
-    eilc_est_params par = {.alpha = 1.0, .beta = 2.0, .kappa = 0.0};
+    eilc_ukf_settings par = {.alpha = 1.0, .beta = 2.0, .kappa = 0.0};
     eilc_est_settings s;
     void *st = ukf_on(&q, m, P, Q0, R, G, &par, &s);
     P[0] = -1.0; /* a P0 no configuration gives: the reset copies it */

@@ -26,10 +26,11 @@
 #include <string.h>
 #include <time.h>
 
-#include "plants/closedloop.h"
+#include "plants/joint/closedloop.h"
 #include "config/config.h"
 #include "ilc/ilc.h"
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
+#include "plants/joint/joint_settings.h"
 #include "ilc/lifted.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
@@ -66,8 +67,8 @@ static int bench_init(bench *b, long N)
     if (eilc_config_defaults(&b->cfg) != EILC_OK)
         return 0;
     b->cfg.N = N;
-    eilc_joint_init(&b->joint, &b->cfg.model_joint, b->cfg.Ts);
-    if (eilc_plant_prepare(b->cfg.plant_type, &b->cfg, &b->plant, NULL) != EILC_OK ||
+    eilc_joint_init(&b->joint, &((const eilc_joint_settings *)b->cfg.plant)->model, b->cfg.Ts);
+    if (eilc_plant_prepare(&b->cfg, &b->cfg.estimator, &b->plant, NULL) != EILC_OK ||
         b->plant.ops->create(b->plant.setup, &b->ws) != EILC_OK ||
         eilc_trial_record_alloc(&b->tr, &b->plant.dims, N, false) != EILC_OK)
         return 0;

@@ -11,10 +11,11 @@
  * protocol: N in {10, 20, 50, 100, 200, 500, 1000}, T in {20, 100, 200}, 2 * 1000 * 200 / T / N
  * filter runs each, N T particles counted per run, the total over the total time (the figure it
  * publishes: 7365 particles per millisecond). */
+#include "estimators/est_pf.h"
 #include "estimators/estimator.h"
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
 #include "math/linalg.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,7 +59,7 @@ static double run(const eilc_est_settings *s, long T, const double *y, const dou
             trials++;
             t1 = now();
         } while (t1 - t0 < 0.05);
-        double rate = (double)trials * (double)T * (double)s->params->particles / (t1 - t0);
+        double rate = (double)trials * (double)T * (double)((const eilc_pf_settings *)s->own)->particles / (t1 - t0);
         if (rate > best)
             best = rate;
     }
@@ -143,13 +144,13 @@ int main(void)
     const long nps[] = {10, 100, 1000}, Ts[] = {20, 200};
     for (size_t a = 0; a < 3; a++)
         for (size_t b = 0; b < 2; b++) {
-            eilc_est_params par = {.particles = nps[a], .resampling = EILC_RESAMPLING_SYSTEMATIC,
-                                   .ess_threshold = 0.5};
+            eilc_pf_settings par = {.particles = nps[a], .resampling = EILC_RESAMPLING_SYSTEMATIC,
+                                    .ess_threshold = 0.5};
             eilc_est_settings es = {.model = eilc_lti_model(&m), .Q = I2, .R = I2, .P0 = P0,
-                                    .x0 = x0, .nx_true = 2, .params = &par};
+                                    .x0 = x0, .nx_true = 2, .own = &par};
             printf("lgss,%ld,%ld,%.4g\n", nps[a], Ts[b], run(&es, Ts[b], y, in, 3));
             eilc_est_settings js = {.model = eilc_joint_model(&joint), .Q = Qj, .R = Rj,
-                                    .P0 = P0j, .x0 = x0j, .nx_true = 4, .params = &par};
+                                    .P0 = P0j, .x0 = x0j, .nx_true = 4, .own = &par};
             printf("joint,%ld,%ld,%.4g\n", nps[a], Ts[b], run(&js, Ts[b], yj, tau, 1));
             fflush(stdout);
         }
@@ -158,11 +159,11 @@ int main(void)
     double particles = 0.0, seconds = 0.0;
     for (size_t b = 0; b < 3; b++)
         for (size_t a = 0; a < 7; a++) {
-            eilc_est_params par = {.particles = counts[a],
-                                   .resampling = EILC_RESAMPLING_SYSTEMATIC,
-                                   .ess_threshold = 0.5};
+            eilc_pf_settings par = {.particles = counts[a],
+                                    .resampling = EILC_RESAMPLING_SYSTEMATIC,
+                                    .ess_threshold = 0.5};
             eilc_est_settings es = {.model = eilc_lti_model(&m), .Q = I2, .R = I2, .P0 = P0,
-                                    .x0 = x0, .nx_true = 2, .params = &par};
+                                    .x0 = x0, .nx_true = 2, .own = &par};
             const long runs = 2 * 1000 * 200 / horizons[b] / counts[a];
             const double t0 = now();
             filter_runs(&es, horizons[b], runs, y, in, 3);

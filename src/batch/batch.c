@@ -212,44 +212,47 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
     m->address_space = add_sat(m->total, m->reserved);
 }
 
-/* The most particles of any particle filter of cfg (the section's or a case's, *c: its index,
- * -1 for the section's), 0 without. */
-static long max_particles(const eilc_config *cfg, int *c)
+/* The estimator (the section's, or a case's own: *c its index, -1 for the section's) whose
+ * instance takes the most memory, and those bytes. */
+static size_t largest_estimator(const eilc_config *cfg, int *c)
 {
-    long np = cfg->estimator_type == EILC_ESTIMATOR_PF ? cfg->est_params.particles : 0;
+    const eilc_filter_spec *f = &cfg->filter;
+    size_t most = eilc_estimator_spec_bytes(&cfg->estimator, f->nx, f->nw, f->ny, cfg->N);
     *c = -1;
-    for (int i = 0; i < cfg->ncases; i++)
-        if (cfg->cases[i].has_estimator && cfg->cases[i].estimator_type == EILC_ESTIMATOR_PF &&
-            cfg->cases[i].est_params.particles > np) {
-            np = cfg->cases[i].est_params.particles;
+    for (int i = 0; i < cfg->ncases; i++) {
+        if (!cfg->cases[i].has_estimator)
+            continue;
+        const size_t b =
+            eilc_estimator_spec_bytes(&cfg->cases[i].estimator, f->nx, f->nw, f->ny, cfg->N);
+        if (b > most) {
+            most = b;
             *c = i;
         }
-    return np;
+    }
+    return most;
 }
 
-/* Do the particles take most of the memory a run needs (two copies of nx doubles, three doubles
- * and two indices per particle, in every worker and the check's workspace)? */
-static bool pf_dominates(const eilc_config *cfg, const eilc_batch_memory *m)
+/* Does an estimator whose memory grows with one of its keys (the particle filter's particles)
+ * take most of the memory a run needs, in every worker and the check's workspace? Its spec in
+ * *spec, its key's path as a message starts (the key when it has the default) in key/at. */
+static bool estimator_dominates(const eilc_config *cfg, const eilc_batch_memory *m,
+                                const eilc_estimator_info **info, char *key, size_t cap,
+                                const char **at)
 {
     int c;
-    const double np = (double)max_particles(cfg, &c);
-    const int nx = cfg->plant_type == EILC_PLANT_LTI ? cfg->lti_model.nx : 4;
-    const double bytes = np * (double)(sizeof(double) * (size_t)(2 * nx + 3) + 2 * sizeof(long)) *
-                         (double)(m->jobs + 1);
-    return bytes > 0.5 * (double)m->total;
-}
-
-/* Where the most particles were given, as a message starts (the key when it has the default). */
-static const char *particles_origin(const eilc_config *cfg, char *key, size_t cap)
-{
-    int c;
-    max_particles(cfg, &c);
+    const double bytes = (double)largest_estimator(cfg, &c) * (double)(m->jobs + 1);
+    const eilc_estimator_spec *spec = eilc_config_estimator(cfg, c);
+    *info = eilc_estimator_get((eilc_estimator_type)spec->type);
+    if (!*info || !(*info)->ops->memory_key || !(bytes > 0.5 * (double)m->total))
+        return false;
     if (c < 0)
-        snprintf(key, cap, "estimator.particles");
+        snprintf(key, cap, "estimator.%s", (*info)->ops->memory_key);
     else
-        snprintf(key, cap, "cases[%d].estimator.particles", c);
-    const char *at = eilc_config_origin(cfg, key);
-    return at ? at : key;
+        snprintf(key, cap, "cases[%d].estimator.%s", c, (*info)->ops->memory_key);
+    *at = eilc_config_origin(cfg, key);
+    if (!*at)
+        *at = key;
+    return true;
 }
 
 eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
@@ -277,12 +280,11 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
         if (st != EILC_OK)
             return st;
     }
-    eilc_batch_file inputs[2];
-    int ninputs = 0;
-    if (cfg->source && cfg->source[0])
-        inputs[ninputs++] = (eilc_batch_file){cfg->source, "the configuration file"};
-    if (cfg->reference_file)
-        inputs[ninputs++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+    eilc_config_input in[EILC_CONFIG_INPUTS_MAX];
+    eilc_batch_file inputs[EILC_CONFIG_INPUTS_MAX];
+    const int ninputs = eilc_config_inputs(cfg, in, EILC_CONFIG_INPUTS_MAX);
+    for (int i = 0; i < ninputs; i++)
+        inputs[i] = (eilc_batch_file){in[i].path, in[i].what};
     eilc_status st = eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
     if (st != EILC_OK)
         return st;
@@ -290,15 +292,17 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
     eilc_batch_memory m;
     eilc_batch_memory_need(cfg, s, &m);
     const eilc_memory_budget *b = &s->budget;
-    char pkey[64];
-    if (b->memory > 0 && m.total > b->memory && pf_dominates(cfg, &m))
+    char ekey[64];
+    const eilc_estimator_info *einfo;
+    const char *eat;
+    if (b->memory > 0 && m.total > b->memory &&
+        estimator_dominates(cfg, &m, &einfo, ekey, sizeof ekey, &eat))
         return eilc_error_set(
             err, EILC_ERR_CONFIG,
-            "%s: the particle filter with %d parallel runs needs %zu bytes of working memory "
-            "(%zu per run, most of it the particles), but only %zu bytes are available (%s); use "
-            "fewer particles or fewer --jobs",
-            particles_origin(cfg, pkey, sizeof pkey), m.jobs, m.total, m.per_worker, b->memory,
-            b->memory_from);
+            "%s: %s with %d parallel runs needs %zu bytes of working memory (%zu per run, most of "
+            "it the %s), but only %zu bytes are available (%s); use fewer %s or fewer --jobs",
+            eat, einfo->ops->memory_what, m.jobs, m.total, m.per_worker, einfo->ops->memory_key,
+            b->memory, b->memory_from, einfo->ops->memory_key);
     if (b->memory > 0 && m.total > b->memory)
         return eilc_error_set(
             err, EILC_ERR_CONFIG,

@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "estimators/estimator.h"
+#include "estimators/est_pf.h"
 #include "plants/plant.h"
 
 double eilc_report_seconds(void)
@@ -84,8 +85,8 @@ static void report_pf(FILE *out, const eilc_config *cfg, const eilc_results *res
                     "%-24s pf: mean ESS %.1f of %ld particles, %.1f resamplings per trial of N = "
                     "%ld (%ld trials)\n",
                     cfg->cases[c].name, ess / (double)n,
-                    cfg->cases[c].has_estimator ? cfg->cases[c].est_params.particles
-                                                : cfg->est_params.particles,
+                    ((const eilc_pf_settings *)eilc_config_estimator(cfg, c)->own.bytes)
+                        ->particles,
                     nres / (double)n, cfg->N, n);
     }
 }
@@ -137,18 +138,19 @@ eilc_status eilc_report_analyze(FILE *out, const char *config_path, const eilc_p
                                 eilc_error *err)
 {
     const eilc_config *cfg = eilc_prepared_config(prep);
-    const int lti = cfg->plant_type == EILC_PLANT_LTI;
+    /* a linear plant's lifted matrices are its model's, the others' a linearisation's */
+    const bool linear = eilc_plant_class_of(cfg->plant_type)->offers & EILC_CAN_LINEAR;
     fprintf(out, "eilc analyze %s: plant %s, estimator %s, N = %ld\n", config_path,
-            eilc_plant_type_name(cfg->plant_type), eilc_estimator_name(cfg->estimator_type),
-            cfg->N);
+            eilc_plant_type_name(cfg->plant_type),
+            eilc_estimator_name((eilc_estimator_type)cfg->estimator.type), cfg->N);
     fprintf(out, "From one noise-free trial with u = 0 and the lifted matrices %s:\n",
-            lti ? "of the model" : "along its linearisation (Theorem 4)");
+            linear ? "of the model" : "along its linearisation (Theorem 4)");
     fprintf(out,
             "  sigma_max = sigma_max(lambda H^-1) = lambda / lambda_min(H), H = T'WT + Wu + "
             "lambda I: < 1 means convergence (eq. (10), Theorems 1, 3, 4);\n"
             "  e_inf = e_0 - T u_inf with (T'WT + Wu) u_inf = T'W e_0, the fixed point of (9)/(27)"
             "%s.\n\n",
-            lti ? "" : " (first order for the nonlinear joint)");
+            linear ? "" : " (first order for the nonlinear joint)");
     fprintf(out, "%-16s %12s %16s %12s %14s %14s\n", "case", "sigma_max", "lmin(T'WT+Wu)",
             "rho_inf [%]", "rms(e_inf)", "rms(e_0)");
     int ill = 0;

@@ -15,10 +15,11 @@
 
 bool eilc_config_has_pf(const eilc_config *cfg)
 {
-    bool pf = eilc_estimator_get(cfg->estimator_type)->ops->stats != NULL;
-    for (int c = 0; c < cfg->ncases; c++)
-        pf = pf || (cfg->cases[c].has_estimator &&
-                    eilc_estimator_get(cfg->cases[c].estimator_type)->ops->stats != NULL);
+    bool pf = false;
+    for (int c = -1; c < cfg->ncases; c++)
+        pf = pf ||
+             eilc_estimator_get((eilc_estimator_type)eilc_config_estimator(cfg, c)->type)
+                     ->ops->stats != NULL;
     return pf;
 }
 

@@ -7,11 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "plants/controller.h"
 #include "experiment/experiment.h"
 #include "math/linalg.h"
-#include "plants/plugin_load.h"
-#include "plants/plugin_model.h"
+#include "plants/plant.h"
+#include "plants/plugin/controller.h"
+#include "plants/plugin/plugin_load.h"
+#include "plants/plugin/plugin_model.h"
+#include "plants/plugin/plugin_settings.h"
 
 enum { DIM = EILC_PLUGIN_DIM_MAX };
 
@@ -49,12 +51,13 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
 {
     static const char *const names[EILC_CHECK_COUNT] = {
         "A = dF/dx (-I)", "B = dF/dtau", "G = dF/dw", "H = dh/dx", "Gz = dg/dx", "G(t) vs G(x0)"};
-    if (cfg->plant_type != EILC_PLANT_PLUGIN || !cfg->plugin)
+    const eilc_plugin_settings *ps = cfg->plant;
+    if (eilc_plant_class_of(cfg->plant_type) != &eilc_plant_plugin || !ps->lib)
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "check-model: plant.type is %s; check-model checks the Jacobians "
                               "of a plugin plant (plant.type plugin)",
                               eilc_plant_type_name(cfg->plant_type));
-    const eilc_plugin *d = cfg->plugin->d;
+    const eilc_plugin *d = ps->lib->d;
     const int nx = d->nx, ntau = d->ntau, ny = d->ny, nz = d->nz, nw = d->nw;
     const bool continuous_rk4 =
         d->time == EILC_PLUGIN_CONTINUOUS && d->integrator == EILC_PLUGIN_RK4;
@@ -64,13 +67,13 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
     for (int k = 0; k < EILC_CHECK_COUNT; k++)
         res[k] = (eilc_check_entry){.name = names[k], .provided = provided[k], .t = -1};
 
-    eilc_pmodel plant = {.d = d, .p = cfg->plugin_params, .Ts = cfg->Ts};
-    eilc_pmodel an = {.d = d, .p = cfg->plugin_model_params, .Ts = cfg->Ts};
+    eilc_pmodel plant = {.d = d, .p = ps->params, .Ts = cfg->Ts};
+    eilc_pmodel an = {.d = d, .p = ps->model_params, .Ts = cfg->Ts};
     eilc_pmodel fd = an;
     fd.fd = EILC_PMODEL_FD_RICHARDSON;
-    eilc_controller ctl = {.ny = ny, .nz = nz, .ntau = ntau, .Cy = cfg->ctrl_Cy,
-                           .Kp = cfg->ctrl_Kp, .Ki = cfg->ctrl_Ki, .Kd = cfg->ctrl_Kd,
-                           .Ts = cfg->Ts, .injection = cfg->injection};
+    eilc_controller ctl = {.ny = ny, .nz = nz, .ntau = ntau, .Cy = ps->Cy,
+                           .Kp = ps->Kp, .Ki = ps->Ki, .Kd = ps->Kd,
+                           .Ts = cfg->Ts, .injection = ps->injection};
     eilc_controller_init(&ctl);
     const int nu = eilc_controller_nu(&ctl);
     const size_t N = (size_t)cfg->N;
@@ -82,10 +85,10 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
     const double *u = r + N * (size_t)nz; /* u = 0 */
     const double zero[DIM] = {0};
     double x[DIM], xn[DIM], y[DIM], tau[DIM], M[DIM * DIM], R[DIM * DIM], G0[DIM * DIM];
-    eilc_pmodel_jac(&fd, cfg->plugin_x0, zero, zero, NULL, NULL, G0);
+    eilc_pmodel_jac(&fd, ps->x0, zero, zero, NULL, NULL, G0);
     eilc_controller_state cs;
     eilc_controller_reset(&cs);
-    memcpy(x, cfg->plugin_x0, sizeof(double) * (size_t)nx);
+    memcpy(x, ps->x0, sizeof(double) * (size_t)nx);
     const long S = cfg->N < EILC_CHECK_MODEL_SAMPLES ? cfg->N : EILC_CHECK_MODEL_SAMPLES;
     long next = 0, s = 0;
     eilc_status st = EILC_OK;
@@ -200,8 +203,9 @@ eilc_status eilc_check_model_command(int argc, char **argv)
         fprintf(stderr, "eilc: check-model: %s\neilc: %s in %s\n", eilc_error_text(&err),
                 eilc_strerror(st), path);
     } else {
-        const eilc_plugin *d = cfg.plugin->d;
-        printf("eilc check-model %s: plugin '%s' (%s)\n", path, d->name, cfg.plugin_library);
+        const eilc_plugin_settings *ps = cfg.plant;
+        const eilc_plugin *d = ps->lib->d;
+        printf("eilc check-model %s: plugin '%s' (%s)\n", path, d->name, ps->library);
         printf("%d states sampled along a noise-free trial (u = 0) of N = %ld; the provided "
                "Jacobians against central differences (h_j = cbrt(eps) max(|v_j|, 1) and h_j/2, "
                "Richardson-extrapolated):\n",

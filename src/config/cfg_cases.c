@@ -6,7 +6,8 @@
 #include "config/cfg_cases.h"
 
 #include "config/cfg_estimators.h"
-#include "config/cfg_matrix.h"
+#include "config/cfg_keys.h"
+#include "schema/cfg_matrix.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,9 +19,9 @@ static void check_weights(cfg_ctx *x, const eilc_case *k, const char *path, cons
                           bool inherited)
 {
     /* with a matrix Wu: lambda > 0 or Wu positive definite */
-    if (k->lambda > 0 || (k->Wu_dim == 0 && k->Wu > 0))
+    if (k->lambda > 0 || (k->Wu.dim == 0 && k->Wu.value > 0))
         return;
-    if (k->Wu_dim > 0 && cfg_is_positive_definite(x, k->Wu_dim, k->Wu_mat, NULL))
+    if (k->Wu.dim > 0 && cfg_is_positive_definite(x, k->Wu.dim, k->Wu.mat, NULL))
         return;
     if (x->nomem)
         return;
@@ -31,9 +32,9 @@ static void check_weights(cfg_ctx *x, const eilc_case *k, const char *path, cons
                : !wu          ? "; Wu is inherited from ilc"
                : !lambda      ? "; lambda is inherited from ilc"
                               : "";
-    if (k->Wu_dim > 0) {
+    if (k->Wu.dim > 0) {
         char mat[2 * VALUE_SHOWN + 16], value[4 * VALUE_SHOWN];
-        cfg_show_matrix(mat, sizeof mat, k->Wu_mat, k->Wu_dim, k->Wu_dim);
+        cfg_show_matrix(mat, sizeof mat, k->Wu.mat, k->Wu.dim, k->Wu.dim);
         snprintf(value, sizeof value, "Wu = %s, lambda = %.17g", mat, k->lambda);
         cfg_report_mark(x, at ? at->mark : fallback, path, value,
                         "lambda must be > 0 or Wu positive definite (this Wu is only positive "
@@ -42,7 +43,7 @@ static void check_weights(cfg_ctx *x, const eilc_case *k, const char *path, cons
         return;
     }
     char value[96];
-    snprintf(value, sizeof value, "Wu = %.17g, lambda = %.17g", k->Wu, k->lambda);
+    snprintf(value, sizeof value, "Wu = %.17g, lambda = %.17g", k->Wu.value, k->lambda);
     cfg_report_mark(x, at ? at->mark : fallback, path, value,
                     "Wu + lambda must be > 0 (at least one of them positive)%s", from);
 }
@@ -143,8 +144,8 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
                              "scale_weights, solver, got %s",
                              cfg_kind_desc(item));
         cfg_values v; /* nothing found in an item that is not a mapping */
-        cfg_read_section(x, item->kind == YT_MAPPING ? item : NULL, CFG_S_CASE, c->plant_type, path,
-                         c, &cases[i], NULL, &v);
+        cfg_read_config_section(x, item->kind == YT_MAPPING ? item : NULL, CFG_S_CASE, c,
+                                &cases[i], path, NULL, &v);
         const cfg_value *given = cfg_value_of(&v, "name"), *wu = cfg_value_of(&v, "Wu");
         const cfg_value *lambda = cfg_value_of(&v, "lambda");
         const cfg_value *w = cfg_value_of(&v, "weighting");
@@ -174,7 +175,7 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
                        cases[i].weighting == EILC_WEIGHTING_COVARIANCE) {
                 char wpath[PATH_CAP];
                 cfg_child_path(wpath, path, "weighting");
-                report_no_covariance(x, w->node, w->node->mark, wpath, c->estimator_type);
+                report_no_covariance(x, w->node, w->node->mark, wpath, (eilc_estimator_type)c->estimator.type);
             }
         }
     }
@@ -189,7 +190,9 @@ void cfg_read_cases(cfg_ctx *x, const yt_node *list, const yt_node *ilc_node, co
     const cfg_value *wu = cfg_value_of(ilc, "Wu"), *lambda = cfg_value_of(ilc, "lambda");
     const cfg_value *weighting = cfg_value_of(ilc, "weighting");
     /* oracle, motor_only and none give no covariance for `weighting: covariance` */
-    const bool check_cov = etype_ok && !eilc_estimator_has(c->estimator_type, EILC_EST_COVARIANCE);
+    const bool check_cov =
+        etype_ok &&
+        !eilc_estimator_has((eilc_estimator_type)c->estimator.type, EILC_EST_COVARIANCE);
     bool inherits = false;
     if (list) {
         read_cases(x, list, c, wu->ok, lambda->ok, check_cov, &inherits);
@@ -204,5 +207,5 @@ void cfg_read_cases(cfg_ctx *x, const yt_node *list, const yt_node *ilc_node, co
     }
     if (check_cov && inherits && weighting->ok && c->ilc.weighting == EILC_WEIGHTING_COVARIANCE)
         report_no_covariance(x, weighting->node, etype ? etype->mark : root, "ilc.weighting",
-                             c->estimator_type);
+                             (eilc_estimator_type)c->estimator.type);
 }

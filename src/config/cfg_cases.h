@@ -6,7 +6,8 @@
 #ifndef EILC_CFG_CASES_H
 #define EILC_CFG_CASES_H
 
-#include "config/cfg_schema.h"
+#include "config/config.h"
+#include "schema/cfg_rows.h"
 
 /**
  * Read `cases` (list: its value; NULL when absent: one case "default", the ilc section's

@@ -1,25 +1,30 @@
-/* The rules of the ukf's and the pf's keys that involve the model, and a case's own estimator
- * (cfg_estimators.h). */
+/* The rules of the estimators' own keys that involve the model, the smoother, and a case's own
+ * estimator (cfg_estimators.h). */
 #include "config/cfg_estimators.h"
 
-#include "config/cfg_schema.h"
+#include "config/cfg_keys.h"
+#include "plants/plant.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
-/* n + kappa > 0 for the ukf (kappa: its node, reported at path) */
-static void check_kappa(cfg_ctx *x, const yt_node *kappa, const char *path, const eilc_config *c,
-                        eilc_estimator_type t, double value)
+/* The estimator's own rule that involves the model (its ops' check, with the model's states):
+ * reported at the key at fault, under prefix ("estimator" or "cases[i].estimator"), when that
+ * key was given in est. */
+static void check_own(cfg_ctx *x, const yt_node *est, const char *prefix, const eilc_config *c,
+                      const eilc_estimator_spec *spec)
 {
-    const int n = c->plant_type == EILC_PLANT_LTI      ? c->lti_model.nx
-                  : c->plant_type == EILC_PLANT_PLUGIN ? cfg_plugin_dim(c, CFG_D_NX)
-                                                       : 4;
-    if (t != EILC_ESTIMATOR_UKF || !kappa || n <= 0 || (double)n + value > 0.0)
+    const eilc_estimator_ops *ops = eilc_estimator_get((eilc_estimator_type)spec->type)->ops;
+    char why[512];
+    const char *key = ops->check ? ops->check(spec->own.bytes, c->filter.nx, why, sizeof why)
+                                 : NULL;
+    const yt_node *node = key ? cfg_find_key(est, key) : NULL;
+    if (!node)
         return;
-    cfg_report_value(x, kappa, path,
-                     "the unscented transform needs n + kappa > 0 with n = %d, the model's "
-                     "states (n + lambda = alpha^2 (n + kappa) spreads the sigma points)",
-                     n);
+    char path[PATH_CAP];
+    cfg_child_path(path, prefix, key);
+    cfg_report_value(x, node, path, "%s", why);
 }
 
 /* smoother rts only with an estimator that has one (the registry's EILC_EST_SMOOTHER): the
@@ -27,15 +32,14 @@ static void check_kappa(cfg_ctx *x, const yt_node *kappa, const char *path, cons
  * estimators allowed. est: the mapping (the smoother's node, if there, is reported; else the
  * type's: a case that inherits the section's smoother). */
 static void check_smoother(cfg_ctx *x, const yt_node *est, const yt_node *etype,
-                           const char *prefix, eilc_plant_type p, eilc_estimator_type t,
-                           eilc_smoother s)
+                           const char *prefix, int p, eilc_estimator_type t, eilc_smoother s)
 {
     if (s == EILC_SMOOTHER_NONE || eilc_estimator_has(t, EILC_EST_SMOOTHER))
         return;
     eilc_estimator_type all[EILC_ESTIMATOR_COUNT];
     const char *names[EILC_ESTIMATOR_COUNT];
     size_t n = 0;
-    const int count = eilc_estimators_of(p, all, EILC_ESTIMATOR_COUNT);
+    const int count = eilc_plant_estimators(p, all, EILC_ESTIMATOR_COUNT);
     for (int i = 0; i < count; i++)
         if (eilc_estimator_has(all[i], EILC_EST_SMOOTHER))
             names[n++] = eilc_estimator_name(all[i]);
@@ -58,13 +62,48 @@ static void check_smoother(cfg_ctx *x, const yt_node *est, const yt_node *etype,
 void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const yt_node *etype,
                                 const eilc_config *c)
 {
-    check_smoother(x, est, etype, "estimator", c->plant_type, c->estimator_type,
-                   c->est_params.smoother);
-    check_kappa(x, cfg_find_key(est, "kappa"), "estimator.kappa", c, c->estimator_type,
-                c->est_params.kappa);
+    check_smoother(x, est, etype, "estimator", c->plant_type,
+                   (eilc_estimator_type)c->estimator.type, c->estimator.smoother);
+    check_own(x, est, "estimator", c, &c->estimator);
 }
 
-void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c, eilc_case *k,
+void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                                int estimator)
+{
+    const eilc_estimator_type t = (eilc_estimator_type)estimator;
+    /* an estimator without a filter and without the truth (an LTI plant's none): its plant's
+     * reader says that no estimator key is used */
+    if (!eilc_estimator_has(t, EILC_EST_FILTER) && !eilc_estimator_has(t, EILC_EST_TRUTH))
+        return;
+    const char *names[EILC_ESTIMATOR_COUNT];
+    size_t n_names = 0;
+    for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++)
+        if (k->estimators & (1u << e))
+            names[n_names++] = eilc_estimator_name((eilc_estimator_type)e);
+    char list[128];
+    cfg_join_words(list, sizeof list, names, n_names);
+    cfg_report_flow(x, n, path,
+                    "a key of estimator.type %s, not used with estimator.type %s; leave it out "
+                    "or set estimator.type: %s",
+                    list, eilc_estimator_name(t), names[0]);
+}
+
+/* A scratch copy of the filter's block (its sizes, zeroed storage), for the estimator keys a
+ * case may not set: read into it, so that their values are checked as the section checks them,
+ * and then refused. NULL storage when out of memory. */
+static double *scratch_filter(const eilc_config *c, eilc_filter_spec *f)
+{
+    *f = c->filter;
+    const size_t nx = (size_t)f->nx, nw = (size_t)f->nw, ny = (size_t)f->ny;
+    double *block = calloc(nw * nw + ny * ny + nx * nx + nx + 1, sizeof *block);
+    f->Q = block;
+    f->R = block ? block + nw * nw : NULL;
+    f->P0 = block ? f->R + ny * ny : NULL;
+    f->x0 = block ? f->P0 + nx * nx : NULL;
+    return block;
+}
+
+void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, eilc_config *c, eilc_case *k,
                              const char *path)
 {
     char epath[PATH_CAP], tpath[PATH_CAP];
@@ -73,7 +112,7 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
     eilc_estimator_type list[EILC_ESTIMATOR_COUNT];
     const char *names[EILC_ESTIMATOR_COUNT];
     int nnames = 0;
-    const int nlist = eilc_estimators_of(c->plant_type, list, EILC_ESTIMATOR_COUNT);
+    const int nlist = eilc_plant_estimators(c->plant_type, list, EILC_ESTIMATOR_COUNT);
     for (int i = 0; i < nlist; i++)
         names[nnames++] = eilc_estimator_name(list[i]);
     char allowed[256];
@@ -91,6 +130,7 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
     if (!cfg_read_enum(x, type, tpath, names, (size_t)nnames, &v))
         return;
     const eilc_estimator_type t = list[v];
+    const eilc_estimator_type section = (eilc_estimator_type)c->estimator.type;
     if (eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH)) {
         cfg_report_value(x, type, tpath,
                          "not a case's estimator: with %s the plant's noise v is added to z "
@@ -99,19 +139,39 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
                          names[v]);
         return;
     }
-    if (c->plant_type == EILC_PLANT_LTI && eilc_estimator_has(t, EILC_EST_FILTER) &&
-        !eilc_estimator_has(c->estimator_type, EILC_EST_FILTER)) {
+    if (eilc_estimator_has(t, EILC_EST_FILTER) && !c->filter.Q) {
         cfg_report_value(x, type, tpath,
                          "a filter needs estimator.Q, R, P0 and x0, which estimator.type %s does "
                          "not have; make the estimator section's type a filter",
-                         eilc_estimator_name(c->estimator_type));
+                         eilc_estimator_name(section));
         return;
     }
-    /* the type's keys, over the section's values, read as the section reads them */
-    eilc_config own = *c;
-    own.estimator_type = t;
+    /* the type's keys, over the section's values (its smoother; its own keys when of the same
+     * type, else the type's defaults), read as the section reads them */
+    eilc_estimator_spec spec;
+    if (eilc_estimator_spec_init(&spec, t) != EILC_OK) {
+        x->nomem = true; /* a default that does not read as its type: a bug, reported so */
+        return;
+    }
+    spec.smoother = c->estimator.smoother;
+    if (t == section)
+        spec.own = c->estimator.own;
+    eilc_filter_spec scratch;
+    double *block = scratch_filter(c, &scratch);
+    if (!block) {
+        x->nomem = true;
+        return;
+    }
+    eilc_config shown = *c; /* the filter's keys read into the scratch block */
+    shown.filter = scratch;
+    cfg_view view = cfg_view_of(&shown, k, &spec);
+    view.base[CFG_IN_PLANT] = NULL;
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t nkeys = cfg_section_keys(CFG_S_ESTIMATOR, c->plant_type, keys, CFG_SECTION_MAX);
     cfg_values vals;
-    cfg_read_section(x, n, CFG_S_ESTIMATOR, c->plant_type, epath, &own, NULL, NULL, &vals);
+    cfg_read_section(x, n, CFG_S_ESTIMATOR, keys, nkeys, epath, &view, NULL,
+                     cfg_report_other_estimator, &vals);
+    free(block);
     bool ok = true;
     for (size_t i = 0; i < vals.n; i++) {
         const cfg_value *e = &vals.v[i];
@@ -129,11 +189,9 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
             ok = false;
         }
     }
-    char kpath[PATH_CAP];
-    cfg_child_path(kpath, epath, "kappa");
-    check_kappa(x, cfg_find_key(n, "kappa"), kpath, c, t, own.est_params.kappa);
+    check_own(x, n, epath, c, &spec);
     if (ok)
-        check_smoother(x, n, type, epath, c->plant_type, t, own.est_params.smoother);
+        check_smoother(x, n, type, epath, c->plant_type, t, spec.smoother);
     if (!eilc_estimator_has(t, EILC_EST_COVARIANCE) && k->weighting == EILC_WEIGHTING_COVARIANCE)
         cfg_report_value(x, type, tpath,
                          "estimator.type %s gives no covariance to weight with; give the case "
@@ -142,6 +200,5 @@ void cfg_read_case_estimator(cfg_ctx *x, const yt_node *n, const eilc_config *c,
     if (!ok)
         return;
     k->has_estimator = true;
-    k->estimator_type = t;
-    k->est_params = own.est_params;
+    k->estimator = spec;
 }

@@ -5,7 +5,7 @@
 #ifndef EILC_CFG_OVERRIDE_H
 #define EILC_CFG_OVERRIDE_H
 
-#include "config/cfg_base.h"
+#include "schema/cfg_base.h"
 
 /**
  * Apply one `PATH=VALUE` to the document root: walk PATH ("ilc.lambda", "cases[1].Wu"; list

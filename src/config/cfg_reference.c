@@ -5,8 +5,10 @@
  */
 #include "config/cfg_reference.h"
 
+#include "config/cfg_keys.h"
+
 #include "base/input.h"
-#include "config/cfg_matrix.h"
+#include "schema/cfg_matrix.h"
 #include "base/csv.h"
 
 #include <errno.h>
@@ -17,10 +19,10 @@
 #include <unistd.h>
 
 /* reference.amplitude: a number, or a list of nz numbers (one per component of z). */
-static void read_amplitude(cfg_ctx *x, const yt_node *n, eilc_config *c)
+static void read_amplitude(cfg_ctx *x, const yt_node *n, eilc_amplitude *a)
 {
     if (n->kind != YT_SEQUENCE) {
-        cfg_read_double(x, n, "reference.amplitude", R_ANY, &c->amplitude);
+        cfg_read_double(x, n, "reference.amplitude", R_ANY, &a->value);
         return;
     }
     char why[256];
@@ -30,9 +32,9 @@ static void read_amplitude(cfg_ctx *x, const yt_node *n, eilc_config *c)
     int got;
     if (!cfg_read_vector(x, n, "reference.amplitude", x->nz, why, &v, &got))
         return;
-    c->amplitudes = v;
-    c->namplitudes = got;
-    c->amplitude = v[0];
+    a->list = v;
+    a->n = got;
+    a->value = v[0];
 }
 
 static bool is_blank(const char *s)
@@ -364,12 +366,12 @@ void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const ch
                         const cfg_value *n)
 {
     cfg_values v;
-    cfg_read_section(x, map, CFG_S_REFERENCE, c->plant_type, "reference", c, NULL, NULL, &v);
+    cfg_read_config_section(x, map, CFG_S_REFERENCE, c, NULL, "reference", NULL, &v);
     const cfg_value *fir = cfg_value_of(&v, "fir_length");
     const yt_node *amp = cfg_value_of(&v, "amplitude")->node;
     const yt_node *rfile = cfg_value_of(&v, "file")->node;
     if (amp)
-        read_amplitude(x, amp, c);
+        read_amplitude(x, amp, &c->amplitude);
     if (rfile) {
         /* r from a file: the built-in step's keys do not apply */
         for (size_t i = 0; i < v.n; i++)
@@ -383,10 +385,13 @@ void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const ch
             }
         char *written = NULL;
         if (cfg_read_string(x, rfile, "reference.file", CFG_STR_PATH, &written)) {
-            c->reference_file = cfg_resolve_input(x, file, written);
+            eilc_data_file *f = &c->reference_file;
+            f->path = cfg_resolve_input(x, file, written);
             free(written);
-            if (c->reference_file && n->ok && x->nz > 0)
-                read_reference_csv(x, rfile, c->reference_file, c->N, x->nz, &c->reference_data);
+            if (f->path && n->ok && x->nz > 0) {
+                read_reference_csv(x, rfile, f->path, c->N, x->nz, &f->data);
+                f->n = f->data ? (size_t)c->N * (size_t)x->nz : 0;
+            }
         }
     } else if (n->ok && fir->ok && c->fir_length > c->N) {
         /* SPEC.md §1: the moving average fits in one trial. */

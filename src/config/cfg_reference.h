@@ -5,7 +5,8 @@
 #ifndef EILC_CFG_REFERENCE_H
 #define EILC_CFG_REFERENCE_H
 
-#include "config/cfg_schema.h"
+#include "config/config.h"
+#include "schema/cfg_rows.h"
 
 /**
  * Read the reference section (map: its value, NULL if absent) into c. file: the configuration

@@ -5,27 +5,18 @@
  */
 #include "config/cfg_types.h"
 
+#include "plants/plant.h"
+
 #include <stdio.h>
 #include <string.h>
 
-bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
+bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, int *type)
 {
     cfg_record_origin(x, "plant.type", n);
-    /* `plugin` is accepted but left out of the unknown-value message, whose text the golden
-     * outputs record (tests/golden); the keys table and the README list it */
-    if (n->kind == YT_SCALAR && !strcmp(n->text, eilc_plant_type_name(EILC_PLANT_PLUGIN))) {
-        c->plant_type = EILC_PLANT_PLUGIN;
-        return true;
-    }
-    const char *names[EILC_PLANT_COUNT];
     int v;
-    size_t nn = cfg_plant_names(names);
-    for (size_t i = 0; i < nn; i++)
-        if (!strcmp(names[i], eilc_plant_type_name(EILC_PLANT_PLUGIN)))
-            memmove(&names[i], &names[i + 1], (--nn - i) * sizeof names[0]);
-    if (!cfg_read_enum(x, n, "plant.type", names, nn, &v))
+    if (!cfg_read_enum(x, n, "plant.type", eilc_plant_type_names, EILC_PLANT_COUNT, &v))
         return false;
-    c->plant_type = (eilc_plant_type)v;
+    *type = v;
     return true;
 }
 
@@ -33,8 +24,8 @@ bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
 static const char *home_of(eilc_estimator_type t)
 {
     for (int p = 0; p < EILC_PLANT_COUNT; p++)
-        if (eilc_estimator_fits(t, (eilc_plant_type)p))
-            return eilc_plant_type_name((eilc_plant_type)p);
+        if (eilc_plant_fits(p, t))
+            return eilc_plant_type_name(p);
     return "unknown";
 }
 
@@ -42,7 +33,7 @@ bool cfg_read_estimator_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
 {
     cfg_record_origin(x, "estimator.type", n);
     eilc_estimator_type allowed[EILC_ESTIMATOR_COUNT];
-    const int na = eilc_estimators_of(c->plant_type, allowed, EILC_ESTIMATOR_COUNT);
+    const int na = eilc_plant_estimators(c->plant_type, allowed, EILC_ESTIMATOR_COUNT);
     const char *names[EILC_ESTIMATOR_COUNT], *pt = eilc_plant_type_name(c->plant_type);
     for (int i = 0; i < na; i++)
         names[i] = eilc_estimator_name(allowed[i]);
@@ -62,7 +53,7 @@ bool cfg_read_estimator_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
     }
     for (int i = 0; i < na; i++)
         if (n->len == strlen(names[i]) && strcmp(n->text, names[i]) == 0) {
-            c->estimator_type = allowed[i];
+            c->estimator.type = (int)allowed[i];
             return true;
         }
     for (int t = 0; t < EILC_ESTIMATOR_COUNT; t++) {

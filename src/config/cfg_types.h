@@ -7,11 +7,11 @@
 #ifndef EILC_CFG_TYPES_H
 #define EILC_CFG_TYPES_H
 
-#include "config/cfg_base.h"
+#include "schema/cfg_base.h"
 #include "config/config.h"
 
 /** plant.type (n: its value): one of the plant registry's names, into c->plant_type. */
-bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c);
+bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, int *type);
 
 /** estimator.type (n: its value): one of the estimators of c->plant_type, into
  *  c->estimator_type. */

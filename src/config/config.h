@@ -1,14 +1,17 @@
 /**
  * @file config.h
- * @brief The experiment configuration: every key of the YAML file, its default and its unit.
+ * @brief The experiment configuration: what is the same for every plant type (sampling, the
+ *        reference, the ILC's cases, the Monte Carlo batch, the output), the plant type with its
+ *        own settings, and the estimator type with its own.
  *
- * Defaults are SPEC.md §1 (the "paper" configuration). eilc_config_load() reads a YAML file,
- * applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong types and
- * out-of-range values with `file:line:column: key.path: value: what is allowed`, and fills the
- * struct. plant.type (flexible_joint or lti) is read first: it decides the keys of plant, model
- * and estimator. Input files named in the configuration (reference.file) resolve against the
- * configuration file's folder and are read at load time. eilc_config_write_effective() writes the
- * full configuration back as YAML, so that a run can be repeated from its output.
+ * Defaults are the paper's experiment (docs/definition.md §1). eilc_config_load() reads a YAML
+ * file, applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong
+ * types and out-of-range values with `file:line:column: key.path: value: what is allowed`, and
+ * fills the struct. plant.type is read first: it decides the keys of plant, controller, model
+ * and estimator, which the plant type's module declares (plants/, plant.h) along with the
+ * struct they are stored in. Input files named in the configuration resolve against the
+ * configuration file's folder and are read at load time. eilc_config_write_effective() writes
+ * the full configuration back as YAML, so that a run can be repeated from its output.
  */
 #ifndef EILC_CONFIG_H
 #define EILC_CONFIG_H
@@ -20,62 +23,46 @@
 #include "eilc/error.h"
 #include "estimators/estimator.h"
 #include "ilc/ilc.h"
-#include "plants/joint.h"
-#include "plants/lti.h"
-#include "plants/plant.h"
-#include "plants/controller.h"
-
-
-
-
-/** Largest nu or nz for matrix-valued Wu and We (a scalar weight applies to any size). */
-#define EILC_WEIGHT_DIM_MAX 8
+#include "schema/cfg_rows.h"
 
 /** One ILC case (a row of the paper's Table 1). */
 typedef struct {
-    char *name; ///< case name as written to the CSV (owned)
-    double Wu;  ///< input weight, >= 0 (used when Wu_dim == 0: Wu I; else 0)
-    int Wu_dim; ///< 0: scalar Wu; else nu, and Wu_mat holds the nu x nu matrix
-    /** symmetric PSD, column-major and packed: entry (i, j) at j * Wu_dim + i (leading
-     *  dimension Wu_dim, not EILC_WEIGHT_DIM_MAX); zero when Wu_dim == 0 */
-    double Wu_mat[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
-    double We;  ///< error weight with `weighting: identity` (We_dim == 0: We I, > 0; else 0)
-    int We_dim; ///< 0: scalar We; else nz, and We_mat holds the nz x nz matrix
-    /** symmetric PD, packed column-major like Wu_mat (leading dimension We_dim) */
-    double We_mat[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
+    char *name;               ///< case name as written to the CSV (owned)
+    eilc_weight Wu;           ///< input weight: a number >= 0 (Wu I) or a symmetric PSD matrix
+    eilc_weight We;           ///< error weight with `weighting: identity`: > 0, or PD
     double lambda;            ///< step weight, >= 0; lambda > 0 or Wu positive definite
-    eilc_weighting weighting; ///< error weight: 1/P11(t|t) or 1
+    eilc_weighting weighting; ///< error weight: Sigma_e(t)^-1 or We
     bool scale_weights;       ///< divide the weights by their value at t = 0
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
-    /* the case's own estimator (`cases[].estimator`): the plant's noise is the same, the
-     * estimator's assumptions (Q, R, P0, x0) those of the estimator section */
-    bool has_estimator;                 ///< false: the estimator section's
-    eilc_estimator_type estimator_type; ///< with has_estimator
-    eilc_est_params est_params;         ///< with has_estimator (defaults: the section's)
+    /** the case's own estimator (`cases[].estimator`) on the same plant noise; what the filter
+     *  assumes (Q, R, P0, x0) is the estimator section's */
+    bool has_estimator;
+    eilc_estimator_spec estimator; ///< with has_estimator
 } eilc_case;
+
+/** What a filter assumes (estimator.Q, R, P0, x0), sized by the model: one block whatever the
+ *  plant type, filled by the plant type's reader (its keys' forms and defaults are its own);
+ *  all NULL (sizes 0) without a filter. */
+typedef struct {
+    int nx, nw, ny; ///< the model's states, process noises and measurements
+    double *Q;      ///< nw x nw process-noise covariance (owned)
+    double *R;      ///< ny x ny measurement-noise covariance (owned)
+    double *P0;     ///< nx x nx, P(0|-1) (owned)
+    double *x0;     ///< nx, x_hat(0|-1) (owned)
+} eilc_filter_spec;
 
 struct eilc_config_origin;
 
 typedef struct eilc_config {
     char *source; ///< path of the YAML file read (owned), "" if none
 
-    /* plant: the simulated system */
-    eilc_plant_type plant_type;
-    eilc_joint_params joint;
-    /* model: what the estimator and the ILC assume (the `model:` section over the plant's
-     * values; equal to the plant when the section is absent) */
-    eilc_joint_params model_joint;
-    eilc_lti_matrices lti;           ///< plant.type lti: the true system (owned)
-    eilc_lti_matrices lti_model;     ///< plant.type lti: the model (owned, a full copy)
-    double *lti_process_cov;         ///< nw x nw, plant's w (zero when omitted)
-    double *lti_meas_cov;            ///< ny x ny, plant's v (nz x nz with estimator none: v on z)
-    double *lti_x0;                  ///< nx, plant initial state (zero when omitted)
-    double process_noise_var;        ///< variance of w applied to the plant [Nm^2], >= 0
-    double measurement_noise_var[2]; ///< variances of v applied to the plant [rad^2, (m/s^2)^2]
-    double plant_x0[4];              ///< plant initial state (qa, qm, qa', qm') [rad, rad/s]
+    /* plant: the simulated system, and the model the estimator and the ILC assume */
+    int plant_type; ///< eilc_plant_type: the plant registry's index (plants/plant.h)
+    void *plant;    ///< that type's settings (its class's struct: owned, freed by its rows)
 
-    /* controller */
-    double kp; ///< P gain on the motor angle [Nm/rad]
+    /* estimator: what the ILC learns from */
+    eilc_estimator_spec estimator; ///< the estimator section's type, smoother and own keys
+    eilc_filter_spec filter;       ///< what its filter assumes
 
     /* sampling */
     double Ts; ///< sample time [s], > 0
@@ -83,32 +70,10 @@ typedef struct eilc_config {
 
     /* reference: step of `amplitude` filtered fir_passes times by a moving average, or read
      * from a CSV file */
-    double amplitude;       ///< [rad, motor side]; for nz > 1 the first entry of `amplitudes`
-    int namplitudes;        ///< 0: scalar amplitude (every component of z); else nz
-    double *amplitudes;     ///< owned, namplitudes entries when amplitude is a list
-    char *reference_file;   ///< owned; NULL unless `reference: {file: ...}`; the path resolved
-                            ///< against the config's folder and made absolute
-    double *reference_data; ///< owned; N x nz samples of r, r(t)_i at t * nz + i, from the file
-    long fir_length;        ///< moving-average length [samples], 1..N
-    long fir_passes;        ///< number of passes, >= 0
-
-    /* estimator: what the EKF assumes */
-    eilc_estimator_type estimator_type;
-    double est_Q;     ///< process noise variance [Nm^2], >= 0
-    double est_R[2];  ///< measurement noise variances, > 0
-    double est_P0[4]; ///< diagonal of P(0|-1), > 0
-    double est_x0[4]; ///< x_hat(0|-1)
-    /* LTI estimators (sized by lti_model): full symmetric matrices, owned; all NULL with
-     * estimator none. Defaults: Q = plant's process_noise_cov, R = measurement_noise_cov
-     * (must then be PD), P0 = I, xhat0 = 0. */
-    double *lti_Q;     ///< nw x nw
-    double *lti_R;     ///< ny x ny
-    double *lti_P0;    ///< nx x nx (kf)
-    double *lti_xhat0; ///< nx
-    /* estimator.smoother (written and hashed only when rts), and the keys of the ukf and the pf
-     * (estimator.alpha ... estimator.ess_threshold; written and hashed only with that
-     * estimator.type) */
-    eilc_est_params est_params;
+    eilc_amplitude amplitude;      ///< [rad for the joint]; a number, or one per component of z
+    eilc_data_file reference_file; ///< reference.file: N x nz samples of r, r(t)_i at t nz + i
+    long fir_length;               ///< moving-average length [samples], 1..N
+    long fir_passes;               ///< number of passes, >= 0
 
     /* ilc */
     long iterations; ///< K: trials k = 0..K are run, >= 0
@@ -116,7 +81,7 @@ typedef struct eilc_config {
 
     /* montecarlo */
     long runs;         ///< Monte Carlo runs, >= 1
-    uint64_t seed;     ///< seed of all noise streams (SPEC.md §5)
+    uint64_t seed;     ///< seed of all noise streams
     long blas_threads; ///< OpenBLAS threads per run, >= 1 (--blas-threads); hashed: multi-threaded
                        ///< BLAS rounds differently
 
@@ -132,22 +97,10 @@ typedef struct eilc_config {
      * are the loader's (private) */
     struct eilc_config_origin *origins; ///< owned, norigins entries, one per key given
     int norigins;
-
-    /* plant.type plugin (plugin.h, cfg_plugin.c): sizes from the descriptor; all owned */
-    struct eilc_plugin_lib *plugin; ///< the loaded library (NULL unless plant.type plugin)
-    char *plugin_library;           ///< plant.library as resolved (absolute)
-    double *plugin_params;          ///< np: plant.params over the plugin's defaults
-    double *plugin_model_params;    ///< np: model.params over the plant's
-    double *plugin_x0;              ///< nx: plant initial state
-    double *plugin_process_cov;     ///< nw x nw: covariance of w
-    double *plugin_meas_cov;        ///< ny x ny: covariance of v
-    double *plugin_Q, *plugin_R, *plugin_P0, *plugin_xhat0; ///< what the estimator assumes
-    double *ctrl_Cy;                ///< nz x ny: the measurements the controller compares
-    double *ctrl_Kp, *ctrl_Ki, *ctrl_Kd; ///< ntau x nz gains
-    eilc_injection injection;       ///< where the ILC signal enters the loop
 } eilc_config;
 
-/** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */
+/** Fill c with the defaults (the paper's joint, one case "default"). Free with
+ *  eilc_config_free(). */
 eilc_status eilc_config_defaults(eilc_config *c);
 
 /**
@@ -164,8 +117,8 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
 
 /** Write the table of every key (key, default, unit, allowed, meaning) in Markdown, as the
- *  README's "Configuration reference" shows it: the keys of the flexible joint and of every
- *  plant type, then those of plant.type lti. */
+ *  configuration reference shows it: the keys of the flexible joint and of every plant type,
+ *  then those of each other plant type. */
 eilc_status eilc_config_write_keys(FILE *out);
 
 /**
@@ -183,6 +136,23 @@ uint64_t eilc_config_hash(const eilc_config *c);
  * configuration errors at the key that caused them. Valid as long as c.
  */
 const char *eilc_config_origin(const eilc_config *c, const char *key);
+
+/** An input file of a configuration: its path and what it is, for messages. */
+typedef struct eilc_config_input {
+    const char *path;
+    const char *what; ///< "the configuration file", "reference.file", "plant.library"
+} eilc_config_input;
+
+enum { EILC_CONFIG_INPUTS_MAX = 8 };
+
+/** The files c reads (the configuration file, reference.file, the plant type's own: a plugin's
+ *  library), into out (at most max; paths valid as long as c); returns the count. No output
+ *  may be one of them. */
+int eilc_config_inputs(const eilc_config *c, eilc_config_input *out, int max);
+
+/** The estimator spec case c runs with (its own, or the estimator section's; c < 0: the
+ *  section's). */
+const eilc_estimator_spec *eilc_config_estimator(const eilc_config *cfg, int c);
 
 /** Release what the config owns; safe on a zeroed or half-filled struct. */
 void eilc_config_free(eilc_config *c);

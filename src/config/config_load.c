@@ -1,13 +1,15 @@
 /*
- * The experiment configuration (config.h): loading and the defaults — the top of the loader
- * (config.c holds what a configuration owns). Its layers, each calling only those below it:
- *   toolbox      cfg_base (messages, scalars, keys, registries), cfg_matrix (matrices),
- *   schema       cfg_schema: the table of every key, reading a section's keys, the defaults;
- *   sections     cfg_types (plant.type, estimator.type), cfg_joint, cfg_lti, cfg_reference,
- *                cfg_cases, cfg_override (--set);
- *   top          config_load.c (this file) and config_write.c (effective YAML, hash, keys
- *                table);
- * under them all config.c: freeing a configuration and the lookup of where its keys came from;
+ * The experiment configuration (config.h): loading and the defaults — the top of the loader.
+ * Its layers, each calling only those below it:
+ *   toolbox      schema/cfg_base (messages, scalars, keys), schema/cfg_matrix (matrices),
+ *                schema/cfg_rows (what a row drives: reading, defaults, frees, writing);
+ *   plant types  each plant's class (plants/NAME/): its rows and its reader;
+ *   keys         cfg_keys: the plant-independent rows, and a configuration's rows with the plant
+ *                type's and the estimators' spliced in; the view of a configuration;
+ *   sections     cfg_types (plant.type, estimator.type), cfg_reference, cfg_cases,
+ *                cfg_estimators, cfg_override (--set);
+ *   top          config_load.c (this file), config_write.c (effective YAML, hash, keys table),
+ *                config_free.c (freeing, where keys came from);
  * the files are opened by input.c (regular files of a bounded size), below the loader.
  *
  * Loading runs in three steps, none of which computes anything (STYLE.md practice 6; what must
@@ -26,16 +28,14 @@
  */
 #include "config/config.h"
 
+#include "base/input.h"
 #include "config/cfg_cases.h"
 #include "config/cfg_estimators.h"
-#include "base/input.h"
-#include "config/cfg_joint.h"
-#include "config/cfg_lti.h"
+#include "config/cfg_keys.h"
 #include "config/cfg_override.h"
-#include "config/cfg_plugin.h"
 #include "config/cfg_reference.h"
-#include "config/cfg_schema.h"
 #include "config/cfg_types.h"
+#include "plants/plant.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -45,12 +45,70 @@
 /* ------------------------------------------------------------------------------------------ */
 /* Defaults                                                                                    */
 
+/* Every row of origin `from` (CFG_ROW_PLANT: the plant type's; else the others) at its default
+ * in c, then the rows that inherit. EILC_ERR_BUG if a default does not read as its type. */
+static eilc_status store_defaults(eilc_config *c, bool plant_rows)
+{
+    const cfg_key *rows[CFG_ROWS_MAX];
+    cfg_row_origin from[CFG_ROWS_MAX];
+    const size_t n = cfg_rows_of(c->plant_type, rows, from, CFG_ROWS_MAX);
+    const cfg_view v = cfg_view_of(c, NULL, NULL);
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t i = 0; i < n; i++) {
+            const cfg_key *k = rows[i];
+            if ((from[i] == CFG_ROW_PLANT) != plant_rows || from[i] == CFG_ROW_ESTIMATOR ||
+                k->section == CFG_S_CASE || k->type == CFG_NOTE || k->type == CFG_MODEL_TYPE ||
+                k->type == CFG_ESTIMATOR_TYPE)
+                continue; /* the cases are copies of the ilc section's values; the estimator's
+                             spec has its own */
+            void *p = cfg_key_ptr(k, &v);
+            if (pass == 0 && p && !cfg_store_default(k, p))
+                return EILC_ERR_BUG;
+            if (pass == 1 && (k->flags & CFG_INHERITS))
+                cfg_inherit(k, v.base[k->base]);
+        }
+    return EILC_OK;
+}
+
+/* The plant type's settings of type p at their defaults, in place of those c has (and the
+ * filter's block), with the type's default estimator. */
+static eilc_status set_plant_type(eilc_config *c, int p)
+{
+    cfg_free_plant(c);
+    const eilc_plant_class *cls = eilc_plant_class_of(p);
+    if (!cls)
+        return EILC_ERR_BUG;
+    c->plant_type = p;
+    if (!(c->plant = calloc(1, cls->settings_size ? cls->settings_size : 1)))
+        return EILC_ERR_NOMEM;
+    eilc_status st = cls->init ? cls->init(c) : EILC_OK;
+    if (st == EILC_OK)
+        st = store_defaults(c, true);
+    if (st == EILC_OK)
+        st = eilc_estimator_spec_init(&c->estimator, cfg_default_estimator(p));
+    return st;
+}
+
 eilc_status eilc_config_defaults(eilc_config *c)
 {
     memset(c, 0, sizeof *c);
-    eilc_status st = cfg_schema_defaults(c);
-    if (st == EILC_OK && !(c->source = strdup("")))
-        st = EILC_ERR_NOMEM;
+    eilc_status st = set_plant_type(c, 0);
+    if (st == EILC_OK)
+        st = store_defaults(c, false);
+    /* output.csv: results/default.csv without a file; one case "default", the ilc section's */
+    if (st == EILC_OK) {
+        c->csv_path = cfg_default_csv_path(NULL);
+        c->cases = calloc(1, sizeof *c->cases);
+        if (!c->csv_path || !c->cases)
+            st = EILC_ERR_NOMEM;
+    }
+    if (st == EILC_OK) {
+        c->ncases = 1;
+        c->cases[0] = c->ilc;
+        c->cases[0].name = strdup("default");
+        if (!c->cases[0].name || !(c->source = strdup("")))
+            st = EILC_ERR_NOMEM;
+    }
     if (st != EILC_OK)
         eilc_config_free(c);
     return st;
@@ -58,6 +116,19 @@ eilc_status eilc_config_defaults(eilc_config *c)
 
 /* ------------------------------------------------------------------------------------------ */
 /* The whole document                                                                          */
+
+/* The loader's section reader for the plant type's reader (plant.h): every key of section s. */
+static void read_plant_section(const cfg_reading *r, cfg_section s, const cfg_keyhint *h,
+                               cfg_values *out)
+{
+    cfg_read_config_section(r->x, r->sec[s], s, r->c, NULL, cfg_sections[s].name, h, out);
+}
+
+static size_t keys_of(const char *plant, cfg_section s, const char **out, size_t max)
+{
+    const int p = cfg_plant_index(plant);
+    return p < 0 ? 0 : cfg_section_names(s, p, out, max);
+}
 
 static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const char *file)
 {
@@ -70,41 +141,53 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
     /* plant.type and estimator.type first: they decide the keys of plant, model, estimator */
     bool type_ok = true, etype_ok = true;
     const yt_node *ptype = cfg_find_key(sec[CFG_S_PLANT], "type");
+    int p = c->plant_type;
     if (ptype)
-        type_ok = cfg_read_plant_type(x, ptype, c);
-    c->estimator_type = cfg_default_estimator(c->plant_type);
+        type_ok = cfg_read_plant_type(x, ptype, &p);
+    if (type_ok && p != c->plant_type && set_plant_type(c, p) != EILC_OK) {
+        x->nomem = true;
+        return;
+    }
     const yt_node *etype = cfg_find_key(sec[CFG_S_ESTIMATOR], "type");
-    if (!type_ok)
+    if (!type_ok) {
         etype_ok = false; /* the plant's keys are unknown: plant, model, estimator not read */
-    else if (etype)
+    } else if (etype) {
         etype_ok = cfg_read_estimator_type(x, etype, c);
+        /* the type's own keys at their defaults */
+        if (etype_ok &&
+            eilc_estimator_spec_init(&c->estimator, (eilc_estimator_type)c->estimator.type) !=
+                EILC_OK) {
+            x->nomem = true;
+            return;
+        }
+    }
 
     x->nu = x->nz = -1;
     snprintf(x->nu_src, sizeof x->nu_src, "plant.type is invalid");
     snprintf(x->nz_src, sizeof x->nz_src, "plant.type is invalid");
-    if (type_ok && c->plant_type == EILC_PLANT_FLEXIBLE_JOINT) {
-        cfg_read_joint(x, sec, c);
-    } else if (type_ok && c->plant_type == EILC_PLANT_LTI) {
-        cfg_read_lti(x, sec, c, etype, etype_ok);
-        cfg_check_lti_controller(x, sec[CFG_S_CONTROLLER]);
-    } else if (type_ok && c->plant_type == EILC_PLANT_PLUGIN) {
-        cfg_read_plugin(x, sec, c, file);
+    if (type_ok) {
+        const cfg_reading r = {.x = x,
+                               .sec = sec,
+                               .file = file,
+                               .c = c,
+                               .etype = etype,
+                               .etype_ok = etype_ok,
+                               .section = read_plant_section,
+                               .keys_of = keys_of};
+        eilc_plant_class_of(c->plant_type)->read(&r);
     }
     if (type_ok && etype_ok)
-    {
         cfg_check_estimator_params(x, sec[CFG_S_ESTIMATOR], etype, c);
-    }
 
     cfg_values sampling, ilc, v;
-    cfg_read_section(x, sec[CFG_S_SAMPLING], CFG_S_SAMPLING, c->plant_type, "sampling", c, NULL,
-                     NULL, &sampling);
+    cfg_read_config_section(x, sec[CFG_S_SAMPLING], CFG_S_SAMPLING, c, NULL, "sampling", NULL,
+                            &sampling);
     cfg_read_reference(x, sec[CFG_S_REFERENCE], c, file, cfg_value_of(&sampling, "N"));
-    cfg_read_section(x, sec[CFG_S_ILC], CFG_S_ILC, c->plant_type, "ilc", c, NULL, NULL, &ilc);
-    cfg_read_section(x, sec[CFG_S_MONTECARLO], CFG_S_MONTECARLO, c->plant_type, "montecarlo", c,
-                     NULL, NULL, &v);
+    cfg_read_config_section(x, sec[CFG_S_ILC], CFG_S_ILC, c, NULL, "ilc", NULL, &ilc);
+    cfg_read_config_section(x, sec[CFG_S_MONTECARLO], CFG_S_MONTECARLO, c, NULL, "montecarlo",
+                            NULL, &v);
     cfg_read_cases(x, sec[CFG_S_CASES], sec[CFG_S_ILC], &ilc, c, etype, etype_ok, root->mark);
-    cfg_read_section(x, sec[CFG_S_OUTPUT], CFG_S_OUTPUT, c->plant_type, "output", c, NULL, NULL,
-                     &v);
+    cfg_read_config_section(x, sec[CFG_S_OUTPUT], CFG_S_OUTPUT, c, NULL, "output", NULL, &v);
     if (!cfg_value_of(&v, "csv")->node && file) {
         /* results/<name of the configuration>.csv */
         char *csv = cfg_default_csv_path(file);

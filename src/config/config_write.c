@@ -1,21 +1,17 @@
 /*
- * What the configuration writes (config.h), each by iterating the schema (cfg_schema.h):
- *   - the effective configuration, the YAML written next to the results: every key that
- *     applies to the plant type, defaults filled in, loadable again to the same configuration;
+ * What the configuration writes (config.h), each by iterating its rows (cfg_keys.h):
+ *   - the effective configuration, the YAML written next to the results: every key of the plant
+ *     type, defaults filled in, loadable again to the same configuration;
  *   - eilc_config_hash(), FNV-1a of its canonical form: the same text without the keys marked
  *     CFG_UNHASHED (montecarlo.runs, output.*), with the reference file's numbers instead of
- *     its path. A key in the schema is therefore written and hashed once it is read;
- *   - the keys table (eilc_config_write_keys), the README's "Configuration reference".
+ *     its path. A key in the rows is therefore written and hashed once it is read;
+ *   - the keys table (eilc_config_write_keys), the configuration reference.
  */
-#include "config/cfg_plugin.h"
-#include "config/cfg_schema.h"
-#include "plants/plugin_load.h"
-
-#include "base/utf8.h"
+#include "config/cfg_keys.h"
+#include "plants/plant.h"
 
 #include <inttypes.h>
 #include <stddef.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,199 +20,62 @@
 #define EILC_VERSION "unknown"
 #endif
 
-/* Where the text goes: a stream, or (hash != NULL) straight into an FNV-1a hash, so that the
- * hash needs no memory and cannot fail. */
-typedef struct {
-    FILE *out;
-    uint64_t *hash;
-    bool failed;
-} cfg_writer;
-
-static uint64_t fnv1a(uint64_t h, const char *text, size_t len);
-
-static void put(cfg_writer *w, const char *fmt, ...) CFG_PRINTF(2, 3);
-static void put(cfg_writer *w, const char *fmt, ...)
-{
-    if (w->failed)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    if (w->hash) {
-        /* every piece is short: a key, its indentation, a number, a character of a string */
-        char piece[4096];
-        int n = vsnprintf(piece, sizeof piece, fmt, ap);
-        if (n < 0 || (size_t)n >= sizeof piece) {
-            fprintf(stderr, "eilc: internal error: a piece of %d bytes in the canonical "
-                            "configuration\n", n);
-            abort();
-        }
-        *w->hash = fnv1a(*w->hash, piece, (size_t)n);
-    } else if (vfprintf(w->out, fmt, ap) < 0) {
-        w->failed = true;
-    }
-    va_end(ap);
-}
-
-/* ------------------------------------------------------------------------------------------ */
-/* Values                                                                                      */
-
-/* A YAML double-quoted string that reads back to the same bytes: characters YAML cannot carry
- * as they are (controls, line breaks such as NEL and U+2028, a BOM) as escapes. A byte that is
- * not UTF-8 (a path from the command line) cannot be written in YAML at all; it is written as
- * \xNN, which reads back as U+00NN, so that the file still loads. */
-static void put_string(cfg_writer *w, const char *s)
-{
-    put(w, "\"");
-    for (const unsigned char *p = (const unsigned char *)s; *p;) {
-        uint32_t c;
-        size_t n = eilc_utf8_decode(p, &c);
-        if (n == 0) {
-            put(w, "\\x%02X", *p);
-            p++;
-            continue;
-        }
-        if (c == '"' || c == '\\')
-            put(w, "\\%c", (char)c);
-        else if (c == '\n')
-            put(w, "\\n");
-        else if (c == '\t')
-            put(w, "\\t");
-        else if (cfg_yaml_plain_char(c))
-            put(w, "%.*s", (int)n, (const char *)p);
-        else if (c <= 0xFF)
-            put(w, "\\x%02X", (unsigned)c);
-        else if (c <= 0xFFFF)
-            put(w, "\\u%04X", (unsigned)c);
-        else
-            put(w, "\\U%08X", (unsigned)c);
-        p += n;
-    }
-    put(w, "\"");
-}
-
-/* Text in a comment: what YAML cannot carry there as it is becomes '?' (informative only). */
-static void put_comment_text(cfg_writer *w, const char *s)
-{
-    for (const unsigned char *p = (const unsigned char *)s; *p;) {
-        uint32_t c;
-        size_t n = eilc_utf8_decode(p, &c);
-        if (n > 0 && cfg_yaml_plain_char(c))
-            put(w, "%.*s", (int)n, (const char *)p);
-        else
-            put(w, "?");
-        p += n > 0 ? n : 1;
-    }
-}
-
-static void put_list(cfg_writer *w, const char *lead, const char *key, const double *v, int n)
-{
-    put(w, "%s%s: [", lead, key);
-    for (int i = 0; i < n; i++)
-        put(w, "%s%s", i ? ", " : "", cfg_num(v[i]));
-    put(w, "]\n");
-}
-
-/* A rows x cols matrix (column-major) as a block list of flow rows under `key`. */
-static void put_matrix(cfg_writer *w, const char *lead, const char *indent, const char *key,
-                       const double *v, int rows, int cols)
-{
-    put(w, "%s%s:\n", lead, key);
-    for (int i = 0; i < rows; i++) {
-        put(w, "%s  - [", indent);
-        for (int j = 0; j < cols; j++)
-            put(w, "%s%s", j ? ", " : "", cfg_num(v[(size_t)j * (size_t)rows + (size_t)i]));
-        put(w, "]\n");
-    }
-}
-
-/* FNV-1a 64 of text, continuing from h. */
-static uint64_t fnv1a(uint64_t h, const char *text, size_t len)
-{
-    for (size_t i = 0; i < len; i++) {
-        h ^= (unsigned char)text[i];
-        h *= 0x100000001b3ULL;
-    }
-    return h;
-}
-
 /* The reference file's numbers, for the canonical text: their count and hash. */
-static void put_file_data(cfg_writer *w, const eilc_config *c)
+static void put_file_data(cfg_writer *w, const eilc_data_file *f)
 {
-    const int nz = c->plant_type == EILC_PLANT_LTI      ? c->lti.nz
-                   : c->plant_type == EILC_PLANT_PLUGIN ? cfg_plugin_dim(c, CFG_D_NZ)
-                                                        : 1;
-    const size_t n = c->reference_data ? (size_t)c->N * (size_t)nz : 0;
-    uint64_t h = 0xcbf29ce484222325ULL;
-    for (size_t i = 0; i < n; i++) {
+    uint64_t h = CFG_FNV_OFFSET;
+    for (size_t i = 0; f->data && i < f->n; i++) {
         char buf[40];
-        int len = snprintf(buf, sizeof buf, "%.17g\n", c->reference_data[i]);
-        h = fnv1a(h, buf, (size_t)len);
+        int len = snprintf(buf, sizeof buf, "%.17g\n", f->data[i]);
+        h = cfg_fnv1a(h, buf, (size_t)len);
     }
-    put(w, "  file-data: %zu numbers, fnv1a %016" PRIx64 "\n", n, h);
-}
-
-/* A plugin's library file, for the canonical text: its size and hash (a rebuilt plugin is
- * another experiment). */
-static void put_library_data(cfg_writer *w, const char *path)
-{
-    uint64_t h = 0xcbf29ce484222325ULL;
-    size_t n = 0;
-    FILE *f = fopen(path, "rb");
-    if (f) {
-        char buf[4096];
-        size_t got;
-        while ((got = fread(buf, 1, sizeof buf, f)) > 0) {
-            h = fnv1a(h, buf, got);
-            n += got;
-        }
-        fclose(f);
-    }
-    put(w, "  library-data: %zu bytes, fnv1a %016" PRIx64 "\n", n, h);
+    cfg_put(w, "  file-data: %zu numbers, fnv1a %016" PRIx64 "\n", f->data ? f->n : 0, h);
 }
 
 /* ------------------------------------------------------------------------------------------ */
 /* The effective configuration                                                                 */
 
-/* Rows and columns of the matrix (or vector: columns 1) key k holds in c. */
-static void key_size(const cfg_key *k, const eilc_config *c, int *rows, int *cols)
+/* The view the writer reads c through (it writes nothing through it). */
+static cfg_view view_of(const eilc_config *c, const eilc_case *kase,
+                        const eilc_estimator_spec *est)
 {
-    *rows = cfg_key_dim(k, c, k->rdim);
-    *cols = k->type == CFG_MATRIX      ? cfg_key_dim(k, c, k->cdim)
-            : k->type == CFG_SYMMETRIC ? *rows
-                                       : 1;
+    return cfg_view_of((eilc_config *)c, (eilc_case *)kase, (eilc_estimator_spec *)est);
 }
 
-/* Is key k written for c (kase: the case of a case's key)? canonical: the hashed text. */
+/* Is key k written for c (kase: the case of a case's key; est: the estimator spec of the
+ * estimator section's keys)? canonical: the hashed text. */
 static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *kase,
-                       bool canonical)
+                       const eilc_estimator_spec *est, bool canonical)
 {
-    if (!cfg_key_applies(k, c->plant_type) || k->type == CFG_NOTE || k->type == CFG_MODEL_TYPE)
+    if (k->type == CFG_NOTE || k->type == CFG_MODEL_TYPE || k->type == CFG_SPLICE)
         return false;
-    if (k->estimators && !(k->estimators & (1u << c->estimator_type)))
+    if (k->estimators && !(k->estimators & (1u << est->type)))
         return false; /* a key of another estimator (ukf, pf) */
-    if ((canonical && (k->flags & CFG_UNHASHED)) || ((k->flags & CFG_STEP) && c->reference_file))
+    if ((canonical && (k->flags & CFG_UNHASHED)) ||
+        ((k->flags & CFG_STEP) && c->reference_file.path))
         return false;
+    const cfg_view v = view_of(c, kase, est);
     int rows, cols;
     switch (k->type) {
     case CFG_FILE:
-        return c->reference_file != NULL;
+        return c->reference_file.path != NULL;
     case CFG_MATRIX:
     case CFG_SYMMETRIC:
-    case CFG_VECTOR: /* NULL: not part of this system (no y with estimator.type none) */
-        key_size(k, c, &rows, &cols);
-        return *(double *const *)cfg_key_cptr(k, c, kase) && rows > 0 && cols > 0;
+    case CFG_VECTOR: { /* NULL: not part of this system (no y with estimator.type none) */
+        const void *p = cfg_key_ptr(k, &v);
+        cfg_key_size(k, &v, &rows, &cols);
+        return p && *(double *const *)p && rows > 0 && cols > 0;
+    }
     case CFG_CASES:
         return c->ncases > 0;
     case CFG_ENUM: /* CFG_IF_SET: only when not at its default (estimator.smoother) */
-        return !(k->flags & CFG_IF_SET) || k->target != T_SMOOTHER ||
-               strcmp(eilc_smoother_name(*(const eilc_smoother *)cfg_key_cptr(k, c, kase)),
-                      k->def) != 0;
+        return !(k->flags & CFG_IF_SET) || !cfg_at_default(k, &v);
     case CFG_CASE_ESTIMATOR:
         return kase && kase->has_estimator;
-    case CFG_PLUGIN_LIB:
-        return c->plugin_library != NULL;
-    case CFG_PARAMS:
-        return c->plugin && c->plugin->d->np > 0 && *(double *const *)cfg_key_cptr(k, c, kase);
+    case CFG_CUSTOM: {
+        const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
+        return cls && cls->key_written && cls->key_written(c, k);
+    }
     default:
         return true;
     }
@@ -224,113 +83,46 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
 
 static void put_cases(cfg_writer *w, const eilc_config *c, bool canonical);
 static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
-                    const char *lead, const char *indent, bool canonical);
+                    const eilc_estimator_spec *est, const char *lead, const char *indent,
+                    bool canonical);
 
-/* A case's own estimator: its type and the keys of that type, from the case */
+/* A case's own estimator: its type and the keys of that type (and its smoother), from the
+ * case's spec */
 static void put_case_estimator(cfg_writer *w, const eilc_config *c, const eilc_case *kase,
                                const char *lead, const char *indent, bool canonical)
 {
-    eilc_config own = *c; /* the estimator section's rows read the case's values */
-    own.estimator_type = kase->estimator_type;
-    own.est_params = kase->est_params;
+    const eilc_estimator_spec *spec = &kase->estimator;
     char inner[32];
     snprintf(inner, sizeof inner, "%s  ", indent);
-    put(w, "%sestimator:\n", lead);
-    put(w, "%stype: %s\n", inner, eilc_estimator_name(kase->estimator_type));
-    for (size_t i = 0; i < cfg_nschema; i++) {
-        const cfg_key *k = &cfg_schema[i];
-        if (k->section != CFG_S_ESTIMATOR)
-            continue;
-        if (k->flags & CFG_PER_CASE ? is_written(k, &own, NULL, canonical)
-                                    : k->estimators &&
-                                          (k->estimators & (1u << kase->estimator_type)) &&
-                                          cfg_key_applies(k, c->plant_type))
-            put_key(w, k, &own, NULL, inner, inner, canonical);
+    cfg_put(w, "%sestimator:\n", lead);
+    cfg_put(w, "%stype: %s\n", inner, eilc_estimator_name((eilc_estimator_type)spec->type));
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t n = cfg_section_keys(CFG_S_ESTIMATOR, c->plant_type, keys, CFG_SECTION_MAX);
+    for (size_t i = 0; i < n; i++) {
+        const cfg_key *k = keys[i];
+        if ((k->flags & CFG_PER_CASE) ? is_written(k, c, NULL, spec, canonical)
+                                      : k->estimators && (k->estimators & (1u << spec->type)))
+            put_key(w, k, c, NULL, spec, inner, inner, canonical);
     }
 }
 
 /* Key k's line(s): lead before the key, indent for the lines under it. */
 static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
-                    const char *lead, const char *indent, bool canonical)
+                    const eilc_estimator_spec *est, const char *lead, const char *indent,
+                    bool canonical)
 {
-    const void *p = cfg_key_cptr(k, c, kase);
-    int rows, cols;
+    const cfg_view v = view_of(c, kase, est);
+    if (cfg_put_value(w, k, &v, lead, indent))
+        return;
     switch (k->type) {
-    case CFG_DOUBLE:
-        put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
-        break;
-    case CFG_INTEGER:
-        put(w, "%s%s: %ld\n", lead, k->key, *(const long *)p);
-        break;
-    case CFG_SEED:
-        put(w, "%s%s: %" PRIu64 "\n", lead, k->key, *(const uint64_t *)p);
-        break;
-    case CFG_LIST:
-        put_list(w, lead, k->key, (const double *)p, k->len);
-        break;
-    case CFG_BOOL:
-        put(w, "%s%s: %s\n", lead, k->key, *(const bool *)p ? "true" : "false");
-        break;
-    case CFG_ENUM:
-        put(w, "%s%s: %s\n", lead, k->key,
-            k->target == T_WEIGHTING    ? eilc_weighting_name(*(const eilc_weighting *)p)
-            : k->target == T_SMOOTHER  ? eilc_smoother_name(*(const eilc_smoother *)p)
-            : k->target == T_SOLVER    ? eilc_solver_name(*(const eilc_solver *)p)
-            : k->target == T_INJECTION ? eilc_injection_names[*(const eilc_injection *)p]
-                                       : eilc_resampling_name(*(const eilc_resampling *)p));
-        break;
-    case CFG_NAME:
-    case CFG_PATH:
-    case CFG_OPT_PATH: {
-        const char *s = *(const char *const *)p;
-        put(w, "%s%s: ", lead, k->key);
-        if (s || k->type != CFG_OPT_PATH)
-            put_string(w, s ? s : "");
-        else
-            put(w, "null");
-        put(w, "\n");
-        break;
-    }
-    case CFG_WEIGHT: {
-        /* the number, or the matrix (Wu or We of the case) */
-        const bool u = k->offset == offsetof(eilc_case, Wu);
-        const eilc_case *kc = kase ? kase : &c->ilc;
-        const int dim = u ? kc->Wu_dim : kc->We_dim;
-        if (dim > 0)
-            put_matrix(w, lead, indent, k->key, u ? kc->Wu_mat : kc->We_mat, dim, dim);
-        else
-            put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
-        break;
-    }
-    case CFG_PLANT_TYPE:
-        put(w, "%s%s: %s\n", lead, k->key, eilc_plant_type_name(*(const eilc_plant_type *)p));
-        break;
-    case CFG_ESTIMATOR_TYPE:
-        put(w, "%s%s: %s\n", lead, k->key, eilc_estimator_name(*(const eilc_estimator_type *)p));
-        break;
-    case CFG_AMPLITUDE:
-        if (c->namplitudes > 0)
-            put_list(w, lead, k->key, c->amplitudes, c->namplitudes);
-        else
-            put(w, "%s%s: %s\n", lead, k->key, cfg_num(*(const double *)p));
-        break;
     case CFG_FILE:
         if (canonical) { /* the numbers, not where they were read from */
-            put_file_data(w, c);
+            put_file_data(w, &c->reference_file);
         } else {
-            put(w, "%s%s: ", lead, k->key);
-            put_string(w, c->reference_file);
-            put(w, "\n");
+            cfg_put(w, "%s%s: ", lead, k->key);
+            cfg_put_string(w, c->reference_file.path);
+            cfg_put(w, "\n");
         }
-        break;
-    case CFG_MATRIX:
-    case CFG_SYMMETRIC:
-        key_size(k, c, &rows, &cols);
-        put_matrix(w, lead, indent, k->key, *(double *const *)p, rows, cols);
-        break;
-    case CFG_VECTOR:
-        key_size(k, c, &rows, &cols);
-        put_list(w, lead, k->key, *(double *const *)p, rows);
         break;
     case CFG_CASES:
         put_cases(w, c, canonical);
@@ -338,49 +130,42 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
     case CFG_CASE_ESTIMATOR:
         put_case_estimator(w, c, kase, lead, indent, canonical);
         break;
-    case CFG_PLUGIN_LIB:
-        put(w, "%s%s: ", lead, k->key);
-        put_string(w, c->plugin_library);
-        put(w, "\n");
-        if (canonical) /* what the library is, not only where */
-            put_library_data(w, c->plugin_library);
-        break;
-    case CFG_PARAMS: {
-        const eilc_plugin *d = c->plugin->d;
-        const double *v = *(const double *const *)p;
-        put(w, "%s%s:\n", lead, k->key);
-        for (int i = 0; i < d->np; i++)
-            put(w, "%s  %s: %s\n", indent, d->params[i].name, cfg_num(v[i]));
+    case CFG_CUSTOM: {
+        const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
+        if (cls && cls->put_key)
+            cls->put_key(w, c, k, lead, indent, canonical);
         break;
     }
-    case CFG_MODEL_TYPE:
-    case CFG_NOTE:
+    default:
         break;
     }
 }
 
-/* The keys of section s in the file's order: the table's, a key marked `after` right after
- * that key. Every key written gets lead first (the first key of a case: "  - "), then indent.
+/* The keys of section s in the file's order: the rows', a key marked `after` right after that
+ * key. Every key written gets lead first (the first key of a case: "  - "), then indent.
  * Returns the number written. */
 static int put_keys(cfg_writer *w, const eilc_config *c, const eilc_case *kase, cfg_section s,
                     const char *first_lead, const char *indent, bool canonical)
 {
+    const cfg_key *rows[CFG_ROWS_MAX];
+    const size_t nrows = cfg_rows_of(c->plant_type, rows, NULL, CFG_ROWS_MAX);
     int n = 0;
-    for (size_t i = 0; i < cfg_nschema; i++) {
-        const cfg_key *k = &cfg_schema[i];
+    for (size_t i = 0; i < nrows; i++) {
+        const cfg_key *k = rows[i];
         if (k->section != s || k->after)
             continue;
         /* k itself, then the keys of its section written after it (a section's rows stand
          * together) */
-        for (size_t j = i; j < cfg_nschema && cfg_schema[j].section == s; j++) {
-            const cfg_key *a = &cfg_schema[j];
+        for (size_t j = i; j < nrows && rows[j]->section == s; j++) {
+            const cfg_key *a = rows[j];
             if (j > i && !(a->after && k->key && !strcmp(a->after, k->key)))
                 continue;
-            if (!is_written(a, c, kase, canonical))
+            if (!is_written(a, c, kase, &c->estimator, canonical))
                 continue;
             if (n == 0 && s < CFG_NSECTIONS)
-                put(w, "%s:\n", cfg_sections[s].name);
-            put_key(w, a, c, kase, n == 0 ? first_lead : indent, indent, canonical);
+                cfg_put(w, "%s:\n", cfg_sections[s].name);
+            put_key(w, a, c, kase, &c->estimator, n == 0 ? first_lead : indent, indent,
+                    canonical);
             n++;
         }
     }
@@ -406,7 +191,7 @@ static void write_yaml(cfg_writer *w, const eilc_config *c, bool canonical)
 uint64_t eilc_config_hash(const eilc_config *c)
 {
     /* FNV-1a, 64 bit, of the canonical text, fed as it is written */
-    uint64_t h = 0xcbf29ce484222325ULL;
+    uint64_t h = CFG_FNV_OFFSET;
     cfg_writer w = {NULL, &h, false};
     write_yaml(&w, c, true);
     return h;
@@ -415,9 +200,9 @@ uint64_t eilc_config_hash(const eilc_config *c)
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
 {
     cfg_writer w = {out, NULL, false};
-    put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
-    put_comment_text(&w, c->source ? c->source : "");
-    put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
+    cfg_put(&w, "# eilc %s effective configuration\n# source: ", EILC_VERSION);
+    cfg_put_comment_text(&w, c->source ? c->source : "");
+    cfg_put(&w, "\n# config-hash: %016" PRIx64 "\n", eilc_config_hash(c));
     write_yaml(&w, c, false);
 
     if (w.failed || fflush(out) != 0 || ferror(out))
@@ -428,197 +213,55 @@ eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out)
 /* ------------------------------------------------------------------------------------------ */
 /* The keys table                                                                              */
 
-/* The plant type a key is documented for: the first that has it. */
-static eilc_plant_type key_plant(const cfg_key *k)
+/* The allowed cell of plant type p's row k: its estimators for estimator.type. */
+static void put_allowed_cell(cfg_writer *w, int p, const cfg_key *k)
 {
-    for (int p = 0; p < EILC_PLANT_COUNT; p++)
-        if (cfg_key_applies(k, (eilc_plant_type)p))
-            return (eilc_plant_type)p;
-    return EILC_PLANT_FLEXIBLE_JOINT;
-}
-
-static const char *range_text(cfg_range r)
-{
-    switch (r) {
-    case R_POSITIVE:
-        return "> 0";
-    case R_NONNEGATIVE:
-        return "≥ 0";
-    case R_UNIT:
-        return "[0, 1]";
-    case R_ANY:
-        break;
-    }
-    return "any number";
-}
-
-/* An integer bound as the README writes it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
-static void put_bound(cfg_writer *w, long long v)
-{
-    static const char *const sup[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
-    if (v == INT64_MAX) {
-        put(w, "2⁶³−1");
+    if (k->type != CFG_ESTIMATOR_TYPE) {
+        cfg_put_cell(w, k, cfg_put_allowed);
         return;
     }
-    int e = 0;
-    long long t = v;
-    while (t >= 10 && t % 10 == 0) {
-        t /= 10;
-        e++;
-    }
-    if (t != 1 || e < 3) {
-        put(w, "%lld", v);
-        return;
-    }
-    char digits[16];
-    snprintf(digits, sizeof digits, "%d", e);
-    put(w, "10");
-    for (const char *d = digits; *d; d++)
-        put(w, "%s", sup[*d - '0']);
+    eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
+    const int n = eilc_plant_estimators(p, t, EILC_ESTIMATOR_COUNT);
+    cfg_put(w, " ");
+    for (int i = 0; i < n; i++)
+        cfg_put(w, "%s`%s`", i ? ", " : "", eilc_estimator_name(t[i]));
+    cfg_put(w, " |");
 }
 
-/* `a`, `b`, `c` */
-static void put_names(cfg_writer *w, const char *const *names, size_t n)
+/* The rows of plant type p not marked CFG_GROUPED: all of them (own_only false), or those of
+ * its class only. */
+static void put_table(cfg_writer *w, int p, bool own_only)
 {
-    for (size_t i = 0; i < n; i++)
-        put(w, "%s`%s`", i ? ", " : "", names[i]);
-}
-
-/* What the key allows, from its type and range (or as the table says, for the keys whose rule
- * names other keys). */
-static void put_allowed(cfg_writer *w, const cfg_key *k)
-{
-    if (k->allowed) {
-        put(w, "%s", k->allowed);
-        return;
-    }
-    const char *names[EILC_ESTIMATOR_COUNT + EILC_PLANT_COUNT];
-    switch (k->type) {
-    case CFG_DOUBLE:
-        put(w, "%s", range_text(k->range));
-        break;
-    case CFG_INTEGER:
-    case CFG_SEED:
-        put(w, "integer ");
-        put_bound(w, k->lo);
-        put(w, " … ");
-        put_bound(w, k->hi);
-        break;
-    case CFG_LIST:
-        put(w, "%d values%s%s", k->len, k->range == R_ANY ? "" : " ",
-            k->range == R_ANY ? "" : range_text(k->range));
-        break;
-    case CFG_BOOL:
-        put(w, "boolean");
-        break;
-    case CFG_ENUM:
-        put_names(w, k->names, k->nnames);
-        break;
-    case CFG_PLANT_TYPE:
-        put_names(w, names, cfg_plant_names(names));
-        break;
-    case CFG_ESTIMATOR_TYPE: {
-        eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
-        int n = eilc_estimators_of(key_plant(k), t, EILC_ESTIMATOR_COUNT);
-        for (int i = 0; i < n; i++)
-            names[i] = eilc_estimator_name(t[i]);
-        put_names(w, names, (size_t)n);
-        break;
-    }
-    case CFG_PATH:
-    case CFG_FILE:
-        put(w, "path");
-        break;
-    case CFG_OPT_PATH:
-        put(w, "path or null");
-        break;
-    case CFG_MATRIX:
-        put(w, "%s×%s matrix", cfg_dim_names[k->rdim], cfg_dim_names[k->cdim]);
-        break;
-    case CFG_SYMMETRIC:
-        put(w, "%s×%s symmetric %s matrix, or its diagonal", cfg_dim_names[k->rdim],
-            cfg_dim_names[k->rdim], k->range == R_POSITIVE ? "PD" : "PSD");
-        break;
-    case CFG_VECTOR:
-        put(w, "%s values", cfg_dim_names[k->rdim]);
-        break;
-    default: /* the table gives the text */
-        break;
-    }
-}
-
-static void put_default(cfg_writer *w, const cfg_key *k)
-{
-    if (k->type == CFG_PLANT_TYPE)
-        put(w, "`%s`", eilc_plant_type_name((eilc_plant_type)0));
-    else if (k->type == CFG_ESTIMATOR_TYPE)
-        put(w, "`%s`", eilc_estimator_name(cfg_default_estimator(key_plant(k))));
-    else if (k->type == CFG_ENUM)
-        put(w, "`%s`", k->def);
-    else
-        put(w, "%s", k->def ? k->def : "");
-}
-
-static void put_unit(cfg_writer *w, const cfg_key *k)
-{
-    put(w, "%s", k->unit ? k->unit : "");
-}
-
-static void put_help(cfg_writer *w, const cfg_key *k)
-{
-    put(w, "%s", k->help ? k->help : "");
-}
-
-/* " TEXT |", or " |" for an empty cell, as the README writes them. */
-static void put_cell(cfg_writer *w, const cfg_key *k, void (*text)(cfg_writer *, const cfg_key *))
-{
-    char *cell = NULL;
-    size_t len = 0;
-    FILE *f = open_memstream(&cell, &len);
-    if (!f) {
-        w->failed = true;
-        return;
-    }
-    cfg_writer cw = {f, NULL, false};
-    text(&cw, k);
-    fclose(f);
-    if (cw.failed || !cell)
-        w->failed = true;
-    else
-        put(w, len ? " %s |" : " |", cell);
-    free(cell);
-}
-
-/* The rows of the keys documented for plant type p but not for `but` (-1: none). */
-static void put_table(cfg_writer *w, eilc_plant_type p, int but)
-{
-    put(w, "| key | default | unit | allowed | meaning |\n|---|---|---|---|---|\n");
-    for (size_t i = 0; i < cfg_nschema; i++) {
-        const cfg_key *k = &cfg_schema[i];
-        if ((k->flags & CFG_GROUPED) || !cfg_key_applies(k, p) ||
-            (but >= 0 && cfg_key_applies(k, (eilc_plant_type)but)))
+    const cfg_key *rows[CFG_ROWS_MAX];
+    cfg_row_origin from[CFG_ROWS_MAX];
+    const size_t n = cfg_rows_of(p, rows, from, CFG_ROWS_MAX);
+    cfg_put(w, "| key | default | unit | allowed | meaning |\n|---|---|---|---|---|\n");
+    for (size_t i = 0; i < n; i++) {
+        const cfg_key *k = rows[i];
+        if ((k->flags & CFG_GROUPED) || (own_only && from[i] != CFG_ROW_PLANT))
             continue;
         char path[PATH_CAP];
         cfg_key_path(path, sizeof path, k);
-        put(w, k->type == CFG_NOTE ? "| %s |" : "| `%s` |", path);
-        put_cell(w, k, put_default);
-        put_cell(w, k, put_unit);
-        put_cell(w, k, put_allowed);
-        put_cell(w, k, put_help);
-        put(w, "\n");
+        cfg_put(w, k->type == CFG_NOTE ? "| %s |" : "| `%s` |", path);
+        cfg_put_cell(w, k, cfg_put_default);
+        cfg_put_cell(w, k, cfg_put_unit);
+        put_allowed_cell(w, p, k);
+        cfg_put_cell(w, k, cfg_put_help);
+        cfg_put(w, "\n");
     }
 }
 
 eilc_status eilc_config_write_keys(FILE *out)
 {
     cfg_writer w = {out, NULL, false};
-    put_table(&w, EILC_PLANT_FLEXIBLE_JOINT, -1);
-    put(&w, "\nWith `plant.type: lti` these keys replace the joint's plant, controller, estimator "
-            "and model keys:\n\n");
-    put_table(&w, EILC_PLANT_LTI, EILC_PLANT_FLEXIBLE_JOINT);
-    put(&w, "\nWith `plant.type: plugin` these keys replace the joint's plant, controller, "
-            "estimator and model keys:\n\n");
-    put_table(&w, EILC_PLANT_PLUGIN, EILC_PLANT_FLEXIBLE_JOINT);
+    put_table(&w, 0, false);
+    for (int p = 1; p < EILC_PLANT_COUNT; p++) {
+        cfg_put(&w,
+                "\nWith `plant.type: %s` these keys replace the joint's plant, controller, "
+                "estimator and model keys:\n\n",
+                eilc_plant_type_name(p));
+        put_table(&w, p, true);
+    }
     if (w.failed || fflush(out) != 0 || ferror(out))
         return EILC_ERR_IO;
     return EILC_OK;

@@ -8,9 +8,11 @@
  *   predict  particle i = 0..Np-1: x_i = f(x_i, in) + G Lq n, n: nw normals (Lq Lq' = Q)
  * The particles are a structure of arrays (state component j of particle i at X[j Np + i]); all
  * storage is made by create, nothing per sample. */
+#include "estimators/est_pf.h"
 #include "estimators/estimator.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,11 +37,17 @@ typedef struct {
 
 enum { PF_NPARTS = 14 };
 
+/* The particle filter's own keys (est_pf.h). */
+static const eilc_pf_settings *own_keys(const eilc_est_settings *s)
+{
+    return s->own;
+}
+
 static void part_sizes(const eilc_est_settings *s, size_t sizes[PF_NPARTS])
 {
     const eilc_model *m = &s->model;
     const size_t nx = (size_t)m->nx, ny = (size_t)m->ny, nw = (size_t)m->nw;
-    const size_t np = (size_t)s->params->particles, big = nx > nw ? nx : nw;
+    const size_t np = (size_t)own_keys(s)->particles, big = nx > nw ? nx : nw;
     const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,
                                  nx * nw, nx,      nx * nx, nx, nx, ny, big};
     memcpy(sizes, v, sizeof v);
@@ -51,7 +59,8 @@ static size_t pf_bytes(const eilc_est_settings *s)
     part_sizes(s, sizes);
     for (int i = 0; i < PF_NPARTS; i++)
         total += sizes[i];
-    return sizeof(pf) + sizeof(double) * total + 2 * sizeof(long) * (size_t)s->params->particles;
+    return sizeof(pf) + sizeof(double) * total +
+           2 * sizeof(long) * (size_t)own_keys(s)->particles;
 }
 
 /* The lower factor L L' = A of a symmetric positive semidefinite A (n x n, packed): Cholesky,
@@ -104,7 +113,7 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     double **const parts[PF_NPARTS] = {&p->X,  &p->Xn,  &p->logw, &p->w,  &p->work,
                                        &p->L0, &p->Lr,  &p->GLq,  &p->mean, &p->P,
                                        &p->xi, &p->xo,  &p->yi,   &p->n};
-    p->np = s->params->particles;
+    p->np = own_keys(s)->particles;
     p->block = eilc_alloc_parts(PF_NPARTS, sizes, parts);
     p->idx = malloc(2 * sizeof(long) * (size_t)p->np);
     if (!p->block || !p->idx) {
@@ -116,8 +125,8 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     p->nx = m->nx;
     p->ny = m->ny;
     p->nw = m->nw;
-    p->scheme = s->params->resampling;
-    p->threshold = s->params->ess_threshold * (double)p->np;
+    p->scheme = own_keys(s)->resampling;
+    p->threshold = own_keys(s)->ess_threshold * (double)p->np;
     /* the factors, once: P0 and R positive definite (the configuration's rules), Q PSD */
     const int nx = p->nx, ny = p->ny, nw = p->nw;
     psd_factor(nx, s->P0, p->L0);
@@ -329,7 +338,29 @@ static void pf_stats(const void *st, double *mean_ess, long *resamplings)
     *resamplings = p->resamplings;
 }
 
+/* Its own keys, estimator.particles, resampling, ess_threshold (README "Estimators beyond the
+ * EKF"). */
+#define PF_KEY(k, ...)                                                                             \
+    {.key = k, .section = CFG_S_ESTIMATOR, .base = CFG_IN_EST_OWN,                                 \
+     .estimators = 1u << EILC_ESTIMATOR_PF, __VA_ARGS__},
+static const cfg_key pf_keys[] = {
+    PF_KEY("particles", .type = CFG_INTEGER, .offset = offsetof(eilc_pf_settings, particles),
+           .lo = 1, .hi = 100000000, .def = "1000",
+           .help = "`pf`: number of particles (bounded by the memory check)")
+    PF_KEY("resampling", .type = CFG_ENUM, .offset = offsetof(eilc_pf_settings, resampling),
+           .names = eilc_resampling_names, .nnames = EILC_RESAMPLING_COUNT, .def = "systematic",
+           .help = "`pf`: the resampling scheme")
+    PF_KEY("ess_threshold", .type = CFG_DOUBLE,
+           .offset = offsetof(eilc_pf_settings, ess_threshold), .range = R_UNIT, .def = "0.5",
+           .help = "`pf`: resample when the effective sample size < ess_threshold × particles")
+};
+
 const eilc_estimator_ops eilc_est_pf_ops = {
+    .keys = pf_keys,
+    .nkeys = sizeof pf_keys / sizeof pf_keys[0],
+    .own_size = sizeof(eilc_pf_settings),
+    .memory_key = "particles",
+    .memory_what = "the particle filter",
     .bytes = pf_bytes,
     .create = pf_create,
     .destroy = pf_destroy,

@@ -10,9 +10,12 @@
  * Time update: X_i from x_hat(t|t) and that factor; x = sum Wm f(X_i); P = G Q G' +
  * sum Wc (f(X_i) - x)(.)'. On a linear model every step is exact: the filter is the Kalman
  * filter (tests/test_ukf.c). */
+#include "estimators/est_ukf.h"
 #include "estimators/estimator.h"
 
 #include <math.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -53,7 +56,7 @@ static size_t ukf_bytes(const eilc_est_settings *s)
 static eilc_status ukf_prepare(const eilc_est_settings *s, void **shared, eilc_error *err)
 {
     (void)shared;
-    const eilc_est_params *p = s->params;
+    const eilc_ukf_settings *p = s->own;
     const double n = s->model.nx, nl = p->alpha * p->alpha * (n + p->kappa);
     if (!(nl > 0.0) || !isfinite(nl))
         return eilc_error_set(err, EILC_ERR_CONFIG,
@@ -93,7 +96,7 @@ static eilc_status ukf_create(const eilc_est_settings *s, const void *shared, vo
     u->ny = m->ny;
     u->nw = m->nw;
     u->ns = 2 * m->nx + 1;
-    const eilc_est_params *p = s->params;
+    const eilc_ukf_settings *p = s->own;
     const double n = m->nx, nl = p->alpha * p->alpha * (n + p->kappa), lambda = nl - n;
     u->c = sqrt(nl);
     u->Wm[0] = lambda / nl;
@@ -288,7 +291,41 @@ static const double *ukf_innovation(const void *st, const double **L)
     return u->yhat;
 }
 
+/* n + kappa > 0, so that n + lambda = alpha^2 (n + kappa) > 0 (the configuration's rule; the
+ * prepare step checks the product itself) */
+static const char *ukf_check(const void *own, int nx, char *why, size_t cap)
+{
+    const eilc_ukf_settings *p = own;
+    if (nx <= 0 || (double)nx + p->kappa > 0.0)
+        return NULL;
+    snprintf(why, cap,
+             "the unscented transform needs n + kappa > 0 with n = %d, the model's states (n + "
+             "lambda = alpha^2 (n + kappa) spreads the sigma points)",
+             nx);
+    return "kappa";
+}
+
+/* Its own keys, estimator.alpha, beta, kappa (README "Estimators beyond the EKF"). */
+#define UKF_KEY(k, ...)                                                                            \
+    {.key = k, .section = CFG_S_ESTIMATOR, .base = CFG_IN_EST_OWN,                                 \
+     .estimators = 1u << EILC_ESTIMATOR_UKF, __VA_ARGS__},
+static const cfg_key ukf_keys[] = {
+    UKF_KEY("alpha", .type = CFG_DOUBLE, .offset = offsetof(eilc_ukf_settings, alpha),
+            .range = R_POSITIVE, .def = "1",
+            .help = "`ukf`: spread α of the sigma points, λ = α²(n + κ) − n")
+    UKF_KEY("beta", .type = CFG_DOUBLE, .offset = offsetof(eilc_ukf_settings, beta),
+            .range = R_NONNEGATIVE, .def = "2",
+            .help = "`ukf`: β of the covariance weight of the centre point (2: Gaussian prior)")
+    UKF_KEY("kappa", .type = CFG_DOUBLE, .offset = offsetof(eilc_ukf_settings, kappa),
+            .range = R_ANY, .def = "0", .allowed = "n + κ > 0 (n: the model's states)",
+            .help = "`ukf`: κ of the scaled unscented transform")
+};
+
 const eilc_estimator_ops eilc_est_ukf_ops = {
+    .keys = ukf_keys,
+    .nkeys = sizeof ukf_keys / sizeof ukf_keys[0],
+    .own_size = sizeof(eilc_ukf_settings),
+    .check = ukf_check,
     .prepare = ukf_prepare,
     .bytes = ukf_bytes,
     .create = ukf_create,

@@ -4,10 +4,18 @@
 #include <math.h>
 #include <string.h>
 
+#include "schema/cfg_rows.h"
+
 static const eilc_estimator_info registry[] = {
-#define EILC_X_EST_INFO(id, nm, pl, fl, op) {.name = nm, .plants = pl, .flags = fl, .ops = op},
+#define EILC_X_EST_INFO(id, nm, nd, fl, op) {.name = nm, .needs = nd, .flags = fl, .ops = op},
     EILC_ESTIMATOR_LIST(EILC_X_EST_INFO)
 #undef EILC_X_EST_INFO
+};
+
+const char *const eilc_estimator_names[EILC_ESTIMATOR_COUNT] = {
+#define EILC_X_EST_NAME(id, nm, nd, fl, op) nm,
+    EILC_ESTIMATOR_LIST(EILC_X_EST_NAME)
+#undef EILC_X_EST_NAME
 };
 
 const eilc_estimator_info *eilc_estimator_get(eilc_estimator_type t)
@@ -25,19 +33,45 @@ bool eilc_estimator_has(eilc_estimator_type t, unsigned flag)
     return (unsigned)t < EILC_ESTIMATOR_COUNT && (registry[t].flags & flag) == flag;
 }
 
-bool eilc_estimator_fits(eilc_estimator_type t, eilc_plant_type p)
+bool eilc_estimator_fits(eilc_estimator_type t, unsigned offers)
 {
-    return (unsigned)t < EILC_ESTIMATOR_COUNT && (unsigned)p < EILC_PLANT_COUNT &&
-           (registry[t].plants & (1u << p)) != 0;
+    return (unsigned)t < EILC_ESTIMATOR_COUNT && (registry[t].needs & offers) == registry[t].needs;
 }
 
-int eilc_estimators_of(eilc_plant_type p, eilc_estimator_type *out, int max)
+int eilc_estimators_of(unsigned offers, eilc_estimator_type *out, int max)
 {
     int n = 0;
     for (int t = 0; t < EILC_ESTIMATOR_COUNT && n < max; t++)
-        if (eilc_estimator_fits((eilc_estimator_type)t, p))
+        if (eilc_estimator_fits((eilc_estimator_type)t, offers))
             out[n++] = (eilc_estimator_type)t;
     return n;
+}
+
+eilc_status eilc_estimator_spec_init(eilc_estimator_spec *s, eilc_estimator_type t)
+{
+    memset(s, 0, sizeof *s);
+    s->type = (int)t;
+    s->smoother = EILC_SMOOTHER_NONE;
+    const eilc_estimator_ops *ops = (unsigned)t < EILC_ESTIMATOR_COUNT ? registry[t].ops : NULL;
+    if (!ops || ops->own_size > sizeof s->own)
+        return EILC_ERR_BUG;
+    for (size_t i = 0; i < ops->nkeys; i++)
+        if (!cfg_store_default(&ops->keys[i], s->own.bytes + ops->keys[i].offset))
+            return EILC_ERR_BUG;
+    return EILC_OK;
+}
+
+size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny, long N)
+{
+    const eilc_estimator_info *info = eilc_estimator_get((eilc_estimator_type)spec->type);
+    if (!info)
+        return 0;
+    const eilc_est_settings s = {.model = {.nx = nx, .ny = ny, .nw = nw},
+                                 .nx_true = nx,
+                                 .smoother = spec->smoother,
+                                 .N = N,
+                                 .own = spec->own.bytes};
+    return info->ops->bytes(&s);
 }
 
 eilc_status eilc_est_prepare(eilc_est_prepared *p, eilc_estimator_type t,

@@ -9,11 +9,13 @@
  * which the plant forms what the ILC sees (z_hat, Sigma_e). It knows nothing of the plant: the
  * model comes as f, F, h, H, G (model.h) with the covariances it assumes.
  *
- * One line per estimator in EILC_ESTIMATOR_LIST: its enumerator, its name in YAML, the plant
- * types it works on, what it provides and its table of operations. The order is the order in
- * which messages list the allowed values; the first estimator of a plant type is its default.
- * Adding an estimator: its module (an eilc_estimator_ops table), one line here, its schema
- * entries in the configuration, tests.
+ * One line per estimator in EILC_ESTIMATOR_LIST: its enumerator, its name in YAML, what it needs
+ * of a plant (EILC_CAN_*: a plant type's class says what it offers, so a new plant needs no
+ * line here), what it provides and its table of operations, which also holds its own
+ * configuration keys (estimator.alpha ...: rows into its settings struct) and that struct's
+ * size. The order is the order in which messages list the allowed values; the first estimator
+ * a plant type offers is its default. Adding an estimator: its module (an eilc_estimator_ops
+ * table with its keys), one line here, tests.
  */
 #ifndef EILC_ESTIMATOR_H
 #define EILC_ESTIMATOR_H
@@ -21,12 +23,12 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "base/rng.h"
 #include "eilc/error.h"
 #include "estimators/model.h"
-#include "plants/plant.h"
 #include "estimators/resample.h"
-#include "base/rng.h"
 #include "estimators/rts.h"
+#include "schema/cfg_key.h"
 
 /** What an estimator provides (flags of the registry). */
 enum {
@@ -54,19 +56,35 @@ typedef struct {
     const double *x;  ///< the simulated state x(t): read only by EILC_EST_TRUTH estimators
 } eilc_est_sample;
 
-/** The keys of an estimator beyond Q, R, P0, x0: the smoother (estimator.smoother; rts.c) and
- *  those of the unscented Kalman filter and the particle filter (estimator.alpha ...
- *  estimator.ess_threshold; est_ukf.c, est_pf.c). A case's own estimator has its own. */
-typedef struct {
-    eilc_smoother smoother;    ///< none, or rts (EILC_EST_SMOOTHER estimators: ekf, kf)
-    double alpha, beta, kappa; ///< the scaled unscented transform (ukf)
-    long particles;            ///< pf: number of particles, >= 1
-    eilc_resampling resampling; ///< pf: the resampling scheme
-    double ess_threshold;      ///< pf: resample when ESS < ess_threshold * particles, in [0, 1]
-} eilc_est_params;
+/** What a plant type offers its estimators (its class's `offers`); an estimator's registry line
+ *  says what it needs, and it works on every plant type that offers all of it. */
+enum {
+    EILC_CAN_LINEAR = 1u << 0,    ///< a linear model: a Kalman filter (kf, stationary_kf)
+    EILC_CAN_NONLINEAR = 1u << 1, ///< a nonlinear model with Jacobians: the EKF
+    EILC_CAN_TRUTH = 1u << 2,     ///< the model's state is the simulated one: oracle
+    EILC_CAN_MEASURED = 1u << 3,  ///< a measurement of z among y: motor_only (the encoder)
+    EILC_CAN_DIRECT = 1u << 4     ///< z measured directly, with its own noise: none
+};
 
-/** What an estimator assumes, filled by the plant from the configuration; the plant's setup
- *  owns the memory, which outlives every estimator made from it. */
+/** Bytes of the largest settings struct of an estimator's own keys (plain data, no pointer: a
+ *  spec is copied by assignment). */
+enum { EILC_EST_OWN_MAX = 64 };
+
+/** An estimator as the configuration gives it: its type, the smoother and its own keys (the
+ *  estimator section's, or a case's own: cases[].estimator). */
+typedef struct {
+    int type;               ///< eilc_estimator_type: the registry's index
+    eilc_smoother smoother; ///< none, or rts (EILC_EST_SMOOTHER estimators: ekf, kf)
+    /** the settings struct of the type's own keys (its ops' `keys`), e.g. eilc_ukf_settings */
+    union {
+        max_align_t align;
+        unsigned char bytes[EILC_EST_OWN_MAX];
+    } own;
+} eilc_estimator_spec;
+
+/** What an estimator assumes: the model from the plant, Q, R, P0, x0 from the configuration
+ *  (eilc_filter_spec), its own keys from its spec; the memory is the prepared experiment's,
+ *  which outlives every estimator made from it. */
 typedef struct {
     eilc_model model; ///< f, F, h, H, G of the model (nx, ny, nw, nin)
     const double *Q;  ///< nw x nw process-noise covariance (filters)
@@ -76,7 +94,7 @@ typedef struct {
     int nx_true;      ///< states of the simulated plant (EILC_EST_TRUTH estimators copy them)
     eilc_smoother smoother; ///< estimator.smoother (EILC_EST_SMOOTHER estimators only)
     long N;                 ///< trial length: the history a smoother records
-    const eilc_est_params *params; ///< ukf and pf keys (the configuration's)
+    const void *own;        ///< the settings struct of its own keys (eilc_estimator_spec.own)
 } eilc_est_settings;
 
 /**
@@ -85,6 +103,19 @@ typedef struct {
  * and create; update and predict run once per sample.
  */
 typedef struct {
+    /** Its own configuration keys (rows of the estimator section with base CFG_IN_EST_OWN and
+     *  `estimators` its bit; NULL: none), and the size of the struct they point into (at most
+     *  EILC_EST_OWN_MAX); the defaults come from the rows. */
+    const cfg_key *keys;
+    size_t nkeys;
+    size_t own_size;
+    /** A rule of its own keys that involves the model (nx: the model's states), checked when
+     *  the configuration is read: NULL if they fit, else the name of the key at fault with the
+     *  reason in why (cap bytes). May be NULL. */
+    const char *(*check)(const void *own, int nx, char *why, size_t cap);
+    /** Its own key that scales its memory (the particle filter's "particles"; NULL: none), and
+     *  what to call it in the memory check's message ("the particle filter"). */
+    const char *memory_key, *memory_what;
     /** Work that is the same for every trial of the experiment (e.g. the stationary filter's
      *  DARE), into *shared. A property of the configuration (no such filter exists) is
      *  EILC_ERR_CONFIG, with the reason in err. May be NULL. */
@@ -132,29 +163,25 @@ extern const eilc_estimator_ops eilc_est_ekf_ops, eilc_est_kf_ops, eilc_est_stat
 /* est_ukf.c, est_pf.c */
 extern const eilc_estimator_ops eilc_est_ukf_ops, eilc_est_pf_ops;
 
-#define EILC_PLANT_BIT(id) (1u << EILC_PLANT_##id)
-
-/* X(ID, name, plant types (EILC_PLANT_BIT), flags, operations) */
+/* X(ID, name, what it needs of a plant (EILC_CAN_*), flags, operations) */
 #define EILC_ESTIMATOR_LIST(X)                                                                     \
-    X(EKF, "ekf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN),                         \
+    X(EKF, "ekf", EILC_CAN_NONLINEAR,                                                              \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_SMOOTHER, &eilc_est_ekf_ops)                \
-    X(KF, "kf", EILC_PLANT_BIT(LTI),                                                               \
+    X(KF, "kf", EILC_CAN_LINEAR,                                                                   \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE | EILC_EST_SMOOTHER,       \
       &eilc_est_kf_ops)                                                                            \
-    X(STATIONARY_KF, "stationary_kf", EILC_PLANT_BIT(LTI),                                         \
+    X(STATIONARY_KF, "stationary_kf", EILC_CAN_LINEAR,                                             \
       EILC_EST_FILTER | EILC_EST_COVARIANCE | EILC_EST_FIXED_COVARIANCE,                           \
       &eilc_est_stationary_ops)                                                                    \
-    X(NONE, "none", EILC_PLANT_BIT(LTI), EILC_EST_MEASURED, &eilc_est_none_ops)                    \
-    X(ORACLE, "oracle", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(PLUGIN), EILC_EST_TRUTH, &eilc_est_truth_ops)       \
-    X(MOTOR_ONLY, "motor_only", EILC_PLANT_BIT(FLEXIBLE_JOINT),                                    \
-      EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                   \
-    X(UKF, "ukf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),   \
-      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_ukf_ops)                                    \
-    X(PF, "pf", EILC_PLANT_BIT(FLEXIBLE_JOINT) | EILC_PLANT_BIT(LTI) | EILC_PLANT_BIT(PLUGIN),     \
-      EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_pf_ops)
+    X(NONE, "none", EILC_CAN_DIRECT, EILC_EST_MEASURED, &eilc_est_none_ops)                        \
+    X(ORACLE, "oracle", EILC_CAN_TRUTH, EILC_EST_TRUTH, &eilc_est_truth_ops)                       \
+    X(MOTOR_ONLY, "motor_only", EILC_CAN_TRUTH | EILC_CAN_MEASURED,                                \
+      EILC_EST_TRUTH | EILC_EST_MEASURED, &eilc_est_truth_ops)                                     \
+    X(UKF, "ukf", 0, EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_ukf_ops)                     \
+    X(PF, "pf", 0, EILC_EST_FILTER | EILC_EST_COVARIANCE, &eilc_est_pf_ops)
 
 typedef enum {
-#define EILC_X_EST_ENUM(id, name, plants, flags, ops) EILC_ESTIMATOR_##id,
+#define EILC_X_EST_ENUM(id, name, needs, flags, ops) EILC_ESTIMATOR_##id,
     EILC_ESTIMATOR_LIST(EILC_X_EST_ENUM)
 #undef EILC_X_EST_ENUM
         EILC_ESTIMATOR_COUNT
@@ -163,7 +190,7 @@ typedef enum {
 /** A registry entry. */
 typedef struct {
     const char *name;              ///< as written in YAML
-    unsigned plants;               ///< EILC_PLANT_BIT of each plant type it works on
+    unsigned needs;                ///< EILC_CAN_* a plant type must offer
     unsigned flags;                ///< EILC_EST_*
     const eilc_estimator_ops *ops; ///< its operations
 } eilc_estimator_info;
@@ -177,12 +204,23 @@ const char *eilc_estimator_name(eilc_estimator_type t);
 /** Does estimator t provide flag (EILC_EST_*)? */
 bool eilc_estimator_has(eilc_estimator_type t, unsigned flag);
 
-/** Does estimator t work on plant type p? */
-bool eilc_estimator_fits(eilc_estimator_type t, eilc_plant_type p);
+/** The estimators' names by index (EILC_ESTIMATOR_COUNT entries), for the schema's rows. */
+extern const char *const eilc_estimator_names[EILC_ESTIMATOR_COUNT];
 
-/** The estimators of plant type p in registry order, into out (at most max); returns the
- *  count. The first is p's default. */
-int eilc_estimators_of(eilc_plant_type p, eilc_estimator_type *out, int max);
+/** Does estimator t work on a plant type that offers `offers` (EILC_CAN_*)? */
+bool eilc_estimator_fits(eilc_estimator_type t, unsigned offers);
+
+/** The estimators of a plant type that offers `offers`, in registry order, into out (at most
+ *  max); returns the count. The first is that plant type's default. */
+int eilc_estimators_of(unsigned offers, eilc_estimator_type *out, int max);
+
+/** A spec of type t at its defaults: no smoother, t's own keys at their rows' defaults
+ *  (EILC_ERR_BUG if a row's default does not read as its type). */
+eilc_status eilc_estimator_spec_init(eilc_estimator_spec *s, eilc_estimator_type t);
+
+/** Bytes of one instance of spec's estimator on a model of nx states, nw process noises and ny
+ *  measurements, for trials of N samples (the memory check, before any model is built). */
+size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny, long N);
 
 /** An estimator prepared for an experiment: its entry, settings and shared data. */
 typedef struct {

@@ -13,7 +13,7 @@
 size_t eilc_experiment_analyze_bytes(const eilc_config *cfg)
 {
     eilc_plant_dims d;
-    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
+    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &cfg->estimator, &d);
     const size_t sn = (size_t)cfg->N * (size_t)d.nu, sm = (size_t)cfg->N * (size_t)d.nz;
     /* the worker (H, and Mt unless in place), the copy Gc, Mt apart when in place, vectors */
     return worker_bytes(cfg, true, false) + sizeof(double) * (sn * sn + sn * sm + 2 * sn + 2 * sm);

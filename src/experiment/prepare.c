@@ -16,19 +16,20 @@ eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r)
 {
     const long N = cfg->N;
     const size_t sN = (size_t)N, snz = (size_t)nz;
-    if (cfg->reference_data) {
-        memcpy(r, cfg->reference_data, sizeof(double) * sN * snz);
+    if (cfg->reference_file.data) {
+        memcpy(r, cfg->reference_file.data, sizeof(double) * sN * snz);
         return EILC_OK;
     }
     double *one = eilc_alloc(2 * sN), *work = one ? one + sN : NULL;
     if (!one)
         return EILC_ERR_NOMEM;
     if (nz == 1) {
-        eilc_reference_fir_step(cfg->namplitudes > 0 ? cfg->amplitudes[0] : cfg->amplitude,
+        eilc_reference_fir_step(cfg->amplitude.n > 0 ? cfg->amplitude.list[0]
+                                                     : cfg->amplitude.value,
                                 cfg->fir_length, cfg->fir_passes, N, r, one);
     } else {
         for (int i = 0; i < nz; i++) {
-            double a = cfg->namplitudes > i ? cfg->amplitudes[i] : cfg->amplitude;
+            double a = cfg->amplitude.n > i ? cfg->amplitude.list[i] : cfg->amplitude.value;
             eilc_reference_fir_step(a, cfg->fir_length, cfg->fir_passes, N, one, work);
             for (long t = 0; t < N; t++)
                 r[(size_t)t * snz + (size_t)i] = one[t];
@@ -43,17 +44,17 @@ eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r)
 static void case_weights(const eilc_case *cs, int nu, int nz, worker_case *wc)
 {
     memset(wc, 0, sizeof *wc);
-    if (cs->Wu_dim > 0)
-        memcpy(wc->Wu, cs->Wu_mat, sizeof(double) * (size_t)nu * (size_t)nu);
+    if (cs->Wu.dim > 0)
+        memcpy(wc->Wu, cs->Wu.mat, sizeof(double) * (size_t)nu * (size_t)nu);
     else
         for (int i = 0; i < nu; i++)
-            EILC_AT(wc->Wu, nu, i, i) = cs->Wu;
-    if (cs->We_dim > 0) {
-        memcpy(wc->We, cs->We_mat, sizeof(double) * (size_t)nz * (size_t)nz);
+            EILC_AT(wc->Wu, nu, i, i) = cs->Wu.value;
+    if (cs->We.dim > 0) {
+        memcpy(wc->We, cs->We.mat, sizeof(double) * (size_t)nz * (size_t)nz);
         wc->has_We = true;
-    } else if (cs->We != 1.0) {
+    } else if (cs->We.value != 1.0) {
         for (int i = 0; i < nz; i++)
-            EILC_AT(wc->We, nz, i, i) = cs->We;
+            EILC_AT(wc->We, nz, i, i) = cs->We.value;
         wc->has_We = true;
     }
 }
@@ -100,18 +101,16 @@ static eilc_status prepare_case_plants(eilc_prepared *p, eilc_error *err)
         any = any || cfg->cases[c].has_estimator;
     if (!any)
         return EILC_OK;
-    p->case_cfg = calloc((size_t)cfg->ncases, sizeof *p->case_cfg);
     p->case_plant = calloc((size_t)cfg->ncases, sizeof *p->case_plant);
-    if (!p->case_cfg || !p->case_plant)
+    if (!p->case_plant)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the cases' estimators");
     for (int c = 0; c < cfg->ncases; c++) {
         if (!cfg->cases[c].has_estimator)
             continue;
-        worker_case_config(cfg, c, &p->case_cfg[c]);
-        eilc_status st = eilc_plant_prepare(cfg->plant_type, &p->case_cfg[c], &p->case_plant[c], err);
+        eilc_status st = eilc_plant_prepare(cfg, &cfg->cases[c].estimator, &p->case_plant[c], err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s' (estimator %s): ", cfg->cases[c].name,
-                                     eilc_estimator_name(cfg->cases[c].estimator_type));
+                                     eilc_estimator_name(worker_case_estimator(cfg, c)));
     }
     return EILC_OK;
 }
@@ -127,7 +126,7 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
         p->lifted = p->lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
         p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
     }
-    eilc_status st = eilc_plant_prepare(cfg->plant_type, cfg, &p->plant, err);
+    eilc_status st = eilc_plant_prepare(cfg, &cfg->estimator, &p->plant, err);
     if (st == EILC_OK)
         st = prepare_case_plants(p, err);
     if (st != EILC_OK) {
@@ -161,7 +160,6 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
         if (p->case_plant[c].ops)
             eilc_plant_release(&p->case_plant[c]);
     free(p->case_plant);
-    free(p->case_cfg);
     eilc_free(p->r);
     free(p->cases);
     free(p);
@@ -169,20 +167,18 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
 
 size_t eilc_experiment_shared_bytes(const eilc_config *cfg)
 {
+    const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
     eilc_plant_dims d;
-    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
+    ops->dims(cfg, &cfg->estimator, &d);
     /* the plant's setup is a few matrices of the model's size: counted as one workspace */
     size_t own = 0; /* the cases' own plants' setups, counted as a workspace each */
     for (int c = 0; c < cfg->ncases; c++)
-        if (cfg->cases[c].has_estimator) {
-            eilc_config cc;
-            worker_case_config(cfg, c, &cc);
+        if (cfg->cases[c].has_estimator)
             own += sizeof(eilc_config) + sizeof(eilc_plant) +
-                   eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(&cc);
-        }
+                   ops->workspace_bytes(cfg, &cfg->cases[c].estimator);
     return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)d.nz +
-           sizeof(worker_case) * (size_t)cfg->ncases +
-           eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(cfg) + own;
+           sizeof(worker_case) * (size_t)cfg->ncases + ops->workspace_bytes(cfg, &cfg->estimator) +
+           own;
 }
 
 const eilc_config *eilc_prepared_config(const eilc_prepared *p)

@@ -34,31 +34,21 @@ static bool lifted_in_place(const eilc_plant_dims *d, bool constant)
     return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !constant;
 }
 
-void worker_case_config(const eilc_config *cfg, int c, eilc_config *out)
-{
-    *out = *cfg;
-    if (c >= 0 && c < cfg->ncases && cfg->cases[c].has_estimator) {
-        out->estimator_type = cfg->cases[c].estimator_type;
-        out->est_params = cfg->cases[c].est_params;
-    }
-}
-
 /* Is some case's plant constant (the section's, or a case's own estimator's)? And the bytes
  * of the cases' own plants' workspaces and records. */
 static bool any_constant(const eilc_config *cfg, const eilc_plant_ops *ops, size_t *own_bytes)
 {
     eilc_plant_dims d;
-    ops->dims(cfg, &d);
+    ops->dims(cfg, &cfg->estimator, &d);
     bool constant = d.constant;
     *own_bytes = 0;
     for (int c = 0; c < cfg->ncases; c++) {
         if (!cfg->cases[c].has_estimator)
             continue;
-        eilc_config cc;
-        worker_case_config(cfg, c, &cc);
-        ops->dims(&cc, &d);
+        const eilc_estimator_spec *est = &cfg->cases[c].estimator;
+        ops->dims(cfg, est, &d);
         constant = constant || d.constant;
-        *own_bytes += ops->workspace_bytes(&cc) + eilc_trial_record_bytes(&d, cfg->N, false);
+        *own_bytes += ops->workspace_bytes(cfg, est) + eilc_trial_record_bytes(&d, cfg->N, false);
     }
     return constant;
 }
@@ -67,13 +57,14 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
 {
     const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
     eilc_plant_dims d;
-    ops->dims(cfg, &d);
+    ops->dims(cfg, &cfg->estimator, &d);
     size_t sizes[NPARTS], bytes = sizeof(worker), own = 0;
     part_sizes(cfg, &d, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
     const bool constant = any_constant(cfg, ops, &own);
-    bytes += ops->workspace_bytes(cfg) + eilc_trial_record_bytes(&d, cfg->N, false) + own;
+    bytes += ops->workspace_bytes(cfg, &cfg->estimator) +
+             eilc_trial_record_bytes(&d, cfg->N, false) + own;
     const long n = cfg->N * d.nu, m = cfg->N * d.nz;
     if (lifted)
         bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d, constant));

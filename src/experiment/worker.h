@@ -36,11 +36,9 @@ struct eilc_prepared {
     double *r;           ///< the reference, N x nz (r(t)_i at t nz + i)
     worker_case *cases;  ///< per case
     bool lifted, riccati; ///< some case uses that solver
-    /* the cases' own estimators (cases[].estimator): for such a case c a plant prepared from
-     * case_cfg[c], cfg with that estimator (a shallow copy); case_plant[c].ops is NULL for a
-     * case of the estimator section's plant */
-    eilc_config *case_cfg; ///< ncases (NULL when no case has its own estimator)
-    eilc_plant *case_plant; ///< ncases (NULL likewise)
+    /* the cases' own estimators (cases[].estimator): for such a case c a plant prepared with
+     * that estimator; case_plant[c].ops is NULL for a case of the estimator section's plant */
+    eilc_plant *case_plant; ///< ncases (NULL when no case has its own estimator)
 };
 
 /** The plant case c runs on: its own estimator's, or the estimator section's. */
@@ -52,11 +50,8 @@ static inline const eilc_plant *worker_case_plant(const struct eilc_prepared *p,
 /** The estimator case c runs with. */
 static inline eilc_estimator_type worker_case_estimator(const eilc_config *cfg, int c)
 {
-    return cfg->cases[c].has_estimator ? cfg->cases[c].estimator_type : cfg->estimator_type;
+    return (eilc_estimator_type)eilc_config_estimator(cfg, c)->type;
 }
-
-/** cfg as case c's plant sees it (*out: a shallow copy of cfg with the case's estimator). */
-void worker_case_config(const eilc_config *cfg, int c, eilc_config *out);
 
 typedef struct {
     const struct eilc_prepared *p;

@@ -23,7 +23,7 @@ static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_req
 {
     const eilc_plant_dims *d = &p->plant.dims;
     char names[EILC_LOG_COLUMNS_MAX * 8];
-    p->plant.ops->measurement_names(p->cfg, names, sizeof names);
+    p->plant.ops->measurement_names(p->cfg, &p->cfg->estimator, names, sizeof names);
     int n = 0;
     eilc_log_columns_add(cols, &n, "t", 1, false, true);
     *iu = n;
@@ -41,7 +41,7 @@ static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_req
 static eilc_status check_log_names(const eilc_prepared *p, eilc_error *err)
 {
     char names[EILC_LOG_COLUMNS_MAX * 8];
-    p->plant.ops->measurement_names(p->cfg, names, sizeof names);
+    p->plant.ops->measurement_names(p->cfg, &p->cfg->estimator, names, sizeof names);
     const size_t cap = sizeof(((eilc_log_column *)0)->name);
     for (const char *q = names; *q;) {
         const size_t len = strcspn(q, ",");
@@ -70,11 +70,22 @@ static eilc_status check_log_names(const eilc_prepared *p, eilc_error *err)
     return EILC_OK;
 }
 
+/* The first filter the plant type offers (ekf, kf), for messages. */
+static const char *default_filter(const eilc_config *cfg)
+{
+    eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
+    const int n = eilc_plant_estimators(cfg->plant_type, t, EILC_ESTIMATOR_COUNT);
+    for (int i = 0; i < n; i++)
+        if (eilc_estimator_has(t[i], EILC_EST_FILTER))
+            return eilc_estimator_name(t[i]);
+    return "a filter";
+}
+
 eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
     const bool own = c >= 0 && cfg->cases[c].has_estimator;
-    const eilc_estimator_type e = own ? cfg->cases[c].estimator_type : cfg->estimator_type;
+    const eilc_estimator_type e = (eilc_estimator_type)eilc_config_estimator(cfg, c)->type;
     char key[64];
     if (own)
         snprintf(key, sizeof key, "cases[%d].estimator.type", c);
@@ -87,13 +98,12 @@ eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
                                   "%s: an estimator that sees the simulated state, which a log "
                                   "does not have, cannot run on a logged trial (use a filter, "
                                   "e.g. %s)",
-                                  at, cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
+                                  at, default_filter(cfg));
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "%s: %s: an estimator that sees the simulated state, "
                               "which a log does not have, cannot run on a logged trial (use a "
                               "filter, e.g. %s)",
-                              key, eilc_estimator_name(e),
-                              cfg->plant_type == EILC_PLANT_LTI ? "kf" : "ekf");
+                              key, eilc_estimator_name(e), default_filter(cfg));
     }
     if (!p->plant.ops->replay || p->plant.dims.nmeas <= 0)
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s cannot run on a log",
@@ -338,7 +348,7 @@ static eilc_status write_report(const eilc_prepared *p, const eilc_step_settings
 size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
 {
     eilc_plant_dims d;
-    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &d);
+    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, eilc_config_estimator(cfg, c), &d);
     const eilc_solver solver = cfg->cases[c].solver;
     const size_t N = (size_t)cfg->N, sn = N * (size_t)d.nu, sm = N * (size_t)d.nz;
     /* the worker; the two logs (N rows of at most 1 + nu + nmeas + nz columns); y, r, nis, t,

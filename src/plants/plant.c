@@ -1,39 +1,59 @@
 /* The registry of plants, the trial record and what every plant shares (plant.h). */
 #include "plants/plant.h"
 
+#include "config/config.h"
+
 #include <stdio.h>
 #include <string.h>
 
 #include "math/linalg.h"
 
-static const struct {
-    const char *name;
-    const eilc_plant_ops *ops;
-} registry[] = {
-#define EILC_X_PLANT_ENTRY(id, nm, op) {nm, op},
+static const eilc_plant_class *const registry[] = {
+#define EILC_X_PLANT_ENTRY(id, name, cls) cls,
     EILC_PLANT_LIST(EILC_X_PLANT_ENTRY)
 #undef EILC_X_PLANT_ENTRY
 };
 
-const char *eilc_plant_type_name(eilc_plant_type t)
+const char *const eilc_plant_type_names[EILC_PLANT_COUNT] = {
+#define EILC_X_PLANT_NAME(id, name, cls) name,
+    EILC_PLANT_LIST(EILC_X_PLANT_NAME)
+#undef EILC_X_PLANT_NAME
+};
+
+const eilc_plant_class *eilc_plant_class_of(int t)
 {
-    return (unsigned)t < EILC_PLANT_COUNT ? registry[t].name : "unknown";
+    return (unsigned)t < EILC_PLANT_COUNT ? registry[t] : NULL;
 }
 
-const eilc_plant_ops *eilc_plant_ops_of(eilc_plant_type t)
+const char *eilc_plant_type_name(int t)
 {
-    return (unsigned)t < EILC_PLANT_COUNT ? registry[t].ops : NULL;
+    return (unsigned)t < EILC_PLANT_COUNT ? eilc_plant_type_names[t] : "unknown";
 }
 
-eilc_status eilc_plant_prepare(eilc_plant_type t, const struct eilc_config *cfg, eilc_plant *p,
-                               eilc_error *err)
+const eilc_plant_ops *eilc_plant_ops_of(int t)
+{
+    return (unsigned)t < EILC_PLANT_COUNT ? registry[t]->ops : NULL;
+}
+
+int eilc_plant_estimators(int t, eilc_estimator_type *out, int max)
+{
+    return (unsigned)t < EILC_PLANT_COUNT ? eilc_estimators_of(registry[t]->offers, out, max) : 0;
+}
+
+bool eilc_plant_fits(int t, eilc_estimator_type e)
+{
+    return (unsigned)t < EILC_PLANT_COUNT && eilc_estimator_fits(e, registry[t]->offers);
+}
+
+eilc_status eilc_plant_prepare(const struct eilc_config *cfg, const eilc_estimator_spec *est,
+                               eilc_plant *p, eilc_error *err)
 {
     memset(p, 0, sizeof *p);
-    p->ops = eilc_plant_ops_of(t);
+    p->ops = eilc_plant_ops_of(cfg->plant_type);
     if (!p->ops)
-        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type %d", (int)t);
-    p->ops->dims(cfg, &p->dims);
-    return p->ops->prepare(cfg, &p->setup, err);
+        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type");
+    p->ops->dims(cfg, est, &p->dims);
+    return p->ops->prepare(cfg, est, &p->setup, err);
 }
 
 void eilc_plant_release(eilc_plant *p)

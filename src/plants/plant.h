@@ -9,8 +9,13 @@
  * (SPEC.md §2) and fills a trial record: the true controlled output z(t), what the ILC sees
  * (z_hat(t), Sigma_e(t)) and the states. After a trial the plant gives the linearised lifted
  * system of the map from the ILC input to what the ILC sees (SPEC.md §3), along that trial.
- * The experiment calls nothing else of a plant, so a new plant is one module with an
- * eilc_plant_ops table and one line in EILC_PLANT_LIST (plus its configuration keys).
+ * The experiment calls nothing else of a plant.
+ *
+ * A plant type is its class (eilc_plant_class): its name, what it offers its estimators, its
+ * configuration keys (rows into its own settings struct, whose size it gives), how it reads
+ * the keys the rows cannot (matrices whose sizes come from one another, a library to load),
+ * and its operations. A new plant type is its module (a class) and one line in
+ * EILC_PLANT_LIST.
  */
 #ifndef EILC_PLANT_H
 #define EILC_PLANT_H
@@ -18,11 +23,14 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "eilc/error.h"
-#include "ilc/lifted.h"
 #include "base/rng.h"
+#include "eilc/error.h"
+#include "estimators/estimator.h"
+#include "ilc/lifted.h"
+#include "schema/cfg_rows.h"
 
 struct eilc_config;
+struct eilc_config_input;
 
 /** The sizes of a plant's ILC problem and trial record. */
 typedef struct {
@@ -72,14 +80,18 @@ void eilc_trial_record_free(eilc_trial_record *rec);
  * it); `ws` one worker's workspace.
  */
 typedef struct {
-    /** The sizes of cfg's problem (no allocation; for checks before a run). */
-    void (*dims)(const struct eilc_config *cfg, eilc_plant_dims *d);
+    /** The sizes of cfg's problem with estimator est (no allocation; for checks before a
+     *  run). */
+    void (*dims)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
+                 eilc_plant_dims *d);
     /** Bytes of one workspace for cfg (its estimator's included), for the memory check. */
-    size_t (*workspace_bytes)(const struct eilc_config *cfg);
+    size_t (*workspace_bytes)(const struct eilc_config *cfg, const eilc_estimator_spec *est);
     /** Everything the plant needs for every trial of the experiment, into *setup: parameters,
-     *  noise factors, its estimator prepared. A property of the configuration found here is
-     *  EILC_ERR_CONFIG located at the key (eilc_config_origin). cfg outlives the setup. */
-    eilc_status (*prepare)(const struct eilc_config *cfg, void **setup, eilc_error *err);
+     *  noise factors, its estimator est prepared. A property of the configuration found here is
+     *  EILC_ERR_CONFIG located at the key (eilc_config_origin). cfg and est outlive the
+     *  setup. */
+    eilc_status (*prepare)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
+                           void **setup, eilc_error *err);
     void (*release)(void *setup);
     /** A workspace in *ws for trials of N samples (EILC_ERR_NOMEM); destroy is safe on NULL. */
     eilc_status (*create)(const void *setup, void **ws);
@@ -113,31 +125,107 @@ typedef struct {
     eilc_status (*replay)(void *ws, const double *r, const double *u, const double *y,
                           eilc_rng *ge, eilc_trial_record *rec, double *nis, eilc_error *err);
     /** The names of the nmeas measurement columns of a log, comma-separated ("qm,acc"). */
-    void (*measurement_names)(const struct eilc_config *cfg, char *buf, size_t cap);
+    void (*measurement_names)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
+                              char *buf, size_t cap);
 } eilc_plant_ops;
 
-/* The tables, one per module (plant_joint.c, plant_lti.c). */
-extern const eilc_plant_ops eilc_plant_joint_ops, eilc_plant_lti_ops;
-extern const eilc_plant_ops eilc_plant_plugin_ops; /* plant_plugin.c: a model from a plugin */
+/* ------------------------------------------------------------------------------------------ */
+/* The plant type's configuration                                                              */
 
-/* X(ID, name, operations) */
+/** What a plant type's reader is given (the configuration's loader makes it): the document's
+ *  sections, the configuration being filled (its settings in c->plant, the filter's block in
+ *  c->filter), and the loader's section reader. */
+typedef struct cfg_reading {
+    cfg_ctx *x;
+    const yt_node *const *sec; ///< the top level's sections (CFG_NSECTIONS; NULL: absent)
+    const char *file;          ///< the configuration file: inputs resolve against its folder
+    struct eilc_config *c;
+    const yt_node *etype; ///< the value of estimator.type (NULL: not given, the default)
+    bool etype_ok;        ///< estimator.type was valid (or not given)
+    /** Read section s with every key the configuration has there for this plant type (its own
+     *  rows, the plant-independent ones, the estimators'): the values found, in out. h: what
+     *  unknown-key messages add (NULL: nothing). */
+    void (*section)(const struct cfg_reading *r, cfg_section s, const cfg_keyhint *h,
+                    cfg_values *out);
+    /** The names of section s's keys for the plant type named `plant` (the allowed-keys
+     *  order), into out (at most max); returns the count (0 for an unknown plant type). For
+     *  messages that tell a key of another plant type. */
+    size_t (*keys_of)(const char *plant, cfg_section s, const char **out, size_t max);
+} cfg_reading;
+
+/** The row of estimator.type in a plant type's keys: its default (the first estimator it
+ *  offers) and what it means for this plant type. */
+#define EILC_PLANT_ESTIMATOR_TYPE_KEY(default_, help_)                                             \
+    {.key = "type", .section = CFG_S_ESTIMATOR, .base = CFG_IN_ESTIMATOR,                          \
+     .offset = offsetof(eilc_estimator_spec, type), .type = CFG_ESTIMATOR_TYPE,                    \
+     .names = eilc_estimator_names, .nnames = EILC_ESTIMATOR_COUNT, .def = default_,               \
+     .help = help_}
+
+/** A plant type. */
+typedef struct eilc_plant_class {
+    unsigned offers; ///< EILC_CAN_*: which estimators work on it (estimator.h)
+    /** Its configuration keys: rows of plant, controller, model and estimator (estimator.type,
+     *  with this type's help text, and Q, R, P0, x0, base CFG_IN_FILTER), in the allowed-keys
+     *  order per section; most with base CFG_IN_PLANT, into its settings struct of
+     *  settings_size bytes. */
+    const cfg_key *keys;
+    size_t nkeys;
+    size_t settings_size;
+    /** After the settings are zeroed and before the rows' defaults: storage the rows' defaults
+     *  go into (the joint's fixed-size filter block). May be NULL. EILC_ERR_NOMEM. */
+    eilc_status (*init)(struct eilc_config *c);
+    /** Read its sections (r->section for each, in its order), the keys of custom types, the
+     *  filter's block; set r->x's nu, nz and their sources for the weights' messages. */
+    void (*read)(const cfg_reading *r);
+    /** Free what its rows do not (a library handle); may be NULL. */
+    void (*free)(void *settings);
+    /** Dimension d (CFG_D_*) of the system its matrix row k describes. */
+    int (*key_dim)(const struct eilc_config *c, const cfg_key *k, int d);
+    /** Its CFG_CUSTOM rows: whether row k is written, and its line(s) (canonical: the text the
+     *  hash covers). May be NULL without such rows. */
+    bool (*key_written)(const struct eilc_config *c, const cfg_key *k);
+    void (*put_key)(cfg_writer *w, const struct eilc_config *c, const cfg_key *k,
+                    const char *lead, const char *indent, bool canonical);
+    /** The files its settings name that a run reads (a plugin's library): path and key, into
+     *  out (at most max); returns the count. May be NULL. */
+    int (*inputs)(const struct eilc_config *c, struct eilc_config_input *out, int max);
+    const eilc_plant_ops *ops; ///< its operations in an experiment
+} eilc_plant_class;
+
+/* The classes, one per module (plants/joint/, plants/lti/, plants/plugin/). */
+extern const eilc_plant_class eilc_plant_joint, eilc_plant_lti, eilc_plant_plugin;
+
+/* X(ID, plant.type as written in YAML, class); the first is the default plant type. */
 #define EILC_PLANT_LIST(X)                                                                         \
-    X(FLEXIBLE_JOINT, "flexible_joint", &eilc_plant_joint_ops)                                     \
-    X(LTI, "lti", &eilc_plant_lti_ops)                                                             \
-    X(PLUGIN, "plugin", &eilc_plant_plugin_ops)
+    X(FLEXIBLE_JOINT, "flexible_joint", &eilc_plant_joint)                                         \
+    X(LTI, "lti", &eilc_plant_lti)                                                                 \
+    X(PLUGIN, "plugin", &eilc_plant_plugin)
 
 typedef enum {
-#define EILC_X_PLANT_ENUM(id, name, ops) EILC_PLANT_##id,
+#define EILC_X_PLANT_ENUM(id, name, cls) EILC_PLANT_##id,
     EILC_PLANT_LIST(EILC_X_PLANT_ENUM)
 #undef EILC_X_PLANT_ENUM
         EILC_PLANT_COUNT
 } eilc_plant_type;
 
+/** The plant types' names by index (EILC_PLANT_COUNT entries), for the schema's rows. */
+extern const char *const eilc_plant_type_names[EILC_PLANT_COUNT];
+
+/** The class of plant type t (NULL if invalid). */
+const eilc_plant_class *eilc_plant_class_of(int t);
+
 /** The plant type's name as written in YAML ("flexible_joint", "lti"; "unknown" if invalid). */
-const char *eilc_plant_type_name(eilc_plant_type t);
+const char *eilc_plant_type_name(int t);
 
 /** The plant type's operations (NULL if invalid). */
-const eilc_plant_ops *eilc_plant_ops_of(eilc_plant_type t);
+const eilc_plant_ops *eilc_plant_ops_of(int t);
+
+/** The estimators plant type t offers, in registry order (the first is its default), into out
+ *  (at most max); returns the count. */
+int eilc_plant_estimators(int t, eilc_estimator_type *out, int max);
+
+/** Does estimator e work on plant type t? */
+bool eilc_plant_fits(int t, eilc_estimator_type e);
 
 /** A plant prepared for an experiment: its operations and setup. */
 typedef struct {
@@ -146,9 +234,9 @@ typedef struct {
     eilc_plant_dims dims;
 } eilc_plant;
 
-/** Prepare the plant of type t for cfg (errors as ops->prepare). */
-eilc_status eilc_plant_prepare(eilc_plant_type t, const struct eilc_config *cfg, eilc_plant *p,
-                               eilc_error *err);
+/** Prepare cfg's plant with estimator est (errors as ops->prepare). */
+eilc_status eilc_plant_prepare(const struct eilc_config *cfg, const eilc_estimator_spec *est,
+                               eilc_plant *p, eilc_error *err);
 void eilc_plant_release(eilc_plant *p);
 
 /** The traces columns for u and z: ",r,u,z,z_hat,var_z" when both are scalar, else numbered

@@ -5,7 +5,7 @@
  * weights' names. Symmetric matrices are checked with LAPACK through linalg.h (dsyev
  * eigenvalues for semidefinite, dpotrf for definite).
  */
-#include "config/cfg_matrix.h"
+#include "schema/cfg_matrix.h"
 
 #include "math/linalg.h"
 

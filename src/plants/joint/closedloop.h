@@ -13,7 +13,7 @@
 #ifndef EILC_CLOSEDLOOP_H
 #define EILC_CLOSEDLOOP_H
 
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
 #include "ilc/lifted.h"
 
 /** Storage for the 4-state loop: A 16 N, B 4, C 4 doubles (caller allocates with

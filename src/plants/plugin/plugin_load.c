@@ -1,5 +1,5 @@
 /* Loading a plugin plant (plugin_load.h): exactly the path given, never a directory search. */
-#include "plants/plugin_load.h"
+#include "plants/plugin/plugin_load.h"
 
 #include <dlfcn.h>
 #include <errno.h>

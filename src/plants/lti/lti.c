@@ -1,5 +1,5 @@
 /* A user-defined linear system: the filter's view of it and its lifted system (lti.h). */
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
 
 #include <math.h>
 #include <string.h>

@@ -1,10 +1,11 @@
 /* The flexible joint as a plant (plant.h): the joint of SPEC.md §1 under the P controller on the
  * measured motor angle, with its estimator running along (§2), and the 4-state closed loop
  * linearised along the trial for the ILC (§3, closedloop.h). */
-#include "plants/closedloop.h"
 #include "config/config.h"
 #include "estimators/estimator.h"
-#include "plants/joint.h"
+#include "plants/joint/closedloop.h"
+#include "plants/joint/joint.h"
+#include "plants/joint/joint_settings.h"
 #include "plants/plant.h"
 
 #include <math.h>
@@ -20,11 +21,10 @@ typedef struct {
     double kp;               /* P gain [Nm/rad] */
     double x0[4];            /* plant initial state */
     double w_sd, v_sd[2];    /* standard deviations of the plant's noise */
-    double Q[1], R[4], P0[16], xhat0[4]; /* what the estimator assumes */
-    eilc_est_params params;              /* ukf and pf keys */
+    const eilc_filter_spec *filter; /* what the estimator assumes (the configuration's) */
+    const eilc_estimator_spec *spec; /* its type, smoother and own keys (likewise) */
     eilc_est_prepared est;
     long N;
-    eilc_smoother smoother; /* estimator.smoother */
 } joint_setup;
 
 /* One worker's workspace. */
@@ -35,9 +35,11 @@ typedef struct {
     double *cl;           /* the linearised loop: A 16 N, B 4, C 4 */
 } joint_ws;
 
-static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
+static void joint_dims(const eilc_config *cfg, const eilc_estimator_spec *est,
+                       eilc_plant_dims *d)
 {
-    const eilc_estimator_type e = cfg->estimator_type;
+    (void)cfg;
+    const eilc_estimator_type e = (eilc_estimator_type)est->type;
     *d = (eilc_plant_dims){.nu = 1,
                            .nz = 1,
                            .nx = 4,
@@ -47,7 +49,7 @@ static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
                            .has_d = false,
                            .covariance = eilc_estimator_has(e, EILC_EST_COVARIANCE),
                            .constant = false, /* linearised along each trial */
-                           .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS
+                           .covariance_name = est->smoother == EILC_SMOOTHER_RTS
                                                   ? "P11(t|N-1)"
                                                   : "P11(t|t)",
                            .nmeas = 2};
@@ -57,27 +59,28 @@ static void joint_dims(const eilc_config *cfg, eilc_plant_dims *d)
 static eilc_est_settings estimator_settings(joint_setup *s)
 {
     return (eilc_est_settings){.model = eilc_joint_model(&s->model),
-                               .Q = s->Q,
-                               .R = s->R,
-                               .P0 = s->P0,
-                               .x0 = s->xhat0,
+                               .Q = s->filter->Q,
+                               .R = s->filter->R,
+                               .P0 = s->filter->P0,
+                               .x0 = s->filter->x0,
                                .nx_true = 4,
-                               .smoother = s->smoother,
+                               .smoother = s->spec->smoother,
                                .N = s->N,
-                               .params = &s->params};
+                               .own = s->spec->own.bytes};
 }
 
-static size_t joint_workspace_bytes(const eilc_config *cfg)
+static size_t joint_workspace_bytes(const eilc_config *cfg, const eilc_estimator_spec *est)
 {
+    const eilc_joint_settings *js = cfg->plant;
     joint_setup s; /* the sizes only: the estimator's are those of the joint's model */
     memset(&s, 0, sizeof s);
-    eilc_joint_init(&s.model, &cfg->model_joint, cfg->Ts);
-    s.smoother = cfg->est_params.smoother;
+    eilc_joint_init(&s.model, &js->model, cfg->Ts);
     s.N = cfg->N;
-    s.params = cfg->est_params;
+    s.filter = &cfg->filter;
+    s.spec = est;
     eilc_est_settings es = estimator_settings(&s);
     return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(cfg->N) +
-           eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
+           eilc_estimator_get((eilc_estimator_type)est->type)->ops->bytes(&es);
 }
 
 static void joint_release(void *p)
@@ -89,30 +92,26 @@ static void joint_release(void *p)
     free(s);
 }
 
-static eilc_status joint_prepare(const eilc_config *cfg, void **setup, eilc_error *err)
+static eilc_status joint_prepare(const eilc_config *cfg, const eilc_estimator_spec *est,
+                                 void **setup, eilc_error *err)
 {
+    const eilc_joint_settings *js = cfg->plant;
     joint_setup *s = calloc(1, sizeof *s);
     if (!s)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the plant's setup");
-    eilc_joint_init(&s->plant, &cfg->joint, cfg->Ts);
-    eilc_joint_init(&s->model, &cfg->model_joint, cfg->Ts);
-    s->kp = cfg->kp;
+    eilc_joint_init(&s->plant, &js->plant, cfg->Ts);
+    eilc_joint_init(&s->model, &js->model, cfg->Ts);
+    s->kp = js->kp;
     s->N = cfg->N;
-    s->smoother = cfg->est_params.smoother;
-    memcpy(s->x0, cfg->plant_x0, sizeof s->x0);
-    s->w_sd = sqrt(cfg->process_noise_var);
-    s->v_sd[0] = sqrt(cfg->measurement_noise_var[0]);
-    s->v_sd[1] = sqrt(cfg->measurement_noise_var[1]);
-    /* the estimator: Q (the torque disturbance), R = diag, P0 = diag, x_hat(0|-1) */
-    s->Q[0] = cfg->est_Q;
-    EILC_AT(s->R, 2, 0, 0) = cfg->est_R[0];
-    EILC_AT(s->R, 2, 1, 1) = cfg->est_R[1];
-    for (int i = 0; i < 4; i++)
-        EILC_AT(s->P0, 4, i, i) = cfg->est_P0[i];
-    memcpy(s->xhat0, cfg->est_x0, sizeof s->xhat0);
-    s->params = cfg->est_params;
+    memcpy(s->x0, js->x0, sizeof s->x0);
+    s->w_sd = sqrt(js->process_noise_var);
+    s->v_sd[0] = sqrt(js->measurement_noise_var[0]);
+    s->v_sd[1] = sqrt(js->measurement_noise_var[1]);
+    /* the estimator: Q (the torque disturbance), R and P0 diagonal, x_hat(0|-1) */
+    s->filter = &cfg->filter;
+    s->spec = est;
     eilc_est_settings es = estimator_settings(s);
-    eilc_status st = eilc_est_prepare(&s->est, cfg->estimator_type, &es, err);
+    eilc_status st = eilc_est_prepare(&s->est, (eilc_estimator_type)est->type, &es, err);
     if (st != EILC_OK) {
         joint_release(s);
         return st;
@@ -167,7 +166,7 @@ static eilc_status finish_trial(joint_ws *w, eilc_trial_record *rec, eilc_error 
     const eilc_estimator_ops *est = w->s->est.info->ops;
     if (est->stats)
         est->stats(w->est, &rec->ess_mean, &rec->resamplings);
-    if (w->s->smoother != EILC_SMOOTHER_RTS)
+    if (w->s->spec->smoother != EILC_SMOOTHER_RTS)
         return EILC_OK;
     eilc_status st = est->smooth(w->est, rec->N, err);
     if (st != EILC_OK)
@@ -296,9 +295,11 @@ static eilc_status joint_replay(void *ws, const double *r, const double *u, cons
     return finish_trial(w, rec, err);
 }
 
-static void joint_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+static void joint_measurement_names(const eilc_config *cfg, const eilc_estimator_spec *est,
+                                    char *buf, size_t cap)
 {
     (void)cfg;
+    (void)est;
     snprintf(buf, cap, "qm,acc");
 }
 

@@ -1,10 +1,10 @@
 /*
  * The configuration loader's toolbox (cfg_base.h): the message collector and its sorting, how
  * values are shown in messages, the scalar readers, key checking with near-miss suggestions,
- * the enumeration tables and the record of where each key was given. Nothing here knows a key
- * of the configuration.
+ * and the record of where each key was given. Nothing here knows a key of the configuration,
+ * nor a plant or an estimator.
  */
-#include "config/cfg_base.h"
+#include "schema/cfg_base.h"
 
 #include "base/utf8.h"
 
@@ -14,27 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-
-/* ------------------------------------------------------------------------------------------ */
-/* Enumerations                                                                                */
-
-size_t cfg_plant_names(const char **out)
-{
-    for (int p = 0; p < EILC_PLANT_COUNT; p++)
-        out[p] = eilc_plant_type_name((eilc_plant_type)p);
-    return EILC_PLANT_COUNT;
-}
-
-eilc_estimator_type cfg_default_estimator(eilc_plant_type p)
-{
-    eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
-    return eilc_estimators_of(p, t, EILC_ESTIMATOR_COUNT) > 0 ? t[0] : EILC_ESTIMATOR_COUNT;
-}
-
-bool cfg_z_measured(eilc_estimator_type t)
-{
-    return eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH);
-}
 
 /* ------------------------------------------------------------------------------------------ */
 /* Messages                                                                                    */

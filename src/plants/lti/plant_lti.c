@@ -3,7 +3,8 @@
  * SPEC.md §2, and the model's constant lifted system (lti.h). */
 #include "config/config.h"
 #include "estimators/estimator.h"
-#include "plants/lti.h"
+#include "plants/lti/lti.h"
+#include "plants/lti/lti_settings.h"
 #include "plants/plant.h"
 
 #include <math.h>
@@ -51,15 +52,20 @@ static bool feedthrough(const eilc_lti_matrices *m)
     return false;
 }
 
-static void lti_dims(const eilc_config *cfg, eilc_plant_dims *d)
+static const eilc_lti_settings *settings(const eilc_config *cfg)
 {
-    const eilc_lti_matrices *m = &cfg->lti_model;
-    const eilc_estimator_type e = cfg->estimator_type;
+    return cfg->plant;
+}
+
+static void lti_dims(const eilc_config *cfg, const eilc_estimator_spec *est, eilc_plant_dims *d)
+{
+    const eilc_lti_matrices *m = &settings(cfg)->model;
+    const eilc_estimator_type e = (eilc_estimator_type)est->type;
     const bool cov = eilc_estimator_has(e, EILC_EST_COVARIANCE);
     *d = (eilc_plant_dims){
         .nu = m->nu,
         .nz = m->nz,
-        .nx = cfg->lti.nx,
+        .nx = settings(cfg)->plant.nx,
         .nxh = eilc_estimator_has(e, EILC_EST_FILTER) ? m->nx : 0,
         .ny = m->ny,
         .n = m->nx,
@@ -68,35 +74,37 @@ static void lti_dims(const eilc_config *cfg, eilc_plant_dims *d)
         /* T is the model's; Sigma_e is data-independent for a Kalman filter, absent without */
         /* the smoothed covariance P(t|N-1) of a Kalman filter is data-independent too */
         .constant = !cov || eilc_estimator_has(e, EILC_EST_FIXED_COVARIANCE),
-        .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS ? "Sigma_e = Cz P(t|N-1) Cz'"
+        .covariance_name = est->smoother == EILC_SMOOTHER_RTS ? "Sigma_e = Cz P(t|N-1) Cz'"
                                                                   : "Sigma_e = Cz P(t|t) Cz'",
         .nmeas = measures_z(e) ? m->nz : m->ny};
 }
 
-static eilc_est_settings estimator_settings(const eilc_config *cfg)
+static eilc_est_settings estimator_settings(const eilc_config *cfg,
+                                            const eilc_estimator_spec *est)
 {
-    return (eilc_est_settings){.model = eilc_lti_model(&cfg->lti_model),
-                               .Q = cfg->lti_Q,
-                               .R = cfg->lti_R,
-                               .P0 = cfg->lti_P0,
-                               .x0 = cfg->lti_xhat0,
-                               .nx_true = cfg->lti.nx,
-                               .smoother = cfg->est_params.smoother,
+    return (eilc_est_settings){.model = eilc_lti_model(&settings(cfg)->model),
+                               .Q = cfg->filter.Q,
+                               .R = cfg->filter.R,
+                               .P0 = cfg->filter.P0,
+                               .x0 = cfg->filter.x0,
+                               .nx_true = settings(cfg)->plant.nx,
+                               .smoother = est->smoother,
                                .N = cfg->N,
-                               .params = &cfg->est_params};
+                               .own = est->own.bytes};
 }
 
-static int noise_components(const eilc_config *cfg)
+static int noise_components(const eilc_config *cfg, const eilc_estimator_spec *est)
 {
-    return measures_z(cfg->estimator_type) ? cfg->lti.nz : cfg->lti.ny;
+    const eilc_lti_matrices *p = &settings(cfg)->plant;
+    return measures_z((eilc_estimator_type)est->type) ? p->nz : p->ny;
 }
 
-static size_t lti_workspace_bytes(const eilc_config *cfg)
+static size_t lti_workspace_bytes(const eilc_config *cfg, const eilc_estimator_spec *est)
 {
-    const size_t nw = (size_t)cfg->lti.nw, nv = (size_t)noise_components(cfg);
-    eilc_est_settings es = estimator_settings(cfg);
+    const size_t nw = (size_t)settings(cfg)->plant.nw, nv = (size_t)noise_components(cfg, est);
+    eilc_est_settings es = estimator_settings(cfg, est);
     return sizeof(lti_ws) + sizeof(double) * (nw * nw + nv * nv) +
-           eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
+           eilc_estimator_get((eilc_estimator_type)est->type)->ops->bytes(&es);
 }
 
 static void lti_release(void *p)
@@ -109,16 +117,18 @@ static void lti_release(void *p)
     free(s);
 }
 
-static eilc_status lti_prepare(const eilc_config *cfg, void **setup, eilc_error *err)
+static eilc_status lti_prepare(const eilc_config *cfg, const eilc_estimator_spec *est,
+                               void **setup, eilc_error *err)
 {
     lti_setup *s = calloc(1, sizeof *s);
     if (!s)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the LTI plant's setup");
-    const eilc_lti_matrices *p = &cfg->lti;
+    const eilc_lti_settings *ls = settings(cfg);
+    const eilc_lti_matrices *p = &ls->plant;
     s->plant = p;
-    s->model = &cfg->lti_model;
-    s->x0 = cfg->lti_x0;
-    s->nv = noise_components(cfg);
+    s->model = &ls->model;
+    s->x0 = ls->x0;
+    s->nv = noise_components(cfg, est);
     const size_t nw = (size_t)p->nw, nv = (size_t)s->nv;
     const size_t sizes[] = {nw * nw, nv * nv};
     double **const parts[] = {&s->Lw, &s->Lv};
@@ -127,9 +137,9 @@ static eilc_status lti_prepare(const eilc_config *cfg, void **setup, eilc_error 
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the LTI plant's setup");
     }
     /* noise factors: w = Lw n, v = Lv n with Lw Lw' = cov(w), Lv Lv' = cov(v) (PSD) */
-    eilc_status st = eilc_sym_sqrt(p->nw, cfg->lti_process_cov, s->Lw);
+    eilc_status st = eilc_sym_sqrt(p->nw, ls->process_cov, s->Lw);
     if (st == EILC_OK && s->nv > 0)
-        st = eilc_sym_sqrt(s->nv, cfg->lti_meas_cov, s->Lv);
+        st = eilc_sym_sqrt(s->nv, ls->meas_cov, s->Lv);
     if (st != EILC_OK) {
         lti_release(s);
         return eilc_error_set(err, st,
@@ -137,8 +147,8 @@ static eilc_status lti_prepare(const eilc_config *cfg, void **setup, eilc_error 
                               eilc_strerror(st));
     }
     eilc_lti_lifted_system(s->model, cfg->N, &s->lsys);
-    eilc_est_settings es = estimator_settings(cfg);
-    st = eilc_est_prepare(&s->est, cfg->estimator_type, &es, err);
+    eilc_est_settings es = estimator_settings(cfg, est);
+    st = eilc_est_prepare(&s->est, (eilc_estimator_type)est->type, &es, err);
     if (st != EILC_OK) {
         /* a property of the model: a configuration error at the estimator's key */
         const char *at = eilc_config_origin(cfg, "estimator.type");
@@ -378,10 +388,11 @@ static eilc_status lti_replay(void *ws, const double *r, const double *u, const 
     return finish_trial(lw, r, u, direct, rec, work, err);
 }
 
-static void lti_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+static void lti_measurement_names(const eilc_config *cfg, const eilc_estimator_spec *est,
+                                  char *buf, size_t cap)
 {
-    const bool direct = measures_z(cfg->estimator_type);
-    const int n = direct ? cfg->lti_model.nz : cfg->lti_model.ny;
+    const bool direct = measures_z((eilc_estimator_type)est->type);
+    const int n = direct ? settings(cfg)->model.nz : settings(cfg)->model.ny;
     size_t o = 0;
     buf[0] = '\0';
     for (int i = 0; i < n && o < cap; i++)
@@ -396,7 +407,7 @@ static void lti_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
 
 static void lti_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
-    eilc_plant_trace_columns(cfg->lti_model.nu, cfg->lti_model.nz, buf, cap);
+    eilc_plant_trace_columns(settings(cfg)->model.nu, settings(cfg)->model.nz, buf, cap);
 }
 
 const eilc_plant_ops eilc_plant_lti_ops = {

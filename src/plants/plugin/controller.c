@@ -1,5 +1,5 @@
 /* The feedback controller of a plugin plant (controller.h): a discrete PID on Cy y. */
-#include "plants/controller.h"
+#include "plants/plugin/controller.h"
 
 #include <string.h>
 

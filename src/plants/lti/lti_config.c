@@ -1,18 +1,94 @@
 /*
- * plant.type lti (cfg_lti.h): the sections plant, model and estimator of a linear plant, the
- * system S of the paper's eq. (23)-(24), Fig. 1 (issue 6). The sizes nx, nu, ny, nz, nw come
- * from the matrices themselves (read_lti_system), so these keys are read here rather than one
- * by one from the schema; their names, sizes and order are the schema's (CFG_LTI_MATRICES).
- * Whether the model has a stationary Kalman filter is the prepare step's (est_stationary.c).
+ * plant.type lti: its class (plant.h) — its keys, rows into eilc_lti_settings (lti_settings.h)
+ * and into the filter's block — and its reader: the sections plant, model and estimator of a
+ * linear plant, the system S of the paper's eq. (23)-(24), Fig. 1. The sizes nx, nu, ny, nz, nw
+ * come from the matrices themselves (read_lti_system), so the matrices are read here rather
+ * than one by one by the rows' machinery; their names, sizes and order are the rows'
+ * (LTI_MATRICES). Whether the model has a stationary Kalman filter is the prepare step's
+ * (est_stationary.c).
  */
-#include "config/cfg_lti.h"
+#include "plants/lti/lti_settings.h"
+#include "plants/plant.h"
 
-#include "config/cfg_matrix.h"
+#include "config/config.h"
+#include "schema/cfg_matrix.h"
 
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The matrices of the system S, eq. (23)-(24): X(name, rows, columns, default, meaning) */
+#define LTI_MATRICES(X)                                                                            \
+    X(A, CFG_D_NX, CFG_D_NX, "required", "state matrix: x(t+1) = A x + Bu u + Br r + G w")         \
+    X(Bu, CFG_D_NX, CFG_D_NU, "required", "how the ILC input u enters")                            \
+    X(Br, CFG_D_NX, CFG_D_NZ, "0", "how the reference r enters")                                   \
+    X(G, CFG_D_NX, CFG_D_NW, "identity (nw = nx)", "how the process noise w enters")               \
+    X(Cy, CFG_D_NY, CFG_D_NX, "required (not with `estimator.type: none`)",                        \
+      "measurement matrix: y = Cy x + Dyu u + Dyr r + v")                                          \
+    X(Dyu, CFG_D_NY, CFG_D_NU, "0", "feedthrough of u to y")                                       \
+    X(Dyr, CFG_D_NY, CFG_D_NZ, "0", "feedthrough of r to y")                                       \
+    X(Cz, CFG_D_NZ, CFG_D_NX, "required", "the controlled output: z = Cz x + Dzu u + Dzr r")       \
+    X(Dzu, CFG_D_NZ, CFG_D_NU, "0", "feedthrough of u to z")                                       \
+    X(Dzr, CFG_D_NZ, CFG_D_NZ, "0", "feedthrough of r to z")
+
+enum {
+#define CFG_X_MATRIX_ENUM(name, r, c, d, h) CFG_M_##name,
+    LTI_MATRICES(CFG_X_MATRIX_ENUM)
+#undef CFG_X_MATRIX_ENUM
+        CFG_NMATS
+};
+
+/* The table is laid out by hand, a key a few lines, rather than one field a line. */
+/* clang-format off */
+#define AT(field) .base = CFG_IN_PLANT, .offset = offsetof(eilc_lti_settings, field)
+#define FILTER(field) .base = CFG_IN_FILTER, .offset = offsetof(eilc_filter_spec, field)
+/* plant.A ..., and model.A ..., the model the filter and the ILC use */
+#define PLANT_MATRIX(k, r, c, d, h)                                                                \
+    {.key = #k, .section = CFG_S_PLANT, AT(plant.k), .type = CFG_MATRIX, .rdim = r, .cdim = c,     \
+     .def = d, .help = h},
+#define MODEL_MATRIX(k, r, c, d, h)                                                                \
+    {.key = #k, .section = CFG_S_MODEL, AT(model.k), .type = CFG_MATRIX, .rdim = r, .cdim = c,     \
+     .flags = CFG_GROUPED, .def = "the plant's", .help = h},
+
+static const cfg_key lti_keys[] = {
+    LTI_MATRICES(PLANT_MATRIX)
+    {.key = "process_noise_cov", .section = CFG_S_PLANT, AT(process_cov), .type = CFG_SYMMETRIC,
+     .range = R_NONNEGATIVE, .rdim = CFG_D_NW, .def = "0",
+     .help = "covariance of the process noise w"},
+    {.key = "measurement_noise_cov", .section = CFG_S_PLANT, AT(meas_cov),
+     .type = CFG_SYMMETRIC, .range = R_NONNEGATIVE, .rdim = CFG_D_NV, .def = "0",
+     .allowed = "ny×ny symmetric PSD matrix, or its diagonal (nz×nz with `estimator.type: none`)",
+     .help = "covariance of the measurement noise v (added to z with `estimator.type: none`)"},
+    {.key = "x0", .section = CFG_S_PLANT, AT(x0), .type = CFG_VECTOR, .rdim = CFG_D_NX,
+     .def = "0", .help = "initial state"},
+
+    EILC_PLANT_ESTIMATOR_TYPE_KEY(
+        "kf",
+        "`kf` (time-varying Kalman filter from P0), `stationary_kf` (constant gain of "
+        "the filter DARE, solved by the doubling algorithm and checked by its residual "
+        "and the stability of A(I − KCy)), `none` (z is measured directly: the ILC sees "
+        "z + v, the plain norm-optimal ILC of Section 2.1; needs `weighting: identity`); `ukf`, "
+        "`pf`: [Estimators beyond the EKF](#estimators-beyond-the-ekf-ukf-pf)"),
+    {.key = "Q", .section = CFG_S_ESTIMATOR, FILTER(Q), .type = CFG_SYMMETRIC,
+     .flags = CFG_FILTER_KEY, .range = R_NONNEGATIVE, .rdim = CFG_D_NW,
+     .def = "`plant.process_noise_cov`", .help = "the process noise covariance the filter assumes"},
+    {.key = "R", .section = CFG_S_ESTIMATOR, FILTER(R), .type = CFG_SYMMETRIC,
+     .flags = CFG_FILTER_KEY, .range = R_POSITIVE, .rdim = CFG_D_NY,
+     .def = "`plant.measurement_noise_cov`",
+     .help = "the measurement noise covariance the filter assumes"},
+    {.key = "P0", .section = CFG_S_ESTIMATOR, FILTER(P0), .type = CFG_SYMMETRIC,
+     .flags = CFG_FILTER_KEY, .range = R_POSITIVE, .rdim = CFG_D_NX, .def = "identity",
+     .help = "P(0\\|−1)"},
+    {.key = "x0", .section = CFG_S_ESTIMATOR, FILTER(x0), .type = CFG_VECTOR,
+     .flags = CFG_FILTER_KEY, .rdim = CFG_D_NX, .def = "0", .help = "x̂(0\\|−1)"},
+
+    {.key = "`model.A` … `model.Dzr`", .section = CFG_S_MODEL, .type = CFG_NOTE,
+     .def = "the plant's", .allowed = "as in `plant`; `model.type` may repeat `plant.type`",
+     .help = "the model the filter and the ILC use; nx and nw may differ from the plant's"},
+    LTI_MATRICES(MODEL_MATRIX)
+};
+/* clang-format on */
 
 /* x(t+1) = A x + Bu u + Br r + G w,  y = Cy x + Dyu u + Dyr r + v,  z = Cz x + Dzu u + Dzr r:
  * each matrix's key, the dimensions of its rows and columns, and where it is stored */
@@ -22,7 +98,7 @@ static const struct {
     size_t slot;
 } mat_spec[CFG_NMATS] = {
 #define CFG_X_MATRIX_SPEC(name, r, c, d, h) {#name, r, c, offsetof(eilc_lti_matrices, name)},
-    CFG_LTI_MATRICES(CFG_X_MATRIX_SPEC)
+    LTI_MATRICES(CFG_X_MATRIX_SPEC)
 #undef CFG_X_MATRIX_SPEC
 };
 /* The matrix whose rows (cols false) or columns give each dimension: nx = rows of A, nu =
@@ -312,12 +388,27 @@ static double *zeros(cfg_ctx *x, size_t n)
  * covariances and x0 zero; estimator Q = plant.process_noise_cov, R =
  * plant.measurement_noise_cov, P0 = I, x0 = 0.
  */
-void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const yt_node *etype,
-                  bool etype_ok)
+static void check_controller(cfg_ctx *x, const yt_node *ctl);
+
+/* z is measured directly (estimator none: the registry's EILC_EST_MEASURED without
+ * EILC_EST_TRUTH): the plant's noise v is added to z, no y. */
+static bool z_measured(eilc_estimator_type t)
 {
-    const eilc_estimator_type t = c->estimator_type;
+    return eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH);
+}
+
+static void lti_read(const cfg_reading *r)
+{
+    cfg_ctx *x = r->x;
+    const yt_node *const *sec = r->sec;
+    eilc_config *c = r->c;
+    eilc_lti_settings *ls = c->plant;
+    eilc_filter_spec *f = &c->filter;
+    const yt_node *etype = r->etype;
+    const bool etype_ok = r->etype_ok;
+    const eilc_estimator_type t = (eilc_estimator_type)c->estimator.type;
     /* a filter measures y (needs Cy) and has Q, R, P0, x0; without one z is measured */
-    const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = cfg_z_measured(t);
+    const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = z_measured(t);
     const char *ename = eilc_estimator_name(t);
     lti_sys P, M;
     memset(&P, 0, sizeof P);
@@ -326,13 +417,12 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
     P.map = sec[CFG_S_PLANT]; /* a mapping: plant.type lti was found in it */
     M.sec = "model";
 
-    const char *joint_keys[CFG_SECTION_MAX], *lti_keys[CFG_SECTION_MAX];
-    const size_t njoint =
-        cfg_section_names(CFG_S_PLANT, EILC_PLANT_FLEXIBLE_JOINT, joint_keys, CFG_SECTION_MAX);
-    const size_t nlti = cfg_section_names(CFG_S_PLANT, EILC_PLANT_LTI, lti_keys, CFG_SECTION_MAX);
+    const char *joint_keys[CFG_SECTION_MAX], *plant_keys[CFG_SECTION_MAX];
+    const size_t njoint = r->keys_of("flexible_joint", CFG_S_PLANT, joint_keys, CFG_SECTION_MAX);
+    const size_t nlti = r->keys_of("lti", CFG_S_PLANT, plant_keys, CFG_SECTION_MAX);
     const cfg_keyhint plant_hint = {"plant.type lti", joint_keys, njoint,
                                     "is a key of plant.type flexible_joint"};
-    const cfg_keyhint model_hint = {"plant.type lti", lti_keys, nlti,
+    const cfg_keyhint model_hint = {"plant.type lti", plant_keys, nlti,
                                     "is a key of plant only (the model is the system the "
                                     "estimator and the ILC assume; their noise is estimator.Q "
                                     "and estimator.R)"};
@@ -340,15 +430,14 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
 
     /* the keys of the three sections; their values are read below, sizes first */
     cfg_values pv, mv, ev;
-    cfg_read_section(x, P.map, CFG_S_PLANT, EILC_PLANT_LTI, "plant", c, NULL, &plant_hint, &pv);
+    r->section(r, CFG_S_PLANT, &plant_hint, &pv);
     const yt_node *msec = sec[CFG_S_MODEL];
     if (msec && msec->kind == YT_MAPPING)
         M.map = msec;
     else if (msec && !yt_is_null(msec))
         M.bad = true; /* not a mapping (reported) */
-    cfg_read_section(x, msec, CFG_S_MODEL, EILC_PLANT_LTI, "model", c, NULL, &model_hint, &mv);
-    cfg_read_section(x, sec[CFG_S_ESTIMATOR], CFG_S_ESTIMATOR, EILC_PLANT_LTI, "estimator", c, NULL,
-                     &est_hint, &ev);
+    r->section(r, CFG_S_MODEL, &model_hint, &mv);
+    r->section(r, CFG_S_ESTIMATOR, &est_hint, &ev);
     const yt_node *pm[CFG_NMATS], *mm[CFG_NMATS];
     for (int k = 0; k < CFG_NMATS; k++) {
         pm[k] = cfg_value_of(&pv, mat_spec[k].key)->node;
@@ -379,10 +468,10 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
         dim_source(src, sizeof src, &P, CFG_D_NW, false);
         snprintf(why, sizeof why, "%s, so process_noise_cov must be nw x nw = %d x %d", src, nw,
                  nw);
-        cfg_read_sym(x, wcov, "plant.process_noise_cov", nw, why, CFG_PSD, &c->lti_process_cov,
+        cfg_read_sym(x, wcov, "plant.process_noise_cov", nw, why, CFG_PSD, &ls->process_cov,
                      &got);
     } else if (nw > 0) {
-        c->lti_process_cov = zeros(x, (size_t)nw * (size_t)nw);
+        ls->process_cov = zeros(x, (size_t)nw * (size_t)nw);
     }
     if (vcov) {
         if (none) {
@@ -396,17 +485,17 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
             snprintf(why, sizeof why, "%s, so measurement_noise_cov must be ny x ny = %d x %d", src,
                      nv, nv);
         }
-        cfg_read_sym(x, vcov, "plant.measurement_noise_cov", nv, why, CFG_PSD, &c->lti_meas_cov,
+        cfg_read_sym(x, vcov, "plant.measurement_noise_cov", nv, why, CFG_PSD, &ls->meas_cov,
                      &got);
     } else if (nv > 0) {
-        c->lti_meas_cov = zeros(x, (size_t)nv * (size_t)nv);
+        ls->meas_cov = zeros(x, (size_t)nv * (size_t)nv);
     }
     if (px0) {
         dim_source(src, sizeof src, &P, CFG_D_NX, false);
         snprintf(why, sizeof why, "%s, so x0 must have nx = %d %s", src, nx, cfg_entries_word(nx));
-        cfg_read_vector(x, px0, "plant.x0", nx, why, &c->lti_x0, &got);
+        cfg_read_vector(x, px0, "plant.x0", nx, why, &ls->x0, &got);
     } else if (nx > 0) {
-        c->lti_x0 = zeros(x, (size_t)nx);
+        ls->x0 = zeros(x, (size_t)nx);
     }
 
     /* the estimator, sized by the model */
@@ -414,9 +503,8 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
     const int nym = M.bad ? -1 : M.dim[CFG_D_NY];
     if (!filter) {
         for (size_t i = 0; i < ev.n; i++)
-            if (ev.v[i].node && ev.v[i].key->type != CFG_ESTIMATOR_TYPE &&
-                ev.v[i].key->offset != offsetof(eilc_config, est_params.smoother)) {
-                /* (estimator.smoother has its own rule, config_load.c) */
+            if (ev.v[i].node && ev.v[i].key->base != CFG_IN_ESTIMATOR) {
+                /* (the spec's own keys, type and smoother, have their own rules) */
                 char path[PATH_CAP];
                 snprintf(path, sizeof path, "estimator.%s", ev.v[i].key->key);
                 cfg_report_flow(x, ev.v[i].node, path,
@@ -429,7 +517,7 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
             dim_source(src, sizeof src, &M, CFG_D_NW, true);
             snprintf(why, sizeof why, "%s, so estimator.Q must be nw x nw = %d x %d", src, nwm,
                      nwm);
-            cfg_read_sym(x, eq, "estimator.Q", nwm, why, CFG_PSD, &c->lti_Q, &got);
+            cfg_read_sym(x, eq, "estimator.Q", nwm, why, CFG_PSD, &f->Q, &got);
         } else if (nwm >= 0 && nw >= 0) {
             if (nwm != nw)
                 cfg_report_mark(
@@ -437,20 +525,20 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
                     "required: the model's nw = %d differs from the plant's nw = %d, so "
                     "Q cannot default to plant.process_noise_cov",
                     nwm, nw);
-            else if (c->lti_process_cov)
-                c->lti_Q = copy_doubles(x, c->lti_process_cov, (size_t)nw * (size_t)nw);
+            else if (ls->process_cov)
+                f->Q = copy_doubles(x, ls->process_cov, (size_t)nw * (size_t)nw);
         }
         if (er) {
             dim_source(src, sizeof src, &M, CFG_D_NY, true);
             snprintf(why, sizeof why, "%s, so estimator.R must be ny x ny = %d x %d", src, nym,
                      nym);
-            cfg_read_sym(x, er, "estimator.R", nym, why, CFG_PD, &c->lti_R, &got);
-        } else if (nym > 0 && c->lti_meas_cov) {
-            c->lti_R = copy_doubles(x, c->lti_meas_cov, (size_t)nym * (size_t)nym);
-            if (c->lti_R && etype_ok && !cfg_is_positive_definite(x, nym, c->lti_R, NULL) &&
+            cfg_read_sym(x, er, "estimator.R", nym, why, CFG_PD, &f->R, &got);
+        } else if (nym > 0 && ls->meas_cov) {
+            f->R = copy_doubles(x, ls->meas_cov, (size_t)nym * (size_t)nym);
+            if (f->R && etype_ok && !cfg_is_positive_definite(x, nym, f->R, NULL) &&
                 !x->nomem) {
                 char value[2 * VALUE_SHOWN + 16];
-                cfg_show_matrix(value, sizeof value, c->lti_R, nym, nym);
+                cfg_show_matrix(value, sizeof value, f->R, nym, nym);
                 const yt_node *at = vcov ? vcov : etype ? etype : P.map;
                 cfg_report_mark(x, at->mark, "estimator.R", value,
                                 "not given, so R is plant.measurement_noise_cov, which is not "
@@ -464,28 +552,71 @@ void cfg_read_lti(cfg_ctx *x, const yt_node *const *sec, eilc_config *c, const y
             dim_source(src, sizeof src, &M, CFG_D_NX, true);
             snprintf(why, sizeof why, "%s, so estimator.P0 must be nx x nx = %d x %d", src, nxm,
                      nxm);
-            cfg_read_sym(x, ep0, "estimator.P0", nxm, why, CFG_PD, &c->lti_P0, &got);
+            cfg_read_sym(x, ep0, "estimator.P0", nxm, why, CFG_PD, &f->P0, &got);
         } else if (nxm > 0) {
-            c->lti_P0 = identity(x, nxm);
+            f->P0 = identity(x, nxm);
         }
         if (ex0) {
             dim_source(src, sizeof src, &M, CFG_D_NX, true);
             snprintf(why, sizeof why, "%s, so estimator.x0 must have nx = %d %s", src, nxm,
                      cfg_entries_word(nxm));
-            cfg_read_vector(x, ex0, "estimator.x0", nxm, why, &c->lti_xhat0, &got);
+            cfg_read_vector(x, ex0, "estimator.x0", nxm, why, &f->x0, &got);
         } else if (nxm > 0) {
-            c->lti_xhat0 = zeros(x, (size_t)nxm);
+            f->x0 = zeros(x, (size_t)nxm);
         }
     }
 
     /* last: the model copied the plant's matrices before the plant's are moved */
-    build_lti(x, &P, &c->lti);
-    build_lti(x, &M, &c->lti_model);
+    build_lti(x, &P, &ls->plant);
+    build_lti(x, &M, &ls->model);
     lti_sys_free(&P);
     lti_sys_free(&M);
+    /* the filter's block is sized by the model */
+    if (filter) {
+        f->nx = ls->model.nx;
+        f->nw = ls->model.nw;
+        f->ny = ls->model.ny;
+    }
+    check_controller(x, sec[CFG_S_CONTROLLER]);
 }
 
-void cfg_check_lti_controller(cfg_ctx *x, const yt_node *ctl)
+/* The sizes of the matrices: the plant's for plant keys, the model's for the model's (and,
+ * through the filter's block, the estimator's); v is on y, or on z when z is measured. */
+static int lti_key_dim(const eilc_config *c, const cfg_key *k, int d)
+{
+    const eilc_lti_settings *ls = c->plant;
+    const eilc_lti_matrices *m = k->section == CFG_S_PLANT ? &ls->plant : &ls->model;
+    switch (d) {
+    case CFG_D_NX:
+        return m->nx;
+    case CFG_D_NU:
+        return m->nu;
+    case CFG_D_NY:
+        return m->ny;
+    case CFG_D_NZ:
+        return m->nz;
+    case CFG_D_NW:
+        return m->nw;
+    default:
+        return z_measured((eilc_estimator_type)c->estimator.type) ? ls->plant.nz : ls->plant.ny;
+    }
+}
+
+/* The matrices a row does not free: none (every matrix is a row's). */
+
+extern const eilc_plant_ops eilc_plant_lti_ops;
+
+const eilc_plant_class eilc_plant_lti = {
+    .offers = EILC_CAN_LINEAR | EILC_CAN_DIRECT,
+    .keys = lti_keys,
+    .nkeys = sizeof lti_keys / sizeof lti_keys[0],
+    .settings_size = sizeof(eilc_lti_settings),
+    .read = lti_read,
+    .key_dim = lti_key_dim,
+    .ops = &eilc_plant_lti_ops,
+};
+
+static void check_controller(cfg_ctx *x, const yt_node *ctl)
 {
     if (ctl && !yt_is_null(ctl) && !(ctl->kind == YT_MAPPING && ctl->n == 0))
         cfg_report_value(x, ctl, "controller",

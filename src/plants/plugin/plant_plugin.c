@@ -6,11 +6,12 @@
  * smoother's backward pass and the particle filter's figures at the end of a trial, as the
  * built-in plants do). The same loop runs on a log (replay: eilc step, offline.h). */
 #include "config/config.h"
-#include "plants/controller.h"
 #include "estimators/estimator.h"
 #include "plants/plant.h"
-#include "plants/plugin_load.h"
-#include "plants/plugin_model.h"
+#include "plants/plugin/controller.h"
+#include "plants/plugin/plugin_load.h"
+#include "plants/plugin/plugin_model.h"
+#include "plants/plugin/plugin_settings.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -45,28 +46,35 @@ typedef struct {
     double *block;
 } plugin_ws;
 
+static const eilc_plugin_settings *settings(const eilc_config *cfg)
+{
+    return cfg->plant;
+}
+
 static const eilc_plugin *desc(const eilc_config *cfg)
 {
-    return cfg->plugin->d;
+    return settings(cfg)->lib->d;
 }
 
 static eilc_controller controller_of(const eilc_config *cfg)
 {
     const eilc_plugin *d = desc(cfg);
+    const eilc_plugin_settings *ps = settings(cfg);
     eilc_controller c = {.ny = d->ny,
                          .nz = d->nz,
                          .ntau = d->ntau,
-                         .Cy = cfg->ctrl_Cy,
-                         .Kp = cfg->ctrl_Kp,
-                         .Ki = cfg->ctrl_Ki,
-                         .Kd = cfg->ctrl_Kd,
+                         .Cy = ps->Cy,
+                         .Kp = ps->Kp,
+                         .Ki = ps->Ki,
+                         .Kd = ps->Kd,
                          .Ts = cfg->Ts,
-                         .injection = cfg->injection};
+                         .injection = ps->injection};
     eilc_controller_init(&c);
     return c;
 }
 
-static void plugin_dims(const eilc_config *cfg, eilc_plant_dims *dd)
+static void plugin_dims(const eilc_config *cfg, const eilc_estimator_spec *est,
+                        eilc_plant_dims *dd)
 {
     const eilc_plugin *d = desc(cfg);
     const eilc_controller c = controller_of(cfg);
@@ -77,26 +85,28 @@ static void plugin_dims(const eilc_config *cfg, eilc_plant_dims *dd)
                             .ny = d->ny,
                             .n = d->nx + eilc_controller_states(&c),
                             .has_d = false,
-                            .covariance = eilc_estimator_has(cfg->estimator_type,
+                            .covariance = eilc_estimator_has((eilc_estimator_type)est->type,
                                                              EILC_EST_COVARIANCE),
                             .constant = false,
-                            .covariance_name = cfg->est_params.smoother == EILC_SMOOTHER_RTS
+                            .covariance_name = est->smoother == EILC_SMOOTHER_RTS
                                                    ? "Gz P(t|N-1) Gz'"
                                                    : "Gz P(t|t) Gz'",
                             .nmeas = d->ny};
 }
 
-static eilc_est_settings estimator_settings(const eilc_config *cfg, const eilc_pmodel *model)
+static eilc_est_settings estimator_settings(const eilc_config *cfg,
+                                            const eilc_estimator_spec *est,
+                                            const eilc_pmodel *model)
 {
     return (eilc_est_settings){.model = eilc_pmodel_model(model),
-                               .Q = cfg->plugin_Q,
-                               .R = cfg->plugin_R,
-                               .P0 = cfg->plugin_P0,
-                               .x0 = cfg->plugin_xhat0,
+                               .Q = cfg->filter.Q,
+                               .R = cfg->filter.R,
+                               .P0 = cfg->filter.P0,
+                               .x0 = cfg->filter.x0,
                                .nx_true = desc(cfg)->nx,
-                               .smoother = cfg->est_params.smoother,
+                               .smoother = est->smoother,
                                .N = cfg->N,
-                               .params = &cfg->est_params};
+                               .own = est->own.bytes};
 }
 
 /* Doubles of a workspace's arrays, in the order of plugin_ws. */
@@ -111,19 +121,19 @@ static void ws_sizes(const eilc_plant_dims *dd, int ntau, int nw, long N, size_t
     sizes[5] = T * (size_t)dd->nz * n;
 }
 
-static size_t plugin_workspace_bytes(const eilc_config *cfg)
+static size_t plugin_workspace_bytes(const eilc_config *cfg, const eilc_estimator_spec *est)
 {
     const eilc_plugin *d = desc(cfg);
     eilc_plant_dims dd;
-    plugin_dims(cfg, &dd);
+    plugin_dims(cfg, est, &dd);
     size_t sizes[6], total = 0;
     ws_sizes(&dd, d->ntau, d->nw, cfg->N, sizes);
     for (int i = 0; i < 6; i++)
         total += sizes[i];
-    eilc_pmodel m = {.d = d, .p = cfg->plugin_model_params, .Ts = cfg->Ts};
-    eilc_est_settings es = estimator_settings(cfg, &m);
+    eilc_pmodel m = {.d = d, .p = settings(cfg)->model_params, .Ts = cfg->Ts};
+    eilc_est_settings es = estimator_settings(cfg, est, &m);
     return sizeof(plugin_ws) + sizeof(double) * total +
-           eilc_estimator_get(cfg->estimator_type)->ops->bytes(&es);
+           eilc_estimator_get((eilc_estimator_type)est->type)->ops->bytes(&es);
 }
 
 static void plugin_release(void *p)
@@ -154,20 +164,22 @@ static eilc_status noise_factor(int n, const double *S, double *L)
     return EILC_OK;
 }
 
-static eilc_status plugin_prepare(const eilc_config *cfg, void **setup, eilc_error *err)
+static eilc_status plugin_prepare(const eilc_config *cfg, const eilc_estimator_spec *est,
+                                  void **setup, eilc_error *err)
 {
     const eilc_plugin *d = desc(cfg);
+    const eilc_plugin_settings *ps = settings(cfg);
     plugin_setup *s = calloc(1, sizeof *s);
     if (!s)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the plant's setup");
     s->d = d;
-    s->plant = (eilc_pmodel){.d = d, .p = cfg->plugin_params, .Ts = cfg->Ts};
-    s->model = (eilc_pmodel){.d = d, .p = cfg->plugin_model_params, .Ts = cfg->Ts};
+    s->plant = (eilc_pmodel){.d = d, .p = ps->params, .Ts = cfg->Ts};
+    s->model = (eilc_pmodel){.d = d, .p = ps->model_params, .Ts = cfg->Ts};
     s->ctl = controller_of(cfg);
-    s->x0 = cfg->plugin_x0;
+    s->x0 = ps->x0;
     s->N = cfg->N;
     eilc_plant_dims dd;
-    plugin_dims(cfg, &dd);
+    plugin_dims(cfg, est, &dd);
     s->n = dd.n;
     s->nu = dd.nu;
     const size_t sizes[] = {(size_t)d->nx * (size_t)d->nw, (size_t)d->nw * (size_t)d->nw,
@@ -177,9 +189,9 @@ static eilc_status plugin_prepare(const eilc_config *cfg, void **setup, eilc_err
         free(s);
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the plant's setup");
     }
-    eilc_status st = noise_factor(d->nw, cfg->plugin_process_cov, s->Lw);
+    eilc_status st = noise_factor(d->nw, ps->process_cov, s->Lw);
     if (st == EILC_OK)
-        st = noise_factor(d->ny, cfg->plugin_meas_cov, s->Lv);
+        st = noise_factor(d->ny, ps->meas_cov, s->Lv);
     if (st != EILC_OK) {
         plugin_release(s);
         return eilc_error_set(err, st,
@@ -188,7 +200,7 @@ static eilc_status plugin_prepare(const eilc_config *cfg, void **setup, eilc_err
     }
     /* G = df/dw of the model at (x0, tau = 0, w = 0), taken as constant by the estimators */
     const double zero[DIM] = {0};
-    eilc_pmodel_jac(&s->model, cfg->plugin_x0, zero, zero, NULL, NULL, s->G);
+    eilc_pmodel_jac(&s->model, ps->x0, zero, zero, NULL, NULL, s->G);
     if (!eilc_all_finite(s->G, d->nx * d->nw)) {
         plugin_release(s);
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
@@ -198,8 +210,8 @@ static eilc_status plugin_prepare(const eilc_config *cfg, void **setup, eilc_err
     }
     s->model.G = s->G;
     s->plant.G = s->G;
-    eilc_est_settings es = estimator_settings(cfg, &s->model);
-    st = eilc_est_prepare(&s->est, cfg->estimator_type, &es, err);
+    eilc_est_settings es = estimator_settings(cfg, est, &s->model);
+    st = eilc_est_prepare(&s->est, (eilc_estimator_type)est->type, &es, err);
     if (st != EILC_OK) {
         plugin_release(s);
         return st;
@@ -493,8 +505,10 @@ static eilc_status plugin_replay(void *ws, const double *r, const double *u, con
 }
 
 /* The log's measurement columns: the plugin's measurement names ("qm,tool_acc"). */
-static void plugin_measurement_names(const eilc_config *cfg, char *buf, size_t cap)
+static void plugin_measurement_names(const eilc_config *cfg, const eilc_estimator_spec *est,
+                                     char *buf, size_t cap)
 {
+    (void)est;
     const eilc_plugin *d = desc(cfg);
     size_t o = 0;
     buf[0] = '\0';
@@ -554,7 +568,7 @@ static void plugin_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
 static void plugin_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
     const eilc_plugin *d = desc(cfg);
-    const bool input = cfg->injection == EILC_INJECT_INPUT;
+    const bool input = settings(cfg)->injection == EILC_INJECT_INPUT;
     const char *prefix[] = {"r", "u", "z", "z_hat", "var"};
     size_t o = 0;
     buf[0] = '\0';
@@ -565,9 +579,8 @@ static void plugin_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
             o += (size_t)snprintf(buf + o, cap - o, ",%s_%s", prefix[k], names[i]);
     }
     if (o >= cap) { /* long names: the numbered columns instead of a cut header */
-        eilc_plant_dims dd;
-        plugin_dims(cfg, &dd);
-        eilc_plant_trace_columns(dd.nu, dd.nz, buf, cap);
+        const eilc_controller c = controller_of(cfg);
+        eilc_plant_trace_columns(eilc_controller_nu(&c), d->nz, buf, cap);
     }
 }
 

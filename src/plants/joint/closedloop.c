@@ -1,5 +1,5 @@
 /* Linearised closed loops of the flexible joint (closedloop.h, SPEC.md §3). */
-#include "plants/closedloop.h"
+#include "plants/joint/closedloop.h"
 
 #include <string.h>
 

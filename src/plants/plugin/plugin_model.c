@@ -1,6 +1,6 @@
 /* A plugin's model as a discrete-time system (plugin_model.h): the integrator, the Jacobians
  * carried through it, central differences where the plugin gives none. */
-#include "plants/plugin_model.h"
+#include "plants/plugin/plugin_model.h"
 
 #include <float.h>
 #include <math.h>

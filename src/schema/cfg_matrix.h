@@ -9,7 +9,7 @@
 #ifndef EILC_CFG_MATRIX_H
 #define EILC_CFG_MATRIX_H
 
-#include "config/cfg_base.h"
+#include "schema/cfg_base.h"
 
 /** A matrix as read: column-major rows x cols values (owned) and where it was written. */
 typedef struct {

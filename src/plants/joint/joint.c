@@ -1,5 +1,5 @@
 /* The flexible joint, SPEC.md §1: two inertias, nonlinear spring, damping, motor friction. */
-#include "plants/joint.h"
+#include "plants/joint/joint.h"
 
 #include <math.h>
 

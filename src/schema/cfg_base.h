@@ -1,11 +1,11 @@
 /**
  * @file cfg_base.h
- * @brief The configuration loader's toolbox (private to the loader): the message collector,
- *        how values are shown in messages, the scalar readers, key checking with did-you-mean,
- *        the enumeration tables and where each key was given.
+ * @brief The configuration loader's toolbox: the message collector, how values are shown in
+ *        messages, the scalar readers, key checking with did-you-mean, and where each key was
+ *        given.
  *
- * It knows no section and no key of the configuration: the schema (cfg_schema.h), the section
- * readers and the top (config.c, config_write.c) stand on it, and it calls none of them.
+ * It knows no key, no plant and no estimator: the rows' machinery (cfg_rows.h), the plants'
+ * and the configuration's readers stand on it, and it calls none of them.
  *
  * Every problem is one message "LOCATION: key.path: VALUE: what is allowed" (STYLE.md practice
  * 6), collected in a cfg_ctx and handed out sorted by position (cfg_flush_messages), so that
@@ -14,9 +14,9 @@
 #ifndef EILC_CFG_BASE_H
 #define EILC_CFG_BASE_H
 
-#include "eilc/error.h"
-#include "estimators/estimator.h"
 #include "base/yamltree.h"
+#include "eilc/error.h"
+#include "schema/cfg_key.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -117,8 +117,6 @@ void cfg_item_path(char *out, const char *path, size_t i);
 /* ------------------------------------------------------------------------------------------ */
 /* Scalars                                                                                     */
 
-typedef enum { R_ANY, R_POSITIVE, R_NONNEGATIVE, R_UNIT } cfg_range;
-
 /** What a string is, for its rules and messages. */
 typedef enum {
     CFG_STR_NAME,    ///< case name: non-empty, <= CASE_NAME_MAX bytes, no control characters
@@ -174,16 +172,6 @@ void cfg_check_keys(cfg_ctx *x, const yt_node *map, const char *path, const char
 /** The value of `key` in a mapping (its first occurrence), NULL if absent or not a mapping. */
 const yt_node *cfg_find_key(const yt_node *map, const char *key);
 
-
-/** The plant types' names in registry order (plant.h); returns EILC_PLANT_COUNT. */
-size_t cfg_plant_names(const char **out);
-
-/** The default estimator of plant type p: the first of its estimators in the registry. */
-eilc_estimator_type cfg_default_estimator(eilc_plant_type p);
-
-/** z is measured directly (estimator.type none of an LTI plant: the registry's
- *  EILC_EST_MEASURED without EILC_EST_TRUTH): the plant's noise v is added to z, no y. */
-bool cfg_z_measured(eilc_estimator_type t);
 
 /** An input file named in the configuration (reference.file, plant.library): relative to the
  *  configuration file's folder (config; the working directory when NULL), made absolute so that

@@ -1,0 +1,283 @@
+/*
+ * The keys of a configuration (cfg_keys.h): the table of the keys every plant type has, with
+ * the places where a plant type's own rows (its class, plants/) and the estimators' own
+ * (their operations, estimators/) stand; the view of a configuration; the sizes of its matrix
+ * keys.
+ */
+#include "config/cfg_keys.h"
+
+#include "config/cfg_estimators.h"
+#include "plants/plant.h"
+
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* The table is laid out by hand, a key a few lines, rather than one field a line. */
+/* clang-format off */
+#define AT(field) .base = CFG_IN_CONFIG, .offset = offsetof(eilc_config, field)
+
+/* The keys of a case; the ilc section has the same ones (but `name`) and gives a case what it
+ * leaves out. We comes last in messages but is written after lambda.
+ * X(key, the row's other fields) */
+#define CASE_KEYS(X)                                                                               \
+    X("Wu", .type = CFG_WEIGHT, .offset = offsetof(eilc_case, Wu), .range = R_NONNEGATIVE,         \
+      .rdim = CFG_D_NU, .def = "0.1", .allowed = "≥ 0, or an nu×nu symmetric PSD matrix",         \
+      .help = "input weight")                                                                      \
+    X("lambda", .type = CFG_DOUBLE, .offset = offsetof(eilc_case, lambda),                         \
+      .range = R_NONNEGATIVE, .def = "1.0", .allowed = "≥ 0; λ > 0 or Wu positive definite",      \
+      .help = "step weight λ")                                                                     \
+    X("weighting", .type = CFG_ENUM, .offset = offsetof(eilc_case, weighting),                     \
+      .names = eilc_weighting_names, .nnames = EILC_WEIGHTING_COUNT, .def = "covariance",          \
+      .help = "error weight Σe(t)⁻¹ (20), i.e. 1/P11(t\\|t) for the joint, or We")                 \
+    X("scale_weights", .type = CFG_BOOL, .offset = offsetof(eilc_case, scale_weights),             \
+      .def = "true", .help = "divide the weights by their value at t = 0 (Section 6)")             \
+    X("solver", .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
+      .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .def = "lifted",                    \
+      .help = "see [Solvers](#solvers)")                                                           \
+    X("We", .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
+      .rdim = CFG_D_NZ, .after = "lambda", .def = "1",                                             \
+      .allowed = "> 0, or an nz×nz symmetric PD matrix",                                           \
+      .help = "the error weight with `weighting: identity`")
+
+#define ILC_KEY(k, ...) {.key = k, .section = CFG_S_ILC, .base = CFG_IN_CASE, __VA_ARGS__},
+#define CASE_KEY(k, ...)                                                                           \
+    {.key = k, .section = CFG_S_CASE, .base = CFG_IN_CASE, .flags = CFG_GROUPED, __VA_ARGS__},
+#define SPLICE(s, what) {.section = s, .type = CFG_SPLICE, .splice = what},
+
+static const cfg_key common_keys[] = {
+    /* plant */
+    {.key = "type", .section = CFG_S_PLANT, AT(plant_type), .type = CFG_PLANT_TYPE,
+     .names = eilc_plant_type_names, .nnames = EILC_PLANT_COUNT, .def = "flexible_joint",
+     .help = "the simulated system: the joint of §1, or a linear system ([Linear "
+             "plants](#linear-plants-planttype-lti)), or a model in C loaded from a shared "
+             "library ([Plugin plants](#plugin-plants-planttype-plugin))"},
+    SPLICE(CFG_S_PLANT, CFG_SPLICE_PLANT)
+
+    /* controller */
+    SPLICE(CFG_S_CONTROLLER, CFG_SPLICE_PLANT)
+
+    /* sampling */
+    {.key = "Ts", .section = CFG_S_SAMPLING, AT(Ts), .type = CFG_DOUBLE, .range = R_POSITIVE,
+     .def = "1.0e-3", .unit = "s", .help = "sample time (explicit Euler)"},
+    {.key = "N", .section = CFG_S_SAMPLING, AT(N), .type = CFG_INTEGER, .lo = 2, .hi = 10000000,
+     .def = "1000", .unit = "samples", .help = "trial length"},
+
+    /* reference: the built-in filtered step, or r from a file */
+    {.key = "amplitude", .section = CFG_S_REFERENCE, AT(amplitude), .type = CFG_AMPLITUDE,
+     .flags = CFG_STEP, .def = "0.25", .unit = "rad", .allowed = "number, or a list of nz numbers",
+     .help = "step height (per component of z)"},
+    {.key = "fir_length", .section = CFG_S_REFERENCE, AT(fir_length), .type = CFG_INTEGER,
+     .lo = 1, .hi = 10000000, .flags = CFG_STEP, .def = "100", .unit = "samples",
+     .allowed = "integer 1 … N", .help = "moving-average length"},
+    {.key = "fir_passes", .section = CFG_S_REFERENCE, AT(fir_passes), .type = CFG_INTEGER,
+     .lo = 0, .hi = 100, .flags = CFG_STEP, .def = "4", .help = "number of moving-average passes"},
+    {.key = "file", .section = CFG_S_REFERENCE, AT(reference_file), .type = CFG_FILE,
+     .def = "–", .allowed = "path",
+     .help = "read r from a CSV instead: one row per sample (exactly N), one column per "
+             "component of z, an optional first line of names; resolved against the config "
+             "file's folder; not with amplitude/fir_length/fir_passes"},
+
+    /* estimator: the plant type's estimator.type and filter keys, the smoother, the
+     * estimators' own keys */
+    SPLICE(CFG_S_ESTIMATOR, CFG_SPLICE_PLANT)
+    {.key = "smoother", .section = CFG_S_ESTIMATOR, .base = CFG_IN_ESTIMATOR,
+     .offset = offsetof(eilc_estimator_spec, smoother), .type = CFG_ENUM,
+     .names = eilc_smoother_names, .nnames = EILC_SMOOTHER_COUNT,
+     .flags = CFG_IF_SET | CFG_PER_CASE, .def = "none",
+     .allowed = "`none`, `rts` (with `ekf` or `kf`)",
+     .help = "`rts`: the ILC uses the Rauch–Tung–Striebel smoothed x̂(t\\|N−1) and its "
+             "covariance, and T is linearised along it ([Smoothing](#smoothing-estimatorsmoother))"},
+    SPLICE(CFG_S_ESTIMATOR, CFG_SPLICE_ESTIMATORS)
+
+    /* model: what the estimator and the ILC assume */
+    SPLICE(CFG_S_MODEL, CFG_SPLICE_PLANT)
+    {.key = "type", .section = CFG_S_MODEL, .type = CFG_MODEL_TYPE,
+     .flags = CFG_UNLISTED | CFG_GROUPED, .def = "`plant.type`",
+     .help = "the model is the same kind of system as the plant"},
+
+    /* ilc */
+    {.key = "iterations", .section = CFG_S_ILC, AT(iterations), .type = CFG_INTEGER, .lo = 0,
+     .hi = 1000000, .def = "100", .help = "K: trials k = 0..K are run"},
+    CASE_KEYS(ILC_KEY)
+
+    /* montecarlo */
+    {.key = "runs", .section = CFG_S_MONTECARLO, AT(runs), .type = CFG_INTEGER, .lo = 1,
+     .hi = 1000000000, .flags = CFG_UNHASHED, .def = "100", .help = "Monte Carlo runs"},
+    {.key = "seed", .section = CFG_S_MONTECARLO, AT(seed), .type = CFG_SEED, .lo = 0,
+     .hi = INT64_MAX, .def = "1", .help = "seed of every noise stream"},
+    {.key = "blas_threads", .section = CFG_S_MONTECARLO, AT(blas_threads), .type = CFG_INTEGER,
+     .lo = 1, .hi = 1024, .def = "1",
+     .help = "OpenBLAS threads of each run (`--blas-threads`); multi-threaded BLAS rounds "
+             "differently, so results of different counts are not mixed"},
+
+    /* cases */
+    {.key = NULL, .section = CFG_S_CASES, .type = CFG_CASES, .def = "one case `default`",
+     .allowed = "non-empty list",
+     .help = "each item may set `name`, `Wu`, `lambda`, `weighting`, `scale_weights`, `solver`, "
+             "`We`, `estimator`; what it leaves out comes from `ilc` (`estimator`: from the "
+             "estimator section)"},
+    {.key = "name", .section = CFG_S_CASE, .base = CFG_IN_CASE, .type = CFG_NAME,
+     .offset = offsetof(eilc_case, name), .flags = CFG_GROUPED,
+     .def = "`case1`, `case2`, … by position", .allowed = "a string of at most 200 bytes",
+     .help = "the case's name in the CSV; unique"},
+    CASE_KEYS(CASE_KEY)
+    {.key = "estimator", .section = CFG_S_CASE, .base = CFG_IN_CASE, .type = CFG_CASE_ESTIMATOR,
+     .offset = offsetof(eilc_case, has_estimator), .def = "the `estimator` section's",
+     .allowed = "a mapping: `type` (not `none`), `smoother` and that type's keys (`alpha` … `ess_threshold`)",
+     .help = "the case's own estimator on the same plant noise (common random numbers); what it "
+             "leaves out, and Q, R, P0, x0, are the estimator section's"},
+
+    /* output */
+    {.key = "csv", .section = CFG_S_OUTPUT, AT(csv_path), .type = CFG_PATH,
+     .flags = CFG_UNHASHED, .def = "`results/<config name>.csv`", .help = "results file"},
+    {.key = "trajectories", .section = CFG_S_OUTPUT, AT(trajectories_path),
+     .type = CFG_OPT_PATH, .flags = CFG_UNHASHED, .def = "null",
+     .help = "per-sample traces of run 0"},
+};
+/* clang-format on */
+
+/* ------------------------------------------------------------------------------------------ */
+/* The rows of a plant type                                                                    */
+
+size_t cfg_rows_of(int p, const cfg_key **out, cfg_row_origin *origin, size_t max)
+{
+    const eilc_plant_class *cls = eilc_plant_class_of(p);
+    size_t n = 0;
+#define ADD(k, o)                                                                                  \
+    do {                                                                                           \
+        if (n < max) {                                                                             \
+            if (origin)                                                                            \
+                origin[n] = (o);                                                                   \
+            out[n++] = (k);                                                                        \
+        }                                                                                          \
+    } while (0)
+    for (size_t i = 0; i < sizeof common_keys / sizeof common_keys[0]; i++) {
+        const cfg_key *k = &common_keys[i];
+        if (k->type != CFG_SPLICE) {
+            ADD(k, CFG_ROW_COMMON);
+        } else if (k->splice == CFG_SPLICE_PLANT) {
+            for (size_t j = 0; cls && j < cls->nkeys; j++)
+                if (cls->keys[j].section == k->section)
+                    ADD(&cls->keys[j], CFG_ROW_PLANT);
+        } else {
+            for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++) {
+                const eilc_estimator_ops *ops = eilc_estimator_get((eilc_estimator_type)e)->ops;
+                for (size_t j = 0; j < ops->nkeys; j++)
+                    ADD(&ops->keys[j], CFG_ROW_ESTIMATOR);
+            }
+        }
+    }
+#undef ADD
+    return n;
+}
+
+size_t cfg_section_keys(cfg_section s, int p, const cfg_key **out, size_t max)
+{
+    const cfg_key *rows[CFG_ROWS_MAX];
+    const size_t nrows = cfg_rows_of(p, rows, NULL, CFG_ROWS_MAX);
+    size_t n = 0;
+    for (size_t i = 0; i < nrows && n < max; i++)
+        if (rows[i]->section == s && rows[i]->type != CFG_NOTE &&
+            !(rows[i]->flags & CFG_UNLISTED))
+            out[n++] = rows[i];
+    return n;
+}
+
+size_t cfg_section_names(cfg_section s, int p, const char **out, size_t max)
+{
+    const cfg_key *keys[CFG_SECTION_MAX];
+    size_t n = cfg_section_keys(s, p, keys, max < CFG_SECTION_MAX ? max : CFG_SECTION_MAX);
+    for (size_t i = 0; i < n; i++)
+        out[i] = keys[i]->key;
+    return n;
+}
+
+const cfg_key *cfg_schema_find(cfg_section s, int p, const char *key)
+{
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t n = cfg_section_keys(s, p, keys, CFG_SECTION_MAX);
+    for (size_t i = 0; i < n; i++)
+        if (keys[i]->key && strcmp(keys[i]->key, key) == 0)
+            return keys[i];
+    return NULL;
+}
+
+int cfg_plant_index(const char *name)
+{
+    for (int p = 0; p < EILC_PLANT_COUNT; p++)
+        if (strcmp(eilc_plant_type_name(p), name) == 0)
+            return p;
+    return -1;
+}
+
+eilc_estimator_type cfg_default_estimator(int p)
+{
+    eilc_estimator_type t[EILC_ESTIMATOR_COUNT];
+    return eilc_plant_estimators(p, t, EILC_ESTIMATOR_COUNT) > 0 ? t[0] : EILC_ESTIMATOR_COUNT;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The view                                                                                    */
+
+/* The sizes of a matrix row: the filter's block's for its keys, else the plant type's. */
+static int view_dim(const void *ctx, const cfg_key *k, int d)
+{
+    const eilc_config *c = ctx;
+    if (k->base == CFG_IN_FILTER) {
+        switch (d) {
+        case CFG_D_NX:
+            return c->filter.nx;
+        case CFG_D_NW:
+            return c->filter.nw;
+        default:
+            return c->filter.ny;
+        }
+    }
+    const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
+    return cls && cls->key_dim ? cls->key_dim(c, k, d) : 0;
+}
+
+cfg_view cfg_view_of(eilc_config *c, eilc_case *kase, eilc_estimator_spec *est)
+{
+    eilc_estimator_spec *spec = est ? est : &c->estimator;
+    cfg_view v = {.dim = view_dim, .ctx = c, .estimator = spec->type};
+    v.base[CFG_IN_CONFIG] = c;
+    v.base[CFG_IN_CASE] = kase ? kase : &c->ilc;
+    v.base[CFG_IN_PLANT] = c->plant;
+    v.base[CFG_IN_FILTER] = &c->filter;
+    v.base[CFG_IN_ESTIMATOR] = spec;
+    v.base[CFG_IN_EST_OWN] = spec->own.bytes;
+    return v;
+}
+
+void cfg_read_config_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_config *c,
+                             eilc_case *kase, const char *path, const cfg_keyhint *h,
+                             cfg_values *out)
+{
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t n = cfg_section_keys(s, c->plant_type, keys, CFG_SECTION_MAX);
+    const cfg_view v = cfg_view_of(c, kase, NULL);
+    cfg_read_section(x, map, s, keys, n, path, &v, h, cfg_report_other_estimator, out);
+}
+
+char *cfg_default_csv_path(const char *file)
+{
+    const char *base = file ? strrchr(file, '/') : NULL;
+    base = base ? base + 1 : file ? file : "";
+    size_t len = strlen(base);
+    if (len > 5 && cfg_equal_nocase(base + len - 5, ".yaml"))
+        len -= 5;
+    else if (len > 4 && cfg_equal_nocase(base + len - 4, ".yml"))
+        len -= 4;
+    if (len == 0) {
+        base = "default";
+        len = strlen(base);
+    }
+    size_t cap = len + sizeof "results/.csv";
+    char *s = malloc(cap);
+    if (s)
+        snprintf(s, cap, "results/%.*s.csv", (int)len, base);
+    return s;
+}
