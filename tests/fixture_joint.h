@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "config/config.h"
+#include "fixture_trial.h"
 #include "testcfg.h"
 #include "plants/joint/joint.h"
 #include "math/linalg.h"
@@ -16,10 +17,9 @@
 
 typedef struct {
     eilc_config cfg;
-    eilc_plant plant;       /* prepared from cfg */
-    void *ws;               /* the plant's workspace */
+    trial_fixture ft;       /* the plant and its EKF prepared from cfg, a trial over them */
     eilc_joint model;       /* what the EKF and the linearisation assume */
-    eilc_trial_record tr;   /* the last trial, with the EKF's gains */
+    eilc_trial_record tr;   /* the last trial, with the EKF's gains (ft's record) */
     long N;
     double *r, *u, *work;
 } fixture_joint;
@@ -50,9 +50,8 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
     tu_joint(&f->cfg)->measurement_noise_var[0] = tu_joint(&f->cfg)->measurement_noise_var[1] = noise ? 1e-4 : 0.0;
     f->cfg.filter.x0[0] = xhat_err;
     f->cfg.filter.x0[2] = -2 * xhat_err;
-    assert_int_equal(eilc_plant_prepare(&f->cfg, &f->cfg.estimator, &f->plant, NULL), EILC_OK);
-    assert_int_equal(f->plant.ops->create(f->plant.setup, &f->ws), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&f->tr, &f->plant.dims, N, true), EILC_OK);
+    assert_int_equal(ft_init(&f->ft, &f->cfg, true, NULL), EILC_OK);
+    f->tr = f->ft.rec;
     eilc_joint_init(&f->model, &fixture_params, 1e-3);
     f->r = eilc_alloc((size_t)N);
     f->u = eilc_alloc((size_t)N);
@@ -62,18 +61,15 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
 
 static inline eilc_status fixture_trial(fixture_joint *f, const double *u, uint64_t k)
 {
-    eilc_rng g, ge;
-    eilc_rng_stream(&g, 1, 0, k);
-    eilc_rng_stream_tagged(&ge, 1, 0, k, EILC_STREAM_ESTIMATOR);
-    return f->plant.ops->trial(f->ws, f->r, u ? u : f->u, &g, &ge, &f->tr, NULL);
+    eilc_status st = ft_run(&f->ft, f->r, u ? u : f->u, 0, k, NULL);
+    f->tr = f->ft.rec;
+    return st;
 }
 
 static inline void fixture_free(fixture_joint *f)
 {
-    f->plant.ops->destroy(f->ws);
-    eilc_plant_release(&f->plant);
+    ft_free(&f->ft);
     eilc_config_free(&f->cfg);
-    eilc_trial_record_free(&f->tr);
     eilc_free(f->r);
     eilc_free(f->u);
     eilc_free(f->work);

@@ -36,7 +36,7 @@
 #include "experiment/experiment.h"
 #include "batch/journal.h"
 #include "batch/merge.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 #define MSD EILC_SOURCE_DIR "/configs/mass_spring_damper.yaml"
 

@@ -23,7 +23,7 @@
 #include "base/csv.h"
 #include "eilc/error.h"
 #include "batch/journal.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 #include <stdio.h>
 #include <stdlib.h>

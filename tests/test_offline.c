@@ -1,4 +1,4 @@
-/* The plant's replay (plant.h) and the NIS of eilc step (estimator.h: eilc_est_nis):
+/* The trial's replay (trial.h) and the NIS of eilc step (estimator.h: eilc_est_nis):
  *  - replay of a simulated trial's measurements fills the record bit for bit as the trial did
  *    (x_hat, z_hat, Sigma_e, y), for the joint (ekf) and LTI plants (kf, stationary_kf, none),
  *    with a random ILC input: the property behind "the offline loop equals eilc run";
@@ -19,6 +19,7 @@
 #include "experiment/experiment.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
+#include "fixture_trial.h"
 #include "experiment/worker.h"
 
 static const char msd_yaml[] =
@@ -38,8 +39,8 @@ static const char msd_yaml[] =
 
 typedef struct {
     eilc_config cfg;
-    eilc_prepared *p;
-    void *ws;
+    eilc_prepared *p; /* its reference */
+    trial_fixture ft; /* the plant and estimator as the experiment prepares them */
     eilc_trial_record rec, rep;
     double *u, *nis, *y;
 } fixture;
@@ -51,26 +52,26 @@ static void setup(fixture *f, const char *yaml, const char *const *sets, int nse
     const char *path = tu_write_temp("offline.yaml", yaml);
     assert_int_equal(eilc_config_load(&f->cfg, path, sets, nsets, &err), EILC_OK);
     assert_int_equal(eilc_experiment_prepare(&f->cfg, &f->p, &err), EILC_OK);
-    const eilc_plant *pl = &f->p->plant;
-    assert_int_equal(pl->ops->create(pl->setup, &f->ws), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&f->rec, &pl->dims, f->cfg.N, false), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&f->rep, &pl->dims, f->cfg.N, false), EILC_OK);
+    assert_int_equal(ft_init(&f->ft, &f->cfg, false, &err), EILC_OK);
+    const eilc_plant_dims *d = &f->ft.dims;
+    assert_int_equal(eilc_trial_record_alloc(&f->rec, d, f->cfg.N, false), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&f->rep, d, f->cfg.N, false), EILC_OK);
     const size_t N = (size_t)f->cfg.N;
-    f->u = calloc(N * (size_t)pl->dims.nu, sizeof(double));
+    f->u = calloc(N * (size_t)d->nu, sizeof(double));
     f->nis = calloc(N, sizeof(double));
-    f->y = calloc(N * (size_t)pl->dims.nmeas, sizeof(double));
+    f->y = calloc(N * (size_t)d->nmeas, sizeof(double));
     assert_non_null(f->u);
     assert_non_null(f->nis);
     assert_non_null(f->y);
     uint64_t s = 12345;
-    for (size_t i = 0; i < N * (size_t)pl->dims.nu; i++)
+    for (size_t i = 0; i < N * (size_t)d->nu; i++)
         f->u[i] = 0.05 * tu_uniform(&s);
     eilc_error_free(&err);
 }
 
 static void teardown(fixture *f)
 {
-    f->p->plant.ops->destroy(f->ws);
+    ft_free(&f->ft);
     eilc_trial_record_free(&f->rec);
     eilc_trial_record_free(&f->rep);
     free(f->u);
@@ -84,13 +85,15 @@ static void teardown(fixture *f)
 static void trial_and_replay(fixture *f, long m, long k)
 {
     eilc_error err = EILC_ERROR_INIT;
-    const eilc_plant *pl = &f->p->plant;
+    const eilc_trial_estimator e = ft_estimator(&f->ft);
     eilc_rng g, ge;
     worker_streams(&f->cfg, m, k, &g, &ge);
-    assert_int_equal(pl->ops->trial(f->ws, f->p->r, f->u, &g, &ge, &f->rec, &err), EILC_OK);
-    memcpy(f->y, f->rec.y, sizeof(double) * (size_t)f->cfg.N * (size_t)pl->dims.nmeas);
+    assert_int_equal(eilc_trial_run(&f->ft.trial, &e, f->p->r, f->u, &g, &ge, &f->rec, &err),
+                     EILC_OK);
+    memcpy(f->y, f->rec.y, sizeof(double) * (size_t)f->cfg.N * (size_t)f->ft.dims.nmeas);
     worker_streams(&f->cfg, m, k, &g, &ge);
-    assert_int_equal(pl->ops->replay(f->ws, f->p->r, f->u, f->y, &ge, &f->rep, f->nis, &err),
+    assert_int_equal(eilc_trial_replay(&f->ft.trial, &e, f->p->r, f->u, f->y, &ge, &f->rep,
+                                       f->nis, &err),
                      EILC_OK);
     eilc_error_free(&err);
 }
@@ -100,7 +103,7 @@ static void check_replay_equals_trial(const char *yaml, const char *const *sets,
     fixture f;
     setup(&f, yaml, sets, nsets);
     trial_and_replay(&f, 1, 2);
-    const eilc_plant_dims *d = &f.p->plant.dims;
+    const eilc_plant_dims *d = &f.ft.dims;
     const size_t N = (size_t)f.cfg.N;
     assert_memory_equal(f.rep.zhat, f.rec.zhat, sizeof(double) * N * (size_t)d->nz);
     assert_memory_equal(f.rep.y, f.rec.y, sizeof(double) * N * (size_t)d->nmeas);

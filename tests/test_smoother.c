@@ -30,6 +30,8 @@
 #include "math/linalg.h"
 #include "plants/lti/lti.h"
 #include "plants/plant.h"
+#include "experiment/experiment.h"
+#include "fixture_trial.h"
 #include "base/rng.h"
 #include "estimators/rts.h"
 
@@ -251,14 +253,15 @@ static const char *plant_yaml(void)
            "reference: {fir_length: 5}\n";
 }
 
-static void plant_trial(const eilc_plant *p, void *ws, const double *r, const double *u,
+static void plant_trial(trial_fixture *f, const double *r, const double *u,
                         eilc_trial_record *rec)
 {
     eilc_rng g, ge;
     eilc_rng_stream(&g, 3, 1, 2); /* the same noise every trial */
     eilc_rng_stream_tagged(&ge, 3, 1, 2, EILC_STREAM_ESTIMATOR);
     eilc_error err = EILC_ERROR_INIT;
-    if (p->ops->trial(ws, r, u, &g, &ge, rec, &err) != EILC_OK)
+    const eilc_trial_estimator e = ft_estimator(f);
+    if (eilc_trial_run(&f->trial, &e, r, u, &g, &ge, rec, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     eilc_error_free(&err);
 }
@@ -272,15 +275,13 @@ static void test_separation_with_smoother(void **state)
     if (eilc_config_load(&c, path, NULL, 0, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_int_equal(c.estimator.smoother, EILC_SMOOTHER_RTS);
-    eilc_plant p;
-    if (eilc_plant_prepare(&c, &c.estimator, &p, &err) != EILC_OK)
+    trial_fixture f;
+    if (ft_init(&f, &c, false, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
-    assert_true(p.dims.constant); /* the smoothed covariance is data-independent too */
-    void *ws = NULL;
-    assert_int_equal(p.ops->create(p.setup, &ws), EILC_OK);
+    assert_true(f.dims.constant); /* the smoothed covariance is data-independent too */
     eilc_trial_record rec, rec0;
-    assert_int_equal(eilc_trial_record_alloc(&rec, &p.dims, NS, false), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&rec0, &p.dims, NS, false), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&rec, &f.dims, NS, false), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&rec0, &f.dims, NS, false), EILC_OK);
     double r[NS], u[NS], zero[NS], T[NS * NS];
     uint64_t s = 5;
     for (int t = 0; t < NS; t++) {
@@ -300,12 +301,12 @@ static void test_separation_with_smoother(void **state)
         }
     }
     /* u -> z_hat(.|N-1): column j from u = e_j against u = 0, the noise the same */
-    plant_trial(&p, ws, r, zero, &rec0);
+    plant_trial(&f, r, zero, &rec0);
     double worst = 0.0, tmax = 0.0;
     for (int j = 0; j < NS; j++) {
         memcpy(u, zero, sizeof u);
         u[j] = 1.0;
-        plant_trial(&p, ws, r, u, &rec);
+        plant_trial(&f, r, u, &rec);
         for (int t = 0; t < NS; t++) {
             worst = fmax(worst, fabs(rec.zhat[t] - rec0.zhat[t] - T[j * NS + t]));
             tmax = fmax(tmax, fabs(T[j * NS + t]));
@@ -314,7 +315,7 @@ static void test_separation_with_smoother(void **state)
     /* affine: a random u against the sum of its columns */
     for (int t = 0; t < NS; t++)
         u[t] = tu_uniform(&s);
-    plant_trial(&p, ws, r, u, &rec);
+    plant_trial(&f, r, u, &rec);
     double worst_affine = 0.0;
     for (int t = 0; t < NS; t++) {
         double pred = rec0.zhat[t];
@@ -324,7 +325,7 @@ static void test_separation_with_smoother(void **state)
     }
     /* the plant's lifted system is T */
     eilc_ltv sys;
-    p.ops->lifted(ws, &rec, &sys);
+    f.plant.ops->lifted(f.trial.ws, &rec, f.est.info->flags, &sys);
     double work[64], dz[NS], worst_lifted = 0.0;
     eilc_ltv_simulate(&sys, u, dz, work);
     for (int t = 0; t < NS; t++) {
@@ -341,8 +342,7 @@ static void test_separation_with_smoother(void **state)
     assert_true(worst_lifted < 1e-12 * tmax * NS);
     eilc_trial_record_free(&rec);
     eilc_trial_record_free(&rec0);
-    p.ops->destroy(ws);
-    eilc_plant_release(&p);
+    ft_free(&f);
     eilc_config_free(&c);
     eilc_error_free(&err);
 }
@@ -397,7 +397,7 @@ static void test_registry_flag(void **state)
     assert_string_equal(eilc_smoother_name(EILC_SMOOTHER_COUNT), "unknown");
 }
 
-/* The memory check counts the history: a workspace with the smoother is larger by at least
+/* The memory check counts the history: a worker with the smoother is larger by at least
  * (2 nx + 3 nx^2) N doubles, for the joint (nx = 4) and the LTI plant (nx = 3). */
 static void test_memory_counted(void **state)
 {
@@ -412,15 +412,14 @@ static void test_memory_counted(void **state)
         eilc_error err = EILC_ERROR_INIT;
         const char *off[] = {"estimator.smoother=none"}, *on[] = {"estimator.smoother=rts"};
         assert_int_equal(eilc_config_load(&c, paths[i], off, 1, &err), EILC_OK);
-        const eilc_plant_ops *ops = eilc_plant_ops_of(c.plant_type);
-        const size_t without = ops->workspace_bytes(&c, &c.estimator);
+        const size_t without = eilc_experiment_worker_bytes(&c);
         eilc_config_free(&c);
         assert_int_equal(eilc_config_load(&c, paths[i], on, 1, &err), EILC_OK);
-        const size_t with = ops->workspace_bytes(&c, &c.estimator);
+        const size_t with = eilc_experiment_worker_bytes(&c);
         eilc_config_free(&c);
         const size_t history = sizeof(double) * (size_t)(2 * nx[i] + 3 * nx[i] * nx[i]) *
                                (size_t)N[i];
-        print_message("%s: workspace %zu bytes, %zu with the smoother (history %zu)\n",
+        print_message("%s: worker %zu bytes, %zu with the smoother (history %zu)\n",
                       i ? "lti" : "joint", without, with, history);
         assert_true(with >= without + history);
         assert_true(with - without == eilc_rts_bytes(nx[i], N[i]));

@@ -23,6 +23,7 @@
 #include "plants/lti/lti.h"
 #include "plants/plant.h"
 #include "testutil.h"
+#include "fixture_trial.h"
 #include "testcfg.h"
 
 /* A random stable system in an eilc_config with only the LTI fields set (the test owns them). */
@@ -116,38 +117,31 @@ static void free_system(lti_case *lc)
 /* One noise-free trial: z_hat (and z, Sigma) for input u (N nu) and reference r (N nz). */
 /* The LTI plant through the plant interface, as the experiment runs it. */
 typedef struct {
-    eilc_plant plant;
-    void *ws;
-    eilc_trial_record tr;
+    trial_fixture ft;
+    eilc_trial_record tr; /* ft's record */
 } runner;
 
 static void runner_init(runner *rn, lti_case *lc, long N)
 {
     eilc_error err = EILC_ERROR_INIT;
     lc->cfg.N = N;
-    if (eilc_plant_prepare(&lc->cfg, &lc->cfg.estimator, &rn->plant, &err) != EILC_OK)
+    if (ft_init(&rn->ft, &lc->cfg, false, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
-    assert_int_equal(rn->plant.ops->create(rn->plant.setup, &rn->ws), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&rn->tr, &rn->plant.dims, N, false), EILC_OK);
+    rn->tr = rn->ft.rec;
     eilc_error_free(&err);
 }
 
 static void runner_run(runner *rn, const double *r, const double *u)
 {
-    eilc_rng g, ge;
-    eilc_rng_stream(&g, 1, 0, 0);
-    eilc_rng_stream_tagged(&ge, 1, 0, 0, EILC_STREAM_ESTIMATOR);
     eilc_error err = EILC_ERROR_INIT;
-    if (rn->plant.ops->trial(rn->ws, r, u, &g, &ge, &rn->tr, &err) != EILC_OK)
+    if (ft_run(&rn->ft, r, u, 0, 0, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     eilc_error_free(&err);
 }
 
 static void runner_free(runner *rn)
 {
-    rn->plant.ops->destroy(rn->ws);
-    eilc_plant_release(&rn->plant);
-    eilc_trial_record_free(&rn->tr);
+    ft_free(&rn->ft);
 }
 
 /* T (N nz x N nu, column-major) from the tool's lifted builder, unweighted. */

@@ -34,7 +34,9 @@
 #include "ilc/lifted.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
+#include "experiment/experiment.h"
 #include "experiment/reference.h"
+#include "experiment/worker.h"
 #include "ilc/riccati.h"
 #include "base/rng.h"
 
@@ -49,8 +51,8 @@ static double now(void)
 typedef struct {
     long N;
     eilc_config cfg;
-    eilc_plant plant;
-    void *ws;
+    eilc_prepared *prep; /* the experiment prepared: its plant and estimator */
+    worker w;            /* one worker: its trial and record */
     eilc_joint joint;
     eilc_trial_record tr;
     double *r, *u, *un, *wsqrt, *e, *we, *cl, *work;
@@ -68,9 +70,8 @@ static int bench_init(bench *b, long N)
         return 0;
     b->cfg.N = N;
     eilc_joint_init(&b->joint, &((const eilc_joint_settings *)b->cfg.plant)->model, b->cfg.Ts);
-    if (eilc_plant_prepare(&b->cfg, &b->cfg.estimator, &b->plant, NULL) != EILC_OK ||
-        b->plant.ops->create(b->plant.setup, &b->ws) != EILC_OK ||
-        eilc_trial_record_alloc(&b->tr, &b->plant.dims, N, false) != EILC_OK)
+    if (eilc_experiment_prepare(&b->cfg, &b->prep, NULL) != EILC_OK ||
+        worker_init(&b->w, b->prep, false, false) != EILC_OK)
         return 0;
     size_t n = (size_t)N;
     b->r = eilc_alloc(n);
@@ -92,11 +93,10 @@ static int bench_init(bench *b, long N)
 
 static void bench_free(bench *b)
 {
-    if (b->plant.ops)
-        b->plant.ops->destroy(b->ws);
-    eilc_plant_release(&b->plant);
+    if (b->w.p)
+        worker_free(&b->w);
+    eilc_experiment_prepared_free(b->prep);
     eilc_config_free(&b->cfg);
-    eilc_trial_record_free(&b->tr);
     double *p[] = {b->r, b->u, b->un, b->wsqrt, b->e, b->we, b->cl, b->work};
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++)
         eilc_free(p[i]);
@@ -109,10 +109,13 @@ static void run_trial(bench *b)
     eilc_rng g, ge;
     eilc_rng_stream(&g, 1, 0, 0);
     eilc_rng_stream_tagged(&ge, 1, 0, 0, EILC_STREAM_ESTIMATOR);
-    if (b->plant.ops->trial(b->ws, b->r, b->u, &g, &ge, &b->tr, NULL) != EILC_OK) {
+    double sum_true, sum_est;
+    memcpy(b->w.u, b->u, sizeof(double) * (size_t)b->N);
+    if (worker_trial(&b->w, &g, &ge, &sum_true, &sum_est, NULL) != EILC_OK) {
         fprintf(stderr, "eilc_bench: the trial failed\n");
         exit(1);
     }
+    b->tr = b->w.rec;
 }
 
 static void linearise(bench *b)

@@ -48,4 +48,11 @@ typedef struct {
  */
 bool eilc_input_line(FILE *f, char *buf, size_t cap, eilc_input_line_info *info);
 
+/** An input file of a run, named for messages: its path and what it is ("the configuration
+ *  file", "reference.file", "plant.library"). No output may be one of them. */
+typedef struct eilc_input_file {
+    const char *path;
+    const char *what;
+} eilc_input_file;
+
 #endif

@@ -217,13 +217,13 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
 static size_t largest_estimator(const eilc_config *cfg, int *c)
 {
     const eilc_filter_spec *f = &cfg->filter;
-    size_t most = eilc_estimator_spec_bytes(&cfg->estimator, f->nx, f->nw, f->ny, cfg->N);
+    size_t most = eilc_estimator_spec_bytes(&cfg->estimator, f->nx, f->nw, f->ny, f->nx, cfg->N);
     *c = -1;
     for (int i = 0; i < cfg->ncases; i++) {
         if (!cfg->cases[i].has_estimator)
             continue;
-        const size_t b =
-            eilc_estimator_spec_bytes(&cfg->cases[i].estimator, f->nx, f->nw, f->ny, cfg->N);
+        const size_t b = eilc_estimator_spec_bytes(&cfg->cases[i].estimator, f->nx, f->nw, f->ny,
+                                                   f->nx, cfg->N);
         if (b > most) {
             most = b;
             *c = i;
@@ -280,7 +280,7 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
         if (st != EILC_OK)
             return st;
     }
-    eilc_config_input in[EILC_CONFIG_INPUTS_MAX];
+    eilc_input_file in[EILC_CONFIG_INPUTS_MAX];
     eilc_batch_file inputs[EILC_CONFIG_INPUTS_MAX];
     const int ninputs = eilc_config_inputs(cfg, in, EILC_CONFIG_INPUTS_MAX);
     for (int i = 0; i < ninputs; i++)

@@ -32,7 +32,7 @@
 #include "config/config.h"
 #include "eilc/error.h"
 #include "experiment/experiment.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 #include "base/sysmem.h"
 
 /** The files of a batch, named after its results file. */

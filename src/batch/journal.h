@@ -21,7 +21,7 @@
 
 #include "config/config.h"
 #include "eilc/error.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 /** A journal open for appending. Zero-initialised: no journal (eilc_journal_close is safe). */
 typedef struct {

@@ -12,7 +12,7 @@
 #include "batch/batch.h"
 #include "config/config.h"
 #include "base/input.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 /* A shard's effective configuration into cfg, with its hash: it must state the hash its
  * contents have. *unreadable when it does not load. */

@@ -12,7 +12,7 @@
 #include "config/config.h"
 #include "eilc/error.h"
 #include "experiment/experiment.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 /** Seconds on a monotonic clock (for wall times and rates). */
 double eilc_report_seconds(void);

@@ -67,27 +67,6 @@ void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const yt_node *e
     check_own(x, est, "estimator", c, &c->estimator);
 }
 
-void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
-                                int estimator)
-{
-    const eilc_estimator_type t = (eilc_estimator_type)estimator;
-    /* an estimator without a filter and without the truth (an LTI plant's none): its plant's
-     * reader says that no estimator key is used */
-    if (!eilc_estimator_has(t, EILC_EST_FILTER) && !eilc_estimator_has(t, EILC_EST_TRUTH))
-        return;
-    const char *names[EILC_ESTIMATOR_COUNT];
-    size_t n_names = 0;
-    for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++)
-        if (k->estimators & (1u << e))
-            names[n_names++] = eilc_estimator_name((eilc_estimator_type)e);
-    char list[128];
-    cfg_join_words(list, sizeof list, names, n_names);
-    cfg_report_flow(x, n, path,
-                    "a key of estimator.type %s, not used with estimator.type %s; leave it out "
-                    "or set estimator.type: %s",
-                    list, eilc_estimator_name(t), names[0]);
-}
-
 /* A scratch copy of the filter's block (its sizes, zeroed storage), for the estimator keys a
  * case may not set: read into it, so that their values are checked as the section checks them,
  * and then refused. NULL storage when out of memory. */

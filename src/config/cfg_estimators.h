@@ -16,12 +16,6 @@
 void cfg_check_estimator_params(cfg_ctx *x, const yt_node *est, const yt_node *etype,
                                 const eilc_config *c);
 
-/** A key of another estimator type than `estimator`, given at path (the rows' machinery's
- *  cfg_other_estimator_fn): reported, but with an estimator that neither filters nor sees the
- *  truth (an LTI plant's none, whose reader says no estimator key is used). */
-void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
-                                int estimator);
-
 /**
  * A case's own estimator (`cases[i].estimator`, node n; path "cases[i]") into k: a mapping with
  * `type` (an estimator of the plant type but `none`, whose measurement of z changes the plant's

@@ -1,12 +1,12 @@
 /*
  * The keys of a configuration (cfg_keys.h): the table of the keys every plant type has, with
  * the places where a plant type's own rows (its class, plants/) and the estimators' own
- * (their operations, estimators/) stand; the view of a configuration; the sizes of its matrix
+ * (their operations, estimators/) stand; the view of a configuration, where its keys were
+ * given (eilc_config_origin), the plant's view (eilc_config_plant); the sizes of its matrix
  * keys.
  */
 #include "config/cfg_keys.h"
 
-#include "config/cfg_estimators.h"
 #include "plants/plant.h"
 
 #include <stddef.h>
@@ -221,6 +221,38 @@ eilc_estimator_type cfg_default_estimator(int p)
 /* ------------------------------------------------------------------------------------------ */
 /* The view                                                                                    */
 
+const char *eilc_config_origin(const eilc_config *c, const char *key)
+{
+    for (int i = 0; i < c->norigins; i++)
+        if (strcmp(c->origins[i].key, key) == 0)
+            return c->origins[i].text;
+    return NULL;
+}
+
+const eilc_estimator_spec *eilc_config_estimator(const eilc_config *cfg, int c)
+{
+    return c >= 0 && c < cfg->ncases && cfg->cases[c].has_estimator ? &cfg->cases[c].estimator
+                                                                    : &cfg->estimator;
+}
+
+/* eilc_config_origin for the plant's view */
+static const char *origin_of(const void *ctx, const char *key)
+{
+    return eilc_config_origin(ctx, key);
+}
+
+eilc_plant_config eilc_config_plant(const eilc_config *c)
+{
+    return (eilc_plant_config){.settings = c->plant,
+                               .filter = (eilc_filter_spec *)&c->filter,
+                               .estimator = c->estimator.type,
+                               .Ts = c->Ts,
+                               .N = c->N,
+                               .origin = origin_of,
+                               .origin_ctx = c};
+}
+
+
 /* The sizes of a matrix row: the filter's block's for its keys, else the plant type's. */
 static int view_dim(const void *ctx, const cfg_key *k, int d)
 {
@@ -236,7 +268,8 @@ static int view_dim(const void *ctx, const cfg_key *k, int d)
         }
     }
     const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
-    return cls && cls->key_dim ? cls->key_dim(c, k, d) : 0;
+    const eilc_plant_config pc = eilc_config_plant(c);
+    return cls && cls->key_dim ? cls->key_dim(&pc, k, d) : 0;
 }
 
 cfg_view cfg_view_of(eilc_config *c, eilc_case *kase, eilc_estimator_spec *est)
@@ -250,6 +283,27 @@ cfg_view cfg_view_of(eilc_config *c, eilc_case *kase, eilc_estimator_spec *est)
     v.base[CFG_IN_ESTIMATOR] = spec;
     v.base[CFG_IN_EST_OWN] = spec->own.bytes;
     return v;
+}
+
+void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                                int estimator)
+{
+    const eilc_estimator_type t = (eilc_estimator_type)estimator;
+    /* an estimator without a filter and without the truth (an LTI plant's none): its plant's
+     * reader says that no estimator key is used */
+    if (!eilc_estimator_has(t, EILC_EST_FILTER) && !eilc_estimator_has(t, EILC_EST_TRUTH))
+        return;
+    const char *names[EILC_ESTIMATOR_COUNT];
+    size_t n_names = 0;
+    for (int e = 0; e < EILC_ESTIMATOR_COUNT; e++)
+        if (k->estimators & (1u << e))
+            names[n_names++] = eilc_estimator_name((eilc_estimator_type)e);
+    char list[128];
+    cfg_join_words(list, sizeof list, names, n_names);
+    cfg_report_flow(x, n, path,
+                    "a key of estimator.type %s, not used with estimator.type %s; leave it out "
+                    "or set estimator.type: %s",
+                    list, eilc_estimator_name(t), names[0]);
 }
 
 void cfg_read_config_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_config *c,

@@ -8,7 +8,7 @@
 #ifndef EILC_CFG_KEYS_H
 #define EILC_CFG_KEYS_H
 
-#include "config/config.h"
+#include "config/config_plant.h"
 #include "schema/cfg_rows.h"
 
 enum { CFG_ROWS_MAX = 192 }; ///< rows of one plant type's configuration
@@ -39,16 +39,18 @@ int cfg_plant_index(const char *name);
  *  estimator spec of the estimator section's rows (NULL: the section's own). */
 cfg_view cfg_view_of(eilc_config *c, eilc_case *kase, eilc_estimator_spec *est);
 
+/** A key of another estimator type than `estimator`, given at path (the rows' machinery's
+ *  cfg_other_estimator_fn): reported, but with an estimator that neither filters nor sees the
+ *  truth (an LTI plant's none, whose reader says no estimator key is used). */
+void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                                int estimator);
+
 /** Read section s of c (map: its value) at path with every key c's plant type has there, into
  *  the structs of cfg_view_of(c, kase, NULL): cfg_read_section() with those rows; keys of
  *  another estimator type are reported. */
 void cfg_read_config_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_config *c,
                              eilc_case *kase, const char *path, const cfg_keyhint *h,
                              cfg_values *out);
-
-/** Free c's plant settings (its rows' values, then its class's free) and the filter's block;
- *  c->plant NULL after. Safe on a zeroed configuration. */
-void cfg_free_plant(eilc_config *c);
 
 /** results/<name of the configuration file without .yaml/.yml>.csv ("default" without a
  *  file): output.csv's default. NULL when out of memory. */

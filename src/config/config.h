@@ -20,6 +20,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "base/input.h"
 #include "eilc/error.h"
 #include "estimators/estimator.h"
 #include "ilc/ilc.h"
@@ -39,17 +40,6 @@ typedef struct {
     bool has_estimator;
     eilc_estimator_spec estimator; ///< with has_estimator
 } eilc_case;
-
-/** What a filter assumes (estimator.Q, R, P0, x0), sized by the model: one block whatever the
- *  plant type, filled by the plant type's reader (its keys' forms and defaults are its own);
- *  all NULL (sizes 0) without a filter. */
-typedef struct {
-    int nx, nw, ny; ///< the model's states, process noises and measurements
-    double *Q;      ///< nw x nw process-noise covariance (owned)
-    double *R;      ///< ny x ny measurement-noise covariance (owned)
-    double *P0;     ///< nx x nx, P(0|-1) (owned)
-    double *x0;     ///< nx, x_hat(0|-1) (owned)
-} eilc_filter_spec;
 
 struct eilc_config_origin;
 
@@ -137,18 +127,12 @@ uint64_t eilc_config_hash(const eilc_config *c);
  */
 const char *eilc_config_origin(const eilc_config *c, const char *key);
 
-/** An input file of a configuration: its path and what it is, for messages. */
-typedef struct eilc_config_input {
-    const char *path;
-    const char *what; ///< "the configuration file", "reference.file", "plant.library"
-} eilc_config_input;
-
 enum { EILC_CONFIG_INPUTS_MAX = 8 };
 
 /** The files c reads (the configuration file, reference.file, the plant type's own: a plugin's
  *  library), into out (at most max; paths valid as long as c); returns the count. No output
  *  may be one of them. */
-int eilc_config_inputs(const eilc_config *c, eilc_config_input *out, int max);
+int eilc_config_inputs(const eilc_config *c, eilc_input_file *out, int max);
 
 /** The estimator spec case c runs with (its own, or the estimator section's; c < 0: the
  *  section's). */

@@ -1,9 +1,10 @@
 /* What a configuration owns (config.h): freeing it — every row's value by the rows' machinery
- * (cfg_rows.h), what a plant type's rows do not own by its class — and where its keys came
- * from (eilc_config_origin). */
+ * (cfg_rows.h), what a plant type's rows do not own by its class — and the files it reads. */
+#include "config/config_plant.h"
 #include "config/config.h"
 
 #include "config/cfg_keys.h"
+#include "config/config_free.h"
 #include "plants/plant.h"
 #include "schema/cfg_base.h"
 
@@ -68,29 +69,17 @@ void eilc_config_free(eilc_config *c)
     memset(c, 0, sizeof *c);
 }
 
-const char *eilc_config_origin(const eilc_config *c, const char *key)
-{
-    for (int i = 0; i < c->norigins; i++)
-        if (strcmp(c->origins[i].key, key) == 0)
-            return c->origins[i].text;
-    return NULL;
-}
-
-const eilc_estimator_spec *eilc_config_estimator(const eilc_config *cfg, int c)
-{
-    return c >= 0 && c < cfg->ncases && cfg->cases[c].has_estimator ? &cfg->cases[c].estimator
-                                                                    : &cfg->estimator;
-}
-
-int eilc_config_inputs(const eilc_config *c, eilc_config_input *out, int max)
+int eilc_config_inputs(const eilc_config *c, eilc_input_file *out, int max)
 {
     int n = 0;
     if (c->source && c->source[0] && n < max)
-        out[n++] = (eilc_config_input){c->source, "the configuration file"};
+        out[n++] = (eilc_input_file){c->source, "the configuration file"};
     if (c->reference_file.path && n < max)
-        out[n++] = (eilc_config_input){c->reference_file.path, "reference.file"};
+        out[n++] = (eilc_input_file){c->reference_file.path, "reference.file"};
     const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
-    if (cls && cls->inputs && c->plant)
-        n += cls->inputs(c, out + n, max - n);
+    if (cls && cls->inputs && c->plant) {
+        const eilc_plant_config pc = eilc_config_plant(c);
+        n += cls->inputs(&pc, out + n, max - n);
+    }
     return n;
 }

@@ -26,12 +26,14 @@
  * plant.type and estimator.type are read before the rest: they decide which keys plant, model
  * and estimator have.
  */
+#include "config/config_plant.h"
 #include "config/config.h"
 
 #include "base/input.h"
 #include "config/cfg_cases.h"
 #include "config/cfg_estimators.h"
 #include "config/cfg_keys.h"
+#include "config/config_free.h"
 #include "config/cfg_override.h"
 #include "config/cfg_reference.h"
 #include "config/cfg_types.h"
@@ -81,7 +83,8 @@ static eilc_status set_plant_type(eilc_config *c, int p)
     c->plant_type = p;
     if (!(c->plant = calloc(1, cls->settings_size ? cls->settings_size : 1)))
         return EILC_ERR_NOMEM;
-    eilc_status st = cls->init ? cls->init(c) : EILC_OK;
+    const eilc_plant_config pc = eilc_config_plant(c);
+    eilc_status st = cls->init ? cls->init(&pc) : EILC_OK;
     if (st == EILC_OK)
         st = store_defaults(c, true);
     if (st == EILC_OK)
@@ -121,7 +124,8 @@ eilc_status eilc_config_defaults(eilc_config *c)
 static void read_plant_section(const cfg_reading *r, cfg_section s, const cfg_keyhint *h,
                                cfg_values *out)
 {
-    cfg_read_config_section(r->x, r->sec[s], s, r->c, NULL, cfg_sections[s].name, h, out);
+    cfg_read_config_section(r->x, r->sec[s], s, (eilc_config *)r->ctx, NULL,
+                            cfg_sections[s].name, h, out);
 }
 
 static size_t keys_of(const char *plant, cfg_section s, const char **out, size_t max)
@@ -166,14 +170,16 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
     snprintf(x->nu_src, sizeof x->nu_src, "plant.type is invalid");
     snprintf(x->nz_src, sizeof x->nz_src, "plant.type is invalid");
     if (type_ok) {
+        const eilc_plant_config pc = eilc_config_plant(c);
         const cfg_reading r = {.x = x,
                                .sec = sec,
                                .file = file,
-                               .c = c,
+                               .pc = &pc,
                                .etype = etype,
                                .etype_ok = etype_ok,
                                .section = read_plant_section,
-                               .keys_of = keys_of};
+                               .keys_of = keys_of,
+                               .ctx = c};
         eilc_plant_class_of(c->plant_type)->read(&r);
     }
     if (type_ok && etype_ok)

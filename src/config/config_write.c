@@ -7,6 +7,7 @@
  *     its path. A key in the rows is therefore written and hashed once it is read;
  *   - the keys table (eilc_config_write_keys), the configuration reference.
  */
+#include "config/config_plant.h"
 #include "config/cfg_keys.h"
 #include "plants/plant.h"
 
@@ -74,7 +75,8 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return kase && kase->has_estimator;
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
-        return cls && cls->key_written && cls->key_written(c, k);
+        const eilc_plant_config pc = eilc_config_plant(c);
+        return cls && cls->key_written && cls->key_written(&pc, k);
     }
     default:
         return true;
@@ -132,8 +134,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
+        const eilc_plant_config pc = eilc_config_plant(c);
         if (cls && cls->put_key)
-            cls->put_key(w, c, k, lead, indent, canonical);
+            cls->put_key(w, &pc, k, lead, indent, canonical);
         break;
     }
     default:

@@ -61,13 +61,14 @@ eilc_status eilc_estimator_spec_init(eilc_estimator_spec *s, eilc_estimator_type
     return EILC_OK;
 }
 
-size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny, long N)
+size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny,
+                                 int nx_true, long N)
 {
     const eilc_estimator_info *info = eilc_estimator_get((eilc_estimator_type)spec->type);
     if (!info)
         return 0;
     const eilc_est_settings s = {.model = {.nx = nx, .ny = ny, .nw = nw},
-                                 .nx_true = nx,
+                                 .nx_true = nx_true,
                                  .smoother = spec->smoother,
                                  .N = N,
                                  .own = spec->own.bytes};

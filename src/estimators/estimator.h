@@ -82,6 +82,17 @@ typedef struct {
     } own;
 } eilc_estimator_spec;
 
+/** What a filter assumes (estimator.Q, R, P0, x0), sized by the model: one block whatever the
+ *  plant type, filled by the plant type's reader (its keys' forms and defaults are its own);
+ *  all NULL (sizes 0) without a filter. */
+typedef struct {
+    int nx, nw, ny; ///< the model's states, process noises and measurements
+    double *Q;      ///< nw x nw process-noise covariance (owned)
+    double *R;      ///< ny x ny measurement-noise covariance (owned)
+    double *P0;     ///< nx x nx, P(0|-1) (owned)
+    double *x0;     ///< nx, x_hat(0|-1) (owned)
+} eilc_filter_spec;
+
 /** What an estimator assumes: the model from the plant, Q, R, P0, x0 from the configuration
  *  (eilc_filter_spec), its own keys from its spec; the memory is the prepared experiment's,
  *  which outlives every estimator made from it. */
@@ -219,8 +230,10 @@ int eilc_estimators_of(unsigned offers, eilc_estimator_type *out, int max);
 eilc_status eilc_estimator_spec_init(eilc_estimator_spec *s, eilc_estimator_type t);
 
 /** Bytes of one instance of spec's estimator on a model of nx states, nw process noises and ny
- *  measurements, for trials of N samples (the memory check, before any model is built). */
-size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny, long N);
+ *  measurements (a plant of nx_true states), for trials of N samples (the memory check, before
+ *  any model is built). */
+size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny,
+                                 int nx_true, long N);
 
 /** An estimator prepared for an experiment: its entry, settings and shared data. */
 typedef struct {

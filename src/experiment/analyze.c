@@ -1,6 +1,7 @@
 /* eilc analyze (experiment.h): what the theory predicts for a case before anything is run —
  * the convergence bound of Theorems 1, 3, 4 and the fixed point of (9)/(27) — from one noise-free
  * trial and the lifted matrices along it. */
+#include "config/config_plant.h"
 #include "experiment/experiment.h"
 
 #include <cblas.h>
@@ -12,8 +13,10 @@
 
 size_t eilc_experiment_analyze_bytes(const eilc_config *cfg)
 {
-    eilc_plant_dims d;
-    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, &cfg->estimator, &d);
+    const eilc_plant_config pc = eilc_config_plant(cfg);
+    eilc_plant_sizes d;
+    eilc_plant_ops_of(cfg->plant_type)
+        ->sizes(&pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), &d);
     const size_t sn = (size_t)cfg->N * (size_t)d.nu, sm = (size_t)cfg->N * (size_t)d.nz;
     /* the worker (H, and Mt unless in place), the copy Gc, Mt apart when in place, vectors */
     return worker_bytes(cfg, true, false) + sizeof(double) * (sn * sn + sn * sm + 2 * sn + 2 * sm);
@@ -80,13 +83,14 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
     memset(out, 0, sizeof *out);
     const eilc_case *cs = &cfg->cases[c];
     const long N = cfg->N;
-    const int nu = p->plant.dims.nu, nz = p->plant.dims.nz;
+    const int nu = p->plant.sizes.nu, nz = p->plant.sizes.nz;
     const double *r = p->r;
     worker w; /* with the lifted matrices (H, Mt), whatever the case's solver */
     eilc_status st = worker_init(&w, p, true, false);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for the lifted matrices of N = %ld", N);
-    p->plant.ops->silence(w.plant);
+    worker_select(&w, c);
+    worker_silence(&w);
     const size_t sn = (size_t)N * (size_t)nu, sm = (size_t)N * (size_t)nz;
     double *e0 = eilc_alloc(sm), *ev = eilc_alloc(sn), *uinf = eilc_alloc(sn), *Tu = eilc_alloc(sm);
     if (!e0 || !ev || !uinf || !Tu) {
@@ -114,7 +118,7 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
 
     /* the lifted system along the trial, G = T'WT + Wu and T'W e (from what the ILC sees) */
     eilc_ltv sys;
-    p->plant.ops->lifted(w.plant, &w.rec, &sys);
+    worker_lifted(&w, &sys);
     double *G = w.ilc.H;
     st = worker_gram(&w, c, &sys, uinf, err);
     if (st != EILC_OK)

@@ -1,6 +1,6 @@
 /* Cases x runs x iterations: the trial / linearise / update loop over worker threads
- * (experiment.h). The plant and its estimator are reached only through the plant interface
- * (plant.h); one worker's steps are in worker.c. */
+ * (experiment.h). One worker's steps are in worker.c, one trial in trial.c. */
+#include "config/config_plant.h"
 #include "experiment/experiment.h"
 
 #include <cblas.h>
@@ -23,7 +23,8 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
 {
-    eilc_plant_ops_of(cfg->plant_type)->trace_columns(cfg, buf, cap);
+    const eilc_plant_config pc = eilc_config_plant(cfg);
+    eilc_plant_ops_of(cfg->plant_type)->trace_columns(&pc, buf, cap);
     if (eilc_config_has_pf(cfg)) { /* the particle filter's */
         size_t len = strlen(buf);
         snprintf(buf + len, cap > len ? cap - len : 0, ",ess_mean,resamplings");
@@ -200,7 +201,7 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
      * plant) keep the factor of H from run to run of the same case, so there the jobs go case
      * by case: each worker factors once per case. Run 0 is recomputed when its traces are
      * wanted. */
-    bool case_major = p->plant.dims.constant && p->lifted;
+    bool case_major = p->est_dims[0].constant && p->lifted;
     for (long i = 0; i < (long)res->ncases * res->runs; i++) {
         int c = case_major ? (int)(i / res->runs) : (int)(i % res->ncases);
         long m = res->run0 + (case_major ? i % res->runs : i / res->ncases);

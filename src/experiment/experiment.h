@@ -17,7 +17,7 @@
 
 #include "config/config.h"
 #include "eilc/error.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 /**
  * What is the same for a whole experiment, computed once before any run and shared read-only

@@ -1,6 +1,8 @@
 /* The prepare step (experiment.h): what a whole experiment shares, computed once before any run
- * and read by every worker — the plant's setup (noise factors, its estimator prepared: e.g. the
- * stationary filter's DARE), the reference and each case's weights. */
+ * and read by every worker — the plant's setup (noise factors, the model it gives its
+ * estimators), every estimator prepared on that model (the estimator section's and each case's
+ * own: e.g. the stationary filter's DARE), the reference and each case's weights. */
+#include "config/config_plant.h"
 #include "experiment/experiment.h"
 #include "experiment/reference.h"
 
@@ -69,7 +71,7 @@ static eilc_status check_first_error(const eilc_prepared *p, eilc_error *err)
     eilc_status st = worker_init(&w, p, false, false);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for a trial of N = %ld", p->cfg->N);
-    p->plant.ops->silence(w.plant);
+    worker_silence(&w);
     eilc_rng g, ge;
     worker_streams(p->cfg, 0, 0, &g, &ge);
     double sum_true = 1.0, sum_est;
@@ -90,29 +92,57 @@ static eilc_status check_first_error(const eilc_prepared *p, eilc_error *err)
                           at ? at : "reference");
 }
 
-/* The plants of the cases with their own estimator (cases[].estimator): one per such case, from
- * a copy of cfg with that estimator, so that its setup (the estimator prepared) is the case's and
- * the plant's noise the same as every other case's. */
-static eilc_status prepare_case_plants(eilc_prepared *p, eilc_error *err)
+/* Estimator e of p with spec: prepared on the plant's model with the filter's assumptions (a
+ * property of the configuration found here, e.g. a model without a stationary Kalman filter, is
+ * located at estimator.type), and the plant's dimensions with it. */
+static eilc_status prepare_estimator(eilc_prepared *p, int e, const eilc_estimator_spec *spec,
+                                     eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
-    bool any = false;
+    const eilc_filter_spec *f = &cfg->filter;
+    const eilc_est_settings s = {.model = p->plant.ops->model(p->plant.setup),
+                                 .Q = f->Q,
+                                 .R = f->R,
+                                 .P0 = f->P0,
+                                 .x0 = f->x0,
+                                 .nx_true = p->plant.sizes.nx,
+                                 .smoother = spec->smoother,
+                                 .N = cfg->N,
+                                 .own = spec->own.bytes};
+    eilc_plant_dims_of(&p->plant.sizes, spec, &p->est_dims[e]);
+    eilc_status st = eilc_est_prepare(&p->est[e], (eilc_estimator_type)spec->type, &s, err);
+    if (st == EILC_ERR_CONFIG) {
+        const char *at = eilc_config_origin(cfg, "estimator.type");
+        eilc_error_prefix(err, "%s: ", at ? at : "estimator.type");
+    }
+    return st;
+}
+
+/* The estimators: the section's, then each case's own (cases[].estimator) on the same plant, so
+ * that the plant's noise is the same for every case. */
+static eilc_status prepare_estimators(eilc_prepared *p, eilc_error *err)
+{
+    const eilc_config *cfg = p->cfg;
+    int n = 1;
     for (int c = 0; c < cfg->ncases; c++)
-        any = any || cfg->cases[c].has_estimator;
-    if (!any)
-        return EILC_OK;
-    p->case_plant = calloc((size_t)cfg->ncases, sizeof *p->case_plant);
-    if (!p->case_plant)
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the cases' estimators");
-    for (int c = 0; c < cfg->ncases; c++) {
+        n += cfg->cases[c].has_estimator;
+    p->est = calloc((size_t)n, sizeof *p->est);
+    p->est_dims = calloc((size_t)n, sizeof *p->est_dims);
+    p->case_est = calloc((size_t)cfg->ncases, sizeof *p->case_est);
+    if (!p->est || !p->est_dims || !p->case_est)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the estimators");
+    eilc_status st = prepare_estimator(p, 0, &cfg->estimator, err);
+    p->nest = 1;
+    for (int c = 0; st == EILC_OK && c < cfg->ncases; c++) {
         if (!cfg->cases[c].has_estimator)
             continue;
-        eilc_status st = eilc_plant_prepare(cfg, &cfg->cases[c].estimator, &p->case_plant[c], err);
+        p->case_est[c] = p->nest;
+        st = prepare_estimator(p, p->nest++, &cfg->cases[c].estimator, err);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s' (estimator %s): ", cfg->cases[c].name,
                                      eilc_estimator_name(worker_case_estimator(cfg, c)));
     }
-    return EILC_OK;
+    return st;
 }
 
 eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out, eilc_error *err)
@@ -122,18 +152,21 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
     if (!p)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     p->cfg = cfg;
+    p->pc = eilc_config_plant(cfg);
     for (int c = 0; c < cfg->ncases; c++) {
         p->lifted = p->lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
         p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
     }
-    eilc_status st = eilc_plant_prepare(cfg, &cfg->estimator, &p->plant, err);
+    eilc_status st = eilc_plant_prepare(
+        cfg->plant_type, &p->pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type),
+        &p->plant, err);
     if (st == EILC_OK)
-        st = prepare_case_plants(p, err);
+        st = prepare_estimators(p, err);
     if (st != EILC_OK) {
         eilc_experiment_prepared_free(p);
         return st;
     }
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant_dims *d = &p->est_dims[0];
     p->r = eilc_alloc((size_t)cfg->N * (size_t)d->nz);
     p->cases = calloc((size_t)cfg->ncases, sizeof *p->cases);
     st = p->r && p->cases ? eilc_experiment_reference(cfg, d->nz, p->r) : EILC_ERR_NOMEM;
@@ -155,11 +188,12 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
 {
     if (!p)
         return;
+    for (int e = 0; p->est && e < p->nest; e++)
+        eilc_est_release(&p->est[e]);
+    free(p->est);
+    free(p->est_dims);
+    free(p->case_est);
     eilc_plant_release(&p->plant);
-    for (int c = 0; p->case_plant && c < p->cfg->ncases; c++)
-        if (p->case_plant[c].ops)
-            eilc_plant_release(&p->case_plant[c]);
-    free(p->case_plant);
     eilc_free(p->r);
     free(p->cases);
     free(p);
@@ -167,18 +201,20 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
 
 size_t eilc_experiment_shared_bytes(const eilc_config *cfg)
 {
+    const eilc_plant_config pc = eilc_config_plant(cfg);
     const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
-    eilc_plant_dims d;
-    ops->dims(cfg, &cfg->estimator, &d);
-    /* the plant's setup is a few matrices of the model's size: counted as one workspace */
-    size_t own = 0; /* the cases' own plants' setups, counted as a workspace each */
+    const bool direct = eilc_plant_direct((eilc_estimator_type)cfg->estimator.type);
+    eilc_plant_sizes s;
+    ops->sizes(&pc, direct, &s);
+    /* the plant's setup is a few matrices of the model's size: counted as one workspace; an
+     * estimator's prepared data (the stationary filter's gain) as its dimensions */
+    int nest = 1;
     for (int c = 0; c < cfg->ncases; c++)
-        if (cfg->cases[c].has_estimator)
-            own += sizeof(eilc_config) + sizeof(eilc_plant) +
-                   ops->workspace_bytes(cfg, &cfg->cases[c].estimator);
-    return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)d.nz +
-           sizeof(worker_case) * (size_t)cfg->ncases + ops->workspace_bytes(cfg, &cfg->estimator) +
-           own;
+        nest += cfg->cases[c].has_estimator;
+    return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)s.nz +
+           sizeof(worker_case) * (size_t)cfg->ncases + ops->workspace_bytes(&pc, direct) +
+           (size_t)nest * (sizeof(eilc_est_prepared) + sizeof(eilc_plant_dims)) +
+           sizeof(int) * (size_t)cfg->ncases;
 }
 
 const eilc_config *eilc_prepared_config(const eilc_prepared *p)

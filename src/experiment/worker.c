@@ -34,37 +34,46 @@ static bool lifted_in_place(const eilc_plant_dims *d, bool constant)
     return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !constant;
 }
 
-/* Is some case's plant constant (the section's, or a case's own estimator's)? And the bytes
- * of the cases' own plants' workspaces and records. */
-static bool any_constant(const eilc_config *cfg, const eilc_plant_ops *ops, size_t *own_bytes)
+/* The plant's sizes for cfg (with its estimators' directness, the section's: a case's own
+ * estimator measures as the section's does). */
+static void plant_sizes(const eilc_config *cfg, eilc_plant_config *pc, eilc_plant_sizes *s)
 {
-    eilc_plant_dims d;
-    ops->dims(cfg, &cfg->estimator, &d);
-    bool constant = d.constant;
-    *own_bytes = 0;
-    for (int c = 0; c < cfg->ncases; c++) {
-        if (!cfg->cases[c].has_estimator)
-            continue;
-        const eilc_estimator_spec *est = &cfg->cases[c].estimator;
-        ops->dims(cfg, est, &d);
-        constant = constant || d.constant;
-        *own_bytes += ops->workspace_bytes(cfg, est) + eilc_trial_record_bytes(&d, cfg->N, false);
-    }
-    return constant;
+    *pc = eilc_config_plant(cfg);
+    eilc_plant_ops_of(cfg->plant_type)
+        ->sizes(pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), s);
+}
+
+/* The bytes of one instance of spec's estimator and of a record of its trial. */
+static size_t estimator_bytes(const eilc_config *cfg, const eilc_plant_sizes *s,
+                              const eilc_estimator_spec *spec, eilc_plant_dims *d)
+{
+    const eilc_filter_spec *f = &cfg->filter;
+    eilc_plant_dims_of(s, spec, d);
+    return eilc_estimator_spec_bytes(spec, f->nx ? f->nx : s->nxm, f->nw, s->ny, s->nx,
+                                     cfg->N) +
+           eilc_trial_record_bytes(d, cfg->N, false);
 }
 
 size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
 {
-    const eilc_plant_ops *ops = eilc_plant_ops_of(cfg->plant_type);
-    eilc_plant_dims d;
-    ops->dims(cfg, &cfg->estimator, &d);
-    size_t sizes[NPARTS], bytes = sizeof(worker), own = 0;
+    eilc_plant_config pc;
+    eilc_plant_sizes s;
+    plant_sizes(cfg, &pc, &s);
+    const bool direct = eilc_plant_direct((eilc_estimator_type)cfg->estimator.type);
+    eilc_plant_dims d, dc;
+    size_t bytes = sizeof(worker) + eilc_trial_bytes(&s) +
+                   eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(&pc, direct) +
+                   estimator_bytes(cfg, &s, &cfg->estimator, &d);
+    bool constant = d.constant;
+    for (int c = 0; c < cfg->ncases; c++)
+        if (cfg->cases[c].has_estimator) {
+            bytes += estimator_bytes(cfg, &s, &cfg->cases[c].estimator, &dc) + 2 * sizeof(void *);
+            constant = constant || dc.constant;
+        }
+    size_t sizes[NPARTS];
     part_sizes(cfg, &d, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
-    const bool constant = any_constant(cfg, ops, &own);
-    bytes += ops->workspace_bytes(cfg, &cfg->estimator) +
-             eilc_trial_record_bytes(&d, cfg->N, false) + own;
     const long n = cfg->N * d.nu, m = cfg->N * d.nz;
     if (lifted)
         bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d, constant));
@@ -75,17 +84,14 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
 
 void worker_free(worker *w)
 {
-    if (w->p && w->plant0)
-        w->p->plant.ops->destroy(w->plant0);
-    eilc_trial_record_free(&w->rec0);
-    for (int c = 0; w->p && c < w->p->cfg->ncases; c++) {
-        if (w->case_ws && w->case_ws[c])
-            w->p->plant.ops->destroy(w->case_ws[c]);
-        if (w->case_rec)
-            eilc_trial_record_free(&w->case_rec[c]);
-    }
-    free(w->case_ws);
-    free(w->case_rec);
+    for (int e = 0; w->p && w->est_ws && e < w->p->nest; e++)
+        if (w->est_ws[e])
+            w->p->est[e].info->ops->destroy(w->est_ws[e]);
+    for (int e = 0; w->p && w->recs && e < w->p->nest; e++)
+        eilc_trial_record_free(&w->recs[e]);
+    free(w->est_ws);
+    free(w->recs);
+    eilc_trial_free(&w->trial);
     eilc_free(w->block);
     eilc_ilc_ws_free(&w->ilc);
     eilc_riccati_ws_free(&w->ric);
@@ -95,34 +101,29 @@ void worker_free(worker *w)
 eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati)
 {
     memset(w, 0, sizeof *w);
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant_dims *d = &p->est_dims[0];
     w->p = p;
     w->N = p->cfg->N;
     w->nu = d->nu;
     w->nz = d->nz;
     w->factored_case = -1;
-    eilc_status st = p->plant.ops->create(p->plant.setup, &w->plant0);
-    if (st == EILC_OK)
-        st = eilc_trial_record_alloc(&w->rec0, d, w->N, false);
-    bool constant = d->constant;
-    if (st == EILC_OK && p->case_plant) {
-        const int nc = p->cfg->ncases;
-        w->case_ws = calloc((size_t)nc, sizeof *w->case_ws);
-        w->case_rec = calloc((size_t)nc, sizeof *w->case_rec);
-        if (!w->case_ws || !w->case_rec)
+    eilc_status st = eilc_trial_init(&w->trial, &p->plant);
+    bool constant = false;
+    if (st == EILC_OK) {
+        w->est_ws = calloc((size_t)p->nest, sizeof *w->est_ws);
+        w->recs = calloc((size_t)p->nest, sizeof *w->recs);
+        if (!w->est_ws || !w->recs)
             st = EILC_ERR_NOMEM;
-        for (int c = 0; st == EILC_OK && c < nc; c++) {
-            const eilc_plant *cp = &p->case_plant[c];
-            if (!cp->ops)
-                continue;
-            constant = constant || cp->dims.constant;
-            st = cp->ops->create(cp->setup, &w->case_ws[c]);
-            if (st == EILC_OK)
-                st = eilc_trial_record_alloc(&w->case_rec[c], &cp->dims, w->N, false);
-        }
     }
-    w->plant = w->plant0;
-    w->rec = w->rec0;
+    for (int e = 0; st == EILC_OK && e < p->nest; e++) {
+        const eilc_est_prepared *ep = &p->est[e];
+        constant = constant || p->est_dims[e].constant;
+        st = ep->info->ops->create(&ep->settings, ep->shared, &w->est_ws[e]);
+        if (st == EILC_OK)
+            st = eilc_trial_record_alloc(&w->recs[e], &p->est_dims[e], w->N, false);
+    }
+    if (st == EILC_OK)
+        worker_select(w, -1);
     size_t sizes[NPARTS];
     part_sizes(p->cfg, d, sizes);
     double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
@@ -143,10 +144,24 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
 
 void worker_select(worker *w, int c)
 {
-    const bool own = w->case_ws && w->case_ws[c];
-    w->plant = own ? w->case_ws[c] : w->plant0;
-    w->rec = own ? w->case_rec[c] : w->rec0;
-    w->ilc.reuse = worker_case_plant(w->p, c)->dims.constant;
+    w->sel = c >= 0 ? w->p->case_est[c] : 0;
+    w->rec = w->recs[w->sel];
+    w->ilc.reuse = w->p->est_dims[w->sel].constant;
+}
+
+void worker_silence(worker *w)
+{
+    eilc_trial_silence(&w->trial);
+}
+
+/* The selected estimator as the trial runs it. */
+static eilc_trial_estimator selected(const worker *w)
+{
+    const eilc_est_prepared *ep = &w->p->est[w->sel];
+    return (eilc_trial_estimator){.ops = ep->info->ops,
+                                  .st = w->est_ws[w->sel],
+                                  .flags = ep->info->flags,
+                                  .smoother = ep->settings.smoother};
 }
 
 void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge)
@@ -187,10 +202,23 @@ eilc_status worker_errors(worker *w, const double *r, bool truth, double *sum_tr
 eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
                          double *sum_est, eilc_error *err)
 {
-    eilc_status st = w->p->plant.ops->trial(w->plant, w->p->r, w->u, g, ge, &w->rec, err);
+    const eilc_trial_estimator e = selected(w);
+    eilc_status st = eilc_trial_run(&w->trial, &e, w->p->r, w->u, g, ge, &w->rec, err);
     if (st != EILC_OK)
         return st;
     return worker_errors(w, w->p->r, true, sum_true, sum_est, err);
+}
+
+eilc_status worker_replay(worker *w, const double *r, const double *y, eilc_rng *ge,
+                          double *nis, eilc_error *err)
+{
+    const eilc_trial_estimator e = selected(w);
+    return eilc_trial_replay(&w->trial, &e, r, w->u, y, ge, &w->rec, nis, err);
+}
+
+void worker_lifted(worker *w, eilc_ltv *sys)
+{
+    w->p->plant.ops->lifted(w->trial.ws, &w->rec, w->p->est[w->sel].info->flags, sys);
 }
 
 eilc_status worker_learn(worker *w, int c, eilc_error *err)
@@ -218,7 +246,7 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
         return eilc_error_set(err, st,
                               "t = %ld: the estimator's covariance of z, %s, is not positive "
                               "definite, so the weights Sigma_e^-1 are undefined",
-                              bad, w->p->plant.dims.covariance_name);
+                              bad, w->p->est_dims[w->sel].covariance_name);
     const size_t nU = (size_t)w->N * (size_t)w->nz * (size_t)w->nz;
     for (size_t i = 0; i < nU; i++)
         if (!isfinite(w->U[i]))
@@ -226,7 +254,7 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
                                   "t = %ld: the error weight is not finite (the estimator's "
                                   "covariance of z, %s, is too small next to its value at t = 0)",
                                   (long)(i / ((size_t)w->nz * (size_t)w->nz)),
-                                  w->p->plant.dims.covariance_name);
+                                  w->p->est_dims[w->sel].covariance_name);
     return EILC_OK;
 }
 
@@ -247,7 +275,7 @@ eilc_status worker_update(worker *w, int c, eilc_error *err)
     const eilc_case *cs = &w->p->cfg->cases[c];
     const double *Wu = w->p->cases[c].Wu;
     eilc_ltv sys;
-    w->p->plant.ops->lifted(w->plant, &w->rec, &sys);
+    worker_lifted(w, &sys);
     eilc_status st;
     if (cs->solver == EILC_SOLVER_RICCATI) {
         st = eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,

@@ -1,13 +1,17 @@
 /**
  * @file worker.h
  * @brief Private to the experiment: the prepared experiment and one worker's workspace, shared
- *        by the run loop (experiment.c) and `eilc analyze` (analyze.c).
+ *        by the run loop (experiment.c), `eilc analyze` (analyze.c) and `eilc step` (offline).
  *
- * A worker owns everything one (case, run) job needs — the plant's workspace, the trial
- * record, u_k and u_{k+1}, the weights and the solvers' workspaces — allocated once by
- * worker_init and reused for every job and iteration it runs (STYLE.md practice 4). The steps
- * of one ILC iteration are worker_trial (SPEC.md §2), worker_weights ((20)/(22)) and
- * worker_update (§3, with the case's solver).
+ * The prepared experiment holds one plant (its setup: parameters, noise factors, the model it
+ * gives its estimators) and every estimator the cases run with — the estimator section's and
+ * each case's own — prepared on that model, so that every case sees the same plant noise.
+ * A worker owns everything one (case, run) job needs — one trial (the plant's workspace and the
+ * loop's scratch), an instance and a trial record per estimator, u_k and u_{k+1}, the weights
+ * and the solvers' workspaces — allocated once by worker_init and reused for every job and
+ * iteration it runs (STYLE practice 4). The steps of one ILC iteration are worker_trial
+ * (docs/definition.md §2), worker_weights ((20)/(22)) and worker_update (§3, with the case's
+ * solver).
  */
 #ifndef EILC_WORKER_H
 #define EILC_WORKER_H
@@ -15,12 +19,13 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "config/config.h"
+#include "base/rng.h"
+#include "config/config_plant.h"
+#include "experiment/trial.h"
 #include "ilc/ilc.h"
 #include "ilc/lifted.h"
-#include "plants/plant.h"
 #include "ilc/riccati.h"
-#include "base/rng.h"
+#include "plants/plant.h"
 
 /** A case's weights as the update takes them, built once. */
 typedef struct {
@@ -32,19 +37,23 @@ typedef struct {
 /* What eilc_experiment_prepare made (experiment.h names it eilc_prepared). */
 struct eilc_prepared {
     const eilc_config *cfg;
-    eilc_plant plant;    ///< operations, setup and sizes of the plant
-    double *r;           ///< the reference, N x nz (r(t)_i at t nz + i)
-    worker_case *cases;  ///< per case
+    eilc_plant_config pc; ///< the plant's view of cfg
+    eilc_plant plant;     ///< operations, setup and sizes of the plant
+    double *r;            ///< the reference, N x nz (r(t)_i at t nz + i)
+    worker_case *cases;   ///< per case
     bool lifted, riccati; ///< some case uses that solver
-    /* the cases' own estimators (cases[].estimator): for such a case c a plant prepared with
-     * that estimator; case_plant[c].ops is NULL for a case of the estimator section's plant */
-    eilc_plant *case_plant; ///< ncases (NULL when no case has its own estimator)
+    /* the estimators: [0] the estimator section's, then one per case with its own
+     * (cases[].estimator); case_est[c] is case c's index */
+    int nest;
+    eilc_est_prepared *est;    ///< nest
+    eilc_plant_dims *est_dims; ///< nest: the plant's dimensions with each
+    int *case_est;             ///< ncases
 };
 
-/** The plant case c runs on: its own estimator's, or the estimator section's. */
-static inline const eilc_plant *worker_case_plant(const struct eilc_prepared *p, int c)
+/** The dimensions of case c's plant with its estimator. */
+static inline const eilc_plant_dims *worker_case_dims(const struct eilc_prepared *p, int c)
 {
-    return p->case_plant && p->case_plant[c].ops ? &p->case_plant[c] : &p->plant;
+    return &p->est_dims[c >= 0 ? p->case_est[c] : 0];
 }
 
 /** The estimator case c runs with. */
@@ -57,29 +66,32 @@ typedef struct {
     const struct eilc_prepared *p;
     long N;
     int nu, nz;
-    void *plant;           ///< the plant's workspace (of the case selected: worker_select)
-    eilc_trial_record rec; ///< the last trial (likewise)
-    void *plant0;          ///< the estimator section's plant's workspace and record
-    eilc_trial_record rec0;
-    void **case_ws;             ///< per case with its own estimator (NULL otherwise)
-    eilc_trial_record *case_rec; ///< likewise
-    double *block;         ///< u, u_next (N nu), e_est, we (N nz), U (N nz^2), work
+    eilc_trial trial;          ///< the plant's workspace and the trial loop's scratch
+    void **est_ws;             ///< an instance per estimator (p->nest)
+    eilc_trial_record *recs;   ///< a record per estimator
+    int sel;                   ///< the estimator of the case selected (worker_select)
+    eilc_trial_record rec;     ///< recs[sel]: the last trial
+    double *block;             ///< u, u_next (N nu), e_est, we (N nz), U (N nz^2), work
     double *u, *u_next, *e_est, *we, *U, *work;
     eilc_ilc_ws ilc;     ///< lifted cases
     eilc_riccati_ws ric; ///< Riccati cases
     int factored_case;   ///< a constant plant's lifted case whose H factor ilc holds, or -1
 } worker;
 
-/** Bytes of one worker for cfg with those solvers, the plant's workspace included. */
+/** Bytes of one worker for cfg with those solvers: the trial, every estimator's instance and
+ *  record, the vectors and the solvers. */
 size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati);
 
-/** Run case c next: its plant's workspace and record become w->plant and w->rec. */
+/** Run case c next: its estimator's instance and record become the worker's. */
 void worker_select(worker *w, int c);
 
 /** Allocate for p (workspaces of the solvers asked for). EILC_ERR_NOMEM; worker_free is safe
  *  on a half-built worker. */
 eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati);
 void worker_free(worker *w);
+
+/** Silence the plant's noise: the noise-free trial `eilc analyze` starts from. */
+void worker_silence(worker *w);
 
 /** The noise streams of trial k of run m: the plant's (seed, m, k) and the estimator's own. */
 void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rng *ge);
@@ -90,10 +102,19 @@ void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rn
 eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
                          double *sum_est, eilc_error *err);
 
+/** The selected estimator over a log (trial.h, eilc_trial_replay) with reference r, the applied
+ *  input w->u and the measurements y, into w->rec (nis: each sample's NIS, may be NULL). */
+eilc_status worker_replay(worker *w, const double *r, const double *y, eilc_rng *ge,
+                          double *nis, eilc_error *err);
+
 /** After a trial or a replay in w->rec: e_est = r - z_hat (14) and the sums over t = 1..N-1 of
  *  |e_est|^2 and (truth: the record's z is known) of the true error |r - z|^2 (15), else 0. */
 eilc_status worker_errors(worker *w, const double *r, bool truth, double *sum_true,
                           double *sum_est, eilc_error *err);
+
+/** The lifted system of the last trial (w->rec) with the selected estimator: the plant's,
+ *  valid until the next call. */
+void worker_lifted(worker *w, eilc_ltv *sys);
 
 /** The update of one ILC iteration after the trial in w->rec and e_est: the weights, then
  *  u_{k+1} (w->u_next) with case c's solver — what `eilc run` and `eilc step` both do. */
@@ -105,7 +126,7 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err);
 /** we = U e_est: the weighted estimated error. */
 void worker_weigh_error(worker *w);
 
-/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (SPEC.md §3). */
+/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (§3). */
 eilc_status worker_update(worker *w, int c, eilc_error *err);
 
 /** The lifted Hessian without lambda along the trial in w->rec, G = T'WT + Wu (case c's

@@ -1,5 +1,6 @@
 /* ILC on a real system (offline.h): step, simulate, evaluate — the logs read by triallog.c, the
  * trial replayed through the plant interface, the update of `eilc run` (worker.h). */
+#include "config/config_plant.h"
 #include "offline/offline.h"
 
 #include <math.h>
@@ -21,9 +22,9 @@
 static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_required, int *iu,
                        int *iy, int *ir)
 {
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant_dims *d = worker_case_dims(p, -1);
     char names[EILC_LOG_COLUMNS_MAX * 8];
-    p->plant.ops->measurement_names(p->cfg, &p->cfg->estimator, names, sizeof names);
+    p->plant.ops->measurement_names(&p->pc, p->plant.direct, names, sizeof names);
     int n = 0;
     eilc_log_columns_add(cols, &n, "t", 1, false, true);
     *iu = n;
@@ -41,7 +42,7 @@ static int log_columns(const eilc_prepared *p, eilc_log_column *cols, bool r_req
 static eilc_status check_log_names(const eilc_prepared *p, eilc_error *err)
 {
     char names[EILC_LOG_COLUMNS_MAX * 8];
-    p->plant.ops->measurement_names(p->cfg, &p->cfg->estimator, names, sizeof names);
+    p->plant.ops->measurement_names(&p->pc, p->plant.direct, names, sizeof names);
     const size_t cap = sizeof(((eilc_log_column *)0)->name);
     for (const char *q = names; *q;) {
         const size_t len = strcspn(q, ",");
@@ -105,10 +106,10 @@ eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err)
                               "filter, e.g. %s)",
                               key, eilc_estimator_name(e), default_filter(cfg));
     }
-    if (!p->plant.ops->replay || p->plant.dims.nmeas <= 0)
+    const eilc_plant_dims *d = worker_case_dims(p, -1);
+    if (!p->plant.ops->measurement_names || d->nmeas <= 0)
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s cannot run on a log",
                               eilc_plant_type_name(cfg->plant_type));
-    const eilc_plant_dims *d = &p->plant.dims;
     if (1 + d->nu + d->nmeas + d->nz > EILC_LOG_COLUMNS_MAX)
         return eilc_error_set(err, EILC_ERR_CONFIG, "a log of more than %d columns",
                               EILC_LOG_COLUMNS_MAX);
@@ -279,8 +280,7 @@ static eilc_status replay_log(worker *w, int c, const trial_log *lg, const char 
 {
     const eilc_prepared *p = w->p;
     const long N = w->N;
-    const eilc_plant *plant = worker_case_plant(p, c);
-    const eilc_plant_dims *d = &plant->dims;
+    const eilc_plant_dims *d = worker_case_dims(p, c);
     log_group(lg, N, lg->iu, d->nu, w->u_next); /* scratch: the commanded u */
     delay_input(w->u_next, N, d->nu, delay, w->u);
     log_group(lg, N, lg->iy, d->nmeas, y);
@@ -289,7 +289,7 @@ static eilc_status replay_log(worker *w, int c, const trial_log *lg, const char 
         log_group(lg, N, lg->ir, d->nz, r_log);
         r = r_log;
     }
-    eilc_status st = plant->ops->replay(w->plant, r, w->u, y, ge, &w->rec, nis, err);
+    eilc_status st = worker_replay(w, r, y, ge, nis, err);
     if (st != EILC_OK)
         return eilc_error_prefix(err, "%s: the %s on the log (sample t is row t + 2): ", path,
                                  eilc_estimator_name(worker_case_estimator(p->cfg, c)));
@@ -347,8 +347,12 @@ static eilc_status write_report(const eilc_prepared *p, const eilc_step_settings
 
 size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
 {
+    const eilc_plant_config pc = eilc_config_plant(cfg);
+    eilc_plant_sizes sizes;
+    eilc_plant_ops_of(cfg->plant_type)
+        ->sizes(&pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), &sizes);
     eilc_plant_dims d;
-    eilc_plant_ops_of(cfg->plant_type)->dims(cfg, eilc_config_estimator(cfg, c), &d);
+    eilc_plant_dims_of(&sizes, eilc_config_estimator(cfg, c), &d);
     const eilc_solver solver = cfg->cases[c].solver;
     const size_t N = (size_t)cfg->N, sn = N * (size_t)d.nu, sm = N * (size_t)d.nz;
     /* the worker; the two logs (N rows of at most 1 + nu + nmeas + nz columns); y, r, nis, t,
@@ -368,7 +372,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     const eilc_config *cfg = p->cfg;
     const eilc_case *cs = &cfg->cases[s->c];
     const long N = cfg->N;
-    const eilc_plant_dims *d = &worker_case_plant(p, s->c)->dims;
+    const eilc_plant_dims *d = worker_case_dims(p, s->c);
     memset(res, 0, sizeof *res);
     res->N = N;
     eilc_status st = eilc_offline_check(p, s->c, err);
@@ -393,7 +397,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     const bool lifted = cs->solver == EILC_SOLVER_LIFTED || s->report;
     st = worker_init(&w, p, lifted, cs->solver == EILC_SOLVER_RICCATI);
     if (st == EILC_OK)
-        worker_select(&w, s->c); /* the case's own estimator's plant, if it has one */
+        worker_select(&w, s->c); /* the case's own estimator, if it has one */
     const size_t sizes[] = {(size_t)N * (size_t)d->nmeas, (size_t)N * (size_t)d->nz, (size_t)N,
                             (size_t)N, (size_t)N * (size_t)d->nu};
     double **const parts[] = {&y, &rl, &nis, &tcol, &cmd};
@@ -442,7 +446,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     /* the convergence bound of this step (Theorem 4), from the eigenvalues of T'WT + Wu */
     if (s->report) {
         eilc_ltv sys;
-        worker_case_plant(p, s->c)->ops->lifted(w.plant, &w.rec, &sys);
+        worker_lifted(&w, &sys);
         const size_t sn = (size_t)N * (size_t)d->nu;
         Gc = eilc_alloc(sn * sn);
         ev = eilc_alloc(sn);
@@ -486,7 +490,7 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
 {
     const eilc_config *cfg = p->cfg;
     const long N = cfg->N;
-    const eilc_plant_dims *d = &p->plant.dims;
+    const eilc_plant_dims *d = worker_case_dims(p, -1);
     if (!p->plant.ops->measurement_names || d->nmeas <= 0)
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s writes no log",
                               eilc_plant_type_name(cfg->plant_type));

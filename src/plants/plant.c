@@ -1,8 +1,6 @@
 /* The registry of plants, the trial record and what every plant shares (plant.h). */
 #include "plants/plant.h"
 
-#include "config/config.h"
-
 #include <stdio.h>
 #include <string.h>
 
@@ -45,15 +43,47 @@ bool eilc_plant_fits(int t, eilc_estimator_type e)
     return (unsigned)t < EILC_PLANT_COUNT && eilc_estimator_fits(e, registry[t]->offers);
 }
 
-eilc_status eilc_plant_prepare(const struct eilc_config *cfg, const eilc_estimator_spec *est,
-                               eilc_plant *p, eilc_error *err)
+bool eilc_plant_direct(eilc_estimator_type t)
+{
+    return eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH);
+}
+
+void eilc_plant_dims_of(const eilc_plant_sizes *s, const eilc_estimator_spec *est,
+                        eilc_plant_dims *d)
+{
+    const eilc_estimator_type t = (eilc_estimator_type)est->type;
+    const bool cov = eilc_estimator_has(t, EILC_EST_COVARIANCE);
+    const bool direct = eilc_plant_direct(t);
+    *d = (eilc_plant_dims){
+        .nu = s->nu,
+        .nz = s->nz,
+        .nx = s->nx,
+        /* the estimate: the model's states for a filter, the true state for the truth */
+        .nxh = eilc_estimator_has(t, EILC_EST_FILTER) ? s->nxm
+               : eilc_estimator_has(t, EILC_EST_TRUTH) ? s->nx
+                                                       : 0,
+        .ny = s->ny,
+        .n = s->n,
+        .has_d = s->has_d,
+        .covariance = cov,
+        /* T is the model's; Sigma_e is data-independent for a Kalman filter (and so is its
+         * smoothed P(t|N-1)), absent without a covariance */
+        .constant = s->linear && (!cov || eilc_estimator_has(t, EILC_EST_FIXED_COVARIANCE)),
+        .covariance_name =
+            est->smoother == EILC_SMOOTHER_RTS ? s->smoothed_covariance_name : s->covariance_name,
+        .nmeas = direct ? s->nz : s->ny};
+}
+
+eilc_status eilc_plant_prepare(int t, const eilc_plant_config *pc, bool direct, eilc_plant *p,
+                               eilc_error *err)
 {
     memset(p, 0, sizeof *p);
-    p->ops = eilc_plant_ops_of(cfg->plant_type);
+    p->ops = eilc_plant_ops_of(t);
     if (!p->ops)
-        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type");
-    p->ops->dims(cfg, est, &p->dims);
-    return p->ops->prepare(cfg, est, &p->setup, err);
+        return eilc_error_set(err, EILC_ERR_BUG, "unknown plant type %d", t);
+    p->ops->sizes(pc, direct, &p->sizes);
+    p->direct = direct;
+    return p->ops->prepare(pc, direct, &p->setup, err);
 }
 
 void eilc_plant_release(eilc_plant *p)

@@ -3,19 +3,19 @@
  * @brief The plant interface — what the experiment needs of a simulated system — and the
  *        registry of plant.type.
  *
- * A plant is prepared once per experiment from the configuration (its setup: parameters, noise
- * factors, the estimator it runs with), and each worker makes its own workspace from the setup.
- * One trial simulates the plant under its feedback loop with the estimator running along
- * (SPEC.md §2) and fills a trial record: the true controlled output z(t), what the ILC sees
- * (z_hat(t), Sigma_e(t)) and the states. After a trial the plant gives the linearised lifted
- * system of the map from the ILC input to what the ILC sees (SPEC.md §3), along that trial.
- * The experiment calls nothing else of a plant.
- *
- * A plant type is its class (eilc_plant_class): its name, what it offers its estimators, its
+ * A plant type is its class (eilc_plant_class): what it offers its estimators, its
  * configuration keys (rows into its own settings struct, whose size it gives), how it reads
  * the keys the rows cannot (matrices whose sizes come from one another, a library to load),
- * and its operations. A new plant type is its module (a class) and one line in
+ * and its operations. A new plant type is its module (a class, plants/NAME/) and one line in
  * EILC_PLANT_LIST.
+ *
+ * The operations are the pieces of one trial (docs/definition.md §2) that depend on the
+ * system: its measurement, its controller, its step, its controlled output, what the ILC sees
+ * of an estimate, and the lifted system along a trial (§3). The trial loop itself — the noise
+ * draws, the estimator's updates and predictions, the smoother's pass, the particle filter's
+ * figures, the NIS on a log — is written once, in experiment/trial.c; a plant knows nothing of
+ * estimators but the model it gives them. A plant is prepared once per experiment (its setup:
+ * parameters, noise factors), and each worker makes its own workspace from the setup.
  */
 #ifndef EILC_PLANT_H
 #define EILC_PLANT_H
@@ -23,16 +23,52 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "base/rng.h"
+#include "base/input.h"
 #include "eilc/error.h"
 #include "estimators/estimator.h"
+#include "estimators/model.h"
 #include "ilc/lifted.h"
 #include "schema/cfg_rows.h"
 
-struct eilc_config;
-struct eilc_config_input;
 
-/** The sizes of a plant's ILC problem and trial record. */
+/* ------------------------------------------------------------------------------------------ */
+/* What a plant sees of a configuration                                                        */
+
+/** The configuration as a plant type's code sees it: its own settings, the filter's block,
+ *  the estimator section's type, the sampling, and where keys were given. */
+typedef struct eilc_plant_config {
+    void *settings;           ///< the plant type's settings (its class's struct)
+    eilc_filter_spec *filter; ///< what a filter assumes: the block its reader sizes and fills
+    int estimator;            ///< the estimator section's type (eilc_estimator_type)
+    double Ts;                ///< sample time [s]
+    long N;                   ///< samples per trial
+    /** Where key was given ("FILE:LINE:COL: key: VALUE"; NULL: not given), for properties of
+     *  the configuration found when preparing (eilc_config_origin). */
+    const char *(*origin)(const void *ctx, const char *key);
+    const void *origin_ctx;
+} eilc_plant_config;
+
+/* ------------------------------------------------------------------------------------------ */
+/* Sizes and the trial record                                                                  */
+
+/** A plant's own sizes, whatever its estimator. */
+typedef struct {
+    int nu;  ///< components of the ILC input u(t)
+    int nz;  ///< components of the controlled output z(t)
+    int nx;  ///< states of the simulated plant
+    int nxm; ///< states of the model (the estimator's)
+    int ny;  ///< measurements y of the model
+    int nv;  ///< components of the measurement noise v: ny, or nz when z is measured directly
+    int nw;  ///< components of the plant's process noise w
+    int nin; ///< components of the known input `in` of f (and h) that control gives
+    int n;   ///< states of the lifted system
+    bool has_d;  ///< the lifted system has a direct feedthrough D (T not strictly causal)
+    bool linear; ///< its lifted system is the model's, the same in every trial
+    /** what Sigma_e is, for messages: from x_hat(t|t) and P(t|t), and from the smoothed pair */
+    const char *covariance_name, *smoothed_covariance_name;
+} eilc_plant_sizes;
+
+/** The sizes of a plant's ILC problem and trial record with one estimator. */
 typedef struct {
     int nu;   ///< components of the ILC input u(t)
     int nz;   ///< components of the controlled output z(t) (and of what the ILC sees)
@@ -52,8 +88,16 @@ typedef struct {
     int nmeas;
 } eilc_plant_dims;
 
+/** The dimensions of a plant of sizes s with estimator est (its registry flags and smoother). */
+void eilc_plant_dims_of(const eilc_plant_sizes *s, const eilc_estimator_spec *est,
+                        eilc_plant_dims *d);
+
+/** Does estimator t measure z directly, adding the plant's noise v to it (none: the registry's
+ *  EILC_EST_MEASURED without EILC_EST_TRUTH)? Then there is no y, and no update. */
+bool eilc_plant_direct(eilc_estimator_type t);
+
 /** The record of one trial: N samples of each signal, column-major per sample. Allocated by
- *  eilc_trial_record_alloc from the plant's dimensions; filled by the plant's trial. */
+ *  eilc_trial_record_alloc from the plant's dimensions; filled by the trial loop. */
 typedef struct {
     long N;
     double *x;     ///< the simulated state x(t), nx per sample
@@ -75,71 +119,91 @@ eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dim
                                     bool with_gain);
 void eilc_trial_record_free(eilc_trial_record *rec);
 
+/* ------------------------------------------------------------------------------------------ */
+/* The operations                                                                              */
+
 /**
  * The table of operations of a plant. `setup` is what prepare made (shared, read-only after
- * it); `ws` one worker's workspace.
+ * it); `ws` one worker's workspace. `direct`: the estimator measures z directly
+ * (eilc_plant_direct), which changes the size of the plant's measurement noise. In the trial
+ * and step functions x is the simulated state, u and r the ILC input and the reference at t
+ * (nu and nz entries), `in` the known input (nin entries).
  */
 typedef struct {
-    /** The sizes of cfg's problem with estimator est (no allocation; for checks before a
-     *  run). */
-    void (*dims)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
-                 eilc_plant_dims *d);
-    /** Bytes of one workspace for cfg (its estimator's included), for the memory check. */
-    size_t (*workspace_bytes)(const struct eilc_config *cfg, const eilc_estimator_spec *est);
+    /** Its sizes for pc (no allocation; for checks before a run). */
+    void (*sizes)(const eilc_plant_config *pc, bool direct, eilc_plant_sizes *s);
+    /** Bytes of one workspace, for the memory check. */
+    size_t (*workspace_bytes)(const eilc_plant_config *pc, bool direct);
     /** Everything the plant needs for every trial of the experiment, into *setup: parameters,
-     *  noise factors, its estimator est prepared. A property of the configuration found here is
-     *  EILC_ERR_CONFIG located at the key (eilc_config_origin). cfg and est outlive the
-     *  setup. */
-    eilc_status (*prepare)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
-                           void **setup, eilc_error *err);
+     *  noise factors. A property of the configuration found here is EILC_ERR_CONFIG located at
+     *  the key (pc->origin). pc's settings and filter outlive the setup. */
+    eilc_status (*prepare)(const eilc_plant_config *pc, bool direct, void **setup,
+                           eilc_error *err);
     void (*release)(void *setup);
-    /** A workspace in *ws for trials of N samples (EILC_ERR_NOMEM); destroy is safe on NULL. */
+    /** The model its estimators see (f, F, h, H, G: model.h), pointing into setup. */
+    eilc_model (*model)(const void *setup);
+    /** Its noise factors: v = Lv n (nv x nv) and w = Lw n (nw x nw), in setup. */
+    void (*noise)(const void *setup, const double **Lv, const double **Lw);
+    /** A workspace in *ws (EILC_ERR_NOMEM); destroy is safe on NULL. */
     eilc_status (*create)(const void *setup, void **ws);
     void (*destroy)(void *ws);
-    /** Silence the plant's noise in this workspace (the estimator keeps its Q and R): trials
-     *  become the noise-free prediction `eilc analyze` starts from. */
-    void (*silence)(void *ws);
-    /**
-     * One trial with reference r (N nz) and ILC input u (N nu): noise from g (the stream of
-     * (seed, run, iteration)), the estimator's own randomness from ge. Fills rec. A numerical
-     * fault (unstable discretisation, a non-finite state, a covariance not positive definite)
-     * is its status, with t and the cause in err.
-     */
-    eilc_status (*trial)(void *ws, const double *r, const double *u, eilc_rng *g, eilc_rng *ge,
-                         eilc_trial_record *rec, eilc_error *err);
-    /** The lifted system of the map from u to z_hat, linearised along the trial in rec (SPEC.md
-     *  §3); its matrices live in ws (valid until the next call). */
-    void (*lifted)(void *ws, const eilc_trial_record *rec, eilc_ltv *sys);
+
+    /* One trial (experiment/trial.c calls them in the order of docs/definition.md §2) */
+    /** Start a trial: x(0) into x (NULL on a log), the controller's memory cleared. */
+    void (*start)(void *ws, double *x);
+    /** y = h(x) of the simulated plant, without noise (the plant's feedthroughs of u and r
+     *  included). A non-finite value is its status, naming the function and t. */
+    eilc_status (*measure)(void *ws, const double *x, const double *u, const double *r, long t,
+                           double *y, eilc_error *err);
+    /** The known input of f (and of h) at t from the measurement y (nv entries): the
+     *  controller's plant input tau, or (u, r) for a system that contains its controller. */
+    void (*control)(void *ws, const double *r, const double *u, const double *y, long t,
+                    double *in);
+    /** The true controlled output z(t) (nz). A non-finite value is its status. */
+    eilc_status (*output)(void *ws, const double *x, const double *u, const double *r, long t,
+                          double *z, eilc_error *err);
+    /** The plant's step x(t+1) into xn, with process noise w, after its checks of x and in (a
+     *  non-finite state or input, a region where its discretisation is unstable): a failed
+     *  check is its status, with t and the cause. */
+    eilc_status (*step)(void *ws, const double *x, const double *in, const double *w, long t,
+                        double *xn, eilc_error *err);
+    /** On a log, where there is no step: the known input is finite (NULL: no check). */
+    eilc_status (*check_input)(void *ws, const double *in, long t, eilc_error *err);
+    /** What the ILC sees of an estimate x_hat with covariance P (NULL without one) at t:
+     *  z_hat (nz) and, when Sigma is not NULL, Sigma_e (nz x nz, exactly symmetric). smoothed:
+     *  the smoother's (for messages). A non-finite value is its status. */
+    eilc_status (*see)(void *ws, const double *xh, const double *P, const double *u,
+                       const double *r, long t, bool smoothed, double *zh, double *Sigma,
+                       eilc_error *err);
+    /** With an estimator that takes a measurement of z for z (EILC_EST_MEASURED with
+     *  EILC_EST_TRUTH: motor_only): that measurement among y. NULL: no such measurement. */
+    void (*measured)(void *ws, const double *y, double *zh);
+    /** The estimator's update at t found a non-finite value: which of the model's functions
+     *  gave it, said in err in place of the estimator's message (NULL: nothing to add). */
+    void (*diagnose)(void *ws, const eilc_trial_record *rec, long t, eilc_error *err);
+    /** The lifted system of the map from u to z_hat, linearised along the trial in rec
+     *  (docs/definition.md §3), with an estimator of registry flags est_flags (along the
+     *  truth for EILC_EST_TRUTH, of the measured output for EILC_EST_MEASURED); its matrices
+     *  live in ws (valid until the next call). */
+    void (*lifted)(void *ws, const eilc_trial_record *rec, unsigned est_flags, eilc_ltv *sys);
     /** The traces file's columns after `case,iteration,t` (",r,u,z,z_hat,var_z" ...). */
-    void (*trace_columns)(const struct eilc_config *cfg, char *buf, size_t cap);
-    /**
-     * Replay (offline.h): the trial's estimator over logged data instead of a simulation — the
-     * applied ILC input u (N nu), the measurements y (N nmeas, as rec->y holds them) and the
-     * reference r (N nz) — in the order of the trial loop (SPEC.md §2: update with y(t), the
-     * controller's input recomputed from the logged y(t), predict), filling rec as the trial does
-     * (x_hat, z_hat, Sigma_e, y) except what only a simulation knows (x and z: NaN). nis, when
-     * not NULL, gets the normalised innovation squared of each sample (eilc_est_nis; NaN when
-     * the estimator has no innovation). ge: the estimator's own noise stream, as in trial.
-     * Faults as in trial. NULL: the plant cannot replay.
-     */
-    eilc_status (*replay)(void *ws, const double *r, const double *u, const double *y,
-                          eilc_rng *ge, eilc_trial_record *rec, double *nis, eilc_error *err);
-    /** The names of the nmeas measurement columns of a log, comma-separated ("qm,acc"). */
-    void (*measurement_names)(const struct eilc_config *cfg, const eilc_estimator_spec *est,
-                              char *buf, size_t cap);
+    void (*trace_columns)(const eilc_plant_config *pc, char *buf, size_t cap);
+    /** The names of the nmeas measurement columns of a log, comma-separated ("qm,acc");
+     *  NULL: the plant cannot run on a log. */
+    void (*measurement_names)(const eilc_plant_config *pc, bool direct, char *buf, size_t cap);
 } eilc_plant_ops;
 
 /* ------------------------------------------------------------------------------------------ */
 /* The plant type's configuration                                                              */
 
 /** What a plant type's reader is given (the configuration's loader makes it): the document's
- *  sections, the configuration being filled (its settings in c->plant, the filter's block in
- *  c->filter), and the loader's section reader. */
+ *  sections, the plant's view of the configuration being filled (its settings, the filter's
+ *  block, the estimator section's type), and the loader's section reader. */
 typedef struct cfg_reading {
     cfg_ctx *x;
     const yt_node *const *sec; ///< the top level's sections (CFG_NSECTIONS; NULL: absent)
     const char *file;          ///< the configuration file: inputs resolve against its folder
-    struct eilc_config *c;
+    const eilc_plant_config *pc;
     const yt_node *etype; ///< the value of estimator.type (NULL: not given, the default)
     bool etype_ok;        ///< estimator.type was valid (or not given)
     /** Read section s with every key the configuration has there for this plant type (its own
@@ -151,6 +215,7 @@ typedef struct cfg_reading {
      *  order), into out (at most max); returns the count (0 for an unknown plant type). For
      *  messages that tell a key of another plant type. */
     size_t (*keys_of)(const char *plant, cfg_section s, const char **out, size_t max);
+    const void *ctx; ///< the loader's
 } cfg_reading;
 
 /** The row of estimator.type in a plant type's keys: its default (the first estimator it
@@ -173,24 +238,27 @@ typedef struct eilc_plant_class {
     size_t settings_size;
     /** After the settings are zeroed and before the rows' defaults: storage the rows' defaults
      *  go into (the joint's fixed-size filter block). May be NULL. EILC_ERR_NOMEM. */
-    eilc_status (*init)(struct eilc_config *c);
+    eilc_status (*init)(const eilc_plant_config *pc);
     /** Read its sections (r->section for each, in its order), the keys of custom types, the
      *  filter's block; set r->x's nu, nz and their sources for the weights' messages. */
     void (*read)(const cfg_reading *r);
     /** Free what its rows do not (a library handle); may be NULL. */
     void (*free)(void *settings);
     /** Dimension d (CFG_D_*) of the system its matrix row k describes. */
-    int (*key_dim)(const struct eilc_config *c, const cfg_key *k, int d);
+    int (*key_dim)(const eilc_plant_config *pc, const cfg_key *k, int d);
     /** Its CFG_CUSTOM rows: whether row k is written, and its line(s) (canonical: the text the
      *  hash covers). May be NULL without such rows. */
-    bool (*key_written)(const struct eilc_config *c, const cfg_key *k);
-    void (*put_key)(cfg_writer *w, const struct eilc_config *c, const cfg_key *k,
+    bool (*key_written)(const eilc_plant_config *pc, const cfg_key *k);
+    void (*put_key)(cfg_writer *w, const eilc_plant_config *pc, const cfg_key *k,
                     const char *lead, const char *indent, bool canonical);
     /** The files its settings name that a run reads (a plugin's library): path and key, into
      *  out (at most max); returns the count. May be NULL. */
-    int (*inputs)(const struct eilc_config *c, struct eilc_config_input *out, int max);
+    int (*inputs)(const eilc_plant_config *pc, eilc_input_file *out, int max);
     const eilc_plant_ops *ops; ///< its operations in an experiment
 } eilc_plant_class;
+
+/* ------------------------------------------------------------------------------------------ */
+/* The registry                                                                                */
 
 /* The classes, one per module (plants/joint/, plants/lti/, plants/plugin/). */
 extern const eilc_plant_class eilc_plant_joint, eilc_plant_lti, eilc_plant_plugin;
@@ -227,16 +295,18 @@ int eilc_plant_estimators(int t, eilc_estimator_type *out, int max);
 /** Does estimator e work on plant type t? */
 bool eilc_plant_fits(int t, eilc_estimator_type e);
 
-/** A plant prepared for an experiment: its operations and setup. */
+/** A plant prepared for an experiment: its operations, setup, sizes and model. */
 typedef struct {
     const eilc_plant_ops *ops;
     void *setup;
-    eilc_plant_dims dims;
+    eilc_plant_sizes sizes;
+    bool direct; ///< prepared for an estimator that measures z directly
 } eilc_plant;
 
-/** Prepare cfg's plant with estimator est (errors as ops->prepare). */
-eilc_status eilc_plant_prepare(const struct eilc_config *cfg, const eilc_estimator_spec *est,
-                               eilc_plant *p, eilc_error *err);
+/** Prepare plant type t for pc, direct as eilc_plant_direct() of the estimators it runs with
+ *  (errors as ops->prepare). */
+eilc_status eilc_plant_prepare(int t, const eilc_plant_config *pc, bool direct, eilc_plant *p,
+                               eilc_error *err);
 void eilc_plant_release(eilc_plant *p);
 
 /** The traces columns for u and z: ",r,u,z,z_hat,var_z" when both are scalar, else numbered

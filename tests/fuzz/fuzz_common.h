@@ -9,7 +9,7 @@
 
 #include "config/config.h"
 #include "eilc/error.h"
-#include "batch/results.h"
+#include "experiment/results.h"
 
 #include <stdbool.h>
 #include <stddef.h>

@@ -8,8 +8,6 @@
 #include "plants/joint/joint_settings.h"
 #include "plants/plant.h"
 
-#include "config/config.h"
-
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -91,9 +89,9 @@ static const cfg_key joint_keys[] = {
 
 /* The filter's block of the joint's fixed sizes (4 states, 1 noise, 2 measurements), zero; the
  * rows' defaults fill it. */
-static eilc_status joint_init(eilc_config *c)
+static eilc_status joint_init(const eilc_plant_config *pc)
 {
-    eilc_filter_spec *f = &c->filter;
+    eilc_filter_spec *f = pc->filter;
     f->nx = 4;
     f->nw = 1;
     f->ny = 2;
@@ -119,7 +117,7 @@ static void joint_read(const cfg_reading *r)
     r->section(r, CFG_S_PLANT, &plant_hint, &v);
     /* the model: what it leaves out is the plant's */
     for (size_t i = 0; i < sizeof joint_keys / sizeof joint_keys[0]; i++)
-        cfg_inherit(&joint_keys[i], r->c->plant);
+        cfg_inherit(&joint_keys[i], r->pc->settings);
     r->section(r, CFG_S_MODEL, &model_hint, &v);
     x->nu = x->nz = 1;
     snprintf(x->nu_src, sizeof x->nu_src, "the flexible joint has one input (nu = 1)");
@@ -128,9 +126,9 @@ static void joint_read(const cfg_reading *r)
     r->section(r, CFG_S_CONTROLLER, NULL, &v);
 }
 
-static int joint_key_dim(const eilc_config *c, const cfg_key *k, int d)
+static int joint_key_dim(const eilc_plant_config *pc, const cfg_key *k, int d)
 {
-    (void)c;
+    (void)pc;
     (void)k;
     (void)d;
     return 0; /* no matrix keys */

@@ -1,8 +1,6 @@
-/* The flexible joint as a plant (plant.h): the joint of SPEC.md §1 under the P controller on the
- * measured motor angle, with its estimator running along (§2), and the 4-state closed loop
- * linearised along the trial for the ILC (§3, closedloop.h). */
-#include "config/config.h"
-#include "estimators/estimator.h"
+/* The flexible joint as a plant (plant.h): the joint of docs/definition.md §1 under the P
+ * controller on the measured motor angle, and the 4-state closed loop linearised along the
+ * trial for the ILC (§3, closedloop.h). The trial loop that drives it is experiment/trial.c. */
 #include "plants/joint/closedloop.h"
 #include "plants/joint/joint.h"
 #include "plants/joint/joint_settings.h"
@@ -20,104 +18,77 @@ typedef struct {
     eilc_joint plant, model; /* the simulated joint, and what the estimator and T assume */
     double kp;               /* P gain [Nm/rad] */
     double x0[4];            /* plant initial state */
-    double w_sd, v_sd[2];    /* standard deviations of the plant's noise */
-    const eilc_filter_spec *filter; /* what the estimator assumes (the configuration's) */
-    const eilc_estimator_spec *spec; /* its type, smoother and own keys (likewise) */
-    eilc_est_prepared est;
+    double Lv[4], Lw[1];     /* the plant's noise factors: diag of the standard deviations */
     long N;
 } joint_setup;
 
 /* One worker's workspace. */
 typedef struct {
     const joint_setup *s;
-    void *est;            /* the estimator's instance */
-    double w_sd, v_sd[2]; /* the noise of this workspace (silence() zeroes them) */
-    double *cl;           /* the linearised loop: A 16 N, B 4, C 4 */
+    double *cl; /* the linearised loop: A 16 N, B 4, C 4 */
 } joint_ws;
 
-static void joint_dims(const eilc_config *cfg, const eilc_estimator_spec *est,
-                       eilc_plant_dims *d)
+static void joint_sizes(const eilc_plant_config *pc, bool direct, eilc_plant_sizes *s)
 {
-    (void)cfg;
-    const eilc_estimator_type e = (eilc_estimator_type)est->type;
-    *d = (eilc_plant_dims){.nu = 1,
-                           .nz = 1,
-                           .nx = 4,
-                           .nxh = 4, /* the EKF's estimate, or the true state */
-                           .ny = 2,
-                           .n = 4,
-                           .has_d = false,
-                           .covariance = eilc_estimator_has(e, EILC_EST_COVARIANCE),
-                           .constant = false, /* linearised along each trial */
-                           .covariance_name = est->smoother == EILC_SMOOTHER_RTS
-                                                  ? "P11(t|N-1)"
-                                                  : "P11(t|t)",
-                           .nmeas = 2};
+    (void)pc;
+    (void)direct;
+    *s = (eilc_plant_sizes){.nu = 1,
+                            .nz = 1,
+                            .nx = 4,
+                            .nxm = 4,
+                            .ny = 2,
+                            .nv = 2,
+                            .nw = 1,
+                            .nin = 1, /* the torque */
+                            .n = 4,
+                            .has_d = false,
+                            .linear = false, /* linearised along each trial */
+                            .covariance_name = "P11(t|t)",
+                            .smoothed_covariance_name = "P11(t|N-1)"};
 }
 
-/* The estimator's settings as the setup holds them (the model points into the setup). */
-static eilc_est_settings estimator_settings(joint_setup *s)
+static size_t joint_workspace_bytes(const eilc_plant_config *pc, bool direct)
 {
-    return (eilc_est_settings){.model = eilc_joint_model(&s->model),
-                               .Q = s->filter->Q,
-                               .R = s->filter->R,
-                               .P0 = s->filter->P0,
-                               .x0 = s->filter->x0,
-                               .nx_true = 4,
-                               .smoother = s->spec->smoother,
-                               .N = s->N,
-                               .own = s->spec->own.bytes};
-}
-
-static size_t joint_workspace_bytes(const eilc_config *cfg, const eilc_estimator_spec *est)
-{
-    const eilc_joint_settings *js = cfg->plant;
-    joint_setup s; /* the sizes only: the estimator's are those of the joint's model */
-    memset(&s, 0, sizeof s);
-    eilc_joint_init(&s.model, &js->model, cfg->Ts);
-    s.N = cfg->N;
-    s.filter = &cfg->filter;
-    s.spec = est;
-    eilc_est_settings es = estimator_settings(&s);
-    return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(cfg->N) +
-           eilc_estimator_get((eilc_estimator_type)est->type)->ops->bytes(&es);
+    (void)direct;
+    return sizeof(joint_ws) + sizeof(double) * eilc_closedloop4_size(pc->N);
 }
 
 static void joint_release(void *p)
 {
-    joint_setup *s = p;
-    if (!s)
-        return;
-    eilc_est_release(&s->est);
-    free(s);
+    free(p);
 }
 
-static eilc_status joint_prepare(const eilc_config *cfg, const eilc_estimator_spec *est,
-                                 void **setup, eilc_error *err)
+static eilc_status joint_prepare(const eilc_plant_config *pc, bool direct, void **setup,
+                                 eilc_error *err)
 {
-    const eilc_joint_settings *js = cfg->plant;
+    (void)direct;
+    const eilc_joint_settings *js = pc->settings;
     joint_setup *s = calloc(1, sizeof *s);
     if (!s)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the plant's setup");
-    eilc_joint_init(&s->plant, &js->plant, cfg->Ts);
-    eilc_joint_init(&s->model, &js->model, cfg->Ts);
+    eilc_joint_init(&s->plant, &js->plant, pc->Ts);
+    eilc_joint_init(&s->model, &js->model, pc->Ts);
     s->kp = js->kp;
-    s->N = cfg->N;
+    s->N = pc->N;
     memcpy(s->x0, js->x0, sizeof s->x0);
-    s->w_sd = sqrt(js->process_noise_var);
-    s->v_sd[0] = sqrt(js->measurement_noise_var[0]);
-    s->v_sd[1] = sqrt(js->measurement_noise_var[1]);
-    /* the estimator: Q (the torque disturbance), R and P0 diagonal, x_hat(0|-1) */
-    s->filter = &cfg->filter;
-    s->spec = est;
-    eilc_est_settings es = estimator_settings(s);
-    eilc_status st = eilc_est_prepare(&s->est, (eilc_estimator_type)est->type, &es, err);
-    if (st != EILC_OK) {
-        joint_release(s);
-        return st;
-    }
+    /* v = (sd_qm n0, sd_acc n1), w = sd_w n2 (§2: v(t) then w(t)) */
+    EILC_AT(s->Lv, 2, 0, 0) = sqrt(js->measurement_noise_var[0]);
+    EILC_AT(s->Lv, 2, 1, 1) = sqrt(js->measurement_noise_var[1]);
+    s->Lw[0] = sqrt(js->process_noise_var);
     *setup = s;
     return EILC_OK;
+}
+
+static eilc_model joint_model(const void *setup)
+{
+    return eilc_joint_model(&((const joint_setup *)setup)->model);
+}
+
+static void joint_noise(const void *setup, const double **Lv, const double **Lw)
+{
+    const joint_setup *s = setup;
+    *Lv = s->Lv;
+    *Lw = s->Lw;
 }
 
 static void joint_destroy(void *p)
@@ -125,8 +96,6 @@ static void joint_destroy(void *p)
     joint_ws *w = p;
     if (!w)
         return;
-    if (w->s)
-        w->s->est.info->ops->destroy(w->est);
     eilc_free(w->cl);
     free(w);
 }
@@ -138,199 +107,155 @@ static eilc_status joint_create(const void *setup, void **ws)
     if (!w)
         return EILC_ERR_NOMEM;
     w->s = s;
-    w->w_sd = s->w_sd;
-    memcpy(w->v_sd, s->v_sd, sizeof w->v_sd);
-    w->cl = eilc_alloc(eilc_closedloop4_size(s->N));
-    eilc_status st = w->cl ? s->est.info->ops->create(&s->est.settings, s->est.shared, &w->est)
-                           : EILC_ERR_NOMEM;
-    if (st != EILC_OK) {
+    if (!(w->cl = eilc_alloc(eilc_closedloop4_size(s->N)))) {
         joint_destroy(w);
-        return st;
+        return EILC_ERR_NOMEM;
     }
     *ws = w;
     return EILC_OK;
 }
 
-static void joint_silence(void *ws)
+static void joint_start(void *ws, double *x)
 {
-    joint_ws *w = ws;
-    w->w_sd = 0.0;
-    w->v_sd[0] = w->v_sd[1] = 0.0;
+    const joint_ws *w = ws;
+    if (x)
+        memcpy(x, w->s->x0, sizeof w->s->x0);
 }
 
-/* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
- * the backward pass, after which what the ILC sees is the smoothed estimate x_hat(t|N-1) and its
- * variance P11(t|N-1), and the linearisation (lifted) runs along x_hat(t|N-1). */
-static eilc_status finish_trial(joint_ws *w, eilc_trial_record *rec, eilc_error *err)
+/* y = h(x): the motor encoder and the tool acceleration (no tau term) */
+static eilc_status joint_measure(void *ws, const double *x, const double *u, const double *r,
+                                 long t, double *y, eilc_error *err)
 {
-    const eilc_estimator_ops *est = w->s->est.info->ops;
-    if (est->stats)
-        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
-    if (w->s->spec->smoother != EILC_SMOOTHER_RTS)
-        return EILC_OK;
-    eilc_status st = est->smooth(w->est, rec->N, err);
-    if (st != EILC_OK)
-        return st;
-    for (long t = 0; t < rec->N; t++) {
-        const double *xs = est->smoothed_mean(w->est, t);
-        memcpy(rec->xhat + 4 * t, xs, 4 * sizeof(double));
-        rec->zhat[t] = xs[0];
-        if (rec->Sigma)
-            rec->Sigma[t] = est->smoothed_covariance(w->est, t)[0];
-    }
+    (void)u;
+    (void)r;
+    (void)t;
+    (void)err;
+    eilc_joint_meas(&((const joint_ws *)ws)->s->plant, x, y);
     return EILC_OK;
 }
 
-/* What the estimator makes of sample t: x_hat(t|t), Sigma_e = P11(t|t), z_hat (the record
- * as the trial fills it). */
-static void record_estimate(const eilc_estimator_ops *est, const void *st, bool measured,
-                            const double *y, long t, eilc_trial_record *rec)
+/* §2 step 3: the P controller on the measured motor angle, the ILC signal added to the
+ * reference: tau = kp (r + u - y1) */
+static void joint_control(void *ws, const double *r, const double *u, const double *y, long t,
+                          double *in)
 {
-    const double *xh = est->mean(st), *P = est->covariance(st);
-    memcpy(rec->xhat + 4 * t, xh, 4 * sizeof(double));
-    if (rec->K && est->gain(st))
-        memcpy(rec->K + 8 * t, est->gain(st), 8 * sizeof(double));
-    if (rec->Sigma)
-        rec->Sigma[t] = P[0];
-    rec->zhat[t] = measured ? y[0] : xh[0];
+    (void)t;
+    in[0] = ((const joint_ws *)ws)->s->kp * (r[0] + u[0] - y[0]);
 }
 
-/* SPEC.md §2: per sample, in this order, draw v(t) (two normals) then w(t); measure y = h(x) + v;
- * the estimator's measurement update; tau = kp (r + u - y1); plant step x(t+1) = f(x, tau + w),
- * guarded (explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts); the estimator's time update with
- * tau. What the ILC sees: the estimate of qa with its variance P11(t|t), the true qa (oracle),
- * or the measured motor angle (motor_only). */
-static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_rng *g,
-                               eilc_rng *ge, eilc_trial_record *rec, eilc_error *err)
+static eilc_status joint_output(void *ws, const double *x, const double *u, const double *r,
+                                long t, double *z, eilc_error *err)
 {
-    joint_ws *w = ws;
-    const joint_setup *s = w->s;
-    const eilc_joint *plant = &s->plant;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    const bool measured = (s->est.info->flags & EILC_EST_MEASURED) != 0;
+    (void)ws;
+    (void)u;
+    (void)r;
+    (void)t;
+    (void)err;
+    z[0] = x[0]; /* the arm angle */
+    return EILC_OK;
+}
+
+/* §2 step 4, guarded: explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts */
+static eilc_status joint_step(void *ws, const double *x, const double *in, const double *w,
+                              long t, double *xn, eilc_error *err)
+{
+    const eilc_joint *plant = &((const joint_ws *)ws)->s->plant;
+    const double tau = in[0];
     const double stiffness_limit = plant->p.d / plant->Ts;
-    double x[4], y[2];
-    memcpy(x, s->x0, sizeof x);
-    est->reset(w->est, ge);
-
-    for (long t = 0; t < rec->N; t++) {
-        /* 1. noise v(t) (two normals) then w(t); measurement y = h(x) + v */
-        double v0 = w->v_sd[0] * eilc_rng_normal(g);
-        double v1 = w->v_sd[1] * eilc_rng_normal(g);
-        double wt = w->w_sd * eilc_rng_normal(g);
-        eilc_joint_meas(plant, x, y);
-        y[0] += v0;
-        y[1] += v1;
-        if (rec->y)
-            memcpy(rec->y + 2 * t, y, sizeof y);
-
-        /* 2. measurement update -> x_hat(t|t), P(t|t); h has no tau term */
-        const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
-        eilc_status st = est->update(w->est, &sample, t, err);
-        if (st != EILC_OK)
-            return st;
-        record_estimate(est, w->est, measured, y, t, rec);
-
-        /* 3. P controller on the measured motor angle, ILC signal added to the reference */
-        double tau = s->kp * (r[t] + u[t] - y[0]);
-        memcpy(rec->x + 4 * t, x, sizeof x);
-        rec->z[t] = x[0];
-
-        /* 4. plant step, guarded: explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts */
-        double delta = x[1] - x[0];
-        if (!eilc_all_finite(x, 4) || !isfinite(tau))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "t = %ld: the simulated state is not finite (qa = %g, qm = %g, "
-                                  "qa' = %g, qm' = %g, tau = %g)",
-                                  t, x[0], x[1], x[2], x[3], tau);
-        double ks = eilc_joint_tangent_stiffness(&plant->p, delta);
-        if (ks >= stiffness_limit)
-            return eilc_error_set(
-                err, EILC_STATUS_UNSTABLE,
-                "t = %ld: deflection Delta = qm - qa = %.6g rad gives a tangent "
-                "stiffness k1 + 3 k3 Delta^2 = %.6g Nm/rad >= d/Ts = %.6g Nm/rad: "
-                "explicit Euler is unstable there (reduce Ts, k3 or the ILC "
-                "step size: a larger lambda)",
-                t, delta, ks, stiffness_limit);
-        eilc_joint_step(plant, x, tau + wt, x);
-
-        /* 5. time update with the torque the controller applied */
-        est->predict(w->est, &tau);
-    }
-    return finish_trial(w, rec, err);
+    const double delta = x[1] - x[0];
+    if (!eilc_all_finite(x, 4) || !isfinite(tau))
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "t = %ld: the simulated state is not finite (qa = %g, qm = %g, "
+                              "qa' = %g, qm' = %g, tau = %g)",
+                              t, x[0], x[1], x[2], x[3], tau);
+    const double ks = eilc_joint_tangent_stiffness(&plant->p, delta);
+    if (ks >= stiffness_limit)
+        return eilc_error_set(err, EILC_STATUS_UNSTABLE,
+                              "t = %ld: deflection Delta = qm - qa = %.6g rad gives a tangent "
+                              "stiffness k1 + 3 k3 Delta^2 = %.6g Nm/rad >= d/Ts = %.6g Nm/rad: "
+                              "explicit Euler is unstable there (reduce Ts, k3 or the ILC "
+                              "step size: a larger lambda)",
+                              t, delta, ks, stiffness_limit);
+    eilc_joint_step(plant, x, tau + w[0], xn);
+    return EILC_OK;
 }
 
-/* The trial loop of joint_trial on a log (plant.h, replay): per sample the estimator's update
- * with the logged y(t) = (qm, acc), tau = kp (r + u - y1) from the logged motor angle, the time
- * update with tau. The truth is unknown: x and z are NaN. */
-static eilc_status joint_replay(void *ws, const double *r, const double *u, const double *y,
-                                eilc_rng *ge, eilc_trial_record *rec, double *nis,
-                                eilc_error *err)
+/* On a log: the torque recomputed from the logged motor angle is finite. */
+static eilc_status joint_check_input(void *ws, const double *in, long t, eilc_error *err)
 {
-    joint_ws *w = ws;
-    const joint_setup *s = w->s;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    const bool measured = (s->est.info->flags & EILC_EST_MEASURED) != 0;
-    est->reset(w->est, ge);
-    for (long t = 0; t < rec->N; t++) {
-        const double *yt = y + 2 * t;
-        memcpy(rec->y + 2 * t, yt, 2 * sizeof(double));
-        const eilc_est_sample sample = {.y = yt, .in = NULL, .x = NULL};
-        eilc_status st = est->update(w->est, &sample, t, err);
-        if (st != EILC_OK)
-            return st;
-        if (nis)
-            nis[t] = eilc_est_nis(est, w->est, yt, 2);
-        record_estimate(est, w->est, measured, yt, t, rec);
-        double tau = s->kp * (r[t] + u[t] - yt[0]);
-        for (int i = 0; i < 4; i++)
-            rec->x[4 * t + i] = NAN;
-        rec->z[t] = NAN;
-        if (!isfinite(tau))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "t = %ld: the controller's torque is not finite (tau = %g)", t,
-                                  tau);
-        est->predict(w->est, &tau);
-    }
-    return finish_trial(w, rec, err);
+    (void)ws;
+    if (isfinite(in[0]))
+        return EILC_OK;
+    return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                          "t = %ld: the controller's torque is not finite (tau = %g)", t, in[0]);
 }
 
-static void joint_measurement_names(const eilc_config *cfg, const eilc_estimator_spec *est,
-                                    char *buf, size_t cap)
+/* What the ILC sees: the estimate of qa with its variance P11 */
+static eilc_status joint_see(void *ws, const double *xh, const double *P, const double *u,
+                             const double *r, long t, bool smoothed, double *zh, double *Sigma,
+                             eilc_error *err)
 {
-    (void)cfg;
-    (void)est;
+    (void)ws;
+    (void)u;
+    (void)r;
+    (void)t;
+    (void)smoothed;
+    (void)err;
+    zh[0] = xh[0];
+    if (Sigma)
+        Sigma[0] = P[0];
+    return EILC_OK;
+}
+
+/* motor_only: the measured motor angle taken for the arm angle */
+static void joint_measured(void *ws, const double *y, double *zh)
+{
+    (void)ws;
+    zh[0] = y[0];
+}
+
+static void joint_measurement_names(const eilc_plant_config *pc, bool direct, char *buf,
+                                    size_t cap)
+{
+    (void)pc;
+    (void)direct;
     snprintf(buf, cap, "qm,acc");
 }
 
 /* The 4-state loop of model + P controller along the estimate (by the separation along the
- * linearisation it equals the 8-state loop with the EKF, SPEC.md §3), or along the true state
- * for estimators that see the truth; output qa, or qm for motor_only. */
-static void joint_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
+ * linearisation it equals the 8-state loop with the EKF, docs/definition.md §3), or along the
+ * true state for estimators that see the truth; output qa, or qm for motor_only. */
+static void joint_lifted(void *ws, const eilc_trial_record *rec, unsigned flags, eilc_ltv *sys)
 {
     joint_ws *w = ws;
-    const unsigned flags = w->s->est.info->flags;
     eilc_closedloop4(&w->s->model, w->s->kp, rec->N, flags & EILC_EST_TRUTH ? rec->x : rec->xhat,
                      flags & EILC_EST_MEASURED ? 1 : 0, w->cl, sys);
 }
 
-static void joint_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
+static void joint_trace_columns(const eilc_plant_config *pc, char *buf, size_t cap)
 {
-    (void)cfg;
+    (void)pc;
     eilc_plant_trace_columns(1, 1, buf, cap);
 }
 
 const eilc_plant_ops eilc_plant_joint_ops = {
-    .dims = joint_dims,
+    .sizes = joint_sizes,
     .workspace_bytes = joint_workspace_bytes,
     .prepare = joint_prepare,
     .release = joint_release,
+    .model = joint_model,
+    .noise = joint_noise,
     .create = joint_create,
     .destroy = joint_destroy,
-    .silence = joint_silence,
-    .trial = joint_trial,
+    .start = joint_start,
+    .measure = joint_measure,
+    .control = joint_control,
+    .output = joint_output,
+    .step = joint_step,
+    .check_input = joint_check_input,
+    .see = joint_see,
+    .measured = joint_measured,
     .lifted = joint_lifted,
     .trace_columns = joint_trace_columns,
-    .replay = joint_replay,
     .measurement_names = joint_measurement_names,
 };

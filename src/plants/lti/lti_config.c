@@ -10,7 +10,6 @@
 #include "plants/lti/lti_settings.h"
 #include "plants/plant.h"
 
-#include "config/config.h"
 #include "schema/cfg_matrix.h"
 
 #include <stddef.h>
@@ -390,25 +389,17 @@ static double *zeros(cfg_ctx *x, size_t n)
  */
 static void check_controller(cfg_ctx *x, const yt_node *ctl);
 
-/* z is measured directly (estimator none: the registry's EILC_EST_MEASURED without
- * EILC_EST_TRUTH): the plant's noise v is added to z, no y. */
-static bool z_measured(eilc_estimator_type t)
-{
-    return eilc_estimator_has(t, EILC_EST_MEASURED) && !eilc_estimator_has(t, EILC_EST_TRUTH);
-}
-
 static void lti_read(const cfg_reading *r)
 {
     cfg_ctx *x = r->x;
     const yt_node *const *sec = r->sec;
-    eilc_config *c = r->c;
-    eilc_lti_settings *ls = c->plant;
-    eilc_filter_spec *f = &c->filter;
+    eilc_lti_settings *ls = r->pc->settings;
+    eilc_filter_spec *f = r->pc->filter;
     const yt_node *etype = r->etype;
     const bool etype_ok = r->etype_ok;
-    const eilc_estimator_type t = (eilc_estimator_type)c->estimator.type;
+    const eilc_estimator_type t = (eilc_estimator_type)r->pc->estimator;
     /* a filter measures y (needs Cy) and has Q, R, P0, x0; without one z is measured */
-    const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = z_measured(t);
+    const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = eilc_plant_direct(t);
     const char *ename = eilc_estimator_name(t);
     lti_sys P, M;
     memset(&P, 0, sizeof P);
@@ -582,9 +573,9 @@ static void lti_read(const cfg_reading *r)
 
 /* The sizes of the matrices: the plant's for plant keys, the model's for the model's (and,
  * through the filter's block, the estimator's); v is on y, or on z when z is measured. */
-static int lti_key_dim(const eilc_config *c, const cfg_key *k, int d)
+static int lti_key_dim(const eilc_plant_config *pc, const cfg_key *k, int d)
 {
-    const eilc_lti_settings *ls = c->plant;
+    const eilc_lti_settings *ls = pc->settings;
     const eilc_lti_matrices *m = k->section == CFG_S_PLANT ? &ls->plant : &ls->model;
     switch (d) {
     case CFG_D_NX:
@@ -598,11 +589,9 @@ static int lti_key_dim(const eilc_config *c, const cfg_key *k, int d)
     case CFG_D_NW:
         return m->nw;
     default:
-        return z_measured((eilc_estimator_type)c->estimator.type) ? ls->plant.nz : ls->plant.ny;
+        return eilc_plant_direct((eilc_estimator_type)pc->estimator) ? ls->plant.nz : ls->plant.ny;
     }
 }
-
-/* The matrices a row does not free: none (every matrix is a row's). */
 
 extern const eilc_plant_ops eilc_plant_lti_ops;
 

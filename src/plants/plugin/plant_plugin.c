@@ -1,12 +1,9 @@
 /* A plugin's model as a plant (plant.h, plugin.h): the plugin's dynamics under the configured
- * feedback controller (controller.h), its estimator running along (SPEC.md §2), and the closed
- * loop of model and controller linearised along the trial for the ILC (§3), generic in the
- * sizes. The estimators see the plugin through eilc_model (plugin_model.h) and are used only
- * through their operations, so every estimator that fits plant.type plugin works here (the
- * smoother's backward pass and the particle filter's figures at the end of a trial, as the
- * built-in plants do). The same loop runs on a log (replay: eilc step, offline.h). */
-#include "config/config.h"
-#include "estimators/estimator.h"
+ * feedback controller (controller.h), and the closed loop of model and controller linearised
+ * along the trial for the ILC (docs/definition.md §3), generic in the sizes. The estimators
+ * see the plugin through eilc_model (plugin_model.h); the trial loop that drives it, on a
+ * simulation or on a log, is experiment/trial.c. A non-finite value is traced to the plugin
+ * function that gave it. */
 #include "plants/plant.h"
 #include "plants/plugin/controller.h"
 #include "plants/plugin/plugin_load.h"
@@ -28,10 +25,9 @@ typedef struct {
     eilc_pmodel plant, model; /* the simulated system, and what the estimator and T assume */
     eilc_controller ctl;
     const double *x0;
-    double *G;      /* nx x nw: the model's df/dw at (x0, 0, 0), the estimators' constant G */
+    double *G;       /* nx x nw: the model's df/dw at (x0, 0, 0), the estimators' constant G */
     double *Lw, *Lv; /* noise factors: w = Lw n, v = Lv n */
     double *block;
-    eilc_est_prepared est;
     long N;
     int n, nu; /* states and inputs of the linearised loop */
 } plugin_setup;
@@ -39,27 +35,26 @@ typedef struct {
 /* One worker's workspace. */
 typedef struct {
     const plugin_setup *s;
-    void *est;
-    double *Lw, *Lv;          /* this workspace's noise factors (silence() zeroes them) */
-    double *tau;              /* tau(t) of the last trial, ntau per sample (the linearisation) */
+    eilc_controller_state cs;   /* the controller's memory within a trial */
+    double *tau;                /* tau(t) of the last trial, ntau per sample (the linearisation) */
     double *Abar, *bbar, *cbar; /* the linearised loop, per sample */
     double *block;
 } plugin_ws;
 
-static const eilc_plugin_settings *settings(const eilc_config *cfg)
+static const eilc_plugin_settings *settings(const eilc_plant_config *pc)
 {
-    return cfg->plant;
+    return pc->settings;
 }
 
-static const eilc_plugin *desc(const eilc_config *cfg)
+static const eilc_plugin *desc(const eilc_plant_config *pc)
 {
-    return settings(cfg)->lib->d;
+    return settings(pc)->lib->d;
 }
 
-static eilc_controller controller_of(const eilc_config *cfg)
+static eilc_controller controller_of(const eilc_plant_config *pc)
 {
-    const eilc_plugin *d = desc(cfg);
-    const eilc_plugin_settings *ps = settings(cfg);
+    const eilc_plugin *d = desc(pc);
+    const eilc_plugin_settings *ps = settings(pc);
     eilc_controller c = {.ny = d->ny,
                          .nz = d->nz,
                          .ntau = d->ntau,
@@ -67,73 +62,51 @@ static eilc_controller controller_of(const eilc_config *cfg)
                          .Kp = ps->Kp,
                          .Ki = ps->Ki,
                          .Kd = ps->Kd,
-                         .Ts = cfg->Ts,
+                         .Ts = pc->Ts,
                          .injection = ps->injection};
     eilc_controller_init(&c);
     return c;
 }
 
-static void plugin_dims(const eilc_config *cfg, const eilc_estimator_spec *est,
-                        eilc_plant_dims *dd)
+static void plugin_sizes(const eilc_plant_config *pc, bool direct, eilc_plant_sizes *s)
 {
-    const eilc_plugin *d = desc(cfg);
-    const eilc_controller c = controller_of(cfg);
-    *dd = (eilc_plant_dims){.nu = eilc_controller_nu(&c),
+    (void)direct;
+    const eilc_plugin *d = desc(pc);
+    const eilc_controller c = controller_of(pc);
+    *s = (eilc_plant_sizes){.nu = eilc_controller_nu(&c),
                             .nz = d->nz,
                             .nx = d->nx,
-                            .nxh = d->nx,
+                            .nxm = d->nx,
                             .ny = d->ny,
+                            .nv = d->ny,
+                            .nw = d->nw,
+                            .nin = d->ntau,
                             .n = d->nx + eilc_controller_states(&c),
                             .has_d = false,
-                            .covariance = eilc_estimator_has((eilc_estimator_type)est->type,
-                                                             EILC_EST_COVARIANCE),
-                            .constant = false,
-                            .covariance_name = est->smoother == EILC_SMOOTHER_RTS
-                                                   ? "Gz P(t|N-1) Gz'"
-                                                   : "Gz P(t|t) Gz'",
-                            .nmeas = d->ny};
-}
-
-static eilc_est_settings estimator_settings(const eilc_config *cfg,
-                                            const eilc_estimator_spec *est,
-                                            const eilc_pmodel *model)
-{
-    return (eilc_est_settings){.model = eilc_pmodel_model(model),
-                               .Q = cfg->filter.Q,
-                               .R = cfg->filter.R,
-                               .P0 = cfg->filter.P0,
-                               .x0 = cfg->filter.x0,
-                               .nx_true = desc(cfg)->nx,
-                               .smoother = est->smoother,
-                               .N = cfg->N,
-                               .own = est->own.bytes};
+                            .linear = false,
+                            .covariance_name = "Gz P(t|t) Gz'",
+                            .smoothed_covariance_name = "Gz P(t|N-1) Gz'"};
 }
 
 /* Doubles of a workspace's arrays, in the order of plugin_ws. */
-static void ws_sizes(const eilc_plant_dims *dd, int ntau, int nw, long N, size_t sizes[6])
+static void ws_sizes(int n, int nu, int nz, int ntau, long N, size_t sizes[4])
 {
-    const size_t n = (size_t)dd->n, T = (size_t)N;
-    sizes[0] = (size_t)nw * (size_t)nw;
-    sizes[1] = (size_t)dd->ny * (size_t)dd->ny;
-    sizes[2] = T * (size_t)ntau;
-    sizes[3] = T * n * n;
-    sizes[4] = T * n * (size_t)dd->nu;
-    sizes[5] = T * (size_t)dd->nz * n;
+    const size_t sn = (size_t)n, T = (size_t)N;
+    sizes[0] = T * (size_t)ntau;
+    sizes[1] = T * sn * sn;
+    sizes[2] = T * sn * (size_t)nu;
+    sizes[3] = T * (size_t)nz * sn;
 }
 
-static size_t plugin_workspace_bytes(const eilc_config *cfg, const eilc_estimator_spec *est)
+static size_t plugin_workspace_bytes(const eilc_plant_config *pc, bool direct)
 {
-    const eilc_plugin *d = desc(cfg);
-    eilc_plant_dims dd;
-    plugin_dims(cfg, est, &dd);
-    size_t sizes[6], total = 0;
-    ws_sizes(&dd, d->ntau, d->nw, cfg->N, sizes);
-    for (int i = 0; i < 6; i++)
+    eilc_plant_sizes s;
+    plugin_sizes(pc, direct, &s);
+    size_t sizes[4], total = 0;
+    ws_sizes(s.n, s.nu, s.nz, s.nin, pc->N, sizes);
+    for (int i = 0; i < 4; i++)
         total += sizes[i];
-    eilc_pmodel m = {.d = d, .p = settings(cfg)->model_params, .Ts = cfg->Ts};
-    eilc_est_settings es = estimator_settings(cfg, est, &m);
-    return sizeof(plugin_ws) + sizeof(double) * total +
-           eilc_estimator_get((eilc_estimator_type)est->type)->ops->bytes(&es);
+    return sizeof(plugin_ws) + sizeof(double) * total;
 }
 
 static void plugin_release(void *p)
@@ -141,7 +114,6 @@ static void plugin_release(void *p)
     plugin_setup *s = p;
     if (!s)
         return;
-    eilc_est_release(&s->est);
     eilc_free(s->block);
     free(s);
 }
@@ -164,24 +136,24 @@ static eilc_status noise_factor(int n, const double *S, double *L)
     return EILC_OK;
 }
 
-static eilc_status plugin_prepare(const eilc_config *cfg, const eilc_estimator_spec *est,
-                                  void **setup, eilc_error *err)
+static eilc_status plugin_prepare(const eilc_plant_config *pc, bool direct, void **setup,
+                                  eilc_error *err)
 {
-    const eilc_plugin *d = desc(cfg);
-    const eilc_plugin_settings *ps = settings(cfg);
+    const eilc_plugin *d = desc(pc);
+    const eilc_plugin_settings *ps = settings(pc);
     plugin_setup *s = calloc(1, sizeof *s);
     if (!s)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the plant's setup");
     s->d = d;
-    s->plant = (eilc_pmodel){.d = d, .p = ps->params, .Ts = cfg->Ts};
-    s->model = (eilc_pmodel){.d = d, .p = ps->model_params, .Ts = cfg->Ts};
-    s->ctl = controller_of(cfg);
+    s->plant = (eilc_pmodel){.d = d, .p = ps->params, .Ts = pc->Ts};
+    s->model = (eilc_pmodel){.d = d, .p = ps->model_params, .Ts = pc->Ts};
+    s->ctl = controller_of(pc);
     s->x0 = ps->x0;
-    s->N = cfg->N;
-    eilc_plant_dims dd;
-    plugin_dims(cfg, est, &dd);
-    s->n = dd.n;
-    s->nu = dd.nu;
+    s->N = pc->N;
+    eilc_plant_sizes sz;
+    plugin_sizes(pc, direct, &sz);
+    s->n = sz.n;
+    s->nu = sz.nu;
     const size_t sizes[] = {(size_t)d->nx * (size_t)d->nw, (size_t)d->nw * (size_t)d->nw,
                             (size_t)d->ny * (size_t)d->ny};
     double **const parts[] = {&s->G, &s->Lw, &s->Lv};
@@ -210,14 +182,20 @@ static eilc_status plugin_prepare(const eilc_config *cfg, const eilc_estimator_s
     }
     s->model.G = s->G;
     s->plant.G = s->G;
-    eilc_est_settings es = estimator_settings(cfg, est, &s->model);
-    st = eilc_est_prepare(&s->est, (eilc_estimator_type)est->type, &es, err);
-    if (st != EILC_OK) {
-        plugin_release(s);
-        return st;
-    }
     *setup = s;
     return EILC_OK;
+}
+
+static eilc_model plugin_model(const void *setup)
+{
+    return eilc_pmodel_model(&((const plugin_setup *)setup)->model);
+}
+
+static void plugin_noise(const void *setup, const double **Lv, const double **Lw)
+{
+    const plugin_setup *s = setup;
+    *Lv = s->Lv;
+    *Lw = s->Lw;
 }
 
 static void plugin_destroy(void *p)
@@ -225,8 +203,6 @@ static void plugin_destroy(void *p)
     plugin_ws *w = p;
     if (!w)
         return;
-    if (w->s)
-        w->s->est.info->ops->destroy(w->est);
     eilc_free(w->block);
     free(w);
 }
@@ -239,29 +215,15 @@ static eilc_status plugin_create(const void *setup, void **ws)
     if (!w)
         return EILC_ERR_NOMEM;
     w->s = s;
-    eilc_plant_dims dd = {.n = s->n, .nu = s->nu, .nz = d->nz, .ny = d->ny};
-    size_t sizes[6];
-    ws_sizes(&dd, d->ntau, d->nw, s->N, sizes);
-    double **const parts[] = {&w->Lw, &w->Lv, &w->tau, &w->Abar, &w->bbar, &w->cbar};
-    w->block = eilc_alloc_parts(6, sizes, parts);
-    eilc_status st = w->block ? s->est.info->ops->create(&s->est.settings, s->est.shared, &w->est)
-                              : EILC_ERR_NOMEM;
-    if (st != EILC_OK) {
+    size_t sizes[4];
+    ws_sizes(s->n, s->nu, d->nz, d->ntau, s->N, sizes);
+    double **const parts[] = {&w->tau, &w->Abar, &w->bbar, &w->cbar};
+    if (!(w->block = eilc_alloc_parts(4, sizes, parts))) {
         plugin_destroy(w);
-        return st;
+        return EILC_ERR_NOMEM;
     }
-    memcpy(w->Lw, s->Lw, sizeof(double) * sizes[0]);
-    memcpy(w->Lv, s->Lv, sizeof(double) * sizes[1]);
     *ws = w;
     return EILC_OK;
-}
-
-static void plugin_silence(void *ws)
-{
-    plugin_ws *w = ws;
-    const eilc_plugin *d = w->s->d;
-    memset(w->Lw, 0, sizeof(double) * (size_t)d->nw * (size_t)d->nw);
-    memset(w->Lv, 0, sizeof(double) * (size_t)d->ny * (size_t)d->ny);
 }
 
 /* A plugin function gave a non-finite value: the runtime error names it and t. */
@@ -274,16 +236,121 @@ static eilc_status nonfinite(eilc_error *err, const eilc_plugin *d, const char *
                           t, d->name, fn, d->state_names[0], x[0]);
 }
 
+static void plugin_start(void *ws, double *x)
+{
+    plugin_ws *w = ws;
+    eilc_controller_reset(&w->cs);
+    if (x)
+        memcpy(x, w->s->x0, sizeof(double) * (size_t)w->s->d->nx);
+}
+
+static eilc_status plugin_measure(void *ws, const double *x, const double *u, const double *r,
+                                  long t, double *y, eilc_error *err)
+{
+    (void)u;
+    (void)r;
+    const plugin_setup *s = ((const plugin_ws *)ws)->s;
+    eilc_pmodel_h(&s->plant, x, y);
+    return eilc_all_finite(y, s->d->ny) ? EILC_OK : nonfinite(err, s->d, "h", t, x);
+}
+
+/* The configured controller from the measurement y(t); tau(t) is kept for the linearisation */
+static void plugin_control(void *ws, const double *r, const double *u, const double *y, long t,
+                           double *in)
+{
+    plugin_ws *w = ws;
+    const int ntau = w->s->d->ntau;
+    eilc_controller_step(&w->s->ctl, &w->cs, r, u, y, in);
+    memcpy(w->tau + (size_t)ntau * (size_t)t, in, sizeof(double) * (size_t)ntau);
+}
+
+static eilc_status plugin_output(void *ws, const double *x, const double *u, const double *r,
+                                 long t, double *z, eilc_error *err)
+{
+    (void)u;
+    (void)r;
+    const plugin_setup *s = ((const plugin_ws *)ws)->s;
+    eilc_pmodel_g(&s->plant, x, z);
+    return eilc_all_finite(z, s->d->nz) ? EILC_OK : nonfinite(err, s->d, "g", t, x);
+}
+
+static eilc_status check_tau(const eilc_plugin *d, const double *tau, long t, eilc_error *err)
+{
+    if (eilc_all_finite(tau, d->ntau))
+        return EILC_OK;
+    return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                          "t = %ld: the controller's input tau is not finite (%s = %g)", t,
+                          d->input_names[0], tau[0]);
+}
+
+/* x(t+1) = f(x, tau, w), inside the model's region of validity (the plugin's own check) */
+static eilc_status plugin_step(void *ws, const double *x, const double *in, const double *w,
+                               long t, double *xn, eilc_error *err)
+{
+    const plugin_setup *s = ((const plugin_ws *)ws)->s;
+    const eilc_plugin *d = s->d;
+    eilc_status st = check_tau(d, in, t, err);
+    if (st != EILC_OK)
+        return st;
+    if (d->check) {
+        char why[256] = "";
+        if (d->check(x, s->plant.p, s->plant.Ts, why, sizeof why) != 0) {
+            why[sizeof why - 1] = '\0';
+            return eilc_error_set(err, EILC_STATUS_UNSTABLE, "t = %ld: the plugin '%s': %s", t,
+                                  d->name, why);
+        }
+    }
+    eilc_pmodel_step(&s->plant, x, in, w, xn);
+    return eilc_all_finite(xn, d->nx) ? EILC_OK : nonfinite(err, d, "f", t, x);
+}
+
+static eilc_status plugin_check_input(void *ws, const double *in, long t, eilc_error *err)
+{
+    return check_tau(((const plugin_ws *)ws)->s->d, in, t, err);
+}
+
+/* What the ILC sees of an estimate (x_hat, P): z_hat = g(x_hat) of the model, Sigma_e = Gz P
+ * Gz' (Gz = dg/dx at x_hat, the product made exactly symmetric). */
+static eilc_status plugin_see(void *ws, const double *xh, const double *P, const double *u,
+                              const double *r, long t, bool smoothed, double *zh, double *Sigma,
+                              eilc_error *err)
+{
+    (void)u;
+    (void)r;
+    const plugin_setup *s = ((const plugin_ws *)ws)->s;
+    const eilc_plugin *d = s->d;
+    const int nx = d->nx, nz = d->nz;
+    const char *which = smoothed ? " smoothed" : "";
+    char fn[64];
+    eilc_pmodel_g(&s->model, xh, zh);
+    if (!eilc_all_finite(zh, nz)) {
+        snprintf(fn, sizeof fn, "g (at the%s estimate)", which);
+        return nonfinite(err, d, fn, t, xh);
+    }
+    if (Sigma) {
+        double Gz[DIM * DIM], GP[DIM * DIM];
+        eilc_pmodel_gx(&s->model, xh, Gz);
+        eilc_small_mul(nz, nx, nx, Gz, P, GP);
+        eilc_small_mul_nt(nz, nx, nz, GP, Gz, Sigma);
+        eilc_small_symmetrize(nz, Sigma);
+        if (!eilc_all_finite(Sigma, nz * nz)) {
+            snprintf(fn, sizeof fn, "g_x (at the%s estimate)", which);
+            return nonfinite(err, d, fn, t, xh);
+        }
+    }
+    return EILC_OK;
+}
+
 /* The estimator found a non-finite value at t: which of the model's functions gave it? The
  * prediction came from x_hat(t-1|t-1) and tau(t-1) (recorded); the update evaluates h, dh/dx
  * at the prediction. Replaces the estimator's message when one of them is not finite. */
-static void diagnose_estimator(const plugin_ws *w, const eilc_trial_record *rec, long t,
-                               eilc_error *err)
+static void plugin_diagnose(void *ws, const eilc_trial_record *rec, long t, eilc_error *err)
 {
+    const plugin_ws *w = ws;
     const plugin_setup *s = w->s;
     const eilc_plugin *d = s->d;
     const int nx = d->nx;
-    if (t == 0 || (s->est.info->flags & EILC_EST_TRUTH))
+    if (t == 0 || !rec->xhat)
         return;
     const double *xh = rec->xhat + (size_t)nx * (size_t)(t - 1);
     const double *tau = w->tau + (size_t)d->ntau * (size_t)(t - 1);
@@ -315,201 +382,12 @@ static void diagnose_estimator(const plugin_ws *w, const eilc_trial_record *rec,
                    t, d->name, fn, d->state_names[0], xh[0]);
 }
 
-/* What the ILC sees of an estimate (x_hat, P) at sample t: x_hat recorded (the linearisation
- * runs along it), z_hat = g(x_hat) of the model, Sigma_e = Gz P Gz' (Gz = dg/dx at x_hat, the
- * product made exactly symmetric), the gain when the record keeps it. which: "" or " smoothed",
- * for the message of a non-finite value. */
-static eilc_status record_estimate(const plugin_setup *s, const double *xh, const double *P,
-                                   const double *K, long t, const char *which,
-                                   eilc_trial_record *rec, eilc_error *err)
-{
-    const eilc_plugin *d = s->d;
-    const int nx = d->nx, ny = d->ny, nz = d->nz;
-    double Gz[DIM * DIM], GP[DIM * DIM];
-    char fn[64];
-    memcpy(rec->xhat + (size_t)nx * (size_t)t, xh, sizeof(double) * (size_t)nx);
-    if (rec->K && K)
-        memcpy(rec->K + (size_t)nx * (size_t)ny * (size_t)t, K,
-               sizeof(double) * (size_t)nx * (size_t)ny);
-    double *zh = rec->zhat + (size_t)nz * (size_t)t;
-    eilc_pmodel_g(&s->model, xh, zh);
-    if (!eilc_all_finite(zh, nz)) {
-        snprintf(fn, sizeof fn, "g (at the%s estimate)", which);
-        return nonfinite(err, d, fn, t, xh);
-    }
-    if (rec->Sigma) {
-        eilc_pmodel_gx(&s->model, xh, Gz);
-        eilc_small_mul(nz, nx, nx, Gz, P, GP);
-        double *S = rec->Sigma + (size_t)nz * (size_t)nz * (size_t)t;
-        eilc_small_mul_nt(nz, nx, nz, GP, Gz, S);
-        eilc_small_symmetrize(nz, S);
-        if (!eilc_all_finite(S, nz * nz)) {
-            snprintf(fn, sizeof fn, "g_x (at the%s estimate)", which);
-            return nonfinite(err, d, fn, t, xh);
-        }
-    }
-    return EILC_OK;
-}
-
-/* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
- * the backward pass, after which what the ILC sees is g(x_hat(t|N-1)) with Gz P(t|N-1) Gz', and
- * the linearisation (lifted) runs along x_hat(t|N-1) (as the built-in plants do). */
-static eilc_status finish_trial(plugin_ws *w, eilc_trial_record *rec, eilc_error *err)
-{
-    const plugin_setup *s = w->s;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    if (est->stats)
-        est->stats(w->est, &rec->ess_mean, &rec->resamplings);
-    if (s->est.settings.smoother != EILC_SMOOTHER_RTS)
-        return EILC_OK;
-    eilc_status st = est->smooth(w->est, rec->N, err);
-    for (long t = 0; st == EILC_OK && t < rec->N; t++)
-        st = record_estimate(s, est->smoothed_mean(w->est, t), est->smoothed_covariance(w->est, t),
-                             NULL, t, " smoothed", rec, err);
-    return st;
-}
-
-/* Sample t of a trial or a replay (SPEC.md §2, step 2): y(t) recorded, the estimator's
- * measurement update (a non-finite estimate traced to the plugin function that gave it), the
- * NIS of the update when nis is given, and what the ILC sees recorded. x: the simulated state
- * (NULL on a log). */
-static eilc_status update_and_record(plugin_ws *w, const double *y, const double *x, long t,
-                                     double *nis, eilc_trial_record *rec, eilc_error *err)
-{
-    const plugin_setup *s = w->s;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    const int ny = s->d->ny;
-    if (rec->y)
-        memcpy(rec->y + (size_t)ny * (size_t)t, y, sizeof(double) * (size_t)ny);
-    const eilc_est_sample sample = {.y = y, .in = NULL, .x = x};
-    eilc_status st = est->update(w->est, &sample, t, err);
-    if (st == EILC_STATUS_NONFINITE)
-        diagnose_estimator(w, rec, t, err);
-    if (st != EILC_OK)
-        return st;
-    if (nis)
-        nis[t] = eilc_est_nis(est, w->est, y, ny);
-    return record_estimate(s, est->mean(w->est), est->covariance(w->est), est->gain(w->est), t,
-                           "", rec, err);
-}
-
-/* SPEC.md §2 for a plugin: per sample, draw v(t) (ny normals) then w(t) (nw normals); measure
- * y = h(x) + v; the estimator's measurement update; tau from the controller; the plant step
- * x(t+1) = f(x, tau, w) (after the plugin's own check of its region of validity); the
- * estimator's time update with tau. What the ILC sees: g(x_hat(t|t)) of the model with the
- * covariance Gz P(t|t) Gz' (Gz = dg/dx at x_hat), or g of the true state (oracle). */
-static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc_rng *g,
-                                eilc_rng *ge, eilc_trial_record *rec, eilc_error *err)
-{
-    plugin_ws *w = ws;
-    const plugin_setup *s = w->s;
-    const eilc_plugin *d = s->d;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    const int nx = d->nx, ny = d->ny, nz = d->nz, nw = d->nw, ntau = d->ntau, nu = s->nu;
-    double x[DIM], xn[DIM], y[DIM], v[DIM], wn[DIM], nrm[DIM], tau[DIM];
-    char why[256];
-    eilc_controller_state cs;
-    eilc_controller_reset(&cs);
-    memcpy(x, s->x0, sizeof(double) * (size_t)nx);
-    est->reset(w->est, ge);
-
-    for (long t = 0; t < rec->N; t++) {
-        /* 1. noise v(t) then w(t); measurement y = h(x) + v */
-        for (int i = 0; i < ny; i++)
-            nrm[i] = eilc_rng_normal(g);
-        eilc_small_mul(ny, ny, 1, w->Lv, nrm, v);
-        for (int i = 0; i < nw; i++)
-            nrm[i] = eilc_rng_normal(g);
-        eilc_small_mul(nw, nw, 1, w->Lw, nrm, wn);
-        eilc_pmodel_h(&s->plant, x, y);
-        if (!eilc_all_finite(y, ny))
-            return nonfinite(err, d, "h", t, x);
-        for (int i = 0; i < ny; i++)
-            y[i] += v[i];
-
-        /* 2. measurement update -> x_hat(t|t), P(t|t) */
-        eilc_status st = update_and_record(w, y, x, t, NULL, rec, err);
-        if (st != EILC_OK)
-            return st;
-
-        /* 3. the controller */
-        eilc_controller_step(&s->ctl, &cs, r + (size_t)nz * (size_t)t, u + (size_t)nu * (size_t)t,
-                             y, tau);
-        memcpy(w->tau + (size_t)ntau * (size_t)t, tau, sizeof(double) * (size_t)ntau);
-        memcpy(rec->x + (size_t)nx * (size_t)t, x, sizeof(double) * (size_t)nx);
-        eilc_pmodel_g(&s->plant, x, rec->z + (size_t)nz * (size_t)t);
-        if (!eilc_all_finite(rec->z + (size_t)nz * (size_t)t, nz))
-            return nonfinite(err, d, "g", t, x);
-
-        /* 4. plant step, inside the model's region of validity */
-        if (!eilc_all_finite(tau, ntau))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "t = %ld: the controller's input tau is not finite (%s = %g)",
-                                  t, d->input_names[0], tau[0]);
-        if (d->check) {
-            why[0] = '\0';
-            if (d->check(x, s->plant.p, s->plant.Ts, why, sizeof why) != 0) {
-                why[sizeof why - 1] = '\0';
-                return eilc_error_set(err, EILC_STATUS_UNSTABLE, "t = %ld: the plugin '%s': %s",
-                                      t, d->name, why);
-            }
-        }
-        eilc_pmodel_step(&s->plant, x, tau, wn, xn);
-        if (!eilc_all_finite(xn, nx))
-            return nonfinite(err, d, "f", t, x);
-        memcpy(x, xn, sizeof(double) * (size_t)nx);
-
-        /* 5. time update with the input the controller applied */
-        est->predict(w->est, tau);
-    }
-    return finish_trial(w, rec, err);
-}
-
-/* The trial loop of plugin_trial on a log (plant.h, replay): per sample the estimator's update
- * with the logged y(t), the controller's tau(t) recomputed from the logged y(t) (its integral
- * and previous error carried from sample to sample as in the trial), the time update with tau.
- * The truth is unknown: x and z are NaN (and the plugin's check of its region of validity, a
- * property of the simulated state, is not made). */
-static eilc_status plugin_replay(void *ws, const double *r, const double *u, const double *y,
-                                 eilc_rng *ge, eilc_trial_record *rec, double *nis,
-                                 eilc_error *err)
-{
-    plugin_ws *w = ws;
-    const plugin_setup *s = w->s;
-    const eilc_plugin *d = s->d;
-    const eilc_estimator_ops *est = s->est.info->ops;
-    const int nx = d->nx, ny = d->ny, nz = d->nz, ntau = d->ntau, nu = s->nu;
-    double tau[DIM];
-    eilc_controller_state cs;
-    eilc_controller_reset(&cs);
-    est->reset(w->est, ge);
-    for (long t = 0; t < rec->N; t++) {
-        const double *yt = y + (size_t)ny * (size_t)t;
-        eilc_status st = update_and_record(w, yt, NULL, t, nis, rec, err);
-        if (st != EILC_OK)
-            return st;
-        eilc_controller_step(&s->ctl, &cs, r + (size_t)nz * (size_t)t, u + (size_t)nu * (size_t)t,
-                             yt, tau);
-        memcpy(w->tau + (size_t)ntau * (size_t)t, tau, sizeof(double) * (size_t)ntau);
-        for (int i = 0; i < nx; i++)
-            rec->x[(size_t)nx * (size_t)t + (size_t)i] = NAN;
-        for (int i = 0; i < nz; i++)
-            rec->z[(size_t)nz * (size_t)t + (size_t)i] = NAN;
-        if (!eilc_all_finite(tau, ntau))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "t = %ld: the controller's input tau is not finite (%s = %g)",
-                                  t, d->input_names[0], tau[0]);
-        est->predict(w->est, tau);
-    }
-    return finish_trial(w, rec, err);
-}
-
 /* The log's measurement columns: the plugin's measurement names ("qm,tool_acc"). */
-static void plugin_measurement_names(const eilc_config *cfg, const eilc_estimator_spec *est,
-                                     char *buf, size_t cap)
+static void plugin_measurement_names(const eilc_plant_config *pc, bool direct, char *buf,
+                                     size_t cap)
 {
-    (void)est;
-    const eilc_plugin *d = desc(cfg);
+    (void)direct;
+    const eilc_plugin *d = desc(pc);
     size_t o = 0;
     buf[0] = '\0';
     for (int i = 0; i < d->ny && o < cap; i++)
@@ -526,15 +404,15 @@ static bool constant_blocks(const double *a, size_t n, long N)
 }
 
 /* The loop of model + controller linearised along the estimate (by the separation along the
- * linearisation it equals the loop with the EKF, SPEC.md §3), or along the true state for
- * estimators that see the truth: A, B at (x(t), tau(t), w = 0), H, Gz at x(t). */
-static void plugin_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
+ * linearisation it equals the loop with the EKF, docs/definition.md §3), or along the true
+ * state for estimators that see the truth: A, B at (x(t), tau(t), w = 0), H, Gz at x(t). */
+static void plugin_lifted(void *ws, const eilc_trial_record *rec, unsigned flags, eilc_ltv *sys)
 {
     plugin_ws *w = ws;
     const plugin_setup *s = w->s;
     const eilc_plugin *d = s->d;
     const int nx = d->nx, nz = d->nz, ntau = d->ntau, n = s->n, nu = s->nu;
-    const double *xs = (s->est.info->flags & EILC_EST_TRUTH) ? rec->x : rec->xhat;
+    const double *xs = (flags & EILC_EST_TRUTH) ? rec->x : rec->xhat;
     const double zero[DIM] = {0};
     double A[DIM * DIM], B[DIM * DIM], H[DIM * DIM], Gz[DIM * DIM];
     const size_t sA = (size_t)n * (size_t)n, sB = (size_t)n * (size_t)nu,
@@ -565,10 +443,10 @@ static void plugin_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
 /* The traces' columns named after the plugin's outputs (and its inputs, for u with injection
  * input): ",r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2". The loader allows
  * only letters, digits and '_' in names. */
-static void plugin_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
+static void plugin_trace_columns(const eilc_plant_config *pc, char *buf, size_t cap)
 {
-    const eilc_plugin *d = desc(cfg);
-    const bool input = settings(cfg)->injection == EILC_INJECT_INPUT;
+    const eilc_plugin *d = desc(pc);
+    const bool input = settings(pc)->injection == EILC_INJECT_INPUT;
     const char *prefix[] = {"r", "u", "z", "z_hat", "var"};
     size_t o = 0;
     buf[0] = '\0';
@@ -579,22 +457,29 @@ static void plugin_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
             o += (size_t)snprintf(buf + o, cap - o, ",%s_%s", prefix[k], names[i]);
     }
     if (o >= cap) { /* long names: the numbered columns instead of a cut header */
-        const eilc_controller c = controller_of(cfg);
+        const eilc_controller c = controller_of(pc);
         eilc_plant_trace_columns(eilc_controller_nu(&c), d->nz, buf, cap);
     }
 }
 
 const eilc_plant_ops eilc_plant_plugin_ops = {
-    .dims = plugin_dims,
+    .sizes = plugin_sizes,
     .workspace_bytes = plugin_workspace_bytes,
     .prepare = plugin_prepare,
     .release = plugin_release,
+    .model = plugin_model,
+    .noise = plugin_noise,
     .create = plugin_create,
     .destroy = plugin_destroy,
-    .silence = plugin_silence,
-    .trial = plugin_trial,
+    .start = plugin_start,
+    .measure = plugin_measure,
+    .control = plugin_control,
+    .output = plugin_output,
+    .step = plugin_step,
+    .check_input = plugin_check_input,
+    .see = plugin_see,
+    .diagnose = plugin_diagnose,
     .lifted = plugin_lifted,
     .trace_columns = plugin_trace_columns,
-    .replay = plugin_replay,
     .measurement_names = plugin_measurement_names,
 };

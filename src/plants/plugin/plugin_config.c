@@ -8,7 +8,6 @@
 #include "plants/plugin/plugin_load.h"
 #include "plants/plugin/plugin_settings.h"
 
-#include "config/config.h"
 #include "schema/cfg_matrix.h"
 
 #include <inttypes.h>
@@ -235,9 +234,8 @@ static void plugin_read(const cfg_reading *r)
 {
     cfg_ctx *x = r->x;
     const yt_node *const *sec = r->sec;
-    eilc_config *c = r->c;
-    eilc_plugin_settings *ps = c->plant;
-    eilc_filter_spec *f = &c->filter;
+    eilc_plugin_settings *ps = r->pc->settings;
+    eilc_filter_spec *f = r->pc->filter;
     cfg_values v, m, ctl, est;
     /* the controller's required keys are reported at the plant section when it is absent */
     const yt_node *ctl_at = sec[CFG_S_CONTROLLER] ? sec[CFG_S_CONTROLLER] : sec[CFG_S_PLANT];
@@ -303,7 +301,7 @@ static void plugin_read(const cfg_reading *r)
         read_symmetric(x, er->node, "estimator.R", d->ny, why, CFG_PD, NULL, &f->R);
     } else if (ps->meas_cov) {
         f->R = copy_of(x, ps->meas_cov, d->ny * d->ny);
-        if (f->R && eilc_estimator_has((eilc_estimator_type)c->estimator.type, EILC_EST_FILTER) &&
+        if (f->R && eilc_estimator_has((eilc_estimator_type)r->pc->estimator, EILC_EST_FILTER) &&
             !cfg_is_positive_definite(x, d->ny, f->R, NULL))
             cfg_report_mark(x, sec[CFG_S_PLANT]->mark, "estimator.R", NULL,
                              "not given, and plant.measurement_noise_cov (its default) is not "
@@ -323,10 +321,10 @@ static void plugin_read(const cfg_reading *r)
 }
 
 /* The sizes of its keys: the plugin's (the controller's gains are ntau x nz: CFG_D_NU). */
-static int plugin_key_dim(const eilc_config *c, const cfg_key *k, int d)
+static int plugin_key_dim(const eilc_plant_config *pc, const cfg_key *k, int d)
 {
     (void)k;
-    const eilc_plugin_settings *ps = c->plant;
+    const eilc_plugin_settings *ps = pc->settings;
     const eilc_plugin *p = ps->lib ? ps->lib->d : NULL;
     if (!p)
         return 0;
@@ -350,9 +348,9 @@ static bool is_library(const cfg_key *k)
     return k->offset == offsetof(eilc_plugin_settings, library);
 }
 
-static bool plugin_key_written(const eilc_config *c, const cfg_key *k)
+static bool plugin_key_written(const eilc_plant_config *pc, const cfg_key *k)
 {
-    const eilc_plugin_settings *ps = c->plant;
+    const eilc_plugin_settings *ps = pc->settings;
     if (is_library(k))
         return ps->library != NULL;
     return ps->lib && ps->lib->d->np > 0 &&
@@ -378,10 +376,10 @@ static void put_library_data(cfg_writer *w, const char *path)
     cfg_put(w, "  library-data: %zu bytes, fnv1a %016" PRIx64 "\n", n, h);
 }
 
-static void plugin_put_key(cfg_writer *w, const eilc_config *c, const cfg_key *k,
+static void plugin_put_key(cfg_writer *w, const eilc_plant_config *pc, const cfg_key *k,
                            const char *lead, const char *indent, bool canonical)
 {
-    const eilc_plugin_settings *ps = c->plant;
+    const eilc_plugin_settings *ps = pc->settings;
     if (is_library(k)) {
         cfg_put(w, "%s%s: ", lead, k->key);
         cfg_put_string(w, ps->library);
@@ -414,12 +412,12 @@ static void plugin_free(void *settings)
 }
 
 /* The library is an input: no output may replace it. */
-static int plugin_inputs(const eilc_config *c, eilc_config_input *out, int max)
+static int plugin_inputs(const eilc_plant_config *pc, eilc_input_file *out, int max)
 {
-    const eilc_plugin_settings *ps = c->plant;
+    const eilc_plugin_settings *ps = pc->settings;
     if (!ps->library || max < 1)
         return 0;
-    out[0] = (eilc_config_input){ps->library, "plant.library"};
+    out[0] = (eilc_input_file){ps->library, "plant.library"};
     return 1;
 }
 

@@ -1,5 +1,5 @@
 /* The results table and its files: the results CSV, the traces (results.h). */
-#include "batch/results.h"
+#include "experiment/results.h"
 
 #include <errno.h>
 #include <inttypes.h>
