@@ -38,8 +38,11 @@ find_package(Threads REQUIRED)
 file(GLOB_RECURSE EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
 list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c)
 add_library(eilc_core STATIC ${EILC_SOURCES})
-target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src
-                                     PRIVATE ${LAPACKE_INCLUDE_DIR} ${CBLAS_INCLUDE_DIR})
+# PUBLIC: include/ alone (what a program linking the library sees); the modules' own headers
+# are private, named by their wing from src/.
+target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include
+                                     PRIVATE ${PROJECT_SOURCE_DIR}/src ${LAPACKE_INCLUDE_DIR}
+                                     ${CBLAS_INCLUDE_DIR})
 target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS})
 target_compile_definitions(eilc_core PUBLIC EILC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY} ${CMAKE_DL_LIBS}
@@ -66,7 +69,7 @@ endif()
 # The benchmark of one ILC iteration's pieces (tools/bench.sh runs it; not a test).
 add_executable(eilc_bench tools/eilc_bench.c)
 target_compile_options(eilc_bench PRIVATE ${EILC_WARNINGS})
-target_include_directories(eilc_bench PRIVATE ${CBLAS_INCLUDE_DIR})
+target_include_directories(eilc_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${CBLAS_INCLUDE_DIR})
 target_link_libraries(eilc_bench PRIVATE eilc_core)
 
 include(CTest)
@@ -77,6 +80,7 @@ endif()
 # The particle filter's particle-steps per second (tools/bench.sh section 6; not a test).
 add_executable(eilc_bench_pf tools/eilc_bench_pf.c)
 target_compile_options(eilc_bench_pf PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc_bench_pf PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc_bench_pf PRIVATE eilc_core m)
 # Example plugin plants (include/eilc/plugin.h), built as loadable modules in
 # build/examples/plugins/lib<name>.so; configs/plugins/*.yaml name them relative to their folder.

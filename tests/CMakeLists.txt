@@ -18,6 +18,15 @@ foreach(src ${EILC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
 
+# The public API (include/eilc/eilc.h) as an outsider builds against it: include/ alone on the
+# include path, and its numbers against eilc run's CSV (tests/api/).
+add_executable(public_api ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.c)
+target_link_libraries(public_api PRIVATE eilc_core)
+target_compile_options(public_api PRIVATE -Wall -Wextra $<$<BOOL:${EILC_WERROR}>:-Werror>)
+add_test(NAME public_api COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.sh $<TARGET_FILE:eilc>
+                                 $<TARGET_FILE:public_api> ${PROJECT_SOURCE_DIR}/configs/paper.yaml)
+set_tests_properties(public_api PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # The C tool against the numpy implementation of SPEC.md, run live on configurations without a
 # checked-in CSV (tests/reference/check_live.sh; needs /usr/bin/python3 with numpy and PyYAML).
 add_test(NAME numpy_reference_live

@@ -1,6 +1,7 @@
 /*
- * The configuration's schema (src/cfg_schema.h) against what the loader does, generated from the
- * table itself so that a key added to the table is tested without touching this file:
+ * The configuration's rows (src/schema/cfg_key.h, src/config/cfg_keys.h) against what the
+ * loader does, generated from the rows themselves so that a key added is tested without touching
+ * this file:
  *   - the keys each section reader accepts are the table's, in its order (the allowed-keys
  *     list of an unknown-key message, for every section and plant type);
  *   - a file that sets every key of a plant type loads, and eilc_config_origin() tells for
@@ -584,7 +585,19 @@ static void test_readme_tables_are_the_schema(void **state)
     char *psplit = strstr(lti, "\n\nWith `plant.type: plugin`");
     assert_non_null(psplit);
     psplit[1] = '\0';
-    const char *plugin = psplit + 2;
+    char *plugin = psplit + 2;
+    /* the integrator's: the last part, under "Architecture" (the example of a plant module) */
+    char *isplit = strstr(plugin, "\n\nWith `plant.type: integrator`");
+    assert_non_null(isplit);
+    isplit[1] = '\0';
+    const char *integrator = isplit + 2;
+    const char *asec = strstr(readme, "\n## Architecture");
+    assert_non_null(asec);
+    const char *iat = strstr(asec, integrator);
+    if (!iat)
+        fail_msg("README.md's Architecture section does not show the integrator's keys as "
+                 "eilc_config_write_keys() prints them:\n%s",
+                 integrator);
     const char *psec = strstr(readme, "\n## Plugin plants");
     assert_non_null(psec);
     const char *pat = strstr(psec, plugin), *pend = strstr(psec + 1, "\n## ");

@@ -52,7 +52,8 @@ static const cfg_key common_keys[] = {
      .names = eilc_plant_type_names, .nnames = EILC_PLANT_COUNT, .def = "flexible_joint",
      .help = "the simulated system: the joint of §1, or a linear system ([Linear "
              "plants](#linear-plants-planttype-lti)), or a model in C loaded from a shared "
-             "library ([Plugin plants](#plugin-plants-planttype-plugin))"},
+             "library ([Plugin plants](#plugin-plants-planttype-plugin)), or the scalar "
+             "integrator, the smallest plant ([Architecture](#architecture))"},
     SPLICE(CFG_S_PLANT, CFG_SPLICE_PLANT)
 
     /* controller */

@@ -128,6 +128,16 @@ static void read_plant_section(const cfg_reading *r, cfg_section s, const cfg_ke
                             cfg_sections[s].name, h, out);
 }
 
+static void section_unused(const cfg_reading *r, cfg_section s)
+{
+    const yt_node *n = r->sec[s];
+    if (n && !yt_is_null(n) && !(n->kind == YT_MAPPING && n->n == 0))
+        cfg_report_value(r->x, n, cfg_sections[s].name,
+                         "not used with plant.type %s (it has no keys there); leave the section "
+                         "out",
+                         eilc_plant_type_name(((const eilc_config *)r->ctx)->plant_type));
+}
+
 static size_t keys_of(const char *plant, cfg_section s, const char **out, size_t max)
 {
     const int p = cfg_plant_index(plant);
@@ -179,6 +189,7 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
                                .etype_ok = etype_ok,
                                .section = read_plant_section,
                                .keys_of = keys_of,
+                               .unused = section_unused,
                                .ctx = c};
         eilc_plant_class_of(c->plant_type)->read(&r);
     }

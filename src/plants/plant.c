@@ -7,7 +7,7 @@
 #include "math/linalg.h"
 
 static const eilc_plant_class *const registry[] = {
-#define EILC_X_PLANT_ENTRY(id, name, cls) cls,
+#define EILC_X_PLANT_ENTRY(id, name, cls) &cls,
     EILC_PLANT_LIST(EILC_X_PLANT_ENTRY)
 #undef EILC_X_PLANT_ENTRY
 };

@@ -215,6 +215,9 @@ typedef struct cfg_reading {
      *  order), into out (at most max); returns the count (0 for an unknown plant type). For
      *  messages that tell a key of another plant type. */
     size_t (*keys_of)(const char *plant, cfg_section s, const char **out, size_t max);
+    /** Section s has no keys for this plant type: a non-empty one is reported (one message at
+     *  the section), to be left out. */
+    void (*unused)(const struct cfg_reading *r, cfg_section s);
     const void *ctx; ///< the loader's
 } cfg_reading;
 
@@ -260,14 +263,17 @@ typedef struct eilc_plant_class {
 /* ------------------------------------------------------------------------------------------ */
 /* The registry                                                                                */
 
-/* The classes, one per module (plants/joint/, plants/lti/, plants/plugin/). */
-extern const eilc_plant_class eilc_plant_joint, eilc_plant_lti, eilc_plant_plugin;
-
-/* X(ID, plant.type as written in YAML, class); the first is the default plant type. */
+/* X(ID, plant.type as written in YAML, its class: defined in its module plants/NAME/); the
+ * first is the default plant type. */
 #define EILC_PLANT_LIST(X)                                                                         \
-    X(FLEXIBLE_JOINT, "flexible_joint", &eilc_plant_joint)                                         \
-    X(LTI, "lti", &eilc_plant_lti)                                                                 \
-    X(PLUGIN, "plugin", &eilc_plant_plugin)
+    X(FLEXIBLE_JOINT, "flexible_joint", eilc_plant_joint)                                          \
+    X(LTI, "lti", eilc_plant_lti)                                                                  \
+    X(PLUGIN, "plugin", eilc_plant_plugin)                                                         \
+    X(INTEGRATOR, "integrator", eilc_plant_integrator)
+
+#define EILC_X_PLANT_EXTERN(id, name, cls) extern const eilc_plant_class cls;
+EILC_PLANT_LIST(EILC_X_PLANT_EXTERN)
+#undef EILC_X_PLANT_EXTERN
 
 typedef enum {
 #define EILC_X_PLANT_ENUM(id, name, cls) EILC_PLANT_##id,
