@@ -2,6 +2,7 @@
 #include "estimators/estimator.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "schema/cfg_rows.h"
@@ -59,6 +60,18 @@ eilc_status eilc_estimator_spec_init(eilc_estimator_spec *s, eilc_estimator_type
         if (!cfg_store_default(&ops->keys[i], s->own.bytes + ops->keys[i].offset))
             return EILC_ERR_BUG;
     return EILC_OK;
+}
+
+eilc_status eilc_filter_spec_alloc(eilc_filter_spec *f, int nx, int nw, int ny)
+{
+    f->nx = nx;
+    f->nw = nw;
+    f->ny = ny;
+    f->Q = calloc((size_t)nw * (size_t)nw, sizeof *f->Q);
+    f->R = calloc((size_t)ny * (size_t)ny, sizeof *f->R);
+    f->P0 = calloc((size_t)nx * (size_t)nx, sizeof *f->P0);
+    f->x0 = calloc((size_t)nx, sizeof *f->x0);
+    return f->Q && f->R && f->P0 && f->x0 ? EILC_OK : EILC_ERR_NOMEM;
 }
 
 size_t eilc_estimator_spec_bytes(const eilc_estimator_spec *spec, int nx, int nw, int ny,

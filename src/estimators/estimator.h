@@ -93,6 +93,10 @@ typedef struct {
     double *x0;     ///< nx, x_hat(0|-1) (owned)
 } eilc_filter_spec;
 
+/** Storage for a filter's block of fixed sizes (nx states, nw noises, ny measurements), zero:
+ *  for a plant type whose keys' defaults fill it. EILC_ERR_NOMEM (what was made stays in f). */
+eilc_status eilc_filter_spec_alloc(eilc_filter_spec *f, int nx, int nw, int ny);
+
 /** What an estimator assumes: the model from the plant, Q, R, P0, x0 from the configuration
  *  (eilc_filter_spec), its own keys from its spec; the memory is the prepared experiment's,
  *  which outlives every estimator made from it. */

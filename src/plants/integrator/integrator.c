@@ -57,13 +57,7 @@ static const cfg_key integrator_keys[] = {
 /* The filter's block: one state, one noise, one measurement. */
 static eilc_status integrator_init(const eilc_plant_config *pc)
 {
-    eilc_filter_spec *f = pc->filter;
-    f->nx = f->nw = f->ny = 1;
-    f->Q = calloc(1, sizeof *f->Q);
-    f->R = calloc(1, sizeof *f->R);
-    f->P0 = calloc(1, sizeof *f->P0);
-    f->x0 = calloc(1, sizeof *f->x0);
-    return f->Q && f->R && f->P0 && f->x0 ? EILC_OK : EILC_ERR_NOMEM;
+    return eilc_filter_spec_alloc(pc->filter, 1, 1, 1);
 }
 
 static void integrator_read(const cfg_reading *r)

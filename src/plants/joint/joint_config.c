@@ -91,15 +91,7 @@ static const cfg_key joint_keys[] = {
  * rows' defaults fill it. */
 static eilc_status joint_init(const eilc_plant_config *pc)
 {
-    eilc_filter_spec *f = pc->filter;
-    f->nx = 4;
-    f->nw = 1;
-    f->ny = 2;
-    f->Q = calloc(1, sizeof *f->Q);
-    f->R = calloc(4, sizeof *f->R);
-    f->P0 = calloc(16, sizeof *f->P0);
-    f->x0 = calloc(4, sizeof *f->x0);
-    return f->Q && f->R && f->P0 && f->x0 ? EILC_OK : EILC_ERR_NOMEM;
+    return eilc_filter_spec_alloc(pc->filter, 4, 1, 2);
 }
 
 static void joint_read(const cfg_reading *r)
