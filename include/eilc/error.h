@@ -31,7 +31,9 @@
     X(EILC_STATUS_NO_SOLUTION, 1, "no stabilising solution of the Riccati equation")               \
     X(EILC_STATUS_ILL_CONDITIONED, 1, "the answer cannot be trusted (ill-conditioned problem)")    \
     X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")                                       \
-    X(EILC_STATUS_MODEL_CHECK, 1, "a Jacobian of the model disagrees with central differences")
+    X(EILC_STATUS_MODEL_CHECK, 1, "a Jacobian of the model disagrees with central differences")   \
+    X(EILC_STATUS_INFEASIBLE, 1, "the bounds of the constrained ILC update cannot all be met")     \
+    X(EILC_STATUS_QP_NOT_CONVERGED, 1, "the constrained ILC update did not converge")
 
 typedef enum {
 #define EILC_X_ENUM(name, exit_status, message) name,
