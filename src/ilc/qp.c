@@ -17,6 +17,8 @@ void eilc_qp_settings_default(eilc_qp_settings *set)
                               .tol_stat = 1e-9,
                               .tol_gap = 1e-9,
                               .tol_active = 1e-7,
+                              .polish = true,
+                              .tol_polish = 1e-6,
                               .unconstrained_first = true};
 }
 
@@ -258,6 +260,9 @@ eilc_status eilc_qp_check(const eilc_qp_problem *qp, const double *u_next, const
         if (isfinite(hi))
             R[kind] = fmax(R[kind], fabs(hi));
     }
+    /* a rate is the difference of two inputs, rounded as they are: its rows' scale includes
+     * the inputs' */
+    R[1] = fmax(R[1], R[0]);
     for (int k = 0; k < 3; k++)
         if (!(R[k] > 0.0))
             R[k] = 1e-300;
@@ -371,11 +376,13 @@ eilc_status eilc_qp_check(const eilc_qp_problem *qp, const double *u_next, const
         row_of(first_bad, N, nu, nz, &kind, &t, &k);
         row_value(qp, first_bad, N, u_next, tz, &lo, &hi, &val);
         bool upper = val > hi;
+        double bv = kind == 1 ? qp->bounds.du_max[k] : upper ? hi : lo;
         return eilc_error_set(err, EILC_STATUS_QP_NOT_CONVERGED,
                               "the constrained update's answer fails its check: t = %ld: %s[%d] = "
-                              "%.17g is not met (value %.17g; %.3g of the rows' scale, accepted "
+                              "%.17g is not met (%s %.17g, by %.3g of the rows' scale; accepted "
                               "up to %.0e)",
-                              t, bound_name(kind, upper), k, upper ? hi : lo, val,
+                              t, bound_name(kind, upper), k, bv,
+                              kind == 1 ? "u(t) - u(t-1) =" : "value", val,
                               fmax(lo - val, val - hi) / R[kind], set->tol_feas);
     }
     if (!(stat <= set->tol_stat))

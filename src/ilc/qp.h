@@ -64,6 +64,9 @@ typedef struct {
     double tol_gap;      ///< the check: sum |y_i| dist_i / J (default 1e-9)
     double tol_active;   ///< a bound is active where u_{k+1} is within tol_active x the rows'
                          ///< scale of it and its multiplier is not 0 (default 1e-7)
+    bool polish;         ///< solve the QP with the rows an iterate finds active as equalities
+                         ///< (exactly complementary; taken when it passes the check; default true)
+    double tol_polish;   ///< polish once the iterate's residuals are below it (default 1e-6)
     bool unconstrained_first; ///< start from the unconstrained update and return it when it meets
                               ///< every bound (default true; false only for tests of the method)
 } eilc_qp_settings;

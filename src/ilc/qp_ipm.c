@@ -7,7 +7,7 @@
 
 #include "math/linalg.h"
 
-enum { NROW = 17, NU_ = 7, NZ_ = 4 };
+enum { NROW = 17, NU_ = 9, NZ_ = 4 };
 
 size_t eilc_qp_ipm_doubles(long N, int n, int nu, int nz)
 {
@@ -26,13 +26,13 @@ eilc_status eilc_qp_ipm_alloc(eilc_qp_ipm *m, long N, int n, int nu, int nz)
                  sz = (size_t)N * (size_t)nz;
     enum { PARTS = NROW + NU_ + NZ_ + 1 };
     const size_t sizes[PARTS] = {nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr,
-                                 su, su, su, su, su, su, su, sz, sz, sz, sz,
+                                 su, su, su, su, su, su, su, su, su, sz, sz, sz, sz,
                                  eilc_qp_check_work_size(N, n, nu, nz)};
     double *aa = NULL;
     double **const parts[PARTS] = {&m->lb,  &m->ub,  &m->c,   &m->sl,  &m->su, &m->zl,
                                    &m->zu,  &m->dsl, &m->dsu, &m->dzl, &m->dzu, &m->rcl,
                                    &m->rcu, &m->dc,  &m->sig, &m->w,   &m->y,  &m->v,
-                                   &m->dv,  &m->bf,  &m->bb,  &m->g1,  &m->g2, &m->rd,
+                                   &m->dv,  &m->bf,  &m->bb,  &m->g1,  &m->g2, &m->rd, &m->vbest, &m->vp,
                                    &m->tv,  &m->af,  &m->dz,  &aa,     &m->check};
     m->block = eilc_alloc_parts(PARTS, sizes, parts);
     if (!m->block)
@@ -253,8 +253,22 @@ static void compute_residuals(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
             if (isfinite(m->ub[r]))
                 s = fmax(s, fabs(m->ub[r]));
         }
-        res->R[k] = s > 0.0 ? s : 1.0;
+        res->R[k] = s;
     }
+    /* and the unshifted values: |u_k + du| for the input and rate rows (a rate is the
+     * difference of two inputs, rounded as they are), |z_hat + T du| for the output rows */
+    double su = 0.0, sz2 = 0.0;
+    for (long i = 0; i < Nu; i++)
+        su = fmax(su, fabs(qp->u[i] + m->v[i]));
+    if (R->has[2] && qp->zhat)
+        for (long i = 0; i < Nz; i++)
+            sz2 = fmax(sz2, fabs(qp->zhat[i] + m->tv[i]));
+    res->R[0] = fmax(res->R[0], su);
+    res->R[1] = fmax(res->R[1], su);
+    res->R[2] = fmax(res->R[2], sz2);
+    for (int k = 0; k < 3; k++)
+        if (!(res->R[k] > 0.0))
+            res->R[k] = 1.0;
     double feas = 0.0, sz = 0.0, worst_comp = -1.0, Gamma = 0.0;
     long count = 0;
     res->feas_row = res->comp_row = -1;
@@ -456,6 +470,99 @@ static bool certificate(const residuals *res, const eilc_qp_settings *set)
     return res->Gamma < 0.0 && res->gy1 * V < 1e-2 * -res->Gamma && res->feas > set->tol_feas;
 }
 
+/* Polish: the equality-constrained QP on the rows the iterate finds active (a side whose
+ * multiplier outweighs its slack, z > s), solved by the method of multipliers with one factor:
+ *   v+ = argmin J(v) + y'(G_A v - b_A) + rho/2 |G_A v - b_A|^2   (one Newton step: quadratic)
+ *   y+ = y + rho (G_A v+ - b_A),
+ * Newton matrix H + rho G_A'G_A (rho = 1e4 x the rows' curvature h: the multipliers' error
+ * shrinks ~1e-4 a step, 3-4 steps, while the rounding of the solves, ~eps rho/h, stays far
+ * below the check's tolerance), from the iterate's v and y. Its answer is exactly
+ * complementary (y = 0 off A, the rows of A on their bounds); it is taken when it passes the
+ * check (a wrong active set does not: a multiplier of the wrong sign or a row outside its
+ * bounds), else the iterations go on. The iterate (v, s, z, and y, vbest) is left as it was. */
+static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
+                          const eilc_qp_problem *qp, const eilc_qp_settings *set, const rows *R,
+                          const double h[3], const residuals *res, bool *accepted)
+{
+    const long N = R->N, Nu = N * R->nu, Nz = N * R->nz, nr = R->nr;
+    double *tgt = m->rcl, *yA = m->rcu, *vp = m->vp, *ucand = m->dsu, *ycand = m->dzl;
+    double *a = rhs_a(m);
+    bool any[3] = {false, false, false};
+    *accepted = false;
+    for (int k = 0; k < 3; k++)
+        for (long r = R->o[k]; r < R->o[k + 1]; r++) {
+            bool al = isfinite(m->lb[r]) && m->zl[r] > m->sl[r];
+            bool au = isfinite(m->ub[r]) && m->zu[r] > m->su[r];
+            if (al && au) { /* an equality row, or the side with the larger z/s */
+                if (m->zl[r] * m->su[r] >= m->zu[r] * m->sl[r])
+                    au = false;
+                else
+                    al = false;
+            }
+            m->sig[r] = yA[r] = tgt[r] = 0.0;
+            if (al || au) {
+                m->sig[r] = 1e4 * h[k];
+                tgt[r] = al ? m->lb[r] : m->ub[r];
+                yA[r] = m->zu[r] - m->zl[r];
+                any[k] = true;
+            }
+        }
+    eilc_error scratch = EILC_ERROR_INIT;
+    eilc_status st = ops->factor(ctx, qp, any[0] ? m->sig : NULL, any[1] ? m->sig + R->o[1] : NULL,
+                                 any[2] ? m->sig + R->o[2] : NULL, &scratch);
+    if (st != EILC_OK) { /* no polish; the iterations go on */
+        eilc_error_free(&scratch);
+        return EILC_OK;
+    }
+    memcpy(vp, m->v, sizeof(double) * (size_t)Nu);
+    /* m->tv, m->c are those of v (compute_residuals) */
+    for (int it = 0; it < 8; it++) {
+        /* the gradient of the augmented Lagrangian: T'(W(Tv - e) + w_z) + Wu(u + v) + lambda v
+         * + w_u + D'w_du, w = y + rho (G v - b) on A */
+        for (long r = 0; r < nr; r++)
+            m->w[r] = m->sig[r] > 0.0 ? yA[r] + m->sig[r] * (m->c[r] - tgt[r]) : 0.0;
+        eilc_qp_weigh(qp, N, m->tv, a);
+        input_gradient(qp, N, vp, m->bb);
+        rows_transpose(R, m->w, m->bb, a);
+        st = ops->solve(ctx, qp, a, m->bb, m->dv, m->dz, &scratch);
+        if (st != EILC_OK) {
+            eilc_error_free(&scratch);
+            return EILC_OK;
+        }
+        for (long i = 0; i < Nu; i++)
+            vp[i] += m->dv[i];
+        ops->forward(ctx, qp, vp, m->tv);
+        rows_value(R, vp, m->tv, m->c);
+        double viol = 0.0;
+        for (int k = 0; k < 3; k++)
+            for (long r = R->o[k]; r < R->o[k + 1]; r++)
+                if (m->sig[r] > 0.0) {
+                    const double d = m->c[r] - tgt[r];
+                    yA[r] += m->sig[r] * d;
+                    viol = fmax(viol, fabs(d) / res->R[k]);
+                }
+        double dvm = 0.0, vm = 0.0;
+        for (long i = 0; i < Nu; i++) {
+            dvm = fmax(dvm, fabs(m->dv[i]));
+            vm = fmax(vm, fabs(vp[i]));
+        }
+        if (viol <= 1e-14 && dvm <= 1e-13 * vm) /* on the bounds, and the step at rounding */
+            break;
+    }
+    eilc_error_free(&scratch);
+    for (long i = 0; i < Nu; i++)
+        ucand[i] = qp->u[i] + vp[i];
+    for (long r = 0; r < nr; r++)
+        ycand[r] = m->sig[r] > 0.0 ? yA[r] : 0.0;
+    (void)Nz;
+    if (eilc_qp_check(qp, ucand, ycand, set, NULL, m->check, NULL) == EILC_OK) {
+        memcpy(m->v, vp, sizeof(double) * (size_t)Nu);
+        memcpy(m->y, ycand, sizeof(double) * (size_t)nr);
+        *accepted = true;
+    }
+    return EILC_OK;
+}
+
 static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                            const eilc_qp_problem *qp, const eilc_qp_settings *set, rows *R,
                            run_outcome *out, int *iters, residuals *res, eilc_error *err)
@@ -476,7 +583,7 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
             inside = m->c[r] >= m->lb[r] && m->c[r] <= m->ub[r];
         if (inside) {
             for (long r = 0; r < R->nr; r++) {
-                m->zl[r] = m->zu[r] = 0.0;
+                m->zl[r] = m->zu[r] = m->y[r] = 0.0;
                 m->sl[r] = m->su[r] = 1.0;
             }
             *out = RUN_CONVERGED;
@@ -491,22 +598,51 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     curvatures(m, ops, ctx, qp, h);
     initial_point(m, R, h);
 
+    /* the best iterate within the check's tolerances so far (its du in vbest, its multipliers
+     * in y): the answer should the method run out of iterations or lose the positive
+     * definiteness of its Newton matrix to rounding before it reaches tol (near the end the
+     * barrier's curvature z/s grows without bound on the active rows) */
+    double best = INFINITY, polished_at = INFINITY;
     const double tau = 0.995;
     for (;;) {
         compute_residuals(m, ops, ctx, qp, R, res);
         if (res->feas <= set->tol && res->stat <= set->tol && res->gap <= set->tol) {
+            for (long r = 0; r < R->nr; r++)
+                m->y[r] = m->zu[r] - m->zl[r];
             *out = RUN_CONVERGED;
             return EILC_OK;
+        }
+        /* polish once the iterate is within tol_polish, and again each time it has come 100
+         * times closer */
+        const double worst = fmax(fmax(res->feas, res->stat), res->gap);
+        if (set->polish && worst <= set->tol_polish && worst <= 1e-2 * polished_at) {
+            bool ok = false;
+            polished_at = worst;
+            st = polish(m, ops, ctx, qp, set, R, h, res, &ok);
+            if (st != EILC_OK)
+                return st;
+            if (ok) {
+                *out = RUN_CONVERGED;
+                return EILC_OK;
+            }
+            compute_residuals(m, ops, ctx, qp, R, res); /* polish used the scratch arrays */
+        }
+        const double score = fmax(fmax(res->feas / set->tol_feas, res->stat / set->tol_stat),
+                                  res->gap / set->tol_gap);
+        if (score <= 1.0 && score < best) {
+            best = score;
+            memcpy(m->vbest, m->v, sizeof(double) * (size_t)Nu);
+            for (long r = 0; r < R->nr; r++)
+                m->y[r] = m->zu[r] - m->zl[r];
         }
         if (certificate(res, set)) {
             *out = RUN_INFEASIBLE;
             return EILC_OK;
         }
         if (*iters >= set->max_iter) {
-            /* out of iterations: an iterate within the check's tolerances goes to the check */
-            bool close = res->feas <= set->tol_feas && res->stat <= set->tol_stat &&
-                         res->gap <= set->tol_gap;
-            *out = close ? RUN_CONVERGED : RUN_STALLED;
+            if (best <= 1.0)
+                memcpy(m->v, m->vbest, sizeof(double) * (size_t)Nu);
+            *out = best <= 1.0 ? RUN_CONVERGED : RUN_STALLED;
             return EILC_OK;
         }
         (*iters)++;
@@ -519,14 +655,9 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         st = ops->factor(ctx, qp, R->has[0] ? m->sig : NULL, R->has[1] ? m->sig + R->o[1] : NULL,
                          R->has[2] ? m->sig + R->o[2] : NULL, &ferr);
         if (st != EILC_OK) {
-            /* the barrier's curvature z/s grows without bound on the active rows: near the
-             * end, rounding can cost the Newton matrix its positive definiteness. An iterate
-             * already within the check's tolerances goes to the check; else the failure is
-             * reported */
-            bool close = res->feas <= set->tol_feas && res->stat <= set->tol_stat &&
-                         res->gap <= set->tol_gap;
-            if (close && (st == EILC_STATUS_NOT_PD || st == EILC_STATUS_NONFINITE)) {
+            if (best <= 1.0 && (st == EILC_STATUS_NOT_PD || st == EILC_STATUS_NONFINITE)) {
                 eilc_error_free(&ferr);
+                memcpy(m->v, m->vbest, sizeof(double) * (size_t)Nu);
                 *out = RUN_CONVERGED;
                 return EILC_OK;
             }
@@ -783,9 +914,7 @@ eilc_status eilc_qp_ipm_solve(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                               iters, res.stat_t, res.stat, res.feas, res.gap);
     }
 
-    /* the answer: u_{k+1} = u_k + du, y = z_u - z_l; checked before it is returned */
-    for (long r = 0; r < R.nr; r++)
-        m->y[r] = m->zu[r] - m->zl[r];
+    /* the answer: u_{k+1} = u_k + du with its multipliers y; checked before it is returned */
     for (long i = 0; i < sys->N * sys->nu; i++)
         u_next[i] = qp->u[i] + m->v[i];
     eilc_qp_info local;

@@ -53,6 +53,8 @@ typedef struct {
     double *dc, *sig, *w;          ///< G ddu; Sigma; y - rho
     double *y;                     ///< the answer's multipliers (qp.h), signed
     double *v, *dv, *bf, *bb, *g1, *g2, *rd; ///< N nu: du, its step, parts of the gradient
+    double *vbest;                 ///< N nu: the best iterate within the check's tolerances
+    double *vp;                    ///< N nu: the polished iterate
     double *tv, *af, *dz;          ///< N nz: T du, W (T du - e), T ddu
     double *check;                 ///< eilc_qp_check's work
     double *block;

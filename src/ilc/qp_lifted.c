@@ -7,13 +7,13 @@
 
 #include "math/linalg.h"
 
-enum { NPARTS = 5 };
+enum { NPARTS = 6 };
 
 static void part_sizes(long N, int n, int nu, int nz, size_t s[NPARTS])
 {
     const size_t Nu = (size_t)N * (size_t)nu, Nz = (size_t)N * (size_t)nz;
     const eilc_ltv shape = {.N = N, .n = n, .nu = nu, .nz = nz};
-    const size_t v[NPARTS] = {Nu * Nz, Nu * Nz, Nu * Nu, Nu, eilc_lifted_work_size(&shape)};
+    const size_t v[NPARTS] = {Nu * Nz, Nu * Nz, Nu * Nu, Nu, Nz, eilc_lifted_work_size(&shape)};
     memcpy(s, v, sizeof v);
 }
 
@@ -34,7 +34,7 @@ eilc_status eilc_qp_lifted_ws_alloc(eilc_qp_lifted_ws *ws, long N, int n, int nu
         return st;
     size_t s[NPARTS];
     part_sizes(N, n, nu, nz, s);
-    double **const parts[NPARTS] = {&ws->Mt, &ws->X, &ws->H, &ws->rhs, &ws->work};
+    double **const parts[NPARTS] = {&ws->Mt, &ws->X, &ws->H, &ws->rhs, &ws->zt, &ws->work};
     ws->block = eilc_alloc_parts(NPARTS, s, parts);
     if (!ws->block) {
         eilc_qp_ipm_free(&ws->ipm);
@@ -74,6 +74,9 @@ static eilc_status op_factor(void *ctx, const eilc_qp_problem *qp, const double 
     const long N = qp->sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
     double M[EILC_SMALL_MAX * EILC_SMALL_MAX];
+    ws->sig_u = sig_u;
+    ws->sig_du = sig_du;
+    ws->sig_z = sig_z;
     /* X = (V T)' = T'V' block column by block column, M(t) = W(t) + diag(Sigma_z) = V'V */
     for (long t = 0; t < N; t++) {
         const double *Ut = qp->U ? qp->U + (size_t)t * snz : NULL;
@@ -143,6 +146,47 @@ static eilc_status op_solve(void *ctx, const eilc_qp_problem *qp, const double *
     eilc_status st = eilc_dpotrs('U', m, 1, ws->H, ld, dv, m);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrs rejected its arguments (n = %d)", m);
+    /* one step of iterative refinement: rhs = Hs dv + T'a + b from the terms of Hs,
+     *   Hs dv = T'(M (T dv)) + Wu dv + (lambda + Sigma_u) dv + D'Sigma_du D dv,
+     * then dv -= Hs^-1 rhs */
+    const int nu = qp->sys->nu, nz = qp->sys->nz;
+    const size_t snz = (size_t)nz * (size_t)nz;
+    cblas_dgemv(CblasColMajor, CblasTrans, m, k, 1.0, ws->Mt, ld, dv, 1, 0.0, ws->zt, 1);
+    for (long t = 0; t < qp->sys->N; t++) {
+        double x[EILC_SMALL_MAX], *zt = ws->zt + t * nz;
+        memcpy(x, zt, sizeof(double) * (size_t)nz);
+        const double *Ut = qp->U ? qp->U + (size_t)t * snz : NULL;
+        double ux[EILC_SMALL_MAX];
+        eilc_small_upper_mul(nz, 1, Ut, x, ux);
+        for (int j = 0; j < nz; j++) { /* (U'U + diag Sigma_z) x */
+            double s = ws->sig_z ? ws->sig_z[t * nz + j] * x[j] : 0.0;
+            if (Ut)
+                for (int q = 0; q <= j; q++)
+                    s += EILC_AT(Ut, nz, q, j) * ux[q];
+            else
+                s += x[j];
+            zt[j] = s + a[t * nz + j];
+        }
+    }
+    cblas_dgemv(CblasColMajor, CblasNoTrans, m, k, 1.0, ws->Mt, ld, ws->zt, 1, 0.0, ws->rhs, 1);
+    for (int i = 0; i < m; i++) {
+        const int t = i / nu, l = i % nu;
+        double s = b[i] + (qp->lambda + (ws->sig_u ? ws->sig_u[i] : 0.0)) * dv[i];
+        for (int q = 0; q < nu; q++)
+            s += EILC_AT(qp->Wu, nu, l, q) * dv[t * nu + q];
+        if (ws->sig_du) { /* rows (t, l): dv(t) - dv(t-1), for t >= 1 */
+            if (i >= nu)
+                s += ws->sig_du[i] * (dv[i] - dv[i - nu]);
+            if (i + nu < m)
+                s -= ws->sig_du[i + nu] * (dv[i + nu] - dv[i]);
+        }
+        ws->rhs[i] += s;
+    }
+    st = eilc_dpotrs('U', m, 1, ws->H, ld, ws->rhs, m);
+    if (st != EILC_OK)
+        return eilc_error_set(err, st, "dpotrs rejected its arguments (n = %d)", m);
+    for (int i = 0; i < m; i++)
+        dv[i] -= ws->rhs[i];
     cblas_dgemv(CblasColMajor, CblasTrans, m, k, 1.0, ws->Mt, ld, dv, 1, 0.0, dz, 1);
     for (int i = 0; i < m; i++)
         if (!isfinite(dv[i]))

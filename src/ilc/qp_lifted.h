@@ -9,7 +9,10 @@
  * iteration, with M(t) = W(t) + diag(Sigma_z(t)) = V(t)'V(t) (Cholesky, V upper triangular),
  *   Hs = (V T)'(V T) + blockdiag(Wu) + lambda I + diag(Sigma_u) + D'diag(Sigma_du) D
  * (D the rate rows' difference operator) by dsyrk, factored by dpotrf; a solve is
- * dv = -Hs^-1 (T'a + b) by dpotrs and dz = T dv, both products dgemv with Mt.
+ * dv = -Hs^-1 (T'a + b) by dpotrs, refined once with the residual Hs dv + T'a + b formed from
+ * its terms (T'(M (T dv)) + ...; near the end Sigma spans 15 decades and the one-shot solve
+ * loses the digits the interior-point method needs), and dz = T dv; every product is dgemv
+ * with Mt.
  */
 #ifndef EILC_QP_LIFTED_H
 #define EILC_QP_LIFTED_H
@@ -25,8 +28,10 @@ typedef struct {
     double *Mt;      ///< (N nu) x (N nz): T'
     double *X;       ///< (N nu) x (N nz): (V T)'
     double *H;       ///< (N nu) x (N nu): the Newton matrix, then its factor (upper)
-    double *rhs;     ///< N nu
+    double *rhs;     ///< N nu: a solve's right-hand side and the refinement's residual
+    double *zt;      ///< N nz: T dv for the refinement
     double *work;    ///< eilc_lifted_work_size
+    const double *sig_u, *sig_du, *sig_z; ///< the Sigma of the last factor (the method's)
     double *block;
 } eilc_qp_lifted_ws;
 
