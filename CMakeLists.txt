@@ -74,6 +74,13 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
+# The constrained ILC update against the unconstrained one and OSQP (tools/bench.sh section 7;
+# not a test). tests/qp_problem_io.h writes the problem for tools/bench_qp.py.
+add_executable(eilc_bench_qp tools/eilc_bench_qp.c)
+target_compile_options(eilc_bench_qp PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc_bench_qp PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(eilc_bench_qp PRIVATE eilc_core m)
+
 # The particle filter's particle-steps per second (tools/bench.sh section 6; not a test).
 add_executable(eilc_bench_pf tools/eilc_bench_pf.c)
 target_compile_options(eilc_bench_pf PRIVATE ${EILC_WARNINGS})

@@ -7,7 +7,7 @@
 
 #include "math/linalg.h"
 
-enum { NROW = 17, NU_ = 9, NZ_ = 4 };
+enum { NROW = 19, NU_ = 9, NZ_ = 4 };
 
 size_t eilc_qp_ipm_doubles(long N, int n, int nu, int nz)
 {
@@ -25,11 +25,11 @@ eilc_status eilc_qp_ipm_alloc(eilc_qp_ipm *m, long N, int n, int nu, int nz)
     const size_t nr = (size_t)eilc_qp_rows(N, nu, nz), su = (size_t)N * (size_t)nu,
                  sz = (size_t)N * (size_t)nz;
     enum { PARTS = NROW + NU_ + NZ_ + 1 };
-    const size_t sizes[PARTS] = {nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr,
+    const size_t sizes[PARTS] = {nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr, nr,
                                  su, su, su, su, su, su, su, su, su, sz, sz, sz, sz,
                                  eilc_qp_check_work_size(N, n, nu, nz)};
     double *aa = NULL;
-    double **const parts[PARTS] = {&m->lb,  &m->ub,  &m->c,   &m->sl,  &m->su, &m->zl,
+    double **const parts[PARTS] = {&m->lb,  &m->ub, &m->hl, &m->hu,  &m->c,   &m->sl,  &m->su, &m->zl,
                                    &m->zu,  &m->dsl, &m->dsu, &m->dzl, &m->dzu, &m->rcl,
                                    &m->rcu, &m->dc,  &m->sig, &m->w,   &m->y,  &m->v,
                                    &m->dv,  &m->bf,  &m->bb,  &m->g1,  &m->g2, &m->rd, &m->vbest, &m->vp,
@@ -108,9 +108,29 @@ static void rows_setup(eilc_qp_ipm *m, const eilc_qp_problem *qp, rows *R)
             lb[j] = t > 0 && b->z_min ? b->z_min[k] - zh : -INFINITY;
             ub[j] = t > 0 && b->z_max ? b->z_max[k] - zh : INFINITY;
         }
+    /* masks h = 1 where a side has a bound, 0 where not (its bound stored as 0), so that the
+     * iterations' loops run without branches over the blocks that have bounds */
     for (int k = 0; k < 3; k++)
-        for (long r = R->o[k]; r < R->o[k + 1] && !R->has[k]; r++)
-            R->has[k] = isfinite(lb[r]) || isfinite(ub[r]);
+        for (long r = R->o[k]; r < R->o[k + 1]; r++) {
+            m->hl[r] = isfinite(lb[r]) ? 1.0 : 0.0;
+            m->hu[r] = isfinite(ub[r]) ? 1.0 : 0.0;
+            if (!isfinite(lb[r]))
+                lb[r] = 0.0;
+            if (!isfinite(ub[r]))
+                ub[r] = 0.0;
+            R->has[k] = R->has[k] || m->hl[r] != 0.0 || m->hu[r] != 0.0;
+        }
+}
+
+/* The rows of the blocks that have bounds (r; kind k_). */
+#define FOR_BOUNDED(R, r)                                                                          \
+    for (int k_ = 0; k_ < 3; k_++)                                                                 \
+        if ((R)->has[k_])                                                                          \
+            for (long r = (R)->o[k_]; r < (R)->o[k_ + 1]; r++)
+
+static inline double dmax(double a, double b)
+{
+    return a > b ? a : b;
 }
 
 /* c = G v: v (N nu) and T v (N nz) */
@@ -153,7 +173,7 @@ typedef enum { RUN_CONVERGED, RUN_INFEASIBLE, RUN_STALLED } run_outcome;
 /* The residuals of an iterate, relative (as the check's, qp.h), and where they are worst. */
 typedef struct {
     double feas, stat, gap, mu, Gamma, gy1, vmax;
-    long feas_row, stat_t, comp_row;
+    long stat_t;
     double R[3];
 } residuals;
 
@@ -240,95 +260,60 @@ static void compute_residuals(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     res->gy1 = gy1;
     res->vmax = norm_inf(m->v, Nu);
 
-    /* row scales, primal residuals r_l = c - lb - s_l, r_u = ub - c - s_u, gap, Gamma */
-    for (int k = 0; k < 3; k++) {
-        double s = 0.0;
-        for (long r = R->o[k]; r < R->o[k + 1]; r++) {
-            if (!isfinite(m->lb[r]) && !isfinite(m->ub[r]))
-                continue;
-            /* the unshifted values: c + (the shift) = c - lb + bound; use |c|, |lb|, |ub| */
-            s = fmax(s, fabs(m->c[r]));
-            if (isfinite(m->lb[r]))
-                s = fmax(s, fabs(m->lb[r]));
-            if (isfinite(m->ub[r]))
-                s = fmax(s, fabs(m->ub[r]));
-        }
-        res->R[k] = s;
+    /* row scales (|c|, |lb|, |ub| of the rows with a bound), primal residuals
+     * r_l = c - lb - s_l, r_u = ub - c - s_u, the gap sum s z, Gamma (qp_ipm.h) */
+    for (int k = 0; k < 3; k++)
+        res->R[k] = 0.0;
+    FOR_BOUNDED(R, r)
+    {
+        const double h = dmax(m->hl[r], m->hu[r]);
+        res->R[k_] = dmax(res->R[k_], h * dmax(fabs(m->c[r]), dmax(fabs(m->lb[r]), fabs(m->ub[r]))));
     }
     /* and the unshifted values: |u_k + du| for the input and rate rows (a rate is the
      * difference of two inputs, rounded as they are), |z_hat + T du| for the output rows */
     double su = 0.0, sz2 = 0.0;
     for (long i = 0; i < Nu; i++)
-        su = fmax(su, fabs(qp->u[i] + m->v[i]));
+        su = dmax(su, fabs(qp->u[i] + m->v[i]));
     if (R->has[2] && qp->zhat)
         for (long i = 0; i < Nz; i++)
-            sz2 = fmax(sz2, fabs(qp->zhat[i] + m->tv[i]));
-    res->R[0] = fmax(res->R[0], su);
-    res->R[1] = fmax(res->R[1], su);
-    res->R[2] = fmax(res->R[2], sz2);
+            sz2 = dmax(sz2, fabs(qp->zhat[i] + m->tv[i]));
+    res->R[0] = dmax(res->R[0], su);
+    res->R[1] = dmax(res->R[1], su);
+    res->R[2] = dmax(res->R[2], sz2);
     for (int k = 0; k < 3; k++)
         if (!(res->R[k] > 0.0))
             res->R[k] = 1.0;
-    double feas = 0.0, sz = 0.0, worst_comp = -1.0, Gamma = 0.0;
-    long count = 0;
-    res->feas_row = res->comp_row = -1;
-    for (int k = 0; k < 3; k++)
-        for (long r = R->o[k]; r < R->o[k + 1]; r++) {
-            if (isfinite(m->lb[r])) {
-                double rp = fabs(m->c[r] - m->lb[r] - m->sl[r]) / res->R[k];
-                if (rp > feas) {
-                    feas = rp;
-                    res->feas_row = r;
-                }
-                double p = m->sl[r] * m->zl[r];
-                sz += p;
-                if (p > worst_comp) {
-                    worst_comp = p;
-                    res->comp_row = r;
-                }
-                Gamma -= m->lb[r] * m->zl[r];
-                count++;
-            }
-            if (isfinite(m->ub[r])) {
-                double rp = fabs(m->ub[r] - m->c[r] - m->su[r]) / res->R[k];
-                if (rp > feas) {
-                    feas = rp;
-                    res->feas_row = r;
-                }
-                double p = m->su[r] * m->zu[r];
-                sz += p;
-                if (p > worst_comp) {
-                    worst_comp = p;
-                    res->comp_row = r;
-                }
-                Gamma += m->ub[r] * m->zu[r];
-                count++;
-            }
-        }
+    double feas = 0.0, sz = 0.0, Gamma = 0.0, count = 0.0;
+    FOR_BOUNDED(R, r)
+    {
+        const double rl = m->hl[r] * fabs(m->c[r] - m->lb[r] - m->sl[r]);
+        const double ru = m->hu[r] * fabs(m->ub[r] - m->c[r] - m->su[r]);
+        feas = dmax(feas, dmax(rl, ru) / res->R[k_]);
+        sz += m->sl[r] * m->zl[r] + m->su[r] * m->zu[r]; /* z = 0 on a side without a bound */
+        Gamma += m->ub[r] * m->zu[r] - m->lb[r] * m->zl[r];
+        count += m->hl[r] + m->hu[r];
+    }
     const double J = objective(qp, N, m->v, m->tv, m->af);
     res->feas = feas;
-    res->mu = count ? sz / (double)count : 0.0;
+    res->mu = count > 0.0 ? sz / count : 0.0;
     res->gap = J > 0.0 ? sz / J : (sz == 0.0 ? 0.0 : INFINITY);
     res->Gamma = Gamma;
 }
 
-/* The largest step in (0, 1] that keeps s and z non-negative. */
-static double max_step(const eilc_qp_ipm *m, long nr)
+/* The largest step in (0, 1] that keeps s and z non-negative (a side without a bound has a
+ * zero step). */
+static double max_step(const eilc_qp_ipm *m, const rows *R)
 {
     double a = 1.0;
-    for (long r = 0; r < nr; r++) {
-        if (isfinite(m->lb[r])) {
-            if (m->dsl[r] < 0.0)
-                a = fmin(a, -m->sl[r] / m->dsl[r]);
-            if (m->dzl[r] < 0.0)
-                a = fmin(a, -m->zl[r] / m->dzl[r]);
-        }
-        if (isfinite(m->ub[r])) {
-            if (m->dsu[r] < 0.0)
-                a = fmin(a, -m->su[r] / m->dsu[r]);
-            if (m->dzu[r] < 0.0)
-                a = fmin(a, -m->zu[r] / m->dzu[r]);
-        }
+    FOR_BOUNDED(R, r)
+    {
+        const double x1 = m->dsl[r] < 0.0 ? -m->sl[r] / m->dsl[r] : 1.0;
+        const double x2 = m->dzl[r] < 0.0 ? -m->zl[r] / m->dzl[r] : 1.0;
+        const double x3 = m->dsu[r] < 0.0 ? -m->su[r] / m->dsu[r] : 1.0;
+        const double x4 = m->dzu[r] < 0.0 ? -m->zu[r] / m->dzu[r] : 1.0;
+        const double x = x1 < x2 ? x1 : x2, y = x3 < x4 ? x3 : x4;
+        const double b = x < y ? x : y;
+        a = b < a ? b : a;
     }
     return a;
 }
@@ -340,13 +325,12 @@ static double max_step(const eilc_qp_ipm *m, long nr)
 static eilc_status newton(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                           const eilc_qp_problem *qp, const rows *R, eilc_error *err)
 {
-    const long N = R->N, Nu = N * R->nu, Nz = N * R->nz, nr = R->nr;
-    for (long r = 0; r < nr; r++) {
-        double rho = 0.0;
-        if (isfinite(m->lb[r]))
-            rho -= (m->rcl[r] + m->zl[r] * (m->c[r] - m->lb[r] - m->sl[r])) / m->sl[r];
-        if (isfinite(m->ub[r]))
-            rho += (m->rcu[r] + m->zu[r] * (m->ub[r] - m->c[r] - m->su[r])) / m->su[r];
+    const long N = R->N, Nu = N * R->nu, Nz = N * R->nz;
+    memset(m->w, 0, sizeof(double) * (size_t)R->nr);
+    FOR_BOUNDED(R, r)
+    { /* rc = 0 and z = 0 on a side without a bound, s = 1 */
+        const double rho = (m->rcu[r] + m->zu[r] * (m->ub[r] - m->c[r] - m->su[r])) / m->su[r] -
+                           (m->rcl[r] + m->zl[r] * (m->c[r] - m->lb[r] - m->sl[r])) / m->sl[r];
         m->w[r] = m->zu[r] - m->zl[r] - rho;
     }
     double *a = rhs_a(m);
@@ -357,19 +341,12 @@ static eilc_status newton(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     if (st != EILC_OK)
         return st;
     rows_value(R, m->dv, m->dz, m->dc);
-    for (long r = 0; r < nr; r++) {
-        if (isfinite(m->lb[r])) {
-            m->dsl[r] = m->dc[r] + (m->c[r] - m->lb[r] - m->sl[r]);
-            m->dzl[r] = -(m->rcl[r] + m->zl[r] * m->dsl[r]) / m->sl[r];
-        } else {
-            m->dsl[r] = m->dzl[r] = 0.0;
-        }
-        if (isfinite(m->ub[r])) {
-            m->dsu[r] = (m->ub[r] - m->c[r] - m->su[r]) - m->dc[r];
-            m->dzu[r] = -(m->rcu[r] + m->zu[r] * m->dsu[r]) / m->su[r];
-        } else {
-            m->dsu[r] = m->dzu[r] = 0.0;
-        }
+    FOR_BOUNDED(R, r)
+    {
+        m->dsl[r] = m->hl[r] * (m->dc[r] + (m->c[r] - m->lb[r] - m->sl[r]));
+        m->dzl[r] = -(m->rcl[r] + m->zl[r] * m->dsl[r]) / m->sl[r];
+        m->dsu[r] = m->hu[r] * ((m->ub[r] - m->c[r] - m->su[r]) - m->dc[r]);
+        m->dzu[r] = -(m->rcu[r] + m->zu[r] * m->dsu[r]) / m->su[r];
     }
     return EILC_OK;
 }
@@ -423,7 +400,7 @@ static void curvatures(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     h[2] = tau > 0.0 ? hu / tau : hu;
 }
 
-/* The initial slacks and multipliers: s = max(c - lb, 0) + theta, theta = max(1.5 x the
+/* The initial slacks and multipliers: s = max(c - lb, 0) + theta, theta = max(the
  * largest violation, 0.01 x the rows' scale), z = h theta^2 / s (so that s z = h theta^2 is
  * the same for the rows of a kind, and z/s = h on the rows at the bound). */
 static void initial_point(eilc_qp_ipm *m, const rows *R, const double h[3])
@@ -431,28 +408,28 @@ static void initial_point(eilc_qp_ipm *m, const rows *R, const double h[3])
     for (int k = 0; k < 3; k++) {
         double viol = 0.0, scale = 0.0;
         for (long r = R->o[k]; r < R->o[k + 1]; r++) {
-            if (isfinite(m->lb[r])) {
+            if (m->hl[r] != 0.0) {
                 viol = fmax(viol, m->lb[r] - m->c[r]);
                 scale = fmax(scale, fabs(m->lb[r]));
             }
-            if (isfinite(m->ub[r])) {
+            if (m->hu[r] != 0.0) {
                 viol = fmax(viol, m->c[r] - m->ub[r]);
                 scale = fmax(scale, fabs(m->ub[r]));
             }
-            if (isfinite(m->lb[r]) || isfinite(m->ub[r]))
+            if (m->hl[r] != 0.0 || m->hu[r] != 0.0)
                 scale = fmax(scale, fabs(m->c[r]));
         }
         if (!(scale > 0.0))
             scale = 1.0;
-        const double theta = fmax(1.5 * viol, 1e-2 * scale), mu = h[k] * theta * theta;
+        const double theta = fmax(viol, 1e-2 * scale), mu = h[k] * theta * theta;
         for (long r = R->o[k]; r < R->o[k + 1]; r++) {
             m->sl[r] = m->su[r] = 1.0;
             m->zl[r] = m->zu[r] = 0.0;
-            if (isfinite(m->lb[r])) {
+            if (m->hl[r] != 0.0) {
                 m->sl[r] = fmax(m->c[r] - m->lb[r], 0.0) + theta;
                 m->zl[r] = mu / m->sl[r];
             }
-            if (isfinite(m->ub[r])) {
+            if (m->hu[r] != 0.0) {
                 m->su[r] = fmax(m->ub[r] - m->c[r], 0.0) + theta;
                 m->zu[r] = mu / m->su[r];
             }
@@ -491,8 +468,8 @@ static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     *accepted = false;
     for (int k = 0; k < 3; k++)
         for (long r = R->o[k]; r < R->o[k + 1]; r++) {
-            bool al = isfinite(m->lb[r]) && m->zl[r] > m->sl[r];
-            bool au = isfinite(m->ub[r]) && m->zu[r] > m->su[r];
+            bool al = m->hl[r] != 0.0 && m->zl[r] > m->sl[r];
+            bool au = m->hu[r] != 0.0 && m->zu[r] > m->su[r];
             if (al && au) { /* an equality row, or the side with the larger z/s */
                 if (m->zl[r] * m->su[r] >= m->zu[r] * m->sl[r])
                     au = false;
@@ -580,7 +557,8 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         rows_value(R, m->v, m->tv, m->c);
         bool inside = true;
         for (long r = 0; r < R->nr && inside; r++)
-            inside = m->c[r] >= m->lb[r] && m->c[r] <= m->ub[r];
+            inside = (m->hl[r] == 0.0 || m->c[r] >= m->lb[r]) &&
+                     (m->hu[r] == 0.0 || m->c[r] <= m->ub[r]);
         if (inside) {
             for (long r = 0; r < R->nr; r++) {
                 m->zl[r] = m->zu[r] = m->y[r] = 0.0;
@@ -648,9 +626,8 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         (*iters)++;
 
         /* Sigma = z_l/s_l + z_u/s_u; factor H + G'Sigma G */
-        for (long r = 0; r < R->nr; r++)
-            m->sig[r] = (isfinite(m->lb[r]) ? m->zl[r] / m->sl[r] : 0.0) +
-                        (isfinite(m->ub[r]) ? m->zu[r] / m->su[r] : 0.0);
+        FOR_BOUNDED(R, r)
+        m->sig[r] = m->zl[r] / m->sl[r] + m->zu[r] / m->su[r];
         eilc_error ferr = EILC_ERROR_INIT;
         st = ops->factor(ctx, qp, R->has[0] ? m->sig : NULL, R->has[1] ? m->sig + R->o[1] : NULL,
                          R->has[2] ? m->sig + R->o[2] : NULL, &ferr);
@@ -668,54 +645,44 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         }
 
         /* predictor (affine scaling): rc = s z */
-        for (long r = 0; r < R->nr; r++) {
+        FOR_BOUNDED(R, r)
+        {
             m->rcl[r] = m->sl[r] * m->zl[r];
             m->rcu[r] = m->su[r] * m->zu[r];
         }
         st = newton(m, ops, ctx, qp, R, err);
         if (st != EILC_OK)
             return st;
-        const double aa = max_step(m, R->nr);
-        double sz = 0.0;
-        long count = 0;
-        for (long r = 0; r < R->nr; r++) {
-            if (isfinite(m->lb[r])) {
-                sz += (m->sl[r] + aa * m->dsl[r]) * (m->zl[r] + aa * m->dzl[r]);
-                count++;
-            }
-            if (isfinite(m->ub[r])) {
-                sz += (m->su[r] + aa * m->dsu[r]) * (m->zu[r] + aa * m->dzu[r]);
-                count++;
-            }
+        const double aa = max_step(m, R);
+        double sz = 0.0, count = 0.0;
+        FOR_BOUNDED(R, r)
+        { /* z = 0, dz = 0 on a side without a bound */
+            sz += (m->sl[r] + aa * m->dsl[r]) * (m->zl[r] + aa * m->dzl[r]) +
+                  (m->su[r] + aa * m->dsu[r]) * (m->zu[r] + aa * m->dzu[r]);
+            count += m->hl[r] + m->hu[r];
         }
-        const double mu = res->mu, mu_aff = count ? sz / (double)count : 0.0;
+        const double mu = res->mu, mu_aff = count > 0.0 ? sz / count : 0.0;
         const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
         const double sigma = fmin(1.0, ratio * ratio * ratio);
 
         /* corrector: rc = s z + ds_aff dz_aff - sigma mu */
-        for (long r = 0; r < R->nr; r++) {
-            m->rcl[r] = isfinite(m->lb[r])
-                            ? m->sl[r] * m->zl[r] + m->dsl[r] * m->dzl[r] - sigma * mu
-                            : 0.0;
-            m->rcu[r] = isfinite(m->ub[r])
-                            ? m->su[r] * m->zu[r] + m->dsu[r] * m->dzu[r] - sigma * mu
-                            : 0.0;
+        FOR_BOUNDED(R, r)
+        {
+            m->rcl[r] = m->hl[r] * (m->sl[r] * m->zl[r] + m->dsl[r] * m->dzl[r] - sigma * mu);
+            m->rcu[r] = m->hu[r] * (m->su[r] * m->zu[r] + m->dsu[r] * m->dzu[r] - sigma * mu);
         }
         st = newton(m, ops, ctx, qp, R, err);
         if (st != EILC_OK)
             return st;
-        const double alpha = fmin(1.0, tau * max_step(m, R->nr));
+        const double alpha = fmin(1.0, tau * max_step(m, R));
         for (long i = 0; i < Nu; i++)
             m->v[i] += alpha * m->dv[i];
-        for (long r = 0; r < R->nr; r++) {
-            if (isfinite(m->lb[r])) {
-                m->sl[r] += alpha * m->dsl[r];
-                m->zl[r] += alpha * m->dzl[r];
-            }
-            if (isfinite(m->ub[r])) {
-                m->su[r] += alpha * m->dsu[r];
-                m->zu[r] += alpha * m->dzu[r];
-            }
+        FOR_BOUNDED(R, r)
+        {
+            m->sl[r] += alpha * m->dsl[r];
+            m->zl[r] += alpha * m->dzl[r];
+            m->su[r] += alpha * m->dsu[r];
+            m->zu[r] += alpha * m->dzu[r];
         }
         for (long i = 0; i < Nu; i++)
             if (!isfinite(m->v[i]))
@@ -806,7 +773,7 @@ static eilc_status diagnose(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         describe_row(&R, r, &kind, &t, &comp);
         for (int side = 0; side < 2; side++) {
             double z = side ? m->zu[r] : m->zl[r];
-            if (!(side ? isfinite(m->ub[r]) : isfinite(m->lb[r])))
+            if (!(side ? m->hu[r] != 0.0 : m->hl[r] != 0.0))
                 continue;
             if (t == hi && z > best) {
                 best = z;
@@ -882,29 +849,43 @@ eilc_status eilc_qp_ipm_solve(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         int kind, comp;
         long t;
         double f = res.feas / set->tol, s = res.stat / set->tol, g = res.gap / set->tol;
-        if (f >= s && f >= g && res.feas_row >= 0) {
-            describe_row(&R, res.feas_row, &kind, &t, &comp);
-            bool upper = isfinite(m->ub[res.feas_row]) &&
-                         (!isfinite(m->lb[res.feas_row]) ||
-                          fabs(m->ub[res.feas_row] - m->c[res.feas_row] - m->su[res.feas_row]) >=
-                              fabs(m->c[res.feas_row] - m->lb[res.feas_row] - m->sl[res.feas_row]));
+        /* the row with the largest primal residual, and the one with the largest s z */
+        long feas_row = -1, comp_row = -1;
+        bool feas_upper = false, comp_upper = false;
+        double fw = -1.0, cw = -1.0;
+        FOR_BOUNDED(&R, r)
+        {
+            const double rl = m->hl[r] * fabs(m->c[r] - m->lb[r] - m->sl[r]) / res.R[k_];
+            const double ru = m->hu[r] * fabs(m->ub[r] - m->c[r] - m->su[r]) / res.R[k_];
+            if (dmax(rl, ru) > fw) {
+                fw = dmax(rl, ru);
+                feas_row = r;
+                feas_upper = ru >= rl;
+            }
+            const double pl = m->sl[r] * m->zl[r], pu = m->su[r] * m->zu[r];
+            if (dmax(pl, pu) > cw) {
+                cw = dmax(pl, pu);
+                comp_row = r;
+                comp_upper = pu >= pl;
+            }
+        }
+        if (f >= s && f >= g && feas_row >= 0) {
+            describe_row(&R, feas_row, &kind, &t, &comp);
             return eilc_error_set(err, EILC_STATUS_QP_NOT_CONVERGED,
                                   "the constrained update did not converge in %d interior-point "
                                   "iterations: t = %ld: %s[%d] is not yet met (residual %.3g of "
                                   "the rows' scale; stationarity %.3g, gap %.3g)",
-                                  iters, t, side_name(kind, upper), comp, res.feas, res.stat,
+                                  iters, t, side_name(kind, feas_upper), comp, res.feas, res.stat,
                                   res.gap);
         }
-        if (g >= s && res.comp_row >= 0) {
-            describe_row(&R, res.comp_row, &kind, &t, &comp);
-            bool upper = m->su[res.comp_row] * m->zu[res.comp_row] >=
-                         m->sl[res.comp_row] * m->zl[res.comp_row];
+        if (g >= s && comp_row >= 0) {
+            describe_row(&R, comp_row, &kind, &t, &comp);
             return eilc_error_set(err, EILC_STATUS_QP_NOT_CONVERGED,
                                   "the constrained update did not converge in %d interior-point "
                                   "iterations: t = %ld: %s[%d] is neither active nor inactive yet "
                                   "(gap %.3g of the objective; feasibility %.3g, stationarity "
                                   "%.3g)",
-                                  iters, t, side_name(kind, upper), comp, res.gap, res.feas,
+                                  iters, t, side_name(kind, comp_upper), comp, res.gap, res.feas,
                                   res.stat);
         }
         return eilc_error_set(err, EILC_STATUS_QP_NOT_CONVERGED,

@@ -45,7 +45,8 @@ typedef struct {
     long N;
     int n, nu, nz;
     long nr;                       ///< rows, N (2 nu + nz)
-    double *lb, *ub;               ///< shifted bounds per row (-/+INFINITY: none)
+    double *lb, *ub;               ///< shifted bounds per row (0 where there is none)
+    double *hl, *hu;               ///< 1 where the row has a lower / upper bound, else 0
     double *c;                     ///< row values G du
     double *sl, *su, *zl, *zu;     ///< slacks and multipliers
     double *dsl, *dsu, *dzl, *dzu; ///< the step

@@ -2,6 +2,7 @@
 #include "ilc/qp_riccati.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <string.h>
 
 #include "math/linalg.h"
@@ -72,27 +73,32 @@ EILC_SMALL_INLINE eilc_status factor_body(eilc_qp_riccati_ws *ws, const eilc_qp_
                                           const double *sig_z, eilc_error *err, const int n,
                                           const int nu, const int nz, const int nx)
 {
+    /* With P = [Pxx Pxw; Pwx Pww] (blocks n, nu) and Abar = [A 0; 0 0], Bbar = [B; I], the
+     * products of qp_riccati.h need only the blocks:
+     *   K = Pxx B + Pxw,  g = R + B'K + Pwx B + Pww,
+     *   Lnum = [K'A + D'MC,  -diag(Sigma_du)],
+     *   P+ = [C'MC + A'Pxx A, 0; 0, diag(Sigma_du)] - Lnum'L
+     * (without a rate bound, nx = n: the w blocks vanish). */
     const eilc_ltv *sys = qp->sys;
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
+    const bool aug = nx > n;
     double *P = ws->P, *Pn = ws->Pn;
-    double *Ab = ws->tmp, *PA = Ab + nx * nx, *X = PA + nx * nx, *Q = X + nx * nx;
-    double *Bb = Q + nx * nx, *PB = Bb + nx * nu, *S = PB + nx * nu, *Lnum = S + nx * nu;
-    double *M = Lnum + nu * nx, *MC = M + nz * nz, *MD = MC + nz * n, *g = MD + nz * nu;
+    double *restrict PA = ws->tmp, *restrict K = PA + n * n, *restrict Lnum = K + n * nu;
+    double *restrict M = Lnum + nu * nx, *restrict MC = M + nz * nz, *restrict MD = MC + nz * n;
+    double *restrict g = MD + nz * nu;
 
     memset(Pn, 0, sizeof(double) * (size_t)(nx * nx));
-    memset(Ab, 0, sizeof(double) * (size_t)(nx * nx));
-    memset(Bb, 0, sizeof(double) * (size_t)(nx * nu));
-    for (int l = n; l < nx; l++) /* w(t+1) = v(t) */
-        EILC_AT(Bb, nx, l, l - n) = 1.0;
-
     for (long t = N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
-        const double *C = sys->C + (size_t)t * sys->sC;
-        const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
-        const double *Ut = qp->U ? qp->U + (size_t)t * snz : NULL;
+        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict B = sys->B + (size_t)t * sys->sB;
+        const double *restrict C = sys->C + (size_t)t * sys->sC;
+        const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
+        const double *restrict Ut = qp->U ? qp->U + (size_t)t * snz : NULL;
+        const double *restrict Pp = Pn;
+        double *restrict Pt = P;
 
-        /* M = W(t) + diag(Sigma_z(t)), W = U'U */
+        /* M = W(t) + diag(Sigma_z(t)), W = U'U; MC = M C, MD = M D */
         for (int j = 0; j < nz; j++)
             for (int i = 0; i < nz; i++) {
                 double s = 0.0;
@@ -110,65 +116,54 @@ EILC_SMALL_INLINE eilc_status factor_body(eilc_qp_riccati_ws *ws, const eilc_qp_
         if (D)
             eilc_small_mul(nz, nz, nu, M, D, MD);
 
-        /* Q = [C'MC 0; 0 diag(Sigma_du)], S = [C'MD; -diag(Sigma_du)],
-         * R = D'MD + Wu + lambda I + diag(Sigma_u + Sigma_du) (into g, B'PB added below) */
-        for (int j = 0; j < nx; j++)
-            for (int i = 0; i < nx; i++) {
-                double s = 0.0;
-                if (i < n && j < n)
-                    for (int k = 0; k < nz; k++)
-                        s += EILC_AT(C, nz, k, i) * EILC_AT(MC, nz, k, j);
-                EILC_AT(Q, nx, i, j) = s;
-            }
-        for (int j = 0; j < nu; j++)
-            for (int i = 0; i < nx; i++) {
-                double s = 0.0;
-                if (i < n && D)
-                    for (int k = 0; k < nz; k++)
-                        s += EILC_AT(C, nz, k, i) * EILC_AT(MD, nz, k, j);
-                EILC_AT(S, nx, i, j) = s;
-            }
-        if (nx > n)
-            for (int l = 0; l < nu; l++) {
-                const double sd = sig_du ? sig_du[t * nu + l] : 0.0;
-                EILC_AT(Q, nx, n + l, n + l) = sd;
-                EILC_AT(S, nx, n + l, l) = -sd;
-            }
-        for (int i = 0; i < n; i++)
-            for (int j = 0; j < n; j++)
-                EILC_AT(Ab, nx, i, j) = EILC_AT(A, n, i, j);
+        /* K = Pxx B + Pxw */
         for (int l = 0; l < nu; l++)
-            for (int i = 0; i < n; i++)
-                EILC_AT(Bb, nx, i, l) = EILC_AT(B, n, i, l);
-
-        /* g = R + Bbar'P Bbar */
-        eilc_small_mul(nx, nx, nu, Pn, Bb, PB);
-        eilc_small_mul_tn(nu, nx, nu, Bb, PB, g);
+            for (int i = 0; i < n; i++) {
+                double s = aug ? EILC_AT(Pp, nx, i, n + l) : 0.0;
+                for (int k = 0; k < n; k++)
+                    s += EILC_AT(Pp, nx, i, k) * EILC_AT(B, n, k, l);
+                EILC_AT(K, n, i, l) = s;
+            }
+        /* g = Wu + lambda I + diag(Sigma_u + Sigma_du) + D'MD + B'K + Pwx B + Pww */
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < nu; i++) {
-                double r = EILC_AT(qp->Wu, nu, i, j) + (i == j ? qp->lambda : 0.0);
+                double r = EILC_AT(qp->Wu, nu, i, j);
+                for (int k = 0; k < n; k++)
+                    r += EILC_AT(B, n, k, i) * EILC_AT(K, n, k, j);
+                if (aug) {
+                    r += EILC_AT(Pp, nx, n + i, n + j);
+                    for (int k = 0; k < n; k++)
+                        r += EILC_AT(Pp, nx, n + i, k) * EILC_AT(B, n, k, j);
+                }
                 if (D)
                     for (int k = 0; k < nz; k++)
                         r += EILC_AT(D, nz, k, i) * EILC_AT(MD, nz, k, j);
-                if (i == j) {
-                    if (sig_u)
-                        r += sig_u[t * nu + i];
-                    if (sig_du)
-                        r += sig_du[t * nu + i];
-                }
-                EILC_AT(g, nu, i, j) += r;
+                if (i == j)
+                    r += qp->lambda + (sig_u ? sig_u[t * nu + i] : 0.0) +
+                         (sig_du ? sig_du[t * nu + i] : 0.0);
+                EILC_AT(g, nu, i, j) = r;
             }
         eilc_small_symmetrize(nu, g);
 
-        /* Lnum = Bbar'P Abar + S' */
-        eilc_small_mul(nx, nx, nx, Pn, Ab, PA);
-        eilc_small_mul_tn(nu, nx, nx, Bb, PA, Lnum);
-        for (int j = 0; j < nx; j++)
-            for (int l = 0; l < nu; l++)
-                EILC_AT(Lnum, nu, l, j) += EILC_AT(S, nx, j, l);
+        /* Lnum = [K'A + D'MC, -diag(Sigma_du)] */
+        for (int j = 0; j < n; j++)
+            for (int l = 0; l < nu; l++) {
+                double s = 0.0;
+                for (int k = 0; k < n; k++)
+                    s += EILC_AT(K, n, k, l) * EILC_AT(A, n, k, j);
+                if (D)
+                    for (int k = 0; k < nz; k++)
+                        s += EILC_AT(D, nz, k, l) * EILC_AT(MC, nz, k, j);
+                EILC_AT(Lnum, nu, l, j) = s;
+            }
+        if (aug)
+            for (int j = 0; j < nu; j++)
+                for (int l = 0; l < nu; l++)
+                    EILC_AT(Lnum, nu, l, n + j) = l == j && sig_du ? -sig_du[t * nu + l] : 0.0;
 
         /* L = g^-1 Lnum by Cholesky (g kept factored for the solves) */
-        double *Gt = ws->G + (size_t)t * (size_t)(nu * nu), *Lt = ws->L + (size_t)t * (size_t)(nu * nx);
+        double *restrict Gt = ws->G + (size_t)t * (size_t)(nu * nu);
+        double *restrict Lt = ws->L + (size_t)t * (size_t)(nu * nx);
         if (!eilc_all_finite(g, nu * nu))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "constrained update, Riccati recursion: g is not finite at t = "
@@ -183,12 +178,30 @@ EILC_SMALL_INLINE eilc_status factor_body(eilc_qp_riccati_ws *ws, const eilc_qp_
         memcpy(Lt, Lnum, sizeof(double) * (size_t)(nu * nx));
         eilc_small_chol_solve(nu, Gt, nx, Lt);
 
-        /* P_t = Q + Abar'P Abar - Lnum'L */
-        eilc_small_mul_tn(nx, nx, nx, Ab, PA, P);
-        eilc_small_mul_tn(nx, nu, nx, Lnum, Lt, X);
-        for (int i = 0; i < nx * nx; i++)
-            P[i] += Q[i] - X[i];
-        eilc_small_symmetrize(nx, P);
+        /* P+ = [C'MC + A'Pxx A, 0; 0, diag(Sigma_du)] - Lnum'L (upper triangle, mirrored) */
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                double s = 0.0;
+                for (int k = 0; k < n; k++)
+                    s += EILC_AT(Pp, nx, i, k) * EILC_AT(A, n, k, j);
+                EILC_AT(PA, n, i, j) = s;
+            }
+        for (int j = 0; j < nx; j++)
+            for (int i = 0; i <= j; i++) {
+                double s = 0.0;
+                if (j < n) {
+                    for (int k = 0; k < n; k++)
+                        s += EILC_AT(A, n, k, i) * EILC_AT(PA, n, k, j);
+                    for (int k = 0; k < nz; k++)
+                        s += EILC_AT(C, nz, k, i) * EILC_AT(MC, nz, k, j);
+                } else if (i == j && sig_du) {
+                    s = sig_du[t * nu + (j - n)];
+                }
+                for (int l = 0; l < nu; l++)
+                    s -= EILC_AT(Lnum, nu, l, i) * EILC_AT(Lt, nu, l, j);
+                EILC_AT(Pt, nx, i, j) = s;
+                EILC_AT(Pt, nx, j, i) = s;
+            }
         if (!eilc_all_finite(P, nx * nx) || !eilc_all_finite(Lt, nu * nx))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "constrained update, Riccati recursion: P_t is not finite at t "
@@ -213,18 +226,21 @@ EILC_SMALL_INLINE void solve_body(eilc_qp_riccati_ws *ws, const eilc_qp_problem 
     double *p = ws->p, *pn = ws->pn, rhs[EILC_SMALL_MAX], x[EILC_SMALL_MAX], xn[EILC_SMALL_MAX];
     memset(pn, 0, sizeof(double) * (size_t)nx);
     for (long t = N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
-        const double *C = sys->C + (size_t)t * sys->sC;
-        const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
-        const double *at = a + t * nz, *bt = b + t * nu;
-        const double *Gt = ws->G + (size_t)t * (size_t)(nu * nu);
-        const double *Lt = ws->L + (size_t)t * (size_t)(nu * nx);
-        double *lt = ws->l + (size_t)t * (size_t)nu;
+        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict B = sys->B + (size_t)t * sys->sB;
+        const double *restrict C = sys->C + (size_t)t * sys->sC;
+        const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
+        const double *restrict at = a + t * nz, *restrict bt = b + t * nu;
+        const double *restrict Gt = ws->G + (size_t)t * (size_t)(nu * nu);
+        const double *restrict Lt = ws->L + (size_t)t * (size_t)(nu * nx);
+        double *restrict lt = ws->l + (size_t)t * (size_t)nu;
+        const double *restrict pp = pn;
+        double *restrict pt = p;
         /* rhs = Bbar'p + s, s = D'a + b; l = g^-1 rhs */
         for (int j = 0; j < nu; j++) {
-            double s = bt[j] + (nx > n ? pn[n + j] : 0.0);
+            double s = bt[j] + (nx > n ? pp[n + j] : 0.0);
             for (int k = 0; k < n; k++)
-                s += EILC_AT(B, n, k, j) * pn[k];
+                s += EILC_AT(B, n, k, j) * pp[k];
             if (D)
                 for (int k = 0; k < nz; k++)
                     s += EILC_AT(D, nz, k, j) * at[k];
@@ -237,13 +253,13 @@ EILC_SMALL_INLINE void solve_body(eilc_qp_riccati_ws *ws, const eilc_qp_problem 
             double s = 0.0;
             if (i < n) {
                 for (int k = 0; k < n; k++)
-                    s += EILC_AT(A, n, k, i) * pn[k];
+                    s += EILC_AT(A, n, k, i) * pp[k];
                 for (int k = 0; k < nz; k++)
                     s += EILC_AT(C, nz, k, i) * at[k];
             }
             for (int j = 0; j < nu; j++)
                 s -= EILC_AT(Lt, nu, j, i) * rhs[j];
-            p[i] = s;
+            pt[i] = s;
         }
         double *sw = pn;
         pn = p;
@@ -252,12 +268,13 @@ EILC_SMALL_INLINE void solve_body(eilc_qp_riccati_ws *ws, const eilc_qp_problem 
     /* forward: v = -L x - l, dz = C xi + D v, xi+ = A xi + B v, w+ = v */
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (long t = 0; t < N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
-        const double *C = sys->C + (size_t)t * sys->sC;
-        const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
-        const double *Lt = ws->L + (size_t)t * (size_t)(nu * nx);
-        const double *lt = ws->l + (size_t)t * (size_t)nu;
-        double *vt = dv + t * nu, *zt = dz + t * nz;
+        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict B = sys->B + (size_t)t * sys->sB;
+        const double *restrict C = sys->C + (size_t)t * sys->sC;
+        const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
+        const double *restrict Lt = ws->L + (size_t)t * (size_t)(nu * nx);
+        const double *restrict lt = ws->l + (size_t)t * (size_t)nu;
+        double *restrict vt = dv + t * nu, *restrict zt = dz + t * nz;
         for (int j = 0; j < nu; j++) {
             double s = -lt[j];
             for (int k = 0; k < nx; k++)
