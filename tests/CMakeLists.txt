@@ -18,6 +18,18 @@ foreach(src ${EILC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
 
+# The constrained ILC update (issue 20) against Clarabel and OSQP from PyPI: tests/qp_dump.c
+# writes problems and both solvers' answers, tests/qp_reference.py solves them again
+# (tests/qp_reference.sh; tools/pyenv.sh makes the virtual environment under build/ with pip).
+add_executable(qp_dump qp_dump.c testutil.c)
+target_include_directories(qp_dump PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}
+                                           ${CMOCKA_INCLUDE_DIR})
+target_link_libraries(qp_dump PRIVATE eilc_core ${CMOCKA_LIBRARY})
+target_compile_options(qp_dump PRIVATE -Wall -Wextra $<$<BOOL:${EILC_WERROR}>:-Werror>)
+add_test(NAME qp_reference
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/qp_reference.sh $<TARGET_FILE:qp_dump> ${CMAKE_BINARY_DIR}/pyenv-qp)
+set_tests_properties(qp_reference PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" TIMEOUT 900)
+
 # The C tool against the numpy implementation of SPEC.md, run live on configurations without a
 # checked-in CSV (tests/reference/check_live.sh; needs /usr/bin/python3 with numpy and PyYAML).
 add_test(NAME numpy_reference_live

@@ -4,6 +4,8 @@
 #                          cmocka, Python 3 with numpy, PyYAML and matplotlib, GNU parallel
 #                          and GNU time (tests and benchmark)
 #   tools/deps.sh --dev    also clang (fuzzing), valgrind, hyperfine
+#   tools/deps.sh --qp     also Python's venv module, for tools/pyenv.sh (Clarabel and OSQP
+#                          from PyPI for the constrained update's reference test and benchmark)
 # Runs apt-get as root, or through sudo when not root. Does nothing when all are installed.
 set -euo pipefail
 
@@ -11,6 +13,9 @@ pkgs=(build-essential cmake pkg-config liblapacke-dev libopenblas-dev libyaml-de
       python3 python3-numpy python3-yaml python3-matplotlib parallel time)
 if [ "${1:-}" = "--dev" ]; then
   pkgs+=(clang libclang-rt-14-dev valgrind hyperfine)
+fi
+if [ "${1:-}" = "--qp" ]; then
+  pkgs+=(python3-venv)
 fi
 
 missing=()
