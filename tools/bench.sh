@@ -12,7 +12,8 @@
 #   summary.txt      growth exponents, GFlop/s, end-to-end wall times of configs/paper.yaml with
 #                    each solver, peak memory at N = 4000, and the ratio to the numpy
 #                    implementation of SPEC.md (tests/reference/eilc_ref.py), the particle
-#                    filter's particle-steps per second against numpy (pf_c.csv, pf_numpy.csv)
+#                    filter's particle-steps per second against numpy (pf_c.csv, pf_numpy.csv),
+#                    the constrained update against the unconstrained one and OSQP (qp.csv)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,7 +24,7 @@ runs=100
 
 tools/deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$(nproc)" --target eilc eilc_bench eilc_bench_pf >/dev/null
+cmake --build build -j "$(nproc)" --target eilc eilc_bench eilc_bench_pf eilc_bench_qp >/dev/null
 py=$(tools/python.sh)
 out=results/bench
 mkdir -p "$out"
@@ -192,5 +193,34 @@ for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2]))
     print("%9d %5d %14.3g %14.3g %14.3g %7.1fx" % (np_, T, v, c[("joint", np_, T)], n[(model, np_, T)],
                                                    v / n[(model, np_, T)]))
 PY
+say ""
+# 7. The constrained update (issue 20): the Riccati interior-point solver with input, rate and
+# output bounds against the unconstrained Riccati update, N = 250 ... 1e5 (targets: <= 20x at
+# N = 1000, linear growth), and OSQP from PyPI on the same QP at N = 1000 (target: >= 10x
+# faster; tools/bench_qp.py, OSQP's own C timers). One thread.
+say "== Constrained update: Riccati interior point against the unconstrained update and OSQP, one thread =="
+OPENBLAS_NUM_THREADS=1 build/eilc_bench_qp 250 1000 4000 10000 100000 >"$out/qp.csv"
+"$py" - "$out" <<'PY' | tee -a "$summary"
+import csv, math, sys
+rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(sys.argv[1] + "/qp.csv"))]
+print("%7s %11s | %-22s | %-22s | %-22s | %-22s | %s" % (
+    "N", "unconstr.", "u bounds", "du bounds", "z bounds", "all bounds", "lifted, all"))
+print("%7s %11s | %-22s | %-22s | %-22s | %-22s |" % ("", "ms", *["ms (x, iterations)"] * 4))
+for r in rows:
+    cells = ["%8.3f (%5.1fx, %2d)" % (1e3 * r[k + "_s"], r[k + "_s"] / r["unconstrained_s"],
+                                     r[k + "_it"]) for k in ("u", "du", "z", "all")]
+    print("%7d %11.3f | %s | %s" % (r["N"], 1e3 * r["unconstrained_s"], " | ".join(cells),
+          "%.1f ms" % (1e3 * r["lifted_all_s"]) if not math.isnan(r["lifted_all_s"]) else "-"))
+def slope(key):
+    xs = [math.log(r["N"]) for r in rows if r["N"] >= 1000]
+    ys = [math.log(r[key]) for r in rows if r["N"] >= 1000]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sum((x - mx) ** 2 for x in xs)
+print("growth exponent (fit over N >= 1000): unconstrained %.2f, u %.2f, du %.2f, z %.2f, all %.2f"
+      % tuple(slope(k + "_s") for k in ("unconstrained", "u", "du", "z", "all")))
+PY
+OPENBLAS_NUM_THREADS=1 build/eilc_bench_qp --dump "$out/qp_1000.txt" 1000 >"$out/qp_1000.csv"
+pyqp=$(tools/pyenv.sh build/pyenv-qp)
+OPENBLAS_NUM_THREADS=1 "$pyqp" tools/bench_qp.py "$out/qp_1000.txt" "$out/qp_1000.csv" | tee -a "$summary"
 say ""
 say "figures written to $out/"

@@ -454,16 +454,17 @@ static bool certificate(const residuals *res, const eilc_qp_settings *set)
  * Newton matrix H + rho G_A'G_A (rho = 1e4 x the rows' curvature h: the multipliers' error
  * shrinks ~1e-4 a step, 3-4 steps, while the rounding of the solves, ~eps rho/h, stays far
  * below the check's tolerance), from the iterate's v and y. Its answer is exactly
- * complementary (y = 0 off A, the rows of A on their bounds); it is taken when it passes the
- * check (a wrong active set does not: a multiplier of the wrong sign or a row outside its
- * bounds), else the iterations go on. The iterate (v, s, z, and y, vbest) is left as it was. */
+ * complementary (y = 0 off A, the rows of A on their bounds). A row whose multiplier comes
+ * out with the wrong sign leaves A, a row outside its bounds joins it, and the QP is solved
+ * again (three sets at most); the answer is taken when it passes the check, else the
+ * iterations go on. The iterate (v, s, z, and y, vbest) is left as it was. */
 static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                           const eilc_qp_problem *qp, const eilc_qp_settings *set, const rows *R,
                           const double h[3], const residuals *res, bool *accepted)
 {
-    const long N = R->N, Nu = N * R->nu, Nz = N * R->nz, nr = R->nr;
-    double *tgt = m->rcl, *yA = m->rcu, *vp = m->vp, *ucand = m->dsu, *ycand = m->dzl;
-    double *a = rhs_a(m);
+    const long N = R->N, Nu = N * R->nu, nr = R->nr;
+    double *tgt = m->rcl, *yA = m->rcu, *side = m->dzu, *vp = m->vp, *ucand = m->dsu;
+    double *ycand = m->dzl, *a = rhs_a(m);
     bool any[3] = {false, false, false};
     *accepted = false;
     for (int k = 0; k < 3; k++)
@@ -476,54 +477,84 @@ static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                 else
                     al = false;
             }
-            m->sig[r] = yA[r] = tgt[r] = 0.0;
+            m->sig[r] = yA[r] = tgt[r] = side[r] = 0.0;
             if (al || au) {
                 m->sig[r] = 1e4 * h[k];
                 tgt[r] = al ? m->lb[r] : m->ub[r];
+                side[r] = al ? -1.0 : 1.0;
                 yA[r] = m->zu[r] - m->zl[r];
                 any[k] = true;
             }
         }
     eilc_error scratch = EILC_ERROR_INIT;
-    eilc_status st = ops->factor(ctx, qp, any[0] ? m->sig : NULL, any[1] ? m->sig + R->o[1] : NULL,
-                                 any[2] ? m->sig + R->o[2] : NULL, &scratch);
-    if (st != EILC_OK) { /* no polish; the iterations go on */
-        eilc_error_free(&scratch);
-        return EILC_OK;
-    }
     memcpy(vp, m->v, sizeof(double) * (size_t)Nu);
     /* m->tv, m->c are those of v (compute_residuals) */
-    for (int it = 0; it < 8; it++) {
-        /* the gradient of the augmented Lagrangian: T'(W(Tv - e) + w_z) + Wu(u + v) + lambda v
-         * + w_u + D'w_du, w = y + rho (G v - b) on A */
-        for (long r = 0; r < nr; r++)
-            m->w[r] = m->sig[r] > 0.0 ? yA[r] + m->sig[r] * (m->c[r] - tgt[r]) : 0.0;
-        eilc_qp_weigh(qp, N, m->tv, a);
-        input_gradient(qp, N, vp, m->bb);
-        rows_transpose(R, m->w, m->bb, a);
-        st = ops->solve(ctx, qp, a, m->bb, m->dv, m->dz, &scratch);
-        if (st != EILC_OK) {
+    /* up to three active sets: after each, a row whose multiplier has the wrong sign leaves it
+     * and a row outside its bounds joins it (a primal-dual active-set step) */
+    for (int round = 0; round < 3; round++) {
+        eilc_status st = ops->factor(ctx, qp, any[0] ? m->sig : NULL,
+                                     any[1] ? m->sig + R->o[1] : NULL,
+                                     any[2] ? m->sig + R->o[2] : NULL, &scratch);
+        if (st != EILC_OK) { /* no polish; the iterations go on */
             eilc_error_free(&scratch);
             return EILC_OK;
         }
-        for (long i = 0; i < Nu; i++)
-            vp[i] += m->dv[i];
-        ops->forward(ctx, qp, vp, m->tv);
-        rows_value(R, vp, m->tv, m->c);
-        double viol = 0.0;
-        for (int k = 0; k < 3; k++)
-            for (long r = R->o[k]; r < R->o[k + 1]; r++)
-                if (m->sig[r] > 0.0) {
-                    const double d = m->c[r] - tgt[r];
-                    yA[r] += m->sig[r] * d;
-                    viol = fmax(viol, fabs(d) / res->R[k]);
-                }
-        double dvm = 0.0, vm = 0.0;
-        for (long i = 0; i < Nu; i++) {
-            dvm = fmax(dvm, fabs(m->dv[i]));
-            vm = fmax(vm, fabs(vp[i]));
+        for (int it = 0; it < 8; it++) {
+            /* the gradient of the augmented Lagrangian: T'(W(Tv - e) + w_z) + Wu(u + v) +
+             * lambda v + w_u + D'w_du, w = y + rho (G v - b) on A */
+            for (long r = 0; r < nr; r++)
+                m->w[r] = m->sig[r] > 0.0 ? yA[r] + m->sig[r] * (m->c[r] - tgt[r]) : 0.0;
+            eilc_qp_weigh(qp, N, m->tv, a);
+            input_gradient(qp, N, vp, m->bb);
+            rows_transpose(R, m->w, m->bb, a);
+            st = ops->solve(ctx, qp, a, m->bb, m->dv, m->dz, &scratch);
+            if (st != EILC_OK) {
+                eilc_error_free(&scratch);
+                return EILC_OK;
+            }
+            for (long i = 0; i < Nu; i++)
+                vp[i] += m->dv[i];
+            ops->forward(ctx, qp, vp, m->tv);
+            rows_value(R, vp, m->tv, m->c);
+            double viol = 0.0;
+            for (int k = 0; k < 3; k++)
+                for (long r = R->o[k]; r < R->o[k + 1]; r++)
+                    if (m->sig[r] > 0.0) {
+                        const double d = m->c[r] - tgt[r];
+                        yA[r] += m->sig[r] * d;
+                        viol = dmax(viol, fabs(d) / res->R[k]);
+                    }
+            double dvm = 0.0, vm = 0.0;
+            for (long i = 0; i < Nu; i++) {
+                dvm = dmax(dvm, fabs(m->dv[i]));
+                vm = dmax(vm, fabs(vp[i]));
+            }
+            if (viol <= 1e-14 && dvm <= 1e-13 * vm) /* on the bounds, the step at rounding */
+                break;
         }
-        if (viol <= 1e-14 && dvm <= 1e-13 * vm) /* on the bounds, and the step at rounding */
+        bool changed = false;
+        FOR_BOUNDED(R, r)
+        {
+            if (m->sig[r] > 0.0) {
+                if (side[r] * yA[r] < 0.0) { /* held from the wrong side: leaves */
+                    m->sig[r] = yA[r] = side[r] = 0.0;
+                    changed = true;
+                }
+            } else {
+                const double tol = set->tol_feas * res->R[k_];
+                const bool lo = m->hl[r] != 0.0 && m->c[r] < m->lb[r] - tol;
+                const bool hi = m->hu[r] != 0.0 && m->c[r] > m->ub[r] + tol;
+                if (lo || hi) { /* outside its bounds: joins */
+                    m->sig[r] = 1e4 * h[k_];
+                    tgt[r] = lo ? m->lb[r] : m->ub[r];
+                    side[r] = lo ? -1.0 : 1.0;
+                    yA[r] = 0.0;
+                    any[k_] = true;
+                    changed = true;
+                }
+            }
+        }
+        if (!changed)
             break;
     }
     eilc_error_free(&scratch);
@@ -531,7 +562,6 @@ static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         ucand[i] = qp->u[i] + vp[i];
     for (long r = 0; r < nr; r++)
         ycand[r] = m->sig[r] > 0.0 ? yA[r] : 0.0;
-    (void)Nz;
     if (eilc_qp_check(qp, ucand, ycand, set, NULL, m->check, NULL) == EILC_OK) {
         memcpy(m->v, vp, sizeof(double) * (size_t)Nu);
         memcpy(m->y, ycand, sizeof(double) * (size_t)nr);
