@@ -105,6 +105,13 @@ void eilc_qp_weigh(const eilc_qp_problem *qp, long N, const double *x, double *o
     const int nz = qp->sys->nz;
     const size_t b = (size_t)nz * (size_t)nz;
     double d[EILC_SMALL_MAX], ud[EILC_SMALL_MAX];
+    if (nz == 1) { /* scalar output: W = U^2 */
+        for (long t = 0; t < N; t++) {
+            const double w = qp->U ? qp->U[t] * qp->U[t] : 1.0;
+            out[t] = w * (x[t] - qp->e[t]);
+        }
+        return;
+    }
     for (long t = 0; t < N; t++) {
         const size_t o = (size_t)t * (size_t)nz;
         for (int i = 0; i < nz; i++)

@@ -168,12 +168,11 @@ static double norm_inf(const double *x, long n)
 /* ------------------------------------------------------------------------------------------ */
 /* The iterations                                                                              */
 
-typedef enum { RUN_CONVERGED, RUN_INFEASIBLE, RUN_STALLED } run_outcome;
+typedef enum { RUN_CONVERGED, RUN_POLISHED, RUN_INFEASIBLE, RUN_STALLED } run_outcome;
 
 /* The residuals of an iterate, relative (as the check's, qp.h), and where they are worst. */
 typedef struct {
-    double feas, stat, gap, mu, Gamma, gy1, vmax;
-    long stat_t;
+    double feas, stat, gap, mu, Gamma, gy1, vmax, D;
     double R[3];
 } residuals;
 
@@ -238,25 +237,19 @@ static void compute_residuals(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         ops->adjoint(ctx, qp, a, m->g2);
     else
         memset(m->g2, 0, sizeof(double) * (size_t)Nu);
-    double sg = 0.0, sb = 0.0, sy = 0.0, gy1 = 0.0;
+    double sg = 0.0, sb = 0.0, sy = 0.0, gy1 = 0.0, rmax = 0.0;
     for (long i = 0; i < Nu; i++) {
         const double gy = m->g2[i] + m->bb[i];
-        sg = fmax(sg, fabs(m->g1[i]));
-        sb = fmax(sb, fabs(m->bf[i]));
-        sy = fmax(sy, fabs(gy));
+        sg = dmax(sg, fabs(m->g1[i]));
+        sb = dmax(sb, fabs(m->bf[i]));
+        sy = dmax(sy, fabs(gy));
         gy1 += fabs(gy);
         m->rd[i] = m->g1[i] + m->bf[i] + gy;
+        rmax = dmax(rmax, fabs(m->rd[i]));
     }
-    const double D = fmax(fmax(sg, sb), sy);
-    res->stat = 0.0;
-    res->stat_t = 0;
-    for (long i = 0; i < Nu; i++) {
-        double s = D > 0.0 ? fabs(m->rd[i]) / D : (m->rd[i] == 0.0 ? 0.0 : INFINITY);
-        if (s > res->stat) {
-            res->stat = s;
-            res->stat_t = i / R->nu;
-        }
-    }
+    const double D = dmax(dmax(sg, sb), sy);
+    res->D = D;
+    res->stat = D > 0.0 ? rmax / D : (rmax == 0.0 ? 0.0 : INFINITY);
     res->gy1 = gy1;
     res->vmax = norm_inf(m->v, Nu);
 
@@ -460,7 +453,8 @@ static bool certificate(const residuals *res, const eilc_qp_settings *set)
  * iterations go on. The iterate (v, s, z, and y, vbest) is left as it was. */
 static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                           const eilc_qp_problem *qp, const eilc_qp_settings *set, const rows *R,
-                          const double h[3], const residuals *res, bool *accepted)
+                          const double h[3], const residuals *res, bool *accepted,
+                          eilc_qp_info *info)
 {
     const long N = R->N, Nu = N * R->nu, nr = R->nr;
     double *tgt = m->rcl, *yA = m->rcu, *side = m->dzu, *vp = m->vp, *ucand = m->dsu;
@@ -562,7 +556,8 @@ static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         ucand[i] = qp->u[i] + vp[i];
     for (long r = 0; r < nr; r++)
         ycand[r] = m->sig[r] > 0.0 ? yA[r] : 0.0;
-    if (eilc_qp_check(qp, ucand, ycand, set, NULL, m->check, NULL) == EILC_OK) {
+    /* the check the answer must pass (its report kept: eilc_qp_ipm_solve returns it) */
+    if (eilc_qp_check(qp, ucand, ycand, set, info, m->check, NULL) == EILC_OK) {
         memcpy(m->v, vp, sizeof(double) * (size_t)Nu);
         memcpy(m->y, ycand, sizeof(double) * (size_t)nr);
         *accepted = true;
@@ -570,9 +565,12 @@ static eilc_status polish(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     return EILC_OK;
 }
 
+/* One run of the method on qp (the whole horizon, or a shortened one in the diagnosis). The
+ * answer is left in m->v, m->y; RUN_POLISHED: checked already, its report in *checked. */
 static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                            const eilc_qp_problem *qp, const eilc_qp_settings *set, rows *R,
-                           run_outcome *out, int *iters, residuals *res, eilc_error *err)
+                           run_outcome *out, int *iters, residuals *res, eilc_qp_info *checked,
+                           eilc_error *err)
 {
     const long N = qp->sys->N, Nu = N * qp->sys->nu;
     eilc_status st;
@@ -626,11 +624,11 @@ static eilc_status ipm_run(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
         if (set->polish && worst <= set->tol_polish && worst <= 1e-2 * polished_at) {
             bool ok = false;
             polished_at = worst;
-            st = polish(m, ops, ctx, qp, set, R, h, res, &ok);
+            st = polish(m, ops, ctx, qp, set, R, h, res, &ok, checked);
             if (st != EILC_OK)
                 return st;
             if (ok) {
-                *out = RUN_CONVERGED;
+                *out = RUN_POLISHED;
                 return EILC_OK;
             }
             compute_residuals(m, ops, ctx, qp, R, res); /* polish used the scratch arrays */
@@ -774,13 +772,13 @@ static eilc_status diagnose(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     while (hi - lo > 1) {
         long mid = lo + (hi - lo) / 2;
         sys.N = mid + 1;
-        eilc_status st = ipm_run(m, ops, ctx, &q, &s, &R, &out, &it, &res, &scratch);
+        eilc_status st = ipm_run(m, ops, ctx, &q, &s, &R, &out, &it, &res, NULL, &scratch);
         eilc_error_clear(&scratch);
         if (st != EILC_OK) {
             eilc_error_free(&scratch);
             return st;
         }
-        if (out == RUN_CONVERGED)
+        if (out == RUN_CONVERGED || out == RUN_POLISHED)
             lo = mid;
         else
             hi = mid;
@@ -789,7 +787,7 @@ static eilc_status diagnose(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     /* the certificate at horizon hi + 1: its largest multiplier at t = hi, and the kinds of
      * bound it holds on before */
     sys.N = hi + 1;
-    eilc_status st = ipm_run(m, ops, ctx, &q, &s, &R, &out, &it, &res, NULL);
+    eilc_status st = ipm_run(m, ops, ctx, &q, &s, &R, &out, &it, &res, NULL, NULL);
     if (st != EILC_OK)
         return st;
     double zmax = 0.0, best = -1.0;
@@ -869,7 +867,11 @@ eilc_status eilc_qp_ipm_solve(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
     residuals res;
     run_outcome out;
     int iters = 0;
-    st = ipm_run(m, ops, ctx, qp, set, &R, &out, &iters, &res, err);
+    eilc_qp_info local;
+    if (!info)
+        info = &local;
+    memset(info, 0, sizeof *info);
+    st = ipm_run(m, ops, ctx, qp, set, &R, &out, &iters, &res, info, err);
     if (st != EILC_OK)
         return st;
     if (out == RUN_INFEASIBLE)
@@ -918,20 +920,22 @@ eilc_status eilc_qp_ipm_solve(eilc_qp_ipm *m, const eilc_qp_ops *ops, void *ctx,
                                   iters, t, side_name(kind, comp_upper), comp, res.gap, res.feas,
                                   res.stat);
         }
+        long stat_t = 0;
+        for (long i = 0; i < sys->N * sys->nu; i++)
+            if (fabs(m->rd[i]) > fabs(m->rd[stat_t * sys->nu]))
+                stat_t = i / sys->nu;
         return eilc_error_set(err, EILC_STATUS_QP_NOT_CONVERGED,
                               "the constrained update did not converge in %d interior-point "
                               "iterations: t = %ld: stationarity residual %.3g of its terms "
                               "(feasibility %.3g, gap %.3g)",
-                              iters, res.stat_t, res.stat, res.feas, res.gap);
+                              iters, stat_t, res.stat, res.feas, res.gap);
     }
 
     /* the answer: u_{k+1} = u_k + du with its multipliers y; checked before it is returned */
     for (long i = 0; i < sys->N * sys->nu; i++)
         u_next[i] = qp->u[i] + m->v[i];
-    eilc_qp_info local;
-    if (!info)
-        info = &local;
-    memset(info, 0, sizeof *info);
     info->iterations = iters;
+    if (out == RUN_POLISHED) /* checked in the polish, on this u_next and y */
+        return EILC_OK;
     return eilc_qp_check(qp, u_next, m->y, set, info, m->check, err);
 }
