@@ -1,8 +1,9 @@
 /* The constrained ILC update (issue 20; ilc/qp.h, qp_riccati.h, qp_lifted.h):
- * - the KKT conditions of every answer, checked by a routine of this file on a dense T built
- *   here by its own simulation (not the solvers' check): feasibility <= 1e-9 of the rows'
- *   scale, stationarity <= 1e-8 of its terms, complementarity (a row clearly away from its
- *   bound has a negligible multiplier, a row with a multiplier is at its bound, 1e-8), signs;
+ * - the KKT conditions of every answer, checked by a routine of this file on a dense T
+ *   simulated by the test fixture (fixture_qp.h; not the solvers' check): feasibility <= 1e-9
+ *   of the rows' scale, stationarity <= 1e-8 of its terms, complementarity (the duality gap
+ *   sum |y_i| dist_i <= 1e-8 J, and a row whose multiplier moves the gradient by 1e-4 of its
+ *   scale at its bound to 1e-7), the multipliers' signs;
  * - the Riccati and lifted solvers agree to 1e-8 with each bound type alone and all together,
  *   on the flexible joint's 4-state loop (SISO) and on a random LTV system with feedthrough
  *   (nu = nz = 2), and the bound that the unconstrained update breaks becomes active;

@@ -62,8 +62,8 @@ typedef struct {
     double tol_feas;     ///< the check: largest bound violation / the rows' scale (default 1e-9)
     double tol_stat;     ///< the check: stationarity residual / its terms' scale (default 1e-9)
     double tol_gap;      ///< the check: sum |y_i| dist_i / J (default 1e-9)
-    double tol_active;   ///< a bound is active where u_{k+1} is within tol_active x the rows'
-                         ///< scale of it and its multiplier is not 0 (default 1e-7)
+    double tol_active;   ///< a row counts as active where u_{k+1} is within tol_active x the
+                         ///< scale of its kind's rows of one of its bounds (default 1e-7)
     bool polish;         ///< solve the QP with the rows an iterate finds active as equalities
                          ///< (exactly complementary; taken when it passes the check; default true)
     double tol_polish;   ///< polish once the iterate's residuals are below it (default 1e-6)
@@ -74,10 +74,10 @@ typedef struct {
 /** What a solve did, for the traces. */
 typedef struct {
     int iterations;    ///< interior-point iterations (0: the unconstrained update met every bound)
-    long active;       ///< active bounds at u_{k+1} (sum of the three below)
-    long active_u;     ///< of them, u_min or u_max
-    long active_du;    ///< of them, du_max (either sign)
-    long active_z;     ///< of them, z_min or z_max
+    long active;       ///< rows at one of their bounds at u_{k+1} (sum of the three below)
+    long active_u;     ///< of them, input rows (u_min or u_max), t = 0..N-1, all components
+    long active_du;    ///< of them, rate rows (du_max, either sign)
+    long active_z;     ///< of them, output rows (z_min or z_max)
     double feas;       ///< checked: max over rows of the bound violation / the scale of the rows
                        ///< of its kind (max |value|, |bound|)
     double stat;       ///< checked: |grad J + G'y|_inf / max(|T'W(T du - e)|, |Wu u_{k+1}|,
@@ -89,6 +89,11 @@ typedef struct {
 
 /** The defaults above. */
 void eilc_qp_settings_default(eilc_qp_settings *set);
+
+/* The method (qp_ipm.h): the unconstrained update first; if it breaks a bound, Mehrotra
+ * predictor-corrector iterations from it (one factor, two solves each), a polish on the
+ * active set once the residuals are below tol_polish (the answer when it passes the check),
+ * else iterations down to tol; every answer passes eilc_qp_check before it is returned. */
 
 /** Names of the bounds as they appear in messages (and the configuration). */
 extern const char *const eilc_qp_bound_names[5]; /* u_min u_max du_max z_min z_max */
