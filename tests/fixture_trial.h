@@ -9,7 +9,7 @@
 #include "config/config_plant.h"
 #include "experiment/trial.h"
 #include "plants/plant.h"
-#include "testutil.h"
+#include "base/rng.h"
 
 typedef struct {
     eilc_plant_config pc;
