@@ -5,8 +5,9 @@
 #include <string.h>
 
 #include "math/linalg.h"
+#include "math/normest.h"
 
-enum { NPARTS = 18 };
+enum { NPARTS = 23 };
 
 /* The doubles of each array, in the order of the struct. */
 static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
@@ -19,6 +20,9 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
         sn * sn,      sn * su, su * su,     /* PA, PB, g */
         su * sn,      su,      sn * sn,     /* Lnum, rhs, tmp */
         sn,           sn,      su,          /* xi, xn, du */
+        su * su * sN, su * sN,              /* G, hd */
+        sz * sN,      3 * su * sN,          /* Tx, cwork */
+        sn,                                 /* mu */
     };
     memcpy(sizes, s, sizeof s);
 }
@@ -41,7 +45,8 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
     part_sizes(N, n, nu, nz, sizes);
     double **const parts[NPARTS] = {&ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
                                     &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
-                                    &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du};
+                                    &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du,
+                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ws->block)
         return EILC_ERR_NOMEM;
@@ -134,6 +139,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                                   "Riccati recursion: g = R + B'PB is not positive definite at "
                                   "t = %ld (Wu + lambda must be > 0)",
                                   t);
+        /* keep g's factor for solves with H (eilc_riccati_rcond) */
+        memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, g,
+               sizeof(double) * (size_t)nu * (size_t)nu);
         memcpy(Lt, Lnum, sizeof(double) * (size_t)nu * (size_t)n);
         eilc_small_chol_solve(nu, g, n, Lt);
         memcpy(lt, rhs, sizeof(double) * (size_t)nu);
@@ -204,6 +212,246 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         if (!isfinite(u_next[i]))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "the Riccati update produced a non-finite u(%ld)", i);
+    return EILC_OK;
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* How far u_{k+1} can be trusted: the condition of H from O(N) products and solves             */
+
+/* x := H^-1 x (N nu, in place) with the factors of the last update: H du = x is the update's
+ * problem with the linear terms q = 0, s_t = -x_t (du minimises du'H du - 2 x'du), so the same
+ * backward pass with p_N = 0,
+ *   r = B'p_{t+1} + s_t,  l_t = g_t^-1 r,  p_t = A'p_{t+1} - Lnum' l_t = A'p_{t+1} - L_t' r,
+ * and forward pass, xi(0) = 0:  du(t) = -L_t xi(t) - l_t,  xi(t+1) = A xi + B du. */
+EILC_SMALL_INLINE void solve_h(eilc_riccati_ws *ws, const eilc_ltv *sys, double *x, const int n,
+                               const int nu)
+{
+    double *p = ws->p, *pn = ws->pn, *r = ws->rhs, *xi = ws->xi, *xn = ws->xn;
+    memset(pn, 0, sizeof(double) * (size_t)n);
+    for (long t = sys->N - 1; t >= 0; t--) {
+        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
+        double *xt = x + (size_t)t * (size_t)nu;
+        for (int i = 0; i < nu; i++) {
+            double a = -xt[i];
+            for (int k = 0; k < n; k++)
+                a += EILC_AT(B, n, k, i) * pn[k];
+            r[i] = a;
+        }
+        for (int i = 0; i < n; i++) {
+            double a = 0.0;
+            for (int k = 0; k < n; k++)
+                a += EILC_AT(A, n, k, i) * pn[k];
+            for (int k = 0; k < nu; k++)
+                a -= EILC_AT(Lt, nu, k, i) * r[k];
+            p[i] = a;
+        }
+        eilc_small_chol_solve(nu, ws->G + (size_t)t * (size_t)nu * (size_t)nu, 1, r);
+        memcpy(xt, r, sizeof(double) * (size_t)nu); /* l_t */
+        double *sw = p;
+        p = pn;
+        pn = sw;
+    }
+    memset(xi, 0, sizeof(double) * (size_t)n);
+    for (long t = 0; t < sys->N; t++) {
+        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
+        double *xt = x + (size_t)t * (size_t)nu;
+        for (int i = 0; i < nu; i++) {
+            double a = -xt[i];
+            for (int k = 0; k < n; k++)
+                a -= EILC_AT(Lt, nu, i, k) * xi[k];
+            xt[i] = a;
+        }
+        eilc_small_mul(n, n, 1, A, xi, xn);
+        for (int i = 0; i < n; i++)
+            for (int k = 0; k < nu; k++)
+                xn[i] += EILC_AT(B, n, i, k) * xt[k];
+        memcpy(xi, xn, sizeof(double) * (size_t)n);
+    }
+}
+
+/* x := H x (N nu, in place), H = T'U'U T + blockdiag(Wu) + lambda I, through the system: y = T x
+ * by simulation (xi(0) = 0, y(t) = C xi + D x(t), xi(t+1) = A xi + B x(t)), v(t) = U'U y(t),
+ * then T'v by the adjoint, backward from mu(N) = 0:
+ *   (T'v)(t) = B'mu(t+1) + D'v(t),  mu(t) = A'mu(t+1) + C'v(t). */
+EILC_SMALL_INLINE void mul_h(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                             const double *Wu, double lambda, double *x, const int n,
+                             const int nu, const int nz)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    double *xi = ws->xi, *xn = ws->xn, *mu = ws->mu, *mn = ws->pn, *w = ws->Ue, *r = ws->rhs;
+    memset(xi, 0, sizeof(double) * (size_t)n);
+    for (long t = 0; t < sys->N; t++) {
+        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *C = sys->C + (size_t)t * sys->sC, *Ut = U ? U + (size_t)t * b : NULL;
+        const double *xt = x + (size_t)t * (size_t)nu;
+        double *yt = ws->Tx + (size_t)t * (size_t)nz;
+        eilc_small_mul(nz, n, 1, C, xi, yt);
+        if (sys->D)
+            for (int i = 0; i < nz; i++)
+                for (int l = 0; l < nu; l++)
+                    yt[i] += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) * xt[l];
+        /* v = U'(U y) */
+        eilc_small_upper_mul(nz, 1, Ut, yt, w);
+        for (int i = 0; i < nz; i++) {
+            double a = Ut ? 0.0 : w[i];
+            if (Ut)
+                for (int k = 0; k <= i; k++)
+                    a += EILC_AT(Ut, nz, k, i) * w[k];
+            yt[i] = a;
+        }
+        eilc_small_mul(n, n, 1, A, xi, xn);
+        for (int i = 0; i < n; i++)
+            for (int l = 0; l < nu; l++)
+                xn[i] += EILC_AT(B, n, i, l) * xt[l];
+        memcpy(xi, xn, sizeof(double) * (size_t)n);
+    }
+    memset(mu, 0, sizeof(double) * (size_t)n);
+    for (long t = sys->N - 1; t >= 0; t--) {
+        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *C = sys->C + (size_t)t * sys->sC;
+        const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
+        const double *vt = ws->Tx + (size_t)t * (size_t)nz;
+        double *xt = x + (size_t)t * (size_t)nu;
+        for (int i = 0; i < nu; i++) {
+            double a = lambda * xt[i];
+            for (int k = 0; k < nu; k++)
+                a += EILC_AT(Wu, nu, i, k) * xt[k];
+            for (int k = 0; k < n; k++)
+                a += EILC_AT(B, n, k, i) * mu[k];
+            if (D)
+                for (int k = 0; k < nz; k++)
+                    a += EILC_AT(D, nz, k, i) * vt[k];
+            r[i] = a;
+        }
+        memcpy(xt, r, sizeof(double) * (size_t)nu);
+        for (int i = 0; i < n; i++) {
+            double a = 0.0;
+            for (int k = 0; k < n; k++)
+                a += EILC_AT(A, n, k, i) * mu[k];
+            for (int k = 0; k < nz; k++)
+                a += EILC_AT(C, nz, k, i) * vt[k];
+            mn[i] = a;
+        }
+        memcpy(mu, mn, sizeof(double) * (size_t)n);
+    }
+}
+
+/* hd = diag(H)^-1/2, the scaling to a unit diagonal. Column (j, l) of T is the response to
+ * input l at sample j, so H_jl,jl = b'G(j+1) b + |U D(j) e_l|^2 + Wu_ll + lambda, b = B(j) e_l,
+ * with the observability Gramian of the weighted output over the rest of the trial,
+ *   G(N) = 0,  G(t) = (U C)'(U C) + A'G(t+1) A. False if an entry is not positive and finite. */
+EILC_SMALL_INLINE bool diag_h(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                              const double *Wu, double lambda, const int n, const int nu,
+                              const int nz)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    double *G = ws->P, *Gn = ws->Pn, *UC = ws->UC, *UD = ws->UD, *GA = ws->PA, *tmp = ws->tmp;
+    memset(Gn, 0, sizeof(double) * (size_t)n * (size_t)n);
+    for (long t = sys->N - 1; t >= 0; t--) {
+        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *C = sys->C + (size_t)t * sys->sC, *Ut = U ? U + (size_t)t * b : NULL;
+        if (sys->D)
+            eilc_small_upper_mul(nz, nu, Ut, sys->D + (size_t)t * sys->sD, UD);
+        for (int l = 0; l < nu; l++) {
+            double h = EILC_AT(Wu, nu, l, l) + lambda;
+            for (int k = 0; k < n; k++) {
+                double a = 0.0;
+                for (int i = 0; i < n; i++)
+                    a += EILC_AT(Gn, n, k, i) * EILC_AT(B, n, i, l);
+                h += EILC_AT(B, n, k, l) * a;
+            }
+            if (sys->D)
+                for (int k = 0; k < nz; k++)
+                    h += EILC_AT(UD, nz, k, l) * EILC_AT(UD, nz, k, l);
+            if (!(h > 0.0) || !isfinite(h))
+                return false;
+            ws->hd[(size_t)t * (size_t)nu + (size_t)l] = 1.0 / sqrt(h);
+        }
+        eilc_small_upper_mul(nz, n, Ut, C, UC);
+        eilc_small_mul(n, n, n, Gn, A, GA);
+        eilc_small_mul_tn(n, n, n, A, GA, G);
+        eilc_small_mul_tn(n, nz, n, UC, UC, tmp);
+        for (int i = 0; i < n * n; i++)
+            G[i] += tmp[i];
+        eilc_small_symmetrize(n, G);
+        double *sw = G;
+        G = Gn;
+        Gn = sw;
+    }
+    return true;
+}
+
+/* The operator the estimator sees: S = D H D (scaled) or H, or its inverse through the factors. */
+typedef struct {
+    eilc_riccati_ws *ws;
+    const eilc_ltv *sys;
+    const double *U, *Wu;
+    double lambda;
+    bool scaled, inverse;
+} h_operator;
+
+static eilc_status apply_h(void *ctx, bool transpose, double *x)
+{
+    (void)transpose; /* H is symmetric */
+    const h_operator *h = ctx;
+    eilc_riccati_ws *ws = h->ws;
+    const eilc_ltv *sys = h->sys;
+    const size_t m = (size_t)sys->N * (size_t)sys->nu;
+    /* S = D H D, S^-1 = D^-1 H^-1 D^-1 */
+    if (h->scaled)
+        for (size_t i = 0; i < m; i++)
+            x[i] = h->inverse ? x[i] / ws->hd[i] : x[i] * ws->hd[i];
+    const bool joint4 = sys->n == 4 && sys->nu == 1 && sys->nz == 1;
+    if (h->inverse) {
+        if (joint4)
+            solve_h(ws, sys, x, 4, 1);
+        else
+            solve_h(ws, sys, x, sys->n, sys->nu);
+    } else {
+        if (joint4)
+            mul_h(ws, sys, h->U, h->Wu, h->lambda, x, 4, 1, 1);
+        else
+            mul_h(ws, sys, h->U, h->Wu, h->lambda, x, sys->n, sys->nu, sys->nz);
+    }
+    if (h->scaled)
+        for (size_t i = 0; i < m; i++)
+            x[i] = h->inverse ? x[i] / ws->hd[i] : x[i] * ws->hd[i];
+    return EILC_OK;
+}
+
+eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                               const double *Wu, double lambda, bool scaled, double *rcond,
+                               int *passes)
+{
+    const int m = (int)(sys->N * sys->nu);
+    int pn = 0, pi = 0;
+    *rcond = 0.0;
+    if (passes)
+        *passes = 0;
+    if (scaled) {
+        const bool ok = sys->n == 4 && sys->nu == 1 && sys->nz == 1
+                            ? diag_h(ws, sys, U, Wu, lambda, 4, 1, 1)
+                            : diag_h(ws, sys, U, Wu, lambda, sys->n, sys->nu, sys->nz);
+        if (passes)
+            *passes = 1;
+        if (!ok)
+            return EILC_OK; /* a diagonal of H that overflows: nothing can be trusted */
+    }
+    /* rcond = 1 / (|S|_1 |S^-1|_1), both norms by Hager-Higham (each a lower bound) */
+    h_operator h = {ws, sys, U, Wu, lambda, scaled, false};
+    double norm = 0.0, inorm = 0.0;
+    eilc_status st = eilc_norm1_estimate(m, apply_h, &h, ws->cwork, &norm, &pn);
+    h.inverse = true;
+    if (st == EILC_OK)
+        st = eilc_norm1_estimate(m, apply_h, &h, ws->cwork, &inorm, &pi);
+    if (passes)
+        *passes += pn + pi;
+    if (st != EILC_OK)
+        return st;
+    if (norm > 0.0 && inorm > 0.0 && isfinite(norm) && isfinite(inorm))
+        *rcond = 1.0 / norm / inorm;
     return EILC_OK;
 }
 

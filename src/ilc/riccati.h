@@ -15,9 +15,17 @@
  *   P_t = Q + A'P A - (B'PA + S')' L,  p_t = q + A'p - (B'PA + S')' l
  * Forward, xi(0) = 0:  du(t) = -L_t xi(t) - l_t,  xi(t+1) = A xi + B du.
  * g is factored by Cholesky (never inverted); P is kept symmetric.
+ *
+ * The recursion is a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse time
+ * order), so the same factors solve H x = b for any b in O(N): the backward pass with q = 0,
+ * s_t = -b_t, then the forward pass. With that and the product H x through the system,
+ * eilc_riccati_rcond estimates the 1-norm condition number of H, or of H scaled to a unit
+ * diagonal, by Hager-Higham (math/normest.h), with no N x N matrix.
  */
 #ifndef EILC_RICCATI_H
 #define EILC_RICCATI_H
+
+#include <stdbool.h>
 
 #include "eilc/error.h"
 #include "ilc/lifted.h"
@@ -29,6 +37,11 @@ typedef struct {
     double *l;     ///< feedforward terms, nu per sample
     double *block; ///< all storage, one allocation
     double *P, *Pn, *p, *pn, *UC, *UD, *Ue, *PA, *PB, *g, *Lnum, *rhs, *tmp, *xi, *xn, *du;
+    double *G;     ///< Cholesky factors of g, nu x nu per sample (lower triangle)
+    double *hd;    ///< diag(H)^-1/2, N nu
+    double *Tx;    ///< N nz: T x in a product with H
+    double *cwork; ///< 3 N nu: the condition estimate's vectors
+    double *mu;    ///< n: the adjoint state of a product with H
 } eilc_riccati_ws;
 
 /** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
@@ -40,10 +53,25 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws);
 /**
  * Solve for u_next (N nu) given the system, weight factors U (nz x nz upper triangular per
  * sample; NULL = identity), the estimated error e (N nz), u_k (N nu), Wu (nu x nu) and lambda.
- * Returns EILC_STATUS_NOT_PD if g is not positive definite (with t in err).
+ * ws keeps the factors of u_next (for eilc_riccati_rcond). Returns EILC_STATUS_NOT_PD if g is
+ * not positive definite (with t in err), EILC_STATUS_NONFINITE, or EILC_OK.
  */
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err);
+
+/**
+ * The reciprocal 1-norm condition number of H = T'WT + Wu + lambda I (scaled false) or of
+ * D H D, D = diag(H)^-1/2 (scaled true), estimated by Hager-Higham from products with H (by
+ * simulating sys and its adjoint) and solves with the factors the last eilc_riccati_update on
+ * the same sys, U, Wu and lambda left in ws. No N x N matrix is formed: each pass is O(N n^2),
+ * at most 11 for each norm, and one O(N n^3) pass for diag(H) when scaled. Since both norms
+ * are estimated from below, so is the condition number (rcond from above). *rcond: 0 when a
+ * norm or diag(H) is not finite. *passes (may be NULL): the passes taken. Overwrites the
+ * recursion's P, p and the other per-sample scratch, not L, G or u_next.
+ */
+eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                               const double *Wu, double lambda, bool scaled, double *rcond,
+                               int *passes);
 
 #endif
