@@ -7,7 +7,10 @@
  * - weights spanning 1e72 make H too ill-conditioned: the lifted update refuses with what to do,
  *   while the Riccati recursion solves the same problem (its optimality check passes);
  * - through the binary, the issue's inputs: the ill-conditioned LTI case (lifted exit 1 with the
- *   condition and what to do, Riccati exit 0 with rho_1 about 1.3 %), an unstable plant (exit 1,
+ *   condition and what to do, Riccati exit 0 with rho_1 about 1.3 %), two 2-state plants whose
+ *   weights span 1e70 and 1e199, where the Riccati recursion's answer is wrong (both solvers
+ *   exit 1 with the same advice, which works: with estimator.Q > 0 both give the same rho_1),
+ *   an unstable plant (exit 1,
  *   not rows of garbage), a huge x0 (exit 1 naming t), analyze on the ill-conditioned case (the
  *   bound sigma_max = lambda / (Wu + lambda), not 1 and "singular"), and a zero reference
  *   (exit 2 for run and analyze, at reference.amplitude). */
@@ -263,6 +266,75 @@ static void test_ill_conditioned_through_the_binary(void **state)
     assert_null(strstr(out, "(singular)"));
 }
 
+/* Issue 24: a 2-state plant without process noise, its position z = x1 weighted by a Kalman
+ * filter that measures x2: the scaled weights Sigma_e(0)/Sigma_e(t) grow 10x a sample, 1e199
+ * at the end. The lifted solver refuses it (condition of H 9e198); the Riccati recursion wrote
+ * rho ~ 3e53 % with exit 0 (u_{k+1} off by 2e52 of its size, as a 700-digit solution shows),
+ * and now refuses it with the same advice. */
+static const char growing_yaml[] =
+    "plant: {type: lti, A: [[0.0, 1.0], [-0.1, 0.5]], Bu: [[1.0], [0.0]], Cy: [[0.0, 1.0]],\n"
+    "        Cz: [[1.0, 0.0]], measurement_noise_cov: [[1.0e-2]]}\n"
+    "sampling: {N: 200}\n"
+    "reference: {fir_length: 10}\n"
+    "ilc: {iterations: 3, weighting: covariance, scale_weights: true}\n";
+
+/* The same kind with a faster second pole (weights 1e70 over N = 100): H scaled to a unit
+ * diagonal is well conditioned (about 7e4), yet the recursion's errors grow through the
+ * closed loop: u_{k+1} was off by 0.7 % of its size against a 700-digit solution, and
+ * rho_1 = 7.8 % was written with exit 0. */
+static const char growing_fast_yaml[] =
+    "plant: {type: lti, A: [[0.0, 1.0], [-0.2, 0.3]], Bu: [[1.0], [0.0]], Cy: [[0.0, 1.0]],\n"
+    "        Cz: [[1.0, 0.0]], measurement_noise_cov: [[1.0e-2]]}\n"
+    "sampling: {N: 100}\n"
+    "reference: {fir_length: 10}\n"
+    "ilc: {iterations: 3, weighting: covariance, scale_weights: true}\n";
+
+/* Both solvers refuse what they cannot solve, naming case, run and iteration, with the same
+ * advice; and the advice works. */
+static void test_inaccurate_riccati_through_the_binary(void **state)
+{
+    (void)state;
+    char out[16384], path[1024];
+    const char *dir = tu_temp_dir();
+    const char *cfgs[] = {tu_write_temp("growing.yaml", growing_yaml),
+                          tu_write_temp("growing_fast.yaml", growing_fast_yaml)};
+    for (int c = 0; c < 2; c++) {
+        int rc = tu_run(out, sizeof out, "%s run %s --runs 2 --jobs 1 -q -o %s/l%d.csv", BIN,
+                        cfgs[c], dir, c);
+        if (rc != 1)
+            fail_msg("%s, lifted: exit %d, expected 1: %s", cfgs[c], rc, out);
+        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the lifted normal "
+                                    "equations are too ill-conditioned"));
+        assert_non_null(strstr(out, EILC_ILL_CONDITIONED_ADVICE));
+        rc = tu_run(out, sizeof out,
+                    "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=riccati -o %s/r%d.csv", BIN,
+                    cfgs[c], dir, c);
+        if (rc != 1)
+            fail_msg("%s, riccati: exit %d, expected 1: %s", cfgs[c], rc, out);
+        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the Riccati recursion "
+                                    "cannot solve the ILC update accurately"));
+        assert_non_null(strstr(out, "the condition number of H = T'WT + Wu + lambda I is about"));
+        assert_non_null(strstr(out, "use " EILC_ILL_CONDITIONED_ADVICE));
+        snprintf(path, sizeof path, "%s/r%d.csv", dir, c);
+        assert_true(rho_1(path) == -1); /* no row was written */
+        /* a floor under the estimator's covariance: both solvers accept, the same rho_1 */
+        double rho[2];
+        for (int solver = 0; solver < 2; solver++) {
+            rc = tu_run(out, sizeof out,
+                        "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=%s "
+                        "--set 'estimator.Q=[1e-8, 1e-8]' -o %s/q%d%d.csv",
+                        BIN, cfgs[c], solver ? "riccati" : "lifted", dir, c, solver);
+            if (rc != 0)
+                fail_msg("%s with estimator.Q, solver %d: exit %d: %s", cfgs[c], solver, rc, out);
+            snprintf(path, sizeof path, "%s/q%d%d.csv", dir, c, solver);
+            rho[solver] = rho_1(path);
+        }
+        if (!(rho[0] > 0 && rho[0] < 100 && fabs(rho[1] - rho[0]) <= 1e-9 * rho[0]))
+            fail_msg("%s with estimator.Q: rho_1 %.17g (lifted), %.17g (riccati)", cfgs[c],
+                     rho[0], rho[1]);
+    }
+}
+
 static void test_overflow_is_a_fault(void **state)
 {
     (void)state;
@@ -322,6 +394,7 @@ int main(void)
         cmocka_unit_test(test_condition_estimate),
         cmocka_unit_test(test_lifted_refuses_ill_conditioned),
         cmocka_unit_test(test_ill_conditioned_through_the_binary),
+        cmocka_unit_test(test_inaccurate_riccati_through_the_binary),
         cmocka_unit_test(test_overflow_is_a_fault),
         cmocka_unit_test(test_zero_reference_is_a_config_error),
     };

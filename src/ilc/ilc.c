@@ -239,9 +239,7 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
             "the lifted normal equations are too ill-conditioned to solve in double precision: "
             "the condition number of H = T'WT + Wu + lambda I is about %.2g (LAPACK dpocon; "
             "|H|_1 = %.3g), so u_{k+1} could be wrong in every digit; use the Riccati solver "
-            "(ilc.solver: riccati), a floor under the estimator's covariance (process noise, "
-            "estimator.Q > 0) so that the weights Sigma_e^-1 span fewer decades, or unscaled or "
-            "identity weights",
+            "(ilc.solver: riccati), " EILC_ILL_CONDITIONED_ADVICE,
             ws->rcond > 0.0 ? 1.0 / ws->rcond : INFINITY, anorm);
     ws->factored = ws->reuse && !ws->triangular;
 solve:

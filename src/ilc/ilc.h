@@ -77,6 +77,11 @@ typedef struct {
  *  in every digit that matters. (The configurations of this repository have rcond >= 2.7e-6.) */
 #define EILC_RCOND_MIN 1e-10
 
+/** What to do about normal equations too ill-conditioned to solve (both solvers' refusal). */
+#define EILC_ILL_CONDITIONED_ADVICE                                                                \
+    "a floor under the estimator's covariance (process noise, estimator.Q > 0) so that the "    \
+    "weights Sigma_e^-1 span fewer decades, or unscaled or identity weights"
+
 /** Bytes the workspace needs (for the memory check before a run). */
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular);
 

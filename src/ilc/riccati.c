@@ -2,12 +2,15 @@
 #include "ilc/riccati.h"
 
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <string.h>
 
+#include "ilc/ilc.h"
 #include "math/linalg.h"
 #include "math/normest.h"
 
-enum { NPARTS = 23 };
+enum { NPARTS = 24 };
 
 /* The doubles of each array, in the order of the struct. */
 static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
@@ -22,7 +25,7 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
         sn,           sn,      su,          /* xi, xn, du */
         su * su * sN, su * sN,              /* G, hd */
         sz * sN,      3 * su * sN,          /* Tx, cwork */
-        sn,                                 /* mu */
+        sn,           su * sN,              /* mu, up */
     };
     memcpy(sizes, s, sizeof s);
 }
@@ -46,7 +49,7 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
     double **const parts[NPARTS] = {&ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
                                     &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
                                     &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du,
-                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu};
+                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu, &ws->up};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ws->block)
         return EILC_ERR_NOMEM;
@@ -63,12 +66,27 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
     memset(ws, 0, sizeof *ws);
 }
 
+/* x (1 + eps xi), xi uniform in [-1, 1) from the xorshift64 state *s: a relative change of the
+ * size of one rounding error (eps = 2^-52). */
+static inline double perturb(uint64_t *s, double x)
+{
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    const double xi = (double)(*s >> 11) * 0x1p-52 - 1.0;
+    return x * (1.0 + xi * 0x1p-52);
+}
+
 /* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
- * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled. */
+ * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
+ * pert: NULL for the update itself; else every quantity the recursion carries from one sample
+ * to the next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding
+ * error's size (perturb), from the random state *pert. The dispatcher passes a literal NULL,
+ * so that path is the plain recursion. */
 EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                      const double *e, const double *u, const double *Wu,
-                                     double lambda, double *u_next, eilc_error *err, const int n,
-                                     const int nu, const int nz)
+                                     double lambda, double *u_next, eilc_error *err,
+                                     uint64_t *pert, const int n, const int nu, const int nz)
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
@@ -146,6 +164,12 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         eilc_small_chol_solve(nu, g, n, Lt);
         memcpy(lt, rhs, sizeof(double) * (size_t)nu);
         eilc_small_chol_solve(nu, g, 1, lt);
+        if (pert) {
+            for (int i = 0; i < nu * n; i++)
+                Lt[i] = perturb(pert, Lt[i]);
+            for (int i = 0; i < nu; i++)
+                lt[i] = perturb(pert, lt[i]);
+        }
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L */
         eilc_small_mul_tn(n, n, n, A, PA, P);
@@ -155,6 +179,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         eilc_small_mul_tn(n, nu, n, Lnum, Lt, tmp);
         for (int i = 0; i < n * n; i++)
             P[i] -= tmp[i];
+        if (pert)
+            for (int i = 0; i < n * n; i++)
+                P[i] = perturb(pert, P[i]);
         eilc_small_symmetrize(n, P);
 
         /* p_t = -(UC)'(Ue) + A'p - Lnum' l */
@@ -166,7 +193,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                 s -= EILC_AT(UC, nz, k, i) * Ue[k];
             for (int k = 0; k < nu; k++)
                 s -= EILC_AT(Lnum, nu, k, i) * lt[k];
-            p[i] = s;
+            p[i] = pert ? perturb(pert, s) : s;
         }
         /* the recursion must stay finite (it grows like the system over the trial: an unstable
          * model over a long trial overflows) */
@@ -199,6 +226,8 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             double s = -lt[i];
             for (int k = 0; k < n; k++)
                 s -= EILC_AT(Lt, nu, i, k) * xi[k];
+            if (pert)
+                s = perturb(pert, s);
             du[i] = s;
             u_next[(size_t)t * (size_t)nu + (size_t)i] = u[(size_t)t * (size_t)nu + (size_t)i] + s;
         }
@@ -206,6 +235,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         for (int i = 0; i < n; i++)
             for (int k = 0; k < nu; k++)
                 xn[i] += EILC_AT(B, n, i, k) * du[k];
+        if (pert)
+            for (int i = 0; i < n; i++)
+                xn[i] = perturb(pert, xn[i]);
         memcpy(xi, xn, sizeof(double) * (size_t)n);
     }
     for (long i = 0; i < N * nu; i++)
@@ -455,13 +487,69 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
     return EILC_OK;
 }
 
+/* The recursion on the dimensions of sys, plain (pert NULL) or perturbed. */
+static eilc_status solve(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                         const double *e, const double *u, const double *Wu, double lambda,
+                         double *u_next, eilc_error *err, uint64_t *pert)
+{
+    if (!pert) {
+        if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
+            return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, 4, 1, 1);
+        if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
+            return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, 8, 1, 1);
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, sys->n, sys->nu, sys->nz);
+    }
+    if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, 4, 1, 1);
+    if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, 8, 1, 1);
+    return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, sys->n, sys->nu, sys->nz);
+}
+
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err)
 {
-    if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
-        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, 4, 1, 1);
-    if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
-        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, 8, 1, 1);
-    return update(ws, sys, U, e, u, Wu, lambda, u_next, err, sys->n, sys->nu, sys->nz);
+    const size_t m = (size_t)sys->N * (size_t)sys->nu;
+    /* how far u_{k+1} can be trusted: the same recursion once more with everything it carries
+     * from sample to sample perturbed by a rounding error's size (first, into ws->up, so that
+     * ws keeps the factors of u_next); the change it makes estimates the rounding error of
+     * u_next, whatever its source (the conditioning of H, or the growth of the recursion's
+     * errors through the closed loop A - B L over a trial whose weights span many decades) */
+    uint64_t state = 0x9E3779B97F4A7C15u;
+    const bool broke = solve(ws, sys, U, e, u, Wu, lambda, ws->up, NULL, &state) != EILC_OK;
+    eilc_status st = solve(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL);
+    if (st != EILC_OK)
+        return st;
+    double dmax = 0.0, umax = 0.0;
+    for (size_t i = 0; i < m && !broke; i++) {
+        const double d = fabs(ws->up[i] - u_next[i]);
+        if (!(d <= dmax)) /* NaN counts as the largest */
+            dmax = isnan(d) ? INFINITY : d;
+        umax = fmax(umax, fabs(u_next[i]));
+    }
+    ws->error_estimate = broke          ? INFINITY
+                         : dmax == 0.0  ? 0.0
+                         : umax > 0.0   ? dmax / umax
+                                        : INFINITY;
+    if (ws->error_estimate <= EILC_RICCATI_ERROR_MAX)
+        return EILC_OK;
+    /* refused: say how ill-conditioned H is (the estimate overwrites only scratch) */
+    double rcond = 0.0;
+    if (eilc_riccati_rcond(ws, sys, U, Wu, lambda, false, &rcond, NULL) != EILC_OK)
+        rcond = 0.0;
+    char change[96];
+    if (broke)
+        snprintf(change, sizeof change, "makes the recursion break down");
+    else
+        snprintf(change, sizeof change, "changes u_{k+1} by %.2g of its size",
+                 ws->error_estimate);
+    return eilc_error_set(
+        err, EILC_STATUS_ILL_CONDITIONED,
+        "the Riccati recursion cannot solve the ILC update accurately in double precision: "
+        "perturbing what it carries from sample to sample by one rounding error %s (at most "
+        "%.2g is accepted, the lifted solver's bound), so u_{k+1} cannot be trusted; the "
+        "condition number of H = T'WT + Wu + lambda I is about %.2g (Hager-Higham estimate); "
+        "use " EILC_ILL_CONDITIONED_ADVICE,
+        change, EILC_RICCATI_ERROR_MAX, rcond > 0.0 ? 1.0 / rcond : INFINITY);
 }

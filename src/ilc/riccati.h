@@ -16,11 +16,22 @@
  * Forward, xi(0) = 0:  du(t) = -L_t xi(t) - l_t,  xi(t+1) = A xi + B du.
  * g is factored by Cholesky (never inverted); P is kept symmetric.
  *
- * The recursion is a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse time
- * order), so the same factors solve H x = b for any b in O(N): the backward pass with q = 0,
- * s_t = -b_t, then the forward pass. With that and the product H x through the system,
+ * A small residual does not make an accurate answer: over a trial whose weights span many
+ * decades the errors of p_t grow backward through the closed loop (A - B L)' faster than p_t
+ * itself, even when H scaled to a unit diagonal is well conditioned, and u_{k+1} can be wrong
+ * in every digit while it satisfies the optimality condition to rounding. So the update
+ * estimates its own rounding error: the recursion is run once more with everything it carries
+ * from one sample to the next (P_t, p_t, L_t, l_t; xi and du forward) perturbed by one
+ * rounding error's size, and max|u_pert - u_next| / max|u_next| is compared with
+ * EILC_RICCATI_ERROR_MAX (the lifted path's bound cond eps at its threshold). The perturbation
+ * is pseudo-random with a fixed seed: the verdict is reproducible and the same for every
+ * worker. Cost: one more recursion per update.
+ *
+ * The recursion is also a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse
+ * time order), so the same factors solve H x = b for any b in O(N): the backward pass with
+ * q = 0, s_t = -b_t, then the forward pass. With that and the product H x through the system,
  * eilc_riccati_rcond estimates the 1-norm condition number of H, or of H scaled to a unit
- * diagonal, by Hager-Higham (math/normest.h), with no N x N matrix.
+ * diagonal, by Hager-Higham (math/normest.h), with no N x N matrix; a refusal reports it.
  */
 #ifndef EILC_RICCATI_H
 #define EILC_RICCATI_H
@@ -28,6 +39,7 @@
 #include <stdbool.h>
 
 #include "eilc/error.h"
+#include "ilc/ilc.h"
 #include "ilc/lifted.h"
 
 typedef struct {
@@ -42,7 +54,13 @@ typedef struct {
     double *Tx;    ///< N nz: T x in a product with H
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
+    double *up;    ///< N nu: u_next of the perturbed recursion
+    double error_estimate; ///< max|up - u_next| / max|u_next| of the last update
 } eilc_riccati_ws;
+
+/** The largest relative rounding error of u_next the update accepts: the bound cond(H) eps at
+ *  the lifted path's smallest reciprocal condition number (ilc.h). */
+#define EILC_RICCATI_ERROR_MAX (2.220446049250313e-16 / EILC_RCOND_MIN)
 
 /** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz);
@@ -53,8 +71,11 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws);
 /**
  * Solve for u_next (N nu) given the system, weight factors U (nz x nz upper triangular per
  * sample; NULL = identity), the estimated error e (N nz), u_k (N nu), Wu (nu x nu) and lambda.
- * ws keeps the factors of u_next (for eilc_riccati_rcond). Returns EILC_STATUS_NOT_PD if g is
- * not positive definite (with t in err), EILC_STATUS_NONFINITE, or EILC_OK.
+ * Then its rounding error is estimated by the perturbed recursion (file comment; into
+ * ws->error_estimate): above EILC_RICCATI_ERROR_MAX the update is refused. ws keeps the
+ * factors of u_next (for eilc_riccati_rcond). Returns EILC_STATUS_NOT_PD if g is not positive
+ * definite (with t in err), EILC_STATUS_NONFINITE, EILC_STATUS_ILL_CONDITIONED (with the error
+ * estimate, the condition estimate of H and what to do), or EILC_OK.
  */
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
