@@ -18,6 +18,7 @@
  * algorithm), and print how close each came. */
 #include "testutil.h"
 
+#include <float.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
@@ -159,6 +160,15 @@ static void exact_condition(const eilc_ltv *sys, const double *U, const double *
         eilc_free(bufs[i]);
 }
 
+/* Whether long double arithmetic is finer than double here, at run time (x86-64: 64-bit
+ * significand; not under valgrind, which computes it in double, nor where long double is
+ * double): the error measurements below need it, and are skipped without it. */
+static bool long_double_is_finer(void)
+{
+    volatile long double one = 1.0L, tiny = 0x1p-60L;
+    return one + tiny != one;
+}
+
 /* The update's u_next in long double (64-bit significand, 2^11 times finer than double), by the
  * dense normal equations: T from the impulse responses, H = T'WT + Wu + lambda I and
  * rhs = T'W e - Wu u_k + H u_k, H = R'R by Cholesky. For the forward error of the double
@@ -298,10 +308,14 @@ static void check_condition(const char *what, const eilc_ltv *sys, const double 
         assert_non_null(strstr(eilc_error_text(&err), EILC_ILL_CONDITIONED_ADVICE));
     }
     const double error_estimate = ws.error_estimate;
-    double *ref = eilc_alloc((size_t)N * nu);
-    reference_ld(sys, U, e, u, Wu, lambda, ref);
-    const double error = tu_rel_diff(un, ref, (size_t)N * nu);
-    eilc_free(ref);
+    const bool measured = long_double_is_finer();
+    double error = NAN;
+    if (measured) {
+        double *ref = eilc_alloc((size_t)N * nu);
+        reference_ld(sys, U, e, u, Wu, lambda, ref);
+        error = tu_rel_diff(un, ref, (size_t)N * nu);
+        eilc_free(ref);
+    }
     double kappa, kappa_s, rc, rc_s;
     int passes, passes_s;
     exact_condition(sys, U, Wu, lambda, &kappa, &kappa_s);
@@ -322,7 +336,7 @@ static void check_condition(const char *what, const eilc_ltv *sys, const double 
      * a well-conditioned solve may differ from it in any case) */
     assert_true(want_refused ? error_estimate > EILC_RICCATI_ERROR_MAX
                              : error_estimate <= EILC_RICCATI_ERROR_MAX);
-    if (!(error_estimate <= 10 * error + 1e-14 && error_estimate >= error / 10))
+    if (measured && !(error_estimate <= 10 * error + 1e-14 && error_estimate >= error / 10))
         fail_msg("%s: rounding error estimate %.3g, error %.3g", what, error_estimate, error);
     /* the problem is what its name says */
     if (!(kappa >= kappa_min && kappa <= kappa_max))
@@ -504,6 +518,8 @@ static void filter_weights(const double *A, long N, double R, double *w)
 static void test_riccati_error_estimate_growing_errors(void **state)
 {
     (void)state;
+    if (!long_double_is_finer())
+        skip(); /* no finer arithmetic to measure the error with */
     /* x1+ = x2 + du, x2+ = -0.2 x1 + 0.3 x2, z = x1: the weights grow about 10x a sample; the
      * errors of p_t grow backward through A - B L faster than p_t, so u_next loses digits the
      * longer the trial, while H scaled to a unit diagonal stays well conditioned (its condition
