@@ -15,11 +15,31 @@
  *   P_t = Q + A'P A - (B'PA + S')' L,  p_t = q + A'p - (B'PA + S')' l
  * Forward, xi(0) = 0:  du(t) = -L_t xi(t) - l_t,  xi(t+1) = A xi + B du.
  * g is factored by Cholesky (never inverted); P is kept symmetric.
+ *
+ * A small residual does not make an accurate answer: over a trial whose weights span many
+ * decades the errors of p_t grow backward through the closed loop (A - B L)' faster than p_t
+ * itself, even when H scaled to a unit diagonal is well conditioned, and u_{k+1} can be wrong
+ * in every digit while it satisfies the optimality condition to rounding. So the update
+ * estimates its own rounding error: the recursion is run once more with everything it carries
+ * from one sample to the next (P_t, p_t, L_t, l_t; xi and du forward) perturbed by one
+ * rounding error's size, and max|u_pert - u_next| / max|u_next| is compared with
+ * EILC_RICCATI_ERROR_MAX (the lifted path's bound cond eps at its threshold). The perturbation
+ * is pseudo-random with a fixed seed: the verdict is reproducible and the same for every
+ * worker. Cost: one more recursion per update.
+ *
+ * The recursion is also a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse
+ * time order), so the same factors solve H x = b for any b in O(N): the backward pass with
+ * q = 0, s_t = -b_t, then the forward pass. With that and the product H x through the system,
+ * eilc_riccati_rcond estimates the 1-norm condition number of H, or of H scaled to a unit
+ * diagonal, by Hager-Higham (math/normest.h), with no N x N matrix; a refusal reports it.
  */
 #ifndef EILC_RICCATI_H
 #define EILC_RICCATI_H
 
+#include <stdbool.h>
+
 #include "eilc/error.h"
+#include "ilc/ilc.h"
 #include "ilc/lifted.h"
 
 typedef struct {
@@ -29,7 +49,18 @@ typedef struct {
     double *l;     ///< feedforward terms, nu per sample
     double *block; ///< all storage, one allocation
     double *P, *Pn, *p, *pn, *UC, *UD, *Ue, *PA, *PB, *g, *Lnum, *rhs, *tmp, *xi, *xn, *du;
+    double *G;     ///< Cholesky factors of g, nu x nu per sample (lower triangle)
+    double *hd;    ///< diag(H)^-1/2, N nu
+    double *Tx;    ///< N nz: T x in a product with H
+    double *cwork; ///< 3 N nu: the condition estimate's vectors
+    double *mu;    ///< n: the adjoint state of a product with H
+    double *up;    ///< N nu: u_next of the perturbed recursion
+    double error_estimate; ///< max|up - u_next| / max|u_next| of the last update
 } eilc_riccati_ws;
+
+/** The largest relative rounding error of u_next the update accepts: the bound cond(H) eps at
+ *  the lifted path's smallest reciprocal condition number (ilc.h). */
+#define EILC_RICCATI_ERROR_MAX (2.220446049250313e-16 / EILC_RCOND_MIN)
 
 /** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz);
@@ -40,10 +71,28 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws);
 /**
  * Solve for u_next (N nu) given the system, weight factors U (nz x nz upper triangular per
  * sample; NULL = identity), the estimated error e (N nz), u_k (N nu), Wu (nu x nu) and lambda.
- * Returns EILC_STATUS_NOT_PD if g is not positive definite (with t in err).
+ * Then its rounding error is estimated by the perturbed recursion (file comment; into
+ * ws->error_estimate): above EILC_RICCATI_ERROR_MAX the update is refused. ws keeps the
+ * factors of u_next (for eilc_riccati_rcond). Returns EILC_STATUS_NOT_PD if g is not positive
+ * definite (with t in err), EILC_STATUS_NONFINITE, EILC_STATUS_ILL_CONDITIONED (with the error
+ * estimate, the condition estimate of H and what to do), or EILC_OK.
  */
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err);
+
+/**
+ * The reciprocal 1-norm condition number of H = T'WT + Wu + lambda I (scaled false) or of
+ * D H D, D = diag(H)^-1/2 (scaled true), estimated by Hager-Higham from products with H (by
+ * simulating sys and its adjoint) and solves with the factors the last eilc_riccati_update on
+ * the same sys, U, Wu and lambda left in ws. No N x N matrix is formed: each pass is O(N n^2),
+ * at most 11 for each norm, and one O(N n^3) pass for diag(H) when scaled. Since both norms
+ * are estimated from below, so is the condition number (rcond from above). *rcond: 0 when a
+ * norm or diag(H) is not finite. *passes (may be NULL): the passes taken. Overwrites the
+ * recursion's P, p and the other per-sample scratch, not L, G or u_next.
+ */
+eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                               const double *Wu, double lambda, bool scaled, double *rcond,
+                               int *passes);
 
 #endif
