@@ -1,12 +1,14 @@
 /* The LAPACK wrappers of linalg.h and what their codes mean, routine by routine:
  * - dpotrf: a matrix that is not positive definite is EILC_STATUS_NOT_PD with the failing minor;
  * - dgesv: a manufactured solution (pick X, form B = A X, solve) to 100 eps; an exactly
- *   singular matrix is EILC_STATUS_SINGULAR, not "not positive definite";
+ *   singular matrix is EILC_STATUS_SINGULAR, not "not positive definite"; zgesv the same on
+ *   complex matrices;
  * - dgeev: the eigenvalues of a rotation by theta are exp(+-i theta);
  * - dsyev: the eigenvalues of a matrix with known spectrum (Q diag Q');
  * - the weights' triangular product against a hand computation. */
 #include "testutil.h"
 
+#include <complex.h>
 #include <math.h>
 #include <string.h>
 
@@ -45,6 +47,36 @@ static void test_dgesv(void **state)
 
     double S[4] = {1, 2, 2, 4}, b[2] = {1, 1}; /* rank 1: a zero pivot */
     assert_int_equal(eilc_dgesv(2, 1, S, 2, ipiv, b, 2), EILC_STATUS_SINGULAR);
+}
+
+static void test_zgesv(void **state)
+{
+    (void)state;
+    uint64_t s = 8;
+    enum { n = 5 };
+    double complex A[n * n], LU[n * n], x[n], b[n];
+    int ipiv[n];
+    for (int i = 0; i < n * n; i++)
+        A[i] = tu_uniform(&s) + I * tu_uniform(&s) + (i % (n + 1) == 0 ? 3.0 : 0.0);
+    for (int i = 0; i < n; i++)
+        x[i] = tu_uniform(&s) + I * tu_uniform(&s);
+    double xmax = 0.0, dmax = 0.0;
+    for (int i = 0; i < n; i++) {
+        double complex v = 0.0;
+        for (int p = 0; p < n; p++)
+            v += A[p * n + i] * x[p];
+        b[i] = v;
+    }
+    memcpy(LU, A, sizeof A);
+    assert_int_equal(eilc_zgesv(n, 1, LU, n, ipiv, b, n), EILC_OK);
+    for (int i = 0; i < n; i++) {
+        dmax = fmax(dmax, cabs(b[i] - x[i]));
+        xmax = fmax(xmax, cabs(x[i]));
+    }
+    assert_true(dmax < 100 * 2.2e-16 * xmax);
+
+    double complex S[4] = {1, I, I, -1}, c[2] = {1, 1}; /* rank 1: a zero pivot */
+    assert_int_equal(eilc_zgesv(2, 1, S, 2, ipiv, c, 2), EILC_STATUS_SINGULAR);
 }
 
 static void test_eigenvalues_general(void **state)
@@ -97,6 +129,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dpotrf_not_pd),     cmocka_unit_test(test_dgesv),
+        cmocka_unit_test(test_zgesv),
         cmocka_unit_test(test_eigenvalues_general), cmocka_unit_test(test_sym_eigenvalues),
         cmocka_unit_test(test_upper_mul),
     };

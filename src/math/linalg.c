@@ -57,6 +57,17 @@ eilc_status eilc_dgesv(int n, int nrhs, double *A, int lda, int *ipiv, double *B
         EILC_STATUS_SINGULAR);
 }
 
+eilc_status eilc_zgesv(int n, int nrhs, double _Complex *A, int lda, int *ipiv, double _Complex *B,
+                       int ldb)
+{
+    _Static_assert(sizeof(lapack_int) == sizeof(int), "ipiv is an int array");
+    _Static_assert(sizeof(lapack_complex_double) == sizeof(double _Complex), "complex layout");
+    return lapack_status(LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, nrhs, (lapack_complex_double *)A,
+                                            lda, (lapack_int *)ipiv, (lapack_complex_double *)B,
+                                            ldb),
+                         EILC_STATUS_SINGULAR);
+}
+
 eilc_status eilc_eigenvalues_general(int n, double *A, double *wr, double *wi, double *work,
                                      int lwork)
 {

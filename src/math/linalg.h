@@ -6,8 +6,8 @@
  * element-access macro. LAPACK is called only here (BLAS, which has no status, is called where
  * it is used): each wrapper maps its routine's `info` to eilc's codes — info < 0 is a bug
  * (EILC_ERR_BUG) for all; info > 0 means what that routine says: dpotrf not positive definite
- * (EILC_STATUS_NOT_PD), dgesv exactly singular (EILC_STATUS_SINGULAR), dsyev and dgeev not
- * converged (EILC_STATUS_NOT_CONVERGED).
+ * (EILC_STATUS_NOT_PD), dgesv and zgesv exactly singular (EILC_STATUS_SINGULAR), dsyev and
+ * dgeev not converged (EILC_STATUS_NOT_CONVERGED).
  * The small kernels (n <= EILC_SMALL_MAX) serve the per-sample filter and Riccati steps, where
  * a LAPACK call would cost more than the arithmetic; they apply the same checks.
  */
@@ -186,6 +186,12 @@ eilc_status eilc_dpocon(char uplo, int n, const double *F, int lda, double anorm
  *  overwritten by its factors, ipiv holds n pivots. EILC_STATUS_SINGULAR if a pivot is exactly
  *  zero. */
 eilc_status eilc_dgesv(int n, int nrhs, double *A, int lda, int *ipiv, double *B, int ldb);
+
+/** LAPACK zgesv: the complex A X = B (n x nrhs) solved in place by LU with partial pivoting; A
+ *  is overwritten by its factors, ipiv holds n pivots. EILC_STATUS_SINGULAR if a pivot is
+ *  exactly zero. */
+eilc_status eilc_zgesv(int n, int nrhs, double _Complex *A, int lda, int *ipiv, double _Complex *B,
+                       int ldb);
 
 /** The eigenvalues wr + i wi of a general n x n matrix A (LAPACK dgeev, no vectors; A is
  *  overwritten, work holds lwork >= 4 n doubles). EILC_STATUS_NOT_CONVERGED if the QR algorithm
