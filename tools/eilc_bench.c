@@ -17,6 +17,11 @@
  *   eilc_bench --reference N L   the reference of SPEC.md §1 (4 moving averages of length L over
  *                                N samples): seconds, one line
  *
+ *   eilc_bench --laws [N ...]    one update of each learning law (ilc/law.h) on the joint's
+ *                                linearised trial, default N = 250 500 1000 2000: norm_optimal
+ *                                (lifted, riccati), gradient (T'W e by the dense (U T)' and by the
+ *                                adjoint recursion), pd, the Q filter; seconds, one CSV row per N
+ *
  * OPENBLAS_NUM_THREADS decides the BLAS threads. A benchmark, not a test. */
 
 #include <cblas.h>
@@ -29,6 +34,8 @@
 #include "plants/closedloop.h"
 #include "config/config.h"
 #include "ilc/ilc.h"
+#include "ilc/law.h"
+#include "ilc/qfilter.h"
 #include "plants/joint.h"
 #include "ilc/lifted.h"
 #include "math/linalg.h"
@@ -267,12 +274,87 @@ static void do_potrf(bench *b)
     eilc_dpotrf('U', (int)rn, rc, (int)rn, NULL);
 }
 
+/* The learning laws (--laws): one update of each, through eilc_law_update, on the trial's
+ * linearisation; T and W change every trial (the joint), so nothing is kept between updates. */
+static eilc_law_settings law_s;
+static void *law_ws[EILC_LAW_COUNT];
+static void law_update(bench *b)
+{
+    eilc_law_problem p = {.sys = &b->sys, .U = b->wsqrt, .e = b->e, .u = b->u,
+                          .Ts = b->cfg.Ts, .tag = 0, .constant = false};
+    eilc_error err = EILC_ERROR_INIT;
+    if (eilc_law_update(law_ws[law_s.type], &law_s, &p, b->un, &err) != EILC_OK) {
+        fprintf(stderr, "eilc_bench: the %s update failed: %s\n", eilc_law_name(law_s.type),
+                eilc_error_text(&err));
+        exit(1);
+    }
+    eilc_error_free(&err);
+}
+static void law_qfilter(bench *b)
+{
+    eilc_qfilter_apply(eilc_qfilter_pole(5.0, b->cfg.Ts), b->N, 1, b->un);
+}
+
+static int bench_laws(const long *sizes, int nsizes)
+{
+    printf("N,norm_optimal_lifted_s,norm_optimal_riccati_s,gradient_lifted_s,gradient_adjoint_s,"
+           "pd_s,qfilter_s\n");
+    for (int k = 0; k < nsizes; k++) {
+        const long N = sizes[k];
+        bench b;
+        if (!bench_init(&b, N)) {
+            fprintf(stderr, "eilc_bench: out of memory at N = %ld\n", N);
+            return 1;
+        }
+        run_trial(&b);
+        linearise(&b);
+        const eilc_law_dims d = {.N = N, .n = 4, .nu = 1, .nz = 1, .lifted = true, .riccati = true};
+        for (int t = 0; t < EILC_LAW_COUNT; t++)
+            if (eilc_law_ops_of((eilc_law_type)t)->create(&d, &law_ws[t]) != EILC_OK) {
+                fprintf(stderr, "eilc_bench: out of memory at N = %ld\n", N);
+                return 1;
+            }
+        const double min_s = N >= 2000 ? 1.0 : 0.3;
+        double t[6];
+        eilc_law_defaults(&law_s, 1);
+        t[0] = best_time(law_update, NULL, &b, min_s);
+        law_s.solver = EILC_SOLVER_RICCATI;
+        t[1] = best_time(law_update, NULL, &b, min_s);
+        law_s.type = EILC_LAW_GRADIENT;
+        law_s.gradient.beta = eilc_law_gain_scalar(0.1);
+        law_s.solver = EILC_SOLVER_LIFTED;
+        t[2] = best_time(law_update, NULL, &b, min_s);
+        law_s.solver = EILC_SOLVER_RICCATI;
+        t[3] = best_time(law_update, NULL, &b, min_s);
+        law_s.type = EILC_LAW_PD;
+        law_s.pd.kp = eilc_law_gain_scalar(0.5);
+        t[4] = best_time(law_update, NULL, &b, min_s);
+        t[5] = best_time(law_qfilter, NULL, &b, min_s);
+        printf("%ld,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", N, t[0], t[1], t[2], t[3], t[4], t[5]);
+        fflush(stdout);
+        for (int i = 0; i < EILC_LAW_COUNT; i++)
+            eilc_law_ops_of((eilc_law_type)i)->destroy(law_ws[i]);
+        bench_free(&b);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     long sizes[16] = {250, 500, 1000, 2000, 4000};
     int nsizes = 5;
     if (argc == 4 && !strcmp(argv[1], "--reference"))
         return bench_reference(strtol(argv[2], NULL, 10), strtol(argv[3], NULL, 10));
+    if (argc >= 2 && !strcmp(argv[1], "--laws")) {
+        long lsizes[16] = {250, 500, 1000, 2000};
+        int nl = 4;
+        if (argc > 2) {
+            nl = 0;
+            for (int i = 2; i < argc && nl < 16; i++)
+                lsizes[nl++] = strtol(argv[i], NULL, 10);
+        }
+        return bench_laws(lsizes, nl);
+    }
     if (argc > 1) {
         nsizes = 0;
         for (int i = 1; i < argc && nsizes < 16; i++)
