@@ -247,6 +247,35 @@ eilc_status eilc_atomic_commit(eilc_atomic_file *af, eilc_error *err)
     return st;
 }
 
+eilc_status eilc_atomic_commit_set(eilc_atomic_file *const *files, int n, int *published,
+                                   eilc_error *err)
+{
+    enum { SET_MAX = 8 };
+    char *targets[SET_MAX] = {NULL};
+    int renamed = 0;
+    eilc_status st = n <= SET_MAX ? EILC_OK
+                                  : eilc_error_set(err, EILC_ERR_BUG, "a set of %d files", n);
+    /* the final paths, for the folders synced after the renames (publish forgets them) */
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if (!(targets[i] = strdup(files[i]->path)))
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* every file on the disk under its temporary name before any rename */
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        st = eilc_atomic_finish(files[i], err);
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if ((st = eilc_atomic_publish(files[i], err)) == EILC_OK)
+            renamed++;
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        st = eilc_atomic_sync_folder(targets[i], err);
+    for (int i = 0; i < n; i++)
+        eilc_atomic_abort(files[i]); /* those not renamed: closed, their temporaries removed */
+    for (int i = 0; i < SET_MAX; i++)
+        free(targets[i]);
+    if (published)
+        *published = renamed;
+    return st;
+}
+
 void eilc_atomic_abort(eilc_atomic_file *af)
 {
     if (af->f)

@@ -52,6 +52,18 @@ eilc_status eilc_atomic_sync_folder(const char *path, eilc_error *err);
 /** eilc_atomic_finish, eilc_atomic_publish, then eilc_atomic_sync_folder. */
 eilc_status eilc_atomic_commit(eilc_atomic_file *af, eilc_error *err);
 
+/**
+ * Commit files[0..n) as one set: every file finished (eilc_atomic_finish: on the disk under its
+ * temporary name) before any is renamed, then each renamed into place in the order given, then
+ * the folder of each synced. A failure before the first rename leaves every final name as it
+ * was (every temporary removed); only a failing rename itself can leave a part of the set in
+ * place. *published (may be NULL) says how many were renamed: files[0..*published) are in place.
+ * Every file is closed on return (the failed ones aborted). EILC_ERR_IO naming the file,
+ * EILC_ERR_NOMEM.
+ */
+eilc_status eilc_atomic_commit_set(eilc_atomic_file *const *files, int n, int *published,
+                                   eilc_error *err);
+
 /** Close and remove the temporary file (safe to call after commit or on a zeroed struct). */
 void eilc_atomic_abort(eilc_atomic_file *af);
 

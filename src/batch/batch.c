@@ -144,6 +144,50 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
     return st;
 }
 
+eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
+                                   const eilc_batch_file *outputs, int noutputs,
+                                   eilc_error *err)
+{
+    for (int i = 0; i < noutputs; i++) {
+        eilc_status st = eilc_batch_check_output(outputs[i].path, outputs[i].what, err);
+        if (st != EILC_OK)
+            return st;
+    }
+    return eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
+}
+
+int eilc_batch_config_inputs(const eilc_config *cfg, eilc_batch_file *in)
+{
+    int n = 0;
+    if (cfg->source && cfg->source[0])
+        in[n++] = (eilc_batch_file){cfg->source, "the configuration file"};
+    if (cfg->plant_type == EILC_PLANT_PLUGIN && cfg->plugin_library)
+        in[n++] = (eilc_batch_file){cfg->plugin_library, "plant.library"};
+    if (cfg->reference_file)
+        in[n++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+    return n;
+}
+
+eilc_status eilc_batch_lock_outputs(eilc_output_lock *locks, const eilc_batch_file *outputs,
+                                    int n, int *unsupported, eilc_error *err)
+{
+    *unsupported = 0;
+    for (int i = 0; i < n; i++) {
+        eilc_status st = eilc_output_lock_take(&locks[i], outputs[i].path, outputs[i].what, err);
+        if (st != EILC_OK) {
+            while (i-- > 0)
+                eilc_output_lock_release(&locks[i]);
+            return st;
+        }
+        if (locks[i].unsupported)
+            *unsupported = locks[i].unsupported;
+    }
+    /* no live writer holds a lock with us: what is left under a temporary name is a dead one's */
+    for (int i = 0; i < n; i++)
+        eilc_atomic_remove_stale(outputs[i].path);
+    return EILC_OK;
+}
+
 uint64_t eilc_batch_stated_hash(const char *effective_path)
 {
     FILE *f;
@@ -277,12 +321,8 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
         if (st != EILC_OK)
             return st;
     }
-    eilc_batch_file inputs[2];
-    int ninputs = 0;
-    if (cfg->source && cfg->source[0])
-        inputs[ninputs++] = (eilc_batch_file){cfg->source, "the configuration file"};
-    if (cfg->reference_file)
-        inputs[ninputs++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+    eilc_batch_file inputs[EILC_BATCH_CONFIG_INPUTS];
+    const int ninputs = eilc_batch_config_inputs(cfg, inputs);
     eilc_status st = eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
     if (st != EILC_OK)
         return st;
@@ -385,8 +425,8 @@ size_t eilc_batch_traces_bytes(const eilc_config *cfg)
 
 /* ---- the outputs ------------------------------------------------------------------------------ */
 
-/* Write the temporary file of an output (write: its contents, true on success) and finish it:
- * on the disk under its temporary name. */
+/* Write the temporary file of an output (write: its contents, true on success); it is
+ * committed with the others of its set (eilc_atomic_commit_set). */
 static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
                                    eilc_error *err)
@@ -398,7 +438,7 @@ static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
                             strerror(errno ? errno : EIO));
         eilc_atomic_abort(af);
     }
-    return st == EILC_OK ? eilc_atomic_finish(af, err) : st;
+    return st;
 }
 
 typedef struct {
@@ -443,14 +483,13 @@ eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results 
     eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
     if (st == EILC_OK)
         st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
-    if (st == EILC_OK && (st = eilc_atomic_publish(&eff, err)) == EILC_OK)
-        w.effective = true;
-    if (st == EILC_OK && (st = eilc_atomic_publish(&csv, err)) == EILC_OK)
-        w.csv = true;
-    if (st == EILC_OK)
-        st = eilc_atomic_sync_folder(effective_path, err);
-    if (st == EILC_OK)
-        st = eilc_atomic_sync_folder(cfg->csv_path, err);
+    if (st == EILC_OK) {
+        eilc_atomic_file *const set[] = {&eff, &csv};
+        int published = 0;
+        st = eilc_atomic_commit_set(set, 2, &published, err);
+        w.effective = published >= 1;
+        w.csv = published >= 2;
+    }
     if (traj && traj->f) {
         if (st == EILC_OK && complete && (st = eilc_atomic_commit(traj, err)) == EILC_OK)
             w.trajectories = true;

@@ -68,6 +68,31 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err);
 
+/** Every output a possible one (eilc_batch_check_output), none of them an input or another
+ *  output (eilc_batch_check_distinct), in that order: the checks of a command's files before
+ *  any work, for every command that writes files. */
+eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
+                                   const eilc_batch_file *outputs, int noutputs,
+                                   eilc_error *err);
+
+/** The most files a configuration reads (eilc_batch_config_inputs). */
+#define EILC_BATCH_CONFIG_INPUTS 3
+
+/** The files a configuration makes a command read, into in[0..EILC_BATCH_CONFIG_INPUTS): the
+ *  configuration file itself, plant.library of a plugin plant, reference.file (those given);
+ *  returns how many. The one place that reads these fields of the configuration, for every
+ *  command's eilc_batch_check_files. */
+int eilc_batch_config_inputs(const eilc_config *cfg, eilc_batch_file *in);
+
+/**
+ * Take the lock of each output (eilc_output_lock_take; another eilc writing one: refused, the
+ * locks taken released), then remove the temporaries dead writers left beside each. locks[i]
+ * belongs to outputs[i] (release each with eilc_output_lock_release). *unsupported: 0, or the
+ * errno of a file system without locks (the outputs are then written without).
+ */
+eilc_status eilc_batch_lock_outputs(eilc_output_lock *locks, const eilc_batch_file *outputs,
+                                    int n, int *unsupported, eilc_error *err);
+
 /** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
 uint64_t eilc_batch_stated_hash(const char *effective_path);
 
@@ -115,8 +140,8 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
  * The checks before any work, in this order: the shard holds a run and ends at the batch's last
  * run at the latest (else EILC_ERR_USAGE); the
  * results file, its effective file, its journal and the trajectories file are possible
- * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
- * file, reference.file: eilc_batch_check_distinct); the memory needed fits the budget (when
+ * outputs (eilc_batch_check_output), none of them is another or an input (the configuration's
+ * files, eilc_batch_config_inputs: eilc_batch_check_distinct); the memory needed fits the budget (when
  * known), and so does the address space. EILC_ERR_CONFIG with the message otherwise; a memory
  * refusal names the bytes needed, per worker and in all, the bytes available and the limit
  * that leaves them.

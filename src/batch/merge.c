@@ -142,8 +142,6 @@ static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_p
     const eilc_batch_file outputs[] = {{out->csv, "output file"},
                                        {out->effective, "its effective file"}};
     eilc_status st = EILC_OK;
-    for (int i = 0; i < 2 && st == EILC_OK; i++)
-        st = eilc_batch_check_output(outputs[i].path, outputs[i].what, err);
     eilc_batch_file *inputs = calloc(2 * (size_t)s->nshards, sizeof *inputs);
     eilc_batch_paths *shards = calloc((size_t)s->nshards, sizeof *shards);
     if (st == EILC_OK && (!inputs || !shards))
@@ -154,7 +152,7 @@ static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_p
         inputs[2 * i + 1] = (eilc_batch_file){shards[i].effective, "the shard's effective file"};
     }
     if (st == EILC_OK)
-        st = eilc_batch_check_distinct(inputs, 2 * s->nshards, outputs, 2, err);
+        st = eilc_batch_check_files(inputs, 2 * s->nshards, outputs, 2, err);
     for (int i = 0; shards && i < s->nshards; i++)
         eilc_batch_paths_free(&shards[i]);
     free(shards);
