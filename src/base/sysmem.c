@@ -247,3 +247,23 @@ size_t eilc_sysmem_thread_stack(void)
     }
     return stack + guard;
 }
+
+bool eilc_sysmem_blas_fits(const eilc_memory_budget *b)
+{
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + EILC_PROGRAM_SLACK_BYTES;
+    return b->address_space == 0 || b->address_space >= need;
+}
+
+bool eilc_sysmem_blas_check(const eilc_memory_budget *b, char *msg, size_t cap)
+{
+    if (eilc_sysmem_blas_fits(b))
+        return true;
+    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + EILC_PROGRAM_SLACK_BYTES;
+    snprintf(msg, cap,
+             "%s leaves %zu bytes of address space, but OpenBLAS reserves %zu for the first "
+             "thread that calls it (and OpenBLAS 0.3.21 would retry for ever instead of "
+             "failing): raise the limit by at least %zu bytes",
+             b->address_from, b->address_space, EILC_OPENBLAS_BUFFER_BYTES,
+             need - b->address_space);
+    return false;
+}

@@ -51,6 +51,24 @@ void eilc_sysmem_budget(eilc_memory_budget *b, const eilc_sysmem_sources *src);
  */
 #define EILC_OPENBLAS_BUFFER_BYTES (((size_t)32 << 22) + 4096)
 
+/** What the program itself needs of the address space besides a command's own memory: its
+ *  stdio buffers, libyaml's parse, a plugin library, the error messages (measured: under
+ *  20 MB). */
+#define EILC_PROGRAM_SLACK_BYTES ((size_t)32 << 20)
+
+/** Is there room under b's address-space limit for OpenBLAS's first buffer and the program
+ *  (EILC_OPENBLAS_BUFFER_BYTES + EILC_PROGRAM_SLACK_BYTES)? True when there is no limit. */
+bool eilc_sysmem_blas_fits(const eilc_memory_budget *b);
+
+/**
+ * The check every command that calls OpenBLAS makes before its first call: no room for its
+ * buffer (eilc_sysmem_blas_fits false) and OpenBLAS 0.3.21 would retry its mmap for ever.
+ * Writes into msg (cap bytes) the one-line refusal "LIMIT leaves N bytes of address space, but
+ * OpenBLAS reserves M ...: raise the limit by at least K bytes" and returns false; true when it
+ * fits (msg untouched).
+ */
+bool eilc_sysmem_blas_check(const eilc_memory_budget *b, char *msg, size_t cap);
+
 /** Address space glibc reserves for a thread's malloc arena (HEAP_MAX_SIZE on 64-bit). */
 #define EILC_MALLOC_ARENA_BYTES ((size_t)64 << 20)
 

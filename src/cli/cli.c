@@ -195,10 +195,6 @@ static void print_note(void *ctx, const char *text)
     fprintf(stderr, "eilc: %s\n", text);
 }
 
-/* What the program itself needs of the address space besides a command's own memory: its
- * stdio buffers, libyaml's parse, the error messages (measured: under 20 MB). */
-#define PROGRAM_SLACK_BYTES ((size_t)32 << 20)
-
 /* Under an address-space limit that leaves no room for OpenBLAS's buffer (read when main
  * starts): the first LAPACK call would retry an mmap for ever (0.3.21), and so may the threads
  * OpenBLAS started when it was loaded, whose exit handler then waits for them for ever. */
@@ -206,22 +202,39 @@ static eilc_memory_budget start_budget;
 
 static bool no_room_for_blas(void)
 {
-    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
-    return start_budget.address_space > 0 && start_budget.address_space < need;
+    return !eilc_sysmem_blas_fits(&start_budget);
 }
 
-/* Before the first LAPACK call: refuse when there is no room for OpenBLAS's buffer. */
+/* The commands that call OpenBLAS (LAPACK, the BLAS): run, analyze, step, simulate (the
+ * lifted solver, the filters' Cholesky factors, the reference's filter) and check-model (the
+ * reference). merge, evaluate, config and --help/--version do not. */
+static bool calls_blas(const char *cmd)
+{
+    static const char *const with_blas[] = {"run", "analyze", "step", "simulate", "check-model"};
+    for (size_t i = 0; i < sizeof with_blas / sizeof with_blas[0]; i++)
+        if (!strcmp(cmd, with_blas[i]))
+            return true;
+    return false;
+}
+
+/* Does the command only print a text (its --help)? */
+static bool asks_help(int argc, char **argv)
+{
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help") ||
+            !strcmp(argv[i], "--help-config"))
+            return true;
+    return false;
+}
+
+/* Before anything of a command that calls OpenBLAS, the same for every such command: refuse
+ * when there is no room for OpenBLAS's buffer (sysmem.h, eilc_sysmem_blas_check). */
 static eilc_status check_blas_room(void)
 {
-    const eilc_memory_budget b = start_budget;
-    const size_t need = EILC_OPENBLAS_BUFFER_BYTES + PROGRAM_SLACK_BYTES;
-    if (!no_room_for_blas())
+    char msg[512];
+    if (eilc_sysmem_blas_check(&start_budget, msg, sizeof msg))
         return EILC_OK;
-    fprintf(stderr,
-            "eilc: %s leaves %zu bytes of address space, but OpenBLAS reserves %zu for the "
-            "first thread that calls it (and OpenBLAS 0.3.21 would retry for ever instead of "
-            "failing): raise the limit by at least %zu bytes\n",
-            b.address_from, b.address_space, EILC_OPENBLAS_BUFFER_BYTES, need - b.address_space);
+    fprintf(stderr, "eilc: %s\n", msg);
     return EILC_ERR_CONFIG;
 }
 
@@ -439,13 +452,10 @@ typedef eilc_status (*experiment_command)(const cli_args *a, eilc_config *cfg,
 static eilc_status with_experiment(cli_args *a, experiment_check check,
                                    experiment_command command)
 {
-    eilc_status st = check_blas_room();
-    if (st != EILC_OK)
-        return st;
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_prepared *prep = NULL;
-    st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
+    eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
     const bool loaded = st == EILC_OK; /* a failed load leaves cfg freed */
     if (loaded) {
         eilc_status cst = check(a, &cfg); /* reported there */
@@ -750,7 +760,10 @@ int main(int argc, char **argv)
         st = argc == 3 && !strcmp(argv[2], "--keys")
                  ? print_keys()
                  : usage_error("%s", "config: expected --keys (the table of every key)");
-    else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
+    else if (calls_blas(cmd) && !asks_help(argc - 1, argv + 1) &&
+             (st = check_blas_room()) != EILC_OK) {
+        /* refused, before the command reads anything */
+    } else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
         st = eilc_offline_main(argc - 1, argv + 1); /* ILC on a real system (offline.h) */
     else if (!strcmp(cmd, "check-model")) /* check_model.c */
         st = eilc_check_model_command(argc - 1, argv + 1);
