@@ -10,6 +10,8 @@
 #   triallog     the trial logs of eilc step / simulate --input / evaluate (triallog.c)
 #   results_csv  the results CSV reader of --resume and merge
 #   journal      the journal reader of --resume (OUT.csv.partial)
+#   stepreport   the report of eilc step (STEP.yaml), which eilc writes and does not read: its
+#                content from the input, the text parsed back by libyaml
 # CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 20).
 #
 # Builds build-fuzz/fuzz_TARGET from the library (src/*/*.c but the command line, compiled once
@@ -190,6 +192,25 @@ seeds_triallog() {
   seed_text triallog $'acc,"qm",t,u,r\r\n1,2,0,0,0\r\n1,2,0.001,0,0\r\n'
   rm -rf "$d"
 }
+seeds_stepreport() {
+  # the report's content as the target reads it: flags, 13 doubles, N, delay, dof (int32), then
+  # the case, solver and estimator names (NUL-separated); the numbers of a golden report
+  local tmp name
+  tmp=$(mktemp)
+  for name in kf 'Test 1' '*x' 'a: b' null yes '[x' $'\xff\xfe' '' ' q"' $'\xe2\x80\xa8'; do
+    for flags in 0 15 7; do
+      python3 -c 'import struct, sys
+flags, name = int(sys.argv[1]), sys.argv[2].encode("utf-8", "surrogateescape")
+v = [0.046630743764748787, 0.048062755032967745, 97.020538528769961, 0.90909090909090906,
+     0.12760944010714909, 0.13382565742098682, 1.8618052665898779, 1.6545137517182524,
+     2.3830321337023253, 0.050635615968579739, 7.3777589082278663, 0.045, 0.089696195570136666]
+sys.stdout.buffer.write(bytes([flags]) + struct.pack("<13d3i", *v, 200, 0, 2) + name +
+                        b"\0lifted\0ekf")' "$flags" "$name" >"$tmp"
+      seed stepreport "$tmp"
+    done
+  done
+  rm -f "$tmp"
+}
 seeds_journal() {
   seeds_results_csv journal
   seed_text journal $'# eilc journal: config-hash 0123456789abcdef, runs 0:3\ncase,run,iteration,rho,rmse,rmse_est\n'
@@ -216,6 +237,10 @@ dict_words() {
     triallog)
       printf '%s\n' 't,u,qm,acc' 't,u,qm,acc,r' ',' '"' 'nan' 'inf' '0.001' '0.002' '1e-3' \
         '-0' '1e308' '"t"' 'qm' 'acc' 'r' 'u'
+      ;;
+    stepreport)
+      printf '%s\n' null true yes on '~' '*' '&' '!' '[' ']' '{' '}' ': ' ' #' '#' '"' "'" \
+        '\\' '%' '@' '`' '|' '>' '-' '?' lifted riccati ekf kf none 'Test 1' '1e3' '.inf'
       ;;
     results_csv | journal)
       printf '%s\n' 'case,run,iteration,rho,rmse,rmse_est' '# incomplete:' \

@@ -31,7 +31,8 @@
     X(EILC_STATUS_NO_SOLUTION, 1, "no stabilising solution of the Riccati equation")               \
     X(EILC_STATUS_ILL_CONDITIONED, 1, "the answer cannot be trusted (ill-conditioned problem)")    \
     X(EILC_STATUS_INTERRUPTED, 1, "interrupted by a signal")                                       \
-    X(EILC_STATUS_MODEL_CHECK, 1, "a Jacobian of the model disagrees with central differences")
+    X(EILC_STATUS_MODEL_CHECK, 1, "a Jacobian of the model disagrees with central differences") \
+    X(EILC_STATUS_RANGE, 1, "a result is undefined or beyond the range of a double")
 
 typedef enum {
 #define EILC_X_ENUM(name, exit_status, message) name,
