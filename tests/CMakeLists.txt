@@ -95,6 +95,11 @@ endforeach()
 add_test(NAME offline_bad_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logs/check_bad.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# The step report is YAML that reads back (PyYAML) to the case name and the numbers, for names
+# YAML would misread plain (tests/offline/report_yaml.py).
+add_test(NAME offline_report_yaml COMMAND ${EILC_OFFLINE}/report_yaml.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_report_yaml PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # A machine with an input delay: step --delay d converges, the NIS flags --delay 0 (tests/offline/delay.sh).
 add_test(NAME offline_delay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline/delay.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
@@ -114,6 +119,8 @@ foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default 
   add_dependencies(test_plugin oscillator_${variant})
 endforeach()
 add_dependencies(test_plugin flexible_joint pendulum two_link_flexible)
+add_dependencies(test_offline_files flexible_joint)
+target_compile_definitions(test_offline_files PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins")
 target_compile_definitions(test_plugin PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
                                                EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
 foreach(mode equals_builtin runs load_errors check_model nan smoother)

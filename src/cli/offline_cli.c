@@ -140,6 +140,66 @@ static void warn_consistency(const eilc_step_result *r)
             r->nis_mean, r->mean_lo, r->mean_hi, 100.0 * r->nis_outside, 100.0 * r->outside_max);
 }
 
+/* How a command ended with st: the message, and what is in place. */
+static void report_failure(const char *cmd, eilc_status st, const eilc_error *err,
+                           const eilc_offline_written *w)
+{
+    eilc_error_print(stderr, err, st);
+    if (w->n == 0) {
+        fprintf(stderr, "eilc: %s: %s; nothing was written\n", cmd, eilc_strerror(st));
+        return;
+    }
+    fprintf(stderr, "eilc: %s: %s; written:", cmd, eilc_strerror(st));
+    for (int i = 0; i < w->n; i++)
+        fprintf(stderr, "%s %s", i ? " and" : "", w->path[i]);
+    fprintf(stderr, "\n");
+}
+
+static void note_locks(const eilc_offline_written *w)
+{
+    if (w->no_locks)
+        fprintf(stderr,
+                "eilc: note: the file system has no locks (%s): a second eilc writing the same "
+                "output at the same time would not be refused\n",
+                strerror(w->no_locks));
+}
+
+/* Before any work, on the configuration alone: the files (the outputs possible, none an input
+ * or another output) and --delay; for step the memory of the step (the dense N nu x N nu
+ * matrices of the lifted solver and of the report's bound). */
+static eilc_status check_before(const char *cmd, const eilc_config *cfg, bool step,
+                                const eilc_step_settings *ss, const eilc_simulate_settings *sm)
+{
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_status st = step ? eilc_offline_step_check(cfg, ss, &err)
+                          : eilc_offline_simulate_check(cfg, sm, &err);
+    if (st != EILC_OK) {
+        eilc_error_print(stderr, &err, st);
+        eilc_error_free(&err);
+        return st;
+    }
+    eilc_error_free(&err);
+    if (!step)
+        return EILC_OK;
+    eilc_memory_budget b;
+    eilc_sysmem_budget(&b, NULL);
+    const size_t need = eilc_offline_step_bytes(cfg, ss->c, ss->report != NULL);
+    const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
+                             ? SIZE_MAX
+                             : need + EILC_OPENBLAS_BUFFER_BYTES;
+    const bool memory = b.memory > 0 && need > b.memory;
+    if (memory || (b.address_space > 0 && space > b.address_space)) {
+        fprintf(stderr,
+                "eilc: %s: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
+                "the lifted Hessian%s%s), but %s leaves only %zu bytes\n",
+                cmd, cfg->N, memory ? need : space, memory ? "working memory" : "address space",
+                ss->report ? ", the report's bound" : "", memory ? "" : "; OpenBLAS's buffer",
+                memory ? b.memory_from : b.address_from, memory ? b.memory : b.address_space);
+        return EILC_ERR_CONFIG;
+    }
+    return EILC_OK;
+}
+
 static eilc_status run(const offline_args *a, bool step)
 {
     const char *cmd = step ? "step" : "simulate";
@@ -150,34 +210,28 @@ static eilc_status run(const offline_args *a, bool step)
     const bool loaded = st == EILC_OK;
     int c = 0;
     /* simulate: a trial does not depend on the case (a name given is checked all the same) */
-    if (loaded && (step || a->case_name) &&
-        (st = pick_case(cmd, &cfg, a->case_name, &c)) != EILC_OK) {
+    if (loaded && (step || a->case_name))
+        st = pick_case(cmd, &cfg, a->case_name, &c);
+    eilc_step_settings ss = {.c = c,
+                             .trial = a->trial,
+                             .baseline = a->baseline,
+                             .out = a->out,
+                             .report = a->report,
+                             .delay = a->delay,
+                             .run = a->run,
+                             .iteration = a->iteration};
+    eilc_simulate_settings sm = {.input = a->input,
+                                 .out = a->out,
+                                 .truth = a->truth,
+                                 .run = a->run,
+                                 .iteration = a->iteration,
+                                 .delay = a->delay};
+    if (loaded && st == EILC_OK)
+        st = check_before(cmd, &cfg, step, &ss, &sm);
+    if (loaded && st != EILC_OK) {
         eilc_config_free(&cfg);
         eilc_error_free(&err);
         return st;
-    }
-    /* the memory of the step before any work (the dense N nu x N nu matrices of the lifted
-     * solver and of the report's bound) */
-    if (loaded && step) {
-        eilc_memory_budget b;
-        eilc_sysmem_budget(&b, NULL);
-        const size_t need = eilc_offline_step_bytes(&cfg, c, a->report != NULL);
-        const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
-                                 ? SIZE_MAX
-                                 : need + EILC_OPENBLAS_BUFFER_BYTES;
-        const bool memory = b.memory > 0 && need > b.memory;
-        if (memory || (b.address_space > 0 && space > b.address_space)) {
-            fprintf(stderr,
-                    "eilc: step: sampling.N = %ld needs %zu bytes of %s (dense N x N matrices: "
-                    "the lifted Hessian%s%s), but %s leaves only %zu bytes\n",
-                    cfg.N, memory ? need : space, memory ? "working memory" : "address space",
-                    a->report ? ", the report's bound" : "", memory ? "" : "; OpenBLAS's buffer",
-                    memory ? b.memory_from : b.address_from,
-                    memory ? b.memory : b.address_space);
-            eilc_config_free(&cfg);
-            eilc_error_free(&err);
-            return EILC_ERR_CONFIG;
-        }
     }
     if (loaded)
         st = eilc_experiment_prepare(&cfg, &prep, &err);
@@ -185,35 +239,22 @@ static eilc_status run(const offline_args *a, bool step)
      * differently, and step must compute what run computes */
     if (st == EILC_OK)
         openblas_set_num_threads((int)cfg.blas_threads);
+    eilc_offline_written w = {0};
     if (st != EILC_OK) {
         fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
                 a->config);
     } else if (step) {
-        eilc_step_settings s = {.c = c,
-                                .trial = a->trial,
-                                .baseline = a->baseline,
-                                .out = a->out,
-                                .report = a->report,
-                                .delay = a->delay,
-                                .run = a->run,
-                                .iteration = a->iteration};
         eilc_step_result r;
-        st = eilc_offline_step(prep, &s, &r, &err);
+        st = eilc_offline_step(prep, &ss, &r, &err);
+        w = r.written;
         if (st == EILC_OK)
             warn_consistency(&r);
     } else {
-        eilc_simulate_settings s = {.input = a->input,
-                                    .out = a->out,
-                                    .truth = a->truth,
-                                    .run = a->run,
-                                    .iteration = a->iteration,
-                                    .delay = a->delay};
-        st = eilc_offline_simulate(prep, &s, &err);
+        st = eilc_offline_simulate(prep, &sm, &w, &err);
     }
-    if (st != EILC_OK && prep) {
-        eilc_error_print(stderr, &err, st);
-        fprintf(stderr, "eilc: %s: %s; nothing was written\n", cmd, eilc_strerror(st));
-    }
+    note_locks(&w);
+    if (st != EILC_OK && prep)
+        report_failure(cmd, st, &err, &w);
     eilc_experiment_prepared_free(prep);
     if (loaded)
         eilc_config_free(&cfg);
@@ -247,7 +288,9 @@ eilc_status eilc_offline_main(int argc, char **argv)
         fprintf(stderr, "eilc: out of memory\n");
     if (st == EILC_OK && !strcmp(argv[0], "evaluate")) {
         eilc_error err = EILC_ERROR_INIT;
-        st = eilc_offline_evaluate(a.files, a.nfiles, a.out, &err);
+        eilc_offline_written w = {0};
+        st = eilc_offline_evaluate(a.files, a.nfiles, a.out, &w, &err);
+        note_locks(&w);
         if (st != EILC_OK)
             eilc_error_print(stderr, &err, st);
         eilc_error_free(&err);

@@ -7,10 +7,11 @@
 #include <string.h>
 
 #include "base/atomic.h"
+#include "batch/batch.h"
 #include "math/chi2.h"
-#include "base/csv.h"
 #include "estimators/estimator.h"
 #include "math/linalg.h"
+#include "offline/stepreport.h"
 #include "offline/triallog.h"
 #include "experiment/worker.h"
 
@@ -170,38 +171,105 @@ static void advance_input(const double *u, long N, int nu, long d, double *out)
     }
 }
 
-/* ---- writing ---------------------------------------------------------------------------------- */
+/* ---- the files ------------------------------------------------------------------------------- */
 
-/* Refuse an output that is one of the inputs (or another output): nothing is read or written
- * then. */
-static eilc_status distinct(const char *const *outs, int nout, const char *const *ins, int nin,
-                            eilc_error *err)
+/* The checks before any work of step or simulate, reading the configuration's files and
+ * args[0..nargs) (nargs <= 2) and writing outs[0..nout) (nout <= 2; NULL paths: not given):
+ * those of `eilc run` (batch.h). */
+static eilc_status check_files(const eilc_config *cfg, const eilc_batch_file *args, int nargs,
+                               const eilc_batch_file *outs, int nout, eilc_error *err)
 {
-    eilc_status st = EILC_OK;
-    for (int o = 0; o < nout && st == EILC_OK; o++) {
-        if (!outs[o])
-            continue;
-        eilc_file_id a = {0};
-        if ((st = eilc_file_id_of(&a, outs[o])) != EILC_OK)
-            return eilc_error_set(err, st, "out of memory");
-        for (int i = 0; i < nin + nout && st == EILC_OK; i++) {
-            const char *other = i < nin ? ins[i] : outs[i - nin];
-            if (!other || (i >= nin && i - nin == o))
-                continue;
-            eilc_file_id b = {0};
-            if ((st = eilc_file_id_of(&b, other)) != EILC_OK) {
-                st = eilc_error_set(err, st, "out of memory");
-            } else if (eilc_file_id_same(&a, &b)) {
-                st = eilc_error_set(err, EILC_ERR_CONFIG,
-                                    "%s: the output is the same file as the %s '%s': nothing "
-                                    "was written",
-                                    outs[o], i < nin ? "input" : "other output", other);
-            }
-            eilc_file_id_free(&b);
-        }
-        eilc_file_id_free(&a);
-    }
+    eilc_batch_file in[EILC_BATCH_CONFIG_INPUTS + 2] = {{0}}, out[2] = {{0}};
+    int nin = eilc_batch_config_inputs(cfg, in), no = 0;
+    for (int i = 0; i < nargs; i++)
+        if (args[i].path)
+            in[nin++] = args[i];
+    for (int i = 0; i < nout; i++)
+        if (outs[i].path)
+            out[no++] = outs[i];
+    return eilc_batch_check_files(in, nin, out, no, err);
+}
+
+static eilc_status check_delay(const eilc_config *cfg, long delay, eilc_error *err)
+{
+    if (delay >= cfg->N)
+        return eilc_error_set(err, EILC_ERR_CONFIG, "--delay %ld: at least sampling.N = %ld",
+                              delay, cfg->N);
+    return EILC_OK;
+}
+
+/* The step's files, each with what it is for the messages. */
+static void step_files(const eilc_step_settings *s, eilc_batch_file in[2], eilc_batch_file out[2])
+{
+    in[0] = (eilc_batch_file){s->trial, "the trial (--trial)"};
+    in[1] = (eilc_batch_file){s->baseline, "the baseline (--baseline)"};
+    out[0] = (eilc_batch_file){s->out, "U_NEXT (-o)"};
+    out[1] = (eilc_batch_file){s->report, "the report (--report)"};
+}
+
+static void simulate_files(const eilc_simulate_settings *s, eilc_batch_file *in,
+                           eilc_batch_file out[2])
+{
+    *in = (eilc_batch_file){s->input, "the input (--input)"};
+    out[0] = (eilc_batch_file){s->out, "the trial log (-o)"};
+    out[1] = (eilc_batch_file){s->truth, "the truth file (--truth)"};
+}
+
+eilc_status eilc_offline_step_check(const eilc_config *cfg, const eilc_step_settings *s,
+                                    eilc_error *err)
+{
+    eilc_batch_file in[2], out[2];
+    step_files(s, in, out);
+    eilc_status st = check_delay(cfg, s->delay, err);
+    return st == EILC_OK ? check_files(cfg, in, 2, out, 2, err) : st;
+}
+
+eilc_status eilc_offline_simulate_check(const eilc_config *cfg, const eilc_simulate_settings *s,
+                                        eilc_error *err)
+{
+    eilc_batch_file in, out[2];
+    simulate_files(s, &in, out);
+    eilc_status st = check_delay(cfg, s->delay, err);
+    return st == EILC_OK ? check_files(cfg, &in, 1, out, 2, err) : st;
+}
+
+/* The outputs of one command: their locks (taken before any work, held to the end), their
+ * temporary files, committed as one set. */
+typedef struct {
+    eilc_batch_file file[2];
+    int n;
+    eilc_output_lock lock[2];
+    eilc_atomic_file af[2];
+} output_set;
+
+static eilc_status outputs_lock(output_set *o, const eilc_batch_file *outs, int nout,
+                                eilc_offline_written *w, eilc_error *err)
+{
+    memset(o, 0, sizeof *o);
+    for (int i = 0; i < nout; i++)
+        if (outs[i].path)
+            o->file[o->n++] = outs[i];
+    return eilc_batch_lock_outputs(o->lock, o->file, o->n, &w->no_locks, err);
+}
+
+/* Commit the set: every file finished before any is renamed (atomic.h); w: what is in place. */
+static eilc_status outputs_commit(output_set *o, eilc_offline_written *w, eilc_error *err)
+{
+    eilc_atomic_file *set[2] = {&o->af[0], &o->af[1]};
+    int published = 0;
+    eilc_status st = eilc_atomic_commit_set(set, o->n, &published, err);
+    for (int i = 0; i < published; i++)
+        w->path[w->n++] = o->file[i].path;
     return st;
+}
+
+/* The temporaries not committed removed, the locks released. */
+static void outputs_release(output_set *o)
+{
+    for (int i = 0; i < 2; i++) {
+        eilc_atomic_abort(&o->af[i]);
+        eilc_output_lock_release(&o->lock[i]);
+    }
 }
 
 /* The rows of a file: column groups of N rows each. */
@@ -210,25 +278,94 @@ typedef struct {
     int n;
 } group;
 
-static eilc_status write_table(const char *path, const eilc_log_column *cols, int ncols,
-                               const double *t, long N, const group *groups, int ngroups,
-                               eilc_error *err)
+/* A table into the temporary file af of path (opened here, committed by the caller); every
+ * value finite (else EILC_STATUS_NONFINITE naming the row and the column, before anything is
+ * opened). */
+static eilc_status write_table(eilc_atomic_file *af, const char *path,
+                               const eilc_log_column *cols, int ncols, const double *t, long N,
+                               const group *groups, int ngroups, eilc_error *err)
 {
-    eilc_atomic_file af = {0};
-    eilc_status st = eilc_atomic_open(&af, path, err);
+    for (long i = 0; i < N; i++) {
+        int j0 = 1;
+        for (int g = 0; g < ngroups; j0 += groups[g].n, g++)
+            for (int j = 0; j < groups[g].n; j++) {
+                const double v = groups[g].v[(size_t)i * (size_t)groups[g].n + (size_t)j];
+                if (!isfinite(v))
+                    return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                          "%s: row %ld (t = %ld), column '%s': %g is not a "
+                                          "finite number",
+                                          path, i + 2, i, cols[j0 + j].name, v);
+            }
+    }
+    eilc_status st = eilc_atomic_open(af, path, err);
     if (st != EILC_OK)
         return st;
-    eilc_log_write_header(af.f, cols, ncols);
+    eilc_log_write_header(af->f, cols, ncols);
     for (long i = 0; i < N; i++) {
-        fprintf(af.f, "%.17g", t[i]);
+        fprintf(af->f, "%.17g", t[i]);
         for (int g = 0; g < ngroups; g++)
             for (int j = 0; j < groups[g].n; j++)
-                fprintf(af.f, ",%.17g", groups[g].v[(size_t)i * (size_t)groups[g].n + (size_t)j]);
-        fputc('\n', af.f);
+                fprintf(af->f, ",%.17g", groups[g].v[(size_t)i * (size_t)groups[g].n + (size_t)j]);
+        fputc('\n', af->f);
     }
-    st = eilc_atomic_commit(&af, err);
-    eilc_atomic_abort(&af);
-    return st;
+    return EILC_OK;
+}
+
+/* ---- sums of squares --------------------------------------------------------------------------- */
+
+/* A sum of squares kept two ways: plain, in the order `eilc run` sums (so that the figures are
+ * its figures bit for bit), and scaled as LAPACK's dlassq keeps it (sum = scale^2 ssq, which
+ * neither overflows nor underflows). The plain sum is used while it is finite and a normal
+ * number well above underflow (the squares it lost to underflow are then below its last bit);
+ * else the scaled one. */
+typedef struct {
+    double plain, scale, ssq;
+} sumsq;
+
+static void sumsq_add(sumsq *s, double x)
+{
+    s->plain += x * x;
+    const double a = fabs(x);
+    if (a == 0.0)
+        return;
+    if (s->scale < a) {
+        const double q = s->scale / a;
+        s->ssq = 1.0 + s->ssq * q * q;
+        s->scale = a;
+    } else {
+        const double q = a / s->scale;
+        s->ssq += q * q;
+    }
+}
+
+static bool sumsq_plain(const sumsq *s)
+{
+    return isfinite(s->plain) && (s->scale == 0.0 || s->plain >= 0x1p-900);
+}
+
+static bool sumsq_zero(const sumsq *s)
+{
+    return s->scale == 0.0;
+}
+
+/* sqrt(sum / d), d > 0 */
+static double sumsq_rms(const sumsq *s, double d)
+{
+    return sumsq_plain(s) ? sqrt(s->plain / d) : s->scale * sqrt(s->ssq / d);
+}
+
+/* sqrt(sum) */
+static double sumsq_norm(const sumsq *s)
+{
+    return sumsq_plain(s) ? sqrt(s->plain) : s->scale * sqrt(s->ssq);
+}
+
+/* 100 sqrt(a) / sqrt(b), b not zero: rho as `eilc run` computes it (38) */
+static double sumsq_rho(const sumsq *a, const sumsq *b)
+{
+    if (sumsq_plain(a) && sumsq_plain(b))
+        return 100.0 * sqrt(a->plain) / sqrt(b->plain);
+    return sumsq_zero(a) ? 0.0 : 100.0 * (a->scale / b->scale) * sqrt(a->ssq / b->ssq);
 }
 
 /* ---- step ------------------------------------------------------------------------------------- */
@@ -253,6 +390,12 @@ static void nis_stats(const double *nis, long N, int ny, eilc_step_result *res)
         return;
     const double dn = (double)n;
     res->nis_mean = s / dn;
+    if (!isfinite(s)) { /* the sum overflowed: the mean of the terms divided first */
+        res->nis_mean = 0.0;
+        for (long t = 0; t < N; t++)
+            if (isfinite(nis[t]))
+                res->nis_mean += nis[t] / dn;
+    }
     res->nis_outside = (double)out / dn;
     res->mean_lo = eilc_chi2_quantile(dn * ny, 0.005) / dn;
     res->mean_hi = eilc_chi2_quantile(dn * ny, 0.995) / dn;
@@ -262,10 +405,10 @@ static void nis_stats(const double *nis, long N, int ny, eilc_step_result *res)
                           res->nis_outside <= res->outside_max;
 }
 
-/* The replay of a log into w->rec and e_est: the estimated error's sum. */
+/* The replay of a log into w->rec and e_est: the estimated error's sum over t >= 1 (14). */
 static eilc_status replay_log(worker *w, int c, const trial_log *lg, const char *path, long delay,
-                              eilc_rng *ge, double *y, double *r_log, double *nis,
-                              double *sum_est, eilc_error *err)
+                              eilc_rng *ge, double *y, double *r_log, double *nis, sumsq *sum_est,
+                              eilc_error *err)
 {
     const eilc_prepared *p = w->p;
     const long N = w->N;
@@ -283,56 +426,16 @@ static eilc_status replay_log(worker *w, int c, const trial_log *lg, const char 
     if (st != EILC_OK)
         return eilc_error_prefix(err, "%s: the %s on the log (sample t is row t + 2): ", path,
                                  eilc_estimator_name(worker_case_estimator(p->cfg, c)));
-    double s_true;
-    st = worker_errors(w, r, false, &s_true, sum_est, err);
-    return st != EILC_OK ? eilc_error_prefix(err, "%s: ", path) : st;
-}
-
-static eilc_status write_report(const eilc_prepared *p, const eilc_step_settings *s,
-                                const eilc_step_result *res, eilc_error *err)
-{
-    const eilc_config *cfg = p->cfg;
-    eilc_atomic_file af = {0};
-    eilc_status st = eilc_atomic_open(&af, s->report, err);
+    double s_true, s_est;
+    st = worker_errors(w, r, false, &s_true, &s_est, err);
     if (st != EILC_OK)
-        return st;
-    FILE *f = af.f;
-    fprintf(f, "# eilc step: the report of one ILC update from a logged trial (README: Using "
-               "eilc on a real system)\n");
-    fprintf(f, "case: ");
-    eilc_csv_write_field(f, cfg->cases[s->c].name);
-    fprintf(f, "\nsolver: %s\nN: %ld\ndelay: %ld\n", eilc_solver_name(cfg->cases[s->c].solver),
-            res->N, s->delay);
-    fprintf(f, "estimator: %s\n", eilc_estimator_name(worker_case_estimator(cfg, s->c)));
-    fprintf(f, "rmse_est: %.17g   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)\n",
-            res->rmse_est);
-    if (res->has_baseline)
-        fprintf(f,
-                "rmse_est_baseline: %.17g\nrho_est: %.17g   # 100 |r - z_hat|_k / |r - "
-                "z_hat|_baseline [%%]\n",
-                res->rmse_est_baseline, res->rho_est);
-    else
-        fprintf(f, "rho_est: null   # no --baseline\n");
-    if (res->has_bound)
-        fprintf(f,
-                "sigma_max: %.17g   # lambda / lambda_min(T'WT + Wu + lambda I) of this step "
-                "(Theorem 4: < 1)\n",
-                res->sigma_max);
-    fprintf(f, "u_norm: %.17g\ndu_norm: %.17g   # |u_{k+1} - u_k|_2\n", res->u_norm,
-            res->du_norm);
-    if (!res->has_nis) {
-        fprintf(f, "nis: null   # the estimator gives no innovation\n");
-    } else {
-        fprintf(f, "nis:\n  dof: %d\n  mean: %.17g\n  mean_interval_99: [%.17g, %.17g]\n",
-                res->nis_dof, res->nis_mean, res->mean_lo, res->mean_hi);
-        fprintf(f, "  bounds_95: [%.17g, %.17g]\n  fraction_outside: %.17g\n",
-                res->nis_lo, res->nis_hi, res->nis_outside);
-        fprintf(f, "  fraction_outside_max: %.17g\n  consistent: %s\n", res->outside_max,
-                res->nis_consistent ? "true" : "false");
-    }
-    st = eilc_atomic_commit(&af, err);
-    eilc_atomic_abort(&af);
-    return st;
+        return eilc_error_prefix(err, "%s: ", path);
+    /* the sum again, kept both ways: the same plain sum, and scaled (an error underflowing in
+     * the plain sum is still a non-zero error) */
+    memset(sum_est, 0, sizeof *sum_est);
+    for (size_t i = (size_t)d->nz; i < (size_t)N * (size_t)d->nz; i++)
+        sumsq_add(sum_est, w->e_est[i]);
+    return EILC_OK;
 }
 
 size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
@@ -352,6 +455,25 @@ size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
            sizeof(double) * doubles;
 }
 
+/* The report into the temporary file af of s->report. */
+static eilc_status write_report(eilc_atomic_file *af, const eilc_prepared *p,
+                                const eilc_step_settings *s, const eilc_step_result *res,
+                                eilc_error *err)
+{
+    const eilc_config *cfg = p->cfg;
+    const eilc_step_report_info info = {
+        .case_name = cfg->cases[s->c].name,
+        .solver = eilc_solver_name(cfg->cases[s->c].solver),
+        .estimator = eilc_estimator_name(worker_case_estimator(cfg, s->c)),
+        .delay = s->delay};
+    eilc_status st = eilc_step_report_check(res, err);
+    if (st == EILC_OK)
+        st = eilc_atomic_open(af, s->report, err);
+    if (st == EILC_OK)
+        st = eilc_step_report_write(af->f, &info, res, err);
+    return st;
+}
+
 eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *s,
                               eilc_step_result *res, eilc_error *err)
 {
@@ -362,13 +484,14 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     memset(res, 0, sizeof *res);
     res->N = N;
     eilc_status st = eilc_offline_check(p, s->c, err);
-    const char *outs[] = {s->out, s->report}, *ins[] = {s->trial, s->baseline};
     if (st == EILC_OK)
-        st = distinct(outs, 2, ins, 2, err);
-    if (st == EILC_OK && s->delay >= N)
-        st = eilc_error_set(err, EILC_ERR_CONFIG, "--delay %ld: at least sampling.N = %ld",
-                            s->delay, N);
+        st = eilc_offline_step_check(cfg, s, err);
     if (st != EILC_OK)
+        return st;
+    eilc_batch_file in[2], outs[2];
+    step_files(s, in, outs);
+    output_set o;
+    if ((st = outputs_lock(&o, outs, 2, &res->written, err)) != EILC_OK)
         return st;
 
     trial_log lg = {0}, lb = {0};
@@ -397,21 +520,29 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
     worker_streams(cfg, s->run, s->iteration, &g, &ge);
 
     /* the baseline's estimated error, then the trial's */
-    double se0 = 0.0, se = 0.0;
+    sumsq se0 = {0}, se = {0};
     if (s->baseline) {
         st = replay_log(&w, s->c, &lb, s->baseline, s->delay, &ge, y, rl, nis, &se0, err);
         if (st != EILC_OK)
             goto done;
         worker_streams(cfg, s->run, s->iteration, &g, &ge);
+        if (sumsq_zero(&se0)) {
+            st = eilc_error_set(err, EILC_STATUS_RANGE,
+                                "%s: the estimated error r - z_hat of the baseline is zero at "
+                                "every t >= 1: rho_est = |r - z_hat|_k / |r - z_hat|_baseline "
+                                "is undefined (is the baseline a log of this plant?)",
+                                s->baseline);
+            goto done;
+        }
     }
     st = replay_log(&w, s->c, &lg, s->trial, s->delay, &ge, y, rl, nis, &se, err);
     if (st != EILC_OK)
         goto done;
-    res->rmse_est = sqrt(se / (double)(N - 1));
+    res->rmse_est = sumsq_rms(&se, (double)(N - 1));
     if (s->baseline) {
         res->has_baseline = true;
-        res->rmse_est_baseline = sqrt(se0 / (double)(N - 1));
-        res->rho_est = 100.0 * sqrt(se) / sqrt(se0);
+        res->rmse_est_baseline = sumsq_rms(&se0, (double)(N - 1));
+        res->rho_est = sumsq_rho(&se, &se0);
     }
     nis_stats(nis, N, d->nmeas, res);
 
@@ -421,13 +552,13 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
         eilc_error_prefix(err, "case '%s', the update from %s: ", cs->name, s->trial);
         goto done;
     }
-    double du = 0.0, un = 0.0;
+    sumsq du = {0}, un = {0};
     for (size_t i = 0; i < (size_t)N * (size_t)d->nu; i++) {
-        du += (w.u_next[i] - w.u[i]) * (w.u_next[i] - w.u[i]);
-        un += w.u[i] * w.u[i];
+        sumsq_add(&du, w.u_next[i] - w.u[i]);
+        sumsq_add(&un, w.u[i]);
     }
-    res->du_norm = sqrt(du);
-    res->u_norm = sqrt(un);
+    res->du_norm = sumsq_norm(&du);
+    res->u_norm = sumsq_norm(&un);
 
     /* the convergence bound of this step (Theorem 4), from the eigenvalues of T'WT + Wu */
     if (s->report) {
@@ -449,17 +580,20 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
         res->sigma_max = cs->lambda > 0.0 ? cs->lambda / (lmin + cs->lambda) : 0.0;
     }
 
-    /* U_NEXT with the trial's times; then the report */
+    /* U_NEXT with the trial's times and the report, committed as a set */
     for (long t = 0; t < N; t++)
         tcol[t] = lg.data[(size_t)t * (size_t)lg.ncols];
     advance_input(w.u_next, N, d->nu, s->delay, cmd);
     {
         const group gu[] = {{cmd, d->nu}};
-        st = write_table(s->out, lg.cols, 1 + d->nu, tcol, N, gu, 1, err);
+        st = write_table(&o.af[0], s->out, lg.cols, 1 + d->nu, tcol, N, gu, 1, err);
     }
     if (st == EILC_OK && s->report)
-        st = write_report(p, s, res, err);
+        st = write_report(&o.af[1], p, s, res, err);
+    if (st == EILC_OK)
+        st = outputs_commit(&o, &res->written, err);
 done:
+    outputs_release(&o);
     worker_free(&w);
     eilc_free(block);
     eilc_free(Gc);
@@ -472,27 +606,29 @@ done:
 /* ---- simulate --------------------------------------------------------------------------------- */
 
 eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_settings *s,
-                                  eilc_error *err)
+                                  eilc_offline_written *written, eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
     const long N = cfg->N;
     const eilc_plant_dims *d = &p->plant.dims;
+    memset(written, 0, sizeof *written);
     if (!p->plant.ops->measurement_names || d->nmeas <= 0)
         return eilc_error_set(err, EILC_ERR_CONFIG, "plant.type %s writes no log",
                               eilc_plant_type_name(cfg->plant_type));
-    const char *outs[] = {s->out, s->truth}, *ins[] = {s->input};
     eilc_status st = check_log_names(p, err);
     if (st == EILC_OK)
-        st = distinct(outs, 2, ins, 1, err);
-    if (st == EILC_OK && s->delay >= N)
-        st = eilc_error_set(err, EILC_ERR_CONFIG, "--delay %ld: at least sampling.N = %ld",
-                            s->delay, N);
+        st = eilc_offline_simulate_check(cfg, s, err);
     if (st != EILC_OK)
+        return st;
+    eilc_batch_file in, outs[2];
+    simulate_files(s, &in, outs);
+    output_set o;
+    if ((st = outputs_lock(&o, outs, 2, written, err)) != EILC_OK)
         return st;
     eilc_log_column cols[EILC_LOG_COLUMNS_MAX];
     int iu, iy, ir;
     const int ncols = log_columns(p, cols, true, &iu, &iy, &ir);
-    double *in = NULL, *block = NULL, *tcol = NULL, *cmd = NULL, *e = NULL;
+    double *inp = NULL, *block = NULL, *tcol = NULL, *cmd = NULL, *e = NULL;
     worker w = {0};
     if (s->input) {
         long rows;
@@ -500,8 +636,8 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
         int nu = 0;
         eilc_log_columns_add(ucols, &nu, "t", 1, false, true);
         eilc_log_columns_add(ucols, &nu, "u", d->nu, false, true);
-        if ((st = eilc_log_read(s->input, ucols, nu, N, cfg->Ts, &in, &rows, err)) != EILC_OK)
-            return st;
+        if ((st = eilc_log_read(s->input, ucols, nu, N, cfg->Ts, &inp, &rows, err)) != EILC_OK)
+            goto done;
     }
     st = worker_init(&w, p, false, false);
     const size_t sizes[] = {(size_t)N, (size_t)N * (size_t)d->nu, (size_t)N * (size_t)d->nz};
@@ -516,7 +652,7 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
         tcol[t] = (double)t * cfg->Ts;
         for (int i = 0; i < d->nu; i++)
             cmd[(size_t)t * (size_t)d->nu + (size_t)i] =
-                in ? in[(size_t)t * (size_t)(1 + d->nu) + 1 + (size_t)i] : 0.0;
+                inp ? inp[(size_t)t * (size_t)(1 + d->nu) + 1 + (size_t)i] : 0.0;
     }
     delay_input(cmd, N, d->nu, s->delay, w.u);
     eilc_rng g, ge;
@@ -527,8 +663,9 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
         eilc_error_prefix(err, "run %ld, iteration %ld, ", s->run, s->iteration);
         goto done;
     }
+    /* the log and the truth file, committed as a set */
     const group gl[] = {{cmd, d->nu}, {w.rec.y, d->nmeas}, {p->r, d->nz}};
-    st = write_table(s->out, cols, ncols, tcol, N, gl, 3, err);
+    st = write_table(&o.af[0], s->out, cols, ncols, tcol, N, gl, 3, err);
     if (st == EILC_OK && s->truth) {
         /* t, z, e = r - z (15) */
         for (size_t i = 0; i < (size_t)N * (size_t)d->nz; i++)
@@ -539,12 +676,15 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
         eilc_log_columns_add(tc, &nt, "z", d->nz, false, true);
         eilc_log_columns_add(tc, &nt, "e", d->nz, false, true);
         const group gt[] = {{w.rec.z, d->nz}, {e, d->nz}};
-        st = write_table(s->truth, tc, nt, tcol, N, gt, 2, err);
+        st = write_table(&o.af[1], s->truth, tc, nt, tcol, N, gt, 2, err);
     }
+    if (st == EILC_OK)
+        st = outputs_commit(&o, written, err);
 done:
+    outputs_release(&o);
     worker_free(&w);
     eilc_free(block);
-    free(in);
+    free(inp);
     return st;
 }
 
@@ -552,22 +692,69 @@ done:
 
 enum { EVAL_NZ_MAX = 64 };
 
-eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *out,
-                                  eilc_error *err)
+/* One truth file read row by row: where e is, its sum of squares over t >= 1. */
+typedef struct {
+    const char *path;
+    int k, nz0; /* the file's place; the first file's nz (k > 0) */
+    int j0, nz; /* e's first column among the columns asked for, its components */
+    sumsq s;
+} truth_scan;
+
+/* After the header: e alone, or e1..e_nz without a gap (as many as in the first file). */
+static eilc_status truth_header(void *ctx, const eilc_log_column *cols, int ncols,
+                                eilc_error *err)
 {
-    eilc_status st = EILC_OK;
+    (void)ncols;
+    truth_scan *ts = ctx;
+    ts->j0 = cols[1].index >= 0 ? 1 : 2;
+    ts->nz = cols[1].index >= 0 ? 1 : 0;
+    while (ts->j0 == 2 && ts->nz < EVAL_NZ_MAX && cols[2 + ts->nz].index >= 0)
+        ts->nz++;
+    int present = 0;
+    for (int j = 1; j < 2 + EVAL_NZ_MAX; j++)
+        present += cols[j].index >= 0;
+    if (ts->nz == 0 || present != ts->nz || (ts->k > 0 && ts->nz != ts->nz0))
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:1:1: expected the true error as column 'e' or 'e1'..'e%d' "
+                              "without a gap%s",
+                              ts->path, EVAL_NZ_MAX,
+                              ts->k > 0 ? ", as many as in the first truth file" : "");
+    return EILC_OK;
+}
+
+/* SPEC.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in the order of eilc run */
+static eilc_status truth_row(void *ctx, long t, const double *v, eilc_error *err)
+{
+    (void)err;
+    truth_scan *ts = ctx;
+    for (int i = 0; t >= 1 && i < ts->nz; i++)
+        sumsq_add(&ts->s, v[ts->j0 + i]);
+    return EILC_OK;
+}
+
+eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *out,
+                                  eilc_offline_written *written, eilc_error *err)
+{
+    memset(written, 0, sizeof *written);
     if (n < 1)
         return eilc_error_set(err, EILC_ERR_USAGE, "evaluate: no truth files");
-    const char *outs[] = {out};
-    if (out && (st = distinct(outs, 1, truth, n, err)) != EILC_OK)
-        return st;
+    eilc_batch_file *in = calloc((size_t)n, sizeof *in);
     double *rho = calloc((size_t)n, sizeof *rho), *rmse = calloc((size_t)n, sizeof *rmse);
-    if (!rho || !rmse) {
-        free(rho);
-        free(rmse);
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    const eilc_batch_file outs[] = {{out, "the output (-o)"}};
+    output_set o = {0};
+    eilc_status st = EILC_OK;
+    char first[4200];
+    if (!in || !rho || !rmse) {
+        st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+        goto done;
     }
-    double s0 = 0.0;
+    for (int k = 0; k < n; k++)
+        in[k] = (eilc_batch_file){truth[k], "truth file"};
+    if ((st = eilc_batch_check_files(in, n, outs, out ? 1 : 0, err)) != EILC_OK ||
+        (st = outputs_lock(&o, outs, 1, written, err)) != EILC_OK)
+        goto done;
+    snprintf(first, sizeof first, "the first truth file '%s'", truth[0]);
+    sumsq s0 = {0};
     long N0 = 0;
     int nz0 = 0;
     for (int k = 0; k < n && st == EILC_OK; k++) {
@@ -579,39 +766,21 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
         eilc_log_columns_add(cols, &nc, "e", EVAL_NZ_MAX, true, false);
         eilc_log_columns_add(cols, &nc, "z", 1, false, false);
         eilc_log_columns_add(cols, &nc, "z", EVAL_NZ_MAX, true, false);
-        double *data;
+        truth_scan ts = {.path = truth[k], .k = k, .nz0 = nz0};
+        const eilc_log_reader r = {.N = N0,
+                                   .N_from = k > 0 ? first : NULL,
+                                   .Ts = 0.0,
+                                   .header = truth_header,
+                                   .row = truth_row,
+                                   .ctx = &ts};
         long N;
-        st = eilc_log_read(truth[k], cols, nc, N0 > 0 ? N0 : 0, 0.0, &data, &N, err);
-        if (st != EILC_OK)
+        if ((st = eilc_log_scan(truth[k], cols, nc, &r, &N, err)) != EILC_OK)
             break;
-        /* e alone, or e1..e_nz without a gap */
-        int j0 = cols[1].index >= 0 ? 1 : 2, nz = cols[1].index >= 0 ? 1 : 0;
-        while (j0 == 2 && nz < EVAL_NZ_MAX && cols[2 + nz].index >= 0)
-            nz++;
-        int present = 0;
-        for (int j = 1; j < 2 + EVAL_NZ_MAX; j++)
-            present += cols[j].index >= 0;
-        if (nz == 0 || present != nz || (k > 0 && nz != nz0)) {
-            st = eilc_error_set(err, EILC_ERR_CONFIG,
-                                "%s:1:1: expected the true error as column 'e' or 'e1'..'e%d' "
-                                "without a gap%s",
-                                truth[k], EVAL_NZ_MAX,
-                                k > 0 ? ", as many as in the first truth file" : "");
-            free(data);
-            break;
-        }
-        /* SPEC.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in the order of eilc run */
-        double s = 0.0;
-        for (size_t i = (size_t)nz; i < (size_t)N * (size_t)nz; i++) {
-            double e = data[(i / (size_t)nz) * (size_t)nc + (size_t)(j0 + (int)(i % (size_t)nz))];
-            s += e * e;
-        }
-        free(data);
         if (k == 0) {
-            s0 = s;
+            s0 = ts.s;
             N0 = N;
-            nz0 = nz;
-            if (!(s0 > 0.0)) {
+            nz0 = ts.nz;
+            if (sumsq_zero(&s0)) {
                 st = eilc_error_set(err, EILC_ERR_CONFIG,
                                     "%s: the true error is zero at every t >= 1: rho_k = |e_k| / "
                                     "|e_0| is undefined",
@@ -619,26 +788,34 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
                 break;
             }
         }
-        rho[k] = k == 0 ? 100.0 : 100.0 * sqrt(s) / sqrt(s0);
-        rmse[k] = sqrt(s / (double)(N - 1));
+        rho[k] = k == 0 ? 100.0 : sumsq_rho(&ts.s, &s0);
+        rmse[k] = sumsq_rms(&ts.s, (double)(N - 1));
+        if (!isfinite(rho[k]))
+            st = eilc_error_set(err, EILC_STATUS_RANGE,
+                                "%s: row k = %d: rho_%d = 100 |e_%d| / |e_0| = %g is beyond the "
+                                "range of a double (|e_0| of %s is %g, |e_%d| is %g)",
+                                truth[k], k, k, k, rho[k], truth[0], sumsq_norm(&s0), k,
+                                sumsq_norm(&ts.s));
     }
-    if (st == EILC_OK) {
-        eilc_atomic_file af = {0};
-        FILE *f = stdout;
-        if (out && (st = eilc_atomic_open(&af, out, err)) == EILC_OK)
-            f = af.f;
-        if (st == EILC_OK) {
-            fprintf(f, "k,rho,rmse\n");
-            for (int k = 0; k < n; k++)
-                if (k == 0)
-                    fprintf(f, "0,100,%.17g\n", rmse[k]);
-                else
-                    fprintf(f, "%d,%.17g,%.17g\n", k, rho[k], rmse[k]);
-            if (out)
-                st = eilc_atomic_commit(&af, err);
-        }
-        eilc_atomic_abort(&af);
+    if (st != EILC_OK)
+        goto done;
+    FILE *f = stdout;
+    if (out) {
+        if ((st = eilc_atomic_open(&o.af[0], out, err)) != EILC_OK)
+            goto done;
+        f = o.af[0].f;
     }
+    fprintf(f, "k,rho,rmse\n");
+    for (int k = 0; k < n; k++)
+        if (k == 0)
+            fprintf(f, "0,100,%.17g\n", rmse[k]);
+        else
+            fprintf(f, "%d,%.17g,%.17g\n", k, rho[k], rmse[k]);
+    if (out)
+        st = outputs_commit(&o, written, err);
+done:
+    outputs_release(&o);
+    free(in);
     free(rho);
     free(rmse);
     return st;

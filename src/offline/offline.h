@@ -32,6 +32,14 @@ typedef struct {
     long run, iteration;  ///< the estimator's own noise stream (seed, run, iteration)
 } eilc_step_settings;
 
+/** The outputs of a command in place: its outputs are committed as a set (atomic.h,
+ *  eilc_atomic_commit_set), so after a failure n is 0 unless a rename itself failed. */
+typedef struct {
+    int n;               ///< outputs renamed into place
+    const char *path[2]; ///< their paths (the settings' strings)
+    int no_locks;        ///< 0, or the errno of a file system without locks (written without)
+} eilc_offline_written;
+
 /** What `eilc step` found (the report's numbers). */
 typedef struct {
     long N;
@@ -52,6 +60,7 @@ typedef struct {
                                ///< the 0.5 % and 99.5 % quantiles of chi^2(N ny) / N
     double outside_max;        ///< largest fraction outside a consistent filter gives (99.5 %)
     bool nis_consistent;       ///< mean within [mean_lo, mean_hi] and outside <= outside_max
+    eilc_offline_written written; ///< what is in place (also after a failure)
 } eilc_step_result;
 
 /** The log's columns for cfg (t, u, the measurements, r optional); names for messages. The
@@ -63,9 +72,21 @@ eilc_status eilc_offline_check(const eilc_prepared *p, int c, eilc_error *err);
  *  a check before any work. */
 size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report);
 
-/** `eilc step`: read the logs, replay, update, write U_NEXT (and the report), atomically.
+/**
+ * The checks of `eilc step` before any work, on the configuration alone: --delay below
+ * sampling.N, and the files (batch.h, eilc_batch_check_files, as for `eilc run`): U_NEXT and
+ * the report are files eilc may replace (not a folder, a device, a FIFO, a dangling link; a
+ * folder that exists and is writable), and neither is an input — the configuration's files
+ * (eilc_batch_config_inputs: the configuration, plant.library, reference.file), the trial, the
+ * baseline — or the other output. EILC_ERR_CONFIG with the message.
+ */
+eilc_status eilc_offline_step_check(const eilc_config *cfg, const eilc_step_settings *s,
+                                    eilc_error *err);
+
+/** `eilc step`: eilc_offline_check and eilc_offline_step_check, the outputs' locks, read the
+ *  logs, replay, update, then U_NEXT and the report committed as a set (res->written).
  *  Errors: EILC_ERR_CONFIG for a bad log (FILE:ROW:COLUMN), a numerical status naming the
- *  sample for an estimator fault on the log, EILC_ERR_IO. */
+ *  sample for an estimator fault on the log or the number that is not finite, EILC_ERR_IO. */
 eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *s,
                               eilc_step_result *res, eilc_error *err);
 
@@ -77,13 +98,26 @@ typedef struct {
     long run, iteration, delay;
 } eilc_simulate_settings;
 
+/** The checks of `eilc simulate` before any work (as eilc_offline_step_check): --delay, the
+ *  log and the truth file possible outputs, neither an input (the configuration's files,
+ *  --input) or the other. */
+eilc_status eilc_offline_simulate_check(const eilc_config *cfg, const eilc_simulate_settings *s,
+                                        eilc_error *err);
+
+/** `eilc simulate`: the checks, the locks, the trial, then the log and the truth file committed
+ *  as a set (*written). */
 eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_settings *s,
-                                  eilc_error *err);
+                                  eilc_offline_written *written, eilc_error *err);
 
 /** `eilc evaluate`: for truth files 0..n-1 the true rho_k (SPEC.md §4, relative to file 0) and
- *  rmse_k, written as CSV "k,rho,rmse" to out (a path; NULL: standard output). */
+ *  rmse_k, written as CSV "k,rho,rmse" to out (a path, checked and written as every output;
+ *  NULL: standard output). Each file is read row by row (memory O(1) in its length); every
+ *  file after the first must have the first one's row count. The sums are those of `eilc run`
+ *  where they stay in the range of normal doubles, else scaled (they neither overflow nor
+ *  underflow); a rho_k or rmse_k that is still not finite is refused (EILC_STATUS_RANGE
+ *  naming k and its file). A first file whose error is zero at every t >= 1: EILC_ERR_CONFIG. */
 eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *out,
-                                  eilc_error *err);
+                                  eilc_offline_written *written, eilc_error *err);
 
 /** The commands' front end: `step`, `simulate` or `evaluate` with their arguments (argv[0] is
  *  the command). Prints its messages on stderr (and evaluate's table on stdout); returns the

@@ -2,6 +2,7 @@
  * from a regular file (input.c), split as CSV (csv.c), checked as UTF-8 (utf8.c). */
 #include "offline/triallog.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
@@ -128,6 +129,13 @@ static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int
                                               "%s:1:1: the file is empty (expected a header of "
                                               "column names, then one row per sample)",
                                               rd->path);
+    const char *q = rd->line;
+    while (*q == ' ' || *q == '\t')
+        q++;
+    if (*q == '\0')
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:1:1: a blank line where the header of column names belongs",
+                              rd->path);
     int n = split(rd);
     if (n < 0)
         return eilc_error_set(err, EILC_ERR_CONFIG,
@@ -163,7 +171,21 @@ static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int
     return EILC_OK;
 }
 
-/* One row into out[0..ncols): every field a finite number; t increasing by Ts. */
+/* A space or a tab: what may stand around a number, and all a blank line holds. */
+static bool is_blank(char c)
+{
+    return c == ' ' || c == '\t';
+}
+
+static bool blank_line(const char *line)
+{
+    while (is_blank(*line))
+        line++;
+    return *line == '\0';
+}
+
+/* One row into out[0..ncols): every field a finite number (spaces and tabs around it allowed);
+ * t increasing by Ts. */
 static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, int nfields,
                             double Ts, double t_prev, long i, double *out, eilc_error *err)
 {
@@ -181,10 +203,21 @@ static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, 
         }
         const char *s = rd->fields[cols[j].index];
         const long col = rd->col[cols[j].index];
-        char *end;
-        errno = 0;
-        double v = strtod(s, &end);
-        if (end == s || *end)
+        /* the blanks around a number, on both sides alike; strtod would skip other white space
+         * in front (a form feed, a vertical tab), which is not a number's */
+        const char *p = s;
+        while (is_blank(*p))
+            p++;
+        char *end = (char *)p;
+        double v = 0.0;
+        if (*p && !isspace((unsigned char)*p)) {
+            errno = 0;
+            v = strtod(p, &end);
+        }
+        const char *rest = end;
+        while (end != p && is_blank(*rest))
+            rest++;
+        if (end == p || *rest)
             return eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: %s: '%s' is not a number",
                                   rd->path, rd->row, col, cols[j].name, s);
         if (!isfinite(v))
@@ -209,10 +242,43 @@ static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, 
     return EILC_OK;
 }
 
-eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
-                          double **data, long *rows, eilc_error *err)
+/* The end of the file: the row count against N; line is the file's last line. */
+static eilc_status check_count(const char *path, long line, long n, const eilc_log_reader *r,
+                               eilc_error *err)
 {
-    *data = NULL;
+    const long N = r->N;
+    if (n == 0 && N > 0 && !r->N_from)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:1: a header only, no rows of samples (expected sampling.N "
+                              "= %ld of them)",
+                              path, line, N);
+    if (n == 0 && N > 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:1: a header only, no rows of samples (expected %ld, as %s "
+                              "has)",
+                              path, line, N, r->N_from);
+    if (n == 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:1: a header only, no rows of samples (expected at least 2)",
+                              path, line);
+    if (N > 0 && n != N && !r->N_from)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:1: the file ends after %ld rows of samples, but sampling.N "
+                              "= %ld",
+                              path, line, n, N);
+    if (N > 0 && n != N)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s:%ld:1: the file ends after %ld rows of samples, but %s has %ld",
+                              path, line, n, r->N_from, N);
+    if (n < 2)
+        return eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:1: one row of samples (at least 2)",
+                              path, line);
+    return EILC_OK;
+}
+
+eilc_status eilc_log_scan(const char *path, eilc_log_column *cols, int ncols,
+                          const eilc_log_reader *r, long *rows, eilc_error *err)
+{
     *rows = 0;
     reader rd = {.path = path};
     const char *kind;
@@ -230,52 +296,81 @@ eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, lo
     eilc_status st = EILC_OK;
     rd.line = malloc(EILC_LOG_LINE_MAX + 2);
     rd.copy = malloc(EILC_LOG_LINE_MAX + 2);
-    long cap = N > 0 ? N : 1024, n = 0;
-    double *d = malloc(sizeof(double) * (size_t)cap * (size_t)ncols);
+    double *v = malloc(sizeof(double) * (size_t)(ncols > 0 ? ncols : 1));
     int nfields = 0;
-    if (!rd.line || !rd.copy || !d)
+    if (!rd.line || !rd.copy || !v)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
     if (st == EILC_OK)
         st = read_header(&rd, cols, ncols, &nfields, err);
+    if (st == EILC_OK && r->header)
+        st = r->header(r->ctx, cols, ncols, err);
+    long n = 0;
+    double t_prev = 0.0;
     while (st == EILC_OK && next_line(&rd, &st, err)) {
-        if (N > 0 && n == N) {
+        if (blank_line(rd.line)) {
             st = eilc_error_set(err, EILC_ERR_CONFIG,
-                                "%s:%ld:1: more than sampling.N = %ld rows of samples", path,
-                                rd.row, N);
+                                "%s:%ld:1: a blank line (every line after the header is a row of "
+                                "samples: remove the blank lines, also those at the end)",
+                                path, rd.row);
             break;
         }
-        if (n == cap) {
-            double *g = realloc(d, sizeof(double) * (size_t)(2 * cap) * (size_t)ncols);
-            if (!g) {
-                st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
-                break;
-            }
-            d = g;
-            cap *= 2;
+        if (r->N > 0 && n == r->N) {
+            st = r->N_from ? eilc_error_set(err, EILC_ERR_CONFIG,
+                                            "%s:%ld:1: more rows of samples than the %ld of %s",
+                                            path, rd.row, r->N, r->N_from)
+                           : eilc_error_set(err, EILC_ERR_CONFIG,
+                                            "%s:%ld:1: more than sampling.N = %ld rows of samples",
+                                            path, rd.row, r->N);
+            break;
         }
-        double *out = d + (size_t)n * (size_t)ncols;
-        st = read_row(&rd, cols, ncols, nfields, Ts, n > 0 ? out[-ncols] : 0.0, n, out, err);
+        st = read_row(&rd, cols, ncols, nfields, r->Ts, t_prev, n, v, err);
+        if (st == EILC_OK)
+            st = r->row(r->ctx, n, v, err);
+        t_prev = v[0];
         n++;
     }
-    if (st == EILC_OK && n == 0)
-        st = eilc_error_set(err, EILC_ERR_CONFIG,
-                            "%s:%ld:1: a header only, no rows of samples (expected %s)", path,
-                            rd.row + 1, N > 0 ? "sampling.N of them" : "at least 2");
-    else if (st == EILC_OK && N > 0 && n != N)
-        st = eilc_error_set(err, EILC_ERR_CONFIG,
-                            "%s:%ld:1: %ld rows of samples, but sampling.N = %ld", path,
-                            rd.row + 1, n, N);
-    else if (st == EILC_OK && n < 2)
-        st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:1: one row of samples (at least 2)",
-                            path, rd.row + 1);
+    if (st == EILC_OK)
+        st = check_count(path, rd.row, n, r, err);
     fclose(rd.f);
     free(rd.line);
     free(rd.copy);
+    free(v);
+    if (st == EILC_OK)
+        *rows = n;
+    return st;
+}
+
+/* eilc_log_read: each row into its place in the table. */
+typedef struct {
+    double *data;
+    int ncols;
+} table;
+
+static eilc_status keep_row(void *ctx, long i, const double *v, eilc_error *err)
+{
+    (void)err;
+    const table *t = ctx;
+    memcpy(t->data + (size_t)i * (size_t)t->ncols, v, sizeof(double) * (size_t)t->ncols);
+    return EILC_OK;
+}
+
+eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
+                          double **data, long *rows, eilc_error *err)
+{
+    *data = NULL;
+    *rows = 0;
+    if (N <= 0)
+        return eilc_error_set(err, EILC_ERR_BUG, "%s: a log read whole needs its row count", path);
+    table t = {malloc(sizeof(double) * (size_t)N * (size_t)ncols), ncols};
+    if (!t.data)
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s (%ld rows)", path,
+                              N);
+    const eilc_log_reader r = {.N = N, .Ts = Ts, .row = keep_row, .ctx = &t};
+    eilc_status st = eilc_log_scan(path, cols, ncols, &r, rows, err);
     if (st != EILC_OK) {
-        free(d);
+        free(t.data);
         return st;
     }
-    *data = d;
-    *rows = n;
+    *data = t.data;
     return EILC_OK;
 }

@@ -5,12 +5,13 @@
  *        knows the columns it is asked for, nothing of what they mean.
  *
  * Rules (each a configuration error, EILC_ERR_CONFIG, "FILE:ROW:COLUMN: ..." with the row a
- * line number and the column a byte column, both from 1): the file is a regular file of valid
- * UTF-8 text without NUL bytes, every line (the last one too) ends with a line end (LF or
- * CRLF); the header names each column once, only names asked for, and every required one;
- * every row has as many fields as the header, each a finite number (strtod, the whole field);
- * there are exactly N rows (when N is given); the time column t increases by Ts at every row
- * within EILC_LOG_TS_TOLERANCE Ts.
+ * line number and the column a byte column, both from 1; a rule about the whole file names its
+ * last line): the file is a regular file of valid UTF-8 text without NUL bytes, every line (the
+ * last one too) ends with a line end (LF or CRLF), no line is blank (empty or only spaces and
+ * tabs: also not at the end); the header names each column once, only names asked for, and
+ * every required one; every row has as many fields as the header, each a finite number
+ * (strtod, the whole field but the spaces and tabs around it); there are exactly N rows (when N
+ * is given); the time column t increases by Ts at every row within EILC_LOG_TS_TOLERANCE Ts.
  */
 #ifndef EILC_TRIALLOG_H
 #define EILC_TRIALLOG_H
@@ -34,12 +35,36 @@ typedef struct {
     int index;     ///< filled: its position in the file, -1 when absent
 } eilc_log_column;
 
+/** How a log is read row by row (eilc_log_scan). */
+typedef struct {
+    long N;             ///< > 0: exactly N rows; <= 0: at least 2
+    const char *N_from; ///< what gives N, for the messages: NULL for sampling.N, else what has
+                        ///< N rows (evaluate: "the first truth file 'PATH'")
+    double Ts;          ///< > 0: the sample-time rule; <= 0: t only increasing
+    /** After the header (cols[].index filled), before any row; may be NULL. A status other
+     *  than EILC_OK ends the read with it. */
+    eilc_status (*header)(void *ctx, const eilc_log_column *cols, int ncols, eilc_error *err);
+    /** Row i (from 0): v[j] the value of cols[j] (absent columns 0), checked by the rules; the
+     *  array is the reader's, valid during the call. A status other than EILC_OK ends the read
+     *  with it. */
+    eilc_status (*row)(void *ctx, long i, const double *v, eilc_error *err);
+    void *ctx;
+} eilc_log_reader;
+
 /**
- * Read path: the columns cols[0..ncols) in any order (cols[0] must be the time "t"), into
- * *data (malloc'd, rows x ncols, data[i ncols + j] the value of cols[j] at row i; absent
- * columns 0), *rows the number of rows. N > 0: exactly N rows; N <= 0: at least 2. Ts > 0:
- * the sample-time rule; Ts <= 0: t only increasing. Errors: EILC_ERR_CONFIG (a rule above),
- * EILC_ERR_IO (cannot open), EILC_ERR_NOMEM. On an error *data is NULL.
+ * Read path row by row: the columns cols[0..ncols) in any order (cols[0] must be the time
+ * "t"), each row handed to r->row as it is read, so that the memory does not grow with the
+ * file. *rows: the rows read. Errors: EILC_ERR_CONFIG (a rule above), EILC_ERR_IO (cannot
+ * open), EILC_ERR_NOMEM, or what a callback returned.
+ */
+eilc_status eilc_log_scan(const char *path, eilc_log_column *cols, int ncols,
+                          const eilc_log_reader *r, long *rows, eilc_error *err);
+
+/**
+ * Read path whole (eilc_log_scan with N = sampling.N > 0: the rows are bounded by the
+ * configuration), into *data (malloc'd, N x ncols, data[i ncols + j] the value of cols[j] at
+ * row i; absent columns 0), *rows = N. Ts as in eilc_log_reader. Errors as eilc_log_scan;
+ * EILC_ERR_BUG for N <= 0. On an error *data is NULL.
  */
 eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
                           double **data, long *rows, eilc_error *err);

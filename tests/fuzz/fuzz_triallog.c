@@ -10,7 +10,10 @@
  *     names the file;
  *   - on success there are exactly N rows of finite numbers, t strictly increasing (and within
  *     the tolerance of Ts), an absent r reads as 0, and the rows written back as a log (%.17g)
- *     read again to the same numbers bit for bit.
+ *     read again to the same numbers bit for bit;
+ *   - read row by row without a row count (eilc_log_scan with N = 0, as evaluate reads its
+ *     first truth file), the input fails with the same message when the read whole failed for
+ *     another reason than its row count, and gives the same rows when the read whole succeeded.
  */
 #include "fuzz_common.h"
 
@@ -33,6 +36,49 @@ static int columns(eilc_log_column *cols)
     return n;
 }
 
+/* eilc_log_scan's rows, compared with those of the read whole (NULL: not known). */
+typedef struct {
+    const double *want;
+    int nc;
+    long rows;
+    const char *input;
+} scan_check;
+
+static eilc_status compare_row(void *ctx, long i, const double *v, eilc_error *e)
+{
+    (void)e;
+    scan_check *c = ctx;
+    if (c->want && (i >= c->rows || memcmp(v, c->want + i * c->nc, sizeof(double) * (size_t)c->nc)))
+        fz_die("a row read row by row differs from the read whole", c->input, NULL);
+    return EILC_OK;
+}
+
+/* Was this failure of the read whole about its row count (the scan with N = 0 may pass)? */
+static bool about_the_count(const char *msg)
+{
+    return strstr(msg, "rows of samples") != NULL || strstr(msg, "one row of samples") != NULL;
+}
+
+static void check_scan(const char *path, double Ts, eilc_status st_read, const char *msg_read,
+                       const double *v, long rows, const char *input)
+{
+    eilc_log_column cols[EILC_LOG_COLUMNS_MAX];
+    const int nc = columns(cols);
+    scan_check c = {st_read == EILC_OK ? v : NULL, nc, rows, input};
+    const eilc_log_reader r = {.N = 0, .Ts = Ts, .row = compare_row, .ctx = &c};
+    eilc_error e = EILC_ERROR_INIT;
+    long got = 0;
+    eilc_status st = eilc_log_scan(path, cols, nc, &r, &got, &e);
+    if (st_read == EILC_OK && (st != EILC_OK || got != rows))
+        fz_die("read whole, but not row by row", input, eilc_error_text(&e));
+    if (st_read != EILC_OK && !about_the_count(msg_read) &&
+        (st != st_read || strcmp(eilc_error_text(&e), msg_read) != 0))
+        fz_die("row by row another failure than the read whole", msg_read, eilc_error_text(&e));
+    if (st == EILC_OK && got < 2)
+        fz_die("fewer than 2 rows read row by row", input, NULL);
+    eilc_error_free(&e);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     long lines = 0;
@@ -51,6 +97,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     long rows = 0;
     eilc_error_clear(&err);
     eilc_status st = eilc_log_read(path, cols, nc, N, Ts, &v, &rows, &err);
+    check_scan(path, Ts, st, eilc_error_text(&err), v, rows, (const char *)data);
     if (st != EILC_OK) {
         if (st != EILC_ERR_CONFIG && st != EILC_ERR_IO && st != EILC_ERR_NOMEM)
             fz_die("an unexpected status", (const char *)data, eilc_error_text(&err));

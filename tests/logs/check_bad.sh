@@ -43,23 +43,50 @@ done
 printf 't,u\n0,0\n0.01,0\n0.02,nan\n0.03,0\n' > "$tmp/u_nan.csv"
 expect 2 "$tmp/u_nan.csv:4:6: u: 'nan' is not finite" "$eilc" simulate config.yaml --input "$tmp/u_nan.csv" -o "$tmp/out.csv"
 printf 't,u\n0,0\n0.01,0\n0.02,0\n' > "$tmp/u_short.csv"
-expect 2 "$tmp/u_short.csv:5:1: 3 rows of samples, but sampling.N = 4" "$eilc" simulate config.yaml --input "$tmp/u_short.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/u_short.csv:4:1: the file ends after 3 rows of samples, but sampling.N = 4" "$eilc" simulate config.yaml --input "$tmp/u_short.csv" -o "$tmp/out.csv"
 
 # a byte order mark and CRLF line ends are read
 printf '\357\273\277t,u,y1\r\n0,0,0.1\r\n0.01,0,0.1\r\n0.02,0,0.1\r\n0.03,0,0.1\r\n' > "$tmp/bom.csv"
 "$eilc" step config.yaml --trial "$tmp/bom.csv" -o "$tmp/out.csv" 2>/dev/null || fail "a log with a BOM and CRLF"
 rm -f "$tmp/out.csv"
 
+# spaces and tabs around a number: read, on both sides alike (before, only those in front)
+printf 't,u,y1\n0,0,0.1\n0.01,0,0.1\n0.02,0,0.1\n0.03,0,0.1\n' > "$tmp/plain.csv"
+printf 't,u,y1\n0 , 0,0.1\t\n 0.01,\t0 ,0.1\n0.02 ,0, 0.1 \n0.03,0,0.1\n' > "$tmp/blanks.csv"
+"$eilc" step config.yaml --trial "$tmp/plain.csv" -o "$tmp/u_plain.csv" 2>/dev/null || fail "the plain log"
+"$eilc" step config.yaml --trial "$tmp/blanks.csv" -o "$tmp/u_blanks.csv" 2>"$tmp/err" ||
+    fail "a log with blanks around its numbers: $(cat "$tmp/err")"
+cmp -s "$tmp/u_plain.csv" "$tmp/u_blanks.csv" || fail "blanks around the numbers change U_NEXT"
+rm -f "$tmp/u_plain.csv" "$tmp/u_blanks.csv"
+
+# evaluate: the row count of the first truth file is the rule, and the messages say so (not
+# sampling.N, which evaluate does not read), at the file's last line (not one past it)
+printf 't,e\n0,1\n1,1\n2,1\n3,1\n' > "$tmp/t0.csv"
+printf 't,e\n0,1\n1,1\n2,1\n' > "$tmp/t_short.csv"
+printf 't,e\n0,1\n1,1\n2,1\n3,1\n4,1\n' > "$tmp/t_long.csv"
+printf 't,e\n' > "$tmp/t_header.csv"
+printf 't,e\n0,1\n' > "$tmp/t_one.csv"
+expect 2 "$tmp/t_short.csv:4:1: the file ends after 3 rows of samples, but the first truth file '$tmp/t0.csv' has 4" \
+    "$eilc" evaluate "$tmp/t0.csv" "$tmp/t_short.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/t_long.csv:6:1: more rows of samples than the 4 of the first truth file '$tmp/t0.csv'" \
+    "$eilc" evaluate "$tmp/t0.csv" "$tmp/t_long.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/t_header.csv:1:1: a header only, no rows of samples (expected 4, as the first truth file '$tmp/t0.csv' has)" \
+    "$eilc" evaluate "$tmp/t0.csv" "$tmp/t_header.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/t_one.csv:2:1: one row of samples (at least 2)" \
+    "$eilc" evaluate "$tmp/t_one.csv" "$tmp/t0.csv" -o "$tmp/out.csv"
+expect 2 "$tmp/t_header.csv:1:1: a header only, no rows of samples (expected at least 2)" \
+    "$eilc" evaluate "$tmp/t_header.csv" "$tmp/t0.csv" -o "$tmp/out.csv"
+
 # the output is the trial: refused, the trial unchanged
 "$eilc" simulate config.yaml -o "$tmp/trial.csv" || fail "simulate"
 cp "$tmp/trial.csv" "$tmp/trial.orig"
-expect 2 "$tmp/trial.csv: the output is the same file as the input '$tmp/trial.csv'" \
+expect 2 "U_NEXT (-o) '$tmp/trial.csv' is the same file as the trial (--trial) '$tmp/trial.csv'" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/trial.csv"
 ln -s "$tmp/trial.csv" "$tmp/link.csv"
-expect 2 "$tmp/link.csv: the output is the same file as the input" \
+expect 2 "U_NEXT (-o) '$tmp/link.csv' is the same file as the trial (--trial)" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/link.csv"
 cmp -s "$tmp/trial.csv" "$tmp/trial.orig" || fail "the trial was changed"
-expect 2 "$tmp/report.yaml: the output is the same file as the other output" \
+expect 2 "the report (--report) '$tmp/report.yaml' is the same file as U_NEXT (-o)" \
     "$eilc" step config.yaml --trial "$tmp/trial.csv" -o "$tmp/report.yaml" --report "$tmp/report.yaml"
 mkdir "$tmp/dir.csv"
 expect 2 "$tmp/dir.csv: it is a directory, not a regular file" \
@@ -90,4 +117,4 @@ expect 2 "step: sampling.N = 20000 needs" sh -c "ulimit -v 2000000 && exec \"\$0
 fi
 
 [ "$failures" -eq 0 ] || exit 1
-echo "ok: $n rule files and 12 further bad inputs refused, nothing written"
+echo "ok: $n rule files and 17 further bad inputs refused, nothing written; blanks around numbers read"
