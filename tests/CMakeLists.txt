@@ -38,12 +38,15 @@ set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIM
 
 # Fault injection (issue 15; a build with -DEILC_FAULT_INJECTION=ON, label fault): every
 # allocation, write, rename and sync of a short resumed run and of a merge fails in turn
-# (tests/fault/sweep.sh), and signals arrive while a call hangs (tests/fault/signals.sh).
+# (tests/fault/sweep.sh), and of step, simulate and evaluate (tests/fault/offline_sweep.sh),
+# and signals arrive while a call hangs (tests/fault/signals.sh).
 if(EILC_FAULT_INJECTION)
   add_test(NAME fault_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault>)
   add_test(NAME fault_signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/signals.sh $<TARGET_FILE:eilc-fault>)
-  set_tests_properties(fault_sweep fault_signals PROPERTIES LABELS fault TIMEOUT 900
-                       ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+  # the same for step, simulate and evaluate: their outputs one set, the message true
+  add_test(NAME fault_sweep_offline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/offline_sweep.sh $<TARGET_FILE:eilc-fault>)
+  set_tests_properties(fault_sweep fault_signals fault_sweep_offline PROPERTIES LABELS fault
+                       TIMEOUT 900 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()
 
 # ILC on a real system (issue 12): the loop simulate -> step -> simulate ... equals eilc run
