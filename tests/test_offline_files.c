@@ -273,6 +273,15 @@ static void test_outputs_checked_and_committed_as_a_set(void **state)
         expect_unchanged(dir, before, cases[i].args);
     }
 
+    /* a path that is not UTF-8 is a file name like any other here (no effective file names
+     * it, as run's does) */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && '%s' simulate cfg.yaml " SHORT " -o \"$(printf 'x\\377.csv')\" && "
+                "test -f \"$(printf 'x\\377.csv')\" && rm \"$(printf 'x\\377.csv')\"",
+                dir, BIN);
+    if (rc != 0)
+        fail_msg("simulate -o a path that is not UTF-8: exit %d: %s", rc, out);
+
     /* U_NEXT of N = 4 (about 150 bytes) fits under a file-size limit of 512 bytes, the report
      * (about 900) does not: the set is not committed, U_NEXT stays, and the message is true */
     rc = tu_run(out, sizeof out,

@@ -63,7 +63,8 @@ static const char *kind_of(mode_t m)
                          : "not a regular file";
 }
 
-eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+/* eilc_batch_check_output; utf8: the path must be valid UTF-8 (an effective file names it). */
+static eilc_status check_output(const char *path, const char *what, bool utf8, eilc_error *err)
 {
     size_t len = strlen(path);
     struct stat st, lst;
@@ -71,7 +72,7 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
     if (len == 0 || path[len - 1] == '/' || (exists && S_ISDIR(st.st_mode)))
         return eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': expected a file name, not a folder",
                               what, path);
-    if (!eilc_utf8_valid(path))
+    if (utf8 && !eilc_utf8_valid(path))
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "%s '%s': the path is not valid UTF-8 (the effective YAML file "
                               "could not name it)",
@@ -113,6 +114,11 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
     return code;
 }
 
+eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+{
+    return check_output(path, what, true, err);
+}
+
 eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err)
@@ -145,11 +151,11 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
 }
 
 eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
-                                   const eilc_batch_file *outputs, int noutputs,
+                                   const eilc_batch_file *outputs, int noutputs, bool utf8,
                                    eilc_error *err)
 {
     for (int i = 0; i < noutputs; i++) {
-        eilc_status st = eilc_batch_check_output(outputs[i].path, outputs[i].what, err);
+        eilc_status st = check_output(outputs[i].path, outputs[i].what, utf8, err);
         if (st != EILC_OK)
             return st;
     }

@@ -68,11 +68,12 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err);
 
-/** Every output a possible one (eilc_batch_check_output), none of them an input or another
- *  output (eilc_batch_check_distinct), in that order: the checks of a command's files before
- *  any work, for every command that writes files. */
+/** Every output a possible one (eilc_batch_check_output; the UTF-8 rule only with utf8, for
+ *  outputs an effective file names), none of them an input or another output
+ *  (eilc_batch_check_distinct), in that order: the checks of a command's files before any
+ *  work, for every command that writes files. */
 eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
-                                   const eilc_batch_file *outputs, int noutputs,
+                                   const eilc_batch_file *outputs, int noutputs, bool utf8,
                                    eilc_error *err);
 
 /** The most files a configuration reads (eilc_batch_config_inputs). */

@@ -152,7 +152,7 @@ static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_p
         inputs[2 * i + 1] = (eilc_batch_file){shards[i].effective, "the shard's effective file"};
     }
     if (st == EILC_OK)
-        st = eilc_batch_check_files(inputs, 2 * s->nshards, outputs, 2, err);
+        st = eilc_batch_check_files(inputs, 2 * s->nshards, outputs, 2, true, err);
     for (int i = 0; shards && i < s->nshards; i++)
         eilc_batch_paths_free(&shards[i]);
     free(shards);

@@ -187,7 +187,7 @@ static eilc_status check_files(const eilc_config *cfg, const eilc_batch_file *ar
     for (int i = 0; i < nout; i++)
         if (outs[i].path)
             out[no++] = outs[i];
-    return eilc_batch_check_files(in, nin, out, no, err);
+    return eilc_batch_check_files(in, nin, out, no, false, err);
 }
 
 static eilc_status check_delay(const eilc_config *cfg, long delay, eilc_error *err)
@@ -750,7 +750,7 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
     }
     for (int k = 0; k < n; k++)
         in[k] = (eilc_batch_file){truth[k], "truth file"};
-    if ((st = eilc_batch_check_files(in, n, outs, out ? 1 : 0, err)) != EILC_OK ||
+    if ((st = eilc_batch_check_files(in, n, outs, out ? 1 : 0, false, err)) != EILC_OK ||
         (st = outputs_lock(&o, outs, 1, written, err)) != EILC_OK)
         goto done;
     snprintf(first, sizeof first, "the first truth file '%s'", truth[0]);
