@@ -951,8 +951,8 @@ static void test_outputs_are_distinct_regular_files(void **state)
     char a[4200], b[4200];
     snprintf(a, sizeof a, "%s", path_in(fx->dir, "a.csv"));
     snprintf(b, sizeof b, "%s", path_in(fx->dir, "sub/../a.csv"));
-    const eilc_batch_file in[] = {{MSD, "the configuration file"}};
-    eilc_batch_file outs[] = {{a, "the results file"}, {b, "output.trajectories"}};
+    const eilc_batch_file in[] = {{MSD, "the configuration file", false}};
+    eilc_batch_file outs[] = {{a, "the results file", true}, {b, "output.trajectories", false}};
     /* not there yet: the same resolved path */
     eilc_error_clear(&fx->err);
     assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_ERR_CONFIG);
@@ -964,14 +964,36 @@ static void test_outputs_are_distinct_regular_files(void **state)
     assert_string_equal(eilc_error_text(&fx->err), want);
     /* an input: by device and inode */
     outs[1] = (eilc_batch_file){EILC_SOURCE_DIR "/configs/../configs/mass_spring_damper.yaml",
-                                "output.trajectories"};
+                                "output.trajectories", false};
     eilc_error_clear(&fx->err);
     assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_ERR_CONFIG);
     assert_non_null(strstr(eilc_error_text(&fx->err),
                            "is the same file as the configuration file '" MSD
                            "', which this run reads: it would be replaced"));
-    outs[1] = (eilc_batch_file){path_in(fx->dir, "t.csv"), "output.trajectories"};
+    outs[1] = (eilc_batch_file){path_in(fx->dir, "t.csv"), "output.trajectories", false};
     assert_int_equal(eilc_batch_check_distinct(in, 1, outs, 2, &fx->err), EILC_OK);
+    /* the lock file of a locked output is an output too: taking the lock would truncate an
+     * input of that name, releasing it remove it */
+    char lock[4300];
+    snprintf(lock, sizeof lock, "%s.lock", a);
+    FILE *lf = fopen(lock, "w");
+    assert_non_null(lf);
+    fclose(lf);
+    const eilc_batch_file in_lock[] = {{lock, "the configuration file", false}};
+    eilc_error_clear(&fx->err);
+    assert_int_equal(eilc_batch_check_distinct(in_lock, 1, outs, 2, &fx->err), EILC_ERR_CONFIG);
+    char *lock_want = malloc(3 * sizeof lock + 256);
+    assert_non_null(lock_want);
+    sprintf(lock_want,
+            "the lock file of the results file '%s', '%s' is the same file as the configuration "
+            "file '%s', which this run reads: it would be replaced; choose another name",
+            a, lock, lock);
+    assert_string_equal(eilc_error_text(&fx->err), lock_want);
+    free(lock_want);
+    outs[0].locked = false; /* an output not locked: its .lock is any file */
+    assert_int_equal(eilc_batch_check_distinct(in_lock, 1, outs, 2, &fx->err), EILC_OK);
+    outs[0].locked = true;
+    unlink(lock);
     /* a FIFO is no output */
     assert_int_equal(mkfifo(path_in(fx->dir, "p"), 0644), 0);
     eilc_error_clear(&fx->err);

@@ -4,7 +4,8 @@
  * the real binary:
  *   1. an output that is an input — the configuration file, plant.library of a plugin plant,
  *      reference.file, the trial, the baseline, --input, a truth file; by its name, a symbolic
- *      or a hard link — or another output is refused, exit 2, and every file stays as it was;
+ *      or a hard link — or another output, or an input named as an output's lock file, is
+ *      refused, exit 2, and every file stays as it was (run too);
  *   2. an output that exists and is not a regular file (a FIFO, a dangling symbolic link, a
  *      link to a FIFO, a character device of our own when root) is refused, exit 2, and stays;
  *   3. every output is checked before any work: a missing folder of the report or of the truth
@@ -104,7 +105,8 @@ static const char *setup_dir(void)
                     "'%s' simulate ref.yaml -o rtrial.csv && "
                     "'%s' simulate p.yaml " PSHORT " -o ptrial.csv && "
                     "ln -s cfg.yaml link.yaml && ln cfg.yaml hard.yaml && ln -s trial.csv "
-                    "tlink.csv && ln truth1.csv thard.csv",
+                    "tlink.csv && ln truth1.csv thard.csv && cp trial.csv ul.csv.lock && "
+                    "cp cfg.yaml o.csv.lock",
                     dir, MSD, REFCFG, REFCSV, LIBFJ, PLUGIN, BIN, BIN, BIN, BIN, BIN);
     if (rc != 0)
         fail_msg("setup: exit %d: %s", rc, out);
@@ -163,6 +165,13 @@ static void test_outputs_that_are_inputs(void **state)
         {"psim", "-o lib.so", "the trial log (-o) 'lib.so' is the same file as plant.library"},
         {"psim", "-o t.csv --truth lib.so",
          "the truth file (--truth) 'lib.so' is the same file as plant.library"},
+        /* an input named as an output's lock file (taking the lock would truncate it,
+         * releasing it remove it): for run too */
+        {"raw", "step cfg.yaml " SHORT " --trial ul.csv.lock -o ul.csv",
+         "the lock file of U_NEXT (-o) 'ul.csv', 'ul.csv.lock' is the same file as the trial"},
+        {"raw", "run o.csv.lock " SHORT " --runs 1 -q -o o.csv",
+         "the lock file of the results file 'o.csv', 'o.csv.lock' is the same file as the "
+         "configuration file 'o.csv.lock'"},
         /* eilc run reads the same list of the configuration's files */
         {"prun", "-q --runs 1 -o lib.so",
          "the results file 'lib.so' is the same file as plant.library"},
@@ -180,6 +189,7 @@ static void test_outputs_that_are_inputs(void **state)
                                                : !strcmp(c, "pstep")  ? pstep
                                                : !strcmp(c, "psim")   ? psim
                                                : !strcmp(c, "prun")   ? "run p.yaml " PSHORT
+                                               : !strcmp(c, "raw")    ? ""
                                                                       : "evaluate";
         char *before = snapshot(dir);
         int rc = tu_run(out, sizeof out, "cd '%s' && '%s' %s %s", dir, BIN, prefix, cases[i].args);

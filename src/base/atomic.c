@@ -333,19 +333,23 @@ static void read_holder(int fd, char *buf, size_t cap)
     buf[strcspn(buf, "\n")] = '\0';
 }
 
+char *eilc_output_lock_path(const char *path)
+{
+    char *target = eilc_atomic_target(path);
+    size_t n = target ? strlen(target) + sizeof ".lock" : 0;
+    char *lock = target ? malloc(n) : NULL;
+    if (lock)
+        snprintf(lock, n, "%s.lock", target);
+    free(target);
+    return lock;
+}
+
 eilc_status eilc_output_lock_take(eilc_output_lock *l, const char *path, const char *what,
                                   eilc_error *err)
 {
     memset(l, 0, sizeof *l);
-    char *target = eilc_atomic_target(path);
-    size_t n = target ? strlen(target) + sizeof ".lock" : 0;
-    l->path = target ? malloc(n) : NULL;
-    if (!l->path) {
-        free(target);
+    if (!(l->path = eilc_output_lock_path(path)))
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    }
-    snprintf(l->path, n, "%s.lock", target);
-    free(target);
     /* a device, a FIFO or a folder is not opened at all (opening a device can act on it) */
     struct stat held, named;
     if (lstat(l->path, &named) == 0 && !S_ISREG(named.st_mode)) {

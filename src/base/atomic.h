@@ -106,6 +106,11 @@ typedef struct {
     int unsupported; ///< the file system has no locks: not held, this errno says why
 } eilc_output_lock;
 
+/** The lock file of the output path: its target (eilc_atomic_target) with ".lock" appended
+ *  (malloc'd; NULL when out of memory). Taking the lock truncates it and writes the holder into
+ *  it, releasing it removes it: a command that locks an output writes this file too. */
+char *eilc_output_lock_path(const char *path);
+
 /**
  * Take the lock of the output path. Another process holding it is refused: EILC_ERR_CONFIG
  * "WHAT 'PATH' is being written by another eilc (pid N on HOST; it holds PATH.lock): ...". The

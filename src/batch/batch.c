@@ -123,30 +123,60 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err)
 {
-    const int n = ninputs + noutputs;
+    /* the files compared: the inputs, the outputs, then the lock files of the locked outputs */
+    int nlocks = 0;
+    for (int o = 0; o < noutputs; o++)
+        nlocks += outputs[o].locked;
+    const int n = ninputs + noutputs + nlocks;
     eilc_file_id *ids = calloc((size_t)(n > 0 ? n : 1), sizeof *ids);
-    if (!ids)
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    eilc_status st = EILC_OK;
+    eilc_batch_file *files = calloc((size_t)(n > 0 ? n : 1), sizeof *files);
+    char **lock_paths = calloc((size_t)(nlocks > 0 ? nlocks : 1), sizeof *lock_paths);
+    const eilc_batch_file **owner = calloc((size_t)(nlocks > 0 ? nlocks : 1), sizeof *owner);
+    eilc_status st = ids && files && lock_paths && owner
+                         ? EILC_OK
+                         : eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    for (int i = 0, l = 0; i < ninputs + noutputs && st == EILC_OK; i++) {
+        files[i] = i < ninputs ? inputs[i] : outputs[i - ninputs];
+        if (i < ninputs || !files[i].locked)
+            continue;
+        owner[l] = &outputs[i - ninputs];
+        if (!(lock_paths[l] = eilc_output_lock_path(files[i].path)))
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+        else
+            files[ninputs + noutputs + l] = (eilc_batch_file){lock_paths[l], "the lock file", false};
+        l++;
+    }
     for (int i = 0; i < n && st == EILC_OK; i++)
-        if (eilc_file_id_of(&ids[i], i < ninputs ? inputs[i].path : outputs[i - ninputs].path) !=
-            EILC_OK)
+        if (eilc_file_id_of(&ids[i], files[i].path) != EILC_OK)
             st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     /* each output against every input, then against the outputs before it */
-    for (int o = 0; o < noutputs && st == EILC_OK; o++)
-        for (int j = 0; j < ninputs + o && st == EILC_OK; j++) {
-            if (!eilc_file_id_same(&ids[ninputs + o], &ids[j]))
+    for (int o = ninputs; o < n && st == EILC_OK; o++)
+        for (int j = 0; j < o && st == EILC_OK; j++) {
+            if (!eilc_file_id_same(&ids[o], &ids[j]))
                 continue;
-            const eilc_batch_file *a = &outputs[o], *b = j < ninputs ? &inputs[j]
-                                                                     : &outputs[j - ninputs];
+            const eilc_batch_file *a = &files[o], *b = &files[j];
+            char what_a[512], what_b[512];
+            snprintf(what_a, sizeof what_a, "%s", a->what);
+            snprintf(what_b, sizeof what_b, "%s", b->what);
+            if (o >= ninputs + noutputs)
+                snprintf(what_a, sizeof what_a, "the lock file of %s '%s',",
+                         owner[o - ninputs - noutputs]->what, owner[o - ninputs - noutputs]->path);
+            if (j >= ninputs + noutputs)
+                snprintf(what_b, sizeof what_b, "the lock file of %s '%s',",
+                         owner[j - ninputs - noutputs]->what, owner[j - ninputs - noutputs]->path);
             st = eilc_error_set(err, EILC_ERR_CONFIG,
                                 "%s '%s' is the same file as %s '%s'%s; choose another name",
-                                a->what, a->path, b->what, b->path,
+                                what_a, a->path, what_b, b->path,
                                 j < ninputs ? ", which this run reads: it would be replaced" : "");
         }
-    for (int i = 0; i < n; i++)
+    for (int i = 0; ids && i < n; i++)
         eilc_file_id_free(&ids[i]);
+    for (int l = 0; lock_paths && l < nlocks; l++)
+        free(lock_paths[l]);
     free(ids);
+    free(files);
+    free(lock_paths);
+    free(owner);
     return st;
 }
 
@@ -166,11 +196,11 @@ int eilc_batch_config_inputs(const eilc_config *cfg, eilc_batch_file *in)
 {
     int n = 0;
     if (cfg->source && cfg->source[0])
-        in[n++] = (eilc_batch_file){cfg->source, "the configuration file"};
+        in[n++] = (eilc_batch_file){cfg->source, "the configuration file", false};
     if (cfg->plant_type == EILC_PLANT_PLUGIN && cfg->plugin_library)
-        in[n++] = (eilc_batch_file){cfg->plugin_library, "plant.library"};
+        in[n++] = (eilc_batch_file){cfg->plugin_library, "plant.library", false};
     if (cfg->reference_file)
-        in[n++] = (eilc_batch_file){cfg->reference_file, "reference.file"};
+        in[n++] = (eilc_batch_file){cfg->reference_file, "reference.file", false};
     return n;
 }
 
@@ -316,10 +346,10 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                               "(montecarlo.runs = %ld)",
                               s->run_begin, s->run_end, cfg->runs);
     const char *traj = cfg->trajectories_path;
-    const eilc_batch_file outputs[] = {{p->csv, "the results file"},
-                                       {p->effective, "the results' effective file"},
-                                       {p->journal, "the results' journal"},
-                                       {traj, "output.trajectories"}};
+    const eilc_batch_file outputs[] = {{p->csv, "the results file", true},
+                                       {p->effective, "the results' effective file", false},
+                                       {p->journal, "the results' journal", false},
+                                       {traj, "output.trajectories", true}};
     const char *const what[] = {"output file", "effective file", "journal", "trajectories file"};
     const int noutputs = traj ? 4 : 3;
     for (int i = 0; i < noutputs; i++) {

@@ -57,12 +57,15 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
 typedef struct {
     const char *path;
     const char *what;
+    bool locked; ///< an output whose lock the command takes: its lock file is an output too
 } eilc_batch_file;
 
 /**
  * No output may be an input or another output (by device and inode, or by the resolved path of
- * a file not there yet; symbolic links followed): else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT
- * 'PATH' ...: choose another name". EILC_ERR_NOMEM.
+ * a file not there yet; symbolic links followed), and the lock file of a locked output
+ * (eilc_output_lock_path, which taking the lock truncates and releasing it removes) is an
+ * output like the others: else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT 'PATH' ...: choose another
+ * name". EILC_ERR_NOMEM.
  */
 eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
                                       const eilc_batch_file *outputs, int noutputs,

@@ -139,8 +139,8 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
 static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_paths *out,
                                 eilc_output_lock *lock, eilc_error *err)
 {
-    const eilc_batch_file outputs[] = {{out->csv, "output file"},
-                                       {out->effective, "its effective file"}};
+    const eilc_batch_file outputs[] = {{out->csv, "output file", true},
+                                       {out->effective, "its effective file", false}};
     eilc_status st = EILC_OK;
     eilc_batch_file *inputs = calloc(2 * (size_t)s->nshards, sizeof *inputs);
     eilc_batch_paths *shards = calloc((size_t)s->nshards, sizeof *shards);
@@ -148,8 +148,8 @@ static eilc_status check_output(const eilc_merge_settings *s, const eilc_batch_p
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     for (int i = 0; i < s->nshards && st == EILC_OK; i++) {
         st = eilc_batch_paths_init(&shards[i], s->shards[i], err);
-        inputs[2 * i] = (eilc_batch_file){shards[i].csv, "shard"};
-        inputs[2 * i + 1] = (eilc_batch_file){shards[i].effective, "the shard's effective file"};
+        inputs[2 * i] = (eilc_batch_file){shards[i].csv, "shard", false};
+        inputs[2 * i + 1] = (eilc_batch_file){shards[i].effective, "the shard's effective file", false};
     }
     if (st == EILC_OK)
         st = eilc_batch_check_files(inputs, 2 * s->nshards, outputs, 2, true, err);

@@ -201,18 +201,18 @@ static eilc_status check_delay(const eilc_config *cfg, long delay, eilc_error *e
 /* The step's files, each with what it is for the messages. */
 static void step_files(const eilc_step_settings *s, eilc_batch_file in[2], eilc_batch_file out[2])
 {
-    in[0] = (eilc_batch_file){s->trial, "the trial (--trial)"};
-    in[1] = (eilc_batch_file){s->baseline, "the baseline (--baseline)"};
-    out[0] = (eilc_batch_file){s->out, "U_NEXT (-o)"};
-    out[1] = (eilc_batch_file){s->report, "the report (--report)"};
+    in[0] = (eilc_batch_file){s->trial, "the trial (--trial)", false};
+    in[1] = (eilc_batch_file){s->baseline, "the baseline (--baseline)", false};
+    out[0] = (eilc_batch_file){s->out, "U_NEXT (-o)", true};
+    out[1] = (eilc_batch_file){s->report, "the report (--report)", true};
 }
 
 static void simulate_files(const eilc_simulate_settings *s, eilc_batch_file *in,
                            eilc_batch_file out[2])
 {
-    *in = (eilc_batch_file){s->input, "the input (--input)"};
-    out[0] = (eilc_batch_file){s->out, "the trial log (-o)"};
-    out[1] = (eilc_batch_file){s->truth, "the truth file (--truth)"};
+    *in = (eilc_batch_file){s->input, "the input (--input)", false};
+    out[0] = (eilc_batch_file){s->out, "the trial log (-o)", true};
+    out[1] = (eilc_batch_file){s->truth, "the truth file (--truth)", true};
 }
 
 eilc_status eilc_offline_step_check(const eilc_config *cfg, const eilc_step_settings *s,
@@ -740,7 +740,7 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
         return eilc_error_set(err, EILC_ERR_USAGE, "evaluate: no truth files");
     eilc_batch_file *in = calloc((size_t)n, sizeof *in);
     double *rho = calloc((size_t)n, sizeof *rho), *rmse = calloc((size_t)n, sizeof *rmse);
-    const eilc_batch_file outs[] = {{out, "the output (-o)"}};
+    const eilc_batch_file outs[] = {{out, "the output (-o)", true}};
     output_set o = {0};
     eilc_status st = EILC_OK;
     char first[4200];
@@ -749,7 +749,7 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
         goto done;
     }
     for (int k = 0; k < n; k++)
-        in[k] = (eilc_batch_file){truth[k], "truth file"};
+        in[k] = (eilc_batch_file){truth[k], "truth file", false};
     if ((st = eilc_batch_check_files(in, n, outs, out ? 1 : 0, false, err)) != EILC_OK ||
         (st = outputs_lock(&o, outs, 1, written, err)) != EILC_OK)
         goto done;
