@@ -4,8 +4,8 @@
  * the real binary:
  *   1. an output that is an input — the configuration file, plant.library of a plugin plant,
  *      reference.file, the trial, the baseline, --input, a truth file; by its name, a symbolic
- *      or a hard link — or another output, or an input named as an output's lock file, is
- *      refused, exit 2, and every file stays as it was (run too);
+ *      or a hard link — or another output, or an input named as an output's lock file or as
+ *      one of its temporaries, is refused, exit 2, and every file stays as it was (run too);
  *   2. an output that exists and is not a regular file (a FIFO, a dangling symbolic link, a
  *      link to a FIFO, a character device of our own when root) is refused, exit 2, and stays;
  *   3. every output is checked before any work: a missing folder of the report or of the truth
@@ -106,7 +106,8 @@ static const char *setup_dir(void)
                     "'%s' simulate p.yaml " PSHORT " -o ptrial.csv && "
                     "ln -s cfg.yaml link.yaml && ln cfg.yaml hard.yaml && ln -s trial.csv "
                     "tlink.csv && ln truth1.csv thard.csv && cp trial.csv ul.csv.lock && "
-                    "cp cfg.yaml o.csv.lock",
+                    "cp cfg.yaml o.csv.lock && cp trial.csv ut.csv.tmp.Ab12Cd && "
+                    "cp cfg.yaml p.csv.tmp.q1w2e3",
                     dir, MSD, REFCFG, REFCSV, LIBFJ, PLUGIN, BIN, BIN, BIN, BIN, BIN);
     if (rc != 0)
         fail_msg("setup: exit %d: %s", rc, out);
@@ -172,6 +173,13 @@ static void test_outputs_that_are_inputs(void **state)
         {"raw", "run o.csv.lock " SHORT " --runs 1 -q -o o.csv",
          "the lock file of the results file 'o.csv', 'o.csv.lock' is the same file as the "
          "configuration file 'o.csv.lock'"},
+        /* an input named as an output's temporary (removed as a dead writer's) */
+        {"raw", "step cfg.yaml " SHORT " --trial ut.csv.tmp.Ab12Cd -o ut.csv",
+         "the trial (--trial) 'ut.csv.tmp.Ab12Cd' is named as a temporary file of U_NEXT (-o) "
+         "'ut.csv', which eilc removes as one a killed writer left"},
+        {"raw", "run p.csv.tmp.q1w2e3 " SHORT " --runs 1 -q -o p.csv",
+         "the configuration file 'p.csv.tmp.q1w2e3' is named as a temporary file of the results "
+         "file 'p.csv'"},
         /* eilc run reads the same list of the configuration's files */
         {"prun", "-q --runs 1 -o lib.so",
          "the results file 'lib.so' is the same file as plant.library"},

@@ -305,6 +305,25 @@ static bool is_temporary_of(const char *name, const char *base)
     return i == 6;
 }
 
+bool eilc_atomic_is_temporary_of(const char *path, const char *output)
+{
+    char *target = eilc_atomic_target(output);
+    const char *tdir, *tbase, *pdir, *pbase;
+    char *tcopy = target ? split_path(target, &tdir, &tbase) : NULL;
+    char *pcopy = split_path(path, &pdir, &pbase);
+    bool same = false;
+    if (tcopy && pcopy && is_temporary_of(pbase, tbase)) {
+        char *a = realpath(tdir, NULL), *b = realpath(pdir, NULL);
+        same = a && b && strcmp(a, b) == 0;
+        free(a);
+        free(b);
+    }
+    free(tcopy);
+    free(pcopy);
+    free(target);
+    return same;
+}
+
 int eilc_atomic_remove_stale(const char *path)
 {
     char *target = eilc_atomic_target(path);

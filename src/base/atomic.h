@@ -81,6 +81,12 @@ void eilc_atomic_remove_all(void);
  */
 int eilc_atomic_remove_stale(const char *path);
 
+/** Is path named as a temporary file of the output `output` (its target's `NAME.tmp.XXXXXX`
+ *  in the target's folder: what eilc_atomic_remove_stale removes)? By the folder resolved and
+ *  the last component as it is (a link of such a name is removed, not followed). False when
+ *  out of memory or a folder does not resolve. */
+bool eilc_atomic_is_temporary_of(const char *path, const char *output);
+
 /** What a path names, to tell whether two paths are one file. */
 typedef struct {
     bool exists;     ///< stat() found it: then dev and ino say which file

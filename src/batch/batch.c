@@ -149,6 +149,17 @@ eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs
     for (int i = 0; i < n && st == EILC_OK; i++)
         if (eilc_file_id_of(&ids[i], files[i].path) != EILC_OK)
             st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* an input named as a temporary of an output: the writer removes those as a dead
+     * writer's (eilc_atomic_remove_stale) */
+    for (int o = 0; o < noutputs && st == EILC_OK; o++)
+        for (int j = 0; j < ninputs && st == EILC_OK; j++)
+            if (eilc_atomic_is_temporary_of(inputs[j].path, outputs[o].path))
+                st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                    "%s '%s' is named as a temporary file of %s '%s', which eilc "
+                                    "removes as one a killed writer left: rename it, or choose "
+                                    "another name",
+                                    inputs[j].what, inputs[j].path, outputs[o].what,
+                                    outputs[o].path);
     /* each output against every input, then against the outputs before it */
     for (int o = ninputs; o < n && st == EILC_OK; o++)
         for (int j = 0; j < o && st == EILC_OK; j++) {

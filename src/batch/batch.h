@@ -65,7 +65,8 @@ typedef struct {
  * a file not there yet; symbolic links followed), and the lock file of a locked output
  * (eilc_output_lock_path, which taking the lock truncates and releasing it removes) is an
  * output like the others: else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT 'PATH' ...: choose another
- * name". EILC_ERR_NOMEM.
+ * name". No input may be named as a temporary file of an output (eilc_atomic_is_temporary_of:
+ * the writer removes those as a dead writer's): EILC_ERR_CONFIG. EILC_ERR_NOMEM.
  */
 eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
                                       const eilc_batch_file *outputs, int noutputs,
