@@ -59,12 +59,15 @@ set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIM
 
 # Fault injection (issue 15; a build with -DEILC_FAULT_INJECTION=ON, label fault): every
 # allocation, write, rename and sync of a short resumed run and of a merge fails in turn
-# (tests/fault/sweep.sh), and signals arrive while a call hangs (tests/fault/signals.sh).
+# (tests/fault/sweep.sh), and of step, simulate and evaluate (tests/fault/offline_sweep.sh),
+# and signals arrive while a call hangs (tests/fault/signals.sh).
 if(EILC_FAULT_INJECTION)
   add_test(NAME fault_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault>)
   add_test(NAME fault_signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/signals.sh $<TARGET_FILE:eilc-fault>)
-  set_tests_properties(fault_sweep fault_signals PROPERTIES LABELS fault TIMEOUT 900
-                       ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+  # the same for step, simulate and evaluate: their outputs one set, the message true
+  add_test(NAME fault_sweep_offline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/offline_sweep.sh $<TARGET_FILE:eilc-fault>)
+  set_tests_properties(fault_sweep fault_signals fault_sweep_offline PROPERTIES LABELS fault
+                       TIMEOUT 900 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()
 
 # ILC on a real system (issue 12): the loop simulate -> step -> simulate ... equals eilc run
@@ -116,6 +119,11 @@ endforeach()
 add_test(NAME offline_bad_logs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/logs/check_bad.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# The step report is YAML that reads back (PyYAML) to the case name and the numbers, for names
+# YAML would misread plain (tests/offline/report_yaml.py).
+add_test(NAME offline_report_yaml COMMAND ${EILC_OFFLINE}/report_yaml.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_report_yaml PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # A machine with an input delay: step --delay d converges, the NIS flags --delay 0 (tests/offline/delay.sh).
 add_test(NAME offline_delay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline/delay.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
@@ -135,6 +143,8 @@ foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default 
   add_dependencies(test_plugin oscillator_${variant})
 endforeach()
 add_dependencies(test_plugin flexible_joint pendulum two_link_flexible)
+add_dependencies(test_offline_files flexible_joint)
+target_compile_definitions(test_offline_files PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins")
 target_compile_definitions(test_plugin PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
                                                EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
 foreach(mode equals_builtin runs load_errors check_model nan smoother)

@@ -247,6 +247,35 @@ eilc_status eilc_atomic_commit(eilc_atomic_file *af, eilc_error *err)
     return st;
 }
 
+eilc_status eilc_atomic_commit_set(eilc_atomic_file *const *files, int n, int *published,
+                                   eilc_error *err)
+{
+    enum { SET_MAX = 8 };
+    char *targets[SET_MAX] = {NULL};
+    int renamed = 0;
+    eilc_status st = n <= SET_MAX ? EILC_OK
+                                  : eilc_error_set(err, EILC_ERR_BUG, "a set of %d files", n);
+    /* the final paths, for the folders synced after the renames (publish forgets them) */
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if (!(targets[i] = strdup(files[i]->path)))
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* every file on the disk under its temporary name before any rename */
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        st = eilc_atomic_finish(files[i], err);
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if ((st = eilc_atomic_publish(files[i], err)) == EILC_OK)
+            renamed++;
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        st = eilc_atomic_sync_folder(targets[i], err);
+    for (int i = 0; i < n; i++)
+        eilc_atomic_abort(files[i]); /* those not renamed: closed, their temporaries removed */
+    for (int i = 0; i < SET_MAX; i++)
+        free(targets[i]);
+    if (published)
+        *published = renamed;
+    return st;
+}
+
 void eilc_atomic_abort(eilc_atomic_file *af)
 {
     if (af->f)
@@ -274,6 +303,25 @@ static bool is_temporary_of(const char *name, const char *base)
               (x[i] >= '0' && x[i] <= '9')))
             return false;
     return i == 6;
+}
+
+bool eilc_atomic_is_temporary_of(const char *path, const char *output)
+{
+    char *target = eilc_atomic_target(output);
+    const char *tdir, *tbase, *pdir, *pbase;
+    char *tcopy = target ? split_path(target, &tdir, &tbase) : NULL;
+    char *pcopy = split_path(path, &pdir, &pbase);
+    bool same = false;
+    if (tcopy && pcopy && is_temporary_of(pbase, tbase)) {
+        char *a = realpath(tdir, NULL), *b = realpath(pdir, NULL);
+        same = a && b && strcmp(a, b) == 0;
+        free(a);
+        free(b);
+    }
+    free(tcopy);
+    free(pcopy);
+    free(target);
+    return same;
 }
 
 int eilc_atomic_remove_stale(const char *path)
@@ -304,19 +352,23 @@ static void read_holder(int fd, char *buf, size_t cap)
     buf[strcspn(buf, "\n")] = '\0';
 }
 
+char *eilc_output_lock_path(const char *path)
+{
+    char *target = eilc_atomic_target(path);
+    size_t n = target ? strlen(target) + sizeof ".lock" : 0;
+    char *lock = target ? malloc(n) : NULL;
+    if (lock)
+        snprintf(lock, n, "%s.lock", target);
+    free(target);
+    return lock;
+}
+
 eilc_status eilc_output_lock_take(eilc_output_lock *l, const char *path, const char *what,
                                   eilc_error *err)
 {
     memset(l, 0, sizeof *l);
-    char *target = eilc_atomic_target(path);
-    size_t n = target ? strlen(target) + sizeof ".lock" : 0;
-    l->path = target ? malloc(n) : NULL;
-    if (!l->path) {
-        free(target);
+    if (!(l->path = eilc_output_lock_path(path)))
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    }
-    snprintf(l->path, n, "%s.lock", target);
-    free(target);
     /* a device, a FIFO or a folder is not opened at all (opening a device can act on it) */
     struct stat held, named;
     if (lstat(l->path, &named) == 0 && !S_ISREG(named.st_mode)) {

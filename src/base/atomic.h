@@ -52,6 +52,18 @@ eilc_status eilc_atomic_sync_folder(const char *path, eilc_error *err);
 /** eilc_atomic_finish, eilc_atomic_publish, then eilc_atomic_sync_folder. */
 eilc_status eilc_atomic_commit(eilc_atomic_file *af, eilc_error *err);
 
+/**
+ * Commit files[0..n) as one set: every file finished (eilc_atomic_finish: on the disk under its
+ * temporary name) before any is renamed, then each renamed into place in the order given, then
+ * the folder of each synced. A failure before the first rename leaves every final name as it
+ * was (every temporary removed); only a failing rename itself can leave a part of the set in
+ * place. *published (may be NULL) says how many were renamed: files[0..*published) are in place.
+ * Every file is closed on return (the failed ones aborted). EILC_ERR_IO naming the file,
+ * EILC_ERR_NOMEM.
+ */
+eilc_status eilc_atomic_commit_set(eilc_atomic_file *const *files, int n, int *published,
+                                   eilc_error *err);
+
 /** Close and remove the temporary file (safe to call after commit or on a zeroed struct). */
 void eilc_atomic_abort(eilc_atomic_file *af);
 
@@ -68,6 +80,12 @@ void eilc_atomic_remove_all(void);
  * only: when memory or the folder cannot be had, nothing is removed and nothing else changes.
  */
 int eilc_atomic_remove_stale(const char *path);
+
+/** Is path named as a temporary file of the output `output` (its target's `NAME.tmp.XXXXXX`
+ *  in the target's folder: what eilc_atomic_remove_stale removes)? By the folder resolved and
+ *  the last component as it is (a link of such a name is removed, not followed). False when
+ *  out of memory or a folder does not resolve. */
+bool eilc_atomic_is_temporary_of(const char *path, const char *output);
 
 /** What a path names, to tell whether two paths are one file. */
 typedef struct {
@@ -93,6 +111,11 @@ typedef struct {
     int slot;        ///< 1 + its entry in the table of files to remove on a signal, 0 for none
     int unsupported; ///< the file system has no locks: not held, this errno says why
 } eilc_output_lock;
+
+/** The lock file of the output path: its target (eilc_atomic_target) with ".lock" appended
+ *  (malloc'd; NULL when out of memory). Taking the lock truncates it and writes the holder into
+ *  it, releasing it removes it: a command that locks an output writes this file too. */
+char *eilc_output_lock_path(const char *path);
 
 /**
  * Take the lock of the output path. Another process holding it is refused: EILC_ERR_CONFIG

@@ -63,7 +63,8 @@ static const char *kind_of(mode_t m)
                          : "not a regular file";
 }
 
-eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+/* eilc_batch_check_output; utf8: the path must be valid UTF-8 (an effective file names it). */
+static eilc_status check_output(const char *path, const char *what, bool utf8, eilc_error *err)
 {
     size_t len = strlen(path);
     struct stat st, lst;
@@ -71,7 +72,7 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
     if (len == 0 || path[len - 1] == '/' || (exists && S_ISDIR(st.st_mode)))
         return eilc_error_set(err, EILC_ERR_CONFIG, "%s '%s': expected a file name, not a folder",
                               what, path);
-    if (!eilc_utf8_valid(path))
+    if (utf8 && !eilc_utf8_valid(path))
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "%s '%s': the path is not valid UTF-8 (the effective YAML file "
                               "could not name it)",
@@ -113,35 +114,122 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
     return code;
 }
 
+eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_error *err)
+{
+    return check_output(path, what, true, err);
+}
+
 eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err)
 {
-    const int n = ninputs + noutputs;
+    /* the files compared: the inputs, the outputs, then the lock files of the locked outputs */
+    int nlocks = 0;
+    for (int o = 0; o < noutputs; o++)
+        nlocks += outputs[o].locked;
+    const int n = ninputs + noutputs + nlocks;
     eilc_file_id *ids = calloc((size_t)(n > 0 ? n : 1), sizeof *ids);
-    if (!ids)
-        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    eilc_status st = EILC_OK;
-    for (int i = 0; i < n && st == EILC_OK; i++)
-        if (eilc_file_id_of(&ids[i], i < ninputs ? inputs[i].path : outputs[i - ninputs].path) !=
-            EILC_OK)
+    eilc_batch_file *files = calloc((size_t)(n > 0 ? n : 1), sizeof *files);
+    char **lock_paths = calloc((size_t)(nlocks > 0 ? nlocks : 1), sizeof *lock_paths);
+    const eilc_batch_file **owner = calloc((size_t)(nlocks > 0 ? nlocks : 1), sizeof *owner);
+    eilc_status st = ids && files && lock_paths && owner
+                         ? EILC_OK
+                         : eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    for (int i = 0, l = 0; i < ninputs + noutputs && st == EILC_OK; i++) {
+        files[i] = i < ninputs ? inputs[i] : outputs[i - ninputs];
+        if (i < ninputs || !files[i].locked)
+            continue;
+        owner[l] = &outputs[i - ninputs];
+        if (!(lock_paths[l] = eilc_output_lock_path(files[i].path)))
             st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
-    /* each output against every input, then against the outputs before it */
+        else
+            files[ninputs + noutputs + l] = (eilc_batch_file){lock_paths[l], "the lock file", false};
+        l++;
+    }
+    for (int i = 0; i < n && st == EILC_OK; i++)
+        if (eilc_file_id_of(&ids[i], files[i].path) != EILC_OK)
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    /* an input named as a temporary of an output: the writer removes those as a dead
+     * writer's (eilc_atomic_remove_stale) */
     for (int o = 0; o < noutputs && st == EILC_OK; o++)
-        for (int j = 0; j < ninputs + o && st == EILC_OK; j++) {
-            if (!eilc_file_id_same(&ids[ninputs + o], &ids[j]))
+        for (int j = 0; j < ninputs && st == EILC_OK; j++)
+            if (eilc_atomic_is_temporary_of(inputs[j].path, outputs[o].path))
+                st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                    "%s '%s' is named as a temporary file of %s '%s', which eilc "
+                                    "removes as one a killed writer left: rename it, or choose "
+                                    "another name",
+                                    inputs[j].what, inputs[j].path, outputs[o].what,
+                                    outputs[o].path);
+    /* each output against every input, then against the outputs before it */
+    for (int o = ninputs; o < n && st == EILC_OK; o++)
+        for (int j = 0; j < o && st == EILC_OK; j++) {
+            if (!eilc_file_id_same(&ids[o], &ids[j]))
                 continue;
-            const eilc_batch_file *a = &outputs[o], *b = j < ninputs ? &inputs[j]
-                                                                     : &outputs[j - ninputs];
+            const eilc_batch_file *a = &files[o], *b = &files[j];
+            char what_a[512], what_b[512];
+            snprintf(what_a, sizeof what_a, "%s", a->what);
+            snprintf(what_b, sizeof what_b, "%s", b->what);
+            if (o >= ninputs + noutputs)
+                snprintf(what_a, sizeof what_a, "the lock file of %s '%s',",
+                         owner[o - ninputs - noutputs]->what, owner[o - ninputs - noutputs]->path);
+            if (j >= ninputs + noutputs)
+                snprintf(what_b, sizeof what_b, "the lock file of %s '%s',",
+                         owner[j - ninputs - noutputs]->what, owner[j - ninputs - noutputs]->path);
             st = eilc_error_set(err, EILC_ERR_CONFIG,
                                 "%s '%s' is the same file as %s '%s'%s; choose another name",
-                                a->what, a->path, b->what, b->path,
+                                what_a, a->path, what_b, b->path,
                                 j < ninputs ? ", which this run reads: it would be replaced" : "");
         }
-    for (int i = 0; i < n; i++)
+    for (int i = 0; ids && i < n; i++)
         eilc_file_id_free(&ids[i]);
+    for (int l = 0; lock_paths && l < nlocks; l++)
+        free(lock_paths[l]);
     free(ids);
+    free(files);
+    free(lock_paths);
+    free(owner);
     return st;
+}
+
+eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
+                                   const eilc_batch_file *outputs, int noutputs, bool utf8,
+                                   eilc_error *err)
+{
+    for (int i = 0; i < noutputs; i++) {
+        eilc_status st = check_output(outputs[i].path, outputs[i].what, utf8, err);
+        if (st != EILC_OK)
+            return st;
+    }
+    return eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
+}
+
+int eilc_batch_config_inputs(const eilc_config *cfg, eilc_batch_file *in)
+{
+    eilc_input_file f[EILC_CONFIG_INPUTS_MAX];
+    const int n = eilc_config_inputs(cfg, f, EILC_CONFIG_INPUTS_MAX);
+    for (int i = 0; i < n; i++)
+        in[i] = (eilc_batch_file){f[i].path, f[i].what, false};
+    return n;
+}
+
+eilc_status eilc_batch_lock_outputs(eilc_output_lock *locks, const eilc_batch_file *outputs,
+                                    int n, int *unsupported, eilc_error *err)
+{
+    *unsupported = 0;
+    for (int i = 0; i < n; i++) {
+        eilc_status st = eilc_output_lock_take(&locks[i], outputs[i].path, outputs[i].what, err);
+        if (st != EILC_OK) {
+            while (i-- > 0)
+                eilc_output_lock_release(&locks[i]);
+            return st;
+        }
+        if (locks[i].unsupported)
+            *unsupported = locks[i].unsupported;
+    }
+    /* no live writer holds a lock with us: what is left under a temporary name is a dead one's */
+    for (int i = 0; i < n; i++)
+        eilc_atomic_remove_stale(outputs[i].path);
+    return EILC_OK;
 }
 
 uint64_t eilc_batch_stated_hash(const char *effective_path)
@@ -269,10 +357,10 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
                               "(montecarlo.runs = %ld)",
                               s->run_begin, s->run_end, cfg->runs);
     const char *traj = cfg->trajectories_path;
-    const eilc_batch_file outputs[] = {{p->csv, "the results file"},
-                                       {p->effective, "the results' effective file"},
-                                       {p->journal, "the results' journal"},
-                                       {traj, "output.trajectories"}};
+    const eilc_batch_file outputs[] = {{p->csv, "the results file", true},
+                                       {p->effective, "the results' effective file", false},
+                                       {p->journal, "the results' journal", false},
+                                       {traj, "output.trajectories", true}};
     const char *const what[] = {"output file", "effective file", "journal", "trajectories file"};
     const int noutputs = traj ? 4 : 3;
     for (int i = 0; i < noutputs; i++) {
@@ -280,11 +368,8 @@ eilc_status eilc_batch_check(const eilc_config *cfg, const eilc_batch_paths *p,
         if (st != EILC_OK)
             return st;
     }
-    eilc_input_file in[EILC_CONFIG_INPUTS_MAX];
-    eilc_batch_file inputs[EILC_CONFIG_INPUTS_MAX];
-    const int ninputs = eilc_config_inputs(cfg, in, EILC_CONFIG_INPUTS_MAX);
-    for (int i = 0; i < ninputs; i++)
-        inputs[i] = (eilc_batch_file){in[i].path, in[i].what};
+    eilc_batch_file inputs[EILC_BATCH_CONFIG_INPUTS];
+    const int ninputs = eilc_batch_config_inputs(cfg, inputs);
     eilc_status st = eilc_batch_check_distinct(inputs, ninputs, outputs, noutputs, err);
     if (st != EILC_OK)
         return st;
@@ -389,8 +474,8 @@ size_t eilc_batch_traces_bytes(const eilc_config *cfg)
 
 /* ---- the outputs ------------------------------------------------------------------------------ */
 
-/* Write the temporary file of an output (write: its contents, true on success) and finish it:
- * on the disk under its temporary name. */
+/* Write the temporary file of an output (write: its contents, true on success); it is
+ * committed with the others of its set (eilc_atomic_commit_set). */
 static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
                                    bool (*write)(FILE *f, const void *ctx), const void *ctx,
                                    eilc_error *err)
@@ -402,7 +487,7 @@ static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
                             strerror(errno ? errno : EIO));
         eilc_atomic_abort(af);
     }
-    return st == EILC_OK ? eilc_atomic_finish(af, err) : st;
+    return st;
 }
 
 typedef struct {
@@ -447,14 +532,13 @@ eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results 
     eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
     if (st == EILC_OK)
         st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
-    if (st == EILC_OK && (st = eilc_atomic_publish(&eff, err)) == EILC_OK)
-        w.effective = true;
-    if (st == EILC_OK && (st = eilc_atomic_publish(&csv, err)) == EILC_OK)
-        w.csv = true;
-    if (st == EILC_OK)
-        st = eilc_atomic_sync_folder(effective_path, err);
-    if (st == EILC_OK)
-        st = eilc_atomic_sync_folder(cfg->csv_path, err);
+    if (st == EILC_OK) {
+        eilc_atomic_file *const set[] = {&eff, &csv};
+        int published = 0;
+        st = eilc_atomic_commit_set(set, 2, &published, err);
+        w.effective = published >= 1;
+        w.csv = published >= 2;
+    }
     if (traj && traj->f) {
         if (st == EILC_OK && complete && (st = eilc_atomic_commit(traj, err)) == EILC_OK)
             w.trajectories = true;

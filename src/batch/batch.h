@@ -57,16 +57,46 @@ eilc_status eilc_batch_check_output(const char *path, const char *what, eilc_err
 typedef struct {
     const char *path;
     const char *what;
+    bool locked; ///< an output whose lock the command takes: its lock file is an output too
 } eilc_batch_file;
 
 /**
  * No output may be an input or another output (by device and inode, or by the resolved path of
- * a file not there yet; symbolic links followed): else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT
- * 'PATH' ...: choose another name". EILC_ERR_NOMEM.
+ * a file not there yet; symbolic links followed), and the lock file of a locked output
+ * (eilc_output_lock_path, which taking the lock truncates and releasing it removes) is an
+ * output like the others: else EILC_ERR_CONFIG "WHAT 'PATH' is WHAT 'PATH' ...: choose another
+ * name". No input may be named as a temporary file of an output (eilc_atomic_is_temporary_of:
+ * the writer removes those as a dead writer's): EILC_ERR_CONFIG. EILC_ERR_NOMEM.
  */
 eilc_status eilc_batch_check_distinct(const eilc_batch_file *inputs, int ninputs,
                                       const eilc_batch_file *outputs, int noutputs,
                                       eilc_error *err);
+
+/** Every output a possible one (eilc_batch_check_output; the UTF-8 rule only with utf8, for
+ *  outputs an effective file names), none of them an input or another output
+ *  (eilc_batch_check_distinct), in that order: the checks of a command's files before any
+ *  work, for every command that writes files. */
+eilc_status eilc_batch_check_files(const eilc_batch_file *inputs, int ninputs,
+                                   const eilc_batch_file *outputs, int noutputs, bool utf8,
+                                   eilc_error *err);
+
+/** The most files a configuration reads (eilc_batch_config_inputs). */
+#define EILC_BATCH_CONFIG_INPUTS EILC_CONFIG_INPUTS_MAX
+
+/** The files a configuration makes a command read, into in[0..EILC_BATCH_CONFIG_INPUTS): the
+ *  configuration file itself, reference.file, the plant type's own (a plugin's plant.library);
+ *  returns how many. eilc_config_inputs as the batch's files, for every command's
+ *  eilc_batch_check_files. */
+int eilc_batch_config_inputs(const eilc_config *cfg, eilc_batch_file *in);
+
+/**
+ * Take the lock of each output (eilc_output_lock_take; another eilc writing one: refused, the
+ * locks taken released), then remove the temporaries dead writers left beside each. locks[i]
+ * belongs to outputs[i] (release each with eilc_output_lock_release). *unsupported: 0, or the
+ * errno of a file system without locks (the outputs are then written without).
+ */
+eilc_status eilc_batch_lock_outputs(eilc_output_lock *locks, const eilc_batch_file *outputs,
+                                    int n, int *unsupported, eilc_error *err);
 
 /** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
 uint64_t eilc_batch_stated_hash(const char *effective_path);
@@ -115,8 +145,8 @@ void eilc_batch_memory_need(const eilc_config *cfg, const eilc_batch_settings *s
  * The checks before any work, in this order: the shard holds a run and ends at the batch's last
  * run at the latest (else EILC_ERR_USAGE); the
  * results file, its effective file, its journal and the trajectories file are possible
- * outputs (eilc_batch_check_output), none of them is another or an input (the configuration
- * file, reference.file: eilc_batch_check_distinct); the memory needed fits the budget (when
+ * outputs (eilc_batch_check_output), none of them is another or an input (the configuration's
+ * files, eilc_batch_config_inputs: eilc_batch_check_distinct); the memory needed fits the budget (when
  * known), and so does the address space. EILC_ERR_CONFIG with the message otherwise; a memory
  * refusal names the bytes needed, per worker and in all, the bytes available and the limit
  * that leaves them.
