@@ -7,7 +7,7 @@
  *     every key where it was given, as a message about it would start;
  *   - every key that enters the hash changes eilc_config_hash() when it changes (a --set with
  *     another valid value made from the key's type), and the keys marked CFG_UNHASHED do not;
- *   - the README's key tables are exactly what eilc_config_write_keys() prints.
+ *   - the key tables of docs/configuration.md are exactly what eilc_config_write_keys() prints.
  */
 #include "testutil.h"
 
@@ -17,6 +17,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The page that shows the keys tables, relative to the source folder. */
+#define CONFIG_DOC "docs/configuration.md"
 
 /* The sizes of the LTI system every key is given with: all different, so that a key sized by
  * the wrong dimension is rejected. */
@@ -493,16 +496,17 @@ static void test_hash_covers_every_key(void **state)
     assert_true(first[0] != first[1]);
 }
 
-/* The table of one section of the README (## TITLE): its first Markdown table, whole. */
-static char *readme_table(const char *readme, const char *title)
+/* The table of one section of the configuration page (## TITLE): its first Markdown table,
+ * whole. */
+static char *doc_table(const char *doc, const char *title)
 {
-    const char *sec = strstr(readme, title);
+    const char *sec = strstr(doc, title);
     if (!sec)
-        fail_msg("README.md has no section %s", title);
+        fail_msg(CONFIG_DOC " has no section %s", title);
     const char *end = strstr(sec + 1, "\n## ");
     const char *t = strstr(sec, "\n| key |");
     if (!t || (end && t > end))
-        fail_msg("README.md: no key table in %s", title);
+        fail_msg(CONFIG_DOC ": no key table in %s", title);
     t++;
     const char *e = t;
     while (*e == '|') {
@@ -515,14 +519,14 @@ static char *readme_table(const char *readme, const char *title)
     return table;
 }
 
-/* The README's tables are what eilc_config_write_keys() prints: the first under
- * "Configuration reference", the rest (from the line that introduces the LTI keys) under
- * "Linear plants". */
-static void test_readme_tables_are_the_schema(void **state)
+/* The tables of docs/configuration.md are what eilc_config_write_keys() prints: the first under
+ * "Configuration reference", the LTI keys (from the line that introduces them) under "Linear
+ * plants", the plugin keys under "Plugin plants". */
+static void test_doc_tables_are_the_schema(void **state)
 {
     (void)state;
-    char *readme = tu_read_file(EILC_SOURCE_DIR "/README.md");
-    assert_non_null(readme);
+    char *doc = tu_read_file(EILC_SOURCE_DIR "/" CONFIG_DOC);
+    assert_non_null(doc);
     char *keys = NULL;
     size_t len = 0;
     FILE *f = open_memstream(&keys, &len);
@@ -539,28 +543,28 @@ static void test_readme_tables_are_the_schema(void **state)
     assert_non_null(psplit);
     psplit[1] = '\0';
     const char *plugin = psplit + 2;
-    const char *psec = strstr(readme, "\n## Plugin plants");
+    const char *psec = strstr(doc, "\n## Plugin plants");
     assert_non_null(psec);
     const char *pat = strstr(psec, plugin), *pend = strstr(psec + 1, "\n## ");
     if (!pat || (pend && pat > pend))
-        fail_msg("README.md's Plugin plants section does not show the plugin keys as "
+        fail_msg(CONFIG_DOC "'s Plugin plants section does not show the plugin keys as "
                  "eilc_config_write_keys() prints them:\n%s",
                  plugin);
-    char *first = readme_table(readme, "\n## Configuration reference");
+    char *first = doc_table(doc, "\n## Configuration reference");
     if (strcmp(first, keys) != 0)
-        fail_msg("README.md's configuration table differs from eilc_config_write_keys():\n%s",
+        fail_msg(CONFIG_DOC "'s configuration table differs from eilc_config_write_keys():\n%s",
                  keys);
-    const char *sec = strstr(readme, "\n## Linear plants");
+    const char *sec = strstr(doc, "\n## Linear plants");
     assert_non_null(sec);
     const char *at = strstr(sec, lti);
     const char *end = strstr(sec + 1, "\n## ");
     if (!at || (end && at > end))
-        fail_msg("README.md's Linear plants section does not show the LTI keys as "
+        fail_msg(CONFIG_DOC "'s Linear plants section does not show the LTI keys as "
                  "eilc_config_write_keys() prints them:\n%s",
                  lti);
     free(first);
     free(keys);
-    free(readme);
+    free(doc);
 }
 
 int main(void)
@@ -570,7 +574,7 @@ int main(void)
         cmocka_unit_test(test_every_key_loads_with_its_origin),
         cmocka_unit_test(test_section_keys_are_the_schema),
         cmocka_unit_test(test_hash_covers_every_key),
-        cmocka_unit_test(test_readme_tables_are_the_schema),
+        cmocka_unit_test(test_doc_tables_are_the_schema),
     };
     return cmocka_run_group_tests_name("schema", tests, NULL, NULL);
 }

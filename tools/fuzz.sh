@@ -112,10 +112,10 @@ results_csvs() {
     if [ "$(head -c 15 "$f")" = "case,run,iterat" ]; then echo "$f"; fi
   done
 }
-# The key paths of the README's configuration tables.
+# The key paths of the configuration tables (docs/configuration.md).
 key_paths() {
-  # shellcheck disable=SC2016 # the backquotes are the README's
-  grep -o '^| `[a-z_]*\(\.[A-Za-z0-9_]*\)\?`' README.md | tr -d '|` ' | sort -u
+  # shellcheck disable=SC2016 # the backquotes are the page's
+  grep -o '^| `[a-z_]*\(\.[A-Za-z0-9_]*\)\?`' docs/configuration.md | tr -d '|` ' | sort -u
 }
 
 seeds_config() {
@@ -134,7 +134,7 @@ seeds_set() {
     seed_text set "$k=1"
     seed_text set "$k=[0.5, 2]"$'\n'"$k=[[1]]"
   done
-  # the README's examples and a few sequences of overrides
+  # the examples of docs/usage.md and a few sequences of overrides
   for o in 'ilc.lambda=10' "cases[1].Wu=0.5" 'estimator.R=[1e-3, 1e-3]' \
            'cases=[{name: only, Wu: 0.1, lambda: 1}]' 'controller.kp=2' 'ilc.solver=lifted' \
            $'sampling.N=20\nreference.fir_length=3\ncases[0].name="#1"' \
