@@ -3,7 +3,7 @@
 # case's own estimator, all on the same plant noise (common random numbers: an estimator's own
 # randomness has its own stream). 20 cases x 100 runs x 101 trials; the pf cases dominate the cost
 # (one run of the five pf cases takes about 41 s on one core here; the 100 runs took 56 min with
-# --jobs 2). tools/estimators_study.sh runs it and prints the README's tables.
+# --jobs 2). tools/estimators_study.sh runs it and prints the tables of docs/estimators.md.
 plant:
   type: flexible_joint
   process_noise_var: 1.0e-6

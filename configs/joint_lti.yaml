@@ -1,4 +1,4 @@
-# The flexible joint of SPEC.md §1 linearised at rest, as a user-defined LTI plant
+# The flexible joint of docs/definition.md §1 linearised at rest, as a user-defined LTI plant
 # (plant.type: lti): x = (qa, qm, qa', qm'), explicit Euler with Ts = 1 ms, the P controller
 # tau = kp (r + u - qm) closed around the motor angle (on the true qm: a linear plant cannot feed
 # its measurement noise back), the spring at its rest stiffness k1 (the cubic term vanishes at

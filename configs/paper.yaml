@@ -1,6 +1,6 @@
 # The simulation study of Axelsson, Karlsson & Norrlöf (2013), Section 6 and Fig. 3:
-# the flexible joint of SPEC.md §1 with its default parameters, the five cases of Table 1,
-# 100 Monte Carlo runs of 100 ILC iterations each.
+# the flexible joint of docs/definition.md §1 with its default parameters, the five cases of
+# Table 1, 100 Monte Carlo runs of 100 ILC iterations each.
 plant:
   type: flexible_joint
   process_noise_var: 1.0e-6

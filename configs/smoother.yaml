@@ -1,8 +1,8 @@
-# The RTS smoother against the filter (README "Smoothing"): the paper's joint and its EKF,
-# Tests 1 and 2 of Table 1 with the covariance weights of Section 6 (Sigma_e(t)^-1 divided by
-# its value at t = 0) and with identity weights (We = 1). Run as written for the filter and with
+# The RTS smoother against the filter (docs/estimators.md, Smoothing): the paper's joint, EKF,
+# Tests 1 and 2 of Table 1 with the covariance weights of Section 6 (Sigma_e(t)^-1 divided by its
+# value at t = 0) and with identity weights (We = 1). Run as written for the filter and with
 # --set estimator.smoother=rts for the smoother: the same seed gives both the same plant noise
-# (common random numbers, SPEC.md §5).
+# (common random numbers, docs/definition.md §5).
 #   eilc run configs/smoother.yaml -o results/smoother_filter.csv
 #   eilc run configs/smoother.yaml --set estimator.smoother=rts -o results/smoother_rts.csv
 plant:

@@ -18,8 +18,9 @@ foreach(src ${EILC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
 
-# The C tool against the numpy implementation of SPEC.md, run live on configurations without a
-# checked-in CSV (tests/reference/check_live.sh; needs /usr/bin/python3 with numpy and PyYAML).
+# The C tool against the numpy implementation of docs/definition.md, run live on configurations
+# without a checked-in CSV (tests/reference/check_live.sh; needs /usr/bin/python3 with numpy and
+# PyYAML).
 add_test(NAME numpy_reference_live
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_live.sh $<TARGET_FILE:eilc>)
 set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
@@ -28,7 +29,7 @@ set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_T
 # recorded before the architecture refactor (tests/golden/golden.sh; `record` only on purpose).
 add_test(NAME golden_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check $<TARGET_FILE:eilc>)
 
-# The Slurm recipe of the README on a real one-node cluster (tests/slurm/array.sh, issue 14).
+# The Slurm recipe of docs/batches.md on a real one-node cluster (tests/slurm/array.sh, issue 14).
 # The test starts and stops its own cluster (tools/slurm/local-cluster.sh, installing Slurm
 # from Debian's packages when missing); exit 77 = skipped, only where Slurm cannot be
 # installed. Label slurm: tools/test.sh leaves it out, .ci/run runs it (ctest -L slurm).

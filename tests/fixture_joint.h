@@ -1,5 +1,5 @@
-/* Test fixture: the default flexible joint (SPEC.md §1) as the plant interface runs it — its
- * EKF, P controller and reference — ready to run trials. Header-only, for the tests. */
+/* Test fixture: the default flexible joint (docs/definition.md §1) as the plant interface runs it —
+ * its EKF, P controller and reference — ready to run trials. Header-only, for the tests. */
 #ifndef EILC_FIXTURE_JOINT_H
 #define EILC_FIXTURE_JOINT_H
 

@@ -1,7 +1,7 @@
 /* The real binary, end to end:
  * - the reference configurations (tests/reference/, written by an independent implementation
- *   of SPEC.md) are reproduced row by row, both solvers, to 1e-8 relative (1e-6 for rmse_est
- *   rows is not needed: all columns use 1e-8);
+ *   of docs/definition.md) are reproduced row by row, both solvers, to 1e-8 relative (1e-6 for
+ *   rmse_est rows is not needed: all columns use 1e-8);
  * - OUT.effective.yaml reruns to the identical CSV, byte for byte;
  * - the trajectories file; --set, --runs, --seed; exit statuses 0 / 1 / 2 and no output file
  *   on a configuration error. */
@@ -85,8 +85,8 @@ static void test_reference_joint_deterministic(void **state)
             fail_msg("exit %d: %s", rc, out);
         char path[4200];
         snprintf(path, sizeof path, "%s/jd_%s.csv", dir, solvers[s]);
-        /* the reference data are accurate to about 1e-9 relative (README); the ill-conditioned
-         * "unscaled" case rounds differently by ~2e-9 */
+        /* the reference data are accurate to about 1e-9 relative (tests/reference/README.md);
+         * the ill-conditioned "unscaled" case rounds differently by ~2e-9 */
         compare_results(path, REF "/joint_deterministic.csv", 1e-8);
     }
 }
@@ -94,7 +94,7 @@ static void test_reference_joint_deterministic(void **state)
 /* A reference configuration (tests/reference/NAME.yaml with NAME.csv) reproduced by the binary
  * with both solvers. lti_siso_kf.csv comes from the independent implementation that wrote
  * joint_deterministic.csv; the ref_*.csv from tests/reference/eilc_ref.py (numpy, written
- * from SPEC.md and the LTI issue, not from the C code). */
+ * from docs/definition.md and the LTI issue, not from the C code). */
 static void test_reference_config(void **state)
 {
     const char *name = *state;
@@ -293,7 +293,8 @@ static void test_exit_statuses(void **state)
     assert_int_equal(tu_run(out, sizeof out, "%s", BIN), 2);
     assert_non_null(strstr(out, "'run', 'merge', 'analyze' or 'config'"));
     assert_int_equal(tu_run(out, sizeof out, "%s frobnicate", BIN), 2);
-    /* the keys table, from the schema (test_schema holds the README to the same function) */
+    /* the keys table, from the schema (test_schema holds docs/configuration.md to the same
+     * function) */
     static char keys[1 << 16];
     assert_int_equal(tu_run(keys, sizeof keys, "%s config --keys", BIN), 0);
     assert_non_null(strstr(keys, "| key | default | unit | allowed | meaning |\n"));

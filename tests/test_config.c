@@ -1,7 +1,7 @@
 /*
- * The configuration module (config.h): defaults against SPEC.md §1, loading, inheritance of the
- * ilc section by the cases, command-line overrides, the effective configuration round trip and
- * one test per validation rule.
+ * The configuration module (config.h): defaults against docs/definition.md §1, loading, inheritance
+ * of the ilc section by the cases, command-line overrides, the effective configuration round trip
+ * and one test per validation rule.
  *
  * The rule tests are data: every file in tests/configs/bad/ starts with
  *     # expect: <substring> | <substring> | ...
@@ -266,7 +266,7 @@ static int count_lines(const char *s)
 /* ------------------------------------------------------------------------------------------ */
 /* Defaults                                                                                    */
 
-/* SPEC.md §1 table, §3 (ilc defaults), and the brief's schema defaults. */
+/* docs/definition.md §1 table, §3 (ilc defaults), and the brief's schema defaults. */
 static void test_defaults_match_spec(void **state)
 {
     (void)state;
@@ -410,7 +410,7 @@ static void test_paper_yaml(void **state)
     assert_string_equal(c.csv_path, "results/paper.csv");
     assert_null(c.trajectories_path);
     assert_string_equal(c.source, PAPER_YAML);
-    /* what paper.yaml leaves out has the SPEC.md §1 defaults */
+    /* what paper.yaml leaves out has the docs/definition.md §1 defaults */
     assert_true(c.joint.k3 == 1.5e4);
     assert_true(c.kp == 1.0);
     eilc_config_free(&c);

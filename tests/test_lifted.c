@@ -1,5 +1,5 @@
-/* Lifted matrix T (SPEC.md §3): against simulation of random LTV systems, against central
- * differences of the nonlinear trial, causality, and the separation along the linearisation
+/* Lifted matrix T (docs/definition.md §3): against simulation of random LTV systems, against
+ * central differences of the nonlinear trial, causality, and the separation along the linearisation
  * (T on the 8-state loop of plant + controller + EKF = T on the 4-state loop). */
 #include "testutil.h"
 
@@ -137,7 +137,7 @@ static void test_joint_T_causal_and_against_central_differences(void **state)
     fixture_free(&f);
 }
 
-/* Separation along the linearisation (SPEC §3): T of the 8-state loop with the EKF's
+/* Separation along the linearisation (docs/definition.md §3): T of the 8-state loop with the EKF's
  * time-varying gains equals T of the 4-state loop, on a noisy trial with an initial estimation
  * error (so that x_hat != x and K(t) varies). */
 static void test_separation_8_state_equals_4_state(void **state)

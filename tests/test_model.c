@@ -1,5 +1,5 @@
-/* Flexible joint (SPEC.md §1): equations by hand, analytic Jacobians against central finite
- * differences. */
+/* Flexible joint (docs/definition.md §1): equations by hand, analytic Jacobians against central
+ * finite differences. */
 #include "testutil.h"
 
 #include <math.h>

@@ -1,12 +1,12 @@
-/* Monte Carlo at scale through the real binary (SPEC.md §5): the numbers do not depend on how
- * the runs are split.
+/* Monte Carlo at scale through the real binary (docs/definition.md §5): the numbers do not depend
+ * on how the runs are split.
  * - --jobs 1 and --jobs 2 give identical files (Riccati and lifted solvers);
  * - four shards (--runs A:B) merged equal the unsharded file byte for byte;
  * - a run killed half way (SIGKILL: only the journal survives) or interrupted (SIGINT: an
  *   incomplete OUT.csv) and resumed equals the uninterrupted file;
  * - merge refuses shards of different configurations, overlapping shards, gaps and incomplete
  *   shards, and --resume refuses an output of another configuration, with clear messages;
- * - the GNU parallel recipe of the README, with local shards. */
+ * - the GNU parallel recipe of docs/batches.md, with local shards. */
 #include "testutil.h"
 
 #include <stdio.h>
@@ -181,7 +181,7 @@ static void test_kill_and_resume(void **state)
 #undef WAIT_THEN
 }
 
-/* The README's GNU parallel recipe, with local shards (skipped if parallel is missing). */
+/* The GNU parallel recipe of docs/batches.md, with local shards (skipped without parallel). */
 static void test_gnu_parallel_shards(void **state)
 {
     (void)state;

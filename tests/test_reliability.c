@@ -1,5 +1,5 @@
 /*
- * Reliability of the real binary, end to end (README "Exit status and errors"). Every check
+ * Reliability of the real binary, end to end (docs/usage.md "Exit status and errors"). Every check
  * runs `eilc` as a separate process and asserts its exit status, the key parts of its message
  * (on stderr; stdout stays empty on an error) and what it left on disk:
  *

@@ -11,8 +11,9 @@
 #                    same size, for N = 250 ... 4000 (tools/eilc_bench.c), with 1 and all threads
 #   summary.txt      growth exponents, GFlop/s, end-to-end wall times of configs/paper.yaml with
 #                    each solver, peak memory at N = 4000, and the ratio to the numpy
-#                    implementation of SPEC.md (tests/reference/eilc_ref.py), the particle
-#                    filter's particle-steps per second against numpy (pf_c.csv, pf_numpy.csv)
+#                    implementation of docs/definition.md (tests/reference/eilc_ref.py), the
+#                    particle filter's particle-steps per second against numpy (pf_c.csv,
+#                    pf_numpy.csv)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -135,8 +136,8 @@ for solver in riccati lifted; do
 done
 say ""
 
-# 4. Against the straightforward numpy implementation of SPEC.md: per ILC iteration (trial +
-# lifted update), numpy's own timings against eilc's components above (1 BLAS thread both).
+# 4. Against the straightforward numpy implementation of docs/definition.md: per ILC iteration
+# (trial + lifted update), numpy's own timings against eilc's components above (1 BLAS thread both).
 say "== Against tests/reference/eilc_ref.py (numpy, lifted), per ILC iteration, 1 thread =="
 for N in 500 1000; do
   OPENBLAS_NUM_THREADS=1 "$py" tests/reference/eilc_ref.py tests/reference/joint_deterministic.yaml \

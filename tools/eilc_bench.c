@@ -2,8 +2,8 @@
  *
  *   eilc_bench [N ...]            default N = 250 500 1000 2000 4000
  *
- * For each N, on a trial of the default experiment (SPEC.md §1, with noise):
- *   trial      one trial: plant + P controller + EKF (SPEC §2), through the plant interface
+ * For each N, on a trial of the default experiment (docs/definition.md §1, with noise):
+ *   trial      one trial: plant + P controller + EKF (§2), through the plant interface
  *   linearise  the 4-state closed loop along the trial and the weights (§3)
  *   T          (W^(1/2) T)' by impulse propagation
  *   H          T'WT in place (dlauum) + Wu + lambda I
@@ -14,8 +14,8 @@
  *   syrk, potrf, gemm   plain N x N dsyrk, dpotrf and dgemm on random data, for comparison
  * Prints one CSV row per N (seconds; GFlop/s of the lifted path and of dgemm) to stdout.
  *
- *   eilc_bench --reference N L   the reference of SPEC.md §1 (4 moving averages of length L over
- *                                N samples): seconds, one line
+ *   eilc_bench --reference N L   the reference of docs/definition.md §1 (4 moving averages of
+ *                                length L over N samples): seconds, one line
  *
  * OPENBLAS_NUM_THREADS decides the BLAS threads. A benchmark, not a test. */
 
@@ -58,7 +58,7 @@ typedef struct {
     eilc_riccati_ws ric;
 } bench;
 
-/* The default experiment (SPEC.md §1: the configuration's defaults) at trial length N. */
+/* The default experiment (docs/definition.md §1: the configuration's defaults) at length N. */
 static int bench_init(bench *b, long N)
 {
     memset(b, 0, sizeof *b);

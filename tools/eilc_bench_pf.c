@@ -4,8 +4,8 @@
  *          benchmark (docs/src/benchmark.md, src/example_lineargaussian.jl there): A = Tr
  *          diag(0.5, 0.95) Tr^-1, B and C 2 x 2 (random there; fixed numbers here), unit process
  *          and measurement noise, u ~ N(0, I), x0 ~ N(0, 2 I)
- *   joint  the flexible joint's 4-state model (SPEC.md §1 defaults, Q = 1e-6, R = diag(1e-4)) on
- *          a simulated trajectory
+ *   joint  the flexible joint's 4-state model (docs/definition.md §1 defaults, Q = 1e-6, R =
+ *          diag(1e-4)) on a simulated trajectory
  * for particle counts 10 ... 1000 and horizons 20 ... 200 (CSV: model,particles,T,
  * particle_steps_per_s, best of repeats of at least ~0.05 s each), then that benchmark's own
  * protocol: N in {10, 20, 50, 100, 200, 500, 1000}, T in {20, 100, 200}, 2 * 1000 * 200 / T / N

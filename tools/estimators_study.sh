@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The estimator study (README "Estimators beyond the EKF", issue 11): Table 1's cases with the
-# EKF, the EKF + RTS smoother, the UKF and a particle filter of 1000 particles on the same plant
-# noise, and the RMS estimation error of the arm angle per estimator.
+# The estimator study (docs/estimators.md, "Estimators beyond the EKF"; issue 11): Table 1's
+# cases with the EKF, the EKF + RTS smoother, the UKF and a particle filter of 1000 particles on
+# the same plant noise, and the RMS estimation error of the arm angle per estimator.
 #   tools/estimators_study.sh [RUNS] [OUTDIR]     RUNS (default 100) Monte Carlo runs
 # Writes OUTDIR/estimators.csv (default results/), OUTDIR/estimators.png and prints the tables.
 # The estimation error comes from the traces (z, z_hat) of SEEDS single runs of 3 iterations,

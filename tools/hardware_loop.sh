@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ILC on an external machine (issue 12; README "Using eilc on a real system"): K iterations of
+# ILC on an external machine (issue 12; docs/real-systems.md): K iterations of
 #   tools/examples/machine.py (a flexible joint simulated independently of eilc: RK4, parameters
 #   a little off, a quantised encoder)  ->  eilc step  ->  machine.py ...
 # then eilc evaluate of the machine's truth files, a table of rho_k and the step reports' NIS,

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The two-link flexible-joint arm as a plugin (README "Plugin plants"): builds eilc and the
+# The two-link flexible-joint arm as a plugin (docs/plugins.md): builds eilc and the
 # example plugins, checks the model's Jacobians, runs configs/plugins/two_link.yaml (20 runs, 50
 # iterations, 3 cases; 85 s with 2 jobs on 2 shared cores), plots mean rho_k to
 # results/two_link.png and prints mean rho_k +- standard error at k = 1, 5, 10, 20, 50.

@@ -1,13 +1,13 @@
 /*
- * The built-in flexible joint (SPEC.md §1, src/joint.c) as a plugin: the same equations and
- * the same floating-point operations, so that configs/plugins/flexible_joint.yaml reproduces
+ * The built-in flexible joint (docs/definition.md §1, src/joint.c) as a plugin: the same equations
+ * and the same floating-point operations, so that configs/plugins/flexible_joint.yaml reproduces
  * configs/paper.yaml (tests: plugin_equals_builtin). A discrete plugin: f is the explicit Euler
  * step x(t+1) = x + Ts xdot(x, tau + w), written out as joint.c writes it.
  *
  * State (qa, qm, qa', qm') [rad, rad/s, motor side]; input tau [Nm]; process noise w [Nm] a
  * torque disturbance added to tau; y = (qm, (arm_length/gear_ratio) qa'') [rad, m/s^2];
- * z = qa. Parameters and their sources: SPEC.md §1 (Moberg & Öhr 2005 benchmark, reduced to
- * two masses).
+ * z = qa. Parameters and their sources: docs/definition.md §1 (Moberg & Öhr 2005 benchmark, reduced
+ * to two masses).
  */
 #include <math.h>
 #include <stdio.h>
@@ -136,7 +136,8 @@ static void g_x(const double *x, const double *p, double *Gz)
     Gz[1] = Gz[2] = Gz[3] = 0.0;
 }
 
-/* explicit Euler of the spring-damper is stable while k1 + 3 k3 Delta^2 < d/Ts (SPEC.md §1) */
+/* explicit Euler of the spring-damper is stable while k1 + 3 k3 Delta^2 < d/Ts
+ * (docs/definition.md §1) */
 static int check(const double *x, const double *p, double Ts, char *msg, unsigned long cap)
 {
     double delta = x[1] - x[0], ks = tangent_stiffness(p, delta), limit = p[D] / Ts;

@@ -3,7 +3,7 @@
  * control of elastic joint robots", ASME J. Dyn. Syst. Meas. Control 109: the link dynamics
  * M(q) q'' + c(q, q') + gravity(q) = r o tau_c, each motor driving its link through a gearbox
  * of ratio r_i and a spring), with the built-in joint's nonlinear spring, damping and motor
- * friction per axis (SPEC.md §1).
+ * friction per axis (docs/definition.md §1).
  *
  * State x = (q1, q2, qm1, qm2, q1', q2', qm1', qm2'): link angles [rad, link side, q1 from the
  * downward vertical, q2 relative to link 1] and motor angles [rad, motor side]; inputs: the two
@@ -23,12 +23,12 @@
  * hanging). Controlled output z = (q1, q2).
  *
  * Parameters: the drives are the built-in joint's (Moberg & Öhr 2005 single-axis benchmark,
- * SPEC.md §1: Jm, k1, k3, d, fv, fc, mu_k, alpha, beta); the links are uniform aluminium-like
- * rods of a small laboratory arm (m = 2 kg, l = 0.5 m) and the gear ratio r = 5 is chosen so
- * that the links' inertia reflected to the motors (M11/r^2 = 0.053, M22/r^2 = 0.0067 kg m^2)
- * is of the order of the built-in joint's Ja = 0.042 kg m^2. Continuous dynamics, RK4 with 2
- * steps per sample; `check` stops a run whose gearbox deflection would make RK4 unstable. Jacobians: f_x, f_tau, f_w, g_x analytic; h_x by eilc's central
- * differences.
+ * docs/definition.md §1: Jm, k1, k3, d, fv, fc, mu_k, alpha, beta); the links are uniform
+ * aluminium-like rods of a small laboratory arm (m = 2 kg, l = 0.5 m) and the gear ratio r = 5 is
+ * chosen so that the links' inertia reflected to the motors (M11/r^2 = 0.053, M22/r^2 = 0.0067 kg
+ * m^2) is of the order of the built-in joint's Ja = 0.042 kg m^2. Continuous dynamics, RK4 with 2
+ * steps per sample; `check` stops a run whose gearbox deflection would make RK4 unstable.
+ * Jacobians: f_x, f_tau, f_w, g_x analytic; h_x by eilc's central differences.
  */
 #include <math.h>
 #include <stddef.h>

@@ -24,8 +24,8 @@
  *               EILC_PLUGIN_CONTINUOUS: f gives dx/dt = f(x, tau, w; p), which eilc integrates
  *                 over one sample with tau and w held: explicit Euler (the paper's choice) or
  *                 classical RK4 with `substeps` steps of Ts/substeps
- *     h(x; p)   the measurement y (ny), taken before the controller acts at t (SPEC.md §2:
- *               y(t) feeds tau(t), so y cannot depend on tau(t): no feedthrough in version 1)
+ *     h(x; p)   the measurement y (ny), taken before the controller acts at t (docs/definition.md
+ *               §2: y(t) feeds tau(t), so y cannot depend on tau(t): no feedthrough in version 1)
  *     g(x; p)   the controlled output z (nz), what the ILC makes follow the reference
  *
  *   - optionally their Jacobians (NULL: eilc uses central differences, see below): f_x = df/dx

@@ -1,7 +1,7 @@
 /**
  * @file rng.h
- * @brief Noise streams, SPEC.md §5: one independent stream per (seed, run, iteration), and
- *        per tag within it, so that an estimator's own randomness is apart from the plant's.
+ * @brief Noise streams, docs/definition.md §5: one independent stream per (seed, run, iteration),
+ *        and per tag within it, so that an estimator's own randomness is apart from the plant's.
  *
  * The generator is xoshiro256** (Blackman & Vigna), seeded through splitmix64 from a hash of
  * (seed, run, iteration); normals by the Box-Muller transform. A stream depends on nothing

@@ -2,7 +2,7 @@
  * @file batch.h
  * @brief A batch: what `eilc run` does around the experiment — its output files, the checks
  *        before any work, the journal and --resume, the traces of run 0, the outputs written at
- *        the end (README "Large Monte Carlo batches", "Output").
+ *        the end (docs/batches.md, docs/usage.md "Output").
  *
  * The files of a batch are named after OUT.csv: OUT.effective.yaml (the configuration run, with
  * its config-hash), OUT.csv.partial (the journal, journal.h) and OUT.csv.lock (held while the

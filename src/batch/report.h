@@ -1,8 +1,8 @@
 /**
  * @file report.h
  * @brief What eilc shows the user besides its messages: the progress line of a batch, the
- *        summary table of a run and the table of `eilc analyze` (README "Command line", "Theory
- *        checks"). Written to the stream the caller gives.
+ *        summary table of a run and the table of `eilc analyze` (docs/usage.md "Command line",
+ *        "Theory checks"). Written to the stream the caller gives.
  */
 #ifndef EILC_REPORT_H
 #define EILC_REPORT_H

@@ -75,7 +75,7 @@ void eilc_csv_write_run(FILE *f, const eilc_config *cfg, const eilc_results *res
     for (long k = 0; k < res->iterations; k++) {
         size_t i = eilc_results_index(res, c, m, k);
         eilc_csv_write_field(f, cfg->cases[c].name);
-        if (k == 0) /* rho_0 = 100 exactly (SPEC §4) */
+        if (k == 0) /* rho_0 = 100 exactly (docs/definition.md §4) */
             fprintf(f, ",%ld,%ld,100,%.17g,%.17g\n", m, k, res->rmse[i], res->rmse_est[i]);
         else
             fprintf(f, ",%ld,%ld,%.17g,%.17g,%.17g\n", m, k, res->rho[i], res->rmse[i],

@@ -114,8 +114,8 @@ bool eilc_csv_stated_hash(const char *path, uint64_t *hash);
  *  (besides its line buffer, which grows to the longest line), for the memory check. */
 size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held);
 
-/** One trial's signals as the traces file shows them (SPEC.md §2 record): N samples of r and u,
- *  the true z, what the ILC saw and the estimator's covariance of it. */
+/** One trial's signals as the traces file shows them (docs/definition.md §2 record): N samples of r
+ *  and u, the true z, what the ILC saw and the estimator's covariance of it. */
 typedef struct {
     long N;
     int nu, nz;

@@ -73,7 +73,7 @@ static const char usage_text[] =
     "merge:\n"
     "  eilc merge -o OUT.csv SHARD.csv...   join shards of one configuration (each with its\n"
     "                         SHARD.effective.yaml) into the file an unsharded run writes\n"
-    "step, simulate, evaluate: ILC on a real system (README: Using eilc on a real system):\n"
+    "step, simulate, evaluate: ILC on a real system (docs/real-systems.md):\n"
     "  step computes the next input U_NEXT.csv from a logged trial, simulate writes the log of\n"
     "  a trial of the configured plant (noise of --run, --iteration), evaluate prints the true\n"
     "  rho_k of truth files (simulate --truth)\n"

@@ -1,7 +1,7 @@
 /*
  * The ilc section's rules and the cases (cfg_cases.h): every case inherits what it leaves out
- * from ilc; Wu + lambda > 0 (SPEC.md §3); case names unique; `weighting: covariance` only with
- * an estimator that gives a covariance (the registry's EILC_EST_COVARIANCE).
+ * from ilc; Wu + lambda > 0 (docs/definition.md §3); case names unique; `weighting: covariance`
+ * only with an estimator that gives a covariance (the registry's EILC_EST_COVARIANCE).
  */
 #include "config/cfg_cases.h"
 
@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* SPEC.md §3: Wu + lambda > 0 makes H positive definite. */
+/* docs/definition.md §3: Wu + lambda > 0 makes H positive definite. */
 static void check_weights(cfg_ctx *x, const eilc_case *k, const char *path, const yt_node *wu,
                           const yt_node *lambda, const yt_node *where, yt_mark fallback,
                           bool inherited)

@@ -1,7 +1,7 @@
 /**
  * @file cfg_joint.h
  * @brief plant.type flexible_joint (private to the loader): the sections plant, model,
- *        estimator and controller of the joint (SPEC.md §1-2).
+ *        estimator and controller of the joint (docs/definition.md §1-2).
  */
 #ifndef EILC_CFG_JOINT_H
 #define EILC_CFG_JOINT_H

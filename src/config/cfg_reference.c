@@ -389,7 +389,7 @@ void cfg_read_reference(cfg_ctx *x, const yt_node *map, eilc_config *c, const ch
                 read_reference_csv(x, rfile, c->reference_file, c->N, x->nz, &c->reference_data);
         }
     } else if (n->ok && fir->ok && c->fir_length > c->N) {
-        /* SPEC.md §1: the moving average fits in one trial. */
+        /* docs/definition.md §1: the moving average fits in one trial. */
         if (fir->node)
             cfg_report_value(x, fir->node, "reference.fir_length", "must be <= sampling.N (%ld)",
                              c->N);

@@ -1,8 +1,8 @@
 /*
  * The configuration's schema (cfg_schema.h): the table of every key, and what it drives here —
  * reading a section's keys into the configuration and filling the defaults. Defaults are
- * SPEC.md §1 (the paper's experiment); each is written once, as text, and read as its type
- * when the defaults are filled, so that the keys table shows exactly the value a run uses.
+ * docs/definition.md §1 (the paper's experiment); each is written once, as text, and read as its
+ * type when the defaults are filled, so that the keys table shows exactly the value a run uses.
  */
 #include "config/cfg_schema.h"
 
@@ -41,8 +41,8 @@ const char *const cfg_dim_names[CFG_NDIMS] = {"nx", "nu", "ny", "nz", "nw"};
 #define ALL   ((1u << EILC_PLANT_COUNT) - 1u)
 #define PLUGIN EILC_PLANT_BIT(PLUGIN)
 
-/* The flexible joint's physical parameters (SPEC.md §1): plant.KEY, and model.KEY, what the
- * EKF, the linearisation and T assume (the plant's value unless given).
+/* The flexible joint's physical parameters (docs/definition.md §1): plant.KEY, and model.KEY, what
+ * the EKF, the linearisation and T assume (the plant's value unless given).
  * X(key, default, unit, range, meaning) */
 #define JOINT_PARAMS(X)                                                                            \
     X(Jm, "5.0e-3", "kg m²", R_POSITIVE, "motor inertia")                                          \
@@ -272,7 +272,8 @@ const cfg_key cfg_schema[] = {
      .allowed = "`none`, `rts` (with `ekf` or `kf`)",
      .help = "`rts`: the ILC uses the Rauch–Tung–Striebel smoothed x̂(t\\|N−1) and its "
              "covariance, and T is linearised along it ([Smoothing](#smoothing-estimatorsmoother))"},
-    /* the unscented Kalman filter and the particle filter (README "Estimators beyond the EKF") */
+    /* the unscented Kalman filter and the particle filter (docs/estimators.md; docs/definition.md
+     * §7, §8) */
     EST_KEY("alpha", UKF, .type = CFG_DOUBLE, .offset = offsetof(eilc_config, est_params.alpha),
             .range = R_POSITIVE, .def = "1",
             .help = "`ukf`: spread α of the sigma points, λ = α²(n + κ) − n")

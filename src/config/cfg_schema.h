@@ -3,9 +3,9 @@
  * @brief The configuration's schema (private to the loader): one table with every key — its
  *        path, the plant types that have it, its type, where it is stored, its default, unit,
  *        allowed values and meaning — and what the table drives: reading a section's keys and
- *        filling the defaults. The effective file, the hash and the keys table of the README
- *        (config_write.c) iterate the same table, so a key that is read is also written and
- *        hashed.
+ *        filling the defaults. The effective file, the hash and the keys table of
+ *        docs/configuration.md (config_write.c) iterate the same table, so a key that is read is
+ *        also written and hashed.
  *
  * Rows stand in the order in which messages list a section's allowed keys (section by
  * section, in the order of the top level's allowed keys). The effective file orders the

@@ -12,7 +12,7 @@ bool cfg_read_plant_type(cfg_ctx *x, const yt_node *n, eilc_config *c)
 {
     cfg_record_origin(x, "plant.type", n);
     /* `plugin` is accepted but left out of the unknown-value message, whose text the golden
-     * outputs record (tests/golden); the keys table and the README list it */
+     * outputs record (tests/golden); the keys table and docs/configuration.md list it */
     if (n->kind == YT_SCALAR && !strcmp(n->text, eilc_plant_type_name(EILC_PLANT_PLUGIN))) {
         c->plant_type = EILC_PLANT_PLUGIN;
         return true;

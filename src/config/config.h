@@ -2,9 +2,9 @@
  * @file config.h
  * @brief The experiment configuration: every key of the YAML file, its default and its unit.
  *
- * Defaults are SPEC.md §1 (the "paper" configuration). eilc_config_load() reads a YAML file,
- * applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong types and
- * out-of-range values with `file:line:column: key.path: value: what is allowed`, and fills the
+ * Defaults are docs/definition.md §1 (the "paper" configuration). eilc_config_load() reads a YAML
+ * file, applies `KEY=VALUE` overrides (the command line's --set), rejects unknown keys, wrong types
+ * and out-of-range values with `file:line:column: key.path: value: what is allowed`, and fills the
  * struct. plant.type (flexible_joint or lti) is read first: it decides the keys of plant, model
  * and estimator. Input files named in the configuration (reference.file) resolve against the
  * configuration file's folder and are read at load time. eilc_config_write_effective() writes the
@@ -116,7 +116,7 @@ typedef struct eilc_config {
 
     /* montecarlo */
     long runs;         ///< Monte Carlo runs, >= 1
-    uint64_t seed;     ///< seed of all noise streams (SPEC.md §5)
+    uint64_t seed;     ///< seed of all noise streams (docs/definition.md §5)
     long blas_threads; ///< OpenBLAS threads per run, >= 1 (--blas-threads); hashed: multi-threaded
                        ///< BLAS rounds differently
 
@@ -147,7 +147,7 @@ typedef struct eilc_config {
     eilc_injection injection;       ///< where the ILC signal enters the loop
 } eilc_config;
 
-/** Fill c with SPEC.md's defaults (one case "default"). Free with eilc_config_free(). */
+/** Fill c with docs/definition.md's defaults (one case "default"). Free with eilc_config_free(). */
 eilc_status eilc_config_defaults(eilc_config *c);
 
 /**
@@ -164,7 +164,7 @@ eilc_status eilc_config_load(eilc_config *c, const char *path, const char *const
 eilc_status eilc_config_write_effective(const eilc_config *c, FILE *out);
 
 /** Write the table of every key (key, default, unit, allowed, meaning) in Markdown, as the
- *  README's "Configuration reference" shows it: the keys of the flexible joint and of every
+ *  docs/configuration.md shows it: the keys of the flexible joint and of every
  *  plant type, then those of plant.type lti. */
 eilc_status eilc_config_write_keys(FILE *out);
 

@@ -5,7 +5,7 @@
  *   - eilc_config_hash(), FNV-1a of its canonical form: the same text without the keys marked
  *     CFG_UNHASHED (montecarlo.runs, output.*), with the reference file's numbers instead of
  *     its path. A key in the schema is therefore written and hashed once it is read;
- *   - the keys table (eilc_config_write_keys), the README's "Configuration reference".
+ *   - the keys table (eilc_config_write_keys), docs/configuration.md.
  */
 #include "config/cfg_plugin.h"
 #include "config/cfg_schema.h"
@@ -452,7 +452,7 @@ static const char *range_text(cfg_range r)
     return "any number";
 }
 
-/* An integer bound as the README writes it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
+/* An integer bound as docs/configuration.md writes it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
 static void put_bound(cfg_writer *w, long long v)
 {
     static const char *const sup[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
@@ -569,7 +569,7 @@ static void put_help(cfg_writer *w, const cfg_key *k)
     put(w, "%s", k->help ? k->help : "");
 }
 
-/* " TEXT |", or " |" for an empty cell, as the README writes them. */
+/* " TEXT |", or " |" for an empty cell, as docs/configuration.md writes them. */
 static void put_cell(cfg_writer *w, const cfg_key *k, void (*text)(cfg_writer *, const cfg_key *))
 {
     char *cell = NULL;

@@ -1,6 +1,6 @@
 /**
  * @file ekf.h
- * @brief Extended Kalman filter (paper Section 3, SPEC.md §2 steps 2 and 5).
+ * @brief Extended Kalman filter (paper Section 3, docs/definition.md §2 steps 2 and 5).
  *
  * The filter knows nothing of the model: f, F, h, H and G come through eilc_model. The
  * measurement update uses a Cholesky solve for the gain (never an inverse) and the Joseph form

@@ -1,7 +1,7 @@
 /* The extended Kalman filter as an estimator (estimator.h): `ekf` for the flexible joint and,
  * the same filter on a linear model, `kf` (the time-varying Kalman filter) for an LTI plant.
- * The filter itself is ekf.c (SPEC.md §2 steps 2 and 5: Cholesky gain, Joseph form). The two
- * tables differ only in how their faults are worded. With `estimator.smoother: rts` the filter
+ * The filter itself is ekf.c (docs/definition.md §2 steps 2 and 5: Cholesky gain, Joseph form). The
+ * two tables differ only in how their faults are worded. With `estimator.smoother: rts` the filter
  * records its trial and the RTS smoother (rts.h) runs over it afterwards: for the EKF that is
  * the extended RTS smoother, with the Jacobians F(t) the filter used along its trajectory. */
 #include "estimators/ekf.h"

@@ -1,6 +1,6 @@
 /* The bootstrap (SIR) particle filter as an estimator (estimator.h): `pf`, for the flexible
- * joint and LTI plants. The exact order of its operations and draws is the README's "Particle
- * filter" section; in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR):
+ * joint and LTI plants. The exact order of its operations and draws is docs/definition.md §8;
+ * in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR):
  *   reset    particle i = 0..Np-1: nx normals n, x_i = x0 + L0 n (L0 L0' = P0), log w_i = 0
  *   update   log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2 (Lr Lr' = R); normalise by log-sum-exp;
  *            ESS = 1 / sum w_i^2; if ESS < ess_threshold Np: resample (resample.h), w_i = 1/Np;

@@ -3,7 +3,7 @@
  * @brief What the ILC learns from: the estimator interface and the registry of
  *        estimator.type.
  *
- * An estimator follows the plant through a trial (SPEC.md §2): the plant hands it the
+ * An estimator follows the plant through a trial (docs/definition.md §2): the plant hands it the
  * measurement of each sample (update, step 2), and the known input after the plant step
  * (predict, step 5); in between it offers its estimate x_hat(t|t) and covariance P(t|t), from
  * which the plant forms what the ILC sees (z_hat, Sigma_e). It knows nothing of the plant: the
@@ -47,7 +47,7 @@ enum {
     EILC_EST_SMOOTHER = 1u << 5
 };
 
-/** What the plant hands its estimator at sample t (SPEC.md §2, step 2). */
+/** What the plant hands its estimator at sample t (docs/definition.md §2, step 2). */
 typedef struct {
     const double *y;  ///< the measurement y(t), model ny entries (NULL: the plant measures none)
     const double *in; ///< the known input of h at t, model nin entries (NULL when h takes none)

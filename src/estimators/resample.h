@@ -2,7 +2,7 @@
  * @file resample.h
  * @brief Resampling of a weighted particle set (the particle filter's, est_pf.c): systematic,
  *        stratified, multinomial and residual, each O(Np) and drawing its uniforms from the
- *        caller's stream in a fixed order (README "Particle filter").
+ *        caller's stream in a fixed order (docs/definition.md §8).
  *
  * Every scheme turns normalised weights w (sum 1) into Np ancestor indices, in ascending order
  * (the particles are copied in that order), with E[count_i] = Np w_i. The draws:

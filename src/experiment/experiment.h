@@ -1,6 +1,6 @@
 /**
  * @file experiment.h
- * @brief The experiment: cases x Monte Carlo runs x ILC iterations (SPEC.md §2-§5).
+ * @brief The experiment: cases x Monte Carlo runs x ILC iterations (docs/definition.md §2-§5).
  *
  * For each case and run: u_0 = 0; for k = 0..K run trial k with u_k on the noise stream
  * (seed, run, k), record rho_k, rmse_k and rmse_est_k, and (k < K) linearise along the estimated
@@ -36,7 +36,8 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
 void eilc_experiment_prepared_free(eilc_prepared *p);
 
 /** The reference r of cfg, N x nz (r(t)_i at t nz + i), into r (caller's memory): from
- *  reference.file, or the FIR-filtered step of SPEC.md §1 per component. EILC_ERR_NOMEM. */
+ *  reference.file, or the FIR-filtered step of docs/definition.md §1 per component.
+ *  EILC_ERR_NOMEM. */
 eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r);
 
 /** The configuration p was prepared from. */

@@ -10,8 +10,8 @@
 #include "math/linalg.h"
 #include "experiment/worker.h"
 
-/* The reference, N x nz (r(t)_i at t nz + i): from the file, or the FIR-filtered step of SPEC.md
- * §1 per component (amplitude per component when a list is given). */
+/* The reference, N x nz (r(t)_i at t nz + i): from the file, or the FIR-filtered step of
+ * docs/definition.md §1 per component (amplitude per component when a list is given). */
 eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r)
 {
     const long N = cfg->N;

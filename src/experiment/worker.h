@@ -6,7 +6,7 @@
  * A worker owns everything one (case, run) job needs — the plant's workspace, the trial
  * record, u_k and u_{k+1}, the weights and the solvers' workspaces — allocated once by
  * worker_init and reused for every job and iteration it runs (STYLE.md practice 4). The steps
- * of one ILC iteration are worker_trial (SPEC.md §2), worker_weights ((20)/(22)) and
+ * of one ILC iteration are worker_trial (docs/definition.md §2), worker_weights ((20)/(22)) and
  * worker_update (§3, with the case's solver).
  */
 #ifndef EILC_WORKER_H
@@ -110,7 +110,8 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err);
 /** we = U e_est: the weighted estimated error. */
 void worker_weigh_error(worker *w);
 
-/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (SPEC.md §3). */
+/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver
+ *  (docs/definition.md §3). */
 eilc_status worker_update(worker *w, int c, eilc_error *err);
 
 /** The lifted Hessian without lambda along the trial in w->rec, G = T'WT + Wu (case c's

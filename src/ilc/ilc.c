@@ -1,4 +1,4 @@
-/* Norm-optimal ILC update on the lifted matrices, paper (33), SPEC.md §3 (ilc.h). */
+/* Norm-optimal ILC update on the lifted matrices, paper (33), docs/definition.md §3 (ilc.h). */
 #include "ilc/ilc.h"
 
 #include <cblas.h>

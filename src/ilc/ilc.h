@@ -1,7 +1,7 @@
 /**
  * @file ilc.h
- * @brief The estimation-based norm-optimal ILC update, paper eq. (33) / SPEC.md §3, solved on
- *        the lifted matrices with LAPACK Cholesky. Knows nothing of robots: it takes
+ * @brief The estimation-based norm-optimal ILC update, paper eq. (33) / docs/definition.md §3,
+ *        solved on the lifted matrices with LAPACK Cholesky. Knows nothing of robots: it takes
  *        Mt = (W^(1/2) T)', the weighted estimated error, u_k and the weights Wu, lambda.
  *
  *   H = T' W T + Wu + lambda I,   u_{k+1} = H^-1 [ (lambda I + T' W T) u_k + T' W e_k ]
@@ -49,9 +49,10 @@ eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const
  * triangular at U + t nz^2. covariance: W(t) = Sigma_e(t)^-1 (Sigma: N blocks nz x nz), divided
  * by ||Sigma_e(0)^-1||_2 = 1/lambda_min(Sigma_e(0)) when scale is set (for nz = 1: w(t)/w(0), as
  * eilc_ilc_weights); identity: W(t) = We (nz x nz, symmetric positive definite; NULL: I), as
- * given: scale has no effect with identity weights. U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R upper triangular, by
- * a triangular solve (the weight is defined as an inverse; no general inverse is formed).
- * Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite (*bad_t: its t).
+ * given: scale has no effect with identity weights. U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R
+ * upper triangular, by a triangular solve (the weight is defined as an inverse; no general inverse
+ * is formed). Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite (*bad_t:
+ * its t).
  */
 eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
                                     const double *Sigma, const double *We, double *U, long *bad_t);

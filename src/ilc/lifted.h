@@ -1,7 +1,7 @@
 /**
  * @file lifted.h
- * @brief Linear time-varying systems and their lifted (batch) matrix T (SPEC.md §3, paper
- *        Appendix A).
+ * @brief Linear time-varying systems and their lifted (batch) matrix T (docs/definition.md §3,
+ *        paper Appendix A).
  *
  * The system xi(t+1) = A(t) xi(t) + B(t) du(t), dz(t) = C(t) xi(t) + D(t) du(t), xi(0) = 0,
  * t = 0..N-1, maps the super-vector du (N nu) to dz (N nz): dz = T du with block

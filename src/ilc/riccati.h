@@ -1,8 +1,8 @@
 /**
  * @file riccati.h
  * @brief The same ILC update as ilc.h in O(N n^3): a finite-horizon LQ tracking problem solved
- *        by a backward Riccati recursion with an affine term and a forward pass (SPEC.md §3,
- *        Amann, Owens & Rogers 1996).
+ *        by a backward Riccati recursion with an affine term and a forward pass (docs/definition.md
+ *        §3, Amann, Owens & Rogers 1996).
  *
  * u_{k+1} = u_k + du minimises  sum_t |e_k(t) - dz(t)|^2_W(t) + |u_k(t) + du(t)|^2_Wu
  *                               + lambda |du(t)|^2

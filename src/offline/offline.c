@@ -600,7 +600,7 @@ eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *o
             free(data);
             break;
         }
-        /* SPEC.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in the order of eilc run */
+        /* docs/definition.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in eilc run's order */
         double s = 0.0;
         for (size_t i = (size_t)nz; i < (size_t)N * (size_t)nz; i++) {
             double e = data[(i / (size_t)nz) * (size_t)nc + (size_t)(j0 + (int)(i % (size_t)nz))];

@@ -1,6 +1,6 @@
 /**
  * @file offline.h
- * @brief ILC on a real system (README "Using eilc on a real system"): `eilc step` computes
+ * @brief ILC on a real system (docs/real-systems.md, docs/definition.md §11): `eilc step` computes
  *        u_{k+1} from a logged trial, `eilc simulate` writes such a log of the configured plant,
  *        `eilc evaluate` computes the true rho_k of a sequence of truth files.
  *
@@ -80,8 +80,8 @@ typedef struct {
 eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_settings *s,
                                   eilc_error *err);
 
-/** `eilc evaluate`: for truth files 0..n-1 the true rho_k (SPEC.md §4, relative to file 0) and
- *  rmse_k, written as CSV "k,rho,rmse" to out (a path; NULL: standard output). */
+/** `eilc evaluate`: for truth files 0..n-1 the true rho_k (docs/definition.md §4, relative to file
+ *  0) and rmse_k, written as CSV "k,rho,rmse" to out (a path; NULL: standard output). */
 eilc_status eilc_offline_evaluate(const char *const *truth, int n, const char *out,
                                   eilc_error *err);
 

@@ -1,8 +1,8 @@
 /**
  * @file triallog.h
- * @brief The files of `eilc step`, `simulate` and `evaluate` (README "Using eilc on a real
- *        system"): a header of column names, then one row of numbers per sample. The reader
- *        knows the columns it is asked for, nothing of what they mean.
+ * @brief The files of `eilc step`, `simulate` and `evaluate` (docs/definition.md §11.1,
+ *        docs/real-systems.md): a header of column names, then one row of numbers per sample.
+ *        The reader knows the columns it is asked for, nothing of what they mean.
  *
  * Rules (each a configuration error, EILC_ERR_CONFIG, "FILE:ROW:COLUMN: ..." with the row a
  * line number and the column a byte column, both from 1): the file is a regular file of valid

@@ -1,4 +1,4 @@
-/* Linearised closed loops of the flexible joint (closedloop.h, SPEC.md §3). */
+/* Linearised closed loops of the flexible joint (closedloop.h, docs/definition.md §3). */
 #include "plants/closedloop.h"
 
 #include <string.h>

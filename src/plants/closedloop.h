@@ -1,7 +1,7 @@
 /**
  * @file closedloop.h
- * @brief The linearised closed loop whose lifted matrix is T_u,k (SPEC.md §3, paper Section 4.2
- *        and 5.1): plant, P controller and EKF linearised along the trial just run.
+ * @brief The linearised closed loop whose lifted matrix is T_u,k (docs/definition.md §3, paper
+ *        Section 4.2 and 5.1): plant, P controller and EKF linearised along the trial just run.
  *
  * With A(t) = df/dx, B = df/dtau, C(t) = dh/dx at x_hat_k(t|t) and the gains K(t) of trial k:
  *   8-state loop xi = (dx, dx_hat(t|t-1)):

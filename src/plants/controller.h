@@ -11,7 +11,7 @@
  *
  * Cy (nz x ny) picks the measurements compared with the reference; Kp, Ki, Kd are ntau x nz.
  * The built-in joint's controller is Cy = [1, 0] (the motor encoder), Kp = kp, Ki = Kd = 0,
- * injection reference: tau = kp (r + u - y1) (SPEC.md §1).
+ * injection reference: tau = kp (r + u - y1) (docs/definition.md §1).
  */
 #ifndef EILC_CONTROLLER_H
 #define EILC_CONTROLLER_H

@@ -1,4 +1,5 @@
-/* The flexible joint, SPEC.md §1: two inertias, nonlinear spring, damping, motor friction. */
+/* The flexible joint, docs/definition.md §1: two inertias, nonlinear spring, damping, motor
+ * friction. */
 #include "plants/joint.h"
 
 #include <math.h>

@@ -1,7 +1,7 @@
 /**
  * @file joint.h
- * @brief The flexible joint of SPEC.md §1 (paper Section 6), discretised by explicit Euler:
- *        its parameters, equations and Jacobians.
+ * @brief The flexible joint of docs/definition.md §1 (paper Section 6), discretised by explicit
+ *        Euler: its parameters, equations and Jacobians.
  *
  * State x = (qa, qm, qa', qm') in motor-side radians; input: motor torque tau [Nm].
  * Measurements y = (qm, (arm_length/gear_ratio) qa'') [rad, m/s^2].
@@ -11,7 +11,7 @@
 
 #include "estimators/model.h"
 
-/** Parameters of the flexible joint, SPEC.md §1. All angles motor side. */
+/** Parameters of the flexible joint, docs/definition.md §1. All angles motor side. */
 typedef struct {
     double Jm;         ///< motor inertia [kg m^2], > 0
     double Ja;         ///< arm inertia, motor side [kg m^2], > 0

@@ -6,10 +6,10 @@
  * A plant is prepared once per experiment from the configuration (its setup: parameters, noise
  * factors, the estimator it runs with), and each worker makes its own workspace from the setup.
  * One trial simulates the plant under its feedback loop with the estimator running along
- * (SPEC.md §2) and fills a trial record: the true controlled output z(t), what the ILC sees
- * (z_hat(t), Sigma_e(t)) and the states. After a trial the plant gives the linearised lifted
- * system of the map from the ILC input to what the ILC sees (SPEC.md §3), along that trial.
- * The experiment calls nothing else of a plant, so a new plant is one module with an
+ * (docs/definition.md §2) and fills a trial record: the true controlled output z(t), what the ILC
+ * sees (z_hat(t), Sigma_e(t)) and the states. After a trial the plant gives the linearised lifted
+ * system of the map from the ILC input to what the ILC sees (docs/definition.md §3), along that
+ * trial. The experiment calls nothing else of a plant, so a new plant is one module with an
  * eilc_plant_ops table and one line in EILC_PLANT_LIST (plus its configuration keys).
  */
 #ifndef EILC_PLANT_H
@@ -95,17 +95,17 @@ typedef struct {
      */
     eilc_status (*trial)(void *ws, const double *r, const double *u, eilc_rng *g, eilc_rng *ge,
                          eilc_trial_record *rec, eilc_error *err);
-    /** The lifted system of the map from u to z_hat, linearised along the trial in rec (SPEC.md
-     *  §3); its matrices live in ws (valid until the next call). */
+    /** The lifted system of the map from u to z_hat, linearised along the trial in rec
+     *  (docs/definition.md §3); its matrices live in ws (valid until the next call). */
     void (*lifted)(void *ws, const eilc_trial_record *rec, eilc_ltv *sys);
     /** The traces file's columns after `case,iteration,t` (",r,u,z,z_hat,var_z" ...). */
     void (*trace_columns)(const struct eilc_config *cfg, char *buf, size_t cap);
     /**
      * Replay (offline.h): the trial's estimator over logged data instead of a simulation — the
      * applied ILC input u (N nu), the measurements y (N nmeas, as rec->y holds them) and the
-     * reference r (N nz) — in the order of the trial loop (SPEC.md §2: update with y(t), the
-     * controller's input recomputed from the logged y(t), predict), filling rec as the trial does
-     * (x_hat, z_hat, Sigma_e, y) except what only a simulation knows (x and z: NaN). nis, when
+     * reference r (N nz) — in the order of the trial loop (docs/definition.md §2: update with y(t),
+     * the controller's input recomputed from the logged y(t), predict), filling rec as the trial
+     * does (x_hat, z_hat, Sigma_e, y) except what only a simulation knows (x and z: NaN). nis, when
      * not NULL, gets the normalised innovation squared of each sample (eilc_est_nis; NaN when
      * the estimator has no innovation). ge: the estimator's own noise stream, as in trial.
      * Faults as in trial. NULL: the plant cannot replay.

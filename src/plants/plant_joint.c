@@ -1,6 +1,6 @@
-/* The flexible joint as a plant (plant.h): the joint of SPEC.md §1 under the P controller on the
- * measured motor angle, with its estimator running along (§2), and the 4-state closed loop
- * linearised along the trial for the ILC (§3, closedloop.h). */
+/* The flexible joint as a plant (plant.h): the joint of docs/definition.md §1 under the P
+ * controller on the measured motor angle, with its estimator running along (§2), and the 4-state
+ * closed loop linearised along the trial for the ILC (§3, closedloop.h). */
 #include "plants/closedloop.h"
 #include "config/config.h"
 #include "estimators/estimator.h"
@@ -196,11 +196,11 @@ static void record_estimate(const eilc_estimator_ops *est, const void *st, bool 
     rec->zhat[t] = measured ? y[0] : xh[0];
 }
 
-/* SPEC.md §2: per sample, in this order, draw v(t) (two normals) then w(t); measure y = h(x) + v;
- * the estimator's measurement update; tau = kp (r + u - y1); plant step x(t+1) = f(x, tau + w),
- * guarded (explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts); the estimator's time update with
- * tau. What the ILC sees: the estimate of qa with its variance P11(t|t), the true qa (oracle),
- * or the measured motor angle (motor_only). */
+/* docs/definition.md §2: per sample, in this order, draw v(t) (two normals) then w(t); measure
+ * y = h(x) + v; the estimator's measurement update; tau = kp (r + u - y1); plant step
+ * x(t+1) = f(x, tau + w), guarded (explicit Euler needs k1 + 3 k3 Delta^2 < d/Ts); the
+ * estimator's time update with tau. What the ILC sees: the estimate of qa with its variance
+ * P11(t|t), the true qa (oracle), or the measured motor angle (motor_only). */
 static eilc_status joint_trial(void *ws, const double *r, const double *u, eilc_rng *g,
                                eilc_rng *ge, eilc_trial_record *rec, eilc_error *err)
 {
@@ -303,8 +303,8 @@ static void joint_measurement_names(const eilc_config *cfg, char *buf, size_t ca
 }
 
 /* The 4-state loop of model + P controller along the estimate (by the separation along the
- * linearisation it equals the 8-state loop with the EKF, SPEC.md §3), or along the true state
- * for estimators that see the truth; output qa, or qm for motor_only. */
+ * linearisation it equals the 8-state loop with the EKF, docs/definition.md §3), or along the true
+ * state for estimators that see the truth; output qa, or qm for motor_only. */
 static void joint_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
 {
     joint_ws *w = ws;

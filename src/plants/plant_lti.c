@@ -1,6 +1,6 @@
 /* A user-defined linear plant (plant.h): the system S of the paper's Fig. 1, eq. (23)-(24), with
  * its estimator (kf, stationary_kf, or none: z measured directly), one trial in the order of
- * SPEC.md §2, and the model's constant lifted system (lti.h). */
+ * docs/definition.md §2, and the model's constant lifted system (lti.h). */
 #include "config/config.h"
 #include "estimators/estimator.h"
 #include "plants/lti.h"

@@ -1,6 +1,6 @@
 /* A plugin's model as a plant (plant.h, plugin.h): the plugin's dynamics under the configured
- * feedback controller (controller.h), its estimator running along (SPEC.md §2), and the closed
- * loop of model and controller linearised along the trial for the ILC (§3), generic in the
+ * feedback controller (controller.h), its estimator running along (docs/definition.md §2), and the
+ * closed loop of model and controller linearised along the trial for the ILC (§3), generic in the
  * sizes. The estimators see the plugin through eilc_model (plugin_model.h) and are used only
  * through their operations, so every estimator that fits plant.type plugin works here (the
  * smoother's backward pass and the particle filter's figures at the end of a trial, as the
@@ -357,7 +357,7 @@ static eilc_status finish_trial(plugin_ws *w, eilc_trial_record *rec, eilc_error
     return st;
 }
 
-/* Sample t of a trial or a replay (SPEC.md §2, step 2): y(t) recorded, the estimator's
+/* Sample t of a trial or a replay (docs/definition.md §2, step 2): y(t) recorded, the estimator's
  * measurement update (a non-finite estimate traced to the plugin function that gave it), the
  * NIS of the update when nis is given, and what the ILC sees recorded. x: the simulated state
  * (NULL on a log). */
@@ -381,8 +381,8 @@ static eilc_status update_and_record(plugin_ws *w, const double *y, const double
                            "", rec, err);
 }
 
-/* SPEC.md §2 for a plugin: per sample, draw v(t) (ny normals) then w(t) (nw normals); measure
- * y = h(x) + v; the estimator's measurement update; tau from the controller; the plant step
+/* docs/definition.md §2 for a plugin: per sample, draw v(t) (ny normals) then w(t) (nw normals);
+ * measure y = h(x) + v; the estimator's measurement update; tau from the controller; the plant step
  * x(t+1) = f(x, tau, w) (after the plugin's own check of its region of validity); the
  * estimator's time update with tau. What the ILC sees: g(x_hat(t|t)) of the model with the
  * covariance Gz P(t|t) Gz' (Gz = dg/dx at x_hat), or g of the true state (oracle). */
@@ -512,8 +512,8 @@ static bool constant_blocks(const double *a, size_t n, long N)
 }
 
 /* The loop of model + controller linearised along the estimate (by the separation along the
- * linearisation it equals the loop with the EKF, SPEC.md §3), or along the true state for
- * estimators that see the truth: A, B at (x(t), tau(t), w = 0), H, Gz at x(t). */
+ * linearisation it equals the loop with the EKF, docs/definition.md §3), or along the true state
+ * for estimators that see the truth: A, B at (x(t), tau(t), w = 0), H, Gz at x(t). */
 static void plugin_lifted(void *ws, const eilc_trial_record *rec, eilc_ltv *sys)
 {
     plugin_ws *w = ws;

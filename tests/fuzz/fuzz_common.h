@@ -65,7 +65,7 @@ const char *fz_write_results(int slot, const char *name, const eilc_config *c,
 
 /** a and b hold the same runs and numbers: done flags equal, every value of a done run equal
  *  bit for bit (NaN equal to NaN of any sign or payload), rho at k = 0 left out when
- *  skip_rho0 (the writer writes 100 there, SPEC §4, whatever was read). */
+ *  skip_rho0 (the writer writes 100 there, docs/definition.md §4, whatever was read). */
 void fz_check_same_results(const eilc_results *a, const eilc_results *b, bool skip_rho0,
                            const char *what);
 

@@ -1,4 +1,4 @@
-# The flexible joint of SPEC.md §1 (the paper's defaults), one case, a shorter trial: the
+# The flexible joint of docs/definition.md §1 (the paper's defaults), one case, a shorter trial: the
 # configuration of the offline-loop test (loop.sh) and of tools/hardware_loop.sh.
 plant:
   type: flexible_joint

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# ctest "numpy_reference_live": run the numpy implementation of SPEC.md (eilc_ref.py) and the C
-# tool (both solvers) on deterministic configurations that have no checked-in CSV — variants of
-# the reference configurations made with --set — and compare row by row to 1e-8 relative.
+# ctest "numpy_reference_live": run the numpy implementation of docs/definition.md (eilc_ref.py) and
+# the C tool (both solvers) on deterministic configurations that have no checked-in CSV — variants
+# of the reference configurations made with --set — and compare row by row to 1e-8 relative.
 #   check_live.sh EILC_BINARY
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)

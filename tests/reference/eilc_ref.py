@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Independent numpy reference implementation of eilc (SPEC.md).
+"""Independent numpy reference implementation of eilc (docs/definition.md).
 
-Written from SPEC.md (and, for what SPEC.md does not cover, the semantics written down in
-tests/reference/README.md), as directly as possible, to check the C tool on deterministic
-configurations and to serve as the "what a researcher would write" baseline of the benchmark.
-It follows SPEC.md's order of operations literally:
+Written from the project's definition of the computation (today §1-§5 of docs/definition.md;
+for what they do not cover, the semantics in tests/reference/README.md), as directly as
+possible, to check the C tool on deterministic configurations and to serve as the "what a
+researcher would write" baseline of the benchmark. It follows the definition's order of
+operations literally:
 
   §1  flexible-joint plant (explicit Euler, motor-side angles, friction, cubic spring),
       measurements y = (qm, l/n * qa''), P controller on the measured motor angle;
@@ -16,7 +17,7 @@ It follows SPEC.md's order of operations literally:
       by Cholesky and two triangular solves;
   §4  rho_k, rmse, rmse_est.
 
-Beyond SPEC.md (README.md, "eilc_ref.py"): `plant.type: lti` with the estimators kf,
+Beyond §1-§5 (tests/reference/README.md, "eilc_ref.py"): `plant.type: lti` with the estimators kf,
 stationary_kf (gain from the filter DARE, doubling algorithm) and none; the joint's estimators
 oracle and motor_only; a `model:` section (model mismatch); matrix weights Wu and We; a
 per-component or file reference.
@@ -50,7 +51,7 @@ class ConfigError(ValueError):
 
 
 # --------------------------------------------------------------------------------------------
-# Configuration: the YAML schema of the C tool, every key optional, SPEC.md §1 defaults.
+# Configuration: the YAML schema of the C tool, every key optional, docs/definition.md §1 defaults.
 # --------------------------------------------------------------------------------------------
 
 JOINT_DEFAULTS = {
@@ -197,8 +198,8 @@ def load_config(path, sets=()):
 
 
 # --------------------------------------------------------------------------------------------
-# Reference signal (SPEC.md §1): step of height `amplitude` at t = 0, filtered `passes` times
-# by a causal moving average of length L with zero initial state; per component of z, or read
+# Reference signal (docs/definition.md §1): step of height `amplitude` at t = 0, filtered `passes`
+# times by a causal moving average of length L with zero initial state; per component of z, or read
 # from a CSV file (one row per sample, one column per component, optional header line).
 # --------------------------------------------------------------------------------------------
 
@@ -264,7 +265,7 @@ def reference_signal(ref, N, nz):
 # --------------------------------------------------------------------------------------------
 
 class StabilityError(RuntimeError):
-    """Explicit Euler left its stability region (or the state is not finite), SPEC.md §1."""
+    """Explicit Euler left its stability region (or the state is not finite), definition §1."""
 
 
 def sech(v):
@@ -482,7 +483,7 @@ def build_T_joint(model, x_lin, out=0):
 
 
 def build_T_joint_8state(model, trial):
-    """The 8-state loop of plant, P controller and EKF (SPEC.md §3), for the separation check."""
+    """The 8-state loop of plant, P controller and EKF (definition §3), for the separation check."""
     N = len(trial["tau"])
     Kp, B = model.kp, model.B
     e1, e2 = np.eye(4)[0], np.eye(4)[1]
@@ -649,7 +650,7 @@ class LtiEstimator:
 
 
 def run_trial_lti(plant, model, est, r, u, rng, where, flt=None):
-    """r: N x nz, u: N x nu. SPEC.md §2 order: measure, update, z_hat, plant step, predict."""
+    """r: N x nz, u: N x nu. definition §2 order: measure, update, z_hat, plant step, predict."""
     N = r.shape[0]
     s, m = plant.sys, model
     sq_R, sq_Q = cov_sqrt(plant.Rp), cov_sqrt(plant.Qp)

@@ -1,7 +1,8 @@
 """The bootstrap particle filter of issue 11 and eilc's noise streams, written from their
-definitions (the README's "Particle filter" algorithm and the stream description of
-include/eilc/rng.h: xoshiro256** seeded by splitmix64 from a hash of (seed, run, iteration, tag),
-uniforms (k + 0.5) / 2^53, Box-Muller normals in pairs), for eilc_ref.py.
+definitions (the particle filter's algorithm, now docs/definition.md §8, and the stream
+description of src/base/rng.h and docs/definition.md §5: xoshiro256** seeded by splitmix64 from
+a hash of (seed, run, iteration, tag), uniforms (k + 0.5) / 2^53, Box-Muller normals in pairs),
+for eilc_ref.py.
 
 The PF is vectorised over particles where the rounding does not depend on the order (elementwise
 arithmetic); sums over particles are taken in the order of the particles (np.cumsum) and exp, log,
@@ -93,7 +94,7 @@ def _seqsum(v):
 
 
 def resample(scheme, w, g):
-    """Ancestor indices (ascending) of the normalised weights w, draws from g (README)."""
+    """Ancestor indices (ascending) of the normalised weights w, draws from g (definition §8)."""
     n = len(w)
     if scheme == "residual":
         counts = np.floor(n * w).astype(np.int64)

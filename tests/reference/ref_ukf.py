@@ -1,5 +1,6 @@
-"""The unscented Kalman filter of issue 11, written from its definition (the README's
-"Estimators beyond the EKF"; Julier 2002, Wan & van der Merwe 2000), for eilc_ref.py.
+"""The unscented Kalman filter of issue 11, written from its definition (then in the README's
+"Estimators beyond the EKF", now docs/definition.md §7; Julier 2002, Wan & van der Merwe 2000),
+for eilc_ref.py.
 
 Scaled unscented transform with additive noise: lambda = alpha^2 (n + kappa) - n, 2n + 1 sigma
 points x, x +- sqrt(n + lambda) L_i (L L' = P, L_i the columns), weights

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The README's Slurm recipe on a real one-node Slurm cluster (tools/slurm/local-cluster.sh):
+# The Slurm recipe of docs/batches.md on a real one-node Slurm cluster
+# (tools/slurm/local-cluster.sh):
 #   1. a 4-task array (tools/slurm/eilc-array.sbatch) of configs/paper.yaml and a merge job
 #      depending on it (tools/slurm/eilc-merge.sbatch): the merged file equals the unsharded
 #      `eilc run` byte for byte, and the exact merge command a task prints gives it too;

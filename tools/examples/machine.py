@@ -1,21 +1,22 @@
 #!/usr/bin/env python3
-"""A "machine" for eilc step (issue 12): one trial of a flexible joint, written from SPEC.md's
-model equations alone (none of eilc's C code), with what a real robot has and the model has not:
+"""A "machine" for eilc step (issue 12): one trial of a flexible joint, written from the model
+equations of docs/definition.md alone (none of eilc's C code), with what a real robot has and the
+model has not:
 
   - continuous-time dynamics integrated by RK4 with SUBSTEPS sub-steps per sample (eilc's model
     is explicit Euler at Ts), the torque held over the sample (zero-order hold);
   - parameters a little off the model's (PARAMS below: Jm +4 %, Ja +5 %, k1 -3 %, k3 -3 %,
-    d +10 %, fv +17 %, fc +20 % against SPEC.md's defaults);
+    d +10 %, fv +17 %, fc +20 % against docs/definition.md's defaults);
   - a quantised motor encoder of 2^20 counts per motor revolution (6.0e-6 rad per count; the
     motor angle the controller and the log see is floor(qm / q) q), no other encoder noise;
   - a tool accelerometer, (arm_length / gear_ratio) qa'', with white noise of sd 0.01 m/s^2;
   - a torque disturbance of sd 1e-3 Nm per sample;
   - optionally an input delay: the commanded u is applied DELAY samples late.
 
-The P controller tau = kp (r + u - qm_measured) runs at Ts on the encoder reading, as SPEC.md §1
-says. The reference r is SPEC.md's: a step of 0.25 rad filtered four times by a moving average
-of 100 samples. Writes the log eilc step reads (t,u,qm,acc,r) and a truth file (t,z,e: the arm
-angle qa and the true error r - qa, motor side).
+The P controller tau = kp (r + u - qm_measured) runs at Ts on the encoder reading, as
+docs/definition.md §1 says. The reference r is docs/definition.md's (§1.6): a step of 0.25 rad
+filtered four times by a moving average of 100 samples. Writes the log eilc step reads
+(t,u,qm,acc,r) and a truth file (t,z,e: the arm angle qa and the true error r - qa, motor side).
 
 usage: machine.py [--input U.csv] [--delay D] [--seed S] [--iteration K] TRIAL.csv TRUTH.csv
 """
@@ -34,7 +35,7 @@ COUNTS_PER_REV = 2 ** 20
 ACC_SD = 0.01
 TORQUE_SD = 1.0e-3
 
-# the machine's parameters (SPEC.md's defaults in the comments)
+# the machine's parameters (docs/definition.md's defaults in the comments)
 PARAMS = dict(
     Jm=5.2e-3,   # 5.0e-3 kg m^2
     Ja=0.0441,   # 0.042 kg m^2
@@ -48,7 +49,7 @@ PARAMS = dict(
 
 
 def reference(amplitude=0.25, length=100, passes=4, n=N):
-    """SPEC.md §1: MA_length applied `passes` times to a step, causal, zero initial state."""
+    """definition §1.6: MA_length applied `passes` times to a step, causal, zero initial state."""
     r = np.full(n, amplitude)
     for _ in range(passes):
         c = np.concatenate(([0.0], np.cumsum(r)))
@@ -58,7 +59,7 @@ def reference(amplitude=0.25, length=100, passes=4, n=N):
 
 
 def derivative(x, tau, p):
-    """SPEC.md §1: x = (qa, qm, qa', qm')."""
+    """docs/definition.md §1: x = (qa, qm, qa', qm')."""
     qa, qm, va, vm = x
     dl, dv = qm - qa, vm - va
     spring = p["k1"] * dl + p["k3"] * dl ** 3

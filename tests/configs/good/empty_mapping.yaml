@@ -1,2 +1,2 @@
-# The smallest valid configuration: every key at its default (SPEC.md section 1).
+# The smallest valid configuration: every key at its default (docs/definition.md section 1).
 {}
