@@ -5,7 +5,7 @@
  *   eilc_bench_qp --dump FILE N        write the problem with all bounds at N (and the Riccati
  *                                      answer) for tools/bench_qp.py (OSQP on the same QP)
  *
- * For each N, the default experiment (SPEC.md §1, with noise) after one update: trial 0 with
+ * For each N, the default experiment (docs/definition.md §1, with noise) after one update: trial 0 with
  * u = 0, u_1 the unconstrained update, trial 1 with u_1, the 4-state loop linearised along it;
  * the bounds are taken from the unconstrained update u_2 so that it breaks each of them: u in
  * its range pulled in by 20 % from either end, du_max at 60 % of its largest rate, z_max 2 % of

@@ -53,7 +53,7 @@ static const cfg_key common_keys[] = {
      .help = "the simulated system: the joint of §1, or a linear system ([Linear "
              "plants](#linear-plants-planttype-lti)), or a model in C loaded from a shared "
              "library ([Plugin plants](#plugin-plants-planttype-plugin)), or the scalar "
-             "integrator, the smallest plant ([Architecture](#architecture))"},
+             "integrator, the smallest plant ([Architecture](architecture.md))"},
     SPLICE(CFG_S_PLANT, CFG_SPLICE_PLANT)
 
     /* controller */

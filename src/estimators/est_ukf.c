@@ -305,7 +305,7 @@ static const char *ukf_check(const void *own, int nx, char *why, size_t cap)
     return "kappa";
 }
 
-/* Its own keys, estimator.alpha, beta, kappa (README "Estimators beyond the EKF"). */
+/* Its own keys, estimator.alpha, beta, kappa (docs/estimators.md). */
 #define UKF_KEY(k, ...)                                                                            \
     {.key = k, .section = CFG_S_ESTIMATOR, .base = CFG_IN_EST_OWN,                                 \
      .estimators = 1u << EILC_ESTIMATOR_UKF, __VA_ARGS__},

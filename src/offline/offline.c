@@ -736,7 +736,7 @@ static eilc_status truth_header(void *ctx, const eilc_log_column *cols, int ncol
     return EILC_OK;
 }
 
-/* SPEC.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in the order of eilc run */
+/* docs/definition.md §4: s_k = sum over t = 1..N-1 of |e_k(t)|^2, in the order of eilc run */
 static eilc_status truth_row(void *ctx, long t, const double *v, eilc_error *err)
 {
     (void)err;

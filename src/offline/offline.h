@@ -1,6 +1,6 @@
 /**
  * @file offline.h
- * @brief ILC on a real system (README "Using eilc on a real system"): `eilc step` computes
+ * @brief ILC on a real system (docs/real-systems.md): `eilc step` computes
  *        u_{k+1} from a logged trial, `eilc simulate` writes such a log of the configured plant,
  *        `eilc evaluate` computes the true rho_k of a sequence of truth files.
  *
@@ -109,7 +109,7 @@ eilc_status eilc_offline_simulate_check(const eilc_config *cfg, const eilc_simul
 eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_settings *s,
                                   eilc_offline_written *written, eilc_error *err);
 
-/** `eilc evaluate`: for truth files 0..n-1 the true rho_k (SPEC.md §4, relative to file 0) and
+/** `eilc evaluate`: for truth files 0..n-1 the true rho_k (docs/definition.md §4, relative to file 0) and
  *  rmse_k, written as CSV "k,rho,rmse" to out (a path, checked and written as every output;
  *  NULL: standard output). Each file is read row by row (memory O(1) in its length); every
  *  file after the first must have the first one's row count. The sums are those of `eilc run`

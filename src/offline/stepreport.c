@@ -68,8 +68,8 @@ eilc_status eilc_step_report_write(FILE *f, const eilc_step_report_info *info,
     eilc_status st = eilc_step_report_check(res, err);
     if (st != EILC_OK)
         return st;
-    fprintf(f, "# eilc step: the report of one ILC update from a logged trial (README: Using "
-               "eilc on a real system)\n");
+    fprintf(f, "# eilc step: the report of one ILC update from a logged trial "
+               "(docs/real-systems.md)\n");
     fprintf(f, "case: ");
     eilc_yaml_write_string(f, info->case_name);
     fprintf(f, "\nsolver: ");

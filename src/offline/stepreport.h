@@ -1,6 +1,6 @@
 /**
  * @file stepreport.h
- * @brief The report of `eilc step` (--report STEP.yaml, README "Using eilc on a real system"):
+ * @brief The report of `eilc step` (--report STEP.yaml, docs/real-systems.md):
  *        YAML that reads back to what step found — every number finite, written with %.17g
  *        (and a '.' before an exponent, so that YAML 1.1 readers too take it for a float), the
  *        case name a string that reads back as itself (yamlwrite.h), whatever it is.

@@ -608,7 +608,7 @@ static const char *range_text(cfg_range r)
     return "any number";
 }
 
-/* An integer bound as the README writes it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
+/* An integer bound as the keys tables of docs/configuration.md write it: 10⁷ for a power of ten from 1000, 2⁶³−1. */
 static void put_bound(cfg_writer *w, long long v)
 {
     static const char *const sup[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};

@@ -181,7 +181,7 @@ void cfg_put_allowed(cfg_writer *w, const cfg_key *k);
 void cfg_put_default(cfg_writer *w, const cfg_key *k);
 void cfg_put_unit(cfg_writer *w, const cfg_key *k);
 void cfg_put_help(cfg_writer *w, const cfg_key *k);
-/** " TEXT |", or " |" for an empty cell, as the README writes them, TEXT by text(w, k). */
+/** " TEXT |", or " |" for an empty cell, as the keys tables write them, TEXT by text(w, k). */
 void cfg_put_cell(cfg_writer *w, const cfg_key *k,
                   void (*text)(cfg_writer *, const cfg_key *));
 

@@ -1,4 +1,4 @@
-# eilc step: the report of one ILC update from a logged trial (README: Using eilc on a real system)
+# eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: Test 1
 solver: lifted
 N: 200
