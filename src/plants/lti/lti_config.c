@@ -382,6 +382,132 @@ static double *zeros(cfg_ctx *x, size_t n)
     return a;
 }
 
+/* The plant's noise covariances and initial state, sized by the plant P (v is on z when z is
+ * measured directly: none); zero when not given. */
+static void read_plant_noise(cfg_ctx *x, eilc_lti_settings *ls, const lti_sys *P,
+                             const cfg_values *pv, bool none, const char *ename)
+{
+    const yt_node *wcov = cfg_value_of(pv, "process_noise_cov")->node;
+    const yt_node *vcov = cfg_value_of(pv, "measurement_noise_cov")->node;
+    const yt_node *px0 = cfg_value_of(pv, "x0")->node;
+    char src[160], why[400];
+    int got;
+    const int nx = P->bad ? -1 : P->dim[CFG_D_NX], nw = P->bad ? -1 : P->dim[CFG_D_NW];
+    const int nv = P->bad ? -1 : none ? P->dim[CFG_D_NZ] : P->dim[CFG_D_NY];
+    if (wcov) {
+        dim_source(src, sizeof src, P, CFG_D_NW, false);
+        snprintf(why, sizeof why, "%s, so process_noise_cov must be nw x nw = %d x %d", src, nw,
+                 nw);
+        cfg_read_sym(x, wcov, "plant.process_noise_cov", nw, why, CFG_PSD, &ls->process_cov,
+                     &got);
+    } else if (nw > 0) {
+        ls->process_cov = zeros(x, (size_t)nw * (size_t)nw);
+    }
+    if (vcov) {
+        if (none) {
+            dim_source(src, sizeof src, P, CFG_D_NZ, false);
+            snprintf(why, sizeof why,
+                     "with estimator.type %s the noise v is added to z, and %s, so "
+                     "measurement_noise_cov must be nz x nz = %d x %d",
+                     ename, src, nv, nv);
+        } else {
+            dim_source(src, sizeof src, P, CFG_D_NY, false);
+            snprintf(why, sizeof why, "%s, so measurement_noise_cov must be ny x ny = %d x %d", src,
+                     nv, nv);
+        }
+        cfg_read_sym(x, vcov, "plant.measurement_noise_cov", nv, why, CFG_PSD, &ls->meas_cov,
+                     &got);
+    } else if (nv > 0) {
+        ls->meas_cov = zeros(x, (size_t)nv * (size_t)nv);
+    }
+    if (px0) {
+        dim_source(src, sizeof src, P, CFG_D_NX, false);
+        snprintf(why, sizeof why, "%s, so x0 must have nx = %d %s", src, nx, cfg_entries_word(nx));
+        cfg_read_vector(x, px0, "plant.x0", nx, why, &ls->x0, &got);
+    } else if (nx > 0) {
+        ls->x0 = zeros(x, (size_t)nx);
+    }
+}
+
+/* Without a filter (z measured directly) the filter's block is not used: each of its keys given
+ * is refused (the spec's own keys, type and smoother, have their own rules). */
+static void refuse_filter_keys(cfg_ctx *x, const cfg_values *ev, const char *ename)
+{
+    for (size_t i = 0; i < ev->n; i++)
+        if (ev->v[i].node && ev->v[i].key->base != CFG_IN_ESTIMATOR) {
+            char path[PATH_CAP];
+            snprintf(path, sizeof path, "estimator.%s", ev->v[i].key->key);
+            cfg_report_flow(x, ev->v[i].node, path,
+                            "not used with estimator.type %s (z is measured directly, with "
+                            "the noise plant.measurement_noise_cov); leave it out",
+                            ename);
+        }
+}
+
+/* The filter's block estimator.Q, R, P0, x0, sized by the model M: Q and R default to the
+ * plant's noise covariances (when the sizes agree), P0 to I, x0 to 0. */
+static void read_filter_block(cfg_ctx *x, const cfg_reading *r, const eilc_lti_settings *ls,
+                              const lti_sys *P, const lti_sys *M, const cfg_values *pv,
+                              const cfg_values *ev)
+{
+    eilc_filter_spec *f = r->pc->filter;
+    const char *ename = eilc_estimator_name((eilc_estimator_type)r->pc->estimator);
+    const yt_node *vcov = cfg_value_of(pv, "measurement_noise_cov")->node;
+    const yt_node *eq = cfg_value_of(ev, "Q")->node, *er = cfg_value_of(ev, "R")->node;
+    const yt_node *ep0 = cfg_value_of(ev, "P0")->node, *ex0 = cfg_value_of(ev, "x0")->node;
+    char src[160], why[400];
+    int got;
+    const int nw = P->bad ? -1 : P->dim[CFG_D_NW];
+    const int nxm = M->bad ? -1 : M->dim[CFG_D_NX], nwm = M->bad ? -1 : M->dim[CFG_D_NW];
+    const int nym = M->bad ? -1 : M->dim[CFG_D_NY];
+    if (eq) {
+        dim_source(src, sizeof src, M, CFG_D_NW, true);
+        snprintf(why, sizeof why, "%s, so estimator.Q must be nw x nw = %d x %d", src, nwm, nwm);
+        cfg_read_sym(x, eq, "estimator.Q", nwm, why, CFG_PSD, &f->Q, &got);
+    } else if (nwm >= 0 && nw >= 0) {
+        if (nwm != nw)
+            cfg_report_mark(x, M->map ? M->map->mark : P->map->mark, "estimator.Q", NULL,
+                            "required: the model's nw = %d differs from the plant's nw = %d, so "
+                            "Q cannot default to plant.process_noise_cov",
+                            nwm, nw);
+        else if (ls->process_cov)
+            f->Q = copy_doubles(x, ls->process_cov, (size_t)nw * (size_t)nw);
+    }
+    if (er) {
+        dim_source(src, sizeof src, M, CFG_D_NY, true);
+        snprintf(why, sizeof why, "%s, so estimator.R must be ny x ny = %d x %d", src, nym, nym);
+        cfg_read_sym(x, er, "estimator.R", nym, why, CFG_PD, &f->R, &got);
+    } else if (nym > 0 && ls->meas_cov) {
+        f->R = copy_doubles(x, ls->meas_cov, (size_t)nym * (size_t)nym);
+        if (f->R && r->etype_ok && !cfg_is_positive_definite(x, nym, f->R, NULL) && !x->nomem) {
+            char value[2 * VALUE_SHOWN + 16];
+            cfg_show_matrix(value, sizeof value, f->R, nym, nym);
+            const yt_node *at = vcov ? vcov : r->etype ? r->etype : P->map;
+            cfg_report_mark(x, at->mark, "estimator.R", value,
+                            "not given, so R is plant.measurement_noise_cov, which is not "
+                            "positive definite; estimator.type %s needs R positive definite: "
+                            "estimator.R must be given when the plant's measurement noise is "
+                            "zero (or singular)",
+                            ename);
+        }
+    }
+    if (ep0) {
+        dim_source(src, sizeof src, M, CFG_D_NX, true);
+        snprintf(why, sizeof why, "%s, so estimator.P0 must be nx x nx = %d x %d", src, nxm, nxm);
+        cfg_read_sym(x, ep0, "estimator.P0", nxm, why, CFG_PD, &f->P0, &got);
+    } else if (nxm > 0) {
+        f->P0 = identity(x, nxm);
+    }
+    if (ex0) {
+        dim_source(src, sizeof src, M, CFG_D_NX, true);
+        snprintf(why, sizeof why, "%s, so estimator.x0 must have nx = %d %s", src, nxm,
+                 cfg_entries_word(nxm));
+        cfg_read_vector(x, ex0, "estimator.x0", nxm, why, &f->x0, &got);
+    } else if (nxm > 0) {
+        f->x0 = zeros(x, (size_t)nxm);
+    }
+}
+
 /*
  * The plant, the model and the estimator (their sizes follow the model). Defaults: plant noise
  * covariances and x0 zero; estimator Q = plant.process_noise_cov, R =
@@ -395,8 +521,6 @@ static void lti_read(const cfg_reading *r)
     const yt_node *const *sec = r->sec;
     eilc_lti_settings *ls = r->pc->settings;
     eilc_filter_spec *f = r->pc->filter;
-    const yt_node *etype = r->etype;
-    const bool etype_ok = r->etype_ok;
     const eilc_estimator_type t = (eilc_estimator_type)r->pc->estimator;
     /* a filter measures y (needs Cy) and has Q, R, P0, x0; without one z is measured */
     const bool filter = eilc_estimator_has(t, EILC_EST_FILTER), none = eilc_plant_direct(t);
@@ -434,11 +558,6 @@ static void lti_read(const cfg_reading *r)
         pm[k] = cfg_value_of(&pv, mat_spec[k].key)->node;
         mm[k] = cfg_value_of(&mv, mat_spec[k].key)->node;
     }
-    const yt_node *wcov = cfg_value_of(&pv, "process_noise_cov")->node;
-    const yt_node *vcov = cfg_value_of(&pv, "measurement_noise_cov")->node;
-    const yt_node *px0 = cfg_value_of(&pv, "x0")->node;
-    const yt_node *eq = cfg_value_of(&ev, "Q")->node, *er = cfg_value_of(&ev, "R")->node;
-    const yt_node *ep0 = cfg_value_of(&ev, "P0")->node, *ex0 = cfg_value_of(&ev, "x0")->node;
 
     read_lti_system(x, &P, pm, NULL, filter);
     const bool model_given_bad = M.bad;
@@ -450,112 +569,11 @@ static void lti_read(const cfg_reading *r)
     dim_source(x->nu_src, sizeof x->nu_src, &P, CFG_D_NU, true);
     dim_source(x->nz_src, sizeof x->nz_src, &P, CFG_D_NZ, true);
 
-    /* the plant's noise and initial state */
-    char src[160], why[400];
-    int got;
-    const int nx = P.bad ? -1 : P.dim[CFG_D_NX], nw = P.bad ? -1 : P.dim[CFG_D_NW];
-    const int nv = P.bad ? -1 : none ? P.dim[CFG_D_NZ] : P.dim[CFG_D_NY];
-    if (wcov) {
-        dim_source(src, sizeof src, &P, CFG_D_NW, false);
-        snprintf(why, sizeof why, "%s, so process_noise_cov must be nw x nw = %d x %d", src, nw,
-                 nw);
-        cfg_read_sym(x, wcov, "plant.process_noise_cov", nw, why, CFG_PSD, &ls->process_cov,
-                     &got);
-    } else if (nw > 0) {
-        ls->process_cov = zeros(x, (size_t)nw * (size_t)nw);
-    }
-    if (vcov) {
-        if (none) {
-            dim_source(src, sizeof src, &P, CFG_D_NZ, false);
-            snprintf(why, sizeof why,
-                     "with estimator.type %s the noise v is added to z, and %s, so "
-                     "measurement_noise_cov must be nz x nz = %d x %d",
-                     ename, src, nv, nv);
-        } else {
-            dim_source(src, sizeof src, &P, CFG_D_NY, false);
-            snprintf(why, sizeof why, "%s, so measurement_noise_cov must be ny x ny = %d x %d", src,
-                     nv, nv);
-        }
-        cfg_read_sym(x, vcov, "plant.measurement_noise_cov", nv, why, CFG_PSD, &ls->meas_cov,
-                     &got);
-    } else if (nv > 0) {
-        ls->meas_cov = zeros(x, (size_t)nv * (size_t)nv);
-    }
-    if (px0) {
-        dim_source(src, sizeof src, &P, CFG_D_NX, false);
-        snprintf(why, sizeof why, "%s, so x0 must have nx = %d %s", src, nx, cfg_entries_word(nx));
-        cfg_read_vector(x, px0, "plant.x0", nx, why, &ls->x0, &got);
-    } else if (nx > 0) {
-        ls->x0 = zeros(x, (size_t)nx);
-    }
-
-    /* the estimator, sized by the model */
-    const int nxm = M.bad ? -1 : M.dim[CFG_D_NX], nwm = M.bad ? -1 : M.dim[CFG_D_NW];
-    const int nym = M.bad ? -1 : M.dim[CFG_D_NY];
-    if (!filter) {
-        for (size_t i = 0; i < ev.n; i++)
-            if (ev.v[i].node && ev.v[i].key->base != CFG_IN_ESTIMATOR) {
-                /* (the spec's own keys, type and smoother, have their own rules) */
-                char path[PATH_CAP];
-                snprintf(path, sizeof path, "estimator.%s", ev.v[i].key->key);
-                cfg_report_flow(x, ev.v[i].node, path,
-                                "not used with estimator.type %s (z is measured directly, with "
-                                "the noise plant.measurement_noise_cov); leave it out",
-                                ename);
-            }
-    } else {
-        if (eq) {
-            dim_source(src, sizeof src, &M, CFG_D_NW, true);
-            snprintf(why, sizeof why, "%s, so estimator.Q must be nw x nw = %d x %d", src, nwm,
-                     nwm);
-            cfg_read_sym(x, eq, "estimator.Q", nwm, why, CFG_PSD, &f->Q, &got);
-        } else if (nwm >= 0 && nw >= 0) {
-            if (nwm != nw)
-                cfg_report_mark(
-                    x, M.map ? M.map->mark : P.map->mark, "estimator.Q", NULL,
-                    "required: the model's nw = %d differs from the plant's nw = %d, so "
-                    "Q cannot default to plant.process_noise_cov",
-                    nwm, nw);
-            else if (ls->process_cov)
-                f->Q = copy_doubles(x, ls->process_cov, (size_t)nw * (size_t)nw);
-        }
-        if (er) {
-            dim_source(src, sizeof src, &M, CFG_D_NY, true);
-            snprintf(why, sizeof why, "%s, so estimator.R must be ny x ny = %d x %d", src, nym,
-                     nym);
-            cfg_read_sym(x, er, "estimator.R", nym, why, CFG_PD, &f->R, &got);
-        } else if (nym > 0 && ls->meas_cov) {
-            f->R = copy_doubles(x, ls->meas_cov, (size_t)nym * (size_t)nym);
-            if (f->R && etype_ok && !cfg_is_positive_definite(x, nym, f->R, NULL) &&
-                !x->nomem) {
-                char value[2 * VALUE_SHOWN + 16];
-                cfg_show_matrix(value, sizeof value, f->R, nym, nym);
-                const yt_node *at = vcov ? vcov : etype ? etype : P.map;
-                cfg_report_mark(x, at->mark, "estimator.R", value,
-                                "not given, so R is plant.measurement_noise_cov, which is not "
-                                "positive definite; estimator.type %s needs R positive definite: "
-                                "estimator.R must be given when the plant's measurement noise is "
-                                "zero (or singular)",
-                                ename);
-            }
-        }
-        if (ep0) {
-            dim_source(src, sizeof src, &M, CFG_D_NX, true);
-            snprintf(why, sizeof why, "%s, so estimator.P0 must be nx x nx = %d x %d", src, nxm,
-                     nxm);
-            cfg_read_sym(x, ep0, "estimator.P0", nxm, why, CFG_PD, &f->P0, &got);
-        } else if (nxm > 0) {
-            f->P0 = identity(x, nxm);
-        }
-        if (ex0) {
-            dim_source(src, sizeof src, &M, CFG_D_NX, true);
-            snprintf(why, sizeof why, "%s, so estimator.x0 must have nx = %d %s", src, nxm,
-                     cfg_entries_word(nxm));
-            cfg_read_vector(x, ex0, "estimator.x0", nxm, why, &f->x0, &got);
-        } else if (nxm > 0) {
-            f->x0 = zeros(x, (size_t)nxm);
-        }
-    }
+    read_plant_noise(x, ls, &P, &pv, none, ename);
+    if (!filter)
+        refuse_filter_keys(x, &ev, ename);
+    else
+        read_filter_block(x, r, ls, &P, &M, &pv, &ev);
 
     /* last: the model copied the plant's matrices before the plant's are moved */
     build_lti(x, &P, &ls->plant);
