@@ -43,12 +43,21 @@ static const double As[4] = {0.95, -0.08, 0.08, 0.9}, Bs[2] = {0.0, 0.1}, Cs[2] 
                     Ds = 0.0;
 static const double TS = 0.01;
 
+/* A law's defaults with Wu in a slot of its own (the settings point at it). */
 static eilc_law_settings law_of(eilc_law_type t)
 {
+    static double pool[64];
+    static int next;
     eilc_law_settings s;
-    eilc_law_defaults(&s, 1);
+    eilc_law_defaults(&s, 1, &pool[next++ % 64]);
     s.type = t;
     return s;
+}
+
+/* The settings' Wu, to set (a scalar plant: its one entry). */
+static double *wu(eilc_law_settings *s)
+{
+    return (double *)s->norm_optimal.Wu;
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -61,7 +70,7 @@ static void test_closed_forms_first_order(void **state)
     const int M = 60;
     eilc_ltv sys = lti(N, 1, &a, &(double){1.0}, &b, NULL);
     eilc_law_settings no = law_of(EILC_LAW_NORM_OPTIMAL), pd = law_of(EILC_LAW_PD);
-    no.norm_optimal.Wu[0] = 0.2;
+    wu(&no)[0] = 0.2;
     no.norm_optimal.lambda = 0.5;
     pd.pd.kp = eilc_law_gain_scalar(0.6);
     pd.pd.kd = eilc_law_gain_scalar(0.25);
@@ -156,7 +165,7 @@ static void test_view_against_numpy(void **state)
     eilc_ltv sys = lti(N, 3, A, B, C, &D);
     eilc_law_settings s[6];
     s[0] = law_of(EILC_LAW_NORM_OPTIMAL);
-    s[0].norm_optimal.Wu[0] = 0.05;
+    wu(&s[0])[0] = 0.05;
     s[0].norm_optimal.lambda = 2.0;
     s[1] = s[0];
     s[1].q_filter = (eilc_qfilter_settings){.enabled = true, .cutoff = 8.0};

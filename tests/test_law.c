@@ -103,11 +103,12 @@ static void test_norm_optimal_is_the_existing_update(void **state)
         random_vec(&s, e, N * nz, 0.5);
         random_vec(&s, u, N * nu, 1.0);
         eilc_law_settings ls;
-        eilc_law_defaults(&ls, nu);
+        double ls_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+        eilc_law_defaults(&ls, nu, ls_Wu);
         ls.norm_optimal.lambda = 0.7;
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < nu; i++)
-                EILC_AT(ls.norm_optimal.Wu, nu, i, j) = i == j ? 0.2 : 0.05;
+                EILC_AT(ls_Wu, nu, i, j) = i == j ? 0.2 : 0.05;
         assert_int_equal(eilc_law_check(&ls, nu, nz, NULL), EILC_OK);
 
         for (int constant = 0; constant <= 1; constant++) {
@@ -175,8 +176,9 @@ static void test_norm_optimal_tags(void **state)
     random_vec(&s, u, 50, 1.0);
     void *ws = make_ws(EILC_LAW_NORM_OPTIMAL, &sys, true);
     eilc_law_settings s1, s2;
-    eilc_law_defaults(&s1, 1);
-    eilc_law_defaults(&s2, 1);
+    double s1_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX], s2_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+    eilc_law_defaults(&s1, 1, s1_Wu);
+    eilc_law_defaults(&s2, 1, s2_Wu);
     s2.norm_optimal.lambda = 5.0;
     eilc_law_problem p = {.sys = &sys, .e = e, .u = u, .Ts = 1, .tag = 0, .constant = true};
     assert_int_equal(eilc_law_update(ws, &s1, &p, a, NULL), EILC_OK);
@@ -228,7 +230,8 @@ static void check_pd(long N, int nu, int nz, long d, const eilc_law_gain *kp,
         ref[r] = a;
     }
     eilc_law_settings ls;
-    eilc_law_defaults(&ls, nu);
+    double ls_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+    eilc_law_defaults(&ls, nu, ls_Wu);
     ls.type = EILC_LAW_PD;
     ls.pd.kp = *kp;
     ls.pd.kd = *kd;
@@ -304,7 +307,8 @@ static void test_gradient_equals_dense(void **state)
             }
         }
         eilc_law_settings ls;
-        eilc_law_defaults(&ls, nu);
+        double ls_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+        eilc_law_defaults(&ls, nu, ls_Wu);
         ls.type = EILC_LAW_GRADIENT;
         if (nu == 1) {
             ls.gradient.beta = eilc_law_gain_scalar(0.3);
@@ -454,7 +458,9 @@ static void test_law_check_rules(void **state)
     eilc_error err = EILC_ERROR_INIT;
     eilc_law_settings s;
 
-    eilc_law_defaults(&s, 2);
+    double s_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+
+    eilc_law_defaults(&s, 2, s_Wu);
     assert_int_equal(eilc_law_check(&s, 2, 2, &err), EILC_OK);
     assert_string_equal(eilc_law_name(s.type), "norm_optimal");
     s.norm_optimal.lambda = -1;
@@ -463,12 +469,12 @@ static void test_law_check_rules(void **state)
     eilc_error_clear(&err);
     s.norm_optimal.lambda = 0; /* with Wu = 0.1 I: PD */
     assert_int_equal(eilc_law_check(&s, 2, 2, &err), EILC_OK);
-    memset(s.norm_optimal.Wu, 0, sizeof s.norm_optimal.Wu);
+    memset(s_Wu, 0, sizeof s_Wu);
     assert_int_equal(eilc_law_check(&s, 2, 2, &err), EILC_ERR_CONFIG);
     assert_non_null(strstr(eilc_error_text(&err), "not positive definite"));
     eilc_error_clear(&err);
 
-    eilc_law_defaults(&s, 2);
+    eilc_law_defaults(&s, 2, s_Wu);
     s.type = EILC_LAW_PD;
     assert_int_equal(eilc_law_check(&s, 2, 3, &err), EILC_ERR_CONFIG); /* scalar kp, kd */
     assert_int_equal(count_lines(&err), 2);
@@ -497,7 +503,7 @@ static void test_law_check_rules(void **state)
     s.q_filter.cutoff = 5;
     assert_int_equal(eilc_law_check(&s, 2, 3, &err), EILC_OK);
 
-    eilc_law_defaults(&s, 1);
+    eilc_law_defaults(&s, 1, s_Wu);
     s.type = EILC_LAW_GRADIENT;
     assert_int_equal(eilc_law_check(&s, 1, 2, &err), EILC_OK); /* beta is nu x nu */
     s.gradient.beta = (eilc_law_gain){.rows = 1, .cols = 2};
@@ -528,7 +534,8 @@ static void test_nonfinite_is_a_status(void **state)
     }
     e[12] = 1e308;
     eilc_law_settings s;
-    eilc_law_defaults(&s, 1);
+    double s_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+    eilc_law_defaults(&s, 1, s_Wu);
     s.type = EILC_LAW_PD;
     s.pd.kp = eilc_law_gain_scalar(10.0);
     eilc_law_problem p = {.sys = &sys, .e = e, .u = u, .Ts = 0.01};
@@ -560,7 +567,8 @@ static void test_divergence_ends_in_a_status(void **state)
         u[t] = 0.0;
     }
     eilc_law_settings s;
-    eilc_law_defaults(&s, 1);
+    double s_Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+    eilc_law_defaults(&s, 1, s_Wu);
     s.type = EILC_LAW_PD;
     s.pd.kp = eilc_law_gain_scalar(5.0);
     eilc_law_problem p = {.sys = &sys, .e = e, .u = u, .Ts = 0.01};

@@ -104,8 +104,15 @@ static bool value_text(const cfg_key *k, int p, int which, char *out, size_t cap
     case CFG_DOUBLE:
     case CFG_WEIGHT:
     case CFG_AMPLITUDE:
+    case CFG_GAIN:
         snprintf(out, cap, "%g", number);
         return true;
+    case CFG_BOUND: { /* a lower bound below the upper one */
+        const size_t len = strlen(k->key);
+        const bool lower = len > 4 && strcmp(k->key + len - 4, "_min") == 0;
+        snprintf(out, cap, "%g", lower ? -number : number);
+        return true;
+    }
     case CFG_INTEGER:
     case CFG_SEED: /* lo + 2: N = 4 leaves fir_length = 3 or 4 valid */
         snprintf(out, cap, "%lld", k->lo + 2 + which);
@@ -170,7 +177,8 @@ static bool value_text(const cfg_key *k, int p, int which, char *out, size_t cap
     case CFG_NOTE:
     case CFG_SPLICE:
     case CFG_CASE_ESTIMATOR:
-    case CFG_CUSTOM: /* plant.type plugin's: tests/plugins */
+    case CFG_MAPPING: /* its keys are given and tested one by one */
+    case CFG_CUSTOM:  /* plant.type plugin's: tests/plugins */
         break;
     }
     return false;
@@ -227,9 +235,30 @@ static bool in_file(const cfg_key *k, int p, const char *csv)
         return false;
     if (k->estimators || k->type == CFG_CASE_ESTIMATOR) /* tests/test_pf.c, test_est_keys */
         return false;
+    if (k->laws && !(k->laws & (1u << EILC_LAW_NORM_OPTIMAL)))
+        return false; /* the other laws' keys: test_config's test_law_keys */
     if (k->type == CFG_FILE)
         return csv != NULL;
     return !(csv && (k->flags & CFG_STEP)); /* not with reference.file */
+}
+
+/* The keys of mapping row k (a CFG_MAPPING) under `lead KEY:` at path ("ilc.constraints",
+ * "cases[0].constraints"), each on its own line indented by `indent`. */
+static void add_mapping(every_key_file *f, FILE *out, const rows_t *rows, const cfg_key *k, int p,
+                        const char *lead, const char *indent, const char *path)
+{
+    char prefix[96], kpath[PATH_CAP], value[512];
+    snprintf(prefix, sizeof prefix, "%s%s:", lead, k->key);
+    add_line(f, out, prefix, NULL, "");
+    for (size_t j = 0; j < rows->n; j++) {
+        const cfg_key *sk = rows->k[j];
+        if (sk->section != k->sub)
+            continue;
+        assert_true(value_text(sk, p, 0, value, sizeof value));
+        snprintf(prefix, sizeof prefix, "%s%s: ", indent, sk->key);
+        snprintf(kpath, sizeof kpath, "%s.%s", path, sk->key);
+        add_line(f, out, prefix, kpath, value);
+    }
 }
 
 /* Every key of plant type p (reference.file = csv instead of the step when csv is given). */
@@ -263,12 +292,21 @@ static void make_file(every_key_file *fp, int p, const char *csv)
                     const cfg_key *ck = rows.k[j];
                     if (ck->section != CFG_S_CASE || !in_file(ck, p, csv))
                         continue;
-                    assert_true(value_text(ck, p, 0, value, sizeof value));
-                    snprintf(prefix, sizeof prefix, "%s%s: ", lead, ck->key);
                     snprintf(path, sizeof path, "cases[0].%s", ck->key);
-                    add_line(&f, out, prefix, path, value);
+                    if (ck->type == CFG_MAPPING) {
+                        add_mapping(&f, out, &rows, ck, p, lead, "      ", path);
+                    } else {
+                        assert_true(value_text(ck, p, 0, value, sizeof value));
+                        snprintf(prefix, sizeof prefix, "%s%s: ", lead, ck->key);
+                        add_line(&f, out, prefix, path, value);
+                    }
                     lead = "    ";
                 }
+                continue;
+            }
+            cfg_key_path(path, sizeof path, k);
+            if (k->type == CFG_MAPPING) {
+                add_mapping(&f, out, &rows, k, p, "  ", "    ", path);
                 continue;
             }
             if (k->type == CFG_FILE)
@@ -276,7 +314,6 @@ static void make_file(every_key_file *fp, int p, const char *csv)
             else
                 assert_true(value_text(k, p, 0, value, sizeof value));
             snprintf(prefix, sizeof prefix, "  %s: ", k->key);
-            cfg_key_path(path, sizeof path, k);
             add_line(&f, out, prefix, path, value);
         }
     }
@@ -433,7 +470,7 @@ static void test_section_keys_are_the_schema(void **state)
         const char *path = write_file(p, NULL, &f);
         char saved[4200];
         snprintf(saved, sizeof saved, "%s", path);
-        for (int s = -1; s <= CFG_NSECTIONS; s++) {
+        for (int s = -1; s < CFG_NALLSECTIONS; s++) {
             const char *names[CFG_NSECTIONS + CFG_SECTION_MAX];
             size_t n;
             char ov[128];
@@ -499,7 +536,10 @@ static void test_hash_covers_every_key(void **state)
                 const cfg_key *k = rows.k[i];
                 /* with the file: reference.file (the rest is tested without; N must be the
                  * file's number of rows there) */
+                /* ilc.law: another law refuses the file's norm-optimal keys (test_config's
+                 * test_law_keys hashes the laws) */
                 if (!in_file(k, p, csv) || k->type == CFG_PLANT_TYPE || k->type == CFG_MODEL_TYPE ||
+                    k->type == CFG_MAPPING || (k->key && !strcmp(k->key, "law")) ||
                     (csv && k->type != CFG_FILE))
                     continue;
                 char key[PATH_CAP], ov[PATH_CAP + 4400], value[4300];

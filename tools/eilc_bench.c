@@ -281,6 +281,7 @@ static void do_potrf(bench *b)
 /* The learning laws (--laws): one update of each, through eilc_law_update, on the trial's
  * linearisation; T and W change every trial (the joint), so nothing is kept between updates. */
 static eilc_law_settings law_s;
+static double law_wu[1];
 static void *law_ws[EILC_LAW_COUNT];
 static void law_update(bench *b)
 {
@@ -320,7 +321,7 @@ static int bench_laws(const long *sizes, int nsizes)
             }
         const double min_s = N >= 2000 ? 1.0 : 0.3;
         double t[6];
-        eilc_law_defaults(&law_s, 1);
+        eilc_law_defaults(&law_s, 1, law_wu);
         t[0] = best_time(law_update, NULL, &b, min_s);
         law_s.solver = EILC_SOLVER_RICCATI;
         t[1] = best_time(law_update, NULL, &b, min_s);

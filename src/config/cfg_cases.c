@@ -9,6 +9,7 @@
 #include "config/cfg_keys.h"
 #include "schema/cfg_matrix.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,6 +47,55 @@ static void check_weights(cfg_ctx *x, const eilc_case *k, const char *path, cons
     snprintf(value, sizeof value, "Wu = %.17g, lambda = %.17g", k->Wu.value, k->lambda);
     cfg_report_mark(x, at ? at->mark : fallback, path, value,
                     "Wu + lambda must be > 0 (at least one of them positive)%s", from);
+}
+
+/* Does case k's law weight the error (norm_optimal, gradient: weighting, We)? */
+static bool weights_error(const eilc_case *k)
+{
+    return k->law == EILC_LAW_NORM_OPTIMAL || k->law == EILC_LAW_GRADIENT;
+}
+
+/* The rules of case k's learning law that no single key can check (path: "ilc" or "cases[i]";
+ * v: what its section gave; at: where to report what it left out): gradient's beta is given;
+ * pd's gains as numbers need nu = nz; pd's lead is within the trial. */
+static void check_law(cfg_ctx *x, const eilc_case *k, const eilc_config *c, const cfg_values *v,
+                      const char *path, yt_mark at)
+{
+    char kpath[PATH_CAP];
+    const cfg_value *law = cfg_value_of(v, "law");
+    const yt_mark where = law && law->node ? law->node->mark : at;
+    if (k->law == EILC_LAW_GRADIENT && k->beta.rows == 0 && isnan(k->beta.value)) {
+        cfg_child_path(kpath, path, "beta");
+        cfg_report_mark(x, where, kpath, NULL,
+                        "required with law gradient: the step beta of u_{k+1} = u_k + beta T'W e "
+                        "(it converges for 0 < beta < 2 / |T'WT|: `eilc analyze` prints |T'WT| "
+                        "of the noise-free trial)");
+    }
+    if (k->law == EILC_LAW_PD && x->nu >= 0 && x->nz >= 0 && x->nu != x->nz) {
+        static const char *const gains[2] = {"kp", "kd"};
+        for (int g = 0; g < 2; g++) {
+            const eilc_law_gain *gain = g ? &k->kd : &k->kp;
+            if (gain->rows > 0 || gain->value == 0.0)
+                continue;
+            const cfg_value *given = cfg_value_of(v, gains[g]);
+            cfg_child_path(kpath, path, gains[g]);
+            cfg_report_mark(x, given && given->node ? given->node->mark : where, kpath,
+                            cfg_num(gain->value),
+                            "a number is that multiple of the identity, which needs nu = nz, but "
+                            "nu = %d and nz = %d; give an nu x nz matrix",
+                            x->nu, x->nz);
+        }
+    }
+    if (k->law == EILC_LAW_PD && k->lead >= c->N) {
+        const cfg_value *given = cfg_value_of(v, "lead");
+        char value[32];
+        snprintf(value, sizeof value, "%ld", k->lead);
+        cfg_child_path(kpath, path, "lead");
+        cfg_report_mark(x, given && given->node ? given->node->mark : where, kpath, value,
+                        "must be below sampling.N = %ld: e(t + lead) is outside the trial for "
+                        "every t, so nothing would be learnt",
+                        c->N);
+    }
 }
 
 /* A valid case name not used by an earlier case. */
@@ -166,9 +216,12 @@ static void read_cases(cfg_ctx *x, const yt_node *list, eilc_config *c, bool ilc
         }
         bool wu_ok = wu->node ? wu->ok : ilc_wu_ok;
         bool lambda_ok = lambda->node ? lambda->ok : ilc_lambda_ok;
-        if (item->kind == YT_MAPPING && wu_ok && lambda_ok)
+        if (item->kind == YT_MAPPING && wu_ok && lambda_ok &&
+            cases[i].law == EILC_LAW_NORM_OPTIMAL)
             check_weights(x, &cases[i], path, wu->node, lambda->node, item, item->mark, true);
-        if (item->kind == YT_MAPPING) {
+        if (item->kind == YT_MAPPING)
+            check_law(x, &cases[i], c, &v, path, item->mark);
+        if (item->kind == YT_MAPPING && weights_error(&cases[i])) {
             if (!w->node) {
                 *inherits = *inherits || !cases[i].has_estimator; /* else checked with it */
             } else if (check_cov && !cases[i].has_estimator && w->ok &&
@@ -201,9 +254,10 @@ void cfg_read_cases(cfg_ctx *x, const yt_node *list, const yt_node *ilc_node, co
         char *name = c->cases[0].name;
         c->cases[0] = c->ilc;
         c->cases[0].name = name;
-        if (wu->ok && lambda->ok)
+        if (wu->ok && lambda->ok && c->ilc.law == EILC_LAW_NORM_OPTIMAL)
             check_weights(x, &c->ilc, "ilc", wu->node, lambda->node, ilc_node, root, false);
-        inherits = true;
+        check_law(x, &c->ilc, c, ilc, "ilc", ilc_node ? ilc_node->mark : root);
+        inherits = weights_error(&c->ilc);
     }
     if (check_cov && inherits && weighting->ok && c->ilc.weighting == EILC_WEIGHTING_COVARIANCE)
         report_no_covariance(x, weighting->node, etype ? etype->mark : root, "ilc.weighting",

@@ -18,32 +18,72 @@
 /* clang-format off */
 #define AT(field) .base = CFG_IN_CONFIG, .offset = offsetof(eilc_config, field)
 
-/* The keys of a case; the ilc section has the same ones (but `name`) and gives a case what it
- * leaves out. We comes last in messages but is written after lambda.
- * X(key, the row's other fields) */
-#define CASE_KEYS(X)                                                                               \
-    X("Wu", .type = CFG_WEIGHT, .offset = offsetof(eilc_case, Wu), .range = R_NONNEGATIVE,         \
-      .rdim = CFG_D_NU, .def = "0.1", .allowed = "≥ 0, or an nu×nu symmetric PSD matrix",         \
-      .help = "input weight")                                                                      \
-    X("lambda", .type = CFG_DOUBLE, .offset = offsetof(eilc_case, lambda),                         \
-      .range = R_NONNEGATIVE, .def = "1.0", .allowed = "≥ 0; λ > 0 or Wu positive definite",      \
-      .help = "step weight λ")                                                                     \
-    X("weighting", .type = CFG_ENUM, .offset = offsetof(eilc_case, weighting),                     \
-      .names = eilc_weighting_names, .nnames = EILC_WEIGHTING_COUNT, .def = "covariance",          \
-      .help = "error weight Σe(t)⁻¹ (20), i.e. 1/P11(t\\|t) for the joint, or We")                 \
-    X("scale_weights", .type = CFG_BOOL, .offset = offsetof(eilc_case, scale_weights),             \
-      .def = "true", .help = "divide the weights by their value at t = 0 (Section 6)")             \
-    X("solver", .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
-      .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .def = "lifted",                    \
-      .help = "see [Solvers](#solvers)")                                                           \
-    X("We", .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
-      .rdim = CFG_D_NZ, .after = "lambda", .def = "1",                                             \
-      .allowed = "> 0, or an nz×nz symmetric PD matrix",                                           \
-      .help = "the error weight with `weighting: identity`")
+/* The learning laws a row belongs to (cfg_key.laws). */
+#define L_NO (1u << EILC_LAW_NORM_OPTIMAL)
+#define L_PD (1u << EILC_LAW_PD)
+#define L_GR (1u << EILC_LAW_GRADIENT)
 
-#define ILC_KEY(k, ...) {.key = k, .section = CFG_S_ILC, .base = CFG_IN_CASE, __VA_ARGS__},
-#define CASE_KEY(k, ...)                                                                           \
-    {.key = k, .section = CFG_S_CASE, .base = CFG_IN_CASE, .flags = CFG_GROUPED, __VA_ARGS__},
+/* The keys of a case; the ilc section has the same ones (but `name`) and gives a case what it
+ * leaves out. We comes last in messages but is written after lambda; the learning law's keys
+ * come after the norm-optimal update's.
+ * X(key, flags, the row's other fields) */
+#define CASE_KEYS(X)                                                                               \
+    X("Wu", 0, .type = CFG_WEIGHT, .offset = offsetof(eilc_case, Wu), .range = R_NONNEGATIVE,         \
+      .laws = L_NO, .rdim = CFG_D_NU, .def = "0.1",                                                \
+      .allowed = "≥ 0, or an nu×nu symmetric PSD matrix", .help = "input weight")                 \
+    X("lambda", 0, .type = CFG_DOUBLE, .offset = offsetof(eilc_case, lambda),                         \
+      .range = R_NONNEGATIVE, .laws = L_NO, .def = "1.0",                                          \
+      .allowed = "≥ 0; λ > 0 or Wu positive definite", .help = "step weight λ")                   \
+    X("weighting", 0, .type = CFG_ENUM, .offset = offsetof(eilc_case, weighting),                     \
+      .names = eilc_weighting_names, .nnames = EILC_WEIGHTING_COUNT, .laws = L_NO | L_GR,          \
+      .def = "covariance",                                                                         \
+      .help = "error weight Σe(t)⁻¹ (20), i.e. 1/P11(t\\|t) for the joint, or We")                 \
+    X("scale_weights", 0, .type = CFG_BOOL, .offset = offsetof(eilc_case, scale_weights),             \
+      .laws = L_NO | L_GR, .def = "true",                                                          \
+      .help = "divide the weights by their value at t = 0 (Section 6)")                            \
+    X("solver", 0, .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
+      .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .laws = L_NO | L_GR,                \
+      .def = "lifted", .help = "see [Solvers](numerics.md#solvers)")                               \
+    X("We", 0, .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
+      .laws = L_NO | L_GR, .rdim = CFG_D_NZ, .after = "lambda", .def = "1",                        \
+      .allowed = "> 0, or an nz×nz symmetric PD matrix",                                           \
+      .help = "the error weight with `weighting: identity`")                                       \
+    X("law", CFG_IF_SET, .type = CFG_ENUM, .offset = offsetof(eilc_case, law), .names = eilc_law_names,        \
+      .nnames = EILC_LAW_COUNT, .def = "norm_optimal",                        \
+      .help = "the learning law: the norm-optimal update (33), or the classic PD-type or "         \
+              "gradient ILC ([Learning laws](laws.md))")                                           \
+    X("kp", 0, .type = CFG_GAIN, .offset = offsetof(eilc_case, kp), .laws = L_PD, .rdim = CFG_D_NU,   \
+      .cdim = CFG_D_NZ, .def = "0", .allowed = "a number, or an nu×nz matrix",                     \
+      .help = "`pd`: gain on e(t+d)")                                                              \
+    X("kd", 0, .type = CFG_GAIN, .offset = offsetof(eilc_case, kd), .laws = L_PD, .rdim = CFG_D_NU,   \
+      .cdim = CFG_D_NZ, .def = "0", .allowed = "a number, or an nu×nz matrix",                     \
+      .help = "`pd`: gain on e(t+d) − e(t+d−1)")                                                   \
+    X("lead", 0, .type = CFG_INTEGER, .offset = offsetof(eilc_case, lead), .laws = L_PD, .lo = 0,     \
+      .hi = 10000000, .def = "1", .unit = "samples",                                               \
+      .help = "`pd`: the lead d (the plant's relative degree: u(t) first shows in z(t+d))")        \
+    X("beta", CFG_REQUIRED, .type = CFG_GAIN, .offset = offsetof(eilc_case, beta), .laws = L_GR,                 \
+      .rdim = CFG_D_NU, .cdim = CFG_D_NU, .def = "required",                \
+      .allowed = "a number, or an nu×nu matrix",                                                   \
+      .help = "`gradient`: the step β of u + β T'We")                                              \
+    X("q_filter", 0, .type = CFG_MAPPING, .offset = offsetof(eilc_case, q_filter.enabled),            \
+      .sub = CFG_S_QFILTER, .def = "none", .allowed = "a mapping: `cutoff`",                       \
+      .help = "the zero-phase Q filter applied to u_{k+1}, any law")                               \
+    X("constraints", 0, .type = CFG_MAPPING, .offset = offsetof(eilc_case, has_constraints),          \
+      .laws = L_NO, .sub = CFG_S_CONSTRAINTS, .def = "none",                                       \
+      .allowed = "a mapping: `u_min`, `u_max`, `du_max`, `z_min`, `z_max`",                        \
+      .help = "bounds of the update (a case's mapping replaces the section's) "                    \
+              "([Constraints](constraints.md))")
+
+/* The keys of the mappings in the ilc section and in a case. */
+#define IN_CASE(field) .base = CFG_IN_CASE, .offset = offsetof(eilc_case, field)
+#define BOUND_KEY(k, field, dim, rng, u, list, what)                                               \
+    {.key = k, .section = CFG_S_CONSTRAINTS, IN_CASE(field), .type = CFG_BOUND, .range = rng,      \
+     .rdim = dim, .def = "none", .unit = u, .allowed = list, .help = what}
+
+#define ILC_KEY(k, f, ...)                                                                         \
+    {.key = k, .section = CFG_S_ILC, .base = CFG_IN_CASE, .flags = (f), __VA_ARGS__},
+#define CASE_KEY(k, f, ...)                                                                        \
+    {.key = k, .section = CFG_S_CASE, .base = CFG_IN_CASE, .flags = CFG_GROUPED | (f), __VA_ARGS__},
 #define SPLICE(s, what) {.section = s, .type = CFG_SPLICE, .splice = what},
 
 static const cfg_key common_keys[] = {
@@ -102,6 +142,19 @@ static const cfg_key common_keys[] = {
     {.key = "iterations", .section = CFG_S_ILC, AT(iterations), .type = CFG_INTEGER, .lo = 0,
      .hi = 1000000, .def = "100", .help = "K: trials k = 0..K are run"},
     CASE_KEYS(ILC_KEY)
+    BOUND_KEY("u_min", u_min, CFG_D_NU, R_ANY, "u", "a number, or a list of nu",
+              "u_min ≤ u_{k+1}(t), t = 0..N−1"),
+    BOUND_KEY("u_max", u_max, CFG_D_NU, R_ANY, "u", "a number, or a list of nu",
+              "u_{k+1}(t) ≤ u_max"),
+    BOUND_KEY("du_max", du_max, CFG_D_NU, R_POSITIVE, "u/s", "> 0: a number, or a list of nu",
+              "\\|u_{k+1}(t) − u_{k+1}(t−1)\\| ≤ du_max·Ts, t = 1..N−1"),
+    BOUND_KEY("z_min", z_min, CFG_D_NZ, R_ANY, "z", "a number, or a list of nz",
+              "z_min ≤ ẑ_k(t) + [T(u_{k+1} − u_k)](t), t = 1..N−1: the predicted output"),
+    BOUND_KEY("z_max", z_max, CFG_D_NZ, R_ANY, "z", "a number, or a list of nz",
+              "the predicted output ≤ z_max"),
+    {.key = "cutoff", .section = CFG_S_QFILTER, IN_CASE(q_filter.cutoff), .type = CFG_DOUBLE,
+     .range = R_POSITIVE, .flags = CFG_REQUIRED, .def = "required", .unit = "Hz",
+     .help = "corner frequency f_c of each pass: a = exp(−2π f_c Ts)"},
 
     /* montecarlo */
     {.key = "runs", .section = CFG_S_MONTECARLO, AT(runs), .type = CFG_INTEGER, .lo = 1,
@@ -116,9 +169,9 @@ static const cfg_key common_keys[] = {
     /* cases */
     {.key = NULL, .section = CFG_S_CASES, .type = CFG_CASES, .def = "one case `default`",
      .allowed = "non-empty list",
-     .help = "each item may set `name`, `Wu`, `lambda`, `weighting`, `scale_weights`, `solver`, "
-             "`We`, `estimator`; what it leaves out comes from `ilc` (`estimator`: from the "
-             "estimator section)"},
+     .help = "each item may set `name`, the keys of `ilc` but `iterations`, and `estimator`; "
+             "what it leaves out comes from `ilc` (`estimator`: from the estimator section; a "
+             "case's `constraints` or `q_filter` replaces the section's whole)"},
     {.key = "name", .section = CFG_S_CASE, .base = CFG_IN_CASE, .type = CFG_NAME,
      .offset = offsetof(eilc_case, name), .flags = CFG_GROUPED,
      .def = "`case1`, `case2`, … by position", .allowed = "a string of at most 200 bytes",
@@ -276,9 +329,10 @@ static int view_dim(const void *ctx, const cfg_key *k, int d)
 cfg_view cfg_view_of(eilc_config *c, eilc_case *kase, eilc_estimator_spec *est)
 {
     eilc_estimator_spec *spec = est ? est : &c->estimator;
-    cfg_view v = {.dim = view_dim, .ctx = c, .estimator = spec->type};
+    eilc_case *cs = kase ? kase : &c->ilc;
+    cfg_view v = {.dim = view_dim, .ctx = c, .estimator = spec->type, .law = cs->law};
     v.base[CFG_IN_CONFIG] = c;
-    v.base[CFG_IN_CASE] = kase ? kase : &c->ilc;
+    v.base[CFG_IN_CASE] = cs;
     v.base[CFG_IN_PLANT] = c->plant;
     v.base[CFG_IN_FILTER] = &c->filter;
     v.base[CFG_IN_ESTIMATOR] = spec;
@@ -307,14 +361,93 @@ void cfg_report_other_estimator(cfg_ctx *x, const cfg_key *k, const yt_node *n, 
                     list, eilc_estimator_name(t), names[0]);
 }
 
+/* The law a section of a case's keys is read with: `law` given in map (-1 when its value is
+ * not a law's name: then every law's keys are read, and the value is reported as the section
+ * is read), else what the case already has (inherited from ilc, or the default). */
+static int law_of_map(const yt_node *map, const eilc_case *kase)
+{
+    const yt_node *n = map && map->kind == YT_MAPPING ? cfg_find_key(map, "law") : NULL;
+    if (!n)
+        return kase->law;
+    for (int l = 0; n->kind == YT_SCALAR && n->text && l < EILC_LAW_COUNT; l++)
+        if (strcmp(n->text, eilc_law_name((eilc_law_type)l)) == 0)
+            return l;
+    return -1;
+}
+
+/* The bounds just read into constraints (out: what the mapping held): every lower bound at or
+ * below its upper one, component by component (a number stands for every component). */
+static void check_bounds(cfg_ctx *x, const cfg_values *out, const cfg_view *v, const char *path)
+{
+    static const char *const pairs[2][2] = {{"u_min", "u_max"}, {"z_min", "z_max"}};
+    for (int p = 0; p < 2; p++) {
+        const cfg_value *lo = cfg_value_of(out, pairs[p][0]), *hi = cfg_value_of(out, pairs[p][1]);
+        if (!lo || !hi || !lo->node || !hi->node || !lo->ok || !hi->ok)
+            continue;
+        const eilc_bound *a = cfg_key_ptr(lo->key, v), *b = cfg_key_ptr(hi->key, v);
+        const int n = a->n > b->n ? a->n : b->n;
+        for (int i = 0; i < (n ? n : 1); i++) {
+            const double l = a->v[a->n ? i : 0], h = b->v[b->n ? i : 0];
+            if (l <= h)
+                continue;
+            char kpath[PATH_CAP], comp[48] = "";
+            cfg_child_path(kpath, path, pairs[p][1]);
+            if (n > 0)
+                snprintf(comp, sizeof comp, " in component %d", i + 1);
+            cfg_report_flow(x, hi->node, kpath, "is below %s%s (%s < %s): no input meets both",
+                            pairs[p][0], comp, cfg_num(h), cfg_num(l));
+            break;
+        }
+    }
+}
+
+/* The mapping of row k (a CFG_MAPPING) given as n at path: its keys replace what the case had
+ * (a case's mapping replaces the section's: every key of it back to its default first), read
+ * with the case's view. The row's flag says whether the mapping holds a key; a key marked
+ * CFG_REQUIRED must be given in a mapping that holds any. */
+static void read_mapping(cfg_ctx *x, const cfg_key *k, const yt_node *n, const eilc_config *c,
+                         const char *path, const cfg_view *v)
+{
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t nk = cfg_section_keys(k->sub, c->plant_type, keys, CFG_SECTION_MAX);
+    for (size_t i = 0; i < nk; i++)
+        cfg_store_default(keys[i], cfg_key_ptr(keys[i], v));
+    bool *given = cfg_key_ptr(k, v);
+    *given = false;
+    cfg_values out;
+    cfg_read_section(x, n, k->sub, keys, nk, path, v, NULL, cfg_report_other_estimator, &out);
+    for (size_t i = 0; i < out.n; i++)
+        *given = *given || out.v[i].node != NULL;
+    for (size_t i = 0; *given && i < out.n; i++)
+        if ((out.v[i].key->flags & CFG_REQUIRED) && !out.v[i].node) {
+            char kpath[PATH_CAP];
+            cfg_child_path(kpath, path, out.v[i].key->key);
+            cfg_report_mark(x, n->mark, kpath, NULL, "required in %s (%s)", path,
+                            out.v[i].key->help);
+        }
+    if (k->sub == CFG_S_CONSTRAINTS)
+        check_bounds(x, &out, v, path);
+}
+
 void cfg_read_config_section(cfg_ctx *x, const yt_node *map, cfg_section s, eilc_config *c,
                              eilc_case *kase, const char *path, const cfg_keyhint *h,
                              cfg_values *out)
 {
     const cfg_key *keys[CFG_SECTION_MAX];
     const size_t n = cfg_section_keys(s, c->plant_type, keys, CFG_SECTION_MAX);
-    const cfg_view v = cfg_view_of(c, kase, NULL);
+    cfg_view v = cfg_view_of(c, kase, NULL);
+    if (s == CFG_S_ILC || s == CFG_S_CASE)
+        v.law = law_of_map(map, kase ? kase : &c->ilc);
     cfg_read_section(x, map, s, keys, n, path, &v, h, cfg_report_other_estimator, out);
+    /* the mappings within the section, read with what the section set (its law) */
+    for (size_t i = 0; i < out->n; i++) {
+        const cfg_value *val = &out->v[i];
+        if (val->key->type != CFG_MAPPING || !val->node || !val->ok)
+            continue;
+        char kpath[PATH_CAP];
+        cfg_child_path(kpath, path, val->key->key);
+        read_mapping(x, val->key, val->node, c, kpath, &v);
+    }
 }
 
 char *cfg_default_csv_path(const char *file)

@@ -24,6 +24,7 @@
 #include "eilc/error.h"
 #include "estimators/estimator.h"
 #include "ilc/ilc.h"
+#include "ilc/law.h"
 #include "schema/cfg_rows.h"
 
 /** One ILC case (a row of the paper's Table 1). */
@@ -35,6 +36,17 @@ typedef struct {
     eilc_weighting weighting; ///< error weight: Sigma_e(t)^-1 or We
     bool scale_weights;       ///< divide the weights by their value at t = 0
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
+    /* the learning law (ilc/law.h) and its settings; a law's keys are read only with it */
+    int law;                          ///< eilc_law_type; norm_optimal by default
+    eilc_law_gain kp, kd;             ///< pd: gains on e(t+d) and its difference
+    long lead;                        ///< pd: d [samples]
+    eilc_law_gain beta;               ///< gradient: the step (NaN until given: required)
+    eilc_qfilter_settings q_filter;   ///< the zero-phase low-pass on u_{k+1}, any law (enabled:
+                                      ///< the mapping q_filter given)
+    /** constraints given: the bounds of the update (norm_optimal); a case's mapping replaces
+     *  the ilc section's */
+    bool has_constraints;
+    eilc_bound u_min, u_max, du_max, z_min, z_max;
     /** the case's own estimator (`cases[].estimator`) on the same plant noise; what the filter
      *  assumes (Q, R, P0, x0) is the estimator section's */
     bool has_estimator;

@@ -52,6 +52,8 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return false;
     if (k->estimators && !(k->estimators & (1u << est->type)))
         return false; /* a key of another estimator (ukf, pf) */
+    if (k->laws && !(k->laws & (1u << (kase ? kase : &c->ilc)->law)))
+        return false; /* a key of another learning law */
     if ((canonical && (k->flags & CFG_UNHASHED)) ||
         ((k->flags & CFG_STEP) && c->reference_file.path))
         return false;
@@ -73,6 +75,11 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return !(k->flags & CFG_IF_SET) || !cfg_at_default(k, &v);
     case CFG_CASE_ESTIMATOR:
         return kase && kase->has_estimator;
+    case CFG_BOUND:
+        return ((const eilc_bound *)cfg_key_ptr(k, &v))->given;
+    case CFG_MAPPING: /* a case's empty one only where it replaces the section's */
+        return *(const bool *)cfg_key_ptr(k, &v) ||
+               (kase && *(const bool *)((const char *)&c->ilc + k->offset));
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
         const eilc_plant_config pc = eilc_config_plant(c);
@@ -108,6 +115,27 @@ static void put_case_estimator(cfg_writer *w, const eilc_config *c, const eilc_c
     }
 }
 
+/* A mapping's keys (row k, a CFG_MAPPING) under `lead KEY:`, or `lead KEY: {}` when it holds
+ * none (a case's, replacing the section's). */
+static void put_mapping(cfg_writer *w, const cfg_key *k, const eilc_config *c,
+                        const eilc_case *kase, const char *lead, const char *indent,
+                        bool canonical)
+{
+    const cfg_key *keys[CFG_SECTION_MAX];
+    const size_t n = cfg_section_keys(k->sub, c->plant_type, keys, CFG_SECTION_MAX);
+    const cfg_view v = view_of(c, kase, NULL);
+    if (!*(const bool *)cfg_key_ptr(k, &v)) {
+        cfg_put(w, "%s%s: {}\n", lead, k->key);
+        return;
+    }
+    char inner[32];
+    snprintf(inner, sizeof inner, "%s  ", indent);
+    cfg_put(w, "%s%s:\n", lead, k->key);
+    for (size_t i = 0; i < n; i++)
+        if (is_written(keys[i], c, kase, &c->estimator, canonical))
+            put_key(w, keys[i], c, kase, &c->estimator, inner, inner, canonical);
+}
+
 /* Key k's line(s): lead before the key, indent for the lines under it. */
 static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const eilc_case *kase,
                     const eilc_estimator_spec *est, const char *lead, const char *indent,
@@ -131,6 +159,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_CASE_ESTIMATOR:
         put_case_estimator(w, c, kase, lead, indent, canonical);
+        break;
+    case CFG_MAPPING:
+        put_mapping(w, k, c, kase, lead, indent, canonical);
         break;
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);

@@ -19,7 +19,7 @@ size_t eilc_experiment_analyze_bytes(const eilc_config *cfg)
         ->sizes(&pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), &d);
     const size_t sn = (size_t)cfg->N * (size_t)d.nu, sm = (size_t)cfg->N * (size_t)d.nz;
     /* the worker (H, and Mt unless in place), the copy Gc, Mt apart when in place, vectors */
-    return worker_bytes(cfg, true, false) + sizeof(double) * (sn * sn + sn * sm + 2 * sn + 2 * sm);
+    return worker_bytes(cfg, true, true) + sizeof(double) * (sn * sn + sn * sm + 2 * sn + 2 * sm);
 }
 
 eilc_status worker_gram(worker *w, int c, const eilc_ltv *sys, double *rhs, eilc_error *err)
@@ -66,12 +66,15 @@ eilc_status worker_lambda_min(worker *w, int c, double *Gc, double *ev, double *
      * cannot resolve the smallest eigenvalue below its rounding (eps |G|, large when the weights
      * span many decades) that bound stands, and sigma_max stays the bound of Theorem 4 */
     const double *Wu = w->p->cases[c].Wu;
-    double wev[EILC_WEIGHT_DIM_MAX], wsq[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX];
-    double wwork[3 * EILC_WEIGHT_DIM_MAX];
-    memcpy(wsq, Wu, sizeof(double) * (size_t)nu * (size_t)nu);
-    *wmin = eilc_sym_eigenvalues_work(nu, wsq, wev, wwork, 3 * EILC_WEIGHT_DIM_MAX) == EILC_OK
+    const size_t snu = (size_t)nu;
+    double *wsq = eilc_alloc(snu * snu + 4 * snu), *wev = wsq ? wsq + snu * snu : NULL;
+    if (!wsq)
+        return EILC_ERR_NOMEM;
+    memcpy(wsq, Wu, sizeof(double) * snu * snu);
+    *wmin = eilc_sym_eigenvalues_work(nu, wsq, wev, wev + snu, 3 * nu) == EILC_OK
                 ? fmax(wev[0], 0.0)
                 : 0.0;
+    eilc_free(wsq);
     *lmin = fmax(ev[0], *wmin);
     return EILC_OK;
 }
@@ -86,7 +89,7 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
     const int nu = p->plant.sizes.nu, nz = p->plant.sizes.nz;
     const double *r = p->r;
     worker w; /* with the lifted matrices (H, Mt), whatever the case's solver */
-    eilc_status st = worker_init(&w, p, true, false);
+    eilc_status st = worker_init(&w, p, true, true);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for the lifted matrices of N = %ld", N);
     worker_select(&w, c);

@@ -13,12 +13,7 @@
 
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
-    bool lifted = false, riccati = false;
-    for (int c = 0; c < cfg->ncases; c++) {
-        lifted = lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
-        riccati = riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
-    }
-    return worker_bytes(cfg, lifted, riccati);
+    return worker_bytes(cfg, false, true);
 }
 
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
@@ -133,7 +128,7 @@ static void *worker_main(void *argp)
     volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
     worker w;
     eilc_error_clear(&arg->err);
-    arg->status = worker_init(&w, sh->p, sh->p->lifted, sh->p->riccati);
+    arg->status = worker_init(&w, sh->p, false, true);
     if (arg->status != EILC_OK) {
         pthread_mutex_lock(&sh->lock);
         if (!sh->failed) {
@@ -201,7 +196,8 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
      * plant) keep the factor of H from run to run of the same case, so there the jobs go case
      * by case: each worker factors once per case. Run 0 is recomputed when its traces are
      * wanted. */
-    bool case_major = p->est_dims[0].constant && p->lifted;
+    bool case_major = p->est_dims[0].constant && (p->law_dims[EILC_LAW_NORM_OPTIMAL].lifted ||
+                                                  p->law_dims[EILC_LAW_GRADIENT].lifted);
     for (long i = 0; i < (long)res->ncases * res->runs; i++) {
         int c = case_major ? (int)(i / res->runs) : (int)(i % res->ncases);
         long m = res->run0 + (case_major ? i % res->runs : i / res->ncases);

@@ -6,6 +6,7 @@
 #include "experiment/experiment.h"
 #include "experiment/reference.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -41,24 +42,67 @@ eilc_status eilc_experiment_reference(const eilc_config *cfg, int nz, double *r)
     return EILC_OK;
 }
 
-/* The case's input weight as an nu x nu matrix (Wu I for a scalar Wu), and its error weight for
- * `weighting: identity` (none: the identity, We = 1). */
-static void case_weights(const eilc_case *cs, int nu, int nz, worker_case *wc)
+/* A bound as a vector of n components (a number for every one; +-INFINITY, `open`, when
+ * absent), and the pointer the update reads it through (NULL when absent). */
+static const double *bound_vector(const eilc_bound *b, int n, double open, double *v)
+{
+    for (int i = 0; i < n; i++)
+        v[i] = !b->given ? open : b->n ? b->v[i] : b->v[0];
+    return b->given ? v : NULL;
+}
+
+/* Case cs as the update takes it: its input weight as an nu x nu matrix (Wu I for a number),
+ * its error weight for `weighting: identity` (none: the identity, We = 1), its bounds as
+ * vectors, and its learning law with their settings; the law's and the bounds' rules checked
+ * (the configuration's own rules have been, at load). */
+static eilc_status case_setup(const eilc_config *cfg, const eilc_case *cs, int nu, int nz,
+                              worker_case *wc, eilc_error *err)
 {
     memset(wc, 0, sizeof *wc);
+    const size_t su = (size_t)nu, sz = (size_t)nz;
+    const size_t sizes[7] = {su * su, sz * sz, su, su, su, sz, sz};
+    double **const parts[7] = {&wc->Wu, &wc->We, &wc->u_min, &wc->u_max,
+                               &wc->du_max, &wc->z_min, &wc->z_max};
+    if (!(wc->block = eilc_alloc_parts(7, sizes, parts)))
+        return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the cases' weights");
+    memset(wc->Wu, 0, sizeof(double) * su * su);
+    memset(wc->We, 0, sizeof(double) * sz * sz);
     if (cs->Wu.dim > 0)
-        memcpy(wc->Wu, cs->Wu.mat, sizeof(double) * (size_t)nu * (size_t)nu);
+        memcpy(wc->Wu, cs->Wu.mat, sizeof(double) * su * su);
     else
         for (int i = 0; i < nu; i++)
             EILC_AT(wc->Wu, nu, i, i) = cs->Wu.value;
     if (cs->We.dim > 0) {
-        memcpy(wc->We, cs->We.mat, sizeof(double) * (size_t)nz * (size_t)nz);
+        memcpy(wc->We, cs->We.mat, sizeof(double) * sz * sz);
         wc->has_We = true;
     } else if (cs->We.value != 1.0) {
         for (int i = 0; i < nz; i++)
             EILC_AT(wc->We, nz, i, i) = cs->We.value;
         wc->has_We = true;
     }
+    eilc_law_settings *l = &wc->law;
+    l->type = (eilc_law_type)cs->law;
+    l->solver = cs->solver;
+    l->norm_optimal.Wu = wc->Wu;
+    l->norm_optimal.lambda = cs->lambda;
+    if (cs->law == EILC_LAW_NORM_OPTIMAL && cs->has_constraints) {
+        eilc_qp_bounds *b = &l->norm_optimal.bounds;
+        b->u_min = bound_vector(&cs->u_min, nu, -INFINITY, wc->u_min);
+        b->u_max = bound_vector(&cs->u_max, nu, INFINITY, wc->u_max);
+        b->du_max = bound_vector(&cs->du_max, nu, INFINITY, wc->du_max);
+        b->z_min = bound_vector(&cs->z_min, nz, -INFINITY, wc->z_min);
+        b->z_max = bound_vector(&cs->z_max, nz, INFINITY, wc->z_max);
+        b->Ts = cfg->Ts;
+    }
+    l->pd.kp = cs->kp;
+    l->pd.kd = cs->kd;
+    l->pd.lead = cs->lead;
+    l->gradient.beta = cs->beta;
+    l->q_filter = cs->q_filter;
+    eilc_status st = eilc_law_check(l, nu, nz, err);
+    if (st == EILC_OK)
+        st = eilc_qp_bounds_check(&l->norm_optimal.bounds, nu, nz, err);
+    return st == EILC_OK ? st : eilc_error_prefix(err, "case '%s': ", cs->name);
 }
 
 /* rho_k = |e_k| / |e_0| needs a first trial with an error: a reference the plant already
@@ -153,10 +197,7 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
     p->cfg = cfg;
     p->pc = eilc_config_plant(cfg);
-    for (int c = 0; c < cfg->ncases; c++) {
-        p->lifted = p->lifted || cfg->cases[c].solver == EILC_SOLVER_LIFTED;
-        p->riccati = p->riccati || cfg->cases[c].solver == EILC_SOLVER_RICCATI;
-    }
+    worker_law_dims(cfg, p->law_dims, p->law_used);
     eilc_status st = eilc_plant_prepare(
         cfg->plant_type, &p->pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type),
         &p->plant, err);
@@ -174,9 +215,9 @@ eilc_status eilc_experiment_prepare(const eilc_config *cfg, eilc_prepared **out,
         eilc_experiment_prepared_free(p);
         return eilc_error_set(err, st, "out of memory for the reference (N = %ld)", cfg->N);
     }
-    for (int c = 0; c < cfg->ncases; c++)
-        case_weights(&cfg->cases[c], d->nu, d->nz, &p->cases[c]);
-    if ((st = check_first_error(p, err)) != EILC_OK) {
+    for (int c = 0; st == EILC_OK && c < cfg->ncases; c++)
+        st = case_setup(cfg, &cfg->cases[c], d->nu, d->nz, &p->cases[c], err);
+    if (st != EILC_OK || (st = check_first_error(p, err)) != EILC_OK) {
         eilc_experiment_prepared_free(p);
         return st;
     }
@@ -195,6 +236,8 @@ void eilc_experiment_prepared_free(eilc_prepared *p)
     free(p->case_est);
     eilc_plant_release(&p->plant);
     eilc_free(p->r);
+    for (int c = 0; p->cases && c < p->cfg->ncases; c++)
+        eilc_free(p->cases[c].block);
     free(p->cases);
     free(p);
 }
@@ -211,8 +254,11 @@ size_t eilc_experiment_shared_bytes(const eilc_config *cfg)
     int nest = 1;
     for (int c = 0; c < cfg->ncases; c++)
         nest += cfg->cases[c].has_estimator;
+    const size_t case_doubles = (size_t)s.nu * (size_t)s.nu + (size_t)s.nz * (size_t)s.nz +
+                                3 * (size_t)s.nu + 2 * (size_t)s.nz;
     return sizeof(eilc_prepared) + sizeof(double) * (size_t)cfg->N * (size_t)s.nz +
-           sizeof(worker_case) * (size_t)cfg->ncases + ops->workspace_bytes(&pc, direct) +
+           (sizeof(worker_case) + sizeof(double) * case_doubles) * (size_t)cfg->ncases +
+           ops->workspace_bytes(&pc, direct) +
            (size_t)nest * (sizeof(eilc_est_prepared) + sizeof(eilc_plant_dims)) +
            sizeof(int) * (size_t)cfg->ncases;
 }

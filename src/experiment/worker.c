@@ -27,11 +27,10 @@ static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t 
         sizes[5] = eilc_ilc_check_work_size(&sys);
 }
 
-/* Mt is built in H's storage when it is square upper triangular — unless the factor of H is
- * kept across iterations (a constant plant: some case's), which needs Mt apart. */
-static bool lifted_in_place(const eilc_plant_dims *d, bool constant)
+/* worker_gram's Mt is built in H's storage when it is square upper triangular. */
+static bool lifted_in_place(const eilc_plant_dims *d)
 {
-    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d) && !constant;
+    return eilc_lifted_shape_is_triangular(d->nu, d->nz, d->has_d);
 }
 
 /* The plant's sizes for cfg (with its estimators' directness, the section's: a case's own
@@ -54,7 +53,33 @@ static size_t estimator_bytes(const eilc_config *cfg, const eilc_plant_sizes *s,
            eilc_trial_record_bytes(d, cfg->N, false);
 }
 
-size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
+void worker_law_dims(const eilc_config *cfg, eilc_law_dims *dims, bool *used)
+{
+    eilc_plant_config pc;
+    eilc_plant_sizes s;
+    plant_sizes(cfg, &pc, &s);
+    memset(dims, 0, sizeof *dims * EILC_LAW_COUNT);
+    memset(used, 0, sizeof *used * EILC_LAW_COUNT);
+    for (int c = 0; c < cfg->ncases; c++) {
+        const eilc_case *cs = &cfg->cases[c];
+        eilc_plant_dims d;
+        eilc_plant_dims_of(&s, eilc_config_estimator(cfg, c), &d);
+        eilc_law_dims *l = &dims[cs->law];
+        used[cs->law] = true;
+        l->N = cfg->N;
+        l->nu = d.nu;
+        l->nz = d.nz;
+        l->n = d.n > l->n ? d.n : l->n; /* a case's own estimator may linearise another loop */
+        l->has_d = l->has_d || d.has_d;
+        l->constant = l->constant || d.constant;
+        l->lifted = l->lifted || cs->solver == EILC_SOLVER_LIFTED;
+        l->riccati = l->riccati || cs->solver == EILC_SOLVER_RICCATI;
+        l->constrained = l->constrained ||
+                         (cs->law == EILC_LAW_NORM_OPTIMAL && cs->has_constraints);
+    }
+}
+
+size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn)
 {
     eilc_plant_config pc;
     eilc_plant_sizes s;
@@ -64,21 +89,23 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
     size_t bytes = sizeof(worker) + eilc_trial_bytes(&s) +
                    eilc_plant_ops_of(cfg->plant_type)->workspace_bytes(&pc, direct) +
                    estimator_bytes(cfg, &s, &cfg->estimator, &d);
-    bool constant = d.constant;
     for (int c = 0; c < cfg->ncases; c++)
-        if (cfg->cases[c].has_estimator) {
+        if (cfg->cases[c].has_estimator)
             bytes += estimator_bytes(cfg, &s, &cfg->cases[c].estimator, &dc) + 2 * sizeof(void *);
-            constant = constant || dc.constant;
-        }
     size_t sizes[NPARTS];
     part_sizes(cfg, &d, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
-    const long n = cfg->N * d.nu, m = cfg->N * d.nz;
-    if (lifted)
-        bytes += eilc_ilc_ws_bytes(n, m, lifted_in_place(&d, constant));
-    if (riccati)
-        bytes += eilc_riccati_ws_bytes(cfg->N, d.n, d.nu, d.nz);
+    if (gram)
+        bytes += eilc_ilc_ws_bytes(cfg->N * d.nu, cfg->N * d.nz, lifted_in_place(&d));
+    if (learn) {
+        eilc_law_dims dims[EILC_LAW_COUNT];
+        bool used[EILC_LAW_COUNT];
+        worker_law_dims(cfg, dims, used);
+        for (int l = 0; l < EILC_LAW_COUNT; l++)
+            if (used[l])
+                bytes += eilc_law_ops_of((eilc_law_type)l)->workspace_bytes(&dims[l]);
+    }
     return bytes;
 }
 
@@ -94,11 +121,13 @@ void worker_free(worker *w)
     eilc_trial_free(&w->trial);
     eilc_free(w->block);
     eilc_ilc_ws_free(&w->ilc);
-    eilc_riccati_ws_free(&w->ric);
+    for (int l = 0; l < EILC_LAW_COUNT; l++)
+        if (w->law_ws[l])
+            eilc_law_ops_of((eilc_law_type)l)->destroy(w->law_ws[l]);
     memset(w, 0, sizeof *w);
 }
 
-eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati)
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool gram, bool learn)
 {
     memset(w, 0, sizeof *w);
     const eilc_plant_dims *d = &p->est_dims[0];
@@ -106,9 +135,7 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     w->N = p->cfg->N;
     w->nu = d->nu;
     w->nz = d->nz;
-    w->factored_case = -1;
     eilc_status st = eilc_trial_init(&w->trial, &p->plant);
-    bool constant = false;
     if (st == EILC_OK) {
         w->est_ws = calloc((size_t)p->nest, sizeof *w->est_ws);
         w->recs = calloc((size_t)p->nest, sizeof *w->recs);
@@ -117,7 +144,6 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     }
     for (int e = 0; st == EILC_OK && e < p->nest; e++) {
         const eilc_est_prepared *ep = &p->est[e];
-        constant = constant || p->est_dims[e].constant;
         st = ep->info->ops->create(&ep->settings, ep->shared, &w->est_ws[e]);
         if (st == EILC_OK)
             st = eilc_trial_record_alloc(&w->recs[e], &p->est_dims[e], w->N, false);
@@ -129,14 +155,13 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
     if (st == EILC_OK && !(w->block = eilc_alloc_parts(NPARTS, sizes, parts)))
         st = EILC_ERR_NOMEM;
-    /* a constant plant's T and W do not change between iterations (nor between runs): Mt is
-     * kept and H factored once per case */
-    if (st == EILC_OK && lifted) {
-        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d, constant));
-        w->ilc.reuse = d->constant;
-    }
-    if (st == EILC_OK && riccati)
-        st = eilc_riccati_ws_alloc(&w->ric, w->N, d->n, w->nu, w->nz);
+    if (st == EILC_OK && gram)
+        st = eilc_ilc_ws_alloc(&w->ilc, w->N * w->nu, w->N * w->nz, lifted_in_place(d));
+    /* a law's workspace serves every case of that law (a constant plant's T and W do not change
+     * between iterations nor runs: the law keeps what depends only on them per case) */
+    for (int l = 0; learn && st == EILC_OK && l < EILC_LAW_COUNT; l++)
+        if (p->law_used[l])
+            st = eilc_law_ops_of((eilc_law_type)l)->create(&p->law_dims[l], &w->law_ws[l]);
     if (st != EILC_OK)
         worker_free(w);
     return st;
@@ -146,7 +171,6 @@ void worker_select(worker *w, int c)
 {
     w->sel = c >= 0 ? w->p->case_est[c] : 0;
     w->rec = w->recs[w->sel];
-    w->ilc.reuse = w->p->est_dims[w->sel].constant;
 }
 
 void worker_silence(worker *w)
@@ -267,46 +291,19 @@ void worker_weigh_error(worker *w)
                              w->we + (size_t)t * (size_t)nz);
 }
 
-/* Samples of the optimality condition checked after every update. */
-enum { CHECK_SAMPLES = 4 };
-
 eilc_status worker_update(worker *w, int c, eilc_error *err)
 {
-    const eilc_case *cs = &w->p->cfg->cases[c];
-    const double *Wu = w->p->cases[c].Wu;
+    const eilc_law_settings *law = &w->p->cases[c].law;
     eilc_ltv sys;
     worker_lifted(w, &sys);
-    eilc_status st;
-    if (cs->solver == EILC_SOLVER_RICCATI) {
-        st = eilc_riccati_update(&w->ric, &sys, w->U, w->e_est, w->u, Wu, cs->lambda, w->u_next,
-                                 err);
-    } else {
-        /* lifted: Mt = (U T)', we = U e */
-        worker_weigh_error(w);
-        if (!w->ilc.reuse || w->factored_case != c) {
-            w->ilc.factored = false;
-            eilc_lifted_build_transposed(&sys, w->U, w->ilc.Mt, (size_t)(w->N * w->nu), w->work);
-            w->factored_case = w->ilc.reuse ? c : -1;
-        }
-        st = eilc_ilc_update_lifted(&w->ilc, w->we, w->u, w->nu, Wu, cs->lambda, w->u_next, err);
-    }
-    if (st != EILC_OK)
-        return st;
-    /* whichever solver: does u_{k+1} satisfy the optimality condition of (33)? */
-    long at = 0;
-    double ratio = eilc_ilc_check_optimality(&sys, w->U, w->e_est, w->u, w->u_next, Wu, cs->lambda,
-                                             CHECK_SAMPLES, &at, w->work);
-    if (isinf(ratio))
-        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
-                              "u_{k+1} from the %s solver cannot be checked: the lifted system's "
-                              "response to it is not finite near sample %ld (a system that grows "
-                              "too fast over the trial: an unstable model?)",
-                              eilc_solver_name(cs->solver), at);
-    if (!(ratio <= EILC_OPTIMALITY_RATIO_MAX))
-        return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
-                              "u_{k+1} from the %s solver does not solve the ILC problem: its "
-                              "optimality condition at sample %ld is off by %.3g times the rounding "
-                              "of its terms (up to %.0e is accepted)",
-                              eilc_solver_name(cs->solver), at, ratio, EILC_OPTIMALITY_RATIO_MAX);
-    return EILC_OK;
+    const eilc_law_problem pr = {.sys = &sys,
+                                 .U = w->U,
+                                 .e = w->e_est,
+                                 .u = w->u,
+                                 .Ts = w->p->cfg->Ts,
+                                 .tag = c,
+                                 .constant = w->p->est_dims[w->sel].constant,
+                                 .zhat = w->rec.zhat,
+                                 .qp = &w->qp};
+    return eilc_law_update(w->law_ws[law->type], law, &pr, w->u_next, err);
 }

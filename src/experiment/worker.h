@@ -8,10 +8,9 @@
  * each case's own — prepared on that model, so that every case sees the same plant noise.
  * A worker owns everything one (case, run) job needs — one trial (the plant's workspace and the
  * loop's scratch), an instance and a trial record per estimator, u_k and u_{k+1}, the weights
- * and the solvers' workspaces — allocated once by worker_init and reused for every job and
- * iteration it runs (STYLE practice 4). The steps of one ILC iteration are worker_trial
- * (docs/definition.md §2), worker_weights ((20)/(22)) and worker_update (§3, with the case's
- * solver).
+ * and the learning laws' workspaces — allocated once by worker_init and reused for every job
+ * and iteration it runs. The steps of one ILC iteration are worker_trial (docs/definition.md
+ * §2), worker_weights ((20)/(22)) and worker_update (§3, by the case's learning law).
  */
 #ifndef EILC_WORKER_H
 #define EILC_WORKER_H
@@ -23,15 +22,20 @@
 #include "config/config_plant.h"
 #include "experiment/trial.h"
 #include "ilc/ilc.h"
+#include "ilc/law.h"
 #include "ilc/lifted.h"
-#include "ilc/riccati.h"
 #include "plants/plant.h"
 
-/** A case's weights as the update takes them, built once. */
+/** A case's weights, bounds and learning law as the update takes them, built once. */
 typedef struct {
-    double Wu[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX]; ///< nu x nu input weight
-    double We[EILC_WEIGHT_DIM_MAX * EILC_WEIGHT_DIM_MAX]; ///< nz x nz error weight (identity)
-    bool has_We;                                          ///< false: We = I
+    double *block;  ///< owned: Wu, We, the bounds
+    double *Wu;     ///< nu x nu input weight
+    double *We;     ///< nz x nz error weight (identity weighting; with has_We)
+    bool has_We;    ///< false: We = I
+    /** the bounds as vectors (u_min, u_max, du_max: nu; z_min, z_max: nz; +-INFINITY where a
+     *  side is open), pointed at by law.norm_optimal.bounds where given */
+    double *u_min, *u_max, *du_max, *z_min, *z_max;
+    eilc_law_settings law; ///< the case's law with its settings (Wu, bounds: the above)
 } worker_case;
 
 /* What eilc_experiment_prepare made (experiment.h names it eilc_prepared). */
@@ -41,7 +45,9 @@ struct eilc_prepared {
     eilc_plant plant;     ///< operations, setup and sizes of the plant
     double *r;            ///< the reference, N x nz (r(t)_i at t nz + i)
     worker_case *cases;   ///< per case
-    bool lifted, riccati; ///< some case uses that solver
+    /** per learning law: what its workspace is made for (cases[].law.type: the laws used) */
+    eilc_law_dims law_dims[EILC_LAW_COUNT];
+    bool law_used[EILC_LAW_COUNT];
     /* the estimators: [0] the estimator section's, then one per case with its own
      * (cases[].estimator); case_est[c] is case c's index */
     int nest;
@@ -73,21 +79,26 @@ typedef struct {
     eilc_trial_record rec;     ///< recs[sel]: the last trial
     double *block;             ///< u, u_next (N nu), e_est, we (N nz), U (N nz^2), work
     double *u, *u_next, *e_est, *we, *U, *work;
-    eilc_ilc_ws ilc;     ///< lifted cases
-    eilc_riccati_ws ric; ///< Riccati cases
-    int factored_case;   ///< a constant plant's lifted case whose H factor ilc holds, or -1
+    void *law_ws[EILC_LAW_COUNT]; ///< a workspace per law the cases use (with learn)
+    eilc_qp_info qp;              ///< what the last update's constrained solve did
+    eilc_ilc_ws ilc;              ///< the lifted matrices H, Mt of worker_gram (with gram)
 } worker;
 
-/** Bytes of one worker for cfg with those solvers: the trial, every estimator's instance and
- *  record, the vectors and the solvers. */
-size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati);
+/** The learning laws' sizes and uses for cfg (the cases' laws, solvers and bounds), into
+ *  dims[EILC_LAW_COUNT] and used[EILC_LAW_COUNT]. */
+void worker_law_dims(const eilc_config *cfg, eilc_law_dims *dims, bool *used);
+
+/** Bytes of one worker for cfg: the trial, every estimator's instance and record, the vectors,
+ *  the lifted matrices of worker_gram (gram) and the learning laws' workspaces (learn). */
+size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn);
 
 /** Run case c next: its estimator's instance and record become the worker's. */
 void worker_select(worker *w, int c);
 
-/** Allocate for p (workspaces of the solvers asked for). EILC_ERR_NOMEM; worker_free is safe
- *  on a half-built worker. */
-eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, bool riccati);
+/** Allocate for p: with gram the lifted matrices of worker_gram, with learn the workspaces of
+ *  the cases' learning laws (worker_update). EILC_ERR_NOMEM; worker_free is safe on a
+ *  half-built worker. */
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool gram, bool learn);
 void worker_free(worker *w);
 
 /** Silence the plant's noise: the noise-free trial `eilc analyze` starts from. */
@@ -126,12 +137,14 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err);
 /** we = U e_est: the weighted estimated error. */
 void worker_weigh_error(worker *w);
 
-/** u_{k+1} (w->u_next) from u_k, e_est and the weights with case c's solver (§3). */
+/** u_{k+1} (w->u_next) from u_k, e_est and the weights by case c's learning law (§3: the
+ *  norm-optimal update with the case's solver, constrained by its bounds; pd; gradient), its
+ *  Q filter applied; w->qp says what a constrained solve did. */
 eilc_status worker_update(worker *w, int c, eilc_error *err);
 
 /** The lifted Hessian without lambda along the trial in w->rec, G = T'WT + Wu (case c's
- *  weights from worker_weights), both triangles, into w->ilc.H (a worker with the lifted
- *  workspace); rhs (N nu, may be NULL): T'W e_est. O(N^2 n) for T, O(N^3) for G (analyze.c). */
+ *  weights from worker_weights), both triangles, into w->ilc.H (a worker made with gram);
+ *  rhs (N nu, may be NULL): T'W e_est. O(N^2 n) for T, O(N^3) for G (analyze.c). */
 eilc_status worker_gram(worker *w, int c, const eilc_ltv *sys, double *rhs, eilc_error *err);
 
 /** lambda_min(G) of worker_gram's G (dsyev on the copy Gc, N nu x N nu; ev its N nu eigenvalues,

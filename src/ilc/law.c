@@ -3,6 +3,7 @@
 #include "ilc/law.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ilc/qfilter.h"
@@ -61,13 +62,15 @@ void eilc_law_gain_apply(const eilc_law_gain *g, int nr, int nc, const double *x
     }
 }
 
-void eilc_law_defaults(eilc_law_settings *s, int nu)
+void eilc_law_defaults(eilc_law_settings *s, int nu, double *Wu)
 {
     memset(s, 0, sizeof *s);
     s->type = EILC_LAW_NORM_OPTIMAL;
     s->solver = EILC_SOLVER_LIFTED;
-    for (int i = 0; i < nu && i < EILC_LAW_DIM_MAX; i++)
-        EILC_AT(s->norm_optimal.Wu, nu, i, i) = 0.1;
+    memset(Wu, 0, sizeof(double) * (size_t)nu * (size_t)nu);
+    for (int i = 0; i < nu; i++)
+        EILC_AT(Wu, nu, i, i) = 0.1;
+    s->norm_optimal.Wu = Wu;
     s->norm_optimal.lambda = 1.0;
     s->pd.kp = eilc_law_gain_scalar(0.0);
     s->pd.kd = eilc_law_gain_scalar(0.0);
@@ -121,11 +124,11 @@ eilc_status eilc_law_check(const eilc_law_settings *s, int nu, int nz, eilc_erro
         eilc_error_set(err, EILC_ERR_CONFIG, "unknown solver %d", (int)s->solver);
         bad++;
     }
-    if (nu < 1 || nz < 1 || nu > EILC_LAW_DIM_MAX || nz > EILC_LAW_DIM_MAX)
+    if (nu < 1 || nz < 1 || nu > EILC_LAW_SIZE_MAX || nz > EILC_LAW_SIZE_MAX)
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "the learning laws take 1 to %d inputs and outputs (here nu = %d, "
                               "nz = %d)",
-                              EILC_LAW_DIM_MAX, nu, nz);
+                              EILC_LAW_SIZE_MAX, nu, nz);
     switch (s->type) {
     case EILC_LAW_NORM_OPTIMAL: {
         const eilc_law_norm_optimal_settings *no = &s->norm_optimal;
@@ -136,11 +139,19 @@ eilc_status eilc_law_check(const eilc_law_settings *s, int nu, int nz, eilc_erro
             break;
         }
         /* Wu + lambda I > 0 (the Hessian's and the Riccati recursion's g's floor) */
-        double R[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+        double *R = no->Wu ? malloc(sizeof(double) * (size_t)nu * (size_t)nu) : NULL;
+        if (!R) {
+            eilc_error_set(err, no->Wu ? EILC_ERR_NOMEM : EILC_ERR_CONFIG,
+                           no->Wu ? "out of memory" : "%s: no Wu", name);
+            bad++;
+            break;
+        }
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < nu; i++)
                 EILC_AT(R, nu, i, j) = EILC_AT(no->Wu, nu, i, j) + (i == j ? no->lambda : 0.0);
-        if (eilc_small_chol(nu, R) != EILC_OK) {
+        const bool pd = eilc_small_chol(nu, R) == EILC_OK;
+        free(R);
+        if (!pd) {
             eilc_error_set(err, EILC_ERR_CONFIG,
                            "%s: Wu + lambda I is not positive definite (lambda = %g): lambda > 0 "
                            "or a positive definite Wu is needed",

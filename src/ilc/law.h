@@ -31,10 +31,14 @@
 #include "eilc/error.h"
 #include "ilc/ilc.h"
 #include "ilc/lifted.h"
+#include "ilc/qp.h"
 
-/** Largest nu or nz of a matrix-valued gain or weight of a law (the configuration's
- *  EILC_WEIGHT_DIM_MAX; a scalar applies to any size). */
+/** Largest nu or nz of a matrix-valued gain of a law (the configuration's EILC_WEIGHT_DIM_MAX;
+ *  a scalar gain applies to any size). */
 #define EILC_LAW_DIM_MAX 8
+
+/** Largest nu or nz a law takes (the largest of any plant type). */
+#define EILC_LAW_SIZE_MAX 64
 
 /** A gain of a law: a scalar (times the identity), or a rows x cols matrix. */
 typedef struct {
@@ -59,9 +63,13 @@ typedef struct {
 /** norm_optimal: the update (33) of ilc.h / riccati.h, unchanged. */
 typedef struct {
     /** nu x nu weight on |u_{k+1}(t)|^2, symmetric positive semidefinite, column-major and
-     *  packed (ld nu), in the error weight's units per [u]^2; default 0.1 I */
-    double Wu[EILC_LAW_DIM_MAX * EILC_LAW_DIM_MAX];
+     *  packed (ld nu), in the error weight's units per [u]^2; the caller's memory; default
+     *  0.1 I */
+    const double *Wu;
     double lambda; ///< weight on |u_{k+1}(t) - u_k(t)|^2, >= 0; default 1; Wu + lambda I > 0
+    /** bounds of the update (qp.h: the caller's memory; all NULL, the default: (33) as it is);
+     *  with a bound, u_{k+1} is the constrained optimum of the interior-point method */
+    eilc_qp_bounds bounds;
 } eilc_law_norm_optimal_settings;
 
 /** pd: a proportional-derivative update with a lead of d samples. */
@@ -108,12 +116,14 @@ typedef struct {
     eilc_qfilter_settings q_filter;
 } eilc_law_settings;
 
-/** The defaults of every field above, for nu inputs (Wu = 0.1 I). */
-void eilc_law_defaults(eilc_law_settings *s, int nu);
+/** The defaults of every field above, for nu inputs: Wu = 0.1 I written into the caller's
+ *  Wu (nu x nu), which s then points at. */
+void eilc_law_defaults(eilc_law_settings *s, int nu, double *Wu);
 
 /**
  * Check settings for a problem with nu inputs and nz outputs, one message per rule broken
- * (appended to err): a gain's size (scalar: nu = nz for kp, kd; nu x nz; beta nu x nu), finite
+ * (appended to err): 1 <= nu, nz <= EILC_LAW_SIZE_MAX; a gain's size (scalar: nu = nz for kp, kd;
+ * nu x nz; beta nu x nu), finite
  * gains, lead >= 0, lambda >= 0 and Wu + lambda I positive definite, cutoff > 0 and finite.
  * EILC_ERR_CONFIG when a rule is broken, else EILC_OK.
  */
@@ -130,6 +140,7 @@ typedef struct {
     /** some case's T and W are the same every trial (a constant plant, eilc_plant_dims): the
      *  lifted solver then keeps (U T)' apart from H, so that H's factor can be reused */
     bool constant;
+    bool constrained; ///< some case of this law has bounds (norm_optimal: the QP's workspaces)
 } eilc_law_dims;
 
 /** The data of one update: the trial just run and the case it is for. */
@@ -146,6 +157,10 @@ typedef struct {
      *  the same tag when `constant` */
     int tag;
     bool constant; ///< T and W are those of the last update with this tag
+    const double *zhat; ///< z_hat_k (N nz), what the ILC sees: the output bounds' (may be NULL
+                        ///< without them)
+    eilc_qp_info *qp;   ///< out (may be NULL): what a constrained update did (iterations 0 and
+                        ///< no active rows for an unconstrained one)
 } eilc_law_problem;
 
 /**

@@ -95,7 +95,7 @@ static void adjoint(grad_ws *ws, const eilc_ltv *sys, const double *U, const dou
         const double *Ut = U ? U + (size_t)t * b : NULL;
         const double *et = e + (size_t)t * (size_t)nz;
         /* v = U'(U e(t)): U upper triangular, (U'x)_i = sum_{k <= i} U(k, i) x_k */
-        double Ue[EILC_LAW_DIM_MAX];
+        double Ue[EILC_LAW_SIZE_MAX];
         eilc_small_upper_mul(nz, 1, Ut, et, Ue);
         for (int i = 0; i < nz; i++) {
             double s = Ut ? 0.0 : Ue[i];
@@ -138,7 +138,7 @@ static eilc_status grad_update(void *p, const eilc_law_settings *s, const eilc_l
     const long N = sys->N;
     const int nu = sys->nu, nz = sys->nz;
     const eilc_law_gain *beta = &s->gradient.beta;
-    if (nz > EILC_LAW_DIM_MAX || (beta->rows != 0 && (beta->rows != nu || beta->cols != nu)))
+    if (nz > EILC_LAW_SIZE_MAX || (beta->rows != 0 && (beta->rows != nu || beta->cols != nu)))
         return eilc_error_set(err, EILC_ERR_BUG, "gradient: a beta that does not fit the plant");
     if (s->solver == EILC_SOLVER_RICCATI) {
         adjoint(ws, sys, pr->U, pr->e);

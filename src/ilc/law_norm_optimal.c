@@ -1,11 +1,15 @@
 /* The norm-optimal law (law.h): the update (33) as ilc.c (lifted) and riccati.c (O(N)) solve it,
- * unchanged, followed by the check that the solution satisfies its optimality condition. */
+ * unchanged, followed by the check that the solution satisfies its optimality condition; with
+ * bounds, the constrained optimum of the same objective (qp.h) by the interior-point method of
+ * qp_riccati.c or qp_lifted.c, whose answer passes eilc_qp_check. */
 #include "ilc/law.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "ilc/qp_lifted.h"
+#include "ilc/qp_riccati.h"
 #include "ilc/riccati.h"
 #include "math/linalg.h"
 
@@ -13,9 +17,11 @@
 enum { CHECK_SAMPLES = 4 };
 
 typedef struct {
-    bool has_lifted, has_riccati;
-    eilc_ilc_ws ilc;     ///< the lifted solver's (has_lifted)
-    eilc_riccati_ws ric; ///< the Riccati solver's (has_riccati)
+    bool has_lifted, has_riccati, has_qp;
+    eilc_ilc_ws ilc;          ///< the lifted solver's (has_lifted)
+    eilc_riccati_ws ric;      ///< the Riccati solver's (has_riccati)
+    eilc_qp_lifted_ws qpl;    ///< the constrained update's, dense (has_qp and has_lifted)
+    eilc_qp_riccati_ws qpr;   ///< the constrained update's, O(N) (has_qp and has_riccati)
     double *block;       ///< we, work
     double *we;          ///< U e, N nz (the lifted solver's right-hand side)
     double *work;        ///< T's impulses, then the check of the solution (never both at once)
@@ -48,6 +54,10 @@ static size_t no_bytes(const eilc_law_dims *d)
         bytes += eilc_ilc_ws_bytes(d->N * d->nu, d->N * d->nz, in_place(d));
     if (d->riccati)
         bytes += eilc_riccati_ws_bytes(d->N, d->n, d->nu, d->nz);
+    if (d->constrained && d->lifted)
+        bytes += eilc_qp_lifted_ws_bytes(d->N, d->n, d->nu, d->nz);
+    if (d->constrained && d->riccati)
+        bytes += eilc_qp_riccati_ws_bytes(d->N, d->n, d->nu, d->nz);
     return bytes;
 }
 
@@ -60,6 +70,10 @@ static void no_destroy(void *p)
         eilc_ilc_ws_free(&ws->ilc);
     if (ws->has_riccati)
         eilc_riccati_ws_free(&ws->ric);
+    if (ws->has_qp && ws->has_lifted)
+        eilc_qp_lifted_ws_free(&ws->qpl);
+    if (ws->has_qp && ws->has_riccati)
+        eilc_qp_riccati_ws_free(&ws->qpr);
     eilc_free(ws->block);
     free(ws);
 }
@@ -83,12 +97,48 @@ static eilc_status no_create(const eilc_law_dims *d, void **out)
         st = eilc_riccati_ws_alloc(&ws->ric, d->N, d->n, d->nu, d->nz);
         ws->has_riccati = st == EILC_OK;
     }
+    if (st == EILC_OK && d->constrained) {
+        if (d->lifted)
+            st = eilc_qp_lifted_ws_alloc(&ws->qpl, d->N, d->n, d->nu, d->nz);
+        if (st == EILC_OK && d->riccati)
+            st = eilc_qp_riccati_ws_alloc(&ws->qpr, d->N, d->n, d->nu, d->nz);
+        ws->has_qp = true; /* the frees are safe on what was not allocated */
+    }
     if (st != EILC_OK) {
         no_destroy(ws);
         return st;
     }
     *out = ws;
     return EILC_OK;
+}
+
+/* The constrained optimum (qp.h) of the objective of (33) with the settings' bounds; its answer
+ * is checked by the solver (eilc_qp_check) before it is returned. */
+static eilc_status constrained(no_ws *ws, const eilc_law_settings *s, const eilc_law_problem *pr,
+                               double *u_next, eilc_qp_info *info, eilc_error *err)
+{
+    const eilc_law_norm_optimal_settings *no = &s->norm_optimal;
+    eilc_qp_problem qp = {.sys = pr->sys,
+                          .U = pr->U,
+                          .e = pr->e,
+                          .zhat = pr->zhat,
+                          .u = pr->u,
+                          .Wu = no->Wu,
+                          .lambda = no->lambda,
+                          .bounds = no->bounds};
+    qp.bounds.Ts = pr->Ts;
+    if ((no->bounds.z_min || no->bounds.z_max) && !pr->zhat)
+        return eilc_error_set(err, EILC_ERR_BUG, "norm_optimal: output bounds without z_hat");
+    eilc_qp_settings set;
+    eilc_qp_settings_default(&set);
+    if (s->solver == EILC_SOLVER_RICCATI) {
+        if (!ws->has_qp || !ws->has_riccati)
+            return eilc_error_set(err, EILC_ERR_BUG, "norm_optimal: no constrained workspace");
+        return eilc_qp_riccati_solve(&ws->qpr, &qp, &set, u_next, info, err);
+    }
+    if (!ws->has_qp || !ws->has_lifted)
+        return eilc_error_set(err, EILC_ERR_BUG, "norm_optimal: no constrained workspace");
+    return eilc_qp_lifted_solve(&ws->qpl, &qp, &set, u_next, info, err);
 }
 
 static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law_problem *pr,
@@ -99,6 +149,11 @@ static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law
     const eilc_law_norm_optimal_settings *no = &s->norm_optimal;
     const long N = sys->N;
     const int nu = sys->nu, nz = sys->nz;
+    eilc_qp_info none = {0};
+    if (pr->qp)
+        *pr->qp = none;
+    if (eilc_qp_bounds_any(&no->bounds, nu, nz))
+        return constrained(ws, s, pr, u_next, pr->qp ? pr->qp : &none, err);
     eilc_status st;
     if (s->solver == EILC_SOLVER_RICCATI) {
         if (!ws->has_riccati)

@@ -35,10 +35,10 @@ static eilc_status pd_update(void *ws, const eilc_law_settings *s, const eilc_la
     const eilc_law_pd_settings *pd = &s->pd;
     const long N = p->sys->N, d = pd->lead;
     const int nu = p->sys->nu, nz = p->sys->nz;
-    if (!fits(&pd->kp, nu, nz) || !fits(&pd->kd, nu, nz) || d < 0 || nz > EILC_LAW_DIM_MAX)
+    if (!fits(&pd->kp, nu, nz) || !fits(&pd->kd, nu, nz) || d < 0 || nz > EILC_LAW_SIZE_MAX)
         return eilc_error_set(err, EILC_ERR_BUG, "pd: gains or lead that do not fit the plant");
-    const double zero[EILC_LAW_DIM_MAX] = {0};
-    double de[EILC_LAW_DIM_MAX];
+    const double zero[EILC_LAW_SIZE_MAX] = {0};
+    double de[EILC_LAW_SIZE_MAX];
     for (long t = 0; t < N; t++) {
         /* e(t+d) and e(t+d-1), 0 outside the trial */
         const long s1 = t + d, s0 = t + d - 1;

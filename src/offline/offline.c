@@ -456,7 +456,6 @@ size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
         ->sizes(&pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), &sizes);
     eilc_plant_dims d;
     eilc_plant_dims_of(&sizes, eilc_config_estimator(cfg, c), &d);
-    const eilc_solver solver = cfg->cases[c].solver;
     const size_t N = (size_t)cfg->N, sn = N * (size_t)d.nu, sm = N * (size_t)d.nz;
     /* the worker; the two logs (N rows of at most 1 + nu + nmeas + nz columns); y, r, nis, t,
      * the command; with the report the copy of G, its eigenvalues and Mt apart */
@@ -464,9 +463,7 @@ size_t eilc_offline_step_bytes(const eilc_config *cfg, int c, bool report)
     size_t doubles = 2 * N * cols + N * ((size_t)d.nmeas + (size_t)d.nz + 2 + (size_t)d.nu);
     if (report)
         doubles += sn * sn + sn + sn * sm;
-    return worker_bytes(cfg, solver == EILC_SOLVER_LIFTED || report,
-                        solver == EILC_SOLVER_RICCATI) +
-           sizeof(double) * doubles;
+    return worker_bytes(cfg, report, true) + sizeof(double) * doubles;
 }
 
 /* The report into the temporary file af of s->report. */
@@ -517,8 +514,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
         st = read_trial(p, s->baseline, &lb, err);
     if (st != EILC_OK)
         goto done;
-    const bool lifted = cs->solver == EILC_SOLVER_LIFTED || s->report;
-    st = worker_init(&w, p, lifted, cs->solver == EILC_SOLVER_RICCATI);
+    st = worker_init(&w, p, s->report != NULL, true);
     if (st == EILC_OK)
         worker_select(&w, s->c); /* the case's own estimator, if it has one */
     const size_t sizes[] = {(size_t)N * (size_t)d->nmeas, (size_t)N * (size_t)d->nz, (size_t)N,

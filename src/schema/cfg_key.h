@@ -19,7 +19,7 @@
 #include <stddef.h>
 
 /** The sections of a configuration file, in the order messages list them; CFG_S_CASE is an
- *  item of `cases`. */
+ *  item of `cases`; the sections after it are mappings within a section. */
 typedef enum {
     CFG_S_PLANT,
     CFG_S_CONTROLLER,
@@ -33,6 +33,10 @@ typedef enum {
     CFG_S_OUTPUT,
     CFG_NSECTIONS,              ///< the top level's sections
     CFG_S_CASE = CFG_NSECTIONS, ///< an item of `cases`
+    /* mappings inside the ilc section and a case (a CFG_MAPPING row names its section) */
+    CFG_S_CONSTRAINTS, ///< ilc.constraints, cases[].constraints: bounds of the update
+    CFG_S_QFILTER,     ///< ilc.q_filter, cases[].q_filter: the Q filter of a learning law
+    CFG_NALLSECTIONS
 } cfg_section;
 
 /** Ranges of numbers. */
@@ -48,6 +52,10 @@ typedef enum {
     CFG_NAME,     ///< case name (char *, owned)
     CFG_PATH,     ///< file path, required (char *, owned)
     CFG_OPT_PATH, ///< file path or null (char *, owned, NULL: not requested)
+    CFG_GAIN,     ///< a gain of a learning law (eilc_law_gain): a number (times the identity),
+                  ///< or an rdim x cdim matrix
+    CFG_BOUND,    ///< a bound of the update (eilc_bound): a number (every component) or a list
+                  ///< of rdim numbers, each finite and in the row's range; absent by default
     CFG_WEIGHT,   ///< Wu or We of a case (eilc_weight): a number with a range, or a symmetric
                   ///< rdim x rdim matrix (rdim CFG_D_NU: PSD, CFG_D_NZ: PD)
     /* read by the section readers themselves; written, hashed and freed from the row */
@@ -61,6 +69,7 @@ typedef enum {
     CFG_VECTOR,         ///< rdim doubles (double *, owned)
     CFG_CASES,          ///< the list of cases
     CFG_CASE_ESTIMATOR, ///< a case's own estimator: type and that type's keys
+    CFG_MAPPING,        ///< a mapping of the rows of section `sub` (offset: a bool, given)
     CFG_CUSTOM,         ///< a plant's own kind of value: its class reads, writes and frees it
     CFG_NOTE,           ///< not a key: a row of the keys table for keys marked CFG_GROUPED
     CFG_SPLICE          ///< not a key: where the plant's (or the estimators') rows stand
@@ -105,7 +114,9 @@ enum {
     CFG_DIAGONAL = 1u << 8,
     /** a filter's assumption (estimator.Q, R, P0, x0): used only with an estimator that runs
      *  a filter */
-    CFG_FILTER_KEY = 1u << 9
+    CFG_FILTER_KEY = 1u << 9,
+    /** no default: where its law uses it, it must be given (a number is NaN until then) */
+    CFG_REQUIRED = 1u << 10
 };
 
 /** One key. Rows stand in the order in which messages list a section's allowed keys; the
@@ -118,6 +129,9 @@ typedef struct cfg_key {
     /** 0: any estimator; else 1 << type of each estimator.type that has it (an estimator's
      *  own keys: written, hashed and accepted only with that type) */
     unsigned estimators;
+    /** 0: any learning law; else 1 << law of each ilc.law that has it (a law's own keys:
+     *  written, hashed and accepted only with that law) */
+    unsigned laws;
     cfg_type type;
     size_t offset;   ///< where it is stored, in the struct of `base`
     cfg_range range; ///< numbers, lists, weights; symmetric: R_POSITIVE = definite
@@ -129,6 +143,7 @@ typedef struct cfg_key {
     size_t from;    ///< CFG_INHERITS
     unsigned flags;
     int splice;        ///< CFG_SPLICE rows: CFG_SPLICE_*
+    cfg_section sub;   ///< CFG_MAPPING rows: the section of its keys
     const char *after; ///< written right after this key of its section (NULL: in table order)
     /* the keys table: default (as written; for types and enumerations from the registries and
      * `names`), unit, what is allowed (NULL: from type and range) and meaning */

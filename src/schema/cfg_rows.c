@@ -10,6 +10,7 @@
 #include "schema/cfg_matrix.h"
 
 #include <errno.h>
+#include <math.h>
 #include <inttypes.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -23,7 +24,7 @@ _Static_assert(sizeof(cfg_section) == sizeof(int), "enumerations are stored as i
 /* ------------------------------------------------------------------------------------------ */
 /* Sections, paths and views                                                                   */
 
-const cfg_section_info cfg_sections[CFG_NSECTIONS + 1] = {
+const cfg_section_info cfg_sections[CFG_NALLSECTIONS] = {
     [CFG_S_PLANT] = {"plant", "plant", 0},
     [CFG_S_CONTROLLER] = {"controller", "controller", 2},
     [CFG_S_SAMPLING] = {"sampling", "sampling", 3},
@@ -35,6 +36,8 @@ const cfg_section_info cfg_sections[CFG_NSECTIONS + 1] = {
     [CFG_S_CASES] = {"cases", "cases", 8},
     [CFG_S_OUTPUT] = {"output", "output", 9},
     [CFG_S_CASE] = {"cases[]", "a case", 8},
+    [CFG_S_CONSTRAINTS] = {"ilc.constraints", "constraints", 6},
+    [CFG_S_QFILTER] = {"ilc.q_filter", "q_filter", 6},
 };
 
 const char *const cfg_dim_names[CFG_NDIMS] = {"nx", "nu", "ny", "nz", "nw"};
@@ -127,6 +130,104 @@ static bool read_weight(cfg_ctx *x, const cfg_key *k, const yt_node *n, const ch
     return true;
 }
 
+/* The size of dimension d (CFG_D_NU or CFG_D_NZ) as the plant's reader found it (-1: not
+ * known) and where it comes from. */
+static int dim_size(const cfg_ctx *x, int d, const char **src)
+{
+    *src = d == CFG_D_NU ? x->nu_src : x->nz_src;
+    return d == CFG_D_NU ? x->nu : x->nz;
+}
+
+/*
+ * A gain of a learning law (CFG_GAIN): a number (that multiple of the identity) or an
+ * rdim x cdim matrix (kp, kd: nu x nz; beta: nu x nu), at most EILC_LAW_DIM_MAX on a side; every
+ * entry finite. A 1 x 1 matrix is stored as the number.
+ */
+static bool read_gain(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                      eilc_law_gain *g)
+{
+    if (n->kind != YT_SEQUENCE) {
+        double v;
+        if (!cfg_read_double(x, n, path, k->range, &v))
+            return false;
+        *g = eilc_law_gain_scalar(v);
+        return true;
+    }
+    const char *rsrc, *csrc;
+    const int rows = dim_size(x, k->rdim, &rsrc), cols = dim_size(x, k->cdim, &csrc);
+    const char *rn = cfg_dim_names[k->rdim], *cn = cfg_dim_names[k->cdim];
+    if (rows > EILC_LAW_DIM_MAX || cols > EILC_LAW_DIM_MAX) {
+        cfg_report_flow(x, n, path,
+                        "a matrix %s is at most %d x %d, but it would be %s x %s = %d x %d (%s); "
+                        "give a number (a multiple of the identity)",
+                        k->key, EILC_LAW_DIM_MAX, EILC_LAW_DIM_MAX, rn, cn, rows, cols,
+                        rows > EILC_LAW_DIM_MAX ? rsrc : csrc);
+        return false;
+    }
+    cfg_mat m = {.node = n};
+    if (!cfg_read_matrix(x, n, path, &m))
+        return false;
+    bool ok = true;
+    if ((rows >= 0 && m.rows != rows) || (cols >= 0 && m.cols != cols)) {
+        cfg_report_flow(x, n, path, "is %d x %d, but %s must be a number or %s x %s = %d x %d (%s%s%s)",
+                        m.rows, m.cols, k->key, rn, cn, rows, cols, rsrc,
+                        k->rdim != k->cdim ? "; " : "", k->rdim != k->cdim ? csrc : "");
+        ok = false;
+    } else if (m.rows > EILC_LAW_DIM_MAX || m.cols > EILC_LAW_DIM_MAX) {
+        cfg_report_flow(x, n, path, "is %d x %d; a matrix %s is at most %d x %d", m.rows, m.cols,
+                        k->key, EILC_LAW_DIM_MAX, EILC_LAW_DIM_MAX);
+        ok = false;
+    }
+    if (ok && m.rows * m.cols == 1) {
+        *g = eilc_law_gain_scalar(m.v[0]);
+    } else if (ok) {
+        memset(g, 0, sizeof *g);
+        g->rows = m.rows;
+        g->cols = m.cols;
+        memcpy(g->M, m.v, sizeof(double) * (size_t)m.rows * (size_t)m.cols);
+    }
+    free(m.v);
+    return ok;
+}
+
+/*
+ * A bound of the update (CFG_BOUND): a number for every component, or a list of rdim numbers
+ * (nu for the input and its rate, nz for the output); each finite and in the row's range.
+ */
+static bool read_bound(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                       eilc_bound *b)
+{
+    if (n->kind != YT_SEQUENCE) {
+        double v;
+        if (!cfg_read_double(x, n, path, k->range, &v))
+            return false;
+        *b = (eilc_bound){.given = true, .n = 0, .v = {v}};
+        return true;
+    }
+    const char *src;
+    const int need = dim_size(x, k->rdim, &src);
+    const char *dn = cfg_dim_names[k->rdim];
+    if (n->n == 0 || n->n > EILC_BOUND_DIM_MAX || (need >= 0 && n->n != (size_t)need)) {
+        if (need >= 0)
+            cfg_report_flow(x, n, path, "has %zu %s, but %s must be a number or a list of %s = %d "
+                            "(%s)", n->n, cfg_entries_word((int)n->n), k->key, dn, need, src);
+        else
+            cfg_report_flow(x, n, path, "has %zu %s; expected a number or a list of %s numbers",
+                            n->n, cfg_entries_word((int)n->n), dn);
+        return false;
+    }
+    eilc_bound r = {.given = true, .n = (int)n->n};
+    bool ok = true;
+    for (size_t i = 0; i < n->n; i++) {
+        char ipath[PATH_CAP];
+        cfg_item_path(ipath, path, i);
+        ok = cfg_read_double(x, n->items[i], ipath, k->range, &r.v[i]) && ok;
+    }
+    if (ok)
+        *b = r;
+    return ok;
+}
+
 /* One key of a type up to CFG_WEIGHT, read and stored at p. */
 static bool read_key(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path, void *p)
 {
@@ -191,11 +292,31 @@ static bool read_key(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char 
         *(char **)p = s;
         return true;
     }
+    case CFG_GAIN:
+        return read_gain(x, k, n, path, (eilc_law_gain *)p);
+    case CFG_BOUND:
+        return read_bound(x, k, n, path, (eilc_bound *)p);
     case CFG_WEIGHT:
         return read_weight(x, k, n, path, (eilc_weight *)p);
     default: /* read by the section's own reader */
         return true;
     }
+}
+
+/* A key of another learning law than `law`, the one of its section or case. */
+static void report_other_law(cfg_ctx *x, const cfg_key *k, const yt_node *n, const char *path,
+                             int law)
+{
+    const char *names[EILC_LAW_COUNT];
+    size_t nn = 0;
+    for (int l = 0; l < EILC_LAW_COUNT; l++)
+        if (k->laws & (1u << l))
+            names[nn++] = eilc_law_name((eilc_law_type)l);
+    char list[128];
+    cfg_join_words(list, sizeof list, names, nn);
+    cfg_report_flow(x, n, path,
+                    "a key of law %s, not used with law %s; leave it out or set law: %s", list,
+                    eilc_law_name((eilc_law_type)law), names[0]);
 }
 
 void cfg_read_section(cfg_ctx *x, const yt_node *map, cfg_section s, const cfg_key *const *keys,
@@ -231,6 +352,11 @@ void cfg_read_section(cfg_ctx *x, const yt_node *map, cfg_section s, const cfg_k
         /* the types were read (and recorded) before the sections */
         if (k->type != CFG_PLANT_TYPE && k->type != CFG_ESTIMATOR_TYPE)
             cfg_record_origin(x, kpath, values[i]);
+        if (k->laws && v->law >= 0 && !(k->laws & (1u << v->law))) {
+            report_other_law(x, k, values[i], kpath, v->law);
+            out->v[i].ok = false;
+            continue;
+        }
         if (k->type > CFG_WEIGHT)
             continue; /* its section's reader reads it */
         const bool own = !k->estimators || (k->estimators & (1u << v->estimator));
@@ -303,12 +429,27 @@ bool cfg_store_default(const cfg_key *k, void *p)
     switch (k->type) {
     case CFG_DOUBLE: {
         double *d = number_at(k, p);
+        if (d && (k->flags & CFG_REQUIRED)) { /* NaN until given */
+            *d = NAN;
+            return true;
+        }
         return d && parse_double(k->def, d);
     }
     case CFG_AMPLITUDE: /* the number (every component) */
         return parse_double(k->def, &((eilc_amplitude *)p)->value);
     case CFG_WEIGHT: /* a number: the multiple of the identity */
         return parse_double(k->def, &((eilc_weight *)p)->value);
+    case CFG_GAIN: { /* a number: the multiple of the identity; NaN until a required one is given */
+        eilc_law_gain *g = p;
+        double v = NAN;
+        if (!(k->flags & CFG_REQUIRED) && !parse_double(k->def, &v))
+            return false;
+        *g = eilc_law_gain_scalar(v);
+        return true;
+    }
+    case CFG_BOUND: /* absent */
+        memset(p, 0, sizeof(eilc_bound));
+        return true;
     case CFG_INTEGER:
     case CFG_SEED: {
         char *end;
@@ -513,6 +654,18 @@ static const char *enum_name(cfg_writer *w, const cfg_key *k, const void *p)
     return "(invalid)";
 }
 
+/* `KEY: number`, or (rows > 0) the rows x cols matrix v, or the list of `rows` entries of v. */
+static void put_number_or(cfg_writer *w, const cfg_key *k, const char *lead, const char *indent,
+                          double number, const double *v, int rows, int cols, bool list)
+{
+    if (rows > 0 && list)
+        cfg_put_list(w, lead, k->key, v, rows);
+    else if (rows > 0)
+        cfg_put_matrix(w, lead, indent, k->key, v, rows, cols);
+    else
+        cfg_put(w, "%s%s: %s\n", lead, k->key, cfg_num(number));
+}
+
 bool cfg_put_value(cfg_writer *w, const cfg_key *k, const cfg_view *v, const char *lead,
                    const char *indent)
 {
@@ -560,20 +713,23 @@ bool cfg_put_value(cfg_writer *w, const cfg_key *k, const cfg_view *v, const cha
         return true;
     }
     case CFG_WEIGHT: {
-        /* the number, or the matrix */
         const eilc_weight *wt = p;
-        if (wt->dim > 0)
-            cfg_put_matrix(w, lead, indent, k->key, wt->mat, wt->dim, wt->dim);
-        else
-            cfg_put(w, "%s%s: %s\n", lead, k->key, cfg_num(wt->value));
+        put_number_or(w, k, lead, indent, wt->value, wt->mat, wt->dim, wt->dim, false);
+        return true;
+    }
+    case CFG_GAIN: {
+        const eilc_law_gain *g = p;
+        put_number_or(w, k, lead, indent, g->value, g->M, g->rows, g->cols, false);
+        return true;
+    }
+    case CFG_BOUND: {
+        const eilc_bound *b = p;
+        put_number_or(w, k, lead, indent, b->v[0], b->v, b->n, 1, true);
         return true;
     }
     case CFG_AMPLITUDE: {
         const eilc_amplitude *a = p;
-        if (a->n > 0)
-            cfg_put_list(w, lead, k->key, a->list, a->n);
-        else
-            cfg_put(w, "%s%s: %s\n", lead, k->key, cfg_num(a->value));
+        put_number_or(w, k, lead, indent, a->value, a->list, a->n, 1, true);
         return true;
     }
     case CFG_MATRIX:

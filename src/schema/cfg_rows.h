@@ -19,6 +19,7 @@
 
 #include "schema/cfg_base.h"
 #include "schema/cfg_key.h"
+#include "ilc/law.h"
 
 /* ------------------------------------------------------------------------------------------ */
 /* Values of the generic types                                                                 */
@@ -42,6 +43,17 @@ typedef struct {
     double *list; ///< owned, n entries when a list is given
 } eilc_amplitude;
 
+/** Largest list of a bound (CFG_BOUND): the largest nu or nz of any plant type. */
+#define EILC_BOUND_DIM_MAX DIM_MAX
+
+/** A bound of the update (CFG_BOUND): absent, a number for every component, or a list. */
+typedef struct {
+    bool given;                   ///< false: absent (no bound)
+    int n;                        ///< 0: the number v[0] for every component; else the list's
+                                  ///< length (nu or nz)
+    double v[EILC_BOUND_DIM_MAX]; ///< the number, or the list
+} eilc_bound;
+
 /** An input file of numbers (CFG_FILE: reference.file): where it is and what it holds. */
 typedef struct {
     char *path;   ///< owned; NULL unless given: resolved against the configuration's folder and
@@ -59,7 +71,7 @@ typedef struct {
     int write_rank;    ///< the effective file's order of the top-level sections
 } cfg_section_info;
 
-extern const cfg_section_info cfg_sections[CFG_NSECTIONS + 1];
+extern const cfg_section_info cfg_sections[CFG_NALLSECTIONS];
 extern const char *const cfg_dim_names[CFG_NDIMS];
 
 /** Where the rows of one configuration find their values: the struct of each base (NULL: not
@@ -71,6 +83,7 @@ typedef struct {
     int (*dim)(const void *ctx, const cfg_key *k, int d);
     const void *ctx; ///< passed to dim
     int estimator;   ///< the type of the estimator spec in base[CFG_IN_ESTIMATOR]
+    int law;         ///< the learning law of base[CFG_IN_CASE] (-1: not known: every law's keys)
 } cfg_view;
 
 /** Where row k's value is in v (NULL when its base is not there). */
