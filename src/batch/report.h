@@ -48,4 +48,9 @@ void eilc_report_summary(FILE *out, const eilc_config *cfg, const eilc_results *
 eilc_status eilc_report_analyze(FILE *out, const char *config_path, const eilc_prepared *prep,
                                 eilc_error *err);
 
+/** `eilc analyze --frequency`: per case its law, weight, largest conv and where, and the band
+ *  where delta_max < 1, after the view was written to path. */
+void eilc_report_frequency(FILE *out, const eilc_config *cfg, const eilc_frequency_case *cases,
+                           const eilc_frequency_summary *sum, int M, const char *path);
+
 #endif

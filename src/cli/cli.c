@@ -282,6 +282,9 @@ typedef struct {
     const char **inputs; /* merge: the shards */
     int ninputs;
     const char *run_only; /* the first option given that only `eilc run` takes, or NULL */
+    const char *analyze_only; /* the first option given that only `eilc analyze` takes */
+    const char *frequency_path; /* analyze --frequency OUT.csv (NULL: none) */
+    int points;                 /* analyze --points M */
 } cli_args;
 
 static void cli_args_free(cli_args *a)
@@ -415,6 +418,18 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
         } else if (!strcmp(arg, "--resume")) {
             a->resume = 1;
             a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "--frequency")) {
+            if (++i >= argc)
+                return usage_error("%s needs a file name (the frequency view's CSV)", arg);
+            a->frequency_path = argv[i];
+            a->analyze_only = a->analyze_only ? a->analyze_only : arg;
+        } else if (!strcmp(arg, "--points")) {
+            if (++i >= argc)
+                return usage_error("%s needs a number", arg);
+            if (!parse_int(argv[i], 2, &v) || v > 100000)
+                return usage_error("--points '%s': expected an integer from 2 to 100000", argv[i]);
+            a->points = (int)v;
+            a->analyze_only = a->analyze_only ? a->analyze_only : arg;
         } else if (arg[0] == '-' && arg[1] != '\0') {
             return usage_error("unknown option '%s'", arg);
         } else if (!a->config_path) {
@@ -437,6 +452,10 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
     }
     if (a->of && !add_override(a, "montecarlo.runs", a->of))
         return out_of_memory();
+    if (a->points && !a->frequency_path)
+        return usage_error("%s", "--points M goes with --frequency OUT.csv");
+    if (!a->points)
+        a->points = EILC_FREQUENCY_POINTS_DEFAULT;
     return EILC_OK;
 }
 
@@ -579,6 +598,9 @@ static eilc_batch_settings batch_settings(const cli_args *a)
 /* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
 static eilc_status check_run(cli_args *a, eilc_config *cfg)
 {
+    if (a->analyze_only)
+        return usage_error("run: unknown option '%s' (an option of eilc analyze)",
+                           a->analyze_only);
     if (a->out_path) {
         free(cfg->csv_path);
         if (!(cfg->csv_path = strdup(a->out_path)))
@@ -643,6 +665,18 @@ static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
 {
     if (a->run_only)
         return usage_error("analyze: unknown option '%s' (an option of eilc run)", a->run_only);
+    if (a->frequency_path) { /* the view's CSV: a file eilc may replace, none of the inputs */
+        eilc_batch_file in[EILC_BATCH_CONFIG_INPUTS];
+        const int nin = eilc_batch_config_inputs(cfg, in);
+        const eilc_batch_file out = {a->frequency_path, "the frequency view (--frequency)", false};
+        eilc_error err = EILC_ERROR_INIT;
+        eilc_status st = eilc_batch_check_files(in, nin, &out, 1, false, &err);
+        if (st != EILC_OK)
+            fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
+        eilc_error_free(&err);
+        if (st != EILC_OK)
+            return st;
+    }
     eilc_sysmem_budget(&a->budget, NULL);
     const eilc_memory_budget *b = &a->budget;
     const size_t need = eilc_experiment_analyze_bytes(cfg);
@@ -663,11 +697,42 @@ static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
     return EILC_OK;
 }
 
+/* `analyze --frequency OUT.csv`: the view of every case into OUT.csv (written whole or not at
+ * all) and its summary per case on stdout. */
+static eilc_status analyze_frequency(const cli_args *a, const eilc_config *cfg,
+                                     const eilc_prepared *prep, eilc_error *err)
+{
+    const int M = a->points, nc = cfg->ncases;
+    eilc_frequency_case *cases = calloc((size_t)nc, sizeof *cases);
+    eilc_frequency_point *points = calloc((size_t)nc * (size_t)M, sizeof *points);
+    eilc_frequency_summary *sum = calloc((size_t)nc, sizeof *sum);
+    eilc_status st = cases && points && sum ? EILC_OK
+                                             : eilc_error_set(err, EILC_ERR_NOMEM, "out of memory");
+    if (st == EILC_OK)
+        st = eilc_experiment_frequency(prep, M, cases, points, sum, err);
+    eilc_atomic_file af = {0};
+    if (st == EILC_OK)
+        st = eilc_atomic_open(&af, a->frequency_path, err);
+    if (st == EILC_OK)
+        st = eilc_frequency_write_csv(af.f, cases, nc, M, points, err);
+    if (st == EILC_OK)
+        st = eilc_atomic_commit(&af, err);
+    else
+        eilc_atomic_abort(&af);
+    if (st == EILC_OK)
+        eilc_report_frequency(stdout, cfg, cases, sum, M, a->frequency_path);
+    free(cases);
+    free(points);
+    free(sum);
+    return st;
+}
+
 static eilc_status cmd_analyze(const cli_args *a, eilc_config *cfg, const eilc_prepared *prep)
 {
-    (void)cfg;
     eilc_error err = EILC_ERROR_INIT;
     eilc_status st = eilc_report_analyze(stdout, a->config_path, prep, &err);
+    if (st == EILC_OK && a->frequency_path)
+        st = analyze_frequency(a, cfg, prep, &err);
     if (st != EILC_OK)
         fprintf(stderr, "eilc: %s\neilc: %s\n", eilc_error_text(&err), eilc_strerror(st));
     eilc_error_free(&err);

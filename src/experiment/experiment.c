@@ -24,9 +24,16 @@ void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap
         size_t len = strlen(buf);
         snprintf(buf + len, cap > len ? cap - len : 0, ",ess_mean,resamplings");
     }
+    if (eilc_config_has_constraints(cfg)) { /* the constrained update's */
+        size_t len = strlen(buf);
+        snprintf(buf + len, cap > len ? cap - len : 0,
+                 ",qp_iterations,active_u,active_du,active_z");
+    }
 }
 
 /* The traces of the trial just run (run 0): the record as the traces file shows it. */
+/* What the update that made u_k did (w->qp: zero before the first update and for an
+ * unconstrained case). */
 static eilc_status report_trace(const worker *w, int c, long k, bool stats,
                                 const eilc_experiment_opts *opts, eilc_error *err)
 {
@@ -41,7 +48,12 @@ static eilc_status report_trace(const worker *w, int c, long k, bool stats,
                      .pf = eilc_config_has_pf(w->p->cfg),
                      .has_stats = stats,
                      .ess_mean = w->rec.ess_mean,
-                     .resamplings = w->rec.resamplings};
+                     .resamplings = w->rec.resamplings,
+                     .qp = eilc_config_has_constraints(w->p->cfg),
+                     .qp_iterations = w->qp.iterations,
+                     .active_u = w->qp.active_u,
+                     .active_du = w->qp.active_du,
+                     .active_z = w->qp.active_z};
     return opts->on_trace(opts->ctx, c, k, &tr, err);
 }
 
@@ -54,6 +66,7 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
     const long N = w->N, K = cfg->iterations;
     double sum0 = 0.0;
     memset(w->u, 0, sizeof(double) * (size_t)N * (size_t)w->nu);
+    memset(&w->qp, 0, sizeof w->qp); /* u_0 = 0 was made by no update */
     worker_select(w, c);
     const bool stats = eilc_estimator_get(worker_case_estimator(cfg, c))->ops->stats != NULL;
 
@@ -82,6 +95,12 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
         if (res->ess && stats) {
             res->ess[idx] = w->rec.ess_mean;
             res->resamplings[idx] = (double)w->rec.resamplings;
+        }
+        if (res->qp_iterations) { /* of the update that made u_k */
+            res->qp_iterations[idx] = (double)w->qp.iterations;
+            res->active_u[idx] = (double)w->qp.active_u;
+            res->active_du[idx] = (double)w->qp.active_du;
+            res->active_z[idx] = (double)w->qp.active_z;
         }
         if (traces && (st = report_trace(w, c, k, stats, traces, err)) != EILC_OK)
             return st;

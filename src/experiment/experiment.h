@@ -18,6 +18,7 @@
 #include "config/config.h"
 #include "eilc/error.h"
 #include "experiment/results.h"
+#include "ilc/frequency.h"
 
 /**
  * What is the same for a whole experiment, computed once before any run and shared read-only
@@ -104,6 +105,18 @@ typedef struct {
     double rms_e0;       ///< RMS of the true error at k = 0 (t = 1..N-1)
     double rms_einf;     ///< RMS of the predicted asymptotic error e_inf (t = 1..N-1)
     double rho_inf;      ///< 100 |e_inf| / |e_0| [%], the predicted final rho
+    /** the case's law is not the bare norm-optimal update (pd, gradient, or a Q filter):
+     *  sigma_max is then the largest singular value of the lifted iteration u_{k+1} = M u_k + b
+     *  (M x = Qf[law(x, -T x)]; without a Q filter restricted to the inputs that reach z(t),
+     *  t >= 1), lambda_min is not computed, the fixed point solves (I - M) u_inf = b when
+     *  sigma_max < 1 (condition at most (1 + sigma) / (1 - sigma)) */
+    int generic;
+    long reached; ///< generic: the inputs M is restricted to (those that reach z(t), t >= 1)
+    /** the case has bounds: what the constrained update after the noise-free trial did (its
+     *  rows at a bound, their first t, the iterations); sigma_max and the fixed point are the
+     *  unconstrained law's */
+    int constrained;
+    eilc_qp_info qp;
 } eilc_analysis;
 
 /** Bytes of working memory eilc_experiment_analyze needs for cfg (dense N nu x N nu matrices:
@@ -119,5 +132,16 @@ size_t eilc_experiment_analyze_bytes(const eilc_config *cfg);
  */
 eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis *out,
                                     eilc_error *err);
+
+/** The frequency view of every case's learning law (ilc/frequency.h) on a linear plant with
+ *  nu = nz = 1, M frequencies: the model's response and, per case, Q, L, conv, e_inf and
+ *  delta_max. The error weight w of a case is We with identity weights; with covariance weights
+ *  1 when they are scaled (scale_weights), else 1 / Sigma_e(N-1) of the noise-free trial (the
+ *  filter's stationary value for a long trial). points: ncases x M (case-major), summary:
+ *  ncases, both the caller's; cases (ncases, the caller's) are filled with what the CSV writer
+ *  needs. EILC_ERR_CONFIG (a located message) for another plant. */
+eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_frequency_case *cases,
+                                      eilc_frequency_point *points,
+                                      eilc_frequency_summary *summary, eilc_error *err);
 
 #endif

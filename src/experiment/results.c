@@ -23,6 +23,14 @@ bool eilc_config_has_pf(const eilc_config *cfg)
     return pf;
 }
 
+bool eilc_config_has_constraints(const eilc_config *cfg)
+{
+    for (int c = 0; c < cfg->ncases; c++)
+        if (cfg->cases[c].law == EILC_LAW_NORM_OPTIMAL && cfg->cases[c].has_constraints)
+            return true;
+    return false;
+}
+
 eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long run0, long run_end)
 {
     memset(res, 0, sizeof *res);
@@ -46,6 +54,17 @@ eilc_status eilc_results_alloc(eilc_results *res, const eilc_config *cfg, long r
         for (size_t i = 0; i < n; i++)
             res->ess[i] = res->resamplings[i] = NAN;
     }
+    if (eilc_config_has_constraints(cfg)) {
+        double **qp[4] = {&res->qp_iterations, &res->active_u, &res->active_du, &res->active_z};
+        for (int j = 0; j < 4; j++) {
+            if (!(*qp[j] = eilc_alloc(n))) {
+                eilc_results_free(res);
+                return EILC_ERR_NOMEM;
+            }
+            for (size_t i = 0; i < n; i++)
+                (*qp[j])[i] = NAN;
+        }
+    }
     if (!res->rho || !res->rmse || !res->rmse_est || !res->done) {
         eilc_results_free(res);
         return EILC_ERR_NOMEM;
@@ -60,6 +79,10 @@ void eilc_results_free(eilc_results *res)
     eilc_free(res->rmse_est);
     eilc_free(res->ess);
     eilc_free(res->resamplings);
+    eilc_free(res->qp_iterations);
+    eilc_free(res->active_u);
+    eilc_free(res->active_du);
+    eilc_free(res->active_z);
     free(res->done);
     memset(res, 0, sizeof *res);
 }
@@ -67,7 +90,8 @@ void eilc_results_free(eilc_results *res)
 size_t eilc_results_bytes(const eilc_config *cfg, long runs_held)
 {
     size_t runs = (size_t)cfg->ncases * (size_t)runs_held;
-    const size_t arrays = eilc_config_has_pf(cfg) ? 5 : 3;
+    const size_t arrays = 3u + (eilc_config_has_pf(cfg) ? 2u : 0u) +
+                          (eilc_config_has_constraints(cfg) ? 4u : 0u);
     return runs * (arrays * sizeof(double) * (size_t)(cfg->iterations + 1) + 1);
 }
 
@@ -382,6 +406,9 @@ void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *
             fprintf(f, ",%.17g,%ld", tr->ess_mean, tr->resamplings);
         else if (tr->pf)
             fputs(",,", f); /* a case of another estimator: no figures */
+        if (tr->qp)
+            fprintf(f, ",%ld,%ld,%ld,%ld", tr->qp_iterations, tr->active_u, tr->active_du,
+                    tr->active_z);
         fputc('\n', f);
     }
 }

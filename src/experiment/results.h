@@ -32,7 +32,16 @@ typedef struct {
     /** the particle filter's per trial (indexed as rho; NULL for other estimators): mean ESS
      *  and resamplings, NaN for trials not run in this call (read back from a file) */
     double *ess, *resamplings;
+    /** the constrained update's per trial (indexed as rho; NULL without constraints): the
+     *  interior-point iterations of the update that made u_k and the rows u_k holds at a bound
+     *  (input, rate, output; 0 at k = 0 and for an unconstrained case), NaN for trials not run
+     *  in this call */
+    double *qp_iterations, *active_u, *active_du, *active_z;
 } eilc_results;
+
+/** Has some case of cfg bounds on its update (ilc.constraints with the norm-optimal law)? Then
+ *  the results hold the constrained update's figures and the traces file has their columns. */
+bool eilc_config_has_constraints(const eilc_config *cfg);
 
 /** Does cfg run a particle filter (the estimator section's or a case's)? Then the results hold
  *  its figures and the traces file has their columns. */
@@ -128,6 +137,10 @@ typedef struct {
     int has_stats;       ///< and this case's estimator fills them (else they are empty)
     double ess_mean;     ///< its mean effective sample size over the trial
     long resamplings;    ///< its resamplings in the trial
+    /** the constrained update's columns qp_iterations,active_u,active_du,active_z follow: the
+     *  update that made u (0 at k = 0 and for an unconstrained case) */
+    int qp;
+    long qp_iterations, active_u, active_du, active_z;
 } eilc_trace;
 
 /** The traces file's header: `case,iteration,t`, then `columns` (the plant's names of r, u, z,

@@ -295,7 +295,7 @@ eilc_status eilc_qp_check(const eilc_qp_problem *qp, const double *u_next, const
     /* feasibility, the signs of the multipliers, the gap sum |y_i| dist_i, the active rows */
     double feas = 0.0, gap = 0.0, worst_gap = -1.0;
     long first_bad = -1, sign_bad = -1, gap_row = -1;
-    long active[3] = {0, 0, 0};
+    long active[3] = {0, 0, 0}, first[3] = {-1, -1, -1};
     for (long r = 0; r < nr; r++) {
         double lo, hi, val;
         int kind, k;
@@ -319,8 +319,11 @@ eilc_status eilc_qp_check(const eilc_qp_problem *qp, const double *u_next, const
             gap_row = r;
         }
         if ((isfinite(hi) && hi - val <= set->tol_active * R[kind]) ||
-            (isfinite(lo) && val - lo <= set->tol_active * R[kind]))
+            (isfinite(lo) && val - lo <= set->tol_active * R[kind])) {
             active[kind]++;
+            if (first[kind] < 0 || t < first[kind])
+                first[kind] = t;
+        }
     }
 
     /* stationarity: grad J + G'y = T'(W(T du - e) + y_z) + Wu u_{k+1} + lambda du + y_u + D'y_du
@@ -365,6 +368,9 @@ eilc_status eilc_qp_check(const eilc_qp_problem *qp, const double *u_next, const
         info->active_du = active[1];
         info->active_z = active[2];
         info->active = active[0] + active[1] + active[2];
+        info->first_u = first[0];
+        info->first_du = first[1];
+        info->first_z = first[2];
     }
 
     if (sign_bad >= 0) {

@@ -78,6 +78,7 @@ typedef struct {
     long active_u;     ///< of them, input rows (u_min or u_max), t = 0..N-1, all components
     long active_du;    ///< of them, rate rows (du_max, either sign)
     long active_z;     ///< of them, output rows (z_min or z_max)
+    long first_u, first_du, first_z; ///< the first t of an active row of each kind (-1: none)
     double feas;       ///< checked: max over rows of the bound violation / the scale of the rows
                        ///< of its kind (max |value|, |bound|)
     double stat;       ///< checked: |grad J + G'y|_inf / max(|T'W(T du - e)|, |Wu u_{k+1}|,
