@@ -71,8 +71,15 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
     }
     case CFG_CASES:
         return c->ncases > 0;
-    case CFG_ENUM: /* CFG_IF_SET: only when not at its default (estimator.smoother) */
-        return !(k->flags & CFG_IF_SET) || !cfg_at_default(k, &v);
+    case CFG_ENUM: /* CFG_IF_SET: only when not at its default (estimator.smoother), or, in a
+                    * case, when the section's is not (ilc.law: what the case would inherit) */
+        if (!(k->flags & CFG_IF_SET) || !cfg_at_default(k, &v))
+            return true;
+        if (kase && k->base == CFG_IN_CASE) {
+            const cfg_view section = view_of(c, NULL, est);
+            return !cfg_at_default(k, &section);
+        }
+        return false;
     case CFG_CASE_ESTIMATOR:
         return kase && kase->has_estimator;
     case CFG_BOUND:
