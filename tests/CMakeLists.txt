@@ -152,3 +152,9 @@ foreach(mode equals_builtin runs load_errors check_model nan smoother)
            $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
   set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
+
+# eilc analyze on the learning laws and --frequency against an independent numpy computation
+# (tests/analyze/check_laws.py; /usr/bin/python3 with numpy and PyYAML via tools/python.sh).
+add_test(NAME analyze_laws
+         COMMAND sh -c "\"$(${PROJECT_SOURCE_DIR}/tools/python.sh)\" ${CMAKE_CURRENT_SOURCE_DIR}/analyze/check_laws.py $<TARGET_FILE:eilc> ${CMAKE_CURRENT_SOURCE_DIR}/analyze/laws.yaml ${CMAKE_CURRENT_SOURCE_DIR}/reference/ref_frequency.py ${PROJECT_SOURCE_DIR}/configs/paper.yaml")
+set_tests_properties(analyze_laws PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -670,7 +670,9 @@ static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
         const int nin = eilc_batch_config_inputs(cfg, in);
         const eilc_batch_file out = {a->frequency_path, "the frequency view (--frequency)", false};
         eilc_error err = EILC_ERROR_INIT;
-        eilc_status st = eilc_batch_check_files(in, nin, &out, 1, false, &err);
+        eilc_status st = eilc_experiment_frequency_check(cfg, &err);
+        if (st == EILC_OK)
+            st = eilc_batch_check_files(in, nin, &out, 1, false, &err);
         if (st != EILC_OK)
             fprintf(stderr, "eilc: %s\n", eilc_error_text(&err));
         eilc_error_free(&err);

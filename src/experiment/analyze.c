@@ -331,28 +331,38 @@ done:
     return st;
 }
 
+eilc_status eilc_experiment_frequency_check(const eilc_config *cfg, eilc_error *err)
+{
+    const eilc_plant_config pc = eilc_config_plant(cfg);
+    eilc_plant_sizes d;
+    eilc_plant_ops_of(cfg->plant_type)
+        ->sizes(&pc, eilc_plant_direct((eilc_estimator_type)cfg->estimator.type), &d);
+    const bool linear = eilc_plant_class_of(cfg->plant_type)->offers & EILC_CAN_LINEAR;
+    if (linear && d.nu == 1 && d.nz == 1)
+        return EILC_OK;
+    const char *at = eilc_config_origin(cfg, "plant.type");
+    if (!linear)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s%sthe frequency view (--frequency) needs a linear time-invariant "
+                              "plant, and plant.type %s is not one (its linearisation as plant.type "
+                              "lti is: configs/joint_lti.yaml does that for the joint)",
+                              at ? at : "", at ? ": " : "", eilc_plant_type_name(cfg->plant_type));
+    return eilc_error_set(err, EILC_ERR_CONFIG,
+                          "%s%sthe frequency view (--frequency) needs one input and one output, "
+                          "but this plant has nu = %d and nz = %d",
+                          at ? at : "", at ? ": " : "", d.nu, d.nz);
+}
+
 eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_frequency_case *cases,
                                       eilc_frequency_point *points,
                                       eilc_frequency_summary *summary, eilc_error *err)
 {
     const eilc_config *cfg = p->cfg;
-    const eilc_plant_dims *d = &p->est_dims[0];
-    if (!(eilc_plant_class_of(cfg->plant_type)->offers & EILC_CAN_LINEAR) || d->nu != 1 ||
-        d->nz != 1) {
-        const char *at = eilc_config_origin(cfg, "plant.type");
-        return eilc_error_set(err, EILC_ERR_CONFIG,
-                              "%s%sthe frequency view (--frequency) needs a linear time-invariant "
-                              "plant with one input and one output, but plant.type %s has nu = %d "
-                              "and nz = %d%s",
-                              at ? at : "", at ? ": " : "", eilc_plant_type_name(cfg->plant_type),
-                              d->nu, d->nz,
-                              eilc_plant_class_of(cfg->plant_type)->offers & EILC_CAN_LINEAR
-                                  ? ""
-                                  : " and is not linear (use its linearisation as plant.type "
-                                    "lti, as configs/joint_lti.yaml does for the joint)");
-    }
+    eilc_status st = eilc_experiment_frequency_check(cfg, err);
+    if (st != EILC_OK)
+        return st;
     worker w; /* one noise-free trial: the model's lifted system and the covariance weights */
-    eilc_status st = worker_init(&w, p, false, false);
+    st = worker_init(&w, p, false, false);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for a trial of N = %ld", cfg->N);
     worker_silence(&w);

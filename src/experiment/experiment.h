@@ -144,4 +144,8 @@ eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_freque
                                       eilc_frequency_point *points,
                                       eilc_frequency_summary *summary, eilc_error *err);
 
+/** Can cfg's plant have a frequency view (linear, nu = nz = 1)? EILC_ERR_CONFIG (located at
+ *  plant.type) when not: checked before any work. */
+eilc_status eilc_experiment_frequency_check(const eilc_config *cfg, eilc_error *err);
+
 #endif
