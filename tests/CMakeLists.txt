@@ -101,7 +101,8 @@ set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=
 # Plugin plants (issue 13): the variants of tests/plugins/oscillator.c as loadable modules in
 # build/tests/plugins/, and tests/plugins/plugins.sh through the binary, one ctest per aspect.
 set(EILC_TEST_PLUGIN_DIR ${CMAKE_BINARY_DIR}/tests/plugins)
-foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default bad_name log_clash)
+foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default bad_name log_clash
+        misbehave integrator)
   string(TOUPPER ${variant} v)
   if(v STREQUAL "NAN")
     set(v NAN_F)
@@ -112,11 +113,14 @@ foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default 
   target_link_libraries(oscillator_${variant} PRIVATE m)
   set_target_properties(oscillator_${variant} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EILC_TEST_PLUGIN_DIR})
   add_dependencies(test_plugin oscillator_${variant})
+  add_dependencies(test_plugin_elf oscillator_${variant})
 endforeach()
-add_dependencies(test_plugin flexible_joint pendulum two_link_flexible)
-target_compile_definitions(test_plugin PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
-                                               EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
-foreach(mode equals_builtin runs load_errors check_model nan smoother)
+foreach(t test_plugin test_plugin_elf)
+  add_dependencies(${t} flexible_joint pendulum two_link_flexible)
+  target_compile_definitions(${t} PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
+                                          EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
+endforeach()
+foreach(mode equals_builtin runs load_errors check_model nan smoother truncated)
   add_test(NAME plugin_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.sh ${mode}
            $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
   set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

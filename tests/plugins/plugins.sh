@@ -13,11 +13,10 @@
 #                    (and a measurement named as a log's column: step and simulate refuse it)
 #   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
-#   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
-#                    angles, Gz constant): on the first trial (the same data for both) every
-#                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
-#                    Gz P(t|t) Gz' (Loewner order of the RTS covariance; 1e-12 relative), equal at
-#                    t = N-1 (1e-12), and the smoothed estimate's squared error below the filter's
+#   truncated        the test plugin cut short at lengths from 0 to size - 1, a 32-bit,
+#                    big-endian and other-machine copy, and text: run, simulate, step and
+#                    check-model each exit 2 at plant.library with the reason (before the check
+#                    of the file, a copy cut short crashed them with SIGBUS inside dlopen)
 set -uo pipefail
 mode="$1" eilc="$2" ex="$3" tp="$4"
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -275,6 +274,42 @@ nan)
   expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from f (the time update from t - 1) of the estimator's model" -- \
     "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
     --set "plant.library=$tp/liboscillator_nan.so" --set model.params.nan_above=0.1
+  ;;
+truncated)
+  cd "$tmp"
+  good="$tp/liboscillator_good.so"
+  size=$(wc -c <"$good")
+  conf() { sed "s|^  library: .*|  library: $1|" "$src/tests/plugins/oscillator.yaml" >"$2"; }
+  conf lib.so c.yaml
+  "$eilc" simulate "$src/tests/plugins/oscillator.yaml" --set "plant.library=$good" -o trial.csv ||
+    fail "simulate with the good plugin"
+  # each command: exit 2, the located key, the reason, and no output written
+  each() { # REASON...
+    local cmd
+    for cmd in run simulate step check-model; do
+      rm -f o.csv t.csv u.csv
+      case $cmd in
+        run) set -- "$@" ; args=(run c.yaml -o o.csv -q) ;;
+        simulate) args=(simulate c.yaml -o t.csv) ;;
+        step) args=(step c.yaml --trial trial.csv -o u.csv) ;;
+        check-model) args=(check-model c.yaml) ;;
+      esac
+      expect 2 "c.yaml:5:12: plant.library: lib.so: $tmp/lib.so: " "$@" -- "$eilc" "${args[@]}"
+      [ -e o.csv ] || [ -e t.csv ] || [ -e u.csv ] && fail "$cmd wrote an output"
+    done
+  }
+  for n in 0 3 4 15 16 63 64 65 200 567 568 1000 4095 4096 8000 12311 12312 $((size - 100)) $((size - 1)); do
+    head -c "$n" "$good" >lib.so
+    if [ "$n" -lt 4 ]; then each "not a shared library (no ELF header)"
+    else each "not a loadable shared library: the file is cut short" "the file has $n"; fi
+  done
+  # a copy whose bytes say another class, byte order or machine (e_machine at byte 18, LE)
+  patch() { cp "$good" lib.so; printf "$2" | dd of=lib.so bs=1 seek="$1" conv=notrunc status=none; }
+  patch 4 '\001'; each "a 32-bit ELF file (ELFCLASS32)"
+  patch 5 '\002'; each "the other byte order (big-endian)"
+  patch 18 '\267\000'; each "built for AArch64 (e_machine 183)"
+  patch 18 '\050\000'; each "built for ARM (32-bit) (e_machine 40)"
+  echo "not a library" >lib.so; each "not a shared library (no ELF header)"
   ;;
 *)
   echo "unknown mode $mode"; exit 2 ;;
