@@ -49,6 +49,10 @@ add_executable(eilc src/cli/cli.c)
 target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
 target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc PRIVATE eilc_core)
+# The executable's _exit and _Exit are exported, so that a plugin's calls bind to them
+# (src/cli/crash.c: one inside a plugin is a failure with a message, not an exit).
+set(EILC_EXPORTS "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/src/cli/crash.exports")
+target_link_options(eilc PRIVATE ${EILC_EXPORTS})
 
 # eilc with fault injection (tests/fault/fault.c, issue 15): GNU ld diverts eilc's own calls that
 # allocate, write, rename and sync to the shim; tests/fault/sweep.sh fails each of them in turn.
@@ -60,7 +64,7 @@ if(EILC_FAULT_INJECTION)
   target_compile_options(eilc-fault PRIVATE ${EILC_WARNINGS})
   target_include_directories(eilc-fault PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(eilc-fault PRIVATE eilc_core)
-  target_link_options(eilc-fault PRIVATE ${EILC_FAULT_WRAPPED})
+  target_link_options(eilc-fault PRIVATE ${EILC_FAULT_WRAPPED} ${EILC_EXPORTS})
 endif()
 
 # The benchmark of one ILC iteration's pieces (tools/bench.sh runs it; not a test).

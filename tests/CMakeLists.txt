@@ -120,7 +120,7 @@ foreach(t test_plugin test_plugin_elf)
   target_compile_definitions(${t} PRIVATE EILC_EXAMPLE_PLUGIN_DIR="${CMAKE_BINARY_DIR}/examples/plugins"
                                           EILC_TEST_PLUGIN_DIR="${EILC_TEST_PLUGIN_DIR}")
 endforeach()
-foreach(mode equals_builtin runs load_errors check_model nan smoother truncated)
+foreach(mode equals_builtin runs load_errors check_model nan smoother truncated misbehave)
   add_test(NAME plugin_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/plugins/plugins.sh ${mode}
            $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
   set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

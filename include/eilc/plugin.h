@@ -52,6 +52,14 @@
  * path the configuration names (resolved against the configuration's folder; dlopen with a
  * path containing '/', so no directory is ever searched), and nothing else.
  *
+ * Before dlopen, eilc reads the file and refuses one the dynamic loader could not map safely: a
+ * file cut short (a copy that stopped, a build still being written), another class, byte order
+ * or machine, tables that point outside the library. The descriptor, its names and its
+ * parameters must be static data of a loaded library, its functions their code. The functions
+ * must return: a plugin that calls exit(), _exit(), quick_exit(), pthread_exit() or abort(), or
+ * that crashes, ends the run as a failure whose message names the plugin and the function it
+ * was in (a run keeps its completed runs in OUT.csv.partial).
+ *
  * Versioning: a change to this struct or to the meaning of a field gives a new
  * EILC_PLUGIN_ABI_VERSION and a new symbol name; eilc refuses a descriptor of another version.
  */

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli/check_model.h"
+#include "cli/crash.h"
 #include "base/atomic.h"
 #include "batch/batch.h"
 #include "config/config.h"
@@ -87,6 +88,18 @@ static const char usage_text[] =
 
 /* ---- signals -------------------------------------------------------------------------------- */
 
+/* _exit and _Exit, exported to the libraries eilc loads (src/cli/crash.exports): a plugin that
+ * calls one is reported (crash.h); eilc's own immediate ends call eilc_crash_exit. */
+void _exit(int status)
+{
+    eilc_crash_exit_called("_exit", status);
+}
+
+void _Exit(int status)
+{
+    eilc_crash_exit_called("_Exit", status);
+}
+
 /* How long the workers have, after the first signal, to finish their current trials: a worker
  * inside a library call that does not return (OpenBLAS 0.3.21 retrying a failed mmap for ever)
  * must not keep the process alive. */
@@ -117,7 +130,7 @@ static void end_now(int sig, const char *note, int len)
         ssize_t w = write(STDERR_FILENO, note, (size_t)len);
         (void)w;
     }
-    _exit(128 + sig);
+    eilc_crash_exit(128 + sig); /* _exit, which on a thread inside a plugin is not the plugin's */
 }
 
 static void on_signal(int sig)
@@ -526,7 +539,13 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
     computing = 1;
     if (stop_signal) /* a signal while the batch opened: the watchdog from now */
         alarm(STOP_GRACE_SECONDS);
+    /* a plugin that crashes or exits ends the process: its completed runs stay in the journal */
+    char note[4300];
+    snprintf(note, sizeof note, "the completed runs are in %s (continue with --resume)",
+             eilc_batch_files(b)->journal);
+    eilc_crash_guard_note(note);
     eilc_status rst = eilc_batch_run(b, &ro, &err);
+    eilc_crash_guard_note(NULL);
     computing = 0;
     alarm(0); /* writing the outputs is bounded: a second signal still ends it */
     double seconds = eilc_report_seconds() - progress.start;
@@ -729,6 +748,8 @@ static eilc_status finish_stdout(eilc_status st)
 
 int main(int argc, char **argv)
 {
+    /* a crash or an exit inside a plugin's code is a failure that names the plugin (crash.h) */
+    eilc_crash_guard_install();
     /* a closed pipe is seen as EPIPE on the write (finish_stdout), not a killing signal */
     signal(SIGPIPE, SIG_IGN);
     /* what eilc prints (the keys table is the longest, 20 kB) stays in the buffer until

@@ -9,6 +9,7 @@
 #include "plants/controller.h"
 #include "estimators/estimator.h"
 #include "plants/plant.h"
+#include "plants/plugin_guard.h"
 #include "plants/plugin_load.h"
 #include "plants/plugin_model.h"
 
@@ -436,7 +437,10 @@ static eilc_status plugin_trial(void *ws, const double *r, const double *u, eilc
                                   t, d->input_names[0], tau[0]);
         if (d->check) {
             why[0] = '\0';
-            if (d->check(x, s->plant.p, s->plant.Ts, why, sizeof why) != 0) {
+            int bad = 0;
+            EILC_PLUGIN_CALLED(d, "check",
+                               bad = d->check(x, s->plant.p, s->plant.Ts, why, sizeof why));
+            if (bad != 0) {
                 why[sizeof why - 1] = '\0';
                 return eilc_error_set(err, EILC_STATUS_UNSTABLE, "t = %ld: the plugin '%s': %s",
                                       t, d->name, why);

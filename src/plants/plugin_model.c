@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "math/linalg.h"
+#include "plants/plugin_guard.h"
 
 enum { DIM = EILC_PLUGIN_DIM_MAX };
 
@@ -31,7 +32,7 @@ static void rk4(const eilc_pmodel *m, const double *xs, const double *tau, const
     memcpy(out, xs, sizeof(double) * (size_t)nx);
     memcpy(xi, xs, sizeof(double) * (size_t)nx);
     for (int q = 0; q < 4; q++) {
-        m->d->f(xi, tau, w, m->p, m->Ts, k);
+        EILC_PLUGIN_CALLED(m->d, "f", m->d->f(xi, tau, w, m->p, m->Ts, k));
         const double c = (q == 0 || q == 3) ? h / 6.0 : h / 3.0, a = q < 2 ? 0.5 * h : h;
         for (int i = 0; i < nx; i++) {
             out[i] += c * k[i];
@@ -46,11 +47,11 @@ void eilc_pmodel_step(const eilc_pmodel *m, const double *x, const double *tau, 
     const eilc_plugin *d = m->d;
     const int nx = d->nx;
     if (d->time == EILC_PLUGIN_DISCRETE) {
-        d->f(x, tau, w, m->p, m->Ts, xn);
+        EILC_PLUGIN_CALLED(d, "f", d->f(x, tau, w, m->p, m->Ts, xn));
     } else if (d->integrator == EILC_PLUGIN_EULER) {
         /* x(t+1) = x + Ts f~(x, tau, w) */
         double xdot[DIM];
-        d->f(x, tau, w, m->p, m->Ts, xdot);
+        EILC_PLUGIN_CALLED(d, "f", d->f(x, tau, w, m->p, m->Ts, xdot));
         for (int i = 0; i < nx; i++)
             xn[i] = x[i] + m->Ts * xdot[i];
     } else {
@@ -73,6 +74,11 @@ static int arg_size(const eilc_plugin *d, int which)
 static eilc_plugin_dyn_fn arg_partial(const eilc_plugin *d, int which)
 {
     return which == 0 ? d->f_x : which == 1 ? d->f_tau : d->f_w;
+}
+
+static const char *arg_partial_name(int which)
+{
+    return which == 0 ? "f_x" : which == 1 ? "f_tau" : "f_w";
 }
 
 /* dF/d(arg) of the step by central differences with the steps scale h_j, nx x n. */
@@ -128,12 +134,13 @@ static void analytic_step(const eilc_pmodel *m, const double *x, const double *t
     const int nx = d->nx, n = arg_size(d, which);
     const size_t sz = (size_t)nx * (size_t)n;
     eilc_plugin_dyn_fn part = arg_partial(d, which);
+    const char *pname = arg_partial_name(which);
     if (d->time == EILC_PLUGIN_DISCRETE) {
-        part(x, tau, w, m->p, m->Ts, S);
+        EILC_PLUGIN_CALLED(d, pname, part(x, tau, w, m->p, m->Ts, S));
         return;
     }
     if (d->integrator == EILC_PLUGIN_EULER) {
-        part(x, tau, w, m->p, m->Ts, S);
+        EILC_PLUGIN_CALLED(d, pname, part(x, tau, w, m->p, m->Ts, S));
         for (size_t i = 0; i < sz; i++)
             S[i] *= m->Ts;
         if (which == 0)
@@ -156,11 +163,11 @@ static void analytic_step(const eilc_pmodel *m, const double *x, const double *t
         memcpy(dacc, Ss, sizeof(double) * sz);
         memcpy(dXi, Ss, sizeof(double) * sz);
         for (int q = 0; q < 4; q++) {
-            d->f(xi, tau, w, m->p, m->Ts, k);
-            d->f_x(xi, tau, w, m->p, m->Ts, J);
+            EILC_PLUGIN_CALLED(d, "f", d->f(xi, tau, w, m->p, m->Ts, k));
+            EILC_PLUGIN_CALLED(d, "f_x", d->f_x(xi, tau, w, m->p, m->Ts, J));
             eilc_small_mul(nx, nx, n, J, dXi, dk);
             if (which != 0) {
-                part(xi, tau, w, m->p, m->Ts, Fv);
+                EILC_PLUGIN_CALLED(d, pname, part(xi, tau, w, m->p, m->Ts, Fv));
                 for (size_t i = 0; i < sz; i++)
                     dk[i] += Fv[i];
             }
@@ -205,17 +212,17 @@ void eilc_pmodel_jac(const eilc_pmodel *m, const double *x, const double *tau, c
 
 void eilc_pmodel_h(const eilc_pmodel *m, const double *x, double *y)
 {
-    m->d->h(x, m->p, y);
+    EILC_PLUGIN_CALLED(m->d, "h", m->d->h(x, m->p, y));
 }
 
 void eilc_pmodel_g(const eilc_pmodel *m, const double *x, double *z)
 {
-    m->d->g(x, m->p, z);
+    EILC_PLUGIN_CALLED(m->d, "g", m->d->g(x, m->p, z));
 }
 
 /* dout/dx of h or g (rows outputs) by central differences with the steps scale h_j. */
-static void fd_out_scaled(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const double *x,
-                          double scale, double *J)
+static void fd_out_scaled(const eilc_pmodel *m, eilc_plugin_out_fn fn, const char *name, int rows,
+                          const double *x, double scale, double *J)
 {
     const int nx = m->d->nx;
     double v[DIM], fp[DIM], fm[DIM];
@@ -223,42 +230,42 @@ static void fd_out_scaled(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows,
     for (int j = 0; j < nx; j++) {
         const double a0 = v[j], h = scale * eilc_pmodel_fd_step(a0), ap = a0 + h, am = a0 - h;
         v[j] = ap;
-        fn(v, m->p, fp);
+        EILC_PLUGIN_CALLED(m->d, name, fn(v, m->p, fp));
         v[j] = am;
-        fn(v, m->p, fm);
+        EILC_PLUGIN_CALLED(m->d, name, fn(v, m->p, fm));
         v[j] = a0;
         for (int i = 0; i < rows; i++)
             EILC_AT(J, rows, i, j) = (fp[i] - fm[i]) / (ap - am);
     }
 }
 
-static void fd_out(const eilc_pmodel *m, eilc_plugin_out_fn fn, int rows, const double *x,
-                   double *J)
+static void fd_out(const eilc_pmodel *m, eilc_plugin_out_fn fn, const char *name, int rows,
+                   const double *x, double *J)
 {
     if (m->fd != EILC_PMODEL_FD_RICHARDSON) {
-        fd_out_scaled(m, fn, rows, x, 1.0, J);
+        fd_out_scaled(m, fn, name, rows, x, 1.0, J);
         return;
     }
     double Jh[DIM * DIM];
-    fd_out_scaled(m, fn, rows, x, 1.0, Jh);
-    fd_out_scaled(m, fn, rows, x, 0.5, J);
+    fd_out_scaled(m, fn, name, rows, x, 1.0, Jh);
+    fd_out_scaled(m, fn, name, rows, x, 0.5, J);
     richardson(J, Jh, (size_t)rows * (size_t)m->d->nx);
 }
 
 void eilc_pmodel_hx(const eilc_pmodel *m, const double *x, double *H)
 {
     if (m->d->h_x && !m->fd)
-        m->d->h_x(x, m->p, H);
+        EILC_PLUGIN_CALLED(m->d, "h_x", m->d->h_x(x, m->p, H));
     else
-        fd_out(m, m->d->h, m->d->ny, x, H);
+        fd_out(m, m->d->h, "h", m->d->ny, x, H);
 }
 
 void eilc_pmodel_gx(const eilc_pmodel *m, const double *x, double *Gz)
 {
     if (m->d->g_x && !m->fd)
-        m->d->g_x(x, m->p, Gz);
+        EILC_PLUGIN_CALLED(m->d, "g_x", m->d->g_x(x, m->p, Gz));
     else
-        fd_out(m, m->d->g, m->d->nz, x, Gz);
+        fd_out(m, m->d->g, "g", m->d->nz, x, Gz);
 }
 
 /* Adapters to the estimators' model (model.h): in = tau, w = 0. */

@@ -17,6 +17,19 @@
 #                    big-endian and other-machine copy, and text: run, simulate, step and
 #                    check-model each exit 2 at plant.library with the reason (before the check
 #                    of the file, a copy cut short crashed them with SIGBUS inside dlopen)
+#   misbehave        liboscillator_misbehave: each function (f, h, g, f_x, f_tau, f_w, h_x, g_x,
+#                    check) that exits (exit, _exit, _Exit, quick_exit, pthread_exit, with
+#                    status 0 or not) or crashes (SIGSEGV, SIGFPE, SIGBUS, SIGILL, abort, a stack
+#                    overflow) inside run, simulate, step or check-model: exit 1, one message
+#                    naming the plugin and the function; a function the command does not call:
+#                    exit 0; its constructor or destructor: exit 2 / 1; run keeps its journal
+#                    (the completed runs, resumable to the file of a run that did not fail), step
+#                    leaves an earlier U_NEXT as it was, simulate writes no log
+#   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
+#                    angles, Gz constant): on the first trial (the same data for both) every
+#                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
+#                    Gz P(t|t) Gz' (Loewner order of the RTS covariance; 1e-12 relative), equal at
+#                    t = N-1 (1e-12), and the smoothed estimate's squared error below the filter's
 set -uo pipefail
 mode="$1" eilc="$2" ex="$3" tp="$4"
 src="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -310,6 +323,96 @@ truncated)
   patch 18 '\267\000'; each "built for AArch64 (e_machine 183)"
   patch 18 '\050\000'; each "built for ARM (32-bit) (e_machine 40)"
   echo "not a library" >lib.so; each "not a shared library (no ELF header)"
+  ;;
+misbehave)
+  cd "$tmp"
+  lib="$tp/liboscillator_misbehave.so"
+  cfg="$src/tests/plugins/oscillator.yaml"
+  m=(--set "plant.library=$lib")
+  "$eilc" simulate "$cfg" --set "plant.library=$tp/liboscillator_good.so" -o trial.csv ||
+    fail "simulate with the good plugin"
+  fns=(- f h g f_x f_tau f_w h_x g_x check)
+  hows=("called exit(0)" "called quick_exit()" "crashed in its function @: SIGSEGV"
+        "crashed in its function @: SIGFPE" "crashed in its function @: SIGBUS"
+        "crashed in its function @: SIGILL" "crashed in its function @: SIGABRT"
+        "crashed in its function @: SIGSEGV" "ended its thread (pthread_exit)" "called _exit(0)"
+        "called _Exit(0)")
+  # the functions each command calls (a function it does not call must leave it at exit 0)
+  declare -A calls=([run]="1 2 3 4 5 6 7 8 9" [simulate]="1 2 3 4 6 7 8 9"
+                    [step]="1 2 3 4 5 6 7 8 9" [check-model]="1 2 3 4 5 6 7 8")
+  one() { # CMD FN HOW [STATUS]
+    local cmd=$1 fn=$2 how=$3 status=${4:-0} args want
+    case $cmd in
+      run) args=(run "$cfg" -o o.csv -q --runs 1 --set ilc.iterations=1 --jobs 1) ;;
+      simulate) args=(simulate "$cfg" -o t.csv) ;;
+      step) args=(step "$cfg" --trial trial.csv -o u.csv) ;;
+      check-model) args=(check-model "$cfg") ;;
+    esac
+    rm -f o.csv t.csv u.csv o.csv.partial
+    local p=(--set plant.params.bad_fn="$fn" --set plant.params.bad_how="$how"
+             --set plant.params.bad_status="$status")
+    if [[ " ${calls[$cmd]} " == *" $fn "* ]]; then
+      want=${hows[$how]//@/${fns[$fn]}}
+      want=${want/(0)/($status)}
+      [[ $want == called* || $want == ended* ]] && want="$want in its function ${fns[$fn]}"
+      expect 1 "eilc: the plugin 'test_oscillator' $want" "eilc: stopped by a failure inside the plugin" \
+        -- "$eilc" "${args[@]}" "${m[@]}" "${p[@]}"
+      [ "$(grep -c "the plugin 'test_oscillator'" "$tmp/out")" -eq 1 ] ||
+        fail "$cmd, ${fns[$fn]}, $how: not one message"
+      if [ -e t.csv ] || [ -e u.csv ] || ls | grep -q '\.tmp\.\|\.lock$'; then
+        fail "$cmd, ${fns[$fn]}, how $how: left $(ls | tr '\n' ' ')"
+      fi
+    else
+      expect 0 -- "$eilc" "${args[@]}" "${m[@]}" "${p[@]}"
+    fi
+  }
+  for cmd in run simulate step check-model; do
+    # every function, exiting with status 0 (the exit that looked like success) or 3, by _exit,
+    # and crashing
+    for fn in 1 2 3 4 5 6 7 8 9; do
+      one "$cmd" "$fn" 0 0; one "$cmd" "$fn" 0 3; one "$cmd" "$fn" 9 0; one "$cmd" "$fn" 2
+    done
+    # every way of not returning, in f and in one other function
+    for how in 0 1 2 3 4 5 6 7 8 9 10; do
+      one "$cmd" 1 "$how"; one "$cmd" $((how % 8 + 2)) "$how" 4
+    done
+  done
+  # the journal: run 0 completes (g is called 2 N (K + 1) = 2400 times a run), run 1 exits in
+  # g at its 3000th call: exit 1, the journal holds run 0, --resume computes run 1 (the count
+  # starts again) and fails in run 2, a second --resume ends it; the file's rows are those of a
+  # run that did not fail (its hash line differs: the parameters differ)
+  j=(--runs 3 --jobs 1 -q --set plant.params.bad_fn=3 --set plant.params.bad_after=3000)
+  rm -f o.csv*
+  expect 1 "called exit(0) in its function g" \
+    "the completed runs are in o.csv.partial (continue with --resume)" -- \
+    "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}"
+  [ -e o.csv ] && fail "the failed run wrote o.csv"
+  ls | grep -q '\.tmp\.\|\.lock$' && fail "temporaries left: $(ls | tr '\n' ' ')"
+  [ "$(grep -c '^default,0,' o.csv.partial)" -eq 4 ] && [ "$(grep -c '^default,[12],' o.csv.partial)" -eq 0 ] &&
+    ok "the journal holds run 0 (4 rows), not runs 1 and 2" || { fail "journal:"; cat o.csv.partial; }
+  expect 1 "called exit(0) in its function g" -- "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}" --resume
+  [ "$(grep -c '^default,[01],' o.csv.partial)" -eq 8 ] || { fail "journal after one resume:"; cat o.csv.partial; }
+  expect 0 -- "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}" --resume
+  "$eilc" run "$cfg" -o ref.csv "${m[@]}" --runs 3 --jobs 1 -q || fail "the run that does not fail"
+  if cmp -s <(grep -v '^#' o.csv) <(grep -v '^#' ref.csv); then
+    ok "resumed twice after two exits: the rows of the run that did not fail ($(grep -vc '^#' o.csv) lines)"
+  else fail "the resumed file differs"; diff <(grep -v '^#' o.csv) <(grep -v '^#' ref.csv) | head; fi
+  # step: an earlier U_NEXT stays as it was (as every failed step leaves it)
+  "$eilc" step "$cfg" "${m[@]}" --trial trial.csv -o u1.csv || fail "step"
+  cp u1.csv u1.before
+  expect 1 "called exit(0) in its function f" -- "$eilc" step "$cfg" "${m[@]}" --trial trial.csv -o u1.csv \
+    --set plant.params.bad_fn=1
+  cmp -s u1.csv u1.before && ok "step: the earlier U_NEXT is untouched" || fail "step changed u1.csv"
+  # the constructor (while loading: a configuration error) and the destructor (after the work)
+  for cmd in "run $cfg -o o.csv -q --runs 1" "simulate $cfg -o t.csv" "check-model $cfg"; do
+    read -ra c <<<"$cmd"
+    expect 2 "the plugin library $lib called exit(3) while eilc loaded it (in dlopen" \
+      "configuration error: the plugin cannot be loaded (plant.library)" -- env OSC_CTOR=0 "$eilc" "${c[@]}" "${m[@]}"
+    expect 2 "the plugin library $lib crashed while eilc loaded it (in dlopen" "SIGSEGV" -- \
+      env OSC_CTOR=2 "$eilc" "${c[@]}" "${m[@]}"
+    expect 1 "the plugin library $lib crashed while eilc unloaded it (in dlclose: its finalisers): SIGABRT" -- \
+      env OSC_DTOR=6 "$eilc" "${c[@]}" "${m[@]}"
+  done
   ;;
 *)
   echo "unknown mode $mode"; exit 2 ;;
