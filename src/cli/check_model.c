@@ -17,14 +17,15 @@ enum { DIM = EILC_PLUGIN_DIM_MAX };
 
 /* Fold the comparison of M (provided) with R (reference) at sample t into e. step: M and R are
  * the Jacobian of a step x + ..., whose identity would hide an error in the rest: the scale is
- * that of R - I. */
+ * that of R - I, but at least EILC_CHECK_STEP_FLOOR of R's (check_model.h). */
 static void compare(eilc_check_entry *e, const double *M, const double *R, int rows, int cols,
                     long t, bool step)
 {
-    double scale = 0.0, diff = 0.0;
+    double scale = 0.0, full = 0.0, diff = 0.0;
     int wi = 0, wj = 0;
     for (int j = 0; j < cols; j++)
         for (int i = 0; i < rows; i++) {
+            full = fmax(full, fabs(EILC_AT(R, rows, i, j)));
             scale = fmax(scale, fabs(EILC_AT(R, rows, i, j) - (step && i == j ? 1.0 : 0.0)));
             double dd = fabs(EILC_AT(M, rows, i, j) - EILC_AT(R, rows, i, j));
             if (dd > diff || isnan(dd)) {
@@ -33,6 +34,8 @@ static void compare(eilc_check_entry *e, const double *M, const double *R, int r
                 wj = j;
             }
         }
+    if (step)
+        scale = fmax(scale, EILC_CHECK_STEP_FLOOR * full);
     double rel = diff / fmax(scale, DBL_MIN);
     if (rel > e->worst || e->t < 0) {
         e->worst = rel;

@@ -7,9 +7,11 @@
  * For each matrix M in A = dF/dx, B = dF/dtau, G = dF/dw (of the discrete step F, at w = 0),
  * H = dh/dx and Gz = dg/dx, at each sampled (x(t), tau(t)) with the model's parameters, the
  * normwise relative error max_ij |M_ij - M~_ij| / max(max_ij |M~_ij|, DBL_MIN) against the
- * central-difference M~ (Richardson-extrapolated, plugin_model.h; for A the scale is max_ij |A~ - I|: the identity of a step x + ...
- * would hide an error in the rest); the worst over the samples is printed per
- * matrix, with its sample and entry. G, which the estimators take as constant, is also
+ * central-difference M~ (Richardson-extrapolated, plugin_model.h). For A the scale is
+ * max(max_ij |A~ - I|, EILC_CHECK_STEP_FLOOR max_ij |A~|): the identity of a step x + ... would
+ * hide an error in the rest, and the floor keeps a step that is the identity, or nearly, from
+ * being judged against nothing. The worst over the samples is printed per matrix, with its
+ * sample and entry. G, which the estimators take as constant, is also
  * compared with its value at (x0, 0, 0) (reported, and held to the same tolerance).
  */
 #ifndef EILC_CHECK_MODEL_H
@@ -22,6 +24,14 @@
 
 /** Default tolerance of `eilc check-model`. */
 #define EILC_CHECK_MODEL_TOL 1e-6
+
+/** The least scale of A - I, relative to A (the identity, for a step): a step whose Jacobian
+ *  is the identity to within 1e-3 (an integrator, dF/dx = I; a state that changes little in a
+ *  sample) is judged against a thousandth of A. The central differences resolve A - I only to
+ *  their rounding, about eps^(2/3) ~ 4e-11 of max |A~| (plugin_model.h: h_j = cbrt(eps)
+ *  max(|v_j|, 1)), which against A - I = 0 would be a relative error of one or more ("1 vs 1");
+ *  against the floor it is about 4e-8, well below the default tolerance. */
+#define EILC_CHECK_STEP_FLOOR 1e-3
 
 /** Samples of the trial at which the matrices are compared (at most; all when N is smaller). */
 #define EILC_CHECK_MODEL_SAMPLES 50

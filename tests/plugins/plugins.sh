@@ -11,7 +11,9 @@
 #                    an interrupted run resumed = the uninterrupted file (pendulum, two-link)
 #   load_errors      each loading error and each params error: exit 2, its message, located
 #                    (and a measurement named as a log's column: step and simulate refuse it)
-#   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
+#   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1); an
+#                    integrator (dF/dx = I) passes with its exact Jacobian and fails with an error
+#                    e in df/dx by the closed-form relative error Ts e / 1e-3
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
 #   truncated        the test plugin cut short at lengths from 0 to size - 1, a 32-bit,
 #                    big-endian and other-machine copy, and text: run, simulate, step and
@@ -275,6 +277,25 @@ check_model)
     expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$src/configs/plugins/$p.yaml" \
       --set "plant.library=$ex/lib$lib.so"
   done
+  # an integrator, dF/dx = I exactly: A - I = 0, judged against the floor 1e-3 max|A| = 1e-3
+  # (check_model.h). The exact Jacobian passes (the central differences' rounding, ~1e-13 here);
+  # f_x with e added to df1/dx1 gives A(0,0) = 1 + Ts e against 1, a relative error of
+  # Ts e / 1e-3 = e (Ts = 1e-3): 0.5 and 1e-4, both failures at 1e-6
+  ig=(--set "plant.library=$tp/liboscillator_integrator.so")
+  expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$cfg" "${ig[@]}"
+  r=$(awk '/^A = dF\/dx/ {print $6}' "$tmp/out")
+  awk -v r="$r" 'BEGIN {exit !(r <= 1e-10)}' && ok "integrator, exact: A's relative error $r <= 1e-10" ||
+    fail "integrator, exact: A's relative error $r"
+  for e in 0.5 1e-4; do
+    expect 1 "tolerance 1e-06: FAILED: A = dF/dx (-I)" -- "$eilc" check-model "$cfg" "${ig[@]}" \
+      --set plant.params.jac_err=$e
+    r=$(awk '/^A = dF\/dx/ {print $6}' "$tmp/out")
+    awk -v r="$r" -v e="$e" 'BEGIN {d = r - e; if (d < 0) d = -d; exit !(d <= 5e-4 * e)}' &&
+      ok "integrator, jac_err $e: relative error $r = Ts e / 1e-3 (to the 4 digits printed)" ||
+      fail "integrator, jac_err $e: relative error $r, want $e"
+  done
+  expect 0 "tolerance 0.001: OK" -- "$eilc" check-model "$cfg" "${ig[@]}" --set plant.params.jac_err=1e-4 \
+    --tolerance 1e-3
   expect 2 "check-model checks the Jacobians of a plugin plant" -- "$eilc" check-model "$src/configs/paper.yaml"
   expect 2 "--tolerance: 'x' is not a number" -- "$eilc" check-model "$cfg" --tolerance x
   ;;
