@@ -111,6 +111,11 @@ foreach(variant good wrong_jac bad_abi bad_sizes no_symbol no_f nan bad_default 
   target_include_directories(oscillator_${variant} PRIVATE ${PROJECT_SOURCE_DIR}/include)
   target_compile_definitions(oscillator_${variant} PRIVATE VARIANT=${v})
   target_link_libraries(oscillator_${variant} PRIVATE m)
+  if(variant STREQUAL "misbehave")
+    # its faults are a real plugin's, not a sanitizer's reports (a sanitized build would end on
+    # UBSan's own report of the null load or the division, before the fault)
+    target_compile_options(oscillator_${variant} PRIVATE -fno-sanitize=all)
+  endif()
   set_target_properties(oscillator_${variant} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EILC_TEST_PLUGIN_DIR})
   add_dependencies(test_plugin oscillator_${variant})
   add_dependencies(test_plugin_elf oscillator_${variant})

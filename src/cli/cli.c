@@ -88,8 +88,8 @@ static const char usage_text[] =
 
 /* ---- signals -------------------------------------------------------------------------------- */
 
-/* _exit and _Exit, exported to the libraries eilc loads (src/cli/crash.exports): a plugin that
- * calls one is reported (crash.h); eilc's own immediate ends call eilc_crash_exit. */
+/* _exit, _Exit and pthread_exit, exported to the libraries eilc loads (src/cli/crash.exports): a
+ * plugin that calls one is reported (crash.h); eilc's own immediate ends call eilc_crash_exit. */
 void _exit(int status)
 {
     eilc_crash_exit_called("_exit", status);
@@ -98,6 +98,11 @@ void _exit(int status)
 void _Exit(int status)
 {
     eilc_crash_exit_called("_Exit", status);
+}
+
+void pthread_exit(void *value)
+{
+    eilc_crash_thread_exit_called(value);
 }
 
 /* How long the workers have, after the first signal, to finish their current trials: a worker

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "base/atomic.h"
+#include "eilc/plugin.h"
 #include "plants/plugin_guard.h"
 
 /* the signals a fault of a plugin's code raises (and abort's) */
@@ -26,8 +27,9 @@ static char note[4400];
 static volatile sig_atomic_t note_len = 0;
 static atomic_flag ending = ATOMIC_FLAG_INIT; /* one thread reports; any other waits for _exit */
 
-/* the C library's _exit (the next definition after this executable's, below) */
+/* the C library's _exit and pthread_exit (the next definitions after this executable's) */
 static void (*libc_exit)(int);
+static void (*libc_pthread_exit)(void *);
 
 void eilc_crash_exit(int status)
 {
@@ -76,41 +78,68 @@ static void put_hex(line *l, uintptr_t v)
         l->b[l->n++] = d[--k];
 }
 
-/* End the process for what the thread did inside the plugin code its marker names: "crashed",
- * "called exit(3)", ... (what), with the reason after a colon (detail). */
-static _Noreturn void end_for_plugin(const char *what, const line *detail)
+/* What a thread did inside a plugin: the verb ("crashed", "called exit"), its status in
+ * parentheses (with_status), and the reason: text, an address (with_addr), more text, the
+ * process that sent the signal (sender > 0). Small, so that the callers keep it on their stack
+ * (or constant: a thread that pthread_exit unwound leaves the stale frames of a sanitizer). */
+typedef struct {
+    const char *verb;
+    bool with_status;
+    long status;
+    const char *why;
+    bool with_addr;
+    uintptr_t addr;
+    const char *why_after;
+    long sender;
+} event;
+
+static const char must_return[] =
+    "a plugin's functions must return to eilc (include/eilc/plugin.h)";
+
+/* End the process for what the thread did inside the plugin code its marker names. The line is
+ * written into static memory: one thread gets here (the others wait for the end). */
+static _Noreturn void end_for_plugin(const event *ev)
 {
+    static line l;
     if (atomic_flag_test_and_set(&ending))
         for (;;) /* another thread reports and ends the process */
             pause();
     const int phase = eilc_plugin_here.phase;
-    const char *name = eilc_plugin_here.name, *fn = eilc_plugin_here.fn;
-    line l = {.n = 0};
-    put(&l, "eilc: ");
+    const char *fn = eilc_plugin_here.fn;
+    /* a call: the name in eilc's copy of the descriptor (the library's own memory may be gone:
+     * a file cut short while mapped faults on every page past its new end) */
+    const void *who = eilc_plugin_here.who;
+    const char *name = phase == EILC_PLUGIN_CALL ? (who ? ((const eilc_plugin *)who)->name : NULL)
+                                                 : (const char *)who;
+    l.n = 0;
+    put(&l, phase == EILC_PLUGIN_CALL ? "eilc: the plugin '" : "eilc: the plugin library ");
+    put(&l, name ? name : "?");
+    put(&l, phase == EILC_PLUGIN_CALL ? "' " : " ");
+    put(&l, ev->verb);
+    if (ev->with_status) {
+        put(&l, "(");
+        put_int(&l, ev->status);
+        put(&l, ")");
+    }
     if (phase == EILC_PLUGIN_CALL) {
-        put(&l, "the plugin '");
-        put(&l, name);
-        put(&l, "' ");
-        put(&l, what);
         put(&l, " in its function ");
         put(&l, fn);
+    } else if (phase == EILC_PLUGIN_UNLOADING) {
+        put(&l, " while eilc unloaded it (in dlclose: its finalisers)");
+    } else if (fn && !strcmp(fn, "dlopen")) {
+        put(&l, " while eilc loaded it (in dlopen: its initialisers, or those of a library it "
+                "needs)");
     } else {
-        put(&l, "the plugin library ");
-        put(&l, name);
-        put(&l, " ");
-        put(&l, what);
-        if (phase == EILC_PLUGIN_UNLOADING)
-            put(&l, " while eilc unloaded it (in dlclose: its finalisers)");
-        else if (fn && !strcmp(fn, "dlopen"))
-            put(&l, " while eilc loaded it (in dlopen: its initialisers, or those of a library "
-                    "it needs)");
-        else
-            put(&l, " while eilc read its descriptor");
+        put(&l, " while eilc read its descriptor");
     }
     put(&l, ": ");
-    if (detail->n <= sizeof l.b - l.n) {
-        memcpy(l.b + l.n, detail->b, detail->n);
-        l.n += detail->n;
+    put(&l, ev->why);
+    if (ev->with_addr)
+        put_hex(&l, ev->addr);
+    put(&l, ev->why_after);
+    if (ev->sender > 0) {
+        put(&l, "; sent by process ");
+        put_int(&l, ev->sender);
     }
     put(&l, phase == EILC_PLUGIN_LOADING ? "\neilc: configuration error: the plugin cannot be "
                                            "loaded (plant.library)"
@@ -148,41 +177,37 @@ static void on_fatal(int sig, siginfo_t *si, void *uc)
             raise(sig); /* pending until this handler returns */
         return;
     }
-    line d = {.n = 0};
-    const uintptr_t addr = (uintptr_t)si->si_addr;
+    event ev = {.verb = "crashed", .why = "", .why_after = ""};
     switch (sig) {
     case SIGSEGV:
-        put(&d, "SIGSEGV (an invalid memory access at ");
-        put_hex(&d, addr);
-        put(&d, ", or a stack overflow)");
+        ev.why = "SIGSEGV (an invalid memory access at ";
+        ev.with_addr = true;
+        ev.why_after = ", or a stack overflow)";
         break;
     case SIGBUS:
-        put(&d, "SIGBUS (an access past the end of a mapped file at ");
-        put_hex(&d, addr);
-        put(&d, ": was the library, or a file it maps, cut short or rewritten while eilc ran?)");
+        ev.why = "SIGBUS (an access past the end of a mapped file at ";
+        ev.with_addr = true;
+        ev.why_after = ": was the library, or a file it maps, cut short or rewritten while eilc "
+                       "ran?)";
         break;
     case SIGFPE:
-        put(&d, "SIGFPE (an arithmetic fault: an integer division by zero?)");
+        ev.why = "SIGFPE (an arithmetic fault: an integer division by zero?)";
         break;
     case SIGILL:
-        put(&d, "SIGILL (an illegal instruction: code built for another processor, or a trap)");
+        ev.why = "SIGILL (an illegal instruction: code built for another processor, or a trap)";
         break;
     case SIGABRT:
-        put(&d, "SIGABRT (it called abort(), or one of its assertions failed)");
+        ev.why = "SIGABRT (it called abort(), or one of its assertions failed)";
         break;
     default:
-        put(&d, sig == SIGTRAP ? "SIGTRAP (a trap instruction)" : "SIGSYS (a bad system call)");
+        ev.why = sig == SIGTRAP ? "SIGTRAP (a trap instruction)" : "SIGSYS (a bad system call)";
         break;
     }
-    if (si->si_code <= 0 && sig != SIGABRT) {
-        put(&d, "; sent by process ");
-        put_int(&d, (long)si->si_pid);
-    }
-    end_for_plugin("crashed", &d);
+    ev.addr = (uintptr_t)si->si_addr;
+    if (si->si_code <= 0 && sig != SIGABRT)
+        ev.sender = (long)si->si_pid;
+    end_for_plugin(&ev);
 }
-
-static const char must_return[] =
-    "a plugin's functions must return to eilc (include/eilc/plugin.h)";
 
 /* exit(status) (glibc runs on_exit's handlers in the thread that called exit). */
 static void on_exit_status(int status, void *arg)
@@ -190,51 +215,59 @@ static void on_exit_status(int status, void *arg)
     (void)arg;
     if (!inside_plugin())
         return;
-    line what = {.n = 0}, d = {.n = 0};
-    put(&what, "called exit(");
-    put_int(&what, status);
-    put(&what, ")");
-    what.b[what.n < sizeof what.b ? what.n : sizeof what.b - 1] = '\0';
-    put(&d, must_return);
-    end_for_plugin(what.b, &d);
+    const event ev = {.verb = "called exit", .with_status = true, .status = status,
+                      .why = must_return, .why_after = ""};
+    end_for_plugin(&ev);
 }
 
 static void on_quick_exit(void)
 {
-    if (!inside_plugin())
-        return;
-    line d = {.n = 0};
-    put(&d, must_return);
-    end_for_plugin("called quick_exit()", &d);
+    static const event ev = {.verb = "called quick_exit()", .why = must_return, .why_after = ""};
+    if (inside_plugin())
+        end_for_plugin(&ev);
 }
 
 void eilc_crash_exit_called(const char *name, int status)
 {
     if (inside_plugin()) {
-        line what = {.n = 0}, d = {.n = 0};
-        put(&what, "called ");
-        put(&what, name);
-        put(&what, "(");
-        put_int(&what, status);
-        put(&what, ")");
-        what.b[what.n < sizeof what.b ? what.n : sizeof what.b - 1] = '\0';
-        put(&d, must_return);
-        end_for_plugin(what.b, &d);
+        const event ev = {.verb = name[1] == 'E' ? "called _Exit" : "called _exit",
+                          .with_status = true, .status = status, .why = must_return,
+                          .why_after = ""};
+        end_for_plugin(&ev);
     }
     eilc_crash_exit(status);
 }
 
+static const event thread_end = {.verb = "ended its thread (pthread_exit)", .why = must_return,
+                                 .why_after = ""};
+
+void eilc_crash_thread_exit_called(void *value)
+{
+    /* before pthread_exit unwinds the thread's stack */
+    if (inside_plugin())
+        end_for_plugin(&thread_end);
+    if (!libc_pthread_exit) {
+        void *next = dlsym(RTLD_NEXT, "pthread_exit");
+        memcpy(&libc_pthread_exit, &next, sizeof next);
+    }
+    libc_pthread_exit(value);
+    for (;;)
+        pause();
+}
+
+/* A thread that ends inside a plugin by another way than pthread_exit (thrd_exit, which glibc
+ * binds inside itself): its key destructor sees the marker. */
 static void on_thread_end(void)
 {
-    line d = {.n = 0};
-    put(&d, must_return);
-    end_for_plugin("ended its thread (pthread_exit)", &d);
+    end_for_plugin(&thread_end);
 }
 
 void eilc_crash_guard_install(void)
 {
     void *next = dlsym(RTLD_NEXT, "_exit");
     memcpy(&libc_exit, &next, sizeof next);
+    next = dlsym(RTLD_NEXT, "pthread_exit");
+    memcpy(&libc_pthread_exit, &next, sizeof next);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_sigaction = on_fatal;

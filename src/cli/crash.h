@@ -15,7 +15,9 @@
  *
  * _exit and _Exit run no handler: the executable defines them (cli.c, through
  * eilc_crash_exit_called) and exports them (src/cli/crash.exports, CMakeLists.txt), so that a
- * plugin's calls bind to them; outside a plugin they are the C library's.
+ * plugin's calls bind to them; outside a plugin they are the C library's. So with pthread_exit,
+ * which is reported before it unwinds the thread (thrd_exit, bound inside the C library, is
+ * seen by the thread's key destructor).
  *
  * What it cannot catch: an exit system call made directly (syscall(SYS_exit_group), inline
  * assembly) or an _exit bound inside a library at its link (-Bsymbolic, a static C library),
@@ -38,6 +40,10 @@ _Noreturn void eilc_crash_exit(int status);
 /** The executable's _exit and _Exit (name): inside a plugin, the report; else the C library's
  *  _exit(status). */
 _Noreturn void eilc_crash_exit_called(const char *name, int status);
+
+/** The executable's pthread_exit: inside a plugin, the report (before the thread's stack is
+ *  unwound); else the C library's pthread_exit(value). */
+_Noreturn void eilc_crash_thread_exit_called(void *value);
 
 /** A sentence the guard adds to its message (e.g. where a run's completed runs are), copied;
  *  NULL: none. Not to be called while plugin code may run on another thread. */

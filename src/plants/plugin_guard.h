@@ -20,15 +20,16 @@
 /** What a thread is doing with a plugin. */
 typedef enum {
     EILC_PLUGIN_OUTSIDE = 0, ///< not inside a plugin's code
-    EILC_PLUGIN_CALL,        ///< inside one of its functions (name: the plugin's, fn: "f", ...)
-    EILC_PLUGIN_LOADING,     ///< inside dlopen or the descriptor's checks (name: the path)
-    EILC_PLUGIN_UNLOADING,   ///< inside dlclose (its finalisers; name: the path)
+    EILC_PLUGIN_CALL,        ///< inside one of its functions (who: its descriptor, eilc's copy,
+                             ///< plugin_load.h; fn: "f", ...)
+    EILC_PLUGIN_LOADING,     ///< inside dlopen or the descriptor's checks (who: the path)
+    EILC_PLUGIN_UNLOADING,   ///< inside dlclose (its finalisers; who: the path)
 } eilc_plugin_phase;
 
 /** The marker of one thread: volatile, as a signal handler on the thread reads it. */
 typedef struct {
     volatile int phase;              ///< eilc_plugin_phase
-    const char *volatile name;       ///< the plugin's name, or its library's path
+    const void *volatile who;        ///< the plugin's descriptor, or its library's path
     const char *volatile fn;         ///< the function ("f", "h_x", "check", "dlopen", ...)
     volatile int ready;              ///< the thread's one-time setup is done
 } eilc_plugin_where;
@@ -39,13 +40,13 @@ extern _Thread_local eilc_plugin_where eilc_plugin_here;
 /** The thread's one-time setup (called by eilc_plugin_enter on a thread's first call). */
 void eilc_plugin_guard_thread_init(void);
 
-/** Mark this thread as inside plugin `name`'s code (phase, function fn); strings must outlive
- *  the call. */
-static inline void eilc_plugin_enter(int phase, const char *name, const char *fn)
+/** Mark this thread as inside a plugin's code (phase, who: its descriptor in a call, else its
+ *  library's path; function fn); the strings must outlive the call. */
+static inline void eilc_plugin_enter(int phase, const void *who, const char *fn)
 {
     if (!eilc_plugin_here.ready)
         eilc_plugin_guard_thread_init();
-    eilc_plugin_here.name = name;
+    eilc_plugin_here.who = who;
     eilc_plugin_here.fn = fn;
     eilc_plugin_here.phase = phase;
     atomic_signal_fence(memory_order_seq_cst);
@@ -61,7 +62,7 @@ static inline void eilc_plugin_leave(void)
 /** Call a plugin's function, marked: EILC_PLUGIN_CALLED(d, "f", d->f(x, ...)). */
 #define EILC_PLUGIN_CALLED(d, fn, call)                                                          \
     do {                                                                                         \
-        eilc_plugin_enter(EILC_PLUGIN_CALL, (d)->name, fn);                                      \
+        eilc_plugin_enter(EILC_PLUGIN_CALL, (d), fn);                                            \
         call;                                                                                    \
         eilc_plugin_leave();                                                                     \
     } while (0)

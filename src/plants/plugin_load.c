@@ -239,6 +239,65 @@ static bool descriptor_ok(const mem_map *m, const eilc_plugin *d, char *why, siz
     return true;
 }
 
+/* The descriptor d (checked) copied into one block of eilc's memory with its names and
+ * parameters, so that eilc reads only the copy: a library whose file is cut short while it is
+ * mapped (a copy over it, a build rewriting it in place) faults on every page past the file's new
+ * end, and then faults only inside its own functions, where the crash guard names it. NULL when
+ * out of memory. */
+static eilc_plugin *descriptor_copy(const eilc_plugin *d)
+{
+    const char *const *lists[4] = {d->state_names, d->input_names, d->meas_names,
+                                   d->output_names};
+    const int counts[4] = {d->nx, d->ntau, d->ny, d->nz};
+    size_t strings = strlen(d->name) + 1, names = 0;
+    for (int k = 0; k < 4; k++)
+        for (int i = 0; i < counts[k]; i++, names++)
+            strings += strlen(lists[k][i]) + 1;
+    for (int i = 0; i < d->np; i++) {
+        const eilc_plugin_param *p = &d->params[i];
+        strings += strlen(p->name) + 1 + (p->unit ? strlen(p->unit) + 1 : 0) +
+                   (p->help ? strlen(p->help) + 1 : 0);
+    }
+    /* the struct, the name lists, the parameters, then the strings (each part's alignment is
+     * a multiple of the next one's) */
+    const size_t at_names = sizeof(eilc_plugin), at_params = at_names + names * sizeof(char *),
+                 at_strings = at_params + (size_t)d->np * sizeof(eilc_plugin_param);
+    unsigned char *block = malloc(at_strings + strings);
+    if (!block)
+        return NULL;
+    eilc_plugin *c = (eilc_plugin *)(void *)block;
+    const char **list = (const char **)(void *)(block + at_names);
+    eilc_plugin_param *params = (eilc_plugin_param *)(void *)(block + at_params);
+    char *str = (char *)(block + at_strings);
+    *c = *d;
+#define COPY_STRING(dst, src)                                                                    \
+    do {                                                                                         \
+        const size_t n_ = strlen(src) + 1;                                                       \
+        memcpy(str, (src), n_);                                                                  \
+        (dst) = str;                                                                             \
+        str += n_;                                                                               \
+    } while (0)
+    COPY_STRING(c->name, d->name);
+    const char *const **outs[4] = {&c->state_names, &c->input_names, &c->meas_names,
+                                   &c->output_names};
+    for (int k = 0; k < 4; k++) {
+        *outs[k] = list;
+        for (int i = 0; i < counts[k]; i++)
+            COPY_STRING(*list++, lists[k][i]);
+    }
+    c->params = d->np > 0 ? params : NULL;
+    for (int i = 0; i < d->np; i++) {
+        params[i] = d->params[i];
+        COPY_STRING(params[i].name, d->params[i].name);
+        if (d->params[i].unit)
+            COPY_STRING(params[i].unit, d->params[i].unit);
+        if (d->params[i].help)
+            COPY_STRING(params[i].help, d->params[i].help);
+    }
+#undef COPY_STRING
+    return c;
+}
+
 /* ---- the file -------------------------------------------------------------------------------- */
 
 /* The file's bytes (fd open on it, st its status), checked as a shared library for this process
@@ -345,6 +404,7 @@ bool eilc_plugin_open(const char *path, eilc_plugin_lib *lib, char *why, size_t 
     }
     eilc_plugin_enter(EILC_PLUGIN_LOADING, path, "reading the descriptor");
     ok = descriptor_ok(&m, d, why, cap);
+    eilc_plugin *copy = ok ? descriptor_copy(d) : NULL;
     eilc_plugin_leave();
     free(m.r);
     if (!ok) {
@@ -352,12 +412,15 @@ bool eilc_plugin_open(const char *path, eilc_plugin_lib *lib, char *why, size_t 
         return false;
     }
     lib->path = strdup(path);
-    if (!lib->path) {
+    if (!lib->path || !copy) {
+        free(copy);
+        free(lib->path);
+        lib->path = NULL;
         close_marked(h, path);
         return fail(why, cap, "out of memory");
     }
     lib->handle = h;
-    lib->d = d;
+    lib->d = copy;
     return true;
 }
 
@@ -365,6 +428,7 @@ void eilc_plugin_close(eilc_plugin_lib *lib)
 {
     if (lib->handle)
         close_marked(lib->handle, lib->path ? lib->path : "the plugin");
+    free((void *)lib->d); /* eilc's copy (descriptor_copy) */
     free(lib->path);
     memset(lib, 0, sizeof lib[0]);
 }

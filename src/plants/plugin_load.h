@@ -15,7 +15,8 @@
 /** A loaded plugin; the descriptor lives as long as the library stays open. */
 typedef struct eilc_plugin_lib {
     void *handle;          ///< dlopen's handle (NULL: not loaded)
-    const eilc_plugin *d;  ///< the checked descriptor
+    const eilc_plugin *d;  ///< the checked descriptor: eilc's copy, with its names and
+                           ///< parameters (owned; its functions are the library's)
     char *path;            ///< the path loaded (owned)
 } eilc_plugin_lib;
 

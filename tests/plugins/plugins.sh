@@ -26,7 +26,8 @@
 #                    naming the plugin and the function; a function the command does not call:
 #                    exit 0; its constructor or destructor: exit 2 / 1; run keeps its journal
 #                    (the completed runs, resumable to the file of a run that did not fail), step
-#                    leaves an earlier U_NEXT as it was, simulate writes no log
+#                    leaves an earlier U_NEXT as it was, simulate writes no log; the library cut
+#                    short while a run has it mapped: exit 1, SIGBUS, the plugin named
 #   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
 #                    angles, Gz constant): on the first trial (the same data for both) every
 #                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
@@ -424,6 +425,22 @@ misbehave)
   expect 1 "called exit(0) in its function f" -- "$eilc" step "$cfg" "${m[@]}" --trial trial.csv -o u1.csv \
     --set plant.params.bad_fn=1
   cmp -s u1.csv u1.before && ok "step: the earlier U_NEXT is untouched" || fail "step changed u1.csv"
+  # the library cut short while a run has it mapped (a copy over it, a build rewriting it in
+  # place): the next call of its code faults (SIGBUS) inside the guard's mark, and the report
+  # names the plugin from its copy of the name (the library's own memory is gone)
+  cp "$tp/liboscillator_good.so" live.so
+  "$eilc" run "$cfg" --set "plant.library=$tmp/live.so" -o live.csv --runs 100000 --jobs 1 -q \
+    2>live.err &
+  pid=$!
+  for ((i = 0; i < 500; i++)); do [ -s live.csv.partial ] && break; sleep 0.02; done
+  : >live.so
+  st=0
+  wait "$pid" || st=$?
+  if [ "$st" -eq 1 ] && grep -q "the plugin 'test_oscillator' crashed in its function .*: SIGBUS" live.err; then
+    ok "cut short while mapped: exit 1, $(head -c 120 live.err)"
+  else
+    fail "cut short while mapped: exit $st"; sed 's/^/  | /' live.err
+  fi
   # the constructor (while loading: a configuration error) and the destructor (after the work)
   for cmd in "run $cfg -o o.csv -q --runs 1" "simulate $cfg -o t.csv" "check-model $cfg"; do
     read -ra c <<<"$cmd"
