@@ -8,19 +8,24 @@
  *   - a library whose last segment lies past the end of the file (its section table intact, or
  *     removed), a section table cut, a file of text, a 32-bit, big-endian, other-machine,
  *     executable or object ELF file: each refused with its own message;
- *   - damaged tables the loader would follow (a relocation that writes outside the library, a
- *     symbol index past the table, a GNU hash table without buckets, a version index no record
+ *   - damaged tables the loader would follow (a relocation that writes outside the library or
+ *     into its dynamic section, a symbol index past the table, a GNU hash table without buckets, a version index no record
  *     defines, a version need of a library not needed, a dynamic section without its end, an
  *     initialiser array entry not relocated, DT_INIT outside the code, segments out of order,
- *     a string table past the segments, a relocation entry of another size): each refused;
+ *     a string table past the segments, a relocation entry of another size, DT_RELACOUNT counting
+ *     a relocation that is not relative, DT_PLTREL without DT_JMPREL): each refused;
  *   - each of these files through eilc_plugin_open (the loader that dlopens what the check
  *     accepts): refused with "not a loadable shared library", the process not crashed (before
- *     the check, a file cut short crashed dlopen with SIGBUS).
+ *     the check, a file cut short crashed dlopen with SIGBUS);
+ *   - after dlopen: a descriptor whose state_names is one byte off is refused before it is
+ *     read; dlopen's reason quoting a needed library's name with a control character reaches
+ *     the message with '?' in its place.
  */
 #include "testutil.h"
 
 #include <elf.h>
 #include <link.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -339,6 +344,15 @@ static void test_damaged_tables(void **state)
     refused(im.b, im.n, "writes at 0x10, outside the library's writable segments",
             "a relocation outside");
     free(im.b);
+    /* a relocation that writes into the dynamic section (writable, and read again after the
+     * relocations: a DT_RELR word there crashed the initialisers' call, found by the fuzz
+     * target plugin) */
+    im = good();
+    memcpy(&r, im.b + r0, sizeof r);
+    r.r_offset = phdr(&im, last_of(&im, PT_DYNAMIC)).p_vaddr + 3 * sizeof(Dyn);
+    memcpy(im.b + r0, &r, sizeof r);
+    refused(im.b, im.n, "or into its dynamic section", "a relocation into .dynamic");
+    free(im.b);
     /* a relocation naming symbol 100000 */
     im = good();
     memcpy(&r, im.b + r0, sizeof r);
@@ -422,10 +436,93 @@ static void test_damaged_tables(void **state)
     set_dyn_value(&im, DT_STRSZ, 1 << 20);
     refused(im.b, im.n, "its string table lies outside the file's segments", "DT_STRSZ");
     free(im.b);
+    /* DT_RELACOUNT counting a relocation that is not relative (glibc asserts it is, and ends
+     * the process with status 127: found by the fuzz target plugin) */
+    im = good();
+    assert_true(dyn_entry(&im, DT_RELACOUNT, &v));
+    set_dyn_value(&im, DT_RELACOUNT, v + 1);
+    refused(im.b, im.n, "is counted as relative (DT_RELACOUNT) but is not", "DT_RELACOUNT");
+    free(im.b);
+    /* DT_PLTREL without DT_JMPREL (glibc reads the table DT_PLTREL's presence announces:
+     * found by the fuzz target plugin) */
+    im = good();
+    {
+        const size_t o = dyn_entry(&im, DT_JMPREL, NULL);
+        assert_true(o != 0);
+        Dyn e;
+        memcpy(&e, im.b + o, sizeof e);
+        e.d_tag = 0x0009000000000017; /* a tag glibc ignores */
+        memcpy(im.b + o, &e, sizeof e);
+    }
+    refused(im.b, im.n, "lack their table, size or kind", "DT_PLTREL without DT_JMPREL");
+    free(im.b);
     /* relocation entries of another size (glibc asserts DT_RELAENT) */
     im = good();
     set_dyn_value(&im, DT_RELAENT, 16);
     refused(im.b, im.n, "entries of another size", "DT_RELAENT");
+    free(im.b);
+}
+
+/* The address of the dynamic symbol name (0 if none). */
+static uint64_t symbol_value(const image *im, const char *name)
+{
+    uint64_t symtab = 0, strtab = 0, strsz = 0;
+    assert_true(dyn_entry(im, DT_SYMTAB, &symtab) && dyn_entry(im, DT_STRTAB, &strtab) &&
+                dyn_entry(im, DT_STRSZ, &strsz));
+    const size_t so = offset_of(im, symtab), to = offset_of(im, strtab);
+    for (size_t o = so; o + sizeof(ElfW(Sym)) <= to; o += sizeof(ElfW(Sym))) {
+        ElfW(Sym) y;
+        memcpy(&y, im->b + o, sizeof y);
+        if (y.st_name < strsz && !strcmp((const char *)im->b + to + y.st_name, name))
+            return y.st_value;
+    }
+    return 0;
+}
+
+/* After dlopen: what the loader checks of the descriptor, and of dlopen's reason. */
+static void test_descriptor_and_messages(void **state)
+{
+    (void)state;
+    char path[600], why[600];
+    eilc_plugin_lib lib;
+    /* the descriptor's state_names one byte off (its relocation's addend + 1): refused before
+     * it is read as an array of pointers */
+    image im = good();
+    const uint64_t d = symbol_value(&im, "eilc_plugin_v1");
+    assert_true(d != 0);
+    const size_t ri = rela_at(&im, d + offsetof(eilc_plugin, state_names));
+    assert_true(ri != 0);
+    Rela r;
+    memcpy(&r, im.b + ri, sizeof r);
+    r.r_addend += 1;
+    memcpy(im.b + ri, &r, sizeof r);
+    snprintf(path, sizeof path, "%s/misaligned.so", tu_temp_dir());
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(im.b, 1, im.n, f), im.n);
+    fclose(f);
+    assert_false(eilc_plugin_open(path, &lib, why, sizeof why));
+    if (!strstr(why, "state_names points outside the memory of the loaded libraries, or is not "
+                     "aligned"))
+        fail_msg("misaligned state_names: %s", why);
+    free(im.b);
+    /* a needed library's name with a control character: dlopen quotes it, eilc's message has
+     * '?' in its place */
+    im = good();
+    uint64_t strtab = 0, needed = 0;
+    assert_true(dyn_entry(&im, DT_STRTAB, &strtab) && dyn_entry(&im, DT_NEEDED, &needed));
+    im.b[offset_of(&im, strtab) + needed + 2] = '\033';
+    snprintf(path, sizeof path, "%s/escape.so", tu_temp_dir());
+    f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(im.b, 1, im.n, f), im.n);
+    fclose(f);
+    assert_false(eilc_plugin_open(path, &lib, why, sizeof why));
+    for (const char *c = why; *c; c++)
+        if ((unsigned char)*c < 0x20)
+            fail_msg("a control character in: %s", why);
+    if (!strstr(why, "li?m.so.6"))
+        fail_msg("the needed library's name not quoted with '?': %s", why);
     free(im.b);
 }
 
@@ -438,6 +535,7 @@ int main(void)
         cmocka_unit_test(test_section_table_cut),
         cmocka_unit_test(test_other_files),
         cmocka_unit_test(test_damaged_tables),
+        cmocka_unit_test(test_descriptor_and_messages),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -96,6 +96,7 @@ enum {
     MAX_LOADS = 64,           /* PT_LOAD segments (a shared library has 2 to 5) */
     MAX_NOTE = 1 << 16,       /* bytes of a note segment (glibc copies one onto its stack) */
     MAX_TLS_ALIGN = 1 << 16,  /* alignment of the TLS block */
+    MAX_TABLES = 256,         /* tables remembered apart (a library has about 12) */
 };
 
 /* The dynamic section's entries that the checks use. */
@@ -136,6 +137,9 @@ typedef struct {
     int nload;
     const unsigned char *dyn; /* the dynamic section's entries (ndyn, before DT_NULL) */
     uint64_t ndyn;
+    uint64_t tables[MAX_TABLES][2]; /* [va, end) of each table the loader reads (table_at) */
+    int ntables;
+    bool tables_full; /* more than MAX_TABLES apart */
     uint64_t v[T_COUNT]; /* the entries' values */
     bool has[T_COUNT];
     const char *strtab; /* v[T_STRSZ] bytes, the last one NUL */
@@ -150,6 +154,9 @@ static bool fail(elf *e, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(e->why, e->cap, fmt, ap);
     va_end(ap);
+    for (char *c = e->why; e->cap > 0 && *c; c++) /* a name from the file may hold any byte */
+        if ((unsigned char)*c < 0x20 || *c == 0x7f)
+            *c = '?';
     return false;
 }
 
@@ -188,6 +195,43 @@ static const unsigned char *bytes_from(const elf *e, uint64_t va, uint64_t *avai
         return NULL;
     *avail = p->p_filesz - (va - p->p_vaddr);
     return e->img + p->p_offset + (va - p->p_vaddr);
+}
+
+/* A word the dynamic loader writes while relocating, at va: inside a writable segment, and in
+ * none of the tables it reads (which may be writable: patchelf moves them to a writable segment
+ * of its own), nor in the dynamic section (writable, and read again after relocation:
+ * DT_INIT_ARRAYSZ by the initialisers' call, DT_FINI_ARRAYSZ at dlclose). */
+static bool writable_word(const elf *e, uint64_t va)
+{
+    if (!segment_of(e, va, sizeof(Addr), false, PF_W))
+        return false;
+    for (int i = 0; i < e->ntables; i++)
+        if (va + sizeof(Addr) > e->tables[i][0] && va < e->tables[i][1])
+            return false;
+    return true;
+}
+
+/* A table the dynamic loader reads (strings, symbols, hash tables, versions, relocations): the
+ * bytes at [va, va + len), remembered so that no relocation may write into them. NULL if a
+ * segment does not give them all. */
+static const unsigned char *table_at(elf *e, uint64_t va, uint64_t len)
+{
+    const unsigned char *b = bytes_at(e, va, len);
+    if (!b || len == 0)
+        return b;
+    for (int i = 0; i < e->ntables; i++) /* within, or next to, one already remembered */
+        if (va <= e->tables[i][1] && va + len >= e->tables[i][0]) {
+            e->tables[i][0] = va < e->tables[i][0] ? va : e->tables[i][0];
+            e->tables[i][1] = va + len > e->tables[i][1] ? va + len : e->tables[i][1];
+            return b;
+        }
+    if (e->ntables == MAX_TABLES) {
+        e->tables_full = true;
+        return b;
+    }
+    e->tables[e->ntables][0] = va;
+    e->tables[e->ntables++][1] = va + len;
+    return b;
 }
 
 static uint32_t u32_at(const unsigned char *p)
@@ -412,6 +456,8 @@ static bool check_segments(elf *e)
                             i);
             e->dyn = bytes_at(e, p.p_vaddr, p.p_filesz);
             e->ndyn = p.p_filesz / sizeof(Dyn);
+            e->tables[e->ntables][0] = p.p_vaddr;
+            e->tables[e->ntables++][1] = p.p_vaddr + (p.p_memsz > p.p_filesz ? p.p_memsz : p.p_filesz);
             break;
         case PT_NOTE:
         case PT_GNU_PROPERTY:
@@ -510,8 +556,10 @@ static bool check_dynamic(elf *e)
     if (has[t_rel] && (!has[t_relsz] || !has[t_relent] || v[t_relent] != relent))
         return fail(e, "a damaged ELF file: its relocation table lacks its size or has entries "
                        "of another size");
-    if (has[T_JMPREL] && (!has[T_PLTRELSZ] || !has[T_PLTREL]))
-        return fail(e, "a damaged ELF file: its PLT relocations lack their size or kind");
+    /* glibc takes DT_PLTREL for the sign of DT_JMPREL and DT_PLTRELSZ */
+    if ((has[T_JMPREL] || has[T_PLTREL]) && (!has[T_JMPREL] || !has[T_PLTRELSZ] || !has[T_PLTREL]))
+        return fail(e, "a damaged ELF file: its PLT relocations lack their table, size or kind "
+                       "(DT_JMPREL, DT_PLTRELSZ, DT_PLTREL)");
     if (has[T_RELR] && (!has[T_RELRSZ] || !has[T_RELRENT] || v[T_RELRENT] != sizeof(Addr)))
         return fail(e, "a damaged ELF file: its relative relocations (DT_RELR) lack their size "
                        "or have entries of another size");
@@ -521,7 +569,7 @@ static bool check_dynamic(elf *e)
         return fail(e, "a damaged ELF file: a shared library with DT_PREINIT_ARRAY");
     if ((has[T_INIT_ARRAY] && !has[T_INIT_ARRAYSZ]) || (has[T_FINI_ARRAY] && !has[T_FINI_ARRAYSZ]))
         return fail(e, "a damaged ELF file: its initialiser or finaliser array lacks its size");
-    const unsigned char *s = bytes_at(e, v[T_STRTAB], v[T_STRSZ]);
+    const unsigned char *s = table_at(e, v[T_STRTAB], v[T_STRSZ]);
     if (!s)
         return fail(e, "a damaged ELF file: its string table lies outside the file's segments");
     if (s[v[T_STRSZ] - 1] != '\0')
@@ -544,11 +592,11 @@ static bool check_dynamic(elf *e)
  * it for ever). */
 static bool check_sysv_hash(elf *e, uint64_t *nsyms)
 {
-    const unsigned char *h = bytes_at(e, e->v[T_HASH], 8);
+    const unsigned char *h = table_at(e, e->v[T_HASH], 8);
     if (!h)
         return fail(e, "a damaged ELF file: its hash table lies outside the file's segments");
     const uint64_t nbucket = u32_at(h), nchain = u32_at(h + 4);
-    const unsigned char *t = bytes_at(e, e->v[T_HASH], 8 + 4 * (nbucket + nchain));
+    const unsigned char *t = table_at(e, e->v[T_HASH], 8 + 4 * (nbucket + nchain));
     if (!t || nbucket == 0)
         return fail(e, "a damaged ELF file: its hash table lies outside the file's segments or "
                        "has no bucket");
@@ -576,7 +624,7 @@ static bool check_sysv_hash(elf *e, uint64_t *nsyms)
 static bool check_gnu_hash(elf *e, uint64_t *nsyms)
 {
     const uint64_t va = e->v[T_GNU_HASH];
-    const unsigned char *h = bytes_at(e, va, 16);
+    const unsigned char *h = table_at(e, va, 16);
     if (!h)
         return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's segments");
     const uint64_t nbuckets = u32_at(h), symoffset = u32_at(h + 4), nbloom = u32_at(h + 8),
@@ -585,7 +633,7 @@ static bool check_gnu_hash(elf *e, uint64_t *nsyms)
         return fail(e, "a damaged ELF file: its GNU hash table has no bucket, or a Bloom filter "
                        "of a size that is not a power of two, or its shift too large");
     const uint64_t head = 16 + nbloom * sizeof(Addr) + 4 * nbuckets;
-    const unsigned char *t = bytes_at(e, va, head);
+    const unsigned char *t = table_at(e, va, head);
     if (!t)
         return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's segments");
     uint64_t top = 0;
@@ -606,6 +654,7 @@ static bool check_gnu_hash(elf *e, uint64_t *nsyms)
     for (uint64_t k = 0; c && 4 * k + 4 <= avail; k++)
         if (u32_at(c + 4 * k) & 1) {
             *nsyms = top + k + 1;
+            table_at(e, va, head + 4 * (top + k + 1 - symoffset)); /* header to the last chain */
             return true;
         }
     return fail(e, "a damaged ELF file: a chain of its GNU hash table has no end");
@@ -661,7 +710,7 @@ static bool reloc_symbols(elf *e, uint64_t *n)
     uint64_t va[2], size[2], nrel[2];
     *n = 0;
     for (int k = reloc_tables(e, va, size, nrel) - 1; k >= 0; k--) {
-        const unsigned char *t = bytes_at(e, va[k], size[k]);
+        const unsigned char *t = table_at(e, va[k], size[k]);
         if (size[k] % ent || !t)
             return fail(e, "a damaged ELF file: its %s lie outside the file's segments",
                         va[k] == e->v[T_JMPREL] && e->has[T_JMPREL] ? "PLT relocations"
@@ -701,13 +750,13 @@ static bool check_symbols(elf *e)
         return false;
     e->nsyms = ns > ng ? ns : ng;
     e->nsyms = nr > e->nsyms ? nr : e->nsyms;
-    if (e->nsyms > e->size / sizeof(Sym) || !bytes_at(e, e->v[T_SYMTAB], e->nsyms * sizeof(Sym)))
+    if (e->nsyms > e->size / sizeof(Sym) || !table_at(e, e->v[T_SYMTAB], e->nsyms * sizeof(Sym)))
         return fail(e,
                     "a damaged ELF file: its symbol table (%" PRIu64
                     " symbols by its hash table and relocations) lies outside the file's "
                     "segments",
                     e->nsyms);
-    const unsigned char *tab = bytes_at(e, e->v[T_SYMTAB], e->nsyms * sizeof(Sym));
+    const unsigned char *tab = table_at(e, e->v[T_SYMTAB], e->nsyms * sizeof(Sym));
     for (uint64_t i = 0; i < e->nsyms; i++) {
         Sym s;
         memcpy(&s, tab + i * sizeof s, sizeof s);
@@ -728,7 +777,7 @@ static bool check_symbols(elf *e)
         uint64_t va = e->v[T_VERNEED];
         for (uint64_t k = 0;; k++) {
             ElfW(Verneed) vn;
-            const unsigned char *b = bytes_at(e, va, sizeof vn);
+            const unsigned char *b = table_at(e, va, sizeof vn);
             if (!b || k > e->size)
                 return fail(e, "a damaged ELF file: its version needs lie outside the file's "
                                "segments");
@@ -739,7 +788,7 @@ static bool check_symbols(elf *e)
             uint64_t ava = va + vn.vn_aux;
             for (uint64_t j = 0;; j++) {
                 ElfW(Vernaux) a;
-                const unsigned char *ab = bytes_at(e, ava, sizeof a);
+                const unsigned char *ab = table_at(e, ava, sizeof a);
                 if (!ab || j > e->size)
                     return fail(e, "a damaged ELF file: its version needs lie outside the "
                                    "file's segments");
@@ -761,10 +810,10 @@ static bool check_symbols(elf *e)
         for (uint64_t k = 0;; k++) {
             ElfW(Verdef) vd;
             ElfW(Verdaux) a;
-            const unsigned char *b = bytes_at(e, va, sizeof vd), *ab = NULL;
+            const unsigned char *b = table_at(e, va, sizeof vd), *ab = NULL;
             if (b) {
                 memcpy(&vd, b, sizeof vd);
-                ab = bytes_at(e, va + vd.vd_aux, sizeof a);
+                ab = table_at(e, va + vd.vd_aux, sizeof a);
             }
             if (!b || !ab || k > e->size)
                 return fail(e, "a damaged ELF file: its version definitions lie outside the "
@@ -782,7 +831,7 @@ static bool check_symbols(elf *e)
     if (high > 0 && !e->has[T_VERSYM])
         return fail(e, "a damaged ELF file: versions without a version table (DT_VERSYM)");
     if (e->has[T_VERSYM]) {
-        const unsigned char *vs = bytes_at(e, e->v[T_VERSYM], 2 * e->nsyms);
+        const unsigned char *vs = table_at(e, e->v[T_VERSYM], 2 * e->nsyms);
         if (!vs || high == 0)
             return fail(e, "a damaged ELF file: its version table lies outside the file's "
                            "segments, or has no version records");
@@ -799,20 +848,26 @@ static bool check_symbols(elf *e)
     return true;
 }
 
-/* A relocation table (va, size bytes; the first nrelative entries are taken as relative
- * whatever their type, as glibc takes the count DT_RELACOUNT): each names a symbol of the table
+/* A relocation table (va, size bytes; the first nrelative entries, the count DT_RELACOUNT, are
+ * relative, which glibc asserts): each names a symbol of the table
  * and writes inside a writable segment; an IRELATIVE's resolver, which glibc calls, is in an
  * executable segment; a copy relocation (an executable's) is refused. */
 static bool check_reloc_table(elf *e, uint64_t va, uint64_t size, uint64_t nrelative,
                               const char *what)
 {
     const size_t ent = HOST_RELA ? sizeof(Rela) : sizeof(Rel);
-    const unsigned char *t = bytes_at(e, va, size);
+    const unsigned char *t = table_at(e, va, size);
     if (size % ent || !t)
         return fail(e, "a damaged ELF file: its %s lie outside the file's segments", what);
     for (uint64_t i = 0; i < size / ent; i++) {
         const reloc r = reloc_at(t, i);
         const bool relative = i < nrelative || (int64_t)r.type == (int64_t)R_RELATIVE_;
+        /* glibc asserts that each of the entries DT_RELACOUNT counts is relative */
+        if (i < nrelative && R_RELATIVE_ >= 0 && (int64_t)r.type != (int64_t)R_RELATIVE_)
+            return fail(e,
+                        "a damaged ELF file: %s %" PRIu64
+                        " is counted as relative (DT_RELACOUNT) but is not",
+                        what, i);
         if (r.sym >= e->nsyms)
             return fail(e,
                         "a damaged ELF file: %s %" PRIu64 " names symbol %" PRIu64
@@ -824,10 +879,10 @@ static bool check_reloc_table(elf *e, uint64_t va, uint64_t size, uint64_t nrela
             return fail(e, "a damaged ELF file: a copy relocation (%s %" PRIu64 "): only "
                            "executables have them",
                         what, i);
-        if (!segment_of(e, r.offset, sizeof(Addr), false, PF_W))
+        if (!writable_word(e, r.offset))
             return fail(e,
                         "a damaged ELF file: %s %" PRIu64 " writes at 0x%" PRIx64
-                        ", outside the library's writable segments",
+                        ", outside the library's writable segments or into its dynamic section",
                         what, i, r.offset);
         if ((int64_t)r.type == (int64_t)R_IRELATIVE_ &&
             !segment_of(e, (uint64_t)r.addend, 1, false, PF_X))
@@ -842,7 +897,7 @@ static bool check_reloc_table(elf *e, uint64_t va, uint64_t size, uint64_t nrela
  * word they name inside a writable segment (glibc adds the load address there). */
 static bool check_relr(elf *e)
 {
-    const unsigned char *t = bytes_at(e, e->v[T_RELR], e->v[T_RELRSZ]);
+    const unsigned char *t = table_at(e, e->v[T_RELR], e->v[T_RELRSZ]);
     if (e->v[T_RELRSZ] % sizeof(Addr) || !t)
         return fail(e, "a damaged ELF file: its DT_RELR relocations lie outside the file's "
                        "segments");
@@ -854,88 +909,81 @@ static bool check_relr(elf *e)
         if (!(x & 1)) {
             where = x;
             have = true;
-            if (!segment_of(e, where, sizeof(Addr), false, PF_W))
+            if (!writable_word(e, where))
                 return fail(e, "a damaged ELF file: a DT_RELR relocation writes outside the "
-                               "library's writable segments");
+                               "library's writable segments or into its dynamic section");
             where += sizeof(Addr);
             continue;
         }
         if (!have)
             return fail(e, "a damaged ELF file: its DT_RELR relocations start with a bitmap");
         for (uint64_t k = 0; (x >>= 1) != 0; k++)
-            if ((x & 1) && !segment_of(e, where + k * sizeof(Addr), sizeof(Addr), false, PF_W))
+            if ((x & 1) && !writable_word(e, where + k * sizeof(Addr)))
                 return fail(e, "a damaged ELF file: a DT_RELR relocation writes outside the "
-                               "library's writable segments");
+                               "library's writable segments or into its dynamic section");
         where += (8 * sizeof(Addr) - 1) * sizeof(Addr);
     }
     return true;
 }
 
-/* The value glibc finds at slot after relocating (a relative relocation's target), for an
- * initialiser array's entry: 1 found (in *value), 0 relocated against a symbol (resolved
- * elsewhere: not checked), -1 not relocated. */
+/* The value glibc calls at slot (an entry of an initialiser or finaliser array) once it has
+ * relocated the library: DT_RELR first (each time it names the word, the load address is added
+ * to the word), then DT_RELA (or DT_REL) and DT_JMPREL in order (the last relocation of the word
+ * sets it). 1: a value relative to the library, in *value; 0: a value resolved from a symbol
+ * (elsewhere: not checked); -1: not relocated, or DT_RELR's load address added more than once. */
 static int relocated_value(const elf *e, uint64_t slot, uint64_t *value)
 {
-    const int tabs[2][3] = {{HOST_RELA ? T_RELA : T_REL, HOST_RELA ? T_RELASZ : T_RELSZ,
-                             HOST_RELA ? T_RELACOUNT : T_RELCOUNT},
-                            {T_JMPREL, T_PLTRELSZ, -1}};
-    const size_t ent = HOST_RELA ? sizeof(Rela) : sizeof(Rel);
-    for (int k = 0; k < 2; k++) {
-        if (!e->has[tabs[k][0]])
-            continue;
-        const unsigned char *t = bytes_at(e, e->v[tabs[k][0]], e->v[tabs[k][1]]);
-        const uint64_t nrel = tabs[k][2] >= 0 ? e->v[tabs[k][2]] : 0;
-        for (uint64_t i = 0; t && i < e->v[tabs[k][1]] / ent; i++) {
-            const reloc r = reloc_at(t, i);
-            if (r.offset != slot)
-                continue;
-            if (i < nrel || (int64_t)r.type == (int64_t)R_RELATIVE_) {
-#if HOST_RELA
-                *value = (uint64_t)r.addend;
-#else
-                const unsigned char *b = bytes_at(e, slot, sizeof(Addr));
-                Addr a = 0;
-                if (b)
-                    memcpy(&a, b, sizeof a);
-                *value = a;
-#endif
-                return 1;
-            }
-            if (r.type != 0)
-                return 0;
-        }
-    }
+    int got = -1, relr = 0;
+    Addr stored = 0;
+    const unsigned char *sb = bytes_at(e, slot, sizeof(Addr));
+    if (sb)
+        memcpy(&stored, sb, sizeof stored);
     if (e->has[T_RELR]) {
         const unsigned char *t = bytes_at(e, e->v[T_RELR], e->v[T_RELRSZ]);
         uint64_t where = 0;
-        bool hit = false;
-        for (uint64_t i = 0; t && !hit && i < e->v[T_RELRSZ] / sizeof(Addr); i++) {
+        for (uint64_t i = 0; t && i < e->v[T_RELRSZ] / sizeof(Addr); i++) {
             Addr x;
             memcpy(&x, t + i * sizeof x, sizeof x);
             if (!(x & 1)) {
-                hit = x == slot;
+                relr += x == slot;
                 where = x + sizeof(Addr);
                 continue;
             }
             for (uint64_t k = 0; (x >>= 1) != 0; k++)
-                hit = hit || ((x & 1) && where + k * sizeof(Addr) == slot);
+                relr += (x & 1) && where + k * sizeof(Addr) == slot;
             where += (8 * sizeof(Addr) - 1) * sizeof(Addr);
         }
-        const unsigned char *b = hit ? bytes_at(e, slot, sizeof(Addr)) : NULL;
-        if (b) {
-            Addr a;
-            memcpy(&a, b, sizeof a);
-            *value = a;
-            return 1;
+        if (relr == 1 && sb) {
+            *value = stored;
+            got = 1;
         }
     }
-    return -1;
+    const size_t ent = HOST_RELA ? sizeof(Rela) : sizeof(Rel);
+    uint64_t va[2], size[2], nrel[2];
+    const int ntab = reloc_tables(e, va, size, nrel);
+    for (int k = 0; k < ntab; k++) {
+        const unsigned char *t = bytes_at(e, va[k], size[k]);
+        for (uint64_t i = 0; t && i < size[k] / ent; i++) {
+            const reloc r = reloc_at(t, i);
+            if (r.offset != slot || (r.type == 0 && i >= nrel[k]))
+                continue;
+            if (i < nrel[k] || (int64_t)r.type == (int64_t)R_RELATIVE_) {
+                *value = HOST_RELA ? (uint64_t)r.addend : stored;
+                got = 1;
+            } else {
+                got = 0;
+            }
+        }
+    }
+    return got;
 }
 
 /* 6 and 7. The relocation tables, and what glibc calls: DT_INIT, DT_FINI and each entry of the
  * initialiser and finaliser arrays (after relocation) inside an executable segment. */
 static bool check_relocs_and_initialisers(elf *e)
 {
+    if (e->tables_full)
+        return fail(e, "a damaged ELF file: more than %d tables apart", MAX_TABLES);
     if (HOST_RELA && e->has[T_RELA] &&
         !check_reloc_table(e, e->v[T_RELA], e->v[T_RELASZ], e->v[T_RELACOUNT], "relocation"))
         return false;

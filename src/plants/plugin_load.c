@@ -91,11 +91,11 @@ static const mem_range *range_of(const mem_map *m, const void *p, unsigned need)
     return NULL;
 }
 
-/* [p, p + len) readable (inside one readable segment). */
-static bool readable(const mem_map *m, const void *p, size_t len)
+/* [p, p + len) readable (inside one readable segment), and p aligned for its type (align). */
+static bool readable(const mem_map *m, const void *p, size_t len, size_t align)
 {
     const mem_range *r = range_of(m, p, PF_R);
-    return r && len <= r->hi - (uintptr_t)p;
+    return r && len <= r->hi - (uintptr_t)p && (uintptr_t)p % align == 0;
 }
 
 /* The string s readable up to its NUL, or up to max bytes (a name longer is refused by its
@@ -126,7 +126,8 @@ static bool name_ok(const char *s)
     return n >= 1 && n <= 63;
 }
 
-static const char outside[] = "points outside the memory of the loaded libraries";
+static const char outside[] =
+    "points outside the memory of the loaded libraries, or is not aligned for its type";
 
 /* A list of n names. */
 static bool names_ok(const mem_map *m, const char *const *names, int n, const char *what,
@@ -134,7 +135,7 @@ static bool names_ok(const mem_map *m, const char *const *names, int n, const ch
 {
     if (!names)
         return fail(why, cap, "the descriptor has no %s (NULL)", what);
-    if (!readable(m, names, (size_t)n * sizeof names[0]))
+    if (!readable(m, names, (size_t)n * sizeof names[0], _Alignof(const char *)))
         return fail(why, cap, "the descriptor's %s %s", what, outside);
     for (int i = 0; i < n; i++) {
         if (names[i] && !string_readable(m, names[i], 64))
@@ -152,7 +153,7 @@ static bool names_ok(const mem_map *m, const char *const *names, int n, const ch
  * pointer it holds is followed only once the memory it points at is known to be there. */
 static bool descriptor_ok(const mem_map *m, const eilc_plugin *d, char *why, size_t cap)
 {
-    if (!readable(m, d, sizeof *d))
+    if (!readable(m, d, sizeof *d, _Alignof(eilc_plugin)))
         return fail(why, cap, "the symbol '%s' %s: not a descriptor", EILC_PLUGIN_SYMBOL, outside);
     if (d->abi_version != EILC_PLUGIN_ABI_VERSION)
         return fail(why, cap,
@@ -182,7 +183,8 @@ static bool descriptor_ok(const mem_map *m, const eilc_plugin *d, char *why, siz
         return false;
     if (d->np > 0 && !d->params)
         return fail(why, cap, "np = %d but the descriptor has no params (NULL)", d->np);
-    if (d->np > 0 && !readable(m, d->params, (size_t)d->np * sizeof d->params[0]))
+    if (d->np > 0 &&
+        !readable(m, d->params, (size_t)d->np * sizeof d->params[0], _Alignof(eilc_plugin_param)))
         return fail(why, cap, "the descriptor's params %s", outside);
     for (int i = 0; i < d->np; i++) {
         const eilc_plugin_param *p = &d->params[i];
@@ -379,7 +381,13 @@ bool eilc_plugin_open(const char *path, eilc_plugin_lib *lib, char *why, size_t 
     eilc_plugin_leave();
     if (!h) {
         const char *e = dlerror();
-        return fail(why, cap, "not a loadable shared library: %s", e ? e : "dlopen failed");
+        fail(why, cap, "not a loadable shared library: %s", e ? e : "dlopen failed");
+        /* dlopen's reason quotes names from the file (a needed library's), which may hold any
+         * byte: no control character reaches the terminal */
+        for (char *c = why; cap > 0 && *c; c++)
+            if ((unsigned char)*c < 0x20 || *c == 0x7f)
+                *c = '?';
+        return false;
     }
     if (!unchanged(path, &st)) {
         close_marked(h, path);
