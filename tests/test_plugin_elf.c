@@ -9,11 +9,12 @@
  *     removed), a section table cut, a file of text, a 32-bit, big-endian, other-machine,
  *     executable or object ELF file: each refused with its own message;
  *   - damaged tables the loader would follow (a relocation that writes outside the library or
- *     into its dynamic section, a symbol index past the table, a GNU hash table without buckets, a version index no record
- *     defines, a version need of a library not needed, a dynamic section without its end, an
- *     initialiser array entry not relocated, DT_INIT outside the code, segments out of order,
- *     a string table past the segments, a relocation entry of another size, DT_RELACOUNT counting
- *     a relocation that is not relative, DT_PLTREL without DT_JMPREL): each refused;
+ *     into its dynamic section, a symbol index past the table, a GNU hash table without buckets,
+ *     a version index no record defines, a version need of a library not needed, a dynamic
+ *     section without its end, an initialiser array entry not relocated, DT_INIT outside the
+ *     code, segments out of order, the headers and tables in an execute-only segment, a string
+ *     table past the segments, a relocation entry of another size, DT_RELACOUNT counting a
+ *     relocation that is not relative, DT_PLTREL without DT_JMPREL): each refused;
  *   - each of these files through eilc_plugin_open (the loader that dlopens what the check
  *     accepts): refused with "not a loadable shared library", the process not crashed (before
  *     the check, a file cut short crashed dlopen with SIGBUS);
@@ -431,10 +432,22 @@ static void test_damaged_tables(void **state)
     }
     refused(im.b, im.n, "not in ascending, disjoint order", "segments out of order");
     free(im.b);
+    /* the first segment (headers, tables) execute-only: where the CPU has protection keys such
+     * a page faults on a read (glibc reads the program headers there: found by the fuzz target
+     * plugin) */
+    im = good();
+    {
+        Phdr p0 = phdr(&im, 0);
+        assert_int_equal(p0.p_type, PT_LOAD);
+        p0.p_flags = PF_X;
+        set_phdr(&im, 0, &p0);
+    }
+    refused(im.b, im.n, "readable segments", "execute-only headers");
+    free(im.b);
     /* the string table's size past its segment */
     im = good();
     set_dyn_value(&im, DT_STRSZ, 1 << 20);
-    refused(im.b, im.n, "its string table lies outside the file's segments", "DT_STRSZ");
+    refused(im.b, im.n, "its string table lies outside the file's readable segments", "DT_STRSZ");
     free(im.b);
     /* DT_RELACOUNT counting a relocation that is not relative (glibc asserts it is, and ends
      * the process with status 127: found by the fuzz target plugin) */

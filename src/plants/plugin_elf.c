@@ -179,18 +179,19 @@ static const Phdr *segment_of(const elf *e, uint64_t va, uint64_t len, bool file
     return NULL;
 }
 
-/* The file's bytes that the library has at [va, va + len), or NULL if a segment does not give
- * them all. */
+/* The file's bytes that the library has at [va, va + len), or NULL if a readable segment does
+ * not give them all (an execute-only segment faults on a read, where the CPU has protection
+ * keys). */
 static const unsigned char *bytes_at(const elf *e, uint64_t va, uint64_t len)
 {
-    const Phdr *p = segment_of(e, va, len, true, 0);
+    const Phdr *p = segment_of(e, va, len, true, PF_R);
     return p ? e->img + p->p_offset + (va - p->p_vaddr) : NULL;
 }
 
 /* The bytes from va to the end of its segment's file part (*avail of them), or NULL. */
 static const unsigned char *bytes_from(const elf *e, uint64_t va, uint64_t *avail)
 {
-    const Phdr *p = segment_of(e, va, 0, true, 0);
+    const Phdr *p = segment_of(e, va, 0, true, PF_R);
     if (!p || va - p->p_vaddr >= p->p_filesz)
         return NULL;
     *avail = p->p_filesz - (va - p->p_vaddr);
@@ -393,7 +394,10 @@ static bool check_notes(elf *e, int i, const Phdr *p)
                     len, MAX_NOTE);
     const unsigned char *b = bytes_at(e, p->p_vaddr, len);
     if (!b)
-        return fail(e, "a damaged ELF file: note segment %d lies outside the file's segments", i);
+        return fail(e,
+                    "a damaged ELF file: note segment %d lies outside the file's readable "
+                    "segments",
+                    i);
     const uint64_t align = p->p_align == 8 ? 8 : 4;
     uint64_t off = 0;
     while (len - off >= sizeof(ElfW(Nhdr))) {
@@ -457,7 +461,8 @@ static bool check_segments(elf *e)
             e->dyn = bytes_at(e, p.p_vaddr, p.p_filesz);
             e->ndyn = p.p_filesz / sizeof(Dyn);
             e->tables[e->ntables][0] = p.p_vaddr;
-            e->tables[e->ntables++][1] = p.p_vaddr + (p.p_memsz > p.p_filesz ? p.p_memsz : p.p_filesz);
+            e->tables[e->ntables++][1] =
+                p.p_vaddr + (p.p_memsz > p.p_filesz ? p.p_memsz : p.p_filesz);
             break;
         case PT_NOTE:
         case PT_GNU_PROPERTY:
@@ -469,7 +474,7 @@ static bool check_segments(elf *e)
                 break;
             if (p.p_filesz > p.p_memsz || !bytes_at(e, p.p_vaddr, p.p_filesz))
                 return fail(e, "a damaged ELF file: its TLS image (segment %d) lies outside the "
-                               "file's segments",
+                               "file's readable segments",
                             i);
             if (p.p_align == 0 || (p.p_align & (p.p_align - 1)) || p.p_align > MAX_TLS_ALIGN)
                 return fail(e,
@@ -481,7 +486,8 @@ static bool check_segments(elf *e)
             /* made read-only after relocation, in whole pages: pages of the library's own
              * memory (a linker may round the range up to the end of its last page) */
             const Phdr *last = &e->load[e->nload - 1];
-            const uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), end = last->p_vaddr + last->p_memsz;
+            const uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE),
+                           end = last->p_vaddr + last->p_memsz;
             if (p.p_vaddr < e->load[0].p_vaddr || p.p_vaddr > end ||
                 p.p_memsz > (end + page - 1) / page * page - p.p_vaddr)
                 return fail(e, "a damaged ELF file: its RELRO range (segment %d) is not inside "
@@ -506,6 +512,22 @@ static bool check_segments(elf *e)
     if (ndynamic != 1)
         return fail(e, "a damaged ELF file: %d dynamic sections (a shared library has one)",
                     ndynamic);
+    /* without PT_PHDR glibc reads the program headers where the first PT_LOAD that maps their
+     * file offset (in whole pages) puts them: that segment must be readable */
+    const uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE);
+    const uint64_t phend = h->e_phoff + (uint64_t)h->e_phnum * sizeof(Phdr);
+    for (int i = 0; i < e->nload; i++) {
+        const Phdr *p = &e->load[i];
+        const uint64_t mapoff = p->p_offset / page * page;
+        const uint64_t mapstart = p->p_vaddr / page * page;
+        const uint64_t mapend = (p->p_vaddr + p->p_filesz + page - 1) / page * page;
+        if (mapoff <= h->e_phoff && mapend - mapstart + mapoff >= phend) {
+            if (!(p->p_flags & PF_R))
+                return fail(e, "a damaged ELF file: its program headers are in a segment that "
+                               "cannot be read");
+            break;
+        }
+    }
     return true;
 }
 
@@ -571,7 +593,8 @@ static bool check_dynamic(elf *e)
         return fail(e, "a damaged ELF file: its initialiser or finaliser array lacks its size");
     const unsigned char *s = table_at(e, v[T_STRTAB], v[T_STRSZ]);
     if (!s)
-        return fail(e, "a damaged ELF file: its string table lies outside the file's segments");
+        return fail(e, "a damaged ELF file: its string table lies outside the file's readable "
+                       "segments");
     if (s[v[T_STRSZ] - 1] != '\0')
         return fail(e, "a damaged ELF file: its string table does not end with NUL");
     e->strtab = (const char *)s;
@@ -594,11 +617,13 @@ static bool check_sysv_hash(elf *e, uint64_t *nsyms)
 {
     const unsigned char *h = table_at(e, e->v[T_HASH], 8);
     if (!h)
-        return fail(e, "a damaged ELF file: its hash table lies outside the file's segments");
+        return fail(e, "a damaged ELF file: its hash table lies outside the file's readable "
+                       "segments");
     const uint64_t nbucket = u32_at(h), nchain = u32_at(h + 4);
     const unsigned char *t = table_at(e, e->v[T_HASH], 8 + 4 * (nbucket + nchain));
     if (!t || nbucket == 0)
-        return fail(e, "a damaged ELF file: its hash table lies outside the file's segments or "
+        return fail(e, "a damaged ELF file: its hash table lies outside the file's readable "
+                       "segments or "
                        "has no bucket");
     unsigned char *seen = calloc(nchain ? nchain : 1, 1);
     if (!seen)
@@ -626,7 +651,8 @@ static bool check_gnu_hash(elf *e, uint64_t *nsyms)
     const uint64_t va = e->v[T_GNU_HASH];
     const unsigned char *h = table_at(e, va, 16);
     if (!h)
-        return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's segments");
+        return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's readable "
+                       "segments");
     const uint64_t nbuckets = u32_at(h), symoffset = u32_at(h + 4), nbloom = u32_at(h + 8),
                    shift = u32_at(h + 12);
     if (nbuckets == 0 || nbloom == 0 || (nbloom & (nbloom - 1)) || shift >= 8 * sizeof(Addr))
@@ -635,7 +661,8 @@ static bool check_gnu_hash(elf *e, uint64_t *nsyms)
     const uint64_t head = 16 + nbloom * sizeof(Addr) + 4 * nbuckets;
     const unsigned char *t = table_at(e, va, head);
     if (!t)
-        return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's segments");
+        return fail(e, "a damaged ELF file: its GNU hash table lies outside the file's readable "
+                       "segments");
     uint64_t top = 0;
     for (uint64_t b = 0; b < nbuckets; b++) {
         const uint64_t i = u32_at(t + 16 + nbloom * sizeof(Addr) + 4 * b);
@@ -712,7 +739,7 @@ static bool reloc_symbols(elf *e, uint64_t *n)
     for (int k = reloc_tables(e, va, size, nrel) - 1; k >= 0; k--) {
         const unsigned char *t = table_at(e, va[k], size[k]);
         if (size[k] % ent || !t)
-            return fail(e, "a damaged ELF file: its %s lie outside the file's segments",
+            return fail(e, "a damaged ELF file: its %s lie outside the file's readable segments",
                         va[k] == e->v[T_JMPREL] && e->has[T_JMPREL] ? "PLT relocations"
                                                                      : "relocations");
         for (uint64_t i = 0; i < size[k] / ent; i++) {
@@ -754,7 +781,7 @@ static bool check_symbols(elf *e)
         return fail(e,
                     "a damaged ELF file: its symbol table (%" PRIu64
                     " symbols by its hash table and relocations) lies outside the file's "
-                    "segments",
+                    "readable segments",
                     e->nsyms);
     const unsigned char *tab = table_at(e, e->v[T_SYMTAB], e->nsyms * sizeof(Sym));
     for (uint64_t i = 0; i < e->nsyms; i++) {
@@ -780,7 +807,7 @@ static bool check_symbols(elf *e)
             const unsigned char *b = table_at(e, va, sizeof vn);
             if (!b || k > e->size)
                 return fail(e, "a damaged ELF file: its version needs lie outside the file's "
-                               "segments");
+                               "readable segments");
             memcpy(&vn, b, sizeof vn);
             if (vn.vn_version != 1 || vn.vn_file >= e->v[T_STRSZ] || !is_needed(e, vn.vn_file))
                 return fail(e, "a damaged ELF file: a version need of another record version, "
@@ -791,7 +818,7 @@ static bool check_symbols(elf *e)
                 const unsigned char *ab = table_at(e, ava, sizeof a);
                 if (!ab || j > e->size)
                     return fail(e, "a damaged ELF file: its version needs lie outside the "
-                                   "file's segments");
+                                   "file's readable segments");
                 memcpy(&a, ab, sizeof a);
                 if (a.vna_name >= e->v[T_STRSZ])
                     return fail(e, "a damaged ELF file: a version name past the string table");
@@ -817,7 +844,7 @@ static bool check_symbols(elf *e)
             }
             if (!b || !ab || k > e->size)
                 return fail(e, "a damaged ELF file: its version definitions lie outside the "
-                               "file's segments");
+                               "file's readable segments");
             memcpy(&a, ab, sizeof a);
             if (vd.vd_version != 1 || a.vda_name >= e->v[T_STRSZ])
                 return fail(e, "a damaged ELF file: a version definition of another record "
@@ -834,7 +861,7 @@ static bool check_symbols(elf *e)
         const unsigned char *vs = table_at(e, e->v[T_VERSYM], 2 * e->nsyms);
         if (!vs || high == 0)
             return fail(e, "a damaged ELF file: its version table lies outside the file's "
-                           "segments, or has no version records");
+                           "readable segments, or has no version records");
         for (uint64_t i = 0; i < e->nsyms; i++) {
             uint16_t x;
             memcpy(&x, vs + 2 * i, sizeof x);
@@ -858,7 +885,7 @@ static bool check_reloc_table(elf *e, uint64_t va, uint64_t size, uint64_t nrela
     const size_t ent = HOST_RELA ? sizeof(Rela) : sizeof(Rel);
     const unsigned char *t = table_at(e, va, size);
     if (size % ent || !t)
-        return fail(e, "a damaged ELF file: its %s lie outside the file's segments", what);
+        return fail(e, "a damaged ELF file: its %s lie outside the file's readable segments", what);
     for (uint64_t i = 0; i < size / ent; i++) {
         const reloc r = reloc_at(t, i);
         const bool relative = i < nrelative || (int64_t)r.type == (int64_t)R_RELATIVE_;
@@ -900,7 +927,7 @@ static bool check_relr(elf *e)
     const unsigned char *t = table_at(e, e->v[T_RELR], e->v[T_RELRSZ]);
     if (e->v[T_RELRSZ] % sizeof(Addr) || !t)
         return fail(e, "a damaged ELF file: its DT_RELR relocations lie outside the file's "
-                       "segments");
+                       "readable segments");
     uint64_t where = 0;
     bool have = false;
     for (uint64_t i = 0; i < e->v[T_RELRSZ] / sizeof(Addr); i++) {
