@@ -10,6 +10,14 @@
 #   triallog     the trial logs of eilc step / simulate --input / evaluate (triallog.c)
 #   results_csv  the results CSV reader of --resume and merge
 #   journal      the journal reader of --resume (OUT.csv.partial)
+#   plugin       the plugin loader on ELF files (plants/plugin_elf.c, plugin_load.c): the check of
+#                the bytes in the fuzzer's process, each load of a file it accepts in a child
+#                process, whose end tells a refusal (a message), a load, or a fault of the
+#                library's own code (its initialisers: the crash guard's case) from a crash of
+#                the loader or of eilc's checks (a finding; tests/fuzz/fuzz_plugin.c). Seeds:
+#                the example plugins and variants of tests/plugins/oscillator.c built with cc
+#                and clang, with DT_HASH, DT_RELR, without RELRO or section headers, then cut
+#                short and with their class and machine patched
 # CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 20).
 #
 # Builds build-fuzz/fuzz_TARGET from the library (src/*/*.c but the command line, compiled once
@@ -190,6 +198,42 @@ seeds_triallog() {
   seed_text triallog $'acc,"qm",t,u,r\r\n1,2,0,0,0\r\n1,2,0.001,0,0\r\n'
   rm -rf "$d"
 }
+seeds_plugin() {
+  local d f cc flags v size n=0
+  d=$(mktemp -d)
+  for cc in cc clang; do
+    command -v "$cc" >/dev/null 2>&1 || continue
+    for flags in "-O2" "-O0 -Wl,--hash-style=sysv" "-O2 -Wl,-z,pack-relative-relocs" \
+                 "-O2 -Wl,-z,norelro -Wl,-z,noseparate-code" "-O1 -s"; do
+      n=$((n + 1))
+      # shellcheck disable=SC2086 # flags are words
+      for f in examples/plugins/*.c; do
+        "$cc" -shared -fPIC $flags -Iinclude "$f" -lm -o "$d/$(basename "$f" .c)-$n.so" 2>/dev/null || true
+      done
+      for v in GOOD MISBEHAVE NO_SYMBOL BAD_ABI INTEGRATOR; do
+        "$cc" -shared -fPIC $flags -Iinclude -DVARIANT="$v" tests/plugins/oscillator.c -lm \
+          -o "$d/osc-$v-$n.so" 2>/dev/null || true
+      done
+    done
+  done
+  for f in "$d"/*.so; do
+    seed plugin "$f"
+  done
+  # cut short and patched copies of a few
+  for f in "$d"/osc-GOOD-1.so "$d"/pendulum-2.so "$d"/osc-MISBEHAVE-3.so; do
+    [ -f "$f" ] || continue
+    size=$(wc -c <"$f")
+    for n in 16 64 700 $((size / 2)) $((size - 200)) $((size - 1)); do
+      head -c "$n" "$f" >"$d/cut.so"
+      seed plugin "$d/cut.so"
+    done
+    cp "$f" "$d/p.so" && printf '\001' | dd of="$d/p.so" bs=1 seek=4 conv=notrunc status=none
+    seed plugin "$d/p.so"
+    cp "$f" "$d/p.so" && printf '\267\000' | dd of="$d/p.so" bs=1 seek=18 conv=notrunc status=none
+    seed plugin "$d/p.so"
+  done
+  rm -rf "$d"
+}
 seeds_journal() {
   seeds_results_csv journal
   seed_text journal $'# eilc journal: config-hash 0123456789abcdef, runs 0:3\ncase,run,iteration,rho,rmse,rmse_est\n'
@@ -217,6 +261,9 @@ dict_words() {
       printf '%s\n' 't,u,qm,acc' 't,u,qm,acc,r' ',' '"' 'nan' 'inf' '0.001' '0.002' '1e-3' \
         '-0' '1e308' '"t"' 'qm' 'acc' 'r' 'u'
       ;;
+    plugin) # and the binary words of write_dict
+      printf '%s\n' eilc_plugin_v1 libm.so.6 libc.so.6 GLIBC_2.2.5 GNU
+      ;;
     results_csv | journal)
       printf '%s\n' 'case,run,iteration,rho,rmse,rmse_est' '# incomplete:' \
         '# eilc journal: config-hash ' ', runs ' '0:3' '"#1"' '"a,b"' '" q"""' 'Test 1' \
@@ -232,12 +279,17 @@ write_dict() { # write_dict TARGET FILE
       printf '"%s"\n' "${w//\"/\\\"}"
     done < <(dict_words "$1")
     printf '%s\n' '"\x0a"' '"\x0d\x0a"' '"\x09"' '"\x00"' '"\xc2\x85"' '"\xef\xbb\xbf"'
+    # an ELF file's identification, sizes and tags (DT_RELA 7, DT_RELASZ 8, DT_GNU_HASH)
+    [ "$1" != plugin ] || printf '%s\n' '"\x7fELF\x02\x01\x01"' '"\x00\x00\x00\x00\x00\x00\x00\x00"' \
+      '"\xff\xff\xff\xff"' '"\x07\x00\x00\x00\x00\x00\x00\x00"' '"\x08\x00\x00\x00"' \
+      '"\xf5\xfe\xff\x6f"' '"\x18\x00\x00\x00"' '"\x00\x10\x00\x00"'
   } >"$2"
 }
 
 max_len() {
   case "$1" in
     config | set) echo 4096 ;;
+    plugin) echo 65536 ;; # the seeds are 6 to 17 KB
     *) echo 8192 ;; # the CSV readers: the golden CSVs are 4 KB; a line of reference.file 4 KiB
   esac
 }
