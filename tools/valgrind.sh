@@ -8,7 +8,7 @@
 #       Riccati run (two jobs) of configs/paper.yaml,
 #   (c) a run with a bad configuration (exit 2 expected, still no leak),
 #   (p) plugin plants: runs of the two-link arm and of the joint as a plugin, check-model, a
-#       library that is not one (exit 2),
+#       library that is not one and one cut short (exit 2),
 #   (e) every unit test binary build-valgrind/tests/test_*
 # ((d), an interrupted run, is not done here: tests/test_reliability.c covers the signals).
 # Prints per run the exit status and memcheck's error and leak summary; exits non-zero if any
@@ -109,6 +109,10 @@ run plugin-check-model 0 "$build/eilc" check-model configs/plugins/pendulum.yaml
   --set "plant.library=$plugins/libpendulum.so"
 run plugin-load-error 2 "$build/eilc" run configs/plugins/pendulum.yaml -o "$out/bad.csv" \
   --set "plant.library=$PWD/tools/valgrind.sh"
+# a library cut short: read and refused before dlopen (plants/plugin_elf.c)
+head -c 9000 "$plugins/libpendulum.so" >"$out/cut.so"
+run plugin-cut-short 2 "$build/eilc" run configs/plugins/pendulum.yaml -o "$out/bad.csv" \
+  --set "plant.library=$PWD/$out/cut.so"
 
 for t in "$build"/tests/test_*; do
   [ -x "$t" ] || continue
