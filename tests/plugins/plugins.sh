@@ -11,8 +11,23 @@
 #                    an interrupted run resumed = the uninterrupted file (pendulum, two-link)
 #   load_errors      each loading error and each params error: exit 2, its message, located
 #                    (and a measurement named as a log's column: step and simulate refuse it)
-#   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1)
+#   check_model      the good variant passes, the deliberately wrong Jacobian fails (exit 1); an
+#                    integrator (dF/dx = I) passes with its exact Jacobian and fails with an error
+#                    e in df/dx by the closed-form relative error Ts e / 1e-3
 #   nan              a plugin whose f returns NaN: exit 1 naming f, case, run, iteration, t
+#   truncated        the test plugin cut short at lengths from 0 to size - 1, a 32-bit,
+#                    big-endian and other-machine copy, and text: run, simulate, step and
+#                    check-model each exit 2 at plant.library with the reason (before the check
+#                    of the file, a copy cut short crashed them with SIGBUS inside dlopen)
+#   misbehave        liboscillator_misbehave: each function (f, h, g, f_x, f_tau, f_w, h_x, g_x,
+#                    check) that exits (exit, _exit, _Exit, quick_exit, pthread_exit, with
+#                    status 0 or not) or crashes (SIGSEGV, SIGFPE, SIGBUS, SIGILL, abort, a stack
+#                    overflow) inside run, simulate, step or check-model: exit 1, one message
+#                    naming the plugin and the function; a function the command does not call:
+#                    exit 0; its constructor or destructor: exit 2 / 1; run keeps its journal
+#                    (the completed runs, resumable to the file of a run that did not fail), step
+#                    leaves an earlier U_NEXT as it was, simulate writes no log; the library cut
+#                    short while a run has it mapped: exit 1, SIGBUS, the plugin named
 #   smoother         the EKF with the RTS smoother on the two-link arm (nz = 2, z = the link
 #                    angles, Gz constant): on the first trial (the same data for both) every
 #                    diagonal entry of Sigma_e(t) = Gz P(t|N-1) Gz' is <= the filter's
@@ -263,6 +278,25 @@ check_model)
     expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$src/configs/plugins/$p.yaml" \
       --set "plant.library=$ex/lib$lib.so"
   done
+  # an integrator, dF/dx = I exactly: A - I = 0, judged against the floor 1e-3 max|A| = 1e-3
+  # (check_model.h). The exact Jacobian passes (the central differences' rounding, ~1e-13 here);
+  # f_x with e added to df1/dx1 gives A(0,0) = 1 + Ts e against 1, a relative error of
+  # Ts e / 1e-3 = e (Ts = 1e-3): 0.5 and 1e-4, both failures at 1e-6
+  ig=(--set "plant.library=$tp/liboscillator_integrator.so")
+  expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$cfg" "${ig[@]}"
+  r=$(awk '/^A = dF\/dx/ {print $6}' "$tmp/out")
+  awk -v r="$r" 'BEGIN {exit !(r <= 1e-10)}' && ok "integrator, exact: A's relative error $r <= 1e-10" ||
+    fail "integrator, exact: A's relative error $r"
+  for e in 0.5 1e-4; do
+    expect 1 "tolerance 1e-06: FAILED: A = dF/dx (-I)" -- "$eilc" check-model "$cfg" "${ig[@]}" \
+      --set plant.params.jac_err=$e
+    r=$(awk '/^A = dF\/dx/ {print $6}' "$tmp/out")
+    awk -v r="$r" -v e="$e" 'BEGIN {d = r - e; if (d < 0) d = -d; exit !(d <= 5e-4 * e)}' &&
+      ok "integrator, jac_err $e: relative error $r = Ts e / 1e-3 (to the 4 digits printed)" ||
+      fail "integrator, jac_err $e: relative error $r, want $e"
+  done
+  expect 0 "tolerance 0.001: OK" -- "$eilc" check-model "$cfg" "${ig[@]}" --set plant.params.jac_err=1e-4 \
+    --tolerance 1e-3
   expect 2 "check-model checks the Jacobians of a plugin plant" -- "$eilc" check-model "$src/configs/paper.yaml"
   expect 2 "--tolerance: 'x' is not a number" -- "$eilc" check-model "$cfg" --tolerance x
   ;;
@@ -275,6 +309,148 @@ nan)
   expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from f (the time update from t - 1) of the estimator's model" -- \
     "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
     --set "plant.library=$tp/liboscillator_nan.so" --set model.params.nan_above=0.1
+  ;;
+truncated)
+  cd "$tmp"
+  good="$tp/liboscillator_good.so"
+  size=$(wc -c <"$good")
+  conf() { sed "s|^  library: .*|  library: $1|" "$src/tests/plugins/oscillator.yaml" >"$2"; }
+  conf lib.so c.yaml
+  "$eilc" simulate "$src/tests/plugins/oscillator.yaml" --set "plant.library=$good" -o trial.csv ||
+    fail "simulate with the good plugin"
+  # each command: exit 2, the located key, the reason, and no output written
+  each() { # REASON...
+    local cmd
+    for cmd in run simulate step check-model; do
+      rm -f o.csv t.csv u.csv
+      case $cmd in
+        run) set -- "$@" ; args=(run c.yaml -o o.csv -q) ;;
+        simulate) args=(simulate c.yaml -o t.csv) ;;
+        step) args=(step c.yaml --trial trial.csv -o u.csv) ;;
+        check-model) args=(check-model c.yaml) ;;
+      esac
+      expect 2 "c.yaml:5:12: plant.library: lib.so: $tmp/lib.so: " "$@" -- "$eilc" "${args[@]}"
+      [ -e o.csv ] || [ -e t.csv ] || [ -e u.csv ] && fail "$cmd wrote an output"
+    done
+  }
+  for n in 0 3 4 15 16 63 64 65 200 567 568 1000 4095 4096 8000 12311 12312 $((size - 100)) $((size - 1)); do
+    head -c "$n" "$good" >lib.so
+    if [ "$n" -lt 4 ]; then each "not a shared library (no ELF header)"
+    else each "not a loadable shared library: the file is cut short" "the file has $n"; fi
+  done
+  # a copy whose bytes say another class, byte order or machine (e_machine at byte 18, LE)
+  patch() { cp "$good" lib.so; printf "$2" | dd of=lib.so bs=1 seek="$1" conv=notrunc status=none; }
+  patch 4 '\001'; each "a 32-bit ELF file (ELFCLASS32)"
+  patch 5 '\002'; each "the other byte order (big-endian)"
+  patch 18 '\267\000'; each "built for AArch64 (e_machine 183)"
+  patch 18 '\050\000'; each "built for ARM (32-bit) (e_machine 40)"
+  echo "not a library" >lib.so; each "not a shared library (no ELF header)"
+  ;;
+misbehave)
+  cd "$tmp"
+  lib="$tp/liboscillator_misbehave.so"
+  cfg="$src/tests/plugins/oscillator.yaml"
+  m=(--set "plant.library=$lib")
+  "$eilc" simulate "$cfg" --set "plant.library=$tp/liboscillator_good.so" -o trial.csv ||
+    fail "simulate with the good plugin"
+  fns=(- f h g f_x f_tau f_w h_x g_x check)
+  hows=("called exit(0)" "called quick_exit()" "crashed in its function @: SIGSEGV"
+        "crashed in its function @: SIGFPE" "crashed in its function @: SIGBUS"
+        "crashed in its function @: SIGILL" "crashed in its function @: SIGABRT"
+        "crashed in its function @: SIGSEGV" "ended its thread (pthread_exit)" "called _exit(0)"
+        "called _Exit(0)")
+  # the functions each command calls (a function it does not call must leave it at exit 0)
+  declare -A calls=([run]="1 2 3 4 5 6 7 8 9" [simulate]="1 2 3 4 6 7 8 9"
+                    [step]="1 2 3 4 5 6 7 8 9" [check-model]="1 2 3 4 5 6 7 8")
+  one() { # CMD FN HOW [STATUS]
+    local cmd=$1 fn=$2 how=$3 status=${4:-0} args want
+    case $cmd in
+      run) args=(run "$cfg" -o o.csv -q --runs 1 --set ilc.iterations=1 --jobs 1) ;;
+      simulate) args=(simulate "$cfg" -o t.csv) ;;
+      step) args=(step "$cfg" --trial trial.csv -o u.csv) ;;
+      check-model) args=(check-model "$cfg") ;;
+    esac
+    rm -f o.csv t.csv u.csv o.csv.partial
+    local p=(--set plant.params.bad_fn="$fn" --set plant.params.bad_how="$how"
+             --set plant.params.bad_status="$status")
+    if [[ " ${calls[$cmd]} " == *" $fn "* ]]; then
+      want=${hows[$how]//@/${fns[$fn]}}
+      want=${want/(0)/($status)}
+      [[ $want == called* || $want == ended* ]] && want="$want in its function ${fns[$fn]}"
+      expect 1 "eilc: the plugin 'test_oscillator' $want" "eilc: stopped by a failure inside the plugin" \
+        -- "$eilc" "${args[@]}" "${m[@]}" "${p[@]}"
+      [ "$(grep -c "the plugin 'test_oscillator'" "$tmp/out")" -eq 1 ] ||
+        fail "$cmd, ${fns[$fn]}, $how: not one message"
+      if [ -e t.csv ] || [ -e u.csv ] || ls | grep -q '\.tmp\.\|\.lock$'; then
+        fail "$cmd, ${fns[$fn]}, how $how: left $(ls | tr '\n' ' ')"
+      fi
+    else
+      expect 0 -- "$eilc" "${args[@]}" "${m[@]}" "${p[@]}"
+    fi
+  }
+  for cmd in run simulate step check-model; do
+    # every function, exiting with status 0 (the exit that looked like success) or 3, by _exit,
+    # and crashing
+    for fn in 1 2 3 4 5 6 7 8 9; do
+      one "$cmd" "$fn" 0 0; one "$cmd" "$fn" 0 3; one "$cmd" "$fn" 9 0; one "$cmd" "$fn" 2
+    done
+    # every way of not returning, in f and in one other function
+    for how in 0 1 2 3 4 5 6 7 8 9 10; do
+      one "$cmd" 1 "$how"; one "$cmd" $((how % 8 + 2)) "$how" 4
+    done
+  done
+  # the journal: run 0 completes (g is called 2 N (K + 1) = 2400 times a run), run 1 exits in
+  # g at its 3000th call: exit 1, the journal holds run 0, --resume computes run 1 (the count
+  # starts again) and fails in run 2, a second --resume ends it; the file's rows are those of a
+  # run that did not fail (its hash line differs: the parameters differ)
+  j=(--runs 3 --jobs 1 -q --set plant.params.bad_fn=3 --set plant.params.bad_after=3000)
+  rm -f o.csv*
+  expect 1 "called exit(0) in its function g" \
+    "the completed runs are in o.csv.partial (continue with --resume)" -- \
+    "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}"
+  [ -e o.csv ] && fail "the failed run wrote o.csv"
+  ls | grep -q '\.tmp\.\|\.lock$' && fail "temporaries left: $(ls | tr '\n' ' ')"
+  [ "$(grep -c '^default,0,' o.csv.partial)" -eq 4 ] && [ "$(grep -c '^default,[12],' o.csv.partial)" -eq 0 ] &&
+    ok "the journal holds run 0 (4 rows), not runs 1 and 2" || { fail "journal:"; cat o.csv.partial; }
+  expect 1 "called exit(0) in its function g" -- "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}" --resume
+  [ "$(grep -c '^default,[01],' o.csv.partial)" -eq 8 ] || { fail "journal after one resume:"; cat o.csv.partial; }
+  expect 0 -- "$eilc" run "$cfg" -o o.csv "${m[@]}" "${j[@]}" --resume
+  "$eilc" run "$cfg" -o ref.csv "${m[@]}" --runs 3 --jobs 1 -q || fail "the run that does not fail"
+  if cmp -s <(grep -v '^#' o.csv) <(grep -v '^#' ref.csv); then
+    ok "resumed twice after two exits: the rows of the run that did not fail ($(grep -vc '^#' o.csv) lines)"
+  else fail "the resumed file differs"; diff <(grep -v '^#' o.csv) <(grep -v '^#' ref.csv) | head; fi
+  # step: an earlier U_NEXT stays as it was (as every failed step leaves it)
+  "$eilc" step "$cfg" "${m[@]}" --trial trial.csv -o u1.csv || fail "step"
+  cp u1.csv u1.before
+  expect 1 "called exit(0) in its function f" -- "$eilc" step "$cfg" "${m[@]}" --trial trial.csv -o u1.csv \
+    --set plant.params.bad_fn=1
+  cmp -s u1.csv u1.before && ok "step: the earlier U_NEXT is untouched" || fail "step changed u1.csv"
+  # the library cut short while a run has it mapped (a copy over it, a build rewriting it in
+  # place): the next call of its code faults (SIGBUS) inside the guard's mark, and the report
+  # names the plugin from its copy of the name (the library's own memory is gone)
+  cp "$tp/liboscillator_good.so" live.so
+  "$eilc" run "$cfg" --set "plant.library=$tmp/live.so" -o live.csv --runs 100000 --jobs 1 -q \
+    2>live.err &
+  pid=$!
+  for ((i = 0; i < 500; i++)); do [ -s live.csv.partial ] && break; sleep 0.02; done
+  : >live.so
+  st=0
+  wait "$pid" || st=$?
+  if [ "$st" -eq 1 ] && grep -q "the plugin 'test_oscillator' crashed in its function .*: SIGBUS" live.err; then
+    ok "cut short while mapped: exit 1, $(head -c 120 live.err)"
+  else
+    fail "cut short while mapped: exit $st"; sed 's/^/  | /' live.err
+  fi
+  # the constructor (while loading: a configuration error) and the destructor (after the work)
+  for cmd in "run $cfg -o o.csv -q --runs 1" "simulate $cfg -o t.csv" "check-model $cfg"; do
+    read -ra c <<<"$cmd"
+    expect 2 "the plugin library $lib called exit(3) while eilc loaded it (in dlopen" \
+      "configuration error: the plugin cannot be loaded (plant.library)" -- env OSC_CTOR=0 "$eilc" "${c[@]}" "${m[@]}"
+    expect 2 "the plugin library $lib crashed while eilc loaded it (in dlopen" "SIGSEGV" -- \
+      env OSC_CTOR=2 "$eilc" "${c[@]}" "${m[@]}"
+    expect 1 "the plugin library $lib crashed while eilc unloaded it (in dlclose: its finalisers): SIGABRT" -- \
+      env OSC_DTOR=6 "$eilc" "${c[@]}" "${m[@]}"
+  done
   ;;
 *)
   echo "unknown mode $mode"; exit 2 ;;

@@ -6,6 +6,7 @@
  * function that gave it. */
 #include "plants/plant.h"
 #include "plants/plugin/controller.h"
+#include "plants/plugin/plugin_guard.h"
 #include "plants/plugin/plugin_load.h"
 #include "plants/plugin/plugin_model.h"
 #include "plants/plugin/plugin_settings.h"
@@ -294,7 +295,9 @@ static eilc_status plugin_step(void *ws, const double *x, const double *in, cons
         return st;
     if (d->check) {
         char why[256] = "";
-        if (d->check(x, s->plant.p, s->plant.Ts, why, sizeof why) != 0) {
+        int bad = 0;
+        EILC_PLUGIN_CALLED(d, "check", bad = d->check(x, s->plant.p, s->plant.Ts, why, sizeof why));
+        if (bad != 0) {
             why[sizeof why - 1] = '\0';
             return eilc_error_set(err, EILC_STATUS_UNSTABLE, "t = %ld: the plugin '%s': %s", t,
                                   d->name, why);
