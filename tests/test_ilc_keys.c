@@ -149,6 +149,10 @@ static void test_rules(void **state)
     FAILS(HEAD, "ilc: {constraints: {u_min: 1, u_max: 0.5}}\n", "ilc.constraints.u_max",
           "below u_min", "0.5 < 1");
     FAILS(HEAD, "ilc: {constraints: {du_max: 0}}\n", "ilc.constraints.du_max", "> 0");
+    FAILS(HEAD, "ilc: {constraints: {z_max: 1, method: clip}}\n", "ilc.constraints.z_max",
+          "cannot be met by clipping");
+    FAILS(HEAD, "ilc: {constraints: {u_max: 1, method: cut}}\n", "ilc.constraints.method",
+          "cut");
     FAILS(HEAD, "ilc: {constraints: {z_max: .inf}}\n", "ilc.constraints.z_max");
     FAILS(HEAD, "ilc: {constraints: {u_max: [1, 2]}}\n", "ilc.constraints.u_max", "has 2 entries",
           "list of nu = 1");
@@ -198,7 +202,7 @@ static void test_case_mapping_replaces(void **state)
 static void test_effective_and_hash(void **state)
 {
     (void)state;
-    eilc_config base, pd, pd2, bound, bound2;
+    eilc_config base, pd, pd2, bound, bound2, clip;
     load_ok(&base, HEAD, "ilc: {iterations: 2}\n");
     char *text = effective(&base);
     static const char *const absent[] = {"law", "kp", "kd", "lead", "beta", "q_filter",
@@ -214,9 +218,11 @@ static void test_effective_and_hash(void **state)
     load_ok(&pd2, HEAD, "ilc: {iterations: 2, law: pd, kp: 0.25}\n");
     load_ok(&bound, HEAD, "ilc: {iterations: 2, constraints: {u_max: 1}}\n");
     load_ok(&bound2, HEAD, "ilc: {iterations: 2, constraints: {u_max: 1, z_min: -3}}\n");
-    const uint64_t h[5] = {eilc_config_hash(&base), eilc_config_hash(&pd), eilc_config_hash(&pd2),
-                           eilc_config_hash(&bound), eilc_config_hash(&bound2)};
-    for (int i = 0; i < 5; i++)
+    load_ok(&clip, HEAD, "ilc: {iterations: 2, constraints: {u_max: 1, method: clip}}\n");
+    const uint64_t h[6] = {eilc_config_hash(&base),   eilc_config_hash(&pd),
+                           eilc_config_hash(&pd2),    eilc_config_hash(&bound),
+                           eilc_config_hash(&bound2), eilc_config_hash(&clip)};
+    for (int i = 0; i < 6; i++)
         for (int j = 0; j < i; j++)
             assert_true(h[i] != h[j]);
     text = effective(&pd);
@@ -226,6 +232,8 @@ static void test_effective_and_hash(void **state)
     free(text);
     round_trip(&pd);
     round_trip(&bound2);
+    round_trip(&clip);
+    eilc_config_free(&clip);
     eilc_config_free(&base);
     eilc_config_free(&pd);
     eilc_config_free(&pd2);

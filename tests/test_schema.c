@@ -536,11 +536,11 @@ static void test_hash_covers_every_key(void **state)
                 const cfg_key *k = rows.k[i];
                 /* with the file: reference.file (the rest is tested without; N must be the
                  * file's number of rows there) */
-                /* ilc.law: another law refuses the file's norm-optimal keys (test_config's
-                 * test_law_keys hashes the laws) */
+                /* ilc.law: another law refuses the file's norm-optimal keys; constraints.method
+                 * clip the file's output bounds (test_ilc_keys hashes both) */
                 if (!in_file(k, p, csv) || k->type == CFG_PLANT_TYPE || k->type == CFG_MODEL_TYPE ||
                     k->type == CFG_MAPPING || (k->key && !strcmp(k->key, "law")) ||
-                    (csv && k->type != CFG_FILE))
+                    (k->key && !strcmp(k->key, "method")) || (csv && k->type != CFG_FILE))
                     continue;
                 char key[PATH_CAP], ov[PATH_CAP + 4400], value[4300];
                 if (k->section == CFG_S_CASE)

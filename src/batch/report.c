@@ -235,6 +235,14 @@ eilc_status eilc_report_analyze(FILE *out, const char *config_path, const eilc_p
                               "(1 - sigma) on the condition of I - M exceeds 1e+10: a direction "
                               "the law barely learns (a small singular value of T)."
                             : "");
+    for (int c = 0; c < cfg->ncases; c++)
+        if (cfg->cases[c].law == EILC_LAW_GRADIENT)
+            fprintf(out,
+                    "\n%s: lambda_max(T'WT) = %.6g: beta = %.6g takes every direction of T'WT by "
+                    "1 - beta lambda; 0 < beta < 2 / lambda_max(T'WT) = %.6g keeps each of them "
+                    "contracting\n",
+                    cfg->cases[c].name, an[c].twt_max, cfg->cases[c].beta.value,
+                    2.0 / an[c].twt_max);
     for (int c = 0; c < cfg->ncases; c++) {
         const eilc_qp_info *q = &an[c].qp;
         if (!an[c].constrained)
@@ -281,7 +289,7 @@ void eilc_report_frequency(FILE *out, const eilc_config *cfg, const eilc_frequen
             "1.\n\n",
             M, 2.0 * 3.14159265358979323846 / ((double)cfg->N * cfg->Ts),
             3.14159265358979323846 / cfg->Ts, path);
-    fprintf(out, "%-16s %-12s %6s %10s %14s  %s\n", "case", "law", "w", "max conv", "at [rad/s]",
+    fprintf(out, "%-22s %-12s %9s %10s %14s  %s\n", "case", "law", "w", "max conv", "at [rad/s]",
             "delta_max < 1");
     for (int c = 0; c < cfg->ncases; c++) {
         const eilc_frequency_summary *s = &sum[c];
@@ -291,7 +299,7 @@ void eilc_report_frequency(FILE *out, const eilc_config *cfg, const eilc_frequen
         else
             snprintf(band, sizeof band, "%s%.6g to %.6g rad/s (%d points)",
                      s->band_contiguous ? "" : "within ", s->band_lo, s->band_hi, s->band_points);
-        fprintf(out, "%-16s %-12s %6.3g %10.6f %14.6g  %s%s\n", cases[c].name,
+        fprintf(out, "%-22s %-12s %9.3g %10.6f %14.6g  %s%s\n", cases[c].name,
                 eilc_law_name(cases[c].law->type), cases[c].w, s->conv_max, s->conv_max_omega,
                 band, s->monotone ? "" : "  (conv >= 1: not monotone)");
     }

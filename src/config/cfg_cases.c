@@ -68,8 +68,8 @@ static void check_law(cfg_ctx *x, const eilc_case *k, const eilc_config *c, cons
         cfg_child_path(kpath, path, "beta");
         cfg_report_mark(x, where, kpath, NULL,
                         "required with law gradient: the step beta of u_{k+1} = u_k + beta T'W e "
-                        "(it converges for 0 < beta < 2 / |T'WT|: `eilc analyze` prints |T'WT| "
-                        "of the noise-free trial)");
+                        "(every direction contracts for 0 < beta < 2 / lambda_max(T'WT): `eilc "
+                        "analyze` prints lambda_max(T'WT) of the noise-free trial)");
     }
     if (k->law == EILC_LAW_PD && x->nu >= 0 && x->nz >= 0 && x->nu != x->nz) {
         static const char *const gains[2] = {"kp", "kd"};

@@ -74,6 +74,8 @@
       .help = "bounds of the update (a case's mapping replaces the section's) "                    \
               "([Constraints](constraints.md))")
 
+const char *const eilc_bounds_method_names[EILC_BOUNDS_METHOD_COUNT] = {"optimum", "clip"};
+
 /* The keys of the mappings in the ilc section and in a case. */
 #define IN_CASE(field) .base = CFG_IN_CASE, .offset = offsetof(eilc_case, field)
 #define BOUND_KEY(k, field, dim, rng, u, list, what)                                               \
@@ -152,6 +154,12 @@ static const cfg_key common_keys[] = {
               "z_min ≤ ẑ_k(t) + [T(u_{k+1} − u_k)](t), t = 1..N−1: the predicted output"),
     BOUND_KEY("z_max", z_max, CFG_D_NZ, R_ANY, "z", "a number, or a list of nz",
               "the predicted output ≤ z_max"),
+    {.key = "method", .section = CFG_S_CONSTRAINTS, IN_CASE(bounds_method), .type = CFG_ENUM,
+     .names = eilc_bounds_method_names, .nnames = EILC_BOUNDS_METHOD_COUNT, .flags = CFG_IF_SET,
+     .def = "optimum",
+     .help = "`optimum`: the constrained optimum of (33); `clip`: the unconstrained update, "
+             "then clipped to the input and rate bounds (a baseline to compare with; no output "
+             "bounds)"},
     {.key = "cutoff", .section = CFG_S_QFILTER, IN_CASE(q_filter.cutoff), .type = CFG_DOUBLE,
      .range = R_POSITIVE, .flags = CFG_REQUIRED, .def = "required", .unit = "Hz",
      .help = "corner frequency f_c of each pass: a = exp(−2π f_c Ts)"},
@@ -379,6 +387,18 @@ static int law_of_map(const yt_node *map, const eilc_case *kase)
  * below its upper one, component by component (a number stands for every component). */
 static void check_bounds(cfg_ctx *x, const cfg_values *out, const cfg_view *v, const char *path)
 {
+    const cfg_value *method = cfg_value_of(out, "method");
+    if (method && method->node && method->ok &&
+        *(const int *)cfg_key_ptr(method->key, v) == EILC_BOUNDS_CLIP)
+        for (int i = 0; i < 2; i++) {
+            const cfg_value *z = cfg_value_of(out, i ? "z_max" : "z_min");
+            char kpath[PATH_CAP];
+            cfg_child_path(kpath, path, z->key->key);
+            if (z->node)
+                cfg_report_flow(x, z->node, kpath,
+                                "an output bound cannot be met by clipping the input (method: "
+                                "clip takes u_min, u_max and du_max); use method: optimum");
+        }
     static const char *const pairs[2][2] = {{"u_min", "u_max"}, {"z_min", "z_max"}};
     for (int p = 0; p < 2; p++) {
         const cfg_value *lo = cfg_value_of(out, pairs[p][0]), *hi = cfg_value_of(out, pairs[p][1]);

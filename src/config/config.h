@@ -27,6 +27,15 @@
 #include "ilc/law.h"
 #include "schema/cfg_rows.h"
 
+/** How a case meets its bounds (ilc.constraints.method). */
+typedef enum {
+    EILC_BOUNDS_OPTIMUM, ///< the constrained optimum of (33) (qp.h)
+    EILC_BOUNDS_CLIP,    ///< the unconstrained update, then clipped (u and du bounds only)
+    EILC_BOUNDS_METHOD_COUNT
+} eilc_bounds_method;
+
+extern const char *const eilc_bounds_method_names[EILC_BOUNDS_METHOD_COUNT];
+
 /** One ILC case (a row of the paper's Table 1). */
 typedef struct {
     char *name;               ///< case name as written to the CSV (owned)
@@ -47,6 +56,8 @@ typedef struct {
      *  the ilc section's */
     bool has_constraints;
     eilc_bound u_min, u_max, du_max, z_min, z_max;
+    int bounds_method; ///< eilc_bounds_method: the constrained optimum, or the unconstrained
+                       ///< update clipped (a baseline to compare with)
     /** the case's own estimator (`cases[].estimator`) on the same plant noise; what the filter
      *  assumes (Q, R, P0, x0) is the estimator section's */
     bool has_estimator;

@@ -257,6 +257,20 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
     worker_lifted(&w, &sys);
     const eilc_law_settings *law = &p->cases[c].law;
     out->generic = law->type != EILC_LAW_NORM_OPTIMAL || law->q_filter.enabled;
+    if (law->type == EILC_LAW_GRADIENT) { /* |T'WT|: gradient's step is beta < 2 / |T'WT| */
+        st = worker_gram(&w, c, &sys, NULL, err);
+        double *Gw = w.ilc.H;
+        const double *Wu = p->cases[c].Wu;
+        for (size_t b = 0; st == EILC_OK && b < sn; b += (size_t)nu) /* less Wu: T'WT */
+            for (int j = 0; j < nu; j++)
+                for (int i = 0; i < nu; i++)
+                    Gw[(b + (size_t)j) * sn + b + (size_t)i] -= EILC_AT(Wu, nu, i, j);
+        if (st == EILC_OK && (st = eilc_sym_eigenvalues((int)sn, Gw, ev)) != EILC_OK)
+            eilc_error_set(err, st, "case '%s': dsyev did not converge on T'WT", cs->name);
+        if (st != EILC_OK)
+            goto done;
+        out->twt_max = ev[sn - 1];
+    }
     if (out->generic) {
         double *M = eilc_alloc(sn * sn);
         st = M ? analyze_law(&w, c, &sys, e0, sum0, M, w.ilc.H, ev, out, err)
@@ -373,17 +387,14 @@ eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_freque
         worker_streams(cfg, 0, 0, &g, &ge);
         double sum_true, sum_est;
         st = worker_trial(&w, &g, &ge, &sum_true, &sum_est, err);
-        double wt = 1.0;
-        if (st == EILC_OK && cs->weighting == EILC_WEIGHTING_IDENTITY)
-            wt = cs->We.value;
-        else if (st == EILC_OK && !cs->scale_weights)
-            wt = w.rec.Sigma && w.rec.Sigma[cfg->N - 1] > 0.0 ? 1.0 / w.rec.Sigma[cfg->N - 1]
-                                                                : NAN;
+        /* w: the error weight the update uses at the end of the trial, W(N-1) = U'U (We, or
+         * the scaled Sigma_e^-1 at its stationary value for a long trial) */
+        if (st == EILC_OK)
+            st = worker_weights(&w, c, err);
+        const double u = st == EILC_OK ? w.U[cfg->N - 1] : NAN, wt = u * u;
         if (st == EILC_OK && !(wt > 0.0 && isfinite(wt)))
             st = eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                "case '%s': the error weight of the frequency view, 1 / "
-                                "Sigma_e(N-1) = %g, is not a positive number",
-                                cs->name, wt);
+                                "the error weight W(N-1) = %g is not a positive number", wt);
         if (st != EILC_OK) {
             eilc_error_prefix(err, "case '%s', the noise-free trial of the frequency view: ",
                               cs->name);

@@ -112,6 +112,7 @@ typedef struct {
      *  sigma_max < 1 (condition at most (1 + sigma) / (1 - sigma)) */
     int generic;
     long reached; ///< generic: the inputs M is restricted to (those that reach z(t), t >= 1)
+    double twt_max; ///< gradient: lambda_max(T'WT), whose inverse is the steepest safe step beta
     /** the case has bounds: what the constrained update after the noise-free trial did (its
      *  rows at a bound, their first t, the iterations); sigma_max and the fixed point are the
      *  unconstrained law's */
@@ -135,9 +136,10 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
 
 /** The frequency view of every case's learning law (ilc/frequency.h) on a linear plant with
  *  nu = nz = 1, M frequencies: the model's response and, per case, Q, L, conv, e_inf and
- *  delta_max. The error weight w of a case is We with identity weights; with covariance weights
- *  1 when they are scaled (scale_weights), else 1 / Sigma_e(N-1) of the noise-free trial (the
- *  filter's stationary value for a long trial). points: ncases x M (case-major), summary:
+ *  delta_max. The error weight w of a case is the one its update uses at the end of the
+ *  noise-free trial, W(N-1) (worker_weights): We with identity weights; with covariance weights
+ *  Sigma_e(N-1)^-1, the filter's stationary value for a long trial, divided by Sigma_e(0)^-1
+ *  when they are scaled. points: ncases x M (case-major), summary:
  *  ncases, both the caller's; cases (ncases, the caller's) are filled with what the CSV writer
  *  needs. EILC_ERR_CONFIG (a located message) for another plant. */
 eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_frequency_case *cases,

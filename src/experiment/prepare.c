@@ -93,6 +93,7 @@ static eilc_status case_setup(const eilc_config *cfg, const eilc_case *cs, int n
         b->z_min = bound_vector(&cs->z_min, nz, -INFINITY, wc->z_min);
         b->z_max = bound_vector(&cs->z_max, nz, INFINITY, wc->z_max);
         b->Ts = cfg->Ts;
+        l->norm_optimal.clip = cs->bounds_method == EILC_BOUNDS_CLIP;
     }
     l->pd.kp = cs->kp;
     l->pd.kd = cs->kd;

@@ -70,6 +70,9 @@ typedef struct {
     /** bounds of the update (qp.h: the caller's memory; all NULL, the default: (33) as it is);
      *  with a bound, u_{k+1} is the constrained optimum of the interior-point method */
     eilc_qp_bounds bounds;
+    /** meet the input and rate bounds by clipping the unconstrained update instead (a baseline:
+     *  not the constrained optimum; no output bounds) */
+    bool clip;
 } eilc_law_norm_optimal_settings;
 
 /** pd: a proportional-derivative update with a lead of d samples. */

@@ -141,6 +141,39 @@ static eilc_status constrained(no_ws *ws, const eilc_law_settings *s, const eilc
     return eilc_qp_lifted_solve(&ws->qpl, &qp, &set, u_next, info, err);
 }
 
+/* The clipping baseline: u_next, the unconstrained update, clipped sample by sample from t = 0
+ * to the input bounds and to the rate bound from the clipped u_next(t-1) (the rate first, then
+ * the input bounds: since u_next(t-1) meets both, so does the result); the rows it moved are
+ * counted as active. */
+static void clip(const eilc_qp_bounds *b, long N, int nu, double *u_next, eilc_qp_info *info)
+{
+    long moved_u = 0, moved_du = 0, first_u = -1, first_du = -1;
+    for (long t = 0; t < N; t++)
+        for (int l = 0; l < nu; l++) {
+            double *v = &u_next[t * nu + l];
+            const double was = *v;
+            if (t > 0 && b->du_max) {
+                const double prev = u_next[(t - 1) * nu + l], d = b->du_max[l] * b->Ts;
+                *v = fmin(fmax(*v, prev - d), prev + d);
+                if (*v != was && moved_du++ == 0)
+                    first_du = t;
+            }
+            const double after = *v;
+            if (b->u_min)
+                *v = fmax(*v, b->u_min[l]);
+            if (b->u_max)
+                *v = fmin(*v, b->u_max[l]);
+            if (*v != after && moved_u++ == 0)
+                first_u = t;
+        }
+    *info = (eilc_qp_info){.active = moved_u + moved_du,
+                           .active_u = moved_u,
+                           .active_du = moved_du,
+                           .first_u = first_u,
+                           .first_du = first_du,
+                           .first_z = -1};
+}
+
 static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law_problem *pr,
                              double *u_next, eilc_error *err)
 {
@@ -152,7 +185,8 @@ static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law
     eilc_qp_info none = {0};
     if (pr->qp)
         *pr->qp = none;
-    if (eilc_qp_bounds_any(&no->bounds, nu, nz))
+    const bool bounded = eilc_qp_bounds_any(&no->bounds, nu, nz);
+    if (bounded && !no->clip)
         return constrained(ws, s, pr, u_next, pr->qp ? pr->qp : &none, err);
     eilc_status st;
     if (s->solver == EILC_SOLVER_RICCATI) {
@@ -196,6 +230,11 @@ static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law
                               "optimality condition at sample %ld is off by %.3g times the "
                               "rounding of its terms (up to %.0e is accepted)",
                               eilc_solver_name(s->solver), at, ratio, EILC_OPTIMALITY_RATIO_MAX);
+    if (bounded) { /* the clipping baseline */
+        eilc_qp_bounds b = no->bounds;
+        b.Ts = pr->Ts;
+        clip(&b, N, nu, u_next, pr->qp ? pr->qp : &none);
+    }
     return EILC_OK;
 }
 
