@@ -524,7 +524,14 @@ static void test_descriptor_and_messages(void **state)
     im = good();
     uint64_t strtab = 0, needed = 0;
     assert_true(dyn_entry(&im, DT_STRTAB, &strtab) && dyn_entry(&im, DT_NEEDED, &needed));
-    im.b[offset_of(&im, strtab) + needed + 2] = '\033';
+    /* the first needed library is libm.so.6 in a plain build and libasan.so.8 in a sanitizer
+     * build: the expected name is the file's own with '?' in the changed byte's place */
+    char *name = (char *)im.b + offset_of(&im, strtab) + needed;
+    char expect[64];
+    snprintf(expect, sizeof expect, "%s", name);
+    assert_true(strlen(expect) > 3);
+    expect[2] = '?';
+    name[2] = '\033';
     snprintf(path, sizeof path, "%s/escape.so", tu_temp_dir());
     f = fopen(path, "wb");
     assert_non_null(f);
@@ -534,8 +541,8 @@ static void test_descriptor_and_messages(void **state)
     for (const char *c = why; *c; c++)
         if ((unsigned char)*c < 0x20)
             fail_msg("a control character in: %s", why);
-    if (!strstr(why, "li?m.so.6"))
-        fail_msg("the needed library's name not quoted with '?': %s", why);
+    if (!strstr(why, expect))
+        fail_msg("the needed library's name not quoted with '?' (%s): %s", expect, why);
     free(im.b);
 }
 

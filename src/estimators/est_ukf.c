@@ -291,18 +291,41 @@ static const double *ukf_innovation(const void *st, const double **L)
     return u->yhat;
 }
 
-/* n + kappa > 0, so that n + lambda = alpha^2 (n + kappa) > 0 (the configuration's rule; the
- * prepare step checks the product itself) */
+/* The spread n + lambda = alpha^2 (n + kappa) relative to n that the transform can use in
+ * double precision: the weights 1 / (2 (n + lambda)) and lambda / (n + lambda) of points
+ * sqrt(n + lambda) apart cancel to about eps n / (n + lambda) in the mean (1e-10 of n: ~2e-6
+ * relative, alpha ~ 1e-5 with kappa = 0), and a spread beyond 1e10 n puts the points 1e5
+ * standard deviations out. */
+#define UKF_SPREAD_MIN 1e-10
+#define UKF_SPREAD_MAX 1e10
+
+/* n + kappa > 0, so that n + lambda = alpha^2 (n + kappa) > 0, and that spread within what
+ * double precision can use (the configuration's rules; the prepare step checks the product
+ * itself) */
 static const char *ukf_check(const void *own, int nx, char *why, size_t cap)
 {
     const eilc_ukf_settings *p = own;
-    if (nx <= 0 || (double)nx + p->kappa > 0.0)
+    if (nx <= 0)
+        return NULL;
+    const double n = (double)nx;
+    if (!(n + p->kappa > 0.0)) {
+        snprintf(why, cap,
+                 "the unscented transform needs n + kappa > 0 with n = %d, the model's states (n + "
+                 "lambda = alpha^2 (n + kappa) spreads the sigma points)",
+                 nx);
+        return "kappa";
+    }
+    /* log10 of alpha^2 (n + kappa) / n, without forming alpha^2 (which over- or underflows) */
+    const double lg = 2.0 * log10(p->alpha) + log10((n + p->kappa) / n);
+    if (lg >= log10(UKF_SPREAD_MIN) && lg <= log10(UKF_SPREAD_MAX))
         return NULL;
     snprintf(why, cap,
-             "the unscented transform needs n + kappa > 0 with n = %d, the model's states (n + "
-             "lambda = alpha^2 (n + kappa) spreads the sigma points)",
-             nx);
-    return "kappa";
+             "the sigma points' spread n + lambda = alpha^2 (n + kappa) is 10^%.1f times n (n = %d "
+             "states, kappa = %g), but must be within %.0e and %.0e times n for the unscented "
+             "transform to mean something in double precision (its weights 1 / (2 (n + lambda)) "
+             "cancel to about eps n / (n + lambda)); alpha about 1e-3 to 1 is usual",
+             lg, nx, p->kappa, UKF_SPREAD_MIN, UKF_SPREAD_MAX);
+    return "alpha";
 }
 
 /* Its own keys, estimator.alpha, beta, kappa (docs/estimators.md). */

@@ -123,14 +123,18 @@ static eilc_status record_estimate(eilc_trial *tr, const eilc_trial_estimator *e
 }
 
 /* The measurement update at t with y and the known input in: x_hat(t|t), P(t|t), a
- * non-finite value traced to the model function that gave it (the plant's diagnose). */
+ * non-finite value (or a covariance the update finds not positive definite) traced to the model
+ * function that gave it (the plant's diagnose). */
 static eilc_status update(eilc_trial *tr, const eilc_trial_estimator *e, const double *y,
                           const double *x, long t, const eilc_trial_record *rec, eilc_error *err)
 {
     const eilc_est_sample sample = {.y = y, .in = tr->in, .x = x};
     eilc_status st = e->ops->update(e->st, &sample, t, err);
-    if (st == EILC_STATUS_NONFINITE && tr->plant->diagnose && !(e->flags & EILC_EST_TRUTH))
-        tr->plant->diagnose(tr->ws, rec, t, err);
+    /* a NaN from the model makes the covariance NaN, which the update may report as not
+     * positive definite: the model's function is the cause to name */
+    if ((st == EILC_STATUS_NONFINITE || st == EILC_STATUS_NOT_PD) && tr->plant->diagnose &&
+        !(e->flags & EILC_EST_TRUTH) && tr->plant->diagnose(tr->ws, rec, t, err))
+        st = EILC_STATUS_NONFINITE;
     return st;
 }
 

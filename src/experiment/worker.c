@@ -255,6 +255,16 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
 {
     const eilc_case *cs = &w->p->cfg->cases[c];
     const worker_case *wc = &w->p->cases[c];
+    if (wc->law.type == EILC_LAW_PD) {
+        /* the PD law weighs no error (its weighting and We are not read, and its estimator need
+         * not give a covariance): U = I, for what reads U along with any law (analyze) */
+        const int nz = w->nz;
+        memset(w->U, 0, sizeof(double) * (size_t)w->N * (size_t)nz * (size_t)nz);
+        for (long t = 0; t < w->N; t++)
+            for (int i = 0; i < nz; i++)
+                w->U[((size_t)t * (size_t)nz + (size_t)i) * (size_t)nz + (size_t)i] = 1.0;
+        return EILC_OK;
+    }
     if (cs->weighting == EILC_WEIGHTING_COVARIANCE && !w->rec.Sigma)
         return eilc_error_set(err, EILC_ERR_BUG, "covariance weights without a covariance");
     long bad = 0;
@@ -291,11 +301,39 @@ void worker_weigh_error(worker *w)
                              w->we + (size_t)t * (size_t)nz);
 }
 
+/* The first t whose lifted matrices hold a non-finite entry (a model's Jacobian gave one along
+ * the trial), or -1. A constant system (stride 0) is read once. */
+static long lifted_nonfinite(const eilc_ltv *s)
+{
+    const int n = s->n, nu = s->nu, nz = s->nz;
+    const bool constant = !s->sA && !s->sB && !s->sC && !s->sD;
+    for (long t = 0; t < (constant ? 1 : s->N); t++) {
+        const size_t tt = (size_t)t;
+        if (!eilc_all_finite(s->A + tt * s->sA, n * n) ||
+            !eilc_all_finite(s->B + tt * s->sB, n * nu) ||
+            !eilc_all_finite(s->C + tt * s->sC, nz * n) ||
+            (s->D && !eilc_all_finite(s->D + tt * s->sD, nz * nu)))
+            return t;
+    }
+    return -1;
+}
+
 eilc_status worker_update(worker *w, int c, eilc_error *err)
 {
     const eilc_law_settings *law = &w->p->cases[c].law;
     eilc_ltv sys;
     worker_lifted(w, &sys);
+    const long bad = lifted_nonfinite(&sys);
+    if (bad >= 0) {
+        eilc_error_set(err, EILC_STATUS_NONFINITE,
+                       "t = %ld: the linearisation along the trial is not finite there (the "
+                       "model's Jacobians at the trial's state)",
+                       bad);
+        const eilc_plant_ops *ops = w->p->plant.ops;
+        if (ops->diagnose)
+            ops->diagnose(w->trial.ws, &w->rec, bad + 1, err);
+        return EILC_STATUS_NONFINITE;
+    }
     const eilc_law_problem pr = {.sys = &sys,
                                  .U = w->U,
                                  .e = w->e_est,

@@ -178,9 +178,11 @@ typedef struct {
     /** With an estimator that takes a measurement of z for z (EILC_EST_MEASURED with
      *  EILC_EST_TRUTH: motor_only): that measurement among y. NULL: no such measurement. */
     void (*measured)(void *ws, const double *y, double *zh);
-    /** The estimator's update at t found a non-finite value: which of the model's functions
-     *  gave it, said in err in place of the estimator's message (NULL: nothing to add). */
-    void (*diagnose)(void *ws, const eilc_trial_record *rec, long t, eilc_error *err);
+    /** The estimator's update at t found a non-finite value or a covariance that is not
+     *  positive definite, or the linearisation after sample t - 1 is not finite: which of the
+     *  model's functions gave a non-finite value around x_hat(t-1|t-1), said in err in place of
+     *  the first message; true when it found one (NULL: nothing to add). */
+    bool (*diagnose)(void *ws, const eilc_trial_record *rec, long t, eilc_error *err);
     /** The lifted system of the map from u to z_hat, linearised along the trial in rec
      *  (docs/definition.md §3), with an estimator of registry flags est_flags (along the
      *  truth for EILC_EST_TRUTH, of the measured output for EILC_EST_MEASURED); its matrices

@@ -7,7 +7,8 @@
  *   BAD_SIZES   nx = 0
  *   NO_SYMBOL   the descriptor under another name
  *   NO_F        f missing
- *   NAN         f returns NaN once x > p.nan_above (a runtime error naming f)
+ *   NAN         the function named by p.nan_fn (1 f, 4 f_x, 5 f_tau, 7 h_x) returns NaN once
+ *               x > p.nan_above (a runtime error naming that function)
  *   BAD_DEFAULT a parameter whose default lies outside its range
  *   BAD_NAME    a state name with a comma (names stand in CSV columns)
  *   LOG_CLASH   the measurement named "u", as the ILC input's column of a log (step, simulate)
@@ -49,6 +50,9 @@ enum {
 #if VARIANT == INTEGRATOR
     PJAC,
 #endif
+#if VARIANT == NAN_F
+    PNAN_FN,
+#endif
     NP
 };
 
@@ -70,7 +74,17 @@ static const eilc_plugin_param params[NP] = {
 #if VARIANT == INTEGRATOR
     {"jac_err", 0, "1/s", -1e6, 1e6, "an error added to df1/dx1 of f_x"},
 #endif
+#if VARIANT == NAN_F
+    {"nan_fn", 1, "", 1, 7, "the function that gives NaN: 1 f, 4 f_x, 5 f_tau, 7 h_x"},
+#endif
 };
+
+/* NAN: does function fn (1 f, 4 f_x, 5 f_tau, 7 h_x) give NaN at x? */
+#if VARIANT == NAN_F
+#define NAN_IN(p, fn, x) ((int)(p)[PNAN_FN] == (fn) && (x)[0] > (p)[PNAN])
+#else
+#define NAN_IN(p, fn, x) 0
+#endif
 
 #if VARIANT == MISBEHAVE
 #include <pthread.h>
@@ -157,10 +171,8 @@ static void f(const double *x, const double *tau, const double *w, const double 
 #endif
     xdot[0] = x[1];
     xdot[1] = (tau[0] + w[0] - p[PC] * x[1] - p[PK] * sin(x[0])) / p[PM];
-#if VARIANT == NAN_F
-    if (x[0] > p[PNAN])
+    if (NAN_IN(p, 1, x))
         xdot[1] = NAN;
-#endif
 }
 
 static void f_x(const double *x, const double *tau, const double *w, const double *p, double Ts,
@@ -182,6 +194,8 @@ static void f_x(const double *x, const double *tau, const double *w, const doubl
 #endif
     A[2] = 1.0;
     A[3] = -p[PC] / p[PM];
+    if (NAN_IN(p, 4, x))
+        A[1] = NAN;
 }
 
 static void f_u(const double *x, const double *tau, const double *w, const double *p, double Ts,
@@ -198,10 +212,10 @@ static void f_u(const double *x, const double *tau, const double *w, const doubl
     return;
 #endif
     B[0] = 0.0;
-    B[1] = 1.0 / p[PM];
+    B[1] = NAN_IN(p, 5, x) ? NAN : 1.0 / p[PM];
 }
 
-#if VARIANT == MISBEHAVE
+#if VARIANT == MISBEHAVE || VARIANT == NAN_F
 static void f_noise(const double *x, const double *tau, const double *w, const double *p, double Ts,
                 double *G)
 {
@@ -229,7 +243,7 @@ static void pos_x(const double *x, const double *p, double *H)
     (void)x;
     (void)p;
     MISBEHAVE_IN(p, B_HX);
-    H[0] = 1.0;
+    H[0] = NAN_IN(p, 7, x) ? NAN : 1.0;
     H[1] = 0.0;
 }
 

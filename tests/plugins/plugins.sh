@@ -309,6 +309,15 @@ nan)
   expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from f (the time update from t - 1) of the estimator's model" -- \
     "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
     --set "plant.library=$tp/liboscillator_nan.so" --set model.params.nan_above=0.1
+  # a NaN from a Jacobian (f_x, f_tau, h_x) is named by its function, not as a covariance
+  # found not positive definite, nor as a failed update
+  for fn in "4 f_x (the time update from t - 1)" "5 f_tau (the linearisation at t - 1)" \
+            "7 h_x (the measurement update)"; do
+    expect 1 "case 'default', run 0, iteration 0" "returned a non-finite value from ${fn#* } of the estimator's model" "t = " -- \
+      "$eilc" run "$src/tests/plugins/oscillator.yaml" -o o.csv --jobs 1 \
+      --set "plant.library=$tp/liboscillator_nan.so" --set plant.params.nan_above=0.1 \
+      --set "plant.params.nan_fn=${fn%% *}"
+  done
   ;;
 truncated)
   cd "$tmp"

@@ -347,42 +347,56 @@ static eilc_status plugin_see(void *ws, const double *xh, const double *P, const
 /* The estimator found a non-finite value at t: which of the model's functions gave it? The
  * prediction came from x_hat(t-1|t-1) and tau(t-1) (recorded); the update evaluates h, dh/dx
  * at the prediction. Replaces the estimator's message when one of them is not finite. */
-static void plugin_diagnose(void *ws, const eilc_trial_record *rec, long t, eilc_error *err)
+static bool plugin_diagnose(void *ws, const eilc_trial_record *rec, long t, eilc_error *err)
 {
     const plugin_ws *w = ws;
     const plugin_setup *s = w->s;
     const eilc_plugin *d = s->d;
     const int nx = d->nx;
     if (t == 0 || !rec->xhat)
-        return;
+        return false;
     const double *xh = rec->xhat + (size_t)nx * (size_t)(t - 1);
     const double *tau = w->tau + (size_t)d->ntau * (size_t)(t - 1);
     const double zero[DIM] = {0};
-    double xp[DIM], y[DIM], J[DIM * DIM];
+    double xp[DIM], y[DIM], A[DIM * DIM], B[DIM * DIM], G[DIM * DIM], H[DIM * DIM];
     const char *fn = NULL;
+    /* the time update from t - 1 (f, f_x, f_w), the linearisation there (f_tau, g, g_x), the
+     * measurement update at t (h, h_x) */
     eilc_pmodel_step(&s->model, xh, tau, zero, xp);
-    if (!eilc_all_finite(xp, nx)) {
+    eilc_pmodel_jac(&s->model, xh, tau, zero, A, B, G);
+    if (!eilc_all_finite(xp, nx))
         fn = "f (the time update from t - 1)";
-    } else {
-        eilc_pmodel_jac(&s->model, xh, tau, zero, J, NULL, NULL);
-        if (!eilc_all_finite(J, nx * nx))
-            fn = d->f_x ? "f_x (the time update from t - 1)" : "f (its central differences)";
+    else if (!eilc_all_finite(A, nx * nx))
+        fn = d->f_x ? "f_x (the time update from t - 1)" : "f (its central differences)";
+    else if (!eilc_all_finite(G, nx * d->nw))
+        fn = d->f_w ? "f_w (the process noise of the time update from t - 1)"
+                    : "f (its central differences in w)";
+    else if (!eilc_all_finite(B, nx * d->ntau))
+        fn = d->f_tau ? "f_tau (the linearisation at t - 1)" : "f (its central differences in tau)";
+    if (!fn) {
+        eilc_pmodel_g(&s->model, xh, y);
+        eilc_pmodel_gx(&s->model, xh, H);
+        if (!eilc_all_finite(y, d->nz))
+            fn = "g (the controlled output at t - 1)";
+        else if (!eilc_all_finite(H, d->nz * nx))
+            fn = d->g_x ? "g_x (the linearisation at t - 1)" : "g (its central differences)";
     }
     if (!fn) {
         eilc_pmodel_h(&s->model, xp, y);
-        eilc_pmodel_hx(&s->model, xp, J);
+        eilc_pmodel_hx(&s->model, xp, H);
         if (!eilc_all_finite(y, d->ny))
             fn = "h (the measurement update)";
-        else if (!eilc_all_finite(J, d->ny * nx))
+        else if (!eilc_all_finite(H, d->ny * nx))
             fn = d->h_x ? "h_x (the measurement update)" : "h (its central differences)";
     }
     if (!fn)
-        return;
-    eilc_error_clear(err); /* the estimator's own message, said more precisely */
+        return false;
+    eilc_error_clear(err); /* the first message, said more precisely */
     eilc_error_set(err, EILC_STATUS_NONFINITE,
-                   "t = %ld: the estimate is not finite: the plugin '%s' returned a non-finite "
-                   "value from %s of the estimator's model (at x_hat(t-1|t-1): %s = %g, ...)",
+                   "t = %ld: the plugin '%s' returned a non-finite value from %s of the "
+                   "estimator's model (at x_hat(t-1|t-1): %s = %g, ...)",
                    t, d->name, fn, d->state_names[0], xh[0]);
+    return true;
 }
 
 /* The log's measurement columns: the plugin's measurement names ("qm,tool_acc"). */
