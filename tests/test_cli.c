@@ -115,6 +115,24 @@ static void test_reference_config(void **state)
     }
 }
 
+/* A reference configuration whose cases choose their own solvers (a section whose law has no
+ * `solver` key, e.g. pd, refuses `--set ilc.solver`), run once as it is. */
+static void test_reference_config_as_is(void **state)
+{
+    const char *name = *state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    int rc = tu_run(out, sizeof out, "%s run %s/%s.yaml -o %s/%s.csv --quiet", BIN, REF, name, dir,
+                    name);
+    if (rc != 0)
+        fail_msg("%s: exit %d: %s", name, rc, out);
+    char path[4200], want[4200];
+    snprintf(path, sizeof path, "%s/%s.csv", dir, name);
+    snprintf(want, sizeof want, "%s/%s.csv", REF, name);
+    print_message("%s, as it is: ", name);
+    compare_results(path, want, 1e-8);
+}
+
 /* eilc analyze: the predicted final rho (the fixed point of (9)/(27)) equals the limit of the
  * iterations on a noise-free LTI plant, and sigma_max = lambda / (lambda + Wu) (T'WT singular:
  * strictly causal T). */
@@ -381,6 +399,10 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     {                                                                                              \
         "reference " name, test_reference_config, NULL, NULL, (void *)(name)                       \
     }
+#define REFERENCE_AS_IS(name)                                                                      \
+    {                                                                                              \
+        "reference " name, test_reference_config_as_is, NULL, NULL, (void *)(name)                 \
+    }
 
 int main(void)
 {
@@ -403,6 +425,8 @@ int main(void)
         REFERENCE("ref_lti_ukf"),
         REFERENCE("ref_joint_pf"),
         REFERENCE("ref_lti_pf"),
+        REFERENCE("ref_joint_laws"),
+        REFERENCE_AS_IS("ref_lti_laws"),
         cmocka_unit_test(test_effective_yaml_reruns_identically),
         cmocka_unit_test(test_trajectories_file),
         cmocka_unit_test(test_trajectories_file_mimo),

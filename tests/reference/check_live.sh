@@ -19,6 +19,7 @@ cases=(
   "joint_oracle|ref_joint_oracle.yaml|--set ilc.iterations=3 --set cases[0].Wu=0.05"
   "joint_pf_multinomial|ref_joint_pf.yaml|--set estimator.resampling=multinomial --set ilc.iterations=2"
   "lti_pf_stratified|ref_lti_pf.yaml|--set estimator.resampling=stratified --set estimator.ess_threshold=1 --set ilc.iterations=3"
+  "joint_laws_n200|ref_joint_laws.yaml|--set sampling.N=200 --set ilc.iterations=3 --set cases[0].beta=0.3 --set cases[2].lead=2 --set cases[3].q_filter.cutoff=10 --set cases[5].lambda=0.5"
 )
 for entry in "${cases[@]}"; do
   IFS='|' read -r name config sets <<<"$entry"

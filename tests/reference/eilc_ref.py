@@ -20,7 +20,7 @@ operations literally:
 Beyond §1-§5 (tests/reference/README.md, "eilc_ref.py"): `plant.type: lti` with the estimators kf,
 stationary_kf (gain from the filter DARE, doubling algorithm) and none; the joint's estimators
 oracle and motor_only; a `model:` section (model mismatch); matrix weights Wu and We; a
-per-component or file reference.
+per-component or file reference; the learning laws pd and gradient and the Q filter (§13).
 
 Usage:
     /usr/bin/python3 tests/reference/eilc_ref.py CONFIG.yaml -o OUT.csv [--set key=value]...
@@ -83,11 +83,28 @@ SECTION_DEFAULTS = {
     "sampling": {"Ts": 1.0e-3, "N": 1000},
     "reference": {"amplitude": 0.25, "fir_length": 100, "fir_passes": 4},
     "ilc": {"iterations": 100, "Wu": 0.1, "We": 1.0, "lambda": 1.0, "weighting": "covariance",
-            "scale_weights": True, "solver": "lifted"},
+            "scale_weights": True, "solver": "lifted",
+            # the learning laws and the constrained update (docs/definition.md §13, §14);
+            # beta None: required with law gradient; q_filter, constraints None: absent
+            "law": "norm_optimal", "kp": 0.0, "kd": 0.0, "lead": 1, "beta": None,
+            "q_filter": None, "constraints": None},
     "montecarlo": {"runs": 100, "seed": 1},
     "output": {"csv": "results/paper.csv", "trajectories": None},
 }
-CASE_KEYS = ("Wu", "We", "lambda", "weighting", "scale_weights", "solver")
+
+# The learning laws and the laws each key of the ilc section and of a case belongs to
+# (docs/definition.md §13.2, §13.5): a mapping may give only keys of its own law.
+LAWS = ("norm_optimal", "pd", "gradient")
+_NO, _PD, _GR = LAWS
+LAW_OF_KEY = {
+    "Wu": (_NO,), "lambda": (_NO,), "constraints": (_NO,),
+    "weighting": (_NO, _GR), "scale_weights": (_NO, _GR), "We": (_NO, _GR), "solver": (_NO, _GR),
+    "kp": (_PD,), "kd": (_PD,), "lead": (_PD,), "beta": (_GR,),
+    "law": LAWS, "q_filter": LAWS,
+}
+CASE_KEYS = tuple(LAW_OF_KEY)
+Q_FILTER_KEYS = ("cutoff",)
+BOUND_KEYS = ("u_min", "u_max", "du_max", "z_min", "z_max")
 
 
 def apply_set(doc, assignment):
@@ -120,6 +137,34 @@ def check_keys(section, given, allowed):
     unknown = set(given) - set(allowed)
     if unknown:
         raise KeyError("%s: unknown key(s) %s" % (section, ", ".join(sorted(map(str, unknown)))))
+
+
+def check_law_keys(where, given, law):
+    """A mapping (the ilc section or a case) is read with its law: a key it gives that belongs
+    only to other laws is a configuration error (docs/definition.md §13.5)."""
+    if law not in LAWS:
+        raise ConfigError("%s.law %r: one of %s" % (where, law, ", ".join(LAWS)))
+    for key in given:
+        if key in LAW_OF_KEY and law not in LAW_OF_KEY[key]:
+            raise ConfigError("%s.%s: a key of law %s, not used with law %s"
+                              % (where, key, " or ".join(LAW_OF_KEY[key]), law))
+
+
+def q_filter_of(value, where):
+    """`q_filter: {cutoff: f_c}`; absent or an empty mapping: no filter (None)."""
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise ConfigError("%s.q_filter: a mapping (cutoff)" % where)
+    check_keys(where + ".q_filter", value, Q_FILTER_KEYS)
+    if not value:
+        return None
+    if "cutoff" not in value:
+        raise ConfigError("%s.q_filter.cutoff: required in a q_filter" % where)
+    fc = float(value["cutoff"])
+    if not (math.isfinite(fc) and fc > 0.0):
+        raise ConfigError("%s.q_filter.cutoff = %r: must be > 0 and finite" % (where, fc))
+    return {"cutoff": fc}
 
 
 def load_config(path, sets=()):
@@ -176,19 +221,27 @@ def load_config(path, sets=()):
         cfg[sec] = {**defaults, **given}
 
     ilc = cfg["ilc"]
+    check_law_keys("ilc", doc.get("ilc") or {}, ilc["law"])
     cases_in = doc.get("cases")
     if not cases_in:
         cases_in = [{"name": "default"}]
     cfg["cases"] = []
     for i, c in enumerate(cases_in):
         check_keys("cases[%d]" % i, c, ("name",) + CASE_KEYS)
+        # what the case leaves out comes from ilc (its law too); keys of other laws taken from
+        # ilc have no effect; q_filter and constraints are taken whole (docs/definition.md §13.5)
+        check_law_keys("cases[%d]" % i, c, c.get("law", ilc["law"]))
         case = {"name": str(c.get("name", "case%d" % i))}
         for key in CASE_KEYS:
             case[key] = c.get(key, ilc[key])
+        case["q_filter"] = q_filter_of(case["q_filter"], "cases[%d]" % i if "q_filter" in c
+                                       else "ilc")
+        if case["law"] == _GR and case["beta"] is None:
+            raise ConfigError("case %r: beta is required with law gradient" % case["name"])
         if case["weighting"] not in ("covariance", "identity"):
             raise ConfigError("case %r: weighting %r (covariance or identity)"
                               % (case["name"], case["weighting"]))
-        if case["weighting"] == "covariance" and \
+        if case["law"] != _PD and case["weighting"] == "covariance" and \
                 cfg["estimator"]["type"] not in COVARIANCE_ESTIMATORS:
             raise ConfigError("case %r: weighting covariance needs an estimator with a "
                               "covariance; estimator.type %s allows only weighting: identity"
@@ -747,15 +800,20 @@ def weights(Sigma_e, case, N, nz):
     return W
 
 
+def weighted_transpose(T, W):
+    """T'W for W = blockdiag(W(0), ..., W(N-1)) (N x nz x nz, symmetric blocks)."""
+    N, nz = W.shape[0], W.shape[1]
+    if nz == 1:
+        return T.T * W[:, 0, 0]                                  # T'W, W diagonal
+    return np.einsum("taj,tab->jtb", T.reshape(N, nz, -1), W).reshape(T.shape[1], -1)
+
+
 def ilc_update(T, W, ebar, u, Wu, lam, timing):
     """u_{k+1} = H^-1 [(lambda I + T'WT) u_k + T'W e_bar],  H = T'WT + blockdiag(Wu) + lambda I,
     W = blockdiag(W(0), ..., W(N-1)), Wu an nu x nu block repeated N times."""
     t0 = time.perf_counter()
-    N, nz = W.shape[0], W.shape[1]
-    if nz == 1:
-        TtW = T.T * W[:, 0, 0]                                   # T'W, W diagonal
-    else:                                                        # W block diagonal, symmetric
-        TtW = np.einsum("taj,tab->jtb", T.reshape(N, nz, -1), W).reshape(T.shape[1], -1)
+    N = W.shape[0]
+    TtW = weighted_transpose(T, W)
     TWT = TtW @ T
     I = np.eye(T.shape[1])
     Hs = TWT + (np.kron(np.eye(N), Wu) + lam * I)
@@ -766,6 +824,206 @@ def ilc_update(T, W, ebar, u, Wu, lam, timing):
     t2 = time.perf_counter()
     timing["H"] = t1 - t0
     timing["solve"] = t2 - t1
+    return u_next
+
+
+# --------------------------------------------------------------------------------------------
+# §13 The learning laws and the Q filter, §14 the constrained update (docs/definition.md).
+# --------------------------------------------------------------------------------------------
+
+def gain_matrix(value, nr, nc, name):
+    """A gain of a law: a number g (g I, which needs nr = nc) or an nr x nc matrix (list of
+    rows), finite."""
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        if nr != nc:
+            raise ConfigError("%s: a number needs a square gain (here %d x %d): give a matrix"
+                              % (name, nr, nc))
+        M = float(a) * np.eye(nr)
+    elif a.shape == (nr, nc):
+        M = a.copy()
+    else:
+        raise ConfigError("%s: expected a number or a %dx%d matrix (list of rows), got shape %s"
+                          % (name, nr, nc, "x".join(map(str, a.shape))))
+    if not np.all(np.isfinite(M)):
+        raise ConfigError("%s: not finite" % name)
+    return M
+
+
+def bounds_of(value, nu, nz, where):
+    """ilc.constraints (docs/definition.md §14.1) as per-component arrays, -inf/+inf where a side
+    is absent; None without any bound (absent, or an empty mapping)."""
+    if value is None:
+        return None
+    if not isinstance(value, dict):
+        raise ConfigError("%s: constraints: a mapping (%s)" % (where, ", ".join(BOUND_KEYS)))
+    check_keys(where + ".constraints", value, BOUND_KEYS)
+    if not value:
+        return None
+    out = {}
+    for key, n, absent in (("u_min", nu, -np.inf), ("u_max", nu, np.inf), ("du_max", nu, np.inf),
+                           ("z_min", nz, -np.inf), ("z_max", nz, np.inf)):
+        if key not in value:
+            out[key] = np.full(n, absent)
+            continue
+        a = np.asarray(value[key], dtype=float)
+        if a.ndim == 0:
+            a = np.full(n, float(a))                  # a number: every component
+        elif a.shape != (n,):
+            raise ConfigError("%s.constraints.%s: a number or a list of %d" % (where, key, n))
+        if not np.all(np.isfinite(a)):
+            raise ConfigError("%s.constraints.%s: not finite" % (where, key))
+        if key == "du_max" and not np.all(a > 0.0):
+            raise ConfigError("%s.constraints.du_max: must be > 0" % where)
+        out[key] = a
+    for lo, hi in (("u_min", "u_max"), ("z_min", "z_max")):
+        if np.any(out[lo] > out[hi]):
+            raise ConfigError("%s.constraints: %s above %s" % (where, lo, hi))
+    return out
+
+
+def pd_update(e, u, Kp, Kd, d):
+    """§13.2 pd: u_{k+1}(t) = u_k(t) + Kp e(t+d) + Kd (e(t+d) - e(t+d-1)), e = 0 outside
+    t = 0..N-1. e: N x nz, u: N x nu; explicit loop over t."""
+    N, nz = e.shape
+    zero = np.zeros(nz)
+
+    def at(s):
+        return e[s] if 0 <= s < N else zero
+
+    out = np.empty_like(u)
+    for t in range(N):
+        e1, e0 = at(t + d), at(t + d - 1)
+        out[t] = u[t] + Kp @ e1 + Kd @ (e1 - e0)
+    return out
+
+
+def q_filter(x, a):
+    """§13.3 the zero-phase Q filter on x (N x nu, every component separately): forward
+    y(0) = x(0), y(t) = a y(t-1) + (1-a) x(t); backward over y, q(N-1) = y(N-1),
+    q(t) = a q(t+1) + (1-a) y(t)."""
+    N = x.shape[0]
+    b = 1.0 - a
+    y = np.empty_like(x)
+    y[0] = x[0]
+    for t in range(1, N):
+        y[t] = a * y[t - 1] + b * x[t]
+    q = np.empty_like(y)
+    q[N - 1] = y[N - 1]
+    for t in range(N - 2, -1, -1):
+        q[t] = a * q[t + 1] + b * y[t]
+    return q
+
+
+def _qp_modules():
+    """Clarabel (and scipy.sparse for its matrices), imported only for a configuration with
+    bounds: the rest of this script needs only numpy and PyYAML."""
+    try:
+        import clarabel
+        import scipy.sparse
+    except ImportError as exc:
+        raise ConfigError("ilc.constraints need the Python packages clarabel and scipy (%s): run "
+                          "this script with the interpreter of tools/pyenv.sh" % exc)
+    return clarabel, scipy.sparse
+
+
+# Clarabel's stopping tolerances for the constrained update (its defaults are 1e-8).
+QP_TOL = 1e-10
+QP_ACTIVE = 1e-7        # a row is active within QP_ACTIVE x its kind's scale of a bound
+
+
+def constrained_update(T, TtW, ebar, u, zhat, case, N, nu, nz, Ts):
+    """§14.2: u_{k+1} = u_k + du, du the minimiser of J/2 = 1/2 du'H du + q'du (+ const),
+    H = T'WT + blockdiag(Wu) + lambda I, q = -(T'W e - blockdiag(Wu) u_k), under the input, rate
+    and output rows, as one dense QP solved by Clarabel (interior point). Returns u_{k+1} and a
+    dict of what the solve did (status, iterations, active rows per kind, largest violation)."""
+    clarabel, sparse = _qp_modules()
+    bnd = case["bounds"]
+    Wu_bd = np.kron(np.eye(N), case["Wu_matrix"])
+    H = TtW @ T + Wu_bd + float(case["lambda"]) * np.eye(N * nu)
+    H = 0.5 * (H + H.T)
+    q = -(TtW @ ebar - Wu_bd @ u)
+    U, Z = u.reshape(N, nu), zhat.reshape(N, nz)
+    # the rows lo <= G du <= hi of each kind (docs/definition.md §14.2), shifted by u_k, z_hat_k
+    D = np.zeros(((N - 1) * nu, N * nu))                  # (u(t) - u(t-1)), t = 1..N-1
+    for t in range(1, N):
+        for l in range(nu):
+            D[(t - 1) * nu + l, t * nu + l] = 1.0
+            D[(t - 1) * nu + l, (t - 1) * nu + l] = -1.0
+    rate = bnd["du_max"] * Ts
+    kinds = [("u", np.eye(N * nu), np.tile(bnd["u_min"], N) - u, np.tile(bnd["u_max"], N) - u,
+              u),
+             ("du", D, -np.tile(rate, N - 1) - D @ u, np.tile(rate, N - 1) - D @ u, D @ u),
+             ("z", T[nz:, :], np.tile(bnd["z_min"], N - 1) - Z[1:].reshape(-1),
+              np.tile(bnd["z_max"], N - 1) - Z[1:].reshape(-1), Z[1:].reshape(-1))]
+    A_rows, b_rows = [], []
+    for _, G, lo, hi, _ in kinds:                # G du <= hi, -G du <= -lo where the side exists
+        up, dn = np.isfinite(hi), np.isfinite(lo)
+        A_rows += [G[up], -G[dn]]
+        b_rows += [hi[up], -lo[dn]]
+    A = np.vstack(A_rows)
+    b = np.concatenate(b_rows)
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = QP_TOL
+    settings.tol_ktratio = QP_TOL
+    settings.max_iter = 400
+    solver = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(H)), q, sparse.csc_matrix(A), b,
+                                    [clarabel.NonnegativeConeT(A.shape[0])], settings)
+    sol = solver.solve()
+    status = str(sol.status).split(".")[-1]
+    if status == "PrimalInfeasible":
+        raise RuntimeError("the bounds cannot all be met (Clarabel: %s)" % status)
+    if status != "Solved":
+        raise RuntimeError("Clarabel did not solve the constrained update: %s" % status)
+    du = np.asarray(sol.x, dtype=float)
+    info = {"status": status, "iterations": int(sol.iterations), "violation": 0.0}
+    for name, G, lo, hi, offset in kinds:
+        c = G @ du
+        scale = max([np.max(np.abs(v[np.isfinite(v)]), initial=0.0)
+                     for v in (lo + offset, hi + offset, c + offset)])
+        scale = scale if scale > 0.0 else 1.0
+        dist = np.minimum(c - lo, hi - c)               # > 0 inside; -inf: no bound at all
+        has = np.isfinite(lo) | np.isfinite(hi)
+        info["active_" + name] = int(np.count_nonzero(has & (dist <= QP_ACTIVE * scale)))
+        if np.any(has):
+            info["violation"] = max(info["violation"], float(np.max(-dist[has])) / scale)
+    return u + du, info
+
+
+def learn(case, T, W, ebar, u, zhat, N, nu, nz, Ts, where, timing):
+    """One update (docs/definition.md §13.4): the case's law, then its Q filter on every input
+    component, then the check that u_{k+1} is finite."""
+    law = case["law"]
+    if law == _PD:
+        u_next = pd_update(ebar.reshape(N, nz), u.reshape(N, nu), case["Kp"], case["Kd"],
+                           case["lead"]).reshape(-1)
+    elif law == _GR:                          # u_k(t) + beta g(t), g = T'W e
+        g = weighted_transpose(T, W) @ ebar.reshape(-1)
+        u_next = (u.reshape(N, nu) + g.reshape(N, nu) @ case["Beta"].T).reshape(-1)
+    elif case["bounds"] is not None:
+        try:
+            u_next, info = constrained_update(T, weighted_transpose(T, W), ebar.reshape(-1), u,
+                                              zhat, case, N, nu, nz, Ts)
+        except RuntimeError as exc:
+            raise RuntimeError("%s: %s" % (where, exc))
+        print("eilc_ref qp: %s: %s in %d Clarabel iterations, active rows u %d, du %d, z %d, "
+              "largest violation %.2g of the scale" % (where, info["status"], info["iterations"],
+              info["active_u"], info["active_du"], info["active_z"], info["violation"]),
+              file=sys.stderr)
+    else:
+        try:
+            u_next = ilc_update(T, W, ebar.reshape(-1), u, case["Wu_matrix"],
+                                float(case["lambda"]), timing)
+        except np.linalg.LinAlgError as exc:
+            raise RuntimeError("%s: Cholesky factorisation of H failed: %s" % (where, exc))
+    if case["qf_pole"] is not None:
+        u_next = q_filter(u_next.reshape(N, nu), case["qf_pole"]).reshape(-1)
+    bad = np.flatnonzero(~np.isfinite(u_next))
+    if bad.size:
+        i = int(bad[0])
+        raise RuntimeError("%s: the %s law produced a non-finite u_{k+1} (%g at t = %d, input %d)"
+                           % (where, law, u_next[i], i // nu, i % nu + 1))
     return u_next
 
 
@@ -798,24 +1056,43 @@ def prepare(cfg):
         nu, nz = 1, 1
     exp["nu"], exp["nz"] = nu, nz
     exp["r"] = reference_signal(cfg["reference"], N, nz)
+    ilc = cfg["ilc"]
+    q_filter_of(ilc["q_filter"], "ilc")                 # the section's own mappings are checked
+    bounds_of(ilc["constraints"], nu, nz, "ilc")        # even where every case replaces them
     for i, case in enumerate(cfg["cases"]):
         case["Wu_matrix"] = weight_matrix(case["Wu"], nu, "case %r: Wu" % case["name"])
         case["We_matrix"] = weight_matrix(case["We"], nz, "case %r: We" % case["name"])
         if not float(case["lambda"]) >= 0.0:
             raise ConfigError("case %r: lambda must be >= 0" % case["name"])
+        where = "case %r" % case["name"]
+        if case["law"] == _PD:
+            case["Kp"] = gain_matrix(case["kp"], nu, nz, where + ": kp")
+            case["Kd"] = gain_matrix(case["kd"], nu, nz, where + ": kd")
+            lead = case["lead"]
+            if not (isinstance(lead, int) and not isinstance(lead, bool) and 0 <= lead < N):
+                raise ConfigError("%s: lead = %r: an integer 0 <= lead < N = %d"
+                                  % (where, lead, N))
+        elif case["law"] == _GR:
+            case["Beta"] = gain_matrix(case["beta"], nu, nu, where + ": beta")
+        case["bounds"] = bounds_of(case["constraints"], nu, nz, where) \
+            if case["law"] == _NO else None
+        qf = case["q_filter"]
+        case["qf_pole"] = None if qf is None else math.exp(-2.0 * math.pi * qf["cutoff"] * Ts)
+    if any(case["bounds"] is not None for case in cfg["cases"]):
+        _qp_modules()                                   # Clarabel is there, before any output
     return exp
 
 
 def run_experiment(cfg, exp, time_log=None, check_separation=False):
     """Yield rows (case, run, iteration, rho, rmse, rmse_est)."""
     N, lti, nu, nz = exp["N"], exp["lti"], exp["nu"], exp["nz"]
+    Ts = float(cfg["sampling"]["Ts"])
     K_iter = int(cfg["ilc"]["iterations"])
     runs, seed = int(cfg["montecarlo"]["runs"]), int(cfg["montecarlo"]["seed"])
     plant, model, r = exp["plant"], exp["model"], exp["r"]
     T_lti = None                        # for an LTI plant T is the same in every iteration
 
     for case in cfg["cases"]:
-        Wu, lam = case["Wu_matrix"], float(case["lambda"])
         for m in range(runs):
             u = np.zeros(N * nu)                                  # u_0 = 0
             sum0 = None
@@ -849,7 +1126,9 @@ def run_experiment(cfg, exp, time_log=None, check_separation=False):
                 rmse = math.sqrt(sum_eps / (N - 1))
                 rmse_est = math.sqrt(sum_est / (N - 1))
 
-                if k < K_iter:
+                if k < K_iter and case["law"] == _PD:       # pd uses neither T nor W
+                    u = learn(case, None, None, ebar, u, None, N, nu, nz, Ts, where, timing)
+                elif k < K_iter:
                     t1 = time.perf_counter()
                     if lti:
                         if T_lti is None:
@@ -869,11 +1148,8 @@ def run_experiment(cfg, exp, time_log=None, check_separation=False):
                     except np.linalg.LinAlgError as exc:
                         raise RuntimeError("%s: Sigma_e(t) is not positive definite: %s"
                                            % (where, exc))
-                    try:
-                        u = ilc_update(T, W, ebar.reshape(-1), u, Wu, lam, timing)
-                    except np.linalg.LinAlgError as exc:
-                        raise RuntimeError("%s: Cholesky factorisation of H failed: %s"
-                                           % (where, exc))
+                    zhat = tr["zhat"].reshape(N, nz)
+                    u = learn(case, T, W, ebar, u, zhat, N, nu, nz, Ts, where, timing)
                 if time_log is not None:
                     time_log.append((case["name"], m, k, timing))
                 yield case["name"], m, k, rho, rmse, rmse_est
