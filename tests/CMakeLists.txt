@@ -45,6 +45,15 @@ add_test(NAME numpy_reference_live
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_live.sh $<TARGET_FILE:eilc>)
 set_tests_properties(numpy_reference_live PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# The constrained update against the numpy reference with Clarabel (tests/reference/
+# check_constrained.sh: the checked-in CSVs, the reference run live, infeasible bounds; the virtual
+# environment of tools/pyenv.sh, shared with qp_reference, plus /usr/bin/python3's PyYAML).
+add_test(NAME numpy_reference_constrained
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_constrained.sh $<TARGET_FILE:eilc>
+                 ${CMAKE_BINARY_DIR}/pyenv-qp)
+set_tests_properties(numpy_reference_constrained PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1"
+                     TIMEOUT 900)
+
 # Byte-for-byte outputs of every config, reference config, analyze, merge and rule-file message,
 # recorded before the architecture refactor (tests/golden/golden.sh; `record` only on purpose).
 add_test(NAME golden_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check $<TARGET_FILE:eilc>)

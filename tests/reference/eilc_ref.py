@@ -20,15 +20,18 @@ operations literally:
 Beyond §1-§5 (tests/reference/README.md, "eilc_ref.py"): `plant.type: lti` with the estimators kf,
 stationary_kf (gain from the filter DARE, doubling algorithm) and none; the joint's estimators
 oracle and motor_only; a `model:` section (model mismatch); matrix weights Wu and We; a
-per-component or file reference; the learning laws pd and gradient and the Q filter (§13).
+per-component or file reference; the learning laws pd and gradient and the Q filter (§13); the
+constrained update (§14) as a dense QP solved by Clarabel, imported only for a configuration with
+bounds.
 
 Usage:
     /usr/bin/python3 tests/reference/eilc_ref.py CONFIG.yaml -o OUT.csv [--set key=value]...
                      [--time] [--check-separation]
 
-Only the standard library, numpy and PyYAML are used. Noise streams are
-numpy.random.default_rng([seed, run, iteration]); they do not match the C tool's generator, so
-only deterministic configurations (zero plant noise) can be compared with it.
+Only the standard library, numpy and PyYAML are used, and for `ilc.constraints` Clarabel and
+scipy.sparse (PyPI: the virtual environment of tools/pyenv.sh; see check_constrained.sh). Noise
+streams are numpy.random.default_rng([seed, run, iteration]); they do not match the C tool's
+generator, so only deterministic configurations (zero plant noise) can be compared with it.
 """
 
 import argparse
@@ -927,8 +930,12 @@ def _qp_modules():
     return clarabel, scipy.sparse
 
 
-# Clarabel's stopping tolerances for the constrained update (its defaults are 1e-8).
-QP_TOL = 1e-10
+# Clarabel's stopping tolerances for the constrained update (gap absolute and relative,
+# feasibility, KT ratio; its defaults are 1e-8). 1e-12: every QP of the reference configurations
+# ends Solved at 1e-13 as well and not at 1e-14 (AlmostSolved), and the rows' distance to eilc's
+# shrinks with it (2.7e-8 at 1e-10, 3.6e-10 at 1e-12, 7.6e-11 at 1e-13): the interior point's
+# stopping error (tests/reference/README.md).
+QP_TOL = 1e-12
 QP_ACTIVE = 1e-7        # a row is active within QP_ACTIVE x its kind's scale of a bound
 
 
@@ -943,8 +950,9 @@ def constrained_update(T, TtW, ebar, u, zhat, case, N, nu, nz, Ts):
     H = TtW @ T + Wu_bd + float(case["lambda"]) * np.eye(N * nu)
     H = 0.5 * (H + H.T)
     q = -(TtW @ ebar - Wu_bd @ u)
-    U, Z = u.reshape(N, nu), zhat.reshape(N, nz)
-    # the rows lo <= G du <= hi of each kind (docs/definition.md §14.2), shifted by u_k, z_hat_k
+    Z = zhat.reshape(N, nz)
+    # the rows lo <= G du <= hi of each kind (docs/definition.md §14.2), shifted by u_k, z_hat_k;
+    # their samples t (for the first sample where infeasible bounds fail)
     D = np.zeros(((N - 1) * nu, N * nu))                  # (u(t) - u(t-1)), t = 1..N-1
     for t in range(1, N):
         for l in range(nu):
@@ -952,33 +960,52 @@ def constrained_update(T, TtW, ebar, u, zhat, case, N, nu, nz, Ts):
             D[(t - 1) * nu + l, (t - 1) * nu + l] = -1.0
     rate = bnd["du_max"] * Ts
     kinds = [("u", np.eye(N * nu), np.tile(bnd["u_min"], N) - u, np.tile(bnd["u_max"], N) - u,
-              u),
-             ("du", D, -np.tile(rate, N - 1) - D @ u, np.tile(rate, N - 1) - D @ u, D @ u),
+              u, np.repeat(np.arange(N), nu)),
+             ("du", D, -np.tile(rate, N - 1) - D @ u, np.tile(rate, N - 1) - D @ u, D @ u,
+              np.repeat(np.arange(1, N), nu)),
              ("z", T[nz:, :], np.tile(bnd["z_min"], N - 1) - Z[1:].reshape(-1),
-              np.tile(bnd["z_max"], N - 1) - Z[1:].reshape(-1), Z[1:].reshape(-1))]
-    A_rows, b_rows = [], []
-    for _, G, lo, hi, _ in kinds:                # G du <= hi, -G du <= -lo where the side exists
+              np.tile(bnd["z_max"], N - 1) - Z[1:].reshape(-1), Z[1:].reshape(-1),
+              np.repeat(np.arange(1, N), nz))]
+    A_rows, b_rows, t_rows = [], [], []
+    for _, G, lo, hi, _, ts in kinds:            # G du <= hi, -G du <= -lo where the side exists
         up, dn = np.isfinite(hi), np.isfinite(lo)
         A_rows += [G[up], -G[dn]]
         b_rows += [hi[up], -lo[dn]]
-    A = np.vstack(A_rows)
-    b = np.concatenate(b_rows)
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = QP_TOL
-    settings.tol_ktratio = QP_TOL
-    settings.max_iter = 400
-    solver = clarabel.DefaultSolver(sparse.csc_matrix(np.triu(H)), q, sparse.csc_matrix(A), b,
-                                    [clarabel.NonnegativeConeT(A.shape[0])], settings)
-    sol = solver.solve()
-    status = str(sol.status).split(".")[-1]
-    if status == "PrimalInfeasible":
-        raise RuntimeError("the bounds cannot all be met (Clarabel: %s)" % status)
+        t_rows += [ts[up], ts[dn]]
+    A, b, t_of_row = np.vstack(A_rows), np.concatenate(b_rows), np.concatenate(t_rows)
+    P = sparse.csc_matrix(np.triu(H))
+
+    def solve(rows):
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = QP_TOL
+        settings.tol_ktratio = QP_TOL
+        settings.max_iter = 400
+        solver = clarabel.DefaultSolver(P, q, sparse.csc_matrix(A[rows]), b[rows],
+                                        [clarabel.NonnegativeConeT(int(np.count_nonzero(rows)))],
+                                        settings)
+        sol = solver.solve()
+        return sol, str(sol.status).split(".")[-1]
+
+    infeasible = ("PrimalInfeasible", "AlmostPrimalInfeasible")
+    sol, status = solve(np.ones(len(b), dtype=bool))
+    if status in infeasible:
+        # the first sample t at which the bounds of the samples 0..t cannot all be met, by
+        # bisection over the horizon (the rows of samples <= t involve u(0..t) only)
+        lo_t, hi_t = 0, N - 1
+        while hi_t - lo_t > 1:
+            mid = (lo_t + hi_t) // 2
+            if solve(t_of_row <= mid)[1] in infeasible:
+                hi_t = mid
+            else:
+                lo_t = mid
+        raise RuntimeError("the bounds cannot all be met: t = %d is the first sample where they "
+                           "fail (Clarabel: %s)" % (hi_t, status))
     if status != "Solved":
         raise RuntimeError("Clarabel did not solve the constrained update: %s" % status)
     du = np.asarray(sol.x, dtype=float)
     info = {"status": status, "iterations": int(sol.iterations), "violation": 0.0}
-    for name, G, lo, hi, offset in kinds:
+    for name, G, lo, hi, offset, _ in kinds:
         c = G @ du
         scale = max([np.max(np.abs(v[np.isfinite(v)]), initial=0.0)
                      for v in (lo + offset, hi + offset, c + offset)])
