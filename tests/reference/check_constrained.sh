@@ -7,7 +7,8 @@
 #   2. eilc_ref.py, run live, reproduces the same CSVs to RTOL and finds every kind of bound each
 #      case has active in some iteration (its `eilc_ref qp:` lines);
 #   3. infeasible bounds: eilc (both solvers) and eilc_ref.py refuse them (exit 1) and name the same
-#      first sample t at which the bounds of the samples 0..t cannot all be met.
+#      first sample t at which the bounds of the samples 0..t cannot all be met;
+# and both tools refuse (or accept) the same variants of the bounds' keys.
 # RTOL = 1e-8: with Clarabel's tolerances at 1e-12 eilc and the reference differ by at most
 # 3.6e-10 relative on these rows, and the difference shrinks with Clarabel's tolerance (2.7e-8 at
 # 1e-10, 7.6e-11 at 1e-13): it is the interior point's stopping error, not a disagreement
@@ -74,6 +75,19 @@ if bad:
     sys.exit("check_constrained: " + "; ".join(bad))
 EOF
 done
+
+# The bounds' key rules (docs/definition.md §14.1): variants of ref_lti_constrained.yaml that
+# both tools refuse (2) or accept (0) alike (key_verdicts.sh).
+# shellcheck source=key_verdicts.sh
+. "$here/key_verdicts.sh"
+key_verdicts ref "$eilc" "$here/ref_lti_constrained.yaml" \
+  "2|cases[0].constraints={u_max: 1, umax: 2}" "2|cases[0].constraints={u_min: 1, u_max: 0}" \
+  "2|cases[0].constraints={u_min: [0, 1], u_max: [2, 0.5]}" "2|cases[0].constraints={du_max: 0}" \
+  "2|cases[0].constraints={du_max: [1, -1]}" "2|cases[0].constraints={u_min: [1, 2, 3]}" \
+  "2|cases[0].constraints={z_max: [1]}" "2|cases[0].constraints={u_max: .inf}" \
+  "2|cases[0].constraints={z_min: 0.3, z_max: 0.2}" "2|cases[0].constraints=1" \
+  "0|cases[0].constraints={}" "0|cases[0].constraints={z_min: -1, z_max: [1, 2]}" \
+  "2|ilc.constraints={u_max: 1, u_min: 2}"
 
 # 3. infeasible bounds: refused by both tools at the same first sample
 infeasible=(

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ctest "numpy_reference_live": run the numpy implementation of docs/definition.md (eilc_ref.py) and
 # the C tool (both solvers) on deterministic configurations that have no checked-in CSV — variants
-# of the reference configurations made with --set — and compare row by row to 1e-8 relative.
+# of the reference configurations made with --set — and compare row by row to 1e-8 relative; and
+# check that both refuse or accept the same variants of the learning laws' keys.
 #   check_live.sh EILC_BINARY
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -32,3 +33,17 @@ for entry in "${cases[@]}"; do
     "$py" "$here/compare_csv.py" "$tmp/$name.$solver.csv" "$tmp/$name.ref.csv" --rtol 1e-8
   done
 done
+
+# The learning laws' key rules (docs/definition.md §13.5, §13.2): variants of ref_joint_laws.yaml
+# that both tools refuse (2) or accept (0) alike (key_verdicts.sh).
+# shellcheck source=key_verdicts.sh
+. "$here/key_verdicts.sh"
+ref_numpy() { "$py" "$here/eilc_ref.py" "$@"; }
+key_verdicts ref_numpy "$eilc" "$here/ref_joint_laws.yaml" \
+  "2|cases[2].Wu=0.1" "2|cases[0].kp=1" "2|cases[5].beta=1" "2|ilc.kp=1" "2|ilc.law=pd" \
+  "2|cases[1].q_filter={cutoff: 0}" "2|cases[1].q_filter={order: 2}" "0|cases[1].q_filter={}" \
+  "2|cases[1].q_filter=5" "2|cases[0].q_filter={cutoff: .inf}" "2|cases[2].lead=-1" \
+  "2|cases[2].lead=300" "0|cases[2].lead=299" "2|cases[2].lead=2.5" "2|cases[2].kp=[[1, 2]]" \
+  "0|cases[2].kp=[[1]]" "2|cases[2].kp=[1]" "0|cases[0].beta=[[1]]" "2|cases[0].law=foo" \
+  "2|cases=[{name: g, law: gradient}]" "2|cases=[{name: g, law: gradient, beta: .nan}]" \
+  "2|cases[2].constraints={u_max: 1}"
