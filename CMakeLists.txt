@@ -36,7 +36,7 @@ find_package(Threads REQUIRED)
 # main. Private headers are named by their wing ("plants/plant.h"); include/eilc/ holds the
 # public ones.
 file(GLOB_RECURSE EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
-list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c)
+list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c ${PROJECT_SOURCE_DIR}/src/cli/mkman.c)
 add_library(eilc_core STATIC ${EILC_SOURCES})
 # PUBLIC: include/ alone (what a program linking the library sees); the modules' own headers
 # are private, named by their wing from src/.
@@ -52,6 +52,18 @@ add_executable(eilc src/cli/cli.c)
 target_compile_options(eilc PRIVATE ${EILC_WARNINGS})
 target_include_directories(eilc PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eilc PRIVATE eilc_core)
+
+# The man page eilc.1, written at build time from the table of commands and options that the
+# parsers and `eilc COMMAND --help` use (src/cli/commands.c): one text.
+add_executable(eilc_mkman src/cli/mkman.c src/cli/commands.c)
+target_compile_options(eilc_mkman PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc_mkman PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_compile_definitions(eilc_mkman PRIVATE EILC_VERSION="${PROJECT_VERSION}")
+target_link_libraries(eilc_mkman PRIVATE m)
+set(EILC_MAN_PAGE ${CMAKE_BINARY_DIR}/eilc.1)
+add_custom_command(OUTPUT ${EILC_MAN_PAGE} COMMAND eilc_mkman ${EILC_MAN_PAGE} DEPENDS eilc_mkman
+                   COMMENT "Writing the man page eilc.1")
+add_custom_target(eilc_man ALL DEPENDS ${EILC_MAN_PAGE})
 
 # eilc with fault injection (tests/fault/fault.c, issue 15): GNU ld diverts eilc's own calls that
 # allocate, write, rename and sync to the shim; tests/fault/sweep.sh fails each of them in turn.

@@ -18,6 +18,10 @@ foreach(src ${EILC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
 
+# the help and the man page against the table of commands (src/cli/commands.c)
+target_compile_definitions(test_help PRIVATE EILC_MAN_PAGE="${EILC_MAN_PAGE}")
+add_dependencies(test_help eilc_man eilc)
+
 # The public API (include/eilc/eilc.h) as an outsider builds against it: include/ alone on the
 # include path, and its numbers against eilc run's CSV (tests/api/).
 add_executable(public_api ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.c)

@@ -291,7 +291,7 @@ static void test_exit_statuses(void **state)
     assert_int_equal(tu_run(out, sizeof out, "%s --version", BIN), 0);
     assert_non_null(strstr(out, "eilc " EILC_VERSION));
     assert_int_equal(tu_run(out, sizeof out, "%s", BIN), 2);
-    assert_non_null(strstr(out, "'run', 'merge', 'analyze' or 'config'"));
+    assert_non_null(strstr(out, "missing command (expected run, merge, analyze, step,"));
     assert_int_equal(tu_run(out, sizeof out, "%s frobnicate", BIN), 2);
     /* the keys table, from the schema (test_schema holds docs/configuration.md to the same
      * function) */

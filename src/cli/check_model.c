@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/commands.h"
 #include "experiment/experiment.h"
 #include "math/linalg.h"
 #include "plants/plant.h"
@@ -142,55 +143,22 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
     return st;
 }
 
-static eilc_status usage(const char *fmt, const char *arg)
-{
-    fprintf(stderr, "eilc: check-model: ");
-    fprintf(stderr, fmt, arg);
-    fprintf(stderr, "\nusage: eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n");
-    return EILC_ERR_USAGE;
-}
-
 eilc_status eilc_check_model_command(int argc, char **argv)
 {
-    const char *path = NULL;
-    double tol = EILC_CHECK_MODEL_TOL;
-    const char **sets = calloc((size_t)argc + 1, sizeof *sets);
-    int nsets = 0;
-    if (!sets)
-        return EILC_ERR_NOMEM;
-    eilc_status st = EILC_OK;
-    for (int i = 1; i < argc && st == EILC_OK; i++) {
-        if (!strcmp(argv[i], "--tolerance") || !strcmp(argv[i], "--set")) {
-            if (i + 1 >= argc) {
-                st = usage("%s needs a value", argv[i]);
-                break;
-            }
-            if (argv[i][2] == 's') {
-                sets[nsets++] = argv[++i];
-                continue;
-            }
-            char *end;
-            tol = strtod(argv[++i], &end);
-            if (end == argv[i] || *end || !(tol >= 0) || !isfinite(tol))
-                st = usage("--tolerance: '%s' is not a number >= 0", argv[i]);
-        } else if (argv[i][0] == '-' && argv[i][1]) {
-            st = usage("unknown option '%s'", argv[i]);
-        } else if (path) {
-            st = usage("one configuration only ('%s' is a second)", argv[i]);
-        } else {
-            path = argv[i];
-        }
-    }
-    if (st == EILC_OK && !path)
-        st = usage("%s", "missing CONFIG.yaml");
-    if (st != EILC_OK) {
-        free(sets);
+    eilc_check_args a = {.tolerance = EILC_CHECK_MODEL_TOL};
+    bool help = false;
+    eilc_status st = eilc_cli_parse(eilc_cli_command_find("check-model"), argc, argv, &a, NULL,
+                                    &help);
+    if (st != EILC_OK || help) {
+        eilc_cli_list_free(&a.sets);
         return st;
     }
+    const char *path = a.config;
+    const double tol = a.tolerance;
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
-    st = eilc_config_load(&cfg, path, sets, nsets, &err);
-    free(sets);
+    st = eilc_config_load(&cfg, path, a.sets.v, a.sets.n, &err);
+    eilc_cli_list_free(&a.sets);
     if (st != EILC_OK) {
         fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st), path);
         eilc_error_free(&err);

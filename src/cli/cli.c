@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli/check_model.h"
+#include "cli/commands.h"
 #include "base/atomic.h"
 #include "batch/batch.h"
 #include "config/config.h"
@@ -29,61 +30,6 @@
 #ifndef EILC_VERSION
 #define EILC_VERSION "unknown"
 #endif
-
-static const char usage_text[] =
-    "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B [--of TOTAL]] [--seed S]\n"
-    "                            [--set KEY=VALUE]... [--jobs J] [--resume]\n"
-    "                            [--blas-threads T] [--quiet]\n"
-    "       eilc merge -o OUT.csv SHARD.csv...\n"
-    "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
-    "       eilc step CONFIG.yaml [--case NAME] --trial TRIAL.csv -o U_NEXT.csv\n"
-    "                 [--report STEP.yaml] [--baseline TRIAL0.csv] [--delay D]\n"
-    "       eilc simulate CONFIG.yaml [--input U.csv] [--run M] [--iteration K] [--delay D]\n"
-    "                 -o TRIAL.csv [--truth TRUTH.csv]\n"
-    "       eilc evaluate TRUTH0.csv TRUTH1.csv... [-o RHO.csv]\n"
-    "       eilc check-model CONFIG.yaml [--tolerance T] [--set KEY=VALUE]...\n"
-    "       eilc config --keys     (or eilc run --help-config)\n"
-    "       eilc --help | --version\n"
-    "\n"
-    "Estimation-based norm-optimal iterative learning control (Axelsson, Karlsson & Norrlof\n"
-    "2013): simulate the experiment in CONFIG.yaml and write rho_k per case, run and\n"
-    "iteration to OUT.csv (default: output.csv of the config), the configuration actually run\n"
-    "to OUT.effective.yaml, and print a summary.\n"
-    "\n"
-    "run:\n"
-    "  -o, --output OUT.csv   results file (overrides output.csv)\n"
-    "  --runs N               Monte Carlo runs 0..N-1 (overrides montecarlo.runs)\n"
-    "  --runs A:B             only runs A..B-1: a shard, to be merged with the others\n"
-    "  --of TOTAL             with --runs A:B: the batch has TOTAL runs (montecarlo.runs),\n"
-    "                         so that eilc merge refuses shards that do not cover them all\n"
-    "  --seed S               seed of the noise streams (overrides montecarlo.seed)\n"
-    "  --set KEY=VALUE        override any config key by its dotted path, e.g.\n"
-    "                         --set ilc.lambda=10  --set cases[1].Wu=0.5\n"
-    "                         --set estimator.R=[1e-4,1e-4]\n"
-    "  -j, --jobs J           parallel runs (default: the number of cores); results do not\n"
-    "                         depend on J\n"
-    "  --blas-threads T       OpenBLAS threads per run for the lifted solve (default 1;\n"
-    "                         montecarlo.blas_threads); the numbers are bit-identical for every\n"
-    "                         J and split of the runs at a fixed T (multi-threaded BLAS rounds\n"
-    "                         differently), and --resume and merge refuse to mix counts\n"
-    "  --resume               continue an interrupted OUT.csv of the same configuration:\n"
-    "                         keep its complete runs, compute the rest\n"
-    "  -q, --quiet            no progress, no summary\n"
-    "  --help-config          every configuration key: default, unit, allowed values, meaning\n"
-    "merge:\n"
-    "  eilc merge -o OUT.csv SHARD.csv...   join shards of one configuration (each with its\n"
-    "                         SHARD.effective.yaml) into the file an unsharded run writes\n"
-    "step, simulate, evaluate: ILC on a real system (docs/real-systems.md):\n"
-    "  step computes the next input U_NEXT.csv from a logged trial, simulate writes the log of\n"
-    "  a trial of the configured plant (noise of --run, --iteration), evaluate prints the true\n"
-    "  rho_k of truth files (simulate --truth)\n"
-    "\n"
-    "  -h, --help             this text\n"
-    "  --version              print the version\n"
-    "\n"
-    "Exit status: 0 success, 2 usage or configuration error, 1 runtime failure,\n"
-    "129/130/143 interrupted by SIGHUP/SIGINT/SIGTERM (completed runs are kept; a second\n"
-    "signal ends eilc at once, its completed runs in OUT.csv.partial).\n";
 
 /* ---- signals -------------------------------------------------------------------------------- */
 
@@ -166,14 +112,6 @@ static void set_end_notes(const char *second, const char *watchdog)
     note_second_len = n > 0 && (size_t)n < sizeof note_second ? n : 0;
     n = snprintf(note_watchdog, sizeof note_watchdog, "%s\n", watchdog);
     note_watchdog_len = n > 0 && (size_t)n < sizeof note_watchdog ? n : 0;
-}
-
-static eilc_status usage_error(const char *fmt, const char *arg)
-{
-    fprintf(stderr, "eilc: ");
-    fprintf(stderr, fmt, arg);
-    fprintf(stderr, "\nTry 'eilc --help'.\n");
-    return EILC_ERR_USAGE;
 }
 
 static eilc_status out_of_memory(void)
@@ -266,44 +204,34 @@ static int default_jobs(void)
 
 /* ---- arguments ----------------------------------------------------------------------------- */
 
-/* Arguments of `eilc run`, `eilc merge` and `eilc analyze`. */
-typedef struct {
-    const char *config_path;
-    const char *out_path;
-    int help, quiet, resume, jobs;
-    long run_begin;         /* --runs A:B: A (else 0) */
-    long run_end;           /* --runs A:B: B (else 0) */
-    long of;                /* --of TOTAL (else 0) */
-    eilc_memory_budget budget; /* read by the checks before any work */
-    const char **overrides; /* --set values and --runs/--seed as overrides, in order */
-    int noverrides;
-    char **owned; /* strings made here (montecarlo.runs=N ...) */
-    int nowned;
-    const char **inputs; /* merge: the shards */
-    int ninputs;
-    const char *run_only; /* the first option given that only `eilc run` takes, or NULL */
-} cli_args;
+/* The arguments of `eilc run`, `eilc merge` and `eilc analyze` (commands.h, the table there). */
+typedef eilc_run_args cli_args;
 
 static void cli_args_free(cli_args *a)
 {
-    for (int i = 0; i < a->nowned; i++)
-        free(a->owned[i]);
-    free(a->owned);
-    free(a->overrides);
-    free(a->inputs);
+    for (int i = 0; i < a->owned.n; i++)
+        free((char *)a->owned.v[i]);
+    eilc_cli_list_free(&a->owned);
+    eilc_cli_list_free(&a->overrides);
+    eilc_cli_list_free(&a->shards);
     memset(a, 0, sizeof *a);
 }
 
-static int add_override(cli_args *a, const char *key, long long value)
+/* KEY=VALUE appended to the overrides, in the order of the options. */
+static eilc_status add_override(cli_args *a, const char *key, long long value)
 {
     size_t n = strlen(key) + 32;
     char *o = malloc(n);
     if (!o)
-        return 0;
+        return out_of_memory();
     snprintf(o, n, "%s=%lld", key, value);
-    a->owned[a->nowned++] = o;
-    a->overrides[a->noverrides++] = o;
-    return 1;
+    if (eilc_cli_list_add(&a->owned, o) != EILC_OK) {
+        free(o);
+        return out_of_memory();
+    }
+    if (eilc_cli_list_add(&a->overrides, o) != EILC_OK)
+        return out_of_memory();
+    return EILC_OK;
 }
 
 static int parse_int(const char *s, long long lo, long long *out)
@@ -317,126 +245,76 @@ static int parse_int(const char *s, long long lo, long long *out)
     return 1;
 }
 
-/* Parse `eilc run ...` / `eilc merge ...` / `eilc analyze ...` (argv[0] is the command).
- * Returns EILC_OK (a->help: --help printed) or EILC_ERR_USAGE / EILC_ERR_NOMEM (message
- * printed). */
-static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
+/* --runs N | A:B: the runs, a shard */
+static eilc_status parse_runs(cli_args *a, const eilc_cli_command *c, const char *value)
+{
+    const char *colon = strchr(value, ':');
+    long long lo = 0, hi;
+    if (colon) {
+        char first[32];
+        size_t n = (size_t)(colon - value);
+        if (n >= sizeof first)
+            return eilc_cli_usage(c, "--runs '%s': expected N or A:B with 0 <= A < B", value);
+        memcpy(first, value, n);
+        first[n] = '\0';
+        if (!parse_int(first, 0, &lo) || !parse_int(colon + 1, 1, &hi) || hi <= lo ||
+            hi > 1000000000)
+            return eilc_cli_usage(c, "--runs '%s': expected N or A:B with 0 <= A < B <= 10^9",
+                                  value);
+    } else if (!parse_int(value, 1, &hi) || hi > 1000000000) {
+        return eilc_cli_usage(c, "--runs '%s': expected an integer >= 1 (at most 10^9) or A:B",
+                              value);
+    }
+    a->run_begin = (long)lo;
+    a->run_end = colon ? (long)hi : 0;
+    return add_override(a, "montecarlo.runs", hi);
+}
+
+/* The options of run and analyze that the table leaves to the command (EILC_CLI_OWN): they
+ * become overrides in the order given. */
+static eilc_status own_option(void *args, const eilc_cli_option *o, const char *value)
+{
+    cli_args *a = args;
+    const eilc_cli_command *c = eilc_cli_command_find("run");
+    long long v;
+    if (!strcmp(o->name, "--runs"))
+        return parse_runs(a, c, value);
+    if (!strcmp(o->name, "--seed")) {
+        if (!parse_int(value, 0, &v))
+            return eilc_cli_usage(c, "--seed '%s': expected an integer >= 0", value);
+        return add_override(a, "montecarlo.seed", v);
+    }
+    if (!strcmp(o->name, "--blas-threads")) {
+        if (!parse_int(value, 1, &v) || v > 1024)
+            return eilc_cli_usage(c, "--blas-threads '%s': expected an integer from 1 to 1024",
+                                  value);
+        return add_override(a, "montecarlo.blas_threads", v);
+    }
+    return eilc_cli_usage(c, "option '%s' has no handler", o->name);
+}
+
+/* Parse `eilc run ...` / `eilc merge ...` / `eilc analyze ...` (argv[0] is the command) by the
+ * table of commands.c. Returns EILC_OK (*help: a help printed) or EILC_ERR_USAGE /
+ * EILC_ERR_NOMEM (message printed). */
+static eilc_status parse_args(int argc, char **argv, cli_args *a, bool *help)
 {
     memset(a, 0, sizeof *a);
     a->jobs = default_jobs();
-    a->overrides = calloc((size_t)argc, sizeof *a->overrides);
-    a->owned = calloc((size_t)argc, sizeof *a->owned);
-    a->inputs = calloc((size_t)argc, sizeof *a->inputs);
-    if (!a->overrides || !a->owned || !a->inputs)
-        return out_of_memory();
-    for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        long long v;
-        if (!strcmp(arg, "-h") || !strcmp(arg, "--help")) {
-            fputs(usage_text, stdout);
-            a->help = 1;
-            return EILC_OK;
-        } else if (!merge && !strcmp(arg, "--help-config")) {
-            a->help = 1;
-            return print_keys();
-        } else if (!strcmp(arg, "-o") || !strcmp(arg, "--output")) {
-            if (++i >= argc)
-                return usage_error("%s needs a file name", arg);
-            a->out_path = argv[i];
-            a->run_only = a->run_only ? a->run_only : arg;
-        } else if (!strcmp(arg, "-q") || !strcmp(arg, "--quiet")) {
-            a->quiet = 1;
-        } else if (merge && arg[0] != '-') {
-            a->inputs[a->ninputs++] = arg;
-        } else if (merge) {
-            return usage_error("merge: unknown option '%s'", arg);
-        } else if (!strcmp(arg, "--set")) {
-            if (++i >= argc)
-                return usage_error("%s needs KEY=VALUE", arg);
-            if (!strchr(argv[i], '='))
-                return usage_error("--set '%s': expected KEY=VALUE", argv[i]);
-            a->overrides[a->noverrides++] = argv[i];
-        } else if (!strcmp(arg, "--runs")) {
-            if (++i >= argc)
-                return usage_error("%s needs N or A:B", arg);
-            const char *colon = strchr(argv[i], ':');
-            long long lo = 0, hi;
-            if (colon) {
-                char first[32];
-                size_t n = (size_t)(colon - argv[i]);
-                if (n >= sizeof first)
-                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B", argv[i]);
-                memcpy(first, argv[i], n);
-                first[n] = '\0';
-                if (!parse_int(first, 0, &lo) || !parse_int(colon + 1, 1, &hi) || hi <= lo ||
-                    hi > 1000000000)
-                    return usage_error("--runs '%s': expected N or A:B with 0 <= A < B <= 10^9",
-                                       argv[i]);
-            } else if (!parse_int(argv[i], 1, &hi) || hi > 1000000000) {
-                return usage_error("--runs '%s': expected an integer >= 1 (at most 10^9) or A:B",
-                                   argv[i]);
-            }
-            a->run_begin = (long)lo;
-            a->run_end = colon ? (long)hi : 0;
-            if (colon)
-                a->run_only = a->run_only ? a->run_only : "--runs A:B";
-            if (!add_override(a, "montecarlo.runs", hi))
-                return out_of_memory();
-        } else if (!strcmp(arg, "--of")) {
-            if (++i >= argc)
-                return usage_error("%s needs the batch's number of runs", arg);
-            if (!parse_int(argv[i], 1, &v) || v > 1000000000)
-                return usage_error("--of '%s': expected an integer from 1 to 10^9", argv[i]);
-            a->of = (long)v;
-            a->run_only = a->run_only ? a->run_only : arg;
-        } else if (!strcmp(arg, "--seed")) {
-            if (++i >= argc)
-                return usage_error("%s needs a number", arg);
-            if (!parse_int(argv[i], 0, &v))
-                return usage_error("--seed '%s': expected an integer >= 0", argv[i]);
-            if (!add_override(a, "montecarlo.seed", v))
-                return out_of_memory();
-        } else if (!strcmp(arg, "-j") || !strcmp(arg, "--jobs")) {
-            if (++i >= argc)
-                return usage_error("%s needs a number", arg);
-            if (!parse_int(argv[i], 1, &v) || v > 1024)
-                return usage_error("--jobs '%s': expected an integer from 1 to 1024", argv[i]);
-            a->jobs = (int)v;
-            a->run_only = a->run_only ? a->run_only : arg;
-        } else if (!strcmp(arg, "--blas-threads")) {
-            if (++i >= argc)
-                return usage_error("%s needs a number", arg);
-            if (!parse_int(argv[i], 1, &v) || v > 1024)
-                return usage_error("--blas-threads '%s': expected an integer from 1 to 1024",
-                                   argv[i]);
-            if (!add_override(a, "montecarlo.blas_threads", v))
-                return out_of_memory();
-            a->run_only = a->run_only ? a->run_only : arg;
-        } else if (!strcmp(arg, "--resume")) {
-            a->resume = 1;
-            a->run_only = a->run_only ? a->run_only : arg;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return usage_error("unknown option '%s'", arg);
-        } else if (!a->config_path) {
-            a->config_path = arg;
-        } else {
-            return usage_error("unexpected argument '%s' (one CONFIG.yaml only)", arg);
-        }
-    }
-    if (merge && (!a->out_path || a->ninputs == 0))
-        return usage_error("%s", "merge: expected -o OUT.csv and at least one SHARD.csv");
-    if (!merge && !a->config_path)
-        return usage_error("%s", "run: missing CONFIG.yaml");
+    const eilc_cli_command *c = eilc_cli_command_find(argv[0]);
+    eilc_status st = eilc_cli_parse(c, argc, argv, a, own_option, help);
+    if (st != EILC_OK || *help)
+        return st;
+    if (!strcmp(c->name, "merge") && (!a->out || a->shards.n == 0))
+        return eilc_cli_usage(c, "%s", "expected -o OUT.csv and at least one SHARD.csv");
     /* --of: the shard's montecarlo.runs is the batch's total (after every other override) */
     if (a->of && !a->run_end)
-        return usage_error("%s", "--of TOTAL goes with --runs A:B (a shard of TOTAL runs)");
-    if (a->of && a->of < a->run_end) {
-        char text[96];
-        snprintf(text, sizeof text, "--runs %ld:%ld --of %ld", a->run_begin, a->run_end, a->of);
-        return usage_error("%s: the shard ends after the batch's last run", text);
-    }
-    if (a->of && !add_override(a, "montecarlo.runs", a->of))
-        return out_of_memory();
+        return eilc_cli_usage(c, "%s", "--of TOTAL goes with --runs A:B (a shard of TOTAL runs)");
+    if (a->of && a->of < a->run_end)
+        return eilc_cli_usage(c, "--runs %ld:%ld --of %ld: the shard ends after the batch's last "
+                                 "run",
+                              a->run_begin, a->run_end, a->of);
+    if (a->of)
+        return add_override(a, "montecarlo.runs", a->of);
     return EILC_OK;
 }
 
@@ -455,7 +333,7 @@ static eilc_status with_experiment(cli_args *a, experiment_check check,
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_prepared *prep = NULL;
-    eilc_status st = eilc_config_load(&cfg, a->config_path, a->overrides, a->noverrides, &err);
+    eilc_status st = eilc_config_load(&cfg, a->config, a->overrides.v, a->overrides.n, &err);
     const bool loaded = st == EILC_OK; /* a failed load leaves cfg freed */
     if (loaded) {
         eilc_status cst = check(a, &cfg); /* reported there */
@@ -468,7 +346,7 @@ static eilc_status with_experiment(cli_args *a, experiment_check check,
     }
     if (st != EILC_OK)
         fprintf(stderr, "%s\neilc: %s in %s\n", eilc_error_text(&err), eilc_strerror(st),
-                a->config_path);
+                a->config);
     else
         st = command(a, &cfg, prep);
     eilc_experiment_prepared_free(prep);
@@ -570,7 +448,7 @@ static eilc_batch_settings batch_settings(const cli_args *a)
 {
     return (eilc_batch_settings){.run_begin = a->run_begin,
                                  .run_end = a->of ? a->run_end : 0,
-                                 .jobs = a->jobs,
+                                 .jobs = (int)a->jobs,
                                  .resume = a->resume,
                                  .budget = a->budget,
                                  .note = a->quiet ? NULL : print_note};
@@ -579,9 +457,9 @@ static eilc_batch_settings batch_settings(const cli_args *a)
 /* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
 static eilc_status check_run(cli_args *a, eilc_config *cfg)
 {
-    if (a->out_path) {
+    if (a->out) {
         free(cfg->csv_path);
-        if (!(cfg->csv_path = strdup(a->out_path)))
+        if (!(cfg->csv_path = strdup(a->out)))
             return out_of_memory();
     }
     eilc_sysmem_budget(&a->budget, NULL);
@@ -641,8 +519,6 @@ static eilc_status cmd_run(const cli_args *a, eilc_config *cfg, const eilc_prepa
  * buffer). */
 static eilc_status check_analyze(cli_args *a, eilc_config *cfg)
 {
-    if (a->run_only)
-        return usage_error("analyze: unknown option '%s' (an option of eilc run)", a->run_only);
     eilc_sysmem_budget(&a->budget, NULL);
     const eilc_memory_budget *b = &a->budget;
     const size_t need = eilc_experiment_analyze_bytes(cfg);
@@ -667,7 +543,7 @@ static eilc_status cmd_analyze(const cli_args *a, eilc_config *cfg, const eilc_p
 {
     (void)cfg;
     eilc_error err = EILC_ERROR_INIT;
-    eilc_status st = eilc_report_analyze(stdout, a->config_path, prep, &err);
+    eilc_status st = eilc_report_analyze(stdout, a->config, prep, &err);
     if (st != EILC_OK)
         fprintf(stderr, "eilc: %s\neilc: %s\n", eilc_error_text(&err), eilc_strerror(st));
     eilc_error_free(&err);
@@ -679,13 +555,13 @@ static eilc_status cmd_analyze(const cli_args *a, eilc_config *cfg, const eilc_p
 static eilc_status cmd_merge(const cli_args *a)
 {
     eilc_error err = EILC_ERROR_INIT;
-    eilc_merge_settings set = {.out = a->out_path,
-                               .shards = (const char *const *)a->inputs,
-                               .nshards = a->ninputs,
+    eilc_merge_settings set = {.out = a->out,
+                               .shards = a->shards.v,
+                               .nshards = a->shards.n,
                                .note = print_note};
     eilc_merge_info info = {.unreadable = -1};
     eilc_batch_paths out = {0}, shard = {0};
-    eilc_status st = eilc_batch_paths_init(&out, a->out_path, &err);
+    eilc_status st = eilc_batch_paths_init(&out, a->out, &err);
     if (st == EILC_OK) {
         /* a merge has nothing worth keeping when interrupted: it ends at once, its temporaries
          * removed */
@@ -694,14 +570,14 @@ static eilc_status cmd_merge(const cli_args *a)
         st = eilc_merge(&set, &info, &err);
     }
     if (st != EILC_OK && info.unreadable >= 0 &&
-        eilc_batch_paths_init(&shard, a->inputs[info.unreadable], NULL) == EILC_OK)
+        eilc_batch_paths_init(&shard, a->shards.v[info.unreadable], NULL) == EILC_OK)
         /* the loader's message, located in the shard's effective file, then which shard */
         fprintf(stderr, "%s\neilc: merge: cannot read %s, the configuration of %s\n",
                 eilc_error_text(&err), shard.effective, shard.csv);
     else if (st != EILC_OK)
         print_error(&err, st);
     else if (!a->quiet)
-        printf("merged %d shards: %d cases x %ld runs into %s and %s\n", a->ninputs, info.ncases,
+        printf("merged %d shards: %d cases x %ld runs into %s and %s\n", a->shards.n, info.ncases,
                info.runs, out.csv, out.effective);
     eilc_batch_paths_free(&out);
     eilc_batch_paths_free(&shard);
@@ -714,13 +590,69 @@ static eilc_status run_command(int argc, char **argv)
 {
     int merge = !strcmp(argv[0], "merge"), analyze = !strcmp(argv[0], "analyze");
     cli_args a;
-    eilc_status st = parse_args(argc, argv, merge, &a);
-    if (st == EILC_OK && !a.help)
+    bool help = false;
+    eilc_status st = parse_args(argc, argv, &a, &help);
+    if (st == EILC_OK && help && a.help_config)
+        st = print_keys();
+    else if (st == EILC_OK && !help)
         st = merge     ? cmd_merge(&a)
              : analyze ? with_experiment(&a, check_analyze, cmd_analyze)
                        : with_experiment(&a, check_run, cmd_run);
     cli_args_free(&a);
     return st;
+}
+
+/* ---- eilc help, eilc config, an unknown command -------------------------------------------- */
+
+/* No command, or one that is not in the table: the list of commands. */
+static eilc_status unknown_command(const char *cmd)
+{
+    char names[512];
+    size_t o = 0;
+    int n = 0;
+    for (const eilc_cli_command *c = eilc_cli_commands; c->name; c++)
+        n++;
+    for (int i = 0; i < n && o < sizeof names; i++)
+        o += (size_t)snprintf(names + o, sizeof names - o, "%s%s", i == 0 ? "" : i + 1 < n ? ", " : " or ",
+                              eilc_cli_commands[i].name);
+    fprintf(stderr, "eilc: %s%s%s (expected %s)\nTry 'eilc --help'.\n",
+            cmd ? "unknown command '" : "missing command", cmd ? cmd : "", cmd ? "'" : "", names);
+    return EILC_ERR_USAGE;
+}
+
+/* `eilc help [COMMAND]`: the command list, or what COMMAND --help prints. */
+static eilc_status cmd_help(int argc, char **argv)
+{
+    const eilc_cli_command *help = eilc_cli_command_find("help");
+    if (argc == 1) {
+        eilc_cli_print_overview(stdout);
+        return EILC_OK;
+    }
+    if (argc == 2 && (!strcmp(argv[1], "-h") || !strcmp(argv[1], "--help"))) {
+        eilc_cli_print_help(stdout, help);
+        return EILC_OK;
+    }
+    if (argc > 2)
+        return eilc_cli_usage(help, "one COMMAND only ('%s' is a second)", argv[2]);
+    const eilc_cli_command *c = eilc_cli_command_find(argv[1]);
+    if (!c)
+        return unknown_command(argv[1]);
+    eilc_cli_print_help(stdout, c);
+    return EILC_OK;
+}
+
+/* `eilc config --keys` */
+static eilc_status cmd_config(int argc, char **argv)
+{
+    const eilc_cli_command *c = eilc_cli_command_find("config");
+    eilc_config_args a = {0};
+    bool help = false;
+    eilc_status st = eilc_cli_parse(c, argc, argv, &a, NULL, &help);
+    if (st != EILC_OK || help)
+        return st;
+    if (!a.keys)
+        return eilc_cli_usage(c, "%s", "expected --keys (the table of every key)");
+    return print_keys();
 }
 
 /* Standard output at the end: a write error that the buffer hid until now is reported (exit 1:
@@ -750,28 +682,27 @@ int main(int argc, char **argv)
     eilc_sysmem_budget(&start_budget, NULL);
     const char *cmd = argc >= 2 ? argv[1] : NULL;
     eilc_status st = EILC_OK;
-    if (!cmd)
-        st = usage_error("%s", "missing command (expected 'run', 'merge', 'analyze' or 'config')");
-    else if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help"))
-        fputs(usage_text, stdout);
-    else if (!strcmp(cmd, "--version"))
-        printf("eilc %s\n", EILC_VERSION);
-    else if (!strcmp(cmd, "config"))
-        st = argc == 3 && !strcmp(argv[2], "--keys")
-                 ? print_keys()
-                 : usage_error("%s", "config: expected --keys (the table of every key)");
-    else if (calls_blas(cmd) && !asks_help(argc - 1, argv + 1) &&
-             (st = check_blas_room()) != EILC_OK) {
+    if (!cmd || !eilc_cli_command_find(cmd)) {
+        if (cmd && (!strcmp(cmd, "--help") || !strcmp(cmd, "-h")))
+            eilc_cli_print_overview(stdout);
+        else if (cmd && !strcmp(cmd, "--version"))
+            printf("eilc %s\n", EILC_VERSION);
+        else
+            st = unknown_command(cmd);
+    } else if (!strcmp(cmd, "help")) {
+        st = cmd_help(argc - 1, argv + 1);
+    } else if (!strcmp(cmd, "config")) {
+        st = cmd_config(argc - 1, argv + 1);
+    } else if (calls_blas(cmd) && !asks_help(argc - 1, argv + 1) &&
+               (st = check_blas_room()) != EILC_OK) {
         /* refused, before the command reads anything */
-    } else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate"))
+    } else if (!strcmp(cmd, "step") || !strcmp(cmd, "simulate") || !strcmp(cmd, "evaluate")) {
         st = eilc_offline_main(argc - 1, argv + 1); /* ILC on a real system (offline.h) */
-    else if (!strcmp(cmd, "check-model")) /* check_model.c */
+    } else if (!strcmp(cmd, "check-model")) { /* check_model.c */
         st = eilc_check_model_command(argc - 1, argv + 1);
-    else if (strcmp(cmd, "run") && strcmp(cmd, "merge") && strcmp(cmd, "analyze"))
-        st = usage_error("unknown command '%s' (expected 'run', 'merge', 'analyze' or 'config')",
-                         cmd);
-    else
+    } else {
         st = run_command(argc - 1, argv + 1);
+    }
     st = finish_stdout(st);
     /* interrupted: the shell's convention for a process ended by that signal */
     const int status =

@@ -13,98 +13,26 @@
 #include <unistd.h>
 
 #include "base/atomic.h"
+#include "cli/commands.h"
 #include "config/config.h"
 #include "base/sysmem.h"
 
-typedef struct {
-    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth;
-    long delay, run, iteration;
-    const char **sets;
-    int nsets;
-    const char **files;
-    int nfiles;
-} offline_args;
+typedef eilc_offline_args offline_args;
 
-static eilc_status usage(const char *cmd, const char *fmt, const char *arg)
+/* Parse by the table of commands.c (commands.h), then what each command requires. */
+static eilc_status parse(int argc, char **argv, offline_args *a, bool *help)
 {
-    fprintf(stderr, "eilc: %s: ", cmd);
-    fprintf(stderr, fmt, arg);
-    fprintf(stderr, "\nTry 'eilc --help'.\n");
-    return EILC_ERR_USAGE;
-}
-
-static int parse_long(const char *s, long *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 0 || v > 1000000000L)
-        return 0;
-    *out = v;
-    return 1;
-}
-
-static eilc_status parse(int argc, char **argv, offline_args *a)
-{
-    const char *cmd = argv[0];
-    const bool step = !strcmp(cmd, "step"), sim = !strcmp(cmd, "simulate");
-    for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        const char **str = NULL;
-        long *num = NULL;
-        if (!strcmp(arg, "-o") || !strcmp(arg, "--output"))
-            str = &a->out;
-        else if (!strcmp(arg, "--case") && (step || sim))
-            str = &a->case_name;
-        else if (!strcmp(arg, "--trial") && step)
-            str = &a->trial;
-        else if (!strcmp(arg, "--report") && step)
-            str = &a->report;
-        else if (!strcmp(arg, "--baseline") && step)
-            str = &a->baseline;
-        else if (!strcmp(arg, "--input") && sim)
-            str = &a->input;
-        else if (!strcmp(arg, "--truth") && sim)
-            str = &a->truth;
-        else if (!strcmp(arg, "--delay") && (step || sim))
-            num = &a->delay;
-        else if (!strcmp(arg, "--run") && (step || sim))
-            num = &a->run;
-        else if (!strcmp(arg, "--iteration") && (step || sim))
-            num = &a->iteration;
-        else if (!strcmp(arg, "--set") && (step || sim)) {
-            if (++i >= argc || !strchr(argv[i], '='))
-                return usage(cmd, "%s needs KEY=VALUE", arg);
-            a->sets[a->nsets++] = argv[i];
-            continue;
-        } else if (arg[0] == '-' && arg[1] != '\0')
-            return usage(cmd, "unknown option '%s'", arg);
-        else if ((step || sim) && !a->config) {
-            a->config = arg;
-            continue;
-        } else if (step || sim)
-            return usage(cmd, "unexpected argument '%s' (one CONFIG.yaml only)", arg);
-        else {
-            a->files[a->nfiles++] = arg;
-            continue;
-        }
-        if (++i >= argc)
-            return usage(cmd, "%s needs a value", arg);
-        if (str && *str)
-            return usage(cmd, "%s is given twice", arg);
-        if (str)
-            *str = argv[i];
-        else if (!parse_long(argv[i], num))
-            return usage(cmd, "'%s': expected an integer from 0 to 10^9", argv[i]);
-    }
-    if ((step || sim) && !a->config)
-        return usage(cmd, "%s", "missing CONFIG.yaml");
+    const eilc_cli_command *c = eilc_cli_command_find(argv[0]);
+    const bool step = !strcmp(c->name, "step"), sim = !strcmp(c->name, "simulate");
+    eilc_status st = eilc_cli_parse(c, argc, argv, a, NULL, help);
+    if (st != EILC_OK || *help)
+        return st;
     if (step && (!a->trial || !a->out))
-        return usage(cmd, "%s", "expected --trial TRIAL.csv and -o U_NEXT.csv");
+        return eilc_cli_usage(c, "%s", "expected --trial TRIAL.csv and -o U_NEXT.csv");
     if (sim && !a->out)
-        return usage(cmd, "%s", "expected -o TRIAL.csv");
-    if (!step && !sim && a->nfiles == 0)
-        return usage(cmd, "%s", "expected TRUTH0.csv and more truth files");
+        return eilc_cli_usage(c, "%s", "expected -o TRIAL.csv");
+    if (!step && !sim && a->files.n == 0)
+        return eilc_cli_usage(c, "%s", "expected TRUTH0.csv and more truth files");
     return EILC_OK;
 }
 
@@ -206,7 +134,7 @@ static eilc_status run(const offline_args *a, bool step)
     eilc_error err = EILC_ERROR_INIT;
     eilc_config cfg;
     eilc_prepared *prep = NULL;
-    eilc_status st = eilc_config_load(&cfg, a->config, a->sets, a->nsets, &err);
+    eilc_status st = eilc_config_load(&cfg, a->config, a->sets.v, a->sets.n, &err);
     const bool loaded = st == EILC_OK;
     int c = 0;
     /* simulate: a trial does not depend on the case (a name given is checked all the same) */
@@ -281,23 +209,20 @@ eilc_status eilc_offline_main(int argc, char **argv)
     sigaction(SIGHUP, &sa, NULL);
     offline_args a;
     memset(&a, 0, sizeof a);
-    a.sets = calloc((size_t)argc, sizeof *a.sets);
-    a.files = calloc((size_t)argc, sizeof *a.files);
-    eilc_status st = a.sets && a.files ? parse(argc, argv, &a) : EILC_ERR_NOMEM;
-    if (st == EILC_ERR_NOMEM)
-        fprintf(stderr, "eilc: out of memory\n");
-    if (st == EILC_OK && !strcmp(argv[0], "evaluate")) {
+    bool help = false;
+    eilc_status st = parse(argc, argv, &a, &help);
+    if (st == EILC_OK && !help && !strcmp(argv[0], "evaluate")) {
         eilc_error err = EILC_ERROR_INIT;
         eilc_offline_written w = {0};
-        st = eilc_offline_evaluate(a.files, a.nfiles, a.out, &w, &err);
+        st = eilc_offline_evaluate(a.files.v, a.files.n, a.out, &w, &err);
         note_locks(&w);
         if (st != EILC_OK)
             eilc_error_print(stderr, &err, st);
         eilc_error_free(&err);
-    } else if (st == EILC_OK) {
+    } else if (st == EILC_OK && !help) {
         st = run(&a, !strcmp(argv[0], "step"));
     }
-    free(a.sets);
-    free(a.files);
+    eilc_cli_list_free(&a.sets);
+    eilc_cli_list_free(&a.files);
     return st;
 }
