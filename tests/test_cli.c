@@ -8,6 +8,7 @@
 #include "testutil.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -377,6 +378,62 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     free(csv);
 }
 
+static bool exists_at(const char *dir, const char *name)
+{
+    char p[4200];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    struct stat st;
+    return stat(p, &st) == 0;
+}
+
+/* Where files go (docs/usage.md): an input the configuration names resolves against the
+ * configuration's folder, an output against the working directory; the folder results/ of the
+ * working directory, where output.csv goes by default, is created when missing (and removed
+ * again when the run is refused before any work); a folder the user names must exist. */
+static void test_default_results_folder(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    const char *run = "cd '%s' && %s run cfg.yaml --set sampling.N=100 --set ilc.iterations=1 "
+                      "--runs 1 -q";
+    char cmd[8192];
+    assert_int_equal(tu_run(out, sizeof out, "grep -v '^output' %s/joint_deterministic.yaml > "
+                                             "'%s/cfg.yaml'",
+                            REF, dir),
+                     0);
+    /* the default, results/cfg.csv: its folder made */
+    assert_int_equal(tu_run(out, sizeof out, run, dir, BIN), 0);
+    assert_true(exists_at(dir, "results/cfg.csv"));
+    assert_true(exists_at(dir, "results/cfg.effective.yaml"));
+    assert_int_equal(tu_run(out, sizeof out, "rm -r '%s/results'", dir), 0);
+    /* a folder the user names must exist; nothing is made on the way */
+    snprintf(cmd, sizeof cmd, "%s -o sub/x.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'sub' does not exist"));
+    assert_false(exists_at(dir, "sub"));
+    assert_false(exists_at(dir, "results"));
+    /* refused before any work (the traces' folder is missing): results/ is not left behind */
+    snprintf(cmd, sizeof cmd, "%s --set output.trajectories=nope/t.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'nope' does not exist"));
+    assert_false(exists_at(dir, "results"));
+    /* results/ named explicitly (the example configurations' output.csv) is made too */
+    snprintf(cmd, sizeof cmd, "%s --set output.csv=./results/named.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 0);
+    assert_true(exists_at(dir, "results/named.csv"));
+    /* a file called results is not replaced */
+    assert_int_equal(tu_run(out, sizeof out, "rm -r '%s/results' && touch '%s/results'", dir, dir),
+                     0);
+    assert_int_equal(tu_run(out, sizeof out, run, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'results' is not a folder"));
+    /* reference.file is read from the configuration's folder, the output written here */
+    assert_int_equal(tu_run(out, sizeof out, "cd '%s' && %s run %s/ref_lti_reffile.yaml -o o.csv -q",
+                            dir, BIN, REF),
+                     0);
+    assert_true(exists_at(dir, "o.csv"));
+}
+
 #define REFERENCE(name)                                                                            \
     {                                                                                              \
         "reference " name, test_reference_config, NULL, NULL, (void *)(name)                       \
@@ -408,6 +465,7 @@ int main(void)
         cmocka_unit_test(test_trajectories_file_mimo),
         cmocka_unit_test(test_exit_statuses),
         cmocka_unit_test(test_runtime_failure_keeps_completed_runs),
+        cmocka_unit_test(test_default_results_folder),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

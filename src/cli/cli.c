@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -454,7 +455,45 @@ static eilc_batch_settings batch_settings(const cli_args *a)
                                  .note = a->quiet ? NULL : print_note};
 }
 
-/* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */
+/* ---- the default results folder ------------------------------------------------------------ */
+
+/* The folder a results file goes to by default (output.csv: results/NAME.csv), relative to the
+ * working directory. It is the one folder eilc creates (docs/usage.md, "Where files go"): a
+ * folder the user names must exist, so that a mistyped path is refused rather than created. */
+#define RESULTS_FOLDER "results"
+
+/* Did this run create it (then a refusal before any work removes it again)? */
+static bool made_results_folder = false;
+
+/* Is path a file directly in RESULTS_FOLDER ("results/x.csv", "./results/x.csv")? */
+static bool in_results_folder(const char *path)
+{
+    const size_t n = strlen(RESULTS_FOLDER);
+    if (!path)
+        return false;
+    if (!strncmp(path, "./", 2))
+        path += 2;
+    return !strncmp(path, RESULTS_FOLDER, n) && path[n] == '/' && path[n + 1] &&
+           !strchr(path + n + 1, '/');
+}
+
+/* Create RESULTS_FOLDER when an output of the run goes there and it is missing. */
+static void make_results_folder(const eilc_config *cfg)
+{
+    if ((in_results_folder(cfg->csv_path) || in_results_folder(cfg->trajectories_path)) &&
+        mkdir(RESULTS_FOLDER, 0777) == 0)
+        made_results_folder = true;
+}
+
+/* A run refused before any work leaves no folder it made (rmdir removes only an empty one). */
+static void unmake_results_folder(void)
+{
+    if (made_results_folder && rmdir(RESULTS_FOLDER) == 0)
+        made_results_folder = false;
+}
+
+/* Before any work: -o applied, the shard range, the output paths (the default results folder
+ * made) and the memory a run needs. */
 static eilc_status check_run(cli_args *a, eilc_config *cfg)
 {
     if (a->out) {
@@ -462,6 +501,7 @@ static eilc_status check_run(cli_args *a, eilc_config *cfg)
         if (!(cfg->csv_path = strdup(a->out)))
             return out_of_memory();
     }
+    make_results_folder(cfg);
     eilc_sysmem_budget(&a->budget, NULL);
     eilc_error err = EILC_ERROR_INIT;
     eilc_batch_paths paths = {0};
@@ -598,6 +638,8 @@ static eilc_status run_command(int argc, char **argv)
         st = merge     ? cmd_merge(&a)
              : analyze ? with_experiment(&a, check_analyze, cmd_analyze)
                        : with_experiment(&a, check_run, cmd_run);
+    if (eilc_exit_status(st) == 2) /* refused: nothing computed, nothing made */
+        unmake_results_folder();
     cli_args_free(&a);
     return st;
 }
