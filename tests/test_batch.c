@@ -446,7 +446,7 @@ static void test_resume_equals_uninterrupted(void **state)
     notes said = {""};
     eilc_batch_settings again = {.jobs = 2, .resume = true, .note = take_note, .note_ctx = &said};
     eilc_batch *b = open_batch(fx, prep, "part.csv", &again);
-    assert_string_equal(said.text, "--resume: 3 of 6 runs already complete\n");
+    assert_string_equal(said.text, "--resume: 3 of 6 case-runs already complete\n");
     assert_int_equal(eilc_results_missing(eilc_batch_results(b)), 3);
     run_and_finish(fx, b);
     same_table(want, eilc_batch_results(b));
@@ -466,7 +466,7 @@ static void test_resume_equals_uninterrupted(void **state)
     eilc_batch_free(b);
     said.text[0] = '\0';
     eilc_batch *done = open_batch(fx, prep, "part.csv", &again);
-    assert_string_equal(said.text, "--resume: 6 of 6 runs already complete\n");
+    assert_string_equal(said.text, "--resume: 6 of 6 case-runs already complete\n");
     run_and_finish(fx, done);
     assert_int_equal(eilc_batch_summarize(done).computed, 0);
     eilc_batch_free(done);
@@ -560,18 +560,26 @@ static void test_resume_refuses_another_configuration(void **state)
         eilc_error_clear(&fx->err);
         assert_int_equal(eilc_batch_open(&b, prep, &set, &fx->err), EILC_ERR_CONFIG);
         assert_null(b);
-        char want[8192];
+        char want[16384];
         if (i == 0)
             snprintf(want, sizeof want,
                      "cannot resume: %s was written for another configuration (hash %016" PRIx64
                      ", this one is %016" PRIx64 ")",
                      path_in(fx->dir, "x.csv.partial"), ho, h);
-        else
+        else { /* the key that makes it another (the seed), and how to continue it */
+            char csv[512], eff[512], copy[512];
+            snprintf(csv, sizeof csv, "%s", path_in(fx->dir, "y.csv"));
+            snprintf(eff, sizeof eff, "%s", path_in(fx->dir, "y.effective.yaml"));
+            snprintf(copy, sizeof copy, "%s", path_in(fx->dir, "y.resume.yaml"));
             snprintf(want, sizeof want,
                      "cannot resume: %s belongs to another configuration (%s: hash %016" PRIx64
-                     ", this one is %016" PRIx64 "); choose another -o, or run without --resume "
-                     "to replace it",
-                     path_in(fx->dir, "y.csv"), path_in(fx->dir, "y.effective.yaml"), ho, h);
+                     ", this one is %016" PRIx64 "); the keys that differ:\n"
+                     "  montecarlo.seed: 2 in %s, 1 now\n"
+                     "to continue %s with the configuration it was computed with, run a copy of "
+                     "its effective file: cp %s %s && eilc run %s -o %s --resume\n"
+                     "or choose another -o, or run without --resume to replace it",
+                     csv, eff, ho, h, eff, csv, eff, copy, copy, csv);
+        }
         assert_string_equal(eilc_error_text(&fx->err), want);
     }
     tu_run(after, sizeof after, "cd '%s' && ls -l --time-style=full-iso", fx->dir);

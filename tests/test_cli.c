@@ -434,6 +434,100 @@ static void test_default_results_folder(void **state)
     assert_true(exists_at(dir, "o.csv"));
 }
 
+/* Off a terminal (a log file, nohup, a batch job) eilc run prints a first line, a progress line
+ * every EILC_PROGRESS_SECONDS (here 0.01 s; a line of its own, no carriage return) and a closing
+ * line, counting case-runs (cases x runs); with the default interval of 10 s a run of a second
+ * prints no progress line; --quiet prints none of them. */
+static void test_progress_off_a_terminal(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    static char out[1 << 16];
+    const char *cmd = "cd '%s' && %s %s run %s/configs/paper.yaml --runs 8 --set sampling.N=300 "
+                      "--set ilc.iterations=10 --jobs 1 -o p.csv %s 2>err.txt >/dev/null; "
+                      "echo $?; cat err.txt";
+    int rc = tu_run(out, sizeof out, cmd, dir, "EILC_PROGRESS_SECONDS=0.01", BIN,
+                    EILC_SOURCE_DIR, "");
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "0\neilc: 40 of 40 case-runs to compute (5 cases x 8 runs), 1 "
+                                "job; a progress line every 0.01 s\n"));
+    assert_null(strchr(out, '\r'));
+    long last = 0;
+    int lines = 0;
+    for (char *p = strstr(out, "\neilc: case-runs "); p; p = strstr(p + 1, "\neilc: case-runs ")) {
+        long done, todo;
+        assert_int_equal(sscanf(p, "\neilc: case-runs %ld/%ld (", &done, &todo), 2);
+        assert_int_equal(todo, 40);
+        assert_true(done > last && done < todo);
+        last = done;
+        lines++;
+    }
+    printf("%d progress lines, the last at %ld of 40 case-runs\n", lines, last);
+    assert_true(lines >= 2);
+    assert_non_null(strstr(out, "\neilc: 40 case-runs (440 trials) in "));
+    /* the default interval: no progress line in a run this short; --quiet: nothing at all */
+    rc = tu_run(out, sizeof out, cmd, dir, "", BIN, EILC_SOURCE_DIR, "");
+    assert_int_equal(rc, 0);
+    assert_null(strstr(out, "eilc: case-runs "));
+    assert_non_null(strstr(out, "a progress line every 10 s"));
+    rc = tu_run(out, sizeof out, cmd, dir, "EILC_PROGRESS_SECONDS=0.01", BIN, EILC_SOURCE_DIR,
+                "-q");
+    assert_string_equal(out, "0\n");
+    /* on a terminal (script gives eilc one): the line is redrawn in place */
+    if (tu_run(NULL, 0, "command -v script") == 0) {
+        rc = tu_run(out, sizeof out,
+                    "cd '%s' && script -qec \"%s run %s/configs/paper.yaml --runs 8 --set "
+                    "sampling.N=300 --set ilc.iterations=10 --jobs 1 -o t.csv\" /dev/null",
+                    dir, BIN, EILC_SOURCE_DIR);
+        assert_int_equal(rc, 0);
+        assert_non_null(strstr(out, "\r  case-runs 40/40 (100%)"));
+        assert_null(strstr(out, "eilc: case-runs"));
+    }
+}
+
+/* A refusal to resume names the keys whose values differ and says how to continue the file with
+ * its own configuration; that command, run as printed, continues it to the file an
+ * uninterrupted run writes. */
+static void test_resume_refusal_names_the_keys(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    static char out[1 << 16];
+    const char *base = "cd '%s' && %s run %s/configs/paper.yaml --set sampling.N=200 --set "
+                       "ilc.iterations=2 --jobs 1 -q";
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "%s --runs 3 -o full.csv && %s --runs 2 -o x.csv", base, base);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN, EILC_SOURCE_DIR, dir, BIN,
+                            EILC_SOURCE_DIR),
+                     0);
+    snprintf(cmd, sizeof cmd, "%s --runs 3 -o x.csv --resume --set ilc.lambda=3 --set "
+                              "'cases[1].Wu=0.5'",
+             base);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN, EILC_SOURCE_DIR), 2);
+    printf("%s", out);
+    assert_non_null(strstr(out, "eilc: cannot resume: x.csv belongs to another configuration "
+                                "(x.effective.yaml: hash "));
+    assert_non_null(strstr(out, "; the keys that differ:\n"
+                                "eilc:   ilc.lambda: 1 in x.effective.yaml, 3 now\n"
+                                "eilc:   cases[1].Wu: 0.01 in x.effective.yaml, 0.5 now\n"));
+    const char *hint = "run a copy of its effective file: ";
+    char *h = strstr(out, hint);
+    assert_non_null(h);
+    h += strlen(hint);
+    *strchr(h, '\n') = '\0';
+    assert_string_equal(h, "cp x.effective.yaml x.resume.yaml && eilc run x.resume.yaml -o x.csv "
+                           "--resume");
+    /* as printed (with this build's eilc), with the batch's 3 runs */
+    char *run = strstr(h, "eilc run");
+    char line[4096];
+    snprintf(line, sizeof line, "cd '%s' && %.*s%s%s --runs 3 -q", dir, (int)(run - h), h, BIN,
+             run + strlen("eilc"));
+    char again[1 << 12];
+    assert_int_equal(tu_run(again, sizeof again, "%s", line), 0);
+    snprintf(line, sizeof line, "cmp '%s/x.csv' '%s/full.csv'", dir, dir);
+    assert_int_equal(tu_run(again, sizeof again, "%s", line), 0);
+}
+
 #define REFERENCE(name)                                                                            \
     {                                                                                              \
         "reference " name, test_reference_config, NULL, NULL, (void *)(name)                       \
@@ -466,6 +560,8 @@ int main(void)
         cmocka_unit_test(test_exit_statuses),
         cmocka_unit_test(test_runtime_failure_keeps_completed_runs),
         cmocka_unit_test(test_default_results_folder),
+        cmocka_unit_test(test_progress_off_a_terminal),
+        cmocka_unit_test(test_resume_refusal_names_the_keys),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

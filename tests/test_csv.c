@@ -367,7 +367,7 @@ static void test_merge_and_resume(void **state)
                 BIN);
     if (st != 0)
         fail_msg("resume (exit %d): %s", st, out);
-    if (!strstr(out, "--resume: 13 of 14 runs already complete"))
+    if (!strstr(out, "--resume: 13 of 14 case-runs already complete"))
         fail_msg("resume did not keep the 13 complete runs: %s", out);
     st = tu_run(out, sizeof out, "cd '%s' && cmp full.csv r.csv", dir);
     if (st != 0)

@@ -317,19 +317,19 @@ static long check_results_csv(const char *path, long K, long *missing)
     return blocks;
 }
 
-/* The first "M of T runs" in the message: M (and T in *total). */
+/* The first "M of T case-runs" in the message: M (and T in *total). */
 static long runs_in_message(long *total)
 {
     for (const char *p = R.err; *p; p++) {
         long done, n;
         int used = 0;
         if (*p >= '0' && *p <= '9' && (p == R.err || p[-1] == ' ') &&
-            sscanf(p, "%ld of %ld runs%n", &done, &n, &used) == 2 && used > 0) {
+            sscanf(p, "%ld of %ld case-runs%n", &done, &n, &used) == 2 && used > 0) {
             *total = n;
             return done;
         }
     }
-    fail_msg("the message does not say how many runs completed ('M of T runs'):\n%s", R.err);
+    fail_msg("the message does not say how many runs completed ('M of T case-runs'):\n%s", R.err);
     return -1;
 }
 

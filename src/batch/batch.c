@@ -1,6 +1,7 @@
 /* A batch around the experiment: its files, the checks before any work, resume, the journal, the
  * traces and the outputs (batch.h). */
 #include "batch/batch.h"
+#include "batch/keydiff.h"
 
 #include <errno.h>
 #include <inttypes.h>
@@ -608,6 +609,100 @@ static eilc_status cannot_resume(eilc_error *err)
     return code;
 }
 
+/* A path as a shell word: as it is when it is plain, else in single quotes. */
+static void shell_word(char *buf, size_t cap, const char *s)
+{
+    if (strspn(s, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-/+,:=@") ==
+        strlen(s)) {
+        snprintf(buf, cap, "%s", s);
+        return;
+    }
+    size_t o = 0;
+    if (cap > 0)
+        buf[o++] = '\'';
+    for (; *s && o + 5 < cap; s++) {
+        if (*s == '\'') {
+            memcpy(buf + o, "'\\''", 4); /* close, a quoted quote, open */
+            o += 4;
+        } else {
+            buf[o++] = *s;
+        }
+    }
+    if (o + 2 <= cap) {
+        buf[o++] = '\'';
+        buf[o] = '\0';
+    } else if (cap > 0) {
+        buf[cap - 1] = '\0';
+    }
+}
+
+/* The refusal to resume OUT.csv of another configuration: the keys whose values differ (the
+ * effective file against this configuration's effective text, keydiff.h), and how to continue
+ * OUT.csv with the configuration it was computed with (a copy of its effective file: a run may
+ * not read the file it writes). */
+static eilc_status another_configuration(const eilc_batch *b, uint64_t eh, uint64_t h,
+                                         eilc_error *err)
+{
+    const eilc_batch_paths *p = &b->paths;
+    char *was = NULL, *now = NULL;
+    size_t nwas = 0, nnow = 0;
+    FILE *f = NULL, *mem = open_memstream(&now, &nnow);
+    const char *kind;
+    long long size;
+    bool ok = mem && eilc_config_write_effective(b->cfg, mem) == EILC_OK;
+    if (mem && fclose(mem) != 0)
+        ok = false;
+    if (ok && eh != 0 && eilc_input_open(p->effective, 1LL << 26, &f, &kind, &size) == EILC_INPUT_OK) {
+        was = malloc((size_t)size + 1);
+        nwas = was ? fread(was, 1, (size_t)size, f) : 0;
+        if (was)
+            was[nwas] = '\0';
+        fclose(f);
+    }
+    char keys[4096] = "";
+    const int n = was && ok ? eilc_keydiff(was, now, p->effective, 12, keys, sizeof keys) : -1;
+    free(was);
+    free(now);
+    /* how to continue it: the same run, from a copy of the effective file */
+    char eff[1100], copy[1100], csv[1100], runs[96] = "";
+    char *stem = malloc(strlen(p->csv) + sizeof ".resume.yaml");
+    if (stem) {
+        strcpy(stem, p->csv);
+        char *dot = strrchr(stem, '.');
+        if (dot && !strchr(dot, '/'))
+            *dot = '\0';
+        strcat(stem, ".resume.yaml");
+    }
+    shell_word(eff, sizeof eff, p->effective);
+    shell_word(copy, sizeof copy, stem ? stem : "resume.yaml");
+    shell_word(csv, sizeof csv, p->csv);
+    free(stem);
+    if (b->set.run_begin > 0 || b->set.run_end > 0) { /* a shard: the same one */
+        int w = snprintf(runs, sizeof runs, " --runs %ld:%ld", b->set.run_begin,
+                         b->set.run_end ? b->set.run_end : b->cfg->runs);
+        if (b->set.run_end && w > 0 && (size_t)w < sizeof runs)
+            snprintf(runs + w, sizeof runs - (size_t)w, " --of %ld", b->cfg->runs);
+    }
+    if (eh == 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "cannot resume: %s has no readable effective file %s stating its "
+                              "configuration; choose another -o, or run without --resume to "
+                              "replace it",
+                              p->csv, p->effective);
+    const char *what = n > 0    ? "the keys that differ:"
+                       : n == 0 ? "no key differs: a file it reads (reference.file, "
+                                  "plant.library) has changed since"
+                                : "(the keys that differ could not be listed: out of memory)";
+    return eilc_error_set(err, EILC_ERR_CONFIG,
+                          "cannot resume: %s belongs to another configuration (%s: hash %016" PRIx64
+                          ", this one is %016" PRIx64 "); %s%s%s\n"
+                          "to continue %s with the configuration it was computed with, run a copy "
+                          "of its effective file: cp %s %s && eilc run %s -o %s --resume%s\n"
+                          "or choose another -o, or run without --resume to replace it",
+                          p->csv, p->effective, eh, h, what, n > 0 ? "\n" : "", n > 0 ? keys : "",
+                          p->csv, eff, copy, copy, csv, runs);
+}
+
 /* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
  * configuration: the journal states its hash; OUT.csv states the hash of its effective file,
  * which states this configuration's. A CSV and an effective file of different runs (two
@@ -628,11 +723,7 @@ static eilc_status resume(eilc_batch *b, eilc_error *err)
         const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
         uint64_t ch = 0;
         if (eh != h)
-            return eilc_error_set(err, EILC_ERR_CONFIG,
-                                  "cannot resume: %s belongs to another configuration (%s: hash "
-                                  "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, "
-                                  "or run without --resume to replace it",
-                                  p->csv, p->effective, eh, h);
+            return another_configuration(b, eh, h, err);
         if (!eilc_csv_stated_hash(p->csv, &ch))
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "cannot resume: %s does not end with its config-hash line (cut "
@@ -650,9 +741,9 @@ static eilc_status resume(eilc_batch *b, eilc_error *err)
     }
     const long total = (long)b->res.ncases * b->res.runs;
     if (!any)
-        note(b, "--resume: no %s yet; computing all %ld runs", p->csv, total);
+        note(b, "--resume: no %s yet; computing all %ld case-runs", p->csv, total);
     else
-        note(b, "--resume: %ld of %ld runs already complete",
+        note(b, "--resume: %ld of %ld case-runs already complete",
              total - eilc_results_missing(&b->res), total);
     return EILC_OK;
 }

@@ -31,11 +31,14 @@ static void format_duration(char *buf, size_t cap, double s)
         snprintf(buf, cap, "%lds", t);
 }
 
-void eilc_progress_start(eilc_progress *p, FILE *out)
+void eilc_progress_start(eilc_progress *p, FILE *out, bool terminal, double every)
 {
     p->out = out;
+    p->terminal = terminal;
+    p->every = every > 0 && isfinite(every) ? every : EILC_PROGRESS_SECONDS;
     p->start = eilc_report_seconds();
-    p->last = 0.0;
+    p->last = terminal ? 0.0 : p->start;
+    p->drawn = false;
 }
 
 void eilc_progress_show(void *ctx, long done, long todo, long trials)
@@ -44,21 +47,24 @@ void eilc_progress_show(void *ctx, long done, long todo, long trials)
     if (!p->out)
         return;
     double t = eilc_report_seconds(), el = t - p->start;
-    if (t - p->last < 0.2 && done < todo)
+    if (p->terminal ? t - p->last < 0.2 && done < todo : t - p->last < p->every || done >= todo)
         return;
     p->last = t;
     char eta[32];
     format_duration(eta, sizeof eta, done > 0 ? el * (double)(todo - done) / (double)done : 0.0);
-    fprintf(p->out, "\r  runs %ld/%ld (%.0f%%)  %.0f trials/s  ETA %s   ", done, todo,
+    fprintf(p->out, "%scase-runs %ld/%ld (%.0f%%)  %.0f trials/s  ETA %s%s",
+            p->terminal ? "\r  " : "eilc: ", done, todo,
             todo > 0 ? 100.0 * (double)done / (double)todo : 100.0,
-            el > 0 ? (double)trials / el : 0.0, eta);
-    if (done == todo)
+            el > 0 ? (double)trials / el : 0.0, eta, p->terminal ? "   " : "\n");
+    p->drawn = p->terminal && done < todo;
+    if (p->terminal && done == todo)
         fputc('\n', p->out);
+    fflush(p->out);
 }
 
 void eilc_progress_abandon(const eilc_progress *p)
 {
-    if (p->out)
+    if (p->out && p->drawn)
         fputc('\n', p->out);
 }
 

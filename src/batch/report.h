@@ -7,6 +7,7 @@
 #ifndef EILC_REPORT_H
 #define EILC_REPORT_H
 
+#include <stdbool.h>
 #include <stdio.h>
 
 #include "config/config.h"
@@ -17,18 +18,28 @@
 /** Seconds on a monotonic clock (for wall times and rates). */
 double eilc_report_seconds(void);
 
-/** The progress line of a batch on a terminal. */
+/** The progress of a batch, in case-runs (a case's Monte Carlo run with all its iterations). */
 typedef struct {
-    FILE *out;    ///< the terminal; NULL: nothing is shown
-    double start; ///< when the batch started (eilc_report_seconds)
-    double last;  ///< when the line was last drawn
+    FILE *out;      ///< where it goes; NULL: nothing is shown
+    bool terminal;  ///< out is a terminal: one line redrawn in place; else a line every `every` s
+    double every;   ///< seconds between two lines off a terminal
+    double start;   ///< when the batch started (eilc_report_seconds)
+    double last;    ///< when a line was last drawn or written
+    bool drawn;     ///< a terminal's line is on the screen, without its newline
 } eilc_progress;
 
-/** Start the clock; out is the terminal to draw on, or NULL for none. */
-void eilc_progress_start(eilc_progress *p, FILE *out);
+/** Default seconds between two progress lines off a terminal (a log file, nohup, a batch job). */
+#define EILC_PROGRESS_SECONDS 10.0
 
-/** The experiment's progress callback (ctx: an eilc_progress): `runs D/T (P%)  R trials/s  ETA
- *  E`, redrawn in place at most 5 times a second and when the last run is done (then a newline). */
+/** Start the clock; out is the stream to show it on (NULL: none), terminal says how, every is
+ *  the interval off a terminal (> 0, else EILC_PROGRESS_SECONDS). */
+void eilc_progress_start(eilc_progress *p, FILE *out, bool terminal, double every);
+
+/** The experiment's progress callback (ctx: an eilc_progress): `case-runs D/T (P%)  R trials/s
+ *  ETA E`. On a terminal it is redrawn in place at most 5 times a second and when the last
+ *  case-run is done (then a newline); off a terminal it is a line of its own, `eilc: case-runs
+ *  ...`, at the first call `every` seconds after the last line (none for the last case-run: the
+ *  batch's closing line says it). */
 void eilc_progress_show(void *ctx, long runs_done, long runs_todo, long trials_done);
 
 /** End the line of a batch that stopped before its last run (nothing if none is drawn). */

@@ -393,23 +393,44 @@ static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_er
     }
     if (st == EILC_STATUS_INTERRUPTED)
         fprintf(stderr,
-                "eilc: interrupted by signal %d after %ld of %ld runs; the completed runs are in "
+                "eilc: interrupted by signal %d after %ld of %ld case-runs; the completed runs are in "
                 "%s (continue with --resume)\n",
                 (int)stop_signal, sum.total - sum.missing, sum.total, files->csv);
     else if (st != EILC_OK)
-        fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s\n",
+        fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld case-runs completed and written to %s\n",
                 eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
                 files->csv);
     return st;
 }
 
-/* Run an open batch to its end: the signals stop it, the progress shows on a terminal, the
- * outputs are written, the summary printed. */
+/* The interval of the progress lines off a terminal: EILC_PROGRESS_SECONDS in the environment
+ * (a number > 0), else the default. */
+static double progress_interval(void)
+{
+    const char *s = getenv("EILC_PROGRESS_SECONDS");
+    char *end;
+    double v = s ? strtod(s, &end) : 0.0;
+    return s && end != s && !*end && v > 0 && v < 1e9 ? v : EILC_PROGRESS_SECONDS;
+}
+
+/* Run an open batch to its end: the signals stop it, the progress shows on stderr (on a
+ * terminal a line redrawn in place, elsewhere a line every few seconds), the outputs are
+ * written, the summary printed. */
 static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_batch *b)
 {
     eilc_error err = EILC_ERROR_INIT, werr = EILC_ERROR_INIT;
     eilc_progress progress;
-    eilc_progress_start(&progress, !a->quiet && isatty(STDERR_FILENO) ? stderr : NULL);
+    const bool terminal = isatty(STDERR_FILENO);
+    eilc_progress_start(&progress, a->quiet ? NULL : stderr, terminal, progress_interval());
+    if (!a->quiet && !terminal) { /* a log's first line: what is to come */
+        const eilc_batch_summary todo = eilc_batch_summarize(b);
+        fprintf(stderr,
+                "eilc: %ld of %ld case-runs to compute (%d cases x %ld runs), %ld job%s; a "
+                "progress line every %g s\n",
+                todo.missing, todo.total, cfg->ncases,
+                todo.total / (cfg->ncases > 0 ? cfg->ncases : 1), a->jobs, a->jobs == 1 ? "" : "s",
+                progress.every);
+    }
     eilc_batch_run_opts ro = {
         .stop = &stop_signal, .progress = eilc_progress_show, .ctx = &progress};
     computing = 1;
@@ -426,8 +447,8 @@ static eilc_status run_batch(const cli_args *a, const eilc_config *cfg, eilc_bat
     eilc_status st = report_end(b, rst, &err, wst, &werr);
 
     const eilc_batch_summary sum = eilc_batch_summarize(b);
-    if (!a->quiet && !progress.out && wst == EILC_OK)
-        fprintf(stderr, "eilc: %ld runs (%ld trials) in %.1f s, %.0f trials/s\n", sum.computed,
+    if (!a->quiet && !terminal && wst == EILC_OK)
+        fprintf(stderr, "eilc: %ld case-runs (%ld trials) in %.1f s, %.0f trials/s\n", sum.computed,
                 sum.trials, seconds, seconds > 0 ? (double)sum.trials / seconds : 0.0);
     if (!a->quiet && (rst == EILC_OK || sum.missing < sum.total)) {
         const eilc_batch_paths *files = eilc_batch_files(b);

@@ -239,7 +239,7 @@ grep -q 'attempt 2' "$log0" || fail "task 0's output shows no second attempt"
 grep -q 'runs already complete' "$log0" || fail "task 0's second attempt did not resume"
 "$merge" "$work/a2/out" >/dev/null || fail "merge after the requeue"
 same "$work/ref2.csv" "$work/a2/out/merged.csv"
-ok "requeued task 0 resumed ($(grep -o '[0-9]* of [0-9]* runs already complete' "$log0" | head -1)); merged.csv = unsharded run, byte for byte"
+ok "requeued task 0 resumed ($(grep -o '[0-9]* of [0-9]* case-runs already complete' "$log0" | head -1)); merged.csv = unsharded run, byte for byte"
 
 # ---- 3. a failing task: reported, and no silently short merge ------------------------------
 # tasks 0, 1 and 3 as in step 1; task 2 resubmitted by hand with a typo in its --set
