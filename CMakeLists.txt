@@ -115,3 +115,68 @@ endfunction()
 foreach(p flexible_joint pendulum two_link_flexible)
   eilc_plugin(${p} ${PROJECT_SOURCE_DIR}/examples/plugins/${p}.c ${CMAKE_BINARY_DIR}/examples/plugins)
 endforeach()
+
+# ---- install: cmake --install build --prefix P ------------------------------------------------
+# bin/eilc; the public headers and the library of the public API (libeilc.a: eilc.h's functions,
+# what tests/api/public_api.c links) with a pkg-config file eilc.pc (Cflags: a plugin needs only
+# the header; Libs: the library and what it links); the man page; the example plugins (sources
+# under share/eilc/examples/plugins, built under lib/eilc/plugins) and the example
+# configurations under share/eilc/configs, whose plugin configurations name the installed
+# libraries (relative to their folder, so the tree can move); the plotting and summary scripts
+# under share/eilc/tools; the manual under share/doc/eilc. tests/install/install.sh checks it.
+include(GNUInstallDirs)
+set_target_properties(eilc_core PROPERTIES OUTPUT_NAME eilc)
+install(TARGETS eilc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS eilc_core ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/eilc/plugin.h include/eilc/error.h include/eilc/eilc.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eilc)
+install(FILES ${EILC_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# eilc.pc: the prefix from the file's own folder; the libraries libeilc.a needs, as the build
+# found them (-L only outside the linker's own folders)
+file(RELATIVE_PATH EILC_PC_UP /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)
+string(REGEX REPLACE "/$" "" EILC_PC_UP "${EILC_PC_UP}")
+set(EILC_PC_LIBS "")
+foreach(lib ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY})
+  get_filename_component(dir ${lib} DIRECTORY)
+  get_filename_component(name ${lib} NAME_WE)
+  string(REGEX REPLACE "^lib" "" name ${name})
+  list(FIND CMAKE_C_IMPLICIT_LINK_DIRECTORIES ${dir} implicit)
+  if(implicit LESS 0)
+    string(APPEND EILC_PC_LIBS " -L${dir}")
+  endif()
+  string(APPEND EILC_PC_LIBS " -l${name}")
+endforeach()
+string(REPLACE ";" " " yaml_ldflags "${YAML_LDFLAGS}")
+string(APPEND EILC_PC_LIBS " ${yaml_ldflags}")
+if(CMAKE_DL_LIBS)
+  string(APPEND EILC_PC_LIBS " -l${CMAKE_DL_LIBS}")
+endif()
+string(APPEND EILC_PC_LIBS " -pthread -lm")
+configure_file(${PROJECT_SOURCE_DIR}/eilc.pc.in ${CMAKE_BINARY_DIR}/eilc.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/eilc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# the example plugins and configurations
+set(EILC_SHARE ${CMAKE_INSTALL_DATADIR}/eilc)
+install(TARGETS flexible_joint pendulum two_link_flexible
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/eilc/plugins)
+file(GLOB EILC_EXAMPLE_PLUGINS ${PROJECT_SOURCE_DIR}/examples/plugins/*.c)
+install(FILES ${EILC_EXAMPLE_PLUGINS} DESTINATION ${EILC_SHARE}/examples/plugins)
+file(GLOB EILC_EXAMPLE_CONFIGS ${PROJECT_SOURCE_DIR}/configs/*.yaml)
+install(FILES ${EILC_EXAMPLE_CONFIGS} DESTINATION ${EILC_SHARE}/configs)
+file(RELATIVE_PATH EILC_PLUGIN_REL /p/${EILC_SHARE}/configs/plugins /p/${CMAKE_INSTALL_LIBDIR}/eilc/plugins)
+file(GLOB EILC_PLUGIN_CONFIGS ${PROJECT_SOURCE_DIR}/configs/plugins/*.yaml)
+foreach(cfg ${EILC_PLUGIN_CONFIGS})
+  get_filename_component(name ${cfg} NAME)
+  file(READ ${cfg} text)
+  string(REGEX REPLACE "library: [^\n]*/(lib[A-Za-z0-9_]+\\.so)" "library: ${EILC_PLUGIN_REL}/\\1" text "${text}")
+  string(REPLACE "# The library is the one CMake builds in build/" "# The library is the one installed in ${CMAKE_INSTALL_LIBDIR}/eilc/plugins/" text "${text}")
+  file(WRITE ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} "${text}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${cfg})
+  install(FILES ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} DESTINATION ${EILC_SHARE}/configs/plugins)
+endforeach()
+install(PROGRAMS tools/plot_rho.py tools/plot_frequency.py tools/summary.py tools/python.sh
+        DESTINATION ${EILC_SHARE}/tools)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+file(GLOB EILC_DOCS ${PROJECT_SOURCE_DIR}/docs/*.md)
+install(FILES ${EILC_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)

@@ -31,6 +31,12 @@ add_test(NAME public_api COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.sh $
                                  $<TARGET_FILE:public_api> ${PROJECT_SOURCE_DIR}/configs/paper.yaml)
 set_tests_properties(public_api PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# The install tree (issue 22): cmake --install into a temporary prefix, a plugin built out of the
+# tree through pkg-config, the installed eilc on it, the public API linked by pkg-config --libs.
+add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${CMAKE_COMMAND}
+                                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_tree PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # The constrained ILC update (issue 20) against Clarabel and OSQP from PyPI: tests/qp_dump.c
 # writes problems and both solvers' answers, tests/qp_reference.py solves them again
 # (tests/qp_reference.sh; tools/pyenv.sh makes the virtual environment under build/ with pip).
