@@ -333,7 +333,7 @@ static void test_outputs_of_a_shard(void **state)
     for (int complete = 0; complete < 2; complete++) {
         eilc_atomic_file traj;
         assert_int_equal(eilc_atomic_open(&traj, path_in(fx->dir, "t.csv"), &fx->err), EILC_OK);
-        fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
+        fputs("case,iteration,t,time_s,r,u,z,z_hat,var_z\n", traj.f);
         assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &shard, path_in(fx->dir, "s.eff.yaml"),
                                                   &traj, complete, NULL, &fx->err),
                          EILC_OK);
@@ -710,7 +710,8 @@ static void test_traces_joined_in_case_order(void **state)
     fixture *fx = *state;
     double r[3] = {1, 2, 3}, u[3] = {0.5, 0.25, 1.0 / 3.0}, z[3] = {0.1, 0.2, 0.3},
            zh[3] = {0.11, 0.21, 0.31}, S[3] = {1e-4, 2e-4, 3e-4};
-    eilc_trace tr = {.N = 3, .nu = 1, .nz = 1, .r = r, .u = u, .z = z, .zhat = zh, .Sigma = S};
+    eilc_trace tr = {.N = 3, .nu = 1, .nz = 1, .Ts = 0.25, .r = r, .u = u, .z = z, .zhat = zh,
+                     .Sigma = S};
     eilc_batch_traces t;
     assert_int_equal(eilc_batch_traces_open(&t, &fx->cfg, &fx->err), EILC_OK);
     const int order[][2] = {{1, 0}, {0, 0}, {1, 1}, {1, 2}, {0, 1}, {0, 2}}; /* (case, k) */
@@ -729,7 +730,8 @@ static void test_traces_joined_in_case_order(void **state)
     fclose(f);
     fclose(g);
     assert_string_equal(joined, want);
-    assert_memory_equal(joined, "kf,0,0,1,0.5,", 13);
+    assert_memory_equal(joined, "kf,0,0,0,1,0.5,", 15);
+    assert_non_null(strstr(joined, "\nkf,0,2,0.5,3,")); /* time_s = t Ts */
     free(joined);
     free(want);
     eilc_batch_traces_close(&t);

@@ -231,7 +231,8 @@ static void test_trajectories_file_mimo(void **state)
     snprintf(p, sizeof p, "%s/traj.csv", dir);
     char *t = tu_read_file(p);
     assert_non_null(t);
-    const char *head = "case,iteration,t,r1,r2,u1,u2,z1,z2,z_hat1,z_hat2,var_z1,var_z2\n";
+    const char *head =
+        "case,iteration,t,time_s,r1,r2,u1,u2,z1,z2,z_hat1,z_hat2,var_z1,var_z2\n";
     assert_memory_equal(t, head, strlen(head));
     int lines = 0;
     for (char *q = t; *q; q++)
@@ -240,10 +241,11 @@ static void test_trajectories_file_mimo(void **state)
     char *row = strchr(t, '\n') + 1;
     *strchr(row, '\n') = '\0';
     char *f[16];
-    assert_int_equal(tu_split_csv(row, f, 16), 13);
-    assert_close(strtod(f[3], NULL), 1.0 / 6.25e6, 1e-15);  /* amplitude 1 */
-    assert_close(strtod(f[4], NULL), -0.5 / 6.25e6, 1e-15); /* amplitude -0.5 */
-    assert_true(strtod(f[11], NULL) > 0.0);                 /* Sigma_e(0) diagonal */
+    assert_int_equal(tu_split_csv(row, f, 16), 14);
+    assert_string_equal(f[3], "0");                         /* time_s of t = 0 */
+    assert_close(strtod(f[4], NULL), 1.0 / 6.25e6, 1e-15);  /* amplitude 1 */
+    assert_close(strtod(f[5], NULL), -0.5 / 6.25e6, 1e-15); /* amplitude -0.5 */
+    assert_true(strtod(f[12], NULL) > 0.0);                 /* Sigma_e(0) diagonal */
     free(t);
 }
 
@@ -261,7 +263,7 @@ static void test_trajectories_file(void **state)
     snprintf(p, sizeof p, "%s/traj.csv", dir);
     char *t = tu_read_file(p);
     assert_non_null(t);
-    assert_memory_equal(t, "case,iteration,t,r,u,z,z_hat,var_z\n", 35);
+    assert_memory_equal(t, "case,iteration,t,time_s,r,u,z,z_hat,var_z\n", 42);
     int lines = 0;
     for (char *q = t; *q; q++)
         lines += *q == '\n';
@@ -269,15 +271,22 @@ static void test_trajectories_file(void **state)
     /* first data row: case Test 1, k 0, t 0, r(0) = 0.25/1e8, u = 0, z = 0 (plant at rest),
      * z_hat(0|0) pulled from the initial 0.005 towards 0 */
     char *row = strchr(t, '\n') + 1;
-    char *f[8];
+    char *f[10];
     char *end = strchr(row, '\n');
+    /* the row of t = 149: time_s = 149 Ts (Ts = 1 ms), the product as a log's t column */
+    char *row149 = strstr(t, "\nTest 1,0,149,");
+    assert_non_null(row149);
+    char want[64];
+    snprintf(want, sizeof want, "\nTest 1,0,149,%.17g,", 149.0 * 0.001);
+    assert_memory_equal(row149, want, strlen(want));
     *end = '\0';
-    assert_int_equal(tu_split_csv(row, f, 8), 8);
+    assert_int_equal(tu_split_csv(row, f, 10), 9);
     assert_string_equal(f[0], "Test 1");
-    assert_close(strtod(f[3], NULL), 0.25e-8, 1e-15);
-    assert_true(strtod(f[4], NULL) == 0.0);
+    assert_string_equal(f[3], "0");
+    assert_close(strtod(f[4], NULL), 0.25e-8, 1e-15);
     assert_true(strtod(f[5], NULL) == 0.0);
-    double zh = strtod(f[6], NULL), var = strtod(f[7], NULL);
+    assert_true(strtod(f[6], NULL) == 0.0);
+    double zh = strtod(f[7], NULL), var = strtod(f[8], NULL);
     assert_true(zh > 0.0 && zh < 0.005);
     assert_true(var > 0.0 && var < 1e-4);
     free(t);

@@ -365,14 +365,14 @@ static void test_pf_traces(void **state)
     snprintf(path, sizeof path, "%s/tr.csv", dir);
     char *text = tu_read_file(path);
     assert_non_null(text);
-    const char *head = "case,iteration,t,r,u,z,z_hat,var_z,ess_mean,resamplings\n";
+    const char *head = "case,iteration,t,time_s,r,u,z,z_hat,var_z,ess_mean,resamplings\n";
     assert_true(strncmp(text, head, strlen(head)) == 0);
     long rows = 0;
     for (char *line = strtok(text + strlen(head), "\n"); line; line = strtok(NULL, "\n")) {
         char *f[12];
-        assert_int_equal(tu_split_csv(line, f, 12), 10);
-        const double ess = strtod(f[8], NULL);
-        const long nres = strtol(f[9], NULL, 10);
+        assert_int_equal(tu_split_csv(line, f, 12), 11);
+        const double ess = strtod(f[9], NULL);
+        const long nres = strtol(f[10], NULL, 10);
         assert_true(ess >= 1.0 && ess <= 200.0);
         assert_true(nres >= 0 && nres <= 200);
         rows++;

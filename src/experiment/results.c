@@ -357,7 +357,7 @@ size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held)
 
 void eilc_trace_write_header(FILE *f, const char *columns)
 {
-    fprintf(f, "case,iteration,t%s\n", columns);
+    fprintf(f, "case,iteration,t,time_s%s\n", columns);
 }
 
 void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *tr)
@@ -366,7 +366,7 @@ void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *
     for (long t = 0; t < tr->N; t++) {
         const size_t tz = (size_t)t * (size_t)nz;
         eilc_csv_write_field(f, case_name);
-        fprintf(f, ",%ld,%ld", k, t);
+        fprintf(f, ",%ld,%ld,%.17g", k, t, (double)t * tr->Ts); /* time_s as a log's t */
         for (int i = 0; i < nz; i++)
             fprintf(f, ",%.17g", tr->r[tz + (size_t)i]);
         for (int i = 0; i < nu; i++)

@@ -119,6 +119,7 @@ size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held);
 typedef struct {
     long N;
     int nu, nz;
+    double Ts;           ///< the sample time [s]: sample t is at time t Ts (the column time_s)
     const double *r;     ///< N nz
     const double *u;     ///< N nu, the input the trial was run with
     const double *z;     ///< N nz, the true controlled output
@@ -130,11 +131,12 @@ typedef struct {
     long resamplings;    ///< its resamplings in the trial
 } eilc_trace;
 
-/** The traces file's header: `case,iteration,t`, then `columns` (the plant's names of r, u, z,
- *  z_hat, var_z, e.g. ",r,u,z,z_hat,var_z"), then a newline. */
+/** The traces file's header: `case,iteration,t,time_s` (t the sample index, time_s = t Ts the
+ *  time in seconds, as a log's t column), then `columns` (the plant's names of r, u, z, z_hat,
+ *  var_z, e.g. ",r,u,z,z_hat,var_z"), then a newline. */
 void eilc_trace_write_header(FILE *f, const char *columns);
 
-/** One row per sample: case name, k, t, r, u, z, z_hat and the diagonal of Sigma_e(t). */
+/** One row per sample: case name, k, t, t Ts, r, u, z, z_hat and the diagonal of Sigma_e(t). */
 void eilc_trace_write(FILE *f, const char *case_name, long k, const eilc_trace *tr);
 
 #endif

@@ -43,9 +43,10 @@ for M in 0 1; do
         [ "$want" = "$got_rho,$got_est" ] ||
             fail "run $M, k = $k: eilc run: $want; offline loop: $got_rho,$got_est"
         if [ "$M" -eq 0 ] && [ "$k" -ge 1 ]; then
-            # the u column of the traces (after case,iteration,t,r) and of u_k.csv
-            awk -F, -v c="$case" -v k="$k" '$1 == c && $2 == k {print $5}' "$dir/traj.csv" > "$dir/u_run.txt"
-            awk -F, 'NR > 1 {print $2}' "$dir/u$k.csv" > "$dir/u_loop.txt"
+            # the time and u columns of the traces (case,iteration,t,time_s,r,u...) and t, u of
+            # u_k.csv: the traces' time_s is the logs' t, byte for byte
+            awk -F, -v c="$case" -v k="$k" '$1 == c && $2 == k {print $4 "," $6}' "$dir/traj.csv" > "$dir/u_run.txt"
+            awk -F, 'NR > 1 {print $1 "," $2}' "$dir/u$k.csv" > "$dir/u_loop.txt"
             [ -s "$dir/u_run.txt" ] || fail "no traces of iteration $k"
             cmp -s "$dir/u_run.txt" "$dir/u_loop.txt" || fail "u_$k differs from eilc run's"
         fi

@@ -124,16 +124,16 @@ smoother)
     fail "two-link ekf"
   "$eilc" run "$src/configs/plugins/two_link.yaml" "${tl[@]}" -o s.csv --set output.trajectories=ts.csv \
     --set estimator.smoother=rts || fail "two-link ekf + rts"
-  [ "$(head -1 ts.csv)" = "case,iteration,t,r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2" ] ||
+  [ "$(head -1 ts.csv)" = "case,iteration,t,time_s,r_q1,r_q2,u_q1,u_q2,z_q1,z_q2,z_hat_q1,z_hat_q2,var_q1,var_q2" ] ||
     fail "traces header: $(head -1 ts.csv)"
-  # iteration 0 of the first case: fields 8-9 z, 10-11 z_hat, 12-13 var (the filter's), +13 the smoother's
+  # iteration 0 of the first case: fields 9-10 z, 11-12 z_hat, 13-14 var (the filter's), +14 the smoother's
   c1=$(awk -F, 'NR == 2 {print $1}' tf.csv)
   if r=$(paste -d, <(awk -F, -v c="$c1" '$1 == c && $2 == 0' tf.csv) <(awk -F, -v c="$c1" '$1 == c && $2 == 0' ts.csv) |
     awk -F, '
-      { n++; for (i = 12; i <= 13; i++) if ($(i + 13) > $i * (1 + 1e-12)) bad++
-        ef += ($8 - $10)^2 + ($9 - $11)^2; es += ($21 - $23)^2 + ($22 - $24)^2
-        if (n == 1) { v0f = $12; v0s = $25 }
-        lf1 = $12; ls1 = $25; lf2 = $13; ls2 = $26 }
+      { n++; for (i = 13; i <= 14; i++) if ($(i + 14) > $i * (1 + 1e-12)) bad++
+        ef += ($9 - $11)^2 + ($10 - $12)^2; es += ($23 - $25)^2 + ($24 - $26)^2
+        if (n == 1) { v0f = $13; v0s = $27 }
+        lf1 = $13; ls1 = $27; lf2 = $14; ls2 = $28 }
       END {
         d1 = lf1 - ls1; if (d1 < 0) d1 = -d1; d2 = lf2 - ls2; if (d2 < 0) d2 = -d2
         printf "%d samples: smoothed > filtered at %d; t = N-1: %.3g, %.3g relative; t = 0: var_q1 %.3g -> %.3g; squared error %.3g -> %.3g\n",
@@ -149,7 +149,7 @@ runs)
   "$eilc" run "$cfg" "${pend[@]}" --runs 20 --jobs 2 -o j2.csv || fail "jobs 2"
   cmp -s j1.csv j2.csv && ok "pendulum: --jobs 1 and 2 byte-identical" || fail "--jobs 1 vs 2 differ"
   "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o tr.csv --set output.trajectories=traces.csv || fail "traces"
-  [ "$(head -1 traces.csv)" = "case,iteration,t,r_theta,u_theta,z_theta,z_hat_theta,var_theta" ] &&
+  [ "$(head -1 traces.csv)" = "case,iteration,t,time_s,r_theta,u_theta,z_theta,z_hat_theta,var_theta" ] &&
     ok "traces columns named after the plugin's output" || fail "traces header: $(head -1 traces.csv)"
   "$eilc" run "$cfg" "${pend[@]}" --runs 0:5 --of 20 -o s0.csv || fail "shard 0"
   "$eilc" run "$cfg" "${pend[@]}" --runs 5:20 --of 20 -o s1.csv --jobs 2 || fail "shard 1"
