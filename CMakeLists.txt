@@ -175,7 +175,8 @@ foreach(cfg ${EILC_PLUGIN_CONFIGS})
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${cfg})
   install(FILES ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} DESTINATION ${EILC_SHARE}/configs/plugins)
 endforeach()
-install(PROGRAMS tools/plot_rho.py tools/plot_frequency.py tools/summary.py tools/python.sh
+install(PROGRAMS tools/plot_rho.py tools/plot_traces.py tools/plot_frequency.py tools/summary.py
+                 tools/python.sh
         DESTINATION ${EILC_SHARE}/tools)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 file(GLOB EILC_DOCS ${PROJECT_SOURCE_DIR}/docs/*.md)

@@ -37,6 +37,11 @@ add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install.s
                                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_tree PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# The scripts in tools/ on short runs' outputs, with the Python tools/python.sh picks
+# (tests/tools/run.sh; exit 77, skipped, when no Python has numpy, PyYAML and matplotlib).
+add_test(NAME tool_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run.sh test_plots.py $<TARGET_FILE:eilc>)
+set_tests_properties(tool_plots PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" SKIP_RETURN_CODE 77)
+
 # The constrained ILC update (issue 20) against Clarabel and OSQP from PyPI: tests/qp_dump.c
 # writes problems and both solvers' answers, tests/qp_reference.py solves them again
 # (tests/qp_reference.sh; tools/pyenv.sh makes the virtual environment under build/ with pip).
