@@ -176,7 +176,7 @@ foreach(cfg ${EILC_PLUGIN_CONFIGS})
   install(FILES ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} DESTINATION ${EILC_SHARE}/configs/plugins)
 endforeach()
 install(PROGRAMS tools/plot_rho.py tools/plot_traces.py tools/plot_frequency.py tools/summary.py
-                 tools/python.sh
+                 tools/compare.py tools/python.sh
         DESTINATION ${EILC_SHARE}/tools)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 file(GLOB EILC_DOCS ${PROJECT_SOURCE_DIR}/docs/*.md)

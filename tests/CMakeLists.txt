@@ -41,6 +41,8 @@ set_tests_properties(install_tree PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1
 # (tests/tools/run.sh; exit 77, skipped, when no Python has numpy, PyYAML and matplotlib).
 add_test(NAME tool_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run.sh test_plots.py $<TARGET_FILE:eilc>)
 set_tests_properties(tool_plots PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" SKIP_RETURN_CODE 77)
+add_test(NAME tool_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run.sh test_tables.py $<TARGET_FILE:eilc>)
+set_tests_properties(tool_tables PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" SKIP_RETURN_CODE 77)
 
 # The constrained ILC update (issue 20) against Clarabel and OSQP from PyPI: tests/qp_dump.c
 # writes problems and both solvers' answers, tests/qp_reference.py solves them again

@@ -23,7 +23,8 @@ ok() { echo "ok: $*"; }
 "$cmake" --install "$build" --prefix "$P" >"$tmp/install.log" || { cat "$tmp/install.log" >&2; fail "cmake --install"; }
 for f in bin/eilc include/eilc/plugin.h include/eilc/error.h include/eilc/eilc.h \
          share/man/man1/eilc.1 share/eilc/configs/paper.yaml share/eilc/configs/plugins/pendulum.yaml \
-         share/eilc/examples/plugins/pendulum.c share/eilc/tools/plot_rho.py share/doc/eilc/README.md \
+         share/eilc/examples/plugins/pendulum.c share/eilc/tools/plot_rho.py share/eilc/tools/compare.py \
+         share/eilc/tools/summary.py share/doc/eilc/README.md \
          share/doc/eilc/docs/usage.md; do
   [ -f "$P/$f" ] || fail "$f is not installed"
 done

@@ -20,7 +20,6 @@ import os
 import struct
 import subprocess
 import sys
-import tempfile
 import unittest
 
 import yaml
@@ -29,6 +28,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SRC = os.path.dirname(os.path.dirname(HERE))
 TOOLS = os.path.join(SRC, "tools")
 sys.path.insert(0, TOOLS)
+import harness  # noqa: E402
 import plot_rho  # noqa: E402
 import plot_traces  # noqa: E402
 
@@ -224,9 +224,4 @@ class PlotRho(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    EILC = os.path.abspath(sys.argv.pop(1))
-    TMP = tempfile.TemporaryDirectory(prefix="eilc-test-plots-")
-    try:
-        unittest.main(verbosity=2)
-    finally:
-        TMP.cleanup()
+    harness.main("eilc-test-plots-")
