@@ -1,10 +1,17 @@
+/* nftw (XSI) */
+#define _XOPEN_SOURCE 700
+
 #include "testutil.h"
 
+#include <errno.h>
+#include <ftw.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 static char slots[8][4096];
 static int next_slot;
@@ -16,13 +23,54 @@ static char *slot(void)
     return s;
 }
 
+/* The temporary folders of this test program: one root per process ($TMPDIR/eilc-test-XXXXXX),
+ * made on the first call, each folder of tu_temp_dir inside it, and the whole tree removed when
+ * the program exits (by the process that made it: a forked child that exits leaves it). */
+static char temp_root[2048];
+static pid_t temp_root_pid;
+
+/* a folder a test left read-only (test_reliability's unwritable output folder) can be emptied */
+static int open_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)ftw;
+    if (flag == FTW_D)
+        chmod(path, (st->st_mode & 07777) | S_IRWXU);
+    return 0;
+}
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw)
+{
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    if (remove(path) != 0)
+        fprintf(stderr, "testutil: cannot remove %s: %s\n", path, strerror(errno));
+    return 0; /* go on with the rest */
+}
+
+static void remove_temp_root(void)
+{
+    if (temp_root[0] && getpid() == temp_root_pid) {
+        nftw(temp_root, open_entry, 16, FTW_PHYS);
+        nftw(temp_root, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
+        temp_root[0] = '\0';
+    }
+}
+
 const char *tu_temp_dir(void)
 {
+    if (!temp_root[0]) {
+        const char *base = getenv("TMPDIR");
+        snprintf(temp_root, sizeof temp_root, "%s/eilc-test-XXXXXX", base && *base ? base : "/tmp");
+        if (!mkdtemp(temp_root))
+            fail_msg("mkdtemp %s failed: %s", temp_root, strerror(errno));
+        temp_root_pid = getpid();
+        atexit(remove_temp_root);
+    }
     char *s = slot();
-    const char *base = getenv("TMPDIR");
-    snprintf(s, 4096, "%s/eilc-test-XXXXXX", base && *base ? base : "/tmp");
+    snprintf(s, 4096, "%s/d-XXXXXX", temp_root);
     if (!mkdtemp(s))
-        fail_msg("mkdtemp failed");
+        fail_msg("mkdtemp %s failed: %s", s, strerror(errno));
     return s;
 }
 

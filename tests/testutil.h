@@ -12,7 +12,9 @@
  *  per call slot: copy it if you need more than 8 at once). */
 const char *tu_write_temp(const char *name, const char *text);
 
-/** A fresh temporary directory (created, path returned in a static buffer slot). */
+/** A fresh temporary directory (created, path returned in a static buffer slot), inside the
+ *  program's own root under $TMPDIR (or /tmp), which is removed with everything in it when the
+ *  program exits. */
 const char *tu_temp_dir(void);
 
 /** Run a shell command; capture stdout+stderr (merged) into out (NUL-terminated, truncated to
