@@ -5,7 +5,9 @@
  *        option only through this table (eilc_cli_parse), `eilc COMMAND --help` and `eilc help
  *        COMMAND` print it (eilc_cli_print_help), and the man page eilc.1 is written from it at
  *        build time (eilc_cli_write_man, by mkman.c). Adding an option is one row of the table
- *        (and the field it fills in the command's arguments below).
+ *        (with its one-line meaning), the field it fills in the command's arguments below, and
+ *        its mention in the command's synopsis: test_help fails on a row without help, a row
+ *        the synopsis does not show, or an option compared with outside the table.
  *
  * Front-end code: it prints the usage messages on stderr and the help on the stream given.
  */
