@@ -36,7 +36,7 @@ find_package(Threads REQUIRED)
 # main. Private headers are named by their wing ("plants/plant.h"); include/eilc/ holds the
 # public ones.
 file(GLOB_RECURSE EILC_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.c)
-list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c)
+list(REMOVE_ITEM EILC_SOURCES ${PROJECT_SOURCE_DIR}/src/cli/cli.c ${PROJECT_SOURCE_DIR}/src/cli/mkman.c)
 add_library(eilc_core STATIC ${EILC_SOURCES})
 # PUBLIC: include/ alone (what a program linking the library sees); the modules' own headers
 # are private, named by their wing from src/.
@@ -56,6 +56,18 @@ target_link_libraries(eilc PRIVATE eilc_core)
 # (src/cli/crash.c: one inside a plugin is a failure with a message, not an exit).
 set(EILC_EXPORTS "LINKER:--dynamic-list=${PROJECT_SOURCE_DIR}/src/cli/crash.exports")
 target_link_options(eilc PRIVATE ${EILC_EXPORTS})
+
+# The man page eilc.1, written at build time from the table of commands and options that the
+# parsers and `eilc COMMAND --help` use (src/cli/commands.c): one text.
+add_executable(eilc_mkman src/cli/mkman.c src/cli/commands.c)
+target_compile_options(eilc_mkman PRIVATE ${EILC_WARNINGS})
+target_include_directories(eilc_mkman PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+target_compile_definitions(eilc_mkman PRIVATE EILC_VERSION="${PROJECT_VERSION}")
+target_link_libraries(eilc_mkman PRIVATE m)
+set(EILC_MAN_PAGE ${CMAKE_BINARY_DIR}/eilc.1)
+add_custom_command(OUTPUT ${EILC_MAN_PAGE} COMMAND eilc_mkman ${EILC_MAN_PAGE} DEPENDS eilc_mkman
+                   COMMENT "Writing the man page eilc.1")
+add_custom_target(eilc_man ALL DEPENDS ${EILC_MAN_PAGE})
 
 # eilc with fault injection (tests/fault/fault.c, issue 15): GNU ld diverts eilc's own calls that
 # allocate, write, rename and sync to the shim; tests/fault/sweep.sh fails each of them in turn.
@@ -107,3 +119,69 @@ endfunction()
 foreach(p flexible_joint pendulum two_link_flexible)
   eilc_plugin(${p} ${PROJECT_SOURCE_DIR}/examples/plugins/${p}.c ${CMAKE_BINARY_DIR}/examples/plugins)
 endforeach()
+
+# ---- install: cmake --install build --prefix P ------------------------------------------------
+# bin/eilc; the public headers and the library of the public API (libeilc.a: eilc.h's functions,
+# what tests/api/public_api.c links) with a pkg-config file eilc.pc (Cflags: a plugin needs only
+# the header; Libs: the library and what it links); the man page; the example plugins (sources
+# under share/eilc/examples/plugins, built under lib/eilc/plugins) and the example
+# configurations under share/eilc/configs, whose plugin configurations name the installed
+# libraries (relative to their folder, so the tree can move); the plotting and summary scripts
+# under share/eilc/tools; the manual under share/doc/eilc. tests/install/install.sh checks it.
+include(GNUInstallDirs)
+set_target_properties(eilc_core PROPERTIES OUTPUT_NAME eilc)
+install(TARGETS eilc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS eilc_core ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/eilc/plugin.h include/eilc/error.h include/eilc/eilc.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/eilc)
+install(FILES ${EILC_MAN_PAGE} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# eilc.pc: the prefix from the file's own folder; the libraries libeilc.a needs, as the build
+# found them (-L only outside the linker's own folders)
+file(RELATIVE_PATH EILC_PC_UP /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)
+string(REGEX REPLACE "/$" "" EILC_PC_UP "${EILC_PC_UP}")
+set(EILC_PC_LIBS "")
+foreach(lib ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY})
+  get_filename_component(dir ${lib} DIRECTORY)
+  get_filename_component(name ${lib} NAME_WE)
+  string(REGEX REPLACE "^lib" "" name ${name})
+  list(FIND CMAKE_C_IMPLICIT_LINK_DIRECTORIES ${dir} implicit)
+  if(implicit LESS 0)
+    string(APPEND EILC_PC_LIBS " -L${dir}")
+  endif()
+  string(APPEND EILC_PC_LIBS " -l${name}")
+endforeach()
+string(REPLACE ";" " " yaml_ldflags "${YAML_LDFLAGS}")
+string(APPEND EILC_PC_LIBS " ${yaml_ldflags}")
+if(CMAKE_DL_LIBS)
+  string(APPEND EILC_PC_LIBS " -l${CMAKE_DL_LIBS}")
+endif()
+string(APPEND EILC_PC_LIBS " -pthread -lm")
+configure_file(${PROJECT_SOURCE_DIR}/eilc.pc.in ${CMAKE_BINARY_DIR}/eilc.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/eilc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# the example plugins and configurations
+set(EILC_SHARE ${CMAKE_INSTALL_DATADIR}/eilc)
+install(TARGETS flexible_joint pendulum two_link_flexible
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/eilc/plugins)
+file(GLOB EILC_EXAMPLE_PLUGINS ${PROJECT_SOURCE_DIR}/examples/plugins/*.c)
+install(FILES ${EILC_EXAMPLE_PLUGINS} DESTINATION ${EILC_SHARE}/examples/plugins)
+file(GLOB EILC_EXAMPLE_CONFIGS ${PROJECT_SOURCE_DIR}/configs/*.yaml)
+install(FILES ${EILC_EXAMPLE_CONFIGS} DESTINATION ${EILC_SHARE}/configs)
+file(RELATIVE_PATH EILC_PLUGIN_REL /p/${EILC_SHARE}/configs/plugins /p/${CMAKE_INSTALL_LIBDIR}/eilc/plugins)
+file(GLOB EILC_PLUGIN_CONFIGS ${PROJECT_SOURCE_DIR}/configs/plugins/*.yaml)
+foreach(cfg ${EILC_PLUGIN_CONFIGS})
+  get_filename_component(name ${cfg} NAME)
+  file(READ ${cfg} text)
+  string(REGEX REPLACE "library: [^\n]*/(lib[A-Za-z0-9_]+\\.so)" "library: ${EILC_PLUGIN_REL}/\\1" text "${text}")
+  string(REPLACE "# The library is the one CMake builds in build/" "# The library is the one installed in ${CMAKE_INSTALL_LIBDIR}/eilc/plugins/" text "${text}")
+  file(WRITE ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} "${text}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${cfg})
+  install(FILES ${CMAKE_BINARY_DIR}/share/configs/plugins/${name} DESTINATION ${EILC_SHARE}/configs/plugins)
+endforeach()
+install(PROGRAMS tools/plot_rho.py tools/plot_traces.py tools/plot_frequency.py tools/summary.py
+                 tools/compare.py tools/python.sh
+        DESTINATION ${EILC_SHARE}/tools)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+file(GLOB EILC_DOCS ${PROJECT_SOURCE_DIR}/docs/*.md)
+install(FILES ${EILC_DOCS} DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)

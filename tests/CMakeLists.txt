@@ -18,6 +18,10 @@ foreach(src ${EILC_TEST_SOURCES})
   set_tests_properties(${name} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
 
+# the help and the man page against the table of commands (src/cli/commands.c)
+target_compile_definitions(test_help PRIVATE EILC_MAN_PAGE="${EILC_MAN_PAGE}")
+add_dependencies(test_help eilc_man eilc)
+
 # The public API (include/eilc/eilc.h) as an outsider builds against it: include/ alone on the
 # include path, and its numbers against eilc run's CSV (tests/api/).
 add_executable(public_api ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.c)
@@ -26,6 +30,19 @@ target_compile_options(public_api PRIVATE -Wall -Wextra $<$<BOOL:${EILC_WERROR}>
 add_test(NAME public_api COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/api/public_api.sh $<TARGET_FILE:eilc>
                                  $<TARGET_FILE:public_api> ${PROJECT_SOURCE_DIR}/configs/paper.yaml)
 set_tests_properties(public_api PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# The install tree (issue 22): cmake --install into a temporary prefix, a plugin built out of the
+# tree through pkg-config, the installed eilc on it, the public API linked by pkg-config --libs.
+add_test(NAME install_tree COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install.sh ${CMAKE_COMMAND}
+                                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_tree PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# The scripts in tools/ on short runs' outputs, with the Python tools/python.sh picks
+# (tests/tools/run.sh; exit 77, skipped, when no Python has numpy, PyYAML and matplotlib).
+add_test(NAME tool_plots COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run.sh test_plots.py $<TARGET_FILE:eilc>)
+set_tests_properties(tool_plots PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" SKIP_RETURN_CODE 77)
+add_test(NAME tool_tables COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/run.sh test_tables.py $<TARGET_FILE:eilc>)
+set_tests_properties(tool_tables PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1" SKIP_RETURN_CODE 77)
 
 # The constrained ILC update (issue 20) against Clarabel and OSQP from PyPI: tests/qp_dump.c
 # writes problems and both solvers' answers, tests/qp_reference.py solves them again

@@ -333,7 +333,7 @@ static void test_outputs_of_a_shard(void **state)
     for (int complete = 0; complete < 2; complete++) {
         eilc_atomic_file traj;
         assert_int_equal(eilc_atomic_open(&traj, path_in(fx->dir, "t.csv"), &fx->err), EILC_OK);
-        fputs("case,iteration,t,r,u,z,z_hat,var_z\n", traj.f);
+        fputs("case,iteration,t,time_s,r,u,z,z_hat,var_z\n", traj.f);
         assert_int_equal(eilc_batch_write_outputs(&fx->cfg, &shard, path_in(fx->dir, "s.eff.yaml"),
                                                   &traj, complete, NULL, &fx->err),
                          EILC_OK);
@@ -446,7 +446,7 @@ static void test_resume_equals_uninterrupted(void **state)
     notes said = {""};
     eilc_batch_settings again = {.jobs = 2, .resume = true, .note = take_note, .note_ctx = &said};
     eilc_batch *b = open_batch(fx, prep, "part.csv", &again);
-    assert_string_equal(said.text, "--resume: 3 of 6 runs already complete\n");
+    assert_string_equal(said.text, "--resume: 3 of 6 case-runs already complete\n");
     assert_int_equal(eilc_results_missing(eilc_batch_results(b)), 3);
     run_and_finish(fx, b);
     same_table(want, eilc_batch_results(b));
@@ -466,7 +466,7 @@ static void test_resume_equals_uninterrupted(void **state)
     eilc_batch_free(b);
     said.text[0] = '\0';
     eilc_batch *done = open_batch(fx, prep, "part.csv", &again);
-    assert_string_equal(said.text, "--resume: 6 of 6 runs already complete\n");
+    assert_string_equal(said.text, "--resume: 6 of 6 case-runs already complete\n");
     run_and_finish(fx, done);
     assert_int_equal(eilc_batch_summarize(done).computed, 0);
     eilc_batch_free(done);
@@ -560,18 +560,26 @@ static void test_resume_refuses_another_configuration(void **state)
         eilc_error_clear(&fx->err);
         assert_int_equal(eilc_batch_open(&b, prep, &set, &fx->err), EILC_ERR_CONFIG);
         assert_null(b);
-        char want[8192];
+        char want[16384];
         if (i == 0)
             snprintf(want, sizeof want,
                      "cannot resume: %s was written for another configuration (hash %016" PRIx64
                      ", this one is %016" PRIx64 ")",
                      path_in(fx->dir, "x.csv.partial"), ho, h);
-        else
+        else { /* the key that makes it another (the seed), and how to continue it */
+            char csv[512], eff[512], copy[512];
+            snprintf(csv, sizeof csv, "%s", path_in(fx->dir, "y.csv"));
+            snprintf(eff, sizeof eff, "%s", path_in(fx->dir, "y.effective.yaml"));
+            snprintf(copy, sizeof copy, "%s", path_in(fx->dir, "y.resume.yaml"));
             snprintf(want, sizeof want,
                      "cannot resume: %s belongs to another configuration (%s: hash %016" PRIx64
-                     ", this one is %016" PRIx64 "); choose another -o, or run without --resume "
-                     "to replace it",
-                     path_in(fx->dir, "y.csv"), path_in(fx->dir, "y.effective.yaml"), ho, h);
+                     ", this one is %016" PRIx64 "); the keys that differ:\n"
+                     "  montecarlo.seed: 2 in %s, 1 now\n"
+                     "to continue %s with the configuration it was computed with, run a copy of "
+                     "its effective file: cp %s %s && eilc run %s -o %s --resume\n"
+                     "or choose another -o, or run without --resume to replace it",
+                     csv, eff, ho, h, eff, csv, eff, copy, copy, csv);
+        }
         assert_string_equal(eilc_error_text(&fx->err), want);
     }
     tu_run(after, sizeof after, "cd '%s' && ls -l --time-style=full-iso", fx->dir);
@@ -702,7 +710,8 @@ static void test_traces_joined_in_case_order(void **state)
     fixture *fx = *state;
     double r[3] = {1, 2, 3}, u[3] = {0.5, 0.25, 1.0 / 3.0}, z[3] = {0.1, 0.2, 0.3},
            zh[3] = {0.11, 0.21, 0.31}, S[3] = {1e-4, 2e-4, 3e-4};
-    eilc_trace tr = {.N = 3, .nu = 1, .nz = 1, .r = r, .u = u, .z = z, .zhat = zh, .Sigma = S};
+    eilc_trace tr = {.N = 3, .nu = 1, .nz = 1, .Ts = 0.25, .r = r, .u = u, .z = z, .zhat = zh,
+                     .Sigma = S};
     eilc_batch_traces t;
     assert_int_equal(eilc_batch_traces_open(&t, &fx->cfg, &fx->err), EILC_OK);
     const int order[][2] = {{1, 0}, {0, 0}, {1, 1}, {1, 2}, {0, 1}, {0, 2}}; /* (case, k) */
@@ -721,7 +730,8 @@ static void test_traces_joined_in_case_order(void **state)
     fclose(f);
     fclose(g);
     assert_string_equal(joined, want);
-    assert_memory_equal(joined, "kf,0,0,1,0.5,", 13);
+    assert_memory_equal(joined, "kf,0,0,0,1,0.5,", 15);
+    assert_non_null(strstr(joined, "\nkf,0,2,0.5,3,")); /* time_s = t Ts */
     free(joined);
     free(want);
     eilc_batch_traces_close(&t);

@@ -8,6 +8,7 @@
 #include "testutil.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -248,7 +249,8 @@ static void test_trajectories_file_mimo(void **state)
     snprintf(p, sizeof p, "%s/traj.csv", dir);
     char *t = tu_read_file(p);
     assert_non_null(t);
-    const char *head = "case,iteration,t,r1,r2,u1,u2,z1,z2,z_hat1,z_hat2,var_z1,var_z2\n";
+    const char *head =
+        "case,iteration,t,time_s,r1,r2,u1,u2,z1,z2,z_hat1,z_hat2,var_z1,var_z2\n";
     assert_memory_equal(t, head, strlen(head));
     int lines = 0;
     for (char *q = t; *q; q++)
@@ -257,10 +259,11 @@ static void test_trajectories_file_mimo(void **state)
     char *row = strchr(t, '\n') + 1;
     *strchr(row, '\n') = '\0';
     char *f[16];
-    assert_int_equal(tu_split_csv(row, f, 16), 13);
-    assert_close(strtod(f[3], NULL), 1.0 / 6.25e6, 1e-15);  /* amplitude 1 */
-    assert_close(strtod(f[4], NULL), -0.5 / 6.25e6, 1e-15); /* amplitude -0.5 */
-    assert_true(strtod(f[11], NULL) > 0.0);                 /* Sigma_e(0) diagonal */
+    assert_int_equal(tu_split_csv(row, f, 16), 14);
+    assert_string_equal(f[3], "0");                         /* time_s of t = 0 */
+    assert_close(strtod(f[4], NULL), 1.0 / 6.25e6, 1e-15);  /* amplitude 1 */
+    assert_close(strtod(f[5], NULL), -0.5 / 6.25e6, 1e-15); /* amplitude -0.5 */
+    assert_true(strtod(f[12], NULL) > 0.0);                 /* Sigma_e(0) diagonal */
     free(t);
 }
 
@@ -278,7 +281,7 @@ static void test_trajectories_file(void **state)
     snprintf(p, sizeof p, "%s/traj.csv", dir);
     char *t = tu_read_file(p);
     assert_non_null(t);
-    assert_memory_equal(t, "case,iteration,t,r,u,z,z_hat,var_z\n", 35);
+    assert_memory_equal(t, "case,iteration,t,time_s,r,u,z,z_hat,var_z\n", 42);
     int lines = 0;
     for (char *q = t; *q; q++)
         lines += *q == '\n';
@@ -286,15 +289,22 @@ static void test_trajectories_file(void **state)
     /* first data row: case Test 1, k 0, t 0, r(0) = 0.25/1e8, u = 0, z = 0 (plant at rest),
      * z_hat(0|0) pulled from the initial 0.005 towards 0 */
     char *row = strchr(t, '\n') + 1;
-    char *f[8];
+    char *f[10];
     char *end = strchr(row, '\n');
+    /* the row of t = 149: time_s = 149 Ts (Ts = 1 ms), the product as a log's t column */
+    char *row149 = strstr(t, "\nTest 1,0,149,");
+    assert_non_null(row149);
+    char want[64];
+    snprintf(want, sizeof want, "\nTest 1,0,149,%.17g,", 149.0 * 0.001);
+    assert_memory_equal(row149, want, strlen(want));
     *end = '\0';
-    assert_int_equal(tu_split_csv(row, f, 8), 8);
+    assert_int_equal(tu_split_csv(row, f, 10), 9);
     assert_string_equal(f[0], "Test 1");
-    assert_close(strtod(f[3], NULL), 0.25e-8, 1e-15);
-    assert_true(strtod(f[4], NULL) == 0.0);
+    assert_string_equal(f[3], "0");
+    assert_close(strtod(f[4], NULL), 0.25e-8, 1e-15);
     assert_true(strtod(f[5], NULL) == 0.0);
-    double zh = strtod(f[6], NULL), var = strtod(f[7], NULL);
+    assert_true(strtod(f[6], NULL) == 0.0);
+    double zh = strtod(f[7], NULL), var = strtod(f[8], NULL);
     assert_true(zh > 0.0 && zh < 0.005);
     assert_true(var > 0.0 && var < 1e-4);
     free(t);
@@ -309,7 +319,7 @@ static void test_exit_statuses(void **state)
     assert_int_equal(tu_run(out, sizeof out, "%s --version", BIN), 0);
     assert_non_null(strstr(out, "eilc " EILC_VERSION));
     assert_int_equal(tu_run(out, sizeof out, "%s", BIN), 2);
-    assert_non_null(strstr(out, "'run', 'merge', 'analyze' or 'config'"));
+    assert_non_null(strstr(out, "missing command (expected run, merge, analyze, step,"));
     assert_int_equal(tu_run(out, sizeof out, "%s frobnicate", BIN), 2);
     /* the keys table, from the schema (test_schema holds docs/configuration.md to the same
      * function) */
@@ -395,6 +405,156 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     free(csv);
 }
 
+static bool exists_at(const char *dir, const char *name)
+{
+    char p[4200];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    struct stat st;
+    return stat(p, &st) == 0;
+}
+
+/* Where files go (docs/usage.md): an input the configuration names resolves against the
+ * configuration's folder, an output against the working directory; the folder results/ of the
+ * working directory, where output.csv goes by default, is created when missing (and removed
+ * again when the run is refused before any work); a folder the user names must exist. */
+static void test_default_results_folder(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    char out[16384];
+    const char *run = "cd '%s' && %s run cfg.yaml --set sampling.N=100 --set ilc.iterations=1 "
+                      "--runs 1 -q";
+    char cmd[8192];
+    assert_int_equal(tu_run(out, sizeof out, "grep -v '^output' %s/joint_deterministic.yaml > "
+                                             "'%s/cfg.yaml'",
+                            REF, dir),
+                     0);
+    /* the default, results/cfg.csv: its folder made */
+    assert_int_equal(tu_run(out, sizeof out, run, dir, BIN), 0);
+    assert_true(exists_at(dir, "results/cfg.csv"));
+    assert_true(exists_at(dir, "results/cfg.effective.yaml"));
+    assert_int_equal(tu_run(out, sizeof out, "rm -r '%s/results'", dir), 0);
+    /* a folder the user names must exist; nothing is made on the way */
+    snprintf(cmd, sizeof cmd, "%s -o sub/x.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'sub' does not exist"));
+    assert_false(exists_at(dir, "sub"));
+    assert_false(exists_at(dir, "results"));
+    /* refused before any work (the traces' folder is missing): results/ is not left behind */
+    snprintf(cmd, sizeof cmd, "%s --set output.trajectories=nope/t.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'nope' does not exist"));
+    assert_false(exists_at(dir, "results"));
+    /* results/ named explicitly (the example configurations' output.csv) is made too */
+    snprintf(cmd, sizeof cmd, "%s --set output.csv=./results/named.csv", run);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN), 0);
+    assert_true(exists_at(dir, "results/named.csv"));
+    /* a file called results is not replaced */
+    assert_int_equal(tu_run(out, sizeof out, "rm -r '%s/results' && touch '%s/results'", dir, dir),
+                     0);
+    assert_int_equal(tu_run(out, sizeof out, run, dir, BIN), 2);
+    assert_non_null(strstr(out, "folder 'results' is not a folder"));
+    /* reference.file is read from the configuration's folder, the output written here */
+    assert_int_equal(tu_run(out, sizeof out, "cd '%s' && %s run %s/ref_lti_reffile.yaml -o o.csv -q",
+                            dir, BIN, REF),
+                     0);
+    assert_true(exists_at(dir, "o.csv"));
+}
+
+/* Off a terminal (a log file, nohup, a batch job) eilc run prints a first line, a progress line
+ * every EILC_PROGRESS_SECONDS (here 0.01 s; a line of its own, no carriage return) and a closing
+ * line, counting case-runs (cases x runs); with the default interval of 10 s a run of a second
+ * prints no progress line; --quiet prints none of them. */
+static void test_progress_off_a_terminal(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    static char out[1 << 16];
+    const char *cmd = "cd '%s' && %s %s run %s/configs/paper.yaml --runs 8 --set sampling.N=300 "
+                      "--set ilc.iterations=10 --jobs 1 -o p.csv %s 2>err.txt >/dev/null; "
+                      "echo $?; cat err.txt";
+    int rc = tu_run(out, sizeof out, cmd, dir, "EILC_PROGRESS_SECONDS=0.01", BIN,
+                    EILC_SOURCE_DIR, "");
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "0\neilc: 40 of 40 case-runs to compute (5 cases x 8 runs), 1 "
+                                "job; a progress line every 0.01 s\n"));
+    assert_null(strchr(out, '\r'));
+    long last = 0;
+    int lines = 0;
+    for (char *p = strstr(out, "\neilc: case-runs "); p; p = strstr(p + 1, "\neilc: case-runs ")) {
+        long done, todo;
+        assert_int_equal(sscanf(p, "\neilc: case-runs %ld/%ld (", &done, &todo), 2);
+        assert_int_equal(todo, 40);
+        assert_true(done > last && done < todo);
+        last = done;
+        lines++;
+    }
+    printf("%d progress lines, the last at %ld of 40 case-runs\n", lines, last);
+    assert_true(lines >= 2);
+    assert_non_null(strstr(out, "\neilc: 40 case-runs (440 trials) in "));
+    /* the default interval: no progress line in a run this short; --quiet: nothing at all */
+    rc = tu_run(out, sizeof out, cmd, dir, "", BIN, EILC_SOURCE_DIR, "");
+    assert_int_equal(rc, 0);
+    assert_null(strstr(out, "eilc: case-runs "));
+    assert_non_null(strstr(out, "a progress line every 10 s"));
+    rc = tu_run(out, sizeof out, cmd, dir, "EILC_PROGRESS_SECONDS=0.01", BIN, EILC_SOURCE_DIR,
+                "-q");
+    assert_string_equal(out, "0\n");
+    /* on a terminal (script gives eilc one): the line is redrawn in place */
+    if (tu_run(NULL, 0, "command -v script") == 0) {
+        rc = tu_run(out, sizeof out,
+                    "cd '%s' && script -qec \"%s run %s/configs/paper.yaml --runs 8 --set "
+                    "sampling.N=300 --set ilc.iterations=10 --jobs 1 -o t.csv\" /dev/null",
+                    dir, BIN, EILC_SOURCE_DIR);
+        assert_int_equal(rc, 0);
+        assert_non_null(strstr(out, "\r  case-runs 40/40 (100%)"));
+        assert_null(strstr(out, "eilc: case-runs"));
+    }
+}
+
+/* A refusal to resume names the keys whose values differ and says how to continue the file with
+ * its own configuration; that command, run as printed, continues it to the file an
+ * uninterrupted run writes. */
+static void test_resume_refusal_names_the_keys(void **state)
+{
+    (void)state;
+    const char *dir = tu_temp_dir();
+    static char out[1 << 16];
+    const char *base = "cd '%s' && %s run %s/configs/paper.yaml --set sampling.N=200 --set "
+                       "ilc.iterations=2 --jobs 1 -q";
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd, "%s --runs 3 -o full.csv && %s --runs 2 -o x.csv", base, base);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN, EILC_SOURCE_DIR, dir, BIN,
+                            EILC_SOURCE_DIR),
+                     0);
+    snprintf(cmd, sizeof cmd, "%s --runs 3 -o x.csv --resume --set ilc.lambda=3 --set "
+                              "'cases[1].Wu=0.5'",
+             base);
+    assert_int_equal(tu_run(out, sizeof out, cmd, dir, BIN, EILC_SOURCE_DIR), 2);
+    printf("%s", out);
+    assert_non_null(strstr(out, "eilc: cannot resume: x.csv belongs to another configuration "
+                                "(x.effective.yaml: hash "));
+    assert_non_null(strstr(out, "; the keys that differ:\n"
+                                "eilc:   ilc.lambda: 1 in x.effective.yaml, 3 now\n"
+                                "eilc:   cases[1].Wu: 0.01 in x.effective.yaml, 0.5 now\n"));
+    const char *hint = "run a copy of its effective file: ";
+    char *h = strstr(out, hint);
+    assert_non_null(h);
+    h += strlen(hint);
+    *strchr(h, '\n') = '\0';
+    assert_string_equal(h, "cp x.effective.yaml x.resume.yaml && eilc run x.resume.yaml -o x.csv "
+                           "--resume");
+    /* as printed (with this build's eilc), with the batch's 3 runs */
+    char *run = strstr(h, "eilc run");
+    char line[4096];
+    snprintf(line, sizeof line, "cd '%s' && %.*s%s%s --runs 3 -q", dir, (int)(run - h), h, BIN,
+             run + strlen("eilc"));
+    char again[1 << 12];
+    assert_int_equal(tu_run(again, sizeof again, "%s", line), 0);
+    snprintf(line, sizeof line, "cmp '%s/x.csv' '%s/full.csv'", dir, dir);
+    assert_int_equal(tu_run(again, sizeof again, "%s", line), 0);
+}
+
 #define REFERENCE(name)                                                                            \
     {                                                                                              \
         "reference " name, test_reference_config, NULL, NULL, (void *)(name)                       \
@@ -432,6 +592,9 @@ int main(void)
         cmocka_unit_test(test_trajectories_file_mimo),
         cmocka_unit_test(test_exit_statuses),
         cmocka_unit_test(test_runtime_failure_keeps_completed_runs),
+        cmocka_unit_test(test_default_results_folder),
+        cmocka_unit_test(test_progress_off_a_terminal),
+        cmocka_unit_test(test_resume_refusal_names_the_keys),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
