@@ -152,3 +152,9 @@ foreach(mode equals_builtin runs load_errors check_model nan smoother)
            $<TARGET_FILE:eilc> ${CMAKE_BINARY_DIR}/examples/plugins ${EILC_TEST_PLUGIN_DIR})
   set_tests_properties(plugin_${mode} PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endforeach()
+
+# OUT.csv is a plain CSV (issue 22): pandas.read_csv and a plain CSV reader take it as it is, its
+# effective file records its SHA-256 and size and whether it is complete (tests/batch/plain_csv.py).
+add_test(NAME plain_csv COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch/plain_csv.sh $<TARGET_FILE:eilc>
+                                ${PROJECT_SOURCE_DIR})
+set_tests_properties(plain_csv PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

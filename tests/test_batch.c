@@ -308,13 +308,33 @@ static void test_output_order_does_not_depend_on_completion(void **state)
     assert_non_null(b);
     assert_string_equal(a, b);
     assert_memory_equal(a, EILC_CSV_HEADER "\n", strlen(EILC_CSV_HEADER) + 1);
-    const char *rest = expect_stable_order(a, &fx->cfg, &fx->a);
-    char want[256];
+    /* a plain CSV: the rows, then nothing */
+    assert_string_equal(expect_stable_order(a, &fx->cfg, &fx->a), "");
+    /* the effective file ends with what the CSV is: its digest (sha256sum's, computed apart
+     * from eilc), its size and the run missing */
+    char want[512], sum[256];
+    assert_int_equal(tu_run(sum, sizeof sum, "sha256sum < '%s' | cut -d' ' -f1",
+                            path_in(fx->dir, "a.csv")),
+                     0);
+    sum[strcspn(sum, "\n")] = '\0';
+    assert_int_equal(strlen(sum), 64);
     snprintf(want, sizeof want,
-             "# incomplete: 1 of 6 runs missing: case \"kf, \"\"identity\"\"\" run 1;\n"
-             "# config-hash: %016" PRIx64 "\n",
-             eilc_config_hash(&fx->cfg));
-    assert_string_equal(rest, want);
+             "\n# csv-sha256: %s\n# csv-bytes: %zu\n"
+             "# incomplete: 1 of 6 runs missing: case \"kf, \"\"identity\"\"\" run 1;\n",
+             sum, strlen(a));
+    char *eff = tu_read_file(path_in(fx->dir, "a.eff.yaml"));
+    assert_non_null(eff);
+    assert_true(strlen(eff) > strlen(want));
+    assert_string_equal(eff + strlen(eff) - strlen(want), want);
+    eilc_batch_stated es;
+    assert_true(eilc_batch_read_stated(path_in(fx->dir, "a.eff.yaml"), &es));
+    assert_true(es.has_digest);
+    assert_int_equal(es.complete, 0);
+    assert_true(es.hash == eilc_config_hash(&fx->cfg));
+    assert_int_equal(eilc_batch_check_pair(path_in(fx->dir, "a.csv"), path_in(fx->dir, "a.eff.yaml"),
+                                           &es, &fx->err),
+                     EILC_OK);
+    free(eff);
     free(a);
     free(b);
 }
@@ -346,17 +366,20 @@ static void test_outputs_of_a_shard(void **state)
     char *eff = tu_read_file(path_in(fx->dir, "s.eff.yaml"));
     assert_non_null(eff);
     char want[4400];
-    snprintf(want, sizeof want, "\n# %s holds runs 1..2 of this configuration (--runs 1:3)\n",
+    /* the shard's line, then the CSV's digest, its size, complete (4 case-runs) */
+    snprintf(want, sizeof want,
+             "\n# %s holds runs 1..2 of this configuration (--runs 1:3)\n# csv-sha256: ",
              path_in(fx->dir, "s.csv"));
-    size_t n = strlen(eff), w = strlen(want);
-    assert_true(n > w);
-    assert_string_equal(eff + n - w, want);
+    const char *shard_line = strstr(eff, want);
+    assert_non_null(shard_line);
+    assert_non_null(strstr(shard_line, "\n# csv-bytes: "));
+    const char *end = "\n# complete: 4 runs\n";
+    assert_string_equal(eff + strlen(eff) - strlen(end), end);
     assert_true(eilc_batch_stated_hash(path_in(fx->dir, "s.eff.yaml")) ==
                 eilc_config_hash(&fx->cfg));
     char *csv = tu_read_file(path_in(fx->dir, "s.csv"));
     assert_non_null(csv);
-    snprintf(want, sizeof want, "# config-hash: %016" PRIx64 "\n", eilc_config_hash(&fx->cfg));
-    assert_string_equal(expect_stable_order(csv, &fx->cfg, &shard), want);
+    assert_string_equal(expect_stable_order(csv, &fx->cfg, &shard), "");
     free(csv);
     free(eff);
     eilc_results_free(&shard);
@@ -864,9 +887,11 @@ static void test_merge_refusals(void **state)
     expect_refusal(fx, merge_of(fx, inc, 2, &info, &said), EILC_ERR_CONFIG,
                    "merge: @D@/inc.csv is incomplete (an interrupted or failed shard): finish it "
                    "with 'eilc run ... --resume' first");
-    /* the same shard without its trailer (edited by hand): the cases miss different runs */
-    shell_in(fx, "grep -v '^# incomplete' inc.csv >cut.csv && "
-                 "cp inc.effective.yaml cut.effective.yaml");
+    /* the same shard whose effective file was edited to say it is complete: the rows say
+     * otherwise (the cases miss different runs) */
+    shell_in(fx, "cp inc.csv cut.csv && "
+                 "sed 's/^# incomplete: .*/# complete: 2 runs/' inc.effective.yaml "
+                 ">cut.effective.yaml && grep -q '^# complete: 2 runs$' cut.effective.yaml");
     const char *cut[] = {"s0.csv", "cut.csv"};
     expect_refusal(fx, merge_of(fx, cut, 2, &info, &said), EILC_ERR_CONFIG,
                    "merge: 3 of 6 runs are missing; nothing written");
@@ -898,6 +923,29 @@ static void test_merge_refusals(void **state)
              eilc_config_hash(&fx->cfg));
     expect_refusal(fx, merge_of(fx, edited, 2, &info, &said), EILC_ERR_CONFIG, want);
     assert_int_equal(info.unreadable, -1);
+    /* a CSV that is not the file its effective file describes: a row edited after the run, a
+     * CSV cut short, another configuration's CSV beside this one's effective file */
+    shell_in(fx, "cp s1.effective.yaml t1.effective.yaml && sed '$ s/\\([0-9]\\)$/\\11/' s1.csv "
+                 ">t1.csv && ! cmp -s s1.csv t1.csv && "
+                 "cp s1.effective.yaml t2.effective.yaml && head -n 3 s1.csv >t2.csv && "
+                 "cp s1.effective.yaml t3.effective.yaml && cp oth.csv t3.csv");
+    for (int t = 1; t <= 3; t++) {
+        char name[16], head[9000];
+        snprintf(name, sizeof name, "t%d.csv", t);
+        const char *tampered[] = {"s0.csv", name};
+        assert_int_equal(merge_of(fx, tampered, 2, &info, &said), EILC_ERR_CONFIG);
+        snprintf(head, sizeof head, "merge: %s/t%d.csv is not the file %s/t%d.effective.yaml describes (",
+                 fx->dir, t, fx->dir, t);
+        assert_memory_equal(eilc_error_text(&fx->err), head, strlen(head));
+        assert_non_null(strstr(eilc_error_text(&fx->err), "): edited, cut short or replaced after its run"));
+        assert_int_equal(access(path_in(fx->dir, "m.csv"), F_OK), -1);
+    }
+    /* an effective file of an older eilc, which records no digest */
+    shell_in(fx, "grep -v '^# csv-' s1.effective.yaml >t4.effective.yaml && cp s1.csv t4.csv");
+    const char *old[] = {"s0.csv", "t4.csv"};
+    expect_refusal(fx, merge_of(fx, old, 2, &info, &said), EILC_ERR_CONFIG,
+                   "merge: @D@/t4.effective.yaml records no digest of @D@/t4.csv (written by an "
+                   "older eilc, or edited), so @D@/t4.csv cannot be shown to be its run's file");
     /* a shard without its configuration: the loader's message, and which shard */
     const char *lost[] = {"s0.csv", "lost.csv"};
     eilc_status st = merge_of(fx, lost, 2, &info, &said);

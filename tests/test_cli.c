@@ -17,7 +17,8 @@
 #define BIN EILC_BINARY
 #define REF EILC_TEST_DATA_DIR "/reference"
 
-/* The next line of a results CSV that is not a comment (`# config-hash:`, `# incomplete:`). */
+/* The next line of a results CSV that is not a comment (results CSVs of earlier versions, some
+ * checked in here, end with `# config-hash:` and `# incomplete:` lines). */
 static char *next_row(char **save)
 {
     char *line;
@@ -203,11 +204,12 @@ static void test_effective_yaml_reruns_identically(void **state)
     assert_non_null(strstr(e, "N: 200"));
     assert_non_null(strstr(e, "runs: 2"));
     assert_non_null(strstr(e, "seed: 7"));
-    /* 3 cases x 2 runs x 4 iterations + header + the config-hash line */
+    /* 3 cases x 2 runs x 4 iterations + the header: nothing else (a plain CSV) */
     int lines = 0;
     for (char *p = a; *p; p++)
         lines += *p == '\n';
-    assert_int_equal(lines, 1 + 3 * 2 * 4 + 1);
+    assert_int_equal(lines, 1 + 3 * 2 * 4);
+    assert_null(strstr(a, "\n#"));
     free(a);
     free(b);
     free(e);
@@ -371,9 +373,13 @@ static void test_runtime_failure_keeps_completed_runs(void **state)
     char *csv = tu_read_file(p);
     assert_non_null(csv);
     assert_non_null(strstr(csv, "gentle,0,3,"));
-    /* no row of the failed case, and a last line that says what is missing */
+    /* no row of the failed case, no comment; the effective file says what is missing */
     assert_null(strstr(csv, "aggressive,"));
-    assert_non_null(strstr(csv, "\n# incomplete: 1 of 2 runs missing: case aggressive run 0;\n"));
+    assert_null(strstr(csv, "#"));
+    char *eff = tu_read_effective(p);
+    assert_non_null(eff);
+    assert_non_null(strstr(eff, "\n# incomplete: 1 of 2 runs missing: case aggressive run 0;\n"));
+    free(eff);
     free(csv);
 }
 

@@ -272,11 +272,22 @@ static void test_results_round_trip(void **state)
     assert_int_equal(info.runs, 2 * c.ncases);
     assert_int_equal(info.rows, 2 * 3 * c.ncases);
     assert_int_equal(info.partial_runs, 0);
-    assert_int_equal(info.incomplete, 0);
     assert_same_results(&res, &back);
+    /* a plain CSV: the header and the rows, no line a comment (a name that begins with '#'
+     * is quoted) */
+    char *text = tu_read_file(path);
+    assert_non_null(text);
+    long lines = 0;
+    for (const char *q = text; *q; q = strchr(q, '\n') + 1) {
+        assert_true(q[0] != '#');
+        lines++;
+    }
+    assert_int_equal(lines, 1 + info.rows);
+    free(text);
     eilc_results_free(&back);
 
-    /* with runs missing: the trailer names the cases, the reader still reads every row */
+    /* with runs missing: still the header and the rows only (the effective file says which
+     * runs are missing); the reader reads every row */
     for (int i = 0; i < c.ncases; i += 2)
         res.done[eilc_results_run(&res, i, 4)] = 0;
     f = fopen(path, "w");
@@ -285,7 +296,6 @@ static void test_results_round_trip(void **state)
     assert_int_equal(fclose(f), 0);
     assert_int_equal(eilc_results_alloc(&back, &c, 3, 5), EILC_OK);
     assert_int_equal(eilc_csv_read_results(path, &c, &back, 0, &info, &err), EILC_OK);
-    assert_int_equal(info.incomplete, 1);
     assert_int_equal(info.runs, 2 * c.ncases - (c.ncases + 1) / 2);
     assert_memory_equal(back.done, res.done, (size_t)c.ncases * 2);
     eilc_results_free(&back);
@@ -363,6 +373,10 @@ static void test_merge_and_resume(void **state)
     char r[4300];
     snprintf(r, sizeof r, "%s/r.csv", dir);
     assert_int_equal(drop_run(r, names[n - 1], "1"), 3);
+    /* what an interrupted run leaves: the effective file describes the CSV as it is */
+    char reff[4300];
+    snprintf(reff, sizeof reff, "%s/r.effective.yaml", dir);
+    assert_int_equal(tu_restate_csv(r, reff, "# incomplete: 1 of 14 runs missing"), 0);
     st = tu_run(out, sizeof out, "cd '%s' && '%s' run names.yaml --runs 2 --resume -o r.csv", dir,
                 BIN);
     if (st != 0)

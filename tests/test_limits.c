@@ -545,29 +545,36 @@ static void test_results_readers(void **state)
             fwrite(",\0", 1, 2, f);
         fputs(eol, f);
         assert_int_equal(fclose(f), 0);
-        st = tu_run(out, sizeof out, "cd '%s' && cp a.effective.yaml %s.effective.yaml && "
-                    "timeout 20 '%s' merge -o m.csv %s.csv", dir, bad[b], BIN, bad[b]);
+        /* the effective file describes the file as it is, so that the reader reads it */
+        char eff[4400];
+        snprintf(eff, sizeof eff, "%s/%s.effective.yaml", dir, bad[b]);
+        assert_int_equal(tu_run(out, sizeof out, "cp '%s/a.effective.yaml' '%s'", dir, eff), 0);
+        assert_int_equal(tu_restate_csv(path, eff, NULL), 0);
+        st = tu_run(out, sizeof out, "cd '%s' && timeout 20 '%s' merge -o m.csv %s.csv", dir, BIN,
+                    bad[b]);
         assert_int_equal(st, 2);
         assert_contains(out, want[b]);
     }
     if (tu_run(out, sizeof out, "ls '%s'/m.* 2>/dev/null", dir) != 2)
         fail_msg("a refused merge wrote: %s", out);
 
-    /* a comment line of 1 MiB before the config-hash line is skipped, not refused */
+    /* a comment line of 1 MiB (results files of earlier versions ended with comments) is
+     * skipped, not refused */
     snprintf(path, sizeof path, "%s/c.csv", dir);
     FILE *f = fopen(path, "wb");
     assert_non_null(f);
-    const char *hash = strstr(csv, "# config-hash:");
-    assert_non_null(hash);
-    fwrite(csv, 1, (size_t)(hash - csv), f);
+    fputs(csv, f);
     fputc('#', f);
     for (int i = 0; i < (1 << 20); i++)
         fputc(' ', f);
     fputc('\n', f);
-    fputs(hash, f);
     assert_int_equal(fclose(f), 0);
-    st = tu_run(out, sizeof out, "cd '%s' && cp a.effective.yaml c.effective.yaml && "
-                "'%s' merge --quiet -o m.csv c.csv && cmp m.csv a.csv", dir, BIN);
+    char eff[4400];
+    snprintf(eff, sizeof eff, "%s/c.effective.yaml", dir);
+    assert_int_equal(tu_run(out, sizeof out, "cp '%s/a.effective.yaml' '%s'", dir, eff), 0);
+    assert_int_equal(tu_restate_csv(path, eff, NULL), 0);
+    st = tu_run(out, sizeof out, "cd '%s' && '%s' merge --quiet -o m.csv c.csv && cmp m.csv a.csv",
+                dir, BIN);
     if (st != 0)
         fail_msg("merge of a shard with a long comment: exit %d: %s", st, out);
     free(csv);

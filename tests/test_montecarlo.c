@@ -152,11 +152,16 @@ static void test_kill_and_resume(void **state)
     same_file(dir, "full.csv", "k.csv");
     assert_int_equal(access(p, F_OK), -1); /* the journal is gone once k.csv is complete */
 
-    /* SIGINT: an incomplete k.csv that says what is missing, then --resume */
+    /* SIGINT: an incomplete i.csv (a plain CSV: no comment line) whose effective file says
+     * what is missing, then --resume */
     rc = run_in(dir, "%s", WAIT_THEN("INT", "i.csv"));
     assert_non_null(strstr(out, "status=130"));
     snprintf(p, sizeof p, "%s/i.csv", dir);
     char *partial = tu_read_file(p);
+    assert_non_null(partial);
+    assert_null(strstr(partial, "#"));
+    free(partial);
+    partial = tu_read_effective(p);
     assert_non_null(partial);
     assert_non_null(strstr(partial, "\n# incomplete: "));
     free(partial);

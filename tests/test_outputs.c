@@ -11,8 +11,11 @@
  *   3. one writer at a time: a second run or a merge on an output being written is refused with
  *      the holder's pid, and the first one's files are its own and one pair; a writer killed
  *      with SIGKILL leaves a lock nobody holds; temporaries of dead writers are removed;
- *   4. OUT.csv and OUT.effective.yaml are verifiably one pair: --resume and merge refuse a CSV of
- *      another run, or one without its config-hash line, and a shard with a journal beside it;
+ *   4. OUT.csv and OUT.effective.yaml are verifiably one pair (the effective file records the
+ *      CSV's size and SHA-256): --resume and merge refuse a CSV of another run, one cut short or
+ *      edited, an effective file without the digest, and a shard with a journal beside it;
+ *      --resume of a pair whose commit failed half way takes the journal's rows, and only when
+ *      the CSV holds no row the journal does not;
  *   5. --blas-threads is part of the configuration: merge and --resume refuse to mix counts;
  *   6. a shard states the batch's total (--of): merge refuses shards that do not cover it;
  *   7. the memory check takes the address-space limit and OpenBLAS's buffers into account: a run
@@ -104,14 +107,16 @@ static void same_files(const char *a, const char *b)
     free(y);
 }
 
-/* The config-hash that ends a results CSV, and the one its effective file states. */
+/* A results CSV and its effective file are one pair: the effective file records the size and
+ * the SHA-256 of the CSV's bytes, as stat and sha256sum (not eilc) find them. */
 static void expect_pair(const char *csv, const char *eff)
 {
     char a[256], b[256];
-    tu_run(a, sizeof a, "tail -n 1 '%s'", csv);
-    tu_run(b, sizeof b, "grep '^# config-hash: ' '%s'", eff);
-    if (strncmp(a, "# config-hash: ", 15) != 0 || strcmp(a, b) != 0)
-        fail_msg("%s ends with [%s], %s states [%s]: not one pair", csv, a, eff, b);
+    tu_run(a, sizeof a, "echo \"# csv-sha256: $(sha256sum < '%s' | cut -d' ' -f1)\"; "
+                        "echo \"# csv-bytes: $(stat -c %%s '%s')\"", csv, csv);
+    tu_run(b, sizeof b, "grep -e '^# csv-sha256: ' -e '^# csv-bytes: ' '%s'", eff);
+    if (strlen(a) < 90 || strcmp(a, b) != 0)
+        fail_msg("%s is [%s], %s states [%s]: not one pair", csv, a, eff, b);
 }
 
 /* ---- 1. special files ------------------------------------------------------------------------ */
@@ -344,21 +349,66 @@ static void test_results_and_effective_file_are_one_pair(void **state)
                     "cd '%s' && %s run %s " SMALL " --runs 2 -o a.csv && "
                     "%s run %s " SMALL " --runs 2 --seed 2 -o b.csv && "
                     "cp b.csv mix.csv && cp a.effective.yaml mix.effective.yaml && "
-                    "head -n -1 a.csv >cut.csv && cp a.effective.yaml cut.effective.yaml",
+                    "head -n -1 a.csv >cut.csv && cp a.effective.yaml cut.effective.yaml && "
+                    "sed '2 s/,0,0,100,0\\./,0,0,100,1./' a.csv >ed.csv && ! cmp -s a.csv ed.csv && "
+                    "cp a.effective.yaml ed.effective.yaml && cp a.csv old.csv && "
+                    "grep -v '^# csv-' a.effective.yaml >old.effective.yaml",
                     dir, BIN, PAPER, BIN, PAPER);
     assert_int_equal(rc, 0);
-    /* the numbers of seed 2 under the effective file of seed 1: not resumed as complete */
+    expect_pair(at(dir, "a.csv"), at(dir, "a.effective.yaml"));
+    /* the numbers of seed 2 under the effective file of seed 1, a CSV cut short, a number
+     * edited after the run: not resumed; an effective file without the digest (an older
+     * eilc's): not trusted */
     char *before = snapshot(dir);
-    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o mix.csv",
+    static const char *const bad[] = {"mix", "cut", "ed"};
+    for (int i = 0; i < 3; i++) {
+        rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o %s.csv",
+                    dir, BIN, PAPER, bad[i]);
+        assert_int_equal(rc, 2);
+        char want[256];
+        snprintf(want, sizeof want, "cannot resume: %s.csv is not the file %s.effective.yaml "
+                                    "describes (", bad[i], bad[i]);
+        expect_in_out(want);
+        expect_in_out("): edited, cut short or replaced after its run; run without --resume to "
+                      "compute it again");
+    }
+    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o old.csv",
                 dir, BIN, PAPER);
     assert_int_equal(rc, 2);
-    expect_in_out("cannot resume: mix.csv (config-hash ");
-    expect_in_out("are not one pair: they were written by different runs");
-    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o cut.csv",
-                dir, BIN, PAPER);
-    assert_int_equal(rc, 2);
-    expect_in_out("cannot resume: cut.csv does not end with its config-hash line");
+    expect_in_out("cannot resume: old.effective.yaml records no digest of old.csv (written by an "
+                  "older eilc, or edited), so old.csv cannot be shown to be its run's file");
     expect_unchanged(dir, before);
+
+    /* a pair whose commit failed half way: the effective file of the complete batch renamed
+     * into place, the CSV still the interrupted batch's (run 0 only), the journal holding every
+     * run: resumed from the journal, since each row of the CSV is one of the journal's; the
+     * same with a row of the CSV edited is refused */
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && h=$(sed -n 's/^# config-hash: //p' a.effective.yaml) && "
+                "for p in half bad; do cp a.effective.yaml $p.effective.yaml && "
+                "{ echo \"# eilc journal: config-hash $h, runs 0:2\"; cat a.csv; } "
+                ">$p.csv.partial && grep -e '^case,' -e ',0,[0-9]*,' a.csv >$p.csv; done && "
+                "sed -i '3 s/,0,1,[0-9]/&1/' bad.csv && ! cmp -s half.csv bad.csv",
+                dir);
+    assert_int_equal(rc, 0);
+    rc = tu_run(out, sizeof out, "cd '%s' && %s run %s " SMALL " --runs 2 --resume -o bad.csv",
+                dir, BIN, PAPER);
+    assert_int_equal(rc, 2);
+    expect_in_out("cannot resume: bad.csv is not the file bad.effective.yaml describes (");
+    expect_in_out("after its run, and bad.csv:3: case 'Test 1' run 0 iteration 1 differs from the journal's; "
+                  "run without --resume to compute it again");
+    rc = tu_run(out, sizeof out,
+                "cd '%s' && %s run %s --set sampling.N=300 --set ilc.iterations=3 --runs 2 "
+                "--resume -o half.csv",
+                dir, BIN, PAPER);
+    if (rc != 0)
+        fail_msg("resume of a half-committed pair: exit %d: %s", rc, out);
+    expect_in_out("--resume: half.csv is not the file half.effective.yaml describes (");
+    expect_in_out("; each of its rows is in the journal half.csv.partial, which is used");
+    same_files(at(dir, "a.csv"), at(dir, "half.csv"));
+    expect_pair(at(dir, "half.csv"), at(dir, "half.effective.yaml"));
+    tu_run(out, sizeof out, "grep -c '^# complete: 10 runs$' '%s'", at(dir, "half.effective.yaml"));
+    assert_string_equal(out, "1\n");
 
     /* merge: a shard whose CSV is another run's, a shard still being written */
     rc = tu_run(out, sizeof out,
@@ -371,9 +421,8 @@ static void test_results_and_effective_file_are_one_pair(void **state)
     assert_int_equal(rc, 0);
     rc = tu_run(out, sizeof out, "cd '%s' && %s merge -o m2.csv s0.csv s1.csv", dir, BIN);
     assert_int_equal(rc, 2);
-    expect_in_out("merge: s1.csv (config-hash ");
-    expect_in_out("and s1.effective.yaml (");
-    expect_in_out("are not one pair");
+    expect_in_out("merge: s1.csv is not the file s1.effective.yaml describes (");
+    expect_in_out("): edited, cut short or replaced after its run");
     rc = tu_run(out, sizeof out,
                 "cd '%s' && cp s1.orig.csv s1.csv && touch s0.csv.partial && "
                 "%s merge -o m2.csv s0.csv s1.csv",
@@ -621,8 +670,10 @@ static void test_signal_delivered_twice_is_one_request(void **state)
     assert_int_equal(rc, 0);
     expect_in_out("status=143");
     expect_in_out("interrupted by signal 15 after ");
-    tu_run(out, sizeof out, "grep -c '^# incomplete: ' '%s'", at(dir, "out.csv"));
+    tu_run(out, sizeof out, "grep -c '^# incomplete: ' '%s'", at(dir, "out.effective.yaml"));
     assert_string_equal(out, "1\n");
+    tu_run(out, sizeof out, "grep -c '^#' '%s'", at(dir, "out.csv"));
+    assert_string_equal(out, "0\n");
     assert_false(exists(at(dir, "out.csv.partial")));
     remove_dir(dir);
 }

@@ -241,10 +241,11 @@ static double number_field(const char *s, const char *what, int row)
 
 /*
  * Check a results CSV: the header, 6 fields a row, numbers that read back, and runs that are
- * complete: every (case, run) block holds iterations 0..K in order, rho = 100 at k = 0. An
- * incomplete file has one `# incomplete: M of T runs missing: ...` line after the rows; *missing
- * is M (0 when there is no such line). The last line is `# config-hash: ` and 16 hex digits.
- * Returns the number of (case, run) blocks.
+ * complete: every (case, run) block holds iterations 0..K in order, rho = 100 at k = 0; no other
+ * line (a plain CSV). Its effective file (OUT.effective.yaml beside it) records its size and
+ * SHA-256 (as stat and sha256sum find them) and says `# complete: T runs` or `# incomplete: M of
+ * T runs missing: ...`; *missing is M (0 when complete). Returns the number of (case, run)
+ * blocks.
  */
 static long check_results_csv(const char *path, long K, long *missing)
 {
@@ -255,34 +256,34 @@ static long check_results_csv(const char *path, long K, long *missing)
     size_t len = strlen(text);
     if (len == 0 || text[len - 1] != '\n')
         fail_msg("%s does not end with a complete line", path);
+    /* the effective file: the pair, and complete or what is missing */
+    char eff[4300], want[256], got[512];
+    snprintf(eff, sizeof eff, "%.*s.effective.yaml", (int)(strlen(path) - 4), path);
+    tu_run(want, sizeof want, "echo \"# csv-sha256: $(sha256sum < '%s' | cut -d' ' -f1)\"; "
+                              "echo \"# csv-bytes: $(stat -c %%s '%s')\"", path, path);
+    tu_run(got, sizeof got, "grep -e '^# csv-sha256: ' -e '^# csv-bytes: ' '%s'", eff);
+    if (strlen(want) < 90 || strcmp(want, got) != 0)
+        fail_msg("%s is [%s], its effective file %s records [%s]: not one pair", path, want, eff,
+                 got);
+    tu_run(got, sizeof got, "grep -e '^# complete: ' -e '^# incomplete: ' '%s'", eff);
+    long total = 0, runs = 0;
+    if (sscanf(got, "# incomplete: %ld of %ld runs missing", missing, &total) == 2) {
+        if (*missing < 1)
+            fail_msg("%s: '%s'", eff, got);
+    } else if (sscanf(got, "# complete: %ld runs", &runs) != 1 || strchr(got, '\n') != got + strlen(got) - 1) {
+        fail_msg("%s says neither complete nor incomplete (one line): '%s'", eff, got);
+    }
     char *save = NULL;
     char *line = strtok_r(text, "\n", &save);
     if (!line || strcmp(line, "case,run,iteration,rho,rmse,rmse_est") != 0)
         fail_msg("%s: bad header '%s'", path, line ? line : "");
     char cur_case[256] = "";
     long cur_run = -1, expect_k = 0, blocks = 0;
-    int row = 1, trailer = 0, hash = 0;
+    int row = 1;
     while ((line = strtok_r(NULL, "\n", &save)) != NULL) {
         row++;
-        if (hash)
-            fail_msg("%s row %d: a line after the '# config-hash:' line", path, row);
-        char hex[17];
-        int used = 0;
-        if (sscanf(line, "# config-hash: %16[0-9a-f]%n", hex, &used) == 1 && used == 31 &&
-            line[used] == '\0') {
-            hash = 1;
-            continue;
-        }
-        if (trailer)
-            fail_msg("%s row %d: a line after the '# incomplete' trailer", path, row);
-        if (line[0] == '#') {
-            long total = 0;
-            if (sscanf(line, "# incomplete: %ld of %ld runs missing", missing, &total) != 2 ||
-                *missing < 1)
-                fail_msg("%s row %d: unexpected comment '%s'", path, row, line);
-            trailer = 1;
-            continue;
-        }
+        if (line[0] == '#')
+            fail_msg("%s row %d: a comment '%s' in a plain CSV", path, row, line);
         char *f[8];
         int nf = tu_split_csv(line, f, 8);
         if (nf != 6)
@@ -311,8 +312,9 @@ static long check_results_csv(const char *path, long K, long *missing)
     if (blocks > 0 && expect_k != K + 1)
         fail_msg("%s: the last run (case '%s' run %ld) ends at iteration %ld, expected %ld", path,
                  cur_case, cur_run, expect_k - 1, K);
-    if (!hash)
-        fail_msg("%s does not end with its '# config-hash:' line", path);
+    if (runs > 0 && blocks != runs)
+        fail_msg("%s holds %ld runs, its effective file says it is complete with %ld", path,
+                 blocks, runs);
     free(text);
     return blocks;
 }
@@ -764,7 +766,7 @@ static void interrupted_batch(int sig)
     long missing;
     long blocks = check_results_csv(p, 20, &missing);
     assert_int_equal(blocks, done);
-    assert_int_equal(missing, total - done); /* the trailer says what is missing */
+    assert_int_equal(missing, total - done); /* the effective file says what is missing */
     if (blocks < 1 || blocks >= total)
         fail_msg("%ld of %ld runs in the CSV: expected at least one and fewer than all (waited "
                  "%.2f s)",
@@ -821,9 +823,6 @@ static void numerical_fault(int jobs)
     assert_int_equal(missing, total - done);
     char *csv = tu_read_file(p);
     assert_non_null(csv);
-    char *trailer = strstr(csv, "\n# incomplete:");
-    if (trailer)
-        *trailer = '\0';
     assert_null(strstr(csv, "\naggressive,")); /* no aggressive run completes */
     if (jobs == 1) {
         /* the jobs are handed out run by run (all cases of run 0 first): gentle run 0 is done

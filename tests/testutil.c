@@ -182,3 +182,24 @@ int tu_read_expect(const char *path, char *buf, size_t cap, const char **parts, 
         fail_msg("%s: the '# expect:' line lists nothing", path);
     return n;
 }
+
+int tu_restate_csv(const char *csv, const char *effective, const char *completeness)
+{
+    char out[4096], line[1024] = "";
+    if (completeness)
+        snprintf(line, sizeof line, " -e 's/^# \\(in\\)\\{0,1\\}complete: .*$/%s/'", completeness);
+    return tu_run(out, sizeof out,
+                  "h=$(sha256sum < '%s' | cut -d' ' -f1) && b=$(stat -c %%s '%s') && "
+                  "sed -i -e \"s/^# csv-sha256: .*$/# csv-sha256: $h/\" "
+                  "-e \"s/^# csv-bytes: .*$/# csv-bytes: $b/\"%s '%s'",
+                  csv, csv, line, effective);
+}
+
+char *tu_read_effective(const char *csv)
+{
+    char eff[4300];
+    const size_t n = strlen(csv);
+    snprintf(eff, sizeof eff, "%.*s.effective.yaml",
+             (int)(n >= 4 && !strcmp(csv + n - 4, ".csv") ? n - 4 : n), csv);
+    return tu_read_file(eff);
+}

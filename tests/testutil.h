@@ -23,6 +23,17 @@ int tu_run(char *out, size_t cap, const char *fmt, ...)
 #endif
     ;
 
+/** The effective file beside the results CSV csv (OUT.csv -> OUT.effective.yaml), read whole
+ *  (malloc'd; NULL if missing). */
+char *tu_read_effective(const char *csv);
+
+/** Make effective (an effective file) describe the results CSV csv as eilc's writer would after
+ *  a run that left csv so: its `# csv-sha256:` and `# csv-bytes:` lines set to what sha256sum
+ *  and stat say of csv (tools independent of eilc), and, when completeness is not NULL, its
+ *  `# complete: ...` or `# incomplete: ...` line replaced by that line (without the newline).
+ *  For tests that build an interrupted batch's files by hand. Returns the shell's status. */
+int tu_restate_csv(const char *csv, const char *effective, const char *completeness);
+
 /** Split one CSV line into at most max fields in place (RFC 4180 quotes; stops at CR/LF).
  *  Written apart from src/csv.c, so that the tests read eilc's files independently. */
 int tu_split_csv(char *line, char **fields, int max);

@@ -14,6 +14,7 @@
 #include "base/input.h"
 #include "batch/journal.h"
 #include "base/utf8.h"
+#include "schema/cfg_rows.h"
 
 /* ---- the files ------------------------------------------------------------------------------ */
 
@@ -246,6 +247,91 @@ uint64_t eilc_batch_stated_hash(const char *effective_path)
             break;
     fclose(f);
     return h;
+}
+
+/* A number after a line's prefix, the whole rest of the line. */
+static bool parse_count(const char *s, long long *v)
+{
+    char *end;
+    errno = 0;
+    const long long n = strtoll(s, &end, 10);
+    if (errno || end == s || *end || n < 0)
+        return false;
+    *v = n;
+    return true;
+}
+
+/* 64 lowercase hex digits, the whole rest of the line */
+static bool parse_sha256(const char *s, char hex[EILC_SHA256_HEX])
+{
+    size_t n = 0;
+    while (n < 64 && ((s[n] >= '0' && s[n] <= '9') || (s[n] >= 'a' && s[n] <= 'f')))
+        n++;
+    if (n != 64 || s[64] != '\0')
+        return false;
+    memcpy(hex, s, 65);
+    return true;
+}
+
+bool eilc_batch_read_stated(const char *effective_path, eilc_batch_stated *s)
+{
+    memset(s, 0, sizeof *s);
+    s->complete = -1;
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(effective_path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
+        return false;
+    static const size_t nsha = sizeof EILC_EFFECTIVE_SHA256 - 1,
+                        nbytes = sizeof EILC_EFFECTIVE_BYTES - 1,
+                        ncomplete = sizeof EILC_EFFECTIVE_COMPLETE - 1,
+                        nincomplete = sizeof EILC_EFFECTIVE_INCOMPLETE - 1;
+    char line[256];
+    eilc_input_line_info li;
+    bool sha = false, bytes = false;
+    while (eilc_input_line(f, line, sizeof line, &li)) {
+        /* the statements are whole lines of eilc's own; a longer line is YAML */
+        if (!li.ended || li.nul || line[0] != '#')
+            continue;
+        if (s->hash == 0 && li.len < (long long)sizeof line)
+            sscanf(line, "# config-hash: %" SCNx64, &s->hash);
+        if (!sha && li.len < (long long)sizeof line && !strncmp(line, EILC_EFFECTIVE_SHA256, nsha))
+            sha = parse_sha256(line + nsha, s->sha256);
+        else if (!bytes && li.len < (long long)sizeof line &&
+                 !strncmp(line, EILC_EFFECTIVE_BYTES, nbytes))
+            bytes = parse_count(line + nbytes, &s->bytes);
+        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_COMPLETE, ncomplete))
+            s->complete = 1;
+        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_INCOMPLETE, nincomplete))
+            s->complete = 0;
+    }
+    fclose(f);
+    s->has_digest = sha && bytes;
+    return true;
+}
+
+eilc_status eilc_batch_check_pair(const char *csv, const char *effective,
+                                  const eilc_batch_stated *s, eilc_error *err)
+{
+    if (!s->has_digest)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s records no digest of %s (written by an older eilc, or edited), "
+                              "so %s cannot be shown to be its run's file",
+                              effective, csv, csv);
+    char hex[EILC_SHA256_HEX];
+    long long bytes;
+    const int e = eilc_sha256_file(csv, hex, &bytes);
+    if (e)
+        return eilc_error_set(err, e == EINVAL ? EILC_ERR_CONFIG : EILC_ERR_IO,
+                              "cannot read %s: %s", csv,
+                              e == EINVAL ? "not a regular file" : strerror(e));
+    if (bytes != s->bytes || strcmp(hex, s->sha256) != 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s is not the file %s describes (%lld bytes, sha256 %.16s...; it "
+                              "records %lld bytes, sha256 %.16s...): edited, cut short or "
+                              "replaced after its run",
+                              csv, effective, bytes, hex, s->bytes, s->sha256);
+    return EILC_OK;
 }
 
 /* ---- the checks before any work --------------------------------------------------------------- */
@@ -493,15 +579,36 @@ static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
 typedef struct {
     const eilc_config *cfg;
     const eilc_results *res;
+    char sha256[EILC_SHA256_HEX]; /* of the CSV, as written */
+    long long bytes;
 } outputs_ctx;
 
 static bool write_csv(FILE *f, const void *ctx)
 {
     const outputs_ctx *o = ctx;
-    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK;
+    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK && fflush(f) == 0;
 }
 
-/* The effective configuration; a shard says which runs it holds, and of how many. */
+/* The missing runs (eilc_results_write_missing) as the text of a comment line: what a YAML
+ * comment cannot carry (a line break such as U+2028 in a case name) shown as '?'. */
+static void write_missing_comment(FILE *f, const outputs_ctx *o)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem) {
+        fputs("(out of memory for the list)", f); /* the count is in the line's start */
+        return;
+    }
+    eilc_results_write_missing(mem, o->cfg, o->res);
+    cfg_writer w = {f, NULL, false};
+    if (fclose(mem) == 0 && text)
+        cfg_put_comment_text(&w, text);
+    free(text);
+}
+
+/* The effective configuration; a shard says which runs it holds, and of how many; then what
+ * the CSV is: its digest, its size, complete or which runs are missing. */
 static bool write_effective(FILE *f, const void *ctx)
 {
     const outputs_ctx *o = ctx;
@@ -517,6 +624,14 @@ static bool write_effective(FILE *f, const void *ctx)
     else if (a > 0)
         fprintf(f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
                 o->cfg->csv_path, a, b - 1, a, b);
+    fprintf(f, EILC_EFFECTIVE_SHA256 "%s\n" EILC_EFFECTIVE_BYTES "%lld\n", o->sha256, o->bytes);
+    if (eilc_results_missing(res) == 0) {
+        fprintf(f, EILC_EFFECTIVE_COMPLETE "%ld runs\n", (long)res->ncases * res->runs);
+    } else {
+        fputs(EILC_EFFECTIVE_INCOMPLETE, f);
+        write_missing_comment(f, o);
+        fputc('\n', f);
+    }
     return !ferror(f);
 }
 
@@ -526,10 +641,16 @@ eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results 
 {
     eilc_batch_written w = {false, false, false};
     eilc_atomic_file csv = {0}, eff = {0};
-    const outputs_ctx ctx = {cfg, res};
-    /* the pair: both on the disk before either is renamed, the CSV (which states the hash of
-     * the effective file) last */
+    outputs_ctx ctx = {.cfg = cfg, .res = res};
+    /* the pair: the CSV first, read back for the digest the effective file records; both on
+     * the disk before either is renamed, the CSV last */
     eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
+    if (st == EILC_OK) {
+        const int e = eilc_sha256_file(csv.tmp, ctx.sha256, &ctx.bytes);
+        if (e)
+            st = eilc_error_set(err, EILC_ERR_IO, "cannot read back %s for its digest: %s",
+                                csv.tmp, strerror(e));
+    }
     if (st == EILC_OK)
         st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
     if (st == EILC_OK) {
@@ -608,44 +729,70 @@ static eilc_status cannot_resume(eilc_error *err)
     return code;
 }
 
+/* OUT.csv when it is not the file its effective file describes (why: the message in perr):
+ * its rows are used only when the journal holds each of them already, bit for bit — a pair
+ * whose commit failed half way (the effective file renamed, the CSV not) leaves the old CSV,
+ * whose runs the journal of the batch that read it holds — so that no number is taken from a
+ * CSV that cannot be shown to be its run's. */
+static eilc_status resume_unpaired(eilc_batch *b, bool journal, const eilc_error *perr,
+                                   eilc_error *err)
+{
+    const eilc_batch_paths *p = &b->paths;
+    eilc_csv_read_info info;
+    eilc_error kerr = EILC_ERROR_INIT;
+    eilc_status st = EILC_ERR_CONFIG;
+    if (journal)
+        st = eilc_csv_read_results(p->csv, b->cfg, &b->res, EILC_CSV_KNOWN_ONLY, &info, &kerr);
+    if (st == EILC_OK)
+        note(b, "--resume: %s; each of its rows is in the journal %s, which is used",
+             eilc_error_text(perr), p->journal);
+    else if (kerr.code == EILC_ERR_NOMEM || kerr.code == EILC_ERR_IO)
+        st = eilc_error_set(err, kerr.code, "%s", eilc_error_text(&kerr));
+    else
+        st = eilc_error_set(err, EILC_ERR_CONFIG, "%s%s%s; run without --resume to compute it again",
+                            eilc_error_text(perr), journal ? ", and " : "",
+                            journal ? eilc_error_text(&kerr) : "");
+    eilc_error_free(&kerr);
+    return st;
+}
+
 /* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
- * configuration: the journal states its hash; OUT.csv states the hash of its effective file,
- * which states this configuration's. A CSV and an effective file of different runs (two
- * writers at once, before the locks) are not a pair: their numbers are not trusted. */
+ * configuration: the journal states its hash; OUT.effective.yaml states this configuration's,
+ * and OUT.csv must be the file it describes (its size and SHA-256). A CSV and an effective
+ * file of different runs (two writers at once, before the locks; a CSV edited, cut or copied
+ * from elsewhere) are not a pair: their numbers are not trusted. */
 static eilc_status resume(eilc_batch *b, eilc_error *err)
 {
     const eilc_config *cfg = b->cfg;
     const eilc_batch_paths *p = &b->paths;
     eilc_csv_read_info info;
-    bool any = false;
+    bool any = false, journal = false;
     if (access(p->journal, F_OK) == 0) {
-        any = true;
+        any = journal = true;
         if (eilc_journal_read(p->journal, cfg, &b->res, &info, err) != EILC_OK)
             return cannot_resume(err);
     }
     if (access(p->csv, F_OK) == 0) {
         any = true;
-        const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
-        uint64_t ch = 0;
-        if (eh != h)
+        const uint64_t h = eilc_config_hash(cfg);
+        eilc_batch_stated es;
+        eilc_batch_read_stated(p->effective, &es);
+        if (es.hash != h)
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "cannot resume: %s belongs to another configuration (%s: hash "
                                   "%016" PRIx64 ", this one is %016" PRIx64 "); choose another -o, "
                                   "or run without --resume to replace it",
-                                  p->csv, p->effective, eh, h);
-        if (!eilc_csv_stated_hash(p->csv, &ch))
-            return eilc_error_set(err, EILC_ERR_CONFIG,
-                                  "cannot resume: %s does not end with its config-hash line (cut "
-                                  "short, or written by an older eilc), so it cannot be shown to "
-                                  "belong to %s; run without --resume to compute it again",
-                                  p->csv, p->effective);
-        if (ch != eh)
-            return eilc_error_set(err, EILC_ERR_CONFIG,
-                                  "cannot resume: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
-                                  ") are not one pair: they were written by different runs; run "
-                                  "without --resume to compute it again",
-                                  p->csv, ch, p->effective, eh);
-        if (eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err) != EILC_OK)
+                                  p->csv, p->effective, es.hash, h);
+        eilc_error perr = EILC_ERROR_INIT;
+        eilc_status st = eilc_batch_check_pair(p->csv, p->effective, &es, &perr);
+        if (st == EILC_ERR_CONFIG)
+            st = resume_unpaired(b, journal, &perr, err);
+        else if (st != EILC_OK)
+            eilc_error_set(err, st, "%s", eilc_error_text(&perr));
+        else
+            st = eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err);
+        eilc_error_free(&perr);
+        if (st != EILC_OK)
             return cannot_resume(err);
     }
     const long total = (long)b->res.ncases * b->res.runs;

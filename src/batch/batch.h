@@ -6,13 +6,14 @@
  *
  * The files of a batch are named after OUT.csv: OUT.effective.yaml (the configuration run, with
  * its config-hash), OUT.csv.partial (the journal, journal.h) and OUT.csv.lock (held while the
- * batch writes: atomic.h). OUT.csv ends with the same config-hash as OUT.effective.yaml, so that
- * the two are verifiably one pair. A batch is used in four steps: eilc_batch_open() checks
+ * batch writes: atomic.h). OUT.csv is a plain CSV, its header and rows only; the effective file
+ * ends with the size and SHA-256 of OUT.csv and says whether it is complete (which runs are
+ * missing), so that the two are verifiably one pair. A batch is used in four steps: eilc_batch_open() checks
  * everything that can be checked before any work (output paths, the shard's range, memory),
  * takes the outputs' locks, allocates the results, keeps the complete runs of an earlier batch
  * (resume) and starts the journal; eilc_batch_run() computes the missing runs, each written to
- * the journal as it completes; eilc_batch_finish() writes OUT.csv (complete or with its
- * `# incomplete:` trailer) and OUT.effective.yaml, commits the traces if every run completed,
+ * the journal as it completes; eilc_batch_finish() writes OUT.csv and OUT.effective.yaml (which
+ * says whether OUT.csv is complete), commits the traces if every run completed,
  * and removes the journal once its runs are in OUT.csv; eilc_batch_free() releases the locks.
  *
  * Errors are an eilc_status with a one-line message in the eilc_error (no program name; the
@@ -33,6 +34,7 @@
 #include "eilc/error.h"
 #include "experiment/experiment.h"
 #include "experiment/results.h"
+#include "base/sha256.h"
 #include "base/sysmem.h"
 
 /** The files of a batch, named after its results file. */
@@ -100,6 +102,36 @@ eilc_status eilc_batch_lock_outputs(eilc_output_lock *locks, const eilc_batch_fi
 
 /** The `# config-hash:` line of an effective file; 0 if the file or the line is missing. */
 uint64_t eilc_batch_stated_hash(const char *effective_path);
+
+/** The lines that end an effective file, after the configuration (and a shard's line), which
+ *  describe its results CSV (docs/usage.md "Output"): its SHA-256 (64 lowercase hex digits),
+ *  its size in bytes, and whether it holds every run of the batch or which are missing
+ *  (`# complete: T runs` or `# incomplete: M of T runs missing: ...`, T the case-runs of the
+ *  file: cases x its runs). */
+#define EILC_EFFECTIVE_SHA256 "# csv-sha256: "
+#define EILC_EFFECTIVE_BYTES "# csv-bytes: "
+#define EILC_EFFECTIVE_COMPLETE "# complete: "
+#define EILC_EFFECTIVE_INCOMPLETE "# incomplete: "
+
+/** What an effective file states about itself and its results CSV. */
+typedef struct {
+    uint64_t hash;                ///< its `# config-hash:` (0: none)
+    bool has_digest;              ///< a well-formed csv-sha256 and csv-bytes line
+    char sha256[EILC_SHA256_HEX]; ///< the CSV's digest it records
+    long long bytes;              ///< the CSV's size it records
+    int complete;                 ///< 1: `# complete:`, 0: `# incomplete:`, -1: neither
+} eilc_batch_stated;
+
+/** Read what the effective file at path states (the first line of each kind); false (and
+ *  *s zeroed, complete -1) when it cannot be read. */
+bool eilc_batch_read_stated(const char *effective_path, eilc_batch_stated *s);
+
+/** Is the file at csv the one the effective file (its statement s, read from `effective`)
+ *  describes: the size and SHA-256 it records? EILC_OK; EILC_ERR_CONFIG "CSV is not the file
+ *  EFFECTIVE describes (...): edited, cut short or replaced after its run" (or: the effective
+ *  file records no digest); EILC_ERR_IO when csv cannot be read. */
+eilc_status eilc_batch_check_pair(const char *csv, const char *effective,
+                                  const eilc_batch_stated *s, eilc_error *err);
 
 /** What a batch computes and how. */
 typedef struct {
@@ -184,13 +216,14 @@ typedef struct {
 } eilc_batch_written;
 
 /**
- * Write cfg->csv_path (eilc_csv_write_results: complete, or with its `# incomplete:` trailer,
- * and its config-hash) and effective_path (the effective configuration; for a shard, the line
- * `# OUT.csv holds runs A..B-1 of this configuration (--runs A:B)`, or `... of the T runs of this
- * configuration (--runs A:B --of T)` when the shard is not the last of the batch), atomically as
- * a pair: both are written and synced under temporary names before either is renamed, the CSV
- * last; then commit traj (if open) when complete, else discard it. EILC_ERR_IO with the file
- * named; *written (may be NULL) says what is in place.
+ * Write cfg->csv_path (eilc_csv_write_results: the header and the completed runs' rows) and
+ * effective_path (the effective configuration; for a shard, the line `# OUT.csv holds runs
+ * A..B-1 of this configuration (--runs A:B)`, or `... of the T runs of this configuration
+ * (--runs A:B --of T)` when the shard is not the last of the batch; then the CSV's digest, size
+ * and completeness, EILC_EFFECTIVE_*), atomically as a pair: the CSV is written, read back for
+ * its digest, the effective file written, both synced under temporary names before either is
+ * renamed, the CSV last; then commit traj (if open) when complete, else discard it.
+ * EILC_ERR_IO with the file named; *written (may be NULL) says what is in place.
  */
 eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
                                      const char *effective_path, eilc_atomic_file *traj,
@@ -206,8 +239,11 @@ typedef struct eilc_batch eilc_batch;
  * eilc_output_lock_take; then the temporaries dead writers left are removed), the results table
  * for runs s->run_begin .. run_end - 1, then with s->resume the complete runs of the journal and
  * of OUT.csv if they belong to this configuration (else EILC_ERR_CONFIG "cannot resume: ...":
- * the config-hash that ends OUT.csv must be that of OUT.effective.yaml and this configuration's;
- * EILC_ERR_NOMEM or EILC_ERR_IO "cannot resume: ..." when reading them fails),
+ * OUT.effective.yaml must state this configuration's config-hash, and OUT.csv must be the file
+ * it describes, its size and SHA-256 — or, when it is not (a pair whose commit failed half way,
+ * or a CSV changed since), every row of OUT.csv must be one the journal holds, bit for bit, so
+ * that nothing is taken from it; EILC_ERR_NOMEM or EILC_ERR_IO "cannot resume: ..." when
+ * reading them fails),
  * the trajectories file and the temporary trace files (when output.trajectories is set), and a
  * new journal holding the runs already complete. On failure *out is NULL and nothing was
  * written.

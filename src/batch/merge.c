@@ -69,14 +69,16 @@ static void note_missing(const eilc_merge_settings *s, const eilc_config *cfg,
 }
 
 /* A shard is what its run left: no journal beside it (the run still computes, or was killed),
- * and a CSV that states the hash its effective file states (else they are not one pair). */
+ * a CSV that is the file its effective file describes (its size and SHA-256: else they are not
+ * one pair), and an effective file that says the CSV is complete. */
 static eilc_status check_shard(const char *shard, eilc_error *err)
 {
     eilc_batch_paths p;
     eilc_status st = eilc_batch_paths_init(&p, shard, err);
     if (st != EILC_OK)
         return st;
-    uint64_t ch = 0, eh = eilc_batch_stated_hash(p.effective);
+    eilc_batch_stated es;
+    eilc_batch_read_stated(p.effective, &es);
     FILE *f;
     const char *kind;
     long long size;
@@ -94,22 +96,19 @@ static eilc_status check_shard(const char *shard, eilc_error *err)
                             "merge: %s has a journal %s: its run is still computing, or was "
                             "killed (finish it with 'eilc run ... --resume' first)",
                             shard, p.journal);
-    else if (!eilc_csv_stated_hash(shard, &ch))
+    else if ((st = eilc_batch_check_pair(shard, p.effective, &es, err)) != EILC_OK)
+        eilc_error_prefix(err, "merge: ");
+    else if (es.complete != 1)
         st = eilc_error_set(err, EILC_ERR_CONFIG,
-                            "merge: %s does not end with its config-hash line (cut short, or "
-                            "written by an older eilc): it cannot be shown to belong to %s",
-                            shard, p.effective);
-    else if (ch != eh)
-        st = eilc_error_set(err, EILC_ERR_CONFIG,
-                            "merge: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
-                            ") are not one pair: they were written by different runs",
-                            shard, ch, p.effective, eh);
+                            "merge: %s is incomplete (an interrupted or failed shard): finish it "
+                            "with 'eilc run ... --resume' first",
+                            shard);
     eilc_batch_paths_free(&p);
     return st;
 }
 
-/* Read every shard's rows into res (runs of res's range, none twice); a shard with an
- * `# incomplete:` trailer or a partial run is refused. */
+/* Read every shard's rows into res (runs of res's range, none twice); a shard whose effective
+ * file says it is incomplete, or with a partial run, is refused. */
 static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *cfg,
                                eilc_results *res, eilc_error *err)
 {
@@ -125,7 +124,7 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
             eilc_error_prefix(err, "merge: ");
             return st;
         }
-        if (info.incomplete || info.partial_runs > 0)
+        if (info.partial_runs > 0)
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "merge: %s is incomplete (an interrupted or failed shard): "
                                   "finish it with 'eilc run ... --resume' first",

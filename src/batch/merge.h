@@ -7,8 +7,8 @@
  * (batch.h), and OUT.csv's lock free (atomic.h): it is held until the merge ends. Every shard's
  * effective configuration must load, state the hash its contents have (not edited by hand) and
  * be the same experiment as the first shard's; every shard must have no journal beside it (its
- * run is still computing, or was killed) and end with the config-hash its effective file states
- * (they are one pair); every run 0..R-1 (R the largest montecarlo.runs of the shards: the batch's
+ * run is still computing, or was killed), be the file its effective file describes (the size
+ * and SHA-256 it records: they are one pair) and be complete by its effective file; every run 0..R-1 (R the largest montecarlo.runs of the shards: the batch's
  * total, which a shard made with --of TOTAL states) must be in exactly one shard, complete; the
  * shards may be given in any order. Then OUT.csv and OUT.effective.yaml are written as a pair
  * (batch.h), or nothing at all.
@@ -41,7 +41,7 @@ typedef struct {
  * Merge s->shards into s->out. Refusals are EILC_ERR_CONFIG with one line "merge: ..." in err
  * (an impossible or busy output, an output that is a shard's file, a stated hash that is not the
  * contents', a different configuration, a shard with a journal, a CSV and an effective file that
- * are not one pair, a malformed row, a run in two shards, an incomplete shard, runs in no shard:
+ * are not one pair (the CSV edited, cut or replaced), a malformed row, a run in two shards, an incomplete shard, runs in no shard:
  * then nothing is written); the loader's status when a shard's configuration does not load;
  * EILC_ERR_IO / EILC_ERR_NOMEM.
  */

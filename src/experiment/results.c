@@ -106,6 +106,30 @@ bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first,
     return true;
 }
 
+void eilc_results_write_missing(FILE *f, const eilc_config *cfg, const eilc_results *res)
+{
+    if (eilc_results_missing(res) == 0)
+        return;
+    fprintf(f, "%ld of %ld runs missing:", eilc_results_missing(res),
+            (long)res->ncases * res->runs);
+    for (int c = 0; c < res->ncases; c++) {
+        long m = res->run0, a, b;
+        int first = 1;
+        while (eilc_results_next_gap(res, c, &m, &a, &b)) {
+            fputs(first ? " case " : ",", f);
+            if (first)
+                eilc_csv_write_field(f, cfg->cases[c].name);
+            first = 0;
+            if (a == b)
+                fprintf(f, " run %ld", a);
+            else
+                fprintf(f, " runs %ld-%ld", a, b);
+        }
+        if (!first)
+            fputc(';', f);
+    }
+}
+
 eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_results *res)
 {
     fputs(EILC_CSV_HEADER "\n", f);
@@ -113,29 +137,6 @@ eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_r
         for (long m = res->run0; m < res->run0 + res->runs; m++)
             if (res->done[eilc_results_run(res, c, m)])
                 eilc_csv_write_run(f, cfg, res, c, m);
-    /* an incomplete file says so, and which runs are missing, in a trailing comment */
-    if (eilc_results_missing(res) > 0) {
-        fprintf(f, "# incomplete: %ld of %ld runs missing:", eilc_results_missing(res),
-                (long)res->ncases * res->runs);
-        for (int c = 0; c < res->ncases; c++) {
-            long m = res->run0, a, b;
-            int first = 1;
-            while (eilc_results_next_gap(res, c, &m, &a, &b)) {
-                fputs(first ? " case " : ",", f);
-                if (first)
-                    eilc_csv_write_field(f, cfg->cases[c].name);
-                first = 0;
-                if (a == b)
-                    fprintf(f, " run %ld", a);
-                else
-                    fprintf(f, " runs %ld-%ld", a, b);
-            }
-            if (!first)
-                fputc(';', f);
-        }
-        fputc('\n', f);
-    }
-    fprintf(f, EILC_CSV_HASH_LINE "%016" PRIx64 "\n", eilc_config_hash(cfg));
     return ferror(f) ? EILC_ERR_IO : EILC_OK;
 }
 
@@ -198,7 +199,8 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
          * ignore it (its run then counts as incomplete) */
         if (!li.ended)
             break;
-        /* a comment (the `# incomplete:` line lists every gap) may be long: its start is kept */
+        /* a comment (the journal's header; results files of older versions ended with comment
+         * lines, one of which listed every gap) may be long: its start is kept */
         if (line[0] != '#' && li.nul) {
             st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld: a NUL byte: not a results CSV",
                                 path, lineno);
@@ -214,12 +216,8 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
         size_t len = strlen(line);
         while (len > 0 && line[len - 1] == '\r')
             line[--len] = '\0';
-        if (line[0] == '#') {
-            /* the config-hash line is read by eilc_csv_stated_hash, from the file's end */
-            if (!strncmp(line, "# incomplete:", 13))
-                info->incomplete = 1;
+        if (line[0] == '#') /* the journal's first line; a results CSV has none */
             continue;
-        }
         if (!header) {
             if (strcmp(line, EILC_CSV_HEADER) != 0) {
                 st = eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld: header is '%s', expected '%s'",
@@ -288,6 +286,16 @@ eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc
                                 lineno, fld[0], m, k);
             goto done;
         }
+        if ((flags & EILC_CSV_KNOWN_ONLY) &&
+            (!before[r] || res->rho[i] != v[0] || res->rmse[i] != v[1] ||
+             res->rmse_est[i] != v[2])) {
+            st = eilc_error_set(err, EILC_ERR_CONFIG,
+                                "%s:%ld: case '%s' run %ld iteration %ld %s", path, lineno, fld[0],
+                                m, k,
+                                before[r] ? "differs from the journal's"
+                                          : "is not in the journal");
+            goto done;
+        }
         seen[i] = 1;
         count[r]++;
         if (!before[r]) {
@@ -321,31 +329,6 @@ done:
     free(before);
     fclose(f);
     return st;
-}
-
-bool eilc_csv_stated_hash(const char *path, uint64_t *hash)
-{
-    FILE *f;
-    const char *kind;
-    long long size;
-    if (eilc_input_open(path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
-        return false;
-    char tail[64];
-    size_t n = 0;
-    const long long want = (long long)sizeof tail - 1;
-    if (size > 0 && fseeko(f, (off_t)(size > want ? size - want : 0), SEEK_SET) == 0)
-        n = fread(tail, 1, sizeof tail - 1, f);
-    fclose(f);
-    tail[n] = '\0';
-    /* the last line, whole: its newline is the file's last byte */
-    if (n < 2 || tail[n - 1] != '\n')
-        return false;
-    tail[n - 1] = '\0';
-    const char *line = strrchr(tail, '\n');
-    line = line ? line + 1 : tail;
-    const size_t nh = strlen(EILC_CSV_HASH_LINE);
-    return strncmp(line, EILC_CSV_HASH_LINE, nh) == 0 &&
-           sscanf(line + nh, "%" SCNx64, hash) == 1;
 }
 
 size_t eilc_csv_read_bytes(const eilc_config *cfg, long runs_held)

@@ -65,22 +65,21 @@ long eilc_results_missing(const eilc_results *res);
  *  range first..last and *m past it; false when no run from *m on is missing. */
 bool eilc_results_next_gap(const eilc_results *res, int c, long *m, long *first, long *last);
 
-/** The line that ends a results CSV: `# config-hash: ` and the 16 hex digits of
- *  eilc_config_hash(), the hash its effective file states (issue 15): a CSV and an effective
- *  file are one pair when they state the same hash, and a CSV without it was cut short or not
- *  written by this eilc. */
-#define EILC_CSV_HASH_LINE "# config-hash: "
-
 /** The longest line a results reader accepts, in bytes: a row is at most a quoted 200-byte case
  *  name (402 bytes), two integers and three %.17g numbers (about 520 bytes); a comment line may be
  *  longer (only its start is read). A line past it is refused, not read until memory runs out. */
 #define EILC_CSV_LINE_MAX 4096
 
 /** Write the header and one row per case x completed run x iteration, cases in the
- * configuration's order, then runs, then iterations. If runs are missing, a line
- * `# incomplete: M of T runs missing: case NAME runs a-b, ...;` says which. The last line is
- * the config-hash (EILC_CSV_HASH_LINE). Returns EILC_ERR_IO if a write fails. */
+ * configuration's order, then runs, then iterations: nothing else (a plain CSV; which runs are
+ * missing and the file's digest are in its effective file, batch.h). Returns EILC_ERR_IO if a
+ * write fails. */
 eilc_status eilc_csv_write_results(FILE *f, const eilc_config *cfg, const eilc_results *res);
+
+/** Which runs of res are missing, as the effective file's `# incomplete:` line says it after
+ *  its colon: `M of T runs missing: case NAME runs a-b, c; case NAME2 run d;` (NAME as the CSV
+ *  writes it, a range of one run as `run a`), no newline. Nothing when none is missing. */
+void eilc_results_write_missing(FILE *f, const eilc_config *cfg, const eilc_results *res);
 
 /** Write the K + 1 rows of one run (no header). */
 void eilc_csv_write_run(FILE *f, const eilc_config *cfg, const eilc_results *res, int c, long m);
@@ -90,11 +89,14 @@ typedef struct {
     long rows;         ///< data rows read
     long runs;         ///< complete runs newly marked done
     long partial_runs; ///< runs with some but not all iterations (ignored)
-    int incomplete;    ///< the file carries the `# incomplete:` trailer
 } eilc_csv_read_info;
 
 #define EILC_CSV_STRICT_RANGE  1 ///< a run outside res's range is an error (else: skipped)
 #define EILC_CSV_NO_DUPLICATES 2 ///< a run already done in res is an error (else: kept)
+/** every row must be a row res holds already, bit for bit (a run res has done, the same three
+ *  numbers): the file is checked against res and adds nothing to it; a row that is not is an
+ *  error naming the line (a file that cannot be trusted may still be shown to hold nothing new) */
+#define EILC_CSV_KNOWN_ONLY 4
 
 /**
  * Read a results CSV (header EILC_CSV_HEADER; lines starting with '#' are comments) into res:
@@ -105,10 +107,6 @@ typedef struct {
  */
 eilc_status eilc_csv_read_results(const char *path, const eilc_config *cfg, eilc_results *res,
                                   int flags, eilc_csv_read_info *info, eilc_error *err);
-
-/** The config-hash a results CSV states on its last line (read from the file's end: cheap for
- *  a large file); false when the file cannot be read or does not end with that line. */
-bool eilc_csv_stated_hash(const char *path, uint64_t *hash);
 
 /** Bytes eilc_csv_read_results takes while it reads into a table of runs_held runs of cfg
  *  (besides its line buffer, which grows to the longest line), for the memory check. */

@@ -8,10 +8,10 @@
 #     dead writers' temporaries, closing the journal or the trace files once the outputs are
 #     written; the sweep lists them), not by a signal, and the sanitizers (an EILC_SANITIZE
 #     build) found no error and no leak;
-#   - every file under a final name is whole: OUT.csv absent or a well-formed results file
-#     whose rows are the uninterrupted file's and whose config-hash is its effective file's;
-#     OUT.effective.yaml and the traces absent or exactly the uninterrupted ones; no temporary
-#     file, no lock file left;
+#   - every file under a final name is whole: OUT.csv absent, as it was before, or a plain
+#     results file whose rows are the uninterrupted file's and whose SHA-256 and size its
+#     effective file records; OUT.effective.yaml and the traces absent or exactly the
+#     uninterrupted ones; no temporary file, no lock file left;
 #   - a --resume (or the merge again) without the fault ends with the uninterrupted files.
 #
 #   tests/fault/sweep.sh EILC_FAULT_BINARY [CLASS...]     (classes: alloc write rename sync)
@@ -37,7 +37,7 @@ unset EILC_FAULT EILC_FAULT_COUNT
 
 # The run: 2 cases x 2 runs of 2 trials, N = 8, with the traces of run 0; one job, so that the
 # n-th call is the same call every time. It resumes an interrupted batch: run 0 of every case
-# in OUT.csv (with its # incomplete: trailer), case 0 run 1 in the journal.
+# in OUT.csv (its effective file saying which runs are missing), case 0 run 1 in the journal.
 cfg=$src/configs/mass_spring_damper.yaml
 small=(--set sampling.N=8 --set reference.fir_length=2 --set ilc.iterations=1 --runs 2 --jobs 1 -q)
 ref=$work/ref
@@ -49,17 +49,20 @@ run_cmd=(run "$cfg" "${small[@]}" -o "$d/out.csv" --set "output.trajectories=$d/
 # command of the sweep is, since the effective file names its outputs
 "$eilc" "${run_cmd[@]}" || { echo "sweep: the uninterrupted run failed" >&2; exit 1; }
 mv "$d"/* "$ref/"
-# the earlier batch: run 0 of every case in OUT.csv, marked incomplete; case kf run 1 in the
-# journal (what SIGINT after those runs, then a crash, leaves); the same effective file
+# the earlier batch: run 0 of every case in OUT.csv, marked incomplete in its effective file
+# (which records the CSV's sha256 and size, computed here by sha256sum and stat); case kf run 1
+# in the journal (what SIGINT after those runs, then a crash, leaves)
 {
   head -n 1 "$ref/out.csv"
   grep -E '^[^,]*,0,' "$ref/out.csv"
-  echo '# incomplete: 2 of 4 runs missing: case kf run 1; case kf identity run 1;'
-  tail -n 1 "$ref/out.csv"
 } >"$pre/out.csv"
-cp "$ref/out.effective.yaml" "$pre/"
+hash=$(sed -n 's/^# config-hash: //p' "$ref/out.effective.yaml")
+sed -e "s/^# csv-sha256: .*/# csv-sha256: $(sha256sum <"$pre/out.csv" | cut -d' ' -f1)/" \
+  -e "s/^# csv-bytes: .*/# csv-bytes: $(stat -c %s "$pre/out.csv")/" \
+  -e 's/^# complete: .*/# incomplete: 2 of 4 runs missing: case kf run 1; case kf identity run 1;/' \
+  "$ref/out.effective.yaml" >"$pre/out.effective.yaml"
 {
-  printf '# eilc journal: config-hash %s, runs 0:2\n' "$(tail -n 1 "$ref/out.csv" | cut -d' ' -f3)"
+  printf '# eilc journal: config-hash %s, runs 0:2\n' "$hash"
   head -n 1 "$ref/out.csv"
   grep '^kf,1,' "$ref/out.csv"
 } >"$pre/out.csv.partial"
@@ -91,27 +94,42 @@ fail() { # CLASS N WHAT
   failures=$((failures + 1))
 }
 
-# A results CSV under the final name: the header, rows of the uninterrupted file, an optional
-# `# incomplete:` line, and last the config-hash of the effective file beside it.
+# A results CSV under the final name other than the uninterrupted one: the header and rows of
+# the uninterrupted file only, whose sha256 and size the effective file beside it records.
 whole_csv() { # FILE REFERENCE EFFECTIVE
-  local hash
-  hash=$(sed -n 's/^# config-hash: //p' "$3" 2>/dev/null)
   [ "$(head -n 1 "$1")" = "$(head -n 1 "$2")" ] || return 1
-  [ "$(tail -n 1 "$1")" = "# config-hash: $hash" ] || return 1
-  # every other line is a row of the reference, or the incomplete trailer
-  ! grep -v -x -F -f "$2" "$1" | grep -v -q '^# incomplete: '
+  grep -q -x "# csv-sha256: $(sha256sum <"$1" | cut -d' ' -f1)" "$3" 2>/dev/null || return 1
+  grep -q -x "# csv-bytes: $(stat -c %s "$1")" "$3" || return 1
+  # every line is a row of the reference
+  ! grep -v -x -F -f "$2" "$1" | grep -q .
 }
 
-# After a fault: what may be under the final names, and nothing else.
+# An effective file without the lines that describe its CSV (its digest, size, completeness).
+statement_free() { grep -v -e '^# csv-sha256: ' -e '^# csv-bytes: ' -e '^# complete: ' -e '^# incomplete: ' "$1"; }
+
+# After a fault: what may be under the final names, and nothing else: each file the
+# uninterrupted one, or (exit 1) as it was before the command, or a whole results file with the
+# effective file that describes it (the uninterrupted one's configuration).
 check_files() { # CLASS N STATUS NAME...
-  local c=$1 n=$2 status=$3 f
+  local c=$1 n=$2 status=$3 f before
   shift 3
   for f in "$@"; do
     [ -e "$work/d/$f" ] || continue
-    if [ "$status" = 0 ] || [ "${f##*.}" != csv ] || [ "$f" = t.csv ]; then
-      cmp -s "$work/d/$f" "$ref/$f" || fail "$c" "$n" "$f differs from the uninterrupted one"
+    cmp -s "$work/d/$f" "$ref/$f" && continue
+    before=
+    [ "$scenario_now" = run ] && [ -e "$pre/$f" ] && before=$pre/$f
+    if [ "$status" = 0 ]; then
+      fail "$c" "$n" "exit 0, and $f differs from the uninterrupted one"
+    elif [ -n "$before" ] && cmp -s "$work/d/$f" "$before"; then
+      continue
+    elif [ "$f" = "${f%.effective.yaml}.effective.yaml" ] &&
+      [ "$(statement_free "$work/d/$f")" = "$(statement_free "$ref/$f")" ] &&
+      whole_csv "$work/d/${f%.effective.yaml}.csv" "$ref/${f%.effective.yaml}.csv" "$work/d/$f"; then
+      continue # the effective file of the runs that completed: it describes the CSV beside it
+    elif [ "${f##*.}" != csv ] || [ "$f" = t.csv ]; then
+      fail "$c" "$n" "$f differs from the uninterrupted one${before:+ and from the one before}"
     elif ! whole_csv "$work/d/$f" "$ref/$f" "$work/d/${f%.csv}.effective.yaml"; then
-      fail "$c" "$n" "$f is not a whole results file of its effective file"
+      fail "$c" "$n" "$f is not a whole results file of its effective file, nor as it was"
     fi
   done
   if ls "$work/d" | grep -q -e '\.tmp\.' -e '\.lock$'; then
@@ -148,6 +166,7 @@ one() {
   if [ $st -ne 0 ] && ! grep -q '^eilc: ' "$work/err"; then
     fail "$c" "$n" "$scenario: exit $st without a message"
   fi
+  scenario_now=$scenario
   if [ "$scenario" = run ]; then
     check_files "$c" "$n" "$st" out.csv out.effective.yaml t.csv
     [ $st -ne 0 ] || [ ! -e "$work/d/out.csv.partial" ] || fail "$c" "$n" "exit 0, journal left"

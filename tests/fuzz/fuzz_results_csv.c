@@ -56,8 +56,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     st = fz_read_results(again, &cfg, merge_flags, &back, &binfo, &err);
     if (st != EILC_OK)
         fz_die("the written results do not read back", eilc_error_text(&err), NULL);
-    if (binfo.runs != info.runs || binfo.partial_runs != 0 ||
-        binfo.incomplete != (eilc_results_missing(&res) > 0))
+    if (binfo.runs != info.runs || binfo.partial_runs != 0)
         fz_die("the written results read back with other counts", (const char *)data, NULL);
     fz_check_same_results(&res, &back, true, "the results written and read back");
     /* the same runs again: merge's duplicate check */

@@ -132,11 +132,13 @@ find "$out" -type f -print0 | xargs -0 sed -i -e "s#$out#@OUT@#g" -e "s#$build#@
   -e "s#$src#@SRC@#g"
 
 # What issue 15 added, normalised here and nowhere else (everything else stays byte for byte):
-#   - every results CSV ends with `# config-hash: H`, the hash its effective file states (the
-#     pair is checked here, then the line dropped);
 #   - the effective files have `blas_threads: 1` under montecarlo (montecarlo.blas_threads), and
 #     the hash covers it, so every config-hash changed: the line is dropped and the hash's value
 #     replaced by @HASH@ on both sides (test_schema holds the hash to the schema's keys).
+# A results CSV is plain (issue 22: its header and rows, no comment line; it used to end with
+# `# config-hash: H`), and its effective file ends with its SHA-256, its size and whether it is
+# complete: each pair is checked here with sha256sum and stat (not eilc), and the lines stay in
+# the recording.
 normalise_hashes() { # FOLDER: the effective files' hash values
   find "$1" -name '*.effective.yaml' -print0 |
     xargs -0 -r sed -i -E 's/^# config-hash: [0-9a-f]{16}$/# config-hash: @HASH@/'
@@ -145,13 +147,17 @@ pairs=0
 for eff in "$out"/*.effective.yaml; do
   csv=${eff%.effective.yaml}.csv
   [ -f "$csv" ] || continue
-  want=$(sed -n 's/^# config-hash: //p' "$eff")
-  got=$(tail -n 1 "$csv")
-  if [ "$got" != "# config-hash: $want" ]; then
-    echo "golden: $csv does not end with the config-hash of its effective file ($want): $got" >&2
+  want="# csv-sha256: $(sha256sum <"$csv" | cut -d' ' -f1)
+# csv-bytes: $(stat -c %s "$csv")"
+  got=$(grep -e '^# csv-sha256: ' -e '^# csv-bytes: ' "$eff")
+  if [ "$got" != "$want" ]; then
+    echo "golden: $eff does not record the sha256 and size of $csv: [$got], want [$want]" >&2
     exit 1
   fi
-  sed -i '$d' "$csv"
+  if grep -q '^#' "$csv"; then
+    echo "golden: $csv has a comment line (a results CSV is its header and rows only)" >&2
+    exit 1
+  fi
   sed -i '/^montecarlo:$/,/^[^ ]/{/^  blas_threads: 1$/d}' "$eff"
   pairs=$((pairs + 1))
 done
@@ -171,7 +177,7 @@ cp -r "$expected"/. "$want"/
 normalise_hashes "$want"
 if diff -r "$want" "$out" >"$out.diff" 2>&1; then
   echo "golden: $(find "$out" -type f | wc -l) files identical to tests/golden/expected" \
-    "($pairs CSVs end with their effective file's config-hash)"
+    "($pairs CSVs are plain and what their effective files record: sha256 and size)"
   rm -f "$out.diff"
   exit 0
 fi

@@ -162,7 +162,7 @@ runs)
   cmp -s r.csv j1.csv && ok "pendulum: an interrupted run resumed = the uninterrupted file" ||
     fail "the resumed file differs"
   # the configuration hash follows the plugin's parameters and the library's bytes
-  hash() { grep -m1 '^# config-hash' "$1"; }
+  hash() { grep -m1 '^# config-hash' "${1%.csv}.effective.yaml"; }
   "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h0.csv || fail "hash run"
   "$eilc" run "$cfg" "${pend[@]}" --runs 1 -o h1.csv --set plant.params.m=1.5 || fail "hash run m"
   cp "$ex/libpendulum.so" copy.so && printf '\0' >>copy.so

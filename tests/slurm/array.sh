@@ -222,7 +222,8 @@ done
 sl scancel "${j2}_0" || fail "scancel ${j2}_0"
 wait_gone 30 "${j2}_0"
 expect_task "${j2}_0" CANCELLED 143:0
-trailer=$(grep '^# incomplete:' "$s0") || fail "$s0 is not marked incomplete: task 0 was not interrupted"
+trailer=$(grep '^# incomplete:' "${s0%.csv}.effective.yaml") ||
+  fail "${s0%.csv}.effective.yaml does not say incomplete: task 0 was not interrupted"
 kept=$(rows "$s0")
 if [ "$kept" -lt 101 ] || [ "$kept" -ge 2020 ]; then fail "$s0 holds $kept rows after the cancel"; fi
 ok "task 0 cancelled while running: ExitCode 143:0, its shard keeps $kept rows and says: $trailer"

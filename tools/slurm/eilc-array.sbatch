@@ -106,7 +106,8 @@ esac
 missing=0
 for ((t = 0; t < tasks; t++)); do
   s=$(printf '%s/shard-%05d.csv' "$outdir" "$t")
-  if [ ! -f "$s" ] || [ -e "$s.partial" ] || grep -q '^# incomplete:' "$s"; then
+  # complete: the shard is there, without a journal, and its effective file says so
+  if [ ! -f "$s" ] || [ -e "$s.partial" ] || ! grep -q '^# complete:' "${s%.csv}.effective.yaml" 2>/dev/null; then
     missing=$((missing + 1))
   fi
 done

@@ -47,8 +47,10 @@ for ((i = 0; i < tasks; i++)); do
     why="still running, or killed (its journal $s.partial is there)"
   elif [ ! -f "$s" ]; then
     why="no $s (the task failed before computing, or never ran)"
-  elif grep -q '^# incomplete:' "$s"; then
-    why="interrupted: $(grep '^# incomplete:' "$s" | head -1)"
+  elif grep -q '^# incomplete:' "${s%.csv}.effective.yaml" 2>/dev/null; then
+    why="interrupted: $(grep '^# incomplete:' "${s%.csv}.effective.yaml" | head -1)"
+  elif ! grep -q '^# complete:' "${s%.csv}.effective.yaml" 2>/dev/null; then
+    why="its effective file ${s%.csv}.effective.yaml does not say that it is complete"
   fi
   if [ -n "$why" ]; then
     echo "eilc-merge: task $i (runs $first..$last): $why" >&2
