@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/ablation_motor_only.csv"
   trajectories: null
+# csv-sha256: 0d7b74fe03991b30d4d2c41b4e2abcb7278cfd2960cbc187401422efa580b3c8
+# csv-bytes: 4162
+# complete: 10 runs

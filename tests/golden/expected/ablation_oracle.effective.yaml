@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/ablation_oracle.csv"
   trajectories: null
+# csv-sha256: c098b96c453fc4492f83344d3c4cbc962cbe8d4c810ca745379fe29d3a5a6e07
+# csv-bytes: 4164
+# complete: 10 runs

@@ -82,3 +82,6 @@ cases:
 output:
   csv: "@OUT@/ablation_weighting.csv"
   trajectories: null
+# csv-sha256: c713fc6f9439684dc034edbfe9d3e4d6b097210224727d945e5dd1aaf4d2bda8
+# csv-bytes: 2795
+# complete: 6 runs

@@ -266,3 +266,6 @@ cases:
 output:
   csv: "@OUT@/estimators.csv"
   trajectories: null
+# csv-sha256: 70ed830cae045e31a0e06a5769ddfc8745ba8f88695e40499d15cf11e22093f4
+# csv-bytes: 17847
+# complete: 40 runs

@@ -150,3 +150,6 @@ cases:
 output:
   csv: "@OUT@/joint_lti.csv"
   trajectories: null
+# csv-sha256: 987f5c973f5489010c939a764cc043b18b3d7fc64402918f7bcbbb1b958fcf00
+# csv-bytes: 4225
+# complete: 10 runs

@@ -105,3 +105,6 @@ cases:
 output:
   csv: "@OUT@/mass_spring_damper.csv"
   trajectories: null
+# csv-sha256: 5de8298cced9f09d26159acd6ce4f7e0ae673740332b8445cf635b4530328b7e
+# csv-bytes: 1727
+# complete: 4 runs

@@ -105,3 +105,6 @@ cases:
 output:
   csv: "@OUT@/merged.csv"
   trajectories: null
+# csv-sha256: 2732e10a3fe82de6ff9485e79f70e7859222cbfa1b2a92d938182b3510e0c039
+# csv-bytes: 1686
+# complete: 6 runs

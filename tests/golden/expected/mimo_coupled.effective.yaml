@@ -152,3 +152,6 @@ cases:
 output:
   csv: "@OUT@/mimo_coupled.csv"
   trajectories: null
+# csv-sha256: cb9adedc1f37f7c6308a2dde827b27a2f46f50fa1584d49027f8301d40f0fcea
+# csv-bytes: 2687
+# complete: 6 runs

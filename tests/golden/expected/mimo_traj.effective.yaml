@@ -152,3 +152,6 @@ cases:
 output:
   csv: "@OUT@/mimo_traj.csv"
   trajectories: "@OUT@/mimo_traj.traj.csv"
+# csv-sha256: 3d8aaad49fee24ab4906ef1a47dae0e53c1e5665e04008aca4fbd7098c9204d7
+# csv-bytes: 669
+# complete: 3 runs

@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/mismatch_ja.csv"
   trajectories: null
+# csv-sha256: c5610c4970673cb71aeb75ba064af6b9589936e5f5b662d978ba08603b304ab7
+# csv-bytes: 4191
+# complete: 10 runs

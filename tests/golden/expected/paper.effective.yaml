@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/paper.csv"
   trajectories: null
+# csv-sha256: 8da113299ba3a1715bc2cf3be5e53a83e0ccd6d8488fe35a253926b9d5f0beac
+# csv-bytes: 4214
+# complete: 10 runs

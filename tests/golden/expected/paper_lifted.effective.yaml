@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/paper_lifted.csv"
   trajectories: null
+# csv-sha256: 79655671a5e3d246af43c798a6a4124a2047d600fa2a5f6d1c2ccc65163fa16c
+# csv-bytes: 4206
+# complete: 10 runs

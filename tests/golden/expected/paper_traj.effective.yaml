@@ -96,3 +96,6 @@ cases:
 output:
   csv: "@OUT@/paper_traj.csv"
   trajectories: "@OUT@/paper_traj.traj.csv"
+# csv-sha256: 1c30d3fb74e7a46a7b3a8ccc591711a01a87f6d4227435dd2c9ebf9c5759f691
+# csv-bytes: 1041
+# complete: 5 runs

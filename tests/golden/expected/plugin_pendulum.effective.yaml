@@ -69,3 +69,6 @@ cases:
 output:
   csv: "@OUT@/plugin_pendulum.csv"
   trajectories: null
+# csv-sha256: e847c44e04862a2b5c2ef8cea63230e389b4c34c1fbdb2df5b7e1451d0490db1
+# csv-bytes: 887
+# complete: 2 runs

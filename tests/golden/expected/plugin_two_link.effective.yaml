@@ -125,3 +125,6 @@ cases:
 output:
   csv: "@OUT@/plugin_two_link.csv"
   trajectories: null
+# csv-sha256: df44799c745393392ec59ac3763e505ab727fba7871e717730b79050d28d732c
+# csv-bytes: 2935
+# complete: 6 runs

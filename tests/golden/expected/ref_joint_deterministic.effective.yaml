@@ -82,3 +82,6 @@ cases:
 output:
   csv: "@OUT@/ref_joint_deterministic.csv"
   trajectories: null
+# csv-sha256: f5b0da808215a71b9402ddaadb1b02230c4156fb61981aa35a25e2d3f3116ebc
+# csv-bytes: 2445
+# complete: 3 runs

@@ -98,3 +98,6 @@ cases:
 output:
   csv: "@OUT@/ref_lti_siso_kf.csv"
   trajectories: null
+# csv-sha256: 18441979530822831c596352d595b65a09e2dc109212a137dfe4ef921d97b0b1
+# csv-bytes: 485
+# complete: 1 runs

@@ -75,3 +75,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_mismatch.csv"
   trajectories: null
+# csv-sha256: d045c18ed4f0ade2a0095340b460099589ca045bf83457490ebc2ab9c21ea59f
+# csv-bytes: 875
+# complete: 2 runs

@@ -75,3 +75,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_motor_only.csv"
   trajectories: null
+# csv-sha256: 8361c6a5da1e747412a5c7d8ca77ffa3c7da9c4766de9467b7bd265aabb864ff
+# csv-bytes: 999
+# complete: 2 runs

@@ -75,3 +75,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_oracle.csv"
   trajectories: null
+# csv-sha256: e1426d8babf6d46cfeb9b84cfea935091034e6d70e863ed873f7b7005ed95d6c
+# csv-bytes: 998
+# complete: 2 runs

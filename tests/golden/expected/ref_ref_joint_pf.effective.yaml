@@ -78,3 +78,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_pf.csv"
   trajectories: null
+# csv-sha256: b54728728697def3ee17b9394043d1d5f536ee93fbbe4f40611d5d56a58c51d1
+# csv-bytes: 736
+# complete: 2 runs

@@ -83,3 +83,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_rts.csv"
   trajectories: null
+# csv-sha256: aac9fe575367d30aa54cc648700dd88c2119abf4e1d10f0d9339bfea3461ba43
+# csv-bytes: 1503
+# complete: 3 runs

@@ -78,3 +78,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_ukf.csv"
   trajectories: null
+# csv-sha256: c9fa511d57c1fdcfcfd7e7d4ab1f7cf5ec632b34539e6bd476aafb804ab540aa
+# csv-bytes: 875
+# complete: 2 runs

@@ -145,3 +145,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_mimo.csv"
   trajectories: null
+# csv-sha256: 7a53f24b67b546f155de7727f5f9cdb0ecb6ac1a9acc8de8a19f445ee858a86e
+# csv-bytes: 1030
+# complete: 2 runs

@@ -105,3 +105,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_mismatch.csv"
   trajectories: null
+# csv-sha256: f86ef4086f7a7a472ae9ea3b38355ad5e99b69caeb5197ca747728e149bea636
+# csv-bytes: 1338
+# complete: 2 runs

@@ -84,3 +84,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_none.csv"
   trajectories: null
+# csv-sha256: c0e7e7508785346b14e73cade997ba51e568c611d4c0d7408682b3ba720d8caa
+# csv-bytes: 965
+# complete: 2 runs

@@ -108,3 +108,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf.csv"
   trajectories: null
+# csv-sha256: 79811e092b74bac4336b24782c9c5de7f61833962227158c2700c752e63a9c7b
+# csv-bytes: 792
+# complete: 2 runs

@@ -110,3 +110,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_reffile.csv"
   trajectories: null
+# csv-sha256: 3284014f9beed12a539d33dda12cec83be052cafbdeac89c973893ad6da4c882
+# csv-bytes: 486
+# complete: 1 runs

@@ -113,3 +113,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_rts.csv"
   trajectories: null
+# csv-sha256: 19e9d5725fdaa44343793fb857e6e2c2209877682d6c8e558f00fe00f35d9443
+# csv-bytes: 1512
+# complete: 3 runs

@@ -105,3 +105,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_stationary.csv"
   trajectories: null
+# csv-sha256: 1ee610e41f47640b32bbce5d72ef7f973294c25222937c44bd2529a1b77b6110
+# csv-bytes: 1000
+# complete: 2 runs

@@ -101,3 +101,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_ukf.csv"
   trajectories: null
+# csv-sha256: df25693f1577aa653b0a42a91356a78c40d838a46f006d37e302f8c7d69016d6
+# csv-bytes: 486
+# complete: 1 runs

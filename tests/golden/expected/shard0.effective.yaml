@@ -105,3 +105,6 @@ cases:
 output:
   csv: "@OUT@/shard0.csv"
   trajectories: null
+# csv-sha256: 3b31b33b771ce8bbbcca5c9357bcfd254763c08a6dd4aea56f8de1bee774b88b
+# csv-bytes: 1135
+# complete: 4 runs

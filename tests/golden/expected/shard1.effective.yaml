@@ -106,3 +106,6 @@ output:
   csv: "@OUT@/shard1.csv"
   trajectories: null
 # @OUT@/shard1.csv holds runs 2..2 of this configuration (--runs 2:3)
+# csv-sha256: ade19d97e5a257a9bffdc9c2649da44f34874cb8dfbe0e3386cb21ad4f0f9f73
+# csv-bytes: 588
+# complete: 2 runs

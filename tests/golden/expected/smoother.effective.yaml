@@ -89,3 +89,6 @@ cases:
 output:
   csv: "@OUT@/smoother.csv"
   trajectories: null
+# csv-sha256: 6fb16af609b80ac5de180f6183f99b597ea5ebccec7b8db6fc32bc0466a33362
+# csv-bytes: 3848
+# complete: 8 runs
