@@ -158,3 +158,10 @@ endforeach()
 add_test(NAME plain_csv COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch/plain_csv.sh $<TARGET_FILE:eilc>
                                 ${PROJECT_SOURCE_DIR})
 set_tests_properties(plain_csv PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# --keep-going (issue 22): runs 0, 5 and 7 of 10 meet a numerical fault (the test oscillator's NaN
+# above a threshold only their noise reaches); the others complete, the failed ones are named and
+# treated as missing by the effective file, the summary, merge and --resume (tests/batch/keep_going.sh).
+add_test(NAME keep_going COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch/keep_going.sh $<TARGET_FILE:eilc>
+                                 ${PROJECT_SOURCE_DIR} ${EILC_TEST_PLUGIN_DIR})
+set_tests_properties(keep_going PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/csv.h"
 #include "base/input.h"
 #include "batch/journal.h"
 #include "base/utf8.h"
@@ -302,8 +303,12 @@ bool eilc_batch_read_stated(const char *effective_path, eilc_batch_stated *s)
             bytes = parse_count(line + nbytes, &s->bytes);
         else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_COMPLETE, ncomplete))
             s->complete = 1;
-        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_INCOMPLETE, nincomplete))
+        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_INCOMPLETE, nincomplete)) {
             s->complete = 0;
+            snprintf(s->missing, sizeof s->missing, "%s%s", line + nincomplete,
+                     li.len >= (long long)sizeof line ? " ..." : "");
+        } else if (!strncmp(line, EILC_EFFECTIVE_FAILED, sizeof EILC_EFFECTIVE_FAILED - 1))
+            s->failed++;
     }
     fclose(f);
     s->has_digest = sha && bytes;
@@ -579,7 +584,8 @@ static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
 typedef struct {
     const eilc_config *cfg;
     const eilc_results *res;
-    char sha256[EILC_SHA256_HEX]; /* of the CSV, as written */
+    const eilc_batch_failures *failed; /* NULL: none */
+    char sha256[EILC_SHA256_HEX];      /* of the CSV, as written */
     long long bytes;
 } outputs_ctx;
 
@@ -589,22 +595,58 @@ static bool write_csv(FILE *f, const void *ctx)
     return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK && fflush(f) == 0;
 }
 
-/* The missing runs (eilc_results_write_missing) as the text of a comment line: what a YAML
- * comment cannot carry (a line break such as U+2028 in a case name) shown as '?'. */
-static void write_missing_comment(FILE *f, const outputs_ctx *o)
+/* What write(mem, ...) writes, as the text of a comment line: a line break of the text as
+ * "; ", what a YAML comment cannot carry (a line break such as U+2028 in a case name) as '?'. */
+static void put_comment(FILE *f, void (*write)(FILE *mem, const void *a, const void *b),
+                        const void *a, const void *b)
 {
     char *text = NULL;
     size_t len = 0;
     FILE *mem = open_memstream(&text, &len);
     if (!mem) {
-        fputs("(out of memory for the list)", f); /* the count is in the line's start */
+        fputs("(out of memory for the text)", f);
         return;
     }
-    eilc_results_write_missing(mem, o->cfg, o->res);
+    write(mem, a, b);
     cfg_writer w = {f, NULL, false};
-    if (fclose(mem) == 0 && text)
-        cfg_put_comment_text(&w, text);
+    if (fclose(mem) == 0 && text) {
+        for (char *line = text, *next; line; line = next) {
+            next = strchr(line, '\n');
+            if (next)
+                *next++ = '\0';
+            cfg_put_comment_text(&w, line);
+            if (next && *next)
+                fputs("; ", f);
+        }
+    }
     free(text);
+}
+
+static void missing_text(FILE *mem, const void *cfg, const void *res)
+{
+    eilc_results_write_missing(mem, cfg, res);
+}
+
+/* `case NAME run M iteration K: MESSAGE` of one failed run (a: the outputs, b: its index) */
+static void failed_text(FILE *mem, const void *a, const void *b)
+{
+    const outputs_ctx *o = a;
+    const size_t r = *(const size_t *)b;
+    const eilc_results *res = o->res;
+    const int c = (int)(r / (size_t)res->runs);
+    const long m = res->run0 + (long)(r % (size_t)res->runs);
+    fputs("case ", mem);
+    eilc_csv_write_field(mem, o->cfg->cases[c].name);
+    fprintf(mem, " run %ld iteration %ld: ", m, o->failed->at[r]);
+    const char *msg = NULL;
+    for (int i = 0; i < o->failed->nkept && !msg; i++)
+        if (o->failed->kept[i].c == c && o->failed->kept[i].m == m)
+            msg = o->failed->kept[i].msg;
+    if (msg)
+        fputs(msg, mem);
+    else
+        fprintf(mem, "(message not kept: more than %d runs failed; see standard error)",
+                EILC_BATCH_FAILED_MESSAGES);
 }
 
 /* The effective configuration; a shard says which runs it holds, and of how many; then what
@@ -629,9 +671,17 @@ static bool write_effective(FILE *f, const void *ctx)
         fprintf(f, EILC_EFFECTIVE_COMPLETE "%ld runs\n", (long)res->ncases * res->runs);
     } else {
         fputs(EILC_EFFECTIVE_INCOMPLETE, f);
-        write_missing_comment(f, o);
+        put_comment(f, missing_text, o->cfg, res);
         fputc('\n', f);
     }
+    /* the runs left out after a fault (--keep-going), in case and run order */
+    for (size_t r = 0; o->failed && o->failed->at && r < (size_t)res->ncases * (size_t)res->runs;
+         r++)
+        if (o->failed->at[r] >= 0 && !res->done[r]) {
+            fputs(EILC_EFFECTIVE_FAILED, f);
+            put_comment(f, failed_text, o, &r);
+            fputc('\n', f);
+        }
     return !ferror(f);
 }
 
@@ -639,9 +689,19 @@ eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results 
                                      const char *effective_path, eilc_atomic_file *traj,
                                      bool complete, eilc_batch_written *written, eilc_error *err)
 {
+    return eilc_batch_write_outputs_failed(cfg, res, NULL, effective_path, traj, complete,
+                                           written, err);
+}
+
+eilc_status eilc_batch_write_outputs_failed(const eilc_config *cfg, const eilc_results *res,
+                                            const eilc_batch_failures *failed,
+                                            const char *effective_path, eilc_atomic_file *traj,
+                                            bool complete, eilc_batch_written *written,
+                                            eilc_error *err)
+{
     eilc_batch_written w = {false, false, false};
     eilc_atomic_file csv = {0}, eff = {0};
-    outputs_ctx ctx = {.cfg = cfg, .res = res};
+    outputs_ctx ctx = {.cfg = cfg, .res = res, .failed = failed};
     /* the pair: the CSV first, read back for the digest the effective file records; both on
      * the disk before either is renamed, the CSV last */
     eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
@@ -681,6 +741,7 @@ struct eilc_batch {
     eilc_batch_settings set;
     eilc_batch_paths paths;
     eilc_results res;
+    eilc_batch_failures failed; /* --keep-going: the runs left out after a fault */
     eilc_journal journal;
     eilc_batch_traces traces;
     eilc_atomic_file traj;          /* the trajectories file, while not committed */
@@ -859,6 +920,13 @@ eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
     if (st == EILC_OK &&
         eilc_results_alloc(&b->res, cfg, s->run_begin, run_end_of(cfg, s)) != EILC_OK)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+    if (st == EILC_OK && s->keep_going) {
+        const size_t nrun = (size_t)b->res.ncases * (size_t)b->res.runs;
+        if (!(b->failed.at = malloc(sizeof(long) * (nrun ? nrun : 1))))
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+        for (size_t r = 0; b->failed.at && r < nrun; r++)
+            b->failed.at[r] = -1;
+    }
     if (st == EILC_OK && s->resume)
         st = resume(b, err);
     else if (st == EILC_OK && access(b->paths.journal, F_OK) == 0)
@@ -891,6 +959,30 @@ static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc
     return eilc_batch_traces_write(&b->traces, c, k, tr, err);
 }
 
+/* --keep-going: a run left out after a fault, recorded and told */
+static eilc_status on_fault(void *ctx, int c, long m, long k, eilc_status st, const char *msg,
+                            eilc_error *err)
+{
+    (void)st;
+    (void)err;
+    eilc_batch *b = ctx;
+    eilc_batch_failures *f = &b->failed;
+    f->at[eilc_results_run(&b->res, c, m)] = k;
+    f->count++;
+    if (f->nkept < EILC_BATCH_FAILED_MESSAGES) {
+        /* a message that cannot be kept (out of memory) is named without it */
+        char *copy = strndup(msg, EILC_BATCH_FAILED_MESSAGE_MAX);
+        if (copy) {
+            f->kept[f->nkept].c = c;
+            f->kept[f->nkept].m = m;
+            f->kept[f->nkept++].msg = copy;
+        }
+    }
+    if (b->set.failed)
+        b->set.failed(b->set.note_ctx, msg);
+    return EILC_OK;
+}
+
 static void on_progress(void *ctx, long runs_done, long runs_todo, long trials_done)
 {
     const eilc_batch *b = ctx;
@@ -906,6 +998,7 @@ eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_
                                .stop = opts ? opts->stop : NULL,
                                .on_run = on_run,
                                .progress = opts && opts->progress ? on_progress : NULL,
+                               .on_fault = b->set.keep_going ? on_fault : NULL,
                                .ctx = b};
     eilc_status st = eilc_experiment_run(b->prep, &eo, &b->res, err);
     if (st == EILC_OK && b->traj.f)
@@ -918,8 +1011,9 @@ eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err)
 {
     /* what was computed is written, complete or not: runs already done are never thrown away;
      * the journal goes once its runs are safely in OUT.csv */
-    eilc_status st = eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj,
-                                              complete, &b->written, err);
+    eilc_status st = eilc_batch_write_outputs_failed(b->cfg, &b->res, &b->failed,
+                                                     b->paths.effective, &b->traj, complete,
+                                                     &b->written, err);
     eilc_journal_close(&b->journal);
     if (st == EILC_OK)
         unlink(b->paths.journal);
@@ -931,6 +1025,7 @@ eilc_batch_summary eilc_batch_summarize(const eilc_batch *b)
 {
     eilc_batch_summary s = {.total = (long)b->res.ncases * b->res.runs,
                             .missing = eilc_results_missing(&b->res),
+                            .failed = b->failed.count,
                             .journal_kept = b->journal_kept,
                             .written = b->written};
     s.computed = b->missing_before - s.missing;
@@ -958,6 +1053,9 @@ void eilc_batch_free(eilc_batch *b)
     eilc_output_lock_release(&b->traj_lock);
     eilc_output_lock_release(&b->lock);
     eilc_results_free(&b->res);
+    free(b->failed.at);
+    for (int i = 0; i < b->failed.nkept; i++)
+        free(b->failed.kept[i].msg);
     eilc_batch_paths_free(&b->paths);
     free(b);
 }

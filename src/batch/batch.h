@@ -112,6 +112,9 @@ uint64_t eilc_batch_stated_hash(const char *effective_path);
 #define EILC_EFFECTIVE_BYTES "# csv-bytes: "
 #define EILC_EFFECTIVE_COMPLETE "# complete: "
 #define EILC_EFFECTIVE_INCOMPLETE "# incomplete: "
+/** After the completeness line, one line per run left out after a numerical fault
+ *  (--keep-going): eilc_batch_write_outputs_failed. */
+#define EILC_EFFECTIVE_FAILED "# failed: "
 
 /** What an effective file states about itself and its results CSV. */
 typedef struct {
@@ -120,6 +123,8 @@ typedef struct {
     char sha256[EILC_SHA256_HEX]; ///< the CSV's digest it records
     long long bytes;              ///< the CSV's size it records
     int complete;                 ///< 1: `# complete:`, 0: `# incomplete:`, -1: neither
+    char missing[512];            ///< the text after `# incomplete: ` (cut: " ..."), else ""
+    long failed;                  ///< `# failed:` lines (runs left out after a fault)
 } eilc_batch_stated;
 
 /** Read what the effective file at path states (the first line of each kind); false (and
@@ -145,6 +150,12 @@ typedef struct {
      *  --resume keeps, a journal of an interrupted batch about to be replaced. */
     void (*note)(void *ctx, const char *text);
     void *note_ctx;
+    /** --keep-going: a run that meets a numerical fault is left out (recorded: its case, run,
+     *  iteration and message) and the others go on; else the first fault stops the batch. */
+    bool keep_going;
+    /** With keep_going, if set: told as each run is left out, its message (one or more lines,
+     *  "case 'NAME', run m, iteration k, ..."), with note_ctx. */
+    void (*failed)(void *ctx, const char *text);
 } eilc_batch_settings;
 
 /** Memory a batch needs, by who allocates it (bytes). The parts are summed although some are
@@ -210,6 +221,26 @@ void eilc_batch_traces_close(eilc_batch_traces *t);
 /** Bytes the traces of cfg take while the batch runs (the streams and the copy buffer). */
 size_t eilc_batch_traces_bytes(const eilc_config *cfg);
 
+/** The most failed runs (--keep-going) whose messages a batch keeps for its effective file;
+ *  the others are named there without it (their message went to the failed callback). */
+#define EILC_BATCH_FAILED_MESSAGES 100
+/** The longest message kept of a failed run, in bytes (longer ones are cut). */
+#define EILC_BATCH_FAILED_MESSAGE_MAX 1024
+
+/** The runs a batch left out after a numerical fault (--keep-going): for each (case, run) of
+ *  the results' range the iteration it failed at (-1: it did not fail), and the messages of the
+ *  first EILC_BATCH_FAILED_MESSAGES. */
+typedef struct {
+    long *at;    ///< [eilc_results_run()]: the iteration, -1 (NULL: none failed, none kept)
+    long count;  ///< runs failed
+    struct {
+        int c;
+        long m;
+        char *msg; ///< owned
+    } kept[EILC_BATCH_FAILED_MESSAGES];
+    int nkept;
+} eilc_batch_failures;
+
 /** Which outputs were written (renamed into place). */
 typedef struct {
     bool csv, effective, trajectories;
@@ -228,6 +259,16 @@ typedef struct {
 eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results *res,
                                      const char *effective_path, eilc_atomic_file *traj,
                                      bool complete, eilc_batch_written *written, eilc_error *err);
+
+/** eilc_batch_write_outputs with the runs left out after a fault (may be NULL): the effective
+ *  file names each after its completeness line, in case and run order, `# failed: case NAME run
+ *  M iteration K: MESSAGE` (NAME as the CSV writes it, the message's lines joined by "; ", what
+ *  a comment cannot carry shown as '?'; "(message not kept)" past EILC_BATCH_FAILED_MESSAGES). */
+eilc_status eilc_batch_write_outputs_failed(const eilc_config *cfg, const eilc_results *res,
+                                            const eilc_batch_failures *failed,
+                                            const char *effective_path, eilc_atomic_file *traj,
+                                            bool complete, eilc_batch_written *written,
+                                            eilc_error *err);
 
 /** A batch (opaque): made by eilc_batch_open. */
 typedef struct eilc_batch eilc_batch;
@@ -265,8 +306,9 @@ typedef struct {
  * Compute the runs the batch does not hold yet (eilc_experiment_run with s->jobs workers), each
  * appended to the journal as it completes; run 0's traces go to the temporary files and, when
  * every run completed, are joined into the trajectories file. Returns the experiment's status
- * (EILC_STATUS_INTERRUPTED after opts->stop; a numerical status with its message; EILC_ERR_IO
- * for the journal or the traces); the runs completed before are kept.
+ * (EILC_STATUS_INTERRUPTED after opts->stop; a numerical status with its message — with
+ * s->keep_going after every other run was done, the runs that failed recorded and told to
+ * s->failed; EILC_ERR_IO for the journal or the traces); the runs completed before are kept.
  */
 eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_error *err);
 
@@ -281,6 +323,7 @@ eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err);
 typedef struct {
     long total;        ///< (case, run) pairs of the batch
     long missing;      ///< not done (after an interruption or a fault)
+    long failed;       ///< left out after a numerical fault (--keep-going); among the missing
     long computed;     ///< done by eilc_batch_run (not kept from an earlier batch)
     long trials;       ///< trials that took: computed x (K + 1)
     bool journal_kept; ///< the journal is still on disk (the outputs could not be written)

@@ -71,7 +71,7 @@ static void note_missing(const eilc_merge_settings *s, const eilc_config *cfg,
 /* A shard is what its run left: no journal beside it (the run still computes, or was killed),
  * a CSV that is the file its effective file describes (its size and SHA-256: else they are not
  * one pair), and an effective file that says the CSV is complete. */
-static eilc_status check_shard(const char *shard, eilc_error *err)
+static eilc_status check_shard(const eilc_merge_settings *s, const char *shard, eilc_error *err)
 {
     eilc_batch_paths p;
     eilc_status st = eilc_batch_paths_init(&p, shard, err);
@@ -98,7 +98,23 @@ static eilc_status check_shard(const char *shard, eilc_error *err)
                             shard, p.journal);
     else if ((st = eilc_batch_check_pair(shard, p.effective, &es, err)) != EILC_OK)
         eilc_error_prefix(err, "merge: ");
-    else if (es.complete != 1)
+    else if (es.complete != 1 && s->note) {
+        /* which runs it misses, as its effective file says (and how many of them failed) */
+        size_t cap = strlen(shard) + sizeof es.missing + 160;
+        char *line = malloc(cap);
+        if (line && es.complete == 0) {
+            snprintf(line, cap, "merge: %s: %s", shard, es.missing);
+            s->note(s->note_ctx, line);
+        }
+        if (line && es.failed > 0) {
+            snprintf(line, cap,
+                     "merge: %s: %ld of them met a numerical fault (--keep-going): named in %s",
+                     shard, es.failed, p.effective);
+            s->note(s->note_ctx, line);
+        }
+        free(line);
+    }
+    if (st == EILC_OK && es.complete != 1)
         st = eilc_error_set(err, EILC_ERR_CONFIG,
                             "merge: %s is incomplete (an interrupted or failed shard): finish it "
                             "with 'eilc run ... --resume' first",
@@ -114,7 +130,7 @@ static eilc_status read_shards(const eilc_merge_settings *s, const eilc_config *
 {
     for (int i = 0; i < s->nshards; i++) {
         eilc_csv_read_info info;
-        eilc_status cst = check_shard(s->shards[i], err);
+        eilc_status cst = check_shard(s, s->shards[i], err);
         if (cst != EILC_OK)
             return cst;
         eilc_status st =

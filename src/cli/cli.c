@@ -33,7 +33,7 @@
 static const char usage_text[] =
     "usage: eilc run CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B [--of TOTAL]] [--seed S]\n"
     "                            [--set KEY=VALUE]... [--jobs J] [--resume]\n"
-    "                            [--blas-threads T] [--quiet]\n"
+    "                            [--blas-threads T] [--keep-going] [--quiet]\n"
     "       eilc merge -o OUT.csv SHARD.csv...\n"
     "       eilc analyze CONFIG.yaml [--set KEY=VALUE]... [--seed S]\n"
     "       eilc step CONFIG.yaml [--case NAME] --trial TRIAL.csv -o U_NEXT.csv\n"
@@ -68,6 +68,9 @@ static const char usage_text[] =
     "                         differently), and --resume and merge refuse to mix counts\n"
     "  --resume               continue an interrupted OUT.csv of the same configuration:\n"
     "                         keep its complete runs, compute the rest\n"
+    "  --keep-going           a run that meets a numerical fault is left out (named on\n"
+    "                         stderr and in OUT.effective.yaml) and the others go on; the\n"
+    "                         exit status is still 1, --resume computes the missing runs\n"
     "  -q, --quiet            no progress, no summary\n"
     "  --help-config          every configuration key: default, unit, allowed values, meaning\n"
     "merge:\n"
@@ -195,6 +198,20 @@ static void print_note(void *ctx, const char *text)
     fprintf(stderr, "eilc: %s\n", text);
 }
 
+/* A run left out after a numerical fault (--keep-going): its message, each line after the
+ * program's name, the first saying so; printed with --quiet too. */
+static void print_failed(void *ctx, const char *text)
+{
+    (void)ctx;
+    fputs("eilc: left out, the other runs go on (--keep-going): ", stderr);
+    for (const char *p = text; *p; p++) {
+        fputc(*p, stderr);
+        if (*p == '\n' && p[1])
+            fputs("eilc: ", stderr);
+    }
+    fputc('\n', stderr);
+}
+
 /* Under an address-space limit that leaves no room for OpenBLAS's buffer (read when main
  * starts): the first LAPACK call would retry an mmap for ever (0.3.21), and so may the threads
  * OpenBLAS started when it was loaded, whose exit handler then waits for them for ever. */
@@ -270,7 +287,7 @@ static int default_jobs(void)
 typedef struct {
     const char *config_path;
     const char *out_path;
-    int help, quiet, resume, jobs;
+    int help, quiet, resume, jobs, keep_going;
     long run_begin;         /* --runs A:B: A (else 0) */
     long run_end;           /* --runs A:B: B (else 0) */
     long of;                /* --of TOTAL (else 0) */
@@ -415,6 +432,9 @@ static eilc_status parse_args(int argc, char **argv, int merge, cli_args *a)
         } else if (!strcmp(arg, "--resume")) {
             a->resume = 1;
             a->run_only = a->run_only ? a->run_only : arg;
+        } else if (!strcmp(arg, "--keep-going")) {
+            a->keep_going = 1;
+            a->run_only = a->run_only ? a->run_only : arg;
         } else if (arg[0] == '-' && arg[1] != '\0') {
             return usage_error("unknown option '%s'", arg);
         } else if (!a->config_path) {
@@ -517,6 +537,12 @@ static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_er
                 "eilc: interrupted by signal %d after %ld of %ld runs; the completed runs are in "
                 "%s (continue with --resume)\n",
                 (int)stop_signal, sum.total - sum.missing, sum.total, files->csv);
+    else if (st != EILC_OK && sum.failed > 0)
+        fprintf(stderr,
+                "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s, %ld left out "
+                "(named in %s; --resume computes them again)\n",
+                eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
+                files->csv, sum.failed, files->effective);
     else if (st != EILC_OK)
         fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s\n",
                 eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
@@ -573,7 +599,9 @@ static eilc_batch_settings batch_settings(const cli_args *a)
                                  .jobs = a->jobs,
                                  .resume = a->resume,
                                  .budget = a->budget,
-                                 .note = a->quiet ? NULL : print_note};
+                                 .note = a->quiet ? NULL : print_note,
+                                 .keep_going = a->keep_going,
+                                 .failed = print_failed};
 }
 
 /* Before any work: -o applied, the shard range, the output paths and the memory a run needs. */

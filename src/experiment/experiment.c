@@ -50,9 +50,16 @@ static eilc_status report_trace(const worker *w, int c, long k, bool stats,
     return opts->on_trace(opts->ctx, c, k, &tr, err);
 }
 
-/* One Monte Carlo run of one case: K + 1 trials and K updates. */
+bool eilc_experiment_is_fault(eilc_status st)
+{
+    return st >= EILC_STATUS_NONFINITE && st != EILC_STATUS_INTERRUPTED;
+}
+
+/* One Monte Carlo run of one case: K + 1 trials and K updates. *at: the iteration it was at
+ * (the trial k, or the update after it) when it returned. */
 static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts *traces,
-                           volatile sig_atomic_t *stop, eilc_results *res, eilc_error *err)
+                           volatile sig_atomic_t *stop, eilc_results *res, long *at,
+                           eilc_error *err)
 {
     const eilc_config *cfg = w->p->cfg;
     const eilc_case *cs = &cfg->cases[c];
@@ -63,6 +70,7 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
     const bool stats = eilc_estimator_get(worker_case_estimator(cfg, c))->ops->stats != NULL;
 
     for (long k = 0; k <= K; k++) {
+        *at = k;
         if (stop && *stop)
             return EILC_STATUS_INTERRUPTED;
         eilc_rng g, ge;
@@ -111,6 +119,8 @@ typedef struct {
     long *jobs;       /* (case, run) pairs to compute: c * res->runs + (m - run0) */
     long njobs, next; /* next job to hand out */
     long runs_done;
+    long faults;     /* runs left out after a numerical fault (opts->on_fault) */
+    eilc_status fault_status; /* the first of those */
     int want_traces; /* run 0's traces go to opts->on_trace */
     pthread_mutex_t lock;
     int failed;         /* a fault or a callback error: hand out no more jobs */
@@ -159,10 +169,27 @@ static void *worker_main(void *argp)
         long m = res->run0 + j % res->runs;
         eilc_error_clear(&arg->err);
         const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
-        eilc_status st = run_one(&w, c, m, traces, stop, res, &arg->err);
+        long at = 0;
+        eilc_status st = run_one(&w, c, m, traces, stop, res, &at, &arg->err);
 
         pthread_mutex_lock(&sh->lock);
-        if (st == EILC_OK) {
+        if (eilc_experiment_is_fault(st) && sh->opts && sh->opts->on_fault) {
+            /* --keep-going: the run is left out (not done), the others go on */
+            const eilc_status fault = st;
+            eilc_error ferr = EILC_ERROR_INIT;
+            st = sh->opts->on_fault(sh->opts->ctx, c, m, at, fault, eilc_error_text(&arg->err),
+                                    &ferr);
+            if (st == EILC_OK && sh->faults++ == 0)
+                sh->fault_status = fault;
+            if (st != EILC_OK) {
+                eilc_error_clear(&arg->err);
+                eilc_error_set(&arg->err, st, "%s", eilc_error_text(&ferr));
+            }
+            eilc_error_free(&ferr);
+            if (st == EILC_OK && sh->opts->progress)
+                sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
+                                   sh->runs_done * res->iterations);
+        } else if (st == EILC_OK) {
             res->done[eilc_results_run(res, c, m)] = 1;
             sh->runs_done++;
             if (sh->opts && sh->opts->on_run) {
@@ -170,7 +197,7 @@ static void *worker_main(void *argp)
                 st = sh->opts->on_run(sh->opts->ctx, res, c, m, &arg->err);
             }
             if (st == EILC_OK && sh->opts && sh->opts->progress)
-                sh->opts->progress(sh->opts->ctx, sh->runs_done, sh->njobs,
+                sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
                                    sh->runs_done * res->iterations);
         }
         if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
@@ -236,8 +263,14 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
         for (int i = 0; i < started; i++)
             pthread_join(threads[i], NULL);
         st = sh.status;
-        if (st == EILC_OK && opts && opts->stop && *opts->stop && sh.runs_done < sh.njobs)
+        if (st == EILC_OK && opts && opts->stop && *opts->stop &&
+            sh.runs_done + sh.faults < sh.njobs)
             st = EILC_STATUS_INTERRUPTED;
+        if (st == EILC_OK && sh.faults > 0)
+            st = eilc_error_set(err, sh.fault_status,
+                                "%ld of %ld runs met a numerical fault and were left out "
+                                "(--keep-going; each is named above)",
+                                sh.faults, sh.njobs);
     }
     openblas_set_num_threads(blas_threads);
     pthread_mutex_destroy(&sh.lock);

@@ -13,6 +13,7 @@
 #define EILC_EXPERIMENT_H
 
 #include <signal.h>
+#include <stdbool.h>
 #include <stdio.h>
 
 #include "config/config.h"
@@ -61,8 +62,19 @@ typedef struct {
     eilc_status (*on_run)(void *ctx, const eilc_results *res, int c, long m, eilc_error *err);
     /** After each completed run, lock held: runs and trials done in this call, and to do. */
     void (*progress)(void *ctx, long runs_done, long runs_todo, long trials_done);
-    void *ctx; ///< passed to on_run and progress
+    /** If set (--keep-going): a (case, run) that meets a numerical fault (a status, not an
+     *  error: eilc_experiment_is_fault) is told here — its iteration k (the trial k, or the
+     *  update after it), the status and the message ("case 'NAME', run m, iteration k, ...") —
+     *  and stays not done, while the other runs go on. Called with the results lock held; a
+     *  non-OK return (with err filled) stops the experiment. NULL: the first fault stops it. */
+    eilc_status (*on_fault)(void *ctx, int c, long m, long k, eilc_status st, const char *msg,
+                            eilc_error *err);
+    void *ctx; ///< passed to on_run, progress and on_fault
 } eilc_experiment_opts;
+
+/** Is st a numerical fault of a run (EILC_STATUS_*: a divergence, a matrix not positive
+ *  definite, ...; not an interruption, not an error such as EILC_ERR_NOMEM or EILC_ERR_IO)? */
+bool eilc_experiment_is_fault(eilc_status st);
 
 /** The columns of the traces file after `case,iteration,t`: `,r,u,z,z_hat,var_z` for scalar u
  *  and z (z is the arm angle for the joint), the same names numbered per component
@@ -86,7 +98,9 @@ size_t eilc_experiment_worker_bytes(const eilc_config *cfg);
  * number of jobs (at a fixed opts->blas_threads). Run 0 is recomputed when traces are
  * requested (opts->on_trace). On a numerical fault returns its status with "case 'NAME', run m, iteration k, t =
  * ..." and the cause in err; the runs completed before it are marked done in res, so the caller can
- * still write them.
+ * still write them. With opts->on_fault, a fault leaves its run out and the others go on: the
+ * first fault's status is returned at the end, with "F of T runs met a numerical fault ..." in
+ * err.
  */
 eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_opts *opts,
                                 eilc_results *res, eilc_error *err);
