@@ -166,6 +166,9 @@ static bool value_text(const cfg_key *k, int p, int which, char *out, size_t cap
             return false;
         snprintf(out, cap, "[{name: a}, {name: b}]");
         return true;
+    case CFG_LOG_COLUMNS: /* a mapping: eilc's column name to the file's */
+        snprintf(out, cap, "%s", which == 0 ? "{t: time_s, qm: enc_rad}" : "{u: ilc_ff}");
+        return true;
     case CFG_FILE:
     case CFG_NOTE:
     case CFG_SPLICE:
@@ -176,9 +179,14 @@ static bool value_text(const cfg_key *k, int p, int which, char *out, size_t cap
     return false;
 }
 
-/* What a message shows for a value written as text: a flow list as "[list of N]". */
+/* What a message shows for a value written as text: a flow list as "[list of N]", a flow
+ * mapping as "{mapping}". */
 static void shown_text(char *out, size_t cap, const char *text)
 {
+    if (text[0] == '{') {
+        snprintf(out, cap, "{mapping}");
+        return;
+    }
     if (text[0] != '[') {
         snprintf(out, cap, "%s", text);
         return;

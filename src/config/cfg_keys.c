@@ -136,6 +136,17 @@ static const cfg_key common_keys[] = {
     {.key = "trajectories", .section = CFG_S_OUTPUT, AT(trajectories_path),
      .type = CFG_OPT_PATH, .flags = CFG_UNHASHED, .def = "null",
      .help = "per-sample traces of run 0"},
+
+    /* log: the machine's files, for eilc step and simulate (not a run's numbers: unhashed) */
+    {.key = "columns", .section = CFG_S_LOG, AT(log), .type = CFG_LOG_COLUMNS,
+     .flags = CFG_UNHASHED, .def = "eilc's names",
+     .allowed = "a mapping from eilc's column names to the file's, e.g. `{qm: enc_rad}`",
+     .help = "the file's column of each of eilc's log columns (t, u, the measurements, r, tau); "
+             "a column eilc does not use is ignored ([definition.md §11.1](definition.md#111-the-trial-log))"},
+    {.key = "time_unit", .section = CFG_S_LOG, AT(log.time_unit), .type = CFG_ENUM,
+     .names = eilc_log_time_unit_names, .nnames = EILC_LOG_TIME_UNIT_COUNT,
+     .flags = CFG_UNHASHED | CFG_IF_SET, .def = "s",
+     .help = "the unit of the logs' time column t (and of U_NEXT's)"},
 };
 /* clang-format on */
 

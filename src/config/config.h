@@ -21,6 +21,7 @@
 #include <stdio.h>
 
 #include "base/input.h"
+#include "config/cfg_log.h"
 #include "eilc/error.h"
 #include "estimators/estimator.h"
 #include "ilc/ilc.h"
@@ -82,6 +83,9 @@ typedef struct eilc_config {
     /* output */
     char *csv_path;          ///< owned; default "results/<config name>.csv"
     char *trajectories_path; ///< owned; NULL when not requested
+
+    /* log: the machine's files (eilc step, eilc simulate) */
+    eilc_log_format log;
 
     /* where keys were given, for errors found after loading (eilc_config_origin); the entries
      * are the loader's (private) */

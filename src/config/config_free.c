@@ -65,6 +65,7 @@ void eilc_config_free(eilc_config *c)
     free(c->cases);
     free(c->ilc.name);
     free(c->source);
+    eilc_log_format_free(&c->log);
     cfg_free_origins(c->origins, c->norigins);
     memset(c, 0, sizeof *c);
 }

@@ -33,6 +33,7 @@
 #include "config/cfg_cases.h"
 #include "config/cfg_estimators.h"
 #include "config/cfg_keys.h"
+#include "config/cfg_log_read.h"
 #include "config/config_free.h"
 #include "config/cfg_override.h"
 #include "config/cfg_reference.h"
@@ -204,6 +205,9 @@ static void interpret(cfg_ctx *x, const yt_node *root, eilc_config *c, const cha
     cfg_read_config_section(x, sec[CFG_S_MONTECARLO], CFG_S_MONTECARLO, c, NULL, "montecarlo",
                             NULL, &v);
     cfg_read_cases(x, sec[CFG_S_CASES], sec[CFG_S_ILC], &ilc, c, etype, etype_ok, root->mark);
+    cfg_values lg;
+    cfg_read_config_section(x, sec[CFG_S_LOG], CFG_S_LOG, c, NULL, "log", NULL, &lg);
+    cfg_read_log_columns(x, cfg_value_of(&lg, "columns")->node, &c->log);
     cfg_read_config_section(x, sec[CFG_S_OUTPUT], CFG_S_OUTPUT, c, NULL, "output", NULL, &v);
     if (!cfg_value_of(&v, "csv")->node && file) {
         /* results/<name of the configuration>.csv */

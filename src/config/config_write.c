@@ -9,6 +9,7 @@
  */
 #include "config/config_plant.h"
 #include "config/cfg_keys.h"
+#include "config/cfg_log_read.h"
 #include "plants/plant.h"
 
 #include <inttypes.h>
@@ -73,6 +74,8 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
         return !(k->flags & CFG_IF_SET) || !cfg_at_default(k, &v);
     case CFG_CASE_ESTIMATOR:
         return kase && kase->has_estimator;
+    case CFG_LOG_COLUMNS:
+        return c->log.ncolumns > 0;
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);
         const eilc_plant_config pc = eilc_config_plant(c);
@@ -131,6 +134,9 @@ static void put_key(cfg_writer *w, const cfg_key *k, const eilc_config *c, const
         break;
     case CFG_CASE_ESTIMATOR:
         put_case_estimator(w, c, kase, lead, indent, canonical);
+        break;
+    case CFG_LOG_COLUMNS:
+        cfg_put_log_columns(w, &c->log, lead, indent);
         break;
     case CFG_CUSTOM: {
         const eilc_plant_class *cls = eilc_plant_class_of(c->plant_type);

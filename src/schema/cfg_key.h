@@ -31,6 +31,7 @@ typedef enum {
     CFG_S_MONTECARLO,
     CFG_S_CASES,
     CFG_S_OUTPUT,
+    CFG_S_LOG,                  ///< the machine's files: eilc step and simulate (cfg_log.h)
     CFG_NSECTIONS,              ///< the top level's sections
     CFG_S_CASE = CFG_NSECTIONS, ///< an item of `cases`
 } cfg_section;
@@ -63,7 +64,8 @@ typedef enum {
     CFG_CASE_ESTIMATOR, ///< a case's own estimator: type and that type's keys
     CFG_CUSTOM,         ///< a plant's own kind of value: its class reads, writes and frees it
     CFG_NOTE,           ///< not a key: a row of the keys table for keys marked CFG_GROUPED
-    CFG_SPLICE          ///< not a key: where the plant's (or the estimators') rows stand
+    CFG_SPLICE,         ///< not a key: where the plant's (or the estimators') rows stand
+    CFG_LOG_COLUMNS     ///< log.columns: eilc's column names to a file's (eilc_log_format)
 } cfg_type;
 
 /** The struct a row's offset points into. */

@@ -34,6 +34,7 @@ const cfg_section_info cfg_sections[CFG_NSECTIONS + 1] = {
     [CFG_S_MONTECARLO] = {"montecarlo", "montecarlo", 7},
     [CFG_S_CASES] = {"cases", "cases", 8},
     [CFG_S_OUTPUT] = {"output", "output", 9},
+    [CFG_S_LOG] = {"log", "log", 10},
     [CFG_S_CASE] = {"cases[]", "a case", 8},
 };
 
