@@ -124,6 +124,12 @@ set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREA
 add_test(NAME offline_report_yaml COMMAND ${EILC_OFFLINE}/report_yaml.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_report_yaml PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# A machine's files (issue 22): columns eilc does not use, log.columns and log.time_unit, a logged
+# tau; the NIS's direction and per channel, step --trace and a JSON report, against computations
+# in tests/offline/log_format.py (numpy, SciPy, the joint's equations of tests/reference/eilc_ref.py).
+add_test(NAME offline_log_format COMMAND ${EILC_OFFLINE}/log_format.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_log_format PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # A machine with an input delay: step --delay d converges, the NIS flags --delay 0 (tests/offline/delay.sh).
 add_test(NAME offline_delay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline/delay.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Install the Debian packages eilc needs, if they are missing (fresh machine or CI).
 #   tools/deps.sh          build, test and plot: compiler, CMake, LAPACKE + OpenBLAS, libyaml,
-#                          cmocka, Python 3 with numpy, PyYAML, matplotlib and pandas (a test
-#                          reads OUT.csv with a plain pandas.read_csv), GNU parallel
+#                          cmocka, Python 3 with numpy, PyYAML, matplotlib, pandas (a test
+#                          reads OUT.csv with a plain pandas.read_csv) and SciPy (the chi-square
+#                          quantiles a test compares the NIS report with), GNU parallel
 #                          and GNU time (tests and benchmark)
 #   tools/deps.sh --dev    also clang (fuzzing), valgrind, hyperfine
 #   tools/deps.sh --qp     also Python's venv module, for tools/pyenv.sh (Clarabel and OSQP
@@ -11,7 +12,8 @@
 set -euo pipefail
 
 pkgs=(build-essential cmake pkg-config liblapacke-dev libopenblas-dev libyaml-dev libcmocka-dev
-      python3 python3-numpy python3-yaml python3-matplotlib python3-pandas parallel time)
+      python3 python3-numpy python3-yaml python3-matplotlib python3-pandas python3-scipy parallel
+      time)
 if [ "${1:-}" = "--dev" ]; then
   pkgs+=(clang libclang-rt-14-dev valgrind hyperfine)
 fi

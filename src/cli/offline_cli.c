@@ -17,7 +17,7 @@
 #include "base/sysmem.h"
 
 typedef struct {
-    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth;
+    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth, *trace;
     long delay, run, iteration;
     const char **sets;
     int nsets;
@@ -60,6 +60,8 @@ static eilc_status parse(int argc, char **argv, offline_args *a)
             str = &a->trial;
         else if (!strcmp(arg, "--report") && step)
             str = &a->report;
+        else if (!strcmp(arg, "--trace") && step)
+            str = &a->trace;
         else if (!strcmp(arg, "--baseline") && step)
             str = &a->baseline;
         else if (!strcmp(arg, "--input") && sim)
@@ -128,6 +130,15 @@ static eilc_status pick_case(const char *cmd, const eilc_config *cfg, const char
     return EILC_ERR_CONFIG;
 }
 
+/* What a log's reader tells on the way (the columns it ignores). */
+static void print_note(void *ctx, const char *text)
+{
+    (void)ctx;
+    fprintf(stderr, "eilc: %s\n", text);
+}
+
+/* The model-consistency warning (docs/definition.md §11.5): which way the NIS points, what to
+ * do about it, and each measurement channel's mean with its direction. */
 static void warn_consistency(const eilc_step_result *r)
 {
     if (!r->has_nis || r->nis_consistent)
@@ -135,9 +146,32 @@ static void warn_consistency(const eilc_step_result *r)
     fprintf(stderr,
             "eilc: warning: the model and the data disagree: the filter's normalised innovation "
             "squared has mean %.4g (a consistent filter: %.4g to %.4g, 99 %%) and %.1f %% of the "
-            "samples outside the 95 %% chi-square bounds (at most %.1f %%): check the model's "
-            "parameters, the noise covariances, a delay (--delay) and the columns of the log\n",
-            r->nis_mean, r->mean_lo, r->mean_hi, 100.0 * r->nis_outside, 100.0 * r->outside_max);
+            "samples outside the 95 %% chi-square bounds (at most %.1f %%: %.1f %% above, %.1f %% "
+            "below)\n",
+            r->nis_mean, r->mean_lo, r->mean_hi, 100.0 * r->nis_outside, 100.0 * r->outside_max,
+            100.0 * r->nis_above, 100.0 * r->nis_below);
+    if (r->nis_direction == EILC_NIS_HIGH)
+        fprintf(stderr,
+                "eilc: the NIS is too high: the model or its noise is too optimistic: raise "
+                "estimator.R (or estimator.Q) toward the machine's noise, check the model's "
+                "parameters, a delay (--delay) and the columns of the log; for a strong "
+                "nonlinearity try estimator.type: ukf\n");
+    else if (r->nis_direction == EILC_NIS_LOW)
+        fprintf(stderr,
+                "eilc: the NIS is too low: the filter assumes more noise than the data shows: "
+                "lower estimator.R (the measurement noise covariance is too large)\n");
+    if (r->nchannels > 0) {
+        fprintf(stderr, "eilc: per measurement channel (nu_i^2 / S_ii, chi-square(1): mean %.4g "
+                        "to %.4g):",
+                r->ch_mean_lo, r->ch_mean_hi);
+        for (int i = 0; i < r->nchannels; i++)
+            fprintf(stderr, "%s %s %.4g (%s)", i ? "," : "", r->channels[i].name,
+                    r->channels[i].mean,
+                    r->channels[i].direction == EILC_NIS_HIGH  ? "too high"
+                    : r->channels[i].direction == EILC_NIS_LOW ? "too low"
+                                                                : "consistent");
+        fputc('\n', stderr);
+    }
 }
 
 /* How a command ended with st: the message, and what is in place. */
@@ -183,7 +217,7 @@ static eilc_status check_before(const char *cmd, const eilc_config *cfg, bool st
         return EILC_OK;
     eilc_memory_budget b;
     eilc_sysmem_budget(&b, NULL);
-    const size_t need = eilc_offline_step_bytes(cfg, ss->c, ss->report != NULL);
+    const size_t need = eilc_offline_step_bytes(cfg, ss->c, ss->report != NULL, ss->trace != NULL);
     const size_t space = need > SIZE_MAX - EILC_OPENBLAS_BUFFER_BYTES
                              ? SIZE_MAX
                              : need + EILC_OPENBLAS_BUFFER_BYTES;
@@ -217,15 +251,18 @@ static eilc_status run(const offline_args *a, bool step)
                              .baseline = a->baseline,
                              .out = a->out,
                              .report = a->report,
+                             .trace = a->trace,
                              .delay = a->delay,
                              .run = a->run,
-                             .iteration = a->iteration};
+                             .iteration = a->iteration,
+                             .note = print_note};
     eilc_simulate_settings sm = {.input = a->input,
                                  .out = a->out,
                                  .truth = a->truth,
                                  .run = a->run,
                                  .iteration = a->iteration,
-                                 .delay = a->delay};
+                                 .delay = a->delay,
+                                 .note = print_note};
     if (loaded && st == EILC_OK)
         st = check_before(cmd, &cfg, step, &ss, &sm);
     if (loaded && st != EILC_OK) {

@@ -212,10 +212,38 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
     return finish(tr, e, r, u, rec, err);
 }
 
+/* The innovation of the update at sample t, when the caller asked for it (eilc_trial):
+ * nu = y - y_hat(t|t-1) and S = L L' from the estimator's Cholesky factor L of S. */
+static void record_innovation(const eilc_trial *tr, const eilc_trial_estimator *e,
+                              const double *y, size_t t)
+{
+    if (!tr->nu_log || !e->ops->innovation)
+        return;
+    const double *L = NULL;
+    const double *yhat = e->ops->innovation(e->st, &L);
+    if (!yhat || !L)
+        return;
+    const size_t ny = (size_t)tr->s.ny, ns = ny * (ny + 1) / 2;
+    size_t q = 0;
+    for (size_t i = 0; i < ny; i++) {
+        tr->nu_log[t * ny + i] = y[i] - yhat[i];
+        for (size_t j = i; j < ny; j++, q++) {
+            /* S_ij = sum_k L_ik L_jk over k <= min(i, j) = i (L lower triangular) */
+            double sij = 0.0;
+            for (size_t k = 0; k <= i; k++)
+                sij += L[k * ny + i] * L[k * ny + j];
+            if (j == i && tr->S_diag_log)
+                tr->S_diag_log[t * ny + i] = sij;
+            if (tr->S_log)
+                tr->S_log[t * ns + q] = sij;
+        }
+    }
+}
+
 /* The trial loop on a log: per sample the logged y(t) (or, z measured directly, the logged
- * measurement of z, with no update), the controller's input recomputed from it, the
- * estimator's update with its NIS and what the ILC sees, the time update. The truth is
- * unknown: x and z are NaN. */
+ * measurement of z, with no update), the controller's input recomputed from it (or, with
+ * tr->in_log, the plant input the log holds), the estimator's update with its NIS and what the
+ * ILC sees, the time update. The truth is unknown: x and z are NaN. */
 eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, const double *r,
                               const double *u, const double *y, eilc_rng *ge,
                               eilc_trial_record *rec, double *nis, eilc_error *err)
@@ -230,6 +258,13 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
         const double *ut = u + ts * nu, *rt = r + ts * nz, *yt = y + ts * nm;
         memcpy(rec->y + ts * nm, yt, sizeof(double) * nm);
         pl->control(tr->ws, rt, ut, yt, t, tr->in);
+        /* the plant input the machine applied, when logged: the modelled one is kept aside
+         * (the controller's memory still follows the logged measurement) */
+        const size_t nin = (size_t)tr->s.nin;
+        if (tr->in_model)
+            memcpy(tr->in_model + ts * nin, tr->in, sizeof(double) * nin);
+        if (tr->in_log)
+            memcpy(tr->in, tr->in_log + ts * nin, sizeof(double) * nin);
         eilc_status st;
         if (tr->direct) {
             memcpy(rec->zhat + ts * nz, yt, sizeof(double) * nz);
@@ -240,6 +275,7 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
                 return st;
             if (nis)
                 nis[t] = eilc_est_nis(e->ops, e->st, yt, (int)ny);
+            record_innovation(tr, e, yt, ts);
             if ((st = record_estimate(tr, e, yt, ut, rt, t, rec, err)) != EILC_OK)
                 return st;
         }

@@ -42,6 +42,18 @@ typedef struct {
     double *y, *v, *w, *nrm;  ///< the measurement, the noises, the normals
     double *in;               ///< the known input (nin)
     double *block;
+    /** On a log (eilc_trial_replay) only, set by its caller for one replay, else NULL: the
+     *  plant input the machine applied, N x nin (the log's tau), which the estimator's update
+     *  and time update then take instead of the controller's; in_model (N x nin, may be NULL)
+     *  gets the controller's own, recomputed from the logged measurement as without a tau. */
+    const double *in_log;
+    double *in_model;
+    /** On a log, set by its caller for one replay, else NULL: where the innovation of each
+     *  sample's update goes, for an estimator that has one (eilc_estimator_ops.innovation):
+     *  nu = y - y_hat(t|t-1) (N x ny), the diagonal of its covariance S (N x ny), and, when
+     *  S_log is set, S's upper triangle row by row (N x ny (ny + 1) / 2: S_11, S_12, ..., S_22,
+     *  ...). Left untouched without an innovation. */
+    double *nu_log, *S_diag_log, *S_log;
 } eilc_trial;
 
 /** Bytes of the trial's scratch and the plant's workspace for a plant of sizes s. */

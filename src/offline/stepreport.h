@@ -1,13 +1,16 @@
 /**
  * @file stepreport.h
- * @brief The report of `eilc step` (--report STEP.yaml, docs/real-systems.md):
- *        YAML that reads back to what step found — every number finite, written with %.17g
- *        (and a '.' before an exponent, so that YAML 1.1 readers too take it for a float), the
- *        case name a string that reads back as itself (yamlwrite.h), whatever it is.
+ * @brief The report of `eilc step` (--report STEP.yaml or STEP.json, docs/real-systems.md,
+ *        docs/definition.md §11.5): YAML, or JSON by the file's extension, with the same keys
+ *        in the same order, that reads back to what step found — every number finite, written
+ *        with %.17g (in YAML with a '.' before an exponent, so that YAML 1.1 readers too take it
+ *        for a float), the case name a string that reads back as itself (yamlwrite.h,
+ *        jsonwrite.h), whatever it is. YAML has comments after some values; JSON has none.
  */
 #ifndef EILC_STEPREPORT_H
 #define EILC_STEPREPORT_H
 
+#include <stdbool.h>
 #include <stdio.h>
 
 #include "eilc/error.h"
@@ -19,6 +22,7 @@ typedef struct {
     const char *solver;    ///< the case's ilc.solver
     const char *estimator; ///< the estimator that ran on the log
     long delay;            ///< --delay
+    bool json;             ///< JSON (else YAML)
 } eilc_step_report_info;
 
 /** Every number the report of res holds is finite: EILC_OK, else EILC_STATUS_RANGE naming
@@ -29,5 +33,8 @@ eilc_status eilc_step_report_check(const eilc_step_result *res, eilc_error *err)
  *  EILC_ERR_IO when f reports an error. */
 eilc_status eilc_step_report_write(FILE *f, const eilc_step_report_info *info,
                                    const eilc_step_result *res, eilc_error *err);
+
+/** The word of a NIS direction in the report: "high", "low" or "none". */
+const char *eilc_nis_direction_name(eilc_nis_direction d);
 
 #endif

@@ -22,6 +22,7 @@ void eilc_log_columns_add(eilc_log_column *cols, int *n, const char *prefix, int
             snprintf(c->name, sizeof c->name, "%s", prefix);
         else
             snprintf(c->name, sizeof c->name, "%s%d", prefix, i + 1);
+        c->header = NULL;
         c->required = required;
         c->index = -1;
     }
@@ -35,16 +36,30 @@ void eilc_log_columns_add_list(eilc_log_column *cols, int *n, const char *list, 
         size_t len = q ? (size_t)(q - p) : strlen(p);
         eilc_log_column *c = &cols[(*n)++];
         snprintf(c->name, sizeof c->name, "%.*s", (int)len, p);
+        c->header = NULL;
         c->required = required;
         c->index = -1;
         p += len + (q ? 1 : 0);
     }
 }
 
+void eilc_log_columns_list(char *buf, size_t cap, const eilc_log_column *cols, int ncols,
+                           bool file_names)
+{
+    size_t o = 0;
+    buf[0] = '\0';
+    for (int k = 0; k < ncols && o < cap; k++)
+        o += (size_t)snprintf(buf + o, cap - o, "%s%s", k ? ", " : "",
+                              file_names ? eilc_log_header_name(&cols[k]) : cols[k].name);
+}
+
 void eilc_log_write_header(FILE *f, const eilc_log_column *cols, int ncols)
 {
-    for (int j = 0; j < ncols; j++)
-        fprintf(f, "%s%s", j ? "," : "", cols[j].name);
+    for (int j = 0; j < ncols; j++) {
+        if (j)
+            fputc(',', f);
+        eilc_csv_write_field(f, eilc_log_header_name(&cols[j]));
+    }
     fputc('\n', f);
 }
 
@@ -119,8 +134,23 @@ static int split(reader *rd)
     return n;
 }
 
-static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int *nfields,
-                               eilc_error *err)
+/* Add name to the list of ignored columns (", "-joined, cut with "..."). */
+static void note_ignored(const eilc_log_options *opt, const char *name)
+{
+    if (!opt->ignored || opt->ignored_cap < 8)
+        return;
+    size_t len = strlen(opt->ignored);
+    if (len >= 3 && !strcmp(opt->ignored + len - 3, "..."))
+        return;
+    const size_t need = len + (len ? 2 : 0) + strlen(name) + 1;
+    if (need + 5 > opt->ignored_cap)
+        snprintf(opt->ignored + len, opt->ignored_cap - len, "%s...", len ? ", " : "");
+    else
+        snprintf(opt->ignored + len, opt->ignored_cap - len, "%s%s", len ? ", " : "", name);
+}
+
+static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols,
+                               const eilc_log_options *opt, int *nfields, eilc_error *err)
 {
     eilc_status st;
     if (!next_line(rd, &st, err))
@@ -142,17 +172,19 @@ static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int
                               "%s:1:1: the header is not a CSV line (a quote not closed, or more "
                               "than %d columns)",
                               rd->path, EILC_LOG_COLUMNS_MAX);
+    if (opt->ignored && opt->ignored_cap > 0)
+        opt->ignored[0] = '\0';
     for (int i = 0; i < n; i++) {
         int j = 0;
-        while (j < ncols && strcmp(cols[j].name, rd->fields[i]) != 0)
+        while (j < ncols && strcmp(eilc_log_header_name(&cols[j]), rd->fields[i]) != 0)
             j++;
+        if (j == ncols && opt->extra_ok) { /* a column eilc does not use */
+            note_ignored(opt, rd->fields[i]);
+            continue;
+        }
         if (j == ncols) {
             char allowed[EILC_LOG_COLUMNS_MAX * 8];
-            size_t o = 0;
-            allowed[0] = '\0';
-            for (int k = 0; k < ncols && o < sizeof allowed; k++)
-                o += (size_t)snprintf(allowed + o, sizeof allowed - o, "%s%s", k ? ", " : "",
-                                      cols[k].name);
+            eilc_log_columns_list(allowed, sizeof allowed, cols, ncols, true);
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "%s:1:%ld: unknown column '%s' (the columns of this log: %s)",
                                   rd->path, rd->col[i], rd->fields[i], allowed);
@@ -164,7 +196,12 @@ static eilc_status read_header(reader *rd, eilc_log_column *cols, int ncols, int
         cols[j].index = i;
     }
     for (int j = 0; j < ncols; j++)
-        if (cols[j].required && cols[j].index < 0)
+        if (cols[j].required && cols[j].index < 0 && cols[j].header)
+            return eilc_error_set(err, EILC_ERR_CONFIG,
+                                  "%s:1:1: the header has no column '%s' (log.columns.%s: the "
+                                  "column of %s)",
+                                  rd->path, cols[j].header, cols[j].name, cols[j].name);
+        else if (cols[j].required && cols[j].index < 0)
             return eilc_error_set(err, EILC_ERR_CONFIG, "%s:1:1: the header has no column '%s'",
                                   rd->path, cols[j].name);
     *nfields = n;
@@ -187,7 +224,8 @@ static bool blank_line(const char *line)
 /* One row into out[0..ncols): every field a finite number (spaces and tabs around it allowed);
  * t increasing by Ts. */
 static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, int nfields,
-                            double Ts, double t_prev, long i, double *out, eilc_error *err)
+                            double Ts, double t_scale, double t_prev, long i, double *out,
+                            eilc_error *err)
 {
     int n = split(rd);
     if (n != nfields)
@@ -219,12 +257,12 @@ static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, 
             rest++;
         if (end == p || *rest)
             return eilc_error_set(err, EILC_ERR_CONFIG, "%s:%ld:%ld: %s: '%s' is not a number",
-                                  rd->path, rd->row, col, cols[j].name, s);
+                                  rd->path, rd->row, col, eilc_log_header_name(&cols[j]), s);
         if (!isfinite(v))
             return eilc_error_set(err, EILC_ERR_CONFIG,
                                   "%s:%ld:%ld: %s: '%s' is not finite (NaN or Inf, or beyond "
                                   "the range of a double)",
-                                  rd->path, rd->row, col, cols[j].name, s);
+                                  rd->path, rd->row, col, eilc_log_header_name(&cols[j]), s);
         out[j] = v;
     }
     const long tcol = rd->col[cols[0].index];
@@ -232,13 +270,15 @@ static eilc_status read_row(reader *rd, const eilc_log_column *cols, int ncols, 
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "%s:%ld:%ld: t = %.17g does not increase (the row before: %.17g)",
                               rd->path, rd->row, tcol, out[0], t_prev);
-    if (i > 0 && Ts > 0.0 && fabs(out[0] - t_prev - Ts) > EILC_LOG_TS_TOLERANCE * Ts)
+    /* the sample time in seconds: the file's difference divided by its unit's scale */
+    const double dt = (out[0] - t_prev) / t_scale;
+    if (i > 0 && Ts > 0.0 && fabs(dt - Ts) > EILC_LOG_TS_TOLERANCE * Ts)
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "%s:%ld:%ld: the sample time t - t_before = %.9g s differs from "
                               "sampling.Ts = %.9g s by more than %g %% (a sample missing, or "
-                              "another sample rate?)",
-                              rd->path, rd->row, tcol, out[0] - t_prev, Ts,
-                              100.0 * EILC_LOG_TS_TOLERANCE);
+                              "another sample rate%s?)",
+                              rd->path, rd->row, tcol, dt, Ts, 100.0 * EILC_LOG_TS_TOLERANCE,
+                              t_scale == 1.0 ? "" : ", or another log.time_unit");
     return EILC_OK;
 }
 
@@ -301,7 +341,7 @@ eilc_status eilc_log_scan(const char *path, eilc_log_column *cols, int ncols,
     if (!rd.line || !rd.copy || !v)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s", path);
     if (st == EILC_OK)
-        st = read_header(&rd, cols, ncols, &nfields, err);
+        st = read_header(&rd, cols, ncols, &r->opt, &nfields, err);
     if (st == EILC_OK && r->header)
         st = r->header(r->ctx, cols, ncols, err);
     long n = 0;
@@ -323,7 +363,8 @@ eilc_status eilc_log_scan(const char *path, eilc_log_column *cols, int ncols,
                                             path, rd.row, r->N);
             break;
         }
-        st = read_row(&rd, cols, ncols, nfields, r->Ts, t_prev, n, v, err);
+        st = read_row(&rd, cols, ncols, nfields, r->Ts, r->opt.t_scale > 0 ? r->opt.t_scale : 1.0,
+                      t_prev, n, v, err);
         if (st == EILC_OK)
             st = r->row(r->ctx, n, v, err);
         t_prev = v[0];
@@ -355,7 +396,8 @@ static eilc_status keep_row(void *ctx, long i, const double *v, eilc_error *err)
 }
 
 eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, long N, double Ts,
-                          double **data, long *rows, eilc_error *err)
+                          const eilc_log_options *opt, double **data, long *rows,
+                          eilc_error *err)
 {
     *data = NULL;
     *rows = 0;
@@ -365,7 +407,9 @@ eilc_status eilc_log_read(const char *path, eilc_log_column *cols, int ncols, lo
     if (!t.data)
         return eilc_error_set(err, EILC_ERR_NOMEM, "out of memory reading %s (%ld rows)", path,
                               N);
-    const eilc_log_reader r = {.N = N, .Ts = Ts, .row = keep_row, .ctx = &t};
+    eilc_log_reader r = {.N = N, .Ts = Ts, .row = keep_row, .ctx = &t};
+    if (opt)
+        r.opt = *opt;
     eilc_status st = eilc_log_scan(path, cols, ncols, &r, rows, err);
     if (st != EILC_OK) {
         free(t.data);

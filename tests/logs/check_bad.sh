@@ -57,7 +57,38 @@ printf 't,u,y1\n0 , 0,0.1\t\n 0.01,\t0 ,0.1\n0.02 ,0, 0.1 \n0.03,0,0.1\n' > "$tm
 "$eilc" step config.yaml --trial "$tmp/blanks.csv" -o "$tmp/u_blanks.csv" 2>"$tmp/err" ||
     fail "a log with blanks around its numbers: $(cat "$tmp/err")"
 cmp -s "$tmp/u_plain.csv" "$tmp/u_blanks.csv" || fail "blanks around the numbers change U_NEXT"
-rm -f "$tmp/u_plain.csv" "$tmp/u_blanks.csv"
+
+# columns eilc does not use (a motor current; a text column) are ignored, named in a note on
+# stderr, and change nothing (they used to be an error: unknown column)
+printf 't,current,u,y1,status\n0,1.5,0,0.1,ok\n0.01,1.6,0,0.1,ok\n0.02,1.7,0,0.1,"a,b"\n0.03,1.8,0,0.1,\n' > "$tmp/extra.csv"
+"$eilc" step config.yaml --trial "$tmp/extra.csv" -o "$tmp/u_extra.csv" 2>"$tmp/err" ||
+    fail "a log with columns eilc does not use: $(cat "$tmp/err")"
+grep -qx "eilc: note: $tmp/extra.csv: ignored the columns eilc does not use: current, status" "$tmp/err" ||
+    fail "the note on the ignored columns: $(cat "$tmp/err")"
+cmp -s "$tmp/u_plain.csv" "$tmp/u_extra.csv" || fail "columns eilc does not use change U_NEXT"
+rm -f "$tmp/u_plain.csv" "$tmp/u_blanks.csv" "$tmp/u_extra.csv"
+
+# log.columns: a renamed column missing, a key that is no column of the log, two columns that
+# would be read from one
+expect 2 "$tmp/plain.csv:1:1: the header has no column 'enc' (log.columns.y1: the column of y1)" \
+    "$eilc" step config.yaml --set 'log.columns={y1: enc}' --trial "$tmp/plain.csv" -o "$tmp/out.csv"
+expect 2 "--set log.columns={qm: enc}: log.columns.qm: enc: 'qm' is not a column of this configuration's log (its columns: t, u, y1, r)" \
+    "$eilc" step config.yaml --set 'log.columns={qm: enc}' --trial "$tmp/plain.csv" -o "$tmp/out.csv"
+expect 2 "--set log.columns={u: y1}: log.columns.u: y1: the file's column 'y1' is also the column of y1" \
+    "$eilc" step config.yaml --set 'log.columns={u: y1}' --trial "$tmp/plain.csv" -o "$tmp/out.csv"
+# (the loader's own rules: its messages have no "eilc: ")
+for rule in "log.columns={u: a, y1: a}|--set log.columns={u: a, y1: a}: log.columns.y1: a: is also the column of log.columns.u" \
+            "log.time_unit=min|--set log.time_unit=min: log.time_unit: min: unknown value (did you mean 'ms'?); allowed values: s, ms, us, ns" \
+            "log.columns=[enc]|--set log.columns=[enc]: log.columns: [list of 1]: expected a mapping"; do
+    "$eilc" step config.yaml --set "${rule%%|*}" --trial "$tmp/plain.csv" -o "$tmp/out.csv" 2>"$tmp/err"
+    rc=$?
+    [ $rc -eq 2 ] && [ ! -e "$tmp/out.csv" ] && case "$(head -n 1 "$tmp/err")" in "${rule#*|}"*) true ;; *) false ;; esac ||
+        fail "--set ${rule%%|*}: exit $rc, $(head -n 1 "$tmp/err")"
+done
+# a log in ms read as seconds: the sample-time rule names the time unit
+printf 't,u,y1\n0,0,0.1\n10,0,0.1\n20,0,0.1\n30,0,0.1\n' > "$tmp/ms.csv"
+expect 2 "$tmp/ms.csv:3:1: the sample time t - t_before = 10 s differs from sampling.Ts = 0.01 s by more than 1 % (a sample missing, or another sample rate?)" \
+    "$eilc" step config.yaml --trial "$tmp/ms.csv" -o "$tmp/out.csv"
 
 # evaluate: the row count of the first truth file is the rule, and the messages say so (not
 # sampling.N, which evaluate does not read), at the file's last line (not one past it)
@@ -117,4 +148,4 @@ expect 2 "step: sampling.N = 20000 needs" sh -c "ulimit -v 2000000 && exec \"\$0
 fi
 
 [ "$failures" -eq 0 ] || exit 1
-echo "ok: $n rule files and 17 further bad inputs refused, nothing written; blanks around numbers read"
+echo "ok: $n rule files and 24 further bad inputs refused, nothing written; blanks around numbers and columns eilc does not use read"
