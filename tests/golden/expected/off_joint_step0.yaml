@@ -17,3 +17,24 @@ nis:
   fraction_outside: 0.01
   fraction_outside_max: 0.089696195570136666
   consistent: true
+  direction: none
+  fraction_above: 0.0050000000000000001
+  fraction_below: 0.0050000000000000001
+  channel_bounds_95: [0.00098206911717525725, 5.0238861873148828]
+  channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
+  channels:
+    - name: qm
+      mean: 1.037312165978139
+      fraction_outside: 0.035000000000000003
+      fraction_above: 0.02
+      fraction_below: 0.014999999999999999
+      consistent: true
+      direction: none
+    - name: acc
+      mean: 0.94346386185600739
+      fraction_outside: 0.025000000000000001
+      fraction_above: 0.01
+      fraction_below: 0.014999999999999999
+      consistent: true
+      direction: none
+tau: null   # the log has no tau: the time update used the modelled plant input

@@ -11,3 +11,4 @@ sigma_max: 0.90909090909090917   # lambda / lambda_min(T'WT + Wu + lambda I) of 
 u_norm: 3.9650714004405043
 du_norm: 0.7831346431658095   # |u_{k+1} - u_k|_2
 nis: null   # the estimator gives no innovation
+tau: null   # the log has no tau: the time update used the modelled plant input

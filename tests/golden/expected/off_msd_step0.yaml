@@ -17,3 +17,17 @@ nis:
   fraction_outside: 0.044999999999999998
   fraction_outside_max: 0.089696195570136666
   consistent: true
+  direction: none
+  fraction_above: 0.02
+  fraction_below: 0.025000000000000001
+  channel_bounds_95: [0.00098206911717525725, 5.0238861873148828]
+  channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
+  channels:
+    - name: y1
+      mean: 1.0520369416812254
+      fraction_outside: 0.044999999999999998
+      fraction_above: 0.02
+      fraction_below: 0.025000000000000001
+      consistent: true
+      direction: none
+tau: null   # the log has no tau: the time update used the modelled plant input

@@ -18,3 +18,17 @@ nis:
   fraction_outside: 0.050000000000000003
   fraction_outside_max: 0.089696195570136666
   consistent: true
+  direction: none
+  fraction_above: 0.040000000000000001
+  fraction_below: 0.01
+  channel_bounds_95: [0.00098206911717525725, 5.0238861873148828]
+  channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
+  channels:
+    - name: y1
+      mean: 0.9667915753499341
+      fraction_outside: 0.050000000000000003
+      fraction_above: 0.040000000000000001
+      fraction_below: 0.01
+      consistent: true
+      direction: none
+tau: null   # the log has no tau: the time update used the modelled plant input

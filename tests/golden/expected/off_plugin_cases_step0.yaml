@@ -17,3 +17,24 @@ nis:
   fraction_outside: 0.059999999999999998
   fraction_outside_max: 0.089696195570136666
   consistent: true
+  direction: none
+  fraction_above: 0.025000000000000001
+  fraction_below: 0.035000000000000003
+  channel_bounds_95: [0.00098206911717525725, 5.0238861873148828]
+  channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
+  channels:
+    - name: qm
+      mean: 1.0893524848123262
+      fraction_outside: 0.065000000000000002
+      fraction_above: 0.035000000000000003
+      fraction_below: 0.029999999999999999
+      consistent: true
+      direction: none
+    - name: tool_acc
+      mean: 1.0199561775652655
+      fraction_outside: 0.055
+      fraction_above: 0.035000000000000003
+      fraction_below: 0.02
+      consistent: true
+      direction: none
+tau: null   # the log has no tau: the time update used the modelled plant input

@@ -18,3 +18,24 @@ nis:
   fraction_outside: 0.044999999999999998
   fraction_outside_max: 0.089696195570136666
   consistent: true
+  direction: none
+  fraction_above: 0.025000000000000001
+  fraction_below: 0.02
+  channel_bounds_95: [0.00098206911717525725, 5.0238861873148828]
+  channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
+  channels:
+    - name: qm
+      mean: 0.832400992311225
+      fraction_outside: 0.044999999999999998
+      fraction_above: 0.01
+      fraction_below: 0.035000000000000003
+      consistent: true
+      direction: none
+    - name: tool_acc
+      mean: 1.0295920981735456
+      fraction_outside: 0.044999999999999998
+      fraction_above: 0.025000000000000001
+      fraction_below: 0.02
+      consistent: true
+      direction: none
+tau: null   # the log has no tau: the time update used the modelled plant input
