@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fault-injection sweep of the offline commands (as tests/fault/sweep.sh does for run and merge):
-# every allocation, write, rename and sync of `eilc step` (U_NEXT and the report, with a
-# baseline), `eilc simulate` (the log and the truth file, with an input) and `eilc evaluate -o`
+# every allocation, write, rename and sync of `eilc step` (U_NEXT, the report and the trace,
+# with a baseline), `eilc simulate` (the log and the truth file, with an input) and `eilc evaluate -o`
 # fails in turn (tests/fault/fault.c, EILC_FAULT=CLASS:N), each output existing before with
 # other contents, and after each:
 #   - eilc exited 1 with a message (never 2, a usage or configuration error; not a signal; no
@@ -47,7 +47,7 @@ mkdir -p "$ref"
 command_of() {
   case $1 in
     step) echo step "$cfg" "${small[@]}" --trial "$in/trial1.csv" --baseline "$in/trial0.csv" \
-      --iteration 1 -o "$d/u.csv" --report "$d/r.yaml" ;;
+      --iteration 1 -o "$d/u.csv" --report "$d/r.yaml" --trace "$d/tr.csv" ;;
     simulate) echo simulate "$cfg" "${small[@]}" --input "$in/u1.csv" --iteration 1 \
       -o "$d/t.csv" --truth "$d/z.csv" ;;
     evaluate) echo evaluate "$in/truth0.csv" "$in/truth1.csv" -o "$d/rho.csv" ;;
@@ -55,7 +55,7 @@ command_of() {
 }
 outputs_of() {
   case $1 in
-    step) echo u.csv r.yaml ;;
+    step) echo u.csv r.yaml tr.csv ;;
     simulate) echo t.csv z.csv ;;
     evaluate) echo rho.csv ;;
   esac

@@ -1,10 +1,11 @@
 /*
  * libFuzzer target for the report of `eilc step` (stepreport.c, its strings by yamlwrite.c),
  * which eilc writes and does not read: the writer's output is parsed back by libyaml. The input
- * is the report's content: a byte of flags (a baseline, the bound, the NIS, consistent), the 13
- * numbers as raw doubles (any bits: NaN, Inf, subnormals, -0), N, the delay and the degrees of
- * freedom as 32-bit integers, then the case name, the solver's and the estimator's names as
- * NUL-separated byte strings (any bytes: not UTF-8, controls, YAML's indicators, "null").
+ * is the report's content: a byte of flags (a baseline, the bound, the NIS, consistent, a logged
+ * tau, the NIS's direction), the 18 numbers as raw doubles (any bits: NaN, Inf, subnormals,
+ * -0), N, the delay and the degrees of freedom as 32-bit integers, then the case name, the
+ * solver's and the estimator's names as NUL-separated byte strings (any bytes: not UTF-8,
+ * controls, YAML's indicators, "null"). (No channels: their keys are those of nis.)
  * Whatever the input:
  *   - a number that is not finite: eilc_step_report_check and the writer refuse with
  *     EILC_STATUS_RANGE naming the key, and nothing is written;
@@ -13,7 +14,7 @@
  *     U+00NN, as the writer documents), and a string written plain is none that a YAML 1.1 or
  *     1.2 reader resolves to a null, a bool or a number (checked here with rules of this file's
  *     own); each number reads back (strtod) to the same bits, with a '.' before any exponent;
- *     rho_est and nis are null exactly when there is no baseline or no NIS.
+ *     rho_est, nis and tau are null exactly when there is no baseline, no NIS, no tau.
  */
 #include "fuzz_common.h"
 
@@ -185,10 +186,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     res.has_bound = flags & 2;
     res.has_nis = flags & 4;
     res.nis_consistent = flags & 8;
-    double *const v[] = {&res.rmse_est, &res.rmse_est_baseline, &res.rho_est, &res.sigma_max,
-                         &res.u_norm,   &res.du_norm,           &res.nis_mean, &res.mean_lo,
-                         &res.mean_hi,  &res.nis_lo,            &res.nis_hi,   &res.nis_outside,
-                         &res.outside_max};
+    res.has_tau = flags & 16;
+    res.nis_direction = (flags >> 5) % 3 == 0 ? EILC_NIS_CONSISTENT
+                        : (flags >> 5) % 3 == 1 ? EILC_NIS_HIGH
+                                                : EILC_NIS_LOW;
+    double *const v[] = {&res.rmse_est,   &res.rmse_est_baseline, &res.rho_est,
+                         &res.sigma_max,  &res.u_norm,            &res.du_norm,
+                         &res.nis_mean,   &res.mean_lo,           &res.mean_hi,
+                         &res.nis_lo,     &res.nis_hi,            &res.nis_outside,
+                         &res.outside_max, &res.nis_above,        &res.nis_below,
+                         &res.tau_rms_difference, &res.tau_max_difference, &res.tau_rms_logged};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
         take(&p, end, v[i], sizeof(double));
     int32_t N, delay, dof;
@@ -200,7 +207,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char *names[3];
     for (int i = 0; i < 3; i++)
         names[i] = take_string(&p, end);
-    const eilc_step_report_info info = {names[0], names[1], names[2], delay};
+    res.ntau = 1;
+    const eilc_step_report_info info = {.case_name = names[0],
+                                        .solver = names[1],
+                                        .estimator = names[2],
+                                        .delay = delay,
+                                        .json = false};
 
     /* which numbers the report holds */
     bool finite = isfinite(res.rmse_est) && isfinite(res.u_norm) && isfinite(res.du_norm);
@@ -208,7 +220,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         finite = finite && isfinite(res.rmse_est_baseline) && isfinite(res.rho_est);
     if (res.has_bound)
         finite = finite && isfinite(res.sigma_max);
-    for (size_t i = 6; res.has_nis && i < sizeof v / sizeof v[0]; i++)
+    for (size_t i = 6; res.has_nis && i < 15; i++)
+        finite = finite && isfinite(*v[i]);
+    for (size_t i = 15; res.has_tau && i < 18; i++)
         finite = finite && isfinite(*v[i]);
 
     char *text = NULL;
@@ -271,8 +285,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             const char *c = scalar(next_value(&n, "consistent", text), "consistent", text);
             if (strcmp(c, res.nis_consistent ? "true" : "false") != 0)
                 fz_die("consistent reads back as another", text, NULL);
+            expect_string(&n, "direction", eilc_nis_direction_name(res.nis_direction), text);
+            expect_number(&n, "fraction_above", res.nis_above, text);
+            expect_number(&n, "fraction_below", res.nis_below, text);
             if (n.map->data.mapping.pairs.start + n.next != n.map->data.mapping.pairs.top)
                 fz_die("nis has more keys", text, NULL);
+        }
+        if (!res.has_tau) {
+            expect_null(&r, "tau", text);
+        } else {
+            reader t = r;
+            t.map = next_value(&r, "tau", text);
+            t.next = 0;
+            if (!t.map || t.map->type != YAML_MAPPING_NODE)
+                fz_die("tau is not a mapping", text, NULL);
+            expect_long(&t, "components", res.ntau, text);
+            expect_number(&t, "rms_difference", res.tau_rms_difference, text);
+            expect_number(&t, "max_abs_difference", res.tau_max_difference, text);
+            expect_number(&t, "rms_logged", res.tau_rms_logged, text);
+            if (t.map->data.mapping.pairs.start + t.next != t.map->data.mapping.pairs.top)
+                fz_die("tau has more keys", text, NULL);
         }
         if (r.map->data.mapping.pairs.start + r.next != r.map->data.mapping.pairs.top)
             fz_die("the report has more keys", text, NULL);

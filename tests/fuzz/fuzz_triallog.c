@@ -96,7 +96,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     double *v = NULL;
     long rows = 0;
     eilc_error_clear(&err);
-    eilc_status st = eilc_log_read(path, cols, nc, N, Ts, &v, &rows, &err);
+    eilc_status st = eilc_log_read(path, cols, nc, N, Ts, NULL, &v, &rows, &err);
     check_scan(path, Ts, st, eilc_error_text(&err), v, rows, (const char *)data);
     if (st != EILC_OK) {
         if (st != EILC_ERR_CONFIG && st != EILC_ERR_IO && st != EILC_ERR_NOMEM)
@@ -140,7 +140,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     eilc_log_column again[EILC_LOG_COLUMNS_MAX];
     columns(again);
     eilc_error_clear(&err);
-    if (eilc_log_read(path, again, nc, N, Ts, &w, &rows, &err) != EILC_OK)
+    if (eilc_log_read(path, again, nc, N, Ts, NULL, &w, &rows, &err) != EILC_OK)
         fz_die("the log written back does not read", text, eilc_error_text(&err));
     if (rows != N || memcmp(v, w, sizeof(double) * (size_t)(N * nc)) != 0)
         fz_die("the log written back reads as other numbers", text, (const char *)data);
