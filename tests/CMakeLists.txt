@@ -150,6 +150,12 @@ set_tests_properties(offline_bad_logs PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREA
 add_test(NAME offline_report_yaml COMMAND ${EILC_OFFLINE}/report_yaml.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_report_yaml PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
+# A machine's files (issue 22): columns eilc does not use, log.columns and log.time_unit, a logged
+# tau; the NIS's direction and per channel, step --trace and a JSON report, against computations
+# in tests/offline/log_format.py (numpy, SciPy, the joint's equations of tests/reference/eilc_ref.py).
+add_test(NAME offline_log_format COMMAND ${EILC_OFFLINE}/log_format.sh $<TARGET_FILE:eilc>)
+set_tests_properties(offline_log_format PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
 # A machine with an input delay: step --delay d converges, the NIS flags --delay 0 (tests/offline/delay.sh).
 add_test(NAME offline_delay COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/offline/delay.sh $<TARGET_FILE:eilc>)
 set_tests_properties(offline_delay PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
@@ -193,3 +199,16 @@ endforeach()
 add_test(NAME analyze_laws
          COMMAND sh -c "\"$(${PROJECT_SOURCE_DIR}/tools/python.sh)\" ${CMAKE_CURRENT_SOURCE_DIR}/analyze/check_laws.py $<TARGET_FILE:eilc> ${CMAKE_CURRENT_SOURCE_DIR}/analyze/laws.yaml ${CMAKE_CURRENT_SOURCE_DIR}/reference/ref_frequency.py ${PROJECT_SOURCE_DIR}/configs/paper.yaml")
 set_tests_properties(analyze_laws PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# OUT.csv is a plain CSV (issue 22): pandas.read_csv and a plain CSV reader take it as it is, its
+# effective file records its SHA-256 and size and whether it is complete (tests/batch/plain_csv.py).
+add_test(NAME plain_csv COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch/plain_csv.sh $<TARGET_FILE:eilc>
+                                ${PROJECT_SOURCE_DIR})
+set_tests_properties(plain_csv PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# --keep-going (issue 22): runs 0, 5 and 7 of 10 meet a numerical fault (the test oscillator's NaN
+# above a threshold only their noise reaches); the others complete, the failed ones are named and
+# treated as missing by the effective file, the summary, merge and --resume (tests/batch/keep_going.sh).
+add_test(NAME keep_going COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/batch/keep_going.sh $<TARGET_FILE:eilc>
+                                 ${PROJECT_SOURCE_DIR} ${EILC_TEST_PLUGIN_DIR})
+set_tests_properties(keep_going PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -12,9 +12,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "base/csv.h"
 #include "base/input.h"
 #include "batch/journal.h"
 #include "base/utf8.h"
+#include "schema/cfg_rows.h"
 
 /* ---- the files ------------------------------------------------------------------------------ */
 
@@ -247,6 +249,95 @@ uint64_t eilc_batch_stated_hash(const char *effective_path)
             break;
     fclose(f);
     return h;
+}
+
+/* A number after a line's prefix, the whole rest of the line. */
+static bool parse_count(const char *s, long long *v)
+{
+    char *end;
+    errno = 0;
+    const long long n = strtoll(s, &end, 10);
+    if (errno || end == s || *end || n < 0)
+        return false;
+    *v = n;
+    return true;
+}
+
+/* 64 lowercase hex digits, the whole rest of the line */
+static bool parse_sha256(const char *s, char hex[EILC_SHA256_HEX])
+{
+    size_t n = 0;
+    while (n < 64 && ((s[n] >= '0' && s[n] <= '9') || (s[n] >= 'a' && s[n] <= 'f')))
+        n++;
+    if (n != 64 || s[64] != '\0')
+        return false;
+    memcpy(hex, s, 65);
+    return true;
+}
+
+bool eilc_batch_read_stated(const char *effective_path, eilc_batch_stated *s)
+{
+    memset(s, 0, sizeof *s);
+    s->complete = -1;
+    FILE *f;
+    const char *kind;
+    long long size;
+    if (eilc_input_open(effective_path, EILC_INPUT_ANY_SIZE, &f, &kind, &size) != EILC_INPUT_OK)
+        return false;
+    static const size_t nsha = sizeof EILC_EFFECTIVE_SHA256 - 1,
+                        nbytes = sizeof EILC_EFFECTIVE_BYTES - 1,
+                        ncomplete = sizeof EILC_EFFECTIVE_COMPLETE - 1,
+                        nincomplete = sizeof EILC_EFFECTIVE_INCOMPLETE - 1;
+    char line[256];
+    eilc_input_line_info li;
+    bool sha = false, bytes = false;
+    while (eilc_input_line(f, line, sizeof line, &li)) {
+        /* the statements are whole lines of eilc's own; a longer line is YAML */
+        if (!li.ended || li.nul || line[0] != '#')
+            continue;
+        if (s->hash == 0 && li.len < (long long)sizeof line)
+            sscanf(line, "# config-hash: %" SCNx64, &s->hash);
+        if (!sha && li.len < (long long)sizeof line && !strncmp(line, EILC_EFFECTIVE_SHA256, nsha))
+            sha = parse_sha256(line + nsha, s->sha256);
+        else if (!bytes && li.len < (long long)sizeof line &&
+                 !strncmp(line, EILC_EFFECTIVE_BYTES, nbytes))
+            bytes = parse_count(line + nbytes, &s->bytes);
+        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_COMPLETE, ncomplete))
+            s->complete = 1;
+        else if (s->complete < 0 && !strncmp(line, EILC_EFFECTIVE_INCOMPLETE, nincomplete)) {
+            s->complete = 0;
+            snprintf(s->missing, sizeof s->missing, "%s%s", line + nincomplete,
+                     li.len >= (long long)sizeof line ? " ..." : "");
+        } else if (!strncmp(line, EILC_EFFECTIVE_FAILED, sizeof EILC_EFFECTIVE_FAILED - 1))
+            s->failed++;
+    }
+    fclose(f);
+    s->has_digest = sha && bytes;
+    return true;
+}
+
+eilc_status eilc_batch_check_pair(const char *csv, const char *effective,
+                                  const eilc_batch_stated *s, eilc_error *err)
+{
+    if (!s->has_digest)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s records no digest of %s (written by an older eilc, or edited), "
+                              "so %s cannot be shown to be its run's file",
+                              effective, csv, csv);
+    char hex[EILC_SHA256_HEX];
+    long long bytes;
+    const int e = eilc_sha256_file(csv, hex, &bytes);
+    if (e)
+        return eilc_error_set(err, e == EINVAL ? EILC_ERR_CONFIG : EILC_ERR_IO,
+                              "cannot read %s: %s", csv,
+                              e == EINVAL ? "not a regular file" : strerror(e));
+    if (bytes != s->bytes || strcmp(hex, s->sha256) != 0)
+        return eilc_error_set(err, EILC_ERR_CONFIG,
+                              "%s is not the file %s describes (%lld bytes, sha256 %.16s...; it "
+                              "records %lld bytes, sha256 %.16s...): edited, cut short or "
+                              "replaced after its run",
+                              csv, effective, bytes, hex, s->bytes, s->sha256);
+    return EILC_OK;
 }
 
 /* ---- the checks before any work --------------------------------------------------------------- */
@@ -494,15 +585,73 @@ static eilc_status write_temporary(eilc_atomic_file *af, const char *path,
 typedef struct {
     const eilc_config *cfg;
     const eilc_results *res;
+    const eilc_batch_failures *failed; /* NULL: none */
+    char sha256[EILC_SHA256_HEX];      /* of the CSV, as written */
+    long long bytes;
 } outputs_ctx;
 
 static bool write_csv(FILE *f, const void *ctx)
 {
     const outputs_ctx *o = ctx;
-    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK;
+    return eilc_csv_write_results(f, o->cfg, o->res) == EILC_OK && fflush(f) == 0;
 }
 
-/* The effective configuration; a shard says which runs it holds, and of how many. */
+/* What write(mem, ...) writes, as the text of a comment line: a line break of the text as
+ * "; ", what a YAML comment cannot carry (a line break such as U+2028 in a case name) as '?'. */
+static void put_comment(FILE *f, void (*write)(FILE *mem, const void *a, const void *b),
+                        const void *a, const void *b)
+{
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    if (!mem) {
+        fputs("(out of memory for the text)", f);
+        return;
+    }
+    write(mem, a, b);
+    cfg_writer w = {f, NULL, false};
+    if (fclose(mem) == 0 && text) {
+        for (char *line = text, *next; line; line = next) {
+            next = strchr(line, '\n');
+            if (next)
+                *next++ = '\0';
+            cfg_put_comment_text(&w, line);
+            if (next && *next)
+                fputs("; ", f);
+        }
+    }
+    free(text);
+}
+
+static void missing_text(FILE *mem, const void *cfg, const void *res)
+{
+    eilc_results_write_missing(mem, cfg, res);
+}
+
+/* `case NAME run M iteration K: MESSAGE` of one failed run (a: the outputs, b: its index) */
+static void failed_text(FILE *mem, const void *a, const void *b)
+{
+    const outputs_ctx *o = a;
+    const size_t r = *(const size_t *)b;
+    const eilc_results *res = o->res;
+    const int c = (int)(r / (size_t)res->runs);
+    const long m = res->run0 + (long)(r % (size_t)res->runs);
+    fputs("case ", mem);
+    eilc_csv_write_field(mem, o->cfg->cases[c].name);
+    fprintf(mem, " run %ld iteration %ld: ", m, o->failed->at[r]);
+    const char *msg = NULL;
+    for (int i = 0; i < o->failed->nkept && !msg; i++)
+        if (o->failed->kept[i].c == c && o->failed->kept[i].m == m)
+            msg = o->failed->kept[i].msg;
+    if (msg)
+        fputs(msg, mem);
+    else
+        fprintf(mem, "(message not kept: more than %d runs failed; see standard error)",
+                EILC_BATCH_FAILED_MESSAGES);
+}
+
+/* The effective configuration; a shard says which runs it holds, and of how many; then what
+ * the CSV is: its digest, its size, complete or which runs are missing. */
 static bool write_effective(FILE *f, const void *ctx)
 {
     const outputs_ctx *o = ctx;
@@ -518,6 +667,22 @@ static bool write_effective(FILE *f, const void *ctx)
     else if (a > 0)
         fprintf(f, "# %s holds runs %ld..%ld of this configuration (--runs %ld:%ld)\n",
                 o->cfg->csv_path, a, b - 1, a, b);
+    fprintf(f, EILC_EFFECTIVE_SHA256 "%s\n" EILC_EFFECTIVE_BYTES "%lld\n", o->sha256, o->bytes);
+    if (eilc_results_missing(res) == 0) {
+        fprintf(f, EILC_EFFECTIVE_COMPLETE "%ld runs\n", (long)res->ncases * res->runs);
+    } else {
+        fputs(EILC_EFFECTIVE_INCOMPLETE, f);
+        put_comment(f, missing_text, o->cfg, res);
+        fputc('\n', f);
+    }
+    /* the runs left out after a fault (--keep-going), in case and run order */
+    for (size_t r = 0; o->failed && o->failed->at && r < (size_t)res->ncases * (size_t)res->runs;
+         r++)
+        if (o->failed->at[r] >= 0 && !res->done[r]) {
+            fputs(EILC_EFFECTIVE_FAILED, f);
+            put_comment(f, failed_text, o, &r);
+            fputc('\n', f);
+        }
     return !ferror(f);
 }
 
@@ -525,12 +690,28 @@ eilc_status eilc_batch_write_outputs(const eilc_config *cfg, const eilc_results 
                                      const char *effective_path, eilc_atomic_file *traj,
                                      bool complete, eilc_batch_written *written, eilc_error *err)
 {
+    return eilc_batch_write_outputs_failed(cfg, res, NULL, effective_path, traj, complete,
+                                           written, err);
+}
+
+eilc_status eilc_batch_write_outputs_failed(const eilc_config *cfg, const eilc_results *res,
+                                            const eilc_batch_failures *failed,
+                                            const char *effective_path, eilc_atomic_file *traj,
+                                            bool complete, eilc_batch_written *written,
+                                            eilc_error *err)
+{
     eilc_batch_written w = {false, false, false};
     eilc_atomic_file csv = {0}, eff = {0};
-    const outputs_ctx ctx = {cfg, res};
-    /* the pair: both on the disk before either is renamed, the CSV (which states the hash of
-     * the effective file) last */
+    outputs_ctx ctx = {.cfg = cfg, .res = res, .failed = failed};
+    /* the pair: the CSV first, read back for the digest the effective file records; both on
+     * the disk before either is renamed, the CSV last */
     eilc_status st = write_temporary(&csv, cfg->csv_path, write_csv, &ctx, err);
+    if (st == EILC_OK) {
+        const int e = eilc_sha256_file(csv.tmp, ctx.sha256, &ctx.bytes);
+        if (e)
+            st = eilc_error_set(err, EILC_ERR_IO, "cannot read back %s for its digest: %s",
+                                csv.tmp, strerror(e));
+    }
     if (st == EILC_OK)
         st = write_temporary(&eff, effective_path, write_effective, &ctx, err);
     if (st == EILC_OK) {
@@ -561,6 +742,7 @@ struct eilc_batch {
     eilc_batch_settings set;
     eilc_batch_paths paths;
     eilc_results res;
+    eilc_batch_failures failed; /* --keep-going: the runs left out after a fault */
     eilc_journal journal;
     eilc_batch_traces traces;
     eilc_atomic_file traj;          /* the trajectories file, while not committed */
@@ -703,40 +885,66 @@ static eilc_status another_configuration(const eilc_batch *b, uint64_t eh, uint6
                           p->csv, eff, copy, copy, csv, runs);
 }
 
+/* OUT.csv when it is not the file its effective file describes (why: the message in perr):
+ * its rows are used only when the journal holds each of them already, bit for bit — a pair
+ * whose commit failed half way (the effective file renamed, the CSV not) leaves the old CSV,
+ * whose runs the journal of the batch that read it holds — so that no number is taken from a
+ * CSV that cannot be shown to be its run's. */
+static eilc_status resume_unpaired(eilc_batch *b, bool journal, const eilc_error *perr,
+                                   eilc_error *err)
+{
+    const eilc_batch_paths *p = &b->paths;
+    eilc_csv_read_info info;
+    eilc_error kerr = EILC_ERROR_INIT;
+    eilc_status st = EILC_ERR_CONFIG;
+    if (journal)
+        st = eilc_csv_read_results(p->csv, b->cfg, &b->res, EILC_CSV_KNOWN_ONLY, &info, &kerr);
+    if (st == EILC_OK)
+        note(b, "--resume: %s; each of its rows is in the journal %s, which is used",
+             eilc_error_text(perr), p->journal);
+    else if (kerr.code == EILC_ERR_NOMEM || kerr.code == EILC_ERR_IO)
+        st = eilc_error_set(err, kerr.code, "%s", eilc_error_text(&kerr));
+    else
+        st = eilc_error_set(err, EILC_ERR_CONFIG, "%s%s%s; run without --resume to compute it again",
+                            eilc_error_text(perr), journal ? ", and " : "",
+                            journal ? eilc_error_text(&kerr) : "");
+    eilc_error_free(&kerr);
+    return st;
+}
+
 /* --resume: the complete runs of the journal and of OUT.csv, if they belong to this
- * configuration: the journal states its hash; OUT.csv states the hash of its effective file,
- * which states this configuration's. A CSV and an effective file of different runs (two
- * writers at once, before the locks) are not a pair: their numbers are not trusted. */
+ * configuration: the journal states its hash; OUT.effective.yaml states this configuration's,
+ * and OUT.csv must be the file it describes (its size and SHA-256). A CSV and an effective
+ * file of different runs (two writers at once, before the locks; a CSV edited, cut or copied
+ * from elsewhere) are not a pair: their numbers are not trusted. */
 static eilc_status resume(eilc_batch *b, eilc_error *err)
 {
     const eilc_config *cfg = b->cfg;
     const eilc_batch_paths *p = &b->paths;
     eilc_csv_read_info info;
-    bool any = false;
+    bool any = false, journal = false;
     if (access(p->journal, F_OK) == 0) {
-        any = true;
+        any = journal = true;
         if (eilc_journal_read(p->journal, cfg, &b->res, &info, err) != EILC_OK)
             return cannot_resume(err);
     }
     if (access(p->csv, F_OK) == 0) {
         any = true;
-        const uint64_t h = eilc_config_hash(cfg), eh = eilc_batch_stated_hash(p->effective);
-        uint64_t ch = 0;
-        if (eh != h)
-            return another_configuration(b, eh, h, err);
-        if (!eilc_csv_stated_hash(p->csv, &ch))
-            return eilc_error_set(err, EILC_ERR_CONFIG,
-                                  "cannot resume: %s does not end with its config-hash line (cut "
-                                  "short, or written by an older eilc), so it cannot be shown to "
-                                  "belong to %s; run without --resume to compute it again",
-                                  p->csv, p->effective);
-        if (ch != eh)
-            return eilc_error_set(err, EILC_ERR_CONFIG,
-                                  "cannot resume: %s (config-hash %016" PRIx64 ") and %s (%016" PRIx64
-                                  ") are not one pair: they were written by different runs; run "
-                                  "without --resume to compute it again",
-                                  p->csv, ch, p->effective, eh);
-        if (eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err) != EILC_OK)
+        const uint64_t h = eilc_config_hash(cfg);
+        eilc_batch_stated es;
+        eilc_batch_read_stated(p->effective, &es);
+        if (es.hash != h)
+            return another_configuration(b, es.hash, h, err);
+        eilc_error perr = EILC_ERROR_INIT;
+        eilc_status st = eilc_batch_check_pair(p->csv, p->effective, &es, &perr);
+        if (st == EILC_ERR_CONFIG)
+            st = resume_unpaired(b, journal, &perr, err);
+        else if (st != EILC_OK)
+            eilc_error_set(err, st, "%s", eilc_error_text(&perr));
+        else
+            st = eilc_csv_read_results(p->csv, cfg, &b->res, 0, &info, err);
+        eilc_error_free(&perr);
+        if (st != EILC_OK)
             return cannot_resume(err);
     }
     const long total = (long)b->res.ncases * b->res.runs;
@@ -803,6 +1011,13 @@ eilc_status eilc_batch_open(eilc_batch **out, const eilc_prepared *prep,
     if (st == EILC_OK &&
         eilc_results_alloc(&b->res, cfg, s->run_begin, run_end_of(cfg, s)) != EILC_OK)
         st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+    if (st == EILC_OK && s->keep_going) {
+        const size_t nrun = (size_t)b->res.ncases * (size_t)b->res.runs;
+        if (!(b->failed.at = malloc(sizeof(long) * (nrun ? nrun : 1))))
+            st = eilc_error_set(err, EILC_ERR_NOMEM, "out of memory for the results");
+        for (size_t r = 0; b->failed.at && r < nrun; r++)
+            b->failed.at[r] = -1;
+    }
     if (st == EILC_OK && s->resume)
         st = resume(b, err);
     else if (st == EILC_OK && access(b->paths.journal, F_OK) == 0)
@@ -835,6 +1050,30 @@ static eilc_status on_trace(void *ctx, int c, long k, const eilc_trace *tr, eilc
     return eilc_batch_traces_write(&b->traces, c, k, tr, err);
 }
 
+/* --keep-going: a run left out after a fault, recorded and told */
+static eilc_status on_fault(void *ctx, int c, long m, long k, eilc_status st, const char *msg,
+                            eilc_error *err)
+{
+    (void)st;
+    (void)err;
+    eilc_batch *b = ctx;
+    eilc_batch_failures *f = &b->failed;
+    f->at[eilc_results_run(&b->res, c, m)] = k;
+    f->count++;
+    if (f->nkept < EILC_BATCH_FAILED_MESSAGES) {
+        /* a message that cannot be kept (out of memory) is named without it */
+        char *copy = strndup(msg, EILC_BATCH_FAILED_MESSAGE_MAX);
+        if (copy) {
+            f->kept[f->nkept].c = c;
+            f->kept[f->nkept].m = m;
+            f->kept[f->nkept++].msg = copy;
+        }
+    }
+    if (b->set.failed)
+        b->set.failed(b->set.note_ctx, msg);
+    return EILC_OK;
+}
+
 static void on_progress(void *ctx, long runs_done, long runs_todo, long trials_done)
 {
     const eilc_batch *b = ctx;
@@ -850,6 +1089,7 @@ eilc_status eilc_batch_run(eilc_batch *b, const eilc_batch_run_opts *opts, eilc_
                                .stop = opts ? opts->stop : NULL,
                                .on_run = on_run,
                                .progress = opts && opts->progress ? on_progress : NULL,
+                               .on_fault = b->set.keep_going ? on_fault : NULL,
                                .ctx = b};
     eilc_status st = eilc_experiment_run(b->prep, &eo, &b->res, err);
     if (st == EILC_OK && b->traj.f)
@@ -862,8 +1102,9 @@ eilc_status eilc_batch_finish(eilc_batch *b, bool complete, eilc_error *err)
 {
     /* what was computed is written, complete or not: runs already done are never thrown away;
      * the journal goes once its runs are safely in OUT.csv */
-    eilc_status st = eilc_batch_write_outputs(b->cfg, &b->res, b->paths.effective, &b->traj,
-                                              complete, &b->written, err);
+    eilc_status st = eilc_batch_write_outputs_failed(b->cfg, &b->res, &b->failed,
+                                                     b->paths.effective, &b->traj, complete,
+                                                     &b->written, err);
     eilc_journal_close(&b->journal);
     if (st == EILC_OK)
         unlink(b->paths.journal);
@@ -875,6 +1116,7 @@ eilc_batch_summary eilc_batch_summarize(const eilc_batch *b)
 {
     eilc_batch_summary s = {.total = (long)b->res.ncases * b->res.runs,
                             .missing = eilc_results_missing(&b->res),
+                            .failed = b->failed.count,
                             .journal_kept = b->journal_kept,
                             .written = b->written};
     s.computed = b->missing_before - s.missing;
@@ -902,6 +1144,9 @@ void eilc_batch_free(eilc_batch *b)
     eilc_output_lock_release(&b->traj_lock);
     eilc_output_lock_release(&b->lock);
     eilc_results_free(&b->res);
+    free(b->failed.at);
+    for (int i = 0; i < b->failed.nkept; i++)
+        free(b->failed.kept[i].msg);
     eilc_batch_paths_free(&b->paths);
     free(b);
 }

@@ -152,6 +152,20 @@ static void print_note(void *ctx, const char *text)
     fprintf(stderr, "eilc: %s\n", text);
 }
 
+/* A run left out after a numerical fault (--keep-going): its message, each line after the
+ * program's name, the first saying so; printed with --quiet too. */
+static void print_failed(void *ctx, const char *text)
+{
+    (void)ctx;
+    fputs("eilc: left out, the other runs go on (--keep-going): ", stderr);
+    for (const char *p = text; *p; p++) {
+        fputc(*p, stderr);
+        if (*p == '\n' && p[1])
+            fputs("eilc: ", stderr);
+    }
+    fputc('\n', stderr);
+}
+
 /* Under an address-space limit that leaves no room for OpenBLAS's buffer (read when main
  * starts): the first LAPACK call would retry an mmap for ever (0.3.21), and so may the threads
  * OpenBLAS started when it was loaded, whose exit handler then waits for them for ever. */
@@ -418,6 +432,12 @@ static eilc_status report_end(const eilc_batch *b, eilc_status st, const eilc_er
                 "eilc: interrupted by signal %d after %ld of %ld case-runs; the completed runs are in "
                 "%s (continue with --resume)\n",
                 (int)stop_signal, sum.total - sum.missing, sum.total, files->csv);
+    else if (st != EILC_OK && sum.failed > 0)
+        fprintf(stderr,
+                "eilc: %s\neilc: %s; %ld of %ld runs completed and written to %s, %ld left out "
+                "(named in %s; --resume computes them again)\n",
+                eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
+                files->csv, sum.failed, files->effective);
     else if (st != EILC_OK)
         fprintf(stderr, "eilc: %s\neilc: %s; %ld of %ld case-runs completed and written to %s\n",
                 eilc_error_text(err), eilc_strerror(st), sum.total - sum.missing, sum.total,
@@ -501,7 +521,9 @@ static eilc_batch_settings batch_settings(const cli_args *a)
                                  .jobs = (int)a->jobs,
                                  .resume = a->resume,
                                  .budget = a->budget,
-                                 .note = a->quiet ? NULL : print_note};
+                                 .note = a->quiet ? NULL : print_note,
+                                 .keep_going = a->keep_going,
+                                 .failed = print_failed};
 }
 
 /* ---- the default results folder ------------------------------------------------------------ */

@@ -63,6 +63,11 @@ static const eilc_cli_option run_options[] = {
      "continue an interrupted OUT.csv of the same configuration: keep its complete runs, compute "
      "the rest",
      EILC_CLI_FLAG, RUN_AT(resume), 0, 0, NULL, false},
+    {NULL, "--keep-going", NULL,
+     "a run that meets a numerical fault is left out (named on stderr and in "
+     "OUT.effective.yaml) and the others go on; the exit status is still 1, and --resume "
+     "computes the runs left out",
+     EILC_CLI_FLAG, RUN_AT(keep_going), 0, 0, NULL, false},
     OPT_QUIET("no progress line, no summary"),
     OPT_HELP_CONFIG,
     OPT_END};
@@ -97,8 +102,11 @@ static const eilc_cli_option step_options[] = {
     OPT_OFF_FILE("-o", "--output", "U_NEXT.csv", out,
                  "the next trial's input: t and the u columns (required)"),
     OPT_OFF_FILE(NULL, "--report", "STEP.yaml", report,
-                 "also write the report: rmse_est, the convergence bound, the norms, the "
-                 "filter's NIS consistency check"),
+                 "also write the report (YAML; JSON when the name ends in .json): rmse_est, the "
+                 "convergence bound, the norms, the filter's NIS consistency check"),
+    OPT_OFF_FILE(NULL, "--trace", "TRACE.csv", trace,
+                 "also write, per sample, the estimate z_hat, its covariance Sigma_e and the "
+                 "filter's innovations (docs/real-systems.md)"),
     OPT_OFF_FILE(NULL, "--baseline", "TRIAL0.csv", baseline,
                  "the log of trial 0, for the report's estimated rho (rho_est)"),
     OPT_OFF_LONG("--delay", "D", delay,
@@ -151,7 +159,7 @@ static const eilc_cli_option no_options[] = {OPT_END};
 const eilc_cli_command eilc_cli_commands[] = {
     {"run",
      "CONFIG.yaml [-o OUT.csv] [--runs N | --runs A:B [--of TOTAL]] [--seed S] [--set "
-     "KEY=VALUE]... [--jobs J] [--resume] [--blas-threads T] [--quiet]\n"
+     "KEY=VALUE]... [--jobs J] [--resume] [--blas-threads T] [--keep-going] [--quiet]\n"
      "--help-config",
      "the experiment: cases x Monte Carlo runs x ILC iterations, rho_k to OUT.csv",
      "Simulate the experiment of CONFIG.yaml: every case, Monte Carlo run and ILC iteration. "
@@ -185,7 +193,7 @@ const eilc_cli_command eilc_cli_commands[] = {
      EILC_CLI_ONE, "CONFIG.yaml", RUN_AT(config), analyze_options},
     {"step",
      "CONFIG.yaml [--case NAME] --trial TRIAL.csv -o U_NEXT.csv [--report STEP.yaml] "
-     "[--baseline TRIAL0.csv] [--delay D] [--run M] [--iteration K] [--set KEY=VALUE]...",
+     "[--trace TRACE.csv] [--baseline TRIAL0.csv] [--delay D] [--run M] [--iteration K] [--set KEY=VALUE]...",
      "ILC on a real system: the next trial's input from a logged trial",
      "ILC on a real machine: run the configured estimator over a logged trial and compute the "
      "next trial's input with the update of eilc run (the same code: a loop of simulate and "

@@ -122,7 +122,7 @@ void eilc_cli_write_man(FILE *out, const char *version);
 typedef struct {
     const char *config;      ///< CONFIG.yaml
     const char *out;         ///< -o
-    int quiet, resume, help_config;
+    int quiet, resume, help_config, keep_going;
     long jobs;               ///< -j (set to the number of cores before the parse)
     long run_begin, run_end; ///< --runs A:B (else 0, 0)
     long of;                 ///< --of TOTAL (else 0)
@@ -137,7 +137,7 @@ typedef struct {
 
 /** `eilc step`, `simulate` and `evaluate`. */
 typedef struct {
-    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth;
+    const char *config, *case_name, *trial, *out, *report, *baseline, *input, *truth, *trace;
     long delay, run, iteration;
     eilc_cli_list sets;  ///< --set
     eilc_cli_list files; ///< evaluate: TRUTH0.csv TRUTH1.csv...

@@ -31,6 +31,7 @@ typedef enum {
     CFG_S_MONTECARLO,
     CFG_S_CASES,
     CFG_S_OUTPUT,
+    CFG_S_LOG,                  ///< the machine's files: eilc step and simulate (cfg_log.h)
     CFG_NSECTIONS,              ///< the top level's sections
     CFG_S_CASE = CFG_NSECTIONS, ///< an item of `cases`
     /* mappings inside the ilc section and a case (a CFG_MAPPING row names its section) */
@@ -72,7 +73,8 @@ typedef enum {
     CFG_MAPPING,        ///< a mapping of the rows of section `sub` (offset: a bool, given)
     CFG_CUSTOM,         ///< a plant's own kind of value: its class reads, writes and frees it
     CFG_NOTE,           ///< not a key: a row of the keys table for keys marked CFG_GROUPED
-    CFG_SPLICE          ///< not a key: where the plant's (or the estimators') rows stand
+    CFG_SPLICE,         ///< not a key: where the plant's (or the estimators') rows stand
+    CFG_LOG_COLUMNS     ///< log.columns: eilc's column names to a file's (eilc_log_format)
 } cfg_type;
 
 /** The struct a row's offset points into. */

@@ -152,3 +152,6 @@ cases:
 output:
   csv: "@OUT@/constrained.csv"
   trajectories: null
+# csv-sha256: 6b74d495876f5bd24b3162440a06cb1fe16ab03ff789ce46b4e052b29b2b5f82
+# csv-bytes: 8109
+# complete: 18 runs

@@ -101,3 +101,6 @@ cases:
 output:
   csv: "@OUT@/laws.csv"
   trajectories: null
+# csv-sha256: e9744d65355cefbd22c00a4b8f79e6943789b9afb07e629a6788e7f190b5f054
+# csv-bytes: 5364
+# complete: 12 runs

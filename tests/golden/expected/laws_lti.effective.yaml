@@ -155,3 +155,6 @@ cases:
 output:
   csv: "@OUT@/laws_lti.csv"
   trajectories: null
+# csv-sha256: dbe973d833ee77e047b73458f1614a21d14ac632dcee4f011f02fe73fe89be2c
+# csv-bytes: 5344
+# complete: 12 runs

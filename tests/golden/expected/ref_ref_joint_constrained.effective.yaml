@@ -102,3 +102,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_constrained.csv"
   trajectories: null
+# csv-sha256: cdf29b915e9a78d385711cff9365c8bd7cc3f6773d7887ac701be8bd9ba24614
+# csv-bytes: 1675
+# complete: 4 runs

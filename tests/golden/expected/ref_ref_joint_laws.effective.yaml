@@ -103,3 +103,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_laws.csv"
   trajectories: null
+# csv-sha256: 616f4850badbfa420cb46b58aea94f5b0e414c6bd6f989e30f43e0db715cb4dd
+# csv-bytes: 2597
+# complete: 6 runs

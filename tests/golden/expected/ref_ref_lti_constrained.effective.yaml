@@ -196,3 +196,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_constrained.csv"
   trajectories: null
+# csv-sha256: cd14379f4c7ee1c08de84155998928d6dea07c80394e1a0100ad5063b140b97d
+# csv-bytes: 2397
+# complete: 5 runs

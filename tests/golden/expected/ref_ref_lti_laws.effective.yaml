@@ -190,3 +190,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_laws.csv"
   trajectories: null
+# csv-sha256: 28f2a5e4650b0587b06a10fa1b2a833d00251257b90ea881f11c56bf6543211f
+# csv-bytes: 3165
+# complete: 6 runs
