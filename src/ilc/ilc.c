@@ -3,6 +3,7 @@
 
 #include <cblas.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -259,35 +260,76 @@ solve:
 size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
 {
     const size_t N = (size_t)sys->N, nz = (size_t)sys->nz;
-    return 4 * N * nz + 2 * (size_t)sys->n + 2 * nz;
+    return 4 * N * nz + 6 * (size_t)sys->n + 2 * nz + 2; /* + 2: the pairs' alignment */
 }
 
-/* y = T x by simulating sys, with the dimensions as arguments (unrolled for fixed sizes). */
-EILC_SMALL_INLINE void simulate(const eilc_ltv *sys, const double *x, double *y, double *xi,
-                                double *xn, const int n, const int nu, const int nz)
+bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
 {
-    memset(xi, 0, sizeof(double) * (size_t)n);
+    if (sys->n != 4 || sys->nu != 1 || sys->nz != 1 || sys->D)
+        return false;
+    const long NA = sys->sA ? sys->N : 1, NB = sys->sB ? sys->N : 1, NC = sys->sC ? sys->N : 1;
+    for (long t = 0; t < NA; t++) {
+        const double *A = sys->A + (size_t)t * sys->sA;
+        for (int j = 0; j < 4; j++)
+            for (int i = 0; i < 2; i++)
+                if (EILC_JOINT_A_ZERO(i, j) && EILC_AT(A, 4, i, j) != 0.0)
+                    return false;
+    }
+    for (long t = 0; t < NB; t++)
+        for (int i = 0; i < 4; i++)
+            if (EILC_JOINT_B_ZERO(i) && sys->B[(size_t)t * sys->sB + (size_t)i] != 0.0)
+                return false;
+    for (long t = 0; t < NC; t++)
+        for (int i = 0; i < 4; i++)
+            if (EILC_JOINT_C_ZERO(i) && sys->C[(size_t)t * sys->sC + (size_t)i] != 0.0)
+                return false;
+    return true;
+}
+
+/* y1 = T x1 and y2 = T x2 by simulating sys, the two side by side (each lane the scalar
+ * simulation's arithmetic), with the dimensions as arguments (unrolled for fixed sizes); jp:
+ * the joint's zeros left out (eilc_ltv_joint_pattern). xi, xn: n pairs each. */
+EILC_SMALL_INLINE void simulate2(const eilc_ltv *sys, const double *x1, const double *x2,
+                                 double *y1, double *y2, eilc_pair *xi, eilc_pair *xn,
+                                 const int n, const int nu, const int nz, const bool jp)
+{
+    for (int i = 0; i < n; i++)
+        xi[i] = (eilc_pair){0.0, 0.0};
     for (long t = 0; t < sys->N; t++) {
-        const double *ut = x + (size_t)t * (size_t)nu, *A = sys->A + (size_t)t * sys->sA;
+        const size_t ou = (size_t)t * (size_t)nu, oz = (size_t)t * (size_t)nz;
+        const double *A = sys->A + (size_t)t * sys->sA;
         const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
-        double *yt = y + (size_t)t * (size_t)nz;
-        eilc_small_mul(nz, n, 1, C, xi, yt);
-        if (sys->D)
-            for (int i = 0; i < nz; i++)
+        for (int i = 0; i < nz; i++) {
+            eilc_pair s = {0.0, 0.0};
+            for (int p = 0; p < n; p++)
+                if (!(jp && EILC_JOINT_C_ZERO(p)))
+                    s += EILC_AT(C, nz, i, p) * xi[p];
+            if (sys->D)
                 for (int l = 0; l < nu; l++)
-                    yt[i] += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) * ut[l];
-        eilc_small_mul(n, n, 1, A, xi, xn);
+                    s += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) *
+                         (eilc_pair){x1[ou + (size_t)l], x2[ou + (size_t)l]};
+            y1[oz + (size_t)i] = s[0];
+            y2[oz + (size_t)i] = s[1];
+        }
+        for (int i = 0; i < n; i++) {
+            eilc_pair s = {0.0, 0.0};
+            for (int p = 0; p < n; p++)
+                if (!(jp && EILC_JOINT_A_ZERO(i, p)))
+                    s += EILC_AT(A, n, i, p) * xi[p];
+            if (!(jp && EILC_JOINT_B_ZERO(i)))
+                for (int l = 0; l < nu; l++)
+                    s += EILC_AT(B, n, i, l) * (eilc_pair){x1[ou + (size_t)l], x2[ou + (size_t)l]};
+            xn[i] = s;
+        }
         for (int i = 0; i < n; i++)
-            for (int l = 0; l < nu; l++)
-                xn[i] += EILC_AT(B, n, i, l) * ut[l];
-        memcpy(xi, xn, sizeof(double) * (size_t)n);
+            xi[i] = xn[i];
     }
 }
 
 EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, const double *e,
                                           const double *u, const double *u_next, const double *Wu,
                                           double lambda, int samples, long *at, double *work,
-                                          const int n, const int nu, const int nz)
+                                          const int n, const int nu, const int nz, const bool jp)
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz, b = snz * snz, Nz = (size_t)N * snz;
@@ -297,8 +339,10 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
     /* T u_k and T u_next by simulation; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the
      * weighted residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|),
      * the size of what a solver forms it from (the lifted one from T'W T u_k and T'W T u_next) */
-    simulate(sys, u, Tu, xi, xn, n, nu, nz);
-    simulate(sys, u_next, Tn, xi, xn, n, nu, nz);
+    double *pw = Utau + nz;
+    pw += ((uintptr_t)pw / sizeof(double)) % 2; /* 16-byte aligned: work is 8-byte aligned */
+    eilc_pair *pxi = (eilc_pair *)(void *)pw, *pxn = pxi + n;
+    simulate2(sys, u, u_next, Tu, Tn, pxi, pxn, n, nu, nz, jp);
     for (long t = 0; t < N; t++) {
         const double *Ut = U ? U + (size_t)t * b : NULL;
         const size_t o = (size_t)t * snz;
@@ -331,8 +375,22 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
                 for (int k = 0; k < n; k++)
                     xi[k] = EILC_AT(B, n, k, l);
             } else {
-                eilc_small_mul(nz, n, 1, sys->C + (size_t)t * sys->sC, xi, tau);
-                eilc_small_mul(n, n, 1, sys->A + (size_t)t * sys->sA, xi, xn);
+                /* tau = C xi, xi = A xi (eilc_small_mul's order; jp: the zeros left out) */
+                const double *A = sys->A + (size_t)t * sys->sA, *C = sys->C + (size_t)t * sys->sC;
+                for (int i = 0; i < nz; i++) {
+                    double v = 0.0;
+                    for (int p = 0; p < n; p++)
+                        if (!(jp && EILC_JOINT_C_ZERO(p)))
+                            v += EILC_AT(C, nz, i, p) * xi[p];
+                    tau[i] = v;
+                }
+                for (int i = 0; i < n; i++) {
+                    double v = 0.0;
+                    for (int p = 0; p < n; p++)
+                        if (!(jp && EILC_JOINT_A_ZERO(i, p)))
+                            v += EILC_AT(A, n, i, p) * xi[p];
+                    xn[i] = v;
+                }
                 memcpy(xi, xn, sizeof(double) * (size_t)n);
             }
             eilc_small_upper_mul(nz, 1, U ? U + (size_t)t * b : NULL, tau, Utau);
@@ -364,8 +422,12 @@ double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const dou
                                  const double *u, const double *u_next, const double *Wu,
                                  double lambda, int samples, long *at, double *work)
 {
-    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1) /* the joint's loop */
-        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1);
+    if (eilc_ltv_joint_pattern(sys)) /* the joint's loop */
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
+                                true);
+    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1)
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
+                                false);
     return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, sys->n, sys->nu,
-                            sys->nz);
+                            sys->nz, false);
 }

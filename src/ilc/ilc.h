@@ -103,6 +103,22 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
                                    const double *Wu, double lambda, double *u_next,
                                    eilc_error *err);
 
+/**
+ * The joint's loop (4 states, one input, one output, no D): the first two rows of A(t) are those
+ * of the Euler-discretised double integrators, qa(t+1) = qa + Ts qa', qm(t+1) = qm + Ts qm'; the
+ * torque acts on qm'' alone, B = (0, 0, 0, b); the output is the first state, C = (1, 0, 0, 0).
+ * True when every sample of sys has these zeros (checked, never assumed). The kernels for it
+ * leave out the products with them: a product x 0 is +-0, and adding +-0 to a sum that starts
+ * at +0 and only adds and subtracts (so is never -0) changes nothing, so their answers are the
+ * full products' to the bit.
+ */
+bool eilc_ltv_joint_pattern(const eilc_ltv *sys);
+/** The zeros of eilc_ltv_joint_pattern: A(i, j), B(i), C(i). */
+#define EILC_JOINT_A_ZERO(i, j)                                                                    \
+    (((i) == 0 && ((j) == 1 || (j) == 3)) || ((i) == 1 && ((j) == 0 || (j) == 2)))
+#define EILC_JOINT_B_ZERO(i) ((i) < 3)
+#define EILC_JOINT_C_ZERO(i) ((i) > 0)
+
 /** A solution whose optimality residual is this many times its rounding floor is refused (a
  *  correct one is within a few hundred; see eilc_ilc_check_optimality). */
 #define EILC_OPTIMALITY_RATIO_MAX 1e6

@@ -10,13 +10,81 @@
 #include "math/linalg.h"
 #include "math/normest.h"
 
-enum { NPARTS = 24 };
+enum { NPARTS = 27 };
+
+/* The update and its perturbed twin run in one recursion, as the two lanes of a pair: lane 0
+ * is the update itself, lane 1 the same arithmetic on the perturbed quantities. Each lane does
+ * exactly the operations of the plain recursion, in the same order (a pair's sum, product and
+ * quotient are its lanes' own, rounded as the scalars are), so lane 0 is the scalar recursion's
+ * answer to the bit and lane 1 the perturbed one's; the pair costs one pass over the system. */
+typedef eilc_pair pair;
+
+static inline pair pair_of(double a)
+{
+    return (pair){a, a};
+}
+
+/* x (1 + eps xi) in lane 1: the next of the workspace's factors 1 + eps xi, xi uniform in
+ * [-1, 1) (a relative change of the size of one rounding error, eps = 2^-52), taken in turn
+ * from the table (*k counts them); lane 0 times 1 (exact). A table, not a generator per draw,
+ * so that the draws do not chain one after the other through the generator's state. */
+static inline pair perturb(const double *tab, uint32_t *k, pair x)
+{
+    return x * (pair){1.0, tab[(*k)++ & (EILC_RICCATI_PERTURBATIONS - 1)]};
+}
+
+/* Both lanes finite (lane 0 alone: lane0 true). */
+static inline bool lane_finite(pair x, int lane)
+{
+    return isfinite(x[lane]);
+}
+
+static bool all_finite_lane(const pair *x, int n, int lane)
+{
+    for (int i = 0; i < n; i++)
+        if (!lane_finite(x[i], lane))
+            return false;
+    return true;
+}
+
+/* The scratch of one recursion (pairs); fixed sizes get it on the stack (kept in registers),
+ * others from the workspace. */
+typedef struct {
+    pair *P, *Pn, *p, *pn, *PA, *PB, *g, *Lnum, *Lt, *rhs, *tmp, *xi, *xn, *du;
+} pair_scratch;
+
+/* The pairs of scratch a recursion of these dimensions needs. */
+static size_t pair_scratch_size(int n, int nu)
+{
+    const size_t sn = (size_t)n, su = (size_t)nu;
+    return 4 * sn * sn + 4 * sn + sn * su + su * su + 2 * su * sn + 2 * su;
+}
+
+static void pair_scratch_carve(pair *b, int n, int nu, pair_scratch *s)
+{
+    const size_t sn = (size_t)n, su = (size_t)nu;
+    s->P = b;
+    s->Pn = s->P + sn * sn;
+    s->PA = s->Pn + sn * sn;
+    s->tmp = s->PA + sn * sn;
+    s->p = s->tmp + sn * sn;
+    s->pn = s->p + sn;
+    s->xi = s->pn + sn;
+    s->xn = s->xi + sn;
+    s->PB = s->xn + sn;
+    s->g = s->PB + sn * su;
+    s->Lnum = s->g + su * su;
+    s->Lt = s->Lnum + su * sn;
+    s->rhs = s->Lt + su * sn;
+    s->du = s->rhs + su;
+}
 
 /* The doubles of each array, in the order of the struct. */
 static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
 {
     size_t sn = (size_t)n, su = (size_t)nu, sz = (size_t)nz, sN = (size_t)N;
     const size_t s[NPARTS] = {
+        2 * pair_scratch_size(n, nu),       /* pairs: first, for their alignment */
         su * sn * sN, su * sN,              /* L, l */
         sn * sn,      sn * sn, sn,      sn, /* P, Pn, p, pn */
         sz * sn,      sz * su, sz,          /* UC, UD, Ue */
@@ -25,7 +93,9 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
         sn,           sn,      su,          /* xi, xn, du */
         su * su * sN, su * sN,              /* G, hd */
         sz * sN,      3 * su * sN,          /* Tx, cwork */
-        sn,           su * sN,              /* mu, up */
+        sn,                                 /* mu */
+        su * sn * sN, su * sN,              /* Lp, lp */
+        EILC_RICCATI_PERTURBATIONS,         /* ptab */
     };
     memcpy(sizes, s, sizeof s);
 }
@@ -46,13 +116,24 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         return EILC_ERR_BUG;
     size_t sizes[NPARTS];
     part_sizes(N, n, nu, nz, sizes);
-    double **const parts[NPARTS] = {&ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
+    double *pairs = NULL;
+    double **const parts[NPARTS] = {&pairs, &ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
                                     &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
                                     &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du,
-                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu, &ws->up};
+                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu, &ws->Lp, &ws->lp, &ws->ptab};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ws->block)
         return EILC_ERR_NOMEM;
+    ws->pairs = (void *)pairs;
+    /* the perturbations' factors 1 + eps xi, xi = (r >> 11) 2^-52 - 1 from xorshift64 with a
+     * fixed seed: the verdict is reproducible and the same for every worker */
+    uint64_t s = 0x9E3779B97F4A7C15u;
+    for (int i = 0; i < EILC_RICCATI_PERTURBATIONS; i++) {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        ws->ptab[i] = 1.0 + ((double)(s >> 11) * 0x1p-52 - 1.0) * 0x1p-52;
+    }
     ws->N = N;
     ws->n = n;
     ws->nu = nu;
@@ -66,37 +147,39 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
     memset(ws, 0, sizeof *ws);
 }
 
-/* x (1 + eps xi), xi uniform in [-1, 1) from the xorshift64 state *s: a relative change of the
- * size of one rounding error (eps = 2^-52). */
-static inline double perturb(uint64_t *s, double x)
-{
-    *s ^= *s << 13;
-    *s ^= *s >> 7;
-    *s ^= *s << 17;
-    const double xi = (double)(*s >> 11) * 0x1p-52 - 1.0;
-    return x * (1.0 + xi * 0x1p-52);
-}
+/* With jp (the joint's loop, eilc_ltv_joint_pattern) the recursion leaves out the products
+ * with the loop's exact zeros: the answer is the full recursion's to the bit (ilc.h). */
+#define A_ZERO EILC_JOINT_A_ZERO
+#define B_ZERO EILC_JOINT_B_ZERO
+#define C_ZERO EILC_JOINT_C_ZERO
 
 /* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
  * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
- * pert: NULL for the update itself; else every quantity the recursion carries from one sample
- * to the next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding
- * error's size (perturb), from the random state *pert. The dispatcher passes a literal NULL,
- * so that path is the plain recursion. */
+ * Lane 0 is the update; in lane 1 every quantity the recursion carries from one sample to the
+ * next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding error's
+ * size (perturb, the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L, ws->l, lane 1's to
+ * ws->Lp, ws->lp. Lane 1 failing (not finite, g not positive) sets *broke; lane 0 failing is the
+ * update's fault. *dmax, *umax: max|u_pert - u_next|, max|u_next|. */
 EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                      const double *e, const double *u, const double *Wu,
                                      double lambda, double *u_next, eilc_error *err,
-                                     uint64_t *pert, const int n, const int nu, const int nz)
+                                     uint32_t *pert, const pair_scratch *sc, bool *broke,
+                                     double *dmax, double *umax, const int n, const int nu,
+                                     const int nz, const bool jp)
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
-    double *P = ws->P, *Pn = ws->Pn, *p = ws->p, *pn = ws->pn;
-    double *UC = ws->UC, *UD = ws->UD, *Ue = ws->Ue, *PA = ws->PA, *PB = ws->PB, *g = ws->g;
-    double *Lnum = ws->Lnum, *rhs = ws->rhs, *tmp = ws->tmp;
+    const double *ptab = ws->ptab;
+    pair *P = sc->P, *Pn = sc->Pn, *p = sc->p, *pn = sc->pn, *PA = sc->PA, *PB = sc->PB;
+    pair *g = sc->g, *Lnum = sc->Lnum, *Lt = sc->Lt, *rhs = sc->rhs;
+    double *UC = ws->UC, *UD = ws->UD, *Ue = ws->Ue;
+    bool bad = false; /* lane 1 broke down */
 
     /* P_N = 0, p_N = 0 */
-    memset(Pn, 0, sizeof(double) * (size_t)n * (size_t)n);
-    memset(pn, 0, sizeof(double) * (size_t)n);
+    for (int i = 0; i < n * n; i++)
+        Pn[i] = pair_of(0.0);
+    for (int i = 0; i < n; i++)
+        pn[i] = pair_of(0.0);
 
     for (long t = N - 1; t >= 0; t--) {
         const double *A = sys->A + (size_t)t * sys->sA;
@@ -105,18 +188,31 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
         const double *Ut = U ? U + (size_t)t * snz : NULL;
         const double *ut = u + (size_t)t * (size_t)nu;
-        double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
-        double *lt = ws->l + (size_t)t * (size_t)nu;
+        const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
 
-        /* weighted output map: UC = U C, UD = U D, Ue = U e(t) */
+        /* weighted output map: UC = U C, UD = U D, Ue = U e(t) (the same in both lanes) */
         eilc_small_upper_mul(nz, n, Ut, C, UC);
         eilc_small_upper_mul(nz, 1, Ut, e + (size_t)t * (size_t)nz, Ue);
         if (D)
             eilc_small_upper_mul(nz, nu, Ut, D, UD);
 
         /* g = R + B'P B, R = (UD)'(UD) + Wu + lambda I */
-        eilc_small_mul(n, n, nu, Pn, B, PB);
-        eilc_small_mul_tn(nu, n, nu, B, PB, g);
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i < n; i++) {
+                pair s = pair_of(0.0);
+                for (int k = 0; k < n; k++)
+                    if (!(jp && B_ZERO(k)))
+                        s += EILC_AT(Pn, n, i, k) * EILC_AT(B, n, k, j);
+                EILC_AT(PB, n, i, j) = s;
+            }
+        for (int j = 0; j < nu; j++)
+            for (int i = 0; i < nu; i++) {
+                pair s = pair_of(0.0);
+                for (int k = 0; k < n; k++)
+                    if (!(jp && B_ZERO(k)))
+                        s += EILC_AT(B, n, k, i) * EILC_AT(PB, n, k, j);
+                EILC_AT(g, nu, i, j) = s;
+            }
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < nu; i++) {
                 double r = EILC_AT(Wu, nu, i, j) + (i == j ? lambda : 0.0);
@@ -125,15 +221,35 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                         r += EILC_AT(UD, nz, k, i) * EILC_AT(UD, nz, k, j);
                 EILC_AT(g, nu, i, j) += r;
             }
-        eilc_small_symmetrize(nu, g);
+        for (int j = 0; j < nu; j++)
+            for (int i = j + 1; i < nu; i++) {
+                pair s = 0.5 * (EILC_AT(g, nu, i, j) + EILC_AT(g, nu, j, i));
+                EILC_AT(g, nu, i, j) = s;
+                EILC_AT(g, nu, j, i) = s;
+            }
 
         /* Lnum = B'P A + S', S' = (UD)'(UC); rhs = B'p + s, s = Wu u - (UD)'(Ue) */
-        eilc_small_mul(n, n, n, Pn, A, PA);
-        eilc_small_mul_tn(nu, n, n, B, PA, Lnum);
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                pair s = pair_of(0.0);
+                for (int k = 0; k < n; k++)
+                    if (!(jp && A_ZERO(k, j)))
+                        s += EILC_AT(Pn, n, i, k) * EILC_AT(A, n, k, j);
+                EILC_AT(PA, n, i, j) = s;
+            }
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < nu; i++) {
+                pair s = pair_of(0.0);
+                for (int k = 0; k < n; k++)
+                    if (!(jp && B_ZERO(k)))
+                        s += EILC_AT(B, n, k, i) * EILC_AT(PA, n, k, j);
+                EILC_AT(Lnum, nu, i, j) = s;
+            }
         for (int i = 0; i < nu; i++) {
-            double s = 0.0;
+            pair s = pair_of(0.0);
             for (int k = 0; k < n; k++)
-                s += EILC_AT(B, n, k, i) * pn[k];
+                if (!(jp && B_ZERO(k)))
+                    s += EILC_AT(B, n, k, i) * pn[k];
             for (int k = 0; k < nu; k++)
                 s += EILC_AT(Wu, nu, i, k) * ut[k];
             if (D) {
@@ -146,67 +262,128 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             rhs[i] = s;
         }
 
-        /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g) */
-        if (!eilc_all_finite(g, nu * nu))
+        /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g, left-looking as eilc_small_chol) */
+        if (!all_finite_lane(g, nu * nu, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
                                   "overflowed: an unstable model over a long trial?)",
                                   t);
-        if (eilc_small_chol(nu, g) != EILC_OK)
-            return eilc_error_set(err, EILC_STATUS_NOT_PD,
-                                  "Riccati recursion: g = R + B'PB is not positive definite at "
-                                  "t = %ld (Wu + lambda must be > 0)",
-                                  t);
+        bad = bad || !all_finite_lane(g, nu * nu, 1);
+        for (int j = 0; j < nu; j++) {
+            pair d = EILC_AT(g, nu, j, j);
+            for (int k = 0; k < j; k++)
+                d -= EILC_AT(g, nu, j, k) * EILC_AT(g, nu, j, k);
+            if (!(d[0] > 0.0) || !isfinite(d[0]))
+                return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                                      "Riccati recursion: g = R + B'PB is not positive definite "
+                                      "at t = %ld (Wu + lambda must be > 0)",
+                                      t);
+            if (!(d[1] > 0.0) || !isfinite(d[1])) {
+                bad = true;
+                d[1] = 1.0;
+            }
+            const pair ljj = {sqrt(d[0]), sqrt(d[1])};
+            EILC_AT(g, nu, j, j) = ljj;
+            for (int i = j + 1; i < nu; i++) {
+                pair s = EILC_AT(g, nu, i, j);
+                for (int k = 0; k < j; k++)
+                    s -= EILC_AT(g, nu, i, k) * EILC_AT(g, nu, j, k);
+                EILC_AT(g, nu, i, j) = s / ljj;
+            }
+            for (int i = 0; i < j; i++)
+                EILC_AT(g, nu, i, j) = pair_of(0.0);
+        }
         /* keep g's factor for solves with H (eilc_riccati_rcond) */
-        memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, g,
-               sizeof(double) * (size_t)nu * (size_t)nu);
-        memcpy(Lt, Lnum, sizeof(double) * (size_t)nu * (size_t)n);
-        eilc_small_chol_solve(nu, g, n, Lt);
-        memcpy(lt, rhs, sizeof(double) * (size_t)nu);
-        eilc_small_chol_solve(nu, g, 1, lt);
-        if (pert) {
-            for (int i = 0; i < nu * n; i++)
-                Lt[i] = perturb(pert, Lt[i]);
-            for (int i = 0; i < nu; i++)
-                lt[i] = perturb(pert, lt[i]);
+        for (int i = 0; i < nu * nu; i++)
+            ws->G[(size_t)t * (size_t)nu * (size_t)nu + (size_t)i] = g[i][0];
+        /* L_t = g^-1 Lnum and l_t = g^-1 rhs, column by column (forward, then backward
+         * substitution, as eilc_small_chol_solve) */
+        for (int c = 0; c <= n; c++) {
+            pair *b = c < n ? &EILC_AT(Lt, nu, 0, c) : rhs;
+            if (c < n)
+                for (int i = 0; i < nu; i++)
+                    b[i] = EILC_AT(Lnum, nu, i, c);
+            for (int i = 0; i < nu; i++) {
+                pair s = b[i];
+                for (int k = 0; k < i; k++)
+                    s -= EILC_AT(g, nu, i, k) * b[k];
+                b[i] = s / EILC_AT(g, nu, i, i);
+            }
+            for (int i = nu - 1; i >= 0; i--) {
+                pair s = b[i];
+                for (int k = i + 1; k < nu; k++)
+                    s -= EILC_AT(g, nu, k, i) * b[k];
+                b[i] = s / EILC_AT(g, nu, i, i);
+            }
+        }
+        /* L_t, l_t (in rhs): perturbed in lane 1, then kept for the forward pass */
+        for (int i = 0; i < nu * n; i++)
+            Lt[i] = perturb(ptab, pert, Lt[i]);
+        for (int i = 0; i < nu; i++)
+            rhs[i] = perturb(ptab, pert, rhs[i]);
+        for (int i = 0; i < nu * n; i++) {
+            ws->L[oL + (size_t)i] = Lt[i][0];
+            ws->Lp[oL + (size_t)i] = Lt[i][1];
+        }
+        for (int i = 0; i < nu; i++) {
+            ws->l[ol + (size_t)i] = rhs[i][0];
+            ws->lp[ol + (size_t)i] = rhs[i][1];
         }
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L */
-        eilc_small_mul_tn(n, n, n, A, PA, P);
-        eilc_small_mul_tn(n, nz, n, UC, UC, tmp);
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
+                pair s = pair_of(0.0);
+                for (int k = 0; k < n; k++)
+                    if (!(jp && A_ZERO(k, i)))
+                        s += EILC_AT(A, n, k, i) * EILC_AT(PA, n, k, j);
+                if (!(jp && (C_ZERO(i) || C_ZERO(j)))) {
+                    double q = 0.0;
+                    for (int k = 0; k < nz; k++)
+                        q += EILC_AT(UC, nz, k, i) * EILC_AT(UC, nz, k, j);
+                    s += q;
+                }
+                pair m = pair_of(0.0);
+                for (int k = 0; k < nu; k++)
+                    m += EILC_AT(Lnum, nu, k, i) * EILC_AT(Lt, nu, k, j);
+                EILC_AT(P, n, i, j) = s - m;
+            }
         for (int i = 0; i < n * n; i++)
-            P[i] += tmp[i];
-        eilc_small_mul_tn(n, nu, n, Lnum, Lt, tmp);
-        for (int i = 0; i < n * n; i++)
-            P[i] -= tmp[i];
-        if (pert)
-            for (int i = 0; i < n * n; i++)
-                P[i] = perturb(pert, P[i]);
-        eilc_small_symmetrize(n, P);
+            P[i] = perturb(ptab, pert, P[i]);
+        for (int j = 0; j < n; j++)
+            for (int i = j + 1; i < n; i++) {
+                pair s = 0.5 * (EILC_AT(P, n, i, j) + EILC_AT(P, n, j, i));
+                EILC_AT(P, n, i, j) = s;
+                EILC_AT(P, n, j, i) = s;
+            }
 
         /* p_t = -(UC)'(Ue) + A'p - Lnum' l */
         for (int i = 0; i < n; i++) {
-            double s = 0.0;
+            pair s = pair_of(0.0);
             for (int k = 0; k < n; k++)
-                s += EILC_AT(A, n, k, i) * pn[k];
+                if (!(jp && A_ZERO(k, i)))
+                    s += EILC_AT(A, n, k, i) * pn[k];
             for (int k = 0; k < nz; k++)
-                s -= EILC_AT(UC, nz, k, i) * Ue[k];
+                if (!(jp && C_ZERO(i)))
+                    s -= EILC_AT(UC, nz, k, i) * Ue[k];
             for (int k = 0; k < nu; k++)
-                s -= EILC_AT(Lnum, nu, k, i) * lt[k];
-            p[i] = pert ? perturb(pert, s) : s;
+                s -= EILC_AT(Lnum, nu, k, i) * rhs[k];
+            p[i] = perturb(ptab, pert, s);
         }
         /* the recursion must stay finite (it grows like the system over the trial: an unstable
          * model over a long trial overflows) */
-        if (!eilc_all_finite(P, n * n) || !eilc_all_finite(p, n) || !eilc_all_finite(Lt, nu * n) ||
-            !eilc_all_finite(lt, nu))
+        if (!all_finite_lane(P, n * n, 0) || !all_finite_lane(p, n, 0) ||
+            !all_finite_lane(Lt, nu * n, 0) || !all_finite_lane(rhs, nu, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "Riccati recursion: P_t is not finite at t = %ld (it grows with "
                                   "the lifted system over the trial: an unstable model over a "
                                   "long trial?)",
                                   t);
+        bad = bad || !all_finite_lane(P, n * n, 1) || !all_finite_lane(p, n, 1) ||
+              !all_finite_lane(Lt, nu * n, 1) || !all_finite_lane(rhs, nu, 1);
 
         /* swap P_{t+1} <- P_t */
-        double *sw = Pn;
+        pair *sw = Pn;
         Pn = P;
         P = sw;
         sw = pn;
@@ -215,35 +392,54 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
     }
 
     /* forward pass: du(t) = -L_t xi(t) - l_t, xi(t+1) = A xi + B du */
-    double *xi = ws->xi, *xn = ws->xn, *du = ws->du;
-    memset(xi, 0, sizeof(double) * (size_t)n);
+    pair *xi = sc->xi, *xn = sc->xn, *du = sc->du;
+    for (int i = 0; i < n; i++)
+        xi[i] = pair_of(0.0);
+    double dm = 0.0, um = 0.0;
+    long first_bad = -1;
     for (long t = 0; t < N; t++) {
         const double *A = sys->A + (size_t)t * sys->sA;
         const double *B = sys->B + (size_t)t * sys->sB;
-        const double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
-        const double *lt = ws->l + (size_t)t * (size_t)nu;
+        const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         for (int i = 0; i < nu; i++) {
-            double s = -lt[i];
-            for (int k = 0; k < n; k++)
-                s -= EILC_AT(Lt, nu, i, k) * xi[k];
-            if (pert)
-                s = perturb(pert, s);
+            pair s = -(pair){ws->l[ol + (size_t)i], ws->lp[ol + (size_t)i]};
+            for (int k = 0; k < n; k++) {
+                const size_t o = oL + (size_t)k * (size_t)nu + (size_t)i;
+                s -= (pair){ws->L[o], ws->Lp[o]} * xi[k];
+            }
+            s = perturb(ptab, pert, s);
             du[i] = s;
-            u_next[(size_t)t * (size_t)nu + (size_t)i] = u[(size_t)t * (size_t)nu + (size_t)i] + s;
+            const size_t o = ol + (size_t)i;
+            const double un = u[o] + s[0], up = u[o] + s[1];
+            u_next[o] = un;
+            if (!isfinite(un) && first_bad < 0)
+                first_bad = (long)o;
+            if (!isfinite(up))
+                bad = true;
+            const double dd = fabs(up - un);
+            if (!(dd <= dm)) /* NaN counts as the largest */
+                dm = isnan(dd) ? INFINITY : dd;
+            um = fmax(um, fabs(un));
         }
-        eilc_small_mul(n, n, 1, A, xi, xn);
-        for (int i = 0; i < n; i++)
+        for (int i = 0; i < n; i++) {
+            pair s = pair_of(0.0);
+            for (int k = 0; k < n; k++)
+                if (!(jp && A_ZERO(i, k)))
+                    s += EILC_AT(A, n, i, k) * xi[k];
             for (int k = 0; k < nu; k++)
-                xn[i] += EILC_AT(B, n, i, k) * du[k];
-        if (pert)
-            for (int i = 0; i < n; i++)
-                xn[i] = perturb(pert, xn[i]);
-        memcpy(xi, xn, sizeof(double) * (size_t)n);
+                if (!(jp && B_ZERO(i)))
+                    s += EILC_AT(B, n, i, k) * du[k];
+            xn[i] = s;
+        }
+        for (int i = 0; i < n; i++)
+            xi[i] = perturb(ptab, pert, xn[i]);
     }
-    for (long i = 0; i < N * nu; i++)
-        if (!isfinite(u_next[i]))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "the Riccati update produced a non-finite u(%ld)", i);
+    if (first_bad >= 0)
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "the Riccati update produced a non-finite u(%ld)", first_bad);
+    *broke = bad;
+    *dmax = dm;
+    *umax = um;
     return EILC_OK;
 }
 
@@ -487,47 +683,50 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
     return EILC_OK;
 }
 
-/* The recursion on the dimensions of sys, plain (pert NULL) or perturbed. */
+/* The recursion and its perturbed twin on the dimensions of sys: the fixed sizes with their
+ * scratch on the stack, the others in the workspace's. */
+#define RICCATI_FIXED(N_, NU_, NZ_, JP_)                                                            \
+    do {                                                                                       \
+        pair b_[4 * N_ * N_ + 4 * N_ + N_ * NU_ + NU_ * NU_ + 2 * NU_ * N_ + 2 * NU_];             \
+        pair_scratch sc_;                                                                      \
+        pair_scratch_carve(b_, N_, NU_, &sc_);                                                 \
+        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, &sc_, broke, dmax,      \
+                      umax, N_, NU_, NZ_, JP_);                                                \
+    } while (0)
+
 static eilc_status solve(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                          const double *e, const double *u, const double *Wu, double lambda,
-                         double *u_next, eilc_error *err, uint64_t *pert)
+                         double *u_next, eilc_error *err, uint32_t *pert, bool *broke,
+                         double *dmax, double *umax)
 {
-    if (!pert) {
-        if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
-            return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, 4, 1, 1);
-        if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
-            return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, 8, 1, 1);
-        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL, sys->n, sys->nu, sys->nz);
-    }
+    if (eilc_ltv_joint_pattern(sys))
+        RICCATI_FIXED(4, 1, 1, true);
     if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
-        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, 4, 1, 1);
+        RICCATI_FIXED(4, 1, 1, false);
     if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)
-        return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, 8, 1, 1);
-    return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, sys->n, sys->nu, sys->nz);
+        RICCATI_FIXED(8, 1, 1, false);
+    pair_scratch sc;
+    pair_scratch_carve(ws->pairs, sys->n, sys->nu, &sc);
+    return update(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, &sc, broke, dmax, umax,
+                  sys->n, sys->nu, sys->nz, false);
 }
 
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err)
 {
-    const size_t m = (size_t)sys->N * (size_t)sys->nu;
-    /* how far u_{k+1} can be trusted: the same recursion once more with everything it carries
-     * from sample to sample perturbed by a rounding error's size (first, into ws->up, so that
-     * ws keeps the factors of u_next); the change it makes estimates the rounding error of
-     * u_next, whatever its source (the conditioning of H, or the growth of the recursion's
-     * errors through the closed loop A - B L over a trial whose weights span many decades) */
-    uint64_t state = 0x9E3779B97F4A7C15u;
-    const bool broke = solve(ws, sys, U, e, u, Wu, lambda, ws->up, NULL, &state) != EILC_OK;
-    eilc_status st = solve(ws, sys, U, e, u, Wu, lambda, u_next, err, NULL);
+    /* how far u_{k+1} can be trusted: the same recursion with everything it carries from
+     * sample to sample perturbed by a rounding error's size, run beside it (lane 1); the change
+     * it makes estimates the rounding error of u_next, whatever its source (the conditioning of
+     * H, or the growth of the recursion's errors through the closed loop A - B L over a trial
+     * whose weights span many decades). ws keeps the factors of u_next. */
+    uint32_t state = 0;
+    bool broke = false;
+    double dmax = 0.0, umax = 0.0;
+    eilc_status st = solve(ws, sys, U, e, u, Wu, lambda, u_next, err, &state, &broke, &dmax,
+                           &umax);
     if (st != EILC_OK)
         return st;
-    double dmax = 0.0, umax = 0.0;
-    for (size_t i = 0; i < m && !broke; i++) {
-        const double d = fabs(ws->up[i] - u_next[i]);
-        if (!(d <= dmax)) /* NaN counts as the largest */
-            dmax = isnan(d) ? INFINITY : d;
-        umax = fmax(umax, fabs(u_next[i]));
-    }
     ws->error_estimate = broke          ? INFINITY
                          : dmax == 0.0  ? 0.0
                          : umax > 0.0   ? dmax / umax

@@ -54,13 +54,18 @@ typedef struct {
     double *Tx;    ///< N nz: T x in a product with H
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
-    double *up;    ///< N nu: u_next of the perturbed recursion
-    double error_estimate; ///< max|up - u_next| / max|u_next| of the last update
+    double *Lp, *lp; ///< the perturbed recursion's gains (as L, l)
+    double *ptab;    ///< EILC_RICCATI_PERTURBATIONS factors 1 + eps xi of the perturbation
+    void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
+    double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
 } eilc_riccati_ws;
 
 /** The largest relative rounding error of u_next the update accepts: the bound cond(H) eps at
  *  the lifted path's smallest reciprocal condition number (ilc.h). */
 #define EILC_RICCATI_ERROR_MAX (2.220446049250313e-16 / EILC_RCOND_MIN)
+
+/** The perturbation's factors, taken in turn (a power of 2). */
+#define EILC_RICCATI_PERTURBATIONS 4096
 
 /** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz);

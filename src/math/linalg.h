@@ -34,6 +34,10 @@
 #define EILC_SMALL_INLINE static inline
 #endif
 
+/** Two doubles computed side by side (GCC/Clang vector extension, SSE2 on x86-64): each lane's
+ *  sum, product and quotient are the scalars', rounded the same (no contraction: C11 mode). */
+typedef double eilc_pair __attribute__((vector_size(16)));
+
 /** C = A B (m x k times k x n), all packed (ld = rows). C must not alias A or B. */
 EILC_SMALL_INLINE void eilc_small_mul(int m, int k, int n, const double *A, const double *B,
                                       double *C)
