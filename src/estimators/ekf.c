@@ -57,17 +57,39 @@ void eilc_ekf_reset(eilc_ekf *ekf, const double *x0, const double *P0)
     memcpy(ekf->P, P0, sizeof(double) * (size_t)ekf->nx * (size_t)ekf->nx);
 }
 
+/* The filter's arrays as one measurement or time update uses them. The fixed sizes below get
+ * them on the stack, so that the compiler keeps them in registers; the state, covariance and
+ * outputs are copied in and out. The other sizes work in the filter's own arrays. */
+typedef struct {
+    double *x, *P, *K, *S, *yhat;                /* the filter's state and what it shows */
+    double *H, *PHt, *HP, *IKH, *T1, *T2, *KR, *F, *xn; /* scratch */
+} ekf_arrays;
+
+static ekf_arrays own_arrays(eilc_ekf *ekf)
+{
+    return (ekf_arrays){.x = ekf->x, .P = ekf->P, .K = ekf->K, .S = ekf->S, .yhat = ekf->yhat,
+                        .H = ekf->H, .PHt = ekf->PHt, .HP = ekf->HP, .IKH = ekf->IKH,
+                        .T1 = ekf->T1, .T2 = ekf->T2, .KR = ekf->KR, .F = ekf->F, .xn = ekf->xn};
+}
+
 /* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
  * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. */
-EILC_SMALL_INLINE eilc_status measure(eilc_ekf *ekf, const double *y, const double *in,
-                                      const int nx, const int ny)
+EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, const double *y,
+                                      const double *in, const int nx, const int ny)
 {
-    double *H = ekf->H, *PHt = ekf->PHt, *S = ekf->S, *HP = ekf->HP, *IKH = ekf->IKH;
-    double *T1 = ekf->T1, *T2 = ekf->T2, *KR = ekf->KR, *yhat = ekf->yhat;
-    double *P = ekf->P, *K = ekf->K;
+    double *H = a->H, *PHt = a->PHt, *S = a->S, *HP = a->HP, *IKH = a->IKH;
+    double *T1 = a->T1, *T2 = a->T2, *KR = a->KR, *yhat = a->yhat;
+    double *P = a->P, *K = a->K, *x = a->x;
+    const eilc_model *m = &ekf->model;
 
-    /* H = dh/dx at x_hat(t|t-1); innovation covariance S = H P H' + R */
-    ekf->model.jac_h(ekf->model.ctx, ekf->x, in, H);
+    /* H = dh/dx and yhat = h at x_hat(t|t-1) */
+    if (m->h_jac)
+        m->h_jac(m->ctx, x, in, yhat, H);
+    else {
+        m->jac_h(m->ctx, x, in, H);
+        m->h(m->ctx, x, in, yhat);
+    }
+    /* innovation covariance S = H P H' + R */
     eilc_small_mul_nt(nx, nx, ny, P, H, PHt);
     eilc_small_mul(ny, nx, ny, H, PHt, S);
     for (int i = 0; i < ny * ny; i++)
@@ -86,11 +108,10 @@ EILC_SMALL_INLINE eilc_status measure(eilc_ekf *ekf, const double *y, const doub
             EILC_AT(K, nx, i, j) = EILC_AT(HP, ny, j, i);
 
     /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))) */
-    ekf->model.h(ekf->model.ctx, ekf->x, in, yhat);
     for (int j = 0; j < ny; j++) {
         double innov = y[j] - yhat[j];
         for (int i = 0; i < nx; i++)
-            ekf->x[i] += EILC_AT(K, nx, i, j) * innov;
+            x[i] += EILC_AT(K, nx, i, j) * innov;
     }
 
     /* Joseph form: P = (I - K H) P (I - K H)' + K R K' */
@@ -111,41 +132,108 @@ EILC_SMALL_INLINE eilc_status measure(eilc_ekf *ekf, const double *y, const doub
 
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
-    if (ekf->nx == 4 && ekf->ny == 2)
-        return measure(ekf, y, in, 4, 2);
-    return measure(ekf, y, in, ekf->nx, ekf->ny);
+    if (ekf->nx == 4 && ekf->ny == 2) {
+        double x[4], P[16], K[8], S[4], yhat[2], H[8], PHt[8], HP[8], IKH[16], T1[16], T2[16],
+            KR[8];
+        memcpy(x, ekf->x, sizeof x);
+        memcpy(P, ekf->P, sizeof P);
+        const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
+                              .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
+        const eilc_status st = measure(ekf, &a, y, in, 4, 2);
+        /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
+        memcpy(ekf->S, S, sizeof S);
+        memcpy(ekf->yhat, yhat, sizeof yhat);
+        if (st == EILC_OK) {
+            memcpy(ekf->K, K, sizeof K);
+            memcpy(ekf->x, x, sizeof x);
+            memcpy(ekf->P, P, sizeof P);
+        }
+        return st;
+    }
+    const ekf_arrays a = own_arrays(ekf);
+    return measure(ekf, &a, y, in, ekf->nx, ekf->ny);
 }
 
-EILC_SMALL_INLINE void predict(eilc_ekf *ekf, const double *in, const int nx, const int nw)
+/* The joint's F (4 states): its first two rows are those of the Euler-discretised double
+ * integrators (F(0, 1) = F(0, 3) = F(1, 0) = F(1, 2) = 0) and G = (0, 0, 0, g). With jp the
+ * products with those exact zeros are left out: each is +-0, and adding +-0 to these sums
+ * (each starts at +0 and only adds, so it is never -0) changes nothing; the answer is the full
+ * product's to the bit. The zeros are checked on each F (f_pattern), never assumed. */
+#define F_ZERO(i, j) (((i) == 0 && ((j) == 1 || (j) == 3)) || ((i) == 1 && ((j) == 0 || (j) == 2)))
+
+static bool f_pattern(const double *F, const double *G)
 {
-    double *T1 = ekf->T1, *T2 = ekf->T2, *F = ekf->F, *xn = ekf->xn, *P = ekf->P;
+    return EILC_AT(F, 4, 0, 1) == 0.0 && EILC_AT(F, 4, 0, 3) == 0.0 &&
+           EILC_AT(F, 4, 1, 0) == 0.0 && EILC_AT(F, 4, 1, 2) == 0.0 && G[0] == 0.0 &&
+           G[1] == 0.0 && G[2] == 0.0;
+}
 
-    /* F = df/dx at (x_hat(t|t), in), then x_hat(t+1|t) = f(x_hat(t|t), in) */
-    ekf->model.jac_f(ekf->model.ctx, ekf->x, in, F);
-    ekf->model.f(ekf->model.ctx, ekf->x, in, xn);
-    memcpy(ekf->x, xn, sizeof(double) * (size_t)nx);
-
-    /* P(t+1|t) = F P F' + G Q G' */
-    eilc_small_mul(nx, nx, nx, F, P, T1);
-    eilc_small_mul_nt(nx, nx, nx, T1, F, T2);
+EILC_SMALL_INLINE void predict_cov(const eilc_ekf *ekf, const ekf_arrays *a, const int nx,
+                                   const int nw, const bool jp)
+{
+    double *T1 = a->T1, *T2 = a->T2, *F = a->F, *P = a->P;
     const double *G = ekf->model.G;
-    for (int a = 0; a < nw; a++)
-        for (int b = 0; b < nw; b++) {
-            double q = EILC_AT(ekf->Q, nw, a, b);
+    /* P(t+1|t) = F P F' + G Q G' (the products in the order of eilc_small_mul, _nt) */
+    for (int j = 0; j < nx; j++)
+        for (int i = 0; i < nx; i++) {
+            double s = 0.0;
+            for (int p = 0; p < nx; p++)
+                if (!(jp && F_ZERO(i, p)))
+                    s += EILC_AT(F, nx, i, p) * EILC_AT(P, nx, p, j);
+            EILC_AT(T1, nx, i, j) = s;
+        }
+    for (int j = 0; j < nx; j++)
+        for (int i = 0; i < nx; i++) {
+            double s = 0.0;
+            for (int p = 0; p < nx; p++)
+                if (!(jp && F_ZERO(j, p)))
+                    s += EILC_AT(T1, nx, i, p) * EILC_AT(F, nx, j, p);
+            EILC_AT(T2, nx, i, j) = s;
+        }
+    for (int i = 0; i < nw; i++)
+        for (int j = 0; j < nw; j++) {
+            double q = EILC_AT(ekf->Q, nw, i, j);
             if (q == 0.0)
                 continue;
-            for (int j = 0; j < nx; j++)
-                for (int i = 0; i < nx; i++)
-                    EILC_AT(T2, nx, i, j) += EILC_AT(G, nx, i, a) * q * EILC_AT(G, nx, j, b);
+            for (int c = 0; c < nx; c++)
+                for (int r = 0; r < nx; r++)
+                    if (!(jp && (r < 3 || c < 3)))
+                        EILC_AT(T2, nx, r, c) += EILC_AT(G, nx, r, i) * q * EILC_AT(G, nx, c, j);
         }
     memcpy(P, T2, sizeof(double) * (size_t)nx * (size_t)nx);
     eilc_small_symmetrize(nx, P);
 }
 
+/* F = df/dx at (x_hat(t|t), in), then x_hat(t+1|t) = f(x_hat(t|t), in) */
+static void predict_mean(const eilc_model *m, const ekf_arrays *a, const double *in, int nx)
+{
+    if (m->f_jac)
+        m->f_jac(m->ctx, a->x, in, a->xn, a->F);
+    else {
+        m->jac_f(m->ctx, a->x, in, a->F);
+        m->f(m->ctx, a->x, in, a->xn);
+    }
+    memcpy(a->x, a->xn, sizeof(double) * (size_t)nx);
+}
+
 void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
 {
-    if (ekf->nx == 4 && ekf->nw == 1)
-        predict(ekf, in, 4, 1);
-    else
-        predict(ekf, in, ekf->nx, ekf->nw);
+    if (ekf->nx == 4 && ekf->nw == 1) {
+        double x[4], P[16], F[16], xn[4], T1[16], T2[16];
+        memcpy(x, ekf->x, sizeof x);
+        memcpy(P, ekf->P, sizeof P);
+        const ekf_arrays a = {.x = x, .P = P, .F = F, .xn = xn, .T1 = T1, .T2 = T2};
+        predict_mean(&ekf->model, &a, in, 4);
+        if (f_pattern(F, ekf->model.G))
+            predict_cov(ekf, &a, 4, 1, true);
+        else
+            predict_cov(ekf, &a, 4, 1, false);
+        memcpy(ekf->x, x, sizeof x);
+        memcpy(ekf->P, P, sizeof P);
+        memcpy(ekf->F, F, sizeof F);
+        return;
+    }
+    const ekf_arrays a = own_arrays(ekf);
+    predict_mean(&ekf->model, &a, in, ekf->nx);
+    predict_cov(ekf, &a, ekf->nx, ekf->nw, false);
 }

@@ -25,6 +25,11 @@ typedef struct {
     /** H = dh/dx at (x, in), ny x nx */
     void (*jac_h)(const void *ctx, const double *x, const double *in, double *H);
     const double *G; ///< df/dw, nx x nw, constant
+    /** optional (NULL: f and jac_f apart): x_next = f(x, in) and F = df/dx together, the same
+     *  values as the two, for a model whose f and F share work (the joint's friction) */
+    void (*f_jac)(const void *ctx, const double *x, const double *in, double *x_next, double *F);
+    /** optional (NULL: h and jac_h apart): y = h(x, in) and H = dh/dx together */
+    void (*h_jac)(const void *ctx, const double *x, const double *in, double *y, double *H);
 } eilc_model;
 
 #endif

@@ -41,31 +41,43 @@ static double coupling_torque(const eilc_joint_params *p, const double x[4])
     return p->k1 * delta + p->k3 * delta * delta * delta + p->d * ddelta;
 }
 
-void eilc_joint_deriv(const eilc_joint *m, const double x[4], double tau, double xdot[4])
+/* xdot with the motor friction F(qm') given. */
+static void deriv_with(const eilc_joint *m, const double x[4], double tau, double friction,
+                       double xdot[4])
 {
     const eilc_joint_params *p = &m->p;
     double coupling = coupling_torque(p, x);
-    double friction = eilc_joint_friction(p, x[3], NULL);
     xdot[0] = x[2];
     xdot[1] = x[3];
     xdot[2] = coupling / p->Ja;                    /* qa'' = (tau_s + tau_d)/Ja */
     xdot[3] = (tau - coupling - friction) / p->Jm; /* qm'' = (tau - tau_s - tau_d - F)/Jm */
 }
 
-void eilc_joint_step(const eilc_joint *m, const double x[4], double tau, double x_next[4])
+void eilc_joint_deriv(const eilc_joint *m, const double x[4], double tau, double xdot[4])
+{
+    deriv_with(m, x, tau, eilc_joint_friction(&m->p, x[3], NULL), xdot);
+}
+
+/* The Euler step with the friction given. x_next may alias x. */
+static void step_with(const eilc_joint *m, const double x[4], double tau, double friction,
+                      double x_next[4])
 {
     double xdot[4];
-    eilc_joint_deriv(m, x, tau, xdot);
+    deriv_with(m, x, tau, friction, xdot);
     for (int i = 0; i < 4; i++)
         x_next[i] = x[i] + m->Ts * xdot[i];
 }
 
-void eilc_joint_jac_state(const eilc_joint *m, const double x[4], double A[16])
+void eilc_joint_step(const eilc_joint *m, const double x[4], double tau, double x_next[4])
+{
+    step_with(m, x, tau, eilc_joint_friction(&m->p, x[3], NULL), x_next);
+}
+
+/* A = df/dx with the friction's slope dF/dv at qm' given. */
+static void jac_with(const eilc_joint *m, const double x[4], double dF, double A[16])
 {
     const eilc_joint_params *p = &m->p;
     double ks = eilc_joint_tangent_stiffness(p, x[1] - x[0]);
-    double dF;
-    eilc_joint_friction(p, x[3], &dF);
     double Ts = m->Ts;
     /* A = I + Ts J, J = d xdot / dx; rows: qa, qm, qa', qm' */
     for (int i = 0; i < 16; i++)
@@ -84,6 +96,13 @@ void eilc_joint_jac_state(const eilc_joint *m, const double x[4], double A[16])
     EILC_AT(A, 4, 3, 1) += -Ts * ks / p->Jm;
     EILC_AT(A, 4, 3, 2) += Ts * p->d / p->Jm;
     EILC_AT(A, 4, 3, 3) += -Ts * (p->d + dF) / p->Jm;
+}
+
+void eilc_joint_jac_state(const eilc_joint *m, const double x[4], double A[16])
+{
+    double dF;
+    eilc_joint_friction(&m->p, x[3], &dF);
+    jac_with(m, x, dF, A);
 }
 
 void eilc_joint_meas(const eilc_joint *m, const double x[4], double y[2])
@@ -120,6 +139,25 @@ static void joint_jac_f(const void *ctx, const double *x, const double *in, doub
     eilc_joint_jac_state(ctx, x, F);
 }
 
+/* f and F at one point share the friction's evaluation (its value is the same with or without
+ * the slope: one expression) */
+static void joint_f_jac(const void *ctx, const double *x, const double *in, double *x_next,
+                        double *F)
+{
+    const eilc_joint *m = ctx;
+    double dF;
+    const double friction = eilc_joint_friction(&m->p, x[3], &dF);
+    jac_with(m, x, dF, F);
+    step_with(m, x, in[0], friction, x_next);
+}
+
+static void joint_h_jac(const void *ctx, const double *x, const double *in, double *y, double *H)
+{
+    (void)in;
+    eilc_joint_meas(ctx, x, y);
+    eilc_joint_jac_meas(ctx, x, H);
+}
+
 static void joint_h(const void *ctx, const double *x, const double *in, double *y)
 {
     (void)in;
@@ -145,6 +183,8 @@ eilc_model eilc_joint_model(const eilc_joint *m)
         .h = joint_h,
         .jac_h = joint_jac_h,
         .G = m->G,
+        .f_jac = joint_f_jac,
+        .h_jac = joint_h_jac,
     };
     return model;
 }
