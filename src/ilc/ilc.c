@@ -260,7 +260,7 @@ solve:
 size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
 {
     const size_t N = (size_t)sys->N, nz = (size_t)sys->nz;
-    return 4 * N * nz + 6 * (size_t)sys->n + 2 * nz + 2; /* + 2: the pairs' alignment */
+    return 2 * N * nz + 6 * (size_t)sys->n + 2 * nz + 2; /* + 2: the pairs' alignment */
 }
 
 bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
@@ -333,8 +333,11 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz, b = snz * snz, Nz = (size_t)N * snz;
-    double *Tu = work, *Tn = Tu + Nz, *a = Tn + Nz, *fl = a + Nz;
-    double *xi = fl + Nz, *xn = xi + n, *tau = xn + n, *Utau = tau + nz;
+    /* a and fl are written over T u_k and T u_next, output by output: a(t)_i and fl(t)_i read
+     * components k >= i only (U upper triangular; with U = I the others are multiplied by 0,
+     * finite or not as before) */
+    double *Tu = work, *Tn = Tu + Nz, *a = Tu, *fl = Tn;
+    double *xi = Tn + Nz, *xn = xi + n, *tau = xn + n, *Utau = tau + nz;
     const double eps = 2.220446049250313e-16;
     /* T u_k and T u_next by simulation; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the
      * weighted residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|),

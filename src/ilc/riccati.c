@@ -4,13 +4,14 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ilc/ilc.h"
 #include "math/linalg.h"
 #include "math/normest.h"
 
-enum { NPARTS = 27 };
+enum { NPARTS = 22 };
 
 /* The update and its perturbed twin run in one recursion, as the two lanes of a pair: lane 0
  * is the update itself, lane 1 the same arithmetic on the perturbed quantities. Each lane does
@@ -91,13 +92,18 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
         sn * sn,      sn * su, su * su,     /* PA, PB, g */
         su * sn,      su,      sn * sn,     /* Lnum, rhs, tmp */
         sn,           sn,      su,          /* xi, xn, du */
-        su * su * sN, su * sN,              /* G, hd */
-        sz * sN,      3 * su * sN,          /* Tx, cwork */
+        su * su * sN,                       /* G */
         sn,                                 /* mu */
-        su * sn * sN, su * sN,              /* Lp, lp */
         EILC_RICCATI_PERTURBATIONS,         /* ptab */
     };
     memcpy(sizes, s, sizeof s);
+}
+
+/* The perturbed recursion's gains L_t, l_t, kept as their differences from the update's in
+ * single precision: nu n + nu per sample. */
+static size_t pert_gains(long N, int n, int nu)
+{
+    return (size_t)N * (size_t)nu * ((size_t)n + 1);
 }
 
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
@@ -106,7 +112,7 @@ size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
     part_sizes(N, n, nu, nz, sizes);
     for (int i = 0; i < NPARTS; i++)
         total += sizes[i];
-    return sizeof(double) * total;
+    return sizeof(double) * total + sizeof(float) * pert_gains(N, n, nu);
 }
 
 eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz)
@@ -120,10 +126,13 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
     double **const parts[NPARTS] = {&pairs, &ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
                                     &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
                                     &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du,
-                                    &ws->G,    &ws->hd,  &ws->Tx,  &ws->cwork, &ws->mu, &ws->Lp, &ws->lp, &ws->ptab};
+                                    &ws->G,    &ws->mu,  &ws->ptab};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
-    if (!ws->block)
+    ws->dL = malloc(sizeof(float) * pert_gains(N, n, nu));
+    if (!ws->block || !ws->dL) {
+        eilc_riccati_ws_free(ws);
         return EILC_ERR_NOMEM;
+    }
     ws->pairs = (void *)pairs;
     /* the perturbations' factors 1 + eps xi, xi = (r >> 11) 2^-52 - 1 from xorshift64 with a
      * fixed seed: the verdict is reproducible and the same for every worker */
@@ -144,6 +153,7 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
 void eilc_riccati_ws_free(eilc_riccati_ws *ws)
 {
     eilc_free(ws->block);
+    free(ws->dL);
     memset(ws, 0, sizeof *ws);
 }
 
@@ -157,8 +167,10 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
  * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
  * Lane 0 is the update; in lane 1 every quantity the recursion carries from one sample to the
  * next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding error's
- * size (perturb, the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L, ws->l, lane 1's to
- * ws->Lp, ws->lp. Lane 1 failing (not finite, g not positive) sets *broke; lane 0 failing is the
+ * size (perturb, the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L,
+ * ws->l; lane 1's as their differences from lane 0's in single precision to ws->dL (L's, then
+ * l's): rounding a difference of the size of eps |L| to 24 bits changes lane 1's gains by
+ * 2^-24 of their perturbation, nothing the estimate can see. Lane 1 failing (not finite, g not positive) sets *broke; lane 0 failing is the
  * update's fault. *dmax, *umax: max|u_pert - u_next|, max|u_next|. */
 EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                      const double *e, const double *u, const double *Wu,
@@ -321,13 +333,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             Lt[i] = perturb(ptab, pert, Lt[i]);
         for (int i = 0; i < nu; i++)
             rhs[i] = perturb(ptab, pert, rhs[i]);
+        float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
         for (int i = 0; i < nu * n; i++) {
             ws->L[oL + (size_t)i] = Lt[i][0];
-            ws->Lp[oL + (size_t)i] = Lt[i][1];
+            dL[i] = (float)(Lt[i][1] - Lt[i][0]);
         }
         for (int i = 0; i < nu; i++) {
             ws->l[ol + (size_t)i] = rhs[i][0];
-            ws->lp[ol + (size_t)i] = rhs[i][1];
+            dl[i] = (float)(rhs[i][1] - rhs[i][0]);
         }
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L */
@@ -401,11 +414,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *A = sys->A + (size_t)t * sys->sA;
         const double *B = sys->B + (size_t)t * sys->sB;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
+        const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
         for (int i = 0; i < nu; i++) {
-            pair s = -(pair){ws->l[ol + (size_t)i], ws->lp[ol + (size_t)i]};
+            const double li = ws->l[ol + (size_t)i];
+            pair s = -(pair){li, li + (double)dl[i]};
             for (int k = 0; k < n; k++) {
                 const size_t o = oL + (size_t)k * (size_t)nu + (size_t)i;
-                s -= (pair){ws->L[o], ws->Lp[o]} * xi[k];
+                const double Lik = ws->L[o];
+                s -= (pair){Lik, Lik + (double)dL[k * nu + i]} * xi[k];
             }
             s = perturb(ptab, pert, s);
             du[i] = s;
@@ -649,21 +665,18 @@ static eilc_status apply_h(void *ctx, bool transpose, double *x)
     return EILC_OK;
 }
 
-eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
-                               const double *Wu, double lambda, bool scaled, double *rcond,
-                               int *passes)
+/* eilc_riccati_rcond with its scratch in ws; *passes: the passes taken. */
+static eilc_status rcond_estimate(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                                  const double *Wu, double lambda, bool scaled, double *rcond,
+                                  int *passes)
 {
     const int m = (int)(sys->N * sys->nu);
     int pn = 0, pi = 0;
-    *rcond = 0.0;
-    if (passes)
-        *passes = 0;
     if (scaled) {
         const bool ok = sys->n == 4 && sys->nu == 1 && sys->nz == 1
                             ? diag_h(ws, sys, U, Wu, lambda, 4, 1, 1)
                             : diag_h(ws, sys, U, Wu, lambda, sys->n, sys->nu, sys->nz);
-        if (passes)
-            *passes = 1;
+        *passes = 1;
         if (!ok)
             return EILC_OK; /* a diagonal of H that overflows: nothing can be trusted */
     }
@@ -674,13 +687,37 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
     h.inverse = true;
     if (st == EILC_OK)
         st = eilc_norm1_estimate(m, apply_h, &h, ws->cwork, &inorm, &pi);
-    if (passes)
-        *passes += pn + pi;
+    *passes += pn + pi;
     if (st != EILC_OK)
         return st;
     if (norm > 0.0 && inorm > 0.0 && isfinite(norm) && isfinite(inorm))
         *rcond = 1.0 / norm / inorm;
     return EILC_OK;
+}
+
+eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                               const double *Wu, double lambda, bool scaled, double *rcond,
+                               int *passes)
+{
+    const size_t m = (size_t)sys->N * (size_t)sys->nu;
+    int taken = 0;
+    *rcond = 0.0;
+    if (passes)
+        *passes = 0;
+    /* its own scratch, made for the estimate (a refusal's diagnosis, or a test): diag(H)^-1/2,
+     * the estimator's vectors and T x, 4 N nu + N nz doubles an accepted update never needs */
+    double *scratch = eilc_alloc(4 * m + (size_t)sys->N * (size_t)sys->nz);
+    if (!scratch)
+        return EILC_ERR_NOMEM;
+    ws->hd = scratch;
+    ws->cwork = ws->hd + m;
+    ws->Tx = ws->cwork + 3 * m;
+    const eilc_status st = rcond_estimate(ws, sys, U, Wu, lambda, scaled, rcond, &taken);
+    if (passes)
+        *passes = taken;
+    eilc_free(scratch);
+    ws->hd = ws->cwork = ws->Tx = NULL;
+    return st;
 }
 
 /* The recursion and its perturbed twin on the dimensions of sys: the fixed sizes with their

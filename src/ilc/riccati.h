@@ -50,11 +50,12 @@ typedef struct {
     double *block; ///< all storage, one allocation
     double *P, *Pn, *p, *pn, *UC, *UD, *Ue, *PA, *PB, *g, *Lnum, *rhs, *tmp, *xi, *xn, *du;
     double *G;     ///< Cholesky factors of g, nu x nu per sample (lower triangle)
+    /* made by eilc_riccati_rcond for its estimate, NULL otherwise: */
     double *hd;    ///< diag(H)^-1/2, N nu
     double *Tx;    ///< N nz: T x in a product with H
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
-    double *Lp, *lp; ///< the perturbed recursion's gains (as L, l)
+    float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample
     double *ptab;    ///< EILC_RICCATI_PERTURBATIONS factors 1 + eps xi of the perturbation
     void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
     double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
@@ -94,7 +95,9 @@ eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const 
  * at most 11 for each norm, and one O(N n^3) pass for diag(H) when scaled. Since both norms
  * are estimated from below, so is the condition number (rcond from above). *rcond: 0 when a
  * norm or diag(H) is not finite. *passes (may be NULL): the passes taken. Overwrites the
- * recursion's P, p and the other per-sample scratch, not L, G or u_next.
+ * recursion's P, p and the other per-sample scratch, not L, G or u_next. Its own 4 N nu + N nz
+ * doubles of scratch it allocates and frees (EILC_ERR_NOMEM): an update that is accepted never
+ * needs them, so the workspace does not hold them.
  */
 eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                const double *Wu, double lambda, bool scaled, double *rcond,
