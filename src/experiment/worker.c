@@ -10,8 +10,9 @@
 enum { NPARTS = 6 };
 
 /* The worker's block: u, u_next (N nu), e_est, we (N nz), U (N nz^2), work (T and the
- * simulation of the lifted system). */
-static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t sizes[NPARTS])
+ * simulation of the lifted system, with the lifted solver; the check of the solution). */
+static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, bool lifted,
+                       size_t sizes[NPARTS])
 {
     const size_t N = (size_t)cfg->N, su = (size_t)d->nu, sz = (size_t)d->nz;
     eilc_ltv sys = {.N = cfg->N, .n = d->n, .nu = d->nu, .nz = d->nz};
@@ -22,7 +23,7 @@ static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, size_t 
     sizes[4] = N * sz * sz;
     /* work: T's impulses (and the simulation of the lifted system), then the check of the
      * solution; never both at once */
-    sizes[5] = eilc_lifted_work_size(&sys) + 2 * (size_t)d->n;
+    sizes[5] = lifted ? eilc_lifted_work_size(&sys) + 2 * (size_t)d->n : 2 * (size_t)d->n;
     if (eilc_ilc_check_work_size(&sys) > sizes[5])
         sizes[5] = eilc_ilc_check_work_size(&sys);
 }
@@ -71,7 +72,7 @@ size_t worker_bytes(const eilc_config *cfg, bool lifted, bool riccati)
             constant = constant || dc.constant;
         }
     size_t sizes[NPARTS];
-    part_sizes(cfg, &d, sizes);
+    part_sizes(cfg, &d, lifted, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
     const long n = cfg->N * d.nu, m = cfg->N * d.nz;
@@ -125,7 +126,7 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool lifted, b
     if (st == EILC_OK)
         worker_select(w, -1);
     size_t sizes[NPARTS];
-    part_sizes(p->cfg, d, sizes);
+    part_sizes(p->cfg, d, lifted, sizes);
     double **const parts[NPARTS] = {&w->u, &w->u_next, &w->e_est, &w->we, &w->U, &w->work};
     if (st == EILC_OK && !(w->block = eilc_alloc_parts(NPARTS, sizes, parts)))
         st = EILC_ERR_NOMEM;
