@@ -4,6 +4,11 @@
 #   tools/bench.sh            everything; the lifted end-to-end run of configs/paper.yaml alone
 #                             takes ~15 minutes
 #   tools/bench.sh --quick    the end-to-end runs with 10 Monte Carlo runs instead of 100
+#   tools/bench.sh --baseline COMMIT [--quick]
+#                             also configs/paper.yaml as a user runs it (100 runs, --jobs 2) with
+#                             this build and with COMMIT's (built once in build-baseline/ from a
+#                             git worktree), in turn, three times each: wall and user seconds
+#                             (medians) and their ratio, measured side by side
 #
 # Prints and writes to results/bench/:
 #   components.csv   time per ILC iteration split into trial, linearisation, T, H, solve, the
@@ -18,7 +23,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 quick=0
-[ "${1:-}" = "--quick" ] && quick=1
+baseline=
+while [ $# -gt 0 ]; do
+  case $1 in
+    --quick) quick=1 ;;
+    --baseline) baseline=${2:?--baseline needs a commit}; shift ;;
+    *) echo "usage: tools/bench.sh [--quick] [--baseline COMMIT]" >&2; exit 2 ;;
+  esac
+  shift
+done
 runs=100
 [ $quick = 1 ] && runs=10
 
@@ -35,6 +48,42 @@ say() { echo "$@" | tee -a "$summary"; }
 say "eilc benchmark, $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 say "OpenBLAS: $(dpkg-query -W -f='${Version}' libopenblas0-pthread 2>/dev/null || echo unknown), build $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 say ""
+
+# 0. Side by side with an older build (--baseline COMMIT): configs/paper.yaml as a user runs it,
+# the two binaries in turn (A B A B A B) so that a drift of the machine's speed hits both.
+if [ -n "$baseline" ]; then
+  bdir=build-baseline
+  if [ ! -x "$bdir/eilc" ] || [ "$(cat "$bdir/COMMIT" 2>/dev/null)" != "$(git rev-parse "$baseline")" ]; then
+    rm -rf "$bdir"
+    git worktree remove --force "$bdir-src" 2>/dev/null || true
+    git worktree add --detach "$bdir-src" "$baseline" >/dev/null
+    cmake -S "$bdir-src" -B "$bdir" -DCMAKE_BUILD_TYPE=Release >/dev/null
+    cmake --build "$bdir" -j "$(nproc)" --target eilc >/dev/null
+    git rev-parse "$baseline" >"$bdir/COMMIT"
+  fi
+  say "== Side by side: configs/paper.yaml, $runs runs, --jobs $(nproc), this build (A) and $baseline (B), in turn =="
+  : >"$out/side_a.txt"
+  : >"$out/side_b.txt"
+  for rep in 1 2 3; do
+    /usr/bin/time -a -f "%e %U" -o "$out/side_a.txt" build/eilc run configs/paper.yaml --runs "$runs" \
+      -q -o "$out/side_a.csv"
+    /usr/bin/time -a -f "%e %U" -o "$out/side_b.txt" "$bdir/eilc" run configs/paper.yaml --runs "$runs" \
+      -q -o "$out/side_b.csv"
+  done
+  if cmp -s "$out/side_a.csv" "$out/side_b.csv"; then same="identical files"; else same="the files differ"; fi
+  "$py" - "$out" "$same" <<'PY' | tee -a "$summary"
+import statistics, sys
+out, same = sys.argv[1], sys.argv[2]
+def med(name):
+    rows = [list(map(float, l.split())) for l in open("%s/side_%s.txt" % (out, name)) if l.strip()]
+    return statistics.median(r[0] for r in rows), statistics.median(r[1] for r in rows), len(rows)
+aw, au, n = med("a")
+bw, bu, _ = med("b")
+print("A (this build): wall %.1f s, user %.1f s; B: wall %.1f s, user %.1f s (medians of %d)" % (aw, au, bw, bu, n))
+print("B/A: wall %.2fx, user %.2fx; %s" % (bw / aw, bu / au, same))
+PY
+  say ""
+fi
 
 # 1. Components per N, single-threaded BLAS and all threads.
 say "== Time per ILC iteration [ms] (best of repeated calls) =="
@@ -193,6 +242,35 @@ for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2]))
     print("%9d %5d %14.3g %14.3g %14.3g %7.1fx" % (np_, T, v, c[("joint", np_, T)], n[(model, np_, T)],
                                                    v / n[(model, np_, T)]))
 PY
+say ""
+# 6b. The particle filter end to end on the joint, as a user runs it: one job, 1000 particles,
+# N = 1000, the time of 11 trials (10 iterations) minus that of 2 (1 iteration) over 9 trials,
+# best of three each: particle-steps per second per trial, everything of a trial included.
+say "== Particle filter end to end: the joint, 1000 particles, N = 1000, --jobs 1 (target 2.5e7) =="
+pfcase='cases=[{name: pf, Wu: 0.1, lambda: 1, estimator: {type: pf, particles: 1000}}]'
+for it in 1 10; do
+  best=
+  for rep in 1 2 3; do
+    /usr/bin/time -f "%e" -o "$out/time_pf_$it.txt" build/eilc run configs/paper.yaml --runs 1 \
+      --jobs 1 --set ilc.iterations=$it --set "$pfcase" -q -o "$out/pf_$it.csv"
+    secs=$(cat "$out/time_pf_$it.txt")
+    best=$(awk -v a="$secs" -v b="${best:-1e9}" 'BEGIN{print (a < b) ? a : b}')
+  done
+  eval "pf_$it=$best"
+done
+say "$(awk -v a="$pf_1" -v b="$pf_10" 'BEGIN{printf "2 trials %.2f s, 11 trials %.2f s: %.3g particle-steps/s per trial", a, b, 9 * 1000 * 1000 / (b - a)}')"
+say ""
+# 6c. O(N) memory with the Riccati solver: peak RSS of one run of 3 trials at N = 10^6 and 10^7
+# (one job), and the bytes per sample between them.
+say "== Peak memory (max RSS), Riccati solver, one run of 3 trials, --jobs 1 (target <= 200 B/sample) =="
+for N in 1000000 10000000; do
+  /usr/bin/time -f "%e %M" -o "$out/mem_N$N.txt" build/eilc run configs/paper.yaml --runs 1 --jobs 1 \
+    --set sampling.N=$N --set ilc.iterations=2 --set "cases=[{name: m}]" -q -o "$out/mem_N$N.csv"
+  read -r secs kb <"$out/mem_N$N.txt"
+  eval "kb_$N=$kb"
+  say "$(awk -v n="$N" -v s="$secs" -v k="$kb" 'BEGIN{printf "N = %8d: %7.1f MiB peak (%.0f B per sample), %.1f s", n, k/1024, k*1024/n, s}')"
+done
+say "$(awk -v a="$kb_1000000" -v b="$kb_10000000" 'BEGIN{printf "per sample between the two: %.0f B", (b - a) * 1024 / 9e6}')"
 say ""
 # 7. The constrained update (issue 20): the Riccati interior-point solver with input, rate and
 # output bounds against the unconstrained Riccati update, N = 250 ... 1e5 (targets: <= 20x at

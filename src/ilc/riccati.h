@@ -24,8 +24,10 @@
  * from one sample to the next (P_t, p_t, L_t, l_t; xi and du forward) perturbed by one
  * rounding error's size, and max|u_pert - u_next| / max|u_next| is compared with
  * EILC_RICCATI_ERROR_MAX (the lifted path's bound cond eps at its threshold). The perturbation
- * is pseudo-random with a fixed seed: the verdict is reproducible and the same for every
- * worker. Cost: one more recursion per update.
+ * is pseudo-random with a fixed seed (a table of factors made once, taken in turn): the
+ * verdict is reproducible and the same for every worker. The perturbed recursion runs beside
+ * the update as the second lane of pairs of doubles (the same operations on both lanes, lane
+ * 0's to the bit the plain recursion's), so it costs little more than the update alone.
  *
  * The recursion is also a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse
  * time order), so the same factors solve H x = b for any b in O(N): the backward pass with
