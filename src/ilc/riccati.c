@@ -25,27 +25,27 @@ static inline pair pair_of(double a)
     return (pair){a, a};
 }
 
-/* x (1 + eps xi) in lane 1: the next of the workspace's factors 1 + eps xi, xi uniform in
+/* x (1 + eps xi) in lane 1: the next of the workspace's factors (1, 1 + eps xi), xi uniform in
  * [-1, 1) (a relative change of the size of one rounding error, eps = 2^-52), taken in turn
  * from the table (*k counts them); lane 0 times 1 (exact). A table, not a generator per draw,
  * so that the draws do not chain one after the other through the generator's state. */
-static inline pair perturb(const double *tab, uint32_t *k, pair x)
+static inline pair perturb(const pair *tab, uint32_t *k, pair x)
 {
-    return x * (pair){1.0, tab[(*k)++ & (EILC_RICCATI_PERTURBATIONS - 1)]};
+    return x * tab[(*k)++ & (EILC_RICCATI_PERTURBATIONS - 1)];
 }
 
-/* Both lanes finite (lane 0 alone: lane0 true). */
-static inline bool lane_finite(pair x, int lane)
-{
-    return isfinite(x[lane]);
-}
-
-static bool all_finite_lane(const pair *x, int n, int lane)
+/* acc + x 0: +0 while every x is finite, NaN (and so for good) from the first that is not
+ * (Inf 0 and NaN 0 are NaN) — the lanes' finiteness checked with one test at the end. */
+static inline pair finite_acc(pair acc, const pair *x, int n)
 {
     for (int i = 0; i < n; i++)
-        if (!lane_finite(x[i], lane))
-            return false;
-    return true;
+        acc += x[i] * 0.0;
+    return acc;
+}
+
+static inline bool lane_finite(pair acc, int lane)
+{
+    return acc[lane] == 0.0;
 }
 
 /* The scratch of one recursion (pairs); fixed sizes get it on the stack (kept in registers),
@@ -86,6 +86,7 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
     size_t sn = (size_t)n, su = (size_t)nu, sz = (size_t)nz, sN = (size_t)N;
     const size_t s[NPARTS] = {
         2 * pair_scratch_size(n, nu),       /* pairs: first, for their alignment */
+        2 * EILC_RICCATI_PERTURBATIONS,     /* ptab: pairs */
         su * sn * sN, su * sN,              /* L, l */
         sn * sn,      sn * sn, sn,      sn, /* P, Pn, p, pn */
         sz * sn,      sz * su, sz,          /* UC, UD, Ue */
@@ -94,7 +95,6 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
         sn,           sn,      su,          /* xi, xn, du */
         su * su * sN,                       /* G */
         sn,                                 /* mu */
-        EILC_RICCATI_PERTURBATIONS,         /* ptab */
     };
     memcpy(sizes, s, sizeof s);
 }
@@ -123,10 +123,10 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
     size_t sizes[NPARTS];
     part_sizes(N, n, nu, nz, sizes);
     double *pairs = NULL;
-    double **const parts[NPARTS] = {&pairs, &ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
+    double **const parts[NPARTS] = {&pairs, &ws->ptab, &ws->L,    &ws->l,   &ws->P,   &ws->Pn, &ws->p,  &ws->pn,
                                     &ws->UC,   &ws->UD,  &ws->Ue,  &ws->PA, &ws->PB, &ws->g,
                                     &ws->Lnum, &ws->rhs, &ws->tmp, &ws->xi, &ws->xn, &ws->du,
-                                    &ws->G,    &ws->mu,  &ws->ptab};
+                                    &ws->G,    &ws->mu};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     ws->dL = malloc(sizeof(float) * pert_gains(N, n, nu));
     if (!ws->block || !ws->dL) {
@@ -141,7 +141,8 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
-        ws->ptab[i] = 1.0 + ((double)(s >> 11) * 0x1p-52 - 1.0) * 0x1p-52;
+        ws->ptab[2 * i] = 1.0;
+        ws->ptab[2 * i + 1] = 1.0 + ((double)(s >> 11) * 0x1p-52 - 1.0) * 0x1p-52;
     }
     ws->N = N;
     ws->n = n;
@@ -181,7 +182,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
-    const double *ptab = ws->ptab;
+    const pair *ptab = (const pair *)(const void *)ws->ptab;
     pair *P = sc->P, *Pn = sc->Pn, *p = sc->p, *pn = sc->pn, *PA = sc->PA, *PB = sc->PB;
     pair *g = sc->g, *Lnum = sc->Lnum, *Lt = sc->Lt, *rhs = sc->rhs;
     double *UC = ws->UC, *UD = ws->UD, *Ue = ws->Ue;
@@ -275,12 +276,13 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         }
 
         /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g, left-looking as eilc_small_chol) */
-        if (!all_finite_lane(g, nu * nu, 0))
+        const pair gfin = finite_acc(pair_of(0.0), g, nu * nu);
+        if (!lane_finite(gfin, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
                                   "overflowed: an unstable model over a long trial?)",
                                   t);
-        bad = bad || !all_finite_lane(g, nu * nu, 1);
+        bad = bad || !lane_finite(gfin, 1);
         for (int j = 0; j < nu; j++) {
             pair d = EILC_AT(g, nu, j, j);
             for (int k = 0; k < j; k++)
@@ -385,15 +387,16 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         }
         /* the recursion must stay finite (it grows like the system over the trial: an unstable
          * model over a long trial overflows) */
-        if (!all_finite_lane(P, n * n, 0) || !all_finite_lane(p, n, 0) ||
-            !all_finite_lane(Lt, nu * n, 0) || !all_finite_lane(rhs, nu, 0))
+        const pair fin = finite_acc(finite_acc(finite_acc(finite_acc(pair_of(0.0), P, n * n), p, n),
+                                               Lt, nu * n),
+                                    rhs, nu);
+        if (!lane_finite(fin, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "Riccati recursion: P_t is not finite at t = %ld (it grows with "
                                   "the lifted system over the trial: an unstable model over a "
                                   "long trial?)",
                                   t);
-        bad = bad || !all_finite_lane(P, n * n, 1) || !all_finite_lane(p, n, 1) ||
-              !all_finite_lane(Lt, nu * n, 1) || !all_finite_lane(rhs, nu, 1);
+        bad = bad || !lane_finite(fin, 1);
 
         /* swap P_{t+1} <- P_t */
         pair *sw = Pn;

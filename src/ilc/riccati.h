@@ -58,7 +58,7 @@ typedef struct {
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
     float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample
-    double *ptab;    ///< EILC_RICCATI_PERTURBATIONS factors 1 + eps xi of the perturbation
+    double *ptab;    ///< EILC_RICCATI_PERTURBATIONS pairs (1, 1 + eps xi): the perturbation
     void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
     double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
 } eilc_riccati_ws;
