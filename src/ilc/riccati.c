@@ -275,7 +275,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             rhs[i] = s;
         }
 
-        /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g, left-looking as eilc_small_chol) */
+        /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g) */
         const pair gfin = finite_acc(pair_of(0.0), g, nu * nu);
         if (!lane_finite(gfin, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
@@ -283,52 +283,35 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                                   "overflowed: an unstable model over a long trial?)",
                                   t);
         bad = bad || !lane_finite(gfin, 1);
-        for (int j = 0; j < nu; j++) {
-            pair d = EILC_AT(g, nu, j, j);
-            for (int k = 0; k < j; k++)
-                d -= EILC_AT(g, nu, j, k) * EILC_AT(g, nu, j, k);
-            if (!(d[0] > 0.0) || !isfinite(d[0]))
-                return eilc_error_set(err, EILC_STATUS_NOT_PD,
-                                      "Riccati recursion: g = R + B'PB is not positive definite "
-                                      "at t = %ld (Wu + lambda must be > 0)",
-                                      t);
-            if (!(d[1] > 0.0) || !isfinite(d[1])) {
+        /* each lane by the kernels of linalg.h, in the workspace's scalar scratch: g's
+         * Cholesky factor (kept from lane 0 for solves with H, eilc_riccati_rcond), then L_t
+         * and l_t by its solves */
+        double *gs = ws->g, *Ls = ws->Lnum, *ls = ws->rhs;
+        for (int lane = 0; lane < 2; lane++) {
+            for (int i = 0; i < nu * nu; i++)
+                gs[i] = g[i][lane];
+            if (eilc_small_chol(nu, gs) != EILC_OK) {
+                if (lane == 0)
+                    return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                                          "Riccati recursion: g = R + B'PB is not positive "
+                                          "definite at t = %ld (Wu + lambda must be > 0)",
+                                          t);
                 bad = true;
-                d[1] = 1.0;
+                continue;
             }
-            const pair ljj = {sqrt(d[0]), sqrt(d[1])};
-            EILC_AT(g, nu, j, j) = ljj;
-            for (int i = j + 1; i < nu; i++) {
-                pair s = EILC_AT(g, nu, i, j);
-                for (int k = 0; k < j; k++)
-                    s -= EILC_AT(g, nu, i, k) * EILC_AT(g, nu, j, k);
-                EILC_AT(g, nu, i, j) = s / ljj;
-            }
-            for (int i = 0; i < j; i++)
-                EILC_AT(g, nu, i, j) = pair_of(0.0);
-        }
-        /* keep g's factor for solves with H (eilc_riccati_rcond) */
-        for (int i = 0; i < nu * nu; i++)
-            ws->G[(size_t)t * (size_t)nu * (size_t)nu + (size_t)i] = g[i][0];
-        /* L_t = g^-1 Lnum and l_t = g^-1 rhs, column by column (forward, then backward
-         * substitution, as eilc_small_chol_solve) */
-        for (int c = 0; c <= n; c++) {
-            pair *b = c < n ? &EILC_AT(Lt, nu, 0, c) : rhs;
-            if (c < n)
-                for (int i = 0; i < nu; i++)
-                    b[i] = EILC_AT(Lnum, nu, i, c);
-            for (int i = 0; i < nu; i++) {
-                pair s = b[i];
-                for (int k = 0; k < i; k++)
-                    s -= EILC_AT(g, nu, i, k) * b[k];
-                b[i] = s / EILC_AT(g, nu, i, i);
-            }
-            for (int i = nu - 1; i >= 0; i--) {
-                pair s = b[i];
-                for (int k = i + 1; k < nu; k++)
-                    s -= EILC_AT(g, nu, k, i) * b[k];
-                b[i] = s / EILC_AT(g, nu, i, i);
-            }
+            if (lane == 0)
+                memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, gs,
+                       sizeof(double) * (size_t)nu * (size_t)nu);
+            for (int i = 0; i < nu * n; i++)
+                Ls[i] = Lnum[i][lane];
+            for (int i = 0; i < nu; i++)
+                ls[i] = rhs[i][lane];
+            eilc_small_chol_solve(nu, gs, n, Ls);
+            eilc_small_chol_solve(nu, gs, 1, ls);
+            for (int i = 0; i < nu * n; i++)
+                Lt[i][lane] = Ls[i];
+            for (int i = 0; i < nu; i++)
+                rhs[i][lane] = ls[i];
         }
         /* L_t, l_t (in rhs): perturbed in lane 1, then kept for the forward pass */
         for (int i = 0; i < nu * n; i++)
