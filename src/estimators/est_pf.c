@@ -29,13 +29,14 @@ typedef struct {
     double *logw, *w, *work;
     double *L0, *Lr, *GLq; /* chol P0, chol R, G times the factor of Q (nx x nw) */
     double *mean, *P, *xi, *xo, *yi, *n;
+    double *Y; /* ny x Np: h of every particle, with the model's h_batch */
     long *idx, *counts;
     double *block;
     double ess_sum;
     long steps, resamplings;
 } pf;
 
-enum { PF_NPARTS = 14 };
+enum { PF_NPARTS = 15 };
 
 /* The particle filter's own keys (est_pf.h). */
 static const eilc_pf_settings *own_keys(const eilc_est_settings *s)
@@ -48,8 +49,8 @@ static void part_sizes(const eilc_est_settings *s, size_t sizes[PF_NPARTS])
     const eilc_model *m = &s->model;
     const size_t nx = (size_t)m->nx, ny = (size_t)m->ny, nw = (size_t)m->nw;
     const size_t np = (size_t)own_keys(s)->particles, big = nx > nw ? nx : nw;
-    const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,
-                                 nx * nw, nx,      nx * nx, nx, nx, ny, big};
+    const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,   nx * nw,
+                                 nx,      nx * nx, nx, nx, ny, big, m->h_batch ? ny * np : 0};
     memcpy(sizes, v, sizeof v);
 }
 
@@ -112,7 +113,7 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     part_sizes(s, sizes);
     double **const parts[PF_NPARTS] = {&p->X,  &p->Xn,  &p->logw, &p->w,  &p->work,
                                        &p->L0, &p->Lr,  &p->GLq,  &p->mean, &p->P,
-                                       &p->xi, &p->xo,  &p->yi,   &p->n};
+                                       &p->xi, &p->xo,  &p->yi,   &p->n,  &p->Y};
     p->np = own_keys(s)->particles;
     p->block = eilc_alloc_parts(PF_NPARTS, sizes, parts);
     p->idx = malloc(2 * sizeof(long) * (size_t)p->np);
@@ -221,12 +222,20 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
 
-    /* log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2; a non-finite one is a zero weight */
+    /* log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2; a non-finite one is a zero weight. h of all
+     * particles at once when the model has a batch form (the same values) */
     double lmax = -INFINITY;
+    if (m->h_batch)
+        m->h_batch(m->ctx, p->np, p->X, np, smp->in, p->Y);
     for (size_t i = 0; i < np; i++) {
-        for (int j = 0; j < nx; j++)
-            p->xi[j] = p->X[(size_t)j * np + i];
-        m->h(m->ctx, p->xi, smp->in, p->yi);
+        if (m->h_batch)
+            for (int a = 0; a < ny; a++)
+                p->yi[a] = p->Y[(size_t)a * np + i];
+        else {
+            for (int j = 0; j < nx; j++)
+                p->xi[j] = p->X[(size_t)j * np + i];
+            m->h(m->ctx, p->xi, smp->in, p->yi);
+        }
         double q = 0.0;
         for (int a = 0; a < ny; a++) {
             double v = smp->y[a] - p->yi[a];
@@ -289,10 +298,19 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
 {
     const eilc_model *m = &p->s->model;
     const size_t np = (size_t)p->np;
+    /* f of all particles at once into Xn when the model has a batch form (the same values;
+     * the normals are then drawn in the same order, particle by particle) */
+    if (m->f_batch)
+        m->f_batch(m->ctx, p->np, p->X, np, in, p->Xn);
     for (size_t i = 0; i < np; i++) {
-        for (int j = 0; j < nx; j++)
-            p->xi[j] = p->X[(size_t)j * np + i];
-        m->f(m->ctx, p->xi, in, p->xo);
+        if (m->f_batch)
+            for (int j = 0; j < nx; j++)
+                p->xo[j] = p->Xn[(size_t)j * np + i];
+        else {
+            for (int j = 0; j < nx; j++)
+                p->xi[j] = p->X[(size_t)j * np + i];
+            m->f(m->ctx, p->xi, in, p->xo);
+        }
         for (int a = 0; a < nw; a++)
             p->n[a] = eilc_rng_normal(p->g);
         for (int j = 0; j < nx; j++) {

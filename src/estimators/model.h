@@ -6,6 +6,8 @@
 #ifndef EILC_MODEL_H
 #define EILC_MODEL_H
 
+#include <stddef.h>
+
 /**
  * A discrete-time model x(t+1) = f(x, in) + G w, y = h(x, in) + v, as the EKF sees it.
  * All matrices column-major, packed. `ctx` is passed back to every function.
@@ -30,6 +32,13 @@ typedef struct {
     void (*f_jac)(const void *ctx, const double *x, const double *in, double *x_next, double *F);
     /** optional (NULL: h and jac_h apart): y = h(x, in) and H = dh/dx together */
     void (*h_jac)(const void *ctx, const double *x, const double *in, double *y, double *H);
+    /** optional (NULL: f per state): f of np states at once, the same values as f; structure
+     *  of arrays, component j of state i at X[j ld + i] and x_next at Xn[j ld + i] */
+    void (*f_batch)(const void *ctx, long np, const double *X, size_t ld, const double *in,
+                    double *Xn);
+    /** optional (NULL: h per state): h of np states at once, y component j at Y[j ld + i] */
+    void (*h_batch)(const void *ctx, long np, const double *X, size_t ld, const double *in,
+                    double *Y);
 } eilc_model;
 
 #endif

@@ -158,6 +158,34 @@ static void joint_h_jac(const void *ctx, const double *x, const double *in, doub
     eilc_joint_jac_meas(ctx, x, H);
 }
 
+/* f and h over a particle set (structure of arrays): the same expressions per state as
+ * eilc_joint_step and eilc_joint_meas, without a call per state */
+static void joint_f_batch(const void *ctx, long np, const double *X, size_t ld, const double *in,
+                          double *Xn)
+{
+    const eilc_joint *m = ctx;
+    for (size_t i = 0; i < (size_t)np; i++) {
+        const double x[4] = {X[i], X[ld + i], X[2 * ld + i], X[3 * ld + i]};
+        double xn[4];
+        step_with(m, x, in[0], eilc_joint_friction(&m->p, x[3], NULL), xn);
+        for (int k = 0; k < 4; k++)
+            Xn[(size_t)k * ld + i] = xn[k];
+    }
+}
+
+static void joint_h_batch(const void *ctx, long np, const double *X, size_t ld, const double *in,
+                          double *Y)
+{
+    (void)in;
+    const eilc_joint_params *p = &((const eilc_joint *)ctx)->p;
+    const double lever = p->arm_length / p->gear_ratio;
+    for (size_t i = 0; i < (size_t)np; i++) {
+        const double x[4] = {X[i], X[ld + i], X[2 * ld + i], X[3 * ld + i]};
+        Y[i] = x[1];
+        Y[ld + i] = lever * coupling_torque(p, x) / p->Ja;
+    }
+}
+
 static void joint_h(const void *ctx, const double *x, const double *in, double *y)
 {
     (void)in;
@@ -185,6 +213,8 @@ eilc_model eilc_joint_model(const eilc_joint *m)
         .G = m->G,
         .f_jac = joint_f_jac,
         .h_jac = joint_h_jac,
+        .f_batch = joint_f_batch,
+        .h_batch = joint_h_batch,
     };
     return model;
 }
