@@ -24,8 +24,10 @@
  * from one sample to the next (P_t, p_t, L_t, l_t; xi and du forward) perturbed by one
  * rounding error's size, and max|u_pert - u_next| / max|u_next| is compared with
  * EILC_RICCATI_ERROR_MAX (the lifted path's bound cond eps at its threshold). The perturbation
- * is pseudo-random with a fixed seed: the verdict is reproducible and the same for every
- * worker. Cost: one more recursion per update.
+ * is pseudo-random with a fixed seed (a table of factors made once, taken in turn): the
+ * verdict is reproducible and the same for every worker. The perturbed recursion runs beside
+ * the update as the second lane of pairs of doubles (the same operations on both lanes, lane
+ * 0's to the bit the plain recursion's), so it costs little more than the update alone.
  *
  * The recursion is also a factorisation of H = T'WT + Wu + lambda I (the pivots g in reverse
  * time order), so the same factors solve H x = b for any b in O(N): the backward pass with
@@ -50,17 +52,23 @@ typedef struct {
     double *block; ///< all storage, one allocation
     double *P, *Pn, *p, *pn, *UC, *UD, *Ue, *PA, *PB, *g, *Lnum, *rhs, *tmp, *xi, *xn, *du;
     double *G;     ///< Cholesky factors of g, nu x nu per sample (lower triangle)
+    /* made by eilc_riccati_rcond for its estimate, NULL otherwise: */
     double *hd;    ///< diag(H)^-1/2, N nu
     double *Tx;    ///< N nz: T x in a product with H
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
-    double *up;    ///< N nu: u_next of the perturbed recursion
-    double error_estimate; ///< max|up - u_next| / max|u_next| of the last update
+    float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample
+    double *ptab;    ///< EILC_RICCATI_PERTURBATIONS pairs (1, 1 + eps xi): the perturbation
+    void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
+    double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
 } eilc_riccati_ws;
 
 /** The largest relative rounding error of u_next the update accepts: the bound cond(H) eps at
  *  the lifted path's smallest reciprocal condition number (ilc.h). */
 #define EILC_RICCATI_ERROR_MAX (2.220446049250313e-16 / EILC_RCOND_MIN)
+
+/** The perturbation's factors, taken in turn (a power of 2). */
+#define EILC_RICCATI_PERTURBATIONS 4096
 
 /** Bytes eilc_riccati_ws_alloc takes (for the memory check). */
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz);
@@ -89,7 +97,9 @@ eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const 
  * at most 11 for each norm, and one O(N n^3) pass for diag(H) when scaled. Since both norms
  * are estimated from below, so is the condition number (rcond from above). *rcond: 0 when a
  * norm or diag(H) is not finite. *passes (may be NULL): the passes taken. Overwrites the
- * recursion's P, p and the other per-sample scratch, not L, G or u_next.
+ * recursion's P, p and the other per-sample scratch, not L, G or u_next. Its own 4 N nu + N nz
+ * doubles of scratch it allocates and frees (EILC_ERR_NOMEM): an update that is accepted never
+ * needs them, so the workspace does not hold them.
  */
 eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                const double *Wu, double lambda, bool scaled, double *rcond,
