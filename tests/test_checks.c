@@ -241,7 +241,7 @@ static void test_ill_conditioned_through_the_binary(void **state)
     char out[16384];
     const char *cfg = tu_write_temp("ill.yaml", ill_yaml);
     const char *dir = tu_temp_dir();
-    int rc = tu_run(out, sizeof out, "%s run %s --runs 2 -q -o %s/lifted.csv", BIN, cfg, dir);
+    int rc = tu_run(out, sizeof out, "%s run %s --runs 2 -q --set ilc.solver=lifted -o %s/lifted.csv", BIN, cfg, dir);
     if (rc != 1)
         fail_msg("lifted: exit %d, expected 1: %s", rc, out);
     assert_non_null(strstr(out, "case 'default', run "));
@@ -299,7 +299,7 @@ static void test_inaccurate_riccati_through_the_binary(void **state)
     const char *cfgs[] = {tu_write_temp("growing.yaml", growing_yaml),
                           tu_write_temp("growing_fast.yaml", growing_fast_yaml)};
     for (int c = 0; c < 2; c++) {
-        int rc = tu_run(out, sizeof out, "%s run %s --runs 2 --jobs 1 -q -o %s/l%d.csv", BIN,
+        int rc = tu_run(out, sizeof out, "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=lifted -o %s/l%d.csv", BIN,
                         cfgs[c], dir, c);
         if (rc != 1)
             fail_msg("%s, lifted: exit %d, expected 1: %s", cfgs[c], rc, out);

@@ -300,7 +300,7 @@ static void test_defaults_match_spec(void **state)
     assert_true(c.ilc.lambda == 1.0);
     assert_int_equal(c.ilc.weighting, EILC_WEIGHTING_COVARIANCE);
     assert_true(c.ilc.scale_weights);
-    assert_int_equal(c.ilc.solver, EILC_SOLVER_LIFTED);
+    assert_int_equal(c.ilc.solver, EILC_SOLVER_RICCATI); /* O(N); the lifted solve to 1e-10 */
     assert_int_equal(c.runs, 100);
     assert_true(c.seed == 1);
     assert_int_equal(c.ncases, 1);
@@ -309,7 +309,7 @@ static void test_defaults_match_spec(void **state)
     assert_true(c.cases[0].lambda == 1.0);
     assert_int_equal(c.cases[0].weighting, EILC_WEIGHTING_COVARIANCE);
     assert_true(c.cases[0].scale_weights);
-    assert_int_equal(c.cases[0].solver, EILC_SOLVER_LIFTED);
+    assert_int_equal(c.cases[0].solver, EILC_SOLVER_RICCATI);
     assert_string_equal(c.csv_path, "results/default.csv");
     assert_null(c.trajectories_path);
     assert_string_equal(c.source, "");

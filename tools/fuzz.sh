@@ -79,9 +79,12 @@ libs=(-lyaml -llapacke -lopenblas -lpthread -lm)
 # shellcheck disable=SC2012 # the names have no blanks
 newest_header=$(ls -t include/eilc/*.h src/*/*.h src/*/*/*.h tests/fuzz/*.h | head -1)
 sources=()
+objects=() # of the sources there are now (an object of a file since moved or removed is not linked)
 for f in src/*/*.c src/*/*/*.c tests/fuzz/fuzz_common.c; do
-  [ "$f" = src/cli/cli.c ] && continue
+  # the programs' own mains: the command line and the man page writer
+  [ "$f" = src/cli/cli.c ] || [ "$f" = src/cli/mkman.c ] && continue
   o="$out/obj/$(basename "$f" .c).o"
+  objects+=("$o")
   if [ ! -e "$o" ] || [ "$f" -nt "$o" ] || [ "$newest_header" -nt "$o" ]; then
     sources+=("$f")
   fi
@@ -93,7 +96,7 @@ if [ ${#sources[@]} -gt 0 ]; then
     clang "${cflags[@]}"
 fi
 for t in "${targets[@]}"; do
-  clang "${cflags[@]}" -fsanitize=fuzzer "tests/fuzz/fuzz_$t.c" "$out"/obj/*.o "${libs[@]}" \
+  clang "${cflags[@]}" -fsanitize=fuzzer "tests/fuzz/fuzz_$t.c" "${objects[@]}" "${libs[@]}" \
     -o "$out/fuzz_$t"
 done
 

@@ -43,7 +43,7 @@
       .help = "divide the weights by their value at t = 0 (Section 6)")                            \
     X("solver", 0, .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
       .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .laws = L_NO | L_GR,                \
-      .def = "lifted", .help = "see [Solvers](numerics.md#solvers)")                               \
+      .def = "riccati", .help = "see [Solvers](numerics.md#solvers)")                               \
     X("We", 0, .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
       .laws = L_NO | L_GR, .rdim = CFG_D_NZ, .after = "lambda", .def = "1",                        \
       .allowed = "> 0, or an nz×nz symmetric PD matrix",                                           \

@@ -100,10 +100,27 @@ static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
 }
 
 /* The perturbed recursion's gains L_t, l_t, kept as their differences from the update's in
- * single precision: nu n + nu per sample. */
+ * single precision: nu n + nu per sample, each block (L_t's, l_t's) scaled by a power of two of
+ * its own (ws->dE, two per sample) so that no difference overflows or underflows the float's
+ * range whatever the size of u (1e160 included). */
 static size_t pert_gains(long N, int n, int nu)
 {
     return (size_t)N * (size_t)nu * ((size_t)n + 1);
+}
+
+/* d[0..m) = (float)(x[i][1] - x[i][0]) 2^-e, e the exponent of the largest finite difference
+ * (a difference that is not finite is kept as it is: the guard's breakdown). */
+static void store_differences(int m, const pair *x, float *d, int *e)
+{
+    double big = 0.0;
+    for (int i = 0; i < m; i++) {
+        const double v = fabs(x[i][1] - x[i][0]);
+        if (isfinite(v) && v > big)
+            big = v;
+    }
+    (void)frexp(big, e);
+    for (int i = 0; i < m; i++)
+        d[i] = (float)ldexp(x[i][1] - x[i][0], -*e);
 }
 
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
@@ -112,7 +129,8 @@ size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
     part_sizes(N, n, nu, nz, sizes);
     for (int i = 0; i < NPARTS; i++)
         total += sizes[i];
-    return sizeof(double) * total + sizeof(float) * pert_gains(N, n, nu);
+    return sizeof(double) * total + sizeof(float) * pert_gains(N, n, nu) +
+           sizeof(int) * 2 * (size_t)N;
 }
 
 eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz)
@@ -129,7 +147,8 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
                                     &ws->G,    &ws->mu};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     ws->dL = malloc(sizeof(float) * pert_gains(N, n, nu));
-    if (!ws->block || !ws->dL) {
+    ws->dE = malloc(sizeof(int) * 2 * (size_t)N);
+    if (!ws->block || !ws->dL || !ws->dE) {
         eilc_riccati_ws_free(ws);
         return EILC_ERR_NOMEM;
     }
@@ -155,6 +174,7 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
 {
     eilc_free(ws->block);
     free(ws->dL);
+    free(ws->dE);
     memset(ws, 0, sizeof *ws);
 }
 
@@ -319,14 +339,12 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         for (int i = 0; i < nu; i++)
             rhs[i] = perturb(ptab, pert, rhs[i]);
         float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
-        for (int i = 0; i < nu * n; i++) {
+        for (int i = 0; i < nu * n; i++)
             ws->L[oL + (size_t)i] = Lt[i][0];
-            dL[i] = (float)(Lt[i][1] - Lt[i][0]);
-        }
-        for (int i = 0; i < nu; i++) {
+        for (int i = 0; i < nu; i++)
             ws->l[ol + (size_t)i] = rhs[i][0];
-            dl[i] = (float)(rhs[i][1] - rhs[i][0]);
-        }
+        store_differences(nu * n, Lt, dL, &ws->dE[2 * t]);
+        store_differences(nu, rhs, dl, &ws->dE[2 * t + 1]);
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L */
         for (int j = 0; j < n; j++)
@@ -401,13 +419,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *B = sys->B + (size_t)t * sys->sB;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
+        const int eL = ws->dE[2 * t], el = ws->dE[2 * t + 1];
         for (int i = 0; i < nu; i++) {
             const double li = ws->l[ol + (size_t)i];
-            pair s = -(pair){li, li + (double)dl[i]};
+            pair s = -(pair){li, li + ldexp((double)dl[i], el)};
             for (int k = 0; k < n; k++) {
                 const size_t o = oL + (size_t)k * (size_t)nu + (size_t)i;
                 const double Lik = ws->L[o];
-                s -= (pair){Lik, Lik + (double)dL[k * nu + i]} * xi[k];
+                s -= (pair){Lik, Lik + ldexp((double)dL[k * nu + i], eL)} * xi[k];
             }
             s = perturb(ptab, pert, s);
             du[i] = s;

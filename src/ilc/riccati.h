@@ -57,7 +57,8 @@ typedef struct {
     double *Tx;    ///< N nz: T x in a product with H
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
-    float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample
+    float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample, scaled
+    int *dE;         ///< by 2^dE: the exponents of L's and of l's differences, two per sample
     double *ptab;    ///< EILC_RICCATI_PERTURBATIONS pairs (1, 1 + eps xi): the perturbation
     void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
     double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update

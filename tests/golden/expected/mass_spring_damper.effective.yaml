@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 2
   seed: 1
@@ -94,17 +94,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "kf identity"
     Wu: 0.01
     lambda: 0.1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/mass_spring_damper.csv"
   trajectories: null
-# csv-sha256: 5de8298cced9f09d26159acd6ce4f7e0ae673740332b8445cf635b4530328b7e
-# csv-bytes: 1727
+# csv-sha256: 1492c2d11b1a5aa08ae794b6f4d594b806142ee4838863a1a92320ce54d4746d
+# csv-bytes: 1718
 # complete: 4 runs

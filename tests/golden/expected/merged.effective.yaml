@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 3
   seed: 1
@@ -94,17 +94,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "kf identity"
     Wu: 0.01
     lambda: 0.1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/merged.csv"
   trajectories: null
-# csv-sha256: 2732e10a3fe82de6ff9485e79f70e7859222cbfa1b2a92d938182b3510e0c039
-# csv-bytes: 1686
+# csv-sha256: 74d3966b07ef09056fffc84b10ca28240db0124b8e74a1546d6203c1c9b52a08
+# csv-bytes: 1682
 # complete: 6 runs

@@ -119,7 +119,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 2
   seed: 1
@@ -130,7 +130,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "identity We"
     Wu: 0.01
     lambda: 0.1
@@ -139,7 +139,7 @@ cases:
       - [0, 4]
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "matrix Wu"
     Wu:
       - [0.02, 0.01]
@@ -148,10 +148,10 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/mimo_coupled.csv"
   trajectories: null
-# csv-sha256: cb9adedc1f37f7c6308a2dde827b27a2f46f50fa1584d49027f8301d40f0fcea
-# csv-bytes: 2687
+# csv-sha256: 41446c6c0ffc016c184e7e8aea13d93f1f57c747a87ac094bf5a479ab5b4fb16
+# csv-bytes: 2685
 # complete: 6 runs

@@ -119,7 +119,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -130,7 +130,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "identity We"
     Wu: 0.01
     lambda: 0.1
@@ -139,7 +139,7 @@ cases:
       - [0, 4]
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "matrix Wu"
     Wu:
       - [0.02, 0.01]
@@ -148,10 +148,10 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/mimo_traj.csv"
   trajectories: "@OUT@/mimo_traj.traj.csv"
-# csv-sha256: 3d8aaad49fee24ab4906ef1a47dae0e53c1e5665e04008aca4fbd7098c9204d7
-# csv-bytes: 669
+# csv-sha256: d2b55523b5910b5724d560d1399e4e983cde40a9a1d057e24e77498da7cc99af
+# csv-bytes: 666
 # complete: 3 runs

@@ -1,6 +1,6 @@
 # eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: rts
-solver: lifted
+solver: riccati
 N: 200
 delay: 0
 estimator: ekf
@@ -8,11 +8,11 @@ rmse_est: 0.046630743764748787   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
 rmse_est_baseline: 0.048062755032967745
 rho_est: 97.020538528769961   # 100 |r - z_hat|_k / |r - z_hat|_baseline [%]
 sigma_max: 0.90909090909090906   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
-u_norm: 0.12760944010714909
-du_norm: 0.13382565742098682   # |u_{k+1} - u_k|_2
+u_norm: 0.127609440107149
+du_norm: 0.13382565742098668   # |u_{k+1} - u_k|_2
 nis:
   dof: 2
-  mean: 1.8618052665898779
+  mean: 1.8618052665898781
   mean_interval_99: [1.6545137517182524, 2.3830321337023253]
   bounds_95: [0.050635615968579739, 7.3777589082278663]
   fraction_outside: 0.044999999999999998
@@ -25,7 +25,7 @@ nis:
   channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
   channels:
     - name: qm
-      mean: 0.832400992311225
+      mean: 0.83240099231122511
       fraction_outside: 0.044999999999999998
       fraction_above: 0.01
       fraction_below: 0.035000000000000003

@@ -1,6 +1,6 @@
 # eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: Test 1
-solver: lifted
+solver: riccati
 N: 200
 delay: 0
 estimator: ekf
@@ -8,7 +8,7 @@ rmse_est: 0.047837833453299998   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
 rho_est: null   # no --baseline
 sigma_max: 0.90909090909090906   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
 u_norm: 0
-du_norm: 2.0115047947773381   # |u_{k+1} - u_k|_2
+du_norm: 2.0115047947773359   # |u_{k+1} - u_k|_2
 nis:
   dof: 2
   mean: 1.9833035822391845

@@ -1,18 +1,18 @@
 # eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: Test 1
-solver: lifted
+solver: riccati
 N: 200
 delay: 0
 estimator: ekf
-rmse_est: 0.02281281976910705   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
+rmse_est: 0.022812819769107075   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
 rmse_est_baseline: 0.047837833453299998
-rho_est: 47.687819707339514   # 100 |r - z_hat|_k / |r - z_hat|_baseline [%]
+rho_est: 47.687819707339564   # 100 |r - z_hat|_k / |r - z_hat|_baseline [%]
 sigma_max: 0.90909090909090906   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
-u_norm: 2.0115047947773381
-du_norm: 0.69774389403966675   # |u_{k+1} - u_k|_2
+u_norm: 2.0115047947773359
+du_norm: 0.69774389403966741   # |u_{k+1} - u_k|_2
 nis:
   dof: 2
-  mean: 2.02444995430402
+  mean: 2.0244499543040195
   mean_interval_99: [1.6545137517182524, 2.3830321337023253]
   bounds_95: [0.050635615968579739, 7.3777589082278663]
   fraction_outside: 0.059999999999999998
@@ -25,14 +25,14 @@ nis:
   channel_mean_interval_99: [0.7612049584368924, 1.2763207772576144]
   channels:
     - name: qm
-      mean: 0.97896488151128425
+      mean: 0.97896488151128447
       fraction_outside: 0.059999999999999998
       fraction_above: 0.035000000000000003
       fraction_below: 0.025000000000000001
       consistent: true
       direction: none
     - name: acc
-      mean: 1.0442975592467749
+      mean: 1.0442975592467756
       fraction_outside: 0.029999999999999999
       fraction_above: 0.014999999999999999
       fraction_below: 0.014999999999999999

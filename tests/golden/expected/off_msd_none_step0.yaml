@@ -1,6 +1,6 @@
 # eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: direct
-solver: lifted
+solver: riccati
 N: 200
 delay: 0
 estimator: none
@@ -8,6 +8,6 @@ rmse_est: 0.33384584037454668   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
 rho_est: null   # no --baseline
 sigma_max: 0.90909090909090917   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
 u_norm: 0
-du_norm: 3.9650714004405043   # |u_{k+1} - u_k|_2
+du_norm: 3.9650714004405034   # |u_{k+1} - u_k|_2
 nis: null   # the estimator gives no innovation
 tau: null   # the log has no tau: the time update used the modelled plant input

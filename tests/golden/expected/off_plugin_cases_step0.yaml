@@ -1,6 +1,6 @@
 # eilc step: the report of one ILC update from a logged trial (docs/real-systems.md)
 case: rts
-solver: lifted
+solver: riccati
 N: 200
 delay: 0
 estimator: ekf
@@ -8,7 +8,7 @@ rmse_est: 0.048062755032967745   # sqrt(mean over t = 1..N-1 of |r - z_hat|^2)
 rho_est: null   # no --baseline
 sigma_max: 0.90909090909090906   # lambda / lambda_min(T'WT + Wu + lambda I) of this step (Theorem 4: < 1)
 u_norm: 0
-du_norm: 0.12760944010714909   # |u_{k+1} - u_k|_2
+du_norm: 0.127609440107149   # |u_{k+1} - u_k|_2
 nis:
   dof: 2
   mean: 2.1101190837226551

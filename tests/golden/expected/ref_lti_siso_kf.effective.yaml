@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -94,10 +94,10 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_lti_siso_kf.csv"
   trajectories: null
-# csv-sha256: 18441979530822831c596352d595b65a09e2dc109212a137dfe4ef921d97b0b1
-# csv-bytes: 485
+# csv-sha256: 014c0b6f7bd63c4cdaa407f5fc5b6124b173f6f52dbfd2b0923e6376e9efdaa3
+# csv-bytes: 482
 # complete: 1 runs

@@ -53,7 +53,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -64,7 +64,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       u_min: 0
       u_max: 0.45
@@ -74,7 +74,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       du_max: 10
   - name: "output"
@@ -83,7 +83,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       z_min: -0.01
       z_max: 0.2
@@ -93,7 +93,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       u_min: 0
       u_max: 0.47
@@ -102,6 +102,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_constrained.csv"
   trajectories: null
-# csv-sha256: cdf29b915e9a78d385711cff9365c8bd7cc3f6773d7887ac701be8bd9ba24614
-# csv-bytes: 1675
+# csv-sha256: 0fd5db9678bc13862b19d7acdccdf59483ac6fe6ed6216bc0dd18923beba6413
+# csv-bytes: 1674
 # complete: 4 runs

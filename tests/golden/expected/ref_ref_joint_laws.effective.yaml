@@ -53,7 +53,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -62,14 +62,14 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     law: gradient
     beta: 0.2
   - name: "gradient_identity_q"
     We: 2
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
     law: gradient
     beta: 5
     q_filter:
@@ -97,12 +97,12 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     q_filter:
       cutoff: 25
 output:
   csv: "@OUT@/ref_ref_joint_laws.csv"
   trajectories: null
-# csv-sha256: 616f4850badbfa420cb46b58aea94f5b0e414c6bd6f989e30f43e0db715cb4dd
-# csv-bytes: 2597
+# csv-sha256: 5fe920e51580d81a4f2a76aa8af3ccbb9ad04abd621e9dff2c6b8484bb2d93c0
+# csv-bytes: 2591
 # complete: 6 runs

@@ -54,7 +54,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -65,24 +65,24 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "Test 2"
     Wu: 0.01
     lambda: 1
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "identity"
     Wu: 0.1
     lambda: 1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_joint_rts.csv"
   trajectories: null
-# csv-sha256: aac9fe575367d30aa54cc648700dd88c2119abf4e1d10f0d9339bfea3461ba43
-# csv-bytes: 1503
+# csv-sha256: 35b5dc57c48ff582c58ca61cb8d58d051354656b33795317d0b77f5e926ad554
+# csv-bytes: 1504
 # complete: 3 runs

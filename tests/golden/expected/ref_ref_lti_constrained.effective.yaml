@@ -121,7 +121,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -134,7 +134,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       u_min: -2.5
       u_max: [2.5, 1]
@@ -146,7 +146,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       du_max: [90, 80]
   - name: "output"
@@ -157,7 +157,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       z_min: [-0.1, -0.35]
       z_max: [0.502, 0.095]
@@ -169,7 +169,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     constraints:
       u_min: -2.8
       u_max: [2.8, 1]
@@ -184,7 +184,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
     q_filter:
       cutoff: 8
     constraints:
@@ -196,6 +196,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_constrained.csv"
   trajectories: null
-# csv-sha256: cd14379f4c7ee1c08de84155998928d6dea07c80394e1a0100ad5063b140b97d
-# csv-bytes: 2397
+# csv-sha256: 427b008446e7c80c28b7cf429de01ab5ed96e81492db6a1d12993c2586e6cb27
+# csv-bytes: 2403
 # complete: 5 runs

@@ -182,7 +182,7 @@ cases:
       - [0.3, 0.5]
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
     law: gradient
     beta: 1.2
     q_filter:
@@ -190,6 +190,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_laws.csv"
   trajectories: null
-# csv-sha256: 28f2a5e4650b0587b06a10fa1b2a833d00251257b90ea881f11c56bf6543211f
-# csv-bytes: 3165
+# csv-sha256: 6d5ff16cb76addb2e2f5cf9615ec32081b186d3754abcffa6ecf0f5539c39eed
+# csv-bytes: 3166
 # complete: 6 runs

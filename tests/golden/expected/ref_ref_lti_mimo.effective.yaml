@@ -119,7 +119,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -132,7 +132,7 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "identity"
     Wu: 0.002
     lambda: 0.02
@@ -141,10 +141,10 @@ cases:
       - [0.3, 0.5]
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_mimo.csv"
   trajectories: null
-# csv-sha256: 7a53f24b67b546f155de7727f5f9cdb0ecb6ac1a9acc8de8a19f445ee858a86e
-# csv-bytes: 1030
+# csv-sha256: a5b1ba10d0d92d2cfd7c596e8bbdf75f5610260cb49d59c7eaa41527d0fcb79e
+# csv-bytes: 1029
 # complete: 2 runs

@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -94,17 +94,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "identity"
     Wu: 0.01
     lambda: 0.1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_mismatch.csv"
   trajectories: null
-# csv-sha256: f86ef4086f7a7a472ae9ea3b38355ad5e99b69caeb5197ca747728e149bea636
-# csv-bytes: 1338
+# csv-sha256: f8f4aea17049ca03d1cf6d7bb0ea240e889df2fc7b3bc4c4fc9c87d86e1b2855
+# csv-bytes: 1336
 # complete: 2 runs

@@ -62,7 +62,7 @@ ilc:
   We: 1
   weighting: identity
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -73,17 +73,17 @@ cases:
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "We2"
     Wu: 0.01
     lambda: 0.5
     We: 2
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_none.csv"
   trajectories: null
-# csv-sha256: c0e7e7508785346b14e73cade997ba51e568c611d4c0d7408682b3ba720d8caa
+# csv-sha256: ecacf55f9f96d2eff63dc40b2d3ef58d264d447c5b5d5b5604028ab4db5bf86a
 # csv-bytes: 965
 # complete: 2 runs

@@ -86,7 +86,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 2
@@ -97,17 +97,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "b"
     Wu: 0.1
     lambda: 1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_pf.csv"
   trajectories: null
-# csv-sha256: 79811e092b74bac4336b24782c9c5de7f61833962227158c2700c752e63a9c7b
-# csv-bytes: 792
+# csv-sha256: 00ff90c8fb654012aa25a224acd3a86b89b7a8eaa37e3e46cf404be2828d35e2
+# csv-bytes: 793
 # complete: 2 runs

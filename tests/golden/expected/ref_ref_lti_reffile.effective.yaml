@@ -95,7 +95,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -106,10 +106,10 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_reffile.csv"
   trajectories: null
-# csv-sha256: 3284014f9beed12a539d33dda12cec83be052cafbdeac89c973893ad6da4c882
+# csv-sha256: fd6addf1a2f5cf1d6c1866fdc25c1d086a146e72ddf37a7c3c6632d236544b4b
 # csv-bytes: 486
 # complete: 1 runs

@@ -84,7 +84,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -95,24 +95,24 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "unscaled"
     Wu: 0.05
     lambda: 0.5
     We: 1
     weighting: covariance
     scale_weights: false
-    solver: lifted
+    solver: riccati
   - name: "identity"
     Wu: 0.05
     lambda: 0.5
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_rts.csv"
   trajectories: null
-# csv-sha256: 19e9d5725fdaa44343793fb857e6e2c2209877682d6c8e558f00fe00f35d9443
-# csv-bytes: 1512
+# csv-sha256: 0851fd2b39ec42de175d58e17c7ca4e8043489a2133d620d26cb4c0d038c0f4f
+# csv-bytes: 1511
 # complete: 3 runs

@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -94,17 +94,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "unscaled"
     Wu: 5
     lambda: 20
     We: 1
     weighting: covariance
     scale_weights: false
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_stationary.csv"
   trajectories: null
-# csv-sha256: 1ee610e41f47640b32bbce5d72ef7f973294c25222937c44bd2529a1b77b6110
-# csv-bytes: 1000
+# csv-sha256: ec8ad99e0b25ba60ea6177e711785f320f8239eaea085916eba6d29824c668e0
+# csv-bytes: 996
 # complete: 2 runs

@@ -86,7 +86,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 1
   seed: 1
@@ -97,10 +97,10 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/ref_ref_lti_ukf.csv"
   trajectories: null
-# csv-sha256: df25693f1577aa653b0a42a91356a78c40d838a46f006d37e302f8c7d69016d6
-# csv-bytes: 486
+# csv-sha256: 4a438128f32535ab17b3246c93580bed205d4ecc0d60e6a88f4e17be0f8447f2
+# csv-bytes: 484
 # complete: 1 runs

@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 2
   seed: 1
@@ -94,17 +94,17 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "kf identity"
     Wu: 0.01
     lambda: 0.1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/shard0.csv"
   trajectories: null
-# csv-sha256: 3b31b33b771ce8bbbcca5c9357bcfd254763c08a6dd4aea56f8de1bee774b88b
-# csv-bytes: 1135
+# csv-sha256: d08f8ea2010b295222faa779ab8dec456de3d644ac84d553b0463a3054bb9cbf
+# csv-bytes: 1132
 # complete: 4 runs

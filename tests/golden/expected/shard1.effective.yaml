@@ -83,7 +83,7 @@ ilc:
   We: 1
   weighting: covariance
   scale_weights: true
-  solver: lifted
+  solver: riccati
 montecarlo:
   runs: 3
   seed: 1
@@ -94,18 +94,18 @@ cases:
     We: 1
     weighting: covariance
     scale_weights: true
-    solver: lifted
+    solver: riccati
   - name: "kf identity"
     Wu: 0.01
     lambda: 0.1
     We: 1
     weighting: identity
     scale_weights: true
-    solver: lifted
+    solver: riccati
 output:
   csv: "@OUT@/shard1.csv"
   trajectories: null
 # @OUT@/shard1.csv holds runs 2..2 of this configuration (--runs 2:3)
-# csv-sha256: ade19d97e5a257a9bffdc9c2649da44f34874cb8dfbe0e3386cb21ad4f0f9f73
-# csv-bytes: 588
+# csv-sha256: 86ade2ae44e65194d2504075b3c126e31c4037fccc95a0a836a512d75bca6910
+# csv-bytes: 587
 # complete: 2 runs
