@@ -88,11 +88,13 @@ set_tests_properties(slurm_array PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIM
 # (tests/fault/sweep.sh), and of step, simulate and evaluate (tests/fault/offline_sweep.sh),
 # and signals arrive while a call hangs (tests/fault/signals.sh).
 if(EILC_FAULT_INJECTION)
-  add_test(NAME fault_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault>)
+  # in two parts that ctest -j runs side by side: the allocations, and the writes, renames, syncs
+  add_test(NAME fault_sweep_alloc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault> alloc)
+  add_test(NAME fault_sweep_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/sweep.sh $<TARGET_FILE:eilc-fault> write rename sync)
   add_test(NAME fault_signals COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/signals.sh $<TARGET_FILE:eilc-fault>)
   # the same for step, simulate and evaluate: their outputs one set, the message true
   add_test(NAME fault_sweep_offline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault/offline_sweep.sh $<TARGET_FILE:eilc-fault>)
-  set_tests_properties(fault_sweep fault_signals fault_sweep_offline PROPERTIES LABELS fault
+  set_tests_properties(fault_sweep_alloc fault_sweep_io fault_signals fault_sweep_offline PROPERTIES LABELS fault
                        TIMEOUT 900 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()
 

@@ -19,7 +19,7 @@
 #                                                         the stack of the failing call and eilc's
 #                                                         messages (to see what it is)
 #
-# ctest "fault_sweep" (label fault, in a build with -DEILC_FAULT_INJECTION=ON) runs it; so does
+# ctests "fault_sweep_alloc" (alloc) and "fault_sweep_io" (write rename sync) (label fault, in a build with -DEILC_FAULT_INJECTION=ON) runs it; so does
 # .ci/run, on the sanitizer build.
 set -uo pipefail
 [ $# -ge 1 ] || { echo "usage: $0 EILC_FAULT_BINARY [CLASS...]" >&2; exit 2; }

@@ -55,11 +55,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     eilc_config c;
     if (!fz_load_checked(&c, path, 2, "ref.yaml", NULL, 0))
         return 0;
-    if (!c.reference_data || c.N != N)
+    if (!c.reference_file.data || c.N != N)
         fz_die("a loaded reference without its samples", (const char *)data, NULL);
     const size_t n = (size_t)N * (size_t)nz;
     for (size_t i = 0; i < n; i++)
-        if (!isfinite(c.reference_data[i]))
+        if (!isfinite(c.reference_file.data[i]))
             fz_die("a sample that is not finite", (const char *)data, NULL);
 
     /* the samples as a CSV of %.17g numbers read back to the same bits */
@@ -69,19 +69,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (!f)
         fz_die("open_memstream failed", NULL, NULL);
     for (size_t i = 0; i < n; i++)
-        fprintf(f, "%.17g%c", c.reference_data[i], (int)(i % (size_t)nz) == nz - 1 ? '\n' : ',');
+        fprintf(f, "%.17g%c", c.reference_file.data[i], (int)(i % (size_t)nz) == nz - 1 ? '\n' : ',');
     fclose(f);
     double *first = malloc(n * sizeof *first);
     if (!first)
         fz_die("out of memory", NULL, NULL);
-    memcpy(first, c.reference_data, n * sizeof *first);
+    memcpy(first, c.reference_file.data, n * sizeof *first);
     eilc_config_free(&c);
     fz_put_file(1, "ref.csv", text, len);
     path = write_config(N, nz, csv);
     eilc_error_clear(&err);
     if (eilc_config_load(&c, path, NULL, 0, &err) != EILC_OK)
         fz_die("the samples written back do not load", text, eilc_error_text(&err));
-    if (memcmp(first, c.reference_data, n * sizeof *first) != 0)
+    if (memcmp(first, c.reference_file.data, n * sizeof *first) != 0)
         fz_die("the samples written back read as other numbers", text, (const char *)data);
     eilc_config_free(&c);
     free(first);
