@@ -20,9 +20,10 @@ enum { DIM = EILC_PLUGIN_DIM_MAX };
 
 /* Fold the comparison of M (provided) with R (reference) at sample t into e. step: M and R are
  * the Jacobian of a step x + ..., whose identity would hide an error in the rest: the scale is
- * that of R - I, but at least EILC_CHECK_STEP_FLOOR of R's (check_model.h). */
+ * that of R - I, but at least EILC_CHECK_STEP_FLOOR of R's (check_model.h). floor: a least
+ * scale (0: none). */
 static void compare(eilc_check_entry *e, const double *M, const double *R, int rows, int cols,
-                    long t, bool step)
+                    long t, bool step, double floor)
 {
     double scale = 0.0, full = 0.0, diff = 0.0;
     int wi = 0, wj = 0;
@@ -39,6 +40,7 @@ static void compare(eilc_check_entry *e, const double *M, const double *R, int r
         }
     if (step)
         scale = fmax(scale, EILC_CHECK_STEP_FLOOR * full);
+    scale = fmax(scale, floor);
     double rel = diff / fmax(scale, DBL_MIN);
     if (rel > e->worst || e->t < 0) {
         e->worst = rel;
@@ -54,7 +56,8 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                              int *samples, eilc_error *err)
 {
     static const char *const names[EILC_CHECK_COUNT] = {
-        "A = dF/dx (-I)", "B = dF/dtau", "G = dF/dw", "H = dh/dx", "Gz = dg/dx", "G(t) vs G(x0)"};
+        "A = dF/dx (-I)", "B = dF/dtau", "G = dF/dw",     "H = dh/dx",    "Gz = dg/dx",
+        "f_x = df/dx",    "f_tau = df/dtau", "f_w = df/dw", "G(t) vs G(x0)"};
     const eilc_plugin_settings *ps = cfg->plant;
     if (eilc_plant_class_of(cfg->plant_type) != &eilc_plant_plugin || !ps->lib)
         return eilc_error_set(err, EILC_ERR_CONFIG,
@@ -65,11 +68,21 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
     const int nx = d->nx, ntau = d->ntau, ny = d->ny, nz = d->nz, nw = d->nw;
     const bool continuous_rk4 =
         d->time == EILC_PLUGIN_CONTINUOUS && d->integrator == EILC_PLUGIN_RK4;
-    const int provided[EILC_CHECK_COUNT] = {
-        d->f_x != NULL, d->f_tau != NULL && (!continuous_rk4 || d->f_x),
-        d->f_w != NULL && (!continuous_rk4 || d->f_x), d->h_x != NULL, d->g_x != NULL, 1};
-    for (int k = 0; k < EILC_CHECK_COUNT; k++)
-        res[k] = (eilc_check_entry){.name = names[k], .provided = provided[k], .t = -1};
+    const bool continuous = d->time == EILC_PLUGIN_CONTINUOUS;
+    const int provided[EILC_CHECK_COUNT] = {d->f_x != NULL,
+                                            d->f_tau != NULL && (!continuous_rk4 || d->f_x),
+                                            d->f_w != NULL && (!continuous_rk4 || d->f_x),
+                                            d->h_x != NULL,
+                                            d->g_x != NULL,
+                                            d->f_x != NULL,
+                                            d->f_tau != NULL,
+                                            d->f_w != NULL,
+                                            1};
+    for (int k = 0; k < EILC_CHECK_COUNT; k++) {
+        const bool applies = continuous || k < EILC_CHECK_FX || k > EILC_CHECK_FW;
+        res[k] = (eilc_check_entry){
+            .name = applies ? names[k] : NULL, .provided = applies && provided[k], .t = -1};
+    }
 
     eilc_pmodel plant = {.d = d, .p = ps->params, .Ts = cfg->Ts};
     eilc_pmodel an = {.d = d, .p = ps->model_params, .Ts = cfg->Ts};
@@ -114,7 +127,7 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                     outs_f[k] = R;
                     eilc_pmodel_jac(&fd, x, tau, zero, outs_f[0], outs_f[1], outs_f[2]);
                     if (k == EILC_CHECK_G)
-                        compare(&res[EILC_CHECK_GVAR], R, G0, nx, nw, t, false);
+                        compare(&res[EILC_CHECK_GVAR], R, G0, nx, nw, t, false, 0.0);
                     if (!res[k].provided)
                         continue;
                     eilc_pmodel_jac(&an, x, tau, zero, outs_a[0], outs_a[1], outs_a[2]);
@@ -129,7 +142,17 @@ eilc_status eilc_check_model(const eilc_config *cfg, eilc_check_entry res[EILC_C
                         eilc_pmodel_gx(&fd, x, R);
                     }
                 }
-                compare(&res[k], M, R, rows[k], cols[k], t, k == EILC_CHECK_A);
+                compare(&res[k], M, R, rows[k], cols[k], t, k == EILC_CHECK_A, 0.0);
+            }
+            /* a continuous plugin's own partials of f, against central differences of f */
+            for (int k = EILC_CHECK_FX; k <= EILC_CHECK_FW; k++) {
+                if (!res[k].provided)
+                    continue;
+                const int which = k - EILC_CHECK_FX;
+                eilc_pmodel_rate_jac(&an, x, tau, zero, which, M);
+                eilc_pmodel_rate_jac(&fd, x, tau, zero, which, R);
+                compare(&res[k], M, R, nx, cols[which], t, false,
+                        k == EILC_CHECK_FX ? EILC_CHECK_STEP_FLOOR / cfg->Ts : 0.0);
             }
             s++;
             next = S > 1 ? (s * (cfg->N - 1)) / (S - 1) : cfg->N;
@@ -187,6 +210,8 @@ eilc_status eilc_check_model_command(int argc, char **argv)
         int nfailed = 0;
         for (int k = 0; k < EILC_CHECK_COUNT; k++) {
             const eilc_check_entry *e = &res[k];
+            if (!e->name)
+                continue; /* a row for continuous plugins only */
             if (!e->provided) {
                 printf("%-16s %-9s %14s %7s  %s\n", e->name, "no", "-", "-",
                        "(eilc uses central differences)");

@@ -46,8 +46,13 @@ typedef struct {
     double got, want;  ///< the provided value and the central difference there
 } eilc_check_entry;
 
-enum { EILC_CHECK_A, EILC_CHECK_B, EILC_CHECK_G, EILC_CHECK_H, EILC_CHECK_GZ,
-       EILC_CHECK_GVAR, EILC_CHECK_COUNT };
+/** The matrices compared. For a continuous plugin also its own f_x, f_tau, f_w against central
+ *  differences of f = dx/dt itself (not only through the integrator, where Ts and the identity
+ *  make an error in them small): the f_x row's scale is at least EILC_CHECK_STEP_FLOOR / Ts, so
+ *  that an error e in df/dx is judged as the error Ts e it makes in A = dF/dx. Rows that do not
+ *  apply (the continuous ones of a discrete plugin) have name NULL. */
+enum { EILC_CHECK_A, EILC_CHECK_B, EILC_CHECK_G, EILC_CHECK_H, EILC_CHECK_GZ, EILC_CHECK_FX,
+       EILC_CHECK_FTAU, EILC_CHECK_FW, EILC_CHECK_GVAR, EILC_CHECK_COUNT };
 
 /**
  * Check cfg's plugin (EILC_ERR_CONFIG if plant.type is not plugin), filling res. A non-finite

@@ -269,14 +269,25 @@ check_model)
   cfg="$src/tests/plugins/oscillator.yaml"
   expect 0 "A = dF/dx (-I)   yes" "tolerance 1e-06: OK" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_good.so"
-  expect 1 "tolerance 1e-06: FAILED: A = dF/dx (-I)" -- \
+  expect 1 "tolerance 1e-06: FAILED: A = dF/dx (-I), f_x = df/dx" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_wrong_jac.so"
+  # the continuous plugin's own f_x, f_tau, f_w are checked against differences of f itself:
+  # the wrong sign of df2/dx1 (wrong_jac) is a relative error of 2 there as in A
+  r=$(awk '/^f_x = df\/dx/ {print $5}' "$tmp/out")
+  awk -v r="$r" 'BEGIN {d = r - 2; if (d < 0) d = -d; exit !(d <= 1e-6)}' &&
+    ok "wrong_jac: f_x's relative error $r = 2" || fail "wrong_jac: f_x's relative error '$r', want 2"
   expect 0 "tolerance 10: OK" -- \
     "$eilc" check-model "$cfg" --set "plant.library=$tp/liboscillator_wrong_jac.so" --tolerance 10
-  for p in flexible_joint two_link; do
-    lib=$([ $p = two_link ] && echo two_link_flexible || echo $p)
-    expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$src/configs/plugins/$p.yaml" \
+  for plug in flexible_joint two_link; do
+    lib=$([ $plug = two_link ] && echo two_link_flexible || echo $plug)
+    expect 0 "tolerance 1e-06: OK" -- "$eilc" check-model "$src/configs/plugins/$plug.yaml" \
       --set "plant.library=$ex/lib$lib.so"
+    # the rows of f's own partials only for a continuous plugin (two_link; flexible_joint is
+    # discrete)
+    n=$(grep -cE '^f_(x|tau|w) = ' "$tmp/out")
+    want=$([ $plug = two_link ] && echo 3 || echo 0)
+    [ "$n" -eq "$want" ] && ok "$plug: $n rows of f's own partials" ||
+      fail "$plug: $n rows of f's own partials, want $want"
   done
   # an integrator, dF/dx = I exactly: A - I = 0, judged against the floor 1e-3 max|A| = 1e-3
   # (check_model.h). The exact Jacobian passes (the central differences' rounding, ~1e-13 here);
@@ -294,6 +305,11 @@ check_model)
     awk -v r="$r" -v e="$e" 'BEGIN {d = r - e; if (d < 0) d = -d; exit !(d <= 5e-4 * e)}' &&
       ok "integrator, jac_err $e: relative error $r = Ts e / 1e-3 (to the 4 digits printed)" ||
       fail "integrator, jac_err $e: relative error $r, want $e"
+    # f_x itself: e against the exact 0, judged on the floor 1e-3 / Ts = 1: the same e
+    r=$(awk '/^f_x = df\/dx/ {print $5}' "$tmp/out")
+    awk -v r="$r" -v e="$e" 'BEGIN {d = r - e; if (d < 0) d = -d; exit !(d <= 5e-4 * e)}' &&
+      ok "integrator, jac_err $e: f_x's relative error $r = e" ||
+      fail "integrator, jac_err $e: f_x's relative error '$r', want $e"
   done
   expect 0 "tolerance 0.001: OK" -- "$eilc" check-model "$cfg" "${ig[@]}" --set plant.params.jac_err=1e-4 \
     --tolerance 1e-3

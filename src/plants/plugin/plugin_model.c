@@ -81,8 +81,19 @@ static const char *arg_partial_name(int which)
     return which == 0 ? "f_x" : which == 1 ? "f_tau" : "f_w";
 }
 
-/* dF/d(arg) of the step by central differences with the steps scale h_j, nx x n. */
-static void fd_step_scaled(const eilc_pmodel *m, const double *x, const double *tau,
+/* The step F (rate false) or, for a continuous plugin, its own f = dx/dt (rate true). */
+static void eval_f(const eilc_pmodel *m, bool rate, const double *x, const double *tau,
+                   const double *w, double *out)
+{
+    if (rate)
+        EILC_PLUGIN_CALLED(m->d, "f", m->d->f(x, tau, w, m->p, m->Ts, out));
+    else
+        eilc_pmodel_step(m, x, tau, w, out);
+}
+
+/* dF/d(arg) of the step (or df/d(arg) of the rate) by central differences with the steps
+ * scale h_j, nx x n. */
+static void fd_step_scaled(const eilc_pmodel *m, bool rate, const double *x, const double *tau,
                            const double *w, int which, double scale, double *J)
 {
     const int nx = m->d->nx, n = arg_size(m->d, which);
@@ -95,9 +106,9 @@ static void fd_step_scaled(const eilc_pmodel *m, const double *x, const double *
         const double a0 = a[j], h = scale * eilc_pmodel_fd_step(a0);
         const double ap = a0 + h, am = a0 - h; /* the steps actually taken */
         a[j] = ap;
-        eilc_pmodel_step(m, v[0], v[1], v[2], fp);
+        eval_f(m, rate, v[0], v[1], v[2], fp);
         a[j] = am;
-        eilc_pmodel_step(m, v[0], v[1], v[2], fm);
+        eval_f(m, rate, v[0], v[1], v[2], fm);
         a[j] = a0;
         for (int i = 0; i < nx; i++)
             EILC_AT(J, nx, i, j) = (fp[i] - fm[i]) / (ap - am);
@@ -112,17 +123,27 @@ static void richardson(double *J, const double *Jh, size_t n)
         J[i] = (4.0 * J[i] - Jh[i]) / 3.0;
 }
 
-static void fd_step(const eilc_pmodel *m, const double *x, const double *tau, const double *w,
-                    int which, double *J)
+static void fd_step(const eilc_pmodel *m, bool rate, const double *x, const double *tau,
+                    const double *w, int which, double *J)
 {
     if (m->fd != EILC_PMODEL_FD_RICHARDSON) {
-        fd_step_scaled(m, x, tau, w, which, 1.0, J);
+        fd_step_scaled(m, rate, x, tau, w, which, 1.0, J);
         return;
     }
     double Jh[DIM * DIM];
-    fd_step_scaled(m, x, tau, w, which, 1.0, Jh);
-    fd_step_scaled(m, x, tau, w, which, 0.5, J);
+    fd_step_scaled(m, rate, x, tau, w, which, 1.0, Jh);
+    fd_step_scaled(m, rate, x, tau, w, which, 0.5, J);
     richardson(J, Jh, (size_t)m->d->nx * (size_t)arg_size(m->d, which));
+}
+
+void eilc_pmodel_rate_jac(const eilc_pmodel *m, const double *x, const double *tau,
+                          const double *w, int which, double *J)
+{
+    const eilc_plugin_dyn_fn part = arg_partial(m->d, which);
+    if (m->fd == EILC_PMODEL_ANALYTIC && part)
+        EILC_PLUGIN_CALLED(m->d, arg_partial_name(which), part(x, tau, w, m->p, m->Ts, J));
+    else
+        fd_step(m, true, x, tau, w, which, J);
 }
 
 /* The plugin's partials carried through its integrator: S = dF/d(arg), nx x n. Euler:
@@ -206,7 +227,7 @@ void eilc_pmodel_jac(const eilc_pmodel *m, const double *x, const double *tau, c
         if (has_analytic(m, which))
             analytic_step(m, x, tau, w, which, out[which]);
         else
-            fd_step(m, x, tau, w, which, out[which]);
+            fd_step(m, false, x, tau, w, which, out[which]);
     }
 }
 

@@ -43,6 +43,14 @@ void eilc_pmodel_hx(const eilc_pmodel *m, const double *x, double *H);
 void eilc_pmodel_g(const eilc_pmodel *m, const double *x, double *z);
 void eilc_pmodel_gx(const eilc_pmodel *m, const double *x, double *Gz);
 
+/** A continuous plugin's own partial derivative of f = dx/dt (not of the step), nx x n:
+ *  which 0: df/dx (nx x nx), 1: df/dtau (nx x ntau), 2: df/dw (nx x nw). With m->fd
+ *  EILC_PMODEL_ANALYTIC the plugin's f_x, f_tau or f_w where it gives one; otherwise (or when
+ *  it gives none) central differences of f, Richardson-extrapolated with
+ *  EILC_PMODEL_FD_RICHARDSON, as eilc_pmodel_jac. For check-model. */
+void eilc_pmodel_rate_jac(const eilc_pmodel *m, const double *x, const double *tau,
+                          const double *w, int which, double *J);
+
 /** Has the plugin every Jacobian itself (no central differences needed)? */
 bool eilc_pmodel_analytic(const eilc_plugin *d);
 
