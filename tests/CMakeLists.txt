@@ -176,3 +176,10 @@ endforeach()
 add_test(NAME analyze_laws
          COMMAND sh -c "\"$(${PROJECT_SOURCE_DIR}/tools/python.sh)\" ${CMAKE_CURRENT_SOURCE_DIR}/analyze/check_laws.py $<TARGET_FILE:eilc> ${CMAKE_CURRENT_SOURCE_DIR}/analyze/laws.yaml ${CMAKE_CURRENT_SOURCE_DIR}/reference/ref_frequency.py ${PROJECT_SOURCE_DIR}/configs/paper.yaml")
 set_tests_properties(analyze_laws PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# Every array sized by the plant's real dimensions (issue 24): LTI plants with nu, nz = 1, 8, 9,
+# 32, 64 and mixed sizes through run (both weightings, both solvers, which must agree to 1e-8),
+# analyze, simulate and step (tests/sizes/sizes.sh); label sizes; under tools/test.sh --sanitize
+# a memory error fails it.
+add_test(NAME sizes_lti COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sizes/sizes.sh $<TARGET_FILE:eilc>)
+set_tests_properties(sizes_lti PROPERTIES LABELS sizes TIMEOUT 600 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
