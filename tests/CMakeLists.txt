@@ -183,3 +183,9 @@ set_tests_properties(analyze_laws PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1
 # a memory error fails it.
 add_test(NAME sizes_lti COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sizes/sizes.sh $<TARGET_FILE:eilc>)
 set_tests_properties(sizes_lti PROPERTIES LABELS sizes TIMEOUT 600 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# A particle filter's collapsing covariance (issue 24, tests/weights/collapse.sh): both solvers
+# name the same t, covariance and span, not Wu + lambda; ilc.weight_floor makes it run; a
+# failing run keeps the completed runs in the CSV.
+add_test(NAME weights_collapse COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/weights/collapse.sh $<TARGET_FILE:eilc>)
+set_tests_properties(weights_collapse PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

@@ -426,6 +426,8 @@ int main(void)
         REFERENCE("ref_joint_pf"),
         REFERENCE("ref_lti_pf"),
         REFERENCE("ref_joint_laws"),
+        REFERENCE("ref_lti_floor"),
+        REFERENCE("ref_lti_pf_floor"),
         REFERENCE_AS_IS("ref_lti_laws"),
         cmocka_unit_test(test_effective_yaml_reruns_identically),
         cmocka_unit_test(test_trajectories_file),

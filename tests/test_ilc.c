@@ -370,9 +370,99 @@ static void test_weights(void **state)
                      EILC_STATUS_NOT_PD);
 }
 
+/* ilc.weight_floor (docs/definition.md §3.4) against closed forms: nz = 1, var(t) >= phi var(0);
+ * nz = 2, the eigenvalues of a rotated Sigma_e(t) raised to phi lambda_max(Sigma_e(0)); a floor
+ * of 0 is the unfloored path to the bit; the span of the weights; Wu + lambda I's test. */
+static void test_weight_floor(void **state)
+{
+    (void)state;
+    /* nz = 1: floor 1e-2 of var(0) = 4e-5 is 4e-7; zero and negative variances floored too */
+    const double var[5] = {4e-5, 1e-5, 0.0, -1e-12, 1e-9};
+    double U[5], ref[5];
+    long bad = -1;
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, 1e-2, 5, 1, var,
+                                             NULL, U, &bad),
+                     EILC_OK);
+    const double want[5] = {1.0, 2.0, 10.0, 10.0, 10.0}; /* sqrt(var(0) / max(var, 4e-7)) */
+    for (int t = 0; t < 5; t++)
+        assert_close(U[t], want[t], 1e-15);
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, false, 1e-2, 5, 1, var,
+                                             NULL, U, &bad),
+                     EILC_OK);
+    assert_close(U[2] * U[2], 1.0 / 4e-7, 1e-15);
+    /* a floor of 0: the weights without one, bit for bit */
+    const double pos[4] = {4e-5, 1e-5, 4e-7, 1e-6};
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, 0.0, 4, 1, pos, NULL,
+                                             U, &bad),
+                     EILC_OK);
+    assert_int_equal(eilc_ilc_weights(EILC_WEIGHTING_COVARIANCE, true, 4, pos, ref), EILC_OK);
+    assert_memory_equal(U, ref, sizeof(double) * 4);
+
+    /* nz = 2: Sigma(0) = diag(2, 1) (lambda_max 2; floor 0.1: 0.2), Sigma(1) = Q diag(1e-6, 0.5)
+     * Q' with Q a rotation by 30 degrees -> Q diag(0.2, 0.5) Q', W(1) = Q diag(5, 2) Q';
+     * Sigma(2) = 0 -> 0.2 I, W(2) = 5 I; scaled by lambda_min(floored Sigma(0)) = 1 */
+    const double c = sqrt(3.0) / 2.0, s = 0.5;
+    double Sig[3 * 4] = {2.0, 0.0, 0.0, 1.0};
+    const double l1[2] = {1e-6, 0.5}, w1[2] = {5.0, 2.0};
+    const double Q[4] = {c, s, -s, c}; /* column-major */
+    for (int j = 0; j < 2; j++)
+        for (int i = 0; i < 2; i++)
+            Sig[4 + j * 2 + i] = Q[i] * l1[0] * Q[j] + Q[2 + i] * l1[1] * Q[2 + j];
+    double U2[3 * 4];
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, 0.1, 3, 2, Sig, NULL,
+                                             U2, &bad),
+                     EILC_OK);
+    for (int t = 0; t < 3; t++)
+        for (int j = 0; j < 2; j++)
+            for (int i = 0; i < 2; i++) {
+                double w = 0.0; /* (U'U)(i, j) */
+                for (int k = 0; k < 2; k++)
+                    w += U2[4 * t + i * 2 + k] * U2[4 * t + j * 2 + k];
+                double expect;
+                if (t == 0)
+                    expect = i == j ? (i == 0 ? 0.5 : 1.0) : 0.0;
+                else if (t == 1)
+                    expect = Q[i] * w1[0] * Q[j] + Q[2 + i] * w1[1] * Q[2 + j];
+                else
+                    expect = i == j ? 5.0 : 0.0;
+                assert_true(fabs(w - expect) <= 1e-14 * 5.0);
+            }
+    /* a Sigma_e(t) that is not finite is refused, with its t */
+    double Sbad[2 * 4] = {2.0, 0.0, 0.0, 1.0, NAN, 0.0, 0.0, 1.0};
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, 0.1, 2, 2, Sbad,
+                                             NULL, U2, &bad),
+                     EILC_STATUS_NOT_PD);
+    assert_int_equal(bad, 1);
+
+    /* the span: var of pos falls to 4e-7 at t = 2 from 4e-5 (the largest): 2 decades; with a
+     * floor of 0.1 the smallest is 4e-6 */
+    eilc_weight_span span;
+    assert_int_equal(eilc_ilc_weight_span(4, 1, pos, 0.0, &span), EILC_OK);
+    assert_int_equal(span.t_min, 2);
+    assert_true(span.min == 4e-7 && span.at0 == 4e-5 && span.max == 4e-5);
+    assert_close(span.decades, 2.0, 1e-15);
+    assert_int_equal(eilc_ilc_weight_span(4, 1, pos, 0.1, &span), EILC_OK);
+    assert_close(span.min, 4e-6, 1e-15);
+    assert_close(span.decades, 1.0, 1e-15);
+    /* nz = 2: the smallest eigenvalue 1e-6 at t = 1, the largest 2 at t = 0 */
+    assert_int_equal(eilc_ilc_weight_span(2, 2, Sig, 0.0, &span), EILC_OK);
+    assert_int_equal(span.t_min, 1);
+    assert_close(span.min, 1e-6, 1e-9);
+    assert_close(span.at0, 1.0, 1e-15);
+    assert_close(span.decades, log10(2e6), 1e-9);
+
+    /* Wu + lambda I positive definite or not */
+    double work[4];
+    const double Wu0[4] = {0.0, 0.0, 0.0, 0.0}, Wu1[4] = {0.01, 0.0, 0.0, 0.01};
+    assert_false(eilc_ilc_input_weight_pd(2, Wu0, 0.0, work));
+    assert_true(eilc_ilc_input_weight_pd(2, Wu0, 0.1, work));
+    assert_true(eilc_ilc_input_weight_pd(2, Wu1, 0.0, work));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_weight_floor),
         cmocka_unit_test(test_potrf_manufactured_solution),
         cmocka_unit_test(test_lifted_update_equals_normal_equations),
         cmocka_unit_test(test_theorem4_contraction_on_joint),

@@ -237,7 +237,7 @@ static void loop_init(ilc_loop *L, lti_case *lc, runner *rn, long N, double Wu, 
     eilc_free(u0);
     L->U = eilc_alloc((size_t)N * b);
     long bad;
-    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, N, L->nz,
+    assert_int_equal(eilc_ilc_weight_factors(EILC_WEIGHTING_COVARIANCE, true, 0.0, N, L->nz,
                                              rn->tr.Sigma, NULL, L->U, &bad),
                      EILC_OK);
     assert_int_equal(eilc_ilc_ws_alloc(&L->ws, (long)n, (long)q, false), EILC_OK);

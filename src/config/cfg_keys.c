@@ -44,6 +44,12 @@
     X("solver", 0, .type = CFG_ENUM, .offset = offsetof(eilc_case, solver),                           \
       .names = eilc_solver_names, .nnames = EILC_SOLVER_COUNT, .laws = L_NO | L_GR,                \
       .def = "lifted", .help = "see [Solvers](numerics.md#solvers)")                               \
+    X("weight_floor", CFG_IF_SET, .type = CFG_DOUBLE, .offset = offsetof(eilc_case, weight_floor),     \
+      .range = R_UNIT, .laws = L_NO | L_GR, .def = "0",                                          \
+      .allowed = "[0, 1]; 0: off",                                                                 \
+      .help = "covariance weights: each eigenvalue of Σe(t) raised to at least weight_floor · "   \
+              "λmax(Σe(0)) before the inversion, a floor for a collapsing covariance "             \
+              "([definition.md §3.4](definition.md#34-the-weights))")                              \
     X("We", 0, .type = CFG_WEIGHT, .offset = offsetof(eilc_case, We), .range = R_POSITIVE,            \
       .laws = L_NO | L_GR, .rdim = CFG_D_NZ, .after = "lambda", .def = "1",                        \
       .allowed = "> 0, or an nz×nz symmetric PD matrix",                                           \

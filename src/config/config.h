@@ -44,6 +44,9 @@ typedef struct {
     double lambda;            ///< step weight, >= 0; lambda > 0 or Wu positive definite
     eilc_weighting weighting; ///< error weight: Sigma_e(t)^-1 or We
     bool scale_weights;       ///< divide the weights by their value at t = 0
+    double weight_floor;      ///< covariance weights: the eigenvalues of Sigma_e(t) raised to at
+                              ///< least weight_floor lambda_max(Sigma_e(0)) before inversion
+                              ///< (0: off; docs/definition.md §3.4)
     eilc_solver solver;       ///< lifted Cholesky (33) or the equivalent Riccati recursion
     /* the learning law (ilc/law.h) and its settings; a law's keys are read only with it */
     int law;                          ///< eilc_law_type; norm_optimal by default

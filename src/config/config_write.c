@@ -80,6 +80,15 @@ static bool is_written(const cfg_key *k, const eilc_config *c, const eilc_case *
             return !cfg_at_default(k, &section);
         }
         return false;
+    case CFG_DOUBLE: /* CFG_IF_SET: only when not 0, its default and "off" (ilc.weight_floor), or,
+                      * in a case, when the section's is not */
+        if (!(k->flags & CFG_IF_SET) || *(const double *)cfg_key_ptr(k, &v) != 0.0)
+            return true;
+        if (kase && k->base == CFG_IN_CASE) {
+            const cfg_view section = view_of(c, NULL, est);
+            return *(const double *)cfg_key_ptr(k, &section) != 0.0;
+        }
+        return false;
     case CFG_CASE_ESTIMATOR:
         return kase && kase->has_estimator;
     case CFG_BOUND:

@@ -2,6 +2,7 @@
 #include "experiment/worker.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -251,6 +252,13 @@ eilc_status worker_learn(worker *w, int c, eilc_error *err)
     return st == EILC_OK ? worker_update(w, c, err) : st;
 }
 
+/* What to do about covariance weights that collapse (docs/definition.md §3.4) */
+#define WEIGHTS_ADVICE                                                                             \
+    "use weighting: identity, a floor under the covariance (ilc.weight_floor, e.g. 1e-6: "        \
+    "Sigma_e(t) is raised to at least 1e-6 lambda_max(Sigma_e(0)) before the inversion), or, "    \
+    "with a particle filter, more particles or process noise in the filter (estimator.Q > 0: "    \
+    "roughening)"
+
 eilc_status worker_weights(worker *w, int c, eilc_error *err)
 {
     const eilc_case *cs = &w->p->cfg->cases[c];
@@ -268,25 +276,40 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
     if (cs->weighting == EILC_WEIGHTING_COVARIANCE && !w->rec.Sigma)
         return eilc_error_set(err, EILC_ERR_BUG, "covariance weights without a covariance");
     long bad = 0;
-    eilc_status st = eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, w->N, w->nz,
-                                             w->rec.Sigma, wc->has_We ? wc->We : NULL, w->U, &bad);
+    eilc_status st = eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, cs->weight_floor,
+                                             w->N, w->nz, w->rec.Sigma, wc->has_We ? wc->We : NULL,
+                                             w->U, &bad);
     if (st == EILC_STATUS_NOT_PD && cs->weighting == EILC_WEIGHTING_IDENTITY)
         return eilc_error_set(err, st, "the error weight We is not positive definite");
     if (st == EILC_STATUS_NOT_CONVERGED)
         return eilc_error_set(err, st,
                               "the eigenvalues of Sigma_e(0), for the scaling of the weights: %s",
                               eilc_strerror(st));
-    if (st != EILC_OK)
+    if (st != EILC_OK) {
+        /* a Sigma_e(t) not positive definite after a positive definite start: the filter's
+         * covariance collapsed (a particle filter's particles, a filter without process noise) */
+        eilc_weight_span span;
+        if (st == EILC_STATUS_NOT_PD && (bad > 0 || cs->weight_floor > 0.0) &&
+            eilc_ilc_weight_span(bad + 1, w->nz, w->rec.Sigma, cs->weight_floor, &span) ==
+                EILC_OK)
+            return eilc_error_set(err, st,
+                                  "t = %ld: the estimator's covariance of z, %s, is not positive "
+                                  "definite (its smallest eigenvalue %.3g; %.3g at t = 0), so "
+                                  "the weights Sigma_e^-1 are undefined; " WEIGHTS_ADVICE,
+                                  bad, w->p->est_dims[w->sel].covariance_name, span.min,
+                                  span.at0);
         return eilc_error_set(err, st,
                               "t = %ld: the estimator's covariance of z, %s, is not positive "
                               "definite, so the weights Sigma_e^-1 are undefined",
                               bad, w->p->est_dims[w->sel].covariance_name);
+    }
     const size_t nU = (size_t)w->N * (size_t)w->nz * (size_t)w->nz;
     for (size_t i = 0; i < nU; i++)
         if (!isfinite(w->U[i]))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "t = %ld: the error weight is not finite (the estimator's "
-                                  "covariance of z, %s, is too small next to its value at t = 0)",
+                                  "covariance of z, %s, is too small next to its value at t = 0); "
+                                  WEIGHTS_ADVICE,
                                   (long)(i / ((size_t)w->nz * (size_t)w->nz)),
                                   w->p->est_dims[w->sel].covariance_name);
     return EILC_OK;
@@ -318,6 +341,30 @@ static long lifted_nonfinite(const eilc_ltv *s)
     return -1;
 }
 
+/* An update that failed on its normal equations (H or the Riccati recursion's g not positive
+ * definite, or too ill-conditioned): when the covariance weights span more decades than double
+ * precision can carry next to Wu + lambda (EILC_WEIGHT_SPAN_DECADES), they are the cause, said
+ * with where Sigma_e(t) is smallest (docs/numerics.md); the solver's own words follow. */
+static void blame_weights(const worker *w, int c, eilc_error *err)
+{
+    const eilc_case *cs = &w->p->cfg->cases[c];
+    eilc_weight_span span;
+    if (cs->weighting != EILC_WEIGHTING_COVARIANCE || !w->rec.Sigma ||
+        eilc_ilc_weight_span(w->N, w->nz, w->rec.Sigma, cs->weight_floor, &span) != EILC_OK ||
+        !(span.decades >= EILC_WEIGHT_SPAN_DECADES))
+        return;
+    char solver[1024];
+    snprintf(solver, sizeof solver, "%s", eilc_error_text(err));
+    const eilc_status code = err->code;
+    eilc_error_clear(err);
+    eilc_error_set(err, code,
+                   "the estimator's covariance of z, %s, falls to %.3g at t = %ld (%.3g at t = "
+                   "0)%s: the weights Sigma_e^-1 span %.0f decades, more than the update can "
+                   "solve in double precision: %s; " WEIGHTS_ADVICE,
+                   w->p->est_dims[w->sel].covariance_name, span.min, span.t_min, span.at0,
+                   w->nz > 1 ? " in its smallest eigenvalue" : "", span.decades, solver);
+}
+
 eilc_status worker_update(worker *w, int c, eilc_error *err)
 {
     const eilc_law_settings *law = &w->p->cases[c].law;
@@ -343,5 +390,8 @@ eilc_status worker_update(worker *w, int c, eilc_error *err)
                                  .constant = w->p->est_dims[w->sel].constant,
                                  .zhat = w->rec.zhat,
                                  .qp = &w->qp};
-    return eilc_law_update(w->law_ws[law->type], law, &pr, w->u_next, err);
+    eilc_status st = eilc_law_update(w->law_ws[law->type], law, &pr, w->u_next, err);
+    if (st == EILC_STATUS_NOT_PD || st == EILC_STATUS_ILL_CONDITIONED)
+        blame_weights(w, c, err);
+    return st;
 }

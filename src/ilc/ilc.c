@@ -73,12 +73,94 @@ static void upper_solve_identity(int n, const double *R, double *X)
         }
 }
 
-eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
-                                    const double *Sigma, const double *We, double *U, long *bad_t)
+/* The floored covariance of docs/definition.md §3.4: S = V diag(max(l_i, fl)) V' for
+ * Sigma = V diag(l) V' (Sigma's lower triangle read). ev, work: nz and 3 nz doubles. */
+static eilc_status floor_covariance(int nz, const double *Sigma, double fl, double *S, double *V,
+                                    double *ev, double *work)
 {
     const size_t b = (size_t)nz * (size_t)nz;
-    if (bad_t)
-        *bad_t = 0;
+    memcpy(V, Sigma, sizeof(double) * b);
+    eilc_status st = eilc_sym_eigen_work(nz, V, ev, work, 3 * nz);
+    if (st != EILC_OK)
+        return st;
+    for (int i = 0; i < nz; i++)
+        ev[i] = ev[i] > fl ? ev[i] : fl;
+    for (int j = 0; j < nz; j++)
+        for (int i = 0; i < nz; i++) {
+            double a = 0.0;
+            for (int k = 0; k < nz; k++)
+                a += EILC_AT(V, nz, i, k) * ev[k] * EILC_AT(V, nz, j, k);
+            EILC_AT(S, nz, i, j) = a;
+        }
+    return EILC_OK;
+}
+
+/* The smallest and largest eigenvalue of the symmetric nz x nz S (lower triangle read). */
+static eilc_status extreme_eigenvalues(int nz, const double *S, double *lo, double *hi)
+{
+    if (nz == 1) {
+        *lo = *hi = S[0];
+        return isfinite(S[0]) ? EILC_OK : EILC_STATUS_NONFINITE;
+    }
+    if (!eilc_all_finite(S, nz * nz))
+        return EILC_STATUS_NONFINITE;
+    double C[EILC_SMALL_MAX * EILC_SMALL_MAX], ev[EILC_SMALL_MAX], work[3 * EILC_SMALL_MAX];
+    memcpy(C, S, sizeof(double) * (size_t)nz * (size_t)nz);
+    eilc_status st = eilc_sym_eigenvalues_work(nz, C, ev, work, 3 * EILC_SMALL_MAX);
+    *lo = ev[0];
+    *hi = ev[nz - 1];
+    return st;
+}
+
+/* Covariance weights with a floor > 0 (docs/definition.md §3.4): Sigma_e(t) floored at
+ * floor lambda_max(Sigma_e(0)) before the factors of eilc_ilc_weight_factors are formed. */
+static eilc_status floored_factors(bool scale, long N, int nz, const double *Sigma, double floor,
+                                   double *U, long *bad_t)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    double lo0, hi0;
+    eilc_status st = extreme_eigenvalues(nz, Sigma, &lo0, &hi0);
+    if (st != EILC_OK || !(hi0 > 0.0))
+        return st == EILC_STATUS_NOT_CONVERGED ? st : EILC_STATUS_NOT_PD;
+    const double fl = floor * hi0;
+    /* ||S(0)^-1||_2 = 1 / lambda_min(S(0)), lambda_min(S(0)) = max(lambda_min(Sigma_e(0)), fl) */
+    const double f = scale ? sqrt(lo0 > fl ? lo0 : fl) : 1.0;
+    double S[EILC_SMALL_MAX * EILC_SMALL_MAX], V[EILC_SMALL_MAX * EILC_SMALL_MAX],
+        R[EILC_SMALL_MAX * EILC_SMALL_MAX], ev[EILC_SMALL_MAX], work[3 * EILC_SMALL_MAX];
+    for (long t = 0; t < N; t++) {
+        const double *Sig = Sigma + (size_t)t * b;
+        double *Ut = U + (size_t)t * b;
+        if (!eilc_all_finite(Sig, nz * nz)) {
+            *bad_t = t;
+            return EILC_STATUS_NOT_PD;
+        }
+        if (nz == 1) { /* var(t) >= floor var(0) */
+            Ut[0] = f / sqrt(Sig[0] > fl ? Sig[0] : fl);
+            continue;
+        }
+        st = floor_covariance(nz, Sig, fl, S, V, ev, work);
+        if (st != EILC_OK)
+            return st;
+        if (reverse_cholesky(nz, S, R) != EILC_OK) {
+            *bad_t = t;
+            return EILC_STATUS_NOT_PD;
+        }
+        upper_solve_identity(nz, R, Ut);
+        for (size_t i = 0; i < b; i++)
+            Ut[i] *= f;
+    }
+    return EILC_OK;
+}
+
+eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, double floor, long N,
+                                    int nz, const double *Sigma, const double *We, double *U,
+                                    long *bad_t)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    long bad_ignored = 0;
+    if (!bad_t)
+        bad_t = &bad_ignored;
+    *bad_t = 0;
     if (nz > EILC_SMALL_MAX)
         return EILC_ERR_BUG;
     double R[EILC_SMALL_MAX * EILC_SMALL_MAX];
@@ -97,9 +179,11 @@ eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N
         }
         return EILC_OK;
     }
+    if (floor > 0.0)
+        return floored_factors(scale, N, nz, Sigma, floor, U, bad_t);
     if (nz == 1) {
         eilc_status st = eilc_ilc_weights(weighting, scale, N, Sigma, U);
-        if (st != EILC_OK && bad_t)
+        if (st != EILC_OK)
             for (long t = 0; t < N; t++)
                 if (!(Sigma[t] > 0.0) || !isfinite(Sigma[t])) {
                     *bad_t = t;
@@ -122,8 +206,7 @@ eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N
     for (long t = 0; t < N; t++) {
         double *Ut = U + (size_t)t * b;
         if (reverse_cholesky(nz, Sigma + (size_t)t * b, R) != EILC_OK) {
-            if (bad_t)
-                *bad_t = t;
+            *bad_t = t;
             return EILC_STATUS_NOT_PD;
         }
         upper_solve_identity(nz, R, Ut);
@@ -131,6 +214,46 @@ eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N
             Ut[i] *= f;
     }
     return EILC_OK;
+}
+
+eilc_status eilc_ilc_weight_span(long N, int nz, const double *Sigma, double floor,
+                                 eilc_weight_span *s)
+{
+    const size_t b = (size_t)nz * (size_t)nz;
+    if (nz > EILC_SMALL_MAX || N < 1)
+        return EILC_ERR_BUG;
+    double lo, hi;
+    eilc_status st = extreme_eigenvalues(nz, Sigma, &lo, &hi);
+    if (st != EILC_OK)
+        return st;
+    const double fl = floor > 0.0 ? floor * hi : 0.0;
+    s->at0 = lo > fl ? lo : fl;
+    s->min = s->at0;
+    s->max = hi;
+    s->t_min = 0;
+    for (long t = 1; t < N; t++) {
+        st = extreme_eigenvalues(nz, Sigma + (size_t)t * b, &lo, &hi);
+        if (st != EILC_OK)
+            return st;
+        if (lo < fl)
+            lo = fl;
+        if (lo < s->min) {
+            s->min = lo;
+            s->t_min = t;
+        }
+        if (hi > s->max)
+            s->max = hi;
+    }
+    s->decades = s->min > 0.0 ? log10(s->max / s->min) : INFINITY;
+    return EILC_OK;
+}
+
+bool eilc_ilc_input_weight_pd(int nu, const double *Wu, double lambda, double *work)
+{
+    for (int j = 0; j < nu; j++)
+        for (int i = 0; i < nu; i++)
+            EILC_AT(work, nu, i, j) = EILC_AT(Wu, nu, i, j) + (i == j ? lambda : 0.0);
+    return eilc_small_chol(nu, work) == EILC_OK;
 }
 
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular)
@@ -221,11 +344,21 @@ eilc_status eilc_ilc_update_lifted(eilc_ilc_ws *ws, const double *we, const doub
     double anorm = eilc_dlansy_1norm('U', n, H, n, ws->cwork);
     int pivot = 0;
     st = eilc_dpotrf('U', n, H, n, &pivot);
-    if (st == EILC_STATUS_NOT_PD)
+    if (st == EILC_STATUS_NOT_PD) {
+        /* Wu + lambda is the cause only when Wu + lambda I is not positive definite (T'WT >= 0
+         * in exact arithmetic); H's storage (n^2 >= nu^2) is scratch once its factor failed */
+        if (!eilc_ilc_input_weight_pd(nu, Wu, lambda, H))
+            return eilc_error_set(err, st,
+                                  "the ILC Hessian H = T'WT + Wu + lambda I is not positive "
+                                  "definite (dpotrf: leading minor %d); Wu + lambda must be > 0",
+                                  pivot);
         return eilc_error_set(err, st,
                               "the ILC Hessian H = T'WT + Wu + lambda I is not positive definite "
-                              "(dpotrf: leading minor %d); Wu + lambda must be > 0",
-                              pivot);
+                              "to rounding (dpotrf: leading minor %d) although Wu + lambda I is: "
+                              "T'WT (|H|_1 = %.3g) is too large next to Wu + lambda for double "
+                              "precision",
+                              pivot, anorm);
+    }
     if (st != EILC_OK)
         return eilc_error_set(err, st, "dpotrf rejected its arguments (n = %d)", n);
     ws->rcond = 0.0;

@@ -51,11 +51,35 @@ eilc_status eilc_ilc_weights(eilc_weighting weighting, bool scale, long N, const
  * eilc_ilc_weights); identity: W(t) = We (nz x nz, symmetric positive definite; NULL: I), as
  * given: scale has no effect with identity weights. U(t) = R(t)^-1 for Sigma_e(t) = R(t) R(t)', R
  * upper triangular, by a triangular solve (the weight is defined as an inverse; no general inverse
- * is formed). Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite (*bad_t:
- * its t).
+ * is formed). floor > 0 (ilc.weight_floor, covariance weights only, docs/definition.md §3.4):
+ * every eigenvalue of each Sigma_e(t) is first raised to at least floor lambda_max(Sigma_e(0))
+ * (for nz = 1: var(t) >= floor var(0)), Sigma_e(0) included; floor = 0: as without it, to the
+ * bit. Returns EILC_STATUS_NOT_PD if a Sigma_e(t) or We is not positive definite, or with a floor
+ * a Sigma_e(t) is not finite or lambda_max(Sigma_e(0)) <= 0 (*bad_t: its t).
  */
-eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, long N, int nz,
-                                    const double *Sigma, const double *We, double *U, long *bad_t);
+eilc_status eilc_ilc_weight_factors(eilc_weighting weighting, bool scale, double floor, long N,
+                                    int nz, const double *Sigma, const double *We, double *U,
+                                    long *bad_t);
+
+/** How far the covariance weights Sigma_e(t)^-1 spread over a trial (the diagnosis of an update
+ *  that fails on them). Eigenvalues are of the floored Sigma_e(t) when a floor is given. */
+typedef struct {
+    long t_min;     ///< the sample whose smallest eigenvalue of Sigma_e(t) is the smallest
+    double min;     ///< that eigenvalue (<= 0: the weights are undefined there)
+    double at0;     ///< the smallest eigenvalue of Sigma_e(0)
+    double max;     ///< the largest eigenvalue of any Sigma_e(t)
+    double decades; ///< log10(max / min): the decades the weights span (INFINITY if min <= 0)
+} eilc_weight_span;
+
+/** A span of the weights, in decades, from which a failing update is blamed on them rather
+ *  than on its own terms: half the digits of double precision. */
+#define EILC_WEIGHT_SPAN_DECADES 8.0
+
+/** The spread of the weights of Sigma (N blocks nz x nz, lower triangles read) with the floor of
+ *  eilc_ilc_weight_factors (0: none), into *s. EILC_STATUS_NONFINITE if a Sigma_e(t) is not
+ *  finite, EILC_STATUS_NOT_CONVERGED if an eigenvalue computation failed. No allocation. */
+eilc_status eilc_ilc_weight_span(long N, int nz, const double *Sigma, double floor,
+                                 eilc_weight_span *s);
 
 /** Workspace of the lifted update for n unknowns (N nu) and m weighted errors (N nz). */
 typedef struct {
@@ -80,8 +104,14 @@ typedef struct {
 
 /** What to do about normal equations too ill-conditioned to solve (both solvers' refusal). */
 #define EILC_ILL_CONDITIONED_ADVICE                                                                \
-    "a floor under the estimator's covariance (process noise, estimator.Q > 0) so that the "    \
-    "weights Sigma_e^-1 span fewer decades, or unscaled or identity weights"
+    "a floor under the estimator's covariance (ilc.weight_floor, or process noise, "           \
+    "estimator.Q > 0) so that the weights Sigma_e^-1 span fewer decades, or unscaled or "         \
+    "identity weights"
+
+/** Whether Wu + lambda I (nu x nu) is positive definite, by its Cholesky factor in work (nu^2
+ *  doubles): a normal equation that is not positive definite although it is failed on rounding,
+ *  not on the weights' values. */
+bool eilc_ilc_input_weight_pd(int nu, const double *Wu, double lambda, double *work);
 
 /** Bytes the workspace needs (for the memory check before a run). */
 size_t eilc_ilc_ws_bytes(long n, long m, bool triangular);

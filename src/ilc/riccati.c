@@ -66,6 +66,15 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
     memset(ws, 0, sizeof *ws);
 }
 
+/* max_i |v_i| */
+static double max_abs(const double *v, int n)
+{
+    double m = 0.0;
+    for (int i = 0; i < n; i++)
+        m = fabs(v[i]) > m ? fabs(v[i]) : m;
+    return m;
+}
+
 /* x (1 + eps xi), xi uniform in [-1, 1) from the xorshift64 state *s: a relative change of the
  * size of one rounding error (eps = 2^-52). */
 static inline double perturb(uint64_t *s, double x)
@@ -152,11 +161,23 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                                   "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
                                   "overflowed: an unstable model over a long trial?)",
                                   t);
-        if (eilc_small_chol(nu, g) != EILC_OK)
+        if (eilc_small_chol(nu, g) != EILC_OK) {
+            /* blame Wu + lambda only when it is the cause: R >= Wu + lambda I and B'PB >= 0 in
+             * exact arithmetic, so with Wu + lambda I positive definite g lost its definiteness
+             * to rounding in P (G's block of t is free scratch here) */
+            double *R = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
+            if (!eilc_ilc_input_weight_pd(nu, Wu, lambda, R))
+                return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                                      "Riccati recursion: g = R + B'PB is not positive definite "
+                                      "at t = %ld (Wu + lambda must be > 0)",
+                                      t);
             return eilc_error_set(err, EILC_STATUS_NOT_PD,
                                   "Riccati recursion: g = R + B'PB is not positive definite at "
-                                  "t = %ld (Wu + lambda must be > 0)",
-                                  t);
+                                  "t = %ld although Wu + lambda I is: P_t lost its definiteness "
+                                  "to rounding (|P_t+1|_max = %.3g next to Wu + lambda), as when "
+                                  "the error weights are large next to the input weights",
+                                  t, max_abs(Pn, n * n));
+        }
         /* keep g's factor for solves with H (eilc_riccati_rcond) */
         memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, g,
                sizeof(double) * (size_t)nu * (size_t)nu);

@@ -101,6 +101,12 @@ eilc_status eilc_sym_eigenvalues_work(int n, double *A, double *w, double *work,
                          EILC_STATUS_NOT_CONVERGED);
 }
 
+eilc_status eilc_sym_eigen_work(int n, double *A, double *w, double *work, int lwork)
+{
+    return lapack_status(LAPACKE_dsyev_work(LAPACK_COL_MAJOR, 'V', 'L', n, A, n, w, work, lwork),
+                         EILC_STATUS_NOT_CONVERGED);
+}
+
 eilc_status eilc_sym_sqrt(int n, const double *S, double *F)
 {
     double *w = eilc_alloc((size_t)n);

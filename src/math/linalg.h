@@ -212,6 +212,11 @@ eilc_status eilc_sym_eigenvalues(int n, const double *A, double *w);
  *  holds lwork >= 3 n doubles. */
 eilc_status eilc_sym_eigenvalues_work(int n, double *A, double *w, double *work, int lwork);
 
+/** Eigenvalues (ascending, into w) and eigenvectors (the columns of A, which is overwritten;
+ *  its lower triangle is read) of a symmetric n x n matrix, without allocating: work holds
+ *  lwork >= 3 n doubles. EILC_STATUS_NOT_CONVERGED if LAPACK dsyev fails to converge. */
+eilc_status eilc_sym_eigen_work(int n, double *A, double *w, double *work, int lwork);
+
 /** A factor F (n x n, column-major) with F F' = S for a symmetric positive semidefinite S,
  *  from the eigendecomposition S = V diag(l) V': F = V diag(sqrt(max(l, 0))). Used to draw
  *  correlated noise (covariances may be singular, where Cholesky fails). Setup-time use. */

@@ -86,7 +86,7 @@ SECTION_DEFAULTS = {
     "sampling": {"Ts": 1.0e-3, "N": 1000},
     "reference": {"amplitude": 0.25, "fir_length": 100, "fir_passes": 4},
     "ilc": {"iterations": 100, "Wu": 0.1, "We": 1.0, "lambda": 1.0, "weighting": "covariance",
-            "scale_weights": True, "solver": "lifted",
+            "scale_weights": True, "solver": "lifted", "weight_floor": 0.0,
             # the learning laws and the constrained update (docs/definition.md §13, §14);
             # beta None: required with law gradient; q_filter, constraints None: absent
             "law": "norm_optimal", "kp": 0.0, "kd": 0.0, "lead": 1, "beta": None,
@@ -101,7 +101,7 @@ LAWS = ("norm_optimal", "pd", "gradient")
 _NO, _PD, _GR = LAWS
 LAW_OF_KEY = {
     "Wu": (_NO,), "lambda": (_NO,), "constraints": (_NO,),
-    "weighting": (_NO, _GR), "scale_weights": (_NO, _GR), "We": (_NO, _GR), "solver": (_NO, _GR),
+    "weighting": (_NO, _GR), "scale_weights": (_NO, _GR), "weight_floor": (_NO, _GR), "We": (_NO, _GR), "solver": (_NO, _GR),
     "kp": (_PD,), "kd": (_PD,), "lead": (_PD,), "beta": (_GR,),
     "law": LAWS, "q_filter": LAWS,
 }
@@ -794,6 +794,20 @@ def weights(Sigma_e, case, N, nz):
     S = np.asarray(Sigma_e, dtype=float)
     if S.ndim == 1:
         S = S[:, None, None]
+    phi = float(case["weight_floor"])
+    if phi > 0.0:
+        # docs/definition.md §3.4: every eigenvalue of Sigma_e(t) raised to at least
+        # phi * lambda_max(Sigma_e(0)), Sigma_e(0) included, before the inversion
+        if not np.all(np.isfinite(S)):
+            raise RuntimeError("weight_floor: a Sigma_e(t) is not finite")
+        floor = phi * np.linalg.eigvalsh(S[0])[-1]
+        if not floor > 0.0:
+            raise RuntimeError("weight_floor: lambda_max(Sigma_e(0)) <= 0")
+        floored = []
+        for t in range(N):
+            lam, V = np.linalg.eigh(S[t])
+            floored.append((V * np.maximum(lam, floor)) @ V.T)
+        S = np.array(floored)
     W = np.array([chol_solve(S[t], np.eye(nz)) for t in range(N)])
     if case["scale_weights"]:
         if nz == 1:
@@ -1091,6 +1105,11 @@ def prepare(cfg):
         case["We_matrix"] = weight_matrix(case["We"], nz, "case %r: We" % case["name"])
         if not float(case["lambda"]) >= 0.0:
             raise ConfigError("case %r: lambda must be >= 0" % case["name"])
+        floor = case["weight_floor"]
+        if isinstance(floor, bool) or not isinstance(floor, (int, float)) or \
+                not 0.0 <= float(floor) <= 1.0:
+            raise ConfigError("case %r: weight_floor = %r: a number in [0, 1]"
+                              % (case["name"], floor))
         where = "case %r" % case["name"]
         if case["law"] == _PD:
             case["Kp"] = gain_matrix(case["kp"], nu, nz, where + ": kp")
