@@ -178,10 +178,17 @@ add_test(NAME analyze_laws
 set_tests_properties(analyze_laws PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
 # Every array sized by the plant's real dimensions (issue 24): LTI plants with nu, nz = 1, 8, 9,
-# 32, 64 and mixed sizes through run (both weightings, both solvers, which must agree to 1e-8),
-# analyze, simulate and step (tests/sizes/sizes.sh); label sizes; under tools/test.sh --sanitize
-# a memory error fails it.
-add_test(NAME sizes_lti COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sizes/sizes.sh $<TARGET_FILE:eilc>)
+# 32, 64 and mixed sizes through run (both weightings, both solvers, which must agree to 1e-8;
+# ukf, rts, stationary_kf for nz = 9, 32; pf with a weight floor for 9), analyze, simulate and
+# step, and a plugin of the largest size (tests/plugins/chain.c, nx = nz = nu = 32) with
+# check-model (tests/sizes/sizes.sh); label sizes; under tools/test.sh --sanitize a memory error
+# fails it.
+add_library(chain MODULE ${CMAKE_CURRENT_SOURCE_DIR}/plugins/chain.c)
+target_include_directories(chain PRIVATE ${PROJECT_SOURCE_DIR}/include)
+set_target_properties(chain PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EILC_TEST_PLUGIN_DIR})
+add_dependencies(eilc chain)
+add_test(NAME sizes_lti COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sizes/sizes.sh $<TARGET_FILE:eilc>
+                                ${EILC_TEST_PLUGIN_DIR}/libchain.so)
 set_tests_properties(sizes_lti PROPERTIES LABELS sizes TIMEOUT 600 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 
 # A particle filter's collapsing covariance (issue 24, tests/weights/collapse.sh): both solvers

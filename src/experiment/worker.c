@@ -300,7 +300,7 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
                                   span.at0);
         return eilc_error_set(err, st,
                               "t = %ld: the estimator's covariance of z, %s, is not positive "
-                              "definite, so the weights Sigma_e^-1 are undefined",
+                              "definite, so the weights Sigma_e^-1 are undefined; " WEIGHTS_ADVICE,
                               bad, w->p->est_dims[w->sel].covariance_name);
     }
     const size_t nU = (size_t)w->N * (size_t)w->nz * (size_t)w->nz;

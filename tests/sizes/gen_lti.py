@@ -15,6 +15,21 @@ import numpy as np
 import yaml
 
 
+def common_sections():
+    """The ilc section, one run, and the four cases: covariance and identity weights (We = 2),
+    each by both solvers, scalar Wu."""
+    return {
+        "ilc": {"iterations": 2, "Wu": 0.1, "lambda": 1.0, "We": 2.0, "scale_weights": True},
+        "montecarlo": {"runs": 1, "seed": 7},
+        "cases": [
+            {"name": "cov_lifted", "weighting": "covariance", "solver": "lifted"},
+            {"name": "cov_riccati", "weighting": "covariance", "solver": "riccati"},
+            {"name": "id_lifted", "weighting": "identity", "solver": "lifted"},
+            {"name": "id_riccati", "weighting": "identity", "solver": "riccati"},
+        ],
+    }
+
+
 def main():
     nx, nu, nz, N = (int(a) for a in sys.argv[1:5])
     out = sys.argv[5]
@@ -40,14 +55,7 @@ def main():
         "sampling": {"Ts": 0.01, "N": N},
         "reference": {"amplitude": 1.0, "fir_length": max(1, N // 4), "fir_passes": 2},
         "estimator": {"type": "kf", "P0": [1.0e-2] * nx},
-        "ilc": {"iterations": 2, "Wu": 0.1, "lambda": 1.0, "We": 2.0, "scale_weights": True},
-        "montecarlo": {"runs": 1, "seed": 7},
-        "cases": [
-            {"name": "cov_lifted", "weighting": "covariance", "solver": "lifted"},
-            {"name": "cov_riccati", "weighting": "covariance", "solver": "riccati"},
-            {"name": "id_lifted", "weighting": "identity", "solver": "lifted"},
-            {"name": "id_riccati", "weighting": "identity", "solver": "riccati"},
-        ],
+        **common_sections(),
     }
     with open(out, "w", encoding="utf-8") as f:
         yaml.safe_dump(cfg, f, default_flow_style=None, width=100000)
