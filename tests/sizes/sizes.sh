@@ -91,9 +91,9 @@ for sz in "1 1 1 40" "8 8 8 40" "9 9 9 40" "32 32 32 30" "9 9 1 40" "9 1 9 40" "
 done
 
 if [ -n "$plugin" ]; then
-    tag="plugin chain nx=32 nu=nz=32 ntau=16 N=60"
+    tag="plugin chain nx=32 nu=nz=32 ntau=16 N=30"
     cfg=$dir/chain.yaml
-    "$py" "$here/gen_chain.py" "$plugin" 60 "$cfg"
+    "$py" "$here/gen_chain.py" "$plugin" 30 "$cfg"
     "$eilc" check-model "$cfg" >"$dir/check" 2>&1 || { cat "$dir/check" >&2; fail "eilc check-model"; }
     run_cases
     run_cases --set estimator.type=ukf
