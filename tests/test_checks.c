@@ -245,7 +245,11 @@ static void test_ill_conditioned_through_the_binary(void **state)
     if (rc != 1)
         fail_msg("lifted: exit %d, expected 1: %s", rc, out);
     assert_non_null(strstr(out, "case 'default', run "));
-    assert_non_null(strstr(out, ", iteration 0: the lifted normal equations are too ill-conditioned"));
+    /* the weights named first (issue 24), then the solver's words */
+    assert_non_null(strstr(out, ", iteration 0: the estimator's covariance of z, Sigma_e = Cz "
+                                "P(t|t) Cz', falls to "));
+    assert_non_null(strstr(out, "decades, more than the update can solve in double precision: "
+                                "the lifted normal equations are too ill-conditioned"));
     assert_non_null(strstr(out, "the condition number of H"));
     assert_non_null(strstr(out, "ilc.solver: riccati"));
     rc = tu_run(out, sizeof out, "%s run %s --runs 2 -q --set ilc.solver=riccati -o %s/ric.csv",
@@ -289,6 +293,24 @@ static const char growing_fast_yaml[] =
     "reference: {fir_length: 10}\n"
     "ilc: {iterations: 3, weighting: covariance, scale_weights: true}\n";
 
+/* cfg with the --set arguments sets runs by both solvers (exit 0) to the same rho_1 (1e-9). */
+static void both_solvers_agree(const char *cfg, const char *sets, const char *dir, int tag)
+{
+    char out[16384], path[1024];
+    double rho[2];
+    for (int solver = 0; solver < 2; solver++) {
+        int rc = tu_run(out, sizeof out, "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=%s %s "
+                        "-o %s/a%d%d.csv",
+                        BIN, cfg, solver ? "riccati" : "lifted", sets, dir, tag, solver);
+        if (rc != 0)
+            fail_msg("%s %s, solver %d: exit %d: %s", cfg, sets, solver, rc, out);
+        snprintf(path, sizeof path, "%s/a%d%d.csv", dir, tag, solver);
+        rho[solver] = rho_1(path);
+    }
+    if (!(rho[0] > 0 && rho[0] < 100 && fabs(rho[1] - rho[0]) <= 1e-9 * rho[0]))
+        fail_msg("%s %s: rho_1 %.17g (lifted), %.17g (riccati)", cfg, sets, rho[0], rho[1]);
+}
+
 /* Both solvers refuse what they cannot solve, naming case, run and iteration, with the same
  * advice; and the advice works. */
 static void test_inaccurate_riccati_through_the_binary(void **state)
@@ -303,35 +325,29 @@ static void test_inaccurate_riccati_through_the_binary(void **state)
                         cfgs[c], dir, c);
         if (rc != 1)
             fail_msg("%s, lifted: exit %d, expected 1: %s", cfgs[c], rc, out);
-        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the lifted normal "
-                                    "equations are too ill-conditioned"));
+        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the estimator's "
+                                    "covariance of z, Sigma_e = Cz P(t|t) Cz', falls to "));
+        assert_non_null(strstr(out, "more than the update can solve in double precision: the "
+                                    "lifted normal equations are too ill-conditioned"));
         assert_non_null(strstr(out, EILC_ILL_CONDITIONED_ADVICE));
         rc = tu_run(out, sizeof out,
                     "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=riccati -o %s/r%d.csv", BIN,
                     cfgs[c], dir, c);
         if (rc != 1)
             fail_msg("%s, riccati: exit %d, expected 1: %s", cfgs[c], rc, out);
-        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the Riccati recursion "
-                                    "cannot solve the ILC update accurately"));
+        assert_non_null(strstr(out, "case 'default', run 0, iteration 0: the estimator's "
+                                    "covariance of z, Sigma_e = Cz P(t|t) Cz', falls to "));
+        assert_non_null(strstr(out, "more than the update can solve in double precision: the "
+                                    "Riccati recursion cannot solve the ILC update accurately"));
         assert_non_null(strstr(out, "the condition number of H = T'WT + Wu + lambda I is about"));
         assert_non_null(strstr(out, "use " EILC_ILL_CONDITIONED_ADVICE));
         snprintf(path, sizeof path, "%s/r%d.csv", dir, c);
         assert_true(rho_1(path) == -1); /* no row was written */
-        /* a floor under the estimator's covariance: both solvers accept, the same rho_1 */
-        double rho[2];
-        for (int solver = 0; solver < 2; solver++) {
-            rc = tu_run(out, sizeof out,
-                        "%s run %s --runs 2 --jobs 1 -q --set ilc.solver=%s "
-                        "--set 'estimator.Q=[1e-8, 1e-8]' -o %s/q%d%d.csv",
-                        BIN, cfgs[c], solver ? "riccati" : "lifted", dir, c, solver);
-            if (rc != 0)
-                fail_msg("%s with estimator.Q, solver %d: exit %d: %s", cfgs[c], solver, rc, out);
-            snprintf(path, sizeof path, "%s/q%d%d.csv", dir, c, solver);
-            rho[solver] = rho_1(path);
-        }
-        if (!(rho[0] > 0 && rho[0] < 100 && fabs(rho[1] - rho[0]) <= 1e-9 * rho[0]))
-            fail_msg("%s with estimator.Q: rho_1 %.17g (lifted), %.17g (riccati)", cfgs[c],
-                     rho[0], rho[1]);
+        /* a floor under the estimator's covariance, by process noise in the filter or by
+         * ilc.weight_floor (measured: 3.431 % and 7.788 %, the solvers within 3e-15): both
+         * solvers accept, the same rho_1 */
+        both_solvers_agree(cfgs[c], "--set 'estimator.Q=[1e-8, 1e-8]'", dir, c);
+        both_solvers_agree(cfgs[c], "--set ilc.weight_floor=1e-6", dir, c);
     }
 }
 

@@ -357,12 +357,14 @@ static void blame_weights(const worker *w, int c, eilc_error *err)
     snprintf(solver, sizeof solver, "%s", eilc_error_text(err));
     const eilc_status code = err->code;
     eilc_error_clear(err);
+    /* an ill-conditioned solve's message ends with its advice (EILC_ILL_CONDITIONED_ADVICE) */
     eilc_error_set(err, code,
                    "the estimator's covariance of z, %s, falls to %.3g at t = %ld (%.3g at t = "
                    "0)%s: the weights Sigma_e^-1 span %.0f decades, more than the update can "
-                   "solve in double precision: %s; " WEIGHTS_ADVICE,
+                   "solve in double precision: %s%s",
                    w->p->est_dims[w->sel].covariance_name, span.min, span.t_min, span.at0,
-                   w->nz > 1 ? " in its smallest eigenvalue" : "", span.decades, solver);
+                   w->nz > 1 ? " in its smallest eigenvalue" : "", span.decades, solver,
+                   code == EILC_STATUS_ILL_CONDITIONED ? "" : "; " WEIGHTS_ADVICE);
 }
 
 eilc_status worker_update(worker *w, int c, eilc_error *err)
