@@ -184,6 +184,15 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws)
 #define B_ZERO EILC_JOINT_B_ZERO
 #define C_ZERO EILC_JOINT_C_ZERO
 
+/* max_i |v_i| of lane 0 (the update's own recursion) */
+static double max_abs0(const pair *v, int n)
+{
+    double m = 0.0;
+    for (int i = 0; i < n; i++)
+        m = fabs(v[i][0]) > m ? fabs(v[i][0]) : m;
+    return m;
+}
+
 /* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
  * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
  * Lane 0 is the update; in lane 1 every quantity the recursion carries from one sample to the
@@ -311,13 +320,26 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             for (int i = 0; i < nu * nu; i++)
                 gs[i] = g[i][lane];
             if (eilc_small_chol(nu, gs) != EILC_OK) {
-                if (lane == 0)
+                if (lane == 1) {
+                    bad = true;
+                    continue;
+                }
+                /* blame Wu + lambda only when it is the cause: R >= Wu + lambda I and B'PB >= 0
+                 * in exact arithmetic, so with Wu + lambda I positive definite g lost its
+                 * definiteness to rounding in P (G's block of t is free scratch here) */
+                double *R = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
+                if (!eilc_ilc_input_weight_pd(nu, Wu, lambda, R))
                     return eilc_error_set(err, EILC_STATUS_NOT_PD,
                                           "Riccati recursion: g = R + B'PB is not positive "
                                           "definite at t = %ld (Wu + lambda must be > 0)",
                                           t);
-                bad = true;
-                continue;
+                return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                                      "Riccati recursion: g = R + B'PB is not positive definite "
+                                      "at t = %ld although Wu + lambda I is: P_t lost its "
+                                      "definiteness to rounding (|P_t+1|_max = %.3g next to Wu + "
+                                      "lambda), as when the error weights are large next to the "
+                                      "input weights",
+                                      t, max_abs0(Pn, n * n));
             }
             if (lane == 0)
                 memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, gs,
