@@ -157,6 +157,9 @@ if(CMAKE_DL_LIBS)
   string(APPEND EILC_PC_LIBS " -l${CMAKE_DL_LIBS}")
 endif()
 string(APPEND EILC_PC_LIBS " -pthread -lm")
+if(EILC_SANITIZE) # a library built with the sanitizers needs their runtimes in the program
+  string(APPEND EILC_PC_LIBS " -fsanitize=address,undefined")
+endif()
 configure_file(${PROJECT_SOURCE_DIR}/eilc.pc.in ${CMAKE_BINARY_DIR}/eilc.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/eilc.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
