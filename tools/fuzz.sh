@@ -20,7 +20,7 @@
 #                the example plugins and variants of tests/plugins/oscillator.c built with cc
 #                and clang, with DT_HASH, DT_RELR, without RELRO or section headers, then cut
 #                short and with their class and machine patched
-# CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 20).
+# CI runs a smoke run of every target (.ci/run: tools/fuzz.sh 10).
 #
 # Builds build-fuzz/fuzz_TARGET from the library (src/*/*.c but the command line, compiled once
 # into build-fuzz/obj and again only when a source or header changes) and tests/fuzz/fuzz_common.c;
