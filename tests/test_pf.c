@@ -496,8 +496,10 @@ static void test_particles_memory_check(void **state)
     const char *ov2[] = {"estimator.type=pf", "estimator.particles=2000000"};
     assert_int_equal(load(ov1, 2, &a, msg, sizeof msg), EILC_OK);
     assert_int_equal(load(ov2, 2, &b, msg, sizeof msg), EILC_OK);
-    /* per particle: X and X' (2 nx doubles), log w, w, work (3 doubles), two indices */
-    const size_t per = 2 * 4 * sizeof(double) + 3 * sizeof(double) + 2 * sizeof(long);
+    /* per particle: X and X' (2 nx doubles), log w, w, work (3 doubles), its normals
+     * (max(nx, nw) = 4 doubles), h (ny = 2 doubles), two indices */
+    const size_t per = 2 * 4 * sizeof(double) + 3 * sizeof(double) + 4 * sizeof(double) +
+                       2 * sizeof(double) + 2 * sizeof(long);
     assert_int_equal(eilc_experiment_worker_bytes(&b) - eilc_experiment_worker_bytes(&a),
                      (2000000 - 1000) * per);
     eilc_error err = EILC_ERROR_INIT;

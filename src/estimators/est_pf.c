@@ -29,14 +29,19 @@ typedef struct {
     double *logw, *w, *work;
     double *L0, *Lr, *GLq; /* chol P0, chol R, G times the factor of Q (nx x nw) */
     double *mean, *P, *xi, *xo, *yi, *n;
-    double *Y; /* ny x Np: h of every particle, with the model's h_batch */
+    double *Y;   /* ny x Np: h of every particle */
+    double *tri; /* nx (nx + 1) / 2: the covariance's sums when nx > PF_LOCAL */
     long *idx, *counts;
     double *block;
     double ess_sum;
     long steps, resamplings;
 } pf;
 
-enum { PF_NPARTS = 15 };
+enum { PF_NPARTS = 16 };
+
+/* Dimensions up to PF_LOCAL keep their per-particle scratch on the stack (in registers when
+ * they are compile-time constants); larger ones use the filter's own arrays. */
+enum { PF_LOCAL = 8 };
 
 /* The particle filter's own keys (est_pf.h). */
 static const eilc_pf_settings *own_keys(const eilc_est_settings *s)
@@ -50,7 +55,7 @@ static void part_sizes(const eilc_est_settings *s, size_t sizes[PF_NPARTS])
     const size_t nx = (size_t)m->nx, ny = (size_t)m->ny, nw = (size_t)m->nw;
     const size_t np = (size_t)own_keys(s)->particles, big = nx > nw ? nx : nw;
     const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,   nx * nw,
-                                 nx,      nx * nx, nx, nx, ny, big, m->h_batch ? ny * np : 0};
+                                 nx,      nx * nx, nx, nx, ny, big * np, ny * np, nx * (nx + 1) / 2};
     memcpy(sizes, v, sizeof v);
 }
 
@@ -113,7 +118,7 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     part_sizes(s, sizes);
     double **const parts[PF_NPARTS] = {&p->X,  &p->Xn,  &p->logw, &p->w,  &p->work,
                                        &p->L0, &p->Lr,  &p->GLq,  &p->mean, &p->P,
-                                       &p->xi, &p->xo,  &p->yi,   &p->n,  &p->Y};
+                                       &p->xi, &p->xo,  &p->yi,   &p->n,  &p->Y, &p->tri};
     p->np = own_keys(s)->particles;
     p->block = eilc_alloc_parts(PF_NPARTS, sizes, parts);
     p->idx = malloc(2 * sizeof(long) * (size_t)p->np);
@@ -168,29 +173,83 @@ static void pf_reset(void *st, eilc_rng *g)
 
 /* The per-sample bodies take the dimensions as arguments and are inlined into dispatchers, so
  * that the common sizes (the joint: nx = 4, ny = 2, nw = 1; the 2-state benchmark: 2, 2, 2)
- * compile to unrolled loops; the operations and their order are the same for every size. */
+ * compile to unrolled loops; the operations and their order are the same for every size. Each
+ * sum over the particles runs in the order of the particles (docs/definition.md §8); sums that
+ * are independent of each other share one pass (one chain each), so that they overlap. */
 
-/* x_hat = sum w_i x_i, P = sum w_i (x_i - x_hat)(x_i - x_hat)' (two passes) */
-EILC_SMALL_INLINE void moments(pf *p, const int nx)
+/* x_hat = sum_i w_i x_i and P = sum_i w_i (x_i - x_hat)(x_i - x_hat)' (two passes; the upper
+ * triangle, mirrored), each sum in its own chain over i ascending. For an even nx <= PF_LOCAL
+ * the chains of components 2c and 2c + 1 are the two lanes of a pair (the same operations,
+ * rounded the same); P's row a holds the chains (a, b) for b from 2 floor(a/2) on, the lane of
+ * b = a - 1 (a odd) computed and unused. */
+EILC_SMALL_INLINE void moments_pairs(pf *p, const int nx)
 {
     const size_t np = (size_t)p->np;
-    const double *w = p->w;
-    for (int j = 0; j < nx; j++) {
-        const double *xj = p->X + (size_t)j * np;
-        double v = 0.0;
-        for (size_t i = 0; i < np; i++)
-            v += w[i] * xj[i];
-        p->mean[j] = v;
+    const double *w = p->w, *X = p->X;
+    const int nh = nx / 2;
+    eilc_pair m[PF_LOCAL / 2], acc[PF_LOCAL * PF_LOCAL / 2];
+    for (int c = 0; c < nh; c++)
+        m[c] = (eilc_pair){0.0, 0.0};
+    for (size_t i = 0; i < np; i++) {
+        const eilc_pair wi = {w[i], w[i]};
+        for (int c = 0; c < nh; c++) {
+            const eilc_pair xc = {X[(size_t)(2 * c) * np + i], X[(size_t)(2 * c + 1) * np + i]};
+            m[c] += wi * xc;
+        }
+    }
+    for (int c = 0; c < nh; c++) {
+        p->mean[2 * c] = m[c][0];
+        p->mean[2 * c + 1] = m[c][1];
+    }
+    for (int k = 0; k < nx * nh; k++)
+        acc[k] = (eilc_pair){0.0, 0.0};
+    for (size_t i = 0; i < np; i++) {
+        const eilc_pair wi = {w[i], w[i]};
+        eilc_pair d[PF_LOCAL / 2], wd[PF_LOCAL / 2];
+        for (int c = 0; c < nh; c++) {
+            const eilc_pair xc = {X[(size_t)(2 * c) * np + i], X[(size_t)(2 * c + 1) * np + i]};
+            d[c] = xc - m[c];
+            wd[c] = wi * d[c];
+        }
+        for (int a = 0; a < nx; a++) {
+            const double wda = wd[a / 2][a % 2];
+            const eilc_pair s = {wda, wda};
+            for (int c = a / 2; c < nh; c++)
+                acc[a * nh + c] += s * d[c];
+        }
     }
     for (int a = 0; a < nx; a++)
-        for (int b = a; b < nx; b++) {
-            const double *xa = p->X + (size_t)a * np, *xb = p->X + (size_t)b * np;
-            const double ma = p->mean[a], mb = p->mean[b];
-            double v = 0.0;
-            for (size_t i = 0; i < np; i++)
-                v += w[i] * (xa[i] - ma) * (xb[i] - mb);
-            EILC_AT(p->P, nx, a, b) = EILC_AT(p->P, nx, b, a) = v;
-        }
+        for (int b = a; b < nx; b++)
+            EILC_AT(p->P, nx, a, b) = EILC_AT(p->P, nx, b, a) = acc[a * nh + b / 2][b % 2];
+}
+
+/* The same sums for any nx, one scalar chain each (scratch in the filter's arrays). */
+static void moments_any(pf *p)
+{
+    const int nx = p->nx;
+    const size_t np = (size_t)p->np;
+    const double *w = p->w, *X = p->X, *mu = p->mean;
+    double *acc = p->tri, *d = p->xi;
+    for (int j = 0; j < nx; j++)
+        p->mean[j] = 0.0;
+    for (size_t i = 0; i < np; i++)
+        for (int j = 0; j < nx; j++)
+            p->mean[j] += w[i] * X[(size_t)j * np + i];
+    const int nt = nx * (nx + 1) / 2;
+    for (int k = 0; k < nt; k++)
+        acc[k] = 0.0;
+    for (size_t i = 0; i < np; i++) {
+        for (int a = 0; a < nx; a++)
+            d[a] = X[(size_t)a * np + i] - mu[a];
+        int k = 0;
+        for (int a = 0; a < nx; a++)
+            for (int b = a; b < nx; b++)
+                acc[k++] += w[i] * d[a] * d[b];
+    }
+    int k = 0;
+    for (int a = 0; a < nx; a++)
+        for (int b = a; b < nx; b++, k++)
+            EILC_AT(p->P, nx, a, b) = EILC_AT(p->P, nx, b, a) = acc[k];
 }
 
 static void resample(pf *p)
@@ -215,43 +274,61 @@ static void resample(pf *p)
     p->resamplings++;
 }
 
+/* log w_i += -1/2 |Lr^-1 (y - h_i)|^2 for h_i = h(x_i) at Y[a np + i] (forward substitution, the
+ * whitened residual a_r reused by the later rows); a non-finite result is a zero weight */
+EILC_SMALL_INLINE void log_likelihoods(pf *p, const double *y, const double *Y, const int ny)
+{
+    const size_t np = (size_t)p->np;
+    const double *Lr = p->Lr;
+    double *logw = p->logw, al[PF_LOCAL];
+    for (size_t i = 0; i < np; i++) {
+        double *a = ny <= PF_LOCAL ? al : p->yi, q = 0.0;
+        for (int r = 0; r < ny; r++) {
+            double v = y[r] - Y[(size_t)r * np + i];
+            for (int k = 0; k < r; k++)
+                v -= EILC_AT(Lr, ny, r, k) * a[k];
+            v /= EILC_AT(Lr, ny, r, r);
+            a[r] = v;
+            q += v * v;
+        }
+        const double lw = logw[i] - 0.5 * q;
+        logw[i] = isfinite(lw) ? lw : -INFINITY;
+    }
+}
+
+/* max_i log w_i in four interleaved lanes (no NaN: the order does not matter) */
+static double max_logw(const double *logw, size_t np)
+{
+    double m[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+    size_t i = 0;
+    for (; i + 4 <= np; i += 4)
+        for (int l = 0; l < 4; l++)
+            m[l] = logw[i + (size_t)l] > m[l] ? logw[i + (size_t)l] : m[l];
+    for (; i < np; i++)
+        m[0] = logw[i] > m[0] ? logw[i] : m[0];
+    const double a = m[0] > m[1] ? m[0] : m[1], b = m[2] > m[3] ? m[2] : m[3];
+    return a > b ? a : b;
+}
+
 EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
                                       const int nx, const int ny)
 {
     const eilc_model *m = &p->s->model;
     const size_t np = (size_t)p->np;
-    const double *Lr = p->Lr;
 
-    /* log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2; a non-finite one is a zero weight. h of all
-     * particles at once when the model has a batch form (the same values) */
-    double lmax = -INFINITY;
+    /* h of every particle into Y: the model's batch form, or one call per particle */
     if (m->h_batch)
         m->h_batch(m->ctx, p->np, p->X, np, smp->in, p->Y);
-    for (size_t i = 0; i < np; i++) {
-        if (m->h_batch)
-            for (int a = 0; a < ny; a++)
-                p->yi[a] = p->Y[(size_t)a * np + i];
-        else {
+    else
+        for (size_t i = 0; i < np; i++) {
             for (int j = 0; j < nx; j++)
                 p->xi[j] = p->X[(size_t)j * np + i];
             m->h(m->ctx, p->xi, smp->in, p->yi);
+            for (int a = 0; a < ny; a++)
+                p->Y[(size_t)a * np + i] = p->yi[a];
         }
-        double q = 0.0;
-        for (int a = 0; a < ny; a++) {
-            double v = smp->y[a] - p->yi[a];
-            for (int k = 0; k < a; k++)
-                v -= EILC_AT(Lr, ny, a, k) * p->yi[k];
-            v /= EILC_AT(Lr, ny, a, a);
-            p->yi[a] = v; /* the whitened residual, reused by the later rows */
-            q += v * v;
-        }
-        double lw = p->logw[i] - 0.5 * q;
-        if (!(lw > -INFINITY) || !isfinite(lw))
-            lw = -INFINITY;
-        p->logw[i] = lw;
-        if (lw > lmax)
-            lmax = lw;
-    }
+    log_likelihoods(p, smp->y, p->Y, ny);
+    const double lmax = max_logw(p->logw, np);
     if (!(lmax > -INFINITY))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: every particle's weight is zero or not finite (the "
@@ -277,7 +354,10 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     p->steps++;
     if (ess < p->threshold)
         resample(p);
-    moments(p, nx);
+    if (nx % 2 == 0 && nx <= PF_LOCAL)
+        moments_pairs(p, nx);
+    else
+        moments_any(p);
     if (!eilc_all_finite(p->mean, nx) || !eilc_all_finite(p->P, nx * nx))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: the particle filter's estimate is not finite", t);
@@ -298,26 +378,31 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
 {
     const eilc_model *m = &p->s->model;
     const size_t np = (size_t)p->np;
-    /* f of all particles at once into Xn when the model has a batch form (the same values;
-     * the normals are then drawn in the same order, particle by particle) */
+    /* f of every particle into Xn: the model's batch form, or one call per particle */
     if (m->f_batch)
         m->f_batch(m->ctx, p->np, p->X, np, in, p->Xn);
-    for (size_t i = 0; i < np; i++) {
-        if (m->f_batch)
-            for (int j = 0; j < nx; j++)
-                p->xo[j] = p->Xn[(size_t)j * np + i];
-        else {
+    else
+        for (size_t i = 0; i < np; i++) {
             for (int j = 0; j < nx; j++)
                 p->xi[j] = p->X[(size_t)j * np + i];
             m->f(m->ctx, p->xi, in, p->xo);
+            for (int j = 0; j < nx; j++)
+                p->Xn[(size_t)j * np + i] = p->xo[j];
         }
+    /* the nw normals of particle 0, then of particle 1, ...: normal a of particle i at
+     * n[a np + i]; then x_i = f(x_i) + GLq n_i */
+    double *n = p->n;
+    for (size_t i = 0; i < np; i++)
         for (int a = 0; a < nw; a++)
-            p->n[a] = eilc_rng_normal(p->g);
-        for (int j = 0; j < nx; j++) {
-            double v = p->xo[j];
+            n[(size_t)a * np + i] = eilc_rng_normal(p->g);
+    for (int j = 0; j < nx; j++) {
+        const double *xo = p->Xn + (size_t)j * np;
+        double *x = p->X + (size_t)j * np;
+        for (size_t i = 0; i < np; i++) {
+            double v = xo[i];
             for (int a = 0; a < nw; a++)
-                v += EILC_AT(p->GLq, nx, j, a) * p->n[a];
-            p->X[(size_t)j * np + i] = v;
+                v += EILC_AT(p->GLq, nx, j, a) * n[(size_t)a * np + i];
+            x[i] = v;
         }
     }
 }

@@ -159,17 +159,49 @@ static void joint_h_jac(const void *ctx, const double *x, const double *in, doub
 }
 
 /* f and h over a particle set (structure of arrays): the same expressions per state as
- * eilc_joint_step and eilc_joint_meas, without a call per state */
+ * eilc_joint_step and eilc_joint_meas, without a call per state. f in two passes: the friction
+ * F(qm') of every state (the library's cosh and tanh) into Xn's last row, then the Euler step
+ * of every state, a loop of arithmetic alone that the compiler vectorises. */
+/* The Euler step of np states by rows (x0 .. x3 in, n0 .. n3 out; n3 holds the friction on
+ * entry): rows that do not overlap, so the loop vectorises. */
+static void euler_rows(const eilc_joint *m, size_t np, double tau, const double *restrict x0,
+                       const double *restrict x1, const double *restrict x2,
+                       const double *restrict x3, double *restrict n0, double *restrict n1,
+                       double *restrict n2, double *restrict n3)
+{
+    const eilc_joint mc = *m; /* a copy the stores cannot alias */
+    for (size_t i = 0; i < np; i++) {
+        const double x[4] = {x0[i], x1[i], x2[i], x3[i]};
+        double xn[4];
+        step_with(&mc, x, tau, n3[i], xn);
+        n0[i] = xn[0];
+        n1[i] = xn[1];
+        n2[i] = xn[2];
+        n3[i] = xn[3];
+    }
+}
+
 static void joint_f_batch(const void *ctx, long np, const double *X, size_t ld, const double *in,
                           double *Xn)
 {
     const eilc_joint *m = ctx;
-    for (size_t i = 0; i < (size_t)np; i++) {
-        const double x[4] = {X[i], X[ld + i], X[2 * ld + i], X[3 * ld + i]};
-        double xn[4];
-        step_with(m, x, in[0], eilc_joint_friction(&m->p, x[3], NULL), xn);
-        for (int k = 0; k < 4; k++)
-            Xn[(size_t)k * ld + i] = xn[k];
+    for (size_t i = 0; i < (size_t)np; i++)
+        Xn[3 * ld + i] = eilc_joint_friction(&m->p, X[3 * ld + i], NULL);
+    euler_rows(m, (size_t)np, in[0], X, X + ld, X + 2 * ld, X + 3 * ld, Xn, Xn + ld, Xn + 2 * ld,
+               Xn + 3 * ld);
+}
+
+/* The measurements of np states by rows (x0 .. x3 in, y0 and y1 out), vectorised. */
+static void meas_rows(const eilc_joint_params *par, size_t np, const double *restrict x0,
+                      const double *restrict x1, const double *restrict x2,
+                      const double *restrict x3, double *restrict y0, double *restrict y1)
+{
+    const eilc_joint_params p = *par;
+    const double lever = p.arm_length / p.gear_ratio;
+    for (size_t i = 0; i < np; i++) {
+        const double x[4] = {x0[i], x1[i], x2[i], x3[i]};
+        y0[i] = x[1];
+        y1[i] = lever * coupling_torque(&p, x) / p.Ja;
     }
 }
 
@@ -177,13 +209,8 @@ static void joint_h_batch(const void *ctx, long np, const double *X, size_t ld, 
                           double *Y)
 {
     (void)in;
-    const eilc_joint_params *p = &((const eilc_joint *)ctx)->p;
-    const double lever = p->arm_length / p->gear_ratio;
-    for (size_t i = 0; i < (size_t)np; i++) {
-        const double x[4] = {X[i], X[ld + i], X[2 * ld + i], X[3 * ld + i]};
-        Y[i] = x[1];
-        Y[ld + i] = lever * coupling_torque(p, x) / p->Ja;
-    }
+    meas_rows(&((const eilc_joint *)ctx)->p, (size_t)np, X, X + ld, X + 2 * ld, X + 3 * ld, Y,
+              Y + ld);
 }
 
 static void joint_h(const void *ctx, const double *x, const double *in, double *y)
