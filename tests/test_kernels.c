@@ -3,7 +3,8 @@
  * Riccati update (the guard's lane beside the update, the joint loop's zeros left out) are
  * compared with a plain transcription of their definitions here — the general small kernels
  * of linalg.h in the documented order, each function of the model called on its own, no lane,
- * no pattern — by memcmp: no tolerance. */
+ * no pattern — by memcmp: no tolerance; and the models' batch forms (the particle filter's f
+ * and h of a whole particle set) with f and h of each state. */
 #include "testutil.h"
 
 #include <math.h>
@@ -15,6 +16,7 @@
 #include "math/linalg.h"
 #include "plants/joint/closedloop.h"
 #include "plants/joint/joint.h"
+#include "plants/lti/lti.h"
 
 static const eilc_joint_params params = {.Jm = 5.0e-3,
                                          .Ja = 0.042,
@@ -263,12 +265,65 @@ static void test_riccati_general_bitwise(void **state)
     eilc_free(A);
 }
 
+/* A model's f_batch and h_batch (the particle filter's) against f and h of each state on its
+ * own, bit for bit; np odd so that the vector loops' remainders run too. */
+static void batch_bitwise(const eilc_model *m, const double *in, double spread)
+{
+    enum { NP = 37 };
+    const size_t nx = (size_t)m->nx, ny = (size_t)m->ny;
+    double *X = eilc_alloc(nx * NP), *Xn = eilc_alloc(nx * NP), *Y = eilc_alloc(ny * NP);
+    double x[16], xn[16], y[16];
+    eilc_rng g;
+    eilc_rng_stream(&g, 9, 1, 2);
+    for (size_t i = 0; i < nx * NP; i++)
+        X[i] = spread * eilc_rng_normal(&g);
+    m->f_batch(m->ctx, NP, X, NP, in, Xn);
+    m->h_batch(m->ctx, NP, X, NP, in, Y);
+    for (size_t k = 0; k < NP; k++) {
+        for (size_t j = 0; j < nx; j++)
+            x[j] = X[j * NP + k];
+        m->f(m->ctx, x, in, xn);
+        m->h(m->ctx, x, in, y);
+        for (size_t j = 0; j < nx; j++)
+            assert_memory_equal(&xn[j], &Xn[j * NP + k], sizeof(double));
+        for (size_t j = 0; j < ny; j++)
+            assert_memory_equal(&y[j], &Y[j * NP + k], sizeof(double));
+    }
+    eilc_free(X);
+    eilc_free(Xn);
+    eilc_free(Y);
+}
+
+static void test_model_batch_bitwise(void **state)
+{
+    (void)state;
+    eilc_joint joint;
+    eilc_joint_init(&joint, &params, 1e-3);
+    const eilc_model mj = eilc_joint_model(&joint);
+    const double tau = 0.37;
+    batch_bitwise(&mj, &tau, 0.05); /* qm' of 0.05 rad/s: the friction's steep region */
+    batch_bitwise(&mj, &tau, 3.0);
+    /* 3 states, nu = 2, nz = 1, ny = 2, every matrix full (feedthrough included) */
+    static double A[9] = {0.9, 0.1, -0.2, 0.05, 0.8, 0.3, -0.1, 0.2, 0.7};
+    static double Bu[6] = {1, 0.5, -0.3, 0.2, -1, 0.4}, Br[3] = {0.1, -0.2, 0.3};
+    static double G[3] = {1, 0, 0.5}, Cy[6] = {1, 0.2, -0.4, 1.1, 0.3, -0.7};
+    static double Dyu[4] = {0.1, -0.2, 0.3, 0.05}, Dyr[2] = {-0.6, 0.25};
+    static double Cz[3] = {1, 0, 0}, Dzu[2] = {0, 0}, Dzr[1] = {0};
+    const eilc_lti_matrices lm = {.nx = 3, .nu = 2, .ny = 2, .nz = 1, .nw = 1, .A = A,
+                                  .Bu = Bu, .Br = Br, .G = G, .Cy = Cy, .Dyu = Dyu,
+                                  .Dyr = Dyr, .Cz = Cz, .Dzu = Dzu, .Dzr = Dzr};
+    const eilc_model ml = eilc_lti_model(&lm);
+    const double in[3] = {0.7, -1.3, 0.45};
+    batch_bitwise(&ml, in, 2.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ekf_joint_bitwise),
         cmocka_unit_test(test_riccati_joint_bitwise),
         cmocka_unit_test(test_riccati_general_bitwise),
+        cmocka_unit_test(test_model_batch_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

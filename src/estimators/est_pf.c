@@ -149,6 +149,13 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     return EILC_OK;
 }
 
+/* n normals of g into out, in order */
+static void normals(eilc_rng *g, double *out, long n)
+{
+    for (long k = 0; k < n; k++)
+        out[k] = eilc_rng_normal(g);
+}
+
 static void pf_reset(void *st, eilc_rng *g)
 {
     pf *p = st;
@@ -156,13 +163,15 @@ static void pf_reset(void *st, eilc_rng *g)
     const long np = p->np;
     const double *x0 = p->s->x0, *L0 = p->L0;
     p->g = g;
+    /* the nx normals of particle 0, then of particle 1, ...: normal k of particle i at
+     * n[i nx + k] */
+    normals(g, p->n, np * nx);
     for (long i = 0; i < np; i++) {
-        for (int j = 0; j < nx; j++)
-            p->n[j] = eilc_rng_normal(g);
+        const double *n = p->n + (size_t)i * (size_t)nx;
         for (int j = 0; j < nx; j++) {
             double v = x0[j];
             for (int k = 0; k <= j; k++)
-                v += EILC_AT(L0, nx, j, k) * p->n[k];
+                v += EILC_AT(L0, nx, j, k) * n[k];
             p->X[(size_t)j * (size_t)np + (size_t)i] = v;
         }
         p->logw[i] = 0.0;
@@ -181,26 +190,61 @@ static void pf_reset(void *st, eilc_rng *g)
  * triangle, mirrored), each sum in its own chain over i ascending. For an even nx <= PF_LOCAL
  * the chains of components 2c and 2c + 1 are the two lanes of a pair (the same operations,
  * rounded the same); P's row a holds the chains (a, b) for b from 2 floor(a/2) on, the lane of
- * b = a - 1 (a odd) computed and unused. */
-EILC_SMALL_INLINE void moments_pairs(pf *p, const int nx)
+ * b = a - 1 (a odd) computed and unused. x_hat comes from normalise's pass unless the particles
+ * were resampled since (mean_done = 0). */
+/* w_i <- w_i (1/s), log w_i <- log w_i - lsum; returns sum_i w_i^2. With the means' chains
+ * (nx even, <= PF_LOCAL) also x_hat from the normalised weights, in the same pass. */
+EILC_SMALL_INLINE double normalise(pf *p, double inv, double lsum, const int nx, int with_mean)
 {
     const size_t np = (size_t)p->np;
-    const double *w = p->w, *X = p->X;
-    const int nh = nx / 2;
-    eilc_pair m[PF_LOCAL / 2], acc[PF_LOCAL * PF_LOCAL / 2];
+    const double *X = p->X;
+    double *w = p->w, *logw = p->logw, s2 = 0.0;
+    const int nh = with_mean ? nx / 2 : 0;
+    eilc_pair m[PF_LOCAL / 2];
     for (int c = 0; c < nh; c++)
         m[c] = (eilc_pair){0.0, 0.0};
     for (size_t i = 0; i < np; i++) {
-        const eilc_pair wi = {w[i], w[i]};
+        const double wi = w[i] * inv;
+        w[i] = wi;
+        logw[i] -= lsum;
+        s2 += wi * wi;
+        const eilc_pair wv = {wi, wi};
         for (int c = 0; c < nh; c++) {
             const eilc_pair xc = {X[(size_t)(2 * c) * np + i], X[(size_t)(2 * c + 1) * np + i]};
-            m[c] += wi * xc;
+            m[c] += wv * xc;
         }
     }
     for (int c = 0; c < nh; c++) {
         p->mean[2 * c] = m[c][0];
         p->mean[2 * c + 1] = m[c][1];
     }
+    return s2;
+}
+
+EILC_SMALL_INLINE void moments_pairs(pf *p, const int nx, int mean_done)
+{
+    const size_t np = (size_t)p->np;
+    const double *w = p->w, *X = p->X;
+    const int nh = nx / 2;
+    eilc_pair m[PF_LOCAL / 2], acc[PF_LOCAL * PF_LOCAL / 2];
+    if (!mean_done) {
+        for (int c = 0; c < nh; c++)
+            m[c] = (eilc_pair){0.0, 0.0};
+        for (size_t i = 0; i < np; i++) {
+            const eilc_pair wi = {w[i], w[i]};
+            for (int c = 0; c < nh; c++) {
+                const eilc_pair xc = {X[(size_t)(2 * c) * np + i],
+                                      X[(size_t)(2 * c + 1) * np + i]};
+                m[c] += wi * xc;
+            }
+        }
+        for (int c = 0; c < nh; c++) {
+            p->mean[2 * c] = m[c][0];
+            p->mean[2 * c + 1] = m[c][1];
+        }
+    }
+    for (int c = 0; c < nh; c++)
+        m[c] = (eilc_pair){p->mean[2 * c], p->mean[2 * c + 1]};
     for (int k = 0; k < nx * nh; k++)
         acc[k] = (eilc_pair){0.0, 0.0};
     for (size_t i = 0; i < np; i++) {
@@ -343,19 +387,17 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
         sum += p->w[i];
     }
     const double lsum = lmax + log(sum), inv = 1.0 / sum;
-    double s2 = 0.0;
-    for (size_t i = 0; i < np; i++) {
-        p->w[i] *= inv;
-        p->logw[i] -= lsum;
-        s2 += p->w[i] * p->w[i];
-    }
-    const double ess = 1.0 / s2;
+    const int pairs = nx % 2 == 0 && nx <= PF_LOCAL;
+    const double ess = 1.0 / normalise(p, inv, lsum, nx, pairs);
     p->ess_sum += ess;
     p->steps++;
-    if (ess < p->threshold)
+    int mean_done = pairs;
+    if (ess < p->threshold) {
         resample(p);
-    if (nx % 2 == 0 && nx <= PF_LOCAL)
-        moments_pairs(p, nx);
+        mean_done = 0;
+    }
+    if (pairs)
+        moments_pairs(p, nx, mean_done);
     else
         moments_any(p);
     if (!eilc_all_finite(p->mean, nx) || !eilc_all_finite(p->P, nx * nx))
@@ -390,18 +432,16 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
                 p->Xn[(size_t)j * np + i] = p->xo[j];
         }
     /* the nw normals of particle 0, then of particle 1, ...: normal a of particle i at
-     * n[a np + i]; then x_i = f(x_i) + GLq n_i */
-    double *n = p->n;
-    for (size_t i = 0; i < np; i++)
-        for (int a = 0; a < nw; a++)
-            n[(size_t)a * np + i] = eilc_rng_normal(p->g);
+     * n[i nw + a]; then x_i = f(x_i) + GLq n_i */
+    const double *n = p->n;
+    normals(p->g, p->n, p->np * nw);
     for (int j = 0; j < nx; j++) {
         const double *xo = p->Xn + (size_t)j * np;
         double *x = p->X + (size_t)j * np;
         for (size_t i = 0; i < np; i++) {
             double v = xo[i];
             for (int a = 0; a < nw; a++)
-                v += EILC_AT(p->GLq, nx, j, a) * n[(size_t)a * np + i];
+                v += EILC_AT(p->GLq, nx, j, a) * n[i * (size_t)nw + (size_t)a];
             x[i] = v;
         }
     }

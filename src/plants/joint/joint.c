@@ -18,19 +18,28 @@ double eilc_joint_tangent_stiffness(const eilc_joint_params *p, double delta)
     return p->k1 + 3.0 * p->k3 * delta * delta;
 }
 
+/* F(v) = fv v + fc (mu_k + (1 - mu_k)/cosh(beta v)) tanh(alpha v) from ch = cosh(beta v) and
+ * th = tanh(alpha v); level = mu_k + (1 - mu_k)/ch */
+static double friction_from(const eilc_joint_params *p, double v, double ch, double th,
+                            double *level)
+{
+    *level = p->mu_k + (1.0 - p->mu_k) / ch;
+    return p->fv * v + p->fc * *level * th;
+}
+
 double eilc_joint_friction(const eilc_joint_params *p, double v, double *dF_dv)
 {
-    /* F(v) = fv v + fc (mu_k + (1 - mu_k)/cosh(beta v)) tanh(alpha v) */
     double ch = cosh(p->beta * v);
     double th = tanh(p->alpha * v);
-    double level = p->mu_k + (1.0 - p->mu_k) / ch;
+    double level;
+    const double F = friction_from(p, v, ch, th, &level);
     if (dF_dv) {
         /* d/dv [1/cosh(beta v)] = -beta tanh(beta v)/cosh(beta v); d/dv tanh(alpha v) = alpha (1 -
          * tanh^2) */
         double dlevel = -(1.0 - p->mu_k) * p->beta * tanh(p->beta * v) / ch;
         *dF_dv = p->fv + p->fc * (dlevel * th + level * p->alpha * (1.0 - th * th));
     }
-    return p->fv * v + p->fc * level * th;
+    return F;
 }
 
 /* Spring + damper torque tau_s + tau_d on the arm. */
@@ -159,11 +168,11 @@ static void joint_h_jac(const void *ctx, const double *x, const double *in, doub
 }
 
 /* f and h over a particle set (structure of arrays): the same expressions per state as
- * eilc_joint_step and eilc_joint_meas, without a call per state. f in two passes: the friction
- * F(qm') of every state (the library's cosh and tanh) into Xn's last row, then the Euler step
- * of every state, a loop of arithmetic alone that the compiler vectorises. */
-/* The Euler step of np states by rows (x0 .. x3 in, n0 .. n3 out; n3 holds the friction on
- * entry): rows that do not overlap, so the loop vectorises. */
+ * eilc_joint_step and eilc_joint_meas, without a call per state. f in two passes: the library's
+ * cosh and tanh of every state's friction into Xn's last two rows, then the friction and the
+ * Euler step of every state, a loop of arithmetic alone that the compiler vectorises. */
+/* The Euler step of np states by rows (x0 .. x3 in, n0 .. n3 out; n2 and n3 hold cosh(beta qm')
+ * and tanh(alpha qm') on entry): rows that do not overlap, so the loop vectorises. */
 static void euler_rows(const eilc_joint *m, size_t np, double tau, const double *restrict x0,
                        const double *restrict x1, const double *restrict x2,
                        const double *restrict x3, double *restrict n0, double *restrict n1,
@@ -172,8 +181,8 @@ static void euler_rows(const eilc_joint *m, size_t np, double tau, const double 
     const eilc_joint mc = *m; /* a copy the stores cannot alias */
     for (size_t i = 0; i < np; i++) {
         const double x[4] = {x0[i], x1[i], x2[i], x3[i]};
-        double xn[4];
-        step_with(&mc, x, tau, n3[i], xn);
+        double xn[4], level;
+        step_with(&mc, x, tau, friction_from(&mc.p, x[3], n2[i], n3[i], &level), xn);
         n0[i] = xn[0];
         n1[i] = xn[1];
         n2[i] = xn[2];
@@ -185,8 +194,11 @@ static void joint_f_batch(const void *ctx, long np, const double *X, size_t ld, 
                           double *Xn)
 {
     const eilc_joint *m = ctx;
-    for (size_t i = 0; i < (size_t)np; i++)
-        Xn[3 * ld + i] = eilc_joint_friction(&m->p, X[3 * ld + i], NULL);
+    for (size_t i = 0; i < (size_t)np; i++) {
+        const double v = X[3 * ld + i];
+        Xn[2 * ld + i] = cosh(m->p.beta * v);
+        Xn[3 * ld + i] = tanh(m->p.alpha * v);
+    }
     euler_rows(m, (size_t)np, in[0], X, X + ld, X + 2 * ld, X + 3 * ld, Xn, Xn + ld, Xn + 2 * ld,
                Xn + 3 * ld);
 }
