@@ -1,7 +1,8 @@
-/* xoshiro256** streams keyed by (seed, run, iteration), Box-Muller normals (rng.h). */
+/* xoshiro256** streams keyed by (seed, run, iteration), Box-Muller and ziggurat normals (rng.h). */
 #include "base/rng.h"
 
 #include <math.h>
+#include <string.h>
 
 static uint64_t splitmix64(uint64_t *state)
 {
@@ -42,7 +43,8 @@ void eilc_rng_stream_tagged(eilc_rng *g, uint64_t seed, uint64_t run, uint64_t i
     g->spare = 0.0;
 }
 
-uint64_t eilc_rng_next(eilc_rng *g)
+/* One xoshiro256** step, inlined into the ziggurat's loop. */
+static inline uint64_t next64(eilc_rng *g)
 {
     uint64_t *s = g->s;
     uint64_t result = rotl(s[1] * 5, 7) * 9;
@@ -54,6 +56,11 @@ uint64_t eilc_rng_next(eilc_rng *g)
     s[2] ^= t;
     s[3] = rotl(s[3], 45);
     return result;
+}
+
+uint64_t eilc_rng_next(eilc_rng *g)
+{
+    return next64(g);
 }
 
 double eilc_rng_uniform(eilc_rng *g)
@@ -74,4 +81,86 @@ double eilc_rng_normal(eilc_rng *g)
     g->spare = rad * sin(ang);
     g->has_spare = 1;
     return rad * cos(ang);
+}
+
+/* ------------------------------------------------------------------------------------------ */
+/* The ziggurat, docs/definition.md §8.1                                                       */
+
+/* f(x) = exp(-x^2 / 2), the unnormalised density (x^2 rounded, then halved exactly) */
+static double zig_f(double x)
+{
+    return exp(-0.5 * x * x);
+}
+
+/* r: the base layer's right edge, the root of the closure of the 256 layers of equal area
+ * (Marsaglia & Tsang 2000; tests/test_ziggurat.c finds it again by bisection) */
+static const double zig_r = 3.6541528853610088;
+
+void eilc_ziggurat_init(eilc_ziggurat *z)
+{
+    enum { L = EILC_ZIGGURAT_LAYERS };
+    const double r = zig_r;
+    /* the common area: r f(r) + the tail's integral sqrt(pi/2) erfc(r / sqrt 2) */
+    const double v = r * zig_f(r) + 1.2533141373155003 * erfc(r / 1.4142135623730951);
+    z->x[0] = v / zig_f(r);
+    z->x[1] = r;
+    /* x_{i+1} = f^-1(f(x_i) + v / x_i): layer i spans [f(x_i), f(x_{i+1})] at width x_i */
+    for (int i = 1; i < L - 1; i++)
+        z->x[i + 1] = sqrt(-2.0 * log(v / z->x[i] + zig_f(z->x[i])));
+    z->x[L] = 0.0;
+    for (int i = 0; i <= L; i++)
+        z->fx[i] = zig_f(z->x[i]);
+    z->fx[L] = 1.0;
+    for (int i = 0; i < L; i++)
+        z->xs[i] = z->x[i] * (1.0 / 9007199254740992.0);
+}
+
+/* One normal beyond the fast path: layer i's candidate c was outside its core. The base layer
+ * (i = 0) draws from the tail beyond r (Marsaglia 1964), another layer tests its wedge; 1 with
+ * *out set when accepted, 0 to start again with a new draw. */
+static int zig_slow(const eilc_ziggurat *z, eilc_rng *g, int i, double c, double *out)
+{
+    if (i == 0) {
+        const double r = z->x[1];
+        for (;;) {
+            const double e1 = -log(eilc_rng_uniform(g)) / r, e2 = -log(eilc_rng_uniform(g));
+            if (e2 + e2 > e1 * e1) {
+                *out = r + e1;
+                return 1;
+            }
+        }
+    }
+    const double u = eilc_rng_uniform(g);
+    if (z->fx[i] + u * (z->fx[i + 1] - z->fx[i]) < zig_f(c)) {
+        *out = c;
+        return 1;
+    }
+    return 0;
+}
+
+void eilc_rng_normals_zig(const eilc_ziggurat *z, eilc_rng *g, double *out, long n)
+{
+    eilc_rng s = *g; /* the state in registers */
+    for (long k = 0; k < n; k++) {
+        double x;
+        uint64_t b;
+        for (;;) {
+            /* bits 0-7 the layer, bit 8 the sign, bits 11-63 the uniform j: c = j 2^-53 x_i */
+            b = next64(&s);
+            const int i = (int)(b & 0xff);
+            const double c = (double)(int64_t)(b >> 11) * z->xs[i];
+            if (c < z->x[i + 1]) {
+                x = c;
+                break;
+            }
+            if (zig_slow(z, &s, i, c, &x))
+                break;
+        }
+        /* bit 8 set: -x (the sign bit flipped, so -0 for x = 0) */
+        uint64_t bits;
+        memcpy(&bits, &x, sizeof bits);
+        bits ^= (b & 0x100) << 55;
+        memcpy(&out[k], &bits, sizeof bits);
+    }
+    *g = s;
 }

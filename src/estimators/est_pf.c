@@ -1,6 +1,6 @@
 /* The bootstrap (SIR) particle filter as an estimator (estimator.h): `pf`, for the flexible
  * joint and LTI plants. The exact order of its operations and draws is docs/definition.md §8;
- * in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR):
+ * in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR), normals by the ziggurat (§8.1):
  *   reset    particle i = 0..Np-1: nx normals n, x_i = x0 + L0 n (L0 L0' = P0), log w_i = 0
  *   update   log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2 (Lr Lr' = R); normalise by log-sum-exp;
  *            ESS = 1 / sum w_i^2; if ESS < ess_threshold Np: resample (resample.h), w_i = 1/Np;
@@ -35,6 +35,7 @@ typedef struct {
     double *block;
     double ess_sum;
     long steps, resamplings;
+    eilc_ziggurat zig; /* the normals' tables (docs/definition.md §8.1) */
 } pf;
 
 enum { PF_NPARTS = 16 };
@@ -145,15 +146,9 @@ static eilc_status pf_create(const eilc_est_settings *s, const void *shared, voi
     psd_factor(nw, s->Q, Lq);
     eilc_small_mul(nx, nw, nw, m->G, Lq, p->GLq);
     free(Lq);
+    eilc_ziggurat_init(&p->zig);
     *st = p;
     return EILC_OK;
-}
-
-/* n normals of g into out, in order */
-static void normals(eilc_rng *g, double *out, long n)
-{
-    for (long k = 0; k < n; k++)
-        out[k] = eilc_rng_normal(g);
 }
 
 static void pf_reset(void *st, eilc_rng *g)
@@ -165,7 +160,7 @@ static void pf_reset(void *st, eilc_rng *g)
     p->g = g;
     /* the nx normals of particle 0, then of particle 1, ...: normal k of particle i at
      * n[i nx + k] */
-    normals(g, p->n, np * nx);
+    eilc_rng_normals_zig(&p->zig, g, p->n, np * nx);
     for (long i = 0; i < np; i++) {
         const double *n = p->n + (size_t)i * (size_t)nx;
         for (int j = 0; j < nx; j++) {
@@ -434,7 +429,7 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
     /* the nw normals of particle 0, then of particle 1, ...: normal a of particle i at
      * n[i nw + a]; then x_i = f(x_i) + GLq n_i */
     const double *n = p->n;
-    normals(p->g, p->n, p->np * nw);
+    eilc_rng_normals_zig(&p->zig, p->g, p->n, p->np * nw);
     for (int j = 0; j < nx; j++) {
         const double *xo = p->Xn + (size_t)j * np;
         double *x = p->X + (size_t)j * np;

@@ -1,12 +1,13 @@
 """The bootstrap particle filter of issue 11 and eilc's noise streams, written from their
 definitions (the particle filter's algorithm, now docs/definition.md §8, and the stream
 description of src/base/rng.h and docs/definition.md §5: xoshiro256** seeded by splitmix64 from
-a hash of (seed, run, iteration, tag), uniforms (k + 0.5) / 2^53, Box-Muller normals in pairs),
-for eilc_ref.py.
+a hash of (seed, run, iteration, tag), uniforms (k + 0.5) / 2^53, Box-Muller normals in pairs
+for the plant; the particle filter's normals by the ziggurat of docs/definition.md §8.1), for
+eilc_ref.py.
 
 The PF is vectorised over particles where the rounding does not depend on the order (elementwise
 arithmetic); sums over particles are taken in the order of the particles (np.cumsum) and exp, log,
-sqrt, sin, cos are Python's math (the C library's), so that the draws and the resampling decisions
+sqrt, sin, cos, erfc are Python's math (the C library's), so that the draws and the resampling decisions
 are those of any implementation of the same algorithm."""
 import math
 
@@ -66,6 +67,49 @@ class EilcRng:
         ang = 6.283185307179586476925286766559 * u2
         self.spare = rad * math.sin(ang)
         return rad * math.cos(ang)
+
+
+class Ziggurat:
+    """The particle filter's normals (docs/definition.md §8.1): the 256-layer ziggurat with its
+    tables computed as the definition says, one 64-bit draw per normal on the fast path."""
+
+    R = 3.6541528853610088
+
+    @staticmethod
+    def f(x):
+        return math.exp(-0.5 * x * x)
+
+    def __init__(self):
+        r, f = self.R, self.f
+        v = r * f(r) + 1.2533141373155003 * math.erfc(r / 1.4142135623730951)
+        x = [v / f(r), r]
+        for i in range(1, 255):
+            x.append(math.sqrt(-2.0 * math.log(v / x[i] + f(x[i]))))
+        x.append(0.0)
+        self.x = x
+        self.fx = [f(t) for t in x[:256]] + [1.0]
+        self.xs = [t * (1.0 / 9007199254740992.0) for t in x[:256]]
+
+    def normal(self, g):
+        x, fx = self.x, self.fx
+        while True:
+            b = g.next()
+            i = b & 0xFF
+            c = float(b >> 11) * self.xs[i]
+            if c < x[i + 1]:
+                break
+            if i == 0:  # the tail beyond r
+                while True:
+                    e1 = -math.log(g.uniform()) / x[1]
+                    e2 = -math.log(g.uniform())
+                    if e2 + e2 > e1 * e1:
+                        break
+                c = x[1] + e1
+                break
+            u = g.uniform()  # the wedge of layer i
+            if fx[i] + u * (fx[i + 1] - fx[i]) < self.f(c):
+                break
+        return -c if b & 0x100 else c
 
 
 def psd_factor(A):
@@ -142,10 +186,11 @@ class PF:
         self.L0, self.Lr = psd_factor(P0), psd_factor(R)
         self.GLq = np.atleast_2d(G) @ psd_factor(Q)
         self.nx, self.ny, self.nw = len(self.x0), self.Lr.shape[0], self.GLq.shape[1]
+        self.zig = Ziggurat()
 
     def reset(self, g):
         self.g = g
-        n = np.array([[g.normal() for _ in range(self.nx)] for _ in range(self.np)])
+        n = np.array([[self.zig.normal(g) for _ in range(self.nx)] for _ in range(self.np)])
         self.X = _lower_mul(self.L0, n, np.tile(self.x0, (self.np, 1)))
         self.logw = np.zeros(self.np)
         self.ess_sum, self.steps, self.resamplings = 0.0, 0, 0
@@ -192,7 +237,7 @@ class PF:
 
     def predict(self, inp):
         Xn = np.array([self.f(self.X[i], inp) for i in range(self.np)], dtype=float)
-        n = np.array([[self.g.normal() for _ in range(self.nw)] for _ in range(self.np)])
+        n = np.array([[self.zig.normal(self.g) for _ in range(self.nw)] for _ in range(self.np)])
         self.X = _lower_mul(self.GLq, n, Xn)
 
 
