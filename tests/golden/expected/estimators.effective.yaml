@@ -266,6 +266,6 @@ cases:
 output:
   csv: "@OUT@/estimators.csv"
   trajectories: null
-# csv-sha256: 70ed830cae045e31a0e06a5769ddfc8745ba8f88695e40499d15cf11e22093f4
-# csv-bytes: 17847
+# csv-sha256: f27eefca3bb577315a3366d42b388bf7079b06be56370235ca596b307326bb43
+# csv-bytes: 17838
 # complete: 40 runs

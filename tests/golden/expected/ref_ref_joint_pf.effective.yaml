@@ -78,6 +78,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_pf.csv"
   trajectories: null
-# csv-sha256: b54728728697def3ee17b9394043d1d5f536ee93fbbe4f40611d5d56a58c51d1
-# csv-bytes: 736
+# csv-sha256: 4f71ff82c6e493c86d6bf3489934d5ecdd27e44952c7b2f7a094db1cb04afdf4
+# csv-bytes: 743
 # complete: 2 runs

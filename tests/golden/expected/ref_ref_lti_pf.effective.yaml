@@ -108,6 +108,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf.csv"
   trajectories: null
-# csv-sha256: 00ff90c8fb654012aa25a224acd3a86b89b7a8eaa37e3e46cf404be2828d35e2
+# csv-sha256: 0780745ea80a32f1df42f7b46c1a3c2096df81c31168b2f51ffef510c74a0012
 # csv-bytes: 793
 # complete: 2 runs
