@@ -140,7 +140,9 @@ static int zig_slow(const eilc_ziggurat *z, eilc_rng *g, int i, double c, double
 
 void eilc_rng_normals_zig(const eilc_ziggurat *z, eilc_rng *g, double *out, long n)
 {
-    eilc_rng s = *g; /* the state in registers */
+    /* the state in a local whose address never escapes (registers) on the fast path; the slow
+     * path works on a copy */
+    eilc_rng s = *g;
     for (long k = 0; k < n; k++) {
         double x;
         uint64_t b;
@@ -153,7 +155,10 @@ void eilc_rng_normals_zig(const eilc_ziggurat *z, eilc_rng *g, double *out, long
                 x = c;
                 break;
             }
-            if (zig_slow(z, &s, i, c, &x))
+            eilc_rng t = s;
+            const int done = zig_slow(z, &t, i, c, &x);
+            s = t;
+            if (done)
                 break;
         }
         /* bit 8 set: -x (the sign bit flipped, so -0 for x = 0) */
