@@ -223,8 +223,8 @@ done
 say ""
 # 6. The particle filter (issue 11): particle-steps per second on one core, for the 2-state
 # linear-Gaussian benchmark of LowLevelParticleFilters.jl (it publishes 7.4e6 single-threaded)
-# and the joint's model, against a vectorised numpy PF on the 2-state model (tools/bench_pf.py).
-say "== Particle filter: particle-steps per second, one core (targets: 1.5e7 lgss, 1e7 joint, 20x numpy) =="
+# and the joint's model, against a vectorised numpy PF on the same two models (tools/bench_pf.py).
+say "== Particle filter: particle-steps per second, one core (targets: 3e7 lgss, 10x numpy at 1000 particles) =="
 OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c.csv" 2>"$out/pf_protocol.txt"
 say "$(cat "$out/pf_protocol.txt")"
 OPENBLAS_NUM_THREADS=1 "$py" tools/bench_pf.py >"$out/pf_numpy.csv"
@@ -235,30 +235,32 @@ c = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per
      for r in csv.DictReader(open(out + "/pf_c.csv"))}
 n = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per_s"])
      for r in csv.DictReader(open(out + "/pf_numpy.csv"))}
-print("%9s %5s %14s %14s %14s %8s" % ("particles", "T", "eilc lgss", "eilc joint", "numpy lgss", "ratio"))
+print("%9s %5s %12s %12s %7s %12s %12s %7s" % ("particles", "T", "eilc lgss", "numpy lgss", "ratio",
+                                                "eilc joint", "numpy joint", "ratio"))
 for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2])):
     if model != "lgss":
         continue
-    print("%9d %5d %14.3g %14.3g %14.3g %7.1fx" % (np_, T, v, c[("joint", np_, T)], n[(model, np_, T)],
-                                                   v / n[(model, np_, T)]))
+    j, nl, nj = c[("joint", np_, T)], n[("lgss", np_, T)], n[("joint", np_, T)]
+    print("%9d %5d %12.3g %12.3g %6.1fx %12.3g %12.3g %6.1fx" % (np_, T, v, nl, v / nl, j, nj, j / nj))
 PY
 say ""
 # 6b. The particle filter end to end on the joint, as a user runs it: one job, 1000 particles,
-# N = 1000, the time of 11 trials (10 iterations) minus that of 2 (1 iteration) over 9 trials,
-# best of three each: particle-steps per second per trial, everything of a trial included.
+# N = 1000, the CPU time (user + system) of 11 trials (10 iterations) minus that of 2 (1 iteration)
+# over 9 trials, best of five each: particle-steps per second per trial, everything of a trial
+# included.
 say "== Particle filter end to end: the joint, 1000 particles, N = 1000, --jobs 1 (target 2.5e7) =="
 pfcase='cases=[{name: pf, Wu: 0.1, lambda: 1, estimator: {type: pf, particles: 1000}}]'
 for it in 1 10; do
   best=
-  for rep in 1 2 3; do
-    /usr/bin/time -f "%e" -o "$out/time_pf_$it.txt" build/eilc run configs/paper.yaml --runs 1 \
+  for rep in 1 2 3 4 5; do
+    /usr/bin/time -f "%U %S" -o "$out/time_pf_$it.txt" build/eilc run configs/paper.yaml --runs 1 \
       --jobs 1 --set ilc.iterations=$it --set "$pfcase" -q -o "$out/pf_$it.csv"
-    secs=$(cat "$out/time_pf_$it.txt")
+    secs=$(awk '{print $1 + $2}' "$out/time_pf_$it.txt")
     best=$(awk -v a="$secs" -v b="${best:-1e9}" 'BEGIN{print (a < b) ? a : b}')
   done
   eval "pf_$it=$best"
 done
-say "$(awk -v a="$pf_1" -v b="$pf_10" 'BEGIN{printf "2 trials %.2f s, 11 trials %.2f s: %.3g particle-steps/s per trial", a, b, 9 * 1000 * 1000 / (b - a)}')"
+say "$(awk -v a="$pf_1" -v b="$pf_10" 'BEGIN{printf "CPU: 2 trials %.2f s, 11 trials %.2f s: %.3g particle-steps/s per trial", a, b, 9 * 1000 * 1000 / (b - a)}')"
 say ""
 # 6c. O(N) memory with the Riccati solver: peak RSS of one run of 3 trials at N = 10^6 and 10^7
 # (one job), and the bytes per sample between them.

@@ -115,24 +115,36 @@ void eilc_ziggurat_init(eilc_ziggurat *z)
         z->xs[i] = z->x[i] * (1.0 / 9007199254740992.0);
 }
 
-/* One normal beyond the fast path: layer i's candidate c was outside its core. The base layer
- * (i = 0) draws from the tail beyond r (Marsaglia 1964), another layer tests its wedge; 1 with
- * *out set when accepted, 0 to start again with a new draw. */
-static int zig_slow(const eilc_ziggurat *z, eilc_rng *g, int i, double c, double *out)
+/* x with its sign bit flipped when bit 8 of b is set (-0 for x = 0) */
+static inline double with_sign(double x, uint64_t b)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    bits ^= (b & 0x100) << 55;
+    memcpy(&x, &bits, sizeof bits);
+    return x;
+}
+
+/* One normal beyond the fast path: layer i's candidate c (from the bits b) was outside its
+ * core. The base layer (i = 0) draws from the tail beyond r (Marsaglia 1964), another layer
+ * tests its wedge; 1 with *out set (signed by b) when accepted, 0 to start again with a new
+ * draw. */
+static int zig_slow(const eilc_ziggurat *z, eilc_rng *g, int i, double c, uint64_t b,
+                    double *out)
 {
     if (i == 0) {
         const double r = z->x[1];
         for (;;) {
             const double e1 = -log(eilc_rng_uniform(g)) / r, e2 = -log(eilc_rng_uniform(g));
             if (e2 + e2 > e1 * e1) {
-                *out = r + e1;
+                *out = with_sign(r + e1, b);
                 return 1;
             }
         }
     }
     const double u = eilc_rng_uniform(g);
     if (z->fx[i] + u * (z->fx[i + 1] - z->fx[i]) < zig_f(c)) {
-        *out = c;
+        *out = with_sign(c, b);
         return 1;
     }
     return 0;
@@ -144,28 +156,21 @@ void eilc_rng_normals_zig(const eilc_ziggurat *z, eilc_rng *g, double *out, long
      * path works on a copy */
     eilc_rng s = *g;
     for (long k = 0; k < n; k++) {
-        double x;
-        uint64_t b;
         for (;;) {
             /* bits 0-7 the layer, bit 8 the sign, bits 11-63 the uniform j: c = j 2^-53 x_i */
-            b = next64(&s);
+            const uint64_t b = next64(&s);
             const int i = (int)(b & 0xff);
             const double c = (double)(int64_t)(b >> 11) * z->xs[i];
             if (c < z->x[i + 1]) {
-                x = c;
+                out[k] = with_sign(c, b);
                 break;
             }
             eilc_rng t = s;
-            const int done = zig_slow(z, &t, i, c, &x);
+            const int done = zig_slow(z, &t, i, c, b, &out[k]);
             s = t;
             if (done)
                 break;
         }
-        /* bit 8 set: -x (the sign bit flipped, so -0 for x = 0) */
-        uint64_t bits;
-        memcpy(&bits, &x, sizeof bits);
-        bits ^= (b & 0x100) << 55;
-        memcpy(&out[k], &bits, sizeof bits);
     }
     *g = s;
 }
