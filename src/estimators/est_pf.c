@@ -1,6 +1,7 @@
 /* The bootstrap (SIR) particle filter as an estimator (estimator.h): `pf`, for the flexible
  * joint and LTI plants. The exact order of its operations and draws is docs/definition.md §8;
- * in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR), normals by the ziggurat (§8.1):
+ * in short, from the estimator's own stream g (EILC_STREAM_ESTIMATOR), the normals by the
+ * ziggurat (§8.1):
  *   reset    particle i = 0..Np-1: nx normals n, x_i = x0 + L0 n (L0 L0' = P0), log w_i = 0
  *   update   log w_i += -1/2 |Lr^-1 (y - h(x_i))|^2 (Lr Lr' = R); normalise by log-sum-exp;
  *            ESS = 1 / sum w_i^2; if ESS < ess_threshold Np: resample (resample.h), w_i = 1/Np;
@@ -55,8 +56,9 @@ static void part_sizes(const eilc_est_settings *s, size_t sizes[PF_NPARTS])
     const eilc_model *m = &s->model;
     const size_t nx = (size_t)m->nx, ny = (size_t)m->ny, nw = (size_t)m->nw;
     const size_t np = (size_t)own_keys(s)->particles, big = nx > nw ? nx : nw;
-    const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np, nx * nx, ny * ny,   nx * nw,
-                                 nx,      nx * nx, nx, nx, ny, big * np, ny * np, nx * (nx + 1) / 2};
+    const size_t v[PF_NPARTS] = {nx * np, nx * np, np, np, np,       nx * nx, ny * ny,
+                                 nx * nw, nx,      nx * nx, nx, nx, ny, big * np,
+                                 ny * np, nx * (nx + 1) / 2};
     memcpy(sizes, v, sizeof v);
 }
 

@@ -20,6 +20,7 @@ cases=(
   "joint_oracle|ref_joint_oracle.yaml|--set ilc.iterations=3 --set cases[0].Wu=0.05"
   "joint_pf_multinomial|ref_joint_pf.yaml|--set estimator.resampling=multinomial --set ilc.iterations=2"
   "lti_pf_stratified|ref_lti_pf.yaml|--set estimator.resampling=stratified --set estimator.ess_threshold=1 --set ilc.iterations=3"
+  "lti_pf_3state|ref_lti_pf.yaml|--set plant.A=[[0.9,0.2,0.0],[-0.2,0.9,0.1],[0.0,0.05,0.8]] --set plant.Bu=[[0.0],[0.1],[0.05]] --set plant.Cy=[[1.0,0.0,0.0],[0.0,0.0,1.0]] --set plant.Cz=[[0.0,1.0,0.0]] --set plant.x0=[0,0,0] --set estimator.Q=[1.0e-3,1.0e-3,1.0e-3] --set estimator.R=[[1.0e-2,0.0],[0.0,2.0e-2]] --set estimator.P0=[0.1,0.1,0.1] --set estimator.x0=[0.2,-0.1,0.05] --set estimator.resampling=systematic --set ilc.iterations=3"
   "joint_laws_n200|ref_joint_laws.yaml|--set sampling.N=200 --set ilc.iterations=3 --set cases[0].beta=0.3 --set cases[2].lead=2 --set cases[3].q_filter.cutoff=10 --set cases[5].lambda=0.5"
   'joint_pd_oracle|ref_joint_oracle.yaml|--set ilc.iterations=3 --set cases=[{"name":"pd","law":"pd","kp":0.5,"lead":3},{"name":"pdq","law":"pd","kp":1,"kd":0.01,"lead":2,"q_filter":{"cutoff":20}}]'
 )
