@@ -1,5 +1,5 @@
 # A particle filter whose covariance collapses (issue 24): the mass-spring-damper of
-# configs/mass_spring_damper.yaml with a PF of 10 particles whose model has no process noise
+# configs/mass_spring_damper.yaml with a PF of 5 particles whose model has no process noise
 # (estimator.Q = 0): once resampled, the few particles stay close together and the variance of
 # z falls by tens of decades over the trial, so the covariance weights Sigma_e^-1 span more
 # decades than the update can solve in double precision. Without a floor the run stops with a
@@ -18,7 +18,7 @@ sampling: {Ts: 0.01, N: 600}
 reference: {amplitude: 1.0, fir_length: 50, fir_passes: 4}
 estimator:
   type: pf
-  particles: 10
+  particles: 5
   Q: [0.0, 0.0]
   P0: [1.0e-4, 1.0e-4]
 ilc: {iterations: 2, weighting: covariance, scale_weights: true, Wu: 0.01, lambda: 0.1}

@@ -6,9 +6,9 @@
 #     (Wu + lambda = 0.11 > 0). The numbers are checked against var_z of the traces of the same
 #     trial (iteration 0 does not depend on the floor), to the 3 digits printed.
 #  2. --set ilc.weight_floor=1e-6 runs (exit 0), finite, and both solvers agree to 1e-8.
-#  3. a failing run keeps the completed ones: runs 3..5 with the lifted solver (the Riccati
-#     solver solves run 4's 20 decades accurately), where run 3 completes and run 4 fails,
-#     exit 1 with run 3's rows in the CSV, equal to those of runs 3..3 alone.
+#  3. a failing run keeps the completed ones: runs 4..5 with 20 particles and the lifted solver,
+#     where run 4 completes and run 5 fails: exit 1 with run 4's rows in the CSV, equal to those
+#     of run 4 alone.
 # usage: collapse.sh EILC
 set -eu
 eilc=$1
@@ -60,13 +60,13 @@ PY
 
 # 3. the completed runs are kept
 st=0
-"$eilc" run "$cfg" -q -j 1 --runs 3:6 --set ilc.solver=lifted -o "$dir/r36.csv" 2>"$dir/err" || st=$?
-[ "$st" -eq 1 ] || fail "runs 3..5: exit $st, not 1"
-"$eilc" run "$cfg" -q -j 1 --runs 3:4 --set ilc.solver=lifted -o "$dir/r3.csv" 2>"$dir/err" || fail "run 3 alone failed: $(cat "$dir/err")"
+"$eilc" run "$cfg" -q -j 1 --runs 4:6 --set ilc.solver=lifted --set estimator.particles=20 -o "$dir/r36.csv" 2>"$dir/err" || st=$?
+[ "$st" -eq 1 ] || fail "runs 4..5: exit $st, not 1"
+"$eilc" run "$cfg" -q -j 1 --runs 4:5 --set ilc.solver=lifted --set estimator.particles=20 -o "$dir/r3.csv" 2>"$dir/err" || fail "run 4 alone failed: $(cat "$dir/err")"
 grep -v '^#' "$dir/r36.csv" >"$dir/a"
 grep -v '^#' "$dir/r3.csv" >"$dir/b"
-[ "$(wc -l <"$dir/a")" -eq 4 ] || fail "runs 3..5 kept $(($(wc -l <"$dir/a") - 1)) rows, not run 3's 3"
-cmp -s "$dir/a" "$dir/b" || fail "the rows of run 3 differ from run 3's alone"
+[ "$(wc -l <"$dir/a")" -eq 4 ] || fail "runs 4..5 kept $(($(wc -l <"$dir/a") - 1)) rows, not run 4's 3"
+cmp -s "$dir/a" "$dir/b" || fail "the rows of run 4 differ from run 4's alone"
 grep -q '^# incomplete' "$dir/r36.effective.yaml" ||
-  fail "the effective file of runs 3..5 does not say the CSV is incomplete"
-echo "ok: both solvers: $(cat "$dir/lifted.diag"); weight_floor 1e-6 runs; run 3 kept when run 4 fails"
+  fail "the effective file of runs 4..5 does not say the CSV is incomplete"
+echo "ok: both solvers: $(cat "$dir/lifted.diag"); weight_floor 1e-6 runs; run 4 kept when run 5 fails"

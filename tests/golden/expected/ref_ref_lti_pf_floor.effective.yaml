@@ -111,6 +111,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf_floor.csv"
   trajectories: null
-# csv-sha256: 4aa38a72af9e6a246cfad4d9462b8242e1e3d4d3bccfe12b3145404b9159f266
-# csv-bytes: 627
+# csv-sha256: ca178adaf07642c5744106f4cea7f4d958aaac2bd52a4f67282d004172bebe57
+# csv-bytes: 625
 # complete: 2 runs
