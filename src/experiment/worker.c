@@ -10,9 +10,10 @@
 
 enum { NPARTS = 6 };
 
-/* The worker's block: u, u_next (N nu), e_est, we (N nz), U (N nz^2), work (T and the
- * simulation of the lifted system, for analyze (gram); the check of the solution). */
-static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, bool lifted,
+/* The worker's block: u, u_next (N nu), e_est (N nz), U (N nz^2); for analyze's dense
+ * matrices (gram) also we (N nz: U e_est) and work (T's impulses, the simulation of the lifted
+ * system). The update's own arrays (its check included) are its law's workspace. */
+static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, bool gram,
                        size_t sizes[NPARTS])
 {
     const size_t N = (size_t)cfg->N, su = (size_t)d->nu, sz = (size_t)d->nz;
@@ -20,13 +21,9 @@ static void part_sizes(const eilc_config *cfg, const eilc_plant_dims *d, bool li
     sizes[0] = N * su;
     sizes[1] = N * su;
     sizes[2] = N * sz;
-    sizes[3] = N * sz;
+    sizes[3] = gram ? N * sz : 0;
     sizes[4] = N * sz * sz;
-    /* work: T's impulses (and the simulation of the lifted system), then the check of the
-     * solution; never both at once */
-    sizes[5] = lifted ? eilc_lifted_work_size(&sys) + 2 * (size_t)d->n : 2 * (size_t)d->n;
-    if (eilc_ilc_check_work_size(&sys) > sizes[5])
-        sizes[5] = eilc_ilc_check_work_size(&sys);
+    sizes[5] = gram ? eilc_lifted_work_size(&sys) + 2 * (size_t)d->n : 0;
 }
 
 /* worker_gram's Mt is built in H's storage when it is square upper triangular. */
@@ -95,7 +92,7 @@ size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn)
         if (cfg->cases[c].has_estimator)
             bytes += estimator_bytes(cfg, &s, &cfg->cases[c].estimator, &dc) + 2 * sizeof(void *);
     size_t sizes[NPARTS];
-    part_sizes(cfg, &d, gram, sizes); /* T's work only for analyze's dense matrices */
+    part_sizes(cfg, &d, gram, sizes);
     for (int i = 0; i < NPARTS; i++)
         bytes += sizeof(double) * sizes[i];
     if (gram)

@@ -28,12 +28,13 @@ typedef struct {
     int factored_tag;    ///< the tag whose H factor ilc holds, or -1
 } no_ws;
 
-/* Doubles of we and of work. */
+/* Doubles of we and of work: we and T's impulses only for the lifted solver; the check of the
+ * solution for either. */
 static void sizes_of(const eilc_law_dims *d, size_t sizes[2])
 {
     const eilc_ltv sys = {.N = d->N, .n = d->n, .nu = d->nu, .nz = d->nz};
-    sizes[0] = (size_t)d->N * (size_t)d->nz;
-    sizes[1] = eilc_lifted_work_size(&sys);
+    sizes[0] = d->lifted ? (size_t)d->N * (size_t)d->nz : 0;
+    sizes[1] = d->lifted ? eilc_lifted_work_size(&sys) : 0;
     if (eilc_ilc_check_work_size(&sys) > sizes[1])
         sizes[1] = eilc_ilc_check_work_size(&sys);
 }

@@ -119,8 +119,9 @@ static void store_differences(int m, const pair *x, float *d, int *e)
             big = v;
     }
     (void)frexp(big, e);
+    const double scale = ldexp(1.0, -*e); /* exact: a power of two, one libm call per block */
     for (int i = 0; i < m; i++)
-        d[i] = (float)ldexp(x[i][1] - x[i][0], -*e);
+        d[i] = (float)((x[i][1] - x[i][0]) * scale);
 }
 
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
@@ -441,14 +442,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *B = sys->B + (size_t)t * sys->sB;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
-        const int eL = ws->dE[2 * t], el = ws->dE[2 * t + 1];
+        const double sL = ldexp(1.0, ws->dE[2 * t]), sl = ldexp(1.0, ws->dE[2 * t + 1]);
         for (int i = 0; i < nu; i++) {
             const double li = ws->l[ol + (size_t)i];
-            pair s = -(pair){li, li + ldexp((double)dl[i], el)};
+            pair s = -(pair){li, li + (double)dl[i] * sl};
             for (int k = 0; k < n; k++) {
                 const size_t o = oL + (size_t)k * (size_t)nu + (size_t)i;
                 const double Lik = ws->L[o];
-                s -= (pair){Lik, Lik + ldexp((double)dL[k * nu + i], eL)} * xi[k];
+                s -= (pair){Lik, Lik + (double)dL[k * nu + i] * sL} * xi[k];
             }
             s = perturb(ptab, pert, s);
             du[i] = s;
