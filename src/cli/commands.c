@@ -87,8 +87,8 @@ static const eilc_cli_option analyze_options[] = {
      "band where delta_max < 1 on stdout (docs/laws.md)",
      EILC_CLI_STRING, RUN_AT(frequency), 0, 0, "a file name (the frequency view's CSV)", false},
     {NULL, "--points", "M",
-     "with --frequency: the number of frequencies, from 0 to the Nyquist frequency (default "
-     "200)",
+     "with --frequency: the number of frequencies, log-spaced from 2 pi/(N Ts) to the Nyquist "
+     "frequency pi/Ts (default 200)",
      EILC_CLI_LONG, RUN_AT(points), 2, 100000, "a number", false},
     OPT_HELP_CONFIG,
     OPT_END};
