@@ -14,6 +14,7 @@
 
 #include "base/atomic.h"
 #include "cli/commands.h"
+#include "cli/crash.h"
 #include "config/config.h"
 #include "base/sysmem.h"
 
@@ -230,7 +231,7 @@ static eilc_status run(const offline_args *a, bool step)
 static void on_signal(int sig)
 {
     eilc_atomic_remove_all();
-    _exit(128 + sig);
+    eilc_crash_exit(128 + sig); /* not _exit: on a thread inside a plugin, that is the plugin's */
 }
 
 eilc_status eilc_offline_main(int argc, char **argv)

@@ -261,19 +261,13 @@ eilc_status worker_weights(worker *w, int c, eilc_error *err)
 {
     const eilc_case *cs = &w->p->cfg->cases[c];
     const worker_case *wc = &w->p->cases[c];
-    if (wc->law.type == EILC_LAW_PD) {
-        /* the PD law weighs no error (its weighting and We are not read, and its estimator need
-         * not give a covariance): U = I, for what reads U along with any law (analyze) */
-        const int nz = w->nz;
-        memset(w->U, 0, sizeof(double) * (size_t)w->N * (size_t)nz * (size_t)nz);
-        for (long t = 0; t < w->N; t++)
-            for (int i = 0; i < nz; i++)
-                w->U[((size_t)t * (size_t)nz + (size_t)i) * (size_t)nz + (size_t)i] = 1.0;
-        return EILC_OK;
-    }
+    long bad = 0;
+    if (wc->law.type == EILC_LAW_PD) /* weighs no error (its weighting, We and covariance are
+                                      * not read): U = I, for what reads U with any law */
+        return eilc_ilc_weight_factors(EILC_WEIGHTING_IDENTITY, false, 0.0, w->N, w->nz, NULL,
+                                       NULL, w->U, &bad);
     if (cs->weighting == EILC_WEIGHTING_COVARIANCE && !w->rec.Sigma)
         return eilc_error_set(err, EILC_ERR_BUG, "covariance weights without a covariance");
-    long bad = 0;
     eilc_status st = eilc_ilc_weight_factors(cs->weighting, cs->scale_weights, cs->weight_floor,
                                              w->N, w->nz, w->rec.Sigma, wc->has_We ? wc->We : NULL,
                                              w->U, &bad);
