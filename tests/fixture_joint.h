@@ -50,7 +50,7 @@ static inline void fixture_init(fixture_joint *f, long N, int noise, double xhat
     tu_joint(&f->cfg)->measurement_noise_var[0] = tu_joint(&f->cfg)->measurement_noise_var[1] = noise ? 1e-4 : 0.0;
     f->cfg.filter.x0[0] = xhat_err;
     f->cfg.filter.x0[2] = -2 * xhat_err;
-    assert_int_equal(ft_init(&f->ft, &f->cfg, true, NULL), EILC_OK);
+    assert_int_equal(ft_init(&f->ft, &f->cfg, EILC_RECORD_GAIN, NULL), EILC_OK);
     f->tr = f->ft.rec;
     eilc_joint_init(&f->model, &fixture_params, 1e-3);
     f->r = eilc_alloc((size_t)N);

@@ -29,8 +29,10 @@ static inline double *dense_T(const eilc_ltv *s)
         const long j = (long)c / nu;
         const int l = (int)(c % (size_t)nu);
         memset(x, 0, sizeof x);
+        eilc_ltv_buf Ab;
+        eilc_ltv_A_begin(s, &Ab);
         for (long t = j; t < N; t++) {
-            const double *A = s->A + t * s->sA, *B = s->B + t * s->sB, *C = s->C + t * s->sC;
+            const double *A = eilc_ltv_A(s, (long)t, &Ab), *B = s->B + t * s->sB, *C = s->C + t * s->sC;
             for (int i = 0; i < nz; i++) {
                 double z = 0.0;
                 for (int k = 0; k < n; k++)

@@ -21,9 +21,9 @@ typedef struct {
     eilc_trial_record rec; /* the last trial */
 } trial_fixture;
 
-/* cfg's plant and estimator section; rec with the gains when with_gain. cfg outlives f.
- * Returns the status of the first step that fails (err: its message). */
-static inline eilc_status ft_init(trial_fixture *f, const eilc_config *cfg, bool with_gain,
+/* cfg's plant and estimator section; rec with the optional arrays parts (EILC_RECORD_*). cfg
+ * outlives f. Returns the status of the first step that fails (err: its message). */
+static inline eilc_status ft_init(trial_fixture *f, const eilc_config *cfg, unsigned parts,
                                   eilc_error *err)
 {
     memset(f, 0, sizeof *f);
@@ -48,7 +48,7 @@ static inline eilc_status ft_init(trial_fixture *f, const eilc_config *cfg, bool
         return st;
     if ((st = f->est.info->ops->create(&f->est.settings, f->est.shared, &f->est_ws)) != EILC_OK ||
         (st = eilc_trial_init(&f->trial, &f->plant)) != EILC_OK ||
-        (st = eilc_trial_record_alloc(&f->rec, &f->dims, cfg->N, with_gain)) != EILC_OK)
+        (st = eilc_trial_record_alloc(&f->rec, &f->dims, cfg->N, parts)) != EILC_OK)
         return eilc_error_set(err, st, "out of memory for a trial");
     return EILC_OK;
 }

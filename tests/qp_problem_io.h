@@ -46,8 +46,10 @@ static inline int qpio_write(const char *path, const eilc_qp_problem *qp, int co
     double I[64 * 64];
     for (int i = 0; i < nz * nz; i++)
         I[i] = (i % (nz + 1)) == 0 ? 1.0 : 0.0;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(s, &Ab);
     for (long t = 0; t < N; t++) {
-        qpio_vec(f, s->A + (size_t)t * s->sA, (long)n * n, 0.0);
+        qpio_vec(f, eilc_ltv_A(s, (long)t, &Ab), (long)n * n, 0.0);
         qpio_vec(f, s->B + (size_t)t * s->sB, (long)n * nu, 0.0);
         qpio_vec(f, s->C + (size_t)t * s->sC, (long)nz * n, 0.0);
         if (s->D)

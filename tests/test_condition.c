@@ -189,8 +189,10 @@ static void reference_ld(const eilc_ltv *sys, const double *U, const double *e, 
                 for (int l = 0; l < nu; l++)
                     T[(size_t)(j * nu + l) * r + (size_t)(j * nz + i)] =
                         EILC_AT(sys->D + (size_t)j * sys->sD, nz, i, l);
+        eilc_ltv_buf Ab;
+        eilc_ltv_A_begin(sys, &Ab);
         for (int t = j + 1; t < N; t++) {
-            const double *C = sys->C + (size_t)t * sys->sC, *A = sys->A + (size_t)t * sys->sA;
+            const double *C = sys->C + (size_t)t * sys->sC, *A = eilc_ltv_A(sys, t, &Ab);
             for (int i = 0; i < nz; i++)
                 for (int l = 0; l < nu; l++) {
                     long double a = 0;
@@ -429,8 +431,10 @@ static void reference_riccati_ld(const eilc_ltv *sys, const double *w, const dou
     long double P[NMAX * NMAX] = {0}, Pn[NMAX * NMAX], p[NMAX] = {0}, pn[NMAX], xi[NMAX] = {0};
     long double *L = calloc((size_t)N * n, sizeof *L), *l = calloc((size_t)N, sizeof *l);
     assert_true(n <= NMAX && sys->nu == 1 && sys->nz == 1 && !sys->D);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = N - 1; t >= 0; t--) {
-        const double *A = sys->A + t * sys->sA, *B = sys->B + t * sys->sB;
+        const double *A = eilc_ltv_A(sys, (long)t, &Ab), *B = sys->B + t * sys->sB;
         const double *C = sys->C + t * sys->sC;
         long double PB[NMAX], g = Wu + lambda, Ln[NMAX], r = Wu * u[t];
         for (int i = 0; i < n; i++) {
@@ -468,8 +472,9 @@ static void reference_riccati_ld(const eilc_ltv *sys, const double *w, const dou
         memcpy(P, Pn, sizeof P);
         memcpy(p, pn, sizeof p);
     }
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < N; t++) {
-        const double *A = sys->A + t * sys->sA, *B = sys->B + t * sys->sB;
+        const double *A = eilc_ltv_A(sys, (long)t, &Ab), *B = sys->B + t * sys->sB;
         long double du = -l[t], xn[NMAX];
         for (int k = 0; k < n; k++)
             du -= L[t * n + k] * xi[k];

@@ -137,8 +137,10 @@ static void plain_riccati(const eilc_ltv *sys, const double *U, const double *e,
     double P[64], Pn[64], p[8], pn[8], UC[8], PA[64], PB[8], Lnum[8], tmp[64];
     memset(Pn, 0, sizeof Pn);
     memset(pn, 0, sizeof pn);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         double *Lt = L + (size_t)t * (size_t)n, Ue, g, rhs = 0.0;
         eilc_small_upper_mul(1, n, U + t, C, UC);
@@ -176,8 +178,9 @@ static void plain_riccati(const eilc_ltv *sys, const double *U, const double *e,
         memcpy(pn, p, sizeof p);
     }
     double xi[8] = {0}, xn[8];
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < sys->N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         double s = -l[t];
         for (int k = 0; k < n; k++)
             s -= L[(size_t)t * (size_t)n + (size_t)k] * xi[k];
@@ -245,6 +248,46 @@ static void test_riccati_joint_bitwise(void **state)
      * 4-state kernel */
     eilc_closedloop4(&joint, 5.0, N, x, 1, store, &sys);
     riccati_bitwise(&sys, false);
+    eilc_free(x);
+    eilc_free(store);
+}
+
+/* The joint's compact A(t) (eilc_ltv.Av: 3 numbers per sample) against the dense
+ * eilc_joint_jac_state - kp B e2' at each state, bit for bit: states through the friction's
+ * steep region, velocities of +0 and -0, large deflections, and kp = 0 (where the (3,1) entry
+ * is the linearisation's own). */
+static void test_closedloop_compact_bitwise(void **state)
+{
+    (void)state;
+    const long N = 4000;
+    eilc_joint joint;
+    eilc_joint_init(&joint, &params, 1e-3);
+    double *x = eilc_alloc(4 * (size_t)N), *store = eilc_alloc(eilc_closedloop4_size(N));
+    eilc_rng g;
+    eilc_rng_stream(&g, 7, 3, 0);
+    for (long t = 0; t < N; t++)
+        for (int i = 0; i < 4; i++) {
+            const double scale = (t % 4 == 0) ? 1e-3 : (t % 4 == 1) ? 0.1 : 2.0;
+            x[4 * t + i] = scale * eilc_rng_normal(&g);
+        }
+    const double zeros[4][4] = {{0.0, 0.0, 0.0, 0.0}, {-0.0, -0.0, -0.0, -0.0},
+                                {0.3, 0.3, 0.0, -0.0}, {-0.2, 0.25, 1e-300, -1e-300}};
+    memcpy(x, zeros, sizeof zeros);
+    const double gains[2] = {5.0, 0.0};
+    for (int k = 0; k < 2; k++) {
+        eilc_ltv sys;
+        eilc_closedloop4(&joint, gains[k], N, x, 0, store, &sys);
+        assert_non_null(sys.Av);
+        assert_true(eilc_ltv_A_varies(&sys));
+        eilc_ltv_buf buf;
+        eilc_ltv_A_begin(&sys, &buf);
+        for (long t = 0; t < N; t++) {
+            double dense[16];
+            eilc_joint_jac_state(&joint, x + 4 * t, dense);
+            EILC_AT(dense, 4, 3, 1) -= gains[k] * joint.G[3];
+            assert_memory_equal(eilc_ltv_A(&sys, t, &buf), dense, sizeof dense);
+        }
+    }
     eilc_free(x);
     eilc_free(store);
 }
@@ -323,6 +366,7 @@ int main(void)
         cmocka_unit_test(test_ekf_joint_bitwise),
         cmocka_unit_test(test_riccati_joint_bitwise),
         cmocka_unit_test(test_riccati_general_bitwise),
+        cmocka_unit_test(test_closedloop_compact_bitwise),
         cmocka_unit_test(test_model_batch_bitwise),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -35,8 +35,10 @@ static double *dense_T(const eilc_ltv *s)
     for (long j = 0; j < N; j++) {
         const double *B = s->B + j * s->sB;
         memcpy(X, B, sizeof(double) * n * nu); /* X = A(t-1)..A(j+1) B(j) */
+        eilc_ltv_buf Ab;
+        eilc_ltv_A_begin(s, &Ab);
         for (long t = j; t < N; t++) {
-            const double *C = s->C + t * s->sC, *A = s->A + t * s->sA;
+            const double *C = s->C + t * s->sC, *A = eilc_ltv_A(s, (long)t, &Ab);
             for (int i = 0; i < nz; i++)
                 for (int l = 0; l < nu; l++) {
                     double a = 0;

@@ -52,10 +52,10 @@ static void setup(fixture *f, const char *yaml, const char *const *sets, int nse
     const char *path = tu_write_temp("offline.yaml", yaml);
     assert_int_equal(eilc_config_load(&f->cfg, path, sets, nsets, &err), EILC_OK);
     assert_int_equal(eilc_experiment_prepare(&f->cfg, &f->p, &err), EILC_OK);
-    assert_int_equal(ft_init(&f->ft, &f->cfg, false, &err), EILC_OK);
+    assert_int_equal(ft_init(&f->ft, &f->cfg, EILC_RECORD_MEASUREMENTS, &err), EILC_OK);
     const eilc_plant_dims *d = &f->ft.dims;
-    assert_int_equal(eilc_trial_record_alloc(&f->rec, d, f->cfg.N, false), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&f->rep, d, f->cfg.N, false), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&f->rec, d, f->cfg.N, EILC_RECORD_MEASUREMENTS), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&f->rep, d, f->cfg.N, EILC_RECORD_MEASUREMENTS), EILC_OK);
     const size_t N = (size_t)f->cfg.N;
     f->u = calloc(N * (size_t)d->nu, sizeof(double));
     f->nis = calloc(N, sizeof(double));

@@ -276,12 +276,12 @@ static void test_separation_with_smoother(void **state)
         fail_msg("%s", eilc_error_text(&err));
     assert_int_equal(c.estimator.smoother, EILC_SMOOTHER_RTS);
     trial_fixture f;
-    if (ft_init(&f, &c, false, &err) != EILC_OK)
+    if (ft_init(&f, &c, 0u, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     assert_true(f.dims.constant); /* the smoothed covariance is data-independent too */
     eilc_trial_record rec, rec0;
-    assert_int_equal(eilc_trial_record_alloc(&rec, &f.dims, NS, false), EILC_OK);
-    assert_int_equal(eilc_trial_record_alloc(&rec0, &f.dims, NS, false), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&rec, &f.dims, NS, 0u), EILC_OK);
+    assert_int_equal(eilc_trial_record_alloc(&rec0, &f.dims, NS, 0u), EILC_OK);
     double r[NS], u[NS], zero[NS], T[NS * NS];
     uint64_t s = 5;
     for (int t = 0; t < NS; t++) {

@@ -125,7 +125,7 @@ static void runner_init(runner *rn, lti_case *lc, long N)
 {
     eilc_error err = EILC_ERROR_INIT;
     lc->cfg.N = N;
-    if (ft_init(&rn->ft, &lc->cfg, false, &err) != EILC_OK)
+    if (ft_init(&rn->ft, &lc->cfg, EILC_RECORD_MEASUREMENTS, &err) != EILC_OK)
         fail_msg("%s", eilc_error_text(&err));
     rn->tr = rn->ft.rec;
     eilc_error_free(&err);
@@ -491,17 +491,14 @@ static void test_kf_batch_form(void **state)
         u[t] = sin(0.3 * (double)t);
     runner_run(&rn, r, u);
 
-    /* y(t) = Cy x(t) + Dyu u(t) (a noise-free plant), and the gains K(t) */
+    /* y(t), the measurement the filter was given (a noise-free plant: Cy x(t) + Dyu u(t)), and
+     * the gains K(t) */
     double *y = eilc_alloc((size_t)N * ny), *K = eilc_alloc((size_t)N * nx * ny);
     double P[9], Pn[9], S[4], PCt[6], tmp[9];
     memcpy(P, lc.cfg.filter.P0, sizeof P);
     for (long t = 0; t < N; t++) {
-        for (int i = 0; i < ny; i++) {
-            double v = EILC_AT(m->Dyu, ny, i, 0) * u[t];
-            for (int k = 0; k < nx; k++)
-                v += EILC_AT(m->Cy, ny, i, k) * rn.tr.x[t * nx + k];
-            y[t * ny + i] = v;
-        }
+        for (int i = 0; i < ny; i++)
+            y[t * ny + i] = rn.tr.y[t * ny + i];
         /* K = P Cy' (Cy P Cy' + R)^-1 with a 2 x 2 closed-form inverse (test only) */
         for (int i = 0; i < nx; i++)
             for (int j = 0; j < ny; j++) {

@@ -78,7 +78,7 @@ static int bench_init(bench *b, long N)
     b->cfg.N = N;
     eilc_joint_init(&b->joint, &((const eilc_joint_settings *)b->cfg.plant)->model, b->cfg.Ts);
     if (eilc_experiment_prepare(&b->cfg, &b->prep, NULL) != EILC_OK ||
-        worker_init(&b->w, b->prep, false, false) != EILC_OK)
+        worker_init(&b->w, b->prep, 0u) != EILC_OK)
         return 0;
     size_t n = (size_t)N;
     b->r = eilc_alloc(n);

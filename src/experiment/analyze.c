@@ -222,7 +222,7 @@ eilc_status eilc_experiment_analyze(const eilc_prepared *p, int c, eilc_analysis
     const int nu = p->plant.sizes.nu, nz = p->plant.sizes.nz;
     const double *r = p->r;
     worker w; /* with the lifted matrices (H, Mt), whatever the case's solver */
-    eilc_status st = worker_init(&w, p, true, true);
+    eilc_status st = worker_init(&w, p, WORKER_GRAM | WORKER_LEARN);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for the lifted matrices of N = %ld", N);
     worker_select(&w, c);
@@ -376,7 +376,7 @@ eilc_status eilc_experiment_frequency(const eilc_prepared *p, int M, eilc_freque
     if (st != EILC_OK)
         return st;
     worker w; /* one noise-free trial: the model's lifted system and the covariance weights */
-    st = worker_init(&w, p, false, false);
+    st = worker_init(&w, p, 0u);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for a trial of N = %ld", cfg->N);
     worker_silence(&w);

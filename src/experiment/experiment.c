@@ -158,7 +158,7 @@ static void *worker_main(void *argp)
     volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
     worker w;
     eilc_error_clear(&arg->err);
-    arg->status = worker_init(&w, sh->p, false, true);
+    arg->status = worker_init(&w, sh->p, WORKER_LEARN);
     if (arg->status != EILC_OK) {
         pthread_mutex_lock(&sh->lock);
         if (!sh->failed) {

@@ -113,7 +113,7 @@ static eilc_status case_setup(const eilc_config *cfg, const eilc_case *cs, int n
 static eilc_status check_first_error(const eilc_prepared *p, eilc_error *err)
 {
     worker w;
-    eilc_status st = worker_init(&w, p, false, false);
+    eilc_status st = worker_init(&w, p, 0u);
     if (st != EILC_OK)
         return eilc_error_set(err, st, "out of memory for a trial of N = %ld", p->cfg->N);
     worker_silence(&w);

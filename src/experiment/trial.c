@@ -171,7 +171,7 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
                            eilc_error *err)
 {
     const eilc_plant_ops *pl = tr->plant;
-    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz, nx = (size_t)tr->s.nx,
+    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz,
                  ny = (size_t)tr->s.ny;
     double *x = tr->x, *xn = tr->xn;
     pl->start(tr->ws, x);
@@ -205,7 +205,6 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
                 (st = pl->output(tr->ws, x, ut, rt, t, zt, err)) != EILC_OK)
                 return st;
         }
-        memcpy(rec->x + ts * nx, x, sizeof(double) * nx);
         if ((st = pl->step(tr->ws, x, tr->in, tr->w, t, xn, err)) != EILC_OK)
             return st;
         double *swap = x;
@@ -253,14 +252,15 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
                               eilc_trial_record *rec, double *nis, eilc_error *err)
 {
     const eilc_plant_ops *pl = tr->plant;
-    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz, nx = (size_t)tr->s.nx,
+    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz,
                  ny = (size_t)tr->s.ny, nm = tr->direct ? nz : ny;
     pl->start(tr->ws, NULL);
     e->ops->reset(e->st, ge);
     for (long t = 0; t < rec->N; t++) {
         const size_t ts = (size_t)t;
         const double *ut = u + ts * nu, *rt = r + ts * nz, *yt = y + ts * nm;
-        memcpy(rec->y + ts * nm, yt, sizeof(double) * nm);
+        if (rec->y)
+            memcpy(rec->y + ts * nm, yt, sizeof(double) * nm);
         pl->control(tr->ws, rt, ut, yt, t, tr->in);
         /* the plant input the machine applied, when logged: the modelled one is kept aside
          * (the controller's memory still follows the logged measurement) */
@@ -283,8 +283,6 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
             if ((st = record_estimate(tr, e, yt, ut, rt, t, rec, err)) != EILC_OK)
                 return st;
         }
-        for (size_t i = 0; i < nx; i++)
-            rec->x[ts * nx + i] = NAN;
         for (size_t i = 0; i < nz; i++)
             rec->z[ts * nz + i] = NAN;
         if (pl->check_input && (st = pl->check_input(tr->ws, tr->in, t, err)) != EILC_OK)

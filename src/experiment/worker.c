@@ -49,7 +49,7 @@ static size_t estimator_bytes(const eilc_config *cfg, const eilc_plant_sizes *s,
     eilc_plant_dims_of(s, spec, d);
     return eilc_estimator_spec_bytes(spec, f->nx ? f->nx : s->nxm, f->nw, s->ny, s->nx,
                                      cfg->N) +
-           eilc_trial_record_bytes(d, cfg->N, false);
+           eilc_trial_record_bytes(d, cfg->N, 0u);
 }
 
 void worker_law_dims(const eilc_config *cfg, eilc_law_dims *dims, bool *used)
@@ -126,8 +126,9 @@ void worker_free(worker *w)
     memset(w, 0, sizeof *w);
 }
 
-eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool gram, bool learn)
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, unsigned what)
 {
+    const bool gram = what & WORKER_GRAM, learn = what & WORKER_LEARN;
     memset(w, 0, sizeof *w);
     const eilc_plant_dims *d = &p->est_dims[0];
     w->p = p;
@@ -145,7 +146,9 @@ eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool gram, boo
         const eilc_est_prepared *ep = &p->est[e];
         st = ep->info->ops->create(&ep->settings, ep->shared, &w->est_ws[e]);
         if (st == EILC_OK)
-            st = eilc_trial_record_alloc(&w->recs[e], &p->est_dims[e], w->N, false);
+            st = eilc_trial_record_alloc(&w->recs[e], &p->est_dims[e], w->N,
+                                         (what & WORKER_MEASUREMENTS) ? EILC_RECORD_MEASUREMENTS
+                                                                      : 0u);
     }
     if (st == EILC_OK)
         worker_select(w, -1);
@@ -316,15 +319,28 @@ void worker_weigh_error(worker *w)
                              w->we + (size_t)t * (size_t)nz);
 }
 
+/* Whether A(t) is finite: a compact A(t) after t = 0 in the entries that vary alone. */
+static bool A_finite(const eilc_ltv *s, long t, const double *A)
+{
+    if (!s->Av || t == 0)
+        return eilc_all_finite(A, s->n * s->n);
+    for (int k = 0; k < s->nterms; k++)
+        if (!isfinite(A[s->terms[k].idx]))
+            return false;
+    return true;
+}
+
 /* The first t whose lifted matrices hold a non-finite entry (a model's Jacobian gave one along
  * the trial), or -1. A constant system (stride 0) is read once. */
 static long lifted_nonfinite(const eilc_ltv *s)
 {
     const int n = s->n, nu = s->nu, nz = s->nz;
-    const bool constant = !s->sA && !s->sB && !s->sC && !s->sD;
+    const bool constant = !eilc_ltv_A_varies(s) && !s->sB && !s->sC && !s->sD;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(s, &Ab);
     for (long t = 0; t < (constant ? 1 : s->N); t++) {
         const size_t tt = (size_t)t;
-        if (!eilc_all_finite(s->A + tt * s->sA, n * n) ||
+        if (!A_finite(s, t, eilc_ltv_A(s, t, &Ab)) ||
             !eilc_all_finite(s->B + tt * s->sB, n * nu) ||
             !eilc_all_finite(s->C + tt * s->sC, nz * n) ||
             (s->D && !eilc_all_finite(s->D + tt * s->sD, nz * nu)))

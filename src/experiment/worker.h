@@ -95,10 +95,16 @@ size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn);
 /** Run case c next: its estimator's instance and record become the worker's. */
 void worker_select(worker *w, int c);
 
-/** Allocate for p: with gram the lifted matrices of worker_gram, with learn the workspaces of
- *  the cases' learning laws (worker_update). EILC_ERR_NOMEM; worker_free is safe on a
+/** What a worker is allocated for (worker_init). */
+enum {
+    WORKER_GRAM = 1u << 0,        ///< the lifted matrices of worker_gram
+    WORKER_LEARN = 1u << 1,       ///< the workspaces of the cases' learning laws (worker_update)
+    WORKER_MEASUREMENTS = 1u << 2 ///< the trial record keeps y (eilc_trial_record.y)
+};
+
+/** Allocate for p what `what` (WORKER_*) names. EILC_ERR_NOMEM; worker_free is safe on a
  *  half-built worker. */
-eilc_status worker_init(worker *w, const struct eilc_prepared *p, bool gram, bool learn);
+eilc_status worker_init(worker *w, const struct eilc_prepared *p, unsigned what);
 void worker_free(worker *w);
 
 /** Silence the plant's noise: the noise-free trial `eilc analyze` starts from. */

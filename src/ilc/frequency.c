@@ -72,7 +72,7 @@ eilc_status eilc_frequency_view(const eilc_ltv *sys, double Ts, const eilc_frequ
                               "the frequency view needs one ILC input and one controlled output "
                               "(nu = nz = 1); this plant has nu = %d, nz = %d",
                               sys->nu, sys->nz);
-    if (sys->sA != 0 || sys->sB != 0 || sys->sC != 0 || (sys->D && sys->sD != 0))
+    if (eilc_ltv_A_varies(sys) || sys->sB != 0 || sys->sC != 0 || (sys->D && sys->sD != 0))
         return eilc_error_set(err, EILC_ERR_CONFIG,
                               "the frequency view needs a time-invariant model (an LTI plant): "
                               "this lifted system changes over the trial");

@@ -400,9 +400,15 @@ bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
 {
     if (sys->n != 4 || sys->nu != 1 || sys->nz != 1 || sys->D)
         return false;
+    /* a compact A(t) has the zeros when A0 has them and no entry that varies is one of them */
+    for (int k = 0; sys->Av && k < sys->nterms; k++)
+        if (EILC_JOINT_A_ZERO(sys->terms[k].idx % 4, sys->terms[k].idx / 4))
+            return false;
     const long NA = sys->sA ? sys->N : 1, NB = sys->sB ? sys->N : 1, NC = sys->sC ? sys->N : 1;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < NA; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA;
+        const double *A = eilc_ltv_A(sys, t, &Ab);
         for (int j = 0; j < 4; j++)
             for (int i = 0; i < 2; i++)
                 if (EILC_JOINT_A_ZERO(i, j) && EILC_AT(A, 4, i, j) != 0.0)
@@ -428,9 +434,11 @@ EILC_SMALL_INLINE void simulate2(const eilc_ltv *sys, const double *x1, const do
 {
     for (int i = 0; i < n; i++)
         xi[i] = (eilc_pair){0.0, 0.0};
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < sys->N; t++) {
         const size_t ou = (size_t)t * (size_t)nu, oz = (size_t)t * (size_t)nz;
-        const double *A = sys->A + (size_t)t * sys->sA;
+        const double *A = eilc_ltv_A(sys, t, &Ab);
         const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
         for (int i = 0; i < nz; i++) {
             eilc_pair s = {0.0, 0.0};
@@ -503,6 +511,8 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
         /* the impulse response tau = T e_jl, from sample j on: tau(j) = D(j) e_l, then
          * xi(j+1) = B(j) e_l, tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) */
         double g = 0.0, floor_ = 0.0;
+        eilc_ltv_buf Ab;
+        eilc_ltv_A_begin(sys, &Ab);
         for (long t = j; t < N; t++) {
             if (t == j) {
                 for (int i = 0; i < nz; i++)
@@ -512,7 +522,7 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
                     xi[k] = EILC_AT(B, n, k, l);
             } else {
                 /* tau = C xi, xi = A xi (eilc_small_mul's order; jp: the zeros left out) */
-                const double *A = sys->A + (size_t)t * sys->sA, *C = sys->C + (size_t)t * sys->sC;
+                const double *A = eilc_ltv_A(sys, t, &Ab), *C = sys->C + (size_t)t * sys->sC;
                 for (int i = 0; i < nz; i++) {
                     double v = 0.0;
                     for (int p = 0; p < n; p++)

@@ -88,8 +88,10 @@ static void adjoint(grad_ws *ws, const eilc_ltv *sys, const double *U, const dou
     const size_t b = (size_t)nz * (size_t)nz;
     double *mu = ws->mu, *mn = ws->mn, *v = ws->v;
     memset(mu, 0, sizeof(double) * (size_t)n); /* mu(N) = 0 */
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
         const double *Ut = U ? U + (size_t)t * b : NULL;

@@ -6,7 +6,6 @@
 
 #include "math/linalg.h"
 
-#define SYS_A(s, t) ((s)->A + (size_t)(t) * (s)->sA)
 #define SYS_B(s, t) ((s)->B + (size_t)(t) * (s)->sB)
 #define SYS_C(s, t) ((s)->C + (size_t)(t) * (s)->sC)
 #define SYS_D(s, t) ((s)->D + (size_t)(t) * (s)->sD)
@@ -33,6 +32,8 @@ void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *
     const long N = sys->N;
     const int n = sys->n, nu = sys->nu, nz = sys->nz;
     const size_t rows_all = (size_t)N * (size_t)nu, snz = (size_t)nz * (size_t)nz;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     /* X(t): row j nu + l holds xi'(t) of the impulse in input l at sample j (j < t), so that a
      * sample step is one product X(t+1) = X(t) A(t)' over all impulses; ldx = N nu */
     double *X = work, *Xn = work + rows_all * (size_t)n;
@@ -64,7 +65,7 @@ void eilc_lifted_build_transposed(const eilc_ltv *sys, const double *U, double *
         /* propagate: xi(t+1) = A(t) xi(t) for the old impulses, B(t) e_l for the new ones */
         if (rows > 0)
             cblas_dgemm(CblasColMajor, CblasNoTrans, CblasTrans, rows, n, n, 1.0, X, ldx,
-                        SYS_A(sys, t), n, 0.0, Xn, ldx);
+                        eilc_ltv_A(sys, t, &Ab), n, 0.0, Xn, ldx);
         const double *B = SYS_B(sys, t);
         for (int l = 0; l < nu; l++)
             for (int k = 0; k < n; k++)
@@ -79,6 +80,8 @@ void eilc_ltv_simulate(const eilc_ltv *sys, const double *du, double *dz, double
 {
     const int n = sys->n, nu = sys->nu, nz = sys->nz;
     double *xi = work, *xn = work + n;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     memset(xi, 0, sizeof(double) * (size_t)n);
     for (long t = 0; t < sys->N; t++) {
         const double *ut = du + (size_t)t * (size_t)nu;
@@ -88,7 +91,7 @@ void eilc_ltv_simulate(const eilc_ltv *sys, const double *du, double *dz, double
             for (int i = 0; i < nz; i++)
                 for (int l = 0; l < nu; l++)
                     zt[i] += EILC_AT(SYS_D(sys, t), nz, i, l) * ut[l];
-        eilc_small_mul(n, n, 1, SYS_A(sys, t), xi, xn);
+        eilc_small_mul(n, n, 1, eilc_ltv_A(sys, t, &Ab), xi, xn);
         for (int i = 0; i < n; i++)
             for (int l = 0; l < nu; l++)
                 xn[i] += EILC_AT(SYS_B(sys, t), n, i, l) * ut[l];

@@ -14,11 +14,27 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "eilc/error.h"
 
+/** One entry of A(t) that varies in a compact system (eilc_ltv.Av): A(t)[idx] (column-major)
+ *  is A0[idx] + sign v(t)[var], with sign +1 or -1. */
+typedef struct {
+    int idx, var;
+    double sign;
+} eilc_ltv_term;
+
+/** The largest state dimension of a compact system (eilc_ltv.Av): eilc_ltv_A's buffer. */
+#define EILC_LTV_COMPACT_MAX 8
+
 /** A linear time-varying system over a trial. Matrix X(t) is at X + t * sX (column-major,
- *  packed); a stride of 0 means constant over t. D may be NULL (zero). Memory is the owner's. */
+ *  packed); a stride of 0 means constant over t. D may be NULL (zero). Memory is the owner's.
+ *  A(t) may instead be compact, for a system whose A(t) changes in a few entries only (the
+ *  joint's linearised loop: 3 numbers per sample instead of 16): then Av holds nAv numbers per
+ *  sample v(t), A is the constant part A0 (sA = 0), and A(t) is A0 with the nterms entries of
+ *  terms replaced by A0[idx] + sign v(t)[var] (n <= EILC_LTV_COMPACT_MAX). Read A(t) through
+ *  eilc_ltv_A, never from A directly. */
 typedef struct {
     long N; ///< samples
     int n;  ///< state dimension
@@ -26,6 +42,9 @@ typedef struct {
     int nz; ///< output dimension
     const double *A;
     size_t sA; ///< n x n
+    const double *Av;            ///< compact A(t): NULL, or nAv numbers per sample
+    int nAv, nterms;             ///< numbers per sample, entries that vary
+    const eilc_ltv_term *terms;  ///< the entries that vary (nterms)
     const double *B;
     size_t sB; ///< n x nu
     const double *C;
@@ -33,6 +52,39 @@ typedef struct {
     const double *D;
     size_t sD; ///< nz x nu, or NULL
 } eilc_ltv;
+
+/** A buffer for eilc_ltv_A, made ready by eilc_ltv_A_begin. */
+typedef struct {
+    double a[EILC_LTV_COMPACT_MAX * EILC_LTV_COMPACT_MAX];
+} eilc_ltv_buf;
+
+/** Make buf ready for eilc_ltv_A of sys: for a compact system, its constant part A0 (once, before
+ *  a pass over t; the entries that vary are rewritten by each eilc_ltv_A). */
+static inline void eilc_ltv_A_begin(const eilc_ltv *sys, eilc_ltv_buf *buf)
+{
+    if (sys->Av)
+        memcpy(buf->a, sys->A, sizeof(double) * (size_t)sys->n * (size_t)sys->n);
+}
+
+/** A(t) of sys: a pointer into sys->A, or, for a compact system, buf (made ready by
+ *  eilc_ltv_A_begin, not written by the caller since) holding it. */
+static inline const double *eilc_ltv_A(const eilc_ltv *sys, long t, eilc_ltv_buf *buf)
+{
+    if (!sys->Av)
+        return sys->A + (size_t)t * sys->sA;
+    const double *v = sys->Av + (size_t)t * (size_t)sys->nAv;
+    for (int k = 0; k < sys->nterms; k++) {
+        const eilc_ltv_term *e = &sys->terms[k];
+        buf->a[e->idx] = sys->A[e->idx] + e->sign * v[e->var];
+    }
+    return buf->a;
+}
+
+/** Whether A(t) changes over the trial. */
+static inline bool eilc_ltv_A_varies(const eilc_ltv *sys)
+{
+    return sys->sA != 0 || sys->Av != NULL;
+}
 
 /** Doubles of work eilc_lifted_build_transposed needs. */
 size_t eilc_lifted_work_size(const eilc_ltv *sys);

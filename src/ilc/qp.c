@@ -139,8 +139,10 @@ void eilc_qp_adjoint(const eilc_ltv *sys, const double *a, double *g, double *la
     const int n = sys->n, nu = sys->nu, nz = sys->nz;
     double *l = lam, *ln = lam + n;
     memset(ln, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *at = a + (size_t)t * (size_t)nz;
         double *gt = g + (size_t)t * (size_t)nu;

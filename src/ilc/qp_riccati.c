@@ -89,8 +89,10 @@ EILC_SMALL_INLINE eilc_status factor_body(eilc_qp_riccati_ws *ws, const eilc_qp_
     double *restrict g = MD + nz * nu;
 
     memset(Pn, 0, sizeof(double) * (size_t)(nx * nx));
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = N - 1; t >= 0; t--) {
-        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict A = eilc_ltv_A(sys, t, &Ab);
         const double *restrict B = sys->B + (size_t)t * sys->sB;
         const double *restrict C = sys->C + (size_t)t * sys->sC;
         const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
@@ -225,8 +227,10 @@ EILC_SMALL_INLINE void solve_body(eilc_qp_riccati_ws *ws, const eilc_qp_problem 
     const long N = sys->N;
     double *p = ws->p, *pn = ws->pn, rhs[EILC_SMALL_MAX], x[EILC_SMALL_MAX], xn[EILC_SMALL_MAX];
     memset(pn, 0, sizeof(double) * (size_t)nx);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = N - 1; t >= 0; t--) {
-        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict A = eilc_ltv_A(sys, t, &Ab);
         const double *restrict B = sys->B + (size_t)t * sys->sB;
         const double *restrict C = sys->C + (size_t)t * sys->sC;
         const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
@@ -268,7 +272,7 @@ EILC_SMALL_INLINE void solve_body(eilc_qp_riccati_ws *ws, const eilc_qp_problem 
     /* forward: v = -L x - l, dz = C xi + D v, xi+ = A xi + B v, w+ = v */
     memset(x, 0, sizeof(double) * (size_t)nx);
     for (long t = 0; t < N; t++) {
-        const double *restrict A = sys->A + (size_t)t * sys->sA;
+        const double *restrict A = eilc_ltv_A(sys, t, &Ab);
         const double *restrict B = sys->B + (size_t)t * sys->sB;
         const double *restrict C = sys->C + (size_t)t * sys->sC;
         const double *restrict D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
@@ -310,8 +314,10 @@ EILC_SMALL_INLINE void forward_body(const eilc_ltv *sys, const double *v, double
 {
     double x[EILC_SMALL_MAX], xn[EILC_SMALL_MAX];
     memset(x, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < sys->N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *vt = v + t * nu;
         double *zt = z + t * nz;
@@ -341,8 +347,10 @@ EILC_SMALL_INLINE void adjoint_body(const eilc_ltv *sys, const double *a, double
 {
     double lam[EILC_SMALL_MAX], ln[EILC_SMALL_MAX];
     memset(ln, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *at = a + t * nz;
         double *gt = g + t * nu;

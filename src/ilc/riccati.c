@@ -110,7 +110,7 @@ static size_t pert_gains(long N, int n, int nu)
 
 /* d[0..m) = (float)(x[i][1] - x[i][0]) 2^-e, e the exponent of the largest finite difference
  * (a difference that is not finite is kept as it is: the guard's breakdown). */
-static void store_differences(int m, const pair *x, float *d, int *e)
+static void store_differences(int m, const pair *x, float *d, int16_t *e)
 {
     double big = 0.0;
     for (int i = 0; i < m; i++) {
@@ -118,10 +118,18 @@ static void store_differences(int m, const pair *x, float *d, int *e)
         if (isfinite(v) && v > big)
             big = v;
     }
-    (void)frexp(big, e);
-    const double scale = ldexp(1.0, -*e); /* exact: a power of two, one libm call per block */
+    int ex; /* of a finite double: -1073 .. 1024, an int16_t's */
+    (void)frexp(big, &ex);
+    *e = (int16_t)ex;
+    const double scale = ldexp(1.0, -ex); /* exact: a power of two, one libm call per block */
     for (int i = 0; i < m; i++)
         d[i] = (float)((x[i][1] - x[i][0]) * scale);
+}
+
+double *eilc_riccati_ws_spare(eilc_riccati_ws *ws, size_t *doubles)
+{
+    *doubles = (size_t)ws->N * (size_t)ws->nu * (size_t)ws->n;
+    return ws->L;
 }
 
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
@@ -131,7 +139,7 @@ size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
     for (int i = 0; i < NPARTS; i++)
         total += sizes[i];
     return sizeof(double) * total + sizeof(float) * pert_gains(N, n, nu) +
-           sizeof(int) * 2 * (size_t)N;
+           sizeof(int16_t) * 2 * (size_t)N;
 }
 
 eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, int nz)
@@ -148,7 +156,7 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
                                     &ws->G,    &ws->mu};
     ws->block = eilc_alloc_parts(NPARTS, sizes, parts);
     ws->dL = malloc(sizeof(float) * pert_gains(N, n, nu));
-    ws->dE = malloc(sizeof(int) * 2 * (size_t)N);
+    ws->dE = malloc(sizeof(int16_t) * 2 * (size_t)N);
     if (!ws->block || !ws->dL || !ws->dE) {
         eilc_riccati_ws_free(ws);
         return EILC_ERR_NOMEM;
@@ -224,8 +232,10 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
     for (int i = 0; i < n; i++)
         pn[i] = pair_of(0.0);
 
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA;
+        const double *A = eilc_ltv_A(sys, t, &Ab);
         const double *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
@@ -437,8 +447,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         xi[i] = pair_of(0.0);
     double dm = 0.0, um = 0.0;
     long first_bad = -1;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA;
+        const double *A = eilc_ltv_A(sys, t, &Ab);
         const double *B = sys->B + (size_t)t * sys->sB;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
@@ -500,8 +511,10 @@ EILC_SMALL_INLINE void solve_h(eilc_riccati_ws *ws, const eilc_ltv *sys, double 
 {
     double *p = ws->p, *pn = ws->pn, *r = ws->rhs, *xi = ws->xi, *xn = ws->xn;
     memset(pn, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
         double *xt = x + (size_t)t * (size_t)nu;
         for (int i = 0; i < nu; i++) {
@@ -525,8 +538,9 @@ EILC_SMALL_INLINE void solve_h(eilc_riccati_ws *ws, const eilc_ltv *sys, double 
         pn = sw;
     }
     memset(xi, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < sys->N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *Lt = ws->L + (size_t)t * (size_t)nu * (size_t)n;
         double *xt = x + (size_t)t * (size_t)nu;
         for (int i = 0; i < nu; i++) {
@@ -554,8 +568,10 @@ EILC_SMALL_INLINE void mul_h(eilc_riccati_ws *ws, const eilc_ltv *sys, const dou
     const size_t b = (size_t)nz * (size_t)nz;
     double *xi = ws->xi, *xn = ws->xn, *mu = ws->mu, *mn = ws->pn, *w = ws->Ue, *r = ws->rhs;
     memset(xi, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < sys->N; t++) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC, *Ut = U ? U + (size_t)t * b : NULL;
         const double *xt = x + (size_t)t * (size_t)nu;
         double *yt = ws->Tx + (size_t)t * (size_t)nz;
@@ -580,8 +596,9 @@ EILC_SMALL_INLINE void mul_h(eilc_riccati_ws *ws, const eilc_ltv *sys, const dou
         memcpy(xi, xn, sizeof(double) * (size_t)n);
     }
     memset(mu, 0, sizeof(double) * (size_t)n);
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *D = sys->D ? sys->D + (size_t)t * sys->sD : NULL;
         const double *vt = ws->Tx + (size_t)t * (size_t)nz;
@@ -621,8 +638,10 @@ EILC_SMALL_INLINE bool diag_h(eilc_riccati_ws *ws, const eilc_ltv *sys, const do
     const size_t b = (size_t)nz * (size_t)nz;
     double *G = ws->P, *Gn = ws->Pn, *UC = ws->UC, *UD = ws->UD, *GA = ws->PA, *tmp = ws->tmp;
     memset(Gn, 0, sizeof(double) * (size_t)n * (size_t)n);
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = sys->A + (size_t)t * sys->sA, *B = sys->B + (size_t)t * sys->sB;
+        const double *A = eilc_ltv_A(sys, t, &Ab), *B = sys->B + (size_t)t * sys->sB;
         const double *C = sys->C + (size_t)t * sys->sC, *Ut = U ? U + (size_t)t * b : NULL;
         if (sys->D)
             eilc_small_upper_mul(nz, nu, Ut, sys->D + (size_t)t * sys->sD, UD);

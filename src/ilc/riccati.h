@@ -39,6 +39,7 @@
 #define EILC_RICCATI_H
 
 #include <stdbool.h>
+#include <stdint.h>
 
 #include "eilc/error.h"
 #include "ilc/ilc.h"
@@ -58,7 +59,7 @@ typedef struct {
     double *cwork; ///< 3 N nu: the condition estimate's vectors
     double *mu;    ///< n: the adjoint state of a product with H
     float *dL;       ///< the perturbed recursion's gains less L, l: nu (n + 1) per sample, scaled
-    int *dE;         ///< by 2^dE: the exponents of L's and of l's differences, two per sample
+    int16_t *dE;     ///< by 2^dE: the exponents of L's and of l's differences, two per sample
     double *ptab;    ///< EILC_RICCATI_PERTURBATIONS pairs (1, 1 + eps xi): the perturbation
     void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
     double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
@@ -89,6 +90,11 @@ void eilc_riccati_ws_free(eilc_riccati_ws *ws);
 eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err);
+
+/** The feedback gains' storage (L: nu n N doubles, *doubles), which only an update and the
+ *  eilc_riccati_rcond after it read: once that is done, until the next update, the caller may
+ *  use it as scratch (the check of the update's answer does). */
+double *eilc_riccati_ws_spare(eilc_riccati_ws *ws, size_t *doubles);
 
 /**
  * The reciprocal 1-norm condition number of H = T'WT + Wu + lambda I (scaled false) or of

@@ -898,7 +898,7 @@ eilc_status eilc_offline_step(const eilc_prepared *p, const eilc_step_settings *
         st = read_trial(p, s->baseline, s->note, s->note_ctx, &lb, err);
     if (st != EILC_OK)
         goto done;
-    st = worker_init(&w, p, s->report != NULL, true);
+    st = worker_init(&w, p, (s->report ? WORKER_GRAM : 0u) | WORKER_LEARN);
     if (st == EILC_OK)
         worker_select(&w, s->c); /* the case's own estimator, if it has one */
     const size_t ntau = (size_t)tau_columns(p), ny = (size_t)d->ny, sN = (size_t)N;
@@ -1049,7 +1049,7 @@ eilc_status eilc_offline_simulate(const eilc_prepared *p, const eilc_simulate_se
             goto done;
         note_ignored(s->note, s->note_ctx, s->input, ignored);
     }
-    st = worker_init(&w, p, false, false);
+    st = worker_init(&w, p, WORKER_MEASUREMENTS);
     const size_t sizes[] = {(size_t)N, (size_t)N, (size_t)N * (size_t)d->nu,
                             (size_t)N * (size_t)d->nz};
     double **const parts[] = {&tcol, &tlog, &cmd, &e};

@@ -94,47 +94,46 @@ void eilc_plant_release(eilc_plant *p)
 }
 
 /* The record's arrays, in the order of eilc_trial_record. */
-static void record_sizes(const eilc_plant_dims *d, long N, bool with_gain, size_t sizes[7])
+enum { RECORD_NPARTS = 6 };
+
+static void record_sizes(const eilc_plant_dims *d, long N, unsigned parts,
+                         size_t sizes[RECORD_NPARTS])
 {
     const size_t n = (size_t)N, nz = (size_t)d->nz;
-    sizes[0] = n * (size_t)d->nx;
-    sizes[1] = n * (size_t)d->nxh;
+    sizes[0] = n * (size_t)d->nxh;
+    sizes[1] = n * nz;
     sizes[2] = n * nz;
-    sizes[3] = n * nz;
-    sizes[4] = d->covariance ? n * nz * nz : 0;
-    sizes[5] = with_gain ? n * (size_t)d->nxh * (size_t)d->ny : 0;
-    sizes[6] = n * (size_t)d->nmeas;
+    sizes[3] = d->covariance ? n * nz * nz : 0;
+    sizes[4] = (parts & EILC_RECORD_GAIN) ? n * (size_t)d->nxh * (size_t)d->ny : 0;
+    sizes[5] = (parts & EILC_RECORD_MEASUREMENTS) ? n * (size_t)d->nmeas : 0;
 }
 
-size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, bool with_gain)
+size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, unsigned parts)
 {
-    size_t sizes[7], total = 0;
-    record_sizes(d, N, with_gain, sizes);
-    for (int i = 0; i < 7; i++)
+    size_t sizes[RECORD_NPARTS], total = 0;
+    record_sizes(d, N, parts, sizes);
+    for (int i = 0; i < RECORD_NPARTS; i++)
         total += sizes[i];
     return sizeof(double) * total;
 }
 
 eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dims *d, long N,
-                                    bool with_gain)
+                                    unsigned parts)
 {
     memset(rec, 0, sizeof *rec);
-    size_t sizes[7];
-    record_sizes(d, N, with_gain, sizes);
-    double **const parts[] = {&rec->x,     &rec->xhat, &rec->z, &rec->zhat,
-                              &rec->Sigma, &rec->K,    &rec->y};
-    rec->block = eilc_alloc_parts(7, sizes, parts);
+    size_t sizes[RECORD_NPARTS];
+    record_sizes(d, N, parts, sizes);
+    double **const ptrs[RECORD_NPARTS] = {&rec->xhat,  &rec->z, &rec->zhat,
+                                          &rec->Sigma, &rec->K, &rec->y};
+    rec->block = eilc_alloc_parts(RECORD_NPARTS, sizes, ptrs);
     if (!rec->block)
         return EILC_ERR_NOMEM;
     /* the arrays a plant does not fill are absent, not empty */
-    if (sizes[1] == 0)
-        rec->xhat = NULL;
-    if (sizes[4] == 0)
-        rec->Sigma = NULL;
-    if (sizes[5] == 0)
-        rec->K = NULL;
-    if (sizes[6] == 0)
-        rec->y = NULL;
+    double **const optional[] = {&rec->xhat, &rec->Sigma, &rec->K, &rec->y};
+    const int at[] = {0, 3, 4, 5};
+    for (int i = 0; i < 4; i++)
+        if (sizes[at[i]] == 0)
+            *optional[i] = NULL;
     rec->N = N;
     return EILC_OK;
 }

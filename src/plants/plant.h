@@ -100,23 +100,27 @@ bool eilc_plant_direct(eilc_estimator_type t);
  *  eilc_trial_record_alloc from the plant's dimensions; filled by the trial loop. */
 typedef struct {
     long N;
-    double *x;     ///< the simulated state x(t), nx per sample
-    double *xhat;  ///< the estimate x_hat(t|t), nxh per sample (NULL when nxh is 0)
+    double *xhat;  ///< the estimate x_hat(t|t), nxh per sample (NULL when nxh is 0); for an
+                   ///< estimator that sees the truth (EILC_EST_TRUTH), the simulated state x(t)
     double *z;     ///< the true controlled output z(t), nz per sample
     double *zhat;  ///< what the ILC sees, z_hat(t), nz per sample
     double *Sigma; ///< Sigma_e(t), nz x nz per sample (NULL without a covariance)
     double *K;     ///< the estimator's gain K(t), nxh x ny per sample: recorded only when a
                    ///< caller allocates it (tests); NULL otherwise
-    double *y;     ///< the measurement given to the estimator, nmeas per sample (NULL if 0)
+    double *y;     ///< the measurement given to the estimator, nmeas per sample: recorded only
+                   ///< with EILC_RECORD_MEASUREMENTS (simulate writes it); NULL otherwise
     double *block;
     double ess_mean;  ///< the particle filter's mean effective sample size over the trial (else 0)
     long resamplings; ///< the particle filter's resamplings in the trial (else 0)
 } eilc_trial_record;
 
-/** Bytes of a record of N samples (with_gain: K too). */
-size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, bool with_gain);
+/** What a record keeps besides x_hat, z, z_hat and Sigma_e: the gain K, the measurements y. */
+enum { EILC_RECORD_GAIN = 1u << 0, EILC_RECORD_MEASUREMENTS = 1u << 1 };
+
+/** Bytes of a record of N samples with the optional arrays parts (EILC_RECORD_*). */
+size_t eilc_trial_record_bytes(const eilc_plant_dims *d, long N, unsigned parts);
 eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dims *d, long N,
-                                    bool with_gain);
+                                    unsigned parts);
 void eilc_trial_record_free(eilc_trial_record *rec);
 
 /* ------------------------------------------------------------------------------------------ */

@@ -7,20 +7,40 @@
 
 size_t eilc_closedloop4_size(long N)
 {
-    return 16 * (size_t)N + 8;
+    return 3 * (size_t)N + 16 + 8;
 }
+
+/* Where A(t) = I + Ts J(x) - kp B e2' (jac_with) varies, column-major: (2,0) = 0 + (-a),
+ * (2,1) = 0 + a, a = Ts ks/Ja; (3,0) = 0 + c, (3,1) = (0 + (-c)) - kp b = (-kp b) + (-c),
+ * c = Ts ks/Jm; (3,3) = 1 + (-Ts (d + F')/Jm), kept whole. v(t) = (A(2,1), A(3,0), A(3,3)) of
+ * the dense A(t): A0 + sign v gives each entry back to the bit (x + (-y) = x - y, the sums
+ * commute, and 0 + v = v but for v = -0, where both give +0). */
+static const eilc_ltv_term joint_terms[] = {
+    {.idx = 2, .var = 0, .sign = -1.0},  /* (2,0) */
+    {.idx = 6, .var = 0, .sign = 1.0},   /* (2,1) */
+    {.idx = 3, .var = 1, .sign = 1.0},   /* (3,0) */
+    {.idx = 7, .var = 1, .sign = -1.0},  /* (3,1) */
+    {.idx = 15, .var = 2, .sign = 1.0},  /* (3,3) */
+};
 
 void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
                       double *store, eilc_ltv *sys)
 {
-    double *A = store, *B = store + 16 * (size_t)N, *C = B + 4;
+    double *v = store, *A0 = store + 3 * (size_t)N, *B = A0 + 16, *C = B + 4;
     const double b = model->G[3]; /* df/dtau = (0, 0, 0, Ts/Jm) */
     for (long t = 0; t < N; t++) {
-        double *At = A + 16 * (size_t)t;
+        double At[16];
         eilc_joint_jac_state(model, x + 4 * t, At);
         /* dtau = kp (du - dqm): A - kp B e2' */
         EILC_AT(At, 4, 3, 1) -= kp * b;
+        if (t == 0)
+            memcpy(A0, At, sizeof At); /* the entries that do not vary */
+        v[3 * t] = At[6];
+        v[3 * t + 1] = At[3];
+        v[3 * t + 2] = At[15];
     }
+    A0[2] = A0[6] = A0[3] = A0[15] = 0.0;
+    A0[7] = 0.0 - kp * b;
     B[0] = B[1] = B[2] = 0.0;
     B[3] = kp * b;
     C[0] = C[1] = C[2] = C[3] = 0.0;
@@ -29,8 +49,12 @@ void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *
                       .n = 4,
                       .nu = 1,
                       .nz = 1,
-                      .A = A,
-                      .sA = 16,
+                      .A = A0,
+                      .sA = 0,
+                      .Av = v,
+                      .nAv = 3,
+                      .nterms = (int)(sizeof joint_terms / sizeof joint_terms[0]),
+                      .terms = joint_terms,
                       .B = B,
                       .sB = 0,
                       .C = C,

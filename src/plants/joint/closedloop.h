@@ -16,14 +16,16 @@
 #include "plants/joint/joint.h"
 #include "ilc/lifted.h"
 
-/** Storage for the 4-state loop: A 16 N, B 4, C 4 doubles (caller allocates with
- *  eilc_closedloop4_size). */
+/** Storage for the 4-state loop: A compact (eilc_ltv.Av), 3 N numbers and A0's 16, then B 4
+ *  and C 4 doubles (caller allocates with eilc_closedloop4_size). */
 size_t eilc_closedloop4_size(long N);
 
 /** Linearise the 4-state loop of model + P controller along the state trajectory x (4 x N:
  *  the estimate x_hat(t|t), or the true state for the oracle and motor-only ILC), with output
  *  component `output` (0: qa, 1: qm, the motor angle motor-only ILC learns); sys points into
- *  store. */
+ *  store. A(t) is compact: of its 16 entries only (2,0), (2,1), (3,0), (3,1) and (3,3) depend
+ *  on the state, through the tangent stiffness and the friction's slope; eilc_ltv_A gives each
+ *  A(t) equal to the bit to the dense eilc_joint_jac_state - kp B e2'. */
 void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
                       double *store, eilc_ltv *sys);
 

@@ -228,7 +228,7 @@ static void joint_measurement_names(const eilc_plant_config *pc, bool direct, ch
 static void joint_lifted(void *ws, const eilc_trial_record *rec, unsigned flags, eilc_ltv *sys)
 {
     joint_ws *w = ws;
-    eilc_closedloop4(&w->s->model, w->s->kp, rec->N, flags & EILC_EST_TRUTH ? rec->x : rec->xhat,
+    eilc_closedloop4(&w->s->model, w->s->kp, rec->N, rec->xhat,
                      flags & EILC_EST_MEASURED ? 1 : 0, w->cl, sys);
 }
 

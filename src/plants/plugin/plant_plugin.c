@@ -429,7 +429,8 @@ static void plugin_lifted(void *ws, const eilc_trial_record *rec, unsigned flags
     const plugin_setup *s = w->s;
     const eilc_plugin *d = s->d;
     const int nx = d->nx, nz = d->nz, ntau = d->ntau, n = s->n, nu = s->nu;
-    const double *xs = (flags & EILC_EST_TRUTH) ? rec->x : rec->xhat;
+    (void)flags;
+    const double *xs = rec->xhat; /* for an estimator that sees the truth: x(t) */
     const double zero[DIM] = {0};
     double A[DIM * DIM], B[DIM * DIM], H[DIM * DIM], Gz[DIM * DIM];
     const size_t sA = (size_t)n * (size_t)n, sB = (size_t)n * (size_t)nu,
