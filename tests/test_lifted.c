@@ -168,6 +168,53 @@ static void test_separation_8_state_equals_4_state(void **state)
     fixture_free(&f);
 }
 
+/* The joint's lifted system from the EKF's own Jacobians, kept during the trial (plant.h
+ * linearised), against the one evaluated again along x_hat(t|t) afterwards: the same to the
+ * bit. That the kept ones are used is shown by spoiling x_hat(t|t) for t >= 1 after the trial:
+ * the kept system does not change, the one evaluated again does. */
+static void test_joint_kept_jacobians(void **state)
+{
+    (void)state;
+    const long N = 700;
+    fixture_joint f;
+    fixture_init(&f, N, 1, 0.01);
+    for (long t = 0; t < N; t++)
+        f.u[t] = 0.01 * sin(0.02 * (double)t);
+    assert_int_equal(fixture_trial(&f, NULL, 3), EILC_OK);
+    const eilc_plant_ops *ops = f.ft.plant.ops;
+    const unsigned flags = f.ft.est.info->flags;
+    eilc_trial_record copy = f.ft.rec; /* another record: its system is evaluated again */
+    double *kept = eilc_alloc(16 * (size_t)N), *again = eilc_alloc(16 * (size_t)N);
+    double *xhat = eilc_alloc(4 * (size_t)N);
+    memcpy(xhat, f.ft.rec.xhat, sizeof(double) * 4 * (size_t)N);
+    for (long t = 1; t < N; t++)
+        f.ft.rec.xhat[4 * t + 3] = NAN; /* what evaluating again would read */
+    eilc_ltv sys;
+    eilc_ltv_buf buf;
+    ops->lifted(f.ft.trial.ws, &f.ft.rec, flags, &sys);
+    eilc_ltv_A_begin(&sys, &buf);
+    for (long t = 0; t < N; t++)
+        memcpy(kept + 16 * t, eilc_ltv_A(&sys, t, &buf), 16 * sizeof(double));
+    const double B[4] = {sys.B[0], sys.B[1], sys.B[2], sys.B[3]};
+    memcpy(f.ft.rec.xhat, xhat, sizeof(double) * 4 * (size_t)N);
+    ops->lifted(f.ft.trial.ws, &copy, flags, &sys);
+    eilc_ltv_A_begin(&sys, &buf);
+    for (long t = 0; t < N; t++)
+        memcpy(again + 16 * t, eilc_ltv_A(&sys, t, &buf), 16 * sizeof(double));
+    assert_memory_equal(kept, again, sizeof(double) * 16 * (size_t)N);
+    assert_memory_equal(B, sys.B, sizeof B);
+    /* and the spoiled record, evaluated again, is not finite: the kept path did not read it */
+    for (long t = 1; t < N; t++)
+        f.ft.rec.xhat[4 * t + 3] = NAN;
+    ops->lifted(f.ft.trial.ws, &copy, flags, &sys);
+    eilc_ltv_A_begin(&sys, &buf);
+    assert_false(isfinite(eilc_ltv_A(&sys, 5, &buf)[15]));
+    eilc_free(kept);
+    eilc_free(again);
+    eilc_free(xhat);
+    fixture_free(&f);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -175,6 +222,7 @@ int main(void)
         cmocka_unit_test(test_lifted_mimo_with_feedthrough),
         cmocka_unit_test(test_joint_T_causal_and_against_central_differences),
         cmocka_unit_test(test_separation_8_state_equals_4_state),
+        cmocka_unit_test(test_joint_kept_jacobians),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

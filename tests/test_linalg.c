@@ -125,6 +125,32 @@ static void test_upper_mul(void **state)
     assert_memory_equal(out, X, sizeof X);
 }
 
+/* eilc_pow2 and eilc_frexp_exponent against libm's ldexp and frexp, bit for bit: every exponent
+ * of a double's range and beyond, and x over normal and subnormal numbers of both signs. */
+static void test_pow2_exponent(void **state)
+{
+    (void)state;
+    for (int e = -1200; e <= 1200; e++) {
+        const double a = eilc_pow2(e), b = ldexp(1.0, e);
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    const double xs[] = {0.0, -0.0, 1.0, 0.75, 3.0, 1e-300, 4.9e-324, 2.2250738585072014e-308,
+                         2.2250738585072009e-308, 1.7976931348623157e308, 123456.789, -2.5e-310};
+    for (size_t i = 0; i < sizeof xs / sizeof xs[0]; i++) {
+        int e;
+        (void)frexp(xs[i], &e);
+        assert_int_equal(eilc_frexp_exponent(xs[i]), e);
+    }
+    for (int k = -1074; k <= 1023; k++) { /* 2^k and its neighbours */
+        const double x = ldexp(1.0, k), xs2[3] = {x, nextafter(x, 0.0), nextafter(x, INFINITY)};
+        for (int i = 0; i < 3; i++) {
+            int e;
+            (void)frexp(xs2[i], &e);
+            assert_int_equal(eilc_frexp_exponent(xs2[i]), e);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -132,6 +158,7 @@ int main(void)
         cmocka_unit_test(test_zgesv),
         cmocka_unit_test(test_eigenvalues_general), cmocka_unit_test(test_sym_eigenvalues),
         cmocka_unit_test(test_upper_mul),
+        cmocka_unit_test(test_pow2_exponent),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -163,6 +163,11 @@ static const double *kalman_gain(const void *st)
 }
 
 /* after eilc_ekf_measure: yhat = h(x_hat(t|t-1)) and S's Cholesky factor, in place of S */
+static const double *kalman_jacobian(const void *st)
+{
+    return ((const kalman *)st)->ekf.F;
+}
+
 static const double *kalman_innovation(const void *st, const double **L)
 {
     const kalman *k = st;
@@ -180,6 +185,7 @@ const eilc_estimator_ops eilc_est_ekf_ops = {
     .mean = kalman_mean,
     .covariance = kalman_covariance,
     .gain = kalman_gain,
+    .jacobian = kalman_jacobian,
     .smooth = kalman_smooth,
     .smoothed_mean = kalman_smoothed_mean,
     .smoothed_covariance = kalman_smoothed_covariance,

@@ -155,6 +155,10 @@ typedef struct {
     const double *(*covariance)(const void *st);
     /** The gain of the last update (nx x ny), for tests that record it; NULL if none. */
     const double *(*gain)(const void *st);
+    /** Optional (NULL: none): after predict, the model's Jacobian F = df/dx it used (nx x nx),
+     *  at x_hat(t|t) — the point the linearisation for the ILC takes (experiment/trial.c hands
+     *  it to the plant, which may keep it instead of evaluating it again). */
+    const double *(*jacobian)(const void *st);
     /** With settings.smoother rts (EILC_EST_SMOOTHER estimators; NULL otherwise): after the
      *  trial's N samples, the backward pass over the history recorded during it (the history
      *  is allocated by create: bytes counts it). P(t+1|t) not positive definite, or a

@@ -162,6 +162,15 @@ static eilc_status finish(eilc_trial *tr, const eilc_trial_estimator *e, const d
     return st;
 }
 
+/* Whether the estimator's time update hands its Jacobian to the plant (plant.h linearised):
+ * a filter whose linearisation for the ILC runs along its own x_hat(t|t), not smoothed. */
+static bool hands_jacobian(const eilc_trial *tr, const eilc_trial_estimator *e)
+{
+    return tr->plant->linearised && e->ops->jacobian && (e->flags & EILC_EST_FILTER) &&
+           !(e->flags & (EILC_EST_TRUTH | EILC_EST_MEASURED)) &&
+           e->smoother != EILC_SMOOTHER_RTS && !tr->direct;
+}
+
 /* Per sample t = 0..N-1, in this order (docs/definition.md §2): draw v(t) then w(t); measure
  * y(t) = h(x) + v (or, z measured directly, z + v, with no update); the controller's input
  * from y(t); the estimator's measurement update and what the ILC sees; the true z(t); the
@@ -174,6 +183,7 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
     const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz,
                  ny = (size_t)tr->s.ny;
     double *x = tr->x, *xn = tr->xn;
+    const bool lin = hands_jacobian(tr, e);
     pl->start(tr->ws, x);
     e->ops->reset(e->st, ge);
     for (long t = 0; t < rec->N; t++) {
@@ -211,6 +221,8 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
         x = xn;
         xn = swap;
         e->ops->predict(e->st, tr->in);
+        if (lin)
+            pl->linearised(tr->ws, rec, t, e->ops->jacobian(e->st));
     }
     return finish(tr, e, r, u, rec, err);
 }
@@ -254,6 +266,7 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
     const eilc_plant_ops *pl = tr->plant;
     const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz,
                  ny = (size_t)tr->s.ny, nm = tr->direct ? nz : ny;
+    const bool lin = hands_jacobian(tr, e);
     pl->start(tr->ws, NULL);
     e->ops->reset(e->st, ge);
     for (long t = 0; t < rec->N; t++) {
@@ -288,6 +301,8 @@ eilc_status eilc_trial_replay(eilc_trial *tr, const eilc_trial_estimator *e, con
         if (pl->check_input && (st = pl->check_input(tr->ws, tr->in, t, err)) != EILC_OK)
             return st;
         e->ops->predict(e->st, tr->in);
+        if (lin)
+            pl->linearised(tr->ws, rec, t, e->ops->jacobian(e->st));
     }
     return finish(tr, e, r, u, rec, err);
 }

@@ -390,10 +390,15 @@ solve:
 /* ------------------------------------------------------------------------------------------ */
 /* Whether u_next solves the update: its optimality condition, sampled                         */
 
+/* Impulse responses the check follows side by side, in one pass over the trial. */
+enum { CHECK_GROUP = 8 };
+
 size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
 {
-    const size_t N = (size_t)sys->N, nz = (size_t)sys->nz;
-    return 2 * N * nz + 6 * (size_t)sys->n + 2 * nz + 2; /* + 2: the pairs' alignment */
+    /* xn, a and fl of one sample, the impulses' states, and the simulation's n pairs twice
+     * (+ 2: the pairs' alignment) */
+    const size_t n = (size_t)sys->n, nz = (size_t)sys->nz;
+    return n + 4 * nz + (size_t)CHECK_GROUP * n + 4 * n + 2;
 }
 
 bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
@@ -425,140 +430,140 @@ bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
     return true;
 }
 
-/* y1 = T x1 and y2 = T x2 by simulating sys, the two side by side (each lane the scalar
- * simulation's arithmetic), with the dimensions as arguments (unrolled for fixed sizes); jp:
- * the joint's zeros left out (eilc_ltv_joint_pattern). xi, xn: n pairs each. */
-EILC_SMALL_INLINE void simulate2(const eilc_ltv *sys, const double *x1, const double *x2,
-                                 double *y1, double *y2, eilc_pair *xi, eilc_pair *xn,
-                                 const int n, const int nu, const int nz, const bool jp)
-{
-    for (int i = 0; i < n; i++)
-        xi[i] = (eilc_pair){0.0, 0.0};
-    eilc_ltv_buf Ab;
-    eilc_ltv_A_begin(sys, &Ab);
-    for (long t = 0; t < sys->N; t++) {
-        const size_t ou = (size_t)t * (size_t)nu, oz = (size_t)t * (size_t)nz;
-        const double *A = eilc_ltv_A(sys, t, &Ab);
-        const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
-        for (int i = 0; i < nz; i++) {
-            eilc_pair s = {0.0, 0.0};
-            for (int p = 0; p < n; p++)
-                if (!(jp && EILC_JOINT_C_ZERO(p)))
-                    s += EILC_AT(C, nz, i, p) * xi[p];
-            if (sys->D)
-                for (int l = 0; l < nu; l++)
-                    s += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) *
-                         (eilc_pair){x1[ou + (size_t)l], x2[ou + (size_t)l]};
-            y1[oz + (size_t)i] = s[0];
-            y2[oz + (size_t)i] = s[1];
-        }
-        for (int i = 0; i < n; i++) {
-            eilc_pair s = {0.0, 0.0};
-            for (int p = 0; p < n; p++)
-                if (!(jp && EILC_JOINT_A_ZERO(i, p)))
-                    s += EILC_AT(A, n, i, p) * xi[p];
-            if (!(jp && EILC_JOINT_B_ZERO(i)))
-                for (int l = 0; l < nu; l++)
-                    s += EILC_AT(B, n, i, l) * (eilc_pair){x1[ou + (size_t)l], x2[ou + (size_t)l]};
-            xn[i] = s;
-        }
-        for (int i = 0; i < n; i++)
-            xi[i] = xn[i];
-    }
-}
-
 EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, const double *e,
                                           const double *u, const double *u_next, const double *Wu,
                                           double lambda, int samples, long *at, double *work,
                                           const int n, const int nu, const int nz, const bool jp)
 {
     const long N = sys->N;
-    const size_t snz = (size_t)nz, b = snz * snz, Nz = (size_t)N * snz;
-    /* a and fl are written over T u_k and T u_next, output by output: a(t)_i and fl(t)_i read
-     * components k >= i only (U upper triangular; with U = I the others are multiplied by 0,
-     * finite or not as before) */
-    double *Tu = work, *Tn = Tu + Nz, *a = Tu, *fl = Tn;
-    double *xi = Tn + Nz, *xn = xi + n, *tau = xn + n, *Utau = tau + nz;
+    const size_t snz = (size_t)nz, b = snz * snz, sn = (size_t)n;
     const double eps = 2.220446049250313e-16;
-    /* T u_k and T u_next by simulation; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the
-     * weighted residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|),
-     * the size of what a solver forms it from (the lifted one from T'W T u_k and T'W T u_next) */
-    double *pw = Utau + nz;
+    double *xn = work, *tau = xn + sn, *Utau = tau + snz, *a = Utau + snz, *fl = a + snz;
+    double *xs = fl + snz; /* CHECK_GROUP states of n */
+    double *pw = xs + (size_t)CHECK_GROUP * sn;
     pw += ((uintptr_t)pw / sizeof(double)) % 2; /* 16-byte aligned: work is 8-byte aligned */
-    eilc_pair *pxi = (eilc_pair *)(void *)pw, *pxn = pxi + n;
-    simulate2(sys, u, u_next, Tu, Tn, pxi, pxn, n, nu, nz, jp);
-    for (long t = 0; t < N; t++) {
-        const double *Ut = U ? U + (size_t)t * b : NULL;
-        const size_t o = (size_t)t * snz;
-        for (int i = 0; i < nz; i++) {
-            double s = 0.0, f = 0.0;
-            for (int k = Ut ? i : 0; k < nz; k++) {
-                double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
-                s += w * (e[o + (size_t)k] - (Tn[o + (size_t)k] - Tu[o + (size_t)k]));
-                f += fabs(w) *
-                     (fabs(e[o + (size_t)k]) + fabs(Tu[o + (size_t)k]) + fabs(Tn[o + (size_t)k]));
-            }
-            a[o + (size_t)i] = s;
-            fl[o + (size_t)i] = f;
-        }
-    }
+    eilc_pair *xi = (eilc_pair *)(void *)pw, *xp = xi + n;
     double worst = 0.0;
     if (at)
         *at = 0;
-    for (int s = 0; s < samples; s++) {
-        const long j = (long)(((double)s + 0.5) * (double)N / (double)samples);
-        const int l = s % nu;
-        /* the impulse response tau = T e_jl, from sample j on: tau(j) = D(j) e_l, then
-         * xi(j+1) = B(j) e_l, tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) */
-        double g = 0.0, floor_ = 0.0;
+    /* one pass over t per CHECK_GROUP samples, A(t) read once for what each step needs: T u_k
+     * and T u_next by simulation (side by side, each lane the scalar simulation's arithmetic);
+     * a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the weighted residual of the fit, and
+     * fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|), the size of what a solver forms it
+     * from (the lifted one from T'W T u_k and T'W T u_next); and each sample's impulse
+     * response tau = T e_jl from sample j on: tau(j) = D(j) e_l, then xi(j+1) = B(j) e_l,
+     * tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) (j increases with s). Each quantity is formed
+     * in the order it has alone. */
+    for (int s0 = 0; s0 < samples; s0 += CHECK_GROUP) {
+        const int ns = samples - s0 < CHECK_GROUP ? samples - s0 : CHECK_GROUP;
+        long js[CHECK_GROUP];
+        int ls[CHECK_GROUP];
+        double g[CHECK_GROUP], floor_[CHECK_GROUP];
+        for (int k = 0; k < ns; k++) {
+            js[k] = (long)(((double)(s0 + k) + 0.5) * (double)N / (double)samples);
+            ls[k] = (s0 + k) % nu;
+            g[k] = floor_[k] = 0.0;
+        }
+        for (int i = 0; i < n; i++)
+            xi[i] = (eilc_pair){0.0, 0.0};
         eilc_ltv_buf Ab;
         eilc_ltv_A_begin(sys, &Ab);
-        for (long t = j; t < N; t++) {
-            if (t == j) {
-                for (int i = 0; i < nz; i++)
-                    tau[i] = sys->D ? EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) : 0.0;
-                const double *B = sys->B + (size_t)t * sys->sB;
-                for (int k = 0; k < n; k++)
-                    xi[k] = EILC_AT(B, n, k, l);
-            } else {
-                /* tau = C xi, xi = A xi (eilc_small_mul's order; jp: the zeros left out) */
-                const double *A = eilc_ltv_A(sys, t, &Ab), *C = sys->C + (size_t)t * sys->sC;
-                for (int i = 0; i < nz; i++) {
-                    double v = 0.0;
-                    for (int p = 0; p < n; p++)
-                        if (!(jp && EILC_JOINT_C_ZERO(p)))
-                            v += EILC_AT(C, nz, i, p) * xi[p];
-                    tau[i] = v;
-                }
-                for (int i = 0; i < n; i++) {
-                    double v = 0.0;
-                    for (int p = 0; p < n; p++)
-                        if (!(jp && EILC_JOINT_A_ZERO(i, p)))
-                            v += EILC_AT(A, n, i, p) * xi[p];
-                    xn[i] = v;
-                }
-                memcpy(xi, xn, sizeof(double) * (size_t)n);
-            }
-            eilc_small_upper_mul(nz, 1, U ? U + (size_t)t * b : NULL, tau, Utau);
+        for (long t = 0; t < N; t++) {
+            const size_t ou = (size_t)t * (size_t)nu, o = (size_t)t * snz;
+            const double *A = eilc_ltv_A(sys, t, &Ab);
+            const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
+            const double *Ut = U ? U + (size_t)t * b : NULL;
+            /* T u_k(t), T u_next(t) (in tau, Utau), and xi(t+1) */
             for (int i = 0; i < nz; i++) {
-                g -= Utau[i] * a[(size_t)t * snz + (size_t)i];
-                floor_ += fabs(Utau[i]) * fl[(size_t)t * snz + (size_t)i];
+                eilc_pair q = {0.0, 0.0};
+                for (int p = 0; p < n; p++)
+                    if (!(jp && EILC_JOINT_C_ZERO(p)))
+                        q += EILC_AT(C, nz, i, p) * xi[p];
+                if (sys->D)
+                    for (int l = 0; l < nu; l++)
+                        q += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) *
+                             (eilc_pair){u[ou + (size_t)l], u_next[ou + (size_t)l]};
+                tau[i] = q[0];
+                Utau[i] = q[1];
+            }
+            for (int i = 0; i < n; i++) {
+                eilc_pair q = {0.0, 0.0};
+                for (int p = 0; p < n; p++)
+                    if (!(jp && EILC_JOINT_A_ZERO(i, p)))
+                        q += EILC_AT(A, n, i, p) * xi[p];
+                if (!(jp && EILC_JOINT_B_ZERO(i)))
+                    for (int l = 0; l < nu; l++)
+                        q += EILC_AT(B, n, i, l) *
+                             (eilc_pair){u[ou + (size_t)l], u_next[ou + (size_t)l]};
+                xp[i] = q;
+            }
+            for (int i = 0; i < n; i++)
+                xi[i] = xp[i];
+            /* a(t), fl(t): components k >= i only (U upper triangular; with U = I the others
+             * are multiplied by 0, finite or not as before) */
+            for (int i = 0; i < nz; i++) {
+                double q = 0.0, f = 0.0;
+                for (int k = Ut ? i : 0; k < nz; k++) {
+                    double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
+                    q += w * (e[o + (size_t)k] - (Utau[k] - tau[k]));
+                    f += fabs(w) * (fabs(e[o + (size_t)k]) + fabs(tau[k]) + fabs(Utau[k]));
+                }
+                a[i] = q;
+                fl[i] = f;
+            }
+            for (int k = 0; k < ns && js[k] <= t; k++) {
+                const int l = ls[k];
+                double *xk = xs + (size_t)k * sn;
+                if (t == js[k]) {
+                    for (int i = 0; i < nz; i++)
+                        tau[i] = sys->D ? EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) : 0.0;
+                    for (int q = 0; q < n; q++)
+                        xk[q] = EILC_AT(B, n, q, l);
+                } else {
+                    /* tau = C xi, xi = A xi (eilc_small_mul's order; jp: the zeros left out) */
+                    for (int i = 0; i < nz; i++) {
+                        double v = 0.0;
+                        for (int p = 0; p < n; p++)
+                            if (!(jp && EILC_JOINT_C_ZERO(p)))
+                                v += EILC_AT(C, nz, i, p) * xk[p];
+                        tau[i] = v;
+                    }
+                    for (int i = 0; i < n; i++) {
+                        double v = 0.0;
+                        for (int p = 0; p < n; p++)
+                            if (!(jp && EILC_JOINT_A_ZERO(i, p)))
+                                v += EILC_AT(A, n, i, p) * xk[p];
+                        xn[i] = v;
+                    }
+                    memcpy(xk, xn, sizeof(double) * sn);
+                }
+                eilc_small_upper_mul(nz, 1, Ut, tau, Utau);
+                for (int i = 0; i < nz; i++) {
+                    g[k] -= Utau[i] * a[i];
+                    floor_[k] += fabs(Utau[i]) * fl[i];
+                }
             }
         }
-        const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
-        g += lambda * (u_next[jl] - u[jl]);
-        floor_ += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
-        for (int m = 0; m < nu; m++) {
-            double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
-            g += w;
-            floor_ += fabs(w);
-        }
-        floor_ *= eps;
-        double ratio = g == 0.0 ? 0.0 : floor_ > 0.0 ? fabs(g) / floor_ : INFINITY;
-        if (!(ratio <= worst)) { /* NaN counts as the worst */
-            worst = isnan(ratio) ? INFINITY : ratio;
-            if (at)
-                *at = j;
+        for (int k = 0; k < ns; k++) {
+            const long j = js[k];
+            const int l = ls[k];
+            const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
+            g[k] += lambda * (u_next[jl] - u[jl]);
+            floor_[k] += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
+            for (int m = 0; m < nu; m++) {
+                double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
+                g[k] += w;
+                floor_[k] += fabs(w);
+            }
+            floor_[k] *= eps;
+            double ratio = g[k] == 0.0       ? 0.0
+                           : floor_[k] > 0.0 ? fabs(g[k]) / floor_[k]
+                                             : INFINITY;
+            if (!(ratio <= worst)) { /* NaN counts as the worst */
+                worst = isnan(ratio) ? INFINITY : ratio;
+                if (at)
+                    *at = j;
+            }
         }
     }
     return worst;

@@ -24,28 +24,18 @@ typedef struct {
     eilc_qp_riccati_ws qpr;   ///< the constrained update's, O(N) (has_qp and has_riccati)
     double *block;       ///< we, work
     double *we;          ///< U e, N nz (the lifted solver's right-hand side)
-    double *work;        ///< T's impulses, then the check of the solution (never both at once);
-                         ///< the check's in the Riccati gains' storage when that holds it
+    double *work;        ///< T's impulses, then the check of the solution (never both at once)
     int factored_tag;    ///< the tag whose H factor ilc holds, or -1
 } no_ws;
 
-/* Whether the check of the Riccati solver's answer fits in its gains' storage, free once the
- * update is done (eilc_riccati_ws_spare): nu n N doubles. */
-static bool check_in_gains(const eilc_law_dims *d)
-{
-    const eilc_ltv sys = {.N = d->N, .n = d->n, .nu = d->nu, .nz = d->nz};
-    return eilc_ilc_check_work_size(&sys) <= (size_t)d->N * (size_t)d->nu * (size_t)d->n;
-}
-
 /* Doubles of we and of work: we and T's impulses only for the lifted solver; the check of the
- * solution for either, but for the Riccati solver alone when its gains' storage holds it. */
+ * solution for either. */
 static void sizes_of(const eilc_law_dims *d, size_t sizes[2])
 {
     const eilc_ltv sys = {.N = d->N, .n = d->n, .nu = d->nu, .nz = d->nz};
     sizes[0] = d->lifted ? (size_t)d->N * (size_t)d->nz : 0;
     sizes[1] = d->lifted ? eilc_lifted_work_size(&sys) : 0;
-    const bool own = d->lifted || !d->riccati || !check_in_gains(d);
-    if (own && eilc_ilc_check_work_size(&sys) > sizes[1])
+    if (eilc_ilc_check_work_size(&sys) > sizes[1])
         sizes[1] = eilc_ilc_check_work_size(&sys);
 }
 
@@ -225,18 +215,10 @@ static eilc_status no_update(void *p, const eilc_law_settings *s, const eilc_law
     }
     if (st != EILC_OK)
         return st;
-    /* whichever solver: does u_{k+1} satisfy the optimality condition of (33)? (its scratch:
-     * the Riccati gains' storage, free now, when that holds it) */
-    double *work = ws->work;
-    size_t spare = 0;
-    if (s->solver == EILC_SOLVER_RICCATI) {
-        double *gains = eilc_riccati_ws_spare(&ws->ric, &spare);
-        if (eilc_ilc_check_work_size(sys) <= spare)
-            work = gains;
-    }
+    /* whichever solver: does u_{k+1} satisfy the optimality condition of (33)? */
     long at = 0;
     double ratio = eilc_ilc_check_optimality(sys, pr->U, pr->e, pr->u, u_next, no->Wu, no->lambda,
-                                             CHECK_SAMPLES, &at, work);
+                                             CHECK_SAMPLES, &at, ws->work);
     if (isinf(ratio))
         return eilc_error_set(err, EILC_STATUS_ILL_CONDITIONED,
                               "u_{k+1} from the %s solver cannot be checked: the lifted system's "

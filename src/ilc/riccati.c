@@ -118,18 +118,11 @@ static void store_differences(int m, const pair *x, float *d, int16_t *e)
         if (isfinite(v) && v > big)
             big = v;
     }
-    int ex; /* of a finite double: -1073 .. 1024, an int16_t's */
-    (void)frexp(big, &ex);
+    const int ex = eilc_frexp_exponent(big); /* of a finite double: -1073 .. 1024, an int16_t's */
     *e = (int16_t)ex;
-    const double scale = ldexp(1.0, -ex); /* exact: a power of two, one libm call per block */
+    const double scale = eilc_pow2(-ex); /* exact: a power of two */
     for (int i = 0; i < m; i++)
         d[i] = (float)((x[i][1] - x[i][0]) * scale);
-}
-
-double *eilc_riccati_ws_spare(eilc_riccati_ws *ws, size_t *doubles)
-{
-    *doubles = (size_t)ws->N * (size_t)ws->nu * (size_t)ws->n;
-    return ws->L;
 }
 
 size_t eilc_riccati_ws_bytes(long N, int n, int nu, int nz)
@@ -453,7 +446,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *B = sys->B + (size_t)t * sys->sB;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
-        const double sL = ldexp(1.0, ws->dE[2 * t]), sl = ldexp(1.0, ws->dE[2 * t + 1]);
+        const double sL = eilc_pow2(ws->dE[2 * t]), sl = eilc_pow2(ws->dE[2 * t + 1]);
         for (int i = 0; i < nu; i++) {
             const double li = ws->l[ol + (size_t)i];
             pair s = -(pair){li, li + (double)dl[i] * sl};

@@ -91,11 +91,6 @@ eilc_status eilc_riccati_update(eilc_riccati_ws *ws, const eilc_ltv *sys, const 
                                 const double *e, const double *u, const double *Wu, double lambda,
                                 double *u_next, eilc_error *err);
 
-/** The feedback gains' storage (L: nu n N doubles, *doubles), which only an update and the
- *  eilc_riccati_rcond after it read: once that is done, until the next update, the caller may
- *  use it as scratch (the check of the update's answer does). */
-double *eilc_riccati_ws_spare(eilc_riccati_ws *ws, size_t *doubles);
-
 /**
  * The reciprocal 1-norm condition number of H = T'WT + Wu + lambda I (scaled false) or of
  * D H D, D = diag(H)^-1/2 (scaled true), estimated by Hager-Higham from products with H (by

@@ -17,6 +17,8 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "eilc/error.h"
 
@@ -108,6 +110,31 @@ EILC_SMALL_INLINE void eilc_small_symmetrize(int n, double *A)
 }
 
 /** True when all n entries of v are finite (no NaN, no Inf). */
+/** 2^e exactly, as ldexp(1, e): from its bits when the result is normal (no libm call). */
+EILC_SMALL_INLINE double eilc_pow2(int e)
+{
+    if (e < -1022 || e > 1023)
+        return ldexp(1.0, e);
+    const uint64_t bits = (uint64_t)(e + 1023) << 52;
+    double d;
+    memcpy(&d, &bits, sizeof d);
+    return d;
+}
+
+/** The exponent frexp gives a finite x (0 for 0): from its bits when x is normal. */
+EILC_SMALL_INLINE int eilc_frexp_exponent(double x)
+{
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    const int biased = (int)((bits >> 52) & 0x7ff);
+    if (biased == 0) { /* 0 or subnormal */
+        int e;
+        (void)frexp(x, &e);
+        return e;
+    }
+    return biased - 1022;
+}
+
 EILC_SMALL_INLINE bool eilc_all_finite(const double *v, int n)
 {
     for (int i = 0; i < n; i++)

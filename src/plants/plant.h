@@ -187,6 +187,12 @@ typedef struct {
      *  model's functions gave a non-finite value around x_hat(t-1|t-1), said in err in place of
      *  the first message; true when it found one (NULL: nothing to add). */
     bool (*diagnose)(void *ws, const eilc_trial_record *rec, long t, eilc_error *err);
+    /** Optional: the estimator's Jacobian F = df/dx of its time update at sample t, taken at
+     *  x_hat(t|t) of the trial being recorded in rec (eilc_estimator_ops.jacobian), t = 0,
+     *  1, ... in turn; only for a filter's trial whose linearisation runs along x_hat(t|t) (no
+     *  smoother). A plant that keeps what lifted needs of it may skip evaluating it again,
+     *  when lifted gets the same rec with all N samples taken (and start has not run since). */
+    void (*linearised)(void *ws, const eilc_trial_record *rec, long t, const double *F);
     /** The lifted system of the map from u to z_hat, linearised along the trial in rec
      *  (docs/definition.md §3), with an estimator of registry flags est_flags (along the
      *  truth for EILC_EST_TRUTH, of the measured output for EILC_EST_MEASURED); its matrices

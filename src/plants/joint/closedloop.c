@@ -23,22 +23,22 @@ static const eilc_ltv_term joint_terms[] = {
     {.idx = 15, .var = 2, .sign = 1.0},  /* (3,3) */
 };
 
-void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
-                      double *store, eilc_ltv *sys)
+void eilc_closedloop4_take(double *store, long t, const double *F)
+{
+    /* the loop's A(t) differs from F in (3,1) alone, which is not among the numbers kept */
+    double *v = store + 3 * (size_t)t;
+    v[0] = F[6];
+    v[1] = F[3];
+    v[2] = F[15];
+}
+
+void eilc_closedloop4_finish(const eilc_joint *model, double kp, long N, const double *x0,
+                             int output, double *store, eilc_ltv *sys)
 {
     double *v = store, *A0 = store + 3 * (size_t)N, *B = A0 + 16, *C = B + 4;
     const double b = model->G[3]; /* df/dtau = (0, 0, 0, Ts/Jm) */
-    for (long t = 0; t < N; t++) {
-        double At[16];
-        eilc_joint_jac_state(model, x + 4 * t, At);
-        /* dtau = kp (du - dqm): A - kp B e2' */
-        EILC_AT(At, 4, 3, 1) -= kp * b;
-        if (t == 0)
-            memcpy(A0, At, sizeof At); /* the entries that do not vary */
-        v[3 * t] = At[6];
-        v[3 * t + 1] = At[3];
-        v[3 * t + 2] = At[15];
-    }
+    /* the entries that do not vary, from the loop at any state (x0) */
+    eilc_joint_jac_state(model, x0, A0);
     A0[2] = A0[6] = A0[3] = A0[15] = 0.0;
     A0[7] = 0.0 - kp * b;
     B[0] = B[1] = B[2] = 0.0;
@@ -61,6 +61,17 @@ void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *
                       .sC = 0,
                       .D = NULL,
                       .sD = 0};
+}
+
+void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
+                      double *store, eilc_ltv *sys)
+{
+    for (long t = 0; t < N; t++) {
+        double F[16];
+        eilc_joint_jac_state(model, x + 4 * t, F);
+        eilc_closedloop4_take(store, t, F);
+    }
+    eilc_closedloop4_finish(model, kp, N, x, output, store, sys);
 }
 
 size_t eilc_closedloop8_size(long N)

@@ -29,6 +29,13 @@ size_t eilc_closedloop4_size(long N);
 void eilc_closedloop4(const eilc_joint *model, double kp, long N, const double *x, int output,
                       double *store, eilc_ltv *sys);
 
+/** The same in two steps, for a caller that has the model's F = df/dx (eilc_joint_jac_state)
+ *  along x already (the EKF's time update computes it at x_hat(t|t)): take F(t) for each t,
+ *  then finish, with x0 any state (the entries that do not vary). The same sys to the bit. */
+void eilc_closedloop4_take(double *store, long t, const double *F);
+void eilc_closedloop4_finish(const eilc_joint *model, double kp, long N, const double *x0,
+                             int output, double *store, eilc_ltv *sys);
+
 /** Storage for the 8-state loop: A 64 N, B 8, C 8 N doubles. */
 size_t eilc_closedloop8_size(long N);
 

@@ -25,7 +25,11 @@ typedef struct {
 /* One worker's workspace. */
 typedef struct {
     const joint_setup *s;
-    double *cl; /* the linearised loop: A 16 N, B 4, C 4 */
+    double *cl; /* the linearised loop (closedloop.h): compact A, B, C */
+    /* the filter's Jacobians taken into cl during the trial being recorded in lin_rec: samples
+     * 0 .. lin_taken-1 (joint_linearised) */
+    const eilc_trial_record *lin_rec;
+    long lin_taken;
 } joint_ws;
 
 static void joint_sizes(const eilc_plant_config *pc, bool direct, eilc_plant_sizes *s)
@@ -117,7 +121,9 @@ static eilc_status joint_create(const void *setup, void **ws)
 
 static void joint_start(void *ws, double *x)
 {
-    const joint_ws *w = ws;
+    joint_ws *w = ws;
+    w->lin_rec = NULL;
+    w->lin_taken = 0;
     if (x)
         memcpy(x, w->s->x0, sizeof w->s->x0);
 }
@@ -228,8 +234,28 @@ static void joint_measurement_names(const eilc_plant_config *pc, bool direct, ch
 static void joint_lifted(void *ws, const eilc_trial_record *rec, unsigned flags, eilc_ltv *sys)
 {
     joint_ws *w = ws;
-    eilc_closedloop4(&w->s->model, w->s->kp, rec->N, rec->xhat,
-                     flags & EILC_EST_MEASURED ? 1 : 0, w->cl, sys);
+    const int output = flags & EILC_EST_MEASURED ? 1 : 0;
+    if (w->lin_rec == rec && w->lin_taken == rec->N && !(flags & EILC_EST_TRUTH))
+        eilc_closedloop4_finish(&w->s->model, w->s->kp, rec->N, rec->xhat, output, w->cl, sys);
+    else {
+        w->lin_rec = NULL; /* cl now holds rec's */
+        eilc_closedloop4(&w->s->model, w->s->kp, rec->N, rec->xhat, output, w->cl, sys);
+    }
+}
+
+/* The EKF's F(t) at x_hat(t|t) is the model's df/dx there, the Jacobian the loop's A(t) is
+ * made of (eilc_closedloop4): kept, so that lifted need not evaluate the friction again. */
+static void joint_linearised(void *ws, const eilc_trial_record *rec, long t, const double *F)
+{
+    joint_ws *w = ws;
+    if (t == 0) {
+        w->lin_rec = rec;
+        w->lin_taken = 0;
+    }
+    if (w->lin_rec != rec || t != w->lin_taken)
+        return;
+    eilc_closedloop4_take(w->cl, t, F);
+    w->lin_taken++;
 }
 
 static void joint_trace_columns(const eilc_plant_config *pc, char *buf, size_t cap)
@@ -255,6 +281,7 @@ const eilc_plant_ops eilc_plant_joint_ops = {
     .check_input = joint_check_input,
     .see = joint_see,
     .measured = joint_measured,
+    .linearised = joint_linearised,
     .lifted = joint_lifted,
     .trace_columns = joint_trace_columns,
     .measurement_names = joint_measurement_names,
