@@ -72,23 +72,27 @@ static ekf_arrays own_arrays(eilc_ekf *ekf)
                         .T1 = ekf->T1, .T2 = ekf->T2, .KR = ekf->KR, .F = ekf->F, .xn = ekf->xn};
 }
 
-/* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
- * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. */
-EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, const double *y,
-                                      const double *in, const int nx, const int ny)
+/* H = dh/dx and yhat = h at x_hat(t|t-1) */
+static void measure_model(const eilc_model *m, const double *x, const double *in, double *yhat,
+                          double *H)
 {
-    double *H = a->H, *PHt = a->PHt, *S = a->S, *HP = a->HP, *IKH = a->IKH;
-    double *T1 = a->T1, *T2 = a->T2, *KR = a->KR, *yhat = a->yhat;
-    double *P = a->P, *K = a->K, *x = a->x;
-    const eilc_model *m = &ekf->model;
-
-    /* H = dh/dx and yhat = h at x_hat(t|t-1) */
     if (m->h_jac)
         m->h_jac(m->ctx, x, in, yhat, H);
     else {
         m->jac_h(m->ctx, x, in, H);
         m->h(m->ctx, x, in, yhat);
     }
+}
+
+/* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
+ * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. H and yhat are given. */
+EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, const double *y,
+                                      const int nx, const int ny)
+{
+    double *H = a->H, *PHt = a->PHt, *S = a->S, *HP = a->HP, *IKH = a->IKH;
+    double *T1 = a->T1, *T2 = a->T2, *KR = a->KR, *yhat = a->yhat;
+    double *P = a->P, *K = a->K, *x = a->x;
+
     /* innovation covariance S = H P H' + R */
     eilc_small_mul_nt(nx, nx, ny, P, H, PHt);
     eilc_small_mul(ny, nx, ny, H, PHt, S);
@@ -130,16 +134,131 @@ EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, 
     return EILC_OK;
 }
 
+/* The joint's H (2 outputs, 4 states): its first row is (0, 1, 0, 0) (y0 = qm); with R
+ * diagonal as well, measure_joint below leaves out the products with those exact zeros and
+ * takes v for 1.0 v, keeping each remaining sum's operands and order. A sum that starts at +0
+ * and only adds is never -0, so adding a +-0 product (of a finite factor) changes nothing: the
+ * answer is the full update's to the bit. The pattern is checked on each H (h_pattern), never
+ * assumed. */
+static bool h_pattern(const double *H, const double *R)
+{
+    return EILC_AT(H, 2, 0, 0) == 0.0 && EILC_AT(H, 2, 0, 1) == 1.0 &&
+           EILC_AT(H, 2, 0, 2) == 0.0 && EILC_AT(H, 2, 0, 3) == 0.0 &&
+           EILC_AT(R, 2, 0, 1) == 0.0 && EILC_AT(R, 2, 1, 0) == 0.0;
+}
+
+/* measure() for nx = 4, ny = 2 and h_pattern, written out in the operation order of
+ * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve. The products left out are of P, P H'
+ * and K: exact only while those are finite. Each is, when the result is (a non-finite P(a, b)
+ * makes column b of (I - K H) P and so all of the new P non-finite; a non-finite column 1 of
+ * P H' makes S(1, 1) and the second pivot non-finite), so a failed pivot or a non-finite K or P
+ * returns false with the filter untouched, and the caller runs the full update, which gives the
+ * full update's status and arrays. On true, K, x, P, S (its factor) and yhat are stored. */
+static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2],
+                          const double *y)
+{
+    const double *P = ekf->P, *R = ekf->R;
+    /* P H': column 0 is P's column 1 (0 + P(i, 1)) */
+    double pht0[4], pht1[4];
+    for (int i = 0; i < 4; i++) {
+        pht0[i] = 0.0 + EILC_AT(P, 4, i, 1);
+        double s = 0.0;
+        for (int p = 0; p < 4; p++)
+            s += EILC_AT(P, 4, i, p) * EILC_AT(H, 2, 1, p);
+        pht1[i] = s;
+    }
+    /* S = H P H' + R, its row 0 that of P H' */
+    double s00 = (0.0 + pht0[1]) + R[0], s01 = (0.0 + pht1[1]) + R[2];
+    double s10 = 0.0, s11 = 0.0;
+    for (int p = 0; p < 4; p++) {
+        s10 += EILC_AT(H, 2, 1, p) * pht0[p];
+        s11 += EILC_AT(H, 2, 1, p) * pht1[p];
+    }
+    s10 += R[1];
+    s11 += R[3];
+    const double sym = 0.5 * (s10 + s01);
+
+    /* S = L L' (the 2 x 2 Cholesky), then K' = L'^-1 L^-1 H P column by column */
+    if (!(s00 > 0.0) || !isfinite(s00))
+        return false;
+    const double l00 = sqrt(s00), l10 = sym / l00, d = s11 - l10 * l10;
+    if (!(d > 0.0) || !isfinite(d))
+        return false;
+    const double l11 = sqrt(d);
+    double K[8];
+    for (int c = 0; c < 4; c++) {
+        double b0 = pht0[c] / l00;
+        double b1 = (pht1[c] - l10 * b0) / l11;
+        b1 = b1 / l11;
+        b0 = (b0 - l10 * b1) / l00;
+        EILC_AT(K, 4, c, 0) = b0;
+        EILC_AT(K, 4, c, 1) = b1;
+    }
+
+    /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))) */
+    const double innov0 = y[0] - yhat[0], innov1 = y[1] - yhat[1];
+    double x[4];
+    for (int i = 0; i < 4; i++)
+        x[i] = (ekf->x[i] + EILC_AT(K, 4, i, 0) * innov0) + EILC_AT(K, 4, i, 1) * innov1;
+
+    /* Joseph form: M = I - K H (K H's column 1 is K's column 0 plus K(:, 1) H(1, 1)) */
+    double M[16];
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++) {
+            double kh = j == 1 ? 0.0 + EILC_AT(K, 4, i, 0) : 0.0;
+            kh += EILC_AT(K, 4, i, 1) * EILC_AT(H, 2, 1, j);
+            EILC_AT(M, 4, i, j) = i == j ? -kh + 1.0 : -kh;
+        }
+    /* P = M P M' + K R K' (K R = (K(:, 0) R(0, 0), K(:, 1) R(1, 1))) */
+    double T1[16], Pn[16];
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++) {
+            double s = 0.0;
+            for (int p = 0; p < 4; p++)
+                s += EILC_AT(M, 4, i, p) * EILC_AT(P, 4, p, j);
+            EILC_AT(T1, 4, i, j) = s;
+        }
+    double kr0[4], kr1[4];
+    for (int i = 0; i < 4; i++) {
+        kr0[i] = 0.0 + EILC_AT(K, 4, i, 0) * R[0];
+        kr1[i] = 0.0 + EILC_AT(K, 4, i, 1) * R[3];
+    }
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++) {
+            double s = 0.0;
+            for (int p = 0; p < 4; p++)
+                s += EILC_AT(T1, 4, i, p) * EILC_AT(M, 4, j, p);
+            const double krk = (0.0 + kr0[i] * EILC_AT(K, 4, j, 0)) + kr1[i] * EILC_AT(K, 4, j, 1);
+            EILC_AT(Pn, 4, i, j) = s + krk;
+        }
+    eilc_small_symmetrize(4, Pn);
+    if (!eilc_all_finite(K, 8) || !eilc_all_finite(Pn, 16))
+        return false;
+
+    /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
+    const double L[4] = {l00, l10, 0.0, l11};
+    memcpy(ekf->S, L, sizeof L);
+    memcpy(ekf->yhat, yhat, sizeof(double) * 2);
+    memcpy(ekf->K, K, sizeof K);
+    memcpy(ekf->x, x, sizeof x);
+    memcpy(ekf->P, Pn, sizeof Pn);
+    return true;
+}
+
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
+    const eilc_model *m = &ekf->model;
     if (ekf->nx == 4 && ekf->ny == 2) {
         double x[4], P[16], K[8], S[4], yhat[2], H[8], PHt[8], HP[8], IKH[16], T1[16], T2[16],
             KR[8];
+        measure_model(m, ekf->x, in, yhat, H);
+        if (h_pattern(H, ekf->R) && measure_joint(ekf, H, yhat, y))
+            return EILC_OK;
         memcpy(x, ekf->x, sizeof x);
         memcpy(P, ekf->P, sizeof P);
         const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
                               .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
-        const eilc_status st = measure(ekf, &a, y, in, 4, 2);
+        const eilc_status st = measure(ekf, &a, y, 4, 2);
         /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
         memcpy(ekf->S, S, sizeof S);
         memcpy(ekf->yhat, yhat, sizeof yhat);
@@ -151,7 +270,8 @@ eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
         return st;
     }
     const ekf_arrays a = own_arrays(ekf);
-    return measure(ekf, &a, y, in, ekf->nx, ekf->ny);
+    measure_model(m, a.x, in, a.yhat, a.H);
+    return measure(ekf, &a, y, ekf->nx, ekf->ny);
 }
 
 /* The joint's F (4 states): its first two rows are those of the Euler-discretised double
