@@ -147,101 +147,155 @@ static bool h_pattern(const double *H, const double *R)
            EILC_AT(R, 2, 0, 1) == 0.0 && EILC_AT(R, 2, 1, 0) == 0.0;
 }
 
+/* Two rows of a column, loaded, stored and broadcast (eilc_pair: each lane's arithmetic is the
+ * scalar's). The 4 x 4 matrices below are held as columns of two pairs, rows 0-1 and 2-3. */
+typedef eilc_pair pair;
+
+static inline pair load2(const double *p)
+{
+    pair v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline void store2(double *p, pair v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+static inline pair splat(double v)
+{
+    return (pair){v, v};
+}
+
 /* measure() for nx = 4, ny = 2 and h_pattern, written out in the operation order of
- * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve. The products left out are of P, P H'
- * and K: exact only while those are finite. Each is, when the result is (a non-finite P(a, b)
- * makes column b of (I - K H) P and so all of the new P non-finite; a non-finite column 1 of
- * P H' makes S(1, 1) and the second pivot non-finite), so a failed pivot or a non-finite K or P
- * returns false with the filter untouched, and the caller runs the full update, which gives the
- * full update's status and arrays. On true, K, x, P, S (its factor) and yhat are stored. */
+ * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve, two rows at a time. The products
+ * left out are of P, P H' and K: exact only while those are finite. Each is, when the result is
+ * (a non-finite P(a, b) makes column b of (I - K H) P and so all of the new P non-finite; a
+ * non-finite column 1 of P H' makes S(1, 1) and the second pivot non-finite), so a failed pivot
+ * or a non-finite K or P returns false with the filter untouched, and the caller runs the full
+ * update, which gives the full update's status and arrays. On true, K, x, P, S (its factor)
+ * and yhat are stored. */
 static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2],
                           const double *y)
 {
-    const double *P = ekf->P, *R = ekf->R;
+    const double *R = ekf->R;
+    const pair zero = splat(0.0);
+    pair P[4][2];
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            P[j][h] = load2(ekf->P + 4 * j + 2 * h);
+    const double h1[4] = {EILC_AT(H, 2, 1, 0), EILC_AT(H, 2, 1, 1), EILC_AT(H, 2, 1, 2),
+                          EILC_AT(H, 2, 1, 3)};
     /* P H': column 0 is P's column 1 (0 + P(i, 1)) */
-    double pht0[4], pht1[4];
-    for (int i = 0; i < 4; i++) {
-        pht0[i] = 0.0 + EILC_AT(P, 4, i, 1);
-        double s = 0.0;
+    pair pht0[2], pht1[2];
+    for (int h = 0; h < 2; h++) {
+        pht0[h] = zero + P[1][h];
+        pht1[h] = zero;
         for (int p = 0; p < 4; p++)
-            s += EILC_AT(P, 4, i, p) * EILC_AT(H, 2, 1, p);
-        pht1[i] = s;
+            pht1[h] += P[p][h] * splat(h1[p]);
     }
-    /* S = H P H' + R, its row 0 that of P H' */
-    double s00 = (0.0 + pht0[1]) + R[0], s01 = (0.0 + pht1[1]) + R[2];
-    double s10 = 0.0, s11 = 0.0;
-    for (int p = 0; p < 4; p++) {
-        s10 += EILC_AT(H, 2, 1, p) * pht0[p];
-        s11 += EILC_AT(H, 2, 1, p) * pht1[p];
-    }
-    s10 += R[1];
-    s11 += R[3];
-    const double sym = 0.5 * (s10 + s01);
+    /* S = H P H' + R, its row 0 that of P H'; (S(1, 0), S(1, 1)) side by side */
+    const double s00 = (0.0 + pht0[0][1]) + R[0], s01 = (0.0 + pht1[0][1]) + R[2];
+    pair s1 = zero;
+    for (int p = 0; p < 4; p++)
+        s1 += splat(h1[p]) * (pair){pht0[p / 2][p % 2], pht1[p / 2][p % 2]};
+    s1 += (pair){R[1], R[3]};
+    const double sym = 0.5 * (s1[0] + s01);
 
-    /* S = L L' (the 2 x 2 Cholesky), then K' = L'^-1 L^-1 H P column by column */
+    /* S = L L' (the 2 x 2 Cholesky), then K' = L'^-1 L^-1 H P, two columns of K' at a time */
     if (!(s00 > 0.0) || !isfinite(s00))
         return false;
-    const double l00 = sqrt(s00), l10 = sym / l00, d = s11 - l10 * l10;
+    const double l00 = sqrt(s00), l10 = sym / l00, d = s1[1] - l10 * l10;
     if (!(d > 0.0) || !isfinite(d))
         return false;
     const double l11 = sqrt(d);
-    double K[8];
-    for (int c = 0; c < 4; c++) {
-        double b0 = pht0[c] / l00;
-        double b1 = (pht1[c] - l10 * b0) / l11;
-        b1 = b1 / l11;
-        b0 = (b0 - l10 * b1) / l00;
-        EILC_AT(K, 4, c, 0) = b0;
-        EILC_AT(K, 4, c, 1) = b1;
+    pair k0[2], k1[2];
+    for (int h = 0; h < 2; h++) {
+        pair b0 = pht0[h] / splat(l00);
+        pair b1 = (pht1[h] - splat(l10) * b0) / splat(l11);
+        b1 = b1 / splat(l11);
+        k0[h] = (b0 - splat(l10) * b1) / splat(l00);
+        k1[h] = b1;
     }
 
     /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))) */
     const double innov0 = y[0] - yhat[0], innov1 = y[1] - yhat[1];
-    double x[4];
-    for (int i = 0; i < 4; i++)
-        x[i] = (ekf->x[i] + EILC_AT(K, 4, i, 0) * innov0) + EILC_AT(K, 4, i, 1) * innov1;
+    pair x[2];
+    for (int h = 0; h < 2; h++)
+        x[h] = (load2(ekf->x + 2 * h) + k0[h] * splat(innov0)) + k1[h] * splat(innov1);
 
-    /* Joseph form: M = I - K H (K H's column 1 is K's column 0 plus K(:, 1) H(1, 1)) */
-    double M[16];
+    /* Joseph form: M = I - K H (K H's column 1 is K's column 0 plus K(:, 1) H(1, 1)); the 1 is
+     * added to the diagonal lane and -0 (which changes nothing) to the other */
+    pair M[4][2];
     for (int j = 0; j < 4; j++)
-        for (int i = 0; i < 4; i++) {
-            double kh = j == 1 ? 0.0 + EILC_AT(K, 4, i, 0) : 0.0;
-            kh += EILC_AT(K, 4, i, 1) * EILC_AT(H, 2, 1, j);
-            EILC_AT(M, 4, i, j) = i == j ? -kh + 1.0 : -kh;
+        for (int h = 0; h < 2; h++) {
+            const pair kh = (j == 1 ? zero + k0[h] : zero) + k1[h] * splat(h1[j]);
+            M[j][h] = -kh;
         }
+    for (int j = 0; j < 4; j++)
+        M[j][j / 2] += j % 2 ? (pair){-0.0, 1.0} : (pair){1.0, -0.0};
     /* P = M P M' + K R K' (K R = (K(:, 0) R(0, 0), K(:, 1) R(1, 1))) */
-    double T1[16], Pn[16];
+    pair T1[4][2], Pn[4][2];
     for (int j = 0; j < 4; j++)
-        for (int i = 0; i < 4; i++) {
-            double s = 0.0;
+        for (int h = 0; h < 2; h++) {
+            pair s = zero;
             for (int p = 0; p < 4; p++)
-                s += EILC_AT(M, 4, i, p) * EILC_AT(P, 4, p, j);
-            EILC_AT(T1, 4, i, j) = s;
+                s += M[p][h] * splat(P[j][p / 2][p % 2]);
+            T1[j][h] = s;
         }
-    double kr0[4], kr1[4];
-    for (int i = 0; i < 4; i++) {
-        kr0[i] = 0.0 + EILC_AT(K, 4, i, 0) * R[0];
-        kr1[i] = 0.0 + EILC_AT(K, 4, i, 1) * R[3];
+    pair kr0[2], kr1[2];
+    for (int h = 0; h < 2; h++) {
+        kr0[h] = zero + k0[h] * splat(R[0]);
+        kr1[h] = zero + k1[h] * splat(R[3]);
     }
     for (int j = 0; j < 4; j++)
-        for (int i = 0; i < 4; i++) {
-            double s = 0.0;
+        for (int h = 0; h < 2; h++) {
+            pair s = zero;
             for (int p = 0; p < 4; p++)
-                s += EILC_AT(T1, 4, i, p) * EILC_AT(M, 4, j, p);
-            const double krk = (0.0 + kr0[i] * EILC_AT(K, 4, j, 0)) + kr1[i] * EILC_AT(K, 4, j, 1);
-            EILC_AT(Pn, 4, i, j) = s + krk;
+                s += T1[p][h] * splat(M[p][j / 2][j % 2]);
+            const pair krk = (zero + kr0[h] * splat(k0[j / 2][j % 2])) +
+                             kr1[h] * splat(k1[j / 2][j % 2]);
+            Pn[j][h] = s + krk;
         }
-    eilc_small_symmetrize(4, Pn);
-    if (!eilc_all_finite(K, 8) || !eilc_all_finite(Pn, 16))
+    /* eilc_small_symmetrize: P(i, j) = P(j, i) = (P(i, j) + P(j, i))/2 off the diagonal. The
+     * diagonal blocks (rows and columns 0-1, 2-3) have one such pair each; the block of rows
+     * 0-1, columns 2-3 is averaged with the transpose of the one below, which becomes its
+     * transpose. */
+    pair Ps[4][2];
+    for (int b = 0; b < 2; b++) {
+        const pair *c0 = Pn[2 * b], *c1 = Pn[2 * b + 1];
+        const double s = 0.5 * (c0[b][1] + c1[b][0]);
+        Ps[2 * b][b] = (pair){c0[b][0], s};
+        Ps[2 * b + 1][b] = (pair){s, c1[b][1]};
+    }
+    for (int c = 2; c < 4; c++) {
+        const pair v = splat(0.5) * (Pn[c][0] + (pair){Pn[0][1][c - 2], Pn[1][1][c - 2]});
+        Ps[c][0] = v;
+        Ps[0][1][c - 2] = v[0];
+        Ps[1][1][c - 2] = v[1];
+    }
+    /* v 0 is +-0 for a finite v and NaN otherwise */
+    pair finite = zero;
+    for (int h = 0; h < 2; h++)
+        finite += (k0[h] + k1[h]) * zero;
+    for (int j = 0; j < 4; j++)
+        finite += (Ps[j][0] + Ps[j][1]) * zero;
+    if (!(finite[0] + finite[1] == 0.0))
         return false;
 
     /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
     const double L[4] = {l00, l10, 0.0, l11};
     memcpy(ekf->S, L, sizeof L);
     memcpy(ekf->yhat, yhat, sizeof(double) * 2);
-    memcpy(ekf->K, K, sizeof K);
-    memcpy(ekf->x, x, sizeof x);
-    memcpy(ekf->P, Pn, sizeof Pn);
+    for (int h = 0; h < 2; h++) {
+        store2(ekf->K + 2 * h, k0[h]);
+        store2(ekf->K + 4 + 2 * h, k1[h]);
+        store2(ekf->x + 2 * h, x[h]);
+    }
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            store2(ekf->P + 4 * j + 2 * h, Ps[j][h]);
     return true;
 }
 
