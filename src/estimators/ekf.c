@@ -168,6 +168,40 @@ static inline pair splat(double v)
     return (pair){v, v};
 }
 
+EILC_SMALL_INLINE void load_cov(const double *P, pair C[4][2])
+{
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            C[j][h] = load2(P + 4 * j + 2 * h);
+}
+
+EILC_SMALL_INLINE void store_cov(pair C[4][2], double *P)
+{
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            store2(P + 4 * j + 2 * h, C[j][h]);
+}
+
+/* eilc_small_symmetrize on column pairs: P(i, j) = P(j, i) = (P(i, j) + P(j, i))/2 off the
+ * diagonal. The diagonal blocks (rows and columns 0-1, 2-3) have one such pair each; the block
+ * of rows 0-1, columns 2-3 is averaged with the transpose of the one below, which becomes its
+ * transpose. */
+EILC_SMALL_INLINE void symmetrize_cov(pair A[4][2], pair S[4][2])
+{
+    for (int b = 0; b < 2; b++) {
+        const pair *c0 = A[2 * b], *c1 = A[2 * b + 1];
+        const double s = 0.5 * (c0[b][1] + c1[b][0]);
+        S[2 * b][b] = (pair){c0[b][0], s};
+        S[2 * b + 1][b] = (pair){s, c1[b][1]};
+    }
+    for (int c = 2; c < 4; c++) {
+        const pair v = splat(0.5) * (A[c][0] + (pair){A[0][1][c - 2], A[1][1][c - 2]});
+        S[c][0] = v;
+        S[0][1][c - 2] = v[0];
+        S[1][1][c - 2] = v[1];
+    }
+}
+
 /* measure() for nx = 4, ny = 2 and h_pattern, written out in the operation order of
  * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve, two rows at a time. The products
  * left out are of P, P H' and K: exact only while those are finite. Each is, when the result is
@@ -182,9 +216,7 @@ static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2]
     const double *R = ekf->R;
     const pair zero = splat(0.0);
     pair P[4][2];
-    for (int j = 0; j < 4; j++)
-        for (int h = 0; h < 2; h++)
-            P[j][h] = load2(ekf->P + 4 * j + 2 * h);
+    load_cov(ekf->P, P);
     const double h1[4] = {EILC_AT(H, 2, 1, 0), EILC_AT(H, 2, 1, 1), EILC_AT(H, 2, 1, 2),
                           EILC_AT(H, 2, 1, 3)};
     /* P H': column 0 is P's column 1 (0 + P(i, 1)) */
@@ -258,23 +290,8 @@ static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2]
                              kr1[h] * splat(k1[j / 2][j % 2]);
             Pn[j][h] = s + krk;
         }
-    /* eilc_small_symmetrize: P(i, j) = P(j, i) = (P(i, j) + P(j, i))/2 off the diagonal. The
-     * diagonal blocks (rows and columns 0-1, 2-3) have one such pair each; the block of rows
-     * 0-1, columns 2-3 is averaged with the transpose of the one below, which becomes its
-     * transpose. */
     pair Ps[4][2];
-    for (int b = 0; b < 2; b++) {
-        const pair *c0 = Pn[2 * b], *c1 = Pn[2 * b + 1];
-        const double s = 0.5 * (c0[b][1] + c1[b][0]);
-        Ps[2 * b][b] = (pair){c0[b][0], s};
-        Ps[2 * b + 1][b] = (pair){s, c1[b][1]};
-    }
-    for (int c = 2; c < 4; c++) {
-        const pair v = splat(0.5) * (Pn[c][0] + (pair){Pn[0][1][c - 2], Pn[1][1][c - 2]});
-        Ps[c][0] = v;
-        Ps[0][1][c - 2] = v[0];
-        Ps[1][1][c - 2] = v[1];
-    }
+    symmetrize_cov(Pn, Ps);
     /* v 0 is +-0 for a finite v and NaN otherwise */
     pair finite = zero;
     for (int h = 0; h < 2; h++)
@@ -293,9 +310,7 @@ static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2]
         store2(ekf->K + 4 + 2 * h, k1[h]);
         store2(ekf->x + 2 * h, x[h]);
     }
-    for (int j = 0; j < 4; j++)
-        for (int h = 0; h < 2; h++)
-            store2(ekf->P + 4 * j + 2 * h, Ps[j][h]);
+    store_cov(Ps, ekf->P);
     return true;
 }
 
@@ -378,36 +393,80 @@ EILC_SMALL_INLINE void predict_cov(const eilc_ekf *ekf, const ekf_arrays *a, con
     eilc_small_symmetrize(nx, P);
 }
 
-/* F = df/dx at (x_hat(t|t), in), then x_hat(t+1|t) = f(x_hat(t|t), in) */
-static void predict_mean(const eilc_model *m, const ekf_arrays *a, const double *in, int nx)
+/* predict_cov(jp = true) for the joint's F with F(0, 0) = F(1, 1) = 1 (checked on each F, as
+ * the zeros are; 1 v is v for every v), two rows at a time: rows 0-1 of F P are
+ * P(0:1, j) + (F(0, 2), F(1, 3)) P(2:3, j), rows 2-3 the full sums; columns 0 and 1 of (F P) F'
+ * take two terms each. The same operations as predict_cov, lane by lane. */
+static bool f_ones(const double *F)
+{
+    return EILC_AT(F, 4, 0, 0) == 1.0 && EILC_AT(F, 4, 1, 1) == 1.0;
+}
+
+static void predict_cov_joint(eilc_ekf *ekf, const double F[16])
+{
+    const pair zero = splat(0.0);
+    const pair f02_13 = {EILC_AT(F, 4, 0, 2), EILC_AT(F, 4, 1, 3)};
+    pair P[4][2], T1[4][2], T2[4][2], Ps[4][2];
+    load_cov(ekf->P, P);
+    for (int j = 0; j < 4; j++) {
+        T1[j][0] = (zero + P[j][0]) + f02_13 * P[j][1];
+        pair s = zero;
+        for (int p = 0; p < 4; p++)
+            s += load2(F + 4 * p + 2) * splat(P[j][p / 2][p % 2]);
+        T1[j][1] = s;
+    }
+    for (int h = 0; h < 2; h++) {
+        T2[0][h] = (zero + T1[0][h]) + T1[2][h] * splat(EILC_AT(F, 4, 0, 2));
+        T2[1][h] = (zero + T1[1][h]) + T1[3][h] * splat(EILC_AT(F, 4, 1, 3));
+        for (int j = 2; j < 4; j++) {
+            pair s = zero;
+            for (int p = 0; p < 4; p++)
+                s += T1[p][h] * splat(EILC_AT(F, 4, j, p));
+            T2[j][h] = s;
+        }
+    }
+    /* + G Q G': with G = (0, 0, 0, g) its entry (3, 3) alone, g q g */
+    const double q = ekf->Q[0], g = ekf->model.G[3];
+    if (q != 0.0)
+        T2[3][1] += (pair){-0.0, g * q * g};
+    symmetrize_cov(T2, Ps);
+    store_cov(Ps, ekf->P);
+}
+
+/* F = df/dx at (x_hat(t|t), in), and x_hat(t+1|t) = f(x_hat(t|t), in) into xn */
+static void predict_model(const eilc_model *m, const double *x, const double *in, double *xn,
+                          double *F)
 {
     if (m->f_jac)
-        m->f_jac(m->ctx, a->x, in, a->xn, a->F);
+        m->f_jac(m->ctx, x, in, xn, F);
     else {
-        m->jac_f(m->ctx, a->x, in, a->F);
-        m->f(m->ctx, a->x, in, a->xn);
+        m->jac_f(m->ctx, x, in, F);
+        m->f(m->ctx, x, in, xn);
     }
-    memcpy(a->x, a->xn, sizeof(double) * (size_t)nx);
 }
 
 void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
 {
     if (ekf->nx == 4 && ekf->nw == 1) {
-        double x[4], P[16], F[16], xn[4], T1[16], T2[16];
-        memcpy(x, ekf->x, sizeof x);
-        memcpy(P, ekf->P, sizeof P);
-        const ekf_arrays a = {.x = x, .P = P, .F = F, .xn = xn, .T1 = T1, .T2 = T2};
-        predict_mean(&ekf->model, &a, in, 4);
-        if (f_pattern(F, ekf->model.G))
-            predict_cov(ekf, &a, 4, 1, true);
-        else
-            predict_cov(ekf, &a, 4, 1, false);
-        memcpy(ekf->x, x, sizeof x);
-        memcpy(ekf->P, P, sizeof P);
+        double P[16], F[16], xn[4], T1[16], T2[16];
+        predict_model(&ekf->model, ekf->x, in, xn, F);
+        if (f_pattern(F, ekf->model.G) && f_ones(F))
+            predict_cov_joint(ekf, F);
+        else {
+            memcpy(P, ekf->P, sizeof P);
+            const ekf_arrays a = {.P = P, .F = F, .T1 = T1, .T2 = T2};
+            if (f_pattern(F, ekf->model.G))
+                predict_cov(ekf, &a, 4, 1, true);
+            else
+                predict_cov(ekf, &a, 4, 1, false);
+            memcpy(ekf->P, P, sizeof P);
+        }
+        memcpy(ekf->x, xn, sizeof xn);
         memcpy(ekf->F, F, sizeof F);
         return;
     }
     const ekf_arrays a = own_arrays(ekf);
-    predict_mean(&ekf->model, &a, in, ekf->nx);
+    predict_model(&ekf->model, a.x, in, a.xn, a.F);
+    memcpy(a.x, a.xn, sizeof(double) * (size_t)ekf->nx);
     predict_cov(ekf, &a, ekf->nx, ekf->nw, false);
 }
