@@ -88,23 +88,28 @@ static void jac_with(const eilc_joint *m, const double x[4], double dF, double A
     const eilc_joint_params *p = &m->p;
     double ks = eilc_joint_tangent_stiffness(p, x[1] - x[0]);
     double Ts = m->Ts;
-    /* A = I + Ts J, J = d xdot / dx; rows: qa, qm, qa', qm' */
-    for (int i = 0; i < 16; i++)
-        A[i] = 0.0;
-    for (int i = 0; i < 4; i++)
-        EILC_AT(A, 4, i, i) = 1.0;
-    EILC_AT(A, 4, 0, 2) += Ts;
-    EILC_AT(A, 4, 1, 3) += Ts;
-    /* d qa'' / dx = (-ks, ks, -d, d)/Ja */
-    EILC_AT(A, 4, 2, 0) += -Ts * ks / p->Ja;
-    EILC_AT(A, 4, 2, 1) += Ts * ks / p->Ja;
-    EILC_AT(A, 4, 2, 2) += -Ts * p->d / p->Ja;
-    EILC_AT(A, 4, 2, 3) += Ts * p->d / p->Ja;
-    /* d qm'' / dx = (ks, -ks, d, -d - F'(qm'))/Jm */
-    EILC_AT(A, 4, 3, 0) += Ts * ks / p->Jm;
-    EILC_AT(A, 4, 3, 1) += -Ts * ks / p->Jm;
-    EILC_AT(A, 4, 3, 2) += Ts * p->d / p->Jm;
-    EILC_AT(A, 4, 3, 3) += -Ts * (p->d + dF) / p->Jm;
+    /* A = I + Ts J, J = d xdot / dx; rows: qa, qm, qa', qm'. Each entry is written once as
+     * I(i, j) + Ts J(i, j); (-Ts) k / J is -(Ts k / J) exactly, one division for both signs. */
+    /* d qa''/dx = (-ks, ks, -d, d)/Ja, d qm''/dx = (ks, -ks, d, -d - F'(qm'))/Jm */
+    const double ka = Ts * ks / p->Ja, da = Ts * p->d / p->Ja;
+    const double km = Ts * ks / p->Jm, dm = Ts * p->d / p->Jm;
+    const double fm = Ts * (p->d + dF) / p->Jm;
+    EILC_AT(A, 4, 0, 0) = 1.0;
+    EILC_AT(A, 4, 1, 0) = 0.0;
+    EILC_AT(A, 4, 2, 0) = 0.0 + -ka;
+    EILC_AT(A, 4, 3, 0) = 0.0 + km;
+    EILC_AT(A, 4, 0, 1) = 0.0;
+    EILC_AT(A, 4, 1, 1) = 1.0;
+    EILC_AT(A, 4, 2, 1) = 0.0 + ka;
+    EILC_AT(A, 4, 3, 1) = 0.0 + -km;
+    EILC_AT(A, 4, 0, 2) = 0.0 + Ts;
+    EILC_AT(A, 4, 1, 2) = 0.0;
+    EILC_AT(A, 4, 2, 2) = 1.0 + -da;
+    EILC_AT(A, 4, 3, 2) = 0.0 + dm;
+    EILC_AT(A, 4, 0, 3) = 0.0;
+    EILC_AT(A, 4, 1, 3) = 0.0 + Ts;
+    EILC_AT(A, 4, 2, 3) = 0.0 + da;
+    EILC_AT(A, 4, 3, 3) = 1.0 + -fm;
 }
 
 void eilc_joint_jac_state(const eilc_joint *m, const double x[4], double A[16])
