@@ -57,9 +57,11 @@ void eilc_ekf_reset(eilc_ekf *ekf, const double *x0, const double *P0)
     memcpy(ekf->P, P0, sizeof(double) * (size_t)ekf->nx * (size_t)ekf->nx);
 }
 
-/* The filter's arrays as one measurement or time update uses them. The fixed sizes below get
- * them on the stack, so that the compiler keeps them in registers; the state, covariance and
- * outputs are copied in and out. The other sizes work in the filter's own arrays. */
+/* The filter's arrays as one measurement or time update uses them. The full updates for the
+ * joint's sizes (4 states, 2 outputs, 1 noise) get them on the stack, so that the compiler keeps
+ * them in registers, and copy the state, covariance and outputs in and out; the other sizes work
+ * in the filter's own arrays. (The joint's pattern updates, measure_joint and predict_cov_joint,
+ * read and write the filter's arrays directly.) */
 typedef struct {
     double *x, *P, *K, *S, *yhat;                /* the filter's state and what it shows */
     double *H, *PHt, *HP, *IKH, *T1, *T2, *KR, *F, *xn; /* scratch */
@@ -314,33 +316,54 @@ static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2]
     return true;
 }
 
+/* The full updates kept out of line, so that the one around measure_joint stays small (its
+ * registers saved and its stack frame are paid on every call). */
+#if defined(__GNUC__)
+#define EKF_OUT_OF_LINE static __attribute__((noinline))
+#else
+#define EKF_OUT_OF_LINE static
+#endif
+
+/* measure() for nx = 4, ny = 2 on the stack, H and yhat given */
+EKF_OUT_OF_LINE eilc_status measure_fixed(eilc_ekf *ekf, double H[8], double yhat[2],
+                                          const double *y)
+{
+    double x[4], P[16], K[8], S[4], PHt[8], HP[8], IKH[16], T1[16], T2[16], KR[8];
+    memcpy(x, ekf->x, sizeof x);
+    memcpy(P, ekf->P, sizeof P);
+    const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
+                          .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
+    const eilc_status st = measure(ekf, &a, y, 4, 2);
+    /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
+    memcpy(ekf->S, S, sizeof S);
+    memcpy(ekf->yhat, yhat, sizeof(double) * 2);
+    if (st == EILC_OK) {
+        memcpy(ekf->K, K, sizeof K);
+        memcpy(ekf->x, x, sizeof x);
+        memcpy(ekf->P, P, sizeof P);
+    }
+    return st;
+}
+
+/* measure() for the other sizes, in the filter's own arrays */
+EKF_OUT_OF_LINE eilc_status measure_general(eilc_ekf *ekf, const double *y, const double *in)
+{
+    const ekf_arrays a = own_arrays(ekf);
+    measure_model(&ekf->model, a.x, in, a.yhat, a.H);
+    return measure(ekf, &a, y, ekf->nx, ekf->ny);
+}
+
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
     const eilc_model *m = &ekf->model;
     if (ekf->nx == 4 && ekf->ny == 2) {
-        double x[4], P[16], K[8], S[4], yhat[2], H[8], PHt[8], HP[8], IKH[16], T1[16], T2[16],
-            KR[8];
+        double H[8], yhat[2];
         measure_model(m, ekf->x, in, yhat, H);
         if (h_pattern(H, ekf->R) && measure_joint(ekf, H, yhat, y))
             return EILC_OK;
-        memcpy(x, ekf->x, sizeof x);
-        memcpy(P, ekf->P, sizeof P);
-        const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
-                              .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
-        const eilc_status st = measure(ekf, &a, y, 4, 2);
-        /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
-        memcpy(ekf->S, S, sizeof S);
-        memcpy(ekf->yhat, yhat, sizeof yhat);
-        if (st == EILC_OK) {
-            memcpy(ekf->K, K, sizeof K);
-            memcpy(ekf->x, x, sizeof x);
-            memcpy(ekf->P, P, sizeof P);
-        }
-        return st;
+        return measure_fixed(ekf, H, yhat, y);
     }
-    const ekf_arrays a = own_arrays(ekf);
-    measure_model(m, a.x, in, a.yhat, a.H);
-    return measure(ekf, &a, y, ekf->nx, ekf->ny);
+    return measure_general(ekf, y, in);
 }
 
 /* The joint's F (4 states): its first two rows are those of the Euler-discretised double
@@ -445,28 +468,40 @@ static void predict_model(const eilc_model *m, const double *x, const double *in
     }
 }
 
-void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
+/* predict_cov for nx = 4, nw = 1 on the stack, F given */
+EKF_OUT_OF_LINE void predict_fixed(eilc_ekf *ekf, double F[16])
 {
-    if (ekf->nx == 4 && ekf->nw == 1) {
-        double P[16], F[16], xn[4], T1[16], T2[16];
-        predict_model(&ekf->model, ekf->x, in, xn, F);
-        if (f_pattern(F, ekf->model.G) && f_ones(F))
-            predict_cov_joint(ekf, F);
-        else {
-            memcpy(P, ekf->P, sizeof P);
-            const ekf_arrays a = {.P = P, .F = F, .T1 = T1, .T2 = T2};
-            if (f_pattern(F, ekf->model.G))
-                predict_cov(ekf, &a, 4, 1, true);
-            else
-                predict_cov(ekf, &a, 4, 1, false);
-            memcpy(ekf->P, P, sizeof P);
-        }
-        memcpy(ekf->x, xn, sizeof xn);
-        memcpy(ekf->F, F, sizeof F);
-        return;
-    }
+    double P[16], T1[16], T2[16];
+    memcpy(P, ekf->P, sizeof P);
+    const ekf_arrays a = {.P = P, .F = F, .T1 = T1, .T2 = T2};
+    if (f_pattern(F, ekf->model.G))
+        predict_cov(ekf, &a, 4, 1, true);
+    else
+        predict_cov(ekf, &a, 4, 1, false);
+    memcpy(ekf->P, P, sizeof P);
+}
+
+/* the time update for the other sizes, in the filter's own arrays */
+EKF_OUT_OF_LINE void predict_general(eilc_ekf *ekf, const double *in)
+{
     const ekf_arrays a = own_arrays(ekf);
     predict_model(&ekf->model, a.x, in, a.xn, a.F);
     memcpy(a.x, a.xn, sizeof(double) * (size_t)ekf->nx);
     predict_cov(ekf, &a, ekf->nx, ekf->nw, false);
+}
+
+void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
+{
+    if (ekf->nx == 4 && ekf->nw == 1) {
+        double F[16], xn[4];
+        predict_model(&ekf->model, ekf->x, in, xn, F);
+        if (f_pattern(F, ekf->model.G) && f_ones(F))
+            predict_cov_joint(ekf, F);
+        else
+            predict_fixed(ekf, F);
+        memcpy(ekf->x, xn, sizeof xn);
+        memcpy(ekf->F, F, sizeof F);
+        return;
+    }
+    predict_general(ekf, in);
 }
