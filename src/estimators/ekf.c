@@ -212,8 +212,8 @@ EILC_SMALL_INLINE void symmetrize_cov(pair A[4][2], pair S[4][2])
  * or a non-finite K or P returns false with the filter untouched, and the caller runs the full
  * update, which gives the full update's status and arrays. On true, K, x, P, S (its factor)
  * and yhat are stored. */
-static bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2],
-                          const double *y)
+EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2],
+                                     const double *y)
 {
     const double *R = ekf->R;
     const pair zero = splat(0.0);
