@@ -57,9 +57,11 @@ void eilc_ekf_reset(eilc_ekf *ekf, const double *x0, const double *P0)
     memcpy(ekf->P, P0, sizeof(double) * (size_t)ekf->nx * (size_t)ekf->nx);
 }
 
-/* The filter's arrays as one measurement or time update uses them. The fixed sizes below get
- * them on the stack, so that the compiler keeps them in registers; the state, covariance and
- * outputs are copied in and out. The other sizes work in the filter's own arrays. */
+/* The filter's arrays as one measurement or time update uses them. The full updates for the
+ * joint's sizes (4 states, 2 outputs, 1 noise) get them on the stack, so that the compiler keeps
+ * them in registers, and copy the state, covariance and outputs in and out; the other sizes work
+ * in the filter's own arrays. (The joint's pattern updates, measure_joint and predict_cov_joint,
+ * read and write the filter's arrays directly.) */
 typedef struct {
     double *x, *P, *K, *S, *yhat;                /* the filter's state and what it shows */
     double *H, *PHt, *HP, *IKH, *T1, *T2, *KR, *F, *xn; /* scratch */
@@ -72,23 +74,27 @@ static ekf_arrays own_arrays(eilc_ekf *ekf)
                         .T1 = ekf->T1, .T2 = ekf->T2, .KR = ekf->KR, .F = ekf->F, .xn = ekf->xn};
 }
 
-/* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
- * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. */
-EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, const double *y,
-                                      const double *in, const int nx, const int ny)
+/* H = dh/dx and yhat = h at x_hat(t|t-1) */
+static void measure_model(const eilc_model *m, const double *x, const double *in, double *yhat,
+                          double *H)
 {
-    double *H = a->H, *PHt = a->PHt, *S = a->S, *HP = a->HP, *IKH = a->IKH;
-    double *T1 = a->T1, *T2 = a->T2, *KR = a->KR, *yhat = a->yhat;
-    double *P = a->P, *K = a->K, *x = a->x;
-    const eilc_model *m = &ekf->model;
-
-    /* H = dh/dx and yhat = h at x_hat(t|t-1) */
     if (m->h_jac)
         m->h_jac(m->ctx, x, in, yhat, H);
     else {
         m->jac_h(m->ctx, x, in, H);
         m->h(m->ctx, x, in, yhat);
     }
+}
+
+/* The bodies take the dimensions as arguments and are inlined into dispatchers, so that the
+ * common sizes (the joint: nx = 4, ny = 2) compile to unrolled code. H and yhat are given. */
+EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, const double *y,
+                                      const int nx, const int ny)
+{
+    double *H = a->H, *PHt = a->PHt, *S = a->S, *HP = a->HP, *IKH = a->IKH;
+    double *T1 = a->T1, *T2 = a->T2, *KR = a->KR, *yhat = a->yhat;
+    double *P = a->P, *K = a->K, *x = a->x;
+
     /* innovation covariance S = H P H' + R */
     eilc_small_mul_nt(nx, nx, ny, P, H, PHt);
     eilc_small_mul(ny, nx, ny, H, PHt, S);
@@ -130,28 +136,234 @@ EILC_SMALL_INLINE eilc_status measure(const eilc_ekf *ekf, const ekf_arrays *a, 
     return EILC_OK;
 }
 
+/* The joint's H (2 outputs, 4 states): its first row is (0, 1, 0, 0) (y0 = qm); with R
+ * diagonal as well, measure_joint below leaves out the products with those exact zeros and
+ * takes v for 1.0 v, keeping each remaining sum's operands and order. A sum that starts at +0
+ * and only adds is never -0, so adding a +-0 product (of a finite factor) changes nothing: the
+ * answer is the full update's to the bit. The pattern is checked on each H (h_pattern), never
+ * assumed. */
+static bool h_pattern(const double *H, const double *R)
+{
+    return EILC_AT(H, 2, 0, 0) == 0.0 && EILC_AT(H, 2, 0, 1) == 1.0 &&
+           EILC_AT(H, 2, 0, 2) == 0.0 && EILC_AT(H, 2, 0, 3) == 0.0 &&
+           EILC_AT(R, 2, 0, 1) == 0.0 && EILC_AT(R, 2, 1, 0) == 0.0;
+}
+
+/* Two rows of a column, loaded, stored and broadcast (eilc_pair: each lane's arithmetic is the
+ * scalar's). The 4 x 4 matrices below are held as columns of two pairs, rows 0-1 and 2-3. */
+typedef eilc_pair pair;
+
+static inline pair load2(const double *p)
+{
+    pair v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static inline void store2(double *p, pair v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+static inline pair splat(double v)
+{
+    return (pair){v, v};
+}
+
+EILC_SMALL_INLINE void load_cov(const double *P, pair C[4][2])
+{
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            C[j][h] = load2(P + 4 * j + 2 * h);
+}
+
+EILC_SMALL_INLINE void store_cov(pair C[4][2], double *P)
+{
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++)
+            store2(P + 4 * j + 2 * h, C[j][h]);
+}
+
+/* eilc_small_symmetrize on column pairs: P(i, j) = P(j, i) = (P(i, j) + P(j, i))/2 off the
+ * diagonal. The diagonal blocks (rows and columns 0-1, 2-3) have one such pair each; the block
+ * of rows 0-1, columns 2-3 is averaged with the transpose of the one below, which becomes its
+ * transpose. */
+EILC_SMALL_INLINE void symmetrize_cov(pair A[4][2], pair S[4][2])
+{
+    for (int b = 0; b < 2; b++) {
+        const pair *c0 = A[2 * b], *c1 = A[2 * b + 1];
+        const double s = 0.5 * (c0[b][1] + c1[b][0]);
+        S[2 * b][b] = (pair){c0[b][0], s};
+        S[2 * b + 1][b] = (pair){s, c1[b][1]};
+    }
+    for (int c = 2; c < 4; c++) {
+        const pair v = splat(0.5) * (A[c][0] + (pair){A[0][1][c - 2], A[1][1][c - 2]});
+        S[c][0] = v;
+        S[0][1][c - 2] = v[0];
+        S[1][1][c - 2] = v[1];
+    }
+}
+
+/* measure() for nx = 4, ny = 2 and h_pattern, written out in the operation order of
+ * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve, two rows at a time. The products
+ * left out are of P, P H' and K: exact only while those are finite. Each is, when the result is
+ * (a non-finite P(a, b) makes column b of (I - K H) P and so all of the new P non-finite; a
+ * non-finite column 1 of P H' makes S(1, 1) and the second pivot non-finite), so a failed pivot
+ * or a non-finite K or P returns false with the filter untouched, and the caller runs the full
+ * update, which gives the full update's status and arrays. On true, K, x, P, S (its factor)
+ * and yhat are stored. */
+EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const double yhat[2],
+                                     const double *y)
+{
+    const double *R = ekf->R;
+    const pair zero = splat(0.0);
+    pair P[4][2];
+    load_cov(ekf->P, P);
+    const double h1[4] = {EILC_AT(H, 2, 1, 0), EILC_AT(H, 2, 1, 1), EILC_AT(H, 2, 1, 2),
+                          EILC_AT(H, 2, 1, 3)};
+    /* P H': column 0 is P's column 1 (0 + P(i, 1)) */
+    pair pht0[2], pht1[2];
+    for (int h = 0; h < 2; h++) {
+        pht0[h] = zero + P[1][h];
+        pht1[h] = zero;
+        for (int p = 0; p < 4; p++)
+            pht1[h] += P[p][h] * splat(h1[p]);
+    }
+    /* S = H P H' + R, its row 0 that of P H'; (S(1, 0), S(1, 1)) side by side */
+    const double s00 = (0.0 + pht0[0][1]) + R[0], s01 = (0.0 + pht1[0][1]) + R[2];
+    pair s1 = zero;
+    for (int p = 0; p < 4; p++)
+        s1 += splat(h1[p]) * (pair){pht0[p / 2][p % 2], pht1[p / 2][p % 2]};
+    s1 += (pair){R[1], R[3]};
+    const double sym = 0.5 * (s1[0] + s01);
+
+    /* S = L L' (the 2 x 2 Cholesky), then K' = L'^-1 L^-1 H P, two columns of K' at a time */
+    if (!(s00 > 0.0) || !isfinite(s00))
+        return false;
+    const double l00 = sqrt(s00), l10 = sym / l00, d = s1[1] - l10 * l10;
+    if (!(d > 0.0) || !isfinite(d))
+        return false;
+    const double l11 = sqrt(d);
+    pair k0[2], k1[2];
+    for (int h = 0; h < 2; h++) {
+        pair b0 = pht0[h] / splat(l00);
+        pair b1 = (pht1[h] - splat(l10) * b0) / splat(l11);
+        b1 = b1 / splat(l11);
+        k0[h] = (b0 - splat(l10) * b1) / splat(l00);
+        k1[h] = b1;
+    }
+
+    /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))) */
+    const double innov0 = y[0] - yhat[0], innov1 = y[1] - yhat[1];
+    pair x[2];
+    for (int h = 0; h < 2; h++)
+        x[h] = (load2(ekf->x + 2 * h) + k0[h] * splat(innov0)) + k1[h] * splat(innov1);
+
+    /* Joseph form: M = I - K H (K H's column 1 is K's column 0 plus K(:, 1) H(1, 1)); the 1 is
+     * added to the diagonal lane and -0 (which changes nothing) to the other */
+    pair M[4][2];
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++) {
+            const pair kh = (j == 1 ? zero + k0[h] : zero) + k1[h] * splat(h1[j]);
+            M[j][h] = -kh;
+        }
+    for (int j = 0; j < 4; j++)
+        M[j][j / 2] += j % 2 ? (pair){-0.0, 1.0} : (pair){1.0, -0.0};
+    /* P = M P M' + K R K' (K R = (K(:, 0) R(0, 0), K(:, 1) R(1, 1))) */
+    pair T1[4][2], Pn[4][2];
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++) {
+            pair s = zero;
+            for (int p = 0; p < 4; p++)
+                s += M[p][h] * splat(P[j][p / 2][p % 2]);
+            T1[j][h] = s;
+        }
+    pair kr0[2], kr1[2];
+    for (int h = 0; h < 2; h++) {
+        kr0[h] = zero + k0[h] * splat(R[0]);
+        kr1[h] = zero + k1[h] * splat(R[3]);
+    }
+    for (int j = 0; j < 4; j++)
+        for (int h = 0; h < 2; h++) {
+            pair s = zero;
+            for (int p = 0; p < 4; p++)
+                s += T1[p][h] * splat(M[p][j / 2][j % 2]);
+            const pair krk = (zero + kr0[h] * splat(k0[j / 2][j % 2])) +
+                             kr1[h] * splat(k1[j / 2][j % 2]);
+            Pn[j][h] = s + krk;
+        }
+    pair Ps[4][2];
+    symmetrize_cov(Pn, Ps);
+    /* v 0 is +-0 for a finite v and NaN otherwise */
+    pair finite = zero;
+    for (int h = 0; h < 2; h++)
+        finite += (k0[h] + k1[h]) * zero;
+    for (int j = 0; j < 4; j++)
+        finite += (Ps[j][0] + Ps[j][1]) * zero;
+    if (!(finite[0] + finite[1] == 0.0))
+        return false;
+
+    /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
+    const double L[4] = {l00, l10, 0.0, l11};
+    memcpy(ekf->S, L, sizeof L);
+    memcpy(ekf->yhat, yhat, sizeof(double) * 2);
+    for (int h = 0; h < 2; h++) {
+        store2(ekf->K + 2 * h, k0[h]);
+        store2(ekf->K + 4 + 2 * h, k1[h]);
+        store2(ekf->x + 2 * h, x[h]);
+    }
+    store_cov(Ps, ekf->P);
+    return true;
+}
+
+/* The full updates kept out of line, so that the one around measure_joint stays small (its
+ * registers saved and its stack frame are paid on every call). */
+#if defined(__GNUC__)
+#define EKF_OUT_OF_LINE static __attribute__((noinline))
+#else
+#define EKF_OUT_OF_LINE static
+#endif
+
+/* measure() for nx = 4, ny = 2 on the stack, H and yhat given */
+EKF_OUT_OF_LINE eilc_status measure_fixed(eilc_ekf *ekf, double H[8], double yhat[2],
+                                          const double *y)
+{
+    double x[4], P[16], K[8], S[4], PHt[8], HP[8], IKH[16], T1[16], T2[16], KR[8];
+    memcpy(x, ekf->x, sizeof x);
+    memcpy(P, ekf->P, sizeof P);
+    const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
+                          .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
+    const eilc_status st = measure(ekf, &a, y, 4, 2);
+    /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
+    memcpy(ekf->S, S, sizeof S);
+    memcpy(ekf->yhat, yhat, sizeof(double) * 2);
+    if (st == EILC_OK) {
+        memcpy(ekf->K, K, sizeof K);
+        memcpy(ekf->x, x, sizeof x);
+        memcpy(ekf->P, P, sizeof P);
+    }
+    return st;
+}
+
+/* measure() for the other sizes, in the filter's own arrays */
+EKF_OUT_OF_LINE eilc_status measure_general(eilc_ekf *ekf, const double *y, const double *in)
+{
+    const ekf_arrays a = own_arrays(ekf);
+    measure_model(&ekf->model, a.x, in, a.yhat, a.H);
+    return measure(ekf, &a, y, ekf->nx, ekf->ny);
+}
+
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
+    const eilc_model *m = &ekf->model;
     if (ekf->nx == 4 && ekf->ny == 2) {
-        double x[4], P[16], K[8], S[4], yhat[2], H[8], PHt[8], HP[8], IKH[16], T1[16], T2[16],
-            KR[8];
-        memcpy(x, ekf->x, sizeof x);
-        memcpy(P, ekf->P, sizeof P);
-        const ekf_arrays a = {.x = x, .P = P, .K = K, .S = S, .yhat = yhat, .H = H, .PHt = PHt,
-                              .HP = HP, .IKH = IKH, .T1 = T1, .T2 = T2, .KR = KR};
-        const eilc_status st = measure(ekf, &a, y, in, 4, 2);
-        /* what the filter shows: S (its factor), yhat, and on success K, x_hat(t|t), P(t|t) */
-        memcpy(ekf->S, S, sizeof S);
-        memcpy(ekf->yhat, yhat, sizeof yhat);
-        if (st == EILC_OK) {
-            memcpy(ekf->K, K, sizeof K);
-            memcpy(ekf->x, x, sizeof x);
-            memcpy(ekf->P, P, sizeof P);
-        }
-        return st;
+        double H[8], yhat[2];
+        measure_model(m, ekf->x, in, yhat, H);
+        if (h_pattern(H, ekf->R) && measure_joint(ekf, H, yhat, y))
+            return EILC_OK;
+        return measure_fixed(ekf, H, yhat, y);
     }
-    const ekf_arrays a = own_arrays(ekf);
-    return measure(ekf, &a, y, in, ekf->nx, ekf->ny);
+    return measure_general(ekf, y, in);
 }
 
 /* The joint's F (4 states): its first two rows are those of the Euler-discretised double
@@ -204,36 +416,92 @@ EILC_SMALL_INLINE void predict_cov(const eilc_ekf *ekf, const ekf_arrays *a, con
     eilc_small_symmetrize(nx, P);
 }
 
-/* F = df/dx at (x_hat(t|t), in), then x_hat(t+1|t) = f(x_hat(t|t), in) */
-static void predict_mean(const eilc_model *m, const ekf_arrays *a, const double *in, int nx)
+/* predict_cov(jp = true) for the joint's F with F(0, 0) = F(1, 1) = 1 (checked on each F, as
+ * the zeros are; 1 v is v for every v), two rows at a time: rows 0-1 of F P are
+ * P(0:1, j) + (F(0, 2), F(1, 3)) P(2:3, j), rows 2-3 the full sums; columns 0 and 1 of (F P) F'
+ * take two terms each. The same operations as predict_cov, lane by lane. */
+static bool f_ones(const double *F)
+{
+    return EILC_AT(F, 4, 0, 0) == 1.0 && EILC_AT(F, 4, 1, 1) == 1.0;
+}
+
+static void predict_cov_joint(eilc_ekf *ekf, const double F[16])
+{
+    const pair zero = splat(0.0);
+    const pair f02_13 = {EILC_AT(F, 4, 0, 2), EILC_AT(F, 4, 1, 3)};
+    pair P[4][2], T1[4][2], T2[4][2], Ps[4][2];
+    load_cov(ekf->P, P);
+    for (int j = 0; j < 4; j++) {
+        T1[j][0] = (zero + P[j][0]) + f02_13 * P[j][1];
+        pair s = zero;
+        for (int p = 0; p < 4; p++)
+            s += load2(F + 4 * p + 2) * splat(P[j][p / 2][p % 2]);
+        T1[j][1] = s;
+    }
+    for (int h = 0; h < 2; h++) {
+        T2[0][h] = (zero + T1[0][h]) + T1[2][h] * splat(EILC_AT(F, 4, 0, 2));
+        T2[1][h] = (zero + T1[1][h]) + T1[3][h] * splat(EILC_AT(F, 4, 1, 3));
+        for (int j = 2; j < 4; j++) {
+            pair s = zero;
+            for (int p = 0; p < 4; p++)
+                s += T1[p][h] * splat(EILC_AT(F, 4, j, p));
+            T2[j][h] = s;
+        }
+    }
+    /* + G Q G': with G = (0, 0, 0, g) its entry (3, 3) alone, g q g */
+    const double q = ekf->Q[0], g = ekf->model.G[3];
+    if (q != 0.0)
+        T2[3][1] += (pair){-0.0, g * q * g};
+    symmetrize_cov(T2, Ps);
+    store_cov(Ps, ekf->P);
+}
+
+/* F = df/dx at (x_hat(t|t), in), and x_hat(t+1|t) = f(x_hat(t|t), in) into xn */
+static void predict_model(const eilc_model *m, const double *x, const double *in, double *xn,
+                          double *F)
 {
     if (m->f_jac)
-        m->f_jac(m->ctx, a->x, in, a->xn, a->F);
+        m->f_jac(m->ctx, x, in, xn, F);
     else {
-        m->jac_f(m->ctx, a->x, in, a->F);
-        m->f(m->ctx, a->x, in, a->xn);
+        m->jac_f(m->ctx, x, in, F);
+        m->f(m->ctx, x, in, xn);
     }
-    memcpy(a->x, a->xn, sizeof(double) * (size_t)nx);
+}
+
+/* predict_cov for nx = 4, nw = 1 on the stack, F given */
+EKF_OUT_OF_LINE void predict_fixed(eilc_ekf *ekf, double F[16])
+{
+    double P[16], T1[16], T2[16];
+    memcpy(P, ekf->P, sizeof P);
+    const ekf_arrays a = {.P = P, .F = F, .T1 = T1, .T2 = T2};
+    if (f_pattern(F, ekf->model.G))
+        predict_cov(ekf, &a, 4, 1, true);
+    else
+        predict_cov(ekf, &a, 4, 1, false);
+    memcpy(ekf->P, P, sizeof P);
+}
+
+/* the time update for the other sizes, in the filter's own arrays */
+EKF_OUT_OF_LINE void predict_general(eilc_ekf *ekf, const double *in)
+{
+    const ekf_arrays a = own_arrays(ekf);
+    predict_model(&ekf->model, a.x, in, a.xn, a.F);
+    memcpy(a.x, a.xn, sizeof(double) * (size_t)ekf->nx);
+    predict_cov(ekf, &a, ekf->nx, ekf->nw, false);
 }
 
 void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
 {
     if (ekf->nx == 4 && ekf->nw == 1) {
-        double x[4], P[16], F[16], xn[4], T1[16], T2[16];
-        memcpy(x, ekf->x, sizeof x);
-        memcpy(P, ekf->P, sizeof P);
-        const ekf_arrays a = {.x = x, .P = P, .F = F, .xn = xn, .T1 = T1, .T2 = T2};
-        predict_mean(&ekf->model, &a, in, 4);
-        if (f_pattern(F, ekf->model.G))
-            predict_cov(ekf, &a, 4, 1, true);
+        double F[16], xn[4];
+        predict_model(&ekf->model, ekf->x, in, xn, F);
+        if (f_pattern(F, ekf->model.G) && f_ones(F))
+            predict_cov_joint(ekf, F);
         else
-            predict_cov(ekf, &a, 4, 1, false);
-        memcpy(ekf->x, x, sizeof x);
-        memcpy(ekf->P, P, sizeof P);
+            predict_fixed(ekf, F);
+        memcpy(ekf->x, xn, sizeof xn);
         memcpy(ekf->F, F, sizeof F);
         return;
     }
-    const ekf_arrays a = own_arrays(ekf);
-    predict_mean(&ekf->model, &a, in, ekf->nx);
-    predict_cov(ekf, &a, ekf->nx, ekf->nw, false);
+    predict_general(ekf, in);
 }
