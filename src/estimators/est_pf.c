@@ -316,14 +316,16 @@ static void resample(pf *p)
 }
 
 /* log w_i += -1/2 |Lr^-1 (y - h_i)|^2 for h_i = h(x_i) at Y[a np + i] (forward substitution, the
- * whitened residual a_r reused by the later rows); a non-finite result is a zero weight */
-EILC_SMALL_INLINE void log_likelihoods(pf *p, const double *y, const double *Y, const int ny)
+ * whitened residual a_r reused by the later rows); a non-finite result is a zero weight. The
+ * terms of particle i, for i from i0 on. Returns max(lmax, max_i log w_i). */
+static double log_likelihoods_from(pf *p, const double *y, const double *Y, int ny, size_t i0,
+                                   double lmax)
 {
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
-    double *logw = p->logw, al[PF_LOCAL];
-    for (size_t i = 0; i < np; i++) {
-        double *a = ny <= PF_LOCAL ? al : p->yi, q = 0.0;
+    double *logw = p->logw, *a = p->yi;
+    for (size_t i = i0; i < np; i++) {
+        double q = 0.0;
         for (int r = 0; r < ny; r++) {
             double v = y[r] - Y[(size_t)r * np + i];
             for (int k = 0; k < r; k++)
@@ -332,23 +334,55 @@ EILC_SMALL_INLINE void log_likelihoods(pf *p, const double *y, const double *Y, 
             a[r] = v;
             q += v * v;
         }
-        const double lw = logw[i] - 0.5 * q;
-        logw[i] = isfinite(lw) ? lw : -INFINITY;
+        double lw = logw[i] - 0.5 * q;
+        lw = isfinite(lw) ? lw : -INFINITY;
+        logw[i] = lw;
+        lmax = lw > lmax ? lw : lmax;
     }
+    return lmax;
 }
 
-/* max_i log w_i in four interleaved lanes (no NaN: the order does not matter) */
-static double max_logw(const double *logw, size_t np)
+/* Lanes' masks of a pair comparison (all ones where true), and the selection by one. */
+typedef long long pf_mask __attribute__((vector_size(16)));
+
+static inline eilc_pair pf_select(pf_mask m, eilc_pair a, eilc_pair b)
 {
-    double m[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+    return (eilc_pair)(((pf_mask)a & m) | ((pf_mask)b & ~m));
+}
+
+/* The same terms and max_i log w_i in one pass, two particles side by side (the same operations
+ * in each lane, rounded as the scalars are; isfinite(v) as v - v == 0), for ny <= PF_LOCAL;
+ * the maxima of the lanes combined at the end (no NaN: the order of the comparisons does not
+ * matter). */
+EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y, const int ny)
+{
+    if (ny > PF_LOCAL)
+        return log_likelihoods_from(p, y, Y, ny, 0, -INFINITY);
+    const size_t np = (size_t)p->np;
+    const double *Lr = p->Lr;
+    double *logw = p->logw;
+    const eilc_pair ninf = {-INFINITY, -INFINITY}, half = {0.5, 0.5}, zero = {0.0, 0.0};
+    eilc_pair m = ninf;
     size_t i = 0;
-    for (; i + 4 <= np; i += 4)
-        for (int l = 0; l < 4; l++)
-            m[l] = logw[i + (size_t)l] > m[l] ? logw[i + (size_t)l] : m[l];
-    for (; i < np; i++)
-        m[0] = logw[i] > m[0] ? logw[i] : m[0];
-    const double a = m[0] > m[1] ? m[0] : m[1], b = m[2] > m[3] ? m[2] : m[3];
-    return a > b ? a : b;
+    for (; i + 2 <= np; i += 2) {
+        eilc_pair a[PF_LOCAL], q = zero;
+        for (int r = 0; r < ny; r++) {
+            eilc_pair v = (eilc_pair){y[r], y[r]} - (eilc_pair){Y[(size_t)r * np + i],
+                                                                  Y[(size_t)r * np + i + 1]};
+            for (int k = 0; k < r; k++)
+                v -= (eilc_pair){EILC_AT(Lr, ny, r, k), EILC_AT(Lr, ny, r, k)} * a[k];
+            v /= (eilc_pair){EILC_AT(Lr, ny, r, r), EILC_AT(Lr, ny, r, r)};
+            a[r] = v;
+            q += v * v;
+        }
+        eilc_pair lw = (eilc_pair){logw[i], logw[i + 1]} - half * q;
+        lw = pf_select(lw - lw == zero, lw, ninf);
+        logw[i] = lw[0];
+        logw[i + 1] = lw[1];
+        m = pf_select(lw > m, lw, m);
+    }
+    const double lmax = m[0] > m[1] ? m[0] : m[1];
+    return log_likelihoods_from(p, y, Y, ny, i, lmax);
 }
 
 EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
@@ -368,8 +402,7 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
             for (int a = 0; a < ny; a++)
                 p->Y[(size_t)a * np + i] = p->yi[a];
         }
-    log_likelihoods(p, smp->y, p->Y, ny);
-    const double lmax = max_logw(p->logw, np);
+    const double lmax = log_likelihoods(p, smp->y, p->Y, ny);
     if (!(lmax > -INFINITY))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: every particle's weight is zero or not finite (the "

@@ -66,9 +66,63 @@ static void match(const double *w, long np, long m, double total, eilc_rng *g,
         (void)eilc_rng_uniform(g); /* E_m: drawn for S_m, consumed so the stream moves on */
 }
 
+/* Systematic position k, ((k + u) / m) total as match forms it: nondecreasing in k (each
+ * rounding is monotone). */
+static inline double systematic_pos(long k, double u, double inv_m, double total)
+{
+    double pos = ((double)k + u) * inv_m;
+    return pos * total;
+}
+
+/* The number of systematic positions below c: the first k with pos_k >= c, from the estimate
+ * floor(c m / total - u) + 1 (scale = m / total), corrected against the positions themselves
+ * (usually two comparisons, both false). */
+static inline long systematic_below(double c, long m, double u, double inv_m, double total,
+                                    double scale)
+{
+    const double e = c * scale - u;
+    long K = e < 0.0 ? 0 : e >= (double)m ? m : (long)e + 1;
+    while (K > 0 && systematic_pos(K - 1, u, inv_m, total) >= c)
+        K--;
+    while (K < m && systematic_pos(K, u, inv_m, total) < c)
+        K++;
+    return K;
+}
+
+/* match's answer for the systematic scheme without its search's branch per step (which the
+ * interleaving of positions and sums makes unpredictable): ancestor k is the first i with
+ * pos_k < c_i, at most last, that is the number of i < last with c_i <= pos_k, the number of
+ * i < last with K(c_i) <= k for K(c) the number of positions below c. counts (m entries) is
+ * scratch. The same running sums c_i and positions, so the same indices as match. */
+static void match_systematic(const double *w, long np, long m, double total, eilc_rng *g,
+                             long *idx, long *counts)
+{
+    const long last = last_positive(np, w);
+    const double u = eilc_rng_uniform(g), inv_m = 1.0 / (double)m, scale = (double)m / total;
+    for (long k = 0; k < m; k++)
+        counts[k] = 0;
+    double c = w[0];
+    for (long i = 0; i < last; i++) {
+        if (i > 0)
+            c += w[i];
+        const long K = systematic_below(c, m, u, inv_m, total, scale);
+        if (K < m)
+            counts[K]++;
+    }
+    long run = 0;
+    for (long k = 0; k < m; k++) {
+        run += counts[k];
+        idx[k] = run;
+    }
+}
+
 void eilc_resample(eilc_resampling scheme, long np, const double *w, eilc_rng *g, long *idx,
                    double *work, long *counts)
 {
+    if (scheme == EILC_RESAMPLING_SYSTEMATIC) {
+        match_systematic(w, np, np, 1.0, g, idx, counts);
+        return;
+    }
     if (scheme != EILC_RESAMPLING_RESIDUAL) {
         match(w, np, np, 1.0, g, scheme, idx);
         return;
