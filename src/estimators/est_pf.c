@@ -45,6 +45,12 @@ enum { PF_NPARTS = 16 };
  * they are compile-time constants); larger ones use the filter's own arrays. */
 enum { PF_LOCAL = 8 };
 
+/* The passes that produce and consume a per-particle array at once (h and the log-likelihoods,
+ * f and the process noise) run block by block of PF_BLOCK particles, the block's arrays
+ * staying in the L1 cache between the two (the whole set does not: 4 states x 1000 particles
+ * in X and again in Xn are 64 KiB). Each particle's operations are the same. */
+enum { PF_BLOCK = 256 };
+
 /* The particle filter's own keys (est_pf.h). */
 static const eilc_pf_settings *own_keys(const eilc_est_settings *s)
 {
@@ -317,14 +323,14 @@ static void resample(pf *p)
 
 /* log w_i += -1/2 |Lr^-1 (y - h_i)|^2 for h_i = h(x_i) at Y[a np + i] (forward substitution, the
  * whitened residual a_r reused by the later rows); a non-finite result is a zero weight. The
- * terms of particle i, for i from i0 on. Returns max(lmax, max_i log w_i). */
+ * terms of the particles i0 <= i < i1. Returns max(lmax, max_i log w_i). */
 static double log_likelihoods_from(pf *p, const double *y, const double *Y, int ny, size_t i0,
-                                   double lmax)
+                                   size_t i1, double lmax)
 {
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
     double *logw = p->logw, *a = p->yi;
-    for (size_t i = i0; i < np; i++) {
+    for (size_t i = i0; i < i1; i++) {
         double q = 0.0;
         for (int r = 0; r < ny; r++) {
             double v = y[r] - Y[(size_t)r * np + i];
@@ -354,17 +360,18 @@ static inline eilc_pair pf_select(pf_mask m, eilc_pair a, eilc_pair b)
  * in each lane, rounded as the scalars are; isfinite(v) as v - v == 0), for ny <= PF_LOCAL;
  * the maxima of the lanes combined at the end (no NaN: the order of the comparisons does not
  * matter). */
-EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y, const int ny)
+EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y, const int ny,
+                                         size_t i0, size_t i1)
 {
     if (ny > PF_LOCAL)
-        return log_likelihoods_from(p, y, Y, ny, 0, -INFINITY);
+        return log_likelihoods_from(p, y, Y, ny, i0, i1, -INFINITY);
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
     double *logw = p->logw;
     const eilc_pair ninf = {-INFINITY, -INFINITY}, half = {0.5, 0.5}, zero = {0.0, 0.0};
     eilc_pair m = ninf;
-    size_t i = 0;
-    for (; i + 2 <= np; i += 2) {
+    size_t i = i0;
+    for (; i + 2 <= i1; i += 2) {
         eilc_pair a[PF_LOCAL], q = zero;
         for (int r = 0; r < ny; r++) {
             eilc_pair v = (eilc_pair){y[r], y[r]} - (eilc_pair){Y[(size_t)r * np + i],
@@ -382,7 +389,7 @@ EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y
         m = pf_select(lw > m, lw, m);
     }
     const double lmax = m[0] > m[1] ? m[0] : m[1];
-    return log_likelihoods_from(p, y, Y, ny, i, lmax);
+    return log_likelihoods_from(p, y, Y, ny, i, i1, lmax);
 }
 
 EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
@@ -392,17 +399,24 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     const size_t np = (size_t)p->np;
 
     /* h of every particle into Y: the model's batch form, or one call per particle */
-    if (m->h_batch)
-        m->h_batch(m->ctx, p->np, p->X, np, smp->in, p->Y);
-    else
-        for (size_t i = 0; i < np; i++) {
-            for (int j = 0; j < nx; j++)
-                p->xi[j] = p->X[(size_t)j * np + i];
-            m->h(m->ctx, p->xi, smp->in, p->yi);
-            for (int a = 0; a < ny; a++)
-                p->Y[(size_t)a * np + i] = p->yi[a];
-        }
-    const double lmax = log_likelihoods(p, smp->y, p->Y, ny);
+    /* block by block (PF_BLOCK particles), so that each block's h is still in the L1 cache
+     * when its log-likelihoods read it */
+    double lmax = -INFINITY;
+    for (size_t i0 = 0; i0 < np; i0 += PF_BLOCK) {
+        const size_t i1 = np - i0 > PF_BLOCK ? i0 + PF_BLOCK : np;
+        if (m->h_batch)
+            m->h_batch(m->ctx, (long)(i1 - i0), p->X + i0, np, smp->in, p->Y + i0);
+        else
+            for (size_t i = i0; i < i1; i++) {
+                for (int j = 0; j < nx; j++)
+                    p->xi[j] = p->X[(size_t)j * np + i];
+                m->h(m->ctx, p->xi, smp->in, p->yi);
+                for (int a = 0; a < ny; a++)
+                    p->Y[(size_t)a * np + i] = p->yi[a];
+            }
+        const double bmax = log_likelihoods(p, smp->y, p->Y, ny, i0, i1);
+        lmax = bmax > lmax ? bmax : lmax;
+    }
     if (!(lmax > -INFINITY))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: every particle's weight is zero or not finite (the "
@@ -450,29 +464,33 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
 {
     const eilc_model *m = &p->s->model;
     const size_t np = (size_t)p->np;
-    /* f of every particle into Xn: the model's batch form, or one call per particle */
-    if (m->f_batch)
-        m->f_batch(m->ctx, p->np, p->X, np, in, p->Xn);
-    else
-        for (size_t i = 0; i < np; i++) {
-            for (int j = 0; j < nx; j++)
-                p->xi[j] = p->X[(size_t)j * np + i];
-            m->f(m->ctx, p->xi, in, p->xo);
-            for (int j = 0; j < nx; j++)
-                p->Xn[(size_t)j * np + i] = p->xo[j];
-        }
     /* the nw normals of particle 0, then of particle 1, ...: normal a of particle i at
-     * n[i nw + a]; then x_i = f(x_i) + GLq n_i */
+     * n[i nw + a] (drawn before f, which draws nothing: the same stream) */
     const double *n = p->n;
     eilc_rng_normals_zig(&p->zig, p->g, p->n, p->np * nw);
-    for (int j = 0; j < nx; j++) {
-        const double *xo = p->Xn + (size_t)j * np;
-        double *x = p->X + (size_t)j * np;
-        for (size_t i = 0; i < np; i++) {
-            double v = xo[i];
-            for (int a = 0; a < nw; a++)
-                v += EILC_AT(p->GLq, nx, j, a) * n[i * (size_t)nw + (size_t)a];
-            x[i] = v;
+    /* block by block: f of the block's particles into Xn (the model's batch form, or one call
+     * per particle), then x_i = f(x_i) + GLq n_i */
+    for (size_t i0 = 0; i0 < np; i0 += PF_BLOCK) {
+        const size_t i1 = np - i0 > PF_BLOCK ? i0 + PF_BLOCK : np;
+        if (m->f_batch)
+            m->f_batch(m->ctx, (long)(i1 - i0), p->X + i0, np, in, p->Xn + i0);
+        else
+            for (size_t i = i0; i < i1; i++) {
+                for (int j = 0; j < nx; j++)
+                    p->xi[j] = p->X[(size_t)j * np + i];
+                m->f(m->ctx, p->xi, in, p->xo);
+                for (int j = 0; j < nx; j++)
+                    p->Xn[(size_t)j * np + i] = p->xo[j];
+            }
+        for (int j = 0; j < nx; j++) {
+            const double *xo = p->Xn + (size_t)j * np;
+            double *x = p->X + (size_t)j * np;
+            for (size_t i = i0; i < i1; i++) {
+                double v = xo[i];
+                for (int a = 0; a < nw; a++)
+                    v += EILC_AT(p->GLq, nx, j, a) * n[i * (size_t)nw + (size_t)a];
+                x[i] = v;
+            }
         }
     }
 }
