@@ -28,6 +28,8 @@ typedef struct {
     eilc_rng *g;      /* the trial's own stream, from reset */
     double *X, *Xn;   /* nx x Np each, structure of arrays */
     double *logw, *w, *work;
+    double lsum; /* the last normalisation's log-sum, not yet subtracted from logw (0 after reset
+                    and resampling): the next update's log-likelihoods subtract it first */
     double *L0, *Lr, *GLq; /* chol P0, chol R, G times the factor of Q (nx x nw) */
     double *mean, *P, *xi, *xo, *yi, *n;
     double *Y;   /* ny x Np: h of every particle */
@@ -179,6 +181,7 @@ static void pf_reset(void *st, eilc_rng *g)
         }
         p->logw[i] = 0.0;
     }
+    p->lsum = 0.0;
     p->ess_sum = 0.0;
     p->steps = p->resamplings = 0;
 }
@@ -195,13 +198,14 @@ static void pf_reset(void *st, eilc_rng *g)
  * rounded the same); P's row a holds the chains (a, b) for b from 2 floor(a/2) on, the lane of
  * b = a - 1 (a odd) computed and unused. x_hat comes from normalise's pass unless the particles
  * were resampled since (mean_done = 0). */
-/* w_i <- w_i (1/s), log w_i <- log w_i - lsum; returns sum_i w_i^2. With the means' chains
- * (nx even, <= PF_LOCAL) also x_hat from the normalised weights, in the same pass. */
-EILC_SMALL_INLINE double normalise(pf *p, double inv, double lsum, const int nx, int with_mean)
+/* w_i <- w_i (1/s); returns sum_i w_i^2 (log w_i <- log w_i - lsum is left to the next update's
+ * first operation, p->lsum). With the means' chains (nx even, <= PF_LOCAL) also x_hat from the
+ * normalised weights, in the same pass. */
+EILC_SMALL_INLINE double normalise(pf *p, double inv, const int nx, int with_mean)
 {
     const size_t np = (size_t)p->np;
     const double *X = p->X;
-    double *w = p->w, *logw = p->logw, s2 = 0.0;
+    double *w = p->w, s2 = 0.0;
     const int nh = with_mean ? nx / 2 : 0;
     eilc_pair m[PF_LOCAL / 2];
     for (int c = 0; c < nh; c++)
@@ -209,7 +213,6 @@ EILC_SMALL_INLINE double normalise(pf *p, double inv, double lsum, const int nx,
     for (size_t i = 0; i < np; i++) {
         const double wi = w[i] * inv;
         w[i] = wi;
-        logw[i] -= lsum;
         s2 += wi * wi;
         const eilc_pair wv = {wi, wi};
         for (int c = 0; c < nh; c++) {
@@ -318,11 +321,13 @@ static void resample(pf *p)
         p->w[k] = u;
         p->logw[k] = 0.0;
     }
+    p->lsum = 0.0;
     p->resamplings++;
 }
 
-/* log w_i += -1/2 |Lr^-1 (y - h_i)|^2 for h_i = h(x_i) at Y[a np + i] (forward substitution, the
- * whitened residual a_r reused by the later rows); a non-finite result is a zero weight. The
+/* log w_i <- (log w_i - lsum) - 1/2 |Lr^-1 (y - h_i)|^2 (lsum the last normalisation's,
+ * p->lsum) for h_i = h(x_i) at Y[a np + i] (forward substitution, the whitened residual a_r
+ * reused by the later rows); a non-finite result is a zero weight. The
  * terms of the particles i0 <= i < i1. Returns max(lmax, max_i log w_i). */
 static double log_likelihoods_from(pf *p, const double *y, const double *Y, int ny, size_t i0,
                                    size_t i1, double lmax)
@@ -330,6 +335,7 @@ static double log_likelihoods_from(pf *p, const double *y, const double *Y, int 
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
     double *logw = p->logw, *a = p->yi;
+    const double ls = p->lsum;
     for (size_t i = i0; i < i1; i++) {
         double q = 0.0;
         for (int r = 0; r < ny; r++) {
@@ -340,7 +346,7 @@ static double log_likelihoods_from(pf *p, const double *y, const double *Y, int 
             a[r] = v;
             q += v * v;
         }
-        double lw = logw[i] - 0.5 * q;
+        double lw = (logw[i] - ls) - 0.5 * q;
         lw = isfinite(lw) ? lw : -INFINITY;
         logw[i] = lw;
         lmax = lw > lmax ? lw : lmax;
@@ -368,6 +374,7 @@ EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
     double *logw = p->logw;
+    const eilc_pair ls = {p->lsum, p->lsum};
     const eilc_pair ninf = {-INFINITY, -INFINITY}, half = {0.5, 0.5}, zero = {0.0, 0.0};
     eilc_pair m = ninf;
     size_t i = i0;
@@ -382,7 +389,7 @@ EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y
             a[r] = v;
             q += v * v;
         }
-        eilc_pair lw = (eilc_pair){logw[i], logw[i + 1]} - half * q;
+        eilc_pair lw = ((eilc_pair){logw[i], logw[i + 1]} - ls) - half * q;
         lw = pf_select(lw - lw == zero, lw, ninf);
         logw[i] = lw[0];
         logw[i + 1] = lw[1];
@@ -424,6 +431,7 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
                               "estimator.R, estimator.Q, estimator.P0 and x0, or use more "
                               "particles)",
                               t);
+    p->lsum = 0.0; /* subtracted by the log-likelihoods */
     /* normalise by log-sum-exp; ESS = 1 / sum w^2 */
     double sum = 0.0;
     for (size_t i = 0; i < np; i++) {
@@ -432,7 +440,8 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     }
     const double lsum = lmax + log(sum), inv = 1.0 / sum;
     const int pairs = nx % 2 == 0 && nx <= PF_LOCAL;
-    const double ess = 1.0 / normalise(p, inv, lsum, nx, pairs);
+    const double ess = 1.0 / normalise(p, inv, nx, pairs);
+    p->lsum = lsum;
     p->ess_sum += ess;
     p->steps++;
     int mean_done = pairs;
