@@ -2,6 +2,7 @@
 #include "base/rng.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <string.h>
 
 static uint64_t splitmix64(uint64_t *state)
@@ -152,20 +153,20 @@ static int zig_slow(const eilc_ziggurat *z, eilc_rng *g, int i, double c, uint64
 
 /* Layer i's candidate from the bits b of one draw: bits 0-7 the layer, bit 8 the sign, bits
  * 11-63 the uniform j: c = j 2^-53 x_i, accepted at once when c < x_{i+1} (the layer's core). */
-static inline double zig_candidate(const eilc_ziggurat *z, uint64_t b, int *i)
+static inline double zig_candidate(const eilc_ziggurat *z, uint64_t b, size_t *i)
 {
-    *i = (int)(b & 0xff);
+    *i = (size_t)(b & 0xff);
     return (double)(int64_t)(b >> 11) * z->xs[*i];
 }
 
 /* The normal of a draw whose fast path failed (layer i, candidate c, bits b): its slow path,
  * and while that rejects, new draws (fast path first) until one is accepted. Out of line, so
  * that the fast path's loop keeps its state and pointers in registers. */
-static __attribute__((noinline)) double zig_rest(const eilc_ziggurat *z, eilc_rng *g, int i,
+static __attribute__((noinline)) double zig_rest(const eilc_ziggurat *z, eilc_rng *g, size_t i,
                                                  double c, uint64_t b)
 {
     double out;
-    while (!zig_slow(z, g, i, c, b, &out)) {
+    while (!zig_slow(z, g, (int)i, c, b, &out)) {
         b = next64(g);
         c = zig_candidate(z, b, &i);
         if (c < z->x[i + 1])
@@ -181,7 +182,7 @@ void eilc_rng_normals_zig(const eilc_ziggurat *z, eilc_rng *g, double *out, long
     eilc_rng s = *g;
     for (long k = 0; k < n; k++) {
         const uint64_t b = next64(&s);
-        int i;
+        size_t i;
         const double c = zig_candidate(z, b, &i);
         if (c < z->x[i + 1]) {
             out[k] = with_sign(c, b);
