@@ -327,8 +327,8 @@ static void resample(pf *p)
 
 /* log w_i <- (log w_i - lsum) - 1/2 |Lr^-1 (y - h_i)|^2 (lsum the last normalisation's,
  * p->lsum) for h_i = h(x_i) at Y[a np + i] (forward substitution, the whitened residual a_r
- * reused by the later rows); a non-finite result is a zero weight. The
- * terms of the particles i0 <= i < i1. Returns max(lmax, max_i log w_i). */
+ * reused by the later rows); a non-finite result is a zero weight. The terms of the particles
+ * i0 <= i < i1; returns max(lmax, max_i log w_i). */
 static double log_likelihoods_from(pf *p, const double *y, const double *Y, int ny, size_t i0,
                                    size_t i1, double lmax)
 {
