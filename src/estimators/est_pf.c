@@ -28,6 +28,8 @@ typedef struct {
     eilc_rng *g;      /* the trial's own stream, from reset */
     double *X, *Xn;   /* nx x Np each, structure of arrays */
     double *logw, *w, *work;
+    double lsum; /* the last normalisation's log-sum, not yet subtracted from logw (0 after reset
+                    and resampling): the next update's log-likelihoods subtract it first */
     double *L0, *Lr, *GLq; /* chol P0, chol R, G times the factor of Q (nx x nw) */
     double *mean, *P, *xi, *xo, *yi, *n;
     double *Y;   /* ny x Np: h of every particle */
@@ -44,6 +46,12 @@ enum { PF_NPARTS = 16 };
 /* Dimensions up to PF_LOCAL keep their per-particle scratch on the stack (in registers when
  * they are compile-time constants); larger ones use the filter's own arrays. */
 enum { PF_LOCAL = 8 };
+
+/* The passes that produce and consume a per-particle array at once (h and the log-likelihoods,
+ * f and the process noise) run block by block of PF_BLOCK particles, the block's arrays
+ * staying in the L1 cache between the two (the whole set does not: 4 states x 1000 particles
+ * in X and again in Xn are 64 KiB). Each particle's operations are the same. */
+enum { PF_BLOCK = 256 };
 
 /* The particle filter's own keys (est_pf.h). */
 static const eilc_pf_settings *own_keys(const eilc_est_settings *s)
@@ -173,6 +181,7 @@ static void pf_reset(void *st, eilc_rng *g)
         }
         p->logw[i] = 0.0;
     }
+    p->lsum = 0.0;
     p->ess_sum = 0.0;
     p->steps = p->resamplings = 0;
 }
@@ -189,13 +198,14 @@ static void pf_reset(void *st, eilc_rng *g)
  * rounded the same); P's row a holds the chains (a, b) for b from 2 floor(a/2) on, the lane of
  * b = a - 1 (a odd) computed and unused. x_hat comes from normalise's pass unless the particles
  * were resampled since (mean_done = 0). */
-/* w_i <- w_i (1/s), log w_i <- log w_i - lsum; returns sum_i w_i^2. With the means' chains
- * (nx even, <= PF_LOCAL) also x_hat from the normalised weights, in the same pass. */
-EILC_SMALL_INLINE double normalise(pf *p, double inv, double lsum, const int nx, int with_mean)
+/* w_i <- w_i (1/s); returns sum_i w_i^2 (log w_i <- log w_i - lsum is left to the next update's
+ * first operation, p->lsum). With the means' chains (nx even, <= PF_LOCAL) also x_hat from the
+ * normalised weights, in the same pass. */
+EILC_SMALL_INLINE double normalise(pf *p, double inv, const int nx, int with_mean)
 {
     const size_t np = (size_t)p->np;
     const double *X = p->X;
-    double *w = p->w, *logw = p->logw, s2 = 0.0;
+    double *w = p->w, s2 = 0.0;
     const int nh = with_mean ? nx / 2 : 0;
     eilc_pair m[PF_LOCAL / 2];
     for (int c = 0; c < nh; c++)
@@ -203,7 +213,6 @@ EILC_SMALL_INLINE double normalise(pf *p, double inv, double lsum, const int nx,
     for (size_t i = 0; i < np; i++) {
         const double wi = w[i] * inv;
         w[i] = wi;
-        logw[i] -= lsum;
         s2 += wi * wi;
         const eilc_pair wv = {wi, wi};
         for (int c = 0; c < nh; c++) {
@@ -312,18 +321,23 @@ static void resample(pf *p)
         p->w[k] = u;
         p->logw[k] = 0.0;
     }
+    p->lsum = 0.0;
     p->resamplings++;
 }
 
-/* log w_i += -1/2 |Lr^-1 (y - h_i)|^2 for h_i = h(x_i) at Y[a np + i] (forward substitution, the
- * whitened residual a_r reused by the later rows); a non-finite result is a zero weight */
-EILC_SMALL_INLINE void log_likelihoods(pf *p, const double *y, const double *Y, const int ny)
+/* log w_i <- (log w_i - lsum) - 1/2 |Lr^-1 (y - h_i)|^2 (lsum the last normalisation's,
+ * p->lsum) for h_i = h(x_i) at Y[a np + i] (forward substitution, the whitened residual a_r
+ * reused by the later rows); a non-finite result is a zero weight. The terms of the particles
+ * i0 <= i < i1; returns max(lmax, max_i log w_i). */
+static double log_likelihoods_from(pf *p, const double *y, const double *Y, int ny, size_t i0,
+                                   size_t i1, double lmax)
 {
     const size_t np = (size_t)p->np;
     const double *Lr = p->Lr;
-    double *logw = p->logw, al[PF_LOCAL];
-    for (size_t i = 0; i < np; i++) {
-        double *a = ny <= PF_LOCAL ? al : p->yi, q = 0.0;
+    double *logw = p->logw, *a = p->yi;
+    const double ls = p->lsum;
+    for (size_t i = i0; i < i1; i++) {
+        double q = 0.0;
         for (int r = 0; r < ny; r++) {
             double v = y[r] - Y[(size_t)r * np + i];
             for (int k = 0; k < r; k++)
@@ -332,23 +346,57 @@ EILC_SMALL_INLINE void log_likelihoods(pf *p, const double *y, const double *Y, 
             a[r] = v;
             q += v * v;
         }
-        const double lw = logw[i] - 0.5 * q;
-        logw[i] = isfinite(lw) ? lw : -INFINITY;
+        double lw = (logw[i] - ls) - 0.5 * q;
+        lw = isfinite(lw) ? lw : -INFINITY;
+        logw[i] = lw;
+        lmax = lw > lmax ? lw : lmax;
     }
+    return lmax;
 }
 
-/* max_i log w_i in four interleaved lanes (no NaN: the order does not matter) */
-static double max_logw(const double *logw, size_t np)
+/* Lanes' masks of a pair comparison (all ones where true), and the selection by one. */
+typedef long long pf_mask __attribute__((vector_size(16)));
+
+static inline eilc_pair pf_select(pf_mask m, eilc_pair a, eilc_pair b)
 {
-    double m[4] = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
-    size_t i = 0;
-    for (; i + 4 <= np; i += 4)
-        for (int l = 0; l < 4; l++)
-            m[l] = logw[i + (size_t)l] > m[l] ? logw[i + (size_t)l] : m[l];
-    for (; i < np; i++)
-        m[0] = logw[i] > m[0] ? logw[i] : m[0];
-    const double a = m[0] > m[1] ? m[0] : m[1], b = m[2] > m[3] ? m[2] : m[3];
-    return a > b ? a : b;
+    return (eilc_pair)(((pf_mask)a & m) | ((pf_mask)b & ~m));
+}
+
+/* The same terms and max_i log w_i in one pass, two particles side by side (the same operations
+ * in each lane, rounded as the scalars are; isfinite(v) as v - v == 0), for ny <= PF_LOCAL;
+ * the maxima of the lanes combined at the end (no NaN: the order of the comparisons does not
+ * matter). */
+EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y, const int ny,
+                                         size_t i0, size_t i1)
+{
+    if (ny > PF_LOCAL)
+        return log_likelihoods_from(p, y, Y, ny, i0, i1, -INFINITY);
+    const size_t np = (size_t)p->np;
+    const double *Lr = p->Lr;
+    double *logw = p->logw;
+    const eilc_pair ls = {p->lsum, p->lsum};
+    const eilc_pair ninf = {-INFINITY, -INFINITY}, half = {0.5, 0.5}, zero = {0.0, 0.0};
+    eilc_pair m = ninf;
+    size_t i = i0;
+    for (; i + 2 <= i1; i += 2) {
+        eilc_pair a[PF_LOCAL], q = zero;
+        for (int r = 0; r < ny; r++) {
+            eilc_pair v = (eilc_pair){y[r], y[r]} - (eilc_pair){Y[(size_t)r * np + i],
+                                                                  Y[(size_t)r * np + i + 1]};
+            for (int k = 0; k < r; k++)
+                v -= (eilc_pair){EILC_AT(Lr, ny, r, k), EILC_AT(Lr, ny, r, k)} * a[k];
+            v /= (eilc_pair){EILC_AT(Lr, ny, r, r), EILC_AT(Lr, ny, r, r)};
+            a[r] = v;
+            q += v * v;
+        }
+        eilc_pair lw = ((eilc_pair){logw[i], logw[i + 1]} - ls) - half * q;
+        lw = pf_select(lw - lw == zero, lw, ninf);
+        logw[i] = lw[0];
+        logw[i + 1] = lw[1];
+        m = pf_select(lw > m, lw, m);
+    }
+    const double lmax = m[0] > m[1] ? m[0] : m[1];
+    return log_likelihoods_from(p, y, Y, ny, i, i1, lmax);
 }
 
 EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, eilc_error *err,
@@ -358,18 +406,24 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     const size_t np = (size_t)p->np;
 
     /* h of every particle into Y: the model's batch form, or one call per particle */
-    if (m->h_batch)
-        m->h_batch(m->ctx, p->np, p->X, np, smp->in, p->Y);
-    else
-        for (size_t i = 0; i < np; i++) {
-            for (int j = 0; j < nx; j++)
-                p->xi[j] = p->X[(size_t)j * np + i];
-            m->h(m->ctx, p->xi, smp->in, p->yi);
-            for (int a = 0; a < ny; a++)
-                p->Y[(size_t)a * np + i] = p->yi[a];
-        }
-    log_likelihoods(p, smp->y, p->Y, ny);
-    const double lmax = max_logw(p->logw, np);
+    /* block by block (PF_BLOCK particles), so that each block's h is still in the L1 cache
+     * when its log-likelihoods read it */
+    double lmax = -INFINITY;
+    for (size_t i0 = 0; i0 < np; i0 += PF_BLOCK) {
+        const size_t i1 = np - i0 > PF_BLOCK ? i0 + PF_BLOCK : np;
+        if (m->h_batch)
+            m->h_batch(m->ctx, (long)(i1 - i0), p->X + i0, np, smp->in, p->Y + i0);
+        else
+            for (size_t i = i0; i < i1; i++) {
+                for (int j = 0; j < nx; j++)
+                    p->xi[j] = p->X[(size_t)j * np + i];
+                m->h(m->ctx, p->xi, smp->in, p->yi);
+                for (int a = 0; a < ny; a++)
+                    p->Y[(size_t)a * np + i] = p->yi[a];
+            }
+        const double bmax = log_likelihoods(p, smp->y, p->Y, ny, i0, i1);
+        lmax = bmax > lmax ? bmax : lmax;
+    }
     if (!(lmax > -INFINITY))
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
                               "t = %ld: every particle's weight is zero or not finite (the "
@@ -377,6 +431,7 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
                               "estimator.R, estimator.Q, estimator.P0 and x0, or use more "
                               "particles)",
                               t);
+    p->lsum = 0.0; /* subtracted by the log-likelihoods */
     /* normalise by log-sum-exp; ESS = 1 / sum w^2 */
     double sum = 0.0;
     for (size_t i = 0; i < np; i++) {
@@ -385,7 +440,8 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     }
     const double lsum = lmax + log(sum), inv = 1.0 / sum;
     const int pairs = nx % 2 == 0 && nx <= PF_LOCAL;
-    const double ess = 1.0 / normalise(p, inv, lsum, nx, pairs);
+    const double ess = 1.0 / normalise(p, inv, nx, pairs);
+    p->lsum = lsum;
     p->ess_sum += ess;
     p->steps++;
     int mean_done = pairs;
@@ -417,29 +473,33 @@ EILC_SMALL_INLINE void predict(pf *p, const double *in, const int nx, const int 
 {
     const eilc_model *m = &p->s->model;
     const size_t np = (size_t)p->np;
-    /* f of every particle into Xn: the model's batch form, or one call per particle */
-    if (m->f_batch)
-        m->f_batch(m->ctx, p->np, p->X, np, in, p->Xn);
-    else
-        for (size_t i = 0; i < np; i++) {
-            for (int j = 0; j < nx; j++)
-                p->xi[j] = p->X[(size_t)j * np + i];
-            m->f(m->ctx, p->xi, in, p->xo);
-            for (int j = 0; j < nx; j++)
-                p->Xn[(size_t)j * np + i] = p->xo[j];
-        }
     /* the nw normals of particle 0, then of particle 1, ...: normal a of particle i at
-     * n[i nw + a]; then x_i = f(x_i) + GLq n_i */
+     * n[i nw + a] (drawn before f, which draws nothing: the same stream) */
     const double *n = p->n;
     eilc_rng_normals_zig(&p->zig, p->g, p->n, p->np * nw);
-    for (int j = 0; j < nx; j++) {
-        const double *xo = p->Xn + (size_t)j * np;
-        double *x = p->X + (size_t)j * np;
-        for (size_t i = 0; i < np; i++) {
-            double v = xo[i];
-            for (int a = 0; a < nw; a++)
-                v += EILC_AT(p->GLq, nx, j, a) * n[i * (size_t)nw + (size_t)a];
-            x[i] = v;
+    /* block by block: f of the block's particles into Xn (the model's batch form, or one call
+     * per particle), then x_i = f(x_i) + GLq n_i */
+    for (size_t i0 = 0; i0 < np; i0 += PF_BLOCK) {
+        const size_t i1 = np - i0 > PF_BLOCK ? i0 + PF_BLOCK : np;
+        if (m->f_batch)
+            m->f_batch(m->ctx, (long)(i1 - i0), p->X + i0, np, in, p->Xn + i0);
+        else
+            for (size_t i = i0; i < i1; i++) {
+                for (int j = 0; j < nx; j++)
+                    p->xi[j] = p->X[(size_t)j * np + i];
+                m->f(m->ctx, p->xi, in, p->xo);
+                for (int j = 0; j < nx; j++)
+                    p->Xn[(size_t)j * np + i] = p->xo[j];
+            }
+        for (int j = 0; j < nx; j++) {
+            const double *xo = p->Xn + (size_t)j * np;
+            double *x = p->X + (size_t)j * np;
+            for (size_t i = i0; i < i1; i++) {
+                double v = xo[i];
+                for (int a = 0; a < nw; a++)
+                    v += EILC_AT(p->GLq, nx, j, a) * n[i * (size_t)nw + (size_t)a];
+                x[i] = v;
+            }
         }
     }
 }
