@@ -151,6 +151,29 @@ static void test_pow2_exponent(void **state)
     }
 }
 
+/* eilc_all_finite against isfinite: every length to 40 with one special value at each place,
+ * and the largest finite, subnormal and signed-zero values, which are finite. */
+static void test_all_finite(void **state)
+{
+    (void)state;
+    const double finite[] = {0.0, -0.0, 1.0, -1.7976931348623157e308, 4.9e-324, -2.5e-310};
+    const double special[] = {INFINITY, -INFINITY, NAN, -NAN};
+    double v[40];
+    for (int n = 0; n <= 40; n++) {
+        for (int i = 0; i < n; i++)
+            v[i] = finite[i % 6];
+        assert_true(eilc_all_finite(v, n));
+        for (int at = 0; at < n; at++)
+            for (int k = 0; k < 4; k++) {
+                const double keep = v[at];
+                v[at] = special[k];
+                assert_false(eilc_all_finite(v, n));
+                assert_true(eilc_all_finite(v, at)); /* the part before it */
+                v[at] = keep;
+            }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -159,6 +182,7 @@ int main(void)
         cmocka_unit_test(test_eigenvalues_general), cmocka_unit_test(test_sym_eigenvalues),
         cmocka_unit_test(test_upper_mul),
         cmocka_unit_test(test_pow2_exponent),
+        cmocka_unit_test(test_all_finite),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -137,10 +137,15 @@ EILC_SMALL_INLINE int eilc_frexp_exponent(double x)
 
 EILC_SMALL_INLINE bool eilc_all_finite(const double *v, int n)
 {
-    for (int i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return false;
-    return true;
+    /* a double is Inf or NaN when its 11 exponent bits are all set: (e + 1) >> 11 is 1 then,
+     * 0 otherwise; or'ed over v without a branch, a loop the compiler vectorises */
+    uint64_t special = 0;
+    for (int i = 0; i < n; i++) {
+        uint64_t bits;
+        memcpy(&bits, &v[i], sizeof bits);
+        special |= (((bits >> 52) & 0x7ff) + 1) >> 11;
+    }
+    return special == 0;
 }
 
 /**
