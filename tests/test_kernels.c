@@ -1,10 +1,12 @@
 /* The fast kernels give the plain products' answer to the bit (numerics.md, Performance): the
  * EKF of the 4-state joint (stack copies, f and F together, F's and G's zeros left out) and the
  * Riccati update (the guard's lane beside the update, the joint loop's zeros left out) are
- * compared with a plain transcription of their definitions here — the general small kernels
- * of linalg.h in the documented order, each function of the model called on its own, no lane,
- * no pattern — by memcmp: no tolerance; and the models' batch forms (the particle filter's f
- * and h of a whole particle set) with f and h of each state. */
+ * compared with a plain transcription of their definitions here — plain loops in the operation
+ * order linalg.h documents for its small kernels, each function of the model called on its
+ * own, no lane, no pattern — by memcmp: no tolerance; the EKF also where its pattern updates
+ * must hand over to the full one (non-finite and huge covariances, S not positive definite,
+ * H, R, F, G off the patterns), double by double with NaN matching NaN; and the models' batch
+ * forms (the particle filter's f and h of a whole particle set) with f and h of each state. */
 #include "testutil.h"
 
 #include <math.h>
@@ -32,60 +34,152 @@ static const eilc_joint_params params = {.Jm = 5.0e-3,
                                          .gear_ratio = 220};
 
 /* The EKF's measurement and time update, plain (docs/definition.md §2: Cholesky gain, Joseph
- * form), on 4 states, 2 measurements, 1 process noise. */
-static int plain_measure(const eilc_model *m, double *x, double *P, const double *R,
-                         const double *y, double *K)
+ * form), on 4 states, 2 measurements, 1 process noise, written here with plain loops: every
+ * product a sum from +0 over its inner index ascending, the Cholesky factorisation and solves
+ * in the operation order linalg.h documents for eilc_small_chol and eilc_small_chol_solve. */
+
+/* C = op(A) op(B), m x n, inner dimension k; op(A) = A' when at (A stored k x m), op(B) = B'
+ * when bt (B stored n x k) */
+static void ref_mul(int m, int k, int n, const double *A, bool at, const double *B, bool bt,
+                    double *C)
 {
-    double H[8], PHt[8], S[4], HP[8], IKH[16], T1[16], T2[16], KR[8], yhat[2];
-    m->jac_h(m->ctx, x, NULL, H);
-    eilc_small_mul_nt(4, 4, 2, P, H, PHt);
-    eilc_small_mul(2, 4, 2, H, PHt, S);
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < n; j++) {
+            double s = 0.0;
+            for (int p = 0; p < k; p++)
+                s += (at ? EILC_AT(A, k, p, i) : EILC_AT(A, m, i, p)) *
+                     (bt ? EILC_AT(B, n, j, p) : EILC_AT(B, k, p, j));
+            EILC_AT(C, m, i, j) = s;
+        }
+}
+
+/* (A + A')/2: each pair below the diagonal averaged, the mean written to both places */
+static void ref_symmetrize(int n, double *A)
+{
+    for (int j = 0; j < n; j++)
+        for (int i = j + 1; i < n; i++)
+            EILC_AT(A, n, i, j) = EILC_AT(A, n, j, i) =
+                0.5 * (EILC_AT(A, n, i, j) + EILC_AT(A, n, j, i));
+}
+
+/* Left-looking Cholesky A = L L' in place, column j: d = A(j,j) - sum_k<j L(j,k)^2, a pivot not
+ * above 0 or not finite fails (returns j + 1, A as far as it got); L(j,j) = sqrt(d), L(i,j) =
+ * (A(i,j) - sum_k<j L(i,k) L(j,k)) / L(j,j) for i > j, then column j above the diagonal zeroed.
+ * Returns 0 on success. */
+static int ref_chol(int n, double *A)
+{
+    for (int j = 0; j < n; j++) {
+        double d = EILC_AT(A, n, j, j);
+        for (int k = 0; k < j; k++)
+            d -= EILC_AT(A, n, j, k) * EILC_AT(A, n, j, k);
+        if (!(d > 0.0) || !isfinite(d))
+            return j + 1;
+        const double l = sqrt(d);
+        EILC_AT(A, n, j, j) = l;
+        for (int i = j + 1; i < n; i++) {
+            double s = EILC_AT(A, n, i, j);
+            for (int k = 0; k < j; k++)
+                s -= EILC_AT(A, n, i, k) * EILC_AT(A, n, j, k);
+            EILC_AT(A, n, i, j) = s / l;
+        }
+        for (int i = 0; i < j; i++)
+            EILC_AT(A, n, i, j) = 0.0;
+    }
+    return 0;
+}
+
+/* L L' X = B in place, column by column: L z = b forward, then L' x = z backward */
+static void ref_chol_solve(int n, const double *L, int nrhs, double *B)
+{
+    for (int c = 0; c < nrhs; c++) {
+        double *b = B + c * n;
+        for (int i = 0; i < n; i++) {
+            double s = b[i];
+            for (int k = 0; k < i; k++)
+                s -= EILC_AT(L, n, i, k) * b[k];
+            b[i] = s / EILC_AT(L, n, i, i);
+        }
+        for (int i = n - 1; i >= 0; i--) {
+            double s = b[i];
+            for (int k = i + 1; k < n; k++)
+                s -= EILC_AT(L, n, k, i) * b[k];
+            b[i] = s / EILC_AT(L, n, i, i);
+        }
+    }
+}
+
+/* The measurement update with H and yhat = h(x) given: S = H P H' + R (symmetrised), S = L L',
+ * K' = S^-1 H P, x += K (y - yhat), P = (I - K H) P (I - K H)' + K R K' (symmetrised). S (its
+ * factor, as far as the factorisation got) and yhat are written always; K, x and P only on
+ * success. Returns 0, or the Cholesky pivot (1 or 2) that failed (the status NOT_PD). */
+static int ref_measure(const double H[8], const double yh[2], const double R[4],
+                       const double y[2], double x[4], double P[16], double K[8], double S[4],
+                       double yhat[2])
+{
+    double PHt[8], HP[8], Kn[8], IKH[16], T1[16], T2[16], KR[8], KRK[16];
+    ref_mul(4, 4, 2, P, false, H, true, PHt);
+    ref_mul(2, 4, 2, H, false, PHt, false, S);
     for (int i = 0; i < 4; i++)
         S[i] += R[i];
-    eilc_small_symmetrize(2, S);
-    if (eilc_small_chol(2, S) != EILC_OK)
-        return 1;
-    for (int i = 0; i < 2; i++)
+    ref_symmetrize(2, S);
+    memcpy(yhat, yh, 2 * sizeof(double));
+    const int pivot = ref_chol(2, S);
+    if (pivot)
+        return pivot;
+    for (int i = 0; i < 2; i++) /* H P = (P H')' */
         for (int j = 0; j < 4; j++)
             EILC_AT(HP, 2, i, j) = EILC_AT(PHt, 4, j, i);
-    eilc_small_chol_solve(2, S, 4, HP);
+    ref_chol_solve(2, S, 4, HP);
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 2; j++)
-            EILC_AT(K, 4, i, j) = EILC_AT(HP, 2, j, i);
-    m->h(m->ctx, x, NULL, yhat);
+            EILC_AT(Kn, 4, i, j) = EILC_AT(HP, 2, j, i);
     for (int j = 0; j < 2; j++) {
-        double innov = y[j] - yhat[j];
+        const double innov = y[j] - yh[j];
         for (int i = 0; i < 4; i++)
-            x[i] += EILC_AT(K, 4, i, j) * innov;
+            x[i] += EILC_AT(Kn, 4, i, j) * innov;
     }
-    eilc_small_mul(4, 2, 4, K, H, IKH);
+    ref_mul(4, 2, 4, Kn, false, H, false, IKH); /* I - K H: K H negated, then 1 added */
     for (int i = 0; i < 16; i++)
         IKH[i] = -IKH[i];
     for (int i = 0; i < 4; i++)
         EILC_AT(IKH, 4, i, i) += 1.0;
-    eilc_small_mul(4, 4, 4, IKH, P, T1);
-    eilc_small_mul_nt(4, 4, 4, T1, IKH, T2);
-    eilc_small_mul(4, 2, 2, K, R, KR);
-    eilc_small_mul_nt(4, 2, 4, KR, K, T1);
+    ref_mul(4, 4, 4, IKH, false, P, false, T1);
+    ref_mul(4, 4, 4, T1, false, IKH, true, T2);
+    ref_mul(4, 2, 2, Kn, false, R, false, KR);
+    ref_mul(4, 2, 4, KR, false, Kn, true, KRK);
     for (int i = 0; i < 16; i++)
-        P[i] = T2[i] + T1[i];
-    eilc_small_symmetrize(4, P);
+        P[i] = T2[i] + KRK[i];
+    ref_symmetrize(4, P);
+    memcpy(K, Kn, sizeof Kn);
     return 0;
 }
 
-static void plain_predict(const eilc_model *m, double *x, double *P, double q, double tau)
+/* ref_measure with H and yhat from the model (jac_h and h apart) */
+static int plain_measure(const eilc_model *m, double *x, double *P, const double *R,
+                         const double *y, double *K)
 {
-    double F[16], xn[4], T1[16], T2[16];
-    m->jac_f(m->ctx, x, &tau, F);
-    m->f(m->ctx, x, &tau, xn);
+    double H[8], yh[2], S[4], yhat[2];
+    m->jac_h(m->ctx, x, NULL, H);
+    m->h(m->ctx, x, NULL, yh);
+    return ref_measure(H, yh, R, y, x, P, K, S, yhat);
+}
+
+/* The time update: F = df/dx and x = f(x, in) (jac_f and f apart), P = F P F' + G q G'
+ * (symmetrised); F is returned. */
+static void plain_predict(const eilc_model *m, double *x, double *P, double q, const double *in,
+                          double F[16])
+{
+    double xn[4], T1[16], T2[16];
+    m->jac_f(m->ctx, x, in, F);
+    m->f(m->ctx, x, in, xn);
     memcpy(x, xn, sizeof xn);
-    eilc_small_mul(4, 4, 4, F, P, T1);
-    eilc_small_mul_nt(4, 4, 4, T1, F, T2);
+    ref_mul(4, 4, 4, F, false, P, false, T1);
+    ref_mul(4, 4, 4, T1, false, F, true, T2);
     for (int j = 0; j < 4; j++)
         for (int i = 0; i < 4; i++)
             EILC_AT(T2, 4, i, j) += m->G[i] * q * m->G[j];
     memcpy(P, T2, sizeof T2);
-    eilc_small_symmetrize(4, P);
+    ref_symmetrize(4, P);
 }
 
 /* 3000 samples of the joint's EKF on measurements of a trajectory that sweeps the motor
@@ -105,7 +199,7 @@ static void test_ekf_joint_bitwise(void **state)
     ekf.Q[0] = q;
     memcpy(ekf.R, R, sizeof R);
     eilc_ekf_reset(&ekf, x0, P0);
-    double x[4], P[16], K[8], truth[4] = {0, 0, 0, 0};
+    double x[4], P[16], K[8], F[16], truth[4] = {0, 0, 0, 0};
     memcpy(x, x0, sizeof x);
     memcpy(P, P0, sizeof P);
     eilc_rng g;
@@ -121,11 +215,278 @@ static void test_ekf_joint_bitwise(void **state)
             fail_msg("t = %ld: the measurement update differs from the plain products", t);
         const double tau = 0.2 * sin(2e-3 * (double)t) + 1e-3 * eilc_rng_normal(&g);
         eilc_ekf_predict(&ekf, &tau);
-        plain_predict(&m, x, P, q, tau);
-        if (memcmp(x, ekf.x, sizeof x) || memcmp(P, ekf.P, sizeof P))
+        plain_predict(&m, x, P, q, &tau, F);
+        if (memcmp(x, ekf.x, sizeof x) || memcmp(P, ekf.P, sizeof P) || memcmp(F, ekf.F, sizeof F))
             fail_msg("t = %ld: the time update differs from the plain products", t);
         eilc_joint_step(&joint, truth, tau, truth);
     }
+    eilc_ekf_free(&ekf);
+}
+
+/* The test model of test_ekf_fallback_bitwise: x+ = F x + a + G w, y = H x + b, every matrix
+ * set by the test (F and G to hit the joint's time-update pattern or not, H and R its
+ * measurement pattern or not). */
+typedef struct {
+    double F[16], a[4], H[8], b[2], G[4];
+} affine_model;
+
+/* out = M x + off, M rows x 4 */
+static void affine_map(int rows, const double *M, const double *off, const double *x,
+                       double *out)
+{
+    for (int i = 0; i < rows; i++) {
+        double s = off[i];
+        for (int k = 0; k < 4; k++)
+            s += EILC_AT(M, rows, i, k) * x[k];
+        out[i] = s;
+    }
+}
+
+static void affine_f(const void *ctx, const double *x, const double *in, double *xn)
+{
+    (void)in;
+    const affine_model *am = ctx;
+    affine_map(4, am->F, am->a, x, xn);
+}
+
+static void affine_jac_f(const void *ctx, const double *x, const double *in, double *F)
+{
+    (void)x;
+    (void)in;
+    memcpy(F, ((const affine_model *)ctx)->F, 16 * sizeof(double));
+}
+
+static void affine_h(const void *ctx, const double *x, const double *in, double *y)
+{
+    (void)in;
+    const affine_model *am = ctx;
+    affine_map(2, am->H, am->b, x, y);
+}
+
+static void affine_jac_h(const void *ctx, const double *x, const double *in, double *H)
+{
+    (void)x;
+    (void)in;
+    memcpy(H, ((const affine_model *)ctx)->H, 8 * sizeof(double));
+}
+
+/* Equal for this comparison: both NaN (any payload), or the same bits (so +0 and -0 differ). */
+static bool same_double(double a, double b)
+{
+    return (isnan(a) && isnan(b)) || memcmp(&a, &b, sizeof a) == 0;
+}
+
+static void assert_same(const char *what, long c, int step, const double *got, const double *want,
+                        int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!same_double(got[i], want[i]))
+            fail_msg("case %ld, step %d: %s[%d] = %.17g, the plain update's %.17g", c, step, what,
+                     i, got[i], want[i]);
+}
+
+/* A random symmetric 4 x 4: A A' + 1e-6 I scaled (positive definite), or A + A' (indefinite
+ * as a rule) */
+static void random_cov(eilc_rng *g, double scale, bool definite, double P[16])
+{
+    double A[16];
+    for (int i = 0; i < 16; i++)
+        A[i] = eilc_rng_normal(g);
+    for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 4; i++) {
+            double s = 0.0;
+            if (definite) {
+                for (int k = 0; k < 4; k++)
+                    s += EILC_AT(A, 4, i, k) * EILC_AT(A, 4, j, k);
+                s += i == j ? 1e-6 : 0.0;
+            } else
+                s = EILC_AT(A, 4, i, j) + EILC_AT(A, 4, j, i);
+            EILC_AT(P, 4, i, j) = scale * s;
+        }
+}
+
+static long pick(eilc_rng *g, long n)
+{
+    return (long)(eilc_rng_uniform(g) * (double)n) % n;
+}
+
+/* The joint-size EKF (4 states, 2 outputs, 1 noise) where its pattern updates must hand over
+ * to the full one. 20000 cases: P(0|-1) positive definite, or with +-Inf, NaN or +-1e308 in one
+ * entry or a symmetric pair, indefinite (S not positive definite at the first or the second
+ * pivot), scaled to 1e306 .. 1e308 (the Joseph form overflows), with -0 off the diagonal, or
+ * with one variance near 1e308 seen through a subnormal H(1, a) and R(1, 1) (K overflows); H's
+ * row 0 (0, 1, 0, 0), with -0 for its zeros, one entry off, or random; R diagonal, with -0 off
+ * the diagonal, or correlated; F with the joint's zeros and ones, its zeros with at most one
+ * of the ones, the joint's but for one zero, or full; G = (0, 0, 0, g) or fuller; q = 0 or
+ * not. Up to three measurement and time updates per case against ref_measure and
+ * plain_predict, each double the same (both NaN, or the same bits):
+ *   - measurement update: the status (EILC_OK, or EILC_STATUS_NOT_PD exactly when the plain
+ *     factorisation fails) and x, P, K, S, yhat; on NOT_PD the filter's contract is S (the
+ *     factor as far as it got) and yhat written, x, P, K as they were (K, S, yhat are set to
+ *     markers before each update);
+ *   - time update (only after EILC_OK with x, P, K finite, as est_kalman.c runs it): x and F;
+ *     P the same when the plain P(t+1|t) is finite. When F P overflows (P finite, huge) the
+ *     plain products' 0 (+-Inf) = NaN, which the pattern update leaves out, can stand where
+ *     the filter has a number: then every entry where the plain one is not NaN is the same,
+ *     and the filter's P is not finite either (the next measurement update reports it).
+ * The case counts (fixed seed) show each outcome was met. */
+static void test_ekf_fallback_bitwise(void **state)
+{
+    (void)state;
+    enum { CASES = 20000, STEPS = 3 };
+    affine_model am;
+    memset(&am, 0, sizeof am);
+    const eilc_model m = {.nx = 4, .ny = 2, .nw = 1, .nin = 0, .ctx = &am, .f = affine_f,
+                          .jac_f = affine_jac_f, .h = affine_h, .jac_h = affine_jac_h, .G = am.G};
+    eilc_ekf ekf;
+    assert_int_equal(eilc_ekf_alloc(&ekf, &m), EILC_OK);
+    eilc_rng g;
+    eilc_rng_stream(&g, 11, 5, 0);
+    long notpd[3] = {0, 0, 0}, ok_nonfinite = 0, ok_finite = 0, predicted = 0, overflowed = 0,
+         fallback = 0;
+    for (long c = 0; c < CASES; c++) {
+        /* H: row 1 random, row 0 (0, 1, 0, 0), with -0 zeros, one entry off, or random */
+        const long hk = pick(&g, 4);
+        for (int j = 0; j < 4; j++) {
+            EILC_AT(am.H, 2, 1, j) = eilc_rng_normal(&g);
+            EILC_AT(am.H, 2, 0, j) = hk == 3 ? eilc_rng_normal(&g)
+                                   : j == 1  ? 1.0
+                                   : hk == 1 ? -0.0
+                                             : 0.0;
+        }
+        if (hk == 2) {
+            const int j = (int)pick(&g, 4);
+            EILC_AT(am.H, 2, 0, j) = j == 1 ? 1.0 + 0x1p-52 : 1e-3;
+        }
+        am.b[0] = 0.1 * eilc_rng_normal(&g);
+        am.b[1] = 0.1 * eilc_rng_normal(&g);
+        /* R: diagonal, -0 off the diagonal, or correlated */
+        const long rk = pick(&g, 3);
+        double R[4];
+        R[0] = pow(10.0, -6.0 * eilc_rng_uniform(&g));
+        R[3] = pow(10.0, -6.0 * eilc_rng_uniform(&g));
+        R[1] = R[2] = rk == 0 ? 0.0 : rk == 1 ? -0.0 : 0.3 * sqrt(R[0] * R[3]);
+        memcpy(ekf.R, R, sizeof R);
+        /* F: the joint's (rows 0-1 (1 0 dt 0), (0 1 0 dt)), its zeros with at most one of
+         * its ones, full, or the joint's but for one zero; G */
+        const long fk = pick(&g, 4);
+        for (int i = 0; i < 16; i++)
+            am.F[i] = (i % 5 == 0 ? 0.9 : 0.0) + 0.2 * eilc_rng_normal(&g);
+        if (fk != 2) { /* fk = 3: the zeros, the ones, but for one of the zeros */
+            const long off = fk == 3 ? pick(&g, 4) : -1;
+            EILC_AT(am.F, 4, 0, 1) = off == 0 ? 1e-3 : 0.0;
+            EILC_AT(am.F, 4, 0, 3) = off == 1 ? 1e-3 : 0.0;
+            EILC_AT(am.F, 4, 1, 0) = off == 2 ? 1e-3 : 0.0;
+            EILC_AT(am.F, 4, 1, 2) = off == 3 ? 1e-3 : 0.0;
+        }
+        if (fk == 1) { /* the zeros, at most one of the ones */
+            const long one = pick(&g, 3);
+            if (one)
+                EILC_AT(am.F, 4, one - 1, one - 1) = 1.0;
+        }
+        if (fk == 0 || fk == 3) {
+            EILC_AT(am.F, 4, 0, 0) = EILC_AT(am.F, 4, 1, 1) = 1.0;
+            EILC_AT(am.F, 4, 0, 2) = EILC_AT(am.F, 4, 1, 3) = 1e-3;
+        }
+        for (int i = 0; i < 4; i++) {
+            am.a[i] = 0.01 * eilc_rng_normal(&g);
+            am.G[i] = i == 3 || pick(&g, 4) == 0 ? eilc_rng_normal(&g) : 0.0;
+        }
+        const double q = pick(&g, 5) == 0 ? 0.0 : 1e-4 * eilc_rng_uniform(&g);
+        ekf.Q[0] = q;
+        /* P(0|-1) and its damage */
+        double x[4], P[16], K[8], S[4], yhat[2], F[16];
+        const long pk = pick(&g, 11);
+        random_cov(&g, pow(10.0, 4.0 * eilc_rng_uniform(&g) - 4.0), pk != 6, P);
+        if (pk >= 1 && pk <= 5) {
+            const double bad[5] = {INFINITY, -INFINITY, NAN, 1e308, -1e308};
+            const int a = (int)pick(&g, 4), b = (int)pick(&g, 4);
+            EILC_AT(P, 4, a, b) = bad[pk - 1];
+            if (pick(&g, 2))
+                EILC_AT(P, 4, b, a) = bad[pk - 1];
+        } else if (pk == 7 || pk == 9) {
+            const double huge = pow(10.0, 306.0 + 2.0 * eilc_rng_uniform(&g) - log10(P[0]));
+            for (int i = 0; i < 16; i++)
+                P[i] *= huge;
+        } else if (pk == 8) {
+            for (int j = 0; j < 4; j++)
+                for (int i = 0; i < 4; i++)
+                    if (i != j)
+                        EILC_AT(P, 4, i, j) = -0.0;
+        }
+        if (pk == 10) { /* S(1, 1) subnormal, P(a, a) huge, H(1, a) subnormal: K may overflow */
+            const int a = (int)pick(&g, 4);
+            for (int i = 0; i < 16; i++)
+                if (i / 4 == a || i % 4 == a)
+                    P[i] *= pick(&g, 2) ? 0.0 : 1e-3;
+            EILC_AT(P, 4, a, a) = pow(10.0, 300.0 + 8.0 * eilc_rng_uniform(&g));
+            for (int i = 0; i < 4; i++)
+                EILC_AT(am.H, 2, 1, i) = i == a || pick(&g, 2)
+                                             ? pow(10.0, -323.0 + 15.0 * eilc_rng_uniform(&g))
+                                             : 0.0;
+            R[3] = ekf.R[3] = pow(10.0, -323.0 + 15.0 * eilc_rng_uniform(&g));
+        }
+        for (int i = 0; i < 4; i++)
+            x[i] = 0.1 * eilc_rng_normal(&g);
+        eilc_ekf_reset(&ekf, x, P);
+        for (int step = 0; step < STEPS; step++) {
+            for (int i = 0; i < 8; i++) /* markers: what NOT_PD must leave */
+                K[i] = ekf.K[i] = 1000.0 + i;
+            for (int i = 0; i < 4; i++)
+                S[i] = ekf.S[i] = 2000.0 + i;
+            yhat[0] = ekf.yhat[0] = 3000.0;
+            yhat[1] = ekf.yhat[1] = 3001.0;
+            double y[2] = {0.1 * eilc_rng_normal(&g), 0.1 * eilc_rng_normal(&g)}, yh[2];
+            affine_h(&am, x, NULL, yh);
+            const eilc_status st = eilc_ekf_measure(&ekf, y, NULL);
+            const int pivot = ref_measure(am.H, yh, R, y, x, P, K, S, yhat);
+            if (st != (pivot ? EILC_STATUS_NOT_PD : EILC_OK))
+                fail_msg("case %ld, step %d: status %d, the plain update's pivot %d", c, step,
+                         (int)st, pivot);
+            assert_same("x", c, step, ekf.x, x, 4);
+            assert_same("P", c, step, ekf.P, P, 16);
+            assert_same("K", c, step, ekf.K, K, 8);
+            assert_same("S", c, step, ekf.S, S, 4);
+            assert_same("yhat", c, step, ekf.yhat, yhat, 2);
+            if (pivot) {
+                notpd[pivot]++;
+                break;
+            }
+            if (!eilc_all_finite(x, 4) || !eilc_all_finite(P, 16) || !eilc_all_finite(K, 8)) {
+                ok_nonfinite++;
+                fallback += hk < 2 && rk < 2; /* the pattern update gave up */
+                break;
+            }
+            ok_finite++;
+            eilc_ekf_predict(&ekf, NULL);
+            plain_predict(&m, x, P, q, NULL, F);
+            assert_same("x after predict", c, step, ekf.x, x, 4);
+            assert_same("F after predict", c, step, ekf.F, F, 16);
+            predicted++;
+            if (eilc_all_finite(P, 16)) {
+                assert_same("P after predict", c, step, ekf.P, P, 16);
+                continue;
+            }
+            /* F P overflowed: the plain products' 0 (+-Inf) = NaN, which the joint's pattern
+             * update leaves out, can stand where the filter has a number; every other entry
+             * is the same, and the filter's P is not finite either */
+            overflowed++;
+            for (int i = 0; i < 16; i++)
+                if (!isnan(P[i]) && !same_double(ekf.P[i], P[i]))
+                    fail_msg("case %ld, step %d: P after predict[%d] = %.17g, the plain's %.17g",
+                             c, step, i, ekf.P[i], P[i]);
+            assert_false(eilc_all_finite(ekf.P, 16));
+            break;
+        }
+    }
+    print_message("NOT_PD at pivot 1: %ld, at pivot 2: %ld; OK not finite: %ld (H, R of the "
+                  "pattern: %ld); OK finite: %ld; "
+                  "time updates: %ld, of which F P overflowed: %ld\n",
+                  notpd[1], notpd[2], ok_nonfinite, fallback, ok_finite, predicted, overflowed);
+    /* every kind of outcome was met, often (the counts of this seed: 10176, 4505, 371, 216,
+     * 18727, 9) */
+    assert_true(notpd[1] >= 1000 && notpd[2] >= 1000 && ok_nonfinite >= 100 && fallback >= 40);
+    assert_true(ok_finite >= 5000 && overflowed >= 1);
     eilc_ekf_free(&ekf);
 }
 
@@ -364,6 +725,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ekf_joint_bitwise),
+        cmocka_unit_test(test_ekf_fallback_bitwise),
         cmocka_unit_test(test_riccati_joint_bitwise),
         cmocka_unit_test(test_riccati_general_bitwise),
         cmocka_unit_test(test_closedloop_compact_bitwise),
