@@ -107,6 +107,135 @@ static void test_resampling(void **state)
     }
 }
 
+/* Systematic resampling as docs/definition.md §8 defines it, written out: l the last index with
+ * a positive weight (0 if none); i = 0, c = w_0; for k = 0 .. np-1 the position
+ * p = (k + u) (1/np), then while p >= c and i < l: i = i + 1, c = c + w_i; ancestor k is i. */
+static void textbook_systematic(long np, const double *w, double u, long *idx)
+{
+    long l = 0;
+    for (long i = 0; i < np; i++)
+        if (w[i] > 0.0)
+            l = i;
+    const double inv_np = 1.0 / (double)np;
+    long i = 0;
+    double c = w[0];
+    for (long k = 0; k < np; k++) {
+        const double p = ((double)k + u) * inv_np;
+        while (p >= c && i < l) {
+            i++;
+            c += w[i];
+        }
+        idx[k] = i;
+    }
+}
+
+/* Weights of kind 0 .. 6 (test_systematic_textbook), normalised as the particle filter does
+ * (s the sum in ascending order, w_i (1/s)). */
+static void drawn_weights(int kind, long np, eilc_rng *gw, double *w)
+{
+    const long hot = (long)(eilc_rng_uniform(gw) * (double)np) % np;
+    const long tail = (long)(eilc_rng_uniform(gw) * (double)np) % np; /* zeros at the end */
+    const double pzero = eilc_rng_uniform(gw);
+    for (long i = 0; i < np; i++) {
+        const double v = 1.0 - eilc_rng_uniform(gw); /* (0, 1] */
+        const bool zero = eilc_rng_uniform(gw) < pzero;
+        switch (kind) {
+        case 0: w[i] = v; break;
+        case 1: w[i] = zero || (hot < np / 4 && i <= hot) ? 0.0 : v; break; /* leading zeros */
+        case 2: w[i] = i >= np - tail ? 0.0 : v; break;
+        case 3: w[i] = i == hot ? 1.0 : 0.0; break;
+        case 4: w[i] = 1.0; break;
+        case 5: w[i] = pow(10.0, -300.0 * eilc_rng_uniform(gw)); break;
+        default: w[i] = zero || i >= np - tail ? 0.0 : pow(10.0, -300.0 * eilc_rng_uniform(gw));
+        }
+    }
+    double s = 0.0;
+    for (long i = 0; i < np; i++)
+        s += w[i];
+    if (!(s > 0.0)) { /* every weight drawn zero: the filter stops before resampling */
+        w[hot] = 1.0;
+        s = 1.0;
+    }
+    const double inv_s = 1.0 / s;
+    for (long i = 0; i < np; i++)
+        w[i] *= inv_s;
+}
+
+/* Weights whose running sums (formed as the resampling forms them) fall on the systematic
+ * positions of the next draw of g or within 2 ulps of them, at random positions, with zeros
+ * between; then either a last weight that brings the sum to 1, or only zeros (the sum ends just
+ * at or below a position: past the running sum, the definition's last positive particle). */
+static void adversarial_weights(long np, eilc_rng g, eilc_rng *gw, double *w)
+{
+    const double u = eilc_rng_uniform(&g), inv_np = 1.0 / (double)np;
+    long n = 0;
+    double c = 0.0;
+    for (long k = 0; k < np && n < np; k++) {
+        const double r = eilc_rng_uniform(gw);
+        if (r < 0.1) {
+            w[n++] = 0.0;
+            continue;
+        }
+        if (r < 0.5)
+            continue;
+        double t = ((double)k + u) * inv_np;
+        const long ulps = (long)(eilc_rng_uniform(gw) * 5.0) - 2;
+        for (long j = 0; j < labs(ulps); j++)
+            t = nextafter(t, ulps < 0 ? 0.0 : 2.0);
+        if (!(t > c))
+            continue;
+        w[n] = n == 0 ? t : t - c;
+        c = n == 0 ? w[0] : c + w[n];
+        n++;
+    }
+    if (n < np && (c == 0.0 || (eilc_rng_uniform(gw) < 0.5 && c < 1.0)))
+        w[n++] = 1.0 - c;
+    while (n < np)
+        w[n++] = 0.0;
+}
+
+/* eilc_resample's systematic scheme against textbook_systematic on 20000 weight vectors of 1 ..
+ * 3000 particles, one in five of 1 .. 8: random, with exact zeros (leading ones too), with
+ * trailing zeros, one-hot, equal, spanning 1e-300 .. 1, the last two mixed (drawn_weights),
+ * and running sums on the positions or within 2 ulps of them (adversarial_weights). Every index
+ * the same, and the stream moved on by exactly the one uniform u (the next two draws agree with
+ * a copy that drew u alone). */
+static void test_systematic_textbook(void **state)
+{
+    (void)state;
+    enum { VECTORS = 20000, MAXNP = 3000, KINDS = 8 };
+    double *w = malloc(MAXNP * sizeof(double)), *work = malloc(MAXNP * sizeof(double));
+    long *idx = malloc(MAXNP * sizeof(long)), *ref = malloc(MAXNP * sizeof(long));
+    long *counts = malloc(MAXNP * sizeof(long));
+    assert_true(w && work && idx && ref && counts);
+    eilc_rng gw, g;
+    eilc_rng_stream(&gw, 17, 0, 0);
+    eilc_rng_stream(&g, 17, 1, 0);
+    for (long d = 0; d < VECTORS; d++) {
+        const int kind = (int)(d % KINDS);
+        const long np = d % 5 == 0 ? 1 + (long)(eilc_rng_uniform(&gw) * 8.0)
+                                   : 1 + (long)(eilc_rng_uniform(&gw) * MAXNP) % MAXNP;
+        if (kind == KINDS - 1)
+            adversarial_weights(np, g, &gw, w);
+        else
+            drawn_weights(kind, np, &gw, w);
+        eilc_rng g_ref = g;
+        eilc_resample(EILC_RESAMPLING_SYSTEMATIC, np, w, &g, idx, work, counts);
+        textbook_systematic(np, w, eilc_rng_uniform(&g_ref), ref);
+        for (long k = 0; k < np; k++)
+            if (idx[k] != ref[k])
+                fail_msg("vector %ld (kind %d, np %ld): index %ld is %ld, the textbook's %ld", d,
+                         kind, np, k, idx[k], ref[k]);
+        for (int r = 0; r < 2; r++)
+            assert_true(eilc_rng_next(&g) == eilc_rng_next(&g_ref));
+    }
+    free(w);
+    free(work);
+    free(idx);
+    free(ref);
+    free(counts);
+}
+
 /* A 2-state LTI model: x+ = A x + Bu u + G w, y = Cy x + v. */
 static double A[4] = {0.9, -0.2, 0.3, 0.8}, Bu[2] = {0.0, 1.0}, Br[2] = {0}, G[4] = {1, 0, 0, 1};
 static double Cy[4] = {1.0, 0.2, 0.0, 1.0}, Dyu[2] = {0}, Dyr[2] = {0}, Cz[2] = {1, 0};
@@ -594,7 +723,8 @@ static void test_runtime_error_and_case_equals_section(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_resampling),      cmocka_unit_test(test_pf_approaches_kf),
+        cmocka_unit_test(test_resampling),      cmocka_unit_test(test_systematic_textbook),
+        cmocka_unit_test(test_pf_approaches_kf),
         cmocka_unit_test(test_all_weights_zero), cmocka_unit_test(test_est_keys),
         cmocka_unit_test(test_joint_end_to_end), cmocka_unit_test(test_pf_traces),
         cmocka_unit_test(test_case_estimator_keys), cmocka_unit_test(test_case_estimators_jobs),
