@@ -245,14 +245,15 @@ for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2]))
 PY
 say ""
 # 6b. The particle filter end to end on the joint, as a user runs it: one job, 1000 particles,
-# N = 1000, the CPU time (user + system) of 11 trials (10 iterations) minus that of 2 (1 iteration)
-# over 9 trials, best of five each: particle-steps per second per trial, everything of a trial
-# included.
+# N = 1000, the CPU time (user + system) of 42 trials (41 iterations) minus that of 2 (1
+# iteration) over 40 trials, best of three each: particle-steps per second per trial, everything
+# of a trial included (40 trials apart, so that OpenBLAS's start-up spin, 0.1-0.25 s of CPU that
+# the difference cancels only on average, weighs little).
 say "== Particle filter end to end: the joint, 1000 particles, N = 1000, --jobs 1 (target 2.5e7) =="
 pfcase='cases=[{name: pf, Wu: 0.1, lambda: 1, estimator: {type: pf, particles: 1000}}]'
-for it in 1 10; do
+for it in 1 41; do
   best=
-  for rep in 1 2 3 4 5; do
+  for rep in 1 2 3; do
     /usr/bin/time -f "%U %S" -o "$out/time_pf_$it.txt" build/eilc run configs/paper.yaml --runs 1 \
       --jobs 1 --set ilc.iterations=$it --set "$pfcase" -q -o "$out/pf_$it.csv"
     secs=$(awk '{print $1 + $2}' "$out/time_pf_$it.txt")
@@ -260,7 +261,7 @@ for it in 1 10; do
   done
   eval "pf_$it=$best"
 done
-say "$(awk -v a="$pf_1" -v b="$pf_10" 'BEGIN{printf "CPU: 2 trials %.2f s, 11 trials %.2f s: %.3g particle-steps/s per trial", a, b, 9 * 1000 * 1000 / (b - a)}')"
+say "$(awk -v a="$pf_1" -v b="$pf_41" 'BEGIN{printf "CPU: 2 trials %.2f s, 42 trials %.2f s: %.3g particle-steps/s per trial", a, b, 40 * 1000 * 1000 / (b - a)}')"
 say ""
 # 6c. O(N) memory with the Riccati solver: peak RSS of one run of 3 trials at N = 10^6 and 10^7
 # (one job), and the bytes per sample between them.
