@@ -19,24 +19,14 @@
 #include "plants/joint/closedloop.h"
 #include "plants/joint/joint.h"
 #include "plants/lti/lti.h"
+#include "fixture_joint.h"
 
-static const eilc_joint_params params = {.Jm = 5.0e-3,
-                                         .Ja = 0.042,
-                                         .k1 = 16.7,
-                                         .k3 = 1.5e4,
-                                         .d = 0.1,
-                                         .fv = 6.0e-3,
-                                         .fc = 0.01,
-                                         .mu_k = 0.5,
-                                         .alpha = 100,
-                                         .beta = 10,
-                                         .arm_length = 1.53,
-                                         .gear_ratio = 220};
 
 /* The EKF's measurement and time update, plain (docs/definition.md §2: Cholesky gain, Joseph
  * form), on 4 states, 2 measurements, 1 process noise, written here with plain loops: every
- * product a sum from +0 over its inner index ascending, the Cholesky factorisation and solves
- * in the operation order linalg.h documents for eilc_small_chol and eilc_small_chol_solve. */
+ * product a sum from +0 over its inner index ascending; the 2 x 2 Cholesky factorisation, its
+ * solves and the symmetrisation are linalg.h's general kernels (eilc_small_chol,
+ * eilc_small_chol_solve, eilc_small_symmetrize), which the pattern updates must equal. */
 
 /* C = op(A) op(B), m x n, inner dimension k; op(A) = A' when at (A stored k x m), op(B) = B'
  * when bt (B stored n x k) */
@@ -53,61 +43,6 @@ static void ref_mul(int m, int k, int n, const double *A, bool at, const double 
         }
 }
 
-/* (A + A')/2: each pair below the diagonal averaged, the mean written to both places */
-static void ref_symmetrize(int n, double *A)
-{
-    for (int j = 0; j < n; j++)
-        for (int i = j + 1; i < n; i++)
-            EILC_AT(A, n, i, j) = EILC_AT(A, n, j, i) =
-                0.5 * (EILC_AT(A, n, i, j) + EILC_AT(A, n, j, i));
-}
-
-/* Left-looking Cholesky A = L L' in place, column j: d = A(j,j) - sum_k<j L(j,k)^2, a pivot not
- * above 0 or not finite fails (returns j + 1, A as far as it got); L(j,j) = sqrt(d), L(i,j) =
- * (A(i,j) - sum_k<j L(i,k) L(j,k)) / L(j,j) for i > j, then column j above the diagonal zeroed.
- * Returns 0 on success. */
-static int ref_chol(int n, double *A)
-{
-    for (int j = 0; j < n; j++) {
-        double d = EILC_AT(A, n, j, j);
-        for (int k = 0; k < j; k++)
-            d -= EILC_AT(A, n, j, k) * EILC_AT(A, n, j, k);
-        if (!(d > 0.0) || !isfinite(d))
-            return j + 1;
-        const double l = sqrt(d);
-        EILC_AT(A, n, j, j) = l;
-        for (int i = j + 1; i < n; i++) {
-            double s = EILC_AT(A, n, i, j);
-            for (int k = 0; k < j; k++)
-                s -= EILC_AT(A, n, i, k) * EILC_AT(A, n, j, k);
-            EILC_AT(A, n, i, j) = s / l;
-        }
-        for (int i = 0; i < j; i++)
-            EILC_AT(A, n, i, j) = 0.0;
-    }
-    return 0;
-}
-
-/* L L' X = B in place, column by column: L z = b forward, then L' x = z backward */
-static void ref_chol_solve(int n, const double *L, int nrhs, double *B)
-{
-    for (int c = 0; c < nrhs; c++) {
-        double *b = B + c * n;
-        for (int i = 0; i < n; i++) {
-            double s = b[i];
-            for (int k = 0; k < i; k++)
-                s -= EILC_AT(L, n, i, k) * b[k];
-            b[i] = s / EILC_AT(L, n, i, i);
-        }
-        for (int i = n - 1; i >= 0; i--) {
-            double s = b[i];
-            for (int k = i + 1; k < n; k++)
-                s -= EILC_AT(L, n, k, i) * b[k];
-            b[i] = s / EILC_AT(L, n, i, i);
-        }
-    }
-}
-
 /* The measurement update with H and yhat = h(x) given: S = H P H' + R (symmetrised), S = L L',
  * K' = S^-1 H P, x += K (y - yhat), P = (I - K H) P (I - K H)' + K R K' (symmetrised). S (its
  * factor, as far as the factorisation got) and yhat are written always; K, x and P only on
@@ -121,15 +56,16 @@ static int ref_measure(const double H[8], const double yh[2], const double R[4],
     ref_mul(2, 4, 2, H, false, PHt, false, S);
     for (int i = 0; i < 4; i++)
         S[i] += R[i];
-    ref_symmetrize(2, S);
+    eilc_small_symmetrize(2, S);
     memcpy(yhat, yh, 2 * sizeof(double));
-    const int pivot = ref_chol(2, S);
-    if (pivot)
-        return pivot;
+    /* the pivot that fails: the first when S(0,0) is not above 0 or not finite */
+    const int first = !(S[0] > 0.0) || !isfinite(S[0]);
+    if (eilc_small_chol(2, S) != EILC_OK)
+        return first ? 1 : 2;
     for (int i = 0; i < 2; i++) /* H P = (P H')' */
         for (int j = 0; j < 4; j++)
             EILC_AT(HP, 2, i, j) = EILC_AT(PHt, 4, j, i);
-    ref_chol_solve(2, S, 4, HP);
+    eilc_small_chol_solve(2, S, 4, HP);
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 2; j++)
             EILC_AT(Kn, 4, i, j) = EILC_AT(HP, 2, j, i);
@@ -149,7 +85,7 @@ static int ref_measure(const double H[8], const double yh[2], const double R[4],
     ref_mul(4, 2, 4, KR, false, Kn, true, KRK);
     for (int i = 0; i < 16; i++)
         P[i] = T2[i] + KRK[i];
-    ref_symmetrize(4, P);
+    eilc_small_symmetrize(4, P);
     memcpy(K, Kn, sizeof Kn);
     return 0;
 }
@@ -179,7 +115,7 @@ static void plain_predict(const eilc_model *m, double *x, double *P, double q, c
         for (int i = 0; i < 4; i++)
             EILC_AT(T2, 4, i, j) += m->G[i] * q * m->G[j];
     memcpy(P, T2, sizeof T2);
-    ref_symmetrize(4, P);
+    eilc_small_symmetrize(4, P);
 }
 
 /* 3000 samples of the joint's EKF on measurements of a trajectory that sweeps the motor
@@ -188,7 +124,7 @@ static void test_ekf_joint_bitwise(void **state)
 {
     (void)state;
     eilc_joint joint;
-    eilc_joint_init(&joint, &params, 1e-3);
+    eilc_joint_init(&joint, &fixture_params, 1e-3);
     const eilc_model m = eilc_joint_model(&joint);
     assert_non_null(m.f_jac);
     eilc_ekf ekf;
@@ -595,7 +531,7 @@ static void test_riccati_joint_bitwise(void **state)
     (void)state;
     const long N = 1500;
     eilc_joint joint;
-    eilc_joint_init(&joint, &params, 1e-3);
+    eilc_joint_init(&joint, &fixture_params, 1e-3);
     double *x = eilc_alloc(4 * (size_t)N), *store = eilc_alloc(eilc_closedloop4_size(N));
     double xt[4] = {0, 0, 0, 0};
     for (long t = 0; t < N; t++) {
@@ -622,7 +558,7 @@ static void test_closedloop_compact_bitwise(void **state)
     (void)state;
     const long N = 4000;
     eilc_joint joint;
-    eilc_joint_init(&joint, &params, 1e-3);
+    eilc_joint_init(&joint, &fixture_params, 1e-3);
     double *x = eilc_alloc(4 * (size_t)N), *store = eilc_alloc(eilc_closedloop4_size(N));
     eilc_rng g;
     eilc_rng_stream(&g, 7, 3, 0);
@@ -702,7 +638,7 @@ static void test_model_batch_bitwise(void **state)
 {
     (void)state;
     eilc_joint joint;
-    eilc_joint_init(&joint, &params, 1e-3);
+    eilc_joint_init(&joint, &fixture_params, 1e-3);
     const eilc_model mj = eilc_joint_model(&joint);
     const double tau = 0.37;
     batch_bitwise(&mj, &tau, 0.05); /* qm' of 0.05 rad/s: the friction's steep region */

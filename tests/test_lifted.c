@@ -168,6 +168,17 @@ static void test_separation_8_state_equals_4_state(void **state)
     fixture_free(&f);
 }
 
+/* A(t) of the plant's lifted system along rec, dense: 16 N doubles into A. */
+static void joint_A_along(const trial_fixture *ft, const eilc_trial_record *rec, double *A,
+                          eilc_ltv *sys)
+{
+    eilc_ltv_buf buf;
+    ft->plant.ops->lifted(ft->trial.ws, rec, ft->est.info->flags, sys);
+    eilc_ltv_A_begin(sys, &buf);
+    for (long t = 0; t < rec->N; t++)
+        memcpy(A + 16 * t, eilc_ltv_A(sys, t, &buf), 16 * sizeof(double));
+}
+
 /* The joint's lifted system from the EKF's own Jacobians, kept during the trial (plant.h
  * linearised), against the one evaluated again along x_hat(t|t) afterwards: the same to the
  * bit. That the kept ones are used is shown by spoiling x_hat(t|t) for t >= 1 after the trial:
@@ -181,8 +192,6 @@ static void test_joint_kept_jacobians(void **state)
     for (long t = 0; t < N; t++)
         f.u[t] = 0.01 * sin(0.02 * (double)t);
     assert_int_equal(fixture_trial(&f, NULL, 3), EILC_OK);
-    const eilc_plant_ops *ops = f.ft.plant.ops;
-    const unsigned flags = f.ft.est.info->flags;
     eilc_trial_record copy = f.ft.rec; /* another record: its system is evaluated again */
     double *kept = eilc_alloc(16 * (size_t)N), *again = eilc_alloc(16 * (size_t)N);
     double *xhat = eilc_alloc(4 * (size_t)N);
@@ -190,25 +199,17 @@ static void test_joint_kept_jacobians(void **state)
     for (long t = 1; t < N; t++)
         f.ft.rec.xhat[4 * t + 3] = NAN; /* what evaluating again would read */
     eilc_ltv sys;
-    eilc_ltv_buf buf;
-    ops->lifted(f.ft.trial.ws, &f.ft.rec, flags, &sys);
-    eilc_ltv_A_begin(&sys, &buf);
-    for (long t = 0; t < N; t++)
-        memcpy(kept + 16 * t, eilc_ltv_A(&sys, t, &buf), 16 * sizeof(double));
+    joint_A_along(&f.ft, &f.ft.rec, kept, &sys);
     const double B[4] = {sys.B[0], sys.B[1], sys.B[2], sys.B[3]};
     memcpy(f.ft.rec.xhat, xhat, sizeof(double) * 4 * (size_t)N);
-    ops->lifted(f.ft.trial.ws, &copy, flags, &sys);
-    eilc_ltv_A_begin(&sys, &buf);
-    for (long t = 0; t < N; t++)
-        memcpy(again + 16 * t, eilc_ltv_A(&sys, t, &buf), 16 * sizeof(double));
+    joint_A_along(&f.ft, &copy, again, &sys);
     assert_memory_equal(kept, again, sizeof(double) * 16 * (size_t)N);
     assert_memory_equal(B, sys.B, sizeof B);
     /* and the spoiled record, evaluated again, is not finite: the kept path did not read it */
     for (long t = 1; t < N; t++)
         f.ft.rec.xhat[4 * t + 3] = NAN;
-    ops->lifted(f.ft.trial.ws, &copy, flags, &sys);
-    eilc_ltv_A_begin(&sys, &buf);
-    assert_false(isfinite(eilc_ltv_A(&sys, 5, &buf)[15]));
+    joint_A_along(&f.ft, &copy, again, &sys);
+    assert_false(isfinite(again[16 * 5 + 15]));
     eilc_free(kept);
     eilc_free(again);
     eilc_free(xhat);

@@ -163,12 +163,11 @@ static eilc_status finish(eilc_trial *tr, const eilc_trial_estimator *e, const d
 }
 
 /* Whether the estimator's time update hands its Jacobian to the plant (plant.h linearised):
- * a filter whose linearisation for the ILC runs along its own x_hat(t|t), not smoothed. */
+ * a filter with one (the Kalman filters), whose linearisation for the ILC runs along its own
+ * x_hat(t|t) unless it is smoothed. */
 static bool hands_jacobian(const eilc_trial *tr, const eilc_trial_estimator *e)
 {
-    return tr->plant->linearised && e->ops->jacobian && (e->flags & EILC_EST_FILTER) &&
-           !(e->flags & (EILC_EST_TRUTH | EILC_EST_MEASURED)) &&
-           e->smoother != EILC_SMOOTHER_RTS && !tr->direct;
+    return tr->plant->linearised && e->ops->jacobian && e->smoother != EILC_SMOOTHER_RTS;
 }
 
 /* Per sample t = 0..N-1, in this order (docs/definition.md §2): draw v(t) then w(t); measure

@@ -129,11 +129,9 @@ eilc_status eilc_trial_record_alloc(eilc_trial_record *rec, const eilc_plant_dim
     if (!rec->block)
         return EILC_ERR_NOMEM;
     /* the arrays a plant does not fill are absent, not empty */
-    double **const optional[] = {&rec->xhat, &rec->Sigma, &rec->K, &rec->y};
-    const int at[] = {0, 3, 4, 5};
-    for (int i = 0; i < 4; i++)
-        if (sizes[at[i]] == 0)
-            *optional[i] = NULL;
+    for (int i = 0; i < RECORD_NPARTS; i++)
+        if (sizes[i] == 0)
+            *ptrs[i] = NULL;
     rec->N = N;
     return EILC_OK;
 }

@@ -235,7 +235,7 @@ static void joint_lifted(void *ws, const eilc_trial_record *rec, unsigned flags,
 {
     joint_ws *w = ws;
     const int output = flags & EILC_EST_MEASURED ? 1 : 0;
-    if (w->lin_rec == rec && w->lin_taken == rec->N && !(flags & EILC_EST_TRUTH))
+    if (w->lin_rec == rec && w->lin_taken == rec->N)
         eilc_closedloop4_finish(&w->s->model, w->s->kp, rec->N, rec->xhat, output, w->cl, sys);
     else {
         w->lin_rec = NULL; /* cl now holds rec's */
