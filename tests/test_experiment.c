@@ -4,7 +4,10 @@
  *   decreases monotonically over the iterations (norm-optimal ILC with Wu = 0, [23, Thm 9]);
  * - lifted and Riccati solvers give the same rho_k over a whole deterministic run (1e-8);
  * - common random numbers: every case sees the same noise (same rho at k = 0 for all cases,
- *   same rmse at k = 0), results are reproducible, and runs differ from each other. */
+ *   same rmse at k = 0), results are reproducible, and runs differ from each other;
+ * - the noise tape (a worker draws a run's noise once for all its cases): every case's numbers
+ *   are bit for bit those of the case run alone (its own draws, no tape), on 1 and 2 workers,
+ *   also when an earlier case of the run stopped part way through a trial. */
 #include "testutil.h"
 #include "testcfg.h"
 
@@ -204,6 +207,84 @@ static void test_unstable_discretisation_detected(void **state)
     eilc_error_free(&err);
 }
 
+/* on_fault: leave the run out and go on (--keep-going), counting the faults */
+static eilc_status count_fault(void *ctx, int c, long m, long k, eilc_status st, const char *msg,
+                               eilc_error *err)
+{
+    (void)c, (void)m, (void)k, (void)st, (void)msg, (void)err;
+    ++*(long *)ctx;
+    return EILC_OK;
+}
+
+/* Case i of cfg as a configuration of its own (one case: its trials draw their own noise). */
+static void case_alone(const eilc_config *cfg, int i, eilc_config *one)
+{
+    small_config(one, cfg->N, cfg->iterations, cfg->runs, 1);
+    *tu_joint(one) = *tu_joint((eilc_config *)cfg);
+    char *name = one->cases[0].name;
+    one->cases[0] = cfg->cases[i];
+    one->cases[0].name = name;
+}
+
+/* The cases of a run share each trial's noise through the worker's tape: case c's rows are the
+ * same doubles as when c runs alone. Case 0 goes unstable (a step that is too aggressive on a
+ * stiff spring) part way through a later trial of every run, leaving a part of that trial's
+ * noise on the tape, which the next case must draw again, not take. */
+static void test_noise_tape_same_as_alone(void **state)
+{
+    (void)state;
+    eilc_config c;
+    small_config(&c, 300, 4, 5, 3);
+    tu_joint(&c)->plant.k3 = 5e4;
+    tu_joint(&c)->model = tu_joint(&c)->plant;
+    c.cases[0].lambda = 1e-6;
+    c.cases[0].Wu.value = 0.0;
+    c.cases[1].Wu.value = 1.0;
+    c.cases[1].lambda = 10.0;
+    c.cases[2].lambda = 100.0;
+    eilc_error err = EILC_ERROR_INIT;
+    eilc_error_clear(&err);
+    eilc_prepared *p = NULL;
+    assert_int_equal(eilc_experiment_prepare(&c, &p, &err), EILC_OK);
+    for (int jobs = 1; jobs <= 2; jobs++) {
+        long faults = 0;
+        eilc_experiment_opts opts = {.jobs = jobs, .on_fault = count_fault, .ctx = &faults};
+        eilc_results res;
+        assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
+        eilc_status st = eilc_experiment_run(p, &opts, &res, &err);
+        /* every run of case 0 faults after its first trial; the other cases are whole */
+        assert_int_equal(st, EILC_STATUS_UNSTABLE);
+        assert_int_equal(faults, c.runs);
+        for (long m = 0; m < c.runs; m++)
+            assert_false(res.done[eilc_results_run(&res, 0, m)]);
+        for (int i = 1; i < c.ncases; i++) {
+            eilc_config one;
+            case_alone(&c, i, &one);
+            eilc_results alone;
+            assert_int_equal(eilc_results_alloc(&alone, &one, 0, one.runs), EILC_OK);
+            eilc_error_clear(&err);
+            assert_int_equal(run_cfg(&one, &alone, &err), EILC_OK);
+            for (long m = 0; m < c.runs; m++) {
+                assert_true(res.done[eilc_results_run(&res, i, m)]);
+                for (long k = 0; k <= c.iterations; k++) {
+                    const size_t a = eilc_results_index(&res, i, m, k),
+                                 b = eilc_results_index(&alone, 0, m, k);
+                    assert_memory_equal(&res.rho[a], &alone.rho[b], sizeof(double));
+                    assert_memory_equal(&res.rmse[a], &alone.rmse[b], sizeof(double));
+                    assert_memory_equal(&res.rmse_est[a], &alone.rmse_est[b], sizeof(double));
+                }
+            }
+            eilc_results_free(&alone);
+            eilc_config_free(&one);
+        }
+        eilc_results_free(&res);
+        eilc_error_clear(&err);
+    }
+    eilc_experiment_prepared_free(p);
+    eilc_config_free(&c);
+    eilc_error_free(&err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -211,6 +292,7 @@ int main(void)
         cmocka_unit_test(test_monotone_on_linear_plant),
         cmocka_unit_test(test_lifted_and_riccati_same_run),
         cmocka_unit_test(test_unstable_discretisation_detected),
+        cmocka_unit_test(test_noise_tape_same_as_alone),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,7 +13,71 @@
 
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
-    return worker_bytes(cfg, false, true);
+    const size_t tape = worker_tape_doubles(cfg);
+    return worker_bytes(cfg, false, true) +
+           (tape ? sizeof(double) * tape + (size_t)cfg->iterations + 1 : 0);
+}
+
+/* The noise of one run's trials, kept for its other cases (trial.h, eilc_trial.tape): every case
+ * of run m meets the same noise in trial k (docs/definition.md §5), so the first case to run
+ * trial k draws its normals into n + k per_trial and the others take them from there. Without
+ * n (one case, or a tape over worker_tape_doubles' cap) every trial draws its own. */
+typedef struct {
+    double *n;           /* (K + 1) per_trial */
+    unsigned char *have; /* K + 1: trial k's normals are on the tape */
+    size_t per_trial;
+    long trials; /* K + 1 */
+    long m;      /* the run they are of; -1: none yet */
+} noise_tape;
+
+static void tape_init(noise_tape *tp, bool wanted, const eilc_config *cfg, const eilc_trial *tr)
+{
+    memset(tp, 0, sizeof *tp);
+    tp->m = -1;
+    const size_t doubles = wanted ? worker_tape_doubles(cfg) : 0;
+    if (doubles == 0)
+        return;
+    tp->trials = cfg->iterations + 1;
+    tp->per_trial = eilc_trial_tape_size(&tr->s, cfg->N);
+    tp->n = malloc(sizeof(double) * doubles);
+    tp->have = calloc((size_t)tp->trials, 1);
+    if (!tp->n || !tp->have) { /* the trials draw their own: the same numbers, only slower */
+        free(tp->n);
+        free(tp->have);
+        tp->n = NULL;
+        tp->have = NULL;
+    }
+}
+
+static void tape_free(noise_tape *tp)
+{
+    free(tp->n);
+    free(tp->have);
+}
+
+/* Trial k of run m draws its normals onto the tape, or takes them from it when an earlier case
+ * of the run drew them. */
+static void tape_begin(noise_tape *tp, eilc_trial *tr, long m, long k)
+{
+    if (!tp || !tp->n)
+        return;
+    if (tp->m != m) {
+        memset(tp->have, 0, (size_t)tp->trials);
+        tp->m = m;
+    }
+    tr->tape = tp->n + (size_t)k * tp->per_trial;
+    tr->tape_play = tp->have[k];
+}
+
+/* A trial that ran to its end has all its normals on the tape (one that stopped part way, only
+ * some). */
+static void tape_end(noise_tape *tp, eilc_trial *tr, long k, bool completed)
+{
+    if (!tp || !tp->n)
+        return;
+    tp->have[k] = tp->have[k] || completed;
+    tr->tape = NULL;
+    tr->tape_play = false;
 }
 
 void eilc_experiment_trace_columns(const eilc_config *cfg, char *buf, size_t cap)
@@ -65,9 +129,9 @@ bool eilc_experiment_is_fault(eilc_status st)
 
 /* One Monte Carlo run of one case: K + 1 trials and K updates. *at: the iteration it was at
  * (the trial k, or the update after it) when it returned. */
-static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts *traces,
-                           volatile sig_atomic_t *stop, eilc_results *res, long *at,
-                           eilc_error *err)
+static eilc_status run_one(worker *w, noise_tape *tape, int c, long m,
+                           const eilc_experiment_opts *traces, volatile sig_atomic_t *stop,
+                           eilc_results *res, long *at, eilc_error *err)
 {
     const eilc_config *cfg = w->p->cfg;
     const eilc_case *cs = &cfg->cases[c];
@@ -85,7 +149,9 @@ static eilc_status run_one(worker *w, int c, long m, const eilc_experiment_opts 
         eilc_rng g, ge;
         worker_streams(cfg, m, k, &g, &ge);
         double sum_true, sum_est;
+        tape_begin(tape, &w->trial, m, k);
         eilc_status st = worker_trial(w, &g, &ge, &sum_true, &sum_est, err);
+        tape_end(tape, &w->trial, k, st == EILC_OK);
         if (st != EILC_OK)
             return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
 
@@ -133,6 +199,8 @@ typedef struct {
     eilc_results *res;
     long *jobs;       /* (case, run) pairs to compute: c * res->runs + (m - run0) */
     long njobs, next; /* next job to hand out */
+    bool tape;        /* the workers keep a noise tape (noise_tape) */
+    bool by_run;      /* hand out all the jobs of a run at once (they share its noise tape) */
     long runs_done;
     long faults;     /* runs left out after a numerical fault (opts->on_fault) */
     eilc_status fault_status; /* the first of those */
@@ -174,9 +242,21 @@ static void *worker_main(void *argp)
         pthread_mutex_unlock(&sh->lock);
         return NULL;
     }
+    noise_tape tape;
+    tape_init(&tape, sh->tape, cfg, &w.trial);
+    long next = 0, end = 0; /* this worker's jobs sh->jobs[next .. end) */
     for (;;) {
         pthread_mutex_lock(&sh->lock);
-        long j = sh->failed || (stop && *stop) || sh->next >= sh->njobs ? -1 : sh->jobs[sh->next++];
+        if (next == end && !sh->failed && !(stop && *stop) && sh->next < sh->njobs) {
+            /* the next job, with the rest of its run's when they share a tape */
+            next = sh->next;
+            end = next + 1;
+            while (sh->by_run && end < sh->njobs &&
+                   sh->jobs[end] % res->runs == sh->jobs[next] % res->runs)
+                end++;
+            sh->next = end;
+        }
+        long j = sh->failed || (stop && *stop) || next == end ? -1 : sh->jobs[next++];
         pthread_mutex_unlock(&sh->lock);
         if (j < 0)
             break;
@@ -185,7 +265,7 @@ static void *worker_main(void *argp)
         eilc_error_clear(&arg->err);
         const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
         long at = 0;
-        eilc_status st = run_one(&w, c, m, traces, stop, res, &at, &arg->err);
+        eilc_status st = run_one(&w, &tape, c, m, traces, stop, res, &at, &arg->err);
 
         pthread_mutex_lock(&sh->lock);
         if (eilc_experiment_is_fault(st) && sh->opts && sh->opts->on_fault) {
@@ -222,6 +302,7 @@ static void *worker_main(void *argp)
         }
         pthread_mutex_unlock(&sh->lock);
     }
+    tape_free(&tape);
     worker_free(&w);
     return NULL;
 }
@@ -256,6 +337,13 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
     int jobs = opts && opts->jobs > 1 ? opts->jobs : 1;
     if (jobs > sh.njobs)
         jobs = sh.njobs > 0 ? (int)sh.njobs : 1;
+    /* a worker takes a run's cases together (one tape for them) when there are runs enough to
+     * keep every worker busy: at least two per worker */
+    long run_groups = 0;
+    for (long i = 0; i < sh.njobs; i++)
+        run_groups += i == 0 || sh.jobs[i] % res->runs != sh.jobs[i - 1] % res->runs;
+    sh.tape = !case_major && worker_tape_doubles(p->cfg) > 0;
+    sh.by_run = sh.tape && run_groups >= 2L * jobs;
     /* the BLAS thread count is the caller's choice, never derived from jobs: multi-threaded
      * OpenBLAS rounds differently, and the numbers must not depend on how runs are split */
     int blas_threads = openblas_get_num_threads();

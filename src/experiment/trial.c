@@ -83,17 +83,29 @@ static int estimate_states(const eilc_trial *tr, const eilc_trial_estimator *e)
     return (e->flags & EILC_EST_FILTER) ? tr->s.nxm : (e->flags & EILC_EST_TRUTH) ? tr->s.nx : 0;
 }
 
+size_t eilc_trial_tape_size(const eilc_plant_sizes *s, long N)
+{
+    return (size_t)N * ((size_t)s->nv + (size_t)s->nw);
+}
+
 /* §2 step 1: the noise of sample t from the plant's stream, v(t) (nv normals) then w(t) (nw
- * normals): v = Lv n, w = Lw n. */
-static void draw(eilc_trial *tr, eilc_rng *g)
+ * normals): v = Lv n, w = Lw n. The normals go through the tape's slots of sample t when the
+ * trial has one: drawn into them, or, playing it, read from them (the same numbers). */
+static void draw(eilc_trial *tr, eilc_rng *g, long t)
 {
     const int nv = tr->s.nv, nw = tr->s.nw;
-    for (int i = 0; i < nv; i++)
-        tr->nrm[i] = eilc_rng_normal(g);
-    eilc_small_mul(nv, nv, 1, tr->Lv, tr->nrm, tr->v);
-    for (int i = 0; i < nw; i++)
-        tr->nrm[i] = eilc_rng_normal(g);
-    eilc_small_mul(nw, nw, 1, tr->Lw, tr->nrm, tr->w);
+    double *nv_at = tr->nrm, *nw_at = tr->nrm;
+    if (tr->tape) {
+        nv_at = tr->tape + (size_t)t * ((size_t)nv + (size_t)nw);
+        nw_at = nv_at + nv;
+    }
+    const bool fresh = !(tr->tape && tr->tape_play);
+    for (int i = 0; fresh && i < nv; i++)
+        nv_at[i] = eilc_rng_normal(g);
+    eilc_small_mul(nv, nv, 1, tr->Lv, nv_at, tr->v);
+    for (int i = 0; fresh && i < nw; i++)
+        nw_at[i] = eilc_rng_normal(g);
+    eilc_small_mul(nw, nw, 1, tr->Lw, nw_at, tr->w);
 }
 
 /* What the estimator makes of sample t after its update with y: x_hat(t|t) (and the gain,
@@ -189,7 +201,7 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
         const size_t ts = (size_t)t;
         const double *ut = u + ts * nu, *rt = r + ts * nz;
         double *zt = rec->z + ts * nz, *zh = rec->zhat + ts * nz;
-        draw(tr, g);
+        draw(tr, g, t);
         eilc_status st;
         if (tr->direct) {
             /* z is measured: the ILC sees z + v */

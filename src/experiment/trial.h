@@ -54,7 +54,18 @@ typedef struct {
      *  S_log is set, S's upper triangle row by row (N x ny (ny + 1) / 2: S_11, S_12, ..., S_22,
      *  ...). Left untouched without an innovation. */
     double *nu_log, *S_diag_log, *S_log;
+    /** Set by its caller for one eilc_trial_run, else NULL: the trial's normals, N (nv + nw)
+     *  doubles in the order they are drawn (per sample v's nv, then w's nw). With tape_play the
+     *  trial takes them from the tape instead of its stream g (which it then leaves untouched);
+     *  without, it draws them from g and writes them to the tape as well. The cases of one run
+     *  share each iteration's noise (docs/definition.md §5), so a tape recorded by one case's
+     *  trial k gives the next case's trial k the very same numbers without drawing them. */
+    double *tape;
+    bool tape_play;
 } eilc_trial;
+
+/** The doubles of a trial's tape (eilc_trial.tape) for N samples of a plant of sizes s. */
+size_t eilc_trial_tape_size(const eilc_plant_sizes *s, long N);
 
 /** Bytes of the trial's scratch and the plant's workspace for a plant of sizes s. */
 size_t eilc_trial_bytes(const eilc_plant_sizes *s);

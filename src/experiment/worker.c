@@ -108,6 +108,16 @@ size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn)
     return bytes;
 }
 
+size_t worker_tape_doubles(const eilc_config *cfg)
+{
+    eilc_plant_config pc;
+    eilc_plant_sizes s;
+    plant_sizes(cfg, &pc, &s);
+    const size_t per_trial = eilc_trial_tape_size(&s, cfg->N), trials = (size_t)cfg->iterations + 1;
+    const size_t cap = WORKER_TAPE_MAX_BYTES / sizeof(double);
+    return cfg->ncases > 1 && per_trial > 0 && per_trial <= cap / trials ? per_trial * trials : 0;
+}
+
 void worker_free(worker *w)
 {
     for (int e = 0; w->p && w->est_ws && e < w->p->nest; e++)

@@ -92,6 +92,14 @@ void worker_law_dims(const eilc_config *cfg, eilc_law_dims *dims, bool *used);
  *  the lifted matrices of worker_gram (gram) and the learning laws' workspaces (learn). */
 size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn);
 
+/** The cap of a worker's noise tape (worker_tape_doubles), in bytes. */
+#define WORKER_TAPE_MAX_BYTES ((size_t)16 << 20)
+
+/** The doubles of the noise tape (trial.h, eilc_trial.tape) a worker keeps for the cases of one
+ *  run under cfg: the normals of its K + 1 trials, (K + 1) N (nv + nw); 0 with one case, or when
+ *  they would take more than WORKER_TAPE_MAX_BYTES. */
+size_t worker_tape_doubles(const eilc_config *cfg);
+
 /** Run case c next: its estimator's instance and record become the worker's. */
 void worker_select(worker *w, int c);
 
