@@ -395,10 +395,10 @@ enum { CHECK_GROUP = 8 };
 
 size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
 {
-    /* xn, a and fl of one sample, the impulses' states, and the simulation's n pairs twice
-     * (+ 2: the pairs' alignment) */
+    /* a and fl of one sample, the impulses' states (two each), and the simulation's n pairs
+     * twice (+ 2: the pairs' alignment) */
     const size_t n = (size_t)sys->n, nz = (size_t)sys->nz;
-    return n + 4 * nz + (size_t)CHECK_GROUP * n + 4 * n + 2;
+    return 4 * nz + 2 * (size_t)CHECK_GROUP * n + 4 * n + 2;
 }
 
 bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
@@ -438,9 +438,9 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
     const long N = sys->N;
     const size_t snz = (size_t)nz, b = snz * snz, sn = (size_t)n;
     const double eps = 2.220446049250313e-16;
-    double *xn = work, *tau = xn + sn, *Utau = tau + snz, *a = Utau + snz, *fl = a + snz;
-    double *xs = fl + snz; /* CHECK_GROUP states of n */
-    double *pw = xs + (size_t)CHECK_GROUP * sn;
+    double *tau = work, *Utau = tau + snz, *a = Utau + snz, *fl = a + snz;
+    double *xs = fl + snz; /* CHECK_GROUP impulses' states of n, two each (this and the next) */
+    double *pw = xs + 2 * (size_t)CHECK_GROUP * sn;
     pw += ((uintptr_t)pw / sizeof(double)) % 2; /* 16-byte aligned: work is 8-byte aligned */
     eilc_pair *xi = (eilc_pair *)(void *)pw, *xp = xi + n;
     double worst = 0.0;
@@ -513,12 +513,16 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
             }
             for (int k = 0; k < ns && js[k] <= t; k++) {
                 const int l = ls[k];
-                double *xk = xs + (size_t)k * sn;
-                if (t == js[k]) {
+                /* xi(t) in one of the impulse's two states, xi(t+1) into the other (no copy
+                 * back: a copy would reload what was just stored, at a stall) */
+                const long d = t - js[k];
+                double *xk = xs + (size_t)(2 * k + (int)((d + 1) & 1)) * sn;
+                double *xn = xs + (size_t)(2 * k + (int)(d & 1)) * sn;
+                if (d == 0) {
                     for (int i = 0; i < nz; i++)
                         tau[i] = sys->D ? EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) : 0.0;
                     for (int q = 0; q < n; q++)
-                        xk[q] = EILC_AT(B, n, q, l);
+                        xn[q] = EILC_AT(B, n, q, l);
                 } else {
                     /* tau = C xi, xi = A xi (eilc_small_mul's order; jp: the zeros left out) */
                     for (int i = 0; i < nz; i++) {
@@ -535,7 +539,6 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
                                 v += EILC_AT(A, n, i, p) * xk[p];
                         xn[i] = v;
                     }
-                    memcpy(xk, xn, sizeof(double) * sn);
                 }
                 eilc_small_upper_mul(nz, 1, Ut, tau, Utau);
                 for (int i = 0; i < nz; i++) {
