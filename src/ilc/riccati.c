@@ -1,6 +1,7 @@
 /* Norm-optimal ILC update as LQ tracking: backward Riccati recursion + forward pass (riccati.h). */
 #include "ilc/riccati.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -25,13 +26,17 @@ static inline pair pair_of(double a)
     return (pair){a, a};
 }
 
-/* x (1 + eps xi) in lane 1: the next of the workspace's factors (1, 1 + eps xi), xi uniform in
- * [-1, 1) (a relative change of the size of one rounding error, eps = 2^-52), taken in turn
- * from the table (*k counts them); lane 0 times 1 (exact). A table, not a generator per draw,
- * so that the draws do not chain one after the other through the generator's state. */
-static inline pair perturb(const pair *tab, uint32_t *k, pair x)
+/* The next count of the workspace's factors (1, 1 + eps xi), xi uniform in [-1, 1) (a relative
+ * change of the size of one rounding error, eps = 2^-52), taken in turn from the table (*k
+ * counts them): x (1 + eps xi) in lane 1, x 1 (exact) in lane 0. A table, not a generator per
+ * draw, so that the draws do not chain one after the other through the generator's state. The
+ * table repeats its first entries after its end (ptab_pairs), so a sample's draws are one run of
+ * consecutive factors whatever *k is: f[i] = factor k + i. */
+static inline const pair *draws(const pair *tab, uint32_t *k, int count)
 {
-    return x * tab[(*k)++ & (EILC_RICCATI_PERTURBATIONS - 1)];
+    const pair *f = tab + (*k & (EILC_RICCATI_PERTURBATIONS - 1));
+    *k += (uint32_t)count;
+    return f;
 }
 
 /* acc + x 0: +0 while every x is finite, NaN (and so for good) from the first that is not
@@ -80,13 +85,28 @@ static void pair_scratch_carve(pair *b, int n, int nu, pair_scratch *s)
     s->du = s->rhs + su;
 }
 
+/* The perturbations one sample of the backward pass draws: L_t, l_t, P_t, p_t
+ * (the forward pass draws fewer: du(t), xi(t+1)). */
+static size_t draws_per_sample(int n, int nu)
+{
+    const size_t sn = (size_t)n, su = (size_t)nu;
+    return su * sn + su + sn * sn + sn;
+}
+
+/* The perturbation table's pairs: the EILC_RICCATI_PERTURBATIONS factors, then its first
+ * entries again for a sample's draws that run past its end (draws). */
+static size_t ptab_pairs(int n, int nu)
+{
+    return EILC_RICCATI_PERTURBATIONS + draws_per_sample(n, nu);
+}
+
 /* The doubles of each array, in the order of the struct. */
 static void part_sizes(long N, int n, int nu, int nz, size_t sizes[NPARTS])
 {
     size_t sn = (size_t)n, su = (size_t)nu, sz = (size_t)nz, sN = (size_t)N;
     const size_t s[NPARTS] = {
         2 * pair_scratch_size(n, nu),       /* pairs: first, for their alignment */
-        2 * EILC_RICCATI_PERTURBATIONS,     /* ptab: pairs */
+        2 * ptab_pairs(n, nu),              /* ptab: pairs */
         su * sn * sN, su * sN,              /* L, l */
         sn * sn,      sn * sn, sn,      sn, /* P, Pn, p, pn */
         sz * sn,      sz * su, sz,          /* UC, UD, Ue */
@@ -109,14 +129,14 @@ static size_t pert_gains(long N, int n, int nu)
 }
 
 /* d[0..m) = (float)(x[i][1] - x[i][0]) 2^-e, e the exponent of the largest finite difference
- * (a difference that is not finite is kept as it is: the guard's breakdown). */
-static void store_differences(int m, const pair *x, float *d, int16_t *e)
+ * (a difference that is not finite is kept as it is: the guard's breakdown). Inlined, so that
+ * the fixed sizes' blocks (the 4 of L_t, the 1 of l_t) are unrolled. */
+EILC_SMALL_INLINE void store_differences(int m, const pair *x, float *d, int16_t *e)
 {
     double big = 0.0;
     for (int i = 0; i < m; i++) {
         const double v = fabs(x[i][1] - x[i][0]);
-        if (isfinite(v) && v > big)
-            big = v;
+        big = v > big && v <= DBL_MAX ? v : big; /* v <= DBL_MAX: finite (not NaN, not Inf) */
     }
     const int ex = eilc_frexp_exponent(big); /* of a finite double: -1073 .. 1024, an int16_t's */
     *e = (int16_t)ex;
@@ -165,6 +185,10 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         ws->ptab[2 * i] = 1.0;
         ws->ptab[2 * i + 1] = 1.0 + ((double)(s >> 11) * 0x1p-52 - 1.0) * 0x1p-52;
     }
+    /* and repeated after the end: entry i is factor i mod EILC_RICCATI_PERTURBATIONS */
+    for (size_t i = EILC_RICCATI_PERTURBATIONS; i < ptab_pairs(n, nu); i++)
+        memcpy(ws->ptab + 2 * i, ws->ptab + 2 * (i % EILC_RICCATI_PERTURBATIONS),
+               2 * sizeof(double));
     ws->N = N;
     ws->n = n;
     ws->nu = nu;
@@ -195,15 +219,36 @@ static double max_abs0(const pair *v, int n)
     return m;
 }
 
+/* g = R + B'P B not positive definite at t (lane 0): blame Wu + lambda only when it is the
+ * cause. R >= Wu + lambda I and B'PB >= 0 in exact arithmetic, so with Wu + lambda I positive
+ * definite g lost its definiteness to rounding in P (G's block of t is free scratch here). */
+static eilc_status not_pd_error(eilc_riccati_ws *ws, long t, const double *Wu, double lambda,
+                                const pair *Pn, int n, int nu, eilc_error *err)
+{
+    double *R = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
+    if (!eilc_ilc_input_weight_pd(nu, Wu, lambda, R))
+        return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                              "Riccati recursion: g = R + B'PB is not positive definite at t = "
+                              "%ld (Wu + lambda must be > 0)",
+                              t);
+    return eilc_error_set(err, EILC_STATUS_NOT_PD,
+                          "Riccati recursion: g = R + B'PB is not positive definite at t = %ld "
+                          "although Wu + lambda I is: P_t lost its definiteness to rounding "
+                          "(|P_t+1|_max = %.3g next to Wu + lambda), as when the error weights "
+                          "are large next to the input weights",
+                          t, max_abs0(Pn, n * n));
+}
+
 /* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
  * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
  * Lane 0 is the update; in lane 1 every quantity the recursion carries from one sample to the
  * next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding error's
- * size (perturb, the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L,
+ * size (draws: the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L,
  * ws->l; lane 1's as their differences from lane 0's in single precision to ws->dL (L's, then
  * l's): rounding a difference of the size of eps |L| to 24 bits changes lane 1's gains by
- * 2^-24 of their perturbation, nothing the estimate can see. Lane 1 failing (not finite, g not positive) sets *broke; lane 0 failing is the
- * update's fault. *dmax, *umax: max|u_pert - u_next|, max|u_next|. */
+ * 2^-24 of their perturbation, nothing the estimate can see. Lane 1 failing (not finite, g not
+ * positive) sets *broke; lane 0 failing is the update's fault. *dmax, *umax: max|u_pert -
+ * u_next|, max|u_next|. */
 EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
                                      const double *e, const double *u, const double *Wu,
                                      double lambda, double *u_next, eilc_error *err,
@@ -213,6 +258,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
+    const int nd = (int)draws_per_sample(n, nu);
     const pair *ptab = (const pair *)(const void *)ws->ptab;
     pair *P = sc->P, *Pn = sc->Pn, *p = sc->p, *pn = sc->pn, *PA = sc->PA, *PB = sc->PB;
     pair *g = sc->g, *Lnum = sc->Lnum, *Lt = sc->Lt, *rhs = sc->rhs;
@@ -235,6 +281,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *Ut = U ? U + (size_t)t * snz : NULL;
         const double *ut = u + (size_t)t * (size_t)nu;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
+        /* this sample's perturbations: L_t's nu n, l_t's nu, P_t's n n, p_t's n */
+        const pair *fL = draws(ptab, pert, nd), *fl = fL + nu * n, *fP = fl + nu;
+        const pair *fp = fP + n * n;
 
         /* weighted output map: UC = U C, UD = U D, Ue = U e(t) (the same in both lanes) */
         eilc_small_upper_mul(nz, n, Ut, C, UC);
@@ -242,9 +291,11 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         if (D)
             eilc_small_upper_mul(nz, nu, Ut, D, UD);
 
-        /* g = R + B'P B, R = (UD)'(UD) + Wu + lambda I */
+        /* g = R + B'P B, R = (UD)'(UD) + Wu + lambda I (P B only in the rows B' reads) */
         for (int j = 0; j < nu; j++)
             for (int i = 0; i < n; i++) {
+                if (jp && B_ZERO(i))
+                    continue;
                 pair s = pair_of(0.0);
                 for (int k = 0; k < n; k++)
                     if (!(jp && B_ZERO(k)))
@@ -308,7 +359,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             rhs[i] = s;
         }
 
-        /* L = g^-1 Lnum, l = g^-1 rhs (Cholesky of g) */
+        /* L = g^-1 Lnum, l = g^-1 rhs */
         const pair gfin = finite_acc(pair_of(0.0), g, nu * nu);
         if (!lane_finite(gfin, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
@@ -316,54 +367,53 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                                   "overflowed: an unstable model over a long trial?)",
                                   t);
         bad = bad || !lane_finite(gfin, 1);
-        /* each lane by the kernels of linalg.h, in the workspace's scalar scratch: g's
-         * Cholesky factor (kept from lane 0 for solves with H, eilc_riccati_rcond), then L_t
-         * and l_t by its solves */
-        double *gs = ws->g, *Ls = ws->Lnum, *ls = ws->rhs;
-        for (int lane = 0; lane < 2; lane++) {
-            for (int i = 0; i < nu * nu; i++)
-                gs[i] = g[i][lane];
-            if (eilc_small_chol(nu, gs) != EILC_OK) {
-                if (lane == 1) {
+        double *Gt = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
+        if (nu == 1) {
+            /* a scalar g (finite here): its Cholesky factor c = sqrt(g) (lane 0's kept for
+             * solves with H), then L_t = Lnum / c / c and l_t = rhs / c / c, the two triangular
+             * solves of eilc_small_chol_solve, both lanes in one */
+            const pair g0 = g[0];
+            if (!(g0[0] > 0.0))
+                return not_pd_error(ws, t, Wu, lambda, Pn, n, nu, err);
+            bad = bad || !(g0[1] > 0.0);
+            const pair c = {sqrt(g0[0]), sqrt(g0[1])};
+            Gt[0] = c[0];
+            for (int i = 0; i < n; i++)
+                Lt[i] = Lnum[i] / c / c;
+            rhs[0] = rhs[0] / c / c;
+        } else {
+            /* each lane by the kernels of linalg.h, in the workspace's scalar scratch: g's
+             * Cholesky factor (kept from lane 0 for solves with H, eilc_riccati_rcond), then
+             * L_t and l_t by its solves */
+            double *gs = ws->g, *Ls = ws->Lnum, *ls = ws->rhs;
+            for (int lane = 0; lane < 2; lane++) {
+                for (int i = 0; i < nu * nu; i++)
+                    gs[i] = g[i][lane];
+                if (eilc_small_chol(nu, gs) != EILC_OK) {
+                    if (lane == 0)
+                        return not_pd_error(ws, t, Wu, lambda, Pn, n, nu, err);
                     bad = true;
                     continue;
                 }
-                /* blame Wu + lambda only when it is the cause: R >= Wu + lambda I and B'PB >= 0
-                 * in exact arithmetic, so with Wu + lambda I positive definite g lost its
-                 * definiteness to rounding in P (G's block of t is free scratch here) */
-                double *R = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
-                if (!eilc_ilc_input_weight_pd(nu, Wu, lambda, R))
-                    return eilc_error_set(err, EILC_STATUS_NOT_PD,
-                                          "Riccati recursion: g = R + B'PB is not positive "
-                                          "definite at t = %ld (Wu + lambda must be > 0)",
-                                          t);
-                return eilc_error_set(err, EILC_STATUS_NOT_PD,
-                                      "Riccati recursion: g = R + B'PB is not positive definite "
-                                      "at t = %ld although Wu + lambda I is: P_t lost its "
-                                      "definiteness to rounding (|P_t+1|_max = %.3g next to Wu + "
-                                      "lambda), as when the error weights are large next to the "
-                                      "input weights",
-                                      t, max_abs0(Pn, n * n));
+                if (lane == 0)
+                    memcpy(Gt, gs, sizeof(double) * (size_t)nu * (size_t)nu);
+                for (int i = 0; i < nu * n; i++)
+                    Ls[i] = Lnum[i][lane];
+                for (int i = 0; i < nu; i++)
+                    ls[i] = rhs[i][lane];
+                eilc_small_chol_solve(nu, gs, n, Ls);
+                eilc_small_chol_solve(nu, gs, 1, ls);
+                for (int i = 0; i < nu * n; i++)
+                    Lt[i][lane] = Ls[i];
+                for (int i = 0; i < nu; i++)
+                    rhs[i][lane] = ls[i];
             }
-            if (lane == 0)
-                memcpy(ws->G + (size_t)t * (size_t)nu * (size_t)nu, gs,
-                       sizeof(double) * (size_t)nu * (size_t)nu);
-            for (int i = 0; i < nu * n; i++)
-                Ls[i] = Lnum[i][lane];
-            for (int i = 0; i < nu; i++)
-                ls[i] = rhs[i][lane];
-            eilc_small_chol_solve(nu, gs, n, Ls);
-            eilc_small_chol_solve(nu, gs, 1, ls);
-            for (int i = 0; i < nu * n; i++)
-                Lt[i][lane] = Ls[i];
-            for (int i = 0; i < nu; i++)
-                rhs[i][lane] = ls[i];
         }
         /* L_t, l_t (in rhs): perturbed in lane 1, then kept for the forward pass */
         for (int i = 0; i < nu * n; i++)
-            Lt[i] = perturb(ptab, pert, Lt[i]);
+            Lt[i] *= fL[i];
         for (int i = 0; i < nu; i++)
-            rhs[i] = perturb(ptab, pert, rhs[i]);
+            rhs[i] *= fl[i];
         float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
         for (int i = 0; i < nu * n; i++)
             ws->L[oL + (size_t)i] = Lt[i][0];
@@ -372,7 +422,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         store_differences(nu * n, Lt, dL, &ws->dE[2 * t]);
         store_differences(nu, rhs, dl, &ws->dE[2 * t + 1]);
 
-        /* P_t = (UC)'(UC) + A'P A - Lnum' L */
+        /* P_t = (UC)'(UC) + A'P A - Lnum' L, perturbed in lane 1, then symmetrised */
         for (int j = 0; j < n; j++)
             for (int i = 0; i < n; i++) {
                 pair s = pair_of(0.0);
@@ -388,17 +438,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                 pair m = pair_of(0.0);
                 for (int k = 0; k < nu; k++)
                     m += EILC_AT(Lnum, nu, k, i) * EILC_AT(Lt, nu, k, j);
-                EILC_AT(P, n, i, j) = s - m;
+                EILC_AT(P, n, i, j) = (s - m) * fP[j * n + i];
             }
-        for (int i = 0; i < n * n; i++)
-            P[i] = perturb(ptab, pert, P[i]);
         for (int j = 0; j < n; j++)
             for (int i = j + 1; i < n; i++) {
                 pair s = 0.5 * (EILC_AT(P, n, i, j) + EILC_AT(P, n, j, i));
                 EILC_AT(P, n, i, j) = s;
                 EILC_AT(P, n, j, i) = s;
             }
-
         /* p_t = -(UC)'(Ue) + A'p - Lnum' l */
         for (int i = 0; i < n; i++) {
             pair s = pair_of(0.0);
@@ -410,7 +457,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                     s -= EILC_AT(UC, nz, k, i) * Ue[k];
             for (int k = 0; k < nu; k++)
                 s -= EILC_AT(Lnum, nu, k, i) * rhs[k];
-            p[i] = perturb(ptab, pert, s);
+            p[i] = s * fp[i];
         }
         /* the recursion must stay finite (it grows like the system over the trial: an unstable
          * model over a long trial overflows) */
@@ -447,6 +494,8 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
         const float *dL = ws->dL + (size_t)t * (size_t)nu * (size_t)(n + 1), *dl = dL + nu * n;
         const double sL = eilc_pow2(ws->dE[2 * t]), sl = eilc_pow2(ws->dE[2 * t + 1]);
+        /* this sample's perturbations: du(t)'s nu, xi(t+1)'s n */
+        const pair *fu = draws(ptab, pert, nu + n), *fx = fu + nu;
         for (int i = 0; i < nu; i++) {
             const double li = ws->l[ol + (size_t)i];
             pair s = -(pair){li, li + (double)dl[i] * sl};
@@ -455,7 +504,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                 const double Lik = ws->L[o];
                 s -= (pair){Lik, Lik + (double)dL[k * nu + i] * sL} * xi[k];
             }
-            s = perturb(ptab, pert, s);
+            s *= fu[i];
             du[i] = s;
             const size_t o = ol + (size_t)i;
             const double un = u[o] + s[0], up = u[o] + s[1];
@@ -467,7 +516,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             const double dd = fabs(up - un);
             if (!(dd <= dm)) /* NaN counts as the largest */
                 dm = isnan(dd) ? INFINITY : dd;
-            um = fmax(um, fabs(un));
+            um = fabs(un) > um ? fabs(un) : um; /* a NaN un is refused above */
         }
         for (int i = 0; i < n; i++) {
             pair s = pair_of(0.0);
@@ -480,7 +529,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             xn[i] = s;
         }
         for (int i = 0; i < n; i++)
-            xi[i] = perturb(ptab, pert, xn[i]);
+            xi[i] = xn[i] * fx[i];
     }
     if (first_bad >= 0)
         return eilc_error_set(err, EILC_STATUS_NONFINITE,
