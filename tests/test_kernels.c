@@ -462,9 +462,7 @@ static void plain_riccati(const eilc_ltv *sys, const double *U, const double *e,
         eilc_small_mul_tn(n, 1, n, Lnum, Lt, tmp);
         for (int i = 0; i < n * n; i++)
             P[i] -= tmp[i];
-        for (int j = 0; j < n; j++) /* P is its upper triangle, mirrored */
-            for (int i = j + 1; i < n; i++)
-                EILC_AT(P, n, i, j) = EILC_AT(P, n, j, i);
+        eilc_small_symmetrize(n, P);
         for (int i = 0; i < n; i++) {
             double s = 0.0;
             for (int k = 0; k < n; k++)

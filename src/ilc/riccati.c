@@ -85,12 +85,12 @@ static void pair_scratch_carve(pair *b, int n, int nu, pair_scratch *s)
     s->du = s->rhs + su;
 }
 
-/* The perturbations one sample of the backward pass draws: L_t, l_t, P_t's upper triangle, p_t
+/* The perturbations one sample of the backward pass draws: L_t, l_t, P_t, p_t
  * (the forward pass draws fewer: du(t), xi(t+1)). */
 static size_t draws_per_sample(int n, int nu)
 {
     const size_t sn = (size_t)n, su = (size_t)nu;
-    return su * sn + su + sn * (sn + 1) / 2 + sn;
+    return su * sn + su + sn * sn + sn;
 }
 
 /* The perturbation table's pairs: the EILC_RICCATI_PERTURBATIONS factors, then its first
@@ -281,9 +281,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         const double *Ut = U ? U + (size_t)t * snz : NULL;
         const double *ut = u + (size_t)t * (size_t)nu;
         const size_t oL = (size_t)t * (size_t)nu * (size_t)n, ol = (size_t)t * (size_t)nu;
-        /* this sample's perturbations: L_t's nu n, l_t's nu, P_t's n(n+1)/2, p_t's n */
+        /* this sample's perturbations: L_t's nu n, l_t's nu, P_t's n n, p_t's n */
         const pair *fL = draws(ptab, pert, nd), *fl = fL + nu * n, *fP = fl + nu;
-        const pair *fp = fP + n * (n + 1) / 2;
+        const pair *fp = fP + n * n;
 
         /* weighted output map: UC = U C, UD = U D, Ue = U e(t) (the same in both lanes) */
         eilc_small_upper_mul(nz, n, Ut, C, UC);
@@ -422,10 +422,9 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         store_differences(nu * n, Lt, dL, &ws->dE[2 * t]);
         store_differences(nu, rhs, dl, &ws->dE[2 * t + 1]);
 
-        /* P_t = (UC)'(UC) + A'P A - Lnum' L, symmetric in exact arithmetic: its upper
-         * triangle, column by column, perturbed in lane 1, then mirrored to the lower */
-        for (int j = 0, c = 0; j < n; j++)
-            for (int i = 0; i <= j; i++, c++) {
+        /* P_t = (UC)'(UC) + A'P A - Lnum' L, perturbed in lane 1, then symmetrised */
+        for (int j = 0; j < n; j++)
+            for (int i = 0; i < n; i++) {
                 pair s = pair_of(0.0);
                 for (int k = 0; k < n; k++)
                     if (!(jp && A_ZERO(k, i)))
@@ -439,12 +438,14 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                 pair m = pair_of(0.0);
                 for (int k = 0; k < nu; k++)
                     m += EILC_AT(Lnum, nu, k, i) * EILC_AT(Lt, nu, k, j);
-                EILC_AT(P, n, i, j) = (s - m) * fP[c];
+                EILC_AT(P, n, i, j) = (s - m) * fP[j * n + i];
             }
         for (int j = 0; j < n; j++)
-            for (int i = j + 1; i < n; i++)
-                EILC_AT(P, n, i, j) = EILC_AT(P, n, j, i);
-
+            for (int i = j + 1; i < n; i++) {
+                pair s = 0.5 * (EILC_AT(P, n, i, j) + EILC_AT(P, n, j, i));
+                EILC_AT(P, n, i, j) = s;
+                EILC_AT(P, n, j, i) = s;
+            }
         /* p_t = -(UC)'(Ue) + A'p - Lnum' l */
         for (int i = 0; i < n; i++) {
             pair s = pair_of(0.0);
@@ -459,10 +460,10 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
             p[i] = s * fp[i];
         }
         /* the recursion must stay finite (it grows like the system over the trial: an unstable
-         * model over a long trial overflows); P_t's lower triangle is a copy of its upper */
-        pair fin = finite_acc(finite_acc(finite_acc(pair_of(0.0), p, n), Lt, nu * n), rhs, nu);
-        for (int j = 0; j < n; j++)
-            fin = finite_acc(fin, P + (size_t)j * (size_t)n, j + 1);
+         * model over a long trial overflows) */
+        const pair fin = finite_acc(finite_acc(finite_acc(finite_acc(pair_of(0.0), P, n * n), p, n),
+                                               Lt, nu * n),
+                                    rhs, nu);
         if (!lane_finite(fin, 0))
             return eilc_error_set(err, EILC_STATUS_NONFINITE,
                                   "Riccati recursion: P_t is not finite at t = %ld (it grows with "
