@@ -549,8 +549,9 @@ static void test_riccati_joint_bitwise(void **state)
     eilc_free(store);
 }
 
-/* The joint's compact A(t) (eilc_ltv.Av: 3 numbers per sample) against the dense
- * eilc_joint_jac_state - kp B e2' at each state, bit for bit: states through the friction's
+/* The joint's compact A(t) (eilc_ltv.Av: 3 numbers per sample), formed by its own code
+ * (A_form) and by the loop over its terms, against the dense eilc_joint_jac_state - kp B e2'
+ * at each state, bit for bit: states through the friction's
  * steep region, velocities of +0 and -0, large deflections, and kp = 0 (where the (3,1) entry
  * is the linearisation's own). */
 static void test_closedloop_compact_bitwise(void **state)
@@ -571,17 +572,20 @@ static void test_closedloop_compact_bitwise(void **state)
                                 {0.3, 0.3, 0.0, -0.0}, {-0.2, 0.25, 1e-300, -1e-300}};
     memcpy(x, zeros, sizeof zeros);
     const double gains[2] = {5.0, 0.0};
-    for (int k = 0; k < 2; k++) {
+    for (int k = 0; k < 4; k++) {
         eilc_ltv sys;
-        eilc_closedloop4(&joint, gains[k], N, x, 0, store, &sys);
+        eilc_closedloop4(&joint, gains[k % 2], N, x, 0, store, &sys);
         assert_non_null(sys.Av);
+        assert_non_null(sys.A_form);
+        if (k >= 2) /* the loop over the terms, without the system's own code */
+            sys.A_form = NULL;
         assert_true(eilc_ltv_A_varies(&sys));
         eilc_ltv_buf buf;
         eilc_ltv_A_begin(&sys, &buf);
         for (long t = 0; t < N; t++) {
             double dense[16];
             eilc_joint_jac_state(&joint, x + 4 * t, dense);
-            EILC_AT(dense, 4, 3, 1) -= gains[k] * joint.G[3];
+            EILC_AT(dense, 4, 3, 1) -= gains[k % 2] * joint.G[3];
             assert_memory_equal(eilc_ltv_A(&sys, t, &buf), dense, sizeof dense);
         }
     }

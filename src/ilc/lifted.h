@@ -45,6 +45,10 @@ typedef struct {
     const double *Av;            ///< compact A(t): NULL, or nAv numbers per sample
     int nAv, nterms;             ///< numbers per sample, entries that vary
     const eilc_ltv_term *terms;  ///< the entries that vary (nterms)
+    /** Optional, with Av: writes A(t)'s entries that vary into a from A0 and v(t), each the
+     *  very number its term gives (A0[idx] + sign v[var]), in the system's own code instead of
+     *  the loop over terms (a reader forms A(t) once or twice a sample). NULL: the loop. */
+    void (*A_form)(const double *A0, const double *v, double *a);
     const double *B;
     size_t sB; ///< n x nu
     const double *C;
@@ -73,6 +77,10 @@ static inline const double *eilc_ltv_A(const eilc_ltv *sys, long t, eilc_ltv_buf
     if (!sys->Av)
         return sys->A + (size_t)t * sys->sA;
     const double *v = sys->Av + (size_t)t * (size_t)sys->nAv;
+    if (sys->A_form) {
+        sys->A_form(sys->A, v, buf->a);
+        return buf->a;
+    }
     for (int k = 0; k < sys->nterms; k++) {
         const eilc_ltv_term *e = &sys->terms[k];
         buf->a[e->idx] = sys->A[e->idx] + e->sign * v[e->var];

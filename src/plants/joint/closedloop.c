@@ -23,6 +23,16 @@ static const eilc_ltv_term joint_terms[] = {
     {.idx = 15, .var = 2, .sign = 1.0},  /* (3,3) */
 };
 
+/* joint_terms written out: x + (-y) is x - y, and 1 v is v, to the bit */
+static void joint_A_form(const double *A0, const double *v, double *a)
+{
+    a[2] = A0[2] - v[0];
+    a[6] = A0[6] + v[0];
+    a[3] = A0[3] + v[1];
+    a[7] = A0[7] - v[1];
+    a[15] = A0[15] + v[2];
+}
+
 void eilc_closedloop4_take(double *store, long t, const double *F)
 {
     /* the loop's A(t) differs from F in (3,1) alone, which is not among the numbers kept */
@@ -55,6 +65,7 @@ void eilc_closedloop4_finish(const eilc_joint *model, double kp, long N, const d
                       .nAv = 3,
                       .nterms = (int)(sizeof joint_terms / sizeof joint_terms[0]),
                       .terms = joint_terms,
+                      .A_form = joint_A_form,
                       .B = B,
                       .sB = 0,
                       .C = C,
