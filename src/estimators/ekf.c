@@ -5,6 +5,13 @@
 
 #include "math/linalg.h"
 
+/* The AVX2 kernels of the joint's pattern updates (below) are built where they can be. */
+#if defined(__x86_64__) && (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12))
+#define EKF_HAVE_AVX2 1
+#else
+#define EKF_HAVE_AVX2 0
+#endif
+
 enum { NPARTS = 16 };
 
 /* The doubles of each array, in the order of the struct:
@@ -42,6 +49,9 @@ eilc_status eilc_ekf_alloc(eilc_ekf *ekf, const eilc_model *model)
     ekf->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ekf->block)
         return EILC_ERR_NOMEM;
+#if EKF_HAVE_AVX2
+    ekf->avx2 = __builtin_cpu_supports("avx2");
+#endif
     return EILC_OK;
 }
 
@@ -204,6 +214,23 @@ EILC_SMALL_INLINE void symmetrize_cov(pair A[4][2], pair S[4][2])
     }
 }
 
+/* The 2 x 2 Cholesky factor (l00, l10, l11) of S = [s00 s01; s1(0) s1(1)] symmetrised, its
+ * off-diagonal (s1(0) + s01)/2, as eilc_small_symmetrize and eilc_small_chol compute them;
+ * false when a pivot is not positive or not finite. */
+EILC_SMALL_INLINE bool chol2(double s00, double s01, eilc_pair s1, double L[3])
+{
+    const double sym = 0.5 * (s1[0] + s01);
+    if (!(s00 > 0.0) || !isfinite(s00))
+        return false;
+    const double l00 = sqrt(s00), l10 = sym / l00, d = s1[1] - l10 * l10;
+    if (!(d > 0.0) || !isfinite(d))
+        return false;
+    L[0] = l00;
+    L[1] = l10;
+    L[2] = sqrt(d);
+    return true;
+}
+
 /* measure() for nx = 4, ny = 2 and h_pattern, written out in the operation order of
  * eilc_small_mul, _nt, _symmetrize, _chol and _chol_solve, two rows at a time. The products
  * left out are of P, P H' and K: exact only while those are finite. Each is, when the result is
@@ -235,15 +262,12 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
     for (int p = 0; p < 4; p++)
         s1 += splat(h1[p]) * (pair){pht0[p / 2][p % 2], pht1[p / 2][p % 2]};
     s1 += (pair){R[1], R[3]};
-    const double sym = 0.5 * (s1[0] + s01);
 
     /* S = L L' (the 2 x 2 Cholesky), then K' = L'^-1 L^-1 H P, two columns of K' at a time */
-    if (!(s00 > 0.0) || !isfinite(s00))
+    double L[3];
+    if (!chol2(s00, s01, s1, L))
         return false;
-    const double l00 = sqrt(s00), l10 = sym / l00, d = s1[1] - l10 * l10;
-    if (!(d > 0.0) || !isfinite(d))
-        return false;
-    const double l11 = sqrt(d);
+    const double l00 = L[0], l10 = L[1], l11 = L[2];
     pair k0[2], k1[2];
     for (int h = 0; h < 2; h++) {
         pair b0 = pht0[h] / splat(l00);
@@ -304,8 +328,8 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
         return false;
 
     /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
-    const double L[4] = {l00, l10, 0.0, l11};
-    memcpy(ekf->S, L, sizeof L);
+    const double Lf[4] = {l00, l10, 0.0, l11};
+    memcpy(ekf->S, Lf, sizeof Lf);
     memcpy(ekf->yhat, yhat, sizeof(double) * 2);
     for (int h = 0; h < 2; h++) {
         store2(ekf->K + 2 * h, k0[h]);
@@ -315,6 +339,157 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
     store_cov(Ps, ekf->P);
     return true;
 }
+
+/* The AVX2 kernels: measure_joint and predict_cov_joint with a column of a 4 x 4 matrix in one
+ * quad (4 doubles, lane i row i) instead of two pairs. Each lane's operations are the portable
+ * kernels': the same operands in the same order, each sum, product, quotient and square root
+ * rounded on its own (vector arithmetic rounds each lane as the scalar does; target "avx2"
+ * does not enable fused multiply-add, and C11 mode does not contract), so both give the same
+ * bits. eilc_ekf_alloc chooses them once (ekf->avx2) when the processor has AVX2. They need
+ * GCC 12 or Clang (__builtin_shufflevector); elsewhere the portable kernels alone are built. */
+#if EKF_HAVE_AVX2
+#define EKF_AVX2 static __attribute__((target("avx2"), noinline))
+#define EKF_AVX2_INLINE static inline __attribute__((target("avx2"), always_inline))
+#define SHUFFLE __builtin_shufflevector
+
+typedef double quad __attribute__((vector_size(32)));
+
+EKF_AVX2_INLINE quad load4(const double *p)
+{
+    quad v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+EKF_AVX2_INLINE void store4(double *p, quad v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+EKF_AVX2_INLINE quad splat4(double v)
+{
+    return (quad){v, v, v, v};
+}
+
+/* symmetrize_cov on columns: S = (A + A')/2 off the diagonal, A's diagonal kept. Entry (i, j)
+ * is 0.5 (A(i, j) + A(j, i)), entry (j, i) 0.5 (A(j, i) + A(i, j)), the same number (a sum's
+ * operands commute; a NaN's payload may not, which C does not fix in either kernel: the
+ * callers give NaN to no one). */
+EKF_AVX2_INLINE void symmetrize_quad(const quad A[4], quad S[4])
+{
+    const quad u0 = SHUFFLE(A[0], A[1], 0, 4, 2, 6), u1 = SHUFFLE(A[0], A[1], 1, 5, 3, 7);
+    const quad u2 = SHUFFLE(A[2], A[3], 0, 4, 2, 6), u3 = SHUFFLE(A[2], A[3], 1, 5, 3, 7);
+    const quad At[4] = {SHUFFLE(u0, u2, 0, 1, 4, 5), SHUFFLE(u1, u3, 0, 1, 4, 5),
+                        SHUFFLE(u0, u2, 2, 3, 6, 7), SHUFFLE(u1, u3, 2, 3, 6, 7)};
+    quad v[4];
+    for (int j = 0; j < 4; j++)
+        v[j] = splat4(0.5) * (A[j] + At[j]);
+    S[0] = SHUFFLE(v[0], A[0], 4, 1, 2, 3);
+    S[1] = SHUFFLE(v[1], A[1], 0, 5, 2, 3);
+    S[2] = SHUFFLE(v[2], A[2], 0, 1, 6, 3);
+    S[3] = SHUFFLE(v[3], A[3], 0, 1, 2, 7);
+}
+
+/* True when the sum of the n quads' lanes, times 0, is +-0: every lane is finite then (an Inf
+ * or NaN, or a sum that overflows, makes NaN; a false is safe: the callers then take a path
+ * that gives the same bits). */
+EKF_AVX2_INLINE bool sum_finite4(const quad *v, int n)
+{
+    quad acc = v[0];
+    for (int i = 1; i < n; i++)
+        acc += v[i];
+    const eilc_pair a = SHUFFLE(acc, acc, 0, 1) + SHUFFLE(acc, acc, 2, 3);
+    return (a[0] + a[1]) * 0.0 == 0.0;
+}
+
+/* measure_joint, a column a quad, with the same checks; the last (K and P(t|t) finite) as a
+ * sum of them all, which may give up where measure_joint does not (a sum overflows): the full
+ * update then gives the same answer. */
+EKF_AVX2 bool measure_joint_avx2(eilc_ekf *ekf, const double H[8], const double yhat[2],
+                                 const double *y)
+{
+    const double *R = ekf->R, *P = ekf->P;
+    const quad zero = splat4(0.0);
+    const eilc_pair zero2 = {0.0, 0.0};
+    quad Pc[4];
+    for (int j = 0; j < 4; j++)
+        Pc[j] = load4(P + 4 * j);
+    const quad Ha = load4(H), Hb = load4(H + 4);
+    const double h1[4] = {H[1], H[3], H[5], H[7]};
+    /* P H' */
+    const quad pht0 = zero + Pc[1];
+    quad pht1 = zero;
+    for (int p = 0; p < 4; p++)
+        pht1 += Pc[p] * splat4(h1[p]);
+    /* S = H P H' + R: (S(1, 0), S(1, 1)) = sum over p of H(1, p) (P H'(p, 0), P H'(p, 1)),
+     * p = 0, 2 in the low pair, p = 1, 3 in the high */
+    const double s00 = (0.0 + pht0[1]) + R[0], s01 = (0.0 + pht1[1]) + R[2];
+    const quad lo = SHUFFLE(Ha, Hb, 1, 1, 5, 5) * SHUFFLE(pht0, pht1, 0, 4, 2, 6);
+    const quad hi = SHUFFLE(Ha, Hb, 3, 3, 7, 7) * SHUFFLE(pht0, pht1, 1, 5, 3, 7);
+    eilc_pair s1 = zero2 + SHUFFLE(lo, lo, 0, 1);
+    s1 += SHUFFLE(hi, hi, 0, 1);
+    s1 += SHUFFLE(lo, lo, 2, 3);
+    s1 += SHUFFLE(hi, hi, 2, 3);
+    s1 += (eilc_pair){R[1], R[3]};
+
+    /* S = L L', K' = L'^-1 L^-1 H P */
+    double L[3];
+    if (!chol2(s00, s01, s1, L))
+        return false;
+    const double l00 = L[0], l10 = L[1], l11 = L[2];
+    const quad b0 = pht0 / splat4(l00);
+    quad b1 = (pht1 - splat4(l10) * b0) / splat4(l11);
+    b1 = b1 / splat4(l11);
+    double K[8];
+    const quad k0 = (b0 - splat4(l10) * b1) / splat4(l00), k1 = b1;
+    store4(K, k0);
+    store4(K + 4, k1);
+
+    /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))) */
+    const double innov0 = y[0] - yhat[0], innov1 = y[1] - yhat[1];
+    const quad x = (load4(ekf->x) + k0 * splat4(innov0)) + k1 * splat4(innov1);
+
+    /* Joseph form: M = I - K H, P = M P M' + K R K' */
+    double M[16];
+    for (int j = 0; j < 4; j++) {
+        const quad kh = (j == 1 ? zero + k0 : zero) + k1 * splat4(h1[j]);
+        quad one = splat4(-0.0);
+        one[j] = 1.0;
+        store4(M + 4 * j, -kh + one);
+    }
+    quad T1[4], Pn[4];
+    for (int j = 0; j < 4; j++) {
+        quad s = zero;
+        for (int p = 0; p < 4; p++)
+            s += load4(M + 4 * p) * splat4(P[4 * j + p]);
+        T1[j] = s;
+    }
+    const quad kr0 = zero + k0 * splat4(R[0]), kr1 = zero + k1 * splat4(R[3]);
+    for (int j = 0; j < 4; j++) {
+        quad s = zero;
+        for (int p = 0; p < 4; p++)
+            s += T1[p] * splat4(M[4 * p + j]);
+        const quad krk = (zero + kr0 * splat4(K[j])) + kr1 * splat4(K[4 + j]);
+        Pn[j] = s + krk;
+    }
+    quad Ps[6];
+    symmetrize_quad(Pn, Ps);
+    Ps[4] = k0;
+    Ps[5] = k1;
+    if (!sum_finite4(Ps, 6))
+        return false;
+
+    /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
+    const double Lf[4] = {l00, l10, 0.0, l11};
+    memcpy(ekf->S, Lf, sizeof Lf);
+    memcpy(ekf->yhat, yhat, sizeof(double) * 2);
+    memcpy(ekf->K, K, sizeof K);
+    store4(ekf->x, x);
+    for (int j = 0; j < 4; j++)
+        store4(ekf->P + 4 * j, Ps[j]);
+    return true;
+}
+#endif
 
 /* The full updates kept out of line, so that the one around measure_joint stays small (its
  * registers saved and its stack frame are paid on every call). */
@@ -353,13 +528,23 @@ EKF_OUT_OF_LINE eilc_status measure_general(eilc_ekf *ekf, const double *y, cons
     return measure(ekf, &a, y, ekf->nx, ekf->ny);
 }
 
+/* measure_joint in the kernel eilc_ekf_alloc chose */
+static bool joint_kernel(eilc_ekf *ekf, const double H[8], const double yhat[2], const double *y)
+{
+#if EKF_HAVE_AVX2
+    if (ekf->avx2)
+        return measure_joint_avx2(ekf, H, yhat, y);
+#endif
+    return measure_joint(ekf, H, yhat, y);
+}
+
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
 {
     const eilc_model *m = &ekf->model;
     if (ekf->nx == 4 && ekf->ny == 2) {
         double H[8], yhat[2];
         measure_model(m, ekf->x, in, yhat, H);
-        if (h_pattern(H, ekf->R) && measure_joint(ekf, H, yhat, y))
+        if (h_pattern(H, ekf->R) && joint_kernel(ekf, H, yhat, y))
             return EILC_OK;
         return measure_fixed(ekf, H, yhat, y);
     }
@@ -456,6 +641,47 @@ static void predict_cov_joint(eilc_ekf *ekf, const double F[16])
     store_cov(Ps, ekf->P);
 }
 
+#if EKF_HAVE_AVX2
+/* predict_cov_joint, a column a quad: F P as the full product (((0 + F(:, 0) P(0, j)) +
+ * F(:, 1) P(1, j)) + ...), which is predict_cov_joint's to the bit while P is finite: in rows
+ * 0-1 the products with F's zeros are +-0 and the ones' 1 v is v, as predict_cov argues; so a
+ * P that is not finite returns false, untouched, for predict_cov_joint. (F P) F' and G Q G' as
+ * there. */
+EKF_AVX2 bool predict_cov_joint_avx2(eilc_ekf *ekf, const double F[16])
+{
+    const double *P = ekf->P;
+    const quad zero = splat4(0.0);
+    quad Pc[4], Fc[4], T1[4], T2[4], Ps[4];
+    for (int j = 0; j < 4; j++) {
+        Pc[j] = load4(P + 4 * j);
+        Fc[j] = load4(F + 4 * j);
+    }
+    if (!sum_finite4(Pc, 4))
+        return false;
+    for (int j = 0; j < 4; j++) {
+        quad s = zero;
+        for (int p = 0; p < 4; p++)
+            s += Fc[p] * splat4(P[4 * j + p]);
+        T1[j] = s;
+    }
+    T2[0] = (zero + T1[0]) + T1[2] * splat4(EILC_AT(F, 4, 0, 2));
+    T2[1] = (zero + T1[1]) + T1[3] * splat4(EILC_AT(F, 4, 1, 3));
+    for (int j = 2; j < 4; j++) {
+        quad s = zero;
+        for (int p = 0; p < 4; p++)
+            s += T1[p] * splat4(EILC_AT(F, 4, j, p));
+        T2[j] = s;
+    }
+    const double q = ekf->Q[0], g = ekf->model.G[3];
+    if (q != 0.0)
+        T2[3] += (quad){-0.0, -0.0, -0.0, g * q * g};
+    symmetrize_quad(T2, Ps);
+    for (int j = 0; j < 4; j++)
+        store4(ekf->P + 4 * j, Ps[j]);
+    return true;
+}
+#endif
+
 /* F = df/dx at (x_hat(t|t), in), and x_hat(t+1|t) = f(x_hat(t|t), in) into xn */
 static void predict_model(const eilc_model *m, const double *x, const double *in, double *xn,
                           double *F)
@@ -495,9 +721,12 @@ void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
     if (ekf->nx == 4 && ekf->nw == 1) {
         double F[16], xn[4];
         predict_model(&ekf->model, ekf->x, in, xn, F);
-        if (f_pattern(F, ekf->model.G) && f_ones(F))
-            predict_cov_joint(ekf, F);
-        else
+        if (f_pattern(F, ekf->model.G) && f_ones(F)) {
+#if EKF_HAVE_AVX2
+            if (!ekf->avx2 || !predict_cov_joint_avx2(ekf, F))
+#endif
+                predict_cov_joint(ekf, F);
+        } else
             predict_fixed(ekf, F);
         memcpy(ekf->x, xn, sizeof xn);
         memcpy(ekf->F, F, sizeof F);

@@ -10,6 +10,8 @@
 #ifndef EILC_EKF_H
 #define EILC_EKF_H
 
+#include <stdbool.h>
+
 #include "eilc/error.h"
 #include "estimators/model.h"
 
@@ -24,6 +26,10 @@ typedef struct {
     /* scratch, carved from one block by eilc_ekf_alloc */
     double *block;
     double *H, *PHt, *S, *HP, *IKH, *T1, *T2, *KR, *yhat, *F, *xn;
+    /** The joint's pattern updates run as AVX2 kernels (4 doubles a column) rather than the
+     *  portable ones (2 doubles a step): set by eilc_ekf_alloc when the processor has AVX2;
+     *  both give the same bits, so a caller (a test) may clear it to run the portable ones. */
+    bool avx2;
 } eilc_ekf;
 
 /** Bytes eilc_ekf_alloc takes for the model (for the memory check). */
