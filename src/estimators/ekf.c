@@ -529,7 +529,8 @@ EKF_OUT_OF_LINE eilc_status measure_general(eilc_ekf *ekf, const double *y, cons
 }
 
 /* measure_joint in the kernel eilc_ekf_alloc chose */
-static bool joint_kernel(eilc_ekf *ekf, const double H[8], const double yhat[2], const double *y)
+EILC_SMALL_INLINE bool joint_kernel(eilc_ekf *ekf, const double H[8], const double yhat[2],
+                                    const double *y)
 {
 #if EKF_HAVE_AVX2
     if (ekf->avx2)
@@ -719,7 +720,8 @@ EKF_OUT_OF_LINE void predict_general(eilc_ekf *ekf, const double *in)
 void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
 {
     if (ekf->nx == 4 && ekf->nw == 1) {
-        double F[16], xn[4];
+        /* F straight into the filter's F (it shows it), x_hat(t+1|t) beside x_hat(t|t) */
+        double *F = ekf->F, xn[4];
         predict_model(&ekf->model, ekf->x, in, xn, F);
         if (f_pattern(F, ekf->model.G) && f_ones(F)) {
 #if EKF_HAVE_AVX2
@@ -729,7 +731,6 @@ void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
         } else
             predict_fixed(ekf, F);
         memcpy(ekf->x, xn, sizeof xn);
-        memcpy(ekf->F, F, sizeof F);
         return;
     }
     predict_general(ekf, in);
