@@ -344,8 +344,8 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
  * quad (4 doubles, lane i row i) instead of two pairs. Each lane's operations are the portable
  * kernels': the same operands in the same order, each sum, product, quotient and square root
  * rounded on its own (vector arithmetic rounds each lane as the scalar does; target "avx2"
- * does not enable fused multiply-add, and C11 mode does not contract), so both give the same
- * bits. eilc_ekf_alloc chooses them once (ekf->avx2) when the processor has AVX2. They need
+ * has no fused multiply-add, so no a b + c can be contracted to one: objdump shows no
+ * vfmadd), so both give the same bits. eilc_ekf_alloc chooses them once (ekf->avx2) when the processor has AVX2. They need
  * GCC 12 or Clang (__builtin_shufflevector); elsewhere the portable kernels alone are built. */
 #if EKF_HAVE_AVX2
 #define EKF_AVX2 static __attribute__((target("avx2"), noinline))
@@ -373,8 +373,8 @@ EKF_AVX2_INLINE quad splat4(double v)
 
 /* symmetrize_cov on columns: S = (A + A')/2 off the diagonal, A's diagonal kept. Entry (i, j)
  * is 0.5 (A(i, j) + A(j, i)), entry (j, i) 0.5 (A(j, i) + A(i, j)), the same number (a sum's
- * operands commute; a NaN's payload may not, which C does not fix in either kernel: the
- * callers give NaN to no one). */
+ * operands commute; a NaN's payload may not, which C fixes in neither kernel: the compiler
+ * may swap a sum's operands. A NaN in P is an error to every caller). */
 EKF_AVX2_INLINE void symmetrize_quad(const quad A[4], quad S[4])
 {
     const quad u0 = SHUFFLE(A[0], A[1], 0, 4, 2, 6), u1 = SHUFFLE(A[0], A[1], 1, 5, 3, 7);
