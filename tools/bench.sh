@@ -9,6 +9,8 @@
 #                             this build and with COMMIT's (built once in build-baseline/ from a
 #                             git worktree), in turn, three times each: wall and user seconds
 #                             (medians) and their ratio, measured side by side
+#   tools/bench.sh --baseline COMMIT --side-only
+#                             that comparison alone (~2 minutes)
 #
 # Prints and writes to results/bench/:
 #   components.csv   time per ILC iteration split into trial, linearisation, T, H, solve, the
@@ -24,14 +26,20 @@ cd "$(dirname "$0")/.."
 
 quick=0
 baseline=
+side_only=0
 while [ $# -gt 0 ]; do
   case $1 in
     --quick) quick=1 ;;
     --baseline) baseline=${2:?--baseline needs a commit}; shift ;;
-    *) echo "usage: tools/bench.sh [--quick] [--baseline COMMIT]" >&2; exit 2 ;;
+    --side-only) side_only=1 ;;
+    *) echo "usage: tools/bench.sh [--quick] [--baseline COMMIT [--side-only]]" >&2; exit 2 ;;
   esac
   shift
 done
+if [ $side_only = 1 ] && [ -z "$baseline" ]; then
+  echo "tools/bench.sh: --side-only needs --baseline COMMIT" >&2
+  exit 2
+fi
 runs=100
 [ $quick = 1 ] && runs=10
 
@@ -70,7 +78,11 @@ if [ -n "$baseline" ]; then
     /usr/bin/time -a -f "%e %U" -o "$out/side_b.txt" "$bdir/eilc" run configs/paper.yaml --runs "$runs" \
       -q -o "$out/side_b.csv"
   done
-  if cmp -s "$out/side_a.csv" "$out/side_b.csv"; then same="identical files"; else same="the files differ"; fi
+  # the rows compared without comment lines (older builds ended the file with a # config-hash line)
+  if cmp -s "$out/side_a.csv" "$out/side_b.csv"; then same="identical files"
+  elif cmp -s <(grep -v '^#' "$out/side_a.csv") <(grep -v '^#' "$out/side_b.csv"); then
+    same="identical rows (the files differ in comment lines only)"
+  else same="the rows differ"; fi
   "$py" - "$out" "$same" <<'PY' | tee -a "$summary"
 import statistics, sys
 out, same = sys.argv[1], sys.argv[2]
@@ -83,6 +95,7 @@ print("A (this build): wall %.1f s, user %.1f s; B: wall %.1f s, user %.1f s (me
 print("B/A: wall %.2fx, user %.2fx; %s" % (bw / aw, bu / au, same))
 PY
   say ""
+  [ $side_only = 1 ] && exit 0
 fi
 
 # 1. Components per N, single-threaded BLAS and all threads.
