@@ -350,10 +350,11 @@ static long lifted_nonfinite(const eilc_ltv *s)
     eilc_ltv_A_begin(s, &Ab);
     for (long t = 0; t < (constant ? 1 : s->N); t++) {
         const size_t tt = (size_t)t;
+        /* a matrix of stride 0 is the same at every t: read at t = 0 only */
         if (!A_finite(s, t, eilc_ltv_A(s, t, &Ab)) ||
-            !eilc_all_finite(s->B + tt * s->sB, n * nu) ||
-            !eilc_all_finite(s->C + tt * s->sC, nz * n) ||
-            (s->D && !eilc_all_finite(s->D + tt * s->sD, nz * nu)))
+            ((t == 0 || s->sB) && !eilc_all_finite(s->B + tt * s->sB, n * nu)) ||
+            ((t == 0 || s->sC) && !eilc_all_finite(s->C + tt * s->sC, nz * n)) ||
+            (s->D && (t == 0 || s->sD) && !eilc_all_finite(s->D + tt * s->sD, nz * nu)))
             return t;
     }
     return -1;
