@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "ilc/ilc.h"
+#include "math/avx2.h"
 #include "math/linalg.h"
 #include "math/normest.h"
 
@@ -175,6 +176,9 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         return EILC_ERR_NOMEM;
     }
     ws->pairs = (void *)pairs;
+#if EILC_HAVE_AVX2
+    ws->avx2 = __builtin_cpu_supports("avx2");
+#endif
     /* the perturbations' factors 1 + eps xi, xi = (r >> 11) 2^-52 - 1 from xorshift64 with a
      * fixed seed: the verdict is reproducible and the same for every worker */
     uint64_t s = 0x9E3779B97F4A7C15u;
@@ -239,22 +243,38 @@ static eilc_status not_pd_error(eilc_riccati_ws *ws, long t, const double *Wu, d
                           t, max_abs0(Pn, n * n));
 }
 
-/* The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
+/* lane 0's g (the update's) not finite at t */
+static eilc_status g_nonfinite_error(long t, eilc_error *err)
+{
+    return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                          "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
+                          "overflowed: an unstable model over a long trial?)",
+                          t);
+}
+
+/* lane 0's P_t, p_t, L_t or l_t (the update's) not finite at t */
+static eilc_status p_nonfinite_error(long t, eilc_error *err)
+{
+    return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                          "Riccati recursion: P_t is not finite at t = %ld (it grows with "
+                          "the lifted system over the trial: an unstable model over a "
+                          "long trial?)",
+                          t);
+}
+
+/* The backward pass of the update. The body takes the dimensions as arguments and is inlined into the dispatcher below, so that
  * the common sizes (the joint's 4- and 8-state loops, scalar input and output) are unrolled.
  * Lane 0 is the update; in lane 1 every quantity the recursion carries from one sample to the
  * next (P_t, p_t, L_t, l_t, and xi(t+1), du(t) forward) is perturbed by one rounding error's
  * size (draws: the table's factors in turn, *pert counting them). Lane 0's gains go to ws->L,
  * ws->l; lane 1's as their differences from lane 0's in single precision to ws->dL (L's, then
  * l's): rounding a difference of the size of eps |L| to 24 bits changes lane 1's gains by
- * 2^-24 of their perturbation, nothing the estimate can see. Lane 1 failing (not finite, g not
- * positive) sets *broke; lane 0 failing is the update's fault. *dmax, *umax: max|u_pert -
- * u_next|, max|u_next|. */
-EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
-                                     const double *e, const double *u, const double *Wu,
-                                     double lambda, double *u_next, eilc_error *err,
-                                     uint32_t *pert, const pair_scratch *sc, bool *broke,
-                                     double *dmax, double *umax, const int n, const int nu,
-                                     const int nz, const bool jp)
+ * 2^-24 of their perturbation, nothing the estimate can see. *broke: lane 1 broke down. */
+EILC_SMALL_INLINE eilc_status backward(eilc_riccati_ws *ws, const eilc_ltv *sys,
+                                       const double *U, const double *e, const double *u,
+                                       const double *Wu, double lambda, eilc_error *err,
+                                       uint32_t *pert, const pair_scratch *sc, bool *broke,
+                                       const int n, const int nu, const int nz, const bool jp)
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz * (size_t)nz;
@@ -362,10 +382,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         /* L = g^-1 Lnum, l = g^-1 rhs */
         const pair gfin = finite_acc(pair_of(0.0), g, nu * nu);
         if (!lane_finite(gfin, 0))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "Riccati recursion: g = R + B'PB is not finite at t = %ld (P "
-                                  "overflowed: an unstable model over a long trial?)",
-                                  t);
+            return g_nonfinite_error(t, err);
         bad = bad || !lane_finite(gfin, 1);
         double *Gt = ws->G + (size_t)t * (size_t)nu * (size_t)nu;
         if (nu == 1) {
@@ -465,11 +482,7 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
                                                Lt, nu * n),
                                     rhs, nu);
         if (!lane_finite(fin, 0))
-            return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                                  "Riccati recursion: P_t is not finite at t = %ld (it grows with "
-                                  "the lifted system over the trial: an unstable model over a "
-                                  "long trial?)",
-                                  t);
+            return p_nonfinite_error(t, err);
         bad = bad || !lane_finite(fin, 1);
 
         /* swap P_{t+1} <- P_t */
@@ -480,8 +493,22 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
         pn = p;
         p = sw;
     }
+    *broke = bad;
+    return EILC_OK;
+}
 
-    /* forward pass: du(t) = -L_t xi(t) - l_t, xi(t+1) = A xi + B du */
+/* The forward pass of the update, after backward (both lanes: lane 1's gains from ws->dL):
+ * du(t) = -L_t xi(t) - l_t, xi(t+1) = A xi + B du into u_next (lane 0); *broke: lane 1 broke
+ * down, in the backward pass (as it comes) or here. */
+EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *u,
+                                      double *u_next, eilc_error *err, uint32_t *pert,
+                                      const pair_scratch *sc, bool *broke, double *dmax,
+                                      double *umax, const int n, const int nu, const bool jp)
+{
+    const long N = sys->N;
+    const pair *ptab = (const pair *)(const void *)ws->ptab;
+    bool bad = *broke;
+    eilc_ltv_buf Ab;
     pair *xi = sc->xi, *xn = sc->xn, *du = sc->du;
     for (int i = 0; i < n; i++)
         xi[i] = pair_of(0.0);
@@ -538,6 +565,23 @@ EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, c
     *dmax = dm;
     *umax = um;
     return EILC_OK;
+}
+
+/* The update: backward, then forward. Lane 1 failing (not finite, g not positive) sets
+ * *broke; lane 0 failing is the update's fault. *dmax, *umax: max|u_pert - u_next|,
+ * max|u_next|. */
+EILC_SMALL_INLINE eilc_status update(eilc_riccati_ws *ws, const eilc_ltv *sys, const double *U,
+                                     const double *e, const double *u, const double *Wu,
+                                     double lambda, double *u_next, eilc_error *err,
+                                     uint32_t *pert, const pair_scratch *sc, bool *broke,
+                                     double *dmax, double *umax, const int n, const int nu,
+                                     const int nz, const bool jp)
+{
+    const eilc_status st = backward(ws, sys, U, e, u, Wu, lambda, err, pert, sc, broke, n, nu,
+                                    nz, jp);
+    if (st != EILC_OK)
+        return st;
+    return forward(ws, sys, u, u_next, err, pert, sc, broke, dmax, umax, n, nu, jp);
 }
 
 /* ------------------------------------------------------------------------------------------ */
@@ -809,6 +853,206 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
     return st;
 }
 
+/* ------------------------------------------------------------------------------------------ */
+/* The AVX2 kernel of the joint's backward pass (ws->avx2)                                    */
+
+/* The backward pass of the joint's loop (jp) with two of its pairs in one quad (4 doubles): the
+ * rows 2h and 2h + 1 of a column of P, P A, or of p, each with its two lanes, so that each quad
+ * operation is two of the portable pass's pair operations. Each entry gets the portable pass's
+ * operations, on the same operands in the same order: the sums start at +0 and add the
+ * products the pattern keeps (A(k, i) != 0: the rows of a quad keep k = 0, 2, 3 and 1, 2, 3,
+ * so they take their products in the same steps), a term one row of a quad has and the other
+ * not (the output's C(0) in row 0) is added to the other as -0 (x + -0 is x for every x,
+ * -0 and NaN included) or subtracted as +0, and each sum, product, quotient and square root is
+ * rounded on its own (vector arithmetic rounds each lane as the scalar does; target "avx2" has
+ * no fused multiply-add, so no a b + c can be contracted to one: objdump shows no vfmadd). The
+ * perturbations are the same table factors on the same entries; the finiteness checks give the
+ * same verdicts (a sum of x 0 is +-0 or NaN in any order). So the bits are the portable
+ * pass's (tests/test_riccati_avx2.c). Built where __builtin_shufflevector is (GCC 12, Clang). */
+#if EILC_HAVE_AVX2
+#define SHUFFLE __builtin_shufflevector
+
+typedef eilc_quad quad;
+
+/* two pairs at p */
+EILC_AVX2_INLINE quad load_pairs(const pair *p)
+{
+    return eilc_quad_load((const double *)(const void *)p);
+}
+
+/* (a, a, b, b): the coefficients of two rows, each in both lanes */
+EILC_AVX2_INLINE quad dup2(double a, double b)
+{
+    return (quad){a, a, b, b};
+}
+
+EILC_AVX2_INLINE pair lo(quad v)
+{
+    return SHUFFLE(v, v, 0, 1);
+}
+
+EILC_AVX2_INLINE pair hi(quad v)
+{
+    return SHUFFLE(v, v, 2, 3);
+}
+
+EILC_AVX2_INLINE quad join(pair a, pair b)
+{
+    return SHUFFLE(a, b, 0, 1, 2, 3);
+}
+
+/* (x, x), x the first or the second pair of v */
+EILC_AVX2_INLINE quad lo_twice(quad v)
+{
+    return SHUFFLE(v, v, 0, 1, 0, 1);
+}
+
+EILC_AVX2_INLINE quad hi_twice(quad v)
+{
+    return SHUFFLE(v, v, 2, 3, 2, 3);
+}
+
+/* backward for jp (n = 4, nu = 1, nz = 1, D = 0): P_{t+1} as Pq[2 j + h] (column j, rows 2h,
+ * 2h + 1), p_{t+1} as pq[h]; the same outputs (ws->L, l, G, dL, dE, UC, Ue) and statuses */
+EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
+                                                    const double *U, const double *e,
+                                                    const double *u, const double *Wu,
+                                                    double lambda, eilc_error *err,
+                                                    uint32_t *pert, bool *broke)
+{
+    const pair *ptab = (const pair *)(const void *)ws->ptab;
+    const int nd = (int)draws_per_sample(4, 1);
+    const quad zero = eilc_quad_splat(0.0);
+    const pair zero2 = pair_of(0.0);
+    double *UC = ws->UC, *Ue = ws->Ue;
+    bool bad = false; /* lane 1 broke down */
+    /* P_N = 0, p_N = 0 */
+    quad Pq[8], pq[2] = {zero, zero};
+    for (int i = 0; i < 8; i++)
+        Pq[i] = zero;
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
+    for (long t = sys->N - 1; t >= 0; t--) {
+        const double *A = eilc_ltv_A(sys, t, &Ab);
+        const double b = sys->B[(size_t)t * sys->sB + 3];
+        const double *C = sys->C + (size_t)t * sys->sC;
+        const double *Ut = U ? U + t : NULL;
+        const pair *fL = draws(ptab, pert, nd), *fl = fL + 4, *fP = fl + 1, *fp = fP + 16;
+        eilc_small_upper_mul(1, 4, Ut, C, UC);
+        eilc_small_upper_mul(1, 1, Ut, e + t, Ue);
+
+        /* g = R + B'P B = b (P(3, 3) b) + Wu + lambda (B's zeros left out) */
+        const pair PB3 = zero2 + hi(Pq[7]) * b;
+        pair g = zero2 + b * PB3;
+        g += Wu[0] + lambda;
+        /* P A, column j from the columns k of P with A(k, j) != 0: k = 0 or 1, then 2, 3 */
+        quad PA[8];
+        for (int j = 0; j < 4; j++) {
+            const int k = j & 1;
+            for (int h = 0; h < 2; h++)
+                PA[2 * j + h] = ((zero + Pq[2 * k + h] * eilc_quad_splat(A[4 * j + k])) +
+                                 Pq[4 + h] * eilc_quad_splat(A[4 * j + 2])) +
+                                Pq[6 + h] * eilc_quad_splat(A[4 * j + 3]);
+        }
+        /* Lnum = B'P A = b (P A)(3, :); rhs = B'p + Wu u */
+        const quad Ln[2] = {zero + b * join(hi(PA[1]), hi(PA[3])),
+                            zero + b * join(hi(PA[5]), hi(PA[7]))};
+        pair r = (zero2 + b * hi(pq[1])) + Wu[0] * u[t];
+
+        /* L = Lnum / c / c, l = rhs / c / c, c = sqrt(g); perturbed in lane 1 */
+        if (!lane_finite(zero2 + g * 0.0, 0))
+            return g_nonfinite_error(t, err);
+        bad = bad || !lane_finite(zero2 + g * 0.0, 1);
+        if (!(g[0] > 0.0)) {
+            pair Pn[16];
+            memcpy(Pn, Pq, sizeof Pn);
+            return not_pd_error(ws, t, Wu, lambda, Pn, 4, 1, err);
+        }
+        bad = bad || !(g[1] > 0.0);
+        const pair c = {sqrt(g[0]), sqrt(g[1])};
+        ws->G[t] = c[0];
+        const quad cc = join(c, c);
+        const quad Lq[2] = {Ln[0] / cc / cc * load_pairs(fL), Ln[1] / cc / cc * load_pairs(fL + 2)};
+        r = r / c / c * fl[0];
+        pair Lt[4];
+        memcpy(Lt, Lq, sizeof Lt);
+        for (int i = 0; i < 4; i++)
+            ws->L[4 * (size_t)t + (size_t)i] = Lt[i][0];
+        ws->l[t] = r[0];
+        float *dL = ws->dL + 5 * (size_t)t;
+        store_differences(4, Lt, dL, &ws->dE[2 * t]);
+        store_differences(1, &r, dL + 4, &ws->dE[2 * t + 1]);
+
+        /* P_t = (UC)'(UC) + A'P A - Lnum' L, perturbed in lane 1: A'(P A) in the rows of a
+         * quad (0, 1 or 2, 3) from the rows k of P A with A(k, i) != 0 */
+        const quad c1[2] = {dup2(A[0], A[5]), dup2(A[8], A[13])};
+        const quad c2[2] = {dup2(A[2], A[6]), dup2(A[10], A[14])};
+        const quad c3[2] = {dup2(A[3], A[7]), dup2(A[11], A[15])};
+        const double q = 0.0 + UC[0] * UC[0];
+        quad P[8];
+        for (int j = 0; j < 4; j++) {
+            const quad x2 = lo_twice(PA[2 * j + 1]), x3 = hi_twice(PA[2 * j + 1]);
+            const quad lj = j & 1 ? hi_twice(Lq[j >> 1]) : lo_twice(Lq[j >> 1]);
+            for (int h = 0; h < 2; h++) {
+                quad s = ((zero + c1[h] * PA[2 * j]) + c2[h] * x2) + c3[h] * x3;
+                if (j == 0 && h == 0)
+                    s += (quad){q, q, -0.0, -0.0}; /* C's only entry: P(0, 0) */
+                const quad m = zero + Ln[h] * lj;
+                P[2 * j + h] = (s - m) * load_pairs(fP + 4 * j + 2 * h);
+            }
+        }
+        /* symmetrised: (P(i, j) + P(j, i)) / 2 from the entry below the diagonal, i > j */
+        const pair s10 = 0.5 * (hi(P[0]) + lo(P[2])), s32 = 0.5 * (hi(P[5]) + lo(P[7]));
+        const quad v1 = 0.5 * (P[1] + join(lo(P[4]), lo(P[6])));
+        const quad v3 = 0.5 * (P[3] + join(hi(P[4]), hi(P[6])));
+        Pq[0] = join(lo(P[0]), s10);
+        Pq[1] = v1;
+        Pq[2] = join(s10, hi(P[2]));
+        Pq[3] = v3;
+        Pq[4] = SHUFFLE(v1, v3, 0, 1, 4, 5);
+        Pq[5] = join(lo(P[5]), s32);
+        Pq[6] = SHUFFLE(v1, v3, 2, 3, 6, 7);
+        Pq[7] = join(s32, hi(P[7]));
+        /* p_t = -(UC)'(Ue) + A'p - Lnum' l, perturbed in lane 1 */
+        const double cu = UC[0] * Ue[0];
+        const quad rr = join(r, r), x01 = pq[0], x2 = lo_twice(pq[1]), x3 = hi_twice(pq[1]);
+        for (int h = 0; h < 2; h++) {
+            quad s = ((zero + c1[h] * x01) + c2[h] * x2) + c3[h] * x3;
+            if (h == 0)
+                s -= (quad){cu, cu, 0.0, 0.0}; /* C's only entry: p(0) */
+            pq[h] = (s - Ln[h] * rr) * load_pairs(fp + 2 * h);
+        }
+        /* the recursion must stay finite */
+        quad acc = zero;
+        for (int i = 0; i < 8; i++)
+            acc += Pq[i] * 0.0;
+        acc = acc + pq[0] * 0.0 + pq[1] * 0.0 + Lq[0] * 0.0 + Lq[1] * 0.0;
+        const pair fin = lo(acc) + hi(acc) + r * 0.0;
+        if (!lane_finite(fin, 0))
+            return p_nonfinite_error(t, err);
+        bad = bad || !lane_finite(fin, 1);
+    }
+    *broke = bad;
+    return EILC_OK;
+}
+
+/* the update for jp with the AVX2 backward pass (the forward pass is the portable one) */
+EILC_AVX2 eilc_status solve_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
+                                          const double *U, const double *e, const double *u,
+                                          const double *Wu, double lambda, double *u_next,
+                                          eilc_error *err, uint32_t *pert, bool *broke,
+                                          double *dmax, double *umax)
+{
+    pair b[4 * 4 * 4 + 4 * 4 + 4 + 1 + 2 * 4 + 2];
+    pair_scratch sc;
+    pair_scratch_carve(b, 4, 1, &sc);
+    const eilc_status st = backward_joint_avx2(ws, sys, U, e, u, Wu, lambda, err, pert, broke);
+    if (st != EILC_OK)
+        return st;
+    return forward(ws, sys, u, u_next, err, pert, &sc, broke, dmax, umax, 4, 1, true);
+}
+#endif
+
 /* The recursion and its perturbed twin on the dimensions of sys: the fixed sizes with their
  * scratch on the stack, the others in the workspace's. */
 #define RICCATI_FIXED(N_, NU_, NZ_, JP_)                                                            \
@@ -825,8 +1069,14 @@ static eilc_status solve(eilc_riccati_ws *ws, const eilc_ltv *sys, const double 
                          double *u_next, eilc_error *err, uint32_t *pert, bool *broke,
                          double *dmax, double *umax)
 {
-    if (eilc_ltv_joint_pattern(sys))
+    if (eilc_ltv_joint_pattern(sys)) {
+#if EILC_HAVE_AVX2
+        if (ws->avx2)
+            return solve_joint_avx2(ws, sys, U, e, u, Wu, lambda, u_next, err, pert, broke, dmax,
+                                    umax);
+#endif
         RICCATI_FIXED(4, 1, 1, true);
+    }
     if (sys->nu == 1 && sys->nz == 1 && sys->n == 4)
         RICCATI_FIXED(4, 1, 1, false);
     if (sys->nu == 1 && sys->nz == 1 && sys->n == 8)

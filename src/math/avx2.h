@@ -1,0 +1,45 @@
+/**
+ * @file avx2.h
+ * @brief What the AVX2 kernels share: kernels beside portable ones that give the same bits,
+ *        chosen at run time (__builtin_cpu_supports("avx2"), once, when their owner is made).
+ *
+ * A kernel is built with target "avx2" alone, never "fma": AVX2 has no fused multiply-add, so
+ * no a b + c can be contracted to one (objdump shows no vfmadd), and vector arithmetic rounds
+ * each lane as the scalar does. They need GCC 12 or Clang (__builtin_shufflevector); elsewhere
+ * EILC_HAVE_AVX2 is 0 and only the portable kernels are built.
+ */
+#ifndef EILC_AVX2_H
+#define EILC_AVX2_H
+
+#include <string.h>
+
+#if defined(__x86_64__) && (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12))
+#define EILC_HAVE_AVX2 1
+#else
+#define EILC_HAVE_AVX2 0
+#endif
+
+#if EILC_HAVE_AVX2
+/** A kernel (called from portable code) and a piece inlined into kernels. */
+#define EILC_AVX2 static __attribute__((target("avx2"), noinline))
+#define EILC_AVX2_INLINE static inline __attribute__((target("avx2"), always_inline))
+
+/** Four doubles in one register. */
+typedef double eilc_quad __attribute__((vector_size(32)));
+
+/** The four doubles at p (any alignment). */
+EILC_AVX2_INLINE eilc_quad eilc_quad_load(const double *p)
+{
+    eilc_quad v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+/** (v, v, v, v) */
+EILC_AVX2_INLINE eilc_quad eilc_quad_splat(double v)
+{
+    return (eilc_quad){v, v, v, v};
+}
+#endif
+
+#endif
