@@ -4,7 +4,7 @@
  * Two workspaces, one with each kernel, run eilc_riccati_update on the same random systems of
  * the joint's pattern (eilc_ltv_joint_pattern: A(t) with its four zeros, B = (0, 0, 0, b),
  * C = (c, 0, 0, 0)), with entries of every size (+-0, 1e-300, 1e150 and more) and some not
- * finite; the status, the message, u_next, the gains L, l, the Cholesky factors G, the guard's
+ * finite, weighted or not; the status, the message, u_next, the gains L, l, the Cholesky factors G, the guard's
  * estimate and the perturbed gains' differences dL, dE must be the same double for double: the
  * same bits, or both NaN (C fixes no NaN's payload). No tolerance: a lane whose operations came
  * in another order, a contraction to a fused multiply-add or a product added that the pattern
@@ -130,6 +130,7 @@ static void clear_outputs(eilc_riccati_ws *ws)
 static eilc_status update_both(two_ws *w, const eilc_ltv *sys, const joint_case *jc, double Wu,
                                double lambda, long c)
 {
+    const double *U = c % 5 == 0 ? NULL : jc->U; /* now and then no weights (U = I) */
     const long N = sys->N;
     double ua[NMAX], ub[NMAX];
     memset(ua, 0, sizeof ua);
@@ -137,9 +138,9 @@ static eilc_status update_both(two_ws *w, const eilc_ltv *sys, const joint_case 
     clear_outputs(&w->a);
     clear_outputs(&w->b);
     eilc_error ea = EILC_ERROR_INIT, eb = EILC_ERROR_INIT;
-    const eilc_status sa = eilc_riccati_update(&w->a, sys, jc->U, jc->e, jc->u, &Wu, lambda, ua,
+    const eilc_status sa = eilc_riccati_update(&w->a, sys, U, jc->e, jc->u, &Wu, lambda, ua,
                                                &ea);
-    const eilc_status sb = eilc_riccati_update(&w->b, sys, jc->U, jc->e, jc->u, &Wu, lambda, ub,
+    const eilc_status sb = eilc_riccati_update(&w->b, sys, U, jc->e, jc->u, &Wu, lambda, ub,
                                                &eb);
     if (sa != sb)
         fail_msg("case %ld: status AVX2 %d, portable %d", c, (int)sa, (int)sb);
