@@ -489,6 +489,132 @@ EKF_AVX2 bool measure_joint_avx2(eilc_ekf *ekf, const double H[8], const double 
         store4(ekf->P + 4 * j, Ps[j]);
     return true;
 }
+
+/* measure_joint_avx2 for two filters, expression for expression the same for each: every step
+ * is taken for filter 0 and then for filter 1, so that while one waits on its chain (the
+ * square roots and divisions of S's factor and of K, then M, (I - KH)P and the new P) the
+ * processor works on the other's. ok[f]: measure_joint_avx2's answer for filter f (false:
+ * filter f untouched). */
+EKF_AVX2 void measure_joint2_avx2(eilc_ekf *const ekf[2], const double H[2][8],
+                                  const double yhat[2][2], const double *const y[2], bool ok[2])
+{
+    const quad zero = splat4(0.0);
+    const eilc_pair zero2 = {0.0, 0.0};
+    quad pht0[2], pht1[2];
+    double s00[2], s01[2], h1[2][4];
+    eilc_pair s1[2];
+    /* P H' and S = H P H' + R */
+    for (int f = 0; f < 2; f++) {
+        const double *R = ekf[f]->R, *P = ekf[f]->P, *Hf = H[f];
+        quad Pc[4];
+        for (int j = 0; j < 4; j++)
+            Pc[j] = load4(P + 4 * j);
+        const quad Ha = load4(Hf), Hb = load4(Hf + 4);
+        for (int p = 0; p < 4; p++)
+            h1[f][p] = Hf[2 * p + 1];
+        pht0[f] = zero + Pc[1];
+        quad a = zero;
+        for (int p = 0; p < 4; p++)
+            a += Pc[p] * splat4(h1[f][p]);
+        pht1[f] = a;
+        s00[f] = (0.0 + pht0[f][1]) + R[0];
+        s01[f] = (0.0 + pht1[f][1]) + R[2];
+        const quad lo = SHUFFLE(Ha, Hb, 1, 1, 5, 5) * SHUFFLE(pht0[f], pht1[f], 0, 4, 2, 6);
+        const quad hi = SHUFFLE(Ha, Hb, 3, 3, 7, 7) * SHUFFLE(pht0[f], pht1[f], 1, 5, 3, 7);
+        eilc_pair sp = zero2 + SHUFFLE(lo, lo, 0, 1);
+        sp += SHUFFLE(hi, hi, 0, 1);
+        sp += SHUFFLE(lo, lo, 2, 3);
+        sp += SHUFFLE(hi, hi, 2, 3);
+        sp += (eilc_pair){R[1], R[3]};
+        s1[f] = sp;
+    }
+    /* S = L L' (chol2, step by step for both) */
+    double l00[2], l10[2], l11[2], d[2];
+    for (int f = 0; f < 2; f++)
+        ok[f] = s00[f] > 0.0 && isfinite(s00[f]);
+    for (int f = 0; f < 2; f++)
+        if (ok[f])
+            l00[f] = sqrt(s00[f]);
+    for (int f = 0; f < 2; f++)
+        if (ok[f]) {
+            l10[f] = (0.5 * (s1[f][0] + s01[f])) / l00[f];
+            d[f] = s1[f][1] - l10[f] * l10[f];
+            ok[f] = d[f] > 0.0 && isfinite(d[f]);
+        }
+    for (int f = 0; f < 2; f++)
+        if (ok[f])
+            l11[f] = sqrt(d[f]);
+    /* K' = L'^-1 L^-1 H P */
+    quad k0[2], k1[2];
+    double K[2][8];
+    for (int f = 0; f < 2; f++)
+        if (ok[f]) {
+            const quad b0 = pht0[f] / splat4(l00[f]);
+            quad b1 = (pht1[f] - splat4(l10[f]) * b0) / splat4(l11[f]);
+            b1 = b1 / splat4(l11[f]);
+            k0[f] = (b0 - splat4(l10[f]) * b1) / splat4(l00[f]);
+            k1[f] = b1;
+            store4(K[f], k0[f]);
+            store4(K[f] + 4, k1[f]);
+        }
+    /* x_hat(t|t) = x_hat(t|t-1) + K (y - h(x_hat(t|t-1))); M = I - K H */
+    quad x[2];
+    double M[2][16];
+    for (int f = 0; f < 2; f++)
+        if (ok[f]) {
+            const double innov0 = y[f][0] - yhat[f][0], innov1 = y[f][1] - yhat[f][1];
+            x[f] = (load4(ekf[f]->x) + k0[f] * splat4(innov0)) + k1[f] * splat4(innov1);
+            for (int j = 0; j < 4; j++) {
+                const quad kh = (j == 1 ? zero + k0[f] : zero) + k1[f] * splat4(h1[f][j]);
+                quad one = splat4(-0.0);
+                one[j] = 1.0;
+                store4(M[f] + 4 * j, -kh + one);
+            }
+        }
+    /* Joseph form: P = M P M' + K R K' */
+    quad T1[2][4], Pn[2][4];
+    for (int f = 0; f < 2; f++)
+        if (ok[f]) {
+            const double *P = ekf[f]->P;
+            for (int j = 0; j < 4; j++) {
+                quad a = zero;
+                for (int p = 0; p < 4; p++)
+                    a += load4(M[f] + 4 * p) * splat4(P[4 * j + p]);
+                T1[f][j] = a;
+            }
+        }
+    for (int f = 0; f < 2; f++)
+        if (ok[f]) {
+            const double *R = ekf[f]->R;
+            const quad kr0 = zero + k0[f] * splat4(R[0]), kr1 = zero + k1[f] * splat4(R[3]);
+            for (int j = 0; j < 4; j++) {
+                quad a = zero;
+                for (int p = 0; p < 4; p++)
+                    a += T1[f][p] * splat4(M[f][4 * p + j]);
+                const quad krk = (zero + kr0 * splat4(K[f][j])) + kr1 * splat4(K[f][4 + j]);
+                Pn[f][j] = a + krk;
+            }
+        }
+    for (int f = 0; f < 2; f++) {
+        if (!ok[f])
+            continue;
+        quad Ps[6];
+        symmetrize_quad(Pn[f], Ps);
+        Ps[4] = k0[f];
+        Ps[5] = k1[f];
+        if (!(ok[f] = sum_finite4(Ps, 6)))
+            continue;
+        /* what the filter shows: S (its factor), yhat, K, x_hat(t|t), P(t|t) */
+        eilc_ekf *e = ekf[f];
+        const double Lf[4] = {l00[f], l10[f], 0.0, l11[f]};
+        memcpy(e->S, Lf, sizeof Lf);
+        memcpy(e->yhat, yhat[f], sizeof(double) * 2);
+        memcpy(e->K, K[f], sizeof K[f]);
+        store4(e->x, x[f]);
+        for (int j = 0; j < 4; j++)
+            store4(e->P + 4 * j, Ps[j]);
+    }
+}
 #endif
 
 /* The full updates kept out of line, so that the one around measure_joint stays small (its
@@ -550,6 +676,33 @@ eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in)
         return measure_fixed(ekf, H, yhat, y);
     }
     return measure_general(ekf, y, in);
+}
+
+void eilc_ekf_measure_pair(eilc_ekf *const ekf[2], const double *const y[2],
+                           const double *const in[2], eilc_status status[2])
+{
+#if EKF_HAVE_AVX2
+    if (ekf[0]->avx2 && ekf[1]->avx2 && ekf[0]->nx == 4 && ekf[0]->ny == 2 && ekf[1]->nx == 4 &&
+        ekf[1]->ny == 2) {
+        double H[2][8], yhat[2][2];
+        bool pattern[2], ok[2] = {false, false};
+        for (int f = 0; f < 2; f++) {
+            measure_model(&ekf[f]->model, ekf[f]->x, in[f], yhat[f], H[f]);
+            pattern[f] = h_pattern(H[f], ekf[f]->R);
+        }
+        if (pattern[0] && pattern[1])
+            measure_joint2_avx2(ekf, (const double(*)[8])H, (const double(*)[2])yhat, y, ok);
+        else /* eilc_ekf_measure's kernel for the one with the pattern */
+            for (int f = 0; f < 2; f++)
+                ok[f] = pattern[f] && measure_joint_avx2(ekf[f], H[f], yhat[f], y[f]);
+        /* and its full update where the kernel gave up, as eilc_ekf_measure */
+        for (int f = 0; f < 2; f++)
+            status[f] = ok[f] ? EILC_OK : measure_fixed(ekf[f], H[f], yhat[f], y[f]);
+        return;
+    }
+#endif
+    for (int f = 0; f < 2; f++)
+        status[f] = eilc_ekf_measure(ekf[f], y[f], in[f]);
 }
 
 /* The joint's F (4 states): its first two rows are those of the Euler-discretised double
