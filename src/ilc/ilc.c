@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "math/avx2.h"
 #include "math/linalg.h"
 
 const char *const eilc_weighting_names[EILC_WEIGHTING_COUNT] = {"covariance", "identity"};
@@ -396,9 +397,9 @@ enum { CHECK_GROUP = 8 };
 size_t eilc_ilc_check_work_size(const eilc_ltv *sys)
 {
     /* a and fl of one sample, the impulses' states (two each), and the simulation's n pairs
-     * twice (+ 2: the pairs' alignment) */
+     * twice and nu pairs of inputs (+ 2: the pairs' alignment) */
     const size_t n = (size_t)sys->n, nz = (size_t)sys->nz;
-    return 4 * nz + 2 * (size_t)CHECK_GROUP * n + 4 * n + 2;
+    return 4 * nz + 2 * (size_t)CHECK_GROUP * n + 4 * n + 2 * (size_t)sys->nu + 2;
 }
 
 bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
@@ -430,6 +431,98 @@ bool eilc_ltv_joint_pattern(const eilc_ltv *sys)
     return true;
 }
 
+/* The sample j of check sample s of `samples` spread over the trial (j increases with s). */
+static inline long check_sample(int s, long N, int samples)
+{
+    return (long)(((double)s + 0.5) * (double)N / (double)samples);
+}
+
+/* The simulation the check runs beside the impulses, at sample t, in two parts. Its outputs:
+ * T u_k(t) and T u_next(t) (into tau, Utau) from xi(t), side by side, each lane the scalar
+ * simulation's arithmetic; a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the weighted
+ * residual of the fit, and fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|), the size of
+ * what a solver forms it from (the lifted one from T'W T u_k and T'W T u_next). jp: the joint
+ * pattern's zeros left out (and D = 0). */
+EILC_SMALL_INLINE void check_outputs(const eilc_ltv *sys, long t, const double *C,
+                                     const double *Ut, const double *e, const double *u,
+                                     const double *u_next, const eilc_pair *xi, double *tau,
+                                     double *Utau, double *a, double *fl, const int n,
+                                     const int nu, const int nz, const bool jp)
+{
+    const size_t ou = (size_t)t * (size_t)nu, o = (size_t)t * (size_t)nz;
+    for (int i = 0; i < nz; i++) {
+        eilc_pair q = {0.0, 0.0};
+        for (int p = 0; p < n; p++)
+            if (!(jp && EILC_JOINT_C_ZERO(p)))
+                q += EILC_AT(C, nz, i, p) * xi[p];
+        if (!jp && sys->D)
+            for (int l = 0; l < nu; l++)
+                q += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) *
+                     (eilc_pair){u[ou + (size_t)l], u_next[ou + (size_t)l]};
+        tau[i] = q[0];
+        Utau[i] = q[1];
+    }
+    /* a(t), fl(t): components k >= i only (U upper triangular; with U = I the others are
+     * multiplied by 0, finite or not as before) */
+    for (int i = 0; i < nz; i++) {
+        double q = 0.0, f = 0.0;
+        for (int k = Ut ? i : 0; k < nz; k++) {
+            double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
+            q += w * (e[o + (size_t)k] - (Utau[k] - tau[k]));
+            f += fabs(w) * (fabs(e[o + (size_t)k]) + fabs(tau[k]) + fabs(Utau[k]));
+        }
+        a[i] = q;
+        fl[i] = f;
+    }
+}
+
+/* Row i of the simulation's state step, xi(t+1)_i = A(t)(i, :) xi(t) + B(t)(i, :) (u_k(t),
+ * u_next(t)), the pattern's zeros left out for jp. */
+EILC_SMALL_INLINE eilc_pair check_state_row(const double *A, const double *B,
+                                            const eilc_pair *xi, const eilc_pair *ut, int i,
+                                            const int n, const int nu, const bool jp)
+{
+    eilc_pair q = {0.0, 0.0};
+    for (int p = 0; p < n; p++)
+        if (!(jp && EILC_JOINT_A_ZERO(i, p)))
+            q += EILC_AT(A, n, i, p) * xi[p];
+    if (!(jp && EILC_JOINT_B_ZERO(i)))
+        for (int l = 0; l < nu; l++)
+            q += EILC_AT(B, n, i, l) * ut[l];
+    return q;
+}
+
+/* The ns samples s0 .. s0 + ns - 1 (at js, inputs ls) once their sums over t are in g and
+ * floor_: the gradient's and the floor's remaining terms, and each ratio against the worst so
+ * far (*worst, *at: the first sample of the largest, NaN counting as the largest). */
+static void check_finish(const double *u, const double *u_next, const double *Wu, double lambda,
+                         int nu, int ns, const long *js, const int *ls, double *g,
+                         double *floor_, double *worst, long *at)
+{
+    const double eps = 2.220446049250313e-16;
+    for (int k = 0; k < ns; k++) {
+        const long j = js[k];
+        const int l = ls[k];
+        const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
+        g[k] += lambda * (u_next[jl] - u[jl]);
+        floor_[k] += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
+        for (int m = 0; m < nu; m++) {
+            double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
+            g[k] += w;
+            floor_[k] += fabs(w);
+        }
+        floor_[k] *= eps;
+        double ratio = g[k] == 0.0       ? 0.0
+                       : floor_[k] > 0.0 ? fabs(g[k]) / floor_[k]
+                                         : INFINITY;
+        if (!(ratio <= *worst)) { /* NaN counts as the worst */
+            *worst = isnan(ratio) ? INFINITY : ratio;
+            if (at)
+                *at = j;
+        }
+    }
+}
+
 EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, const double *e,
                                           const double *u, const double *u_next, const double *Wu,
                                           double lambda, int samples, long *at, double *work,
@@ -437,30 +530,25 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
 {
     const long N = sys->N;
     const size_t snz = (size_t)nz, b = snz * snz, sn = (size_t)n;
-    const double eps = 2.220446049250313e-16;
     double *tau = work, *Utau = tau + snz, *a = Utau + snz, *fl = a + snz;
     double *xs = fl + snz; /* CHECK_GROUP impulses' states of n, two each (this and the next) */
     double *pw = xs + 2 * (size_t)CHECK_GROUP * sn;
     pw += ((uintptr_t)pw / sizeof(double)) % 2; /* 16-byte aligned: work is 8-byte aligned */
-    eilc_pair *xi = (eilc_pair *)(void *)pw, *xp = xi + n;
+    eilc_pair *xi = (eilc_pair *)(void *)pw, *xp = xi + n, *ut = xp + n;
     double worst = 0.0;
     if (at)
         *at = 0;
-    /* one pass over t per CHECK_GROUP samples, A(t) read once for what each step needs: T u_k
-     * and T u_next by simulation (side by side, each lane the scalar simulation's arithmetic);
-     * a(t) = U(t)(e(t) - T du(t)), du = u_next - u_k, the weighted residual of the fit, and
-     * fl(t) = |U(t)| (|e(t)| + |T u_k(t)| + |T u_next(t)|), the size of what a solver forms it
-     * from (the lifted one from T'W T u_k and T'W T u_next); and each sample's impulse
-     * response tau = T e_jl from sample j on: tau(j) = D(j) e_l, then xi(j+1) = B(j) e_l,
-     * tau(t) = C(t) xi(t), xi(t+1) = A(t) xi(t) (j increases with s). Each quantity is formed
-     * in the order it has alone. */
+    /* one pass over t per CHECK_GROUP samples, A(t) read once for what each step needs: the
+     * simulation (check_outputs, check_state_row) and each sample's impulse response tau = T e_jl from sample
+     * j on: tau(j) = D(j) e_l, then xi(j+1) = B(j) e_l, tau(t) = C(t) xi(t), xi(t+1) = A(t)
+     * xi(t) (j increases with s). Each quantity is formed in the order it has alone. */
     for (int s0 = 0; s0 < samples; s0 += CHECK_GROUP) {
         const int ns = samples - s0 < CHECK_GROUP ? samples - s0 : CHECK_GROUP;
         long js[CHECK_GROUP];
         int ls[CHECK_GROUP];
         double g[CHECK_GROUP], floor_[CHECK_GROUP];
         for (int k = 0; k < ns; k++) {
-            js[k] = (long)(((double)(s0 + k) + 0.5) * (double)N / (double)samples);
+            js[k] = check_sample(s0 + k, N, samples);
             ls[k] = (s0 + k) % nu;
             g[k] = floor_[k] = 0.0;
         }
@@ -469,48 +557,17 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
         eilc_ltv_buf Ab;
         eilc_ltv_A_begin(sys, &Ab);
         for (long t = 0; t < N; t++) {
-            const size_t ou = (size_t)t * (size_t)nu, o = (size_t)t * snz;
             const double *A = eilc_ltv_A(sys, t, &Ab);
             const double *B = sys->B + (size_t)t * sys->sB, *C = sys->C + (size_t)t * sys->sC;
             const double *Ut = U ? U + (size_t)t * b : NULL;
-            /* T u_k(t), T u_next(t) (in tau, Utau), and xi(t+1) */
-            for (int i = 0; i < nz; i++) {
-                eilc_pair q = {0.0, 0.0};
-                for (int p = 0; p < n; p++)
-                    if (!(jp && EILC_JOINT_C_ZERO(p)))
-                        q += EILC_AT(C, nz, i, p) * xi[p];
-                if (sys->D)
-                    for (int l = 0; l < nu; l++)
-                        q += EILC_AT(sys->D + (size_t)t * sys->sD, nz, i, l) *
-                             (eilc_pair){u[ou + (size_t)l], u_next[ou + (size_t)l]};
-                tau[i] = q[0];
-                Utau[i] = q[1];
-            }
-            for (int i = 0; i < n; i++) {
-                eilc_pair q = {0.0, 0.0};
-                for (int p = 0; p < n; p++)
-                    if (!(jp && EILC_JOINT_A_ZERO(i, p)))
-                        q += EILC_AT(A, n, i, p) * xi[p];
-                if (!(jp && EILC_JOINT_B_ZERO(i)))
-                    for (int l = 0; l < nu; l++)
-                        q += EILC_AT(B, n, i, l) *
-                             (eilc_pair){u[ou + (size_t)l], u_next[ou + (size_t)l]};
-                xp[i] = q;
-            }
+            check_outputs(sys, t, C, Ut, e, u, u_next, xi, tau, Utau, a, fl, n, nu, nz, jp);
+            for (int l = 0; l < nu; l++)
+                ut[l] = (eilc_pair){u[(size_t)t * (size_t)nu + (size_t)l],
+                                    u_next[(size_t)t * (size_t)nu + (size_t)l]};
+            for (int i = 0; i < n; i++)
+                xp[i] = check_state_row(A, B, xi, ut, i, n, nu, jp);
             for (int i = 0; i < n; i++)
                 xi[i] = xp[i];
-            /* a(t), fl(t): components k >= i only (U upper triangular; with U = I the others
-             * are multiplied by 0, finite or not as before) */
-            for (int i = 0; i < nz; i++) {
-                double q = 0.0, f = 0.0;
-                for (int k = Ut ? i : 0; k < nz; k++) {
-                    double w = Ut ? EILC_AT(Ut, nz, i, k) : (k == i ? 1.0 : 0.0);
-                    q += w * (e[o + (size_t)k] - (Utau[k] - tau[k]));
-                    f += fabs(w) * (fabs(e[o + (size_t)k]) + fabs(tau[k]) + fabs(Utau[k]));
-                }
-                a[i] = q;
-                fl[i] = f;
-            }
             for (int k = 0; k < ns && js[k] <= t; k++) {
                 const int l = ls[k];
                 /* xi(t) in one of the impulse's two states, xi(t+1) into the other (no copy
@@ -547,41 +604,138 @@ EILC_SMALL_INLINE double check_optimality(const eilc_ltv *sys, const double *U, 
                 }
             }
         }
-        for (int k = 0; k < ns; k++) {
-            const long j = js[k];
-            const int l = ls[k];
-            const size_t jl = (size_t)j * (size_t)nu + (size_t)l;
-            g[k] += lambda * (u_next[jl] - u[jl]);
-            floor_[k] += lambda * (fabs(u_next[jl]) + fabs(u[jl]));
-            for (int m = 0; m < nu; m++) {
-                double w = EILC_AT(Wu, nu, l, m) * u_next[(size_t)j * (size_t)nu + (size_t)m];
-                g[k] += w;
-                floor_[k] += fabs(w);
-            }
-            floor_[k] *= eps;
-            double ratio = g[k] == 0.0       ? 0.0
-                           : floor_[k] > 0.0 ? fabs(g[k]) / floor_[k]
-                                             : INFINITY;
-            if (!(ratio <= worst)) { /* NaN counts as the worst */
-                worst = isnan(ratio) ? INFINITY : ratio;
-                if (at)
-                    *at = j;
-            }
-        }
+        check_finish(u, u_next, Wu, lambda, nu, ns, js, ls, g, floor_, &worst, at);
     }
     return worst;
+}
+
+/* The AVX2 kernel of the joint's check (eilc_ilc_check_optimality_kernel): check_optimality
+ * for jp with its impulses in one quad, lane k the impulse of sample s0 + k, four at a time.
+ * Each lane gets the portable pass's operations for its impulse, on the same operands in the
+ * same order: the sums start at +0 and take the products the pattern keeps, in the same
+ * order; an impulse's first sample j (t = j) takes tau = D e_l = 0 and xi(j+1) = B(j) e_l
+ * by a select, not by arithmetic, and an impulse not begun (t < j) leaves its g and floor as
+ * they are, by a select too (what its lane computes then, finite or not, is dropped, as the
+ * portable pass never forms it); each sum and product is rounded on its own (vector
+ * arithmetic rounds each lane as the scalar does; target "avx2" has no fused multiply-add, so
+ * no a b + c can be contracted to one: objdump shows no vfmadd). The simulation beside it is
+ * the portable one (check_outputs, check_state_row), and the samples are finished in the same order
+ * (check_finish), so the ratio and *at are the portable pass's to the bit
+ * (tests/test_check_avx2.c). */
+#if EILC_HAVE_AVX2
+enum { CHECK_LANES = 4, CHECK_BLOCK = 8 };
+
+EILC_AVX2 double check_joint_avx2(const eilc_ltv *sys, const double *U, const double *e,
+                                  const double *u, const double *u_next, const double *Wu,
+                                  double lambda, int samples, long *at)
+{
+    const long N = sys->N;
+    const eilc_quad zero = eilc_quad_splat(0.0);
+    double worst = 0.0;
+    if (at)
+        *at = 0;
+    for (int s0 = 0; s0 < samples; s0 += CHECK_LANES) {
+        const int ns = samples - s0 < CHECK_LANES ? samples - s0 : CHECK_LANES;
+        long js[CHECK_LANES];
+        const int ls[CHECK_LANES] = {0, 0, 0, 0};
+        for (int k = 0; k < CHECK_LANES; k++) /* a lane past the last sample never begins */
+            js[k] = k < ns ? check_sample(s0 + k, N, samples) : N;
+        const eilc_quad_mask jq = {js[0], js[1], js[2], js[3]};
+        eilc_quad x[4] = {zero, zero, zero, zero}, gq = zero, fq = zero;
+        eilc_pair xi[4] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}}, xp[4];
+        double tau, Utau, a, fl;
+        /* A(t) of CHECK_BLOCK samples first, each in its own buffer, then their steps: no call
+         * among them (a call would spill every register the steps keep) */
+        eilc_ltv_buf Ab[CHECK_BLOCK];
+        for (int m = 0; m < CHECK_BLOCK; m++)
+            eilc_ltv_A_begin(sys, &Ab[m]);
+        for (long t0 = 0; t0 < N; t0 += CHECK_BLOCK) {
+            const int nb = N - t0 < CHECK_BLOCK ? (int)(N - t0) : CHECK_BLOCK;
+            const double *Ap[CHECK_BLOCK];
+            for (int m = 0; m < nb; m++)
+                Ap[m] = eilc_ltv_A(sys, t0 + m, &Ab[m]);
+            for (int m = 0; m < nb; m++) {
+                const long t = t0 + m;
+                const double *A = Ap[m];
+                const double *B = sys->B + (size_t)t * sys->sB;
+                const double *C = sys->C + (size_t)t * sys->sC, *Ut = U ? U + t : NULL;
+                check_outputs(sys, t, C, Ut, e, u, u_next, xi, &tau, &Utau, &a, &fl, 4, 1, 1,
+                              true);
+                /* the impulses: not begun (t < j), at their first sample (t = j), or after */
+                const eilc_quad_mask tq = {t, t, t, t}, before = jq > tq, first = jq == tq;
+                /* tau = C xi (C's zeros left out), D e_l = 0 at the first sample */
+                eilc_quad tq1 = zero;
+                for (int p = 0; p < 4; p++)
+                    if (!EILC_JOINT_C_ZERO(p))
+                        tq1 += eilc_quad_splat(C[p]) * x[p];
+                tq1 = eilc_quad_select(first, zero, tq1);
+                /* the simulation's xi(t+1) and the impulses' xi = A xi (A's zeros left out; B
+                 * e_l at the first sample), row by row: A(i, :) read for both at once */
+                const eilc_pair ut = {u[t], u_next[t]};
+                eilc_quad xn[4];
+                for (int i = 0; i < 4; i++) {
+                    xp[i] = check_state_row(A, B, xi, &ut, i, 4, 1, true);
+                    eilc_quad v = zero;
+                    for (int p = 0; p < 4; p++)
+                        if (!EILC_JOINT_A_ZERO(i, p))
+                            v += eilc_quad_splat(EILC_AT(A, 4, i, p)) * x[p];
+                    xn[i] = eilc_quad_select(first, eilc_quad_splat(B[i]), v);
+                }
+                for (int i = 0; i < 4; i++) {
+                    xi[i] = xp[i];
+                    x[i] = xn[i];
+                }
+                /* U tau (eilc_small_upper_mul's), then, once begun, g -= U tau a and
+                 * floor += |U tau| fl */
+                const eilc_quad uq = Ut ? zero + eilc_quad_splat(Ut[0]) * tq1 : tq1;
+                gq = eilc_quad_select(before, gq, gq - uq * eilc_quad_splat(a));
+                fq = eilc_quad_select(before, fq, fq + eilc_quad_abs(uq) * eilc_quad_splat(fl));
+            }
+        }
+        double g[CHECK_LANES], floor_[CHECK_LANES];
+        memcpy(g, &gq, sizeof g);
+        memcpy(floor_, &fq, sizeof floor_);
+        check_finish(u, u_next, Wu, lambda, 1, ns, js, ls, g, floor_, &worst, at);
+    }
+    return worst;
+}
+#endif
+
+bool eilc_ilc_check_avx2(void)
+{
+#if EILC_HAVE_AVX2
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+}
+
+double eilc_ilc_check_optimality_kernel(const eilc_ltv *sys, const double *U, const double *e,
+                                        const double *u, const double *u_next, const double *Wu,
+                                        double lambda, int samples, long *at, double *work,
+                                        bool avx2)
+{
+    if (eilc_ltv_joint_pattern(sys)) { /* the joint's loop */
+#if EILC_HAVE_AVX2
+        if (avx2 && __builtin_cpu_supports("avx2"))
+            return check_joint_avx2(sys, U, e, u, u_next, Wu, lambda, samples, at);
+#else
+        (void)avx2;
+#endif
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
+                                true);
+    }
+    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1)
+        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
+                                false);
+    return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, sys->n, sys->nu,
+                            sys->nz, false);
 }
 
 double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const double *e,
                                  const double *u, const double *u_next, const double *Wu,
                                  double lambda, int samples, long *at, double *work)
 {
-    if (eilc_ltv_joint_pattern(sys)) /* the joint's loop */
-        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
-                                true);
-    if (sys->n == 4 && sys->nu == 1 && sys->nz == 1)
-        return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, 4, 1, 1,
-                                false);
-    return check_optimality(sys, U, e, u, u_next, Wu, lambda, samples, at, work, sys->n, sys->nu,
-                            sys->nz, false);
+    return eilc_ilc_check_optimality_kernel(sys, U, e, u, u_next, Wu, lambda, samples, at, work,
+                                            true);
 }

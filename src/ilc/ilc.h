@@ -175,4 +175,18 @@ double eilc_ilc_check_optimality(const eilc_ltv *sys, const double *U, const dou
                                  const double *u, const double *u_next, const double *Wu,
                                  double lambda, int samples, long *at, double *work);
 
+/**
+ * eilc_ilc_check_optimality with its kernel chosen by the caller: avx2 true (what
+ * eilc_ilc_check_optimality passes) takes the AVX2 kernel for a system of the joint's pattern
+ * (eilc_ltv_joint_pattern) when it is built and the processor has AVX2 (eilc_ilc_check_avx2),
+ * false the portable pass. Both return the same bits (and the same *at); a test compares them.
+ */
+double eilc_ilc_check_optimality_kernel(const eilc_ltv *sys, const double *U, const double *e,
+                                        const double *u, const double *u_next, const double *Wu,
+                                        double lambda, int samples, long *at, double *work,
+                                        bool avx2);
+
+/** Whether eilc_ilc_check_optimality_kernel's AVX2 kernel is built and the processor has AVX2. */
+bool eilc_ilc_check_avx2(void);
+
 #endif

@@ -40,6 +40,22 @@ EILC_AVX2_INLINE eilc_quad eilc_quad_splat(double v)
 {
     return (eilc_quad){v, v, v, v};
 }
+
+/** Four lanes' verdicts, all ones (true) or all zeros (false) each: a comparison's result. */
+typedef long long eilc_quad_mask __attribute__((vector_size(32)));
+
+/** Lane by lane m ? a : b, by the bits (no arithmetic: a lane not taken may hold anything). */
+EILC_AVX2_INLINE eilc_quad eilc_quad_select(eilc_quad_mask m, eilc_quad a, eilc_quad b)
+{
+    return (eilc_quad)(((eilc_quad_mask)a & m) | ((eilc_quad_mask)b & ~m));
+}
+
+/** |v| lane by lane: the sign bit cleared, as fabs does (NaN's payload kept). */
+EILC_AVX2_INLINE eilc_quad eilc_quad_abs(eilc_quad v)
+{
+    const long long mag = 0x7fffffffffffffffLL;
+    return (eilc_quad)((eilc_quad_mask)v & (eilc_quad_mask){mag, mag, mag, mag});
+}
 #endif
 
 #endif
