@@ -497,6 +497,43 @@ EILC_SMALL_INLINE eilc_status backward(eilc_riccati_ws *ws, const eilc_ltv *sys,
     return EILC_OK;
 }
 
+/* The forward pass's account of u_next and of lane 1: the first u_next not finite, lane 1 not
+ * finite (it broke down), dm = max|u_pert - u_next| (a NaN difference as the largest), um =
+ * max|u_next|. */
+typedef struct {
+    double dm, um;
+    long first_bad;
+    bool bad;
+} tally;
+
+/* u_next(o) = u(o) + du (lane 0), and its account (both lanes of du) */
+EILC_SMALL_INLINE void tally_input(tally *k, const double *u, double *u_next, size_t o, pair du)
+{
+    const double un = u[o] + du[0], up = u[o] + du[1];
+    u_next[o] = un;
+    if (!isfinite(un) && k->first_bad < 0)
+        k->first_bad = (long)o;
+    if (!isfinite(up))
+        k->bad = true;
+    const double dd = fabs(up - un);
+    if (!(dd <= k->dm)) /* NaN counts as the largest */
+        k->dm = isnan(dd) ? INFINITY : dd;
+    k->um = fabs(un) > k->um ? fabs(un) : k->um; /* a NaN un is refused above */
+}
+
+/* the account's verdict at the end of the forward pass */
+EILC_SMALL_INLINE eilc_status tally_end(const tally *k, eilc_error *err, bool *broke, double *dmax,
+                                        double *umax)
+{
+    if (k->first_bad >= 0)
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "the Riccati update produced a non-finite u(%ld)", k->first_bad);
+    *broke = k->bad;
+    *dmax = k->dm;
+    *umax = k->um;
+    return EILC_OK;
+}
+
 /* The forward pass of the update, after backward (both lanes: lane 1's gains from ws->dL):
  * du(t) = -L_t xi(t) - l_t, xi(t+1) = A xi + B du into u_next (lane 0); *broke: lane 1 broke
  * down, in the backward pass (as it comes) or here. */
@@ -507,13 +544,11 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
 {
     const long N = sys->N;
     const pair *ptab = (const pair *)(const void *)ws->ptab;
-    bool bad = *broke;
+    tally acc = {.dm = 0.0, .um = 0.0, .first_bad = -1, .bad = *broke};
     eilc_ltv_buf Ab;
     pair *xi = sc->xi, *xn = sc->xn, *du = sc->du;
     for (int i = 0; i < n; i++)
         xi[i] = pair_of(0.0);
-    double dm = 0.0, um = 0.0;
-    long first_bad = -1;
     eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < N; t++) {
         const double *A = eilc_ltv_A(sys, t, &Ab);
@@ -533,17 +568,7 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
             }
             s *= fu[i];
             du[i] = s;
-            const size_t o = ol + (size_t)i;
-            const double un = u[o] + s[0], up = u[o] + s[1];
-            u_next[o] = un;
-            if (!isfinite(un) && first_bad < 0)
-                first_bad = (long)o;
-            if (!isfinite(up))
-                bad = true;
-            const double dd = fabs(up - un);
-            if (!(dd <= dm)) /* NaN counts as the largest */
-                dm = isnan(dd) ? INFINITY : dd;
-            um = fabs(un) > um ? fabs(un) : um; /* a NaN un is refused above */
+            tally_input(&acc, u, u_next, ol + (size_t)i, s);
         }
         for (int i = 0; i < n; i++) {
             pair s = pair_of(0.0);
@@ -558,13 +583,7 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
         for (int i = 0; i < n; i++)
             xi[i] = xn[i] * fx[i];
     }
-    if (first_bad >= 0)
-        return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                              "the Riccati update produced a non-finite u(%ld)", first_bad);
-    *broke = bad;
-    *dmax = dm;
-    *umax = um;
-    return EILC_OK;
+    return tally_end(&acc, err, broke, dmax, umax);
 }
 
 /* The update: backward, then forward. Lane 1 failing (not finite, g not positive) sets
@@ -912,6 +931,24 @@ EILC_AVX2_INLINE quad hi_twice(quad v)
     return SHUFFLE(v, v, 2, 3, 2, 3);
 }
 
+/* store_differences of four pairs, given as their lanes x0 = (x[i][0]) and x1 = (x[i][1]): the
+ * differences x1 - x0 side by side, the largest finite one by a vector max (the largest of
+ * non-negative doubles that are not NaN is one double whatever the order: the scalar loop's),
+ * each difference scaled and rounded to a float as the scalar code does */
+EILC_AVX2_INLINE void store_differences4(quad x0, quad x1, float *d, int16_t *e)
+{
+    const quad v = x1 - x0;
+    const quad a = eilc_quad_abs(v);
+    /* a <= DBL_MAX: finite (a NaN compares false); the others count as 0 */
+    const quad f = (quad)((eilc_quad_mask)(a <= eilc_quad_splat(DBL_MAX)) & (eilc_quad_mask)a);
+    double big = 0.0;
+    for (int i = 0; i < 4; i++)
+        big = f[i] > big ? f[i] : big;
+    const int ex = eilc_frexp_exponent(big);
+    *e = (int16_t)ex;
+    eilc_quad_store_floats(d, v * eilc_quad_splat(eilc_pow2(-ex)));
+}
+
 /* backward for jp (n = 4, nu = 1, nz = 1, D = 0): P_{t+1} as Pq[2 j + h] (column j, rows 2h,
  * 2h + 1), p_{t+1} as pq[h]; the same outputs (ws->L, l, G, dL, dE, UC, Ue) and statuses */
 EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
@@ -974,13 +1011,12 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
         const quad cc = join(c, c);
         const quad Lq[2] = {Ln[0] / cc / cc * load_pairs(fL), Ln[1] / cc / cc * load_pairs(fL + 2)};
         r = r / c / c * fl[0];
-        pair Lt[4];
-        memcpy(Lt, Lq, sizeof Lt);
-        for (int i = 0; i < 4; i++)
-            ws->L[4 * (size_t)t + (size_t)i] = Lt[i][0];
+        /* kept: lane 0's L_t, l_t; lane 1's as differences (store_differences) */
+        const quad L0 = SHUFFLE(Lq[0], Lq[1], 0, 2, 4, 6), L1 = SHUFFLE(Lq[0], Lq[1], 1, 3, 5, 7);
+        eilc_quad_store(ws->L + 4 * (size_t)t, L0);
         ws->l[t] = r[0];
         float *dL = ws->dL + 5 * (size_t)t;
-        store_differences(4, Lt, dL, &ws->dE[2 * t]);
+        store_differences4(L0, L1, dL, &ws->dE[2 * t]);
         store_differences(1, &r, dL + 4, &ws->dE[2 * t + 1]);
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L, perturbed in lane 1: A'(P A) in the rows of a
@@ -1036,20 +1072,61 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
     return EILC_OK;
 }
 
-/* the update for jp with the AVX2 backward pass (the forward pass is the portable one) */
+/* forward for jp: xi(t) as xq[h] (rows 2h, 2h + 1, both lanes), du(t) a pair; the same u_next,
+ * bookkeeping (dmax, umax, the first u not finite, lane 1's breakdown) and statuses. du(t) =
+ * -L_t xi - l_t takes its products two in a quad and subtracts them one after the other, in the
+ * portable order; xi(t+1) = A xi + B du in the rows 0, 1 (A(0, k) != 0 for k = 0, 2, A(1, k)
+ * for k = 1, 3: the same steps) and 2, 3 (every k, then b du in row 3, -0 in row 2). */
+EILC_AVX2_INLINE eilc_status forward_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
+                                                   const double *u, double *u_next,
+                                                   eilc_error *err, uint32_t *pert, bool *broke,
+                                                   double *dmax, double *umax)
+{
+    const pair *ptab = (const pair *)(const void *)ws->ptab;
+    const quad zero = eilc_quad_splat(0.0);
+    tally acc = {.dm = 0.0, .um = 0.0, .first_bad = -1, .bad = *broke};
+    quad x01 = zero, x23 = zero; /* xi(0) = 0 */
+    eilc_ltv_buf Ab;
+    eilc_ltv_A_begin(sys, &Ab);
+    for (long t = 0; t < sys->N; t++) {
+        const double *A = eilc_ltv_A(sys, t, &Ab);
+        const double b = sys->B[(size_t)t * sys->sB + 3];
+        const float *dL = ws->dL + 5 * (size_t)t;
+        const double sL = eilc_pow2(ws->dE[2 * t]), sl = eilc_pow2(ws->dE[2 * t + 1]);
+        const pair *fu = draws(ptab, pert, 5), *fx = fu + 1;
+        /* the gains: (L_k, L_k + dL_k sL) for k = 0, 1 and 2, 3 */
+        const quad L0 = eilc_quad_load(ws->L + 4 * (size_t)t);
+        const quad L1 = L0 + eilc_quad_load_floats(dL) * eilc_quad_splat(sL);
+        const quad p01 = SHUFFLE(L0, L1, 0, 4, 1, 5) * x01, p23 = SHUFFLE(L0, L1, 2, 6, 3, 7) * x23;
+        const double li = ws->l[t];
+        pair s = -(pair){li, li + (double)dL[4] * sl};
+        s = (((s - lo(p01)) - hi(p01)) - lo(p23)) - hi(p23);
+        s *= fu[0];
+        tally_input(&acc, u, u_next, (size_t)t, s);
+        /* xi(t+1) = A xi + B du, perturbed */
+        const quad y01 = (zero + dup2(A[0], A[5]) * x01) + dup2(A[8], A[13]) * x23;
+        const quad y23 = ((((zero + dup2(A[2], A[3]) * lo_twice(x01)) +
+                            dup2(A[6], A[7]) * hi_twice(x01)) +
+                           dup2(A[10], A[11]) * lo_twice(x23)) +
+                          dup2(A[14], A[15]) * hi_twice(x23)) +
+                         join(pair_of(-0.0), b * s);
+        x01 = y01 * load_pairs(fx);
+        x23 = y23 * load_pairs(fx + 2);
+    }
+    return tally_end(&acc, err, broke, dmax, umax);
+}
+
+/* the update for jp with the AVX2 passes */
 EILC_AVX2 eilc_status solve_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
                                           const double *U, const double *e, const double *u,
                                           const double *Wu, double lambda, double *u_next,
                                           eilc_error *err, uint32_t *pert, bool *broke,
                                           double *dmax, double *umax)
 {
-    pair b[4 * 4 * 4 + 4 * 4 + 4 + 1 + 2 * 4 + 2];
-    pair_scratch sc;
-    pair_scratch_carve(b, 4, 1, &sc);
     const eilc_status st = backward_joint_avx2(ws, sys, U, e, u, Wu, lambda, err, pert, broke);
     if (st != EILC_OK)
         return st;
-    return forward(ws, sys, u, u_next, err, pert, &sc, broke, dmax, umax, 4, 1, true);
+    return forward_joint_avx2(ws, sys, u, u_next, err, pert, broke, dmax, umax);
 }
 #endif
 

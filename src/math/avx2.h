@@ -42,4 +42,42 @@ EILC_AVX2_INLINE eilc_quad eilc_quad_splat(double v)
 }
 #endif
 
+/* ---- the Riccati kernels' additions (ilc/riccati.c) ---- */
+#if EILC_HAVE_AVX2
+/** Four floats in one (128-bit) register. */
+typedef float eilc_float4 __attribute__((vector_size(16)));
+
+/** The four floats at p (any alignment), each made a double (exactly). */
+EILC_AVX2_INLINE eilc_quad eilc_quad_load_floats(const float *p)
+{
+    eilc_float4 v;
+    memcpy(&v, p, sizeof v);
+    return __builtin_convertvector(v, eilc_quad);
+}
+
+/** The four doubles of v, each rounded to a float as a scalar cast rounds it, to p (any
+ *  alignment). */
+EILC_AVX2_INLINE void eilc_quad_store_floats(float *p, eilc_quad v)
+{
+    const eilc_float4 f = __builtin_convertvector(v, eilc_float4);
+    memcpy(p, &f, sizeof f);
+}
+
+/** Four 64-bit masks: what a comparison of quads gives (all bits set where it holds). */
+typedef long long eilc_quad_mask __attribute__((vector_size(32)));
+
+/** |v|, each lane by clearing its sign bit (as fabs). */
+EILC_AVX2_INLINE eilc_quad eilc_quad_abs(eilc_quad v)
+{
+    const long long m = 0x7fffffffffffffffLL;
+    return (eilc_quad)((eilc_quad_mask)v & (eilc_quad_mask){m, m, m, m});
+}
+
+/** v to the four doubles at p (any alignment). */
+EILC_AVX2_INLINE void eilc_quad_store(double *p, eilc_quad v)
+{
+    memcpy(p, &v, sizeof v);
+}
+#endif
+
 #endif
