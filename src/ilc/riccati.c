@@ -873,7 +873,7 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* The AVX2 kernel of the joint's backward pass (ws->avx2)                                    */
+/* The AVX2 kernels of the joint's backward and forward passes (ws->avx2)                    */
 
 /* The backward pass of the joint's loop (jp) with two of its pairs in one quad (4 doubles): the
  * rows 2h and 2h + 1 of a column of P, P A, or of p, each with its two lanes, so that each quad
@@ -889,9 +889,77 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
  * same verdicts (a sum of x 0 is +-0 or NaN in any order). So the bits are the portable
  * pass's (tests/test_riccati_avx2.c). Built where __builtin_shufflevector is (GCC 12, Clang). */
 #if EILC_HAVE_AVX2
+#include <immintrin.h>
+
 #define SHUFFLE __builtin_shufflevector
 
 typedef eilc_quad quad;
+
+/* A(t) for the kernels. A compact A(t) (eilc_ltv.Av) is formed in registers rather than by
+ * eilc_ltv_A: column j is A0's column plus (sign v(t)[var]) in the entries that vary and -0 in
+ * the others, a 4-lane sum each lane of which is the scalar term's A0[idx] + sign v[var] or
+ * A0[idx] + -0 = A0[idx] (x + -0 is x for every x, -0 and NaN included): the bits of
+ * eilc_ltv_A's A(t) (whose A_form gives the terms' very numbers, lifted.h). v(t)'s numbers (at
+ * most 3) go to the lanes by one permutation per column, lane 3 of v holding the -0; an entry
+ * named by several terms takes the last, as the loop over the terms. Other systems (dense A,
+ * or more numbers per sample) go through eilc_ltv_A. */
+typedef struct {
+    const eilc_ltv *sys;
+    bool vec;             /* formed in registers */
+    quad A0[4], sign[4];  /* the columns of A0; each entry's sign (1 where it does not vary) */
+    __m256i perm[4];      /* each entry's number of v(t) as two 32-bit lanes (3: the -0) */
+    __m256i vmask;        /* the lanes of v(t) that are loaded (the first nAv) */
+    eilc_ltv_buf buf;
+} a_former;
+
+EILC_AVX2_INLINE void a_former_begin(const eilc_ltv *sys, a_former *f)
+{
+    f->sys = sys;
+    f->vec = sys->Av && sys->n == 4 && sys->nAv >= 0 && sys->nAv <= 3;
+    for (int k = 0; f->vec && k < sys->nterms; k++)
+        f->vec = sys->terms[k].idx >= 0 && sys->terms[k].idx < 16 && sys->terms[k].var >= 0 &&
+                 sys->terms[k].var < sys->nAv;
+    eilc_ltv_A_begin(sys, &f->buf);
+    if (!f->vec)
+        return;
+    int var[16];
+    double sign[16];
+    for (int i = 0; i < 16; i++) {
+        var[i] = 3;
+        sign[i] = 1.0;
+    }
+    for (int k = 0; k < sys->nterms; k++) {
+        var[sys->terms[k].idx] = sys->terms[k].var;
+        sign[sys->terms[k].idx] = sys->terms[k].sign;
+    }
+    for (int j = 0; j < 4; j++) {
+        f->A0[j] = eilc_quad_load(sys->A + 4 * j);
+        f->sign[j] = eilc_quad_load(sign + 4 * j);
+        const int *c = var + 4 * j;
+        f->perm[j] = _mm256_setr_epi32(2 * c[0], 2 * c[0] + 1, 2 * c[1], 2 * c[1] + 1, 2 * c[2],
+                                       2 * c[2] + 1, 2 * c[3], 2 * c[3] + 1);
+    }
+    const long long on = -1;
+    f->vmask = _mm256_setr_epi64x(sys->nAv > 0 ? on : 0, sys->nAv > 1 ? on : 0,
+                                  sys->nAv > 2 ? on : 0, 0);
+}
+
+/* A(t), column-major (valid until the next call) */
+EILC_AVX2_INLINE const double *a_former_at(a_former *f, long t)
+{
+    if (!f->vec)
+        return eilc_ltv_A(f->sys, t, &f->buf);
+    const double *v = f->sys->Av + (size_t)t * (size_t)f->sys->nAv;
+    /* (v0, .., v_{nAv-1}, +0 .., -0): the loaded lanes, then lane 3's sign bit set */
+    const __m256d vq = _mm256_or_pd(_mm256_maskload_pd(v, f->vmask),
+                                    _mm256_setr_pd(0.0, 0.0, 0.0, -0.0));
+    for (int j = 0; j < 4; j++) {
+        const quad w = (quad)_mm256_castps_pd(
+            _mm256_permutevar8x32_ps(_mm256_castpd_ps(vq), f->perm[j]));
+        eilc_quad_store(f->buf.a + 4 * j, f->A0[j] + f->sign[j] * w);
+    }
+    return f->buf.a;
+}
 
 /* two pairs at p */
 EILC_AVX2_INLINE quad load_pairs(const pair *p)
@@ -967,10 +1035,10 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
     quad Pq[8], pq[2] = {zero, zero};
     for (int i = 0; i < 8; i++)
         Pq[i] = zero;
-    eilc_ltv_buf Ab;
-    eilc_ltv_A_begin(sys, &Ab);
+    a_former Af;
+    a_former_begin(sys, &Af);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = eilc_ltv_A(sys, t, &Ab);
+        const double *A = a_former_at(&Af, t);
         const double b = sys->B[(size_t)t * sys->sB + 3];
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *Ut = U ? U + t : NULL;
@@ -1086,10 +1154,10 @@ EILC_AVX2_INLINE eilc_status forward_joint_avx2(eilc_riccati_ws *ws, const eilc_
     const quad zero = eilc_quad_splat(0.0);
     tally acc = {.dm = 0.0, .um = 0.0, .first_bad = -1, .bad = *broke};
     quad x01 = zero, x23 = zero; /* xi(0) = 0 */
-    eilc_ltv_buf Ab;
-    eilc_ltv_A_begin(sys, &Ab);
+    a_former Af;
+    a_former_begin(sys, &Af);
     for (long t = 0; t < sys->N; t++) {
-        const double *A = eilc_ltv_A(sys, t, &Ab);
+        const double *A = a_former_at(&Af, t);
         const double b = sys->B[(size_t)t * sys->sB + 3];
         const float *dL = ws->dL + 5 * (size_t)t;
         const double sL = eilc_pow2(ws->dE[2 * t]), sl = eilc_pow2(ws->dE[2 * t + 1]);

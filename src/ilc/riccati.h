@@ -63,8 +63,8 @@ typedef struct {
     double *ptab;    ///< EILC_RICCATI_PERTURBATIONS pairs (1, 1 + eps xi): the perturbation
     void *pairs;     ///< the scratch of the two recursions run as one (riccati.c)
     double error_estimate; ///< max|u_pert - u_next| / max|u_next| of the last update
-    /** The joint's loop (eilc_ltv_joint_pattern) runs its backward pass as an AVX2 kernel
-     *  (two pairs a register) rather than the portable one, to the same bits: set by
+    /** The joint's loop (eilc_ltv_joint_pattern) runs its backward and forward passes as AVX2
+     *  kernels (two pairs a register) rather than the portable ones, to the same bits: set by
      *  eilc_riccati_ws_alloc when the processor has AVX2; a test may clear it. */
     bool avx2;
 } eilc_riccati_ws;
