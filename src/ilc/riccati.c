@@ -1043,8 +1043,10 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *Ut = U ? U + t : NULL;
         const pair *fL = draws(ptab, pert, nd), *fl = fL + 4, *fP = fl + 1, *fp = fP + 16;
-        eilc_small_upper_mul(1, 4, Ut, C, UC);
-        eilc_small_upper_mul(1, 1, Ut, e + t, Ue);
+        /* UC = U C, Ue = U e(t) (eilc_small_upper_mul's 0 + U x, or x with no U) */
+        const quad Cq = eilc_quad_load(C);
+        eilc_quad_store(UC, Ut ? zero + eilc_quad_splat(Ut[0]) * Cq : Cq);
+        Ue[0] = Ut ? 0.0 + Ut[0] * e[t] : e[t];
 
         /* g = R + B'P B = b (P(3, 3) b) + Wu + lambda (B's zeros left out) */
         const pair PB3 = zero2 + hi(Pq[7]) * b;
