@@ -497,6 +497,43 @@ EILC_SMALL_INLINE eilc_status backward(eilc_riccati_ws *ws, const eilc_ltv *sys,
     return EILC_OK;
 }
 
+/* The forward pass's account of u_next and of lane 1: the first u_next not finite, lane 1 not
+ * finite (it broke down), dm = max|u_pert - u_next| (a NaN difference as the largest), um =
+ * max|u_next|. */
+typedef struct {
+    double dm, um;
+    long first_bad;
+    bool bad;
+} tally;
+
+/* u_next(o) = u(o) + du (lane 0), and its account (both lanes of du) */
+EILC_SMALL_INLINE void tally_input(tally *k, const double *u, double *u_next, size_t o, pair du)
+{
+    const double un = u[o] + du[0], up = u[o] + du[1];
+    u_next[o] = un;
+    if (!isfinite(un) && k->first_bad < 0)
+        k->first_bad = (long)o;
+    if (!isfinite(up))
+        k->bad = true;
+    const double dd = fabs(up - un);
+    if (!(dd <= k->dm)) /* NaN counts as the largest */
+        k->dm = isnan(dd) ? INFINITY : dd;
+    k->um = fabs(un) > k->um ? fabs(un) : k->um; /* a NaN un is refused above */
+}
+
+/* the account's verdict at the end of the forward pass */
+EILC_SMALL_INLINE eilc_status tally_end(const tally *k, eilc_error *err, bool *broke, double *dmax,
+                                        double *umax)
+{
+    if (k->first_bad >= 0)
+        return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                              "the Riccati update produced a non-finite u(%ld)", k->first_bad);
+    *broke = k->bad;
+    *dmax = k->dm;
+    *umax = k->um;
+    return EILC_OK;
+}
+
 /* The forward pass of the update, after backward (both lanes: lane 1's gains from ws->dL):
  * du(t) = -L_t xi(t) - l_t, xi(t+1) = A xi + B du into u_next (lane 0); *broke: lane 1 broke
  * down, in the backward pass (as it comes) or here. */
@@ -507,13 +544,11 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
 {
     const long N = sys->N;
     const pair *ptab = (const pair *)(const void *)ws->ptab;
-    bool bad = *broke;
+    tally acc = {.dm = 0.0, .um = 0.0, .first_bad = -1, .bad = *broke};
     eilc_ltv_buf Ab;
     pair *xi = sc->xi, *xn = sc->xn, *du = sc->du;
     for (int i = 0; i < n; i++)
         xi[i] = pair_of(0.0);
-    double dm = 0.0, um = 0.0;
-    long first_bad = -1;
     eilc_ltv_A_begin(sys, &Ab);
     for (long t = 0; t < N; t++) {
         const double *A = eilc_ltv_A(sys, t, &Ab);
@@ -533,17 +568,7 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
             }
             s *= fu[i];
             du[i] = s;
-            const size_t o = ol + (size_t)i;
-            const double un = u[o] + s[0], up = u[o] + s[1];
-            u_next[o] = un;
-            if (!isfinite(un) && first_bad < 0)
-                first_bad = (long)o;
-            if (!isfinite(up))
-                bad = true;
-            const double dd = fabs(up - un);
-            if (!(dd <= dm)) /* NaN counts as the largest */
-                dm = isnan(dd) ? INFINITY : dd;
-            um = fabs(un) > um ? fabs(un) : um; /* a NaN un is refused above */
+            tally_input(&acc, u, u_next, ol + (size_t)i, s);
         }
         for (int i = 0; i < n; i++) {
             pair s = pair_of(0.0);
@@ -558,13 +583,7 @@ EILC_SMALL_INLINE eilc_status forward(eilc_riccati_ws *ws, const eilc_ltv *sys, 
         for (int i = 0; i < n; i++)
             xi[i] = xn[i] * fx[i];
     }
-    if (first_bad >= 0)
-        return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                              "the Riccati update produced a non-finite u(%ld)", first_bad);
-    *broke = bad;
-    *dmax = dm;
-    *umax = um;
-    return EILC_OK;
+    return tally_end(&acc, err, broke, dmax, umax);
 }
 
 /* The update: backward, then forward. Lane 1 failing (not finite, g not positive) sets
@@ -854,7 +873,7 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
 }
 
 /* ------------------------------------------------------------------------------------------ */
-/* The AVX2 kernel of the joint's backward pass (ws->avx2)                                    */
+/* The AVX2 kernels of the joint's backward and forward passes (ws->avx2)                    */
 
 /* The backward pass of the joint's loop (jp) with two of its pairs in one quad (4 doubles): the
  * rows 2h and 2h + 1 of a column of P, P A, or of p, each with its two lanes, so that each quad
@@ -870,9 +889,77 @@ eilc_status eilc_riccati_rcond(eilc_riccati_ws *ws, const eilc_ltv *sys, const d
  * same verdicts (a sum of x 0 is +-0 or NaN in any order). So the bits are the portable
  * pass's (tests/test_riccati_avx2.c). Built where __builtin_shufflevector is (GCC 12, Clang). */
 #if EILC_HAVE_AVX2
+#include <immintrin.h>
+
 #define SHUFFLE __builtin_shufflevector
 
 typedef eilc_quad quad;
+
+/* A(t) for the kernels. A compact A(t) (eilc_ltv.Av) is formed in registers rather than by
+ * eilc_ltv_A: column j is A0's column plus (sign v(t)[var]) in the entries that vary and -0 in
+ * the others, a 4-lane sum each lane of which is the scalar term's A0[idx] + sign v[var] or
+ * A0[idx] + -0 = A0[idx] (x + -0 is x for every x, -0 and NaN included): the bits of
+ * eilc_ltv_A's A(t) (whose A_form gives the terms' very numbers, lifted.h). v(t)'s numbers (at
+ * most 3) go to the lanes by one permutation per column, lane 3 of v holding the -0; an entry
+ * named by several terms takes the last, as the loop over the terms. Other systems (dense A,
+ * or more numbers per sample) go through eilc_ltv_A. */
+typedef struct {
+    const eilc_ltv *sys;
+    bool vec;             /* formed in registers */
+    quad A0[4], sign[4];  /* the columns of A0; each entry's sign (1 where it does not vary) */
+    __m256i perm[4];      /* each entry's number of v(t) as two 32-bit lanes (3: the -0) */
+    __m256i vmask;        /* the lanes of v(t) that are loaded (the first nAv) */
+    eilc_ltv_buf buf;
+} a_former;
+
+EILC_AVX2_INLINE void a_former_begin(const eilc_ltv *sys, a_former *f)
+{
+    f->sys = sys;
+    f->vec = sys->Av && sys->n == 4 && sys->nAv >= 0 && sys->nAv <= 3;
+    for (int k = 0; f->vec && k < sys->nterms; k++)
+        f->vec = sys->terms[k].idx >= 0 && sys->terms[k].idx < 16 && sys->terms[k].var >= 0 &&
+                 sys->terms[k].var < sys->nAv;
+    eilc_ltv_A_begin(sys, &f->buf);
+    if (!f->vec)
+        return;
+    int var[16];
+    double sign[16];
+    for (int i = 0; i < 16; i++) {
+        var[i] = 3;
+        sign[i] = 1.0;
+    }
+    for (int k = 0; k < sys->nterms; k++) {
+        var[sys->terms[k].idx] = sys->terms[k].var;
+        sign[sys->terms[k].idx] = sys->terms[k].sign;
+    }
+    for (int j = 0; j < 4; j++) {
+        f->A0[j] = eilc_quad_load(sys->A + 4 * j);
+        f->sign[j] = eilc_quad_load(sign + 4 * j);
+        const int *c = var + 4 * j;
+        f->perm[j] = _mm256_setr_epi32(2 * c[0], 2 * c[0] + 1, 2 * c[1], 2 * c[1] + 1, 2 * c[2],
+                                       2 * c[2] + 1, 2 * c[3], 2 * c[3] + 1);
+    }
+    const long long on = -1;
+    f->vmask = _mm256_setr_epi64x(sys->nAv > 0 ? on : 0, sys->nAv > 1 ? on : 0,
+                                  sys->nAv > 2 ? on : 0, 0);
+}
+
+/* A(t), column-major (valid until the next call) */
+EILC_AVX2_INLINE const double *a_former_at(a_former *f, long t)
+{
+    if (!f->vec)
+        return eilc_ltv_A(f->sys, t, &f->buf);
+    const double *v = f->sys->Av + (size_t)t * (size_t)f->sys->nAv;
+    /* (v0, .., v_{nAv-1}, +0 .., -0): the loaded lanes, then lane 3's sign bit set */
+    const __m256d vq = _mm256_or_pd(_mm256_maskload_pd(v, f->vmask),
+                                    _mm256_setr_pd(0.0, 0.0, 0.0, -0.0));
+    for (int j = 0; j < 4; j++) {
+        const quad w = (quad)_mm256_castps_pd(
+            _mm256_permutevar8x32_ps(_mm256_castpd_ps(vq), f->perm[j]));
+        eilc_quad_store(f->buf.a + 4 * j, f->A0[j] + f->sign[j] * w);
+    }
+    return f->buf.a;
+}
 
 /* two pairs at p */
 EILC_AVX2_INLINE quad load_pairs(const pair *p)
@@ -912,6 +999,24 @@ EILC_AVX2_INLINE quad hi_twice(quad v)
     return SHUFFLE(v, v, 2, 3, 2, 3);
 }
 
+/* store_differences of four pairs, given as their lanes x0 = (x[i][0]) and x1 = (x[i][1]): the
+ * differences x1 - x0 side by side, the largest finite one by a vector max (the largest of
+ * non-negative doubles that are not NaN is one double whatever the order: the scalar loop's),
+ * each difference scaled and rounded to a float as the scalar code does */
+EILC_AVX2_INLINE void store_differences4(quad x0, quad x1, float *d, int16_t *e)
+{
+    const quad v = x1 - x0;
+    const quad a = eilc_quad_abs(v);
+    /* a <= DBL_MAX: finite (a NaN compares false); the others count as 0 */
+    const quad f = (quad)((eilc_quad_mask)(a <= eilc_quad_splat(DBL_MAX)) & (eilc_quad_mask)a);
+    double big = 0.0;
+    for (int i = 0; i < 4; i++)
+        big = f[i] > big ? f[i] : big;
+    const int ex = eilc_frexp_exponent(big);
+    *e = (int16_t)ex;
+    eilc_quad_store_floats(d, v * eilc_quad_splat(eilc_pow2(-ex)));
+}
+
 /* backward for jp (n = 4, nu = 1, nz = 1, D = 0): P_{t+1} as Pq[2 j + h] (column j, rows 2h,
  * 2h + 1), p_{t+1} as pq[h]; the same outputs (ws->L, l, G, dL, dE, UC, Ue) and statuses */
 EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
@@ -930,16 +1035,18 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
     quad Pq[8], pq[2] = {zero, zero};
     for (int i = 0; i < 8; i++)
         Pq[i] = zero;
-    eilc_ltv_buf Ab;
-    eilc_ltv_A_begin(sys, &Ab);
+    a_former Af;
+    a_former_begin(sys, &Af);
     for (long t = sys->N - 1; t >= 0; t--) {
-        const double *A = eilc_ltv_A(sys, t, &Ab);
+        const double *A = a_former_at(&Af, t);
         const double b = sys->B[(size_t)t * sys->sB + 3];
         const double *C = sys->C + (size_t)t * sys->sC;
         const double *Ut = U ? U + t : NULL;
         const pair *fL = draws(ptab, pert, nd), *fl = fL + 4, *fP = fl + 1, *fp = fP + 16;
-        eilc_small_upper_mul(1, 4, Ut, C, UC);
-        eilc_small_upper_mul(1, 1, Ut, e + t, Ue);
+        /* UC = U C, Ue = U e(t) (eilc_small_upper_mul's 0 + U x, or x with no U) */
+        const quad Cq = eilc_quad_load(C);
+        eilc_quad_store(UC, Ut ? zero + eilc_quad_splat(Ut[0]) * Cq : Cq);
+        Ue[0] = Ut ? 0.0 + Ut[0] * e[t] : e[t];
 
         /* g = R + B'P B = b (P(3, 3) b) + Wu + lambda (B's zeros left out) */
         const pair PB3 = zero2 + hi(Pq[7]) * b;
@@ -974,13 +1081,12 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
         const quad cc = join(c, c);
         const quad Lq[2] = {Ln[0] / cc / cc * load_pairs(fL), Ln[1] / cc / cc * load_pairs(fL + 2)};
         r = r / c / c * fl[0];
-        pair Lt[4];
-        memcpy(Lt, Lq, sizeof Lt);
-        for (int i = 0; i < 4; i++)
-            ws->L[4 * (size_t)t + (size_t)i] = Lt[i][0];
+        /* kept: lane 0's L_t, l_t; lane 1's as differences (store_differences) */
+        const quad L0 = SHUFFLE(Lq[0], Lq[1], 0, 2, 4, 6), L1 = SHUFFLE(Lq[0], Lq[1], 1, 3, 5, 7);
+        eilc_quad_store(ws->L + 4 * (size_t)t, L0);
         ws->l[t] = r[0];
         float *dL = ws->dL + 5 * (size_t)t;
-        store_differences(4, Lt, dL, &ws->dE[2 * t]);
+        store_differences4(L0, L1, dL, &ws->dE[2 * t]);
         store_differences(1, &r, dL + 4, &ws->dE[2 * t + 1]);
 
         /* P_t = (UC)'(UC) + A'P A - Lnum' L, perturbed in lane 1: A'(P A) in the rows of a
@@ -1036,20 +1142,61 @@ EILC_AVX2_INLINE eilc_status backward_joint_avx2(eilc_riccati_ws *ws, const eilc
     return EILC_OK;
 }
 
-/* the update for jp with the AVX2 backward pass (the forward pass is the portable one) */
+/* forward for jp: xi(t) as xq[h] (rows 2h, 2h + 1, both lanes), du(t) a pair; the same u_next,
+ * bookkeeping (dmax, umax, the first u not finite, lane 1's breakdown) and statuses. du(t) =
+ * -L_t xi - l_t takes its products two in a quad and subtracts them one after the other, in the
+ * portable order; xi(t+1) = A xi + B du in the rows 0, 1 (A(0, k) != 0 for k = 0, 2, A(1, k)
+ * for k = 1, 3: the same steps) and 2, 3 (every k, then b du in row 3, -0 in row 2). */
+EILC_AVX2_INLINE eilc_status forward_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
+                                                   const double *u, double *u_next,
+                                                   eilc_error *err, uint32_t *pert, bool *broke,
+                                                   double *dmax, double *umax)
+{
+    const pair *ptab = (const pair *)(const void *)ws->ptab;
+    const quad zero = eilc_quad_splat(0.0);
+    tally acc = {.dm = 0.0, .um = 0.0, .first_bad = -1, .bad = *broke};
+    quad x01 = zero, x23 = zero; /* xi(0) = 0 */
+    a_former Af;
+    a_former_begin(sys, &Af);
+    for (long t = 0; t < sys->N; t++) {
+        const double *A = a_former_at(&Af, t);
+        const double b = sys->B[(size_t)t * sys->sB + 3];
+        const float *dL = ws->dL + 5 * (size_t)t;
+        const double sL = eilc_pow2(ws->dE[2 * t]), sl = eilc_pow2(ws->dE[2 * t + 1]);
+        const pair *fu = draws(ptab, pert, 5), *fx = fu + 1;
+        /* the gains: (L_k, L_k + dL_k sL) for k = 0, 1 and 2, 3 */
+        const quad L0 = eilc_quad_load(ws->L + 4 * (size_t)t);
+        const quad L1 = L0 + eilc_quad_load_floats(dL) * eilc_quad_splat(sL);
+        const quad p01 = SHUFFLE(L0, L1, 0, 4, 1, 5) * x01, p23 = SHUFFLE(L0, L1, 2, 6, 3, 7) * x23;
+        const double li = ws->l[t];
+        pair s = -(pair){li, li + (double)dL[4] * sl};
+        s = (((s - lo(p01)) - hi(p01)) - lo(p23)) - hi(p23);
+        s *= fu[0];
+        tally_input(&acc, u, u_next, (size_t)t, s);
+        /* xi(t+1) = A xi + B du, perturbed */
+        const quad y01 = (zero + dup2(A[0], A[5]) * x01) + dup2(A[8], A[13]) * x23;
+        const quad y23 = ((((zero + dup2(A[2], A[3]) * lo_twice(x01)) +
+                            dup2(A[6], A[7]) * hi_twice(x01)) +
+                           dup2(A[10], A[11]) * lo_twice(x23)) +
+                          dup2(A[14], A[15]) * hi_twice(x23)) +
+                         join(pair_of(-0.0), b * s);
+        x01 = y01 * load_pairs(fx);
+        x23 = y23 * load_pairs(fx + 2);
+    }
+    return tally_end(&acc, err, broke, dmax, umax);
+}
+
+/* the update for jp with the AVX2 passes */
 EILC_AVX2 eilc_status solve_joint_avx2(eilc_riccati_ws *ws, const eilc_ltv *sys,
                                           const double *U, const double *e, const double *u,
                                           const double *Wu, double lambda, double *u_next,
                                           eilc_error *err, uint32_t *pert, bool *broke,
                                           double *dmax, double *umax)
 {
-    pair b[4 * 4 * 4 + 4 * 4 + 4 + 1 + 2 * 4 + 2];
-    pair_scratch sc;
-    pair_scratch_carve(b, 4, 1, &sc);
     const eilc_status st = backward_joint_avx2(ws, sys, U, e, u, Wu, lambda, err, pert, broke);
     if (st != EILC_OK)
         return st;
-    return forward(ws, sys, u, u_next, err, pert, &sc, broke, dmax, umax, 4, 1, true);
+    return forward_joint_avx2(ws, sys, u, u_next, err, pert, broke, dmax, umax);
 }
 #endif
 
