@@ -58,7 +58,7 @@ EILC_AVX2_INLINE eilc_quad eilc_quad_abs(eilc_quad v)
 }
 #endif
 
-/* ---- the Riccati kernels' additions (ilc/riccati.c) ---- */
+/* ---- floats and stores (the Riccati kernels' guard) ---- */
 #if EILC_HAVE_AVX2
 /** Four floats in one (128-bit) register. */
 typedef float eilc_float4 __attribute__((vector_size(16)));
@@ -77,16 +77,6 @@ EILC_AVX2_INLINE void eilc_quad_store_floats(float *p, eilc_quad v)
 {
     const eilc_float4 f = __builtin_convertvector(v, eilc_float4);
     memcpy(p, &f, sizeof f);
-}
-
-/** Four 64-bit masks: what a comparison of quads gives (all bits set where it holds). */
-typedef long long eilc_quad_mask __attribute__((vector_size(32)));
-
-/** |v|, each lane by clearing its sign bit (as fabs). */
-EILC_AVX2_INLINE eilc_quad eilc_quad_abs(eilc_quad v)
-{
-    const long long m = 0x7fffffffffffffffLL;
-    return (eilc_quad)((eilc_quad_mask)v & (eilc_quad_mask){m, m, m, m});
 }
 
 /** v to the four doubles at p (any alignment). */
