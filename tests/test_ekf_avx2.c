@@ -260,109 +260,12 @@ static void test_damaged_same_bits(void **state)
     assert_true(notpd > 1000 && ok_nonfinite >= 10 && ok_finite > 1000);
 }
 
-/* A start for the pair test: the random one of test_kernels_same_bits, or (one in three) a
- * damaged P of test_damaged_same_bits' first kinds; R off the pattern (not diagonal) one in
- * eight, so that one filter of a pair takes the full update. */
-static void pair_start(eilc_rng *g, double x[4], double P[16], double R[4], double *q)
-{
-    random_state(g, x);
-    random_definite(g, pow(10.0, -10.0 * eilc_rng_uniform(g)), P);
-    *q = pow(10.0, -10.0 + 8.0 * eilc_rng_uniform(g));
-    R[0] = pow(10.0, -10.0 + 8.0 * eilc_rng_uniform(g));
-    R[3] = pow(10.0, -10.0 + 8.0 * eilc_rng_uniform(g));
-    R[1] = R[2] = eilc_rng_uniform(g) < 0.125 ? 0.1 * sqrt(R[0] * R[3]) : 0.0;
-    const long kind = (long)(12.0 * eilc_rng_uniform(g)) % 12;
-    if (kind <= 4) {
-        const double bad[5] = {INFINITY, -INFINITY, NAN, 1e308, -1e308};
-        const int i = (int)(4.0 * eilc_rng_uniform(g)) % 4;
-        const int j = (int)(4.0 * eilc_rng_uniform(g)) % 4;
-        EILC_AT(P, 4, i, j) = EILC_AT(P, 4, j, i) = bad[kind];
-    } else if (kind == 5) {
-        for (int i = 0; i < 16; i++)
-            P[i] = i % 5 == 0 ? -P[i] * eilc_rng_uniform(g) : P[i];
-    }
-}
-
-/* eilc_ekf_measure_pair (two trials in lock-step: the joint's two filters in one kernel)
- * against eilc_ekf_measure on each, 20000 pairs of starts of the kinds above, 4 measurement
- * and time updates each: the statuses and every array the same bits. A pair whose filters
- * take different paths (one the kernel, one the full update; one failing) is among them. */
-static void test_pair_same_bits(void **state)
-{
-    (void)state;
-    eilc_joint joint;
-    eilc_joint_init(&joint, &fixture_params, 1e-3);
-    const eilc_model model = eilc_joint_model(&joint);
-    eilc_ekf pf[2], sf[2];
-    for (int f = 0; f < 2; f++) {
-        assert_int_equal(eilc_ekf_alloc(&pf[f], &model), EILC_OK);
-        assert_int_equal(eilc_ekf_alloc(&sf[f], &model), EILC_OK);
-    }
-    eilc_ekf *const pair[2] = {&pf[0], &pf[1]};
-    eilc_rng g;
-    eilc_rng_stream(&g, 2024, 3, 0);
-    long mixed = 0, both_ok = 0; /* pairs with one filter failing; steps with both OK */
-    for (long c = 0; c < 20000; c++) {
-        double x[2][4], tau[2];
-        for (int f = 0; f < 2; f++) {
-            double P[16], R[4], q;
-            pair_start(&g, x[f], P, R, &q);
-            eilc_ekf *both[2] = {&pf[f], &sf[f]};
-            for (int k = 0; k < 2; k++) {
-                both[k]->Q[0] = q;
-                memcpy(both[k]->R, R, sizeof R);
-                eilc_ekf_reset(both[k], x[f], P);
-                memset(both[k]->K, 0, 8 * sizeof(double));
-                memset(both[k]->S, 0, 4 * sizeof(double));
-                memset(both[k]->yhat, 0, 2 * sizeof(double));
-                memset(both[k]->F, 0, 16 * sizeof(double));
-            }
-        }
-        bool alive[2] = {true, true};
-        for (int step = 0; step < 4 && (alive[0] || alive[1]); step++) {
-            double y[2][2];
-            for (int f = 0; f < 2; f++) {
-                eilc_joint_meas(&joint, x[f], y[f]);
-                y[f][0] += sqrt(pf[f].R[0]) * eilc_rng_normal(&g);
-                y[f][1] += sqrt(pf[f].R[3]) * eilc_rng_normal(&g);
-            }
-            const double *const ys[2] = {y[0], y[1]}, *const ins[2] = {NULL, NULL};
-            eilc_status st[2];
-            eilc_ekf_measure_pair(pair, ys, ins, st);
-            for (int f = 0; f < 2; f++) {
-                assert_int_equal(st[f], eilc_ekf_measure(&sf[f], y[f], NULL));
-                expect_filters_same(&pf[f], &sf[f], c, step);
-            }
-            mixed += (st[0] == EILC_OK) != (st[1] == EILC_OK);
-            both_ok += st[0] == EILC_OK && st[1] == EILC_OK;
-            for (int f = 0; f < 2; f++) {
-                alive[f] = st[f] == EILC_OK;
-                tau[f] = 0.3 * eilc_rng_normal(&g);
-                eilc_ekf_predict(&pf[f], &tau[f]);
-                eilc_ekf_predict(&sf[f], &tau[f]);
-                expect_filters_same(&pf[f], &sf[f], c, step);
-                eilc_joint_step(&joint, x[f], tau[f], x[f]);
-            }
-            if (!alive[0] || !alive[1])
-                break;
-        }
-    }
-    print_message("pairs with one filter failing: %ld, steps with both OK: %ld\n", mixed,
-                  both_ok);
-    assert_true(mixed > 1000 && both_ok > 20000);
-    for (int f = 0; f < 2; f++) {
-        eilc_ekf_free(&pf[f]);
-        eilc_ekf_free(&sf[f]);
-    }
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_dispatch, setup, teardown),
         cmocka_unit_test_setup_teardown(test_kernels_same_bits, setup, teardown),
         cmocka_unit_test_setup_teardown(test_damaged_same_bits, setup, teardown),
-        cmocka_unit_test(test_pair_same_bits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -51,13 +51,6 @@ void eilc_ekf_reset(eilc_ekf *ekf, const double *x0, const double *P0);
  */
 eilc_status eilc_ekf_measure(eilc_ekf *ekf, const double *y, const double *in);
 
-/** The measurement updates of two filters at once (two trials in lock-step): status[f] and
- *  filter f exactly as eilc_ekf_measure(ekf[f], y[f], in[f]) leaves them. For the joint's
- *  pattern on AVX2 the two run in one kernel, each one's chain of square roots and divisions
- *  alongside the other's; otherwise one after the other. */
-void eilc_ekf_measure_pair(eilc_ekf *const ekf[2], const double *const y[2],
-                           const double *const in[2], eilc_status status[2]);
-
 /** Time update: x = f(x, in), P = F P F' + G Q G', F = df/dx at (x_hat(t|t), in). */
 void eilc_ekf_predict(eilc_ekf *ekf, const double *in);
 

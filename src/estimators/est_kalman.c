@@ -84,11 +84,10 @@ static void kalman_reset(void *st, eilc_rng *g)
     k->t = 0;
 }
 
-/* After the filter's measurement update with status st: its fault in err, or x_hat(t|t) and
- * P(t|t) checked and kept for the smoother. */
-static eilc_status measured(kalman *k, eilc_status st, long t, const wording *w, eilc_error *err)
+static eilc_status measure(kalman *k, const eilc_est_sample *s, long t, const wording *w,
+                           eilc_error *err)
 {
-    if (st != EILC_OK)
+    if (eilc_ekf_measure(&k->ekf, s->y, s->in) != EILC_OK)
         return eilc_error_set(err, EILC_STATUS_NOT_PD, w->not_pd, t);
     const int nx = k->ekf.nx;
     if (!eilc_all_finite(k->ekf.x, nx) || !eilc_all_finite(k->ekf.P, nx * nx))
@@ -99,27 +98,9 @@ static eilc_status measured(kalman *k, eilc_status st, long t, const wording *w,
     return EILC_OK;
 }
 
-static eilc_status measure(kalman *k, const eilc_est_sample *s, long t, const wording *w,
-                           eilc_error *err)
-{
-    return measured(k, eilc_ekf_measure(&k->ekf, s->y, s->in), t, w, err);
-}
-
 static eilc_status ekf_update(void *st, const eilc_est_sample *s, long t, eilc_error *err)
 {
     return measure(st, s, t, &ekf_words, err);
-}
-
-/* ekf_update of two filters, their measurement updates together (eilc_ekf_measure_pair) */
-static void ekf_update_pair(void *const st[2], const eilc_est_sample *const s[2], long t,
-                            eilc_error *const err[2], eilc_status status[2])
-{
-    kalman *const k[2] = {st[0], st[1]};
-    eilc_ekf *const ekf[2] = {&k[0]->ekf, &k[1]->ekf};
-    const double *const y[2] = {s[0]->y, s[1]->y}, *const in[2] = {s[0]->in, s[1]->in};
-    eilc_ekf_measure_pair(ekf, y, in, status);
-    for (int i = 0; i < 2; i++)
-        status[i] = measured(k[i], status[i], t, &ekf_words, err[i]);
 }
 
 static eilc_status kf_update(void *st, const eilc_est_sample *s, long t, eilc_error *err)
@@ -200,7 +181,6 @@ const eilc_estimator_ops eilc_est_ekf_ops = {
     .destroy = kalman_destroy,
     .reset = kalman_reset,
     .update = ekf_update,
-    .update_pair = ekf_update_pair,
     .predict = kalman_predict,
     .mean = kalman_mean,
     .covariance = kalman_covariance,

@@ -147,12 +147,6 @@ typedef struct {
     /** Measurement update at sample t: x_hat(t|t), P(t|t). A numerical fault (an innovation
      *  covariance not positive definite, a non-finite estimate) is its status, with t in err. */
     eilc_status (*update)(void *st, const eilc_est_sample *s, long t, eilc_error *err);
-    /** Optional (NULL: update on each): the measurement updates at sample t of two instances
-     *  of this estimator (two trials in lock-step, experiment/trial.c), status[i] and st[i]
-     *  exactly as update(st[i], s[i], t, err[i]) leaves them, the two done together where that
-     *  is faster. */
-    void (*update_pair)(void *const st[2], const eilc_est_sample *const s[2], long t,
-                        eilc_error *const err[2], eilc_status status[2]);
     /** Time update with the known input of f: x_hat(t+1|t), P(t+1|t). */
     void (*predict)(void *st, const double *in);
     /** x_hat(t|t) after update (model nx, or nx_true for EILC_EST_TRUTH); NULL if none. */

@@ -13,8 +13,8 @@
 
 size_t eilc_experiment_worker_bytes(const eilc_config *cfg)
 {
-    const size_t tape = worker_tape_doubles(cfg), one = worker_bytes(cfg, false, true);
-    return (worker_pairs(cfg) ? 2 * one : one) +
+    const size_t tape = worker_tape_doubles(cfg);
+    return worker_bytes(cfg, false, true) +
            (tape ? sizeof(double) * tape + (size_t)cfg->iterations + 1 : 0);
 }
 
@@ -127,71 +127,6 @@ bool eilc_experiment_is_fault(eilc_status st)
     return st >= EILC_STATUS_NONFINITE && st != EILC_STATUS_INTERRUPTED;
 }
 
-/* Case c's run from u_0 = 0: its estimator's instance and record selected; whether its
- * estimator has figures of its own (the particle filter's) for the results. */
-static bool run_start(worker *w, int c)
-{
-    memset(w->u, 0, sizeof(double) * (size_t)w->N * (size_t)w->nu);
-    memset(&w->qp, 0, sizeof w->qp); /* u_0 = 0 was made by no update */
-    worker_select(w, c);
-    return eilc_estimator_get(worker_case_estimator(w->p->cfg, c))->ops->stats != NULL;
-}
-
-/* After trial k of case c, run m, with the sums of its squared true and estimated errors: the
- * row of the results (*sum0 the true sum of trial 0), and run 0's traces. */
-static eilc_status trial_row(worker *w, int c, long m, long k, double sum_true, double sum_est,
-                             double *sum0, bool stats, const eilc_experiment_opts *traces,
-                             eilc_results *res, eilc_error *err)
-{
-    const eilc_case *cs = &w->p->cfg->cases[c];
-    const long N = w->N;
-    /* rho (38), rmse = sqrt(mean over t = 1..N-1 of |e(t)|^2) */
-    if (k == 0)
-        *sum0 = sum_true;
-    if (!(*sum0 > 0.0))
-        return eilc_error_set(err, EILC_STATUS_NONFINITE,
-                              "case '%s', run %ld: the true error at k = 0 is zero at every "
-                              "t >= 1, so rho_k = |e_k| / |e_0| is undefined",
-                              cs->name, m);
-    size_t idx = eilc_results_index(res, c, m, k);
-    res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(*sum0);
-    res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
-    res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
-    if (res->ess && stats) {
-        res->ess[idx] = w->rec.ess_mean;
-        res->resamplings[idx] = (double)w->rec.resamplings;
-    }
-    if (res->qp_iterations) { /* of the update that made u_k */
-        res->qp_iterations[idx] = (double)w->qp.iterations;
-        res->active_u[idx] = (double)w->qp.active_u;
-        res->active_du[idx] = (double)w->qp.active_du;
-        res->active_z[idx] = (double)w->qp.active_z;
-    }
-    if (traces)
-        return report_trace(w, c, k, stats, traces, err);
-    return EILC_OK;
-}
-
-/* The update after trial k of case c, run m: u_{k+1} becomes the worker's u. */
-static eilc_status learn_step(worker *w, int c, long m, long k, eilc_error *err)
-{
-    eilc_status st = worker_learn(w, c, err);
-    if (st != EILC_OK)
-        return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld: ",
-                                 w->p->cfg->cases[c].name, m, k);
-    double *sw = w->u;
-    w->u = w->u_next;
-    w->u_next = sw;
-    return EILC_OK;
-}
-
-/* A trial's fault, named: the case, run and iteration before the trial's own words. */
-static eilc_status trial_fault(const worker *w, int c, long m, long k, eilc_error *err)
-{
-    return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ",
-                             w->p->cfg->cases[c].name, m, k);
-}
-
 /* One Monte Carlo run of one case: K + 1 trials and K updates. *at: the iteration it was at
  * (the trial k, or the update after it) when it returned. */
 static eilc_status run_one(worker *w, noise_tape *tape, int c, long m,
@@ -199,9 +134,14 @@ static eilc_status run_one(worker *w, noise_tape *tape, int c, long m,
                            eilc_results *res, long *at, eilc_error *err)
 {
     const eilc_config *cfg = w->p->cfg;
-    const long K = cfg->iterations;
+    const eilc_case *cs = &cfg->cases[c];
+    const long N = w->N, K = cfg->iterations;
     double sum0 = 0.0;
-    const bool stats = run_start(w, c);
+    memset(w->u, 0, sizeof(double) * (size_t)N * (size_t)w->nu);
+    memset(&w->qp, 0, sizeof w->qp); /* u_0 = 0 was made by no update */
+    worker_select(w, c);
+    const bool stats = eilc_estimator_get(worker_case_estimator(cfg, c))->ops->stats != NULL;
+
     for (long k = 0; k <= K; k++) {
         *at = k;
         if (stop && *stop)
@@ -213,74 +153,43 @@ static eilc_status run_one(worker *w, noise_tape *tape, int c, long m,
         eilc_status st = worker_trial(w, &g, &ge, &sum_true, &sum_est, err);
         tape_end(tape, &w->trial, k, st == EILC_OK);
         if (st != EILC_OK)
-            return trial_fault(w, c, m, k, err);
-        if ((st = trial_row(w, c, m, k, sum_true, sum_est, &sum0, stats, traces, res, err)) !=
-            EILC_OK)
+            return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld, ", cs->name, m, k);
+
+        /* rho (38), rmse = sqrt(mean over t = 1..N-1 of |e(t)|^2) */
+        if (k == 0)
+            sum0 = sum_true;
+        if (!(sum0 > 0.0))
+            return eilc_error_set(err, EILC_STATUS_NONFINITE,
+                                  "case '%s', run %ld: the true error at k = 0 is zero at every "
+                                  "t >= 1, so rho_k = |e_k| / |e_0| is undefined",
+                                  cs->name, m);
+        size_t idx = eilc_results_index(res, c, m, k);
+        res->rho[idx] = k == 0 ? 100.0 : 100.0 * sqrt(sum_true) / sqrt(sum0);
+        res->rmse[idx] = sqrt(sum_true / (double)(N - 1));
+        res->rmse_est[idx] = sqrt(sum_est / (double)(N - 1));
+        if (res->ess && stats) {
+            res->ess[idx] = w->rec.ess_mean;
+            res->resamplings[idx] = (double)w->rec.resamplings;
+        }
+        if (res->qp_iterations) { /* of the update that made u_k */
+            res->qp_iterations[idx] = (double)w->qp.iterations;
+            res->active_u[idx] = (double)w->qp.active_u;
+            res->active_du[idx] = (double)w->qp.active_du;
+            res->active_z[idx] = (double)w->qp.active_z;
+        }
+        if (traces && (st = report_trace(w, c, k, stats, traces, err)) != EILC_OK)
             return st;
         if (k == K)
             break;
-        if ((st = learn_step(w, c, m, k, err)) != EILC_OK)
-            return st;
+
+        st = worker_learn(w, c, err);
+        if (st != EILC_OK)
+            return eilc_error_prefix(err, "case '%s', run %ld, iteration %ld: ", cs->name, m, k);
+        double *sw = w->u;
+        w->u = w->u_next;
+        w->u_next = sw;
     }
     return EILC_OK;
-}
-
-/* Two cases c[0], c[1] of run m at once, on two workers: each trial k of the two in lock-step
- * (worker_trial_pair: their filters' updates together), then each one's row and update. Each
- * case's numbers, status[i] and at[i] are run_one's for it: a case that fails stops, the other
- * goes on alone. No traces (run_one's). */
-static void run_pair(worker *const w[2], noise_tape *tape, const int c[2], long m,
-                     volatile sig_atomic_t *stop, eilc_results *res, long at[2],
-                     eilc_error *const err[2], eilc_status status[2])
-{
-    const eilc_config *cfg = w[0]->p->cfg;
-    const long K = cfg->iterations;
-    double sum0[2] = {0.0, 0.0};
-    bool stats[2], alive[2] = {true, true};
-    for (int i = 0; i < 2; i++) {
-        stats[i] = run_start(w[i], c[i]);
-        status[i] = EILC_OK;
-    }
-    for (long k = 0; k <= K && (alive[0] || alive[1]); k++) {
-        for (int i = 0; i < 2; i++)
-            if (alive[i])
-                at[i] = k;
-        if (stop && *stop) {
-            for (int i = 0; i < 2; i++)
-                if (alive[i])
-                    status[i] = EILC_STATUS_INTERRUPTED;
-            return;
-        }
-        eilc_rng g, ge[2];
-        worker_streams(cfg, m, k, &g, &ge[0]);
-        ge[1] = ge[0]; /* each estimator its own copy of the stream */
-        double sum_true[2], sum_est[2];
-        for (int i = 0; i < 2; i++)
-            tape_begin(tape, &w[i]->trial, m, k);
-        if (alive[0] && alive[1]) {
-            eilc_rng *const ges[2] = {&ge[0], &ge[1]};
-            worker_trial_pair(w, &g, ges, sum_true, sum_est, err, status);
-        } else
-            for (int i = 0; i < 2; i++)
-                if (alive[i])
-                    status[i] = worker_trial(w[i], &g, &ge[i], &sum_true[i], &sum_est[i], err[i]);
-        /* a trial that ran to its end drew every sample's noise (with the other's) */
-        const bool drawn = (alive[0] && status[0] == EILC_OK) || (alive[1] && status[1] == EILC_OK);
-        for (int i = 0; i < 2; i++)
-            tape_end(tape, &w[i]->trial, k, drawn);
-        for (int i = 0; i < 2; i++) {
-            if (!alive[i])
-                continue;
-            if (status[i] != EILC_OK)
-                status[i] = trial_fault(w[i], c[i], m, k, err[i]);
-            else
-                status[i] = trial_row(w[i], c[i], m, k, sum_true[i], sum_est[i], &sum0[i],
-                                      stats[i], NULL, res, err[i]);
-            if (status[i] == EILC_OK && k < K)
-                status[i] = learn_step(w[i], c[i], m, k, err[i]);
-            alive[i] = status[i] == EILC_OK;
-        }
-    }
 }
 
 /* The jobs of one eilc_experiment_run and what the workers share. */
@@ -304,48 +213,9 @@ typedef struct {
 
 typedef struct {
     shared_state *sh;
-    eilc_error err, err2; /* a job's words; the second job's of a pair */
-    eilc_status status;   /* of this worker's setup */
+    eilc_error err;
+    eilc_status status; /* of this worker's setup */
 } worker_arg;
-
-/* What job (c, m) left, in the shared state (its lock held): a fault left out under
- * --keep-going (on_fault), a run done (on_run, progress), or the first failure, which stops the
- * others. err: the job's words. */
-static void job_done(shared_state *sh, eilc_error *err, int c, long m, long at, eilc_status st)
-{
-    eilc_results *res = sh->res;
-    if (eilc_experiment_is_fault(st) && sh->opts && sh->opts->on_fault) {
-        /* --keep-going: the run is left out (not done), the others go on */
-        const eilc_status fault = st;
-        eilc_error ferr = EILC_ERROR_INIT;
-        st = sh->opts->on_fault(sh->opts->ctx, c, m, at, fault, eilc_error_text(err), &ferr);
-        if (st == EILC_OK && sh->faults++ == 0)
-            sh->fault_status = fault;
-        if (st != EILC_OK) {
-            eilc_error_clear(err);
-            eilc_error_set(err, st, "%s", eilc_error_text(&ferr));
-        }
-        eilc_error_free(&ferr);
-        if (st == EILC_OK && sh->opts->progress)
-            sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
-                               sh->runs_done * res->iterations);
-    } else if (st == EILC_OK) {
-        res->done[eilc_results_run(res, c, m)] = 1;
-        sh->runs_done++;
-        if (sh->opts && sh->opts->on_run) {
-            eilc_error_clear(err);
-            st = sh->opts->on_run(sh->opts->ctx, res, c, m, err);
-        }
-        if (st == EILC_OK && sh->opts && sh->opts->progress)
-            sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
-                               sh->runs_done * res->iterations);
-    }
-    if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
-        sh->failed = 1;
-        sh->status = st;
-        eilc_error_set(sh->err, st, "%s", eilc_error_text(err));
-    }
-}
 
 static void *worker_main(void *argp)
 {
@@ -354,7 +224,7 @@ static void *worker_main(void *argp)
     const eilc_config *cfg = sh->p->cfg;
     eilc_results *res = sh->res;
     volatile sig_atomic_t *stop = sh->opts ? sh->opts->stop : NULL;
-    worker w, w2;
+    worker w;
     eilc_error_clear(&arg->err);
     arg->status = worker_init(&w, sh->p, WORKER_LEARN);
     if (arg->status != EILC_OK) {
@@ -374,13 +244,6 @@ static void *worker_main(void *argp)
     }
     noise_tape tape;
     tape_init(&tape, sh->tape, cfg, &w.trial);
-    /* a second worker for the cases of a run two at a time (without it, or without the tape,
-     * one at a time: the same numbers) */
-    bool paired = sh->by_run && tape.n && worker_pairs(cfg);
-    if (paired && worker_init(&w2, sh->p, WORKER_LEARN) != EILC_OK) {
-        worker_free(&w2);
-        paired = false;
-    }
     long next = 0, end = 0; /* this worker's jobs sh->jobs[next .. end) */
     for (;;) {
         pthread_mutex_lock(&sh->lock);
@@ -393,39 +256,52 @@ static void *worker_main(void *argp)
                 end++;
             sh->next = end;
         }
-        const bool go = !sh->failed && !(stop && *stop) && next < end;
-        long j = go ? sh->jobs[next++] : -1;
-        const long m = j < 0 ? 0 : res->run0 + j % res->runs;
-        const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
-        /* the next job of the run alongside it (not with run 0's traces) */
-        const long j2 = go && paired && !traces && next < end ? sh->jobs[next++] : -1;
+        long j = sh->failed || (stop && *stop) || next == end ? -1 : sh->jobs[next++];
         pthread_mutex_unlock(&sh->lock);
         if (j < 0)
             break;
-        const int c = (int)(j / res->runs);
+        int c = (int)(j / res->runs);
+        long m = res->run0 + j % res->runs;
         eilc_error_clear(&arg->err);
-        if (j2 >= 0) {
-            worker *const ws[2] = {&w, &w2};
-            const int cs[2] = {c, (int)(j2 / res->runs)};
-            eilc_error *const errs[2] = {&arg->err, &arg->err2};
-            long at[2] = {0, 0};
-            eilc_status st[2];
-            eilc_error_clear(&arg->err2);
-            run_pair(ws, &tape, cs, m, stop, res, at, errs, st);
-            pthread_mutex_lock(&sh->lock);
-            for (int i = 0; i < 2; i++)
-                job_done(sh, errs[i], cs[i], m, at[i], st[i]);
-            pthread_mutex_unlock(&sh->lock);
-            continue;
-        }
+        const eilc_experiment_opts *traces = m == 0 && sh->want_traces ? sh->opts : NULL;
         long at = 0;
         eilc_status st = run_one(&w, &tape, c, m, traces, stop, res, &at, &arg->err);
+
         pthread_mutex_lock(&sh->lock);
-        job_done(sh, &arg->err, c, m, at, st);
+        if (eilc_experiment_is_fault(st) && sh->opts && sh->opts->on_fault) {
+            /* --keep-going: the run is left out (not done), the others go on */
+            const eilc_status fault = st;
+            eilc_error ferr = EILC_ERROR_INIT;
+            st = sh->opts->on_fault(sh->opts->ctx, c, m, at, fault, eilc_error_text(&arg->err),
+                                    &ferr);
+            if (st == EILC_OK && sh->faults++ == 0)
+                sh->fault_status = fault;
+            if (st != EILC_OK) {
+                eilc_error_clear(&arg->err);
+                eilc_error_set(&arg->err, st, "%s", eilc_error_text(&ferr));
+            }
+            eilc_error_free(&ferr);
+            if (st == EILC_OK && sh->opts->progress)
+                sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
+                                   sh->runs_done * res->iterations);
+        } else if (st == EILC_OK) {
+            res->done[eilc_results_run(res, c, m)] = 1;
+            sh->runs_done++;
+            if (sh->opts && sh->opts->on_run) {
+                eilc_error_clear(&arg->err);
+                st = sh->opts->on_run(sh->opts->ctx, res, c, m, &arg->err);
+            }
+            if (st == EILC_OK && sh->opts && sh->opts->progress)
+                sh->opts->progress(sh->opts->ctx, sh->runs_done + sh->faults, sh->njobs,
+                                   sh->runs_done * res->iterations);
+        }
+        if (st != EILC_OK && st != EILC_STATUS_INTERRUPTED && !sh->failed) {
+            sh->failed = 1;
+            sh->status = st;
+            eilc_error_set(sh->err, st, "%s", eilc_error_text(&arg->err));
+        }
         pthread_mutex_unlock(&sh->lock);
     }
-    if (paired)
-        worker_free(&w2);
     tape_free(&tape);
     worker_free(&w);
     return NULL;
@@ -467,7 +343,7 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
     for (long i = 0; i < sh.njobs; i++)
         run_groups += i == 0 || sh.jobs[i] % res->runs != sh.jobs[i - 1] % res->runs;
     sh.tape = !case_major && worker_tape_doubles(p->cfg) > 0;
-    sh.by_run = sh.tape && (jobs == 1 || run_groups >= 2L * jobs);
+    sh.by_run = sh.tape && run_groups >= 2L * jobs;
     /* the BLAS thread count is the caller's choice, never derived from jobs: multi-threaded
      * OpenBLAS rounds differently, and the numbers must not depend on how runs are split */
     int blas_threads = openblas_get_num_threads();
@@ -503,10 +379,8 @@ eilc_status eilc_experiment_run(const eilc_prepared *p, const eilc_experiment_op
     openblas_set_num_threads(blas_threads);
     pthread_mutex_destroy(&sh.lock);
 
-    for (int i = 0; args && i < jobs; i++) {
+    for (int i = 0; args && i < jobs; i++)
         eilc_error_free(&args[i].err);
-        eilc_error_free(&args[i].err2);
-    }
     free(args);
     free(threads);
     free(sh.jobs);

@@ -134,26 +134,20 @@ static eilc_status record_estimate(eilc_trial *tr, const eilc_trial_estimator *e
                           rec->Sigma ? rec->Sigma + ts * nz * nz : NULL, err);
 }
 
-/* What a failed measurement update is traced to: a NaN from the model makes the covariance
- * NaN, which the update may report as not positive definite: the model's function is the cause
- * to name (the plant's diagnose). */
-static eilc_status diagnosed(eilc_trial *tr, const eilc_trial_estimator *e, eilc_status st,
-                             long t, const eilc_trial_record *rec, eilc_error *err)
-{
-    if ((st == EILC_STATUS_NONFINITE || st == EILC_STATUS_NOT_PD) && tr->plant->diagnose &&
-        !(e->flags & EILC_EST_TRUTH) && tr->plant->diagnose(tr->ws, rec, t, err))
-        st = EILC_STATUS_NONFINITE;
-    return st;
-}
-
 /* The measurement update at t with y and the known input in: x_hat(t|t), P(t|t), a
  * non-finite value (or a covariance the update finds not positive definite) traced to the model
- * function that gave it. */
+ * function that gave it (the plant's diagnose). */
 static eilc_status update(eilc_trial *tr, const eilc_trial_estimator *e, const double *y,
                           const double *x, long t, const eilc_trial_record *rec, eilc_error *err)
 {
     const eilc_est_sample sample = {.y = y, .in = tr->in, .x = x};
-    return diagnosed(tr, e, e->ops->update(e->st, &sample, t, err), t, rec, err);
+    eilc_status st = e->ops->update(e->st, &sample, t, err);
+    /* a NaN from the model makes the covariance NaN, which the update may report as not
+     * positive definite: the model's function is the cause to name */
+    if ((st == EILC_STATUS_NONFINITE || st == EILC_STATUS_NOT_PD) && tr->plant->diagnose &&
+        !(e->flags & EILC_EST_TRUTH) && tr->plant->diagnose(tr->ws, rec, t, err))
+        st = EILC_STATUS_NONFINITE;
+    return st;
 }
 
 /* The end of a trial or a replay: the particle filter's figures into rec, and with the smoother
@@ -188,61 +182,6 @@ static bool hands_jacobian(const eilc_trial *tr, const eilc_trial_estimator *e)
     return tr->plant->linearised && e->ops->jacobian && e->smoother != EILC_SMOOTHER_RTS;
 }
 
-/* Sample t up to the estimator's measurement update (docs/definition.md §2): the measurement
- * y(t) = h(x) + v, or, z measured directly, the ILC's z + v (with no update to follow); the
- * controller's input from it. */
-static eilc_status sample_measure(eilc_trial *tr, const double *x, const double *ut,
-                                  const double *rt, long t, eilc_trial_record *rec,
-                                  eilc_error *err)
-{
-    const eilc_plant_ops *pl = tr->plant;
-    const size_t ts = (size_t)t, nz = (size_t)tr->s.nz, ny = (size_t)tr->s.ny;
-    eilc_status st;
-    if (tr->direct) {
-        /* z is measured: the ILC sees z + v */
-        double *zt = rec->z + ts * nz, *zh = rec->zhat + ts * nz;
-        if ((st = pl->output(tr->ws, x, ut, rt, t, zt, err)) != EILC_OK)
-            return st;
-        for (size_t i = 0; i < nz; i++)
-            zh[i] = zt[i] + tr->v[i];
-        if (rec->y)
-            memcpy(rec->y + ts * nz, zh, sizeof(double) * nz);
-        pl->control(tr->ws, rt, ut, zh, t, tr->in);
-        return EILC_OK;
-    }
-    double *y = tr->y;
-    if ((st = pl->measure(tr->ws, x, ut, rt, t, y, err)) != EILC_OK)
-        return st;
-    for (size_t i = 0; i < ny; i++)
-        y[i] += tr->v[i];
-    if (rec->y)
-        memcpy(rec->y + ts * ny, y, sizeof(double) * ny);
-    pl->control(tr->ws, rt, ut, y, t, tr->in);
-    return EILC_OK;
-}
-
-/* Sample t after the measurement update: what the ILC sees and the true z(t) (sample_measure's
- * with z measured directly), the plant's step with w(t) into xn, after its checks, and the
- * estimator's time update with the input (its Jacobian to the plant with lin). */
-static eilc_status sample_step(eilc_trial *tr, const eilc_trial_estimator *e, const double *x,
-                               double *xn, const double *ut, const double *rt, long t,
-                               eilc_trial_record *rec, bool lin, eilc_error *err)
-{
-    const eilc_plant_ops *pl = tr->plant;
-    eilc_status st;
-    if (!tr->direct &&
-        ((st = record_estimate(tr, e, tr->y, ut, rt, t, rec, err)) != EILC_OK ||
-         (st = pl->output(tr->ws, x, ut, rt, t, rec->z + (size_t)t * (size_t)tr->s.nz, err)) !=
-             EILC_OK))
-        return st;
-    if ((st = pl->step(tr->ws, x, tr->in, tr->w, t, xn, err)) != EILC_OK)
-        return st;
-    e->ops->predict(e->st, tr->in);
-    if (lin)
-        pl->linearised(tr->ws, rec, t, e->ops->jacobian(e->st));
-    return EILC_OK;
-}
-
 /* Per sample t = 0..N-1, in this order (docs/definition.md §2): draw v(t) then w(t); measure
  * y(t) = h(x) + v (or, z measured directly, z + v, with no update); the controller's input
  * from y(t); the estimator's measurement update and what the ILC sees; the true z(t); the
@@ -251,91 +190,52 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
                            const double *u, eilc_rng *g, eilc_rng *ge, eilc_trial_record *rec,
                            eilc_error *err)
 {
-    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz;
+    const eilc_plant_ops *pl = tr->plant;
+    const size_t nu = (size_t)tr->s.nu, nz = (size_t)tr->s.nz,
+                 ny = (size_t)tr->s.ny;
     double *x = tr->x, *xn = tr->xn;
     const bool lin = hands_jacobian(tr, e);
-    tr->plant->start(tr->ws, x);
+    pl->start(tr->ws, x);
     e->ops->reset(e->st, ge);
     for (long t = 0; t < rec->N; t++) {
-        const double *ut = u + (size_t)t * nu, *rt = r + (size_t)t * nz;
+        const size_t ts = (size_t)t;
+        const double *ut = u + ts * nu, *rt = r + ts * nz;
+        double *zt = rec->z + ts * nz, *zh = rec->zhat + ts * nz;
         draw(tr, g, t);
         eilc_status st;
-        if ((st = sample_measure(tr, x, ut, rt, t, rec, err)) != EILC_OK ||
-            (!tr->direct && (st = update(tr, e, tr->y, x, t, rec, err)) != EILC_OK) ||
-            (st = sample_step(tr, e, x, xn, ut, rt, t, rec, lin, err)) != EILC_OK)
+        if (tr->direct) {
+            /* z is measured: the ILC sees z + v */
+            if ((st = pl->output(tr->ws, x, ut, rt, t, zt, err)) != EILC_OK)
+                return st;
+            for (size_t i = 0; i < nz; i++)
+                zh[i] = zt[i] + tr->v[i];
+            if (rec->y)
+                memcpy(rec->y + ts * nz, zh, sizeof(double) * nz);
+            pl->control(tr->ws, rt, ut, zh, t, tr->in);
+        } else {
+            double *y = tr->y;
+            if ((st = pl->measure(tr->ws, x, ut, rt, t, y, err)) != EILC_OK)
+                return st;
+            for (size_t i = 0; i < ny; i++)
+                y[i] += tr->v[i];
+            if (rec->y)
+                memcpy(rec->y + ts * ny, y, sizeof(double) * ny);
+            pl->control(tr->ws, rt, ut, y, t, tr->in);
+            if ((st = update(tr, e, y, x, t, rec, err)) != EILC_OK ||
+                (st = record_estimate(tr, e, y, ut, rt, t, rec, err)) != EILC_OK ||
+                (st = pl->output(tr->ws, x, ut, rt, t, zt, err)) != EILC_OK)
+                return st;
+        }
+        if ((st = pl->step(tr->ws, x, tr->in, tr->w, t, xn, err)) != EILC_OK)
             return st;
         double *swap = x;
         x = xn;
         xn = swap;
+        e->ops->predict(e->st, tr->in);
+        if (lin)
+            pl->linearised(tr->ws, rec, t, e->ops->jacobian(e->st));
     }
     return finish(tr, e, r, u, rec, err);
-}
-
-void eilc_trial_run_pair(eilc_trial *const tr[2], const eilc_trial_estimator *const e[2],
-                         const double *r, const double *const u[2], eilc_rng *g,
-                         eilc_rng *const ge[2], eilc_trial_record *const rec[2],
-                         eilc_error *const err[2], eilc_status status[2])
-{
-    const size_t nu = (size_t)tr[0]->s.nu, nz = (size_t)tr[0]->s.nz;
-    const bool direct = tr[0]->direct, play = tr[0]->tape_play;
-    const bool together = e[0]->ops == e[1]->ops && e[0]->ops->update_pair;
-    double *x[2], *xn[2];
-    bool lin[2], alive[2] = {true, true};
-    for (int i = 0; i < 2; i++) {
-        x[i] = tr[i]->x;
-        xn[i] = tr[i]->xn;
-        lin[i] = hands_jacobian(tr[i], e[i]);
-        status[i] = EILC_OK;
-        tr[i]->plant->start(tr[i]->ws, x[i]);
-        e[i]->ops->reset(e[i]->st, ge[i]);
-    }
-    int drawer = 0; /* the trial that draws each sample's noise; the other takes it from the tape */
-    tr[1]->tape_play = true;
-    for (long t = 0; t < rec[0]->N && (alive[0] || alive[1]); t++) {
-        const double *ut[2], *rt = r + (size_t)t * nz;
-        for (int i = 0; i < 2; i++) {
-            ut[i] = u[i] + (size_t)t * nu;
-            if (!alive[i])
-                continue;
-            draw(tr[i], g, t); /* the drawer first: i = drawer < the other while both run */
-            status[i] = sample_measure(tr[i], x[i], ut[i], rt, t, rec[i], err[i]);
-            alive[i] = status[i] == EILC_OK;
-        }
-        if (!direct && alive[0] && alive[1] && together) {
-            const eilc_est_sample s0 = {.y = tr[0]->y, .in = tr[0]->in, .x = x[0]},
-                                  s1 = {.y = tr[1]->y, .in = tr[1]->in, .x = x[1]};
-            const eilc_est_sample *const s[2] = {&s0, &s1};
-            void *const st[2] = {e[0]->st, e[1]->st};
-            e[0]->ops->update_pair(st, s, t, err, status);
-            for (int i = 0; i < 2; i++) {
-                status[i] = diagnosed(tr[i], e[i], status[i], t, rec[i], err[i]);
-                alive[i] = status[i] == EILC_OK;
-            }
-        } else if (!direct)
-            for (int i = 0; i < 2; i++)
-                if (alive[i]) {
-                    status[i] = update(tr[i], e[i], tr[i]->y, x[i], t, rec[i], err[i]);
-                    alive[i] = status[i] == EILC_OK;
-                }
-        for (int i = 0; i < 2; i++) {
-            if (!alive[i])
-                continue;
-            status[i] = sample_step(tr[i], e[i], x[i], xn[i], ut[i], rt, t, rec[i], lin[i],
-                                    err[i]);
-            alive[i] = status[i] == EILC_OK;
-            double *swap = x[i];
-            x[i] = xn[i];
-            xn[i] = swap;
-        }
-        if (!alive[drawer] && alive[1 - drawer]) {
-            /* the other draws from t + 1 on, from the stream where the drawer left it */
-            drawer = 1 - drawer;
-            tr[drawer]->tape_play = play;
-        }
-    }
-    for (int i = 0; i < 2; i++)
-        if (alive[i])
-            status[i] = finish(tr[i], e[i], r, u[i], rec[i], err[i]);
 }
 
 /* The innovation of the update at sample t, when the caller asked for it (eilc_trial):

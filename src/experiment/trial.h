@@ -91,22 +91,6 @@ eilc_status eilc_trial_run(eilc_trial *tr, const eilc_trial_estimator *e, const 
                            eilc_error *err);
 
 /**
- * Two trials in lock-step, sample by sample, so that their estimators' updates can go together
- * (eilc_estimator_ops.update_pair: two chains of dependent operations interleaved): tr[i] with
- * the estimator e[i], input u[i], the estimator's stream ge[i] and record rec[i], one plant of
- * the same sizes in both, the same reference r. Both meet the plant noise of the stream g,
- * drawn once: tr[0] and tr[1] hold the same tape (eilc_trial.tape), tr[0]->tape_play as for one
- * trial; tr[1] takes each sample's normals from the tape after tr[0] drew them, and draws them
- * itself once tr[0] has stopped. Each trial ends with what eilc_trial_run(tr[i], e[i], r, u[i],
- * g, ge[i], rec[i], err[i]) gives, status[i] its status: one that fails stops there, the other
- * goes on.
- */
-void eilc_trial_run_pair(eilc_trial *const tr[2], const eilc_trial_estimator *const e[2],
-                         const double *r, const double *const u[2], eilc_rng *g,
-                         eilc_rng *const ge[2], eilc_trial_record *const rec[2],
-                         eilc_error *const err[2], eilc_status status[2]);
-
-/**
  * The trial's estimator over a log instead of a simulation: the applied ILC input u (N nu), the
  * measurements y (N nmeas, as rec->y holds them) and the reference r (N nz), in the order of
  * the trial loop, filling rec as the trial does (x and z: NaN). nis, when not NULL, gets the

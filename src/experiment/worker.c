@@ -108,15 +108,6 @@ size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn)
     return bytes;
 }
 
-bool worker_pairs(const eilc_config *cfg)
-{
-    /* only where the lock-step pays: estimators whose two updates go together */
-    for (int c = 0; c < cfg->ncases; c++)
-        if (!eilc_estimator_get(worker_case_estimator(cfg, c))->ops->update_pair)
-            return false;
-    return worker_tape_doubles(cfg) > 0 && worker_bytes(cfg, false, true) <= WORKER_PAIR_MAX_BYTES;
-}
-
 size_t worker_tape_doubles(const eilc_config *cfg)
 {
     eilc_plant_config pc;
@@ -252,21 +243,6 @@ eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
     if (st != EILC_OK)
         return st;
     return worker_errors(w, w->p->r, true, sum_true, sum_est, err);
-}
-
-void worker_trial_pair(worker *const w[2], eilc_rng *g, eilc_rng *const ge[2],
-                       double sum_true[2], double sum_est[2], eilc_error *const err[2],
-                       eilc_status status[2])
-{
-    const eilc_trial_estimator e0 = selected(w[0]), e1 = selected(w[1]);
-    const eilc_trial_estimator *const e[2] = {&e0, &e1};
-    eilc_trial *const tr[2] = {&w[0]->trial, &w[1]->trial};
-    const double *const u[2] = {w[0]->u, w[1]->u};
-    eilc_trial_record *const rec[2] = {&w[0]->rec, &w[1]->rec};
-    eilc_trial_run_pair(tr, e, w[0]->p->r, u, g, ge, rec, err, status);
-    for (int i = 0; i < 2; i++)
-        if (status[i] == EILC_OK)
-            status[i] = worker_errors(w[i], w[i]->p->r, true, &sum_true[i], &sum_est[i], err[i]);
 }
 
 eilc_status worker_replay(worker *w, const double *r, const double *y, eilc_rng *ge,

@@ -100,16 +100,6 @@ size_t worker_bytes(const eilc_config *cfg, bool gram, bool learn);
  *  they would take more than WORKER_TAPE_MAX_BYTES. */
 size_t worker_tape_doubles(const eilc_config *cfg);
 
-/** The largest worker (worker_bytes with learn) that runs two cases in lock-step
- *  (worker_pairs). */
-#define WORKER_PAIR_MAX_BYTES ((size_t)32 << 20)
-
-/** Whether a worker thread runs two cases of a run at once under cfg (a second worker, the
- *  trials in lock-step: worker_trial_pair): when every case's estimator updates two instances
- *  together (eilc_estimator_ops.update_pair), with a noise tape (worker_tape_doubles), and
- *  workers of at most WORKER_PAIR_MAX_BYTES. */
-bool worker_pairs(const eilc_config *cfg);
-
 /** Run case c next: its estimator's instance and record become the worker's. */
 void worker_select(worker *w, int c);
 
@@ -136,14 +126,6 @@ void worker_streams(const eilc_config *cfg, long m, long k, eilc_rng *g, eilc_rn
  *  that overflows is EILC_STATUS_NONFINITE naming the sample. */
 eilc_status worker_trial(worker *w, eilc_rng *g, eilc_rng *ge, double *sum_true,
                          double *sum_est, eilc_error *err);
-
-/** worker_trial on two workers at once, their trials in lock-step (trial.h,
- *  eilc_trial_run_pair: the noise of g drawn once, through the workers' tape, which must be
- *  set): each worker's record, sums and status[i] exactly as worker_trial(w[i], g, ge[i], ...)
- *  gives them. */
-void worker_trial_pair(worker *const w[2], eilc_rng *g, eilc_rng *const ge[2],
-                       double sum_true[2], double sum_est[2], eilc_error *const err[2],
-                       eilc_status status[2]);
 
 /** The selected estimator over a log (trial.h, eilc_trial_replay) with reference r, the applied
  *  input w->u and the measurements y, into w->rec (nis: each sample's NIS, may be NULL). */
