@@ -227,21 +227,24 @@ static void case_alone(const eilc_config *cfg, int i, eilc_config *one)
 }
 
 /* The cases of a run share each trial's noise through the worker's tape: case c's rows are the
- * same doubles as when c runs alone. Case 0 goes unstable (a step that is too aggressive on a
- * stiff spring) part way through a later trial of every run, leaving a part of that trial's
- * noise on the tape, which the next case must draw again, not take. */
+ * same doubles as when c runs alone. Cases 0 and 3 go unstable (a step that is too aggressive
+ * on a stiff spring) part way through a later trial of every run, leaving a part of that
+ * trial's noise on the tape, which the case after each (1 and 4) must draw again, not take. */
 static void test_noise_tape_same_as_alone(void **state)
 {
     (void)state;
     eilc_config c;
-    small_config(&c, 300, 4, 5, 3);
+    small_config(&c, 300, 4, 5, 5);
     tu_joint(&c)->plant.k3 = 5e4;
     tu_joint(&c)->model = tu_joint(&c)->plant;
-    c.cases[0].lambda = 1e-6;
-    c.cases[0].Wu.value = 0.0;
+    for (int i = 0; i < 4; i += 3) { /* cases 0 and 3 go unstable */
+        c.cases[i].lambda = 1e-6;
+        c.cases[i].Wu.value = 0.0;
+    }
     c.cases[1].Wu.value = 1.0;
     c.cases[1].lambda = 10.0;
     c.cases[2].lambda = 100.0;
+    c.cases[4].lambda = 30.0;
     eilc_error err = EILC_ERROR_INIT;
     eilc_error_clear(&err);
     eilc_prepared *p = NULL;
@@ -252,12 +255,15 @@ static void test_noise_tape_same_as_alone(void **state)
         eilc_results res;
         assert_int_equal(eilc_results_alloc(&res, &c, 0, c.runs), EILC_OK);
         eilc_status st = eilc_experiment_run(p, &opts, &res, &err);
-        /* every run of case 0 faults after its first trial; the other cases are whole */
+        /* every run of cases 0 and 3 faults after its first trial; the others are whole */
         assert_int_equal(st, EILC_STATUS_UNSTABLE);
-        assert_int_equal(faults, c.runs);
+        assert_int_equal(faults, 2 * c.runs);
         for (long m = 0; m < c.runs; m++)
-            assert_false(res.done[eilc_results_run(&res, 0, m)]);
+            for (int i = 0; i < 4; i += 3)
+                assert_false(res.done[eilc_results_run(&res, i, m)]);
         for (int i = 1; i < c.ncases; i++) {
+            if (i == 3)
+                continue;
             eilc_config one;
             case_alone(&c, i, &one);
             eilc_results alone;
