@@ -3,14 +3,11 @@
 
 #include <string.h>
 
+#include "math/avx2.h"
 #include "math/linalg.h"
 
 /* The AVX2 kernels of the joint's pattern updates (below) are built where they can be. */
-#if defined(__x86_64__) && (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12))
-#define EKF_HAVE_AVX2 1
-#else
-#define EKF_HAVE_AVX2 0
-#endif
+#define EKF_HAVE_AVX2 EILC_HAVE_AVX2
 
 enum { NPARTS = 16 };
 
@@ -348,28 +345,14 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
  * vfmadd), so both give the same bits. eilc_ekf_alloc chooses them once (ekf->avx2) when the processor has AVX2. They need
  * GCC 12 or Clang (__builtin_shufflevector); elsewhere the portable kernels alone are built. */
 #if EKF_HAVE_AVX2
-#define EKF_AVX2 static __attribute__((target("avx2"), noinline))
-#define EKF_AVX2_INLINE static inline __attribute__((target("avx2"), always_inline))
+/* math/avx2.h's pieces under the kernels' short names */
+#define EKF_AVX2 EILC_AVX2
+#define EKF_AVX2_INLINE EILC_AVX2_INLINE
 #define SHUFFLE __builtin_shufflevector
-
-typedef double quad __attribute__((vector_size(32)));
-
-EKF_AVX2_INLINE quad load4(const double *p)
-{
-    quad v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-
-EKF_AVX2_INLINE void store4(double *p, quad v)
-{
-    memcpy(p, &v, sizeof v);
-}
-
-EKF_AVX2_INLINE quad splat4(double v)
-{
-    return (quad){v, v, v, v};
-}
+typedef eilc_quad quad;
+#define load4 eilc_quad_load
+#define store4 eilc_quad_store
+#define splat4 eilc_quad_splat
 
 /* symmetrize_cov on columns: S = (A + A')/2 off the diagonal, A's diagonal kept. Entry (i, j)
  * is 0.5 (A(i, j) + A(j, i)), entry (j, i) 0.5 (A(j, i) + A(i, j)), the same number (a sum's
