@@ -17,6 +17,7 @@
 
 #include "base/rng.h"
 #include "estimators/ekf.h"
+#include "math/avx2.h"
 #include "math/linalg.h"
 #include "plants/joint/joint.h"
 #include "fixture_joint.h"
@@ -141,7 +142,7 @@ static void random_state(eilc_rng *g, double x[4])
 static void test_dispatch(void **state)
 {
     const two_filters *t = *state;
-#if defined(__x86_64__) && (defined(__clang__) || (defined(__GNUC__) && __GNUC__ >= 12))
+#if EILC_HAVE_AVX2
     const bool has = __builtin_cpu_supports("avx2");
 #else
     const bool has = false;

@@ -6,8 +6,6 @@
 #include "math/avx2.h"
 #include "math/linalg.h"
 
-/* The AVX2 kernels of the joint's pattern updates (below) are built where they can be. */
-#define EKF_HAVE_AVX2 EILC_HAVE_AVX2
 
 enum { NPARTS = 16 };
 
@@ -46,9 +44,7 @@ eilc_status eilc_ekf_alloc(eilc_ekf *ekf, const eilc_model *model)
     ekf->block = eilc_alloc_parts(NPARTS, sizes, parts);
     if (!ekf->block)
         return EILC_ERR_NOMEM;
-#if EKF_HAVE_AVX2
-    ekf->avx2 = __builtin_cpu_supports("avx2");
-#endif
+    ekf->avx2 = eilc_avx2_available();
     return EILC_OK;
 }
 
@@ -344,10 +340,8 @@ EILC_SMALL_INLINE bool measure_joint(eilc_ekf *ekf, const double H[8], const dou
  * has no fused multiply-add, so no a b + c can be contracted to one: objdump shows no
  * vfmadd), so both give the same bits. eilc_ekf_alloc chooses them once (ekf->avx2) when the processor has AVX2. They need
  * GCC 12 or Clang (__builtin_shufflevector); elsewhere the portable kernels alone are built. */
-#if EKF_HAVE_AVX2
+#if EILC_HAVE_AVX2
 /* math/avx2.h's pieces under the kernels' short names */
-#define EKF_AVX2 EILC_AVX2
-#define EKF_AVX2_INLINE EILC_AVX2_INLINE
 #define SHUFFLE __builtin_shufflevector
 typedef eilc_quad quad;
 #define load4 eilc_quad_load
@@ -358,7 +352,7 @@ typedef eilc_quad quad;
  * is 0.5 (A(i, j) + A(j, i)), entry (j, i) 0.5 (A(j, i) + A(i, j)), the same number (a sum's
  * operands commute; a NaN's payload may not, which C fixes in neither kernel: the compiler
  * may swap a sum's operands. A NaN in P is an error to every caller). */
-EKF_AVX2_INLINE void symmetrize_quad(const quad A[4], quad S[4])
+EILC_AVX2_INLINE void symmetrize_quad(const quad A[4], quad S[4])
 {
     const quad u0 = SHUFFLE(A[0], A[1], 0, 4, 2, 6), u1 = SHUFFLE(A[0], A[1], 1, 5, 3, 7);
     const quad u2 = SHUFFLE(A[2], A[3], 0, 4, 2, 6), u3 = SHUFFLE(A[2], A[3], 1, 5, 3, 7);
@@ -376,7 +370,7 @@ EKF_AVX2_INLINE void symmetrize_quad(const quad A[4], quad S[4])
 /* True when the sum of the n quads' lanes, times 0, is +-0: every lane is finite then (an Inf
  * or NaN, or a sum that overflows, makes NaN; a false is safe: the callers then take a path
  * that gives the same bits). */
-EKF_AVX2_INLINE bool sum_finite4(const quad *v, int n)
+EILC_AVX2_INLINE bool sum_finite4(const quad *v, int n)
 {
     quad acc = v[0];
     for (int i = 1; i < n; i++)
@@ -388,7 +382,7 @@ EKF_AVX2_INLINE bool sum_finite4(const quad *v, int n)
 /* measure_joint, a column a quad, with the same checks; the last (K and P(t|t) finite) as a
  * sum of them all, which may give up where measure_joint does not (a sum overflows): the full
  * update then gives the same answer. */
-EKF_AVX2 bool measure_joint_avx2(eilc_ekf *ekf, const double H[8], const double yhat[2],
+EILC_AVX2 bool measure_joint_avx2(eilc_ekf *ekf, const double H[8], const double yhat[2],
                                  const double *y)
 {
     const double *R = ekf->R, *P = ekf->P;
@@ -515,7 +509,7 @@ EKF_OUT_OF_LINE eilc_status measure_general(eilc_ekf *ekf, const double *y, cons
 EILC_SMALL_INLINE bool joint_kernel(eilc_ekf *ekf, const double H[8], const double yhat[2],
                                     const double *y)
 {
-#if EKF_HAVE_AVX2
+#if EILC_HAVE_AVX2
     if (ekf->avx2)
         return measure_joint_avx2(ekf, H, yhat, y);
 #endif
@@ -625,13 +619,13 @@ static void predict_cov_joint(eilc_ekf *ekf, const double F[16])
     store_cov(Ps, ekf->P);
 }
 
-#if EKF_HAVE_AVX2
+#if EILC_HAVE_AVX2
 /* predict_cov_joint, a column a quad: F P as the full product (((0 + F(:, 0) P(0, j)) +
  * F(:, 1) P(1, j)) + ...), which is predict_cov_joint's to the bit while P is finite: in rows
  * 0-1 the products with F's zeros are +-0 and the ones' 1 v is v, as predict_cov argues; so a
  * P that is not finite returns false, untouched, for predict_cov_joint. (F P) F' and G Q G' as
  * there. */
-EKF_AVX2 bool predict_cov_joint_avx2(eilc_ekf *ekf, const double F[16])
+EILC_AVX2 bool predict_cov_joint_avx2(eilc_ekf *ekf, const double F[16])
 {
     const double *P = ekf->P;
     const quad zero = splat4(0.0);
@@ -707,7 +701,7 @@ void eilc_ekf_predict(eilc_ekf *ekf, const double *in)
         double *F = ekf->F, xn[4];
         predict_model(&ekf->model, ekf->x, in, xn, F);
         if (f_pattern(F, ekf->model.G) && f_ones(F)) {
-#if EKF_HAVE_AVX2
+#if EILC_HAVE_AVX2
             if (!ekf->avx2 || !predict_cov_joint_avx2(ekf, F))
 #endif
                 predict_cov_joint(ekf, F);

@@ -59,7 +59,7 @@ static void tape_free(noise_tape *tp)
  * of the run drew them. */
 static void tape_begin(noise_tape *tp, eilc_trial *tr, long m, long k)
 {
-    if (!tp || !tp->n)
+    if (!tp->n)
         return;
     if (tp->m != m) {
         memset(tp->have, 0, (size_t)tp->trials);
@@ -73,7 +73,7 @@ static void tape_begin(noise_tape *tp, eilc_trial *tr, long m, long k)
  * some). */
 static void tape_end(noise_tape *tp, eilc_trial *tr, long k, bool completed)
 {
-    if (!tp || !tp->n)
+    if (!tp->n)
         return;
     tp->have[k] = tp->have[k] || completed;
     tr->tape = NULL;

@@ -703,11 +703,7 @@ EILC_AVX2 double check_joint_avx2(const eilc_ltv *sys, const double *U, const do
 
 bool eilc_ilc_check_avx2(void)
 {
-#if EILC_HAVE_AVX2
-    return __builtin_cpu_supports("avx2");
-#else
-    return false;
-#endif
+    return eilc_avx2_available();
 }
 
 double eilc_ilc_check_optimality_kernel(const eilc_ltv *sys, const double *U, const double *e,
@@ -717,7 +713,7 @@ double eilc_ilc_check_optimality_kernel(const eilc_ltv *sys, const double *U, co
 {
     if (eilc_ltv_joint_pattern(sys)) { /* the joint's loop */
 #if EILC_HAVE_AVX2
-        if (avx2 && __builtin_cpu_supports("avx2"))
+        if (avx2 && eilc_avx2_available())
             return check_joint_avx2(sys, U, e, u, u_next, Wu, lambda, samples, at);
 #else
         (void)avx2;

@@ -176,9 +176,7 @@ eilc_status eilc_riccati_ws_alloc(eilc_riccati_ws *ws, long N, int n, int nu, in
         return EILC_ERR_NOMEM;
     }
     ws->pairs = (void *)pairs;
-#if EILC_HAVE_AVX2
-    ws->avx2 = __builtin_cpu_supports("avx2");
-#endif
+    ws->avx2 = eilc_avx2_available();
     /* the perturbations' factors 1 + eps xi, xi = (r >> 11) 2^-52 - 1 from xorshift64 with a
      * fixed seed: the verdict is reproducible and the same for every worker */
     uint64_t s = 0x9E3779B97F4A7C15u;

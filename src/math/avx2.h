@@ -19,6 +19,19 @@
 #define EILC_HAVE_AVX2 0
 #endif
 
+#include <stdbool.h>
+
+/** Whether this build has the AVX2 kernels and the processor runs them: what their owners
+ *  check once, when they are made. */
+static inline bool eilc_avx2_available(void)
+{
+#if EILC_HAVE_AVX2
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+}
+
 #if EILC_HAVE_AVX2
 /** A kernel (called from portable code) and a piece inlined into kernels. */
 #define EILC_AVX2 static __attribute__((target("avx2"), noinline))
