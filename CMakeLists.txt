@@ -43,7 +43,10 @@ add_library(eilc_core STATIC ${EILC_SOURCES})
 target_include_directories(eilc_core PUBLIC ${PROJECT_SOURCE_DIR}/include
                                      PRIVATE ${PROJECT_SOURCE_DIR}/src ${LAPACKE_INCLUDE_DIR}
                                      ${CBLAS_INCLUDE_DIR})
-target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS})
+# No a*b + c contracted to a fused multiply-add, even where CMAKE_C_FLAGS add -march=native: the
+# same numbers on every x86-64 processor (docs/definition.md §8.2 and the AVX2 kernels' bits
+# depend on it; the default x86-64 target has no FMA, so this changes nothing there).
+target_compile_options(eilc_core PRIVATE ${EILC_WARNINGS} -ffp-contract=off)
 target_compile_definitions(eilc_core PUBLIC EILC_VERSION="${PROJECT_VERSION}")
 target_link_libraries(eilc_core PUBLIC PkgConfig::YAML ${LAPACKE_LIBRARY} ${OPENBLAS_LIBRARY} ${CMAKE_DL_LIBS}
                                        Threads::Threads m)

@@ -9,6 +9,7 @@
  * forms (the particle filter's f and h of a whole particle set) with f and h of each state. */
 #include "testutil.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -610,8 +611,12 @@ static void test_riccati_general_bitwise(void **state)
 }
 
 /* A model's f_batch and h_batch (the particle filter's) against f and h of each state on its
- * own, bit for bit; np odd so that the vector loops' remainders run too. */
-static void batch_bitwise(const eilc_model *m, const double *in, double spread)
+ * own, bit for bit, but for row `loose` of f (-1: none) within tol·max(1, |x'|): the joint's
+ * motor velocity, whose friction takes cosh and tanh from docs/definition.md §8.2 in the batch
+ * (within 2 ulp of the C library's, test_vmath) and from the C library per state; np odd so
+ * that the vector loops' remainders run too. */
+static void batch_bitwise(const eilc_model *m, const double *in, double spread, int loose,
+                          double tol)
 {
     enum { NP = 37 };
     const size_t nx = (size_t)m->nx, ny = (size_t)m->ny;
@@ -629,7 +634,14 @@ static void batch_bitwise(const eilc_model *m, const double *in, double spread)
         m->f(m->ctx, x, in, xn);
         m->h(m->ctx, x, in, y);
         for (size_t j = 0; j < nx; j++)
-            assert_memory_equal(&xn[j], &Xn[j * NP + k], sizeof(double));
+            if ((int)j == loose) {
+                const double d = fabs(xn[j] - Xn[j * NP + k]);
+                if (!(d <= tol * fmax(1.0, fabs(xn[j]))))
+                    fail_msg("state %zu, row %zu: f %a, f_batch %a", k, j, xn[j],
+                             Xn[j * NP + k]);
+            } else {
+                assert_memory_equal(&xn[j], &Xn[j * NP + k], sizeof(double));
+            }
         for (size_t j = 0; j < ny; j++)
             assert_memory_equal(&y[j], &Y[j * NP + k], sizeof(double));
     }
@@ -645,8 +657,12 @@ static void test_model_batch_bitwise(void **state)
     eilc_joint_init(&joint, &fixture_params, 1e-3);
     const eilc_model mj = eilc_joint_model(&joint);
     const double tau = 0.37;
-    batch_bitwise(&mj, &tau, 0.05); /* qm' of 0.05 rad/s: the friction's steep region */
-    batch_bitwise(&mj, &tau, 3.0);
+    /* x3' = x3 + Ts (tau - tau_s - F)/Jm: F = fv v + fc level tanh moves by at most 4 fc ulp
+     * (level <= 1, |tanh| <= 1), x3' by Ts/Jm times that and by its own rounding: 4 ulp of
+     * max(1, |x3'|) bound both here (Ts/Jm fc = 2e-3) */
+    const double tol = 4 * DBL_EPSILON;
+    batch_bitwise(&mj, &tau, 0.05, 3, tol); /* qm' of 0.05 rad/s: the friction's steep region */
+    batch_bitwise(&mj, &tau, 3.0, 3, tol);
     /* 3 states, nu = 2, nz = 1, ny = 2, every matrix full (feedthrough included) */
     static double A[9] = {0.9, 0.1, -0.2, 0.05, 0.8, 0.3, -0.1, 0.2, 0.7};
     static double Bu[6] = {1, 0.5, -0.3, 0.2, -1, 0.4}, Br[3] = {0.1, -0.2, 0.3};
@@ -658,7 +674,7 @@ static void test_model_batch_bitwise(void **state)
                                   .Dyr = Dyr, .Cz = Cz, .Dzu = Dzu, .Dzr = Dzr};
     const eilc_model ml = eilc_lti_model(&lm);
     const double in[3] = {0.7, -1.3, 0.45};
-    batch_bitwise(&ml, in, 2.0);
+    batch_bitwise(&ml, in, 2.0, -1, 0.0);
 }
 
 int main(void)

@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "math/linalg.h"
+#include "math/vmath.h"
 
 typedef struct {
     const eilc_est_settings *s;
@@ -433,11 +434,12 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
                               t);
     p->lsum = 0.0; /* subtracted by the log-likelihoods */
     /* normalise by log-sum-exp; ESS = 1 / sum w^2 */
+    for (size_t i = 0; i < np; i++)
+        p->w[i] = p->logw[i] - lmax;
+    eilc_vmath(EILC_VEXP, p->w, p->w, np); /* §8.2's exp */
     double sum = 0.0;
-    for (size_t i = 0; i < np; i++) {
-        p->w[i] = exp(p->logw[i] - lmax);
+    for (size_t i = 0; i < np; i++)
         sum += p->w[i];
-    }
     const double lsum = lmax + log(sum), inv = 1.0 / sum;
     const int pairs = nx % 2 == 0 && nx <= PF_LOCAL;
     const double ess = 1.0 / normalise(p, inv, nx, pairs);

@@ -35,6 +35,7 @@ generator, so only deterministic configurations (zero plant noise) can be compar
 """
 
 import argparse
+import copy
 import csv
 import json
 import math
@@ -324,12 +325,19 @@ class StabilityError(RuntimeError):
     """Explicit Euler left its stability region (or the state is not finite), definition §1."""
 
 
-def sech(v):
-    return 0.0 if abs(v) > 700.0 else 1.0 / math.cosh(v)
+def sech(v, cosh=math.cosh):
+    return 0.0 if abs(v) > 700.0 else 1.0 / cosh(v)
 
 
 class FlexibleJoint:
     nx = 4
+    cosh, tanh = staticmethod(math.cosh), staticmethod(math.tanh)   # the friction's
+
+    def with_functions(self, cosh, tanh):
+        """A copy whose friction takes these cosh and tanh (the particle filter's, §8.2)."""
+        other = copy.copy(self)
+        other.cosh, other.tanh = cosh, tanh
+        return other
 
     def __init__(self, p, kp, Ts):
         self.Jm, self.Ja = float(p["Jm"]), float(p["Ja"])
@@ -343,8 +351,8 @@ class FlexibleJoint:
 
     def friction(self, v):
         """F(v) = fv v + fc (mu_k + (1 - mu_k)/cosh(beta v)) tanh(alpha v)."""
-        return self.fv * v + self.fc * (self.mu_k + (1.0 - self.mu_k) * sech(self.beta * v)) \
-            * math.tanh(self.alpha * v)
+        return self.fv * v + self.fc * (self.mu_k + (1.0 - self.mu_k)
+                                        * sech(self.beta * v, self.cosh)) * self.tanh(self.alpha * v)
 
     def friction_slope(self, v):
         """dF/dv."""

@@ -3,6 +3,7 @@ with the model's f, h and G and the estimator section's Q, R, P0, x0 (issue 11).
 import numpy as np
 
 from ref_pf import PF, EilcRng
+from ref_vmath import vcosh, vtanh
 from ref_ukf import UKF
 
 KEYS = ("alpha", "beta", "kappa", "particles", "resampling", "ess_threshold")
@@ -27,6 +28,8 @@ def make(cfg, exp, seed, m, k):
         G, Q, R, P0, x0 = md.G, e.Q, e.R, e.P0, e.xhat0
     else:
         md = exp["model"]
+        if etype == "pf":   # the pf's f: cosh and tanh of docs/definition.md §8.2
+            md = md.with_functions(vcosh, vtanh)
         f = lambda x, tau: md.f(x, tau)
         h = lambda x, inp: md.h(x)
         G = md.G.reshape(4, 1)

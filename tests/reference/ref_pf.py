@@ -6,12 +6,15 @@ for the plant; the particle filter's normals by the ziggurat of docs/definition.
 eilc_ref.py.
 
 The PF is vectorised over particles where the rounding does not depend on the order (elementwise
-arithmetic); sums over particles are taken in the order of the particles (np.cumsum) and exp, log,
-sqrt, sin, cos, erfc are Python's math (the C library's), so that the draws and the resampling decisions
-are those of any implementation of the same algorithm."""
+arithmetic); sums over particles are taken in the order of the particles (np.cumsum); the weights' exp is
+docs/definition.md §8.2's (ref_vmath.py), and log, sqrt, sin, cos, erfc and the ziggurat's exp are
+Python's math (the C library's), so that the draws and the resampling decisions are those of any
+implementation of the same algorithm."""
 import math
 
 import numpy as np
+
+from ref_vmath import vexp
 
 M64 = (1 << 64) - 1
 
@@ -214,7 +217,7 @@ class PF:
         m = float(np.max(lw))
         if not m > -math.inf:
             raise RuntimeError("every particle's weight is zero or not finite")
-        w = np.array([math.exp(v - m) for v in lw])
+        w = np.array([vexp(v - m) for v in lw])
         s = _seqsum(w)
         lsum, inv = m + math.log(s), 1.0 / s
         w = w * inv

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "math/linalg.h"
+#include "math/vmath.h"
 
 void eilc_joint_init(eilc_joint *m, const eilc_joint_params *p, double Ts)
 {
@@ -172,10 +173,12 @@ static void joint_h_jac(const void *ctx, const double *x, const double *in, doub
     eilc_joint_jac_meas(ctx, x, H);
 }
 
-/* f and h over a particle set (structure of arrays): the same expressions per state as
- * eilc_joint_step and eilc_joint_meas, without a call per state. f in two passes: the library's
- * cosh and tanh of every state's friction into Xn's last two rows, then the friction and the
- * Euler step of every state, a loop of arithmetic alone that the compiler vectorises. */
+/* f and h over a particle set (structure of arrays): the expressions per state of
+ * eilc_joint_step and eilc_joint_meas, without a call per state. f in two passes: cosh and tanh
+ * of every state's friction by the particle filter's array functions (math/vmath.h,
+ * docs/definition.md §8.2: within 2 units in the last place of the C library's, which the
+ * single-state f calls; test_kernels holds the two to that) into Xn's last two rows, then the friction and the Euler step of every
+ * state, a loop of arithmetic alone that the compiler vectorises. */
 /* The Euler step of np states by rows (x0 .. x3 in, n0 .. n3 out; n2 and n3 hold cosh(beta qm')
  * and tanh(alpha qm') on entry): rows that do not overlap, so the loop vectorises. */
 static void euler_rows(const eilc_joint *m, size_t np, double tau, const double *restrict x0,
@@ -199,11 +202,14 @@ static void joint_f_batch(const void *ctx, long np, const double *X, size_t ld, 
                           double *Xn)
 {
     const eilc_joint *m = ctx;
+    double *ch = Xn + 2 * ld, *th = Xn + 3 * ld;
     for (size_t i = 0; i < (size_t)np; i++) {
         const double v = X[3 * ld + i];
-        Xn[2 * ld + i] = cosh(m->p.beta * v);
-        Xn[3 * ld + i] = tanh(m->p.alpha * v);
+        ch[i] = m->p.beta * v;
+        th[i] = m->p.alpha * v;
     }
+    eilc_vmath(EILC_VCOSH, ch, ch, (size_t)np);
+    eilc_vmath(EILC_VTANH, th, th, (size_t)np);
     euler_rows(m, (size_t)np, in[0], X, X + ld, X + 2 * ld, X + 3 * ld, Xn, Xn + ld, Xn + 2 * ld,
                Xn + 3 * ld);
 }

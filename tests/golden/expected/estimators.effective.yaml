@@ -266,6 +266,6 @@ cases:
 output:
   csv: "@OUT@/estimators.csv"
   trajectories: null
-# csv-sha256: f27eefca3bb577315a3366d42b388bf7079b06be56370235ca596b307326bb43
-# csv-bytes: 17838
+# csv-sha256: 51a413bfcfda47d6b1f530c435d9d026f2bc4af83d830f7dee5312c51e088db2
+# csv-bytes: 17846
 # complete: 40 runs

@@ -78,6 +78,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_pf.csv"
   trajectories: null
-# csv-sha256: 4f71ff82c6e493c86d6bf3489934d5ecdd27e44952c7b2f7a094db1cb04afdf4
+# csv-sha256: c1d8bdae18b92e693a009b178b0fc8ff490577f94bad4f4cf1b5c5df6cfc5035
 # csv-bytes: 743
 # complete: 2 runs

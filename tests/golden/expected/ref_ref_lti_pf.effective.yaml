@@ -108,6 +108,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf.csv"
   trajectories: null
-# csv-sha256: 0780745ea80a32f1df42f7b46c1a3c2096df81c31168b2f51ffef510c74a0012
-# csv-bytes: 793
+# csv-sha256: 8402b1964fd7cc7c536fabc9856b5082df688db108526d72669c3a6db885ae77
+# csv-bytes: 790
 # complete: 2 runs

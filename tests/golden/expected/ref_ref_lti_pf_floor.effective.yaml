@@ -111,6 +111,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf_floor.csv"
   trajectories: null
-# csv-sha256: ca178adaf07642c5744106f4cea7f4d958aaac2bd52a4f67282d004172bebe57
+# csv-sha256: 2acb32d17a911545e80d50bfc2be0888d07b3c7914a9597cc688dc5da5bdd49c
 # csv-bytes: 625
 # complete: 2 runs

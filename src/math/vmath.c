@@ -1,0 +1,328 @@
+/* exp, cosh and tanh over arrays by one exactly defined sequence of double operations
+ * (vmath.h; docs/definition.md §8.2): Cody–Waite reduction by ln 2 and the Taylor polynomial of
+ * degree 13 on |r| <= ln 2 / 2 (its remainder r¹⁴/14! is below 0.05 units in the last place),
+ * and the AVX2 kernels that do the same per lane. */
+#include "math/vmath.h"
+
+#include "math/avx2.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* L = 1/ln 2 (nearest double); S = 1.5·2⁵²: (v + S) − S rounds v to an integer (|v| < 2⁵¹),
+ * and the low bits of v + S are that integer; C1 + C2 = ln 2, C1 = 0x1.62e42feep-1 has 33
+ * significant bits so that k·C1 is exact for |k| < 2²⁰. */
+#define VM_L 0x1.71547652b82fep0
+#define VM_S 0x1.8p52
+#define VM_C1 0x1.62e42feep-1
+#define VM_C2 0x1.a39ef35793c76p-33
+/* the normal range of E (|k| <= 1021: 2^k and E·2^k are normal), tanh's saturation (t + 2
+ * rounds to t beyond: 1 − 2/(t + 2) is 1) and exp's underflow to +0 */
+#define VM_EXP_MAX 708.0
+#define VM_TANH_ARG_MAX 44.0
+#define VM_EXP_ZERO (-746.0)
+
+/* c_j = 1/j!, each the double nearest it (j! is exact in a double up to 13!) */
+#define VM_C2P (1.0 / 2.0)
+#define VM_C3P (1.0 / 6.0)
+#define VM_C4P (1.0 / 24.0)
+#define VM_C5P (1.0 / 120.0)
+#define VM_C6P (1.0 / 720.0)
+#define VM_C7P (1.0 / 5040.0)
+#define VM_C8P (1.0 / 40320.0)
+#define VM_C9P (1.0 / 362880.0)
+#define VM_C10P (1.0 / 3628800.0)
+#define VM_C11P (1.0 / 39916800.0)
+#define VM_C12P (1.0 / 479001600.0)
+#define VM_C13P (1.0 / 6227020800.0)
+
+/* P(r) = c2 + c3 r + ... + c13 r^11 by Horner from q = c13, so that exp(r) = 1 + r + r² P(r);
+ * one body for the scalar and the vector type */
+#define VM_EXP_P(r, q)                                                                             \
+    do {                                                                                           \
+        q = q * (r) + VM_C12P;                                                                     \
+        q = q * (r) + VM_C11P;                                                                     \
+        q = q * (r) + VM_C10P;                                                                     \
+        q = q * (r) + VM_C9P;                                                                      \
+        q = q * (r) + VM_C8P;                                                                      \
+        q = q * (r) + VM_C7P;                                                                      \
+        q = q * (r) + VM_C6P;                                                                      \
+        q = q * (r) + VM_C5P;                                                                      \
+        q = q * (r) + VM_C4P;                                                                      \
+        q = q * (r) + VM_C3P;                                                                      \
+        q = q * (r) + VM_C2P;                                                                      \
+    } while (0)
+
+/* tanh's Taylor coefficients: T_j, the coefficient of x^j, is the double nearest
+ * 2^2n (2^2n - 1) B_2n / (2n)! for j = 2n - 1 (B the Bernoulli numbers), j = 3 ... 37: on
+ * |x| < 0.55 the series' remainder is below 0.05 ulp */
+#define VM_TANH_POLY_MAX 0.55
+#define VM_T3 (-0x1.5555555555555p-2)
+#define VM_T5 0x1.1111111111111p-3
+#define VM_T7 (-0x1.ba1ba1ba1ba1cp-5)
+#define VM_T9 0x1.664f4882c10fap-6
+#define VM_T11 (-0x1.226e355e6c23dp-7)
+#define VM_T13 0x1.d6d3d0e157de0p-9
+#define VM_T15 (-0x1.7da36452b75e3p-10)
+#define VM_T17 0x1.3558248036744p-11
+#define VM_T19 (-0x1.f57d7734d1664p-13)
+#define VM_T21 0x1.967e18afcafadp-14
+#define VM_T23 (-0x1.497d8eea25259p-15)
+#define VM_T25 0x1.0b132d39a6050p-16
+#define VM_T27 (-0x1.b0f72d3ee24e9p-18)
+#define VM_T29 0x1.5ef2da474e5b7p-19
+#define VM_T31 (-0x1.1c77df95c1c0dp-20)
+#define VM_T33 0x1.cd299de4ae6bbp-22
+#define VM_T35 (-0x1.75cde6563fed9p-23)
+#define VM_T37 0x1.2efe8db3aff1fp-24
+
+/* R(s) = T3 + T5 s + ... + T37 s^17 by Horner (s = x²), so that tanh x = x + x (s R(s)); one
+ * body for the scalar and the vector type */
+#define VM_TANH_R(s, q)                                                                            \
+    do {                                                                                           \
+        q = q * (s) + VM_T35;                                                                      \
+        q = q * (s) + VM_T33;                                                                      \
+        q = q * (s) + VM_T31;                                                                      \
+        q = q * (s) + VM_T29;                                                                      \
+        q = q * (s) + VM_T27;                                                                      \
+        q = q * (s) + VM_T25;                                                                      \
+        q = q * (s) + VM_T23;                                                                      \
+        q = q * (s) + VM_T21;                                                                      \
+        q = q * (s) + VM_T19;                                                                      \
+        q = q * (s) + VM_T17;                                                                      \
+        q = q * (s) + VM_T15;                                                                      \
+        q = q * (s) + VM_T13;                                                                      \
+        q = q * (s) + VM_T11;                                                                      \
+        q = q * (s) + VM_T9;                                                                       \
+        q = q * (s) + VM_T7;                                                                       \
+        q = q * (s) + VM_T5;                                                                       \
+        q = q * (s) + VM_T3;                                                                       \
+    } while (0)
+
+/* ---- the portable definition ---- */
+
+/* 2^k from v = a·L + S (k = v − S): the exponent field k + 1023 (|k| <= 1023) */
+static inline double pow2_of(double v)
+{
+    uint64_t b;
+    memcpy(&b, &v, sizeof b);
+    b = (b + 1023u) << 52;
+    double s;
+    memcpy(&s, &b, sizeof s);
+    return s;
+}
+
+/* P(r) (VM_EXP_P) */
+static inline double poly(double r)
+{
+    double q = VM_C13P;
+    VM_EXP_P(r, q);
+    return q;
+}
+
+/* E(a) = exp(a), |a| <= 708 */
+static inline double exp_core(double a)
+{
+    const double v = a * VM_L + VM_S, k = v - VM_S;
+    const double r = (a - k * VM_C1) - k * VM_C2;
+    return (1.0 + (r + (r * r) * poly(r))) * pow2_of(v);
+}
+
+/* M(b) = exp(b) − 1, 1.1 <= b <= 44 */
+static inline double expm1_core(double b)
+{
+    const double v = b * VM_L + VM_S, k = v - VM_S;
+    const double r = (b - k * VM_C1) - k * VM_C2;
+    const double s = pow2_of(v);
+    return s * (r + (r * r) * poly(r)) + (s - 1.0);
+}
+
+static double exp1(double x)
+{
+    if (x < VM_EXP_ZERO)
+        return 0.0;
+    if (!(fabs(x) <= VM_EXP_MAX))
+        return exp(x);
+    return exp_core(x);
+}
+
+static double cosh1(double x)
+{
+    const double a = fabs(x);
+    if (!(a <= VM_EXP_MAX))
+        return cosh(x);
+    const double e = exp_core(a);
+    return 0.5 * e + 0.5 / e;
+}
+
+static double tanh1(double x)
+{
+    if (isnan(x))
+        return x;
+    const double a = fabs(x);
+    double y;
+    if (a < VM_TANH_POLY_MAX) {
+        const double sq = a * a;
+        double q = VM_T37;
+        VM_TANH_R(sq, q);
+        y = a + a * (sq * q);
+    } else {
+        const double b = 2.0 * a < VM_TANH_ARG_MAX ? 2.0 * a : VM_TANH_ARG_MAX;
+        const double t = expm1_core(b);
+        y = 1.0 - 2.0 / (t + 2.0);
+    }
+    return copysign(y, x);
+}
+
+void eilc_vmath_portable(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    switch (fun) {
+    case EILC_VEXP:
+        for (size_t i = 0; i < n; i++)
+            y[i] = exp1(x[i]);
+        break;
+    case EILC_VCOSH:
+        for (size_t i = 0; i < n; i++)
+            y[i] = cosh1(x[i]);
+        break;
+    case EILC_VTANH:
+        for (size_t i = 0; i < n; i++)
+            y[i] = tanh1(x[i]);
+        break;
+    }
+}
+
+/* ---- the AVX2 kernels: each lane the portable operations, in their order ---- */
+#if EILC_HAVE_AVX2
+
+EILC_AVX2_INLINE eilc_quad quad_pow2_of(eilc_quad v)
+{
+    const eilc_quad_mask bias = {1023, 1023, 1023, 1023};
+    return (eilc_quad)(((eilc_quad_mask)v + bias) << 52);
+}
+
+EILC_AVX2_INLINE eilc_quad quad_poly(eilc_quad r)
+{
+    eilc_quad q = eilc_quad_splat(VM_C13P);
+    VM_EXP_P(r, q);
+    return q;
+}
+
+EILC_AVX2_INLINE eilc_quad quad_exp_core(eilc_quad a)
+{
+    const eilc_quad v = a * VM_L + VM_S, k = v - VM_S;
+    const eilc_quad r = (a - k * VM_C1) - k * VM_C2;
+    return (1.0 + (r + (r * r) * quad_poly(r))) * quad_pow2_of(v);
+}
+
+EILC_AVX2_INLINE eilc_quad quad_expm1_core(eilc_quad b)
+{
+    const eilc_quad v = b * VM_L + VM_S, k = v - VM_S;
+    const eilc_quad r = (b - k * VM_C1) - k * VM_C2;
+    const eilc_quad s = quad_pow2_of(v);
+    return s * (r + (r * r) * quad_poly(r)) + (s - 1.0);
+}
+
+EILC_AVX2_INLINE bool quad_any(eilc_quad_mask m)
+{
+    return (m[0] | m[1] | m[2] | m[3]) != 0;
+}
+
+/* exp (even = false) or cosh (even = true): lanes beyond the core's range (and NaN) take the
+ * portable scalar, which calls the C library as the portable loop does */
+EILC_AVX2_INLINE void exp_family_avx2(const double *x, double *y, size_t n, const bool even)
+{
+    const eilc_quad lim = eilc_quad_splat(VM_EXP_MAX), half = eilc_quad_splat(0.5);
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const eilc_quad xv = eilc_quad_load(x + i), a = eilc_quad_abs(xv);
+        const eilc_quad_mask in = a <= lim;
+        const eilc_quad e = quad_exp_core(even ? a : xv);
+        double rest[4];
+        memcpy(rest, &xv, sizeof rest);
+        eilc_quad_store(y + i, even ? half * e + half / e : e);
+        if (quad_any(~in))
+            for (int l = 0; l < 4; l++)
+                if (!in[l])
+                    y[i + (size_t)l] = even ? cosh1(rest[l]) : exp1(rest[l]);
+    }
+    for (; i < n; i++)
+        y[i] = even ? cosh1(x[i]) : exp1(x[i]);
+}
+
+EILC_AVX2 void exp_avx2(const double *x, double *y, size_t n)
+{
+    exp_family_avx2(x, y, n, false);
+}
+
+EILC_AVX2 void cosh_avx2(const double *x, double *y, size_t n)
+{
+    exp_family_avx2(x, y, n, true);
+}
+
+EILC_AVX2 void tanh_avx2(const double *x, double *y, size_t n)
+{
+    const long long sign = (long long)0x8000000000000000ULL;
+    const eilc_quad_mask sgn = {sign, sign, sign, sign};
+    const eilc_quad cap = eilc_quad_splat(VM_TANH_ARG_MAX), one = eilc_quad_splat(1.0);
+    const eilc_quad two = eilc_quad_splat(2.0), pmax = eilc_quad_splat(VM_TANH_POLY_MAX);
+    size_t i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const eilc_quad xv = eilc_quad_load(x + i), a = eilc_quad_abs(xv);
+        const eilc_quad a2 = two * a;
+        const eilc_quad b = eilc_quad_select(a2 < cap, a2, cap);
+        const eilc_quad t = quad_expm1_core(b);
+        eilc_quad m = one - two / (t + two);
+        const eilc_quad_mask small = a < pmax;
+        if (quad_any(small)) { /* the series, where some lane needs it */
+            const eilc_quad sq = a * a;
+            eilc_quad q = eilc_quad_splat(VM_T37);
+            VM_TANH_R(sq, q);
+            m = eilc_quad_select(small, a + a * (sq * q), m);
+        }
+        /* copysign: the magnitude's bits with x's sign bit */
+        eilc_quad r = (eilc_quad)(((eilc_quad_mask)m & ~sgn) | ((eilc_quad_mask)xv & sgn));
+        r = eilc_quad_select(xv != xv, xv, r);
+        eilc_quad_store(y + i, r);
+    }
+    for (; i < n; i++)
+        y[i] = tanh1(x[i]);
+}
+
+bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    if (!eilc_avx2_available())
+        return false;
+    switch (fun) {
+    case EILC_VEXP:
+        exp_avx2(x, y, n);
+        break;
+    case EILC_VCOSH:
+        cosh_avx2(x, y, n);
+        break;
+    case EILC_VTANH:
+        tanh_avx2(x, y, n);
+        break;
+    }
+    return true;
+}
+
+#else
+
+bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    (void)fun;
+    (void)x;
+    (void)y;
+    (void)n;
+    return false;
+}
+
+#endif
+
+void eilc_vmath(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    if (!eilc_vmath_avx2(fun, x, y, n))
+        eilc_vmath_portable(fun, x, y, n);
+}

@@ -1,0 +1,114 @@
+"""The particle filter's exp, cosh and tanh (docs/definition.md §8.2), written from the definition
+in Python floats (IEEE doubles, every operation rounded once, no fused multiply-add), for
+ref_pf.py and for test_vmath, which compares them bit for bit with eilc's.
+
+Run as a script: reads lines "fun x" (fun exp, cosh or tanh; x in C's or Python's hex float
+form) from the file named by the first argument and writes "y" (Python's hex form) per line to
+the second."""
+import math
+import sys
+from fractions import Fraction
+
+L = float.fromhex("0x1.71547652b82fep0")       # the double nearest 1/ln 2
+S = float.fromhex("0x1.8p52")                  # 1.5 * 2^52
+C1 = float.fromhex("0x1.62e42feep-1")          # ln 2, 33 significant bits
+C2 = float.fromhex("0x1.a39ef35793c76p-33")    # ln 2 - C1
+EXP_MAX, TANH_ARG_MAX, EXP_ZERO = 708.0, 44.0, -746.0
+C = [1.0 / math.factorial(j) for j in range(14)]   # c_j = 1/j!, the double nearest it
+TANH_POLY_MAX = 0.55
+
+
+def _bernoulli(m):
+    """B_0 .. B_m, exactly (B_1 = -1/2)."""
+    b = [Fraction(1)]
+    for n in range(1, m + 1):
+        b.append(-sum(math.comb(n + 1, k) * b[k] for k in range(n)) / (n + 1))
+    return b
+
+
+_B = _bernoulli(38)
+# T[n] = the double nearest the coefficient of x^(2n-1) of tanh's Taylor series,
+# 2^2n (2^2n - 1) B_2n / (2n)!, n = 2 .. 19 (x^3 .. x^37)
+T = {n: float(Fraction(4 ** n * (4 ** n - 1)) * _B[2 * n] / math.factorial(2 * n))
+     for n in range(2, 20)}
+
+
+def _reduce(a):
+    """k = (a L + S) - S (an integer, ties to even), r = (a - k C1) - k C2, P(r)."""
+    k = (a * L + S) - S
+    r = (a - k * C1) - k * C2
+    q = C[13]
+    for j in range(12, 1, -1):
+        q = q * r + C[j]
+    return k, r, q
+
+
+def exp_core(a):
+    """E(a) = (1 + (r + (r r) P(r))) 2^k, |a| <= 708."""
+    k, r, q = _reduce(a)
+    return (1.0 + (r + (r * r) * q)) * math.ldexp(1.0, int(k))
+
+
+def expm1_core(b):
+    """M(b) = s (r + (r r) P(r)) + (s - 1), s = 2^k, 1.1 <= b <= 44."""
+    k, r, q = _reduce(b)
+    s = math.ldexp(1.0, int(k))
+    return s * (r + (r * r) * q) + (s - 1.0)
+
+
+def vexp(x):
+    if x < EXP_ZERO:
+        return 0.0
+    if not abs(x) <= EXP_MAX:
+        return math.exp(x) if x < 0 or math.isnan(x) else _exp_big(x)
+    return exp_core(x)
+
+
+def _exp_big(x):
+    try:
+        return math.exp(x)
+    except OverflowError:
+        return math.inf
+
+
+def vcosh(x):
+    a = abs(x)
+    if not a <= EXP_MAX:
+        try:
+            return math.cosh(x)
+        except OverflowError:
+            return math.inf
+    e = exp_core(a)
+    return 0.5 * e + 0.5 / e
+
+
+def vtanh(x):
+    if math.isnan(x):
+        return x
+    a = abs(x)
+    if a < TANH_POLY_MAX:
+        s = a * a
+        q = T[19]
+        for n in range(18, 1, -1):
+            q = q * s + T[n]
+        y = a + a * (s * q)
+    else:
+        b = 2.0 * a if 2.0 * a < TANH_ARG_MAX else TANH_ARG_MAX
+        t = expm1_core(b)
+        y = 1.0 - 2.0 / (t + 2.0)
+    return math.copysign(y, x)
+
+
+FUNCS = {"exp": vexp, "cosh": vcosh, "tanh": vtanh}
+
+
+def main(argv):
+    with open(argv[1]) as src, open(argv[2], "w") as dst:
+        for line in src:
+            fun, x = line.split()
+            dst.write(FUNCS[fun](float.fromhex(x)).hex() + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
