@@ -11,6 +11,9 @@
 #                             (medians) and their ratio, measured side by side
 #   tools/bench.sh --baseline COMMIT --side-only
 #                             that comparison alone (~2 minutes)
+#   tools/bench.sh --pf-only [--baseline COMMIT]
+#                             the particle filter's figures alone (sections 6 and 6b, ~2
+#                             minutes); with --baseline, 6b also with COMMIT's build, in turn
 #
 # Prints and writes to results/bench/:
 #   components.csv   time per ILC iteration split into trial, linearisation, T, H, solve, the
@@ -27,17 +30,23 @@ cd "$(dirname "$0")/.."
 quick=0
 baseline=
 side_only=0
+pf_only=0
 while [ $# -gt 0 ]; do
   case $1 in
     --quick) quick=1 ;;
     --baseline) baseline=${2:?--baseline needs a commit}; shift ;;
     --side-only) side_only=1 ;;
-    *) echo "usage: tools/bench.sh [--quick] [--baseline COMMIT [--side-only]]" >&2; exit 2 ;;
+    --pf-only) pf_only=1 ;;
+    *) echo "usage: tools/bench.sh [--quick] [--baseline COMMIT [--side-only]] [--pf-only]" >&2; exit 2 ;;
   esac
   shift
 done
 if [ $side_only = 1 ] && [ -z "$baseline" ]; then
   echo "tools/bench.sh: --side-only needs --baseline COMMIT" >&2
+  exit 2
+fi
+if [ $side_only = 1 ] && [ $pf_only = 1 ]; then
+  echo "tools/bench.sh: --side-only and --pf-only exclude each other" >&2
   exit 2
 fi
 runs=100
@@ -69,6 +78,8 @@ if [ -n "$baseline" ]; then
     cmake --build "$bdir" -j "$(nproc)" --target eilc >/dev/null
     git rev-parse "$baseline" >"$bdir/COMMIT"
   fi
+fi
+if [ -n "$baseline" ] && [ $pf_only = 0 ]; then
   say "== Side by side: configs/paper.yaml, $runs runs, --jobs $(nproc), this build (A) and $baseline (B), in turn =="
   : >"$out/side_a.txt"
   : >"$out/side_b.txt"
@@ -98,6 +109,7 @@ PY
   [ $side_only = 1 ] && exit 0
 fi
 
+if [ $pf_only = 0 ]; then
 # 1. Components per N, single-threaded BLAS and all threads.
 say "== Time per ILC iteration [ms] (best of repeated calls) =="
 for th in 1 "$(nproc)"; do
@@ -234,6 +246,7 @@ for spec in "1000 100" "40000 40000" "10000000 100" "10000000 10000000"; do
   say "$(build/eilc_bench --reference $spec)"
 done
 say ""
+fi # sections 1-5
 # 6. The particle filter (issue 11): particle-steps per second on one core, for the 2-state
 # linear-Gaussian benchmark of LowLevelParticleFilters.jl (it publishes 7.4e6 single-threaded)
 # and the joint's model, against a vectorised numpy PF on the same two models (tools/bench_pf.py).
@@ -262,20 +275,29 @@ say ""
 # iteration) over 40 trials, best of three each: particle-steps per second per trial, everything
 # of a trial included (40 trials apart, so that OpenBLAS's start-up spin, 0.1-0.25 s of CPU that
 # the difference cancels only on average, weighs little).
+# With --baseline the two builds take turns (A B A B A B) for each trial count.
 say "== Particle filter end to end: the joint, 1000 particles, N = 1000, --jobs 1 (target 2.5e7) =="
 pfcase='cases=[{name: pf, Wu: 0.1, lambda: 1, estimator: {type: pf, particles: 1000}}]'
-for it in 1 41; do
-  best=
-  for rep in 1 2 3; do
-    /usr/bin/time -f "%U %S" -o "$out/time_pf_$it.txt" build/eilc run configs/paper.yaml --runs 1 \
-      --jobs 1 --set ilc.iterations=$it --set "$pfcase" -q -o "$out/pf_$it.csv"
-    secs=$(awk '{print $1 + $2}' "$out/time_pf_$it.txt")
-    best=$(awk -v a="$secs" -v b="${best:-1e9}" 'BEGIN{print (a < b) ? a : b}')
+pfbins=(build/eilc)
+[ -n "$baseline" ] && pfbins+=("$bdir/eilc")
+declare -A best # best["build,iterations"]: the least CPU seconds of three
+for rep in 1 2 3; do
+  for it in 1 41; do
+    for b in "${!pfbins[@]}"; do
+      /usr/bin/time -f "%U %S" -o "$out/time_pf.txt" "${pfbins[$b]}" run configs/paper.yaml \
+        --runs 1 --jobs 1 --set ilc.iterations=$it --set "$pfcase" -q -o "$out/pf_$it.csv"
+      best[$b,$it]=$(awk -v b="${best[$b,$it]:-1e9}" '{s = $1 + $2; print (s < b) ? s : b}' \
+        "$out/time_pf.txt")
+    done
   done
-  eval "pf_$it=$best"
 done
-say "$(awk -v a="$pf_1" -v b="$pf_41" 'BEGIN{printf "CPU: 2 trials %.2f s, 42 trials %.2f s: %.3g particle-steps/s per trial", a, b, 40 * 1000 * 1000 / (b - a)}')"
+for b in "${!pfbins[@]}"; do
+  label="this build"
+  [ "$b" = 1 ] && label=$baseline
+  say "$(awk -v l="$label" -v a="${best[$b,1]}" -v b="${best[$b,41]}" 'BEGIN{printf "%s: CPU: 2 trials %.2f s, 42 trials %.2f s: %.3g particle-steps/s per trial", l, a, b, 40 * 1000 * 1000 / (b - a)}')"
+done
 say ""
+[ $pf_only = 1 ] && exit 0
 # 6c. O(N) memory with the Riccati solver: peak RSS of one run of 3 trials at N = 10^6 and 10^7
 # (one job), and the bytes per sample between them.
 say "== Peak memory (max RSS), Riccati solver, one run of 3 trials, --jobs 1 (target <= 200 B/sample) =="

@@ -71,6 +71,15 @@ EILC_AVX2_INLINE eilc_quad eilc_quad_abs(eilc_quad v)
 }
 #endif
 
+/** A loop the compiler vectorises, built twice (for AVX2 and for the baseline) and chosen
+ *  when the program starts: the same bits either way, lane by lane the scalar operations
+ *  (no -ffast-math, no FMA in the "avx2" target). */
+#if EILC_HAVE_AVX2
+#define EILC_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define EILC_AVX2_CLONES
+#endif
+
 /* ---- floats and stores (the Riccati kernels' guard) ---- */
 #if EILC_HAVE_AVX2
 /** Four floats in one (128-bit) register. */

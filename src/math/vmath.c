@@ -1,7 +1,8 @@
 /* exp, cosh and tanh over arrays by one exactly defined sequence of double operations
  * (vmath.h; docs/definition.md §8.2): Cody–Waite reduction by ln 2 and the Taylor polynomial of
  * degree 13 on |r| <= ln 2 / 2 (its remainder r¹⁴/14! is below 0.05 units in the last place),
- * and the AVX2 kernels that do the same per lane. */
+ * evaluated by Estrin's scheme (a chain of 4 dependent multiply-adds instead of Horner's 11: the
+ * kernels are bound by that latency), and the AVX2 kernels that do the same per lane. */
 #include "math/vmath.h"
 
 #include "math/avx2.h"
@@ -9,6 +10,10 @@
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
+
+#if EILC_HAVE_AVX2
+#include <immintrin.h>
+#endif
 
 /* L = 1/ln 2 (nearest double); S = 1.5·2⁵²: (v + S) − S rounds v to an integer (|v| < 2⁵¹),
  * and the low bits of v + S are that integer; C1 + C2 = ln 2, C1 = 0x1.62e42feep-1 has 33
@@ -37,21 +42,17 @@
 #define VM_C12P (1.0 / 479001600.0)
 #define VM_C13P (1.0 / 6227020800.0)
 
-/* P(r) = c2 + c3 r + ... + c13 r^11 by Horner from q = c13, so that exp(r) = 1 + r + r² P(r);
- * one body for the scalar and the vector type */
-#define VM_EXP_P(r, q)                                                                             \
+/* P(r) = c2 + c3 r + ... + c13 r^11 by Estrin's scheme (pairs, then powers r², r⁴, r⁸: a
+ * short chain of dependent operations, so that the lanes' latencies overlap), so that
+ * exp(r) = 1 + r + r² P(r); r2 = r·r given; one body for the scalar and the vector type T */
+#define VM_EXP_P(T, r, r2, P)                                                                      \
     do {                                                                                           \
-        q = q * (r) + VM_C12P;                                                                     \
-        q = q * (r) + VM_C11P;                                                                     \
-        q = q * (r) + VM_C10P;                                                                     \
-        q = q * (r) + VM_C9P;                                                                      \
-        q = q * (r) + VM_C8P;                                                                      \
-        q = q * (r) + VM_C7P;                                                                      \
-        q = q * (r) + VM_C6P;                                                                      \
-        q = q * (r) + VM_C5P;                                                                      \
-        q = q * (r) + VM_C4P;                                                                      \
-        q = q * (r) + VM_C3P;                                                                      \
-        q = q * (r) + VM_C2P;                                                                      \
+        const T r4_ = (r2) * (r2), r8_ = r4_ * r4_;                                                \
+        const T q0_ = VM_C2P + VM_C3P * (r), q1_ = VM_C4P + VM_C5P * (r);                          \
+        const T q2_ = VM_C6P + VM_C7P * (r), q3_ = VM_C8P + VM_C9P * (r);                          \
+        const T q4_ = VM_C10P + VM_C11P * (r), q5_ = VM_C12P + VM_C13P * (r);                      \
+        const T s0_ = q0_ + q1_ * (r2), s1_ = q2_ + q3_ * (r2), s2_ = q4_ + q5_ * (r2);            \
+        P = (s0_ + s1_ * r4_) + s2_ * r8_;                                                         \
     } while (0)
 
 /* tanh's Taylor coefficients: T_j, the coefficient of x^j, is the double nearest
@@ -77,27 +78,20 @@
 #define VM_T35 (-0x1.75cde6563fed9p-23)
 #define VM_T37 0x1.2efe8db3aff1fp-24
 
-/* R(s) = T3 + T5 s + ... + T37 s^17 by Horner (s = x²), so that tanh x = x + x (s R(s)); one
- * body for the scalar and the vector type */
-#define VM_TANH_R(s, q)                                                                            \
+/* R(s) = T3 + T5 s + ... + T37 s^17 by Estrin's scheme (pairs, then s², s⁴, s⁸, s¹⁶; s = x²),
+ * so that tanh x = x + x (s R(s)); one body for the scalar and the vector type T */
+#define VM_TANH_R(T, s, R)                                                                         \
     do {                                                                                           \
-        q = q * (s) + VM_T35;                                                                      \
-        q = q * (s) + VM_T33;                                                                      \
-        q = q * (s) + VM_T31;                                                                      \
-        q = q * (s) + VM_T29;                                                                      \
-        q = q * (s) + VM_T27;                                                                      \
-        q = q * (s) + VM_T25;                                                                      \
-        q = q * (s) + VM_T23;                                                                      \
-        q = q * (s) + VM_T21;                                                                      \
-        q = q * (s) + VM_T19;                                                                      \
-        q = q * (s) + VM_T17;                                                                      \
-        q = q * (s) + VM_T15;                                                                      \
-        q = q * (s) + VM_T13;                                                                      \
-        q = q * (s) + VM_T11;                                                                      \
-        q = q * (s) + VM_T9;                                                                       \
-        q = q * (s) + VM_T7;                                                                       \
-        q = q * (s) + VM_T5;                                                                       \
-        q = q * (s) + VM_T3;                                                                       \
+        const T s2_ = (s) * (s), s4_ = s2_ * s2_, s8_ = s4_ * s4_, s16_ = s8_ * s8_;               \
+        const T p0_ = VM_T3 + VM_T5 * (s), p1_ = VM_T7 + VM_T9 * (s);                              \
+        const T p2_ = VM_T11 + VM_T13 * (s), p3_ = VM_T15 + VM_T17 * (s);                          \
+        const T p4_ = VM_T19 + VM_T21 * (s), p5_ = VM_T23 + VM_T25 * (s);                          \
+        const T p6_ = VM_T27 + VM_T29 * (s), p7_ = VM_T31 + VM_T33 * (s);                          \
+        const T p8_ = VM_T35 + VM_T37 * (s);                                                       \
+        const T u0_ = p0_ + p1_ * s2_, u1_ = p2_ + p3_ * s2_;                                      \
+        const T u2_ = p4_ + p5_ * s2_, u3_ = p6_ + p7_ * s2_;                                      \
+        const T v0_ = u0_ + u1_ * s4_, v1_ = u2_ + u3_ * s4_;                                      \
+        R = (v0_ + v1_ * s8_) + p8_ * s16_;                                                        \
     } while (0)
 
 /* ---- the portable definition ---- */
@@ -113,29 +107,26 @@ static inline double pow2_of(double v)
     return s;
 }
 
-/* P(r) (VM_EXP_P) */
-static inline double poly(double r)
-{
-    double q = VM_C13P;
-    VM_EXP_P(r, q);
-    return q;
-}
 
 /* E(a) = exp(a), |a| <= 708 */
 static inline double exp_core(double a)
 {
     const double v = a * VM_L + VM_S, k = v - VM_S;
-    const double r = (a - k * VM_C1) - k * VM_C2;
-    return (1.0 + (r + (r * r) * poly(r))) * pow2_of(v);
+    const double r = (a - k * VM_C1) - k * VM_C2, r2 = r * r;
+    double P;
+    VM_EXP_P(double, r, r2, P);
+    return (1.0 + (r + r2 * P)) * pow2_of(v);
 }
 
 /* M(b) = exp(b) − 1, 1.1 <= b <= 44 */
 static inline double expm1_core(double b)
 {
     const double v = b * VM_L + VM_S, k = v - VM_S;
-    const double r = (b - k * VM_C1) - k * VM_C2;
+    const double r = (b - k * VM_C1) - k * VM_C2, r2 = r * r;
     const double s = pow2_of(v);
-    return s * (r + (r * r) * poly(r)) + (s - 1.0);
+    double P;
+    VM_EXP_P(double, r, r2, P);
+    return s * (r + r2 * P) + (s - 1.0);
 }
 
 static double exp1(double x)
@@ -164,9 +155,9 @@ static double tanh1(double x)
     double y;
     if (a < VM_TANH_POLY_MAX) {
         const double sq = a * a;
-        double q = VM_T37;
-        VM_TANH_R(sq, q);
-        y = a + a * (sq * q);
+        double R;
+        VM_TANH_R(double, sq, R);
+        y = a + a * (sq * R);
     } else {
         const double b = 2.0 * a < VM_TANH_ARG_MAX ? 2.0 * a : VM_TANH_ARG_MAX;
         const double t = expm1_core(b);
@@ -202,92 +193,105 @@ EILC_AVX2_INLINE eilc_quad quad_pow2_of(eilc_quad v)
     return (eilc_quad)(((eilc_quad_mask)v + bias) << 52);
 }
 
-EILC_AVX2_INLINE eilc_quad quad_poly(eilc_quad r)
-{
-    eilc_quad q = eilc_quad_splat(VM_C13P);
-    VM_EXP_P(r, q);
-    return q;
-}
-
 EILC_AVX2_INLINE eilc_quad quad_exp_core(eilc_quad a)
 {
     const eilc_quad v = a * VM_L + VM_S, k = v - VM_S;
-    const eilc_quad r = (a - k * VM_C1) - k * VM_C2;
-    return (1.0 + (r + (r * r) * quad_poly(r))) * quad_pow2_of(v);
+    const eilc_quad r = (a - k * VM_C1) - k * VM_C2, r2 = r * r;
+    eilc_quad P;
+    VM_EXP_P(eilc_quad, r, r2, P);
+    return (1.0 + (r + r2 * P)) * quad_pow2_of(v);
 }
 
 EILC_AVX2_INLINE eilc_quad quad_expm1_core(eilc_quad b)
 {
     const eilc_quad v = b * VM_L + VM_S, k = v - VM_S;
-    const eilc_quad r = (b - k * VM_C1) - k * VM_C2;
+    const eilc_quad r = (b - k * VM_C1) - k * VM_C2, r2 = r * r;
     const eilc_quad s = quad_pow2_of(v);
-    return s * (r + (r * r) * quad_poly(r)) + (s - 1.0);
+    eilc_quad P;
+    VM_EXP_P(eilc_quad, r, r2, P);
+    return s * (r + r2 * P) + (s - 1.0);
 }
 
+/* whether some lane of m is true: its sign bits, one instruction (vmovmskpd) */
 EILC_AVX2_INLINE bool quad_any(eilc_quad_mask m)
 {
-    return (m[0] | m[1] | m[2] | m[3]) != 0;
+    return _mm256_movemask_pd((__m256d)m) != 0;
 }
 
-/* exp (even = false) or cosh (even = true): lanes beyond the core's range (and NaN) take the
- * portable scalar, which calls the C library as the portable loop does */
-EILC_AVX2_INLINE void exp_family_avx2(const double *x, double *y, size_t n, const bool even)
+/* exp (even = false) or cosh (even = true) of four lanes by the core (lanes beyond its range
+ * hold anything: the kernel replaces them) */
+EILC_AVX2_INLINE eilc_quad quad_exp_family(eilc_quad xv, const bool even)
 {
-    const eilc_quad lim = eilc_quad_splat(VM_EXP_MAX), half = eilc_quad_splat(0.5);
+    const eilc_quad half = eilc_quad_splat(0.5);
+    const eilc_quad e = quad_exp_core(even ? eilc_quad_abs(xv) : xv);
+    return even ? half * e + half / e : e;
+}
+
+/* tanh of four lanes (NaN kept) */
+EILC_AVX2_INLINE eilc_quad quad_tanh(eilc_quad xv)
+{
+    const long long sign = (long long)0x8000000000000000ULL;
+    const eilc_quad_mask sgn = {sign, sign, sign, sign};
+    const eilc_quad one = eilc_quad_splat(1.0), two = eilc_quad_splat(2.0);
+    const eilc_quad cap = eilc_quad_splat(VM_TANH_ARG_MAX);
+    const eilc_quad a = eilc_quad_abs(xv), a2 = two * a;
+    const eilc_quad t = quad_expm1_core(eilc_quad_select(a2 < cap, a2, cap));
+    eilc_quad m = one - two / (t + two);
+    const eilc_quad_mask small = a < VM_TANH_POLY_MAX;
+    if (quad_any(small)) { /* the series, where some lane needs it */
+        const eilc_quad sq = a * a;
+        eilc_quad R;
+        VM_TANH_R(eilc_quad, sq, R);
+        m = eilc_quad_select(small, a + a * (sq * R), m);
+    }
+    /* copysign: the magnitude's bits with x's sign bit */
+    const eilc_quad r = (eilc_quad)(((eilc_quad_mask)m & ~sgn) | ((eilc_quad_mask)xv & sgn));
+    return eilc_quad_select(xv != xv, xv, r);
+}
+
+/* y = fun(x) eight at a time (two independent quads, so that their latencies overlap), then
+ * four, then one by one; exp's and cosh's lanes beyond the core's range (and NaN) take the
+ * portable scalar, which calls the C library as the portable loop does */
+EILC_AVX2_INLINE void kernel(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    const bool even = fun == EILC_VCOSH;
+    const eilc_quad lim = eilc_quad_splat(VM_EXP_MAX);
     size_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-        const eilc_quad xv = eilc_quad_load(x + i), a = eilc_quad_abs(xv);
-        const eilc_quad_mask in = a <= lim;
-        const eilc_quad e = quad_exp_core(even ? a : xv);
-        double rest[4];
-        memcpy(rest, &xv, sizeof rest);
-        eilc_quad_store(y + i, even ? half * e + half / e : e);
-        if (quad_any(~in))
-            for (int l = 0; l < 4; l++)
-                if (!in[l])
-                    y[i + (size_t)l] = even ? cosh1(rest[l]) : exp1(rest[l]);
+    for (; i + 4 <= n;) {
+        const size_t nq = i + 8 <= n ? 2 : 1;
+        eilc_quad xv[2], r[2];
+        for (size_t h = 0; h < nq; h++)
+            xv[h] = eilc_quad_load(x + i + 4 * h);
+        for (size_t h = 0; h < nq; h++)
+            r[h] = fun == EILC_VTANH ? quad_tanh(xv[h]) : quad_exp_family(xv[h], even);
+        for (size_t h = 0; h < nq; h++, i += 4) {
+            eilc_quad_store(y + i, r[h]);
+            if (fun == EILC_VTANH)
+                continue;
+            const eilc_quad_mask in = eilc_quad_abs(xv[h]) <= lim;
+            if (quad_any(~in))
+                for (int l = 0; l < 4; l++)
+                    if (!in[l])
+                        y[i + (size_t)l] = even ? cosh1(xv[h][l]) : exp1(xv[h][l]);
+        }
     }
     for (; i < n; i++)
-        y[i] = even ? cosh1(x[i]) : exp1(x[i]);
+        y[i] = fun == EILC_VTANH ? tanh1(x[i]) : even ? cosh1(x[i]) : exp1(x[i]);
 }
 
 EILC_AVX2 void exp_avx2(const double *x, double *y, size_t n)
 {
-    exp_family_avx2(x, y, n, false);
+    kernel(EILC_VEXP, x, y, n);
 }
 
 EILC_AVX2 void cosh_avx2(const double *x, double *y, size_t n)
 {
-    exp_family_avx2(x, y, n, true);
+    kernel(EILC_VCOSH, x, y, n);
 }
 
 EILC_AVX2 void tanh_avx2(const double *x, double *y, size_t n)
 {
-    const long long sign = (long long)0x8000000000000000ULL;
-    const eilc_quad_mask sgn = {sign, sign, sign, sign};
-    const eilc_quad cap = eilc_quad_splat(VM_TANH_ARG_MAX), one = eilc_quad_splat(1.0);
-    const eilc_quad two = eilc_quad_splat(2.0), pmax = eilc_quad_splat(VM_TANH_POLY_MAX);
-    size_t i = 0;
-    for (; i + 4 <= n; i += 4) {
-        const eilc_quad xv = eilc_quad_load(x + i), a = eilc_quad_abs(xv);
-        const eilc_quad a2 = two * a;
-        const eilc_quad b = eilc_quad_select(a2 < cap, a2, cap);
-        const eilc_quad t = quad_expm1_core(b);
-        eilc_quad m = one - two / (t + two);
-        const eilc_quad_mask small = a < pmax;
-        if (quad_any(small)) { /* the series, where some lane needs it */
-            const eilc_quad sq = a * a;
-            eilc_quad q = eilc_quad_splat(VM_T37);
-            VM_TANH_R(sq, q);
-            m = eilc_quad_select(small, a + a * (sq * q), m);
-        }
-        /* copysign: the magnitude's bits with x's sign bit */
-        eilc_quad r = (eilc_quad)(((eilc_quad_mask)m & ~sgn) | ((eilc_quad_mask)xv & sgn));
-        r = eilc_quad_select(xv != xv, xv, r);
-        eilc_quad_store(y + i, r);
-    }
-    for (; i < n; i++)
-        y[i] = tanh1(x[i]);
+    kernel(EILC_VTANH, x, y, n);
 }
 
 bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)

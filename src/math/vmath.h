@@ -5,17 +5,19 @@
  * The particle filter evaluates one exp per particle (its weight) and, on the joint, one cosh
  * and one tanh (the friction of each particle's motor velocity) at every sample: with the C
  * library's functions, one call per value, they were more than half of its time. These give
- * the same functions to within 1 (exp), 1.5 (cosh) and 1.5 (tanh) units in the last place
+ * the same functions to within 1.05 (exp), 1.5 (cosh) and 1.5 (tanh) units in the last place
  * (test_vmath measures them against long double) by one exactly defined sequence of IEEE double operations, so that an independent
  * implementation reproduces them bit for bit, on every x86-64 processor (the C library's own
  * results depend on the processor it picks its code for):
  *
  * - E(a), |a| <= 708: k = (a·L + S) − S with L the double nearest 1/ln 2 and S = 1.5·2⁵² (a·L
  *   rounded to an integer, ties to even); r = (a − k·C1) − k·C2 (C1 + C2 = ln 2, C1 with 33
- *   significant bits, so k·C1 is exact); P(r) = ((c13·r + c12)·r + … + c3)·r + c2 with
- *   c_j = 1/j! (the double nearest it); E = (1 + (r + (r·r)·P(r)))·2^k.
- * - expm1 M(b), 1.1 <= b <= 44: k, r, P as above; s = 2^k; M = s·(r + (r·r)·P(r)) + (s − 1).
- * - tanh on |x| < 0.55: its Taylor series to x³⁷, x + x·(s·R(s)), s = x·x, R by Horner.
+ *   significant bits, so k·C1 is exact); r2 = r·r; P(r) = c2 + c3·r + … + c13·r¹¹ with
+ *   c_j = 1/j! (the double nearest it) by Estrin's scheme; E = (1 + (r + r2·P))·2^k.
+ * - expm1 M(b), 1.1 <= b <= 44: k, r, r2, P as above; s = 2^k; M = s·(r + r2·P) + (s − 1).
+ * - tanh on |x| < 0.55: its Taylor series to x³⁷, x + x·(s·R(s)), s = x·x, R by Estrin's
+ *   scheme.
+ * The exact order of every operation is docs/definition.md §8.2's.
  *
  * The portable loops and the AVX2 kernels (math/avx2.h; chosen at run time) give the same bits.
  * Arguments outside these ranges take the C library's function (x > 708 or NaN for exp, ...):

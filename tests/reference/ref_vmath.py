@@ -34,26 +34,29 @@ T = {n: float(Fraction(4 ** n * (4 ** n - 1)) * _B[2 * n] / math.factorial(2 * n
 
 
 def _reduce(a):
-    """k = (a L + S) - S (an integer, ties to even), r = (a - k C1) - k C2, P(r)."""
+    """k = (a L + S) - S (an integer, ties to even), r = (a - k C1) - k C2, r2 = r r and
+    P(r) = c2 + ... + c13 r^11 by Estrin's scheme."""
     k = (a * L + S) - S
     r = (a - k * C1) - k * C2
-    q = C[13]
-    for j in range(12, 1, -1):
-        q = q * r + C[j]
-    return k, r, q
+    r2 = r * r
+    r4 = r2 * r2
+    r8 = r4 * r4
+    q = [C[j] + C[j + 1] * r for j in (2, 4, 6, 8, 10, 12)]
+    s0, s1, s2 = q[0] + q[1] * r2, q[2] + q[3] * r2, q[4] + q[5] * r2
+    return k, r, r2, (s0 + s1 * r4) + s2 * r8
 
 
 def exp_core(a):
-    """E(a) = (1 + (r + (r r) P(r))) 2^k, |a| <= 708."""
-    k, r, q = _reduce(a)
-    return (1.0 + (r + (r * r) * q)) * math.ldexp(1.0, int(k))
+    """E(a) = (1 + (r + r2 P(r))) 2^k, |a| <= 708."""
+    k, r, r2, p = _reduce(a)
+    return (1.0 + (r + r2 * p)) * math.ldexp(1.0, int(k))
 
 
 def expm1_core(b):
-    """M(b) = s (r + (r r) P(r)) + (s - 1), s = 2^k, 1.1 <= b <= 44."""
-    k, r, q = _reduce(b)
+    """M(b) = s (r + r2 P(r)) + (s - 1), s = 2^k, 1.1 <= b <= 44."""
+    k, r, r2, p = _reduce(b)
     s = math.ldexp(1.0, int(k))
-    return s * (r + (r * r) * q) + (s - 1.0)
+    return s * (r + r2 * p) + (s - 1.0)
 
 
 def vexp(x):
@@ -88,10 +91,15 @@ def vtanh(x):
     a = abs(x)
     if a < TANH_POLY_MAX:
         s = a * a
-        q = T[19]
-        for n in range(18, 1, -1):
-            q = q * s + T[n]
-        y = a + a * (s * q)
+        s2 = s * s
+        s4 = s2 * s2
+        s8 = s4 * s4
+        s16 = s8 * s8
+        p = [T[n] + T[n + 1] * s for n in range(2, 20, 2)]     # T3 + T5 s, ..., T35 + T37 s
+        u = [p[0] + p[1] * s2, p[2] + p[3] * s2, p[4] + p[5] * s2, p[6] + p[7] * s2]
+        v0, v1 = u[0] + u[1] * s4, u[2] + u[3] * s4
+        R = (v0 + v1 * s8) + p[8] * s16
+        y = a + a * (s * R)
     else:
         b = 2.0 * a if 2.0 * a < TANH_ARG_MAX else TANH_ARG_MAX
         t = expm1_core(b)

@@ -3,6 +3,7 @@
 
 #include <math.h>
 
+#include "math/avx2.h"
 #include "math/linalg.h"
 #include "math/vmath.h"
 
@@ -181,7 +182,7 @@ static void joint_h_jac(const void *ctx, const double *x, const double *in, doub
  * state, a loop of arithmetic alone that the compiler vectorises. */
 /* The Euler step of np states by rows (x0 .. x3 in, n0 .. n3 out; n2 and n3 hold cosh(beta qm')
  * and tanh(alpha qm') on entry): rows that do not overlap, so the loop vectorises. */
-static void euler_rows(const eilc_joint *m, size_t np, double tau, const double *restrict x0,
+EILC_AVX2_CLONES static void euler_rows(const eilc_joint *m, size_t np, double tau, const double *restrict x0,
                        const double *restrict x1, const double *restrict x2,
                        const double *restrict x3, double *restrict n0, double *restrict n1,
                        double *restrict n2, double *restrict n3)
@@ -215,7 +216,7 @@ static void joint_f_batch(const void *ctx, long np, const double *X, size_t ld, 
 }
 
 /* The measurements of np states by rows (x0 .. x3 in, y0 and y1 out), vectorised. */
-static void meas_rows(const eilc_joint_params *par, size_t np, const double *restrict x0,
+EILC_AVX2_CLONES static void meas_rows(const eilc_joint_params *par, size_t np, const double *restrict x0,
                       const double *restrict x1, const double *restrict x2,
                       const double *restrict x3, double *restrict y0, double *restrict y1)
 {

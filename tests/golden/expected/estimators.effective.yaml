@@ -266,6 +266,6 @@ cases:
 output:
   csv: "@OUT@/estimators.csv"
   trajectories: null
-# csv-sha256: 51a413bfcfda47d6b1f530c435d9d026f2bc4af83d830f7dee5312c51e088db2
-# csv-bytes: 17846
+# csv-sha256: 12ee2e2b62a796e86da590908dff32d6165adab9f7d403e4f1affd6a960384e6
+# csv-bytes: 17829
 # complete: 40 runs

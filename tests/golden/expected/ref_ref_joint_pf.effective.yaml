@@ -78,6 +78,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_joint_pf.csv"
   trajectories: null
-# csv-sha256: c1d8bdae18b92e693a009b178b0fc8ff490577f94bad4f4cf1b5c5df6cfc5035
+# csv-sha256: 87a4202494ddea154255f290d73a09daa4174c2263ce32c9f549c5b61f13b0f2
 # csv-bytes: 743
 # complete: 2 runs

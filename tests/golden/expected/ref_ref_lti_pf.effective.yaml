@@ -108,6 +108,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf.csv"
   trajectories: null
-# csv-sha256: 8402b1964fd7cc7c536fabc9856b5082df688db108526d72669c3a6db885ae77
-# csv-bytes: 790
+# csv-sha256: 916e7c34554d79900d80b2a1a5674e90e24bcf3fea599167c37da0412cddfbbd
+# csv-bytes: 794
 # complete: 2 runs

@@ -111,6 +111,6 @@ cases:
 output:
   csv: "@OUT@/ref_ref_lti_pf_floor.csv"
   trajectories: null
-# csv-sha256: 2acb32d17a911545e80d50bfc2be0888d07b3c7914a9597cc688dc5da5bdd49c
-# csv-bytes: 625
+# csv-sha256: 2a7bb2a87de5f7db0ee1cdd28f7c80f13cadadb4596d61ccf51346c541c991d0
+# csv-bytes: 628
 # complete: 2 runs
