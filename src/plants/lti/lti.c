@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "math/avx2.h"
 #include "math/linalg.h"
 
 /* ------------------------------------------------------------------------------------------ */
@@ -88,8 +89,8 @@ static void add_all(size_t np, double c, double *restrict out)
         out[k] += c;
 }
 
-static void lti_f_batch(const void *ctx, long np, const double *X, size_t ld, const double *in,
-                        double *Xn)
+EILC_AVX2_CLONES static void lti_f_batch(const void *ctx, long np, const double *X, size_t ld,
+                                         const double *in, double *Xn)
 {
     const eilc_lti_matrices *m = ctx;
     const double *u = in, *r = in + m->nu;
@@ -105,8 +106,8 @@ static void lti_f_batch(const void *ctx, long np, const double *X, size_t ld, co
     }
 }
 
-static void lti_h_batch(const void *ctx, long np, const double *X, size_t ld, const double *in,
-                        double *Y)
+EILC_AVX2_CLONES static void lti_h_batch(const void *ctx, long np, const double *X, size_t ld,
+                                         const double *in, double *Y)
 {
     const eilc_lti_matrices *m = ctx;
     const double *u = in, *r = in + m->nu;
