@@ -7,7 +7,8 @@
  *   library's double functions;
  * - the special values (±0, ±∞, NaN, the ends of the ranges, saturation, underflow);
  * - the AVX2 kernel against the portable loop, bit for bit, out of place and in place, with
- *   lengths that leave every remainder (skipped where the processor has no AVX2);
+ *   lengths that leave every remainder, and eilc_vmath_sum's sum against the portable values'
+ *   sum in index order (skipped where the processor has no AVX2);
  * - the portable loop against tests/reference/ref_vmath.py, a Python transcription of the
  *   definition, bit for bit on 6000 arguments (both NaN or the same bits). */
 #include "testutil.h"
@@ -205,7 +206,31 @@ static void test_kernel_same_bits(void **state)
                 if (!same_bits(a[i], p[i]) || !same_bits(in[i], p[i]))
                     fail_msg("%s(%a): AVX2 %a (in place %a), portable %a", NAMES[f], x[i], a[i],
                              in[i], p[i]);
+            /* the sum in the same pass: the portable values' sum in index order */
+            const double sa = eilc_vmath_sum((eilc_vfun)f, x, a, n);
+            const double sp = eilc_vmath_sum_portable((eilc_vfun)f, x, p, n);
+            double plain = 0.0;
+            for (size_t i = 0; i < n; i++) {
+                plain += p[i];
+                if (!same_bits(a[i], p[i]))
+                    fail_msg("%s(%a) summed: AVX2 %a, portable %a", NAMES[f], x[i], a[i], p[i]);
+            }
+            if (!same_bits(sa, sp) || !same_bits(sp, plain))
+                fail_msg("%s, n = %zu: sums %a (AVX2), %a (portable), %a (plain)", NAMES[f], n, sa,
+                         sp, plain);
         }
+    }
+    /* a finite sum, as the particle filter's: the weights exp(log w_i - max) */
+    eilc_rng g;
+    eilc_rng_stream(&g, 7, 7, 7);
+    for (size_t i = 0; i < N; i++)
+        x[i] = -40.0 * eilc_rng_uniform(&g);
+    for (size_t n = N - 3; n <= N; n++) {
+        const double sa = eilc_vmath_sum(EILC_VEXP, x, a, n);
+        const double sp = eilc_vmath_sum_portable(EILC_VEXP, x, p, n);
+        assert_true(isfinite(sa) && sa > 0.0);
+        if (!same_bits(sa, sp))
+            fail_msg("weights, n = %zu: sums %a (AVX2), %a (portable)", n, sa, sp);
     }
     eilc_free(x);
     eilc_free(a);

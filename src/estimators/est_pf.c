@@ -17,6 +17,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "math/linalg.h"
 #include "math/vmath.h"
 
@@ -363,6 +367,18 @@ static inline eilc_pair pf_select(pf_mask m, eilc_pair a, eilc_pair b)
     return (eilc_pair)(((pf_mask)a & m) | ((pf_mask)b & ~m));
 }
 
+/* Lane by lane a > b ? a : b: one instruction (maxpd, whose result is that expression's for
+ * every pair of operands, NaN and signed zeros included) where SSE2 is there, else the
+ * comparison and the selection. The running maximum's chain of dependent operations. */
+static inline eilc_pair pf_max(eilc_pair a, eilc_pair b)
+{
+#if defined(__SSE2__)
+    return (eilc_pair)_mm_max_pd((__m128d)a, (__m128d)b);
+#else
+    return pf_select(a > b, a, b);
+#endif
+}
+
 /* The same terms and max_i log w_i in one pass, two particles side by side (the same operations
  * in each lane, rounded as the scalars are; isfinite(v) as v - v == 0), for ny <= PF_LOCAL;
  * the maxima of the lanes combined at the end (no NaN: the order of the comparisons does not
@@ -394,7 +410,7 @@ EILC_SMALL_INLINE double log_likelihoods(pf *p, const double *y, const double *Y
         lw = pf_select(lw - lw == zero, lw, ninf);
         logw[i] = lw[0];
         logw[i + 1] = lw[1];
-        m = pf_select(lw > m, lw, m);
+        m = pf_max(lw, m);
     }
     const double lmax = m[0] > m[1] ? m[0] : m[1];
     return log_likelihoods_from(p, y, Y, ny, i, i1, lmax);
@@ -436,10 +452,7 @@ EILC_SMALL_INLINE eilc_status update(pf *p, const eilc_est_sample *smp, long t, 
     /* normalise by log-sum-exp; ESS = 1 / sum w^2 */
     for (size_t i = 0; i < np; i++)
         p->w[i] = p->logw[i] - lmax;
-    eilc_vmath(EILC_VEXP, p->w, p->w, np); /* §8.2's exp */
-    double sum = 0.0;
-    for (size_t i = 0; i < np; i++)
-        sum += p->w[i];
+    const double sum = eilc_vmath_sum(EILC_VEXP, p->w, p->w, np); /* §8.2's exp; i ascending */
     const double lsum = lmax + log(sum), inv = 1.0 / sum;
     const int pairs = nx % 2 == 0 && nx <= PF_LOCAL;
     const double ess = 1.0 / normalise(p, inv, nx, pairs);

@@ -251,11 +251,15 @@ EILC_AVX2_INLINE eilc_quad quad_tanh(eilc_quad xv)
 
 /* y = fun(x) eight at a time (two independent quads, so that their latencies overlap), then
  * four, then one by one; exp's and cosh's lanes beyond the core's range (and NaN) take the
- * portable scalar, which calls the C library as the portable loop does */
-EILC_AVX2_INLINE void kernel(eilc_vfun fun, const double *x, double *y, size_t n)
+ * portable scalar, which calls the C library as the portable loop does. With `summed`, also
+ * ((0 + y_0) + y_1) + ... in the same pass (its chain of additions runs beside the next values'
+ * arithmetic instead of after it). */
+EILC_AVX2_INLINE double kernel(eilc_vfun fun, const double *x, double *y, size_t n,
+                               const bool summed)
 {
     const bool even = fun == EILC_VCOSH;
     const eilc_quad lim = eilc_quad_splat(VM_EXP_MAX);
+    double sum = 0.0;
     size_t i = 0;
     for (; i + 4 <= n;) {
         const size_t nq = i + 8 <= n ? 2 : 1;
@@ -265,68 +269,103 @@ EILC_AVX2_INLINE void kernel(eilc_vfun fun, const double *x, double *y, size_t n
         for (size_t h = 0; h < nq; h++)
             r[h] = fun == EILC_VTANH ? quad_tanh(xv[h]) : quad_exp_family(xv[h], even);
         for (size_t h = 0; h < nq; h++, i += 4) {
+            if (fun != EILC_VTANH) {
+                const eilc_quad_mask in = eilc_quad_abs(xv[h]) <= lim;
+                if (quad_any(~in))
+                    for (int l = 0; l < 4; l++)
+                        if (!in[l])
+                            r[h][l] = even ? cosh1(xv[h][l]) : exp1(xv[h][l]);
+            }
             eilc_quad_store(y + i, r[h]);
-            if (fun == EILC_VTANH)
-                continue;
-            const eilc_quad_mask in = eilc_quad_abs(xv[h]) <= lim;
-            if (quad_any(~in))
-                for (int l = 0; l < 4; l++)
-                    if (!in[l])
-                        y[i + (size_t)l] = even ? cosh1(xv[h][l]) : exp1(xv[h][l]);
+            if (summed)
+                sum = (((sum + r[h][0]) + r[h][1]) + r[h][2]) + r[h][3];
         }
     }
-    for (; i < n; i++)
+    for (; i < n; i++) {
         y[i] = fun == EILC_VTANH ? tanh1(x[i]) : even ? cosh1(x[i]) : exp1(x[i]);
+        sum += y[i];
+    }
+    return sum;
 }
 
-EILC_AVX2 void exp_avx2(const double *x, double *y, size_t n)
+EILC_AVX2 double exp_avx2(const double *x, double *y, size_t n, bool summed)
 {
-    kernel(EILC_VEXP, x, y, n);
+    return summed ? kernel(EILC_VEXP, x, y, n, true) : kernel(EILC_VEXP, x, y, n, false);
 }
 
-EILC_AVX2 void cosh_avx2(const double *x, double *y, size_t n)
+EILC_AVX2 double cosh_avx2(const double *x, double *y, size_t n, bool summed)
 {
-    kernel(EILC_VCOSH, x, y, n);
+    return summed ? kernel(EILC_VCOSH, x, y, n, true) : kernel(EILC_VCOSH, x, y, n, false);
 }
 
-EILC_AVX2 void tanh_avx2(const double *x, double *y, size_t n)
+EILC_AVX2 double tanh_avx2(const double *x, double *y, size_t n, bool summed)
 {
-    kernel(EILC_VTANH, x, y, n);
+    return summed ? kernel(EILC_VTANH, x, y, n, true) : kernel(EILC_VTANH, x, y, n, false);
 }
 
-bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)
+/* the AVX2 kernel, or false where there is none; *sum (if asked) the values' sum */
+static bool avx2_run(eilc_vfun fun, const double *x, double *y, size_t n, double *sum)
 {
     if (!eilc_avx2_available())
         return false;
+    double s = 0.0;
     switch (fun) {
     case EILC_VEXP:
-        exp_avx2(x, y, n);
+        s = exp_avx2(x, y, n, sum != NULL);
         break;
     case EILC_VCOSH:
-        cosh_avx2(x, y, n);
+        s = cosh_avx2(x, y, n, sum != NULL);
         break;
     case EILC_VTANH:
-        tanh_avx2(x, y, n);
+        s = tanh_avx2(x, y, n, sum != NULL);
         break;
     }
+    if (sum)
+        *sum = s;
     return true;
 }
 
 #else
 
-bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)
+static bool avx2_run(eilc_vfun fun, const double *x, double *y, size_t n, double *sum)
 {
     (void)fun;
     (void)x;
     (void)y;
     (void)n;
+    (void)sum;
     return false;
 }
 
 #endif
 
+bool eilc_vmath_avx2(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    return avx2_run(fun, x, y, n, NULL);
+}
+
 void eilc_vmath(eilc_vfun fun, const double *x, double *y, size_t n)
 {
-    if (!eilc_vmath_avx2(fun, x, y, n))
+    if (!avx2_run(fun, x, y, n, NULL))
         eilc_vmath_portable(fun, x, y, n);
+}
+
+double eilc_vmath_sum(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    double sum = 0.0;
+    if (avx2_run(fun, x, y, n, &sum))
+        return sum;
+    eilc_vmath_portable(fun, x, y, n);
+    for (size_t i = 0; i < n; i++)
+        sum += y[i];
+    return sum;
+}
+
+double eilc_vmath_sum_portable(eilc_vfun fun, const double *x, double *y, size_t n)
+{
+    eilc_vmath_portable(fun, x, y, n);
+    double sum = 0.0;
+    for (size_t i = 0; i < n; i++)
+        sum += y[i];
+    return sum;
 }

@@ -41,6 +41,13 @@ typedef enum {
  *  processor has it (the same bits either way). */
 void eilc_vmath(eilc_vfun fun, const double *x, double *y, size_t n);
 
+/** eilc_vmath, and the sum ((0 + y[0]) + y[1]) + ... + y[n−1] in index order, in the same pass
+ *  (the particle filter's Σ w_i). */
+double eilc_vmath_sum(eilc_vfun fun, const double *x, double *y, size_t n);
+
+/** The same by the portable loop, then the sum (the tests' reference). */
+double eilc_vmath_sum_portable(eilc_vfun fun, const double *x, double *y, size_t n);
+
 /** The portable loop alone (the definition; the tests' reference for the kernel). */
 void eilc_vmath_portable(eilc_vfun fun, const double *x, double *y, size_t n);
 
