@@ -187,10 +187,13 @@ void eilc_vmath_portable(eilc_vfun fun, const double *x, double *y, size_t n)
 /* ---- the AVX2 kernels: each lane the portable operations, in their order ---- */
 #if EILC_HAVE_AVX2
 
+/* four unsigned 64-bit lanes: the exponent field's arithmetic wraps as pow2_of's does */
+typedef unsigned long long vm_bits __attribute__((vector_size(32)));
+
 EILC_AVX2_INLINE eilc_quad quad_pow2_of(eilc_quad v)
 {
-    const eilc_quad_mask bias = {1023, 1023, 1023, 1023};
-    return (eilc_quad)(((eilc_quad_mask)v + bias) << 52);
+    const vm_bits bias = {1023u, 1023u, 1023u, 1023u};
+    return (eilc_quad)(((vm_bits)v + bias) << 52);
 }
 
 EILC_AVX2_INLINE eilc_quad quad_exp_core(eilc_quad a)
