@@ -12,7 +12,7 @@
 #   tools/bench.sh --baseline COMMIT --side-only
 #                             that comparison alone (~2 minutes)
 #   tools/bench.sh --pf-only [--baseline COMMIT]
-#                             the particle filter's figures alone (sections 6 and 6b, ~2
+#                             the particle filter's figures alone (sections 6 and 6b, ~3
 #                             minutes); with --baseline, 6b also with COMMIT's build, in turn
 #
 # Prints and writes to results/bench/:
@@ -250,17 +250,25 @@ fi # sections 1-5
 # 6. The particle filter (issue 11): particle-steps per second on one core, for the 2-state
 # linear-Gaussian benchmark of LowLevelParticleFilters.jl (it publishes 7.4e6 single-threaded)
 # and the joint's model, against a vectorised numpy PF on the same two models (tools/bench_pf.py).
-say "== Particle filter: particle-steps per second, one core (targets: 3e7 lgss, 10x numpy at 1000 particles) =="
-OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c.csv" 2>"$out/pf_protocol.txt"
-say "$(cat "$out/pf_protocol.txt")"
-OPENBLAS_NUM_THREADS=1 "$py" tools/bench_pf.py >"$out/pf_numpy.csv"
+# The two programs take turns, three times each (C numpy C numpy C numpy), and each row's best
+# is kept: a drift of the shared host's speed then hits both sides of the ratio alike.
+say "== Particle filter: particle-steps per second, one core (targets: 3e7 lgss, 10x numpy at 1000 particles; best of 3 in turn) =="
+for rep in 1 2 3; do
+  OPENBLAS_NUM_THREADS=1 build/eilc_bench_pf >"$out/pf_c_$rep.csv" 2>"$out/pf_protocol_$rep.txt"
+  OPENBLAS_NUM_THREADS=1 "$py" tools/bench_pf.py >"$out/pf_numpy_$rep.csv"
+done
+for rep in 1 2 3; do say "$(cat "$out/pf_protocol_$rep.txt")"; done
 "$py" - "$out" <<'PY' | tee -a "$summary"
 import csv, sys
 out = sys.argv[1]
-c = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per_s"])
-     for r in csv.DictReader(open(out + "/pf_c.csv"))}
-n = {(r["model"], int(r["particles"]), int(r["T"])): float(r["particle_steps_per_s"])
-     for r in csv.DictReader(open(out + "/pf_numpy.csv"))}
+def best(name):
+    rows = {}
+    for rep in (1, 2, 3):
+        for r in csv.DictReader(open("%s/%s_%d.csv" % (out, name, rep))):
+            k = (r["model"], int(r["particles"]), int(r["T"]))
+            rows[k] = max(rows.get(k, 0.0), float(r["particle_steps_per_s"]))
+    return rows
+c, n = best("pf_c"), best("pf_numpy")
 print("%9s %5s %12s %12s %7s %12s %12s %7s" % ("particles", "T", "eilc lgss", "numpy lgss", "ratio",
                                                 "eilc joint", "numpy joint", "ratio"))
 for (model, np_, T), v in sorted(c.items(), key=lambda kv: (kv[0][1], kv[0][2])):
