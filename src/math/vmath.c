@@ -55,6 +55,14 @@
         P = (s0_ + s1_ * r4_) + s2_ * r8_;                                                         \
     } while (0)
 
+/* The reduction of a (definition §8.2), for the scalar and the vector type T: declares v
+ * (a·L + S, whose low bits are k), r = (a − k·C1) − k·C2, r2 = r·r and P = P(r). */
+#define VM_REDUCE(T, a, v, r, r2, P)                                                               \
+    const T v = (a) * VM_L + VM_S, k_##v = v - VM_S;                                               \
+    const T r = ((a) - k_##v * VM_C1) - k_##v * VM_C2, r2 = r * r;                                 \
+    T P;                                                                                           \
+    VM_EXP_P(T, r, r2, P)
+
 /* tanh's Taylor coefficients: T_j, the coefficient of x^j, is the double nearest
  * 2^2n (2^2n - 1) B_2n / (2n)! for j = 2n - 1 (B the Bernoulli numbers), j = 3 ... 37: on
  * |x| < 0.55 the series' remainder is below 0.05 ulp */
@@ -107,25 +115,18 @@ static inline double pow2_of(double v)
     return s;
 }
 
-
 /* E(a) = exp(a), |a| <= 708 */
 static inline double exp_core(double a)
 {
-    const double v = a * VM_L + VM_S, k = v - VM_S;
-    const double r = (a - k * VM_C1) - k * VM_C2, r2 = r * r;
-    double P;
-    VM_EXP_P(double, r, r2, P);
+    VM_REDUCE(double, a, v, r, r2, P);
     return (1.0 + (r + r2 * P)) * pow2_of(v);
 }
 
 /* M(b) = exp(b) − 1, 1.1 <= b <= 44 */
 static inline double expm1_core(double b)
 {
-    const double v = b * VM_L + VM_S, k = v - VM_S;
-    const double r = (b - k * VM_C1) - k * VM_C2, r2 = r * r;
+    VM_REDUCE(double, b, v, r, r2, P);
     const double s = pow2_of(v);
-    double P;
-    VM_EXP_P(double, r, r2, P);
     return s * (r + r2 * P) + (s - 1.0);
 }
 
@@ -198,20 +199,14 @@ EILC_AVX2_INLINE eilc_quad quad_pow2_of(eilc_quad v)
 
 EILC_AVX2_INLINE eilc_quad quad_exp_core(eilc_quad a)
 {
-    const eilc_quad v = a * VM_L + VM_S, k = v - VM_S;
-    const eilc_quad r = (a - k * VM_C1) - k * VM_C2, r2 = r * r;
-    eilc_quad P;
-    VM_EXP_P(eilc_quad, r, r2, P);
+    VM_REDUCE(eilc_quad, a, v, r, r2, P);
     return (1.0 + (r + r2 * P)) * quad_pow2_of(v);
 }
 
 EILC_AVX2_INLINE eilc_quad quad_expm1_core(eilc_quad b)
 {
-    const eilc_quad v = b * VM_L + VM_S, k = v - VM_S;
-    const eilc_quad r = (b - k * VM_C1) - k * VM_C2, r2 = r * r;
+    VM_REDUCE(eilc_quad, b, v, r, r2, P);
     const eilc_quad s = quad_pow2_of(v);
-    eilc_quad P;
-    VM_EXP_P(eilc_quad, r, r2, P);
     return s * (r + r2 * P) + (s - 1.0);
 }
 
@@ -286,7 +281,8 @@ EILC_AVX2_INLINE double kernel(eilc_vfun fun, const double *x, double *y, size_t
     }
     for (; i < n; i++) {
         y[i] = fun == EILC_VTANH ? tanh1(x[i]) : even ? cosh1(x[i]) : exp1(x[i]);
-        sum += y[i];
+        if (summed)
+            sum += y[i];
     }
     return sum;
 }

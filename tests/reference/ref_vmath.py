@@ -59,28 +59,26 @@ def expm1_core(b):
     return s * (r + r2 * p) + (s - 1.0)
 
 
+def _libm(f, x):
+    """The C library's f (Python's math calls it), inf where Python raises on overflow."""
+    try:
+        return f(x)
+    except OverflowError:
+        return math.inf
+
+
 def vexp(x):
     if x < EXP_ZERO:
         return 0.0
     if not abs(x) <= EXP_MAX:
-        return math.exp(x) if x < 0 or math.isnan(x) else _exp_big(x)
+        return _libm(math.exp, x)
     return exp_core(x)
-
-
-def _exp_big(x):
-    try:
-        return math.exp(x)
-    except OverflowError:
-        return math.inf
 
 
 def vcosh(x):
     a = abs(x)
     if not a <= EXP_MAX:
-        try:
-            return math.cosh(x)
-        except OverflowError:
-            return math.inf
+        return _libm(math.cosh, x)
     e = exp_core(a)
     return 0.5 * e + 0.5 / e
 
